@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.25)
+project(vkiso VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(VKISO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VKISO_TESTS "Build the tests" ON)
+
+# The CPU reference must be matched bit for bit by lavapipe, which does IEEE
+# + - * / sqrt exactly and never fuses: no contraction into FMA, no -march.
+add_compile_options(-ffp-contract=off)
+if(VKISO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings for our own targets only; users of the library do not inherit them.
+add_library(vkiso_warnings INTERFACE)
+target_compile_options(vkiso_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror=return-type)
+
+find_package(Vulkan REQUIRED)
+find_package(glm REQUIRED)
+find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+set(VKISO_GENERATED ${CMAKE_BINARY_DIR}/generated)
+
+# --- tables: one source, a C++ and a GLSL copy generated at build time -------
+add_executable(generate_tables src/tables/generate_tables.cpp)
+target_link_libraries(generate_tables PRIVATE vkiso_warnings)
+# GCC 12 reports a false -Wrestrict inside std::string concatenation at -O3.
+target_compile_options(generate_tables PRIVATE -Wno-restrict)
+add_custom_command(
+  OUTPUT ${VKISO_GENERATED}/vkiso/tables.hpp ${VKISO_GENERATED}/vkiso/tables.glsl
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${VKISO_GENERATED}/vkiso
+  COMMAND generate_tables ${VKISO_GENERATED}/vkiso/tables.hpp ${VKISO_GENERATED}/vkiso/tables.glsl
+  DEPENDS generate_tables
+  COMMENT "Generating case tables")
+add_custom_target(vkiso_tables DEPENDS ${VKISO_GENERATED}/vkiso/tables.hpp ${VKISO_GENERATED}/vkiso/tables.glsl)
+
+# --- core: volume, mesh, method ---------------------------------------------
+add_library(vkiso_core STATIC src/core/volume.cpp src/core/mesh.cpp src/core/method.cpp)
+target_include_directories(vkiso_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${VKISO_GENERATED})
+target_link_libraries(vkiso_core PUBLIC glm::glm PRIVATE vkiso_warnings)
+add_dependencies(vkiso_core vkiso_tables)
+
+# --- reference: the plain CPU extractor -------------------------------------
+add_library(vkiso_reference STATIC
+  reference/lattice.cpp reference/walk.cpp reference/extract.cpp
+  reference/mc.cpp reference/mt5.cpp reference/mt6.cpp reference/ccl.cpp)
+target_include_directories(vkiso_reference PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(vkiso_reference PUBLIC vkiso_core PRIVATE vkiso_warnings)
+
+# --- the library --------------------------------------------------------------
+file(GLOB VKISO_LIB_SOURCES CONFIGURE_DEPENDS
+  src/objects/*.cpp src/io/*.cpp src/measure/*.cpp src/gpu/*.cpp src/study/*.cpp src/extract.cpp)
+add_library(vkiso STATIC ${VKISO_LIB_SOURCES})
+target_link_libraries(vkiso PUBLIC vkiso_core vkiso_reference Vulkan::Vulkan Threads::Threads ZLIB::ZLIB nlohmann_json::nlohmann_json
+                      PRIVATE vkiso_warnings)
+include(cmake/embed_shaders.cmake OPTIONAL RESULT_VARIABLE VKISO_HAVE_SHADERS)
+
+# --- the command line ---------------------------------------------------------
+file(GLOB VKISO_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+add_executable(vkiso_cli ${VKISO_CLI_SOURCES})
+set_target_properties(vkiso_cli PROPERTIES OUTPUT_NAME vkiso)
+target_link_libraries(vkiso_cli PRIVATE vkiso CLI11::CLI11 nlohmann_json::nlohmann_json vkiso_warnings)
+
+if(VKISO_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

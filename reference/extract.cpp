@@ -1,0 +1,55 @@
+#include "reference.hpp"
+
+#include "walk.hpp"
+
+#include <cmath>
+
+namespace vkiso::reference {
+
+namespace {
+
+// What sets one method apart: the lattice edges it can cut, and what each
+// grid point triangulates in PASS 2.
+struct Rules {
+    std::span<const tables::Slot> slots;
+    void (*tets)(const Walk&, int, int, int, Tets&);  // null for mc
+};
+
+Rules rules_of(Method method) {
+    switch (method) {
+        case Method::mc: return {tables::kMcSlots, nullptr};
+        case Method::mt5: return {tables::kMt5Slots, mt5_tets};
+        case Method::mt6: return {tables::kMt6Slots, mt6_tets};
+        case Method::ccl: return {tables::kCclSlots, ccl_tets};
+    }
+    throw Error("invalid method");
+}
+
+}  // namespace
+
+Mesh extract(const Volume& volume, float iso, Method method) {
+    volume.validate();
+    if (!std::isfinite(iso)) throw Error("iso value must be finite");
+    const Rules rules = rules_of(method);
+    const Lattice lattice(volume, iso);
+    Walk walk(lattice, rules.slots);
+    Mesh mesh;
+    Tets tets;
+    for (int k = 0; k < walk.nz(); ++k)  // PASS 1: vertices
+        for (int j = 0; j < walk.ny(); ++j)
+            for (int i = 0; i < walk.nx(); ++i) walk.emit_vertices(i, j, k, mesh);
+    for (int k = 0; k < walk.nz(); ++k)  // PASS 2: triangles
+        for (int j = 0; j < walk.ny(); ++j)
+            for (int i = 0; i < walk.nx(); ++i) {
+                if (!rules.tets) {
+                    mc_triangles(walk, i, j, k, mesh.indices);
+                    continue;
+                }
+                tets.clear();
+                rules.tets(walk, i, j, k, tets);
+                for (const tables::Tet* tet : tets) walk.triangulate(i, j, k, *tet, mesh.indices);
+            }
+    return mesh;
+}
+
+}  // namespace vkiso::reference

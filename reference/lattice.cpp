@@ -1,0 +1,88 @@
+#include "lattice.hpp"
+
+#include <cmath>
+
+namespace vkiso::reference {
+
+namespace {
+
+// The samples around lattice point p: one for a sample, 4 for a face centre, 8
+// for a cell centre. Visits them x fastest and returns 1 / their count.
+template <class Visit>
+float for_each_support(Point p, Visit visit) {
+    const int c[3] = {p.x, p.y, p.z};
+    int odd[3], n_odd = 0;
+    for (int a = 0; a < 3; ++a)
+        if (c[a] & 1) odd[n_odd++] = a;
+    for (int s = 0; s < (1 << n_odd); ++s) {
+        int q[3] = {c[0] >> 1, c[1] >> 1, c[2] >> 1};  // floor(c / 2): c >= 0 here
+        for (int b = 0; b < n_odd; ++b) q[odd[b]] += s >> b & 1;
+        visit(q[0], q[1], q[2]);
+    }
+    return n_odd == 0 ? 1.0f : n_odd == 2 ? 0.25f : 0.125f;
+}
+
+}  // namespace
+
+bool Lattice::exists(Point p) const {
+    const int c[3] = {p.x, p.y, p.z};
+    const int top[3] = {int(2 * (v_.nx - 1)), int(2 * (v_.ny - 1)), int(2 * (v_.nz - 1))};
+    int n_odd = 0, even_axis = 0;
+    for (int a = 0; a < 3; ++a) {
+        if (c[a] < 0 || c[a] > top[a]) return false;
+        if (c[a] & 1) ++n_odd;
+        else even_axis = a;
+    }
+    if (n_odd == 0 || n_odd == 3) return true;                           // sample, cell centre
+    if (n_odd == 2) return c[even_axis] == 0 || c[even_axis] == top[even_axis];  // outer face centre
+    return false;                                                        // edge midpoints are no lattice points
+}
+
+float Lattice::value(Point p) const {
+    if (!(p.x & 1) && !(p.y & 1) && !(p.z & 1)) return sample(p.x >> 1, p.y >> 1, p.z >> 1);
+    // The paper's centre sample: the arithmetic mean of the corners.
+    float sum = 0.0f;
+    const float scale = for_each_support(p, [&](int i, int j, int k) { sum = sum + sample(i, j, k); });
+    return sum * scale;
+}
+
+// Central differences inside, one-sided at the grid's border, per unit of
+// world length.
+glm::vec3 Lattice::sample_gradient(int i, int j, int k) const {
+    const int n[3] = {int(v_.nx), int(v_.ny), int(v_.nz)};
+    const int c[3] = {i, j, k};
+    glm::vec3 g;
+    for (int a = 0; a < 3; ++a) {
+        int lo[3] = {i, j, k}, hi[3] = {i, j, k};
+        if (c[a] > 0) --lo[a];
+        if (c[a] < n[a] - 1) ++hi[a];
+        const float diff = sample(hi[0], hi[1], hi[2]) - sample(lo[0], lo[1], lo[2]);
+        const float step = (hi[a] - lo[a] == 2) ? v_.spacing[a] + v_.spacing[a] : v_.spacing[a];
+        g[a] = diff / step;
+    }
+    return g;
+}
+
+glm::vec3 Lattice::gradient(Point p) const {
+    glm::vec3 sum(0.0f);
+    const float scale = for_each_support(p, [&](int i, int j, int k) { sum = sum + sample_gradient(i, j, k); });
+    return sum * scale;
+}
+
+glm::vec3 Lattice::position(Point p) const {
+    const glm::vec3 half_steps(float(p.x), float(p.y), float(p.z));
+    return v_.origin + v_.spacing * (0.5f * half_steps);
+}
+
+void Lattice::interpolate(Point a, Point b, glm::vec3& position_out, glm::vec3& normal_out) const {
+    const float fa = value(a), fb = value(b);
+    const float t = (iso_ - fa) / (fb - fa);
+    const glm::vec3 pa = position(a), pb = position(b);
+    position_out = pa + t * (pb - pa);
+    const glm::vec3 ga = gradient(a), gb = gradient(b);
+    const glm::vec3 g = ga + t * (gb - ga);
+    const float length = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
+    normal_out = length > 0.0f ? g / length : glm::vec3(0.0f);
+}
+
+}  // namespace vkiso::reference

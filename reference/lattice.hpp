@@ -1,0 +1,55 @@
+// The lattice the four methods cut: grid samples, and for CCL the cell
+// centres and the centres of the grid's outer faces (SPEC §1, §2).
+//
+// Lattice points are addressed by doubled coordinates (X, Y, Z): a sample
+// (i, j, k) is (2i, 2j, 2k); a coordinate is odd where the point sits halfway
+// between samples. A point's value, gradient and position are the means of
+// those of the samples around it ("its support"), summed in a fixed order
+// (x fastest), so the shaders can repeat the same float operations exactly.
+//
+// Every expression here is mirrored, operation for operation, by
+// shaders/lattice.glsl. Change both or neither.
+#pragma once
+
+#include <vkiso/vkiso.hpp>
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+
+namespace vkiso::reference {
+
+struct Point {
+    int x, y, z;  // doubled coordinates
+};
+
+class Lattice {
+public:
+    Lattice(const Volume& volume, float iso) : v_(volume), iso_(iso) {}
+
+    const Volume& volume() const { return v_; }
+    float iso() const { return iso_; }
+
+    // Grid samples always; cell centres and face centres only where CCL
+    // defines them: every cell's centre, and face centres on the outer faces.
+    bool exists(Point p) const;
+
+    float value(Point p) const;
+    glm::vec3 gradient(Point p) const;
+    glm::vec3 position(Point p) const;
+    // The paper's index bit: inside when value >= iso.
+    bool inside(Point p) const { return value(p) >= iso_; }
+
+    // The vertex where the surface crosses lattice edge a -> b, a being the
+    // endpoint with the smaller lattice id (SPEC §1).
+    void interpolate(Point a, Point b, glm::vec3& position, glm::vec3& normal) const;
+
+private:
+    float sample(int i, int j, int k) const { return v_.at(std::size_t(i), std::size_t(j), std::size_t(k)); }
+    glm::vec3 sample_gradient(int i, int j, int k) const;
+
+    const Volume& v_;
+    float iso_;
+};
+
+}  // namespace vkiso::reference

@@ -1,0 +1,14 @@
+// Marching Tetrahedra, five per cell: four corner tetrahedra and a central
+// one. The split alternates with the parity of i+j+k, so the face diagonals
+// of neighbouring cells match (the paper's "two different splitting schemes").
+#include "walk.hpp"
+
+namespace vkiso::reference {
+
+void mt5_tets(const Walk& walk, int i, int j, int k, Tets& out) {
+    if (!walk.has_cell(i, j, k)) return;
+    const int parity = (i + j + k) & 1;
+    for (int t = 0; t < tables::kMt5TetsPerCell; ++t) out.push_back(&tables::kMt5Tets[parity * tables::kMt5TetsPerCell + t]);
+}
+
+}  // namespace vkiso::reference

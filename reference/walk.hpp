@@ -1,0 +1,67 @@
+// What the four methods share: the two passes over the grid points.
+//
+//   PASS 1 (vertices):  every grid point p, in id order, emits one vertex for
+//                       each of its slots (the lattice edges it owns) that the
+//                       surface cuts. Vertex ids therefore run by (p, slot).
+//   PASS 2 (triangles): every grid point p, in id order, emits the triangles
+//                       of what it owns: its cell (mc, mt5, mt6) or the faces
+//                       whose lowest corner it is (ccl).
+//
+// The GPU path runs the same passes with a prefix sum in between and lands
+// every vertex and triangle at the same index (src/gpu/extractor.cpp).
+#pragma once
+
+#include "lattice.hpp"
+
+#include <vkiso/tables.hpp>
+#include <vkiso/vkiso.hpp>
+
+#include <span>
+#include <vector>
+
+namespace vkiso::reference {
+
+class Walk {
+public:
+    // Without slots, a walk only answers questions about the grid.
+    explicit Walk(const Lattice& lattice, std::span<const tables::Slot> slots = {});
+
+    const Lattice& lattice() const { return lattice_; }
+    int nx() const { return n_[0]; }
+    int ny() const { return n_[1]; }
+    int nz() const { return n_[2]; }
+    bool has_cell(int i, int j, int k) const { return i < n_[0] - 1 && j < n_[1] - 1 && k < n_[2] - 1; }
+
+    // PASS 1: appends the vertices of grid point (i, j, k) to mesh.
+    void emit_vertices(int i, int j, int k, Mesh& mesh);
+
+    // The id of the vertex on slot ref.slot of grid point (i, j, k) + ref.owner.
+    std::uint32_t vertex(int i, int j, int k, const tables::EdgeRef& ref) const;
+
+    // Appends the triangles of tetrahedron `tet` placed at grid point (i, j, k):
+    // the 16-case table, at most two triangles.
+    void triangulate(int i, int j, int k, const tables::Tet& tet, std::vector<std::uint32_t>& out) const;
+
+private:
+    std::size_t point_id(int i, int j, int k) const { return std::size_t(i) + std::size_t(n_[0]) * (j + std::size_t(n_[1]) * k); }
+
+    const Lattice& lattice_;
+    std::span<const tables::Slot> slots_;
+    int n_[3];
+    std::vector<std::uint32_t> first_;  // per point: id of its first vertex
+    std::vector<std::uint32_t> cut_;    // per point: bit s set when slot s is cut
+    std::uint64_t emitted_ = 0;
+};
+
+// The tetrahedra grid point (i, j, k) owns, placed relative to it: its
+// cell's split (mt5, mt6) or the tetrahedra of the faces whose lowest corner
+// it is (ccl). Each lives in the file named after its method.
+using Tets = std::vector<const tables::Tet*>;
+void mt5_tets(const Walk& walk, int i, int j, int k, Tets& out);
+void mt6_tets(const Walk& walk, int i, int j, int k, Tets& out);
+void ccl_tets(const Walk& walk, int i, int j, int k, Tets& out);
+
+// PASS 2 for Marching Cubes, which cuts cells, not tetrahedra.
+void mc_triangles(const Walk& walk, int i, int j, int k, std::vector<std::uint32_t>& out);
+
+}  // namespace vkiso::reference

@@ -1,0 +1,26 @@
+#include "commands.hpp"
+
+#include <vkiso/vkiso.hpp>
+
+#include <cstdio>
+#include <exception>
+
+int main(int argc, char** argv) {
+    CLI::App app{"vkiso: iso-surface extraction with Vulkan compute, and how good the surfaces are"};
+    app.require_subcommand(1);
+    vkiso::cli::add_extract(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "vkiso: error: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vkiso: error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,175 @@
+#include "objects.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+
+namespace vkiso::objects {
+
+namespace {
+
+struct Definition {
+    const char* id;
+    std::map<std::string, double> defaults;
+};
+
+// The paper's parameters, except the torus: its printed c = 20, a = 42 makes
+// a self-intersecting torus far larger than the grid, so the default is the
+// ring torus c = 20, a = 8, which fits the 64^3 grid (README, "Where we
+// differ from the paper").
+const std::vector<Definition>& definitions() {
+    static const std::vector<Definition> defs = {
+        {"sphere", {{"r", 25.0}}},
+        {"noisedsph", {{"r", 25.0}, {"noise", 10.0}, {"seed", 1.0}}},
+        {"cube", {{"a", 42.0}, {"b", 42.0}, {"c", 42.0}}},
+        {"csph", {{"a", 42.0}, {"b", 42.0}, {"c", 42.0}, {"r", 25.0}}},
+        {"torus", {{"c", 20.0}, {"a", 8.0}}},
+        {"sombrero", {{"a", 12.0}, {"b", 0.25}, {"c", 3.0}}},
+    };
+    return defs;
+}
+
+// Signed Euclidean distance to an axis-aligned box of half-sizes h: exact at
+// faces, edges and corners.
+double box_distance(const glm::dvec3& p, const glm::dvec3& h) {
+    const glm::dvec3 q = glm::abs(p) - h;
+    const glm::dvec3 outside = glm::max(q, glm::dvec3(0.0));
+    return glm::length(outside) + std::min(std::max(q.x, std::max(q.y, q.z)), 0.0);
+}
+
+// splitmix64: a well-mixed 64-bit hash, so each sample's noise depends only on
+// (seed, index), never on the order samples are visited in.
+std::uint64_t splitmix64(std::uint64_t x) {
+    x += 0x9e3779b97f4a7c15ull;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+}
+
+double parse_number(std::string_view text, const std::string& what) {
+    double v = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v))
+        throw Error(what + ": '" + std::string(text) + "' is not a finite number");
+    return v;
+}
+
+}  // namespace
+
+const std::vector<std::string>& object_ids() {
+    static const std::vector<std::string> ids = [] {
+        std::vector<std::string> v;
+        for (const auto& d : definitions()) v.push_back(d.id);
+        return v;
+    }();
+    return ids;
+}
+
+double Object::field(const glm::dvec3& p) const {
+    if (id == "sphere" || id == "noisedsph") return glm::length(p) - param("r");
+    if (id == "cube") return box_distance(p, 0.5 * glm::dvec3(param("a"), param("b"), param("c")));
+    if (id == "csph")
+        return std::max(box_distance(p, 0.5 * glm::dvec3(param("a"), param("b"), param("c"))),
+                        param("r") - glm::length(p));
+    if (id == "torus") {
+        const double ring = param("c") - std::sqrt(p.x * p.x + p.y * p.y);
+        return std::sqrt(ring * ring + p.z * p.z) - param("a");
+    }
+    if (id == "sombrero") {
+        const double rr = p.x * p.x + p.z * p.z;
+        return p.y - param("a") * std::cos(param("b") * rr) / (param("c") + rr);
+    }
+    throw Error("unknown object '" + id + "'");
+}
+
+Object parse_object(std::string_view spec) {
+    const std::size_t colon = spec.find(':');
+    const std::string id(spec.substr(0, colon));
+    const auto def = std::find_if(definitions().begin(), definitions().end(),
+                                  [&](const Definition& d) { return id == d.id; });
+    if (def == definitions().end())
+        throw Error("unknown object '" + id + "'; expected sphere, noisedsph, cube, csph, torus or sombrero");
+    Object object{id, def->defaults};
+    bool abc_given = false, b_or_c_given = false;
+    if (colon != std::string_view::npos) {
+        std::string_view rest = spec.substr(colon + 1);
+        while (!rest.empty()) {
+            const std::size_t comma = rest.find(',');
+            const std::string_view item = rest.substr(0, comma);
+            rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
+            const std::size_t eq = item.find('=');
+            if (eq == std::string_view::npos)
+                throw Error("object '" + id + "': parameter '" + std::string(item) + "' is not key=value");
+            const std::string key(item.substr(0, eq));
+            if (!object.params.count(key)) {
+                std::string keys;
+                for (const auto& [k, unused] : def->defaults) keys += (keys.empty() ? "" : ", ") + k;
+                throw Error("object '" + id + "' has no parameter '" + key + "'; it takes " + keys);
+            }
+            object.params[key] = parse_number(item.substr(eq + 1), "object '" + id + "' parameter " + key);
+            if (key == "a") abc_given = true;
+            if (key == "b" || key == "c") b_or_c_given = true;
+        }
+    }
+    // `a` alone sets all three sides of a cube.
+    if ((id == "cube" || id == "csph") && abc_given && !b_or_c_given)
+        object.params["b"] = object.params["c"] = object.params["a"];
+    for (const auto& [key, value] : object.params)
+        if (key != "seed" && key != "noise" && !(value > 0.0) && !(id == "sombrero" && key == "a"))
+            throw Error("object '" + id + "' parameter " + key + " must be positive");
+    if (id == "noisedsph" && object.params["noise"] < 0.0)
+        throw Error("object 'noisedsph' parameter noise must not be negative");
+    return object;
+}
+
+Volume sample_object(const Object& object, std::array<std::size_t, 3> dims) {
+    Volume v;
+    v.nx = dims[0];
+    v.ny = dims[1];
+    v.nz = dims[2];
+    if (v.nx < 2 || v.ny < 2 || v.nz < 2) throw Error("grid: every axis needs at least 2 samples");
+    v.samples.resize(v.size());
+    const glm::dvec3 centre(0.5 * double(v.nx - 1), 0.5 * double(v.ny - 1), 0.5 * double(v.nz - 1));
+    const bool noised = object.id == "noisedsph";
+    const double amplitude = noised ? object.param("noise") / 100.0 * object.param("r") : 0.0;
+    const std::uint64_t seed = noised ? std::uint64_t(std::llround(object.param("seed"))) : 0;
+    for (std::size_t k = 0; k < v.nz; ++k)
+        for (std::size_t j = 0; j < v.ny; ++j)
+            for (std::size_t i = 0; i < v.nx; ++i) {
+                double f = object.field(glm::dvec3(double(i), double(j), double(k)) - centre);
+                if (noised) {
+                    // Uniform in [-amplitude, amplitude], from the top 53 bits.
+                    const std::uint64_t h = splitmix64(seed * 0x100000001b3ull ^ splitmix64(v.index(i, j, k)));
+                    f += amplitude * (2.0 * (double(h >> 11) * 0x1.0p-53) - 1.0);
+                }
+                v.samples[v.index(i, j, k)] = float(f);
+            }
+    return v;
+}
+
+std::array<std::size_t, 3> parse_grid(std::string_view text) {
+    std::array<std::size_t, 3> dims{};
+    std::vector<std::string_view> parts;
+    for (std::size_t start = 0;;) {
+        const std::size_t comma = text.find(',', start);
+        parts.push_back(text.substr(start, comma - start));
+        if (comma == std::string_view::npos) break;
+        start = comma + 1;
+    }
+    if (parts.size() != 1 && parts.size() != 3)
+        throw Error("grid '" + std::string(text) + "': expected N or NX,NY,NZ");
+    for (std::size_t a = 0; a < 3; ++a) {
+        const std::string_view p = parts[parts.size() == 1 ? 0 : a];
+        std::size_t n = 0;
+        const auto [end, ec] = std::from_chars(p.data(), p.data() + p.size(), n);
+        if (ec != std::errc() || end != p.data() + p.size())
+            throw Error("grid '" + std::string(text) + "': '" + std::string(p) + "' is not a whole number");
+        if (n < 2) throw Error("grid '" + std::string(text) + "': every axis needs at least 2 samples");
+        dims[a] = n;
+    }
+    return dims;
+}
+
+}  // namespace vkiso::objects

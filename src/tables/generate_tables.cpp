@@ -1,0 +1,579 @@
+// generate_tables — the one hand-checked source of vkiso's case tables.
+//
+// Everything the CPU reference and the shaders need to know about the four
+// methods is written here once, as data, and emitted at build time into
+//   <out>/vkiso/tables.hpp   (C++ constexpr arrays, read by reference/ and src/)
+//   <out>/vkiso/tables.glsl  (GLSL const arrays, included by shaders/)
+// Neither output is committed; both say "generated, do not edit".
+//
+// Conventions (SPEC §1, §2):
+// - Lattice points are written in doubled coordinates relative to twice the
+//   owning grid point p: a grid sample is (2i,2j,2k), a cell centre is odd in
+//   all three, a face centre (CCL on the grid's outer faces) is odd in two.
+// - A lattice edge has a canonical orientation a -> b where a has the smaller
+//   lattice id, i.e. the smaller (z, y, x) in lexicographic order, so both
+//   cells that share an edge interpolate it identically.
+// - Every lattice edge a method can cut is a "slot" owned by exactly one grid
+//   point; vertices are numbered by (owner point id, slot).
+// - Cube corner c has bits x = c&1, y = c>>1&1, z = c>>2&1. The case index has
+//   bit c set when corner c is inside (value >= iso), the paper's index bits.
+//
+// The Marching Cubes table is not typed: it is derived below from one rule for
+// ambiguous faces, so that neighbouring cells always agree (no holes).
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace {
+
+using P = std::array<int, 3>;  // doubled lattice coordinates
+
+[[noreturn]] void fail(const std::string& what) {
+    std::fprintf(stderr, "generate_tables: %s\n", what.c_str());
+    std::exit(1);
+}
+void check(bool ok, const std::string& what) {
+    if (!ok) fail(what);
+}
+
+P add(P a, P b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+P sub(P a, P b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+P scale(P a, int s) { return {a[0] * s, a[1] * s, a[2] * s}; }
+P axis(int a, int len = 1) {
+    P e{0, 0, 0};
+    e[a] = len;
+    return e;
+}
+bool lattice_less(P a, P b) { return std::tie(a[2], a[1], a[0]) < std::tie(b[2], b[1], b[0]); }
+long det3(P u, P v, P w) {
+    return long(u[0]) * (v[1] * w[2] - v[2] * w[1]) - long(u[1]) * (v[0] * w[2] - v[2] * w[0]) +
+           long(u[2]) * (v[0] * w[1] - v[1] * w[0]);
+}
+
+P corner(int c) { return {2 * (c & 1), 2 * (c >> 1 & 1), 2 * (c >> 2 & 1)}; }
+
+// ---------------------------------------------------------------------------
+// Slots: the lattice edges each method can cut, per owning grid point.
+
+struct Slot {
+    P a, b;          // a has the smaller lattice id
+    bool even_only;  // exists only at grid points with i+j+k even (MT5's diagonals)
+};
+
+Slot slot(P a, P b, bool even_only = false) {
+    if (lattice_less(b, a)) std::swap(a, b);
+    return {a, b, even_only};
+}
+
+std::vector<Slot> grid_edge_slots() {
+    return {slot({0, 0, 0}, {2, 0, 0}), slot({0, 0, 0}, {0, 2, 0}), slot({0, 0, 0}, {0, 0, 2})};
+}
+
+std::vector<Slot> mc_slots() { return grid_edge_slots(); }
+
+// MT5: the face diagonals that join grid points of even parity (the central
+// tetrahedron's edges in every cell, whichever its parity), owned by their
+// smaller endpoint, which is then even too.
+std::vector<Slot> mt5_slots() {
+    auto s = grid_edge_slots();
+    for (P d : {P{2, 2, 0}, P{-2, 2, 0}, P{2, 0, 2}, P{-2, 0, 2}, P{0, 2, 2}, P{0, -2, 2}})
+        s.push_back(slot({0, 0, 0}, d, true));
+    return s;
+}
+
+// MT6: the face diagonals parallel to (1,1,0), (1,0,1), (0,1,1) and the body
+// diagonal (1,1,1), the same in every cell.
+std::vector<Slot> mt6_slots() {
+    auto s = grid_edge_slots();
+    for (P d : {P{2, 2, 0}, P{2, 0, 2}, P{0, 2, 2}, P{2, 2, 2}}) s.push_back(slot({0, 0, 0}, d));
+    return s;
+}
+
+// CCL: grid edges; the cell centre to its 8 corners; the centre to the next
+// centre in +x, +y, +z; and on the grid's outer faces, the face centre to the
+// face's 4 corners and to the one cell centre beside it (either side; only
+// one exists at a time). 3 + 8 + 3 + 3*6 = 32 slots, one 32-bit mask.
+std::vector<Slot> ccl_slots() {
+    auto s = grid_edge_slots();
+    const P centre{1, 1, 1};
+    for (int c = 0; c < 8; ++c) s.push_back(slot(centre, corner(c)));
+    for (int a = 0; a < 3; ++a) s.push_back(slot(centre, add(centre, axis(a, 2))));
+    for (int a = 0; a < 3; ++a) {
+        const int u = (a + 1) % 3, v = (a + 2) % 3;
+        const P face = add(axis(u), axis(v));
+        for (P c : {P{0, 0, 0}, axis(u, 2), add(axis(u, 2), axis(v, 2)), axis(v, 2)})
+            s.push_back(slot(face, c));
+        s.push_back(slot(face, add(face, axis(a))));
+        s.push_back(slot(face, sub(face, axis(a))));
+    }
+    return s;
+}
+
+// ---------------------------------------------------------------------------
+// Tetrahedra. Each is stored positively oriented (det(v1-v0, v2-v0, v3-v0) > 0)
+// so that one 16-case table orients every triangle toward increasing values.
+
+constexpr int kTetEdge[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+
+struct EdgeRef {
+    P owner;  // grid offset of the owning point, each in -1..1
+    int slot;
+};
+
+struct Tet {
+    std::array<P, 4> v;
+    std::array<EdgeRef, 6> edge;
+};
+
+Tet oriented(std::array<P, 4> v) {
+    const long d = det3(sub(v[1], v[0]), sub(v[2], v[0]), sub(v[3], v[0]));
+    check(d != 0, "degenerate tetrahedron");
+    if (d < 0) std::swap(v[2], v[3]);
+    return {v, {}};
+}
+
+// Finds the one (owner, slot) of `slots` that holds lattice edge (a, b), where
+// the owner's parity is `parity` plus the offset's (for MT5's even_only slots).
+EdgeRef find_edge(const std::vector<Slot>& slots, P a, P b, int parity) {
+    if (lattice_less(b, a)) std::swap(a, b);
+    std::vector<EdgeRef> found;
+    for (int oz = -1; oz <= 1; ++oz)
+        for (int oy = -1; oy <= 1; ++oy)
+            for (int ox = -1; ox <= 1; ++ox) {
+                const P o{ox, oy, oz};
+                const bool even = ((parity + ox + oy + oz) & 1) == 0;
+                for (int s = 0; s < int(slots.size()); ++s) {
+                    if (slots[s].even_only && !even) continue;
+                    if (add(scale(o, 2), slots[s].a) == a && add(scale(o, 2), slots[s].b) == b)
+                        found.push_back({o, s});
+                }
+            }
+    check(found.size() == 1, "a tetrahedron edge is not owned by exactly one slot");
+    return found[0];
+}
+
+void link_edges(std::vector<Tet>& tets, const std::vector<Slot>& slots, int parity) {
+    for (Tet& t : tets)
+        for (int e = 0; e < 6; ++e) t.edge[e] = find_edge(slots, t.v[kTetEdge[e][0]], t.v[kTetEdge[e][1]], parity);
+}
+
+// MT5: a central tetrahedron on the four corners of the cell's parity and one
+// tetrahedron cut off at each of the other four corners. Group 0 is for cells
+// with i+j+k even, group 1 for odd ones, so that in both the central
+// tetrahedron sits on globally even grid points and face diagonals match.
+std::vector<Tet> mt5_tets(const std::vector<Slot>& slots) {
+    std::vector<Tet> all;
+    for (int parity = 0; parity < 2; ++parity) {
+        std::vector<Tet> group;
+        std::vector<P> central;
+        for (int c = 0; c < 8; ++c)
+            if ((__builtin_popcount(c) & 1) == parity) central.push_back(corner(c));
+        group.push_back(oriented({central[0], central[1], central[2], central[3]}));
+        for (int c = 0; c < 8; ++c)
+            if ((__builtin_popcount(c) & 1) != parity)
+                group.push_back(oriented({corner(c), corner(c ^ 1), corner(c ^ 2), corner(c ^ 4)}));
+        link_edges(group, slots, parity);
+        all.insert(all.end(), group.begin(), group.end());
+    }
+    return all;
+}
+
+// MT6: six tetrahedra around the body diagonal from corner 0 to corner 7, one
+// per order in which the path 0 -> 7 takes the three axes.
+std::vector<Tet> mt6_tets(const std::vector<Slot>& slots) {
+    std::vector<Tet> tets;
+    std::array<int, 3> order{0, 1, 2};
+    do {
+        const int e1 = 1 << order[0], e2 = 1 << order[1];
+        tets.push_back(oriented({corner(0), corner(e1), corner(e1 | e2), corner(7)}));
+    } while (std::next_permutation(order.begin(), order.end()));
+    link_edges(tets, slots, 0);
+    return tets;
+}
+
+// CCL: the face of grid point p normal to axis a (spanning +u and +v) lies
+// between the centre below it (cell p - e_a) and the centre above it (cell p).
+// Each of the face's 4 edges with the two centres makes a tetrahedron. On the
+// grid's outer faces the missing centre is replaced by the face centre, so the
+// tetrahedra still fill the whole grid box. Variants: 0 interior, 1 low
+// boundary (no centre below), 2 high boundary (no centre above).
+std::vector<Tet> ccl_tets(const std::vector<Slot>& slots) {
+    std::vector<Tet> tets;
+    for (int a = 0; a < 3; ++a) {
+        const int u = (a + 1) % 3, v = (a + 2) % 3;
+        const P face = add(axis(u), axis(v));
+        const P below = sub(face, axis(a)), above = add(face, axis(a));
+        const P ring[4] = {{0, 0, 0}, axis(u, 2), add(axis(u, 2), axis(v, 2)), axis(v, 2)};
+        for (int variant = 0; variant < 3; ++variant) {
+            const P lo = variant == 1 ? face : below;
+            const P hi = variant == 2 ? face : above;
+            for (int e = 0; e < 4; ++e) tets.push_back(oriented({lo, hi, ring[e], ring[(e + 1) % 4]}));
+        }
+    }
+    link_edges(tets, slots, 0);
+    return tets;
+}
+
+// The 16 tetrahedron cases: up to two triangles, as lists of tetrahedron
+// edges, wound so the normal points toward the inside (bit 1) vertices.
+struct TetCase {
+    int count = 0;
+    std::array<int, 6> edge{};
+};
+
+using V = std::array<double, 3>;
+V vsub(V a, V b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+V cross(V a, V b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
+double dot(V a, V b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+std::array<TetCase, 16> tet_cases() {
+    const V ref[4] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};  // positively oriented
+    auto mid = [&](int e) {
+        const V& p = ref[kTetEdge[e][0]];
+        const V& q = ref[kTetEdge[e][1]];
+        return V{(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2};
+    };
+    auto edge_of = [](int i, int j) {
+        for (int e = 0; e < 6; ++e)
+            if ((kTetEdge[e][0] == i && kTetEdge[e][1] == j) || (kTetEdge[e][0] == j && kTetEdge[e][1] == i))
+                return e;
+        fail("no such tetrahedron edge");
+    };
+    std::array<TetCase, 16> cases{};
+    for (int c = 0; c < 16; ++c) {
+        std::vector<int> in, out;
+        for (int i = 0; i < 4; ++i) (c >> i & 1 ? in : out).push_back(i);
+        V toward_in{0, 0, 0};  // from the outside vertices' mean to the inside ones'
+        for (int i : in)
+            for (int k = 0; k < 3; ++k) toward_in[k] += ref[i][k] / double(in.size());
+        for (int i : out)
+            for (int k = 0; k < 3; ++k) toward_in[k] -= ref[i][k] / double(out.size());
+        std::vector<std::array<int, 3>> tris;
+        if (in.size() == 1 || out.size() == 1) {
+            const auto& lone = in.size() == 1 ? in : out;
+            const auto& rest = in.size() == 1 ? out : in;
+            tris.push_back({edge_of(lone[0], rest[0]), edge_of(lone[0], rest[1]), edge_of(lone[0], rest[2])});
+        } else if (in.size() == 2) {
+            const int q[4] = {edge_of(in[0], out[0]), edge_of(in[0], out[1]), edge_of(in[1], out[1]),
+                              edge_of(in[1], out[0])};
+            tris.push_back({q[0], q[1], q[2]});
+            tris.push_back({q[0], q[2], q[3]});
+        }
+        for (auto& t : tris) {
+            const V n = cross(vsub(mid(t[1]), mid(t[0])), vsub(mid(t[2]), mid(t[0])));
+            check(dot(n, toward_in) != 0, "flat tetrahedron triangle");
+            if (dot(n, toward_in) < 0) std::swap(t[1], t[2]);
+        }
+        cases[c].count = int(tris.size());
+        for (size_t t = 0; t < tris.size(); ++t)
+            for (int k = 0; k < 3; ++k) cases[c].edge[t * 3 + k] = tris[t][k];
+    }
+    return cases;
+}
+
+// ---------------------------------------------------------------------------
+// Marching Cubes, derived. On each cube face the cut edges are joined in
+// pairs by segments; on an ambiguous face (diagonal corners alike, 4 cut
+// edges) the inside (bit 1) corners are kept apart. The rule depends only on
+// the face's four corners, so the two cells sharing a face draw the same
+// segments and the surface has no holes. The segments of a case close into
+// loops; each loop is fanned into triangles.
+
+constexpr int kCubeEdge[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7},   // along x
+                                  {0, 2}, {1, 3}, {4, 6}, {5, 7},   // along y
+                                  {0, 4}, {1, 5}, {2, 6}, {3, 7}};  // along z
+
+int cube_edge(int c0, int c1) {
+    for (int e = 0; e < 12; ++e)
+        if ((kCubeEdge[e][0] == c0 && kCubeEdge[e][1] == c1) || (kCubeEdge[e][0] == c1 && kCubeEdge[e][1] == c0))
+            return e;
+    fail("no such cube edge");
+}
+
+// The six faces as corner cycles, counter-clockwise seen from outside.
+std::vector<std::array<int, 4>> cube_faces() {
+    std::vector<std::array<int, 4>> faces;
+    for (int a = 0; a < 3; ++a)
+        for (int side = 0; side < 2; ++side) {
+            const int u = (a + 1) % 3, v = (a + 2) % 3;
+            const int base = side << a;
+            std::array<int, 4> f{base, base | 1 << u, base | 1 << u | 1 << v, base | 1 << v};
+            const P e1 = sub(corner(f[1]), corner(f[0])), e2 = sub(corner(f[3]), corner(f[0]));
+            const P outward = axis(a, side ? 1 : -1);
+            if (det3(e1, e2, outward) < 0) std::swap(f[1], f[3]);
+            faces.push_back(f);
+        }
+    return faces;
+}
+
+// Two cut edges lie on a common cube face.
+bool cofacial(int e0, int e1) {
+    const int bits = 1 << kCubeEdge[e0][0] | 1 << kCubeEdge[e0][1] | 1 << kCubeEdge[e1][0] | 1 << kCubeEdge[e1][1];
+    for (int a = 0; a < 3; ++a)
+        for (int side = 0; side < 2; ++side) {
+            bool all = true;
+            for (int c = 0; c < 8; ++c)
+                if (bits >> c & 1) all &= (c >> a & 1) == side;
+            if (all) return true;
+        }
+    return false;
+}
+
+// Triangulates a loop as a fan from the first apex whose diagonals all run
+// through the cell's interior. A diagonal between two vertices on one cube
+// face would lie in that face, where the neighbouring cell may draw it too,
+// and the mesh would stop being a closed manifold.
+std::vector<int> triangulate_loop(const std::vector<int>& loop) {
+    const size_t n = loop.size();
+    for (size_t apex = 0; apex < n; ++apex) {
+        bool interior = true;
+        for (size_t k = 2; k + 1 < n; ++k) interior &= !cofacial(loop[apex], loop[(apex + k) % n]);
+        if (!interior) continue;
+        std::vector<int> tri;
+        for (size_t k = 1; k + 1 < n; ++k)
+            for (size_t q : {apex, apex + k, apex + k + 1}) tri.push_back(loop[q % n]);
+        return tri;
+    }
+    fail("no fan of a loop keeps its diagonals off the cube faces");
+}
+
+struct McCase {
+    int count = 0;
+    std::array<int, 15> edge{};
+};
+
+std::array<McCase, 256> mc_cases() {
+    const auto faces = cube_faces();
+    std::array<McCase, 256> cases{};
+    for (int c = 0; c < 256; ++c) {
+        auto in = [&](int k) { return (c >> k & 1) != 0; };
+        // next[e] = the cut edge that follows cut edge e along its loop.
+        std::map<int, int> next;
+        for (const auto& f : faces) {
+            // Walking the face counter-clockwise, a run of inside corners
+            // starts at an entering edge (outside -> inside) and ends at a
+            // leaving one; each run gets one segment from its entering edge to
+            // its leaving edge, so inside corners stay apart on ambiguous faces.
+            for (int k = 0; k < 4; ++k) {
+                const int q0 = f[k], q1 = f[(k + 1) % 4];
+                if (in(q0) || !in(q1)) continue;
+                int m = (k + 1) % 4;
+                while (in(f[(m + 1) % 4])) m = (m + 1) % 4;
+                const int from = cube_edge(q0, q1), to = cube_edge(f[m], f[(m + 1) % 4]);
+                check(!next.count(from), "cut edge leaves twice");
+                next[from] = to;
+            }
+        }
+        // Chain the segments into loops and fan each loop.
+        std::map<int, bool> used;
+        std::vector<int> tri;
+        for (const auto& [start, unused] : next) {
+            (void)unused;
+            if (used[start]) continue;
+            std::vector<int> loop;
+            for (int e = start; !used[e]; e = next.at(e)) {
+                used[e] = true;
+                loop.push_back(e);
+            }
+            check(loop.size() >= 3, "loop of fewer than 3 edges");
+            // Orientation: the loop's area vector must point from the outside
+            // corners of its edges toward the inside ones.
+            V newell{0, 0, 0}, toward_in{0, 0, 0};
+            auto mid = [&](int e) {
+                const P a = corner(kCubeEdge[e][0]), b = corner(kCubeEdge[e][1]);
+                return V{(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, (a[2] + b[2]) / 2.0};
+            };
+            for (size_t k = 0; k < loop.size(); ++k) {
+                const V n = cross(mid(loop[k]), mid(loop[(k + 1) % loop.size()]));
+                for (int d = 0; d < 3; ++d) newell[d] += n[d];
+                const int c0 = kCubeEdge[loop[k]][0], c1 = kCubeEdge[loop[k]][1];
+                const P step = in(c1) ? sub(corner(c1), corner(c0)) : sub(corner(c0), corner(c1));
+                for (int d = 0; d < 3; ++d) toward_in[d] += step[d];
+            }
+            // Segments run clockwise around inside corners as seen from outside
+            // the cell, so every loop comes out wound away from the inside: one
+            // reversal for all of them, and a check that none is the other way.
+            check(dot(newell, toward_in) < 0, "loop winding is not uniform (case " + std::to_string(c) + ")");
+            std::reverse(loop.begin(), loop.end());
+            const auto fan = triangulate_loop(loop);
+            tri.insert(tri.end(), fan.begin(), fan.end());
+        }
+        check(tri.size() <= 15, "more than 5 triangles in case " + std::to_string(c));
+        cases[c].count = int(tri.size() / 3);
+        std::copy(tri.begin(), tri.end(), cases[c].edge.begin());
+    }
+    return cases;
+}
+
+std::array<EdgeRef, 12> mc_cube_edges(const std::vector<Slot>& slots) {
+    std::array<EdgeRef, 12> refs{};
+    for (int e = 0; e < 12; ++e) refs[e] = find_edge(slots, corner(kCubeEdge[e][0]), corner(kCubeEdge[e][1]), 0);
+    return refs;
+}
+
+// ---------------------------------------------------------------------------
+// Emission.
+
+const char* kBanner = "generated by src/tables/generate_tables.cpp at build time: do not edit";
+
+template <class F>
+std::string join(int n, F item, const char* sep = ", ") {
+    std::string s;
+    for (int i = 0; i < n; ++i) {
+        if (i) s += sep;
+        s += item(i);
+    }
+    return s;
+}
+std::string off(P p) { return "{" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " + std::to_string(p[2]) + "}"; }
+std::string num(int v) { return std::to_string(v); }
+
+struct Scheme {
+    const char* name;  // C++ / GLSL identifier stem
+    std::vector<Slot> slots;
+    std::vector<Tet> tets;
+};
+
+std::string cpp_slots(const Scheme& s) {
+    return "inline constexpr std::array<Slot, " + num(int(s.slots.size())) + "> k" + s.name + "Slots = {{\n" +
+           join(int(s.slots.size()),
+                [&](int i) {
+                    return "    {" + off(s.slots[i].a) + ", " + off(s.slots[i].b) + ", " +
+                           (s.slots[i].even_only ? "true" : "false") + "}";
+                },
+                ",\n") +
+           "\n}};\n";
+}
+
+std::string cpp_ref(const EdgeRef& r) { return "{" + off(r.owner) + ", " + num(r.slot) + "}"; }
+
+std::string cpp_tets(const Scheme& s) {
+    if (s.tets.empty()) return "";
+    return "inline constexpr std::array<Tet, " + num(int(s.tets.size())) + "> k" + s.name + "Tets = {{\n" +
+           join(int(s.tets.size()),
+                [&](int i) {
+                    const Tet& t = s.tets[i];
+                    return "    {{{" + join(4, [&](int k) { return off(t.v[k]); }) + "}}, {{" +
+                           join(6, [&](int k) { return cpp_ref(t.edge[k]); }) + "}}}";
+                },
+                ",\n") +
+           "\n}};\n";
+}
+
+// GLSL gets flat int arrays: slots as 6 ints (a, b) plus a flag, tetrahedra as
+// 12 ints of vertex offsets and 6 packed edge references.
+int pack_ref(const EdgeRef& r) {
+    return (r.owner[0] + 1) | (r.owner[1] + 1) << 2 | (r.owner[2] + 1) << 4 | r.slot << 6;
+}
+
+std::string glsl_scheme(const Scheme& s) {
+    std::string g;
+    const std::string n = s.name;
+    g += "const int k" + n + "SlotCount = " + num(int(s.slots.size())) + ";\n";
+    g += "const ivec3 k" + n + "SlotA[" + num(int(s.slots.size())) + "] = ivec3[](" +
+         join(int(s.slots.size()), [&](int i) { return "ivec3" + off(s.slots[i].a); }) + ");\n";
+    g += "const ivec3 k" + n + "SlotB[" + num(int(s.slots.size())) + "] = ivec3[](" +
+         join(int(s.slots.size()), [&](int i) { return "ivec3" + off(s.slots[i].b); }) + ");\n";
+    g += "const bool k" + n + "SlotEvenOnly[" + num(int(s.slots.size())) + "] = bool[](" +
+         join(int(s.slots.size()), [&](int i) { return std::string(s.slots[i].even_only ? "true" : "false"); }) +
+         ");\n";
+    if (!s.tets.empty()) {
+        const int nt = int(s.tets.size());
+        g += "const int k" + n + "TetCount = " + num(nt) + ";\n";
+        g += "const ivec3 k" + n + "TetVertex[" + num(nt * 4) + "] = ivec3[](" +
+             join(nt * 4, [&](int i) { return "ivec3" + off(s.tets[i / 4].v[i % 4]); }) + ");\n";
+        g += "const int k" + n + "TetEdge[" + num(nt * 6) + "] = int[](" +
+             join(nt * 6, [&](int i) { return num(pack_ref(s.tets[i / 6].edge[i % 6])); }) + ");\n";
+    }
+    for (auto& c : g)
+        if (c == '{') c = '(';
+        else if (c == '}') c = ')';
+    return g;
+}
+
+void write_file(const std::string& path, const std::string& text) {
+    // Write beside and rename, so an interrupted build leaves no half file.
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream f(tmp, std::ios::binary);
+        f << text;
+        if (!f) fail("cannot write " + tmp);
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename " + tmp);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc != 3) fail("usage: generate_tables OUT.hpp OUT.glsl");
+
+    Scheme mc{"Mc", mc_slots(), {}};
+    Scheme mt5{"Mt5", mt5_slots(), {}};
+    mt5.tets = mt5_tets(mt5.slots);
+    Scheme mt6{"Mt6", mt6_slots(), {}};
+    mt6.tets = mt6_tets(mt6.slots);
+    Scheme ccl{"Ccl", ccl_slots(), {}};
+    ccl.tets = ccl_tets(ccl.slots);
+    check(ccl.slots.size() <= 32, "CCL needs more than 32 slots");
+    const auto tet = tet_cases();
+    const auto mcc = mc_cases();
+    const auto mce = mc_cube_edges(mc.slots);
+
+    std::ostringstream h;
+    h << "// " << kBanner << "\n#pragma once\n#include <array>\n#include <cstdint>\n\n"
+      << "namespace vkiso::tables {\n\n"
+      << "struct Offset { int x, y, z; };\n"
+      << "// A lattice edge a -> b in doubled coordinates relative to 2p; a has the smaller lattice id.\n"
+      << "struct Slot { Offset a, b; bool even_only; };\n"
+      << "// The vertex of a lattice edge: slot `slot` of grid point p + owner.\n"
+      << "struct EdgeRef { Offset owner; int slot; };\n"
+      << "// A positively oriented tetrahedron: vertices in doubled coordinates relative to 2p.\n"
+      << "struct Tet { std::array<Offset, 4> v; std::array<EdgeRef, 6> edge; };\n\n";
+    for (const Scheme* s : {&mc, &mt5, &mt6, &ccl}) h << cpp_slots(*s) << cpp_tets(*s) << "\n";
+    h << "inline constexpr int kMaxSlots = 32;\n"
+      << "inline constexpr int kMt5TetsPerCell = 5;   // kMt5Tets: [cell parity][5]\n"
+      << "inline constexpr int kCclTetsPerFace = 4;   // kCclTets: [axis][variant: interior, low, high][4]\n\n";
+    h << "inline constexpr std::array<std::array<int, 2>, 6> kTetEdgeVertices = {{"
+      << join(6, [](int e) { return "{" + num(kTetEdge[e][0]) + ", " + num(kTetEdge[e][1]) + "}"; }) << "}};\n";
+    h << "inline constexpr std::array<int, 16> kTetTriangleCount = {"
+      << join(16, [&](int c) { return num(tet[c].count); }) << "};\n";
+    h << "inline constexpr std::array<std::array<int, 6>, 16> kTetTriangleEdges = {{\n"
+      << join(16, [&](int c) { return "    {" + join(6, [&](int k) { return num(tet[c].edge[k]); }) + "}"; }, ",\n")
+      << "\n}};\n\n";
+    h << "inline constexpr std::array<std::array<int, 2>, 12> kCubeEdgeCorners = {{"
+      << join(12, [](int e) { return "{" + num(kCubeEdge[e][0]) + ", " + num(kCubeEdge[e][1]) + "}"; }) << "}};\n";
+    h << "inline constexpr std::array<EdgeRef, 12> kMcCubeEdges = {{"
+      << join(12, [&](int e) { return cpp_ref(mce[e]); }) << "}};\n";
+    h << "inline constexpr std::array<int, 256> kMcTriangleCount = {"
+      << join(256, [&](int c) { return num(mcc[c].count); }) << "};\n";
+    h << "inline constexpr std::array<std::array<int, 15>, 256> kMcTriangleEdges = {{\n"
+      << join(256, [&](int c) { return "    {" + join(15, [&](int k) { return num(mcc[c].edge[k]); }) + "}"; }, ",\n")
+      << "\n}};\n\n}  // namespace vkiso::tables\n";
+
+    std::ostringstream g;
+    g << "// " << kBanner << "\n#ifndef VKISO_TABLES_GLSL\n#define VKISO_TABLES_GLSL\n\n";
+    for (const Scheme* s : {&mc, &mt5, &mt6, &ccl}) g << glsl_scheme(*s) << "\n";
+    g << "const int kTetEdgeVertices[12] = int[](" << join(12, [](int i) { return num(kTetEdge[i / 2][i % 2]); })
+      << ");\n";
+    g << "const int kTetTriangleCount[16] = int[](" << join(16, [&](int c) { return num(tet[c].count); }) << ");\n";
+    g << "const int kTetTriangleEdges[96] = int[](" << join(96, [&](int i) { return num(tet[i / 6].edge[i % 6]); })
+      << ");\n";
+    g << "const int kCubeEdgeCorners[24] = int[](" << join(24, [](int i) { return num(kCubeEdge[i / 2][i % 2]); })
+      << ");\n";
+    g << "const int kMcCubeEdge[12] = int[](" << join(12, [&](int e) { return num(pack_ref(mce[e])); }) << ");\n";
+    g << "const int kMcTriangleCount[256] = int[](" << join(256, [&](int c) { return num(mcc[c].count); }) << ");\n";
+    g << "const int kMcTriangleEdges[3840] = int[](" << join(3840, [&](int i) { return num(mcc[i / 15].edge[i % 15]); })
+      << ");\n\n#endif\n";
+
+    write_file(argv[1], h.str());
+    write_file(argv[2], g.str());
+    return 0;
+}

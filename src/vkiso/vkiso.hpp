@@ -1,0 +1,90 @@
+// vkiso — iso-surface extraction on regular grids (SPEC.md is the contract).
+//
+// The data's way: file or object -> Volume (float samples, checked once) ->
+// extract -> Mesh (welded, indexed) -> writer, measure or renderer.
+//
+// Errors: every function here reports failure by throwing vkiso::Error with a
+// one-line message that names the input and what is wrong.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace vkiso {
+
+struct Error : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// A regular grid of float samples, x fastest in memory. A sample's world
+// position is origin + spacing * (i, j, k).
+struct Volume {
+    std::size_t nx = 0, ny = 0, nz = 0;
+    glm::vec3 spacing{1.0f};
+    glm::vec3 origin{0.0f};
+    std::vector<float> samples;  // nx * ny * nz
+
+    std::size_t index(std::size_t i, std::size_t j, std::size_t k) const { return i + nx * (j + ny * k); }
+    float at(std::size_t i, std::size_t j, std::size_t k) const { return samples[index(i, j, k)]; }
+    std::size_t size() const { return nx * ny * nz; }
+
+    // Throws unless every axis has at least 2 samples, the sample count
+    // matches, the spacing is finite and positive, and every sample is finite
+    // (naming the first bad index).
+    void validate(std::string_view name = "volume") const;
+};
+
+// The four methods of the paper (SPEC §2).
+enum class Method { mc, mt5, mt6, ccl };
+inline constexpr Method kAllMethods[] = {Method::mc, Method::mt5, Method::mt6, Method::ccl};
+
+std::string_view method_name(Method m);
+// Throws Error for anything but "mc", "mt5", "mt6", "ccl".
+Method parse_method(std::string_view name);
+
+// A welded, indexed triangle mesh: one vertex per cut lattice edge, three
+// 32-bit indices per triangle, wound so the geometric normal points toward
+// increasing values.
+struct Mesh {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;  // unit length, or zero where the gradient vanishes
+    std::vector<std::uint32_t> indices;
+
+    std::size_t vertex_count() const { return positions.size(); }
+    std::size_t triangle_count() const { return indices.size() / 3; }
+    bool operator==(const Mesh&) const = default;
+};
+
+// Merges the vertices that coincide and removes the triangles that collapse
+// (SPEC §1, --drop-degenerate). Vertex order is kept (first occurrence).
+Mesh drop_degenerate(const Mesh& mesh);
+
+}  // namespace vkiso
+
+namespace vkiso {
+
+// How to extract. `device` is "cpu" (the reference) for now.
+struct ExtractOptions {
+    Method method = Method::mc;
+    float iso = 0.0f;
+    std::string device = "cpu";
+    bool drop_degenerate = false;  // merge coinciding vertices, drop collapsed triangles
+};
+
+// What an extraction did besides its mesh.
+struct ExtractInfo {
+    std::string device;  // the device that ran it, e.g. "cpu"
+    double seconds = 0;  // wall time of the extraction itself
+};
+
+// Extracts the iso-surface of `volume` (validated first). Throws vkiso::Error
+// for a bad volume, a non-finite iso or an unknown device.
+Mesh extract(const Volume& volume, const ExtractOptions& options, ExtractInfo* info = nullptr);
+
+}  // namespace vkiso

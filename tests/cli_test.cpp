@@ -1,0 +1,98 @@
+// vkiso's command line: figures on success, one clear line on failure, and
+// never a partial output file.
+#include "cli_runner.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+namespace vkiso {
+namespace {
+
+using test::run_cli;
+
+TEST(Extract, WritesAPlyAndPrintsItsFiguresAsJson) {
+    const auto dir = test::scratch_dir("extract");
+    const auto out = dir / "sphere.ply";
+    const auto r = run_cli("extract --object sphere --method mt5 --device cpu --json -o " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    for (const char* key : {"triangles", "vertices", "area", "seconds", "device"}) EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j["device"], "cpu");
+    EXPECT_GT(j["triangles"].get<long>(), 1000);
+    ASSERT_TRUE(std::filesystem::exists(out));
+    std::ifstream f(out, std::ios::binary);
+    std::string header;
+    std::getline(f, header);
+    EXPECT_EQ(header, "ply");
+    const auto size = std::filesystem::file_size(out);
+    // header + 24 bytes per vertex + 13 per face
+    EXPECT_GT(size, 24u * j["vertices"].get<std::size_t>() + 13u * j["triangles"].get<std::size_t>());
+    EXPECT_LT(size, 24u * j["vertices"].get<std::size_t>() + 13u * j["triangles"].get<std::size_t>() + 400);
+}
+
+TEST(Extract, TwoRunsWriteTheSameBytes) {
+    const auto dir = test::scratch_dir("determinism");
+    for (const char* m : {"mc", "ccl"}) {
+        const std::string args = std::string("extract --object noisedsph --grid 40 --method ") + m + " -o ";
+        ASSERT_EQ(run_cli(args + (dir / "a.ply").string()).exit_code, 0);
+        ASSERT_EQ(run_cli(args + (dir / "b.ply").string()).exit_code, 0);
+        std::ifstream a(dir / "a.ply", std::ios::binary), b(dir / "b.ply", std::ios::binary);
+        const std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
+        EXPECT_EQ(sa, sb) << m;
+        EXPECT_GT(sa.size(), 1000u);
+    }
+}
+
+TEST(Extract, ObjectParametersAreHonoured) {
+    const auto small = nlohmann::json::parse(run_cli("extract --object sphere:r=10 --json").out);
+    const auto big = nlohmann::json::parse(run_cli("extract --object sphere:r=20 --json").out);
+    EXPECT_NEAR(big["area"].get<double>() / small["area"].get<double>(), 4.0, 0.05);
+}
+
+struct BadInput {
+    const char* args;
+    const char* says;  // a word the error must contain
+};
+
+class ExtractRefuses : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(ExtractRefuses, WithOneLineAndNoOutputFile) {
+    const auto dir = test::scratch_dir("bad");
+    const auto out = dir / "out.ply";
+    const auto r = run_cli(std::string(GetParam().args) + " -o " + out.string());
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_TRUE(test::one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find(GetParam().says), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+    EXPECT_TRUE(std::filesystem::is_empty(dir)) << "left a temporary file behind";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ExtractRefuses,
+    ::testing::Values(BadInput{"extract --object sphere --grid 1,64,64", "at least 2"},
+                      BadInput{"extract --object teapot", "teapot"},
+                      BadInput{"extract --object sphere --method mt7", "mt7"},
+                      BadInput{"extract --object torus:q=3", "q"},
+                      BadInput{"extract --object sphere:r=abc", "abc"},
+                      BadInput{"extract --object sphere --device quantum", "quantum"},
+                      BadInput{"extract --object sphere --grid 64,x,64", "x"}));
+
+TEST(Extract, RefusesAnUnwritableOutputPath) {
+    const auto r = run_cli("extract --object sphere --grid 16 -o /nonexistent-dir/out.ply");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_TRUE(test::one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find("/nonexistent-dir/out.ply"), std::string::npos) << r.err;
+}
+
+TEST(Extract, RefusesAnUnknownMeshFormat) {
+    const auto dir = test::scratch_dir("format");
+    const auto r = run_cli("extract --object sphere --grid 16 -o " + (dir / "x.xyz").string());
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_TRUE(test::one_line(r.err)) << r.err;
+    EXPECT_TRUE(std::filesystem::is_empty(dir));
+}
+
+}  // namespace
+}  // namespace vkiso

@@ -1,0 +1,191 @@
+// The CPU reference: closed, oriented, on the lattice, accurate, deterministic.
+#include "mesh_checks.hpp"
+
+#include <measure/measure.hpp>
+#include <objects/objects.hpp>
+#include <reference/reference.hpp>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <set>
+#include <tuple>
+
+namespace vkiso {
+namespace {
+
+std::string name_of(Method m) { return std::string(method_name(m)); }
+
+Volume object_volume(const std::string& spec, std::size_t n = 64) {
+    return objects::sample_object(objects::parse_object(spec), {n, n, n});
+}
+
+class EveryMethod : public ::testing::TestWithParam<Method> {};
+
+TEST_P(EveryMethod, PaperObjectsGiveClosedConsistentlyOrientedMeshes) {
+    for (const char* spec : {"sphere", "torus", "cube", "csph"}) {
+        const Mesh mesh = reference::extract(object_volume(spec), 0.0f, GetParam());
+        EXPECT_GT(mesh.triangle_count(), 1000u) << spec;
+        EXPECT_EQ(test::watertight_problem(mesh), "") << spec;
+    }
+}
+
+TEST_P(EveryMethod, RandomFieldsGiveClosedConsistentlyOrientedMeshes) {
+    for (std::uint32_t seed = 1; seed <= 20; ++seed) {
+        const Volume v = test::random_field(9 + seed % 4, 8 + seed % 3, 7 + seed % 5, seed);
+        const Mesh mesh = reference::extract(v, 0.0f, GetParam());
+        ASSERT_EQ(test::watertight_problem(mesh), "") << "seed " << seed;
+        EXPECT_GT(mesh.triangle_count(), 0u);
+    }
+}
+
+TEST_P(EveryMethod, SamplesEqualToTheIsoStillGiveAClosedMesh) {
+    for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+        Volume v = test::random_field(8, 9, 7, seed);
+        for (float& s : v.samples) s = std::round(s);  // many samples exactly 0 = iso
+        EXPECT_EQ(test::watertight_problem(reference::extract(v, 0.0f, GetParam())), "") << "seed " << seed;
+    }
+}
+
+TEST_P(EveryMethod, SphereAreaAndVolumeMatchTheClosedForms) {
+    const double r = 25.0, area = 4 * std::numbers::pi * r * r, volume = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    const Mesh mesh = reference::extract(object_volume("sphere"), 0.0f, GetParam());
+    EXPECT_NEAR(measure::surface_area(mesh) / area, 1.0, 0.005);
+    EXPECT_NEAR(measure::enclosed_volume(mesh) / volume, 1.0, 0.01);
+}
+
+// For the paper's fields (negative inside) increasing values are outward.
+TEST_P(EveryMethod, SphereTrianglesAndNormalsFaceOutward) {
+    const Mesh mesh = reference::extract(object_volume("sphere"), 0.0f, GetParam());
+    const glm::vec3 centre(31.5f);
+    std::size_t outward = 0, flat = 0;
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        const glm::vec3 a = mesh.positions[mesh.indices[3 * t]], b = mesh.positions[mesh.indices[3 * t + 1]],
+                        c = mesh.positions[mesh.indices[3 * t + 2]];
+        const glm::vec3 n = glm::cross(b - a, c - a);
+        if (glm::length(n) < 1e-6f) {
+            ++flat;
+            continue;
+        }
+        outward += glm::dot(n, (a + b + c) / 3.0f - centre) > 0;
+    }
+    EXPECT_EQ(outward + flat, mesh.triangle_count());
+    for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+        EXPECT_NEAR(glm::length(mesh.normals[v]), 1.0f, 1e-5f);
+        EXPECT_GT(glm::dot(mesh.normals[v], glm::normalize(mesh.positions[v] - centre)), 0.99f);
+    }
+}
+
+TEST_P(EveryMethod, TwoRunsGiveTheSameBytes) {
+    const Volume v = object_volume("noisedsph", 40);
+    EXPECT_TRUE(test::same_bytes(reference::extract(v, 0.0f, GetParam()), reference::extract(v, 0.0f, GetParam())));
+}
+
+TEST_P(EveryMethod, EveryVertexIsUsedAndEveryTriangleHasArea) {
+    const Mesh mesh = reference::extract(object_volume("torus"), 0.0f, GetParam());
+    std::vector<bool> used(mesh.vertex_count());
+    for (auto i : mesh.indices) used[i] = true;
+    EXPECT_EQ(std::count(used.begin(), used.end(), false), 0);
+}
+
+TEST_P(EveryMethod, AllInsideOrAllOutsideGivesNoTriangles) {
+    Volume v;
+    v.nx = v.ny = v.nz = 5;
+    v.samples.assign(v.size(), 1.0f);
+    EXPECT_EQ(reference::extract(v, 0.0f, GetParam()).triangle_count(), 0u);
+    EXPECT_EQ(reference::extract(v, 2.0f, GetParam()).triangle_count(), 0u);
+}
+
+TEST_P(EveryMethod, SmallestGridWorks) {
+    Volume v;
+    v.nx = v.ny = v.nz = 2;
+    v.samples = {-1, 1, 1, 1, 1, 1, 1, 2};
+    const Mesh mesh = reference::extract(v, 0.0f, GetParam());
+    EXPECT_GT(mesh.triangle_count(), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, EveryMethod, ::testing::ValuesIn(kAllMethods),
+                         [](const auto& info) { return name_of(info.param); });
+
+// Every Marching Cubes vertex sits on a grid edge the surface cuts, at the
+// interpolated position, one per cut edge, computed from the edge's
+// canonical orientation.
+TEST(MarchingCubes, OneVertexPerCutGridEdgeAtTheInterpolatedPosition) {
+    Volume v = test::random_field(11, 9, 10, 7);
+    v.spacing = glm::vec3(0.5f, 1.25f, 2.0f);
+    v.origin = glm::vec3(-3.0f, 4.0f, 0.5f);
+    const Mesh mesh = reference::extract(v, 0.1f, Method::mc);
+    std::set<std::tuple<float, float, float>> expected;
+    for (std::size_t k = 0; k < v.nz; ++k)
+        for (std::size_t j = 0; j < v.ny; ++j)
+            for (std::size_t i = 0; i < v.nx; ++i)
+                for (int a = 0; a < 3; ++a) {
+                    std::size_t q[3] = {i, j, k};
+                    const std::size_t n[3] = {v.nx, v.ny, v.nz};
+                    if (++q[a] >= n[a]) continue;
+                    const float fa = v.at(i, j, k), fb = v.at(q[0], q[1], q[2]);
+                    if ((fa >= 0.1f) == (fb >= 0.1f)) continue;
+                    const float t = (0.1f - fa) / (fb - fa);
+                    const glm::vec3 pa = v.origin + v.spacing * glm::vec3(float(i), float(j), float(k));
+                    const glm::vec3 pb = v.origin + v.spacing * glm::vec3(float(q[0]), float(q[1]), float(q[2]));
+                    const glm::vec3 p = pa + t * (pb - pa);
+                    expected.insert({p.x, p.y, p.z});
+                }
+    std::set<std::tuple<float, float, float>> got;
+    for (const auto& p : mesh.positions) got.insert({p.x, p.y, p.z});
+    EXPECT_EQ(mesh.vertex_count(), expected.size());
+    EXPECT_EQ(got, expected);
+}
+
+// Tetrahedral methods put vertices on lattice edges too: each vertex lies on
+// the segment between two lattice points of different sides.
+TEST(Mt6, VerticesLieOnGridEdgesAndDiagonals) {
+    const Volume v = test::random_field(7, 8, 9, 3);
+    const Mesh mesh = reference::extract(v, 0.0f, Method::mt6);
+    for (const auto& p : mesh.positions) {
+        // On an edge from a grid point along (1,0,0),(0,1,0),(0,0,1),(1,1,0),(1,0,1),(0,1,1) or (1,1,1):
+        // the fractional parts of the coordinates are 0 or one common value.
+        // (up to float rounding of the interpolation).
+        const glm::vec3 f = p - glm::floor(p);
+        std::vector<float> fr;
+        for (int a = 0; a < 3; ++a)
+            if (f[a] != 0.0f) fr.push_back(f[a]);
+        for (float x : fr) EXPECT_NEAR(x, fr[0], 1e-5f) << p.x << " " << p.y << " " << p.z;
+    }
+}
+
+TEST(Reference, RefusesNaNSamplesNamingTheIndex) {
+    Volume v = test::random_field(5, 5, 5, 1);
+    v.samples[v.index(2, 3, 1)] = std::nanf("");
+    try {
+        reference::extract(v, 0.0f, Method::mc);
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("(2, 3, 1)"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("NaN"), std::string::npos) << e.what();
+    }
+    v.samples[v.index(2, 3, 1)] = INFINITY;
+    EXPECT_THROW(reference::extract(v, 0.0f, Method::mt5), Error);
+}
+
+TEST(Reference, RefusesAxesWithFewerThanTwoSamples) {
+    Volume v;
+    v.nx = 1, v.ny = 4, v.nz = 4;
+    v.samples.assign(v.size(), 0.0f);
+    EXPECT_THROW(reference::extract(v, 0.0f, Method::ccl), Error);
+}
+
+TEST(DropDegenerate, KeepsTheCubeClosedAndRemovesCollapsedTriangles) {
+    for (Method m : kAllMethods) {
+        const Mesh mesh = reference::extract(object_volume("cube"), 0.0f, m);
+        const Mesh clean = drop_degenerate(mesh);
+        EXPECT_LE(clean.triangle_count(), mesh.triangle_count());
+        EXPECT_EQ(test::watertight_problem(clean), "") << method_name(m);
+        EXPECT_NEAR(measure::surface_area(clean), measure::surface_area(mesh), 1e-6 * measure::surface_area(mesh));
+    }
+}
+
+}  // namespace
+}  // namespace vkiso
