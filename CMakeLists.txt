@@ -10,6 +10,7 @@ endif()
 
 option(VKISO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VKISO_TESTS "Build the tests" ON)
+option(VKISO_FUZZ "Build the libFuzzer targets of the volume readers (clang only; scripts/fuzz.sh)" OFF)
 
 # The CPU reference must be matched bit for bit by lavapipe, which does IEEE
 # + - * / sqrt exactly and never fuses: no contraction into FMA, no -march.
@@ -33,6 +34,14 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
 set(VKISO_GENERATED ${CMAKE_BINARY_DIR}/generated)
 
+# --- the study's plotting script, embedded so `vkiso study` needs no source
+# tree; re-read whenever it changes.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/study/plots.py)
+file(READ ${CMAKE_SOURCE_DIR}/src/study/plots.py VKISO_PLOTS_PY)
+file(CONFIGURE OUTPUT ${VKISO_GENERATED}/vkiso/plots_py.hpp
+  CONTENT "// generated from src/study/plots.py at configure time: do not edit\n#pragma once\nnamespace vkiso::study {\ninline constexpr const char kPlotsPy[] = R\"vkiso_py(@VKISO_PLOTS_PY@)vkiso_py\";\n}  // namespace vkiso::study\n"
+  @ONLY)
+
 # --- tables: one source, a C++ and a GLSL copy generated at build time -------
 add_executable(generate_tables src/tables/generate_tables.cpp)
 target_link_libraries(generate_tables PRIVATE vkiso_warnings)
@@ -55,7 +64,8 @@ add_dependencies(vkiso_core vkiso_tables)
 # --- reference: the plain CPU extractor -------------------------------------
 add_library(vkiso_reference STATIC
   reference/lattice.cpp reference/walk.cpp reference/extract.cpp
-  reference/mc.cpp reference/mt5.cpp reference/mt6.cpp reference/ccl.cpp)
+  reference/mc.cpp reference/mt5.cpp reference/mt6.cpp reference/ccl.cpp
+  reference/tet_volume.cpp)
 target_include_directories(vkiso_reference PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(vkiso_reference PUBLIC vkiso_core PRIVATE vkiso_warnings)
 
@@ -65,7 +75,7 @@ file(GLOB VKISO_LIB_SOURCES CONFIGURE_DEPENDS
 add_library(vkiso STATIC ${VKISO_LIB_SOURCES})
 target_link_libraries(vkiso PUBLIC vkiso_core vkiso_reference Vulkan::Vulkan Threads::Threads ZLIB::ZLIB nlohmann_json::nlohmann_json
                       PRIVATE vkiso_warnings)
-include(cmake/embed_shaders.cmake OPTIONAL RESULT_VARIABLE VKISO_HAVE_SHADERS)
+include(cmake/embed_shaders.cmake)
 
 # --- the command line ---------------------------------------------------------
 file(GLOB VKISO_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
@@ -76,4 +86,15 @@ target_link_libraries(vkiso_cli PRIVATE vkiso CLI11::CLI11 nlohmann_json::nlohma
 if(VKISO_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# --- benchmarks: separate executables, built but never run by ctest ---------
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(vkiso_bench_hausdorff bench/hausdorff_bench.cpp)
+  target_link_libraries(vkiso_bench_hausdorff PRIVATE vkiso benchmark::benchmark vkiso_warnings)
+endif()
+
+if(VKISO_FUZZ)
+  include(cmake/fuzz.cmake)
 endif()

@@ -2,6 +2,7 @@
 
 #include "walk.hpp"
 
+#include <chrono>
 #include <cmath>
 
 namespace vkiso::reference {
@@ -27,7 +28,10 @@ Rules rules_of(Method method) {
 
 }  // namespace
 
-Mesh extract(const Volume& volume, float iso, Method method) {
+Mesh extract(const Volume& volume, float iso, Method method) { return extract(volume, iso, method, nullptr); }
+
+Mesh extract(const Volume& volume, float iso, Method method, PassSeconds* seconds) {
+    using Clock = std::chrono::steady_clock;
     volume.validate();
     if (!std::isfinite(iso)) throw Error("iso value must be finite");
     const Rules rules = rules_of(method);
@@ -35,9 +39,11 @@ Mesh extract(const Volume& volume, float iso, Method method) {
     Walk walk(lattice, rules.slots);
     Mesh mesh;
     Tets tets;
+    const auto start = Clock::now();
     for (int k = 0; k < walk.nz(); ++k)  // PASS 1: vertices
         for (int j = 0; j < walk.ny(); ++j)
             for (int i = 0; i < walk.nx(); ++i) walk.emit_vertices(i, j, k, mesh);
+    const auto middle = Clock::now();
     for (int k = 0; k < walk.nz(); ++k)  // PASS 2: triangles
         for (int j = 0; j < walk.ny(); ++j)
             for (int i = 0; i < walk.nx(); ++i) {
@@ -49,6 +55,10 @@ Mesh extract(const Volume& volume, float iso, Method method) {
                 rules.tets(walk, i, j, k, tets);
                 for (const tables::Tet* tet : tets) walk.triangulate(i, j, k, *tet, mesh.indices);
             }
+    if (seconds) {
+        seconds->vertices = std::chrono::duration<double>(middle - start).count();
+        seconds->triangles = std::chrono::duration<double>(Clock::now() - middle).count();
+    }
     return mesh;
 }
 

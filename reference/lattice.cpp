@@ -38,11 +38,17 @@ bool Lattice::exists(Point p) const {
     return false;                                                        // edge midpoints are no lattice points
 }
 
+// The sums below start from their first term, not from 0: 0 + x is not x
+// when x is -0, and shader compilers drop such additions.
 float Lattice::value(Point p) const {
     if (!(p.x & 1) && !(p.y & 1) && !(p.z & 1)) return sample(p.x >> 1, p.y >> 1, p.z >> 1);
     // The paper's centre sample: the arithmetic mean of the corners.
     float sum = 0.0f;
-    const float scale = for_each_support(p, [&](int i, int j, int k) { sum = sum + sample(i, j, k); });
+    bool first = true;
+    const float scale = for_each_support(p, [&](int i, int j, int k) {
+        sum = first ? sample(i, j, k) : sum + sample(i, j, k);
+        first = false;
+    });
     return sum * scale;
 }
 
@@ -64,8 +70,13 @@ glm::vec3 Lattice::sample_gradient(int i, int j, int k) const {
 }
 
 glm::vec3 Lattice::gradient(Point p) const {
+    if (!(p.x & 1) && !(p.y & 1) && !(p.z & 1)) return sample_gradient(p.x >> 1, p.y >> 1, p.z >> 1);
     glm::vec3 sum(0.0f);
-    const float scale = for_each_support(p, [&](int i, int j, int k) { sum = sum + sample_gradient(i, j, k); });
+    bool first = true;
+    const float scale = for_each_support(p, [&](int i, int j, int k) {
+        sum = first ? sample_gradient(i, j, k) : sum + sample_gradient(i, j, k);
+        first = false;
+    });
     return sum * scale;
 }
 

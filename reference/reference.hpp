@@ -10,4 +10,22 @@ namespace vkiso::reference {
 // the volume first (throws vkiso::Error on a bad one).
 Mesh extract(const Volume& volume, float iso, Method method);
 
+// Wall time of the reference's two passes (for vkiso bench).
+struct PassSeconds {
+    double vertices = 0;   // PASS 1
+    double triangles = 0;  // PASS 2
+};
+Mesh extract(const Volume& volume, float iso, Method method, PassSeconds* seconds);
+
+}  // namespace vkiso::reference
+
+namespace vkiso::reference {
+
+// The volume of { value < iso } (the paper objects' inside) as the paper
+// measures it for the tetrahedral methods (§3.3): whole inside tetrahedra
+// plus the inside part of each cut one, cut where the mesh's vertices are.
+// Equals the volume the method's mesh bounds, closed against the grid box.
+// Throws vkiso::Error for mc (no tetrahedra), a bad volume or iso.
+double tetrahedral_volume(const Volume& volume, float iso, Method method);
+
 }  // namespace vkiso::reference

@@ -12,3 +12,10 @@ $SUDO apt-get install -y --no-install-recommends \
   libglm-dev libcli11-dev nlohmann-json3-dev zlib1g-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   python3 python3-matplotlib
+# Volume I/O (issue 5): a real MRI scan for the tests (mricron-data's ch2),
+# clang and its libFuzzer runtime for scripts/fuzz.sh, node for the glTF
+# validator. nodejs/npm only when npm is missing (a NodeSource node ships its own).
+$SUDO apt-get install -y --no-install-recommends mricron-data clang libclang-rt-14-dev
+command -v npm >/dev/null || $SUDO apt-get install -y --no-install-recommends nodejs npm
+# The Khronos glTF validator, pinned in tests/node/package.json; the tests find it there.
+npm install --prefix "$(dirname "$0")/../tests/node" --no-audit --no-fund

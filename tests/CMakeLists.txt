@@ -13,3 +13,29 @@ vkiso_test(tables_test)
 vkiso_test(reference_test)
 vkiso_test(objects_test)
 vkiso_test(cli_test)
+
+# GPU tests run on lavapipe with the Khronos validation layer on (a message
+# fails the test). Leak detection is off for them only: the Vulkan loader and
+# Mesa keep allocations alive past exit that LeakSanitizer reports as leaks.
+function(vkiso_gpu_test name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_link_libraries(${name} PRIVATE vkiso GTest::gtest_main vkiso_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES
+    ENVIRONMENT "VKISO_VALIDATION=1;ASAN_OPTIONS=detect_leaks=0;VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
+endfunction()
+
+vkiso_gpu_test(gpu_test)
+vkiso_test(io_readers_test)
+vkiso_test(io_bad_input_test)
+vkiso_test(io_cli_test)
+vkiso_test(io_writers_test)
+vkiso_test(io_realdata_test)
+vkiso_test(measure_volume_test)
+vkiso_test(measure_distance_test)
+vkiso_test(objects_reference_test)
+vkiso_test(io_info_test)
+vkiso_test(io_progress_test)
+vkiso_test(measure_cli_test)
+vkiso_test(study_test)
+vkiso_test(io_corpus_test)

@@ -6,5 +6,11 @@
 namespace vkiso::cli {
 
 void add_extract(CLI::App& app);
+void add_measure(CLI::App& app);
+void add_compare(CLI::App& app);
+void add_study(CLI::App& app);
+void add_devices(CLI::App& app);
+void add_bench(CLI::App& app);
+void add_info(CLI::App& app);
 
 }  // namespace vkiso::cli

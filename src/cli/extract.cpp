@@ -2,6 +2,8 @@
 #include "commands.hpp"
 
 #include <io/mesh_writers.hpp>
+#include <io/progress.hpp>
+#include <io/volume_readers.hpp>
 #include <measure/measure.hpp>
 #include <objects/objects.hpp>
 #include <vkiso/vkiso.hpp>
@@ -9,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -26,6 +29,10 @@ struct ExtractArgs {
     std::string out;
     bool json = false;
     bool drop_degenerate = false;
+    std::string file;  // a volume file, instead of --object
+    std::string raw_dims, raw_type, spacing;
+    bool raw_big_endian = false;
+    bool quiet = false;
 };
 
 void run_extract(const ExtractArgs& a) {
@@ -34,17 +41,33 @@ void run_extract(const ExtractArgs& a) {
     options.iso = a.iso;
     options.device = a.device;
     options.drop_degenerate = a.drop_degenerate;
-    if (a.object.empty()) throw Error("extract: give --object NAME[:key=value,...]");
-    const objects::Object object = objects::parse_object(a.object);
-    const Volume volume = objects::sample_object(object, objects::parse_grid(a.grid));
+    if (a.object.empty() == a.file.empty())
+        throw Error("extract: give exactly one of FILE or --object NAME[:key=value,...]");
+    // Drawn only on a terminal and after a second; gone before the figures print.
+    auto progress = std::make_unique<Progress>(!a.quiet);
+    Volume volume;
+    if (!a.file.empty()) {
+        const io::RawOptions raw = io::parse_raw_options(a.raw_dims, a.raw_type, a.spacing, a.raw_big_endian);
+        progress->stage("reading " + std::filesystem::path(a.file).filename().string());
+        volume = io::read_volume_file(a.file, raw.type.empty() ? nullptr : &raw, progress->callback()).volume;
+    } else {
+        if (!a.raw_dims.empty() || !a.raw_type.empty() || !a.spacing.empty())
+            throw Error("extract: --raw-dims, --raw-type and --spacing describe a raw FILE, not an --object");
+        const objects::Object object = objects::parse_object(a.object);
+        volume = objects::sample_object(object, objects::parse_grid(a.grid));
+    }
+    const std::string& input = a.file.empty() ? a.object : a.file;
 
     ExtractInfo info;
+    progress->stage("extracting (" + a.method + ")");
     const Mesh mesh = extract(volume, options, &info);
+    progress->stage("writing " + a.out);
     if (!a.out.empty()) io::write_mesh(mesh, a.out);
+    progress.reset();
 
     const double area = measure::surface_area(mesh);
     if (a.json) {
-        nlohmann::json j = {{"object", a.object},    {"method", a.method},
+        nlohmann::json j = {{"object", a.object}, {"input", input},    {"method", a.method},
                             {"iso", a.iso},          {"grid", {volume.nx, volume.ny, volume.nz}},
                             {"device", info.device}, {"triangles", mesh.triangle_count()},
                             {"vertices", mesh.vertex_count()}, {"area", area},
@@ -52,7 +75,7 @@ void run_extract(const ExtractArgs& a) {
         std::cout << j.dump() << "\n";
     } else {
         std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, %.3f s%s%s\n",
-                    a.method.c_str(), a.object.c_str(), volume.nx, volume.ny, volume.nz, info.device.c_str(),
+                    a.method.c_str(), input.c_str(), volume.nx, volume.ny, volume.nz, info.device.c_str(),
                     mesh.triangle_count(), mesh.vertex_count(), area, info.seconds, a.out.empty() ? "" : " -> ",
                     a.out.c_str());
     }
@@ -63,12 +86,18 @@ void run_extract(const ExtractArgs& a) {
 void add_extract(CLI::App& app) {
     auto args = std::make_shared<ExtractArgs>();
     CLI::App* cmd = app.add_subcommand("extract", "Extract an iso-surface and write it as a mesh");
+    cmd->add_option("FILE", args->file, "A volume file: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, or raw with --raw-dims");
+    cmd->add_option("--raw-dims", args->raw_dims, "Raw FILE: X,Y,Z samples");
+    cmd->add_option("--raw-type", args->raw_type, "Raw FILE: u8, i8, u16, i16, u32, i32, f32 or f64");
+    cmd->add_option("--spacing", args->spacing, "Raw FILE: SX,SY,SZ sample spacing (default 1,1,1)");
+    cmd->add_flag("--raw-big-endian", args->raw_big_endian, "Raw FILE: samples are big-endian");
+    cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
     cmd->add_option("--object", args->object, "A paper object, NAME[:key=value,...], e.g. torus:c=20,a=8");
     cmd->add_option("--method", args->method, "mc, mt5, mt6 or ccl")->capture_default_str();
     cmd->add_option("--iso", args->iso, "The iso-value; inside is value >= iso")->capture_default_str();
     cmd->add_option("--grid", args->grid, "Grid for --object: N or NX,NY,NZ")->capture_default_str();
-    cmd->add_option("--device", args->device, "cpu")->capture_default_str();
-    cmd->add_option("-o,--output", args->out, "Output mesh (.ply)");
+    cmd->add_option("--device", args->device, "auto, cpu, lavapipe, gpu or gpu:K")->capture_default_str();
+    cmd->add_option("-o,--output", args->out, "Output mesh (.ply, .obj, .stl or .glb)");
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
     cmd->add_flag("--drop-degenerate", args->drop_degenerate,
                   "Merge coinciding vertices and drop the triangles that collapse");

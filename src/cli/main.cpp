@@ -9,6 +9,12 @@ int main(int argc, char** argv) {
     CLI::App app{"vkiso: iso-surface extraction with Vulkan compute, and how good the surfaces are"};
     app.require_subcommand(1);
     vkiso::cli::add_extract(app);
+    vkiso::cli::add_measure(app);
+    vkiso::cli::add_compare(app);
+    vkiso::cli::add_study(app);
+    vkiso::cli::add_devices(app);
+    vkiso::cli::add_bench(app);
+    vkiso::cli::add_info(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -35,10 +35,4 @@ void write_ply(const Mesh& mesh, const std::filesystem::path& path) {
     });
 }
 
-void write_mesh(const Mesh& mesh, const std::filesystem::path& path) {
-    const std::string ext = path.extension().string();
-    if (ext == ".ply") return write_ply(mesh, path);
-    throw Error("cannot write '" + path.string() + "': unknown mesh format '" + ext + "' (expected .ply)");
-}
-
 }  // namespace vkiso::io

@@ -1,7 +1,17 @@
-// Measurements of a mesh (SPEC §5).
+// Measurements of a mesh (SPEC §5), as the paper makes them (its §3 and §4.2):
+// surface area, enclosed volume, the position error P_ERR, Hausdorff and RMS
+// distance the way Metro computes them, and triangle and vertex counts.
+//
+// Every function here is pure: it reads its arguments and returns figures.
+// Failures throw vkiso::Error with a one-line message.
 #pragma once
 
 #include <vkiso/vkiso.hpp>
+
+#include <glm/vec3.hpp>
+
+#include <cstddef>
+#include <functional>
 
 namespace vkiso::measure {
 
@@ -15,5 +25,103 @@ namespace vkiso::measure {
 // The volume a closed mesh bounds (divergence theorem), in double: positive
 // when the triangles face away from the region, as for the paper's objects.
 double enclosed_volume(const Mesh& mesh);
+
+// An axis-aligned box in world units: the grid a mesh was extracted from.
+struct Box {
+    glm::dvec3 lo{0.0}, hi{0.0};
+};
+
+// The box of a volume's samples: origin to origin + spacing * (n - 1).
+Box grid_box(const Volume& volume);
+
+// The volume of the region the mesh bounds inside `box`, where the mesh may be
+// open along the box's faces (a surface that leaves the grid, such as the
+// sombrero). The region is the side the triangles face away from: for vkiso's
+// meshes, value < iso, the paper objects' inside. Where the surface leaves the
+// box, the region is closed by the parts of the box faces it touches (the
+// loops of open edges are closed on the box faces). Which parts those are is
+// read from the open edges' direction; the one thing the edges cannot tell is
+// whether the box corner `box.hi` itself is in the region, so the caller says.
+// Throws vkiso::Error when an open edge does not lie on a face of the box (a
+// hole in the mesh).
+double enclosed_volume(const Mesh& mesh, const Box& box, bool hi_corner_inside);
+
+// enclosed_volume(mesh, grid_box(volume), value at the last sample < iso):
+// the volume of { value < iso } as the mesh bounds it, for a mesh extracted
+// from `volume` at `iso`.
+double enclosed_volume(const Mesh& mesh, const Volume& volume, float iso);
+
+// The number of directed edges with no twin: 0 for a closed, consistently
+// oriented mesh.
+std::size_t open_edge_count(const Mesh& mesh);
+
+}  // namespace vkiso::measure
+
+namespace vkiso::measure {
+
+// Distance from a point (world units) to an object's surface.
+using DistanceFn = std::function<double(const glm::dvec3&)>;
+
+// The paper's position error: P_ERR = sum_i |objDist(T_i)| / n over the
+// triangles' centres of gravity T_i. 0 for a mesh with no triangles.
+double position_error(const Mesh& mesh, const DistanceFn& distance);
+
+}  // namespace vkiso::measure
+
+namespace vkiso::measure {
+
+// How Metro samples a mesh (Cignoni, Rocchini, Scopigno 1998; vcglib
+// apps/metro): every referenced vertex, then points spread evenly along every
+// edge (sqrt(density) per unit length), then "similar triangles" points inside
+// every face (density per unit area), the fractional remainders carried from
+// one edge or face to the next so the totals hit the target.
+struct Sampling {
+    // Samples per unit area. 0 means Metro's default: a target of 10 samples
+    // per face of the larger of the two meshes compared.
+    double samples_per_area = 0.0;
+    // Worker threads; 0 means one per hardware thread. The figures do not
+    // depend on it.
+    unsigned threads = 0;
+};
+
+// One direction of a comparison: distances from the samples of one mesh to
+// the other surface.
+struct OneSided {
+    double max = 0.0;   // Hausdorff distance d_H(S, S')
+    double mean = 0.0;  // sum x / n
+    double rms = 0.0;   // sqrt(sum x^2 / n) (the paper prints sqrt(sum x^2) / n, which is no RMS)
+    std::size_t samples = 0, vertex_samples = 0, edge_samples = 0, face_samples = 0;
+    double samples_per_area = 0.0;  // the density actually used on the faces
+};
+
+// Metro's comparison of two meshes: forward a -> b, backward b -> a and the
+// symmetrical Hausdorff distance max(forward.max, backward.max).
+struct Comparison {
+    OneSided forward, backward;
+    double hausdorff = 0.0;
+};
+
+// Compares two meshes with exact point-to-triangle distances found through a
+// bounding-volume hierarchy. Throws vkiso::Error when either mesh has no
+// triangles.
+Comparison compare(const Mesh& a, const Mesh& b, const Sampling& sampling = {});
+
+// Distances from Metro's samples of `mesh` to a surface given by its distance
+// function (the analytic object). `samples_per_area` 0 means Metro's default,
+// 10 samples per triangle of `mesh`.
+OneSided distance_to(const Mesh& mesh, const DistanceFn& distance, double samples_per_area = 0.0,
+                     unsigned threads = 0);
+
+}  // namespace vkiso::measure
+
+namespace vkiso::measure {
+
+// Triangle and vertex counts, as extracted and after drop_degenerate() (SPEC
+// §1: samples equal to the iso make zero-area triangles that stay by default).
+struct Counts {
+    std::size_t triangles = 0, vertices = 0;
+    std::size_t triangles_nondegenerate = 0, vertices_nondegenerate = 0;
+};
+Counts counts(const Mesh& mesh);
 
 }  // namespace vkiso::measure

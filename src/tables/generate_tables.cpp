@@ -468,35 +468,43 @@ std::string cpp_tets(const Scheme& s) {
            "\n}};\n";
 }
 
-// GLSL gets flat int arrays: slots as 6 ints (a, b) plus a flag, tetrahedra as
-// 12 ints of vertex offsets and 6 packed edge references.
+// The shaders read the tables from one storage buffer of ints (constant
+// arrays indexed at run time would be copied into every invocation). The
+// generator lays the words out once: tables.hpp gets them as kGpuTables for
+// upload, tables.glsl gets their offsets and one accessor per table.
 int pack_ref(const EdgeRef& r) {
     return (r.owner[0] + 1) | (r.owner[1] + 1) << 2 | (r.owner[2] + 1) << 4 | r.slot << 6;
 }
 
-std::string glsl_scheme(const Scheme& s) {
-    std::string g;
-    const std::string n = s.name;
-    g += "const int k" + n + "SlotCount = " + num(int(s.slots.size())) + ";\n";
-    g += "const ivec3 k" + n + "SlotA[" + num(int(s.slots.size())) + "] = ivec3[](" +
-         join(int(s.slots.size()), [&](int i) { return "ivec3" + off(s.slots[i].a); }) + ");\n";
-    g += "const ivec3 k" + n + "SlotB[" + num(int(s.slots.size())) + "] = ivec3[](" +
-         join(int(s.slots.size()), [&](int i) { return "ivec3" + off(s.slots[i].b); }) + ");\n";
-    g += "const bool k" + n + "SlotEvenOnly[" + num(int(s.slots.size())) + "] = bool[](" +
-         join(int(s.slots.size()), [&](int i) { return std::string(s.slots[i].even_only ? "true" : "false"); }) +
-         ");\n";
-    if (!s.tets.empty()) {
-        const int nt = int(s.tets.size());
-        g += "const int k" + n + "TetCount = " + num(nt) + ";\n";
-        g += "const ivec3 k" + n + "TetVertex[" + num(nt * 4) + "] = ivec3[](" +
-             join(nt * 4, [&](int i) { return "ivec3" + off(s.tets[i / 4].v[i % 4]); }) + ");\n";
-        g += "const int k" + n + "TetEdge[" + num(nt * 6) + "] = int[](" +
-             join(nt * 6, [&](int i) { return num(pack_ref(s.tets[i / 6].edge[i % 6])); }) + ");\n";
+struct GpuTables {
+    std::vector<int> words;
+    std::string glsl;
+    // Appends a table of n items of `width` ints (1 or 3) read back as `type`.
+    template <class F>
+    void add(const std::string& name, const char* type, int n, int width, F word) {
+        const int offset = int(words.size());
+        for (int i = 0; i < n * width; ++i) words.push_back(word(i));
+        const std::string at = "tables[" + num(offset) + " + " + (width == 3 ? "3 * i" : "i");
+        if (width == 3)
+            glsl += "ivec3 " + name + "(int i) { return ivec3(" + at + "], " + at + " + 1], " + at + " + 2]); }\n";
+        else if (std::string(type) == "bool")
+            glsl += "bool " + name + "(int i) { return " + at + "] != 0; }\n";
+        else
+            glsl += "int " + name + "(int i) { return " + at + "]; }\n";
     }
-    for (auto& c : g)
-        if (c == '{') c = '(';
-        else if (c == '}') c = ')';
-    return g;
+};
+
+void add_scheme(GpuTables& g, const Scheme& s) {
+    const std::string n = s.name;
+    const int ns = int(s.slots.size());
+    g.glsl += "const int k" + n + "SlotCount = " + num(ns) + ";\n";
+    g.add("k" + n + "SlotA", "ivec3", ns, 3, [&](int i) { return s.slots[i / 3].a[i % 3]; });
+    g.add("k" + n + "SlotB", "ivec3", ns, 3, [&](int i) { return s.slots[i / 3].b[i % 3]; });
+    g.add("k" + n + "SlotEvenOnly", "bool", ns, 1, [&](int i) { return s.slots[i].even_only ? 1 : 0; });
+    if (s.tets.empty()) return;
+    const int nt = int(s.tets.size());
+    g.add("k" + n + "TetVertex", "ivec3", nt * 4, 3, [&](int i) { return s.tets[i / 12].v[i / 3 % 4][i % 3]; });
+    g.add("k" + n + "TetEdge", "int", nt * 6, 1, [&](int i) { return pack_ref(s.tets[i / 6].edge[i % 6]); });
 }
 
 void write_file(const std::string& path, const std::string& text) {
@@ -556,22 +564,25 @@ int main(int argc, char** argv) {
       << join(256, [&](int c) { return num(mcc[c].count); }) << "};\n";
     h << "inline constexpr std::array<std::array<int, 15>, 256> kMcTriangleEdges = {{\n"
       << join(256, [&](int c) { return "    {" + join(15, [&](int k) { return num(mcc[c].edge[k]); }) + "}"; }, ",\n")
-      << "\n}};\n\n}  // namespace vkiso::tables\n";
+      << "\n}};\n\n";
+
+    GpuTables gpu;
+    for (const Scheme* s : {&mc, &mt5, &mt6, &ccl}) add_scheme(gpu, *s);
+    gpu.add("kTetTriangleCount", "int", 16, 1, [&](int c) { return tet[c].count; });
+    gpu.add("kTetTriangleEdges", "int", 96, 1, [&](int i) { return tet[i / 6].edge[i % 6]; });
+    gpu.add("kMcCubeEdge", "int", 12, 1, [&](int e) { return pack_ref(mce[e]); });
+    gpu.add("kMcTriangleCount", "int", 256, 1, [&](int c) { return mcc[c].count; });
+    gpu.add("kMcTriangleEdges", "int", 3840, 1, [&](int i) { return mcc[i / 15].edge[i % 15]; });
+
+    h << "// The tables as the shaders read them (tables.glsl has the layout).\n"
+      << "inline constexpr std::array<std::int32_t, " << gpu.words.size() << "> kGpuTables = {"
+      << join(int(gpu.words.size()), [&](int i) { return num(gpu.words[i]); }) << "};\n\n}  // namespace vkiso::tables\n";
 
     std::ostringstream g;
-    g << "// " << kBanner << "\n#ifndef VKISO_TABLES_GLSL\n#define VKISO_TABLES_GLSL\n\n";
-    for (const Scheme* s : {&mc, &mt5, &mt6, &ccl}) g << glsl_scheme(*s) << "\n";
-    g << "const int kTetEdgeVertices[12] = int[](" << join(12, [](int i) { return num(kTetEdge[i / 2][i % 2]); })
-      << ");\n";
-    g << "const int kTetTriangleCount[16] = int[](" << join(16, [&](int c) { return num(tet[c].count); }) << ");\n";
-    g << "const int kTetTriangleEdges[96] = int[](" << join(96, [&](int i) { return num(tet[i / 6].edge[i % 6]); })
-      << ");\n";
-    g << "const int kCubeEdgeCorners[24] = int[](" << join(24, [](int i) { return num(kCubeEdge[i / 2][i % 2]); })
-      << ");\n";
-    g << "const int kMcCubeEdge[12] = int[](" << join(12, [&](int e) { return num(pack_ref(mce[e])); }) << ");\n";
-    g << "const int kMcTriangleCount[256] = int[](" << join(256, [&](int c) { return num(mcc[c].count); }) << ");\n";
-    g << "const int kMcTriangleEdges[3840] = int[](" << join(3840, [&](int i) { return num(mcc[i / 15].edge[i % 15]); })
-      << ");\n\n#endif\n";
+    g << "// " << kBanner << "\n#ifndef VKISO_TABLES_GLSL\n#define VKISO_TABLES_GLSL\n\n"
+      << "layout(std430, binding = VKISO_BINDING_TABLES) readonly buffer Tables { int tables[" << gpu.words.size()
+      << "]; };\n\n"
+      << gpu.glsl << "\n#endif\n";
 
     write_file(argv[1], h.str());
     write_file(argv[2], g.str());

@@ -69,7 +69,10 @@ Mesh drop_degenerate(const Mesh& mesh);
 
 namespace vkiso {
 
-// How to extract. `device` is "cpu" (the reference) for now.
+// How to extract. `device`: "cpu" (the reference), "lavapipe", "gpu",
+// "gpu:K" (the K-th real GPU) or "auto" (a real GPU, else lavapipe). A GPU
+// call makes its own Vulkan context; to reuse one across extractions, use
+// gpu::Extractor (src/gpu/extractor.hpp).
 struct ExtractOptions {
     Method method = Method::mc;
     float iso = 0.0f;

@@ -1,0 +1,47 @@
+// How long Metro's comparison takes on big meshes: two sphere meshes of about
+// 1.4 million triangles each (MT6 on a 232^3 grid, radii 111 and 111.5), at
+// Metro's default density (10 samples per face of the larger mesh, both
+// ways). Not a ctest test: run it by hand,
+//     build/vkiso_bench_hausdorff [--benchmark_filter=...]
+// and read the time and the counters it prints.
+#include <measure/measure.hpp>
+#include <objects/objects.hpp>
+#include <reference/reference.hpp>
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+vkiso::Mesh sphere(double r, std::size_t n) {
+    const vkiso::objects::Object o = vkiso::objects::parse_object("sphere:r=" + std::to_string(r));
+    return vkiso::reference::extract(vkiso::objects::sample_object(o, {n, n, n}), 0.0f, vkiso::Method::mt6);
+}
+
+void BM_HausdorffOfTwo14MTriangleMeshes(benchmark::State& state) {
+    const vkiso::Mesh a = sphere(111.0, 232), b = sphere(111.5, 232);
+    vkiso::measure::Comparison c;
+    for (auto _ : state) {
+        c = vkiso::measure::compare(a, b);
+        benchmark::DoNotOptimize(c.hausdorff);
+    }
+    state.counters["triangles_a"] = double(a.triangle_count());
+    state.counters["triangles_b"] = double(b.triangle_count());
+    state.counters["samples"] = double(c.forward.samples + c.backward.samples);
+    state.counters["hausdorff"] = c.hausdorff;
+    state.counters["rms_forward"] = c.forward.rms;
+}
+BENCHMARK(BM_HausdorffOfTwo14MTriangleMeshes)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+// The same query structure on the study's size: a 64^3 sphere, MT6 against MC.
+void BM_HausdorffOnTheStudysSphere(benchmark::State& state) {
+    const vkiso::objects::Object o = vkiso::objects::parse_object("sphere");
+    const vkiso::Volume v = vkiso::objects::sample_object(o, {64, 64, 64});
+    const vkiso::Mesh a = vkiso::reference::extract(v, 0.0f, vkiso::Method::mt6);
+    const vkiso::Mesh b = vkiso::reference::extract(v, 0.0f, vkiso::Method::mc);
+    for (auto _ : state) benchmark::DoNotOptimize(vkiso::measure::compare(a, b).hausdorff);
+}
+BENCHMARK(BM_HausdorffOnTheStudysSphere)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,43 @@
+# Compiles shaders/*.comp with glslangValidator (once per method where the
+# shader is method-specific) and embeds the SPIR-V into the library as
+# <build>/generated/vkiso/spirv.hpp. Nothing compiled is committed.
+
+add_executable(embed_spirv ${CMAKE_SOURCE_DIR}/cmake/embed_spirv.cpp)
+target_link_libraries(embed_spirv PRIVATE vkiso_warnings)
+
+set(VKISO_SHADER_DIR ${CMAKE_SOURCE_DIR}/shaders)
+# Every header a shader may include: an edit to any of them rebuilds the SPIR-V.
+file(GLOB VKISO_SHADER_HEADERS CONFIGURE_DEPENDS ${VKISO_SHADER_DIR}/*.glsl ${VKISO_SHADER_DIR}/*.h)
+list(APPEND VKISO_SHADER_HEADERS ${VKISO_GENERATED}/vkiso/tables.glsl)
+
+set(VKISO_SPIRV_ARGS)
+set(VKISO_SPIRV_FILES)
+function(vkiso_shader name source)  # extra args: -D definitions
+  set(spv ${CMAKE_BINARY_DIR}/shaders/${name}.spv)
+  add_custom_command(
+    OUTPUT ${spv}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/shaders
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${VKISO_SHADER_DIR} -I${VKISO_GENERATED}
+            ${ARGN} -o ${spv} ${VKISO_SHADER_DIR}/${source}
+    DEPENDS ${VKISO_SHADER_DIR}/${source} ${VKISO_SHADER_HEADERS} vkiso_tables
+    COMMENT "Compiling ${source} -> ${name}.spv" VERBATIM)
+  set(VKISO_SPIRV_ARGS ${VKISO_SPIRV_ARGS} ${name}=${spv} PARENT_SCOPE)
+  set(VKISO_SPIRV_FILES ${VKISO_SPIRV_FILES} ${spv} PARENT_SCOPE)
+endfunction()
+
+foreach(method mc mt5 mt6 ccl)
+  string(TOUPPER ${method} M)
+  vkiso_shader(classify_${method} classify.comp -DVKISO_METHOD=VKISO_METHOD_${M})
+  vkiso_shader(generate_${method} generate.comp -DVKISO_METHOD=VKISO_METHOD_${M})
+endforeach()
+vkiso_shader(scan_blocks scan_blocks.comp)
+vkiso_shader(scan_add scan_add.comp)
+
+add_custom_command(
+  OUTPUT ${VKISO_GENERATED}/vkiso/spirv.hpp
+  COMMAND embed_spirv ${VKISO_GENERATED}/vkiso/spirv.hpp ${VKISO_SPIRV_ARGS}
+  DEPENDS embed_spirv ${VKISO_SPIRV_FILES}
+  COMMENT "Embedding SPIR-V")
+add_custom_target(vkiso_spirv DEPENDS ${VKISO_GENERATED}/vkiso/spirv.hpp)
+add_dependencies(vkiso vkiso_spirv)
+target_include_directories(vkiso PRIVATE ${CMAKE_SOURCE_DIR}/shaders)

@@ -1,0 +1,71 @@
+#version 460
+// GENERATE: each of the slab's own points writes its vertices (PASS 1 of the
+// reference) and its triangles (PASS 2) at the offsets the scan gave it, so
+// every vertex and triangle lands where the reference puts it.
+#extension GL_GOOGLE_include_directive : require
+#include "scheme.glsl"
+
+layout(local_size_x = VKISO_POINT_GROUP) in;
+
+layout(std430, binding = VKISO_BINDING_VERTICES) writeonly buffer Vertices { float vertices[]; };
+layout(std430, binding = VKISO_BINDING_INDICES) writeonly buffer Indices { uint indices[]; };
+layout(std430, binding = VKISO_BINDING_INDIRECT) writeonly buffer Indirect { uint indirect[5]; };
+
+uint ext_index(ivec3 q) { return uint(q.x) + pc.nx * (uint(q.y) + pc.ny * (uint(q.z) - pc.ext_begin)); }
+
+// Mirrors Walk::vertex: the id of the vertex on slot `ref` of a neighbour.
+uint vertex_id(ivec3 p, int ref) {
+    const uint q = ext_index(p + ref_owner(ref));
+    const uint below = cut[q] & ((1u << ref_slot(ref)) - 1u);
+    return pc.ext_base.x + prefix[q].x + uint(bitCount(below));
+}
+
+void main() {
+    const uint id = dispatch_index();
+    const uint plane = pc.nx * pc.ny;
+    if (id == 0u) {  // the draw covers every triangle written so far
+        const uint end = ext_index(ivec3(0, 0, int(pc.own_end)));
+        indirect[0] = 3u * (pc.ext_base.y + prefix[end].y);
+        indirect[1] = 1u;
+        indirect[2] = 0u;
+        indirect[3] = 0u;
+        indirect[4] = 0u;
+    }
+    if (id >= pc.point_count) return;
+    const ivec3 p = ivec3(id % pc.nx, (id / pc.nx) % pc.ny, pc.own_begin + id / plane);
+    const uint e = ext_index(p);
+    const uint mask = cut[e];
+
+    uint v = pc.ext_base.x + prefix[e].x - pc.out_base.x;
+    // Set bits only, lowest first (the reference's slot order): a loop that
+    // ends when every lane is done, so empty points cost nothing.
+    for (uint left = mask; left != 0u; left &= left - 1u) {
+        const int s = findLSB(left);
+        vec3 position, normal;
+        interpolate(2 * p + SLOT_A(s), 2 * p + SLOT_B(s), position, normal);
+        vertices[6 * v + 0] = position.x;
+        vertices[6 * v + 1] = position.y;
+        vertices[6 * v + 2] = position.z;
+        vertices[6 * v + 3] = normal.x;
+        vertices[6 * v + 4] = normal.y;
+        vertices[6 * v + 5] = normal.z;
+        ++v;
+    }
+
+    uint w = 3u * (pc.ext_base.y + prefix[e].y - pc.out_base.y);
+#if VKISO_METHOD == VKISO_METHOD_MC
+    if (has_cell(p)) {
+        const int c = mc_case(p);
+        for (int k = 0; k < 3 * kMcTriangleCount(c); ++k) indices[w++] = vertex_id(p, kMcCubeEdge(kMcTriangleEdges(c * 15 + k)));
+    }
+#else
+    int first[3];
+    const int runs = tet_runs(p, first);
+    for (int r = 0; r < runs; ++r)
+        for (int t = first[r]; t < first[r] + TETS_PER_RUN; ++t) {
+            const int c = tet_case(p, t);
+            for (int k = 0; k < 3 * kTetTriangleCount(c); ++k)
+                indices[w++] = vertex_id(p, TET_EDGE(t, kTetTriangleEdges(c * 6 + k)));
+        }
+#endif
+}

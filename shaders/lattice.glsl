@@ -1,0 +1,122 @@
+// The lattice: values, gradients and positions of lattice points, and the
+// vertex on a lattice edge. Mirrors reference/lattice.cpp operation for
+// operation (same sums in the same order, no fma, no mix) so that lavapipe,
+// which rounds + - * / sqrt exactly like the CPU, gives the same bits.
+// `precise` keeps real GPUs from contracting into fused operations.
+#ifndef VKISO_LATTICE_GLSL
+#define VKISO_LATTICE_GLSL
+
+#include "bindings.glsl"
+
+// Only CCL has lattice points between samples. The other methods compile
+// without that path: llvmpipe runs both sides of a branch whatever the data,
+// so code that is never taken still costs its full time there.
+#if VKISO_METHOD == VKISO_METHOD_CCL
+#define VKISO_HALF_POINTS 1
+#else
+#define VKISO_HALF_POINTS 0
+#endif
+
+
+float sample_at(int i, int j, int k) {
+    return samples[uint(i) + pc.nx * (uint(j) + pc.ny * (uint(k) - pc.sample_begin))];
+}
+
+// Mirrors Lattice::exists. (Written out per axis here: llvmpipe spills
+// vectors indexed at run time to memory, which costs more than the maths.)
+bool lattice_exists(ivec3 c) {
+    const ivec3 top = 2 * (ivec3(pc.nx, pc.ny, pc.nz) - 1);
+    if (any(lessThan(c, ivec3(0))) || any(greaterThan(c, top))) return false;
+    if (VKISO_HALF_POINTS == 0) return true;  // the other methods' tables name samples only
+    const ivec3 odd = c & 1;
+    const int n_odd = odd.x + odd.y + odd.z;
+    if (n_odd == 0 || n_odd == 3) return true;
+    if (n_odd == 2) {
+        if (odd.x == 0) return c.x == 0 || c.x == top.x;
+        if (odd.y == 0) return c.y == 0 || c.y == top.y;
+        return c.z == 0 || c.z == top.z;
+    }
+    return false;
+}
+
+// The samples around a lattice point (for_each_support in the reference):
+// support s of n = 2^n_odd, the bits of s going to the odd axes, x first.
+int support_count(ivec3 c) { return 1 << (((c.x & 1) + (c.y & 1)) + (c.z & 1)); }
+ivec3 support(ivec3 c, int s) {
+    const ivec3 odd = c & 1;
+    ivec3 q = c >> 1;
+    int b = 0;
+    q.x += odd.x * ((s >> b) & 1);
+    b += odd.x;
+    q.y += odd.y * ((s >> b) & 1);
+    b += odd.y;
+    q.z += odd.z * ((s >> b) & 1);
+    return q;
+}
+float support_scale(int n) { return n == 1 ? 1.0 : (n == 4 ? 0.25 : 0.125); }
+
+// Mirrors Lattice::value: the paper's centre sample is the mean of the
+// corners, summed from the first (0 + x is not x when x is -0).
+float lattice_value(ivec3 c) {
+    if (VKISO_HALF_POINTS == 0 || ((c.x | c.y | c.z) & 1) == 0) return sample_at(c.x >> 1, c.y >> 1, c.z >> 1);
+    const int n = support_count(c);
+    ivec3 q = support(c, 0);
+    precise float sum = sample_at(q.x, q.y, q.z);
+    for (int s = 1; s < n; ++s) {
+        q = support(c, s);
+        sum = sum + sample_at(q.x, q.y, q.z);
+    }
+    precise float mean = sum * support_scale(n);
+    return mean;
+}
+
+// Mirrors Lattice::sample_gradient: central differences inside, one-sided at
+// the border, per unit of world length.
+float axis_derivative(ivec3 lo, ivec3 hi, int steps, float spacing) {
+    precise float diff = sample_at(hi.x, hi.y, hi.z) - sample_at(lo.x, lo.y, lo.z);
+    precise float step = steps == 2 ? spacing + spacing : spacing;
+    precise float d = diff / step;
+    return d;
+}
+vec3 sample_gradient(ivec3 p) {
+    const ivec3 lo = max(p - 1, ivec3(0));
+    const ivec3 hi = min(p + 1, ivec3(pc.nx, pc.ny, pc.nz) - 1);
+    return vec3(axis_derivative(ivec3(lo.x, p.y, p.z), ivec3(hi.x, p.y, p.z), hi.x - lo.x, pc.spacing.x),
+                axis_derivative(ivec3(p.x, lo.y, p.z), ivec3(p.x, hi.y, p.z), hi.y - lo.y, pc.spacing.y),
+                axis_derivative(ivec3(p.x, p.y, lo.z), ivec3(p.x, p.y, hi.z), hi.z - lo.z, pc.spacing.z));
+}
+
+// Mirrors Lattice::gradient.
+vec3 lattice_gradient(ivec3 c) {
+    if (VKISO_HALF_POINTS == 0 || ((c.x | c.y | c.z) & 1) == 0) return sample_gradient(c >> 1);
+    const int n = support_count(c);
+    precise vec3 sum = sample_gradient(support(c, 0));
+    for (int s = 1; s < n; ++s) sum = sum + sample_gradient(support(c, s));
+    precise vec3 g = sum * support_scale(n);
+    return g;
+}
+
+// Mirrors Lattice::position.
+vec3 lattice_position(ivec3 c) {
+    precise vec3 p = pc.origin.xyz + pc.spacing.xyz * (0.5 * vec3(c));
+    return p;
+}
+
+bool lattice_inside(ivec3 c) { return lattice_value(c) >= pc.iso; }
+
+// Mirrors Lattice::interpolate: the vertex on lattice edge a -> b, a having
+// the smaller lattice id.
+void interpolate(ivec3 a, ivec3 b, out vec3 position, out vec3 normal) {
+    const float fa = lattice_value(a), fb = lattice_value(b);
+    precise float t = (pc.iso - fa) / (fb - fa);
+    const vec3 pa = lattice_position(a), pb = lattice_position(b);
+    precise vec3 p = pa + t * (pb - pa);
+    position = p;
+    const vec3 ga = lattice_gradient(a), gb = lattice_gradient(b);
+    precise vec3 g = ga + t * (gb - ga);
+    precise float len = sqrt((g.x * g.x + g.y * g.y) + g.z * g.z);
+    precise vec3 n = len > 0.0 ? g / len : vec3(0.0);
+    normal = n;
+}
+
+#endif

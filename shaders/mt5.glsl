@@ -1,0 +1,17 @@
+// Marching Tetrahedra, five per cell, the split alternating with the parity
+// of i+j+k. Mirrors reference/mt5.cpp.
+#define SLOT_COUNT kMt5SlotCount
+#define SLOT_A(s) kMt5SlotA(s)
+#define SLOT_B(s) kMt5SlotB(s)
+#define SLOT_EVEN_ONLY(s) kMt5SlotEvenOnly(s)
+#define TET_VERTEX(t, v) kMt5TetVertex((t) * 4 + (v))
+#define TET_EDGE(t, e) kMt5TetEdge((t) * 6 + (e))
+#define TETS_PER_RUN 5
+#define MAX_RUNS 1
+
+// The runs of consecutive tetrahedra grid point p owns; returns how many.
+int tet_runs(ivec3 p, out int first[3]) {
+    if (!has_cell(p)) return 0;
+    first[0] = ((p.x + p.y + p.z) & 1) * TETS_PER_RUN;
+    return 1;
+}

@@ -1,0 +1,16 @@
+// Marching Tetrahedra, six per cell around the body diagonal from corner 0 to
+// corner 7, the same in every cell. Mirrors reference/mt6.cpp.
+#define SLOT_COUNT kMt6SlotCount
+#define SLOT_A(s) kMt6SlotA(s)
+#define SLOT_B(s) kMt6SlotB(s)
+#define SLOT_EVEN_ONLY(s) kMt6SlotEvenOnly(s)
+#define TET_VERTEX(t, v) kMt6TetVertex((t) * 4 + (v))
+#define TET_EDGE(t, e) kMt6TetEdge((t) * 6 + (e))
+#define TETS_PER_RUN 6
+#define MAX_RUNS 1
+
+int tet_runs(ivec3 p, out int first[3]) {
+    if (!has_cell(p)) return 0;
+    first[0] = 0;
+    return 1;
+}

@@ -1,0 +1,130 @@
+// vkiso bench: throughput of every pass and end to end, per device and
+// method, on the sphere and on a dense random field. Figures, not asserts:
+// the machines are shared and noisy, so compare ratios from one run.
+#include "commands.hpp"
+
+#include <gpu/context.hpp>
+#include <gpu/extractor.hpp>
+#include <objects/objects.hpp>
+#include <reference/reference.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <random>
+#include <sstream>
+
+namespace vkiso::cli {
+
+namespace {
+
+struct BenchArgs {
+    std::string grid = "256";
+    std::string devices = "cpu,lavapipe";
+    std::string methods = "mc,mt5,mt6,ccl";
+    int repeat = 3;
+    bool json = false;
+};
+
+std::vector<std::string> split(const std::string& s) {
+    std::vector<std::string> out;
+    std::stringstream in(s);
+    for (std::string item; std::getline(in, item, ',');)
+        if (!item.empty()) out.push_back(item);
+    return out;
+}
+
+// Uniform noise everywhere: nearly every cell is active, the worst case.
+Volume dense_random(std::array<std::size_t, 3> dims) {
+    Volume v;
+    v.nx = dims[0], v.ny = dims[1], v.nz = dims[2];
+    v.samples.resize(v.size());
+    std::mt19937 rng(12345);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    for (float& s : v.samples) s = u(rng);
+    return v;
+}
+
+void run_bench(const BenchArgs& a) {
+    if (a.repeat < 1) throw Error("bench: --repeat must be at least 1");
+    const auto dims = objects::parse_grid(a.grid);
+    const std::vector<std::pair<std::string, Volume>> fields = {
+        {"sphere", objects::sample_object(objects::parse_object("sphere:r=" + std::to_string(0.4 * double(dims[0]))), dims)},
+        {"random", dense_random(dims)}};
+    const double mcells = double(dims[0] - 1) * double(dims[1] - 1) * double(dims[2] - 1) / 1e6;
+    nlohmann::json rows = nlohmann::json::array();
+    for (const std::string& device : split(a.devices)) {
+        std::unique_ptr<gpu::Context> context;
+        std::unique_ptr<gpu::Extractor> extractor;
+        if (device != "cpu") {
+            context = std::make_unique<gpu::Context>(gpu::ContextOptions{device, false});
+            extractor = std::make_unique<gpu::Extractor>(*context);
+        }
+        for (const auto& [field, volume] : fields)
+            for (const std::string& mname : split(a.methods)) {
+                const Method m = parse_method(mname);
+                nlohmann::json best;
+                double best_total = 1e300;
+                std::size_t triangles = 0;
+                for (int r = 0; r < a.repeat; ++r) {
+                    nlohmann::json row;
+                    const auto start = std::chrono::steady_clock::now();
+                    if (!extractor) {
+                        reference::PassSeconds s;
+                        triangles = reference::extract(volume, 0.0f, m, &s).triangle_count();
+                        row["passes"] = {{"vertices", s.vertices}, {"triangles", s.triangles}};
+                    } else {
+                        gpu::PassTimes t;
+                        triangles = extractor->extract(volume, 0.0f, m, &t).triangle_count();
+                        row["passes"] = {{"upload", t.upload_s},     {"classify", t.classify_s}, {"scan", t.scan_s},
+                                         {"generate", t.generate_s}, {"readback", t.readback_s}};
+                        row["slabs"] = t.slabs;
+                    }
+                    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                    if (total < best_total) {
+                        best_total = total;
+                        best = row;
+                    }
+                }
+                best["device"] = extractor ? (context->info().lavapipe ? "lavapipe" : context->info().name) : "cpu";
+                best["field"] = field;
+                best["method"] = mname;
+                best["grid"] = {dims[0], dims[1], dims[2]};
+                best["triangles"] = triangles;
+                best["seconds"] = best_total;
+                best["mcells_per_s"] = mcells / best_total;
+                nlohmann::json per_pass;
+                for (auto& [pass, secs] : best["passes"].items())
+                    per_pass[pass] = secs.get<double>() > 0 ? mcells / secs.get<double>() : 0.0;
+                best["pass_mcells_per_s"] = per_pass;
+                if (!a.json) {
+                    std::printf("%-9s %-7s %-4s %10zu tris  end-to-end %8.1f Mcells/s (%.3f s)  passes:", best["device"].get<std::string>().c_str(),
+                                field.c_str(), mname.c_str(), triangles, mcells / best_total, best_total);
+                    for (auto& [pass, rate] : per_pass.items()) std::printf(" %s %.0f", pass.c_str(), rate.get<double>());
+                    std::printf(" Mcells/s\n");
+                    std::fflush(stdout);
+                }
+                rows.push_back(best);
+            }
+    }
+    if (a.json) std::cout << nlohmann::json{{"bench", rows}}.dump() << "\n";
+}
+
+}  // namespace
+
+void add_bench(CLI::App& app) {
+    auto args = std::make_shared<BenchArgs>();
+    CLI::App* cmd = app.add_subcommand("bench", "Throughput per pass and end to end, per device and method");
+    cmd->add_option("--grid", args->grid, "N or NX,NY,NZ")->capture_default_str();
+    cmd->add_option("--devices", args->devices, "Comma-separated: cpu, lavapipe, gpu, gpu:K, auto")->capture_default_str();
+    cmd->add_option("--methods", args->methods, "Comma-separated methods")->capture_default_str();
+    cmd->add_option("--repeat", args->repeat, "Runs per case; the fastest is reported")->capture_default_str();
+    cmd->add_flag("--json", args->json, "Print one JSON object");
+    cmd->callback([args] { run_bench(*args); });
+}
+
+}  // namespace vkiso::cli

@@ -1,0 +1,91 @@
+// vkiso info: what a volume file holds, and an iso-value to start from.
+#include "commands.hpp"
+
+#include <io/progress.hpp>
+#include <io/volume_readers.hpp>
+#include <io/volume_stats.hpp>
+
+#include <glm/vec3.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+namespace vkiso::cli {
+
+namespace {
+
+struct InfoArgs {
+    std::string file;
+    std::string raw_dims, raw_type, spacing;
+    bool raw_big_endian = false;
+    bool json = false;
+    bool quiet = false;
+};
+
+void run_info(const InfoArgs& a) {
+    const io::RawOptions raw = io::parse_raw_options(a.raw_dims, a.raw_type, a.spacing, a.raw_big_endian);
+    auto progress = std::make_unique<Progress>(!a.quiet);
+    progress->stage("reading " + std::filesystem::path(a.file).filename().string());
+    const io::VolumeFile f = io::read_volume_file(a.file, raw.type.empty() ? nullptr : &raw, progress->callback());
+    progress->stage("statistics");
+    const io::VolumeStats st = io::volume_stats(f.volume);
+    progress.reset();
+
+    const Volume& v = f.volume;
+    const glm::vec3 far = v.origin + v.spacing * glm::vec3(float(v.nx - 1), float(v.ny - 1), float(v.nz - 1));
+    if (a.json) {
+        nlohmann::json q = nlohmann::json::object();
+        for (std::size_t i = 0; i < io::kQuantileLevels.size(); ++i) {
+            char key[16];
+            std::snprintf(key, sizeof key, "%g", io::kQuantileLevels[i]);
+            q[key] = st.quantiles[i];
+        }
+        const nlohmann::json j = {{"file", a.file},
+                                  {"format", f.format},
+                                  {"type", io::sample_type_name(f.type)},
+                                  {"dims", {v.nx, v.ny, v.nz}},
+                                  {"spacing", {v.spacing.x, v.spacing.y, v.spacing.z}},
+                                  {"origin", {v.origin.x, v.origin.y, v.origin.z}},
+                                  {"extent_max", {far.x, far.y, far.z}},
+                                  {"frame", f.frame},
+                                  {"min", st.min},
+                                  {"max", st.max},
+                                  {"mean", st.mean},
+                                  {"quantiles", q},
+                                  {"otsu", st.otsu}};
+        std::cout << j.dump() << "\n";
+        return;
+    }
+    std::printf("%s: %s, %s, %zu x %zu x %zu\n", a.file.c_str(), f.format.c_str(),
+                std::string(io::sample_type_name(f.type)).c_str(), v.nx, v.ny, v.nz);
+    std::printf("  spacing  %g, %g, %g\n", v.spacing.x, v.spacing.y, v.spacing.z);
+    std::printf("  origin   %g, %g, %g   (last sample at %g, %g, %g)\n", v.origin.x, v.origin.y, v.origin.z, far.x,
+                far.y, far.z);
+    std::printf("  frame    %s\n", f.frame.c_str());
+    std::printf("  values   %g .. %g, mean %g\n", st.min, st.max, st.mean);
+    std::printf("  quantiles");
+    for (std::size_t i = 0; i < io::kQuantileLevels.size(); ++i)
+        std::printf(" %g%%: %g", io::kQuantileLevels[i] * 100, st.quantiles[i]);
+    std::printf("\n  suggested iso (Otsu): %g\n", st.otsu);
+}
+
+}  // namespace
+
+void add_info(CLI::App& app) {
+    auto args = std::make_shared<InfoArgs>();
+    CLI::App* cmd = app.add_subcommand("info", "Dimensions, type, spacing, origin, value range and a suggested iso");
+    cmd->add_option("FILE", args->file, "A volume file: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, or raw")->required();
+    cmd->add_option("--raw-dims", args->raw_dims, "Raw FILE: X,Y,Z samples");
+    cmd->add_option("--raw-type", args->raw_type, "Raw FILE: u8, i8, u16, i16, u32, i32, f32 or f64");
+    cmd->add_option("--spacing", args->spacing, "Raw FILE: SX,SY,SZ sample spacing (default 1,1,1)");
+    cmd->add_flag("--raw-big-endian", args->raw_big_endian, "Raw FILE: samples are big-endian");
+    cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
+    cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
+    cmd->callback([args] { run_info(*args); });
+}
+
+}  // namespace vkiso::cli

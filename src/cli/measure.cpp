@@ -1,0 +1,87 @@
+// vkiso measure: a mesh file's area, volume, counts, closedness and, given the
+// object it was extracted from, its P_ERR and errors against the object.
+#include "commands.hpp"
+
+#include <io/mesh_readers.hpp>
+#include <measure/measure.hpp>
+#include <objects/objects.hpp>
+#include <vkiso/vkiso.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+namespace vkiso::cli {
+
+namespace {
+
+struct MeasureArgs {
+    std::string mesh;
+    std::string object;
+    std::string grid = "64";
+    bool json = false;
+};
+
+void run_measure(const MeasureArgs& a) {
+    const Mesh mesh = io::read_mesh(a.mesh);
+    const measure::Counts counts = measure::counts(mesh);
+    const std::size_t open = measure::open_edge_count(mesh);
+    nlohmann::json j = {{"mesh", a.mesh},
+                        {"triangles", counts.triangles},
+                        {"vertices", counts.vertices},
+                        {"triangles_nondegenerate", counts.triangles_nondegenerate},
+                        {"vertices_nondegenerate", counts.vertices_nondegenerate},
+                        {"area", measure::surface_area(mesh)},
+                        {"closed", open == 0},
+                        {"open_edges", open}};
+    // Without the grid, a mesh open where it left its grid has no volume.
+    j["volume"] = open == 0 ? nlohmann::json(measure::enclosed_volume(mesh)) : nlohmann::json(nullptr);
+    if (!a.object.empty()) {
+        const objects::Object object = objects::parse_object(a.object);
+        const auto dims = objects::parse_grid(a.grid);
+        const Volume volume = objects::sample_object(object, dims);
+        const glm::dvec3 centre = objects::grid_centre(dims);
+        const double v = measure::enclosed_volume(mesh, volume, 0.0f);
+        j["object"] = a.object;
+        j["grid"] = dims;
+        j["volume"] = v;
+        j["p_err"] = measure::position_error(drop_degenerate(mesh), [&](const glm::dvec3& p) {
+            return objects::surface_distance(object, p - centre);
+        });
+        const objects::ReferenceValues ref = objects::reference_values(object, dims);
+        j["area_reference"] = ref.area;
+        j["volume_reference"] = ref.volume;
+        j["area_error"] = (j["area"].get<double>() - ref.area) / ref.area;
+        j["volume_error"] = (v - ref.volume) / ref.volume;
+    }
+    if (a.json) {
+        std::cout << j.dump() << "\n";
+        return;
+    }
+    std::printf("%s: %zu triangles (%zu not degenerate), %zu vertices, area %.6f, %s", a.mesh.c_str(), counts.triangles,
+                counts.triangles_nondegenerate, counts.vertices, j["area"].get<double>(),
+                open == 0 ? "closed" : (std::to_string(open) + " open edges").c_str());
+    if (!j["volume"].is_null()) std::printf(", volume %.6f", j["volume"].get<double>());
+    if (!a.object.empty())
+        std::printf("\n  against %s: area error %+.4f%%, volume error %+.4f%%, P_ERR %.6f", a.object.c_str(),
+                    100 * j["area_error"].get<double>(), 100 * j["volume_error"].get<double>(), j["p_err"].get<double>());
+    std::printf("\n");
+}
+
+}  // namespace
+
+void add_measure(CLI::App& app) {
+    auto args = std::make_shared<MeasureArgs>();
+    CLI::App* cmd = app.add_subcommand("measure", "Measure a mesh: area, volume, counts, closed, P_ERR");
+    cmd->add_option("mesh", args->mesh, "The mesh (.ply)")->required();
+    cmd->add_option("--object", args->object,
+                    "The paper object it was extracted from (iso 0), for P_ERR, errors and the grid box");
+    cmd->add_option("--grid", args->grid, "The object's grid: N or NX,NY,NZ")->capture_default_str();
+    cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
+    cmd->callback([args] { run_measure(*args); });
+}
+
+}  // namespace vkiso::cli

@@ -1,0 +1,352 @@
+#include "context.hpp"
+
+#include "vk_check.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <string_view>
+
+namespace vkiso::gpu {
+
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+std::string version_text(std::uint32_t v) {
+    return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) + "." +
+           std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+const char* type_name(VkPhysicalDeviceType t) {
+    switch (t) {
+        case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete";
+        case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated";
+        case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual";
+        case VK_PHYSICAL_DEVICE_TYPE_CPU: return "cpu";
+        default: return "other";
+    }
+}
+
+bool env_flag(const char* name) {
+    const char* v = std::getenv(name);
+    return v && *v && std::string_view(v) != "0";
+}
+
+VkInstance create_instance(bool validation, bool& messenger_available) {
+    std::uint32_t version = 0;
+    if (vkEnumerateInstanceVersion(&version) != VK_SUCCESS || version < VK_API_VERSION_1_2)
+        throw Error("no Vulkan 1.2 loader found (install libvulkan1 and a driver, e.g. mesa-vulkan-drivers)");
+    auto app = vk_struct<VkApplicationInfo>(VK_STRUCTURE_TYPE_APPLICATION_INFO);
+    app.pApplicationName = "vkiso";
+    app.pEngineName = "vkiso";
+    app.apiVersion = VK_API_VERSION_1_2;
+    std::vector<const char*> layers, extensions;
+    messenger_available = false;
+    if (validation) {
+        std::uint32_t n = 0;
+        VKISO_VK_CHECK(vkEnumerateInstanceLayerProperties(&n, nullptr));
+        std::vector<VkLayerProperties> props(n);
+        VKISO_VK_CHECK(vkEnumerateInstanceLayerProperties(&n, props.data()));
+        const bool found = std::any_of(props.begin(), props.end(),
+                                       [](const VkLayerProperties& p) { return std::strcmp(p.layerName, kValidationLayer) == 0; });
+        if (!found)
+            throw Error("validation was asked for but VK_LAYER_KHRONOS_validation is not installed "
+                        "(Debian package vulkan-validationlayers)");
+        layers.push_back(kValidationLayer);
+        extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+        messenger_available = true;
+    }
+    auto ci = vk_struct<VkInstanceCreateInfo>(VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO);
+    ci.pApplicationInfo = &app;
+    ci.enabledLayerCount = std::uint32_t(layers.size());
+    ci.ppEnabledLayerNames = layers.data();
+    ci.enabledExtensionCount = std::uint32_t(extensions.size());
+    ci.ppEnabledExtensionNames = extensions.data();
+    VkInstance instance = VK_NULL_HANDLE;
+    const VkResult r = vkCreateInstance(&ci, nullptr, &instance);
+    if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
+        throw Error("no Vulkan driver found (install mesa-vulkan-drivers for lavapipe)");
+    VKISO_VK_CHECK(r);
+    return instance;
+}
+
+DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index) {
+    auto driver = vk_struct<VkPhysicalDeviceDriverProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES);
+    auto subgroup = vk_struct<VkPhysicalDeviceSubgroupProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES);
+    subgroup.pNext = &driver;
+    auto props = vk_struct<VkPhysicalDeviceProperties2>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2);
+    props.pNext = &subgroup;
+    auto m3 = vk_struct<VkPhysicalDeviceMaintenance3Properties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES);
+    driver.pNext = &m3;
+    vkGetPhysicalDeviceProperties2(pd, &props);
+    const VkPhysicalDeviceProperties& p = props.properties;
+
+    DeviceInfo info;
+    info.index = index;
+    info.name = p.deviceName;
+    info.type = type_name(p.deviceType);
+    info.driver = driver.driverName;
+    info.driver_info = driver.driverInfo;
+    info.api_version = version_text(p.apiVersion);
+    info.lavapipe = driver.driverID == VK_DRIVER_ID_MESA_LLVMPIPE;
+    info.subgroup_size = subgroup.subgroupSize;
+    const VkSubgroupFeatureFlags needed = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT;
+    info.subgroup_arithmetic = (subgroup.supportedOperations & needed) == needed &&
+                               (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) != 0;
+    info.max_storage_buffer_range = p.limits.maxStorageBufferRange;
+    info.max_memory_allocation_size = m3.maxMemoryAllocationSize;
+    VkPhysicalDeviceMemoryProperties mem;
+    vkGetPhysicalDeviceMemoryProperties(pd, &mem);
+    for (std::uint32_t h = 0; h < mem.memoryHeapCount; ++h)
+        if (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+            info.device_local_heap_bytes = std::max<std::uint64_t>(info.device_local_heap_bytes, mem.memoryHeaps[h].size);
+
+    std::uint32_t nq = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &nq, nullptr);
+    std::vector<VkQueueFamilyProperties> queues(nq);
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &nq, queues.data());
+    const bool compute = std::any_of(queues.begin(), queues.end(),
+                                     [](const VkQueueFamilyProperties& q) { return (q.queueFlags & VK_QUEUE_COMPUTE_BIT) != 0; });
+    if (p.apiVersion < VK_API_VERSION_1_2) info.why_unusable = "Vulkan " + info.api_version + " < 1.2";
+    else if (!compute) info.why_unusable = "no compute queue";
+    else if (!info.subgroup_arithmetic) info.why_unusable = "no subgroup arithmetic in compute shaders";
+    info.usable = info.why_unusable.empty();
+    return info;
+}
+
+std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
+    std::uint32_t n = 0;
+    VKISO_VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, nullptr));
+    std::vector<VkPhysicalDevice> pds(n);
+    VKISO_VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, pds.data()));
+    pds.resize(n);
+    return pds;
+}
+
+std::vector<DeviceInfo> describe_all(VkInstance instance, const std::vector<VkPhysicalDevice>& pds) {
+    (void)instance;
+    std::vector<DeviceInfo> infos;
+    std::uint32_t gpus = 0;
+    for (std::uint32_t i = 0; i < pds.size(); ++i) {
+        infos.push_back(describe(pds[i], i));
+        if (infos.back().type != "cpu") infos.back().gpu_ordinal = gpus++;
+    }
+    return infos;
+}
+
+// Picks the device `want` names among `infos`; -1 when none.
+int choose(const std::vector<DeviceInfo>& infos, const std::string& want) {
+    auto first = [&](auto pred) {
+        for (std::size_t i = 0; i < infos.size(); ++i)
+            if (infos[i].usable && pred(infos[i])) return int(i);
+        return -1;
+    };
+    auto is_gpu = [](const DeviceInfo& d) { return d.type != "cpu"; };
+    if (want == "lavapipe") return first([](const DeviceInfo& d) { return d.lavapipe; });
+    if (want == "gpu") return first(is_gpu);
+    if (want.rfind("gpu:", 0) == 0) {
+        const std::string k = want.substr(4);
+        if (k.empty() || k.find_first_not_of("0123456789") != std::string::npos || k.size() > 6)
+            throw Error("device '" + want + "': K in gpu:K must be a whole number");
+        const std::uint32_t ordinal = std::uint32_t(std::stoul(k));
+        return first([&](const DeviceInfo& d) { return is_gpu(d) && d.gpu_ordinal == ordinal; });
+    }
+    if (want == "auto") {
+        const int gpu = first(is_gpu);
+        return gpu >= 0 ? gpu : first([](const DeviceInfo& d) { return d.lavapipe; });
+    }
+    throw Error("unknown device '" + want + "'; expected auto, cpu, lavapipe, gpu or gpu:K");
+}
+
+}  // namespace
+
+VKAPI_ATTR VkBool32 VKAPI_CALL Context::on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
+    auto* self = static_cast<Context*>(user);
+    if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+        std::lock_guard lock(self->messages_mutex_);
+        self->messages_.push_back(data && data->pMessage ? data->pMessage : "(no message)");
+    }
+    return VK_FALSE;
+}
+
+Context::Context(const ContextOptions& options) {
+    const bool validation = options.validation || env_flag("VKISO_VALIDATION");
+    bool messenger = false;
+    instance_ = create_instance(validation, messenger);
+    try {
+        if (messenger) {
+            auto ci = vk_struct<VkDebugUtilsMessengerCreateInfoEXT>(VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT);
+            ci.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+            ci.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                             VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+            ci.pfnUserCallback = &Context::on_message;
+            ci.pUserData = this;
+            auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+                vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+            if (!create) throw Error("the validation layer offers no debug messenger");
+            VKISO_VK_CHECK(create(instance_, &ci, nullptr, &messenger_));
+        }
+        const auto pds = physical_devices(instance_);
+        const auto infos = describe_all(instance_, pds);
+        const int chosen = choose(infos, options.device);
+        if (chosen < 0) {
+            std::string found;
+            for (const auto& d : infos)
+                found += (found.empty() ? "" : "; ") + d.name + " (" + d.type + (d.usable ? "" : ", " + d.why_unusable) + ")";
+            throw Error("no usable Vulkan device matches '" + options.device + "' (found: " +
+                        (found.empty() ? "none" : found) + ")");
+        }
+        physical_ = pds[std::size_t(chosen)];
+        info_ = infos[std::size_t(chosen)];
+        create_device();
+        create_command_pool();
+    } catch (...) {
+        release();
+        throw;
+    }
+}
+
+Context::Context(const AdoptedDevice& adopted) : owns_(false) {
+    if (!adopted.instance || !adopted.physical_device || !adopted.device || !adopted.queue)
+        throw Error("adopted device: instance, physical device, device and queue must all be given");
+    instance_ = adopted.instance;
+    physical_ = adopted.physical_device;
+    device_ = adopted.device;
+    queue_ = adopted.queue;
+    queue_family_ = adopted.queue_family;
+    info_ = describe(physical_, 0);
+    if (!info_.usable) throw Error("adopted device '" + info_.name + "' is not usable: " + info_.why_unusable);
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(physical_, &p);
+    limits_ = p.limits;
+    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    try {
+        create_command_pool();
+    } catch (...) {
+        release();
+        throw;
+    }
+}
+
+void Context::create_device() {
+    std::uint32_t nq = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &nq, nullptr);
+    std::vector<VkQueueFamilyProperties> queues(nq);
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &nq, queues.data());
+    // Prefer a compute-only family (an async compute queue), else any with compute.
+    int family = -1;
+    for (std::uint32_t q = 0; q < nq; ++q)
+        if ((queues[q].queueFlags & VK_QUEUE_COMPUTE_BIT) && !(queues[q].queueFlags & VK_QUEUE_GRAPHICS_BIT)) family = int(q);
+    for (std::uint32_t q = 0; q < nq && family < 0; ++q)
+        if (queues[q].queueFlags & VK_QUEUE_COMPUTE_BIT) family = int(q);
+    queue_family_ = std::uint32_t(family);
+    const float priority = 1.0f;
+    auto qci = vk_struct<VkDeviceQueueCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO);
+    qci.queueFamilyIndex = queue_family_;
+    qci.queueCount = 1;
+    qci.pQueuePriorities = &priority;
+    auto dci = vk_struct<VkDeviceCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO);
+    dci.queueCreateInfoCount = 1;
+    dci.pQueueCreateInfos = &qci;
+    VKISO_VK_CHECK(vkCreateDevice(physical_, &dci, nullptr, &device_));
+    vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(physical_, &p);
+    limits_ = p.limits;
+    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+}
+
+void Context::create_command_pool() {
+    auto ci = vk_struct<VkCommandPoolCreateInfo>(VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO);
+    ci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    ci.queueFamilyIndex = queue_family_;
+    VKISO_VK_CHECK(vkCreateCommandPool(device_, &ci, nullptr, &pool_));
+    auto fci = vk_struct<VkFenceCreateInfo>(VK_STRUCTURE_TYPE_FENCE_CREATE_INFO);
+    VKISO_VK_CHECK(vkCreateFence(device_, &fci, nullptr, &fence_));
+}
+
+Context::~Context() { release(); }
+
+void Context::release() {
+    if (device_) {
+        vkDeviceWaitIdle(device_);
+        if (fence_) vkDestroyFence(device_, fence_, nullptr);
+        if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
+        fence_ = VK_NULL_HANDLE;
+        pool_ = VK_NULL_HANDLE;
+    }
+    if (!owns_) return;
+    if (device_) vkDestroyDevice(device_, nullptr);
+    device_ = VK_NULL_HANDLE;
+    if (messenger_) {
+        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+        if (destroy) destroy(instance_, messenger_, nullptr);
+        messenger_ = VK_NULL_HANDLE;
+    }
+    if (instance_) vkDestroyInstance(instance_, nullptr);
+    instance_ = VK_NULL_HANDLE;
+}
+
+std::uint32_t Context::memory_type(std::uint32_t allowed_bits) const {
+    const VkMemoryPropertyFlags host = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    for (VkMemoryPropertyFlags want : {host | VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, host})
+        for (std::uint32_t t = 0; t < memory_.memoryTypeCount; ++t)
+            if ((allowed_bits >> t & 1) && (memory_.memoryTypes[t].propertyFlags & want) == want) return t;
+    throw Error("device '" + info_.name + "' has no host-visible coherent memory for vkiso's buffers");
+}
+
+std::vector<std::string> Context::validation_messages() const {
+    std::lock_guard lock(messages_mutex_);
+    return messages_;
+}
+
+VkCommandBuffer Context::begin_commands() {
+    auto ai = vk_struct<VkCommandBufferAllocateInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO);
+    ai.commandPool = pool_;
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    VKISO_VK_CHECK(vkAllocateCommandBuffers(device_, &ai, &cmd));
+    auto bi = vk_struct<VkCommandBufferBeginInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO);
+    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    const VkResult r = vkBeginCommandBuffer(cmd, &bi);
+    if (r != VK_SUCCESS) {
+        vkFreeCommandBuffers(device_, pool_, 1, &cmd);
+        VKISO_VK_CHECK(r);
+    }
+    return cmd;
+}
+
+void Context::end_submit_wait(VkCommandBuffer cmd) {
+    struct Free {  // the command buffer goes back to the pool whatever happens
+        Context* c;
+        VkCommandBuffer b;
+        ~Free() { vkFreeCommandBuffers(c->device_, c->pool_, 1, &b); }
+    } free_it{this, cmd};
+    VKISO_VK_CHECK(vkEndCommandBuffer(cmd));
+    auto si = vk_struct<VkSubmitInfo>(VK_STRUCTURE_TYPE_SUBMIT_INFO);
+    si.commandBufferCount = 1;
+    si.pCommandBuffers = &cmd;
+    VKISO_VK_CHECK(vkResetFences(device_, 1, &fence_));
+    VKISO_VK_CHECK(vkQueueSubmit(queue_, 1, &si, fence_));
+    VKISO_VK_CHECK(vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX));
+}
+
+std::vector<DeviceInfo> list_devices() {
+    bool unused = false;
+    VkInstance instance = create_instance(false, unused);
+    try {
+        auto infos = describe_all(instance, physical_devices(instance));
+        vkDestroyInstance(instance, nullptr);
+        return infos;
+    } catch (...) {
+        vkDestroyInstance(instance, nullptr);
+        throw;
+    }
+}
+
+}  // namespace vkiso::gpu

@@ -1,0 +1,423 @@
+// The pass driver. Mirrors reference/extract.cpp: PASS 1 (vertices) and
+// PASS 2 (triangles) become CLASSIFY (what each point owns), SCAN (where it
+// writes) and GENERATE (the writing), so every vertex and triangle lands at
+// the index the reference gives it.
+//
+// Slabs: points are taken in runs of whole z-planes, [own_begin, own_end).
+// A triangle refers to vertices owned by points one plane away, so each slab
+// classifies and scans its extended planes, one more on each side; their
+// offsets are global because the slab starts from the counts before its
+// first extended plane, which the previous slab measured.
+#include "extractor.hpp"
+
+#include "vk_check.hpp"
+
+#include <config.h>
+#include <vkiso/spirv.hpp>
+#include <vkiso/tables.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+namespace vkiso::gpu {
+
+namespace {
+
+static_assert(VKISO_BINDING_TABLES == 6, "bind_point_buffers() binds the buffers in binding order");
+static_assert(sizeof(PointPass) == 88, "PointPass must match the GLSL std430 push-constant layout");
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+
+VkShaderModule make_module(VkDevice device, const std::uint32_t* words, std::size_t count) {
+    auto ci = vk_struct<VkShaderModuleCreateInfo>(VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO);
+    ci.codeSize = count * 4;
+    ci.pCode = words;
+    VkShaderModule m = VK_NULL_HANDLE;
+    VKISO_VK_CHECK(vkCreateShaderModule(device, &ci, nullptr, &m));
+    return m;
+}
+
+template <std::size_t N>
+VkPipeline make_pipeline(VkDevice device, VkPipelineLayout layout, const std::array<std::uint32_t, N>& spirv) {
+    VkShaderModule module = make_module(device, spirv.data(), spirv.size());
+    auto ci = vk_struct<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
+    ci.stage = vk_struct<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO);
+    ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    ci.stage.module = module;
+    ci.stage.pName = "main";
+    ci.layout = layout;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    const VkResult r = vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline);
+    vkDestroyShaderModule(device, module, nullptr);
+    VKISO_VK_CHECK(r);
+    return pipeline;
+}
+
+VkDescriptorSetLayout make_set_layout(VkDevice device, std::uint32_t bindings) {
+    std::vector<VkDescriptorSetLayoutBinding> b(bindings);
+    for (std::uint32_t i = 0; i < bindings; ++i)
+        b[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    auto ci = vk_struct<VkDescriptorSetLayoutCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO);
+    ci.bindingCount = bindings;
+    ci.pBindings = b.data();
+    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+    VKISO_VK_CHECK(vkCreateDescriptorSetLayout(device, &ci, nullptr, &layout));
+    return layout;
+}
+
+VkPipelineLayout make_pipeline_layout(VkDevice device, VkDescriptorSetLayout set, std::uint32_t push_bytes) {
+    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
+    auto ci = vk_struct<VkPipelineLayoutCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO);
+    ci.setLayoutCount = 1;
+    ci.pSetLayouts = &set;
+    ci.pushConstantRangeCount = 1;
+    ci.pPushConstantRanges = &range;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VKISO_VK_CHECK(vkCreatePipelineLayout(device, &ci, nullptr, &layout));
+    return layout;
+}
+
+// Makes shader writes of one dispatch visible to the next.
+void compute_barrier(VkCommandBuffer cmd) {
+    auto b = vk_struct<VkMemoryBarrier>(VK_STRUCTURE_TYPE_MEMORY_BARRIER);
+    b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+    b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &b, 0,
+                         nullptr, 0, nullptr);
+}
+
+// Groups of `group` invocations covering `items`, folded into y past
+// VKISO_MAX_GROUPS_X (the shaders unfold it the same way).
+void dispatch(VkCommandBuffer cmd, std::uint64_t items, std::uint32_t group) {
+    const std::uint64_t groups = (items + group - 1) / group;
+    if (groups == 0) return;
+    const std::uint32_t x = std::uint32_t(std::min<std::uint64_t>(groups, VKISO_MAX_GROUPS_X));
+    const std::uint32_t y = std::uint32_t((groups + x - 1) / x);
+    vkCmdDispatch(cmd, x, y, 1);
+}
+
+std::uint32_t blocks_of(std::uint64_t count) { return std::uint32_t((count + VKISO_SCAN_BLOCK - 1) / VKISO_SCAN_BLOCK); }
+
+int method_index(Method m) { return int(m); }
+
+}  // namespace
+
+Extractor::Extractor(Context& context) : context_(context) {
+    try {
+        create_pipelines();
+    } catch (...) {
+        release();
+        throw;
+    }
+}
+
+void Extractor::create_pipelines() {
+    const VkDevice d = context_.device();
+    point_layout_ = make_set_layout(d, 7);
+    scan_layout_ = make_set_layout(d, 2);
+    point_pipeline_layout_ = make_pipeline_layout(d, point_layout_, sizeof(PointPass));
+    scan_pipeline_layout_ = make_pipeline_layout(d, scan_layout_, sizeof(ScanPass));
+    classify_ = {make_pipeline(d, point_pipeline_layout_, spirv::classify_mc),
+                 make_pipeline(d, point_pipeline_layout_, spirv::classify_mt5),
+                 make_pipeline(d, point_pipeline_layout_, spirv::classify_mt6),
+                 make_pipeline(d, point_pipeline_layout_, spirv::classify_ccl)};
+    generate_ = {make_pipeline(d, point_pipeline_layout_, spirv::generate_mc),
+                 make_pipeline(d, point_pipeline_layout_, spirv::generate_mt5),
+                 make_pipeline(d, point_pipeline_layout_, spirv::generate_mt6),
+                 make_pipeline(d, point_pipeline_layout_, spirv::generate_ccl)};
+    scan_blocks_ = make_pipeline(d, scan_pipeline_layout_, spirv::scan_blocks);
+    scan_add_ = make_pipeline(d, scan_pipeline_layout_, spirv::scan_add);
+
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 + 2 * kMaxScanLevels};
+    auto pci = vk_struct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
+    pci.maxSets = 1 + kMaxScanLevels;
+    pci.poolSizeCount = 1;
+    pci.pPoolSizes = &size;
+    VKISO_VK_CHECK(vkCreateDescriptorPool(d, &pci, nullptr, &pool_));
+    std::array<VkDescriptorSetLayout, 1 + kMaxScanLevels> layouts;
+    layouts.fill(scan_layout_);
+    layouts[0] = point_layout_;
+    std::array<VkDescriptorSet, 1 + kMaxScanLevels> sets{};
+    auto ai = vk_struct<VkDescriptorSetAllocateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO);
+    ai.descriptorPool = pool_;
+    ai.descriptorSetCount = std::uint32_t(layouts.size());
+    ai.pSetLayouts = layouts.data();
+    VKISO_VK_CHECK(vkAllocateDescriptorSets(d, &ai, sets.data()));
+    point_set_ = sets[0];
+    std::copy(sets.begin() + 1, sets.end(), scan_sets_.begin());
+
+    tables_ = Buffer(context_, sizeof tables::kGpuTables, kStorage);
+    std::memcpy(tables_.data(), tables::kGpuTables.data(), sizeof tables::kGpuTables);
+
+    std::uint32_t nq = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(context_.physical_device(), &nq, nullptr);
+    std::vector<VkQueueFamilyProperties> q(nq);
+    vkGetPhysicalDeviceQueueFamilyProperties(context_.physical_device(), &nq, q.data());
+    if (q[context_.queue_family()].timestampValidBits > 0) {
+        auto qci = vk_struct<VkQueryPoolCreateInfo>(VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO);
+        qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
+        qci.queryCount = 5;
+        VKISO_VK_CHECK(vkCreateQueryPool(d, &qci, nullptr, &timestamps_));
+    }
+}
+
+Extractor::~Extractor() { release(); }
+
+void Extractor::release() {
+    const VkDevice d = context_.device();
+    if (!d) return;
+    vkDeviceWaitIdle(d);
+    samples_ = {};
+    cut_ = {};
+    prefix_ = {};
+    vertices_ = {};
+    indices_ = {};
+    indirect_ = {};
+    tables_ = {};
+    for (Buffer& b : sums_) b = {};
+    if (timestamps_) vkDestroyQueryPool(d, timestamps_, nullptr);
+    for (VkPipeline p : classify_) vkDestroyPipeline(d, p, nullptr);
+    for (VkPipeline p : generate_) vkDestroyPipeline(d, p, nullptr);
+    vkDestroyPipeline(d, scan_blocks_, nullptr);
+    vkDestroyPipeline(d, scan_add_, nullptr);
+    if (pool_) vkDestroyDescriptorPool(d, pool_, nullptr);
+    vkDestroyPipelineLayout(d, point_pipeline_layout_, nullptr);
+    vkDestroyPipelineLayout(d, scan_pipeline_layout_, nullptr);
+    vkDestroyDescriptorSetLayout(d, point_layout_, nullptr);
+    vkDestroyDescriptorSetLayout(d, scan_layout_, nullptr);
+    timestamps_ = VK_NULL_HANDLE;
+    classify_ = {};
+    generate_ = {};
+    scan_blocks_ = scan_add_ = VK_NULL_HANDLE;
+    pool_ = VK_NULL_HANDLE;
+    point_pipeline_layout_ = scan_pipeline_layout_ = VK_NULL_HANDLE;
+    point_layout_ = scan_layout_ = VK_NULL_HANDLE;
+}
+
+VkPipeline Extractor::point_pipeline(Method m, bool generate) const {
+    return (generate ? generate_ : classify_)[std::size_t(method_index(m))];
+}
+
+// The largest buffer one descriptor may cover on this device.
+std::size_t Extractor::binding_limit() const {
+    const auto& info = context_.info();
+    std::uint64_t limit = info.max_storage_buffer_range;
+    if (info.max_memory_allocation_size) limit = std::min(limit, info.max_memory_allocation_size);
+    return std::size_t(std::min<std::uint64_t>(limit, std::uint64_t(1) << 31));
+}
+
+void Extractor::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage) {
+    if (buffer.handle() && buffer.size() >= bytes) return;
+    buffer = {};  // free first: the old contents are not needed
+    // Half again as much, so slowly growing outputs do not reallocate each slab.
+    const VkDeviceSize roomy = std::min<VkDeviceSize>(bytes + bytes / 2, binding_limit());
+    buffer = Buffer(context_, std::max(bytes, roomy), kStorage | usage);
+}
+
+void Extractor::bind_point_buffers() {
+    const Buffer* bufs[7] = {&samples_, &cut_, &prefix_, &vertices_, &indices_, &indirect_, &tables_};
+    VkDescriptorBufferInfo infos[7];
+    VkWriteDescriptorSet writes[7];
+    for (std::uint32_t b = 0; b < 7; ++b) {
+        infos[b] = {bufs[b]->handle(), 0, VK_WHOLE_SIZE};
+        writes[b] = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
+        writes[b].dstSet = point_set_;
+        writes[b].dstBinding = b;
+        writes[b].descriptorCount = 1;
+        writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        writes[b].pBufferInfo = &infos[b];
+    }
+    vkUpdateDescriptorSets(context_.device(), 7, writes, 0, nullptr);
+}
+
+// SCAN: reduce-then-scan over levels of VKISO_SCAN_BLOCK elements. Level 0 is
+// `prefix`; level L+1 holds the block totals of level L. Down the levels,
+// each block is scanned in place; back up, scanned totals are added in.
+void Extractor::record_scan(VkCommandBuffer cmd, std::uint32_t count) {
+    std::vector<std::uint32_t> counts{count};
+    while (counts.back() > VKISO_SCAN_BLOCK) counts.push_back(blocks_of(counts.back()));
+    if (counts.size() > std::size_t(kMaxScanLevels))
+        throw Error("scan of " + std::to_string(count) + " elements needs more than " + std::to_string(kMaxScanLevels) +
+                    " levels");
+    for (std::size_t level = 0; level < counts.size(); ++level)
+        ensure(sums_[level], VkDeviceSize(blocks_of(counts[level])) * sizeof(uvec2));
+    for (std::size_t level = 0; level < counts.size(); ++level) {
+        const Buffer& data = level == 0 ? prefix_ : sums_[level - 1];
+        VkDescriptorBufferInfo infos[2] = {{data.handle(), 0, VK_WHOLE_SIZE}, {sums_[level].handle(), 0, VK_WHOLE_SIZE}};
+        VkWriteDescriptorSet w[2];
+        for (std::uint32_t b = 0; b < 2; ++b) {
+            w[b] = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
+            w[b].dstSet = scan_sets_[level];
+            w[b].dstBinding = b;
+            w[b].descriptorCount = 1;
+            w[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+            w[b].pBufferInfo = &infos[b];
+        }
+        vkUpdateDescriptorSets(context_.device(), 2, w, 0, nullptr);
+    }
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_blocks_);
+    for (std::size_t level = 0; level < counts.size(); ++level) {
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_pipeline_layout_, 0, 1, &scan_sets_[level], 0,
+                                nullptr);
+        const ScanPass sp{counts[level]};
+        vkCmdPushConstants(cmd, scan_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof sp, &sp);
+        dispatch(cmd, std::uint64_t(blocks_of(counts[level])) * VKISO_SCAN_BLOCK, VKISO_SCAN_BLOCK);
+        compute_barrier(cmd);
+    }
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_add_);
+    for (std::size_t level = counts.size() - 1; level-- > 0;) {
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_pipeline_layout_, 0, 1, &scan_sets_[level], 0,
+                                nullptr);
+        const ScanPass sp{counts[level]};
+        vkCmdPushConstants(cmd, scan_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof sp, &sp);
+        dispatch(cmd, std::uint64_t(blocks_of(counts[level])) * VKISO_SCAN_BLOCK, VKISO_SCAN_BLOCK);
+        compute_barrier(cmd);
+    }
+}
+
+Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTimes* times) {
+    const auto start = Clock::now();
+    volume.validate();
+    if (!std::isfinite(iso)) throw Error("iso value must be finite");
+    PassTimes t;
+    const std::uint64_t nx = volume.nx, ny = volume.ny, nz = volume.nz, plane = nx * ny;
+
+    // Slab size: the extended planes' per-point buffers (prefix: 8 bytes a
+    // point) and the sample planes (4 bytes, 3 extra planes each side) must
+    // each fit in one binding.
+    const std::uint64_t limit = binding_limit();
+    std::uint64_t max_points = limit / sizeof(uvec2) - 1;
+    if (max_slab_points_) max_points = std::min<std::uint64_t>(max_points, max_slab_points_);
+    max_points = std::min<std::uint64_t>(max_points, limit / sizeof(float));
+    if (3 * plane > max_points)
+        throw Error("volume: one z-plane of " + std::to_string(nx) + "x" + std::to_string(ny) +
+                    " samples is too large for this device's storage buffers (" + std::to_string(limit) + " bytes)");
+    std::uint64_t planes_per_slab = std::max<std::uint64_t>(1, max_points / plane - 2);
+    planes_per_slab = std::min<std::uint64_t>(planes_per_slab, (limit / sizeof(float)) / plane - 6);
+
+    Mesh mesh;
+    const double ts_period = context_.timestamp_period_ns() * 1e-9;
+    // cum[k] = global (vertices, triangles) before plane k, for the planes the
+    // last slab measured.
+    std::vector<std::array<std::uint64_t, 2>> cum(nz + 1, {~0ull, ~0ull});
+    cum[0] = {0, 0};
+
+    for (std::uint64_t k0 = 0; k0 < nz;) {
+        std::uint64_t k1 = std::min(nz, k0 + planes_per_slab);
+        const std::uint64_t e0 = k0 > 0 ? k0 - 1 : 0, e1 = std::min(nz, k1 + 1);
+        const std::uint64_t s0 = k0 >= 3 ? k0 - 3 : 0, s1 = std::min(nz, k1 + 3);
+        const std::uint64_t ext_points = (e1 - e0) * plane;
+
+        auto t0 = Clock::now();
+        ensure(samples_, (s1 - s0) * plane * sizeof(float));
+        std::memcpy(samples_.data(), volume.samples.data() + s0 * plane, (s1 - s0) * plane * sizeof(float));
+        t.upload_s += seconds_since(t0);
+        ensure(cut_, ext_points * sizeof(std::uint32_t));
+        ensure(prefix_, (ext_points + 1) * sizeof(uvec2));
+        ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+        ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+        ensure(indirect_, 5 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
+
+        PointPass pc{};
+        pc.origin = {volume.origin.x, volume.origin.y, volume.origin.z, 0};
+        pc.spacing = {volume.spacing.x, volume.spacing.y, volume.spacing.z, 0};
+        pc.nx = std::uint32_t(nx);
+        pc.ny = std::uint32_t(ny);
+        pc.nz = std::uint32_t(nz);
+        pc.sample_begin = std::uint32_t(s0);
+        pc.ext_begin = std::uint32_t(e0);
+        pc.ext_end = std::uint32_t(e1);
+        pc.own_begin = std::uint32_t(k0);
+        pc.own_end = std::uint32_t(k1);
+        pc.iso = iso;
+
+        // CLASSIFY and SCAN.
+        bind_point_buffers();
+        context_.submit_and_wait([&](VkCommandBuffer cmd) {
+            if (timestamps_) {
+                vkCmdResetQueryPool(cmd, timestamps_, 0, 5);
+                vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 0);
+            }
+            pc.point_count = std::uint32_t(ext_points);
+            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline(method, false));
+            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
+                                    nullptr);
+            vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
+            dispatch(cmd, ext_points + 1, VKISO_POINT_GROUP);
+            compute_barrier(cmd);
+            if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 1);
+            record_scan(cmd, std::uint32_t(ext_points + 1));
+            if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 2);
+        });
+
+        // Global counts before each extended plane, and the slab's own share.
+        const uvec2* prefix = prefix_.as<uvec2>();
+        if (cum[e0][0] == ~0ull) throw Error("internal: slab starts at a plane no slab measured");
+        const std::array<std::uint64_t, 2> base = cum[e0];
+        for (std::uint64_t k = e0; k <= e1; ++k) {
+            const uvec2 p = prefix[(k - e0) * plane];
+            cum[k] = {base[0] + p.x, base[1] + p.y};
+        }
+        const std::uint64_t v_begin = cum[k0][0], v_end = cum[k1][0];
+        const std::uint64_t t_begin = cum[k0][1], t_end = cum[k1][1];
+        if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)
+            throw Error("the mesh has more than 2^32 vertices or indices; 32-bit indices cannot hold it");
+        const std::uint64_t slab_vertices = v_end - v_begin, slab_triangles = t_end - t_begin;
+        if (slab_vertices * 6 * sizeof(float) > limit || slab_triangles * 3 * sizeof(std::uint32_t) > limit) {
+            if (k1 - k0 == 1) throw Error("one z-plane's mesh is too large for this device's storage buffers");
+            planes_per_slab = std::max<std::uint64_t>(1, (k1 - k0) / 2);  // retry the slab, thinner
+            continue;
+        }
+        ensure(vertices_, slab_vertices * 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+        ensure(indices_, slab_triangles * 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+
+        // GENERATE.
+        pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
+        pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
+        pc.point_count = std::uint32_t((k1 - k0) * plane);
+        bind_point_buffers();
+        context_.submit_and_wait([&](VkCommandBuffer cmd) {
+            if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 3);
+            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline(method, true));
+            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
+                                    nullptr);
+            vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
+            dispatch(cmd, std::max<std::uint64_t>(pc.point_count, 1), VKISO_POINT_GROUP);
+            if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 4);
+        });
+        if (timestamps_) {
+            std::uint64_t ts[5];
+            VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), timestamps_, 0, 5, sizeof ts, ts, sizeof ts[0],
+                                                 VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+            t.classify_s += double(ts[1] - ts[0]) * ts_period;
+            t.scan_s += double(ts[2] - ts[1]) * ts_period;
+            t.generate_s += double(ts[4] - ts[3]) * ts_period;
+        }
+
+        t0 = Clock::now();
+        const float* v = vertices_.as<float>();
+        mesh.positions.resize(v_end);
+        mesh.normals.resize(v_end);
+        for (std::uint64_t i = 0; i < slab_vertices; ++i) {
+            std::memcpy(&mesh.positions[v_begin + i], v + 6 * i, 12);
+            std::memcpy(&mesh.normals[v_begin + i], v + 6 * i + 3, 12);
+        }
+        mesh.indices.resize(3 * t_end);
+        if (slab_triangles)
+            std::memcpy(mesh.indices.data() + 3 * t_begin, indices_.data(), slab_triangles * 3 * sizeof(std::uint32_t));
+        t.readback_s += seconds_since(t0);
+        ++t.slabs;
+        k0 = k1;
+    }
+    t.total_s = seconds_since(start);
+    if (times) *times = t;
+    return mesh;
+}
+
+}  // namespace vkiso::gpu

@@ -1,0 +1,74 @@
+// The Vulkan compute extractor: the reference's two passes, run per slab of
+// z-planes as CLASSIFY -> SCAN -> GENERATE (shaders/*.comp). Pipelines and
+// buffers are made once and reused across extractions.
+#pragma once
+
+#include "buffer.hpp"
+#include "context.hpp"
+
+#include <vkiso/vkiso.hpp>
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+namespace vkiso::gpu {
+
+// Where the time went, summed over slabs. GPU times come from timestamp
+// queries (zero where the queue has none).
+struct PassTimes {
+    double upload_s = 0;    // copying samples into the slab buffer (host)
+    double classify_s = 0;  // GPU
+    double scan_s = 0;      // GPU
+    double generate_s = 0;  // GPU
+    double readback_s = 0;  // copying the mesh out (host)
+    double total_s = 0;     // wall time of extract()
+    std::size_t slabs = 0;
+};
+
+class Extractor {
+public:
+    explicit Extractor(Context& context);
+    ~Extractor();
+    Extractor(const Extractor&) = delete;
+    Extractor& operator=(const Extractor&) = delete;
+
+    // Extracts like reference::extract, with the same output bytes on
+    // lavapipe. Validates the volume first. Volumes larger than one storage
+    // binding are processed in slabs; the result is the same.
+    Mesh extract(const Volume& volume, float iso, Method method, PassTimes* times = nullptr);
+
+    // Caps the points in one slab's extended planes (for tests of slabbing on
+    // small volumes); 0 restores the device's own limit.
+    void set_max_slab_points(std::size_t points) { max_slab_points_ = points; }
+
+    Context& context() { return context_; }
+
+private:
+    struct Slab;
+    void create_pipelines();
+    void release();
+    VkPipeline point_pipeline(Method m, bool generate) const;
+    void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0);
+    void bind_point_buffers();
+    void record_scan(VkCommandBuffer cmd, std::uint32_t count);
+    std::size_t binding_limit() const;
+
+    Context& context_;
+    std::size_t max_slab_points_ = 0;
+
+    VkDescriptorSetLayout point_layout_ = VK_NULL_HANDLE, scan_layout_ = VK_NULL_HANDLE;
+    VkPipelineLayout point_pipeline_layout_ = VK_NULL_HANDLE, scan_pipeline_layout_ = VK_NULL_HANDLE;
+    std::array<VkPipeline, 4> classify_{}, generate_{};
+    VkPipeline scan_blocks_ = VK_NULL_HANDLE, scan_add_ = VK_NULL_HANDLE;
+    VkDescriptorPool pool_ = VK_NULL_HANDLE;
+    VkDescriptorSet point_set_ = VK_NULL_HANDLE;
+    static constexpr int kMaxScanLevels = 4;
+    std::array<VkDescriptorSet, kMaxScanLevels> scan_sets_{};
+    VkQueryPool timestamps_ = VK_NULL_HANDLE;
+
+    Buffer samples_, cut_, prefix_, vertices_, indices_, indirect_, tables_;
+    std::array<Buffer, kMaxScanLevels> sums_;
+};
+
+}  // namespace vkiso::gpu

@@ -1,0 +1,124 @@
+#include "file_bytes.hpp"
+
+#include <vkiso/vkiso.hpp>
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <climits>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <unistd.h>
+
+namespace vkiso::io {
+
+std::string read_file(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw Error("cannot read '" + path.string() + "': it is a directory");
+    // A FIFO or a device could block or never end: only regular files are read.
+    if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+        throw Error("cannot read '" + path.string() + "': not a regular file");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error("cannot read '" + path.string() + "': " + std::strerror(errno));
+    std::string bytes;
+    in.seekg(0, std::ios::end);
+    const std::streamoff size = in.tellg();
+    if (size < 0) throw Error("cannot read '" + path.string() + "': cannot tell its size");
+    bytes.resize(std::size_t(size));
+    in.seekg(0);
+    in.read(bytes.data(), size);
+    if (in.gcount() != size) throw Error("cannot read '" + path.string() + "': read failed");
+    return bytes;
+}
+
+bool is_gzip(std::string_view bytes) {
+    return bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0x1f && static_cast<unsigned char>(bytes[1]) == 0x8b;
+}
+
+std::string inflate(std::string_view compressed, std::size_t limit, const std::string& name,
+                    const ProgressFn& progress) {
+    z_stream z{};
+    // 15 + 32: a zlib or a gzip header, detected from the stream itself.
+    if (inflateInit2(&z, 15 + 32) != Z_OK) throw Error(name + ": cannot start zlib");
+    struct End {
+        z_stream* z;
+        ~End() { inflateEnd(z); }
+    } end{&z};
+    std::string out;
+    std::size_t in_pos = 0;
+    bool stream_end = false;
+    while (out.size() < limit) {
+        if (stream_end) {
+            // Another gzip member may follow (as `cat a.gz b.gz` makes); else done.
+            while (in_pos < compressed.size() && compressed[in_pos] == 0) ++in_pos;  // padding some tools add
+            if (!is_gzip(compressed.substr(in_pos))) break;
+            inflateReset(&z);
+            stream_end = false;
+        }
+        const std::size_t grow = std::min<std::size_t>(limit - out.size(), std::max<std::size_t>(out.size(), 1 << 16));
+        const std::size_t have = out.size();
+        out.resize(have + grow);
+        const std::size_t in_chunk = std::min<std::size_t>(compressed.size() - in_pos, UINT_MAX);
+        z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(compressed.data() + in_pos));
+        z.avail_in = static_cast<uInt>(in_chunk);
+        z.next_out = reinterpret_cast<Bytef*>(out.data() + have);
+        z.avail_out = static_cast<uInt>(std::min<std::size_t>(grow, UINT_MAX));
+        const uInt avail_out_before = z.avail_out;
+        const int rc = ::inflate(&z, Z_NO_FLUSH);
+        in_pos += in_chunk - z.avail_in;
+        out.resize(have + (avail_out_before - z.avail_out));
+        if (rc == Z_STREAM_END) {
+            stream_end = true;
+        } else if (rc == Z_DATA_ERROR || rc == Z_NEED_DICT) {
+            throw Error(name + ": corrupt compressed data (" + (z.msg ? z.msg : "zlib data error") + ")");
+        } else if (rc == Z_MEM_ERROR) {
+            throw Error(name + ": out of memory while decompressing");
+        } else if (rc == Z_BUF_ERROR || (rc == Z_OK && in_pos == compressed.size() && z.avail_out != 0)) {
+            // No progress possible: the input ran out before the stream's end.
+            throw Error(name + ": compressed data is truncated");
+        }
+        if (progress && limit != 0) progress(double(out.size()) / double(limit));
+    }
+    return out;
+}
+
+namespace {
+std::string gib(double bytes) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f", bytes / double(1 << 30));
+    return text;
+}
+}  // namespace
+
+Extent checked_extent(const std::array<std::size_t, 3>& dims, SampleType type, const std::string& name) {
+    for (int a = 0; a < 3; ++a)
+        if (dims[a] < 2)
+            throw Error(name + ": axis " + "xyz"[a] + " has " + std::to_string(dims[a]) +
+                        " sample(s); every axis needs at least 2");
+    std::size_t count = 0, bytes = 0, floats = 0;
+    if (__builtin_mul_overflow(dims[0], dims[1], &count) || __builtin_mul_overflow(count, dims[2], &count) ||
+        __builtin_mul_overflow(count, sample_size(type), &bytes) || __builtin_mul_overflow(count, 4, &floats))
+        throw Error(name + ": dimensions " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
+                    std::to_string(dims[2]) + " overflow a 64-bit sample count");
+    // The stored bytes and the floats are both held at once while loading.
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+    const double memory = pages > 0 && page > 0 ? double(pages) * double(page) : 0.0;
+    if (memory > 0 && double(bytes) + double(floats) > memory)
+        throw Error(name + ": dimensions " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
+                    std::to_string(dims[2]) + " need " + gib(double(bytes) + double(floats)) +
+                    " GiB, more than this machine's " + gib(memory) + " GiB of memory");
+    return {count, bytes};
+}
+
+void require_data_size(std::size_t available, std::size_t needed, const std::string& name) {
+    if (available < needed)
+        throw Error(name + ": truncated: " + std::to_string(available) + " bytes of sample data, the header needs " +
+                    std::to_string(needed));
+    if (available > needed)
+        throw Error(name + ": " + std::to_string(available) + " bytes of sample data, but the header describes " +
+                    std::to_string(needed) + "; header and data disagree");
+}
+
+}  // namespace vkiso::io

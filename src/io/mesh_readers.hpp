@@ -1,0 +1,21 @@
+// Mesh readers: what `vkiso measure` and `vkiso compare` read back.
+#pragma once
+
+#include <vkiso/vkiso.hpp>
+
+#include <filesystem>
+
+namespace vkiso::io {
+
+// Reads a PLY file: binary little- or big-endian or ASCII, with a vertex
+// element holding float or double x, y, z (nx, ny, nz when present; other
+// properties are skipped) and a face element whose vertex_indices (or
+// vertex_index) list is triangulated as a fan. Exactly the files write_ply
+// writes read back to the same mesh. Throws vkiso::Error naming the file and
+// what is wrong for anything else, a truncated file or an index out of range.
+Mesh read_ply(const std::filesystem::path& path);
+
+// Picks the reader from the extension (.ply).
+Mesh read_mesh(const std::filesystem::path& path);
+
+}  // namespace vkiso::io

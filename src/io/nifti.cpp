@@ -1,0 +1,219 @@
+// NIfTI-1 and NIfTI-2 (https://nifti.nimh.nih.gov/nifti-1, nifti-2), single
+// .nii files, gzipped or not, in either byte order.
+//
+// World coordinates: the sform when sform_code > 0, else the qform when
+// qform_code > 0, else pixdim with origin 0 (the standard's "method 1"); then
+// world_frame.hpp's rule. The world frame is therefore NIfTI's RAS+ mm.
+#include "file_bytes.hpp"
+#include "volume_formats.hpp"
+#include "world_frame.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <optional>
+
+namespace vkiso::io {
+
+namespace {
+
+// Reads numbers at byte offsets of a header in its own byte order.
+struct Header {
+    std::string_view bytes;
+    bool swap;
+
+    template <typename T>
+    T get(std::size_t offset) const {
+        unsigned char b[sizeof(T)];
+        std::memcpy(b, bytes.data() + offset, sizeof(T));
+        if (swap) std::reverse(b, b + sizeof(T));
+        T v;
+        std::memcpy(&v, b, sizeof(T));
+        return v;
+    }
+};
+
+std::optional<SampleType> nifti_type(int code) {
+    switch (code) {
+    case 2: return SampleType::u8;
+    case 4: return SampleType::i16;
+    case 8: return SampleType::i32;
+    case 16: return SampleType::f32;
+    case 64: return SampleType::f64;
+    case 256: return SampleType::i8;
+    case 512: return SampleType::u16;
+    case 768: return SampleType::u32;
+    default: return std::nullopt;
+    }
+}
+
+// The fields vkiso uses, from either version.
+struct Fields {
+    int version = 1;
+    std::int64_t dim[8]{};
+    int datatype = 0;
+    double pixdim[8]{};
+    std::int64_t vox_offset = 0;
+    double slope = 0, inter = 0;
+    int qform_code = 0, sform_code = 0;
+    double quatern[3]{}, qoffset[3]{};
+    double srow[3][4]{};
+};
+
+Fields read_fields(std::string_view bytes, const std::string& name) {
+    if (bytes.size() < 4) throw Error(name + ": truncated: too short for a NIfTI header");
+    std::int32_t size;
+    std::memcpy(&size, bytes.data(), 4);
+    const std::int32_t swapped = std::int32_t(__builtin_bswap32(std::uint32_t(size)));
+    Fields f;
+    bool swap = false;
+    if (size == 348 || swapped == 348) {
+        f.version = 1;
+        swap = size != 348;
+    } else if (size == 540 || swapped == 540) {
+        f.version = 2;
+        swap = size != 540;
+    } else {
+        throw Error(name + ": not a NIfTI file (sizeof_hdr is neither 348 nor 540)");
+    }
+    const std::size_t header = f.version == 1 ? 348 : 540;
+    if (bytes.size() < header) throw Error(name + ": truncated: the NIfTI header is cut short");
+    const Header h{bytes, swap};
+    if (f.version == 1) {
+        const std::string_view magic = bytes.substr(344, 4);
+        if (magic == std::string_view("ni1\0", 4))
+            throw Error(name + ": a NIfTI .hdr/.img pair header; only single-file .nii is supported");
+        if (magic != std::string_view("n+1\0", 4)) throw Error(name + ": bad NIfTI-1 magic (expected \"n+1\")");
+        for (int d = 0; d < 8; ++d) f.dim[d] = h.get<std::int16_t>(40 + 2 * d);
+        f.datatype = h.get<std::int16_t>(70);
+        for (int d = 0; d < 8; ++d) f.pixdim[d] = h.get<float>(76 + 4 * d);
+        const float vox = h.get<float>(108);
+        if (!(vox >= 0 && vox < 1e15f)) throw Error(name + ": bad vox_offset");
+        f.vox_offset = std::int64_t(vox);
+        f.slope = h.get<float>(112);
+        f.inter = h.get<float>(116);
+        f.qform_code = h.get<std::int16_t>(252);
+        f.sform_code = h.get<std::int16_t>(254);
+        for (int q = 0; q < 3; ++q) f.quatern[q] = h.get<float>(256 + 4 * q);
+        for (int q = 0; q < 3; ++q) f.qoffset[q] = h.get<float>(268 + 4 * q);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) f.srow[r][c] = h.get<float>(280 + 16 * r + 4 * c);
+    } else {
+        const std::string_view magic = bytes.substr(4, 8);
+        if (magic.substr(0, 4) == std::string_view("ni2\0", 4))
+            throw Error(name + ": a NIfTI .hdr/.img pair header; only single-file .nii is supported");
+        if (magic.substr(0, 4) != std::string_view("n+2\0", 4)) throw Error(name + ": bad NIfTI-2 magic (expected \"n+2\")");
+        f.datatype = h.get<std::int16_t>(12);
+        for (int d = 0; d < 8; ++d) f.dim[d] = h.get<std::int64_t>(16 + 8 * d);
+        for (int d = 0; d < 8; ++d) f.pixdim[d] = h.get<double>(104 + 8 * d);
+        f.vox_offset = h.get<std::int64_t>(168);
+        f.slope = h.get<double>(176);
+        f.inter = h.get<double>(184);
+        f.qform_code = h.get<std::int32_t>(344);
+        f.sform_code = h.get<std::int32_t>(348);
+        for (int q = 0; q < 3; ++q) f.quatern[q] = h.get<double>(352 + 8 * q);
+        for (int q = 0; q < 3; ++q) f.qoffset[q] = h.get<double>(376 + 8 * q);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) f.srow[r][c] = h.get<double>(400 + 32 * r + 8 * c);
+    }
+    if (f.vox_offset < std::int64_t(header)) throw Error(name + ": vox_offset " + std::to_string(f.vox_offset) +
+                                                        " lies inside the header");
+    return f;
+}
+
+// The qform's rotation from its quaternion (b, c, d), columns scaled by the
+// voxel size, the third by qfac (pixdim[0], -1 or 1).
+std::array<std::array<double, 3>, 3> qform_axes(const Fields& f) {
+    const double b = f.quatern[0], c = f.quatern[1], d = f.quatern[2];
+    const double a = std::sqrt(std::max(0.0, 1.0 - (b * b + c * c + d * d)));
+    const double r[3][3] = {{a * a + b * b - c * c - d * d, 2 * (b * c - a * d), 2 * (b * d + a * c)},
+                            {2 * (b * c + a * d), a * a + c * c - b * b - d * d, 2 * (c * d - a * b)},
+                            {2 * (b * d - a * c), 2 * (c * d + a * b), a * a + d * d - c * c - b * b}};
+    const double qfac = f.pixdim[0] < 0 ? -1.0 : 1.0;
+    const double scale[3] = {f.pixdim[1], f.pixdim[2], f.pixdim[3] * qfac};
+    std::array<std::array<double, 3>, 3> axes{};
+    for (int col = 0; col < 3; ++col)
+        for (int row = 0; row < 3; ++row) axes[col][row] = r[row][col] * scale[col];
+    return axes;
+}
+
+}  // namespace
+
+VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const ProgressFn& progress) {
+    std::string inflated;
+    if (is_gzip(bytes)) {
+        // The header first, to learn how much data to expect.
+        const std::string head = inflate(bytes, 540, name);
+        const Fields peek = read_fields(head, name);
+        const auto type = nifti_type(peek.datatype);
+        if (type && peek.dim[0] >= 3 && peek.dim[1] > 0 && peek.dim[2] > 0 && peek.dim[3] > 0) {
+            const Extent e = checked_extent({std::size_t(peek.dim[1]), std::size_t(peek.dim[2]),
+                                             std::size_t(peek.dim[3])}, *type, name);
+            std::size_t total;
+            if (__builtin_add_overflow(e.bytes, std::size_t(peek.vox_offset), &total) || total == SIZE_MAX)
+                throw Error(name + ": vox_offset plus the data size overflows");
+            // One byte over, to notice data beyond what the header describes.
+            inflated = inflate(bytes, total + 1, name, progress);
+        } else {
+            inflated = head;  // read_fields below says what is wrong
+        }
+        bytes = inflated;
+    }
+    const Fields f = read_fields(bytes, name);
+    const auto type = nifti_type(f.datatype);
+    if (!type) throw Error(name + ": unsupported NIfTI datatype " + std::to_string(f.datatype) +
+                           " (supported: u8, i8, u16, i16, u32, i32, f32, f64)");
+    if (f.dim[0] < 3 || f.dim[0] > 7) throw Error(name + ": dim[0] is " + std::to_string(f.dim[0]) +
+                                                  "; a 3-D volume needs 3 (or more with the extra axes of size 1)");
+    for (int d = 4; d <= f.dim[0]; ++d)
+        if (f.dim[d] != 1)
+            throw Error(name + ": axis " + std::to_string(d) + " has " + std::to_string(f.dim[d]) +
+                        " entries; only a single 3-D volume is supported");
+    for (int d = 1; d <= 3; ++d)
+        if (f.dim[d] < 2)
+            throw Error(name + ": axis " + "xyz"[d - 1] + " has " + std::to_string(f.dim[d]) +
+                        " sample(s); every axis needs at least 2");
+    const std::array<std::size_t, 3> dims = {std::size_t(f.dim[1]), std::size_t(f.dim[2]), std::size_t(f.dim[3])};
+    const Extent extent = checked_extent(dims, *type, name);
+    if (std::uint64_t(f.vox_offset) > bytes.size())
+        throw Error(name + ": truncated: vox_offset " + std::to_string(f.vox_offset) + " lies beyond the file's " +
+                    std::to_string(bytes.size()) + " bytes");
+    const std::string_view data = bytes.substr(std::size_t(f.vox_offset));
+    require_data_size(data.size(), extent.bytes, name);
+
+    // The standard: scl_slope 0 (or not finite) means "no scaling".
+    Scale scale;
+    if (std::isfinite(f.slope) && f.slope != 0 && std::isfinite(f.inter)) scale = {f.slope, f.inter};
+    VolumeFile out;
+    const std::int32_t first = [&] { std::int32_t s; std::memcpy(&s, bytes.data(), 4); return s; }();
+    const bool big_endian = (first == 348 || first == 540) == (std::endian::native == std::endian::big);
+    out.volume = samples_to_volume(data.substr(0, extent.bytes), dims, *type, big_endian, scale, {});
+    out.format = f.version == 1 ? "NIfTI-1" : "NIfTI-2";
+    out.type = *type;
+
+    std::array<std::array<double, 3>, 3> axes{};
+    std::array<double, 3> origin{};
+    if (f.sform_code > 0) {
+        for (int col = 0; col < 3; ++col)
+            for (int row = 0; row < 3; ++row) axes[col][row] = f.srow[row][col];
+        origin = {f.srow[0][3], f.srow[1][3], f.srow[2][3]};
+        out.frame = "sform (code " + std::to_string(f.sform_code) + ")";
+    } else if (f.qform_code > 0) {
+        axes = qform_axes(f);
+        origin = {f.qoffset[0], f.qoffset[1], f.qoffset[2]};
+        out.frame = "qform (code " + std::to_string(f.qform_code) + ")";
+    } else {
+        for (int a = 0; a < 3; ++a) axes[a][a] = std::abs(f.pixdim[a + 1]);
+        out.frame = "pixdim (no qform or sform), origin 0";
+    }
+    for (int a = 0; a < 3; ++a)
+        for (int w = 0; w < 3; ++w)
+            if (!std::isfinite(axes[a][w])) throw Error(name + ": the NIfTI " + out.frame + " is not finite");
+    out.frame += ", " + apply_world_frame(out.volume, axes, origin);
+    if (progress) progress(1.0);
+    return out;
+}
+
+}  // namespace vkiso::io

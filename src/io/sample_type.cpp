@@ -1,0 +1,82 @@
+#include "sample_type.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <type_traits>
+
+namespace vkiso::io {
+
+namespace {
+
+constexpr std::string_view kNames[] = {"u8", "i8", "u16", "i16", "u32", "i32", "f32", "f64"};
+constexpr std::size_t kSizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
+
+template <typename T>
+T load(const unsigned char* p, bool swap) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, p, sizeof(T));
+    if (swap) std::reverse(b, b + sizeof(T));
+    T v;
+    std::memcpy(&v, b, sizeof(T));
+    return v;
+}
+
+// A double beyond float's range becomes an infinity of its sign (a plain cast
+// would be undefined behaviour there), NaN stays NaN: validate names either.
+float to_float(double d) {
+    if (std::isnan(d) || std::abs(d) <= double(std::numeric_limits<float>::max())) return static_cast<float>(d);
+    return d > 0 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
+}
+
+template <typename T>
+void convert(const unsigned char* bytes, std::size_t begin, std::size_t end, bool swap, Scale scale, float* out) {
+    const bool identity = scale.slope == 1.0 && scale.inter == 0.0;
+    for (std::size_t s = begin; s < end; ++s) {
+        const T v = load<T>(bytes + s * sizeof(T), swap);
+        // Without scaling an integer rounds to float once; with it, the double
+        // result does.
+        if constexpr (std::is_integral_v<T> || std::is_same_v<T, float>)
+            out[s] = identity ? static_cast<float>(v) : to_float(scale.slope * double(v) + scale.inter);
+        else
+            out[s] = to_float(identity ? v : scale.slope * v + scale.inter);
+    }
+}
+
+}  // namespace
+
+std::string_view sample_type_name(SampleType type) { return kNames[int(type)]; }
+
+std::optional<SampleType> parse_sample_type(std::string_view name) {
+    for (int t = 0; t < 8; ++t)
+        if (kNames[t] == name) return SampleType(t);
+    return std::nullopt;
+}
+
+std::size_t sample_size(SampleType type) { return kSizes[int(type)]; }
+
+void convert_samples(const unsigned char* bytes, std::size_t count, SampleType type, bool big_endian, Scale scale,
+                     float* out, const ProgressFn& progress) {
+    const bool swap = big_endian != (std::endian::native == std::endian::big);
+    // In chunks, so a progress bar can move on a large volume.
+    constexpr std::size_t kChunk = std::size_t(1) << 22;
+    for (std::size_t begin = 0; begin < count; begin += kChunk) {
+        const std::size_t end = std::min(count, begin + kChunk);
+        switch (type) {
+        case SampleType::u8: convert<std::uint8_t>(bytes, begin, end, swap, scale, out); break;
+        case SampleType::i8: convert<std::int8_t>(bytes, begin, end, swap, scale, out); break;
+        case SampleType::u16: convert<std::uint16_t>(bytes, begin, end, swap, scale, out); break;
+        case SampleType::i16: convert<std::int16_t>(bytes, begin, end, swap, scale, out); break;
+        case SampleType::u32: convert<std::uint32_t>(bytes, begin, end, swap, scale, out); break;
+        case SampleType::i32: convert<std::int32_t>(bytes, begin, end, swap, scale, out); break;
+        case SampleType::f32: convert<float>(bytes, begin, end, swap, scale, out); break;
+        case SampleType::f64: convert<double>(bytes, begin, end, swap, scale, out); break;
+        }
+        if (progress) progress(double(end) / double(count));
+    }
+}
+
+}  // namespace vkiso::io

@@ -1,0 +1,52 @@
+// Volume readers (SPEC §6): NIfTI-1/2, NRRD, MetaImage and headerless raw in,
+// a validated float Volume out, in world coordinates (world_frame.hpp gives
+// the rule for oriented files). Every failure throws vkiso::Error with one line
+// that names the file and what is wrong.
+#pragma once
+
+#include "sample_type.hpp"
+
+#include <vkiso/vkiso.hpp>
+
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace vkiso::io {
+
+// What a headerless raw file holds. `type` is u8, i8, u16, i16, u32, i32, f32
+// or f64; samples are x fastest, with no header and no padding.
+struct RawOptions {
+    std::array<std::size_t, 3> dims{};
+    std::string type;
+    glm::vec3 spacing{1.0f};
+    bool big_endian = false;
+};
+
+// The command line's --raw-dims X,Y,Z, --raw-type T and --spacing SX,SY,SZ.
+// All empty: not raw (the result's type is empty). Throws vkiso::Error when
+// only some are given or one does not parse.
+RawOptions parse_raw_options(std::string_view dims, std::string_view type, std::string_view spacing,
+                             bool big_endian = false);
+
+// A volume and what its file said about it, for `vkiso info`.
+struct VolumeFile {
+    Volume volume;
+    std::string format;  // "NIfTI-1", "NIfTI-2", "NRRD", "MetaImage", "raw"
+    SampleType type = SampleType::f32;
+    std::string frame;  // where the world coordinates came from, e.g. "sform (code 4), axis-aligned"
+};
+
+// Reads `path`, picking the reader from its extension (.nii, .nii.gz, .nrrd,
+// .nhdr, .mha, .mhd); with `raw` given, reads it as headerless raw whatever its
+// name. The volume is validated (NaN or infinite samples are refused, naming
+// the index). `progress`, if given, hears the fraction read.
+VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw = nullptr,
+                            const ProgressFn& progress = {});
+
+// read_volume_file(path, raw).volume.
+Volume read_volume(const std::filesystem::path& path, const RawOptions* raw = nullptr);
+
+}  // namespace vkiso::io

@@ -1,0 +1,57 @@
+#include "world_frame.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace vkiso::io {
+
+namespace {
+
+// Reverses the sample order along axis `a`.
+void flip(Volume& v, int a) {
+    const std::size_t n[3] = {v.nx, v.ny, v.nz};
+    for (std::size_t k = 0; k < (a == 2 ? n[2] / 2 : n[2]); ++k)
+        for (std::size_t j = 0; j < (a == 1 ? n[1] / 2 : n[1]); ++j)
+            for (std::size_t i = 0; i < (a == 0 ? n[0] / 2 : n[0]); ++i) {
+                const std::size_t mi = a == 0 ? n[0] - 1 - i : i, mj = a == 1 ? n[1] - 1 - j : j,
+                                  mk = a == 2 ? n[2] - 1 - k : k;
+                std::swap(v.samples[v.index(i, j, k)], v.samples[v.index(mi, mj, mk)]);
+            }
+}
+
+// Beyond float's range a cast is undefined; an infinity is refused by
+// Volume::validate with the file's name.
+float narrow(double d) {
+    return std::abs(d) <= double(std::numeric_limits<float>::max()) ? float(d)
+                                                                     : std::numeric_limits<float>::infinity();
+}
+
+}  // namespace
+
+std::string apply_world_frame(Volume& volume, const std::array<std::array<double, 3>, 3>& axes,
+                              const std::array<double, 3>& origin) {
+    bool aligned = true;
+    double length[3];
+    for (int a = 0; a < 3; ++a) {
+        length[a] = std::sqrt(axes[a][0] * axes[a][0] + axes[a][1] * axes[a][1] + axes[a][2] * axes[a][2]);
+        for (int w = 0; w < 3; ++w)
+            if (w != a && std::abs(axes[a][w]) > 1e-6 * length[a]) aligned = false;
+    }
+    const std::size_t n[3] = {volume.nx, volume.ny, volume.nz};
+    std::string note;
+    for (int a = 0; a < 3; ++a) {
+        volume.spacing[a] = narrow(length[a]);
+        volume.origin[a] = narrow(origin[a]);
+        if (aligned && axes[a][a] < 0) {
+            // Sample n-1 becomes index 0: it sits at origin + (n-1) * step.
+            volume.origin[a] = narrow(origin[a] + axes[a][a] * double(n[a] - 1));
+            flip(volume, a);
+            note += std::string(note.empty() ? "" : ", ") + "xyz"[a] + " flipped";
+        }
+    }
+    if (!aligned) return "oblique: rotation dropped, spacing = step lengths, origin = sample (0,0,0)";
+    return note.empty() ? "axis-aligned" : "axis-aligned (" + note + ")";
+}
+
+}  // namespace vkiso::io

@@ -1,0 +1,143 @@
+# Draws the paper's figures 5 and 7-12 from a study's results.json.
+#
+#   python3 plots.py DIR       reads DIR/results.json, writes DIR/fig*.png
+#
+# `vkiso study` embeds this file and writes a copy into its output directory,
+# so the figures can be redrawn from the numbers without rerunning the study.
+# Each figure is drawn as small multiples, one panel per object with its own
+# scale, because the objects' errors differ by orders of magnitude (the noised
+# sphere's area error dwarfs every other).
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+METHODS = ["mc", "mt5", "mt6", "ccl"]
+COLOURS = {"mc": "#4c72b0", "mt5": "#55a868", "mt6": "#c44e52", "ccl": "#8172b2"}
+
+
+def load(directory):
+    with open(os.path.join(directory, "results.json")) as f:
+        return json.load(f)
+
+
+def by_object(rows):
+    objects = []
+    for r in rows:
+        if r["spec"] not in objects:
+            objects.append(r["spec"])
+    table = {(r["spec"], r["method"]): r for r in rows}
+    return objects, table
+
+
+def small_multiples(results, title, ylabel, value, methods=METHODS, note=None):
+    """One bar panel per object; value(row) gives the bar height or None."""
+    objects, table = by_object(results["objects"])
+    fig, axes = plt.subplots(1, len(objects), figsize=(2.6 * len(objects) + 1, 3.6), squeeze=False)
+    for ax, obj in zip(axes[0], objects):
+        heights, labels, colours = [], [], []
+        for m in methods:
+            row = table.get((obj, m))
+            v = value(row) if row is not None else None
+            if v is None:
+                continue
+            heights.append(v)
+            labels.append(m)
+            colours.append(COLOURS[m])
+        bars = ax.bar(labels, heights, color=colours)
+        for b, h in zip(bars, heights):
+            ax.annotate("%.3g" % h, (b.get_x() + b.get_width() / 2, h), ha="center",
+                        va="bottom" if h >= 0 else "top", fontsize=7)
+        ax.axhline(0, color="black", linewidth=0.6)
+        ax.set_title(obj, fontsize=9)
+        ax.tick_params(labelsize=8)
+        ax.margins(y=0.18)
+    axes[0][0].set_ylabel(ylabel)
+    fig.suptitle(title + ("\n" + note if note else ""), fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def save(fig, directory, name):
+    fig.savefig(os.path.join(directory, name), dpi=110)
+    plt.close(fig)
+
+
+def main(directory):
+    results = load(directory)
+    grid = results["grid"]
+
+    save(small_multiples(results, "Fig. 5 - triangles position difference P_ERR (grid %d^3)" % grid,
+                         "P_ERR (cells)", lambda r: r["p_err"]),
+         directory, "fig05_position_error.png")
+
+    save(small_multiples(results, "Fig. 7 - RMS distance to MC's mesh (samples of the method's mesh to MC)",
+                         "RMS (cells)", lambda r: r["vs_mc"]["forward"]["rms"] if r["vs_mc"] else None,
+                         methods=METHODS[1:], note="RMS = sqrt(sum x^2 / n), Metro's sampling"),
+         directory, "fig07_rms.png")
+
+    save(small_multiples(results, "Fig. 8 - symmetrical Hausdorff distance to MC's mesh",
+                         "Hausdorff (cells)", lambda r: r["vs_mc"]["hausdorff"] if r["vs_mc"] else None,
+                         methods=METHODS[1:]),
+         directory, "fig08_hausdorff.png")
+
+    save(small_multiples(results, "Fig. 9 - area relative to the mathematical area",
+                         "(A - A_ref) / A_ref  [%]", lambda r: 100.0 * r["area_error"]),
+         directory, "fig09_area.png")
+
+    def paper_volume(r):
+        # The paper's tetrahedral volume where it exists; MC's is the volume its mesh bounds.
+        e = r["volume_tetrahedral_error"]
+        return 100.0 * (e if e is not None else r["volume_error"])
+
+    save(small_multiples(results, "Fig. 10 - volume relative to the mathematical volume",
+                         "(V - V_ref) / V_ref  [%]", paper_volume,
+                         note="mt5, mt6, ccl: the paper's tetrahedral volume; mc: the volume its mesh bounds"),
+         directory, "fig10_volume.png")
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    sweep = results["sphere_sweep"]
+    for m in METHODS:
+        rows = [r for r in sweep if r["method"] == m]
+        key = "error_tetrahedral" if m != "mc" else "error"
+        ax.plot([r["r"] for r in rows], [100.0 * r[key] for r in rows], marker=".", markersize=3,
+                linewidth=1, label=m, color=COLOURS[m])
+    ax.axhline(0, color="black", linewidth=0.6)
+    ax.set_xlabel("sphere radius r (cells)")
+    ax.set_ylabel("(V_TR - V) / V  [%]")
+    ax.set_title("Fig. 11 - sphere volume error")
+    ax.legend()
+    lo = min(100.0 * r.get("error_tetrahedral", r["error"]) for r in sweep if r["r"] >= 6)
+    hi = max(100.0 * r.get("error_tetrahedral", r["error"]) for r in sweep if r["r"] >= 6)
+    pad = 0.15 * (hi - lo if hi > lo else 1.0)
+    ax.set_ylim(min(lo, 0) - pad, max(hi, 0) + pad)  # small radii err by far more; keep r >= 6 readable
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    save(fig, directory, "fig11_sphere_volume_error.png")
+
+    objects, table = by_object(results["objects"])
+    fig, ax = plt.subplots(figsize=(1.6 * len(objects) + 2, 4))
+    width = 0.2
+    for i, m in enumerate(METHODS):
+        xs = [k + (i - 1.5) * width for k in range(len(objects))]
+        all_tris = [table[(o, m)]["triangles"] for o in objects]
+        clean = [table[(o, m)]["triangles_nondegenerate"] for o in objects]
+        ax.bar(xs, all_tris, width, color=COLOURS[m], alpha=0.45)
+        ax.bar(xs, clean, width, color=COLOURS[m], label=m)
+    ax.set_xticks(range(len(objects)))
+    ax.set_xticklabels(objects)
+    ax.set_ylabel("triangles")
+    ax.set_title("Fig. 12 - number of extracted triangles (pale: with the zero-area ones)")
+    ax.legend()
+    fig.tight_layout()
+    save(fig, directory, "fig12_triangles.png")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: plots.py DIR (the directory holding results.json)")
+    main(sys.argv[1])

@@ -1,0 +1,86 @@
+// vkiso info and the statistics behind it: what a file holds, its value
+// quantiles and Otsu's threshold.
+#include "cli_runner.hpp"
+#include "io_volume_files.hpp"
+
+#include <io/volume_stats.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace vkiso {
+namespace {
+
+Volume ramp(std::size_t n) {
+    Volume v;
+    v.nx = n, v.ny = 1, v.nz = 1;
+    for (std::size_t i = 0; i < n; ++i) v.samples.push_back(float(i));
+    return v;
+}
+
+TEST(VolumeStats, QuantilesInterpolateBetweenOrderStatistics) {
+    // 0, 1, ..., 100 in a shuffled order: the p-quantile is 100 p exactly.
+    Volume v = ramp(101);
+    std::shuffle(v.samples.begin(), v.samples.end(), std::mt19937(7));
+    const io::VolumeStats st = io::volume_stats(v);
+    for (std::size_t q = 0; q < io::kQuantileLevels.size(); ++q)
+        EXPECT_DOUBLE_EQ(st.quantiles[q], 100 * io::kQuantileLevels[q]);
+    EXPECT_EQ(st.min, 0.0f);
+    EXPECT_EQ(st.max, 100.0f);
+    EXPECT_DOUBLE_EQ(st.mean, 50.0);
+    // Between order statistics: 0..3 has its median at 1.5.
+    EXPECT_DOUBLE_EQ(io::volume_stats(ramp(4)).quantiles[3], 1.5);
+}
+
+TEST(VolumeStats, OtsuSplitsTwoClassesMidwayBetweenThem) {
+    // Dark samples 10..29 and bright ones 200..219 in unequal numbers: any
+    // split between the classes separates them; ours is the midpoint of the
+    // gap, where no sample lies.
+    Volume v;
+    v.nx = 3000, v.ny = 1, v.nz = 1;
+    for (int s = 0; s < 3000; ++s) v.samples.push_back(s % 3 ? float(10 + s % 20) : float(200 + s % 20));
+    EXPECT_DOUBLE_EQ(io::volume_stats(v).otsu, (29.0 + 200.0) / 2);
+    // A constant volume has no split.
+    Volume flat = ramp(10);
+    for (float& s : flat.samples) s = 4;
+    EXPECT_DOUBLE_EQ(io::volume_stats(flat).otsu, 4.0);
+}
+
+TEST(Info, PrintsDimensionsTypeSpacingOriginRangeQuantilesAndOtsuAsJson) {
+    const auto dir = test::scratch_dir("info");
+    Volume v = test::test_field();
+    v.spacing = {0.5f, 0.75f, 2};
+    v.origin = {1, 2, 3};
+    test::write_metaimage(dir / "v.mha", v, {test::Type::i16, true, false, false});
+    const auto r = test::run_cli("info --json " + (dir / "v.mha").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(r.err.empty()) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["format"], "MetaImage");
+    EXPECT_EQ(j["type"], "i16");
+    EXPECT_EQ(j["dims"], nlohmann::json({9, 7, 6}));
+    EXPECT_EQ(j["spacing"], nlohmann::json({0.5, 0.75, 2.0}));
+    EXPECT_EQ(j["origin"], nlohmann::json({1.0, 2.0, 3.0}));
+    const io::VolumeStats st = io::volume_stats(v);
+    EXPECT_EQ(j["min"].get<float>(), st.min);
+    EXPECT_EQ(j["max"].get<float>(), st.max);
+    EXPECT_EQ(j["quantiles"]["0.5"].get<double>(), st.quantiles[3]);
+    EXPECT_EQ(j["otsu"].get<double>(), st.otsu);
+    EXPECT_GT(st.otsu, st.min);
+    EXPECT_LT(st.otsu, st.max);
+}
+
+TEST(Info, PrintsReadableTextWithoutJson) {
+    const auto dir = test::scratch_dir("info-text");
+    test::write_nrrd(dir / "v.nrrd", test::test_field(), {});
+    const auto r = test::run_cli("info " + (dir / "v.nrrd").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* word : {"NRRD", "f32", "9 x 7 x 6", "spacing", "origin", "Otsu"})
+        EXPECT_NE(r.out.find(word), std::string::npos) << word << " in " << r.out;
+}
+
+}  // namespace
+}  // namespace vkiso

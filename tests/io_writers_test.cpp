@@ -1,0 +1,171 @@
+// Mesh writers: every format read back by an independent reader (the tests'
+// own PLY/OBJ/STL/GLB parsers, the Khronos glTF validator) gives the mesh's
+// counts, numbers and bounds; outputs are complete or absent.
+#include "cli_runner.hpp"
+#include "io_mesh_parsers.hpp"
+#include "mesh_checks.hpp"
+
+#include <io/mesh_writers.hpp>
+#include <objects/objects.hpp>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+namespace vkiso {
+namespace {
+
+namespace fs = std::filesystem;
+
+Mesh test_mesh() {
+    ExtractOptions o;
+    o.method = Method::mt5;
+    Volume v = objects::sample_object(objects::parse_object("torus:c=8,a=3"), {24, 24, 24});
+    v.spacing = {0.5f, 1.0f, 2.0f};
+    v.origin = {-3.0f, 4.0f, 100.0f};
+    return extract(v, o);
+}
+
+void bounds(const std::vector<glm::vec3>& p, glm::vec3& lo, glm::vec3& hi) {
+    lo = p.at(0), hi = p.at(0);
+    for (const auto& x : p) lo = glm::min(lo, x), hi = glm::max(hi, x);
+}
+
+TEST(Writers, PlyReadsBackAsTheSameMesh) {
+    const auto dir = test::scratch_dir("ply");
+    const Mesh m = test_mesh();
+    io::write_mesh(m, dir / "m.ply");
+    EXPECT_TRUE(test::same_bytes(test::parse_ply(dir / "m.ply"), m));
+}
+
+TEST(Writers, ObjReadsBackAsTheSameMeshWithNormals) {
+    const auto dir = test::scratch_dir("obj");
+    const Mesh m = test_mesh();
+    io::write_mesh(m, dir / "m.obj");
+    const Mesh back = test::parse_obj(dir / "m.obj");
+    // Shortest round-trip text: the floats come back bit for bit.
+    EXPECT_TRUE(test::same_bytes(back, m));
+}
+
+TEST(Writers, StlHoldsEveryTriangleWithItsCornersAndUnitFacetNormal) {
+    const auto dir = test::scratch_dir("stl");
+    const Mesh m = test_mesh();
+    io::write_mesh(m, dir / "m.stl");
+    const test::Stl s = test::parse_stl(dir / "m.stl");
+    ASSERT_EQ(s.normals.size(), m.triangle_count());
+    EXPECT_NE(s.header.rfind("solid", 0), 0u) << "a binary STL header must not start with 'solid'";
+    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+        for (int c = 0; c < 3; ++c) ASSERT_EQ(s.corners[3 * t + c], m.positions[m.indices[3 * t + c]]) << t;
+        const glm::vec3 g = glm::cross(s.corners[3 * t + 1] - s.corners[3 * t], s.corners[3 * t + 2] - s.corners[3 * t]);
+        if (glm::length(g) > 1e-6f) {
+            EXPECT_NEAR(glm::length(s.normals[t]), 1.0f, 1e-5f) << t;
+            EXPECT_GT(glm::dot(s.normals[t], g), 0.0f) << "facet normal follows the winding, triangle " << t;
+        }
+    }
+    glm::vec3 lo, hi, slo, shi;
+    bounds(m.positions, lo, hi);
+    bounds(s.corners, slo, shi);
+    EXPECT_EQ(lo, slo);
+    EXPECT_EQ(hi, shi);
+}
+
+TEST(Writers, GlbHoldsPositionsNormalsIndicesAndExactBounds) {
+    const auto dir = test::scratch_dir("glb");
+    const Mesh m = test_mesh();
+    io::write_mesh(m, dir / "m.glb");
+    const test::Glb g = test::parse_glb(dir / "m.glb");
+    const auto& prim = g.json["meshes"][0]["primitives"][0];
+    const auto& acc = g.json["accessors"];
+    const auto pos = acc[prim["attributes"]["POSITION"].get<int>()];
+    const auto nor = acc[prim["attributes"]["NORMAL"].get<int>()];
+    const auto idx = acc[prim["indices"].get<int>()];
+    EXPECT_EQ(pos["count"], m.vertex_count());
+    EXPECT_EQ(nor["count"], m.vertex_count());
+    EXPECT_EQ(idx["count"], m.indices.size());
+    glm::vec3 lo, hi;
+    bounds(m.positions, lo, hi);
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(pos["min"][a].get<float>(), lo[a]);
+        EXPECT_EQ(pos["max"][a].get<float>(), hi[a]);
+    }
+    auto view = [&](const nlohmann::json& accessor) {
+        const auto& v = g.json["bufferViews"][accessor["bufferView"].get<int>()];
+        return g.bin.substr(v.value("byteOffset", 0), v["byteLength"].get<std::size_t>());
+    };
+    EXPECT_EQ(view(pos), std::string(reinterpret_cast<const char*>(m.positions.data()), 12 * m.vertex_count()));
+    EXPECT_EQ(view(idx), std::string(reinterpret_cast<const char*>(m.indices.data()), 4 * m.indices.size()));
+}
+
+// The Khronos validator, installed by scripts/install-deps.sh into tests/node.
+nlohmann::json validate_glb(const fs::path& glb) {
+    const fs::path tools = fs::path(__FILE__).parent_path() / "node";
+    if (!fs::exists(tools / "node_modules" / "gltf-validator"))
+        throw std::runtime_error("the glTF validator is missing: run scripts/install-deps.sh (npm install --prefix " +
+                                 tools.string() + ")");
+    const auto out = glb.string() + ".report.json";
+    const std::string cmd = "node " + (tools / "validate_glb.js").string() + " " + glb.string() + " > " + out;
+    if (std::system(cmd.c_str()) != 0) throw std::runtime_error("the validator failed on " + glb.string());
+    const auto report = nlohmann::json::parse(test::slurp(out));
+    fs::remove(out);
+    return report;
+}
+
+TEST(Writers, TheKhronosValidatorFindsNoErrorsOrWarningsInOurGlb) {
+    const auto dir = test::scratch_dir("glb-validate");
+    // A closed mesh, a mesh with zero-area triangles (samples equal to the iso)
+    // and zero normals, and an empty mesh.
+    Mesh degenerate = extract(test::random_field(8, 8, 8, 3), {});
+    Volume rounded = test::random_field(8, 9, 7, 5);
+    for (float& s : rounded.samples) s = std::round(s);
+    Mesh on_lattice = extract(rounded, {});
+    on_lattice.normals[0] = glm::vec3(0.0f);
+    const std::pair<const char*, Mesh> cases[] = {{"torus", test_mesh()}, {"random", degenerate},
+                                                 {"lattice", on_lattice}, {"empty", Mesh{}}};
+    for (const auto& [name, mesh] : cases) {
+        const auto p = dir / (std::string(name) + ".glb");
+        io::write_glb(mesh, p);
+        const auto r = validate_glb(p);
+        EXPECT_EQ(r["issues"]["numErrors"], 0) << name << ": " << r["issues"].dump();
+        EXPECT_EQ(r["issues"]["numWarnings"], 0) << name << ": " << r["issues"].dump();
+        if (mesh.vertex_count()) {
+            EXPECT_EQ(r["info"]["totalVertexCount"], mesh.vertex_count()) << name;
+            EXPECT_EQ(r["info"]["totalTriangleCount"], mesh.triangle_count()) << name;
+        }
+    }
+}
+
+TEST(Writers, EveryWriterReplacesAnOldFileWhole) {
+    const auto dir = test::scratch_dir("replace");
+    const Mesh big = test_mesh();
+    Mesh small = big;
+    small.indices.resize(3);
+    for (const char* ext : {".ply", ".obj", ".stl", ".glb"}) {
+        const auto p = dir / (std::string("m") + ext);
+        io::write_mesh(big, p);
+        const auto big_size = fs::file_size(p);
+        io::write_mesh(small, p);
+        EXPECT_LT(fs::file_size(p), big_size) << ext;
+        io::write_mesh(big, p);
+        EXPECT_EQ(fs::file_size(p), big_size) << ext;
+    }
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 4) << "a temporary file was left";
+}
+
+TEST(Writers, EveryWriterFailsCleanlyOnAnUnwritablePath) {
+    const auto dir = test::scratch_dir("unwritable");
+    for (const char* ext : {".ply", ".obj", ".stl", ".glb"}) {
+        const auto p = dir / "no-such-dir" / (std::string("m") + ext);
+        try {
+            io::write_mesh(test_mesh(), p);
+            ADD_FAILURE() << ext << " wrote into a missing folder";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_TRUE(fs::is_empty(dir));
+}
+
+}  // namespace
+}  // namespace vkiso

@@ -1,0 +1,113 @@
+// vkiso measure and vkiso compare, and the PLY reader they stand on.
+#include "cli_runner.hpp"
+
+#include <io/mesh_readers.hpp>
+#include <io/mesh_writers.hpp>
+#include <objects/objects.hpp>
+#include <reference/reference.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+namespace vkiso {
+namespace {
+
+using test::run_cli;
+
+TEST(PlyReader, ReadsBackWhatVkisoWritesBitForBit) {
+    const auto dir = test::scratch_dir("ply-roundtrip");
+    const Volume v = objects::sample_object(objects::parse_object("torus"), {64, 64, 64});
+    const Mesh mesh = reference::extract(v, 0.0f, Method::mt5);
+    io::write_ply(mesh, dir / "t.ply");
+    EXPECT_EQ(io::read_mesh(dir / "t.ply"), mesh);
+}
+
+TEST(PlyReader, ReadsAsciiPlyWithPolygonsAndExtraProperties) {
+    const auto dir = test::scratch_dir("ply-ascii");
+    std::ofstream(dir / "q.ply") << "ply\nformat ascii 1.0\ncomment a quad\nelement vertex 4\n"
+                                    "property double x\nproperty double y\nproperty double z\nproperty uchar red\n"
+                                    "element face 1\nproperty list uchar int vertex_index\nend_header\n"
+                                    "0 0 0 9\n1 0 0 9\n1 1 0 9\n0 1 0 9\n4 0 1 2 3\n";
+    const Mesh m = io::read_mesh(dir / "q.ply");
+    ASSERT_EQ(m.vertex_count(), 4u);
+    EXPECT_EQ(m.indices, (std::vector<std::uint32_t>{0, 1, 2, 0, 2, 3}));
+    EXPECT_EQ(m.positions[2], glm::vec3(1, 1, 0));
+}
+
+TEST(PlyReader, ATruncatedOrBadFileIsAnErrorNamingIt) {
+    const auto dir = test::scratch_dir("ply-bad");
+    const Volume v = objects::sample_object(objects::parse_object("sphere:r=5"), {16, 16, 16});
+    io::write_ply(reference::extract(v, 0.0f, Method::mc), dir / "s.ply");
+    const auto size = std::filesystem::file_size(dir / "s.ply");
+    std::filesystem::resize_file(dir / "s.ply", size - 7);
+    for (const char* name : {"s.ply", "missing.ply"}) {
+        try {
+            io::read_mesh(dir / name);
+            FAIL() << name;
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+        }
+    }
+    std::ofstream(dir / "i.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                    "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                    "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n";
+    EXPECT_THROW(io::read_mesh(dir / "i.ply"), Error);
+    EXPECT_THROW(io::read_mesh(dir / "x.obj"), Error);
+}
+
+TEST(MeasureCommand, PrintsAreaVolumeCountsAndPositionErrorAsJson) {
+    const auto dir = test::scratch_dir("measure-cli");
+    const std::string ply = (dir / "s.ply").string();
+    ASSERT_EQ(run_cli("extract --object sphere --method mt6 -o " + ply).exit_code, 0);
+    const auto r = run_cli("measure " + ply + " --object sphere --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_TRUE(j["closed"].get<bool>());
+    EXPECT_GT(j["triangles"].get<long>(), 1000);
+    EXPECT_NEAR(j["area_error"].get<double>(), 0.0, 0.005);
+    EXPECT_NEAR(j["volume_error"].get<double>(), 0.0, 0.005);
+    EXPECT_GT(j["p_err"].get<double>(), 0.0);
+    EXPECT_LT(j["p_err"].get<double>(), 0.05);
+    const auto plain = run_cli("measure " + ply);
+    EXPECT_EQ(plain.exit_code, 0);
+    EXPECT_NE(plain.out.find("closed"), std::string::npos);
+}
+
+TEST(MeasureCommand, AnOpenMeshGetsItsVolumeFromTheGridBox) {
+    const auto dir = test::scratch_dir("measure-open");
+    const std::string ply = (dir / "h.ply").string();
+    ASSERT_EQ(run_cli("extract --object sombrero --grid 32 --method ccl -o " + ply).exit_code, 0);
+    const auto alone = nlohmann::json::parse(run_cli("measure --json " + ply).out);
+    EXPECT_FALSE(alone["closed"].get<bool>());
+    EXPECT_TRUE(alone["volume"].is_null());
+    const auto j = nlohmann::json::parse(run_cli("measure --json " + ply + " --object sombrero --grid 32").out);
+    EXPECT_NEAR(j["volume_error"].get<double>(), 0.0, 1e-3);
+}
+
+TEST(CompareCommand, GivesHausdorffBothWaysAndRms) {
+    const auto dir = test::scratch_dir("compare-cli");
+    const std::string a = (dir / "a.ply").string(), b = (dir / "b.ply").string();
+    ASSERT_EQ(run_cli("extract --object sphere:r=10 --grid 32 --method mc -o " + a).exit_code, 0);
+    ASSERT_EQ(run_cli("extract --object sphere:r=11 --grid 32 --method mc -o " + b).exit_code, 0);
+    const auto r = run_cli("compare " + a + " " + b + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_NEAR(j["forward"]["rms"].get<double>(), 1.0, 0.03);
+    EXPECT_NEAR(j["backward"]["mean"].get<double>(), 1.0, 0.03);
+    EXPECT_EQ(j["hausdorff"].get<double>(),
+              std::max(j["forward"]["max"].get<double>(), j["backward"]["max"].get<double>()));
+    const auto dense = nlohmann::json::parse(run_cli("compare " + a + " " + b + " --json --samples-per-area 40").out);
+    EXPECT_GT(dense["forward"]["samples"].get<long>(), j["forward"]["samples"].get<long>());
+}
+
+TEST(CompareCommand, AMissingFileIsAOneLineError) {
+    const auto r = run_cli("compare /nonexistent/a.ply /nonexistent/b.ply");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_TRUE(test::one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find("/nonexistent/a.ply"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vkiso

@@ -1,0 +1,63 @@
+// vkiso study on a reduced setting: it finishes quickly and writes every file
+// it promises, with figures that hold together.
+#include "cli_runner.hpp"
+
+#include <study/study.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace vkiso {
+namespace {
+
+using test::run_cli;
+
+TEST(Study, AReducedStudyWritesEveryFileItPromises) {
+    const auto dir = test::scratch_dir("study");
+    const auto r = run_cli("study --out " + dir.string() +
+                           " --grid 24 --objects 'sphere:r=8;cube:a=14;csph:a=14,r=8.5;sombrero' --sweep 3:9:1.5"
+                           " --no-scan --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("study: sphere:r=8 ccl"), std::string::npos) << "no progress on stderr: " << r.err;
+    for (const char* f : {"results.csv", "results.json", "sphere_sweep.csv", "report.md", "plots.py"})
+        EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+    for (const std::string& f : study::figure_files()) {
+        ASSERT_TRUE(std::filesystem::exists(dir / f)) << f;
+        std::ifstream png(dir / f, std::ios::binary);
+        char magic[4] = {};
+        png.read(magic, 4);
+        EXPECT_EQ(std::string(magic + 1, 3), "PNG") << f;
+    }
+    std::ifstream in(dir / "results.json");
+    const auto j = nlohmann::json::parse(in);
+    ASSERT_EQ(j["objects"].size(), 4u * 4u);
+    EXPECT_EQ(j["sphere_sweep"].size(), 5u * 4u);
+    for (const auto& row : j["objects"]) {
+        EXPECT_GT(row["triangles"].get<long>(), 0);
+        EXPECT_GE(row["triangles"].get<long>(), row["triangles_nondegenerate"].get<long>());
+        if (!row["volumes_differ_by"].is_null()) {
+            EXPECT_LT(row["volumes_differ_by"].get<double>(), 1e-9) << row["spec"];
+        }
+        EXPECT_EQ(row["vs_mc"].is_null(), row["method"] == "mc");
+    }
+    std::ifstream csv(dir / "results.csv");
+    std::string line;
+    int lines = 0;
+    while (std::getline(csv, line)) ++lines;
+    EXPECT_EQ(lines, 1 + 16);
+    std::stringstream report;
+    report << std::ifstream(dir / "report.md").rdbuf();
+    EXPECT_NE(report.str().find("Fig. 11"), std::string::npos);
+}
+
+TEST(Study, ABadSweepIsAOneLineError) {
+    const auto r = run_cli("study --out /tmp/vkiso-never --sweep 3:1");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_TRUE(test::one_line(r.err)) << r.err;
+}
+
+}  // namespace
+}  // namespace vkiso
