@@ -10,6 +10,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <ctime>
+
 namespace {
 
 vkiso::Mesh sphere(double r, std::size_t n) {
@@ -20,15 +23,21 @@ vkiso::Mesh sphere(double r, std::size_t n) {
 void BM_HausdorffOfTwo14MTriangleMeshes(benchmark::State& state) {
     const vkiso::Mesh a = sphere(111.0, 232), b = sphere(111.5, 232);
     vkiso::measure::Comparison c;
+    double process_cpu = 0.0;  // CPU seconds of every thread, to tell waiting on a busy machine from work
     for (auto _ : state) {
+        const std::clock_t start = std::clock();
         c = vkiso::measure::compare(a, b);
-        benchmark::DoNotOptimize(c.hausdorff);
+        process_cpu = double(std::clock() - start) / CLOCKS_PER_SEC;
+        benchmark::ClobberMemory();
     }
+    state.counters["cpu_s_all_threads"] = process_cpu;
     state.counters["triangles_a"] = double(a.triangle_count());
     state.counters["triangles_b"] = double(b.triangle_count());
     state.counters["samples"] = double(c.forward.samples + c.backward.samples);
-    state.counters["hausdorff"] = c.hausdorff;
-    state.counters["rms_forward"] = c.forward.rms;
+    char label[160];
+    std::snprintf(label, sizeof label, "hausdorff %.6f, forward max %.6f, backward max %.6f, RMS %.6f", c.hausdorff,
+                  c.forward.max, c.backward.max, c.forward.rms);
+    state.SetLabel(label);
 }
 BENCHMARK(BM_HausdorffOfTwo14MTriangleMeshes)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 

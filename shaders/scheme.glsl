@@ -7,22 +7,10 @@
 #include "lattice.glsl"
 #include "vkiso/tables.glsl"
 
-// Which lattice points around 2p are inside, filled in as asked: a point's
-// slots and tetrahedra ask about the same few dozen points many times, and a
-// cell or face centre costs 4 or 8 sample reads. Doubled offsets -2..2 per axis.
-uint inside_known[4] = uint[](0u, 0u, 0u, 0u);
-uint inside_set[4] = uint[](0u, 0u, 0u, 0u);
-bool inside_near(ivec3 p, ivec3 offset) {
-    const ivec3 o = offset + 2;
-    const int bit = o.x + 5 * (o.y + 5 * o.z);
-    const int w = bit >> 5;
-    const uint b = 1u << (bit & 31);
-    if ((inside_known[w] & b) == 0u) {
-        inside_known[w] |= b;
-        if (lattice_inside(2 * p + offset)) inside_set[w] |= b;
-    }
-    return (inside_set[w] & b) != 0u;
-}
+// Whether lattice point 2p + offset is inside. (A per-invocation cache of
+// these answers was measured slower on lavapipe: private arrays indexed at
+// run time live in memory there.)
+bool inside_near(ivec3 p, ivec3 offset) { return lattice_inside(2 * p + offset); }
 
 bool has_cell(ivec3 p) { return p.x < int(pc.nx) - 1 && p.y < int(pc.ny) - 1 && p.z < int(pc.nz) - 1; }
 

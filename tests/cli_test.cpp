@@ -52,6 +52,7 @@ TEST(Extract, ObjectParametersAreHonoured) {
 }
 
 struct BadInput {
+    const char* name;
     const char* args;
     const char* says;  // a word the error must contain
 };
@@ -71,13 +72,15 @@ TEST_P(ExtractRefuses, WithOneLineAndNoOutputFile) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, ExtractRefuses,
-    ::testing::Values(BadInput{"extract --object sphere --grid 1,64,64", "at least 2"},
-                      BadInput{"extract --object teapot", "teapot"},
-                      BadInput{"extract --object sphere --method mt7", "mt7"},
-                      BadInput{"extract --object torus:q=3", "q"},
-                      BadInput{"extract --object sphere:r=abc", "abc"},
-                      BadInput{"extract --object sphere --device quantum", "quantum"},
-                      BadInput{"extract --object sphere --grid 64,x,64", "x"}));
+    ::testing::Values(BadInput{"OneSampleAxis", "extract --object sphere --grid 1,64,64", "at least 2"},
+                      BadInput{"UnknownObject", "extract --object teapot", "teapot"},
+                      BadInput{"UnknownMethod", "extract --object sphere --method mt7", "mt7"},
+                      BadInput{"UnknownParameter", "extract --object torus:q=3", "q"},
+                      BadInput{"BadNumber", "extract --object sphere:r=abc", "abc"},
+                      BadInput{"UnknownDevice", "extract --object sphere --device quantum", "quantum"},
+                      BadInput{"MissingGpu", "extract --object sphere --device gpu:9", "gpu:9"},
+                      BadInput{"BadGrid", "extract --object sphere --grid 64,x,64", "x"}),
+    [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Extract, RefusesAnUnwritableOutputPath) {
     const auto r = run_cli("extract --object sphere --grid 16 -o /nonexistent-dir/out.ply");

@@ -5,6 +5,7 @@
 
 #include <gpu/context.hpp>
 #include <gpu/extractor.hpp>
+#include <io/volume_readers.hpp>
 #include <objects/objects.hpp>
 #include <reference/reference.hpp>
 
@@ -114,6 +115,13 @@ TEST_F(Lavapipe, VolumeOverOneBufferBindingIsSlabbedAndMatches) {
     const Mesh gpu = extractor_->extract(v, 0.0f, Method::mc, &times);
     EXPECT_GT(times.slabs, 1u);
     EXPECT_TRUE(test::same_bytes(gpu, cpu)) << first_difference(gpu, cpu);
+}
+
+// A real MRI scan (Debian's mricron-data, installed by scripts/install-deps.sh):
+// 181x217x181 u8 with a world frame, the head surface at iso 49.5.
+TEST_F(Lavapipe, RealScanMatchesTheReferenceForEveryMethod) {
+    const Volume v = io::read_volume("/usr/share/mricron/templates/ch2.nii.gz");
+    for (Method m : kAllMethods) expect_identical(v, 49.5f, m, "ch2 " + std::string(method_name(m)));
 }
 
 TEST_F(Lavapipe, TwoRunsGiveTheSameBytes) {

@@ -71,6 +71,20 @@ TEST(Writers, StlHoldsEveryTriangleWithItsCornersAndUnitFacetNormal) {
     EXPECT_EQ(hi, shi);
 }
 
+TEST(Writers, StlOfAMeshLargerThanOneWriteBlockHoldsEveryTriangleInOrder) {
+    const auto dir = test::scratch_dir("stl-big");
+    Mesh m = test_mesh();
+    const std::vector<std::uint32_t> one = m.indices;
+    while (m.triangle_count() < 150000) {
+        // Rotate each copy's corners so the copies differ.
+        for (std::size_t t = 0; t + 2 < one.size(); t += 3) m.indices.insert(m.indices.end(), {one[t + 1], one[t + 2], one[t]});
+    }
+    io::write_stl(m, dir / "big.stl");
+    const test::Stl s = test::parse_stl(dir / "big.stl");
+    ASSERT_EQ(s.normals.size(), m.triangle_count());
+    for (std::size_t c = 0; c < m.indices.size(); ++c) ASSERT_EQ(s.corners[c], m.positions[m.indices[c]]) << c;
+}
+
 TEST(Writers, GlbHoldsPositionsNormalsIndicesAndExactBounds) {
     const auto dir = test::scratch_dir("glb");
     const Mesh m = test_mesh();

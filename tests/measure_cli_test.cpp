@@ -16,7 +16,7 @@ namespace {
 
 using test::run_cli;
 
-TEST(PlyReader, ReadsBackWhatVkisoWritesBitForBit) {
+TEST(MeasurePlyReader, ReadsBackWhatVkisoWritesBitForBit) {
     const auto dir = test::scratch_dir("ply-roundtrip");
     const Volume v = objects::sample_object(objects::parse_object("torus"), {64, 64, 64});
     const Mesh mesh = reference::extract(v, 0.0f, Method::mt5);
@@ -24,7 +24,7 @@ TEST(PlyReader, ReadsBackWhatVkisoWritesBitForBit) {
     EXPECT_EQ(io::read_mesh(dir / "t.ply"), mesh);
 }
 
-TEST(PlyReader, ReadsAsciiPlyWithPolygonsAndExtraProperties) {
+TEST(MeasurePlyReader, ReadsAsciiPlyWithPolygonsAndExtraProperties) {
     const auto dir = test::scratch_dir("ply-ascii");
     std::ofstream(dir / "q.ply") << "ply\nformat ascii 1.0\ncomment a quad\nelement vertex 4\n"
                                     "property double x\nproperty double y\nproperty double z\nproperty uchar red\n"
@@ -36,7 +36,7 @@ TEST(PlyReader, ReadsAsciiPlyWithPolygonsAndExtraProperties) {
     EXPECT_EQ(m.positions[2], glm::vec3(1, 1, 0));
 }
 
-TEST(PlyReader, ATruncatedOrBadFileIsAnErrorNamingIt) {
+TEST(MeasurePlyReader, ATruncatedOrBadFileIsAnErrorNamingIt) {
     const auto dir = test::scratch_dir("ply-bad");
     const Volume v = objects::sample_object(objects::parse_object("sphere:r=5"), {16, 16, 16});
     io::write_ply(reference::extract(v, 0.0f, Method::mc), dir / "s.ply");
@@ -86,7 +86,7 @@ TEST(MeasureCommand, AnOpenMeshGetsItsVolumeFromTheGridBox) {
     EXPECT_NEAR(j["volume_error"].get<double>(), 0.0, 1e-3);
 }
 
-TEST(CompareCommand, GivesHausdorffBothWaysAndRms) {
+TEST(MeasureCompareCommand, GivesHausdorffBothWaysAndRms) {
     const auto dir = test::scratch_dir("compare-cli");
     const std::string a = (dir / "a.ply").string(), b = (dir / "b.ply").string();
     ASSERT_EQ(run_cli("extract --object sphere:r=10 --grid 32 --method mc -o " + a).exit_code, 0);
@@ -102,7 +102,7 @@ TEST(CompareCommand, GivesHausdorffBothWaysAndRms) {
     EXPECT_GT(dense["forward"]["samples"].get<long>(), j["forward"]["samples"].get<long>());
 }
 
-TEST(CompareCommand, AMissingFileIsAOneLineError) {
+TEST(MeasureCompareCommand, AMissingFileIsAOneLineError) {
     const auto r = run_cli("compare /nonexistent/a.ply /nonexistent/b.ply");
     EXPECT_NE(r.exit_code, 0);
     EXPECT_TRUE(test::one_line(r.err)) << r.err;

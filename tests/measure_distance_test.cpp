@@ -40,7 +40,7 @@ Mesh random_soup(std::uint32_t seed, std::size_t triangles) {
     return m;
 }
 
-TEST(TriangleDistance, MatchesTheClosedFormsInEveryRegion) {
+TEST(MeasureTriangleDistance, MatchesTheClosedFormsInEveryRegion) {
     const glm::dvec3 a(0, 0, 0), b(4, 0, 0), c(0, 3, 0);
     EXPECT_DOUBLE_EQ(measure::squared_distance_to_triangle({1, 1, 2}, a, b, c), 4.0);           // above the face
     EXPECT_DOUBLE_EQ(measure::squared_distance_to_triangle({-1, -1, 0}, a, b, c), 2.0);         // vertex a
@@ -53,7 +53,7 @@ TEST(TriangleDistance, MatchesTheClosedFormsInEveryRegion) {
     EXPECT_DOUBLE_EQ(measure::squared_distance_to_triangle({6, 0, 0}, a, b, 0.5 * (a + b)), 4.0);
 }
 
-TEST(Bvh, NearestAgreesWithBruteForceOnRandomMeshesAndPoints) {
+TEST(MeasureBvh, NearestAgreesWithBruteForceOnRandomMeshesAndPoints) {
     for (std::uint32_t seed = 1; seed <= 4; ++seed) {
         const Mesh mesh = random_soup(seed, 300 * seed);
         const measure::TriangleBvh bvh(mesh);
@@ -74,7 +74,7 @@ TEST(Bvh, NearestAgreesWithBruteForceOnRandomMeshesAndPoints) {
     }
 }
 
-TEST(Hausdorff, AMeshAgainstItselfIsAtDistanceZero) {
+TEST(MeasureHausdorff, AMeshAgainstItselfIsAtDistanceZero) {
     const Mesh mesh = sphere_mesh(10.0, Method::mt5, 32);
     const measure::Comparison c = measure::compare(mesh, mesh);
     // Face samples a + i u + j v are on the triangle up to rounding.
@@ -84,7 +84,7 @@ TEST(Hausdorff, AMeshAgainstItselfIsAtDistanceZero) {
     EXPECT_GT(c.forward.samples, 9 * mesh.triangle_count());
 }
 
-TEST(Hausdorff, ConcentricSpheresAreTheRadiusDifferenceApart) {
+TEST(MeasureHausdorff, ConcentricSpheresAreTheRadiusDifferenceApart) {
     const Mesh inner = sphere_mesh(20.0), outer = sphere_mesh(22.5);
     const measure::Comparison c = measure::compare(inner, outer);
     for (const measure::OneSided* s : {&c.forward, &c.backward}) {
@@ -98,7 +98,7 @@ TEST(Hausdorff, ConcentricSpheresAreTheRadiusDifferenceApart) {
 
 // Metro's default: a target of 10 samples per face of the larger mesh, made of
 // every vertex, then edge and face samples.
-TEST(Hausdorff, SamplesLikeMetro) {
+TEST(MeasureHausdorff, SamplesLikeMetro) {
     const Mesh small = sphere_mesh(10.0, Method::mc, 32), large = sphere_mesh(10.0, Method::ccl, 32);
     const measure::Comparison c = measure::compare(small, large);
     const double target = 10.0 * double(large.triangle_count());
@@ -118,7 +118,7 @@ TEST(Hausdorff, SamplesLikeMetro) {
     EXPECT_GE(double(d.backward.samples), 50.0 * measure::surface_area(large));
 }
 
-TEST(Hausdorff, ThreadCountDoesNotChangeTheFigures) {
+TEST(MeasureHausdorff, ThreadCountDoesNotChangeTheFigures) {
     const Mesh a = sphere_mesh(12.0, Method::mt6, 32), b = sphere_mesh(12.0, Method::ccl, 32);
     const measure::Comparison one = measure::compare(a, b, {0.0, 1}), two = measure::compare(a, b, {0.0, 3});
     EXPECT_EQ(one.hausdorff, two.hausdorff);
@@ -127,11 +127,11 @@ TEST(Hausdorff, ThreadCountDoesNotChangeTheFigures) {
     EXPECT_GT(one.hausdorff, 0.0);
 }
 
-TEST(Hausdorff, AMeshWithNoTrianglesIsAnError) {
+TEST(MeasureHausdorff, AMeshWithNoTrianglesIsAnError) {
     EXPECT_THROW(measure::compare(Mesh{}, sphere_mesh(5.0, Method::mc, 16)), Error);
 }
 
-TEST(PositionError, IsTheMeanDistanceOfTheCentresOfGravity) {
+TEST(MeasurePositionError, IsTheMeanDistanceOfTheCentresOfGravity) {
     Mesh m;
     m.positions = {{0, 0, 1}, {3, 0, 1}, {0, 3, 1}, {0, 0, -2}, {3, 0, -2}, {0, 3, -2}};
     m.normals.assign(6, glm::vec3(0.0f));
@@ -141,7 +141,7 @@ TEST(PositionError, IsTheMeanDistanceOfTheCentresOfGravity) {
     EXPECT_EQ(measure::position_error(Mesh{}, [](const glm::dvec3&) { return 1.0; }), 0.0);
 }
 
-TEST(DistanceToObject, IsSmallForAFineSphereMesh) {
+TEST(MeasureDistanceToObject, IsSmallForAFineSphereMesh) {
     const double r = 25.0;
     const Mesh mesh = sphere_mesh(r, Method::mt6);
     const glm::dvec3 centre(31.5);

@@ -24,7 +24,7 @@ Mesh unit_cube() {
     return m;
 }
 
-TEST(Volume, UnitCubeMeshHasAreaSixAndVolumeOne) {
+TEST(MeasureVolume, UnitCubeMeshHasAreaSixAndVolumeOne) {
     const Mesh cube = unit_cube();
     EXPECT_EQ(test::watertight_problem(cube), "");
     EXPECT_EQ(measure::open_edge_count(cube), 0u);
@@ -38,7 +38,7 @@ TEST(Volume, UnitCubeMeshHasAreaSixAndVolumeOne) {
     EXPECT_NEAR(measure::enclosed_volume(inverted, {glm::dvec3(-1.0), glm::dvec3(3.0)}, true), 64.0 - 1.0, 1e-12);
 }
 
-TEST(Volume, SphereAreaAndVolumeConvergeAsTheGridRefines) {
+TEST(MeasureVolume, SphereAreaAndVolumeConvergeAsTheGridRefines) {
     double last_area = 1.0, last_volume = 1.0;
     for (std::size_t n : {16, 32, 64}) {
         const double r = 0.4 * double(n - 1);
@@ -56,11 +56,11 @@ TEST(Volume, SphereAreaAndVolumeConvergeAsTheGridRefines) {
     EXPECT_LT(last_volume, 1e-3);
 }
 
-class EveryTetMethod : public ::testing::TestWithParam<Method> {};
+class MeasureBothVolumes : public ::testing::TestWithParam<Method> {};
 
 // The paper's volume (whole and cut tetrahedra) and the divergence theorem on
 // the same method's mesh are one number computed two ways.
-TEST_P(EveryTetMethod, TheTwoVolumesAgreeOnEveryClosedMesh) {
+TEST_P(MeasureBothVolumes, TheTwoVolumesAgreeOnEveryClosedMesh) {
     for (const char* spec : {"sphere", "noisedsph", "cube", "csph", "torus"}) {
         const Volume v = objects::sample_object(objects::parse_object(spec), {64, 64, 64});
         const Mesh mesh = reference::extract(v, 0.0f, GetParam());
@@ -81,7 +81,7 @@ TEST_P(EveryTetMethod, TheTwoVolumesAgreeOnEveryClosedMesh) {
 
 // The sombrero leaves the grid through four faces: its mesh is open there and
 // closed against the box, which the tetrahedra fill.
-TEST_P(EveryTetMethod, TheTwoVolumesAgreeOnASurfaceThatLeavesTheGrid) {
+TEST_P(MeasureBothVolumes, TheTwoVolumesAgreeOnASurfaceThatLeavesTheGrid) {
     const objects::Object sombrero = objects::parse_object("sombrero");
     const Volume v = objects::sample_object(sombrero, {40, 40, 40});
     const Mesh mesh = reference::extract(v, 0.0f, GetParam());
@@ -91,12 +91,12 @@ TEST_P(EveryTetMethod, TheTwoVolumesAgreeOnASurfaceThatLeavesTheGrid) {
     EXPECT_NEAR(tet / objects::reference_values(sombrero, {40, 40, 40}).volume, 1.0, 1e-3);
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, EveryTetMethod, ::testing::Values(Method::mt5, Method::mt6, Method::ccl),
+INSTANTIATE_TEST_SUITE_P(Methods, MeasureBothVolumes, ::testing::Values(Method::mt5, Method::mt6, Method::ccl),
                          [](const auto& info) { return std::string(method_name(info.param)); });
 
 // A tilted plane z < 0.3 x + 0.2 y + 1.55 through a 9 x 8 x 7 box: the region's
 // volume is exact, and the hi corner's side matters.
-TEST(Volume, BoxClosedVolumeOfATiltedPlaneIsExact) {
+TEST(MeasureVolume, BoxClosedVolumeOfATiltedPlaneIsExact) {
     for (Method m : kAllMethods)
         for (double sign : {1.0, -1.0}) {
             Volume v;
@@ -117,7 +117,7 @@ TEST(Volume, BoxClosedVolumeOfATiltedPlaneIsExact) {
         }
 }
 
-TEST(Volume, AnOpenEdgeInsideTheBoxIsAHole) {
+TEST(MeasureVolume, AnOpenEdgeInsideTheBoxIsAHole) {
     Mesh cube = unit_cube();
     cube.indices.resize(cube.indices.size() - 3);
     try {
@@ -128,7 +128,7 @@ TEST(Volume, AnOpenEdgeInsideTheBoxIsAHole) {
     }
 }
 
-TEST(Volume, McHasNoTetrahedralVolume) {
+TEST(MeasureVolume, McHasNoTetrahedralVolume) {
     const Volume v = objects::sample_object(objects::parse_object("sphere:r=3"), {10, 10, 10});
     EXPECT_THROW(reference::tetrahedral_volume(v, 0.0f, Method::mc), Error);
 }

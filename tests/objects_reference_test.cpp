@@ -16,7 +16,7 @@ constexpr double pi = std::numbers::pi;
 using objects::parse_object;
 using objects::reference_values;
 
-TEST(ReferenceValues, ClosedFormsOfSphereCubeAndTorus) {
+TEST(ObjectsReferenceValues, ClosedFormsOfSphereCubeAndTorus) {
     const auto s = reference_values(parse_object("sphere"), {64, 64, 64});
     EXPECT_DOUBLE_EQ(s.area, 4 * pi * 625);
     EXPECT_DOUBLE_EQ(s.volume, 4.0 / 3.0 * pi * 15625);
@@ -34,7 +34,7 @@ TEST(ReferenceValues, ClosedFormsOfSphereCubeAndTorus) {
 // csph = box minus ball, the ball reaching 4 past each face: a Monte Carlo
 // estimate of the volume and a quadrature of the area (faces outside the
 // ball + sphere inside the box) that share no formula with the closed form.
-TEST(ReferenceValues, CsphClosedFormMatchesIndependentEstimates) {
+TEST(ObjectsReferenceValues, CsphClosedFormMatchesIndependentEstimates) {
     const auto ref = reference_values(parse_object("csph"), {64, 64, 64});
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> u(-21.0, 21.0);
@@ -64,7 +64,7 @@ TEST(ReferenceValues, CsphClosedFormMatchesIndependentEstimates) {
     EXPECT_NEAR(ref.area / (6 * face + sphere), 1.0, 2e-3);
 }
 
-TEST(ReferenceValues, SombreroQuadratureIsWithinItsStatedTolerance) {
+TEST(ObjectsReferenceValues, SombreroQuadratureIsWithinItsStatedTolerance) {
     const auto ref = reference_values(parse_object("sombrero"), {64, 64, 64});
     EXPECT_GT(ref.tolerance, 0.0);
     EXPECT_LT(ref.tolerance, 1e-9);
@@ -75,13 +75,13 @@ TEST(ReferenceValues, SombreroQuadratureIsWithinItsStatedTolerance) {
     EXPECT_LT(ref.area, 1.1 * 63.0 * 63.0);
 }
 
-TEST(ReferenceValues, AnObjectThatDoesNotFitTheGridIsAnError) {
+TEST(ObjectsReferenceValues, AnObjectThatDoesNotFitTheGridIsAnError) {
     EXPECT_THROW(reference_values(parse_object("sphere:r=40"), {64, 64, 64}), Error);
     EXPECT_THROW(reference_values(parse_object("torus:c=20,a=42"), {64, 64, 64}), Error);
     EXPECT_THROW(reference_values(parse_object("csph:r=35"), {64, 64, 64}), Error);  // reaches the edges
 }
 
-TEST(ObjDist, IsTheFieldWhereTheFieldIsTheDistance) {
+TEST(ObjectsObjDist, IsTheFieldWhereTheFieldIsTheDistance) {
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(-31.0, 31.0);
     for (const char* spec : {"sphere", "cube", "torus"}) {
@@ -96,7 +96,7 @@ TEST(ObjDist, IsTheFieldWhereTheFieldIsTheDistance) {
 // Brute force: the nearest of dense points on csph's surface (faces outside
 // the ball, sphere inside the box). The exact distance must never exceed it
 // and must be within the points' spacing of it.
-TEST(ObjDist, CsphIsTheExactDistanceNotTheField) {
+TEST(ObjectsObjDist, CsphIsTheExactDistanceNotTheField) {
     const objects::Object o = parse_object("csph");
     std::vector<glm::dvec3> surface;
     const int m = 300;
@@ -134,7 +134,7 @@ TEST(ObjDist, CsphIsTheExactDistanceNotTheField) {
 
 // Brute force for the sombrero: a dense grid over the disc the closest point
 // must lie in, then Newton-free polishing by shrinking pattern search.
-TEST(ObjDist, SombreroClosestPointMatchesABruteForceSearch) {
+TEST(ObjectsObjDist, SombreroClosestPointMatchesABruteForceSearch) {
     const objects::Object o = parse_object("sombrero");
     const double a = 12, b = 0.25, c = 3;
     auto h = [&](double x, double z) { return a * std::cos(b * (x * x + z * z)) / (c + x * x + z * z); };
@@ -168,7 +168,7 @@ TEST(ObjDist, SombreroClosestPointMatchesABruteForceSearch) {
     }
 }
 
-TEST(ObjDist, SelfIntersectingTorusIsAnError) {
+TEST(ObjectsObjDist, SelfIntersectingTorusIsAnError) {
     EXPECT_THROW(objects::surface_distance(parse_object("torus:c=20,a=42"), glm::dvec3(1.0)), Error);
 }
 

@@ -15,7 +15,7 @@ namespace {
 
 using test::run_cli;
 
-TEST(Study, AReducedStudyWritesEveryFileItPromises) {
+TEST(StudyCommand, AReducedStudyWritesEveryFileItPromises) {
     const auto dir = test::scratch_dir("study");
     const auto r = run_cli("study --out " + dir.string() +
                            " --grid 24 --objects 'sphere:r=8;cube:a=14;csph:a=14,r=8.5;sombrero' --sweep 3:9:1.5"
@@ -53,7 +53,7 @@ TEST(Study, AReducedStudyWritesEveryFileItPromises) {
     EXPECT_NE(report.str().find("Fig. 11"), std::string::npos);
 }
 
-TEST(Study, ABadSweepIsAOneLineError) {
+TEST(StudyCommand, ABadSweepIsAOneLineError) {
     const auto r = run_cli("study --out /tmp/vkiso-never --sweep 3:1");
     EXPECT_NE(r.exit_code, 0);
     EXPECT_TRUE(test::one_line(r.err)) << r.err;

@@ -25,7 +25,7 @@ struct ExtractArgs {
     std::string method = "mc";
     float iso = 0.0f;
     std::string grid = "64";
-    std::string device = "cpu";
+    std::string device = "auto";
     std::string out;
     bool json = false;
     bool drop_degenerate = false;
@@ -61,23 +61,27 @@ void run_extract(const ExtractArgs& a) {
     ExtractInfo info;
     progress->stage("extracting (" + a.method + ")");
     const Mesh mesh = extract(volume, options, &info);
-    progress->stage("writing " + a.out);
-    if (!a.out.empty()) io::write_mesh(mesh, a.out);
+    if (!a.out.empty()) {
+        progress->stage("writing " + a.out);
+        io::write_mesh(mesh, a.out);
+    }
     progress.reset();
 
     const double area = measure::surface_area(mesh);
+    // The volume of { value < iso } the mesh bounds, closed against the grid box.
+    const double enclosed = measure::enclosed_volume(mesh, volume, options.iso);
     if (a.json) {
         nlohmann::json j = {{"object", a.object}, {"input", input},    {"method", a.method},
                             {"iso", a.iso},          {"grid", {volume.nx, volume.ny, volume.nz}},
                             {"device", info.device}, {"triangles", mesh.triangle_count()},
-                            {"vertices", mesh.vertex_count()}, {"area", area},
+                            {"vertices", mesh.vertex_count()}, {"area", area}, {"volume", enclosed},
                             {"seconds", info.seconds}, {"output", a.out}};
         std::cout << j.dump() << "\n";
     } else {
-        std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, %.3f s%s%s\n",
+        std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, volume %.4f, %.3f s%s%s\n",
                     a.method.c_str(), input.c_str(), volume.nx, volume.ny, volume.nz, info.device.c_str(),
-                    mesh.triangle_count(), mesh.vertex_count(), area, info.seconds, a.out.empty() ? "" : " -> ",
-                    a.out.c_str());
+                    mesh.triangle_count(), mesh.vertex_count(), area, enclosed, info.seconds,
+                    a.out.empty() ? "" : " -> ", a.out.c_str());
     }
 }
 

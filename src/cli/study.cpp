@@ -64,6 +64,8 @@ void add_study(CLI::App& app) {
     cmd->add_option("--scan-iso", a->options.scan_iso, "The scan's iso-value")->capture_default_str();
     cmd->add_flag("--no-scan", a->no_scan, "Leave the real scan out");
     cmd->add_flag("--no-figures", a->no_figures, "Write the tables and the report, draw nothing");
+    cmd->add_option("--from-results", a->options.from_results,
+                    "Measure nothing: rewrite tables, report and figures from an earlier results.json");
     cmd->add_option("--device", a->options.device, "cpu")->capture_default_str();
     cmd->add_option("--threads", a->options.threads, "Worker threads; 0: one per hardware thread")->capture_default_str();
     cmd->add_flag("--json", a->json, "Print one JSON object with the figures");

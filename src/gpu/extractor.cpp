@@ -261,24 +261,18 @@ void Extractor::record_scan(VkCommandBuffer cmd, std::uint32_t count) {
         }
         vkUpdateDescriptorSets(context_.device(), 2, w, 0, nullptr);
     }
+    auto run_level = [&](std::size_t level) {
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_pipeline_layout_, 0, 1, &scan_sets_[level], 0,
+                                nullptr);
+        const ScanPass sp{counts[level]};
+        vkCmdPushConstants(cmd, scan_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof sp, &sp);
+        dispatch(cmd, std::uint64_t(blocks_of(counts[level])) * VKISO_SCAN_BLOCK, VKISO_SCAN_BLOCK);
+        compute_barrier(cmd);
+    };
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_blocks_);
-    for (std::size_t level = 0; level < counts.size(); ++level) {
-        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_pipeline_layout_, 0, 1, &scan_sets_[level], 0,
-                                nullptr);
-        const ScanPass sp{counts[level]};
-        vkCmdPushConstants(cmd, scan_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof sp, &sp);
-        dispatch(cmd, std::uint64_t(blocks_of(counts[level])) * VKISO_SCAN_BLOCK, VKISO_SCAN_BLOCK);
-        compute_barrier(cmd);
-    }
+    for (std::size_t level = 0; level < counts.size(); ++level) run_level(level);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_add_);
-    for (std::size_t level = counts.size() - 1; level-- > 0;) {
-        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_pipeline_layout_, 0, 1, &scan_sets_[level], 0,
-                                nullptr);
-        const ScanPass sp{counts[level]};
-        vkCmdPushConstants(cmd, scan_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof sp, &sp);
-        dispatch(cmd, std::uint64_t(blocks_of(counts[level])) * VKISO_SCAN_BLOCK, VKISO_SCAN_BLOCK);
-        compute_barrier(cmd);
-    }
+    for (std::size_t level = counts.size() - 1; level-- > 0;) run_level(level);
 }
 
 Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTimes* times) {

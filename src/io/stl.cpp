@@ -3,6 +3,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <limits>
@@ -24,21 +25,26 @@ void write_stl(const Mesh& mesh, const std::filesystem::path& path) {
         out.write(header, 80);
         const std::uint32_t count = std::uint32_t(mesh.triangle_count());
         out.write(reinterpret_cast<const char*>(&count), 4);
-        std::vector<char> facets(50 * std::size_t(count));
-        for (std::size_t t = 0; t < count; ++t) {
-            const glm::vec3 a = mesh.positions[mesh.indices[3 * t]], b = mesh.positions[mesh.indices[3 * t + 1]],
-                            c = mesh.positions[mesh.indices[3 * t + 2]];
-            const glm::vec3 n = glm::cross(b - a, c - a);
-            const float len = glm::length(n);
-            const glm::vec3 unit = len > 0 ? n / len : glm::vec3(0.0f);
-            char* f = &facets[50 * t];
-            std::memcpy(f, &unit, 12);
-            std::memcpy(f + 12, &a, 12);
-            std::memcpy(f + 24, &b, 12);
-            std::memcpy(f + 36, &c, 12);
-            // the last two bytes, the attribute word, stay zero
+        // In blocks, so a large mesh is never held twice in memory.
+        constexpr std::size_t kBlock = 1 << 16;
+        std::vector<char> facets(50 * kBlock);
+        for (std::size_t first = 0; first < count; first += kBlock) {
+            const std::size_t n = std::min<std::size_t>(kBlock, count - first);
+            for (std::size_t t = first; t < first + n; ++t) {
+                const glm::vec3 a = mesh.positions[mesh.indices[3 * t]], b = mesh.positions[mesh.indices[3 * t + 1]],
+                                c = mesh.positions[mesh.indices[3 * t + 2]];
+                const glm::vec3 normal = glm::cross(b - a, c - a);
+                const float len = glm::length(normal);
+                const glm::vec3 unit = len > 0 ? normal / len : glm::vec3(0.0f);
+                char* f = &facets[50 * (t - first)];
+                std::memcpy(f, &unit, 12);
+                std::memcpy(f + 12, &a, 12);
+                std::memcpy(f + 24, &b, 12);
+                std::memcpy(f + 36, &c, 12);
+                f[48] = f[49] = 0;  // the attribute word
+            }
+            out.write(facets.data(), std::streamsize(50 * n));
         }
-        out.write(facets.data(), std::streamsize(facets.size()));
     });
 }
 

@@ -174,7 +174,7 @@ Comparison compare(const Mesh& a, const Mesh& b, const Sampling& sampling) {
         throw Error(std::string("compare: the ") + (a.triangle_count() == 0 ? "first" : "second") +
                     " mesh has no triangles");
     if (sampling.samples_per_area < 0.0 || !std::isfinite(sampling.samples_per_area))
-        throw Error("compare: samples per area must be a finite positive number");
+        throw Error("compare: samples per area must be finite and not negative (0: Metro's default)");
     const TriangleBvh bvh_a(a), bvh_b(b);
     // Metro's default target is 10 samples per face of the larger mesh, the
     // same count both ways; with a density, each way gets density * its area.

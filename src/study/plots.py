@@ -99,23 +99,33 @@ def main(directory):
                          note="mt5, mt6, ccl: the paper's tetrahedral volume; mc: the volume its mesh bounds"),
          directory, "fig10_volume.png")
 
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    # Fig. 11, left: the error itself; right: the error times r^2, which takes
+    # out the 1/r^2 decay of the interpolation error and leaves the
+    # oscillation as the sphere's surface slides through the lattice.
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 4.5))
     sweep = results["sphere_sweep"]
+    styles = {"mc": "-", "mt5": "-", "mt6": "--", "ccl": "-"}
     for m in METHODS:
         rows = [r for r in sweep if r["method"] == m]
         key = "error_tetrahedral" if m != "mc" else "error"
-        ax.plot([r["r"] for r in rows], [100.0 * r[key] for r in rows], marker=".", markersize=3,
+        rs = [r["r"] for r in rows]
+        ax.plot(rs, [100.0 * r[key] for r in rows], styles[m], marker=".", markersize=3,
                 linewidth=1, label=m, color=COLOURS[m])
-    ax.axhline(0, color="black", linewidth=0.6)
-    ax.set_xlabel("sphere radius r (cells)")
+        ax2.plot(rs, [r[key] * r["r"] ** 2 for r in rows], styles[m], marker=".", markersize=3,
+                 linewidth=1, label=m, color=COLOURS[m])
+    ax.axhline(0, color="black", linewidth=0.6)  # the right panel keeps its own range: the wiggles are small
+    for a in (ax, ax2):
+        a.set_xlabel("sphere radius r (cells)")
+        a.grid(alpha=0.3)
+        a.legend()
     ax.set_ylabel("(V_TR - V) / V  [%]")
+    ax2.set_ylabel("r^2 (V_TR - V) / V  [cells^2]")
     ax.set_title("Fig. 11 - sphere volume error")
-    ax.legend()
+    ax2.set_title("the same times r^2: the oscillation")
     lo = min(100.0 * r.get("error_tetrahedral", r["error"]) for r in sweep if r["r"] >= 6)
     hi = max(100.0 * r.get("error_tetrahedral", r["error"]) for r in sweep if r["r"] >= 6)
     pad = 0.15 * (hi - lo if hi > lo else 1.0)
     ax.set_ylim(min(lo, 0) - pad, max(hi, 0) + pad)  # small radii err by far more; keep r >= 6 readable
-    ax.grid(alpha=0.3)
     fig.tight_layout()
     save(fig, directory, "fig11_sphere_volume_error.png")
 

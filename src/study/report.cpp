@@ -52,7 +52,10 @@ public:
         const json& v = row(o, m)["volume_tetrahedral_error"];
         return v.is_null() ? row(o, m)["volume_error"].get<double>() : v.get<double>();
     }
-    double triangles(const std::string& o, const std::string& m) const { return row(o, m)["triangles_nondegenerate"]; }
+    double triangles(const std::string& o, const std::string& m) const { return row(o, m)["triangles"]; }
+    double triangles_clean(const std::string& o, const std::string& m) const {
+        return row(o, m)["triangles_nondegenerate"];
+    }
 
     template <class F>
     std::string argbest(const std::string& o, const std::vector<std::string>& methods, F value, bool largest) const {
@@ -94,6 +97,7 @@ std::vector<Finding> findings(const Results& r) {
     auto A = [&](const std::string& o, const std::string& m) { return r.area(o, m); };
     auto VE = [&](const std::string& o, const std::string& m) { return r.volume_error(o, m); };
     auto T = [&](const std::string& o, const std::string& m) { return r.triangles(o, m); };
+    auto T_clean = [&](const std::string& o, const std::string& m) { return r.triangles_clean(o, m); };
 
     if (r.has("cube")) {
         const std::string worst = r.argbest("cube", kMethods, P, true);
@@ -120,10 +124,12 @@ std::vector<Finding> findings(const Results& r) {
         out.push_back({"Fig. 5", "\"Surprisingly for a torus the MT6 method gives the greatest position difference.\"",
                        "torus P_ERR: " + line_of("torus", kMethods, P) + "; greatest: " + worst + ".",
                        worst == "mt6",
-                       "Our torus is the ring c = 20, a = 8 (the printed a = 42 intersects itself), so the paper's "
-                       "torus and ours differ in shape and curvature; the long body diagonal that the paper blames "
-                       "(MT6's interior edge, sqrt(3) cells) interpolates worst where the surface bends most, which "
-                       "on our thinner tube is no worse than elsewhere."});
+                       worst == "mt6"
+                           ? "The paper's reason: MT6 interpolates on the cell's body diagonal, the longest edge."
+                           : "Our torus is the ring c = 20, a = 8 (the printed a = 42 intersects itself), so the "
+                             "shapes differ. On its exact distance field P_ERR falls with the size of the triangles "
+                             "(MT5 and MT6 make 2.5 and 3 times as many as MC), and CCL's corner-mean centres, which "
+                             "are not distances, hold CCL back; the body diagonal the paper blames does not show."});
     }
     if (r.has("sombrero") && r.has("sphere")) {
         std::string s;
@@ -153,10 +159,13 @@ std::vector<Finding> findings(const Results& r) {
         }
         out.push_back({"§5", "\"If we look at a position difference, the MC method seems to be generally the best one.\"",
                        "lowest P_ERR per object: " + list + ".", 2 * best_mc > int(r.objects().size()),
-                       "With exact distance fields, P_ERR is set by how far the centroid of a flat triangle lies "
-                       "from a curved surface; MT5 and MT6 make smaller triangles than MC (2.4 and 3 times as many) "
-                       "whose centroids sit closer to it, so they beat MC on the smooth objects. CCL, with the most "
-                       "triangles, is held back by its averaged centre samples, which are not distances."});
+                       2 * best_mc > int(r.objects().size())
+                           ? "MC's vertices all lie on cell edges, where the samples are exact distances."
+                           : "With exact distance fields, P_ERR is set by how far the centroid of a flat triangle "
+                             "lies from a curved surface; MT5 and MT6 make smaller triangles than MC (2.4 and 3 "
+                             "times as many) whose centroids sit closer to it. CCL, with the most triangles, is held "
+                             "back by its centre samples, corner means that are not distances, except on the noised "
+                             "sphere, where that mean filters the noise."});
     }
     if (r.has("sphere") && r.has("torus") && r.has("sombrero")) {
         auto mean_rms = [&](const std::string& o) {
@@ -179,8 +188,13 @@ std::vector<Finding> findings(const Results& r) {
                                              "RMS distance\" (") + o + ").",
                        std::string(o) + " RMS to MC: " + line_of(o, kTetMethods, RMS) + "; worst: " + worst + ".",
                        worst == "ccl",
-                       "At edges CCL's averaged centres move its surface away from the edge that MC's corners "
-                       "keep, so it departs most from MC's mesh there."});
+                       worst == "ccl"
+                           ? "At the edges CCL's averaged centres round the surface off, away from MC's."
+                           : "Our cube's faces (x = 10.5 on 64^3) fall exactly on CCL's centre planes: the mean of "
+                             "corners at -0.5 and +0.5 is exactly 0, so CCL's centres lie on the faces (and most of "
+                             "its triangles there have zero area), which puts CCL's faces exactly where MC's are. "
+                             "What remains are the rounded edges and corners, where MT6's vertices on the long body "
+                             "diagonal stray farthest from MC's. The paper's cube need not have sat on those planes."});
     }
     if (r.has("noisedsph")) {
         const std::string best = r.argbest("noisedsph", kTetMethods, RMS, false);
@@ -217,9 +231,12 @@ std::vector<Finding> findings(const Results& r) {
                        "noisedsph Hausdorff to MC: " + line_of("noisedsph", kTetMethods, H) + "; best: " + best +
                            ".",
                        best == "ccl",
-                       "The Hausdorff distance is the single worst sample; on noise it is set by the few cells where "
-                       "a method's topology differs from MC's, which is a matter of the seed as much as of the "
-                       "method."});
+                       best == "ccl"
+                           ? "CCL's centre samples, means of 8 noisy corners, smooth the surface, so its worst "
+                             "excursion from MC's mesh is the smallest."
+                           : "The Hausdorff distance is the single worst sample; on noise it is set by the few cells "
+                             "where a method's topology differs from MC's, as much a matter of the seed as of the "
+                             "method."});
     }
     for (const char* o : {"cube", "csph"}) {
         if (!r.has(o)) continue;
@@ -246,9 +263,11 @@ std::vector<Finding> findings(const Results& r) {
         }
         out.push_back({"Fig. 9", "\"For the area approximation purposes the best choice is MC method.\"",
                        "smallest |area error| per object: " + list + ".", 2 * best_mc > int(r.objects().size()),
-                       "On our smooth objects the tetrahedral methods' extra vertices follow curvature better and "
-                       "their area errors are smaller than MC's; where MC wins it is on the noised sphere (fewest "
-                       "triangles, least spurious area) or narrowly."});
+                       2 * best_mc > int(r.objects().size())
+                           ? "MC's triangles are the fewest and largest, so they add the least spurious area."
+                           : "On our objects the tetrahedral methods' extra vertices follow the surface better and "
+                             "their area errors are smaller than MC's; on the noised sphere CCL's filtered centres "
+                             "add the least spurious area."});
     }
     {
         int mt5_better = 0, below = 0, ccl_above = 0, n = 0;
@@ -262,25 +281,30 @@ std::vector<Finding> findings(const Results& r) {
             list += (list.empty() ? "" : "; ") + o + ": " +
                     line_of(o, kTetMethods, [&](auto& a, auto& b) { return 100.0 * VE(a, b); }, "%+.4f%%");
         }
-        out.push_back({"Fig. 10",
-                       "\"The MT5 method is in most cases slightly better than MT6 method and both methods are "
-                       "approaching to the original volume from below.\"",
+        out.push_back({"Fig. 10", "\"The MT5 method is in most cases slightly better than MT6 method\" (volume).",
                        "tetrahedral volume error (" + list + "): MT5 closer than MT6 on " + std::to_string(mt5_better) +
-                           " of " + std::to_string(n) + " objects; MT5/MT6 below on " + std::to_string(below) +
-                           " of " + std::to_string(2 * n) + ".",
-                       2 * mt5_better > n && below == 2 * n,
-                       "Linear interpolation on a convex surface puts the mesh inside it, so volumes come out low; "
-                       "MT5 and MT6 differ by a few thousandths of a percent, which of the two is closer depends on "
-                       "the object."});
+                           " of " + std::to_string(n) + " objects.",
+                       2 * mt5_better > n,
+                       "MT5 and MT6 differ by a few thousandths of a percent; which of the two is closer depends on "
+                       "the object (MT6 is the closer on our cube and csph, the objects with flat faces)."});
+        out.push_back({"Fig. 10", "\"[...] and both methods are approaching to the original volume from below.\"",
+                       "MT5 and MT6 below the reference on " + std::to_string(below) + " of " + std::to_string(2 * n) +
+                           " object volumes.",
+                       below == 2 * n,
+                       "Linear interpolation of a convex distance field puts the vertices, and the chords between "
+                       "them, inside the surface, so the volume comes out low."});
         out.push_back({"Fig. 10", "\"The CCL method in the other hand is in most cases approaching mathematically "
                                   "computed volume from above.\"",
                        "CCL above the reference on " + std::to_string(ccl_above) + " of " + std::to_string(n) +
                            " objects.",
                        2 * ccl_above > n,
-                       "Our CCL volumes are below the reference, like the other methods', and by more: the centre "
-                       "value, the mean of 8 corners of a convex distance field (negative inside), is larger than "
-                       "the field at the centre, so the centres read 'more outside' and the surface shrinks. The "
-                       "paper's CCL may have weighted its centres differently (\"arithmetic mean or weighted mean\")."});
+                       2 * ccl_above > n
+                           ? "The centre samples push CCL's surface outward."
+                           : "Our CCL volumes are below the reference, like the other methods', and by more: the "
+                             "centre value, the mean of the 8 corners of a convex field (negative inside), is at "
+                             "least the field at the centre (Jensen's inequality), so the centres read 'more "
+                             "outside' and the surface shrinks. The paper's CCL may have weighted its centres "
+                             "differently (\"the arithmetic mean or weighted mean\")."});
     }
     const json& sweep = r.raw()["sphere_sweep"];
     if (!sweep.empty()) {
@@ -311,31 +335,42 @@ std::vector<Finding> findings(const Results& r) {
         out.push_back({"Fig. 11", "\"The CCL method is the best choice for the volume approximation [...] The CCL "
                                   "method error oscillates about zero value.\"",
                        "sphere sweep r >= 5: " + s + ".", ccl_best && sign_changes["ccl"] > 2,
-                       "All four errors oscillate with r, as the sphere's surface slides through the lattice, and "
-                       "decay like 1/r^2. Ours stay below zero for every method: on the exact distance field of a "
+                       "All four errors oscillate with r as the sphere's surface slides through the lattice (Fig. "
+                       "11, right: the error times r^2) and fall like 1/r^2. Ours stay below zero for every method: on the exact distance field of a "
                        "sphere (convex), chords lie inside, and CCL's mean-of-corners centres push its surface "
                        "further in, so CCL is the furthest from zero. The paper's sign for CCL would need centre "
                        "values below the corner mean."});
-        out.push_back({"Fig. 11", "\"MT5 gives slightly better results than MT6 method. [...] Both methods are "
-                                  "approaching the zero error from below.\"",
+        out.push_back({"Fig. 11", "\"MT5 gives slightly better results than MT6 method.\"",
                        "mt5 mean |error| " + pct(mean_abs["mt5"]).substr(1) + ", mt6 " + pct(mean_abs["mt6"]).substr(1) +
-                           "; above zero: mt5 " + fmt(100.0 * above["mt5"] / std::max(1, count["mt5"]), "%.0f") +
-                           "%, mt6 " + fmt(100.0 * above["mt6"] / std::max(1, count["mt6"]), "%.0f") + "% of radii.",
-                       mean_abs["mt5"] <= mean_abs["mt6"] && above["mt5"] == 0 && above["mt6"] == 0,
-                       "Both approach zero from below as r grows, as the paper says; MT5 and MT6 are within a few "
-                       "percent of each other, and which is ahead changes with r."});
+                           " (r >= 5).",
+                       mean_abs["mt5"] < mean_abs["mt6"],
+                       mean_abs["mt5"] < mean_abs["mt6"]
+                           ? "MT5's central tetrahedron is larger but its split alternates, which averages out."
+                           : "On the sphere the two are the same to three significant digits and which one is ahead "
+                             "changes with r: a tie, not a ranking."});
+        out.push_back({"Fig. 11", "\"The progress of error is similar. Both methods are approaching the zero error "
+                                  "from below.\"",
+                       "above zero: mt5 at " + fmt(100.0 * above["mt5"] / std::max(1, count["mt5"]), "%.0f") +
+                           "%, mt6 at " + fmt(100.0 * above["mt6"] / std::max(1, count["mt6"]), "%.0f") +
+                           "% of the radii; the errors fall like 1/r^2 (right panel of Fig. 11).",
+                       above["mt5"] == 0 && above["mt6"] == 0,
+                       "Chords of a convex surface lie inside it: the interpolated sphere is always a little small, "
+                       "by an amount that falls like (cell / r)^2."});
     }
     {
         int ordered = 0;
         std::string list;
         for (const std::string& o : r.objects()) {
             ordered += T(o, "mc") < T(o, "mt5") && T(o, "mt5") < T(o, "mt6") && T(o, "mt6") < T(o, "ccl");
-            list += (list.empty() ? "" : "; ") + o + ": " + line_of(o, kMethods, T, "%.0f");
+            list += (list.empty() ? "" : "; ") + o + ": " + line_of(o, kMethods, T, "%.0f") + " (" +
+                    line_of(o, kMethods, T_clean, "%.0f") + " without zero-area ones)";
         }
         out.push_back({"Fig. 12", "\"A number of generated triangles is mainly dependent on the type of the cell "
                                   "division\" (MC < MT5 < MT6 < CCL).",
-                       "triangles without the zero-area ones (" + list + ").", ordered == int(r.objects().size()),
-                       "Up to 5 per cell for MC, 2 per tetrahedron for 5, 6 and on average 12 tetrahedra per cell."});
+                       "triangles as extracted (" + list + ").", ordered == int(r.objects().size()),
+                       "Up to 5 per cell for MC, 2 per tetrahedron for 5, 6 and on average 12 tetrahedra per cell. "
+                       "Without the zero-area triangles of samples equal to the iso, CCL falls below MT6 on our cube "
+                       "and csph, whose faces lie on CCL's centre planes."});
     }
     {
         std::string list;
@@ -357,6 +392,17 @@ std::vector<Finding> findings(const Results& r) {
     return out;
 }
 
+std::string topic_of(const std::string& figure) {
+    if (figure == "Fig. 5") return "position error";
+    if (figure == "Fig. 7") return "RMS distance";
+    if (figure == "Fig. 8") return "Hausdorff distance";
+    if (figure == "Fig. 9") return "area";
+    if (figure == "Fig. 10") return "volume";
+    if (figure == "Fig. 11") return "sphere volume error";
+    if (figure == "Fig. 12") return "triangle counts";
+    return "conclusions";
+}
+
 }  // namespace
 
 std::string write_report(const json& results) {
@@ -364,10 +410,10 @@ std::string write_report(const json& results) {
     std::ostringstream md;
     md << "# The comparison study: Patera & Skala's findings beside ours\n\n"
        << "Grid " << results["grid"] << "^3, unit spacing, device " << results["device"].get<std::string>()
-       << "; Hausdorff and RMS by Metro's sampling ("
+       << "; Hausdorff and RMS by Metro's sampling (vertices, edges, similar-triangles face samples; "
        << (results["metro"].contains("samples") ? results["metro"]["samples"].get<std::string>()
                                                 : "density " + fmt(results["metro"]["samples_per_area"].get<double>()))
-       << "), exact point-to-triangle distances. The study took " << fmt(results["seconds"].get<double>(), "%.0f")
+       << ") and exact point-to-triangle distances. The study took " << fmt(results["seconds"].get<double>(), "%.0f")
        << " s. Numbers: results.csv, sphere_sweep.csv, results.json; figures: fig*.png.\n\n"
        << "Conventions: the volume is the paper's tetrahedral one for mt5, mt6 and ccl and the volume the mesh "
           "bounds (closed against the grid box) for mc; the two agree to 1e-9 wherever both exist (column "
@@ -380,7 +426,7 @@ std::string write_report(const json& results) {
     const auto list = findings(r);
     for (const Finding& f : list) {
         agree += f.agrees;
-        md << "### " << f.figure << " — " << (f.agrees ? "agrees" : "differs") << "\n\n"
+        md << "### " << f.figure << " (" << topic_of(f.figure) << ") — " << (f.agrees ? "agrees" : "differs") << "\n\n"
            << "- Paper: " << f.paper << "\n- Ours: " << f.ours << "\n- " << (f.agrees ? "Why: " : "Why it differs: ")
            << f.why << "\n\n";
     }

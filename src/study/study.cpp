@@ -333,22 +333,36 @@ json run_study(const StudyOptions& o, std::ostream& progress) {
     const std::vector<std::string> specs = o.objects.empty() ? objects::object_ids() : o.objects;
 
     json results;
-    results["grid"] = o.grid;
-    results["device"] = o.device;
-    results["metro"] = o.samples_per_area > 0.0
-                           ? json{{"samples_per_area", o.samples_per_area}}
-                           : json{{"samples", "10 per face of the larger mesh (Metro's default)"}};
-    json rows = json::array();
-    for (const std::string& spec : specs)
-        for (json& row : measure_object(spec, o, progress)) rows.push_back(std::move(row));
-    results["objects"] = rows;
-    results["sphere_sweep"] = sphere_sweep(o, progress);
-    if (!o.scan.empty()) {
-        results["scan"] = measure_scan(o, progress);
+    if (!o.from_results.empty()) {
+        std::ifstream in(o.from_results);
+        if (!in) throw Error(o.from_results.string() + ": cannot open the file");
+        try {
+            results = json::parse(in);
+        } catch (const json::exception& e) {
+            throw Error(o.from_results.string() + ": not a study's results.json (" + e.what() + ")");
+        }
+        if (!results.contains("objects") || !results.contains("sphere_sweep"))
+            throw Error(o.from_results.string() + ": not a study's results.json (no objects or sphere_sweep)");
+        progress << "study: rewriting the outputs from " << o.from_results.string() << std::endl;
     } else {
-        results["scan"] = {{"skipped", "no scan given and /usr/share/mricron/templates/ch2.nii.gz is absent"}};
+        results["grid"] = o.grid;
+        results["device"] = o.device;
+        results["metro"] = o.samples_per_area > 0.0
+                               ? json{{"samples_per_area", o.samples_per_area}}
+                               : json{{"samples", "Metro's default, 10 samples per face of the larger mesh"}};
+        json rows = json::array();
+        for (const std::string& spec : specs)
+            for (json& row : measure_object(spec, o, progress)) rows.push_back(std::move(row));
+        results["objects"] = rows;
+        results["sphere_sweep"] = sphere_sweep(o, progress);
+        if (!o.scan.empty()) {
+            results["scan"] = measure_scan(o, progress);
+        } else {
+            results["scan"] = {{"skipped", "no scan was given (--no-scan, or no --scan and no "
+                                                "/usr/share/mricron/templates/ch2.nii.gz)"}};
+        }
+        results["seconds"] = seconds_since(start);
     }
-    results["seconds"] = seconds_since(start);
 
     write_text(o.out / "results.csv", results_csv(results["objects"]));
     write_text(o.out / "sphere_sweep.csv", sweep_csv(results["sphere_sweep"]));

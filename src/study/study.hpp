@@ -27,6 +27,9 @@ struct StudyOptions {
     std::filesystem::path scan;
     float scan_iso = 49.5f;
     bool figures = true;  // draw the PNGs (python3 with matplotlib)
+    // Measure nothing: rewrite the tables, report and figures from this
+    // results.json of an earlier run (for a changed report or plot script).
+    std::filesystem::path from_results;
     unsigned threads = 0;  // 0: one per hardware thread
 };
 
