@@ -16,7 +16,8 @@ void main() {
     }
     const uint plane = pc.nx * pc.ny;
     const ivec3 p = ivec3(id % pc.nx, (id / pc.nx) % pc.ny, pc.ext_begin + id / plane);
-    const uint mask = cut_mask(p);
+    const Near near = near_points(p);
+    const uint mask = cut_mask(p, near);
     cut[id] = mask;
-    prefix[id] = uvec2(uint(bitCount(mask)), triangle_count(p));
+    prefix[id] = uvec2(uint(bitCount(mask)), triangle_count(p, near));
 }

@@ -4,8 +4,13 @@
 #define SLOT_A(s) kMt5SlotA(s)
 #define SLOT_B(s) kMt5SlotB(s)
 #define SLOT_EVEN_ONLY(s) kMt5SlotEvenOnly(s)
+#define SLOT_A_POINT(s) kMt5SlotAPoint(s)
+#define SLOT_B_POINT(s) kMt5SlotBPoint(s)
+#define NEAR_EXISTS(p) kMt5NearExists(p)
+#define NEAR_INSIDE(p, exists) kMt5NearInside(p, exists)
 #define TET_VERTEX(t, v) kMt5TetVertex((t) * 4 + (v))
 #define TET_EDGE(t, e) kMt5TetEdge((t) * 6 + (e))
+#define TET_POINT(t, v) kMt5TetPoint((t) * 4 + (v))
 #define TETS_PER_RUN 5
 #define MAX_RUNS 1
 

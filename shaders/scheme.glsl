@@ -7,11 +7,6 @@
 #include "lattice.glsl"
 #include "vkiso/tables.glsl"
 
-// Whether lattice point 2p + offset is inside. (A per-invocation cache of
-// these answers was measured slower on lavapipe: private arrays indexed at
-// run time live in memory there.)
-bool inside_near(ivec3 p, ivec3 offset) { return lattice_inside(2 * p + offset); }
-
 bool has_cell(ivec3 p) { return p.x < int(pc.nx) - 1 && p.y < int(pc.ny) - 1 && p.z < int(pc.nz) - 1; }
 
 #if VKISO_METHOD == VKISO_METHOD_MC
@@ -26,17 +21,34 @@ bool has_cell(ivec3 p) { return p.x < int(pc.nx) - 1 && p.y < int(pc.ny) - 1 && 
 #error "VKISO_METHOD must be one of VKISO_METHOD_*"
 #endif
 
-// Whether slot s of grid point p exists and the surface cuts it.
-bool slot_cut(ivec3 p, int s) {
-    if (SLOT_EVEN_ONLY(s) && ((p.x + p.y + p.z) & 1) != 0) return false;
-    if (!lattice_exists(2 * p + SLOT_A(s)) || !lattice_exists(2 * p + SLOT_B(s))) return false;
-    return inside_near(p, SLOT_A(s)) != inside_near(p, SLOT_B(s));
+// Which of the lattice points near grid point p (the generator numbers them
+// per method) exist and are inside: worked out once per point, then every
+// slot and tetrahedron reads its answer from the bits. (Asking per slot and
+// per tetrahedron recomputes cell centres dozens of times, and llvmpipe pays
+// for a branch whether or not a lane takes it.)
+struct Near {
+    uint exists;
+    uint inside;
+};
+Near near_points(ivec3 p) {
+    Near near;
+    near.exists = NEAR_EXISTS(p);
+    near.inside = NEAR_INSIDE(p, near.exists);
+    return near;
 }
 
-uint cut_mask(ivec3 p) {
+// Mirrors Walk::emit_vertices: whether slot s of grid point p exists and the
+// surface cuts it.
+bool slot_cut(ivec3 p, Near near, int s) {
+    if (SLOT_EVEN_ONLY(s) && ((p.x + p.y + p.z) & 1) != 0) return false;
+    const int a = SLOT_A_POINT(s), b = SLOT_B_POINT(s);
+    return ((near.exists >> a) & (near.exists >> b) & ((near.inside >> a) ^ (near.inside >> b)) & 1u) != 0u;
+}
+
+uint cut_mask(ivec3 p, Near near) {
     uint mask = 0u;
     for (int s = 0; s < SLOT_COUNT; ++s)
-        if (slot_cut(p, s)) mask |= 1u << s;
+        if (slot_cut(p, near, s)) mask |= 1u << s;
     return mask;
 }
 
@@ -46,23 +58,24 @@ ivec3 ref_owner(int ref) { return ivec3(ref & 3, (ref >> 2) & 3, (ref >> 4) & 3)
 int ref_slot(int ref) { return ref >> 6; }
 
 #if VKISO_METHOD != VKISO_METHOD_MC
-int tet_case(ivec3 p, int t) {
+// Mirrors Walk::triangulate: the 16-case index of tetrahedron t.
+int tet_case(Near near, int t) {
     int index = 0;
     for (int v = 0; v < 4; ++v)
-        if (inside_near(p, TET_VERTEX(t, v))) index |= 1 << v;
+        if (((near.inside >> TET_POINT(t, v)) & 1u) != 0u) index |= 1 << v;
     return index;
 }
 #endif
 
-uint triangle_count(ivec3 p) {
+uint triangle_count(ivec3 p, Near near) {
 #if VKISO_METHOD == VKISO_METHOD_MC
-    return has_cell(p) ? uint(kMcTriangleCount(mc_case(p))) : 0u;
+    return has_cell(p) ? uint(kMcTriangleCount(mc_case(near.inside))) : 0u;
 #else
     int first[3];
     const int runs = tet_runs(p, first);
     uint count = 0u;
     for (int r = 0; r < runs; ++r)
-        for (int t = first[r]; t < first[r] + TETS_PER_RUN; ++t) count += uint(kTetTriangleCount(tet_case(p, t)));
+        for (int t = first[r]; t < first[r] + TETS_PER_RUN; ++t) count += uint(kTetTriangleCount(tet_case(near, t)));
     return count;
 #endif
 }

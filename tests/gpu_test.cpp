@@ -140,6 +140,58 @@ TEST_F(Lavapipe, BadVolumesAreRefusedBeforeTheGpuRuns) {
     EXPECT_THROW(extractor_->extract(v, 0.0f, Method::mc), Error);
 }
 
+// The embedding path: the application makes its own instance and device and
+// hands them in; vkiso uses them and destroys none of them.
+TEST(AdoptedDevice, ExtractsOnTheApplicationsOwnDeviceAndLeavesItAlive) {
+    VkApplicationInfo app{};
+    app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
+    app.apiVersion = VK_API_VERSION_1_2;
+    VkInstanceCreateInfo ici{};
+    ici.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
+    ici.pApplicationInfo = &app;
+    VkInstance instance = VK_NULL_HANDLE;
+    ASSERT_EQ(vkCreateInstance(&ici, nullptr, &instance), VK_SUCCESS);
+    std::uint32_t n = 0;
+    vkEnumeratePhysicalDevices(instance, &n, nullptr);
+    std::vector<VkPhysicalDevice> pds(n);
+    vkEnumeratePhysicalDevices(instance, &n, pds.data());
+    VkPhysicalDevice lavapipe = VK_NULL_HANDLE;
+    for (VkPhysicalDevice pd : pds) {
+        VkPhysicalDeviceDriverProperties driver{};
+        driver.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES;
+        VkPhysicalDeviceProperties2 props{};
+        props.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2;
+        props.pNext = &driver;
+        vkGetPhysicalDeviceProperties2(pd, &props);
+        if (driver.driverID == VK_DRIVER_ID_MESA_LLVMPIPE) lavapipe = pd;
+    }
+    ASSERT_NE(lavapipe, VK_NULL_HANDLE);
+    const float priority = 1.0f;
+    VkDeviceQueueCreateInfo qci{};
+    qci.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
+    qci.queueFamilyIndex = 0;  // lavapipe's one family: graphics, compute, transfer
+    qci.queueCount = 1;
+    qci.pQueuePriorities = &priority;
+    VkDeviceCreateInfo dci{};
+    dci.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
+    dci.queueCreateInfoCount = 1;
+    dci.pQueueCreateInfos = &qci;
+    VkDevice device = VK_NULL_HANDLE;
+    ASSERT_EQ(vkCreateDevice(lavapipe, &dci, nullptr, &device), VK_SUCCESS);
+    VkQueue queue = VK_NULL_HANDLE;
+    vkGetDeviceQueue(device, 0, 0, &queue);
+
+    const Volume v = objects::sample_object(objects::parse_object("torus"), {48, 40, 36});
+    {
+        gpu::Context context(gpu::AdoptedDevice{instance, lavapipe, device, 0, queue});
+        gpu::Extractor extractor(context);
+        EXPECT_TRUE(test::same_bytes(extractor.extract(v, 0.0f, Method::mt6), reference::extract(v, 0.0f, Method::mt6)));
+    }
+    EXPECT_EQ(vkDeviceWaitIdle(device), VK_SUCCESS);  // still ours, still alive
+    vkDestroyDevice(device, nullptr);
+    vkDestroyInstance(instance, nullptr);
+}
+
 TEST(Devices, AskingForADeviceThatDoesNotExistIsAClearError) {
     try {
         gpu::Context context(gpu::ContextOptions{"gpu:7", false});

@@ -494,9 +494,52 @@ struct GpuTables {
     }
 };
 
+// The lattice points a grid point's slots and tetrahedra (or cube corners)
+// name, in lattice-id order: at most 32, so one uint holds a bit for each.
+// The shaders find which of them exist and are inside once per point, in
+// straight-line code, and answer every slot and tetrahedron from those bits.
+std::vector<P> near_points(const Scheme& s, bool cube_corners) {
+    std::vector<P> pts;
+    for (const Slot& sl : s.slots) pts.insert(pts.end(), {sl.a, sl.b});
+    for (const Tet& t : s.tets) pts.insert(pts.end(), t.v.begin(), t.v.end());
+    if (cube_corners)
+        for (int c = 0; c < 8; ++c) pts.push_back(corner(c));
+    std::sort(pts.begin(), pts.end(), lattice_less);
+    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    check(pts.size() <= 32, std::string(s.name) + " names more than 32 lattice points around a grid point");
+    return pts;
+}
+
+int near_index(const std::vector<P>& pts, P p) {
+    return int(std::find(pts.begin(), pts.end(), p) - pts.begin());
+}
+
+void add_near_points(GpuTables& g, const Scheme& s, const std::vector<P>& pts) {
+    const std::string n = s.name;
+    auto at = [&](int i) { return "2 * p + ivec3(" + num(pts[i][0]) + ", " + num(pts[i][1]) + ", " + num(pts[i][2]) + ")"; };
+    g.glsl += "// Bit i: near point i of grid point p exists (k" + n + "NearExists), is inside (k" + n + "NearInside).\n";
+    g.glsl += "uint k" + n + "NearExists(ivec3 p) {\n    uint bits = 0u;\n";
+    for (int i = 0; i < int(pts.size()); ++i) g.glsl += "    if (lattice_exists(" + at(i) + ")) bits |= " + num(1 << i) + "u;\n";
+    g.glsl += "    return bits;\n}\n";
+    g.glsl += "uint k" + n + "NearInside(ivec3 p, uint exists) {\n    uint bits = 0u;\n";
+    for (int i = 0; i < int(pts.size()); ++i)
+        g.glsl += "    if ((exists & " + num(1 << i) + "u) != 0u && lattice_inside(" + at(i) + ")) bits |= " + num(1 << i) + "u;\n";
+    g.glsl += "    return bits;\n}\n";
+    const int ns = int(s.slots.size());
+    g.add("k" + n + "SlotAPoint", "int", ns, 1, [&](int i) { return near_index(pts, s.slots[i].a); });
+    g.add("k" + n + "SlotBPoint", "int", ns, 1, [&](int i) { return near_index(pts, s.slots[i].b); });
+    if (!s.tets.empty())
+        g.add("k" + n + "TetPoint", "int", int(s.tets.size()) * 4, 1,
+              [&](int i) { return near_index(pts, s.tets[i / 4].v[i % 4]); });
+}
+
 void add_scheme(GpuTables& g, const Scheme& s) {
     const std::string n = s.name;
     const int ns = int(s.slots.size());
+    const auto pts = near_points(s, s.tets.empty());
+    add_near_points(g, s, pts);
+    if (s.tets.empty())  // Marching Cubes: the cube's corners among the near points
+        g.add("kMcCornerPoint", "int", 8, 1, [&](int c) { return near_index(pts, corner(c)); });
     g.glsl += "const int k" + n + "SlotCount = " + num(ns) + ";\n";
     g.add("k" + n + "SlotA", "ivec3", ns, 3, [&](int i) { return s.slots[i / 3].a[i % 3]; });
     g.add("k" + n + "SlotB", "ivec3", ns, 3, [&](int i) { return s.slots[i / 3].b[i % 3]; });
