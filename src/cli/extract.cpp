@@ -1,5 +1,6 @@
 // vkiso extract: a volume (an object or a file) in, a mesh file and its figures out.
 #include "commands.hpp"
+#include "raw_args.hpp"
 
 #include <io/mesh_writers.hpp>
 #include <io/progress.hpp>
@@ -30,8 +31,7 @@ struct ExtractArgs {
     bool json = false;
     bool drop_degenerate = false;
     std::string file;  // a volume file, instead of --object
-    std::string raw_dims, raw_type, spacing;
-    bool raw_big_endian = false;
+    RawArgs raw;
     bool quiet = false;
 };
 
@@ -47,11 +47,11 @@ void run_extract(const ExtractArgs& a) {
     auto progress = std::make_unique<Progress>(!a.quiet);
     Volume volume;
     if (!a.file.empty()) {
-        const io::RawOptions raw = io::parse_raw_options(a.raw_dims, a.raw_type, a.spacing, a.raw_big_endian);
+        const io::RawOptions raw = a.raw.parse();
         progress->stage("reading " + std::filesystem::path(a.file).filename().string());
         volume = io::read_volume_file(a.file, raw.type.empty() ? nullptr : &raw, progress->callback()).volume;
     } else {
-        if (!a.raw_dims.empty() || !a.raw_type.empty() || !a.spacing.empty())
+        if (a.raw.given())
             throw Error("extract: --raw-dims, --raw-type and --spacing describe a raw FILE, not an --object");
         const objects::Object object = objects::parse_object(a.object);
         volume = objects::sample_object(object, objects::parse_grid(a.grid));
@@ -91,10 +91,7 @@ void add_extract(CLI::App& app) {
     auto args = std::make_shared<ExtractArgs>();
     CLI::App* cmd = app.add_subcommand("extract", "Extract an iso-surface and write it as a mesh");
     cmd->add_option("FILE", args->file, "A volume file: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, or raw with --raw-dims");
-    cmd->add_option("--raw-dims", args->raw_dims, "Raw FILE: X,Y,Z samples");
-    cmd->add_option("--raw-type", args->raw_type, "Raw FILE: u8, i8, u16, i16, u32, i32, f32 or f64");
-    cmd->add_option("--spacing", args->spacing, "Raw FILE: SX,SY,SZ sample spacing (default 1,1,1)");
-    cmd->add_flag("--raw-big-endian", args->raw_big_endian, "Raw FILE: samples are big-endian");
+    add_raw_options(cmd, args->raw);
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
     cmd->add_option("--object", args->object, "A paper object, NAME[:key=value,...], e.g. torus:c=20,a=8");
     cmd->add_option("--method", args->method, "mc, mt5, mt6 or ccl")->capture_default_str();

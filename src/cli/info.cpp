@@ -1,5 +1,6 @@
 // vkiso info: what a volume file holds, and an iso-value to start from.
 #include "commands.hpp"
+#include "raw_args.hpp"
 
 #include <io/progress.hpp>
 #include <io/volume_readers.hpp>
@@ -20,14 +21,13 @@ namespace {
 
 struct InfoArgs {
     std::string file;
-    std::string raw_dims, raw_type, spacing;
-    bool raw_big_endian = false;
+    RawArgs raw;
     bool json = false;
     bool quiet = false;
 };
 
 void run_info(const InfoArgs& a) {
-    const io::RawOptions raw = io::parse_raw_options(a.raw_dims, a.raw_type, a.spacing, a.raw_big_endian);
+    const io::RawOptions raw = a.raw.parse();
     auto progress = std::make_unique<Progress>(!a.quiet);
     progress->stage("reading " + std::filesystem::path(a.file).filename().string());
     const io::VolumeFile f = io::read_volume_file(a.file, raw.type.empty() ? nullptr : &raw, progress->callback());
@@ -79,10 +79,7 @@ void add_info(CLI::App& app) {
     auto args = std::make_shared<InfoArgs>();
     CLI::App* cmd = app.add_subcommand("info", "Dimensions, type, spacing, origin, value range and a suggested iso");
     cmd->add_option("FILE", args->file, "A volume file: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, or raw")->required();
-    cmd->add_option("--raw-dims", args->raw_dims, "Raw FILE: X,Y,Z samples");
-    cmd->add_option("--raw-type", args->raw_type, "Raw FILE: u8, i8, u16, i16, u32, i32, f32 or f64");
-    cmd->add_option("--spacing", args->spacing, "Raw FILE: SX,SY,SZ sample spacing (default 1,1,1)");
-    cmd->add_flag("--raw-big-endian", args->raw_big_endian, "Raw FILE: samples are big-endian");
+    add_raw_options(cmd, args->raw);
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
     cmd->callback([args] { run_info(*args); });

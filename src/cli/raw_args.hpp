@@ -1,0 +1,28 @@
+// The options that describe a headerless raw FILE, shared by every command
+// that reads volumes.
+#pragma once
+
+#include <io/volume_readers.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+namespace vkiso::cli {
+
+struct RawArgs {
+    std::string dims, type, spacing;
+    bool big_endian = false;
+
+    bool given() const { return !dims.empty() || !type.empty() || !spacing.empty(); }
+    io::RawOptions parse() const { return io::parse_raw_options(dims, type, spacing, big_endian); }
+};
+
+inline void add_raw_options(CLI::App* cmd, RawArgs& raw) {
+    cmd->add_option("--raw-dims", raw.dims, "Raw FILE: X,Y,Z samples");
+    cmd->add_option("--raw-type", raw.type, "Raw FILE: u8, i8, u16, i16, u32, i32, f32 or f64");
+    cmd->add_option("--spacing", raw.spacing, "Raw FILE: SX,SY,SZ sample spacing (default 1,1,1)");
+    cmd->add_flag("--raw-big-endian", raw.big_endian, "Raw FILE: samples are big-endian");
+}
+
+}  // namespace vkiso::cli
