@@ -9,9 +9,12 @@
 
 namespace vkiso {
 
+namespace {
+// How `--json` names the device: what one would pass to --device to get it.
 std::string gpu_device_label(const gpu::DeviceInfo& info) {
     return info.lavapipe ? "lavapipe" : "gpu:" + std::to_string(info.gpu_ordinal) + " (" + info.name + ")";
 }
+}  // namespace
 
 Mesh extract(const Volume& volume, const ExtractOptions& options, ExtractInfo* info) {
     const auto start = std::chrono::steady_clock::now();

@@ -124,8 +124,7 @@ std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
     return pds;
 }
 
-std::vector<DeviceInfo> describe_all(VkInstance instance, const std::vector<VkPhysicalDevice>& pds) {
-    (void)instance;
+std::vector<DeviceInfo> describe_all(const std::vector<VkPhysicalDevice>& pds) {
     std::vector<DeviceInfo> infos;
     std::uint32_t gpus = 0;
     for (std::uint32_t i = 0; i < pds.size(); ++i) {
@@ -190,7 +189,7 @@ Context::Context(const ContextOptions& options) {
             VKISO_VK_CHECK(create(instance_, &ci, nullptr, &messenger_));
         }
         const auto pds = physical_devices(instance_);
-        const auto infos = describe_all(instance_, pds);
+        const auto infos = describe_all(pds);
         const int chosen = choose(infos, options.device);
         if (chosen < 0) {
             std::string found;
@@ -340,7 +339,7 @@ std::vector<DeviceInfo> list_devices() {
     bool unused = false;
     VkInstance instance = create_instance(false, unused);
     try {
-        auto infos = describe_all(instance, physical_devices(instance));
+        auto infos = describe_all(physical_devices(instance));
         vkDestroyInstance(instance, nullptr);
         return infos;
     } catch (...) {
