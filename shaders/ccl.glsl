@@ -10,7 +10,6 @@
 #define SLOT_B_POINT(s) kCclSlotBPoint(s)
 #define NEAR_EXISTS(p) kCclNearExists(p)
 #define NEAR_INSIDE(p, exists) kCclNearInside(p, exists)
-#define TET_VERTEX(t, v) kCclTetVertex((t) * 4 + (v))
 #define TET_EDGE(t, e) kCclTetEdge((t) * 6 + (e))
 #define TET_POINT(t, v) kCclTetPoint((t) * 4 + (v))
 #define TETS_PER_RUN 4

@@ -8,7 +8,6 @@
 #define SLOT_B_POINT(s) kMt5SlotBPoint(s)
 #define NEAR_EXISTS(p) kMt5NearExists(p)
 #define NEAR_INSIDE(p, exists) kMt5NearInside(p, exists)
-#define TET_VERTEX(t, v) kMt5TetVertex((t) * 4 + (v))
 #define TET_EDGE(t, e) kMt5TetEdge((t) * 6 + (e))
 #define TET_POINT(t, v) kMt5TetPoint((t) * 4 + (v))
 #define TETS_PER_RUN 5

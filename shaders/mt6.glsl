@@ -8,7 +8,6 @@
 #define SLOT_B_POINT(s) kMt6SlotBPoint(s)
 #define NEAR_EXISTS(p) kMt6NearExists(p)
 #define NEAR_INSIDE(p, exists) kMt6NearInside(p, exists)
-#define TET_VERTEX(t, v) kMt6TetVertex((t) * 4 + (v))
 #define TET_EDGE(t, e) kMt6TetEdge((t) * 6 + (e))
 #define TET_POINT(t, v) kMt6TetPoint((t) * 4 + (v))
 #define TETS_PER_RUN 6

@@ -546,7 +546,6 @@ void add_scheme(GpuTables& g, const Scheme& s) {
     g.add("k" + n + "SlotEvenOnly", "bool", ns, 1, [&](int i) { return s.slots[i].even_only ? 1 : 0; });
     if (s.tets.empty()) return;
     const int nt = int(s.tets.size());
-    g.add("k" + n + "TetVertex", "ivec3", nt * 4, 3, [&](int i) { return s.tets[i / 12].v[i / 3 % 4][i % 3]; });
     g.add("k" + n + "TetEdge", "int", nt * 6, 1, [&](int i) { return pack_ref(s.tets[i / 6].edge[i % 6]); });
 }
 
