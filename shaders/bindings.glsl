@@ -10,10 +10,13 @@ layout(std430, binding = VKISO_BINDING_SAMPLES) readonly buffer Samples { float 
 layout(std430, binding = VKISO_BINDING_CUT) buffer Cut { uint cut[]; };
 layout(std430, binding = VKISO_BINDING_PREFIX) buffer Prefix { uvec2 prefix[]; };
 
-// The point this invocation handles, as an index into the dispatch's points;
-// dispatches wider than VKISO_MAX_GROUPS_X groups fold into y.
-uint dispatch_index() {
-    return (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * VKISO_POINT_GROUP + gl_LocalInvocationIndex;
+// The grid point this invocation handles: one invocation per point of the
+// planes from `first_plane` on, x along the workgroup (a 3-D dispatch, so no
+// per-invocation divisions, which llvmpipe does lane by lane). False past the
+// end of a row.
+bool dispatch_point(uint first_plane, out ivec3 p) {
+    p = ivec3(gl_GlobalInvocationID.x, gl_GlobalInvocationID.y, first_plane + gl_GlobalInvocationID.z);
+    return gl_GlobalInvocationID.x < pc.nx;
 }
 
 #endif

@@ -60,7 +60,6 @@ VKISO_STRUCT PointPass {
     uvec2 ext_base;    // global (vertex, triangle) ids before the first extended point
     uvec2 out_base;    // global ids of the first vertex and triangle this slab writes
     float iso;
-    uint point_count;  // points this dispatch covers
 };
 
 VKISO_STRUCT ScanPass {

@@ -21,9 +21,7 @@ uint vertex_id(ivec3 p, int ref) {
 }
 
 void main() {
-    const uint id = dispatch_index();
-    const uint plane = pc.nx * pc.ny;
-    if (id == 0u) {  // the draw covers every triangle written so far
+    if (gl_GlobalInvocationID == uvec3(0u)) {  // the draw covers every triangle written so far
         const uint end = ext_index(ivec3(0, 0, int(pc.own_end)));
         indirect[0] = 3u * (pc.ext_base.y + prefix[end].y);
         indirect[1] = 1u;
@@ -31,8 +29,8 @@ void main() {
         indirect[3] = 0u;
         indirect[4] = 0u;
     }
-    if (id >= pc.point_count) return;
-    const ivec3 p = ivec3(id % pc.nx, (id / pc.nx) % pc.ny, pc.own_begin + id / plane);
+    ivec3 p;
+    if (!dispatch_point(pc.own_begin, p)) return;
     const uint e = ext_index(p);
     const uint mask = cut[e];
 

@@ -27,7 +27,7 @@ namespace vkiso::gpu {
 namespace {
 
 static_assert(VKISO_BINDING_TABLES == 6, "bind_point_buffers() binds the buffers in binding order");
-static_assert(sizeof(PointPass) == 88, "PointPass must match the GLSL std430 push-constant layout");
+static_assert(sizeof(PointPass) == 84, "PointPass must match the GLSL std430 push-constant layout");
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -100,6 +100,12 @@ void dispatch(VkCommandBuffer cmd, std::uint64_t items, std::uint32_t group) {
     const std::uint32_t x = std::uint32_t(std::min<std::uint64_t>(groups, VKISO_MAX_GROUPS_X));
     const std::uint32_t y = std::uint32_t((groups + x - 1) / x);
     vkCmdDispatch(cmd, x, y, 1);
+}
+
+// One invocation per point of `planes` z-planes (the per-point passes).
+void dispatch_planes(VkCommandBuffer cmd, std::uint64_t nx, std::uint64_t ny, std::uint64_t planes) {
+    vkCmdDispatch(cmd, std::uint32_t((nx + VKISO_POINT_GROUP - 1) / VKISO_POINT_GROUP), std::uint32_t(ny),
+                  std::uint32_t(planes));
 }
 
 std::uint32_t blocks_of(std::uint64_t count) { return std::uint32_t((count + VKISO_SCAN_BLOCK - 1) / VKISO_SCAN_BLOCK); }
@@ -294,6 +300,12 @@ Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTime
                     " samples is too large for this device's storage buffers (" + std::to_string(limit) + " bytes)");
     std::uint64_t planes_per_slab = std::max<std::uint64_t>(1, max_points / plane - 2);
     planes_per_slab = std::min<std::uint64_t>(planes_per_slab, (limit / sizeof(float)) / plane - 6);
+    const auto& groups = context_.limits().maxComputeWorkGroupCount;  // at least 65,535 each
+    if (ny > groups[1] || (nx + VKISO_POINT_GROUP - 1) / VKISO_POINT_GROUP > groups[0])
+        throw Error("volume: " + std::to_string(nx) + "x" + std::to_string(ny) +
+                    " samples per plane is more than this device can dispatch (at most " + std::to_string(groups[1]) +
+                    " along y)");
+    planes_per_slab = std::min<std::uint64_t>(planes_per_slab, groups[2] - 2);
 
     Mesh mesh;
     const double ts_period = context_.timestamp_period_ns() * 1e-9;
@@ -331,19 +343,20 @@ Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTime
         pc.own_end = std::uint32_t(k1);
         pc.iso = iso;
 
-        // CLASSIFY and SCAN.
+        // CLASSIFY and SCAN. The element after the last point starts at zero
+        // and ends as the totals.
+        prefix_.as<uvec2>()[ext_points] = {0, 0};
         bind_point_buffers();
         context_.submit_and_wait([&](VkCommandBuffer cmd) {
             if (timestamps_) {
                 vkCmdResetQueryPool(cmd, timestamps_, 0, 5);
                 vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 0);
             }
-            pc.point_count = std::uint32_t(ext_points);
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline(method, false));
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
                                     nullptr);
             vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
-            dispatch(cmd, ext_points + 1, VKISO_POINT_GROUP);
+            dispatch_planes(cmd, nx, ny, e1 - e0);
             compute_barrier(cmd);
             if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 1);
             record_scan(cmd, std::uint32_t(ext_points + 1));
@@ -374,7 +387,6 @@ Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTime
         // GENERATE.
         pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
         pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
-        pc.point_count = std::uint32_t((k1 - k0) * plane);
         bind_point_buffers();
         context_.submit_and_wait([&](VkCommandBuffer cmd) {
             if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 3);
@@ -382,7 +394,7 @@ Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTime
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
                                     nullptr);
             vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
-            dispatch(cmd, std::max<std::uint64_t>(pc.point_count, 1), VKISO_POINT_GROUP);
+            dispatch_planes(cmd, nx, ny, k1 - k0);
             if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 4);
         });
         if (timestamps_) {
