@@ -28,7 +28,6 @@ public:
     Lattice(const Volume& volume, float iso) : v_(volume), iso_(iso) {}
 
     const Volume& volume() const { return v_; }
-    float iso() const { return iso_; }
 
     // Grid samples always; cell centres and face centres only where CCL
     // defines them: every cell's centre, and face centres on the outer faces.

@@ -9,13 +9,6 @@
 
 namespace vkiso {
 
-namespace {
-// How `--json` names the device: what one would pass to --device to get it.
-std::string gpu_device_label(const gpu::DeviceInfo& info) {
-    return info.lavapipe ? "lavapipe" : "gpu:" + std::to_string(info.gpu_ordinal) + " (" + info.name + ")";
-}
-}  // namespace
-
 Mesh extract(const Volume& volume, const ExtractOptions& options, ExtractInfo* info) {
     const auto start = std::chrono::steady_clock::now();
     Mesh mesh;
@@ -23,11 +16,10 @@ Mesh extract(const Volume& volume, const ExtractOptions& options, ExtractInfo* i
     if (options.device == "cpu") {
         mesh = reference::extract(volume, options.iso, options.method);
     } else {
-        volume.validate();  // before paying for a device
         gpu::Context context(gpu::ContextOptions{options.device, false});
         gpu::Extractor extractor(context);
         mesh = extractor.extract(volume, options.iso, options.method);
-        device = gpu_device_label(context.info());
+        device = gpu::device_label(context.info());
     }
     if (options.drop_degenerate) mesh = drop_degenerate(mesh);
     if (info) {

@@ -25,6 +25,21 @@ long det(P u, P v, P w) {
 }
 P sub(P a, P b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 
+// Whether every cube corner in `corners` (bit c = corner c) lies on the cube
+// face at `side` (0 or 1) along `axis`.
+bool corners_on_face(int corners, int axis, int side) {
+    for (int c = 0; c < 8; ++c)
+        if ((corners >> c & 1) && (c >> axis & 1) != side) return false;
+    return true;
+}
+
+// The corners of the two cube edges e0 and e1, as bits.
+int corners_of(int e0, int e1) {
+    const auto [a0, a1] = tables::kCubeEdgeCorners[e0];
+    const auto [b0, b1] = tables::kCubeEdgeCorners[e1];
+    return (1 << a0) | (1 << a1) | (1 << b0) | (1 << b1);
+}
+
 // All tetrahedra a method places on a grid, in absolute doubled coordinates.
 std::vector<std::array<P, 4>> all_tets(Method m, int nx, int ny, int nz) {
     Volume v;
@@ -144,6 +159,8 @@ TEST(McCases, NeighbouringCellsDrawTheSameSegmentsOnTheirSharedFace) {
         auto at = [&](int c) { return P{(c & 1) + shift[0], (c >> 1 & 1) + shift[1], (c >> 2 & 1) + shift[2]}; };
         return std::make_pair(at(a), at(b));
     };
+    std::vector<std::set<Edge>> open(256);
+    for (int c = 0; c < 256; ++c) open[c] = open_edges(c);
     for (int axis = 0; axis < 3; ++axis) {
         P shift{0, 0, 0};
         shift[axis] = 1;
@@ -155,13 +172,8 @@ TEST(McCases, NeighbouringCellsDrawTheSameSegmentsOnTheirSharedFace) {
                 if (!agree) continue;
                 auto on_face = [&](int c, int side, P s) {
                     std::set<std::pair<std::pair<P, P>, std::pair<P, P>>> segs;
-                    for (const Edge& e : open_edges(c)) {
-                        const auto [a0, a1] = tables::kCubeEdgeCorners[e.first];
-                        const auto [b0, b1] = tables::kCubeEdgeCorners[e.second];
-                        const int bits = (1 << a0) | (1 << a1) | (1 << b0) | (1 << b1);
-                        bool face = true;
-                        for (int k = 0; k < 8; ++k)
-                            if (bits >> k & 1) face &= (k >> axis & 1) == side;
+                    for (const Edge& e : open[c]) {
+                        const bool face = corners_on_face(corners_of(e.first, e.second), axis, side);
                         if (face) segs.insert({absolute(e.first, s), absolute(e.second, s)});
                     }
                     return segs;
@@ -184,17 +196,9 @@ TEST(McCases, OpenEdgesAllLieOnCubeFaces) {
         for (const auto& [e, n] : directed) {
             EXPECT_EQ(n, 1);
             if (directed.count({e.second, e.first})) continue;
-            const auto [a0, a1] = tables::kCubeEdgeCorners[e.first];
-            const auto [b0, b1] = tables::kCubeEdgeCorners[e.second];
-            const int all = (1 << a0) | (1 << a1) | (1 << b0) | (1 << b1);
             bool on_face = false;
             for (int axis = 0; axis < 3; ++axis)
-                for (int side = 0; side < 2; ++side) {
-                    bool f = true;
-                    for (int k = 0; k < 8; ++k)
-                        if (all >> k & 1) f &= (k >> axis & 1) == side;
-                    on_face |= f;
-                }
+                for (int side = 0; side < 2; ++side) on_face |= corners_on_face(corners_of(e.first, e.second), axis, side);
             EXPECT_TRUE(on_face) << "case " << c;
         }
     }

@@ -90,7 +90,7 @@ void run_bench(const BenchArgs& a) {
                         best = row;
                     }
                 }
-                best["device"] = extractor ? (context->info().lavapipe ? "lavapipe" : context->info().name) : "cpu";
+                best["device"] = extractor ? gpu::device_label(context->info()) : "cpu";
                 best["field"] = field;
                 best["method"] = mname;
                 best["grid"] = {dims[0], dims[1], dims[2]};

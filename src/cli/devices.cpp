@@ -26,7 +26,7 @@ void add_devices(CLI::App& app) {
                                 {"driver", d.driver},
                                 {"driver_info", d.driver_info},
                                 {"api_version", d.api_version},
-                                {"select_as", d.lavapipe ? "lavapipe" : d.type == "cpu" ? "" : "gpu:" + std::to_string(d.gpu_ordinal)},
+                                {"select_as", gpu::select_as(d)},
                                 {"usable", d.usable},
                                 {"why_unusable", d.why_unusable},
                                 {"subgroup_size", d.subgroup_size},
@@ -39,7 +39,7 @@ void add_devices(CLI::App& app) {
         }
         if (devices.empty()) std::printf("no Vulkan devices\n");
         for (const auto& d : devices) {
-            const std::string as = d.lavapipe ? "lavapipe" : d.type == "cpu" ? "-" : "gpu:" + std::to_string(d.gpu_ordinal);
+            const std::string as = gpu::select_as(d).empty() ? "-" : gpu::select_as(d);
             std::printf("%u: %s [%s] driver %s (%s), Vulkan %s, select as %s\n", d.index, d.name.c_str(), d.type.c_str(),
                         d.driver.c_str(), d.driver_info.c_str(), d.api_version.c_str(), as.c_str());
             std::printf("   subgroup size %u%s, storage buffer range %llu MiB, max allocation %llu MiB, device-local %llu MiB%s%s\n",

@@ -71,6 +71,15 @@ VkInstance create_instance(bool validation, bool& messenger_available) {
     return instance;
 }
 
+std::vector<VkQueueFamilyProperties> queue_families(VkPhysicalDevice pd) {
+    std::uint32_t n = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
+    std::vector<VkQueueFamilyProperties> families(n);
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, families.data());
+    families.resize(n);
+    return families;
+}
+
 DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index) {
     auto driver = vk_struct<VkPhysicalDeviceDriverProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES);
     auto subgroup = vk_struct<VkPhysicalDeviceSubgroupProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES);
@@ -102,10 +111,7 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index) {
         if (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
             info.device_local_heap_bytes = std::max<std::uint64_t>(info.device_local_heap_bytes, mem.memoryHeaps[h].size);
 
-    std::uint32_t nq = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(pd, &nq, nullptr);
-    std::vector<VkQueueFamilyProperties> queues(nq);
-    vkGetPhysicalDeviceQueueFamilyProperties(pd, &nq, queues.data());
+    const auto queues = queue_families(pd);
     const bool compute = std::any_of(queues.begin(), queues.end(),
                                      [](const VkQueueFamilyProperties& q) { return (q.queueFlags & VK_QUEUE_COMPUTE_BIT) != 0; });
     if (p.apiVersion < VK_API_VERSION_1_2) info.why_unusable = "Vulkan " + info.api_version + " < 1.2";
@@ -218,10 +224,7 @@ Context::Context(const AdoptedDevice& adopted) : owns_(false) {
     queue_family_ = adopted.queue_family;
     info_ = describe(physical_, 0);
     if (!info_.usable) throw Error("adopted device '" + info_.name + "' is not usable: " + info_.why_unusable);
-    VkPhysicalDeviceProperties p;
-    vkGetPhysicalDeviceProperties(physical_, &p);
-    limits_ = p.limits;
-    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    read_device_properties();
     try {
         create_command_pool();
     } catch (...) {
@@ -231,10 +234,8 @@ Context::Context(const AdoptedDevice& adopted) : owns_(false) {
 }
 
 void Context::create_device() {
-    std::uint32_t nq = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &nq, nullptr);
-    std::vector<VkQueueFamilyProperties> queues(nq);
-    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &nq, queues.data());
+    const auto queues = queue_families(physical_);
+    const std::uint32_t nq = std::uint32_t(queues.size());
     // Prefer a compute-only family (an async compute queue), else any with compute.
     int family = -1;
     for (std::uint32_t q = 0; q < nq; ++q)
@@ -252,10 +253,18 @@ void Context::create_device() {
     dci.pQueueCreateInfos = &qci;
     VKISO_VK_CHECK(vkCreateDevice(physical_, &dci, nullptr, &device_));
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+    read_device_properties();
+}
+
+void Context::read_device_properties() {
     VkPhysicalDeviceProperties p;
     vkGetPhysicalDeviceProperties(physical_, &p);
     limits_ = p.limits;
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    const auto families = queue_families(physical_);
+    if (queue_family_ >= families.size())
+        throw Error("queue family " + std::to_string(queue_family_) + " does not exist on '" + info_.name + "'");
+    timestamps_ = families[queue_family_].timestampValidBits > 0;
 }
 
 void Context::create_command_pool() {
@@ -333,6 +342,17 @@ void Context::end_submit_wait(VkCommandBuffer cmd) {
     VKISO_VK_CHECK(vkResetFences(device_, 1, &fence_));
     VKISO_VK_CHECK(vkQueueSubmit(queue_, 1, &si, fence_));
     VKISO_VK_CHECK(vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX));
+}
+
+std::string select_as(const DeviceInfo& info) {
+    if (info.lavapipe) return "lavapipe";
+    return info.type == "cpu" ? "" : "gpu:" + std::to_string(info.gpu_ordinal);
+}
+
+std::string device_label(const DeviceInfo& info) {
+    const std::string as = select_as(info);
+    if (info.lavapipe) return as;
+    return as.empty() ? info.name : as + " (" + info.name + ")";
 }
 
 std::vector<DeviceInfo> list_devices() {

@@ -69,6 +69,8 @@ public:
     const DeviceInfo& info() const { return info_; }
     const VkPhysicalDeviceLimits& limits() const { return limits_; }
     double timestamp_period_ns() const { return limits_.timestampPeriod; }
+    // Whether the compute queue writes timestamps (for per-pass timings).
+    bool has_timestamps() const { return timestamps_; }
 
     // Memory type for buffers the host maps: host-visible and coherent,
     // device-local when there is such a type (lavapipe has only that one).
@@ -87,6 +89,7 @@ public:
 
 private:
     void create_device();
+    void read_device_properties();  // limits, memory types, timestamp support
     void release();  // destroys what this context owns; safe to call twice
     void create_command_pool();
 
@@ -102,6 +105,7 @@ private:
     DeviceInfo info_;
     VkPhysicalDeviceLimits limits_{};
     VkPhysicalDeviceMemoryProperties memory_{};
+    bool timestamps_ = false;
 
     mutable std::mutex messages_mutex_;
     std::vector<std::string> messages_;
@@ -109,6 +113,12 @@ private:
                                                      VkDebugUtilsMessageTypeFlagsEXT,
                                                      const VkDebugUtilsMessengerCallbackDataEXT*, void*);
 };
+
+// What to pass to --device to get this device: "lavapipe", "gpu:K", or ""
+// for a CPU driver other than lavapipe.
+std::string select_as(const DeviceInfo& info);
+// How output names the device: select_as, with the device's name for GPUs.
+std::string device_label(const DeviceInfo& info);
 
 // Every Vulkan device vkiso can see, usable or not. Throws vkiso::Error when
 // there is no Vulkan loader or driver at all.

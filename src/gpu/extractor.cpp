@@ -110,8 +110,6 @@ void dispatch_planes(VkCommandBuffer cmd, std::uint64_t nx, std::uint64_t ny, st
 
 std::uint32_t blocks_of(std::uint64_t count) { return std::uint32_t((count + VKISO_SCAN_BLOCK - 1) / VKISO_SCAN_BLOCK); }
 
-int method_index(Method m) { return int(m); }
-
 }  // namespace
 
 Extractor::Extractor(Context& context) : context_(context) {
@@ -161,11 +159,7 @@ void Extractor::create_pipelines() {
     tables_ = Buffer(context_, sizeof tables::kGpuTables, kStorage);
     std::memcpy(tables_.data(), tables::kGpuTables.data(), sizeof tables::kGpuTables);
 
-    std::uint32_t nq = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(context_.physical_device(), &nq, nullptr);
-    std::vector<VkQueueFamilyProperties> q(nq);
-    vkGetPhysicalDeviceQueueFamilyProperties(context_.physical_device(), &nq, q.data());
-    if (q[context_.queue_family()].timestampValidBits > 0) {
+    if (context_.has_timestamps()) {
         auto qci = vk_struct<VkQueryPoolCreateInfo>(VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO);
         qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
         qci.queryCount = 5;
@@ -207,7 +201,7 @@ void Extractor::release() {
 }
 
 VkPipeline Extractor::point_pipeline(Method m, bool generate) const {
-    return (generate ? generate_ : classify_)[std::size_t(method_index(m))];
+    return (generate ? generate_ : classify_)[std::size_t(m)];
 }
 
 // The largest buffer one descriptor may cover on this device.

@@ -42,8 +42,6 @@ public:
     // small volumes); 0 restores the device's own limit.
     void set_max_slab_points(std::size_t points) { max_slab_points_ = points; }
 
-    Context& context() { return context_; }
-
 private:
     struct Slab;
     void create_pipelines();
