@@ -92,12 +92,11 @@ void compute_barrier(VkCommandBuffer cmd) {
                          nullptr, 0, nullptr);
 }
 
-// Groups of `group` invocations covering `items`, folded into y past
-// VKISO_MAX_GROUPS_X (the shaders unfold it the same way).
-void dispatch(VkCommandBuffer cmd, std::uint64_t items, std::uint32_t group) {
-    const std::uint64_t groups = (items + group - 1) / group;
+// One scan workgroup per block, folded into y past VKISO_MAX_GROUPS_X (the
+// scan shaders unfold it the same way).
+void dispatch_blocks(VkCommandBuffer cmd, std::uint32_t groups) {
     if (groups == 0) return;
-    const std::uint32_t x = std::uint32_t(std::min<std::uint64_t>(groups, VKISO_MAX_GROUPS_X));
+    const std::uint32_t x = std::min<std::uint32_t>(groups, VKISO_MAX_GROUPS_X);
     const std::uint32_t y = std::uint32_t((groups + x - 1) / x);
     vkCmdDispatch(cmd, x, y, 1);
 }
@@ -266,7 +265,7 @@ void Extractor::record_scan(VkCommandBuffer cmd, std::uint32_t count) {
                                 nullptr);
         const ScanPass sp{counts[level]};
         vkCmdPushConstants(cmd, scan_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof sp, &sp);
-        dispatch(cmd, std::uint64_t(blocks_of(counts[level])) * VKISO_SCAN_BLOCK, VKISO_SCAN_BLOCK);
+        dispatch_blocks(cmd, blocks_of(counts[level]));
         compute_barrier(cmd);
     };
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_blocks_);
