@@ -39,17 +39,19 @@ bool Lattice::exists(Point p) const {
 }
 
 // The sums below start from their first term, not from 0: 0 + x is not x
-// when x is -0, and shader compilers drop such additions.
+// when x is -0, and shader compilers drop such additions. Each partial sum
+// and the mean are flushed (core/denormal.hpp), so a centre is inside or
+// outside whatever the device's denormal mode.
 float Lattice::value(Point p) const {
     if (!(p.x & 1) && !(p.y & 1) && !(p.z & 1)) return sample(p.x >> 1, p.y >> 1, p.z >> 1);
     // The paper's centre sample: the arithmetic mean of the corners.
     float sum = 0.0f;
     bool first = true;
     const float scale = for_each_support(p, [&](int i, int j, int k) {
-        sum = first ? sample(i, j, k) : sum + sample(i, j, k);
+        sum = first ? sample(i, j, k) : flush_denormal(sum + sample(i, j, k));
         first = false;
     });
-    return sum * scale;
+    return flush_denormal(sum * scale);
 }
 
 // Central differences inside, one-sided at the grid's border, per unit of

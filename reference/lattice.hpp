@@ -11,6 +11,7 @@
 // shaders/lattice.glsl. Change both or neither.
 #pragma once
 
+#include <core/denormal.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <glm/vec3.hpp>
@@ -25,7 +26,8 @@ struct Point {
 
 class Lattice {
 public:
-    Lattice(const Volume& volume, float iso) : v_(volume), iso_(iso) {}
+    // Samples and the iso-value are read flushed (core/denormal.hpp).
+    Lattice(const Volume& volume, float iso) : v_(volume), iso_(flush_denormal(iso)) {}
 
     const Volume& volume() const { return v_; }
 
@@ -44,7 +46,9 @@ public:
     void interpolate(Point a, Point b, glm::vec3& position, glm::vec3& normal) const;
 
 private:
-    float sample(int i, int j, int k) const { return v_.at(std::size_t(i), std::size_t(j), std::size_t(k)); }
+    float sample(int i, int j, int k) const {
+        return flush_denormal(v_.at(std::size_t(i), std::size_t(j), std::size_t(k)));
+    }
     glm::vec3 sample_gradient(int i, int j, int k) const;
 
     const Volume& v_;

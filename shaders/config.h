@@ -6,12 +6,15 @@
 // Invocations per workgroup for the per-point passes (classify, generate):
 // 64 fills two NVIDIA warps or eight lavapipe subgroups of 8.
 #define VKISO_POINT_GROUP 64
-// Invocations per workgroup of the scan, and elements each one scans: a block
-// of 1024 keeps three levels enough for 2^30 points and every loop short
-// (lavapipe stops shader loops after ~65,535 iterations).
-#define VKISO_SCAN_GROUP 256
-#define VKISO_SCAN_PER_INVOCATION 4
+// Invocations per workgroup of the scan, and elements each one scans: 128 is
+// all Vulkan guarantees (maxComputeWorkGroupInvocations); a block of 1024
+// keeps three levels enough for 2^30 points and every loop short (lavapipe
+// stops shader loops after ~65,535 iterations).
+#define VKISO_SCAN_GROUP 128
+#define VKISO_SCAN_PER_INVOCATION 8
 #define VKISO_SCAN_BLOCK (VKISO_SCAN_GROUP * VKISO_SCAN_PER_INVOCATION)
+// The scan's shared memory: a uint and a uvec2 per possible subgroup.
+#define VKISO_SCAN_SHARED_BYTES (VKISO_SCAN_GROUP * 12)
 // Dispatches wider than this are folded into a second dimension
 // (maxComputeWorkGroupCount[0] is at least 65,535 everywhere).
 #define VKISO_MAX_GROUPS_X 32768
@@ -24,6 +27,7 @@
 #define VKISO_BINDING_INDICES 4   // 3 uints per triangle
 #define VKISO_BINDING_INDIRECT 5  // one VkDrawIndexedIndirectCommand (5 uints)
 #define VKISO_BINDING_TABLES 6    // the case tables (tables::kGpuTables)
+#define VKISO_POINT_BINDINGS 7
 // The scan's own set: the level being scanned and its block totals.
 #define VKISO_SCAN_BINDING_DATA 0
 #define VKISO_SCAN_BINDING_SUMS 1

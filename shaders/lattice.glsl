@@ -18,8 +18,16 @@
 #endif
 
 
+// Mirrors flush_denormal (src/core/denormal.hpp): below the smallest normal
+// float, a zero of the same sign. On the bits, so a device that flushes
+// denormals itself gives the same answer as one that keeps them.
+float flush_denormal(float x) {
+    const uint bits = floatBitsToUint(x);
+    return (bits & 0x7f800000u) == 0u ? uintBitsToFloat(bits & 0x80000000u) : x;
+}
+
 float sample_at(int i, int j, int k) {
-    return samples[uint(i) + pc.nx * (uint(j) + pc.ny * (uint(k) - pc.sample_begin))];
+    return flush_denormal(samples[uint(i) + pc.nx * (uint(j) + pc.ny * (uint(k) - pc.sample_begin))]);
 }
 
 // Mirrors Lattice::exists. (Written out per axis here: llvmpipe spills
@@ -56,7 +64,8 @@ ivec3 support(ivec3 c, int s) {
 float support_scale(int n) { return n == 1 ? 1.0 : (n == 4 ? 0.25 : 0.125); }
 
 // Mirrors Lattice::value: the paper's centre sample is the mean of the
-// corners, summed from the first (0 + x is not x when x is -0).
+// corners, summed from the first (0 + x is not x when x is -0), every partial
+// sum and the mean flushed.
 float lattice_value(ivec3 c) {
     if (VKISO_HALF_POINTS == 0 || ((c.x | c.y | c.z) & 1) == 0) return sample_at(c.x >> 1, c.y >> 1, c.z >> 1);
     const int n = support_count(c);
@@ -64,10 +73,10 @@ float lattice_value(ivec3 c) {
     precise float sum = sample_at(q.x, q.y, q.z);
     for (int s = 1; s < n; ++s) {
         q = support(c, s);
-        sum = sum + sample_at(q.x, q.y, q.z);
+        sum = flush_denormal(sum + sample_at(q.x, q.y, q.z));
     }
     precise float mean = sum * support_scale(n);
-    return mean;
+    return flush_denormal(mean);
 }
 
 // Mirrors Lattice::sample_gradient: central differences inside, one-sided at

@@ -26,6 +26,13 @@ function(vkiso_gpu_test name)
 endfunction()
 
 vkiso_gpu_test(gpu_test)
+# The GPU identity tests again at lavapipe's other subgroup sizes: 4 and 16
+# lanes (8 is the default on AVX2). Synchronization validation stays on.
+foreach(width 128 512)
+  add_test(NAME gpu_test_subgroups_${width} COMMAND gpu_test --gtest_filter=Lavapipe.*:-Lavapipe.VolumeOverOneBufferBindingIsSlabbedAndMatches)
+  set_tests_properties(gpu_test_subgroups_${width} PROPERTIES ENVIRONMENT
+    "LP_NATIVE_VECTOR_WIDTH=${width};VKISO_VALIDATION=1;ASAN_OPTIONS=detect_leaks=0;VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
+endforeach()
 vkiso_test(io_readers_test)
 vkiso_test(io_bad_input_test)
 vkiso_test(io_cli_test)
@@ -39,3 +46,4 @@ vkiso_test(io_progress_test)
 vkiso_test(measure_cli_test)
 vkiso_test(study_test)
 vkiso_test(io_corpus_test)
+vkiso_test(denormal_test)

@@ -1,17 +1,30 @@
 // The Vulkan path on lavapipe: byte-identical to the reference for every
 // method, any volume size, slabbed or not, with the Khronos validation layer
 // watching (any message it sends fails the test).
+#include "cli_runner.hpp"
+#include "denormal_fields.hpp"
 #include "mesh_checks.hpp"
 
+#include <gpu/buffer.hpp>
 #include <gpu/context.hpp>
 #include <gpu/extractor.hpp>
+#include <gpu/slab_plan.hpp>
+#include <gpu/spirv_patch.hpp>
+#include <gpu/vk_check.hpp>
+#include <vkiso/spirv.hpp>
 #include <io/volume_readers.hpp>
 #include <objects/objects.hpp>
 #include <reference/reference.hpp>
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
 #include <memory>
+#include <span>
+#include <sstream>
+#include <tuple>
 
 namespace vkiso {
 namespace {
@@ -31,9 +44,10 @@ protected:
     }
 
     // Extracts on lavapipe and on the CPU and expects the same bytes.
-    static void expect_identical(const Volume& v, float iso, Method m, const std::string& what) {
+    static void expect_identical(const Volume& v, float iso, Method m, const std::string& what,
+                                 gpu::Extractor* extractor = nullptr) {
         const Mesh cpu = reference::extract(v, iso, m);
-        const Mesh gpu = extractor_->extract(v, iso, m);
+        const Mesh gpu = (extractor ? extractor : extractor_.get())->extract(v, iso, m);
         EXPECT_EQ(gpu.vertex_count(), cpu.vertex_count()) << what;
         EXPECT_EQ(gpu.triangle_count(), cpu.triangle_count()) << what;
         EXPECT_TRUE(test::same_bytes(gpu, cpu)) << what << ": first differing vertex " << first_difference(gpu, cpu);
@@ -124,6 +138,107 @@ TEST_F(Lavapipe, RealScanMatchesTheReferenceForEveryMethod) {
     for (Method m : kAllMethods) expect_identical(v, 49.5f, m, "ch2 " + std::string(method_name(m)));
 }
 
+TEST_F(Lavapipe, SubgroupSizeFollowsTheVectorWidth) {
+    // CI runs this suite at LP_NATIVE_VECTOR_WIDTH 128, 256 (the default on
+    // AVX2) and 512: subgroups of 4, 8 and 16.
+    const char* width = std::getenv("LP_NATIVE_VECTOR_WIDTH");
+    if (width) {
+        EXPECT_EQ(context_->info().subgroup_size, std::uint32_t(std::atoi(width) / 32));
+    }
+    EXPECT_GE(context_->info().subgroup_size, 4u);
+}
+
+TEST_F(Lavapipe, DenormalFieldsMatchTheReference) {
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+        const Volume v = test::denormal_field(19, 14, 17, seed);
+        for (Method m : kAllMethods)
+            for (float iso : {0.0f, -0.0f, 1e-40f})
+                expect_identical(v, iso, m, "denormals seed " + std::to_string(seed) + " " + std::string(method_name(m)));
+    }
+}
+
+TEST_F(Lavapipe, SynchronizationValidationReportsAMissingBarrier) {
+    // Two writes to one buffer with nothing between them: the layer must say
+    // so, or the silence of every other test proves nothing.
+    gpu::Buffer b(*context_, 256, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    context_->submit_and_wait([&](VkCommandBuffer cmd) {
+        vkCmdFillBuffer(cmd, b.handle(), 0, 256, 1);
+        vkCmdFillBuffer(cmd, b.handle(), 0, 256, 2);
+    });
+    const auto messages = context_->take_validation_messages();
+    ASSERT_FALSE(messages.empty()) << "synchronization validation is not on";
+    EXPECT_NE(messages.front().find("SYNC-HAZARD-WRITE-AFTER-WRITE"), std::string::npos) << messages.front();
+}
+
+// Working buffers in device-local memory and every transfer through staging
+// buffers, as on a discrete GPU: the same bytes.
+TEST_F(Lavapipe, StagingBuffersAsOnADiscreteGpuGiveTheSameBytes) {
+    EXPECT_TRUE(context_->maps_working_memory()) << "lavapipe's memory is unified: mapped, no staging";
+    gpu::ContextOptions options{"lavapipe", true};
+    options.force_staging = true;
+    gpu::Context staged(options);
+    ASSERT_FALSE(staged.maps_working_memory());
+    gpu::Extractor extractor(staged);
+    const Volume sphere = objects::sample_object(objects::parse_object("csph"), {41, 37, 45});
+    const Volume noise = test::random_field(23, 29, 31, 3);
+    for (Method m : kAllMethods) {
+        expect_identical(sphere, 0.0f, m, "staged csph " + std::string(method_name(m)), &extractor);
+        expect_identical(noise, 0.0f, m, "staged noise " + std::string(method_name(m)), &extractor);
+    }
+    extractor.set_max_slab_points(23 * 29 * 4);
+    for (Method m : kAllMethods) expect_identical(noise, 0.0f, m, "staged thin slabs " + std::string(method_name(m)), &extractor);
+    for (const auto& msg : staged.validation_messages()) ADD_FAILURE() << "validation: " << msg;
+}
+
+// A device that cannot hold the whole volume: thinner slabs, the same mesh;
+// one that cannot hold one plane: a clear error.
+TEST_F(Lavapipe, AFullDeviceGetsThinnerSlabsThenAClearError) {
+    const Volume v = objects::sample_object(objects::parse_object("torus"), {64, 64, 64});  // 1 MiB of samples
+    for (Method m : kAllMethods) {
+        gpu::ContextOptions options{"lavapipe", true};
+        options.memory_budget = 960 << 10;  // under the 1 MiB of samples, over one plane's needs
+        gpu::Context small(options);
+        gpu::Extractor extractor(small);
+        gpu::PassTimes times;
+        const Mesh mesh = extractor.extract(v, 0.0f, m, &times);
+        EXPECT_GT(times.slabs, 1u) << method_name(m);
+        EXPECT_TRUE(test::same_bytes(mesh, reference::extract(v, 0.0f, m))) << method_name(m);
+        for (const auto& msg : small.validation_messages()) ADD_FAILURE() << "validation: " << msg;
+    }
+    gpu::ContextOptions options{"lavapipe", true};
+    options.memory_budget = 100 << 10;
+    gpu::Context tiny(options);
+    gpu::Extractor extractor(tiny);
+    try {
+        extractor.extract(v, 0.0f, Method::mc);
+        FAIL() << "a 100 KiB device extracted a 1 MiB volume's plane";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("not enough device memory"), std::string::npos) << e.what();
+    }
+}
+
+// Every plane size, against a small binding: extracts (the same bytes) or
+// fails at once with the reason. (The plan once reached 0 planes a slab and
+// the slab loop never ended.)
+TEST_F(Lavapipe, EveryPlaneSizeExtractsOrFailsAtOnce) {
+    extractor_->set_binding_limit(64 << 10);  // 64 KiB: 2,340 points a plane fit, 2,341 do not
+    for (std::size_t nx : {40, 47, 48, 49, 52, 60, 91}) {
+        // A small surface, so one plane's mesh fits the small binding too.
+        const Volume v = objects::sample_object(objects::parse_object("sphere:r=1.5"), {nx, 49, 5});
+        const auto start = std::chrono::steady_clock::now();
+        try {
+            for (Method m : kAllMethods)
+                expect_identical(v, 0.0f, m, "plane " + std::to_string(nx) + "x49 " + std::string(method_name(m)));
+            EXPECT_LE(nx * 49, 2340u) << "extracted a plane that cannot fit";
+        } catch (const Error& e) {
+            EXPECT_GT(nx * 49, 2340u) << e.what();
+            EXPECT_NE(std::string(e.what()).find("too large"), std::string::npos) << e.what();
+        }
+        EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 20.0);
+    }
+    extractor_->set_binding_limit(0);
+}
+
 TEST_F(Lavapipe, TwoRunsGiveTheSameBytes) {
     const Volume v = objects::sample_object(objects::parse_object("noisedsph"), {48, 48, 48});
     for (Method m : kAllMethods) EXPECT_TRUE(test::same_bytes(extractor_->extract(v, 0.0f, m), extractor_->extract(v, 0.0f, m)));
@@ -210,6 +325,106 @@ TEST(Devices, LavapipeIsListedWithItsLimits) {
     EXPECT_TRUE(it->usable) << it->why_unusable;
     EXPECT_GE(it->subgroup_size, 4u);
     EXPECT_GT(it->max_storage_buffer_range, 0u);
+}
+
+// Slab planning for devices this machine does not have.
+TEST(SlabPlan, NoScanSumCanWrapOnATwoGiBBinding) {
+    const gpu::SlabLimits nvidia{std::uint64_t(1) << 31, 65535, 0};
+    for (Method m : kAllMethods)
+        for (std::uint64_t side : {64, 512, 1000, 2048, 4096, 8192}) {
+            const gpu::PerPoint most = gpu::per_point_maximum(m);
+            const std::uint64_t per_point = std::max(most.vertices, 3 * most.triangles);
+            try {
+                const std::uint64_t planes = gpu::max_planes_per_slab(nvidia, side, side, m, "test");
+                const std::uint64_t scanned = (planes + 2) * side * side + 1;
+                EXPECT_LE(scanned * per_point, std::uint64_t(UINT32_MAX)) << method_name(m) << " " << side;
+                EXPECT_LE(scanned * 8, nvidia.binding_bytes);
+                EXPECT_LE((planes + 6) * side * side * 4, nvidia.binding_bytes);
+            } catch (const Error& e) {  // refused only where one plane's sums could wrap
+                EXPECT_GT(3 * side * side * per_point, std::uint64_t(UINT32_MAX)) << e.what();
+                EXPECT_NE(std::string(e.what()).find("wrap"), std::string::npos) << e.what();
+            }
+        }
+}
+
+TEST(SlabPlan, EveryPlaneSizeGetsAtLeastOnePlaneOrAClearError) {
+    const gpu::SlabLimits lavapipe{128 << 20, 65535, 0};
+    for (std::uint64_t points = 1000; points < 8'000'000; points = points * 11 / 10 + 7) {
+        try {
+            const std::uint64_t planes = gpu::max_planes_per_slab(lavapipe, points, 1, Method::mc, "lavapipe");
+            EXPECT_GE(planes, 1u);
+            EXPECT_LE((planes + 6) * points * 4, lavapipe.binding_bytes);
+        } catch (const Error& e) {
+            EXPECT_GT(7 * points * 4, lavapipe.binding_bytes) << e.what();
+        }
+    }
+}
+
+TEST(Limits, LavapipeMeetsThemAndAShortOneIsNamed) {
+    gpu::Context context(gpu::ContextOptions{"lavapipe", false});
+    EXPECT_EQ(gpu::missing_limit(context.limits()), "");
+    VkPhysicalDeviceLimits limits = context.limits();
+    limits.maxComputeWorkGroupInvocations = 64;
+    EXPECT_NE(gpu::missing_limit(limits).find("maxComputeWorkGroupInvocations is 64"), std::string::npos);
+    limits = context.limits();
+    limits.maxPushConstantsSize = 64;
+    EXPECT_NE(gpu::missing_limit(limits).find("maxPushConstantsSize"), std::string::npos);
+}
+
+// The DenormPreserve edit, for devices that offer it (lavapipe does not):
+// every shader, edited, is still valid SPIR-V for Vulkan 1.2.
+TEST(SpirvPatch, EveryShaderWithDenormPreserveIsValidSpirv) {
+    const auto dir = test::scratch_dir("spirv");
+    auto check = [&](const char* name, std::span<const std::uint32_t> words) {
+        const auto patched = gpu::with_denorm_preserve(words);
+        EXPECT_EQ(patched.size(), words.size() + 6) << name;  // a capability and an execution mode
+        const auto path = dir / (std::string(name) + ".spv");
+        std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(patched.data()),
+                                                    std::streamsize(patched.size() * 4));
+        const std::string cmd = "spirv-val --target-env vulkan1.2 " + path.string() + " 2>&1";
+        EXPECT_EQ(std::system(cmd.c_str()), 0) << name;
+    };
+    check("classify_mc", gpu::spirv::classify_mc);
+    check("generate_ccl", gpu::spirv::generate_ccl);
+    check("scan_blocks", gpu::spirv::scan_blocks);
+    check("scan_add", gpu::spirv::scan_add);
+    EXPECT_THROW(gpu::with_denorm_preserve(std::vector<std::uint32_t>{1, 2, 3}), Error);
+}
+
+// Without a Vulkan driver, auto falls back to the CPU and says so; an
+// explicit lavapipe fails clearly.
+TEST(NoDriver, AutoFallsBackToTheCpuAndSaysSo) {
+    const std::string none = "VK_ICD_FILENAMES=/nonexistent/icd.json VK_DRIVER_FILES=/nonexistent/icd.json ";
+    const char* cli = std::getenv("VKISO_CLI");
+    ASSERT_NE(cli, nullptr);
+    const auto dir = test::scratch_dir("nodriver");
+    const std::string out = (dir / "out.txt").string(), err = (dir / "err.txt").string();
+    auto run = [&](const std::string& args) {
+        const int status = std::system((none + cli + " " + args + " >" + out + " 2>" + err).c_str());
+        std::ifstream o(out), e(err);
+        std::stringstream os, es;
+        os << o.rdbuf();
+        es << e.rdbuf();
+        return std::tuple{WEXITSTATUS(status), os.str(), es.str()};
+    };
+    auto [code, stdout_text, stderr_text] = run("extract --object sphere --grid 24 --device auto --json -q");
+    EXPECT_EQ(code, 0) << stderr_text;
+    EXPECT_NE(stdout_text.find("\"device\":\"cpu\""), std::string::npos) << stdout_text;
+    EXPECT_NE(stdout_text.find("\"device_fallback\""), std::string::npos) << stdout_text;
+    EXPECT_NE(stderr_text.find("falling back to cpu"), std::string::npos) << stderr_text;
+    std::tie(code, stdout_text, stderr_text) = run("extract --object sphere --grid 24 --device lavapipe");
+    EXPECT_NE(code, 0);
+    EXPECT_TRUE(test::one_line(stderr_text)) << stderr_text;
+    EXPECT_NE(stderr_text.find("Vulkan"), std::string::npos) << stderr_text;
+}
+
+TEST(Cli, APlaneTooLargeForLavapipeFailsAtOnce) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto r = test::run_cli("extract --object sphere:r=1 --grid 2190,2190,2 --device lavapipe -q");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_TRUE(test::one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find("too large"), std::string::npos) << r.err;
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 60.0);
 }
 
 }  // namespace

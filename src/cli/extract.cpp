@@ -61,6 +61,8 @@ void run_extract(const ExtractArgs& a) {
     ExtractInfo info;
     progress->stage("extracting (" + a.method + ")");
     const Mesh mesh = extract(volume, options, &info);
+    if (!info.fallback.empty())
+        std::fprintf(stderr, "vkiso: no usable Vulkan device (%s); falling back to cpu\n", info.fallback.c_str());
     if (!a.out.empty()) {
         progress->stage("writing " + a.out);
         io::write_mesh(mesh, a.out);
@@ -76,6 +78,7 @@ void run_extract(const ExtractArgs& a) {
                             {"device", info.device}, {"triangles", mesh.triangle_count()},
                             {"vertices", mesh.vertex_count()}, {"area", area}, {"volume", enclosed},
                             {"seconds", info.seconds}, {"output", a.out}};
+        if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
         std::cout << j.dump() << "\n";
     } else {
         std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, volume %.4f, %.3f s%s%s\n",

@@ -2,10 +2,13 @@
 
 #include "vk_check.hpp"
 
+#include <config.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <string_view>
+#include <utility>
 
 namespace vkiso::gpu {
 
@@ -55,9 +58,17 @@ VkInstance create_instance(bool validation, bool& messenger_available) {
                         "(Debian package vulkan-validationlayers)");
         layers.push_back(kValidationLayer);
         extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+        extensions.push_back(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
         messenger_available = true;
     }
+    // Synchronization validation too: lavapipe runs commands in order and
+    // hides a missing barrier that a real GPU would not forgive.
+    const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+    auto features = vk_struct<VkValidationFeaturesEXT>(VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT);
+    features.enabledValidationFeatureCount = 1;
+    features.pEnabledValidationFeatures = enables;
     auto ci = vk_struct<VkInstanceCreateInfo>(VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO);
+    if (validation) ci.pNext = &features;
     ci.pApplicationInfo = &app;
     ci.enabledLayerCount = std::uint32_t(layers.size());
     ci.ppEnabledLayerNames = layers.data();
@@ -80,6 +91,34 @@ std::vector<VkQueueFamilyProperties> queue_families(VkPhysicalDevice pd) {
     return families;
 }
 
+}  // namespace
+
+std::string missing_limit(const VkPhysicalDeviceLimits& l) {
+    constexpr std::uint64_t group = std::max(VKISO_POINT_GROUP, VKISO_SCAN_GROUP);
+    const struct {
+        const char* name;
+        std::uint64_t have, need;
+    } needs[] = {
+        {"maxComputeWorkGroupInvocations", l.maxComputeWorkGroupInvocations, group},
+        {"maxComputeWorkGroupSize[0]", l.maxComputeWorkGroupSize[0], group},
+        {"maxComputeWorkGroupCount[0]", l.maxComputeWorkGroupCount[0], VKISO_MAX_GROUPS_X},
+        {"maxComputeWorkGroupCount[1]", l.maxComputeWorkGroupCount[1], 1},
+        {"maxComputeWorkGroupCount[2]", l.maxComputeWorkGroupCount[2], 3},  // a one-plane slab's extended planes
+        {"maxPushConstantsSize", l.maxPushConstantsSize, sizeof(PointPass)},
+        {"maxComputeSharedMemorySize", l.maxComputeSharedMemorySize, VKISO_SCAN_SHARED_BYTES},
+        {"maxBoundDescriptorSets", l.maxBoundDescriptorSets, 1},
+        {"maxPerStageDescriptorStorageBuffers", l.maxPerStageDescriptorStorageBuffers, VKISO_POINT_BINDINGS},
+        {"maxDescriptorSetStorageBuffers", l.maxDescriptorSetStorageBuffers, VKISO_POINT_BINDINGS},
+    };
+    for (const auto& n : needs)
+        if (n.have < n.need)
+            return std::string("limit ") + n.name + " is " + std::to_string(n.have) + "; vkiso needs at least " +
+                   std::to_string(n.need);
+    return "";
+}
+
+namespace {
+
 DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index) {
     auto driver = vk_struct<VkPhysicalDeviceDriverProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES);
     auto subgroup = vk_struct<VkPhysicalDeviceSubgroupProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES);
@@ -88,6 +127,8 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index) {
     props.pNext = &subgroup;
     auto m3 = vk_struct<VkPhysicalDeviceMaintenance3Properties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES);
     driver.pNext = &m3;
+    auto fc = vk_struct<VkPhysicalDeviceFloatControlsProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FLOAT_CONTROLS_PROPERTIES);
+    m3.pNext = &fc;
     vkGetPhysicalDeviceProperties2(pd, &props);
     const VkPhysicalDeviceProperties& p = props.properties;
 
@@ -105,6 +146,7 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index) {
                                (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) != 0;
     info.max_storage_buffer_range = p.limits.maxStorageBufferRange;
     info.max_memory_allocation_size = m3.maxMemoryAllocationSize;
+    info.denorm_preserve = fc.shaderDenormPreserveFloat32 == VK_TRUE;
     VkPhysicalDeviceMemoryProperties mem;
     vkGetPhysicalDeviceMemoryProperties(pd, &mem);
     for (std::uint32_t h = 0; h < mem.memoryHeapCount; ++h)
@@ -117,6 +159,7 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index) {
     if (p.apiVersion < VK_API_VERSION_1_2) info.why_unusable = "Vulkan " + info.api_version + " < 1.2";
     else if (!compute) info.why_unusable = "no compute queue";
     else if (!info.subgroup_arithmetic) info.why_unusable = "no subgroup arithmetic in compute shaders";
+    else info.why_unusable = missing_limit(p.limits);
     info.usable = info.why_unusable.empty();
     return info;
 }
@@ -177,7 +220,8 @@ VKAPI_ATTR VkBool32 VKAPI_CALL Context::on_message(VkDebugUtilsMessageSeverityFl
     return VK_FALSE;
 }
 
-Context::Context(const ContextOptions& options) {
+Context::Context(const ContextOptions& options)
+    : force_staging_(options.force_staging || env_flag("VKISO_FORCE_STAGING")), budget_(options.memory_budget) {
     const bool validation = options.validation || env_flag("VKISO_VALIDATION");
     bool messenger = false;
     instance_ = create_instance(validation, messenger);
@@ -265,6 +309,11 @@ void Context::read_device_properties() {
     if (queue_family_ >= families.size())
         throw Error("queue family " + std::to_string(queue_family_) + " does not exist on '" + info_.name + "'");
     timestamps_ = families[queue_family_].timestampValidBits > 0;
+    const VkMemoryPropertyFlags unified = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT | VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                          VK_MEMORY_PROPERTY_HOST_COHERENT_BIT | VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
+    maps_working_ = false;
+    for (std::uint32_t t = 0; t < memory_.memoryTypeCount && !force_staging_; ++t)
+        if ((memory_.memoryTypes[t].propertyFlags & unified) == unified) maps_working_ = true;
 }
 
 void Context::create_command_pool() {
@@ -299,17 +348,49 @@ void Context::release() {
     instance_ = VK_NULL_HANDLE;
 }
 
-std::uint32_t Context::memory_type(std::uint32_t allowed_bits) const {
-    const VkMemoryPropertyFlags host = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-    for (VkMemoryPropertyFlags want : {host | VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, host})
-        for (std::uint32_t t = 0; t < memory_.memoryTypeCount; ++t)
-            if ((allowed_bits >> t & 1) && (memory_.memoryTypes[t].propertyFlags & want) == want) return t;
-    throw Error("device '" + info_.name + "' has no host-visible coherent memory for vkiso's buffers");
+MemoryChoice Context::memory_type(std::uint32_t allowed_bits, MemoryUse use) const {
+    constexpr VkMemoryPropertyFlags local = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT,
+                                    visible = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT,
+                                    coherent = VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                                    cached = VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
+    // Preferences, best first; the first type that has every flag wins.
+    std::vector<VkMemoryPropertyFlags> wants;
+    switch (use) {
+        case MemoryUse::working:
+            if (maps_working_) wants = {local | visible | coherent | cached};
+            wants.push_back(local);
+            wants.push_back(0);  // a device with no device-local type at all
+            break;
+        case MemoryUse::upload: wants = {visible | coherent}; break;
+        case MemoryUse::readback: wants = {visible | coherent | cached, visible | cached, visible | coherent}; break;
+    }
+    for (VkMemoryPropertyFlags want : wants)
+        for (std::uint32_t t = 0; t < memory_.memoryTypeCount; ++t) {
+            const VkMemoryPropertyFlags flags = memory_.memoryTypes[t].propertyFlags;
+            if (!(allowed_bits >> t & 1) || (flags & want) != want) continue;
+            // Working buffers are mapped only in the unified case above.
+            const bool map = use != MemoryUse::working || (want & visible);
+            return {t, map, (flags & coherent) != 0};
+        }
+    throw Error("device '" + info_.name + "' has no memory type for vkiso's " +
+                (use == MemoryUse::working ? "working" : "staging") + " buffers");
+}
+
+void Context::reserve_memory(std::uint64_t bytes) {
+    if (budget_ && allocated_ + bytes > budget_)
+        throw OutOfDeviceMemory("device '" + info_.name + "': " + std::to_string(bytes) + " more bytes would pass the budget of " +
+                                std::to_string(budget_));
+    allocated_ += bytes;
 }
 
 std::vector<std::string> Context::validation_messages() const {
     std::lock_guard lock(messages_mutex_);
     return messages_;
+}
+
+std::vector<std::string> Context::take_validation_messages() {
+    std::lock_guard lock(messages_mutex_);
+    return std::exchange(messages_, {});
 }
 
 VkCommandBuffer Context::begin_commands() {

@@ -10,7 +10,11 @@
 // first extended plane, which the previous slab measured.
 #include "extractor.hpp"
 
+#include "slab_plan.hpp"
+#include "spirv_patch.hpp"
 #include "vk_check.hpp"
+
+#include <core/denormal.hpp>
 
 #include <config.h>
 #include <vkiso/spirv.hpp>
@@ -33,6 +37,7 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+constexpr VkBufferUsageFlags kTransfers = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
 
 VkShaderModule make_module(VkDevice device, const std::uint32_t* words, std::size_t count) {
     auto ci = vk_struct<VkShaderModuleCreateInfo>(VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO);
@@ -43,9 +48,16 @@ VkShaderModule make_module(VkDevice device, const std::uint32_t* words, std::siz
     return m;
 }
 
+// Where the device can keep fp32 denormals, the shaders ask it to, so that
+// denormal intermediates round as on the CPU (core/denormal.hpp says why
+// topology never needs it).
 template <std::size_t N>
-VkPipeline make_pipeline(VkDevice device, VkPipelineLayout layout, const std::array<std::uint32_t, N>& spirv) {
-    VkShaderModule module = make_module(device, spirv.data(), spirv.size());
+VkPipeline make_pipeline(const Context& context, VkPipelineLayout layout, const std::array<std::uint32_t, N>& spirv) {
+    const VkDevice device = context.device();
+    std::vector<std::uint32_t> patched;
+    if (context.info().denorm_preserve) patched = with_denorm_preserve(spirv);
+    VkShaderModule module = patched.empty() ? make_module(device, spirv.data(), spirv.size())
+                                            : make_module(device, patched.data(), patched.size());
     auto ci = vk_struct<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
     ci.stage = vk_struct<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO);
     ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -83,13 +95,36 @@ VkPipelineLayout make_pipeline_layout(VkDevice device, VkDescriptorSetLayout set
     return layout;
 }
 
+void barrier(VkCommandBuffer cmd, VkPipelineStageFlags src_stage, VkAccessFlags src_access,
+             VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
+    auto b = vk_struct<VkMemoryBarrier>(VK_STRUCTURE_TYPE_MEMORY_BARRIER);
+    b.srcAccessMask = src_access;
+    b.dstAccessMask = dst_access;
+    vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 1, &b, 0, nullptr, 0, nullptr);
+}
+
+constexpr VkPipelineStageFlags kCompute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, kTransfer = VK_PIPELINE_STAGE_TRANSFER_BIT,
+                               kHost = VK_PIPELINE_STAGE_HOST_BIT;
+constexpr VkAccessFlags kShaderRW = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+
 // Makes shader writes of one dispatch visible to the next.
 void compute_barrier(VkCommandBuffer cmd) {
-    auto b = vk_struct<VkMemoryBarrier>(VK_STRUCTURE_TYPE_MEMORY_BARRIER);
-    b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-    b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &b, 0,
-                         nullptr, 0, nullptr);
+    barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kCompute, kShaderRW);
+}
+
+// At the start of a submission: everything earlier on the queue (the last
+// slab's shaders and copies) is done and its writes are visible before this
+// one's copies and shaders touch the same buffers. Queue submission order
+// alone orders nothing.
+void submission_barrier(VkCommandBuffer cmd) {
+    barrier(cmd, kCompute | kTransfer, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, kCompute | kTransfer,
+            kShaderRW | VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
+}
+
+// Before the host reads what `stage` wrote: a fence makes the work complete,
+// not its writes visible to the host.
+void host_read_barrier(VkCommandBuffer cmd, VkPipelineStageFlags stage, VkAccessFlags access) {
+    barrier(cmd, stage, access, kHost, VK_ACCESS_HOST_READ_BIT);
 }
 
 // One scan workgroup per block, folded into y past VKISO_MAX_GROUPS_X (the
@@ -126,16 +161,16 @@ void Extractor::create_pipelines() {
     scan_layout_ = make_set_layout(d, 2);
     point_pipeline_layout_ = make_pipeline_layout(d, point_layout_, sizeof(PointPass));
     scan_pipeline_layout_ = make_pipeline_layout(d, scan_layout_, sizeof(ScanPass));
-    classify_ = {make_pipeline(d, point_pipeline_layout_, spirv::classify_mc),
-                 make_pipeline(d, point_pipeline_layout_, spirv::classify_mt5),
-                 make_pipeline(d, point_pipeline_layout_, spirv::classify_mt6),
-                 make_pipeline(d, point_pipeline_layout_, spirv::classify_ccl)};
-    generate_ = {make_pipeline(d, point_pipeline_layout_, spirv::generate_mc),
-                 make_pipeline(d, point_pipeline_layout_, spirv::generate_mt5),
-                 make_pipeline(d, point_pipeline_layout_, spirv::generate_mt6),
-                 make_pipeline(d, point_pipeline_layout_, spirv::generate_ccl)};
-    scan_blocks_ = make_pipeline(d, scan_pipeline_layout_, spirv::scan_blocks);
-    scan_add_ = make_pipeline(d, scan_pipeline_layout_, spirv::scan_add);
+    classify_ = {make_pipeline(context_, point_pipeline_layout_, spirv::classify_mc),
+                 make_pipeline(context_, point_pipeline_layout_, spirv::classify_mt5),
+                 make_pipeline(context_, point_pipeline_layout_, spirv::classify_mt6),
+                 make_pipeline(context_, point_pipeline_layout_, spirv::classify_ccl)};
+    generate_ = {make_pipeline(context_, point_pipeline_layout_, spirv::generate_mc),
+                 make_pipeline(context_, point_pipeline_layout_, spirv::generate_mt5),
+                 make_pipeline(context_, point_pipeline_layout_, spirv::generate_mt6),
+                 make_pipeline(context_, point_pipeline_layout_, spirv::generate_ccl)};
+    scan_blocks_ = make_pipeline(context_, scan_pipeline_layout_, spirv::scan_blocks);
+    scan_add_ = make_pipeline(context_, scan_pipeline_layout_, spirv::scan_add);
 
     VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 + 2 * kMaxScanLevels};
     auto pci = vk_struct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
@@ -155,8 +190,11 @@ void Extractor::create_pipelines() {
     point_set_ = sets[0];
     std::copy(sets.begin() + 1, sets.end(), scan_sets_.begin());
 
-    tables_ = Buffer(context_, sizeof tables::kGpuTables, kStorage);
-    std::memcpy(tables_.data(), tables::kGpuTables.data(), sizeof tables::kGpuTables);
+    tables_ = Buffer(context_, sizeof tables::kGpuTables, kStorage | kTransfers);
+    context_.submit_and_wait([&](VkCommandBuffer cmd) {
+        record_upload(cmd, tables_, tables::kGpuTables.data(), sizeof tables::kGpuTables);
+    });
+    upload_ = {};
 
     if (context_.has_timestamps()) {
         auto qci = vk_struct<VkQueryPoolCreateInfo>(VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO);
@@ -179,6 +217,8 @@ void Extractor::release() {
     indices_ = {};
     indirect_ = {};
     tables_ = {};
+    upload_ = {};
+    readback_ = {};
     for (Buffer& b : sums_) b = {};
     if (timestamps_) vkDestroyQueryPool(d, timestamps_, nullptr);
     for (VkPipeline p : classify_) vkDestroyPipeline(d, p, nullptr);
@@ -203,20 +243,56 @@ VkPipeline Extractor::point_pipeline(Method m, bool generate) const {
     return (generate ? generate_ : classify_)[std::size_t(m)];
 }
 
-// The largest buffer one descriptor may cover on this device.
+// The largest buffer one descriptor may cover on this device. (Capped at
+// 2 GiB even where the device allows more, e.g. 4 GiB on NVIDIA: shader
+// indices into a binding are 32-bit and count words, bytes stay in range.)
 std::size_t Extractor::binding_limit() const {
     const auto& info = context_.info();
     std::uint64_t limit = info.max_storage_buffer_range;
     if (info.max_memory_allocation_size) limit = std::min(limit, info.max_memory_allocation_size);
+    if (binding_cap_) limit = std::min<std::uint64_t>(limit, binding_cap_);
     return std::size_t(std::min<std::uint64_t>(limit, std::uint64_t(1) << 31));
 }
 
-void Extractor::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage) {
+void Extractor::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use) {
     if (buffer.handle() && buffer.size() >= bytes) return;
     buffer = {};  // free first: the old contents are not needed
-    // Half again as much, so slowly growing outputs do not reallocate each slab.
+    const VkBufferUsageFlags flags = use == MemoryUse::working ? kStorage | kTransfers | usage
+                                     : use == MemoryUse::upload ? VkBufferUsageFlags(VK_BUFFER_USAGE_TRANSFER_SRC_BIT)
+                                                                : VkBufferUsageFlags(VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    // Half again as much, so slowly growing outputs do not reallocate each
+    // slab; where that much does not fit, exactly what is needed.
     const VkDeviceSize roomy = std::min<VkDeviceSize>(bytes + bytes / 2, binding_limit());
-    buffer = Buffer(context_, std::max(bytes, roomy), kStorage | usage);
+    if (roomy > bytes) try {
+            buffer = Buffer(context_, roomy, flags, use);
+            return;
+        } catch (const OutOfDeviceMemory&) {
+        }
+    buffer = Buffer(context_, bytes, flags, use);
+}
+
+void Extractor::release_slab_buffers() {
+    samples_ = {};
+    cut_ = {};
+    prefix_ = {};
+    vertices_ = {};
+    indices_ = {};
+    upload_ = {};
+    readback_ = {};
+    for (Buffer& b : sums_) b = {};
+}
+
+void Extractor::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* src, VkDeviceSize bytes) {
+    if (bytes == 0) return;
+    if (dst.data()) {  // host-visible working memory: the submission makes the write visible
+        std::memcpy(dst.data(), src, bytes);
+        return;
+    }
+    ensure(upload_, bytes, 0, MemoryUse::upload);
+    std::memcpy(upload_.data(), src, bytes);
+    const VkBufferCopy region{0, 0, bytes};
+    vkCmdCopyBuffer(cmd, upload_.handle(), dst.handle(), 1, &region);
+    barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderRW);
 }
 
 void Extractor::bind_point_buffers() {
@@ -274,31 +350,26 @@ void Extractor::record_scan(VkCommandBuffer cmd, std::uint32_t count) {
     for (std::size_t level = counts.size() - 1; level-- > 0;) run_level(level);
 }
 
-Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTimes* times) {
+SlabLimits Extractor::slab_limits() const {
+    return {binding_limit(), context_.limits().maxComputeWorkGroupCount[2], max_slab_points_};
+}
+
+Mesh Extractor::extract(const Volume& volume, float iso_value, Method method, PassTimes* times) {
     const auto start = Clock::now();
     volume.validate();
-    if (!std::isfinite(iso)) throw Error("iso value must be finite");
+    if (!std::isfinite(iso_value)) throw Error("iso value must be finite");
+    const float iso = flush_denormal(iso_value);  // as the reference's Lattice reads it
     PassTimes t;
     const std::uint64_t nx = volume.nx, ny = volume.ny, nz = volume.nz, plane = nx * ny;
 
-    // Slab size: the extended planes' per-point buffers (prefix: 8 bytes a
-    // point) and the sample planes (4 bytes, 3 extra planes each side) must
-    // each fit in one binding.
-    const std::uint64_t limit = binding_limit();
-    std::uint64_t max_points = limit / sizeof(uvec2) - 1;
-    if (max_slab_points_) max_points = std::min<std::uint64_t>(max_points, max_slab_points_);
-    max_points = std::min<std::uint64_t>(max_points, limit / sizeof(float));
-    if (3 * plane > max_points)
-        throw Error("volume: one z-plane of " + std::to_string(nx) + "x" + std::to_string(ny) +
-                    " samples is too large for this device's storage buffers (" + std::to_string(limit) + " bytes)");
-    std::uint64_t planes_per_slab = std::max<std::uint64_t>(1, max_points / plane - 2);
-    planes_per_slab = std::min<std::uint64_t>(planes_per_slab, (limit / sizeof(float)) / plane - 6);
-    const auto& groups = context_.limits().maxComputeWorkGroupCount;  // at least 65,535 each
+    const auto& groups = context_.limits().maxComputeWorkGroupCount;
     if (ny > groups[1] || (nx + VKISO_POINT_GROUP - 1) / VKISO_POINT_GROUP > groups[0])
         throw Error("volume: " + std::to_string(nx) + "x" + std::to_string(ny) +
-                    " samples per plane is more than this device can dispatch (at most " + std::to_string(groups[1]) +
-                    " along y)");
-    planes_per_slab = std::min<std::uint64_t>(planes_per_slab, groups[2] - 2);
+                    " samples per plane is more than this device can dispatch (maxComputeWorkGroupCount: " +
+                    std::to_string(groups[0]) + " groups of " + std::to_string(VKISO_POINT_GROUP) + " along x, " +
+                    std::to_string(groups[1]) + " along y)");
+    const std::uint64_t limit = binding_limit();
+    std::uint64_t planes_per_slab = max_planes_per_slab(slab_limits(), nx, ny, method, context_.info().name);
 
     Mesh mesh;
     const double ts_period = context_.timestamp_period_ns() * 1e-9;
@@ -307,112 +378,145 @@ Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTime
     std::vector<std::array<std::uint64_t, 2>> cum(nz + 1, {~0ull, ~0ull});
     cum[0] = {0, 0};
 
+    PointPass pc{};
+    pc.origin = {volume.origin.x, volume.origin.y, volume.origin.z, 0};
+    pc.spacing = {volume.spacing.x, volume.spacing.y, volume.spacing.z, 0};
+    pc.nx = std::uint32_t(nx);
+    pc.ny = std::uint32_t(ny);
+    pc.nz = std::uint32_t(nz);
+    pc.iso = iso;
+
     for (std::uint64_t k0 = 0; k0 < nz;) {
-        std::uint64_t k1 = std::min(nz, k0 + planes_per_slab);
-        const std::uint64_t e0 = k0 > 0 ? k0 - 1 : 0, e1 = std::min(nz, k1 + 1);
-        const std::uint64_t s0 = k0 >= 3 ? k0 - 3 : 0, s1 = std::min(nz, k1 + 3);
-        const std::uint64_t ext_points = (e1 - e0) * plane;
+        const SlabPlanes sp = slab_planes(k0, std::min(nz, k0 + planes_per_slab), nz);
+        if (sp.k1 <= sp.k0) throw Error("internal: slab planning made no progress at plane " + std::to_string(k0));
+        const std::uint64_t ext_points = (sp.e1 - sp.e0) * plane, sample_bytes = (sp.s1 - sp.s0) * plane * sizeof(float);
+        const std::uint64_t ext_planes = sp.e1 - sp.e0 + 1;  // the counts before each extended plane, and the total
+        pc.sample_begin = std::uint32_t(sp.s0);
+        pc.ext_begin = std::uint32_t(sp.e0);
+        pc.ext_end = std::uint32_t(sp.e1);
+        pc.own_begin = std::uint32_t(sp.k0);
+        pc.own_end = std::uint32_t(sp.k1);
+        try {
+            // CLASSIFY and SCAN. The element after the last point starts at
+            // zero and ends as the totals.
+            ensure(samples_, sample_bytes);
+            ensure(cut_, ext_points * sizeof(std::uint32_t));
+            ensure(prefix_, (ext_points + 1) * sizeof(uvec2));
+            ensure(readback_, ext_planes * sizeof(uvec2), 0, MemoryUse::readback);
+            ensure(indirect_, 5 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
+            ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
+            ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+            context_.submit_and_wait([&](VkCommandBuffer cmd) {
+                submission_barrier(cmd);
+                const auto t0 = Clock::now();
+                record_upload(cmd, samples_, volume.samples.data() + sp.s0 * plane, sample_bytes);
+                t.upload_s += seconds_since(t0);
+                vkCmdFillBuffer(cmd, prefix_.handle(), ext_points * sizeof(uvec2), sizeof(uvec2), 0);
+                barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderRW);
+                if (timestamps_) {
+                    vkCmdResetQueryPool(cmd, timestamps_, 0, 5);
+                    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 0);
+                }
+                bind_point_buffers();
+                vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline(method, false));
+                vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
+                                        nullptr);
+                vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
+                dispatch_planes(cmd, nx, ny, sp.e1 - sp.e0);
+                compute_barrier(cmd);
+                if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 1);
+                record_scan(cmd, std::uint32_t(ext_points + 1));
+                if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 2);
+                // Only the counts at plane boundaries come back to the host.
+                barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
+                std::vector<VkBufferCopy> regions(ext_planes);
+                for (std::uint64_t k = 0; k < ext_planes; ++k)
+                    regions[k] = {k * plane * sizeof(uvec2), k * sizeof(uvec2), sizeof(uvec2)};
+                vkCmdCopyBuffer(cmd, prefix_.handle(), readback_.handle(), std::uint32_t(ext_planes), regions.data());
+                host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+            });
 
-        auto t0 = Clock::now();
-        ensure(samples_, (s1 - s0) * plane * sizeof(float));
-        std::memcpy(samples_.data(), volume.samples.data() + s0 * plane, (s1 - s0) * plane * sizeof(float));
-        t.upload_s += seconds_since(t0);
-        ensure(cut_, ext_points * sizeof(std::uint32_t));
-        ensure(prefix_, (ext_points + 1) * sizeof(uvec2));
-        ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-        ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-        ensure(indirect_, 5 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
-
-        PointPass pc{};
-        pc.origin = {volume.origin.x, volume.origin.y, volume.origin.z, 0};
-        pc.spacing = {volume.spacing.x, volume.spacing.y, volume.spacing.z, 0};
-        pc.nx = std::uint32_t(nx);
-        pc.ny = std::uint32_t(ny);
-        pc.nz = std::uint32_t(nz);
-        pc.sample_begin = std::uint32_t(s0);
-        pc.ext_begin = std::uint32_t(e0);
-        pc.ext_end = std::uint32_t(e1);
-        pc.own_begin = std::uint32_t(k0);
-        pc.own_end = std::uint32_t(k1);
-        pc.iso = iso;
-
-        // CLASSIFY and SCAN. The element after the last point starts at zero
-        // and ends as the totals.
-        prefix_.as<uvec2>()[ext_points] = {0, 0};
-        bind_point_buffers();
-        context_.submit_and_wait([&](VkCommandBuffer cmd) {
-            if (timestamps_) {
-                vkCmdResetQueryPool(cmd, timestamps_, 0, 5);
-                vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 0);
+            // Global counts before each extended plane, and the slab's own share.
+            readback_.invalidate();
+            const uvec2* at_plane = readback_.as<uvec2>();
+            if (cum[sp.e0][0] == ~0ull) throw Error("internal: slab starts at a plane no slab measured");
+            const std::array<std::uint64_t, 2> base = cum[sp.e0];
+            for (std::uint64_t k = sp.e0; k <= sp.e1; ++k) {
+                const uvec2 p = at_plane[k - sp.e0];
+                cum[k] = {base[0] + p.x, base[1] + p.y};
             }
-            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline(method, false));
-            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
-                                    nullptr);
-            vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
-            dispatch_planes(cmd, nx, ny, e1 - e0);
-            compute_barrier(cmd);
-            if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 1);
-            record_scan(cmd, std::uint32_t(ext_points + 1));
-            if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 2);
-        });
+            const std::uint64_t v_begin = cum[sp.k0][0], v_end = cum[sp.k1][0];
+            const std::uint64_t t_begin = cum[sp.k0][1], t_end = cum[sp.k1][1];
+            if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)
+                throw Error("the mesh has more than 2^32 vertices or indices; 32-bit indices cannot hold it");
+            const std::uint64_t slab_vertices = v_end - v_begin, slab_triangles = t_end - t_begin;
+            const std::uint64_t vertex_bytes = slab_vertices * 6 * sizeof(float),
+                                index_bytes = slab_triangles * 3 * sizeof(std::uint32_t);
+            if (vertex_bytes > limit || index_bytes > limit) {
+                if (sp.k1 - sp.k0 == 1) throw Error("one z-plane's mesh is too large for this device's storage buffers");
+                planes_per_slab = std::max<std::uint64_t>(1, (sp.k1 - sp.k0) / 2);  // retry the slab, thinner
+                continue;
+            }
+            ensure(vertices_, vertex_bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+            ensure(indices_, index_bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+            const bool mapped = vertices_.data() && indices_.data();
+            if (!mapped) ensure(readback_, vertex_bytes + index_bytes, 0, MemoryUse::readback);
 
-        // Global counts before each extended plane, and the slab's own share.
-        const uvec2* prefix = prefix_.as<uvec2>();
-        if (cum[e0][0] == ~0ull) throw Error("internal: slab starts at a plane no slab measured");
-        const std::array<std::uint64_t, 2> base = cum[e0];
-        for (std::uint64_t k = e0; k <= e1; ++k) {
-            const uvec2 p = prefix[(k - e0) * plane];
-            cum[k] = {base[0] + p.x, base[1] + p.y};
-        }
-        const std::uint64_t v_begin = cum[k0][0], v_end = cum[k1][0];
-        const std::uint64_t t_begin = cum[k0][1], t_end = cum[k1][1];
-        if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)
-            throw Error("the mesh has more than 2^32 vertices or indices; 32-bit indices cannot hold it");
-        const std::uint64_t slab_vertices = v_end - v_begin, slab_triangles = t_end - t_begin;
-        if (slab_vertices * 6 * sizeof(float) > limit || slab_triangles * 3 * sizeof(std::uint32_t) > limit) {
-            if (k1 - k0 == 1) throw Error("one z-plane's mesh is too large for this device's storage buffers");
-            planes_per_slab = std::max<std::uint64_t>(1, (k1 - k0) / 2);  // retry the slab, thinner
+            // GENERATE.
+            pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
+            pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
+            context_.submit_and_wait([&](VkCommandBuffer cmd) {
+                submission_barrier(cmd);
+                if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 3);
+                bind_point_buffers();
+                vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline(method, true));
+                vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
+                                        nullptr);
+                vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
+                dispatch_planes(cmd, nx, ny, sp.k1 - sp.k0);
+                if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 4);
+                if (mapped) {
+                    host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);
+                    return;
+                }
+                barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
+                const VkBufferCopy v_region{0, 0, vertex_bytes}, i_region{0, vertex_bytes, index_bytes};
+                if (vertex_bytes) vkCmdCopyBuffer(cmd, vertices_.handle(), readback_.handle(), 1, &v_region);
+                if (index_bytes) vkCmdCopyBuffer(cmd, indices_.handle(), readback_.handle(), 1, &i_region);
+                host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+            });
+            if (timestamps_) {
+                std::uint64_t ts[5];
+                VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), timestamps_, 0, 5, sizeof ts, ts, sizeof ts[0],
+                                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+                t.classify_s += double(ts[1] - ts[0]) * ts_period;
+                t.scan_s += double(ts[2] - ts[1]) * ts_period;
+                t.generate_s += double(ts[4] - ts[3]) * ts_period;
+            }
+
+            const auto t1 = Clock::now();
+            if (!mapped) readback_.invalidate();
+            const float* v = mapped ? vertices_.as<float>() : readback_.as<float>();
+            const auto* idx = mapped ? indices_.as<std::uint8_t>() : readback_.as<std::uint8_t>() + vertex_bytes;
+            mesh.positions.resize(v_end);
+            mesh.normals.resize(v_end);
+            for (std::uint64_t i = 0; i < slab_vertices; ++i) {
+                std::memcpy(&mesh.positions[v_begin + i], v + 6 * i, 12);
+                std::memcpy(&mesh.normals[v_begin + i], v + 6 * i + 3, 12);
+            }
+            mesh.indices.resize(3 * t_end);
+            if (index_bytes) std::memcpy(mesh.indices.data() + 3 * t_begin, idx, index_bytes);
+            t.readback_s += seconds_since(t1);
+        } catch (const OutOfDeviceMemory& e) {
+            // A full device: free what the slab held and try thinner slabs.
+            release_slab_buffers();
+            if (sp.k1 - sp.k0 == 1)
+                throw Error(std::string("volume: not enough device memory for a slab of one z-plane (") + e.what() + ")");
+            planes_per_slab = std::max<std::uint64_t>(1, (sp.k1 - sp.k0) / 2);
             continue;
         }
-        ensure(vertices_, slab_vertices * 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-        ensure(indices_, slab_triangles * 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-
-        // GENERATE.
-        pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
-        pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
-        bind_point_buffers();
-        context_.submit_and_wait([&](VkCommandBuffer cmd) {
-            if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 3);
-            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline(method, true));
-            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
-                                    nullptr);
-            vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
-            dispatch_planes(cmd, nx, ny, k1 - k0);
-            if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 4);
-        });
-        if (timestamps_) {
-            std::uint64_t ts[5];
-            VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), timestamps_, 0, 5, sizeof ts, ts, sizeof ts[0],
-                                                 VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-            t.classify_s += double(ts[1] - ts[0]) * ts_period;
-            t.scan_s += double(ts[2] - ts[1]) * ts_period;
-            t.generate_s += double(ts[4] - ts[3]) * ts_period;
-        }
-
-        t0 = Clock::now();
-        const float* v = vertices_.as<float>();
-        mesh.positions.resize(v_end);
-        mesh.normals.resize(v_end);
-        for (std::uint64_t i = 0; i < slab_vertices; ++i) {
-            std::memcpy(&mesh.positions[v_begin + i], v + 6 * i, 12);
-            std::memcpy(&mesh.normals[v_begin + i], v + 6 * i + 3, 12);
-        }
-        mesh.indices.resize(3 * t_end);
-        if (slab_triangles)
-            std::memcpy(mesh.indices.data() + 3 * t_begin, indices_.data(), slab_triangles * 3 * sizeof(std::uint32_t));
-        t.readback_s += seconds_since(t0);
         ++t.slabs;
-        k0 = k1;
+        k0 = sp.k1;
     }
     t.total_s = seconds_since(start);
     if (times) *times = t;

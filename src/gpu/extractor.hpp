@@ -5,6 +5,7 @@
 
 #include "buffer.hpp"
 #include "context.hpp"
+#include "slab_plan.hpp"
 
 #include <vkiso/vkiso.hpp>
 
@@ -41,19 +42,28 @@ public:
     // Caps the points in one slab's extended planes (for tests of slabbing on
     // small volumes); 0 restores the device's own limit.
     void set_max_slab_points(std::size_t points) { max_slab_points_ = points; }
+    // Caps the bytes one storage binding may cover, as a device with a
+    // smaller maxStorageBufferRange would (for tests); 0 restores the device's.
+    void set_binding_limit(std::size_t bytes) { binding_cap_ = bytes; }
+
+    // What bounds a slab on this device (slab_plan.hpp).
+    SlabLimits slab_limits() const;
 
 private:
-    struct Slab;
     void create_pipelines();
     void release();
+    void release_slab_buffers();
     VkPipeline point_pipeline(Method m, bool generate) const;
-    void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0);
+    void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working);
     void bind_point_buffers();
     void record_scan(VkCommandBuffer cmd, std::uint32_t count);
     std::size_t binding_limit() const;
+    // Host data into a working buffer: a memcpy where it is mapped, else a
+    // copy from the upload staging buffer recorded into cmd.
+    void record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* src, VkDeviceSize bytes);
 
     Context& context_;
-    std::size_t max_slab_points_ = 0;
+    std::size_t max_slab_points_ = 0, binding_cap_ = 0;
 
     VkDescriptorSetLayout point_layout_ = VK_NULL_HANDLE, scan_layout_ = VK_NULL_HANDLE;
     VkPipelineLayout point_pipeline_layout_ = VK_NULL_HANDLE, scan_pipeline_layout_ = VK_NULL_HANDLE;
@@ -66,6 +76,7 @@ private:
     VkQueryPool timestamps_ = VK_NULL_HANDLE;
 
     Buffer samples_, cut_, prefix_, vertices_, indices_, indirect_, tables_;
+    Buffer upload_, readback_;  // staging, where working memory is not mapped
     std::array<Buffer, kMaxScanLevels> sums_;
 };
 

@@ -70,7 +70,8 @@ Mesh drop_degenerate(const Mesh& mesh);
 namespace vkiso {
 
 // How to extract. `device`: "cpu" (the reference), "lavapipe", "gpu",
-// "gpu:K" (the K-th real GPU) or "auto" (a real GPU, else lavapipe). A GPU
+// "gpu:K" (the K-th real GPU) or "auto" (a real GPU, else lavapipe, else
+// "cpu" where the machine has no Vulkan driver or device). A GPU
 // call makes its own Vulkan context; to reuse one across extractions, use
 // gpu::Extractor (src/gpu/extractor.hpp).
 struct ExtractOptions {
@@ -82,7 +83,8 @@ struct ExtractOptions {
 
 // What an extraction did besides its mesh.
 struct ExtractInfo {
-    std::string device;  // the device that ran it, e.g. "cpu"
+    std::string device;    // the device that ran it, e.g. "cpu"
+    std::string fallback;  // for "auto" on the CPU: why no Vulkan device was used; else empty
     double seconds = 0;  // wall time of the extraction itself
 };
 

@@ -1,0 +1,53 @@
+#include "slab_plan.hpp"
+
+#include <config.h>
+#include <vkiso/tables.hpp>
+
+#include <algorithm>
+#include <iterator>
+
+namespace vkiso::gpu {
+
+PerPoint per_point_maximum(Method m) {
+    switch (m) {
+        case Method::mc: return {tables::kMcSlots.size(), 5};
+        case Method::mt5: return {tables::kMt5Slots.size(), 2 * tables::kMt5TetsPerCell};
+        case Method::mt6: return {tables::kMt6Slots.size(), 2 * tables::kMt6Tets.size()};
+        case Method::ccl: return {tables::kCclSlots.size(), 2 * 3 * tables::kCclTetsPerFace};  // 3 faces a point
+    }
+    throw Error("invalid method");
+}
+
+SlabPlanes slab_planes(std::uint64_t k0, std::uint64_t k1, std::uint64_t nz) {
+    return {k0, k1, k0 > 0 ? k0 - 1 : 0, std::min(nz, k1 + 1), k0 >= 3 ? k0 - 3 : 0, std::min(nz, k1 + 3)};
+}
+
+std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
+                                  const std::string& device) {
+    const std::uint64_t plane = nx * ny, binding = limits.binding_bytes;
+    const PerPoint most = per_point_maximum(method);
+    // Each bound in planes a slab may own: owning P planes, it scans up to
+    // P + 2 planes (plus one element for the totals) and reads P + 6.
+    const struct {
+        const char* what;
+        std::int64_t planes;
+    } bounds[] = {
+        {"the scan's counts (8 bytes a point) must fit in one storage binding",
+         std::int64_t((binding / 8 - 1) / plane) - 2},
+        {"the samples (4 bytes each) must fit in one storage binding", std::int64_t(binding / 4 / plane) - 6},
+        {"no 32-bit sum of the scan may wrap",
+         std::int64_t(std::uint64_t(UINT32_MAX) / std::max(most.vertices, 3 * most.triangles) / plane) - 2},
+        {"the planes must be dispatchable (maxComputeWorkGroupCount[2])", std::int64_t(limits.max_groups_z) - 2},
+        {"the test's cap on points per slab must hold",
+         limits.max_slab_points ? std::int64_t(limits.max_slab_points / plane) - 2 : INT64_MAX},
+    };
+    const auto tightest = std::min_element(std::begin(bounds), std::end(bounds),
+                                           [](const auto& a, const auto& b) { return a.planes < b.planes; });
+    if (tightest->planes < 1)
+        throw Error("volume: a z-plane of " + std::to_string(nx) + "x" + std::to_string(ny) + " samples is too large for '" +
+                    device + "': a slab of one plane scans 3 planes and reads 7, and " + tightest->what +
+                    " (storage binding: " + std::to_string(binding) + " bytes)");
+    return std::uint64_t(tightest->planes);
+}
+
+}  // namespace vkiso::gpu

@@ -1,0 +1,43 @@
+// Slab planning: how many z-planes one slab of the GPU path may own. Pure
+// arithmetic on the device's limits, so it can be tested for any device.
+#pragma once
+
+#include <vkiso/vkiso.hpp>
+
+#include <cstdint>
+#include <string>
+
+namespace vkiso::gpu {
+
+// The most vertices and triangles one grid point can own (the reference's
+// PASS 1 and PASS 2): its slots, and two triangles per tetrahedron it owns.
+struct PerPoint {
+    std::uint64_t vertices, triangles;
+};
+PerPoint per_point_maximum(Method m);
+
+// What bounds a slab on a device.
+struct SlabLimits {
+    std::uint64_t binding_bytes = 0;    // the largest storage binding vkiso uses
+    std::uint64_t max_groups_z = 0;     // maxComputeWorkGroupCount[2]
+    std::uint64_t max_slab_points = 0;  // a test's cap on a slab's extended points (0: none)
+};
+
+// A slab's planes: those it owns [k0, k1), those it classifies and scans
+// [e0, e1) (one more on each side: triangles name vertices owned one plane
+// away) and those it reads samples from [s0, s1) (three more: CCL's
+// face-centre slot reaches the centre below, whose gradient reaches two on).
+struct SlabPlanes {
+    std::uint64_t k0, k1, e0, e1, s0, s1;
+};
+SlabPlanes slab_planes(std::uint64_t k0, std::uint64_t k1, std::uint64_t nz);
+
+// The most z-planes one slab may own for an nx x ny grid and `method`, at
+// least 1: its counts and samples each fit in one binding, no 32-bit sum of
+// the scan can wrap (nor three indices a triangle), and its extended planes
+// can be dispatched. Throws vkiso::Error naming the bound when not even one
+// plane fits (`device` names the device in the message).
+std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
+                                  const std::string& device);
+
+}  // namespace vkiso::gpu
