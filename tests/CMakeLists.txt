@@ -17,12 +17,13 @@ vkiso_test(cli_test)
 # GPU tests run on lavapipe with the Khronos validation layer on (a message
 # fails the test). Leak detection is off for them only: the Vulkan loader and
 # Mesa keep allocations alive past exit that LeakSanitizer reports as leaks.
+# Both are set by the test program itself (gpu_test.cpp):
+# gtest_discover_tests keeps only the first variable of an ENVIRONMENT list.
 function(vkiso_gpu_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
   target_link_libraries(${name} PRIVATE vkiso GTest::gtest_main vkiso_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES
-    ENVIRONMENT "VKISO_VALIDATION=1;ASAN_OPTIONS=detect_leaks=0;VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
 endfunction()
 
 vkiso_gpu_test(gpu_test)

@@ -26,8 +26,16 @@
 #include <sstream>
 #include <tuple>
 
+// Leak detection off here only: the Vulkan loader and Mesa keep allocations
+// alive past exit that LeakSanitizer would report.
+extern "C" const char* __asan_default_options() { return "detect_leaks=0"; }
+
 namespace vkiso {
 namespace {
+
+// Validation on for every context these tests make, and for the command
+// lines they run (ctest gives the tests one environment variable only).
+const bool kValidation = ::setenv("VKISO_VALIDATION", "1", 0) == 0;
 
 class Lavapipe : public ::testing::Test {
 protected:
@@ -67,7 +75,11 @@ protected:
 std::unique_ptr<gpu::Context> Lavapipe::context_;
 std::unique_ptr<gpu::Extractor> Lavapipe::extractor_;
 
-TEST_F(Lavapipe, IsTheDeviceInUse) { EXPECT_TRUE(context_->info().lavapipe) << context_->info().name; }
+TEST_F(Lavapipe, IsTheDeviceInUse) {
+    EXPECT_TRUE(kValidation);
+    EXPECT_TRUE(context_->validation_enabled());
+    EXPECT_TRUE(context_->info().lavapipe) << context_->info().name;
+}
 
 TEST_F(Lavapipe, PaperObjectsMatchTheReferenceByteForByte) {
     for (const std::string& id : objects::object_ids()) {
