@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <span>
 #include <string>
 
 namespace vkiso::gpu {
@@ -51,8 +52,8 @@ VkShaderModule make_module(VkDevice device, const std::uint32_t* words, std::siz
 // Where the device can keep fp32 denormals, the shaders ask it to, so that
 // denormal intermediates round as on the CPU (core/denormal.hpp says why
 // topology never needs it).
-template <std::size_t N>
-VkPipeline make_pipeline(const Context& context, VkPipelineLayout layout, const std::array<std::uint32_t, N>& spirv) {
+VkPipeline make_pipeline(const Context& context, VkPipelineCache cache, VkPipelineLayout layout,
+                         std::span<const std::uint32_t> spirv) {
     const VkDevice device = context.device();
     std::vector<std::uint32_t> patched;
     if (context.info().denorm_preserve) patched = with_denorm_preserve(spirv);
@@ -65,7 +66,7 @@ VkPipeline make_pipeline(const Context& context, VkPipelineLayout layout, const 
     ci.stage.pName = "main";
     ci.layout = layout;
     VkPipeline pipeline = VK_NULL_HANDLE;
-    const VkResult r = vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline);
+    const VkResult r = vkCreateComputePipelines(device, cache, 1, &ci, nullptr, &pipeline);
     vkDestroyShaderModule(device, module, nullptr);
     VKISO_VK_CHECK(r);
     return pipeline;
@@ -146,8 +147,11 @@ std::uint32_t blocks_of(std::uint64_t count) { return std::uint32_t((count + VKI
 
 }  // namespace
 
-Extractor::Extractor(Context& context) : context_(context) {
+Extractor::Extractor(Context& context) : Extractor(context, PipelineCache::default_path(context)) {}
+
+Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cache) : context_(context) {
     try {
+        cache_ = std::make_unique<PipelineCache>(context, pipeline_cache);
         create_pipelines();
     } catch (...) {
         release();
@@ -161,16 +165,9 @@ void Extractor::create_pipelines() {
     scan_layout_ = make_set_layout(d, 2);
     point_pipeline_layout_ = make_pipeline_layout(d, point_layout_, sizeof(PointPass));
     scan_pipeline_layout_ = make_pipeline_layout(d, scan_layout_, sizeof(ScanPass));
-    classify_ = {make_pipeline(context_, point_pipeline_layout_, spirv::classify_mc),
-                 make_pipeline(context_, point_pipeline_layout_, spirv::classify_mt5),
-                 make_pipeline(context_, point_pipeline_layout_, spirv::classify_mt6),
-                 make_pipeline(context_, point_pipeline_layout_, spirv::classify_ccl)};
-    generate_ = {make_pipeline(context_, point_pipeline_layout_, spirv::generate_mc),
-                 make_pipeline(context_, point_pipeline_layout_, spirv::generate_mt5),
-                 make_pipeline(context_, point_pipeline_layout_, spirv::generate_mt6),
-                 make_pipeline(context_, point_pipeline_layout_, spirv::generate_ccl)};
-    scan_blocks_ = make_pipeline(context_, scan_pipeline_layout_, spirv::scan_blocks);
-    scan_add_ = make_pipeline(context_, scan_pipeline_layout_, spirv::scan_add);
+    // The per-method pipelines are built on first use (point_pipeline).
+    scan_blocks_ = make_pipeline(context_, cache_->handle(), scan_pipeline_layout_, spirv::scan_blocks);
+    scan_add_ = make_pipeline(context_, cache_->handle(), scan_pipeline_layout_, spirv::scan_add);
 
     VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 + 2 * kMaxScanLevels};
     auto pci = vk_struct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
@@ -237,10 +234,30 @@ void Extractor::release() {
     pool_ = VK_NULL_HANDLE;
     point_pipeline_layout_ = scan_pipeline_layout_ = VK_NULL_HANDLE;
     point_layout_ = scan_layout_ = VK_NULL_HANDLE;
+    cache_.reset();  // written back to disk
 }
 
-VkPipeline Extractor::point_pipeline(Method m, bool generate) const {
-    return (generate ? generate_ : classify_)[std::size_t(m)];
+// Built when first asked for: a fresh process compiles only the method it
+// runs (on lavapipe each pipeline costs a few hundred milliseconds).
+VkPipeline Extractor::point_pipeline(Method m, bool generate) {
+    VkPipeline& p = (generate ? generate_ : classify_)[std::size_t(m)];
+    if (p) return p;
+    const VkPipelineCache c = cache_->handle();
+    const VkPipelineLayout l = point_pipeline_layout_;
+    switch (m) {
+        case Method::mc: p = make_pipeline(context_, c, l, generate ? std::span<const std::uint32_t>(spirv::generate_mc) : spirv::classify_mc); break;
+        case Method::mt5: p = make_pipeline(context_, c, l, generate ? std::span<const std::uint32_t>(spirv::generate_mt5) : spirv::classify_mt5); break;
+        case Method::mt6: p = make_pipeline(context_, c, l, generate ? std::span<const std::uint32_t>(spirv::generate_mt6) : spirv::classify_mt6); break;
+        case Method::ccl: p = make_pipeline(context_, c, l, generate ? std::span<const std::uint32_t>(spirv::generate_ccl) : spirv::classify_ccl); break;
+    }
+    return p;
+}
+
+std::size_t Extractor::pipelines_built() const {
+    std::size_t n = (scan_blocks_ != VK_NULL_HANDLE) + (scan_add_ != VK_NULL_HANDLE);
+    for (VkPipeline p : classify_) n += p != VK_NULL_HANDLE;
+    for (VkPipeline p : generate_) n += p != VK_NULL_HANDLE;
+    return n;
 }
 
 // The largest buffer one descriptor may cover on this device. (Capped at

@@ -5,12 +5,15 @@
 
 #include "buffer.hpp"
 #include "context.hpp"
+#include "pipeline_cache.hpp"
 #include "slab_plan.hpp"
 
 #include <vkiso/vkiso.hpp>
 
 #include <array>
 #include <cstddef>
+#include <filesystem>
+#include <memory>
 #include <vector>
 
 namespace vkiso::gpu {
@@ -29,7 +32,11 @@ struct PassTimes {
 
 class Extractor {
 public:
+    // Pipelines are built when a method is first used, through a pipeline
+    // cache kept at `pipeline_cache` (PipelineCache::default_path unless
+    // given; an empty path keeps it in memory).
     explicit Extractor(Context& context);
+    Extractor(Context& context, const std::filesystem::path& pipeline_cache);
     ~Extractor();
     Extractor(const Extractor&) = delete;
     Extractor& operator=(const Extractor&) = delete;
@@ -46,6 +53,10 @@ public:
     // smaller maxStorageBufferRange would (for tests); 0 restores the device's.
     void set_binding_limit(std::size_t bytes) { binding_cap_ = bytes; }
 
+    // The pipelines built so far: the scan's two, and two per method used.
+    std::size_t pipelines_built() const;
+    const PipelineCache& pipeline_cache() const { return *cache_; }
+
     // What bounds a slab on this device (slab_plan.hpp).
     SlabLimits slab_limits() const;
 
@@ -53,7 +64,7 @@ private:
     void create_pipelines();
     void release();
     void release_slab_buffers();
-    VkPipeline point_pipeline(Method m, bool generate) const;
+    VkPipeline point_pipeline(Method m, bool generate);
     void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working);
     void bind_point_buffers();
     void record_scan(VkCommandBuffer cmd, std::uint32_t count);
@@ -63,6 +74,7 @@ private:
     void record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* src, VkDeviceSize bytes);
 
     Context& context_;
+    std::unique_ptr<PipelineCache> cache_;
     std::size_t max_slab_points_ = 0, binding_cap_ = 0;
 
     VkDescriptorSetLayout point_layout_ = VK_NULL_HANDLE, scan_layout_ = VK_NULL_HANDLE;
