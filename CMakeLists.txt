@@ -56,7 +56,7 @@ add_custom_command(
 add_custom_target(vkiso_tables DEPENDS ${VKISO_GENERATED}/vkiso/tables.hpp ${VKISO_GENERATED}/vkiso/tables.glsl)
 
 # --- core: volume, mesh, method ---------------------------------------------
-add_library(vkiso_core STATIC src/core/volume.cpp src/core/mesh.cpp src/core/method.cpp)
+add_library(vkiso_core STATIC src/core/volume.cpp src/core/sizes.cpp src/core/mesh.cpp src/core/method.cpp)
 target_include_directories(vkiso_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${VKISO_GENERATED})
 target_link_libraries(vkiso_core PUBLIC glm::glm PRIVATE vkiso_warnings)
 add_dependencies(vkiso_core vkiso_tables)

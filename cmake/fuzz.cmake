@@ -11,7 +11,8 @@ set(VKISO_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=und
 # The readers and what they call, instrumented for coverage; not the rest of
 # the library (Vulkan and the extractors are not what is fuzzed).
 file(GLOB VKISO_FUZZ_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/io/*.cpp)
-add_library(vkiso_io_fuzz STATIC ${VKISO_FUZZ_IO_SOURCES} ${CMAKE_SOURCE_DIR}/src/core/volume.cpp)
+add_library(vkiso_io_fuzz STATIC ${VKISO_FUZZ_IO_SOURCES} ${CMAKE_SOURCE_DIR}/src/core/volume.cpp
+            ${CMAKE_SOURCE_DIR}/src/core/sizes.cpp)
 target_include_directories(vkiso_io_fuzz PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(vkiso_io_fuzz PRIVATE -fsanitize=fuzzer-no-link ${VKISO_FUZZ_SANITIZERS})
 target_link_libraries(vkiso_io_fuzz PUBLIC glm::glm ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads

@@ -20,14 +20,19 @@ struct CliResult {
     std::string out, err;
 };
 
-// `args` is appended to the vkiso binary's path (from $VKISO_CLI) as shell words.
-inline CliResult run_cli(const std::string& args) {
+// The vkiso binary's path, from $VKISO_CLI.
+inline std::string cli_path() {
     const char* cli = std::getenv("VKISO_CLI");
     if (!cli) throw std::runtime_error("VKISO_CLI is not set (run the tests through ctest)");
+    return cli;
+}
+
+// Runs `command` with sh, capturing its stdout and stderr.
+inline CliResult run_shell(const std::string& command) {
     const auto dir = std::filesystem::temp_directory_path();
     const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(std::rand());
     const auto out = dir / ("vkiso-out-" + tag), err = dir / ("vkiso-err-" + tag);
-    const std::string cmd = std::string(cli) + " " + args + " >" + out.string() + " 2>" + err.string();
+    const std::string cmd = "(" + command + ") >" + out.string() + " 2>" + err.string();
     const int status = std::system(cmd.c_str());
     auto slurp = [](const std::filesystem::path& p) {
         std::ifstream f(p);
@@ -40,6 +45,9 @@ inline CliResult run_cli(const std::string& args) {
     std::filesystem::remove(err);
     return r;
 }
+
+// `args` is appended to the vkiso binary's path as shell words.
+inline CliResult run_cli(const std::string& args) { return run_shell(cli_path() + " " + args); }
 
 // A fresh empty directory for one test's files.
 inline std::filesystem::path scratch_dir(const std::string& name) {

@@ -64,8 +64,10 @@ TEST_P(ExtractRefuses, WithOneLineAndNoOutputFile) {
     const auto out = dir / "out.ply";
     const auto r = run_cli(std::string(GetParam().args) + " -o " + out.string());
     EXPECT_NE(r.exit_code, 0);
+    EXPECT_LT(r.exit_code, 128) << "killed by a signal";
     EXPECT_TRUE(test::one_line(r.err)) << r.err;
     EXPECT_NE(r.err.find(GetParam().says), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
     EXPECT_FALSE(std::filesystem::exists(out));
     EXPECT_TRUE(std::filesystem::is_empty(dir)) << "left a temporary file behind";
 }
@@ -79,8 +81,45 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"BadNumber", "extract --object sphere:r=abc", "abc"},
                       BadInput{"UnknownDevice", "extract --object sphere --device quantum", "quantum"},
                       BadInput{"MissingGpu", "extract --object sphere --device gpu:9", "gpu:9"},
-                      BadInput{"BadGrid", "extract --object sphere --grid 64,x,64", "x"}),
+                      BadInput{"BadGrid", "extract --object sphere --grid 64,x,64", "x"},
+                      BadInput{"GridCountOverflows", "extract --object sphere --grid 4294967296,4294967296,2 --device cpu",
+                               "too large"},
+                      BadInput{"GridCountOverflowsExactly", "extract --object sphere --grid 4194304,4194304,1048576 --device cpu",
+                               "too large"},
+                      BadInput{"GridAxisTooLong", "extract --object sphere --grid 8388609,2,2 --device cpu", "too large"},
+                      BadInput{"GridNumberTooLarge", "extract --object sphere --grid 18446744073709551616 --device cpu",
+                               "too large"},
+                      BadInput{"GridExceedsMemory", "extract --object sphere --grid 100000 --device cpu", "memory"},
+                      BadInput{"GridExceedsMemoryOnOneAxis", "extract --object sphere --grid 8388608,8388608,2 --device cpu",
+                               "memory"},
+                      BadInput{"RawDimsBeyond64Bits", "extract in.raw --raw-dims 18446744073709551616,2,2 --raw-type u8",
+                               "too large"},
+                      BadInput{"RawDimsFarBeyond64Bits", "extract in.raw --raw-dims 2,99999999999999999999999,2 --raw-type u8",
+                               "too large"},
+                      BadInput{"RawDimsNegative", "extract in.raw --raw-dims 2,2,-2 --raw-type u8", "negative"},
+                      BadInput{"ObjectFieldBeyondFloat", "extract --object sphere:r=1e300 --grid 8 --device cpu --method ccl",
+                               "2^124"},
+                      BadInput{"ObjectFieldBeyondSampleBound", "extract --object sombrero:a=1e39 --grid 8 --device cpu",
+                               "2^124"}),
     [](const auto& info) { return std::string(info.param.name); });
+
+#if defined(__SANITIZE_ADDRESS__)
+TEST(Extract, SaysWhenTheGridExceedsRlimitAs) { GTEST_SKIP() << "AddressSanitizer needs an unlimited address space"; }
+#else
+TEST(Extract, SaysWhenTheGridExceedsRlimitAs) {
+    // 400^3 fits the machine but needs 768 MB, more than `ulimit -v` leaves.
+    const auto dir = test::scratch_dir("rlimit");
+    const auto r = test::run_shell("ulimit -v 400000; exec " + test::cli_path() +
+                                   " extract --object sphere --grid 400 --method mc --device cpu -o " +
+                                   (dir / "out.ply").string());
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_LT(r.exit_code, 128) << "killed by a signal";
+    EXPECT_TRUE(test::one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find("768000000 bytes"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("RLIMIT_AS"), std::string::npos) << r.err;
+    EXPECT_TRUE(std::filesystem::is_empty(dir));
+}
+#endif
 
 TEST(Extract, RefusesAnUnwritableOutputPath) {
     const auto r = run_cli("extract --object sphere --grid 16 -o /nonexistent-dir/out.ply");

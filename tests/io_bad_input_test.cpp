@@ -57,6 +57,13 @@ struct BadFile {
 
 std::string repeat(std::size_t n) { return std::string(n, '\x07'); }
 
+// 4 x 4 x 4 float samples: alternately +v and -v when v is given, else a ramp.
+std::string f32_samples(float v = 0) {
+    std::vector<float> s(64);
+    for (std::size_t i = 0; i < s.size(); ++i) s[i] = v != 0 ? (i % 2 ? v : -v) : float(i);
+    return test::encode(s, test::Type::f32, false);
+}
+
 const BadFile kCases[] = {
     {"nifti_truncated", "t.nii", [] { const auto b = plain_nifti(); return b.substr(0, b.size() - 10); }, "truncated"},
     {"nifti_header_cut", "h.nii", [] { return plain_nifti().substr(0, 200); }, "truncated"},
@@ -101,6 +108,44 @@ const BadFile kCases[] = {
     {"raw_dims_overflow", "o.raw", [] { return repeat(8); }, "overflow",
      "--raw-dims 4294967296,4294967296,4294967296 --raw-type u8"},
     {"unknown_extension", "v.xyz", [] { return repeat(8); }, "unknown volume format"},
+    // Sizes beyond 64 bits, or beyond what an axis may hold.
+    {"raw_dims_max_size_t", "s.raw", [] { return repeat(8); }, "too large",
+     "--raw-dims 18446744073709551615,2,2 --raw-type u8"},
+    {"nrrd_dims_max_size_t", "s.nrrd", [] { return nrrd_head("uchar", "18446744073709551615 2 2"); }, "too large"},
+    {"nrrd_dims_beyond_64_bits", "b.nrrd", [] { return nrrd_head("uchar", "99999999999999999999 2 2"); }, "too large"},
+    {"mha_axis_too_long", "a.mha", [] { return mha_head("MET_UCHAR", "8388609 2 2"); }, "too large"},
+    {"nifti2_dims_wrap_to_zero", "w.nii",
+     [] {
+         test::NiftiOptions o;
+         o.version = 2;
+         auto h = plain_nifti(o);
+         const std::int64_t dims[3] = {std::int64_t(1) << 22, std::int64_t(1) << 22, std::int64_t(1) << 20};
+         for (int a = 0; a < 3; ++a) std::memcpy(&h[24 + 8 * a], &dims[a], 8);
+         return h;
+     },
+     "too large"},
+    // Finite samples and frames whose arithmetic would overflow.
+    {"raw_spacing_1e38", "p.raw", [] { return f32_samples(); }, "coordinates",
+     "--raw-dims 4,4,4 --raw-type f32 --spacing 1e38,1,1"},
+    {"raw_spacing_tiny", "q.raw", [] { return f32_samples(); }, "gradients",
+     "--raw-dims 4,4,4 --raw-type f32 --spacing 1,1e-30,1"},
+    {"raw_samples_3e38", "e.raw", [] { return f32_samples(3e38f); }, "2^124", "--raw-dims 4,4,4 --raw-type f32"},
+    {"raw_samples_f64_beyond_float", "d.raw",
+     [] { return test::encode(std::vector<float>(64, 1.0f), test::Type::f64, false).replace(0, 8, std::string("\0\0\0\0\0\0\xf0\x47", 8)); },
+     "infinite", "--raw-dims 4,4,4 --raw-type f64"},
+    {"mha_origin_1e38", "o.mha",
+     [] {
+         return "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_FLOAT\nOffset = 1e38 0 0\n"
+                "ElementDataFile = LOCAL\n" + f32_samples();
+     },
+     "coordinates"},
+    {"nrrd_origin_beyond_2_60", "o.nrrd",
+     [] {
+         return "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 4 4\nendian: little\nencoding: raw\n"
+                "space dimension: 3\nspace directions: (1,0,0) (0,1,0) (0,0,1)\nspace origin: (0,0,-2e18)\n\n" +
+                f32_samples();
+     },
+     "coordinates"},
 };
 
 class RefusesBadFile : public ::testing::TestWithParam<BadFile> {};

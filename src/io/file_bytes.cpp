@@ -1,5 +1,6 @@
 #include "file_bytes.hpp"
 
+#include <core/sizes.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <zlib.h>
@@ -26,6 +27,7 @@ std::string read_file(const std::filesystem::path& path) {
     in.seekg(0, std::ios::end);
     const std::streamoff size = in.tellg();
     if (size < 0) throw Error("cannot read '" + path.string() + "': cannot tell its size");
+    require_memory(std::size_t(size), path.string(), "reading the file");
     bytes.resize(std::size_t(size));
     in.seekg(0);
     in.read(bytes.data(), size);
@@ -84,31 +86,14 @@ std::string inflate(std::string_view compressed, std::size_t limit, const std::s
     return out;
 }
 
-namespace {
-std::string gib(double bytes) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.1f", bytes / double(1 << 30));
-    return text;
-}
-}  // namespace
-
 Extent checked_extent(const std::array<std::size_t, 3>& dims, SampleType type, const std::string& name) {
-    for (int a = 0; a < 3; ++a)
-        if (dims[a] < 2)
-            throw Error(name + ": axis " + "xyz"[a] + " has " + std::to_string(dims[a]) +
-                        " sample(s); every axis needs at least 2");
-    std::size_t count = 0, bytes = 0, floats = 0;
-    if (__builtin_mul_overflow(dims[0], dims[1], &count) || __builtin_mul_overflow(count, dims[2], &count) ||
-        __builtin_mul_overflow(count, sample_size(type), &bytes) || __builtin_mul_overflow(count, 4, &floats))
-        throw Error(name + ": dimensions " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
-                    std::to_string(dims[2]) + " overflow a 64-bit sample count");
+    const std::size_t count = checked_sample_count(dims, name);
+    const std::size_t bytes = checked_mul(count, sample_size(type), name, "the sample data");
     // The stored bytes and the floats are both held at once while loading.
-    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
-    const double memory = pages > 0 && page > 0 ? double(pages) * double(page) : 0.0;
-    if (memory > 0 && double(bytes) + double(floats) > memory)
-        throw Error(name + ": dimensions " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
-                    std::to_string(dims[2]) + " need " + gib(double(bytes) + double(floats)) +
-                    " GiB, more than this machine's " + gib(memory) + " GiB of memory");
+    const std::size_t floats = checked_mul(count, sizeof(float), name, "the float volume");
+    require_memory(checked_add(bytes, floats, name, "the volume"), name,
+                   "loading " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
+                       std::to_string(dims[2]) + " samples");
     return {count, bytes};
 }
 

@@ -12,7 +12,8 @@
 
 namespace vkiso::io {
 
-// The whole file; throws vkiso::Error "cannot read 'PATH': why".
+// The whole file; throws vkiso::Error "cannot read 'PATH': why", or names
+// PATH when the file is larger than the memory it may use.
 std::string read_file(const std::filesystem::path& path);
 
 // True when `bytes` starts with the gzip magic (1f 8b).
@@ -27,8 +28,9 @@ std::string inflate(std::string_view compressed, std::size_t limit, const std::s
                     const ProgressFn& progress = {});
 
 // The number of samples nx*ny*nz and their size in bytes, checked: throws
-// vkiso::Error naming `name` when an axis is under 2, the product overflows,
-// or the float volume would not fit in this machine's memory.
+// vkiso::Error naming `name` when an axis is under 2 or over kMaxAxisSamples,
+// the product overflows, or the stored bytes and the float volume together
+// would not fit in memory (core/sizes.hpp: physical memory or RLIMIT_AS).
 struct Extent {
     std::size_t count = 0;  // samples
     std::size_t bytes = 0;  // stored bytes, count * sample_size

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 
 namespace vkiso::io {
 
@@ -58,14 +59,29 @@ long long parse_integer(std::string_view text, const std::string& name, std::str
     if (!text.empty() && text.front() == '+') text.remove_prefix(1);
     long long v = 0;
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (ec == std::errc::result_out_of_range && end == text.data() + text.size())
+        throw Error(name + ": " + std::string(field) + " '" + shown(text) + "' is too " +
+                    (text.front() == '-' ? "small" : "large") + " (beyond 64-bit integers)");
     if (ec != std::errc() || end != text.data() + text.size() || text.empty())
         throw Error(name + ": " + std::string(field) + " '" + shown(text) + "' is not an integer");
     return v;
 }
 
 std::size_t parse_size(std::string_view text, const std::string& name, std::string_view field) {
-    const long long v = parse_integer(text, name, field);
-    if (v < 0) throw Error(name + ": " + std::string(field) + " '" + shown(trim(text)) + "' is negative");
+    text = trim(text);
+    if (!text.empty() && text.front() == '-') {
+        parse_integer(text, name, field);  // says "not an integer" for "-x"
+        throw Error(name + ": " + std::string(field) + " '" + shown(text) + "' is negative");
+    }
+    if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+    // Unsigned, so every size the 64-bit count could hold parses; the callers
+    // then say which sizes are too large for them.
+    std::uint64_t v = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (ec == std::errc::result_out_of_range && end == text.data() + text.size())
+        throw Error(name + ": " + std::string(field) + " '" + shown(text) + "' is too large (beyond 64 bits)");
+    if (ec != std::errc() || end != text.data() + text.size() || text.empty())
+        throw Error(name + ": " + std::string(field) + " '" + shown(text) + "' is not an integer");
     return std::size_t(v);
 }
 

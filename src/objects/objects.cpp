@@ -1,10 +1,13 @@
 #include "objects.hpp"
 
+#include <core/sizes.hpp>
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 namespace vkiso::objects {
 
@@ -54,6 +57,13 @@ double parse_number(std::string_view text, const std::string& what) {
     if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v))
         throw Error(what + ": '" + std::string(text) + "' is not a finite number");
     return v;
+}
+
+// %g: a field of 1e300 in one short word.
+std::string shown(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", v);
+    return text;
 }
 
 }  // namespace
@@ -129,7 +139,8 @@ Volume sample_object(const Object& object, std::array<std::size_t, 3> dims) {
     v.nx = dims[0];
     v.ny = dims[1];
     v.nz = dims[2];
-    if (v.nx < 2 || v.ny < 2 || v.nz < 2) throw Error("grid: every axis needs at least 2 samples");
+    const std::string grid = "grid " + std::to_string(v.nx) + "x" + std::to_string(v.ny) + "x" + std::to_string(v.nz);
+    require_extraction_memory(dims, grid);  // checks every size first; sampling is for extracting
     v.samples.resize(v.size());
     const glm::dvec3 centre(0.5 * double(v.nx - 1), 0.5 * double(v.ny - 1), 0.5 * double(v.nz - 1));
     const bool noised = object.id == "noisedsph";
@@ -144,6 +155,12 @@ Volume sample_object(const Object& object, std::array<std::size_t, 3> dims) {
                     const std::uint64_t h = splitmix64(seed * 0x100000001b3ull ^ splitmix64(v.index(i, j, k)));
                     f += amplitude * (2.0 * (double(h >> 11) * 0x1.0p-53) - 1.0);
                 }
+                // Beyond float's range the cast is undefined; Volume::validate
+                // would refuse the sample anyway.
+                if (!(std::abs(f) <= double(kMaxSample)))
+                    throw Error("object '" + object.id + "' on the " + grid + ": its field is " + shown(f) +
+                                " at sample (" + std::to_string(i) + ", " + std::to_string(j) + ", " +
+                                std::to_string(k) + "), beyond the +-2^124 samples are limited to");
                 v.samples[v.index(i, j, k)] = float(f);
             }
     return v;
@@ -164,6 +181,8 @@ std::array<std::size_t, 3> parse_grid(std::string_view text) {
         const std::string_view p = parts[parts.size() == 1 ? 0 : a];
         std::size_t n = 0;
         const auto [end, ec] = std::from_chars(p.data(), p.data() + p.size(), n);
+        if (ec == std::errc::result_out_of_range)
+            throw Error("grid '" + std::string(text) + "': '" + std::string(p) + "' is too large");
         if (ec != std::errc() || end != p.data() + p.size())
             throw Error("grid '" + std::string(text) + "': '" + std::string(p) + "' is not a whole number");
         if (n < 2) throw Error("grid '" + std::string(text) + "': every axis needs at least 2 samples");

@@ -22,6 +22,22 @@ struct Error : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+// What a volume may hold; Volume::validate refuses anything beyond. Each bound
+// keeps every float the extractors compute (reference/lattice.cpp, mirrored by
+// the shaders) finite, so finite input never gives a non-finite vertex.
+//
+// |sample| <= 2^124: a CCL centre sums 8 samples (8 * 2^124 = 2^127 < FLT_MAX).
+inline constexpr float kMaxSample = 0x1p124f;
+// (max sample - min sample) / spacing <= 2^60 on every axis: a normal's length
+// squares interpolated gradients (3 * (3 * 2^60)^2 < FLT_MAX).
+inline constexpr double kMaxGradient = 0x1p60;
+// |origin| + spacing * (n - 1) <= 2^60 on every axis: positions, differences
+// of two (2^61) and squared distances (3 * 2^122) stay finite in float.
+inline constexpr double kMaxCoordinate = 0x1p60;
+// At most 2^23 samples per axis: doubled lattice coordinates (2i, and 2i + 1
+// for centres) stay exact in a float and in an int.
+inline constexpr std::size_t kMaxAxisSamples = std::size_t(1) << 23;
+
 // A regular grid of float samples, x fastest in memory. A sample's world
 // position is origin + spacing * (i, j, k).
 struct Volume {
@@ -34,11 +50,16 @@ struct Volume {
     float at(std::size_t i, std::size_t j, std::size_t k) const { return samples[index(i, j, k)]; }
     std::size_t size() const { return nx * ny * nz; }
 
-    // Throws unless every axis has at least 2 samples, the sample count
-    // matches, the spacing is finite and positive, and every sample is finite
-    // (naming the first bad index).
+    // Throws unless every axis has 2 to kMaxAxisSamples samples, the sample
+    // count matches, the spacing is finite and positive, every sample is
+    // finite (naming the first bad index), and the bounds above hold.
     void validate(std::string_view name = "volume") const;
 };
+
+// Throws Error unless `iso` is finite and |iso| <= kMaxSample (an iso beyond
+// cuts no volume, and the bound keeps iso - sample finite). Every extraction
+// calls it with Volume::validate.
+void validate_iso(float iso);
 
 // The four methods of the paper (SPEC §2).
 enum class Method { mc, mt5, mt6, ccl };
