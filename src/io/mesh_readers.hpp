@@ -4,6 +4,8 @@
 #include <vkiso/vkiso.hpp>
 
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 namespace vkiso::io {
 
@@ -13,7 +15,13 @@ namespace vkiso::io {
 // vertex_index) list is triangulated as a fan. Exactly the files write_ply
 // writes read back to the same mesh. Throws vkiso::Error naming the file and
 // what is wrong for anything else, a truncated file or an index out of range.
+// Counts in the header are checked against what the file's bytes can hold
+// before anything is allocated ("truncated: the header claims N ...").
 Mesh read_ply(const std::filesystem::path& path);
+
+// read_ply on bytes already in memory (the fuzzer's entry); `name` is what
+// errors call the input.
+Mesh parse_ply(std::string_view bytes, const std::string& name);
 
 // Picks the reader from the extension (.ply).
 Mesh read_mesh(const std::filesystem::path& path);

@@ -1,14 +1,15 @@
 // PLY in (Turk's format): the binary files vkiso writes (SPEC §7), other
 // binary PLY and ASCII PLY, for measuring and comparing meshes made anywhere.
+#include "file_bytes.hpp"
 #include "mesh_readers.hpp"
 
 #include <bit>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -43,13 +44,20 @@ std::size_t size_of(Type t) {
     return 0;
 }
 
+// The header's counts are claims: every allocation and loop is sized from
+// what the bytes left can hold (at least one byte per binary value, two
+// characters per ASCII value), so a short file that claims billions of
+// elements or list entries is refused at once, not after gigabytes.
+// A count as a short word: 4000000000, 1e+300.
+std::string shown(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.15g", v);
+    return text;
+}
+
 class Reader {
 public:
-    Reader(const std::filesystem::path& path) : path_(path.string()) {
-        std::ifstream f(path, std::ios::binary);
-        if (!f) throw Error(path_ + ": cannot open the file");
-        bytes_.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-    }
+    Reader(std::string_view bytes, const std::string& name) : path_(name), bytes_(bytes) {}
 
     Mesh read() {
         parse_header();
@@ -57,7 +65,8 @@ public:
         for (const Element& e : elements_) {
             if (e.name == "vertex") read_vertices(e, mesh);
             else if (e.name == "face") read_faces(e, mesh);
-            else for (std::size_t i = 0; i < e.count; ++i) for (const Property& p : e.properties) skip(p);
+            else if (check_count(e, -1) > 0)  // records of no properties take no bytes: nothing to skip
+                for (std::size_t i = 0; i < e.count; ++i) for (const Property& p : e.properties) skip(p);
         }
         if (!have_vertices_) throw Error(path_ + ": the PLY has no vertex element");
         for (std::uint32_t v : mesh.indices)
@@ -109,10 +118,15 @@ private:
                 else fail("unknown PLY format '" + f + "'");
             } else if (word == "element") {
                 Element e;
-                long long count = -1;
+                std::string count;
                 in >> e.name >> count;
-                if (!in || count < 0) fail("bad element line '" + line + "'");
-                e.count = std::size_t(count);
+                if (!in) fail("bad element line '" + line + "'");
+                std::uint64_t n = 0;
+                const auto [end, ec] = std::from_chars(count.data(), count.data() + count.size(), n);
+                if (!count.empty() && count[0] == '-') fail("element '" + e.name + "' has a negative count " + count);
+                if (ec == std::errc::result_out_of_range) fail("element '" + e.name + "' count " + count + " is too large");
+                if (ec != std::errc() || end != count.data() + count.size()) fail("bad element line '" + line + "'");
+                e.count = std::size_t(n);
                 elements_.push_back(e);
             } else if (word == "property") {
                 if (elements_.empty()) fail("property before any element");
@@ -175,9 +189,44 @@ private:
         return 0;
     }
 
+    // How many values of `per_value` bytes (binary) the rest of the file can
+    // hold at most; ASCII values take 2 characters ("0 "), the last maybe 1.
+    std::size_t room(std::size_t per_value) const {
+        const std::size_t left = bytes_.size() - pos_;
+        return format_ == Format::ascii ? (left + 1) / 2 : left / per_value;
+    }
+
+    // The fewest bytes (binary) or values (ASCII) one record of `e` takes:
+    // scalars, list counts, and `min_entries` entries of list `list` (-1: none).
+    std::size_t min_record(const Element& e, int list, std::size_t min_entries) const {
+        std::size_t n = 0;
+        for (std::size_t i = 0; i < e.properties.size(); ++i) {
+            const Property& p = e.properties[i];
+            const bool ascii = format_ == Format::ascii;
+            n += ascii ? 1 : size_of(p.list ? p.count_type : p.type);
+            if (int(i) == list) n += min_entries * (ascii ? 1 : size_of(p.type));
+        }
+        return n;
+    }
+
+    // Refuses a count the rest of the file cannot hold; returns the record's
+    // minimum size (0 when a record takes no bytes at all).
+    std::size_t check_count(const Element& e, int list, std::size_t min_entries = 0) const {
+        const std::size_t per = min_record(e, list, min_entries);
+        if (per == 0) return 0;
+        const std::size_t most = format_ == Format::ascii ? room(1) / per : room(per);
+        if (e.count > most)
+            fail("truncated: the header claims " + std::to_string(e.count) + " " + e.name + " elements but the " +
+                 std::to_string(bytes_.size() - pos_) + " bytes left hold at most " + std::to_string(most));
+        return per;
+    }
+
     std::size_t list_count(const Property& p) {
         const double n = value(p.count_type);
         if (!(n >= 0) || n != std::floor(n)) fail("a list has a bad length");
+        if (n > double(room(size_of(p.type))))
+            fail("truncated: a list claims " + shown(n) + " entries but only " +
+                 std::to_string(bytes_.size() - pos_) + " bytes are left");
         return std::size_t(n);
     }
 
@@ -195,6 +244,7 @@ private:
                 if (e.properties[i].name == names[s] && !e.properties[i].list) slot[s] = int(i);
         if (slot[0] < 0 || slot[1] < 0 || slot[2] < 0) fail("the vertex element lacks x, y or z");
         const bool normals = slot[3] >= 0 && slot[4] >= 0 && slot[5] >= 0;
+        check_count(e, -1);
         mesh.positions.resize(e.count);
         mesh.normals.assign(e.count, glm::vec3(0.0f));
         double row[6] = {0, 0, 0, 0, 0, 0};
@@ -219,6 +269,7 @@ private:
             if (e.properties[i].list && (e.properties[i].name == "vertex_indices" || e.properties[i].name == "vertex_index"))
                 list = int(i);
         if (list < 0) fail("the face element has no vertex_indices list");
+        check_count(e, list, 3);  // a face has at least 3 vertices
         mesh.indices.reserve(3 * e.count);
         std::vector<std::uint32_t> polygon;
         for (std::size_t f = 0; f < e.count; ++f)
@@ -240,7 +291,7 @@ private:
 
     enum class Format { none, ascii, little, big };
     std::string path_;
-    std::vector<char> bytes_;
+    std::string_view bytes_;
     std::size_t pos_ = 0;
     Format format_ = Format::none;
     std::vector<Element> elements_;
@@ -249,7 +300,12 @@ private:
 
 }  // namespace
 
-Mesh read_ply(const std::filesystem::path& path) { return Reader(path).read(); }
+Mesh parse_ply(std::string_view bytes, const std::string& name) { return Reader(bytes, name).read(); }
+
+Mesh read_ply(const std::filesystem::path& path) {
+    const std::string bytes = read_file(path);  // refuses a file larger than memory
+    return parse_ply(bytes, path.string());
+}
 
 Mesh read_mesh(const std::filesystem::path& path) {
     const std::string ext = path.extension().string();
