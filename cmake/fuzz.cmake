@@ -1,4 +1,4 @@
-# libFuzzer targets, one per volume reader (tests/fuzz/fuzz_<reader>.cpp),
+# libFuzzer targets, one per volume reader and the PLY reader (tests/fuzz/fuzz_<reader>.cpp),
 # built with clang: CC=clang CXX=clang++ cmake -DVKISO_FUZZ=ON. scripts/fuzz.sh
 # builds them in build-fuzz and runs each for a bounded time on
 # tests/fuzz/corpus/<reader>/.
@@ -19,7 +19,7 @@ target_link_libraries(vkiso_io_fuzz PUBLIC glm::glm ZLIB::ZLIB nlohmann_json::nl
                       PRIVATE vkiso_warnings)
 
 add_custom_target(vkiso_fuzzers)
-foreach(reader nifti nrrd metaimage raw)
+foreach(reader nifti nrrd metaimage raw ply)
   add_executable(fuzz_${reader} ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_${reader}.cpp)
   target_compile_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer ${VKISO_FUZZ_SANITIZERS})
   target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer ${VKISO_FUZZ_SANITIZERS})

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fuzzes every volume reader with libFuzzer for a bounded time: builds the
+# Fuzzes every volume reader and the PLY reader with libFuzzer for a bounded time: builds the
 # fuzz targets with clang in build-fuzz (cmake -DVKISO_FUZZ=ON), then runs each
 # for FUZZ_SECONDS (default 20) on its seed corpus tests/fuzz/corpus/<reader>/.
 # New inputs go to build-fuzz/corpus/<reader>/ (the seeds stay untouched); a
@@ -9,7 +9,7 @@ set -euo pipefail
 SECONDS_EACH="${FUZZ_SECONDS:-20}"
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKISO_FUZZ=ON -DVKISO_TESTS=OFF
 cmake --build build-fuzz --target vkiso_fuzzers
-for reader in nifti nrrd metaimage raw; do
+for reader in nifti nrrd metaimage raw ply; do
   mkdir -p "build-fuzz/corpus/$reader"
   echo "fuzzing the $reader reader for ${SECONDS_EACH} s"
   # -rss_limit_mb: a header may not make a reader allocate past what its bytes justify.

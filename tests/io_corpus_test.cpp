@@ -1,6 +1,7 @@
 // The committed seed files (tests/fuzz/corpus/, written by make_corpus.py
 // with Python's struct/gzip/zlib, no vkiso code) read back as the grid that
 // script describes: a check of the readers against a second, unrelated writer.
+#include <io/mesh_readers.hpp>
 #include <io/volume_readers.hpp>
 
 #include <gtest/gtest.h>
@@ -53,6 +54,18 @@ TEST(Corpus, RawSeedsReadWithTheOptionsInTheirFirstBytes) {
         expect_grid(io::read_volume(body, &raw), {0, 0, 0}, p.string());
         fs::remove(body);
     }
+}
+
+TEST(Corpus, PlySeedsReadAsTheTetrahedronTheirScriptWrote) {
+    int files = 0;
+    for (const auto& e : fs::directory_iterator(kCorpus / "ply")) {
+        const Mesh m = io::read_ply(e.path());
+        EXPECT_EQ(m.vertex_count(), 4u) << e.path();
+        EXPECT_EQ(m.indices, (std::vector<std::uint32_t>{0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3})) << e.path();
+        EXPECT_EQ(m.positions[3], glm::vec3(0, 0, 1)) << e.path();
+        ++files;
+    }
+    EXPECT_EQ(files, 3);
 }
 
 }  // namespace

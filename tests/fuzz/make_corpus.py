@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes the fuzzers' seed corpus (tests/fuzz/corpus/<reader>/), a few tiny
-valid files per reader, with Python's own struct and gzip/zlib so that they
+valid files per reader (the PLY ones: one tetrahedron), with Python's own struct and gzip/zlib so that they
 share no code with vkiso's readers or the C++ tests' writers.
 
 Every valid-* file holds the same 4 x 3 x 2 grid: sample (i, j, k) = i + 10 j +
@@ -80,6 +80,28 @@ def main():
     # The raw fuzzer's input: dims (3 bytes), type index, big-endian flag, then samples.
     write("raw", "valid-u16-le.bin", bytes([NX, NY, NZ, 2, 0]) + samples("H"))
     write("raw", "valid-i32-be.bin", bytes([NX, NY, NZ, 5, 1]) + samples("i", ">"))
+
+    # PLY: one tetrahedron (4 vertices, 4 faces), as vkiso writes it and in the other encodings.
+    verts = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]
+    faces = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]
+
+    def ply_head(fmt, normals):
+        props = "property float x\nproperty float y\nproperty float z\n"
+        if normals:
+            props += "property float nx\nproperty float ny\nproperty float nz\n"
+        return ("ply\nformat %s 1.0\nelement vertex 4\n%selement face 4\n"
+                "property list uchar uint vertex_indices\nend_header\n" % (fmt, props)).encode()
+
+    def ply_binary(endian, normals):
+        body = b"".join(struct.pack(endian + ("6f" if normals else "3f"), *(v + v if normals else v)) for v in verts)
+        body += b"".join(struct.pack(endian + "B3I", 3, *f) for f in faces)
+        return ply_head("binary_little_endian" if endian == "<" else "binary_big_endian", normals) + body
+
+    os.makedirs(os.path.join(HERE, "ply"), exist_ok=True)
+    write("ply", "valid-binary-le-normals.ply", ply_binary("<", True))
+    write("ply", "valid-binary-be.ply", ply_binary(">", False))
+    write("ply", "valid-ascii.ply", ply_head("ascii", False) + "".join(
+        "%d %d %d\n" % v for v in verts).encode() + "".join("3 %d %d %d\n" % f for f in faces).encode())
 
 
 if __name__ == "__main__":
