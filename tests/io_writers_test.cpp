@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 
 namespace vkiso {
 namespace {
@@ -69,6 +70,29 @@ TEST(Writers, StlHoldsEveryTriangleWithItsCornersAndUnitFacetNormal) {
     bounds(s.corners, slo, shi);
     EXPECT_EQ(lo, slo);
     EXPECT_EQ(hi, shi);
+}
+
+TEST(Writers, StlAndGlbNormalsOfHugeTrianglesAreUnit) {
+    // Coordinates up to 2^60 are valid (vkiso.hpp); a cross product of 2^40
+    // edges squares past float's range, which once made these normals zero.
+    Mesh m;
+    const float big = 0x1p40f;
+    m.positions = {{0, 0, 0}, {big, 0, 0}, {0, big, 0}};
+    m.normals.assign(3, glm::vec3(0.0f));  // vanished gradients: the GLB falls back to face normals
+    m.indices = {0, 1, 2};
+    const auto dir = test::scratch_dir("huge-triangle");
+    io::write_mesh(m, dir / "m.stl");
+    EXPECT_EQ(test::parse_stl(dir / "m.stl").normals.at(0), glm::vec3(0, 0, 1));
+    io::write_mesh(m, dir / "m.glb");
+    const test::Glb g = test::parse_glb(dir / "m.glb");
+    const auto& normal = g.json["accessors"][g.json["meshes"][0]["primitives"][0]["attributes"]["NORMAL"].get<int>()];
+    const auto& view = g.json["bufferViews"][normal["bufferView"].get<int>()];
+    ASSERT_EQ(view["byteLength"].get<std::size_t>(), 36u);
+    for (int v = 0; v < 3; ++v) {
+        glm::vec3 n;
+        std::memcpy(&n, g.bin.data() + view.value("byteOffset", 0) + 12 * v, 12);
+        EXPECT_EQ(n, glm::vec3(0, 0, 1)) << v;
+    }
 }
 
 TEST(Writers, StlOfAMeshLargerThanOneWriteBlockHoldsEveryTriangleInOrder) {

@@ -28,7 +28,7 @@ constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
 // Unit normals for glTF (see the header for the rule on zero ones).
 std::vector<glm::vec3> unit_normals(const Mesh& mesh) {
     std::vector<glm::vec3> n = mesh.normals;
-    std::vector<glm::vec3> face_sum;
+    std::vector<glm::dvec3> face_sum;  // in double: sums of large cross products overflow a float
     for (std::size_t v = 0; v < n.size(); ++v) {
         const float len = glm::length(n[v]);
         if (len > 0 && std::abs(len - 1.0f) < 1e-4f) continue;
@@ -37,16 +37,16 @@ std::vector<glm::vec3> unit_normals(const Mesh& mesh) {
             continue;
         }
         if (face_sum.empty()) {
-            face_sum.assign(n.size(), glm::vec3(0.0f));
+            face_sum.assign(n.size(), glm::dvec3(0.0));
             for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
                 const std::uint32_t* i = &mesh.indices[3 * t];
-                const glm::vec3 w = glm::cross(mesh.positions[i[1]] - mesh.positions[i[0]],
-                                               mesh.positions[i[2]] - mesh.positions[i[0]]);
+                const glm::dvec3 w = glm::cross(glm::dvec3(mesh.positions[i[1]] - mesh.positions[i[0]]),
+                                                glm::dvec3(mesh.positions[i[2]] - mesh.positions[i[0]]));
                 for (int c = 0; c < 3; ++c) face_sum[i[c]] += w;
             }
         }
-        const float flen = glm::length(face_sum[v]);
-        n[v] = flen > 0 ? face_sum[v] / flen : glm::vec3(0, 0, 1);
+        const double flen = glm::length(face_sum[v]);
+        n[v] = flen > 0 ? glm::vec3(face_sum[v] / flen) : glm::vec3(0, 0, 1);
     }
     return n;
 }

@@ -33,9 +33,11 @@ void write_stl(const Mesh& mesh, const std::filesystem::path& path) {
             for (std::size_t t = first; t < first + n; ++t) {
                 const glm::vec3 a = mesh.positions[mesh.indices[3 * t]], b = mesh.positions[mesh.indices[3 * t + 1]],
                                 c = mesh.positions[mesh.indices[3 * t + 2]];
-                const glm::vec3 normal = glm::cross(b - a, c - a);
-                const float len = glm::length(normal);
-                const glm::vec3 unit = len > 0 ? normal / len : glm::vec3(0.0f);
+                // In double: the cross product's squared length overflows a float
+                // for triangles larger than about 2^31 (vkiso.hpp allows coordinates to 2^60).
+                const glm::dvec3 normal = glm::cross(glm::dvec3(b - a), glm::dvec3(c - a));
+                const double len = glm::length(normal);
+                const glm::vec3 unit = len > 0 ? glm::vec3(normal / len) : glm::vec3(0.0f);
                 char* f = &facets[50 * (t - first)];
                 std::memcpy(f, &unit, 12);
                 std::memcpy(f + 12, &a, 12);
