@@ -10,6 +10,9 @@
 // An output path that is a symbolic link is written through: the link stays,
 // and the file it finally points to is replaced (the temporary sits next to
 // that file, so the rename stays on one file system).
+//
+// For tests only: VKISO_TEST_PAUSE_WRITE_MS=N pauses N ms once, after the
+// first bytes are written, so a test can signal the process mid-write.
 #pragma once
 
 #include <filesystem>
