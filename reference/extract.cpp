@@ -33,7 +33,7 @@ Mesh extract(const Volume& volume, float iso, Method method) { return extract(vo
 Mesh extract(const Volume& volume, float iso, Method method, PassSeconds* seconds) {
     using Clock = std::chrono::steady_clock;
     volume.validate();
-    if (!std::isfinite(iso)) throw Error("iso value must be finite");
+    validate_iso(iso);
     const Rules rules = rules_of(method);
     const Lattice lattice(volume, iso);
     Walk walk(lattice, rules.slots);

@@ -1,6 +1,7 @@
 // The library's front door: routes an extraction to the device that runs it.
 #include <vkiso/vkiso.hpp>
 
+#include <core/sizes.hpp>
 #include <gpu/context.hpp>
 #include <gpu/extractor.hpp>
 #include <reference/reference.hpp>
@@ -27,25 +28,29 @@ std::unique_ptr<gpu::Context> make_context(const std::string& device, std::strin
 }  // namespace
 
 Mesh extract(const Volume& volume, const ExtractOptions& options, ExtractInfo* info) {
-    const auto start = std::chrono::steady_clock::now();
-    Mesh mesh;
-    std::string device = options.device, fallback;
+    using Clock = std::chrono::steady_clock;
+    const auto start = Clock::now();
+    validate_iso(options.iso);
+    require_extraction_memory({volume.nx, volume.ny, volume.nz}, "volume");
+    // Set-up (a Vulkan context, the method's pipelines) is timed apart from
+    // the extraction, so a cold start and the work itself can be read apart.
+    std::string fallback;
     std::unique_ptr<gpu::Context> context;
+    std::unique_ptr<gpu::Extractor> extractor;
     if (options.device != "cpu") context = make_context(options.device, fallback);
-    if (!context) {
-        if (!fallback.empty()) volume.validate();  // a bad volume is the error, not the missing driver
-        mesh = reference::extract(volume, options.iso, options.method);
-        device = "cpu";
-    } else {
-        gpu::Extractor extractor(*context);
-        mesh = extractor.extract(volume, options.iso, options.method);
-        device = gpu::device_label(context->info());
+    if (context) {
+        extractor = std::make_unique<gpu::Extractor>(*context);
+        extractor->prepare(options.method);
     }
+    const auto ready = Clock::now();
+    Mesh mesh = extractor ? extractor->extract(volume, options.iso, options.method)
+                          : reference::extract(volume, options.iso, options.method);
     if (options.drop_degenerate) mesh = drop_degenerate(mesh);
     if (info) {
-        info->device = device;
+        info->device = context ? gpu::device_label(context->info()) : "cpu";
         info->fallback = fallback;
-        info->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        info->setup_seconds = std::chrono::duration<double>(ready - start).count();
+        info->seconds = std::chrono::duration<double>(Clock::now() - ready).count();
     }
     return mesh;
 }

@@ -20,6 +20,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <span>
@@ -36,6 +37,9 @@ namespace {
 // Validation on for every context these tests make, and for the command
 // lines they run (ctest gives the tests one environment variable only).
 const bool kValidation = ::setenv("VKISO_VALIDATION", "1", 0) == 0;
+// Pipeline caches in a scratch directory, not the user's.
+const bool kCacheDir =
+    ::setenv("VKISO_PIPELINE_CACHE", (std::filesystem::temp_directory_path() / "vkiso-test-pipeline-cache").c_str(), 0) == 0;
 
 class Lavapipe : public ::testing::Test {
 protected:
@@ -249,6 +253,34 @@ TEST_F(Lavapipe, EveryPlaneSizeExtractsOrFailsAtOnce) {
         EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 20.0);
     }
     extractor_->set_binding_limit(0);
+}
+
+// Cold start: a fresh extractor builds only what its method needs, and the
+// pipeline cache on disk is written, read back, and ignored when foreign.
+TEST_F(Lavapipe, PipelinesAreBuiltPerMethodThroughACacheOnDisk) {
+    EXPECT_TRUE(kCacheDir);
+    const auto dir = test::scratch_dir("pipeline-cache");
+    const auto path = dir / "cache.bin";
+    const Volume v = objects::sample_object(objects::parse_object("sphere:r=5"), {16, 16, 16});
+    {
+        gpu::Extractor extractor(*context_, path);
+        EXPECT_FALSE(extractor.pipeline_cache().loaded());
+        EXPECT_EQ(extractor.pipelines_built(), 2u);  // the scan's
+        extractor.extract(v, 0.0f, Method::mt6);
+        EXPECT_EQ(extractor.pipelines_built(), 4u);  // and mt6's classify and generate
+    }
+    ASSERT_TRUE(std::filesystem::exists(path));
+    {
+        gpu::Extractor extractor(*context_, path);
+        EXPECT_TRUE(extractor.pipeline_cache().loaded());
+        EXPECT_TRUE(test::same_bytes(extractor.extract(v, 0.0f, Method::mt6), reference::extract(v, 0.0f, Method::mt6)));
+    }
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << std::string(4096, 'x');  // another device's, or junk
+    {
+        gpu::Extractor extractor(*context_, path);
+        EXPECT_FALSE(extractor.pipeline_cache().loaded());
+        EXPECT_TRUE(test::same_bytes(extractor.extract(v, 0.0f, Method::mc), reference::extract(v, 0.0f, Method::mc)));
+    }
 }
 
 TEST_F(Lavapipe, TwoRunsGiveTheSameBytes) {

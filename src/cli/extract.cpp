@@ -77,7 +77,7 @@ void run_extract(const ExtractArgs& a) {
                             {"iso", a.iso},          {"grid", {volume.nx, volume.ny, volume.nz}},
                             {"device", info.device}, {"triangles", mesh.triangle_count()},
                             {"vertices", mesh.vertex_count()}, {"area", area}, {"volume", enclosed},
-                            {"seconds", info.seconds}, {"output", a.out}};
+                            {"seconds", info.seconds}, {"setup_seconds", info.setup_seconds}, {"output", a.out}};
         if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
         std::cout << j.dump() << "\n";
     } else {

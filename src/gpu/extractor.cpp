@@ -15,6 +15,7 @@
 #include "vk_check.hpp"
 
 #include <core/denormal.hpp>
+#include <core/sizes.hpp>
 
 #include <config.h>
 #include <vkiso/spirv.hpp>
@@ -374,7 +375,7 @@ SlabLimits Extractor::slab_limits() const {
 Mesh Extractor::extract(const Volume& volume, float iso_value, Method method, PassTimes* times) {
     const auto start = Clock::now();
     volume.validate();
-    if (!std::isfinite(iso_value)) throw Error("iso value must be finite");
+    validate_iso(iso_value);
     const float iso = flush_denormal(iso_value);  // as the reference's Lattice reads it
     PassTimes t;
     const std::uint64_t nx = volume.nx, ny = volume.ny, nz = volume.nz, plane = nx * ny;
@@ -466,6 +467,8 @@ Mesh Extractor::extract(const Volume& volume, float iso_value, Method method, Pa
             const std::uint64_t t_begin = cum[sp.k0][1], t_end = cum[sp.k1][1];
             if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)
                 throw Error("the mesh has more than 2^32 vertices or indices; 32-bit indices cannot hold it");
+            // The host's copy of the mesh so far must fit in memory.
+            require_memory(std::size_t(v_end * 24 + t_end * 12), "volume", "its mesh");
             const std::uint64_t slab_vertices = v_end - v_begin, slab_triangles = t_end - t_begin;
             const std::uint64_t vertex_bytes = slab_vertices * 6 * sizeof(float),
                                 index_bytes = slab_triangles * 3 * sizeof(std::uint32_t);

@@ -53,6 +53,11 @@ public:
     // smaller maxStorageBufferRange would (for tests); 0 restores the device's.
     void set_binding_limit(std::size_t bytes) { binding_cap_ = bytes; }
 
+    // Builds `method`'s pipelines now rather than at its first extraction.
+    void prepare(Method method) {
+        point_pipeline(method, false);
+        point_pipeline(method, true);
+    }
     // The pipelines built so far: the scan's two, and two per method used.
     std::size_t pipelines_built() const;
     const PipelineCache& pipeline_cache() const { return *cache_; }

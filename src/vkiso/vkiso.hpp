@@ -106,7 +106,8 @@ struct ExtractOptions {
 struct ExtractInfo {
     std::string device;    // the device that ran it, e.g. "cpu"
     std::string fallback;  // for "auto" on the CPU: why no Vulkan device was used; else empty
-    double seconds = 0;  // wall time of the extraction itself
+    double seconds = 0;        // wall time of the extraction on a ready device (upload and readback included)
+    double setup_seconds = 0;  // making the Vulkan context and the method's pipelines (0 on the CPU)
 };
 
 // Extracts the iso-surface of `volume` (validated first). Throws vkiso::Error
