@@ -1,5 +1,6 @@
 // vkiso measure and vkiso compare, and the PLY reader they stand on.
 #include "cli_runner.hpp"
+#include "mesh_checks.hpp"
 
 #include <io/mesh_readers.hpp>
 #include <io/mesh_writers.hpp>
@@ -8,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -100,6 +102,29 @@ TEST(MeasureCompareCommand, GivesHausdorffBothWaysAndRms) {
               std::max(j["forward"]["max"].get<double>(), j["backward"]["max"].get<double>()));
     const auto dense = nlohmann::json::parse(run_cli("compare " + a + " " + b + " --json --samples-per-area 40").out);
     EXPECT_GT(dense["forward"]["samples"].get<long>(), j["forward"]["samples"].get<long>());
+}
+
+// Samples equal to the iso give zero-area triangles (two equal corners): the
+// figures must stay numbers (they were "max": 0, "mean": null).
+TEST(MeasureCompareCommand, MeshesWithZeroAreaTrianglesGetFiniteFigures) {
+    const auto dir = test::scratch_dir("compare-flat");
+    Volume v = test::random_field(12, 11, 10, 9);
+    for (float& s : v.samples) s = std::round(s);  // -1, 0, 1
+    const std::string a = (dir / "a.ply").string(), b = (dir / "b.ply").string();
+    io::write_ply(reference::extract(v, 0.0f, Method::ccl), a);
+    io::write_ply(reference::extract(v, 0.0f, Method::mc), b);
+    for (const std::string& other : {a, b}) {
+        const auto r = run_cli("compare " + a + " " + other + " --json");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto j = nlohmann::json::parse(r.out);
+        for (const char* side : {"forward", "backward"})
+            for (const char* key : {"max", "mean", "rms"}) {
+                ASSERT_TRUE(j[side][key].is_number()) << side << " " << key << ": " << r.out;
+                EXPECT_TRUE(std::isfinite(j[side][key].get<double>()));
+            }
+        if (other == a) EXPECT_LT(j["hausdorff"].get<double>(), 1e-6);  // itself
+        else EXPECT_GT(j["forward"]["mean"].get<double>(), 0.0);        // another method's surface
+    }
 }
 
 TEST(MeasureCompareCommand, AMissingFileIsAOneLineError) {

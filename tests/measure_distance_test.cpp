@@ -1,5 +1,7 @@
 // Hausdorff and RMS the way Metro computes them, on an exact distance found
 // through a bounding-volume hierarchy.
+#include "mesh_checks.hpp"
+
 #include <measure/bvh.hpp>
 #include <measure/measure.hpp>
 #include <measure/triangle_distance.hpp>
@@ -7,8 +9,12 @@
 #include <reference/reference.hpp>
 
 #include <glm/geometric.hpp>
+#include <glm/common.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec4.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -53,6 +59,82 @@ TEST(MeasureTriangleDistance, MatchesTheClosedFormsInEveryRegion) {
     EXPECT_DOUBLE_EQ(measure::squared_distance_to_triangle({6, 0, 0}, a, b, 0.5 * (a + b)), 4.0);
 }
 
+// Independent of the code under test: the distance to a segment, in long double.
+double segment_distance(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b) {
+    long double ab[3], ap[3], len2 = 0, dot = 0;
+    for (int i = 0; i < 3; ++i) {
+        ab[i] = (long double)b[i] - a[i], ap[i] = (long double)p[i] - a[i];
+        len2 += ab[i] * ab[i], dot += ab[i] * ap[i];
+    }
+    const long double t = len2 > 0 ? std::clamp(dot / len2, 0.0L, 1.0L) : 0.0L;
+    long double d2 = 0;
+    for (int i = 0; i < 3; ++i) d2 += (ap[i] - t * ab[i]) * (ap[i] - t * ab[i]);
+    return double(std::sqrt(d2));
+}
+
+double edges_distance(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+    return std::min({segment_distance(p, a, b), segment_distance(p, b, c), segment_distance(p, c, a)});
+}
+
+// A triangle of zero area is a segment or a point, whichever corners are
+// equal or collinear: its distance is that of its nearest edge.
+TEST(MeasureTriangleDistance, FlatTrianglesAreTheirSegmentOrPoint) {
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> u(-10.0, 10.0), t(-1.0, 2.0);
+    for (int q = 0; q < 20000; ++q) {
+        const glm::dvec3 p(u(rng), u(rng), u(rng)), a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
+        glm::dvec3 c(u(rng), u(rng), u(rng));
+        glm::dvec3 tri[3];
+        switch (q % 5) {
+            case 0: tri[0] = a, tri[1] = a, tri[2] = c; break;  // a == b
+            case 1: tri[0] = a, tri[1] = b, tri[2] = a; break;  // a == c
+            case 2: tri[0] = a, tri[1] = b, tri[2] = b; break;  // b == c
+            case 3: tri[0] = a, tri[1] = a, tri[2] = a; break;  // a point
+            default: {                                          // collinear, in any order
+                const glm::dvec3 d = glm::round(b - a);         // integer steps: exactly collinear
+                tri[0] = a, tri[1] = a + d, tri[2] = a + std::round(4 * t(rng)) * d;
+                std::shuffle(tri, tri + 3, rng);
+            }
+        }
+        const double got = std::sqrt(measure::squared_distance_to_triangle(p, tri[0], tri[1], tri[2]));
+        const double want = edges_distance(p, tri[0], tri[1], tri[2]);
+        ASSERT_TRUE(std::isfinite(got)) << "case " << q;
+        ASSERT_NEAR(got, want, 1e-12 * (1 + want)) << "case " << q;
+    }
+}
+
+// Nearly collinear triangles, from a tenth of a unit down to 1e-15 wide,
+// against the exact distance computed where it is easy: in the triangle's own
+// plane z = 0 with its longest edge on the x axis, then the whole picture
+// rotated and moved (which changes distances by rounding only).
+TEST(MeasureTriangleDistance, ThinTrianglesMatchTheDistanceInTheirOwnPlane) {
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> u(-1.0, 1.0), len(1.0, 10.0), exponent(-15.0, -1.0);
+    for (int q = 0; q < 20000; ++q) {
+        const double L = len(rng), h = L * std::pow(10.0, exponent(rng)), x = L * (0.5 + 0.5 * u(rng));
+        const glm::dvec2 a2(0, 0), b2(L, 0), c2(x, h);
+        const glm::dvec3 pl(x + 1.5 * L * u(rng), h * (0.5 + 2 * u(rng)) + (q % 3 ? 0.0 : u(rng)), 2 * u(rng));
+        // In the plane: inside the triangle (0 <= y, left of b->c and c->a) or the nearest edge.
+        auto side = [](glm::dvec2 s, glm::dvec2 e, glm::dvec2 r) { return (e.x - s.x) * (r.y - s.y) - (e.y - s.y) * (r.x - s.x); };
+        const glm::dvec2 r(pl.x, pl.y);
+        const bool inside = r.y >= 0 && side(b2, c2, r) >= 0 && side(c2, a2, r) >= 0;
+        const glm::dvec3 a3(a2, 0), b3(b2, 0), c3(c2, 0), r3(r, 0);
+        const double in_plane = inside ? 0.0 : edges_distance(r3, a3, b3, c3);
+        const double want = std::sqrt(in_plane * in_plane + pl.z * pl.z);
+        // A random rotation (unit quaternion) and shift.
+        glm::dvec4 qt(u(rng), u(rng), u(rng), u(rng));
+        qt /= std::sqrt(glm::dot(qt, qt));
+        auto rot = [&](const glm::dvec3& v) {
+            const glm::dvec3 w(qt.x, qt.y, qt.z);
+            const glm::dvec3 t = 2.0 * glm::cross(w, v);
+            return v + qt.w * t + glm::cross(w, t) + glm::dvec3(3, -2, 5);
+        };
+        const double got = std::sqrt(measure::squared_distance_to_triangle(rot(pl), rot(a3), rot(b3), rot(c3)));
+        // 1e-8 of the size is the stated accuracy for triangles thinner than 1e-4.
+        ASSERT_NEAR(got, want, 1e-8 * L) << "case " << q << ": length " << L << ", width " << h;
+    }
+}
+
 TEST(MeasureBvh, NearestAgreesWithBruteForceOnRandomMeshesAndPoints) {
     for (std::uint32_t seed = 1; seed <= 4; ++seed) {
         const Mesh mesh = random_soup(seed, 300 * seed);
@@ -71,6 +153,54 @@ TEST(MeasureBvh, NearestAgreesWithBruteForceOnRandomMeshesAndPoints) {
             ASSERT_EQ(hit.squared_distance, brute) << "seed " << seed << " query " << q;
             hint = q % 3 ? hit.triangle : std::uint32_t(q * 7919 % mesh.triangle_count());  // good and bad hints
         }
+    }
+}
+
+// Through the hierarchy too: a soup of segments and points (two or three
+// equal corners, exactly collinear ones) against the nearest edge by brute force.
+TEST(MeasureBvh, NearestOnFlatTrianglesIsTheNearestSegmentOrPoint) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-10.0f, 10.0f);
+    std::uniform_int_distribution<int> step(-3, 3);
+    Mesh m;
+    for (int t = 0; t < 600; ++t) {
+        const glm::vec3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
+        const glm::vec3 d(float(step(rng)), float(step(rng)), float(step(rng)));  // exact in float
+        const glm::vec3 p[4][3] = {{a, a, b}, {a, b, a}, {a, a, a}, {glm::round(a), glm::round(a) + d, glm::round(a) - 2.0f * d}};
+        for (const glm::vec3& q : p[t % 4]) {
+            m.indices.push_back(std::uint32_t(m.positions.size()));
+            m.positions.push_back(q);
+            m.normals.push_back(glm::vec3(0.0f));
+        }
+    }
+    const measure::TriangleBvh bvh(m);
+    std::uniform_real_distribution<double> w(-14.0, 14.0);
+    for (int q = 0; q < 500; ++q) {
+        const glm::dvec3 p(w(rng), w(rng), w(rng));
+        double want = INFINITY;
+        for (std::size_t t = 0; t < m.triangle_count(); ++t)
+            want = std::min(want, edges_distance(p, glm::dvec3(m.positions[3 * t]), glm::dvec3(m.positions[3 * t + 1]),
+                                                 glm::dvec3(m.positions[3 * t + 2])));
+        const double got = std::sqrt(bvh.nearest(p, std::uint32_t(q)).squared_distance);
+        ASSERT_NEAR(got, want, 1e-12 * (1 + want)) << "query " << q;
+    }
+}
+
+// Samples equal to the iso make zero-area triangles in vkiso's own meshes;
+// the comparison must still measure them (it gave mean NaN).
+TEST(MeasureHausdorff, MeshesWithZeroAreaTrianglesCompareFinitely) {
+    for (Method method : kAllMethods) {
+        Volume v = test::random_field(10, 9, 8, 3);
+        for (float& s : v.samples) s = std::round(s);  // -1, 0, 1: many samples on the iso
+        const Mesh mesh = reference::extract(v, 0.0f, method);
+        const measure::Comparison c = measure::compare(mesh, mesh), d = measure::compare(mesh, drop_degenerate(mesh));
+        for (const measure::OneSided* s : {&c.forward, &c.backward, &d.forward, &d.backward})
+            EXPECT_TRUE(std::isfinite(s->mean) && std::isfinite(s->rms) && std::isfinite(s->max)) << method_name(method);
+        // The same surface, and dropping the zero-area triangles keeps a subset
+        // of it (what it removes can be a fin of zero area: d.forward > 0).
+        for (const measure::OneSided* s : {&c.forward, &c.backward, &d.backward})
+            EXPECT_LT(s->max, 1e-6) << method_name(method);
+        EXPECT_GT(c.forward.samples, mesh.triangle_count());
     }
 }
 

@@ -17,10 +17,19 @@ glm::dvec3 closest_point_on_segment(const glm::dvec3& p, const glm::dvec3& a, co
 
 double squared(const glm::dvec3& v) { return glm::dot(v, v); }
 
-}  // namespace
+// The nearest point of the triangle's three edges.
+glm::dvec3 closest_point_on_edges(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+    const glm::dvec3 q[3] = {closest_point_on_segment(p, a, b), closest_point_on_segment(p, b, c),
+                             closest_point_on_segment(p, c, a)};
+    const double d[3] = {squared(p - q[0]), squared(p - q[1]), squared(p - q[2])};
+    return q[d[1] < d[0] ? (d[2] < d[1] ? 2 : 1) : (d[2] < d[0] ? 2 : 0)];
+}
 
-glm::dvec3 closest_point_on_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
-                                     const glm::dvec3& c) {
+// Ericson's Voronoi-region walk: fast, but its region tests are differences
+// of products of dot products, which cancel to noise on a thin triangle (their
+// relative error grows as 1 / sin^2 of the smallest angle), and its edge
+// formulas divide 0 / 0 when two corners are equal.
+glm::dvec3 ericson(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
     const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
     const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
     if (d1 <= 0.0 && d2 <= 0.0) return a;  // vertex region a
@@ -37,15 +46,34 @@ glm::dvec3 closest_point_on_triangle(const glm::dvec3& p, const glm::dvec3& a, c
     const double va = d3 * d6 - d5 * d4;
     if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
     const double sum = va + vb + vc;
-    if (!(sum > 0.0)) {
-        // A triangle of zero area is its three edges: the nearest of them.
-        const glm::dvec3 q[3] = {closest_point_on_segment(p, a, b), closest_point_on_segment(p, b, c),
-                                 closest_point_on_segment(p, c, a)};
-        const double d[3] = {squared(p - q[0]), squared(p - q[1]), squared(p - q[2])};
-        return q[d[1] < d[0] ? (d[2] < d[1] ? 2 : 1) : (d[2] < d[0] ? 2 : 0)];
-    }
     const double v = vb / sum, w = vc / sum;  // inside the face
     return a + v * ab + w * ac;
+}
+
+}  // namespace
+
+// Three ways by how thin the triangle is. |ab x ac| = |e1| |e2| sin(angle) for
+// any two edges, so |n|^2 / (the largest product of two squared edge lengths)
+// is sin^2 of the smallest angle.
+glm::dvec3 closest_point_on_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                                     const glm::dvec3& c) {
+    const glm::dvec3 ab = b - a, ac = c - a, bc = c - b;
+    const glm::dvec3 n = glm::cross(ab, ac);
+    const double n2 = squared(n), lab = squared(ab), lac = squared(ac), lbc = squared(bc);
+    const double widest = std::max({lab * lac, lab * lbc, lac * lbc});
+    if (n2 > 1e-8 * widest) return ericson(p, a, b, c);  // sin > 1e-4: errors ~1e-8 of the size
+    // A thin triangle: the plane's normal has relative error ~1e-16 / sin, so
+    // the projection onto the plane is as good as the triangle is wide, down
+    // to sin = 1e-8. Thinner (and for two equal corners or collinear ones,
+    // where n is 0) it is its edges: it lies within 1e-8 of its size from its
+    // longest edge, below the resolution of float positions.
+    if (n2 > 1e-16 * widest) {
+        const glm::dvec3 q = p - glm::dot(p - a, n) / n2 * n;
+        if (glm::dot(glm::cross(ab, q - a), n) >= 0.0 && glm::dot(glm::cross(bc, q - b), n) >= 0.0 &&
+            glm::dot(glm::cross(a - c, q - c), n) >= 0.0)
+            return q;
+    }
+    return closest_point_on_edges(p, a, b, c);
 }
 
 double squared_distance_to_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
