@@ -21,6 +21,15 @@ TEST(Extract, WritesAPlyAndPrintsItsFiguresAsJson) {
     for (const char* key : {"triangles", "vertices", "area", "seconds", "device"}) EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_EQ(j["device"], "cpu");
     EXPECT_GT(j["triangles"].get<long>(), 1000);
+    // The side of each volume is named: below the iso is the sphere (negative
+    // inside), above it the rest of the 63^3 grid box.
+    const double sphere = 4.0 / 3.0 * 3.14159265358979 * 25 * 25 * 25;
+    EXPECT_NEAR(j["volume_below_iso"].get<double>() / sphere, 1.0, 2e-3);
+    EXPECT_NEAR(j["volume_above_iso"].get<double>() + j["volume_below_iso"].get<double>(), 63.0 * 63 * 63, 1e-6);
+    EXPECT_FALSE(j.contains("volume"));
+    const auto text = run_cli("extract --object sphere --method mt5 --device cpu");
+    EXPECT_NE(text.out.find("volume below iso"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("above"), std::string::npos) << text.out;
     ASSERT_TRUE(std::filesystem::exists(out));
     std::ifstream f(out, std::ios::binary);
     std::string header;

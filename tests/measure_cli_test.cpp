@@ -83,9 +83,44 @@ TEST(MeasureCommand, AnOpenMeshGetsItsVolumeFromTheGridBox) {
     ASSERT_EQ(run_cli("extract --object sombrero --grid 32 --method ccl -o " + ply).exit_code, 0);
     const auto alone = nlohmann::json::parse(run_cli("measure --json " + ply).out);
     EXPECT_FALSE(alone["closed"].get<bool>());
-    EXPECT_TRUE(alone["volume"].is_null());
+    EXPECT_TRUE(alone["volume_below_iso"].is_null());
+    EXPECT_FALSE(alone.contains("volume_above_iso"));  // the box is unknown
+    EXPECT_GT(alone["boundary_edges"].get<long>(), 0);
+    EXPECT_EQ(alone["nonmanifold_edges"].get<long>(), 0);
     const auto j = nlohmann::json::parse(run_cli("measure --json " + ply + " --object sombrero --grid 32").out);
     EXPECT_NEAR(j["volume_error"].get<double>(), 0.0, 1e-3);
+    // The two sides fill the grid box, 31^3.
+    EXPECT_NEAR(j["volume_below_iso"].get<double>() + j["volume_above_iso"].get<double>(), 31.0 * 31 * 31, 1e-6);
+    EXPECT_GT(j["volume_above_iso"].get<double>(), 0.0);
+}
+
+// Two closed tetrahedra welded along an edge: every edge has its twin, so a
+// check for unmatched edges calls it closed, but one edge has four triangles.
+TEST(MeasureCommand, ReportsBoundaryAndNonManifoldEdgesApart) {
+    const auto dir = test::scratch_dir("measure-edges");
+    Mesh m;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, -1, 0}, {0, 0, -1}};
+    m.normals.assign(m.positions.size(), glm::vec3(0.0f));
+    // Tetrahedra (0, 1, 2, 3) and (0, 1, 4, 5) share edge 0-1, faces outward.
+    m.indices = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3, 0, 4, 1, 0, 1, 5, 0, 5, 4, 1, 4, 5};
+    io::write_ply(m, dir / "two.ply");
+    Mesh open = m;
+    open.indices.resize(9);  // the first tetrahedron less one face
+    io::write_ply(open, dir / "open.ply");
+    const auto two = run_cli("measure --json " + (dir / "two.ply").string());
+    ASSERT_EQ(two.exit_code, 0) << two.err;
+    const auto j = nlohmann::json::parse(two.out);
+    EXPECT_FALSE(j["closed"].get<bool>());
+    EXPECT_EQ(j["nonmanifold_edges"].get<long>(), 1);
+    EXPECT_EQ(j["boundary_edges"].get<long>(), 0);
+    EXPECT_TRUE(j["volume_below_iso"].is_null());
+    const auto o = nlohmann::json::parse(run_cli("measure --json " + (dir / "open.ply").string()).out);
+    EXPECT_FALSE(o["closed"].get<bool>());
+    EXPECT_EQ(o["boundary_edges"].get<long>(), 3);
+    EXPECT_EQ(o["nonmanifold_edges"].get<long>(), 0);
+    const auto text = run_cli("measure " + (dir / "two.ply").string());
+    EXPECT_NE(text.out.find("1 non-manifold edges"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("not closed"), std::string::npos) << text.out;
 }
 
 TEST(MeasureCompareCommand, GivesHausdorffBothWaysAndRms) {

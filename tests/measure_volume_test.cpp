@@ -27,7 +27,7 @@ Mesh unit_cube() {
 TEST(MeasureVolume, UnitCubeMeshHasAreaSixAndVolumeOne) {
     const Mesh cube = unit_cube();
     EXPECT_EQ(test::watertight_problem(cube), "");
-    EXPECT_EQ(measure::open_edge_count(cube), 0u);
+    EXPECT_TRUE(measure::edge_counts(cube).closed());
     EXPECT_DOUBLE_EQ(measure::surface_area(cube), 6.0);
     EXPECT_DOUBLE_EQ(measure::enclosed_volume(cube), 1.0);
     // Closed, so the grid box adds nothing whatever it is.
@@ -64,7 +64,7 @@ TEST_P(MeasureBothVolumes, TheTwoVolumesAgreeOnEveryClosedMesh) {
     for (const char* spec : {"sphere", "noisedsph", "cube", "csph", "torus"}) {
         const Volume v = objects::sample_object(objects::parse_object(spec), {64, 64, 64});
         const Mesh mesh = reference::extract(v, 0.0f, GetParam());
-        ASSERT_EQ(measure::open_edge_count(mesh), 0u) << spec;
+        ASSERT_TRUE(measure::edge_counts(mesh).closed()) << spec;
         const double tet = reference::tetrahedral_volume(v, 0.0f, GetParam());
         EXPECT_NEAR(measure::enclosed_volume(mesh) / tet, 1.0, 1e-9) << spec;
         EXPECT_NEAR(measure::enclosed_volume(mesh, v, 0.0f) / tet, 1.0, 1e-9) << spec;
@@ -85,7 +85,7 @@ TEST_P(MeasureBothVolumes, TheTwoVolumesAgreeOnASurfaceThatLeavesTheGrid) {
     const objects::Object sombrero = objects::parse_object("sombrero");
     const Volume v = objects::sample_object(sombrero, {40, 40, 40});
     const Mesh mesh = reference::extract(v, 0.0f, GetParam());
-    EXPECT_GT(measure::open_edge_count(mesh), 0u);
+    EXPECT_GT(measure::edge_counts(mesh).boundary, 0u);
     const double tet = reference::tetrahedral_volume(v, 0.0f, GetParam());
     EXPECT_NEAR(measure::enclosed_volume(mesh, v, 0.0f) / tet, 1.0, 1e-9);
     EXPECT_NEAR(tet / objects::reference_values(sombrero, {40, 40, 40}).volume, 1.0, 1e-3);
@@ -126,6 +126,56 @@ TEST(MeasureVolume, AnOpenEdgeInsideTheBoxIsAHole) {
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("hole"), std::string::npos) << e.what();
     }
+}
+
+// The edges off the box are matched by a hash sum, not a table: a mesh open
+// anywhere off the box, or with a triangle turned the wrong way (its edges run
+// twice in one direction), must still be refused, on big meshes too.
+TEST(MeasureVolume, AnyUnmatchedEdgeOffTheBoxIsAHole) {
+    const Volume v = objects::sample_object(objects::parse_object("sphere:r=12"), {32, 32, 32});
+    const Mesh sphere = reference::extract(v, 0.0f, Method::mt6);
+    EXPECT_NO_THROW(measure::enclosed_volume(sphere, v, 0.0f));
+    for (std::size_t t : {std::size_t(0), sphere.triangle_count() / 2, sphere.triangle_count() - 1}) {
+        Mesh flipped = sphere, holed = sphere;
+        std::swap(flipped.indices[3 * t + 1], flipped.indices[3 * t + 2]);
+        holed.indices.erase(holed.indices.begin() + std::ptrdiff_t(3 * t), holed.indices.begin() + std::ptrdiff_t(3 * t + 3));
+        for (const Mesh* m : {&flipped, &holed}) {
+            try {
+                measure::enclosed_volume(*m, v, 0.0f);
+                ADD_FAILURE() << "no error, triangle " << t;
+            } catch (const Error& e) {
+                EXPECT_NE(std::string(e.what()).find("hole"), std::string::npos) << e.what();
+            }
+        }
+    }
+}
+
+TEST(MeasureEdgeCounts, CountBoundaryNonManifoldAndMisorientedEdgesApart) {
+    const Mesh cube = unit_cube();
+    measure::EdgeCounts c = measure::edge_counts(cube);
+    EXPECT_EQ(c.edges, 18u);  // 12 cube edges and 6 face diagonals
+    EXPECT_TRUE(c.closed());
+    EXPECT_EQ(c.misoriented, 0u);
+    Mesh open = cube;
+    open.indices.resize(open.indices.size() - 3);
+    c = measure::edge_counts(open);
+    EXPECT_EQ(c.boundary, 3u);
+    EXPECT_FALSE(c.closed());
+    Mesh flipped = cube;
+    std::swap(flipped.indices[1], flipped.indices[2]);
+    c = measure::edge_counts(flipped);
+    EXPECT_TRUE(c.closed());
+    EXPECT_EQ(c.misoriented, 3u);
+    Mesh fin = cube;  // a third triangle on the diagonal 0-3 of the first face
+    fin.positions.push_back(glm::vec3(0.5f, 0.5f, -1.0f));
+    fin.normals.push_back(glm::vec3(0.0f));
+    fin.indices.insert(fin.indices.end(), {0, 3, 8});
+    c = measure::edge_counts(fin);
+    EXPECT_EQ(c.nonmanifold, 1u);
+    EXPECT_EQ(c.boundary, 2u);
+    fin.indices.push_back(99);
+    fin.indices.insert(fin.indices.end(), {0, 1});
+    EXPECT_THROW(measure::edge_counts(fin), Error);
 }
 
 TEST(MeasureVolume, McHasNoTetrahedralVolume) {

@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <numbers>
 #include <set>
 #include <tuple>
@@ -175,6 +177,105 @@ TEST(Reference, RefusesAxesWithFewerThanTwoSamples) {
     v.nx = 1, v.ny = 4, v.nz = 4;
     v.samples.assign(v.size(), 0.0f);
     EXPECT_THROW(reference::extract(v, 0.0f, Method::ccl), Error);
+}
+
+// Values -1, 0, 0, 1 (a random choice per sample) inside a +1 border: half
+// the samples equal the iso, so zero-area triangles are everywhere, and
+// sheets of surface touch at lattice points.
+Volume plateau_field(std::size_t nx, std::size_t ny, std::size_t nz, std::uint32_t seed) {
+    Volume v = test::random_field(nx, ny, nz, seed);
+    std::mt19937 rng(seed);
+    const float choice[4] = {-1.0f, 0.0f, 0.0f, 1.0f};
+    for (std::size_t k = 1; k + 1 < nz; ++k)
+        for (std::size_t j = 1; j + 1 < ny; ++j)
+            for (std::size_t i = 1; i + 1 < nx; ++i) v.samples[v.index(i, j, k)] = choice[rng() % 4];
+    return v;
+}
+
+// Empty when the triangles around every vertex form one closed fan (its link
+// is a single cycle): a 2-manifold at its vertices, not only at its edges.
+std::string vertex_link_problem(const Mesh& mesh) {
+    std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> link(mesh.vertex_count());
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t)
+        for (int c = 0; c < 3; ++c)
+            link[mesh.indices[3 * t + c]].emplace_back(mesh.indices[3 * t + (c + 1) % 3], mesh.indices[3 * t + (c + 2) % 3]);
+    for (std::size_t v = 0; v < link.size(); ++v) {
+        if (link[v].empty()) continue;
+        // Walk the fan from one link edge u -> w to the next w -> ...
+        std::map<std::uint32_t, std::uint32_t> next(link[v].begin(), link[v].end());
+        if (next.size() != link[v].size()) return "vertex " + std::to_string(v) + " has a link vertex twice";
+        std::size_t steps = 0;
+        std::uint32_t u = link[v][0].first;
+        do {
+            const auto it = next.find(u);
+            if (it == next.end()) return "vertex " + std::to_string(v) + "'s fan is open";
+            u = it->second;
+            ++steps;
+        } while (u != link[v][0].first && steps <= link[v].size());
+        if (steps != link[v].size()) return "vertex " + std::to_string(v) + "'s fan is not one cycle";
+    }
+    return "";
+}
+
+std::size_t zero_area_triangles(const Mesh& m) {
+    std::size_t n = 0;
+    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+        const glm::vec3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
+                        c = m.positions[m.indices[3 * t + 2]];
+        n += a == b || b == c || a == c;
+    }
+    return n;
+}
+
+// SPEC §1: "the mesh stays closed". Collapsing edges under the link condition
+// keeps a closed 2-manifold one: every edge in exactly two triangles, in
+// opposite directions, every vertex one fan, and the area bit for bit.
+TEST_P(EveryMethod, DropDegenerateKeepsPlateauFieldsClosedTwoManifolds) {
+    std::size_t before = 0, after = 0, left = 0;
+    for (std::size_t n : {5, 8, 12, 16})
+        for (std::uint32_t seed = 1; seed <= (n < 16 ? 6u : 2u); ++seed) {
+            const Volume v = plateau_field(n, n + seed % 2, n + 1, seed);
+            const Mesh mesh = reference::extract(v, 0.0f, GetParam());
+            ASSERT_EQ(test::watertight_problem(mesh), "");
+            ASSERT_EQ(vertex_link_problem(mesh), "");
+            const Mesh clean = drop_degenerate(mesh);
+            const std::string where = "size " + std::to_string(n) + ", seed " + std::to_string(seed);
+            ASSERT_EQ(test::watertight_problem(clean), "") << where;  // also: no repeated index
+            ASSERT_EQ(vertex_link_problem(clean), "") << where;
+            const measure::EdgeCounts e = measure::edge_counts(clean);
+            EXPECT_TRUE(e.closed() && e.misoriented == 0) << where;
+            EXPECT_EQ(measure::surface_area(clean), measure::surface_area(mesh)) << where;
+            EXPECT_LT(clean.triangle_count(), mesh.triangle_count()) << where;
+            before += zero_area_triangles(mesh), after += mesh.triangle_count() - clean.triangle_count();
+            left += zero_area_triangles(clean);
+        }
+    // Most zero-area triangles go; those left are where a collapse would break the manifold.
+    EXPECT_GT(after, before / 2);
+    std::printf("%s: %zu zero-area triangles, %zu removed, %zu kept\n", name_of(GetParam()).c_str(), before, after, left);
+}
+
+// Welding every coincident vertex, as a naive pass does, glues sheets that
+// touch at a lattice point: the counts see it.
+TEST(EdgeCounts, SeeEdgesOfThreeOrMoreTrianglesAndOpenOnes) {
+    const Mesh mesh = reference::extract(plateau_field(16, 16, 16, 3), 0.0f, Method::mt6);
+    EXPECT_TRUE(measure::edge_counts(mesh).closed());
+    Mesh welded = mesh;
+    std::map<std::tuple<float, float, float>, std::uint32_t> first;
+    for (std::uint32_t& i : welded.indices) {
+        const glm::vec3 p = mesh.positions[i];
+        i = first.try_emplace({p.x, p.y, p.z}, i).first->second;
+    }
+    Mesh kept;
+    kept.positions = welded.positions, kept.normals = welded.normals;
+    for (std::size_t t = 0; t < welded.triangle_count(); ++t) {
+        const std::uint32_t* c = &welded.indices[3 * t];
+        if (c[0] != c[1] && c[1] != c[2] && c[0] != c[2]) kept.indices.insert(kept.indices.end(), c, c + 3);
+    }
+    const measure::EdgeCounts e = measure::edge_counts(kept);
+    EXPECT_GT(e.nonmanifold, 0u);
+    EXPECT_FALSE(e.closed());
+    kept.indices.resize(kept.indices.size() - 3);
+    EXPECT_EQ(measure::edge_counts(kept).boundary - e.boundary, 3u);
 }
 
 TEST(DropDegenerate, KeepsTheCubeClosedAndRemovesCollapsedTriangles) {

@@ -67,20 +67,33 @@ void run_extract(const ExtractArgs& a) {
     }
     progress.reset();
 
+    // Linear passes over the mesh with no table of its edges (volume.cpp).
+    // The triangles face away from { value < iso }: that side's volume, closed
+    // against the grid box, and the rest of the box is the other side (the
+    // object, for a scan whose object is bright).
     const double area = measure::surface_area(mesh);
-    // The volume of { value < iso } the mesh bounds, closed against the grid box.
-    const double enclosed = measure::enclosed_volume(mesh, volume, options.iso);
+    const double below = measure::enclosed_volume(mesh, volume, options.iso);
+    const double above = measure::box_volume(measure::grid_box(volume)) - below;
     if (a.json) {
-        nlohmann::json j = {{"object", a.object}, {"input", input},    {"method", a.method},
-                            {"iso", a.iso},          {"grid", {volume.nx, volume.ny, volume.nz}},
-                            {"device", info.device}, {"triangles", mesh.triangle_count()},
-                            {"vertices", mesh.vertex_count()}, {"area", area}, {"volume", enclosed},
-                            {"seconds", info.seconds}, {"output", a.out}};
+        nlohmann::json j = {{"object", a.object},
+                            {"input", input},
+                            {"method", a.method},
+                            {"iso", a.iso},
+                            {"grid", {volume.nx, volume.ny, volume.nz}},
+                            {"device", info.device},
+                            {"triangles", mesh.triangle_count()},
+                            {"vertices", mesh.vertex_count()},
+                            {"area", area},
+                            {"volume_below_iso", below},
+                            {"volume_above_iso", above},
+                            {"seconds", info.seconds},
+                            {"output", a.out}};
         std::cout << j.dump() << "\n";
     } else {
-        std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, volume %.4f, %.3f s%s%s\n",
+        std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, volume below iso %.4f, "
+                    "above %.4f, %.3f s%s%s\n",
                     a.method.c_str(), input.c_str(), volume.nx, volume.ny, volume.nz, info.device.c_str(),
-                    mesh.triangle_count(), mesh.vertex_count(), area, enclosed, info.seconds,
+                    mesh.triangle_count(), mesh.vertex_count(), area, below, above, info.seconds,
                     a.out.empty() ? "" : " -> ", a.out.c_str());
     }
 }

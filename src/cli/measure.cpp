@@ -28,17 +28,23 @@ struct MeasureArgs {
 void run_measure(const MeasureArgs& a) {
     const Mesh mesh = io::read_mesh(a.mesh);
     const measure::Counts counts = measure::counts(mesh);
-    const std::size_t open = measure::open_edge_count(mesh);
+    const measure::EdgeCounts edges = measure::edge_counts(mesh);
     nlohmann::json j = {{"mesh", a.mesh},
                         {"triangles", counts.triangles},
                         {"vertices", counts.vertices},
                         {"triangles_nondegenerate", counts.triangles_nondegenerate},
                         {"vertices_nondegenerate", counts.vertices_nondegenerate},
                         {"area", measure::surface_area(mesh)},
-                        {"closed", open == 0},
-                        {"open_edges", open}};
-    // Without the grid, a mesh open where it left its grid has no volume.
-    j["volume"] = open == 0 ? nlohmann::json(measure::enclosed_volume(mesh)) : nlohmann::json(nullptr);
+                        {"closed", edges.closed()},
+                        {"edges", edges.edges},
+                        {"boundary_edges", edges.boundary},
+                        {"nonmanifold_edges", edges.nonmanifold},
+                        {"misoriented_edges", edges.misoriented}};
+    // vkiso's triangles face away from { value < iso }, so a closed,
+    // consistently oriented mesh bounds that side; without the grid, an open
+    // one (it left its grid) has no volume, and the other side is unknown.
+    const bool bounds = edges.closed() && edges.misoriented == 0;
+    j["volume_below_iso"] = bounds ? nlohmann::json(measure::enclosed_volume(mesh)) : nlohmann::json(nullptr);
     if (!a.object.empty()) {
         const objects::Object object = objects::parse_object(a.object);
         const auto dims = objects::parse_grid(a.grid);
@@ -47,10 +53,12 @@ void run_measure(const MeasureArgs& a) {
         const double v = measure::enclosed_volume(mesh, volume, 0.0f);
         j["object"] = a.object;
         j["grid"] = dims;
-        j["volume"] = v;
+        j["volume_below_iso"] = v;
+        j["volume_above_iso"] = measure::box_volume(measure::grid_box(volume)) - v;
         j["p_err"] = measure::position_error(drop_degenerate(mesh), [&](const glm::dvec3& p) {
             return objects::surface_distance(object, p - centre);
         });
+        // The paper's objects are negative inside: the object is below the iso.
         const objects::ReferenceValues ref = objects::reference_values(object, dims);
         j["area_reference"] = ref.area;
         j["volume_reference"] = ref.volume;
@@ -61,12 +69,16 @@ void run_measure(const MeasureArgs& a) {
         std::cout << j.dump() << "\n";
         return;
     }
+    std::string shape = edges.closed() ? "closed" : "not closed";
+    if (edges.boundary) shape += ", " + std::to_string(edges.boundary) + " boundary edges";
+    if (edges.nonmanifold) shape += ", " + std::to_string(edges.nonmanifold) + " non-manifold edges";
+    if (edges.misoriented) shape += ", " + std::to_string(edges.misoriented) + " misoriented edges";
     std::printf("%s: %zu triangles (%zu not degenerate), %zu vertices, area %.6f, %s", a.mesh.c_str(), counts.triangles,
-                counts.triangles_nondegenerate, counts.vertices, j["area"].get<double>(),
-                open == 0 ? "closed" : (std::to_string(open) + " open edges").c_str());
-    if (!j["volume"].is_null()) std::printf(", volume %.6f", j["volume"].get<double>());
+                counts.triangles_nondegenerate, counts.vertices, j["area"].get<double>(), shape.c_str());
+    if (!j["volume_below_iso"].is_null()) std::printf(", volume below iso %.6f", j["volume_below_iso"].get<double>());
+    if (j.contains("volume_above_iso")) std::printf(", above iso %.6f", j["volume_above_iso"].get<double>());
     if (!a.object.empty())
-        std::printf("\n  against %s: area error %+.4f%%, volume error %+.4f%%, P_ERR %.6f", a.object.c_str(),
+        std::printf("\n  against %s: area error %+.4f%%, volume error (below iso) %+.4f%%, P_ERR %.6f", a.object.c_str(),
                     100 * j["area_error"].get<double>(), 100 * j["volume_error"].get<double>(), j["p_err"].get<double>());
     std::printf("\n");
 }

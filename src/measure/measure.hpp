@@ -42,8 +42,9 @@ Box grid_box(const Volume& volume);
 // loops of open edges are closed on the box faces). Which parts those are is
 // read from the open edges' direction; the one thing the edges cannot tell is
 // whether the box corner `box.hi` itself is in the region, so the caller says.
-// Throws vkiso::Error when an open edge does not lie on a face of the box (a
-// hole in the mesh).
+// Throws vkiso::Error when the mesh is open anywhere but on the box's faces
+// (a hole). Linear time; memory only for the edges on the box's faces (the
+// rest is checked by an antisymmetric hash sum, see volume.cpp).
 double enclosed_volume(const Mesh& mesh, const Box& box, bool hi_corner_inside);
 
 // enclosed_volume(mesh, grid_box(volume), value at the last sample < iso):
@@ -51,9 +52,22 @@ double enclosed_volume(const Mesh& mesh, const Box& box, bool hi_corner_inside);
 // from `volume` at `iso`.
 double enclosed_volume(const Mesh& mesh, const Volume& volume, float iso);
 
-// The number of directed edges with no twin: 0 for a closed, consistently
-// oriented mesh.
-std::size_t open_edge_count(const Mesh& mesh);
+// How the mesh's edges are shared, counted over distinct undirected edges (a
+// triangle's repeated index, an edge from a vertex to itself, is no edge). A
+// closed 2-manifold mesh has every edge in exactly two triangles; a
+// consistently oriented one runs them in opposite directions. Linear time and
+// memory (a bucket per vertex). Throws vkiso::Error for an index out of range.
+struct EdgeCounts {
+    std::size_t edges = 0;        // distinct undirected edges
+    std::size_t boundary = 0;     // in one triangle: where the mesh is open
+    std::size_t nonmanifold = 0;  // in three or more triangles
+    std::size_t misoriented = 0;  // in two triangles that run it the same way
+    bool closed() const { return boundary == 0 && nonmanifold == 0; }
+};
+EdgeCounts edge_counts(const Mesh& mesh);
+
+// The volume of the grid box.
+double box_volume(const Box& box);
 
 }  // namespace vkiso::measure
 

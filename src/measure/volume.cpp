@@ -17,8 +17,9 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <string>
-#include <unordered_set>
+#include <vector>
 
 namespace vkiso::measure {
 
@@ -35,18 +36,67 @@ double divergence_sum(const Mesh& mesh, const glm::dvec3& o) {
     return six_v / 6.0;
 }
 
-std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) { return std::uint64_t(a) << 32 | b; }
+// An antisymmetric hash of a directed edge: f(b, a) = -f(a, b) (mod 2^64), so
+// the sum over a mesh's half-edges is 0 when every edge is run as often one
+// way as the other (the mesh, as a chain, has no boundary), and otherwise is
+// the sum over the unmatched ones, which is not 0 but by a 2^-64 accident.
+// O(1) memory, where matching the edges up needs a table of them all.
+std::uint64_t mix(std::uint64_t x) {  // splitmix64's finalizer
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+}
+std::uint64_t edge_hash(std::uint32_t a, std::uint32_t b) {
+    return mix(a) * mix(b + 0x9e3779b97f4a7c15ull) - mix(b) * mix(a + 0x9e3779b97f4a7c15ull);
+}
 
-// The directed edges a -> b whose twin b -> a is missing: where the mesh is open.
+// Whether both points lie on one face of the box.
+bool on_one_face(const glm::dvec3& pa, const glm::dvec3& pb, const Box& box) {
+    for (int a = 0; a < 3; ++a)
+        if ((pa[a] == box.lo[a] && pb[a] == box.lo[a]) || (pa[a] == box.hi[a] && pb[a] == box.hi[a])) return true;
+    return false;
+}
+
+// The directed edges a -> b run more often than b -> a, each as often as it
+// is in excess: where the mesh is open. Only edges on the box's faces are
+// matched explicitly; for the others it is checked that they all match.
 template <class Visit>
-void for_each_open_edge(const Mesh& mesh, Visit visit) {
-    std::unordered_set<std::uint64_t> edges;
-    edges.reserve(3 * mesh.triangle_count());
-    for (std::size_t i = 0; i < mesh.indices.size(); ++i)
-        edges.insert(edge_key(mesh.indices[i], mesh.indices[i % 3 == 2 ? i - 2 : i + 1]));
-    for (std::size_t i = 0; i < mesh.indices.size(); ++i) {
+void for_each_open_edge(const Mesh& mesh, const Box& box, Visit visit) {
+    std::vector<std::uint64_t> on_box;  // (lower << 32 | upper) << 1 | downward
+    std::uint64_t off_box = 0;
+    for (std::size_t i = 0; i < mesh.indices.size() / 3 * 3; ++i) {
         const std::uint32_t a = mesh.indices[i], b = mesh.indices[i % 3 == 2 ? i - 2 : i + 1];
-        if (!edges.count(edge_key(b, a))) visit(a, b);
+        if (a == b) continue;
+        if (on_one_face(glm::dvec3(mesh.positions[a]), glm::dvec3(mesh.positions[b]), box))
+            on_box.push_back((std::uint64_t(std::min(a, b)) << 32 | std::max(a, b)) << 1 | (a > b));
+        else
+            off_box += edge_hash(a, b);
+    }
+    if (off_box != 0) {
+        // The error path: find an unmatched edge to name.
+        std::vector<std::uint64_t> off;
+        for (std::size_t i = 0; i < mesh.indices.size() / 3 * 3; ++i) {
+            const std::uint32_t a = mesh.indices[i], b = mesh.indices[i % 3 == 2 ? i - 2 : i + 1];
+            if (a != b && !on_one_face(glm::dvec3(mesh.positions[a]), glm::dvec3(mesh.positions[b]), box))
+                off.push_back((std::uint64_t(std::min(a, b)) << 32 | std::max(a, b)) << 1 | (a > b));
+        }
+        std::sort(off.begin(), off.end());
+        std::string where;
+        for (std::size_t r = 0, e; r < off.size() && where.empty(); r = e) {
+            long net = 0;
+            for (e = r; e < off.size() && off[e] >> 1 == off[r] >> 1; ++e) net += (off[e] & 1) ? -1 : 1;
+            const std::uint32_t lo = std::uint32_t(off[r] >> 33), hi = std::uint32_t(off[r] >> 1);
+            if (net != 0) where = net > 0 ? std::to_string(lo) + "-" + std::to_string(hi) : std::to_string(hi) + "-" + std::to_string(lo);
+        }
+        throw Error("mesh is open at edge " + where + ", which does not lie on a face of the grid box: the mesh has a hole");
+    }
+    std::sort(on_box.begin(), on_box.end());
+    for (std::size_t r = 0, e; r < on_box.size(); r = e) {
+        long net = 0;  // lower -> upper runs minus upper -> lower runs
+        for (e = r; e < on_box.size() && on_box[e] >> 1 == on_box[r] >> 1; ++e) net += (on_box[e] & 1) ? -1 : 1;
+        const std::uint32_t lo = std::uint32_t(on_box[r] >> 33), hi = std::uint32_t(on_box[r] >> 1);
+        for (; net > 0; --net) visit(lo, hi);
+        for (; net < 0; ++net) visit(hi, lo);
     }
 }
 
@@ -61,23 +111,19 @@ Box grid_box(const Volume& volume) {
     return {glm::dvec3(volume.origin), glm::dvec3(volume.origin + volume.spacing * (0.5f * half_steps))};
 }
 
-std::size_t open_edge_count(const Mesh& mesh) {
-    std::size_t n = 0;
-    for_each_open_edge(mesh, [&](std::uint32_t, std::uint32_t) { ++n; });
-    return n;
+double box_volume(const Box& box) {
+    const glm::dvec3 size = box.hi - box.lo;
+    return size.x * size.y * size.z;
 }
 
 double enclosed_volume(const Mesh& mesh, const Box& box, bool hi_corner_inside) {
     const glm::dvec3 size = box.hi - box.lo;
     double area[3] = {0.0, 0.0, 0.0};     // Green's integral of u dv over the open edges on face hi_a
     double stretch[3] = {0.0, 0.0, 0.0};  // the region's length on that face's edge u = U
-    for_each_open_edge(mesh, [&](std::uint32_t ia, std::uint32_t ib) {
+    for_each_open_edge(mesh, box, [&](std::uint32_t ia, std::uint32_t ib) {
         const glm::dvec3 pa(mesh.positions[ia]), pb(mesh.positions[ib]);
-        bool on_box = false;
         for (int a = 0; a < 3; ++a) {
-            if (pa[a] == box.lo[a] && pb[a] == box.lo[a]) on_box = true;  // low face: adds nothing
-            if (pa[a] != box.hi[a] || pb[a] != box.hi[a]) continue;
-            on_box = true;
+            if (pa[a] != box.hi[a] || pb[a] != box.hi[a]) continue;  // a low face adds nothing
             // The region's boundary in the face runs opposite to the mesh's
             // open edge: from pb to pa. (u, v) = the next two axes, so u x v
             // is the face's outward normal.
@@ -89,9 +135,6 @@ double enclosed_volume(const Mesh& mesh, const Box& box, bool hi_corner_inside) 
             if (end_on_edge && !start_on_edge) stretch[a] -= ve;  // arrives on the edge, runs along it
             if (start_on_edge && !end_on_edge) stretch[a] += vs;  // leaves the edge
         }
-        if (!on_box)
-            throw Error("mesh is open at edge " + std::to_string(ia) + "-" + std::to_string(ib) +
-                        ", which does not lie on a face of the grid box: the mesh has a hole");
     });
     double volume = divergence_sum(mesh, box.lo);
     for (int a = 0; a < 3; ++a) {

@@ -415,9 +415,10 @@ std::string write_report(const json& results) {
                                                 : "density " + fmt(results["metro"]["samples_per_area"].get<double>()))
        << ") and exact point-to-triangle distances. The study took " << fmt(results["seconds"].get<double>(), "%.0f")
        << " s. Numbers: results.csv, sphere_sweep.csv, results.json; figures: fig*.png.\n\n"
-       << "Conventions: the volume is the paper's tetrahedral one for mt5, mt6 and ccl and the volume the mesh "
-          "bounds (closed against the grid box) for mc; the two agree to 1e-9 wherever both exist (column "
-          "volumes_differ_by). P_ERR is over the triangles of non-zero area. RMS is sqrt(sum x^2 / n) from the "
+       << "Conventions: every volume is that of the region below the iso-value (volume_below_iso), which is the "
+          "object for the paper's fields (negative inside); volume_above_iso is the grid box minus it. The volume "
+          "error uses the paper's tetrahedral volume for mt5, mt6 and ccl and the volume the mesh bounds (closed "
+          "against the grid box) for mc; the two agree to 1e-9 wherever both exist (column volumes_differ_by). P_ERR is over the triangles of non-zero area. RMS is sqrt(sum x^2 / n) from the "
           "method's mesh to MC's (the paper's direction); Hausdorff is the symmetrical one. noisedsph is measured "
           "against the noiseless sphere.\n\n";
 
@@ -460,11 +461,14 @@ std::string write_report(const json& results) {
         md << "`" << scan["file"].get<std::string>() << "` at iso " << scan["iso"] << ", " << scan["dims"][0] << "x"
            << scan["dims"][1] << "x" << scan["dims"][2] << " samples. Only what needs no mathematical object: the "
            << "paper's own use of Hausdorff and RMS distance (§3.1, §3.2).\n\n"
-           << "| method | triangles (non-degenerate) | area | Hausdorff to MC | RMS to MC | mean to MC |\n"
-           << "|---|---|---|---|---|---|\n";
+           << "| method | triangles (non-degenerate) | area | volume below iso | volume above iso | Hausdorff to MC "
+              "| RMS to MC | mean to MC |\n"
+           << "|---|---|---|---|---|---|---|---|\n";
         for (const json& row : scan["rows"])
             md << "| " << row["method"].get<std::string>() << " | " << row["triangles"] << " ("
                << row["triangles_nondegenerate"] << ") | " << fmt(row["area"], "%.6g") << " | "
+               << (row.contains("volume_below_iso") ? fmt(row["volume_below_iso"], "%.6g") : "—") << " | "
+               << (row.contains("volume_above_iso") ? fmt(row["volume_above_iso"], "%.6g") : "—") << " | "
                << (row["vs_mc"].is_null() ? "—" : fmt(row["vs_mc"]["hausdorff"])) << " | "
                << (row["vs_mc"].is_null() ? "—" : fmt(row["vs_mc"]["forward"]["rms"])) << " | "
                << (row["vs_mc"].is_null() ? "—" : fmt(row["vs_mc"]["forward"]["mean"])) << " |\n";

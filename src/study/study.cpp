@@ -90,13 +90,15 @@ std::vector<json> measure_object(const std::string& spec, const StudyOptions& o,
         json row = {{"object", object.id}, {"spec", spec}, {"method", std::string(method_name(method))},
                     {"grid", dims},        {"seconds", seconds}};
         row.update(counts_json(measure::counts(mesh)));
-        row["closed"] = measure::open_edge_count(mesh) == 0;
+        row["closed"] = measure::edge_counts(mesh).closed();
         const double area = measure::surface_area(mesh);
+        // The paper's objects are negative inside: the object is the region below the iso.
         const double bounded = measure::enclosed_volume(mesh, volume, 0.0f);
         row["area"] = area;
         row["area_reference"] = ref.area;
         row["area_error"] = relative(area, ref.area);
-        row["volume"] = bounded;
+        row["volume_below_iso"] = bounded;
+        row["volume_above_iso"] = measure::box_volume(measure::grid_box(volume)) - bounded;
         row["volume_reference"] = ref.volume;
         row["volume_error"] = relative(bounded, ref.volume);
         row["reference_tolerance"] = ref.tolerance;
@@ -174,7 +176,7 @@ std::vector<json> sphere_sweep(const StudyOptions& o, std::ostream& progress) {
                                 {"grid", n},
                                 {"method", std::string(method_name(method))},
                                 {"triangles", mesh.triangle_count()},
-                                {"volume", bounded},
+                                {"volume_below_iso", bounded},
                                 {"volume_reference", ref.volume},
                                 {"error", relative(bounded, ref.volume)},
                                 {"area_error", relative(measure::surface_area(mesh), ref.area)}};
@@ -221,6 +223,10 @@ json measure_scan(const StudyOptions& o, std::ostream& progress) {
         json row = {{"method", std::string(method_name(method))}, {"seconds", seconds}};
         row.update(counts_json(measure::counts(mesh)));
         row["area"] = measure::surface_area(mesh);
+        // Which side is the object depends on the scan (bright or dark), so both.
+        const double below = measure::enclosed_volume(mesh, volume, o.scan_iso);
+        row["volume_below_iso"] = below;
+        row["volume_above_iso"] = measure::box_volume(measure::grid_box(volume)) - below;
         if (method == Method::mc) {
             mc_mesh = mesh;
             row["vs_mc"] = nullptr;
@@ -242,10 +248,17 @@ std::string csv_number(const json& v) {
     return s.str();
 }
 
+// A field of a row, null when a results.json from before it was added lacks it.
+const json& field(const json& row, const char* key) {
+    static const json missing;
+    const auto it = row.find(key);
+    return it == row.end() ? missing : *it;
+}
+
 std::string results_csv(const json& rows) {
     std::ostringstream out;
     out << "object,method,triangles,triangles_nondegenerate,vertices,vertices_nondegenerate,area,area_reference,"
-           "area_error,volume,volume_tetrahedral,volume_reference,volume_error,volume_tetrahedral_error,p_err,"
+           "area_error,volume_below_iso,volume_above_iso,volume_tetrahedral,volume_reference,volume_error,volume_tetrahedral_error,p_err,"
            "hausdorff_vs_mc,forward_vs_mc,backward_vs_mc,rms_vs_mc,mean_vs_mc,hausdorff_vs_object,rms_vs_object,"
            "mean_vs_object,seconds\n";
     for (const json& r : rows) {
@@ -253,7 +266,8 @@ std::string results_csv(const json& rows) {
         out << r["spec"].get<std::string>() << "," << r["method"].get<std::string>() << "," << r["triangles"] << ","
             << r["triangles_nondegenerate"] << "," << r["vertices"] << "," << r["vertices_nondegenerate"] << ","
             << csv_number(r["area"]) << "," << csv_number(r["area_reference"]) << "," << csv_number(r["area_error"])
-            << "," << csv_number(r["volume"]) << "," << csv_number(r["volume_tetrahedral"]) << ","
+            << "," << csv_number(field(r, "volume_below_iso")) << "," << csv_number(field(r, "volume_above_iso")) << ","
+            << csv_number(r["volume_tetrahedral"]) << ","
             << csv_number(r["volume_reference"]) << "," << csv_number(r["volume_error"]) << ","
             << csv_number(r["volume_tetrahedral_error"]) << "," << csv_number(r["p_err"]) << ","
             << (mc.is_null() ? "" : csv_number(mc["hausdorff"])) << ","
@@ -269,10 +283,10 @@ std::string results_csv(const json& rows) {
 
 std::string sweep_csv(const json& rows) {
     std::ostringstream out;
-    out << "r,grid,method,triangles,volume,volume_tetrahedral,volume_reference,error,error_tetrahedral,area_error\n";
+    out << "r,grid,method,triangles,volume_below_iso,volume_tetrahedral,volume_reference,error,error_tetrahedral,area_error\n";
     for (const json& r : rows)
         out << csv_number(r["r"]) << "," << r["grid"] << "," << r["method"].get<std::string>() << "," << r["triangles"]
-            << "," << csv_number(r["volume"]) << "," << (r.contains("volume_tetrahedral") ? csv_number(r["volume_tetrahedral"]) : "")
+            << "," << csv_number(field(r, "volume_below_iso")) << "," << (r.contains("volume_tetrahedral") ? csv_number(r["volume_tetrahedral"]) : "")
             << "," << csv_number(r["volume_reference"]) << "," << csv_number(r["error"]) << ","
             << (r.contains("error_tetrahedral") ? csv_number(r["error_tetrahedral"]) : "") << ","
             << csv_number(r["area_error"]) << "\n";
