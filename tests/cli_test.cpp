@@ -41,16 +41,29 @@ TEST(Extract, WritesAPlyAndPrintsItsFiguresAsJson) {
     EXPECT_LT(size, 24u * j["vertices"].get<std::size_t>() + 13u * j["triangles"].get<std::size_t>() + 400);
 }
 
+std::string file_bytes(const std::filesystem::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(f)), {});
+}
+
+// Two separate processes per device (nothing shared but the input), and the
+// header names no device, so the CPU's file and lavapipe's are the same too.
 TEST(Extract, TwoRunsWriteTheSameBytes) {
     const auto dir = test::scratch_dir("determinism");
-    for (const char* m : {"mc", "ccl"}) {
-        const std::string args = std::string("extract --object noisedsph --grid 40 --method ") + m + " -o ";
-        ASSERT_EQ(run_cli(args + (dir / "a.ply").string()).exit_code, 0);
-        ASSERT_EQ(run_cli(args + (dir / "b.ply").string()).exit_code, 0);
-        std::ifstream a(dir / "a.ply", std::ios::binary), b(dir / "b.ply", std::ios::binary);
-        const std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
-        EXPECT_EQ(sa, sb) << m;
-        EXPECT_GT(sa.size(), 1000u);
+    for (const char* m : {"mc", "mt5", "ccl"}) {
+        std::string first;
+        for (const char* device : {"cpu", "lavapipe"}) {
+            const std::string args = std::string("extract --object noisedsph --grid 40 --method ") + m + " --device " +
+                                     device + " -o ";
+            const auto a = dir / (std::string(device) + "-a.ply"), b = dir / (std::string(device) + "-b.ply");
+            ASSERT_EQ(run_cli(args + a.string()).exit_code, 0) << device;
+            ASSERT_EQ(run_cli(args + b.string()).exit_code, 0) << device;
+            const std::string sa = file_bytes(a), sb = file_bytes(b);
+            EXPECT_GT(sa.size(), 1000u);
+            EXPECT_TRUE(sa == sb) << m << " on " << device;
+            if (first.empty()) first = sa;
+            else EXPECT_TRUE(sa == first) << m << ": lavapipe's file differs from the CPU's";
+        }
     }
 }
 

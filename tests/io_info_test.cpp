@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 namespace vkiso {
@@ -47,6 +49,41 @@ TEST(VolumeStats, OtsuSplitsTwoClassesMidwayBetweenThem) {
     Volume flat = ramp(10);
     for (float& s : flat.samples) s = 4;
     EXPECT_DOUBLE_EQ(io::volume_stats(flat).otsu, 4.0);
+}
+
+// Otsu by brute force, straight from its definition: every split of the
+// sorted distinct values into a low and a high class, the one with the
+// largest between-class variance w0 w1 (m0 - m1)^2 (the first on a tie),
+// placed midway between the classes. On data whose distinct values are
+// further apart than a 256th of the range, every value has its own histogram
+// bin, so the binned Otsu must choose the same split.
+TEST(VolumeStats, OtsuMatchesABruteForceOverEverySplit) {
+    for (std::uint32_t seed = 1; seed <= 20; ++seed) {
+        std::mt19937 rng(seed);
+        std::normal_distribution<double> dark(60.0 + seed, 15.0), bright(170.0 - seed, 25.0);
+        const double scale = seed % 2 ? 1.0 : 0.37, offset = seed % 3 ? 0.0 : -40.0;
+        Volume v;
+        v.nx = 1500, v.ny = 1, v.nz = 1;
+        for (std::size_t s = 0; s < v.nx; ++s) {
+            const double x = std::clamp(std::round(s % (2 + seed % 3) ? dark(rng) : bright(rng)), 0.0, 255.0);
+            v.samples.push_back(float(offset + scale * x));
+        }
+        v.samples[0] = float(offset), v.samples[1] = float(offset + scale * 255);  // the full range: one value a bin
+        std::vector<double> values(v.samples.begin(), v.samples.end());
+        std::sort(values.begin(), values.end());
+        const double n = double(values.size());
+        double best = -1, want = 0;
+        for (std::size_t k = 1; k < values.size(); ++k) {
+            if (values[k] == values[k - 1]) continue;  // split between values[k - 1] and values[k]
+            double s0 = 0, s1 = 0;
+            for (std::size_t i = 0; i < k; ++i) s0 += values[i];
+            for (std::size_t i = k; i < values.size(); ++i) s1 += values[i];
+            const double w0 = double(k), w1 = n - w0, m0 = s0 / w0, m1 = s1 / w1;
+            const double between = w0 * w1 * (m0 - m1) * (m0 - m1);
+            if (between > best * (1 + 1e-12)) best = between, want = 0.5 * (values[k - 1] + values[k]);
+        }
+        EXPECT_NEAR(io::volume_stats(v).otsu, want, 1e-9 * (1 + std::abs(want))) << "seed " << seed;
+    }
 }
 
 TEST(Info, PrintsDimensionsTypeSpacingOriginRangeQuantilesAndOtsuAsJson) {

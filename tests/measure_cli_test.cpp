@@ -68,8 +68,9 @@ TEST(MeasureCommand, PrintsAreaVolumeCountsAndPositionErrorAsJson) {
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_TRUE(j["closed"].get<bool>());
     EXPECT_GT(j["triangles"].get<long>(), 1000);
-    EXPECT_NEAR(j["area_error"].get<double>(), 0.0, 0.005);
-    EXPECT_NEAR(j["volume_error"].get<double>(), 0.0, 0.005);
+    // mt6 on 64^3: area -0.041 %, volume -0.080 % (reference_test); twice that.
+    EXPECT_NEAR(j["area_error"].get<double>(), 0.0, 1e-3);
+    EXPECT_NEAR(j["volume_error"].get<double>(), 0.0, 2e-3);
     EXPECT_GT(j["p_err"].get<double>(), 0.0);
     EXPECT_LT(j["p_err"].get<double>(), 0.05);
     const auto plain = run_cli("measure " + ply);

@@ -42,7 +42,8 @@ TEST(ObjectsReferenceValues, CsphClosedFormMatchesIndependentEstimates) {
     int inside = 0;
     for (int i = 0; i < n; ++i) inside += glm::length(glm::dvec3(u(rng), u(rng), u(rng))) > 25.0;
     const double volume = 42.0 * 42.0 * 42.0 * inside / n;
-    EXPECT_NEAR(ref.volume / volume, 1.0, 0.01);  // MC's standard error here is about 0.15 %
+    // MC's standard error here is about 0.15 % (this seed is off by 0.098 %): 3 sigma.
+    EXPECT_NEAR(ref.volume / volume, 1.0, 5e-3);
     // Area: a face's part outside the ball by a midpoint rule; the sphere's
     // part inside the box by its latitude bands (exact in z, midpoint in angle).
     const int m = 1000;
@@ -61,7 +62,7 @@ TEST(ObjectsReferenceValues, CsphClosedFormMatchesIndependentEstimates) {
             const bool in_box = std::abs(p.x) <= 21 && std::abs(p.y) <= 21 && std::abs(p.z) <= 21;
             sphere += in_box ? 2 * pi * 25.0 * (50.0 / m) / m : 0.0;  // dA = r dz dphi
         }
-    EXPECT_NEAR(ref.area / (6 * face + sphere), 1.0, 2e-3);
+    EXPECT_NEAR(ref.area / (6 * face + sphere), 1.0, 1e-4);  // the quadrature is 9e-6 off
 }
 
 TEST(ObjectsReferenceValues, SombreroQuadratureIsWithinItsStatedTolerance) {

@@ -54,8 +54,10 @@ TEST_P(EveryMethod, SamplesEqualToTheIsoStillGiveAClosedMesh) {
 TEST_P(EveryMethod, SphereAreaAndVolumeMatchTheClosedForms) {
     const double r = 25.0, area = 4 * std::numbers::pi * r * r, volume = 4.0 / 3.0 * std::numbers::pi * r * r * r;
     const Mesh mesh = reference::extract(object_volume("sphere"), 0.0f, GetParam());
-    EXPECT_NEAR(measure::surface_area(mesh) / area, 1.0, 0.005);
-    EXPECT_NEAR(measure::enclosed_volume(mesh) / volume, 1.0, 0.01);
+    // Measured on 64^3: area -0.041 % (mt6) to -0.050 % (mc), volume -0.080 %
+    // (mt5, mt6) to -0.100 % (ccl); twice that is the bound.
+    EXPECT_NEAR(measure::surface_area(mesh) / area, 1.0, 1e-3);
+    EXPECT_NEAR(measure::enclosed_volume(mesh) / volume, 1.0, 2e-3);
 }
 
 // For the paper's fields (negative inside) increasing values are outward.
@@ -85,11 +87,27 @@ TEST_P(EveryMethod, TwoRunsGiveTheSameBytes) {
     EXPECT_TRUE(test::same_bytes(reference::extract(v, 0.0f, GetParam()), reference::extract(v, 0.0f, GetParam())));
 }
 
-TEST_P(EveryMethod, EveryVertexIsUsedAndEveryTriangleHasArea) {
-    const Mesh mesh = reference::extract(object_volume("torus"), 0.0f, GetParam());
-    std::vector<bool> used(mesh.vertex_count());
-    for (auto i : mesh.indices) used[i] = true;
-    EXPECT_EQ(std::count(used.begin(), used.end(), false), 0);
+// Zero-area triangles come only from samples equal to the iso (SPEC §1): on
+// fields with every sample at least 0.01 from it, every triangle has area.
+// (On plateau fields they exist by default: see DropDegenerateKeepsPlateauFieldsClosedTwoManifolds.)
+TEST_P(EveryMethod, EveryVertexIsUsedAndEveryTriangleHasAreaWhenNoSampleIsOnTheIso) {
+    std::vector<Mesh> meshes = {reference::extract(object_volume("torus"), 0.0f, GetParam())};
+    for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+        Volume v = test::random_field(9 + seed % 3, 10, 8 + seed % 2, seed);
+        for (float& s : v.samples) s = std::copysign(std::max(std::abs(s), 0.01f), s);
+        meshes.push_back(reference::extract(v, 0.0f, GetParam()));
+    }
+    for (const Mesh& mesh : meshes) {
+        ASSERT_GT(mesh.triangle_count(), 0u);
+        std::vector<bool> used(mesh.vertex_count());
+        for (auto i : mesh.indices) used[i] = true;
+        EXPECT_EQ(std::count(used.begin(), used.end(), false), 0);
+        for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+            const glm::dvec3 a(mesh.positions[mesh.indices[3 * t]]), b(mesh.positions[mesh.indices[3 * t + 1]]),
+                c(mesh.positions[mesh.indices[3 * t + 2]]);
+            ASSERT_GT(glm::length(glm::cross(b - a, c - a)), 0.0) << "triangle " << t;
+        }
+    }
 }
 
 TEST_P(EveryMethod, AllInsideOrAllOutsideGivesNoTriangles) {

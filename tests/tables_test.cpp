@@ -138,6 +138,14 @@ TEST(McCases, AtMostFiveTrianglesOnCutEdgesOnly) {
     EXPECT_EQ(tables::kMcTriangleCount[255], 0);
 }
 
+// The README says the table needs 5 triangles in 32 of its cases (a 7-vertex
+// polygon), where the paper says at most four.
+TEST(McCases, ThirtyTwoCasesNeedFiveTriangles) {
+    int five = 0;
+    for (int c = 0; c < 256; ++c) five += tables::kMcTriangleCount[c] == 5;
+    EXPECT_EQ(five, 32);
+}
+
 // The open edges of a case's triangles (those without a twin inside the
 // cell) must lie on the cube's faces, and two cells that agree on a shared
 // face must draw the same segments there, in opposite directions: no holes.
