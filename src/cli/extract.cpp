@@ -114,7 +114,7 @@ void add_extract(CLI::App& app) {
     cmd->add_option("-o,--output", args->out, "Output mesh (.ply, .obj, .stl or .glb)");
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
     cmd->add_flag("--drop-degenerate", args->drop_degenerate,
-                  "Merge coinciding vertices and drop the triangles that collapse");
+                  "Collapse the edges whose ends coincide and drop their zero-area triangles (keeps a closed 2-manifold)");
     cmd->callback([args] { run_extract(*args); });
 }
 

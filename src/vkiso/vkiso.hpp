@@ -61,8 +61,12 @@ struct Mesh {
     bool operator==(const Mesh&) const = default;
 };
 
-// Merges the vertices that coincide and removes the triangles that collapse
-// (SPEC §1, --drop-degenerate). Vertex order is kept (first occurrence).
+// Collapses the edges whose ends coincide and removes the zero-area triangles
+// on them (SPEC §1, --drop-degenerate), each only where the link condition
+// holds, so a closed 2-manifold mesh stays one (README, Conventions): vertices
+// that coincide without such an edge stay apart, and the zero-area triangles
+// of a collapse that would break the manifold stay. The area is unchanged;
+// vertex order is kept (first occurrence).
 Mesh drop_degenerate(const Mesh& mesh);
 
 }  // namespace vkiso
@@ -77,7 +81,7 @@ struct ExtractOptions {
     Method method = Method::mc;
     float iso = 0.0f;
     std::string device = "cpu";
-    bool drop_degenerate = false;  // merge coinciding vertices, drop collapsed triangles
+    bool drop_degenerate = false;  // collapse edges whose ends coincide (see drop_degenerate)
 };
 
 // What an extraction did besides its mesh.
