@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 namespace vkiso {
 namespace {
@@ -122,6 +123,35 @@ TEST(MeasureCommand, ReportsBoundaryAndNonManifoldEdgesApart) {
     const auto text = run_cli("measure " + (dir / "two.ply").string());
     EXPECT_NE(text.out.find("1 non-manifold edges"), std::string::npos) << text.out;
     EXPECT_NE(text.out.find("not closed"), std::string::npos) << text.out;
+}
+
+// --drop-degenerate on a field where half the samples equal the iso, and
+// measure's verdict on the result: closed, no edge in one or in three or more
+// triangles, for every method.
+TEST(MeasureCommand, DropDegenerateOutputIsClosedAndManifold) {
+    const auto dir = test::scratch_dir("measure-drop");
+    Volume v = test::random_field(14, 13, 12, 4);
+    std::mt19937 rng(4);
+    const float choice[4] = {-1.0f, 0.0f, 0.0f, 1.0f};
+    for (std::size_t k = 1; k + 1 < v.nz; ++k)
+        for (std::size_t j = 1; j + 1 < v.ny; ++j)
+            for (std::size_t i = 1; i + 1 < v.nx; ++i) v.samples[v.index(i, j, k)] = choice[rng() % 4];
+    std::ofstream(dir / "v.raw", std::ios::binary)
+        .write(reinterpret_cast<const char*>(v.samples.data()), std::streamsize(4 * v.samples.size()));
+    for (const char* m : {"mc", "mt5", "mt6", "ccl"}) {
+        const std::string ply = (dir / (std::string(m) + ".ply")).string();
+        const auto e = run_cli("extract " + (dir / "v.raw").string() + " --raw-dims 14,13,12 --raw-type f32 --method " +
+                               m + " --device cpu --drop-degenerate -o " + ply);
+        ASSERT_EQ(e.exit_code, 0) << e.err;
+        const auto r = run_cli("measure --json " + ply);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto j = nlohmann::json::parse(r.out);
+        EXPECT_TRUE(j["closed"].get<bool>()) << m;
+        EXPECT_EQ(j["nonmanifold_edges"].get<long>(), 0) << m;
+        EXPECT_EQ(j["boundary_edges"].get<long>(), 0) << m;
+        EXPECT_EQ(j["misoriented_edges"].get<long>(), 0) << m;
+        EXPECT_TRUE(j["volume_below_iso"].is_number()) << m;
+    }
 }
 
 TEST(MeasureCompareCommand, GivesHausdorffBothWaysAndRms) {
