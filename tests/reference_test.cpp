@@ -272,6 +272,34 @@ TEST_P(EveryMethod, DropDegenerateKeepsPlateauFieldsClosedTwoManifolds) {
     std::printf("%s: %zu zero-area triangles, %zu removed, %zu kept\n", name_of(GetParam()).c_str(), before, after, left);
 }
 
+// Where the surface leaves the grid the mesh is open; a collapse must not
+// pinch that boundary (two boundary vertices joined across the inside) nor
+// open anything else: the boundary stays, nothing becomes non-manifold, and
+// the volume closed against the grid box is the same.
+TEST_P(EveryMethod, DropDegenerateKeepsTheBoundaryWhereTheSurfaceLeavesTheGrid) {
+    for (std::uint32_t seed = 1; seed <= 6; ++seed) {
+        Volume v = plateau_field(9 + seed % 3, 10, 11, seed);
+        std::mt19937 rng(seed + 50);
+        const float choice[4] = {-1.0f, 0.0f, 0.0f, 1.0f};
+        for (float& s : v.samples) s = choice[rng() % 4];  // the border too
+        v.samples.back() = 1.0f;
+        const Mesh mesh = reference::extract(v, 0.0f, GetParam());
+        const Mesh clean = drop_degenerate(mesh);
+        const measure::EdgeCounts before = measure::edge_counts(mesh), after = measure::edge_counts(clean);
+        ASSERT_GT(before.boundary, 0u);
+        ASSERT_EQ(before.nonmanifold, 0u);
+        EXPECT_EQ(after.nonmanifold, 0u) << "seed " << seed;
+        EXPECT_EQ(after.misoriented, 0u) << "seed " << seed;
+        EXPECT_GT(after.boundary, 0u) << "seed " << seed;
+        EXPECT_EQ(measure::surface_area(clean), measure::surface_area(mesh));
+        EXPECT_NEAR(measure::enclosed_volume(clean, v, 0.0f), measure::enclosed_volume(mesh, v, 0.0f), 1e-9 * double(v.size()));
+        for (std::size_t t = 0; t < clean.triangle_count(); ++t) {
+            const std::uint32_t* c = &clean.indices[3 * t];
+            ASSERT_TRUE(c[0] != c[1] && c[1] != c[2] && c[0] != c[2]);
+        }
+    }
+}
+
 // Welding every coincident vertex, as a naive pass does, glues sheets that
 // touch at a lattice point: the counts see it.
 TEST(EdgeCounts, SeeEdgesOfThreeOrMoreTrianglesAndOpenOnes) {

@@ -56,7 +56,8 @@ public:
 
     // Merges b into a when the link condition holds; a keeps its index.
     bool collapse(std::uint32_t a, std::uint32_t b) {
-        std::vector<std::uint32_t>&sa = live_star(a), &sb = live_star(b);
+        std::vector<std::uint32_t>& sa = live_star(a);
+        std::vector<std::uint32_t>& sb = live_star(b);
         std::uint32_t shared[2], n_shared = 0, opposite[2];
         for (std::uint32_t t : sa)
             if (has(t, b)) {

@@ -57,47 +57,62 @@ bool on_one_face(const glm::dvec3& pa, const glm::dvec3& pb, const Box& box) {
     return false;
 }
 
-// The directed edges a -> b run more often than b -> a, each as often as it
-// is in excess: where the mesh is open. Only edges on the box's faces are
-// matched explicitly; for the others it is checked that they all match.
+// A half-edge as its undirected edge (lower << 32 | upper) and its direction.
+struct HalfEdge {
+    std::uint64_t edge;
+    bool down;  // runs upper -> lower
+    bool operator<(const HalfEdge& o) const { return edge < o.edge || (edge == o.edge && down < o.down); }
+};
+HalfEdge half_edge(std::uint32_t a, std::uint32_t b) {
+    return {std::uint64_t(std::min(a, b)) << 32 | std::max(a, b), a > b};
+}
+
+// Calls visit(from, to) for each directed edge run more often than its
+// reverse, as often as it is in excess. Sorts `edges`.
 template <class Visit>
-void for_each_open_edge(const Mesh& mesh, const Box& box, Visit visit) {
-    std::vector<std::uint64_t> on_box;  // (lower << 32 | upper) << 1 | downward
-    std::uint64_t off_box = 0;
-    for (std::size_t i = 0; i < mesh.indices.size() / 3 * 3; ++i) {
-        const std::uint32_t a = mesh.indices[i], b = mesh.indices[i % 3 == 2 ? i - 2 : i + 1];
-        if (a == b) continue;
-        if (on_one_face(glm::dvec3(mesh.positions[a]), glm::dvec3(mesh.positions[b]), box))
-            on_box.push_back((std::uint64_t(std::min(a, b)) << 32 | std::max(a, b)) << 1 | (a > b));
-        else
-            off_box += edge_hash(a, b);
-    }
-    if (off_box != 0) {
-        // The error path: find an unmatched edge to name.
-        std::vector<std::uint64_t> off;
-        for (std::size_t i = 0; i < mesh.indices.size() / 3 * 3; ++i) {
-            const std::uint32_t a = mesh.indices[i], b = mesh.indices[i % 3 == 2 ? i - 2 : i + 1];
-            if (a != b && !on_one_face(glm::dvec3(mesh.positions[a]), glm::dvec3(mesh.positions[b]), box))
-                off.push_back((std::uint64_t(std::min(a, b)) << 32 | std::max(a, b)) << 1 | (a > b));
-        }
-        std::sort(off.begin(), off.end());
-        std::string where;
-        for (std::size_t r = 0, e; r < off.size() && where.empty(); r = e) {
-            long net = 0;
-            for (e = r; e < off.size() && off[e] >> 1 == off[r] >> 1; ++e) net += (off[e] & 1) ? -1 : 1;
-            const std::uint32_t lo = std::uint32_t(off[r] >> 33), hi = std::uint32_t(off[r] >> 1);
-            if (net != 0) where = net > 0 ? std::to_string(lo) + "-" + std::to_string(hi) : std::to_string(hi) + "-" + std::to_string(lo);
-        }
-        throw Error("mesh is open at edge " + where + ", which does not lie on a face of the grid box: the mesh has a hole");
-    }
-    std::sort(on_box.begin(), on_box.end());
-    for (std::size_t r = 0, e; r < on_box.size(); r = e) {
+void for_each_excess(std::vector<HalfEdge>& edges, Visit visit) {
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t r = 0, e; r < edges.size(); r = e) {
         long net = 0;  // lower -> upper runs minus upper -> lower runs
-        for (e = r; e < on_box.size() && on_box[e] >> 1 == on_box[r] >> 1; ++e) net += (on_box[e] & 1) ? -1 : 1;
-        const std::uint32_t lo = std::uint32_t(on_box[r] >> 33), hi = std::uint32_t(on_box[r] >> 1);
+        for (e = r; e < edges.size() && edges[e].edge == edges[r].edge; ++e) net += edges[e].down ? -1 : 1;
+        const auto lo = std::uint32_t(edges[r].edge >> 32), hi = std::uint32_t(edges[r].edge);
         for (; net > 0; --net) visit(lo, hi);
         for (; net < 0; ++net) visit(hi, lo);
     }
+}
+
+// The directed edges where the mesh is open (for_each_excess). Only those on
+// the box's faces are matched up explicitly; for the others it is checked, by
+// the hash sum, that they all match, and the mesh has a hole if not.
+template <class Visit>
+void for_each_open_edge(const Mesh& mesh, const Box& box, Visit visit) {
+    auto on_box = [&](std::uint32_t a, std::uint32_t b) {
+        return on_one_face(glm::dvec3(mesh.positions[a]), glm::dvec3(mesh.positions[b]), box);
+    };
+    auto next = [](std::size_t i) { return i % 3 == 2 ? i - 2 : i + 1; };
+    const std::size_t n = mesh.indices.size() / 3 * 3;
+    std::vector<HalfEdge> boxed;
+    std::uint64_t off_box = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t a = mesh.indices[i], b = mesh.indices[next(i)];
+        if (a == b) continue;
+        if (on_box(a, b)) boxed.push_back(half_edge(a, b));
+        else off_box += edge_hash(a, b);
+    }
+    if (off_box != 0) {
+        // The error path: match the others up too, to name an open edge.
+        std::vector<HalfEdge> off;
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint32_t a = mesh.indices[i], b = mesh.indices[next(i)];
+            if (a != b && !on_box(a, b)) off.push_back(half_edge(a, b));
+        }
+        std::string where;
+        for_each_excess(off, [&](std::uint32_t a, std::uint32_t b) {
+            if (where.empty()) where = std::to_string(a) + "-" + std::to_string(b);
+        });
+        throw Error("mesh is open at edge " + where + ", which does not lie on a face of the grid box: the mesh has a hole");
+    }
+    for_each_excess(boxed, visit);
 }
 
 }  // namespace
