@@ -69,14 +69,15 @@ public:
         bool boundary_a = false, boundary_b = false;
         if (!fan(a, sa, fan_a_, boundary_a) || !fan(b, sb, fan_b_, boundary_b)) return false;
         // The vertices adjacent to both ends, and the edge's own link.
-        std::vector<std::uint32_t> common;
+        std::vector<std::uint32_t>& common = common_;
+        std::vector<std::uint32_t>& link = link_;
+        common.clear();
         for (const auto& neighbour : fan_a_)
             if (neighbour.first != b && uses(fan_b_, neighbour.first) > 0) common.push_back(neighbour.first);
         if (boundary_a && boundary_b) common.push_back(kOmega);
-        std::vector<std::uint32_t> link(opposite, opposite + n_shared);
+        link.assign(opposite, opposite + n_shared);
         if (n_shared == 1) link.push_back(kOmega);
-        std::sort(common.begin(), common.end());
-        std::sort(link.begin(), link.end());
+        std::sort(link.begin(), link.end());  // common is sorted: fan_a_ is, and kOmega is the largest
         if (common != link) return false;
         // No edge in both ends' links: the tetrahedron, or a lone triangle.
         if (n_shared == 2 && triangle_with(sa, opposite[0], opposite[1]) && triangle_with(sb, opposite[0], opposite[1]))
@@ -141,7 +142,7 @@ private:
 
     std::vector<std::uint32_t> slot_;                // vertex -> its star, or kNone
     std::vector<std::vector<std::uint32_t>> star_;  // triangles around a watched vertex (dead ones pruned lazily)
-    std::vector<std::uint32_t> scratch_;
+    std::vector<std::uint32_t> scratch_, common_, link_;  // reused: no allocation per collapse
     std::vector<std::pair<std::uint32_t, int>> fan_a_, fan_b_;
 };
 }  // namespace
