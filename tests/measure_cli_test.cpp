@@ -1,5 +1,6 @@
 // vkiso measure and vkiso compare, and the PLY reader they stand on.
 #include "cli_runner.hpp"
+#include "mesh_checks.hpp"
 
 #include <io/mesh_readers.hpp>
 #include <io/mesh_writers.hpp>
@@ -8,8 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 namespace vkiso {
 namespace {
@@ -66,8 +69,9 @@ TEST(MeasureCommand, PrintsAreaVolumeCountsAndPositionErrorAsJson) {
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_TRUE(j["closed"].get<bool>());
     EXPECT_GT(j["triangles"].get<long>(), 1000);
-    EXPECT_NEAR(j["area_error"].get<double>(), 0.0, 0.005);
-    EXPECT_NEAR(j["volume_error"].get<double>(), 0.0, 0.005);
+    // mt6 on 64^3: area -0.041 %, volume -0.080 % (reference_test); twice that.
+    EXPECT_NEAR(j["area_error"].get<double>(), 0.0, 1e-3);
+    EXPECT_NEAR(j["volume_error"].get<double>(), 0.0, 2e-3);
     EXPECT_GT(j["p_err"].get<double>(), 0.0);
     EXPECT_LT(j["p_err"].get<double>(), 0.05);
     const auto plain = run_cli("measure " + ply);
@@ -81,9 +85,73 @@ TEST(MeasureCommand, AnOpenMeshGetsItsVolumeFromTheGridBox) {
     ASSERT_EQ(run_cli("extract --object sombrero --grid 32 --method ccl -o " + ply).exit_code, 0);
     const auto alone = nlohmann::json::parse(run_cli("measure --json " + ply).out);
     EXPECT_FALSE(alone["closed"].get<bool>());
-    EXPECT_TRUE(alone["volume"].is_null());
+    EXPECT_TRUE(alone["volume_below_iso"].is_null());
+    EXPECT_FALSE(alone.contains("volume_above_iso"));  // the box is unknown
+    EXPECT_GT(alone["boundary_edges"].get<long>(), 0);
+    EXPECT_EQ(alone["nonmanifold_edges"].get<long>(), 0);
     const auto j = nlohmann::json::parse(run_cli("measure --json " + ply + " --object sombrero --grid 32").out);
     EXPECT_NEAR(j["volume_error"].get<double>(), 0.0, 1e-3);
+    // The two sides fill the grid box, 31^3.
+    EXPECT_NEAR(j["volume_below_iso"].get<double>() + j["volume_above_iso"].get<double>(), 31.0 * 31 * 31, 1e-6);
+    EXPECT_GT(j["volume_above_iso"].get<double>(), 0.0);
+}
+
+// Two closed tetrahedra welded along an edge: every edge has its twin, so a
+// check for unmatched edges calls it closed, but one edge has four triangles.
+TEST(MeasureCommand, ReportsBoundaryAndNonManifoldEdgesApart) {
+    const auto dir = test::scratch_dir("measure-edges");
+    Mesh m;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, -1, 0}, {0, 0, -1}};
+    m.normals.assign(m.positions.size(), glm::vec3(0.0f));
+    // Tetrahedra (0, 1, 2, 3) and (0, 1, 4, 5) share edge 0-1, faces outward.
+    m.indices = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3, 0, 4, 1, 0, 1, 5, 0, 5, 4, 1, 4, 5};
+    io::write_ply(m, dir / "two.ply");
+    Mesh open = m;
+    open.indices.resize(9);  // the first tetrahedron less one face
+    io::write_ply(open, dir / "open.ply");
+    const auto two = run_cli("measure --json " + (dir / "two.ply").string());
+    ASSERT_EQ(two.exit_code, 0) << two.err;
+    const auto j = nlohmann::json::parse(two.out);
+    EXPECT_FALSE(j["closed"].get<bool>());
+    EXPECT_EQ(j["nonmanifold_edges"].get<long>(), 1);
+    EXPECT_EQ(j["boundary_edges"].get<long>(), 0);
+    EXPECT_TRUE(j["volume_below_iso"].is_null());
+    const auto o = nlohmann::json::parse(run_cli("measure --json " + (dir / "open.ply").string()).out);
+    EXPECT_FALSE(o["closed"].get<bool>());
+    EXPECT_EQ(o["boundary_edges"].get<long>(), 3);
+    EXPECT_EQ(o["nonmanifold_edges"].get<long>(), 0);
+    const auto text = run_cli("measure " + (dir / "two.ply").string());
+    EXPECT_NE(text.out.find("1 non-manifold edges"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("not closed"), std::string::npos) << text.out;
+}
+
+// --drop-degenerate on a field where half the samples equal the iso, and
+// measure's verdict on the result: closed, no edge in one or in three or more
+// triangles, for every method.
+TEST(MeasureCommand, DropDegenerateOutputIsClosedAndManifold) {
+    const auto dir = test::scratch_dir("measure-drop");
+    Volume v = test::random_field(14, 13, 12, 4);
+    std::mt19937 rng(4);
+    const float choice[4] = {-1.0f, 0.0f, 0.0f, 1.0f};
+    for (std::size_t k = 1; k + 1 < v.nz; ++k)
+        for (std::size_t j = 1; j + 1 < v.ny; ++j)
+            for (std::size_t i = 1; i + 1 < v.nx; ++i) v.samples[v.index(i, j, k)] = choice[rng() % 4];
+    std::ofstream(dir / "v.raw", std::ios::binary)
+        .write(reinterpret_cast<const char*>(v.samples.data()), std::streamsize(4 * v.samples.size()));
+    for (const char* m : {"mc", "mt5", "mt6", "ccl"}) {
+        const std::string ply = (dir / (std::string(m) + ".ply")).string();
+        const auto e = run_cli("extract " + (dir / "v.raw").string() + " --raw-dims 14,13,12 --raw-type f32 --method " +
+                               m + " --device cpu --drop-degenerate -o " + ply);
+        ASSERT_EQ(e.exit_code, 0) << e.err;
+        const auto r = run_cli("measure --json " + ply);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto j = nlohmann::json::parse(r.out);
+        EXPECT_TRUE(j["closed"].get<bool>()) << m;
+        EXPECT_EQ(j["nonmanifold_edges"].get<long>(), 0) << m;
+        EXPECT_EQ(j["boundary_edges"].get<long>(), 0) << m;
+        EXPECT_EQ(j["misoriented_edges"].get<long>(), 0) << m;
+        EXPECT_TRUE(j["volume_below_iso"].is_number()) << m;
+    }
 }
 
 TEST(MeasureCompareCommand, GivesHausdorffBothWaysAndRms) {
@@ -100,6 +168,29 @@ TEST(MeasureCompareCommand, GivesHausdorffBothWaysAndRms) {
               std::max(j["forward"]["max"].get<double>(), j["backward"]["max"].get<double>()));
     const auto dense = nlohmann::json::parse(run_cli("compare " + a + " " + b + " --json --samples-per-area 40").out);
     EXPECT_GT(dense["forward"]["samples"].get<long>(), j["forward"]["samples"].get<long>());
+}
+
+// Samples equal to the iso give zero-area triangles (two equal corners): the
+// figures must stay numbers (they were "max": 0, "mean": null).
+TEST(MeasureCompareCommand, MeshesWithZeroAreaTrianglesGetFiniteFigures) {
+    const auto dir = test::scratch_dir("compare-flat");
+    Volume v = test::random_field(12, 11, 10, 9);
+    for (float& s : v.samples) s = std::round(s);  // -1, 0, 1
+    const std::string a = (dir / "a.ply").string(), b = (dir / "b.ply").string();
+    io::write_ply(reference::extract(v, 0.0f, Method::ccl), a);
+    io::write_ply(reference::extract(v, 0.0f, Method::mc), b);
+    for (const std::string& other : {a, b}) {
+        const auto r = run_cli("compare " + a + " " + other + " --json");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto j = nlohmann::json::parse(r.out);
+        for (const char* side : {"forward", "backward"})
+            for (const char* key : {"max", "mean", "rms"}) {
+                ASSERT_TRUE(j[side][key].is_number()) << side << " " << key << ": " << r.out;
+                EXPECT_TRUE(std::isfinite(j[side][key].get<double>()));
+            }
+        if (other == a) EXPECT_LT(j["hausdorff"].get<double>(), 1e-6);  // itself
+        else EXPECT_GT(j["forward"]["mean"].get<double>(), 0.0);        // another method's surface
+    }
 }
 
 TEST(MeasureCompareCommand, AMissingFileIsAOneLineError) {

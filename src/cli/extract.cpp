@@ -69,21 +69,35 @@ void run_extract(const ExtractArgs& a) {
     }
     progress.reset();
 
+    // Linear passes over the mesh with no table of its edges (volume.cpp).
+    // The triangles face away from { value < iso }: that side's volume, closed
+    // against the grid box, and the rest of the box is the other side (the
+    // object, for a scan whose object is bright).
     const double area = measure::surface_area(mesh);
-    // The volume of { value < iso } the mesh bounds, closed against the grid box.
-    const double enclosed = measure::enclosed_volume(mesh, volume, options.iso);
+    const double below = measure::enclosed_volume(mesh, volume, options.iso);
+    const double above = measure::box_volume(measure::grid_box(volume)) - below;
     if (a.json) {
-        nlohmann::json j = {{"object", a.object}, {"input", input},    {"method", a.method},
-                            {"iso", a.iso},          {"grid", {volume.nx, volume.ny, volume.nz}},
-                            {"device", info.device}, {"triangles", mesh.triangle_count()},
-                            {"vertices", mesh.vertex_count()}, {"area", area}, {"volume", enclosed},
-                            {"seconds", info.seconds}, {"setup_seconds", info.setup_seconds}, {"output", a.out}};
+        nlohmann::json j = {{"object", a.object},
+                            {"input", input},
+                            {"method", a.method},
+                            {"iso", a.iso},
+                            {"grid", {volume.nx, volume.ny, volume.nz}},
+                            {"device", info.device},
+                            {"triangles", mesh.triangle_count()},
+                            {"vertices", mesh.vertex_count()},
+                            {"area", area},
+                            {"volume_below_iso", below},
+                            {"volume_above_iso", above},
+                            {"seconds", info.seconds},
+                            {"setup_seconds", info.setup_seconds},
+                            {"output", a.out}};
         if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
         std::cout << j.dump() << "\n";
     } else {
-        std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, volume %.4f, %.3f s%s%s\n",
+        std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, volume below iso %.4f, "
+                    "above %.4f, %.3f s%s%s\n",
                     a.method.c_str(), input.c_str(), volume.nx, volume.ny, volume.nz, info.device.c_str(),
-                    mesh.triangle_count(), mesh.vertex_count(), area, enclosed, info.seconds,
+                    mesh.triangle_count(), mesh.vertex_count(), area, below, above, info.seconds,
                     a.out.empty() ? "" : " -> ", a.out.c_str());
     }
 }
@@ -104,7 +118,7 @@ void add_extract(CLI::App& app) {
     cmd->add_option("-o,--output", args->out, "Output mesh (.ply, .obj, .stl or .glb)");
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
     cmd->add_flag("--drop-degenerate", args->drop_degenerate,
-                  "Merge coinciding vertices and drop the triangles that collapse");
+                  "Collapse the edges whose ends coincide and drop their zero-area triangles (keeps a closed 2-manifold)");
     cmd->callback([args] { run_extract(*args); });
 }
 
