@@ -71,7 +71,7 @@ target_link_libraries(vkiso_reference PUBLIC vkiso_core PRIVATE vkiso_warnings)
 
 # --- the library --------------------------------------------------------------
 file(GLOB VKISO_LIB_SOURCES CONFIGURE_DEPENDS
-  src/objects/*.cpp src/io/*.cpp src/measure/*.cpp src/gpu/*.cpp src/study/*.cpp src/extract.cpp)
+  src/objects/*.cpp src/io/*.cpp src/measure/*.cpp src/cpu/*.cpp src/gpu/*.cpp src/study/*.cpp src/extract.cpp)
 add_library(vkiso STATIC ${VKISO_LIB_SOURCES})
 target_link_libraries(vkiso PUBLIC vkiso_core vkiso_reference Vulkan::Vulkan Threads::Threads ZLIB::ZLIB nlohmann_json::nlohmann_json
                       PRIVATE vkiso_warnings)

@@ -1,6 +1,7 @@
 // The library's front door: routes an extraction to the device that runs it.
 #include <vkiso/vkiso.hpp>
 
+#include <cpu/cpu.hpp>
 #include <gpu/context.hpp>
 #include <gpu/extractor.hpp>
 #include <reference/reference.hpp>
@@ -31,11 +32,12 @@ Mesh extract(const Volume& volume, const ExtractOptions& options, ExtractInfo* i
     Mesh mesh;
     std::string device = options.device, fallback;
     std::unique_ptr<gpu::Context> context;
-    if (options.device != "cpu") context = make_context(options.device, fallback);
+    const bool oracle = options.device == "reference";
+    if (options.device != "cpu" && !oracle) context = make_context(options.device, fallback);
     if (!context) {
         if (!fallback.empty()) volume.validate();  // a bad volume is the error, not the missing driver
-        mesh = reference::extract(volume, options.iso, options.method);
-        device = "cpu";
+        mesh = oracle ? reference::extract(volume, options.iso, options.method) : cpu::extract(volume, options.iso, options.method);
+        device = oracle ? "reference" : "cpu";
     } else {
         gpu::Extractor extractor(*context);
         mesh = extractor.extract(volume, options.iso, options.method);

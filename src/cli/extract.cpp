@@ -100,7 +100,7 @@ void add_extract(CLI::App& app) {
     cmd->add_option("--method", args->method, "mc, mt5, mt6 or ccl")->capture_default_str();
     cmd->add_option("--iso", args->iso, "The iso-value; inside is value >= iso")->capture_default_str();
     cmd->add_option("--grid", args->grid, "Grid for --object: N or NX,NY,NZ")->capture_default_str();
-    cmd->add_option("--device", args->device, "auto, cpu, lavapipe, gpu or gpu:K")->capture_default_str();
+    cmd->add_option("--device", args->device, "auto, cpu (fast, all cores), reference (the one-thread oracle), lavapipe, gpu or gpu:K")->capture_default_str();
     cmd->add_option("-o,--output", args->out, "Output mesh (.ply, .obj, .stl or .glb)");
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
     cmd->add_flag("--drop-degenerate", args->drop_degenerate,

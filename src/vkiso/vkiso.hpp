@@ -69,9 +69,10 @@ Mesh drop_degenerate(const Mesh& mesh);
 
 namespace vkiso {
 
-// How to extract. `device`: "cpu" (the reference), "lavapipe", "gpu",
-// "gpu:K" (the K-th real GPU) or "auto" (a real GPU, else lavapipe, else
-// "cpu" where the machine has no Vulkan driver or device). A GPU
+// How to extract. `device`: "cpu" (the fast CPU path, all cores, byte for
+// byte the reference's mesh), "reference" (the one-thread oracle), "lavapipe",
+// "gpu", "gpu:K" (the K-th real GPU) or "auto" (a real GPU, else lavapipe,
+// else "cpu" where the machine has no Vulkan driver or device). A GPU
 // call makes its own Vulkan context; to reuse one across extractions, use
 // gpu::Extractor (src/gpu/extractor.hpp).
 struct ExtractOptions {

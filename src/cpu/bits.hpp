@@ -1,0 +1,43 @@
+// PASS 0 (bits): the inside bit (value >= iso) of every lattice point a
+// method reads, packed 64 to a word along x. Each row of bits has one zero
+// word of padding at either end, so a neighbour's bit (x - 1 or x + 1) is one
+// shift away: word pos >> 6, bit pos & 63, with pos = x + 64.
+#pragma once
+
+#include "lattice.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace vkiso::cpu {
+
+// Per row of bits: whether any valid bit is 1 (kAnyIn) and whether any is 0
+// (kAnyOut); a row with only one of them is uniform.
+inline constexpr std::uint8_t kAnyIn = 1, kAnyOut = 2;
+
+struct BitRows {
+    std::vector<std::uint64_t> bits;
+    std::vector<std::uint8_t> flags;
+};
+
+struct Bits {
+    int nx = 0, ny = 0, nz = 0;
+    int words = 0;  // per row, padding included
+
+    BitRows sample;                        // ny * nz rows: samples (j, k)
+    BitRows centre;                        // CCL: (ny - 1) * (nz - 1) rows of cell centres
+    BitRows xface;                         // CCL: per cell row, the face centres at x = 0 and x = nx - 1
+    BitRows yface;                         // CCL: 2 * (nz - 1) rows: faces y = 0, y = ny - 1, per cell k
+    BitRows zface;                         // CCL: 2 * (ny - 1) rows: faces z = 0, z = nz - 1, per cell j
+    std::vector<std::uint64_t> sample_valid, cell_valid, xface_valid;  // one row each: which x exist
+
+    static int pos(int x) { return x + 64; }
+    static bool bit(const std::uint64_t* row, int x) { return row[pos(x) >> 6] >> (pos(x) & 63) & 1u; }
+};
+
+// Fills the bits for `volume` (flushed samples against the flushed iso).
+// `centres`: also the CCL centre and face bits, exact (mirrors
+// Lattice::value), each computed only where its corners leave it in doubt.
+void compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out);
+
+}  // namespace vkiso::cpu

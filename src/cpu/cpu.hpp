@@ -1,0 +1,30 @@
+// The fast CPU device ("cpu"): the reference's mesh, byte for byte, on all
+// cores and with work that follows the surface (SPEC §1-§3).
+//
+// The passes, named as in the reference and the shaders:
+//   PASS 0 (bits):      one read of the samples: an inside bit per sample, x
+//                       fastest, 64 to a word; for CCL also the inside bits of
+//                       the cell and face centres (exact, computed only where
+//                       the corners do not decide them).
+//   PASS 1 (classify):  per x-row (j, k): word operations find the points
+//                       whose nearby lattice points are not all on one side;
+//                       only those are classified (cut slots, triangle count).
+//                       Rows whose neighbourhood is uniform are skipped whole.
+//   scan:               one prefix sum over rows gives each row its first
+//                       vertex and first triangle.
+//   PASS 2 (generate):  every row writes its vertices (PASS 1 of the
+//                       reference) and triangles (PASS 2) at its offsets, in
+//                       parallel, so the order is the reference's.
+#pragma once
+
+#include <vkiso/vkiso.hpp>
+
+namespace vkiso::cpu {
+
+// Extracts the iso-surface `value >= iso` of `volume` with `method`, equal
+// byte for byte to reference::extract. `threads` = 0 uses every hardware
+// thread; the result does not depend on it. Validates the volume first
+// (throws vkiso::Error on a bad one or a non-finite iso).
+Mesh extract(const Volume& volume, float iso, Method method, unsigned threads = 0);
+
+}  // namespace vkiso::cpu

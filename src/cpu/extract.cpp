@@ -1,0 +1,339 @@
+// The fast CPU path's driver: PASS 0 (bits), PASS 1 (classify rows), one
+// scan over rows, PASS 2 (generate). See cpu.hpp for what each pass does.
+#include "cpu.hpp"
+
+#include "bits.hpp"
+#include "lattice.hpp"
+#include "scheme.hpp"
+#include "threads.hpp"
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace vkiso::cpu {
+
+namespace {
+
+// A grid point of a row where something happens: the slots it cuts (bit s:
+// slot s) and the inside bits of its near points, with the row-local ids of
+// its first vertex and first triangle.
+struct Entry {
+    int i;
+    std::uint32_t cut;
+    std::uint32_t inside;
+    std::uint32_t vertex;
+    std::uint32_t triangle;
+};
+
+// Where each near point's bits are kept for one row (j, k): its row of bits
+// (null where no such point exists in this row) and which x exist.
+template <Method M>
+struct RowView {
+    using S = Scheme<M>;
+    const std::uint64_t* bits[S::kNearCount];
+    const std::uint64_t* valid[S::kNearCount];
+    std::uint8_t flags = 0;  // kAnyIn | kAnyOut over every near point of the row
+
+    RowView(const Bits& b, int j, int k) {
+        const std::size_t W = std::size_t(b.words);
+        for (int n = 0; n < S::kNearCount; ++n) {
+            const Near& p = S::kNear.point[n];
+            const int y = j + p.sy, z = k + p.sz;
+            const BitRows* rows = nullptr;
+            std::size_t row = 0;
+            const std::uint64_t* v = b.cell_valid.data();
+            const bool cell_y = y >= 0 && y < b.ny - 1, cell_z = z >= 0 && z < b.nz - 1;
+            switch (p.kind) {
+                case Kind::sample:
+                    if (y >= 0 && y < b.ny && z >= 0 && z < b.nz) rows = &b.sample, row = std::size_t(y + b.ny * z);
+                    v = b.sample_valid.data();
+                    break;
+                case Kind::centre:
+                    if (cell_y && cell_z) rows = &b.centre, row = std::size_t(y + (b.ny - 1) * z);
+                    break;
+                case Kind::xface:
+                    if (cell_y && cell_z) rows = &b.xface, row = std::size_t(y + (b.ny - 1) * z);
+                    v = b.xface_valid.data();
+                    break;
+                case Kind::yface:
+                    if ((y == 0 || y == b.ny - 1) && cell_z) rows = &b.yface, row = std::size_t((y == 0 ? 0 : 1) * (b.nz - 1) + z);
+                    break;
+                case Kind::zface:
+                    if ((z == 0 || z == b.nz - 1) && cell_y) rows = &b.zface, row = std::size_t((z == 0 ? 0 : 1) * (b.ny - 1) + y);
+                    break;
+            }
+            bits[n] = rows ? &rows->bits[row * W] : nullptr;
+            valid[n] = v;
+            if (rows) flags |= rows->flags[row];
+        }
+    }
+};
+
+// The bits of x + shift for the 64 x of data word w.
+inline std::uint64_t shifted(const std::uint64_t* row, int w, int shift) {
+    if (shift == 0) return row[w];
+    if (shift > 0) return row[w] >> 1 | row[w + 1] << 63;
+    return row[w] << 1 | row[w - 1] >> 63;
+}
+
+template <Method M>
+class Engine {
+    using S = Scheme<M>;
+
+public:
+    Engine(const Volume& volume, float iso, unsigned threads)
+        : lattice_(volume, iso), threads_(thread_count(threads)), nx_(int(volume.nx)), ny_(int(volume.ny)), nz_(int(volume.nz)) {}
+
+    Mesh run() {
+        compute_bits(lattice_, M == Method::ccl, threads_, bits_);
+        classify();
+        const auto [vertices, triangles] = scan();
+        Mesh mesh;
+        mesh.positions.resize(vertices);
+        mesh.normals.resize(vertices);
+        mesh.indices.resize(3 * triangles);
+        generate(mesh);
+        return mesh;
+    }
+
+private:
+    std::size_t rows() const { return std::size_t(ny_) * nz_; }
+
+    // PASS 1 (classify): the entries of every row, in chunks of rows.
+    void classify() {
+        const std::size_t n = rows();
+        chunk_ = n / 1024 + 1;
+        const std::size_t chunks = (n + chunk_ - 1) / chunk_;
+        chunk_entries_.assign(chunks, {});
+        row_first_.assign(n + 1, 0);  // per row: its first entry in its chunk
+        row_vertices_.assign(n, 0);
+        row_triangles_.assign(n, 0);
+        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end) {
+            std::vector<Entry>& out = chunk_entries_[begin / chunk_];
+            for (std::size_t r = begin; r < end; ++r) {
+                row_first_[r] = std::uint32_t(out.size());
+                classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, out);
+            }
+        });
+        entries_.assign(n, nullptr);
+        row_count_.assign(n, 0);
+        for (std::size_t r = 0; r < n; ++r) {
+            std::vector<Entry>& v = chunk_entries_[r / chunk_];
+            const std::size_t next = (r + 1) % chunk_ == 0 || r + 1 == n ? v.size() : row_first_[r + 1];
+            entries_[r] = v.data() + row_first_[r];
+            row_count_[r] = std::uint32_t(next - row_first_[r]);
+        }
+    }
+
+    void classify_row(int j, int k, std::size_t r, std::vector<Entry>& out) {
+        const RowView<M> view(bits_, j, k);
+        if (view.flags != (kAnyIn | kAnyOut)) return;  // every near point on one side
+        const int W = bits_.words;
+        std::uint32_t vertices = 0, triangles = 0;
+        for (int w = 1; w + 1 < W; ++w) {
+            std::uint64_t any = 0, all = ~std::uint64_t(0);
+            for (int n = 0; n < S::kNearCount; ++n) {
+                if (!view.bits[n]) continue;
+                const int sx = S::kNear.point[n].sx;
+                const std::uint64_t bits = shifted(view.bits[n], w, sx), valid = shifted(view.valid[n], w, sx);
+                any |= bits & valid;
+                all &= bits | ~valid;
+            }
+            for (std::uint64_t mixed = any & ~all & bits_.sample_valid[std::size_t(w)]; mixed; mixed &= mixed - 1) {
+                const int i = 64 * (w - 1) + std::countr_zero(mixed);
+                std::uint32_t exists = 0, inside = 0;
+                for (int n = 0; n < S::kNearCount; ++n) {
+                    if (!view.bits[n]) continue;
+                    const int x = i + S::kNear.point[n].sx;
+                    if (!Bits::bit(view.valid[n], x)) continue;
+                    exists |= 1u << n;
+                    if (Bits::bit(view.bits[n], x)) inside |= 1u << n;
+                }
+                std::uint32_t cut = 0;
+                const bool even = ((i + j + k) & 1) == 0;
+                for (int s = 0; s < S::kSlots; ++s) {
+                    if ((S::kEvenOnly >> s & 1u) && !even) continue;
+                    const int a = S::kSlotA[std::size_t(s)], b = S::kSlotB[std::size_t(s)];
+                    if ((exists >> a & exists >> b & (inside >> a ^ inside >> b) & 1u) != 0u) cut |= 1u << s;
+                }
+                const std::uint32_t tris = triangle_count(i, j, k, inside);
+                if (!cut && !tris) continue;
+                out.push_back({i, cut, inside, vertices, triangles});
+                vertices += std::uint32_t(std::popcount(cut));
+                triangles += tris;
+            }
+        }
+        row_vertices_[r] = vertices;
+        row_triangles_[r] = triangles;
+    }
+
+    bool has_cell(int i, int j, int k) const { return i < nx_ - 1 && j < ny_ - 1 && k < nz_ - 1; }
+
+    static int mc_case(std::uint32_t inside) {
+        int index = 0;
+        for (int c = 0; c < 8; ++c)
+            if (inside >> S::kCornerPoint[std::size_t(c)] & 1u) index |= 1 << c;
+        return index;
+    }
+    static int tet_case(std::uint32_t inside, int t) {
+        int index = 0;
+        for (int v = 0; v < 4; ++v)
+            if (inside >> S::kTetPoint[std::size_t(t)][std::size_t(v)] & 1u) index |= 1 << v;
+        return index;
+    }
+
+    // The tetrahedra point (i, j, k) owns, as runs [first, first + length):
+    // mirrors mt5_tets, mt6_tets and ccl_tets. Returns the number of runs.
+    int tet_runs(int i, int j, int k, int first[3], int& length) const {
+        if constexpr (M == Method::mt5) {
+            length = tables::kMt5TetsPerCell;
+            if (!has_cell(i, j, k)) return 0;
+            first[0] = ((i + j + k) & 1) * tables::kMt5TetsPerCell;
+            return 1;
+        } else if constexpr (M == Method::mt6) {
+            length = int(tables::kMt6Tets.size());
+            if (!has_cell(i, j, k)) return 0;
+            first[0] = 0;
+            return 1;
+        } else {
+            length = tables::kCclTetsPerFace;
+            const int p[3] = {i, j, k}, n[3] = {nx_, ny_, nz_};
+            int runs = 0;
+            for (int a = 0; a < 3; ++a) {
+                const int u = (a + 1) % 3, v = (a + 2) % 3;
+                if (p[u] >= n[u] - 1 || p[v] >= n[v] - 1) continue;
+                const int variant = p[a] == 0 ? 1 : p[a] == n[a] - 1 ? 2 : 0;
+                first[runs++] = (a * 3 + variant) * tables::kCclTetsPerFace;
+            }
+            return runs;
+        }
+    }
+
+    std::uint32_t triangle_count(int i, int j, int k, std::uint32_t inside) const {
+        if constexpr (S::kMc) {
+            return has_cell(i, j, k) ? std::uint32_t(tables::kMcTriangleCount[std::size_t(mc_case(inside))]) : 0u;
+        } else {
+            int first[3], length = 0;
+            const int runs = tet_runs(i, j, k, first, length);
+            std::uint32_t count = 0;
+            for (int q = 0; q < runs; ++q)
+                for (int t = first[q]; t < first[q] + length; ++t)
+                    count += std::uint32_t(tables::kTetTriangleCount[std::size_t(tet_case(inside, t))]);
+            return count;
+        }
+    }
+
+    // The scan: each row's first vertex and first triangle.
+    std::pair<std::size_t, std::size_t> scan() {
+        const std::size_t n = rows();
+        row_vertex_base_.assign(n, 0);
+        row_triangle_base_.assign(n, 0);
+        std::uint64_t v = 0, t = 0;
+        for (std::size_t r = 0; r < n; ++r) {
+            row_vertex_base_[r] = std::uint32_t(v);
+            row_triangle_base_[r] = t;
+            v += row_vertices_[r];
+            t += row_triangles_[r];
+            if (v > UINT32_MAX) throw Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it");
+        }
+        return {std::size_t(v), std::size_t(t)};
+    }
+
+    // Finds the entry of x in one row, for points visited in increasing i:
+    // every x asked for is within one of the current point.
+    struct Cursor {
+        const Entry* at = nullptr;
+        const Entry* end = nullptr;
+        std::uint32_t base = 0;
+    };
+    static std::uint32_t vertex_at(Cursor& c, int i, int x, int slot) {
+        while (c.at != c.end && c.at->i < i - 1) ++c.at;
+        for (const Entry* e = c.at; e != c.end && e->i <= x; ++e)
+            if (e->i == x) return c.base + e->vertex + std::uint32_t(std::popcount(e->cut & ((1u << slot) - 1u)));
+        throw Error("cpu: a triangle names a vertex that was not emitted (internal error)");
+    }
+
+    // PASS 2 (generate): every row writes its vertices and triangles.
+    void generate(Mesh& mesh) {
+        const std::size_t n = rows();
+        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t r = begin; r < end; ++r) generate_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, mesh);
+        });
+    }
+
+    void generate_row(int j, int k, std::size_t r, Mesh& mesh) {
+        const Entry* entries = entries_[r];
+        const std::uint32_t count = row_count_[r];
+        if (!count) return;
+        Cursor cursors[9];
+        for (int oz = -1; oz <= 1; ++oz)
+            for (int oy = -1; oy <= 1; ++oy) {
+                const int y = j + oy, z = k + oz;
+                if (y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
+                const std::size_t q = std::size_t(y) + std::size_t(ny_) * std::size_t(z);
+                cursors[(oy + 1) + 3 * (oz + 1)] = {entries_[q], entries_[q] + row_count_[q], row_vertex_base_[q]};
+            }
+        glm::vec3* positions = mesh.positions.data();
+        glm::vec3* normals = mesh.normals.data();
+        std::uint32_t* indices = mesh.indices.data();
+        for (std::uint32_t e = 0; e < count; ++e) {
+            const Entry& p = entries[e];
+            const int i = p.i;
+            std::size_t v = std::size_t(row_vertex_base_[r]) + p.vertex;
+            for (std::uint32_t left = p.cut; left; left &= left - 1) {
+                const tables::Slot& s = Rules<M>::slots[std::size_t(std::countr_zero(left))];
+                lattice_.interpolate(2 * i + s.a.x, 2 * j + s.a.y, 2 * k + s.a.z, 2 * i + s.b.x, 2 * j + s.b.y, 2 * k + s.b.z,
+                                     positions[v], normals[v]);
+                ++v;
+            }
+            std::uint32_t* out = indices + 3 * (row_triangle_base_[r] + p.triangle);
+            auto vertex = [&](const tables::EdgeRef& ref) {
+                return vertex_at(cursors[(ref.owner.y + 1) + 3 * (ref.owner.z + 1)], i, i + ref.owner.x, ref.slot);
+            };
+            if constexpr (S::kMc) {
+                if (!has_cell(i, j, k)) continue;
+                const int c = mc_case(p.inside);
+                for (int q = 0; q < 3 * tables::kMcTriangleCount[std::size_t(c)]; ++q)
+                    *out++ = vertex(tables::kMcCubeEdges[std::size_t(tables::kMcTriangleEdges[std::size_t(c)][std::size_t(q)])]);
+            } else {
+                int first[3], length = 0;
+                const int runs = tet_runs(i, j, k, first, length);
+                for (int q = 0; q < runs; ++q)
+                    for (int t = first[q]; t < first[q] + length; ++t) {
+                        const int c = tet_case(p.inside, t);
+                        const tables::Tet& tet = Rules<M>::tets[std::size_t(t)];
+                        for (int x = 0; x < 3 * tables::kTetTriangleCount[std::size_t(c)]; ++x)
+                            *out++ = vertex(tet.edge[std::size_t(tables::kTetTriangleEdges[std::size_t(c)][std::size_t(x)])]);
+                    }
+            }
+        }
+    }
+
+    Lattice lattice_;
+    unsigned threads_;
+    int nx_, ny_, nz_;
+    Bits bits_;
+    std::size_t chunk_ = 1;
+    std::vector<std::vector<Entry>> chunk_entries_;
+    std::vector<std::uint32_t> row_first_, row_count_, row_vertices_, row_triangles_, row_vertex_base_;
+    std::vector<std::uint64_t> row_triangle_base_;
+    std::vector<const Entry*> entries_;
+};
+
+}  // namespace
+
+Mesh extract(const Volume& volume, float iso, Method method, unsigned threads) {
+    volume.validate();
+    if (!std::isfinite(iso)) throw Error("iso value must be finite");
+    switch (method) {
+        case Method::mc: return Engine<Method::mc>(volume, iso, threads).run();
+        case Method::mt5: return Engine<Method::mt5>(volume, iso, threads).run();
+        case Method::mt6: return Engine<Method::mt6>(volume, iso, threads).run();
+        case Method::ccl: return Engine<Method::ccl>(volume, iso, threads).run();
+    }
+    throw Error("invalid method");
+}
+
+}  // namespace vkiso::cpu

@@ -1,0 +1,116 @@
+// Values, gradients and positions of lattice points, and the vertex on a
+// lattice edge. Mirrors reference/lattice.cpp operation for operation (the
+// same float operations in the same order, the same denormal flushes, sums
+// from their first term), inline so the fast path pays no call per sample.
+// Change both or neither.
+#pragma once
+
+#include <core/denormal.hpp>
+#include <vkiso/vkiso.hpp>
+
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstddef>
+
+namespace vkiso::cpu {
+
+class Lattice {
+public:
+    Lattice(const Volume& v, float iso)
+        : s_(v.samples.data()),
+          n_{int(v.nx), int(v.ny), int(v.nz)},
+          row_(std::size_t(v.nx)),
+          plane_(std::size_t(v.nx) * v.ny),
+          spacing_(v.spacing),
+          origin_(v.origin),
+          iso_(flush_denormal(iso)) {}
+
+    float iso() const { return iso_; }
+    int n(int a) const { return n_[a]; }
+
+    const float& raw(int i, int j, int k) const { return s_[std::size_t(i) + row_ * std::size_t(j) + plane_ * std::size_t(k)]; }
+    float sample(int i, int j, int k) const { return flush_denormal(raw(i, j, k)); }
+
+    // Mirrors Lattice::value (doubled coordinates).
+    float value(int x, int y, int z) const {
+        if (!((x | y | z) & 1)) return sample(x >> 1, y >> 1, z >> 1);
+        float sum = 0.0f;
+        bool first = true;
+        const float scale = for_each_support(x, y, z, [&](int i, int j, int k) {
+            sum = first ? sample(i, j, k) : flush_denormal(sum + sample(i, j, k));
+            first = false;
+        });
+        return flush_denormal(sum * scale);
+    }
+
+    // Mirrors Lattice::sample_gradient.
+    glm::vec3 sample_gradient(int i, int j, int k) const {
+        const int c[3] = {i, j, k};
+        glm::vec3 g;
+        for (int a = 0; a < 3; ++a) {
+            int lo[3] = {i, j, k}, hi[3] = {i, j, k};
+            if (c[a] > 0) --lo[a];
+            if (c[a] < n_[a] - 1) ++hi[a];
+            const float diff = sample(hi[0], hi[1], hi[2]) - sample(lo[0], lo[1], lo[2]);
+            const float step = (hi[a] - lo[a] == 2) ? spacing_[a] + spacing_[a] : spacing_[a];
+            g[a] = diff / step;
+        }
+        return g;
+    }
+
+    // Mirrors Lattice::gradient.
+    glm::vec3 gradient(int x, int y, int z) const {
+        if (!((x | y | z) & 1)) return sample_gradient(x >> 1, y >> 1, z >> 1);
+        glm::vec3 sum(0.0f);
+        bool first = true;
+        const float scale = for_each_support(x, y, z, [&](int i, int j, int k) {
+            sum = first ? sample_gradient(i, j, k) : sum + sample_gradient(i, j, k);
+            first = false;
+        });
+        return sum * scale;
+    }
+
+    // Mirrors Lattice::position.
+    glm::vec3 position(int x, int y, int z) const {
+        const glm::vec3 half_steps{float(x), float(y), float(z)};
+        return origin_ + spacing_ * (0.5f * half_steps);
+    }
+
+    // Mirrors Lattice::interpolate: the vertex on lattice edge a -> b.
+    void interpolate(int ax, int ay, int az, int bx, int by, int bz, glm::vec3& position_out,
+                     glm::vec3& normal_out) const {
+        const float fa = value(ax, ay, az), fb = value(bx, by, bz);
+        const float t = (iso_ - fa) / (fb - fa);
+        const glm::vec3 pa = position(ax, ay, az), pb = position(bx, by, bz);
+        position_out = pa + t * (pb - pa);
+        const glm::vec3 ga = gradient(ax, ay, az), gb = gradient(bx, by, bz);
+        const glm::vec3 g = ga + t * (gb - ga);
+        const float length = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
+        normal_out = length > 0.0f ? g / length : glm::vec3(0.0f);
+    }
+
+private:
+    // Mirrors for_each_support in reference/lattice.cpp.
+    template <class Visit>
+    static float for_each_support(int x, int y, int z, Visit visit) {
+        const int c[3] = {x, y, z};
+        int odd[3], n_odd = 0;
+        for (int a = 0; a < 3; ++a)
+            if (c[a] & 1) odd[n_odd++] = a;
+        for (int s = 0; s < (1 << n_odd); ++s) {
+            int q[3] = {c[0] >> 1, c[1] >> 1, c[2] >> 1};
+            for (int b = 0; b < n_odd; ++b) q[odd[b]] += s >> b & 1;
+            visit(q[0], q[1], q[2]);
+        }
+        return n_odd == 0 ? 1.0f : n_odd == 2 ? 0.25f : 0.125f;
+    }
+
+    const float* s_;
+    int n_[3];
+    std::size_t row_, plane_;
+    glm::vec3 spacing_, origin_;
+    float iso_;
+};
+
+}  // namespace vkiso::cpu

@@ -1,0 +1,186 @@
+// The fast CPU path: the reference's mesh byte for byte, for every method, on
+// every kind of field, whatever the thread count.
+#include "denormal_fields.hpp"
+#include "mesh_checks.hpp"
+
+#include <cpu/cpu.hpp>
+#include <io/volume_readers.hpp>
+#include <objects/objects.hpp>
+#include <reference/reference.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+namespace vkiso {
+namespace {
+
+// Where the two meshes first differ, for the failure message.
+std::string first_difference(const Mesh& a, const Mesh& b) {
+    if (a.vertex_count() != b.vertex_count() || a.triangle_count() != b.triangle_count())
+        return "counts " + std::to_string(a.vertex_count()) + "/" + std::to_string(a.triangle_count()) + " vs " +
+               std::to_string(b.vertex_count()) + "/" + std::to_string(b.triangle_count());
+    for (std::size_t v = 0; v < a.vertex_count(); ++v)
+        if (!test::same_bytes(Mesh{{a.positions[v]}, {a.normals[v]}, {}}, Mesh{{b.positions[v]}, {b.normals[v]}, {}}))
+            return "vertex " + std::to_string(v);
+    for (std::size_t t = 0; t < a.indices.size(); ++t)
+        if (a.indices[t] != b.indices[t]) return "index " + std::to_string(t);
+    return "none";
+}
+
+void expect_same_as_reference(const Volume& v, float iso, const std::string& what, unsigned threads = 0) {
+    for (Method m : kAllMethods) {
+        const Mesh ref = reference::extract(v, iso, m);
+        const Mesh fast = cpu::extract(v, iso, m, threads);
+        EXPECT_TRUE(test::same_bytes(fast, ref)) << what << " " << method_name(m) << ": " << first_difference(fast, ref);
+    }
+}
+
+TEST(Cpu, PaperObjectsAtOddSizesMatchTheReference) {
+    for (const std::string& id : objects::object_ids())
+        expect_same_as_reference(objects::sample_object(objects::parse_object(id), {33, 41, 37}), 0.0f, id);
+}
+
+TEST(Cpu, RandomFieldsAtOddSizesMatchTheReference) {
+    for (std::uint32_t seed = 1; seed <= 6; ++seed)
+        expect_same_as_reference(test::random_field(13 + seed, 11 + 2 * seed, 9 + seed % 3, seed), 0.0f,
+                                 "seed " + std::to_string(seed));
+    // Rows longer than one word of bits, and a word boundary inside a row.
+    expect_same_as_reference(test::random_field(131, 5, 4, 99), 0.0f, "long rows");
+    expect_same_as_reference(test::random_field(64, 6, 5, 98), 0.0f, "rows of exactly one word");
+    expect_same_as_reference(test::random_field(65, 6, 5, 97), 0.0f, "rows of one word and a bit");
+}
+
+TEST(Cpu, PlateausAtTheIsoMatchTheReference) {
+    for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+        Volume v = test::random_field(17, 15, 13, seed);
+        for (float& s : v.samples) s = std::round(2.0f * s) / 2.0f;  // many samples exactly 0 = iso
+        expect_same_as_reference(v, 0.0f, "plateau seed " + std::to_string(seed));
+        expect_same_as_reference(v, 0.5f, "plateau at 0.5, seed " + std::to_string(seed));
+    }
+    // Every sample equal to the iso: all inside, no surface.
+    Volume flat = test::random_field(9, 8, 7, 1);
+    for (float& s : flat.samples) s = 0.25f;
+    expect_same_as_reference(flat, 0.25f, "flat at the iso");
+}
+
+TEST(Cpu, CentresThatRoundAcrossTheIsoMatchTheReference) {
+    // Corners all equal to the iso or one ulp from it: CCL centres whose mean
+    // rounds to either side, which the corners alone cannot decide.
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+        Volume v = test::random_field(15, 13, 11, seed);
+        const float iso = 0.1f;
+        for (float& s : v.samples) s = s > 0.3f ? std::nextafter(iso, 1.0f) : s < -0.3f ? std::nextafter(iso, -1.0f) : iso;
+        expect_same_as_reference(v, iso, "near-iso seed " + std::to_string(seed));
+    }
+}
+
+TEST(Cpu, DenormalFieldsMatchTheReference) {
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+        const Volume v = test::denormal_field(15, 14, 13, seed);
+        expect_same_as_reference(v, 0.0f, "denormal seed " + std::to_string(seed));
+        expect_same_as_reference(v, -0.0f, "denormal at -0, seed " + std::to_string(seed));
+        expect_same_as_reference(v, 1e-40f, "denormal iso, seed " + std::to_string(seed));
+    }
+}
+
+TEST(Cpu, NonUnitSpacingAndOriginMatchTheReference) {
+    Volume v = objects::sample_object(objects::parse_object("torus"), {35, 29, 31});
+    v.spacing = {0.7f, 1.3f, 2.1f};
+    v.origin = {-12.5f, 3.25f, 100.0f};
+    expect_same_as_reference(v, 0.0f, "torus, anisotropic");
+    expect_same_as_reference(v, 3.0f, "torus, anisotropic, iso 3");
+}
+
+TEST(Cpu, SmallestGridMatchesTheReference) {
+    for (std::uint32_t seed = 1; seed <= 16; ++seed) {
+        Volume v;
+        v.nx = v.ny = v.nz = 2;
+        for (int s = 0; s < 8; ++s) v.samples.push_back(float(int(seed >> (s % 4) & 1) * 2 - 1) * float(s + 1));
+        expect_same_as_reference(v, 0.5f, "2x2x2 seed " + std::to_string(seed));
+    }
+    expect_same_as_reference(test::random_field(2, 7, 3, 5), 0.0f, "2x7x3");
+    expect_same_as_reference(test::random_field(9, 2, 2, 6), 0.0f, "9x2x2");
+}
+
+TEST(Cpu, VolumeWithoutSurfaceGivesAnEmptyMesh) {
+    Volume v = test::random_field(21, 19, 17, 3);
+    for (float& s : v.samples) s = std::fabs(s) + 1.0f;
+    for (Method m : kAllMethods) {
+        const Mesh mesh = cpu::extract(v, 0.0f, m);
+        EXPECT_EQ(mesh.vertex_count(), 0u);
+        EXPECT_EQ(mesh.triangle_count(), 0u);
+        EXPECT_TRUE(test::same_bytes(mesh, reference::extract(v, 0.0f, m)));
+        EXPECT_TRUE(test::same_bytes(cpu::extract(v, 0.5f, m), reference::extract(v, 0.5f, m)));  // all inside
+    }
+}
+
+TEST(Cpu, SurfaceInOneCornerCellMatchesTheReference) {
+    for (int corner = 0; corner < 8; ++corner) {
+        Volume v = test::random_field(19, 17, 23, 1);
+        for (float& s : v.samples) s = 1.0f;
+        const std::size_t i = corner & 1 ? v.nx - 1 : 0, j = corner & 2 ? v.ny - 1 : 0, k = corner & 4 ? v.nz - 1 : 0;
+        v.samples[v.index(i, j, k)] = -1.0f;
+        expect_same_as_reference(v, 0.0f, "corner " + std::to_string(corner));
+    }
+}
+
+TEST(Cpu, SurfaceCuttingEveryEdgeMatchesTheReference) {
+    Volume v = test::random_field(23, 21, 19, 1);
+    for (std::size_t k = 0; k < v.nz; ++k)
+        for (std::size_t j = 0; j < v.ny; ++j)
+            for (std::size_t i = 0; i < v.nx; ++i) v.samples[v.index(i, j, k)] = (i + j + k) & 1 ? 1.0f : -1.5f;
+    expect_same_as_reference(v, 0.0f, "checkerboard");
+}
+
+TEST(Cpu, ResultDoesNotDependOnTheThreadCount) {
+    const Volume v = objects::sample_object(objects::parse_object("noisedsph"), {47, 45, 43});
+    for (Method m : kAllMethods) {
+        const Mesh ref = reference::extract(v, 0.0f, m);
+        for (unsigned threads : {1u, 2u, 3u, 7u})
+            EXPECT_TRUE(test::same_bytes(cpu::extract(v, 0.0f, m, threads), ref)) << method_name(m) << " " << threads;
+    }
+}
+
+TEST(Cpu, Ch2ScanMatchesTheReference) {
+    const std::filesystem::path ch2 = "/usr/share/mricron/templates/ch2.nii.gz";
+    if (!std::filesystem::exists(ch2)) GTEST_SKIP() << ch2 << " not installed";
+    const Volume full = io::read_volume(ch2);
+    const Mesh mc = cpu::extract(full, 49.5f, Method::mc);
+    EXPECT_GT(mc.triangle_count(), 100000u);
+    EXPECT_TRUE(test::same_bytes(mc, reference::extract(full, 49.5f, Method::mc))) << first_difference(mc, reference::extract(full, 49.5f, Method::mc));
+    // The slower methods on a slab of it (the reference's CCL alone would take seconds on the whole).
+    Volume slab = full;
+    const std::size_t z0 = full.nz / 2 - 12, nz = 24, plane = full.nx * full.ny;
+    slab.nz = nz;
+    slab.origin.z += float(z0) * full.spacing.z;
+    slab.samples.assign(full.samples.begin() + std::ptrdiff_t(z0 * plane), full.samples.begin() + std::ptrdiff_t((z0 + nz) * plane));
+    expect_same_as_reference(slab, 49.5f, "ch2 slab");
+}
+
+TEST(Cpu, DeviceNamesRouteToTheReferenceAndTheFastPath) {
+    const Volume v = objects::sample_object(objects::parse_object("csph"), {25, 27, 29});
+    for (Method m : kAllMethods) {
+        ExtractOptions options;
+        options.method = m;
+        ExtractInfo fast_info, ref_info;
+        const Mesh fast = extract(v, options, &fast_info);
+        options.device = "reference";
+        const Mesh ref = extract(v, options, &ref_info);
+        EXPECT_EQ(fast_info.device, "cpu");
+        EXPECT_EQ(ref_info.device, "reference");
+        EXPECT_TRUE(test::same_bytes(fast, ref)) << method_name(m);
+    }
+}
+
+TEST(Cpu, BadInputIsRefused) {
+    Volume v = test::random_field(5, 5, 5, 1);
+    EXPECT_THROW(cpu::extract(v, std::nanf(""), Method::mc), Error);
+    v.samples[7] = INFINITY;
+    EXPECT_THROW(cpu::extract(v, 0.0f, Method::mc), Error);
+}
+
+}  // namespace
+}  // namespace vkiso
