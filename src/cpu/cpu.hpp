@@ -27,4 +27,12 @@ namespace vkiso::cpu {
 // (throws vkiso::Error on a bad one or a non-finite iso).
 Mesh extract(const Volume& volume, float iso, Method method, unsigned threads = 0);
 
+// Wall time of each pass, in seconds (for benchmarks).
+struct PassSeconds {
+    double bits = 0;      // PASS 0, with the volume's checks
+    double classify = 0;  // PASS 1 and the scan
+    double generate = 0;  // PASS 2, with the mesh's allocation
+};
+Mesh extract(const Volume& volume, float iso, Method method, unsigned threads, PassSeconds* seconds);
+
 }  // namespace vkiso::cpu

@@ -8,6 +8,7 @@
 #include "threads.hpp"
 
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -86,15 +87,24 @@ public:
     Engine(const Volume& volume, float iso, unsigned threads)
         : lattice_(volume, iso), threads_(thread_count(threads)), nx_(int(volume.nx)), ny_(int(volume.ny)), nz_(int(volume.nz)) {}
 
-    Mesh run() {
+    Mesh run(PassSeconds* seconds) {
+        using Clock = std::chrono::steady_clock;
+        const auto t0 = Clock::now();
         compute_bits(lattice_, M == Method::ccl, threads_, bits_);
+        const auto t1 = Clock::now();
         classify();
         const auto [vertices, triangles] = scan();
+        const auto t2 = Clock::now();
         Mesh mesh;
         mesh.positions.resize(vertices);
         mesh.normals.resize(vertices);
         mesh.indices.resize(3 * triangles);
         generate(mesh);
+        if (seconds) {
+            seconds->bits += std::chrono::duration<double>(t1 - t0).count();
+            seconds->classify = std::chrono::duration<double>(t2 - t1).count();
+            seconds->generate = std::chrono::duration<double>(Clock::now() - t2).count();
+        }
         return mesh;
     }
 
@@ -325,13 +335,19 @@ private:
 }  // namespace
 
 Mesh extract(const Volume& volume, float iso, Method method, unsigned threads) {
+    return extract(volume, iso, method, threads, nullptr);
+}
+
+Mesh extract(const Volume& volume, float iso, Method method, unsigned threads, PassSeconds* seconds) {
+    const auto start = std::chrono::steady_clock::now();
     volume.validate();
     if (!std::isfinite(iso)) throw Error("iso value must be finite");
+    if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
     switch (method) {
-        case Method::mc: return Engine<Method::mc>(volume, iso, threads).run();
-        case Method::mt5: return Engine<Method::mt5>(volume, iso, threads).run();
-        case Method::mt6: return Engine<Method::mt6>(volume, iso, threads).run();
-        case Method::ccl: return Engine<Method::ccl>(volume, iso, threads).run();
+        case Method::mc: return Engine<Method::mc>(volume, iso, threads).run(seconds);
+        case Method::mt5: return Engine<Method::mt5>(volume, iso, threads).run(seconds);
+        case Method::mt6: return Engine<Method::mt6>(volume, iso, threads).run(seconds);
+        case Method::ccl: return Engine<Method::ccl>(volume, iso, threads).run(seconds);
     }
     throw Error("invalid method");
 }
