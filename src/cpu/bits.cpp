@@ -1,7 +1,9 @@
 #include "bits.hpp"
 
+#include "memory.hpp"
 #include "threads.hpp"
 
+#include <atomic>
 #include <bit>
 #include <cmath>
 
@@ -41,9 +43,11 @@ std::uint8_t row_flags(const std::uint64_t* bits, const std::uint64_t* valid, in
     return std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
 }
 
-// The inside (and, for CCL, near) bits of one row of nx samples.
-void sample_row(const float* s, int nx, float iso, std::uint64_t* in, std::uint64_t* near) {
+// The inside (and, for CCL, near) bits of one row of nx samples; false
+// where one of them is not finite.
+bool sample_row(const float* s, int nx, float iso, std::uint64_t* in, std::uint64_t* near) {
     int i = 0;
+    bool finite = true;
 #if defined(__SSE2__)
     const __m128 iso4 = _mm_set1_ps(iso);
     const __m128i exponent = _mm_set1_epi32(0x7f800000), sign = _mm_set1_epi32(int(0x80000000u));
@@ -51,10 +55,13 @@ void sample_row(const float* s, int nx, float iso, std::uint64_t* in, std::uint6
     const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
     const __m128 abs_iso = _mm_and_ps(iso4, abs_mask);
     const __m128 relative = _mm_set1_ps(kNearRelative), absolute = _mm_set1_ps(kNearAbsolute);
+    __m128i non_finite = _mm_setzero_si128();
     for (; i + 4 <= nx; i += 4) {
         const __m128 x = _mm_loadu_ps(s + i);
         const __m128i xb = _mm_castps_si128(x);
-        const __m128i tiny = _mm_cmpeq_epi32(_mm_and_si128(xb, exponent), _mm_setzero_si128());
+        const __m128i e = _mm_and_si128(xb, exponent);
+        non_finite = _mm_or_si128(non_finite, _mm_cmpeq_epi32(e, exponent));
+        const __m128i tiny = _mm_cmpeq_epi32(e, _mm_setzero_si128());
         const __m128 tiny_ps = _mm_castsi128_ps(tiny);
         // flush_denormal(x) >= iso: a flushed x is a zero, inside when 0 >= iso.
         const __m128 inside = _mm_or_ps(_mm_and_ps(tiny_ps, zero_inside), _mm_andnot_ps(tiny_ps, _mm_cmpge_ps(x, iso4)));
@@ -67,20 +74,23 @@ void sample_row(const float* s, int nx, float iso, std::uint64_t* in, std::uint6
             near[p >> 6] |= std::uint64_t(unsigned(_mm_movemask_ps(_mm_cmple_ps(d, m)))) << (p & 63);
         }
     }
+    finite = _mm_movemask_epi8(non_finite) == 0;
 #endif
     for (; i < nx; ++i) {
+        finite = finite && std::isfinite(s[i]);
         const float x = flush_denormal(s[i]);
         const int p = Bits::pos(i);
         if (x >= iso) in[p >> 6] |= std::uint64_t(1) << (p & 63);
         if (near && near_iso(x, iso)) near[p >> 6] |= std::uint64_t(1) << (p & 63);
     }
+    return finite;
 }
 
 std::size_t chunk_of(std::size_t rows) { return rows / 512 + 1; }
 
 }  // namespace
 
-void compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out) {
+bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out) {
     const int nx = lattice.n(0), ny = lattice.n(1), nz = lattice.n(2);
     const int words = (Bits::pos(nx - 1) >> 6) + 2;
     out.nx = nx;
@@ -93,24 +103,26 @@ void compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
     out.xface_valid[std::size_t(Bits::pos(nx - 1) >> 6)] |= std::uint64_t(1) << (Bits::pos(nx - 1) & 63);
 
     const std::size_t rows = std::size_t(ny) * nz, W = std::size_t(words);
-    out.sample.bits.assign(rows * W, 0);
+    assign_huge(out.sample.bits, rows * W, std::uint64_t(0));
     out.sample.flags.assign(rows, 0);
-    std::vector<std::uint64_t> near(centres ? rows * W : 0);
+    std::vector<std::uint64_t> near;
+    if (centres) assign_huge(near, rows * W, std::uint64_t(0));
+    std::atomic<bool> finite{true};
     const float iso = lattice.iso();
     parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t r = begin; r < end; ++r) {
             const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
             const float* s = &lattice.raw(0, j, k);
             std::uint64_t* in = &out.sample.bits[r * W];
-            sample_row(s, nx, iso, in, centres ? &near[r * W] : nullptr);
+            if (!sample_row(s, nx, iso, in, centres ? &near[r * W] : nullptr)) finite.store(false, std::memory_order_relaxed);
             out.sample.flags[r] = row_flags(in, out.sample_valid.data(), words);
         }
     });
-    if (!centres) return;
+    if (!finite.load() || !centres) return finite.load();
 
     // Cell centres: decided by their corners where none is near the iso.
     const std::size_t cells = std::size_t(ny - 1) * (nz - 1);
-    out.centre.bits.assign(cells * W, 0);
+    assign_huge(out.centre.bits, cells * W, std::uint64_t(0));
     out.centre.flags.assign(cells, 0);
     parallel_for(cells, chunk_of(cells), threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t c = begin; c < end; ++c) {
@@ -149,7 +161,7 @@ void compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
         rows_out.flags[row] = row_flags(bits, valid, words);
     };
     const int top_x = 2 * (nx - 1), top_y = 2 * (ny - 1), top_z = 2 * (nz - 1);
-    out.xface.bits.assign(cells * W, 0);
+    assign_huge(out.xface.bits, cells * W, std::uint64_t(0));
     out.xface.flags.assign(cells, 0);
     parallel_for(cells, chunk_of(cells), threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t c = begin; c < end; ++c) {
@@ -174,6 +186,7 @@ void compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
             }
         }
     });
+    return true;
 }
 
 }  // namespace vkiso::cpu

@@ -38,6 +38,7 @@ struct Bits {
 // Fills the bits for `volume` (flushed samples against the flushed iso).
 // `centres`: also the CCL centre and face bits, exact (mirrors
 // Lattice::value), each computed only where its corners leave it in doubt.
-void compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out);
+// Returns false, with the bits unfinished, where a sample is not finite.
+bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out);
 
 }  // namespace vkiso::cpu

@@ -4,6 +4,7 @@
 
 #include "bits.hpp"
 #include "lattice.hpp"
+#include "memory.hpp"
 #include "scheme.hpp"
 #include "threads.hpp"
 
@@ -18,15 +19,21 @@ namespace vkiso::cpu {
 namespace {
 
 // A grid point of a row where something happens: the slots it cuts (bit s:
-// slot s) and the inside bits of its near points, with the row-local ids of
-// its first vertex and first triangle.
+// slot s) and the inside bits of its near points, with the row-local id of
+// its first vertex.
 struct Entry {
     int i;
     std::uint32_t cut;
     std::uint32_t inside;
     std::uint32_t vertex;
-    std::uint32_t triangle;
 };
+
+// std::popcount compiles to a library call without -mpopcnt (no -march here).
+inline int popcount32(std::uint32_t x) {
+    x = x - (x >> 1 & 0x55555555u);
+    x = (x & 0x33333333u) + (x >> 2 & 0x33333333u);
+    return int(((x + (x >> 4)) & 0x0f0f0f0fu) * 0x01010101u >> 24);
+}
 
 // Where each near point's bits are kept for one row (j, k): its row of bits
 // (null where no such point exists in this row) and which x exist.
@@ -85,20 +92,23 @@ class Engine {
 
 public:
     Engine(const Volume& volume, float iso, unsigned threads)
-        : lattice_(volume, iso), threads_(thread_count(threads)), nx_(int(volume.nx)), ny_(int(volume.ny)), nz_(int(volume.nz)) {}
+        : volume_(volume),
+          iso_(iso),
+          lattice_(volume, iso), threads_(thread_count(threads)), nx_(int(volume.nx)), ny_(int(volume.ny)), nz_(int(volume.nz)) {}
 
     Mesh run(PassSeconds* seconds) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
-        compute_bits(lattice_, M == Method::ccl, threads_, bits_);
+        if (!compute_bits(lattice_, M == Method::ccl, threads_, bits_)) volume_.validate();  // names the bad sample
+        if (!std::isfinite(iso_)) throw Error("iso value must be finite");
         const auto t1 = Clock::now();
         classify();
         const auto [vertices, triangles] = scan();
         const auto t2 = Clock::now();
         Mesh mesh;
-        mesh.positions.resize(vertices);
-        mesh.normals.resize(vertices);
-        mesh.indices.resize(3 * triangles);
+        resize_huge(mesh.positions, vertices);
+        resize_huge(mesh.normals, vertices);
+        resize_huge(mesh.indices, 3 * triangles);
         generate(mesh);
         if (seconds) {
             seconds->bits += std::chrono::duration<double>(t1 - t0).count();
@@ -111,30 +121,28 @@ public:
 private:
     std::size_t rows() const { return std::size_t(ny_) * nz_; }
 
-    // PASS 1 (classify): the entries of every row, in chunks of rows.
+    // PASS 1 (classify): the entries of every row, each worker appending to
+    // its own list; a row's entries are consecutive in its worker's list.
     void classify() {
         const std::size_t n = rows();
         chunk_ = n / 1024 + 1;
-        const std::size_t chunks = (n + chunk_ - 1) / chunk_;
-        chunk_entries_.assign(chunks, {});
-        row_first_.assign(n + 1, 0);  // per row: its first entry in its chunk
+        worker_entries_.assign(threads_, {});
+        chunk_worker_.assign((n + chunk_ - 1) / chunk_, 0);
+        row_first_.assign(n, 0);
+        row_count_.assign(n, 0);
         row_vertices_.assign(n, 0);
         row_triangles_.assign(n, 0);
-        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end) {
-            std::vector<Entry>& out = chunk_entries_[begin / chunk_];
+        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
+            std::vector<Entry>& out = worker_entries_[worker];
+            chunk_worker_[begin / chunk_] = worker;
             for (std::size_t r = begin; r < end; ++r) {
                 row_first_[r] = std::uint32_t(out.size());
                 classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, out);
+                row_count_[r] = std::uint32_t(out.size() - row_first_[r]);
             }
         });
         entries_.assign(n, nullptr);
-        row_count_.assign(n, 0);
-        for (std::size_t r = 0; r < n; ++r) {
-            std::vector<Entry>& v = chunk_entries_[r / chunk_];
-            const std::size_t next = (r + 1) % chunk_ == 0 || r + 1 == n ? v.size() : row_first_[r + 1];
-            entries_[r] = v.data() + row_first_[r];
-            row_count_[r] = std::uint32_t(next - row_first_[r]);
-        }
+        for (std::size_t r = 0; r < n; ++r) entries_[r] = worker_entries_[chunk_worker_[r / chunk_]].data() + row_first_[r];
     }
 
     void classify_row(int j, int k, std::size_t r, std::vector<Entry>& out) {
@@ -170,8 +178,8 @@ private:
                 }
                 const std::uint32_t tris = triangle_count(i, j, k, inside);
                 if (!cut && !tris) continue;
-                out.push_back({i, cut, inside, vertices, triangles});
-                vertices += std::uint32_t(std::popcount(cut));
+                push_huge(out, Entry{i, cut, inside, vertices});
+                vertices += std::uint32_t(popcount32(cut));
                 triangles += tris;
             }
         }
@@ -261,7 +269,7 @@ private:
     static std::uint32_t vertex_at(Cursor& c, int i, int x, int slot) {
         while (c.at != c.end && c.at->i < i - 1) ++c.at;
         for (const Entry* e = c.at; e != c.end && e->i <= x; ++e)
-            if (e->i == x) return c.base + e->vertex + std::uint32_t(std::popcount(e->cut & ((1u << slot) - 1u)));
+            if (e->i == x) return c.base + e->vertex + std::uint32_t(popcount32(e->cut & ((1u << slot) - 1u)));
         throw Error("cpu: a triangle names a vertex that was not emitted (internal error)");
     }
 
@@ -287,7 +295,7 @@ private:
             }
         glm::vec3* positions = mesh.positions.data();
         glm::vec3* normals = mesh.normals.data();
-        std::uint32_t* indices = mesh.indices.data();
+        std::uint32_t* out = mesh.indices.data() + 3 * row_triangle_base_[r];
         for (std::uint32_t e = 0; e < count; ++e) {
             const Entry& p = entries[e];
             const int i = p.i;
@@ -298,7 +306,6 @@ private:
                                      positions[v], normals[v]);
                 ++v;
             }
-            std::uint32_t* out = indices + 3 * (row_triangle_base_[r] + p.triangle);
             auto vertex = [&](const tables::EdgeRef& ref) {
                 return vertex_at(cursors[(ref.owner.y + 1) + 3 * (ref.owner.z + 1)], i, i + ref.owner.x, ref.slot);
             };
@@ -321,16 +328,31 @@ private:
         }
     }
 
+    const Volume& volume_;
+    float iso_;
     Lattice lattice_;
     unsigned threads_;
     int nx_, ny_, nz_;
     Bits bits_;
     std::size_t chunk_ = 1;
-    std::vector<std::vector<Entry>> chunk_entries_;
+    std::vector<std::vector<Entry>> worker_entries_;
+    std::vector<unsigned> chunk_worker_;
     std::vector<std::uint32_t> row_first_, row_count_, row_vertices_, row_triangles_, row_vertex_base_;
     std::vector<std::uint64_t> row_triangle_base_;
     std::vector<const Entry*> entries_;
 };
+
+// Volume::validate's checks but the one of every sample (core/volume.cpp,
+// mirrored): PASS 0 reads every sample anyway and reports a non-finite one,
+// and then Volume::validate names it. Keep in step with core/volume.cpp.
+bool shape_is_valid(const Volume& v) {
+    constexpr std::size_t kMaxAxis = std::size_t(1) << 23;
+    const std::size_t n[3] = {v.nx, v.ny, v.nz};
+    for (int a = 0; a < 3; ++a)
+        if (n[a] < 2 || n[a] > kMaxAxis || !std::isfinite(v.spacing[a]) || !(v.spacing[a] > 0.0f) || !std::isfinite(v.origin[a]))
+            return false;
+    return v.samples.size() == v.nx * v.ny * v.nz;
+}
 
 }  // namespace
 
@@ -340,8 +362,7 @@ Mesh extract(const Volume& volume, float iso, Method method, unsigned threads) {
 
 Mesh extract(const Volume& volume, float iso, Method method, unsigned threads, PassSeconds* seconds) {
     const auto start = std::chrono::steady_clock::now();
-    volume.validate();
-    if (!std::isfinite(iso)) throw Error("iso value must be finite");
+    if (!shape_is_valid(volume)) volume.validate();  // throws, with the message
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
     switch (method) {
         case Method::mc: return Engine<Method::mc>(volume, iso, threads).run(seconds);
