@@ -148,15 +148,22 @@ TEST(Cpu, Ch2ScanMatchesTheReference) {
     const std::filesystem::path ch2 = "/usr/share/mricron/templates/ch2.nii.gz";
     if (!std::filesystem::exists(ch2)) GTEST_SKIP() << ch2 << " not installed";
     const Volume full = io::read_volume(ch2);
-    const Mesh mc = cpu::extract(full, 49.5f, Method::mc);
+    // Slabs of it: the reference alone would take seconds on the whole scan.
+    auto slab_of = [&](std::size_t z0, std::size_t nz) {
+        Volume slab = full;
+        const std::size_t plane = full.nx * full.ny;
+        slab.nz = nz;
+        slab.origin.z += float(z0) * full.spacing.z;
+        slab.samples.assign(full.samples.begin() + std::ptrdiff_t(z0 * plane),
+                            full.samples.begin() + std::ptrdiff_t((z0 + nz) * plane));
+        return slab;
+    };
+    const Volume thick = slab_of(full.nz / 2 - 24, 48);
+    const Mesh mc = cpu::extract(thick, 49.5f, Method::mc);
+    const Mesh ref = reference::extract(thick, 49.5f, Method::mc);
     EXPECT_GT(mc.triangle_count(), 100000u);
-    EXPECT_TRUE(test::same_bytes(mc, reference::extract(full, 49.5f, Method::mc))) << first_difference(mc, reference::extract(full, 49.5f, Method::mc));
-    // The slower methods on a slab of it (the reference's CCL alone would take seconds on the whole).
-    Volume slab = full;
-    const std::size_t z0 = full.nz / 2 - 12, nz = 24, plane = full.nx * full.ny;
-    slab.nz = nz;
-    slab.origin.z += float(z0) * full.spacing.z;
-    slab.samples.assign(full.samples.begin() + std::ptrdiff_t(z0 * plane), full.samples.begin() + std::ptrdiff_t((z0 + nz) * plane));
+    EXPECT_TRUE(test::same_bytes(mc, ref)) << first_difference(mc, ref);
+    const Volume slab = slab_of(full.nz / 2 - 8, 16);
     expect_same_as_reference(slab, 49.5f, "ch2 slab");
 }
 

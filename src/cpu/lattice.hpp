@@ -24,6 +24,7 @@ public:
           plane_(std::size_t(v.nx) * v.ny),
           spacing_(v.spacing),
           origin_(v.origin),
+          twice_(v.spacing + v.spacing),
           iso_(flush_denormal(iso)) {}
 
     float iso() const { return iso_; }
@@ -44,18 +45,18 @@ public:
         return flush_denormal(sum * scale);
     }
 
-    // Mirrors Lattice::sample_gradient.
+    // Mirrors Lattice::sample_gradient, written out per axis: central
+    // differences inside, one-sided at the border; the doubled step is
+    // spacing + spacing, as there.
     glm::vec3 sample_gradient(int i, int j, int k) const {
-        const int c[3] = {i, j, k};
+        const std::size_t p = std::size_t(i) + row_ * std::size_t(j) + plane_ * std::size_t(k);
+        const std::size_t lx = i > 0 ? 1 : 0, hx = i < n_[0] - 1 ? 1 : 0;
+        const std::size_t ly = j > 0 ? row_ : 0, hy = j < n_[1] - 1 ? row_ : 0;
+        const std::size_t lz = k > 0 ? plane_ : 0, hz = k < n_[2] - 1 ? plane_ : 0;
         glm::vec3 g;
-        for (int a = 0; a < 3; ++a) {
-            int lo[3] = {i, j, k}, hi[3] = {i, j, k};
-            if (c[a] > 0) --lo[a];
-            if (c[a] < n_[a] - 1) ++hi[a];
-            const float diff = sample(hi[0], hi[1], hi[2]) - sample(lo[0], lo[1], lo[2]);
-            const float step = (hi[a] - lo[a] == 2) ? spacing_[a] + spacing_[a] : spacing_[a];
-            g[a] = diff / step;
-        }
+        g.x = (flush_denormal(s_[p + hx]) - flush_denormal(s_[p - lx])) / (lx && hx ? twice_[0] : spacing_[0]);
+        g.y = (flush_denormal(s_[p + hy]) - flush_denormal(s_[p - ly])) / (ly && hy ? twice_[1] : spacing_[1]);
+        g.z = (flush_denormal(s_[p + hz]) - flush_denormal(s_[p - lz])) / (lz && hz ? twice_[2] : spacing_[2]);
         return g;
     }
 
@@ -109,7 +110,7 @@ private:
     const float* s_;
     int n_[3];
     std::size_t row_, plane_;
-    glm::vec3 spacing_, origin_;
+    glm::vec3 spacing_, origin_, twice_;  // twice_: spacing + spacing
     float iso_;
 };
 
