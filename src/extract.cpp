@@ -2,6 +2,7 @@
 #include <vkiso/vkiso.hpp>
 
 #include <core/sizes.hpp>
+#include <cpu/cpu.hpp>
 #include <gpu/context.hpp>
 #include <gpu/extractor.hpp>
 #include <reference/reference.hpp>
@@ -37,17 +38,19 @@ Mesh extract(const Volume& volume, const ExtractOptions& options, ExtractInfo* i
     std::string fallback;
     std::unique_ptr<gpu::Context> context;
     std::unique_ptr<gpu::Extractor> extractor;
-    if (options.device != "cpu") context = make_context(options.device, fallback);
+    const bool oracle = options.device == "reference";
+    if (options.device != "cpu" && !oracle) context = make_context(options.device, fallback);
     if (context) {
         extractor = std::make_unique<gpu::Extractor>(*context);
         extractor->prepare(options.method);
     }
     const auto ready = Clock::now();
     Mesh mesh = extractor ? extractor->extract(volume, options.iso, options.method)
-                          : reference::extract(volume, options.iso, options.method);
+                : oracle  ? reference::extract(volume, options.iso, options.method)
+                          : cpu::extract(volume, options.iso, options.method);
     if (options.drop_degenerate) mesh = drop_degenerate(mesh);
     if (info) {
-        info->device = context ? gpu::device_label(context->info()) : "cpu";
+        info->device = context ? gpu::device_label(context->info()) : oracle ? "reference" : "cpu";
         info->fallback = fallback;
         info->setup_seconds = std::chrono::duration<double>(ready - start).count();
         info->seconds = std::chrono::duration<double>(Clock::now() - ready).count();
