@@ -3,6 +3,7 @@
 // the machines are shared and noisy, so compare ratios from one run.
 #include "commands.hpp"
 
+#include <cpu/cpu.hpp>
 #include <gpu/context.hpp>
 #include <gpu/extractor.hpp>
 #include <objects/objects.hpp>
@@ -24,7 +25,7 @@ namespace {
 
 struct BenchArgs {
     std::string grid = "256";
-    std::string devices = "cpu,lavapipe";
+    std::string devices = "reference,cpu,lavapipe";
     std::string methods = "mc,mt5,mt6,ccl";
     int repeat = 3;
     bool json = false;
@@ -60,7 +61,8 @@ void run_bench(const BenchArgs& a) {
     for (const std::string& device : split(a.devices)) {
         std::unique_ptr<gpu::Context> context;
         std::unique_ptr<gpu::Extractor> extractor;
-        if (device != "cpu") {
+        const bool on_host = device == "cpu" || device == "reference";
+        if (!on_host) {
             context = std::make_unique<gpu::Context>(gpu::ContextOptions{device, false});
             extractor = std::make_unique<gpu::Extractor>(*context);
         }
@@ -73,10 +75,14 @@ void run_bench(const BenchArgs& a) {
                 for (int r = 0; r < a.repeat; ++r) {
                     nlohmann::json row;
                     const auto start = std::chrono::steady_clock::now();
-                    if (!extractor) {
+                    if (device == "reference") {
                         reference::PassSeconds s;
                         triangles = reference::extract(volume, 0.0f, m, &s).triangle_count();
                         row["passes"] = {{"vertices", s.vertices}, {"triangles", s.triangles}};
+                    } else if (device == "cpu") {
+                        cpu::PassSeconds s;
+                        triangles = cpu::extract(volume, 0.0f, m, 0, &s).triangle_count();
+                        row["passes"] = {{"bits", s.bits}, {"classify", s.classify}, {"generate", s.generate}};
                     } else {
                         gpu::PassTimes t;
                         triangles = extractor->extract(volume, 0.0f, m, &t).triangle_count();
@@ -90,7 +96,7 @@ void run_bench(const BenchArgs& a) {
                         best = row;
                     }
                 }
-                best["device"] = extractor ? gpu::device_label(context->info()) : "cpu";
+                best["device"] = extractor ? gpu::device_label(context->info()) : device;
                 best["field"] = field;
                 best["method"] = mname;
                 best["grid"] = {dims[0], dims[1], dims[2]};
@@ -120,7 +126,7 @@ void add_bench(CLI::App& app) {
     auto args = std::make_shared<BenchArgs>();
     CLI::App* cmd = app.add_subcommand("bench", "Throughput per pass and end to end, per device and method");
     cmd->add_option("--grid", args->grid, "N or NX,NY,NZ")->capture_default_str();
-    cmd->add_option("--devices", args->devices, "Comma-separated: cpu, lavapipe, gpu, gpu:K, auto")->capture_default_str();
+    cmd->add_option("--devices", args->devices, "Comma-separated: reference, cpu, lavapipe, gpu, gpu:K, auto")->capture_default_str();
     cmd->add_option("--methods", args->methods, "Comma-separated methods")->capture_default_str();
     cmd->add_option("--repeat", args->repeat, "Runs per case; the fastest is reported")->capture_default_str();
     cmd->add_flag("--json", args->json, "Print one JSON object");
