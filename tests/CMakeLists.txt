@@ -34,6 +34,14 @@ foreach(width 128 512)
   set_tests_properties(gpu_test_subgroups_${width} PROPERTIES ENVIRONMENT
     "LP_NATIVE_VECTOR_WIDTH=${width};VKISO_VALIDATION=1;ASAN_OPTIONS=detect_leaks=0;VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
 endforeach()
+# GPU-assisted validation (out-of-bounds and uninitialised accesses inside the
+# shaders) on a few small fields: it instruments every shader, so it is slow
+# on lavapipe. (Best-practices checks are not run: they report each buffer's
+# own allocation as "small", and vkiso does not sub-allocate.)
+add_test(NAME gpu_test_gpu_assisted COMMAND gpu_test
+  --gtest_filter=Lavapipe.SmallestGridMatchesTheReference:Lavapipe.SamplesEqualToTheIsoMatchTheReference:Lavapipe.DenormalFieldsMatchTheReference:Lavapipe.ThinSlabsGiveTheOneShotResult:Lavapipe.StagingBuffersAsOnADiscreteGpuGiveTheSameBytes)
+set_tests_properties(gpu_test_gpu_assisted PROPERTIES ENVIRONMENT
+  "VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_GPU_ASSISTED_EXT;VKISO_VALIDATION=1;ASAN_OPTIONS=detect_leaks=0;VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
 vkiso_test(io_readers_test)
 vkiso_test(io_bad_input_test)
 vkiso_test(io_cli_test)

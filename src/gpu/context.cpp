@@ -318,7 +318,8 @@ void Context::read_device_properties() {
 
 void Context::create_command_pool() {
     auto ci = vk_struct<VkCommandPoolCreateInfo>(VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO);
-    ci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    // No reset flag: every command buffer is freed after its one submission.
+    ci.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
     ci.queueFamilyIndex = queue_family_;
     VKISO_VK_CHECK(vkCreateCommandPool(device_, &ci, nullptr, &pool_));
     auto fci = vk_struct<VkFenceCreateInfo>(VK_STRUCTURE_TYPE_FENCE_CREATE_INFO);
