@@ -17,5 +17,8 @@ $SUDO apt-get install -y --no-install-recommends \
 # validator. nodejs/npm only when npm is missing (a NodeSource node ships its own).
 $SUDO apt-get install -y --no-install-recommends mricron-data clang libclang-rt-14-dev
 command -v npm >/dev/null || $SUDO apt-get install -y --no-install-recommends nodejs npm
+# bench/compare_vtk.py (issue 9) puts vkiso beside VTK's Flying Edges: Debian's
+# VTK 9 Python bindings and numpy, for /usr/bin/python3.
+$SUDO apt-get install -y --no-install-recommends python3-vtk9 python3-numpy
 # The Khronos glTF validator, pinned in tests/node/package.json; the tests find it there.
 npm install --prefix "$(dirname "$0")/../tests/node" --no-audit --no-fund

@@ -48,3 +48,17 @@ vkiso_test(measure_cli_test)
 vkiso_test(study_test)
 vkiso_test(io_corpus_test)
 vkiso_test(denormal_test)
+
+# bench/compare_vtk.py against VTK's Flying Edges (issue 9), only where
+# Debian's VTK is importable: the script runs, vkiso mc's triangle count on
+# the 128^3 sphere is within 1% of VTK's, and the raw sphere is vkiso's own.
+execute_process(COMMAND /usr/bin/python3 -c "import vtk, numpy"
+                RESULT_VARIABLE VKISO_VTK_IMPORT OUTPUT_QUIET ERROR_QUIET)
+if(VKISO_VTK_IMPORT EQUAL 0)
+  add_test(NAME compare_vtk_smoke
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/bench/compare_vtk.py --quick --fields sphere
+                   --methods mc --devices cpu --repeats 1 --check-mc-agreement 1 --vkiso $<TARGET_FILE:vkiso_cli>)
+  set_tests_properties(compare_vtk_smoke PROPERTIES TIMEOUT 60)
+else()
+  message(STATUS "compare_vtk_smoke: /usr/bin/python3 cannot import vtk and numpy (python3-vtk9); not run")
+endif()

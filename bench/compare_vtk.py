@@ -1,0 +1,516 @@
+#!/usr/bin/python3
+"""vkiso beside VTK's Flying Edges, in one run, on the very same arrays.
+
+Each field is written once as a raw little-endian file in a temp dir; VTK
+(vtkFlyingEdges3D, in a child process of this script) and the vkiso CLI
+(`vkiso extract RAW --raw-dims ... --json`) both read that file. Prints a
+Markdown table (or JSON with --json) with the times, rates, triangle counts
+and peak resident memory of each run, and the machine it ran on.
+
+Run with Debian's python3 and python3-vtk9 + python3-numpy:
+
+    /usr/bin/python3 bench/compare_vtk.py                 # the full benchmark
+    /usr/bin/python3 bench/compare_vtk.py --quick --fields sphere --methods mc --devices cpu
+
+Timing: VTK is the best of --repeats Update() calls after one warm-up, on all
+cores (vtkSMPTools). vkiso is the best of --repeats processes of its
+"seconds", which covers extract() only (not reading the file), but on a
+Vulkan device includes creating the Vulkan context and pipelines; the notes
+give that fixed cost, measured on an 8^3 grid.
+"""
+
+import argparse
+import gzip
+import json
+import os
+import platform
+import re
+import shlex
+import signal
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+ALL_FIELDS = ["sphere", "ch2", "smooth", "random"]
+ALL_METHODS = ["mc", "mt5", "mt6", "ccl"]
+CH2 = "/usr/share/mricron/templates/ch2.nii.gz"
+
+
+# ---------------------------------------------------------------- the fields
+
+def sphere_field(n, r=25.0):
+    """vkiso's `--object sphere` on an n^3 grid, sample for sample: the signed
+    distance |p - c| - r in double, c = ((n-1)/2, ...) in index space, stored
+    as f32 (src/objects/objects.cpp: sample_object, Object::field)."""
+    c = 0.5 * float(n - 1)
+    x = np.arange(n, dtype=np.float64) - c
+    out = np.empty((n, n, n), dtype=np.float32)
+    yy = (x * x)[:, None]          # y^2 over (j, 1)
+    xx = (x * x)[None, :]          # x^2 over (1, i)
+    for k in range(n):
+        # glm::length: sqrt((x*x + y*y) + z*z), the same order, no FMA.
+        out[k] = (np.sqrt((xx + yy) + x[k] * x[k]) - r).astype(np.float32)
+    return out
+
+
+def smooth_field(n, periods=4.0):
+    """A gyroid, sin x cos y + sin y cos z + sin z cos x, with `periods`
+    periods across the grid and a phase that keeps samples off exact zeros."""
+    t = np.arange(n, dtype=np.float64) * (2.0 * np.pi * periods / (n - 1)) + 0.37
+    s, c = np.sin(t), np.cos(t)
+    out = np.empty((n, n, n), dtype=np.float32)
+    sx_cy = s[None, :] * c[:, None]      # sin x cos y over (j, i)
+    cx = c[None, :]
+    sy = s[:, None]
+    for k in range(n):
+        out[k] = (sx_cy + sy * c[k] + s[k] * cx).astype(np.float32)
+    return out
+
+
+def random_field(n, seed):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-1.0, 1.0, size=(n, n, n)).astype(np.float32)
+
+
+def read_nifti1(path):
+    """A NIfTI-1 (.nii / .nii.gz) volume as a (nz, ny, nx) array, raw stored
+    values (no scl_slope / scl_inter: ch2 has slope 1, inter 0)."""
+    opener = gzip.open if path.endswith(".gz") else open
+    with opener(path, "rb") as f:
+        data = f.read()
+    if struct.unpack("<i", data[:4])[0] == 348:
+        e = "<"
+    elif struct.unpack(">i", data[:4])[0] == 348:
+        e = ">"
+    else:
+        raise ValueError(f"{path}: not a NIfTI-1 file")
+    dim = struct.unpack(e + "8h", data[40:56])
+    datatype, _bitpix = struct.unpack(e + "hh", data[70:74])
+    vox_offset = int(struct.unpack(e + "f", data[108:112])[0])
+    types = {2: "u1", 4: "i2", 8: "i4", 16: "f4", 64: "f8", 256: "i1", 512: "u2", 768: "u4"}
+    if dim[0] < 3 or any(d != 1 for d in dim[4:dim[0] + 1]):
+        raise ValueError(f"{path}: not a 3-D volume (dim {dim})")
+    nx, ny, nz = dim[1:4]
+    dt = np.dtype(e + types[datatype])
+    a = np.frombuffer(data, dtype=dt, count=nx * ny * nz, offset=vox_offset)
+    return a.reshape(nz, ny, nx).astype(dt.newbyteorder("<"))
+
+
+def make_fields(names, quick, seed):
+    """(name, label, array (nz,ny,nx), iso, raw-type) for each field asked for."""
+    n_sphere, n_smooth, n_random = (128, 256, 128) if quick else (256, 512, 256)
+    for name in names:
+        if name == "sphere":
+            yield name, f"sphere {n_sphere}^3", lambda: sphere_field(n_sphere), 0.0, "f32", n_sphere
+        elif name == "ch2":
+            yield name, "ch2 MRI 181x217x181", lambda: read_nifti1(CH2), 49.5, "u8", None
+        elif name == "smooth":
+            yield name, f"gyroid {n_smooth}^3", lambda: smooth_field(n_smooth), 0.0, "f32", None
+        elif name == "random":
+            yield name, f"random {n_random}^3", lambda: random_field(n_random, seed), 0.0, "f32", None
+        else:
+            raise SystemExit(f"compare_vtk: unknown field '{name}'; expected {', '.join(ALL_FIELDS)}")
+
+
+# ------------------------------------------------------- running a child
+
+def run_child(argv, timeout):
+    """Runs argv; returns (rc or None on timeout, stdout, stderr, peak RSS in
+    bytes, wall seconds). The peak is the child's own ru_maxrss (os.wait4)."""
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        start = time.monotonic()
+        p = subprocess.Popen(argv, stdout=out, stderr=err, start_new_session=True)
+        deadline = start + timeout
+        rc, rusage, timed_out = None, None, False
+        while True:
+            pid, status, rusage = os.wait4(p.pid, os.WNOHANG)
+            if pid == p.pid:
+                rc = os.waitstatus_to_exitcode(status)
+                break
+            if time.monotonic() > deadline:
+                timed_out = True
+                os.killpg(p.pid, signal.SIGKILL)
+                _, status, rusage = os.wait4(p.pid, 0)
+                break
+            time.sleep(0.01)
+        p.returncode = rc if rc is not None else -9  # reaped here; keep Popen quiet
+        wall = time.monotonic() - start
+        out.seek(0)
+        err.seek(0)
+        return (None if timed_out else rc, out.read().decode(errors="replace"),
+                err.read().decode(errors="replace"), rusage.ru_maxrss * 1024, wall)
+
+
+# ------------------------------------------------------------ the VTK side
+
+def vtk_worker(args):
+    """In a child process: one field through vtkFlyingEdges3D; prints JSON."""
+    import vtk
+    from vtk.util import numpy_support
+
+    nx, ny, nz = args.dims
+    dtype = {"f32": "<f4", "u8": "u1"}[args.type]
+    a = np.fromfile(args.raw, dtype=dtype).reshape(nz, ny, nx)
+    backend_ok = True
+    if args.smp_backend:
+        backend_ok = bool(vtk.vtkSMPTools.SetBackend(args.smp_backend))
+    vtk.vtkSMPTools.Initialize(args.threads)
+    scalars = numpy_support.numpy_to_vtk(a.ravel(), deep=False)  # x fastest, no copy
+    scalars.SetName("f")
+    image = vtk.vtkImageData()
+    image.SetDimensions(nx, ny, nz)
+    image.SetSpacing(1.0, 1.0, 1.0)
+    image.SetOrigin(0.0, 0.0, 0.0)
+    image.GetPointData().SetScalars(scalars)
+    fe = vtk.vtkFlyingEdges3D()
+    fe.SetInputData(image)
+    fe.ComputeNormalsOn()
+    fe.ComputeGradientsOff()
+    fe.ComputeScalarsOff()
+    fe.SetValue(0, args.iso)
+    times = []
+    for i in range(args.repeats + 1):  # the first is the warm-up
+        fe.Modified()
+        t0 = time.perf_counter()
+        fe.Update()
+        t1 = time.perf_counter()
+        if i > 0:
+            times.append(t1 - t0)
+    out = fe.GetOutput()
+    print(json.dumps({
+        "seconds": min(times), "times": times,
+        "triangles": out.GetNumberOfCells(), "vertices": out.GetNumberOfPoints(),
+        "vtk_version": vtk.vtkVersion.GetVTKVersion(),
+        "smp_backend": vtk.vtkSMPTools.GetBackend(), "smp_backend_set": backend_ok,
+        "threads": vtk.vtkSMPTools.GetEstimatedNumberOfThreads(),
+    }))
+
+
+def run_vtk(opts, raw, dims, iso, rtype):
+    argv = [sys.executable, os.path.abspath(__file__), "--vtk-worker", raw,
+            "--dims", *map(str, dims), "--type", rtype, "--iso", repr(iso),
+            "--repeats", str(opts.repeats), "--threads", str(opts.threads),
+            "--smp-backend", opts.vtk_smp]
+    rc, out, err, rss, wall = run_child(argv, opts.timeout)
+    row = {"tool": "vtk", "device": f"FlyingEdges3D ({opts.threads} threads)", "method": "flying edges",
+           "rss_bytes": rss, "wall_seconds": wall}
+    if rc is None:
+        row["status"] = "timeout"
+    elif rc != 0:
+        row["status"] = "error"
+        row["error"] = err.strip()[-500:]
+    else:
+        j = json.loads(out.strip().splitlines()[-1])
+        row.update(status="ok", seconds=j["seconds"], times=j["times"], triangles=j["triangles"],
+                   vertices=j["vertices"], vtk_version=j["vtk_version"], smp_backend=j["smp_backend"],
+                   smp_backend_set=j["smp_backend_set"], smp_threads=j["threads"])
+        row["device"] = f"FlyingEdges3D ({j['smp_backend']}, {opts.threads} threads)"
+    return row
+
+
+# ----------------------------------------------------------- the vkiso side
+
+def vkiso_argv(opts, raw, dims, iso, rtype, device, method):
+    return [opts.vkiso, "extract", raw, "--raw-dims", ",".join(map(str, dims)), "--raw-type", rtype,
+            "--iso", repr(iso), "--method", method, "--device", device, "--json", "-q"]
+
+
+def run_vkiso_argv(opts, argv, repeats):
+    """Best of `repeats` processes; peak RSS is the largest of them."""
+    row = {"status": "ok", "times": [], "rss_bytes": 0, "wall_seconds": 0.0}
+    for _ in range(repeats):
+        rc, out, err, rss, wall = run_child(argv, opts.timeout)
+        row["rss_bytes"] = max(row["rss_bytes"], rss)
+        row["wall_seconds"] += wall
+        if rc is None:
+            row["status"] = "timeout"
+            break
+        if rc != 0:
+            row["status"] = "error"
+            row["error"] = err.strip()[-500:]
+            break
+        j = json.loads(out.strip().splitlines()[-1])
+        row["times"].append(j["seconds"])
+        row["triangles"] = j["triangles"]
+        row["vertices"] = j["vertices"]
+        row["device_label"] = j["device"]
+        if "device_fallback" in j:
+            row["device_fallback"] = j["device_fallback"]
+    if row["times"] and row["status"] == "ok":
+        row["seconds"] = min(row["times"])
+    return row
+
+
+def vkiso_accepts_device(opts, device):
+    rc, out, err, _, _ = run_child([opts.vkiso, "extract", "--object", "sphere", "--grid", "8",
+                                    "--device", device, "--json", "-q"], 60)
+    return rc == 0
+
+
+def skipped(opts, field, device, method):
+    for pat in opts.skip:
+        parts = pat.split(":")
+        if len(parts) != 3:
+            raise SystemExit(f"compare_vtk: --skip '{pat}' is not FIELD:DEVICE:METHOD")
+        if all(p in ("*", v) for p, v in zip(parts, (field, device, method))):
+            return True
+    return False
+
+
+# ---------------------------------------------------------------- reporting
+
+def machine_info(opts):
+    info = {"nproc": os.cpu_count(), "usable_cpus": len(os.sched_getaffinity(0)),
+            "python": sys.executable + " " + platform.python_version(), "numpy": np.__version__}
+    try:
+        with open("/proc/cpuinfo") as f:
+            m = re.search(r"^model name\s*:\s*(.*)$", f.read(), re.M)
+            info["cpu"] = m.group(1).strip() if m else "unknown"
+    except OSError:
+        info["cpu"] = "unknown"
+    try:
+        with open("/proc/meminfo") as f:
+            m = re.search(r"^MemTotal:\s*(\d+) kB", f.read(), re.M)
+            info["memory_gib"] = round(int(m.group(1)) / 2**20, 1)
+    except (OSError, AttributeError):
+        pass
+    try:
+        s = subprocess.run(["vulkaninfo", "--summary"], capture_output=True, text=True, timeout=30).stdout
+        infos = sorted(set(re.findall(r"driverInfo\s*=\s*(.*)", s)))
+        names = sorted(set(re.findall(r"deviceName\s*=\s*(.*)", s)))
+        info["vulkan_devices"] = [n.strip() for n in names]
+        mesa = [i.strip() for i in infos if "Mesa" in i]
+        info["mesa"] = mesa[0] if mesa else (infos[0].strip() if infos else "unknown")
+    except (OSError, subprocess.SubprocessError):
+        info["mesa"] = "unknown (no vulkaninfo)"
+    repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    try:
+        info["vkiso_commit"] = subprocess.run(["git", "-C", repo, "rev-parse", "--short", "HEAD"],
+                                              capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return info
+
+
+def fmt_time(row):
+    if row["status"] == "timeout":
+        return f"timeout (>{row.get('timeout', '?')} s)"
+    if row["status"] == "skipped":
+        return "skipped"
+    if row["status"] != "ok":
+        return "error"
+    return f"{row['seconds'] * 1e3:.1f}"
+
+
+def markdown(result):
+    lines = []
+    head = ["field", "tool / device", "method", "time (ms)", "Mcells/s", "Mtriangles/s", "triangles",
+            "Δ triangles vs VTK", "peak RSS (MiB)", "ratio to VTK"]
+    lines.append("| " + " | ".join(head) + " |")
+    lines.append("|" + "|".join(["---"] * 3 + ["--:"] * (len(head) - 3)) + "|")
+    for f in result["fields"]:
+        vtk_row = next((r for r in f["rows"] if r["tool"] == "vtk"), None)
+        vtk_ok = vtk_row is not None and vtk_row["status"] == "ok"
+        for r in f["rows"]:
+            ok = r["status"] == "ok"
+            cells = f["cells"]
+            t = r.get("seconds")
+            tool = r["device"] if r["tool"] == "vtk" else f"vkiso {r['device']}"
+            delta = ""
+            if ok and vtk_ok and r["tool"] != "vtk":
+                d = (r["triangles"] - vtk_row["triangles"]) / vtk_row["triangles"] * 100.0
+                delta = f"{d:+.2f}%"
+            ratio = ""
+            if ok and vtk_ok and r["tool"] != "vtk":
+                ratio = f"{vtk_row['seconds'] / t:.2f}"
+            elif r["tool"] == "vtk" and ok:
+                ratio = "1"
+            lines.append("| " + " | ".join([
+                f["label"], tool, r["method"], fmt_time(r),
+                f"{cells / t / 1e6:.1f}" if ok else "",
+                f"{r['triangles'] / t / 1e6:.2f}" if ok else "",
+                f"{r['triangles']:,}" if ok else "",
+                delta,
+                f"{r['rss_bytes'] / 2**20:.0f}" if r.get("rss_bytes") else "",
+                ratio]) + " |")
+    m = result["machine"]
+    lines.append("")
+    lines.append("Command: `" + result["command"] + "`")
+    lines.append("")
+    lines.append(f"Machine: {m['nproc']} CPUs ({m['usable_cpus']} usable), {m['cpu']}, "
+                 f"{m.get('memory_gib', '?')} GiB; Vulkan: {', '.join(m.get('vulkan_devices', [])) or 'none'}, "
+                 f"{m['mesa']}; VTK {result.get('vtk_version', '?')} "
+                 f"(vtkSMPTools {result.get('vtk_smp_backend', '?')}, {result['threads']} threads); "
+                 f"vkiso {m.get('vkiso_commit', '?')}; {m['python']}, numpy {m['numpy']}.")
+    lines.append("")
+    lines.append(f"Time: best of {result['repeats']} (VTK: Update() in one process after a warm-up; "
+                 "vkiso: the `seconds` of its JSON, one process per repeat, file reading excluded). "
+                 "Mcells/s = (nx-1)(ny-1)(nz-1) / time. Ratio = VTK time / vkiso time (>1: vkiso faster). "
+                 "Peak RSS: the process's ru_maxrss (VTK: the Python child holding the array).")
+    for note in result["notes"]:
+        lines.append("")
+        lines.append("- " + note)
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------- main
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--vkiso", default="./build/vkiso", help="the vkiso CLI (default ./build/vkiso)")
+    p.add_argument("--fields", default=",".join(ALL_FIELDS), help="comma list of " + ", ".join(ALL_FIELDS))
+    p.add_argument("--devices", default="cpu,lavapipe",
+                   help="vkiso devices, comma list (default cpu,lavapipe); 'reference' is added when "
+                        "vkiso accepts --device reference")
+    p.add_argument("--methods", default=",".join(ALL_METHODS), help="vkiso methods (default mc,mt5,mt6,ccl)")
+    p.add_argument("--quick", action="store_true", help="small grids: 128^3 sphere, 256^3 smooth, 128^3 random")
+    p.add_argument("--repeats", type=int, default=3, help="best of N, for VTK and vkiso (default 3)")
+    p.add_argument("--timeout", type=float, default=300.0, help="seconds per run before it is killed (default 300)")
+    p.add_argument("--threads", type=int, default=len(os.sched_getaffinity(0)),
+                   help="VTK's vtkSMPTools threads (default: all usable CPUs)")
+    p.add_argument("--vtk-smp", default="STDThread", help="vtkSMPTools backend (default STDThread; '' keeps VTK's)")
+    p.add_argument("--seed", type=int, default=1, help="the random field's numpy default_rng seed (default 1)")
+    p.add_argument("--skip", action="append", default=[], metavar="FIELD:DEVICE:METHOD",
+                   help="skip vkiso runs that match ('*' matches any), e.g. smooth:lavapipe:ccl; repeatable")
+    p.add_argument("--tmpdir", default=None, help="where the raw files go (default: the system's temp dir)")
+    p.add_argument("--json", metavar="FILE", help="also write the results as JSON to FILE ('-': stdout, no table)")
+    p.add_argument("--check-mc-agreement", type=float, metavar="PERCENT",
+                   help="exit 1 unless vkiso mc's triangle count is within PERCENT of VTK's on every field")
+    # The VTK child (internal).
+    p.add_argument("--vtk-worker", metavar="RAW", help=argparse.SUPPRESS)
+    p.add_argument("--dims", type=int, nargs=3, help=argparse.SUPPRESS)
+    p.add_argument("--type", help=argparse.SUPPRESS)
+    p.add_argument("--iso", type=float, help=argparse.SUPPRESS)
+    p.add_argument("--smp-backend", help=argparse.SUPPRESS)
+    return p.parse_args(argv)
+
+
+def main(argv):
+    opts = parse_args(argv)
+    if opts.vtk_worker:
+        vtk_worker(argparse.Namespace(raw=opts.vtk_worker, dims=opts.dims, type=opts.type, iso=opts.iso,
+                                      repeats=opts.repeats, threads=opts.threads, smp_backend=opts.smp_backend))
+        return 0
+    log = (lambda *a: print(*a, file=sys.stderr, flush=True))
+    if not (os.path.isfile(opts.vkiso) and os.access(opts.vkiso, os.X_OK)):
+        raise SystemExit(f"compare_vtk: no vkiso binary at {opts.vkiso} (build it: cmake --build build --target vkiso_cli)")
+    opts.vkiso = os.path.abspath(opts.vkiso)
+    fields = [f for f in opts.fields.split(",") if f]
+    devices = [d for d in opts.devices.split(",") if d]
+    methods = [m for m in opts.methods.split(",") if m]
+    has_reference = vkiso_accepts_device(opts, "reference")
+    if "reference" not in devices and has_reference:
+        devices.append("reference")
+
+    notes = []
+    result = {"command": " ".join(shlex.quote(a) for a in [sys.executable, *sys.argv]),
+              "machine": machine_info(opts), "repeats": opts.repeats, "threads": opts.threads,
+              "timeout": opts.timeout, "devices": devices, "methods": methods, "fields": [], "notes": notes}
+    if not has_reference:
+        notes.append("vkiso does not accept `--device reference` (its cpu device is the reference code), "
+                     "so no reference rows.")
+
+    # The fixed cost of a Vulkan device (instance, device, pipelines), which
+    # vkiso's seconds include: an 8^3 sphere, best of the repeats.
+    for device in devices:
+        if device == "cpu":
+            continue
+        costs = []
+        for method in methods:
+            r = run_vkiso_argv(opts, [opts.vkiso, "extract", "--object", "sphere", "--grid", "8", "--method", method,
+                                      "--device", device, "--json", "-q"], opts.repeats)
+            if r["status"] == "ok":
+                costs.append(f"{method} {r['seconds'] * 1e3:.0f} ms")
+        if costs:
+            notes.append(f"vkiso's time on {device} includes creating the Vulkan context and pipelines; on an "
+                         f"8^3 grid (about that fixed cost) it takes: {', '.join(costs)}.")
+
+    failed_checks = []
+    with tempfile.TemporaryDirectory(prefix="compare_vtk.", dir=opts.tmpdir) as tmp:
+        for name, label, make, iso, rtype, sphere_n in make_fields(fields, opts.quick, opts.seed):
+            log(f"compare_vtk: {label}: making the field")
+            a = make()
+            nz, ny, nx = a.shape
+            dims = (nx, ny, nz)
+            raw = os.path.join(tmp, f"{name}_{nx}x{ny}x{nz}_{rtype}.raw")
+            a.astype("<f4" if rtype == "f32" else "u1", copy=False).tofile(raw)
+            del a
+            field = {"name": name, "label": label, "dims": list(dims), "type": rtype, "iso": iso,
+                     "cells": (nx - 1) * (ny - 1) * (nz - 1), "rows": []}
+            log(f"compare_vtk: {label}: VTK")
+            vrow = run_vtk(opts, raw, dims, iso, rtype)
+            vrow["timeout"] = opts.timeout
+            field["rows"].append(vrow)
+            if vrow["status"] == "ok":
+                result["vtk_version"] = vrow["vtk_version"]
+                result["vtk_smp_backend"] = vrow["smp_backend"]
+                if not vrow["smp_backend_set"]:
+                    notes.append(f"vtkSMPTools.SetBackend('{opts.vtk_smp}') failed; VTK used {vrow['smp_backend']}.")
+            for device in devices:
+                for method in methods:
+                    if skipped(opts, name, device, method):
+                        field["rows"].append({"tool": "vkiso", "device": device, "method": method,
+                                              "status": "skipped"})
+                        continue
+                    log(f"compare_vtk: {label}: vkiso {device} {method}")
+                    argv = vkiso_argv(opts, raw, dims, iso, rtype, device, method)
+                    r = run_vkiso_argv(opts, argv, opts.repeats)
+                    r.update(tool="vkiso", device=device, method=method, argv=argv, timeout=opts.timeout)
+                    if r.get("device_fallback"):
+                        notes.append(f"{label}: vkiso {device} fell back to cpu ({r['device_fallback']}).")
+                    if r["status"] == "error":
+                        notes.append(f"{label}: vkiso {device} {method} failed: {r['error']}")
+                    field["rows"].append(r)
+            # The raw sphere against vkiso's own `--object sphere`: the same triangles.
+            if sphere_n is not None:
+                r = run_vkiso_argv(opts, [opts.vkiso, "extract", "--object", "sphere", "--grid", str(sphere_n),
+                                          "--method", "mc", "--device", "cpu", "--json", "-q"], 1)
+                ours = next((x for x in field["rows"] if x["tool"] == "vkiso" and x["method"] == "mc"
+                             and x["device"] == "cpu" and x["status"] == "ok"), None)
+                if ours is None:
+                    ours = run_vkiso_argv(opts, vkiso_argv(opts, raw, dims, iso, rtype, "cpu", "mc"), 1)
+                same = r["status"] == "ok" and ours["status"] == "ok" and r["triangles"] == ours["triangles"]
+                field["sphere_matches_vkiso_object"] = same
+                if same:
+                    notes.append(f"{label}: the raw file gives vkiso cpu mc the same {r['triangles']:,} triangles "
+                                 f"as `vkiso extract --object sphere --grid {sphere_n}`.")
+                else:
+                    notes.append(f"{label}: MISMATCH: the raw file and `--object sphere --grid {sphere_n}` differ "
+                                 f"({ours.get('triangles')} vs {r.get('triangles')} triangles).")
+                    failed_checks.append("sphere raw vs --object sphere")
+            # vkiso mc against VTK's Flying Edges (both marching cubes).
+            vt = vrow.get("triangles")
+            for x in field["rows"]:
+                if x["tool"] == "vkiso" and x["method"] == "mc" and x["status"] == "ok" and vt:
+                    d = abs(x["triangles"] - vt) / vt * 100.0
+                    x["mc_vs_vtk_percent"] = d
+                    if opts.check_mc_agreement is not None and d > opts.check_mc_agreement:
+                        failed_checks.append(f"{label} {x['device']} mc: {x['triangles']} vs VTK {vt} ({d:.3f}%)")
+            if opts.check_mc_agreement is not None and not vt:
+                failed_checks.append(f"{label}: VTK gave no result")
+            if opts.check_mc_agreement is not None and "mc" in methods and not any(
+                    "mc_vs_vtk_percent" in x for x in field["rows"]):
+                failed_checks.append(f"{label}: vkiso mc gave no result")
+            os.remove(raw)
+            result["fields"].append(field)
+
+    if opts.json == "-":
+        print(json.dumps(result, indent=1))
+    else:
+        print(markdown(result))
+        if opts.json:
+            with open(opts.json, "w") as f:
+                json.dump(result, f, indent=1)
+    if failed_checks:
+        log("compare_vtk: FAILED: " + "; ".join(failed_checks))
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
