@@ -126,17 +126,23 @@ def run_child(argv, timeout):
         p = subprocess.Popen(argv, stdout=out, stderr=err, start_new_session=True)
         deadline = start + timeout
         rc, rusage, timed_out = None, None, False
-        while True:
-            pid, status, rusage = os.wait4(p.pid, os.WNOHANG)
-            if pid == p.pid:
-                rc = os.waitstatus_to_exitcode(status)
-                break
-            if time.monotonic() > deadline:
-                timed_out = True
-                os.killpg(p.pid, signal.SIGKILL)
-                _, status, rusage = os.wait4(p.pid, 0)
-                break
-            time.sleep(0.01)
+        try:
+            while True:
+                pid, status, rusage = os.wait4(p.pid, os.WNOHANG)
+                if pid == p.pid:
+                    rc = os.waitstatus_to_exitcode(status)
+                    break
+                if time.monotonic() > deadline:
+                    timed_out = True
+                    os.killpg(p.pid, signal.SIGKILL)
+                    _, status, rusage = os.wait4(p.pid, 0)
+                    break
+                time.sleep(0.01)
+        except BaseException:  # interrupted or terminated: take the child along
+            os.killpg(p.pid, signal.SIGKILL)
+            os.wait4(p.pid, 0)
+            p.returncode = -9
+            raise
         p.returncode = rc if rc is not None else -9  # reaped here; keep Popen quiet
         wall = time.monotonic() - start
         out.seek(0)
@@ -392,6 +398,7 @@ def parse_args(argv):
 
 def main(argv):
     opts = parse_args(argv)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))  # so run_child kills its child
     if opts.vtk_worker:
         vtk_worker(argparse.Namespace(raw=opts.vtk_worker, dims=opts.dims, type=opts.type, iso=opts.iso,
                                       repeats=opts.repeats, threads=opts.threads, smp_backend=opts.smp_backend))
