@@ -283,6 +283,25 @@ TEST_F(Lavapipe, PipelinesAreBuiltPerMethodThroughACacheOnDisk) {
     }
 }
 
+// Uploaded once, extracted at many iso-values and methods: each result is
+// the cold extraction's at that iso, in one chunk or in several.
+TEST_F(Lavapipe, AResidentVolumeGivesTheColdResultAtEveryIso) {
+    const Volume v = objects::sample_object(objects::parse_object("noisedsph:r=12"), {33, 31, 35});
+    for (std::size_t cap : {std::size_t(0), std::size_t(33 * 31 * 4 * 16)}) {  // whole, or chunks of 10 planes
+        extractor_->set_binding_limit(cap);
+        const gpu::ResidentVolume resident = extractor_->upload(v);
+        EXPECT_EQ(resident.chunk_count() > 1, cap != 0);
+        for (float iso : {-4.0f, -0.5f, 0.0f, 1.25f, 6.0f})
+            for (Method m : kAllMethods)
+                EXPECT_TRUE(test::same_bytes(extractor_->extract(resident, iso, m), reference::extract(v, iso, m)))
+                    << "iso " << iso << " " << method_name(m) << " cap " << cap;
+    }
+    extractor_->set_binding_limit(0);
+    Volume bad = v;
+    bad.samples[5] = std::nanf("");
+    EXPECT_THROW(extractor_->upload(bad), Error);
+}
+
 TEST_F(Lavapipe, TwoRunsGiveTheSameBytes) {
     const Volume v = objects::sample_object(objects::parse_object("noisedsph"), {48, 48, 48});
     for (Method m : kAllMethods) EXPECT_TRUE(test::same_bytes(extractor_->extract(v, 0.0f, m), extractor_->extract(v, 0.0f, m)));

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -28,6 +29,7 @@ struct BenchArgs {
     std::string devices = "reference,cpu,lavapipe";
     std::string methods = "mc,mt5,mt6,ccl";
     int repeat = 3;
+    int iso_sweep = 0;
     bool json = false;
 };
 
@@ -50,8 +52,68 @@ Volume dense_random(std::array<std::size_t, 3> dims) {
     return v;
 }
 
+double seconds_of(const std::function<void()>& f) {
+    const auto start = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// --iso-sweep N: the cost of a new iso-value on a volume already on the
+// device, beside a cold extraction (the samples uploaded with it). The
+// sphere's field is the distance to its surface, so iso-values in [-r/2, r/2]
+// are concentric spheres. On the CPU devices nothing stays resident: every
+// extraction reads the host's samples, so the two columns measure the same.
+void run_iso_sweep(const BenchArgs& a) {
+    const auto dims = objects::parse_grid(a.grid);
+    const double r = 0.4 * double(dims[0]);
+    const Volume volume = objects::sample_object(objects::parse_object("sphere:r=" + std::to_string(r)), dims);
+    nlohmann::json rows = nlohmann::json::array();
+    for (const std::string& device : split(a.devices)) {
+        std::unique_ptr<gpu::Context> context;
+        std::unique_ptr<gpu::Extractor> extractor;
+        if (device != "cpu" && device != "reference") {
+            context = std::make_unique<gpu::Context>(gpu::ContextOptions{device, false});
+            extractor = std::make_unique<gpu::Extractor>(*context);
+        }
+        auto cold = [&](float iso, Method m) {
+            if (extractor) return extractor->extract(volume, iso, m);
+            return device == "reference" ? reference::extract(volume, iso, m) : cpu::extract(volume, iso, m);
+        };
+        for (const std::string& mname : split(a.methods)) {
+            const Method m = parse_method(mname);
+            if (extractor) extractor->prepare(m);
+            gpu::ResidentVolume resident;
+            const double upload_s = extractor ? seconds_of([&] { resident = extractor->upload(volume); }) : 0.0;
+            // The same iso-values both ways, the fastest of --repeat runs each.
+            double cold_s = 0, sweep_s = 0;
+            for (int i = 0; i < a.iso_sweep; ++i) {
+                const float iso = float(r * (double(i) / std::max(1, a.iso_sweep - 1) - 0.5));
+                double c = 1e300, w = 1e300;
+                for (int rep = 0; rep < a.repeat; ++rep) {
+                    c = std::min(c, seconds_of([&] { cold(iso, m); }));
+                    w = std::min(w, seconds_of([&] { extractor ? extractor->extract(resident, iso, m) : cold(iso, m); }));
+                }
+                cold_s += c / a.iso_sweep;
+                sweep_s += w;
+            }
+            const double per_iso = sweep_s / a.iso_sweep;
+            const std::string label = extractor ? gpu::device_label(context->info()) : device;
+            nlohmann::json row = {{"device", label}, {"method", mname}, {"grid", {dims[0], dims[1], dims[2]}},
+                                  {"cold_seconds", cold_s}, {"upload_seconds", upload_s}, {"iso_values", a.iso_sweep},
+                                  {"seconds_per_iso", per_iso}, {"ratio_to_cold", per_iso / cold_s}};
+            if (!a.json)
+                std::printf("%-9s %-4s cold %.4f s  upload %.4f s  new iso %.4f s  (%.2f of cold, %d iso-values)\n",
+                            label.c_str(), mname.c_str(), cold_s, upload_s, per_iso, per_iso / cold_s, a.iso_sweep);
+            rows.push_back(row);
+        }
+    }
+    if (a.json) std::cout << nlohmann::json{{"iso_sweep", rows}}.dump() << "\n";
+}
+
 void run_bench(const BenchArgs& a) {
     if (a.repeat < 1) throw Error("bench: --repeat must be at least 1");
+    if (a.iso_sweep < 0) throw Error("bench: --iso-sweep must be a count of iso-values");
+    if (a.iso_sweep > 0) return run_iso_sweep(a);
     const auto dims = objects::parse_grid(a.grid);
     const std::vector<std::pair<std::string, Volume>> fields = {
         {"sphere", objects::sample_object(objects::parse_object("sphere:r=" + std::to_string(0.4 * double(dims[0]))), dims)},
@@ -129,6 +191,8 @@ void add_bench(CLI::App& app) {
     cmd->add_option("--devices", args->devices, "Comma-separated: reference, cpu, lavapipe, gpu, gpu:K, auto")->capture_default_str();
     cmd->add_option("--methods", args->methods, "Comma-separated methods")->capture_default_str();
     cmd->add_option("--repeat", args->repeat, "Runs per case; the fastest is reported")->capture_default_str();
+    cmd->add_option("--iso-sweep", args->iso_sweep,
+                    "N iso-values on a volume kept on the device, beside a cold extraction (the sphere field)");
     cmd->add_flag("--json", args->json, "Print one JSON object");
     cmd->callback([args] { run_bench(*args); });
 }

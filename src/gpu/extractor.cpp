@@ -313,8 +313,8 @@ void Extractor::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void
     barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderRW);
 }
 
-void Extractor::bind_point_buffers() {
-    const Buffer* bufs[7] = {&samples_, &cut_, &prefix_, &vertices_, &indices_, &indirect_, &tables_};
+void Extractor::bind_point_buffers(const Buffer& samples) {
+    const Buffer* bufs[7] = {&samples, &cut_, &prefix_, &vertices_, &indices_, &indirect_, &tables_};
     VkDescriptorBufferInfo infos[7];
     VkWriteDescriptorSet writes[7];
     for (std::uint32_t b = 0; b < 7; ++b) {
@@ -372,13 +372,62 @@ SlabLimits Extractor::slab_limits() const {
     return {binding_limit(), context_.limits().maxComputeWorkGroupCount[2], max_slab_points_};
 }
 
-Mesh Extractor::extract(const Volume& volume, float iso_value, Method method, PassTimes* times) {
-    const auto start = Clock::now();
+std::uint64_t ResidentVolume::device_bytes() const {
+    std::uint64_t bytes = 0;
+    for (const Chunk& c : chunks_) bytes += c.samples.size();
+    return bytes;
+}
+
+Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTimes* times) {
     volume.validate();
+    return run(Source{&volume, nullptr}, volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, iso, method,
+               times);
+}
+
+Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times) {
+    return run(Source{nullptr, &volume}, volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, iso, method,
+               times);
+}
+
+ResidentVolume Extractor::upload(const Volume& volume) {
+    volume.validate();
+    const std::uint64_t plane = std::uint64_t(volume.nx) * volume.ny, nz = volume.nz;
+    // As many planes a chunk as one binding holds with a slab's 6 extra
+    // sample planes (the samples' bound in slab_plan.cpp).
+    const std::int64_t per_chunk = std::int64_t(binding_limit() / sizeof(float) / plane) - 6;
+    if (per_chunk < 1)
+        throw Error("volume: a z-plane of " + std::to_string(volume.nx) + "x" + std::to_string(volume.ny) +
+                    " samples is too large for '" + context_.info().name + "': a slab reads 7 planes of samples");
+    ResidentVolume r;
+    r.nx = volume.nx, r.ny = volume.ny, r.nz = volume.nz;
+    r.spacing = volume.spacing, r.origin = volume.origin;
+    r.planes_per_chunk_ = std::uint64_t(per_chunk);
+    try {
+        for (std::uint64_t k0 = 0; k0 < nz; k0 += r.planes_per_chunk_) {
+            const SlabPlanes sp = slab_planes(k0, std::min(nz, k0 + r.planes_per_chunk_), nz);
+            ResidentVolume::Chunk c{sp.k0, sp.k1, sp.s0, sp.s1, {}};
+            const std::uint64_t bytes = (sp.s1 - sp.s0) * plane * sizeof(float);
+            c.samples = Buffer(context_, bytes, kStorage | kTransfers);
+            context_.submit_and_wait([&](VkCommandBuffer cmd) {
+                submission_barrier(cmd);
+                record_upload(cmd, c.samples, volume.samples.data() + sp.s0 * plane, bytes);
+            });
+            r.chunks_.push_back(std::move(c));
+        }
+    } catch (const OutOfDeviceMemory& e) {
+        throw Error(std::string("volume: does not fit on the device to stay resident (") + e.what() + ")");
+    }
+    upload_ = {};  // the staging buffer is not needed until the next upload
+    return r;
+}
+
+Mesh Extractor::run(const Source& source, std::uint64_t nx, std::uint64_t ny, std::uint64_t nz, glm::vec3 spacing,
+                    glm::vec3 origin, float iso_value, Method method, PassTimes* times) {
+    const auto start = Clock::now();
     validate_iso(iso_value);
     const float iso = flush_denormal(iso_value);  // as the reference's Lattice reads it
     PassTimes t;
-    const std::uint64_t nx = volume.nx, ny = volume.ny, nz = volume.nz, plane = nx * ny;
+    const std::uint64_t plane = nx * ny;
 
     const auto& groups = context_.limits().maxComputeWorkGroupCount;
     if (ny > groups[1] || (nx + VKISO_POINT_GROUP - 1) / VKISO_POINT_GROUP > groups[0])
@@ -397,19 +446,22 @@ Mesh Extractor::extract(const Volume& volume, float iso_value, Method method, Pa
     cum[0] = {0, 0};
 
     PointPass pc{};
-    pc.origin = {volume.origin.x, volume.origin.y, volume.origin.z, 0};
-    pc.spacing = {volume.spacing.x, volume.spacing.y, volume.spacing.z, 0};
+    pc.origin = {origin.x, origin.y, origin.z, 0};
+    pc.spacing = {spacing.x, spacing.y, spacing.z, 0};
     pc.nx = std::uint32_t(nx);
     pc.ny = std::uint32_t(ny);
     pc.nz = std::uint32_t(nz);
     pc.iso = iso;
 
     for (std::uint64_t k0 = 0; k0 < nz;) {
-        const SlabPlanes sp = slab_planes(k0, std::min(nz, k0 + planes_per_slab), nz);
+        // A resident volume's slabs stay inside one chunk.
+        const ResidentVolume::Chunk* chunk = source.resident ? &source.resident->chunk_of(k0) : nullptr;
+        const SlabPlanes sp = slab_planes(k0, std::min(chunk ? chunk->own_end : nz, k0 + planes_per_slab), nz);
         if (sp.k1 <= sp.k0) throw Error("internal: slab planning made no progress at plane " + std::to_string(k0));
         const std::uint64_t ext_points = (sp.e1 - sp.e0) * plane, sample_bytes = (sp.s1 - sp.s0) * plane * sizeof(float);
         const std::uint64_t ext_planes = sp.e1 - sp.e0 + 1;  // the counts before each extended plane, and the total
-        pc.sample_begin = std::uint32_t(sp.s0);
+        pc.sample_begin = std::uint32_t(chunk ? chunk->sample_begin : sp.s0);
+        const Buffer& samples = chunk ? chunk->samples : samples_;
         pc.ext_begin = std::uint32_t(sp.e0);
         pc.ext_end = std::uint32_t(sp.e1);
         pc.own_begin = std::uint32_t(sp.k0);
@@ -417,7 +469,7 @@ Mesh Extractor::extract(const Volume& volume, float iso_value, Method method, Pa
         try {
             // CLASSIFY and SCAN. The element after the last point starts at
             // zero and ends as the totals.
-            ensure(samples_, sample_bytes);
+            if (!chunk) ensure(samples_, sample_bytes);
             ensure(cut_, ext_points * sizeof(std::uint32_t));
             ensure(prefix_, (ext_points + 1) * sizeof(uvec2));
             ensure(readback_, ext_planes * sizeof(uvec2), 0, MemoryUse::readback);
@@ -426,16 +478,18 @@ Mesh Extractor::extract(const Volume& volume, float iso_value, Method method, Pa
             ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
-                const auto t0 = Clock::now();
-                record_upload(cmd, samples_, volume.samples.data() + sp.s0 * plane, sample_bytes);
-                t.upload_s += seconds_since(t0);
+                if (!chunk) {
+                    const auto t0 = Clock::now();
+                    record_upload(cmd, samples_, source.host->samples.data() + sp.s0 * plane, sample_bytes);
+                    t.upload_s += seconds_since(t0);
+                }
                 vkCmdFillBuffer(cmd, prefix_.handle(), ext_points * sizeof(uvec2), sizeof(uvec2), 0);
                 barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderRW);
                 if (timestamps_) {
                     vkCmdResetQueryPool(cmd, timestamps_, 0, 5);
                     vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 0);
                 }
-                bind_point_buffers();
+                bind_point_buffers(samples);
                 vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline(method, false));
                 vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
                                         nullptr);
@@ -488,7 +542,7 @@ Mesh Extractor::extract(const Volume& volume, float iso_value, Method method, Pa
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
                 if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 3);
-                bind_point_buffers();
+                bind_point_buffers(samples);
                 vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline(method, true));
                 vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
                                         nullptr);

@@ -6,6 +6,7 @@
 #include "buffer.hpp"
 #include "context.hpp"
 #include "pipeline_cache.hpp"
+#include "resident_volume.hpp"
 #include "slab_plan.hpp"
 
 #include <vkiso/vkiso.hpp>
@@ -46,6 +47,13 @@ public:
     // binding are processed in slabs; the result is the same.
     Mesh extract(const Volume& volume, float iso, Method method, PassTimes* times = nullptr);
 
+    // Uploads `volume` (validated first) for extractions that do not move its
+    // samples again. Throws vkiso::Error when the device cannot hold it.
+    ResidentVolume upload(const Volume& volume);
+    // Extracts from a resident volume: the same mesh as extract(Volume) at
+    // that iso-value and method, with no upload.
+    Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr);
+
     // Caps the points in one slab's extended planes (for tests of slabbing on
     // small volumes); 0 restores the device's own limit.
     void set_max_slab_points(std::size_t points) { max_slab_points_ = points; }
@@ -66,12 +74,20 @@ public:
     SlabLimits slab_limits() const;
 
 private:
+    // Where a slab's samples come from: uploaded from the host per slab, or
+    // already resident.
+    struct Source {
+        const Volume* host = nullptr;
+        const ResidentVolume* resident = nullptr;
+    };
+    Mesh run(const Source& source, std::uint64_t nx, std::uint64_t ny, std::uint64_t nz, glm::vec3 spacing,
+             glm::vec3 origin, float iso, Method method, PassTimes* times);
     void create_pipelines();
     void release();
     void release_slab_buffers();
     VkPipeline point_pipeline(Method m, bool generate);
     void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working);
-    void bind_point_buffers();
+    void bind_point_buffers(const Buffer& samples);
     void record_scan(VkCommandBuffer cmd, std::uint32_t count);
     std::size_t binding_limit() const;
     // Host data into a working buffer: a memcpy where it is mapped, else a
