@@ -2,6 +2,8 @@
 // what the extractors' float arithmetic could overflow (vkiso.hpp's bounds),
 // and everything inside the bounds meshes to finite positions and normals.
 // Sizes from outside go through checked arithmetic and one memory check.
+#include "child_process.hpp"
+
 #include <core/sizes.hpp>
 #include <reference/reference.hpp>
 #include <vkiso/vkiso.hpp>
@@ -13,9 +15,6 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace vkiso {
 namespace {
@@ -197,23 +196,18 @@ TEST(MemoryCheck, HonoursRlimitAs) { GTEST_SKIP() << "AddressSanitizer needs an 
 #else
 TEST(MemoryCheck, HonoursRlimitAs) {
     // In a child, so the limit does not bind the test runner.
-    const pid_t child = ::fork();
-    ASSERT_GE(child, 0);
-    if (child == 0) {
+    const int code = test::exit_code_in_child([] {
         const rlimit as{std::size_t(1) << 30, RLIM_INFINITY};
-        if (::setrlimit(RLIMIT_AS, &as) != 0) ::_exit(2);
-        if (memory_limit().bytes != std::size_t(1) << 30) ::_exit(3);
+        if (::setrlimit(RLIMIT_AS, &as) != 0) return 2;
+        if (memory_limit().bytes != std::size_t(1) << 30) return 3;
         try {
             require_memory(std::size_t(2) << 30, "big", "it");
         } catch (const Error& e) {
-            ::_exit(std::string(e.what()).find("RLIMIT_AS") != std::string::npos ? 0 : 4);
+            return std::string(e.what()).find("RLIMIT_AS") != std::string::npos ? 0 : 4;
         }
-        ::_exit(5);
-    }
-    int status = 0;
-    ASSERT_EQ(::waitpid(child, &status, 0), child);
-    ASSERT_TRUE(WIFEXITED(status));
-    EXPECT_EQ(WEXITSTATUS(status), 0);
+        return 5;
+    });
+    EXPECT_EQ(code, 0);
 }
 #endif
 

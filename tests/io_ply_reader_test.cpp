@@ -1,6 +1,7 @@
 // The PLY reader trusts no count in a header: a short file that claims
 // millions or billions of elements or list entries is refused at once, before
 // anything is allocated, and files that hold exactly what they claim still read.
+#include "child_process.hpp"
 #include "cli_runner.hpp"
 
 #include <io/mesh_readers.hpp>
@@ -8,9 +9,6 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace vkiso {
 namespace {
@@ -114,42 +112,30 @@ TEST(HonestPly, FilesHoldingExactlyTheirCountsRead) {
     EXPECT_NE(error_of(binary.substr(0, binary.size() - 1)).find("truncated"), std::string::npos);
 }
 
-#if defined(__SANITIZE_ADDRESS__)
-TEST(LyingPly, Claiming200MVerticesFitsIn64MiB) { GTEST_SKIP() << "AddressSanitizer needs an unlimited address space"; }
-#else
 TEST(LyingPly, Claiming200MVerticesFitsIn64MiB) {
-    // The 256-byte file once allocated 4.6 GB: read it with 64 MiB more
-    // address space than the process has now, in a child.
+    // The 256-byte file once allocated 4.6 GB. In a child, so the peak is
+    // the read's own; measured as resident memory, which also works under
+    // AddressSanitizer (an address-space limit does not).
     const auto dir = test::scratch_dir("ply-lie");
     const auto path = dir / "lie.ply";
     {
         std::ofstream f(path, std::ios::binary);
         f << padded(header("binary_little_endian", "200000000", "0"));
     }
-    const pid_t child = ::fork();
-    ASSERT_GE(child, 0);
-    if (child == 0) {
-        std::ifstream statm("/proc/self/statm");
-        std::size_t pages = 0;
-        statm >> pages;
-        const rlim_t limit = rlim_t(pages) * rlim_t(::sysconf(_SC_PAGE_SIZE)) + (rlim_t(64) << 20);
-        const rlimit as{limit, limit};
-        if (::setrlimit(RLIMIT_AS, &as) != 0) ::_exit(2);
+    const int code = test::exit_code_in_child([&] {
+        const long before = test::peak_resident_bytes();
         try {
             io::read_ply(path);
+            return 5;
         } catch (const Error& e) {
-            ::_exit(std::strstr(e.what(), "claims 200000000") ? 0 : 3);
+            if (!std::strstr(e.what(), "claims 200000000")) return 3;
         } catch (...) {
-            ::_exit(4);
+            return 4;
         }
-        ::_exit(5);
-    }
-    int status = 0;
-    ASSERT_EQ(::waitpid(child, &status, 0), child);
-    ASSERT_TRUE(WIFEXITED(status));
-    EXPECT_EQ(WEXITSTATUS(status), 0);
+        return test::peak_resident_bytes() - before < (64L << 20) ? 0 : 6;
+    });
+    EXPECT_EQ(code, 0) << "3: another error, 4: not vkiso::Error, 5: read, 6: used over 64 MiB";
 }
-#endif
 
 }  // namespace
 }  // namespace vkiso
