@@ -28,9 +28,12 @@ endfunction()
 
 vkiso_gpu_test(gpu_test)
 # The GPU identity tests again at lavapipe's other subgroup sizes: 4 and 16
-# lanes (8 is the default on AVX2). Synchronization validation stays on.
+# lanes (8 is the default on AVX2). Synchronization validation stays on. The
+# two largest volumes (ch2, 135 MB) run at size 8 only: they take the same
+# shader paths as the smaller fields and most of the suite's time.
 foreach(width 128 512)
-  add_test(NAME gpu_test_subgroups_${width} COMMAND gpu_test --gtest_filter=Lavapipe.*:-Lavapipe.VolumeOverOneBufferBindingIsSlabbedAndMatches)
+  add_test(NAME gpu_test_subgroups_${width} COMMAND gpu_test
+    --gtest_filter=Lavapipe.*:-Lavapipe.VolumeOverOneBufferBindingIsSlabbedAndMatches:Lavapipe.RealScanMatchesTheReferenceForEveryMethod)
   set_tests_properties(gpu_test_subgroups_${width} PROPERTIES ENVIRONMENT
     "LP_NATIVE_VECTOR_WIDTH=${width};VKISO_VALIDATION=1;ASAN_OPTIONS=detect_leaks=0;VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
 endforeach()

@@ -35,8 +35,9 @@ namespace vkiso {
 namespace {
 
 // Validation on for every context these tests make, and for the command
-// lines they run (ctest gives the tests one environment variable only).
-const bool kValidation = ::setenv("VKISO_VALIDATION", "1", 0) == 0;
+// lines they run (ctest gives the tests one environment variable only); the
+// command lines run lavapipe too, so leak detection is off for them as well.
+const bool kValidation = ::setenv("VKISO_VALIDATION", "1", 0) == 0 && ::setenv("ASAN_OPTIONS", "detect_leaks=0", 0) == 0;
 // Pipeline caches in a scratch directory, not the user's.
 const bool kCacheDir =
     ::setenv("VKISO_PIPELINE_CACHE", (std::filesystem::temp_directory_path() / "vkiso-test-pipeline-cache").c_str(), 0) == 0;
