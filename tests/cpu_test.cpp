@@ -189,5 +189,64 @@ TEST(Cpu, BadInputIsRefused) {
     EXPECT_THROW(cpu::extract(v, 0.0f, Method::mc), Error);
 }
 
+// PASS 0 makes Volume::validate's sample checks; the errors must be its own.
+TEST(Cpu, BadSamplesGiveVolumeValidatesMessages) {
+    auto message = [](auto fn) {
+        try {
+            fn();
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    auto expect_same_error = [&](const Volume& v, float iso, const std::string& what) {
+        const std::string expected = message([&] {
+            v.validate();
+            validate_iso(iso);
+        });
+        ASSERT_NE(expected, "no error") << what;
+        for (Method m : kAllMethods)
+            for (unsigned threads : {1u, 2u, 3u})
+                EXPECT_EQ(message([&] { cpu::extract(v, iso, m, threads); }), expected) << what << " " << method_name(m);
+    };
+    const Volume good = test::random_field(70, 9, 8, 4);  // rows longer than one SSE tail and one word
+    for (std::size_t at : {std::size_t(0), std::size_t(5), std::size_t(69), std::size_t(70 * 9 * 3 + 41), good.size() - 1}) {
+        Volume v = good;
+        v.samples[at] = NAN;
+        expect_same_error(v, 0.0f, "NaN at " + std::to_string(at));
+        v.samples[at] = -INFINITY;
+        expect_same_error(v, 0.0f, "-inf at " + std::to_string(at));
+        v.samples[at] = 0x1p125f;
+        expect_same_error(v, 0.0f, "2^125 at " + std::to_string(at));
+        v.samples[at] = NAN;
+        expect_same_error(v, NAN, "NaN sample and NaN iso at " + std::to_string(at));
+        v.samples[at] = 3.0f;
+        v.samples[good.size() - 1 - at] = -0x1p124f;
+        expect_same_error(v, 0.0f, "gradient bound, sample " + std::to_string(at));
+    }
+    Volume steep = good;  // every sample in bounds, the gradient bound broken
+    steep.samples[3] = 0x1p124f;
+    steep.spacing = {1.0f, 1.0f, 0x1p-10f};
+    expect_same_error(steep, 0.0f, "steep");
+    Volume bad_iso = good;
+    expect_same_error(bad_iso, INFINITY, "infinite iso");
+    Volume short_of_samples = good;
+    short_of_samples.samples.pop_back();
+    expect_same_error(short_of_samples, 0.0f, "a sample missing");
+    // At the bounds exactly, accepted as validate accepts them.
+    for (float bound : {0x1p124f, -0x1p124f}) {
+        Volume edge = good;
+        for (float& s : edge.samples) s = bound;
+        EXPECT_NO_THROW(edge.validate());
+        EXPECT_NO_THROW(cpu::extract(edge, 0.0f, Method::ccl));
+    }
+    Volume near_edge = good;  // a span of 2^60 over a spacing of 1
+    for (float& s : near_edge.samples) s = s > 0 ? 0x1p59f : -0x1p59f;
+    EXPECT_NO_THROW(near_edge.validate());
+    EXPECT_NO_THROW(cpu::extract(near_edge, 0.0f, Method::mc));
+    near_edge.samples[0] = std::nextafter(0x1p59f, INFINITY);
+    expect_same_error(near_edge, 0.0f, "a span just over 2^60");
+}
+
 }  // namespace
 }  // namespace vkiso

@@ -22,7 +22,7 @@ std::string number(double v) {
 
 }  // namespace
 
-void Volume::validate(std::string_view name) const {
+void Volume::validate_shape(std::string_view name) const {
     const std::string who(name);
     const std::size_t count = checked_sample_count({nx, ny, nz}, who);
     const std::size_t n[3] = {nx, ny, nz};
@@ -42,6 +42,11 @@ void Volume::validate(std::string_view name) const {
     if (samples.size() != count)
         throw Error(who + ": holds " + std::to_string(samples.size()) + " samples but " + std::to_string(nx) + "x" +
                     std::to_string(ny) + "x" + std::to_string(nz) + " needs " + std::to_string(count));
+}
+
+void Volume::validate(std::string_view name) const {
+    validate_shape(name);
+    const std::string who(name);
     float lo = 0.0f, hi = 0.0f;
     for (std::size_t s = 0; s < samples.size(); ++s) {
         const float v = samples[s];

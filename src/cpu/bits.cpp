@@ -43,11 +43,13 @@ std::uint8_t row_flags(const std::uint64_t* bits, const std::uint64_t* valid, in
     return std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
 }
 
-// The inside (and, for CCL, near) bits of one row of nx samples; false
-// where one of them is not finite.
-bool sample_row(const float* s, int nx, float iso, std::uint64_t* in, std::uint64_t* near) {
+// The inside (and, for CCL, near) bits of one row of nx samples, and the
+// samples' lowest and highest raw values folded into lo and hi; false where
+// one of them fails Volume::validate's per-sample check (|x| <= kMaxSample,
+// which no NaN or infinity passes).
+bool sample_row(const float* s, int nx, float iso, std::uint64_t* in, std::uint64_t* near, float& lo, float& hi) {
     int i = 0;
-    bool finite = true;
+    bool ok = true;
 #if defined(__SSE2__)
     const __m128 iso4 = _mm_set1_ps(iso);
     const __m128i exponent = _mm_set1_epi32(0x7f800000), sign = _mm_set1_epi32(int(0x80000000u));
@@ -55,12 +57,15 @@ bool sample_row(const float* s, int nx, float iso, std::uint64_t* in, std::uint6
     const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
     const __m128 abs_iso = _mm_and_ps(iso4, abs_mask);
     const __m128 relative = _mm_set1_ps(kNearRelative), absolute = _mm_set1_ps(kNearAbsolute);
-    __m128i non_finite = _mm_setzero_si128();
+    const __m128 max_sample = _mm_set1_ps(kMaxSample);
+    __m128 bad = _mm_setzero_ps(), lo4 = _mm_set1_ps(lo), hi4 = _mm_set1_ps(hi);
     for (; i + 4 <= nx; i += 4) {
         const __m128 x = _mm_loadu_ps(s + i);
         const __m128i xb = _mm_castps_si128(x);
         const __m128i e = _mm_and_si128(xb, exponent);
-        non_finite = _mm_or_si128(non_finite, _mm_cmpeq_epi32(e, exponent));
+        bad = _mm_or_ps(bad, _mm_cmpnle_ps(_mm_and_ps(x, abs_mask), max_sample));  // NaN compares "not <="
+        lo4 = _mm_min_ps(lo4, x);
+        hi4 = _mm_max_ps(hi4, x);
         const __m128i tiny = _mm_cmpeq_epi32(e, _mm_setzero_si128());
         const __m128 tiny_ps = _mm_castsi128_ps(tiny);
         // flush_denormal(x) >= iso: a flushed x is a zero, inside when 0 >= iso.
@@ -74,16 +79,25 @@ bool sample_row(const float* s, int nx, float iso, std::uint64_t* in, std::uint6
             near[p >> 6] |= std::uint64_t(unsigned(_mm_movemask_ps(_mm_cmple_ps(d, m)))) << (p & 63);
         }
     }
-    finite = _mm_movemask_epi8(non_finite) == 0;
+    ok = _mm_movemask_ps(bad) == 0;
+    alignas(16) float l[4], h[4];
+    _mm_store_ps(l, lo4);
+    _mm_store_ps(h, hi4);
+    for (int q = 0; q < 4; ++q) {
+        lo = l[q] < lo ? l[q] : lo;
+        hi = h[q] > hi ? h[q] : hi;
+    }
 #endif
     for (; i < nx; ++i) {
-        finite = finite && std::isfinite(s[i]);
+        ok = ok && std::fabs(s[i]) <= kMaxSample;
+        lo = s[i] < lo ? s[i] : lo;
+        hi = s[i] > hi ? s[i] : hi;
         const float x = flush_denormal(s[i]);
         const int p = Bits::pos(i);
         if (x >= iso) in[p >> 6] |= std::uint64_t(1) << (p & 63);
         if (near && near_iso(x, iso)) near[p >> 6] |= std::uint64_t(1) << (p & 63);
     }
-    return finite;
+    return ok;
 }
 
 std::size_t chunk_of(std::size_t rows) { return rows / 512 + 1; }
@@ -109,15 +123,27 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
     if (centres) assign_huge(near, rows * W, std::uint64_t(0));
     std::atomic<bool> finite{true};
     const float iso = lattice.iso();
-    parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end) {
+    std::vector<float> worker_lo(threads, INFINITY), worker_hi(threads, -INFINITY);
+    parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end, unsigned worker) {
+        float lo = worker_lo[worker], hi = worker_hi[worker];
+        bool ok = true;
         for (std::size_t r = begin; r < end; ++r) {
             const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
             const float* s = &lattice.raw(0, j, k);
             std::uint64_t* in = &out.sample.bits[r * W];
-            if (!sample_row(s, nx, iso, in, centres ? &near[r * W] : nullptr)) finite.store(false, std::memory_order_relaxed);
+            ok = sample_row(s, nx, iso, in, centres ? &near[r * W] : nullptr, lo, hi) && ok;
             out.sample.flags[r] = row_flags(in, out.sample_valid.data(), words);
         }
+        if (!ok) finite.store(false, std::memory_order_relaxed);
+        worker_lo[worker] = lo;
+        worker_hi[worker] = hi;
     });
+    out.lo = INFINITY;
+    out.hi = -INFINITY;
+    for (unsigned t = 0; t < threads; ++t) {
+        out.lo = worker_lo[t] < out.lo ? worker_lo[t] : out.lo;
+        out.hi = worker_hi[t] > out.hi ? worker_hi[t] : out.hi;
+    }
     if (!finite.load() || !centres) return finite.load();
 
     // Cell centres: decided by their corners where none is near the iso.

@@ -30,6 +30,7 @@ struct Bits {
     BitRows yface;                         // CCL: 2 * (nz - 1) rows: faces y = 0, y = ny - 1, per cell k
     BitRows zface;                         // CCL: 2 * (ny - 1) rows: faces z = 0, z = nz - 1, per cell j
     std::vector<std::uint64_t> sample_valid, cell_valid, xface_valid;  // one row each: which x exist
+    float lo = 0, hi = 0;  // the lowest and highest raw sample (where every sample passed)
 
     static int pos(int x) { return x + 64; }
     static bool bit(const std::uint64_t* row, int x) { return row[pos(x) >> 6] >> (pos(x) & 63) & 1u; }
@@ -38,7 +39,9 @@ struct Bits {
 // Fills the bits for `volume` (flushed samples against the flushed iso).
 // `centres`: also the CCL centre and face bits, exact (mirrors
 // Lattice::value), each computed only where its corners leave it in doubt.
-// Returns false, with the bits unfinished, where a sample is not finite.
+// Also Volume::validate's per-sample check: returns false, with the bits
+// unfinished, where a sample is not finite or beyond kMaxSample; otherwise
+// lo and hi hold the samples' range, for validate's gradient bound.
 bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out);
 
 }  // namespace vkiso::cpu

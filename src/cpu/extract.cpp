@@ -99,7 +99,12 @@ public:
     Mesh run(PassSeconds* seconds) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
-        if (!compute_bits(lattice_, M == Method::ccl, threads_, bits_)) volume_.validate();  // names the bad sample
+        // PASS 0 makes Volume::validate's sample checks; where one fails,
+        // validate itself throws, with its own message.
+        if (!compute_bits(lattice_, M == Method::ccl, threads_, bits_) || !gradients_bounded()) {
+            volume_.validate();
+            throw Error("cpu: PASS 0 refused a volume that Volume::validate accepts (internal error)");
+        }
         const auto t1 = Clock::now();
         classify();
         const auto [vertices, triangles] = scan();
@@ -119,6 +124,14 @@ public:
 
 private:
     std::size_t rows() const { return std::size_t(ny_) * nz_; }
+
+    // Volume::validate's last check, on the range PASS 0 found.
+    bool gradients_bounded() const {
+        const double range = double(bits_.hi) - double(bits_.lo);
+        for (int a = 0; a < 3; ++a)
+            if (!(range / double(volume_.spacing[a]) <= kMaxGradient)) return false;
+        return true;
+    }
 
     // PASS 1 (classify): the entries of every row, each worker appending to
     // its own list; a row's entries are consecutive in its worker's list.
@@ -350,9 +363,16 @@ Mesh extract(const Volume& volume, float iso, Method method, unsigned threads) {
 Mesh extract(const Volume& volume, float iso, Method method, unsigned threads, PassSeconds* seconds) {
     const auto start = std::chrono::steady_clock::now();
     // The library's one set of input checks (shape, finite samples, the
-    // bounds that keep the arithmetic finite), shared with every device.
-    volume.validate();
-    validate_iso(iso);
+    // bounds that keep the arithmetic finite), shared with every device:
+    // the shape here, the samples in PASS 0 (which reads them anyway), with
+    // Volume::validate's messages and its order (a bad sample before a bad iso).
+    volume.validate_shape();
+    try {
+        validate_iso(iso);
+    } catch (const Error&) {
+        volume.validate();
+        throw;
+    }
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
     switch (method) {
         case Method::mc: return Engine<Method::mc>(volume, iso, threads).run(seconds);

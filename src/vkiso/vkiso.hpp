@@ -54,6 +54,9 @@ struct Volume {
     // count matches, the spacing is finite and positive, every sample is
     // finite (naming the first bad index), and the bounds above hold.
     void validate(std::string_view name = "volume") const;
+    // The checks of validate that read no sample: the axes, the sample
+    // count, the spacing, the origin and the coordinate bounds.
+    void validate_shape(std::string_view name = "volume") const;
 };
 
 // Throws Error unless `iso` is finite and |iso| <= kMaxSample (an iso beyond
