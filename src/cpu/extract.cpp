@@ -271,40 +271,46 @@ private:
         return {std::size_t(v), std::size_t(t)};
     }
 
-    // Finds the entry of x in one row, for points visited in increasing i:
-    // every x asked for is within one of the current point.
-    struct Cursor {
-        const Entry* at = nullptr;
-        const Entry* end = nullptr;
-        std::uint32_t base = 0;
+    // A near row's vertices, dense in x for PASS 2's lookups: the first
+    // vertex id and the cut slots of every point with an entry, and which
+    // row wrote them (a slice is reused without clearing).
+    struct Dense {
+        std::uint32_t first;
+        std::uint32_t cut;
+        std::uint32_t row;
     };
-    static std::uint32_t vertex_at(Cursor& c, int i, int x, int slot) {
-        while (c.at != c.end && c.at->i < i - 1) ++c.at;
-        for (const Entry* e = c.at; e != c.end && e->i <= x; ++e)
-            if (e->i == x) return c.base + e->vertex + std::uint32_t(popcount32(e->cut & ((1u << slot) - 1u)));
-        throw Error("cpu: a triangle names a vertex that was not emitted (internal error)");
-    }
+    static constexpr std::uint32_t kNoRow = UINT32_MAX;
 
     // PASS 2 (generate): every row writes its vertices and triangles.
     void generate(Mesh& mesh) {
         const std::size_t n = rows();
-        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end) {
-            for (std::size_t r = begin; r < end; ++r) generate_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, mesh);
+        const std::size_t slice = std::size_t(nx_) + 2;  // x = -1 .. nx
+        dense_.assign(threads_, {});
+        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
+            std::vector<Dense>& dense = dense_[worker];
+            if (dense.empty()) dense.assign(9 * slice, Dense{0, 0, kNoRow});
+            for (std::size_t r = begin; r < end; ++r)
+                generate_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, mesh, dense.data(), slice);
         });
     }
 
-    void generate_row(int j, int k, std::size_t r, Mesh& mesh) {
+    void generate_row(int j, int k, std::size_t r, Mesh& mesh, Dense* dense, std::size_t slice) {
         const Entry* entries = entries_[r];
         const std::uint32_t count = row_count_[r];
         if (!count) return;
-        Cursor cursors[9];
+        Dense* near[9];
         for (int oz = -1; oz <= 1; ++oz)
             for (int oy = -1; oy <= 1; ++oy) {
                 const int y = j + oy, z = k + oz;
+                Dense* d = dense + std::size_t((oy + 1) + 3 * (oz + 1)) * slice + 1;  // d[x], x >= -1
+                near[(oy + 1) + 3 * (oz + 1)] = d;
                 if (y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
                 const std::size_t q = std::size_t(y) + std::size_t(ny_) * std::size_t(z);
-                cursors[(oy + 1) + 3 * (oz + 1)] = {entries_[q], entries_[q] + row_count_[q], row_vertex_base_[q]};
+                const std::uint32_t base = row_vertex_base_[q];
+                for (const Entry *e = entries_[q], *e_end = e + row_count_[q]; e != e_end; ++e)
+                    d[e->i] = Dense{base + e->vertex, e->cut, std::uint32_t(q)};
             }
+        const std::uint32_t row32 = std::uint32_t(r);  // row ids wrap alike in the stamps and here
         glm::vec3* positions = mesh.positions.data();
         glm::vec3* normals = mesh.normals.data();
         std::uint32_t* out = mesh.indices.data() + 3 * row_triangle_base_[r];
@@ -319,7 +325,12 @@ private:
                 ++v;
             }
             auto vertex = [&](const tables::EdgeRef& ref) {
-                return vertex_at(cursors[(ref.owner.y + 1) + 3 * (ref.owner.z + 1)], i, i + ref.owner.x, ref.slot);
+                const Dense& d = near[(ref.owner.y + 1) + 3 * (ref.owner.z + 1)][i + ref.owner.x];
+                // The row that should have written it: r + owner.y + ny * owner.z.
+                const std::uint32_t want = row32 + std::uint32_t(ref.owner.y) + std::uint32_t(ny_) * std::uint32_t(ref.owner.z);
+                if (d.row != want || !(d.cut >> ref.slot & 1u))
+                    throw Error("cpu: a triangle names a vertex that was not emitted (internal error)");
+                return d.first + std::uint32_t(popcount32(d.cut & ((1u << ref.slot) - 1u)));
             };
             if constexpr (S::kMc) {
                 if (!has_cell(i, j, k)) continue;
@@ -352,6 +363,7 @@ private:
     std::vector<std::uint32_t> row_first_, row_count_, row_vertices_, row_triangles_, row_vertex_base_;
     std::vector<std::uint64_t> row_triangle_base_;
     std::vector<const Entry*> entries_;
+    std::vector<std::vector<Dense>> dense_;  // per worker: 9 slices
 };
 
 }  // namespace
