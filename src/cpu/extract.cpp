@@ -110,9 +110,9 @@ public:
         const auto [vertices, triangles] = scan();
         const auto t2 = Clock::now();
         Mesh mesh;
-        resize_huge(mesh.positions, vertices);
-        resize_huge(mesh.normals, vertices);
-        resize_huge(mesh.indices, 3 * triangles);
+        resize_huge_parallel(mesh.positions, vertices, threads_);
+        resize_huge_parallel(mesh.normals, vertices, threads_);
+        resize_huge_parallel(mesh.indices, 3 * triangles, threads_);
         generate(mesh);
         if (seconds) {
             seconds->bits += std::chrono::duration<double>(t1 - t0).count();
