@@ -8,10 +8,12 @@
 #include "scheme.hpp"
 #include "threads.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace vkiso::cpu {
@@ -133,33 +135,52 @@ private:
         return true;
     }
 
-    // PASS 1 (classify): the entries of every row, each worker appending to
-    // its own list; a row's entries are consecutive in its worker's list.
+    // Where a worker's rows put their entries: blocks that are never moved
+    // or copied (a row has at most nx entries, so it fits in what is left
+    // of a block or in a fresh one), left uninitialised until written.
+    struct EntryBlocks {
+        std::vector<std::unique_ptr<Entry[]>> blocks;
+        Entry* at = nullptr;
+        Entry* end = nullptr;
+
+        Entry* room_for(std::size_t n) {
+            if (std::size_t(end - at) < n) {
+                const std::size_t size = std::max<std::size_t>(4 * n, std::size_t(1) << 20);
+                blocks.emplace_back(new Entry[size]);  // default-initialised: not touched
+                at = blocks.back().get();
+                end = at + size;
+                advise_huge_pages(at, size * sizeof(Entry));
+            }
+            return at;
+        }
+    };
+
+    // PASS 1 (classify): the entries of every row, each worker writing into
+    // its own blocks; a row's entries are consecutive.
     void classify() {
         const std::size_t n = rows();
         chunk_ = n / 1024 + 1;
-        worker_entries_.assign(threads_, {});
-        chunk_worker_.assign((n + chunk_ - 1) / chunk_, 0);
-        row_first_.assign(n, 0);
+        worker_entries_.clear();
+        worker_entries_.resize(threads_);
+        entries_.assign(n, nullptr);
         row_count_.assign(n, 0);
         row_vertices_.assign(n, 0);
         row_triangles_.assign(n, 0);
         parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
-            std::vector<Entry>& out = worker_entries_[worker];
-            chunk_worker_[begin / chunk_] = worker;
+            EntryBlocks& out = worker_entries_[worker];
             for (std::size_t r = begin; r < end; ++r) {
-                row_first_[r] = std::uint32_t(out.size());
-                classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, out);
-                row_count_[r] = std::uint32_t(out.size() - row_first_[r]);
+                Entry* first = out.room_for(std::size_t(nx_));
+                entries_[r] = first;
+                out.at = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, first);
+                row_count_[r] = std::uint32_t(out.at - first);
             }
         });
-        entries_.assign(n, nullptr);
-        for (std::size_t r = 0; r < n; ++r) entries_[r] = worker_entries_[chunk_worker_[r / chunk_]].data() + row_first_[r];
     }
 
-    void classify_row(int j, int k, std::size_t r, std::vector<Entry>& out) {
+    // Writes the row's entries from `out` on; returns their end.
+    Entry* classify_row(int j, int k, std::size_t r, Entry* out) {
         const RowView<M> view(bits_, j, k);
-        if (view.flags != (kAnyIn | kAnyOut)) return;  // every near point on one side
+        if (view.flags != (kAnyIn | kAnyOut)) return out;  // every near point on one side
         const int W = bits_.words;
         std::uint32_t vertices = 0, triangles = 0;
         for (int w = 1; w + 1 < W; ++w) {
@@ -190,13 +211,14 @@ private:
                 }
                 const std::uint32_t tris = triangle_count(i, j, k, inside);
                 if (!cut && !tris) continue;
-                push_huge(out, Entry{i, cut, inside, vertices});
+                *out++ = Entry{i, cut, inside, vertices};
                 vertices += std::uint32_t(popcount32(cut));
                 triangles += tris;
             }
         }
         row_vertices_[r] = vertices;
         row_triangles_[r] = triangles;
+        return out;
     }
 
     bool has_cell(int i, int j, int k) const { return i < nx_ - 1 && j < ny_ - 1 && k < nz_ - 1; }
@@ -358,9 +380,8 @@ private:
     int nx_, ny_, nz_;
     Bits bits_;
     std::size_t chunk_ = 1;
-    std::vector<std::vector<Entry>> worker_entries_;
-    std::vector<unsigned> chunk_worker_;
-    std::vector<std::uint32_t> row_first_, row_count_, row_vertices_, row_triangles_, row_vertex_base_;
+    std::vector<EntryBlocks> worker_entries_;
+    std::vector<std::uint32_t> row_count_, row_vertices_, row_triangles_, row_vertex_base_;
     std::vector<std::uint64_t> row_triangle_base_;
     std::vector<const Entry*> entries_;
     std::vector<std::vector<Dense>> dense_;  // per worker: 9 slices
