@@ -91,6 +91,7 @@ inline std::uint64_t shifted(const std::uint64_t* row, int w, int shift) {
 template <Method M>
 class Engine {
     using S = Scheme<M>;
+    static constexpr bool kCentres = M == Method::ccl;  // vertices on edges to centres
 
 public:
     Engine(const Volume& volume, float iso, unsigned threads)
@@ -303,20 +304,50 @@ private:
     };
     static constexpr std::uint32_t kNoRow = UINT32_MAX;
 
+    // The values and gradients of centres (points with an odd coordinate:
+    // sums of 4 or 8 samples and of their gradients), which many vertices
+    // share: a direct-mapped cache per worker.
+    struct CentreLine {
+        int x = -1, y = -1, z = -1;
+        float f = 0;
+        glm::vec3 g{0.0f};
+    };
+    static constexpr std::size_t kCentreLines = std::size_t(1) << 14;
+
+    void end_value(int x, int y, int z, float& f, glm::vec3& g, CentreLine* cache) const {
+        if (!((x | y | z) & 1)) {
+            f = lattice_.value(x, y, z);
+            g = lattice_.gradient(x, y, z);
+            return;
+        }
+        const std::uint32_t h = std::uint32_t(x) * 0x9e3779b1u ^ std::uint32_t(y) * 0x85ebca77u ^ std::uint32_t(z) * 0xc2b2ae3du;
+        CentreLine& line = cache[(h ^ h >> 15) & (kCentreLines - 1)];
+        if (line.x != x || line.y != y || line.z != z) {
+            line.x = x, line.y = y, line.z = z;
+            line.f = lattice_.value(x, y, z);
+            line.g = lattice_.gradient(x, y, z);
+        }
+        f = line.f;
+        g = line.g;
+    }
+
     // PASS 2 (generate): every row writes its vertices and triangles.
     void generate(Mesh& mesh) {
         const std::size_t n = rows();
         const std::size_t slice = std::size_t(nx_) + 2;  // x = -1 .. nx
         dense_.assign(threads_, {});
+        centre_cache_.assign(threads_, {});
         parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             std::vector<Dense>& dense = dense_[worker];
             if (dense.empty()) dense.assign(9 * slice, Dense{0, 0, kNoRow});
+            std::vector<CentreLine>& cache = centre_cache_[worker];
+            if (kCentres && cache.empty()) cache.resize(kCentreLines);
             for (std::size_t r = begin; r < end; ++r)
-                generate_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, mesh, dense.data(), slice);
+                generate_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, mesh, dense.data(), slice, cache.data());
         });
     }
 
-    void generate_row(int j, int k, std::size_t r, Mesh& mesh, Dense* dense, std::size_t slice) {
+    void generate_row(int j, int k, std::size_t r, Mesh& mesh, Dense* dense, std::size_t slice, CentreLine* cache) {
         const Entry* entries = entries_[r];
         const std::uint32_t count = row_count_[r];
         if (!count) return;
@@ -342,8 +373,13 @@ private:
             std::size_t v = std::size_t(row_vertex_base_[r]) + p.vertex;
             for (std::uint32_t left = p.cut; left; left &= left - 1) {
                 const tables::Slot& s = Rules<M>::slots[std::size_t(std::countr_zero(left))];
-                lattice_.interpolate(2 * i + s.a.x, 2 * j + s.a.y, 2 * k + s.a.z, 2 * i + s.b.x, 2 * j + s.b.y, 2 * k + s.b.z,
-                                     positions[v], normals[v]);
+                const int ax = 2 * i + s.a.x, ay = 2 * j + s.a.y, az = 2 * k + s.a.z;
+                const int bx = 2 * i + s.b.x, by = 2 * j + s.b.y, bz = 2 * k + s.b.z;
+                if constexpr (kCentres)
+                    lattice_.interpolate_with(ax, ay, az, bx, by, bz, positions[v], normals[v],
+                                              [&](int x, int y, int z, float& f, glm::vec3& g) { end_value(x, y, z, f, g, cache); });
+                else
+                    lattice_.interpolate(ax, ay, az, bx, by, bz, positions[v], normals[v]);
                 ++v;
             }
             auto vertex = [&](const tables::EdgeRef& ref) {
@@ -385,6 +421,7 @@ private:
     std::vector<std::uint64_t> row_triangle_base_;
     std::vector<const Entry*> entries_;
     std::vector<std::vector<Dense>> dense_;  // per worker: 9 slices
+    std::vector<std::vector<CentreLine>> centre_cache_;  // per worker (CCL)
 };
 
 }  // namespace

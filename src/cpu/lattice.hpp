@@ -81,11 +81,24 @@ public:
     // Mirrors Lattice::interpolate: the vertex on lattice edge a -> b.
     void interpolate(int ax, int ay, int az, int bx, int by, int bz, glm::vec3& position_out,
                      glm::vec3& normal_out) const {
-        const float fa = value(ax, ay, az), fb = value(bx, by, bz);
+        interpolate_with(ax, ay, az, bx, by, bz, position_out, normal_out, [this](int x, int y, int z, float& f, glm::vec3& g) {
+            f = value(x, y, z);
+            g = gradient(x, y, z);
+        });
+    }
+
+    // The same, with each end's value and gradient from end(x, y, z, f, g),
+    // which must give value(x, y, z) and gradient(x, y, z) (a cache may).
+    template <class End>
+    void interpolate_with(int ax, int ay, int az, int bx, int by, int bz, glm::vec3& position_out, glm::vec3& normal_out,
+                          End end) const {
+        float fa, fb;
+        glm::vec3 ga, gb;
+        end(ax, ay, az, fa, ga);
+        end(bx, by, bz, fb, gb);
         const float t = (iso_ - fa) / (fb - fa);
         const glm::vec3 pa = position(ax, ay, az), pb = position(bx, by, bz);
         position_out = pa + t * (pb - pa);
-        const glm::vec3 ga = gradient(ax, ay, az), gb = gradient(bx, by, bz);
         const glm::vec3 g = ga + t * (gb - ga);
         const float length = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
         normal_out = length > 0.0f ? g / length : glm::vec3(0.0f);
