@@ -182,8 +182,11 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
     // Face centres on the grid's outer faces: few, all computed exactly.
     auto face_row = [&](BitRows& rows_out, std::size_t row, const std::uint64_t* valid, auto value_at) {
         std::uint64_t* bits = &rows_out.bits[row * W];
-        for (int x = 0; x < nx; ++x)
-            if (Bits::bit(valid, x) && value_at(x) >= iso) bits[Bits::pos(x) >> 6] |= std::uint64_t(1) << (Bits::pos(x) & 63);
+        for (int w = 1; w + 1 < words; ++w)  // only the x that exist
+            for (std::uint64_t left = valid[w]; left; left &= left - 1) {
+                const int b = std::countr_zero(left);
+                if (value_at(64 * (w - 1) + b) >= iso) bits[w] |= std::uint64_t(1) << b;
+            }
         rows_out.flags[row] = row_flags(bits, valid, words);
     };
     const int top_x = 2 * (nx - 1), top_y = 2 * (ny - 1), top_z = 2 * (nz - 1);
