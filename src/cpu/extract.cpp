@@ -8,10 +8,12 @@
 #include "scheme.hpp"
 #include "threads.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace vkiso::cpu {
@@ -89,6 +91,7 @@ inline std::uint64_t shifted(const std::uint64_t* row, int w, int shift) {
 template <Method M>
 class Engine {
     using S = Scheme<M>;
+    static constexpr bool kCentres = M == Method::ccl;  // vertices on edges to centres
 
 public:
     Engine(const Volume& volume, float iso, unsigned threads)
@@ -99,15 +102,20 @@ public:
     Mesh run(PassSeconds* seconds) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
-        if (!compute_bits(lattice_, M == Method::ccl, threads_, bits_)) volume_.validate();  // names the bad sample
+        // PASS 0 makes Volume::validate's sample checks; where one fails,
+        // validate itself throws, with its own message.
+        if (!compute_bits(lattice_, M == Method::ccl, threads_, bits_) || !gradients_bounded()) {
+            volume_.validate();
+            throw Error("cpu: PASS 0 refused a volume that Volume::validate accepts (internal error)");
+        }
         const auto t1 = Clock::now();
         classify();
         const auto [vertices, triangles] = scan();
         const auto t2 = Clock::now();
         Mesh mesh;
-        resize_huge(mesh.positions, vertices);
-        resize_huge(mesh.normals, vertices);
-        resize_huge(mesh.indices, 3 * triangles);
+        resize_huge_parallel(mesh.positions, vertices, threads_);
+        resize_huge_parallel(mesh.normals, vertices, threads_);
+        resize_huge_parallel(mesh.indices, 3 * triangles, threads_);
         generate(mesh);
         if (seconds) {
             seconds->bits += std::chrono::duration<double>(t1 - t0).count();
@@ -120,33 +128,60 @@ public:
 private:
     std::size_t rows() const { return std::size_t(ny_) * nz_; }
 
-    // PASS 1 (classify): the entries of every row, each worker appending to
-    // its own list; a row's entries are consecutive in its worker's list.
+    // Volume::validate's last check, on the range PASS 0 found.
+    bool gradients_bounded() const {
+        const double range = double(bits_.hi) - double(bits_.lo);
+        for (int a = 0; a < 3; ++a)
+            if (!(range / double(volume_.spacing[a]) <= kMaxGradient)) return false;
+        return true;
+    }
+
+    // Where a worker's rows put their entries: blocks that are never moved
+    // or copied (a row has at most nx entries, so it fits in what is left
+    // of a block or in a fresh one), left uninitialised until written.
+    struct EntryBlocks {
+        std::vector<std::unique_ptr<Entry[]>> blocks;
+        Entry* at = nullptr;
+        Entry* end = nullptr;
+
+        Entry* room_for(std::size_t n) {
+            if (std::size_t(end - at) < n) {
+                const std::size_t size = std::max<std::size_t>(4 * n, std::size_t(1) << 20);
+                blocks.emplace_back(new Entry[size]);  // default-initialised: not touched
+                at = blocks.back().get();
+                end = at + size;
+                advise_huge_pages(at, size * sizeof(Entry));
+            }
+            return at;
+        }
+    };
+
+    // PASS 1 (classify): the entries of every row, each worker writing into
+    // its own blocks; a row's entries are consecutive.
     void classify() {
         const std::size_t n = rows();
         chunk_ = n / 1024 + 1;
-        worker_entries_.assign(threads_, {});
-        chunk_worker_.assign((n + chunk_ - 1) / chunk_, 0);
-        row_first_.assign(n, 0);
+        worker_entries_.clear();
+        worker_entries_.resize(threads_);
+        entries_.assign(n, nullptr);
         row_count_.assign(n, 0);
         row_vertices_.assign(n, 0);
         row_triangles_.assign(n, 0);
         parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
-            std::vector<Entry>& out = worker_entries_[worker];
-            chunk_worker_[begin / chunk_] = worker;
+            EntryBlocks& out = worker_entries_[worker];
             for (std::size_t r = begin; r < end; ++r) {
-                row_first_[r] = std::uint32_t(out.size());
-                classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, out);
-                row_count_[r] = std::uint32_t(out.size() - row_first_[r]);
+                Entry* first = out.room_for(std::size_t(nx_));
+                entries_[r] = first;
+                out.at = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, first);
+                row_count_[r] = std::uint32_t(out.at - first);
             }
         });
-        entries_.assign(n, nullptr);
-        for (std::size_t r = 0; r < n; ++r) entries_[r] = worker_entries_[chunk_worker_[r / chunk_]].data() + row_first_[r];
     }
 
-    void classify_row(int j, int k, std::size_t r, std::vector<Entry>& out) {
+    // Writes the row's entries from `out` on; returns their end.
+    Entry* classify_row(int j, int k, std::size_t r, Entry* out) {
         const RowView<M> view(bits_, j, k);
-        if (view.flags != (kAnyIn | kAnyOut)) return;  // every near point on one side
+        if (view.flags != (kAnyIn | kAnyOut)) return out;  // every near point on one side
         const int W = bits_.words;
         std::uint32_t vertices = 0, triangles = 0;
         for (int w = 1; w + 1 < W; ++w) {
@@ -177,13 +212,14 @@ private:
                 }
                 const std::uint32_t tris = triangle_count(i, j, k, inside);
                 if (!cut && !tris) continue;
-                push_huge(out, Entry{i, cut, inside, vertices});
+                *out++ = Entry{i, cut, inside, vertices};
                 vertices += std::uint32_t(popcount32(cut));
                 triangles += tris;
             }
         }
         row_vertices_[r] = vertices;
         row_triangles_[r] = triangles;
+        return out;
     }
 
     bool has_cell(int i, int j, int k) const { return i < nx_ - 1 && j < ny_ - 1 && k < nz_ - 1; }
@@ -258,40 +294,76 @@ private:
         return {std::size_t(v), std::size_t(t)};
     }
 
-    // Finds the entry of x in one row, for points visited in increasing i:
-    // every x asked for is within one of the current point.
-    struct Cursor {
-        const Entry* at = nullptr;
-        const Entry* end = nullptr;
-        std::uint32_t base = 0;
+    // A near row's vertices, dense in x for PASS 2's lookups: the first
+    // vertex id and the cut slots of every point with an entry, and which
+    // row wrote them (a slice is reused without clearing).
+    struct Dense {
+        std::uint32_t first;
+        std::uint32_t cut;
+        std::uint32_t row;
     };
-    static std::uint32_t vertex_at(Cursor& c, int i, int x, int slot) {
-        while (c.at != c.end && c.at->i < i - 1) ++c.at;
-        for (const Entry* e = c.at; e != c.end && e->i <= x; ++e)
-            if (e->i == x) return c.base + e->vertex + std::uint32_t(popcount32(e->cut & ((1u << slot) - 1u)));
-        throw Error("cpu: a triangle names a vertex that was not emitted (internal error)");
+    static constexpr std::uint32_t kNoRow = UINT32_MAX;
+
+    // The values and gradients of centres (points with an odd coordinate:
+    // sums of 4 or 8 samples and of their gradients), which many vertices
+    // share: a direct-mapped cache per worker.
+    struct CentreLine {
+        int x = -1, y = -1, z = -1;
+        float f = 0;
+        glm::vec3 g{0.0f};
+    };
+    static constexpr std::size_t kCentreLines = std::size_t(1) << 14;
+
+    void end_value(int x, int y, int z, float& f, glm::vec3& g, CentreLine* cache) const {
+        if (!((x | y | z) & 1)) {
+            f = lattice_.value(x, y, z);
+            g = lattice_.gradient(x, y, z);
+            return;
+        }
+        const std::uint32_t h = std::uint32_t(x) * 0x9e3779b1u ^ std::uint32_t(y) * 0x85ebca77u ^ std::uint32_t(z) * 0xc2b2ae3du;
+        CentreLine& line = cache[(h ^ h >> 15) & (kCentreLines - 1)];
+        if (line.x != x || line.y != y || line.z != z) {
+            line.x = x, line.y = y, line.z = z;
+            line.f = lattice_.value(x, y, z);
+            line.g = lattice_.gradient(x, y, z);
+        }
+        f = line.f;
+        g = line.g;
     }
 
     // PASS 2 (generate): every row writes its vertices and triangles.
     void generate(Mesh& mesh) {
         const std::size_t n = rows();
-        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end) {
-            for (std::size_t r = begin; r < end; ++r) generate_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, mesh);
+        const std::size_t slice = std::size_t(nx_) + 2;  // x = -1 .. nx
+        dense_.assign(threads_, {});
+        centre_cache_.assign(threads_, {});
+        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
+            std::vector<Dense>& dense = dense_[worker];
+            if (dense.empty()) dense.assign(9 * slice, Dense{0, 0, kNoRow});
+            std::vector<CentreLine>& cache = centre_cache_[worker];
+            if (kCentres && cache.empty()) cache.resize(kCentreLines);
+            for (std::size_t r = begin; r < end; ++r)
+                generate_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, mesh, dense.data(), slice, cache.data());
         });
     }
 
-    void generate_row(int j, int k, std::size_t r, Mesh& mesh) {
+    void generate_row(int j, int k, std::size_t r, Mesh& mesh, Dense* dense, std::size_t slice, CentreLine* cache) {
         const Entry* entries = entries_[r];
         const std::uint32_t count = row_count_[r];
         if (!count) return;
-        Cursor cursors[9];
+        Dense* near[9];
         for (int oz = -1; oz <= 1; ++oz)
             for (int oy = -1; oy <= 1; ++oy) {
                 const int y = j + oy, z = k + oz;
+                Dense* d = dense + std::size_t((oy + 1) + 3 * (oz + 1)) * slice + 1;  // d[x], x >= -1
+                near[(oy + 1) + 3 * (oz + 1)] = d;
                 if (y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
                 const std::size_t q = std::size_t(y) + std::size_t(ny_) * std::size_t(z);
-                cursors[(oy + 1) + 3 * (oz + 1)] = {entries_[q], entries_[q] + row_count_[q], row_vertex_base_[q]};
+                const std::uint32_t base = row_vertex_base_[q];
+                for (const Entry *e = entries_[q], *e_end = e + row_count_[q]; e != e_end; ++e)
+                    d[e->i] = Dense{base + e->vertex, e->cut, std::uint32_t(q)};
             }
+        const std::uint32_t row32 = std::uint32_t(r);  // row ids wrap alike in the stamps and here
         glm::vec3* positions = mesh.positions.data();
         glm::vec3* normals = mesh.normals.data();
         std::uint32_t* out = mesh.indices.data() + 3 * row_triangle_base_[r];
@@ -301,12 +373,22 @@ private:
             std::size_t v = std::size_t(row_vertex_base_[r]) + p.vertex;
             for (std::uint32_t left = p.cut; left; left &= left - 1) {
                 const tables::Slot& s = Rules<M>::slots[std::size_t(std::countr_zero(left))];
-                lattice_.interpolate(2 * i + s.a.x, 2 * j + s.a.y, 2 * k + s.a.z, 2 * i + s.b.x, 2 * j + s.b.y, 2 * k + s.b.z,
-                                     positions[v], normals[v]);
+                const int ax = 2 * i + s.a.x, ay = 2 * j + s.a.y, az = 2 * k + s.a.z;
+                const int bx = 2 * i + s.b.x, by = 2 * j + s.b.y, bz = 2 * k + s.b.z;
+                if constexpr (kCentres)
+                    lattice_.interpolate_with(ax, ay, az, bx, by, bz, positions[v], normals[v],
+                                              [&](int x, int y, int z, float& f, glm::vec3& g) { end_value(x, y, z, f, g, cache); });
+                else
+                    lattice_.interpolate(ax, ay, az, bx, by, bz, positions[v], normals[v]);
                 ++v;
             }
             auto vertex = [&](const tables::EdgeRef& ref) {
-                return vertex_at(cursors[(ref.owner.y + 1) + 3 * (ref.owner.z + 1)], i, i + ref.owner.x, ref.slot);
+                const Dense& d = near[(ref.owner.y + 1) + 3 * (ref.owner.z + 1)][i + ref.owner.x];
+                // The row that should have written it: r + owner.y + ny * owner.z.
+                const std::uint32_t want = row32 + std::uint32_t(ref.owner.y) + std::uint32_t(ny_) * std::uint32_t(ref.owner.z);
+                if (d.row != want || !(d.cut >> ref.slot & 1u))
+                    throw Error("cpu: a triangle names a vertex that was not emitted (internal error)");
+                return d.first + std::uint32_t(popcount32(d.cut & ((1u << ref.slot) - 1u)));
             };
             if constexpr (S::kMc) {
                 if (!has_cell(i, j, k)) continue;
@@ -334,11 +416,12 @@ private:
     int nx_, ny_, nz_;
     Bits bits_;
     std::size_t chunk_ = 1;
-    std::vector<std::vector<Entry>> worker_entries_;
-    std::vector<unsigned> chunk_worker_;
-    std::vector<std::uint32_t> row_first_, row_count_, row_vertices_, row_triangles_, row_vertex_base_;
+    std::vector<EntryBlocks> worker_entries_;
+    std::vector<std::uint32_t> row_count_, row_vertices_, row_triangles_, row_vertex_base_;
     std::vector<std::uint64_t> row_triangle_base_;
     std::vector<const Entry*> entries_;
+    std::vector<std::vector<Dense>> dense_;  // per worker: 9 slices
+    std::vector<std::vector<CentreLine>> centre_cache_;  // per worker (CCL)
 };
 
 }  // namespace
@@ -350,9 +433,16 @@ Mesh extract(const Volume& volume, float iso, Method method, unsigned threads) {
 Mesh extract(const Volume& volume, float iso, Method method, unsigned threads, PassSeconds* seconds) {
     const auto start = std::chrono::steady_clock::now();
     // The library's one set of input checks (shape, finite samples, the
-    // bounds that keep the arithmetic finite), shared with every device.
-    volume.validate();
-    validate_iso(iso);
+    // bounds that keep the arithmetic finite), shared with every device:
+    // the shape here, the samples in PASS 0 (which reads them anyway), with
+    // Volume::validate's messages and its order (a bad sample before a bad iso).
+    volume.validate_shape();
+    try {
+        validate_iso(iso);
+    } catch (const Error&) {
+        volume.validate();
+        throw;
+    }
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
     switch (method) {
         case Method::mc: return Engine<Method::mc>(volume, iso, threads).run(seconds);
