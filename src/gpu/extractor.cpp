@@ -208,16 +208,9 @@ void Extractor::release() {
     const VkDevice d = context_.device();
     if (!d) return;
     vkDeviceWaitIdle(d);
-    samples_ = {};
-    cut_ = {};
-    prefix_ = {};
-    vertices_ = {};
-    indices_ = {};
+    release_slab_buffers();
     indirect_ = {};
     tables_ = {};
-    upload_ = {};
-    readback_ = {};
-    for (Buffer& b : sums_) b = {};
     if (timestamps_) vkDestroyQueryPool(d, timestamps_, nullptr);
     for (VkPipeline p : classify_) vkDestroyPipeline(d, p, nullptr);
     for (VkPipeline p : generate_) vkDestroyPipeline(d, p, nullptr);
