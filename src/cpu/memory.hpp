@@ -73,17 +73,4 @@ void assign_huge(std::vector<T>& v, std::size_t n, const T& value) {
     v.assign(n, value);
 }
 
-// v.push_back(x), growing by doubling into advised memory.
-template <class T>
-void push_huge(std::vector<T>& v, const T& x) {
-    if (v.size() == v.capacity()) {
-        std::vector<T> bigger;
-        bigger.reserve(v.capacity() ? 2 * v.capacity() : (std::size_t(1) << 16));
-        advise_huge_pages(bigger.data(), bigger.capacity() * sizeof(T));
-        bigger.assign(v.begin(), v.end());
-        v.swap(bigger);
-    }
-    v.push_back(x);
-}
-
 }  // namespace vkiso::cpu
