@@ -14,9 +14,9 @@ Run with Debian's python3 and python3-vtk9 + python3-numpy:
 
 Timing: VTK is the best of --repeats Update() calls after one warm-up, on all
 cores (vtkSMPTools). vkiso is the best of --repeats processes of its
-"seconds", which covers extract() only (not reading the file), but on a
-Vulkan device includes creating the Vulkan context and pipelines; the notes
-give that fixed cost, measured on an 8^3 grid.
+"seconds", which covers the extraction only: not reading the file, and not
+making the Vulkan context and pipelines (vkiso reports those apart as
+"setup_seconds"; the notes give them, measured on an 8^3 grid).
 """
 
 import argparse
@@ -241,6 +241,7 @@ def run_vkiso_argv(opts, argv, repeats):
             break
         j = json.loads(out.strip().splitlines()[-1])
         row["times"].append(j["seconds"])
+        row["setup_times"] = row.get("setup_times", []) + [j.get("setup_seconds", 0.0)]
         row["triangles"] = j["triangles"]
         row["vertices"] = j["vertices"]
         row["device_label"] = j["device"]
@@ -248,6 +249,7 @@ def run_vkiso_argv(opts, argv, repeats):
             row["device_fallback"] = j["device_fallback"]
     if row["times"] and row["status"] == "ok":
         row["seconds"] = min(row["times"])
+        row["setup_seconds"] = min(row["setup_times"])
     return row
 
 
@@ -423,19 +425,19 @@ def main(argv):
                      "so no reference rows.")
 
     # The fixed cost of a Vulkan device (instance, device, pipelines), which
-    # vkiso's seconds include: an 8^3 sphere, best of the repeats.
+    # vkiso reports apart from its seconds: an 8^3 sphere, best of the repeats.
     for device in devices:
-        if device == "cpu":
+        if device in ("cpu", "reference"):
             continue
         costs = []
         for method in methods:
             r = run_vkiso_argv(opts, [opts.vkiso, "extract", "--object", "sphere", "--grid", "8", "--method", method,
                                       "--device", device, "--json", "-q"], opts.repeats)
             if r["status"] == "ok":
-                costs.append(f"{method} {r['seconds'] * 1e3:.0f} ms")
+                costs.append(f"{method} {r['setup_seconds'] * 1e3:.0f} ms")
         if costs:
-            notes.append(f"vkiso's time on {device} includes creating the Vulkan context and pipelines; on an "
-                         f"8^3 grid (about that fixed cost) it takes: {', '.join(costs)}.")
+            notes.append(f"vkiso's set-up on {device} (Vulkan context and the method's pipelines, not in its "
+                         f"time above), on an 8^3 grid: {', '.join(costs)}.")
 
     failed_checks = []
     with tempfile.TemporaryDirectory(prefix="compare_vtk.", dir=opts.tmpdir) as tmp:
