@@ -146,7 +146,7 @@ TEST(Cpu, ResultDoesNotDependOnTheThreadCount) {
 
 TEST(Cpu, Ch2ScanMatchesTheReference) {
     const std::filesystem::path ch2 = "/usr/share/mricron/templates/ch2.nii.gz";
-    if (!std::filesystem::exists(ch2)) GTEST_SKIP() << ch2 << " not installed";
+    // Installed by scripts/install-deps.sh (mricron-data): missing is a failure, not a skip.
     const Volume full = io::read_volume(ch2);
     // Slabs of it: the reference alone would take seconds on the whole scan.
     auto slab_of = [&](std::size_t z0, std::size_t nz) {

@@ -306,6 +306,16 @@ void Extractor::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void
     barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderRW);
 }
 
+// CLASSIFY or GENERATE over `planes` z-planes of points: bind, push, dispatch.
+void Extractor::record_point_pass(VkCommandBuffer cmd, VkPipeline pipeline, const Buffer& samples, const PointPass& pc,
+                                  std::uint64_t planes) {
+    bind_point_buffers(samples);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0, nullptr);
+    vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
+    dispatch_planes(cmd, pc.nx, pc.ny, planes);
+}
+
 void Extractor::bind_point_buffers(const Buffer& samples) {
     const Buffer* bufs[7] = {&samples, &cut_, &prefix_, &vertices_, &indices_, &indirect_, &tables_};
     VkDescriptorBufferInfo infos[7];
@@ -482,12 +492,7 @@ Mesh Extractor::run(const Source& source, std::uint64_t nx, std::uint64_t ny, st
                     vkCmdResetQueryPool(cmd, timestamps_, 0, 5);
                     vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 0);
                 }
-                bind_point_buffers(samples);
-                vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline(method, false));
-                vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
-                                        nullptr);
-                vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
-                dispatch_planes(cmd, nx, ny, sp.e1 - sp.e0);
+                record_point_pass(cmd, point_pipeline(method, false), samples, pc, sp.e1 - sp.e0);
                 compute_barrier(cmd);
                 if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 1);
                 record_scan(cmd, std::uint32_t(ext_points + 1));
@@ -535,12 +540,7 @@ Mesh Extractor::run(const Source& source, std::uint64_t nx, std::uint64_t ny, st
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
                 if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 3);
-                bind_point_buffers(samples);
-                vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline(method, true));
-                vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0,
-                                        nullptr);
-                vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
-                dispatch_planes(cmd, nx, ny, sp.k1 - sp.k0);
+                record_point_pass(cmd, point_pipeline(method, true), samples, pc, sp.k1 - sp.k0);
                 if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 4);
                 if (mapped) {
                     host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);

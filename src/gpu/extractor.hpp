@@ -19,6 +19,8 @@
 
 namespace vkiso::gpu {
 
+struct PointPass;  // shaders/config.h
+
 // Where the time went, summed over slabs. GPU times come from timestamp
 // queries (zero where the queue has none).
 struct PassTimes {
@@ -88,6 +90,8 @@ private:
     VkPipeline point_pipeline(Method m, bool generate);
     void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working);
     void bind_point_buffers(const Buffer& samples);
+    void record_point_pass(VkCommandBuffer cmd, VkPipeline pipeline, const Buffer& samples, const PointPass& pc,
+                           std::uint64_t planes);
     void record_scan(VkCommandBuffer cmd, std::uint32_t count);
     std::size_t binding_limit() const;
     // Host data into a working buffer: a memcpy where it is mapped, else a
