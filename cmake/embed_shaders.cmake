@@ -30,8 +30,9 @@ foreach(method mc mt5 mt6 ccl)
   vkiso_shader(classify_${method} classify.comp -DVKISO_METHOD=VKISO_METHOD_${M})
   vkiso_shader(generate_${method} generate.comp -DVKISO_METHOD=VKISO_METHOD_${M})
 endforeach()
-vkiso_shader(scan_blocks scan_blocks.comp)
-vkiso_shader(scan_add scan_add.comp)
+foreach(pass ranges select compact totals scan_blocks scan_add)
+  vkiso_shader(${pass} ${pass}.comp)
+endforeach()
 
 add_custom_command(
   OUTPUT ${VKISO_GENERATED}/vkiso/spirv.hpp
@@ -40,4 +41,5 @@ add_custom_command(
   COMMENT "Embedding SPIR-V")
 add_custom_target(vkiso_spirv DEPENDS ${VKISO_GENERATED}/vkiso/spirv.hpp)
 add_dependencies(vkiso vkiso_spirv)
-target_include_directories(vkiso PRIVATE ${CMAKE_SOURCE_DIR}/shaders)
+# config.h: the constants src/gpu/ shares with the shaders, which its headers use.
+target_include_directories(vkiso PUBLIC ${CMAKE_SOURCE_DIR}/shaders)

@@ -1,4 +1,4 @@
-// The buffers and push constants of the per-point passes (classify, generate).
+// The buffers and push constants of the per-point passes.
 #ifndef VKISO_BINDINGS_GLSL
 #define VKISO_BINDINGS_GLSL
 
@@ -6,17 +6,40 @@
 
 layout(push_constant) uniform Push { PointPass pc; };
 
-layout(std430, binding = VKISO_BINDING_SAMPLES) readonly buffer Samples { float samples[]; };
+// The samples' type (VKISO_SAMPLE_*), fixed when the pipeline is built so
+// that the decoding folds away.
+layout(constant_id = 0) const int SAMPLE_TYPE = VKISO_SAMPLE_F32;
+
+layout(std430, binding = VKISO_BINDING_SAMPLES) readonly buffer Samples { uint sample_words[]; };
 layout(std430, binding = VKISO_BINDING_CUT) buffer Cut { uint cut[]; };
 layout(std430, binding = VKISO_BINDING_PREFIX) buffer Prefix { uvec2 prefix[]; };
+layout(std430, binding = VKISO_BINDING_RANGES) buffer Ranges { vec2 ranges[]; };
+layout(std430, binding = VKISO_BINDING_ACTIVE) buffer Active { uvec2 segment_rank[]; };
+layout(std430, binding = VKISO_BINDING_LIST) buffer List { uint list[]; };
+layout(std430, binding = VKISO_BINDING_WORK) buffer WorkBlock { Work work; };
 
-// The grid point this invocation handles: one invocation per point of the
-// planes from `first_plane` on, x along the workgroup (a 3-D dispatch, so no
-// per-invocation divisions, which llvmpipe does lane by lane). False past the
-// end of a row.
-bool dispatch_point(uint first_plane, out ivec3 p) {
-    p = ivec3(gl_GlobalInvocationID.x, gl_GlobalInvocationID.y, first_plane + gl_GlobalInvocationID.z);
-    return gl_GlobalInvocationID.x < pc.nx;
+// The workgroup's index in a dispatch folded into y past VKISO_MAX_GROUPS_X.
+uint group_index() { return gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x; }
+
+// Segments of the extended planes, in grid order: x-segment fastest, then
+// y, then z.
+uint extended_segments() { return (pc.ext_end - pc.ext_begin) * pc.ny * pc.segments; }
+
+// Point `lane` of segment `segment` (an id over the extended planes); false
+// past the end of its row.
+bool segment_point(uint segment, uint lane, out ivec3 p) {
+    const uint row = segment / pc.segments;
+    const uint s = segment - row * pc.segments;
+    const uint y = row % pc.ny;
+    p = ivec3(s * VKISO_SEGMENT + lane, y, pc.ext_begin + row / pc.ny);
+    return uint(p.x) < pc.nx;
+}
+
+// Where the counts of grid point q of an active segment are kept: its
+// segment's rank among the active ones, then its place in the segment.
+uint point_slot(ivec3 q) {
+    const uint segment = uint(q.x) / VKISO_SEGMENT + pc.segments * (uint(q.y) + pc.ny * (uint(q.z) - pc.ext_begin));
+    return segment_rank[segment].x * VKISO_SEGMENT + uint(q.x) % VKISO_SEGMENT;
 }
 
 #endif

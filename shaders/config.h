@@ -6,6 +6,10 @@
 // Invocations per workgroup for the per-point passes (classify, generate):
 // 64 fills two NVIDIA warps or eight lavapipe subgroups of 8.
 #define VKISO_POINT_GROUP 64
+// The sparse passes' unit of work: a segment, this many consecutive points
+// of one x-row (the last segment of a row runs past its end). One workgroup
+// of classify or generate handles one active segment.
+#define VKISO_SEGMENT VKISO_POINT_GROUP
 // Invocations per workgroup of the scan, and elements each one scans: 128 is
 // all Vulkan guarantees (maxComputeWorkGroupInvocations); a block of 1024
 // keeps three levels enough for 2^30 points and every loop short (lavapipe
@@ -15,22 +19,41 @@
 #define VKISO_SCAN_BLOCK (VKISO_SCAN_GROUP * VKISO_SCAN_PER_INVOCATION)
 // The scan's shared memory: a uint and a uvec2 per possible subgroup.
 #define VKISO_SCAN_SHARED_BYTES (VKISO_SCAN_GROUP * 12)
+// Levels of a scan: 1024^3 elements and more with four.
+#define VKISO_SCAN_LEVELS 4
 // Dispatches wider than this are folded into a second dimension
 // (maxComputeWorkGroupCount[0] is at least 65,535 everywhere).
 #define VKISO_MAX_GROUPS_X 32768
 
-// Descriptor bindings, one set.
-#define VKISO_BINDING_SAMPLES 0   // float per sample of the slab's sample planes
-#define VKISO_BINDING_CUT 1       // uint per point of the extended planes: bit s = slot s cut
-#define VKISO_BINDING_PREFIX 2    // uvec2 per point (+1): (vertices, triangles), scanned in place
+// Descriptor bindings of the per-point passes, one set.
+#define VKISO_BINDING_SAMPLES 0   // the slab's sample planes, in their own type, packed in 32-bit words
+#define VKISO_BINDING_CUT 1       // uint per point of an active segment: bit s = slot s cut
+#define VKISO_BINDING_PREFIX 2    // uvec2 per point of an active segment (+1): (vertices, triangles), scanned
 #define VKISO_BINDING_VERTICES 3  // 6 floats per vertex: position, normal (the PLY layout)
 #define VKISO_BINDING_INDICES 4   // 3 uints per triangle
 #define VKISO_BINDING_INDIRECT 5  // one VkDrawIndexedIndirectCommand (5 uints)
 #define VKISO_BINDING_TABLES 6    // the case tables (tables::kGpuTables)
-#define VKISO_POINT_BINDINGS 7
-// The scan's own set: the level being scanned and its block totals.
+#define VKISO_BINDING_RANGES 7    // vec2 per segment of the sample planes' rows: min, max of its samples
+#define VKISO_BINDING_ACTIVE 8    // uvec2 per segment of the extended planes (+1): 1 if it may hold surface, scanned
+#define VKISO_BINDING_LIST 9      // uint per active segment, in grid order: its segment id
+#define VKISO_BINDING_WORK 10     // the Work block below, written on the device
+#define VKISO_BINDING_TOTALS 11   // uvec2 per extended plane and one more: (vertices, triangles) before it
+#define VKISO_POINT_BINDINGS 12
+// The scan's own set: the level being scanned, its block totals, and the
+// Work block that holds each level's count and dispatch.
 #define VKISO_SCAN_BINDING_DATA 0
 #define VKISO_SCAN_BINDING_SUMS 1
+#define VKISO_SCAN_BINDING_WORK 2
+#define VKISO_SCAN_BINDINGS 3
+
+// Sample types in device memory (specialization constant 0 of the passes
+// that read samples); the order of vkiso::SampleType.
+#define VKISO_SAMPLE_U8 0
+#define VKISO_SAMPLE_I8 1
+#define VKISO_SAMPLE_U16 2
+#define VKISO_SAMPLE_I16 3
+#define VKISO_SAMPLE_F32 4
+#define VKISO_SAMPLE_TYPES 5
 
 // Method ids, as the shaders are compiled per method (-DVKISO_METHOD=...).
 #define VKISO_METHOD_MC 0
@@ -44,6 +67,7 @@ namespace vkiso::gpu {
 using uint = std::uint32_t;
 struct vec4 { float x, y, z, w; };
 struct uvec2 { std::uint32_t x, y; };
+struct vec2 { float x, y; };
 #define VKISO_STRUCT struct
 #else
 #define VKISO_STRUCT struct
@@ -53,21 +77,44 @@ struct uvec2 { std::uint32_t x, y; };
 // those of planes [own_begin, own_end); classification and the scan cover
 // the extended planes [ext_begin, ext_end) (one more on each side where the
 // grid has them), because triangles refer to vertices owned by neighbouring
-// points; samples cover [sample_begin, ...).
+// points; samples cover [sample_begin, sample_end).
 VKISO_STRUCT PointPass {
     vec4 origin;       // xyz
     vec4 spacing;      // xyz
     uint nx, ny, nz;   // the whole grid
-    uint sample_begin;
+    uint sample_begin, sample_end;
     uint ext_begin, ext_end;
     uint own_begin, own_end;
+    uint segments;     // per x-row: ceil(nx / VKISO_SEGMENT)
     uvec2 ext_base;    // global (vertex, triangle) ids before the first extended point
     uvec2 out_base;    // global ids of the first vertex and triangle this slab writes
     float iso;
+    // A segment whose neighbourhood's samples all lie below iso_low or all
+    // above iso_high holds no surface (select.comp says why the margin).
+    float iso_low, iso_high;
+};
+
+// A VkDispatchIndirectCommand, padded to 16 bytes.
+VKISO_STRUCT Dispatch {
+    uint x, y, z, pad;
+};
+
+// What the sparse passes work out on the device for the ones after them:
+// how many segments are active and the dispatches over them, so no count
+// has to come back to the host between passes.
+VKISO_STRUCT Work {
+    Dispatch classify;                      // one workgroup per active segment
+    Dispatch generate;                      // one per active segment of the own planes
+    Dispatch scan[VKISO_SCAN_LEVELS];       // the scan's levels: one workgroup per block
+    uint scan_count[VKISO_SCAN_LEVELS];     // elements per level
+    uint active_segments;                   // of the extended planes
+    uint generate_first;                    // the first of them in the own planes
+    uint generate_count;
+    uint pad;
 };
 
 VKISO_STRUCT ScanPass {
-    uint count;  // elements of this level
+    uint level;  // the level being scanned; its count is in Work
 };
 
 #ifdef __cplusplus

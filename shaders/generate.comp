@@ -1,37 +1,31 @@
 #version 460
-// GENERATE: each of the slab's own points writes its vertices (PASS 1 of the
-// reference) and its triangles (PASS 2) at the offsets the scan gave it, so
-// every vertex and triangle lands where the reference puts it.
+// GENERATE: each point of an active segment of the slab's own planes writes
+// its vertices (PASS 1 of the reference) and its triangles (PASS 2) at the
+// offsets the scan gave it, so every vertex and triangle lands where the
+// reference puts it.
 #extension GL_GOOGLE_include_directive : require
 #include "scheme.glsl"
 
-layout(local_size_x = VKISO_POINT_GROUP) in;
+layout(local_size_x = VKISO_SEGMENT) in;
 
 layout(std430, binding = VKISO_BINDING_VERTICES) writeonly buffer Vertices { float vertices[]; };
 layout(std430, binding = VKISO_BINDING_INDICES) writeonly buffer Indices { uint indices[]; };
-layout(std430, binding = VKISO_BINDING_INDIRECT) writeonly buffer Indirect { uint indirect[5]; };
-
-uint ext_index(ivec3 q) { return uint(q.x) + pc.nx * (uint(q.y) + pc.ny * (uint(q.z) - pc.ext_begin)); }
 
 // Mirrors Walk::vertex: the id of the vertex on slot `ref` of a neighbour.
+// The neighbour owns a cut slot, so its segment is active (select.comp).
 uint vertex_id(ivec3 p, int ref) {
-    const uint q = ext_index(p + ref_owner(ref));
+    const uint q = point_slot(p + ref_owner(ref));
     const uint below = cut[q] & ((1u << ref_slot(ref)) - 1u);
     return pc.ext_base.x + prefix[q].x + uint(bitCount(below));
 }
 
 void main() {
-    if (gl_GlobalInvocationID == uvec3(0u)) {  // the draw covers every triangle written so far
-        const uint end = ext_index(ivec3(0, 0, int(pc.own_end)));
-        indirect[0] = 3u * (pc.ext_base.y + prefix[end].y);
-        indirect[1] = 1u;
-        indirect[2] = 0u;
-        indirect[3] = 0u;
-        indirect[4] = 0u;
-    }
+    const uint nth = group_index();
+    if (nth >= work.generate_count) return;  // past the end of a folded dispatch
+    const uint rank = work.generate_first + nth;
     ivec3 p;
-    if (!dispatch_point(pc.own_begin, p)) return;
-    const uint e = ext_index(p);
+    if (!segment_point(list[rank], gl_LocalInvocationID.x, p)) return;
+    const uint e = rank * VKISO_SEGMENT + gl_LocalInvocationID.x;
     const uint mask = cut[e];
 
     uint v = pc.ext_base.x + prefix[e].x - pc.out_base.x;

@@ -26,8 +26,21 @@ float flush_denormal(float x) {
     return (bits & 0x7f800000u) == 0u ? uintBitsToFloat(bits & 0x80000000u) : x;
 }
 
+// Sample `index` of the slab's sample planes as float, as the reference
+// reads it (VolumeView::at): integers exactly, floats with denormals flushed.
+float sample_value(uint index) {
+    if (SAMPLE_TYPE == VKISO_SAMPLE_F32) return flush_denormal(uintBitsToFloat(sample_words[index]));
+    const bool bytes = SAMPLE_TYPE == VKISO_SAMPLE_U8 || SAMPLE_TYPE == VKISO_SAMPLE_I8;
+    const uint per_word = bytes ? 4u : 2u, bits = bytes ? 8u : 16u;
+    const uint word = sample_words[index / per_word];
+    const int offset = int((index % per_word) * bits);
+    if (SAMPLE_TYPE == VKISO_SAMPLE_U8 || SAMPLE_TYPE == VKISO_SAMPLE_U16)
+        return float(bitfieldExtract(word, offset, int(bits)));
+    return float(bitfieldExtract(int(word), offset, int(bits)));
+}
+
 float sample_at(int i, int j, int k) {
-    return flush_denormal(samples[uint(i) + pc.nx * (uint(j) + pc.ny * (uint(k) - pc.sample_begin))]);
+    return sample_value(uint(i) + pc.nx * (uint(j) + pc.ny * (uint(k) - pc.sample_begin)));
 }
 
 // Mirrors Lattice::exists. (Written out per axis here: llvmpipe spills

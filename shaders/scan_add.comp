@@ -7,15 +7,17 @@
 layout(local_size_x = VKISO_SCAN_GROUP) in;
 layout(push_constant) uniform Push { ScanPass sp; };
 layout(std430, binding = VKISO_SCAN_BINDING_DATA) buffer Data { uvec2 data[]; };
+layout(std430, binding = VKISO_SCAN_BINDING_WORK) readonly buffer WorkBlock { Work work; };
 layout(std430, binding = VKISO_SCAN_BINDING_SUMS) readonly buffer Sums { uvec2 sums[]; };
 
 void main() {
+    const uint count = work.scan_count[sp.level];
     const uint block = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
-    if (block * VKISO_SCAN_BLOCK >= sp.count) return;  // past the end of a folded dispatch
+    if (block * VKISO_SCAN_BLOCK >= count) return;  // past the end of a folded dispatch
     const uvec2 add = sums[block];
     const uint base = block * VKISO_SCAN_BLOCK + gl_LocalInvocationIndex;
     for (uint i = 0u; i < VKISO_SCAN_PER_INVOCATION; ++i) {
         const uint idx = base + i * VKISO_SCAN_GROUP;
-        if (idx < sp.count) data[idx] += add;
+        if (idx < count) data[idx] += add;
     }
 }

@@ -17,14 +17,16 @@
 layout(local_size_x = VKISO_SCAN_GROUP) in;
 layout(push_constant) uniform Push { ScanPass sp; };
 layout(std430, binding = VKISO_SCAN_BINDING_DATA) buffer Data { uvec2 data[]; };
+layout(std430, binding = VKISO_SCAN_BINDING_WORK) readonly buffer WorkBlock { Work work; };
 layout(std430, binding = VKISO_SCAN_BINDING_SUMS) writeonly buffer Sums { uvec2 sums[]; };
 
 shared uint subgroup_size[VKISO_SCAN_GROUP];
 shared uvec2 subgroup_total[VKISO_SCAN_GROUP];
 
 void main() {
+    const uint count = work.scan_count[sp.level];
     const uint block = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
-    if (block * VKISO_SCAN_BLOCK >= sp.count) return;  // past the end of a folded dispatch (whole group)
+    if (block * VKISO_SCAN_BLOCK >= count) return;  // past the end of a folded dispatch (whole group)
 
     // Rank: invocations of lower subgroups first, then by subgroup lane.
     const uint lane_rank = subgroupExclusiveAdd(1u);
@@ -38,7 +40,7 @@ void main() {
     uvec2 v[VKISO_SCAN_PER_INVOCATION];
     uvec2 mine = uvec2(0u);
     for (uint i = 0u; i < VKISO_SCAN_PER_INVOCATION; ++i) {
-        v[i] = base + i < sp.count ? data[base + i] : uvec2(0u);
+        v[i] = base + i < count ? data[base + i] : uvec2(0u);
         mine += v[i];
     }
 
@@ -59,7 +61,7 @@ void main() {
 
     uvec2 run = subgroup_total[gl_SubgroupID] + before_in_subgroup;
     for (uint i = 0u; i < VKISO_SCAN_PER_INVOCATION; ++i) {
-        if (base + i < sp.count) data[base + i] = run;
+        if (base + i < count) data[base + i] = run;
         run += v[i];
     }
 }

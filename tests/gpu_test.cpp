@@ -238,17 +238,22 @@ TEST_F(Lavapipe, AFullDeviceGetsThinnerSlabsThenAClearError) {
 // fails at once with the reason. (The plan once reached 0 planes a slab and
 // the slab loop never ended.)
 TEST_F(Lavapipe, EveryPlaneSizeExtractsOrFailsAtOnce) {
-    extractor_->set_binding_limit(64 << 10);  // 64 KiB: 2,340 points a plane fit, 2,341 do not
-    for (std::size_t nx : {40, 47, 48, 49, 52, 60, 91}) {
+    constexpr std::size_t binding = 96 << 10;
+    extractor_->set_binding_limit(binding);
+    for (std::size_t nx : {40, 47, 48, 49, 52, 60, 64, 65, 71, 72, 91}) {
+        // One slab of one plane: the counts of its 3 planes' points (whole
+        // segments of 64) and 7 planes of samples must fit the binding.
+        const std::size_t counted = (nx + 63) / 64 * 64 * 49;
+        const bool fits = (3 * counted + 1) * 8 <= binding && 7 * nx * 49 * 4 <= binding;
         // A small surface, so one plane's mesh fits the small binding too.
         const Volume v = objects::sample_object(objects::parse_object("sphere:r=1.5"), {nx, 49, 5});
         const auto start = std::chrono::steady_clock::now();
         try {
             for (Method m : kAllMethods)
                 expect_identical(v, 0.0f, m, "plane " + std::to_string(nx) + "x49 " + std::string(method_name(m)));
-            EXPECT_LE(nx * 49, 2340u) << "extracted a plane that cannot fit";
+            EXPECT_TRUE(fits) << "extracted a plane of " << nx << "x49 that cannot fit";
         } catch (const Error& e) {
-            EXPECT_GT(nx * 49, 2340u) << e.what();
+            EXPECT_FALSE(fits) << e.what();
             EXPECT_NE(std::string(e.what()).find("too large"), std::string::npos) << e.what();
         }
         EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 20.0);
@@ -266,9 +271,9 @@ TEST_F(Lavapipe, PipelinesAreBuiltPerMethodThroughACacheOnDisk) {
     {
         gpu::Extractor extractor(*context_, path);
         EXPECT_FALSE(extractor.pipeline_cache().loaded());
-        EXPECT_EQ(extractor.pipelines_built(), 2u);  // the scan's
+        EXPECT_EQ(extractor.pipelines_built(), 5u);  // the scan's two, select, compact, totals
         extractor.extract(v, 0.0f, Method::mt6);
-        EXPECT_EQ(extractor.pipelines_built(), 4u);  // and mt6's classify and generate
+        EXPECT_EQ(extractor.pipelines_built(), 8u);  // and ranges, mt6's classify and generate
     }
     ASSERT_TRUE(std::filesystem::exists(path));
     {

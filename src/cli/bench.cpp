@@ -148,9 +148,11 @@ void run_bench(const BenchArgs& a) {
                     } else {
                         gpu::PassTimes t;
                         triangles = extractor->extract(volume, 0.0f, m, &t).triangle_count();
-                        row["passes"] = {{"upload", t.upload_s},     {"classify", t.classify_s}, {"scan", t.scan_s},
-                                         {"generate", t.generate_s}, {"readback", t.readback_s}};
+                        row["passes"] = {{"upload", t.upload_s},     {"ranges", t.ranges_s},     {"select", t.select_s},
+                                         {"classify", t.classify_s}, {"scan", t.scan_s},         {"generate", t.generate_s},
+                                         {"readback", t.readback_s}};
                         row["slabs"] = t.slabs;
+                        row["active_points"] = t.active_points;
                     }
                     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
                     if (total < best_total) {

@@ -160,7 +160,8 @@ private:
 // The limits vkiso's shaders and dispatches rely on, read from the device
 // rather than assumed: the first one below what vkiso needs ("limit NAME is
 // X; vkiso needs at least Y"), or "". Each need is at or under Vulkan's
-// guaranteed minimum, so a conformant device passes. A device that fails is
+// guaranteed minimum but one: 12 storage buffers a stage, where Vulkan
+// promises 4 and desktop drivers (and lavapipe) offer thousands or more. A device that fails is
 // listed as unusable, and adopting it is an error with this message.
 std::string missing_limit(const VkPhysicalDeviceLimits& limits);
 

@@ -1,7 +1,9 @@
 // The pass driver. Mirrors reference/extract.cpp: PASS 1 (vertices) and
 // PASS 2 (triangles) become CLASSIFY (what each point owns), SCAN (where it
 // writes) and GENERATE (the writing), so every vertex and triangle lands at
-// the index the reference gives it.
+// the index the reference gives it. RANGES, SELECT and COMPACT come first
+// and keep the other passes to the segments that can hold surface; segments
+// stay in grid order, so the order of the output does not change.
 //
 // Slabs: points are taken in runs of whole z-planes, [own_begin, own_end).
 // A triangle refers to vertices owned by points one plane away, so each slab
@@ -10,8 +12,6 @@
 // first extended plane, which the previous slab measured.
 #include "extractor.hpp"
 
-#include "slab_plan.hpp"
-#include "spirv_patch.hpp"
 #include "vk_check.hpp"
 
 #include <core/denormal.hpp>
@@ -32,95 +32,32 @@ namespace vkiso::gpu {
 
 namespace {
 
-static_assert(VKISO_BINDING_TABLES == 6, "bind_point_buffers() binds the buffers in binding order");
-static_assert(sizeof(PointPass) == 84, "PointPass must match the GLSL std430 push-constant layout");
+static_assert(VKISO_BINDING_TOTALS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
+static_assert(sizeof(PointPass) == 100, "PointPass must match the GLSL std430 push-constant layout");
+static_assert(sizeof(Work) == 128, "Work must match the GLSL std430 layout");
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 constexpr VkBufferUsageFlags kTransfers = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-
-VkShaderModule make_module(VkDevice device, const std::uint32_t* words, std::size_t count) {
-    auto ci = vk_struct<VkShaderModuleCreateInfo>(VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO);
-    ci.codeSize = count * 4;
-    ci.pCode = words;
-    VkShaderModule m = VK_NULL_HANDLE;
-    VKISO_VK_CHECK(vkCreateShaderModule(device, &ci, nullptr, &m));
-    return m;
-}
-
-// Where the device can keep fp32 denormals, the shaders ask it to, so that
-// denormal intermediates round as on the CPU (core/denormal.hpp says why
-// topology never needs it).
-VkPipeline make_pipeline(const Context& context, VkPipelineCache cache, VkPipelineLayout layout,
-                         std::span<const std::uint32_t> spirv) {
-    const VkDevice device = context.device();
-    std::vector<std::uint32_t> patched;
-    if (context.info().denorm_preserve) patched = with_denorm_preserve(spirv);
-    VkShaderModule module = patched.empty() ? make_module(device, spirv.data(), spirv.size())
-                                            : make_module(device, patched.data(), patched.size());
-    auto ci = vk_struct<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
-    ci.stage = vk_struct<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO);
-    ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-    ci.stage.module = module;
-    ci.stage.pName = "main";
-    ci.layout = layout;
-    VkPipeline pipeline = VK_NULL_HANDLE;
-    const VkResult r = vkCreateComputePipelines(device, cache, 1, &ci, nullptr, &pipeline);
-    vkDestroyShaderModule(device, module, nullptr);
-    VKISO_VK_CHECK(r);
-    return pipeline;
-}
-
-VkDescriptorSetLayout make_set_layout(VkDevice device, std::uint32_t bindings) {
-    std::vector<VkDescriptorSetLayoutBinding> b(bindings);
-    for (std::uint32_t i = 0; i < bindings; ++i)
-        b[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-    auto ci = vk_struct<VkDescriptorSetLayoutCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO);
-    ci.bindingCount = bindings;
-    ci.pBindings = b.data();
-    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
-    VKISO_VK_CHECK(vkCreateDescriptorSetLayout(device, &ci, nullptr, &layout));
-    return layout;
-}
-
-VkPipelineLayout make_pipeline_layout(VkDevice device, VkDescriptorSetLayout set, std::uint32_t push_bytes) {
-    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
-    auto ci = vk_struct<VkPipelineLayoutCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO);
-    ci.setLayoutCount = 1;
-    ci.pSetLayouts = &set;
-    ci.pushConstantRangeCount = 1;
-    ci.pPushConstantRanges = &range;
-    VkPipelineLayout layout = VK_NULL_HANDLE;
-    VKISO_VK_CHECK(vkCreatePipelineLayout(device, &ci, nullptr, &layout));
-    return layout;
-}
-
-void barrier(VkCommandBuffer cmd, VkPipelineStageFlags src_stage, VkAccessFlags src_access,
-             VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
-    auto b = vk_struct<VkMemoryBarrier>(VK_STRUCTURE_TYPE_MEMORY_BARRIER);
-    b.srcAccessMask = src_access;
-    b.dstAccessMask = dst_access;
-    vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 1, &b, 0, nullptr, 0, nullptr);
-}
-
 constexpr VkPipelineStageFlags kCompute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, kTransfer = VK_PIPELINE_STAGE_TRANSFER_BIT,
-                               kHost = VK_PIPELINE_STAGE_HOST_BIT;
+                               kHost = VK_PIPELINE_STAGE_HOST_BIT, kIndirect = VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT;
 constexpr VkAccessFlags kShaderRW = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
 
-// Makes shader writes of one dispatch visible to the next.
-void compute_barrier(VkCommandBuffer cmd) {
-    barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kCompute, kShaderRW);
-}
+constexpr std::array<std::span<const std::uint32_t>, 4> kClassify = {spirv::classify_mc, spirv::classify_mt5,
+                                                                     spirv::classify_mt6, spirv::classify_ccl};
+constexpr std::array<std::span<const std::uint32_t>, 4> kGenerate = {spirv::generate_mc, spirv::generate_mt5,
+                                                                     spirv::generate_mt6, spirv::generate_ccl};
 
 // At the start of a submission: everything earlier on the queue (the last
 // slab's shaders and copies) is done and its writes are visible before this
-// one's copies and shaders touch the same buffers. Queue submission order
-// alone orders nothing.
+// one's copies, shaders and indirect dispatches touch the same buffers.
+// Queue submission order alone orders nothing.
 void submission_barrier(VkCommandBuffer cmd) {
-    barrier(cmd, kCompute | kTransfer, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, kCompute | kTransfer,
-            kShaderRW | VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
+    barrier(cmd, kCompute | kTransfer, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+            kCompute | kTransfer | kIndirect,
+            kShaderRW | VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
 }
 
 // Before the host reads what `stage` wrote: a fence makes the work complete,
@@ -129,128 +66,87 @@ void host_read_barrier(VkCommandBuffer cmd, VkPipelineStageFlags stage, VkAccess
     barrier(cmd, stage, access, kHost, VK_ACCESS_HOST_READ_BIT);
 }
 
-// One scan workgroup per block, folded into y past VKISO_MAX_GROUPS_X (the
-// scan shaders unfold it the same way).
-void dispatch_blocks(VkCommandBuffer cmd, std::uint32_t groups) {
-    if (groups == 0) return;
-    const std::uint32_t x = std::min<std::uint32_t>(groups, VKISO_MAX_GROUPS_X);
-    const std::uint32_t y = std::uint32_t((groups + x - 1) / x);
-    vkCmdDispatch(cmd, x, y, 1);
+void transfer_to_compute_barrier(VkCommandBuffer cmd) {
+    barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute | kIndirect,
+            kShaderRW | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
 }
 
-// One invocation per point of `planes` z-planes (the per-point passes).
-void dispatch_planes(VkCommandBuffer cmd, std::uint64_t nx, std::uint64_t ny, std::uint64_t planes) {
-    vkCmdDispatch(cmd, std::uint32_t((nx + VKISO_POINT_GROUP - 1) / VKISO_POINT_GROUP), std::uint32_t(ny),
-                  std::uint32_t(planes));
-}
+std::uint64_t groups_of(std::uint64_t n, std::uint64_t per_group) { return (n + per_group - 1) / per_group; }
 
-std::uint32_t blocks_of(std::uint64_t count) { return std::uint32_t((count + VKISO_SCAN_BLOCK - 1) / VKISO_SCAN_BLOCK); }
+std::uint64_t sample_bytes(int type) {
+    return type == VKISO_SAMPLE_F32 ? 4 : type == VKISO_SAMPLE_U16 || type == VKISO_SAMPLE_I16 ? 2 : 1;
+}
+// Sample buffers hold whole 32-bit words (the shaders read words).
+std::uint64_t word_bytes(std::uint64_t bytes) { return (bytes + 3) / 4 * 4; }
+
+// SELECT's margin around the iso-value (select.comp): a CCL centre, the
+// rounded mean of up to 8 samples, passes their extremes by at most 8 ulps
+// of the larger magnitude, and a centre that rounds into the denormals is
+// flushed to a zero. 2^-16 relative plus 2^-100 absolute covers both with
+// room to spare; it only costs work on segments that stay empty.
+std::pair<float, float> select_margin(float iso) {
+    const double m = std::abs(double(iso)) * 0x1p-16 + 0x1p-100;
+    return {std::nextafter(float(double(iso) - m), -INFINITY), std::nextafter(float(double(iso) + m), INFINITY)};
+}
 
 }  // namespace
 
 Extractor::Extractor(Context& context) : Extractor(context, PipelineCache::default_path(context)) {}
 
-Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cache) : context_(context) {
-    try {
-        cache_ = std::make_unique<PipelineCache>(context, pipeline_cache);
-        create_pipelines();
-    } catch (...) {
-        release();
-        throw;
+Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cache)
+    : context_(context),
+      cache_(std::make_unique<PipelineCache>(context, pipeline_cache)),
+      layout_(context, VKISO_POINT_BINDINGS, sizeof(PointPass), 1),
+      ranges_pass_(context, *cache_, layout_, spirv::ranges),
+      select_pass_(context, *cache_, layout_, spirv::select),
+      compact_pass_(context, *cache_, layout_, spirv::compact),
+      totals_pass_(context, *cache_, layout_, spirv::totals),
+      scan_(context, *cache_, 2) {
+    for (std::size_t m = 0; m < 4; ++m) {
+        classify_pass_[m] = Pass(context, *cache_, layout_, kClassify[m]);
+        generate_pass_[m] = Pass(context, *cache_, layout_, kGenerate[m]);
     }
-}
-
-void Extractor::create_pipelines() {
-    const VkDevice d = context_.device();
-    point_layout_ = make_set_layout(d, 7);
-    scan_layout_ = make_set_layout(d, 2);
-    point_pipeline_layout_ = make_pipeline_layout(d, point_layout_, sizeof(PointPass));
-    scan_pipeline_layout_ = make_pipeline_layout(d, scan_layout_, sizeof(ScanPass));
-    // The per-method pipelines are built on first use (point_pipeline).
-    scan_blocks_ = make_pipeline(context_, cache_->handle(), scan_pipeline_layout_, spirv::scan_blocks);
-    scan_add_ = make_pipeline(context_, cache_->handle(), scan_pipeline_layout_, spirv::scan_add);
-
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 + 2 * kMaxScanLevels};
-    auto pci = vk_struct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
-    pci.maxSets = 1 + kMaxScanLevels;
-    pci.poolSizeCount = 1;
-    pci.pPoolSizes = &size;
-    VKISO_VK_CHECK(vkCreateDescriptorPool(d, &pci, nullptr, &pool_));
-    std::array<VkDescriptorSetLayout, 1 + kMaxScanLevels> layouts;
-    layouts.fill(scan_layout_);
-    layouts[0] = point_layout_;
-    std::array<VkDescriptorSet, 1 + kMaxScanLevels> sets{};
-    auto ai = vk_struct<VkDescriptorSetAllocateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO);
-    ai.descriptorPool = pool_;
-    ai.descriptorSetCount = std::uint32_t(layouts.size());
-    ai.pSetLayouts = layouts.data();
-    VKISO_VK_CHECK(vkAllocateDescriptorSets(d, &ai, sets.data()));
-    point_set_ = sets[0];
-    std::copy(sets.begin() + 1, sets.end(), scan_sets_.begin());
+    // Built now: every extraction runs them, whatever its method and type.
+    select_pass_.pipeline(VKISO_SAMPLE_F32);
+    compact_pass_.pipeline(VKISO_SAMPLE_F32);
+    totals_pass_.pipeline(VKISO_SAMPLE_F32);
 
     tables_ = Buffer(context_, sizeof tables::kGpuTables, kStorage | kTransfers);
     context_.submit_and_wait([&](VkCommandBuffer cmd) {
         record_upload(cmd, tables_, tables::kGpuTables.data(), sizeof tables::kGpuTables);
     });
     upload_ = {};
+    indirect_ = Buffer(context_, 5 * sizeof(std::uint32_t), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
+    work_ = Buffer(context_, sizeof(Work), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
+    segment_work_ = Buffer(context_, sizeof(Work), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
 
     if (context_.has_timestamps()) {
         auto qci = vk_struct<VkQueryPoolCreateInfo>(VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO);
         qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
-        qci.queryCount = 5;
-        VKISO_VK_CHECK(vkCreateQueryPool(d, &qci, nullptr, &timestamps_));
+        qci.queryCount = 8;
+        VkQueryPool pool = VK_NULL_HANDLE;
+        VKISO_VK_CHECK(vkCreateQueryPool(context_.device(), &qci, nullptr, &pool));
+        timestamps_ = {context_.device(), pool};
     }
 }
 
-Extractor::~Extractor() { release(); }
-
-void Extractor::release() {
-    const VkDevice d = context_.device();
-    if (!d) return;
-    vkDeviceWaitIdle(d);
-    release_slab_buffers();
-    indirect_ = {};
-    tables_ = {};
-    if (timestamps_) vkDestroyQueryPool(d, timestamps_, nullptr);
-    for (VkPipeline p : classify_) vkDestroyPipeline(d, p, nullptr);
-    for (VkPipeline p : generate_) vkDestroyPipeline(d, p, nullptr);
-    vkDestroyPipeline(d, scan_blocks_, nullptr);
-    vkDestroyPipeline(d, scan_add_, nullptr);
-    if (pool_) vkDestroyDescriptorPool(d, pool_, nullptr);
-    vkDestroyPipelineLayout(d, point_pipeline_layout_, nullptr);
-    vkDestroyPipelineLayout(d, scan_pipeline_layout_, nullptr);
-    vkDestroyDescriptorSetLayout(d, point_layout_, nullptr);
-    vkDestroyDescriptorSetLayout(d, scan_layout_, nullptr);
-    timestamps_ = VK_NULL_HANDLE;
-    classify_ = {};
-    generate_ = {};
-    scan_blocks_ = scan_add_ = VK_NULL_HANDLE;
-    pool_ = VK_NULL_HANDLE;
-    point_pipeline_layout_ = scan_pipeline_layout_ = VK_NULL_HANDLE;
-    point_layout_ = scan_layout_ = VK_NULL_HANDLE;
-    cache_.reset();  // written back to disk
+// Nothing may be destroyed while the device still runs this extractor's
+// work (an exception can leave a submission in flight).
+Extractor::~Extractor() {
+    if (context_.device()) vkDeviceWaitIdle(context_.device());
 }
 
-// Built when first asked for: a fresh process compiles only the method it
-// runs (on lavapipe each pipeline costs a few hundred milliseconds).
-VkPipeline Extractor::point_pipeline(Method m, bool generate) {
-    VkPipeline& p = (generate ? generate_ : classify_)[std::size_t(m)];
-    if (p) return p;
-    const VkPipelineCache c = cache_->handle();
-    const VkPipelineLayout l = point_pipeline_layout_;
-    switch (m) {
-        case Method::mc: p = make_pipeline(context_, c, l, generate ? std::span<const std::uint32_t>(spirv::generate_mc) : spirv::classify_mc); break;
-        case Method::mt5: p = make_pipeline(context_, c, l, generate ? std::span<const std::uint32_t>(spirv::generate_mt5) : spirv::classify_mt5); break;
-        case Method::mt6: p = make_pipeline(context_, c, l, generate ? std::span<const std::uint32_t>(spirv::generate_mt6) : spirv::classify_mt6); break;
-        case Method::ccl: p = make_pipeline(context_, c, l, generate ? std::span<const std::uint32_t>(spirv::generate_ccl) : spirv::classify_ccl); break;
-    }
-    return p;
+void Extractor::prepare(Method method) {
+    ranges_pass_.pipeline(VKISO_SAMPLE_F32);
+    classify_pass_[std::size_t(method)].pipeline(VKISO_SAMPLE_F32);
+    generate_pass_[std::size_t(method)].pipeline(VKISO_SAMPLE_F32);
 }
 
 std::size_t Extractor::pipelines_built() const {
-    std::size_t n = (scan_blocks_ != VK_NULL_HANDLE) + (scan_add_ != VK_NULL_HANDLE);
-    for (VkPipeline p : classify_) n += p != VK_NULL_HANDLE;
-    for (VkPipeline p : generate_) n += p != VK_NULL_HANDLE;
+    std::size_t n = scan_.pipelines_built() + ranges_pass_.pipelines_built() + select_pass_.pipelines_built() +
+                    compact_pass_.pipelines_built() + totals_pass_.pipelines_built();
+    for (const Pass& p : classify_pass_) n += p.pipelines_built();
+    for (const Pass& p : generate_pass_) n += p.pipelines_built();
     return n;
 }
 
@@ -263,6 +159,10 @@ std::size_t Extractor::binding_limit() const {
     if (info.max_memory_allocation_size) limit = std::min(limit, info.max_memory_allocation_size);
     if (binding_cap_) limit = std::min<std::uint64_t>(limit, binding_cap_);
     return std::size_t(std::min<std::uint64_t>(limit, std::uint64_t(1) << 31));
+}
+
+SlabLimits Extractor::slab_limits() const {
+    return {binding_limit(), context_.limits().maxComputeWorkGroupCount[1], max_slab_points_};
 }
 
 void Extractor::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use) {
@@ -284,13 +184,17 @@ void Extractor::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags us
 
 void Extractor::release_slab_buffers() {
     samples_ = {};
+    ranges_ = {};
+    active_ = {};
+    list_ = {};
     cut_ = {};
     prefix_ = {};
+    totals_ = {};
     vertices_ = {};
     indices_ = {};
     upload_ = {};
     readback_ = {};
-    for (Buffer& b : sums_) b = {};
+    scan_.release_buffers();
 }
 
 void Extractor::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* src, VkDeviceSize bytes) {
@@ -303,101 +207,48 @@ void Extractor::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void
     std::memcpy(upload_.data(), src, bytes);
     const VkBufferCopy region{0, 0, bytes};
     vkCmdCopyBuffer(cmd, upload_.handle(), dst.handle(), 1, &region);
-    barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderRW);
+    transfer_to_compute_barrier(cmd);
 }
 
-// CLASSIFY or GENERATE over `planes` z-planes of points: bind, push, dispatch.
-void Extractor::record_point_pass(VkCommandBuffer cmd, VkPipeline pipeline, const Buffer& samples, const PointPass& pc,
-                                  std::uint64_t planes) {
-    bind_point_buffers(samples);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, point_pipeline_layout_, 0, 1, &point_set_, 0, nullptr);
-    vkCmdPushConstants(cmd, point_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
-    dispatch_planes(cmd, pc.nx, pc.ny, planes);
+void Extractor::bind_points(const Buffer& samples, const Buffer& ranges) {
+    const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &cut_,   &prefix_, &vertices_, &indices_, &indirect_,
+                                                   &tables_, &ranges, &active_, &list_,     &work_,    &totals_};
+    layout_.bind(0, buffers);
 }
 
-void Extractor::bind_point_buffers(const Buffer& samples) {
-    const Buffer* bufs[7] = {&samples, &cut_, &prefix_, &vertices_, &indices_, &indirect_, &tables_};
-    VkDescriptorBufferInfo infos[7];
-    VkWriteDescriptorSet writes[7];
-    for (std::uint32_t b = 0; b < 7; ++b) {
-        infos[b] = {bufs[b]->handle(), 0, VK_WHOLE_SIZE};
-        writes[b] = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
-        writes[b].dstSet = point_set_;
-        writes[b].dstBinding = b;
-        writes[b].descriptorCount = 1;
-        writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        writes[b].pBufferInfo = &infos[b];
-    }
-    vkUpdateDescriptorSets(context_.device(), 7, writes, 0, nullptr);
-}
-
-// SCAN: reduce-then-scan over levels of VKISO_SCAN_BLOCK elements. Level 0 is
-// `prefix`; level L+1 holds the block totals of level L. Down the levels,
-// each block is scanned in place; back up, scanned totals are added in.
-void Extractor::record_scan(VkCommandBuffer cmd, std::uint32_t count) {
-    std::vector<std::uint32_t> counts{count};
-    while (counts.back() > VKISO_SCAN_BLOCK) counts.push_back(blocks_of(counts.back()));
-    if (counts.size() > std::size_t(kMaxScanLevels))
-        throw Error("scan of " + std::to_string(count) + " elements needs more than " + std::to_string(kMaxScanLevels) +
-                    " levels");
-    for (std::size_t level = 0; level < counts.size(); ++level)
-        ensure(sums_[level], VkDeviceSize(blocks_of(counts[level])) * sizeof(uvec2));
-    for (std::size_t level = 0; level < counts.size(); ++level) {
-        const Buffer& data = level == 0 ? prefix_ : sums_[level - 1];
-        VkDescriptorBufferInfo infos[2] = {{data.handle(), 0, VK_WHOLE_SIZE}, {sums_[level].handle(), 0, VK_WHOLE_SIZE}};
-        VkWriteDescriptorSet w[2];
-        for (std::uint32_t b = 0; b < 2; ++b) {
-            w[b] = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
-            w[b].dstSet = scan_sets_[level];
-            w[b].dstBinding = b;
-            w[b].descriptorCount = 1;
-            w[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-            w[b].pBufferInfo = &infos[b];
-        }
-        vkUpdateDescriptorSets(context_.device(), 2, w, 0, nullptr);
-    }
-    auto run_level = [&](std::size_t level) {
-        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_pipeline_layout_, 0, 1, &scan_sets_[level], 0,
-                                nullptr);
-        const ScanPass sp{counts[level]};
-        vkCmdPushConstants(cmd, scan_pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof sp, &sp);
-        dispatch_blocks(cmd, blocks_of(counts[level]));
-        compute_barrier(cmd);
-    };
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_blocks_);
-    for (std::size_t level = 0; level < counts.size(); ++level) run_level(level);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, scan_add_);
-    for (std::size_t level = counts.size() - 1; level-- > 0;) run_level(level);
-}
-
-SlabLimits Extractor::slab_limits() const {
-    return {binding_limit(), context_.limits().maxComputeWorkGroupCount[2], max_slab_points_};
-}
-
-std::uint64_t ResidentVolume::device_bytes() const {
-    std::uint64_t bytes = 0;
-    for (const Chunk& c : chunks_) bytes += c.samples.size();
-    return bytes;
+// RANGES over the sample planes [pc.sample_begin, pc.sample_end).
+void Extractor::record_ranges(VkCommandBuffer cmd, const Buffer& samples, const Buffer& ranges, PointPass pc, int type,
+                              std::uint64_t sample_planes) {
+    (void)samples, (void)ranges;  // bound by bind_points
+    layout_.use(cmd, 0, &pc);
+    ranges_pass_.record(cmd, Groups::direct(sample_planes * pc.ny * pc.segments), type);
 }
 
 Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTimes* times) {
     volume.validate();
-    return run(Source{&volume, nullptr}, volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, iso, method,
-               times);
+    const Source source{VKISO_SAMPLE_F32, reinterpret_cast<const unsigned char*>(volume.samples.data()), nullptr};
+    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin}, iso, method, times);
 }
 
 Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times) {
-    return run(Source{nullptr, &volume}, volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, iso, method,
-               times);
+    const Source source{volume.sample_type_, nullptr, &volume};
+    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin}, iso, method, times);
+}
+
+std::uint64_t ResidentVolume::device_bytes() const {
+    std::uint64_t bytes = 0;
+    for (const Chunk& c : chunks_) bytes += c.samples.size() + c.ranges.size();
+    return bytes;
 }
 
 ResidentVolume Extractor::upload(const Volume& volume) {
     volume.validate();
-    const std::uint64_t plane = std::uint64_t(volume.nx) * volume.ny, nz = volume.nz;
+    const int type = VKISO_SAMPLE_F32;
+    const unsigned char* host = reinterpret_cast<const unsigned char*>(volume.samples.data());
+    const std::uint64_t plane = std::uint64_t(volume.nx) * volume.ny, nz = volume.nz, bytes = sample_bytes(type);
     // As many planes a chunk as one binding holds with a slab's 6 extra
     // sample planes (the samples' bound in slab_plan.cpp).
-    const std::int64_t per_chunk = std::int64_t(binding_limit() / sizeof(float) / plane) - 6;
+    const std::int64_t per_chunk = std::int64_t(binding_limit() / bytes / plane) - 6;
     if (per_chunk < 1)
         throw Error("volume: a z-plane of " + std::to_string(volume.nx) + "x" + std::to_string(volume.ny) +
                     " samples is too large for '" + context_.info().name + "': a slab reads 7 planes of samples");
@@ -405,15 +256,26 @@ ResidentVolume Extractor::upload(const Volume& volume) {
     r.nx = volume.nx, r.ny = volume.ny, r.nz = volume.nz;
     r.spacing = volume.spacing, r.origin = volume.origin;
     r.planes_per_chunk_ = std::uint64_t(per_chunk);
+    r.sample_type_ = type;
+    PointPass pc{};
+    pc.nx = std::uint32_t(volume.nx);
+    pc.ny = std::uint32_t(volume.ny);
+    pc.nz = std::uint32_t(volume.nz);
+    pc.segments = std::uint32_t(padded_row(volume.nx) / VKISO_SEGMENT);
     try {
         for (std::uint64_t k0 = 0; k0 < nz; k0 += r.planes_per_chunk_) {
             const SlabPlanes sp = slab_planes(k0, std::min(nz, k0 + r.planes_per_chunk_), nz);
-            ResidentVolume::Chunk c{sp.k0, sp.k1, sp.s0, sp.s1, {}};
-            const std::uint64_t bytes = (sp.s1 - sp.s0) * plane * sizeof(float);
-            c.samples = Buffer(context_, bytes, kStorage | kTransfers);
+            ResidentVolume::Chunk c{sp.k0, sp.k1, sp.s0, sp.s1, {}, {}};
+            const std::uint64_t chunk_bytes = (sp.s1 - sp.s0) * plane * bytes;
+            c.samples = Buffer(context_, word_bytes(chunk_bytes), kStorage | kTransfers);
+            c.ranges = Buffer(context_, (sp.s1 - sp.s0) * volume.ny * pc.segments * sizeof(vec2), kStorage | kTransfers);
+            pc.sample_begin = std::uint32_t(sp.s0);
+            pc.sample_end = std::uint32_t(sp.s1);
+            bind_points(c.samples, c.ranges);
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
-                record_upload(cmd, c.samples, volume.samples.data() + sp.s0 * plane, bytes);
+                record_upload(cmd, c.samples, host + sp.s0 * plane * bytes, chunk_bytes);
+                record_ranges(cmd, c.samples, c.ranges, pc, type, sp.s1 - sp.s0);
             });
             r.chunks_.push_back(std::move(c));
         }
@@ -424,93 +286,131 @@ ResidentVolume Extractor::upload(const Volume& volume) {
     return r;
 }
 
-Mesh Extractor::run(const Source& source, std::uint64_t nx, std::uint64_t ny, std::uint64_t nz, glm::vec3 spacing,
-                    glm::vec3 origin, float iso_value, Method method, PassTimes* times) {
+Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Method method, PassTimes* times) {
     const auto start = Clock::now();
     validate_iso(iso_value);
     const float iso = flush_denormal(iso_value);  // as the reference's Lattice reads it
     PassTimes t;
-    const std::uint64_t plane = nx * ny;
-
-    const auto& groups = context_.limits().maxComputeWorkGroupCount;
-    if (ny > groups[1] || (nx + VKISO_POINT_GROUP - 1) / VKISO_POINT_GROUP > groups[0])
-        throw Error("volume: " + std::to_string(nx) + "x" + std::to_string(ny) +
-                    " samples per plane is more than this device can dispatch (maxComputeWorkGroupCount: " +
-                    std::to_string(groups[0]) + " groups of " + std::to_string(VKISO_POINT_GROUP) + " along x, " +
-                    std::to_string(groups[1]) + " along y)");
+    const std::uint64_t nx = grid.nx, ny = grid.ny, nz = grid.nz, plane = nx * ny;
+    const std::uint64_t segments_per_row = padded_row(nx) / VKISO_SEGMENT, segments_per_plane = segments_per_row * ny;
+    const std::uint64_t bytes_per_sample = sample_bytes(source.type);
     const std::uint64_t limit = binding_limit();
-    std::uint64_t planes_per_slab = max_planes_per_slab(slab_limits(), nx, ny, method, context_.info().name);
+    std::uint64_t planes_per_slab =
+        max_planes_per_slab(slab_limits(), nx, ny, method, context_.info().name, bytes_per_sample);
+    Pass& classify = classify_pass_[std::size_t(method)];
+    Pass& generate = generate_pass_[std::size_t(method)];
 
     Mesh mesh;
     const double ts_period = context_.timestamp_period_ns() * 1e-9;
+    const VkQueryPool queries = timestamps_.get();
     // cum[k] = global (vertices, triangles) before plane k, for the planes the
     // last slab measured.
     std::vector<std::array<std::uint64_t, 2>> cum(nz + 1, {~0ull, ~0ull});
     cum[0] = {0, 0};
 
     PointPass pc{};
-    pc.origin = {origin.x, origin.y, origin.z, 0};
-    pc.spacing = {spacing.x, spacing.y, spacing.z, 0};
+    pc.origin = {grid.origin.x, grid.origin.y, grid.origin.z, 0};
+    pc.spacing = {grid.spacing.x, grid.spacing.y, grid.spacing.z, 0};
     pc.nx = std::uint32_t(nx);
     pc.ny = std::uint32_t(ny);
     pc.nz = std::uint32_t(nz);
+    pc.segments = std::uint32_t(segments_per_row);
     pc.iso = iso;
+    std::tie(pc.iso_low, pc.iso_high) = select_margin(iso);
 
     for (std::uint64_t k0 = 0; k0 < nz;) {
         // A resident volume's slabs stay inside one chunk.
         const ResidentVolume::Chunk* chunk = source.resident ? &source.resident->chunk_of(k0) : nullptr;
         const SlabPlanes sp = slab_planes(k0, std::min(chunk ? chunk->own_end : nz, k0 + planes_per_slab), nz);
         if (sp.k1 <= sp.k0) throw Error("internal: slab planning made no progress at plane " + std::to_string(k0));
-        const std::uint64_t ext_points = (sp.e1 - sp.e0) * plane, sample_bytes = (sp.s1 - sp.s0) * plane * sizeof(float);
-        const std::uint64_t ext_planes = sp.e1 - sp.e0 + 1;  // the counts before each extended plane, and the total
+        const std::uint64_t ext_segments = (sp.e1 - sp.e0) * segments_per_plane;
+        const std::uint64_t ext_points = ext_segments * VKISO_SEGMENT;
+        const std::uint64_t sample_count = (sp.s1 - sp.s0) * plane;
+        const std::uint64_t boundaries = sp.e1 - sp.e0 + 1;  // the counts before each extended plane, and the total
         pc.sample_begin = std::uint32_t(chunk ? chunk->sample_begin : sp.s0);
-        const Buffer& samples = chunk ? chunk->samples : samples_;
+        pc.sample_end = std::uint32_t(chunk ? chunk->sample_end : sp.s1);
         pc.ext_begin = std::uint32_t(sp.e0);
         pc.ext_end = std::uint32_t(sp.e1);
         pc.own_begin = std::uint32_t(sp.k0);
         pc.own_end = std::uint32_t(sp.k1);
+        if (cum[sp.e0][0] == ~0ull) throw Error("internal: slab starts at a plane no slab measured");
+        const std::array<std::uint64_t, 2> base = cum[sp.e0];
+        pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
+        std::uint64_t active_segments_of_slab = 0;
         try {
-            // CLASSIFY and SCAN. The element after the last point starts at
-            // zero and ends as the totals.
-            if (!chunk) ensure(samples_, sample_bytes);
+            if (!chunk) {
+                ensure(samples_, word_bytes(sample_count * bytes_per_sample));
+                ensure(ranges_, (sp.s1 - sp.s0) * segments_per_plane * sizeof(vec2));
+            }
+            const Buffer& samples = chunk ? chunk->samples : samples_;
+            const Buffer& ranges = chunk ? chunk->ranges : ranges_;
+            ensure(active_, (ext_segments + 1) * sizeof(uvec2));
+            ensure(list_, ext_segments * sizeof(std::uint32_t));
             ensure(cut_, ext_points * sizeof(std::uint32_t));
             ensure(prefix_, (ext_points + 1) * sizeof(uvec2));
-            ensure(readback_, ext_planes * sizeof(uvec2), 0, MemoryUse::readback);
-            ensure(indirect_, 5 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
+            ensure(totals_, boundaries * sizeof(uvec2));
+            ensure(readback_, boundaries * sizeof(uvec2) + sizeof(std::uint32_t), 0, MemoryUse::readback);
             ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
             ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+            bind_points(samples, ranges);
+            scan_.prepare(0, active_, segment_work_, ext_segments + 1);
+            scan_.prepare(1, prefix_, work_, ext_points + 1);
+            const Work segment_work = Scan::host_work(ext_segments + 1);
+            const std::uint64_t select_groups = groups_of(ext_segments, VKISO_POINT_GROUP);
+
+            // RANGES (unless resident), SELECT, COMPACT, CLASSIFY, SCAN, TOTALS.
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
                 if (!chunk) {
                     const auto t0 = Clock::now();
-                    record_upload(cmd, samples_, source.host->samples.data() + sp.s0 * plane, sample_bytes);
+                    record_upload(cmd, samples_, source.host + sp.s0 * plane * bytes_per_sample,
+                                  sample_count * bytes_per_sample);
                     t.upload_s += seconds_since(t0);
                 }
-                vkCmdFillBuffer(cmd, prefix_.handle(), ext_points * sizeof(uvec2), sizeof(uvec2), 0);
-                barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderRW);
-                if (timestamps_) {
-                    vkCmdResetQueryPool(cmd, timestamps_, 0, 5);
-                    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 0);
+                // SELECT writes a flag per segment; the element after them
+                // starts at zero and ends as the number of active segments.
+                vkCmdFillBuffer(cmd, active_.handle(), ext_segments * sizeof(uvec2), sizeof(uvec2), 0);
+                vkCmdUpdateBuffer(cmd, segment_work_.handle(), 0, sizeof segment_work, &segment_work);
+                transfer_to_compute_barrier(cmd);
+                if (queries) {
+                    vkCmdResetQueryPool(cmd, queries, 0, 8);
+                    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 0);
                 }
-                record_point_pass(cmd, point_pipeline(method, false), samples, pc, sp.e1 - sp.e0);
+                if (!chunk) {
+                    record_ranges(cmd, samples_, ranges_, pc, source.type, sp.s1 - sp.s0);
+                    compute_barrier(cmd);
+                }
+                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 1);
+                layout_.use(cmd, 0, &pc);
+                select_pass_.record(cmd, Groups::direct(select_groups));
                 compute_barrier(cmd);
-                if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 1);
-                record_scan(cmd, std::uint32_t(ext_points + 1));
-                if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 2);
-                // Only the counts at plane boundaries come back to the host.
+                scan_.record(cmd, 0, segment_work_);
+                layout_.use(cmd, 0, &pc);
+                compact_pass_.record(cmd, Groups::direct(select_groups));
+                compute_barrier(cmd);
+                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 2);
+                classify.record(cmd, Groups::from(work_, offsetof(Work, classify)), source.type);
+                compute_barrier(cmd);
+                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 3);
+                scan_.record(cmd, 1, work_);
+                layout_.use(cmd, 0, &pc);
+                totals_pass_.record(cmd, Groups::direct(groups_of(boundaries, VKISO_POINT_GROUP)));
+                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 4);
+                // Only the counts at plane boundaries and the work sizes come back.
                 barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
-                std::vector<VkBufferCopy> regions(ext_planes);
-                for (std::uint64_t k = 0; k < ext_planes; ++k)
-                    regions[k] = {k * plane * sizeof(uvec2), k * sizeof(uvec2), sizeof(uvec2)};
-                vkCmdCopyBuffer(cmd, prefix_.handle(), readback_.handle(), std::uint32_t(ext_planes), regions.data());
+                const VkBufferCopy region{0, 0, boundaries * sizeof(uvec2)};
+                vkCmdCopyBuffer(cmd, totals_.handle(), readback_.handle(), 1, &region);
+                const VkBufferCopy active{offsetof(Work, active_segments), boundaries * sizeof(uvec2), sizeof(std::uint32_t)};
+                vkCmdCopyBuffer(cmd, work_.handle(), readback_.handle(), 1, &active);
                 host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
             });
 
             // Global counts before each extended plane, and the slab's own share.
             readback_.invalidate();
             const uvec2* at_plane = readback_.as<uvec2>();
-            if (cum[sp.e0][0] == ~0ull) throw Error("internal: slab starts at a plane no slab measured");
-            const std::array<std::uint64_t, 2> base = cum[sp.e0];
+            std::uint32_t active_segments = 0;
+            std::memcpy(&active_segments, readback_.as<unsigned char>() + boundaries * sizeof(uvec2), sizeof active_segments);
+            active_segments_of_slab = active_segments;
             for (std::uint64_t k = sp.e0; k <= sp.e1; ++k) {
                 const uvec2 p = at_plane[k - sp.e0];
                 cum[k] = {base[0] + p.x, base[1] + p.y};
@@ -533,15 +433,16 @@ Mesh Extractor::run(const Source& source, std::uint64_t nx, std::uint64_t ny, st
             ensure(indices_, index_bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
             const bool mapped = vertices_.data() && indices_.data();
             if (!mapped) ensure(readback_, vertex_bytes + index_bytes, 0, MemoryUse::readback);
+            bind_points(samples, ranges);
 
             // GENERATE.
-            pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
             pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
-                if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 3);
-                record_point_pass(cmd, point_pipeline(method, true), samples, pc, sp.k1 - sp.k0);
-                if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 4);
+                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 5);
+                layout_.use(cmd, 0, &pc);
+                generate.record(cmd, Groups::from(work_, offsetof(Work, generate)), source.type);
+                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 6);
                 if (mapped) {
                     host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);
                     return;
@@ -552,13 +453,15 @@ Mesh Extractor::run(const Source& source, std::uint64_t nx, std::uint64_t ny, st
                 if (index_bytes) vkCmdCopyBuffer(cmd, indices_.handle(), readback_.handle(), 1, &i_region);
                 host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
             });
-            if (timestamps_) {
-                std::uint64_t ts[5];
-                VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), timestamps_, 0, 5, sizeof ts, ts, sizeof ts[0],
+            if (queries) {
+                std::uint64_t ts[7];
+                VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 0, 7, sizeof ts, ts, sizeof ts[0],
                                                      VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-                t.classify_s += double(ts[1] - ts[0]) * ts_period;
-                t.scan_s += double(ts[2] - ts[1]) * ts_period;
-                t.generate_s += double(ts[4] - ts[3]) * ts_period;
+                t.ranges_s += double(ts[1] - ts[0]) * ts_period;
+                t.select_s += double(ts[2] - ts[1]) * ts_period;
+                t.classify_s += double(ts[3] - ts[2]) * ts_period;
+                t.scan_s += double(ts[4] - ts[3]) * ts_period;
+                t.generate_s += double(ts[6] - ts[5]) * ts_period;
             }
 
             const auto t1 = Clock::now();
@@ -583,6 +486,7 @@ Mesh Extractor::run(const Source& source, std::uint64_t nx, std::uint64_t ny, st
             continue;
         }
         ++t.slabs;
+        t.active_points += std::uint64_t(active_segments_of_slab) * VKISO_SEGMENT;
         k0 = sp.k1;
     }
     t.total_s = seconds_since(start);

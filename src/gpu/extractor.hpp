@@ -1,12 +1,25 @@
 // The Vulkan compute extractor: the reference's two passes, run per slab of
-// z-planes as CLASSIFY -> SCAN -> GENERATE (shaders/*.comp). Pipelines and
-// buffers are made once and reused across extractions.
+// z-planes over only the parts of the grid that can hold surface.
+//
+//   RANGES   min/max of each segment of samples (once per volume)
+//   SELECT   segments whose neighbourhood straddles the iso-value
+//   SCAN     their ranks, and COMPACT: the list of active segments, in order
+//   CLASSIFY what each point of an active segment owns
+//   SCAN     where it writes, and TOTALS: the counts at plane boundaries
+//   GENERATE the writing
+//
+// Every pass after COMPACT is sized on the device (indirect dispatches), so
+// only the counts at plane boundaries come back to the host, once a slab.
+// Pipelines are made when first needed; buffers are reused across
+// extractions.
 #pragma once
 
 #include "buffer.hpp"
 #include "context.hpp"
+#include "pass.hpp"
 #include "pipeline_cache.hpp"
 #include "resident_volume.hpp"
+#include "scan.hpp"
 #include "slab_plan.hpp"
 
 #include <vkiso/vkiso.hpp>
@@ -19,18 +32,19 @@
 
 namespace vkiso::gpu {
 
-struct PointPass;  // shaders/config.h
-
 // Where the time went, summed over slabs. GPU times come from timestamp
 // queries (zero where the queue has none).
 struct PassTimes {
     double upload_s = 0;    // copying samples into the slab buffer (host)
+    double ranges_s = 0;    // GPU: the min/max structure (zero on a resident volume)
+    double select_s = 0;    // GPU: select, its scan and compact
     double classify_s = 0;  // GPU
-    double scan_s = 0;      // GPU
+    double scan_s = 0;      // GPU: the points' scan and the totals
     double generate_s = 0;  // GPU
     double readback_s = 0;  // copying the mesh out (host)
     double total_s = 0;     // wall time of extract()
     std::size_t slabs = 0;
+    std::uint64_t active_points = 0;  // points of active segments, summed over slabs
 };
 
 class Extractor {
@@ -49,11 +63,12 @@ public:
     // binding are processed in slabs; the result is the same.
     Mesh extract(const Volume& volume, float iso, Method method, PassTimes* times = nullptr);
 
-    // Uploads `volume` (validated first) for extractions that do not move its
-    // samples again. Throws vkiso::Error when the device cannot hold it.
+    // Uploads `volume` (validated first) and builds its min/max structure,
+    // for extractions that do not move its samples again. Throws
+    // vkiso::Error when the device cannot hold it.
     ResidentVolume upload(const Volume& volume);
     // Extracts from a resident volume: the same mesh as extract(Volume) at
-    // that iso-value and method, with no upload.
+    // that iso-value and method, with no upload and no RANGES pass.
     Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr);
 
     // Caps the points in one slab's extended planes (for tests of slabbing on
@@ -63,12 +78,10 @@ public:
     // smaller maxStorageBufferRange would (for tests); 0 restores the device's.
     void set_binding_limit(std::size_t bytes) { binding_cap_ = bytes; }
 
-    // Builds `method`'s pipelines now rather than at its first extraction.
-    void prepare(Method method) {
-        point_pipeline(method, false);
-        point_pipeline(method, true);
-    }
-    // The pipelines built so far: the scan's two, and two per method used.
+    // Builds `method`'s pipelines for f32 samples now rather than at its
+    // first extraction.
+    void prepare(Method method);
+    // The pipelines built so far.
     std::size_t pipelines_built() const;
     const PipelineCache& pipeline_cache() const { return *cache_; }
 
@@ -76,23 +89,23 @@ public:
     SlabLimits slab_limits() const;
 
 private:
-    // Where a slab's samples come from: uploaded from the host per slab, or
-    // already resident.
+    // Where a slab's samples come from: the host's array, uploaded per slab,
+    // or a resident volume's chunks.
     struct Source {
-        const Volume* host = nullptr;
+        int type = VKISO_SAMPLE_F32;  // VKISO_SAMPLE_*
+        const unsigned char* host = nullptr;
         const ResidentVolume* resident = nullptr;
     };
-    Mesh run(const Source& source, std::uint64_t nx, std::uint64_t ny, std::uint64_t nz, glm::vec3 spacing,
-             glm::vec3 origin, float iso, Method method, PassTimes* times);
-    void create_pipelines();
-    void release();
-    void release_slab_buffers();
-    VkPipeline point_pipeline(Method m, bool generate);
+    struct Grid {
+        std::uint64_t nx, ny, nz;
+        glm::vec3 spacing, origin;
+    };
+    Mesh run(const Source& source, const Grid& grid, float iso, Method method, PassTimes* times);
+    void record_ranges(VkCommandBuffer cmd, const Buffer& samples, const Buffer& ranges, PointPass pc, int type,
+                       std::uint64_t sample_planes);
+    void bind_points(const Buffer& samples, const Buffer& ranges);
     void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working);
-    void bind_point_buffers(const Buffer& samples);
-    void record_point_pass(VkCommandBuffer cmd, VkPipeline pipeline, const Buffer& samples, const PointPass& pc,
-                           std::uint64_t planes);
-    void record_scan(VkCommandBuffer cmd, std::uint32_t count);
+    void release_slab_buffers();
     std::size_t binding_limit() const;
     // Host data into a working buffer: a memcpy where it is mapped, else a
     // copy from the upload staging buffer recorded into cmd.
@@ -102,19 +115,16 @@ private:
     std::unique_ptr<PipelineCache> cache_;
     std::size_t max_slab_points_ = 0, binding_cap_ = 0;
 
-    VkDescriptorSetLayout point_layout_ = VK_NULL_HANDLE, scan_layout_ = VK_NULL_HANDLE;
-    VkPipelineLayout point_pipeline_layout_ = VK_NULL_HANDLE, scan_pipeline_layout_ = VK_NULL_HANDLE;
-    std::array<VkPipeline, 4> classify_{}, generate_{};
-    VkPipeline scan_blocks_ = VK_NULL_HANDLE, scan_add_ = VK_NULL_HANDLE;
-    VkDescriptorPool pool_ = VK_NULL_HANDLE;
-    VkDescriptorSet point_set_ = VK_NULL_HANDLE;
-    static constexpr int kMaxScanLevels = 4;
-    std::array<VkDescriptorSet, kMaxScanLevels> scan_sets_{};
-    VkQueryPool timestamps_ = VK_NULL_HANDLE;
+    // Declared before the passes that use them, so destroyed after.
+    PassLayout layout_;
+    Pass ranges_pass_, select_pass_, compact_pass_, totals_pass_;
+    std::array<Pass, 4> classify_pass_, generate_pass_;  // by Method
+    Scan scan_;                                // instance 0: segments, 1: points
+    QueryPool timestamps_;
 
-    Buffer samples_, cut_, prefix_, vertices_, indices_, indirect_, tables_;
+    Buffer tables_, indirect_, work_, segment_work_;
+    Buffer samples_, ranges_, active_, list_, cut_, prefix_, totals_, vertices_, indices_;
     Buffer upload_, readback_;  // staging, where working memory is not mapped
-    std::array<Buffer, kMaxScanLevels> sums_;
 };
 
 }  // namespace vkiso::gpu

@@ -1,7 +1,7 @@
 // A volume uploaded to the device once, for any number of extractions at new
-// iso-values and methods (Extractor::upload, Extractor::extract): the
-// paper's "speed up" of the active-cell search starts from not moving the
-// samples again.
+// iso-values and methods (Extractor::upload, Extractor::extract), with its
+// min/max structure: the paper's "speed up" of the active-cell search, which
+// neither moves the samples again nor recomputes their ranges.
 //
 // The samples are held in chunks of z-planes, each in one buffer no larger
 // than a storage binding. Chunks overlap by the three sample planes a slab
@@ -23,7 +23,8 @@ public:
     struct Chunk {
         std::uint64_t own_begin = 0, own_end = 0;        // the planes its slabs own
         std::uint64_t sample_begin = 0, sample_end = 0;  // the planes it holds
-        Buffer samples;
+        Buffer samples;  // in the volume's own type
+        Buffer ranges;   // the min/max of each segment of its rows (ranges.comp)
     };
 
     std::size_t nx = 0, ny = 0, nz = 0;
@@ -39,6 +40,7 @@ private:
     friend class Extractor;
     std::vector<Chunk> chunks_;
     std::uint64_t planes_per_chunk_ = 1;
+    int sample_type_ = 0;  // VKISO_SAMPLE_*
 };
 
 }  // namespace vkiso::gpu

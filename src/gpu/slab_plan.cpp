@@ -22,9 +22,13 @@ SlabPlanes slab_planes(std::uint64_t k0, std::uint64_t k1, std::uint64_t nz) {
     return {k0, k1, k0 > 0 ? k0 - 1 : 0, std::min(nz, k1 + 1), k0 >= 3 ? k0 - 3 : 0, std::min(nz, k1 + 3)};
 }
 
+std::uint64_t padded_row(std::uint64_t nx) { return (nx + VKISO_SEGMENT - 1) / VKISO_SEGMENT * VKISO_SEGMENT; }
+
 std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
-                                  const std::string& device) {
+                                  const std::string& device, std::uint64_t sample_bytes) {
     const std::uint64_t plane = nx * ny, binding = limits.binding_bytes;
+    const std::uint64_t counted = padded_row(nx) * ny;  // points a plane holds in the counts
+    const std::uint64_t segments = counted / VKISO_SEGMENT;
     const PerPoint most = per_point_maximum(method);
     // Each bound in planes a slab may own: owning P planes, it scans up to
     // P + 2 planes (plus one element for the totals) and reads P + 6.
@@ -33,11 +37,15 @@ std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, st
         std::int64_t planes;
     } bounds[] = {
         {"the scan's counts (8 bytes a point) must fit in one storage binding",
-         std::int64_t((binding / 8 - 1) / plane) - 2},
-        {"the samples (4 bytes each) must fit in one storage binding", std::int64_t(binding / 4 / plane) - 6},
+         std::int64_t((binding / 8 - 1) / counted) - 2},
+        {sample_bytes == 1   ? "the samples (1 byte each) must fit in one storage binding"
+         : sample_bytes == 2 ? "the samples (2 bytes each) must fit in one storage binding"
+                             : "the samples (4 bytes each) must fit in one storage binding",
+         std::int64_t(binding / sample_bytes / plane) - 6},
         {"no 32-bit sum of the scan may wrap",
-         std::int64_t(std::uint64_t(UINT32_MAX) / std::max(most.vertices, 3 * most.triangles) / plane) - 2},
-        {"the planes must be dispatchable (maxComputeWorkGroupCount[2])", std::int64_t(limits.max_groups_z) - 2},
+         std::int64_t(std::uint64_t(UINT32_MAX) / std::max(most.vertices, 3 * most.triangles) / counted) - 2},
+        {"the segments must be dispatchable (maxComputeWorkGroupCount[1])",
+         std::int64_t(std::uint64_t(VKISO_MAX_GROUPS_X) * limits.max_groups_y / segments) - 2},
         {"the test's cap on points per slab must hold",
          limits.max_slab_points ? std::int64_t(limits.max_slab_points / plane) - 2 : INT64_MAX},
     };

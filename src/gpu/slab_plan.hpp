@@ -19,7 +19,7 @@ PerPoint per_point_maximum(Method m);
 // What bounds a slab on a device.
 struct SlabLimits {
     std::uint64_t binding_bytes = 0;    // the largest storage binding vkiso uses
-    std::uint64_t max_groups_z = 0;     // maxComputeWorkGroupCount[2]
+    std::uint64_t max_groups_y = 0;     // maxComputeWorkGroupCount[1], which folded dispatches use
     std::uint64_t max_slab_points = 0;  // a test's cap on a slab's extended points (0: none)
 };
 
@@ -32,12 +32,16 @@ struct SlabPlanes {
 };
 SlabPlanes slab_planes(std::uint64_t k0, std::uint64_t k1, std::uint64_t nz);
 
-// The most z-planes one slab may own for an nx x ny grid and `method`, at
-// least 1: its counts and samples each fit in one binding, no 32-bit sum of
-// the scan can wrap (nor three indices a triangle), and its extended planes
-// can be dispatched. Throws vkiso::Error naming the bound when not even one
-// plane fits (`device` names the device in the message).
+// Points a row holds in the sparse passes: nx, rounded up to whole segments.
+std::uint64_t padded_row(std::uint64_t nx);
+
+// The most z-planes one slab may own for an nx x ny grid of samples of
+// `sample_bytes` and `method`, at least 1: its counts (per point of whole
+// segments) and samples each fit in one binding, no 32-bit sum of the scan
+// can wrap (nor three indices a triangle), and its segments can be
+// dispatched. Throws vkiso::Error naming the bound when not even one plane
+// fits (`device` names the device in the message).
 std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
-                                  const std::string& device);
+                                  const std::string& device, std::uint64_t sample_bytes = 4);
 
 }  // namespace vkiso::gpu

@@ -608,7 +608,25 @@ int main(int argc, char** argv) {
       << join(256, [&](int c) { return "    {" + join(15, [&](int k) { return num(mcc[c].edge[k]); }) + "}"; }, ",\n")
       << "\n}};\n\n";
 
+    // How far from grid point p the samples behind its near points reach on
+    // any axis, over every method: a lattice point at doubled coordinate c
+    // reads samples floor(c/2) .. ceil(c/2). SELECT (select.comp) widens
+    // its neighbourhood by exactly this.
+    int reach_low = 0, reach_high = 0;
+    for (const Scheme* s : {&mc, &mt5, &mt6, &ccl})
+        for (const P& c : near_points(*s, s->tets.empty()))
+            for (int a = 0; a < 3; ++a) {
+                reach_low = std::min(reach_low, c[a] >= 0 ? c[a] / 2 : -((1 - c[a]) / 2));
+                reach_high = std::max(reach_high, (c[a] + 1) / 2);
+            }
+    check(-reach_low <= 8 && reach_high <= 8, "near points reach further than one segment of SELECT's neighbourhood");
+    h << "// The samples behind a grid point's near points, over every method: from p + kNearSampleLow to\n"
+      << "// p + kNearSampleHigh on each axis.\n"
+      << "inline constexpr int kNearSampleLow = " << reach_low << ", kNearSampleHigh = " << reach_high << ";\n\n";
+
     GpuTables gpu;
+    gpu.glsl += "// The samples behind a grid point's near points, over every method (tables.hpp).\n";
+    gpu.glsl += "const int kNearSampleLow = " + num(reach_low) + ", kNearSampleHigh = " + num(reach_high) + ";\n";
     for (const Scheme* s : {&mc, &mt5, &mt6, &ccl}) add_scheme(gpu, *s);
     gpu.add("kTetTriangleCount", "int", 16, 1, [&](int c) { return tet[c].count; });
     gpu.add("kTetTriangleEdges", "int", 96, 1, [&](int i) { return tet[i / 6].edge[i % 6]; });

@@ -1,0 +1,27 @@
+#version 460
+// TOTALS: after the points' scan, the (vertices, triangles) before each
+// extended plane, which the host reads to place the slab's mesh, and the
+// draw of every triangle written up to the end of the own planes.
+#extension GL_GOOGLE_include_directive : require
+#include "bindings.glsl"
+
+layout(local_size_x = VKISO_POINT_GROUP) in;
+
+layout(std430, binding = VKISO_BINDING_TOTALS) writeonly buffer Totals { uvec2 totals[]; };
+layout(std430, binding = VKISO_BINDING_INDIRECT) writeonly buffer Indirect { uint indirect[5]; };
+
+void main() {
+    const uint plane = gl_GlobalInvocationID.x;  // a boundary: 0 .. ext_end - ext_begin
+    if (plane > pc.ext_end - pc.ext_begin) return;
+    // Every point before the plane's first segment belongs to an earlier
+    // active segment or to none.
+    const uvec2 before = prefix[segment_rank[plane * pc.ny * pc.segments].x * VKISO_SEGMENT];
+    totals[plane] = before;
+    if (plane == pc.own_end - pc.ext_begin) {
+        indirect[0] = 3u * (pc.ext_base.y + before.y);
+        indirect[1] = 1u;
+        indirect[2] = 0u;
+        indirect[3] = 0u;
+        indirect[4] = 0u;
+    }
+}

@@ -1,0 +1,145 @@
+#include "pass.hpp"
+
+#include "spirv_patch.hpp"
+#include "vk_check.hpp"
+
+#include <algorithm>
+
+namespace vkiso::gpu {
+
+namespace {
+
+VkShaderModule make_module(VkDevice device, std::span<const std::uint32_t> words) {
+    auto ci = vk_struct<VkShaderModuleCreateInfo>(VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO);
+    ci.codeSize = words.size() * 4;
+    ci.pCode = words.data();
+    VkShaderModule m = VK_NULL_HANDLE;
+    VKISO_VK_CHECK(vkCreateShaderModule(device, &ci, nullptr, &m));
+    return m;
+}
+
+}  // namespace
+
+PassLayout::PassLayout(const Context& context, std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t sets)
+    : device_(context.device()), bindings_(bindings), push_bytes_(push_bytes) {
+    std::vector<VkDescriptorSetLayoutBinding> b(bindings);
+    for (std::uint32_t i = 0; i < bindings; ++i)
+        b[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    auto lci = vk_struct<VkDescriptorSetLayoutCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO);
+    lci.bindingCount = bindings;
+    lci.pBindings = b.data();
+    VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
+    VKISO_VK_CHECK(vkCreateDescriptorSetLayout(device_, &lci, nullptr, &set_layout));
+    set_layout_ = {device_, set_layout};
+
+    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
+    auto pci = vk_struct<VkPipelineLayoutCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO);
+    pci.setLayoutCount = 1;
+    pci.pSetLayouts = &set_layout;
+    pci.pushConstantRangeCount = 1;
+    pci.pPushConstantRanges = &range;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VKISO_VK_CHECK(vkCreatePipelineLayout(device_, &pci, nullptr, &layout));
+    pipeline_layout_ = {device_, layout};
+
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, bindings * sets};
+    auto dci = vk_struct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
+    dci.maxSets = sets;
+    dci.poolSizeCount = 1;
+    dci.pPoolSizes = &size;
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    VKISO_VK_CHECK(vkCreateDescriptorPool(device_, &dci, nullptr, &pool));
+    pool_ = {device_, pool};
+
+    std::vector<VkDescriptorSetLayout> layouts(sets, set_layout);
+    sets_.resize(sets);
+    auto ai = vk_struct<VkDescriptorSetAllocateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO);
+    ai.descriptorPool = pool;
+    ai.descriptorSetCount = sets;
+    ai.pSetLayouts = layouts.data();
+    VKISO_VK_CHECK(vkAllocateDescriptorSets(device_, &ai, sets_.data()));
+}
+
+void PassLayout::bind(std::uint32_t set, std::span<const Buffer* const> buffers) const {
+    std::vector<VkDescriptorBufferInfo> infos(buffers.size());
+    std::vector<VkWriteDescriptorSet> writes;
+    for (std::uint32_t b = 0; b < buffers.size() && b < bindings_; ++b) {
+        if (!buffers[b]) continue;
+        infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
+        auto w = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
+        w.dstSet = sets_[set];
+        w.dstBinding = b;
+        w.descriptorCount = 1;
+        w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        w.pBufferInfo = &infos[b];
+        writes.push_back(w);
+    }
+    vkUpdateDescriptorSets(device_, std::uint32_t(writes.size()), writes.data(), 0, nullptr);
+}
+
+void PassLayout::use(VkCommandBuffer cmd, std::uint32_t set, const void* push) const {
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout(), 0, 1, &sets_[set], 0, nullptr);
+    vkCmdPushConstants(cmd, pipeline_layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push);
+}
+
+Pass::Pass(Context& context, const PipelineCache& cache, const PassLayout& layout, std::span<const std::uint32_t> spirv)
+    : context_(&context), cache_(&cache), layout_(&layout), spirv_(spirv) {}
+
+// Where the device can keep fp32 denormals, the shaders ask it to, so that
+// denormal intermediates round as on the CPU (core/denormal.hpp says why
+// topology never needs it).
+VkPipeline Pass::pipeline(int sample_type) {
+    Pipeline& p = pipelines_.at(std::size_t(sample_type));
+    if (p) return p.get();
+    const VkDevice device = context_->device();
+    const std::vector<std::uint32_t> patched =
+        context_->info().denorm_preserve ? with_denorm_preserve(spirv_) : std::vector<std::uint32_t>{};
+    const VkShaderModule module = make_module(device, patched.empty() ? spirv_ : std::span<const std::uint32_t>(patched));
+    const std::int32_t type = sample_type;
+    const VkSpecializationMapEntry entry{0, 0, sizeof type};
+    const VkSpecializationInfo spec{1, &entry, sizeof type, &type};
+    auto ci = vk_struct<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
+    ci.stage = vk_struct<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO);
+    ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    ci.stage.module = module;
+    ci.stage.pName = "main";
+    ci.stage.pSpecializationInfo = &spec;
+    ci.layout = layout_->pipeline_layout();
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    const VkResult r = vkCreateComputePipelines(device, cache_->handle(), 1, &ci, nullptr, &pipeline);
+    vkDestroyShaderModule(device, module, nullptr);
+    VKISO_VK_CHECK(r);
+    p = {device, pipeline};
+    return pipeline;
+}
+
+std::size_t Pass::pipelines_built() const {
+    return std::size_t(std::count_if(pipelines_.begin(), pipelines_.end(), [](const Pipeline& p) { return bool(p); }));
+}
+
+void Pass::record(VkCommandBuffer cmd, Groups groups, int sample_type) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline(sample_type));
+    if (groups.indirect) {
+        vkCmdDispatchIndirect(cmd, groups.indirect->handle(), groups.offset);
+        return;
+    }
+    if (groups.count == 0) return;
+    const std::uint32_t x = std::min<std::uint32_t>(groups.count, VKISO_MAX_GROUPS_X);
+    vkCmdDispatch(cmd, x, (groups.count + x - 1) / x, 1);
+}
+
+void barrier(VkCommandBuffer cmd, VkPipelineStageFlags src_stage, VkAccessFlags src_access,
+             VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
+    auto b = vk_struct<VkMemoryBarrier>(VK_STRUCTURE_TYPE_MEMORY_BARRIER);
+    b.srcAccessMask = src_access;
+    b.dstAccessMask = dst_access;
+    vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 1, &b, 0, nullptr, 0, nullptr);
+}
+
+void compute_barrier(VkCommandBuffer cmd) {
+    barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+            VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+}
+
+}  // namespace vkiso::gpu

@@ -1,0 +1,78 @@
+// A compute pass: one shader of shaders/, its pipelines (one per sample type
+// where it reads samples, built on first use), and how it is recorded. The
+// extractor composes passes; adding one is a shader, a Pass and one record
+// call.
+#pragma once
+
+#include "buffer.hpp"
+#include "pipeline_cache.hpp"
+#include "vk_handle.hpp"
+
+#include <config.h>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace vkiso::gpu {
+
+// The descriptor set layout and pipeline layout that passes share, with
+// descriptor sets to bind their buffers: `bindings` storage buffers, a push
+// constant block of `push_bytes`.
+class PassLayout {
+public:
+    PassLayout(const Context& context, std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t sets);
+    VkPipelineLayout pipeline_layout() const { return pipeline_layout_.get(); }
+    std::uint32_t bindings() const { return bindings_; }
+    // Points set `set`'s bindings at `buffers` (in binding order; a null
+    // entry leaves its binding as it was). Only between submissions that
+    // use the set.
+    void bind(std::uint32_t set, std::span<const Buffer* const> buffers) const;
+    // Binds set `set` and pushes `push` (push_bytes of it) for the next dispatches.
+    void use(VkCommandBuffer cmd, std::uint32_t set, const void* push) const;
+
+private:
+    VkDevice device_;
+    std::uint32_t bindings_, push_bytes_;
+    DescriptorSetLayout set_layout_;
+    PipelineLayout pipeline_layout_;
+    DescriptorPool pool_;
+    std::vector<VkDescriptorSet> sets_;
+};
+
+// Where a dispatch's size comes from.
+struct Groups {
+    std::uint32_t count = 0;           // workgroups, folded into y past VKISO_MAX_GROUPS_X
+    const Buffer* indirect = nullptr;  // or a VkDispatchIndirectCommand written on the device
+    VkDeviceSize offset = 0;
+    static Groups direct(std::uint64_t n) { return {std::uint32_t(n), nullptr, 0}; }
+    static Groups from(const Buffer& b, VkDeviceSize offset) { return {0, &b, offset}; }
+};
+
+class Pass {
+public:
+    Pass() = default;
+    Pass(Context& context, const PipelineCache& cache, const PassLayout& layout, std::span<const std::uint32_t> spirv);
+    // Binds the pipeline for samples of `type` (VKISO_SAMPLE_*) and dispatches.
+    void record(VkCommandBuffer cmd, Groups groups, int sample_type = VKISO_SAMPLE_F32);
+    // Builds the pipeline for `type` now.
+    VkPipeline pipeline(int sample_type);
+    std::size_t pipelines_built() const;
+
+private:
+    Context* context_ = nullptr;
+    const PipelineCache* cache_ = nullptr;
+    const PassLayout* layout_ = nullptr;
+    std::span<const std::uint32_t> spirv_;
+    std::array<Pipeline, VKISO_SAMPLE_TYPES> pipelines_;
+};
+
+// A memory dependency between passes: `src` writes become visible to `dst`.
+void barrier(VkCommandBuffer cmd, VkPipelineStageFlags src_stage, VkAccessFlags src_access,
+             VkPipelineStageFlags dst_stage, VkAccessFlags dst_access);
+// One dispatch's shader writes, made visible to the next dispatch's shaders
+// and to indirect dispatches that read them.
+void compute_barrier(VkCommandBuffer cmd);
+
+}  // namespace vkiso::gpu

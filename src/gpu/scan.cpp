@@ -1,0 +1,76 @@
+#include "scan.hpp"
+
+#include <vkiso/spirv.hpp>
+
+#include <cstddef>
+#include <string>
+
+namespace vkiso::gpu {
+
+namespace {
+
+std::uint64_t blocks_of(std::uint64_t count) { return (count + VKISO_SCAN_BLOCK - 1) / VKISO_SCAN_BLOCK; }
+
+Dispatch folded(std::uint64_t groups) {
+    const std::uint32_t x = std::uint32_t(std::min<std::uint64_t>(groups, VKISO_MAX_GROUPS_X));
+    return {x, groups == 0 ? 1u : std::uint32_t((groups + x - 1) / x), 1, 0};
+}
+
+}  // namespace
+
+Scan::Scan(Context& context, const PipelineCache& cache, std::uint32_t instances)
+    : context_(context),
+      layout_(context, VKISO_SCAN_BINDINGS, sizeof(ScanPass), instances * VKISO_SCAN_LEVELS),
+      blocks_(context, cache, layout_, spirv::scan_blocks),
+      add_(context, cache, layout_, spirv::scan_add),
+      sums_(instances),
+      levels_(instances, 0) {
+    blocks_.pipeline(VKISO_SAMPLE_F32);
+    add_.pipeline(VKISO_SAMPLE_F32);
+}
+
+Work Scan::host_work(std::uint64_t count) {
+    Work w{};
+    for (int level = 0; level < VKISO_SCAN_LEVELS; ++level) {
+        w.scan_count[level] = std::uint32_t(count);
+        count = blocks_of(count);
+        w.scan[level] = folded(count);
+    }
+    return w;
+}
+
+void Scan::prepare(std::uint32_t instance, const Buffer& data, const Buffer& work, std::uint64_t max_count) {
+    std::vector<std::uint64_t> counts{max_count};
+    while (counts.back() > VKISO_SCAN_BLOCK) counts.push_back(blocks_of(counts.back()));
+    if (counts.size() > std::size_t(VKISO_SCAN_LEVELS))
+        throw Error("scan of " + std::to_string(max_count) + " elements needs more than " +
+                    std::to_string(VKISO_SCAN_LEVELS) + " levels");
+    levels_[instance] = std::uint32_t(counts.size());
+    auto& sums = sums_[instance];
+    for (std::size_t level = 0; level < counts.size(); ++level) {
+        const VkDeviceSize bytes = blocks_of(counts[level]) * sizeof(uvec2);
+        if (!sums[level].handle() || sums[level].size() < bytes)
+            sums[level] = Buffer(context_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        const Buffer* buffers[VKISO_SCAN_BINDINGS] = {level == 0 ? &data : &sums[level - 1], &sums[level], &work};
+        layout_.bind(instance * VKISO_SCAN_LEVELS + std::uint32_t(level), buffers);
+    }
+}
+
+void Scan::record(VkCommandBuffer cmd, std::uint32_t instance, const Buffer& work) {
+    const std::uint32_t levels = levels_[instance];
+    auto run_level = [&](Pass& pass, std::uint32_t level) {
+        const ScanPass sp{level};
+        layout_.use(cmd, instance * VKISO_SCAN_LEVELS + level, &sp);
+        pass.record(cmd, Groups::from(work, offsetof(Work, scan) + level * sizeof(Dispatch)));
+        compute_barrier(cmd);
+    };
+    for (std::uint32_t level = 0; level < levels; ++level) run_level(blocks_, level);
+    for (std::uint32_t level = levels - 1; level-- > 0;) run_level(add_, level);
+}
+
+void Scan::release_buffers() {
+    for (auto& sums : sums_)
+        for (Buffer& b : sums) b = {};
+}
+
+}  // namespace vkiso::gpu
