@@ -11,8 +11,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -35,7 +38,12 @@ struct ExtractArgs {
     bool quiet = false;
 };
 
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
 void run_extract(const ExtractArgs& a) {
+    const auto start = Clock::now();
     ExtractOptions options;
     options.method = parse_method(a.method);
     options.iso = a.iso;
@@ -54,34 +62,56 @@ void run_extract(const ExtractArgs& a) {
         if (a.raw.given())
             throw Error("extract: --raw-dims, --raw-type and --spacing describe a raw FILE, not an --object");
         const objects::Object object = objects::parse_object(a.object);
+        progress->stage("sampling " + object.id);
         volume = objects::sample_object(object, objects::parse_grid(a.grid));
     }
     const std::string& input = a.file.empty() ? a.object : a.file;
+    const double read_seconds = seconds_since(start);
 
     ExtractInfo info;
     progress->stage("extracting (" + a.method + ")");
+    const auto extract_start = Clock::now();
     const Mesh mesh = extract(volume, options, &info);
+    const double extract_seconds = seconds_since(extract_start);
     if (!info.fallback.empty())
         std::fprintf(stderr, "vkiso: no usable Vulkan device (%s); falling back to cpu\n", info.fallback.c_str());
-    if (!a.out.empty()) {
-        progress->stage("writing " + a.out);
-        io::write_mesh(mesh, a.out);
-    }
-    progress.reset();
 
-    // Linear passes over the mesh with no table of its edges (volume.cpp).
-    // The triangles face away from { value < iso }: that side's volume, closed
-    // against the grid box, and the rest of the box is the other side (the
-    // object, for a scan whose object is bright).
-    const double area = measure::surface_area(mesh);
-    const double below = measure::enclosed_volume(mesh, volume, options.iso);
-    const double above = measure::box_volume(measure::grid_box(volume)) - below;
+    // The figures need of the volume only its box and its last sample; it was
+    // validated by extract, and goes now, so that the mesh is all that is held
+    // while it is measured and written.
+    const std::array<std::size_t, 3> grid = {volume.nx, volume.ny, volume.nz};
+    const measure::Box box = measure::grid_box(volume);
+    const bool hi_corner_below = volume.at(grid[0] - 1, grid[1] - 1, grid[2] - 1) < options.iso;
+    volume = Volume{};
+
+    // Linear passes over the mesh with no table of its edges (volume.cpp), on
+    // a thread of their own while the mesh is written. The triangles face away
+    // from { value < iso }: that side's volume, closed against the grid box,
+    // and the rest of the box is the other side (the object, for a scan whose
+    // object is bright).
+    double measure_seconds = 0.0, write_seconds = 0.0;
+    std::future<measure::SurfaceFigures> measuring = std::async(std::launch::async, [&] {
+        const auto measure_start = Clock::now();
+        const measure::SurfaceFigures figures = measure::surface_figures(mesh, box, hi_corner_below);
+        measure_seconds = seconds_since(measure_start);
+        return figures;
+    });
+    if (!a.out.empty()) {
+        progress->stage("writing " + a.out + ", measuring");
+        const auto write_start = Clock::now();
+        io::write_mesh(mesh, a.out, progress->callback());
+        write_seconds = seconds_since(write_start);
+    }
+    if (measuring.wait_for(std::chrono::seconds(0)) != std::future_status::ready) progress->stage("measuring");
+    const measure::SurfaceFigures figures = measuring.get();
+    progress.reset();
+    const double area = figures.area, below = figures.volume, above = measure::box_volume(box) - below;
     if (a.json) {
         nlohmann::json j = {{"object", a.object},
                             {"input", input},
                             {"method", a.method},
                             {"iso", a.iso},
-                            {"grid", {volume.nx, volume.ny, volume.nz}},
+                            {"grid", grid},
                             {"device", info.device},
                             {"triangles", mesh.triangle_count()},
                             {"vertices", mesh.vertex_count()},
@@ -90,13 +120,21 @@ void run_extract(const ExtractArgs& a) {
                             {"volume_above_iso", above},
                             {"seconds", info.seconds},
                             {"setup_seconds", info.setup_seconds},
+                            // Wall time of each phase of this command; measure
+                            // and write run at once, so they overlap.
+                            {"phase_seconds",
+                             {{"read", read_seconds},
+                              {"extract", extract_seconds},
+                              {"measure", measure_seconds},
+                              {"write", write_seconds},
+                              {"total", seconds_since(start)}}},
                             {"output", a.out}};
         if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
         std::cout << j.dump() << "\n";
     } else {
         std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, volume below iso %.4f, "
                     "above %.4f, %.3f s%s%s\n",
-                    a.method.c_str(), input.c_str(), volume.nx, volume.ny, volume.nz, info.device.c_str(),
+                    a.method.c_str(), input.c_str(), grid[0], grid[1], grid[2], info.device.c_str(),
                     mesh.triangle_count(), mesh.vertex_count(), area, below, above, info.seconds,
                     a.out.empty() ? "" : " -> ", a.out.c_str());
     }

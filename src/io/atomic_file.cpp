@@ -125,11 +125,18 @@ protected:
         return traits_type::not_eof(c);
     }
     int sync() override { return drain() ? 0 : -1; }
+    // A block at least as large as the buffer goes to the file as it is,
+    // after what is buffered: no copy through the buffer.
+    std::streamsize xsputn(const char* s, std::streamsize n) override {
+        if (n < std::streamsize(sizeof buf_)) return std::streambuf::xsputn(s, n);
+        if (!drain() || !put(s, std::size_t(n))) return 0;
+        return n;
+    }
 
 private:
-    bool drain() {
-        for (const char* p = pbase(); p < pptr();) {
-            const ssize_t n = ::write(fd_, p, std::size_t(pptr() - p));
+    bool put(const char* p, std::size_t size) {
+        for (const char* end = p + size; p < end;) {
+            const ssize_t n = ::write(fd_, p, std::size_t(end - p));
             if (n < 0 && errno == EINTR) continue;
             if (n < 0) {
                 error_ = errno;
@@ -137,13 +144,18 @@ private:
             }
             p += n;
         }
-        setp(buf_, buf_ + sizeof buf_);
-        if (pause_ms_ > 0) {
+        if (pause_ms_ > 0 && size > 0) {
             // Tests only (VKISO_TEST_PAUSE_WRITE_MS): hold still mid-write, once.
             const timespec t{pause_ms_ / 1000, pause_ms_ % 1000 * 1000000};
             ::nanosleep(&t, nullptr);
             pause_ms_ = 0;
         }
+        return true;
+    }
+
+    bool drain() {
+        if (!put(pbase(), std::size_t(pptr() - pbase()))) return false;
+        setp(buf_, buf_ + sizeof buf_);
         return true;
     }
 

@@ -48,7 +48,10 @@ std::string inflate(std::string_view compressed, std::size_t limit, const std::s
         z_stream* z;
         ~End() { inflateEnd(z); }
     } end{&z};
+    // Room for 4:1 up front (a scan's usual ratio or better), within `limit`:
+    // one allocation, no copies as it grows, for most files.
     std::string out;
+    out.reserve(std::min(limit, std::max<std::size_t>(compressed.size() / 2 * 8, 1 << 16)));
     std::size_t in_pos = 0;
     bool stream_end = false;
     while (out.size() < limit) {

@@ -25,13 +25,21 @@ constexpr std::uint32_t kJson = 0x4E4F534A, kBin = 0x004E4942;
 constexpr int kFloat = 5126, kUnsignedInt = 5125;
 constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
 
-// Unit normals for glTF (see the header for the rule on zero ones).
+// Whether glTF takes the normal as it is: unit length, to 1e-4.
+bool is_unit(const glm::vec3& n) {
+    const float len = glm::length(n);
+    return len > 0 && std::abs(len - 1.0f) < 1e-4f;
+}
+
+// Unit normals for glTF (see the header for the rule on zero ones); empty
+// when the mesh's own are all unit already, so they are not copied.
 std::vector<glm::vec3> unit_normals(const Mesh& mesh) {
+    if (std::all_of(mesh.normals.begin(), mesh.normals.end(), is_unit)) return {};
     std::vector<glm::vec3> n = mesh.normals;
     std::vector<glm::dvec3> face_sum;  // in double: sums of large cross products overflow a float
     for (std::size_t v = 0; v < n.size(); ++v) {
+        if (is_unit(n[v])) continue;
         const float len = glm::length(n[v]);
-        if (len > 0 && std::abs(len - 1.0f) < 1e-4f) continue;
         if (len > 0) {
             n[v] /= len;
             continue;
@@ -55,7 +63,7 @@ void put_u32(std::ostream& out, std::uint32_t v) { out.write(reinterpret_cast<co
 
 }  // namespace
 
-void write_glb(const Mesh& mesh, const std::filesystem::path& path) {
+void write_glb(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress) {
     if (mesh.normals.size() != mesh.positions.size())
         throw Error("cannot write '" + path.string() + "': mesh has a normal count unlike its vertex count");
     for (std::uint32_t i : mesh.indices)
@@ -90,7 +98,8 @@ void write_glb(const Mesh& mesh, const std::filesystem::path& path) {
     std::string json = gltf.dump();
     json.resize((json.size() + 3) / 4 * 4, ' ');  // JSON chunk padding is spaces
 
-    const std::vector<glm::vec3> normals = unit_normals(mesh);
+    const std::vector<glm::vec3> fixed = unit_normals(mesh);
+    const std::vector<glm::vec3>& normals = fixed.empty() ? mesh.normals : fixed;
     write_atomically(path, [&](std::ostream& out) {
         const bool bin = nv != 0 && ni != 0;
         const std::size_t total = 12 + 8 + json.size() + (bin ? 8 + bin_size : 0);
@@ -103,9 +112,13 @@ void write_glb(const Mesh& mesh, const std::filesystem::path& path) {
         if (!bin) return;
         put_u32(out, std::uint32_t(bin_size));
         put_u32(out, kBin);
+        const double bin_total = double(bin_size);
         out.write(reinterpret_cast<const char*>(mesh.positions.data()), std::streamsize(vbytes));
+        if (progress) progress(double(vbytes) / bin_total);
         out.write(reinterpret_cast<const char*>(normals.data()), std::streamsize(vbytes));
+        if (progress) progress(double(2 * vbytes) / bin_total);
         out.write(reinterpret_cast<const char*>(mesh.indices.data()), std::streamsize(ibytes));
+        if (progress) progress(1.0);
     });
 }
 

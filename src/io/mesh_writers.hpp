@@ -1,6 +1,10 @@
 // Mesh writers (SPEC §6, §7). Every writer writes atomically (atomic_file.hpp):
 // the output is complete or absent. Each throws vkiso::Error naming the path.
+// Each writes in bounded blocks, so no writer holds a second copy of the mesh,
+// and calls `progress` (when given) with the fraction written after each.
 #pragma once
+
+#include "sample_type.hpp"
 
 #include <vkiso/vkiso.hpp>
 
@@ -11,28 +15,28 @@ namespace vkiso::io {
 // Binary little-endian PLY: float x, y, z, nx, ny, nz per vertex and
 // `list uchar uint vertex_indices` per face. The header names no device, so
 // the same mesh from two devices is the same file.
-void write_ply(const Mesh& mesh, const std::filesystem::path& path);
+void write_ply(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
 
 // Wavefront OBJ: `v x y z`, `vn nx ny nz` (one per vertex, same order) and
 // `f a//a b//b c//c` (1-based), floats in shortest round-trip form, so the
 // numbers read back are the mesh's exactly.
-void write_obj(const Mesh& mesh, const std::filesystem::path& path);
+void write_obj(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
 
 // Binary STL: an 80-byte header (not starting with "solid"), the triangle
 // count, then per triangle its unit geometric normal (zero if degenerate),
 // its three corners and a zero attribute word. STL is unindexed and has no
 // vertex normals.
-void write_stl(const Mesh& mesh, const std::filesystem::path& path);
+void write_stl(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
 
 // glTF 2.0 binary (.glb): one mesh of one triangle primitive with POSITION
 // (with exact min/max), NORMAL and uint32 indices, in one node of one scene.
 // glTF requires unit normals: a vertex whose normal is zero gets the
 // normalized sum of its triangles' area-weighted normals, or (0, 0, 1) if that
 // vanishes too. An empty mesh gives one empty scene (no nodes, no buffers).
-void write_glb(const Mesh& mesh, const std::filesystem::path& path);
+void write_glb(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
 
 // Picks the writer from the extension (.ply, .obj, .stl, .glb, any case);
 // throws vkiso::Error for an extension it does not know.
-void write_mesh(const Mesh& mesh, const std::filesystem::path& path);
+void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
 
 }  // namespace vkiso::io

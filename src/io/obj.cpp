@@ -24,22 +24,27 @@ void put(std::string& s, std::uint64_t v) {
 
 }  // namespace
 
-void write_obj(const Mesh& mesh, const std::filesystem::path& path) {
+void write_obj(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress) {
     if (mesh.normals.size() != mesh.positions.size()) throw Error("mesh has a normal count unlike its vertex count");
     write_atomically(path, [&](std::ostream& out) {
         out << "# vkiso iso-surface: " << mesh.vertex_count() << " vertices, " << mesh.triangle_count()
             << " triangles\n";
         // In blocks, so a large mesh never sits in memory twice as text.
         std::string block;
+        const double lines = double(2 * mesh.vertex_count() + mesh.triangle_count());
+        std::size_t done = 0;  // lines made
         auto flush = [&](bool force) {
-            if (force || block.size() > (1u << 20)) out.write(block.data(), std::streamsize(block.size())), block.clear();
+            if (!force && block.size() <= (1u << 20)) return;
+            out.write(block.data(), std::streamsize(block.size()));
+            block.clear();
+            if (progress && lines > 0) progress(double(done) / lines);
         };
         for (const glm::vec3& p : mesh.positions) {
-            block += "v ", put(block, p.x), block += ' ', put(block, p.y), block += ' ', put(block, p.z), block += '\n';
+            block += "v ", put(block, p.x), block += ' ', put(block, p.y), block += ' ', put(block, p.z), block += '\n', ++done;
             flush(false);
         }
         for (const glm::vec3& n : mesh.normals) {
-            block += "vn ", put(block, n.x), block += ' ', put(block, n.y), block += ' ', put(block, n.z), block += '\n';
+            block += "vn ", put(block, n.x), block += ' ', put(block, n.y), block += ' ', put(block, n.z), block += '\n', ++done;
             flush(false);
         }
         for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
@@ -48,7 +53,7 @@ void write_obj(const Mesh& mesh, const std::filesystem::path& path) {
                 const std::uint64_t i = std::uint64_t(mesh.indices[3 * t + c]) + 1;
                 block += ' ', put(block, i), block += "//", put(block, i);
             }
-            block += '\n';
+            block += '\n', ++done;
             flush(false);
         }
         flush(true);

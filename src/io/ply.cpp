@@ -1,6 +1,7 @@
 #include "atomic_file.hpp"
 #include "mesh_writers.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <ostream>
@@ -11,7 +12,7 @@ static_assert(std::endian::native == std::endian::little, "the PLY writer assume
 
 namespace vkiso::io {
 
-void write_ply(const Mesh& mesh, const std::filesystem::path& path) {
+void write_ply(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress) {
     if (mesh.normals.size() != mesh.positions.size()) throw Error("mesh has a normal count unlike its vertex count");
     write_atomically(path, [&](std::ostream& out) {
         out << "ply\nformat binary_little_endian 1.0\n"
@@ -20,18 +21,30 @@ void write_ply(const Mesh& mesh, const std::filesystem::path& path) {
             << "property float nx\nproperty float ny\nproperty float nz\n"
             << "element face " << mesh.triangle_count() << "\n"
             << "property list uchar uint vertex_indices\nend_header\n";
-        std::vector<float> vertex(6 * mesh.vertex_count());
-        for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
-            std::memcpy(&vertex[6 * v], &mesh.positions[v], 12);
-            std::memcpy(&vertex[6 * v + 3], &mesh.normals[v], 12);
+        // In blocks of kBlock records (1.5 MiB of vertices, 0.8 MiB of faces),
+        // so the mesh is never held twice in memory.
+        constexpr std::size_t kBlock = 1 << 16;
+        const std::size_t nv = mesh.vertex_count(), nt = mesh.triangle_count();
+        const double total = double(24 * nv + 13 * nt);
+        std::vector<char> block(24 * kBlock);
+        for (std::size_t first = 0; first < nv; first += kBlock) {
+            const std::size_t n = std::min(kBlock, nv - first);
+            for (std::size_t v = 0; v < n; ++v) {
+                std::memcpy(&block[24 * v], &mesh.positions[first + v], 12);
+                std::memcpy(&block[24 * v + 12], &mesh.normals[first + v], 12);
+            }
+            out.write(block.data(), std::streamsize(24 * n));
+            if (progress) progress(double(24 * (first + n)) / total);
         }
-        out.write(reinterpret_cast<const char*>(vertex.data()), std::streamsize(vertex.size() * 4));
-        std::vector<char> faces(13 * mesh.triangle_count());
-        for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
-            faces[13 * t] = 3;
-            std::memcpy(&faces[13 * t + 1], &mesh.indices[3 * t], 12);
+        for (std::size_t first = 0; first < nt; first += kBlock) {
+            const std::size_t n = std::min(kBlock, nt - first);
+            for (std::size_t t = 0; t < n; ++t) {
+                block[13 * t] = 3;
+                std::memcpy(&block[13 * t + 1], &mesh.indices[3 * (first + t)], 12);
+            }
+            out.write(block.data(), std::streamsize(13 * n));
+            if (progress) progress(double(24 * nv + 13 * (first + n)) / total);
         }
-        out.write(faces.data(), std::streamsize(faces.size()));
     });
 }
 

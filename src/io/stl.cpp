@@ -14,7 +14,7 @@ static_assert(std::endian::native == std::endian::little, "the STL writer assume
 
 namespace vkiso::io {
 
-void write_stl(const Mesh& mesh, const std::filesystem::path& path) {
+void write_stl(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress) {
     if (mesh.triangle_count() > std::numeric_limits<std::uint32_t>::max())
         throw Error("cannot write '" + path.string() + "': binary STL holds at most 2^32-1 triangles");
     for (std::uint32_t i : mesh.indices)
@@ -46,6 +46,7 @@ void write_stl(const Mesh& mesh, const std::filesystem::path& path) {
                 f[48] = f[49] = 0;  // the attribute word
             }
             out.write(facets.data(), std::streamsize(50 * n));
+            if (progress) progress(double(first + n) / double(count));
         }
     });
 }

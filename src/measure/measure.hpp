@@ -47,6 +47,15 @@ Box grid_box(const Volume& volume);
 // rest is checked by an antisymmetric hash sum, see volume.cpp).
 double enclosed_volume(const Mesh& mesh, const Box& box, bool hi_corner_inside);
 
+// surface_area(mesh) and enclosed_volume(mesh, box, hi_corner_inside), the
+// same doubles, in one linear pass over the triangles (what `vkiso extract`
+// prints). Throws as enclosed_volume does.
+struct SurfaceFigures {
+    double area = 0.0;
+    double volume = 0.0;
+};
+SurfaceFigures surface_figures(const Mesh& mesh, const Box& box, bool hi_corner_inside);
+
 // enclosed_volume(mesh, grid_box(volume), value at the last sample < iso):
 // the volume of { value < iso } as the mesh bounds it, for a mesh extracted
 // from `volume` at `iso`.

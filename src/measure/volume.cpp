@@ -81,28 +81,35 @@ void for_each_excess(std::vector<HalfEdge>& edges, Visit visit) {
     }
 }
 
-// The directed edges where the mesh is open (for_each_excess). Only those on
-// the box's faces are matched up explicitly; for the others it is checked, by
-// the hash sum, that they all match, and the mesh has a hole if not.
-template <class Visit>
-void for_each_open_edge(const Mesh& mesh, const Box& box, Visit visit) {
-    auto on_box = [&](std::uint32_t a, std::uint32_t b) {
-        return on_one_face(glm::dvec3(mesh.positions[a]), glm::dvec3(mesh.positions[b]), box);
-    };
-    auto next = [](std::size_t i) { return i % 3 == 2 ? i - 2 : i + 1; };
-    const std::size_t n = mesh.indices.size() / 3 * 3;
+// One pass over the triangles: calls triangle(a, b, c) with each one's
+// corners, then visit(from, to) for each directed edge where the mesh is open
+// (for_each_excess). Only the open edges on the box's faces are matched up
+// explicitly; for the others it is checked, by the hash sum, that they all
+// match, and the mesh has a hole if not.
+template <class Triangle, class Visit>
+void walk_triangles(const Mesh& mesh, const Box& box, Triangle triangle, Visit visit) {
     std::vector<HalfEdge> boxed;
     std::uint64_t off_box = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::uint32_t a = mesh.indices[i], b = mesh.indices[next(i)];
-        if (a == b) continue;
-        if (on_box(a, b)) boxed.push_back(half_edge(a, b));
-        else off_box += edge_hash(a, b);
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        const std::uint32_t* i = &mesh.indices[3 * t];
+        const glm::dvec3 p[3] = {glm::dvec3(mesh.positions[i[0]]), glm::dvec3(mesh.positions[i[1]]),
+                                 glm::dvec3(mesh.positions[i[2]])};
+        triangle(p[0], p[1], p[2]);
+        for (int c = 0; c < 3; ++c) {
+            const int d = c == 2 ? 0 : c + 1;
+            if (i[c] == i[d]) continue;
+            if (on_one_face(p[c], p[d], box)) boxed.push_back(half_edge(i[c], i[d]));
+            else off_box += edge_hash(i[c], i[d]);
+        }
     }
     if (off_box != 0) {
         // The error path: match the others up too, to name an open edge.
+        auto on_box = [&](std::uint32_t a, std::uint32_t b) {
+            return on_one_face(glm::dvec3(mesh.positions[a]), glm::dvec3(mesh.positions[b]), box);
+        };
+        auto next = [](std::size_t i) { return i % 3 == 2 ? i - 2 : i + 1; };
         std::vector<HalfEdge> off;
-        for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t i = 0; i < mesh.triangle_count() * 3; ++i) {
             const std::uint32_t a = mesh.indices[i], b = mesh.indices[next(i)];
             if (a != b && !on_box(a, b)) off.push_back(half_edge(a, b));
         }
@@ -113,6 +120,42 @@ void for_each_open_edge(const Mesh& mesh, const Box& box, Visit visit) {
         throw Error("mesh is open at edge " + where + ", which does not lie on a face of the grid box: the mesh has a hole");
     }
     for_each_excess(boxed, visit);
+}
+
+// surface_figures, with the area summed only when `kArea`.
+template <bool kArea>
+SurfaceFigures figures(const Mesh& mesh, const Box& box, bool hi_corner_inside) {
+    const glm::dvec3 size = box.hi - box.lo;
+    double surface = 0.0, six_v = 0.0;
+    double area[3] = {0.0, 0.0, 0.0};     // Green's integral of u dv over the open edges on face hi_a
+    double stretch[3] = {0.0, 0.0, 0.0};  // the region's length on that face's edge u = U
+    const auto triangle = [&](const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+        if constexpr (kArea) surface += 0.5 * glm::length(glm::cross(b - a, c - a));
+        six_v += glm::dot(a - box.lo, glm::cross(b - box.lo, c - box.lo));
+    };
+    walk_triangles(mesh, box, triangle, [&](std::uint32_t ia, std::uint32_t ib) {
+        const glm::dvec3 pa(mesh.positions[ia]), pb(mesh.positions[ib]);
+        for (int a = 0; a < 3; ++a) {
+            if (pa[a] != box.hi[a] || pb[a] != box.hi[a]) continue;  // a low face adds nothing
+            // The region's boundary in the face runs opposite to the mesh's
+            // open edge: from pb to pa. (u, v) = the next two axes, so u x v
+            // is the face's outward normal.
+            const int u = (a + 1) % 3, v = (a + 2) % 3;
+            const double us = pb[u] - box.lo[u], vs = pb[v] - box.lo[v];
+            const double ue = pa[u] - box.lo[u], ve = pa[v] - box.lo[v];
+            area[a] += 0.5 * (us + ue) * (ve - vs);
+            const bool start_on_edge = pb[u] == box.hi[u], end_on_edge = pa[u] == box.hi[u];
+            if (end_on_edge && !start_on_edge) stretch[a] -= ve;  // arrives on the edge, runs along it
+            if (start_on_edge && !end_on_edge) stretch[a] += vs;  // leaves the edge
+        }
+    });
+    double volume = six_v / 6.0;
+    for (int a = 0; a < 3; ++a) {
+        const int u = (a + 1) % 3, v = (a + 2) % 3;
+        const double face_area = area[a] + size[u] * (stretch[a] + (hi_corner_inside ? size[v] : 0.0));
+        volume += size[a] * face_area / 3.0;
+    }
+    return {surface, volume};
 }
 
 }  // namespace
@@ -132,32 +175,11 @@ double box_volume(const Box& box) {
 }
 
 double enclosed_volume(const Mesh& mesh, const Box& box, bool hi_corner_inside) {
-    const glm::dvec3 size = box.hi - box.lo;
-    double area[3] = {0.0, 0.0, 0.0};     // Green's integral of u dv over the open edges on face hi_a
-    double stretch[3] = {0.0, 0.0, 0.0};  // the region's length on that face's edge u = U
-    for_each_open_edge(mesh, box, [&](std::uint32_t ia, std::uint32_t ib) {
-        const glm::dvec3 pa(mesh.positions[ia]), pb(mesh.positions[ib]);
-        for (int a = 0; a < 3; ++a) {
-            if (pa[a] != box.hi[a] || pb[a] != box.hi[a]) continue;  // a low face adds nothing
-            // The region's boundary in the face runs opposite to the mesh's
-            // open edge: from pb to pa. (u, v) = the next two axes, so u x v
-            // is the face's outward normal.
-            const int u = (a + 1) % 3, v = (a + 2) % 3;
-            const double us = pb[u] - box.lo[u], vs = pb[v] - box.lo[v];
-            const double ue = pa[u] - box.lo[u], ve = pa[v] - box.lo[v];
-            area[a] += 0.5 * (us + ue) * (ve - vs);
-            const bool start_on_edge = pb[u] == box.hi[u], end_on_edge = pa[u] == box.hi[u];
-            if (end_on_edge && !start_on_edge) stretch[a] -= ve;  // arrives on the edge, runs along it
-            if (start_on_edge && !end_on_edge) stretch[a] += vs;  // leaves the edge
-        }
-    });
-    double volume = divergence_sum(mesh, box.lo);
-    for (int a = 0; a < 3; ++a) {
-        const int u = (a + 1) % 3, v = (a + 2) % 3;
-        const double face_area = area[a] + size[u] * (stretch[a] + (hi_corner_inside ? size[v] : 0.0));
-        volume += size[a] * face_area / 3.0;
-    }
-    return volume;
+    return figures<false>(mesh, box, hi_corner_inside).volume;
+}
+
+SurfaceFigures surface_figures(const Mesh& mesh, const Box& box, bool hi_corner_inside) {
+    return figures<true>(mesh, box, hi_corner_inside);
 }
 
 double enclosed_volume(const Mesh& mesh, const Volume& volume, float iso) {

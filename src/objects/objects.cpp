@@ -66,6 +66,41 @@ std::string shown(double v) {
     return text;
 }
 
+// An object's field with its parameters looked up once, not per sample.
+struct Field {
+    enum class Kind { sphere, cube, csph, torus, sombrero } kind;
+    double r = 0, a = 0, c = 0;
+    glm::dvec3 half{0.0};  // cube, csph: the box's half extents
+    double b = 0;
+
+    explicit Field(const Object& o) {
+        if (o.id == "sphere" || o.id == "noisedsph") kind = Kind::sphere, r = o.param("r");
+        else if (o.id == "cube") kind = Kind::cube, half = 0.5 * glm::dvec3(o.param("a"), o.param("b"), o.param("c"));
+        else if (o.id == "csph")
+            kind = Kind::csph, half = 0.5 * glm::dvec3(o.param("a"), o.param("b"), o.param("c")), r = o.param("r");
+        else if (o.id == "torus") kind = Kind::torus, c = o.param("c"), a = o.param("a");
+        else if (o.id == "sombrero") kind = Kind::sombrero, a = o.param("a"), b = o.param("b"), c = o.param("c");
+        else throw Error("unknown object '" + o.id + "'");
+    }
+
+    double operator()(const glm::dvec3& p) const {
+        switch (kind) {
+        case Kind::sphere: return glm::length(p) - r;
+        case Kind::cube: return box_distance(p, half);
+        case Kind::csph: return std::max(box_distance(p, half), r - glm::length(p));
+        case Kind::torus: {
+            const double ring = c - std::sqrt(p.x * p.x + p.y * p.y);
+            return std::sqrt(ring * ring + p.z * p.z) - a;
+        }
+        case Kind::sombrero: {
+            const double rr = p.x * p.x + p.z * p.z;
+            return p.y - a * std::cos(b * rr) / (c + rr);
+        }
+        }
+        return 0.0;  // unreachable: every Kind is handled
+    }
+};
+
 }  // namespace
 
 const std::vector<std::string>& object_ids() {
@@ -77,22 +112,7 @@ const std::vector<std::string>& object_ids() {
     return ids;
 }
 
-double Object::field(const glm::dvec3& p) const {
-    if (id == "sphere" || id == "noisedsph") return glm::length(p) - param("r");
-    if (id == "cube") return box_distance(p, 0.5 * glm::dvec3(param("a"), param("b"), param("c")));
-    if (id == "csph")
-        return std::max(box_distance(p, 0.5 * glm::dvec3(param("a"), param("b"), param("c"))),
-                        param("r") - glm::length(p));
-    if (id == "torus") {
-        const double ring = param("c") - std::sqrt(p.x * p.x + p.y * p.y);
-        return std::sqrt(ring * ring + p.z * p.z) - param("a");
-    }
-    if (id == "sombrero") {
-        const double rr = p.x * p.x + p.z * p.z;
-        return p.y - param("a") * std::cos(param("b") * rr) / (param("c") + rr);
-    }
-    throw Error("unknown object '" + id + "'");
-}
+double Object::field(const glm::dvec3& p) const { return Field(*this)(p); }
 
 Object parse_object(std::string_view spec) {
     const std::size_t colon = spec.find(':');
@@ -143,13 +163,14 @@ Volume sample_object(const Object& object, std::array<std::size_t, 3> dims) {
     require_extraction_memory(dims, grid);  // checks every size first; sampling is for extracting
     v.samples.resize(v.size());
     const glm::dvec3 centre(0.5 * double(v.nx - 1), 0.5 * double(v.ny - 1), 0.5 * double(v.nz - 1));
+    const Field field(object);
     const bool noised = object.id == "noisedsph";
     const double amplitude = noised ? object.param("noise") / 100.0 * object.param("r") : 0.0;
     const std::uint64_t seed = noised ? std::uint64_t(std::llround(object.param("seed"))) : 0;
     for (std::size_t k = 0; k < v.nz; ++k)
         for (std::size_t j = 0; j < v.ny; ++j)
             for (std::size_t i = 0; i < v.nx; ++i) {
-                double f = object.field(glm::dvec3(double(i), double(j), double(k)) - centre);
+                double f = field(glm::dvec3(double(i), double(j), double(k)) - centre);
                 if (noised) {
                     // Uniform in [-amplitude, amplitude], from the top 53 bits.
                     const std::uint64_t h = splitmix64(seed * 0x100000001b3ull ^ splitmix64(v.index(i, j, k)));
