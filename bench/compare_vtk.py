@@ -12,6 +12,14 @@ Run with Debian's python3 and python3-vtk9 + python3-numpy:
     /usr/bin/python3 bench/compare_vtk.py                 # the full benchmark
     /usr/bin/python3 bench/compare_vtk.py --quick --fields sphere --methods mc --devices cpu
 
+With --memory, no VTK: `vkiso extract ... -o MESH.ply` end to end on ch2
+and the 256^3 sphere, on each of --devices, against the memory target (peak
+RSS at most the input in its own sample type plus the mesh, plus 10 %, plus
+a fixed few MiB, on cpu; twice that on lavapipe), with each phase's wall time
+from --json's phase_seconds:
+
+    /usr/bin/python3 bench/compare_vtk.py --memory --devices cpu,lavapipe
+
 Timing: VTK is the best of --repeats Update() calls after one warm-up, on all
 cores (vtkSMPTools). vkiso is the best of --repeats processes of its
 "seconds", which covers the extraction only: not reading the file, and not
@@ -151,6 +159,87 @@ def run_child(argv, timeout):
                 err.read().decode(errors="replace"), rusage.ru_maxrss * 1024, wall)
 
 
+# ------------------------------------------------- end to end, memory (--memory)
+
+NIFTI_SAMPLE_BYTES = {2: 1, 4: 2, 8: 4, 16: 4, 64: 8, 256: 1, 512: 2, 768: 4}
+
+
+def nifti_samples(path):
+    """(sample count, bytes per stored sample) from a NIfTI-1 header."""
+    opener = gzip.open if path.endswith(".gz") else open
+    with opener(path, "rb") as f:
+        head = f.read(348)
+    e = "<" if struct.unpack("<i", head[:4])[0] == 348 else ">"
+    dim = struct.unpack(e + "8h", head[40:56])
+    datatype = struct.unpack(e + "h", head[70:72])[0]
+    return dim[1] * dim[2] * dim[3], NIFTI_SAMPLE_BYTES[datatype]
+
+
+def memory_cases(quick):
+    """(label, extract arguments, sample count, bytes per sample in its own type)."""
+    n = 128 if quick else 256
+    if os.path.isfile(CH2):
+        count, size = nifti_samples(CH2)
+        yield "ch2 MRI (u8)", [CH2, "--iso", "49.5"], count, size
+    yield f"sphere {n}^3 (f32)", ["--object", "sphere", "--grid", str(n)], n ** 3, 4
+
+
+def memory_report(opts, devices, log):
+    """Peak RSS of `vkiso extract ... -o MESH.ply` against the target, per case
+    and device. The mesh is held as float x, y, z and nx, ny, nz per vertex
+    and three uint32 per triangle."""
+    fixed = opts.memory_fixed_mib * 2**20
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="compare_vtk.", dir=opts.tmpdir) as tmp:
+        for label, args, count, size in memory_cases(opts.quick):
+            for device in devices:
+                log(f"compare_vtk: --memory: {label} on {device}")
+                argv = [opts.vkiso, "extract", *args, "--device", device, "--json", "-q",
+                        "-o", os.path.join(tmp, "mesh.ply")]
+                r = run_vkiso_argv(opts, argv, opts.repeats)
+                row = {"case": label, "device": device, "argv": argv, "status": r["status"],
+                       "input_bytes": count * size, "input_float_bytes": count * 4, "rss_bytes": r["rss_bytes"]}
+                if r["status"] == "ok":
+                    mesh = 24 * r["vertices"] + 12 * r["triangles"]
+                    factor = 1 if device in ("cpu", "reference") else 2
+                    row.update(mesh_bytes=mesh, triangles=r["triangles"], seconds=r["seconds"],
+                               phase_seconds=r.get("phase_seconds", {}),
+                               target_bytes=factor * (1.1 * (count * size + mesh) + fixed),
+                               target_float_bytes=factor * (1.1 * (count * 4 + mesh) + fixed))
+                else:
+                    row["error"] = r.get("error", r["status"])
+                rows.append(row)
+    return {"command": " ".join(shlex.quote(a) for a in [sys.executable, *sys.argv]),
+            "machine": machine_info(opts), "repeats": opts.repeats, "fixed_mib": opts.memory_fixed_mib,
+            "rows": rows}
+
+
+def memory_markdown(result):
+    mib = lambda b: f"{b / 2**20:.1f}"
+    m = result["machine"]
+    lines = [f"Machine: {m.get('cpu', '?')}, {m.get('usable_cpus', '?')} usable CPUs; "
+             f"best of {result['repeats']} (time), largest peak RSS.", "",
+             "| case | device | input, own type (MiB) | mesh (MiB) | peak RSS (MiB) | target (MiB) "
+             "| RSS / target | target if held as float (MiB) | read / extract / measure / write / total (s) "
+             "| extraction's seconds |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in result["rows"]:
+        if r["status"] != "ok":
+            lines.append(f"| {r['case']} | {r['device']} | {mib(r['input_bytes'])} | | | | {r['status']} | | | |")
+            continue
+        p = r["phase_seconds"]
+        phases = " / ".join(f"{p[k]:.3f}" for k in ("read", "extract", "measure", "write", "total") if k in p)
+        lines.append(f"| {r['case']} | {r['device']} | {mib(r['input_bytes'])} | {mib(r['mesh_bytes'])} "
+                     f"| {mib(r['rss_bytes'])} | {mib(r['target_bytes'])} "
+                     f"| {r['rss_bytes'] / r['target_bytes']:.2f} | {mib(r['target_float_bytes'])} "
+                     f"| {phases} | {r['seconds']:.3f} |")
+    lines += ["", f"Target: 1.1 x (input in its own sample type + mesh) + {result['fixed_mib']} MiB on cpu, "
+              "twice that on a Vulkan device; RSS / target at most 1 meets it. The mesh counts 24 bytes a vertex "
+              "and 12 a triangle. \"Target if held as float\" is the same rule with the input at 4 bytes a "
+              "sample, as vkiso holds every volume today. Measure and write run at once, so their times overlap."]
+    return "\n".join(lines)
+
+
 # ------------------------------------------------------------ the VTK side
 
 def vtk_worker(args):
@@ -243,6 +332,9 @@ def run_vkiso_argv(opts, argv, repeats):
         row["times"].append(j["seconds"])
         row["setup_times"] = row.get("setup_times", []) + [j.get("setup_seconds", 0.0)]
         row["triangles"] = j["triangles"]
+        if "phase_seconds" in j and ("phase_seconds" not in row or
+                                     j["phase_seconds"]["total"] < row["phase_seconds"]["total"]):
+            row["phase_seconds"] = j["phase_seconds"]
         row["vertices"] = j["vertices"]
         row["device_label"] = j["device"]
         if "device_fallback" in j:
@@ -390,6 +482,10 @@ def parse_args(argv):
     p.add_argument("--check-mc-agreement", type=float, metavar="PERCENT",
                    help="exit 1 unless vkiso mc's triangle count is within PERCENT of VTK's on every field")
     # The VTK child (internal).
+    p.add_argument("--memory", action="store_true",
+                   help="no VTK: peak RSS of vkiso extract end to end (ch2, sphere 256^3) against the memory target")
+    p.add_argument("--memory-fixed-mib", type=float, default=8.0,
+                   help="--memory: the target's fixed part, in MiB (default 8)")
     p.add_argument("--vtk-worker", metavar="RAW", help=argparse.SUPPRESS)
     p.add_argument("--dims", type=int, nargs=3, help=argparse.SUPPRESS)
     p.add_argument("--type", help=argparse.SUPPRESS)
@@ -412,6 +508,16 @@ def main(argv):
     fields = [f for f in opts.fields.split(",") if f]
     devices = [d for d in opts.devices.split(",") if d]
     methods = [m for m in opts.methods.split(",") if m]
+    if opts.memory:
+        result = memory_report(opts, devices, log)
+        if opts.json == "-":
+            print(json.dumps(result, indent=1))
+            return 0
+        print(memory_markdown(result))
+        if opts.json:
+            with open(opts.json, "w") as f:
+                json.dump(result, f, indent=1)
+        return 0
     has_reference = vkiso_accepts_device(opts, "reference")
     if "reference" not in devices and has_reference:
         devices.append("reference")
