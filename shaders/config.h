@@ -38,7 +38,8 @@
 #define VKISO_BINDING_LIST 9      // uint per active segment, in grid order: its segment id
 #define VKISO_BINDING_WORK 10     // the Work block below, written on the device
 #define VKISO_BINDING_TOTALS 11   // uvec2 per extended plane and one more: (vertices, triangles) before it
-#define VKISO_POINT_BINDINGS 12
+#define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads
+#define VKISO_POINT_BINDINGS 13
 // The scan's own set: the level being scanned, its block totals, and the
 // Work block that holds each level's count and dispatch.
 #define VKISO_SCAN_BINDING_DATA 0
@@ -79,15 +80,17 @@ struct vec2 { float x, y; };
 // grid has them), because triangles refer to vertices owned by neighbouring
 // points; samples cover [sample_begin, sample_end).
 VKISO_STRUCT PointPass {
+    // (The 8-byte members first, where GLSL's std430 and C++ align them alike.)
     vec4 origin;       // xyz
     vec4 spacing;      // xyz
+    uvec2 ext_base;    // global (vertex, triangle) ids before the first extended point
+    uvec2 out_base;    // global ids of the first vertex and triangle this slab writes
     uint nx, ny, nz;   // the whole grid
     uint sample_begin, sample_end;
+    uint sample_offset;  // samples before the first sample plane's in the binding (host memory used in place)
     uint ext_begin, ext_end;
     uint own_begin, own_end;
     uint segments;     // per x-row: ceil(nx / VKISO_SEGMENT)
-    uvec2 ext_base;    // global (vertex, triangle) ids before the first extended point
-    uvec2 out_base;    // global ids of the first vertex and triangle this slab writes
     float iso;
     // A segment whose neighbourhood's samples all lie below iso_low or all
     // above iso_high holds no surface (select.comp says why the margin).

@@ -45,20 +45,24 @@ void main() {
     }
 
     uint w = 3u * (pc.ext_base.y + prefix[e].y - pc.out_base.y);
+    // Only a point that owns triangles triangulates: a loop of at most one
+    // turn rather than an if, because llvmpipe skips a loop no lane enters
+    // but runs an if's body for every lane. (What it owns is the scan's
+    // step to the next point, the totals after the last.)
+    for (uint owned = prefix[e + 1u].y - prefix[e].y; owned != 0u; owned = 0u) {
 #if VKISO_METHOD == VKISO_METHOD_MC
-    if (has_cell(p)) {
         const int c = mc_case(near_points(p).inside);
         for (int k = 0; k < 3 * kMcTriangleCount(c); ++k) indices[w++] = vertex_id(p, kMcCubeEdge(kMcTriangleEdges(c * 15 + k)));
-    }
 #else
-    int first[3];
-    const int runs = tet_runs(p, first);
-    const Near near = near_points(p);
-    for (int r = 0; r < runs; ++r)
-        for (int t = first[r]; t < first[r] + TETS_PER_RUN; ++t) {
-            const int c = tet_case(near, t);
-            for (int k = 0; k < 3 * kTetTriangleCount(c); ++k)
-                indices[w++] = vertex_id(p, TET_EDGE(t, kTetTriangleEdges(c * 6 + k)));
-        }
+        int first[3];
+        const int runs = tet_runs(p, first);
+        const Near near = near_points(p);
+        for (int r = 0; r < runs; ++r)
+            for (int t = first[r]; t < first[r] + TETS_PER_RUN; ++t) {
+                const int c = tet_case(near, t);
+                for (int k = 0; k < 3 * kTetTriangleCount(c); ++k)
+                    indices[w++] = vertex_id(p, TET_EDGE(t, kTetTriangleEdges(c * 6 + k)));
+            }
 #endif
+    }
 }

@@ -29,6 +29,7 @@ float flush_denormal(float x) {
 // Sample `index` of the slab's sample planes as float, as the reference
 // reads it (VolumeView::at): integers exactly, floats with denormals flushed.
 float sample_value(uint index) {
+    index += pc.sample_offset;
     if (SAMPLE_TYPE == VKISO_SAMPLE_F32) return flush_denormal(uintBitsToFloat(sample_words[index]));
     const bool bytes = SAMPLE_TYPE == VKISO_SAMPLE_U8 || SAMPLE_TYPE == VKISO_SAMPLE_I8;
     const uint per_word = bytes ? 4u : 2u, bits = bytes ? 8u : 16u;

@@ -1,35 +1,32 @@
 #version 460
-// RANGES: the min/max structure, once per volume whatever the iso-value (the
-// paper's "speed up" of the active-cell search). Each workgroup reduces one
-// segment of one sample row to the least and greatest of its samples, read
-// as every other pass reads them (sample_value).
+// RANGES, the first half of the min/max structure (the paper's "speed up"
+// of the active-cell search), once per volume whatever the iso-value: for
+// each segment of each sample row, the least and greatest sample from
+// kNearSampleLow before it to kNearSampleHigh past its last point (so the
+// neighbourhood's x-extent is in it already), read as every other pass
+// reads them (sample_value).
+//
+// One invocation per segment, in a plain loop: no barrier, which llvmpipe
+// pays for dearly, and neighbouring lanes still read neighbouring segments.
 #extension GL_GOOGLE_include_directive : require
-#extension GL_KHR_shader_subgroup_basic : require
-#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "lattice.glsl"
+#include "vkiso/tables.glsl"
 
-layout(local_size_x = VKISO_SEGMENT) in;
-
-shared vec2 subgroup_range[VKISO_SEGMENT];
+layout(local_size_x = VKISO_POINT_GROUP) in;
 
 void main() {
-    const uint segment = group_index();
+    const uint segment = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
     const uint rows = (pc.sample_end - pc.sample_begin) * pc.ny;
-    if (segment >= rows * pc.segments) return;  // past the end of a folded dispatch (whole group)
+    if (segment >= rows * pc.segments) return;
     const uint row = segment / pc.segments;
-    const uint x = (segment - row * pc.segments) * VKISO_SEGMENT + gl_LocalInvocationID.x;
-    const float inf = uintBitsToFloat(0x7f800000u);
-    float low = inf, high = -inf;
-    if (x < pc.nx) {
-        low = high = sample_value(x + pc.nx * row);
+    const int x0 = int(segment - row * pc.segments) * VKISO_SEGMENT;
+    const int first = max(x0 + kNearSampleLow, 0);
+    const int last = min(x0 + VKISO_SEGMENT - 1 + kNearSampleHigh, int(pc.nx) - 1);
+    float low = sample_value(uint(first) + pc.nx * row), high = low;
+    for (int x = first + 1; x <= last; ++x) {
+        const float v = sample_value(uint(x) + pc.nx * row);
+        low = min(low, v);
+        high = max(high, v);
     }
-    low = subgroupMin(low);
-    high = subgroupMax(high);
-    if (subgroupElect()) subgroup_range[gl_SubgroupID] = vec2(low, high);
-    barrier();
-    if (gl_LocalInvocationIndex == 0u) {
-        vec2 r = subgroup_range[0];
-        for (uint s = 1u; s < gl_NumSubgroups; ++s) r = vec2(min(r.x, subgroup_range[s].x), max(r.y, subgroup_range[s].y));
-        ranges[segment] = r;
-    }
+    ranges[segment] = vec2(low, high);
 }

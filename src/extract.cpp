@@ -45,9 +45,11 @@ Mesh extract(const Volume& volume, const ExtractOptions& options, ExtractInfo* i
         extractor->prepare(options.method);
     }
     const auto ready = Clock::now();
-    Mesh mesh = extractor ? extractor->extract(volume, options.iso, options.method)
+    gpu::PassTimes pt;
+    Mesh mesh = extractor ? extractor->extract(volume, options.iso, options.method, &pt)
                 : oracle  ? reference::extract(volume, options.iso, options.method)
                           : cpu::extract(volume, options.iso, options.method);
+    if (std::getenv("VKISO_DEBUG_PASSES")) fprintf(stderr, "upload %.4f ranges %.4f select %.4f classify %.4f scan %.4f generate %.4f readback %.4f total %.4f active %llu\n", pt.upload_s, pt.ranges_s, pt.select_s, pt.classify_s, pt.scan_s, pt.generate_s, pt.readback_s, pt.total_s, (unsigned long long)pt.active_points);
     if (options.drop_degenerate) mesh = drop_degenerate(mesh);
     if (info) {
         info->device = context ? gpu::device_label(context->info()) : oracle ? "reference" : "cpu";

@@ -2,6 +2,8 @@
 
 #include "vk_check.hpp"
 
+#include <bit>
+#include <cstdint>
 #include <string>
 #include <utility>
 
@@ -38,6 +40,45 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
     }
 }
 
+Buffer Buffer::import_host(Context& context, const void* data, VkDeviceSize bytes, VkBufferUsageFlags usage) {
+    const std::uint64_t align = context.host_import_alignment();
+    if (!align || !bytes) return {};
+    const VkDevice device = context.device();
+    const auto address = reinterpret_cast<std::uintptr_t>(data);
+    const std::uintptr_t begin = address / align * align;
+    void* pages = reinterpret_cast<void*>(begin);
+    const VkExternalMemoryHandleTypeFlagBits kind = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
+    auto host = vk_struct<VkMemoryHostPointerPropertiesEXT>(VK_STRUCTURE_TYPE_MEMORY_HOST_POINTER_PROPERTIES_EXT);
+    if (context.host_pointer_properties()(device, kind, pages, &host) != VK_SUCCESS) return {};
+
+    Buffer b;
+    b.context_ = &context;
+    b.size_ = (address + bytes - begin + align - 1) / align * align;
+    b.offset_ = address - begin;
+    auto external = vk_struct<VkExternalMemoryBufferCreateInfo>(VK_STRUCTURE_TYPE_EXTERNAL_MEMORY_BUFFER_CREATE_INFO);
+    external.handleTypes = kind;
+    auto ci = vk_struct<VkBufferCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO);
+    ci.pNext = &external;
+    ci.size = b.size_;
+    ci.usage = usage;
+    ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    VKISO_VK_CHECK(vkCreateBuffer(device, &ci, nullptr, &b.buffer_));
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(device, b.buffer_, &req);
+    const std::uint32_t types = req.memoryTypeBits & host.memoryTypeBits;
+    if (!types || req.size > b.size_) return {};
+    auto import = vk_struct<VkImportMemoryHostPointerInfoEXT>(VK_STRUCTURE_TYPE_IMPORT_MEMORY_HOST_POINTER_INFO_EXT);
+    import.handleType = kind;
+    import.pHostPointer = pages;
+    auto ai = vk_struct<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
+    ai.pNext = &import;
+    ai.allocationSize = b.size_;
+    ai.memoryTypeIndex = std::uint32_t(std::countr_zero(types));
+    if (vkAllocateMemory(device, &ai, nullptr, &b.memory_) != VK_SUCCESS) return {};
+    VKISO_VK_CHECK(vkBindBufferMemory(device, b.buffer_, b.memory_, 0));
+    return b;
+}
+
 Buffer::~Buffer() { release(); }
 
 void Buffer::invalidate() const {
@@ -72,6 +113,7 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
         memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
         size_ = std::exchange(o.size_, 0);
         reserved_ = std::exchange(o.reserved_, 0);
+        offset_ = std::exchange(o.offset_, 0);
         mapped_ = std::exchange(o.mapped_, nullptr);
         coherent_ = std::exchange(o.coherent_, true);
     }

@@ -21,7 +21,16 @@ public:
     Buffer(const Buffer&) = delete;
     Buffer& operator=(const Buffer&) = delete;
 
+    // A buffer over the host memory [data, data + bytes), in place, for
+    // shaders to read: the whole pages around it (offset() says where data
+    // starts), so the memory must outlive the buffer. Empty where the
+    // context cannot import host memory (Context::host_import_alignment) or
+    // the device refuses this range; the caller then copies instead.
+    static Buffer import_host(Context& context, const void* data, VkDeviceSize bytes, VkBufferUsageFlags usage);
+
     VkBuffer handle() const { return buffer_; }
+    // Where the imported data starts in the buffer, in bytes (0 otherwise).
+    VkDeviceSize offset() const { return offset_; }
     VkDeviceSize size() const { return size_; }
     // The mapping, or null where the memory is not host-visible.
     void* data() const { return mapped_; }
@@ -37,7 +46,7 @@ private:
     Context* context_ = nullptr;
     VkBuffer buffer_ = VK_NULL_HANDLE;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
-    VkDeviceSize size_ = 0, reserved_ = 0;
+    VkDeviceSize size_ = 0, reserved_ = 0, offset_ = 0;
     void* mapped_ = nullptr;
     bool coherent_ = true;
 };

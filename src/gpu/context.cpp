@@ -292,12 +292,34 @@ void Context::create_device() {
     qci.queueFamilyIndex = queue_family_;
     qci.queueCount = 1;
     qci.pQueuePriorities = &priority;
+    // Where the device can read host memory in place (VK_EXT_external_memory_host),
+    // the extractor uses the caller's samples without copying them.
+    std::vector<const char*> extensions;
+    std::uint32_t n = 0;
+    VKISO_VK_CHECK(vkEnumerateDeviceExtensionProperties(physical_, nullptr, &n, nullptr));
+    std::vector<VkExtensionProperties> available(n);
+    VKISO_VK_CHECK(vkEnumerateDeviceExtensionProperties(physical_, nullptr, &n, available.data()));
+    for (const auto& e : available)
+        if (std::string_view(e.extensionName) == VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME)
+            extensions.push_back(VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME);
     auto dci = vk_struct<VkDeviceCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO);
     dci.queueCreateInfoCount = 1;
     dci.pQueueCreateInfos = &qci;
+    dci.enabledExtensionCount = std::uint32_t(extensions.size());
+    dci.ppEnabledExtensionNames = extensions.data();
     VKISO_VK_CHECK(vkCreateDevice(physical_, &dci, nullptr, &device_));
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
     read_device_properties();
+    if (!extensions.empty() && maps_working_) {
+        auto host = vk_struct<VkPhysicalDeviceExternalMemoryHostPropertiesEXT>(
+            VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTERNAL_MEMORY_HOST_PROPERTIES_EXT);
+        auto props = vk_struct<VkPhysicalDeviceProperties2>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2);
+        props.pNext = &host;
+        vkGetPhysicalDeviceProperties2(physical_, &props);
+        host_pointer_properties_ = reinterpret_cast<PFN_vkGetMemoryHostPointerPropertiesEXT>(
+            vkGetDeviceProcAddr(device_, "vkGetMemoryHostPointerPropertiesEXT"));
+        if (host_pointer_properties_) host_import_alignment_ = host.minImportedHostPointerAlignment;
+    }
 }
 
 void Context::read_device_properties() {

@@ -109,6 +109,13 @@ public:
     // directly instead of through staging buffers.
     bool maps_working_memory() const { return maps_working_; }
 
+    // Whether buffers may alias host memory in place (Buffer::import_host):
+    // only on a device whose working memory is the host's (lavapipe,
+    // integrated GPUs) and that offers VK_EXT_external_memory_host. The
+    // alignment, in bytes, of what may be imported; 0 where nothing may.
+    std::uint64_t host_import_alignment() const { return host_import_alignment_; }
+    PFN_vkGetMemoryHostPointerPropertiesEXT host_pointer_properties() const { return host_pointer_properties_; }
+
     // Device memory vkiso holds, checked against ContextOptions::memory_budget
     // (Buffer calls these).
     void reserve_memory(std::uint64_t bytes);
@@ -148,6 +155,8 @@ private:
     bool timestamps_ = false;
     bool force_staging_ = false;
     bool maps_working_ = false;
+    std::uint64_t host_import_alignment_ = 0;
+    PFN_vkGetMemoryHostPointerPropertiesEXT host_pointer_properties_ = nullptr;
     std::uint64_t budget_ = 0, allocated_ = 0;
 
     mutable std::mutex messages_mutex_;

@@ -32,8 +32,9 @@ namespace vkiso::gpu {
 
 namespace {
 
-static_assert(VKISO_BINDING_TOTALS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
-static_assert(sizeof(PointPass) == 100, "PointPass must match the GLSL std430 push-constant layout");
+static_assert(VKISO_BINDING_NEIGHBOURHOOD == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
+static_assert(sizeof(PointPass) == 104 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, iso_high) == 100,
+              "PointPass must match the GLSL std430 push-constant layout");
 static_assert(sizeof(Work) == 128, "Work must match the GLSL std430 layout");
 
 using Clock = std::chrono::steady_clock;
@@ -98,6 +99,7 @@ Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cac
       cache_(std::make_unique<PipelineCache>(context, pipeline_cache)),
       layout_(context, VKISO_POINT_BINDINGS, sizeof(PointPass), 1),
       ranges_pass_(context, *cache_, layout_, spirv::ranges),
+      neighbourhood_pass_(context, *cache_, layout_, spirv::neighbourhood),
       select_pass_(context, *cache_, layout_, spirv::select),
       compact_pass_(context, *cache_, layout_, spirv::compact),
       totals_pass_(context, *cache_, layout_, spirv::totals),
@@ -107,6 +109,7 @@ Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cac
         generate_pass_[m] = Pass(context, *cache_, layout_, kGenerate[m]);
     }
     // Built now: every extraction runs them, whatever its method and type.
+    neighbourhood_pass_.pipeline(VKISO_SAMPLE_F32);
     select_pass_.pipeline(VKISO_SAMPLE_F32);
     compact_pass_.pipeline(VKISO_SAMPLE_F32);
     totals_pass_.pipeline(VKISO_SAMPLE_F32);
@@ -143,7 +146,7 @@ void Extractor::prepare(Method method) {
 }
 
 std::size_t Extractor::pipelines_built() const {
-    std::size_t n = scan_.pipelines_built() + ranges_pass_.pipelines_built() + select_pass_.pipelines_built() +
+    std::size_t n = scan_.pipelines_built() + ranges_pass_.pipelines_built() + neighbourhood_pass_.pipelines_built() + select_pass_.pipelines_built() +
                     compact_pass_.pipelines_built() + totals_pass_.pipelines_built();
     for (const Pass& p : classify_pass_) n += p.pipelines_built();
     for (const Pass& p : generate_pass_) n += p.pipelines_built();
@@ -185,6 +188,7 @@ void Extractor::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags us
 void Extractor::release_slab_buffers() {
     samples_ = {};
     ranges_ = {};
+    neighbourhood_ = {};
     active_ = {};
     list_ = {};
     cut_ = {};
@@ -210,18 +214,21 @@ void Extractor::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void
     transfer_to_compute_barrier(cmd);
 }
 
-void Extractor::bind_points(const Buffer& samples, const Buffer& ranges) {
-    const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &cut_,   &prefix_, &vertices_, &indices_, &indirect_,
-                                                   &tables_, &ranges, &active_, &list_,     &work_,    &totals_};
+void Extractor::bind_points(const Buffer& samples, const Buffer& ranges, const Buffer& neighbourhood) {
+    const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &cut_,    &prefix_, &vertices_, &indices_,
+                                                   &indirect_, &tables_, &ranges,  &active_,   &list_,
+                                                   &work_,   &totals_, &neighbourhood};
     layout_.bind(0, buffers);
 }
 
-// RANGES over the sample planes [pc.sample_begin, pc.sample_end).
-void Extractor::record_ranges(VkCommandBuffer cmd, const Buffer& samples, const Buffer& ranges, PointPass pc, int type,
-                              std::uint64_t sample_planes) {
-    (void)samples, (void)ranges;  // bound by bind_points
+void Extractor::record_ranges(VkCommandBuffer cmd, const PointPass& pc, int type) {
+    const std::uint64_t segments = std::uint64_t(pc.sample_end - pc.sample_begin) * pc.ny * pc.segments;
+    const Groups groups = Groups::direct((segments + VKISO_POINT_GROUP - 1) / VKISO_POINT_GROUP);
     layout_.use(cmd, 0, &pc);
-    ranges_pass_.record(cmd, Groups::direct(sample_planes * pc.ny * pc.segments), type);
+    ranges_pass_.record(cmd, groups, type);
+    compute_barrier(cmd);
+    neighbourhood_pass_.record(cmd, groups);
+    compute_barrier(cmd);
 }
 
 Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTimes* times) {
@@ -237,7 +244,7 @@ Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, 
 
 std::uint64_t ResidentVolume::device_bytes() const {
     std::uint64_t bytes = 0;
-    for (const Chunk& c : chunks_) bytes += c.samples.size() + c.ranges.size();
+    for (const Chunk& c : chunks_) bytes += c.samples.size() + c.ranges.size() + c.neighbourhood.size();
     return bytes;
 }
 
@@ -265,17 +272,19 @@ ResidentVolume Extractor::upload(const Volume& volume) {
     try {
         for (std::uint64_t k0 = 0; k0 < nz; k0 += r.planes_per_chunk_) {
             const SlabPlanes sp = slab_planes(k0, std::min(nz, k0 + r.planes_per_chunk_), nz);
-            ResidentVolume::Chunk c{sp.k0, sp.k1, sp.s0, sp.s1, {}, {}};
+            ResidentVolume::Chunk c{sp.k0, sp.k1, sp.s0, sp.s1, {}, {}, {}};
             const std::uint64_t chunk_bytes = (sp.s1 - sp.s0) * plane * bytes;
             c.samples = Buffer(context_, word_bytes(chunk_bytes), kStorage | kTransfers);
-            c.ranges = Buffer(context_, (sp.s1 - sp.s0) * volume.ny * pc.segments * sizeof(vec2), kStorage | kTransfers);
+            const VkDeviceSize range_bytes = (sp.s1 - sp.s0) * volume.ny * pc.segments * sizeof(vec2);
+            c.ranges = Buffer(context_, range_bytes, kStorage | kTransfers);
+            c.neighbourhood = Buffer(context_, range_bytes, kStorage | kTransfers);
             pc.sample_begin = std::uint32_t(sp.s0);
             pc.sample_end = std::uint32_t(sp.s1);
-            bind_points(c.samples, c.ranges);
+            bind_points(c.samples, c.ranges, c.neighbourhood);
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
                 record_upload(cmd, c.samples, host + sp.s0 * plane * bytes, chunk_bytes);
-                record_ranges(cmd, c.samples, c.ranges, pc, type, sp.s1 - sp.s0);
+                record_ranges(cmd, pc, type);
             });
             r.chunks_.push_back(std::move(c));
         }
@@ -338,12 +347,21 @@ Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Met
         pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
         std::uint64_t active_segments_of_slab = 0;
         try {
+            // The host's samples in place where the device reads host memory,
+            // else copied into the slab buffer.
+            const unsigned char* slab_host = chunk ? nullptr : source.host + sp.s0 * plane * bytes_per_sample;
+            Buffer imported = chunk ? Buffer{}
+                                    : Buffer::import_host(context_, slab_host, sample_count * bytes_per_sample, kStorage);
+            if (imported.handle() && imported.size() > limit) imported = {};
+            pc.sample_offset = std::uint32_t(imported.offset() / bytes_per_sample);
             if (!chunk) {
-                ensure(samples_, word_bytes(sample_count * bytes_per_sample));
+                if (!imported.handle()) ensure(samples_, word_bytes(sample_count * bytes_per_sample));
                 ensure(ranges_, (sp.s1 - sp.s0) * segments_per_plane * sizeof(vec2));
+                ensure(neighbourhood_, (sp.s1 - sp.s0) * segments_per_plane * sizeof(vec2));
             }
-            const Buffer& samples = chunk ? chunk->samples : samples_;
+            const Buffer& samples = chunk ? chunk->samples : imported.handle() ? imported : samples_;
             const Buffer& ranges = chunk ? chunk->ranges : ranges_;
+            const Buffer& neighbourhood = chunk ? chunk->neighbourhood : neighbourhood_;
             ensure(active_, (ext_segments + 1) * sizeof(uvec2));
             ensure(list_, ext_segments * sizeof(std::uint32_t));
             ensure(cut_, ext_points * sizeof(std::uint32_t));
@@ -352,7 +370,7 @@ Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Met
             ensure(readback_, boundaries * sizeof(uvec2) + sizeof(std::uint32_t), 0, MemoryUse::readback);
             ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
             ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-            bind_points(samples, ranges);
+            bind_points(samples, ranges, neighbourhood);
             scan_.prepare(0, active_, segment_work_, ext_segments + 1);
             scan_.prepare(1, prefix_, work_, ext_points + 1);
             const Work segment_work = Scan::host_work(ext_segments + 1);
@@ -361,10 +379,9 @@ Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Met
             // RANGES (unless resident), SELECT, COMPACT, CLASSIFY, SCAN, TOTALS.
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
-                if (!chunk) {
+                if (!chunk && !imported.handle()) {
                     const auto t0 = Clock::now();
-                    record_upload(cmd, samples_, source.host + sp.s0 * plane * bytes_per_sample,
-                                  sample_count * bytes_per_sample);
+                    record_upload(cmd, samples_, slab_host, sample_count * bytes_per_sample);
                     t.upload_s += seconds_since(t0);
                 }
                 // SELECT writes a flag per segment; the element after them
@@ -376,10 +393,7 @@ Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Met
                     vkCmdResetQueryPool(cmd, queries, 0, 8);
                     vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 0);
                 }
-                if (!chunk) {
-                    record_ranges(cmd, samples_, ranges_, pc, source.type, sp.s1 - sp.s0);
-                    compute_barrier(cmd);
-                }
+                if (!chunk) record_ranges(cmd, pc, source.type);
                 if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 1);
                 layout_.use(cmd, 0, &pc);
                 select_pass_.record(cmd, Groups::direct(select_groups));
@@ -433,7 +447,7 @@ Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Met
             ensure(indices_, index_bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
             const bool mapped = vertices_.data() && indices_.data();
             if (!mapped) ensure(readback_, vertex_bytes + index_bytes, 0, MemoryUse::readback);
-            bind_points(samples, ranges);
+            bind_points(samples, ranges, neighbourhood);
 
             // GENERATE.
             pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};

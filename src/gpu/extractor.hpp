@@ -1,7 +1,8 @@
 // The Vulkan compute extractor: the reference's two passes, run per slab of
 // z-planes over only the parts of the grid that can hold surface.
 //
-//   RANGES   min/max of each segment of samples (once per volume)
+//   RANGES   min/max of each segment of samples, and NEIGHBOURHOOD: of what
+//            each segment's points read (both once per volume)
 //   SELECT   segments whose neighbourhood straddles the iso-value
 //   SCAN     their ranks, and COMPACT: the list of active segments, in order
 //   CLASSIFY what each point of an active segment owns
@@ -101,9 +102,10 @@ private:
         glm::vec3 spacing, origin;
     };
     Mesh run(const Source& source, const Grid& grid, float iso, Method method, PassTimes* times);
-    void record_ranges(VkCommandBuffer cmd, const Buffer& samples, const Buffer& ranges, PointPass pc, int type,
-                       std::uint64_t sample_planes);
-    void bind_points(const Buffer& samples, const Buffer& ranges);
+    // RANGES and NEIGHBOURHOOD over pc's sample planes, into the buffers
+    // bind_points bound.
+    void record_ranges(VkCommandBuffer cmd, const PointPass& pc, int type);
+    void bind_points(const Buffer& samples, const Buffer& ranges, const Buffer& neighbourhood);
     void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working);
     void release_slab_buffers();
     std::size_t binding_limit() const;
@@ -117,13 +119,13 @@ private:
 
     // Declared before the passes that use them, so destroyed after.
     PassLayout layout_;
-    Pass ranges_pass_, select_pass_, compact_pass_, totals_pass_;
+    Pass ranges_pass_, neighbourhood_pass_, select_pass_, compact_pass_, totals_pass_;
     std::array<Pass, 4> classify_pass_, generate_pass_;  // by Method
     Scan scan_;                                // instance 0: segments, 1: points
     QueryPool timestamps_;
 
     Buffer tables_, indirect_, work_, segment_work_;
-    Buffer samples_, ranges_, active_, list_, cut_, prefix_, totals_, vertices_, indices_;
+    Buffer samples_, ranges_, neighbourhood_, active_, list_, cut_, prefix_, totals_, vertices_, indices_;
     Buffer upload_, readback_;  // staging, where working memory is not mapped
 };
 

@@ -24,7 +24,7 @@ public:
         std::uint64_t own_begin = 0, own_end = 0;        // the planes its slabs own
         std::uint64_t sample_begin = 0, sample_end = 0;  // the planes it holds
         Buffer samples;  // in the volume's own type
-        Buffer ranges;   // the min/max of each segment of its rows (ranges.comp)
+        Buffer ranges, neighbourhood;  // its min/max structure (ranges.comp, neighbourhood.comp)
     };
 
     std::size_t nx = 0, ny = 0, nz = 0;
