@@ -28,9 +28,9 @@ Rules rules_of(Method method) {
 
 }  // namespace
 
-Mesh extract(const Volume& volume, float iso, Method method) { return extract(volume, iso, method, nullptr); }
+Mesh extract(const VolumeView& volume, float iso, Method method) { return extract(volume, iso, method, nullptr); }
 
-Mesh extract(const Volume& volume, float iso, Method method, PassSeconds* seconds) {
+Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* seconds) {
     using Clock = std::chrono::steady_clock;
     volume.validate();
     validate_iso(iso);

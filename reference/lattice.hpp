@@ -12,6 +12,7 @@
 #pragma once
 
 #include <core/denormal.hpp>
+#include <core/samples.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <glm/vec3.hpp>
@@ -26,10 +27,12 @@ struct Point {
 
 class Lattice {
 public:
-    // Samples and the iso-value are read flushed (core/denormal.hpp).
-    Lattice(const Volume& volume, float iso) : v_(volume), iso_(flush_denormal(iso)) {}
+    // Samples are read as core/samples.hpp says (their value as float,
+    // flushed), the iso-value flushed too (core/denormal.hpp). The view is
+    // kept by value: the samples must outlive the lattice.
+    Lattice(const VolumeView& volume, float iso) : v_(volume), iso_(flush_denormal(iso)) {}
 
-    const Volume& volume() const { return v_; }
+    const VolumeView& volume() const { return v_; }
 
     // Grid samples always; cell centres and face centres only where CCL
     // defines them: every cell's centre, and face centres on the outer faces.
@@ -47,11 +50,11 @@ public:
 
 private:
     float sample(int i, int j, int k) const {
-        return flush_denormal(v_.at(std::size_t(i), std::size_t(j), std::size_t(k)));
+        return read_sample(v_, v_.index(std::size_t(i), std::size_t(j), std::size_t(k)));
     }
     glm::vec3 sample_gradient(int i, int j, int k) const;
 
-    const Volume& v_;
+    VolumeView v_;
     float iso_;
 };
 

@@ -8,14 +8,14 @@ namespace vkiso::reference {
 
 // Extracts the iso-surface `value >= iso` of `volume` with `method`. Validates
 // the volume first (throws vkiso::Error on a bad one).
-Mesh extract(const Volume& volume, float iso, Method method);
+Mesh extract(const VolumeView& volume, float iso, Method method);
 
 // Wall time of the reference's two passes (for vkiso bench).
 struct PassSeconds {
     double vertices = 0;   // PASS 1
     double triangles = 0;  // PASS 2
 };
-Mesh extract(const Volume& volume, float iso, Method method, PassSeconds* seconds);
+Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* seconds);
 
 }  // namespace vkiso::reference
 
@@ -26,6 +26,6 @@ namespace vkiso::reference {
 // plus the inside part of each cut one, cut where the mesh's vertices are.
 // Equals the volume the method's mesh bounds, closed against the grid box.
 // Throws vkiso::Error for mc (no tetrahedra), a bad volume or iso.
-double tetrahedral_volume(const Volume& volume, float iso, Method method);
+double tetrahedral_volume(const VolumeView& volume, float iso, Method method);
 
 }  // namespace vkiso::reference

@@ -126,7 +126,7 @@ private:
 
 }  // namespace
 
-double tetrahedral_volume(const Volume& volume, float iso, Method method) {
+double tetrahedral_volume(const VolumeView& volume, float iso, Method method) {
     volume.validate();
     if (!std::isfinite(iso)) throw Error("iso value must be finite");
     void (*tets_of)(const Walk&, int, int, int, Tets&) = nullptr;

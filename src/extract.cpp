@@ -28,11 +28,11 @@ std::unique_ptr<gpu::Context> make_context(const std::string& device, std::strin
 
 }  // namespace
 
-Mesh extract(const Volume& volume, const ExtractOptions& options, ExtractInfo* info) {
+Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info) {
     using Clock = std::chrono::steady_clock;
     const auto start = Clock::now();
     validate_iso(options.iso);
-    require_extraction_memory({volume.nx, volume.ny, volume.nz}, "volume");
+    require_extraction_memory({volume.nx, volume.ny, volume.nz}, "volume", sample_size(volume.type));
     // Set-up (a Vulkan context, the method's pipelines) is timed apart from
     // the extraction, so a cold start and the work itself can be read apart.
     std::string fallback;

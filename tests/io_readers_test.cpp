@@ -63,7 +63,7 @@ TEST_P(EveryType, NiftiOneAndTwoRoundTripInBothByteOrdersGzippedOrNot) {
                 const io::VolumeFile f = io::read_volume_file(p);
                 expect_same_volume(f.volume, want, p.string());
                 EXPECT_EQ(f.format, version == 1 ? "NIfTI-1" : "NIfTI-2");
-                EXPECT_EQ(io::sample_type_name(f.type), test::type_name(GetParam()));
+                EXPECT_EQ(io::stored_type_name(f.stored), test::type_name(GetParam()));
             }
 }
 
@@ -77,7 +77,7 @@ TEST_P(EveryType, NrrdRoundTripsAttachedOrDetachedRawOrGzip) {
                 test::write_nrrd(p, want, {GetParam(), big, gz, detached, true});
                 const io::VolumeFile f = io::read_volume_file(p);
                 expect_same_volume(f.volume, want, p.string());
-                EXPECT_EQ(io::sample_type_name(f.type), test::type_name(GetParam()));
+                EXPECT_EQ(io::stored_type_name(f.stored), test::type_name(GetParam()));
             }
 }
 
@@ -91,7 +91,7 @@ TEST_P(EveryType, MetaImageRoundTripsLocalOrSeparateRawOrCompressed) {
                 test::write_metaimage(p, want, {GetParam(), big, z, separate});
                 const io::VolumeFile f = io::read_volume_file(p);
                 expect_same_volume(f.volume, want, p.string());
-                EXPECT_EQ(io::sample_type_name(f.type), test::type_name(GetParam()));
+                EXPECT_EQ(io::stored_type_name(f.stored), test::type_name(GetParam()));
             }
 }
 

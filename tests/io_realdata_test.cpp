@@ -79,7 +79,8 @@ std::string open_edge_problem(const Mesh& m, glm::vec3 box_lo, glm::vec3 box_hi)
 TEST(Ch2, ReadsWithItsDimensionsSpacingOriginAndOtsuThreshold) {
     const io::VolumeFile f = io::read_volume_file(kCh2);
     EXPECT_EQ(f.format, "NIfTI-1");
-    EXPECT_EQ(f.type, io::SampleType::u8);
+    EXPECT_EQ(f.stored, io::StoredType::u8);
+    EXPECT_EQ(f.volume.type, SampleType::u8);  // kept as stored: no float copy
     EXPECT_EQ(f.volume.nx, 181u);
     EXPECT_EQ(f.volume.ny, 217u);
     EXPECT_EQ(f.volume.nz, 181u);

@@ -46,7 +46,8 @@ void run_info(const InfoArgs& a) {
         }
         const nlohmann::json j = {{"file", a.file},
                                   {"format", f.format},
-                                  {"type", io::sample_type_name(f.type)},
+                                  {"type", io::stored_type_name(f.stored)},
+                                  {"memory_type", sample_type_name(v.type)},
                                   {"dims", {v.nx, v.ny, v.nz}},
                                   {"spacing", {v.spacing.x, v.spacing.y, v.spacing.z}},
                                   {"origin", {v.origin.x, v.origin.y, v.origin.z}},
@@ -60,8 +61,9 @@ void run_info(const InfoArgs& a) {
         std::cout << j.dump() << "\n";
         return;
     }
-    std::printf("%s: %s, %s, %zu x %zu x %zu\n", a.file.c_str(), f.format.c_str(),
-                std::string(io::sample_type_name(f.type)).c_str(), v.nx, v.ny, v.nz);
+    std::printf("%s: %s, %s (in memory %s), %zu x %zu x %zu\n", a.file.c_str(), f.format.c_str(),
+                std::string(io::stored_type_name(f.stored)).c_str(), std::string(sample_type_name(v.type)).c_str(),
+                v.nx, v.ny, v.nz);
     std::printf("  spacing  %g, %g, %g\n", v.spacing.x, v.spacing.y, v.spacing.z);
     std::printf("  origin   %g, %g, %g   (last sample at %g, %g, %g)\n", v.origin.x, v.origin.y, v.origin.z, far.x,
                 far.y, far.z);

@@ -74,13 +74,13 @@ void require_memory(std::size_t bytes, std::string_view who, std::string_view wh
                     ") of " + limit.what);
 }
 
-std::size_t extraction_bytes(const std::array<std::size_t, 3>& dims, std::string_view who) {
+std::size_t extraction_bytes(const std::array<std::size_t, 3>& dims, std::string_view who, std::size_t sample_bytes) {
     const std::size_t count = checked_sample_count(dims, who);
-    return checked_mul(count, sizeof(float) + 2 * sizeof(std::uint32_t), who, "the extraction's memory");
+    return checked_mul(count, sample_bytes + 2 * sizeof(std::uint32_t), who, "the extraction's memory");
 }
 
-void require_extraction_memory(const std::array<std::size_t, 3>& dims, std::string_view who) {
-    require_memory(extraction_bytes(dims, who), who, "extracting it");
+void require_extraction_memory(const std::array<std::size_t, 3>& dims, std::string_view who, std::size_t sample_bytes) {
+    require_memory(extraction_bytes(dims, who, sample_bytes), who, "extracting it");
 }
 
 }  // namespace vkiso

@@ -31,14 +31,17 @@ MemoryLimit memory_limit();
 void require_memory(std::size_t bytes, std::string_view who, std::string_view what);
 
 // A lower bound of the host memory an extraction of a grid of `dims` needs:
-// its float samples plus the CPU reference's per-point working memory (first
-// vertex id and cut mask, 8 bytes). The mesh comes on top; its size is not
-// known before the extraction has counted it. Checked as checked_sample_count.
-std::size_t extraction_bytes(const std::array<std::size_t, 3>& dims, std::string_view who);
+// its samples (`sample_bytes` each: 4 for float) plus the CPU reference's
+// per-point working memory (first vertex id and cut mask, 8 bytes). The mesh
+// comes on top; its size is not known before the extraction has counted it.
+// Checked as checked_sample_count.
+std::size_t extraction_bytes(const std::array<std::size_t, 3>& dims, std::string_view who,
+                             std::size_t sample_bytes = 4);
 
 // require_memory(extraction_bytes(dims, who), who, "extracting it"): call
 // before sampling or extracting a grid (the CPU path does; the GPU path holds
 // the samples and the mesh on the host too).
-void require_extraction_memory(const std::array<std::size_t, 3>& dims, std::string_view who);
+void require_extraction_memory(const std::array<std::size_t, 3>& dims, std::string_view who,
+                               std::size_t sample_bytes = 4);
 
 }  // namespace vkiso

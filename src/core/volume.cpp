@@ -1,5 +1,7 @@
-// Volume checks: done once, when a volume enters the library (SPEC §1). Both
-// the CPU reference and the GPU path call Volume::validate and validate_iso.
+// Volume checks: done once, when a volume enters the library (SPEC §1). Every
+// extractor calls VolumeView::validate (the fast CPU path its own fused copy)
+// and validate_iso. Also the sample types' names and copy_as_float.
+#include "samples.hpp"
 #include "sizes.hpp"
 
 #include <vkiso/vkiso.hpp>
@@ -7,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 namespace vkiso {
@@ -22,9 +25,33 @@ std::string number(double v) {
 
 }  // namespace
 
-void Volume::validate_shape(std::string_view name) const {
-    const std::string who(name);
-    const std::size_t count = checked_sample_count({nx, ny, nz}, who);
+std::string_view sample_type_name(SampleType type) {
+    switch (type) {
+        case SampleType::u8: return "u8";
+        case SampleType::i8: return "i8";
+        case SampleType::u16: return "u16";
+        case SampleType::i16: return "i16";
+        case SampleType::f32: return "f32";
+    }
+    return "?";
+}
+
+float VolumeView::at(std::size_t i, std::size_t j, std::size_t k) const { return sample_as_float(*this, index(i, j, k)); }
+
+void copy_as_float(const VolumeView& v, std::size_t first, std::size_t count, float* dst) {
+    visit_sample_type(v.type, [&](auto tag) {
+        const auto* src = static_cast<const decltype(tag)*>(v.data) + first;
+        if constexpr (std::is_same_v<decltype(tag), float>) std::memcpy(dst, src, count * sizeof(float));
+        else std::copy(src, src + count, dst);  // exact conversion
+    });
+}
+
+namespace {
+
+// The shape checks that Volume and VolumeView share: axes, spacing, origin.
+void check_grid(std::size_t nx, std::size_t ny, std::size_t nz, glm::vec3 spacing, glm::vec3 origin,
+                const std::string& who) {
+    checked_sample_count({nx, ny, nz}, who);
     const std::size_t n[3] = {nx, ny, nz};
     for (int a = 0; a < 3; ++a) {
         if (!std::isfinite(spacing[a]) || !(spacing[a] > 0.0f))
@@ -39,27 +66,45 @@ void Volume::validate_shape(std::string_view name) const {
                         "; coordinates are limited to +-2^60 (" + number(kMaxCoordinate) +
                         ") so vertex arithmetic stays finite");
     }
-    if (samples.size() != count)
-        throw Error(who + ": holds " + std::to_string(samples.size()) + " samples but " + std::to_string(nx) + "x" +
-                    std::to_string(ny) + "x" + std::to_string(nz) + " needs " + std::to_string(count));
 }
 
-void Volume::validate(std::string_view name) const {
+}  // namespace
+
+void VolumeView::validate_shape(std::string_view name) const {
+    const std::string who(name);
+    check_grid(nx, ny, nz, spacing, origin, who);
+    if (!data) throw Error(who + ": has no samples (data is null)");
+}
+
+void VolumeView::validate(std::string_view name) const {
     validate_shape(name);
     const std::string who(name);
     float lo = 0.0f, hi = 0.0f;
-    for (std::size_t s = 0; s < samples.size(); ++s) {
-        const float v = samples[s];
-        if (!(std::abs(v) <= kMaxSample)) {
-            const std::size_t i = s % nx, j = s / nx % ny, k = s / (nx * ny);
-            const std::string at = who + ": sample (" + std::to_string(i) + ", " + std::to_string(j) + ", " +
-                                   std::to_string(k) + ") is ";
-            if (!std::isfinite(v)) throw Error(at + (std::isnan(v) ? "NaN" : "infinite") + "; samples must be finite");
-            throw Error(at + number(v) + "; samples are limited to +-2^124 (" + number(kMaxSample) +
-                        ") so sums of 8 stay finite");
+    if (type == SampleType::f32) {
+        const float* s = static_cast<const float*>(data);
+        for (std::size_t q = 0; q < size(); ++q) {
+            const float v = s[q];
+            if (!(std::abs(v) <= kMaxSample)) {
+                const std::size_t i = q % nx, j = q / nx % ny, k = q / (nx * ny);
+                const std::string at = who + ": sample (" + std::to_string(i) + ", " + std::to_string(j) + ", " +
+                                       std::to_string(k) + ") is ";
+                if (!std::isfinite(v))
+                    throw Error(at + (std::isnan(v) ? "NaN" : "infinite") + "; samples must be finite");
+                throw Error(at + number(v) + "; samples are limited to +-2^124 (" + number(kMaxSample) +
+                            ") so sums of 8 stay finite");
+            }
+            lo = q == 0 ? v : std::min(lo, v);
+            hi = q == 0 ? v : std::max(hi, v);
         }
-        lo = s == 0 ? v : std::min(lo, v);
-        hi = s == 0 ? v : std::max(hi, v);
+    } else {
+        // Integers are finite and far within kMaxSample: only their range.
+        visit_sample_type(type, [&](auto tag) {
+            using T = decltype(tag);
+            const T* s = static_cast<const T*>(data);
+            const auto [l, h] = std::minmax_element(s, s + size());
+            lo = float(*l);
+            hi = float(*h);
+        });
     }
     // Gradients are sample differences over the spacing (central or one-sided).
     const double range = double(hi) - double(lo);
@@ -68,6 +113,55 @@ void Volume::validate(std::string_view name) const {
             throw Error(who + ": samples span " + number(range) + " and the spacing along " + "xyz"[a] + " is " +
                         number(spacing[a]) + ", so gradients could reach " + number(range / double(spacing[a])) +
                         "; at most 2^60 (" + number(kMaxGradient) + ") keeps normals finite");
+}
+
+Volume Volume::of_type(SampleType type, std::size_t nx, std::size_t ny, std::size_t nz) {
+    Volume v;
+    v.nx = nx;
+    v.ny = ny;
+    v.nz = nz;
+    v.type = type;
+    const std::size_t count = checked_sample_count({nx, ny, nz}, "volume");
+    if (type == SampleType::f32) v.samples.resize(count);
+    else v.typed.resize(checked_mul(count, sample_size(type), "volume", "the samples"));
+    return v;
+}
+
+namespace {
+
+// That the storage of the volume's type holds nx * ny * nz samples and the
+// other vector is empty: what makes its view safe to read.
+void check_storage(const Volume& v, const std::string& who) {
+    std::size_t count;
+    if (__builtin_mul_overflow(v.nx, v.ny, &count) || __builtin_mul_overflow(count, v.nz, &count))
+        checked_sample_count({v.nx, v.ny, v.nz}, who);  // throws: the product overflows
+    const bool f32 = v.type == SampleType::f32;
+    const std::size_t size = sample_size(v.type);
+    const std::size_t held = f32 ? v.samples.size() : v.typed.size() / size;
+    if (held != count || (!f32 && v.typed.size() % size != 0))
+        throw Error(who + ": holds " + std::to_string(held) + " samples but " + std::to_string(v.nx) + "x" +
+                    std::to_string(v.ny) + "x" + std::to_string(v.nz) + " needs " + std::to_string(count));
+    if (f32 ? !v.typed.empty() : !v.samples.empty())
+        throw Error(who + ": a " + std::string(sample_type_name(v.type)) + " volume keeps its samples in " +
+                    (f32 ? "samples" : "typed") + ", but " + (f32 ? "typed" : "samples") + " is not empty");
+}
+
+}  // namespace
+
+void Volume::validate_shape(std::string_view name) const {
+    const std::string who(name);
+    check_grid(nx, ny, nz, spacing, origin, who);
+    check_storage(*this, who);
+}
+
+VolumeView Volume::view() const {
+    check_storage(*this, "volume");
+    return unchecked_view();
+}
+
+void Volume::validate(std::string_view name) const {
+    validate_shape(name);
+    unchecked_view().validate(name);
 }
 
 void validate_iso(float iso) {

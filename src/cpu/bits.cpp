@@ -3,6 +3,8 @@
 #include "memory.hpp"
 #include "threads.hpp"
 
+#include <core/samples.hpp>
+
 #include <atomic>
 #include <bit>
 #include <cmath>
@@ -124,12 +126,20 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
     std::atomic<bool> finite{true};
     const float iso = lattice.iso();
     std::vector<float> worker_lo(threads, INFINITY), worker_hi(threads, -INFINITY);
+    // A float volume's rows are read in place; any other type's are
+    // converted one row at a time (exactly: core/samples.hpp) into a row of
+    // floats per worker, so no float copy of the volume is ever made.
+    const bool in_place = lattice.type() == SampleType::f32;
+    const VolumeView view{std::size_t(nx), std::size_t(ny), std::size_t(nz), {}, {}, lattice.type(), lattice.data()};
     parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end, unsigned worker) {
         float lo = worker_lo[worker], hi = worker_hi[worker];
         bool ok = true;
+        std::vector<float> row(in_place ? 0 : std::size_t(nx));
         for (std::size_t r = begin; r < end; ++r) {
             const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
-            const float* s = &lattice.raw(0, j, k);
+            const float* s = row.data();
+            if (in_place) s = static_cast<const float*>(lattice.data()) + lattice.offset(0, j, k);
+            else copy_as_float(view, lattice.offset(0, j, k), std::size_t(nx), row.data());
             std::uint64_t* in = &out.sample.bits[r * W];
             ok = sample_row(s, nx, iso, in, centres ? &near[r * W] : nullptr, lo, hi) && ok;
             out.sample.flags[r] = row_flags(in, out.sample_valid.data(), words);

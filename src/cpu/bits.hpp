@@ -39,7 +39,7 @@ struct Bits {
 // Fills the bits for `volume` (flushed samples against the flushed iso).
 // `centres`: also the CCL centre and face bits, exact (mirrors
 // Lattice::value), each computed only where its corners leave it in doubt.
-// Also Volume::validate's per-sample check: returns false, with the bits
+// Also VolumeView::validate's per-sample check: returns false, with the bits
 // unfinished, where a sample is not finite or beyond kMaxSample; otherwise
 // lo and hi hold the samples' range, for validate's gradient bound.
 bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out);

@@ -25,7 +25,7 @@ namespace vkiso::cpu {
 // byte for byte to reference::extract. `threads` = 0 uses every hardware
 // thread; the result does not depend on it. Validates the volume first
 // (throws vkiso::Error on a bad one or a non-finite iso).
-Mesh extract(const Volume& volume, float iso, Method method, unsigned threads = 0);
+Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads = 0);
 
 // Wall time of each pass, in seconds (for benchmarks).
 struct PassSeconds {
@@ -33,6 +33,6 @@ struct PassSeconds {
     double classify = 0;  // PASS 1 and the scan
     double generate = 0;  // PASS 2, with the mesh's allocation
 };
-Mesh extract(const Volume& volume, float iso, Method method, unsigned threads, PassSeconds* seconds);
+Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds);
 
 }  // namespace vkiso::cpu

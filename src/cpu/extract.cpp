@@ -94,7 +94,7 @@ class Engine {
     static constexpr bool kCentres = M == Method::ccl;  // vertices on edges to centres
 
 public:
-    Engine(const Volume& volume, float iso, unsigned threads)
+    Engine(const VolumeView& volume, float iso, unsigned threads)
         : volume_(volume),
           iso_(iso),
           lattice_(volume, iso), threads_(thread_count(threads)), nx_(int(volume.nx)), ny_(int(volume.ny)), nz_(int(volume.nz)) {}
@@ -102,11 +102,11 @@ public:
     Mesh run(PassSeconds* seconds) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
-        // PASS 0 makes Volume::validate's sample checks; where one fails,
+        // PASS 0 makes VolumeView::validate's sample checks; where one fails,
         // validate itself throws, with its own message.
         if (!compute_bits(lattice_, M == Method::ccl, threads_, bits_) || !gradients_bounded()) {
             volume_.validate();
-            throw Error("cpu: PASS 0 refused a volume that Volume::validate accepts (internal error)");
+            throw Error("cpu: PASS 0 refused a volume that VolumeView::validate accepts (internal error)");
         }
         const auto t1 = Clock::now();
         classify();
@@ -128,7 +128,7 @@ public:
 private:
     std::size_t rows() const { return std::size_t(ny_) * nz_; }
 
-    // Volume::validate's last check, on the range PASS 0 found.
+    // VolumeView::validate's last check, on the range PASS 0 found.
     bool gradients_bounded() const {
         const double range = double(bits_.hi) - double(bits_.lo);
         for (int a = 0; a < 3; ++a)
@@ -409,7 +409,7 @@ private:
         }
     }
 
-    const Volume& volume_;
+    VolumeView volume_;
     float iso_;
     Lattice lattice_;
     unsigned threads_;
@@ -426,16 +426,16 @@ private:
 
 }  // namespace
 
-Mesh extract(const Volume& volume, float iso, Method method, unsigned threads) {
+Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads) {
     return extract(volume, iso, method, threads, nullptr);
 }
 
-Mesh extract(const Volume& volume, float iso, Method method, unsigned threads, PassSeconds* seconds) {
+Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds) {
     const auto start = std::chrono::steady_clock::now();
     // The library's one set of input checks (shape, finite samples, the
     // bounds that keep the arithmetic finite), shared with every device:
     // the shape here, the samples in PASS 0 (which reads them anyway), with
-    // Volume::validate's messages and its order (a bad sample before a bad iso).
+    // VolumeView::validate's messages and its order (a bad sample before a bad iso).
     volume.validate_shape();
     try {
         validate_iso(iso);

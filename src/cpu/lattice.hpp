@@ -6,19 +6,22 @@
 #pragma once
 
 #include <core/denormal.hpp>
+#include <core/samples.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <glm/vec3.hpp>
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 namespace vkiso::cpu {
 
 class Lattice {
 public:
-    Lattice(const Volume& v, float iso)
-        : s_(v.samples.data()),
+    Lattice(const VolumeView& v, float iso)
+        : s_(v.data),
+          type_(v.type),
           n_{int(v.nx), int(v.ny), int(v.nz)},
           row_(std::size_t(v.nx)),
           plane_(std::size_t(v.nx) * v.ny),
@@ -29,9 +32,24 @@ public:
 
     float iso() const { return iso_; }
     int n(int a) const { return n_[a]; }
+    SampleType type() const { return type_; }
+    const void* data() const { return s_; }
 
-    const float& raw(int i, int j, int k) const { return s_[std::size_t(i) + row_ * std::size_t(j) + plane_ * std::size_t(k)]; }
-    float sample(int i, int j, int k) const { return flush_denormal(raw(i, j, k)); }
+    std::size_t offset(int i, int j, int k) const { return std::size_t(i) + row_ * std::size_t(j) + plane_ * std::size_t(k); }
+    // Sample p (an offset) as the reference reads it (core/samples.hpp). The
+    // switch is on one type for a whole extraction, so it is always
+    // predicted; f32 reads the floats in place, as before.
+    float load(std::size_t p) const {
+        switch (type_) {
+            case SampleType::u8: return read_sample(static_cast<const std::uint8_t*>(s_)[p]);
+            case SampleType::i8: return read_sample(static_cast<const std::int8_t*>(s_)[p]);
+            case SampleType::u16: return read_sample(static_cast<const std::uint16_t*>(s_)[p]);
+            case SampleType::i16: return read_sample(static_cast<const std::int16_t*>(s_)[p]);
+            case SampleType::f32: break;
+        }
+        return read_sample(static_cast<const float*>(s_)[p]);
+    }
+    float sample(int i, int j, int k) const { return load(offset(i, j, k)); }
 
     // Mirrors Lattice::value (doubled coordinates).
     float value(int x, int y, int z) const {
@@ -54,9 +72,9 @@ public:
         const std::size_t ly = j > 0 ? row_ : 0, hy = j < n_[1] - 1 ? row_ : 0;
         const std::size_t lz = k > 0 ? plane_ : 0, hz = k < n_[2] - 1 ? plane_ : 0;
         glm::vec3 g;
-        g.x = (flush_denormal(s_[p + hx]) - flush_denormal(s_[p - lx])) / (lx && hx ? twice_[0] : spacing_[0]);
-        g.y = (flush_denormal(s_[p + hy]) - flush_denormal(s_[p - ly])) / (ly && hy ? twice_[1] : spacing_[1]);
-        g.z = (flush_denormal(s_[p + hz]) - flush_denormal(s_[p - lz])) / (lz && hz ? twice_[2] : spacing_[2]);
+        g.x = (load(p + hx) - load(p - lx)) / (lx && hx ? twice_[0] : spacing_[0]);
+        g.y = (load(p + hy) - load(p - ly)) / (ly && hy ? twice_[1] : spacing_[1]);
+        g.z = (load(p + hz) - load(p - lz)) / (lz && hz ? twice_[2] : spacing_[2]);
         return g;
     }
 
@@ -120,7 +138,8 @@ private:
         return n_odd == 0 ? 1.0f : n_odd == 2 ? 0.25f : 0.125f;
     }
 
-    const float* s_;
+    const void* s_;  // nx * ny * nz samples of type_
+    SampleType type_;
     int n_[3];
     std::size_t row_, plane_;
     glm::vec3 spacing_, origin_, twice_;  // twice_: spacing + spacing

@@ -15,6 +15,7 @@
 #include "vk_check.hpp"
 
 #include <core/denormal.hpp>
+#include <core/samples.hpp>
 #include <core/sizes.hpp>
 
 #include <config.h>
@@ -306,6 +307,21 @@ void Extractor::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void
     barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderRW);
 }
 
+void Extractor::record_sample_upload(VkCommandBuffer cmd, const Buffer& dst, const VolumeView& volume,
+                                     std::size_t first, std::size_t count) {
+    const VkDeviceSize bytes = count * sizeof(float);
+    if (bytes == 0) return;
+    if (dst.data()) {  // host-visible working memory: the submission makes the write visible
+        copy_as_float(volume, first, count, static_cast<float*>(dst.data()));
+        return;
+    }
+    ensure(upload_, bytes, 0, MemoryUse::upload);
+    copy_as_float(volume, first, count, static_cast<float*>(upload_.data()));
+    const VkBufferCopy region{0, 0, bytes};
+    vkCmdCopyBuffer(cmd, upload_.handle(), dst.handle(), 1, &region);
+    barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderRW);
+}
+
 // CLASSIFY or GENERATE over `planes` z-planes of points: bind, push, dispatch.
 void Extractor::record_point_pass(VkCommandBuffer cmd, VkPipeline pipeline, const Buffer& samples, const PointPass& pc,
                                   std::uint64_t planes) {
@@ -381,7 +397,7 @@ std::uint64_t ResidentVolume::device_bytes() const {
     return bytes;
 }
 
-Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTimes* times) {
+Mesh Extractor::extract(const VolumeView& volume, float iso, Method method, PassTimes* times) {
     volume.validate();
     return run(Source{&volume, nullptr}, volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, iso, method,
                times);
@@ -392,7 +408,7 @@ Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, 
                times);
 }
 
-ResidentVolume Extractor::upload(const Volume& volume) {
+ResidentVolume Extractor::upload(const VolumeView& volume) {
     volume.validate();
     const std::uint64_t plane = std::uint64_t(volume.nx) * volume.ny, nz = volume.nz;
     // As many planes a chunk as one binding holds with a slab's 6 extra
@@ -413,7 +429,7 @@ ResidentVolume Extractor::upload(const Volume& volume) {
             c.samples = Buffer(context_, bytes, kStorage | kTransfers);
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
-                record_upload(cmd, c.samples, volume.samples.data() + sp.s0 * plane, bytes);
+                record_sample_upload(cmd, c.samples, volume, sp.s0 * plane, (sp.s1 - sp.s0) * plane);
             });
             r.chunks_.push_back(std::move(c));
         }
@@ -483,7 +499,7 @@ Mesh Extractor::run(const Source& source, std::uint64_t nx, std::uint64_t ny, st
                 submission_barrier(cmd);
                 if (!chunk) {
                     const auto t0 = Clock::now();
-                    record_upload(cmd, samples_, source.host->samples.data() + sp.s0 * plane, sample_bytes);
+                    record_sample_upload(cmd, samples_, *source.host, sp.s0 * plane, (sp.s1 - sp.s0) * plane);
                     t.upload_s += seconds_since(t0);
                 }
                 vkCmdFillBuffer(cmd, prefix_.handle(), ext_points * sizeof(uvec2), sizeof(uvec2), 0);

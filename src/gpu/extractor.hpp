@@ -47,11 +47,11 @@ public:
     // Extracts like reference::extract, with the same output bytes on
     // lavapipe. Validates the volume first. Volumes larger than one storage
     // binding are processed in slabs; the result is the same.
-    Mesh extract(const Volume& volume, float iso, Method method, PassTimes* times = nullptr);
+    Mesh extract(const VolumeView& volume, float iso, Method method, PassTimes* times = nullptr);
 
     // Uploads `volume` (validated first) for extractions that do not move its
     // samples again. Throws vkiso::Error when the device cannot hold it.
-    ResidentVolume upload(const Volume& volume);
+    ResidentVolume upload(const VolumeView& volume);
     // Extracts from a resident volume: the same mesh as extract(Volume) at
     // that iso-value and method, with no upload.
     Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr);
@@ -79,7 +79,7 @@ private:
     // Where a slab's samples come from: uploaded from the host per slab, or
     // already resident.
     struct Source {
-        const Volume* host = nullptr;
+        const VolumeView* host = nullptr;
         const ResidentVolume* resident = nullptr;
     };
     Mesh run(const Source& source, std::uint64_t nx, std::uint64_t ny, std::uint64_t nz, glm::vec3 spacing,
@@ -97,6 +97,10 @@ private:
     // Host data into a working buffer: a memcpy where it is mapped, else a
     // copy from the upload staging buffer recorded into cmd.
     void record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* src, VkDeviceSize bytes);
+    // Samples [first, first + count) of `volume`, as float (copy_as_float),
+    // into a working buffer, as record_upload.
+    void record_sample_upload(VkCommandBuffer cmd, const Buffer& dst, const VolumeView& volume, std::size_t first,
+                              std::size_t count);
 
     Context& context_;
     std::unique_ptr<PipelineCache> cache_;

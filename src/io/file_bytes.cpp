@@ -12,6 +12,7 @@
 #include <cstring>
 #include <fstream>
 #include <unistd.h>
+#include <vector>
 
 namespace vkiso::io {
 
@@ -39,8 +40,8 @@ bool is_gzip(std::string_view bytes) {
     return bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0x1f && static_cast<unsigned char>(bytes[1]) == 0x8b;
 }
 
-std::string inflate(std::string_view compressed, std::size_t limit, const std::string& name,
-                    const ProgressFn& progress) {
+std::size_t inflate_to(std::string_view compressed, std::size_t limit, const std::string& name, const InflateSink& sink,
+                       const ProgressFn& progress) {
     z_stream z{};
     // 15 + 32: a zlib or a gzip header, detected from the stream itself.
     if (inflateInit2(&z, 15 + 32) != Z_OK) throw Error(name + ": cannot start zlib");
@@ -48,10 +49,11 @@ std::string inflate(std::string_view compressed, std::size_t limit, const std::s
         z_stream* z;
         ~End() { inflateEnd(z); }
     } end{&z};
-    std::string out;
-    std::size_t in_pos = 0;
+    // Inflated a piece at a time into a small buffer, handed on as it comes.
+    std::vector<unsigned char> piece(std::min<std::size_t>(limit, std::size_t(1) << 18));
+    std::size_t out = 0, in_pos = 0;
     bool stream_end = false;
-    while (out.size() < limit) {
+    while (out < limit) {
         if (stream_end) {
             // Another gzip member may follow (as `cat a.gz b.gz` makes); else done.
             while (in_pos < compressed.size() && compressed[in_pos] == 0) ++in_pos;  // padding some tools add
@@ -59,18 +61,18 @@ std::string inflate(std::string_view compressed, std::size_t limit, const std::s
             inflateReset(&z);
             stream_end = false;
         }
-        const std::size_t grow = std::min<std::size_t>(limit - out.size(), std::max<std::size_t>(out.size(), 1 << 16));
-        const std::size_t have = out.size();
-        out.resize(have + grow);
+        const std::size_t grow = std::min(limit - out, piece.size());
         const std::size_t in_chunk = std::min<std::size_t>(compressed.size() - in_pos, UINT_MAX);
         z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(compressed.data() + in_pos));
         z.avail_in = static_cast<uInt>(in_chunk);
-        z.next_out = reinterpret_cast<Bytef*>(out.data() + have);
-        z.avail_out = static_cast<uInt>(std::min<std::size_t>(grow, UINT_MAX));
+        z.next_out = piece.data();
+        z.avail_out = static_cast<uInt>(grow);
         const uInt avail_out_before = z.avail_out;
         const int rc = ::inflate(&z, Z_NO_FLUSH);
         in_pos += in_chunk - z.avail_in;
-        out.resize(have + (avail_out_before - z.avail_out));
+        const std::size_t got = avail_out_before - z.avail_out;
+        if (got) sink(reinterpret_cast<const char*>(piece.data()), got);
+        out += got;
         if (rc == Z_STREAM_END) {
             stream_end = true;
         } else if (rc == Z_DATA_ERROR || rc == Z_NEED_DICT) {
@@ -81,16 +83,26 @@ std::string inflate(std::string_view compressed, std::size_t limit, const std::s
             // No progress possible: the input ran out before the stream's end.
             throw Error(name + ": compressed data is truncated");
         }
-        if (progress && limit != 0) progress(double(out.size()) / double(limit));
+        if (progress && limit != 0) progress(double(out) / double(limit));
     }
     return out;
 }
 
-Extent checked_extent(const std::array<std::size_t, 3>& dims, SampleType type, const std::string& name) {
+std::string inflate(std::string_view compressed, std::size_t limit, const std::string& name,
+                    const ProgressFn& progress) {
+    std::string out;
+    inflate_to(compressed, limit, name, [&](const char* data, std::size_t size) { out.append(data, size); }, progress);
+    return out;
+}
+
+Extent checked_extent(const std::array<std::size_t, 3>& dims, StoredType type, const std::string& name, Scale scale) {
     const std::size_t count = checked_sample_count(dims, name);
-    const std::size_t bytes = checked_mul(count, sample_size(type), name, "the sample data");
-    // The stored bytes and the floats are both held at once while loading.
-    const std::size_t floats = checked_mul(count, sizeof(float), name, "the float volume");
+    const std::size_t bytes = checked_mul(count, stored_size(type), name, "the sample data");
+    // Converted samples: the stored bytes and the floats are both held at
+    // once while loading. Kept ones: the stored bytes, and the volume's copy
+    // unless the reader inflates into it.
+    const std::size_t floats =
+        kept_type(type, scale) ? bytes : checked_mul(count, sizeof(float), name, "the float volume");
     require_memory(checked_add(bytes, floats, name, "the volume"), name,
                    "loading " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
                        std::to_string(dims[2]) + " samples");

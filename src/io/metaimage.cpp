@@ -18,11 +18,11 @@ namespace vkiso::io {
 
 namespace {
 
-std::optional<SampleType> met_type(const std::string& t) {
-    static const std::pair<const char*, SampleType> kTypes[] = {
-        {"MET_UCHAR", SampleType::u8},  {"MET_CHAR", SampleType::i8},   {"MET_USHORT", SampleType::u16},
-        {"MET_SHORT", SampleType::i16}, {"MET_UINT", SampleType::u32},  {"MET_INT", SampleType::i32},
-        {"MET_FLOAT", SampleType::f32}, {"MET_DOUBLE", SampleType::f64},
+std::optional<StoredType> met_type(const std::string& t) {
+    static const std::pair<const char*, StoredType> kTypes[] = {
+        {"MET_UCHAR", StoredType::u8},  {"MET_CHAR", StoredType::i8},   {"MET_USHORT", StoredType::u16},
+        {"MET_SHORT", StoredType::i16}, {"MET_UINT", StoredType::u32},  {"MET_INT", StoredType::i32},
+        {"MET_FLOAT", StoredType::f32}, {"MET_DOUBLE", StoredType::f64},
     };
     for (const auto& [n, type] : kTypes)
         if (t == n) return type;
@@ -132,7 +132,7 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
     VolumeFile out;
     out.volume = samples_to_volume(data, dims, *type, big_endian, {}, compressed ? ProgressFn{} : progress);
     out.format = "MetaImage";
-    out.type = *type;
+    out.stored = *type;
 
     std::array<double, 3> spacing{1, 1, 1}, origin{0, 0, 0};
     if (const std::string* s = field("ElementSpacing") ? field("ElementSpacing") : field("ElementSize")) {

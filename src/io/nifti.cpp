@@ -35,16 +35,16 @@ struct Header {
     }
 };
 
-std::optional<SampleType> nifti_type(int code) {
+std::optional<StoredType> nifti_type(int code) {
     switch (code) {
-    case 2: return SampleType::u8;
-    case 4: return SampleType::i16;
-    case 8: return SampleType::i32;
-    case 16: return SampleType::f32;
-    case 64: return SampleType::f64;
-    case 256: return SampleType::i8;
-    case 512: return SampleType::u16;
-    case 768: return SampleType::u32;
+    case 2: return StoredType::u8;
+    case 4: return StoredType::i16;
+    case 8: return StoredType::i32;
+    case 16: return StoredType::f32;
+    case 64: return StoredType::f64;
+    case 256: return StoredType::i8;
+    case 512: return StoredType::u16;
+    case 768: return StoredType::u32;
     default: return std::nullopt;
     }
 }
@@ -139,29 +139,51 @@ std::array<std::array<double, 3>, 3> qform_axes(const Fields& f) {
     return axes;
 }
 
+// The samples of a gzipped file, inflated straight into a volume of their
+// own type (kept_type), so the file's samples are never held twice. The
+// storage is reserved up front (address space, not memory) and grows as the
+// stream delivers, so a header that claims more than the stream holds costs
+// no memory. Data short of or beyond what the header describes is refused as
+// parse_nifti refuses it in a plain file.
+Volume inflate_samples(std::string_view compressed, const std::string& name, const Fields& f,
+                       const std::array<std::size_t, 3>& dims, SampleType type, std::size_t data_bytes,
+                       const ProgressFn& progress) {
+    const std::size_t vox = std::size_t(f.vox_offset);
+    std::size_t total;
+    if (__builtin_add_overflow(data_bytes, vox, &total) || total == SIZE_MAX)
+        throw Error(name + ": vox_offset plus the data size overflows");
+    Volume v;
+    v.nx = dims[0], v.ny = dims[1], v.nz = dims[2];
+    v.type = type;
+    const bool f32 = type == SampleType::f32;
+    if (f32) v.samples.reserve(data_bytes / sizeof(float));
+    else v.typed.reserve(data_bytes);
+    std::size_t at = 0, got = 0;  // bytes inflated; sample bytes stored
+    // One byte over, to notice data beyond what the header describes.
+    const std::size_t inflated = inflate_to(compressed, total + 1, name, [&](const char* p, std::size_t n) {
+        const std::size_t skip = at < vox ? std::min(n, vox - at) : 0;
+        at += n;
+        const std::size_t take = std::min(n - skip, data_bytes - got);
+        if (take == 0) return;
+        if (f32) v.samples.resize((got + take + sizeof(float) - 1) / sizeof(float));
+        else v.typed.resize(got + take);
+        std::memcpy(reinterpret_cast<char*>(v.data()) + got, p + skip, take);
+        got += take;
+    }, progress);
+    if (inflated < vox)
+        throw Error(name + ": truncated: vox_offset " + std::to_string(f.vox_offset) + " lies beyond the file's " +
+                    std::to_string(inflated) + " bytes");
+    require_data_size(inflated - vox, data_bytes, name);
+    return v;
+}
+
 }  // namespace
 
 VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const ProgressFn& progress) {
-    std::string inflated;
-    if (is_gzip(bytes)) {
-        // The header first, to learn how much data to expect.
-        const std::string head = inflate(bytes, 540, name);
-        const Fields peek = read_fields(head, name);
-        const auto type = nifti_type(peek.datatype);
-        if (type && peek.dim[0] >= 3 && peek.dim[1] > 0 && peek.dim[2] > 0 && peek.dim[3] > 0) {
-            const Extent e = checked_extent({std::size_t(peek.dim[1]), std::size_t(peek.dim[2]),
-                                             std::size_t(peek.dim[3])}, *type, name);
-            std::size_t total;
-            if (__builtin_add_overflow(e.bytes, std::size_t(peek.vox_offset), &total) || total == SIZE_MAX)
-                throw Error(name + ": vox_offset plus the data size overflows");
-            // One byte over, to notice data beyond what the header describes.
-            inflated = inflate(bytes, total + 1, name, progress);
-        } else {
-            inflated = head;  // read_fields below says what is wrong
-        }
-        bytes = inflated;
-    }
-    const Fields f = read_fields(bytes, name);
+    // A gzipped file's header first, to learn how much data to expect.
+    const bool gzip = is_gzip(bytes);
+    const std::string head = gzip ? inflate(bytes, 540, name) : std::string();
+    const Fields f = read_fields(gzip ? std::string_view(head) : bytes, name);
     const auto type = nifti_type(f.datatype);
     if (!type) throw Error(name + ": unsupported NIfTI datatype " + std::to_string(f.datatype) +
                            " (supported: u8, i8, u16, i16, u32, i32, f32, f64)");
@@ -176,22 +198,38 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
             throw Error(name + ": axis " + "xyz"[d - 1] + " has " + std::to_string(f.dim[d]) +
                         " sample(s); every axis needs at least 2");
     const std::array<std::size_t, 3> dims = {std::size_t(f.dim[1]), std::size_t(f.dim[2]), std::size_t(f.dim[3])};
-    const Extent extent = checked_extent(dims, *type, name);
-    if (std::uint64_t(f.vox_offset) > bytes.size())
-        throw Error(name + ": truncated: vox_offset " + std::to_string(f.vox_offset) + " lies beyond the file's " +
-                    std::to_string(bytes.size()) + " bytes");
-    const std::string_view data = bytes.substr(std::size_t(f.vox_offset));
-    require_data_size(data.size(), extent.bytes, name);
-
     // The standard: scl_slope 0 (or not finite) means "no scaling".
     Scale scale;
     if (std::isfinite(f.slope) && f.slope != 0 && std::isfinite(f.inter)) scale = {f.slope, f.inter};
-    VolumeFile out;
-    const std::int32_t first = [&] { std::int32_t s; std::memcpy(&s, bytes.data(), 4); return s; }();
+    const Extent extent = checked_extent(dims, *type, name, scale);
+    const std::int32_t first = [&] { std::int32_t s; std::memcpy(&s, (gzip ? head.data() : bytes.data()), 4); return s; }();
     const bool big_endian = (first == 348 || first == 540) == (std::endian::native == std::endian::big);
-    out.volume = samples_to_volume(data.substr(0, extent.bytes), dims, *type, big_endian, scale, {});
+
+    VolumeFile out;
+    const auto kept = kept_type(*type, scale);
+    if (gzip && kept) {
+        out.volume = inflate_samples(bytes, name, f, dims, *kept, extent.bytes, progress);
+        if (big_endian != (std::endian::native == std::endian::big))
+            swap_bytes(out.volume.data(), out.volume.size(), sample_size(*kept));
+    } else {
+        std::string inflated;
+        if (gzip) {
+            std::size_t total;
+            if (__builtin_add_overflow(extent.bytes, std::size_t(f.vox_offset), &total) || total == SIZE_MAX)
+                throw Error(name + ": vox_offset plus the data size overflows");
+            // One byte over, to notice data beyond what the header describes.
+            inflated = inflate(bytes, total + 1, name, progress);
+            bytes = inflated;
+        }
+        if (std::uint64_t(f.vox_offset) > bytes.size())
+            throw Error(name + ": truncated: vox_offset " + std::to_string(f.vox_offset) + " lies beyond the file's " +
+                        std::to_string(bytes.size()) + " bytes");
+        const std::string_view data = bytes.substr(std::size_t(f.vox_offset));
+        require_data_size(data.size(), extent.bytes, name);
+        out.volume = samples_to_volume(data.substr(0, extent.bytes), dims, *type, big_endian, scale, {});
+    }
     out.format = f.version == 1 ? "NIfTI-1" : "NIfTI-2";
-    out.type = *type;
+    out.stored = *type;
 
     std::array<std::array<double, 3>, 3> axes{};
     std::array<double, 3> origin{};

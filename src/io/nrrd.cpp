@@ -21,22 +21,22 @@ namespace vkiso::io {
 
 namespace {
 
-std::optional<SampleType> nrrd_type(const std::string& t) {
-    static const std::pair<const char*, SampleType> kTypes[] = {
-        {"signed char", SampleType::i8},     {"int8", SampleType::i8},
-        {"int8_t", SampleType::i8},          {"uchar", SampleType::u8},
-        {"unsigned char", SampleType::u8},   {"uint8", SampleType::u8},
-        {"uint8_t", SampleType::u8},         {"short", SampleType::i16},
-        {"short int", SampleType::i16},      {"signed short", SampleType::i16},
-        {"signed short int", SampleType::i16}, {"int16", SampleType::i16},
-        {"int16_t", SampleType::i16},        {"ushort", SampleType::u16},
-        {"unsigned short", SampleType::u16}, {"unsigned short int", SampleType::u16},
-        {"uint16", SampleType::u16},         {"uint16_t", SampleType::u16},
-        {"int", SampleType::i32},            {"signed int", SampleType::i32},
-        {"int32", SampleType::i32},          {"int32_t", SampleType::i32},
-        {"uint", SampleType::u32},           {"unsigned int", SampleType::u32},
-        {"uint32", SampleType::u32},         {"uint32_t", SampleType::u32},
-        {"float", SampleType::f32},          {"double", SampleType::f64},
+std::optional<StoredType> nrrd_type(const std::string& t) {
+    static const std::pair<const char*, StoredType> kTypes[] = {
+        {"signed char", StoredType::i8},     {"int8", StoredType::i8},
+        {"int8_t", StoredType::i8},          {"uchar", StoredType::u8},
+        {"unsigned char", StoredType::u8},   {"uint8", StoredType::u8},
+        {"uint8_t", StoredType::u8},         {"short", StoredType::i16},
+        {"short int", StoredType::i16},      {"signed short", StoredType::i16},
+        {"signed short int", StoredType::i16}, {"int16", StoredType::i16},
+        {"int16_t", StoredType::i16},        {"ushort", StoredType::u16},
+        {"unsigned short", StoredType::u16}, {"unsigned short int", StoredType::u16},
+        {"uint16", StoredType::u16},         {"uint16_t", StoredType::u16},
+        {"int", StoredType::i32},            {"signed int", StoredType::i32},
+        {"int32", StoredType::i32},          {"int32_t", StoredType::i32},
+        {"uint", StoredType::u32},           {"unsigned int", StoredType::u32},
+        {"uint32", StoredType::u32},         {"uint32_t", StoredType::u32},
+        {"float", StoredType::f32},          {"double", StoredType::f64},
     };
     for (const auto& [n, type] : kTypes)
         if (t == n) return type;
@@ -146,7 +146,7 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
         const std::string endian = lower_case(*e);
         if (endian != "little" && endian != "big") throw Error(name + ": NRRD endian '" + endian + "' is not little or big");
         big_endian = endian == "big";
-    } else if (sample_size(*type) > 1) {
+    } else if (stored_size(*type) > 1) {
         throw Error(name + ": NRRD header has no 'endian' field, needed for " + type_name + " samples");
     }
 
@@ -202,7 +202,7 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
     VolumeFile out;
     out.volume = samples_to_volume(data, dims, *type, big_endian, {}, gzip ? ProgressFn{} : progress);
     out.format = "NRRD";
-    out.type = *type;
+    out.stored = *type;
 
     std::array<std::array<double, 3>, 3> axes{};
     std::array<double, 3> origin{};

@@ -4,7 +4,7 @@
 // so quick commands, pipes and logs never see it.
 #pragma once
 
-#include "sample_type.hpp"
+#include "stored_type.hpp"
 
 #include <atomic>
 #include <chrono>

@@ -34,7 +34,7 @@ RawOptions parse_raw_options(std::string_view dims, std::string_view type, std::
 
 VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawOptions& raw,
                      const ProgressFn& progress) {
-    const auto type = parse_sample_type(raw.type);
+    const auto type = parse_stored_type(raw.type);
     if (!type)
         throw Error(name + ": unknown raw sample type '" + raw.type + "' (expected u8, i8, u16, i16, u32, i32, f32, f64)");
     const Extent extent = checked_extent(raw.dims, *type, name);
@@ -43,7 +43,7 @@ VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawO
     f.volume = samples_to_volume(bytes, raw.dims, *type, raw.big_endian, {}, progress);
     f.volume.spacing = raw.spacing;
     f.format = "raw";
-    f.type = *type;
+    f.stored = *type;
     f.frame = "--spacing, origin 0";
     return f;
 }

@@ -1,8 +1,11 @@
-// read_volume: picks the reader from the file name, then validates.
+// read_volume: picks the reader from the file name, then validates; and
+// samples_to_volume, which keeps or converts the stored samples.
 #include "file_bytes.hpp"
 #include "volume_formats.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstring>
 #include <cctype>
 
 namespace vkiso::io {
@@ -20,8 +23,15 @@ bool ends_with(const std::string& s, std::string_view tail) {
 
 }  // namespace
 
-Volume samples_to_volume(std::string_view data, const std::array<std::size_t, 3>& dims, SampleType type,
+Volume samples_to_volume(std::string_view data, const std::array<std::size_t, 3>& dims, StoredType type,
                          bool big_endian, Scale scale, const ProgressFn& progress) {
+    if (const auto kept = kept_type(type, scale)) {
+        Volume v = Volume::of_type(*kept, dims[0], dims[1], dims[2]);
+        std::memcpy(v.data(), data.data(), v.size() * sample_size(*kept));
+        if (big_endian != (std::endian::native == std::endian::big)) swap_bytes(v.data(), v.size(), sample_size(*kept));
+        if (progress) progress(1.0);
+        return v;
+    }
     Volume v;
     v.nx = dims[0];
     v.ny = dims[1];

@@ -25,9 +25,11 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
 VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawOptions& raw,
                      const ProgressFn& progress = {});
 
-// Shared by the readers: converts the samples of a dims-sized grid stored at
-// `data` (exactly extent bytes, checked by the caller) into a Volume.
-Volume samples_to_volume(std::string_view data, const std::array<std::size_t, 3>& dims, SampleType type,
+// Shared by the readers: the samples of a dims-sized grid stored at `data`
+// (exactly extent bytes, checked by the caller) as a Volume, of their own
+// type where kept_type keeps them (copied, byte-swapped in place if need
+// be), else converted to f32.
+Volume samples_to_volume(std::string_view data, const std::array<std::size_t, 3>& dims, StoredType type,
                          bool big_endian, Scale scale, const ProgressFn& progress);
 
 }  // namespace vkiso::io

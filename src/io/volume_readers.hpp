@@ -1,10 +1,11 @@
 // Volume readers (SPEC §6): NIfTI-1/2, NRRD, MetaImage and headerless raw in,
-// a validated float Volume out, in world coordinates (world_frame.hpp gives
-// the rule for oriented files). Every failure throws vkiso::Error with one line
+// a validated Volume out, in world coordinates (world_frame.hpp gives the
+// rule for oriented files). Samples keep their stored type where it is one
+// of the five SampleTypes and no scaling applies (kept_type); else f32. Every failure throws vkiso::Error with one line
 // that names the file and what is wrong.
 #pragma once
 
-#include "sample_type.hpp"
+#include "stored_type.hpp"
 
 #include <vkiso/vkiso.hpp>
 
@@ -35,7 +36,7 @@ RawOptions parse_raw_options(std::string_view dims, std::string_view type, std::
 struct VolumeFile {
     Volume volume;
     std::string format;  // "NIfTI-1", "NIfTI-2", "NRRD", "MetaImage", "raw"
-    SampleType type = SampleType::f32;
+    StoredType stored = StoredType::f32;  // the samples' type in the file; volume.type: in memory (kept_type)
     std::string frame;  // where the world coordinates came from, e.g. "sform (code 4), axis-aligned"
 };
 

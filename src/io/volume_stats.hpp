@@ -25,6 +25,6 @@ struct VolumeStats {
 };
 
 // Throws vkiso::Error for an empty volume.
-VolumeStats volume_stats(const Volume& volume);
+VolumeStats volume_stats(const VolumeView& volume);
 
 }  // namespace vkiso::io

@@ -1,5 +1,7 @@
 #include "world_frame.hpp"
 
+#include <core/samples.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,16 +10,19 @@ namespace vkiso::io {
 
 namespace {
 
-// Reverses the sample order along axis `a`.
+// Reverses the sample order along axis `a`, in the samples' own type.
 void flip(Volume& v, int a) {
     const std::size_t n[3] = {v.nx, v.ny, v.nz};
-    for (std::size_t k = 0; k < (a == 2 ? n[2] / 2 : n[2]); ++k)
-        for (std::size_t j = 0; j < (a == 1 ? n[1] / 2 : n[1]); ++j)
-            for (std::size_t i = 0; i < (a == 0 ? n[0] / 2 : n[0]); ++i) {
-                const std::size_t mi = a == 0 ? n[0] - 1 - i : i, mj = a == 1 ? n[1] - 1 - j : j,
-                                  mk = a == 2 ? n[2] - 1 - k : k;
-                std::swap(v.samples[v.index(i, j, k)], v.samples[v.index(mi, mj, mk)]);
-            }
+    visit_sample_type(v.type, [&](auto tag) {
+        auto* s = static_cast<decltype(tag)*>(v.data());
+        for (std::size_t k = 0; k < (a == 2 ? n[2] / 2 : n[2]); ++k)
+            for (std::size_t j = 0; j < (a == 1 ? n[1] / 2 : n[1]); ++j)
+                for (std::size_t i = 0; i < (a == 0 ? n[0] / 2 : n[0]); ++i) {
+                    const std::size_t mi = a == 0 ? n[0] - 1 - i : i, mj = a == 1 ? n[1] - 1 - j : j,
+                                      mk = a == 2 ? n[2] - 1 - k : k;
+                    std::swap(s[v.index(i, j, k)], s[v.index(mi, mj, mk)]);
+                }
+    });
 }
 
 // Beyond float's range a cast is undefined; an infinity is refused by

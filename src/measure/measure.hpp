@@ -32,7 +32,7 @@ struct Box {
 };
 
 // The box of a volume's samples: origin to origin + spacing * (n - 1).
-Box grid_box(const Volume& volume);
+Box grid_box(const VolumeView& volume);
 
 // The volume of the region the mesh bounds inside `box`, where the mesh may be
 // open along the box's faces (a surface that leaves the grid, such as the
@@ -50,7 +50,7 @@ double enclosed_volume(const Mesh& mesh, const Box& box, bool hi_corner_inside);
 // enclosed_volume(mesh, grid_box(volume), value at the last sample < iso):
 // the volume of { value < iso } as the mesh bounds it, for a mesh extracted
 // from `volume` at `iso`.
-double enclosed_volume(const Mesh& mesh, const Volume& volume, float iso);
+double enclosed_volume(const Mesh& mesh, const VolumeView& volume, float iso);
 
 // How the mesh's edges are shared, counted over distinct undirected edges (a
 // triangle's repeated index, an edge from a vertex to itself, is no edge). A

@@ -119,7 +119,7 @@ void for_each_open_edge(const Mesh& mesh, const Box& box, Visit visit) {
 
 double enclosed_volume(const Mesh& mesh) { return divergence_sum(mesh, glm::dvec3(0.0)); }
 
-Box grid_box(const Volume& volume) {
+Box grid_box(const VolumeView& volume) {
     // In float, as the lattice places its points (reference/lattice.cpp), so a
     // vertex on a box face has exactly the face's coordinate.
     const glm::vec3 half_steps(float(2 * (volume.nx - 1)), float(2 * (volume.ny - 1)), float(2 * (volume.nz - 1)));
@@ -160,7 +160,7 @@ double enclosed_volume(const Mesh& mesh, const Box& box, bool hi_corner_inside) 
     return volume;
 }
 
-double enclosed_volume(const Mesh& mesh, const Volume& volume, float iso) {
+double enclosed_volume(const Mesh& mesh, const VolumeView& volume, float iso) {
     volume.validate();
     const float corner = volume.at(volume.nx - 1, volume.ny - 1, volume.nz - 1);
     return enclosed_volume(mesh, grid_box(volume), corner < iso);

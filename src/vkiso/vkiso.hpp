@@ -1,6 +1,7 @@
 // vkiso — iso-surface extraction on regular grids (SPEC.md is the contract).
 //
-// The data's way: file or object -> Volume (float samples, checked once) ->
+// The data's way: file, object or the caller's array -> Volume or VolumeView
+// (samples in their own type, checked once) ->
 // extract -> Mesh (welded, indexed) -> writer, measure or renderer.
 //
 // Errors: every function here reports failure by throwing vkiso::Error with a
@@ -22,7 +23,7 @@ struct Error : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-// What a volume may hold; Volume::validate refuses anything beyond. Each bound
+// What a volume may hold; VolumeView::validate refuses anything beyond. Each bound
 // keeps every float the extractors compute (reference/lattice.cpp, mirrored by
 // the shaders) finite, so finite input never gives a non-finite vertex.
 //
@@ -38,30 +39,96 @@ inline constexpr double kMaxCoordinate = 0x1p60;
 // for centres) stay exact in a float and in an int.
 inline constexpr std::size_t kMaxAxisSamples = std::size_t(1) << 23;
 
-// A regular grid of float samples, x fastest in memory. A sample's world
-// position is origin + spacing * (i, j, k).
+// The type of a volume's samples in memory. Each converts to float exactly
+// (integers of at most 16 bits, floats as they are), and every extractor
+// reads a sample as that float, with denormals flushed (src/core/samples.hpp).
+// Files may store other types (u32, i32, f64, scaled samples): the readers
+// convert those to f32 (src/io/stored_type.hpp).
+enum class SampleType { u8, i8, u16, i16, f32 };
+inline constexpr SampleType kAllSampleTypes[] = {SampleType::u8, SampleType::i8, SampleType::u16, SampleType::i16,
+                                                 SampleType::f32};
+
+// "u8", "i8", "u16", "i16", "f32".
+std::string_view sample_type_name(SampleType type);
+// Bytes per sample: 1, 1, 2, 2, 4.
+constexpr std::size_t sample_size(SampleType type) {
+    return type == SampleType::f32 ? 4 : type == SampleType::u16 || type == SampleType::i16 ? 2 : 1;
+}
+
+// A grid of samples that the caller owns, x fastest in memory, in the
+// machine's byte order; a sample's world position is origin + spacing *
+// (i, j, k). Nothing is copied: `data` must hold nx * ny * nz samples of
+// `type`, aligned for it, and outlive every use of the view.
+struct VolumeView {
+    std::size_t nx = 0, ny = 0, nz = 0;
+    glm::vec3 spacing{1.0f};
+    glm::vec3 origin{0.0f};
+    SampleType type = SampleType::f32;
+    const void* data = nullptr;
+
+    std::size_t index(std::size_t i, std::size_t j, std::size_t k) const { return i + nx * (j + ny * k); }
+    std::size_t size() const { return nx * ny * nz; }
+    std::size_t bytes() const { return size() * sample_size(type); }
+    // The sample's value as float (exact; denormals as they are).
+    float at(std::size_t i, std::size_t j, std::size_t k) const;
+
+    // Throws unless the shape passes validate_shape and, for f32, every
+    // sample is finite (naming the first bad index) and within kMaxSample;
+    // integer samples are finite and within it by their type. For every type,
+    // the samples' range over the spacing must keep within kMaxGradient.
+    void validate(std::string_view name = "volume") const;
+    // The checks of validate that read no sample: every axis has 2 to
+    // kMaxAxisSamples samples, data is not null, the spacing is finite and
+    // positive, the origin is finite and the coordinate bounds hold.
+    void validate_shape(std::string_view name = "volume") const;
+};
+
+// A regular grid that owns its samples. Float volumes, the default, keep
+// theirs in `samples`, as plain as a std::vector<float>; volumes of another
+// type keep theirs in `typed` (Volume::of_type allocates it). The other
+// vector stays empty. A Volume converts to a VolumeView of itself (no copy),
+// valid while the Volume lives and is not resized; the conversion throws
+// where the storage does not hold nx * ny * nz samples of `type`, so a view
+// never reaches past it.
 struct Volume {
     std::size_t nx = 0, ny = 0, nz = 0;
     glm::vec3 spacing{1.0f};
     glm::vec3 origin{0.0f};
-    std::vector<float> samples;  // nx * ny * nz
+    SampleType type = SampleType::f32;
+    std::vector<float> samples;    // type f32: nx * ny * nz samples; else empty
+    std::vector<std::byte> typed;  // other types: nx * ny * nz samples of `type`, native byte order; else empty
+
+    // A volume of `type` with its storage allocated, every sample 0.
+    static Volume of_type(SampleType type, std::size_t nx, std::size_t ny, std::size_t nz);
 
     std::size_t index(std::size_t i, std::size_t j, std::size_t k) const { return i + nx * (j + ny * k); }
-    float at(std::size_t i, std::size_t j, std::size_t k) const { return samples[index(i, j, k)]; }
     std::size_t size() const { return nx * ny * nz; }
+    // The sample's value as float (exact; denormals as they are).
+    float at(std::size_t i, std::size_t j, std::size_t k) const {
+        return type == SampleType::f32 ? samples[index(i, j, k)] : unchecked_view().at(i, j, k);
+    }
+    // The storage of `type`: samples.data() or typed.data().
+    const void* data() const { return type == SampleType::f32 ? static_cast<const void*>(samples.data()) : typed.data(); }
+    void* data() { return type == SampleType::f32 ? static_cast<void*>(samples.data()) : typed.data(); }
 
-    // Throws unless every axis has 2 to kMaxAxisSamples samples, the sample
-    // count matches, the spacing is finite and positive, every sample is
-    // finite (naming the first bad index), and the bounds above hold.
+    // Throws unless the storage of `type` holds nx * ny * nz samples and
+    // the other vector is empty; reads no sample.
+    VolumeView view() const;
+    operator VolumeView() const { return view(); }
+    // The view without the checks: for code that has just made them.
+    VolumeView unchecked_view() const { return {nx, ny, nz, spacing, origin, type, data()}; }
+
+    // Throws unless the view's validate_shape passes and the storage of
+    // `type` holds nx * ny * nz samples (the other vector empty), then
+    // makes the view's sample checks.
     void validate(std::string_view name = "volume") const;
-    // The checks of validate that read no sample: the axes, the sample
-    // count, the spacing, the origin and the coordinate bounds.
+    // The checks of validate that read no sample.
     void validate_shape(std::string_view name = "volume") const;
 };
 
 // Throws Error unless `iso` is finite and |iso| <= kMaxSample (an iso beyond
 // cuts no volume, and the bound keeps iso - sample finite). Every extraction
-// calls it with Volume::validate.
+// calls it with VolumeView::validate.
 void validate_iso(float iso);
 
 // The four methods of the paper (SPEC §2).
@@ -120,6 +187,6 @@ struct ExtractInfo {
 
 // Extracts the iso-surface of `volume` (validated first). Throws vkiso::Error
 // for a bad volume, a non-finite iso or an unknown device.
-Mesh extract(const Volume& volume, const ExtractOptions& options, ExtractInfo* info = nullptr);
+Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info = nullptr);
 
 }  // namespace vkiso

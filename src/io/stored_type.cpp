@@ -1,4 +1,4 @@
-#include "sample_type.hpp"
+#include "stored_type.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -48,17 +48,37 @@ void convert(const unsigned char* bytes, std::size_t begin, std::size_t end, boo
 
 }  // namespace
 
-std::string_view sample_type_name(SampleType type) { return kNames[int(type)]; }
+std::string_view stored_type_name(StoredType type) { return kNames[int(type)]; }
 
-std::optional<SampleType> parse_sample_type(std::string_view name) {
+std::optional<StoredType> parse_stored_type(std::string_view name) {
     for (int t = 0; t < 8; ++t)
-        if (kNames[t] == name) return SampleType(t);
+        if (kNames[t] == name) return StoredType(t);
     return std::nullopt;
 }
 
-std::size_t sample_size(SampleType type) { return kSizes[int(type)]; }
+std::size_t stored_size(StoredType type) { return kSizes[int(type)]; }
 
-void convert_samples(const unsigned char* bytes, std::size_t count, SampleType type, bool big_endian, Scale scale,
+std::optional<SampleType> kept_type(StoredType type, Scale scale) {
+    if (scale.slope != 1.0 || scale.inter != 0.0) return std::nullopt;
+    switch (type) {
+        case StoredType::u8: return SampleType::u8;
+        case StoredType::i8: return SampleType::i8;
+        case StoredType::u16: return SampleType::u16;
+        case StoredType::i16: return SampleType::i16;
+        case StoredType::f32: return SampleType::f32;
+        case StoredType::u32:
+        case StoredType::i32:
+        case StoredType::f64: break;
+    }
+    return std::nullopt;
+}
+
+void swap_bytes(void* data, std::size_t count, std::size_t size) {
+    auto* b = static_cast<unsigned char*>(data);
+    for (std::size_t s = 0; s < count; ++s, b += size) std::reverse(b, b + size);
+}
+
+void convert_samples(const unsigned char* bytes, std::size_t count, StoredType type, bool big_endian, Scale scale,
                      float* out, const ProgressFn& progress) {
     const bool swap = big_endian != (std::endian::native == std::endian::big);
     // In chunks, so a progress bar can move on a large volume.
@@ -66,14 +86,14 @@ void convert_samples(const unsigned char* bytes, std::size_t count, SampleType t
     for (std::size_t begin = 0; begin < count; begin += kChunk) {
         const std::size_t end = std::min(count, begin + kChunk);
         switch (type) {
-        case SampleType::u8: convert<std::uint8_t>(bytes, begin, end, swap, scale, out); break;
-        case SampleType::i8: convert<std::int8_t>(bytes, begin, end, swap, scale, out); break;
-        case SampleType::u16: convert<std::uint16_t>(bytes, begin, end, swap, scale, out); break;
-        case SampleType::i16: convert<std::int16_t>(bytes, begin, end, swap, scale, out); break;
-        case SampleType::u32: convert<std::uint32_t>(bytes, begin, end, swap, scale, out); break;
-        case SampleType::i32: convert<std::int32_t>(bytes, begin, end, swap, scale, out); break;
-        case SampleType::f32: convert<float>(bytes, begin, end, swap, scale, out); break;
-        case SampleType::f64: convert<double>(bytes, begin, end, swap, scale, out); break;
+        case StoredType::u8: convert<std::uint8_t>(bytes, begin, end, swap, scale, out); break;
+        case StoredType::i8: convert<std::int8_t>(bytes, begin, end, swap, scale, out); break;
+        case StoredType::u16: convert<std::uint16_t>(bytes, begin, end, swap, scale, out); break;
+        case StoredType::i16: convert<std::int16_t>(bytes, begin, end, swap, scale, out); break;
+        case StoredType::u32: convert<std::uint32_t>(bytes, begin, end, swap, scale, out); break;
+        case StoredType::i32: convert<std::int32_t>(bytes, begin, end, swap, scale, out); break;
+        case StoredType::f32: convert<float>(bytes, begin, end, swap, scale, out); break;
+        case StoredType::f64: convert<double>(bytes, begin, end, swap, scale, out); break;
         }
         if (progress) progress(double(end) / double(count));
     }
