@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <string>
 
@@ -150,12 +151,13 @@ TEST(Cpu, Ch2ScanMatchesTheReference) {
     const Volume full = io::read_volume(ch2);
     // Slabs of it: the reference alone would take seconds on the whole scan.
     auto slab_of = [&](std::size_t z0, std::size_t nz) {
-        Volume slab = full;
-        const std::size_t plane = full.nx * full.ny;
-        slab.nz = nz;
+        // In the scan's own type (u8), as the reader keeps it.
+        Volume slab = Volume::of_type(full.type, full.nx, full.ny, nz);
+        const std::size_t plane = full.nx * full.ny * sample_size(full.type);
+        slab.spacing = full.spacing;
+        slab.origin = full.origin;
         slab.origin.z += float(z0) * full.spacing.z;
-        slab.samples.assign(full.samples.begin() + std::ptrdiff_t(z0 * plane),
-                            full.samples.begin() + std::ptrdiff_t((z0 + nz) * plane));
+        std::memcpy(slab.data(), static_cast<const std::byte*>(full.data()) + z0 * plane, nz * plane);
         return slab;
     };
     const Volume thick = slab_of(full.nz / 2 - 24, 48);

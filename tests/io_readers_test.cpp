@@ -9,6 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
+#include <tuple>
+
 namespace vkiso {
 namespace {
 
@@ -38,7 +42,14 @@ void expect_same_volume(const Volume& got, const Volume& want, const std::string
     EXPECT_EQ(got.nz, want.nz) << what;
     EXPECT_EQ(got.spacing, want.spacing) << what;
     EXPECT_EQ(got.origin, want.origin) << what;
-    EXPECT_EQ(got.samples, want.samples) << what;
+    EXPECT_EQ(test::floats_of(got), want.samples) << what;
+}
+
+// As expect_same_volume, and the samples kept in the type they were stored as
+// where that is one of the five in-memory types, else converted to f32.
+void expect_same_volume(const Volume& got, const Volume& want, test::Type stored, const std::string& what) {
+    expect_same_volume(got, want, what);
+    EXPECT_EQ(got.type, test::kept_type(stored)) << what << ": in memory " << sample_type_name(got.type);
 }
 
 // Samples of the test field shifted into a type's range (i8 cannot hold 101).
@@ -61,7 +72,7 @@ TEST_P(EveryType, NiftiOneAndTwoRoundTripInBothByteOrdersGzippedOrNot) {
                 const auto p = dir / (std::string("v") + (big ? "b" : "l") + std::to_string(version) + (gz ? ".nii.gz" : ".nii"));
                 test::write_nifti(p, want, nifti_placed(want, version, GetParam(), big, gz));
                 const io::VolumeFile f = io::read_volume_file(p);
-                expect_same_volume(f.volume, want, p.string());
+                expect_same_volume(f.volume, want, GetParam(), p.string());
                 EXPECT_EQ(f.format, version == 1 ? "NIfTI-1" : "NIfTI-2");
                 EXPECT_EQ(io::stored_type_name(f.stored), test::type_name(GetParam()));
             }
@@ -76,7 +87,7 @@ TEST_P(EveryType, NrrdRoundTripsAttachedOrDetachedRawOrGzip) {
                 const auto p = dir / (std::string("v") + (big ? "b" : "l") + (gz ? "z" : "r") + (detached ? ".nhdr" : ".nrrd"));
                 test::write_nrrd(p, want, {GetParam(), big, gz, detached, true});
                 const io::VolumeFile f = io::read_volume_file(p);
-                expect_same_volume(f.volume, want, p.string());
+                expect_same_volume(f.volume, want, GetParam(), p.string());
                 EXPECT_EQ(io::stored_type_name(f.stored), test::type_name(GetParam()));
             }
 }
@@ -90,7 +101,7 @@ TEST_P(EveryType, MetaImageRoundTripsLocalOrSeparateRawOrCompressed) {
                 const auto p = dir / (std::string("v") + (big ? "b" : "l") + (z ? "z" : "r") + (separate ? ".mhd" : ".mha"));
                 test::write_metaimage(p, want, {GetParam(), big, z, separate});
                 const io::VolumeFile f = io::read_volume_file(p);
-                expect_same_volume(f.volume, want, p.string());
+                expect_same_volume(f.volume, want, GetParam(), p.string());
                 EXPECT_EQ(io::stored_type_name(f.stored), test::type_name(GetParam()));
             }
 }
@@ -103,7 +114,7 @@ TEST_P(EveryType, RawRoundTripsWithItsDimsTypeAndSpacing) {
         const auto p = dir / (big ? "v.be.bin" : "v.le.bin");
         test::write_bytes(p, test::encode(want.samples, GetParam(), big));
         const io::RawOptions raw{{want.nx, want.ny, want.nz}, test::type_name(GetParam()), want.spacing, big};
-        expect_same_volume(io::read_volume(p, &raw), want, p.string());
+        expect_same_volume(io::read_volume(p, &raw), want, GetParam(), p.string());
     }
 }
 
@@ -121,7 +132,53 @@ TEST(Nifti, ScaleSlopeAndInterceptAreApplied) {
     // slope 0 means "no scaling" in the standard, whatever the intercept says
     o.slope = 0, o.inter = 7;
     test::write_nifti(dir / "z.nii", stored, o);
-    EXPECT_EQ(io::read_volume(dir / "z.nii").samples, stored.samples);
+    const Volume unscaled = io::read_volume(dir / "z.nii");
+    EXPECT_EQ(unscaled.type, SampleType::i16);  // kept as stored
+    EXPECT_EQ(test::floats_of(unscaled), stored.samples);
+}
+
+TEST(Nifti, ScaledSamplesAreConvertedToFloatAndUnscaledOnesKeptGzippedOrNot) {
+    const auto dir = test::scratch_dir("nifti-kept");
+    for (bool gz : {false, true})
+        for (test::Type t : {test::Type::u8, test::Type::i8, test::Type::u16, test::Type::i16, test::Type::f32}) {
+            const Volume stored = for_type(test::test_field(), t);
+            test::NiftiOptions o;
+            o.type = t, o.gz = gz, o.big_endian = gz;  // the gzipped ones big-endian: swapped in place
+            const std::string what = std::string(test::type_name(t)) + (gz ? " gz" : "");
+            const auto plain = dir / (std::string("k") + test::type_name(t) + (gz ? ".nii.gz" : ".nii"));
+            test::write_nifti(plain, stored, o);
+            const Volume kept = io::read_volume(plain);
+            EXPECT_EQ(kept.type, test::kept_type(t)) << what;
+            EXPECT_EQ(test::floats_of(kept), stored.samples) << what;
+            o.slope = 2, o.inter = 1;  // any scaling: float
+            const auto scaled = dir / (std::string("s") + test::type_name(t) + (gz ? ".nii.gz" : ".nii"));
+            test::write_nifti(scaled, stored, o);
+            const Volume converted = io::read_volume(scaled);
+            ASSERT_EQ(converted.type, SampleType::f32) << what;
+            EXPECT_TRUE(converted.typed.empty()) << what;
+            for (std::size_t s = 0; s < converted.size(); ++s)
+                ASSERT_EQ(converted.samples[s], float(2.0 * stored.samples[s] + 1.0)) << what << " " << s;
+        }
+}
+
+TEST(Nifti, GzippedDataShortOfOrBeyondTheHeaderIsRefused) {
+    const auto dir = test::scratch_dir("nifti-gz-size");
+    const Volume v = test::test_field();
+    test::NiftiOptions o;
+    o.type = test::Type::u8;
+    test::write_nifti(dir / "ok.nii", v, o);
+    std::ifstream in(dir / "ok.nii", std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (const auto& [name, body, word] : {std::tuple{"short.nii.gz", bytes.substr(0, bytes.size() - 3), "truncated"},
+                                           {"long.nii.gz", bytes + "xyz", "disagree"}}) {
+        test::write_bytes(dir / name, test::gzip(body));
+        try {
+            io::read_volume(dir / name);
+            ADD_FAILURE() << name << " accepted";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+        }
+    }
 }
 
 TEST(Nifti, SformWinsOverQformWhichWinsOverPixdim) {

@@ -3,6 +3,7 @@
 // round trip checks the readers against the formats, not against themselves.
 #pragma once
 
+#include <core/samples.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <zlib.h>
@@ -29,6 +30,24 @@ inline const char* type_name(Type t) {
 inline std::size_t type_size(Type t) {
     static const std::size_t sizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
     return sizes[int(t)];
+}
+
+// The samples of a volume of any type as floats (their exact values).
+inline std::vector<float> floats_of(const VolumeView& v) {
+    std::vector<float> out(v.size());
+    copy_as_float(v, 0, v.size(), out.data());
+    return out;
+}
+
+// The in-memory type a reader keeps samples stored as `t` in (no scaling).
+inline SampleType kept_type(Type t) {
+    switch (t) {
+        case Type::u8: return SampleType::u8;
+        case Type::i8: return SampleType::i8;
+        case Type::u16: return SampleType::u16;
+        case Type::i16: return SampleType::i16;
+        default: return SampleType::f32;
+    }
 }
 
 // The samples of `v` stored as `t` in the given byte order (values must fit `t`).
