@@ -36,18 +36,13 @@ public:
     const void* data() const { return s_; }
 
     std::size_t offset(int i, int j, int k) const { return std::size_t(i) + row_ * std::size_t(j) + plane_ * std::size_t(k); }
-    // Sample p (an offset) as the reference reads it (core/samples.hpp). The
-    // switch is on one type for a whole extraction, so it is always
-    // predicted; f32 reads the floats in place, as before.
+    // Sample p (an offset) as the reference reads it (core/samples.hpp).
+    // Floats are read in place with one predictable test, as before typed
+    // samples; the other types take the out-of-line way.
     float load(std::size_t p) const {
-        switch (type_) {
-            case SampleType::u8: return read_sample(static_cast<const std::uint8_t*>(s_)[p]);
-            case SampleType::i8: return read_sample(static_cast<const std::int8_t*>(s_)[p]);
-            case SampleType::u16: return read_sample(static_cast<const std::uint16_t*>(s_)[p]);
-            case SampleType::i16: return read_sample(static_cast<const std::int16_t*>(s_)[p]);
-            case SampleType::f32: break;
-        }
-        return read_sample(static_cast<const float*>(s_)[p]);
+        if (type_ == SampleType::f32) [[likely]]
+            return read_sample(static_cast<const float*>(s_)[p]);
+        return load_typed(p);
     }
     float sample(int i, int j, int k) const { return load(offset(i, j, k)); }
 
@@ -123,6 +118,10 @@ public:
     }
 
 private:
+    [[gnu::noinline]] float load_typed(std::size_t p) const {
+        return visit_sample_type(type_, [&](auto tag) { return read_sample(static_cast<const decltype(tag)*>(s_)[p]); });
+    }
+
     // Mirrors for_each_support in reference/lattice.cpp.
     template <class Visit>
     static float for_each_support(int x, int y, int z, Visit visit) {
