@@ -5,6 +5,7 @@
 #include "denormal_fields.hpp"
 #include "mesh_checks.hpp"
 
+#include <core/samples.hpp>
 #include <gpu/buffer.hpp>
 #include <gpu/context.hpp>
 #include <gpu/extractor.hpp>
@@ -153,6 +154,27 @@ TEST_F(Lavapipe, VolumeOverOneBufferBindingIsSlabbedAndMatches) {
 TEST_F(Lavapipe, RealScanMatchesTheReferenceForEveryMethod) {
     const Volume v = io::read_volume("/usr/share/mricron/templates/ch2.nii.gz");
     for (Method m : kAllMethods) expect_identical(v, 49.5f, m, "ch2 " + std::string(method_name(m)));
+}
+
+// Samples in their own type reach the device as floats (copy_as_float for
+// now): the same bytes as the reference reading them, cold and resident.
+TEST_F(Lavapipe, TypedVolumesMatchTheReferenceColdAndResident) {
+    for (SampleType type : kAllSampleTypes) {
+        Volume v = Volume::of_type(type, 21, 17, 13);
+        visit_sample_type(type, [&](auto tag) {
+            using T = decltype(tag);
+            T* s = static_cast<T*>(v.data());
+            for (std::size_t k = 0; k < v.nz; ++k)
+                for (std::size_t j = 0; j < v.ny; ++j)
+                    for (std::size_t i = 0; i < v.nx; ++i) s[v.index(i, j, k)] = T((i * 7 + j * 3 + k * 5) % 11 * 10);
+        });
+        const std::string name(sample_type_name(type));
+        for (Method m : kAllMethods) expect_identical(v, 50.0f, m, name + " " + std::string(method_name(m)));
+        const gpu::ResidentVolume resident = extractor_->upload(v);
+        EXPECT_TRUE(test::same_bytes(extractor_->extract(resident, 45.5f, Method::ccl),
+                                     reference::extract(v, 45.5f, Method::ccl)))
+            << name << " resident";
+    }
 }
 
 TEST_F(Lavapipe, SubgroupSizeFollowsTheVectorWidth) {
