@@ -5,6 +5,7 @@
 #include "denormal_fields.hpp"
 #include "mesh_checks.hpp"
 
+#include <core/samples.hpp>
 #include <gpu/buffer.hpp>
 #include <gpu/context.hpp>
 #include <gpu/extractor.hpp>
@@ -18,7 +19,12 @@
 
 #include <gtest/gtest.h>
 
+#include <glm/geometric.hpp>
+
 #include <chrono>
+#include <cmath>
+#include <limits>
+#include <type_traits>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -120,6 +126,82 @@ TEST_F(Lavapipe, AllInsideAndAllOutsideGiveNoTrianglesAndNoError) {
         }
 }
 
+// The sparse passes: only segments whose neighbourhood straddles the iso
+// are classified. Surfaces in one corner cell, everywhere, and across the
+// segments' borders (x = 63 | 64, 127 | 128) must come out whole.
+TEST_F(Lavapipe, SurfaceInOneCornerCellMatchesTheReference) {
+    for (int corner = 0; corner < 8; ++corner) {
+        Volume v;
+        v.nx = 70, v.ny = 9, v.nz = 11;  // two segments a row
+        v.samples.assign(v.size(), 1.0f);
+        const std::size_t i = corner & 1 ? v.nx - 1 : 0, j = corner & 2 ? v.ny - 1 : 0, k = corner & 4 ? v.nz - 1 : 0;
+        v.samples[v.index(i, j, k)] = -1.0f;
+        for (Method m : kAllMethods) expect_identical(v, 0.0f, m, "corner " + std::to_string(corner) + " " + std::string(method_name(m)));
+    }
+}
+
+TEST_F(Lavapipe, SurfaceCuttingEveryEdgeMatchesTheReference) {
+    Volume v;
+    v.nx = 67, v.ny = 13, v.nz = 9;
+    v.samples.resize(v.size());
+    for (std::size_t k = 0; k < v.nz; ++k)
+        for (std::size_t j = 0; j < v.ny; ++j)
+            for (std::size_t i = 0; i < v.nx; ++i) v.samples[v.index(i, j, k)] = (i + j + k) & 1 ? 1.0f : -1.5f;
+    for (Method m : kAllMethods) expect_identical(v, 0.0f, m, "checkerboard " + std::string(method_name(m)));
+}
+
+TEST_F(Lavapipe, SurfacesAcrossSegmentBordersMatchTheReference) {
+    for (float cx : {62.5f, 63.0f, 63.5f, 64.0f, 127.25f, 128.0f}) {
+        Volume v;
+        v.nx = 150, v.ny = 12, v.nz = 10;
+        v.samples.resize(v.size());
+        for (std::size_t k = 0; k < v.nz; ++k)
+            for (std::size_t j = 0; j < v.ny; ++j)
+                for (std::size_t i = 0; i < v.nx; ++i)
+                    v.samples[v.index(i, j, k)] = glm::length(glm::vec3(float(i) - cx, float(j) - 5.5f, float(k) - 4.5f)) - 2.2f;
+        for (Method m : kAllMethods) expect_identical(v, 0.0f, m, "centre x " + std::to_string(cx) + " " + std::string(method_name(m)));
+    }
+}
+
+// Corners equal to the iso or an ulp from it, at several magnitudes: CCL
+// centres whose rounded means fall either side, which SELECT must not
+// skip (its margin covers a mean that rounds past every corner).
+TEST_F(Lavapipe, CentresThatRoundAcrossTheIsoMatchTheReference) {
+    for (float iso : {0.1f, -3.0e5f, 1.0e-30f, 0.0f}) {
+        for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+            Volume v = test::random_field(70, 11, 9, seed);
+            for (float& s : v.samples)
+                s = s > 0.3f ? std::nextafter(iso, INFINITY) : s < -0.3f ? std::nextafter(iso, -INFINITY) : iso;
+            expect_identical(v, iso, Method::ccl, "near iso " + std::to_string(iso) + " seed " + std::to_string(seed));
+        }
+    }
+}
+
+// Samples read where they lie (host memory imported in place on lavapipe),
+// from any offset into the caller's array, in every type, extremes included.
+TEST_F(Lavapipe, ViewsAtAnyOffsetIntoTheCallersArrayMatchTheReference) {
+    const std::size_t nx = 19, ny = 13, nz = 11, n = nx * ny * nz;
+    for (SampleType type : kAllSampleTypes)
+        for (std::size_t offset : {0, 1, 3}) {
+            std::vector<std::byte> storage((n + offset + 8) * sample_size(type));
+            VolumeView view{nx, ny, nz, glm::vec3(1.0f), glm::vec3(0.0f), type, nullptr};
+            visit_sample_type(type, [&](auto tag) {
+                using T = decltype(tag);
+                T* s = reinterpret_cast<T*>(storage.data()) + offset;
+                const double lo = std::is_same_v<T, float> ? -40.0 : double(std::numeric_limits<T>::lowest());
+                const double hi = std::is_same_v<T, float> ? 40.0 : double(std::numeric_limits<T>::max());
+                for (std::size_t i = 0; i < n; ++i) s[i] = T(i * 2654435761u % 7 == 0 ? hi : i % 3 == 0 ? lo : (lo + hi) / 2);
+                view.data = s;
+            });
+            const float iso = type == SampleType::u8 ? 100.0f : type == SampleType::u16 ? 30000.0f : 0.25f;
+            for (Method m : kAllMethods) {
+                const Mesh gpu = extractor_->extract(view, iso, m);
+                EXPECT_TRUE(test::same_bytes(gpu, reference::extract(view, iso, m)))
+                    << sample_type_name(type) << " offset " << offset << " " << method_name(m);
+            }
+        }
+}
+
 TEST_F(Lavapipe, SmallestGridMatchesTheReference) {
     Volume v;
     v.nx = v.ny = v.nz = 2;
@@ -153,6 +235,27 @@ TEST_F(Lavapipe, VolumeOverOneBufferBindingIsSlabbedAndMatches) {
 TEST_F(Lavapipe, RealScanMatchesTheReferenceForEveryMethod) {
     const Volume v = io::read_volume("/usr/share/mricron/templates/ch2.nii.gz");
     for (Method m : kAllMethods) expect_identical(v, 49.5f, m, "ch2 " + std::string(method_name(m)));
+}
+
+// Samples in their own type reach the device as floats (copy_as_float for
+// now): the same bytes as the reference reading them, cold and resident.
+TEST_F(Lavapipe, TypedVolumesMatchTheReferenceColdAndResident) {
+    for (SampleType type : kAllSampleTypes) {
+        Volume v = Volume::of_type(type, 21, 17, 13);
+        visit_sample_type(type, [&](auto tag) {
+            using T = decltype(tag);
+            T* s = static_cast<T*>(v.data());
+            for (std::size_t k = 0; k < v.nz; ++k)
+                for (std::size_t j = 0; j < v.ny; ++j)
+                    for (std::size_t i = 0; i < v.nx; ++i) s[v.index(i, j, k)] = T((i * 7 + j * 3 + k * 5) % 11 * 10);
+        });
+        const std::string name(sample_type_name(type));
+        for (Method m : kAllMethods) expect_identical(v, 50.0f, m, name + " " + std::string(method_name(m)));
+        const gpu::ResidentVolume resident = extractor_->upload(v);
+        EXPECT_TRUE(test::same_bytes(extractor_->extract(resident, 45.5f, Method::ccl),
+                                     reference::extract(v, 45.5f, Method::ccl)))
+            << name << " resident";
+    }
 }
 
 TEST_F(Lavapipe, SubgroupSizeFollowsTheVectorWidth) {

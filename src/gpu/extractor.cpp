@@ -72,6 +72,14 @@ void transfer_to_compute_barrier(VkCommandBuffer cmd) {
             kShaderRW | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
 }
 
+// vkiso::SampleType as the shaders number it (config.h).
+int device_type(SampleType t) {
+    static_assert(int(SampleType::u8) == VKISO_SAMPLE_U8 && int(SampleType::i8) == VKISO_SAMPLE_I8 &&
+                  int(SampleType::u16) == VKISO_SAMPLE_U16 && int(SampleType::i16) == VKISO_SAMPLE_I16 &&
+                  int(SampleType::f32) == VKISO_SAMPLE_F32);
+    return int(t);
+}
+
 std::uint64_t groups_of(std::uint64_t n, std::uint64_t per_group) { return (n + per_group - 1) / per_group; }
 
 std::uint64_t sample_bytes(int type) {
@@ -231,9 +239,9 @@ void Extractor::record_ranges(VkCommandBuffer cmd, const PointPass& pc, int type
     compute_barrier(cmd);
 }
 
-Mesh Extractor::extract(const Volume& volume, float iso, Method method, PassTimes* times) {
+Mesh Extractor::extract(const VolumeView& volume, float iso, Method method, PassTimes* times) {
     volume.validate();
-    const Source source{VKISO_SAMPLE_F32, reinterpret_cast<const unsigned char*>(volume.samples.data()), nullptr};
+    const Source source{device_type(volume.type), static_cast<const unsigned char*>(volume.data), nullptr};
     return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin}, iso, method, times);
 }
 
@@ -248,10 +256,10 @@ std::uint64_t ResidentVolume::device_bytes() const {
     return bytes;
 }
 
-ResidentVolume Extractor::upload(const Volume& volume) {
+ResidentVolume Extractor::upload(const VolumeView& volume) {
     volume.validate();
-    const int type = VKISO_SAMPLE_F32;
-    const unsigned char* host = reinterpret_cast<const unsigned char*>(volume.samples.data());
+    const int type = device_type(volume.type);
+    const unsigned char* host = static_cast<const unsigned char*>(volume.data);
     const std::uint64_t plane = std::uint64_t(volume.nx) * volume.ny, nz = volume.nz, bytes = sample_bytes(type);
     // As many planes a chunk as one binding holds with a slab's 6 extra
     // sample planes (the samples' bound in slab_plan.cpp).

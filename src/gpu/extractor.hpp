@@ -60,14 +60,16 @@ public:
     Extractor& operator=(const Extractor&) = delete;
 
     // Extracts like reference::extract, with the same output bytes on
-    // lavapipe. Validates the volume first. Volumes larger than one storage
+    // lavapipe. Validates the volume first. Samples go to the device in
+    // their own type (a u8 volume moves a quarter of the bytes of its floats)
+    // and are converted where the shaders read them. Volumes larger than one storage
     // binding are processed in slabs; the result is the same.
-    Mesh extract(const Volume& volume, float iso, Method method, PassTimes* times = nullptr);
+    Mesh extract(const VolumeView& volume, float iso, Method method, PassTimes* times = nullptr);
 
     // Uploads `volume` (validated first) and builds its min/max structure,
     // for extractions that do not move its samples again. Throws
     // vkiso::Error when the device cannot hold it.
-    ResidentVolume upload(const Volume& volume);
+    ResidentVolume upload(const VolumeView& volume);
     // Extracts from a resident volume: the same mesh as extract(Volume) at
     // that iso-value and method, with no upload and no RANGES pass.
     Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr);

@@ -4,7 +4,7 @@
 // and calls `progress` (when given) with the fraction written after each.
 #pragma once
 
-#include "sample_type.hpp"
+#include "stored_type.hpp"
 
 #include <vkiso/vkiso.hpp>
 

@@ -162,7 +162,7 @@ SurfaceFigures figures(const Mesh& mesh, const Box& box, bool hi_corner_inside) 
 
 double enclosed_volume(const Mesh& mesh) { return divergence_sum(mesh, glm::dvec3(0.0)); }
 
-Box grid_box(const Volume& volume) {
+Box grid_box(const VolumeView& volume) {
     // In float, as the lattice places its points (reference/lattice.cpp), so a
     // vertex on a box face has exactly the face's coordinate.
     const glm::vec3 half_steps(float(2 * (volume.nx - 1)), float(2 * (volume.ny - 1)), float(2 * (volume.nz - 1)));
@@ -182,7 +182,7 @@ SurfaceFigures surface_figures(const Mesh& mesh, const Box& box, bool hi_corner_
     return figures<true>(mesh, box, hi_corner_inside);
 }
 
-double enclosed_volume(const Mesh& mesh, const Volume& volume, float iso) {
+double enclosed_volume(const Mesh& mesh, const VolumeView& volume, float iso) {
     volume.validate();
     const float corner = volume.at(volume.nx - 1, volume.ny - 1, volume.nz - 1);
     return enclosed_volume(mesh, grid_box(volume), corner < iso);
