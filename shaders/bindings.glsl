@@ -15,7 +15,7 @@ layout(std430, binding = VKISO_BINDING_CUT) buffer Cut { uint cut[]; };
 layout(std430, binding = VKISO_BINDING_PREFIX) buffer Prefix { uvec2 prefix[]; };
 layout(std430, binding = VKISO_BINDING_RANGES) buffer Ranges { vec2 ranges[]; };
 layout(std430, binding = VKISO_BINDING_ACTIVE) buffer Active { uvec2 segment_rank[]; };
-layout(std430, binding = VKISO_BINDING_LIST) buffer List { uint list[]; };
+layout(std430, binding = VKISO_BINDING_LIST) buffer List { ActiveSegment list[]; };
 layout(std430, binding = VKISO_BINDING_WORK) buffer WorkBlock { Work work; };
 
 // The workgroup's index in a dispatch folded into y past VKISO_MAX_GROUPS_X.
@@ -25,13 +25,9 @@ uint group_index() { return gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroup
 // y, then z.
 uint extended_segments() { return (pc.ext_end - pc.ext_begin) * pc.ny * pc.segments; }
 
-// Point `lane` of segment `segment` (an id over the extended planes); false
-// past the end of its row.
-bool segment_point(uint segment, uint lane, out ivec3 p) {
-    const uint row = segment / pc.segments;
-    const uint s = segment - row * pc.segments;
-    const uint y = row % pc.ny;
-    p = ivec3(s * VKISO_SEGMENT + lane, y, pc.ext_begin + row / pc.ny);
+// Point `lane` of an active segment; false past the end of its row.
+bool segment_point(ActiveSegment a, uint lane, out ivec3 p) {
+    p = ivec3(a.x0 + lane, a.y, a.z);
     return uint(p.x) < pc.nx;
 }
 

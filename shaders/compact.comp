@@ -22,7 +22,15 @@ Dispatch folded(uint groups) {
 void main() {
     const uint segment = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
     const uint n = extended_segments();
-    if (segment < n && segment_rank[segment + 1u].x != segment_rank[segment].x) list[segment_rank[segment].x] = segment;
+    if (segment < n && segment_rank[segment + 1u].x != segment_rank[segment].x) {
+        const uint row = segment / pc.segments;
+        ActiveSegment a;
+        a.x0 = (segment - row * pc.segments) * VKISO_SEGMENT;
+        a.y = row % pc.ny;
+        a.z = pc.ext_begin + row / pc.ny;
+        a.id = segment;
+        list[segment_rank[segment].x] = a;
+    }
     if (segment != 0u) return;
 
     const uint total = segment_rank[n].x;

@@ -35,7 +35,7 @@
 #define VKISO_BINDING_TABLES 6    // the case tables (tables::kGpuTables)
 #define VKISO_BINDING_RANGES 7    // vec2 per segment of the sample planes' rows: min, max of its samples
 #define VKISO_BINDING_ACTIVE 8    // uvec2 per segment of the extended planes (+1): 1 if it may hold surface, scanned
-#define VKISO_BINDING_LIST 9      // uint per active segment, in grid order: its segment id
+#define VKISO_BINDING_LIST 9      // ActiveSegment per active segment, in grid order
 #define VKISO_BINDING_WORK 10     // the Work block below, written on the device
 #define VKISO_BINDING_TOTALS 11   // uvec2 per extended plane and one more: (vertices, triangles) before it
 #define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads
@@ -95,6 +95,13 @@ VKISO_STRUCT PointPass {
     // A segment whose neighbourhood's samples all lie below iso_low or all
     // above iso_high holds no surface (select.comp says why the margin).
     float iso_low, iso_high;
+};
+
+// An active segment, as COMPACT lists it: where its first point is, worked
+// out once rather than by every point (divisions, which llvmpipe does lane
+// by lane), and its id.
+VKISO_STRUCT ActiveSegment {
+    uint x0, y, z, id;
 };
 
 // A VkDispatchIndirectCommand, padded to 16 bytes.

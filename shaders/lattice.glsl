@@ -31,13 +31,12 @@ float flush_denormal(float x) {
 float sample_value(uint index) {
     index += pc.sample_offset;
     if (SAMPLE_TYPE == VKISO_SAMPLE_F32) return flush_denormal(uintBitsToFloat(sample_words[index]));
-    const bool bytes = SAMPLE_TYPE == VKISO_SAMPLE_U8 || SAMPLE_TYPE == VKISO_SAMPLE_I8;
-    const uint per_word = bytes ? 4u : 2u, bits = bytes ? 8u : 16u;
-    const uint word = sample_words[index / per_word];
-    const int offset = int((index % per_word) * bits);
-    if (SAMPLE_TYPE == VKISO_SAMPLE_U8 || SAMPLE_TYPE == VKISO_SAMPLE_U16)
-        return float(bitfieldExtract(word, offset, int(bits)));
-    return float(bitfieldExtract(int(word), offset, int(bits)));
+    // Plain shifts rather than bitfieldExtract, which llvmpipe does lane by
+    // lane when the offset varies.
+    if (SAMPLE_TYPE == VKISO_SAMPLE_U8) return float((sample_words[index >> 2u] >> ((index & 3u) * 8u)) & 0xffu);
+    if (SAMPLE_TYPE == VKISO_SAMPLE_I8) return float(int(sample_words[index >> 2u] << ((3u - (index & 3u)) * 8u)) >> 24);
+    if (SAMPLE_TYPE == VKISO_SAMPLE_U16) return float((sample_words[index >> 1u] >> ((index & 1u) * 16u)) & 0xffffu);
+    return float(int(sample_words[index >> 1u] << ((1u - (index & 1u)) * 16u)) >> 16);  // i16
 }
 
 float sample_at(int i, int j, int k) {

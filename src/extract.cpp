@@ -45,17 +45,24 @@ Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInf
         extractor->prepare(options.method);
     }
     const auto ready = Clock::now();
-    gpu::PassTimes pt;
-    Mesh mesh = extractor ? extractor->extract(volume, options.iso, options.method, &pt)
+    gpu::PassTimes gpu_passes;
+    cpu::PassSeconds cpu_passes;
+    Mesh mesh = extractor ? extractor->extract(volume, options.iso, options.method, &gpu_passes)
                 : oracle  ? reference::extract(volume, options.iso, options.method)
-                          : cpu::extract(volume, options.iso, options.method);
-    if (std::getenv("VKISO_DEBUG_PASSES")) fprintf(stderr, "upload %.4f ranges %.4f select %.4f classify %.4f scan %.4f generate %.4f readback %.4f total %.4f active %llu\n", pt.upload_s, pt.ranges_s, pt.select_s, pt.classify_s, pt.scan_s, pt.generate_s, pt.readback_s, pt.total_s, (unsigned long long)pt.active_points);
+                          : cpu::extract(volume, options.iso, options.method, 0, &cpu_passes);
     if (options.drop_degenerate) mesh = drop_degenerate(mesh);
     if (info) {
         info->device = context ? gpu::device_label(context->info()) : oracle ? "reference" : "cpu";
         info->fallback = fallback;
         info->setup_seconds = std::chrono::duration<double>(ready - start).count();
         info->seconds = std::chrono::duration<double>(Clock::now() - ready).count();
+        const gpu::PassTimes& g = gpu_passes;
+        if (extractor)
+            info->passes = {{"upload", g.upload_s},     {"ranges", g.ranges_s}, {"select", g.select_s},
+                            {"classify", g.classify_s}, {"scan", g.scan_s},     {"generate", g.generate_s},
+                            {"readback", g.readback_s}};
+        else if (!oracle)
+            info->passes = {{"bits", cpu_passes.bits}, {"classify", cpu_passes.classify}, {"generate", cpu_passes.generate}};
     }
     return mesh;
 }

@@ -130,6 +130,7 @@ void run_extract(const ExtractArgs& a) {
                               {"total", seconds_since(start)}}},
                             {"output", a.out}};
         if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
+        for (const auto& [pass, seconds] : info.passes) j["pass_seconds"][pass] = seconds;
         std::cout << j.dump() << "\n";
     } else {
         std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, volume below iso %.4f, "

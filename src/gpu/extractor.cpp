@@ -371,7 +371,7 @@ Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Met
             const Buffer& ranges = chunk ? chunk->ranges : ranges_;
             const Buffer& neighbourhood = chunk ? chunk->neighbourhood : neighbourhood_;
             ensure(active_, (ext_segments + 1) * sizeof(uvec2));
-            ensure(list_, ext_segments * sizeof(std::uint32_t));
+            ensure(list_, ext_segments * sizeof(ActiveSegment));
             ensure(cut_, ext_points * sizeof(std::uint32_t));
             ensure(prefix_, (ext_points + 1) * sizeof(uvec2));
             ensure(totals_, boundaries * sizeof(uvec2));

@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace vkiso {
@@ -183,6 +184,9 @@ struct ExtractInfo {
     std::string fallback;  // for "auto" on the CPU: why no Vulkan device was used; else empty
     double seconds = 0;        // wall time of the extraction on a ready device (upload and readback included)
     double setup_seconds = 0;  // making the Vulkan context and the method's pipelines (0 on the CPU)
+    // Where `seconds` went, pass by pass, in the order they ran: the GPU's
+    // (timestamps; upload and readback on the host) or the fast CPU path's.
+    std::vector<std::pair<std::string, double>> passes;
 };
 
 // Extracts the iso-surface of `volume` (validated first). Throws vkiso::Error
