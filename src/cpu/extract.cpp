@@ -9,6 +9,7 @@
 #include "threads.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -304,64 +305,112 @@ private:
     };
     static constexpr std::uint32_t kNoRow = UINT32_MAX;
 
-    // The values and gradients of centres (points with an odd coordinate:
-    // sums of 4 or 8 samples and of their gradients), which many vertices
-    // share: a direct-mapped cache per worker.
-    struct CentreLine {
-        int x = -1, y = -1, z = -1;
-        float f = 0;
-        glm::vec3 g{0.0f};
-    };
-    static constexpr std::size_t kCentreLines = std::size_t(1) << 14;
+    // The rows, as (oy + 1) + 3 (oz + 1), whose vertices a point's triangles
+    // name: only those are laid out dense (mc and mt: 4 of the 9, CCL: 5).
+    static constexpr std::uint32_t owner_rows() {
+        std::uint32_t rows = 0;
+        auto add = [&](const tables::EdgeRef& ref) { rows |= 1u << ((ref.owner.y + 1) + 3 * (ref.owner.z + 1)); };
+        if constexpr (S::kMc)
+            for (const tables::EdgeRef& ref : tables::kMcCubeEdges) add(ref);
+        else
+            for (const tables::Tet& t : Rules<M>::tets)
+                for (const tables::EdgeRef& ref : t.edge) add(ref);
+        return rows;
+    }
+    static constexpr std::uint32_t kOwnerRows = owner_rows();
 
-    void end_value(int x, int y, int z, float& f, glm::vec3& g, CentreLine* cache) const {
-        if (!((x | y | z) & 1)) {
-            f = lattice_.value(x, y, z);
-            g = lattice_.gradient(x, y, z);
-            return;
+    // The value and gradient of a lattice point that vertices end on. A
+    // sample ends up to 6 edges (CCL: 14), a CCL centre 14, and each centre's
+    // gradient sums 8 samples' gradients: each is computed once per visit,
+    // not once per edge.
+    struct EndLine {
+        glm::vec3 g{0.0f};
+        float f = 0;
+        std::uint32_t row = kNoRow;  // the row (y + ny z, cells: y + (ny - 1) z) it holds
+    };
+    // Per worker: 16 rows of samples (and of cell centres), by (y & 3) +
+    // 4 (z & 3). The ends of one row's vertices span at most 4 consecutive
+    // rows in y and in z (CCL: cells j - 1 .. j + 1, samples j - 1 .. j + 2),
+    // so they never evict each other, and the next row finds most of its ends
+    // already there. A row stamp tells a stale line from a fresh one.
+    struct Worker {
+        std::vector<Dense> dense;                  // 9 slices of nx + 2, by (y % 3) + 3 (z % 3)
+        std::array<std::uint32_t, 9> slice_row{};  // the row each slice holds in full
+        std::vector<EndLine> samples, centres;
+    };
+
+    const EndLine& sample_end(int i, int j, int k, Worker& w) const {
+        const std::uint32_t row = std::uint32_t(j) + std::uint32_t(ny_) * std::uint32_t(k);
+        EndLine& line = w.samples[std::size_t((j & 3) + 4 * (k & 3)) * std::size_t(nx_) + std::size_t(i)];
+        if (line.row != row) {
+            line.f = lattice_.sample(i, j, k);
+            line.g = lattice_.sample_gradient(i, j, k);
+            line.row = row;
         }
-        const std::uint32_t h = std::uint32_t(x) * 0x9e3779b1u ^ std::uint32_t(y) * 0x85ebca77u ^ std::uint32_t(z) * 0xc2b2ae3du;
-        CentreLine& line = cache[(h ^ h >> 15) & (kCentreLines - 1)];
-        if (line.x != x || line.y != y || line.z != z) {
-            line.x = x, line.y = y, line.z = z;
+        return line;
+    }
+
+    const EndLine& centre_end(int i, int j, int k, Worker& w) const {  // the centre of cell (i, j, k)
+        const std::uint32_t row = std::uint32_t(j) + std::uint32_t(ny_ - 1) * std::uint32_t(k);
+        EndLine& line = w.centres[std::size_t((j & 3) + 4 * (k & 3)) * std::size_t(nx_ - 1) + std::size_t(i)];
+        if (line.row != row) {
+            const int x = 2 * i + 1, y = 2 * j + 1, z = 2 * k + 1;
             line.f = lattice_.value(x, y, z);
-            line.g = lattice_.gradient(x, y, z);
+            line.g = lattice_.gradient_with(x, y, z, [&](int a, int b, int c) { return sample_end(a, b, c, w).g; });
+            line.row = row;
         }
-        f = line.f;
-        g = line.g;
+        return line;
+    }
+
+    // Lattice::value and Lattice::gradient of (x, y, z), through the worker's lines.
+    void end_value(int x, int y, int z, float& f, glm::vec3& g, Worker& w) const {
+        const int odd = (x & 1) + (y & 1) + (z & 1);
+        if (odd == 0 || odd == 3) {
+            const EndLine& line = odd == 0 ? sample_end(x >> 1, y >> 1, z >> 1, w) : centre_end(x >> 1, y >> 1, z >> 1, w);
+            f = line.f;
+            g = line.g;
+        } else {  // a face centre on the grid's outer faces: few
+            f = lattice_.value(x, y, z);
+            g = lattice_.gradient_with(x, y, z, [&](int a, int b, int c) { return sample_end(a, b, c, w).g; });
+        }
     }
 
     // PASS 2 (generate): every row writes its vertices and triangles.
     void generate(Mesh& mesh) {
         const std::size_t n = rows();
         const std::size_t slice = std::size_t(nx_) + 2;  // x = -1 .. nx
-        dense_.assign(threads_, {});
-        centre_cache_.assign(threads_, {});
+        workers_.assign(threads_, {});
         parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
-            std::vector<Dense>& dense = dense_[worker];
-            if (dense.empty()) dense.assign(9 * slice, Dense{0, 0, kNoRow});
-            std::vector<CentreLine>& cache = centre_cache_[worker];
-            if (kCentres && cache.empty()) cache.resize(kCentreLines);
+            Worker& w = workers_[worker];
+            if (w.dense.empty()) {
+                w.dense.assign(9 * slice, Dense{0, 0, kNoRow});
+                w.slice_row.fill(kNoRow);
+                w.samples.resize(16 * std::size_t(nx_));
+                if (kCentres) w.centres.resize(16 * std::size_t(nx_ - 1));
+            }
             for (std::size_t r = begin; r < end; ++r)
-                generate_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, mesh, dense.data(), slice, cache.data());
+                generate_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, mesh, w, slice);
         });
     }
 
-    void generate_row(int j, int k, std::size_t r, Mesh& mesh, Dense* dense, std::size_t slice, CentreLine* cache) {
+    void generate_row(int j, int k, std::size_t r, Mesh& mesh, Worker& w, std::size_t slice) {
         const Entry* entries = entries_[r];
         const std::uint32_t count = row_count_[r];
         if (!count) return;
-        Dense* near[9];
+        Dense* near[9] = {};
         for (int oz = -1; oz <= 1; ++oz)
             for (int oy = -1; oy <= 1; ++oy) {
                 const int y = j + oy, z = k + oz;
-                Dense* d = dense + std::size_t((oy + 1) + 3 * (oz + 1)) * slice + 1;  // d[x], x >= -1
+                if (!(kOwnerRows >> ((oy + 1) + 3 * (oz + 1)) & 1u) || y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
+                const int at = y % 3 + 3 * (z % 3);
+                Dense* d = w.dense.data() + std::size_t(at) * slice + 1;  // d[x], x >= -1
                 near[(oy + 1) + 3 * (oz + 1)] = d;
-                if (y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
-                const std::size_t q = std::size_t(y) + std::size_t(ny_) * std::size_t(z);
+                const std::uint32_t q = std::uint32_t(y) + std::uint32_t(ny_) * std::uint32_t(z);
+                if (w.slice_row[std::size_t(at)] == q) continue;  // laid out for an earlier row
+                w.slice_row[std::size_t(at)] = q;
                 const std::uint32_t base = row_vertex_base_[q];
                 for (const Entry *e = entries_[q], *e_end = e + row_count_[q]; e != e_end; ++e)
-                    d[e->i] = Dense{base + e->vertex, e->cut, std::uint32_t(q)};
+                    d[e->i] = Dense{base + e->vertex, e->cut, q};
             }
         const std::uint32_t row32 = std::uint32_t(r);  // row ids wrap alike in the stamps and here
         glm::vec3* positions = mesh.positions.data();
@@ -375,11 +424,8 @@ private:
                 const tables::Slot& s = Rules<M>::slots[std::size_t(std::countr_zero(left))];
                 const int ax = 2 * i + s.a.x, ay = 2 * j + s.a.y, az = 2 * k + s.a.z;
                 const int bx = 2 * i + s.b.x, by = 2 * j + s.b.y, bz = 2 * k + s.b.z;
-                if constexpr (kCentres)
-                    lattice_.interpolate_with(ax, ay, az, bx, by, bz, positions[v], normals[v],
-                                              [&](int x, int y, int z, float& f, glm::vec3& g) { end_value(x, y, z, f, g, cache); });
-                else
-                    lattice_.interpolate(ax, ay, az, bx, by, bz, positions[v], normals[v]);
+                lattice_.interpolate_with(ax, ay, az, bx, by, bz, positions[v], normals[v],
+                                          [&](int x, int y, int z, float& f, glm::vec3& g) { end_value(x, y, z, f, g, w); });
                 ++v;
             }
             auto vertex = [&](const tables::EdgeRef& ref) {
@@ -420,8 +466,7 @@ private:
     std::vector<std::uint32_t> row_count_, row_vertices_, row_triangles_, row_vertex_base_;
     std::vector<std::uint64_t> row_triangle_base_;
     std::vector<const Entry*> entries_;
-    std::vector<std::vector<Dense>> dense_;  // per worker: 9 slices
-    std::vector<std::vector<CentreLine>> centre_cache_;  // per worker (CCL)
+    std::vector<Worker> workers_;  // PASS 2's per-worker state
 };
 
 }  // namespace

@@ -62,11 +62,18 @@ public:
 
     // Mirrors Lattice::gradient.
     glm::vec3 gradient(int x, int y, int z) const {
-        if (!((x | y | z) & 1)) return sample_gradient(x >> 1, y >> 1, z >> 1);
+        return gradient_with(x, y, z, [this](int i, int j, int k) { return sample_gradient(i, j, k); });
+    }
+
+    // The same, with each sample's gradient from sample_g(i, j, k), which
+    // must give sample_gradient(i, j, k) (a cache may).
+    template <class SampleGradient>
+    glm::vec3 gradient_with(int x, int y, int z, SampleGradient sample_g) const {
+        if (!((x | y | z) & 1)) return sample_g(x >> 1, y >> 1, z >> 1);
         glm::vec3 sum(0.0f);
         bool first = true;
         const float scale = for_each_support(x, y, z, [&](int i, int j, int k) {
-            sum = first ? sample_gradient(i, j, k) : sum + sample_gradient(i, j, k);
+            sum = first ? glm::vec3(sample_g(i, j, k)) : sum + sample_g(i, j, k);
             first = false;
         });
         return sum * scale;
