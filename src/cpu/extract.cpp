@@ -15,6 +15,8 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace vkiso::cpu {
@@ -36,6 +38,15 @@ inline int popcount32(std::uint32_t x) {
     x = x - (x >> 1 & 0x55555555u);
     x = (x & 0x33333333u) + (x >> 2 & 0x33333333u);
     return int(((x + (x >> 4)) & 0x0f0f0f0fu) * 0x01010101u >> 24);
+}
+
+// fn(std::integral_constant<int, First + t>{}) for t = 0 .. Count - 1, in
+// order: table indices become constants, so each bit position and table row
+// is folded at compile time instead of loaded per point.
+template <int First, int Count, class Fn>
+inline void for_constants(Fn&& fn) {
+    [&]<int... T>(std::integer_sequence<int, T...>) { (fn(std::integral_constant<int, First + T>{}), ...); }(
+        std::make_integer_sequence<int, Count>{});
 }
 
 // Where each near point's bits are kept for one row (j, k): its row of bits
@@ -197,20 +208,20 @@ private:
             for (std::uint64_t mixed = any & ~all & bits_.sample_valid[std::size_t(w)]; mixed; mixed &= mixed - 1) {
                 const int i = 64 * (w - 1) + std::countr_zero(mixed);
                 std::uint32_t exists = 0, inside = 0;
-                for (int n = 0; n < S::kNearCount; ++n) {
-                    if (!view.bits[n]) continue;
+                for_constants<0, S::kNearCount>([&](auto n) {
+                    if (!view.bits[n]) return;
                     const int x = i + S::kNear.point[n].sx;
-                    if (!Bits::bit(view.valid[n], x)) continue;
+                    if (!Bits::bit(view.valid[n], x)) return;
                     exists |= 1u << n;
                     if (Bits::bit(view.bits[n], x)) inside |= 1u << n;
-                }
+                });
                 std::uint32_t cut = 0;
-                const bool even = ((i + j + k) & 1) == 0;
-                for (int s = 0; s < S::kSlots; ++s) {
-                    if ((S::kEvenOnly >> s & 1u) && !even) continue;
-                    const int a = S::kSlotA[std::size_t(s)], b = S::kSlotB[std::size_t(s)];
-                    if ((exists >> a & exists >> b & (inside >> a ^ inside >> b) & 1u) != 0u) cut |= 1u << s;
-                }
+                const std::uint32_t slots = ((i + j + k) & 1) == 0 ? ~0u : ~S::kEvenOnly;
+                for_constants<0, S::kSlots>([&](auto s) {
+                    constexpr int a = S::kSlotA[std::size_t(s)], b = S::kSlotB[std::size_t(s)];
+                    cut |= (exists >> a & exists >> b & (inside >> a ^ inside >> b) & 1u) << s;
+                });
+                cut &= slots;
                 const std::uint32_t tris = triangle_count(i, j, k, inside);
                 if (!cut && !tris) continue;
                 *out++ = Entry{i, cut, inside, vertices};
@@ -231,37 +242,31 @@ private:
             if (inside >> S::kCornerPoint[std::size_t(c)] & 1u) index |= 1 << c;
         return index;
     }
-    static int tet_case(std::uint32_t inside, int t) {
-        int index = 0;
-        for (int v = 0; v < 4; ++v)
-            if (inside >> S::kTetPoint[std::size_t(t)][std::size_t(v)] & 1u) index |= 1 << v;
-        return index;
+    template <int T>
+    static int tet_case(std::uint32_t inside) {
+        constexpr auto& v = S::kTetPoint[std::size_t(T)];
+        return int((inside >> v[0] & 1u) | (inside >> v[1] & 1u) << 1 | (inside >> v[2] & 1u) << 2 | (inside >> v[3] & 1u) << 3);
     }
 
-    // The tetrahedra point (i, j, k) owns, as runs [first, first + length):
-    // mirrors mt5_tets, mt6_tets and ccl_tets. Returns the number of runs.
-    int tet_runs(int i, int j, int k, int first[3], int& length) const {
+    // fn(t) for each tetrahedron t that point (i, j, k) owns, t a constant,
+    // in order: mirrors mt5_tets, mt6_tets and ccl_tets.
+    template <class Fn>
+    void for_each_tet(int i, int j, int k, Fn&& fn) const {
         if constexpr (M == Method::mt5) {
-            length = tables::kMt5TetsPerCell;
-            if (!has_cell(i, j, k)) return 0;
-            first[0] = ((i + j + k) & 1) * tables::kMt5TetsPerCell;
-            return 1;
+            if (!has_cell(i, j, k)) return;
+            if ((i + j + k) & 1) for_constants<tables::kMt5TetsPerCell, tables::kMt5TetsPerCell>(fn);
+            else for_constants<0, tables::kMt5TetsPerCell>(fn);
         } else if constexpr (M == Method::mt6) {
-            length = int(tables::kMt6Tets.size());
-            if (!has_cell(i, j, k)) return 0;
-            first[0] = 0;
-            return 1;
-        } else {
-            length = tables::kCclTetsPerFace;
+            if (has_cell(i, j, k)) for_constants<0, int(tables::kMt6Tets.size())>(fn);
+        } else if constexpr (M == Method::ccl) {
             const int p[3] = {i, j, k}, n[3] = {nx_, ny_, nz_};
-            int runs = 0;
-            for (int a = 0; a < 3; ++a) {
-                const int u = (a + 1) % 3, v = (a + 2) % 3;
-                if (p[u] >= n[u] - 1 || p[v] >= n[v] - 1) continue;
-                const int variant = p[a] == 0 ? 1 : p[a] == n[a] - 1 ? 2 : 0;
-                first[runs++] = (a * 3 + variant) * tables::kCclTetsPerFace;
-            }
-            return runs;
+            for_constants<0, 3>([&](auto a) {
+                constexpr int u = (a + 1) % 3, v = (a + 2) % 3, per = tables::kCclTetsPerFace;
+                if (p[u] >= n[u] - 1 || p[v] >= n[v] - 1) return;  // no face here
+                if (p[a] == 0) for_constants<(a * 3 + 1) * per, per>(fn);  // low outer face
+                else if (p[a] == n[a] - 1) for_constants<(a * 3 + 2) * per, per>(fn);  // high outer face
+                else for_constants<(a * 3) * per, per>(fn);
+            });
         }
     }
 
@@ -269,12 +274,8 @@ private:
         if constexpr (S::kMc) {
             return has_cell(i, j, k) ? std::uint32_t(tables::kMcTriangleCount[std::size_t(mc_case(inside))]) : 0u;
         } else {
-            int first[3], length = 0;
-            const int runs = tet_runs(i, j, k, first, length);
             std::uint32_t count = 0;
-            for (int q = 0; q < runs; ++q)
-                for (int t = first[q]; t < first[q] + length; ++t)
-                    count += std::uint32_t(tables::kTetTriangleCount[std::size_t(tet_case(inside, t))]);
+            for_each_tet(i, j, k, [&](auto t) { count += std::uint32_t(tables::kTetTriangleCount[std::size_t(tet_case<t>(inside))]); });
             return count;
         }
     }
@@ -442,15 +443,12 @@ private:
                 for (int q = 0; q < 3 * tables::kMcTriangleCount[std::size_t(c)]; ++q)
                     *out++ = vertex(tables::kMcCubeEdges[std::size_t(tables::kMcTriangleEdges[std::size_t(c)][std::size_t(q)])]);
             } else {
-                int first[3], length = 0;
-                const int runs = tet_runs(i, j, k, first, length);
-                for (int q = 0; q < runs; ++q)
-                    for (int t = first[q]; t < first[q] + length; ++t) {
-                        const int c = tet_case(p.inside, t);
-                        const tables::Tet& tet = Rules<M>::tets[std::size_t(t)];
-                        for (int x = 0; x < 3 * tables::kTetTriangleCount[std::size_t(c)]; ++x)
-                            *out++ = vertex(tet.edge[std::size_t(tables::kTetTriangleEdges[std::size_t(c)][std::size_t(x)])]);
-                    }
+                for_each_tet(i, j, k, [&](auto t) {
+                    const int c = tet_case<t>(p.inside);
+                    constexpr const tables::Tet& tet = Rules<M>::tets[std::size_t(t)];
+                    for (int x = 0; x < 3 * tables::kTetTriangleCount[std::size_t(c)]; ++x)
+                        *out++ = vertex(tet.edge[std::size_t(tables::kTetTriangleEdges[std::size_t(c)][std::size_t(x)])]);
+                });
             }
         }
     }
