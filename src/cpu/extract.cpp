@@ -44,9 +44,10 @@ inline int popcount32(std::uint32_t x) {
 // order: table indices become constants, so each bit position and table row
 // is folded at compile time instead of loaded per point.
 template <int First, int Count, class Fn>
-inline void for_constants(Fn&& fn) {
-    [&]<int... T>(std::integer_sequence<int, T...>) { (fn(std::integral_constant<int, First + T>{}), ...); }(
-        std::make_integer_sequence<int, Count>{});
+[[gnu::always_inline]] inline void for_constants(Fn&& fn) {
+    [&]<int... T>(std::integer_sequence<int, T...>) __attribute__((always_inline)) {
+        (fn(std::integral_constant<int, First + T>{}), ...);
+    }(std::make_integer_sequence<int, Count>{});
 }
 
 // Where each near point's bits are kept for one row (j, k): its row of bits
@@ -128,6 +129,7 @@ public:
         resize_huge_parallel(mesh.positions, vertices, threads_);
         resize_huge_parallel(mesh.normals, vertices, threads_);
         resize_huge_parallel(mesh.indices, 3 * triangles, threads_);
+        slab_ = slab_rows();
         generate(mesh);
         if (seconds) {
             seconds->bits += std::chrono::duration<double>(t1 - t0).count();
@@ -139,6 +141,16 @@ public:
 
 private:
     std::size_t rows() const { return std::size_t(ny_) * nz_; }
+
+    // PASS 2's slab height: its worker's lines (4 planes of slab + 3 rows)
+    // within about 256 KiB, so they stay in cache, and at least 4 slabs per
+    // worker, so the workers share the work evenly.
+    int slab_rows() const {
+        const std::size_t fit = (std::size_t(256) << 10) / (4 * sizeof(EndLine) * std::size_t(nx_) * (kCentres ? 2 : 1));
+        const int by_cache = int(std::min<std::size_t>(fit, 64)) - 3;
+        const int by_balance = ny_ / int(4 * threads_);
+        return std::max(1, std::min(by_cache, by_balance));
+    }
 
     // Volume::validate's last check, on the range PASS 0 found.
     bool gradients_bounded() const {
@@ -215,13 +227,10 @@ private:
                     exists |= 1u << n;
                     if (Bits::bit(view.bits[n], x)) inside |= 1u << n;
                 });
-                std::uint32_t cut = 0;
-                const std::uint32_t slots = ((i + j + k) & 1) == 0 ? ~0u : ~S::kEvenOnly;
-                for_constants<0, S::kSlots>([&](auto s) {
-                    constexpr int a = S::kSlotA[std::size_t(s)], b = S::kSlotB[std::size_t(s)];
-                    cut |= (exists >> a & exists >> b & (inside >> a ^ inside >> b) & 1u) << s;
-                });
-                cut &= slots;
+                // Cut: both ends exist and lie on opposite sides.
+                std::uint32_t cut = slot_ends(inside, 0) ^ slot_ends(inside, 1);
+                if (exists != kAllNear) cut &= slot_ends(exists, 0) & slot_ends(exists, 1);
+                if ((i + j + k) & 1) cut &= ~S::kEvenOnly;
                 const std::uint32_t tris = triangle_count(i, j, k, inside);
                 if (!cut && !tris) continue;
                 *out++ = Entry{i, cut, inside, vertices};
@@ -232,6 +241,30 @@ private:
         row_vertices_[r] = vertices;
         row_triangles_[r] = triangles;
         return out;
+    }
+
+    // kSlotEnds[end][byte][v]: the slots whose end `end` (0: a, 1: b) is one
+    // of the near points set in v, byte `byte` of a near-point mask; so a
+    // mask of near points becomes a mask of slots in 4 lookups.
+    static constexpr int kNearBytes = (S::kNearCount + 7) / 8;
+    using SlotEndTable = std::array<std::array<std::array<std::uint32_t, 256>, kNearBytes>, 2>;
+    static constexpr SlotEndTable slot_end_table() {
+        SlotEndTable t{};
+        for (int s = 0; s < S::kSlots; ++s)
+            for (int end = 0; end < 2; ++end) {
+                const int n = end ? S::kSlotB[std::size_t(s)] : S::kSlotA[std::size_t(s)];
+                for (int v = 0; v < 256; ++v)
+                    if (v >> (n & 7) & 1) t[std::size_t(end)][std::size_t(n >> 3)][std::size_t(v)] |= 1u << s;
+            }
+        return t;
+    }
+    static constexpr SlotEndTable kSlotEnds = slot_end_table();
+    static constexpr std::uint32_t kAllNear = S::kNearCount == 32 ? ~0u : (1u << S::kNearCount) - 1u;
+
+    static std::uint32_t slot_ends(std::uint32_t near, int end) {
+        std::uint32_t slots = 0;
+        for_constants<0, kNearBytes>([&](auto b) { slots |= kSlotEnds[std::size_t(end)][b][near >> (8 * b) & 255u]; });
+        return slots;
     }
 
     bool has_cell(int i, int j, int k) const { return i < nx_ - 1 && j < ny_ - 1 && k < nz_ - 1; }
@@ -329,44 +362,63 @@ private:
         float f = 0;
         std::uint32_t row = kNoRow;  // the row (y + ny z, cells: y + (ny - 1) z) it holds
     };
-    // Per worker: 16 rows of samples (and of cell centres), by (y & 3) +
-    // 4 (z & 3). The ends of one row's vertices span at most 4 consecutive
-    // rows in y and in z (CCL: cells j - 1 .. j + 1, samples j - 1 .. j + 2),
-    // so they never evict each other, and the next row finds most of its ends
-    // already there. A row stamp tells a stale line from a fresh one.
+    // PASS 2 walks slabs of kSlab rows in y through every z (k outer, j
+    // inner): each worker keeps the lines of the rows its slab reaches in
+    // four planes, by (y - y0 + 1) + (slab + 3) (z & 3), y0 the slab's
+    // first j. One row's vertex ends span 4 consecutive rows in y and in z
+    // (CCL: cells j - 1 .. j + 1, samples j - 1 .. j + 2), so a line stays
+    // until every row of the slab that needs it is done: each sample's and
+    // centre's value and gradient is computed once per slab, not once per
+    // edge. A row stamp tells a stale line from a fresh one.
     struct Worker {
-        std::vector<Dense> dense;                  // 9 slices of nx + 2, by (y % 3) + 3 (z % 3)
-        std::array<std::uint32_t, 9> slice_row{};  // the row each slice holds in full
-        std::vector<EndLine> samples, centres;
+        int y0 = 0;                                // the slab's first j
+        std::vector<Dense> dense;                  // (slab + 2) * 3 slices of nx + 2, by (y - y0 + 1) + (slab + 2) (z % 3)
+        std::vector<std::uint32_t> slice_row;      // the row each slice holds in full
+        std::vector<EndLine> samples, centres;     // (slab + 3) * 4 rows of nx (centres: nx - 1)
+        EndLine spare;                             // a line outside the slab (never, by the spans above)
     };
 
-    const EndLine& sample_end(int i, int j, int k, Worker& w) const {
+    // Where row y's lines are in the worker's rings, or -1 outside its slab.
+    int ring_row(int y, int z, const Worker& w) const {
+        const int at = y - w.y0 + 1;
+        return unsigned(at) < unsigned(slab_ + 3) ? at + (slab_ + 3) * (z & 3) : -1;
+    }
+
+    // The stamp test inline, the computation apart: most lookups hit.
+    [[gnu::always_inline]] const EndLine& sample_end(int i, int j, int k, Worker& w) const {
         const std::uint32_t row = std::uint32_t(j) + std::uint32_t(ny_) * std::uint32_t(k);
-        EndLine& line = w.samples[std::size_t((j & 3) + 4 * (k & 3)) * std::size_t(nx_) + std::size_t(i)];
-        if (line.row != row) {
-            line.f = lattice_.sample(i, j, k);
-            line.g = lattice_.sample_gradient(i, j, k);
-            line.row = row;
-        }
+        const int at = ring_row(j, k, w);
+        EndLine& line = at < 0 ? (w.spare = EndLine{}) : w.samples[std::size_t(at) * std::size_t(nx_) + std::size_t(i)];
+        if (line.row != row) fill_sample(line, row, i, j, k);
         return line;
     }
+    [[gnu::noinline]] void fill_sample(EndLine& line, std::uint32_t row, int i, int j, int k) const {
+        line.f = lattice_.sample(i, j, k);
+        line.g = lattice_.sample_gradient(i, j, k);
+        line.row = row;
+    }
 
-    const EndLine& centre_end(int i, int j, int k, Worker& w) const {  // the centre of cell (i, j, k)
+    [[gnu::always_inline]] const EndLine& centre_end(int i, int j, int k, Worker& w) const {  // the centre of cell (i, j, k)
         const std::uint32_t row = std::uint32_t(j) + std::uint32_t(ny_ - 1) * std::uint32_t(k);
-        EndLine& line = w.centres[std::size_t((j & 3) + 4 * (k & 3)) * std::size_t(nx_ - 1) + std::size_t(i)];
-        if (line.row != row) {
-            const int x = 2 * i + 1, y = 2 * j + 1, z = 2 * k + 1;
-            line.f = lattice_.value(x, y, z);
-            line.g = lattice_.gradient_with(x, y, z, [&](int a, int b, int c) { return sample_end(a, b, c, w).g; });
-            line.row = row;
-        }
+        const int at = ring_row(j, k, w);
+        EndLine& line = at < 0 ? (w.spare = EndLine{}) : w.centres[std::size_t(at) * std::size_t(nx_ - 1) + std::size_t(i)];
+        if (line.row != row) fill_centre(line, row, i, j, k, w);
         return line;
     }
+    [[gnu::noinline]] void fill_centre(EndLine& line, std::uint32_t row, int i, int j, int k, Worker& w) const {
+        const int x = 2 * i + 1, y = 2 * j + 1, z = 2 * k + 1;
+        line.f = lattice_.value(x, y, z);
+        line.g = lattice_.gradient_with(x, y, z, [&](int a, int b, int c) { return sample_end(a, b, c, w).g; });
+        line.row = row;
+    }
 
-    // Lattice::value and Lattice::gradient of (x, y, z), through the worker's lines.
-    void end_value(int x, int y, int z, float& f, glm::vec3& g, Worker& w) const {
-        const int odd = (x & 1) + (y & 1) + (z & 1);
-        if (odd == 0 || odd == 3) {
+    // Lattice::value and Lattice::gradient of 2 (i, j, k) + (DX, DY, DZ),
+    // through the worker's lines; the offset is a constant, so is its kind.
+    template <int DX, int DY, int DZ>
+    [[gnu::always_inline]] void end_value(int i, int j, int k, float& f, glm::vec3& g, Worker& w) const {
+        constexpr int odd = (DX & 1) + (DY & 1) + (DZ & 1);
+        const int x = 2 * i + DX, y = 2 * j + DY, z = 2 * k + DZ;
+        if constexpr (odd == 0 || odd == 3) {
             const EndLine& line = odd == 0 ? sample_end(x >> 1, y >> 1, z >> 1, w) : centre_end(x >> 1, y >> 1, z >> 1, w);
             f = line.f;
             g = line.g;
@@ -376,21 +428,27 @@ private:
         }
     }
 
-    // PASS 2 (generate): every row writes its vertices and triangles.
+    // PASS 2 (generate): every row writes its vertices and triangles at
+    // its own offsets, so the rows may go in any order: slab by slab.
     void generate(Mesh& mesh) {
-        const std::size_t n = rows();
         const std::size_t slice = std::size_t(nx_) + 2;  // x = -1 .. nx
+        const std::size_t slabs = (std::size_t(ny_) + std::size_t(slab_) - 1) / std::size_t(slab_);
         workers_.assign(threads_, {});
-        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
+        parallel_for(slabs, 1, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             Worker& w = workers_[worker];
             if (w.dense.empty()) {
-                w.dense.assign(9 * slice, Dense{0, 0, kNoRow});
-                w.slice_row.fill(kNoRow);
-                w.samples.resize(16 * std::size_t(nx_));
-                if (kCentres) w.centres.resize(16 * std::size_t(nx_ - 1));
+                w.dense.assign(std::size_t(slab_ + 2) * 3 * slice, Dense{0, 0, kNoRow});
+                w.slice_row.assign(std::size_t(slab_ + 2) * 3, kNoRow);
+                w.samples.resize(std::size_t(slab_ + 3) * 4 * std::size_t(nx_));
+                if (kCentres) w.centres.resize(std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1));
             }
-            for (std::size_t r = begin; r < end; ++r)
-                generate_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, mesh, w, slice);
+            for (std::size_t b = begin; b < end; ++b) {
+                w.y0 = int(b) * slab_;
+                const int y1 = std::min(ny_, w.y0 + slab_);
+                for (int k = 0; k < nz_; ++k)
+                    for (int j = w.y0; j < y1; ++j)
+                        generate_row(j, k, std::size_t(j) + std::size_t(ny_) * std::size_t(k), mesh, w, slice);
+            }
         });
     }
 
@@ -403,7 +461,7 @@ private:
             for (int oy = -1; oy <= 1; ++oy) {
                 const int y = j + oy, z = k + oz;
                 if (!(kOwnerRows >> ((oy + 1) + 3 * (oz + 1)) & 1u) || y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
-                const int at = y % 3 + 3 * (z % 3);
+                const int at = (y - w.y0 + 1) + (slab_ + 2) * (z % 3);  // y - y0 + 1 in 0 .. slab + 1
                 Dense* d = w.dense.data() + std::size_t(at) * slice + 1;  // d[x], x >= -1
                 near[(oy + 1) + 3 * (oz + 1)] = d;
                 const std::uint32_t q = std::uint32_t(y) + std::uint32_t(ny_) * std::uint32_t(z);
@@ -421,15 +479,18 @@ private:
             const Entry& p = entries[e];
             const int i = p.i;
             std::size_t v = std::size_t(row_vertex_base_[r]) + p.vertex;
-            for (std::uint32_t left = p.cut; left; left &= left - 1) {
-                const tables::Slot& s = Rules<M>::slots[std::size_t(std::countr_zero(left))];
-                const int ax = 2 * i + s.a.x, ay = 2 * j + s.a.y, az = 2 * k + s.a.z;
-                const int bx = 2 * i + s.b.x, by = 2 * j + s.b.y, bz = 2 * k + s.b.z;
-                lattice_.interpolate_with(ax, ay, az, bx, by, bz, positions[v], normals[v],
-                                          [&](int x, int y, int z, float& f, glm::vec3& g) { end_value(x, y, z, f, g, w); });
+            for_constants<0, S::kSlots>([&](auto slot) __attribute__((always_inline)) {  // in slot order, as the reference
+                if (!(p.cut >> slot & 1u)) return;
+                constexpr tables::Slot s = Rules<M>::slots[std::size_t(slot)];
+                float fa, fb;
+                glm::vec3 ga, gb;
+                end_value<s.a.x, s.a.y, s.a.z>(i, j, k, fa, ga, w);
+                end_value<s.b.x, s.b.y, s.b.z>(i, j, k, fb, gb, w);
+                lattice_.interpolate_between(2 * i + s.a.x, 2 * j + s.a.y, 2 * k + s.a.z, 2 * i + s.b.x, 2 * j + s.b.y,
+                                             2 * k + s.b.z, fa, ga, fb, gb, positions[v], normals[v]);
                 ++v;
-            }
-            auto vertex = [&](const tables::EdgeRef& ref) {
+            });
+            auto vertex = [&](const tables::EdgeRef& ref) __attribute__((always_inline)) {
                 const Dense& d = near[(ref.owner.y + 1) + 3 * (ref.owner.z + 1)][i + ref.owner.x];
                 // The row that should have written it: r + owner.y + ny * owner.z.
                 const std::uint32_t want = row32 + std::uint32_t(ref.owner.y) + std::uint32_t(ny_) * std::uint32_t(ref.owner.z);
@@ -443,7 +504,7 @@ private:
                 for (int q = 0; q < 3 * tables::kMcTriangleCount[std::size_t(c)]; ++q)
                     *out++ = vertex(tables::kMcCubeEdges[std::size_t(tables::kMcTriangleEdges[std::size_t(c)][std::size_t(q)])]);
             } else {
-                for_each_tet(i, j, k, [&](auto t) {
+                for_each_tet(i, j, k, [&](auto t) __attribute__((always_inline)) {
                     const int c = tet_case<t>(p.inside);
                     constexpr const tables::Tet& tet = Rules<M>::tets[std::size_t(t)];
                     for (int x = 0; x < 3 * tables::kTetTriangleCount[std::size_t(c)]; ++x)
@@ -460,6 +521,7 @@ private:
     int nx_, ny_, nz_;
     Bits bits_;
     std::size_t chunk_ = 1;
+    int slab_ = 1;  // PASS 2's rows in y per slab
     std::vector<EntryBlocks> worker_entries_;
     std::vector<std::uint32_t> row_count_, row_vertices_, row_triangles_, row_vertex_base_;
     std::vector<std::uint64_t> row_triangle_base_;

@@ -103,6 +103,12 @@ public:
         glm::vec3 ga, gb;
         end(ax, ay, az, fa, ga);
         end(bx, by, bz, fb, gb);
+        interpolate_between(ax, ay, az, bx, by, bz, fa, ga, fb, gb, position_out, normal_out);
+    }
+
+    // The same, from both ends' values and gradients.
+    [[gnu::always_inline]] void interpolate_between(int ax, int ay, int az, int bx, int by, int bz, float fa, const glm::vec3& ga, float fb,
+                             const glm::vec3& gb, glm::vec3& position_out, glm::vec3& normal_out) const {
         const float t = (iso_ - fa) / (fb - fa);
         const glm::vec3 pa = position(ax, ay, az), pb = position(bx, by, bz);
         position_out = pa + t * (pb - pa);
@@ -112,18 +118,15 @@ public:
     }
 
 private:
-    // Mirrors for_each_support in reference/lattice.cpp.
+    // Mirrors for_each_support in reference/lattice.cpp: the same samples in
+    // the same order (bit b of s steps the b-th odd axis), without its
+    // index list, so that a caller whose parities are known folds it.
     template <class Visit>
     static float for_each_support(int x, int y, int z, Visit visit) {
-        const int c[3] = {x, y, z};
-        int odd[3], n_odd = 0;
-        for (int a = 0; a < 3; ++a)
-            if (c[a] & 1) odd[n_odd++] = a;
-        for (int s = 0; s < (1 << n_odd); ++s) {
-            int q[3] = {c[0] >> 1, c[1] >> 1, c[2] >> 1};
-            for (int b = 0; b < n_odd; ++b) q[odd[b]] += s >> b & 1;
-            visit(q[0], q[1], q[2]);
-        }
+        const int ox = x & 1, oy = y & 1, oz = z & 1, n_odd = ox + oy + oz;
+        const int bit_y = ox, bit_z = ox + oy;  // which bit of s steps y and z
+        for (int s = 0; s < (1 << n_odd); ++s)
+            visit((x >> 1) + (s & ox), (y >> 1) + (s >> bit_y & oy), (z >> 1) + (s >> bit_z & oz));
         return n_odd == 0 ? 1.0f : n_odd == 2 ? 0.25f : 0.125f;
     }
 
