@@ -405,10 +405,24 @@ private:
         if (line.row != row) fill_centre(line, row, i, j, k, w);
         return line;
     }
+    // Lattice::value and Lattice::gradient of the centre, written out: the
+    // 8 corners in the same order (x fastest), the sums from their first
+    // term, each partial value sum flushed, then scaled by 1/8.
     [[gnu::noinline]] void fill_centre(EndLine& line, std::uint32_t row, int i, int j, int k, Worker& w) const {
-        const int x = 2 * i + 1, y = 2 * j + 1, z = 2 * k + 1;
-        line.f = lattice_.value(x, y, z);
-        line.g = lattice_.gradient_with(x, y, z, [&](int a, int b, int c) { return sample_end(a, b, c, w).g; });
+        float f = 0.0f;
+        glm::vec3 g(0.0f);
+        for_constants<0, 8>([&](auto c) {
+            const int a = i + (c & 1), b = j + (c >> 1 & 1), d = k + (c >> 2 & 1);
+            if constexpr (c == 0) {
+                f = lattice_.sample(a, b, d);
+                g = sample_end(a, b, d, w).g;
+            } else {
+                f = flush_denormal(f + lattice_.sample(a, b, d));
+                g = g + sample_end(a, b, d, w).g;
+            }
+        });
+        line.f = flush_denormal(f * 0.125f);
+        line.g = g * 0.125f;
         line.row = row;
     }
 
