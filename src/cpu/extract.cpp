@@ -168,13 +168,18 @@ private:
         Entry* at = nullptr;
         Entry* end = nullptr;
 
+        // Blocks grow from 64 Ki entries (1 MiB) by doubling to 1 Mi; only
+        // those of 16 MiB go on huge pages. A fresh page costs its zeroing on
+        // first touch, and a huge one zeroes 2 MiB however little of it a
+        // small surface writes.
         Entry* room_for(std::size_t n) {
             if (std::size_t(end - at) < n) {
-                const std::size_t size = std::max<std::size_t>(4 * n, std::size_t(1) << 20);
+                const std::size_t grown = blocks.empty() ? std::size_t(1) << 16 : std::min(2 * std::size_t(end - blocks.back().get()), std::size_t(1) << 20);
+                const std::size_t size = std::max(4 * n, grown);
                 blocks.emplace_back(new Entry[size]);  // default-initialised: not touched
                 at = blocks.back().get();
                 end = at + size;
-                advise_huge_pages(at, size * sizeof(Entry));
+                if (size >= std::size_t(1) << 20) advise_huge_pages(at, size * sizeof(Entry));
             }
             return at;
         }
