@@ -194,8 +194,8 @@ private:
         worker_entries_.resize(threads_);
         entries_.assign(n, nullptr);
         row_count_.assign(n, 0);
-        row_vertices_.assign(n, 0);
-        row_triangles_.assign(n, 0);
+        row_vertex_base_.assign(n, 0);  // PASS 1: the row's counts; the scan: its first vertex and triangle
+        row_triangle_base_.assign(n, 0);
         parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             EntryBlocks& out = worker_entries_[worker];
             for (std::size_t r = begin; r < end; ++r) {
@@ -243,8 +243,8 @@ private:
                 triangles += tris;
             }
         }
-        row_vertices_[r] = vertices;
-        row_triangles_[r] = triangles;
+        row_vertex_base_[r] = vertices;
+        row_triangle_base_[r] = triangles;
         return out;
     }
 
@@ -318,17 +318,18 @@ private:
         }
     }
 
-    // The scan: each row's first vertex and first triangle.
+    // The scan, in place (fewer fresh pages): each row's counts become its
+    // first vertex and first triangle.
     std::pair<std::size_t, std::size_t> scan() {
         const std::size_t n = rows();
-        row_vertex_base_.assign(n, 0);
-        row_triangle_base_.assign(n, 0);
         std::uint64_t v = 0, t = 0;
         for (std::size_t r = 0; r < n; ++r) {
+            const std::uint32_t vertices = row_vertex_base_[r];
+            const std::uint64_t triangles = row_triangle_base_[r];
             row_vertex_base_[r] = std::uint32_t(v);
             row_triangle_base_[r] = t;
-            v += row_vertices_[r];
-            t += row_triangles_[r];
+            v += vertices;
+            t += triangles;
             if (v > UINT32_MAX) throw Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it");
         }
         return {std::size_t(v), std::size_t(t)};
@@ -542,7 +543,7 @@ private:
     std::size_t chunk_ = 1;
     int slab_ = 1;  // PASS 2's rows in y per slab
     std::vector<EntryBlocks> worker_entries_;
-    std::vector<std::uint32_t> row_count_, row_vertices_, row_triangles_, row_vertex_base_;
+    std::vector<std::uint32_t> row_count_, row_vertex_base_;
     std::vector<std::uint64_t> row_triangle_base_;
     std::vector<const Entry*> entries_;
     std::vector<Worker> workers_;  // PASS 2's per-worker state
