@@ -126,9 +126,15 @@ public:
         const auto [vertices, triangles] = scan();
         const auto t2 = Clock::now();
         Mesh mesh;
-        resize_huge_parallel(mesh.positions, vertices, threads_);
-        resize_huge_parallel(mesh.normals, vertices, threads_);
-        resize_huge_parallel(mesh.indices, 3 * triangles, threads_);
+        // The mesh's arrays sized side by side, the largest (indices) first:
+        // each resize faults in its fresh pages and value-initialises them,
+        // at memory speed, which one thread alone would do for the whole mesh.
+        parallel_for(3, 1, threads_, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t a = begin; a < end; ++a) {
+                if (a == 0) resize_huge(mesh.indices, 3 * triangles);
+                else resize_huge(a == 1 ? mesh.positions : mesh.normals, vertices);
+            }
+        });
         slab_ = slab_rows();
         generate(mesh);
         if (seconds) {

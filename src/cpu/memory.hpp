@@ -8,8 +8,6 @@
 #include <cstdint>
 #include <vector>
 
-#include "threads.hpp"
-
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
@@ -34,30 +32,6 @@ void resize_huge(std::vector<T>& v, std::size_t n) {
     if (n > v.capacity()) {
         v.reserve(n);
         advise_huge_pages(v.data(), v.capacity() * sizeof(T));
-    }
-    v.resize(n);
-}
-
-// The first touch of every page of [data, data + bytes), spread over
-// `threads`: the kernel zeroes a fresh page on the thread that faults it, so
-// the faults of a large buffer take all cores instead of one. Only bytes of
-// zero are written, into storage that holds no object yet.
-inline void prefault(void* data, std::size_t bytes, unsigned threads) {
-    constexpr std::size_t kPage = 4096, kChunk = std::size_t(2) << 20;
-    if (threads < 2 || bytes < 2 * kChunk) return;
-    volatile unsigned char* const base = static_cast<unsigned char*>(data);
-    parallel_for((bytes + kChunk - 1) / kChunk, 1, threads, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t at = begin * kChunk; at < end * kChunk && at < bytes; at += kPage) base[at] = 0;
-    });
-}
-
-// v.resize(n) into fresh memory that all `threads` fault in first.
-template <class T>
-void resize_huge_parallel(std::vector<T>& v, std::size_t n, unsigned threads) {
-    if (n > v.capacity()) {
-        v.reserve(n);
-        advise_huge_pages(v.data(), v.capacity() * sizeof(T));
-        prefault(v.data(), n * sizeof(T), threads);
     }
     v.resize(n);
 }
