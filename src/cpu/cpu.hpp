@@ -14,7 +14,10 @@
 //                       vertex and first triangle.
 //   PASS 2 (generate):  every row writes its vertices (PASS 1 of the
 //                       reference) and triangles (PASS 2) at its offsets, in
-//                       parallel, so the order is the reference's.
+//                       parallel, so the order is the reference's whatever
+//                       order the rows go in: slabs of rows in y through
+//                       every z, whose vertex ends' values and gradients each
+//                       worker computes once and keeps in small row rings.
 #pragma once
 
 #include <vkiso/vkiso.hpp>
