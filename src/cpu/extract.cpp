@@ -9,11 +9,14 @@
 #include "threads.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace vkiso::cpu {
@@ -35,6 +38,16 @@ inline int popcount32(std::uint32_t x) {
     x = x - (x >> 1 & 0x55555555u);
     x = (x & 0x33333333u) + (x >> 2 & 0x33333333u);
     return int(((x + (x >> 4)) & 0x0f0f0f0fu) * 0x01010101u >> 24);
+}
+
+// fn(std::integral_constant<int, First + t>{}) for t = 0 .. Count - 1, in
+// order: table indices become constants, so each bit position and table row
+// is folded at compile time instead of loaded per point.
+template <int First, int Count, class Fn>
+[[gnu::always_inline]] inline void for_constants(Fn&& fn) {
+    [&]<int... T>(std::integer_sequence<int, T...>) __attribute__((always_inline)) {
+        (fn(std::integral_constant<int, First + T>{}), ...);
+    }(std::make_integer_sequence<int, Count>{});
 }
 
 // Where each near point's bits are kept for one row (j, k): its row of bits
@@ -113,9 +126,16 @@ public:
         const auto [vertices, triangles] = scan();
         const auto t2 = Clock::now();
         Mesh mesh;
-        resize_huge_parallel(mesh.positions, vertices, threads_);
-        resize_huge_parallel(mesh.normals, vertices, threads_);
-        resize_huge_parallel(mesh.indices, 3 * triangles, threads_);
+        // The mesh's arrays sized side by side, the largest (indices) first:
+        // each resize faults in its fresh pages and value-initialises them,
+        // at memory speed, which one thread alone would do for the whole mesh.
+        parallel_for(3, 1, threads_, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t a = begin; a < end; ++a) {
+                if (a == 0) resize_huge(mesh.indices, 3 * triangles);
+                else resize_huge(a == 1 ? mesh.positions : mesh.normals, vertices);
+            }
+        });
+        slab_ = slab_rows();
         generate(mesh);
         if (seconds) {
             seconds->bits += std::chrono::duration<double>(t1 - t0).count();
@@ -127,6 +147,16 @@ public:
 
 private:
     std::size_t rows() const { return std::size_t(ny_) * nz_; }
+
+    // PASS 2's slab height: its worker's lines (4 planes of slab + 3 rows)
+    // within about 256 KiB, so they stay in cache, and at least 4 slabs per
+    // worker, so the workers share the work evenly.
+    int slab_rows() const {
+        const std::size_t fit = (std::size_t(256) << 10) / (4 * sizeof(EndLine) * std::size_t(nx_) * (kCentres ? 2 : 1));
+        const int by_cache = int(std::min<std::size_t>(fit, 64)) - 3;
+        const int by_balance = ny_ / int(4 * threads_);
+        return std::max(1, std::min(by_cache, by_balance));
+    }
 
     // VolumeView::validate's last check, on the range PASS 0 found.
     bool gradients_bounded() const {
@@ -144,13 +174,18 @@ private:
         Entry* at = nullptr;
         Entry* end = nullptr;
 
+        // Blocks grow from 64 Ki entries (1 MiB) by doubling to 1 Mi; only
+        // those of 16 MiB go on huge pages. A fresh page costs its zeroing on
+        // first touch, and a huge one zeroes 2 MiB however little of it a
+        // small surface writes.
         Entry* room_for(std::size_t n) {
             if (std::size_t(end - at) < n) {
-                const std::size_t size = std::max<std::size_t>(4 * n, std::size_t(1) << 20);
+                const std::size_t grown = blocks.empty() ? std::size_t(1) << 16 : std::min(2 * std::size_t(end - blocks.back().get()), std::size_t(1) << 20);
+                const std::size_t size = std::max(4 * n, grown);
                 blocks.emplace_back(new Entry[size]);  // default-initialised: not touched
                 at = blocks.back().get();
                 end = at + size;
-                advise_huge_pages(at, size * sizeof(Entry));
+                if (size >= std::size_t(1) << 20) advise_huge_pages(at, size * sizeof(Entry));
             }
             return at;
         }
@@ -165,8 +200,8 @@ private:
         worker_entries_.resize(threads_);
         entries_.assign(n, nullptr);
         row_count_.assign(n, 0);
-        row_vertices_.assign(n, 0);
-        row_triangles_.assign(n, 0);
+        row_vertex_base_.assign(n, 0);  // PASS 1: the row's counts; the scan: its first vertex and triangle
+        row_triangle_base_.assign(n, 0);
         parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             EntryBlocks& out = worker_entries_[worker];
             for (std::size_t r = begin; r < end; ++r) {
@@ -196,20 +231,17 @@ private:
             for (std::uint64_t mixed = any & ~all & bits_.sample_valid[std::size_t(w)]; mixed; mixed &= mixed - 1) {
                 const int i = 64 * (w - 1) + std::countr_zero(mixed);
                 std::uint32_t exists = 0, inside = 0;
-                for (int n = 0; n < S::kNearCount; ++n) {
-                    if (!view.bits[n]) continue;
+                for_constants<0, S::kNearCount>([&](auto n) {
+                    if (!view.bits[n]) return;
                     const int x = i + S::kNear.point[n].sx;
-                    if (!Bits::bit(view.valid[n], x)) continue;
+                    if (!Bits::bit(view.valid[n], x)) return;
                     exists |= 1u << n;
                     if (Bits::bit(view.bits[n], x)) inside |= 1u << n;
-                }
-                std::uint32_t cut = 0;
-                const bool even = ((i + j + k) & 1) == 0;
-                for (int s = 0; s < S::kSlots; ++s) {
-                    if ((S::kEvenOnly >> s & 1u) && !even) continue;
-                    const int a = S::kSlotA[std::size_t(s)], b = S::kSlotB[std::size_t(s)];
-                    if ((exists >> a & exists >> b & (inside >> a ^ inside >> b) & 1u) != 0u) cut |= 1u << s;
-                }
+                });
+                // Cut: both ends exist and lie on opposite sides.
+                std::uint32_t cut = slot_ends(inside, 0) ^ slot_ends(inside, 1);
+                if (exists != kAllNear) cut &= slot_ends(exists, 0) & slot_ends(exists, 1);
+                if ((i + j + k) & 1) cut &= ~S::kEvenOnly;
                 const std::uint32_t tris = triangle_count(i, j, k, inside);
                 if (!cut && !tris) continue;
                 *out++ = Entry{i, cut, inside, vertices};
@@ -217,9 +249,33 @@ private:
                 triangles += tris;
             }
         }
-        row_vertices_[r] = vertices;
-        row_triangles_[r] = triangles;
+        row_vertex_base_[r] = vertices;
+        row_triangle_base_[r] = triangles;
         return out;
+    }
+
+    // kSlotEnds[end][byte][v]: the slots whose end `end` (0: a, 1: b) is one
+    // of the near points set in v, byte `byte` of a near-point mask; so a
+    // mask of near points becomes a mask of slots in 4 lookups.
+    static constexpr int kNearBytes = (S::kNearCount + 7) / 8;
+    using SlotEndTable = std::array<std::array<std::array<std::uint32_t, 256>, kNearBytes>, 2>;
+    static constexpr SlotEndTable slot_end_table() {
+        SlotEndTable t{};
+        for (int s = 0; s < S::kSlots; ++s)
+            for (int end = 0; end < 2; ++end) {
+                const int n = end ? S::kSlotB[std::size_t(s)] : S::kSlotA[std::size_t(s)];
+                for (int v = 0; v < 256; ++v)
+                    if (v >> (n & 7) & 1) t[std::size_t(end)][std::size_t(n >> 3)][std::size_t(v)] |= 1u << s;
+            }
+        return t;
+    }
+    static constexpr SlotEndTable kSlotEnds = slot_end_table();
+    static constexpr std::uint32_t kAllNear = S::kNearCount == 32 ? ~0u : (1u << S::kNearCount) - 1u;
+
+    static std::uint32_t slot_ends(std::uint32_t near, int end) {
+        std::uint32_t slots = 0;
+        for_constants<0, kNearBytes>([&](auto b) { slots |= kSlotEnds[std::size_t(end)][b][near >> (8 * b) & 255u]; });
+        return slots;
     }
 
     bool has_cell(int i, int j, int k) const { return i < nx_ - 1 && j < ny_ - 1 && k < nz_ - 1; }
@@ -230,37 +286,31 @@ private:
             if (inside >> S::kCornerPoint[std::size_t(c)] & 1u) index |= 1 << c;
         return index;
     }
-    static int tet_case(std::uint32_t inside, int t) {
-        int index = 0;
-        for (int v = 0; v < 4; ++v)
-            if (inside >> S::kTetPoint[std::size_t(t)][std::size_t(v)] & 1u) index |= 1 << v;
-        return index;
+    template <int T>
+    static int tet_case(std::uint32_t inside) {
+        constexpr auto& v = S::kTetPoint[std::size_t(T)];
+        return int((inside >> v[0] & 1u) | (inside >> v[1] & 1u) << 1 | (inside >> v[2] & 1u) << 2 | (inside >> v[3] & 1u) << 3);
     }
 
-    // The tetrahedra point (i, j, k) owns, as runs [first, first + length):
-    // mirrors mt5_tets, mt6_tets and ccl_tets. Returns the number of runs.
-    int tet_runs(int i, int j, int k, int first[3], int& length) const {
+    // fn(t) for each tetrahedron t that point (i, j, k) owns, t a constant,
+    // in order: mirrors mt5_tets, mt6_tets and ccl_tets.
+    template <class Fn>
+    void for_each_tet(int i, int j, int k, Fn&& fn) const {
         if constexpr (M == Method::mt5) {
-            length = tables::kMt5TetsPerCell;
-            if (!has_cell(i, j, k)) return 0;
-            first[0] = ((i + j + k) & 1) * tables::kMt5TetsPerCell;
-            return 1;
+            if (!has_cell(i, j, k)) return;
+            if ((i + j + k) & 1) for_constants<tables::kMt5TetsPerCell, tables::kMt5TetsPerCell>(fn);
+            else for_constants<0, tables::kMt5TetsPerCell>(fn);
         } else if constexpr (M == Method::mt6) {
-            length = int(tables::kMt6Tets.size());
-            if (!has_cell(i, j, k)) return 0;
-            first[0] = 0;
-            return 1;
-        } else {
-            length = tables::kCclTetsPerFace;
+            if (has_cell(i, j, k)) for_constants<0, int(tables::kMt6Tets.size())>(fn);
+        } else if constexpr (M == Method::ccl) {
             const int p[3] = {i, j, k}, n[3] = {nx_, ny_, nz_};
-            int runs = 0;
-            for (int a = 0; a < 3; ++a) {
-                const int u = (a + 1) % 3, v = (a + 2) % 3;
-                if (p[u] >= n[u] - 1 || p[v] >= n[v] - 1) continue;
-                const int variant = p[a] == 0 ? 1 : p[a] == n[a] - 1 ? 2 : 0;
-                first[runs++] = (a * 3 + variant) * tables::kCclTetsPerFace;
-            }
-            return runs;
+            for_constants<0, 3>([&](auto a) {
+                constexpr int u = (a + 1) % 3, v = (a + 2) % 3, per = tables::kCclTetsPerFace;
+                if (p[u] >= n[u] - 1 || p[v] >= n[v] - 1) return;  // no face here
+                if (p[a] == 0) for_constants<(a * 3 + 1) * per, per>(fn);  // low outer face
+                else if (p[a] == n[a] - 1) for_constants<(a * 3 + 2) * per, per>(fn);  // high outer face
+                else for_constants<(a * 3) * per, per>(fn);
+            });
         }
     }
 
@@ -268,27 +318,24 @@ private:
         if constexpr (S::kMc) {
             return has_cell(i, j, k) ? std::uint32_t(tables::kMcTriangleCount[std::size_t(mc_case(inside))]) : 0u;
         } else {
-            int first[3], length = 0;
-            const int runs = tet_runs(i, j, k, first, length);
             std::uint32_t count = 0;
-            for (int q = 0; q < runs; ++q)
-                for (int t = first[q]; t < first[q] + length; ++t)
-                    count += std::uint32_t(tables::kTetTriangleCount[std::size_t(tet_case(inside, t))]);
+            for_each_tet(i, j, k, [&](auto t) { count += std::uint32_t(tables::kTetTriangleCount[std::size_t(tet_case<t>(inside))]); });
             return count;
         }
     }
 
-    // The scan: each row's first vertex and first triangle.
+    // The scan, in place (fewer fresh pages): each row's counts become its
+    // first vertex and first triangle.
     std::pair<std::size_t, std::size_t> scan() {
         const std::size_t n = rows();
-        row_vertex_base_.assign(n, 0);
-        row_triangle_base_.assign(n, 0);
         std::uint64_t v = 0, t = 0;
         for (std::size_t r = 0; r < n; ++r) {
+            const std::uint32_t vertices = row_vertex_base_[r];
+            const std::uint64_t triangles = row_triangle_base_[r];
             row_vertex_base_[r] = std::uint32_t(v);
             row_triangle_base_[r] = t;
-            v += row_vertices_[r];
-            t += row_triangles_[r];
+            v += vertices;
+            t += triangles;
             if (v > UINT32_MAX) throw Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it");
         }
         return {std::size_t(v), std::size_t(t)};
@@ -304,64 +351,151 @@ private:
     };
     static constexpr std::uint32_t kNoRow = UINT32_MAX;
 
-    // The values and gradients of centres (points with an odd coordinate:
-    // sums of 4 or 8 samples and of their gradients), which many vertices
-    // share: a direct-mapped cache per worker.
-    struct CentreLine {
-        int x = -1, y = -1, z = -1;
-        float f = 0;
-        glm::vec3 g{0.0f};
-    };
-    static constexpr std::size_t kCentreLines = std::size_t(1) << 14;
+    // The rows, as (oy + 1) + 3 (oz + 1), whose vertices a point's triangles
+    // name: only those are laid out dense (mc and mt: 4 of the 9, CCL: 5).
+    static constexpr std::uint32_t owner_rows() {
+        std::uint32_t rows = 0;
+        auto add = [&](const tables::EdgeRef& ref) { rows |= 1u << ((ref.owner.y + 1) + 3 * (ref.owner.z + 1)); };
+        if constexpr (S::kMc)
+            for (const tables::EdgeRef& ref : tables::kMcCubeEdges) add(ref);
+        else
+            for (const tables::Tet& t : Rules<M>::tets)
+                for (const tables::EdgeRef& ref : t.edge) add(ref);
+        return rows;
+    }
+    static constexpr std::uint32_t kOwnerRows = owner_rows();
 
-    void end_value(int x, int y, int z, float& f, glm::vec3& g, CentreLine* cache) const {
-        if (!((x | y | z) & 1)) {
-            f = lattice_.value(x, y, z);
-            g = lattice_.gradient(x, y, z);
-            return;
-        }
-        const std::uint32_t h = std::uint32_t(x) * 0x9e3779b1u ^ std::uint32_t(y) * 0x85ebca77u ^ std::uint32_t(z) * 0xc2b2ae3du;
-        CentreLine& line = cache[(h ^ h >> 15) & (kCentreLines - 1)];
-        if (line.x != x || line.y != y || line.z != z) {
-            line.x = x, line.y = y, line.z = z;
-            line.f = lattice_.value(x, y, z);
-            line.g = lattice_.gradient(x, y, z);
-        }
-        f = line.f;
-        g = line.g;
+    // The value and gradient of a lattice point that vertices end on. A
+    // sample ends up to 6 edges (CCL: 14), a CCL centre 14, and each centre's
+    // gradient sums 8 samples' gradients: each is computed once per visit,
+    // not once per edge.
+    struct EndLine {
+        glm::vec3 g{0.0f};
+        float f = 0;
+        std::uint32_t row = kNoRow;  // the row (y + ny z, cells: y + (ny - 1) z) it holds
+    };
+    // PASS 2 walks slabs of kSlab rows in y through every z (k outer, j
+    // inner): each worker keeps the lines of the rows its slab reaches in
+    // four planes, by (y - y0 + 1) + (slab + 3) (z & 3), y0 the slab's
+    // first j. One row's vertex ends span 4 consecutive rows in y and in z
+    // (CCL: cells j - 1 .. j + 1, samples j - 1 .. j + 2), so a line stays
+    // until every row of the slab that needs it is done: each sample's and
+    // centre's value and gradient is computed once per slab, not once per
+    // edge. A row stamp tells a stale line from a fresh one.
+    struct Worker {
+        int y0 = 0;                                // the slab's first j
+        std::vector<Dense> dense;                  // (slab + 2) * 3 slices of nx + 2, by (y - y0 + 1) + (slab + 2) (z % 3)
+        std::vector<std::uint32_t> slice_row;      // the row each slice holds in full
+        std::vector<EndLine> samples, centres;     // (slab + 3) * 4 rows of nx (centres: nx - 1)
+        EndLine spare;                             // a line outside the slab (never, by the spans above)
+    };
+
+    // Where row y's lines are in the worker's rings, or -1 outside its slab.
+    int ring_row(int y, int z, const Worker& w) const {
+        const int at = y - w.y0 + 1;
+        return unsigned(at) < unsigned(slab_ + 3) ? at + (slab_ + 3) * (z & 3) : -1;
     }
 
-    // PASS 2 (generate): every row writes its vertices and triangles.
+    // The stamp test inline, the computation apart: most lookups hit.
+    [[gnu::always_inline]] const EndLine& sample_end(int i, int j, int k, Worker& w) const {
+        const std::uint32_t row = std::uint32_t(j) + std::uint32_t(ny_) * std::uint32_t(k);
+        const int at = ring_row(j, k, w);
+        EndLine& line = at < 0 ? (w.spare = EndLine{}) : w.samples[std::size_t(at) * std::size_t(nx_) + std::size_t(i)];
+        if (line.row != row) fill_sample(line, row, i, j, k);
+        return line;
+    }
+    [[gnu::noinline]] void fill_sample(EndLine& line, std::uint32_t row, int i, int j, int k) const {
+        line.f = lattice_.sample(i, j, k);
+        line.g = lattice_.sample_gradient(i, j, k);
+        line.row = row;
+    }
+
+    [[gnu::always_inline]] const EndLine& centre_end(int i, int j, int k, Worker& w) const {  // the centre of cell (i, j, k)
+        const std::uint32_t row = std::uint32_t(j) + std::uint32_t(ny_ - 1) * std::uint32_t(k);
+        const int at = ring_row(j, k, w);
+        EndLine& line = at < 0 ? (w.spare = EndLine{}) : w.centres[std::size_t(at) * std::size_t(nx_ - 1) + std::size_t(i)];
+        if (line.row != row) fill_centre(line, row, i, j, k, w);
+        return line;
+    }
+    // Lattice::value and Lattice::gradient of the centre, written out: the
+    // 8 corners in the same order (x fastest), the sums from their first
+    // term, each partial value sum flushed, then scaled by 1/8.
+    [[gnu::noinline]] void fill_centre(EndLine& line, std::uint32_t row, int i, int j, int k, Worker& w) const {
+        float f = 0.0f;
+        glm::vec3 g(0.0f);
+        for_constants<0, 8>([&](auto c) {
+            const int a = i + (c & 1), b = j + (c >> 1 & 1), d = k + (c >> 2 & 1);
+            if constexpr (c == 0) {
+                f = lattice_.sample(a, b, d);
+                g = sample_end(a, b, d, w).g;
+            } else {
+                f = flush_denormal(f + lattice_.sample(a, b, d));
+                g = g + sample_end(a, b, d, w).g;
+            }
+        });
+        line.f = flush_denormal(f * 0.125f);
+        line.g = g * 0.125f;
+        line.row = row;
+    }
+
+    // Lattice::value and Lattice::gradient of 2 (i, j, k) + (DX, DY, DZ),
+    // through the worker's lines; the offset is a constant, so is its kind.
+    template <int DX, int DY, int DZ>
+    [[gnu::always_inline]] void end_value(int i, int j, int k, float& f, glm::vec3& g, Worker& w) const {
+        constexpr int odd = (DX & 1) + (DY & 1) + (DZ & 1);
+        const int x = 2 * i + DX, y = 2 * j + DY, z = 2 * k + DZ;
+        if constexpr (odd == 0 || odd == 3) {
+            const EndLine& line = odd == 0 ? sample_end(x >> 1, y >> 1, z >> 1, w) : centre_end(x >> 1, y >> 1, z >> 1, w);
+            f = line.f;
+            g = line.g;
+        } else {  // a face centre on the grid's outer faces: few
+            f = lattice_.value(x, y, z);
+            g = lattice_.gradient_with(x, y, z, [&](int a, int b, int c) { return sample_end(a, b, c, w).g; });
+        }
+    }
+
+    // PASS 2 (generate): every row writes its vertices and triangles at
+    // its own offsets, so the rows may go in any order: slab by slab.
     void generate(Mesh& mesh) {
-        const std::size_t n = rows();
         const std::size_t slice = std::size_t(nx_) + 2;  // x = -1 .. nx
-        dense_.assign(threads_, {});
-        centre_cache_.assign(threads_, {});
-        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
-            std::vector<Dense>& dense = dense_[worker];
-            if (dense.empty()) dense.assign(9 * slice, Dense{0, 0, kNoRow});
-            std::vector<CentreLine>& cache = centre_cache_[worker];
-            if (kCentres && cache.empty()) cache.resize(kCentreLines);
-            for (std::size_t r = begin; r < end; ++r)
-                generate_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, mesh, dense.data(), slice, cache.data());
+        const std::size_t slabs = (std::size_t(ny_) + std::size_t(slab_) - 1) / std::size_t(slab_);
+        workers_.assign(threads_, {});
+        parallel_for(slabs, 1, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
+            Worker& w = workers_[worker];
+            if (w.dense.empty()) {
+                w.dense.assign(std::size_t(slab_ + 2) * 3 * slice, Dense{0, 0, kNoRow});
+                w.slice_row.assign(std::size_t(slab_ + 2) * 3, kNoRow);
+                w.samples.resize(std::size_t(slab_ + 3) * 4 * std::size_t(nx_));
+                if (kCentres) w.centres.resize(std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1));
+            }
+            for (std::size_t b = begin; b < end; ++b) {
+                w.y0 = int(b) * slab_;
+                const int y1 = std::min(ny_, w.y0 + slab_);
+                for (int k = 0; k < nz_; ++k)
+                    for (int j = w.y0; j < y1; ++j)
+                        generate_row(j, k, std::size_t(j) + std::size_t(ny_) * std::size_t(k), mesh, w, slice);
+            }
         });
     }
 
-    void generate_row(int j, int k, std::size_t r, Mesh& mesh, Dense* dense, std::size_t slice, CentreLine* cache) {
+    void generate_row(int j, int k, std::size_t r, Mesh& mesh, Worker& w, std::size_t slice) {
         const Entry* entries = entries_[r];
         const std::uint32_t count = row_count_[r];
         if (!count) return;
-        Dense* near[9];
+        Dense* near[9] = {};
         for (int oz = -1; oz <= 1; ++oz)
             for (int oy = -1; oy <= 1; ++oy) {
                 const int y = j + oy, z = k + oz;
-                Dense* d = dense + std::size_t((oy + 1) + 3 * (oz + 1)) * slice + 1;  // d[x], x >= -1
+                if (!(kOwnerRows >> ((oy + 1) + 3 * (oz + 1)) & 1u) || y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
+                const int at = (y - w.y0 + 1) + (slab_ + 2) * (z % 3);  // y - y0 + 1 in 0 .. slab + 1
+                Dense* d = w.dense.data() + std::size_t(at) * slice + 1;  // d[x], x >= -1
                 near[(oy + 1) + 3 * (oz + 1)] = d;
-                if (y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
-                const std::size_t q = std::size_t(y) + std::size_t(ny_) * std::size_t(z);
+                const std::uint32_t q = std::uint32_t(y) + std::uint32_t(ny_) * std::uint32_t(z);
+                if (w.slice_row[std::size_t(at)] == q) continue;  // laid out for an earlier row
+                w.slice_row[std::size_t(at)] = q;
                 const std::uint32_t base = row_vertex_base_[q];
                 for (const Entry *e = entries_[q], *e_end = e + row_count_[q]; e != e_end; ++e)
-                    d[e->i] = Dense{base + e->vertex, e->cut, std::uint32_t(q)};
+                    d[e->i] = Dense{base + e->vertex, e->cut, q};
             }
         const std::uint32_t row32 = std::uint32_t(r);  // row ids wrap alike in the stamps and here
         glm::vec3* positions = mesh.positions.data();
@@ -371,18 +505,18 @@ private:
             const Entry& p = entries[e];
             const int i = p.i;
             std::size_t v = std::size_t(row_vertex_base_[r]) + p.vertex;
-            for (std::uint32_t left = p.cut; left; left &= left - 1) {
-                const tables::Slot& s = Rules<M>::slots[std::size_t(std::countr_zero(left))];
-                const int ax = 2 * i + s.a.x, ay = 2 * j + s.a.y, az = 2 * k + s.a.z;
-                const int bx = 2 * i + s.b.x, by = 2 * j + s.b.y, bz = 2 * k + s.b.z;
-                if constexpr (kCentres)
-                    lattice_.interpolate_with(ax, ay, az, bx, by, bz, positions[v], normals[v],
-                                              [&](int x, int y, int z, float& f, glm::vec3& g) { end_value(x, y, z, f, g, cache); });
-                else
-                    lattice_.interpolate(ax, ay, az, bx, by, bz, positions[v], normals[v]);
+            for_constants<0, S::kSlots>([&](auto slot) __attribute__((always_inline)) {  // in slot order, as the reference
+                if (!(p.cut >> slot & 1u)) return;
+                constexpr tables::Slot s = Rules<M>::slots[std::size_t(slot)];
+                float fa, fb;
+                glm::vec3 ga, gb;
+                end_value<s.a.x, s.a.y, s.a.z>(i, j, k, fa, ga, w);
+                end_value<s.b.x, s.b.y, s.b.z>(i, j, k, fb, gb, w);
+                lattice_.interpolate_between(2 * i + s.a.x, 2 * j + s.a.y, 2 * k + s.a.z, 2 * i + s.b.x, 2 * j + s.b.y,
+                                             2 * k + s.b.z, fa, ga, fb, gb, positions[v], normals[v]);
                 ++v;
-            }
-            auto vertex = [&](const tables::EdgeRef& ref) {
+            });
+            auto vertex = [&](const tables::EdgeRef& ref) __attribute__((always_inline)) {
                 const Dense& d = near[(ref.owner.y + 1) + 3 * (ref.owner.z + 1)][i + ref.owner.x];
                 // The row that should have written it: r + owner.y + ny * owner.z.
                 const std::uint32_t want = row32 + std::uint32_t(ref.owner.y) + std::uint32_t(ny_) * std::uint32_t(ref.owner.z);
@@ -396,15 +530,12 @@ private:
                 for (int q = 0; q < 3 * tables::kMcTriangleCount[std::size_t(c)]; ++q)
                     *out++ = vertex(tables::kMcCubeEdges[std::size_t(tables::kMcTriangleEdges[std::size_t(c)][std::size_t(q)])]);
             } else {
-                int first[3], length = 0;
-                const int runs = tet_runs(i, j, k, first, length);
-                for (int q = 0; q < runs; ++q)
-                    for (int t = first[q]; t < first[q] + length; ++t) {
-                        const int c = tet_case(p.inside, t);
-                        const tables::Tet& tet = Rules<M>::tets[std::size_t(t)];
-                        for (int x = 0; x < 3 * tables::kTetTriangleCount[std::size_t(c)]; ++x)
-                            *out++ = vertex(tet.edge[std::size_t(tables::kTetTriangleEdges[std::size_t(c)][std::size_t(x)])]);
-                    }
+                for_each_tet(i, j, k, [&](auto t) __attribute__((always_inline)) {
+                    const int c = tet_case<t>(p.inside);
+                    constexpr const tables::Tet& tet = Rules<M>::tets[std::size_t(t)];
+                    for (int x = 0; x < 3 * tables::kTetTriangleCount[std::size_t(c)]; ++x)
+                        *out++ = vertex(tet.edge[std::size_t(tables::kTetTriangleEdges[std::size_t(c)][std::size_t(x)])]);
+                });
             }
         }
     }
@@ -416,12 +547,12 @@ private:
     int nx_, ny_, nz_;
     Bits bits_;
     std::size_t chunk_ = 1;
+    int slab_ = 1;  // PASS 2's rows in y per slab
     std::vector<EntryBlocks> worker_entries_;
-    std::vector<std::uint32_t> row_count_, row_vertices_, row_triangles_, row_vertex_base_;
+    std::vector<std::uint32_t> row_count_, row_vertex_base_;
     std::vector<std::uint64_t> row_triangle_base_;
     std::vector<const Entry*> entries_;
-    std::vector<std::vector<Dense>> dense_;  // per worker: 9 slices
-    std::vector<std::vector<CentreLine>> centre_cache_;  // per worker (CCL)
+    std::vector<Worker> workers_;  // PASS 2's per-worker state
 };
 
 }  // namespace
