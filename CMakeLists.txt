@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(vkiso VERSION 0.1.0 LANGUAGES CXX)
+project(vkiso VERSION 0.9.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -31,6 +31,7 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+include(GNUInstallDirs)
 
 set(VKISO_GENERATED ${CMAKE_BINARY_DIR}/generated)
 
@@ -57,8 +58,11 @@ add_custom_target(vkiso_tables DEPENDS ${VKISO_GENERATED}/vkiso/tables.hpp ${VKI
 
 # --- core: volume, mesh, method ---------------------------------------------
 add_library(vkiso_core STATIC src/core/volume.cpp src/core/sizes.cpp src/core/mesh.cpp src/core/method.cpp)
-target_include_directories(vkiso_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${VKISO_GENERATED})
-target_link_libraries(vkiso_core PUBLIC glm::glm PRIVATE vkiso_warnings)
+# Build-tree paths only in the build interface: an installed vkiso has just include/.
+target_include_directories(vkiso_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src> $<BUILD_INTERFACE:${VKISO_GENERATED}>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(vkiso_core PUBLIC cxx_std_20)
+target_link_libraries(vkiso_core PUBLIC glm::glm PRIVATE $<BUILD_INTERFACE:vkiso_warnings>)
 add_dependencies(vkiso_core vkiso_tables)
 
 # --- reference: the plain CPU extractor -------------------------------------
@@ -66,15 +70,16 @@ add_library(vkiso_reference STATIC
   reference/lattice.cpp reference/walk.cpp reference/extract.cpp
   reference/mc.cpp reference/mt5.cpp reference/mt6.cpp reference/ccl.cpp
   reference/tet_volume.cpp)
-target_include_directories(vkiso_reference PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(vkiso_reference PUBLIC vkiso_core PRIVATE vkiso_warnings)
+target_include_directories(vkiso_reference PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>)
+target_link_libraries(vkiso_reference PUBLIC vkiso_core PRIVATE $<BUILD_INTERFACE:vkiso_warnings>)
 
 # --- the library --------------------------------------------------------------
 file(GLOB VKISO_LIB_SOURCES CONFIGURE_DEPENDS
   src/objects/*.cpp src/io/*.cpp src/measure/*.cpp src/cpu/*.cpp src/gpu/*.cpp src/study/*.cpp src/extract.cpp)
 add_library(vkiso STATIC ${VKISO_LIB_SOURCES})
 target_link_libraries(vkiso PUBLIC vkiso_core vkiso_reference Vulkan::Vulkan Threads::Threads ZLIB::ZLIB nlohmann_json::nlohmann_json
-                      PRIVATE vkiso_warnings)
+                      PRIVATE $<BUILD_INTERFACE:vkiso_warnings>)
+add_library(vkiso::vkiso ALIAS vkiso)
 include(cmake/embed_shaders.cmake)
 
 # --- the command line ---------------------------------------------------------
@@ -82,6 +87,9 @@ file(GLOB VKISO_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(vkiso_cli ${VKISO_CLI_SOURCES})
 set_target_properties(vkiso_cli PROPERTIES OUTPUT_NAME vkiso)
 target_link_libraries(vkiso_cli PRIVATE vkiso CLI11::CLI11 nlohmann_json::nlohmann_json vkiso_warnings)
+
+# --- install: libraries, public header, CLI, vkisoConfig.cmake and vkiso.pc --
+include(cmake/install.cmake)
 
 if(VKISO_TESTS)
   enable_testing()

@@ -77,3 +77,15 @@ if(VKISO_VTK_IMPORT EQUAL 0)
 else()
   message(STATUS "compare_vtk_smoke: /usr/bin/python3 cannot import vtk and numpy (python3-vtk9); not run")
 endif()
+
+# The installed package from another project's side (issue 10): cmake
+# --install into a scratch prefix, then examples/host_sphere built against it
+# with find_package and with pkg-config, each run on lavapipe ("auto"). A
+# sanitized build's package carries -fsanitize itself (cmake/install.cmake);
+# leak detection is off as for the GPU tests (the loader's allocations).
+find_program(VKISO_PKG_CONFIG pkg-config)
+add_test(NAME install_consumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/install_consumer ${CMAKE_INSTALL_LIBDIR} ${CMAKE_COMMAND}
+                 "${CMAKE_GENERATOR}" ${CMAKE_MAKE_PROGRAM} ${CMAKE_CXX_COMPILER} $<CONFIG> "${VKISO_PKG_CONFIG}")
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 120 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# install_consumer: vkiso installs as a package another project can use.
+# Installs the build tree into a scratch prefix, then, from outside the source
+# and build trees, builds and runs examples/host_sphere two ways: with CMake
+# (find_package(vkiso CONFIG REQUIRED), vkiso::vkiso) and with one compiler
+# command from `pkg-config --cflags --libs vkiso`. Each program must name the
+# device it ran on and print a sphere with vertices and triangles. Fails on
+# the first missing file, build path in the package, or bad output.
+#
+# usage: install_consumer.sh BUILD_DIR SOURCE_DIR SCRATCH_DIR LIBDIR CMAKE GENERATOR MAKE_PROGRAM CXX BUILD_TYPE PKG_CONFIG
+set -euo pipefail
+[ $# -eq 10 ] || { echo "usage: $0 BUILD SOURCE SCRATCH LIBDIR CMAKE GENERATOR MAKE_PROGRAM CXX BUILD_TYPE PKG_CONFIG" >&2; exit 2; }
+build=$1 source=$2 scratch=$3 libdir=$4 cmake=$5 generator=$6 make_program=$7 cxx=$8 build_type=$9 pkg_config=${10}
+fail() { echo "install_consumer: $*" >&2; exit 1; }
+[ -n "$pkg_config" ] && [ -x "$pkg_config" ] || fail "pkg-config not found (scripts/install-deps.sh installs it)"
+
+rm -rf "$scratch"
+mkdir -p "$scratch"
+prefix=$scratch/prefix
+
+# 1. The installed tree: every file a user needs, and no path into this checkout.
+"$cmake" --install "$build" --prefix "$prefix" >"$scratch/install.log" || { cat "$scratch/install.log" >&2; fail "cmake --install failed"; }
+for f in "$libdir/libvkiso.a" "$libdir/libvkiso_reference.a" "$libdir/libvkiso_core.a" include/vkiso/vkiso.hpp bin/vkiso \
+         "$libdir/cmake/vkiso/vkisoConfig.cmake" "$libdir/cmake/vkiso/vkisoConfigVersion.cmake" \
+         "$libdir/cmake/vkiso/vkisoTargets.cmake" "$libdir/pkgconfig/vkiso.pc"; do
+  [ -f "$prefix/$f" ] || fail "not installed: $f"
+done
+for tree in "$build" "$source"; do
+  if grep -rlF "$tree" "$prefix/$libdir/cmake" "$prefix/$libdir/pkgconfig" "$prefix/include"; then
+    fail "the installed files above name $tree: the package is not relocatable"
+  fi
+done
+
+# Checks a program's output: a device named, vertices and triangles counted.
+check_output() {  # name, output file
+  cat "$2"
+  grep -Eq '^device [^ ]+' "$2" || fail "$1 names no device"
+  grep -Eq '^vertices [1-9][0-9]*$' "$2" || fail "$1 made no vertices"
+  grep -Eq '^triangles [1-9][0-9]*$' "$2" || fail "$1 made no triangles"
+}
+
+# 2. CMake: the example configures against the prefix only (no package
+# registry, so it cannot find the build tree), builds and runs.
+"$cmake" -S "$source/examples/host_sphere" -B "$scratch/cmake-build" -G "$generator" -DCMAKE_MAKE_PROGRAM="$make_program" \
+  -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE="$build_type" -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF >"$scratch/configure.log" || { cat "$scratch/configure.log" >&2; fail "find_package(vkiso) failed"; }
+found=$(sed -n 's/^vkiso_DIR:PATH=//p' "$scratch/cmake-build/CMakeCache.txt")
+[ "$found" = "$prefix/$libdir/cmake/vkiso" ] || fail "find_package(vkiso) found $found, not the installed package"
+"$cmake" --build "$scratch/cmake-build" >"$scratch/build.log" || { cat "$scratch/build.log" >&2; fail "host_sphere (CMake) did not build"; }
+"$scratch/cmake-build/host_sphere" >"$scratch/cmake.out" || { cat "$scratch/cmake.out"; fail "host_sphere (CMake) failed"; }
+check_output "host_sphere (CMake)" "$scratch/cmake.out"
+
+# 3. pkg-config: the same program from one compiler command.
+export PKG_CONFIG_PATH=$prefix/$libdir/pkgconfig
+[ "$("$pkg_config" --modversion vkiso)" = "$(sed -n 's/^Version: //p' "$prefix/$libdir/pkgconfig/vkiso.pc")" ] || fail "pkg-config does not find vkiso.pc"
+flags=$("$pkg_config" --cflags --libs vkiso) || fail "pkg-config --cflags --libs vkiso failed"
+echo "pkg-config --cflags --libs vkiso: $flags"
+case " $flags " in *" -I$prefix/"*) ;; *) fail "vkiso.pc does not point into $prefix" ;; esac
+# shellcheck disable=SC2086  # the flags are words
+"$cxx" -std=c++20 -O1 "$source/examples/host_sphere/main.cpp" -o "$scratch/host_sphere_pc" $flags \
+  || fail "host_sphere does not build with pkg-config's flags"
+"$scratch/host_sphere_pc" >"$scratch/pkg-config.out" || { cat "$scratch/pkg-config.out"; fail "host_sphere (pkg-config) failed"; }
+check_output "host_sphere (pkg-config)" "$scratch/pkg-config.out"
+echo "install_consumer: ok"
