@@ -42,6 +42,7 @@ if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDE
   message(FATAL_ERROR "vkiso.pc is relocatable: CMAKE_INSTALL_LIBDIR and CMAKE_INSTALL_INCLUDEDIR must be relative")
 endif()
 file(RELATIVE_PATH VKISO_PC_TO_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+string(REGEX REPLACE "/$" "" VKISO_PC_TO_PREFIX "${VKISO_PC_TO_PREFIX}")  # "../.." not "../../"
 string(JOIN " " VKISO_PC_SANITIZE ${VKISO_SANITIZE_LINK})
 configure_file(${CMAKE_SOURCE_DIR}/cmake/vkiso.pc.in ${CMAKE_BINARY_DIR}/vkiso.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/vkiso.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
