@@ -12,7 +12,7 @@ set -euo pipefail
 [ $# -eq 10 ] || { echo "usage: $0 BUILD SOURCE SCRATCH LIBDIR CMAKE GENERATOR MAKE_PROGRAM CXX BUILD_TYPE PKG_CONFIG" >&2; exit 2; }
 build=$1 source=$2 scratch=$3 libdir=$4 cmake=$5 generator=$6 make_program=$7 cxx=$8 build_type=$9 pkg_config=${10}
 fail() { echo "install_consumer: $*" >&2; exit 1; }
-[ -n "$pkg_config" ] && [ -x "$pkg_config" ] || fail "pkg-config not found (scripts/install-deps.sh installs it)"
+if [ -z "$pkg_config" ] || [ ! -x "$pkg_config" ]; then fail "pkg-config not found (scripts/install-deps.sh installs it)"; fi
 
 rm -rf "$scratch"
 mkdir -p "$scratch"
