@@ -64,7 +64,7 @@ void PassLayout::bind(std::uint32_t set, std::span<const Buffer* const> buffers)
     std::vector<VkDescriptorBufferInfo> infos(buffers.size());
     std::vector<VkWriteDescriptorSet> writes;
     for (std::uint32_t b = 0; b < buffers.size() && b < bindings_; ++b) {
-        if (!buffers[b]) continue;
+        if (!buffers[b] || !buffers[b]->handle()) continue;  // not made yet: no pass that runs now reads it
         infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
         auto w = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
         w.dstSet = sets_[set];

@@ -26,8 +26,8 @@ public:
     VkPipelineLayout pipeline_layout() const { return pipeline_layout_.get(); }
     std::uint32_t bindings() const { return bindings_; }
     // Points set `set`'s bindings at `buffers` (in binding order; a null
-    // entry leaves its binding as it was). Only between submissions that
-    // use the set.
+    // entry, or an empty Buffer, leaves its binding as it was, for passes
+    // that do not read it). Only between submissions that use the set.
     void bind(std::uint32_t set, std::span<const Buffer* const> buffers) const;
     // Binds set `set` and pushes `push` (push_bytes of it) for the next dispatches.
     void use(VkCommandBuffer cmd, std::uint32_t set, const void* push) const;

@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# On a machine with a real GPU (no network needed; CMake, Ninja, a compiler,
+# glslang and the Vulkan headers and loader installed, or a build carried
+# in): builds vkiso, checks that the GPU's meshes have the reference's
+# topology, and times the extraction beside the CPU path, in well under ten
+# minutes. Prints one line per check and a summary; exits non-zero if a
+# check fails. Figures go to $OUT/gpu-check.json when OUT is set.
+#
+#   bash scripts/gpu-check.sh [BUILD_DIR]
+#
+# DEVICE (default gpu) picks the device under test; QUICK=1 shrinks the
+# timed grids (a dry run on lavapipe: DEVICE=lavapipe QUICK=1).
+#
+# Real GPUs round differently from the CPU (fused multiply-adds aside, which
+# the shaders forbid, their sqrt and division are not correctly rounded), so
+# positions may differ in the last bits from the reference's; the counts of
+# vertices and triangles, and the surface they make, must not.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build-gpu}
+out=${OUT:-/tmp/vkiso-gpu-check}
+mkdir -p "$out"
+start=$(date +%s)
+
+if [ ! -x "$build/vkiso" ]; then
+    cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DVKISO_TESTS=OFF
+    cmake --build "$build" --target vkiso_cli
+fi
+vkiso="$build/vkiso"
+"$vkiso" devices | tee "$out/devices.txt"
+
+/usr/bin/env python3 - "$vkiso" "$out" "${DEVICE:-gpu}" "${QUICK:-0}" <<'EOF'
+import json, math, subprocess, sys
+vkiso, out, device_under_test, quick = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4] == "1"
+failures, rows = [], []
+
+def extract(device, *args):
+    r = subprocess.run([vkiso, "extract", "--device", device, "--json", *args], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"{device} {' '.join(args)}: {r.stderr.strip()}")
+    return json.loads(r.stdout)
+
+# Topology: every method on objects and odd grids, the GPU against the CPU
+# path (which equals the reference byte for byte).
+cases = [("sphere", "63,65,67"), ("torus", "97,89,61"), ("noisedsph", "65,64,63"), ("csph", "130,66,40"),
+         ("sombrero", "101,99,37")]
+for obj, grid in cases:
+    for m in ("mc", "mt5", "mt6", "ccl"):
+        args = ["--object", obj, "--grid", grid, "--method", m]
+        g, c = extract(device_under_test, *args), extract("cpu", *args)
+        same = g["triangles"] == c["triangles"] and g["vertices"] == c["vertices"]
+        close = abs(g["area"] - c["area"]) <= 1e-5 * max(1.0, c["area"])
+        print(f"{'ok  ' if same and close else 'FAIL'} topology {obj} {grid} {m}: "
+              f"{g['triangles']} vs {c['triangles']} triangles, area {g['area']:.6f} vs {c['area']:.6f}")
+        if not (same and close):
+            failures.append(f"{obj} {m}")
+
+# Speed: a sparse 1024^3 f32 field (the sphere, r = 25: 4 GiB of samples
+# read once by RANGES) and the dense one of 512^3, cold and warm.
+def timed(device, obj, grid, method="mc"):
+    best = None
+    for _ in range(2):
+        r = extract(device, "--object", obj, "--grid", grid, "--method", method)
+        best = r if best is None or r["seconds"] < best["seconds"] else best
+    return best
+
+speed = (("sphere", "128"), ("noisedsph", "96")) if quick else \
+        (("sphere", "1024"), ("sphere:r=200", "512"), ("noisedsph", "512"))
+for obj, grid in speed:
+    for device in (device_under_test, "cpu"):
+        r = timed(device, obj, grid)
+        dims = [int(d) for d in grid.split(",")]
+        n = math.prod(dims * 3 if len(dims) == 1 else dims)
+        row = {"object": obj, "grid": grid, "device": r["device"], "seconds": r["seconds"],
+               "setup_seconds": r["setup_seconds"], "triangles": r["triangles"],
+               "pass_seconds": r.get("pass_seconds", {}), "read_GBps": 4 * n / r["seconds"] / 1e9}
+        rows.append(row)
+        print(f"time {obj} {grid} {r['device']}: {r['seconds']:.4f} s ({row['read_GBps']:.1f} GB/s of samples), "
+              f"setup {r['setup_seconds']:.3f} s, {r['triangles']} triangles, passes {row['pass_seconds']}")
+
+json.dump({"rows": rows, "failures": failures}, open(f"{out}/gpu-check.json", "w"), indent=1)
+print(f"{len(failures)} topology failures" if failures else "every topology check passed")
+sys.exit(1 if failures else 0)
+EOF
+echo "gpu-check took $(( $(date +%s) - start )) s"
