@@ -156,8 +156,13 @@ Volume inflate_samples(std::string_view compressed, const std::string& name, con
     v.nx = dims[0], v.ny = dims[1], v.nz = dims[2];
     v.type = type;
     const bool f32 = type == SampleType::f32;
-    if (f32) v.samples.reserve(data_bytes / sizeof(float));
-    else v.typed.reserve(data_bytes);
+    // Room for what the header describes, but never more than the stream can
+    // inflate to (deflate gives at most 1032 bytes a byte): a small file
+    // that claims a huge grid is refused when its data runs out, without
+    // first asking for the huge grid's memory.
+    const std::size_t room = std::min(data_bytes, compressed.size() > SIZE_MAX / 1032 ? SIZE_MAX : compressed.size() * 1032);
+    if (f32) v.samples.reserve(room / sizeof(float));
+    else v.typed.reserve(room);
     std::size_t at = 0, got = 0;  // bytes inflated; sample bytes stored
     // One byte over, to notice data beyond what the header describes.
     const std::size_t inflated = inflate_to(compressed, total + 1, name, [&](const char* p, std::size_t n) {
