@@ -42,7 +42,7 @@ Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInf
     if (options.device != "cpu" && !oracle) context = make_context(options.device, fallback);
     if (context) {
         extractor = std::make_unique<gpu::Extractor>(*context);
-        extractor->prepare(options.method);
+        extractor->prepare(options.method, volume.type);
     }
     const auto ready = Clock::now();
     gpu::PassTimes gpu_passes;

@@ -147,10 +147,10 @@ Extractor::~Extractor() {
     if (context_.device()) vkDeviceWaitIdle(context_.device());
 }
 
-void Extractor::prepare(Method method) {
-    ranges_pass_.pipeline(VKISO_SAMPLE_F32);
-    classify_pass_[std::size_t(method)].pipeline(VKISO_SAMPLE_F32);
-    generate_pass_[std::size_t(method)].pipeline(VKISO_SAMPLE_F32);
+void Extractor::prepare(Method method, SampleType type) {
+    ranges_pass_.pipeline(device_type(type));
+    classify_pass_[std::size_t(method)].pipeline(device_type(type));
+    generate_pass_[std::size_t(method)].pipeline(device_type(type));
 }
 
 std::size_t Extractor::pipelines_built() const {

@@ -81,9 +81,9 @@ public:
     // smaller maxStorageBufferRange would (for tests); 0 restores the device's.
     void set_binding_limit(std::size_t bytes) { binding_cap_ = bytes; }
 
-    // Builds `method`'s pipelines for f32 samples now rather than at its
-    // first extraction.
-    void prepare(Method method);
+    // Builds the pipelines an extraction of `type` samples with `method`
+    // needs now, rather than during it.
+    void prepare(Method method, SampleType type = SampleType::f32);
     // The pipelines built so far.
     std::size_t pipelines_built() const;
     const PipelineCache& pipeline_cache() const { return *cache_; }

@@ -11,6 +11,8 @@
 
 #include "buffer.hpp"
 
+#include <config.h>
+
 #include <vkiso/vkiso.hpp>
 
 #include <cstdint>
@@ -40,7 +42,7 @@ private:
     friend class Extractor;
     std::vector<Chunk> chunks_;
     std::uint64_t planes_per_chunk_ = 1;
-    int sample_type_ = 0;  // VKISO_SAMPLE_*
+    int sample_type_ = VKISO_SAMPLE_F32;
 };
 
 }  // namespace vkiso::gpu
