@@ -82,9 +82,7 @@ int device_type(SampleType t) {
 
 std::uint64_t groups_of(std::uint64_t n, std::uint64_t per_group) { return (n + per_group - 1) / per_group; }
 
-std::uint64_t sample_bytes(int type) {
-    return type == VKISO_SAMPLE_F32 ? 4 : type == VKISO_SAMPLE_U16 || type == VKISO_SAMPLE_I16 ? 2 : 1;
-}
+std::uint64_t sample_bytes(int type) { return sample_size(SampleType(type)); }
 // Sample buffers hold whole 32-bit words (the shaders read words).
 std::uint64_t word_bytes(std::uint64_t bytes) { return (bytes + 3) / 4 * 4; }
 

@@ -124,8 +124,13 @@ void Pass::record(VkCommandBuffer cmd, Groups groups, int sample_type) {
         return;
     }
     if (groups.count == 0) return;
-    const std::uint32_t x = std::min<std::uint32_t>(groups.count, VKISO_MAX_GROUPS_X);
-    vkCmdDispatch(cmd, x, (groups.count + x - 1) / x, 1);
+    const Dispatch d = folded(groups.count);
+    vkCmdDispatch(cmd, d.x, d.y, d.z);
+}
+
+Dispatch folded(std::uint64_t groups) {
+    const std::uint32_t x = std::uint32_t(std::min<std::uint64_t>(groups, VKISO_MAX_GROUPS_X));
+    return {x, groups == 0 ? 1u : std::uint32_t((groups + x - 1) / x), 1, 0};
 }
 
 void barrier(VkCommandBuffer cmd, VkPipelineStageFlags src_stage, VkAccessFlags src_access,

@@ -41,6 +41,11 @@ private:
     std::vector<VkDescriptorSet> sets_;
 };
 
+// `groups` workgroups as a dispatch folded into y past VKISO_MAX_GROUPS_X
+// (the shaders unfold it: group_index() in bindings.glsl; compact.comp
+// folds the device-sized dispatches the same way).
+Dispatch folded(std::uint64_t groups);
+
 // Where a dispatch's size comes from.
 struct Groups {
     std::uint32_t count = 0;           // workgroups, folded into y past VKISO_MAX_GROUPS_X

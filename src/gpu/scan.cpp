@@ -11,11 +11,6 @@ namespace {
 
 std::uint64_t blocks_of(std::uint64_t count) { return (count + VKISO_SCAN_BLOCK - 1) / VKISO_SCAN_BLOCK; }
 
-Dispatch folded(std::uint64_t groups) {
-    const std::uint32_t x = std::uint32_t(std::min<std::uint64_t>(groups, VKISO_MAX_GROUPS_X));
-    return {x, groups == 0 ? 1u : std::uint32_t((groups + x - 1) / x), 1, 0};
-}
-
 }  // namespace
 
 Scan::Scan(Context& context, const PipelineCache& cache, std::uint32_t instances)
