@@ -56,37 +56,37 @@ add_custom_command(
   COMMENT "Generating case tables")
 add_custom_target(vkiso_tables DEPENDS ${VKISO_GENERATED}/vkiso/tables.hpp ${VKISO_GENERATED}/vkiso/tables.glsl)
 
-# --- core: volume, mesh, method ---------------------------------------------
-add_library(vkiso_core STATIC src/core/volume.cpp src/core/sizes.cpp src/core/mesh.cpp src/core/method.cpp)
-# Build-tree paths only in the build interface: an installed vkiso has just include/.
-target_include_directories(vkiso_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src> $<BUILD_INTERFACE:${VKISO_GENERATED}>
-                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_features(vkiso_core PUBLIC cxx_std_20)
-target_link_libraries(vkiso_core PUBLIC glm::glm PRIVATE $<BUILD_INTERFACE:vkiso_warnings>)
-add_dependencies(vkiso_core vkiso_tables)
-
-# --- reference: the plain CPU extractor -------------------------------------
-add_library(vkiso_reference STATIC
-  reference/lattice.cpp reference/walk.cpp reference/extract.cpp
-  reference/mc.cpp reference/mt5.cpp reference/mt6.cpp reference/ccl.cpp
-  reference/tet_volume.cpp)
-target_include_directories(vkiso_reference PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>)
-target_link_libraries(vkiso_reference PUBLIC vkiso_core PRIVATE $<BUILD_INTERFACE:vkiso_warnings>)
-
-# --- the library --------------------------------------------------------------
-file(GLOB VKISO_LIB_SOURCES CONFIGURE_DEPENDS
-  src/objects/*.cpp src/io/*.cpp src/measure/*.cpp src/cpu/*.cpp src/gpu/*.cpp src/study/*.cpp src/extract.cpp)
-add_library(vkiso STATIC ${VKISO_LIB_SOURCES})
-target_link_libraries(vkiso PUBLIC vkiso_core vkiso_reference Vulkan::Vulkan Threads::Threads ZLIB::ZLIB nlohmann_json::nlohmann_json
-                      PRIVATE $<BUILD_INTERFACE:vkiso_warnings>)
+# --- vkiso: the extractor a renderer links ---------------------------------
+# core (volumes, meshes, methods), the tables, the reference, the fast CPU
+# path and the GPU path with its embedded shaders; it needs the Vulkan
+# loader, GLM and threads, nothing else. Its public headers are include/vkiso.
+file(GLOB VKISO_SOURCES CONFIGURE_DEPENDS src/core/*.cpp reference/*.cpp src/cpu/*.cpp src/gpu/*.cpp src/extract.cpp)
+add_library(vkiso STATIC ${VKISO_SOURCES})
+target_include_directories(vkiso PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(vkiso PUBLIC cxx_std_20)
+target_link_libraries(vkiso PUBLIC glm::glm Vulkan::Vulkan Threads::Threads PRIVATE $<BUILD_INTERFACE:vkiso_internal_paths> $<BUILD_INTERFACE:vkiso_warnings>)
 add_library(vkiso::vkiso ALIAS vkiso)
+add_dependencies(vkiso vkiso_tables)
+
+# The private headers (src/, reference/, shaders/config.h, generated tables),
+# for the toolbox, the CLI and the tests built in this tree.
+add_library(vkiso_internal_paths INTERFACE)
+target_include_directories(vkiso_internal_paths INTERFACE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR} ${VKISO_GENERATED}
+                           ${CMAKE_SOURCE_DIR}/shaders)
+add_library(vkiso_internal INTERFACE)
+target_link_libraries(vkiso_internal INTERFACE vkiso vkiso_internal_paths)
 include(cmake/embed_shaders.cmake)
+
+# --- vkiso_tools: file formats, the paper's objects, measurements, the study
+file(GLOB VKISO_TOOLS_SOURCES CONFIGURE_DEPENDS src/objects/*.cpp src/io/*.cpp src/measure/*.cpp src/study/*.cpp)
+add_library(vkiso_tools STATIC ${VKISO_TOOLS_SOURCES})
+target_link_libraries(vkiso_tools PUBLIC vkiso_internal ZLIB::ZLIB nlohmann_json::nlohmann_json PRIVATE vkiso_warnings)
 
 # --- the command line ---------------------------------------------------------
 file(GLOB VKISO_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(vkiso_cli ${VKISO_CLI_SOURCES})
 set_target_properties(vkiso_cli PROPERTIES OUTPUT_NAME vkiso)
-target_link_libraries(vkiso_cli PRIVATE vkiso CLI11::CLI11 nlohmann_json::nlohmann_json vkiso_warnings)
+target_link_libraries(vkiso_cli PRIVATE vkiso_tools CLI11::CLI11 nlohmann_json::nlohmann_json vkiso_warnings)
 
 # --- install: libraries, public header, CLI, vkisoConfig.cmake and vkiso.pc --
 include(cmake/install.cmake)
@@ -100,7 +100,7 @@ endif()
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(vkiso_bench_hausdorff bench/hausdorff_bench.cpp)
-  target_link_libraries(vkiso_bench_hausdorff PRIVATE vkiso benchmark::benchmark vkiso_warnings)
+  target_link_libraries(vkiso_bench_hausdorff PRIVATE vkiso_tools benchmark::benchmark vkiso_warnings)
 endif()
 
 if(VKISO_FUZZ)

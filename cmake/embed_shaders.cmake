@@ -41,5 +41,3 @@ add_custom_command(
   COMMENT "Embedding SPIR-V")
 add_custom_target(vkiso_spirv DEPENDS ${VKISO_GENERATED}/vkiso/spirv.hpp)
 add_dependencies(vkiso vkiso_spirv)
-# config.h: the constants src/gpu/ shares with the shaders, which its headers use.
-target_include_directories(vkiso PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/shaders>)

@@ -1,6 +1,6 @@
 # What `cmake --install` puts under the prefix (GNUInstallDirs locations):
-#   lib/libvkiso.a, libvkiso_reference.a, libvkiso_core.a  the static libraries
-#   include/vkiso/vkiso.hpp                                the public API
+#   lib/libvkiso.a                                         the extractor (static)
+#   include/vkiso/vkiso.hpp, gpu.hpp                       the public API
 #   bin/vkiso                                              the command line
 #   lib/cmake/vkiso/vkisoConfig.cmake (+ version, targets) find_package(vkiso CONFIG)
 #   lib/pkgconfig/vkiso.pc                                 pkg-config
@@ -16,16 +16,15 @@ include(CMakePackageConfigHelpers)
 set(VKISO_SANITIZE_LINK "")
 if(VKISO_SANITIZE)
   set(VKISO_SANITIZE_LINK -fsanitize=address,undefined)
-  target_link_options(vkiso_core INTERFACE ${VKISO_SANITIZE_LINK})
+  target_link_options(vkiso INTERFACE ${VKISO_SANITIZE_LINK})
 endif()
 
 set(VKISO_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/vkiso)
 
-install(TARGETS vkiso_core vkiso_reference vkiso EXPORT vkisoTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-# The public header includes only the standard library and GLM: nothing
-# generated and nothing else from src/ (install_consumer compiles it alone).
-install(FILES ${CMAKE_SOURCE_DIR}/src/vkiso/vkiso.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vkiso)
+install(TARGETS vkiso EXPORT vkisoTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# The public headers include only the standard library, GLM and Vulkan's:
+# nothing generated and nothing from src/ (install_consumer compiles them alone).
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/vkiso DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS vkiso_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 install(EXPORT vkisoTargets NAMESPACE vkiso:: DESTINATION ${VKISO_CMAKE_DIR})

@@ -39,7 +39,8 @@
 #define VKISO_BINDING_WORK 10     // the Work block below, written on the device
 #define VKISO_BINDING_TOTALS 11   // uvec2 per extended plane and one more: (vertices, triangles) before it
 #define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads
-#define VKISO_POINT_BINDINGS 13
+#define VKISO_BINDING_STATUS 13   // 4 uints: overflow, vertices, triangles, 0 (gpu::DrawStatus)
+#define VKISO_POINT_BINDINGS 14
 // The scan's own set: the level being scanned, its block totals, and the
 // Work block that holds each level's count and dispatch.
 #define VKISO_SCAN_BINDING_DATA 0
@@ -95,6 +96,9 @@ VKISO_STRUCT PointPass {
     // A segment whose neighbourhood's samples all lie below iso_low or all
     // above iso_high holds no surface (select.comp says why the margin).
     float iso_low, iso_high;
+    // Room in the vertex and index bindings, from out_base on: GENERATE
+    // writes nothing past them, TOTALS reports the overflow (gpu::DrawStatus).
+    uint vertex_capacity, index_capacity;
 };
 
 // An active segment, as COMPACT lists it: where its first point is, worked

@@ -31,7 +31,8 @@ void main() {
     uint v = pc.ext_base.x + prefix[e].x - pc.out_base.x;
     // Set bits only, lowest first (the reference's slot order): a loop that
     // ends when every lane is done, so empty points cost nothing.
-    for (uint left = mask; left != 0u; left &= left - 1u) {
+    // Past the buffers' capacity nothing is written (TOTALS reports it).
+    for (uint left = mask; left != 0u && v < pc.vertex_capacity; left &= left - 1u) {
         const int s = findLSB(left);
         vec3 position, normal;
         interpolate(2 * p + SLOT_A(s), 2 * p + SLOT_B(s), position, normal);
@@ -49,7 +50,9 @@ void main() {
     // turn rather than an if, because llvmpipe skips a loop no lane enters
     // but runs an if's body for every lane. (What it owns is the scan's
     // step to the next point, the totals after the last.)
-    for (uint owned = prefix[e + 1u].y - prefix[e].y; owned != 0u; owned = 0u) {
+    // Indices go in whole triangles, and index_capacity is a multiple of 3.
+    const uint owned_triangles = prefix[e + 1u].y - prefix[e].y;
+    for (uint owned = w + 3u * owned_triangles <= pc.index_capacity ? owned_triangles : 0u; owned != 0u; owned = 0u) {
 #if VKISO_METHOD == VKISO_METHOD_MC
         const int c = mc_case(near_points(p).inside);
         for (int k = 0; k < 3 * kMcTriangleCount(c); ++k) indices[w++] = vertex_id(p, kMcCubeEdge(kMcTriangleEdges(c * 15 + k)));

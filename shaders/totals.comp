@@ -1,7 +1,8 @@
 #version 460
 // TOTALS: after the points' scan, the (vertices, triangles) before each
-// extended plane, which the host reads to place the slab's mesh, and the
-// draw of every triangle written up to the end of the own planes.
+// extended plane, which the host reads to place the slab's mesh, and, at the
+// end of the own planes, the draw of every triangle written so far and the
+// status word (gpu::DrawStatus): whether the mesh outgrew its buffers.
 #extension GL_GOOGLE_include_directive : require
 #include "bindings.glsl"
 
@@ -9,6 +10,7 @@ layout(local_size_x = VKISO_POINT_GROUP) in;
 
 layout(std430, binding = VKISO_BINDING_TOTALS) writeonly buffer Totals { uvec2 totals[]; };
 layout(std430, binding = VKISO_BINDING_INDIRECT) writeonly buffer Indirect { uint indirect[5]; };
+layout(std430, binding = VKISO_BINDING_STATUS) writeonly buffer Status { uint status[4]; };
 
 void main() {
     const uint plane = gl_GlobalInvocationID.x;  // a boundary: 0 .. ext_end - ext_begin
@@ -18,7 +20,15 @@ void main() {
     const uvec2 before = prefix[segment_rank[plane * pc.ny * pc.segments].x * VKISO_SEGMENT];
     totals[plane] = before;
     if (plane == pc.own_end - pc.ext_begin) {
-        indirect[0] = 3u * (pc.ext_base.y + before.y);
+        const uint vertices = pc.ext_base.x + before.x - pc.out_base.x;
+        const uint triangles = pc.ext_base.y + before.y - pc.out_base.y;
+        const bool overflow = vertices > pc.vertex_capacity || triangles > pc.index_capacity / 3u;
+        status[0] = overflow ? 1u : 0u;
+        status[1] = vertices;
+        status[2] = triangles;
+        status[3] = 0u;
+        // Nothing to draw rather than triangles whose indices were not written.
+        indirect[0] = overflow ? 0u : 3u * (pc.ext_base.y + before.y);
         indirect[1] = 1u;
         indirect[2] = 0u;
         indirect[3] = 0u;

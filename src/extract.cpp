@@ -3,8 +3,7 @@
 
 #include <core/sizes.hpp>
 #include <cpu/cpu.hpp>
-#include <gpu/context.hpp>
-#include <gpu/extractor.hpp>
+#include <vkiso/gpu.hpp>
 #include <reference/reference.hpp>
 
 #include <chrono>

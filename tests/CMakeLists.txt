@@ -4,7 +4,7 @@ include(GoogleTest)
 # One executable per stage, each registered with CTest.
 function(vkiso_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
-  target_link_libraries(${name} PRIVATE vkiso GTest::gtest_main vkiso_warnings)
+  target_link_libraries(${name} PRIVATE vkiso_tools GTest::gtest_main vkiso_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
 endfunction()
@@ -21,12 +21,13 @@ vkiso_test(cli_test)
 # gtest_discover_tests keeps only the first variable of an ENVIRONMENT list.
 function(vkiso_gpu_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
-  target_link_libraries(${name} PRIVATE vkiso GTest::gtest_main vkiso_warnings)
+  target_link_libraries(${name} PRIVATE vkiso_tools GTest::gtest_main vkiso_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
 endfunction()
 
 vkiso_gpu_test(gpu_test)
+vkiso_gpu_test(draw_target_test)
 # The GPU identity tests again at lavapipe's other subgroup sizes: 4 and 16
 # lanes (8 is the default on AVX2). Synchronization validation stays on. The
 # two largest volumes (ch2, 135 MB) run at size 8 only: they take the same

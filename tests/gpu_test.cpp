@@ -373,7 +373,7 @@ TEST_F(Lavapipe, PipelinesAreBuiltPerMethodThroughACacheOnDisk) {
     const Volume v = objects::sample_object(objects::parse_object("sphere:r=5"), {16, 16, 16});
     {
         gpu::Extractor extractor(*context_, path);
-        EXPECT_FALSE(extractor.pipeline_cache().loaded());
+        EXPECT_FALSE(extractor.pipeline_cache_loaded());
         EXPECT_EQ(extractor.pipelines_built(), 6u);  // the scan's two, neighbourhood, select, compact, totals
         extractor.extract(v, 0.0f, Method::mt6);
         EXPECT_EQ(extractor.pipelines_built(), 9u);  // and ranges, mt6's classify and generate, for f32
@@ -381,13 +381,13 @@ TEST_F(Lavapipe, PipelinesAreBuiltPerMethodThroughACacheOnDisk) {
     ASSERT_TRUE(std::filesystem::exists(path));
     {
         gpu::Extractor extractor(*context_, path);
-        EXPECT_TRUE(extractor.pipeline_cache().loaded());
+        EXPECT_TRUE(extractor.pipeline_cache_loaded());
         EXPECT_TRUE(test::same_bytes(extractor.extract(v, 0.0f, Method::mt6), reference::extract(v, 0.0f, Method::mt6)));
     }
     std::ofstream(path, std::ios::binary | std::ios::trunc) << std::string(4096, 'x');  // another device's, or junk
     {
         gpu::Extractor extractor(*context_, path);
-        EXPECT_FALSE(extractor.pipeline_cache().loaded());
+        EXPECT_FALSE(extractor.pipeline_cache_loaded());
         EXPECT_TRUE(test::same_bytes(extractor.extract(v, 0.0f, Method::mc), reference::extract(v, 0.0f, Method::mc)));
     }
 }

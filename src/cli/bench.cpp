@@ -4,8 +4,7 @@
 #include "commands.hpp"
 
 #include <cpu/cpu.hpp>
-#include <gpu/context.hpp>
-#include <gpu/extractor.hpp>
+#include <vkiso/gpu.hpp>
 #include <objects/objects.hpp>
 #include <reference/reference.hpp>
 

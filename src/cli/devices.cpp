@@ -1,7 +1,7 @@
 // vkiso devices: the Vulkan devices vkiso can see, and what it knows of them.
 #include "commands.hpp"
 
-#include <gpu/context.hpp>
+#include <vkiso/gpu.hpp>
 
 #include <nlohmann/json.hpp>
 

@@ -266,6 +266,9 @@ Context::Context(const AdoptedDevice& adopted) : owns_(false) {
     device_ = adopted.device;
     queue_ = adopted.queue;
     queue_family_ = adopted.queue_family;
+    const auto families = queue_families(physical_);
+    if (queue_family_ >= families.size() || !(families[queue_family_].queueFlags & VK_QUEUE_COMPUTE_BIT))
+        throw Error("adopted device: queue family " + std::to_string(queue_family_) + " has no VK_QUEUE_COMPUTE_BIT");
     info_ = describe(physical_, 0);
     if (!info_.usable) throw Error("adopted device '" + info_.name + "' is not usable: " + info_.why_unusable);
     read_device_properties();

@@ -32,8 +32,8 @@ namespace vkiso::gpu {
 
 namespace {
 
-static_assert(VKISO_BINDING_NEIGHBOURHOOD == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
-static_assert(sizeof(PointPass) == 104 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, iso_high) == 100,
+static_assert(VKISO_BINDING_STATUS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
+static_assert(sizeof(PointPass) == 112 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108,
               "PointPass must match the GLSL std430 push-constant layout");
 static_assert(sizeof(Work) == 128, "Work must match the GLSL std430 layout");
 
@@ -82,6 +82,9 @@ int device_type(SampleType t) {
 
 std::uint64_t groups_of(std::uint64_t n, std::uint64_t per_group) { return (n + per_group - 1) / per_group; }
 
+// Segments of a slab's extended planes (bindings.glsl extended_segments).
+std::uint64_t extended_segments(const PointPass& pc) { return std::uint64_t(pc.ext_end - pc.ext_begin) * pc.ny * pc.segments; }
+
 std::uint64_t sample_bytes(int type) { return sample_size(SampleType(type)); }
 // Sample buffers hold whole 32-bit words (the shaders read words).
 std::uint64_t word_bytes(std::uint64_t bytes) { return (bytes + 3) / 4 * 4; }
@@ -98,9 +101,9 @@ std::pair<float, float> select_margin(float iso) {
 
 }  // namespace
 
-Extractor::Extractor(Context& context) : Extractor(context, PipelineCache::default_path(context)) {}
+Engine::Engine(Context& context) : Engine(context, PipelineCache::default_path(context)) {}
 
-Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cache)
+Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
     : context_(context),
       cache_(std::make_unique<PipelineCache>(context, pipeline_cache)),
       layout_(context, VKISO_POINT_BINDINGS, sizeof(PointPass), 1),
@@ -126,6 +129,7 @@ Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cac
     });
     upload_ = {};
     indirect_ = Buffer(context_, 5 * sizeof(std::uint32_t), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
+    status_ = Buffer(context_, sizeof(DrawStatus), kStorage | kTransfers);
     work_ = Buffer(context_, sizeof(Work), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
     segment_work_ = Buffer(context_, sizeof(Work), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
 
@@ -141,17 +145,17 @@ Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cac
 
 // Nothing may be destroyed while the device still runs this extractor's
 // work (an exception can leave a submission in flight).
-Extractor::~Extractor() {
+Engine::~Engine() {
     if (context_.device()) vkDeviceWaitIdle(context_.device());
 }
 
-void Extractor::prepare(Method method, SampleType type) {
+void Engine::prepare(Method method, SampleType type) {
     ranges_pass_.pipeline(device_type(type));
     classify_pass_[std::size_t(method)].pipeline(device_type(type));
     generate_pass_[std::size_t(method)].pipeline(device_type(type));
 }
 
-std::size_t Extractor::pipelines_built() const {
+std::size_t Engine::pipelines_built() const {
     std::size_t n = scan_.pipelines_built() + ranges_pass_.pipelines_built() + neighbourhood_pass_.pipelines_built() + select_pass_.pipelines_built() +
                     compact_pass_.pipelines_built() + totals_pass_.pipelines_built();
     for (const Pass& p : classify_pass_) n += p.pipelines_built();
@@ -162,7 +166,7 @@ std::size_t Extractor::pipelines_built() const {
 // The largest buffer one descriptor may cover on this device. (Capped at
 // 2 GiB even where the device allows more, e.g. 4 GiB on NVIDIA: shader
 // indices into a binding are 32-bit and count words, bytes stay in range.)
-std::size_t Extractor::binding_limit() const {
+std::size_t Engine::binding_limit() const {
     const auto& info = context_.info();
     std::uint64_t limit = info.max_storage_buffer_range;
     if (info.max_memory_allocation_size) limit = std::min(limit, info.max_memory_allocation_size);
@@ -170,11 +174,11 @@ std::size_t Extractor::binding_limit() const {
     return std::size_t(std::min<std::uint64_t>(limit, std::uint64_t(1) << 31));
 }
 
-SlabLimits Extractor::slab_limits() const {
+SlabLimits Engine::slab_limits() const {
     return {binding_limit(), context_.limits().maxComputeWorkGroupCount[1], max_slab_points_};
 }
 
-void Extractor::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use) {
+void Engine::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use) {
     if (buffer.handle() && buffer.size() >= bytes) return;
     buffer = {};  // free first: the old contents are not needed
     const VkBufferUsageFlags flags = use == MemoryUse::working ? kStorage | kTransfers | usage
@@ -191,7 +195,7 @@ void Extractor::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags us
     buffer = Buffer(context_, bytes, flags, use);
 }
 
-void Extractor::release_slab_buffers() {
+void Engine::release_slab_buffers() {
     samples_ = {};
     ranges_ = {};
     neighbourhood_ = {};
@@ -207,7 +211,7 @@ void Extractor::release_slab_buffers() {
     scan_.release_buffers();
 }
 
-void Extractor::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* src, VkDeviceSize bytes) {
+void Engine::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* src, VkDeviceSize bytes) {
     if (bytes == 0) return;
     if (dst.data()) {  // host-visible working memory: the submission makes the write visible
         std::memcpy(dst.data(), src, bytes);
@@ -220,14 +224,23 @@ void Extractor::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void
     transfer_to_compute_barrier(cmd);
 }
 
-void Extractor::bind_points(const Buffer& samples, const Buffer& ranges, const Buffer& neighbourhood) {
+void Engine::bind_points(const Buffer& samples, const Buffer& ranges, const Buffer& neighbourhood, const DrawTarget* out) {
     const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &cut_,    &prefix_, &vertices_, &indices_,
                                                    &indirect_, &tables_, &ranges,  &active_,   &list_,
-                                                   &work_,   &totals_, &neighbourhood};
-    layout_.bind(0, buffers);
+                                                   &work_,   &totals_, &neighbourhood, &status_};
+    std::array<VkDescriptorBufferInfo, VKISO_POINT_BINDINGS> infos{};
+    for (std::size_t b = 0; b < infos.size(); ++b)
+        if (buffers[b]->handle()) infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
+    if (out) {  // the caller's buffers take the outputs' places
+        infos[VKISO_BINDING_VERTICES] = {out->vertices.buffer, out->vertices.offset, out->vertices.size};
+        infos[VKISO_BINDING_INDICES] = {out->indices.buffer, out->indices.offset, out->indices.size};
+        infos[VKISO_BINDING_INDIRECT] = {out->draw.buffer, out->draw.offset, out->draw.size};
+        infos[VKISO_BINDING_STATUS] = {out->status.buffer, out->status.offset, out->status.size};
+    }
+    layout_.bind(0, infos);
 }
 
-void Extractor::record_ranges(VkCommandBuffer cmd, const PointPass& pc, int type) {
+void Engine::record_ranges(VkCommandBuffer cmd, const PointPass& pc, int type) {
     const std::uint64_t segments = std::uint64_t(pc.sample_end - pc.sample_begin) * pc.ny * pc.segments;
     const Groups groups = Groups::direct((segments + VKISO_POINT_GROUP - 1) / VKISO_POINT_GROUP);
     layout_.use(cmd, 0, &pc);
@@ -237,24 +250,24 @@ void Extractor::record_ranges(VkCommandBuffer cmd, const PointPass& pc, int type
     compute_barrier(cmd);
 }
 
-Mesh Extractor::extract(const VolumeView& volume, float iso, Method method, PassTimes* times) {
+Mesh Engine::extract(const VolumeView& volume, float iso, Method method, PassTimes* times) {
     volume.validate();
     const Source source{device_type(volume.type), static_cast<const unsigned char*>(volume.data), nullptr};
     return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin}, iso, method, times);
 }
 
-Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times) {
-    const Source source{volume.sample_type_, nullptr, &volume};
+Mesh Engine::extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times) {
+    const ResidentData& data = resident_data(volume);
+    const Source source{data.sample_type, nullptr, &data};
     return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin}, iso, method, times);
 }
 
-std::uint64_t ResidentVolume::device_bytes() const {
-    std::uint64_t bytes = 0;
-    for (const Chunk& c : chunks_) bytes += c.samples.size() + c.ranges.size() + c.neighbourhood.size();
-    return bytes;
+const ResidentData& Engine::resident_data(const ResidentVolume& volume) {
+    if (!volume.data_ || volume.data_->chunks.empty()) throw Error("resident volume: empty (moved from, or never uploaded)");
+    return *volume.data_;
 }
 
-ResidentVolume Extractor::upload(const VolumeView& volume) {
+ResidentVolume Engine::upload(const VolumeView& volume) {
     volume.validate();
     const int type = device_type(volume.type);
     const unsigned char* host = static_cast<const unsigned char*>(volume.data);
@@ -268,17 +281,20 @@ ResidentVolume Extractor::upload(const VolumeView& volume) {
     ResidentVolume r;
     r.nx = volume.nx, r.ny = volume.ny, r.nz = volume.nz;
     r.spacing = volume.spacing, r.origin = volume.origin;
-    r.planes_per_chunk_ = std::uint64_t(per_chunk);
-    r.sample_type_ = type;
+    r.type = volume.type;
+    r.data_ = std::make_unique<ResidentData>();
+    ResidentData& d = *r.data_;
+    d.planes_per_chunk = std::uint64_t(per_chunk);
+    d.sample_type = type;
     PointPass pc{};
     pc.nx = std::uint32_t(volume.nx);
     pc.ny = std::uint32_t(volume.ny);
     pc.nz = std::uint32_t(volume.nz);
     pc.segments = std::uint32_t(padded_row(volume.nx) / VKISO_SEGMENT);
     try {
-        for (std::uint64_t k0 = 0; k0 < nz; k0 += r.planes_per_chunk_) {
-            const SlabPlanes sp = slab_planes(k0, std::min(nz, k0 + r.planes_per_chunk_), nz);
-            ResidentVolume::Chunk c{sp.k0, sp.k1, sp.s0, sp.s1, {}, {}, {}};
+        for (std::uint64_t k0 = 0; k0 < nz; k0 += d.planes_per_chunk) {
+            const SlabPlanes sp = slab_planes(k0, std::min(nz, k0 + d.planes_per_chunk), nz);
+            ResidentData::Chunk c{sp.k0, sp.k1, sp.s0, sp.s1, {}, {}, {}};
             const std::uint64_t chunk_bytes = (sp.s1 - sp.s0) * plane * bytes;
             c.samples = Buffer(context_, word_bytes(chunk_bytes), kStorage | kTransfers);
             const VkDeviceSize range_bytes = (sp.s1 - sp.s0) * volume.ny * pc.segments * sizeof(vec2);
@@ -292,7 +308,7 @@ ResidentVolume Extractor::upload(const VolumeView& volume) {
                 record_upload(cmd, c.samples, host + sp.s0 * plane * bytes, chunk_bytes);
                 record_ranges(cmd, pc, type);
             });
-            r.chunks_.push_back(std::move(c));
+            d.chunks.push_back(std::move(c));
         }
     } catch (const OutOfDeviceMemory& e) {
         throw Error(std::string("volume: does not fit on the device to stay resident (") + e.what() + ")");
@@ -301,7 +317,64 @@ ResidentVolume Extractor::upload(const VolumeView& volume) {
     return r;
 }
 
-Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Method method, PassTimes* times) {
+PointPass Engine::grid_pass(const Grid& grid, float iso) {
+    PointPass pc{};
+    pc.origin = {grid.origin.x, grid.origin.y, grid.origin.z, 0};
+    pc.spacing = {grid.spacing.x, grid.spacing.y, grid.spacing.z, 0};
+    pc.nx = std::uint32_t(grid.nx);
+    pc.ny = std::uint32_t(grid.ny);
+    pc.nz = std::uint32_t(grid.nz);
+    pc.segments = std::uint32_t(padded_row(grid.nx) / VKISO_SEGMENT);
+    pc.iso = iso;
+    std::tie(pc.iso_low, pc.iso_high) = select_margin(iso);
+    return pc;
+}
+
+void Engine::ensure_search_buffers(std::uint64_t ext_segments, std::uint64_t boundaries) {
+    const std::uint64_t ext_points = ext_segments * VKISO_SEGMENT;
+    ensure(active_, (ext_segments + 1) * sizeof(uvec2));
+    ensure(list_, ext_segments * sizeof(ActiveSegment));
+    ensure(cut_, ext_points * sizeof(std::uint32_t));
+    ensure(prefix_, (ext_points + 1) * sizeof(uvec2));
+    ensure(totals_, boundaries * sizeof(uvec2));
+    scan_.prepare(0, active_, segment_work_, ext_segments + 1);
+    scan_.prepare(1, prefix_, work_, ext_points + 1);
+}
+
+void Engine::record_search(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, int type, bool ranges,
+                           VkQueryPool queries) {
+    const std::uint64_t ext_segments = extended_segments(pc), boundaries = pc.ext_end - pc.ext_begin + 1;
+    const Work segment_work = Scan::host_work(ext_segments + 1);
+    const std::uint64_t select_groups = groups_of(ext_segments, VKISO_POINT_GROUP);
+    // SELECT writes a flag per segment; the element after them starts at
+    // zero and ends as the number of active segments.
+    vkCmdFillBuffer(cmd, active_.handle(), ext_segments * sizeof(uvec2), sizeof(uvec2), 0);
+    vkCmdUpdateBuffer(cmd, segment_work_.handle(), 0, sizeof segment_work, &segment_work);
+    transfer_to_compute_barrier(cmd);
+    if (queries) {
+        vkCmdResetQueryPool(cmd, queries, 0, 8);
+        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 0);
+    }
+    if (ranges) record_ranges(cmd, pc, type);
+    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 1);
+    layout_.use(cmd, 0, &pc);
+    select_pass_.record(cmd, Groups::direct(select_groups));
+    compute_barrier(cmd);
+    scan_.record(cmd, 0, segment_work_);
+    layout_.use(cmd, 0, &pc);
+    compact_pass_.record(cmd, Groups::direct(select_groups));
+    compute_barrier(cmd);
+    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 2);
+    classify.record(cmd, Groups::from(work_, offsetof(Work, classify)), type);
+    compute_barrier(cmd);
+    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 3);
+    scan_.record(cmd, 1, work_);
+    layout_.use(cmd, 0, &pc);
+    totals_pass_.record(cmd, Groups::direct(groups_of(boundaries, VKISO_POINT_GROUP)));
+    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 4);
+}
+
+Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method method, PassTimes* times) {
     const auto start = Clock::now();
     validate_iso(iso_value);
     const float iso = flush_denormal(iso_value);  // as the reference's Lattice reads it
@@ -323,23 +396,15 @@ Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Met
     std::vector<std::array<std::uint64_t, 2>> cum(nz + 1, {~0ull, ~0ull});
     cum[0] = {0, 0};
 
-    PointPass pc{};
-    pc.origin = {grid.origin.x, grid.origin.y, grid.origin.z, 0};
-    pc.spacing = {grid.spacing.x, grid.spacing.y, grid.spacing.z, 0};
-    pc.nx = std::uint32_t(nx);
-    pc.ny = std::uint32_t(ny);
-    pc.nz = std::uint32_t(nz);
-    pc.segments = std::uint32_t(segments_per_row);
-    pc.iso = iso;
-    std::tie(pc.iso_low, pc.iso_high) = select_margin(iso);
+    PointPass pc = grid_pass(grid, iso);
+    pc.vertex_capacity = pc.index_capacity = UINT32_MAX;  // the host sizes the outputs to the counts
 
     for (std::uint64_t k0 = 0; k0 < nz;) {
         // A resident volume's slabs stay inside one chunk.
-        const ResidentVolume::Chunk* chunk = source.resident ? &source.resident->chunk_of(k0) : nullptr;
+        const ResidentData::Chunk* chunk = source.resident ? &source.resident->chunk_of(k0) : nullptr;
         const SlabPlanes sp = slab_planes(k0, std::min(chunk ? chunk->own_end : nz, k0 + planes_per_slab), nz);
         if (sp.k1 <= sp.k0) throw Error("internal: slab planning made no progress at plane " + std::to_string(k0));
         const std::uint64_t ext_segments = (sp.e1 - sp.e0) * segments_per_plane;
-        const std::uint64_t ext_points = ext_segments * VKISO_SEGMENT;
         const std::uint64_t sample_count = (sp.s1 - sp.s0) * plane;
         const std::uint64_t boundaries = sp.e1 - sp.e0 + 1;  // the counts before each extended plane, and the total
         pc.sample_begin = std::uint32_t(chunk ? chunk->sample_begin : sp.s0);
@@ -368,19 +433,11 @@ Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Met
             const Buffer& samples = chunk ? chunk->samples : imported.handle() ? imported : samples_;
             const Buffer& ranges = chunk ? chunk->ranges : ranges_;
             const Buffer& neighbourhood = chunk ? chunk->neighbourhood : neighbourhood_;
-            ensure(active_, (ext_segments + 1) * sizeof(uvec2));
-            ensure(list_, ext_segments * sizeof(ActiveSegment));
-            ensure(cut_, ext_points * sizeof(std::uint32_t));
-            ensure(prefix_, (ext_points + 1) * sizeof(uvec2));
-            ensure(totals_, boundaries * sizeof(uvec2));
+            ensure_search_buffers(ext_segments, boundaries);
             ensure(readback_, boundaries * sizeof(uvec2) + sizeof(std::uint32_t), 0, MemoryUse::readback);
             ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
             ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
             bind_points(samples, ranges, neighbourhood);
-            scan_.prepare(0, active_, segment_work_, ext_segments + 1);
-            scan_.prepare(1, prefix_, work_, ext_points + 1);
-            const Work segment_work = Scan::host_work(ext_segments + 1);
-            const std::uint64_t select_groups = groups_of(ext_segments, VKISO_POINT_GROUP);
 
             // RANGES (unless resident), SELECT, COMPACT, CLASSIFY, SCAN, TOTALS.
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
@@ -390,32 +447,7 @@ Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Met
                     record_upload(cmd, samples_, slab_host, sample_count * bytes_per_sample);
                     t.upload_s += seconds_since(t0);
                 }
-                // SELECT writes a flag per segment; the element after them
-                // starts at zero and ends as the number of active segments.
-                vkCmdFillBuffer(cmd, active_.handle(), ext_segments * sizeof(uvec2), sizeof(uvec2), 0);
-                vkCmdUpdateBuffer(cmd, segment_work_.handle(), 0, sizeof segment_work, &segment_work);
-                transfer_to_compute_barrier(cmd);
-                if (queries) {
-                    vkCmdResetQueryPool(cmd, queries, 0, 8);
-                    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 0);
-                }
-                if (!chunk) record_ranges(cmd, pc, source.type);
-                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 1);
-                layout_.use(cmd, 0, &pc);
-                select_pass_.record(cmd, Groups::direct(select_groups));
-                compute_barrier(cmd);
-                scan_.record(cmd, 0, segment_work_);
-                layout_.use(cmd, 0, &pc);
-                compact_pass_.record(cmd, Groups::direct(select_groups));
-                compute_barrier(cmd);
-                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 2);
-                classify.record(cmd, Groups::from(work_, offsetof(Work, classify)), source.type);
-                compute_barrier(cmd);
-                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 3);
-                scan_.record(cmd, 1, work_);
-                layout_.use(cmd, 0, &pc);
-                totals_pass_.record(cmd, Groups::direct(groups_of(boundaries, VKISO_POINT_GROUP)));
-                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 4);
+                record_search(cmd, pc, classify, source.type, !chunk, queries);
                 // Only the counts at plane boundaries and the work sizes come back.
                 barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
                 const VkBufferCopy region{0, 0, boundaries * sizeof(uvec2)};
@@ -512,6 +544,90 @@ Mesh Extractor::run(const Source& source, const Grid& grid, float iso_value, Met
     t.total_s = seconds_since(start);
     if (times) *times = t;
     return mesh;
+}
+
+}  // namespace vkiso::gpu
+
+namespace vkiso::gpu {
+
+namespace {
+
+// Throws unless `range` can be bound as a storage buffer of at least
+// `least` bytes on this device.
+void check_range(const Context& context, const BufferRange& range, const char* name, VkDeviceSize least) {
+    const auto& limits = context.limits();
+    const std::string what = std::string("draw target: ") + name;
+    if (!range.buffer) throw Error(what + " has no buffer");
+    if (range.size < least) throw Error(what + " holds " + std::to_string(range.size) + " bytes; it needs at least " + std::to_string(least));
+    if (range.offset % limits.minStorageBufferOffsetAlignment)
+        throw Error(what + " offset " + std::to_string(range.offset) + " is not a multiple of minStorageBufferOffsetAlignment (" +
+                    std::to_string(limits.minStorageBufferOffsetAlignment) + ")");
+    if (range.size > limits.maxStorageBufferRange)
+        throw Error(what + " size " + std::to_string(range.size) + " is beyond maxStorageBufferRange (" +
+                    std::to_string(limits.maxStorageBufferRange) + ")");
+}
+
+}  // namespace
+
+// Mirrors run() for a volume of one slab, with the caller's buffers as the
+// outputs and the counts left on the device: the draw command and the status
+// word that TOTALS writes stand in for the readback of the plane counts.
+void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso_value, Method method, const DrawTarget& target) {
+    validate_iso(iso_value);
+    if (!cmd) throw Error("record: no command buffer");
+    const ResidentData& data = resident_data(volume);
+    check_range(context_, target.vertices, "vertices", 6 * sizeof(float));
+    check_range(context_, target.indices, "indices", 3 * sizeof(std::uint32_t));
+    check_range(context_, target.draw, "draw", sizeof(VkDrawIndexedIndirectCommand));
+    check_range(context_, target.status, "status", sizeof(DrawStatus));
+    const std::uint64_t nx = volume.nx, ny = volume.ny, nz = volume.nz;
+    const std::uint64_t planes = max_planes_per_slab(slab_limits(), nx, ny, method, context_.info().name, sample_bytes(data.sample_type));
+    if (data.chunks.size() != 1 || planes < nz)
+        throw Error("record: a " + std::to_string(nx) + "x" + std::to_string(ny) + "x" + std::to_string(nz) + " volume needs " +
+                    std::to_string(std::max<std::uint64_t>(data.chunks.size(), (nz + planes - 1) / std::max<std::uint64_t>(planes, 1))) +
+                    " slabs on '" + context_.info().name + "' (one slab holds " + std::to_string(planes) +
+                    " z-planes of it); record() extracts volumes of one slab, extract() any");
+    const ResidentData::Chunk& chunk = data.chunks.front();
+    Pass& classify = classify_pass_[std::size_t(method)];
+    Pass& generate = generate_pass_[std::size_t(method)];
+
+    PointPass pc = grid_pass({nx, ny, nz, volume.spacing, volume.origin}, flush_denormal(iso_value));
+    const SlabPlanes sp = slab_planes(0, nz, nz);
+    pc.sample_begin = std::uint32_t(chunk.sample_begin);
+    pc.sample_end = std::uint32_t(chunk.sample_end);
+    pc.ext_begin = std::uint32_t(sp.e0);
+    pc.ext_end = std::uint32_t(sp.e1);
+    pc.own_begin = std::uint32_t(sp.k0);
+    pc.own_end = std::uint32_t(sp.k1);
+    pc.vertex_capacity = std::uint32_t(std::min<VkDeviceSize>(target.vertices.size / (6 * sizeof(float)), UINT32_MAX));
+    pc.index_capacity = std::uint32_t(std::min<VkDeviceSize>(target.indices.size / (3 * sizeof(std::uint32_t)), UINT32_MAX / 3) * 3);
+
+    const std::uint64_t ext_segments = extended_segments(pc);
+    ensure_search_buffers(ext_segments, sp.e1 - sp.e0 + 1);
+    bind_points(chunk.samples, chunk.ranges, chunk.neighbourhood, &target);
+    generate.pipeline(data.sample_type);  // built now, not inside the caller's recording
+    classify.pipeline(data.sample_type);
+
+    submission_barrier(cmd);
+    record_search(cmd, pc, classify, data.sample_type, false, VK_NULL_HANDLE);
+    compute_barrier(cmd);
+    layout_.use(cmd, 0, &pc);
+    generate.record(cmd, Groups::from(work_, offsetof(Work, generate)), data.sample_type);
+}
+
+DrawStatus Engine::read_status(const BufferRange& status) {
+    check_range(context_, status, "status", sizeof(DrawStatus));
+    ensure(readback_, sizeof(DrawStatus), 0, MemoryUse::readback);
+    context_.submit_and_wait([&](VkCommandBuffer cmd) {
+        submission_barrier(cmd);
+        const VkBufferCopy region{status.offset, 0, sizeof(DrawStatus)};
+        vkCmdCopyBuffer(cmd, status.buffer, readback_.handle(), 1, &region);
+        host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+    });
+    readback_.invalidate();
+    DrawStatus s;
+    std::memcpy(&s, readback_.data(), sizeof s);
+    return s;
 }
 
 }  // namespace vkiso::gpu

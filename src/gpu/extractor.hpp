@@ -1,5 +1,6 @@
-// The Vulkan compute extractor: the reference's two passes, run per slab of
-// z-planes over only the parts of the grid that can hold surface.
+// The engine behind gpu::Extractor (vkiso/gpu.hpp): the reference's two
+// passes, run per slab of z-planes over only the parts of the grid that can
+// hold surface.
 //
 //   RANGES   min/max of each segment of samples, and NEIGHBOURHOOD: of what
 //            each segment's points read (both once per volume)
@@ -23,7 +24,7 @@
 #include "scan.hpp"
 #include "slab_plan.hpp"
 
-#include <vkiso/vkiso.hpp>
+#include <vkiso/gpu.hpp>
 
 #include <array>
 #include <cstddef>
@@ -33,31 +34,16 @@
 
 namespace vkiso::gpu {
 
-// Where the time went, summed over slabs. GPU times come from timestamp
-// queries (zero where the queue has none).
-struct PassTimes {
-    double upload_s = 0;    // copying samples into the slab buffer (host)
-    double ranges_s = 0;    // GPU: the min/max structure (zero on a resident volume)
-    double select_s = 0;    // GPU: select, its scan and compact
-    double classify_s = 0;  // GPU
-    double scan_s = 0;      // GPU: the points' scan and the totals
-    double generate_s = 0;  // GPU
-    double readback_s = 0;  // copying the mesh out (host)
-    double total_s = 0;     // wall time of extract()
-    std::size_t slabs = 0;
-    std::uint64_t active_points = 0;  // points of active segments, summed over slabs
-};
-
-class Extractor {
+class Engine {
 public:
     // Pipelines are built when a method is first used, through a pipeline
     // cache kept at `pipeline_cache` (PipelineCache::default_path unless
     // given; an empty path keeps it in memory).
-    explicit Extractor(Context& context);
-    Extractor(Context& context, const std::filesystem::path& pipeline_cache);
-    ~Extractor();
-    Extractor(const Extractor&) = delete;
-    Extractor& operator=(const Extractor&) = delete;
+    explicit Engine(Context& context);
+    Engine(Context& context, const std::filesystem::path& pipeline_cache);
+    ~Engine();
+    Engine(const Engine&) = delete;
+    Engine& operator=(const Engine&) = delete;
 
     // Extracts like reference::extract, with the same output bytes on
     // lavapipe. Validates the volume first. Samples go to the device in
@@ -74,6 +60,12 @@ public:
     // that iso-value and method, with no upload and no RANGES pass.
     Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr);
 
+    // Records the extraction of a resident volume into the caller's command
+    // buffer, writing `target` (gpu::Extractor::record says the contract).
+    void record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso, Method method, const DrawTarget& target);
+    // A status word copied back to the host (submits and waits).
+    DrawStatus read_status(const BufferRange& status);
+
     // Caps the points in one slab's extended planes (for tests of slabbing on
     // small volumes); 0 restores the device's own limit.
     void set_max_slab_points(std::size_t points) { max_slab_points_ = points; }
@@ -87,6 +79,7 @@ public:
     // The pipelines built so far.
     std::size_t pipelines_built() const;
     const PipelineCache& pipeline_cache() const { return *cache_; }
+    Context& context() const { return context_; }
 
     // What bounds a slab on this device (slab_plan.hpp).
     SlabLimits slab_limits() const;
@@ -97,17 +90,30 @@ private:
     struct Source {
         int type = VKISO_SAMPLE_F32;  // VKISO_SAMPLE_*
         const unsigned char* host = nullptr;
-        const ResidentVolume* resident = nullptr;
+        const ResidentData* resident = nullptr;
     };
     struct Grid {
         std::uint64_t nx, ny, nz;
         glm::vec3 spacing, origin;
     };
     Mesh run(const Source& source, const Grid& grid, float iso, Method method, PassTimes* times);
+    // The push constants every slab of `grid` shares, at an iso already read
+    // as the reference reads it.
+    static PointPass grid_pass(const Grid& grid, float iso);
+    static const ResidentData& resident_data(const ResidentVolume& volume);
+    // The search's working buffers for a slab of `ext_segments` segments in
+    // its extended planes, and the scans readied over them.
+    void ensure_search_buffers(std::uint64_t ext_segments, std::uint64_t boundaries);
+    // SELECT, COMPACT, CLASSIFY, the points' SCAN and TOTALS for the slab
+    // `pc` describes (RANGES first where `ranges`), with timestamps 0-4 in
+    // `queries` where given.
+    void record_search(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, int type, bool ranges, VkQueryPool queries);
     // RANGES and NEIGHBOURHOOD over pc's sample planes, into the buffers
     // bind_points bound.
     void record_ranges(VkCommandBuffer cmd, const PointPass& pc, int type);
-    void bind_points(const Buffer& samples, const Buffer& ranges, const Buffer& neighbourhood);
+    // Binds the point passes' set; `out`, where given, takes the place of
+    // the vertices, indices, draw and status buffers.
+    void bind_points(const Buffer& samples, const Buffer& ranges, const Buffer& neighbourhood, const DrawTarget* out = nullptr);
     void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working);
     void release_slab_buffers();
     std::size_t binding_limit() const;
@@ -126,7 +132,7 @@ private:
     Scan scan_;                                // instance 0: segments, 1: points
     QueryPool timestamps_;
 
-    Buffer tables_, indirect_, work_, segment_work_;
+    Buffer tables_, indirect_, status_, work_, segment_work_;
     Buffer samples_, ranges_, neighbourhood_, active_, list_, cut_, prefix_, totals_, vertices_, indices_;
     Buffer upload_, readback_;  // staging, where working memory is not mapped
 };

@@ -61,17 +61,22 @@ PassLayout::PassLayout(const Context& context, std::uint32_t bindings, std::uint
 }
 
 void PassLayout::bind(std::uint32_t set, std::span<const Buffer* const> buffers) const {
-    std::vector<VkDescriptorBufferInfo> infos(buffers.size());
+    std::vector<VkDescriptorBufferInfo> ranges(buffers.size());
+    for (std::size_t b = 0; b < buffers.size(); ++b)
+        if (buffers[b] && buffers[b]->handle()) ranges[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
+    bind(set, ranges);
+}
+
+void PassLayout::bind(std::uint32_t set, std::span<const VkDescriptorBufferInfo> ranges) const {
     std::vector<VkWriteDescriptorSet> writes;
-    for (std::uint32_t b = 0; b < buffers.size() && b < bindings_; ++b) {
-        if (!buffers[b] || !buffers[b]->handle()) continue;  // not made yet: no pass that runs now reads it
-        infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
+    for (std::uint32_t b = 0; b < ranges.size() && b < bindings_; ++b) {
+        if (!ranges[b].buffer) continue;  // not made yet: no pass that runs now reads it
         auto w = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
         w.dstSet = sets_[set];
         w.dstBinding = b;
         w.descriptorCount = 1;
         w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        w.pBufferInfo = &infos[b];
+        w.pBufferInfo = &ranges[b];
         writes.push_back(w);
     }
     vkUpdateDescriptorSets(device_, std::uint32_t(writes.size()), writes.data(), 0, nullptr);

@@ -29,6 +29,8 @@ public:
     // entry, or an empty Buffer, leaves its binding as it was, for passes
     // that do not read it). Only between submissions that use the set.
     void bind(std::uint32_t set, std::span<const Buffer* const> buffers) const;
+    // The same with ranges of any buffers (a null handle leaves its binding).
+    void bind(std::uint32_t set, std::span<const VkDescriptorBufferInfo> ranges) const;
     // Binds set `set` and pushes `push` (push_bytes of it) for the next dispatches.
     void use(VkCommandBuffer cmd, std::uint32_t set, const void* push) const;
 

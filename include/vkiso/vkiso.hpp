@@ -42,9 +42,9 @@ inline constexpr std::size_t kMaxAxisSamples = std::size_t(1) << 23;
 
 // The type of a volume's samples in memory. Each converts to float exactly
 // (integers of at most 16 bits, floats as they are), and every extractor
-// reads a sample as that float, with denormals flushed (src/core/samples.hpp).
+// reads a sample as that float, with denormals flushed (SPEC §1).
 // Files may store other types (u32, i32, f64, scaled samples): the readers
-// convert those to f32 (src/io/stored_type.hpp).
+// convert those to f32.
 enum class SampleType { u8, i8, u16, i16, f32 };
 inline constexpr SampleType kAllSampleTypes[] = {SampleType::u8, SampleType::i8, SampleType::u16, SampleType::i16,
                                                  SampleType::f32};
@@ -170,7 +170,7 @@ namespace vkiso {
 // "gpu", "gpu:K" (the K-th real GPU) or "auto" (a real GPU, else lavapipe,
 // else "cpu" where the machine has no Vulkan driver or device). A GPU
 // call makes its own Vulkan context; to reuse one across extractions, use
-// gpu::Extractor (src/gpu/extractor.hpp).
+// gpu::Extractor (vkiso/gpu.hpp).
 struct ExtractOptions {
     Method method = Method::mc;
     float iso = 0.0f;

@@ -1,0 +1,73 @@
+// The public classes of vkiso/gpu.hpp: thin owners of the Engine and of
+// device memory, so the public header needs nothing from src/.
+#include "extractor.hpp"
+
+namespace vkiso::gpu {
+
+ResidentVolume::ResidentVolume() = default;
+ResidentVolume::~ResidentVolume() = default;
+ResidentVolume::ResidentVolume(ResidentVolume&&) noexcept = default;
+ResidentVolume& ResidentVolume::operator=(ResidentVolume&&) noexcept = default;
+
+std::size_t ResidentVolume::chunk_count() const { return data_ ? data_->chunks.size() : 0; }
+
+std::uint64_t ResidentVolume::device_bytes() const {
+    std::uint64_t bytes = 0;
+    if (data_)
+        for (const auto& c : data_->chunks) bytes += c.samples.size() + c.ranges.size() + c.neighbourhood.size();
+    return bytes;
+}
+
+struct DrawBuffers::Owned {
+    Buffer vertices, indices, draw, status;
+};
+
+DrawBuffers::DrawBuffers() = default;
+DrawBuffers::~DrawBuffers() = default;
+DrawBuffers::DrawBuffers(DrawBuffers&&) noexcept = default;
+DrawBuffers& DrawBuffers::operator=(DrawBuffers&&) noexcept = default;
+
+Extractor::Extractor(Context& context) : engine_(std::make_unique<Engine>(context)) {}
+Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cache)
+    : engine_(std::make_unique<Engine>(context, pipeline_cache)) {}
+Extractor::~Extractor() = default;
+
+Mesh Extractor::extract(const VolumeView& volume, float iso, Method method, PassTimes* times) {
+    return engine_->extract(volume, iso, method, times);
+}
+ResidentVolume Extractor::upload(const VolumeView& volume) { return engine_->upload(volume); }
+Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times) {
+    return engine_->extract(volume, iso, method, times);
+}
+void Extractor::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso, Method method, const DrawTarget& target) {
+    engine_->record(cmd, volume, iso, method, target);
+}
+DrawStatus Extractor::read_status(const DrawTarget& target) { return engine_->read_status(target.status); }
+
+DrawBuffers Extractor::allocate(std::uint64_t vertices, std::uint64_t triangles, VkBufferUsageFlags usage) {
+    Context& context = engine_->context();
+    const VkBufferUsageFlags base = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | usage;
+    // At least one of each, so every binding has a buffer.
+    const VkDeviceSize vertex_bytes = std::max<std::uint64_t>(vertices, 1) * 6 * sizeof(float);
+    const VkDeviceSize index_bytes = std::max<std::uint64_t>(triangles, 1) * 3 * sizeof(std::uint32_t);
+    DrawBuffers out;
+    out.owned_ = std::make_unique<DrawBuffers::Owned>();
+    auto& o = *out.owned_;
+    o.vertices = Buffer(context, vertex_bytes, base);
+    o.indices = Buffer(context, index_bytes, base);
+    o.draw = Buffer(context, sizeof(VkDrawIndexedIndirectCommand), base);
+    o.status = Buffer(context, sizeof(DrawStatus), base);
+    out.target_ = {{o.vertices.handle(), 0, vertex_bytes},
+                   {o.indices.handle(), 0, index_bytes},
+                   {o.draw.handle(), 0, sizeof(VkDrawIndexedIndirectCommand)},
+                   {o.status.handle(), 0, sizeof(DrawStatus)}};
+    return out;
+}
+
+void Extractor::prepare(Method method, SampleType type) { engine_->prepare(method, type); }
+std::size_t Extractor::pipelines_built() const { return engine_->pipelines_built(); }
+bool Extractor::pipeline_cache_loaded() const { return engine_->pipeline_cache().loaded(); }
+void Extractor::set_max_slab_points(std::size_t points) { engine_->set_max_slab_points(points); }
+void Extractor::set_binding_limit(std::size_t bytes) { engine_->set_binding_limit(bytes); }
+
+}  // namespace vkiso::gpu
