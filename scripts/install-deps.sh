@@ -20,5 +20,10 @@ command -v npm >/dev/null || $SUDO apt-get install -y --no-install-recommends no
 # bench/compare_vtk.py (issue 9) puts vkiso beside VTK's Flying Edges: Debian's
 # VTK 9 Python bindings and numpy, for /usr/bin/python3.
 $SUDO apt-get install -y --no-install-recommends python3-vtk9 python3-numpy
+# The library issue (10): PNG encoding for `vkiso render`. The Python module
+# (11): pybind11, numpy's headers, pytest, scikit-image to compare against.
+# MPI (12): Open MPI for vkiso-mpi.
+$SUDO apt-get install -y --no-install-recommends libpng-dev pybind11-dev python3-dev python3-pytest python3-skimage \
+  libopenmpi-dev openmpi-bin
 # The Khronos glTF validator, pinned in tests/node/package.json; the tests find it there.
 npm install --prefix "$(dirname "$0")/../tests/node" --no-audit --no-fund
