@@ -82,6 +82,11 @@ file(GLOB VKISO_TOOLS_SOURCES CONFIGURE_DEPENDS src/objects/*.cpp src/io/*.cpp s
 add_library(vkiso_tools STATIC ${VKISO_TOOLS_SOURCES})
 target_link_libraries(vkiso_tools PUBLIC vkiso_internal ZLIB::ZLIB nlohmann_json::nlohmann_json PRIVATE vkiso_warnings)
 
+# --- vkiso-mpi: slabs over MPI ranks (src/mpi/); the decomposition itself
+# needs no MPI, so it is tested whether or not MPI is found.
+add_library(vkiso_slabs STATIC src/mpi/slabs.cpp)
+target_link_libraries(vkiso_slabs PUBLIC vkiso_internal PRIVATE vkiso_warnings)
+
 # --- the command line ---------------------------------------------------------
 file(GLOB VKISO_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(vkiso_cli ${VKISO_CLI_SOURCES})

@@ -30,7 +30,7 @@ Rules rules_of(Method method) {
 
 Mesh extract(const VolumeView& volume, float iso, Method method) { return extract(volume, iso, method, nullptr); }
 
-Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* seconds) {
+Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* seconds, std::vector<PlaneOffset>* planes) {
     using Clock = std::chrono::steady_clock;
     volume.validate();
     validate_iso(iso);
@@ -40,11 +40,15 @@ Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* se
     Mesh mesh;
     Tets tets;
     const auto start = Clock::now();
-    for (int k = 0; k < walk.nz(); ++k)  // PASS 1: vertices
+    if (planes) planes->assign(std::size_t(walk.nz()) + 1, {});
+    for (int k = 0; k < walk.nz(); ++k) {  // PASS 1: vertices
+        if (planes) (*planes)[std::size_t(k)].vertices = mesh.positions.size();
         for (int j = 0; j < walk.ny(); ++j)
             for (int i = 0; i < walk.nx(); ++i) walk.emit_vertices(i, j, k, mesh);
+    }
     const auto middle = Clock::now();
-    for (int k = 0; k < walk.nz(); ++k)  // PASS 2: triangles
+    for (int k = 0; k < walk.nz(); ++k) {  // PASS 2: triangles
+        if (planes) (*planes)[std::size_t(k)].triangles = mesh.indices.size() / 3;
         for (int j = 0; j < walk.ny(); ++j)
             for (int i = 0; i < walk.nx(); ++i) {
                 if (!rules.tets) {
@@ -55,6 +59,8 @@ Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* se
                 rules.tets(walk, i, j, k, tets);
                 for (const tables::Tet* tet : tets) walk.triangulate(i, j, k, *tet, mesh.indices);
             }
+    }
+    if (planes) planes->back() = {mesh.positions.size(), mesh.indices.size() / 3};
     if (seconds) {
         seconds->vertices = std::chrono::duration<double>(middle - start).count();
         seconds->triangles = std::chrono::duration<double>(Clock::now() - middle).count();

@@ -83,7 +83,8 @@ glm::vec3 Lattice::gradient(Point p) const {
 }
 
 glm::vec3 Lattice::position(Point p) const {
-    const glm::vec3 half_steps(float(p.x), float(p.y), float(p.z));
+    // In the whole grid's coordinates where the volume is a slab of it.
+    const glm::vec3 half_steps(float(p.x), float(p.y), float(p.z + 2 * int(v_.first_plane)));
     return v_.origin + v_.spacing * (0.5f * half_steps);
 }
 

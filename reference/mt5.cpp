@@ -7,7 +7,8 @@ namespace vkiso::reference {
 
 void mt5_tets(const Walk& walk, int i, int j, int k, Tets& out) {
     if (!walk.has_cell(i, j, k)) return;
-    const int parity = (i + j + k) & 1;
+    // The whole grid's parity where the volume is a slab of it.
+    const int parity = (i + j + k + int(walk.lattice().volume().first_plane)) & 1;
     for (int t = 0; t < tables::kMt5TetsPerCell; ++t) out.push_back(&tables::kMt5Tets[parity * tables::kMt5TetsPerCell + t]);
 }
 

@@ -4,6 +4,8 @@
 
 #include <vkiso/vkiso.hpp>
 
+#include <vector>
+
 namespace vkiso::reference {
 
 // Extracts the iso-surface `value >= iso` of `volume` with `method`. Validates
@@ -15,7 +17,10 @@ struct PassSeconds {
     double vertices = 0;   // PASS 1
     double triangles = 0;  // PASS 2
 };
-Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* seconds);
+// With `planes`, also where each z-plane's share of the mesh starts (nz + 1
+// entries).
+Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* seconds,
+             std::vector<PlaneOffset>* planes = nullptr);
 
 }  // namespace vkiso::reference
 

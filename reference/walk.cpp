@@ -15,7 +15,7 @@ Walk::Walk(const Lattice& lattice, std::span<const tables::Slot> slots)
 void Walk::emit_vertices(int i, int j, int k, Mesh& mesh) {
     const std::size_t p = point_id(i, j, k);
     first_[p] = std::uint32_t(emitted_);
-    const bool even = ((i + j + k) & 1) == 0;
+    const bool even = ((i + j + k + int(lattice_.volume().first_plane)) & 1) == 0;  // the grid's parity
     for (std::size_t s = 0; s < slots_.size(); ++s) {
         const tables::Slot& slot = slots_[s];
         if (slot.even_only && !even) continue;

@@ -99,6 +99,10 @@ VKISO_STRUCT PointPass {
     // Room in the vertex and index bindings, from out_base on: GENERATE
     // writes nothing past them, TOTALS reports the overflow (gpu::DrawStatus).
     uint vertex_capacity, index_capacity;
+    // The whole grid's index of plane 0 where the volume is a slab of it
+    // (VolumeView::first_plane): positions are the grid's.
+    uint first_plane;
+    uint pad;
 };
 
 // An active segment, as COMPACT lists it: where its first point is, worked

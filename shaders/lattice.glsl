@@ -120,6 +120,7 @@ vec3 lattice_gradient(ivec3 c) {
 
 // Mirrors Lattice::position.
 vec3 lattice_position(ivec3 c) {
+    c.z += 2 * int(pc.first_plane);  // in the whole grid's coordinates (VolumeView::first_plane)
     precise vec3 p = pc.origin.xyz + pc.spacing.xyz * (0.5 * vec3(c));
     return p;
 }

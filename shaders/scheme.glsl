@@ -40,7 +40,7 @@ Near near_points(ivec3 p) {
 // Mirrors Walk::emit_vertices: whether slot s of grid point p exists and the
 // surface cuts it.
 bool slot_cut(ivec3 p, Near near, int s) {
-    if (SLOT_EVEN_ONLY(s) && ((p.x + p.y + p.z) & 1) != 0) return false;
+    if (SLOT_EVEN_ONLY(s) && ((p.x + p.y + p.z + int(pc.first_plane)) & 1) != 0) return false;  // the grid's parity
     const int a = SLOT_A_POINT(s), b = SLOT_B_POINT(s);
     return ((near.exists >> a) & (near.exists >> b) & ((near.inside >> a) ^ (near.inside >> b)) & 1u) != 0u;
 }

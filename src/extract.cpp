@@ -46,13 +46,18 @@ Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInf
     const auto ready = Clock::now();
     gpu::PassTimes gpu_passes;
     cpu::PassSeconds cpu_passes;
-    Mesh mesh = extractor ? extractor->extract(volume, options.iso, options.method, &gpu_passes)
-                : oracle  ? reference::extract(volume, options.iso, options.method)
-                          : cpu::extract(volume, options.iso, options.method, 0, &cpu_passes);
+    if (options.plane_offsets && options.drop_degenerate)
+        throw Error("extract: plane offsets describe the mesh as extracted; drop_degenerate would renumber it");
+    std::vector<PlaneOffset> plane_offsets;
+    std::vector<PlaneOffset>* planes = options.plane_offsets ? &plane_offsets : nullptr;
+    Mesh mesh = extractor ? extractor->extract(volume, options.iso, options.method, &gpu_passes, planes)
+                : oracle  ? reference::extract(volume, options.iso, options.method, nullptr, planes)
+                          : cpu::extract(volume, options.iso, options.method, 0, &cpu_passes, planes);
     if (options.drop_degenerate) mesh = drop_degenerate(mesh);
     if (info) {
         info->device = context ? gpu::device_label(context->info()) : oracle ? "reference" : "cpu";
         info->fallback = fallback;
+        info->plane_offsets = std::move(plane_offsets);
         info->setup_seconds = std::chrono::duration<double>(ready - start).count();
         info->seconds = std::chrono::duration<double>(Clock::now() - ready).count();
         const gpu::PassTimes& g = gpu_passes;

@@ -240,6 +240,7 @@ public:
 
     std::size_t nx = 0, ny = 0, nz = 0;
     glm::vec3 spacing{1.0f}, origin{0.0f};
+    std::size_t first_plane = 0;  // VolumeView::first_plane
     SampleType type = SampleType::f32;
 
     // Buffers of z-planes, each within one storage binding (1 for any volume
@@ -336,14 +337,17 @@ public:
     // The reference's mesh, byte for byte on lavapipe. Validates the volume
     // first. Samples go to the device in their own type; volumes larger
     // than one storage binding are extracted in slabs of z-planes.
-    Mesh extract(const VolumeView& volume, float iso, Method method, PassTimes* times = nullptr);
+    // With `planes`, also where each z-plane's share of the mesh starts.
+    Mesh extract(const VolumeView& volume, float iso, Method method, PassTimes* times = nullptr,
+                 std::vector<PlaneOffset>* planes = nullptr);
 
     // Uploads `volume` (validated first) and builds its min/max structure.
     // Throws vkiso::Error when the device cannot hold it.
     ResidentVolume upload(const VolumeView& volume);
     // The same mesh as extract(VolumeView) at that iso-value and method,
     // with no upload and no RANGES pass.
-    Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr);
+    Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr,
+                 std::vector<PlaneOffset>* planes = nullptr);
 
     // Records the extraction of `volume` at `iso` with `method` into the
     // caller's command buffer `cmd` (recording, from a pool of a queue family

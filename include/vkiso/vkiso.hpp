@@ -66,6 +66,12 @@ struct VolumeView {
     glm::vec3 origin{0.0f};
     SampleType type = SampleType::f32;
     const void* data = nullptr;
+    // For a slab of a larger grid: the grid's index of the view's plane 0.
+    // Positions are origin + spacing * (i, j, first_plane + k), computed as
+    // the whole grid computes them, so the slab's vertices are the grid's bit
+    // for bit where the slab holds every sample they read (SPEC §3); the
+    // grid's border is the slab's. Sample indices in errors are the grid's.
+    std::size_t first_plane = 0;
 
     std::size_t index(std::size_t i, std::size_t j, std::size_t k) const { return i + nx * (j + ny * k); }
     std::size_t size() const { return nx * ny * nz; }
@@ -80,7 +86,8 @@ struct VolumeView {
     void validate(std::string_view name = "volume") const;
     // The checks of validate that read no sample: every axis has 2 to
     // kMaxAxisSamples samples, data is not null, the spacing is finite and
-    // positive, the origin is finite and the coordinate bounds hold.
+    // positive, the origin is finite and the coordinate bounds hold (for a
+    // slab, over the planes up to its last).
     void validate_shape(std::string_view name = "volume") const;
 };
 
@@ -165,6 +172,15 @@ Mesh drop_degenerate(const Mesh& mesh);
 
 namespace vkiso {
 
+// Where each z-plane's share of a mesh starts: the vertices and triangles
+// owned by the points of the planes before it (a point owns its slots'
+// vertices and its cell's or faces' triangles, SPEC §3). Vertices and
+// triangles run in that order, so plane k's are [offset k, offset k + 1).
+struct PlaneOffset {
+    std::uint64_t vertices = 0, triangles = 0;
+    bool operator==(const PlaneOffset&) const = default;
+};
+
 // How to extract. `device`: "cpu" (the fast CPU path, all cores, byte for
 // byte the reference's mesh), "reference" (the one-thread oracle), "lavapipe",
 // "gpu", "gpu:K" (the K-th real GPU) or "auto" (a real GPU, else lavapipe,
@@ -176,6 +192,7 @@ struct ExtractOptions {
     float iso = 0.0f;
     std::string device = "cpu";
     bool drop_degenerate = false;  // collapse edges whose ends coincide (see drop_degenerate)
+    bool plane_offsets = false;    // fill ExtractInfo::plane_offsets (not with drop_degenerate)
 };
 
 // What an extraction did besides its mesh.
@@ -187,6 +204,9 @@ struct ExtractInfo {
     // Where `seconds` went, pass by pass, in the order they ran: the GPU's
     // (timestamps; upload and readback on the host) or the fast CPU path's.
     std::vector<std::pair<std::string, double>> passes;
+    // With ExtractOptions::plane_offsets: nz + 1 entries, plane by plane,
+    // the last the mesh's counts.
+    std::vector<PlaneOffset> plane_offsets;
 };
 
 // Extracts the iso-surface of `volume` (validated first). Throws vkiso::Error

@@ -50,9 +50,13 @@ namespace {
 
 // The shape checks that Volume and VolumeView share: axes, spacing, origin.
 void check_grid(std::size_t nx, std::size_t ny, std::size_t nz, glm::vec3 spacing, glm::vec3 origin,
-                const std::string& who) {
+                const std::string& who, std::size_t first_plane = 0) {
     checked_sample_count({nx, ny, nz}, who);
-    const std::size_t n[3] = {nx, ny, nz};
+    if (first_plane > kMaxAxisSamples - nz)
+        throw Error(who + ": a slab from plane " + std::to_string(first_plane) + " of " + std::to_string(nz) +
+                    " planes reaches past the " + std::to_string(kMaxAxisSamples) + " planes a grid may have");
+    // A slab's coordinates reach as far as the grid's planes up to its last.
+    const std::size_t n[3] = {nx, ny, first_plane + nz};
     for (int a = 0; a < 3; ++a) {
         if (!std::isfinite(spacing[a]) || !(spacing[a] > 0.0f))
             throw Error(who + ": spacing along " + "xyz"[a] + " is " + number(spacing[a]) +
@@ -72,7 +76,7 @@ void check_grid(std::size_t nx, std::size_t ny, std::size_t nz, glm::vec3 spacin
 
 void VolumeView::validate_shape(std::string_view name) const {
     const std::string who(name);
-    check_grid(nx, ny, nz, spacing, origin, who);
+    check_grid(nx, ny, nz, spacing, origin, who, first_plane);
     if (!data) throw Error(who + ": has no samples (data is null)");
 }
 
@@ -85,7 +89,7 @@ void VolumeView::validate(std::string_view name) const {
         for (std::size_t q = 0; q < size(); ++q) {
             const float v = s[q];
             if (!(std::abs(v) <= kMaxSample)) {
-                const std::size_t i = q % nx, j = q / nx % ny, k = q / (nx * ny);
+                const std::size_t i = q % nx, j = q / nx % ny, k = first_plane + q / (nx * ny);
                 const std::string at = who + ": sample (" + std::to_string(i) + ", " + std::to_string(j) + ", " +
                                        std::to_string(k) + ") is ";
                 if (!std::isfinite(v))

@@ -22,6 +22,8 @@
 
 #include <vkiso/vkiso.hpp>
 
+#include <vector>
+
 namespace vkiso::cpu {
 
 // Extracts the iso-surface `value >= iso` of `volume` with `method`, equal
@@ -36,6 +38,9 @@ struct PassSeconds {
     double classify = 0;  // PASS 1 and the scan
     double generate = 0;  // PASS 2, with the mesh's allocation
 };
-Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds);
+// With `planes`, also where each z-plane's share of the mesh starts (nz + 1
+// entries).
+Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds,
+             std::vector<PlaneOffset>* planes = nullptr);
 
 }  // namespace vkiso::cpu

@@ -110,9 +110,10 @@ public:
     Engine(const VolumeView& volume, float iso, unsigned threads)
         : volume_(volume),
           iso_(iso),
-          lattice_(volume, iso), threads_(thread_count(threads)), nx_(int(volume.nx)), ny_(int(volume.ny)), nz_(int(volume.nz)) {}
+          lattice_(volume, iso), threads_(thread_count(threads)), nx_(int(volume.nx)), ny_(int(volume.ny)), nz_(int(volume.nz)),
+          parity_(int(volume.first_plane & 1)) {}
 
-    Mesh run(PassSeconds* seconds) {
+    Mesh run(PassSeconds* seconds, std::vector<PlaneOffset>* planes) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
         // PASS 0 makes VolumeView::validate's sample checks; where one fails,
@@ -124,6 +125,12 @@ public:
         const auto t1 = Clock::now();
         classify();
         const auto [vertices, triangles] = scan();
+        if (planes) {  // each plane's first row's first vertex and triangle
+            planes->resize(std::size_t(nz_) + 1);
+            for (std::size_t k = 0; k < std::size_t(nz_); ++k)
+                (*planes)[k] = {row_vertex_base_[k * ny_], row_triangle_base_[k * ny_]};
+            planes->back() = {vertices, triangles};
+        }
         const auto t2 = Clock::now();
         Mesh mesh;
         // The mesh's arrays sized side by side, the largest (indices) first:
@@ -241,7 +248,7 @@ private:
                 // Cut: both ends exist and lie on opposite sides.
                 std::uint32_t cut = slot_ends(inside, 0) ^ slot_ends(inside, 1);
                 if (exists != kAllNear) cut &= slot_ends(exists, 0) & slot_ends(exists, 1);
-                if ((i + j + k) & 1) cut &= ~S::kEvenOnly;
+                if ((i + j + k + parity_) & 1) cut &= ~S::kEvenOnly;
                 const std::uint32_t tris = triangle_count(i, j, k, inside);
                 if (!cut && !tris) continue;
                 *out++ = Entry{i, cut, inside, vertices};
@@ -298,7 +305,7 @@ private:
     void for_each_tet(int i, int j, int k, Fn&& fn) const {
         if constexpr (M == Method::mt5) {
             if (!has_cell(i, j, k)) return;
-            if ((i + j + k) & 1) for_constants<tables::kMt5TetsPerCell, tables::kMt5TetsPerCell>(fn);
+            if ((i + j + k + parity_) & 1) for_constants<tables::kMt5TetsPerCell, tables::kMt5TetsPerCell>(fn);
             else for_constants<0, tables::kMt5TetsPerCell>(fn);
         } else if constexpr (M == Method::mt6) {
             if (has_cell(i, j, k)) for_constants<0, int(tables::kMt6Tets.size())>(fn);
@@ -545,6 +552,7 @@ private:
     Lattice lattice_;
     unsigned threads_;
     int nx_, ny_, nz_;
+    int parity_;  // the parity of plane 0 in the whole grid (VolumeView::first_plane): mt5 alternates by it
     Bits bits_;
     std::size_t chunk_ = 1;
     int slab_ = 1;  // PASS 2's rows in y per slab
@@ -561,7 +569,8 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
     return extract(volume, iso, method, threads, nullptr);
 }
 
-Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds) {
+Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds,
+             std::vector<PlaneOffset>* planes) {
     const auto start = std::chrono::steady_clock::now();
     // The library's one set of input checks (shape, finite samples, the
     // bounds that keep the arithmetic finite), shared with every device:
@@ -576,10 +585,10 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
     }
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
     switch (method) {
-        case Method::mc: return Engine<Method::mc>(volume, iso, threads).run(seconds);
-        case Method::mt5: return Engine<Method::mt5>(volume, iso, threads).run(seconds);
-        case Method::mt6: return Engine<Method::mt6>(volume, iso, threads).run(seconds);
-        case Method::ccl: return Engine<Method::ccl>(volume, iso, threads).run(seconds);
+        case Method::mc: return Engine<Method::mc>(volume, iso, threads).run(seconds, planes);
+        case Method::mt5: return Engine<Method::mt5>(volume, iso, threads).run(seconds, planes);
+        case Method::mt6: return Engine<Method::mt6>(volume, iso, threads).run(seconds, planes);
+        case Method::ccl: return Engine<Method::ccl>(volume, iso, threads).run(seconds, planes);
     }
     throw Error("invalid method");
 }

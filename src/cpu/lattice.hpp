@@ -28,6 +28,7 @@ public:
           spacing_(v.spacing),
           origin_(v.origin),
           twice_(v.spacing + v.spacing),
+          z_first_(2 * int(v.first_plane)),
           iso_(flush_denormal(iso)) {}
 
     float iso() const { return iso_; }
@@ -94,7 +95,7 @@ public:
 
     // Mirrors Lattice::position.
     glm::vec3 position(int x, int y, int z) const {
-        const glm::vec3 half_steps{float(x), float(y), float(z)};
+        const glm::vec3 half_steps{float(x), float(y), float(z + z_first_)};
         return origin_ + spacing_ * (0.5f * half_steps);
     }
 
@@ -152,6 +153,7 @@ private:
     int n_[3];
     std::size_t row_, plane_;
     glm::vec3 spacing_, origin_, twice_;  // twice_: spacing + spacing
+    int z_first_;                         // the doubled grid z of plane 0 (VolumeView::first_plane)
     float iso_;
 };
 

@@ -32,12 +32,14 @@ Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cac
     : engine_(std::make_unique<Engine>(context, pipeline_cache)) {}
 Extractor::~Extractor() = default;
 
-Mesh Extractor::extract(const VolumeView& volume, float iso, Method method, PassTimes* times) {
-    return engine_->extract(volume, iso, method, times);
+Mesh Extractor::extract(const VolumeView& volume, float iso, Method method, PassTimes* times,
+                        std::vector<PlaneOffset>* planes) {
+    return engine_->extract(volume, iso, method, times, planes);
 }
 ResidentVolume Extractor::upload(const VolumeView& volume) { return engine_->upload(volume); }
-Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times) {
-    return engine_->extract(volume, iso, method, times);
+Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times,
+                        std::vector<PlaneOffset>* planes) {
+    return engine_->extract(volume, iso, method, times, planes);
 }
 void Extractor::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso, Method method, const DrawTarget& target) {
     engine_->record(cmd, volume, iso, method, target);

@@ -33,7 +33,7 @@ namespace vkiso::gpu {
 namespace {
 
 static_assert(VKISO_BINDING_STATUS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
-static_assert(sizeof(PointPass) == 112 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108,
+static_assert(sizeof(PointPass) == 120 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108,
               "PointPass must match the GLSL std430 push-constant layout");
 static_assert(sizeof(Work) == 128, "Work must match the GLSL std430 layout");
 
@@ -250,16 +250,18 @@ void Engine::record_ranges(VkCommandBuffer cmd, const PointPass& pc, int type) {
     compute_barrier(cmd);
 }
 
-Mesh Engine::extract(const VolumeView& volume, float iso, Method method, PassTimes* times) {
+Mesh Engine::extract(const VolumeView& volume, float iso, Method method, PassTimes* times,
+                     std::vector<PlaneOffset>* planes) {
     volume.validate();
     const Source source{device_type(volume.type), static_cast<const unsigned char*>(volume.data), nullptr};
-    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin}, iso, method, times);
+    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, volume.first_plane}, iso, method, times, planes);
 }
 
-Mesh Engine::extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times) {
+Mesh Engine::extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times,
+                     std::vector<PlaneOffset>* planes) {
     const ResidentData& data = resident_data(volume);
     const Source source{data.sample_type, nullptr, &data};
-    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin}, iso, method, times);
+    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, volume.first_plane}, iso, method, times, planes);
 }
 
 const ResidentData& Engine::resident_data(const ResidentVolume& volume) {
@@ -281,6 +283,7 @@ ResidentVolume Engine::upload(const VolumeView& volume) {
     ResidentVolume r;
     r.nx = volume.nx, r.ny = volume.ny, r.nz = volume.nz;
     r.spacing = volume.spacing, r.origin = volume.origin;
+    r.first_plane = volume.first_plane;
     r.type = volume.type;
     r.data_ = std::make_unique<ResidentData>();
     ResidentData& d = *r.data_;
@@ -325,6 +328,7 @@ PointPass Engine::grid_pass(const Grid& grid, float iso) {
     pc.ny = std::uint32_t(grid.ny);
     pc.nz = std::uint32_t(grid.nz);
     pc.segments = std::uint32_t(padded_row(grid.nx) / VKISO_SEGMENT);
+    pc.first_plane = std::uint32_t(grid.first_plane);
     pc.iso = iso;
     std::tie(pc.iso_low, pc.iso_high) = select_margin(iso);
     return pc;
@@ -374,7 +378,8 @@ void Engine::record_search(VkCommandBuffer cmd, const PointPass& pc, Pass& class
     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 4);
 }
 
-Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method method, PassTimes* times) {
+Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method method, PassTimes* times,
+                 std::vector<PlaneOffset>* planes) {
     const auto start = Clock::now();
     validate_iso(iso_value);
     const float iso = flush_denormal(iso_value);  // as the reference's Lattice reads it
@@ -543,6 +548,10 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
     }
     t.total_s = seconds_since(start);
     if (times) *times = t;
+    if (planes) {  // every plane's counts were measured by the slab that owns it
+        planes->resize(nz + 1);
+        for (std::uint64_t k = 0; k <= nz; ++k) (*planes)[k] = {cum[k][0], cum[k][1]};
+    }
     return mesh;
 }
 
@@ -591,7 +600,7 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
     Pass& classify = classify_pass_[std::size_t(method)];
     Pass& generate = generate_pass_[std::size_t(method)];
 
-    PointPass pc = grid_pass({nx, ny, nz, volume.spacing, volume.origin}, flush_denormal(iso_value));
+    PointPass pc = grid_pass({nx, ny, nz, volume.spacing, volume.origin, volume.first_plane}, flush_denormal(iso_value));
     const SlabPlanes sp = slab_planes(0, nz, nz);
     pc.sample_begin = std::uint32_t(chunk.sample_begin);
     pc.sample_end = std::uint32_t(chunk.sample_end);

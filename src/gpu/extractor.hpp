@@ -50,7 +50,8 @@ public:
     // their own type (a u8 volume moves a quarter of the bytes of its floats)
     // and are converted where the shaders read them. Volumes larger than one storage
     // binding are processed in slabs; the result is the same.
-    Mesh extract(const VolumeView& volume, float iso, Method method, PassTimes* times = nullptr);
+    Mesh extract(const VolumeView& volume, float iso, Method method, PassTimes* times = nullptr,
+                 std::vector<PlaneOffset>* planes = nullptr);
 
     // Uploads `volume` (validated first) and builds its min/max structure,
     // for extractions that do not move its samples again. Throws
@@ -58,7 +59,8 @@ public:
     ResidentVolume upload(const VolumeView& volume);
     // Extracts from a resident volume: the same mesh as extract(Volume) at
     // that iso-value and method, with no upload and no RANGES pass.
-    Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr);
+    Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr,
+                 std::vector<PlaneOffset>* planes = nullptr);
 
     // Records the extraction of a resident volume into the caller's command
     // buffer, writing `target` (gpu::Extractor::record says the contract).
@@ -95,8 +97,10 @@ private:
     struct Grid {
         std::uint64_t nx, ny, nz;
         glm::vec3 spacing, origin;
+        std::uint64_t first_plane;  // VolumeView::first_plane
     };
-    Mesh run(const Source& source, const Grid& grid, float iso, Method method, PassTimes* times);
+    Mesh run(const Source& source, const Grid& grid, float iso, Method method, PassTimes* times,
+             std::vector<PlaneOffset>* planes);
     // The push constants every slab of `grid` shares, at an iso already read
     // as the reference reads it.
     static PointPass grid_pass(const Grid& grid, float iso);

@@ -155,25 +155,33 @@ Object parse_object(std::string_view spec) {
 }
 
 Volume sample_object(const Object& object, std::array<std::size_t, 3> dims) {
+    return sample_object_planes(object, dims, 0, dims[2]);
+}
+
+Volume sample_object_planes(const Object& object, std::array<std::size_t, 3> dims, std::size_t k_begin, std::size_t k_end) {
+    const std::string grid = "grid " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]);
+    if (!(k_begin < k_end && k_end <= dims[2]))
+        throw Error("planes [" + std::to_string(k_begin) + ", " + std::to_string(k_end) + ") are not a range of the " + grid);
     Volume v;
     v.nx = dims[0];
     v.ny = dims[1];
-    v.nz = dims[2];
-    const std::string grid = "grid " + std::to_string(v.nx) + "x" + std::to_string(v.ny) + "x" + std::to_string(v.nz);
-    require_extraction_memory(dims, grid);  // checks every size first; sampling is for extracting
+    v.nz = k_end - k_begin;
+    require_extraction_memory({v.nx, v.ny, v.nz}, grid);  // checks every size first; sampling is for extracting
     v.samples.resize(v.size());
-    const glm::dvec3 centre(0.5 * double(v.nx - 1), 0.5 * double(v.ny - 1), 0.5 * double(v.nz - 1));
+    const glm::dvec3 centre(0.5 * double(dims[0] - 1), 0.5 * double(dims[1] - 1), 0.5 * double(dims[2] - 1));
     const Field field(object);
     const bool noised = object.id == "noisedsph";
     const double amplitude = noised ? object.param("noise") / 100.0 * object.param("r") : 0.0;
     const std::uint64_t seed = noised ? std::uint64_t(std::llround(object.param("seed"))) : 0;
-    for (std::size_t k = 0; k < v.nz; ++k)
+    for (std::size_t k = k_begin; k < k_end; ++k)
         for (std::size_t j = 0; j < v.ny; ++j)
             for (std::size_t i = 0; i < v.nx; ++i) {
                 double f = field(glm::dvec3(double(i), double(j), double(k)) - centre);
                 if (noised) {
-                    // Uniform in [-amplitude, amplitude], from the top 53 bits.
-                    const std::uint64_t h = splitmix64(seed * 0x100000001b3ull ^ splitmix64(v.index(i, j, k)));
+                    // Uniform in [-amplitude, amplitude], from the top 53 bits;
+                    // the index is the whole grid's, so a slab's noise is the grid's.
+                    const std::uint64_t index = i + dims[0] * (j + dims[1] * k);
+                    const std::uint64_t h = splitmix64(seed * 0x100000001b3ull ^ splitmix64(index));
                     f += amplitude * (2.0 * (double(h >> 11) * 0x1.0p-53) - 1.0);
                 }
                 // Beyond float's range the cast is undefined; Volume::validate
@@ -182,7 +190,7 @@ Volume sample_object(const Object& object, std::array<std::size_t, 3> dims) {
                     throw Error("object '" + object.id + "' on the " + grid + ": its field is " + shown(f) +
                                 " at sample (" + std::to_string(i) + ", " + std::to_string(j) + ", " +
                                 std::to_string(k) + "), beyond the +-2^124 samples are limited to");
-                v.samples[v.index(i, j, k)] = float(f);
+                v.samples[v.index(i, j, k - k_begin)] = float(f);
             }
     return v;
 }

@@ -37,6 +37,10 @@ Object parse_object(std::string_view spec);
 // centre at index ((nx-1)/2, (ny-1)/2, (nz-1)/2) (SPEC §4). Noise is a pure
 // function of (seed, sample index), so the volume is the same on every run.
 Volume sample_object(const Object& object, std::array<std::size_t, 3> dims);
+// Planes [k_begin, k_end) of sample_object(object, dims), the same samples
+// (noise included), as a volume of k_end - k_begin planes (for slabs:
+// VolumeView::first_plane = k_begin places it in the grid).
+Volume sample_object_planes(const Object& object, std::array<std::size_t, 3> dims, std::size_t k_begin, std::size_t k_end);
 
 // Parses "N" or "NX,NY,NZ"; throws vkiso::Error on anything else.
 std::array<std::size_t, 3> parse_grid(std::string_view text);
