@@ -86,6 +86,15 @@ target_link_libraries(vkiso_tools PUBLIC vkiso_internal ZLIB::ZLIB nlohmann_json
 # needs no MPI, so it is tested whether or not MPI is found.
 add_library(vkiso_slabs STATIC src/mpi/slabs.cpp)
 target_link_libraries(vkiso_slabs PUBLIC vkiso_internal PRIVATE vkiso_warnings)
+find_package(MPI COMPONENTS CXX)  # the C API, called from C++
+if(MPI_CXX_FOUND)
+  add_executable(vkiso_mpi src/mpi/main.cpp src/mpi/slab_source.cpp)
+  set_target_properties(vkiso_mpi PROPERTIES OUTPUT_NAME vkiso-mpi)
+  target_link_libraries(vkiso_mpi PRIVATE vkiso_slabs vkiso_tools MPI::MPI_CXX CLI11::CLI11 nlohmann_json::nlohmann_json vkiso_warnings)
+  install(TARGETS vkiso_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+else()
+  message(STATUS "MPI not found: vkiso-mpi is not built (Debian: libopenmpi-dev)")
+endif()
 
 # --- the command line ---------------------------------------------------------
 file(GLOB VKISO_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)

@@ -84,6 +84,11 @@ struct VolumeView {
     // integer samples are finite and within it by their type. For every type,
     // the samples' range over the spacing must keep within kMaxGradient.
     void validate(std::string_view name = "volume") const;
+    // The checks of validate that read samples one by one (f32: finite and
+    // within kMaxSample, naming the first bad index): the samples' least
+    // and greatest value. For a slab, whose range alone does not decide the
+    // grid's gradient bound (vkiso-mpi checks that over every slab's).
+    std::pair<float, float> checked_range(std::string_view name = "volume") const;
     // The checks of validate that read no sample: every axis has 2 to
     // kMaxAxisSamples samples, data is not null, the spacing is finite and
     // positive, the origin is finite and the coordinate bounds hold (for a

@@ -80,8 +80,7 @@ void VolumeView::validate_shape(std::string_view name) const {
     if (!data) throw Error(who + ": has no samples (data is null)");
 }
 
-void VolumeView::validate(std::string_view name) const {
-    validate_shape(name);
+std::pair<float, float> VolumeView::checked_range(std::string_view name) const {
     const std::string who(name);
     float lo = 0.0f, hi = 0.0f;
     if (type == SampleType::f32) {
@@ -110,6 +109,13 @@ void VolumeView::validate(std::string_view name) const {
             hi = float(*h);
         });
     }
+    return {lo, hi};
+}
+
+void VolumeView::validate(std::string_view name) const {
+    validate_shape(name);
+    const std::string who(name);
+    const auto [lo, hi] = checked_range(name);
     // Gradients are sample differences over the spacing (central or one-sided).
     const double range = double(hi) - double(lo);
     for (int a = 0; a < 3; ++a)

@@ -9,6 +9,7 @@
 #include <vkiso/vkiso.hpp>
 
 #include <filesystem>
+#include <string>
 
 namespace vkiso::io {
 
@@ -16,6 +17,11 @@ namespace vkiso::io {
 // `list uchar uint vertex_indices` per face. The header names no device, so
 // the same mesh from two devices is the same file.
 void write_ply(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
+// Its header for a mesh of these counts, and its fixed-size records (a
+// vertex: 6 floats; a face: the count 3, then 3 uint32), so that writers in
+// parallel (vkiso-mpi) place every record where write_ply puts it.
+std::string ply_header(std::size_t vertices, std::size_t triangles);
+inline constexpr std::size_t kPlyVertexBytes = 24, kPlyFaceBytes = 13;
 
 // Wavefront OBJ: `v x y z`, `vn nx ny nz` (one per vertex, same order) and
 // `f a//a b//b c//c` (1-based), floats in shortest round-trip form, so the

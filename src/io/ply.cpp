@@ -12,21 +12,23 @@ static_assert(std::endian::native == std::endian::little, "the PLY writer assume
 
 namespace vkiso::io {
 
+std::string ply_header(std::size_t vertices, std::size_t triangles) {
+    return "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(vertices) +
+           "\nproperty float x\nproperty float y\nproperty float z\n"
+           "property float nx\nproperty float ny\nproperty float nz\n"
+           "element face " + std::to_string(triangles) + "\nproperty list uchar uint vertex_indices\nend_header\n";
+}
+
 void write_ply(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress) {
     if (mesh.normals.size() != mesh.positions.size()) throw Error("mesh has a normal count unlike its vertex count");
     write_atomically(path, [&](std::ostream& out) {
-        out << "ply\nformat binary_little_endian 1.0\n"
-            << "element vertex " << mesh.vertex_count() << "\n"
-            << "property float x\nproperty float y\nproperty float z\n"
-            << "property float nx\nproperty float ny\nproperty float nz\n"
-            << "element face " << mesh.triangle_count() << "\n"
-            << "property list uchar uint vertex_indices\nend_header\n";
+        out << ply_header(mesh.vertex_count(), mesh.triangle_count());
         // In blocks of kBlock records (1.5 MiB of vertices, 0.8 MiB of faces),
         // so the mesh is never held twice in memory.
         constexpr std::size_t kBlock = 1 << 16;
         const std::size_t nv = mesh.vertex_count(), nt = mesh.triangle_count();
-        const double total = double(24 * nv + 13 * nt);
-        std::vector<char> block(24 * kBlock);
+        const double total = double(kPlyVertexBytes * nv + kPlyFaceBytes * nt);
+        std::vector<char> block(kPlyVertexBytes * kBlock);
         for (std::size_t first = 0; first < nv; first += kBlock) {
             const std::size_t n = std::min(kBlock, nv - first);
             for (std::size_t v = 0; v < n; ++v) {
