@@ -93,3 +93,10 @@ add_test(NAME install_consumer
                  ${CMAKE_CURRENT_BINARY_DIR}/install_consumer ${CMAKE_INSTALL_LIBDIR} ${CMAKE_COMMAND}
                  "${CMAKE_GENERATOR}" ${CMAKE_MAKE_PROGRAM} ${CMAKE_CXX_COMPILER} $<CONFIG> "${VKISO_PKG_CONFIG}")
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 120 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# vkiso-mpi writes vkiso extract's file byte for byte under mpirun -np 1-4.
+if(TARGET vkiso_mpi)
+  add_test(NAME mpi_extract COMMAND ${CMAKE_SOURCE_DIR}/tests/mpi_extract.sh $<TARGET_FILE:vkiso_cli>
+           $<TARGET_FILE:vkiso_mpi> ${MPIEXEC_EXECUTABLE} ${CMAKE_BINARY_DIR}/mpi_extract)
+  set_tests_properties(mpi_extract PROPERTIES TIMEOUT 900 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endif()

@@ -153,9 +153,11 @@ int run(int argc, char** argv, const Comm& comm) {
     // --- 1. the work of each plane, gathered; the split by work -----------
     std::vector<double> mine = comm.agree([&] {
         if (even.size() == 0) return std::vector<double>{};
-        const Volume slab = source->planes({even.begin, std::min(nz, even.end + 1)});
+        // The plane above the last (its cells' tops); two at least, as any volume.
+        const PlaneRange read{std::min(even.begin, nz - 2), std::min(nz, even.end + 1)};
+        const Volume slab = source->planes(read);
         VolumeView view = slab.view();
-        view.first_plane = even.begin;
+        view.first_plane = read.begin;
         return plane_work(view, a.iso, even, nz);
     });
     std::vector<int> counts(ranks), displs(ranks);

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# mpi_extract: `mpirun -np N vkiso-mpi extract` writes the very file `vkiso
+# extract` writes on one machine, for N = 1..4, on objects at odd sizes and
+# every method, on random raw fields at odd sizes (one with fewer planes than
+# ranks), on the ch2 scan and on lavapipe; and a rank that fails ends the
+# whole run with its message and no output file. As root in CI:
+# --allow-run-as-root --oversubscribe (2 cores, up to 4 ranks).
+#
+# usage: mpi_extract.sh VKISO VKISO_MPI MPIEXEC SCRATCH
+set -euo pipefail
+[ $# -eq 4 ] || { echo "usage: $0 VKISO VKISO_MPI MPIEXEC SCRATCH" >&2; exit 2; }
+vkiso=$1 vkiso_mpi=$2 mpiexec=$3 scratch=$4
+fail() { echo "mpi_extract: $*" >&2; exit 1; }
+rm -rf "$scratch" && mkdir -p "$scratch" && cd "$scratch"
+mpi() { local n=$1; shift; "$mpiexec" --allow-run-as-root --oversubscribe -np "$n" "$vkiso_mpi" "$@"; }
+
+# Every rank count gives one.ply's bytes. Args: a name, then vkiso extract's arguments.
+same_file() {
+  local name=$1; shift
+  "$vkiso" extract "$@" -q -o "$name-one.ply" >/dev/null || fail "$name: vkiso extract failed"
+  for n in 1 2 3 4; do
+    mpi "$n" extract "$@" -o "$name-$n.ply" --json >"$name-$n.json" || fail "$name: vkiso-mpi -np $n failed"
+    cmp -s "$name-one.ply" "$name-$n.ply" || fail "$name: -np $n wrote a different file than vkiso extract"
+  done
+  echo "ok  $name (np 1-4)"
+}
+
+for m in mc mt5 mt6 ccl; do
+  same_file "torus-$m" --object torus:c=12,a=5 --grid 37,35,31 --method $m --device cpu
+done
+same_file noisedsph-mt5 --object noisedsph:r=9 --grid 25,23,27 --method mt5 --device cpu
+same_file sphere-reference --object sphere:r=8 --grid 21,19,23 --method mt5 --device reference
+
+# Random u8 fields, raw files at odd sizes; the second has 3 planes for 4 ranks.
+head -c $((23 * 19 * 17)) /dev/urandom >random.raw
+head -c $((31 * 9 * 3)) /dev/urandom >thin.raw
+for m in mc ccl; do
+  same_file "random-$m" random.raw --raw-dims 23,19,17 --raw-type u8 --iso 127.5 --method $m --device cpu
+  same_file "thin-$m" thin.raw --raw-dims 31,9,3 --raw-type u8 --iso 127.5 --method $m --device cpu
+done
+# A 16-bit big-endian raw file with a spacing, read by offset.
+head -c $((2 * 17 * 15 * 13)) /dev/urandom >random16.raw
+same_file random16-mt6 random16.raw --raw-dims 17,15,13 --raw-type u16 --raw-big-endian --spacing 0.5,1,2 --iso 30000 --method mt6 --device cpu
+
+ch2=/usr/share/mricron/templates/ch2.nii.gz
+if [ -f "$ch2" ]; then
+  same_file ch2-mc "$ch2" --iso 49.5 --method mc --device cpu
+else
+  echo "skip ch2: $ch2 is missing (Debian package mricron-data)"
+fi
+same_file torus-lavapipe --object torus:c=10,a=4 --grid 29,27,25 --method mt6 --device lavapipe
+
+# The split follows the work: on a sphere near one end, the ranks' work is
+# closer than their plane counts.
+mpi 3 extract --object "sphere:r=6" --grid 33,33,90 --device cpu --json >split.json || fail "split run failed"
+/usr/bin/python3 - split.json <<'PY' || fail "the split does not follow the work"
+import json, sys
+s = json.load(open(sys.argv[1]))["split"]
+planes = [r["planes"][1] - r["planes"][0] for r in s]
+work = [r["work"] for r in s]
+assert sum(planes) == 90 and s[0]["planes"][0] == 0 and s[-1]["planes"][1] == 90, planes
+assert max(work) / min(work) < max(planes) / min(planes), (planes, work)
+PY
+echo "ok  split by work"
+
+# A rank that fails: every rank stops, the message names it, no file is left.
+for step in read extract write; do
+  if VKISO_MPI_FAIL=2:$step mpi 4 extract --object torus --grid 33 -o failed.ply 2>err.txt >/dev/null; then
+    fail "a failure injected at $step on rank 2 did not fail the run"
+  fi
+  grep -q "rank 2: injected failure at $step" err.txt || { cat err.txt; fail "the error does not name rank 2's failure at $step"; }
+  ls failed.ply* >/dev/null 2>&1 && fail "a failed run ($step) left an output file: $(ls failed.ply*)"
+done
+echo "ok  a failing rank ends the run"
+# An unreadable slab: a raw file shorter than its dimensions.
+head -c 1000 /dev/urandom >short.raw
+if mpi 3 extract short.raw --raw-dims 10,10,20 --raw-type u8 -o short.ply 2>err.txt >/dev/null; then fail "a short raw file was read"; fi
+grep -q "short.raw" err.txt || { cat err.txt; fail "the error does not name the file"; }
+ls short.ply* >/dev/null 2>&1 && fail "a failed run left an output file"
+"$vkiso" extract short.raw --raw-dims 10,10,20 --raw-type u8 2>one-err.txt >/dev/null && fail "vkiso read the short file"
+grep -qF "$(sed 's/^vkiso: error: //' one-err.txt)" err.txt || { cat err.txt one-err.txt; fail "the message differs from vkiso extract's"; }
+echo "ok  a short raw file is refused as vkiso extract refuses it"
+# Not PLY: refused before anything is read.
+if mpi 2 extract --object torus -o out.obj 2>err.txt >/dev/null; then fail "an .obj output was accepted"; fi
+grep -q "writes PLY" err.txt || fail "no clear error for a non-PLY output"
+echo "mpi_extract: all passed"
