@@ -30,6 +30,7 @@ find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(PNG REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 include(GNUInstallDirs)
 
@@ -77,10 +78,13 @@ add_library(vkiso_internal INTERFACE)
 target_link_libraries(vkiso_internal INTERFACE vkiso vkiso_internal_paths)
 include(cmake/embed_shaders.cmake)
 
-# --- vkiso_tools: file formats, the paper's objects, measurements, the study
-file(GLOB VKISO_TOOLS_SOURCES CONFIGURE_DEPENDS src/objects/*.cpp src/io/*.cpp src/measure/*.cpp src/study/*.cpp)
+# --- vkiso_tools: file formats, the paper's objects, measurements, the study,
+# the headless renderer (PNG through libpng)
+file(GLOB VKISO_TOOLS_SOURCES CONFIGURE_DEPENDS src/objects/*.cpp src/io/*.cpp src/measure/*.cpp src/study/*.cpp
+     src/render/*.cpp)
 add_library(vkiso_tools STATIC ${VKISO_TOOLS_SOURCES})
-target_link_libraries(vkiso_tools PUBLIC vkiso_internal ZLIB::ZLIB nlohmann_json::nlohmann_json PRIVATE vkiso_warnings)
+target_link_libraries(vkiso_tools PUBLIC vkiso_internal ZLIB::ZLIB nlohmann_json::nlohmann_json PNG::PNG PRIVATE vkiso_warnings)
+add_dependencies(vkiso_tools vkiso_render_spirv)
 
 # --- the command line ---------------------------------------------------------
 file(GLOB VKISO_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)

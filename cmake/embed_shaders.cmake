@@ -41,3 +41,20 @@ add_custom_command(
   COMMENT "Embedding SPIR-V")
 add_custom_target(vkiso_spirv DEPENDS ${VKISO_GENERATED}/vkiso/spirv.hpp)
 add_dependencies(vkiso vkiso_spirv)
+
+# The renderer's shaders (shaders/render/), embedded apart for vkiso_tools
+# only: the extractor a renderer links carries no drawing code.
+file(GLOB VKISO_RENDER_SHADER_HEADERS CONFIGURE_DEPENDS ${VKISO_SHADER_DIR}/render/*.glsl)
+list(APPEND VKISO_SHADER_HEADERS ${VKISO_RENDER_SHADER_HEADERS})
+set(VKISO_SPIRV_ARGS)
+set(VKISO_SPIRV_FILES)
+foreach(stage bounds.comp camera.comp fill.vert fill.frag line.vert line.frag)
+  string(REPLACE "." "_" name ${stage})
+  vkiso_shader(render_${name} render/${stage})
+endforeach()
+add_custom_command(
+  OUTPUT ${VKISO_GENERATED}/vkiso/render_spirv.hpp
+  COMMAND embed_spirv ${VKISO_GENERATED}/vkiso/render_spirv.hpp ${VKISO_SPIRV_ARGS}
+  DEPENDS embed_spirv ${VKISO_SPIRV_FILES}
+  COMMENT "Embedding the renderer's SPIR-V")
+add_custom_target(vkiso_render_spirv DEPENDS ${VKISO_GENERATED}/vkiso/render_spirv.hpp)

@@ -28,6 +28,7 @@ endfunction()
 
 vkiso_gpu_test(gpu_test)
 vkiso_gpu_test(draw_target_test)
+vkiso_gpu_test(render_test)
 # The GPU identity tests again at lavapipe's other subgroup sizes: 4 and 16
 # lanes (8 is the default on AVX2). Synchronization validation stays on. The
 # two largest volumes (ch2, 135 MB) run at size 8 only: they take the same

@@ -81,6 +81,11 @@ struct ContextOptions {
     // Refuse allocations that would take vkiso's device memory past this many
     // bytes, as a full device would (0: no budget but the device's own).
     std::uint64_t memory_budget = 0;
+    // Take a queue family with graphics as well as compute (for drawing the
+    // extraction on the same queue, as vkiso render does), instead of the
+    // compute-only family preferred otherwise. Throws vkiso::Error naming the
+    // device when it has none.
+    bool graphics = false;
 };
 
 // Handles an application hands in (the embedding path). vkiso does not
@@ -151,7 +156,7 @@ public:
     void end_submit_wait(VkCommandBuffer cmd);
 
 private:
-    void create_device();
+    void create_device(bool graphics);
     void read_device_properties();  // limits, memory types, timestamp support
     void release();  // destroys what this context owns; safe to call twice
     void create_command_pool();

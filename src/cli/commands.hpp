@@ -12,5 +12,6 @@ void add_study(CLI::App& app);
 void add_devices(CLI::App& app);
 void add_bench(CLI::App& app);
 void add_info(CLI::App& app);
+void add_render(CLI::App& app);
 
 }  // namespace vkiso::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     vkiso::cli::add_devices(app);
     vkiso::cli::add_bench(app);
     vkiso::cli::add_info(app);
+    vkiso::cli::add_render(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

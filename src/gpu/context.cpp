@@ -250,7 +250,7 @@ Context::Context(const ContextOptions& options)
         }
         physical_ = pds[std::size_t(chosen)];
         info_ = infos[std::size_t(chosen)];
-        create_device();
+        create_device(options.graphics);
         create_command_pool();
     } catch (...) {
         release();
@@ -280,15 +280,18 @@ Context::Context(const AdoptedDevice& adopted) : owns_(false) {
     }
 }
 
-void Context::create_device() {
+void Context::create_device(bool graphics) {
     const auto queues = queue_families(physical_);
     const std::uint32_t nq = std::uint32_t(queues.size());
-    // Prefer a compute-only family (an async compute queue), else any with compute.
+    const VkQueueFlags need = graphics ? VkQueueFlags(VK_QUEUE_COMPUTE_BIT | VK_QUEUE_GRAPHICS_BIT) : VkQueueFlags(VK_QUEUE_COMPUTE_BIT);
+    // Prefer a compute-only family (an async compute queue), else any with
+    // compute; a caller that draws on the same queue needs graphics too.
     int family = -1;
-    for (std::uint32_t q = 0; q < nq; ++q)
+    for (std::uint32_t q = 0; q < nq && !graphics; ++q)
         if ((queues[q].queueFlags & VK_QUEUE_COMPUTE_BIT) && !(queues[q].queueFlags & VK_QUEUE_GRAPHICS_BIT)) family = int(q);
     for (std::uint32_t q = 0; q < nq && family < 0; ++q)
-        if (queues[q].queueFlags & VK_QUEUE_COMPUTE_BIT) family = int(q);
+        if ((queues[q].queueFlags & need) == need) family = int(q);
+    if (family < 0) throw Error("device '" + info_.name + "' has no queue family with both graphics and compute");
     queue_family_ = std::uint32_t(family);
     const float priority = 1.0f;
     auto qci = vk_struct<VkDeviceQueueCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO);

@@ -386,6 +386,12 @@ json run_study(const StudyOptions& o, std::ostream& progress) {
     if (o.figures) {
         progress << "study: drawing the figures" << std::endl;
         draw_figures(o.out);
+        // The renders last, once the tables stand; results.json says what
+        // they show, or why there are none.
+        results["renders"] = draw_renders(o, specs, progress);
+        if (results["renders"].contains("skipped"))
+            progress << "study: no renders: " << results["renders"]["skipped"].get<std::string>() << std::endl;
+        write_text(o.out / "results.json", results.dump(2) + "\n");
     }
     progress << "study: done in " << std::setprecision(3) << seconds_since(start) << " s; wrote " << o.out.string()
              << std::setprecision(6) << std::endl;

@@ -51,4 +51,12 @@ std::string write_report(const nlohmann::json& results);
 // The figures' names, as the paper numbers them.
 const std::vector<std::string>& figure_files();
 
+// The pictures drawn by src/render/ (the paper's figures 4 and 6), and the
+// drawing of them into options.out: figure 4 a grid of `specs` (rows) by
+// method (columns), figure 6 a cube's corner under each method with its
+// triangles. Returns what it drew, or {"skipped": why} where no Vulkan
+// device draws. (renders.cpp)
+const std::vector<std::string>& render_files();
+nlohmann::json draw_renders(const StudyOptions& options, const std::vector<std::string>& specs, std::ostream& progress);
+
 }  // namespace vkiso::study

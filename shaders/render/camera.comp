@@ -1,0 +1,70 @@
+// CAMERA: the view and projection from the mesh's box (BOUNDS) and the
+// caller's camera, and the wireframe's draw command from the extraction's,
+// all on the device. The rule is documented in src/render/render.hpp (Camera).
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "frame.glsl"
+
+layout(local_size_x = 1) in;
+
+layout(std430, set = 0, binding = 2) readonly buffer Draw {
+    uint index_count, instance_count, first_index;
+    int vertex_offset;
+    uint first_instance;
+} draw;
+layout(std430, set = 0, binding = 4) buffer FrameBlock { Frame frame; };
+
+const uint kEyeGiven = 1u, kTargetGiven = 2u, kDistanceGiven = 4u;
+layout(push_constant) uniform Push {
+    vec4 eye;
+    vec4 target;
+    float azimuth, elevation, distance, fov_y;  // radians, radians, world units, radians
+    float aspect, margin;
+    uint flags, pad;
+} pc;
+
+void main() {
+    vec3 lo = vec3(unordered(frame.lo[0]), unordered(frame.lo[1]), unordered(frame.lo[2]));
+    vec3 hi = vec3(unordered(frame.hi[0]), unordered(frame.hi[1]), unordered(frame.hi[2]));
+    if (!(lo.x <= hi.x)) lo = hi = vec3(0.0);  // no vertices: a unit box at the origin
+    const vec3 centre = 0.5 * (lo + hi);
+    const float radius = max(0.5 * length(hi - lo), 1e-3);
+    const vec3 target = (pc.flags & kTargetGiven) != 0u ? pc.target.xyz : centre;
+
+    // The bounding sphere fits the narrower of the two fields of view.
+    const float half_y = 0.5 * pc.fov_y;
+    const float half_fit = min(half_y, atan(pc.aspect * tan(half_y)));
+    const float framed = pc.margin * radius / sin(half_fit);
+    const float d = (pc.flags & kDistanceGiven) != 0u ? pc.distance : framed;
+    const vec3 towards_eye = vec3(cos(pc.elevation) * sin(pc.azimuth), sin(pc.elevation), cos(pc.elevation) * cos(pc.azimuth));
+    const vec3 eye = (pc.flags & kEyeGiven) != 0u ? pc.eye.xyz : target + d * towards_eye;
+
+    // Look-at, +y up (the sombrero is a height field in y); straight down or
+    // up the y axis, -z is up instead.
+    const vec3 f = normalize(target - eye);
+    const vec3 up = abs(f.y) > 0.999 ? vec3(0.0, 0.0, -1.0) : vec3(0.0, 1.0, 0.0);
+    const vec3 s = normalize(cross(f, up));
+    const vec3 u = cross(s, f);
+    const mat4 view = mat4(vec4(s.x, u.x, -f.x, 0.0), vec4(s.y, u.y, -f.y, 0.0), vec4(s.z, u.z, -f.z, 0.0),
+                           vec4(-dot(s, eye), -dot(u, eye), dot(f, eye), 1.0));
+
+    // Near and far planes hug the mesh's bounding sphere as seen from the eye.
+    const float to_centre = length(centre - eye);
+    const float far_plane = to_centre + 1.02 * radius;
+    const float near_plane = max(to_centre - 1.02 * radius, 1e-4 * far_plane);
+    // Perspective into Vulkan's clip space: y down (so the picture is upright), depth 0..1.
+    const float fy = 1.0 / tan(half_y);
+    mat4 proj = mat4(0.0);
+    proj[0][0] = fy / pc.aspect;
+    proj[1][1] = -fy;
+    proj[2][2] = far_plane / (near_plane - far_plane);
+    proj[2][3] = -1.0;
+    proj[3][2] = near_plane * far_plane / (near_plane - far_plane);
+
+    frame.view_proj = proj * view;
+    frame.eye = vec4(eye, 1.0);
+    frame.lines[0] = 2u * draw.index_count;  // each triangle's 3 edges, 2 vertices each
+    frame.lines[1] = 1u;
+    frame.lines[2] = 0u;
+    frame.lines[3] = 0u;
+}

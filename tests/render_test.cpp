@@ -1,0 +1,281 @@
+// The headless renderer (src/render/, vkiso render) on lavapipe with the
+// validation layer and synchronization validation on (a message fails the
+// test): the default sphere drawn from the extraction's GPU buffers is the
+// same PNG twice, not blank, and covers the disc its radius projects to
+// under the documented framing rule; the host's copy of the mesh draws the
+// same picture; the wireframe adds edges; the command's errors are one line.
+#include "cli_runner.hpp"
+
+#include <objects/objects.hpp>
+#include <render/render.hpp>
+#include <vkiso/gpu.hpp>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <numbers>
+#include <string>
+#include <vector>
+
+extern "C" const char* __asan_default_options() { return "detect_leaks=0"; }
+
+namespace vkiso {
+namespace {
+
+const bool kValidation = ::setenv("VKISO_VALIDATION", "1", 0) == 0 && ::setenv("ASAN_OPTIONS", "detect_leaks=0", 0) == 0;
+const bool kCacheDir =
+    ::setenv("VKISO_PIPELINE_CACHE", (std::filesystem::temp_directory_path() / "vkiso-test-pipeline-cache").c_str(), 0) == 0;
+
+constexpr double kSphereRadius = 25.0;  // src/objects: the paper's sphere, r = 25, on 64^3
+
+class Render : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        gpu::ContextOptions o;
+        o.device = "lavapipe";
+        o.graphics = true;
+        context_ = new gpu::Context(o);
+        extractor_ = new gpu::Extractor(*context_);
+        renderer_ = new render::Renderer(*context_);
+        const Volume v = objects::sample_object(objects::parse_object("sphere"), {64, 64, 64});
+        sphere_ = new gpu::ResidentVolume(extractor_->upload(v));
+    }
+    static void TearDownTestSuite() {
+        delete sphere_;
+        delete renderer_;
+        delete extractor_;
+        delete context_;
+    }
+    void TearDown() override {
+        for (const auto& m : context_->take_validation_messages()) ADD_FAILURE() << "validation: " << m;
+    }
+
+    static render::Image sphere(const render::RenderOptions& o) {
+        return render::render_extraction(*renderer_, *extractor_, *sphere_, 0.0f, Method::mc, o);
+    }
+
+    // The pixels that differ from the background: their count and centroid.
+    struct Silhouette {
+        std::size_t area = 0;
+        double cx = 0, cy = 0;
+    };
+    static Silhouette silhouette(const render::Image& image, glm::vec3 background) {
+        Silhouette s;
+        s.area = render::covered_pixels(image, background);
+        const auto bg = [&](int c) { return std::uint8_t(std::lround(background[c] * 255.0f)); };
+        for (std::uint32_t y = 0; y < image.height; ++y)
+            for (std::uint32_t x = 0; x < image.width; ++x) {
+                const std::uint8_t* p = &image.rgb[(std::size_t(y) * image.width + x) * 3];
+                if (p[0] != bg(0) || p[1] != bg(1) || p[2] != bg(2)) s.cx += x + 0.5, s.cy += y + 0.5;
+            }
+        if (s.area) s.cx /= double(s.area), s.cy /= double(s.area);
+        return s;
+    }
+
+    // The area, in pixels, of the disc a sphere of radius r seen from
+    // distance d projects to under a vertical field of view fov_y:
+    // its angular radius is asin(r / d), so on the image plane its radius is
+    // f * tan(asin(r / d)) = f r / sqrt(d^2 - r^2), f = 1 / tan(fov_y / 2) in
+    // half-heights.
+    static double disc_area(double r, double d, double fov_y_deg, std::uint32_t height) {
+        const double f = 1.0 / std::tan(fov_y_deg * std::numbers::pi / 360.0);
+        const double rho = f * r / std::sqrt(d * d - r * r) * height / 2.0;
+        return std::numbers::pi * rho * rho;
+    }
+
+    static inline gpu::Context* context_ = nullptr;
+    static inline gpu::Extractor* extractor_ = nullptr;
+    static inline render::Renderer* renderer_ = nullptr;
+    static inline gpu::ResidentVolume* sphere_ = nullptr;
+};
+
+TEST_F(Render, ValidationIsOn) { EXPECT_TRUE(context_->validation_enabled()); }
+
+TEST_F(Render, DefaultSphereIsTheSamePngTwiceNotBlankAndCoversItsProjectedDisc) {
+    render::RenderOptions o;
+    o.width = 480;
+    o.height = 360;
+    const render::Image first = sphere(o), second = sphere(o);
+    const std::vector<std::uint8_t> a = render::encode_png(first), b = render::encode_png(second);
+    ASSERT_FALSE(a.empty());
+    EXPECT_EQ(a, b) << "two renders of the same mesh differ";
+    EXPECT_EQ(first.rgb, second.rgb);
+
+    const Silhouette s = silhouette(first, o.background);
+    ASSERT_GT(s.area, 0u) << "blank picture";
+    ASSERT_LT(s.area, std::size_t(o.width) * o.height) << "nothing but surface";
+    // Shaded, not flat: a lit sphere has many distinct colours.
+    std::vector<std::uint32_t> colours;
+    for (std::size_t p = 0; p < first.rgb.size(); p += 3)
+        colours.push_back(std::uint32_t(first.rgb[p]) << 16 | std::uint32_t(first.rgb[p + 1]) << 8 | first.rgb[p + 2]);
+    std::sort(colours.begin(), colours.end());
+    EXPECT_GT(std::unique(colours.begin(), colours.end()) - colours.begin(), 50);
+
+    // The framing rule (render.hpp, Camera) from the mesh's own box: the box
+    // centre is the sphere's, so its silhouette is a centred disc.
+    const Mesh mesh = extractor_->extract(*sphere_, 0.0f, Method::mc);
+    glm::dvec3 lo(1e30), hi(-1e30);
+    for (const glm::vec3& p : mesh.positions) lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
+    const double radius = 0.5 * glm::length(hi - lo);
+    const double aspect = double(o.width) / o.height;
+    const double half_y = o.camera.fov_y_deg * std::numbers::pi / 360.0;
+    const double half_fit = std::min(half_y, std::atan(aspect * std::tan(half_y)));
+    const double distance = render::kFrameMargin * radius / std::sin(half_fit);
+    const double expected = disc_area(kSphereRadius, distance, o.camera.fov_y_deg, o.height);
+    EXPECT_NEAR(double(s.area) / expected, 1.0, 0.03) << s.area << " pixels covered, a disc of " << expected;
+    EXPECT_NEAR(s.cx, o.width / 2.0, 1.0);
+    EXPECT_NEAR(s.cy, o.height / 2.0, 1.0);
+}
+
+TEST_F(Render, AGivenDistanceAndFieldOfViewGiveTheirDisc) {
+    render::RenderOptions o;
+    o.width = 320;
+    o.height = 400;  // taller than wide: the framing would use the horizontal field
+    o.camera.distance = 120.0f;
+    o.camera.fov_y_deg = 40.0f;
+    o.camera.azimuth_deg = -70.0f;
+    o.camera.elevation_deg = 60.0f;
+    const Silhouette s = silhouette(sphere(o), o.background);
+    const double expected = disc_area(kSphereRadius, 120.0, 40.0, o.height);
+    EXPECT_NEAR(double(s.area) / expected, 1.0, 0.03) << s.area << " pixels covered, a disc of " << expected;
+    EXPECT_NEAR(s.cx, o.width / 2.0, 1.0);
+    EXPECT_NEAR(s.cy, o.height / 2.0, 1.0);
+}
+
+TEST_F(Render, AGivenEyeAndTargetPutTheSphereOffCentre) {
+    render::RenderOptions o;
+    o.width = o.height = 256;
+    // Looking along -z from 150 in front of the sphere's centre, at a point 10
+    // to the right of it: the sphere appears left of centre, at the height of
+    // the centre. Off the axis its outline is an ellipse, centred between the
+    // images of the two tangents in the plane of the axis and the centre.
+    const glm::vec3 centre(31.5f);
+    o.camera.eye = centre + glm::vec3(10.0f, 0.0f, 150.0f);
+    o.camera.target = centre + glm::vec3(10.0f, 0.0f, 0.0f);
+    const Silhouette s = silhouette(sphere(o), o.background);
+    ASSERT_GT(s.area, 0u);
+    const double f = 1.0 / std::tan(o.camera.fov_y_deg * std::numbers::pi / 360.0);
+    const double theta = std::atan(10.0 / 150.0), alpha = std::asin(kSphereRadius / std::hypot(10.0, 150.0));
+    const double offset = 0.5 * (std::tan(theta - alpha) + std::tan(theta + alpha)) * f * o.height / 2.0;
+    EXPECT_NEAR(s.cx, o.width / 2.0 - offset, 1.0);
+    EXPECT_NEAR(s.cy, o.height / 2.0, 1.0);
+}
+
+TEST_F(Render, TheHostsCopyOfTheMeshDrawsTheSamePicture) {
+    render::RenderOptions o;
+    o.width = 200;
+    o.height = 150;
+    const Mesh mesh = extractor_->extract(*sphere_, 0.0f, Method::mc);
+    EXPECT_EQ(render::render_mesh(*renderer_, mesh, o).rgb, sphere(o).rgb);
+}
+
+TEST_F(Render, WireframeDrawsTheEdgesInItsColour) {
+    render::RenderOptions o;
+    o.width = o.height = 256;
+    o.lines = glm::vec3(1.0f, 0.0f, 0.0f);  // red, unlike any shade of the surface
+    auto red = [](const render::Image& im) {
+        std::size_t n = 0;
+        for (std::size_t p = 0; p < im.rgb.size(); p += 3) n += im.rgb[p] > im.rgb[p + 1] + 100;
+        return n;
+    };
+    const render::Image plain = sphere(o);
+    o.wireframe = true;
+    const render::Image wire = sphere(o);
+    EXPECT_EQ(red(plain), 0u);
+    EXPECT_GT(red(wire), std::size_t(o.width) * o.height / 50) << "too few edge pixels";
+    // The edges lie on the surface: the silhouette hardly grows.
+    const double plain_area = double(render::covered_pixels(plain, o.background));
+    EXPECT_NEAR(double(render::covered_pixels(wire, o.background)) / plain_area, 1.0, 0.03);
+}
+
+TEST_F(Render, AnEmptyMeshIsTheBackground) {
+    render::RenderOptions o;
+    o.width = 64;
+    o.height = 48;
+    const render::Image image = render::render_extraction(*renderer_, *extractor_, *sphere_, 1000.0f, Method::mt6, o);
+    EXPECT_EQ(render::covered_pixels(image, o.background), 0u);
+}
+
+TEST_F(Render, BadSizesAndIndicesAreErrors) {
+    render::RenderOptions o;
+    o.width = 0;
+    EXPECT_THROW(sphere(o), Error);
+    o.width = 100000;
+    o.height = 10;
+    EXPECT_THROW(sphere(o), Error);
+    Mesh bad;
+    bad.positions = {glm::vec3(0), glm::vec3(1), glm::vec3(2)};
+    bad.normals = bad.positions;
+    bad.indices = {0, 1, 3};
+    try {
+        render::render_mesh(*renderer_, bad, render::RenderOptions{});
+        ADD_FAILURE() << "an index past the vertices was drawn";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("index 2 names vertex 3 of 3"), std::string::npos) << e.what();
+    }
+}
+
+// --- the command ---------------------------------------------------------------
+
+using test::run_cli;
+
+std::vector<char> slurp(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(RenderCommand, WritesTheSamePngForAnObjectAndForItsMeshFile) {
+    const auto dir = test::scratch_dir("render-cli");
+    const std::string ply = (dir / "s.ply").string(), a = (dir / "a.png").string(), b = (dir / "b.png").string();
+    ASSERT_EQ(run_cli("extract --object sphere --grid 32 --method mt5 --device lavapipe -o " + ply).exit_code, 0);
+    const auto r = run_cli("render --object sphere --grid 32 --method mt5 --device lavapipe --size 160x120 --json -o " + a);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["width"], 160);
+    EXPECT_EQ(j["height"], 120);
+    EXPECT_EQ(j["output"], a);
+    const auto m = run_cli("render " + ply + " --device lavapipe --size 160x120 -o " + b);
+    ASSERT_EQ(m.exit_code, 0) << m.err;
+    const std::vector<char> pa = slurp(a), pb = slurp(b);
+    ASSERT_GT(pa.size(), 8u);
+    EXPECT_EQ(std::string(pa.begin() + 1, pa.begin() + 4), "PNG");
+    EXPECT_EQ(pa, pb) << "the extraction's buffers and the mesh file's copy drew different pictures";
+}
+
+TEST(RenderCommand, BadInputIsAOneLineErrorAndWritesNothing) {
+    const auto dir = test::scratch_dir("render-cli-errors");
+    const std::string out = (dir / "x.png").string();
+    struct Case {
+        std::string args, says;
+    } cases[] = {
+        {"--object spheer -o " + out, "unknown object 'spheer'"},
+        {"--object sphere --size 0x10 -o " + out, "--size '0x10'"},
+        {"--object sphere --size big -o " + out, "--size 'big'"},
+        {"--object sphere --eye 1,2 -o " + out, "--eye '1,2'"},
+        {"--object sphere --device cpu -o " + out, "--device must be"},
+        {"--object sphere -o " + (dir / "x.jpg").string(), "must end in .png"},
+        {"--object sphere", "-o OUT.png is required"},
+        {(dir / "missing.ply").string() + " -o " + out, "missing.ply"},
+        {"--object sphere --grid 32 -o " + (dir / "no" / "such" / "dir" / "x.png").string(), "x.png"},
+        {"-o " + out, "exactly one of MESH or --object"},
+    };
+    for (const Case& c : cases) {
+        const auto r = run_cli("render " + c.args);
+        EXPECT_NE(r.exit_code, 0) << c.args;
+        EXPECT_TRUE(test::one_line(r.err)) << c.args << ": " << r.err;
+        EXPECT_NE(r.err.find(c.says), std::string::npos) << c.args << ": " << r.err;
+    }
+    EXPECT_FALSE(std::filesystem::exists(out));
+    EXPECT_TRUE(std::filesystem::is_empty(dir)) << "a failed render left a file behind";
+}
+
+}  // namespace
+}  // namespace vkiso
