@@ -4,8 +4,11 @@
 # and build trees, builds and runs examples/host_sphere two ways: with CMake
 # (find_package(vkiso CONFIG REQUIRED), vkiso::vkiso) and with one compiler
 # command from `pkg-config --cflags --libs vkiso`. Each program must name the
-# device it ran on and print a sphere with vertices and triangles. Fails on
-# the first missing file, build path in the package, or bad output.
+# device it ran on and print a sphere with vertices and triangles. Then
+# examples/draw_offscreen (its own device, vkiso recording into its command
+# buffer, an indirect draw) builds the same way and must write a PNG that is
+# not blank. Fails on the first missing file, build path in the package, or
+# bad output.
 #
 # usage: install_consumer.sh BUILD_DIR SOURCE_DIR SCRATCH_DIR LIBDIR CMAKE GENERATOR MAKE_PROGRAM CXX BUILD_TYPE PKG_CONFIG
 set -euo pipefail
@@ -61,4 +64,44 @@ case " $flags " in *" -I$prefix/"*) ;; *) fail "vkiso.pc does not point into $pr
   || fail "host_sphere does not build with pkg-config's flags"
 "$scratch/host_sphere_pc" >"$scratch/pkg-config.out" || { cat "$scratch/pkg-config.out"; fail "host_sphere (pkg-config) failed"; }
 check_output "host_sphere (pkg-config)" "$scratch/pkg-config.out"
+
+# 4. examples/draw_offscreen: the application's own device and its own
+# shaders (glslangValidator), drawing vkiso's buffers with an indirect draw.
+"$cmake" -S "$source/examples/draw_offscreen" -B "$scratch/draw-build" -G "$generator" -DCMAKE_MAKE_PROGRAM="$make_program" \
+  -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE="$build_type" -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF >"$scratch/draw-configure.log" || { cat "$scratch/draw-configure.log" >&2; fail "draw_offscreen did not configure"; }
+"$cmake" --build "$scratch/draw-build" >"$scratch/draw-build.log" || { cat "$scratch/draw-build.log" >&2; fail "draw_offscreen did not build"; }
+png=$scratch/draw_offscreen.png
+"$scratch/draw-build/draw_offscreen" "$png" >"$scratch/draw.out" || { cat "$scratch/draw.out"; fail "draw_offscreen failed"; }
+cat "$scratch/draw.out"
+grep -Eq '^device [^ ]+' "$scratch/draw.out" || fail "draw_offscreen names no device"
+grep -Eq '^triangles [1-9][0-9]*$' "$scratch/draw.out" || fail "draw_offscreen drew no triangles"
+# The PNG itself, read with zlib alone (the example writes unfiltered rows):
+# RGB, and between 5 % and 60 % of its pixels not the white background.
+python3 - "$png" <<'PY' || fail "draw_offscreen's PNG is blank or unreadable"
+import struct, sys, zlib
+data = open(sys.argv[1], "rb").read()
+assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
+pos, idat, width, height = 8, b"", 0, 0
+while pos < len(data):
+    n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+    body = data[pos + 8:pos + 8 + n]
+    if kind == b"IHDR":
+        width, height, depth, colour = struct.unpack(">IIBB", body[:10])
+        assert (depth, colour) == (8, 2), "not 8-bit RGB"
+    elif kind == b"IDAT":
+        idat += body
+    pos += 12 + n
+raw = zlib.decompress(idat)
+stride = 1 + 3 * width
+assert len(raw) == stride * height, "wrong size"
+covered = 0
+for y in range(height):
+    row = raw[y * stride:(y + 1) * stride]
+    assert row[0] == 0, "a filtered row"
+    covered += sum(1 for x in range(width) if row[1 + 3 * x:4 + 3 * x] != b"\xff\xff\xff")
+share = covered / (width * height)
+print(f"draw_offscreen.png: {width}x{height}, {share:.1%} covered")
+assert 0.05 < share < 0.6, "blank, or nothing but surface"
+PY
 echo "install_consumer: ok"
