@@ -33,6 +33,18 @@ TEST(StudyCommand, AReducedStudyWritesEveryFileItPromises) {
     }
     std::ifstream in(dir / "results.json");
     const auto j = nlohmann::json::parse(in);
+    // The renders (figures 4 and 6) beside the plots, or the reason there are none.
+    ASSERT_TRUE(j.contains("renders"));
+    if (!j["renders"].contains("skipped")) {
+        for (const std::string& f : study::render_files()) {
+            std::ifstream png(dir / f, std::ios::binary);
+            char magic[4] = {};
+            png.read(magic, 4);
+            EXPECT_EQ(std::string(magic + 1, 3), "PNG") << f;
+        }
+        EXPECT_EQ(j["renders"]["fig04"]["rows"].size(), 4u);
+        EXPECT_EQ(j["renders"]["fig06"]["object"], "cube:a=14");
+    }
     ASSERT_EQ(j["objects"].size(), 4u * 4u);
     EXPECT_EQ(j["sphere_sweep"].size(), 5u * 4u);
     for (const auto& row : j["objects"]) {

@@ -92,7 +92,8 @@ nlohmann::json draw_renders(const StudyOptions& o, const std::vector<std::string
     close.camera.target = corner;
     close.camera.azimuth_deg = 45.0f;
     close.camera.elevation_deg = 35.264f;  // along the body diagonal
-    close.camera.distance = float(0.7 * std::min({half.x, half.y, half.z}) / std::tan(glm::radians(15.0)) );
+    // About a dozen cells of the paper's cube across the picture: its triangles show.
+    close.camera.distance = float(0.3 * std::min({half.x, half.y, half.z}) / std::tan(glm::radians(15.0)));
     progress << "study: drawing " << cube << "'s edges" << std::endl;
     const gpu::ResidentVolume volume = extractor.upload(objects::sample_object(object, grid));
     std::vector<render::Image> edges;
