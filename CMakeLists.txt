@@ -43,18 +43,41 @@ file(CONFIGURE OUTPUT ${VKISO_GENERATED}/vkiso/plots_py.hpp
   CONTENT "// generated from src/study/plots.py at configure time: do not edit\n#pragma once\nnamespace vkiso::study {\ninline constexpr const char kPlotsPy[] = R\"vkiso_py(@VKISO_PLOTS_PY@)vkiso_py\";\n}  // namespace vkiso::study\n"
   @ONLY)
 
+# --- the methods: src/tables/methods.txt is their one list. CMake needs the
+# names at configure time (a classify and a generate shader each), so it
+# reads the file itself and configures again when it changes; the generator
+# reads it at build time for everything else.
+set(VKISO_METHODS_TXT ${CMAKE_SOURCE_DIR}/src/tables/methods.txt)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${VKISO_METHODS_TXT})
+file(STRINGS ${VKISO_METHODS_TXT} VKISO_METHOD_LINES)
+set(VKISO_METHODS)
+foreach(line IN LISTS VKISO_METHOD_LINES)
+  string(REGEX REPLACE "#.*" "" line "${line}")
+  string(REGEX MATCH "^[ \t]*[^ \t]+" name "${line}")
+  string(STRIP "${name}" name)
+  if(name)
+    list(APPEND VKISO_METHODS ${name})
+  endif()
+endforeach()
+
 # --- tables: one source, a C++ and a GLSL copy generated at build time -------
+# methods.hpp is public (vkiso.hpp includes it) and installed, so it is
+# written apart from the private generated headers.
+set(VKISO_GENERATED_PUBLIC ${VKISO_GENERATED}/public)
+set(VKISO_TABLE_OUTPUTS ${VKISO_GENERATED}/vkiso/tables.hpp ${VKISO_GENERATED}/vkiso/tables.glsl
+    ${VKISO_GENERATED}/vkiso/methods.glsl ${VKISO_GENERATED}/vkiso/method_scheme.glsl
+    ${VKISO_GENERATED_PUBLIC}/vkiso/methods.hpp)
 add_executable(generate_tables src/tables/generate_tables.cpp)
 target_link_libraries(generate_tables PRIVATE vkiso_warnings)
 # GCC 12 reports a false -Wrestrict inside std::string concatenation at -O3.
 target_compile_options(generate_tables PRIVATE -Wno-restrict)
 add_custom_command(
-  OUTPUT ${VKISO_GENERATED}/vkiso/tables.hpp ${VKISO_GENERATED}/vkiso/tables.glsl
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${VKISO_GENERATED}/vkiso
-  COMMAND generate_tables ${VKISO_GENERATED}/vkiso/tables.hpp ${VKISO_GENERATED}/vkiso/tables.glsl
-  DEPENDS generate_tables
-  COMMENT "Generating case tables")
-add_custom_target(vkiso_tables DEPENDS ${VKISO_GENERATED}/vkiso/tables.hpp ${VKISO_GENERATED}/vkiso/tables.glsl)
+  OUTPUT ${VKISO_TABLE_OUTPUTS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${VKISO_GENERATED}/vkiso ${VKISO_GENERATED_PUBLIC}/vkiso
+  COMMAND generate_tables ${VKISO_METHODS_TXT} ${VKISO_GENERATED} ${VKISO_GENERATED_PUBLIC}
+  DEPENDS generate_tables ${VKISO_METHODS_TXT}
+  COMMENT "Generating case tables and the method list")
+add_custom_target(vkiso_tables DEPENDS ${VKISO_TABLE_OUTPUTS})
 
 # --- vkiso: the extractor a renderer links ---------------------------------
 # core (volumes, meshes, methods), the tables, the reference, the fast CPU
@@ -62,7 +85,8 @@ add_custom_target(vkiso_tables DEPENDS ${VKISO_GENERATED}/vkiso/tables.hpp ${VKI
 # loader, GLM and threads, nothing else. Its public headers are include/vkiso.
 file(GLOB VKISO_SOURCES CONFIGURE_DEPENDS src/core/*.cpp reference/*.cpp src/cpu/*.cpp src/gpu/*.cpp src/extract.cpp)
 add_library(vkiso STATIC ${VKISO_SOURCES})
-target_include_directories(vkiso PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(vkiso PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<BUILD_INTERFACE:${VKISO_GENERATED_PUBLIC}>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(vkiso PUBLIC cxx_std_20)
 target_link_libraries(vkiso PUBLIC glm::glm Vulkan::Vulkan Threads::Threads PRIVATE $<BUILD_INTERFACE:vkiso_internal_paths> $<BUILD_INTERFACE:vkiso_warnings>)
 add_library(vkiso::vkiso ALIAS vkiso)

@@ -8,7 +8,8 @@ target_link_libraries(embed_spirv PRIVATE vkiso_warnings)
 set(VKISO_SHADER_DIR ${CMAKE_SOURCE_DIR}/shaders)
 # Every header a shader may include: an edit to any of them rebuilds the SPIR-V.
 file(GLOB VKISO_SHADER_HEADERS CONFIGURE_DEPENDS ${VKISO_SHADER_DIR}/*.glsl ${VKISO_SHADER_DIR}/*.h)
-list(APPEND VKISO_SHADER_HEADERS ${VKISO_GENERATED}/vkiso/tables.glsl)
+list(APPEND VKISO_SHADER_HEADERS ${VKISO_GENERATED}/vkiso/tables.glsl ${VKISO_GENERATED}/vkiso/methods.glsl
+     ${VKISO_GENERATED}/vkiso/method_scheme.glsl)
 
 set(VKISO_SPIRV_ARGS)
 set(VKISO_SPIRV_FILES)
@@ -25,7 +26,8 @@ function(vkiso_shader name source)  # extra args: -D definitions
   set(VKISO_SPIRV_FILES ${VKISO_SPIRV_FILES} ${spv} PARENT_SCOPE)
 endfunction()
 
-foreach(method mc mt5 mt6 ccl)
+# VKISO_METHODS: the names in src/tables/methods.txt (CMakeLists.txt).
+foreach(method IN LISTS VKISO_METHODS)
   string(TOUPPER ${method} M)
   vkiso_shader(classify_${method} classify.comp -DVKISO_METHOD=VKISO_METHOD_${M})
   vkiso_shader(generate_${method} generate.comp -DVKISO_METHOD=VKISO_METHOD_${M})

@@ -13,7 +13,9 @@ set(VKISO_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=und
 file(GLOB VKISO_FUZZ_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/io/*.cpp)
 add_library(vkiso_io_fuzz STATIC ${VKISO_FUZZ_IO_SOURCES} ${CMAKE_SOURCE_DIR}/src/core/volume.cpp
             ${CMAKE_SOURCE_DIR}/src/core/sizes.cpp)
-target_include_directories(vkiso_io_fuzz PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src)
+# The generated public header (vkiso/methods.hpp) comes with the tables.
+target_include_directories(vkiso_io_fuzz PUBLIC ${CMAKE_SOURCE_DIR}/include ${VKISO_GENERATED_PUBLIC} ${CMAKE_SOURCE_DIR}/src)
+add_dependencies(vkiso_io_fuzz vkiso_tables)
 target_compile_options(vkiso_io_fuzz PRIVATE -fsanitize=fuzzer-no-link ${VKISO_FUZZ_SANITIZERS})
 target_link_libraries(vkiso_io_fuzz PUBLIC glm::glm ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads
                       PRIVATE vkiso_warnings)

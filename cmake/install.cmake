@@ -1,6 +1,6 @@
 # What `cmake --install` puts under the prefix (GNUInstallDirs locations):
 #   lib/libvkiso.a                                         the extractor (static)
-#   include/vkiso/vkiso.hpp, gpu.hpp                       the public API
+#   include/vkiso/vkiso.hpp, gpu.hpp, methods.hpp          the public API (methods.hpp generated)
 #   bin/vkiso                                              the command line
 #   lib/cmake/vkiso/vkisoConfig.cmake (+ version, targets) find_package(vkiso CONFIG)
 #   lib/pkgconfig/vkiso.pc                                 pkg-config
@@ -22,9 +22,11 @@ endif()
 set(VKISO_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/vkiso)
 
 install(TARGETS vkiso EXPORT vkisoTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-# The public headers include only the standard library, GLM and Vulkan's:
-# nothing generated and nothing from src/ (install_consumer compiles them alone).
+# The public headers include only the standard library, GLM and Vulkan's, and
+# the generated methods.hpp installed beside them; nothing from src/
+# (install_consumer compiles them alone).
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/vkiso DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${VKISO_GENERATED_PUBLIC}/vkiso/methods.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vkiso)
 install(TARGETS vkiso_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 install(EXPORT vkisoTargets NAMESPACE vkiso:: DESTINATION ${VKISO_CMAKE_DIR})

@@ -13,20 +13,25 @@ namespace {
 // grid point triangulates in PASS 2.
 struct Rules {
     std::span<const tables::Slot> slots;
-    void (*tets)(const Walk&, int, int, int, Tets&);  // null for mc
+    TetsOf tets;  // null for mc
 };
 
 Rules rules_of(Method method) {
-    switch (method) {
-        case Method::mc: return {tables::kMcSlots, nullptr};
-        case Method::mt5: return {tables::kMt5Slots, mt5_tets};
-        case Method::mt6: return {tables::kMt6Slots, mt6_tets};
-        case Method::ccl: return {tables::kCclSlots, ccl_tets};
-    }
-    throw Error("invalid method");
+    if (std::size_t(method) >= kMethodCount) throw Error("invalid method");
+    return {tables::kMethodSlots[std::size_t(method)], tets_of(method)};
 }
 
 }  // namespace
+
+TetsOf tets_of(Method method) {
+    switch (method) {
+#define VKISO_TETS_CASE(m) \
+    case Method::m: return m##_tets;
+        VKISO_TET_METHODS(VKISO_TETS_CASE)
+#undef VKISO_TETS_CASE
+        default: return nullptr;  // Marching Cubes
+    }
+}
 
 Mesh extract(const VolumeView& volume, float iso, Method method) { return extract(volume, iso, method, nullptr); }
 

@@ -129,15 +129,9 @@ private:
 double tetrahedral_volume(const VolumeView& volume, float iso, Method method) {
     volume.validate();
     if (!std::isfinite(iso)) throw Error("iso value must be finite");
-    void (*tets_of)(const Walk&, int, int, int, Tets&) = nullptr;
-    std::span<const tables::Slot> slots;
-    switch (method) {
-        case Method::mc:
-            throw Error("tetrahedral volume: mc cuts cubes, not tetrahedra; use the volume the mesh bounds");
-        case Method::mt5: tets_of = mt5_tets, slots = tables::kMt5Slots; break;
-        case Method::mt6: tets_of = mt6_tets, slots = tables::kMt6Slots; break;
-        case Method::ccl: tets_of = ccl_tets, slots = tables::kCclSlots; break;
-    }
+    const TetsOf tets_of = reference::tets_of(method);
+    if (!tets_of) throw Error("tetrahedral volume: mc cuts cubes, not tetrahedra; use the volume the mesh bounds");
+    const std::span<const tables::Slot> slots = tables::kMethodSlots[std::size_t(method)];
     const Lattice lattice(volume, iso);
     const Walk walk(lattice);
     const TetVolume cut(lattice, slots);

@@ -55,11 +55,16 @@ private:
 
 // The tetrahedra grid point (i, j, k) owns, placed relative to it: its
 // cell's split (mt5, mt6) or the tetrahedra of the faces whose lowest corner
-// it is (ccl). Each lives in the file named after its method.
+// it is (ccl). Each <method>_tets lives in reference/<method>.cpp, declared
+// here for every method of VKISO_TET_METHODS (tables.hpp, from methods.txt).
 using Tets = std::vector<const tables::Tet*>;
-void mt5_tets(const Walk& walk, int i, int j, int k, Tets& out);
-void mt6_tets(const Walk& walk, int i, int j, int k, Tets& out);
-void ccl_tets(const Walk& walk, int i, int j, int k, Tets& out);
+using TetsOf = void (*)(const Walk& walk, int i, int j, int k, Tets& out);
+#define VKISO_DECLARE_TETS(m) void m##_tets(const Walk& walk, int i, int j, int k, Tets& out);
+VKISO_TET_METHODS(VKISO_DECLARE_TETS)
+#undef VKISO_DECLARE_TETS
+
+// The method's <method>_tets; null for Marching Cubes, which cuts cells.
+TetsOf tets_of(Method method);
 
 // PASS 2 for Marching Cubes, which cuts cells, not tetrahedra.
 void mc_triangles(const Walk& walk, int i, int j, int k, std::vector<std::uint32_t>& out);

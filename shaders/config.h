@@ -57,12 +57,6 @@
 #define VKISO_SAMPLE_F32 4
 #define VKISO_SAMPLE_TYPES 5
 
-// Method ids, as the shaders are compiled per method (-DVKISO_METHOD=...).
-#define VKISO_METHOD_MC 0
-#define VKISO_METHOD_MT5 1
-#define VKISO_METHOD_MT6 2
-#define VKISO_METHOD_CCL 3
-
 #ifdef __cplusplus
 #include <cstdint>
 namespace vkiso::gpu {

@@ -7,15 +7,11 @@
 #define VKISO_LATTICE_GLSL
 
 #include "bindings.glsl"
-
-// Only CCL has lattice points between samples. The other methods compile
-// without that path: llvmpipe runs both sides of a branch whatever the data,
-// so code that is never taken still costs its full time there.
-#if VKISO_METHOD == VKISO_METHOD_CCL
-#define VKISO_HALF_POINTS 1
-#else
-#define VKISO_HALF_POINTS 0
-#endif
+// The method ids, and VKISO_HALF_POINTS: only a method with lattice points
+// between samples (CCL's centres) compiles that path. llvmpipe runs both
+// sides of a branch whatever the data, so code never taken still costs its
+// full time there.
+#include "vkiso/methods.glsl"
 
 
 // Mirrors flush_denormal (src/core/denormal.hpp): below the smallest normal

@@ -9,17 +9,8 @@
 
 bool has_cell(ivec3 p) { return p.x < int(pc.nx) - 1 && p.y < int(pc.ny) - 1 && p.z < int(pc.nz) - 1; }
 
-#if VKISO_METHOD == VKISO_METHOD_MC
-#include "mc.glsl"
-#elif VKISO_METHOD == VKISO_METHOD_MT5
-#include "mt5.glsl"
-#elif VKISO_METHOD == VKISO_METHOD_MT6
-#include "mt6.glsl"
-#elif VKISO_METHOD == VKISO_METHOD_CCL
-#include "ccl.glsl"
-#else
-#error "VKISO_METHOD must be one of VKISO_METHOD_*"
-#endif
+// The method's own file, shaders/<method>.glsl (the list is generated).
+#include "vkiso/method_scheme.glsl"
 
 // Which of the lattice points near grid point p (the generator numbers them
 // per method) exist and are inside: worked out once per point, then every

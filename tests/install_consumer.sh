@@ -20,7 +20,7 @@ prefix=$scratch/prefix
 
 # 1. The installed tree: every file a user needs, and no path into this checkout.
 "$cmake" --install "$build" --prefix "$prefix" >"$scratch/install.log" || { cat "$scratch/install.log" >&2; fail "cmake --install failed"; }
-for f in "$libdir/libvkiso.a" include/vkiso/vkiso.hpp include/vkiso/gpu.hpp bin/vkiso \
+for f in "$libdir/libvkiso.a" include/vkiso/vkiso.hpp include/vkiso/gpu.hpp include/vkiso/methods.hpp bin/vkiso \
          "$libdir/cmake/vkiso/vkisoConfig.cmake" "$libdir/cmake/vkiso/vkisoConfigVersion.cmake" \
          "$libdir/cmake/vkiso/vkisoTargets.cmake" "$libdir/pkgconfig/vkiso.pc"; do
   [ -f "$prefix/$f" ] || fail "not installed: $f"

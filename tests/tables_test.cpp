@@ -53,9 +53,7 @@ std::vector<std::array<P, 4>> all_tets(Method m, int nx, int ny, int nz) {
         for (int j = 0; j < ny; ++j)
             for (int i = 0; i < nx; ++i) {
                 tets.clear();
-                if (m == Method::mt5) reference::mt5_tets(walk, i, j, k, tets);
-                if (m == Method::mt6) reference::mt6_tets(walk, i, j, k, tets);
-                if (m == Method::ccl) reference::ccl_tets(walk, i, j, k, tets);
+                reference::tets_of(m)(walk, i, j, k, tets);
                 for (const tables::Tet* t : tets) {
                     std::array<P, 4> abs;
                     for (int q = 0; q < 4; ++q) abs[q] = {2 * i + t->v[q].x, 2 * j + t->v[q].y, 2 * k + t->v[q].z};
@@ -107,7 +105,11 @@ TEST_P(SplitTest, NeighbouringTetrahedraShareWholeFaces) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(TetrahedralMethods, SplitTest, ::testing::Values(Method::mt5, Method::mt6, Method::ccl),
+// Every method that cuts tetrahedra (all but mc), as methods.txt lists them.
+#define VKISO_TET_METHOD(m) Method::m,
+constexpr Method kTetMethods[] = {VKISO_TET_METHODS(VKISO_TET_METHOD)};
+#undef VKISO_TET_METHOD
+INSTANTIATE_TEST_SUITE_P(TetrahedralMethods, SplitTest, ::testing::ValuesIn(kTetMethods),
                          [](const auto& info) { return std::string(method_name(info.param)); });
 
 TEST(TetCases, EveryTriangleEdgeIsCutAndEveryCutEdgeIsUsed) {

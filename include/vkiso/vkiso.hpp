@@ -8,6 +8,8 @@
 // one-line message that names the input and what is wrong.
 #pragma once
 
+#include <vkiso/methods.hpp>
+
 #include <glm/vec3.hpp>
 
 #include <cstddef>
@@ -132,12 +134,13 @@ struct Volume {
 // calls it with VolumeView::validate.
 void validate_iso(float iso);
 
-// The four methods of the paper (SPEC §2).
-enum class Method { mc, mt5, mt6, ccl };
-inline constexpr Method kAllMethods[] = {Method::mc, Method::mt5, Method::mt6, Method::ccl};
+// The methods of the paper (SPEC §2): enum class Method, kAllMethods in order,
+// kMethodCount and kMethodNames. methods.hpp is generated, with the rest of
+// the method list, from src/tables/methods.txt, and installed beside this one.
 
+// kMethodNames[m]: "mc", "mt5", ... Throws Error for a value outside the enum.
 std::string_view method_name(Method m);
-// Throws Error for anything but "mc", "mt5", "mt6", "ccl".
+// Throws Error for anything but one of kMethodNames.
 Method parse_method(std::string_view name);
 
 // A welded, indexed triangle mesh: one vertex per cut lattice edge, three

@@ -23,10 +23,17 @@ namespace vkiso::cli {
 
 namespace {
 
+// Every method, comma-separated: --methods' default.
+std::string all_methods() {
+    std::string s;
+    for (std::string_view name : kMethodNames) s += (s.empty() ? "" : ",") + std::string(name);
+    return s;
+}
+
 struct BenchArgs {
     std::string grid = "256";
     std::string devices = "reference,cpu,lavapipe";
-    std::string methods = "mc,mt5,mt6,ccl";
+    std::string methods = all_methods();
     int repeat = 3;
     int iso_sweep = 0;
     bool json = false;

@@ -150,7 +150,7 @@ void add_extract(CLI::App& app) {
     add_raw_options(cmd, args->raw);
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
     cmd->add_option("--object", args->object, "A paper object, NAME[:key=value,...], e.g. torus:c=20,a=8");
-    cmd->add_option("--method", args->method, "mc, mt5, mt6 or ccl")->capture_default_str();
+    cmd->add_option("--method", args->method, std::string(kMethodChoices))->capture_default_str();
     cmd->add_option("--iso", args->iso, "The iso-value; inside is value >= iso")->capture_default_str();
     cmd->add_option("--grid", args->grid, "Grid for --object: N or NX,NY,NZ")->capture_default_str();
     cmd->add_option("--device", args->device, "auto, cpu (fast, all cores), reference (the one-thread oracle), lavapipe, gpu or gpu:K")->capture_default_str();

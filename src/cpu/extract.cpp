@@ -575,11 +575,11 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
         throw;
     }
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
-    switch (method) {
-        case Method::mc: return Engine<Method::mc>(volume, iso, threads).run(seconds);
-        case Method::mt5: return Engine<Method::mt5>(volume, iso, threads).run(seconds);
-        case Method::mt6: return Engine<Method::mt6>(volume, iso, threads).run(seconds);
-        case Method::ccl: return Engine<Method::ccl>(volume, iso, threads).run(seconds);
+    switch (method) {  // every method of methods.txt (tables.hpp's list)
+#define VKISO_RUN(m) \
+    case Method::m: return Engine<Method::m>(volume, iso, threads).run(seconds);
+        VKISO_METHODS(VKISO_RUN)
+#undef VKISO_RUN
     }
     throw Error("invalid method");
 }

@@ -90,28 +90,11 @@ constexpr NearSet near_set(std::span<const tables::Slot> slots, std::span<const 
     return set;
 }
 
+// A method's slots and tetrahedra (none for mc), from the generated tables.
 template <Method M>
-struct Rules;
-
-template <>
-struct Rules<Method::mc> {
-    static constexpr std::span<const tables::Slot> slots{tables::kMcSlots};
-    static constexpr std::span<const tables::Tet> tets{};
-};
-template <>
-struct Rules<Method::mt5> {
-    static constexpr std::span<const tables::Slot> slots{tables::kMt5Slots};
-    static constexpr std::span<const tables::Tet> tets{tables::kMt5Tets};
-};
-template <>
-struct Rules<Method::mt6> {
-    static constexpr std::span<const tables::Slot> slots{tables::kMt6Slots};
-    static constexpr std::span<const tables::Tet> tets{tables::kMt6Tets};
-};
-template <>
-struct Rules<Method::ccl> {
-    static constexpr std::span<const tables::Slot> slots{tables::kCclSlots};
-    static constexpr std::span<const tables::Tet> tets{tables::kCclTets};
+struct Rules {
+    static constexpr std::span<const tables::Slot> slots = tables::kMethodSlots[std::size_t(M)];
+    static constexpr std::span<const tables::Tet> tets = tables::kMethodTets[std::size_t(M)];
 };
 
 // A method's tables as near-point indices.

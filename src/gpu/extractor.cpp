@@ -46,10 +46,14 @@ constexpr VkPipelineStageFlags kCompute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 
                                kHost = VK_PIPELINE_STAGE_HOST_BIT, kIndirect = VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT;
 constexpr VkAccessFlags kShaderRW = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
 
-constexpr std::array<std::span<const std::uint32_t>, 4> kClassify = {spirv::classify_mc, spirv::classify_mt5,
-                                                                     spirv::classify_mt6, spirv::classify_ccl};
-constexpr std::array<std::span<const std::uint32_t>, 4> kGenerate = {spirv::generate_mc, spirv::generate_mt5,
-                                                                     spirv::generate_mt6, spirv::generate_ccl};
+// The per-method shaders by Method: cmake/embed_shaders.cmake compiles
+// classify_<method> and generate_<method> for each name in methods.txt.
+#define VKISO_CLASSIFY(m) spirv::classify_##m,
+#define VKISO_GENERATE(m) spirv::generate_##m,
+constexpr std::array<std::span<const std::uint32_t>, kMethodCount> kClassify = {VKISO_METHODS(VKISO_CLASSIFY)};
+constexpr std::array<std::span<const std::uint32_t>, kMethodCount> kGenerate = {VKISO_METHODS(VKISO_GENERATE)};
+#undef VKISO_CLASSIFY
+#undef VKISO_GENERATE
 
 // At the start of a submission: everything earlier on the queue (the last
 // slab's shaders and copies) is done and its writes are visible before this
@@ -113,7 +117,7 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
       compact_pass_(context, *cache_, layout_, spirv::compact),
       totals_pass_(context, *cache_, layout_, spirv::totals),
       scan_(context, *cache_, 2) {
-    for (std::size_t m = 0; m < 4; ++m) {
+    for (std::size_t m = 0; m < kMethodCount; ++m) {
         classify_pass_[m] = Pass(context, *cache_, layout_, kClassify[m]);
         generate_pass_[m] = Pass(context, *cache_, layout_, kGenerate[m]);
     }

@@ -128,7 +128,7 @@ private:
     // Declared before the passes that use them, so destroyed after.
     PassLayout layout_;
     Pass ranges_pass_, neighbourhood_pass_, select_pass_, compact_pass_, totals_pass_;
-    std::array<Pass, 4> classify_pass_, generate_pass_;  // by Method
+    std::array<Pass, kMethodCount> classify_pass_, generate_pass_;  // by Method
     Scan scan_;                                // instance 0: segments, 1: points
     QueryPool timestamps_;
 

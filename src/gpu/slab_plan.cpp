@@ -9,13 +9,8 @@
 namespace vkiso::gpu {
 
 PerPoint per_point_maximum(Method m) {
-    switch (m) {
-        case Method::mc: return {tables::kMcSlots.size(), 5};
-        case Method::mt5: return {tables::kMt5Slots.size(), 2 * tables::kMt5TetsPerCell};
-        case Method::mt6: return {tables::kMt6Slots.size(), 2 * tables::kMt6Tets.size()};
-        case Method::ccl: return {tables::kCclSlots.size(), 2 * 3 * tables::kCclTetsPerFace};  // 3 faces a point
-    }
-    throw Error("invalid method");
+    if (std::size_t(m) >= kMethodCount) throw Error("invalid method");
+    return {tables::kMethodSlots[std::size_t(m)].size(), std::uint64_t(tables::kMethodMaxTriangles[std::size_t(m)])};
 }
 
 SlabPlanes slab_planes(std::uint64_t k0, std::uint64_t k1, std::uint64_t nz) {

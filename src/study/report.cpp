@@ -5,9 +5,12 @@
 // verdict comes from results.json.
 #include "study.hpp"
 
+#include <vkiso/vkiso.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -19,8 +22,14 @@ namespace {
 
 using json = nlohmann::json;
 
-const std::vector<std::string> kMethods = {"mc", "mt5", "mt6", "ccl"};
-const std::vector<std::string> kTetMethods = {"mt5", "mt6", "ccl"};
+// Every method (src/tables/methods.txt), and those measured against MC's surface.
+const std::vector<std::string> kMethods(std::begin(kMethodNames), std::end(kMethodNames));
+const std::vector<std::string> kTetMethods = [] {
+    std::vector<std::string> m;
+    for (const std::string& name : kMethods)
+        if (name != "mc") m.push_back(name);
+    return m;
+}();
 
 std::string fmt(double v, const char* f = "%.4g") {
     char buf[64];
