@@ -102,7 +102,8 @@ target_link_libraries(vkiso_internal INTERFACE vkiso vkiso_internal_paths)
 include(cmake/embed_shaders.cmake)
 
 # --- vkiso_tools: file formats, the paper's objects, measurements, the study
-file(GLOB VKISO_TOOLS_SOURCES CONFIGURE_DEPENDS src/objects/*.cpp src/io/*.cpp src/measure/*.cpp src/study/*.cpp)
+file(GLOB VKISO_TOOLS_SOURCES CONFIGURE_DEPENDS src/objects/*.cpp src/io/*.cpp src/io/volume/*.cpp
+     src/io/mesh/*.cpp src/measure/*.cpp src/study/*.cpp)
 add_library(vkiso_tools STATIC ${VKISO_TOOLS_SOURCES})
 target_link_libraries(vkiso_tools PUBLIC vkiso_internal ZLIB::ZLIB nlohmann_json::nlohmann_json PRIVATE vkiso_warnings)
 

@@ -10,7 +10,8 @@ set(VKISO_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=und
 
 # The readers and what they call, instrumented for coverage; not the rest of
 # the library (Vulkan and the extractors are not what is fuzzed).
-file(GLOB VKISO_FUZZ_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/io/*.cpp)
+file(GLOB VKISO_FUZZ_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/io/volume/*.cpp
+     ${CMAKE_SOURCE_DIR}/src/io/mesh/*.cpp)
 add_library(vkiso_io_fuzz STATIC ${VKISO_FUZZ_IO_SOURCES} ${CMAKE_SOURCE_DIR}/src/core/volume.cpp
             ${CMAKE_SOURCE_DIR}/src/core/sizes.cpp)
 # The generated public header (vkiso/methods.hpp) comes with the tables.

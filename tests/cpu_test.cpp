@@ -4,7 +4,7 @@
 #include "mesh_checks.hpp"
 
 #include <cpu/cpu.hpp>
-#include <io/volume_readers.hpp>
+#include <io/volume/volume_readers.hpp>
 #include <objects/objects.hpp>
 #include <reference/reference.hpp>
 

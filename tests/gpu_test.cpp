@@ -13,7 +13,7 @@
 #include <gpu/spirv_patch.hpp>
 #include <gpu/vk_check.hpp>
 #include <vkiso/spirv.hpp>
-#include <io/volume_readers.hpp>
+#include <io/volume/volume_readers.hpp>
 #include <objects/objects.hpp>
 #include <reference/reference.hpp>
 

@@ -1,8 +1,8 @@
 // The committed seed files (tests/fuzz/corpus/, written by make_corpus.py
 // with Python's struct/gzip/zlib, no vkiso code) read back as the grid that
 // script describes: a check of the readers against a second, unrelated writer.
-#include <io/mesh_readers.hpp>
-#include <io/volume_readers.hpp>
+#include <io/mesh/mesh_readers.hpp>
+#include <io/volume/volume_readers.hpp>
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 #include "cli_runner.hpp"
 #include "io_volume_files.hpp"
 
-#include <io/volume_stats.hpp>
+#include <io/volume/volume_stats.hpp>
 
 #include <nlohmann/json.hpp>
 

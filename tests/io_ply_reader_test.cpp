@@ -4,7 +4,7 @@
 #include "child_process.hpp"
 #include "cli_runner.hpp"
 
-#include <io/mesh_readers.hpp>
+#include <io/mesh/mesh_readers.hpp>
 
 #include <gtest/gtest.h>
 

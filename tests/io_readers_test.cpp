@@ -5,7 +5,7 @@
 #include "io_volume_files.hpp"
 #include "mesh_checks.hpp"
 
-#include <io/volume_readers.hpp>
+#include <io/volume/volume_readers.hpp>
 
 #include <gtest/gtest.h>
 

@@ -4,8 +4,8 @@
 // figures counted independently of the extractors.
 #include "mesh_checks.hpp"
 
-#include <io/volume_readers.hpp>
-#include <io/volume_stats.hpp>
+#include <io/volume/volume_readers.hpp>
+#include <io/volume/volume_stats.hpp>
 #include <measure/measure.hpp>
 
 #include <glm/common.hpp>

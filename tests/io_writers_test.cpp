@@ -5,7 +5,7 @@
 #include "io_mesh_parsers.hpp"
 #include "mesh_checks.hpp"
 
-#include <io/mesh_writers.hpp>
+#include <io/mesh/mesh_writers.hpp>
 #include <objects/objects.hpp>
 
 #include <glm/common.hpp>

@@ -2,8 +2,8 @@
 #include "cli_runner.hpp"
 #include "mesh_checks.hpp"
 
-#include <io/mesh_readers.hpp>
-#include <io/mesh_writers.hpp>
+#include <io/mesh/mesh_readers.hpp>
+#include <io/mesh/mesh_writers.hpp>
 #include <objects/objects.hpp>
 #include <reference/reference.hpp>
 

@@ -2,7 +2,7 @@
 // Hausdorff distance both ways and symmetrical, mean and RMS.
 #include "commands.hpp"
 
-#include <io/mesh_readers.hpp>
+#include <io/mesh/mesh_readers.hpp>
 #include <measure/measure.hpp>
 #include <vkiso/vkiso.hpp>
 
@@ -61,8 +61,8 @@ void run_compare(const CompareArgs& a) {
 void add_compare(CLI::App& app) {
     auto args = std::make_shared<CompareArgs>();
     CLI::App* cmd = app.add_subcommand("compare", "Hausdorff (both ways), mean and RMS distance between two meshes");
-    cmd->add_option("a", args->a, "The first mesh (.ply)")->required();
-    cmd->add_option("b", args->b, "The second mesh (.ply)")->required();
+    cmd->add_option("a", args->a, "The first mesh (" + io::mesh_reader_extensions() + ")")->required();
+    cmd->add_option("b", args->b, "The second mesh (" + io::mesh_reader_extensions() + ")")->required();
     cmd->add_option("--samples-per-area", args->samples_per_area,
                     "Metro's sampling density per unit area; 0: Metro's default, 10 samples per face of the larger mesh")
         ->capture_default_str();

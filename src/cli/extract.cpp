@@ -2,9 +2,10 @@
 #include "commands.hpp"
 #include "raw_args.hpp"
 
-#include <io/mesh_writers.hpp>
-#include <io/progress.hpp>
-#include <io/volume_readers.hpp>
+#include "progress.hpp"
+
+#include <io/mesh/mesh_writers.hpp>
+#include <io/volume/volume_readers.hpp>
 #include <measure/measure.hpp>
 #include <objects/objects.hpp>
 #include <vkiso/vkiso.hpp>
@@ -146,7 +147,7 @@ void run_extract(const ExtractArgs& a) {
 void add_extract(CLI::App& app) {
     auto args = std::make_shared<ExtractArgs>();
     CLI::App* cmd = app.add_subcommand("extract", "Extract an iso-surface and write it as a mesh");
-    cmd->add_option("FILE", args->file, "A volume file: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, or raw with --raw-dims");
+    cmd->add_option("FILE", args->file, "A volume file: " + io::volume_extensions() + ", or raw with --raw-dims");
     add_raw_options(cmd, args->raw);
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
     cmd->add_option("--object", args->object, "A paper object, NAME[:key=value,...], e.g. torus:c=20,a=8");
@@ -154,7 +155,7 @@ void add_extract(CLI::App& app) {
     cmd->add_option("--iso", args->iso, "The iso-value; inside is value >= iso")->capture_default_str();
     cmd->add_option("--grid", args->grid, "Grid for --object: N or NX,NY,NZ")->capture_default_str();
     cmd->add_option("--device", args->device, "auto, cpu (fast, all cores), reference (the one-thread oracle), lavapipe, gpu or gpu:K")->capture_default_str();
-    cmd->add_option("-o,--output", args->out, "Output mesh (.ply, .obj, .stl or .glb)");
+    cmd->add_option("-o,--output", args->out, "Output mesh (" + io::mesh_writer_extensions() + ")");
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
     cmd->add_flag("--drop-degenerate", args->drop_degenerate,
                   "Collapse the edges whose ends coincide and drop their zero-area triangles (keeps a closed 2-manifold)");

@@ -1,10 +1,10 @@
 // vkiso info: what a volume file holds, and an iso-value to start from.
 #include "commands.hpp"
+#include "progress.hpp"
 #include "raw_args.hpp"
 
-#include <io/progress.hpp>
-#include <io/volume_readers.hpp>
-#include <io/volume_stats.hpp>
+#include <io/volume/volume_readers.hpp>
+#include <io/volume/volume_stats.hpp>
 
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
@@ -80,7 +80,7 @@ void run_info(const InfoArgs& a) {
 void add_info(CLI::App& app) {
     auto args = std::make_shared<InfoArgs>();
     CLI::App* cmd = app.add_subcommand("info", "Dimensions, type, spacing, origin, value range and a suggested iso");
-    cmd->add_option("FILE", args->file, "A volume file: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, or raw")->required();
+    cmd->add_option("FILE", args->file, "A volume file: " + io::volume_extensions() + ", or raw")->required();
     add_raw_options(cmd, args->raw);
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");

@@ -2,7 +2,7 @@
 // object it was extracted from, its P_ERR and errors against the object.
 #include "commands.hpp"
 
-#include <io/mesh_readers.hpp>
+#include <io/mesh/mesh_readers.hpp>
 #include <measure/measure.hpp>
 #include <objects/objects.hpp>
 #include <vkiso/vkiso.hpp>
@@ -88,7 +88,7 @@ void run_measure(const MeasureArgs& a) {
 void add_measure(CLI::App& app) {
     auto args = std::make_shared<MeasureArgs>();
     CLI::App* cmd = app.add_subcommand("measure", "Measure a mesh: area, volume, counts, closed, P_ERR");
-    cmd->add_option("mesh", args->mesh, "The mesh (.ply)")->required();
+    cmd->add_option("mesh", args->mesh, "The mesh (" + io::mesh_reader_extensions() + ")")->required();
     cmd->add_option("--object", args->object,
                     "The paper object it was extracted from (iso 0), for P_ERR, errors and the grid box");
     cmd->add_option("--grid", args->grid, "The object's grid: N or NX,NY,NZ")->capture_default_str();

@@ -2,7 +2,7 @@
 // that reads volumes.
 #pragma once
 
-#include <io/volume_readers.hpp>
+#include <io/volume/volume_readers.hpp>
 
 #include <CLI/CLI.hpp>
 

@@ -95,27 +95,4 @@ std::string inflate(std::string_view compressed, std::size_t limit, const std::s
     return out;
 }
 
-Extent checked_extent(const std::array<std::size_t, 3>& dims, StoredType type, const std::string& name, Scale scale) {
-    const std::size_t count = checked_sample_count(dims, name);
-    const std::size_t bytes = checked_mul(count, stored_size(type), name, "the sample data");
-    // Converted samples: the stored bytes and the floats are both held at
-    // once while loading. Kept ones: the stored bytes, and the volume's copy
-    // unless the reader inflates into it.
-    const std::size_t floats =
-        kept_type(type, scale) ? bytes : checked_mul(count, sizeof(float), name, "the float volume");
-    require_memory(checked_add(bytes, floats, name, "the volume"), name,
-                   "loading " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
-                       std::to_string(dims[2]) + " samples");
-    return {count, bytes};
-}
-
-void require_data_size(std::size_t available, std::size_t needed, const std::string& name) {
-    if (available < needed)
-        throw Error(name + ": truncated: " + std::to_string(available) + " bytes of sample data, the header needs " +
-                    std::to_string(needed));
-    if (available > needed)
-        throw Error(name + ": " + std::to_string(available) + " bytes of sample data, but the header describes " +
-                    std::to_string(needed) + "; header and data disagree");
-}
-
 }  // namespace vkiso::io

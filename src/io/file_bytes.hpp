@@ -1,10 +1,9 @@
-// Bytes in: whole files, gzip/zlib streams, and the size checks every reader
-// makes before it trusts a header's dimensions.
+// Bytes in, for the volume and the mesh readers: whole files and gzip/zlib
+// streams.
 #pragma once
 
-#include "stored_type.hpp"
+#include "progress_fn.hpp"
 
-#include <array>
 #include <functional>
 #include <cstddef>
 #include <filesystem>
@@ -34,21 +33,5 @@ using InflateSink = std::function<void(const char* data, std::size_t size)>;
 // 256 KiB instead of keeping it; returns how many bytes it handed on.
 std::size_t inflate_to(std::string_view compressed, std::size_t limit, const std::string& name, const InflateSink& sink,
                        const ProgressFn& progress = {});
-
-// The number of samples nx*ny*nz and their size in bytes, checked: throws
-// vkiso::Error naming `name` when an axis is under 2 or over kMaxAxisSamples,
-// the product overflows, or the stored bytes and the float volume together
-// would not fit in memory (core/sizes.hpp: physical memory or RLIMIT_AS);
-// `scale` says whether they are kept or converted to float (kept_type).
-struct Extent {
-    std::size_t count = 0;  // samples
-    std::size_t bytes = 0;  // stored bytes, count * sample_size
-};
-Extent checked_extent(const std::array<std::size_t, 3>& dims, StoredType type, const std::string& name,
-                      Scale scale = {});
-
-// Throws vkiso::Error naming `name` unless `available` equals `needed`
-// (a header that disagrees with the data is refused both ways).
-void require_data_size(std::size_t available, std::size_t needed, const std::string& name);
 
 }  // namespace vkiso::io

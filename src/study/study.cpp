@@ -5,7 +5,7 @@
 #include "study.hpp"
 
 #include <io/atomic_file.hpp>
-#include <io/volume_readers.hpp>
+#include <io/volume/volume_readers.hpp>
 #include <measure/measure.hpp>
 #include <objects/objects.hpp>
 #include <reference/reference.hpp>

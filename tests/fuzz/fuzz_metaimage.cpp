@@ -1,7 +1,7 @@
 // libFuzzer target: the MetaImage reader on arbitrary bytes must either give a
 // volume or throw vkiso::Error. Separate data files are looked up in a folder
 // that does not exist, so the fuzzer reads nothing but its input.
-#include <io/volume_formats.hpp>
+#include <io/volume/volume_formats.hpp>
 
 #include <cstddef>
 #include <cstdint>

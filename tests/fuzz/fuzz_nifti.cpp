@@ -1,7 +1,7 @@
 // libFuzzer target: the NIfTI reader (gzipped or not) on arbitrary bytes must
 // either give a volume or throw vkiso::Error; anything else (a crash, a
 // sanitizer report, another exception, a hang) is a bug.
-#include <io/volume_formats.hpp>
+#include <io/volume/volume_formats.hpp>
 
 #include <cstddef>
 #include <cstdint>

@@ -2,7 +2,7 @@
 // or throw vkiso::Error; a crash, a sanitizer report, another exception
 // (std::bad_alloc from a count it trusted), a hang or a big allocation (the
 // script's -rss_limit_mb) is a bug.
-#include <io/mesh_readers.hpp>
+#include <io/mesh/mesh_readers.hpp>
 
 #include <cstddef>
 #include <cstdint>

@@ -2,7 +2,7 @@
 // are what the command line would say (nx, ny, nz, a type index in
 // u8 i8 u16 i16 u32 i32 f32 f64 order, big-endian if odd); the rest is the
 // file. It must either give a volume or throw vkiso::Error.
-#include <io/volume_formats.hpp>
+#include <io/volume/volume_formats.hpp>
 
 #include <cstddef>
 #include <cstdint>

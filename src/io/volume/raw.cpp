@@ -1,5 +1,5 @@
 // Headerless raw: the command line says what the bytes are.
-#include "file_bytes.hpp"
+#include <io/file_bytes.hpp>
 #include "header_text.hpp"
 #include "volume_formats.hpp"
 

@@ -4,7 +4,7 @@
 // so quick commands, pipes and logs never see it.
 #pragma once
 
-#include "stored_type.hpp"
+#include <io/progress_fn.hpp>
 
 #include <atomic>
 #include <chrono>

@@ -6,7 +6,7 @@
 // World coordinates: Offset (or Origin, Position) and ElementSpacing, rotated
 // by TransformMatrix (or Rotation, Orientation): its triplets are the index
 // axes' directions, as ITK writes them; then world_frame.hpp's rule.
-#include "file_bytes.hpp"
+#include <io/file_bytes.hpp>
 #include "header_text.hpp"
 #include "volume_formats.hpp"
 #include "world_frame.hpp"

@@ -1,6 +1,6 @@
 // read_volume: picks the reader from the file name, then validates; and
 // samples_to_volume, which keeps or converts the stored samples.
-#include "file_bytes.hpp"
+#include <io/file_bytes.hpp>
 #include "volume_formats.hpp"
 
 #include <algorithm>
@@ -21,7 +21,30 @@ bool ends_with(const std::string& s, std::string_view tail) {
     return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
+// The one table of volume formats: a file is read by the format whose name
+// ending it has (any case). Raw files have none: --raw-dims names them.
+struct Format {
+    std::array<std::string_view, 2> endings;
+    VolumeFile (*parse)(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
+                        const ProgressFn& progress);
+};
+constexpr Format kFormats[] = {
+    {{".nii", ".nii.gz"},
+     [](std::string_view bytes, const std::string& name, const std::filesystem::path&, const ProgressFn& progress) {
+         return parse_nifti(bytes, name, progress);
+     }},
+    {{".nrrd", ".nhdr"}, parse_nrrd},
+    {{".mha", ".mhd"}, parse_metaimage},
+};
+
 }  // namespace
+
+std::string volume_extensions() {
+    std::string list;
+    for (const Format& f : kFormats)
+        for (std::string_view e : f.endings) list += (list.empty() ? "" : ", ") + std::string(e);
+    return list;
+}
 
 Volume samples_to_volume(std::string_view data, const std::array<std::size_t, 3>& dims, StoredType type,
                          bool big_endian, Scale scale, const ProgressFn& progress) {
@@ -45,19 +68,14 @@ Volume samples_to_volume(std::string_view data, const std::array<std::size_t, 3>
 VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw, const ProgressFn& progress) {
     const std::string name = path.string(), file = lower(path.filename().string());
     const std::filesystem::path dir = path.parent_path();
-    VolumeFile result;
-    if (raw) {
-        result = parse_raw(read_file(path), name, *raw, progress);
-    } else if (ends_with(file, ".nii") || ends_with(file, ".nii.gz")) {
-        result = parse_nifti(read_file(path), name, progress);
-    } else if (ends_with(file, ".nrrd") || ends_with(file, ".nhdr")) {
-        result = parse_nrrd(read_file(path), name, dir, progress);
-    } else if (ends_with(file, ".mha") || ends_with(file, ".mhd")) {
-        result = parse_metaimage(read_file(path), name, dir, progress);
-    } else {
-        throw Error(name + ": unknown volume format (expected .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, or raw with "
-                           "--raw-dims and --raw-type)");
-    }
+    const Format* format = nullptr;
+    for (const Format& f : kFormats)
+        if (ends_with(file, f.endings[0]) || ends_with(file, f.endings[1])) format = &f;
+    if (!raw && !format)
+        throw Error(name + ": unknown volume format (expected " + volume_extensions() +
+                    ", or raw with --raw-dims and --raw-type)");
+    VolumeFile result = raw ? parse_raw(read_file(path), name, *raw, progress)
+                            : format->parse(read_file(path), name, dir, progress);
     result.volume.validate(name);
     return result;
 }

@@ -23,7 +23,11 @@ Mesh read_ply(const std::filesystem::path& path);
 // errors call the input.
 Mesh parse_ply(std::string_view bytes, const std::string& name);
 
-// Picks the reader from the extension (.ply).
+// Picks the reader from the extension (.ply, any case; mesh_formats.cpp's
+// table); throws vkiso::Error for one it does not read.
 Mesh read_mesh(const std::filesystem::path& path);
+
+// The extensions read_mesh reads, as its errors and the help list them: ".ply".
+std::string mesh_reader_extensions();
 
 }  // namespace vkiso::io

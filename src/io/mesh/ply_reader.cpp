@@ -1,6 +1,6 @@
 // PLY in (Turk's format): the binary files vkiso writes (SPEC §7), other
 // binary PLY and ASCII PLY, for measuring and comparing meshes made anywhere.
-#include "file_bytes.hpp"
+#include <io/file_bytes.hpp>
 #include "mesh_readers.hpp"
 
 #include <bit>
@@ -305,12 +305,6 @@ Mesh parse_ply(std::string_view bytes, const std::string& name) { return Reader(
 Mesh read_ply(const std::filesystem::path& path) {
     const std::string bytes = read_file(path);  // refuses a file larger than memory
     return parse_ply(bytes, path.string());
-}
-
-Mesh read_mesh(const std::filesystem::path& path) {
-    const std::string ext = path.extension().string();
-    if (ext == ".ply" || ext == ".PLY") return read_ply(path);
-    throw Error("cannot read '" + path.string() + "': unknown mesh format '" + ext + "' (expected .ply)");
 }
 
 }  // namespace vkiso::io

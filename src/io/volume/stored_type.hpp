@@ -3,11 +3,14 @@
 // as they are, and the conversion to float of the others (SPEC §1).
 #pragma once
 
+#include <io/progress_fn.hpp>
 #include <vkiso/vkiso.hpp>
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace vkiso::io {
@@ -32,8 +35,6 @@ struct Scale {
 // they are converted to f32 (convert_samples).
 std::optional<SampleType> kept_type(StoredType type, Scale scale);
 
-// Reports the fraction of some work done, in [0, 1]; may be empty.
-using ProgressFn = std::function<void(double)>;
 
 // Converts `count` samples stored at `bytes` (count * stored_size(type) bytes,
 // any alignment) in the given byte order to float at `out`. A double beyond
@@ -43,5 +44,22 @@ void swap_bytes(void* data, std::size_t count, std::size_t size);
 
 void convert_samples(const unsigned char* bytes, std::size_t count, StoredType type, bool big_endian, Scale scale,
                      float* out, const ProgressFn& progress = {});
+
+// The size checks every reader makes before it trusts a header's dimensions.
+// The number of samples nx*ny*nz and their size in bytes, checked: throws
+// vkiso::Error naming `name` when an axis is under 2 or over kMaxAxisSamples,
+// the product overflows, or the stored bytes and the float volume together
+// would not fit in memory (core/sizes.hpp: physical memory or RLIMIT_AS);
+// `scale` says whether they are kept or converted to float (kept_type).
+struct Extent {
+    std::size_t count = 0;  // samples
+    std::size_t bytes = 0;  // stored bytes, count * sample_size
+};
+Extent checked_extent(const std::array<std::size_t, 3>& dims, StoredType type, const std::string& name,
+                      Scale scale = {});
+
+// Throws vkiso::Error naming `name` unless `available` equals `needed`
+// (a header that disagrees with the data is refused both ways).
+void require_data_size(std::size_t available, std::size_t needed, const std::string& name);
 
 }  // namespace vkiso::io

@@ -1,6 +1,6 @@
 // glTF 2.0 binary (https://registry.khronos.org/glTF/specs/2.0/glTF-2.0.html):
 // a 12-byte header, a JSON chunk and a BIN chunk, each padded to 4 bytes.
-#include "atomic_file.hpp"
+#include <io/atomic_file.hpp>
 #include "mesh_writers.hpp"
 
 #include <glm/common.hpp>

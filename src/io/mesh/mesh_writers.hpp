@@ -4,11 +4,12 @@
 // and calls `progress` (when given) with the fraction written after each.
 #pragma once
 
-#include "stored_type.hpp"
+#include <io/progress_fn.hpp>
 
 #include <vkiso/vkiso.hpp>
 
 #include <filesystem>
+#include <string>
 
 namespace vkiso::io {
 
@@ -35,8 +36,12 @@ void write_stl(const Mesh& mesh, const std::filesystem::path& path, const Progre
 // vanishes too. An empty mesh gives one empty scene (no nodes, no buffers).
 void write_glb(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
 
-// Picks the writer from the extension (.ply, .obj, .stl, .glb, any case);
-// throws vkiso::Error for an extension it does not know.
+// Picks the writer from the extension (.ply, .obj, .stl, .glb, any case;
+// mesh_formats.cpp's table); throws vkiso::Error for one it does not know.
 void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
+
+// The extensions write_mesh writes, as its errors and the help list them:
+// ".ply, .obj, .stl or .glb".
+std::string mesh_writer_extensions();
 
 }  // namespace vkiso::io

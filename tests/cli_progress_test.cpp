@@ -1,6 +1,6 @@
 // The progress line: drawn only on a terminal, only after its delay, never
 // with --quiet, and erased when the work ends.
-#include <io/progress.hpp>
+#include <cli/progress.hpp>
 
 #include <gtest/gtest.h>
 

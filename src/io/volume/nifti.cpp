@@ -4,7 +4,7 @@
 // World coordinates: the sform when sform_code > 0, else the qform when
 // qform_code > 0, else pixdim with origin 0 (the standard's "method 1"); then
 // world_frame.hpp's rule. The world frame is therefore NIfTI's RAS+ mm.
-#include "file_bytes.hpp"
+#include <io/file_bytes.hpp>
 #include "volume_formats.hpp"
 #include "world_frame.hpp"
 

@@ -47,6 +47,10 @@ struct VolumeFile {
 VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw = nullptr,
                             const ProgressFn& progress = {});
 
+// The file name endings read_volume_file knows, as its errors and the command
+// line's help list them: ".nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd".
+std::string volume_extensions();
+
 // read_volume_file(path, raw).volume.
 Volume read_volume(const std::filesystem::path& path, const RawOptions* raw = nullptr);
 

@@ -9,7 +9,7 @@
 // World coordinates: `space directions` and `space origin` in the file's own
 // space (RAS, LPS, ... as it says; vkiso does not convert), then
 // world_frame.hpp's rule; else `spacings` with origin 0.
-#include "file_bytes.hpp"
+#include <io/file_bytes.hpp>
 #include "header_text.hpp"
 #include "volume_formats.hpp"
 #include "world_frame.hpp"
