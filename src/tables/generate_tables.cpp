@@ -614,8 +614,8 @@ std::vector<Method> read_methods(const std::string& path) {
         check(scheme != kSchemes.end(), path + " names " + name + ", for which generate_tables has no scheme");
         methods.push_back({name, title, scheme->second()});
     }
-    for (const auto& [name, unused] : kSchemes) {
-        (void)unused;
+    for (const auto& scheme : kSchemes) {
+        const std::string& name = scheme.first;  // not a structured binding: clang's lambdas cannot capture one
         check(std::any_of(methods.begin(), methods.end(), [&](const Method& m) { return m.name == name; }),
               "generate_tables has a scheme for " + name + ", which " + path + " does not list");
     }
