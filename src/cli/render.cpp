@@ -3,7 +3,7 @@
 // the extraction's buffers as they are; only the picture comes back.
 #include "commands.hpp"
 
-#include <io/mesh_readers.hpp>
+#include <io/mesh/mesh_readers.hpp>
 #include <objects/objects.hpp>
 #include <render/render.hpp>
 #include <vkiso/gpu.hpp>

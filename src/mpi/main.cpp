@@ -15,7 +15,7 @@
 #include "slabs.hpp"
 #include "slab_source.hpp"
 
-#include <io/mesh_writers.hpp>
+#include <io/mesh/mesh_writers.hpp>
 #include <vkiso/gpu.hpp>
 
 #include <CLI/CLI.hpp>

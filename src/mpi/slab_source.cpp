@@ -1,8 +1,8 @@
 #include "slab_source.hpp"
 
 #include <io/file_bytes.hpp>
-#include <io/stored_type.hpp>
-#include <io/volume_formats.hpp>
+#include <io/volume/stored_type.hpp>
+#include <io/volume/volume_formats.hpp>
 #include <objects/objects.hpp>
 
 #include <cerrno>

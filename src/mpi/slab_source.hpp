@@ -7,7 +7,7 @@
 
 #include "slabs.hpp"
 
-#include <io/volume_readers.hpp>
+#include <io/volume/volume_readers.hpp>
 
 #include <array>
 #include <memory>
