@@ -7,7 +7,9 @@
 
 #include <atomic>
 #include <bit>
+#include <cfloat>
 #include <cmath>
+#include <utility>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -45,43 +47,48 @@ std::uint8_t row_flags(const std::uint64_t* bits, const std::uint64_t* valid, in
     return std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
 }
 
-// The inside (and, for CCL, near) bits of one row of nx samples, and the
-// samples' lowest and highest raw values folded into lo and hi; false where
-// one of them fails Volume::validate's per-sample check (|x| <= kMaxSample,
-// which no NaN or infinity passes).
-bool sample_row(const float* s, int nx, float iso, std::uint64_t* in, std::uint64_t* near, float& lo, float& hi) {
+// The t with flush_denormal(x) >= iso <=> x >= t for every finite x (iso
+// flushed): iso itself, except at a zero iso, where the negative denormals
+// flush to -0 and so are inside: there t is the denormal nearest -FLT_MIN.
+float inside_threshold(float iso) { return iso == 0.0f ? -std::nextafter(FLT_MIN, 0.0f) : iso; }
+
+// The bits of valid x in data word w of a row of nx.
+std::uint64_t word_valid(int nx, int w) {
+    const int count = std::min(64, nx - 64 * (w - 1));
+    return count >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << count) - 1;
+}
+
+// Data word w's inside (and, for CCL, near) bits from its count <= 64
+// samples s, the samples' lowest and highest raw values folded into lo and
+// hi, and whether one is NaN into `nan`.
+template <bool kNear>
+[[gnu::always_inline]] inline std::uint64_t sample_word(const float* s, int count, float iso, float t, std::uint64_t& near,
+                                                        float& lo, float& hi, bool& nan) {
+    std::uint64_t word = 0, nr = 0;
     int i = 0;
-    bool ok = true;
 #if defined(__SSE2__)
-    const __m128 iso4 = _mm_set1_ps(iso);
-    const __m128i exponent = _mm_set1_epi32(0x7f800000), sign = _mm_set1_epi32(int(0x80000000u));
-    const __m128 zero_inside = _mm_castsi128_ps(_mm_set1_epi32(0.0f >= iso ? -1 : 0));
-    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
-    const __m128 abs_iso = _mm_and_ps(iso4, abs_mask);
-    const __m128 relative = _mm_set1_ps(kNearRelative), absolute = _mm_set1_ps(kNearAbsolute);
-    const __m128 max_sample = _mm_set1_ps(kMaxSample);
-    __m128 bad = _mm_setzero_ps(), lo4 = _mm_set1_ps(lo), hi4 = _mm_set1_ps(hi);
-    for (; i + 4 <= nx; i += 4) {
+    const __m128 t4 = _mm_set1_ps(t);
+    __m128 lo4 = _mm_set1_ps(lo), hi4 = _mm_set1_ps(hi), unordered = _mm_setzero_ps();
+    [[maybe_unused]] const __m128 iso4 = _mm_set1_ps(iso), abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    [[maybe_unused]] const __m128 abs_iso = _mm_and_ps(iso4, abs_mask);
+    [[maybe_unused]] const __m128 relative = _mm_set1_ps(kNearRelative), absolute = _mm_set1_ps(kNearAbsolute);
+    [[maybe_unused]] const __m128i exponent = _mm_set1_epi32(0x7f800000), sign = _mm_set1_epi32(int(0x80000000u));
+    for (; i + 4 <= count; i += 4) {
         const __m128 x = _mm_loadu_ps(s + i);
-        const __m128i xb = _mm_castps_si128(x);
-        const __m128i e = _mm_and_si128(xb, exponent);
-        bad = _mm_or_ps(bad, _mm_cmpnle_ps(_mm_and_ps(x, abs_mask), max_sample));  // NaN compares "not <="
+        unordered = _mm_or_ps(unordered, _mm_cmpunord_ps(x, x));
         lo4 = _mm_min_ps(lo4, x);
         hi4 = _mm_max_ps(hi4, x);
-        const __m128i tiny = _mm_cmpeq_epi32(e, _mm_setzero_si128());
-        const __m128 tiny_ps = _mm_castsi128_ps(tiny);
-        // flush_denormal(x) >= iso: a flushed x is a zero, inside when 0 >= iso.
-        const __m128 inside = _mm_or_ps(_mm_and_ps(tiny_ps, zero_inside), _mm_andnot_ps(tiny_ps, _mm_cmpge_ps(x, iso4)));
-        const int p = Bits::pos(i);
-        in[p >> 6] |= std::uint64_t(unsigned(_mm_movemask_ps(inside))) << (p & 63);
-        if (near) {
+        word |= std::uint64_t(unsigned(_mm_movemask_ps(_mm_cmpge_ps(x, t4)))) << i;
+        if constexpr (kNear) {
+            const __m128i xb = _mm_castps_si128(x);
+            const __m128i tiny = _mm_cmpeq_epi32(_mm_and_si128(xb, exponent), _mm_setzero_si128());
             const __m128 xf = _mm_castsi128_ps(_mm_and_si128(xb, _mm_or_si128(_mm_andnot_si128(tiny, _mm_set1_epi32(-1)), sign)));
             const __m128 d = _mm_and_ps(_mm_sub_ps(xf, iso4), abs_mask);
             const __m128 m = _mm_add_ps(_mm_mul_ps(_mm_max_ps(_mm_and_ps(xf, abs_mask), abs_iso), relative), absolute);
-            near[p >> 6] |= std::uint64_t(unsigned(_mm_movemask_ps(_mm_cmple_ps(d, m)))) << (p & 63);
+            nr |= std::uint64_t(unsigned(_mm_movemask_ps(_mm_cmple_ps(d, m)))) << i;
         }
     }
-    ok = _mm_movemask_ps(bad) == 0;
+    nan = nan || _mm_movemask_ps(unordered) != 0;
     alignas(16) float l[4], h[4];
     _mm_store_ps(l, lo4);
     _mm_store_ps(h, hi4);
@@ -90,23 +97,64 @@ bool sample_row(const float* s, int nx, float iso, std::uint64_t* in, std::uint6
         hi = h[q] > hi ? h[q] : hi;
     }
 #endif
-    for (; i < nx; ++i) {
-        ok = ok && std::fabs(s[i]) <= kMaxSample;
+    for (; i < count; ++i) {
+        nan = nan || std::isnan(s[i]);
         lo = s[i] < lo ? s[i] : lo;
         hi = s[i] > hi ? s[i] : hi;
-        const float x = flush_denormal(s[i]);
-        const int p = Bits::pos(i);
-        if (x >= iso) in[p >> 6] |= std::uint64_t(1) << (p & 63);
-        if (near && near_iso(x, iso)) near[p >> 6] |= std::uint64_t(1) << (p & 63);
+        if (s[i] >= t) word |= std::uint64_t(1) << i;
+        if constexpr (kNear)
+            if (near_iso(flush_denormal(s[i]), iso)) nr |= std::uint64_t(1) << i;
     }
-    return ok;
+    if constexpr (kNear) near = nr;
+    return word;
+}
+
+// One row of nx samples: every word of its bits (padding included) and its
+// flags; lo and hi as sample_word's, and false where a sample fails
+// Volume::validate's per-sample check (|x| <= kMaxSample).
+template <bool kNear>
+bool sample_row(const float* s, int nx, int words, float iso, std::uint64_t* in, std::uint64_t* near, std::uint8_t& flags, float& lo,
+                float& hi) {
+    const float t = inside_threshold(iso);
+    bool nan = false;
+    std::uint64_t any_in = 0, any_out = 0;
+    float row_lo = INFINITY, row_hi = -INFINITY;
+    in[0] = in[words - 1] = 0;
+    if constexpr (kNear) near[0] = near[words - 1] = 0;
+    for (int w = 1; w + 1 < words; ++w) {
+        const int x0 = 64 * (w - 1);
+        const std::uint64_t valid = word_valid(nx, w);
+        std::uint64_t nr = 0;
+        const std::uint64_t word = sample_word<kNear>(s + x0, std::min(64, nx - x0), iso, t, nr, row_lo, row_hi, nan);
+        in[w] = word;
+        if constexpr (kNear) near[w] = nr;
+        any_in |= word;
+        any_out |= ~word & valid;
+    }
+    flags = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
+    lo = row_lo < lo ? row_lo : lo;
+    hi = row_hi > hi ? row_hi : hi;
+    return !nan && row_lo >= -kMaxSample && row_hi <= kMaxSample;
+}
+
+// The margin of the GPU's SELECT (select_margin in src/gpu/extractor.cpp):
+// a CCL centre is a rounded mean, which may pass its largest corner by a
+// few ulps, so corners decide a centre only when their range clears
+// [low, high].
+std::pair<float, float> centre_margin(float iso) {
+    const double m = std::abs(double(iso)) * 0x1p-16 + 0x1p-100;
+    return {std::nextafter(float(double(iso) - m), -INFINITY), std::nextafter(float(double(iso) + m), INFINITY)};
 }
 
 std::size_t chunk_of(std::size_t rows) { return rows / 512 + 1; }
 
 }  // namespace
 
-bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out) {
+namespace {
+
+// The shape of the bits and their row arrays, sized (not cleared: every
+// pass writes each word it owns).
+void prepare(const Lattice& lattice, bool centres, Bits& out) {
     const int nx = lattice.n(0), ny = lattice.n(1), nz = lattice.n(2);
     const int words = (Bits::pos(nx - 1) >> 6) + 2;
     out.nx = nx;
@@ -117,66 +165,78 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
     set_valid(out.cell_valid, words, 0, nx - 1);
     set_valid(out.xface_valid, words, 0, 1);
     out.xface_valid[std::size_t(Bits::pos(nx - 1) >> 6)] |= std::uint64_t(1) << (Bits::pos(nx - 1) & 63);
-
     const std::size_t rows = std::size_t(ny) * nz, W = std::size_t(words);
-    assign_huge(out.sample.bits, rows * W, std::uint64_t(0));
-    out.sample.flags.assign(rows, 0);
-    std::vector<std::uint64_t> near;
-    if (centres) assign_huge(near, rows * W, std::uint64_t(0));
-    std::atomic<bool> finite{true};
-    const float iso = lattice.iso();
-    std::vector<float> worker_lo(threads, INFINITY), worker_hi(threads, -INFINITY);
-    // A float volume's rows are read in place; any other type's are
-    // converted one row at a time (exactly: core/samples.hpp) into a row of
-    // floats per worker, so no float copy of the volume is ever made.
-    const bool in_place = lattice.type() == SampleType::f32;
-    const VolumeView view{std::size_t(nx), std::size_t(ny), std::size_t(nz), {}, {}, lattice.type(), lattice.data()};
-    parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end, unsigned worker) {
-        float lo = worker_lo[worker], hi = worker_hi[worker];
-        bool ok = true;
-        std::vector<float> row(in_place ? 0 : std::size_t(nx));
-        for (std::size_t r = begin; r < end; ++r) {
-            const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
-            const float* s = row.data();
-            if (in_place) s = static_cast<const float*>(lattice.data()) + lattice.offset(0, j, k);
-            else copy_as_float(view, lattice.offset(0, j, k), std::size_t(nx), row.data());
-            std::uint64_t* in = &out.sample.bits[r * W];
-            ok = sample_row(s, nx, iso, in, centres ? &near[r * W] : nullptr, lo, hi) && ok;
-            out.sample.flags[r] = row_flags(in, out.sample_valid.data(), words);
-        }
-        if (!ok) finite.store(false, std::memory_order_relaxed);
-        worker_lo[worker] = lo;
-        worker_hi[worker] = hi;
-    });
-    out.lo = INFINITY;
-    out.hi = -INFINITY;
-    for (unsigned t = 0; t < threads; ++t) {
-        out.lo = worker_lo[t] < out.lo ? worker_lo[t] : out.lo;
-        out.hi = worker_hi[t] > out.hi ? worker_hi[t] : out.hi;
-    }
-    if (!finite.load() || !centres) return finite.load();
+    out.sample.bits.resize(rows * W);
+    out.sample.flags.resize(rows);
+    if (centres) out.near.resize(rows * W);
+}
 
+// A float volume's rows are read in place; any other type's are converted
+// (exactly: core/samples.hpp) into a row of floats per worker, so no float
+// copy of the volume is ever made.
+struct RowReader {
+    const Lattice& lattice;
+    bool in_place;
+    VolumeView view;
+    std::vector<float> row;
+
+    explicit RowReader(const Lattice& l)
+        : lattice(l),
+          in_place(l.type() == SampleType::f32),
+          view{std::size_t(l.n(0)), std::size_t(l.n(1)), std::size_t(l.n(2)), {}, {}, l.type(), l.data()},
+          row(in_place ? 0 : std::size_t(l.n(0))) {}
+
+    // Samples x0 .. x0 + count - 1 of row (j, k).
+    const float* read(int j, int k, int x0 = 0, int count = -1) {
+        if (in_place) return static_cast<const float*>(lattice.data()) + lattice.offset(x0, j, k);
+        if (count < 0) count = lattice.n(0) - x0;
+        copy_as_float(view, lattice.offset(x0, j, k), std::size_t(count), row.data());
+        return row.data();
+    }
+};
+
+// CCL's centre and face bits, once the sample (and near) bits are in. With
+// `ranges`, a centre word whose corners' range clears the iso's margin is
+// filled without a look at its bits.
+void centre_bits(const Lattice& lattice, const WordRanges* ranges, unsigned threads, Bits& out) {
+    const int nx = out.nx, ny = out.ny, nz = out.nz, words = out.words;
+    const std::size_t W = std::size_t(words);
+    const float iso = lattice.iso();
+    const auto [iso_low, iso_high] = centre_margin(iso);
     // Cell centres: decided by their corners where none is near the iso.
     const std::size_t cells = std::size_t(ny - 1) * (nz - 1);
-    assign_huge(out.centre.bits, cells * W, std::uint64_t(0));
-    out.centre.flags.assign(cells, 0);
+    out.centre.bits.resize(cells * W);
+    out.centre.flags.resize(cells);
     parallel_for(cells, chunk_of(cells), threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t c = begin; c < end; ++c) {
             const int j = int(c % std::size_t(ny - 1)), k = int(c / std::size_t(ny - 1));
             const std::size_t r[4] = {std::size_t(j + ny * k), std::size_t(j + 1 + ny * k), std::size_t(j + ny * (k + 1)),
                                       std::size_t(j + 1 + ny * (k + 1))};
             std::uint64_t* bits = &out.centre.bits[c * W];
+            bits[0] = bits[W - 1] = 0;
             for (std::size_t w = 1; w + 1 < W; ++w) {
+                const std::uint64_t valid = out.cell_valid[w];
+                if (ranges) {
+                    float lo = INFINITY, hi = -INFINITY;
+                    for (std::size_t q : r) {
+                        const float* range = ranges->at(q, int(w));
+                        lo = range[0] < lo ? range[0] : lo;
+                        hi = range[1] > hi ? range[1] : hi;
+                    }
+                    if (lo > iso_high || hi < iso_low) {
+                        bits[w] = lo > iso_high ? valid : 0;
+                        continue;
+                    }
+                }
                 std::uint64_t above = ~std::uint64_t(0), below = ~std::uint64_t(0);
                 for (std::size_t q : r) {
                     const std::uint64_t* in = &out.sample.bits[q * W];
-                    const std::uint64_t* nr = &near[q * W];
+                    const std::uint64_t* nr = &out.near[q * W];
                     const std::uint64_t a0 = in[w] & ~nr[w], a1 = in[w + 1] & ~nr[w + 1];
                     const std::uint64_t b0 = ~in[w] & ~nr[w], b1 = ~in[w + 1] & ~nr[w + 1];
                     above &= a0 & (a0 >> 1 | a1 << 63);
                     below &= b0 & (b0 >> 1 | b1 << 63);
                 }
-                const std::uint64_t valid = out.cell_valid[w];
                 std::uint64_t word = above & valid;
                 for (std::uint64_t doubt = ~(above | below) & valid; doubt; doubt &= doubt - 1) {
                     const int b = std::countr_zero(doubt);
@@ -192,6 +252,7 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
     // Face centres on the grid's outer faces: few, all computed exactly.
     auto face_row = [&](BitRows& rows_out, std::size_t row, const std::uint64_t* valid, auto value_at) {
         std::uint64_t* bits = &rows_out.bits[row * W];
+        for (std::size_t w = 0; w < W; ++w) bits[w] = 0;
         for (int w = 1; w + 1 < words; ++w)  // only the x that exist
             for (std::uint64_t left = valid[w]; left; left &= left - 1) {
                 const int b = std::countr_zero(left);
@@ -200,18 +261,18 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
         rows_out.flags[row] = row_flags(bits, valid, words);
     };
     const int top_x = 2 * (nx - 1), top_y = 2 * (ny - 1), top_z = 2 * (nz - 1);
-    assign_huge(out.xface.bits, cells * W, std::uint64_t(0));
-    out.xface.flags.assign(cells, 0);
+    out.xface.bits.resize(cells * W);
+    out.xface.flags.resize(cells);
     parallel_for(cells, chunk_of(cells), threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t c = begin; c < end; ++c) {
             const int j = int(c % std::size_t(ny - 1)), k = int(c / std::size_t(ny - 1));
             face_row(out.xface, c, out.xface_valid.data(), [&](int x) { return lattice.value(x == 0 ? 0 : top_x, 2 * j + 1, 2 * k + 1); });
         }
     });
-    out.yface.bits.assign(std::size_t(2 * (nz - 1)) * W, 0);
-    out.yface.flags.assign(std::size_t(2 * (nz - 1)), 0);
-    out.zface.bits.assign(std::size_t(2 * (ny - 1)) * W, 0);
-    out.zface.flags.assign(std::size_t(2 * (ny - 1)), 0);
+    out.yface.bits.resize(std::size_t(2 * (nz - 1)) * W);
+    out.yface.flags.resize(std::size_t(2 * (nz - 1)));
+    out.zface.bits.resize(std::size_t(2 * (ny - 1)) * W);
+    out.zface.flags.resize(std::size_t(2 * (ny - 1)));
     const std::size_t face_rows = std::size_t(2 * (nz - 1) + 2 * (ny - 1));
     parallel_for(face_rows, 8, threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t f = begin; f < end; ++f) {
@@ -225,7 +286,104 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
             }
         }
     });
+}
+
+}  // namespace
+
+bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out) {
+    prepare(lattice, centres, out);
+    const int nx = out.nx, ny = out.ny, words = out.words;
+    const std::size_t rows = std::size_t(ny) * out.nz, W = std::size_t(words);
+    std::atomic<bool> finite{true};
+    const float iso = lattice.iso();
+    std::vector<float> worker_lo(threads, INFINITY), worker_hi(threads, -INFINITY);
+    parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end, unsigned worker) {
+        float lo = worker_lo[worker], hi = worker_hi[worker];
+        bool ok = true;
+        RowReader reader(lattice);
+        for (std::size_t r = begin; r < end; ++r) {
+            const float* s = reader.read(int(r % std::size_t(ny)), int(r / std::size_t(ny)));
+            std::uint64_t* in = &out.sample.bits[r * W];
+            ok = (centres ? sample_row<true>(s, nx, words, iso, in, &out.near[r * W], out.sample.flags[r], lo, hi)
+                          : sample_row<false>(s, nx, words, iso, in, nullptr, out.sample.flags[r], lo, hi)) &&
+                 ok;
+        }
+        if (!ok) finite.store(false, std::memory_order_relaxed);
+        worker_lo[worker] = lo;
+        worker_hi[worker] = hi;
+    });
+    out.lo = INFINITY;
+    out.hi = -INFINITY;
+    for (unsigned t = 0; t < threads; ++t) {
+        out.lo = worker_lo[t] < out.lo ? worker_lo[t] : out.lo;
+        out.hi = worker_hi[t] > out.hi ? worker_hi[t] : out.hi;
+    }
+    if (!finite.load()) return false;
+    if (centres) centre_bits(lattice, nullptr, threads, out);
     return true;
+}
+
+void compute_word_ranges(const Lattice& lattice, unsigned threads, WordRanges& out) {
+    const int nx = lattice.n(0), ny = lattice.n(1);
+    const int words = ((Bits::pos(nx - 1) >> 6) + 2) - 2;
+    const std::size_t rows = std::size_t(ny) * lattice.n(2);
+    out.words = words;
+    out.lo_hi.resize(2 * rows * std::size_t(words));
+    parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end) {
+        RowReader reader(lattice);
+        for (std::size_t r = begin; r < end; ++r) {
+            const float* s = reader.read(int(r % std::size_t(ny)), int(r / std::size_t(ny)));
+            for (int w = 1; w <= words; ++w) {
+                const int x0 = 64 * (w - 1), x1 = std::min(x0 + 65, nx);
+                float lo = INFINITY, hi = -INFINITY;
+                for (int x = x0; x < x1; ++x) {
+                    lo = s[x] < lo ? s[x] : lo;
+                    hi = s[x] > hi ? s[x] : hi;
+                }
+                float* range = &out.lo_hi[2 * (r * std::size_t(words) + std::size_t(w - 1))];
+                range[0] = lo;
+                range[1] = hi;
+            }
+        }
+    });
+}
+
+void compute_bits_resident(const Lattice& lattice, const WordRanges& ranges, bool centres, unsigned threads, Bits& out) {
+    prepare(lattice, centres, out);
+    const int nx = out.nx, ny = out.ny, words = out.words;
+    const std::size_t rows = std::size_t(ny) * out.nz, W = std::size_t(words);
+    const float iso = lattice.iso(), t = inside_threshold(iso);
+    parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end) {
+        RowReader reader(lattice);
+        for (std::size_t r = begin; r < end; ++r) {
+            const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
+            std::uint64_t* in = &out.sample.bits[r * W];
+            std::uint64_t* near = centres ? &out.near[r * W] : nullptr;
+            in[0] = in[W - 1] = 0;
+            if (near) near[0] = near[W - 1] = 0;
+            std::uint64_t any_in = 0, any_out = 0;
+            for (int w = 1; w + 1 < words; ++w) {
+                const float* range = ranges.at(r, w);
+                const std::uint64_t valid = word_valid(nx, w);
+                std::uint64_t word, nr = ~std::uint64_t(0);  // a filled word's samples all count as near: its centres are decided otherwise
+                if (range[0] >= t) word = valid;
+                else if (range[1] < t) word = 0;
+                else {
+                    const int x0 = 64 * (w - 1), count = std::min(64, nx - x0);
+                    float lo = INFINITY, hi = -INFINITY;
+                    bool nan = false;
+                    const float* s = reader.read(j, k, x0, count);
+                    word = centres ? sample_word<true>(s, count, iso, t, nr, lo, hi, nan) : sample_word<false>(s, count, iso, t, nr, lo, hi, nan);
+                }
+                in[w] = word;
+                if (near) near[w] = nr;
+                any_in |= word;
+                any_out |= ~word & valid;
+            }
+            out.sample.flags[r] = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
+        }
+    });
+    if (centres) centre_bits(lattice, &ranges, threads, out);
 }
 
 }  // namespace vkiso::cpu

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "lattice.hpp"
+#include "memory.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -16,7 +17,7 @@ namespace vkiso::cpu {
 inline constexpr std::uint8_t kAnyIn = 1, kAnyOut = 2;
 
 struct BitRows {
-    std::vector<std::uint64_t> bits;
+    HugeVector<std::uint64_t> bits;
     std::vector<std::uint8_t> flags;
 };
 
@@ -29,6 +30,7 @@ struct Bits {
     BitRows xface;                         // CCL: per cell row, the face centres at x = 0 and x = nx - 1
     BitRows yface;                         // CCL: 2 * (nz - 1) rows: faces y = 0, y = ny - 1, per cell k
     BitRows zface;                         // CCL: 2 * (ny - 1) rows: faces z = 0, z = nz - 1, per cell j
+    HugeVector<std::uint64_t> near;        // CCL: per sample, |value - iso| small enough to doubt a centre
     std::vector<std::uint64_t> sample_valid, cell_valid, xface_valid;  // one row each: which x exist
     float lo = 0, hi = 0;  // the lowest and highest raw sample (where every sample passed)
 
@@ -43,5 +45,26 @@ struct Bits {
 // unfinished, where a sample is not finite or beyond kMaxSample; otherwise
 // lo and hi hold the samples' range, for validate's gradient bound.
 bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out);
+
+// The range of the raw samples behind each word of bits: for row r and data
+// word w (1 .. words - 2), the lowest and highest of samples x = 64 (w - 1)
+// .. 64 (w - 1) + 64 (the next word's first too, so a cell centre's corners
+// along x lie in one word's range), clipped to the row. Iso-independent:
+// made once per resident volume.
+struct WordRanges {
+    int words = 0;                  // data words per row (Bits::words - 2)
+    HugeVector<float> lo_hi;        // 2 per (row, word): [2 (r * words + w - 1)] = lo, then hi
+    const float* at(std::size_t row, int w) const { return &lo_hi[2 * (row * std::size_t(words) + std::size_t(w - 1))]; }
+};
+
+// Reads every sample once, after VolumeView::validate passed: the ranges.
+void compute_word_ranges(const Lattice& lattice, unsigned threads, WordRanges& out);
+
+// compute_bits for a volume whose samples validate already checked, from
+// its ranges: a word whose range lies on one side of the iso is filled
+// without reading a sample, and so is a CCL centre word whose corners'
+// range lies beyond the iso's margin; the rest is computed exactly, so the
+// bits equal compute_bits's.
+void compute_bits_resident(const Lattice& lattice, const WordRanges& ranges, bool centres, unsigned threads, Bits& out);
 
 }  // namespace vkiso::cpu

@@ -22,6 +22,8 @@
 
 #include <vkiso/vkiso.hpp>
 
+#include <memory>
+
 namespace vkiso::cpu {
 
 // Extracts the iso-surface `value >= iso` of `volume` with `method`, equal
@@ -37,5 +39,31 @@ struct PassSeconds {
     double generate = 0;  // PASS 2, with the mesh's allocation
 };
 Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds);
+
+// A volume kept ready for many iso-values and methods (issue 9's resident
+// volume, the CPU's side of gpu::ResidentVolume): made once, it validates
+// the samples and reads them once for an iso-independent min/max structure,
+// the range of the samples behind each word of PASS 0's bits (64 points of
+// an x-row, and the next one). An extraction at a new iso then reads only
+// the words whose range straddles the iso (for CCL's centres, which are
+// rounded means, with the GPU's margin: select_margin), skips the uniform
+// rows as before, and reuses its working arrays, so it pays no page faults
+// after the first. Each result equals extract() and reference::extract at
+// that iso, byte for byte. The view's samples must outlive the object and
+// stay unchanged; extractions on one object take turns.
+class ResidentVolume {
+public:
+    explicit ResidentVolume(const VolumeView& volume, unsigned threads = 0);  // throws as VolumeView::validate
+    ~ResidentVolume();
+    ResidentVolume(ResidentVolume&&) noexcept;
+    ResidentVolume& operator=(ResidentVolume&&) noexcept;
+
+    const VolumeView& view() const;
+    Mesh extract(float iso, Method method, unsigned threads = 0, PassSeconds* seconds = nullptr) const;
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
 
 }  // namespace vkiso::cpu

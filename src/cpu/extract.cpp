@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -101,23 +102,139 @@ inline std::uint64_t shifted(const std::uint64_t* row, int w, int shift) {
     return row[w] << 1 | row[w - 1] >> 63;
 }
 
+// Where a worker's rows put their entries: blocks that are never moved or
+// copied (a row has at most nx entries, so it fits in what is left of a
+// block or in the next), left unwritten until written. A resident volume's
+// blocks serve its every extraction.
+class EntryBlocks {
+public:
+    EntryBlocks() = default;
+    EntryBlocks(const EntryBlocks&) = delete;
+    EntryBlocks& operator=(const EntryBlocks&) = delete;
+    EntryBlocks(EntryBlocks&& o) noexcept : blocks_(std::move(o.blocks_)), current_(o.current_), at(o.at), end_(o.end_) { o.blocks_.clear(); }
+    ~EntryBlocks() {
+        for (const Block& b : blocks_) HugeAllocator<Entry>().deallocate(b.data, b.size);
+    }
+
+    // Back to the first block, for a new extraction.
+    void reset() {
+        current_ = 0;
+        at = end_ = nullptr;
+        if (!blocks_.empty()) at = blocks_[0].data, end_ = at + blocks_[0].size;
+    }
+
+    // Blocks grow from 64 Ki entries (1 MiB) by doubling to 1 Mi.
+    Entry* room_for(std::size_t n) {
+        if (std::size_t(end_ - at) >= n) return at;
+        while (!blocks_.empty() && current_ + 1 < blocks_.size()) {
+            const Block& b = blocks_[++current_];
+            at = b.data;
+            end_ = at + b.size;
+            if (b.size >= n) return at;
+        }
+        const std::size_t grown = blocks_.empty() ? std::size_t(1) << 16 : std::min(2 * blocks_.back().size, std::size_t(1) << 20);
+        const std::size_t size = std::max(4 * n, grown);
+        blocks_.push_back({HugeAllocator<Entry>().allocate(size), size});  // unwritten: not touched
+        current_ = blocks_.size() - 1;
+        at = blocks_.back().data;
+        end_ = at + size;
+        return at;
+    }
+
+private:
+    struct Block {
+        Entry* data;
+        std::size_t size;
+    };
+    std::vector<Block> blocks_;
+    std::size_t current_ = 0;
+
+public:
+    Entry* at = nullptr;  // the next free entry
+
+private:
+    Entry* end_ = nullptr;
+};
+
+// A near row's vertices, dense in x for PASS 2's lookups: the first
+// vertex id and the cut slots of every point with an entry, and which
+// row wrote them (a slice is reused without clearing).
+struct Dense {
+    std::uint32_t first;
+    std::uint32_t cut;
+    std::uint32_t row;
+};
+static constexpr std::uint32_t kNoRow = UINT32_MAX;
+
+// The value and gradient of a lattice point that vertices end on. A
+// sample ends up to 6 edges (CCL: 14), a CCL centre 14, and each centre's
+// gradient sums 8 samples' gradients: each is computed once per visit,
+// not once per edge.
+struct EndLine {
+    glm::vec3 g{0.0f};
+    float f = 0;
+    std::uint32_t row = kNoRow;  // the row (y + ny z, cells: y + (ny - 1) z) it holds
+};
+// PASS 2 walks slabs of kSlab rows in y through every z (k outer, j
+// inner): each worker keeps the lines of the rows its slab reaches in
+// four planes, by (y - y0 + 1) + (slab + 3) (z & 3), y0 the slab's
+// first j. One row's vertex ends span 4 consecutive rows in y and in z
+// (CCL: cells j - 1 .. j + 1, samples j - 1 .. j + 2), so a line stays
+// until every row of the slab that needs it is done: each sample's and
+// centre's value and gradient is computed once per slab, not once per
+// edge. A row stamp tells a stale line from a fresh one.
+struct Worker {
+    int y0 = 0;                                // the slab's first j
+    HugeVector<Dense> dense;                   // (slab + 2) * 3 slices of nx + 2, by (y - y0 + 1) + (slab + 2) (z % 3)
+    std::vector<std::uint32_t> slice_row;      // the row each slice holds in full
+    HugeVector<EndLine> samples, centres;      // (slab + 3) * 4 rows of nx (centres: nx - 1)
+    EndLine spare;                             // a line outside the slab (never, by the spans above)
+};
+
+
+// Everything an extraction writes besides the mesh: a cold extraction
+// makes its own, a resident volume keeps one for all of its extractions
+// (no fresh pages, so no page faults, after the first).
+struct Workspace {
+    Bits bits;
+    std::vector<EntryBlocks> worker_entries;
+    HugeVector<std::uint32_t> row_count, row_vertex_base;
+    HugeVector<std::uint64_t> row_triangle_base;
+    HugeVector<const Entry*> entries;
+    std::vector<Worker> workers;  // PASS 2's per-worker state
+};
+
 template <Method M>
 class Engine {
     using S = Scheme<M>;
     static constexpr bool kCentres = M == Method::ccl;  // vertices on edges to centres
 
 public:
-    Engine(const VolumeView& volume, float iso, unsigned threads)
+    // `ranges`: the volume's, where it is resident (validated already).
+    Engine(const VolumeView& volume, float iso, unsigned threads, Workspace& workspace, const WordRanges* ranges = nullptr)
         : volume_(volume),
           iso_(iso),
-          lattice_(volume, iso), threads_(thread_count(threads)), nx_(int(volume.nx)), ny_(int(volume.ny)), nz_(int(volume.nz)) {}
+          lattice_(volume, iso),
+          threads_(thread_count(threads)),
+          nx_(int(volume.nx)),
+          ny_(int(volume.ny)),
+          nz_(int(volume.nz)),
+          ranges_(ranges),
+          bits_(workspace.bits),
+          worker_entries_(workspace.worker_entries),
+          row_count_(workspace.row_count),
+          row_vertex_base_(workspace.row_vertex_base),
+          row_triangle_base_(workspace.row_triangle_base),
+          entries_(workspace.entries),
+          workers_(workspace.workers) {}
 
     Mesh run(PassSeconds* seconds) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
         // PASS 0 makes VolumeView::validate's sample checks; where one fails,
         // validate itself throws, with its own message.
-        if (!compute_bits(lattice_, M == Method::ccl, threads_, bits_) || !gradients_bounded()) {
+        if (ranges_) compute_bits_resident(lattice_, *ranges_, kCentres, threads_, bits_);
+        else if (!compute_bits(lattice_, kCentres, threads_, bits_) || !gradients_bounded()) {
             volume_.validate();
             throw Error("cpu: PASS 0 refused a volume that VolumeView::validate accepts (internal error)");
         }
@@ -166,42 +283,18 @@ private:
         return true;
     }
 
-    // Where a worker's rows put their entries: blocks that are never moved
-    // or copied (a row has at most nx entries, so it fits in what is left
-    // of a block or in a fresh one), left uninitialised until written.
-    struct EntryBlocks {
-        std::vector<std::unique_ptr<Entry[]>> blocks;
-        Entry* at = nullptr;
-        Entry* end = nullptr;
-
-        // Blocks grow from 64 Ki entries (1 MiB) by doubling to 1 Mi; only
-        // those of 16 MiB go on huge pages. A fresh page costs its zeroing on
-        // first touch, and a huge one zeroes 2 MiB however little of it a
-        // small surface writes.
-        Entry* room_for(std::size_t n) {
-            if (std::size_t(end - at) < n) {
-                const std::size_t grown = blocks.empty() ? std::size_t(1) << 16 : std::min(2 * std::size_t(end - blocks.back().get()), std::size_t(1) << 20);
-                const std::size_t size = std::max(4 * n, grown);
-                blocks.emplace_back(new Entry[size]);  // default-initialised: not touched
-                at = blocks.back().get();
-                end = at + size;
-                if (size >= std::size_t(1) << 20) advise_huge_pages(at, size * sizeof(Entry));
-            }
-            return at;
-        }
-    };
-
     // PASS 1 (classify): the entries of every row, each worker writing into
     // its own blocks; a row's entries are consecutive.
     void classify() {
         const std::size_t n = rows();
         chunk_ = n / 1024 + 1;
-        worker_entries_.clear();
         worker_entries_.resize(threads_);
-        entries_.assign(n, nullptr);
-        row_count_.assign(n, 0);
-        row_vertex_base_.assign(n, 0);  // PASS 1: the row's counts; the scan: its first vertex and triangle
-        row_triangle_base_.assign(n, 0);
+        for (EntryBlocks& blocks : worker_entries_) blocks.reset();
+        // Every row's four are written below, so none is cleared first.
+        entries_.resize(n);
+        row_count_.resize(n);
+        row_vertex_base_.resize(n);  // PASS 1: the row's counts; the scan: its first vertex and triangle
+        row_triangle_base_.resize(n);
         parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             EntryBlocks& out = worker_entries_[worker];
             for (std::size_t r = begin; r < end; ++r) {
@@ -213,8 +306,39 @@ private:
         });
     }
 
+    // The distinct sample rows (sy, sz) a row's near points lie in.
+    static constexpr auto near_sample_rows() {
+        std::array<std::array<int, 2>, 9> rows{};
+        int n = 0;
+        for (int p = 0; p < S::kNearCount; ++p) {
+            if (S::kNear.point[p].kind != Kind::sample) continue;
+            bool seen = false;
+            for (int q = 0; q < n; ++q) seen = seen || (rows[q][0] == S::kNear.point[p].sy && rows[q][1] == S::kNear.point[p].sz);
+            if (!seen) rows[n++] = {S::kNear.point[p].sy, S::kNear.point[p].sz};
+        }
+        return std::pair{rows, n};
+    }
+    static constexpr auto kSampleRows = near_sample_rows();
+
+    // Whether the samples near row (j, k) all lie on one side, read from
+    // their rows' flags alone: most rows of a sparse surface, skipped before
+    // any per-point look. (Without CCL's centres, which this leaves to
+    // RowView: they may differ from their corners.)
+    bool uniform_rows(int j, int k) const {
+        if constexpr (kCentres) return false;
+        std::uint8_t flags = 0;
+        for (int q = 0; q < kSampleRows.second; ++q) {
+            const int y = j + kSampleRows.first[std::size_t(q)][0], z = k + kSampleRows.first[std::size_t(q)][1];
+            if (y >= 0 && y < ny_ && z >= 0 && z < nz_) flags |= bits_.sample.flags[std::size_t(y) + std::size_t(ny_) * std::size_t(z)];
+        }
+        return flags != (kAnyIn | kAnyOut);
+    }
+
     // Writes the row's entries from `out` on; returns their end.
     Entry* classify_row(int j, int k, std::size_t r, Entry* out) {
+        row_vertex_base_[r] = 0;
+        row_triangle_base_[r] = 0;
+        if (uniform_rows(j, k)) return out;
         const RowView<M> view(bits_, j, k);
         if (view.flags != (kAnyIn | kAnyOut)) return out;  // every near point on one side
         const int W = bits_.words;
@@ -341,16 +465,6 @@ private:
         return {std::size_t(v), std::size_t(t)};
     }
 
-    // A near row's vertices, dense in x for PASS 2's lookups: the first
-    // vertex id and the cut slots of every point with an entry, and which
-    // row wrote them (a slice is reused without clearing).
-    struct Dense {
-        std::uint32_t first;
-        std::uint32_t cut;
-        std::uint32_t row;
-    };
-    static constexpr std::uint32_t kNoRow = UINT32_MAX;
-
     // The rows, as (oy + 1) + 3 (oz + 1), whose vertices a point's triangles
     // name: only those are laid out dense (mc and mt: 4 of the 9, CCL: 5).
     static constexpr std::uint32_t owner_rows() {
@@ -364,31 +478,6 @@ private:
         return rows;
     }
     static constexpr std::uint32_t kOwnerRows = owner_rows();
-
-    // The value and gradient of a lattice point that vertices end on. A
-    // sample ends up to 6 edges (CCL: 14), a CCL centre 14, and each centre's
-    // gradient sums 8 samples' gradients: each is computed once per visit,
-    // not once per edge.
-    struct EndLine {
-        glm::vec3 g{0.0f};
-        float f = 0;
-        std::uint32_t row = kNoRow;  // the row (y + ny z, cells: y + (ny - 1) z) it holds
-    };
-    // PASS 2 walks slabs of kSlab rows in y through every z (k outer, j
-    // inner): each worker keeps the lines of the rows its slab reaches in
-    // four planes, by (y - y0 + 1) + (slab + 3) (z & 3), y0 the slab's
-    // first j. One row's vertex ends span 4 consecutive rows in y and in z
-    // (CCL: cells j - 1 .. j + 1, samples j - 1 .. j + 2), so a line stays
-    // until every row of the slab that needs it is done: each sample's and
-    // centre's value and gradient is computed once per slab, not once per
-    // edge. A row stamp tells a stale line from a fresh one.
-    struct Worker {
-        int y0 = 0;                                // the slab's first j
-        std::vector<Dense> dense;                  // (slab + 2) * 3 slices of nx + 2, by (y - y0 + 1) + (slab + 2) (z % 3)
-        std::vector<std::uint32_t> slice_row;      // the row each slice holds in full
-        std::vector<EndLine> samples, centres;     // (slab + 3) * 4 rows of nx (centres: nx - 1)
-        EndLine spare;                             // a line outside the slab (never, by the spans above)
-    };
 
     // Where row y's lines are in the worker's rings, or -1 outside its slab.
     int ring_row(int y, int z, const Worker& w) const {
@@ -459,14 +548,16 @@ private:
     void generate(Mesh& mesh) {
         const std::size_t slice = std::size_t(nx_) + 2;  // x = -1 .. nx
         const std::size_t slabs = (std::size_t(ny_) + std::size_t(slab_) - 1) / std::size_t(slab_);
-        workers_.assign(threads_, {});
+        workers_.resize(threads_);
+        std::vector<std::uint8_t> ready(threads_, 0);  // each worker's stamps cleared on its first slab of this extraction
         parallel_for(slabs, 1, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             Worker& w = workers_[worker];
-            if (w.dense.empty()) {
+            if (!ready[worker]) {
+                ready[worker] = 1;
                 w.dense.assign(std::size_t(slab_ + 2) * 3 * slice, Dense{0, 0, kNoRow});
                 w.slice_row.assign(std::size_t(slab_ + 2) * 3, kNoRow);
-                w.samples.resize(std::size_t(slab_ + 3) * 4 * std::size_t(nx_));
-                if (kCentres) w.centres.resize(std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1));
+                w.samples.assign(std::size_t(slab_ + 3) * 4 * std::size_t(nx_), EndLine{});
+                if (kCentres) w.centres.assign(std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1), EndLine{});
             }
             for (std::size_t b = begin; b < end; ++b) {
                 w.y0 = int(b) * slab_;
@@ -545,15 +636,27 @@ private:
     Lattice lattice_;
     unsigned threads_;
     int nx_, ny_, nz_;
-    Bits bits_;
+    const WordRanges* ranges_;
+    Bits& bits_;
     std::size_t chunk_ = 1;
     int slab_ = 1;  // PASS 2's rows in y per slab
-    std::vector<EntryBlocks> worker_entries_;
-    std::vector<std::uint32_t> row_count_, row_vertex_base_;
-    std::vector<std::uint64_t> row_triangle_base_;
-    std::vector<const Entry*> entries_;
-    std::vector<Worker> workers_;  // PASS 2's per-worker state
+    std::vector<EntryBlocks>& worker_entries_;
+    HugeVector<std::uint32_t>&row_count_, &row_vertex_base_;
+    HugeVector<std::uint64_t>& row_triangle_base_;
+    HugeVector<const Entry*>& entries_;
+    std::vector<Worker>& workers_;  // PASS 2's per-worker state
 };
+
+Mesh run_engine(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds, Workspace& workspace,
+               const WordRanges* ranges) {
+    switch (method) {
+        case Method::mc: return Engine<Method::mc>(volume, iso, threads, workspace, ranges).run(seconds);
+        case Method::mt5: return Engine<Method::mt5>(volume, iso, threads, workspace, ranges).run(seconds);
+        case Method::mt6: return Engine<Method::mt6>(volume, iso, threads, workspace, ranges).run(seconds);
+        case Method::ccl: return Engine<Method::ccl>(volume, iso, threads, workspace, ranges).run(seconds);
+    }
+    throw Error("invalid method");
+}
 
 }  // namespace
 
@@ -575,13 +678,35 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
         throw;
     }
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
-    switch (method) {
-        case Method::mc: return Engine<Method::mc>(volume, iso, threads).run(seconds);
-        case Method::mt5: return Engine<Method::mt5>(volume, iso, threads).run(seconds);
-        case Method::mt6: return Engine<Method::mt6>(volume, iso, threads).run(seconds);
-        case Method::ccl: return Engine<Method::ccl>(volume, iso, threads).run(seconds);
-    }
-    throw Error("invalid method");
+    Workspace workspace;
+    return run_engine(volume, iso, method, threads, seconds, workspace, nullptr);
+}
+
+struct ResidentVolume::State {
+    VolumeView view;
+    WordRanges ranges;
+    Workspace workspace;
+    std::mutex busy;  // one extraction at a time uses the workspace
+};
+
+ResidentVolume::ResidentVolume(const VolumeView& volume, unsigned threads) : state_(std::make_unique<State>()) {
+    volume.validate();
+    state_->view = volume;
+    compute_word_ranges(Lattice(volume, 0.0f), thread_count(threads), state_->ranges);
+}
+
+ResidentVolume::~ResidentVolume() = default;
+ResidentVolume::ResidentVolume(ResidentVolume&&) noexcept = default;
+ResidentVolume& ResidentVolume::operator=(ResidentVolume&&) noexcept = default;
+
+const VolumeView& ResidentVolume::view() const { return state_->view; }
+
+Mesh ResidentVolume::extract(float iso, Method method, unsigned threads, PassSeconds* seconds) const {
+    const auto start = std::chrono::steady_clock::now();
+    validate_iso(iso);
+    const std::lock_guard<std::mutex> lock(state_->busy);
+    if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
+    return run_engine(state_->view, iso, method, threads, seconds, state_->workspace, &state_->ranges);
 }
 
 }  // namespace vkiso::cpu

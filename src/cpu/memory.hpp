@@ -6,6 +6,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <new>
+#include <utility>
 #include <vector>
 
 #if defined(__linux__)
@@ -25,6 +27,68 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) {
     (void)bytes;
 #endif
 }
+
+// An allocator for the fast path's working arrays. A block of 256 KiB or
+// more comes straight from mmap, in whole 2 MiB pages, aligned and advised
+// as huge pages: where a
+// fresh 4 KiB page costs a hypervisor's fault (about 11 us on the CI's
+// machines: 28 ms for 10 MiB, 0.8 ms as huge pages), most of a sparse
+// extraction was page faults. Elements are default-initialised, not zeroed,
+// so an array written in full is written once.
+template <class T>
+struct HugeAllocator {
+    using value_type = T;
+    static constexpr std::size_t kHuge = std::size_t(2) << 20, kMapped = std::size_t(256) << 10;
+
+    HugeAllocator() = default;
+    template <class U>
+    HugeAllocator(const HugeAllocator<U>&) {}
+
+    static std::size_t mapped_bytes(std::size_t n) { return (n * sizeof(T) + kHuge - 1) & ~(kHuge - 1); }
+
+    T* allocate(std::size_t n) {
+#if defined(__linux__)
+        if (n * sizeof(T) >= kMapped) {
+            // Map one huge page more than needed, keep the aligned part.
+            const std::size_t bytes = mapped_bytes(n);
+            void* raw = mmap(nullptr, bytes + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+            if (raw == MAP_FAILED) throw std::bad_alloc();
+            const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(raw);
+            const std::uintptr_t aligned = (begin + kHuge - 1) & ~(kHuge - 1);
+            if (aligned > begin) munmap(raw, aligned - begin);
+            if (begin + kHuge > aligned) munmap(reinterpret_cast<void*>(aligned + bytes), begin + kHuge - aligned);
+#if defined(MADV_HUGEPAGE)
+            madvise(reinterpret_cast<void*>(aligned), bytes, MADV_HUGEPAGE);
+#endif
+            return reinterpret_cast<T*>(aligned);
+        }
+#endif
+        return static_cast<T*>(::operator new(n * sizeof(T)));
+    }
+    void deallocate(T* p, std::size_t n) {
+#if defined(__linux__)
+        if (n * sizeof(T) >= kMapped) {
+            munmap(p, mapped_bytes(n));
+            return;
+        }
+#endif
+        ::operator delete(p);
+    }
+    template <class U>
+    void construct(U* p) {
+        ::new (static_cast<void*>(p)) U;  // default-initialised: no zeroing
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+    template <class U>
+    bool operator==(const HugeAllocator<U>&) const { return true; }
+};
+
+// A working array on HugeAllocator: resize leaves new elements unwritten.
+template <class T>
+using HugeVector = std::vector<T, HugeAllocator<T>>;
 
 // v.resize(n) (value-initialized), its memory advised before the first touch.
 template <class T>
