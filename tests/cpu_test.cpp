@@ -3,6 +3,7 @@
 #include "denormal_fields.hpp"
 #include "mesh_checks.hpp"
 
+#include <core/samples.hpp>
 #include <cpu/cpu.hpp>
 #include <io/volume_readers.hpp>
 #include <objects/objects.hpp>
@@ -12,7 +13,11 @@
 
 #include <cmath>
 #include <cstring>
+#include <algorithm>
 #include <filesystem>
+#include <limits>
+#include <random>
+#include <vector>
 #include <string>
 
 namespace vkiso {
@@ -167,6 +172,92 @@ TEST(Cpu, Ch2ScanMatchesTheReference) {
     EXPECT_TRUE(test::same_bytes(mc, ref)) << first_difference(mc, ref);
     const Volume slab = slab_of(full.nz / 2 - 8, 16);
     expect_same_as_reference(slab, 49.5f, "ch2 slab");
+}
+
+// Every method at every iso of `isos` on one resident volume, in that
+// order and then back again (the working arrays of one iso must not leak
+// into the next): each result the reference's at that iso, and a cold
+// extraction's.
+void expect_sweep_matches(const VolumeView& v, const std::vector<float>& isos, const std::string& what, unsigned threads = 0) {
+    const cpu::ResidentVolume resident(v, threads);
+    std::vector<float> there_and_back = isos;
+    there_and_back.insert(there_and_back.end(), isos.rbegin(), isos.rend());
+    for (Method m : kAllMethods)
+        for (float iso : there_and_back) {
+            const Mesh ref = reference::extract(v, iso, m);
+            const Mesh swept = resident.extract(iso, m, threads);
+            EXPECT_TRUE(test::same_bytes(swept, ref)) << what << " " << method_name(m) << " iso " << iso << ": " << first_difference(swept, ref);
+            EXPECT_TRUE(test::same_bytes(swept, cpu::extract(v, iso, m, threads))) << what << " " << method_name(m) << " iso " << iso;
+        }
+}
+
+TEST(CpuResident, IsoSweepsOnPaperObjectsAtOddSizesMatchTheReference) {
+    for (const std::string& id : objects::object_ids())
+        expect_sweep_matches(objects::sample_object(objects::parse_object(id), {33, 41, 37}), {-4.0f, 0.0f, 1.5f, 7.25f}, id);
+    // Rows of several words, the surface crossing word boundaries.
+    expect_sweep_matches(objects::sample_object(objects::parse_object("torus"), {131, 23, 21}), {-2.0f, 0.0f, 3.0f}, "long rows");
+}
+
+TEST(CpuResident, IsoSweepsOnRandomFieldsMatchTheReference) {
+    for (std::uint32_t seed = 1; seed <= 3; ++seed)
+        expect_sweep_matches(test::random_field(13 + 17 * seed, 11 + 2 * seed, 9 + seed % 3, seed), {-0.75f, -0.1f, 0.0f, 0.3f, 0.99f},
+                             "seed " + std::to_string(seed));
+    expect_sweep_matches(test::random_field(65, 6, 5, 97), {0.0f, 0.5f}, "rows of one word and a bit", 3);
+}
+
+TEST(CpuResident, IsoSweepsOverPlateausAtTheIsoMatchTheReference) {
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+        Volume v = test::random_field(70, 15, 13, seed);
+        for (float& s : v.samples) s = std::round(2.0f * s) / 2.0f;  // samples exactly at each iso of the sweep
+        expect_sweep_matches(v, {-1.0f, -0.5f, 0.0f, 0.5f, 1.0f}, "plateau seed " + std::to_string(seed));
+    }
+    Volume flat = test::random_field(9, 8, 7, 1);  // every sample at the iso, then beside it
+    for (float& s : flat.samples) s = 0.25f;
+    expect_sweep_matches(flat, {0.25f, std::nextafter(0.25f, 1.0f), std::nextafter(0.25f, 0.0f)}, "flat");
+}
+
+TEST(CpuResident, IsoSweepsOverCentresThatRoundAcrossTheIsoMatchTheReference) {
+    // Whole words within one ulp of the iso: the corners' range sits inside
+    // the centres' margin, so each centre is computed.
+    Volume v = test::random_field(100, 13, 11, 4);
+    const float iso = 0.1f;
+    for (float& s : v.samples) s = s > 0.3f ? std::nextafter(iso, 1.0f) : s < -0.3f ? std::nextafter(iso, -1.0f) : iso;
+    expect_sweep_matches(v, {iso, std::nextafter(iso, 1.0f), std::nextafter(iso, -1.0f), 0.0f}, "near-iso");
+    expect_sweep_matches(test::denormal_field(70, 14, 13, 2), {0.0f, -0.0f, 1e-40f, -1e-40f}, "denormal");
+}
+
+TEST(CpuResident, IsoSweepsOnEverySampleTypeMatchTheReference) {
+    for (SampleType type : kAllSampleTypes) {
+        // A ball of the type's values and noise on it, the rows longer than a word.
+        Volume v = Volume::of_type(type, 67, 19, 17);
+        v.spacing = {0.75f, 1.0f, 1.5f};
+        std::mt19937 rng(unsigned(type) + 1);
+        std::uniform_int_distribution<int> noise(-3, 3);
+        std::vector<float> isos;
+        visit_sample_type(type, [&](auto tag) {
+            using T = decltype(tag);
+            T* s = static_cast<T*>(v.data());
+            const double lo = std::max(double(std::numeric_limits<T>::lowest()), -1e4), hi = std::min(double(std::numeric_limits<T>::max()), 1e4);
+            for (std::size_t k = 0; k < v.nz; ++k)
+                for (std::size_t j = 0; j < v.ny; ++j)
+                    for (std::size_t i = 0; i < v.nx; ++i) {
+                        const double r = std::hypot(double(i) - 33.0, double(j) - 9.0, double(k) - 8.0) / 12.0;
+                        s[v.index(i, j, k)] = T(std::clamp(std::round(hi - r * (hi - lo) + noise(rng)), lo, hi));
+                    }
+            const double mid = std::round(0.5 * (lo + hi));
+            isos = {float(mid), float(mid) + 0.5f, float(std::round(lo + 0.2 * (hi - lo))), float(hi)};  // at sample values and between
+        });
+        expect_sweep_matches(v, isos, std::string(sample_type_name(type)));
+    }
+}
+
+TEST(CpuResident, RefusesWhatVolumeValidateRefuses) {
+    Volume v = test::random_field(9, 8, 7, 2);
+    v.samples[11] = NAN;
+    EXPECT_THROW(cpu::ResidentVolume{v}, Error);
+    Volume good = test::random_field(9, 8, 7, 2);
+    const cpu::ResidentVolume resident(good);
+    EXPECT_THROW(resident.extract(INFINITY, Method::mc), Error);
 }
 
 TEST(Cpu, DeviceNamesRouteToTheReferenceAndTheFastPath) {
