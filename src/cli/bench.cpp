@@ -61,8 +61,9 @@ double seconds_of(const std::function<void()>& f) {
 // --iso-sweep N: the cost of a new iso-value on a volume already on the
 // device, beside a cold extraction (the samples uploaded with it). The
 // sphere's field is the distance to its surface, so iso-values in [-r/2, r/2]
-// are concentric spheres. On the CPU devices nothing stays resident: every
-// extraction reads the host's samples, so the two columns measure the same.
+// are concentric spheres. On `cpu` the resident volume is a
+// cpu::ResidentVolume (its min/max structure made once: "upload"); on
+// `reference` nothing stays resident, so the two columns measure the same.
 void run_iso_sweep(const BenchArgs& a) {
     const auto dims = objects::parse_grid(a.grid);
     const double r = 0.4 * double(dims[0]);
@@ -83,7 +84,14 @@ void run_iso_sweep(const BenchArgs& a) {
             const Method m = parse_method(mname);
             if (extractor) extractor->prepare(m);
             gpu::ResidentVolume resident;
-            const double upload_s = extractor ? seconds_of([&] { resident = extractor->upload(volume); }) : 0.0;
+            std::unique_ptr<cpu::ResidentVolume> cpu_resident;
+            double upload_s = 0.0;
+            if (extractor) upload_s = seconds_of([&] { resident = extractor->upload(volume); });
+            else if (device == "cpu") upload_s = seconds_of([&] { cpu_resident = std::make_unique<cpu::ResidentVolume>(volume); });
+            auto warm = [&](float iso) {
+                if (extractor) return extractor->extract(resident, iso, m);
+                return cpu_resident ? cpu_resident->extract(iso, m) : cold(iso, m);
+            };
             // The same iso-values both ways, the fastest of --repeat runs each.
             double cold_s = 0, sweep_s = 0;
             for (int i = 0; i < a.iso_sweep; ++i) {
@@ -91,7 +99,7 @@ void run_iso_sweep(const BenchArgs& a) {
                 double c = 1e300, w = 1e300;
                 for (int rep = 0; rep < a.repeat; ++rep) {
                     c = std::min(c, seconds_of([&] { cold(iso, m); }));
-                    w = std::min(w, seconds_of([&] { extractor ? extractor->extract(resident, iso, m) : cold(iso, m); }));
+                    w = std::min(w, seconds_of([&] { warm(iso); }));
                 }
                 cold_s += c / a.iso_sweep;
                 sweep_s += w;
