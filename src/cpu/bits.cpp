@@ -110,12 +110,11 @@ template <bool kNear>
 }
 
 // One row of nx samples: every word of its bits (padding included) and its
-// flags; lo and hi as sample_word's, and false where a sample fails
+// flags (t: inside_threshold(iso)); lo and hi as sample_word's, and false where a sample fails
 // Volume::validate's per-sample check (|x| <= kMaxSample).
 template <bool kNear>
-bool sample_row(const float* s, int nx, int words, float iso, std::uint64_t* in, std::uint64_t* near, std::uint8_t& flags, float& lo,
-                float& hi) {
-    const float t = inside_threshold(iso);
+bool sample_row(const float* s, int nx, int words, float iso, float t, std::uint64_t* in, std::uint64_t* near, std::uint8_t& flags,
+                float& lo, float& hi) {
     bool nan = false;
     std::uint64_t any_in = 0, any_out = 0;
     float row_lo = INFINITY, row_hi = -INFINITY;
@@ -295,7 +294,7 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
     const int nx = out.nx, ny = out.ny, words = out.words;
     const std::size_t rows = std::size_t(ny) * out.nz, W = std::size_t(words);
     std::atomic<bool> finite{true};
-    const float iso = lattice.iso();
+    const float iso = lattice.iso(), t = inside_threshold(iso);
     std::vector<float> worker_lo(threads, INFINITY), worker_hi(threads, -INFINITY);
     parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end, unsigned worker) {
         float lo = worker_lo[worker], hi = worker_hi[worker];
@@ -304,8 +303,8 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
         for (std::size_t r = begin; r < end; ++r) {
             const float* s = reader.read(int(r % std::size_t(ny)), int(r / std::size_t(ny)));
             std::uint64_t* in = &out.sample.bits[r * W];
-            ok = (centres ? sample_row<true>(s, nx, words, iso, in, &out.near[r * W], out.sample.flags[r], lo, hi)
-                          : sample_row<false>(s, nx, words, iso, in, nullptr, out.sample.flags[r], lo, hi)) &&
+            ok = (centres ? sample_row<true>(s, nx, words, iso, t, in, &out.near[r * W], out.sample.flags[r], lo, hi)
+                          : sample_row<false>(s, nx, words, iso, t, in, nullptr, out.sample.flags[r], lo, hi)) &&
                  ok;
         }
         if (!ok) finite.store(false, std::memory_order_relaxed);

@@ -28,7 +28,7 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) {
 #endif
 }
 
-// An allocator for the fast path's working arrays. A block of 256 KiB or
+// An allocator for the fast path's working arrays. A block of 64 KiB or
 // more comes straight from mmap, in whole 2 MiB pages, aligned and advised
 // as huge pages: where a
 // fresh 4 KiB page costs a hypervisor's fault (about 11 us on the CI's
@@ -38,7 +38,7 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) {
 template <class T>
 struct HugeAllocator {
     using value_type = T;
-    static constexpr std::size_t kHuge = std::size_t(2) << 20, kMapped = std::size_t(256) << 10;
+    static constexpr std::size_t kHuge = std::size_t(2) << 20, kMapped = std::size_t(64) << 10;
 
     HugeAllocator() = default;
     template <class U>
