@@ -167,6 +167,8 @@ void prepare(const Lattice& lattice, bool centres, Bits& out) {
     const std::size_t rows = std::size_t(ny) * nz, W = std::size_t(words);
     out.sample.bits.resize(rows * W);
     out.sample.flags.resize(rows);
+    out.zero_row.assign(W, 0);
+    out.all_row.assign(W, ~std::uint64_t(0));
     if (centres) out.near.resize(rows * W);
 }
 
@@ -229,8 +231,8 @@ void centre_bits(const Lattice& lattice, const WordRanges* ranges, unsigned thre
                 }
                 std::uint64_t above = ~std::uint64_t(0), below = ~std::uint64_t(0);
                 for (std::size_t q : r) {
-                    const std::uint64_t* in = &out.sample.bits[q * W];
-                    const std::uint64_t* nr = &out.near[q * W];
+                    const std::uint64_t* in = out.sample_row(q);
+                    const std::uint64_t* nr = out.near_row(q);
                     const std::uint64_t a0 = in[w] & ~nr[w], a1 = in[w + 1] & ~nr[w + 1];
                     const std::uint64_t b0 = ~in[w] & ~nr[w], b1 = ~in[w + 1] & ~nr[w + 1];
                     above &= a0 & (a0 >> 1 | a1 << 63);
@@ -328,10 +330,12 @@ void compute_word_ranges(const Lattice& lattice, unsigned threads, WordRanges& o
     const std::size_t rows = std::size_t(ny) * lattice.n(2);
     out.words = words;
     out.lo_hi.resize(2 * rows * std::size_t(words));
+    out.row_lo_hi.resize(2 * rows);
     parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end) {
         RowReader reader(lattice);
         for (std::size_t r = begin; r < end; ++r) {
             const float* s = reader.read(int(r % std::size_t(ny)), int(r / std::size_t(ny)));
+            float row_lo = INFINITY, row_hi = -INFINITY;
             for (int w = 1; w <= words; ++w) {
                 const int x0 = 64 * (w - 1), x1 = std::min(x0 + 65, nx);
                 float lo = INFINITY, hi = -INFINITY;
@@ -342,7 +346,11 @@ void compute_word_ranges(const Lattice& lattice, unsigned threads, WordRanges& o
                 float* range = &out.lo_hi[2 * (r * std::size_t(words) + std::size_t(w - 1))];
                 range[0] = lo;
                 range[1] = hi;
+                row_lo = lo < row_lo ? lo : row_lo;
+                row_hi = hi > row_hi ? hi : row_hi;
             }
+            out.row_lo_hi[2 * r] = row_lo;
+            out.row_lo_hi[2 * r + 1] = row_hi;
         }
     });
 }
@@ -355,6 +363,12 @@ void compute_bits_resident(const Lattice& lattice, const WordRanges& ranges, boo
     parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end) {
         RowReader reader(lattice);
         for (std::size_t r = begin; r < end; ++r) {
+            // A row on one side of the iso: its flags alone, no word written.
+            const float row_lo = ranges.row_lo_hi[2 * r], row_hi = ranges.row_lo_hi[2 * r + 1];
+            if (row_lo >= t || row_hi < t) {
+                out.sample.flags[r] = std::uint8_t((row_lo >= t ? kAnyIn : kAnyOut) | kUnwritten);
+                continue;
+            }
             const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
             std::uint64_t* in = &out.sample.bits[r * W];
             std::uint64_t* near = centres ? &out.near[r * W] : nullptr;

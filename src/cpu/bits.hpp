@@ -13,8 +13,10 @@
 namespace vkiso::cpu {
 
 // Per row of bits: whether any valid bit is 1 (kAnyIn) and whether any is 0
-// (kAnyOut); a row with only one of them is uniform.
-inline constexpr std::uint8_t kAnyIn = 1, kAnyOut = 2;
+// (kAnyOut); a row with only one of them is uniform. kUnwritten: a uniform
+// sample row whose words were not written (a resident extraction decides
+// such rows from their range alone); its bits are a shared row's.
+inline constexpr std::uint8_t kAnyIn = 1, kAnyOut = 2, kSides = kAnyIn | kAnyOut, kUnwritten = 4;
 
 struct BitRows {
     HugeVector<std::uint64_t> bits;
@@ -33,6 +35,19 @@ struct Bits {
     HugeVector<std::uint64_t> near;        // CCL: per sample, |value - iso| small enough to doubt a centre
     std::vector<std::uint64_t> sample_valid, cell_valid, xface_valid;  // one row each: which x exist
     float lo = 0, hi = 0;  // the lowest and highest raw sample (where every sample passed)
+
+    std::vector<std::uint64_t> zero_row, all_row;  // shared rows: no bit, and every bit (padding too)
+
+    // Sample row r's inside bits and, for CCL, its near bits (an unwritten
+    // row's samples all count as near: its centres are decided otherwise).
+    const std::uint64_t* sample_row(std::size_t r) const {
+        const std::uint8_t f = sample.flags[r];
+        if (f & kUnwritten) return f & kAnyIn ? sample_valid.data() : zero_row.data();
+        return &sample.bits[r * std::size_t(words)];
+    }
+    const std::uint64_t* near_row(std::size_t r) const {
+        return sample.flags[r] & kUnwritten ? all_row.data() : &near[r * std::size_t(words)];
+    }
 
     static int pos(int x) { return x + 64; }
     static bool bit(const std::uint64_t* row, int x) { return row[pos(x) >> 6] >> (pos(x) & 63) & 1u; }
@@ -54,6 +69,7 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
 struct WordRanges {
     int words = 0;                  // data words per row (Bits::words - 2)
     HugeVector<float> lo_hi;        // 2 per (row, word): [2 (r * words + w - 1)] = lo, then hi
+    HugeVector<float> row_lo_hi;    // 2 per row: the range of the whole row
     const float* at(std::size_t row, int w) const { return &lo_hi[2 * (row * std::size_t(words) + std::size_t(w - 1))]; }
 };
 

@@ -71,9 +71,18 @@ struct RowView {
             const bool cell_y = y >= 0 && y < b.ny - 1, cell_z = z >= 0 && z < b.nz - 1;
             switch (p.kind) {
                 case Kind::sample:
-                    if (y >= 0 && y < b.ny && z >= 0 && z < b.nz) rows = &b.sample, row = std::size_t(y + b.ny * z);
                     v = b.sample_valid.data();
-                    break;
+                    if (y >= 0 && y < b.ny && z >= 0 && z < b.nz) {
+                        // Through sample_row: a resident extraction leaves uniform rows unwritten.
+                        const std::size_t q = std::size_t(y + b.ny * z);
+                        bits[n] = b.sample_row(q);
+                        valid[n] = v;
+                        flags |= b.sample.flags[q] & kSides;
+                    } else {
+                        bits[n] = nullptr;
+                        valid[n] = v;
+                    }
+                    continue;
                 case Kind::centre:
                     if (cell_y && cell_z) rows = &b.centre, row = std::size_t(y + (b.ny - 1) * z);
                     break;
@@ -90,7 +99,7 @@ struct RowView {
             }
             bits[n] = rows ? &rows->bits[row * W] : nullptr;
             valid[n] = v;
-            if (rows) flags |= rows->flags[row];
+            if (rows) flags |= rows->flags[row] & kSides;
         }
     }
 };
@@ -331,7 +340,7 @@ private:
             const int y = j + kSampleRows.first[std::size_t(q)][0], z = k + kSampleRows.first[std::size_t(q)][1];
             if (y >= 0 && y < ny_ && z >= 0 && z < nz_) flags |= bits_.sample.flags[std::size_t(y) + std::size_t(ny_) * std::size_t(z)];
         }
-        return flags != (kAnyIn | kAnyOut);
+        return (flags & kSides) != kSides;
     }
 
     // Writes the row's entries from `out` on; returns their end.
@@ -563,10 +572,32 @@ private:
                 w.y0 = int(b) * slab_;
                 const int y1 = std::min(ny_, w.y0 + slab_);
                 for (int k = 0; k < nz_; ++k)
-                    for (int j = w.y0; j < y1; ++j)
+                    for (int j = w.y0; j < y1; ++j) {
+                        if (k + 1 < nz_) prefetch_row(j, k + 1);
                         generate_row(j, k, std::size_t(j) + std::size_t(ny_) * std::size_t(k), mesh, w, slice);
+                    }
             }
         });
+    }
+
+    // A surface cuts a row at a few points, so the samples its vertices'
+    // gradients read in the rows and planes ahead are cache misses, one
+    // each (most of PASS 2's time on a smooth surface): row (j, k)'s are
+    // asked for one slab pass ahead, while the rows before it are written.
+    // Only those in rows no earlier row of the slab has read: plane k + 2
+    // (the z + 1 neighbour of plane k + 1) and row j + 2.
+    void prefetch_row(int j, int k) const {
+        const std::size_t r = std::size_t(j) + std::size_t(ny_) * std::size_t(k);
+        const std::uint32_t count = row_count_[r];
+        if (!count) return;
+        const auto* base = static_cast<const unsigned char*>(volume_.data);
+        const std::size_t size = sample_size(volume_.type);
+        const int ahead[4][2] = {{0, 2}, {1, 2}, {2, 0}, {2, 1}};
+        for (const Entry *e = entries_[r], *end = e + count; e != end; ++e)
+            for (const auto& d : ahead) {
+                const int y = j + d[0], z = k + d[1];
+                if (y < ny_ && z < nz_) __builtin_prefetch(base + size * lattice_.offset(e->i, y, z));
+            }
     }
 
     void generate_row(int j, int k, std::size_t r, Mesh& mesh, Worker& w, std::size_t slice) {
