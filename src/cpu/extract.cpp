@@ -201,15 +201,22 @@ struct Worker {
 };
 
 
+// What PASS 1 and the scan know of a row, side by side (one array, so one
+// fresh huge page instead of four).
+struct RowInfo {
+    const Entry* entries;        // its entries, consecutive
+    std::uint32_t count;         // how many
+    std::uint32_t vertex_base;   // PASS 1: its vertex count; the scan: its first vertex
+    std::uint64_t triangle_base; // PASS 1: its triangle count; the scan: its first triangle
+};
+
 // Everything an extraction writes besides the mesh: a cold extraction
 // makes its own, a resident volume keeps one for all of its extractions
 // (no fresh pages, so no page faults, after the first).
 struct Workspace {
     Bits bits;
     std::vector<EntryBlocks> worker_entries;
-    HugeVector<std::uint32_t> row_count, row_vertex_base;
-    HugeVector<std::uint64_t> row_triangle_base;
-    HugeVector<const Entry*> entries;
+    HugeVector<RowInfo> rows;
     std::vector<Worker> workers;  // PASS 2's per-worker state
 };
 
@@ -231,10 +238,7 @@ public:
           ranges_(ranges),
           bits_(workspace.bits),
           worker_entries_(workspace.worker_entries),
-          row_count_(workspace.row_count),
-          row_vertex_base_(workspace.row_vertex_base),
-          row_triangle_base_(workspace.row_triangle_base),
-          entries_(workspace.entries),
+          rows_(workspace.rows),
           workers_(workspace.workers) {}
 
     Mesh run(PassSeconds* seconds) {
@@ -300,17 +304,14 @@ private:
         worker_entries_.resize(threads_);
         for (EntryBlocks& blocks : worker_entries_) blocks.reset();
         // Every row's four are written below, so none is cleared first.
-        entries_.resize(n);
-        row_count_.resize(n);
-        row_vertex_base_.resize(n);  // PASS 1: the row's counts; the scan: its first vertex and triangle
-        row_triangle_base_.resize(n);
+        rows_.resize(n);
         parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             EntryBlocks& out = worker_entries_[worker];
             for (std::size_t r = begin; r < end; ++r) {
                 Entry* first = out.room_for(std::size_t(nx_));
-                entries_[r] = first;
+                rows_[r].entries = first;
                 out.at = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, first);
-                row_count_[r] = std::uint32_t(out.at - first);
+                rows_[r].count = std::uint32_t(out.at - first);
             }
         });
     }
@@ -345,8 +346,8 @@ private:
 
     // Writes the row's entries from `out` on; returns their end.
     Entry* classify_row(int j, int k, std::size_t r, Entry* out) {
-        row_vertex_base_[r] = 0;
-        row_triangle_base_[r] = 0;
+        rows_[r].vertex_base = 0;
+        rows_[r].triangle_base = 0;
         if (uniform_rows(j, k)) return out;
         const RowView<M> view(bits_, j, k);
         if (view.flags != (kAnyIn | kAnyOut)) return out;  // every near point on one side
@@ -382,8 +383,8 @@ private:
                 triangles += tris;
             }
         }
-        row_vertex_base_[r] = vertices;
-        row_triangle_base_[r] = triangles;
+        rows_[r].vertex_base = vertices;
+        rows_[r].triangle_base = triangles;
         return out;
     }
 
@@ -463,10 +464,10 @@ private:
         const std::size_t n = rows();
         std::uint64_t v = 0, t = 0;
         for (std::size_t r = 0; r < n; ++r) {
-            const std::uint32_t vertices = row_vertex_base_[r];
-            const std::uint64_t triangles = row_triangle_base_[r];
-            row_vertex_base_[r] = std::uint32_t(v);
-            row_triangle_base_[r] = t;
+            const std::uint32_t vertices = rows_[r].vertex_base;
+            const std::uint64_t triangles = rows_[r].triangle_base;
+            rows_[r].vertex_base = std::uint32_t(v);
+            rows_[r].triangle_base = t;
             v += vertices;
             t += triangles;
             if (v > UINT32_MAX) throw Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it");
@@ -588,12 +589,12 @@ private:
     // (the z + 1 neighbour of plane k + 1) and row j + 2.
     void prefetch_row(int j, int k) const {
         const std::size_t r = std::size_t(j) + std::size_t(ny_) * std::size_t(k);
-        const std::uint32_t count = row_count_[r];
+        const std::uint32_t count = rows_[r].count;
         if (!count) return;
         const auto* base = static_cast<const unsigned char*>(volume_.data);
         const std::size_t size = sample_size(volume_.type);
         const int ahead[4][2] = {{0, 2}, {1, 2}, {2, 0}, {2, 1}};
-        for (const Entry *e = entries_[r], *end = e + count; e != end; ++e)
+        for (const Entry *e = rows_[r].entries, *end = e + count; e != end; ++e)
             for (const auto& d : ahead) {
                 const int y = j + d[0], z = k + d[1];
                 if (y < ny_ && z < nz_) __builtin_prefetch(base + size * lattice_.offset(e->i, y, z));
@@ -601,8 +602,8 @@ private:
     }
 
     void generate_row(int j, int k, std::size_t r, Mesh& mesh, Worker& w, std::size_t slice) {
-        const Entry* entries = entries_[r];
-        const std::uint32_t count = row_count_[r];
+        const Entry* entries = rows_[r].entries;
+        const std::uint32_t count = rows_[r].count;
         if (!count) return;
         Dense* near[9] = {};
         for (int oz = -1; oz <= 1; ++oz)
@@ -615,18 +616,18 @@ private:
                 const std::uint32_t q = std::uint32_t(y) + std::uint32_t(ny_) * std::uint32_t(z);
                 if (w.slice_row[std::size_t(at)] == q) continue;  // laid out for an earlier row
                 w.slice_row[std::size_t(at)] = q;
-                const std::uint32_t base = row_vertex_base_[q];
-                for (const Entry *e = entries_[q], *e_end = e + row_count_[q]; e != e_end; ++e)
+                const std::uint32_t base = rows_[q].vertex_base;
+                for (const Entry *e = rows_[q].entries, *e_end = e + rows_[q].count; e != e_end; ++e)
                     d[e->i] = Dense{base + e->vertex, e->cut, q};
             }
         const std::uint32_t row32 = std::uint32_t(r);  // row ids wrap alike in the stamps and here
         glm::vec3* positions = mesh.positions.data();
         glm::vec3* normals = mesh.normals.data();
-        std::uint32_t* out = mesh.indices.data() + 3 * row_triangle_base_[r];
+        std::uint32_t* out = mesh.indices.data() + 3 * rows_[r].triangle_base;
         for (std::uint32_t e = 0; e < count; ++e) {
             const Entry& p = entries[e];
             const int i = p.i;
-            std::size_t v = std::size_t(row_vertex_base_[r]) + p.vertex;
+            std::size_t v = std::size_t(rows_[r].vertex_base) + p.vertex;
             for_constants<0, S::kSlots>([&](auto slot) __attribute__((always_inline)) {  // in slot order, as the reference
                 if (!(p.cut >> slot & 1u)) return;
                 constexpr tables::Slot s = Rules<M>::slots[std::size_t(slot)];
@@ -672,9 +673,7 @@ private:
     std::size_t chunk_ = 1;
     int slab_ = 1;  // PASS 2's rows in y per slab
     std::vector<EntryBlocks>& worker_entries_;
-    HugeVector<std::uint32_t>&row_count_, &row_vertex_base_;
-    HugeVector<std::uint64_t>& row_triangle_base_;
-    HugeVector<const Entry*>& entries_;
+    HugeVector<RowInfo>& rows_;
     std::vector<Worker>& workers_;  // PASS 2's per-worker state
 };
 
