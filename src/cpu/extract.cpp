@@ -132,7 +132,8 @@ public:
         if (!blocks_.empty()) at = blocks_[0].data, end_ = at + blocks_[0].size;
     }
 
-    // Blocks grow from 64 Ki entries (1 MiB) by doubling to 1 Mi.
+    // Blocks grow from 16 Ki entries (256 KiB, of which a sparse surface
+    // touches a few pages) by doubling to 1 Mi (16 MiB, on huge pages).
     Entry* room_for(std::size_t n) {
         if (std::size_t(end_ - at) >= n) return at;
         while (!blocks_.empty() && current_ + 1 < blocks_.size()) {
@@ -141,7 +142,7 @@ public:
             end_ = at + b.size;
             if (b.size >= n) return at;
         }
-        const std::size_t grown = blocks_.empty() ? std::size_t(1) << 16 : std::min(2 * blocks_.back().size, std::size_t(1) << 20);
+        const std::size_t grown = blocks_.empty() ? std::size_t(1) << 14 : std::min(2 * blocks_.back().size, std::size_t(1) << 20);
         const std::size_t size = std::max(4 * n, grown);
         blocks_.push_back({HugeAllocator<Entry>().allocate(size), size});  // unwritten: not touched
         current_ = blocks_.size() - 1;

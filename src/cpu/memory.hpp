@@ -28,9 +28,9 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) {
 #endif
 }
 
-// An allocator for the fast path's working arrays. A block of 64 KiB or
-// more comes straight from mmap, in whole 2 MiB pages, aligned and advised
-// as huge pages: where a
+// An allocator for the fast path's working arrays. A block of 1 MiB or more
+// comes straight from mmap, in whole 2 MiB pages, aligned and advised as
+// huge pages (smaller ones would waste more memory than their faults cost): where a
 // fresh 4 KiB page costs a hypervisor's fault (about 11 us on the CI's
 // machines: 28 ms for 10 MiB, 0.8 ms as huge pages), most of a sparse
 // extraction was page faults. Elements are default-initialised, not zeroed,
@@ -38,7 +38,7 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) {
 template <class T>
 struct HugeAllocator {
     using value_type = T;
-    static constexpr std::size_t kHuge = std::size_t(2) << 20, kMapped = std::size_t(64) << 10;
+    static constexpr std::size_t kHuge = std::size_t(2) << 20, kMapped = std::size_t(1) << 20;
 
     HugeAllocator() = default;
     template <class U>
