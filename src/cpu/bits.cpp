@@ -267,7 +267,34 @@ void centre_bits(const Lattice& lattice, const WordRanges* ranges, unsigned thre
     parallel_for(cells, chunk_of(cells), threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t c = begin; c < end; ++c) {
             const int j = int(c % std::size_t(ny - 1)), k = int(c / std::size_t(ny - 1));
-            face_row(out.xface, c, out.xface_valid.data(), [&](int x) { return lattice.value(x == 0 ? 0 : top_x, 2 * j + 1, 2 * k + 1); });
+            const std::size_t r[4] = {std::size_t(j + ny * k), std::size_t(j + 1 + ny * k), std::size_t(j + ny * (k + 1)),
+                                      std::size_t(j + 1 + ny * (k + 1))};
+            // The mean of 4 corners errs less than that of 8, so the
+            // centres' rules decide it too: by the corners' range where
+            // resident, else where no corner is near the iso. Only the
+            // rest is computed (each a read of 4 rows at the grid's x ends).
+            face_row(out.xface, c, out.xface_valid.data(), [&](int x) {
+                const int w = Bits::pos(x) >> 6, b = Bits::pos(x) & 63;
+                if (ranges) {
+                    float lo = INFINITY, hi = -INFINITY;
+                    for (std::size_t q : r) {
+                        const float* range = ranges->at(q, w);
+                        lo = range[0] < lo ? range[0] : lo;
+                        hi = range[1] > hi ? range[1] : hi;
+                    }
+                    if (lo > iso_high) return INFINITY;
+                    if (hi < iso_low) return -INFINITY;
+                }
+                bool all_in = true, all_out = true;
+                for (std::size_t q : r) {
+                    const bool in = out.sample_row(q)[w] >> b & 1u, near = out.near_row(q)[w] >> b & 1u;
+                    all_in = all_in && in && !near;
+                    all_out = all_out && !in && !near;
+                }
+                if (all_in) return INFINITY;
+                if (all_out) return -INFINITY;
+                return lattice.value(x == 0 ? 0 : top_x, 2 * j + 1, 2 * k + 1);
+            });
         }
     });
     out.yface.bits.resize(std::size_t(2 * (nz - 1)) * W);
