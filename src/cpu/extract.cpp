@@ -355,23 +355,28 @@ private:
         const int W = bits_.words;
         std::uint32_t vertices = 0, triangles = 0;
         for (int w = 1; w + 1 < W; ++w) {
+            // Each near point's bits and existence for the word's 64 points,
+            // shifted once, so a point's masks are register shifts.
+            std::uint64_t in_w[S::kNearCount], exists_w[S::kNearCount];
             std::uint64_t any = 0, all = ~std::uint64_t(0);
             for (int n = 0; n < S::kNearCount; ++n) {
-                if (!view.bits[n]) continue;
+                if (!view.bits[n]) {
+                    in_w[n] = exists_w[n] = 0;
+                    continue;
+                }
                 const int sx = S::kNear.point[n].sx;
-                const std::uint64_t bits = shifted(view.bits[n], w, sx), valid = shifted(view.valid[n], w, sx);
-                any |= bits & valid;
-                all &= bits | ~valid;
+                exists_w[n] = shifted(view.valid[n], w, sx);
+                in_w[n] = shifted(view.bits[n], w, sx) & exists_w[n];
+                any |= in_w[n];
+                all &= in_w[n] | ~exists_w[n];
             }
             for (std::uint64_t mixed = any & ~all & bits_.sample_valid[std::size_t(w)]; mixed; mixed &= mixed - 1) {
-                const int i = 64 * (w - 1) + std::countr_zero(mixed);
+                const int b = std::countr_zero(mixed);
+                const int i = 64 * (w - 1) + b;
                 std::uint32_t exists = 0, inside = 0;
                 for_constants<0, S::kNearCount>([&](auto n) {
-                    if (!view.bits[n]) return;
-                    const int x = i + S::kNear.point[n].sx;
-                    if (!Bits::bit(view.valid[n], x)) return;
-                    exists |= 1u << n;
-                    if (Bits::bit(view.bits[n], x)) inside |= 1u << n;
+                    exists |= std::uint32_t(exists_w[n] >> b & 1u) << n;
+                    inside |= std::uint32_t(in_w[n] >> b & 1u) << n;
                 });
                 // Cut: both ends exist and lie on opposite sides.
                 std::uint32_t cut = slot_ends(inside, 0) ^ slot_ends(inside, 1);
