@@ -44,6 +44,23 @@ void expect_same_as_reference(const Volume& v, float iso, const std::string& wha
     }
 }
 
+// Every method at every iso of `isos` on one resident volume, in that
+// order and then back again (the working arrays of one iso must not leak
+// into the next): each result the reference's at that iso, and a cold
+// extraction's.
+void expect_sweep_matches(const VolumeView& v, const std::vector<float>& isos, const std::string& what, unsigned threads = 0) {
+    const cpu::ResidentVolume resident(v, threads);
+    std::vector<float> there_and_back = isos;
+    there_and_back.insert(there_and_back.end(), isos.rbegin(), isos.rend());
+    for (Method m : kAllMethods)
+        for (float iso : there_and_back) {
+            const Mesh ref = reference::extract(v, iso, m);
+            const Mesh swept = resident.extract(iso, m, threads);
+            EXPECT_TRUE(test::same_bytes(swept, ref)) << what << " " << method_name(m) << " iso " << iso << ": " << first_difference(swept, ref);
+            EXPECT_TRUE(test::same_bytes(swept, cpu::extract(v, iso, m, threads))) << what << " " << method_name(m) << " iso " << iso;
+        }
+}
+
 TEST(Cpu, PaperObjectsAtOddSizesMatchTheReference) {
     for (const std::string& id : objects::object_ids())
         expect_same_as_reference(objects::sample_object(objects::parse_object(id), {33, 41, 37}), 0.0f, id);
@@ -80,6 +97,23 @@ TEST(Cpu, CentresThatRoundAcrossTheIsoMatchTheReference) {
         const float iso = 0.1f;
         for (float& s : v.samples) s = s > 0.3f ? std::nextafter(iso, 1.0f) : s < -0.3f ? std::nextafter(iso, -1.0f) : iso;
         expect_same_as_reference(v, iso, "near-iso seed " + std::to_string(seed));
+    }
+}
+
+TEST(Cpu, CentresAtEveryDistanceFromTheIsoMatchTheReference) {
+    // Samples a few ulps to 2^-13 of the iso away, on either side: across
+    // the band in which PASS 0 marks samples near the iso (so their CCL
+    // centres are computed), and across the centres' margin.
+    for (float iso : {0.1f, -3.0e5f, 0x1p-110f, 0.0f}) {
+        Volume v = test::random_field(70, 9, 8, 5);
+        std::mt19937 rng(7);
+        std::uniform_int_distribution<int> exponent(-24, -13);
+        for (float& s : v.samples) {
+            const float scale = iso == 0.0f ? 0x1p-100f : std::fabs(iso);
+            s = iso + (s > 0 ? 1.0f : -1.0f) * scale * std::ldexp(1.0f, exponent(rng));
+        }
+        expect_same_as_reference(v, iso, "iso " + std::to_string(iso));
+        expect_sweep_matches(v, {iso}, "resident, iso " + std::to_string(iso));
     }
 }
 
@@ -172,23 +206,6 @@ TEST(Cpu, Ch2ScanMatchesTheReference) {
     EXPECT_TRUE(test::same_bytes(mc, ref)) << first_difference(mc, ref);
     const Volume slab = slab_of(full.nz / 2 - 8, 16);
     expect_same_as_reference(slab, 49.5f, "ch2 slab");
-}
-
-// Every method at every iso of `isos` on one resident volume, in that
-// order and then back again (the working arrays of one iso must not leak
-// into the next): each result the reference's at that iso, and a cold
-// extraction's.
-void expect_sweep_matches(const VolumeView& v, const std::vector<float>& isos, const std::string& what, unsigned threads = 0) {
-    const cpu::ResidentVolume resident(v, threads);
-    std::vector<float> there_and_back = isos;
-    there_and_back.insert(there_and_back.end(), isos.rbegin(), isos.rend());
-    for (Method m : kAllMethods)
-        for (float iso : there_and_back) {
-            const Mesh ref = reference::extract(v, iso, m);
-            const Mesh swept = resident.extract(iso, m, threads);
-            EXPECT_TRUE(test::same_bytes(swept, ref)) << what << " " << method_name(m) << " iso " << iso << ": " << first_difference(swept, ref);
-            EXPECT_TRUE(test::same_bytes(swept, cpu::extract(v, iso, m, threads))) << what << " " << method_name(m) << " iso " << iso;
-        }
 }
 
 TEST(CpuResident, IsoSweepsOnPaperObjectsAtOddSizesMatchTheReference) {

@@ -109,26 +109,46 @@ template <bool kNear>
     return word;
 }
 
+// No sample beyond this band around the iso is near it (near_iso): for
+// |x| <= 2 |iso|, |x - iso| > |iso| 2^-15 + 2^-100 passes the near bound
+// max(|x|, |iso|) 2^-16 + 2^-118; for larger |x|, |x - iso| > |x| / 2 does
+// (x > 2^-101 there, by the absolute term), and a denormal's flush to 0
+// moves it by less than the absolute term. Rounded outward.
+std::pair<float, float> near_band(float iso) {
+    const double m = std::abs(double(iso)) * 0x1p-15 + 0x1p-100;
+    return {std::nextafter(float(double(iso) - m), -INFINITY), std::nextafter(float(double(iso) + m), INFINITY)};
+}
+
 // One row of nx samples: every word of its bits (padding included) and its
-// flags (t: inside_threshold(iso)); lo and hi as sample_word's, and false where a sample fails
-// Volume::validate's per-sample check (|x| <= kMaxSample).
-template <bool kNear>
-bool sample_row(const float* s, int nx, int words, float iso, float t, std::uint64_t* in, std::uint64_t* near, std::uint8_t& flags,
-                float& lo, float& hi) {
+// flags (t: inside_threshold(iso)); lo and hi as sample_word's, and false
+// where a sample fails Volume::validate's per-sample check (|x| <=
+// kMaxSample). With `near` (CCL), also the near bits: read again only in
+// the words whose range meets near_band (band), the others have none.
+bool sample_row(const float* s, int nx, int words, float iso, float t, std::pair<float, float> band, std::uint64_t* in,
+                std::uint64_t* near, std::uint8_t& flags, float& lo, float& hi) {
     bool nan = false;
     std::uint64_t any_in = 0, any_out = 0;
     float row_lo = INFINITY, row_hi = -INFINITY;
     in[0] = in[words - 1] = 0;
-    if constexpr (kNear) near[0] = near[words - 1] = 0;
+    if (near) near[0] = near[words - 1] = 0;
     for (int w = 1; w + 1 < words; ++w) {
-        const int x0 = 64 * (w - 1);
+        const int x0 = 64 * (w - 1), count = std::min(64, nx - x0);
         const std::uint64_t valid = word_valid(nx, w);
         std::uint64_t nr = 0;
-        const std::uint64_t word = sample_word<kNear>(s + x0, std::min(64, nx - x0), iso, t, nr, row_lo, row_hi, nan);
+        float word_lo = INFINITY, word_hi = -INFINITY;
+        const std::uint64_t word = sample_word<false>(s + x0, count, iso, t, nr, word_lo, word_hi, nan);
+        if (near) {
+            if (word_lo <= band.second && word_hi >= band.first) {
+                float l = INFINITY, h = -INFINITY;
+                sample_word<true>(s + x0, count, iso, t, nr, l, h, nan);
+            }
+            near[w] = nr;
+        }
         in[w] = word;
-        if constexpr (kNear) near[w] = nr;
         any_in |= word;
         any_out |= ~word & valid;
+        row_lo = word_lo < row_lo ? word_lo : row_lo;
+        row_hi = word_hi > row_hi ? word_hi : row_hi;
     }
     flags = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
     lo = row_lo < lo ? row_lo : lo;
@@ -324,6 +344,7 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
     const std::size_t rows = std::size_t(ny) * out.nz, W = std::size_t(words);
     std::atomic<bool> finite{true};
     const float iso = lattice.iso(), t = inside_threshold(iso);
+    const std::pair<float, float> band = near_band(iso);
     std::vector<float> worker_lo(threads, INFINITY), worker_hi(threads, -INFINITY);
     parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end, unsigned worker) {
         float lo = worker_lo[worker], hi = worker_hi[worker];
@@ -332,9 +353,7 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
         for (std::size_t r = begin; r < end; ++r) {
             const float* s = reader.read(int(r % std::size_t(ny)), int(r / std::size_t(ny)));
             std::uint64_t* in = &out.sample.bits[r * W];
-            ok = (centres ? sample_row<true>(s, nx, words, iso, t, in, &out.near[r * W], out.sample.flags[r], lo, hi)
-                          : sample_row<false>(s, nx, words, iso, t, in, nullptr, out.sample.flags[r], lo, hi)) &&
-                 ok;
+            ok = sample_row(s, nx, words, iso, t, band, in, centres ? &out.near[r * W] : nullptr, out.sample.flags[r], lo, hi) && ok;
         }
         if (!ok) finite.store(false, std::memory_order_relaxed);
         worker_lo[worker] = lo;
