@@ -168,7 +168,7 @@ private:
 
 // A near row's vertices, dense in x for PASS 2's lookups: the first
 // vertex id and the cut slots of every point with an entry, and which
-// row wrote them (a slice is reused without clearing).
+// row wrote them (a slice is reused without clearing; all zero: none).
 struct Dense {
     std::uint32_t first;
     std::uint32_t cut;
@@ -181,9 +181,9 @@ static constexpr std::uint32_t kNoRow = UINT32_MAX;
 // gradient sums 8 samples' gradients: each is computed once per visit,
 // not once per edge.
 struct EndLine {
-    glm::vec3 g{0.0f};
-    float f = 0;
-    std::uint32_t row = kNoRow;  // the row (y + ny z, cells: y + (ny - 1) z) it holds
+    glm::vec3 g;
+    float f;
+    std::uint32_t stamp;  // 1 + the row (y + ny z, cells: y + (ny - 1) z) it holds; 0: none, so zero pages are empty lines
 };
 // PASS 2 walks slabs of kSlab rows in y through every z (k outer, j
 // inner): each worker keeps the lines of the rows its slab reaches in
@@ -195,9 +195,9 @@ struct EndLine {
 // edge. A row stamp tells a stale line from a fresh one.
 struct Worker {
     int y0 = 0;                                // the slab's first j
-    HugeVector<Dense> dense;                   // (slab + 2) * 3 slices of nx + 2, by (y - y0 + 1) + (slab + 2) (z % 3)
+    ZeroVector<Dense> dense;                   // (slab + 2) * 3 slices of nx + 2, by (y - y0 + 1) + (slab + 2) (z % 3)
     std::vector<std::uint32_t> slice_row;      // the row each slice holds in full
-    HugeVector<EndLine> samples, centres;      // (slab + 3) * 4 rows of nx (centres: nx - 1)
+    ZeroVector<EndLine> samples, centres;      // (slab + 3) * 4 rows of nx (centres: nx - 1)
     EndLine spare;                             // a line outside the slab (never, by the spans above)
 };
 
@@ -503,29 +503,29 @@ private:
 
     // The stamp test inline, the computation apart: most lookups hit.
     [[gnu::always_inline]] const EndLine& sample_end(int i, int j, int k, Worker& w) const {
-        const std::uint32_t row = std::uint32_t(j) + std::uint32_t(ny_) * std::uint32_t(k);
+        const std::uint32_t stamp = std::uint32_t(j) + std::uint32_t(ny_) * std::uint32_t(k) + 1u;
         const int at = ring_row(j, k, w);
         EndLine& line = at < 0 ? (w.spare = EndLine{}) : w.samples[std::size_t(at) * std::size_t(nx_) + std::size_t(i)];
-        if (line.row != row) fill_sample(line, row, i, j, k);
+        if (line.stamp != stamp) fill_sample(line, stamp, i, j, k);
         return line;
     }
-    [[gnu::noinline]] void fill_sample(EndLine& line, std::uint32_t row, int i, int j, int k) const {
+    [[gnu::noinline]] void fill_sample(EndLine& line, std::uint32_t stamp, int i, int j, int k) const {
         line.f = lattice_.sample(i, j, k);
         line.g = lattice_.sample_gradient(i, j, k);
-        line.row = row;
+        line.stamp = stamp;
     }
 
     [[gnu::always_inline]] const EndLine& centre_end(int i, int j, int k, Worker& w) const {  // the centre of cell (i, j, k)
-        const std::uint32_t row = std::uint32_t(j) + std::uint32_t(ny_ - 1) * std::uint32_t(k);
+        const std::uint32_t stamp = std::uint32_t(j) + std::uint32_t(ny_ - 1) * std::uint32_t(k) + 1u;
         const int at = ring_row(j, k, w);
         EndLine& line = at < 0 ? (w.spare = EndLine{}) : w.centres[std::size_t(at) * std::size_t(nx_ - 1) + std::size_t(i)];
-        if (line.row != row) fill_centre(line, row, i, j, k, w);
+        if (line.stamp != stamp) fill_centre(line, stamp, i, j, k, w);
         return line;
     }
     // Lattice::value and Lattice::gradient of the centre, written out: the
     // 8 corners in the same order (x fastest), the sums from their first
     // term, each partial value sum flushed, then scaled by 1/8.
-    [[gnu::noinline]] void fill_centre(EndLine& line, std::uint32_t row, int i, int j, int k, Worker& w) const {
+    [[gnu::noinline]] void fill_centre(EndLine& line, std::uint32_t stamp, int i, int j, int k, Worker& w) const {
         float f = 0.0f;
         glm::vec3 g(0.0f);
         for_constants<0, 8>([&](auto c) {
@@ -540,7 +540,7 @@ private:
         });
         line.f = flush_denormal(f * 0.125f);
         line.g = g * 0.125f;
-        line.row = row;
+        line.stamp = stamp;
     }
 
     // Lattice::value and Lattice::gradient of 2 (i, j, k) + (DX, DY, DZ),
@@ -570,10 +570,12 @@ private:
             Worker& w = workers_[worker];
             if (!ready[worker]) {
                 ready[worker] = 1;
-                w.dense.assign(std::size_t(slab_ + 2) * 3 * slice, Dense{0, 0, kNoRow});
+                // Zeros, read as "none": a fresh ring is untouched zero pages, so
+                // a sparse surface faults in only the few pages it uses.
+                zero_fill(w.dense, std::size_t(slab_ + 2) * 3 * slice);
                 w.slice_row.assign(std::size_t(slab_ + 2) * 3, kNoRow);
-                w.samples.assign(std::size_t(slab_ + 3) * 4 * std::size_t(nx_), EndLine{});
-                if (kCentres) w.centres.assign(std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1), EndLine{});
+                zero_fill(w.samples, std::size_t(slab_ + 3) * 4 * std::size_t(nx_));
+                if (kCentres) zero_fill(w.centres, std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1));
             }
             for (std::size_t b = begin; b < end; ++b) {
                 w.y0 = int(b) * slab_;

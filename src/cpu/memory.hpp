@@ -6,6 +6,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <algorithm>
+#include <cstdlib>
 #include <new>
 #include <utility>
 #include <vector>
@@ -89,6 +91,49 @@ struct HugeAllocator {
 // A working array on HugeAllocator: resize leaves new elements unwritten.
 template <class T>
 using HugeVector = std::vector<T, HugeAllocator<T>>;
+
+// An allocator whose fresh blocks read as zeros without being written
+// (calloc: a large block is fresh mapped pages, so only the pages a pass
+// touches are faulted in), and whose resize leaves new elements as they are.
+// For trivial types whose all-zero state means "empty".
+template <class T>
+struct ZeroAllocator {
+    using value_type = T;
+    ZeroAllocator() = default;
+    template <class U>
+    ZeroAllocator(const ZeroAllocator<U>&) {}
+    T* allocate(std::size_t n) {
+        void* p = std::calloc(n ? n : 1, sizeof(T));
+        if (!p) throw std::bad_alloc();
+        return static_cast<T*>(p);
+    }
+    void deallocate(T* p, std::size_t) { std::free(p); }
+    template <class U>
+    void construct(U* p) {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+    template <class U>
+    bool operator==(const ZeroAllocator<U>&) const { return true; }
+};
+template <class T>
+using ZeroVector = std::vector<T, ZeroAllocator<T>>;
+
+// v holding n elements, all zero: fresh zero pages where it must grow,
+// else its own (mapped already, so clearing them is cheap).
+template <class T>
+void zero_fill(ZeroVector<T>& v, std::size_t n) {
+    if (v.capacity() < n) {
+        ZeroVector<T> fresh(n);
+        v.swap(fresh);
+        return;
+    }
+    v.resize(n);
+    std::fill(v.begin(), v.end(), T{});
+}
 
 // v.resize(n) (value-initialized), its memory advised before the first touch.
 template <class T>
