@@ -41,16 +41,19 @@ struct PassSeconds {
 Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds);
 
 // A volume kept ready for many iso-values and methods (issue 9's resident
-// volume, the CPU's side of gpu::ResidentVolume): made once, it validates
-// the samples and reads them once for an iso-independent min/max structure,
-// the range of the samples behind each word of PASS 0's bits (64 points of
-// an x-row, and the next one). An extraction at a new iso then reads only
-// the words whose range straddles the iso (for CCL's centres, which are
-// rounded means, with the GPU's margin: select_margin), skips the uniform
-// rows as before, and reuses its working arrays, so it pays no page faults
-// after the first. Each result equals extract() and reference::extract at
-// that iso, byte for byte. The view's samples must outlive the object and
-// stay unchanged; extractions on one object take turns.
+// volume, the CPU's side of gpu::ResidentVolume). Made once, it validates
+// the samples and reads them once for an iso-independent min/max structure:
+// the range of the raw samples behind each word of PASS 0's bits (64 points
+// of an x-row, and the next one) and of each row, 8 bytes per 64 samples.
+// An extraction at a new iso then skips PASS 0's full read: a row whose
+// range lies on one side of the iso is decided from it alone (its bits not
+// even written), a word likewise, and only the words that straddle the iso
+// read their samples; CCL's centres, rounded means, are decided by their
+// corners' range only beyond the GPU's margin (select_margin). It reuses
+// its working arrays, so it pays no fresh pages after the first. Each
+// result equals extract() and reference::extract at that iso, byte for
+// byte. The view's samples must outlive the object and stay unchanged;
+// extractions on one object take turns (a mutex).
 class ResidentVolume {
 public:
     explicit ResidentVolume(const VolumeView& volume, unsigned threads = 0);  // throws as VolumeView::validate
