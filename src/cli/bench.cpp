@@ -30,6 +30,7 @@ struct BenchArgs {
     std::string methods = "mc,mt5,mt6,ccl";
     int repeat = 3;
     int iso_sweep = 0;
+    double radius = 0;  // --iso-sweep's sphere: 0 means 0.4 of the grid's x size
     bool json = false;
 };
 
@@ -66,7 +67,7 @@ double seconds_of(const std::function<void()>& f) {
 // `reference` nothing stays resident, so the two columns measure the same.
 void run_iso_sweep(const BenchArgs& a) {
     const auto dims = objects::parse_grid(a.grid);
-    const double r = 0.4 * double(dims[0]);
+    const double r = a.radius > 0 ? a.radius : 0.4 * double(dims[0]);
     const Volume volume = objects::sample_object(objects::parse_object("sphere:r=" + std::to_string(r)), dims);
     nlohmann::json rows = nlohmann::json::array();
     for (const std::string& device : split(a.devices)) {
@@ -203,6 +204,8 @@ void add_bench(CLI::App& app) {
     cmd->add_option("--repeat", args->repeat, "Runs per case; the fastest is reported")->capture_default_str();
     cmd->add_option("--iso-sweep", args->iso_sweep,
                     "N iso-values on a volume kept on the device, beside a cold extraction (the sphere field)");
+    cmd->add_option("--radius", args->radius,
+                    "--iso-sweep: the sphere's radius (default 0.4 of the grid; compare_vtk.py's sphere is 25, a sparse surface)");
     cmd->add_flag("--json", args->json, "Print one JSON object");
     cmd->callback([args] { run_bench(*args); });
 }
