@@ -581,32 +581,10 @@ private:
                 w.y0 = int(b) * slab_;
                 const int y1 = std::min(ny_, w.y0 + slab_);
                 for (int k = 0; k < nz_; ++k)
-                    for (int j = w.y0; j < y1; ++j) {
-                        if (k + 1 < nz_) prefetch_row(j, k + 1);
+                    for (int j = w.y0; j < y1; ++j)
                         generate_row(j, k, std::size_t(j) + std::size_t(ny_) * std::size_t(k), mesh, w, slice);
-                    }
             }
         });
-    }
-
-    // A surface cuts a row at a few points, so the samples its vertices'
-    // gradients read in the rows and planes ahead are cache misses, one
-    // each (most of PASS 2's time on a smooth surface): row (j, k)'s are
-    // asked for one slab pass ahead, while the rows before it are written.
-    // Only those in rows no earlier row of the slab has read: plane k + 2
-    // (the z + 1 neighbour of plane k + 1) and row j + 2.
-    void prefetch_row(int j, int k) const {
-        const std::size_t r = std::size_t(j) + std::size_t(ny_) * std::size_t(k);
-        const std::uint32_t count = rows_[r].count;
-        if (!count) return;
-        const auto* base = static_cast<const unsigned char*>(volume_.data);
-        const std::size_t size = sample_size(volume_.type);
-        const int ahead[4][2] = {{0, 2}, {1, 2}, {2, 0}, {2, 1}};
-        for (const Entry *e = rows_[r].entries, *end = e + count; e != end; ++e)
-            for (const auto& d : ahead) {
-                const int y = j + d[0], z = k + d[1];
-                if (y < ny_ && z < nz_) __builtin_prefetch(base + size * lattice_.offset(e->i, y, z));
-            }
     }
 
     void generate_row(int j, int k, std::size_t r, Mesh& mesh, Worker& w, std::size_t slice) {
