@@ -145,15 +145,4 @@ void resize_huge(std::vector<T>& v, std::size_t n) {
     v.resize(n);
 }
 
-// v.assign(n, value), likewise.
-template <class T>
-void assign_huge(std::vector<T>& v, std::size_t n, const T& value) {
-    v.clear();
-    if (n > v.capacity()) {
-        v.reserve(n);
-        advise_huge_pages(v.data(), v.capacity() * sizeof(T));
-    }
-    v.assign(n, value);
-}
-
 }  // namespace vkiso::cpu
