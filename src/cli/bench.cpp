@@ -36,6 +36,7 @@ struct BenchArgs {
     std::string methods = all_methods();
     int repeat = 3;
     int iso_sweep = 0;
+    double radius = 0;  // --iso-sweep's sphere: 0 means 0.4 of the grid's x size
     bool json = false;
 };
 
@@ -67,11 +68,12 @@ double seconds_of(const std::function<void()>& f) {
 // --iso-sweep N: the cost of a new iso-value on a volume already on the
 // device, beside a cold extraction (the samples uploaded with it). The
 // sphere's field is the distance to its surface, so iso-values in [-r/2, r/2]
-// are concentric spheres. On the CPU devices nothing stays resident: every
-// extraction reads the host's samples, so the two columns measure the same.
+// are concentric spheres. On `cpu` the resident volume is a
+// cpu::ResidentVolume (its min/max structure made once: "upload"); on
+// `reference` nothing stays resident, so the two columns measure the same.
 void run_iso_sweep(const BenchArgs& a) {
     const auto dims = objects::parse_grid(a.grid);
-    const double r = 0.4 * double(dims[0]);
+    const double r = a.radius > 0 ? a.radius : 0.4 * double(dims[0]);
     const Volume volume = objects::sample_object(objects::parse_object("sphere:r=" + std::to_string(r)), dims);
     nlohmann::json rows = nlohmann::json::array();
     for (const std::string& device : split(a.devices)) {
@@ -89,7 +91,14 @@ void run_iso_sweep(const BenchArgs& a) {
             const Method m = parse_method(mname);
             if (extractor) extractor->prepare(m);
             gpu::ResidentVolume resident;
-            const double upload_s = extractor ? seconds_of([&] { resident = extractor->upload(volume); }) : 0.0;
+            std::unique_ptr<cpu::ResidentVolume> cpu_resident;
+            double upload_s = 0.0;
+            if (extractor) upload_s = seconds_of([&] { resident = extractor->upload(volume); });
+            else if (device == "cpu") upload_s = seconds_of([&] { cpu_resident = std::make_unique<cpu::ResidentVolume>(volume); });
+            auto warm = [&](float iso) {
+                if (extractor) return extractor->extract(resident, iso, m);
+                return cpu_resident ? cpu_resident->extract(iso, m) : cold(iso, m);
+            };
             // The same iso-values both ways, the fastest of --repeat runs each.
             double cold_s = 0, sweep_s = 0;
             for (int i = 0; i < a.iso_sweep; ++i) {
@@ -97,7 +106,7 @@ void run_iso_sweep(const BenchArgs& a) {
                 double c = 1e300, w = 1e300;
                 for (int rep = 0; rep < a.repeat; ++rep) {
                     c = std::min(c, seconds_of([&] { cold(iso, m); }));
-                    w = std::min(w, seconds_of([&] { extractor ? extractor->extract(resident, iso, m) : cold(iso, m); }));
+                    w = std::min(w, seconds_of([&] { warm(iso); }));
                 }
                 cold_s += c / a.iso_sweep;
                 sweep_s += w;
@@ -201,6 +210,8 @@ void add_bench(CLI::App& app) {
     cmd->add_option("--repeat", args->repeat, "Runs per case; the fastest is reported")->capture_default_str();
     cmd->add_option("--iso-sweep", args->iso_sweep,
                     "N iso-values on a volume kept on the device, beside a cold extraction (the sphere field)");
+    cmd->add_option("--radius", args->radius,
+                    "--iso-sweep: the sphere's radius (default 0.4 of the grid; compare_vtk.py's sphere is 25, a sparse surface)");
     cmd->add_flag("--json", args->json, "Print one JSON object");
     cmd->callback([args] { run_bench(*args); });
 }

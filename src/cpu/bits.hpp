@@ -5,6 +5,7 @@
 #pragma once
 
 #include "lattice.hpp"
+#include "memory.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -12,11 +13,13 @@
 namespace vkiso::cpu {
 
 // Per row of bits: whether any valid bit is 1 (kAnyIn) and whether any is 0
-// (kAnyOut); a row with only one of them is uniform.
-inline constexpr std::uint8_t kAnyIn = 1, kAnyOut = 2;
+// (kAnyOut); a row with only one of them is uniform. kUnwritten: a uniform
+// sample row whose words were not written (a resident extraction decides
+// such rows from their range alone); its bits are a shared row's.
+inline constexpr std::uint8_t kAnyIn = 1, kAnyOut = 2, kSides = kAnyIn | kAnyOut, kUnwritten = 4;
 
 struct BitRows {
-    std::vector<std::uint64_t> bits;
+    HugeVector<std::uint64_t> bits;
     std::vector<std::uint8_t> flags;
 };
 
@@ -29,8 +32,22 @@ struct Bits {
     BitRows xface;                         // CCL: per cell row, the face centres at x = 0 and x = nx - 1
     BitRows yface;                         // CCL: 2 * (nz - 1) rows: faces y = 0, y = ny - 1, per cell k
     BitRows zface;                         // CCL: 2 * (ny - 1) rows: faces z = 0, z = nz - 1, per cell j
+    HugeVector<std::uint64_t> near;        // CCL: per sample, |value - iso| small enough to doubt a centre
     std::vector<std::uint64_t> sample_valid, cell_valid, xface_valid;  // one row each: which x exist
     float lo = 0, hi = 0;  // the lowest and highest raw sample (where every sample passed)
+
+    std::vector<std::uint64_t> zero_row, all_row;  // shared rows: no bit, and every bit (padding too)
+
+    // Sample row r's inside bits and, for CCL, its near bits (an unwritten
+    // row's samples all count as near: its centres are decided otherwise).
+    const std::uint64_t* sample_row(std::size_t r) const {
+        const std::uint8_t f = sample.flags[r];
+        if (f & kUnwritten) return f & kAnyIn ? sample_valid.data() : zero_row.data();
+        return &sample.bits[r * std::size_t(words)];
+    }
+    const std::uint64_t* near_row(std::size_t r) const {
+        return sample.flags[r] & kUnwritten ? all_row.data() : &near[r * std::size_t(words)];
+    }
 
     static int pos(int x) { return x + 64; }
     static bool bit(const std::uint64_t* row, int x) { return row[pos(x) >> 6] >> (pos(x) & 63) & 1u; }
@@ -43,5 +60,27 @@ struct Bits {
 // unfinished, where a sample is not finite or beyond kMaxSample; otherwise
 // lo and hi hold the samples' range, for validate's gradient bound.
 bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out);
+
+// The range of the raw samples behind each word of bits: for row r and data
+// word w (1 .. words - 2), the lowest and highest of samples x = 64 (w - 1)
+// .. 64 (w - 1) + 64 (the next word's first too, so a cell centre's corners
+// along x lie in one word's range), clipped to the row. Iso-independent:
+// made once per resident volume.
+struct WordRanges {
+    int words = 0;                  // data words per row (Bits::words - 2)
+    HugeVector<float> lo_hi;        // 2 per (row, word): [2 (r * words + w - 1)] = lo, then hi
+    HugeVector<float> row_lo_hi;    // 2 per row: the range of the whole row
+    const float* at(std::size_t row, int w) const { return &lo_hi[2 * (row * std::size_t(words) + std::size_t(w - 1))]; }
+};
+
+// Reads every sample once, after VolumeView::validate passed: the ranges.
+void compute_word_ranges(const Lattice& lattice, unsigned threads, WordRanges& out);
+
+// compute_bits for a volume whose samples validate already checked, from
+// its ranges: a word whose range lies on one side of the iso is filled
+// without reading a sample, and so is a CCL centre word whose corners'
+// range lies beyond the iso's margin; the rest is computed exactly, so the
+// bits equal compute_bits's.
+void compute_bits_resident(const Lattice& lattice, const WordRanges& ranges, bool centres, unsigned threads, Bits& out);
 
 }  // namespace vkiso::cpu

@@ -22,6 +22,7 @@
 
 #include <vkiso/vkiso.hpp>
 
+#include <memory>
 #include <vector>
 
 namespace vkiso::cpu {
@@ -42,5 +43,34 @@ struct PassSeconds {
 // entries).
 Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds,
              std::vector<PlaneOffset>* planes = nullptr);
+
+// A volume kept ready for many iso-values and methods (issue 9's resident
+// volume, the CPU's side of gpu::ResidentVolume). Made once, it validates
+// the samples and reads them once for an iso-independent min/max structure:
+// the range of the raw samples behind each word of PASS 0's bits (64 points
+// of an x-row, and the next one) and of each row, 8 bytes per 64 samples.
+// An extraction at a new iso then skips PASS 0's full read: a row whose
+// range lies on one side of the iso is decided from it alone (its bits not
+// even written), a word likewise, and only the words that straddle the iso
+// read their samples; CCL's centres, rounded means, are decided by their
+// corners' range only beyond the GPU's margin (select_margin). It reuses
+// its working arrays, so it pays no fresh pages after the first. Each
+// result equals extract() and reference::extract at that iso, byte for
+// byte. The view's samples must outlive the object and stay unchanged;
+// extractions on one object take turns (a mutex).
+class ResidentVolume {
+public:
+    explicit ResidentVolume(const VolumeView& volume, unsigned threads = 0);  // throws as VolumeView::validate
+    ~ResidentVolume();
+    ResidentVolume(ResidentVolume&&) noexcept;
+    ResidentVolume& operator=(ResidentVolume&&) noexcept;
+
+    const VolumeView& view() const;
+    Mesh extract(float iso, Method method, unsigned threads = 0, PassSeconds* seconds = nullptr) const;
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
 
 }  // namespace vkiso::cpu

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -70,9 +71,18 @@ struct RowView {
             const bool cell_y = y >= 0 && y < b.ny - 1, cell_z = z >= 0 && z < b.nz - 1;
             switch (p.kind) {
                 case Kind::sample:
-                    if (y >= 0 && y < b.ny && z >= 0 && z < b.nz) rows = &b.sample, row = std::size_t(y + b.ny * z);
                     v = b.sample_valid.data();
-                    break;
+                    if (y >= 0 && y < b.ny && z >= 0 && z < b.nz) {
+                        // Through sample_row: a resident extraction leaves uniform rows unwritten.
+                        const std::size_t q = std::size_t(y + b.ny * z);
+                        bits[n] = b.sample_row(q);
+                        valid[n] = v;
+                        flags |= b.sample.flags[q] & kSides;
+                    } else {
+                        bits[n] = nullptr;
+                        valid[n] = v;
+                    }
+                    continue;
                 case Kind::centre:
                     if (cell_y && cell_z) rows = &b.centre, row = std::size_t(y + (b.ny - 1) * z);
                     break;
@@ -89,7 +99,7 @@ struct RowView {
             }
             bits[n] = rows ? &rows->bits[row * W] : nullptr;
             valid[n] = v;
-            if (rows) flags |= rows->flags[row];
+            if (rows) flags |= rows->flags[row] & kSides;
         }
     }
 };
@@ -101,24 +111,145 @@ inline std::uint64_t shifted(const std::uint64_t* row, int w, int shift) {
     return row[w] << 1 | row[w - 1] >> 63;
 }
 
+// Where a worker's rows put their entries: blocks that are never moved or
+// copied (a row has at most nx entries, so it fits in what is left of a
+// block or in the next), left unwritten until written. A resident volume's
+// blocks serve its every extraction.
+class EntryBlocks {
+public:
+    EntryBlocks() = default;
+    EntryBlocks(const EntryBlocks&) = delete;
+    EntryBlocks& operator=(const EntryBlocks&) = delete;
+    EntryBlocks(EntryBlocks&& o) noexcept : blocks_(std::move(o.blocks_)), current_(o.current_), at(o.at), end_(o.end_) { o.blocks_.clear(); }
+    ~EntryBlocks() {
+        for (const Block& b : blocks_) HugeAllocator<Entry>().deallocate(b.data, b.size);
+    }
+
+    // Back to the first block, for a new extraction.
+    void reset() {
+        current_ = 0;
+        at = end_ = nullptr;
+        if (!blocks_.empty()) at = blocks_[0].data, end_ = at + blocks_[0].size;
+    }
+
+    // Blocks grow from 16 Ki entries (256 KiB, of which a sparse surface
+    // touches a few pages) by doubling to 1 Mi (16 MiB, on huge pages).
+    Entry* room_for(std::size_t n) {
+        if (std::size_t(end_ - at) >= n) return at;
+        while (!blocks_.empty() && current_ + 1 < blocks_.size()) {
+            const Block& b = blocks_[++current_];
+            at = b.data;
+            end_ = at + b.size;
+            if (b.size >= n) return at;
+        }
+        const std::size_t grown = blocks_.empty() ? std::size_t(1) << 14 : std::min(2 * blocks_.back().size, std::size_t(1) << 20);
+        const std::size_t size = std::max(4 * n, grown);
+        blocks_.push_back({HugeAllocator<Entry>().allocate(size), size});  // unwritten: not touched
+        current_ = blocks_.size() - 1;
+        at = blocks_.back().data;
+        end_ = at + size;
+        return at;
+    }
+
+private:
+    struct Block {
+        Entry* data;
+        std::size_t size;
+    };
+    std::vector<Block> blocks_;
+    std::size_t current_ = 0;
+
+public:
+    Entry* at = nullptr;  // the next free entry
+
+private:
+    Entry* end_ = nullptr;
+};
+
+// A near row's vertices, dense in x for PASS 2's lookups: the first
+// vertex id and the cut slots of every point with an entry, and which
+// row wrote them (a slice is reused without clearing; all zero: none).
+struct Dense {
+    std::uint32_t first;
+    std::uint32_t cut;
+    std::uint32_t row;
+};
+static constexpr std::uint32_t kNoRow = UINT32_MAX;
+
+// The value and gradient of a lattice point that vertices end on. A
+// sample ends up to 6 edges (CCL: 14), a CCL centre 14, and each centre's
+// gradient sums 8 samples' gradients: each is computed once per visit,
+// not once per edge.
+struct EndLine {
+    glm::vec3 g;
+    float f;
+    std::uint32_t stamp;  // 1 + the row (y + ny z, cells: y + (ny - 1) z) it holds; 0: none, so zero pages are empty lines
+};
+// PASS 2 walks slabs of kSlab rows in y through every z (k outer, j
+// inner): each worker keeps the lines of the rows its slab reaches in
+// four planes, by (y - y0 + 1) + (slab + 3) (z & 3), y0 the slab's
+// first j. One row's vertex ends span 4 consecutive rows in y and in z
+// (CCL: cells j - 1 .. j + 1, samples j - 1 .. j + 2), so a line stays
+// until every row of the slab that needs it is done: each sample's and
+// centre's value and gradient is computed once per slab, not once per
+// edge. A row stamp tells a stale line from a fresh one.
+struct Worker {
+    int y0 = 0;                                // the slab's first j
+    ZeroVector<Dense> dense;                   // (slab + 2) * 3 slices of nx + 2, by (y - y0 + 1) + (slab + 2) (z % 3)
+    std::vector<std::uint32_t> slice_row;      // the row each slice holds in full
+    ZeroVector<EndLine> samples, centres;      // (slab + 3) * 4 rows of nx (centres: nx - 1)
+    EndLine spare;                             // a line outside the slab (never, by the spans above)
+};
+
+
+// What PASS 1 and the scan know of a row, side by side (one array, so one
+// fresh huge page instead of four).
+struct RowInfo {
+    const Entry* entries;        // its entries, consecutive
+    std::uint32_t count;         // how many
+    std::uint32_t vertex_base;   // PASS 1: its vertex count; the scan: its first vertex
+    std::uint64_t triangle_base; // PASS 1: its triangle count; the scan: its first triangle
+};
+
+// Everything an extraction writes besides the mesh: a cold extraction
+// makes its own, a resident volume keeps one for all of its extractions
+// (no fresh pages, so no page faults, after the first).
+struct Workspace {
+    Bits bits;
+    std::vector<EntryBlocks> worker_entries;
+    HugeVector<RowInfo> rows;
+    std::vector<Worker> workers;  // PASS 2's per-worker state
+};
+
 template <Method M>
 class Engine {
     using S = Scheme<M>;
     static constexpr bool kCentres = M == Method::ccl;  // vertices on edges to centres
 
 public:
-    Engine(const VolumeView& volume, float iso, unsigned threads)
+    // `ranges`: the volume's, where it is resident (validated already).
+    Engine(const VolumeView& volume, float iso, unsigned threads, Workspace& workspace, const WordRanges* ranges = nullptr)
         : volume_(volume),
           iso_(iso),
-          lattice_(volume, iso), threads_(thread_count(threads)), nx_(int(volume.nx)), ny_(int(volume.ny)), nz_(int(volume.nz)),
-          parity_(int(volume.first_plane & 1)) {}
+          lattice_(volume, iso),
+          threads_(thread_count(threads)),
+          nx_(int(volume.nx)),
+          ny_(int(volume.ny)),
+          nz_(int(volume.nz)),
+          parity_(int(volume.first_plane & 1)),
+          ranges_(ranges),
+          bits_(workspace.bits),
+          worker_entries_(workspace.worker_entries),
+          rows_(workspace.rows),
+          workers_(workspace.workers) {}
 
     Mesh run(PassSeconds* seconds, std::vector<PlaneOffset>* planes) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
         // PASS 0 makes VolumeView::validate's sample checks; where one fails,
         // validate itself throws, with its own message.
-        if (!compute_bits(lattice_, M == Method::ccl, threads_, bits_) || !gradients_bounded()) {
+        if (ranges_) compute_bits_resident(lattice_, *ranges_, kCentres, threads_, bits_);
+        else if (!compute_bits(lattice_, kCentres, threads_, bits_) || !gradients_bounded()) {
             volume_.validate();
             throw Error("cpu: PASS 0 refused a volume that VolumeView::validate accepts (internal error)");
         }
@@ -128,7 +259,7 @@ public:
         if (planes) {  // each plane's first row's first vertex and triangle
             planes->resize(std::size_t(nz_) + 1);
             for (std::size_t k = 0; k < std::size_t(nz_); ++k)
-                (*planes)[k] = {row_vertex_base_[k * ny_], row_triangle_base_[k * ny_]};
+                (*planes)[k] = {rows_[k * ny_].vertex_base, rows_[k * ny_].triangle_base};
             planes->back() = {vertices, triangles};
         }
         const auto t2 = Clock::now();
@@ -173,77 +304,86 @@ private:
         return true;
     }
 
-    // Where a worker's rows put their entries: blocks that are never moved
-    // or copied (a row has at most nx entries, so it fits in what is left
-    // of a block or in a fresh one), left uninitialised until written.
-    struct EntryBlocks {
-        std::vector<std::unique_ptr<Entry[]>> blocks;
-        Entry* at = nullptr;
-        Entry* end = nullptr;
-
-        // Blocks grow from 64 Ki entries (1 MiB) by doubling to 1 Mi; only
-        // those of 16 MiB go on huge pages. A fresh page costs its zeroing on
-        // first touch, and a huge one zeroes 2 MiB however little of it a
-        // small surface writes.
-        Entry* room_for(std::size_t n) {
-            if (std::size_t(end - at) < n) {
-                const std::size_t grown = blocks.empty() ? std::size_t(1) << 16 : std::min(2 * std::size_t(end - blocks.back().get()), std::size_t(1) << 20);
-                const std::size_t size = std::max(4 * n, grown);
-                blocks.emplace_back(new Entry[size]);  // default-initialised: not touched
-                at = blocks.back().get();
-                end = at + size;
-                if (size >= std::size_t(1) << 20) advise_huge_pages(at, size * sizeof(Entry));
-            }
-            return at;
-        }
-    };
-
     // PASS 1 (classify): the entries of every row, each worker writing into
     // its own blocks; a row's entries are consecutive.
     void classify() {
         const std::size_t n = rows();
         chunk_ = n / 1024 + 1;
-        worker_entries_.clear();
         worker_entries_.resize(threads_);
-        entries_.assign(n, nullptr);
-        row_count_.assign(n, 0);
-        row_vertex_base_.assign(n, 0);  // PASS 1: the row's counts; the scan: its first vertex and triangle
-        row_triangle_base_.assign(n, 0);
+        for (EntryBlocks& blocks : worker_entries_) blocks.reset();
+        // Every row's four are written below, so none is cleared first.
+        rows_.resize(n);
         parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             EntryBlocks& out = worker_entries_[worker];
             for (std::size_t r = begin; r < end; ++r) {
                 Entry* first = out.room_for(std::size_t(nx_));
-                entries_[r] = first;
+                rows_[r].entries = first;
                 out.at = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, first);
-                row_count_[r] = std::uint32_t(out.at - first);
+                rows_[r].count = std::uint32_t(out.at - first);
             }
         });
     }
 
+    // The distinct sample rows (sy, sz) a row's near points lie in.
+    static constexpr auto near_sample_rows() {
+        std::array<std::array<int, 2>, 9> rows{};
+        int n = 0;
+        for (int p = 0; p < S::kNearCount; ++p) {
+            if (S::kNear.point[p].kind != Kind::sample) continue;
+            bool seen = false;
+            for (int q = 0; q < n; ++q) seen = seen || (rows[q][0] == S::kNear.point[p].sy && rows[q][1] == S::kNear.point[p].sz);
+            if (!seen) rows[n++] = {S::kNear.point[p].sy, S::kNear.point[p].sz};
+        }
+        return std::pair{rows, n};
+    }
+    static constexpr auto kSampleRows = near_sample_rows();
+
+    // Whether the samples near row (j, k) all lie on one side, read from
+    // their rows' flags alone: most rows of a sparse surface, skipped before
+    // any per-point look. (Without CCL's centres, which this leaves to
+    // RowView: they may differ from their corners.)
+    bool uniform_rows(int j, int k) const {
+        if constexpr (kCentres) return false;
+        std::uint8_t flags = 0;
+        for (int q = 0; q < kSampleRows.second; ++q) {
+            const int y = j + kSampleRows.first[std::size_t(q)][0], z = k + kSampleRows.first[std::size_t(q)][1];
+            if (y >= 0 && y < ny_ && z >= 0 && z < nz_) flags |= bits_.sample.flags[std::size_t(y) + std::size_t(ny_) * std::size_t(z)];
+        }
+        return (flags & kSides) != kSides;
+    }
+
     // Writes the row's entries from `out` on; returns their end.
     Entry* classify_row(int j, int k, std::size_t r, Entry* out) {
+        rows_[r].vertex_base = 0;
+        rows_[r].triangle_base = 0;
+        if (uniform_rows(j, k)) return out;
         const RowView<M> view(bits_, j, k);
         if (view.flags != (kAnyIn | kAnyOut)) return out;  // every near point on one side
         const int W = bits_.words;
         std::uint32_t vertices = 0, triangles = 0;
         for (int w = 1; w + 1 < W; ++w) {
+            // Each near point's bits and existence for the word's 64 points,
+            // shifted once, so a point's masks are register shifts.
+            std::uint64_t in_w[S::kNearCount], exists_w[S::kNearCount];
             std::uint64_t any = 0, all = ~std::uint64_t(0);
             for (int n = 0; n < S::kNearCount; ++n) {
-                if (!view.bits[n]) continue;
+                if (!view.bits[n]) {
+                    in_w[n] = exists_w[n] = 0;
+                    continue;
+                }
                 const int sx = S::kNear.point[n].sx;
-                const std::uint64_t bits = shifted(view.bits[n], w, sx), valid = shifted(view.valid[n], w, sx);
-                any |= bits & valid;
-                all &= bits | ~valid;
+                exists_w[n] = shifted(view.valid[n], w, sx);
+                in_w[n] = shifted(view.bits[n], w, sx) & exists_w[n];
+                any |= in_w[n];
+                all &= in_w[n] | ~exists_w[n];
             }
             for (std::uint64_t mixed = any & ~all & bits_.sample_valid[std::size_t(w)]; mixed; mixed &= mixed - 1) {
-                const int i = 64 * (w - 1) + std::countr_zero(mixed);
+                const int b = std::countr_zero(mixed);
+                const int i = 64 * (w - 1) + b;
                 std::uint32_t exists = 0, inside = 0;
                 for_constants<0, S::kNearCount>([&](auto n) {
-                    if (!view.bits[n]) return;
-                    const int x = i + S::kNear.point[n].sx;
-                    if (!Bits::bit(view.valid[n], x)) return;
-                    exists |= 1u << n;
-                    if (Bits::bit(view.bits[n], x)) inside |= 1u << n;
+                    exists |= std::uint32_t(exists_w[n] >> b & 1u) << n;
+                    inside |= std::uint32_t(in_w[n] >> b & 1u) << n;
                 });
                 // Cut: both ends exist and lie on opposite sides.
                 std::uint32_t cut = slot_ends(inside, 0) ^ slot_ends(inside, 1);
@@ -256,8 +396,8 @@ private:
                 triangles += tris;
             }
         }
-        row_vertex_base_[r] = vertices;
-        row_triangle_base_[r] = triangles;
+        rows_[r].vertex_base = vertices;
+        rows_[r].triangle_base = triangles;
         return out;
     }
 
@@ -337,26 +477,16 @@ private:
         const std::size_t n = rows();
         std::uint64_t v = 0, t = 0;
         for (std::size_t r = 0; r < n; ++r) {
-            const std::uint32_t vertices = row_vertex_base_[r];
-            const std::uint64_t triangles = row_triangle_base_[r];
-            row_vertex_base_[r] = std::uint32_t(v);
-            row_triangle_base_[r] = t;
+            const std::uint32_t vertices = rows_[r].vertex_base;
+            const std::uint64_t triangles = rows_[r].triangle_base;
+            rows_[r].vertex_base = std::uint32_t(v);
+            rows_[r].triangle_base = t;
             v += vertices;
             t += triangles;
             if (v > UINT32_MAX) throw Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it");
         }
         return {std::size_t(v), std::size_t(t)};
     }
-
-    // A near row's vertices, dense in x for PASS 2's lookups: the first
-    // vertex id and the cut slots of every point with an entry, and which
-    // row wrote them (a slice is reused without clearing).
-    struct Dense {
-        std::uint32_t first;
-        std::uint32_t cut;
-        std::uint32_t row;
-    };
-    static constexpr std::uint32_t kNoRow = UINT32_MAX;
 
     // The rows, as (oy + 1) + 3 (oz + 1), whose vertices a point's triangles
     // name: only those are laid out dense (mc and mt: 4 of the 9, CCL: 5).
@@ -372,31 +502,6 @@ private:
     }
     static constexpr std::uint32_t kOwnerRows = owner_rows();
 
-    // The value and gradient of a lattice point that vertices end on. A
-    // sample ends up to 6 edges (CCL: 14), a CCL centre 14, and each centre's
-    // gradient sums 8 samples' gradients: each is computed once per visit,
-    // not once per edge.
-    struct EndLine {
-        glm::vec3 g{0.0f};
-        float f = 0;
-        std::uint32_t row = kNoRow;  // the row (y + ny z, cells: y + (ny - 1) z) it holds
-    };
-    // PASS 2 walks slabs of kSlab rows in y through every z (k outer, j
-    // inner): each worker keeps the lines of the rows its slab reaches in
-    // four planes, by (y - y0 + 1) + (slab + 3) (z & 3), y0 the slab's
-    // first j. One row's vertex ends span 4 consecutive rows in y and in z
-    // (CCL: cells j - 1 .. j + 1, samples j - 1 .. j + 2), so a line stays
-    // until every row of the slab that needs it is done: each sample's and
-    // centre's value and gradient is computed once per slab, not once per
-    // edge. A row stamp tells a stale line from a fresh one.
-    struct Worker {
-        int y0 = 0;                                // the slab's first j
-        std::vector<Dense> dense;                  // (slab + 2) * 3 slices of nx + 2, by (y - y0 + 1) + (slab + 2) (z % 3)
-        std::vector<std::uint32_t> slice_row;      // the row each slice holds in full
-        std::vector<EndLine> samples, centres;     // (slab + 3) * 4 rows of nx (centres: nx - 1)
-        EndLine spare;                             // a line outside the slab (never, by the spans above)
-    };
-
     // Where row y's lines are in the worker's rings, or -1 outside its slab.
     int ring_row(int y, int z, const Worker& w) const {
         const int at = y - w.y0 + 1;
@@ -405,29 +510,29 @@ private:
 
     // The stamp test inline, the computation apart: most lookups hit.
     [[gnu::always_inline]] const EndLine& sample_end(int i, int j, int k, Worker& w) const {
-        const std::uint32_t row = std::uint32_t(j) + std::uint32_t(ny_) * std::uint32_t(k);
+        const std::uint32_t stamp = std::uint32_t(j) + std::uint32_t(ny_) * std::uint32_t(k) + 1u;
         const int at = ring_row(j, k, w);
         EndLine& line = at < 0 ? (w.spare = EndLine{}) : w.samples[std::size_t(at) * std::size_t(nx_) + std::size_t(i)];
-        if (line.row != row) fill_sample(line, row, i, j, k);
+        if (line.stamp != stamp) fill_sample(line, stamp, i, j, k);
         return line;
     }
-    [[gnu::noinline]] void fill_sample(EndLine& line, std::uint32_t row, int i, int j, int k) const {
+    [[gnu::noinline]] void fill_sample(EndLine& line, std::uint32_t stamp, int i, int j, int k) const {
         line.f = lattice_.sample(i, j, k);
         line.g = lattice_.sample_gradient(i, j, k);
-        line.row = row;
+        line.stamp = stamp;
     }
 
     [[gnu::always_inline]] const EndLine& centre_end(int i, int j, int k, Worker& w) const {  // the centre of cell (i, j, k)
-        const std::uint32_t row = std::uint32_t(j) + std::uint32_t(ny_ - 1) * std::uint32_t(k);
+        const std::uint32_t stamp = std::uint32_t(j) + std::uint32_t(ny_ - 1) * std::uint32_t(k) + 1u;
         const int at = ring_row(j, k, w);
         EndLine& line = at < 0 ? (w.spare = EndLine{}) : w.centres[std::size_t(at) * std::size_t(nx_ - 1) + std::size_t(i)];
-        if (line.row != row) fill_centre(line, row, i, j, k, w);
+        if (line.stamp != stamp) fill_centre(line, stamp, i, j, k, w);
         return line;
     }
     // Lattice::value and Lattice::gradient of the centre, written out: the
     // 8 corners in the same order (x fastest), the sums from their first
     // term, each partial value sum flushed, then scaled by 1/8.
-    [[gnu::noinline]] void fill_centre(EndLine& line, std::uint32_t row, int i, int j, int k, Worker& w) const {
+    [[gnu::noinline]] void fill_centre(EndLine& line, std::uint32_t stamp, int i, int j, int k, Worker& w) const {
         float f = 0.0f;
         glm::vec3 g(0.0f);
         for_constants<0, 8>([&](auto c) {
@@ -442,7 +547,7 @@ private:
         });
         line.f = flush_denormal(f * 0.125f);
         line.g = g * 0.125f;
-        line.row = row;
+        line.stamp = stamp;
     }
 
     // Lattice::value and Lattice::gradient of 2 (i, j, k) + (DX, DY, DZ),
@@ -466,14 +571,18 @@ private:
     void generate(Mesh& mesh) {
         const std::size_t slice = std::size_t(nx_) + 2;  // x = -1 .. nx
         const std::size_t slabs = (std::size_t(ny_) + std::size_t(slab_) - 1) / std::size_t(slab_);
-        workers_.assign(threads_, {});
+        workers_.resize(threads_);
+        std::vector<std::uint8_t> ready(threads_, 0);  // each worker's stamps cleared on its first slab of this extraction
         parallel_for(slabs, 1, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             Worker& w = workers_[worker];
-            if (w.dense.empty()) {
-                w.dense.assign(std::size_t(slab_ + 2) * 3 * slice, Dense{0, 0, kNoRow});
+            if (!ready[worker]) {
+                ready[worker] = 1;
+                // Zeros, read as "none": a fresh ring is untouched zero pages, so
+                // a sparse surface faults in only the few pages it uses.
+                zero_fill(w.dense, std::size_t(slab_ + 2) * 3 * slice);
                 w.slice_row.assign(std::size_t(slab_ + 2) * 3, kNoRow);
-                w.samples.resize(std::size_t(slab_ + 3) * 4 * std::size_t(nx_));
-                if (kCentres) w.centres.resize(std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1));
+                zero_fill(w.samples, std::size_t(slab_ + 3) * 4 * std::size_t(nx_));
+                if (kCentres) zero_fill(w.centres, std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1));
             }
             for (std::size_t b = begin; b < end; ++b) {
                 w.y0 = int(b) * slab_;
@@ -486,8 +595,8 @@ private:
     }
 
     void generate_row(int j, int k, std::size_t r, Mesh& mesh, Worker& w, std::size_t slice) {
-        const Entry* entries = entries_[r];
-        const std::uint32_t count = row_count_[r];
+        const Entry* entries = rows_[r].entries;
+        const std::uint32_t count = rows_[r].count;
         if (!count) return;
         Dense* near[9] = {};
         for (int oz = -1; oz <= 1; ++oz)
@@ -500,18 +609,18 @@ private:
                 const std::uint32_t q = std::uint32_t(y) + std::uint32_t(ny_) * std::uint32_t(z);
                 if (w.slice_row[std::size_t(at)] == q) continue;  // laid out for an earlier row
                 w.slice_row[std::size_t(at)] = q;
-                const std::uint32_t base = row_vertex_base_[q];
-                for (const Entry *e = entries_[q], *e_end = e + row_count_[q]; e != e_end; ++e)
+                const std::uint32_t base = rows_[q].vertex_base;
+                for (const Entry *e = rows_[q].entries, *e_end = e + rows_[q].count; e != e_end; ++e)
                     d[e->i] = Dense{base + e->vertex, e->cut, q};
             }
         const std::uint32_t row32 = std::uint32_t(r);  // row ids wrap alike in the stamps and here
         glm::vec3* positions = mesh.positions.data();
         glm::vec3* normals = mesh.normals.data();
-        std::uint32_t* out = mesh.indices.data() + 3 * row_triangle_base_[r];
+        std::uint32_t* out = mesh.indices.data() + 3 * rows_[r].triangle_base;
         for (std::uint32_t e = 0; e < count; ++e) {
             const Entry& p = entries[e];
             const int i = p.i;
-            std::size_t v = std::size_t(row_vertex_base_[r]) + p.vertex;
+            std::size_t v = std::size_t(rows_[r].vertex_base) + p.vertex;
             for_constants<0, S::kSlots>([&](auto slot) __attribute__((always_inline)) {  // in slot order, as the reference
                 if (!(p.cut >> slot & 1u)) return;
                 constexpr tables::Slot s = Rules<M>::slots[std::size_t(slot)];
@@ -553,15 +662,25 @@ private:
     unsigned threads_;
     int nx_, ny_, nz_;
     int parity_;  // the parity of plane 0 in the whole grid (VolumeView::first_plane): mt5 alternates by it
-    Bits bits_;
+    const WordRanges* ranges_;
+    Bits& bits_;
     std::size_t chunk_ = 1;
     int slab_ = 1;  // PASS 2's rows in y per slab
-    std::vector<EntryBlocks> worker_entries_;
-    std::vector<std::uint32_t> row_count_, row_vertex_base_;
-    std::vector<std::uint64_t> row_triangle_base_;
-    std::vector<const Entry*> entries_;
-    std::vector<Worker> workers_;  // PASS 2's per-worker state
+    std::vector<EntryBlocks>& worker_entries_;
+    HugeVector<RowInfo>& rows_;
+    std::vector<Worker>& workers_;  // PASS 2's per-worker state
 };
+
+Mesh run_engine(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds, Workspace& workspace,
+               const WordRanges* ranges, std::vector<PlaneOffset>* planes) {
+    switch (method) {  // every method of methods.txt (tables.hpp's list)
+#define VKISO_RUN(m) \
+    case Method::m: return Engine<Method::m>(volume, iso, threads, workspace, ranges).run(seconds, planes);
+        VKISO_METHODS(VKISO_RUN)
+#undef VKISO_RUN
+    }
+    throw Error("invalid method");
+}
 
 }  // namespace
 
@@ -584,13 +703,35 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
         throw;
     }
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
-    switch (method) {  // every method of methods.txt (tables.hpp's list)
-#define VKISO_RUN(m) \
-    case Method::m: return Engine<Method::m>(volume, iso, threads).run(seconds, planes);
-        VKISO_METHODS(VKISO_RUN)
-#undef VKISO_RUN
-    }
-    throw Error("invalid method");
+    Workspace workspace;
+    return run_engine(volume, iso, method, threads, seconds, workspace, nullptr, planes);
+}
+
+struct ResidentVolume::State {
+    VolumeView view;
+    WordRanges ranges;
+    Workspace workspace;
+    std::mutex busy;  // one extraction at a time uses the workspace
+};
+
+ResidentVolume::ResidentVolume(const VolumeView& volume, unsigned threads) : state_(std::make_unique<State>()) {
+    volume.validate();
+    state_->view = volume;
+    compute_word_ranges(Lattice(volume, 0.0f), thread_count(threads), state_->ranges);
+}
+
+ResidentVolume::~ResidentVolume() = default;
+ResidentVolume::ResidentVolume(ResidentVolume&&) noexcept = default;
+ResidentVolume& ResidentVolume::operator=(ResidentVolume&&) noexcept = default;
+
+const VolumeView& ResidentVolume::view() const { return state_->view; }
+
+Mesh ResidentVolume::extract(float iso, Method method, unsigned threads, PassSeconds* seconds) const {
+    const auto start = std::chrono::steady_clock::now();
+    validate_iso(iso);
+    const std::lock_guard<std::mutex> lock(state_->busy);
+    if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
+    return run_engine(state_->view, iso, method, threads, seconds, state_->workspace, &state_->ranges, nullptr);
 }
 
 }  // namespace vkiso::cpu
