@@ -47,6 +47,15 @@ Slab slab_of(const Volume& v, mpi::PlaneRange planes) {
     return s;
 }
 
+ExtractOptions with_plane_offsets(Method m, float iso, const std::string& device) {
+    ExtractOptions options;
+    options.method = m;
+    options.iso = iso;
+    options.device = device;
+    options.plane_offsets = true;
+    return options;
+}
+
 // Every slab of `split` extracted alone and joined.
 Mesh extract_in_slabs(const Volume& v, float iso, Method m, const std::string& device,
                       const std::vector<mpi::PlaneRange>& split) {
@@ -54,13 +63,8 @@ Mesh extract_in_slabs(const Volume& v, float iso, Method m, const std::string& d
     for (const mpi::PlaneRange own : split) {
         if (own.size() == 0) continue;
         const Slab slab = slab_of(v, mpi::sample_planes(own, v.nz));
-        ExtractOptions options;
-        options.method = m;
-        options.iso = iso;
-        options.device = device;
-        options.plane_offsets = true;
         ExtractInfo info;
-        Mesh mesh = extract(slab.view(), options, &info);
+        Mesh mesh = extract(slab.view(), with_plane_offsets(m, iso, device), &info);
         EXPECT_EQ(info.plane_offsets.size(), slab.samples.nz + 1);
         pieces.push_back(mpi::own_piece(std::move(mesh), info.plane_offsets, slab.first_plane, own));
     }
@@ -75,13 +79,8 @@ void expect_slabs_join_to_the_grid(const Volume& v, float iso, const std::string
                                    std::vector<std::size_t> slab_counts = {}) {
     if (slab_counts.empty()) slab_counts = {1, 2, 3, 4, v.nz + 2};
     for (const Method m : kAllMethods) {
-        ExtractOptions options;
-        options.method = m;
-        options.iso = iso;
-        options.device = device;
-        options.plane_offsets = true;
         ExtractInfo info;
-        const Mesh whole = extract(v, options, &info);
+        const Mesh whole = extract(v, with_plane_offsets(m, iso, device), &info);
         ASSERT_EQ(info.plane_offsets.size(), v.nz + 1);
         EXPECT_EQ(info.plane_offsets.back(), (PlaneOffset{whole.vertex_count(), whole.triangle_count()}));
         for (const std::size_t ranks : slab_counts) {

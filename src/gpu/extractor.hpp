@@ -1,14 +1,6 @@
-// The engine behind gpu::Extractor (vkiso/gpu.hpp): the reference's two
-// passes, run per slab of z-planes over only the parts of the grid that can
-// hold surface.
-//
-//   RANGES   min/max of each segment of samples, and NEIGHBOURHOOD: of what
-//            each segment's points read (both once per volume)
-//   SELECT   segments whose neighbourhood straddles the iso-value
-//   SCAN     their ranks, and COMPACT: the list of active segments, in order
-//   CLASSIFY what each point of an active segment owns
-//   SCAN     where it writes, and TOTALS: the counts at plane boundaries
-//   GENERATE the writing
+// The engine behind gpu::Extractor (vkiso/gpu.hpp, which lists its passes
+// and their contracts): the reference's two passes, run per slab of
+// z-planes over only the parts of the grid that can hold surface.
 //
 // Every pass after COMPACT is sized on the device (indirect dispatches), so
 // only the counts at plane boundaries come back to the host, once a slab.
@@ -36,34 +28,17 @@ namespace vkiso::gpu {
 
 class Engine {
 public:
-    // Pipelines are built when a method is first used, through a pipeline
-    // cache kept at `pipeline_cache` (PipelineCache::default_path unless
-    // given; an empty path keeps it in memory).
+    // The members gpu::Extractor forwards to do what its header says.
     explicit Engine(Context& context);
     Engine(Context& context, const std::filesystem::path& pipeline_cache);
     ~Engine();
     Engine(const Engine&) = delete;
     Engine& operator=(const Engine&) = delete;
-
-    // Extracts like reference::extract, with the same output bytes on
-    // lavapipe. Validates the volume first. Samples go to the device in
-    // their own type (a u8 volume moves a quarter of the bytes of its floats)
-    // and are converted where the shaders read them. Volumes larger than one storage
-    // binding are processed in slabs; the result is the same.
     Mesh extract(const VolumeView& volume, float iso, Method method, PassTimes* times = nullptr,
                  std::vector<PlaneOffset>* planes = nullptr);
-
-    // Uploads `volume` (validated first) and builds its min/max structure,
-    // for extractions that do not move its samples again. Throws
-    // vkiso::Error when the device cannot hold it.
     ResidentVolume upload(const VolumeView& volume);
-    // Extracts from a resident volume: the same mesh as extract(Volume) at
-    // that iso-value and method, with no upload and no RANGES pass.
     Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr,
                  std::vector<PlaneOffset>* planes = nullptr);
-
-    // Records the extraction of a resident volume into the caller's command
-    // buffer, writing `target` (gpu::Extractor::record says the contract).
     void record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso, Method method, const DrawTarget& target);
     // A status word copied back to the host (submits and waits).
     DrawStatus read_status(const BufferRange& status);
