@@ -96,6 +96,24 @@ if(VKISO_TESTS)
   add_subdirectory(tests)
 endif()
 
+# --- the Python module (python/, issue 11): built by default wherever
+# Python 3 (Debian's /usr/bin/python3 first) with numpy and pybind11 is found.
+option(VKISO_PYTHON "Build the Python module where Python 3, numpy and pybind11 are found" ON)
+if(VKISO_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module NumPy)
+  if(Python_FOUND AND Python_NumPy_FOUND)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+  if(Python_NumPy_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "python: Python 3 with numpy, or pybind11 (pybind11-dev, python3-numpy), not found; the module is not built")
+  endif()
+endif()
+
 # --- benchmarks: separate executables, built but never run by ctest ---------
 find_package(benchmark QUIET)
 if(benchmark_FOUND)

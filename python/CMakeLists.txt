@@ -1,0 +1,57 @@
+# The Python package `vkiso`: vkiso/__init__.py (the API, marching_cubes, the
+# dtype rules) over the extension vkiso/_vkiso (module.cpp, io.cpp,
+# measure.cpp). Both are laid out in <build>/python/vkiso, so
+# PYTHONPATH=<build>/python imports the build, and installed into the
+# prefix's dist-packages for `cmake --install`.
+
+# NO_EXTRAS: no LTO of the module (the static libraries are not LTO objects,
+# and lto-wrapper warns about its serial jobs) and no stripping.
+pybind11_add_module(_vkiso NO_EXTRAS module.cpp io.cpp measure.cpp)
+target_link_libraries(_vkiso PRIVATE vkiso_tools vkiso_warnings)
+# The static libraries go into a shared object.
+set_target_properties(vkiso vkiso_tools PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+set(VKISO_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
+set_target_properties(_vkiso PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${VKISO_PYTHON_BUILD_DIR}/vkiso)
+configure_file(vkiso/__init__.py ${VKISO_PYTHON_BUILD_DIR}/vkiso/__init__.py COPYONLY)
+
+# Where the interpreter looks under a prefix, relative to it. Debian's
+# python3 reads <prefix>/lib/python3.X/dist-packages for /usr/local (its
+# posix_local scheme, which inserts the "local" itself) and for /usr, and
+# never site-packages; elsewhere, the interpreter's own prefix scheme.
+execute_process(
+  COMMAND ${Python_EXECUTABLE} -c [=[
+import sysconfig
+if 'posix_local' in sysconfig.get_scheme_names():
+    p = sysconfig.get_path('platlib', 'posix_local', vars={'platbase': '/P', 'base': '/P'})
+    print(p.replace('/P/local/', '', 1), end='')
+else:
+    p = sysconfig.get_path('platlib', 'posix_prefix', vars={'platbase': '/P', 'base': '/P'})
+    print(p.replace('/P/', '', 1), end='')
+]=]
+  OUTPUT_VARIABLE VKISO_PYTHON_DEFAULT_DIR RESULT_VARIABLE VKISO_PYTHON_DIR_RESULT)
+if(NOT VKISO_PYTHON_DIR_RESULT EQUAL 0 OR VKISO_PYTHON_DEFAULT_DIR STREQUAL "")
+  set(VKISO_PYTHON_DEFAULT_DIR lib/python3/dist-packages)
+endif()
+set(VKISO_PYTHON_INSTALL_DIR ${VKISO_PYTHON_DEFAULT_DIR} CACHE STRING
+    "Where `cmake --install` puts the vkiso package, relative to the prefix")
+install(TARGETS _vkiso LIBRARY DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso)
+install(FILES vkiso/__init__.py DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso)
+message(STATUS "python: the vkiso module for ${Python_EXECUTABLE}, installed into <prefix>/${VKISO_PYTHON_INSTALL_DIR}")
+
+if(VKISO_TESTS)
+  # A sanitized module loads into an unsanitized interpreter only with the
+  # ASan runtime preloaded; Python and numpy keep allocations to exit that
+  # LeakSanitizer would report, so leak detection is off (the RSS test checks
+  # leaks instead, in the unsanitized build).
+  set(VKISO_PYTEST_ENV "PYTHONPATH=${VKISO_PYTHON_BUILD_DIR}" "VKISO_CLI=$<TARGET_FILE:vkiso_cli>"
+      "PYTHONDONTWRITEBYTECODE=1")
+  if(VKISO_SANITIZE)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE VKISO_LIBASAN
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND VKISO_PYTEST_ENV "LD_PRELOAD=${VKISO_LIBASAN}" "ASAN_OPTIONS=detect_leaks=0" "VKISO_SANITIZED=1")
+  endif()
+  add_test(NAME python_tests
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(python_tests PROPERTIES ENVIRONMENT "${VKISO_PYTEST_ENV}" TIMEOUT 900)
+endif()

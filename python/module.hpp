@@ -1,0 +1,51 @@
+// Shared by the binding's source files: the mesh as Python holds it, how a
+// numpy array becomes a VolumeView, and the GIL and signal helpers.
+#pragma once
+
+#include <vkiso/vkiso.hpp>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <array>
+#include <string>
+#include <utility>
+
+namespace vkiso::python {
+
+namespace py = pybind11;
+
+// A mesh and what its extraction reported. Python's arrays over it are views
+// with this object as their base, so the vectors are never copied out.
+struct PyMesh {
+    Mesh mesh;
+    std::string device;    // empty for a mesh that was not extracted here
+    std::string fallback;  // "auto" on the CPU: why no Vulkan device was used
+    double seconds = 0, setup_seconds = 0;
+};
+
+// An array of one of the five sample types, read in place: `order` "zyx"
+// (a[k, j, i], C-contiguous) or "xyz" (a[i, j, k], Fortran-contiguous); both
+// put x fastest in memory, as vkiso reads it. Throws vkiso::Error for any other
+// array (the Python layer converts other dtypes first, see vkiso/__init__.py).
+// The view is valid while `array` lives.
+VolumeView view_of(const py::array& array, const std::string& order, const std::array<float, 3>& spacing,
+                   const std::array<float, 3>& origin);
+
+// The numpy dtype of a sample type.
+py::dtype dtype_of(SampleType type);
+
+// mesh.save(path): the writer from the extension (io.cpp).
+void save_mesh(const PyMesh& mesh, const std::string& path);
+
+// A Python exception (KeyboardInterrupt) pending from a signal that arrived
+// while C++ ran: raise it now, between stages, instead of after the call.
+inline void check_signals() {
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+}
+
+// The files that bind their part; each adds to the module.
+void bind_io(py::module_& m);
+void bind_measure(py::module_& m);
+
+}  // namespace vkiso::python
