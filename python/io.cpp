@@ -8,6 +8,7 @@
 #include <io/volume_readers.hpp>
 
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include <array>
 #include <memory>
@@ -16,7 +17,7 @@
 
 namespace vkiso::python {
 
-void save_mesh(const PyMesh& mesh, const std::string& path) {
+void save_mesh(const PyMesh& mesh, const std::filesystem::path& path) {
     check_signals();
     {
         py::gil_scoped_release release;
@@ -59,7 +60,7 @@ py::tuple read_volume(const std::string& path, const std::string& order,
                           py::make_tuple(origin.x, origin.y, origin.z));
 }
 
-std::shared_ptr<PyMesh> read_mesh(const std::string& path) {
+std::shared_ptr<PyMesh> read_mesh(const std::filesystem::path& path) {
     auto out = std::make_shared<PyMesh>();
     {
         py::gil_scoped_release release;

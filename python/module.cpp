@@ -8,6 +8,7 @@
 #include <vkiso/vkiso.hpp>
 
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include <algorithm>
 #include <chrono>

@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 
 #include <array>
+#include <filesystem>
 #include <string>
 #include <utility>
 
@@ -36,7 +37,7 @@ VolumeView view_of(const py::array& array, const std::string& order, const std::
 py::dtype dtype_of(SampleType type);
 
 // mesh.save(path): the writer from the extension (io.cpp).
-void save_mesh(const PyMesh& mesh, const std::string& path);
+void save_mesh(const PyMesh& mesh, const std::filesystem::path& path);
 
 // A Python exception (KeyboardInterrupt) pending from a signal that arrived
 // while C++ ran: raise it now, between stages, instead of after the call.

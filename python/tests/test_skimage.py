@@ -24,10 +24,11 @@ def edges_only_on_box_faces(verts, faces, hi):
     [0, hi] (where the grid cuts the surface), every other edge in exactly two."""
     e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]).astype(np.int64), axis=1)
     e = e[e[:, 0] != e[:, 1]]
-    uniq, counts = np.unique(e, axis=0, return_counts=True)
+    keys, counts = np.unique(e[:, 0] * len(verts) + e[:, 1], return_counts=True)
     if (counts > 2).any():
         return False
-    open_edges = uniq[counts == 1]
+    open_keys = keys[counts == 1]
+    open_edges = np.stack([open_keys // len(verts), open_keys % len(verts)], axis=1)
     a, b = verts[open_edges[:, 0]], verts[open_edges[:, 1]]
     on_face = ((a == 0) & (b == 0)) | ((a == hi) & (b == hi))
     return bool(on_face.any(axis=1).all())
@@ -38,11 +39,14 @@ def geometric_normals(verts, faces):
     return np.cross(v[faces[:, 1]] - v[faces[:, 0]], v[faces[:, 2]] - v[faces[:, 0]])
 
 
-def check_against_skimage(a, level, spacing, cell, expect_closed):
+def check_against_skimage(a, level, spacing, cell, expect_closed, skimage_method="lewiner"):
     ours = vkiso.marching_cubes(a, level, spacing=spacing, device="cpu")
-    theirs = skimage.measure.marching_cubes(a, level, spacing=spacing)
+    theirs = skimage.measure.marching_cubes(a, level, spacing=spacing, method=skimage_method)
     (v, f, n, val), (sv, sf, sn, sval) = ours, theirs
-    assert v.dtype == sv.dtype == np.float32 and n.dtype == sn.dtype == np.float32
+    # scikit-image's verts become float64 when it scales them by a spacing
+    # other than 1; vkiso's are float32 (vkiso applies the spacing itself).
+    assert v.dtype == np.float32 and sv.dtype in (np.float32, np.float64)
+    assert n.dtype == sn.dtype == np.float32
     assert f.dtype == sf.dtype and val.dtype == sval.dtype == np.float32
     assert v.shape[1] == f.shape[1] == n.shape[1] == 3 and len(val) == len(v) and len(n) == len(v)
     # The same frame: the boxes agree to a cell along each of the array's axes.
@@ -56,12 +60,13 @@ def check_against_skimage(a, level, spacing, cell, expect_closed):
         g = geometric_normals(verts, faces)
         nn = normals[faces].sum(axis=1)
         return np.mean(np.sum(g * nn, axis=1) > 0)
-    assert agreement(v, f, n) > 0.99 and agreement(sv, sf, sn) > 0.99 or \
-        agreement(v, f, n) < 0.01 and agreement(sv, sf, sn) < 0.01
-    assert (agreement(v, f, n) > 0.5) == (agreement(sv, sf, sn) > 0.5)
+    # (Noise in a scan makes a few faces disagree with their vertices.)
+    ours_agree, theirs_agree = agreement(v, f, n), agreement(sv, sf, sn)
+    assert min(ours_agree, 1 - ours_agree) < 0.05 and min(theirs_agree, 1 - theirs_agree) < 0.05
+    assert (ours_agree > 0.5) == (theirs_agree > 0.5)
     # Normals point the same way (toward decreasing values) at nearby vertices.
     idx = np.linspace(0, len(v) - 1, 200).astype(int)
-    nearest = np.argmin(((sv[None, :, :] - v[idx, None, :]) ** 2).sum(-1), axis=1)
+    nearest = np.array([np.argmin(((sv - v[i]) ** 2).sum(-1)) for i in idx])
     assert np.mean(np.sum(n[idx] * sn[nearest], axis=1) > 0.5) > 0.95
     # values: the same measure as scikit-image's, of the same magnitude.
     assert abs(np.median(val) - np.median(sval)) <= 0.25 * np.median(sval)
@@ -131,4 +136,14 @@ def test_ch2_matches_skimage():
     the grid's faces, so its mesh is open there and only there."""
     a, spacing, origin = vkiso.read_volume(CH2)
     assert a.dtype == np.uint8 and a.shape == (181, 217, 181)
-    check_against_skimage(a, 49.5, spacing[::-1], spacing[::-1], expect_closed=False)
+    # Against Lorensen's Marching Cubes, the algorithm vkiso's mc is: every
+    # check, area within 0.5 % (0.08 % measured; the same triangle count).
+    (v, f, _, _), (sv, sf, _, _) = check_against_skimage(a, 49.5, spacing[::-1], spacing[::-1], expect_closed=False,
+                                                         skimage_method="lorensen")
+    assert abs(len(f) - len(sf)) <= 0.001 * len(sf)
+    # Against scikit-image's default, Lewiner's MC33, which resolves the
+    # scan's many ambiguous cells by the trilinear interior instead: 0.67 %
+    # apart on this scan (the README's table), so within 1 %.
+    lv, lf, _, _ = skimage.measure.marching_cubes(a, 49.5, spacing=spacing[::-1])
+    area, larea = skimage.measure.mesh_surface_area(v, f), skimage.measure.mesh_surface_area(lv, lf)
+    assert abs(area - larea) / larea < 0.01

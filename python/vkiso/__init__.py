@@ -236,7 +236,8 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
     return, on vkiso: ``verts, faces, normals, values``.
 
     - verts (V x 3 float32): in the array's axis order, scaled by `spacing`
-      (also in the array's axis order), the first sample at 0;
+      (also in the array's axis order), the first sample at 0 (float32 with
+      any spacing: scikit-image's become float64 where it scales them);
     - faces (F x 3 int32): wound as scikit-image winds them: with
       "descent", a face's (b - a) x (c - a), in the array's axis frame,
       points toward increasing values; with "ascent", toward decreasing;
