@@ -35,8 +35,8 @@ if(NOT VKISO_PYTHON_DIR_RESULT EQUAL 0 OR VKISO_PYTHON_DEFAULT_DIR STREQUAL "")
 endif()
 set(VKISO_PYTHON_INSTALL_DIR ${VKISO_PYTHON_DEFAULT_DIR} CACHE STRING
     "Where `cmake --install` puts the vkiso package, relative to the prefix")
-install(TARGETS _vkiso LIBRARY DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso)
-install(FILES vkiso/__init__.py DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso)
+install(TARGETS _vkiso LIBRARY DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso COMPONENT python)
+install(FILES vkiso/__init__.py DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso COMPONENT python)
 message(STATUS "python: the vkiso module for ${Python_EXECUTABLE}, installed into <prefix>/${VKISO_PYTHON_INSTALL_DIR}")
 
 if(VKISO_TESTS)
@@ -54,4 +54,8 @@ if(VKISO_TESTS)
   add_test(NAME python_tests
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python_tests PROPERTIES ENVIRONMENT "${VKISO_PYTEST_ENV}" TIMEOUT 900)
+  add_test(NAME python_install
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install.sh ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/install_test ${VKISO_PYTHON_INSTALL_DIR} ${Python_EXECUTABLE})
+  set_tests_properties(python_install PROPERTIES ENVIRONMENT "${VKISO_PYTEST_ENV}" TIMEOUT 120)
 endif()
