@@ -184,3 +184,33 @@ def test_gil_is_released_while_extracting():
     assert m.triangle_count > 0
     during = [x for x in ticks if start < x < end]
     assert end - start > 0.1 and len(during) > 0.25 * (end - start) / 0.002, (end - start, len(during))
+
+
+def test_ctrl_c_is_not_swallowed():
+    """SIGINT during a loop of extractions, and during one long one, ends the
+    program with KeyboardInterrupt as soon as the running stage returns."""
+    import signal
+    import subprocess
+    import sys
+
+    script = (
+        "import sys, numpy as np, vkiso\n"
+        "a = np.random.default_rng(1).standard_normal((24, 24, 24)).astype(np.float32)\n"
+        "big = np.random.default_rng(2).standard_normal((64, 64, 64)).astype(np.float32)\n"
+        "print('ready', flush=True)\n"
+        "if sys.argv[1] == 'loop':\n"
+        "    while True: vkiso.extract(a, 0.0, device='cpu')\n"
+        "m = vkiso.extract(big, 0.0, method='mt6', device='reference')\n"
+        "print('continued', flush=True)\n")
+    for mode in ("loop", "one"):
+        p = subprocess.Popen([sys.executable, "-c", script, mode], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, env=os.environ)
+        assert p.stdout.readline().strip() == "ready"
+        time.sleep(0.3)
+        start = time.perf_counter()
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=60)
+        waited = time.perf_counter() - start
+        assert p.returncode != 0 and "KeyboardInterrupt" in err, (mode, p.returncode, err[-500:])
+        assert "continued" not in out
+        assert waited < 30, f"{mode}: {waited:.1f} s from SIGINT to exit"

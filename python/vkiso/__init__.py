@@ -295,11 +295,12 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
             raise ValueError("mask: ccl's tetrahedra join the centres of neighbouring cells, so its triangles "
                              "belong to no one cell; use mc, mt5 or mt6 with a mask")
     if step > 1:
+        full_shape = a.shape
         a = _np.ascontiguousarray(a[::step, ::step, ::step])
         if mask is not None:
             mask = mask[::step, ::step, ::step]
         if min(a.shape) < 2:
-            raise ValueError(f"step_size {step} leaves fewer than 2 samples along an axis of {volume.shape}")
+            raise ValueError(f"step_size {step} leaves fewer than 2 samples along an axis of {full_shape}")
         spacing = tuple(s * step for s in spacing)
     # The array's axes (0, 1, 2) are vkiso's (z, y, x): reverse the spacing in.
     xyz_spacing = spacing[::-1]
