@@ -174,8 +174,8 @@ PyExtractor make_extractor(const std::string& device, bool validation) {
     return out;
 }
 
-std::shared_ptr<PyMesh> finish(Mesh&& mesh, const ExtractorState& s, bool drop, Clock::time_point start) {
-    if (drop) mesh = drop_degenerate(mesh);
+// The mesh with what the extractor's device and the clock say of it.
+std::shared_ptr<PyMesh> finish(Mesh&& mesh, const ExtractorState& s, Clock::time_point start) {
     ExtractInfo info;
     info.device = s.device;
     info.fallback = s.fallback;
@@ -199,7 +199,7 @@ std::shared_ptr<PyMesh> extract_view(ExtractorState& s, const VolumeView& view, 
         if (drop) mesh = drop_degenerate(mesh);
     }
     check_signals();
-    return finish(std::move(mesh), s, false, start);
+    return finish(std::move(mesh), s, start);
 }
 
 std::shared_ptr<PyMesh> extract_resident(PyResident& r, float iso, const std::string& method, bool drop) {
@@ -218,7 +218,7 @@ std::shared_ptr<PyMesh> extract_resident(PyResident& r, float iso, const std::st
         if (drop) mesh = drop_degenerate(mesh);
     }
     check_signals();
-    return finish(std::move(mesh), s, false, start);
+    return finish(std::move(mesh), s, start);
 }
 
 std::shared_ptr<PyResident> upload(PyExtractor& e, const py::array& volume, const std::array<float, 3>& spacing,

@@ -81,7 +81,15 @@ def check_against_skimage(a, level, spacing, cell, expect_closed, skimage_method
 
 def test_sphere_matches_skimage():
     a = sphere()
-    check_against_skimage(a, 0.0, (1.0, 1.0, 1.0), (1, 1, 1), expect_closed=True)
+    (v, f, n, val), (sv, sf, sn, sval) = check_against_skimage(a, 0.0, (1.0, 1.0, 1.0), (1, 1, 1),
+                                                               expect_closed=True)
+    # No ambiguous cell on a sphere: the same vertices (one per cut edge),
+    # so, matched by position, the same values and nearly the same normals.
+    assert len(v) == len(sv)
+    ours, theirs = np.lexsort(v.T[::-1]), np.lexsort(sv.T[::-1])
+    np.testing.assert_allclose(v[ours], sv[theirs], atol=1e-5)
+    np.testing.assert_array_equal(val[ours], sval[theirs])
+    assert np.sum(n[ours] * sn[theirs], axis=1).min() > 0.99
 
 
 def test_sphere_with_spacing_matches_skimage():
