@@ -16,7 +16,8 @@ area by skimage.measure.mesh_surface_area; "holes" counts the edges in one
 triangle that do not lie on a face of the grid's box (where a surface leaving
 the grid is rightly open), "non-manifold" the edges in three or more; a mesh
 is closed where both are 0. Time: the best of --repeats calls, each the
-whole function call, array in, arrays out (for vkiso on a Vulkan device,
+whole function call, array in, arrays out ("vkiso.extract" rows: the Mesh
+alone, without scikit-image's values and axis order; for vkiso on a Vulkan device,
 the context is made anew in each call: that is vkiso.marching_cubes; the
 "Extractor" rows keep one and the volume resident, the case of many levels).
 """
@@ -88,6 +89,9 @@ def main():
             for method in args.methods.split(","):
                 runs.append((f"vkiso {method} {device}", lambda method=method, device=device:
                              vkiso.marching_cubes(a, level, spacing=spacing, method=method, device=device)))
+            # The mesh alone (vkiso.extract: no values, no axis flips).
+            runs.append((f"vkiso.extract mc {device}", lambda device=device:
+                         vkiso.extract(a, level, spacing=spacing[::-1], device=device)))
             if device not in ("cpu", "reference"):
                 ex = vkiso.Extractor(device)
                 vol = ex.upload(a, spacing=spacing[::-1])

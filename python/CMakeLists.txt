@@ -41,15 +41,20 @@ message(STATUS "python: the vkiso module for ${Python_EXECUTABLE}, installed int
 
 if(VKISO_TESTS)
   # A sanitized module loads into an unsanitized interpreter only with the
-  # ASan runtime preloaded; Python and numpy keep allocations to exit that
-  # LeakSanitizer would report, so leak detection is off (the RSS test checks
-  # leaks instead, in the unsanitized build).
+  # ASan runtime preloaded, and libstdc++ with it: python3 does not link
+  # libstdc++, and ASan's __cxa_throw interceptor, resolved when it starts,
+  # fails its CHECK at the first C++ throw otherwise. Python and numpy keep
+  # allocations to exit that LeakSanitizer would report, so leak detection
+  # is off (the RSS test checks leaks instead, in the unsanitized build).
   set(VKISO_PYTEST_ENV "PYTHONPATH=${VKISO_PYTHON_BUILD_DIR}" "VKISO_CLI=$<TARGET_FILE:vkiso_cli>"
       "PYTHONDONTWRITEBYTECODE=1")
   if(VKISO_SANITIZE)
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE VKISO_LIBASAN
                     OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND VKISO_PYTEST_ENV "LD_PRELOAD=${VKISO_LIBASAN}" "ASAN_OPTIONS=detect_leaks=0" "VKISO_SANITIZED=1")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so OUTPUT_VARIABLE VKISO_LIBSTDCXX
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND VKISO_PYTEST_ENV "LD_PRELOAD=${VKISO_LIBASAN}:${VKISO_LIBSTDCXX}" "ASAN_OPTIONS=detect_leaks=0"
+         "VKISO_SANITIZED=1")
   endif()
   add_test(NAME python_tests
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
