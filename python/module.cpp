@@ -397,7 +397,12 @@ PYBIND11_MODULE(_vkiso, m) {
         }
     });
 
-    py::class_<PyMesh, std::shared_ptr<PyMesh>>(m, "Mesh")
+    py::class_<PyMesh, std::shared_ptr<PyMesh>>(
+        m, "Mesh",
+        "A welded, indexed triangle mesh. positions (n x 3 float32, world units, x y z), normals (n x 3\n"
+        "float32, unit, toward increasing values; zero where the gradient vanishes) and triangles (m x 3\n"
+        "uint32, counter-clockwise seen from higher values) are views of the mesh's own memory.\n"
+        "Mesh(positions, triangles, normals=None) copies anyone's arrays into one (for measure, compare, save).")
         .def(py::init(&make_mesh), py::arg("positions"), py::arg("triangles"), py::arg("normals") = py::none())
         .def_property_readonly("positions",
                                [](py::object self) {
@@ -421,8 +426,12 @@ PYBIND11_MODULE(_vkiso, m) {
         .def_readonly("fallback", &PyMesh::fallback)
         .def_readonly("seconds", &PyMesh::seconds)
         .def_readonly("setup_seconds", &PyMesh::setup_seconds)
-        .def("drop_degenerate", &bound_drop_degenerate)
-        .def("save", &save_mesh, py::arg("path"))
+        .def("drop_degenerate", &bound_drop_degenerate,
+             "A new mesh with the edges whose ends coincide collapsed and their zero-area triangles dropped\n"
+             "where that keeps a closed 2-manifold one (vkiso extract --drop-degenerate).")
+        .def("save", &save_mesh, py::arg("path"),
+             "Writes the mesh as binary PLY, OBJ, binary STL or glTF binary (.glb), by the extension;\n"
+             "atomically: the file is complete or absent.")
         .def("__eq__", [](const PyMesh& a, const PyMesh& b) { return a.mesh == b.mesh; })
         .def("__repr__", [](const PyMesh& p) {
             return "<vkiso.Mesh: " + std::to_string(p.mesh.vertex_count()) + " vertices, " +
@@ -433,7 +442,11 @@ PYBIND11_MODULE(_vkiso, m) {
     m.def("extract", &extract_array, py::arg("volume"), py::arg("iso"), py::arg("method"), py::arg("spacing"),
           py::arg("origin"), py::arg("device"), py::arg("drop_degenerate"), py::arg("order"));
 
-    py::class_<PyResident, std::shared_ptr<PyResident>>(m, "ResidentVolume")
+    py::class_<PyResident, std::shared_ptr<PyResident>>(
+        m, "ResidentVolume",
+        "A volume kept by an Extractor (vkiso.Extractor.upload): on a Vulkan device its samples and their\n"
+        "min/max structure in device memory, on the CPU a copy of its samples. extract(iso, method) uploads\n"
+        "nothing again. It keeps its Extractor's device alive.")
         .def_property_readonly("dims", [](const PyResident& r) { return py::make_tuple(r.nx, r.ny, r.nz); })
         .def_property_readonly("spacing", [](const PyResident& r) { return tuple_of(r.spacing); })
         .def_property_readonly("origin", [](const PyResident& r) { return tuple_of(r.origin); })
