@@ -3,9 +3,9 @@
 // headers.
 #include "module.hpp"
 
-#include <io/mesh_readers.hpp>
-#include <io/mesh_writers.hpp>
-#include <io/volume_readers.hpp>
+#include <io/mesh/mesh_readers.hpp>
+#include <io/mesh/mesh_writers.hpp>
+#include <io/volume/volume_readers.hpp>
 
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
