@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,6 +15,11 @@ namespace vkiso {
 namespace {
 
 using test::run_cli;
+
+// The study draws figures 4 and 6 on lavapipe: leak detection is off for the
+// command it runs, as for the GPU tests (the Vulkan loader and Mesa keep
+// allocations alive past exit that LeakSanitizer would report).
+const bool kNoLeakCheck = ::setenv("ASAN_OPTIONS", "detect_leaks=0", 0) == 0;
 
 TEST(StudyCommand, AReducedStudyWritesEveryFileItPromises) {
     const auto dir = test::scratch_dir("study");
