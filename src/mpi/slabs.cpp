@@ -73,12 +73,16 @@ Piece own_piece(Mesh mesh, std::span<const PlaneOffset> offsets, std::size_t fir
         throw Error("own_piece: planes [" + std::to_string(own.begin) + ", " + std::to_string(own.end) +
                     ") are not all in the slab's mesh");
     const PlaneOffset first = offsets[own.begin - first_plane], last = offsets[own.end - first_plane];
+    // In place: the slab's arrays trimmed to the own runs, with no second copy.
+    const auto keep = [](auto& from, auto& to, std::size_t begin, std::size_t end) {
+        to = std::move(from);
+        to.erase(to.begin() + std::ptrdiff_t(end), to.end());
+        to.erase(to.begin(), to.begin() + std::ptrdiff_t(begin));
+    };
     Piece p;
-    const auto v0 = std::ptrdiff_t(first.vertices), v1 = std::ptrdiff_t(last.vertices);
-    p.positions.assign(mesh.positions.begin() + v0, mesh.positions.begin() + v1);
-    p.normals.assign(mesh.normals.begin() + v0, mesh.normals.begin() + v1);
-    p.indices.assign(mesh.indices.begin() + std::ptrdiff_t(3 * first.triangles),
-                     mesh.indices.begin() + std::ptrdiff_t(3 * last.triangles));
+    keep(mesh.positions, p.positions, first.vertices, last.vertices);
+    keep(mesh.normals, p.normals, first.vertices, last.vertices);
+    keep(mesh.indices, p.indices, 3 * first.triangles, 3 * last.triangles);
     // Unsigned arithmetic wraps: a vertex of the plane below becomes a
     // "negative" id that the grid's first vertex of own.begin puts right.
     for (std::uint32_t& i : p.indices) i -= std::uint32_t(first.vertices);
