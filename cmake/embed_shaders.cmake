@@ -36,12 +36,18 @@ foreach(pass ranges neighbourhood select compact totals scan_blocks scan_add)
   vkiso_shader(${pass} ${pass}.comp)
 endforeach()
 
-add_custom_command(
-  OUTPUT ${VKISO_GENERATED}/vkiso/spirv.hpp
-  COMMAND embed_spirv ${VKISO_GENERATED}/vkiso/spirv.hpp ${VKISO_SPIRV_ARGS}
-  DEPENDS embed_spirv ${VKISO_SPIRV_FILES}
-  COMMENT "Embedding SPIR-V")
-add_custom_target(vkiso_spirv DEPENDS ${VKISO_GENERATED}/vkiso/spirv.hpp)
+# The shaders compiled since the last call, embedded into generated
+# vkiso/<header> behind the target `target`.
+function(vkiso_embed target header comment)
+  add_custom_command(
+    OUTPUT ${VKISO_GENERATED}/vkiso/${header}
+    COMMAND embed_spirv ${VKISO_GENERATED}/vkiso/${header} ${VKISO_SPIRV_ARGS}
+    DEPENDS embed_spirv ${VKISO_SPIRV_FILES}
+    COMMENT "${comment}")
+  add_custom_target(${target} DEPENDS ${VKISO_GENERATED}/vkiso/${header})
+endfunction()
+
+vkiso_embed(vkiso_spirv spirv.hpp "Embedding SPIR-V")
 add_dependencies(vkiso vkiso_spirv)
 
 # The renderer's shaders (shaders/render/), embedded apart for vkiso_tools
@@ -54,9 +60,4 @@ foreach(stage bounds.comp camera.comp fill.vert fill.frag line.vert line.frag)
   string(REPLACE "." "_" name ${stage})
   vkiso_shader(render_${name} render/${stage})
 endforeach()
-add_custom_command(
-  OUTPUT ${VKISO_GENERATED}/vkiso/render_spirv.hpp
-  COMMAND embed_spirv ${VKISO_GENERATED}/vkiso/render_spirv.hpp ${VKISO_SPIRV_ARGS}
-  DEPENDS embed_spirv ${VKISO_SPIRV_FILES}
-  COMMENT "Embedding the renderer's SPIR-V")
-add_custom_target(vkiso_render_spirv DEPENDS ${VKISO_GENERATED}/vkiso/render_spirv.hpp)
+vkiso_embed(vkiso_render_spirv render_spirv.hpp "Embedding the renderer's SPIR-V")

@@ -35,17 +35,7 @@ struct Slab {
     std::size_t first_plane = 0;
 };
 
-Slab slab_of(const Volume& v, mpi::PlaneRange planes) {
-    Slab s;
-    s.samples = Volume::of_type(v.type, v.nx, v.ny, planes.size());
-    s.samples.spacing = v.spacing;
-    s.samples.origin = v.origin;
-    const std::size_t plane_bytes = v.nx * v.ny * sample_size(v.type);
-    std::memcpy(s.samples.data(), static_cast<const unsigned char*>(v.data()) + planes.begin * plane_bytes,
-                planes.size() * plane_bytes);
-    s.first_plane = planes.begin;
-    return s;
-}
+Slab slab_of(const Volume& v, mpi::PlaneRange planes) { return {mpi::copy_planes(v, planes), planes.begin}; }
 
 ExtractOptions with_plane_offsets(Method m, float iso, const std::string& device) {
     ExtractOptions options;

@@ -456,6 +456,8 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                     record_upload(cmd, samples_, slab_host, sample_count * bytes_per_sample);
                     t.upload_s += seconds_since(t0);
                 }
+                // (TOTALS's status word is the caller's concern in record(); here
+                // the capacities are unbounded and the host reads the plane counts.)
                 record_search(cmd, pc, classify, source.type, !chunk, queries);
                 // Only the counts at plane boundaries and the work sizes come back.
                 barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);

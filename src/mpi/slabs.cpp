@@ -3,10 +3,20 @@
 #include <core/samples.hpp>
 
 #include <algorithm>
+#include <cstring>
 #include <string>
 #include <utility>
 
 namespace vkiso::mpi {
+
+Volume copy_planes(const Volume& v, PlaneRange planes) {
+    Volume s = Volume::of_type(v.type, v.nx, v.ny, planes.size());
+    s.spacing = v.spacing;
+    s.origin = v.origin;
+    const std::size_t plane_bytes = v.nx * v.ny * sample_size(v.type);
+    std::memcpy(s.data(), static_cast<const unsigned char*>(v.data()) + planes.begin * plane_bytes, planes.size() * plane_bytes);
+    return s;
+}
 
 PlaneRange sample_planes(PlaneRange own, std::size_t nz) {
     return {own.begin > kSlabMargin ? own.begin - kSlabMargin : 0, std::min(nz, own.end + kSlabMargin)};

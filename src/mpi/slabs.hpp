@@ -32,6 +32,10 @@ struct PlaneRange {
     bool operator==(const PlaneRange&) const = default;
 };
 
+// Planes `planes` of a volume held whole, copied as a volume of their own
+// (spacing and origin the grid's; VolumeView::first_plane places it).
+Volume copy_planes(const Volume& v, PlaneRange planes);
+
 // The sample planes a slab needs to extract its `own` planes exactly.
 PlaneRange sample_planes(PlaneRange own, std::size_t nz);
 
