@@ -42,9 +42,23 @@ done
 head -c $((2 * 17 * 15 * 13)) /dev/urandom >random16.raw
 same_file random16-mt6 random16.raw --raw-dims 17,15,13 --raw-type u16 --raw-big-endian --spacing 0.5,1,2 --iso 30000 --method mt6 --device cpu
 
+# Uncompressed headers are read by offset, each rank its planes only, with
+# the one-machine frame: z stepping backwards reverses the file's planes.
+reads_by_offset() { grep -q '"reading":"by offset' "$1-4.json" || fail "$1: not read by offset: $(cat "$1-4.json")"; }
+{ printf 'NRRD0004\ntype: ushort\ndimension: 3\nsizes: 17 15 13\nendian: big\nencoding: raw\n'
+  printf 'space directions: (0.5,0,0) (0,-1,0) (0,0,-2)\nspace origin: (1,2,3)\n\n'; cat random16.raw; } >flipped.nrrd
+"$vkiso" info flipped.nrrd | grep -q "y flipped, z flipped" || fail "flipped.nrrd: $("$vkiso" info flipped.nrrd)"
+same_file nrrd-flipped flipped.nrrd --iso 30000 --method mc --device cpu && reads_by_offset nrrd-flipped
+printf 'ObjectType = Image\nNDims = 3\nTransformMatrix = -1 0 0 0 1 0 0 0 -1\nOffset = 0 0 0\nElementSpacing = 1 1 1.5\nDimSize = 23 19 17\nElementType = MET_UCHAR\nHeaderSize = 5\nElementDataFile = random.dat\n' >flipped.mhd
+{ printf 'skip!'; cat random.raw; } >random.dat
+same_file mhd-flipped flipped.mhd --iso 127.5 --method mt5 --device cpu && reads_by_offset mhd-flipped
+
 ch2=/usr/share/mricron/templates/ch2.nii.gz
 if [ -f "$ch2" ]; then
   same_file ch2-mc "$ch2" --iso 49.5 --method mc --device cpu
+  grep -q '"reading":"a compressed stream' ch2-mc-4.json || fail "ch2: $(cat ch2-mc-4.json)"
+  gzip -dc "$ch2" >ch2.nii
+  same_file ch2-nii-ccl ch2.nii --iso 49.5 --method ccl --device cpu && reads_by_offset ch2-nii-ccl
 else
   echo "skip ch2: $ch2 is missing (Debian package mricron-data)"
 fi
@@ -72,6 +86,16 @@ for step in read extract write; do
   ls failed.ply* >/dev/null 2>&1 && fail "a failed run ($step) left an output file: $(ls failed.ply*)"
 done
 echo "ok  a failing rank ends the run"
+# A NaN sample in one rank's planes of a file read by offset: vkiso extract's message.
+/usr/bin/python3 -c "
+import struct; d = [1.0] * (5 * 5 * 6); d[5 * 5 * 4 + 7] = float('nan')
+open('nan.raw', 'wb').write(struct.pack('<%df' % len(d), *d))"
+"$vkiso" extract nan.raw --raw-dims 5,5,6 --raw-type f32 2>one-err.txt >/dev/null && fail "vkiso read the NaN"
+if mpi 3 extract nan.raw --raw-dims 5,5,6 --raw-type f32 -o nan.ply 2>err.txt >/dev/null; then fail "a NaN was read"; fi
+grep -qF "$(sed 's/^vkiso: error: //' one-err.txt)" err.txt || { cat one-err.txt err.txt; fail "the NaN's message differs"; }
+ls nan.ply* >/dev/null 2>&1 && fail "the NaN run left an output file"
+echo "ok  a NaN in a slab read by offset gives vkiso extract's message"
+
 # An unreadable slab: a raw file shorter than its dimensions.
 head -c 1000 /dev/urandom >short.raw
 if mpi 3 extract short.raw --raw-dims 10,10,20 --raw-type u8 -o short.ply 2>err.txt >/dev/null; then fail "a short raw file was read"; fi

@@ -11,17 +11,29 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 namespace vkiso::io {
 
-std::string read_file(const std::filesystem::path& path) {
+namespace {
+
+// Only regular files: a FIFO or a device could block or never end.
+void require_regular_file(const std::filesystem::path& path) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec)) throw Error("cannot read '" + path.string() + "': it is a directory");
-    // A FIFO or a device could block or never end: only regular files are read.
     if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
         throw Error("cannot read '" + path.string() + "': not a regular file");
+}
+
+}  // namespace
+
+std::string read_file(const std::filesystem::path& path) {
+    require_regular_file(path);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error("cannot read '" + path.string() + "': " + std::strerror(errno));
     std::string bytes;
@@ -35,6 +47,35 @@ std::string read_file(const std::filesystem::path& path) {
     if (in.gcount() != size) throw Error("cannot read '" + path.string() + "': read failed");
     return bytes;
 }
+
+MappedFile::MappedFile(const std::filesystem::path& path) {
+    require_regular_file(path);
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw Error("cannot read '" + path.string() + "': " + std::strerror(errno));
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) {
+        const int err = errno;
+        ::close(fd);
+        throw Error("cannot read '" + path.string() + "': " + std::strerror(err));
+    }
+    size_ = std::size_t(st.st_size);
+    if (size_ > 0) {  // mmap refuses an empty length; an empty file is an empty view
+        void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+        const int err = errno;
+        ::close(fd);
+        if (p == MAP_FAILED) throw Error("cannot read '" + path.string() + "': " + std::strerror(err));
+        data_ = static_cast<const char*>(p);
+    } else {
+        ::close(fd);
+    }
+}
+
+MappedFile::~MappedFile() {
+    if (data_) ::munmap(const_cast<char*>(data_), size_);
+}
+
+MappedFile::MappedFile(MappedFile&& other) noexcept
+    : data_(std::exchange(other.data_, nullptr)), size_(std::exchange(other.size_, 0)) {}
 
 bool is_gzip(std::string_view bytes) {
     return bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0x1f && static_cast<unsigned char>(bytes[1]) == 0x8b;

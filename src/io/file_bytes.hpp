@@ -16,6 +16,25 @@ namespace vkiso::io {
 // PATH when the file is larger than the memory it may use.
 std::string read_file(const std::filesystem::path& path);
 
+// A regular file's bytes mapped read-only: only the pages a reader touches
+// are read from the disk, so a rank reads just its planes (vkiso-mpi). The
+// file must not shrink while mapped (a read past its end would fault).
+class MappedFile {
+public:
+    // Throws vkiso::Error "cannot read 'PATH': why", as read_file does.
+    explicit MappedFile(const std::filesystem::path& path);
+    ~MappedFile();
+    MappedFile(MappedFile&& other) noexcept;
+    MappedFile& operator=(MappedFile&&) = delete;
+    MappedFile(const MappedFile&) = delete;
+    MappedFile& operator=(const MappedFile&) = delete;
+    std::string_view bytes() const { return {data_, size_}; }
+
+private:
+    const char* data_ = nullptr;
+    std::size_t size_ = 0;
+};
+
 // True when `bytes` starts with the gzip magic (1f 8b).
 bool is_gzip(std::string_view bytes);
 

@@ -147,6 +147,7 @@ int run(int argc, char** argv, const Comm& comm) {
         return open_source(a.file, a.object, a.grid, io::parse_raw_options(a.raw_dims, a.raw_type, a.spacing, a.raw_big_endian));
     });
     const auto dims = source->dims();
+    const std::string reading = source->reading();
     const std::size_t nz = dims[2], ranks = std::size_t(comm.size()), rank = std::size_t(comm.rank());
     const PlaneRange even = split_planes(std::vector<double>(nz, 1.0), ranks)[rank];
 
@@ -180,8 +181,9 @@ int run(int argc, char** argv, const Comm& comm) {
         view.first_plane = held.begin;
         // validate()'s checks, the range's over every slab's (check_range);
         // messages name the grid's sample indices.
-        view.validate_shape();
-        const auto [l, h] = view.checked_range();
+        const std::string name = a.file.empty() ? "volume" : a.file;  // as vkiso extract names it
+        view.validate_shape(name);
+        const auto [l, h] = view.checked_range(name);
         lo = l, hi = h;
     });
     source.reset();  // a whole-file source holds the grid: only the slab is needed now
@@ -299,7 +301,7 @@ int run(int argc, char** argv, const Comm& comm) {
         nlohmann::json j = {{"input", input},   {"method", a.method},     {"iso", a.iso},
                             {"grid", dims},     {"ranks", ranks},         {"device", info.device.empty() ? device : info.device},
                             {"vertices", vertices}, {"triangles", triangles}, {"area", total_area},
-                            {"split", ranks_json},
+                            {"split", ranks_json},     {"reading", reading},
                             {"phase_seconds", {{"write", write_seconds}, {"total", seconds_since(start)}}},
                             {"output", a.out}};
         std::cout << j.dump() << "\n";

@@ -1,8 +1,9 @@
 // Where a rank's sample planes come from: a paper object, sampled plane by
-// plane; a raw file, read by offset (only the planes asked for); or any
-// other volume file, read whole by every rank through the one-machine
-// readers (a gzip stream is decoded by each rank, which keeps its planes),
-// so every format and every world-frame rule is exactly vkiso extract's.
+// plane; or a volume file through the one-machine readers, so every format
+// and every world-frame rule is exactly vkiso extract's. Uncompressed
+// samples (raw, .nii, NRRD and MetaImage) are read by offset, only the
+// planes asked for; a gzip or zlib stream is decoded by each rank, which
+// keeps its planes.
 #pragma once
 
 #include "slabs.hpp"
@@ -23,6 +24,8 @@ public:
     // Planes `planes` of the grid as a volume of their own (spacing and
     // origin the grid's; VolumeView::first_plane = planes.begin places it).
     virtual Volume planes(PlaneRange planes) const = 0;
+    // How the planes are had, for --json: "by offset", "sampled", ...
+    virtual std::string reading() const = 0;
 };
 
 // Exactly one of `file` and `object` is given; `raw` describes a raw file

@@ -39,7 +39,7 @@ bool truth(const std::string& v, const std::string& name, const std::string& key
 }  // namespace
 
 VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
-                           const ProgressFn& progress) {
+                           const ProgressFn& progress, const PlaneSpan* planes) {
     // "Key = Value" lines up to ElementDataFile, which ends the header.
     std::map<std::string, std::string> fields;
     std::size_t pos = 0, data_start = std::string_view::npos;
@@ -84,15 +84,41 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
     const std::string& type_name = required("ElementType");
     const auto type = met_type(type_name);
     if (!type) throw Error(name + ": unsupported MetaImage ElementType '" + type_name + "'");
-    const Extent extent = checked_extent(dims, *type, name);
+    const Extent extent = checked_extent(dims, *type, name, {}, planes ? planes->end - planes->begin : SIZE_MAX);
 
     bool big_endian = false;
     if (const std::string* b = field("BinaryDataByteOrderMSB")) big_endian = truth(*b, name, "BinaryDataByteOrderMSB");
     if (const std::string* b = field("ElementByteOrderMSB")) big_endian = truth(*b, name, "ElementByteOrderMSB");
     const bool compressed = field("CompressedData") && truth(*field("CompressedData"), name, "CompressedData");
 
+    std::array<double, 3> spacing{1, 1, 1}, origin{0, 0, 0};
+    if (const std::string* s = field("ElementSpacing") ? field("ElementSpacing") : field("ElementSize")) {
+        const auto v = parse_doubles(*s, 3, name, "ElementSpacing");
+        spacing = {v[0], v[1], v[2]};
+    }
+    for (const char* key : {"Offset", "Origin", "Position"})
+        if (const std::string* o = field(key)) {
+            const auto v = parse_doubles(*o, 3, name, key);
+            origin = {v[0], v[1], v[2]};
+            break;
+        }
+    std::array<std::array<double, 3>, 3> axes{};
+    for (int a = 0; a < 3; ++a) axes[a][a] = 1.0;
+    std::string source = "ElementSpacing and Offset";
+    for (const char* key : {"TransformMatrix", "Rotation", "Orientation"})
+        if (const std::string* m = field(key)) {
+            const auto v = parse_doubles(*m, 9, name, key);
+            for (int a = 0; a < 3; ++a)
+                for (int w = 0; w < 3; ++w) axes[a][w] = v[3 * a + w];
+            source += " with " + std::string(key);
+            break;
+        }
+    for (int a = 0; a < 3; ++a)
+        for (int w = 0; w < 3; ++w) axes[a][w] *= spacing[a];
+    const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, dims)};
+
     const std::string& file = required("ElementDataFile");
-    std::string separate;
+    std::optional<MappedFile> separate;
     std::string_view data;
     std::string data_name = name;
     if (file == "LOCAL") {
@@ -103,11 +129,11 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
         const std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : dir / file;
         data_name = path.string();
         try {
-            separate = read_file(path);
+            separate.emplace(path);
         } catch (const Error& e) {
             throw Error(name + ": its data file: " + e.what());
         }
-        data = separate;
+        data = separate->bytes();
     }
     if (const std::string* h = field("HeaderSize")) {
         const long long skip = parse_integer(*h, name, "HeaderSize");
@@ -129,38 +155,9 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
     }
     require_data_size(data.size(), extent.bytes, data_name);
 
-    VolumeFile out;
-    out.volume = samples_to_volume(data, dims, *type, big_endian, {}, compressed ? ProgressFn{} : progress);
-    out.format = "MetaImage";
-    out.stored = *type;
-
-    std::array<double, 3> spacing{1, 1, 1}, origin{0, 0, 0};
-    if (const std::string* s = field("ElementSpacing") ? field("ElementSpacing") : field("ElementSize")) {
-        const auto v = parse_doubles(*s, 3, name, "ElementSpacing");
-        spacing = {v[0], v[1], v[2]};
-    }
-    for (const char* key : {"Offset", "Origin", "Position"})
-        if (const std::string* o = field(key)) {
-            const auto v = parse_doubles(*o, 3, name, key);
-            origin = {v[0], v[1], v[2]};
-            break;
-        }
-    std::array<std::array<double, 3>, 3> axes{};
-    for (int a = 0; a < 3; ++a) axes[a][a] = 1.0;
-    out.frame = "ElementSpacing and Offset";
-    for (const char* key : {"TransformMatrix", "Rotation", "Orientation"})
-        if (const std::string* m = field(key)) {
-            const auto v = parse_doubles(*m, 9, name, key);
-            for (int a = 0; a < 3; ++a)
-                for (int w = 0; w < 3; ++w) axes[a][w] = v[3 * a + w];
-            out.frame += " with " + std::string(key);
-            break;
-        }
-    for (int a = 0; a < 3; ++a)
-        for (int w = 0; w < 3; ++w) axes[a][w] *= spacing[a];
-    out.frame += ", " + apply_world_frame(out.volume, axes, origin);
+    Volume volume = place_samples(data, layout, planes, name, compressed ? ProgressFn{} : progress);
     if (progress) progress(1.0);
-    return out;
+    return volume_file(std::move(volume), layout, "MetaImage", source, compressed);
 }
 
 }  // namespace vkiso::io

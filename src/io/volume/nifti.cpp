@@ -6,7 +6,6 @@
 // world_frame.hpp's rule. The world frame is therefore NIfTI's RAS+ mm.
 #include <io/file_bytes.hpp>
 #include "volume_formats.hpp"
-#include "world_frame.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -140,40 +139,46 @@ std::array<std::array<double, 3>, 3> qform_axes(const Fields& f) {
 }
 
 // The samples of a gzipped file, inflated straight into a volume of their
-// own type (kept_type), so the file's samples are never held twice. The
-// storage is reserved up front (address space, not memory) and grows as the
-// stream delivers, so a header that claims more than the stream holds costs
-// no memory. Data short of or beyond what the header describes is refused as
-// parse_nifti refuses it in a plain file.
-Volume inflate_samples(std::string_view compressed, const std::string& name, const Fields& f,
-                       const std::array<std::size_t, 3>& dims, SampleType type, std::size_t data_bytes,
-                       const ProgressFn& progress) {
+// own type (kept_type), so the file's samples are never held twice; only
+// the file planes `keep` are kept, but the whole stream is inflated, so
+// data short of or beyond what the header describes is refused as
+// parse_nifti refuses it in a plain file. The storage is reserved up front
+// (address space, not memory) and grows as the stream delivers, so a header
+// that claims more than the stream holds costs no memory.
+Volume inflate_samples(std::string_view compressed, const std::string& name, const Fields& f, const SampleLayout& layout,
+                       SampleType type, std::size_t data_bytes, PlaneSpan keep, const ProgressFn& progress) {
     const std::size_t vox = std::size_t(f.vox_offset);
     std::size_t total;
     if (__builtin_add_overflow(data_bytes, vox, &total) || total == SIZE_MAX)
         throw Error(name + ": vox_offset plus the data size overflows");
+    const std::size_t plane_bytes = layout.dims[0] * layout.dims[1] * sample_size(type);
+    const std::size_t first = keep.begin * plane_bytes, last = keep.end * plane_bytes;  // of the data
     Volume v;
-    v.nx = dims[0], v.ny = dims[1], v.nz = dims[2];
+    v.nx = layout.dims[0], v.ny = layout.dims[1], v.nz = keep.end - keep.begin;
     v.type = type;
     const bool f32 = type == SampleType::f32;
     // Room for what the header describes, but never more than the stream can
     // inflate to (deflate gives at most 1032 bytes a byte): a small file
     // that claims a huge grid is refused when its data runs out, without
     // first asking for the huge grid's memory.
-    const std::size_t room = std::min(data_bytes, compressed.size() > SIZE_MAX / 1032 ? SIZE_MAX : compressed.size() * 1032);
+    const std::size_t room = std::min(last - first, compressed.size() > SIZE_MAX / 1032 ? SIZE_MAX : compressed.size() * 1032);
     if (f32) v.samples.reserve(room / sizeof(float));
     else v.typed.reserve(room);
-    std::size_t at = 0, got = 0;  // bytes inflated; sample bytes stored
+    std::size_t at = 0, seen = 0;  // bytes inflated; of them, sample data
     // One byte over, to notice data beyond what the header describes.
     const std::size_t inflated = inflate_to(compressed, total + 1, name, [&](const char* p, std::size_t n) {
         const std::size_t skip = at < vox ? std::min(n, vox - at) : 0;
         at += n;
-        const std::size_t take = std::min(n - skip, data_bytes - got);
-        if (take == 0) return;
-        if (f32) v.samples.resize((got + take + sizeof(float) - 1) / sizeof(float));
-        else v.typed.resize(got + take);
-        std::memcpy(reinterpret_cast<char*>(v.data()) + got, p + skip, take);
-        got += take;
+        const std::size_t take = std::min(n - skip, data_bytes - seen);
+        // The part of [seen, seen + take) that lies in [first, last).
+        const std::size_t from = std::max(seen, first), to = std::min(seen + take, last);
+        if (from < to) {
+            const std::size_t stored = to - first;
+            if (f32) v.samples.resize((stored + sizeof(float) - 1) / sizeof(float));
+            else v.typed.resize(stored);
+            std::memcpy(reinterpret_cast<char*>(v.data()) + (from - first), p + skip + (from - seen), to - from);
+        }
+        seen += take;
     }, progress);
     if (inflated < vox)
         throw Error(name + ": truncated: vox_offset " + std::to_string(f.vox_offset) + " lies beyond the file's " +
@@ -184,7 +189,8 @@ Volume inflate_samples(std::string_view compressed, const std::string& name, con
 
 }  // namespace
 
-VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const ProgressFn& progress) {
+VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const ProgressFn& progress,
+                       const PlaneSpan* planes) {
     // A gzipped file's header first, to learn how much data to expect.
     const bool gzip = is_gzip(bytes);
     const std::string head = gzip ? inflate(bytes, 540, name) : std::string();
@@ -202,20 +208,44 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
         if (f.dim[d] < 2)
             throw Error(name + ": axis " + "xyz"[d - 1] + " has " + std::to_string(f.dim[d]) +
                         " sample(s); every axis needs at least 2");
-    const std::array<std::size_t, 3> dims = {std::size_t(f.dim[1]), std::size_t(f.dim[2]), std::size_t(f.dim[3])};
+    SampleLayout layout;
+    layout.dims = {std::size_t(f.dim[1]), std::size_t(f.dim[2]), std::size_t(f.dim[3])};
+    layout.type = *type;
     // The standard: scl_slope 0 (or not finite) means "no scaling".
-    Scale scale;
-    if (std::isfinite(f.slope) && f.slope != 0 && std::isfinite(f.inter)) scale = {f.slope, f.inter};
-    const Extent extent = checked_extent(dims, *type, name, scale);
+    if (std::isfinite(f.slope) && f.slope != 0 && std::isfinite(f.inter)) layout.scale = {f.slope, f.inter};
+    const Extent extent =
+        checked_extent(layout.dims, *type, name, layout.scale, planes ? planes->end - planes->begin : SIZE_MAX);
     const std::int32_t first = [&] { std::int32_t s; std::memcpy(&s, (gzip ? head.data() : bytes.data()), 4); return s; }();
-    const bool big_endian = (first == 348 || first == 540) == (std::endian::native == std::endian::big);
+    layout.big_endian = (first == 348 || first == 540) == (std::endian::native == std::endian::big);
 
-    VolumeFile out;
-    const auto kept = kept_type(*type, scale);
+    std::array<std::array<double, 3>, 3> axes{};
+    std::array<double, 3> origin{};
+    std::string source;
+    if (f.sform_code > 0) {
+        for (int col = 0; col < 3; ++col)
+            for (int row = 0; row < 3; ++row) axes[col][row] = f.srow[row][col];
+        origin = {f.srow[0][3], f.srow[1][3], f.srow[2][3]};
+        source = "sform (code " + std::to_string(f.sform_code) + ")";
+    } else if (f.qform_code > 0) {
+        axes = qform_axes(f);
+        origin = {f.qoffset[0], f.qoffset[1], f.qoffset[2]};
+        source = "qform (code " + std::to_string(f.qform_code) + ")";
+    } else {
+        for (int a = 0; a < 3; ++a) axes[a][a] = std::abs(f.pixdim[a + 1]);
+        source = "pixdim (no qform or sform), origin 0";
+    }
+    for (int a = 0; a < 3; ++a)
+        for (int w = 0; w < 3; ++w)
+            if (!std::isfinite(axes[a][w])) throw Error(name + ": the NIfTI " + source + " is not finite");
+    layout.frame = world_frame(axes, origin, layout.dims);
+
+    Volume volume;
+    const auto kept = kept_type(*type, layout.scale);
     if (gzip && kept) {
-        out.volume = inflate_samples(bytes, name, f, dims, *kept, extent.bytes, progress);
-        if (big_endian != (std::endian::native == std::endian::big))
-            swap_bytes(out.volume.data(), out.volume.size(), sample_size(*kept));
+        volume = inflate_samples(bytes, name, f, layout, *kept, extent.bytes, stored_planes(layout, planes, name), progress);
+        if (layout.big_endian != (std::endian::native == std::endian::big))
+            swap_bytes(volume.data(), volume.size(), sample_size(*kept));
+        place_in_world(volume, layout.frame);
     } else {
         std::string inflated;
         if (gzip) {
@@ -231,32 +261,10 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
                         std::to_string(bytes.size()) + " bytes");
         const std::string_view data = bytes.substr(std::size_t(f.vox_offset));
         require_data_size(data.size(), extent.bytes, name);
-        out.volume = samples_to_volume(data.substr(0, extent.bytes), dims, *type, big_endian, scale, {});
+        volume = place_samples(data.substr(0, extent.bytes), layout, planes, name, {});
     }
-    out.format = f.version == 1 ? "NIfTI-1" : "NIfTI-2";
-    out.stored = *type;
-
-    std::array<std::array<double, 3>, 3> axes{};
-    std::array<double, 3> origin{};
-    if (f.sform_code > 0) {
-        for (int col = 0; col < 3; ++col)
-            for (int row = 0; row < 3; ++row) axes[col][row] = f.srow[row][col];
-        origin = {f.srow[0][3], f.srow[1][3], f.srow[2][3]};
-        out.frame = "sform (code " + std::to_string(f.sform_code) + ")";
-    } else if (f.qform_code > 0) {
-        axes = qform_axes(f);
-        origin = {f.qoffset[0], f.qoffset[1], f.qoffset[2]};
-        out.frame = "qform (code " + std::to_string(f.qform_code) + ")";
-    } else {
-        for (int a = 0; a < 3; ++a) axes[a][a] = std::abs(f.pixdim[a + 1]);
-        out.frame = "pixdim (no qform or sform), origin 0";
-    }
-    for (int a = 0; a < 3; ++a)
-        for (int w = 0; w < 3; ++w)
-            if (!std::isfinite(axes[a][w])) throw Error(name + ": the NIfTI " + out.frame + " is not finite");
-    out.frame += ", " + apply_world_frame(out.volume, axes, origin);
     if (progress) progress(1.0);
-    return out;
+    return volume_file(std::move(volume), layout, f.version == 1 ? "NIfTI-1" : "NIfTI-2", source, gzip);
 }
 
 }  // namespace vkiso::io

@@ -94,7 +94,7 @@ std::vector<std::string> vectors(std::string_view text) {
 }  // namespace
 
 VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
-                      const ProgressFn& progress) {
+                      const ProgressFn& progress, const PlaneSpan* planes) {
     if (bytes.substr(0, 7) != "NRRD000" || bytes.size() < 8 || bytes[7] < '1' || bytes[7] > '5')
         throw Error(name + ": not a NRRD file (no NRRD0001-NRRD0005 magic)");
     std::size_t data_start = 0;
@@ -135,7 +135,7 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
     const std::array<std::size_t, 3> dims = {parse_size(size_words[0], name, "sizes"),
                                              parse_size(size_words[1], name, "sizes"),
                                              parse_size(size_words[2], name, "sizes")};
-    const Extent extent = checked_extent(dims, *type, name);
+    const Extent extent = checked_extent(dims, *type, name, {}, planes ? planes->end - planes->begin : SIZE_MAX);
 
     const std::string encoding = lower_case(required("encoding"));
     const bool gzip = encoding == "gzip" || encoding == "gz";
@@ -150,8 +150,37 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
         throw Error(name + ": NRRD header has no 'endian' field, needed for " + type_name + " samples");
     }
 
+    std::array<std::array<double, 3>, 3> axes{};
+    std::string source;
+    std::array<double, 3> origin{};
+    if (const std::string* directions = field("space directions")) {
+        if (const std::string* sd = field("space dimension"); sd && parse_integer(*sd, name, "space dimension") != 3)
+            throw Error(name + ": NRRD space dimension is " + *sd + "; only 3 is supported");
+        const auto v = vectors(*directions);
+        if (v.size() != 3) throw Error(name + ": NRRD space directions must give 3 vectors");
+        for (int a = 0; a < 3; ++a) {
+            const auto d = vector_or_none(v[a], name, "space directions");
+            if (!d) throw Error(name + ": NRRD space direction of axis " + "xyz"[a] + " is 'none'");
+            axes[a] = *d;
+        }
+        if (const std::string* o = field("space origin")) {
+            const auto p = parse_doubles(*o, 3, name, "space origin");
+            origin = {p[0], p[1], p[2]};
+        }
+        const std::string* space = field("space");
+        source = "space directions" + (space ? " (" + *space + ")" : std::string());
+    } else if (const std::string* spacings = field("spacings")) {
+        const auto s = parse_doubles(*spacings, 3, name, "spacings");
+        for (int a = 0; a < 3; ++a) axes[a][a] = s[a];
+        source = "spacings, origin 0";
+    } else {
+        for (int a = 0; a < 3; ++a) axes[a][a] = 1.0;
+        source = "no spacing given: 1, origin 0";
+    }
+    const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, dims)};
+
     // Where the data is: after the blank line, or in a detached file.
-    std::string detached;
+    std::optional<MappedFile> detached;
     std::string_view data;
     std::string data_name = name;
     if (const std::string* file = field("data file")) {
@@ -160,11 +189,11 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
         const std::filesystem::path path = std::filesystem::path(*file).is_absolute() ? std::filesystem::path(*file) : dir / *file;
         data_name = path.string();
         try {
-            detached = read_file(path);
+            detached.emplace(path);
         } catch (const Error& e) {
             throw Error(name + ": its data file: " + e.what());
         }
-        data = detached;
+        data = detached->bytes();
     } else {
         if (data_start == std::string_view::npos) throw Error(name + ": NRRD header has no data after it (no blank line, no 'data file')");
         data = bytes.substr(data_start);
@@ -198,41 +227,9 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
         data.remove_prefix(std::size_t(byte_skip));
     }
     require_data_size(data.size(), extent.bytes, data_name);
-
-    VolumeFile out;
-    out.volume = samples_to_volume(data, dims, *type, big_endian, {}, gzip ? ProgressFn{} : progress);
-    out.format = "NRRD";
-    out.stored = *type;
-
-    std::array<std::array<double, 3>, 3> axes{};
-    std::array<double, 3> origin{};
-    if (const std::string* directions = field("space directions")) {
-        if (const std::string* sd = field("space dimension"); sd && parse_integer(*sd, name, "space dimension") != 3)
-            throw Error(name + ": NRRD space dimension is " + *sd + "; only 3 is supported");
-        const auto v = vectors(*directions);
-        if (v.size() != 3) throw Error(name + ": NRRD space directions must give 3 vectors");
-        for (int a = 0; a < 3; ++a) {
-            const auto d = vector_or_none(v[a], name, "space directions");
-            if (!d) throw Error(name + ": NRRD space direction of axis " + "xyz"[a] + " is 'none'");
-            axes[a] = *d;
-        }
-        if (const std::string* o = field("space origin")) {
-            const auto p = parse_doubles(*o, 3, name, "space origin");
-            origin = {p[0], p[1], p[2]};
-        }
-        const std::string* space = field("space");
-        out.frame = "space directions" + (space ? " (" + *space + ")" : std::string());
-    } else if (const std::string* spacings = field("spacings")) {
-        const auto s = parse_doubles(*spacings, 3, name, "spacings");
-        for (int a = 0; a < 3; ++a) axes[a][a] = s[a];
-        out.frame = "spacings, origin 0";
-    } else {
-        for (int a = 0; a < 3; ++a) axes[a][a] = 1.0;
-        out.frame = "no spacing given: 1, origin 0";
-    }
-    out.frame += ", " + apply_world_frame(out.volume, axes, origin);
+    Volume volume = place_samples(data, layout, planes, name, gzip ? ProgressFn{} : progress);
     if (progress) progress(1.0);
-    return out;
+    return volume_file(std::move(volume), layout, "NRRD", source, gzip);
 }
 
 }  // namespace vkiso::io

@@ -33,17 +33,16 @@ RawOptions parse_raw_options(std::string_view dims, std::string_view type, std::
 }
 
 VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawOptions& raw,
-                     const ProgressFn& progress) {
+                     const ProgressFn& progress, const PlaneSpan* planes) {
     const auto type = parse_stored_type(raw.type);
     if (!type)
         throw Error(name + ": unknown raw sample type '" + raw.type + "' (expected u8, i8, u16, i16, u32, i32, f32, f64)");
-    const Extent extent = checked_extent(raw.dims, *type, name);
+    const Extent extent = checked_extent(raw.dims, *type, name, {}, planes ? planes->end - planes->begin : SIZE_MAX);
     require_data_size(bytes.size(), extent.bytes, name);
-    VolumeFile f;
-    f.volume = samples_to_volume(bytes, raw.dims, *type, raw.big_endian, {}, progress);
-    f.volume.spacing = raw.spacing;
-    f.format = "raw";
-    f.stored = *type;
+    std::array<std::array<double, 3>, 3> axes{};
+    for (int a = 0; a < 3; ++a) axes[a][a] = raw.spacing[a];
+    const SampleLayout layout{raw.dims, *type, raw.big_endian, {}, world_frame(axes, {}, raw.dims)};
+    VolumeFile f = volume_file(place_samples(bytes, layout, planes, name, progress), layout, "raw", "", false);
     f.frame = "--spacing, origin 0";
     return f;
 }

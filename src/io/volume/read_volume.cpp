@@ -1,5 +1,6 @@
 // read_volume: picks the reader from the file name, then validates; and
-// samples_to_volume, which keeps or converts the stored samples.
+// place_samples, which keeps or converts the stored samples (all, or some
+// planes) and puts them in the world frame.
 #include <io/file_bytes.hpp>
 #include "volume_formats.hpp"
 
@@ -26,16 +27,25 @@ bool ends_with(const std::string& s, std::string_view tail) {
 struct Format {
     std::array<std::string_view, 2> endings;
     VolumeFile (*parse)(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
-                        const ProgressFn& progress);
+                        const ProgressFn& progress, const PlaneSpan* planes);
 };
 constexpr Format kFormats[] = {
     {{".nii", ".nii.gz"},
-     [](std::string_view bytes, const std::string& name, const std::filesystem::path&, const ProgressFn& progress) {
-         return parse_nifti(bytes, name, progress);
-     }},
+     [](std::string_view bytes, const std::string& name, const std::filesystem::path&, const ProgressFn& progress,
+        const PlaneSpan* planes) { return parse_nifti(bytes, name, progress, planes); }},
     {{".nrrd", ".nhdr"}, parse_nrrd},
     {{".mha", ".mhd"}, parse_metaimage},
 };
+
+const Format* format_of(const std::filesystem::path& path, const RawOptions* raw) {
+    const std::string file = lower(path.filename().string());
+    for (const Format& f : kFormats)
+        if (ends_with(file, f.endings[0]) || ends_with(file, f.endings[1])) return &f;
+    if (!raw)
+        throw Error(path.string() + ": unknown volume format (expected " + volume_extensions() +
+                    ", or raw with --raw-dims and --raw-type)");
+    return nullptr;
+}
 
 }  // namespace
 
@@ -46,38 +56,67 @@ std::string volume_extensions() {
     return list;
 }
 
-Volume samples_to_volume(std::string_view data, const std::array<std::size_t, 3>& dims, StoredType type,
-                         bool big_endian, Scale scale, const ProgressFn& progress) {
-    if (const auto kept = kept_type(type, scale)) {
-        Volume v = Volume::of_type(*kept, dims[0], dims[1], dims[2]);
-        std::memcpy(v.data(), data.data(), v.size() * sample_size(*kept));
-        if (big_endian != (std::endian::native == std::endian::big)) swap_bytes(v.data(), v.size(), sample_size(*kept));
+PlaneSpan stored_planes(const SampleLayout& layout, const PlaneSpan* planes, const std::string& name) {
+    const std::size_t nz = layout.dims[2];
+    if (!planes) return {0, nz};
+    if (planes->begin > planes->end || planes->end > nz)
+        throw Error(name + ": planes " + std::to_string(planes->begin) + "-" + std::to_string(planes->end) +
+                    " asked for, but the grid has " + std::to_string(nz) + " planes");
+    if (layout.frame.flipped[2]) return {nz - planes->end, nz - planes->begin};
+    return *planes;
+}
+
+Volume place_samples(std::string_view data, const SampleLayout& layout, const PlaneSpan* planes,
+                     const std::string& name, const ProgressFn& progress) {
+    const PlaneSpan stored = stored_planes(layout, planes, name);
+    const std::size_t plane_samples = layout.dims[0] * layout.dims[1], count = (stored.end - stored.begin) * plane_samples;
+    const std::size_t size = stored_size(layout.type);
+    // Only these bytes are touched: of a mapped file, only their pages are read.
+    const auto* bytes = reinterpret_cast<const unsigned char*>(data.data()) + stored.begin * plane_samples * size;
+    Volume v;  // not Volume::of_type: a span may hold fewer than 2 planes
+    v.nx = layout.dims[0], v.ny = layout.dims[1], v.nz = stored.end - stored.begin;
+    if (const auto kept = kept_type(layout.type, layout.scale)) {
+        v.type = *kept;
+        if (*kept == SampleType::f32) v.samples.resize(count);
+        else v.typed.resize(count * size);
+        if (count) std::memcpy(v.data(), bytes, count * size);
+        if (layout.big_endian != (std::endian::native == std::endian::big)) swap_bytes(v.data(), count, size);
         if (progress) progress(1.0);
-        return v;
+    } else {
+        v.samples.resize(count);
+        convert_samples(bytes, count, layout.type, layout.big_endian, layout.scale, v.samples.data(), progress);
     }
-    Volume v;
-    v.nx = dims[0];
-    v.ny = dims[1];
-    v.nz = dims[2];
-    v.samples.resize(v.size());
-    convert_samples(reinterpret_cast<const unsigned char*>(data.data()), v.size(), type, big_endian, scale,
-                    v.samples.data(), progress);
+    place_in_world(v, layout.frame);
     return v;
 }
 
+VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string format, std::string frame_source,
+                       bool compressed) {
+    VolumeFile f;
+    f.volume = std::move(volume);
+    f.grid = layout.dims;
+    f.compressed = compressed;
+    f.format = std::move(format);
+    f.stored = layout.type;
+    f.frame = std::move(frame_source) + ", " + layout.frame.note;
+    return f;
+}
+
 VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw, const ProgressFn& progress) {
-    const std::string name = path.string(), file = lower(path.filename().string());
-    const std::filesystem::path dir = path.parent_path();
-    const Format* format = nullptr;
-    for (const Format& f : kFormats)
-        if (ends_with(file, f.endings[0]) || ends_with(file, f.endings[1])) format = &f;
-    if (!raw && !format)
-        throw Error(name + ": unknown volume format (expected " + volume_extensions() +
-                    ", or raw with --raw-dims and --raw-type)");
+    const Format* format = format_of(path, raw);
+    const std::string name = path.string();
     VolumeFile result = raw ? parse_raw(read_file(path), name, *raw, progress)
-                            : format->parse(read_file(path), name, dir, progress);
+                            : format->parse(read_file(path), name, path.parent_path(), progress, nullptr);
     result.volume.validate(name);
     return result;
+}
+
+VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes) {
+    const Format* format = format_of(path, raw);
+    const MappedFile file(path);
+    const std::string name = path.string();
+    return raw ? parse_raw(file.bytes(), name, *raw, {}, &planes)
+               : format->parse(file.bytes(), name, path.parent_path(), {}, &planes);
 }
 
 Volume read_volume(const std::filesystem::path& path, const RawOptions* raw) {

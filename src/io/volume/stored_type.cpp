@@ -102,15 +102,17 @@ void convert_samples(const unsigned char* bytes, std::size_t count, StoredType t
     }
 }
 
-Extent checked_extent(const std::array<std::size_t, 3>& dims, StoredType type, const std::string& name, Scale scale) {
+Extent checked_extent(const std::array<std::size_t, 3>& dims, StoredType type, const std::string& name, Scale scale,
+                      std::size_t held_planes) {
     const std::size_t count = checked_sample_count(dims, name);
     const std::size_t bytes = checked_mul(count, stored_size(type), name, "the sample data");
+    const std::size_t held = count / dims[2] * std::min(held_planes, dims[2]);
     // Converted samples: the stored bytes and the floats are both held at
     // once while loading. Kept ones: the stored bytes, and the volume's copy
     // unless the reader inflates into it.
-    const std::size_t floats =
-        kept_type(type, scale) ? bytes : checked_mul(count, sizeof(float), name, "the float volume");
-    require_memory(checked_add(bytes, floats, name, "the volume"), name,
+    const std::size_t held_bytes = held * stored_size(type);
+    const std::size_t floats = kept_type(type, scale) ? held_bytes : held * sizeof(float);
+    require_memory(checked_add(held_bytes, floats, name, "the volume"), name,
                    "loading " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
                        std::to_string(dims[2]) + " samples");
     return {count, bytes};

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -51,12 +52,14 @@ void convert_samples(const unsigned char* bytes, std::size_t count, StoredType t
 // the product overflows, or the stored bytes and the float volume together
 // would not fit in memory (core/sizes.hpp: physical memory or RLIMIT_AS);
 // `scale` says whether they are kept or converted to float (kept_type).
+// Memory is asked for `held_planes` of the z planes only (a reader of
+// some planes, read_volume_planes), all of them by default.
 struct Extent {
     std::size_t count = 0;  // samples
     std::size_t bytes = 0;  // stored bytes, count * sample_size
 };
 Extent checked_extent(const std::array<std::size_t, 3>& dims, StoredType type, const std::string& name,
-                      Scale scale = {});
+                      Scale scale = {}, std::size_t held_planes = SIZE_MAX);
 
 // Throws vkiso::Error naming `name` unless `available` equals `needed`
 // (a header that disagrees with the data is refused both ways).

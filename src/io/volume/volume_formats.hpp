@@ -1,35 +1,59 @@
 // The readers behind read_volume_file, one file each, on bytes already in
 // memory so that the fuzzers (tests/fuzz/) drive exactly the code users run.
 // `name` is what errors call the input; `dir` is where detached data files
-// (.nhdr, .mhd) are looked up. None of them validates the volume.
+// (.nhdr, .mhd) are looked up (mapped, so only the pages used are read).
+// With `planes`, the volume holds only those planes of the grid and only
+// their bytes of uncompressed samples are touched (read_volume_planes).
+// None of them validates the volume.
 #pragma once
 
 #include "volume_readers.hpp"
+#include "world_frame.hpp"
 
 #include <string_view>
 
 namespace vkiso::io {
 
 // NIfTI-1 or NIfTI-2, single file (.nii), either byte order, gzipped or not.
-VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const ProgressFn& progress = {});
+VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const ProgressFn& progress = {},
+                       const PlaneSpan* planes = nullptr);
 
 // NRRD with attached (.nrrd) or detached (.nhdr) data, raw or gzip encoding.
 VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
-                      const ProgressFn& progress = {});
+                      const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr);
 
 // MetaImage with local (.mha) or separate (.mhd) data, raw or zlib-compressed.
 VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
-                           const ProgressFn& progress = {});
+                           const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr);
 
 // Headerless samples as `raw` describes them.
 VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawOptions& raw,
-                     const ProgressFn& progress = {});
+                     const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr);
 
-// Shared by the readers: the samples of a dims-sized grid stored at `data`
-// (exactly extent bytes, checked by the caller) as a Volume, of their own
-// type where kept_type keeps them (copied, byte-swapped in place if need
-// be), else converted to f32.
-Volume samples_to_volume(std::string_view data, const std::array<std::size_t, 3>& dims, StoredType type,
-                         bool big_endian, Scale scale, const ProgressFn& progress);
+// What a header says of its samples, apart from where their bytes are.
+struct SampleLayout {
+    std::array<std::size_t, 3> dims{};
+    StoredType type = StoredType::f32;
+    bool big_endian = false;
+    Scale scale;
+    WorldFrame frame;
+};
+
+// The file planes [begin, end) that hold `planes` of the reader's grid
+// (every plane without): mirrored when the frame flips z. Throws
+// vkiso::Error naming `name` when the span lies beyond the grid.
+PlaneSpan stored_planes(const SampleLayout& layout, const PlaneSpan* planes, const std::string& name);
+
+// Shared by the readers: the samples of every plane of the grid, stored at
+// `data` (exactly their bytes, checked by the caller; only stored_planes'
+// bytes are touched), as the reader's Volume: of their own type where
+// kept_type keeps them (copied, byte-swapped if need be), else converted to
+// f32; then placed in world coordinates (place_in_world).
+Volume place_samples(std::string_view data, const SampleLayout& layout, const PlaneSpan* planes,
+                     const std::string& name, const ProgressFn& progress);
+
+// The parts of a VolumeFile every reader fills the same way.
+VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string format, std::string frame_source,
+                       bool compressed);
 
 }  // namespace vkiso::io

@@ -32,9 +32,17 @@ struct RawOptions {
 RawOptions parse_raw_options(std::string_view dims, std::string_view type, std::string_view spacing,
                              bool big_endian = false);
 
+// Planes [begin, end) along z of the grid a reader returns (after
+// world_frame.hpp's flips: with z flipped they are the file's last planes).
+struct PlaneSpan {
+    std::size_t begin = 0, end = 0;
+};
+
 // A volume and what its file said about it, for `vkiso info`.
 struct VolumeFile {
     Volume volume;
+    std::array<std::size_t, 3> grid{};  // the file's samples per axis: volume's, unless some planes were read
+    bool compressed = false;            // the samples are a gzip or zlib stream (not readable by offset)
     std::string format;  // "NIfTI-1", "NIfTI-2", "NRRD", "MetaImage", "raw"
     StoredType stored = StoredType::f32;  // the samples' type in the file; volume.type: in memory (kept_type)
     std::string frame;  // where the world coordinates came from, e.g. "sform (code 4), axis-aligned"
@@ -50,6 +58,17 @@ VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions*
 // The file name endings read_volume_file knows, as its errors and the command
 // line's help list them: ".nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd".
 std::string volume_extensions();
+
+// Planes `planes` of the volume read_volume_file(path, raw) gives, reading
+// only what the file's encoding allows: uncompressed samples (raw, .nii,
+// NRRD and MetaImage raw encoding, attached or detached) are mapped and only
+// those planes' bytes are touched; a gzip or zlib stream is inflated whole
+// (every check of the whole file is made) and the planes kept. The volume's
+// spacing and origin are the whole grid's (`grid` gives its size); its
+// samples are not validated, so a caller can name the grid's indices. An
+// empty span reads the header: `grid` and `compressed`. A span beyond the
+// grid's planes is refused.
+VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes);
 
 // read_volume_file(path, raw).volume.
 Volume read_volume(const std::filesystem::path& path, const RawOptions* raw = nullptr);

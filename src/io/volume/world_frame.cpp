@@ -34,8 +34,8 @@ float narrow(double d) {
 
 }  // namespace
 
-std::string apply_world_frame(Volume& volume, const std::array<std::array<double, 3>, 3>& axes,
-                              const std::array<double, 3>& origin) {
+WorldFrame world_frame(const std::array<std::array<double, 3>, 3>& axes, const std::array<double, 3>& origin,
+                       const std::array<std::size_t, 3>& dims) {
     bool aligned = true;
     double length[3];
     for (int a = 0; a < 3; ++a) {
@@ -43,20 +43,29 @@ std::string apply_world_frame(Volume& volume, const std::array<std::array<double
         for (int w = 0; w < 3; ++w)
             if (w != a && std::abs(axes[a][w]) > 1e-6 * length[a]) aligned = false;
     }
-    const std::size_t n[3] = {volume.nx, volume.ny, volume.nz};
-    std::string note;
+    WorldFrame frame;
+    std::string flips;
     for (int a = 0; a < 3; ++a) {
-        volume.spacing[a] = narrow(length[a]);
-        volume.origin[a] = narrow(origin[a]);
+        frame.spacing[a] = narrow(length[a]);
+        frame.origin[a] = narrow(origin[a]);
         if (aligned && axes[a][a] < 0) {
             // Sample n-1 becomes index 0: it sits at origin + (n-1) * step.
-            volume.origin[a] = narrow(origin[a] + axes[a][a] * double(n[a] - 1));
-            flip(volume, a);
-            note += std::string(note.empty() ? "" : ", ") + "xyz"[a] + " flipped";
+            frame.origin[a] = narrow(origin[a] + axes[a][a] * double(dims[a] - 1));
+            frame.flipped[a] = true;
+            flips += std::string(flips.empty() ? "" : ", ") + "xyz"[a] + " flipped";
         }
     }
-    if (!aligned) return "oblique: rotation dropped, spacing = step lengths, origin = sample (0,0,0)";
-    return note.empty() ? "axis-aligned" : "axis-aligned (" + note + ")";
+    frame.note = !aligned        ? "oblique: rotation dropped, spacing = step lengths, origin = sample (0,0,0)"
+                 : flips.empty() ? "axis-aligned"
+                                 : "axis-aligned (" + flips + ")";
+    return frame;
+}
+
+void place_in_world(Volume& volume, const WorldFrame& frame) {
+    volume.spacing = frame.spacing;
+    volume.origin = frame.origin;
+    for (int a = 0; a < 3; ++a)
+        if (frame.flipped[a]) flip(volume, a);
 }
 
 }  // namespace vkiso::io

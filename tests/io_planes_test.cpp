@@ -1,0 +1,171 @@
+// read_volume_planes: any span of z-planes of any file is exactly those
+// planes of the whole read (samples, type, spacing, origin), whatever the
+// format, encoding, byte order and world-frame flips; uncompressed samples
+// outside the span are never read, so they may hold anything.
+#include "cli_runner.hpp"
+#include "io_volume_files.hpp"
+
+#include <io/volume/volume_readers.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+namespace vkiso {
+namespace {
+
+struct Case {
+    std::string file;                              // in the scratch dir
+    std::function<void(const std::filesystem::path&, const Volume&)> write;
+    bool compressed = false;
+    std::optional<io::RawOptions> raw;
+};
+
+Volume placed_field() {
+    Volume v = test::test_field(9, 7, 6);
+    v.spacing = {0.5f, 1.25f, 2.0f};
+    v.origin = {-10.5f, 3.0f, 7.25f};
+    return v;
+}
+
+// A NIfTI sform whose steps are `sign` times the field's spacing per axis.
+test::NiftiOptions nifti_frame(const Volume& v, test::Type type, int version, bool big, bool gz,
+                               std::array<int, 3> sign = {1, 1, 1}) {
+    test::NiftiOptions o;
+    o.version = version, o.type = type, o.big_endian = big, o.gz = gz, o.sform_code = 1;
+    for (int a = 0; a < 3; ++a) {
+        for (int c = 0; c < 3; ++c) o.srow[a][c] = a == c ? sign[a] * v.spacing[a] : 0.0;
+        o.srow[a][3] = v.origin[a];
+    }
+    return o;
+}
+
+std::vector<Case> cases() {
+    using test::Type;
+    std::vector<Case> out;
+    for (int version : {1, 2})
+        for (bool big : {false, true})
+            for (bool gz : {false, true})
+                for (Type type : {Type::u8, Type::i16, Type::f64})
+                    out.push_back({std::string("n") + char('0' + version) + (big ? "b" : "l") + test::type_name(type) +
+                                       (gz ? ".nii.gz" : ".nii"),
+                                   [=](const auto& p, const Volume& v) {
+                                       test::write_nifti(p, v, nifti_frame(v, type, version, big, gz, {1, -1, -1}));
+                                   },
+                                   gz, std::nullopt});
+    // Scaled samples: converted to float on the way in.
+    for (bool gz : {false, true})
+        out.push_back({std::string("scaled") + (gz ? ".nii.gz" : ".nii"),
+                       [=](const auto& p, const Volume& v) {
+                           test::NiftiOptions o = nifti_frame(v, test::Type::i16, 1, false, gz, {-1, 1, -1});
+                           o.slope = 0.5, o.inter = -3;
+                           test::write_nifti(p, v, o);
+                       },
+                       gz, std::nullopt});
+    for (bool gz : {false, true})
+        for (bool detached : {false, true})
+            out.push_back({std::string("r") + (gz ? "z" : "r") + (detached ? ".nhdr" : ".nrrd"),
+                           [=](const auto& p, const Volume& v) {
+                               Volume flipped = v;
+                               flipped.spacing.z = -v.spacing.z;  // a z step backwards: planes reversed
+                               test::write_nrrd(p, flipped, {test::Type::u16, true, gz, detached, true});
+                           },
+                           gz, std::nullopt});
+    // The data as the file's last bytes (byte skip -1) after a line skip's junk.
+    out.push_back({"skip.nhdr", [](const auto& p, const Volume& v) {
+                       test::write_bytes(p.parent_path() / "skip.dat",
+                                         "junk line\n" + std::string(37, '#') + test::encode(v.samples, test::Type::f32, false));
+                       test::write_bytes(p, "NRRD0004\ntype: float\ndimension: 3\nsizes: 9 7 6\nendian: little\n"
+                                            "encoding: raw\nline skip: 1\nbyte skip: -1\ndata file: skip.dat\n");
+                   }, false, std::nullopt});
+    for (bool z : {false, true})
+        for (bool separate : {false, true})
+            out.push_back({std::string("m") + (z ? "z" : "r") + (separate ? ".mhd" : ".mha"),
+                           [=](const auto& p, const Volume& v) {
+                               test::write_metaimage(p, v, {test::Type::i16, false, z, separate});
+                           },
+                           z, std::nullopt});
+    out.push_back({"flip.mha", [](const auto& p, const Volume& v) {
+                       test::write_bytes(p, "ObjectType = Image\nNDims = 3\nTransformMatrix = -1 0 0 0 1 0 0 0 -1\n"
+                                            "Offset = 1 2 3\nElementSpacing = 1 2 1\nDimSize = 9 7 6\n"
+                                            "ElementType = MET_UCHAR\nHeaderSize = -1\nElementDataFile = LOCAL\n" +
+                                                std::string(11, 'x') + test::encode(v.samples, test::Type::u8, false));
+                   }, false, std::nullopt});
+    out.push_back({"v.raw",
+                   [](const auto& p, const Volume& v) { test::write_bytes(p, test::encode(v.samples, test::Type::u16, true)); },
+                   false, io::RawOptions{{9, 7, 6}, "u16", {0.5f, 1.25f, 2.0f}, true}});
+    return out;
+}
+
+TEST(ReadVolumePlanes, EverySpanOfEveryFormatIsThoseOfTheWholeRead) {
+    const auto dir = test::scratch_dir("planes");
+    const Volume field = placed_field();
+    for (const Case& c : cases()) {
+        const auto path = dir / c.file;
+        c.write(path, field);
+        const io::RawOptions* raw = c.raw ? &*c.raw : nullptr;
+        const io::VolumeFile whole = io::read_volume_file(path, raw);
+        const Volume& w = whole.volume;
+        const std::vector<float> all = test::floats_of(w);
+        const std::size_t plane = w.nx * w.ny;
+        for (std::size_t b = 0; b <= w.nz; ++b)
+            for (std::size_t e = b; e <= w.nz; ++e) {
+                const std::string what = c.file + " planes " + std::to_string(b) + "-" + std::to_string(e);
+                const io::VolumeFile part = io::read_volume_planes(path, raw, {b, e});
+                EXPECT_EQ(part.grid, (std::array<std::size_t, 3>{w.nx, w.ny, w.nz})) << what;
+                EXPECT_EQ(part.compressed, c.compressed) << what;
+                EXPECT_EQ(part.frame, whole.frame) << what;
+                EXPECT_EQ(part.volume.type, w.type) << what;
+                EXPECT_EQ(part.volume.spacing, w.spacing) << what;
+                EXPECT_EQ(part.volume.origin, w.origin) << what;
+                ASSERT_EQ(part.volume.nx, w.nx) << what;
+                ASSERT_EQ(part.volume.ny, w.ny) << what;
+                ASSERT_EQ(part.volume.nz, e - b) << what;
+                EXPECT_EQ(test::floats_of(part.volume),
+                          std::vector<float>(all.begin() + std::ptrdiff_t(b * plane), all.begin() + std::ptrdiff_t(e * plane)))
+                    << what;
+            }
+    }
+}
+
+// NaN in every plane but 2-3 of the grid (file planes 2-3 after a z flip
+// too): the whole read is refused, the span is read, so its bytes alone were.
+TEST(ReadVolumePlanes, UncompressedSamplesOutsideTheSpanAreNotRead) {
+    const auto dir = test::scratch_dir("planes-nan");
+    Volume v = placed_field();
+    const Volume clean = v;
+    for (std::size_t k = 0; k < v.nz; ++k)
+        if (k != 2 && k != 3)
+            for (std::size_t s = 0; s < v.nx * v.ny; ++s) v.samples[k * v.nx * v.ny + s] = std::nanf("");
+    const std::vector<float> want(clean.samples.begin() + 2 * 63, clean.samples.begin() + 4 * 63);
+    test::write_nifti(dir / "z.nii", v, nifti_frame(v, test::Type::f32, 1, false, false, {1, 1, -1}));
+    test::write_nrrd(dir / "n.nhdr", v, {test::Type::f32, false, false, true, true});
+    test::write_metaimage(dir / "m.mha", v, {test::Type::f64, true, false, false});
+    for (const char* file : {"z.nii", "n.nhdr", "m.mha"}) {
+        EXPECT_THROW(io::read_volume_file(dir / file), Error) << file;
+        const Volume got = io::read_volume_planes(dir / file, nullptr, {2, 4}).volume;
+        std::vector<float> g = test::floats_of(got);
+        if (std::string(file) == "z.nii") {  // flipped in memory: planes 2-3 of the grid are file planes 3-2
+            std::vector<float> mirrored(g.begin() + 63, g.end());
+            mirrored.insert(mirrored.end(), g.begin(), g.begin() + 63);
+            g = mirrored;
+        }
+        EXPECT_EQ(g, want) << file;
+    }
+}
+
+TEST(ReadVolumePlanes, ASpanBeyondTheGridIsRefusedNamingTheFile) {
+    const auto dir = test::scratch_dir("planes-bad");
+    test::write_nifti(dir / "v.nii", placed_field(), nifti_frame(placed_field(), test::Type::u8, 1, false, false));
+    try {
+        io::read_volume_planes(dir / "v.nii", nullptr, {3, 7});
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("v.nii: planes 3-7 asked for, but the grid has 6 planes"), std::string::npos)
+            << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace vkiso
