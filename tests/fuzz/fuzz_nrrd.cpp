@@ -1,16 +1,19 @@
 // libFuzzer target: the NRRD reader on arbitrary bytes must either give a
 // volume or throw vkiso::Error. Detached data files are looked up in a folder
 // that does not exist, so the fuzzer reads nothing but its input.
-#include <io/volume/volume_formats.hpp>
+#include "planes_check.hpp"
 
 #include <cstddef>
 #include <cstdint>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     try {
-        const auto f = vkiso::io::parse_nrrd({reinterpret_cast<const char*>(data), size}, "fuzz.nrrd",
-                                             "/nonexistent-vkiso-fuzz");
+        const std::string_view bytes(reinterpret_cast<const char*>(data), size);
+        const auto f = vkiso::io::parse_nrrd(bytes, "fuzz.nrrd", "/nonexistent-vkiso-fuzz");
         f.volume.validate("fuzz.nrrd");
+        vkiso::fuzz::check_planes(f, data[size - 1], [&](const vkiso::io::PlaneSpan* span) {
+            return vkiso::io::parse_nrrd(bytes, "fuzz.nrrd", "/nonexistent-vkiso-fuzz", {}, span);
+        });
     } catch (const vkiso::Error&) {
     }
     return 0;
