@@ -10,6 +10,7 @@
 //                       whose nearby lattice points are not all on one side;
 //                       only those are classified (cut slots, triangle count).
 //                       Rows whose neighbourhood is uniform are skipped whole.
+//                       Only each row's counts are kept.
 //   scan:               one prefix sum over rows gives each row its first
 //                       vertex and first triangle.
 //   PASS 2 (generate):  every row writes its vertices (PASS 1 of the
@@ -18,6 +19,10 @@
 //                       order the rows go in: slabs of rows in y through
 //                       every z, whose vertex ends' values and gradients each
 //                       worker computes once and keeps in small row rings.
+//                       A row's classified points are made again from the
+//                       bits, for the few rows a worker holds at once: kept
+//                       from PASS 1, they were 16 bytes a point: a third of
+//                       the mesh's size on the ch2 head.
 #pragma once
 
 #include <vkiso/vkiso.hpp>

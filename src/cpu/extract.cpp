@@ -26,7 +26,9 @@ namespace {
 
 // A grid point of a row where something happens: the slots it cuts (bit s:
 // slot s) and the inside bits of its near points, with the row-local id of
-// its first vertex.
+// its first vertex. Kept for a few rows at a time only (PASS 2 classifies a
+// row again where PASS 1 only counted): 16 bytes a point for the whole
+// surface are a third of the mesh's size on the ch2 head.
 struct Entry {
     int i;
     std::uint32_t cut;
@@ -111,61 +113,6 @@ inline std::uint64_t shifted(const std::uint64_t* row, int w, int shift) {
     return row[w] << 1 | row[w - 1] >> 63;
 }
 
-// Where a worker's rows put their entries: blocks that are never moved or
-// copied (a row has at most nx entries, so it fits in what is left of a
-// block or in the next), left unwritten until written. A resident volume's
-// blocks serve its every extraction.
-class EntryBlocks {
-public:
-    EntryBlocks() = default;
-    EntryBlocks(const EntryBlocks&) = delete;
-    EntryBlocks& operator=(const EntryBlocks&) = delete;
-    EntryBlocks(EntryBlocks&& o) noexcept : blocks_(std::move(o.blocks_)), current_(o.current_), at(o.at), end_(o.end_) { o.blocks_.clear(); }
-    ~EntryBlocks() {
-        for (const Block& b : blocks_) HugeAllocator<Entry>().deallocate(b.data, b.size);
-    }
-
-    // Back to the first block, for a new extraction.
-    void reset() {
-        current_ = 0;
-        at = end_ = nullptr;
-        if (!blocks_.empty()) at = blocks_[0].data, end_ = at + blocks_[0].size;
-    }
-
-    // Blocks grow from 16 Ki entries (256 KiB, of which a sparse surface
-    // touches a few pages) by doubling to 1 Mi (16 MiB, on huge pages).
-    Entry* room_for(std::size_t n) {
-        if (std::size_t(end_ - at) >= n) return at;
-        while (!blocks_.empty() && current_ + 1 < blocks_.size()) {
-            const Block& b = blocks_[++current_];
-            at = b.data;
-            end_ = at + b.size;
-            if (b.size >= n) return at;
-        }
-        const std::size_t grown = blocks_.empty() ? std::size_t(1) << 14 : std::min(2 * blocks_.back().size, std::size_t(1) << 20);
-        const std::size_t size = std::max(4 * n, grown);
-        blocks_.push_back({HugeAllocator<Entry>().allocate(size), size});  // unwritten: not touched
-        current_ = blocks_.size() - 1;
-        at = blocks_.back().data;
-        end_ = at + size;
-        return at;
-    }
-
-private:
-    struct Block {
-        Entry* data;
-        std::size_t size;
-    };
-    std::vector<Block> blocks_;
-    std::size_t current_ = 0;
-
-public:
-    Entry* at = nullptr;  // the next free entry
-
-private:
-    Entry* end_ = nullptr;
-};
-
 // A near row's vertices, dense in x for PASS 2's lookups: the first
 // vertex id and the cut slots of every point with an entry, and which
 // row wrote them (a slice is reused without clearing; all zero: none).
@@ -197,16 +144,16 @@ struct Worker {
     int y0 = 0;                                // the slab's first j
     ZeroVector<Dense> dense;                   // (slab + 2) * 3 slices of nx + 2, by (y - y0 + 1) + (slab + 2) (z % 3)
     std::vector<std::uint32_t> slice_row;      // the row each slice holds in full
+    std::vector<Entry> entries;                // PASS 1: one row's; PASS 2: each slice's row's, nx per slice
     ZeroVector<EndLine> samples, centres;      // (slab + 3) * 4 rows of nx (centres: nx - 1)
     EndLine spare;                             // a line outside the slab (never, by the spans above)
 };
 
 
 // What PASS 1 and the scan know of a row, side by side (one array, so one
-// fresh huge page instead of four).
+// fresh huge page instead of three).
 struct RowInfo {
-    const Entry* entries;        // its entries, consecutive
-    std::uint32_t count;         // how many
+    std::uint32_t count;         // its entries
     std::uint32_t vertex_base;   // PASS 1: its vertex count; the scan: its first vertex
     std::uint64_t triangle_base; // PASS 1: its triangle count; the scan: its first triangle
 };
@@ -216,9 +163,8 @@ struct RowInfo {
 // (no fresh pages, so no page faults, after the first).
 struct Workspace {
     Bits bits;
-    std::vector<EntryBlocks> worker_entries;
     HugeVector<RowInfo> rows;
-    std::vector<Worker> workers;  // PASS 2's per-worker state
+    std::vector<Worker> workers;  // PASS 1's and PASS 2's per-worker state
 };
 
 template <Method M>
@@ -239,7 +185,6 @@ public:
           parity_(int(volume.first_plane & 1)),
           ranges_(ranges),
           bits_(workspace.bits),
-          worker_entries_(workspace.worker_entries),
           rows_(workspace.rows),
           workers_(workspace.workers) {}
 
@@ -304,22 +249,21 @@ private:
         return true;
     }
 
-    // PASS 1 (classify): the entries of every row, each worker writing into
-    // its own blocks; a row's entries are consecutive.
+    // PASS 1 (classify): every row's counts, its entries written into its
+    // worker's one row of them and left there (PASS 2 makes them again).
     void classify() {
         const std::size_t n = rows();
         chunk_ = n / 1024 + 1;
-        worker_entries_.resize(threads_);
-        for (EntryBlocks& blocks : worker_entries_) blocks.reset();
-        // Every row's four are written below, so none is cleared first.
+        workers_.resize(threads_);
+        for (Worker& w : workers_)
+            if (w.entries.size() < std::size_t(nx_)) w.entries.resize(std::size_t(nx_));
+        // Every row's three are written below, so none is cleared first.
         rows_.resize(n);
         parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
-            EntryBlocks& out = worker_entries_[worker];
+            Entry* scratch = workers_[worker].entries.data();
             for (std::size_t r = begin; r < end; ++r) {
-                Entry* first = out.room_for(std::size_t(nx_));
-                rows_[r].entries = first;
-                out.at = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), r, first);
-                rows_[r].count = std::uint32_t(out.at - first);
+                const RowCounts c = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), scratch);
+                rows_[r] = {c.entries, c.vertices, c.triangles};
             }
         });
     }
@@ -352,14 +296,16 @@ private:
         return (flags & kSides) != kSides;
     }
 
-    // Writes the row's entries from `out` on; returns their end.
-    Entry* classify_row(int j, int k, std::size_t r, Entry* out) {
-        rows_[r].vertex_base = 0;
-        rows_[r].triangle_base = 0;
-        if (uniform_rows(j, k)) return out;
+    struct RowCounts {
+        std::uint32_t entries = 0, vertices = 0, triangles = 0;
+    };
+    // Writes the row's entries from `out` on (at most nx); returns its counts.
+    RowCounts classify_row(int j, int k, Entry* out) const {
+        if (uniform_rows(j, k)) return {};
         const RowView<M> view(bits_, j, k);
-        if (view.flags != (kAnyIn | kAnyOut)) return out;  // every near point on one side
+        if (view.flags != (kAnyIn | kAnyOut)) return {};  // every near point on one side
         const int W = bits_.words;
+        const Entry* first = out;
         std::uint32_t vertices = 0, triangles = 0;
         for (int w = 1; w + 1 < W; ++w) {
             // Each near point's bits and existence for the word's 64 points,
@@ -396,9 +342,7 @@ private:
                 triangles += tris;
             }
         }
-        rows_[r].vertex_base = vertices;
-        rows_[r].triangle_base = triangles;
-        return out;
+        return {std::uint32_t(out - first), vertices, triangles};
     }
 
     // kSlotEnds[end][byte][v]: the slots whose end `end` (0: a, 1: b) is one
@@ -501,6 +445,7 @@ private:
         return rows;
     }
     static constexpr std::uint32_t kOwnerRows = owner_rows();
+    static constexpr std::uint32_t kLaidOutRows = kOwnerRows | 1u << 4;  // and the row's own, for its entries
 
     // Where row y's lines are in the worker's rings, or -1 outside its slab.
     int ring_row(int y, int z, const Worker& w) const {
@@ -581,6 +526,7 @@ private:
                 // a sparse surface faults in only the few pages it uses.
                 zero_fill(w.dense, std::size_t(slab_ + 2) * 3 * slice);
                 w.slice_row.assign(std::size_t(slab_ + 2) * 3, kNoRow);
+                w.entries.resize(std::size_t(slab_ + 2) * 3 * std::size_t(nx_));
                 zero_fill(w.samples, std::size_t(slab_ + 3) * 4 * std::size_t(nx_));
                 if (kCentres) zero_fill(w.centres, std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1));
             }
@@ -595,23 +541,28 @@ private:
     }
 
     void generate_row(int j, int k, std::size_t r, Mesh& mesh, Worker& w, std::size_t slice) {
-        const Entry* entries = rows_[r].entries;
         const std::uint32_t count = rows_[r].count;
         if (!count) return;
         Dense* near[9] = {};
+        const Entry* entries = nullptr;
         for (int oz = -1; oz <= 1; ++oz)
             for (int oy = -1; oy <= 1; ++oy) {
                 const int y = j + oy, z = k + oz;
-                if (!(kOwnerRows >> ((oy + 1) + 3 * (oz + 1)) & 1u) || y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
-                const int at = (y - w.y0 + 1) + (slab_ + 2) * (z % 3);  // y - y0 + 1 in 0 .. slab + 1
-                Dense* d = w.dense.data() + std::size_t(at) * slice + 1;  // d[x], x >= -1
+                if (!(kLaidOutRows >> ((oy + 1) + 3 * (oz + 1)) & 1u) || y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
+                const std::size_t at = std::size_t((y - w.y0 + 1) + (slab_ + 2) * (z % 3));  // y - y0 + 1 in 0 .. slab + 1
+                Dense* d = w.dense.data() + at * slice + 1;  // d[x], x >= -1
+                Entry* row_entries = w.entries.data() + at * std::size_t(nx_);
                 near[(oy + 1) + 3 * (oz + 1)] = d;
+                if (oy == 0 && oz == 0) entries = row_entries;
                 const std::uint32_t q = std::uint32_t(y) + std::uint32_t(ny_) * std::uint32_t(z);
-                if (w.slice_row[std::size_t(at)] == q) continue;  // laid out for an earlier row
-                w.slice_row[std::size_t(at)] = q;
+                if (w.slice_row[at] == q) continue;  // laid out for an earlier row
+                w.slice_row[at] = q;
+                // PASS 1's classification again, where it found entries (it kept only their count).
+                const std::uint32_t n = rows_[q].count;
+                if (n && classify_row(y, z, row_entries).entries != n)
+                    throw Error("cpu: PASS 2 classified a row unlike PASS 1 (internal error)");
                 const std::uint32_t base = rows_[q].vertex_base;
-                for (const Entry *e = rows_[q].entries, *e_end = e + rows_[q].count; e != e_end; ++e)
-                    d[e->i] = Dense{base + e->vertex, e->cut, q};
+                for (const Entry *e = row_entries, *e_end = e + n; e != e_end; ++e) d[e->i] = Dense{base + e->vertex, e->cut, q};
             }
         const std::uint32_t row32 = std::uint32_t(r);  // row ids wrap alike in the stamps and here
         glm::vec3* positions = mesh.positions.data();
@@ -666,9 +617,8 @@ private:
     Bits& bits_;
     std::size_t chunk_ = 1;
     int slab_ = 1;  // PASS 2's rows in y per slab
-    std::vector<EntryBlocks>& worker_entries_;
     HugeVector<RowInfo>& rows_;
-    std::vector<Worker>& workers_;  // PASS 2's per-worker state
+    std::vector<Worker>& workers_;  // PASS 1's and PASS 2's per-worker state
 };
 
 Mesh run_engine(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds, Workspace& workspace,
