@@ -1,8 +1,7 @@
 #version 460
 // CLASSIFY: for each point of an active segment, which of its slots the
 // surface cuts and how many triangles it owns. Counts land in `prefix`, which
-// the scan then turns into write offsets in place (COMPACT zeroed the extra
-// element after the last point, which becomes the totals).
+// the scan then turns into write offsets in place.
 #extension GL_GOOGLE_include_directive : require
 #include "scheme.glsl"
 
@@ -10,7 +9,14 @@ layout(local_size_x = VKISO_SEGMENT) in;
 
 void main() {
     const uint rank = group_index();
-    if (rank >= work.active_segments) return;  // past the end of a folded dispatch
+    if (rank >= work.active_segments) {  // past the last active segment
+        // The workgroup after it (COMPACT dispatches one more) zeroes the
+        // element after the last point, which the scan turns into the
+        // totals. (Here, not in COMPACT, so that the host can size `prefix`
+        // by the active segments in between.)
+        if (rank == work.active_segments && gl_LocalInvocationID.x == 0u) prefix[rank * VKISO_SEGMENT] = uvec2(0u);
+        return;
+    }
     const uint id = rank * VKISO_SEGMENT + gl_LocalInvocationID.x;
     ivec3 p;
     if (!segment_point(list[rank], gl_LocalInvocationID.x, p)) {  // past the end of the row: owns nothing

@@ -35,7 +35,7 @@ void main() {
 
     const uint total = segment_rank[n].x;
     work.active_segments = total;
-    work.classify = folded(total);
+    work.classify = folded(total + 1u);  // and one workgroup more: classify.comp says why
     const uint per_plane = pc.ny * pc.segments;
     const uint first = segment_rank[(pc.own_begin - pc.ext_begin) * per_plane].x;
     work.generate_first = first;
@@ -48,5 +48,4 @@ void main() {
         count = (count + VKISO_SCAN_BLOCK - 1u) / VKISO_SCAN_BLOCK;
         work.scan[level] = folded(count);
     }
-    prefix[total * VKISO_SEGMENT] = uvec2(0u);
 }

@@ -37,7 +37,7 @@
 #define VKISO_BINDING_ACTIVE 8    // uvec2 per segment of the extended planes (+1): 1 if it may hold surface, scanned
 #define VKISO_BINDING_LIST 9      // ActiveSegment per active segment, in grid order
 #define VKISO_BINDING_WORK 10     // the Work block below, written on the device
-#define VKISO_BINDING_TOTALS 11   // uvec2 per extended plane and one more: (vertices, triangles) before it
+#define VKISO_BINDING_TOTALS 11   // PlaneTotals per extended plane and one more: what comes before it
 #define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads
 #define VKISO_BINDING_STATUS 13   // 4 uints: overflow, vertices, triangles, 0 (gpu::DrawStatus)
 #define VKISO_POINT_BINDINGS 14
@@ -123,6 +123,13 @@ VKISO_STRUCT Work {
     uint generate_first;                    // the first of them in the own planes
     uint generate_count;
     uint pad;
+};
+
+// What TOTALS finds before an extended plane (counted from the slab's
+// first extended point): the vertices and triangles, which place the mesh,
+// and the active segments, which the host splits GENERATE by.
+VKISO_STRUCT PlaneTotals {
+    uint vertices, triangles, segments, pad;
 };
 
 VKISO_STRUCT ScanPass {

@@ -1,6 +1,7 @@
 #version 460
-// TOTALS: after the points' scan, the (vertices, triangles) before each
-// extended plane, which the host reads to place the slab's mesh, and, at the
+// TOTALS: after the points' scan, the vertices, triangles and active segments
+// before each extended plane, which the host reads to place the slab's mesh
+// and to run GENERATE over it in parts, and, at the
 // end of the own planes, the draw of every triangle written so far and the
 // status word (gpu::DrawStatus): whether the mesh outgrew its buffers.
 #extension GL_GOOGLE_include_directive : require
@@ -8,7 +9,7 @@
 
 layout(local_size_x = VKISO_POINT_GROUP) in;
 
-layout(std430, binding = VKISO_BINDING_TOTALS) writeonly buffer Totals { uvec2 totals[]; };
+layout(std430, binding = VKISO_BINDING_TOTALS) writeonly buffer Totals { PlaneTotals totals[]; };
 layout(std430, binding = VKISO_BINDING_INDIRECT) writeonly buffer Indirect { uint indirect[5]; };
 layout(std430, binding = VKISO_BINDING_STATUS) writeonly buffer Status { uint status[4]; };
 
@@ -17,8 +18,9 @@ void main() {
     if (plane > pc.ext_end - pc.ext_begin) return;
     // Every point before the plane's first segment belongs to an earlier
     // active segment or to none.
-    const uvec2 before = prefix[segment_rank[plane * pc.ny * pc.segments].x * VKISO_SEGMENT];
-    totals[plane] = before;
+    const uint segments = segment_rank[plane * pc.ny * pc.segments].x;
+    const uvec2 before = prefix[segments * VKISO_SEGMENT];
+    totals[plane] = PlaneTotals(before.x, before.y, segments, 0u);
     if (plane == pc.own_end - pc.ext_begin) {
         const uint vertices = pc.ext_base.x + before.x - pc.out_base.x;
         const uint triangles = pc.ext_base.y + before.y - pc.out_base.y;

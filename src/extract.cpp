@@ -9,6 +9,10 @@
 #include <chrono>
 #include <memory>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 namespace vkiso {
 
 namespace {
@@ -42,6 +46,13 @@ Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInf
     if (context) {
         extractor = std::make_unique<gpu::Extractor>(*context);
         extractor->prepare(options.method, volume.type);
+#if defined(__GLIBC__)
+        // Building the pipelines compiled shaders on the host (all of it on
+        // lavapipe), and reading the volume may have freed buffers too: glibc
+        // keeps what was freed, so hand it back before the extraction's
+        // buffers are made (on ch2, 16 MiB less at the peak).
+        malloc_trim(0);
+#endif
     }
     const auto ready = Clock::now();
     gpu::PassTimes gpu_passes;

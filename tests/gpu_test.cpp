@@ -218,6 +218,25 @@ TEST_F(Lavapipe, ThinSlabsGiveTheOneShotResult) {
     extractor_->set_max_slab_points(0);
 }
 
+// GENERATE in parts of a few planes' mesh, each read back before the next
+// is written: the one-shot bytes, alone and with thin slabs.
+TEST_F(Lavapipe, MeshReadBackInPartsGivesTheOneShotResult) {
+    const Volume noise = test::random_field(21, 17, 40, 6);
+    const Volume sphere = objects::sample_object(objects::parse_object("noisedsph:r=9"), {23, 25, 27});
+    for (std::size_t part : {std::size_t(1), std::size_t(4000), std::size_t(60000)}) {  // one plane a part, a few, many
+        extractor_->set_mesh_part_bytes(part);
+        for (Method m : kAllMethods) {
+            expect_identical(noise, 0.0f, m, "part " + std::to_string(part) + " noise " + std::string(method_name(m)));
+            expect_identical(sphere, 0.0f, m, "part " + std::to_string(part) + " noisedsph " + std::string(method_name(m)));
+        }
+        extractor_->set_max_slab_points(21 * 17 * 7);
+        for (Method m : kAllMethods)
+            expect_identical(noise, 0.0f, m, "part " + std::to_string(part) + " thin slabs " + std::string(method_name(m)));
+        extractor_->set_max_slab_points(0);
+    }
+    extractor_->set_mesh_part_bytes(0);
+}
+
 // Over lavapipe's 128 MiB storage-buffer range: must be slabbed.
 TEST_F(Lavapipe, VolumeOverOneBufferBindingIsSlabbedAndMatches) {
     const std::size_t n[3] = {340, 330, 300};  // 33.7 M samples, 135 MB
@@ -307,6 +326,9 @@ TEST_F(Lavapipe, StagingBuffersAsOnADiscreteGpuGiveTheSameBytes) {
     }
     extractor.set_max_slab_points(23 * 29 * 4);
     for (Method m : kAllMethods) expect_identical(noise, 0.0f, m, "staged thin slabs " + std::string(method_name(m)), &extractor);
+    extractor.set_max_slab_points(0);
+    extractor.set_mesh_part_bytes(1);  // every plane's mesh through the staging buffer on its own
+    for (Method m : kAllMethods) expect_identical(noise, 0.0f, m, "staged parts " + std::string(method_name(m)), &extractor);
     for (const auto& msg : staged.validation_messages()) ADD_FAILURE() << "validation: " << msg;
 }
 
@@ -530,6 +552,19 @@ TEST(SlabPlan, EveryPlaneSizeGetsAtLeastOnePlaneOrAClearError) {
             EXPECT_GT(7 * points * 4, lavapipe.binding_bytes) << e.what();
         }
     }
+}
+
+// The working-memory preference thins slabs, never below one plane, and
+// never past what the device's limits allow.
+TEST(SlabPlan, WorkingBytesThinSlabsDownToOnePlane) {
+    gpu::SlabLimits limits{128 << 20, 65535, 0};
+    const std::uint64_t free = gpu::max_planes_per_slab(limits, 256, 256, Method::mc, "lavapipe");
+    limits.working_bytes = 16 << 20;  // 12 bytes a point of 256 x 256: 21 extended planes
+    EXPECT_EQ(gpu::max_planes_per_slab(limits, 256, 256, Method::mc, "lavapipe"), std::min<std::uint64_t>(free, 19));
+    limits.working_bytes = 1 << 20;  // not even one plane's worth: one plane
+    EXPECT_EQ(gpu::max_planes_per_slab(limits, 256, 256, Method::mc, "lavapipe"), 1u);
+    limits.working_bytes = std::uint64_t(1) << 40;  // more than the device allows: the device's bound
+    EXPECT_EQ(gpu::max_planes_per_slab(limits, 256, 256, Method::mc, "lavapipe"), free);
 }
 
 TEST(Limits, LavapipeMeetsThemAndAShortOneIsNamed) {

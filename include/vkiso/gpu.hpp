@@ -396,6 +396,10 @@ public:
     // smaller device would; 0 restores the device's own limit.
     void set_max_slab_points(std::size_t points);
     void set_binding_limit(std::size_t bytes);
+    // For tests of the readback in parts: caps the mesh bytes one part of
+    // GENERATE writes and brings back (at least one z-plane's); 0 restores
+    // the default of 4 MiB.
+    void set_mesh_part_bytes(std::size_t bytes);
 
 private:
     std::unique_ptr<Engine> engine_;

@@ -27,6 +27,7 @@
 #include <cstring>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace vkiso::gpu {
 
@@ -338,20 +339,21 @@ PointPass Engine::grid_pass(const Grid& grid, float iso) {
     return pc;
 }
 
-void Engine::ensure_search_buffers(std::uint64_t ext_segments, std::uint64_t boundaries) {
-    const std::uint64_t ext_points = ext_segments * VKISO_SEGMENT;
+void Engine::ensure_select_buffers(std::uint64_t ext_segments, std::uint64_t boundaries) {
     ensure(active_, (ext_segments + 1) * sizeof(uvec2));
     ensure(list_, ext_segments * sizeof(ActiveSegment));
-    ensure(cut_, ext_points * sizeof(std::uint32_t));
-    ensure(prefix_, (ext_points + 1) * sizeof(uvec2));
-    ensure(totals_, boundaries * sizeof(uvec2));
+    ensure(totals_, boundaries * sizeof(PlaneTotals));
     scan_.prepare(0, active_, segment_work_, ext_segments + 1);
-    scan_.prepare(1, prefix_, work_, ext_points + 1);
 }
 
-void Engine::record_search(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, int type, bool ranges,
-                           VkQueryPool queries) {
-    const std::uint64_t ext_segments = extended_segments(pc), boundaries = pc.ext_end - pc.ext_begin + 1;
+void Engine::ensure_point_buffers(std::uint64_t points) {
+    ensure(cut_, points * sizeof(std::uint32_t));
+    ensure(prefix_, (points + 1) * sizeof(uvec2));
+    scan_.prepare(1, prefix_, work_, points + 1);
+}
+
+void Engine::record_select(VkCommandBuffer cmd, const PointPass& pc, int type, bool ranges, VkQueryPool queries) {
+    const std::uint64_t ext_segments = extended_segments(pc);
     const Work segment_work = Scan::host_work(ext_segments + 1);
     const std::uint64_t select_groups = groups_of(ext_segments, VKISO_POINT_GROUP);
     // SELECT writes a flag per segment; the element after them starts at
@@ -373,6 +375,12 @@ void Engine::record_search(VkCommandBuffer cmd, const PointPass& pc, Pass& class
     compact_pass_.record(cmd, Groups::direct(select_groups));
     compute_barrier(cmd);
     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 2);
+}
+
+void Engine::record_classify(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, int type, VkQueryPool queries) {
+    const std::uint64_t boundaries = pc.ext_end - pc.ext_begin + 1;
+    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 7);
+    layout_.use(cmd, 0, &pc);
     classify.record(cmd, Groups::from(work_, offsetof(Work, classify)), type);
     compute_barrier(cmd);
     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 3);
@@ -392,8 +400,11 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
     const std::uint64_t segments_per_row = padded_row(nx) / VKISO_SEGMENT, segments_per_plane = segments_per_row * ny;
     const std::uint64_t bytes_per_sample = sample_bytes(source.type);
     const std::uint64_t limit = binding_limit();
-    std::uint64_t planes_per_slab =
-        max_planes_per_slab(slab_limits(), nx, ny, method, context_.info().name, bytes_per_sample);
+    // Slabs thin enough that their per-point buffers stay within
+    // kSlabWorkingBytes: memory the device and, on lavapipe, the host keep.
+    SlabLimits slab = slab_limits();
+    slab.working_bytes = kSlabWorkingBytes;
+    std::uint64_t planes_per_slab = max_planes_per_slab(slab, nx, ny, method, context_.info().name, bytes_per_sample);
     Pass& classify = classify_pass_[std::size_t(method)];
     Pass& generate = generate_pass_[std::size_t(method)];
 
@@ -442,13 +453,16 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             const Buffer& samples = chunk ? chunk->samples : imported.handle() ? imported : samples_;
             const Buffer& ranges = chunk ? chunk->ranges : ranges_;
             const Buffer& neighbourhood = chunk ? chunk->neighbourhood : neighbourhood_;
-            ensure_search_buffers(ext_segments, boundaries);
-            ensure(readback_, boundaries * sizeof(uvec2) + sizeof(std::uint32_t), 0, MemoryUse::readback);
+            ensure_select_buffers(ext_segments, boundaries);
+            ensure(readback_, boundaries * sizeof(PlaneTotals), 0, MemoryUse::readback);
+            ensure(cut_, sizeof(std::uint32_t));  // bound, not yet sized
+            ensure(prefix_, sizeof(uvec2));
             ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
             ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
             bind_points(samples, ranges, neighbourhood);
 
-            // RANGES (unless resident), SELECT, COMPACT, CLASSIFY, SCAN, TOTALS.
+            // RANGES (unless resident), SELECT, COMPACT; only the number of
+            // active segments comes back, to size the per-point buffers.
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
                 if (!chunk && !imported.handle()) {
@@ -456,90 +470,148 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                     record_upload(cmd, samples_, slab_host, sample_count * bytes_per_sample);
                     t.upload_s += seconds_since(t0);
                 }
-                // (TOTALS's status word is the caller's concern in record(); here
-                // the capacities are unbounded and the host reads the plane counts.)
-                record_search(cmd, pc, classify, source.type, !chunk, queries);
-                // Only the counts at plane boundaries and the work sizes come back.
+                record_select(cmd, pc, source.type, !chunk, queries);
                 barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
-                const VkBufferCopy region{0, 0, boundaries * sizeof(uvec2)};
-                vkCmdCopyBuffer(cmd, totals_.handle(), readback_.handle(), 1, &region);
-                const VkBufferCopy active{offsetof(Work, active_segments), boundaries * sizeof(uvec2), sizeof(std::uint32_t)};
+                const VkBufferCopy active{offsetof(Work, active_segments), 0, sizeof(std::uint32_t)};
                 vkCmdCopyBuffer(cmd, work_.handle(), readback_.handle(), 1, &active);
+                host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+            });
+            readback_.invalidate();
+            std::uint32_t active_segments = 0;
+            std::memcpy(&active_segments, readback_.data(), sizeof active_segments);
+            active_segments_of_slab = active_segments;
+            ensure_point_buffers(std::uint64_t(active_segments) * VKISO_SEGMENT);
+            bind_points(samples, ranges, neighbourhood);
+
+            // CLASSIFY, SCAN, TOTALS: only the counts at plane boundaries come back.
+            // (TOTALS's status word is the caller's concern in record(); here
+            // the capacities are unbounded and the host reads the plane counts.)
+            context_.submit_and_wait([&](VkCommandBuffer cmd) {
+                submission_barrier(cmd);
+                record_classify(cmd, pc, classify, source.type, queries);
+                barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
+                const VkBufferCopy region{0, 0, boundaries * sizeof(PlaneTotals)};
+                vkCmdCopyBuffer(cmd, totals_.handle(), readback_.handle(), 1, &region);
                 host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
             });
 
             // Global counts before each extended plane, and the slab's own share.
             readback_.invalidate();
-            const uvec2* at_plane = readback_.as<uvec2>();
-            std::uint32_t active_segments = 0;
-            std::memcpy(&active_segments, readback_.as<unsigned char>() + boundaries * sizeof(uvec2), sizeof active_segments);
-            active_segments_of_slab = active_segments;
+            const PlaneTotals* at_plane = readback_.as<PlaneTotals>();
+            std::vector<std::uint32_t> segments_before(boundaries);  // active segments before each extended plane
             for (std::uint64_t k = sp.e0; k <= sp.e1; ++k) {
-                const uvec2 p = at_plane[k - sp.e0];
-                cum[k] = {base[0] + p.x, base[1] + p.y};
+                const PlaneTotals& p = at_plane[k - sp.e0];
+                cum[k] = {base[0] + p.vertices, base[1] + p.triangles};
+                segments_before[k - sp.e0] = p.segments;
             }
-            const std::uint64_t v_begin = cum[sp.k0][0], v_end = cum[sp.k1][0];
-            const std::uint64_t t_begin = cum[sp.k0][1], t_end = cum[sp.k1][1];
+            if (queries) {
+                std::uint64_t ts[8];
+                VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 0, 5, sizeof ts, ts, sizeof ts[0],
+                                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+                VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 7, 1, sizeof ts[7], ts + 7, sizeof ts[0],
+                                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+                t.ranges_s += double(ts[1] - ts[0]) * ts_period;
+                t.select_s += double(ts[2] - ts[1]) * ts_period;
+                t.classify_s += double(ts[3] - ts[7]) * ts_period;
+                t.scan_s += double(ts[4] - ts[3]) * ts_period;
+            }
+            const std::uint64_t v_end = cum[sp.k1][0], t_end = cum[sp.k1][1];
             if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)
                 throw Error("the mesh has more than 2^32 vertices or indices; 32-bit indices cannot hold it");
             // The host's copy of the mesh so far must fit in memory.
             require_memory(std::size_t(v_end * 24 + t_end * 12), "volume", "its mesh");
-            const std::uint64_t slab_vertices = v_end - v_begin, slab_triangles = t_end - t_begin;
-            const std::uint64_t vertex_bytes = slab_vertices * 6 * sizeof(float),
-                                index_bytes = slab_triangles * 3 * sizeof(std::uint32_t);
-            if (vertex_bytes > limit || index_bytes > limit) {
-                if (sp.k1 - sp.k0 == 1) throw Error("one z-plane's mesh is too large for this device's storage buffers");
-                planes_per_slab = std::max<std::uint64_t>(1, (sp.k1 - sp.k0) / 2);  // retry the slab, thinner
-                continue;
+
+            // GENERATE, in parts of whole own planes of about mesh_part_bytes
+            // of mesh, each copied into the host's mesh before the next is
+            // written: the device holds one part, not a second whole mesh.
+            const auto part_bytes = [&](std::uint64_t a, std::uint64_t b) {
+                return std::array<std::uint64_t, 2>{(cum[b][0] - cum[a][0]) * 6 * sizeof(float),
+                                                    (cum[b][1] - cum[a][1]) * 3 * sizeof(std::uint32_t)};
+            };
+            const auto part_fits = [&](std::uint64_t a, std::uint64_t b) {
+                const auto [vb, ib] = part_bytes(a, b);
+                return vb <= limit && ib <= limit && vb + ib <= mesh_part_bytes();
+            };
+            std::vector<std::uint64_t> part_ends;  // each part is [previous end, end) of the own planes
+            std::uint64_t most_vertex_bytes = 0, most_index_bytes = 0;
+            for (std::uint64_t a = sp.k0; a < sp.k1;) {
+                std::uint64_t b = a + 1;
+                while (b < sp.k1 && part_fits(a, b + 1)) ++b;
+                const auto [vb, ib] = part_bytes(a, b);
+                if (vb > limit || ib > limit) throw Error("one z-plane's mesh is too large for this device's storage buffers");
+                most_vertex_bytes = std::max(most_vertex_bytes, vb);
+                most_index_bytes = std::max(most_index_bytes, ib);
+                part_ends.push_back(b);
+                a = b;
             }
-            ensure(vertices_, vertex_bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-            ensure(indices_, index_bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+            ensure(vertices_, most_vertex_bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+            ensure(indices_, most_index_bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
             const bool mapped = vertices_.data() && indices_.data();
-            if (!mapped) ensure(readback_, vertex_bytes + index_bytes, 0, MemoryUse::readback);
+            if (!mapped) ensure(readback_, most_vertex_bytes + most_index_bytes, 0, MemoryUse::readback);
             bind_points(samples, ranges, neighbourhood);
+            // Where the mesh must grow, room for as much again per plane as
+            // the planes so far had, so that it seldom grows (and holds its
+            // old and new copies at once) again; room not written to stays
+            // address space on the systems we know.
+            const auto grow = [&](auto& v, std::uint64_t n) {
+                if (v.capacity() < n) v.reserve(sp.k1 == nz ? n : n + n / sp.k1 * (nz - sp.k1) + n / 16);
+                v.resize(n);
+            };
+            grow(mesh.positions, v_end);
+            grow(mesh.normals, v_end);
+            grow(mesh.indices, 3 * t_end);
 
-            // GENERATE.
-            pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
-            context_.submit_and_wait([&](VkCommandBuffer cmd) {
-                submission_barrier(cmd);
-                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 5);
-                layout_.use(cmd, 0, &pc);
-                generate.record(cmd, Groups::from(work_, offsetof(Work, generate)), source.type);
-                if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 6);
-                if (mapped) {
-                    host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);
-                    return;
+            for (std::uint64_t a = sp.k0; const std::uint64_t b : part_ends) {
+                const auto [vertex_bytes, index_bytes] = part_bytes(a, b);
+                const std::uint64_t v_begin = cum[a][0], t_begin = cum[a][1];
+                // The part's active segments, in the order of the list COMPACT wrote.
+                const std::uint32_t span[2] = {segments_before[a - sp.e0], segments_before[b - sp.e0] - segments_before[a - sp.e0]};
+                a = b;
+                if (vertex_bytes == 0 && index_bytes == 0) continue;
+                pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
+                context_.submit_and_wait([&](VkCommandBuffer cmd) {
+                    submission_barrier(cmd);
+                    if (queries) {
+                        vkCmdResetQueryPool(cmd, queries, 5, 2);
+                        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 5);
+                    }
+                    static_assert(offsetof(Work, generate_count) == offsetof(Work, generate_first) + sizeof(std::uint32_t));
+                    vkCmdUpdateBuffer(cmd, work_.handle(), offsetof(Work, generate_first), sizeof span, span);
+                    transfer_to_compute_barrier(cmd);
+                    layout_.use(cmd, 0, &pc);
+                    generate.record(cmd, Groups::direct(span[1]), source.type);
+                    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 6);
+                    if (mapped) {
+                        host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);
+                        return;
+                    }
+                    barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
+                    const VkBufferCopy v_region{0, 0, vertex_bytes}, i_region{0, vertex_bytes, index_bytes};
+                    if (vertex_bytes) vkCmdCopyBuffer(cmd, vertices_.handle(), readback_.handle(), 1, &v_region);
+                    if (index_bytes) vkCmdCopyBuffer(cmd, indices_.handle(), readback_.handle(), 1, &i_region);
+                    host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+                });
+                if (queries) {
+                    std::uint64_t ts[2];
+                    VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 5, 2, sizeof ts, ts, sizeof ts[0],
+                                                         VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+                    t.generate_s += double(ts[1] - ts[0]) * ts_period;
                 }
-                barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
-                const VkBufferCopy v_region{0, 0, vertex_bytes}, i_region{0, vertex_bytes, index_bytes};
-                if (vertex_bytes) vkCmdCopyBuffer(cmd, vertices_.handle(), readback_.handle(), 1, &v_region);
-                if (index_bytes) vkCmdCopyBuffer(cmd, indices_.handle(), readback_.handle(), 1, &i_region);
-                host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
-            });
-            if (queries) {
-                std::uint64_t ts[7];
-                VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 0, 7, sizeof ts, ts, sizeof ts[0],
-                                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-                t.ranges_s += double(ts[1] - ts[0]) * ts_period;
-                t.select_s += double(ts[2] - ts[1]) * ts_period;
-                t.classify_s += double(ts[3] - ts[2]) * ts_period;
-                t.scan_s += double(ts[4] - ts[3]) * ts_period;
-                t.generate_s += double(ts[6] - ts[5]) * ts_period;
-            }
 
-            const auto t1 = Clock::now();
-            if (!mapped) readback_.invalidate();
-            const float* v = mapped ? vertices_.as<float>() : readback_.as<float>();
-            const auto* idx = mapped ? indices_.as<std::uint8_t>() : readback_.as<std::uint8_t>() + vertex_bytes;
-            mesh.positions.resize(v_end);
-            mesh.normals.resize(v_end);
-            for (std::uint64_t i = 0; i < slab_vertices; ++i) {
-                std::memcpy(&mesh.positions[v_begin + i], v + 6 * i, 12);
-                std::memcpy(&mesh.normals[v_begin + i], v + 6 * i + 3, 12);
+                const auto t1 = Clock::now();
+                if (!mapped) readback_.invalidate();
+                vertices_.invalidate();
+                indices_.invalidate();
+                const float* v = mapped ? vertices_.as<float>() : readback_.as<float>();
+                const auto* idx = mapped ? indices_.as<std::uint8_t>() : readback_.as<std::uint8_t>() + vertex_bytes;
+                const std::uint64_t part_vertices = vertex_bytes / (6 * sizeof(float));
+                for (std::uint64_t i = 0; i < part_vertices; ++i) {
+                    std::memcpy(&mesh.positions[v_begin + i], v + 6 * i, 12);
+                    std::memcpy(&mesh.normals[v_begin + i], v + 6 * i + 3, 12);
+                }
+                if (index_bytes) std::memcpy(mesh.indices.data() + 3 * t_begin, idx, index_bytes);
+                t.readback_s += seconds_since(t1);
             }
-            mesh.indices.resize(3 * t_end);
-            if (index_bytes) std::memcpy(mesh.indices.data() + 3 * t_begin, idx, index_bytes);
-            t.readback_s += seconds_since(t1);
         } catch (const OutOfDeviceMemory& e) {
             // A full device: free what the slab held and try thinner slabs.
             release_slab_buffers();
@@ -618,13 +690,15 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
     pc.index_capacity = std::uint32_t(std::min<VkDeviceSize>(target.indices.size / (3 * sizeof(std::uint32_t)), UINT32_MAX / 3) * 3);
 
     const std::uint64_t ext_segments = extended_segments(pc);
-    ensure_search_buffers(ext_segments, sp.e1 - sp.e0 + 1);
+    ensure_select_buffers(ext_segments, sp.e1 - sp.e0 + 1);
+    ensure_point_buffers(ext_segments * VKISO_SEGMENT);  // as many as may be active: nothing comes back
     bind_points(chunk.samples, chunk.ranges, chunk.neighbourhood, &target);
     generate.pipeline(data.sample_type);  // built now, not inside the caller's recording
     classify.pipeline(data.sample_type);
 
     submission_barrier(cmd);
-    record_search(cmd, pc, classify, data.sample_type, false, VK_NULL_HANDLE);
+    record_select(cmd, pc, data.sample_type, false, VK_NULL_HANDLE);
+    record_classify(cmd, pc, classify, data.sample_type, VK_NULL_HANDLE);
     compute_barrier(cmd);
     layout_.use(cmd, 0, &pc);
     generate.record(cmd, Groups::from(work_, offsetof(Work, generate)), data.sample_type);

@@ -49,6 +49,17 @@ public:
     // Caps the bytes one storage binding may cover, as a device with a
     // smaller maxStorageBufferRange would (for tests); 0 restores the device's.
     void set_binding_limit(std::size_t bytes) { binding_cap_ = bytes; }
+    // Caps the mesh bytes one part of GENERATE writes (for tests of parts
+    // on small meshes); 0 restores kMeshPartBytes.
+    void set_mesh_part_bytes(std::size_t bytes) { mesh_part_cap_ = bytes; }
+
+    // GENERATE runs over a slab's own planes in parts of about this much
+    // mesh (more where one plane has more), each copied into the host's
+    // mesh before the next: the device holds a part, not a second mesh.
+    static constexpr std::size_t kMeshPartBytes = std::size_t(4) << 20;
+    // extract() takes slabs of as many z-planes as keep the cut masks and
+    // scanned counts of their extended planes within this (record() one slab).
+    static constexpr std::size_t kSlabWorkingBytes = std::size_t(16) << 20;
 
     // Builds the pipelines an extraction of `type` samples with `method`
     // needs now, rather than during it.
@@ -80,13 +91,19 @@ private:
     // as the reference reads it.
     static PointPass grid_pass(const Grid& grid, float iso);
     static const ResidentData& resident_data(const ResidentVolume& volume);
-    // The search's working buffers for a slab of `ext_segments` segments in
-    // its extended planes, and the scans readied over them.
-    void ensure_search_buffers(std::uint64_t ext_segments, std::uint64_t boundaries);
-    // SELECT, COMPACT, CLASSIFY, the points' SCAN and TOTALS for the slab
-    // `pc` describes (RANGES first where `ranges`), with timestamps 0-4 in
-    // `queries` where given.
-    void record_search(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, int type, bool ranges, VkQueryPool queries);
+    // The search's per-segment buffers for a slab of `ext_segments`
+    // segments in its extended planes, and the segments' scan readied.
+    void ensure_select_buffers(std::uint64_t ext_segments, std::uint64_t boundaries);
+    // The per-point buffers (cut masks, counts) for `points` points of
+    // active segments, and the points' scan readied over them.
+    void ensure_point_buffers(std::uint64_t points);
+    // SELECT, the segments' SCAN and COMPACT for the slab `pc` describes
+    // (RANGES first where `ranges`), with timestamps 0-2 in `queries` where
+    // given. The per-point passes may follow in the same submission, or in
+    // the next once the host has sized their buffers by the active segments.
+    void record_select(VkCommandBuffer cmd, const PointPass& pc, int type, bool ranges, VkQueryPool queries);
+    // CLASSIFY, the points' SCAN and TOTALS, with timestamps 7 and 3-4.
+    void record_classify(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, int type, VkQueryPool queries);
     // RANGES and NEIGHBOURHOOD over pc's sample planes, into the buffers
     // bind_points bound.
     void record_ranges(VkCommandBuffer cmd, const PointPass& pc, int type);
@@ -96,13 +113,14 @@ private:
     void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working);
     void release_slab_buffers();
     std::size_t binding_limit() const;
+    std::size_t mesh_part_bytes() const { return mesh_part_cap_ ? mesh_part_cap_ : kMeshPartBytes; }
     // Host data into a working buffer: a memcpy where it is mapped, else a
     // copy from the upload staging buffer recorded into cmd.
     void record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* src, VkDeviceSize bytes);
 
     Context& context_;
     std::unique_ptr<PipelineCache> cache_;
-    std::size_t max_slab_points_ = 0, binding_cap_ = 0;
+    std::size_t max_slab_points_ = 0, binding_cap_ = 0, mesh_part_cap_ = 0;
 
     // Declared before the passes that use them, so destroyed after.
     PassLayout layout_;

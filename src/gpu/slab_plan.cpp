@@ -8,6 +8,14 @@
 
 namespace vkiso::gpu {
 
+namespace {
+
+// A point of a slab's extended planes holds its cut mask (4 bytes) and its
+// scanned counts (8) while the slab is extracted.
+constexpr std::uint64_t kWorkingBytesPerPoint = 12;
+
+}  // namespace
+
 PerPoint per_point_maximum(Method m) {
     if (std::size_t(m) >= kMethodCount) throw Error("invalid method");
     return {tables::kMethodSlots[std::size_t(m)].size(), std::uint64_t(tables::kMethodMaxTriangles[std::size_t(m)])};
@@ -50,7 +58,10 @@ std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, st
         throw Error("volume: a z-plane of " + std::to_string(nx) + "x" + std::to_string(ny) + " samples is too large for '" +
                     device + "': a slab of one plane scans 3 planes and reads 7, and " + tightest->what +
                     " (storage binding: " + std::to_string(binding) + " bytes)");
-    return std::uint64_t(tightest->planes);
+    const std::int64_t preferred = limits.working_bytes
+                                       ? std::int64_t(limits.working_bytes / (kWorkingBytesPerPoint * counted)) - 2
+                                       : INT64_MAX;
+    return std::uint64_t(std::max<std::int64_t>(1, std::min(tightest->planes, preferred)));
 }
 
 }  // namespace vkiso::gpu
