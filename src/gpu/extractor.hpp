@@ -2,10 +2,11 @@
 // and their contracts): the reference's two passes, run per slab of
 // z-planes over only the parts of the grid that can hold surface.
 //
-// Every pass after COMPACT is sized on the device (indirect dispatches), so
-// only the counts at plane boundaries come back to the host, once a slab.
-// Pipelines are made when first needed; buffers are reused across
-// extractions.
+// Every pass after COMPACT is sized on the device (indirect dispatches); of
+// the search only the number of active segments (which sizes the per-point
+// buffers) and the counts at plane boundaries come back to the host, once a
+// slab each, and the mesh comes back in parts (kMeshPartBytes). Pipelines
+// are made when first needed; buffers are reused across extractions.
 #pragma once
 
 #include "buffer.hpp"
