@@ -554,17 +554,17 @@ TEST(SlabPlan, EveryPlaneSizeGetsAtLeastOnePlaneOrAClearError) {
     }
 }
 
-// The working-memory preference thins slabs, never below one plane, and
-// never past what the device's limits allow.
-TEST(SlabPlan, WorkingBytesThinSlabsDownToOnePlane) {
-    gpu::SlabLimits limits{128 << 20, 65535, 0};
-    const std::uint64_t free = gpu::max_planes_per_slab(limits, 256, 256, Method::mc, "lavapipe");
-    limits.working_bytes = 16 << 20;  // 12 bytes a point of 256 x 256: 21 extended planes
-    EXPECT_EQ(gpu::max_planes_per_slab(limits, 256, 256, Method::mc, "lavapipe"), std::min<std::uint64_t>(free, 19));
-    limits.working_bytes = 1 << 20;  // not even one plane's worth: one plane
-    EXPECT_EQ(gpu::max_planes_per_slab(limits, 256, 256, Method::mc, "lavapipe"), 1u);
-    limits.working_bytes = std::uint64_t(1) << 40;  // more than the device allows: the device's bound
-    EXPECT_EQ(gpu::max_planes_per_slab(limits, 256, 256, Method::mc, "lavapipe"), free);
+// The working-memory preference: slabs as thick as the density of active
+// points allows, at least a quarter of each plane assumed active, never
+// below one plane nor past the device's bound.
+TEST(SlabPlan, WorkingBytesGiveSlabsByTheActivePoints) {
+    const std::uint64_t counted = 256 * 256, mib = 1 << 20;
+    EXPECT_EQ(gpu::planes_within(16 * mib, counted, double(counted), 253), 19u);      // every point active: 21 extended planes
+    EXPECT_EQ(gpu::planes_within(16 * mib, counted, counted / 2.0, 253), 40u);        // half of them
+    EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 253), 83u);                  // none yet: a quarter assumed
+    EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 50), 50u);                   // the device's bound
+    EXPECT_EQ(gpu::planes_within(1 * mib, counted, double(counted), 253), 1u);        // not one plane's worth: one
+    EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 0), 1u);
 }
 
 TEST(Limits, LavapipeMeetsThemAndAShortOneIsNamed) {

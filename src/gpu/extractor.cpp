@@ -400,11 +400,14 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
     const std::uint64_t segments_per_row = padded_row(nx) / VKISO_SEGMENT, segments_per_plane = segments_per_row * ny;
     const std::uint64_t bytes_per_sample = sample_bytes(source.type);
     const std::uint64_t limit = binding_limit();
-    // Slabs thin enough that their per-point buffers stay within
-    // kSlabWorkingBytes: memory the device and, on lavapipe, the host keep.
-    SlabLimits slab = slab_limits();
-    slab.working_bytes = kSlabWorkingBytes;
-    std::uint64_t planes_per_slab = max_planes_per_slab(slab, nx, ny, method, context_.info().name, bytes_per_sample);
+    // As many planes a slab as the device allows (most_planes), and as keep
+    // its per-point buffers within kSlabWorkingBytes at the density of
+    // active points the slabs so far measured: memory the device and, on
+    // lavapipe, the host hold.
+    std::uint64_t most_planes = max_planes_per_slab(slab_limits(), nx, ny, method, context_.info().name, bytes_per_sample);
+    const std::uint64_t counted = segments_per_plane * VKISO_SEGMENT;
+    std::uint64_t planes_per_slab = planes_within(kSlabWorkingBytes, counted, double(counted), most_planes);
+    std::uint64_t active_points = 0, extended_planes = 0;  // over the slabs so far
     Pass& classify = classify_pass_[std::size_t(method)];
     Pass& generate = generate_pass_[std::size_t(method)];
 
@@ -617,11 +620,14 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             release_slab_buffers();
             if (sp.k1 - sp.k0 == 1)
                 throw Error(std::string("volume: not enough device memory for a slab of one z-plane (") + e.what() + ")");
-            planes_per_slab = std::max<std::uint64_t>(1, (sp.k1 - sp.k0) / 2);
+            planes_per_slab = most_planes = std::max<std::uint64_t>(1, (sp.k1 - sp.k0) / 2);
             continue;
         }
         ++t.slabs;
         t.active_points += std::uint64_t(active_segments_of_slab) * VKISO_SEGMENT;
+        active_points += std::uint64_t(active_segments_of_slab) * VKISO_SEGMENT;
+        extended_planes += sp.e1 - sp.e0;
+        planes_per_slab = planes_within(kSlabWorkingBytes, counted, double(active_points) / double(extended_planes), most_planes);
         k0 = sp.k1;
     }
     t.total_s = seconds_since(start);

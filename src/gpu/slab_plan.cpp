@@ -4,6 +4,7 @@
 #include <vkiso/tables.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <iterator>
 
 namespace vkiso::gpu {
@@ -58,10 +59,13 @@ std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, st
         throw Error("volume: a z-plane of " + std::to_string(nx) + "x" + std::to_string(ny) + " samples is too large for '" +
                     device + "': a slab of one plane scans 3 planes and reads 7, and " + tightest->what +
                     " (storage binding: " + std::to_string(binding) + " bytes)");
-    const std::int64_t preferred = limits.working_bytes
-                                       ? std::int64_t(limits.working_bytes / (kWorkingBytesPerPoint * counted)) - 2
-                                       : INT64_MAX;
-    return std::uint64_t(std::max<std::int64_t>(1, std::min(tightest->planes, preferred)));
+    return std::uint64_t(tightest->planes);
+}
+
+std::uint64_t planes_within(std::uint64_t working_bytes, std::uint64_t counted, double active_per_plane, std::uint64_t most) {
+    const double points = std::max(active_per_plane, double(counted) / 4);
+    const double planes = std::floor(double(working_bytes) / (double(kWorkingBytesPerPoint) * std::max(points, 1.0))) - 2;
+    return std::clamp<std::uint64_t>(planes < 1 ? 1 : planes > double(most) ? most : std::uint64_t(planes), 1, std::max<std::uint64_t>(most, 1));
 }
 
 }  // namespace vkiso::gpu

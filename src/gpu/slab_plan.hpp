@@ -21,10 +21,6 @@ struct SlabLimits {
     std::uint64_t binding_bytes = 0;    // the largest storage binding vkiso uses
     std::uint64_t max_groups_y = 0;     // maxComputeWorkGroupCount[1], which folded dispatches use
     std::uint64_t max_slab_points = 0;  // a test's cap on a slab's extended points (0: none)
-    // What a slab's per-point working buffers (the cut masks and scanned
-    // counts, 12 bytes a point of its extended planes) should stay within;
-    // unlike the others a preference, never a reason to fail (0: none).
-    std::uint64_t working_bytes = 0;
 };
 
 // A slab's planes: those it owns [k0, k1), those it classifies and scans
@@ -44,9 +40,17 @@ std::uint64_t padded_row(std::uint64_t nx);
 // segments) and samples each fit in one binding, no 32-bit sum of the scan
 // can wrap (nor three indices a triangle), and its segments can be
 // dispatched. Throws vkiso::Error naming the bound when not even one plane
-// fits (`device` names the device in the message). Within that, as few as
-// keep the working buffers within limits.working_bytes, and at least 1.
+// fits (`device` names the device in the message).
 std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
                                   const std::string& device, std::uint64_t sample_bytes = 4);
+
+// The z-planes the next slab should own for its per-point buffers (the cut
+// masks and scanned counts, 12 bytes a point of its active segments) to stay
+// within `working_bytes`, where its extended planes hold `active_per_plane`
+// of their `counted` points in active segments (what the slabs so far
+// measured; `counted` itself before any). Taken as at least a quarter of
+// `counted`, so a slab is at most four times as thick as one that assumes
+// every point active, in case the surface thickens. Within [1, most].
+std::uint64_t planes_within(std::uint64_t working_bytes, std::uint64_t counted, double active_per_plane, std::uint64_t most);
 
 }  // namespace vkiso::gpu
