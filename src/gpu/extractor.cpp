@@ -85,6 +85,10 @@ int device_type(SampleType t) {
     return int(t);
 }
 
+// Where the plane counts sit in the readback buffer: after the number of
+// active segments, 16-byte aligned.
+constexpr VkDeviceSize kTotalsAt = 16;
+
 std::uint64_t groups_of(std::uint64_t n, std::uint64_t per_group) { return (n + per_group - 1) / per_group; }
 
 // Segments of a slab's extended planes (bindings.glsl extended_segments).
@@ -456,16 +460,34 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             const Buffer& samples = chunk ? chunk->samples : imported.handle() ? imported : samples_;
             const Buffer& ranges = chunk ? chunk->ranges : ranges_;
             const Buffer& neighbourhood = chunk ? chunk->neighbourhood : neighbourhood_;
+            // The per-point buffers for every point of the slab where that is
+            // within kSlabWorkingBytes, CLASSIFY then following SELECT in one
+            // submission; else for its active segments, whose number comes
+            // back first (and, where it is none, CLASSIFY has nothing to do).
+            const bool by_active = ext_segments * VKISO_SEGMENT * kWorkingBytesPerPoint > kSlabWorkingBytes;
             ensure_select_buffers(ext_segments, boundaries);
-            ensure(readback_, boundaries * sizeof(PlaneTotals), 0, MemoryUse::readback);
-            ensure(cut_, sizeof(std::uint32_t));  // bound, not yet sized
-            ensure(prefix_, sizeof(uvec2));
+            ensure(readback_, kTotalsAt + boundaries * sizeof(PlaneTotals), 0, MemoryUse::readback);
+            if (by_active) {
+                ensure(cut_, sizeof(std::uint32_t));  // bound, not yet sized
+                ensure(prefix_, sizeof(uvec2));
+            } else {
+                ensure_point_buffers(ext_segments * VKISO_SEGMENT);
+            }
             ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
             ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
             bind_points(samples, ranges, neighbourhood);
 
-            // RANGES (unless resident), SELECT, COMPACT; only the number of
-            // active segments comes back, to size the per-point buffers.
+            // CLASSIFY, SCAN, TOTALS: only the counts at plane boundaries come back.
+            // (TOTALS's status word is the caller's concern in record(); here
+            // the capacities are unbounded and the host reads the plane counts.)
+            const auto record_counts = [&](VkCommandBuffer cmd) {
+                record_classify(cmd, pc, classify, source.type, queries);
+                barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
+                const VkBufferCopy region{0, kTotalsAt, boundaries * sizeof(PlaneTotals)};
+                vkCmdCopyBuffer(cmd, totals_.handle(), readback_.handle(), 1, &region);
+                host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+            };
+            // RANGES (unless resident), SELECT, COMPACT, and the number of active segments.
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
                 if (!chunk && !imported.handle()) {
@@ -477,46 +499,50 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
                 const VkBufferCopy active{offsetof(Work, active_segments), 0, sizeof(std::uint32_t)};
                 vkCmdCopyBuffer(cmd, work_.handle(), readback_.handle(), 1, &active);
-                host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+                if (by_active) {
+                    host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+                } else {
+                    // The next transfer writes elsewhere in readback_; the
+                    // barrier in record_counts orders the shaders' writes.
+                    record_counts(cmd);
+                }
             });
             readback_.invalidate();
             std::uint32_t active_segments = 0;
             std::memcpy(&active_segments, readback_.data(), sizeof active_segments);
             active_segments_of_slab = active_segments;
-            ensure_point_buffers(std::uint64_t(active_segments) * VKISO_SEGMENT);
-            bind_points(samples, ranges, neighbourhood);
-
-            // CLASSIFY, SCAN, TOTALS: only the counts at plane boundaries come back.
-            // (TOTALS's status word is the caller's concern in record(); here
-            // the capacities are unbounded and the host reads the plane counts.)
-            context_.submit_and_wait([&](VkCommandBuffer cmd) {
-                submission_barrier(cmd);
-                record_classify(cmd, pc, classify, source.type, queries);
-                barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
-                const VkBufferCopy region{0, 0, boundaries * sizeof(PlaneTotals)};
-                vkCmdCopyBuffer(cmd, totals_.handle(), readback_.handle(), 1, &region);
-                host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
-            });
+            const bool counted_now = !by_active || active_segments > 0;
+            if (by_active && active_segments > 0) {
+                ensure_point_buffers(std::uint64_t(active_segments) * VKISO_SEGMENT);
+                bind_points(samples, ranges, neighbourhood);
+                context_.submit_and_wait([&](VkCommandBuffer cmd) {
+                    submission_barrier(cmd);
+                    record_counts(cmd);
+                });
+                readback_.invalidate();
+            }
 
             // Global counts before each extended plane, and the slab's own share.
-            readback_.invalidate();
-            const PlaneTotals* at_plane = readback_.as<PlaneTotals>();
-            std::vector<std::uint32_t> segments_before(boundaries);  // active segments before each extended plane
+            std::vector<std::uint32_t> segments_before(boundaries, 0);  // active segments before each extended plane
             for (std::uint64_t k = sp.e0; k <= sp.e1; ++k) {
-                const PlaneTotals& p = at_plane[k - sp.e0];
+                PlaneTotals p{};  // no active segment: nothing before any plane
+                if (counted_now) std::memcpy(&p, readback_.as<unsigned char>() + kTotalsAt + (k - sp.e0) * sizeof p, sizeof p);
                 cum[k] = {base[0] + p.vertices, base[1] + p.triangles};
                 segments_before[k - sp.e0] = p.segments;
             }
             if (queries) {
                 std::uint64_t ts[8];
-                VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 0, 5, sizeof ts, ts, sizeof ts[0],
-                                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-                VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 7, 1, sizeof ts[7], ts + 7, sizeof ts[0],
+                const std::uint32_t written = counted_now ? 5 : 3;
+                VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 0, written, sizeof ts, ts, sizeof ts[0],
                                                      VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
                 t.ranges_s += double(ts[1] - ts[0]) * ts_period;
                 t.select_s += double(ts[2] - ts[1]) * ts_period;
-                t.classify_s += double(ts[3] - ts[7]) * ts_period;
-                t.scan_s += double(ts[4] - ts[3]) * ts_period;
+                if (counted_now) {
+                    VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 7, 1, sizeof ts[7], ts + 7, sizeof ts[0],
+                                                         VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+                    t.classify_s += double(ts[3] - ts[7]) * ts_period;
+                    t.scan_s += double(ts[4] - ts[3]) * ts_period;
+                }
             }
             const std::uint64_t v_end = cum[sp.k1][0], t_end = cum[sp.k1][1];
             if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)

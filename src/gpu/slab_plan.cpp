@@ -9,14 +9,6 @@
 
 namespace vkiso::gpu {
 
-namespace {
-
-// A point of a slab's extended planes holds its cut mask (4 bytes) and its
-// scanned counts (8) while the slab is extracted.
-constexpr std::uint64_t kWorkingBytesPerPoint = 12;
-
-}  // namespace
-
 PerPoint per_point_maximum(Method m) {
     if (std::size_t(m) >= kMethodCount) throw Error("invalid method");
     return {tables::kMethodSlots[std::size_t(m)].size(), std::uint64_t(tables::kMethodMaxTriangles[std::size_t(m)])};
