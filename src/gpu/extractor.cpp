@@ -405,12 +405,16 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
     const std::uint64_t bytes_per_sample = sample_bytes(source.type);
     const std::uint64_t limit = binding_limit();
     // As many planes a slab as the device allows (most_planes), and as keep
-    // its per-point buffers within kSlabWorkingBytes at the density of
+    // its per-point buffers within working_bytes at the density of
     // active points the slabs so far measured: memory the device and, on
     // lavapipe, the host hold.
     std::uint64_t most_planes = max_planes_per_slab(slab_limits(), nx, ny, method, context_.info().name, bytes_per_sample);
+    // The budget grows with the input (a quarter of its own bytes), so a
+    // large volume on a discrete GPU takes a few slabs, not hundreds: each
+    // slab costs the host a round trip.
+    const std::uint64_t working_bytes = std::max<std::uint64_t>(kSlabWorkingBytes, nz * plane * bytes_per_sample / 4);
     const std::uint64_t counted = segments_per_plane * VKISO_SEGMENT;
-    std::uint64_t planes_per_slab = planes_within(kSlabWorkingBytes, counted, double(counted), most_planes);
+    std::uint64_t planes_per_slab = planes_within(working_bytes, counted, double(counted), most_planes);
     std::uint64_t active_points = 0, extended_planes = 0;  // over the slabs so far
     Pass& classify = classify_pass_[std::size_t(method)];
     Pass& generate = generate_pass_[std::size_t(method)];
@@ -461,10 +465,10 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             const Buffer& ranges = chunk ? chunk->ranges : ranges_;
             const Buffer& neighbourhood = chunk ? chunk->neighbourhood : neighbourhood_;
             // The per-point buffers for every point of the slab where that is
-            // within kSlabWorkingBytes, CLASSIFY then following SELECT in one
+            // within working_bytes, CLASSIFY then following SELECT in one
             // submission; else for its active segments, whose number comes
             // back first (and, where it is none, CLASSIFY has nothing to do).
-            const bool by_active = ext_segments * VKISO_SEGMENT * kWorkingBytesPerPoint > kSlabWorkingBytes;
+            const bool by_active = ext_segments * VKISO_SEGMENT * kWorkingBytesPerPoint > working_bytes;
             ensure_select_buffers(ext_segments, boundaries);
             ensure(readback_, kTotalsAt + boundaries * sizeof(PlaneTotals), 0, MemoryUse::readback);
             if (by_active) {
@@ -653,7 +657,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
         t.active_points += std::uint64_t(active_segments_of_slab) * VKISO_SEGMENT;
         active_points += std::uint64_t(active_segments_of_slab) * VKISO_SEGMENT;
         extended_planes += sp.e1 - sp.e0;
-        planes_per_slab = planes_within(kSlabWorkingBytes, counted, double(active_points) / double(extended_planes), most_planes);
+        planes_per_slab = planes_within(working_bytes, counted, double(active_points) / double(extended_planes), most_planes);
         k0 = sp.k1;
     }
     t.total_s = seconds_since(start);

@@ -59,8 +59,9 @@ public:
     // mesh before the next: the device holds a part, not a second mesh.
     static constexpr std::size_t kMeshPartBytes = std::size_t(4) << 20;
     // extract() takes slabs of as many z-planes as keep the cut masks and
-    // scanned counts of their active points within this, as far as the
-    // slabs before measured them (planes_within; record() takes one slab).
+    // scanned counts of their active points within this, or a quarter of
+    // the input's bytes where that is more, as far as the slabs before
+    // measured them (planes_within; record() takes one slab).
     static constexpr std::size_t kSlabWorkingBytes = std::size_t(16) << 20;
 
     // Builds the pipelines an extraction of `type` samples with `method`
