@@ -39,6 +39,7 @@ std::string_view sample_type_name(SampleType type) {
 float VolumeView::at(std::size_t i, std::size_t j, std::size_t k) const { return sample_as_float(*this, index(i, j, k)); }
 
 void copy_as_float(const VolumeView& v, std::size_t first, std::size_t count, float* dst) {
+    if (count == 0) return;  // an empty view may have no storage: memcpy's pointers must not be null
     visit_sample_type(v.type, [&](auto tag) {
         const auto* src = static_cast<const decltype(tag)*>(v.data) + first;
         if constexpr (std::is_same_v<decltype(tag), float>) std::memcpy(dst, src, count * sizeof(float));
