@@ -3,6 +3,8 @@
 // validation layer and synchronization validation on, the buffers the
 // application owns hold the host API's mesh byte for byte, the draw command
 // counts it, and a buffer too small is never written past.
+#include "gpu_test_env.hpp"
+
 #include <vkiso/gpu.hpp>
 
 #include <objects/objects.hpp>
@@ -17,15 +19,8 @@
 #include <string>
 #include <vector>
 
-// Leak detection off here only: the Vulkan loader and Mesa keep allocations
-// alive past exit that LeakSanitizer would report.
-extern "C" const char* __asan_default_options() { return "detect_leaks=0"; }
-
 namespace vkiso {
 namespace {
-
-const bool kCacheDir =
-    ::setenv("VKISO_PIPELINE_CACHE", (std::filesystem::temp_directory_path() / "vkiso-test-pipeline-cache").c_str(), 0) == 0;
 
 // A Vulkan struct zeroed, with its sType.
 template <class T>

@@ -2,6 +2,7 @@
 // method, any volume size, slabbed or not, with the Khronos validation layer
 // watching (any message it sends fails the test).
 #include "cli_runner.hpp"
+#include "gpu_test_env.hpp"
 #include "denormal_fields.hpp"
 #include "mesh_checks.hpp"
 
@@ -33,20 +34,11 @@
 #include <sstream>
 #include <tuple>
 
-// Leak detection off here only: the Vulkan loader and Mesa keep allocations
-// alive past exit that LeakSanitizer would report.
-extern "C" const char* __asan_default_options() { return "detect_leaks=0"; }
-
 namespace vkiso {
 namespace {
 
-// Validation on for every context these tests make, and for the command
-// lines they run (ctest gives the tests one environment variable only); the
-// command lines run lavapipe too, so leak detection is off for them as well.
-const bool kValidation = ::setenv("VKISO_VALIDATION", "1", 0) == 0 && ::setenv("ASAN_OPTIONS", "detect_leaks=0", 0) == 0;
-// Pipeline caches in a scratch directory, not the user's.
-const bool kCacheDir =
-    ::setenv("VKISO_PIPELINE_CACHE", (std::filesystem::temp_directory_path() / "vkiso-test-pipeline-cache").c_str(), 0) == 0;
+using test::kCacheDir;
+using test::kValidation;
 
 class Lavapipe : public ::testing::Test {
 protected:

@@ -22,24 +22,7 @@ struct Case {
     std::optional<io::RawOptions> raw;
 };
 
-Volume placed_field() {
-    Volume v = test::test_field(9, 7, 6);
-    v.spacing = {0.5f, 1.25f, 2.0f};
-    v.origin = {-10.5f, 3.0f, 7.25f};
-    return v;
-}
-
-// A NIfTI sform whose steps are `sign` times the field's spacing per axis.
-test::NiftiOptions nifti_frame(const Volume& v, test::Type type, int version, bool big, bool gz,
-                               std::array<int, 3> sign = {1, 1, 1}) {
-    test::NiftiOptions o;
-    o.version = version, o.type = type, o.big_endian = big, o.gz = gz, o.sform_code = 1;
-    for (int a = 0; a < 3; ++a) {
-        for (int c = 0; c < 3; ++c) o.srow[a][c] = a == c ? sign[a] * v.spacing[a] : 0.0;
-        o.srow[a][3] = v.origin[a];
-    }
-    return o;
-}
+using test::placed_field;
 
 std::vector<Case> cases() {
     using test::Type;
@@ -51,14 +34,14 @@ std::vector<Case> cases() {
                     out.push_back({std::string("n") + char('0' + version) + (big ? "b" : "l") + test::type_name(type) +
                                        (gz ? ".nii.gz" : ".nii"),
                                    [=](const auto& p, const Volume& v) {
-                                       test::write_nifti(p, v, nifti_frame(v, type, version, big, gz, {1, -1, -1}));
+                                       test::write_nifti(p, v, test::nifti_placed(v, version, type, big, gz, {1, -1, -1}));
                                    },
                                    gz, std::nullopt});
     // Scaled samples: converted to float on the way in.
     for (bool gz : {false, true})
         out.push_back({std::string("scaled") + (gz ? ".nii.gz" : ".nii"),
                        [=](const auto& p, const Volume& v) {
-                           test::NiftiOptions o = nifti_frame(v, test::Type::i16, 1, false, gz, {-1, 1, -1});
+                           test::NiftiOptions o = test::nifti_placed(v, 1, test::Type::i16, false, gz, {-1, 1, -1});
                            o.slope = 0.5, o.inter = -3;
                            test::write_nifti(p, v, o);
                        },
@@ -139,7 +122,7 @@ TEST(ReadVolumePlanes, UncompressedSamplesOutsideTheSpanAreNotRead) {
         if (k != 2 && k != 3)
             for (std::size_t s = 0; s < v.nx * v.ny; ++s) v.samples[k * v.nx * v.ny + s] = std::nanf("");
     const std::vector<float> want(clean.samples.begin() + 2 * 63, clean.samples.begin() + 4 * 63);
-    test::write_nifti(dir / "z.nii", v, nifti_frame(v, test::Type::f32, 1, false, false, {1, 1, -1}));
+    test::write_nifti(dir / "z.nii", v, test::nifti_placed(v, 1, test::Type::f32, false, false, {1, 1, -1}));
     test::write_nrrd(dir / "n.nhdr", v, {test::Type::f32, false, false, true, true});
     test::write_metaimage(dir / "m.mha", v, {test::Type::f64, true, false, false});
     for (const char* file : {"z.nii", "n.nhdr", "m.mha"}) {
@@ -157,7 +140,7 @@ TEST(ReadVolumePlanes, UncompressedSamplesOutsideTheSpanAreNotRead) {
 
 TEST(ReadVolumePlanes, ASpanBeyondTheGridIsRefusedNamingTheFile) {
     const auto dir = test::scratch_dir("planes-bad");
-    test::write_nifti(dir / "v.nii", placed_field(), nifti_frame(placed_field(), test::Type::u8, 1, false, false));
+    test::write_nifti(dir / "v.nii", placed_field(), test::nifti_placed(placed_field(), 1, test::Type::u8, false, false));
     try {
         io::read_volume_planes(dir / "v.nii", nullptr, {3, 7});
         FAIL() << "no error";

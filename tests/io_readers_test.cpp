@@ -16,25 +16,8 @@
 namespace vkiso {
 namespace {
 
-// The test field with a spacing and origin that no default could fake.
-Volume placed_field() {
-    Volume v = test::test_field();
-    v.spacing = {0.5f, 1.25f, 2.0f};
-    v.origin = {-10.5f, 3.0f, 7.25f};
-    return v;
-}
-
-test::NiftiOptions nifti_placed(const Volume& v, int version, test::Type type, bool big_endian, bool gz) {
-    test::NiftiOptions o;
-    o.version = version, o.type = type, o.big_endian = big_endian, o.gz = gz;
-    o.sform_code = 2;
-    for (int a = 0; a < 3; ++a) {
-        for (int c = 0; c < 3; ++c) o.srow[a][c] = a == c ? v.spacing[a] : 0.0;
-        o.srow[a][3] = v.origin[a];
-        o.pixdim[a] = v.spacing[a];
-    }
-    return o;
-}
+using test::nifti_placed;
+using test::placed_field;
 
 void expect_same_volume(const Volume& got, const Volume& want, const std::string& what) {
     EXPECT_EQ(got.nx, want.nx) << what;

@@ -119,6 +119,14 @@ inline Volume test_field(std::size_t nx = 9, std::size_t ny = 7, std::size_t nz 
     return v;
 }
 
+// The test field with a spacing and origin that no default could fake.
+inline Volume placed_field() {
+    Volume v = test_field();
+    v.spacing = {0.5f, 1.25f, 2.0f};
+    v.origin = {-10.5f, 3.0f, 7.25f};
+    return v;
+}
+
 struct NiftiOptions {
     int version = 1;
     Type type = Type::i16;
@@ -135,6 +143,21 @@ struct NiftiOptions {
 inline int nifti_code(Type t) {
     static const int codes[] = {2, 256, 512, 4, 768, 8, 16, 64};
     return codes[int(t)];
+}
+
+// NIfTI options whose sform places `v` (its spacing and origin), each axis
+// stepping `sign` times its spacing (-1: the file's samples run backwards).
+inline NiftiOptions nifti_placed(const Volume& v, int version, Type type, bool big_endian, bool gz,
+                                 std::array<int, 3> sign = {1, 1, 1}) {
+    NiftiOptions o;
+    o.version = version, o.type = type, o.big_endian = big_endian, o.gz = gz;
+    o.sform_code = 2;
+    for (int a = 0; a < 3; ++a) {
+        for (int c = 0; c < 3; ++c) o.srow[a][c] = a == c ? sign[a] * v.spacing[a] : 0.0;
+        o.srow[a][3] = v.origin[a];
+        o.pixdim[a] = v.spacing[a];
+    }
+    return o;
 }
 
 // `stored` are the values as stored (before scl_slope/scl_inter).

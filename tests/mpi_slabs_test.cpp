@@ -3,6 +3,7 @@
 // by VolumeView::first_plane), and its own piece cut out by plane offsets,
 // joins into the one-machine mesh byte for byte, on every device, method,
 // object and odd size, with as many slabs as planes and more.
+#include "gpu_test_env.hpp"
 #include "mesh_checks.hpp"
 
 #include <mpi/slabs.hpp>
@@ -15,14 +16,8 @@
 #include <string>
 #include <vector>
 
-// Leak detection off here only: lavapipe runs below, and the Vulkan loader and
-// Mesa keep allocations alive past exit that LeakSanitizer would report.
-extern "C" const char* __asan_default_options() { return "detect_leaks=0"; }
-
 namespace vkiso {
 namespace {
-
-const bool kValidation = ::setenv("VKISO_VALIDATION", "1", 0) == 0;
 
 // Planes [begin, end) of `v`, copied, as a slab that knows its place.
 struct Slab {

@@ -5,6 +5,7 @@
 // under the documented framing rule; the host's copy of the mesh draws the
 // same picture; the wireframe adds edges; the command's errors are one line.
 #include "cli_runner.hpp"
+#include "gpu_test_env.hpp"
 
 #include <objects/objects.hpp>
 #include <render/render.hpp>
@@ -25,14 +26,8 @@
 #include <string>
 #include <vector>
 
-extern "C" const char* __asan_default_options() { return "detect_leaks=0"; }
-
 namespace vkiso {
 namespace {
-
-const bool kValidation = ::setenv("VKISO_VALIDATION", "1", 0) == 0 && ::setenv("ASAN_OPTIONS", "detect_leaks=0", 0) == 0;
-const bool kCacheDir =
-    ::setenv("VKISO_PIPELINE_CACHE", (std::filesystem::temp_directory_path() / "vkiso-test-pipeline-cache").c_str(), 0) == 0;
 
 constexpr double kSphereRadius = 25.0;  // src/objects: the paper's sphere, r = 25, on 64^3
 

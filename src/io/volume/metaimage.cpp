@@ -84,7 +84,7 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
     const std::string& type_name = required("ElementType");
     const auto type = met_type(type_name);
     if (!type) throw Error(name + ": unsupported MetaImage ElementType '" + type_name + "'");
-    const Extent extent = checked_extent(dims, *type, name, {}, planes ? planes->end - planes->begin : SIZE_MAX);
+    const Extent extent = checked_extent(dims, *type, name, {}, held_planes(planes));
 
     bool big_endian = false;
     if (const std::string* b = field("BinaryDataByteOrderMSB")) big_endian = truth(*b, name, "BinaryDataByteOrderMSB");

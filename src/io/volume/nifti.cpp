@@ -214,7 +214,7 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
     // The standard: scl_slope 0 (or not finite) means "no scaling".
     if (std::isfinite(f.slope) && f.slope != 0 && std::isfinite(f.inter)) layout.scale = {f.slope, f.inter};
     const Extent extent =
-        checked_extent(layout.dims, *type, name, layout.scale, planes ? planes->end - planes->begin : SIZE_MAX);
+        checked_extent(layout.dims, *type, name, layout.scale, held_planes(planes));
     const std::int32_t first = [&] { std::int32_t s; std::memcpy(&s, (gzip ? head.data() : bytes.data()), 4); return s; }();
     layout.big_endian = (first == 348 || first == 540) == (std::endian::native == std::endian::big);
 

@@ -135,7 +135,7 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
     const std::array<std::size_t, 3> dims = {parse_size(size_words[0], name, "sizes"),
                                              parse_size(size_words[1], name, "sizes"),
                                              parse_size(size_words[2], name, "sizes")};
-    const Extent extent = checked_extent(dims, *type, name, {}, planes ? planes->end - planes->begin : SIZE_MAX);
+    const Extent extent = checked_extent(dims, *type, name, {}, held_planes(planes));
 
     const std::string encoding = lower_case(required("encoding"));
     const bool gzip = encoding == "gzip" || encoding == "gz";

@@ -37,7 +37,7 @@ VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawO
     const auto type = parse_stored_type(raw.type);
     if (!type)
         throw Error(name + ": unknown raw sample type '" + raw.type + "' (expected u8, i8, u16, i16, u32, i32, f32, f64)");
-    const Extent extent = checked_extent(raw.dims, *type, name, {}, planes ? planes->end - planes->begin : SIZE_MAX);
+    const Extent extent = checked_extent(raw.dims, *type, name, {}, held_planes(planes));
     require_data_size(bytes.size(), extent.bytes, name);
     std::array<std::array<double, 3>, 3> axes{};
     for (int a = 0; a < 3; ++a) axes[a][a] = raw.spacing[a];

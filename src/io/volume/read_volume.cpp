@@ -2,21 +2,15 @@
 // place_samples, which keeps or converts the stored samples (all, or some
 // planes) and puts them in the world frame.
 #include <io/file_bytes.hpp>
+#include "header_text.hpp"
 #include "volume_formats.hpp"
 
-#include <algorithm>
 #include <bit>
 #include <cstring>
-#include <cctype>
 
 namespace vkiso::io {
 
 namespace {
-
-std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return s;
-}
 
 bool ends_with(const std::string& s, std::string_view tail) {
     return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -38,7 +32,7 @@ constexpr Format kFormats[] = {
 };
 
 const Format* format_of(const std::filesystem::path& path, const RawOptions* raw) {
-    const std::string file = lower(path.filename().string());
+    const std::string file = lower_case(path.filename().string());
     for (const Format& f : kFormats)
         if (ends_with(file, f.endings[0]) || ends_with(file, f.endings[1])) return &f;
     if (!raw)

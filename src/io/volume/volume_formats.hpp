@@ -10,6 +10,7 @@
 #include "volume_readers.hpp"
 #include "world_frame.hpp"
 
+#include <cstdint>
 #include <string_view>
 
 namespace vkiso::io {
@@ -38,6 +39,10 @@ struct SampleLayout {
     Scale scale;
     WorldFrame frame;
 };
+
+// How many z-planes a reader given `planes` holds (checked_extent's
+// held_planes): all of them without.
+inline std::size_t held_planes(const PlaneSpan* planes) { return planes ? planes->end - planes->begin : SIZE_MAX; }
 
 // The file planes [begin, end) that hold `planes` of the reader's grid
 // (every plane without): mirrored when the frame flips z. Throws
