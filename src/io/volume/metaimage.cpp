@@ -118,7 +118,7 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
     const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, dims)};
 
     const std::string& file = required("ElementDataFile");
-    std::optional<MappedFile> separate;
+    std::optional<DataFile> separate;
     std::string_view data;
     std::string data_name = name;
     if (file == "LOCAL") {
@@ -126,14 +126,9 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
     } else {
         if (file == "LIST" || words(file).size() != 1)
             throw Error(name + ": MetaImage data split over several files is not supported");
-        const std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : dir / file;
-        data_name = path.string();
-        try {
-            separate.emplace(path);
-        } catch (const Error& e) {
-            throw Error(name + ": its data file: " + e.what());
-        }
-        data = separate->bytes();
+        separate.emplace(map_data_file(file, dir, name));
+        data_name = separate->name;
+        data = separate->file.bytes();
     }
     if (const std::string* h = field("HeaderSize")) {
         const long long skip = parse_integer(*h, name, "HeaderSize");

@@ -180,20 +180,15 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
     const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, dims)};
 
     // Where the data is: after the blank line, or in a detached file.
-    std::optional<MappedFile> detached;
+    std::optional<DataFile> detached;
     std::string_view data;
     std::string data_name = name;
     if (const std::string* file = field("data file")) {
         if (words(*file).size() != 1 || *file == "LIST")
             throw Error(name + ": NRRD data split over several files is not supported");
-        const std::filesystem::path path = std::filesystem::path(*file).is_absolute() ? std::filesystem::path(*file) : dir / *file;
-        data_name = path.string();
-        try {
-            detached.emplace(path);
-        } catch (const Error& e) {
-            throw Error(name + ": its data file: " + e.what());
-        }
-        data = detached->bytes();
+        detached.emplace(map_data_file(*file, dir, name));
+        data_name = detached->name;
+        data = detached->file.bytes();
     } else {
         if (data_start == std::string_view::npos) throw Error(name + ": NRRD header has no data after it (no blank line, no 'data file')");
         data = bytes.substr(data_start);

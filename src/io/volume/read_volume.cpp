@@ -50,6 +50,15 @@ std::string volume_extensions() {
     return list;
 }
 
+DataFile map_data_file(const std::string& file, const std::filesystem::path& dir, const std::string& name) {
+    const std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : dir / file;
+    try {
+        return {MappedFile(path), path.string()};
+    } catch (const Error& e) {
+        throw Error(name + ": its data file: " + e.what());
+    }
+}
+
 PlaneSpan stored_planes(const SampleLayout& layout, const PlaneSpan* planes, const std::string& name) {
     const std::size_t nz = layout.dims[2];
     if (!planes) return {0, nz};

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "volume_readers.hpp"
+#include <io/file_bytes.hpp>
 #include "world_frame.hpp"
 
 #include <cstdint>
@@ -39,6 +40,15 @@ struct SampleLayout {
     Scale scale;
     WorldFrame frame;
 };
+
+// A header's separate data file (NRRD's `data file`, MetaImage's
+// ElementDataFile), relative to `dir` unless absolute, mapped. Errors name
+// the header `name` first: "NAME: its data file: cannot read ...".
+struct DataFile {
+    MappedFile file;
+    std::string name;  // its path, for the errors about its bytes
+};
+DataFile map_data_file(const std::string& file, const std::filesystem::path& dir, const std::string& name);
 
 // How many z-planes a reader given `planes` holds (checked_extent's
 // held_planes): all of them without.
