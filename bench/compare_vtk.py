@@ -220,7 +220,7 @@ def memory_markdown(result):
     lines = [f"Machine: {m.get('cpu', '?')}, {m.get('usable_cpus', '?')} usable CPUs; "
              f"best of {result['repeats']} (time), largest peak RSS.", "",
              "| case | device | input, own type (MiB) | mesh (MiB) | peak RSS (MiB) | target (MiB) "
-             "| RSS / target | target if held as float (MiB) | read / extract / measure / write / total (s) "
+             "| RSS / target | target if held as float (MiB) | setup / read / extract / measure / write / total (s) "
              "| extraction's seconds |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
@@ -228,7 +228,7 @@ def memory_markdown(result):
             lines.append(f"| {r['case']} | {r['device']} | {mib(r['input_bytes'])} | | | | {r['status']} | | | |")
             continue
         p = r["phase_seconds"]
-        phases = " / ".join(f"{p[k]:.3f}" for k in ("read", "extract", "measure", "write", "total") if k in p)
+        phases = " / ".join(f"{p[k]:.3f}" for k in ("setup", "read", "extract", "measure", "write", "total") if k in p)
         lines.append(f"| {r['case']} | {r['device']} | {mib(r['input_bytes'])} | {mib(r['mesh_bytes'])} "
                      f"| {mib(r['rss_bytes'])} | {mib(r['target_bytes'])} "
                      f"| {r['rss_bytes'] / r['target_bytes']:.2f} | {mib(r['target_float_bytes'])} "

@@ -513,6 +513,41 @@ TEST(Devices, LavapipeIsListedWithItsLimits) {
     EXPECT_GT(it->max_storage_buffer_range, 0u);
 }
 
+// vkiso::Device, made and prepared before any volume exists (vkiso extract
+// reads its samples after set-up), then given volumes of other types and
+// methods too: every mesh is the reference's, and set-up only grows.
+TEST(Devices, APreparedDeviceExtractsVolumesOfEveryTypeOnOneSetUp) {
+    Device device("lavapipe");
+    EXPECT_EQ(device.label(), "lavapipe");
+    EXPECT_TRUE(device.fallback().empty());
+    device.prepare(Method::mc, SampleType::u8);
+    double setup = 0;
+    for (SampleType type : {SampleType::u8, SampleType::f32, SampleType::i16})
+        for (Method m : {Method::mc, Method::mt6}) {
+            Volume v = Volume::of_type(type, 19, 14, 11);
+            visit_sample_type(type, [&](auto tag) {
+                using T = decltype(tag);
+                T* s = static_cast<T*>(v.data());
+                for (std::size_t i = 0; i < v.size(); ++i) s[i] = T(i * 37 % 101);
+            });
+            ExtractOptions options;
+            options.method = m;
+            options.iso = 50.0f;
+            options.device = "cpu";  // not read: the device extracts
+            ExtractInfo info;
+            const Mesh mesh = device.extract(v, options, &info);
+            const std::string what = std::string(sample_type_name(type)) + " " + std::string(method_name(m));
+            EXPECT_EQ(info.device, "lavapipe") << what;
+            EXPECT_GT(mesh.triangle_count(), 0u) << what;
+            EXPECT_TRUE(test::same_bytes(mesh, reference::extract(v, 50.0f, m))) << what;
+            EXPECT_GE(info.setup_seconds, setup) << what;
+            setup = info.setup_seconds;
+        }
+    EXPECT_THROW(Device("tpu"), Error);
+    EXPECT_EQ(Device("cpu").label(), "cpu");
+    EXPECT_EQ(Device("reference").label(), "reference");
+}
+
 // Slab planning for devices this machine does not have.
 TEST(SlabPlan, NoScanSumCanWrapOnATwoGiBBinding) {
     const gpu::SlabLimits nvidia{std::uint64_t(1) << 31, 65535, 0};

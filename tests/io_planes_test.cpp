@@ -5,6 +5,7 @@
 #include "cli_runner.hpp"
 #include "io_volume_files.hpp"
 
+#include <io/file_bytes.hpp>
 #include <io/volume/volume_readers.hpp>
 
 #include <gtest/gtest.h>
@@ -136,6 +137,40 @@ TEST(ReadVolumePlanes, UncompressedSamplesOutsideTheSpanAreNotRead) {
         }
         EXPECT_EQ(g, want) << file;
     }
+}
+
+// An empty span reads the header alone and leaves a compressed stream as it
+// is, so finding out a file's grid and type (vkiso extract, before it makes
+// its device; each vkiso-mpi rank) does not inflate it: a stream whose
+// checksum is wrong still gives the whole read's grid, type and frame, while
+// reading its planes is refused.
+TEST(ReadVolumePlanes, AHeaderReadLeavesACompressedStreamUninflated) {
+    const auto dir = test::scratch_dir("planes-header");
+    const Volume field = placed_field();
+    int checked = 0;
+    for (const Case& c : cases()) {
+        const std::string ext = std::filesystem::path(c.file).extension().string();
+        if (!c.compressed || ext == ".nhdr" || ext == ".mhd") continue;  // the stream's bytes end the file
+        const auto path = dir / c.file;
+        c.write(path, field);
+        const io::VolumeFile whole = io::read_volume_file(path);
+        std::string bytes = io::read_file(path);
+        for (std::size_t i = bytes.size() - 4; i < bytes.size(); ++i) bytes[i] = char(~bytes[i]);  // the checksum
+        test::write_bytes(path, bytes);
+        EXPECT_THROW(io::read_volume_file(path), Error) << c.file;
+        EXPECT_THROW(io::read_volume_planes(path, nullptr, {0, 1}), Error) << c.file;
+        const io::VolumeFile header = io::read_volume_planes(path, nullptr, {});
+        EXPECT_EQ(header.grid, whole.grid) << c.file;
+        EXPECT_TRUE(header.compressed) << c.file;
+        EXPECT_EQ(header.format, whole.format) << c.file;
+        EXPECT_EQ(header.frame, whole.frame) << c.file;
+        EXPECT_EQ(header.volume.type, whole.volume.type) << c.file;
+        EXPECT_EQ(header.volume.spacing, whole.volume.spacing) << c.file;
+        EXPECT_EQ(header.volume.origin, whole.volume.origin) << c.file;
+        EXPECT_EQ(header.volume.nz, 0u) << c.file;
+        ++checked;
+    }
+    EXPECT_GE(checked, 15);  // every gzipped NIfTI, the attached NRRD, the .mha
 }
 
 TEST(ReadVolumePlanes, ASpanBeyondTheGridIsRefusedNamingTheFile) {

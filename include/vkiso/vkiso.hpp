@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -220,5 +221,36 @@ struct ExtractInfo {
 // Extracts the iso-surface of `volume` (validated first). Throws vkiso::Error
 // for a bad volume, a non-finite iso or an unknown device.
 Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info = nullptr);
+
+// A device made ready before the volume exists: for a GPU, its Vulkan
+// context and the pipelines of each method and sample type prepared; for
+// "cpu" and "reference", nothing to make. Preparing first, then reading the
+// volume, keeps the samples out of the memory that compiling shaders takes
+// (on lavapipe all of it on the host), and several volumes can share one
+// set-up. One extraction at a time.
+class Device {
+public:
+    // `device` as ExtractOptions::device ("auto" falls back to "cpu" where
+    // no Vulkan device works, and says why in fallback()). Throws
+    // vkiso::Error for an unknown or unusable device.
+    explicit Device(const std::string& device);
+    ~Device();
+    Device(Device&&) noexcept;
+    Device& operator=(Device&&) noexcept;
+
+    // Builds what extracting `type` samples with `method` needs, now.
+    void prepare(Method method, SampleType type = SampleType::f32);
+    // extract(volume, options, info) on this device (options.device is not
+    // read); what it had to prepare counts in setup_seconds, which is the
+    // time this device has spent being made and prepared so far.
+    Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info = nullptr);
+
+    const std::string& label() const;     // the device that extracts, e.g. "cpu" (ExtractInfo::device)
+    const std::string& fallback() const;  // ExtractInfo::fallback
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
 
 }  // namespace vkiso

@@ -54,25 +54,47 @@ void run_extract(const ExtractArgs& a) {
         throw Error("extract: give exactly one of FILE or --object NAME[:key=value,...]");
     // Drawn only on a terminal and after a second; gone before the figures print.
     auto progress = std::make_unique<Progress>(!a.quiet);
-    Volume volume;
+    // What the samples will be first (a file's header; an object's are f32),
+    // so that the device and the method's pipelines are made before the
+    // samples: compiling shaders (on the host, on lavapipe) has handed its
+    // memory back by the time they arrive.
+    const io::RawOptions raw = a.file.empty() ? io::RawOptions{} : a.raw.parse();
+    const io::RawOptions* raw_ptr = raw.type.empty() ? nullptr : &raw;
+    SampleType type = SampleType::f32;
+    objects::Object object;
+    std::array<std::size_t, 3> object_grid{};
     if (!a.file.empty()) {
-        const io::RawOptions raw = a.raw.parse();
-        progress->stage("reading " + std::filesystem::path(a.file).filename().string());
-        volume = io::read_volume_file(a.file, raw.type.empty() ? nullptr : &raw, progress->callback()).volume;
+        type = io::read_volume_planes(a.file, raw_ptr, {}).volume.type;
     } else {
         if (a.raw.given())
             throw Error("extract: --raw-dims, --raw-type and --spacing describe a raw FILE, not an --object");
-        const objects::Object object = objects::parse_object(a.object);
+        object = objects::parse_object(a.object);
+        object_grid = objects::parse_grid(a.grid);
+    }
+    double read_seconds = seconds_since(start);
+
+    progress->stage("setting up " + a.device);
+    const auto setup_start = Clock::now();
+    Device device(a.device);
+    device.prepare(options.method, type);
+    const double setup_seconds = seconds_since(setup_start);
+
+    const auto read_start = Clock::now();
+    Volume volume;
+    if (!a.file.empty()) {
+        progress->stage("reading " + std::filesystem::path(a.file).filename().string());
+        volume = io::read_volume_file(a.file, raw_ptr, progress->callback()).volume;
+    } else {
         progress->stage("sampling " + object.id);
-        volume = objects::sample_object(object, objects::parse_grid(a.grid));
+        volume = objects::sample_object(object, object_grid);
     }
     const std::string& input = a.file.empty() ? a.object : a.file;
-    const double read_seconds = seconds_since(start);
+    read_seconds += seconds_since(read_start);
 
     ExtractInfo info;
     progress->stage("extracting (" + a.method + ")");
     const auto extract_start = Clock::now();
-    const Mesh mesh = extract(volume, options, &info);
+    const Mesh mesh = device.extract(volume, options, &info);
     const double extract_seconds = seconds_since(extract_start);
     if (!info.fallback.empty())
         std::fprintf(stderr, "vkiso: no usable Vulkan device (%s); falling back to cpu\n", info.fallback.c_str());
@@ -124,7 +146,8 @@ void run_extract(const ExtractArgs& a) {
                             // Wall time of each phase of this command; measure
                             // and write run at once, so they overlap.
                             {"phase_seconds",
-                             {{"read", read_seconds},
+                             {{"setup", setup_seconds},
+                              {"read", read_seconds},
                               {"extract", extract_seconds},
                               {"measure", measure_seconds},
                               {"write", write_seconds},

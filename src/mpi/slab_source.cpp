@@ -23,7 +23,8 @@ private:
 // A volume file of any format, raw included. Its header is read once (with
 // every check vkiso extract makes of it); uncompressed samples are then read
 // by offset, only the planes asked for (io::read_volume_planes); a gzip or
-// zlib stream cannot be, so it is decoded whole once and the planes copied.
+// zlib stream cannot be, so it is decoded whole once (the header read leaves
+// it alone) and the planes copied.
 class FileSource final : public SlabSource {
 public:
     FileSource(const std::string& path, const io::RawOptions& raw) : path_(path), raw_(raw) {

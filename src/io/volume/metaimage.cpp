@@ -143,6 +143,8 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
             data.remove_prefix(std::size_t(skip));
         }
     }
+    if (compressed && header_only(planes))
+        return volume_file(place_samples({}, layout, planes, name, {}), layout, "MetaImage", source, compressed);
     std::string inflated;
     if (compressed) {
         inflated = inflate(data, extent.bytes + 1, data_name, progress);

@@ -239,6 +239,9 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
             if (!std::isfinite(axes[a][w])) throw Error(name + ": the NIfTI " + source + " is not finite");
     layout.frame = world_frame(axes, origin, layout.dims);
 
+    if (gzip && header_only(planes))
+        return volume_file(place_samples({}, layout, planes, name, {}), layout, f.version == 1 ? "NIfTI-1" : "NIfTI-2",
+                           source, gzip);
     Volume volume;
     const auto kept = kept_type(*type, layout.scale);
     if (gzip && kept) {

@@ -203,6 +203,7 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
     long long byte_skip = 0;
     if (const std::string* skip = field("byte skip")) byte_skip = parse_integer(*skip, name, "byte skip");
     if (byte_skip < -1) throw Error(name + ": NRRD byte skip " + std::to_string(byte_skip) + " is invalid");
+    if (gzip && header_only(planes)) return volume_file(place_samples({}, layout, planes, name, {}), layout, "NRRD", source, gzip);
     std::string inflated;
     if (gzip) {
         if (byte_skip < 0) throw Error(name + ": NRRD byte skip -1 is only allowed with raw encoding");

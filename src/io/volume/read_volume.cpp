@@ -75,7 +75,8 @@ Volume place_samples(std::string_view data, const SampleLayout& layout, const Pl
     const std::size_t plane_samples = layout.dims[0] * layout.dims[1], count = (stored.end - stored.begin) * plane_samples;
     const std::size_t size = stored_size(layout.type);
     // Only these bytes are touched: of a mapped file, only their pages are read.
-    const auto* bytes = reinterpret_cast<const unsigned char*>(data.data()) + stored.begin * plane_samples * size;
+    const auto* bytes = count ? reinterpret_cast<const unsigned char*>(data.data()) + stored.begin * plane_samples * size
+                              : nullptr;  // a header-only read may pass no data at all
     Volume v;  // not Volume::of_type: a span may hold fewer than 2 planes
     v.nx = layout.dims[0], v.ny = layout.dims[1], v.nz = stored.end - stored.begin;
     if (const auto kept = kept_type(layout.type, layout.scale)) {

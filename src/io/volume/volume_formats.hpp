@@ -54,6 +54,10 @@ DataFile map_data_file(const std::string& file, const std::filesystem::path& dir
 // held_planes): all of them without.
 inline std::size_t held_planes(const PlaneSpan* planes) { return planes ? planes->end - planes->begin : SIZE_MAX; }
 
+// Whether `planes` asks for none: the header alone (read_volume_planes). A
+// reader then leaves a compressed stream as it is, not inflated.
+inline bool header_only(const PlaneSpan* planes) { return planes && planes->begin == planes->end; }
+
 // The file planes [begin, end) that hold `planes` of the reader's grid
 // (every plane without): mirrored when the frame flips z. Throws
 // vkiso::Error naming `name` when the span lies beyond the grid.

@@ -66,8 +66,10 @@ std::string volume_extensions();
 // (every check of the whole file is made) and the planes kept. The volume's
 // spacing and origin are the whole grid's (`grid` gives its size); its
 // samples are not validated, so a caller can name the grid's indices. An
-// empty span reads the header: `grid` and `compressed`. A span beyond the
-// grid's planes is refused.
+// empty span reads the header alone: `grid`, `compressed`, the volume's type
+// and frame, with no samples; a compressed stream is then not inflated, so
+// its size is checked only when planes are read. A span beyond the grid's
+// planes is refused.
 VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes);
 
 // read_volume_file(path, raw).volume.
