@@ -52,13 +52,14 @@ json comparison_json(const measure::Comparison& c) {
             {"backward", one_sided_json(c.backward)}};
 }
 
-Mesh extract_with(const Volume& volume, Method method, float iso, const std::string& device, double& seconds) {
+// On `device`, made once per study (per worker of the sweep): a GPU's
+// context and pipelines are not made again for every extraction.
+Mesh extract_with(const Volume& volume, Method method, float iso, Device& device, double& seconds) {
     ExtractOptions options;
     options.method = method;
     options.iso = iso;
-    options.device = device;
     ExtractInfo info;
-    Mesh mesh = extract(volume, options, &info);
+    Mesh mesh = device.extract(volume, options, &info);
     seconds = info.seconds;
     return mesh;
 }
@@ -71,7 +72,7 @@ json counts_json(const measure::Counts& c) {
 }
 
 // One object with the four methods: the rows of Fig. 5 and 7-10, 12.
-std::vector<json> measure_object(const std::string& spec, const StudyOptions& o, std::ostream& progress) {
+std::vector<json> measure_object(const std::string& spec, const StudyOptions& o, Device& device, std::ostream& progress) {
     const objects::Object object = objects::parse_object(spec);
     const std::array<std::size_t, 3> dims{o.grid, o.grid, o.grid};
     const Volume volume = objects::sample_object(object, dims);
@@ -85,7 +86,7 @@ std::vector<json> measure_object(const std::string& spec, const StudyOptions& o,
     for (Method method : kAllMethods) {
         const auto start = Clock::now();
         double seconds = 0.0;
-        const Mesh mesh = extract_with(volume, method, 0.0f, o.device, seconds);
+        const Mesh mesh = extract_with(volume, method, 0.0f, device, seconds);
         const Mesh clean = drop_degenerate(mesh);
         json row = {{"object", object.id}, {"spec", spec}, {"method", std::string(method_name(method))},
                     {"grid", dims},        {"seconds", seconds}};
@@ -156,6 +157,7 @@ std::vector<json> sphere_sweep(const StudyOptions& o, std::ostream& progress) {
     std::exception_ptr failure;
     auto work = [&] {
         try {
+            Device device(o.device);
             for (std::size_t t; (t = next.fetch_add(1)) < radii.size();) {
                 const double r = radii[t];
                 std::size_t n = std::size_t(std::ceil(2.0 * r)) + 7;
@@ -170,7 +172,7 @@ std::vector<json> sphere_sweep(const StudyOptions& o, std::ostream& progress) {
                 for (std::size_t m = 0; m < 4; ++m) {
                     const Method method = kAllMethods[m];
                     double seconds = 0.0;
-                    const Mesh mesh = extract_with(volume, method, 0.0f, o.device, seconds);
+                    const Mesh mesh = extract_with(volume, method, 0.0f, device, seconds);
                     const double bounded = measure::enclosed_volume(mesh, volume, 0.0f);
                     json row = {{"r", r},
                                 {"grid", n},
@@ -210,7 +212,7 @@ std::vector<json> sphere_sweep(const StudyOptions& o, std::ostream& progress) {
 
 // The real data set (the paper's §4.1 "Real data sets"): only what needs no
 // mathematical object, counts, area and the distances to MC's mesh.
-json measure_scan(const StudyOptions& o, std::ostream& progress) {
+json measure_scan(const StudyOptions& o, Device& device, std::ostream& progress) {
     const Volume volume = io::read_volume(o.scan);
     json scan = {{"file", o.scan.string()}, {"iso", o.scan_iso}, {"dims", {volume.nx, volume.ny, volume.nz}},
                  {"spacing", {volume.spacing.x, volume.spacing.y, volume.spacing.z}}};
@@ -219,7 +221,7 @@ json measure_scan(const StudyOptions& o, std::ostream& progress) {
     for (Method method : kAllMethods) {
         const auto start = Clock::now();
         double seconds = 0.0;
-        const Mesh mesh = extract_with(volume, method, o.scan_iso, o.device, seconds);
+        const Mesh mesh = extract_with(volume, method, o.scan_iso, device, seconds);
         json row = {{"method", std::string(method_name(method))}, {"seconds", seconds}};
         row.update(counts_json(measure::counts(mesh)));
         row["area"] = measure::surface_area(mesh);
@@ -364,13 +366,14 @@ json run_study(const StudyOptions& o, std::ostream& progress) {
         results["metro"] = o.samples_per_area > 0.0
                                ? json{{"samples_per_area", o.samples_per_area}}
                                : json{{"samples", "Metro's default, 10 samples per face of the larger mesh"}};
+        Device device(o.device);
         json rows = json::array();
         for (const std::string& spec : specs)
-            for (json& row : measure_object(spec, o, progress)) rows.push_back(std::move(row));
+            for (json& row : measure_object(spec, o, device, progress)) rows.push_back(std::move(row));
         results["objects"] = rows;
         results["sphere_sweep"] = sphere_sweep(o, progress);
         if (!o.scan.empty()) {
-            results["scan"] = measure_scan(o, progress);
+            results["scan"] = measure_scan(o, device, progress);
         } else {
             results["scan"] = {{"skipped", "no scan was given (--no-scan, or no --scan and no "
                                                 "/usr/share/mricron/templates/ch2.nii.gz)"}};
