@@ -128,14 +128,19 @@ def make_fields(names, quick, seed):
 
 def run_child(argv, timeout):
     """Runs argv; returns (rc or None on timeout, stdout, stderr, peak RSS in
-    bytes, wall seconds). The peak is the child's own ru_maxrss (os.wait4)."""
+    bytes, wall seconds, largest file-backed RSS seen in bytes). The peak is
+    the child's own ru_maxrss (os.wait4); the file-backed part (RssFile: the
+    code of the shared libraries it maps, LLVM's on lavapipe) is sampled from
+    /proc every 10 ms."""
     with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
         start = time.monotonic()
         p = subprocess.Popen(argv, stdout=out, stderr=err, start_new_session=True)
         deadline = start + timeout
         rc, rusage, timed_out = None, None, False
+        file_rss = 0
         try:
             while True:
+                file_rss = max(file_rss, rss_file_bytes(p.pid))
                 pid, status, rusage = os.wait4(p.pid, os.WNOHANG)
                 if pid == p.pid:
                     rc = os.waitstatus_to_exitcode(status)
@@ -156,7 +161,19 @@ def run_child(argv, timeout):
         out.seek(0)
         err.seek(0)
         return (None if timed_out else rc, out.read().decode(errors="replace"),
-                err.read().decode(errors="replace"), rusage.ru_maxrss * 1024, wall)
+                err.read().decode(errors="replace"), rusage.ru_maxrss * 1024, wall, file_rss)
+
+
+def rss_file_bytes(pid):
+    """The RssFile of /proc/PID/status in bytes; 0 where it cannot be read."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("RssFile:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError):
+        pass
+    return 0
 
 
 # ------------------------------------------------- end to end, memory (--memory)
@@ -198,7 +215,8 @@ def memory_report(opts, devices, log):
                         "-o", os.path.join(tmp, "mesh.ply")]
                 r = run_vkiso_argv(opts, argv, opts.repeats)
                 row = {"case": label, "device": device, "argv": argv, "status": r["status"],
-                       "input_bytes": count * size, "input_float_bytes": count * 4, "rss_bytes": r["rss_bytes"]}
+                       "input_bytes": count * size, "input_float_bytes": count * 4, "rss_bytes": r["rss_bytes"],
+                       "file_rss_bytes": r["file_rss_bytes"]}
                 if r["status"] == "ok":
                     mesh = 24 * r["vertices"] + 12 * r["triangles"]
                     factor = 1 if device in ("cpu", "reference") else 2
@@ -220,23 +238,26 @@ def memory_markdown(result):
     lines = [f"Machine: {m.get('cpu', '?')}, {m.get('usable_cpus', '?')} usable CPUs; "
              f"best of {result['repeats']} (time), largest peak RSS.", "",
              "| case | device | input, own type (MiB) | mesh (MiB) | peak RSS (MiB) | target (MiB) "
-             "| RSS / target | target if held as float (MiB) | setup / read / extract / measure / write / total (s) "
-             "| extraction's seconds |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| RSS / target | of it, shared libraries' code (MiB) | the rest / target "
+             "| setup / read / extract / measure / write / total (s) | extraction's seconds |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
         if r["status"] != "ok":
-            lines.append(f"| {r['case']} | {r['device']} | {mib(r['input_bytes'])} | | | | {r['status']} | | | |")
+            lines.append(f"| {r['case']} | {r['device']} | {mib(r['input_bytes'])} | | | | {r['status']} | | | | |")
             continue
         p = r["phase_seconds"]
         phases = " / ".join(f"{p[k]:.3f}" for k in ("setup", "read", "extract", "measure", "write", "total") if k in p)
         lines.append(f"| {r['case']} | {r['device']} | {mib(r['input_bytes'])} | {mib(r['mesh_bytes'])} "
                      f"| {mib(r['rss_bytes'])} | {mib(r['target_bytes'])} "
-                     f"| {r['rss_bytes'] / r['target_bytes']:.2f} | {mib(r['target_float_bytes'])} "
+                     f"| {r['rss_bytes'] / r['target_bytes']:.2f} | {mib(r['file_rss_bytes'])} "
+                     f"| {(r['rss_bytes'] - r['file_rss_bytes']) / r['target_bytes']:.2f} "
                      f"| {phases} | {r['seconds']:.3f} |")
     lines += ["", f"Target: 1.1 x (input in its own sample type + mesh) + {result['fixed_mib']} MiB on cpu, "
               "twice that on a Vulkan device; RSS / target at most 1 meets it. The mesh counts 24 bytes a vertex "
-              "and 12 a triangle. \"Target if held as float\" is the same rule with the input at 4 bytes a "
-              "sample, as vkiso holds every volume today. Measure and write run at once, so their times overlap."]
+              "and 12 a triangle. The shared libraries' code is the largest file-backed resident set (RssFile) seen, "
+              "sampled every 10 ms: pages of the libraries the process maps (on lavapipe, mostly LLVM's), which "
+              "the kernel counts in the peak and shares between processes; the rest is what the process itself "
+              "allocated. Measure and write run at once, so their times overlap."]
     return "\n".join(lines)
 
 
@@ -290,7 +311,7 @@ def run_vtk(opts, raw, dims, iso, rtype):
             "--dims", *map(str, dims), "--type", rtype, "--iso", repr(iso),
             "--repeats", str(opts.repeats), "--threads", str(opts.threads),
             "--smp-backend", opts.vtk_smp]
-    rc, out, err, rss, wall = run_child(argv, opts.timeout)
+    rc, out, err, rss, wall, _ = run_child(argv, opts.timeout)
     row = {"tool": "vtk", "device": f"FlyingEdges3D ({opts.threads} threads)", "method": "flying edges",
            "rss_bytes": rss, "wall_seconds": wall}
     if rc is None:
@@ -316,10 +337,11 @@ def vkiso_argv(opts, raw, dims, iso, rtype, device, method):
 
 def run_vkiso_argv(opts, argv, repeats):
     """Best of `repeats` processes; peak RSS is the largest of them."""
-    row = {"status": "ok", "times": [], "rss_bytes": 0, "wall_seconds": 0.0}
+    row = {"status": "ok", "times": [], "rss_bytes": 0, "file_rss_bytes": 0, "wall_seconds": 0.0}
     for _ in range(repeats):
-        rc, out, err, rss, wall = run_child(argv, opts.timeout)
-        row["rss_bytes"] = max(row["rss_bytes"], rss)
+        rc, out, err, rss, wall, file_rss = run_child(argv, opts.timeout)
+        if rss > row["rss_bytes"]:
+            row["rss_bytes"], row["file_rss_bytes"] = rss, file_rss
         row["wall_seconds"] += wall
         if rc is None:
             row["status"] = "timeout"
@@ -346,7 +368,7 @@ def run_vkiso_argv(opts, argv, repeats):
 
 
 def vkiso_accepts_device(opts, device):
-    rc, out, err, _, _ = run_child([opts.vkiso, "extract", "--object", "sphere", "--grid", "8",
+    rc, out, err, _, _, _ = run_child([opts.vkiso, "extract", "--object", "sphere", "--grid", "8",
                                     "--device", device, "--json", "-q"], 60)
     return rc == 0
 
