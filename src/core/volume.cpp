@@ -12,6 +12,10 @@
 #include <cstring>
 #include <string>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace vkiso {
 
 namespace {
@@ -86,7 +90,30 @@ std::pair<float, float> VolumeView::checked_range(std::string_view name) const {
     float lo = 0.0f, hi = 0.0f;
     if (type == SampleType::f32) {
         const float* s = static_cast<const float*>(data);
-        for (std::size_t q = 0; q < size(); ++q) {
+        std::size_t q = 0;
+#if defined(__SSE2__)
+        // Four samples a step where all are good (a branch and a chain of
+        // min/max per sample cost a GPU extraction of a sparse surface a
+        // tenth of its time); the loop below names the first bad one. The
+        // sign of a zero extreme may differ from the loop's: no caller
+        // tells the zeros apart (only the span of the range is checked).
+        const __m128 limit = _mm_set1_ps(kMaxSample), magnitude = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+        if (size() >= 4) {
+            __m128 lo4 = _mm_loadu_ps(s), hi4 = lo4;
+            for (; q + 4 <= size(); q += 4) {
+                const __m128 v = _mm_loadu_ps(s + q);
+                if (_mm_movemask_ps(_mm_cmple_ps(_mm_and_ps(v, magnitude), limit)) != 0xf) break;  // NaN fails too
+                lo4 = _mm_min_ps(lo4, v);
+                hi4 = _mm_max_ps(hi4, v);
+            }
+            alignas(16) float l[4], h[4];
+            _mm_store_ps(l, lo4);
+            _mm_store_ps(h, hi4);
+            lo = std::min({l[0], l[1], l[2], l[3]});
+            hi = std::max({h[0], h[1], h[2], h[3]});
+        }
+#endif
+        for (; q < size(); ++q) {
             const float v = s[q];
             if (!(std::abs(v) <= kMaxSample)) {
                 const std::size_t i = q % nx, j = q / nx % ny, k = first_plane + q / (nx * ny);

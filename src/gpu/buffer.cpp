@@ -7,6 +7,10 @@
 #include <string>
 #include <utility>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace vkiso::gpu {
 
 Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use) : context_(&context) {
@@ -34,6 +38,19 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
         VKISO_VK_CHECK(vkBindBufferMemory(device, buffer_, memory_, 0));
         coherent_ = memory.coherent;
         if (memory.mappable) VKISO_VK_CHECK(vkMapMemory(device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
+#if defined(MADV_HUGEPAGE)
+        // A CPU device's memory is the host's, and its first touch faults in
+        // every page: 4 KiB pages make an upload of a large volume cost more
+        // in faults (on a VM above all) than the copy itself. Huge pages
+        // where the system gives them only on request; a hint, so its
+        // result does not matter.
+        constexpr std::uintptr_t huge = std::uintptr_t(2) << 20;
+        if (mapped_ && context.info().type == "cpu" && req.size >= 2 * huge) {
+            const auto at = reinterpret_cast<std::uintptr_t>(mapped_);
+            const std::uintptr_t begin = (at + huge - 1) / huge * huge, end = (at + req.size) / huge * huge;
+            if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+        }
+#endif
     } catch (...) {
         release();
         throw;
