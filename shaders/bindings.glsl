@@ -17,9 +17,21 @@ layout(std430, binding = VKISO_BINDING_RANGES) buffer Ranges { vec2 ranges[]; };
 layout(std430, binding = VKISO_BINDING_ACTIVE) buffer Active { uvec2 segment_rank[]; };
 layout(std430, binding = VKISO_BINDING_LIST) buffer List { ActiveSegment list[]; };
 layout(std430, binding = VKISO_BINDING_WORK) buffer WorkBlock { Work work; };
+layout(std430, binding = VKISO_BINDING_SURFACE) buffer Surface { uint surface[]; };
 
 // The workgroup's index in a dispatch folded into y past VKISO_MAX_GROUPS_X.
 uint group_index() { return gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x; }
+
+// groups workgroups, folded into y past VKISO_MAX_GROUPS_X (for the
+// dispatches sized on the device).
+Dispatch folded(uint groups) {
+    Dispatch d;
+    d.x = min(groups, uint(VKISO_MAX_GROUPS_X));
+    d.y = groups == 0u ? 1u : (groups + d.x - 1u) / d.x;
+    d.z = 1u;
+    d.pad = 0u;
+    return d;
+}
 
 // Segments of the extended planes, in grid order: x-segment fastest, then
 // y, then z.

@@ -1,7 +1,8 @@
 #version 460
 // CLASSIFY: for each point of an active segment, which of its slots the
 // surface cuts and how many triangles it owns. Counts land in `prefix`, which
-// the scan then turns into write offsets in place.
+// the scan then turns into write offsets in place; the points that own any
+// are listed in `surface`.
 #extension GL_GOOGLE_include_directive : require
 #include "scheme.glsl"
 
@@ -26,6 +27,13 @@ void main() {
     }
     const Near near = near_points(p);
     const uint mask = cut_mask(p, near);
+    const uint triangles = triangle_count(p, near);
     cut[id] = mask;
-    prefix[id] = uvec2(uint(bitCount(mask)), triangle_count(p, near));
+    prefix[id] = uvec2(uint(bitCount(mask)), triangles);
+    // GENERATE runs over the points that write something, a few in a
+    // hundred of an active segment's: whole lanes of them rather than
+    // segments of mostly idle lanes (llvmpipe runs a loop's body for all
+    // lanes of a SIMD vector where one takes it). In no order: each point
+    // writes at offsets the scan gives it.
+    if (mask != 0u || triangles != 0u) surface[atomicAdd(work.surface_points, 1u)] = id;
 }

@@ -3,21 +3,12 @@
 // id at its rank, so the list keeps grid order (and with it the reference's
 // order of vertices and triangles). The first invocation sizes the passes
 // that follow: their dispatches and the scan's counts go into Work, read by
-// vkCmdDispatchIndirect, so no count returns to the host.
+// vkCmdDispatchIndirect, so no count returns to the host (GENERATE's
+// dispatch is TOTALS's).
 #extension GL_GOOGLE_include_directive : require
 #include "bindings.glsl"
 
 layout(local_size_x = VKISO_POINT_GROUP) in;
-
-// groups workgroups, folded into y past VKISO_MAX_GROUPS_X.
-Dispatch folded(uint groups) {
-    Dispatch d;
-    d.x = min(groups, uint(VKISO_MAX_GROUPS_X));
-    d.y = groups == 0u ? 1u : (groups + d.x - 1u) / d.x;
-    d.z = 1u;
-    d.pad = 0u;
-    return d;
-}
 
 void main() {
     const uint segment = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
@@ -40,7 +31,7 @@ void main() {
     const uint first = segment_rank[(pc.own_begin - pc.ext_begin) * per_plane].x;
     work.generate_first = first;
     work.generate_count = segment_rank[(pc.own_end - pc.ext_begin) * per_plane].x - first;
-    work.generate = folded(work.generate_count);
+    work.surface_points = 0u;  // CLASSIFY lists them; TOTALS sizes GENERATE by them
     // The points' scan: every point of the active segments, then the totals.
     uint count = total * VKISO_SEGMENT + 1u;
     for (int level = 0; level < VKISO_SCAN_LEVELS; ++level) {

@@ -39,8 +39,9 @@
 #define VKISO_BINDING_WORK 10     // the Work block below, written on the device
 #define VKISO_BINDING_TOTALS 11   // PlaneTotals per extended plane and one more: what comes before it
 #define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads
-#define VKISO_BINDING_STATUS 13   // 4 uints: overflow, vertices, triangles, 0 (gpu::DrawStatus)
-#define VKISO_POINT_BINDINGS 14
+#define VKISO_BINDING_SURFACE 13  // uint per point that owns a vertex or triangle: its index in cut and prefix, in no order
+#define VKISO_BINDING_STATUS 14   // 4 uints: overflow, vertices, triangles, 0 (gpu::DrawStatus)
+#define VKISO_POINT_BINDINGS 15
 // The scan's own set: the level being scanned, its block totals, and the
 // Work block that holds each level's count and dispatch.
 #define VKISO_SCAN_BINDING_DATA 0
@@ -116,13 +117,13 @@ VKISO_STRUCT Dispatch {
 // has to come back to the host between passes.
 VKISO_STRUCT Work {
     Dispatch classify;                      // one workgroup per active segment
-    Dispatch generate;                      // one per active segment of the own planes
+    Dispatch generate;                      // one invocation per surface point (VKISO_SEGMENT a workgroup)
     Dispatch scan[VKISO_SCAN_LEVELS];       // the scan's levels: one workgroup per block
     uint scan_count[VKISO_SCAN_LEVELS];     // elements per level
     uint active_segments;                   // of the extended planes
     uint generate_first;                    // the first of them in the own planes
     uint generate_count;
-    uint pad;
+    uint surface_points;                    // listed by CLASSIFY in the surface binding
 };
 
 // What TOTALS finds before an extended plane (counted from the slab's

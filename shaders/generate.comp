@@ -1,8 +1,9 @@
 #version 460
-// GENERATE: each point of an active segment of the slab's own planes writes
-// its vertices (PASS 1 of the reference) and its triangles (PASS 2) at the
-// offsets the scan gave it, so every vertex and triangle lands where the
-// reference puts it.
+// GENERATE: each point of an active segment of the part's own planes that
+// CLASSIFY listed writes its vertices (PASS 1 of the reference) and its
+// triangles (PASS 2) at the offsets the scan gave it, so every vertex and
+// triangle lands where the reference puts it, in whatever order the points
+// run.
 #extension GL_GOOGLE_include_directive : require
 #include "scheme.glsl"
 
@@ -20,12 +21,14 @@ uint vertex_id(ivec3 p, int ref) {
 }
 
 void main() {
-    const uint nth = group_index();
-    if (nth >= work.generate_count) return;  // past the end of a folded dispatch
-    const uint rank = work.generate_first + nth;
+    const uint nth = group_index() * VKISO_SEGMENT + gl_LocalInvocationID.x;
+    if (nth >= work.surface_points) return;  // past the end of the list
+    const uint e = surface[nth];
+    const uint rank = e / VKISO_SEGMENT;
+    // Only the points of this part's segments (the part's own planes).
+    if (rank - work.generate_first >= work.generate_count) return;
     ivec3 p;
-    if (!segment_point(list[rank], gl_LocalInvocationID.x, p)) return;
-    const uint e = rank * VKISO_SEGMENT + gl_LocalInvocationID.x;
+    segment_point(list[rank], e % VKISO_SEGMENT, p);  // inside its row: a point past the end owns nothing
     const uint mask = cut[e];
 
     uint v = pc.ext_base.x + prefix[e].x - pc.out_base.x;

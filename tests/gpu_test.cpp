@@ -551,9 +551,9 @@ TEST(SlabPlan, EveryPlaneSizeGetsAtLeastOnePlaneOrAClearError) {
 // below one plane nor past the device's bound.
 TEST(SlabPlan, WorkingBytesGiveSlabsByTheActivePoints) {
     const std::uint64_t counted = 256 * 256, mib = 1 << 20;
-    EXPECT_EQ(gpu::planes_within(16 * mib, counted, double(counted), 253), 19u);      // every point active: 21 extended planes
-    EXPECT_EQ(gpu::planes_within(16 * mib, counted, counted / 2.0, 253), 40u);        // half of them
-    EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 253), 83u);                  // none yet: a quarter assumed
+    EXPECT_EQ(gpu::planes_within(16 * mib, counted, double(counted), 253), 14u);      // every point active: 16 extended planes
+    EXPECT_EQ(gpu::planes_within(16 * mib, counted, counted / 2.0, 253), 30u);        // half of them
+    EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 253), 62u);                  // none yet: a quarter assumed
     EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 50), 50u);                   // the device's bound
     EXPECT_EQ(gpu::planes_within(1 * mib, counted, double(counted), 253), 1u);        // not one plane's worth: one
     EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 0), 1u);

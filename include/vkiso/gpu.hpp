@@ -321,9 +321,11 @@ private:
 //            NEIGHBOURHOOD: of what each segment's points read (once per volume)
 //   SELECT   segments whose neighbourhood straddles the iso-value
 //   SCAN     their ranks; COMPACT: the list of active segments, in order
-//   CLASSIFY what each point of an active segment owns
+//   CLASSIFY what each point of an active segment owns, and a list of
+//            those that own any
 //   SCAN     where it writes; TOTALS: the counts and the draw command
-//   GENERATE the writing, at the index the reference gives each vertex
+//   GENERATE the writing, by the listed points, at the index the
+//            reference gives each vertex
 //
 // One Extractor runs one extraction at a time: it is not thread-safe, and
 // after record() it must not be used again until the caller's command

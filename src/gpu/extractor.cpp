@@ -212,6 +212,7 @@ void Engine::release_slab_buffers() {
     list_ = {};
     cut_ = {};
     prefix_ = {};
+    surface_ = {};
     totals_ = {};
     vertices_ = {};
     indices_ = {};
@@ -236,7 +237,7 @@ void Engine::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* s
 void Engine::bind_points(const Buffer& samples, const Buffer& ranges, const Buffer& neighbourhood, const DrawTarget* out) {
     const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &cut_,    &prefix_, &vertices_, &indices_,
                                                    &indirect_, &tables_, &ranges,  &active_,   &list_,
-                                                   &work_,   &totals_, &neighbourhood, &status_};
+                                                   &work_,   &totals_, &neighbourhood, &surface_, &status_};
     std::array<VkDescriptorBufferInfo, VKISO_POINT_BINDINGS> infos{};
     for (std::size_t b = 0; b < infos.size(); ++b)
         if (buffers[b]->handle()) infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
@@ -353,6 +354,7 @@ void Engine::ensure_select_buffers(std::uint64_t ext_segments, std::uint64_t bou
 void Engine::ensure_point_buffers(std::uint64_t points) {
     ensure(cut_, points * sizeof(std::uint32_t));
     ensure(prefix_, (points + 1) * sizeof(uvec2));
+    ensure(surface_, points * sizeof(std::uint32_t));
     scan_.prepare(1, prefix_, work_, points + 1);
 }
 
@@ -474,6 +476,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             if (by_active) {
                 ensure(cut_, sizeof(std::uint32_t));  // bound, not yet sized
                 ensure(prefix_, sizeof(uvec2));
+                ensure(surface_, sizeof(std::uint32_t));
             } else {
                 ensure_point_buffers(ext_segments * VKISO_SEGMENT);
             }
@@ -485,6 +488,9 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             // (TOTALS's status word is the caller's concern in record(); here
             // the capacities are unbounded and the host reads the plane counts.)
             const auto record_counts = [&](VkCommandBuffer cmd) {
+                // CLASSIFY and TOTALS write Work, which the copy of the
+                // number of active segments may have read just before.
+                barrier(cmd, kTransfer, 0, kCompute, 0);
                 record_classify(cmd, pc, classify, source.type, queries);
                 barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
                 const VkBufferCopy region{0, kTotalsAt, boundaries * sizeof(PlaneTotals)};
@@ -612,7 +618,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                     vkCmdUpdateBuffer(cmd, work_.handle(), offsetof(Work, generate_first), sizeof span, span);
                     transfer_to_compute_barrier(cmd);
                     layout_.use(cmd, 0, &pc);
-                    generate.record(cmd, Groups::direct(span[1]), source.type);
+                    generate.record(cmd, Groups::from(work_, offsetof(Work, generate)), source.type);
                     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 6);
                     if (mapped) {
                         host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);

@@ -97,8 +97,8 @@ private:
     // The search's per-segment buffers for a slab of `ext_segments`
     // segments in its extended planes, and the segments' scan readied.
     void ensure_select_buffers(std::uint64_t ext_segments, std::uint64_t boundaries);
-    // The per-point buffers (cut masks, counts) for `points` points of
-    // active segments, and the points' scan readied over them.
+    // The per-point buffers (cut masks, counts, the surface list) for
+    // `points` points of active segments, and the points' scan readied over them.
     void ensure_point_buffers(std::uint64_t points);
     // SELECT, the segments' SCAN and COMPACT for the slab `pc` describes
     // (RANGES first where `ranges`), with timestamps 0-2 in `queries` where
@@ -133,7 +133,7 @@ private:
     QueryPool timestamps_;
 
     Buffer tables_, indirect_, status_, work_, segment_work_;
-    Buffer samples_, ranges_, neighbourhood_, active_, list_, cut_, prefix_, totals_, vertices_, indices_;
+    Buffer samples_, ranges_, neighbourhood_, active_, list_, cut_, prefix_, surface_, totals_, vertices_, indices_;
     Buffer upload_, readback_;  // staging, where working memory is not mapped
 };
 

@@ -44,12 +44,13 @@ std::uint64_t padded_row(std::uint64_t nx);
 std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
                                   const std::string& device, std::uint64_t sample_bytes = 4);
 
-// A point of a slab's active segments holds its cut mask (4 bytes) and its
-// scanned counts (8) while the slab is extracted.
-constexpr std::uint64_t kWorkingBytesPerPoint = 12;
+// A point of a slab's active segments holds its cut mask (4 bytes), its
+// scanned counts (8) and a place in the surface list (4) while the slab is
+// extracted.
+constexpr std::uint64_t kWorkingBytesPerPoint = 16;
 
 // The z-planes the next slab should own for its per-point buffers (the cut
-// masks and scanned counts, 12 bytes a point of its active segments) to stay
+// masks, scanned counts and surface list, 16 bytes a point of its active segments) to stay
 // within `working_bytes`, where its extended planes hold `active_per_plane`
 // of their `counted` points in active segments (what the slabs so far
 // measured; `counted` itself before any). Taken as at least a quarter of
