@@ -547,13 +547,14 @@ TEST(SlabPlan, EveryPlaneSizeGetsAtLeastOnePlaneOrAClearError) {
 }
 
 // The working-memory preference: slabs as thick as the density of active
-// points allows, at least a quarter of each plane assumed active, never
+// points allows, at least a sixteenth of each plane assumed active, never
 // below one plane nor past the device's bound.
 TEST(SlabPlan, WorkingBytesGiveSlabsByTheActivePoints) {
     const std::uint64_t counted = 256 * 256, mib = 1 << 20;
     EXPECT_EQ(gpu::planes_within(16 * mib, counted, double(counted), 253), 14u);      // every point active: 16 extended planes
     EXPECT_EQ(gpu::planes_within(16 * mib, counted, counted / 2.0, 253), 30u);        // half of them
-    EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 253), 62u);                  // none yet: a quarter assumed
+    EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 253), 253u);                 // none yet: a sixteenth assumed (254)
+    EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 300), 254u);
     EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 50), 50u);                   // the device's bound
     EXPECT_EQ(gpu::planes_within(1 * mib, counted, double(counted), 253), 1u);        // not one plane's worth: one
     EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 0), 1u);

@@ -523,6 +523,14 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             active_segments_of_slab = active_segments;
             const bool counted_now = !by_active || active_segments > 0;
             if (by_active && active_segments > 0) {
+                // A surface denser than the slabs before planned for: this
+                // slab again, as thin as its own count asks.
+                const std::uint64_t points_here = std::uint64_t(active_segments) * VKISO_SEGMENT;
+                const std::uint64_t fits = planes_within(working_bytes, counted, double(points_here) / double(sp.e1 - sp.e0), most_planes);
+                if (points_here * kWorkingBytesPerPoint > working_bytes && fits < sp.k1 - sp.k0) {
+                    planes_per_slab = fits;
+                    continue;
+                }
                 ensure_point_buffers(std::uint64_t(active_segments) * VKISO_SEGMENT);
                 bind_points(samples, ranges, neighbourhood);
                 context_.submit_and_wait([&](VkCommandBuffer cmd) {

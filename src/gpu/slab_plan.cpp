@@ -55,7 +55,7 @@ std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, st
 }
 
 std::uint64_t planes_within(std::uint64_t working_bytes, std::uint64_t counted, double active_per_plane, std::uint64_t most) {
-    const double points = std::max(active_per_plane, double(counted) / 4);
+    const double points = std::max(active_per_plane, double(counted) / 16);
     const double planes = std::floor(double(working_bytes) / (double(kWorkingBytesPerPoint) * std::max(points, 1.0))) - 2;
     return std::clamp<std::uint64_t>(planes < 1 ? 1 : planes > double(most) ? most : std::uint64_t(planes), 1, std::max<std::uint64_t>(most, 1));
 }

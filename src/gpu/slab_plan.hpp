@@ -53,9 +53,11 @@ constexpr std::uint64_t kWorkingBytesPerPoint = 16;
 // masks, scanned counts and surface list, 16 bytes a point of its active segments) to stay
 // within `working_bytes`, where its extended planes hold `active_per_plane`
 // of their `counted` points in active segments (what the slabs so far
-// measured; `counted` itself before any). Taken as at least a quarter of
-// `counted`, so a slab is at most four times as thick as one that assumes
-// every point active, in case the surface thickens. Within [1, most].
+// measured; `counted` itself before any). Taken as at least a sixteenth
+// of `counted`, so a slab is at most sixteen times as thick as one that
+// assumes every point active (each slab costs lavapipe a few round trips
+// and a dozen dispatches); one whose surface is denser than that allows is
+// planned again by its own count (Engine::run). Within [1, most].
 std::uint64_t planes_within(std::uint64_t working_bytes, std::uint64_t counted, double active_per_plane, std::uint64_t most);
 
 }  // namespace vkiso::gpu
