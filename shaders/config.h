@@ -97,7 +97,9 @@ VKISO_STRUCT PointPass {
     // The whole grid's index of plane 0 where the volume is a slab of it
     // (VolumeView::first_plane): positions are the grid's.
     uint first_plane;
-    uint pad;
+    // GENERATE over the points CLASSIFY listed (1) or over whole segments
+    // (0): the list wins where few points of the segments write anything.
+    uint generate_listed;
 };
 
 // An active segment, as COMPACT lists it: where its first point is, worked
@@ -117,7 +119,7 @@ VKISO_STRUCT Dispatch {
 // has to come back to the host between passes.
 VKISO_STRUCT Work {
     Dispatch classify;                      // one workgroup per active segment
-    Dispatch generate;                      // one invocation per surface point (VKISO_SEGMENT a workgroup)
+    Dispatch generate;                      // one invocation per listed point (VKISO_SEGMENT a workgroup)
     Dispatch scan[VKISO_SCAN_LEVELS];       // the scan's levels: one workgroup per block
     uint scan_count[VKISO_SCAN_LEVELS];     // elements per level
     uint active_segments;                   // of the extended planes

@@ -1,9 +1,9 @@
 #version 460
-// GENERATE: each point of an active segment of the part's own planes that
-// CLASSIFY listed writes its vertices (PASS 1 of the reference) and its
-// triangles (PASS 2) at the offsets the scan gave it, so every vertex and
-// triangle lands where the reference puts it, in whatever order the points
-// run.
+// GENERATE: each point of an active segment of the part's own planes (of
+// those CLASSIFY listed, or of every segment: pc.generate_listed) writes its
+// vertices (PASS 1 of the reference) and its triangles (PASS 2) at the
+// offsets the scan gave it, so every vertex and triangle lands where the
+// reference puts it, in whatever order the points run.
 #extension GL_GOOGLE_include_directive : require
 #include "scheme.glsl"
 
@@ -21,14 +21,22 @@ uint vertex_id(ivec3 p, int ref) {
 }
 
 void main() {
-    const uint nth = group_index() * VKISO_SEGMENT + gl_LocalInvocationID.x;
-    if (nth >= work.surface_points) return;  // past the end of the list
-    const uint e = surface[nth];
-    const uint rank = e / VKISO_SEGMENT;
-    // Only the points of this part's segments (the part's own planes).
-    if (rank - work.generate_first >= work.generate_count) return;
+    uint rank, e;
+    if (pc.generate_listed != 0u) {
+        const uint nth = group_index() * VKISO_SEGMENT + gl_LocalInvocationID.x;
+        if (nth >= work.surface_points) return;  // past the end of the list
+        e = surface[nth];
+        rank = e / VKISO_SEGMENT;
+        // Only the points of this part's segments (the part's own planes).
+        if (rank - work.generate_first >= work.generate_count) return;
+    } else {
+        const uint nth = group_index();
+        if (nth >= work.generate_count) return;  // past the end of a folded dispatch
+        rank = work.generate_first + nth;
+        e = rank * VKISO_SEGMENT + gl_LocalInvocationID.x;
+    }
     ivec3 p;
-    segment_point(list[rank], e % VKISO_SEGMENT, p);  // inside its row: a point past the end owns nothing
+    if (!segment_point(list[rank], e % VKISO_SEGMENT, p)) return;  // past the end of the row: owns nothing
     const uint mask = cut[e];
 
     uint v = pc.ext_base.x + prefix[e].x - pc.out_base.x;

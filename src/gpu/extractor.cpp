@@ -616,6 +616,10 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 a = b;
                 if (vertex_bytes == 0 && index_bytes == 0) continue;
                 pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
+                // The list where a point in four or more of the part's
+                // segments writes nothing (each writes at least a vertex or
+                // a triangle): it costs every listed point a look-up more.
+                pc.generate_listed = (cum[b][0] - v_begin + cum[b][1] - t_begin) * 4 < std::uint64_t(span[1]) * VKISO_SEGMENT;
                 context_.submit_and_wait([&](VkCommandBuffer cmd) {
                     submission_barrier(cmd);
                     if (queries) {
@@ -626,7 +630,8 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                     vkCmdUpdateBuffer(cmd, work_.handle(), offsetof(Work, generate_first), sizeof span, span);
                     transfer_to_compute_barrier(cmd);
                     layout_.use(cmd, 0, &pc);
-                    generate.record(cmd, Groups::from(work_, offsetof(Work, generate)), source.type);
+                    generate.record(cmd, pc.generate_listed ? Groups::from(work_, offsetof(Work, generate)) : Groups::direct(span[1]),
+                                    source.type);
                     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 6);
                     if (mapped) {
                         host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);
@@ -738,6 +743,7 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
     pc.own_end = std::uint32_t(sp.k1);
     pc.vertex_capacity = std::uint32_t(std::min<VkDeviceSize>(target.vertices.size / (6 * sizeof(float)), UINT32_MAX));
     pc.index_capacity = std::uint32_t(std::min<VkDeviceSize>(target.indices.size / (3 * sizeof(std::uint32_t)), UINT32_MAX / 3) * 3);
+    pc.generate_listed = 1;  // TOTALS sizes GENERATE's dispatch by the list: nothing comes back to choose by
 
     const std::uint64_t ext_segments = extended_segments(pc);
     ensure_select_buffers(ext_segments, sp.e1 - sp.e0 + 1);
