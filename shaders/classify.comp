@@ -4,6 +4,8 @@
 // the scan then turns into write offsets in place; the points that own any
 // are listed in `surface`.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "scheme.glsl"
 
 layout(local_size_x = VKISO_SEGMENT) in;
@@ -34,6 +36,14 @@ void main() {
     // hundred of an active segment's: whole lanes of them rather than
     // segments of mostly idle lanes (llvmpipe runs a loop's body for all
     // lanes of a SIMD vector where one takes it). In no order: each point
-    // writes at offsets the scan gives it.
-    if (mask != 0u || triangles != 0u) surface[atomicAdd(work.surface_points, 1u)] = id;
+    // writes at offsets the scan gives it. One atomic a subgroup: llvmpipe
+    // does a lane's atomic one lane after another. (Subgroup operations
+    // count the invocations still active, whatever the subgroup's size.)
+    if (pc.generate_listed == 0u) return;
+    const uint owns = mask != 0u || triangles != 0u ? 1u : 0u;
+    const uint before = subgroupExclusiveAdd(owns), owners = subgroupAdd(owns);
+    uint first = 0u;
+    if (subgroupElect() && owners != 0u) first = atomicAdd(work.surface_points, owners);
+    first = subgroupMax(first);  // the elected invocation's; every other holds 0
+    if (owns != 0u) surface[first + before] = id;
 }

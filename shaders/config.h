@@ -97,8 +97,9 @@ VKISO_STRUCT PointPass {
     // The whole grid's index of plane 0 where the volume is a slab of it
     // (VolumeView::first_plane): positions are the grid's.
     uint first_plane;
-    // GENERATE over the points CLASSIFY listed (1) or over whole segments
-    // (0): the list wins where few points of the segments write anything.
+    // CLASSIFY lists the points that write anything and GENERATE runs over
+    // them (1), or GENERATE runs over whole segments (0): the list wins
+    // where few points of the segments write.
     uint generate_listed;
 };
 

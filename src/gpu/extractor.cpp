@@ -418,6 +418,11 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
     const std::uint64_t counted = segments_per_plane * VKISO_SEGMENT;
     std::uint64_t planes_per_slab = planes_within(working_bytes, counted, double(counted), most_planes);
     std::uint64_t active_points = 0, extended_planes = 0;  // over the slabs so far
+    // CLASSIFY lists the points that write something, and GENERATE runs
+    // over that list, where few points of the active segments write: the
+    // list costs every point a look-up more and CLASSIFY its appending. As
+    // the last slab found (the first lists).
+    bool listed = true;
     Pass& classify = classify_pass_[std::size_t(method)];
     Pass& generate = generate_pass_[std::size_t(method)];
 
@@ -449,6 +454,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
         if (cum[sp.e0][0] == ~0ull) throw Error("internal: slab starts at a plane no slab measured");
         const std::array<std::uint64_t, 2> base = cum[sp.e0];
         pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
+        pc.generate_listed = listed ? 1u : 0u;
         std::uint64_t active_segments_of_slab = 0;
         try {
             // The host's samples in place where the device reads host memory,
@@ -563,6 +569,10 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 }
             }
             const std::uint64_t v_end = cum[sp.k1][0], t_end = cum[sp.k1][1];
+            // The next slab lists where a point in four or more of this one's
+            // writes nothing (a listed point writes a vertex or a triangle).
+            const std::uint64_t own_points = std::uint64_t(segments_before[sp.k1 - sp.e0] - segments_before[sp.k0 - sp.e0]) * VKISO_SEGMENT;
+            if (own_points > 0) listed = (v_end - cum[sp.k0][0] + t_end - cum[sp.k0][1]) * 4 < own_points;
             if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)
                 throw Error("the mesh has more than 2^32 vertices or indices; 32-bit indices cannot hold it");
             // The host's copy of the mesh so far must fit in memory.
@@ -616,10 +626,6 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 a = b;
                 if (vertex_bytes == 0 && index_bytes == 0) continue;
                 pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
-                // The list where a point in four or more of the part's
-                // segments writes nothing (each writes at least a vertex or
-                // a triangle): it costs every listed point a look-up more.
-                pc.generate_listed = (cum[b][0] - v_begin + cum[b][1] - t_begin) * 4 < std::uint64_t(span[1]) * VKISO_SEGMENT;
                 context_.submit_and_wait([&](VkCommandBuffer cmd) {
                     submission_barrier(cmd);
                     if (queries) {
