@@ -212,6 +212,7 @@ void Engine::release_slab_buffers() {
     list_ = {};
     cut_ = {};
     prefix_ = {};
+    surface_ = {};
     totals_ = {};
     vertices_ = {};
     indices_ = {};
@@ -236,7 +237,7 @@ void Engine::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* s
 void Engine::bind_points(const Buffer& samples, const Buffer& ranges, const Buffer& neighbourhood, const DrawTarget* out) {
     const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &cut_,    &prefix_, &vertices_, &indices_,
                                                    &indirect_, &tables_, &ranges,  &active_,   &list_,
-                                                   &work_,   &totals_, &neighbourhood, &status_};
+                                                   &work_,   &totals_, &neighbourhood, &surface_, &status_};
     std::array<VkDescriptorBufferInfo, VKISO_POINT_BINDINGS> infos{};
     for (std::size_t b = 0; b < infos.size(); ++b)
         if (buffers[b]->handle()) infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
@@ -353,6 +354,7 @@ void Engine::ensure_select_buffers(std::uint64_t ext_segments, std::uint64_t bou
 void Engine::ensure_point_buffers(std::uint64_t points) {
     ensure(cut_, points * sizeof(std::uint32_t));
     ensure(prefix_, (points + 1) * sizeof(uvec2));
+    ensure(surface_, points * sizeof(std::uint32_t));
     scan_.prepare(1, prefix_, work_, points + 1);
 }
 
@@ -416,6 +418,11 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
     const std::uint64_t counted = segments_per_plane * VKISO_SEGMENT;
     std::uint64_t planes_per_slab = planes_within(working_bytes, counted, double(counted), most_planes);
     std::uint64_t active_points = 0, extended_planes = 0;  // over the slabs so far
+    // CLASSIFY lists the points that write something, and GENERATE runs
+    // over that list, where few points of the active segments write: the
+    // list costs every point a look-up more and CLASSIFY its appending. As
+    // the last slab found (the first lists).
+    bool listed = true;
     Pass& classify = classify_pass_[std::size_t(method)];
     Pass& generate = generate_pass_[std::size_t(method)];
 
@@ -447,6 +454,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
         if (cum[sp.e0][0] == ~0ull) throw Error("internal: slab starts at a plane no slab measured");
         const std::array<std::uint64_t, 2> base = cum[sp.e0];
         pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
+        pc.generate_listed = listed ? 1u : 0u;
         std::uint64_t active_segments_of_slab = 0;
         try {
             // The host's samples in place where the device reads host memory,
@@ -474,6 +482,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             if (by_active) {
                 ensure(cut_, sizeof(std::uint32_t));  // bound, not yet sized
                 ensure(prefix_, sizeof(uvec2));
+                ensure(surface_, sizeof(std::uint32_t));
             } else {
                 ensure_point_buffers(ext_segments * VKISO_SEGMENT);
             }
@@ -485,6 +494,9 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             // (TOTALS's status word is the caller's concern in record(); here
             // the capacities are unbounded and the host reads the plane counts.)
             const auto record_counts = [&](VkCommandBuffer cmd) {
+                // CLASSIFY and TOTALS write Work, which the copy of the
+                // number of active segments may have read just before.
+                barrier(cmd, kTransfer, 0, kCompute, 0);
                 record_classify(cmd, pc, classify, source.type, queries);
                 barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
                 const VkBufferCopy region{0, kTotalsAt, boundaries * sizeof(PlaneTotals)};
@@ -517,6 +529,14 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             active_segments_of_slab = active_segments;
             const bool counted_now = !by_active || active_segments > 0;
             if (by_active && active_segments > 0) {
+                // A surface denser than the slabs before planned for: this
+                // slab again, as thin as its own count asks.
+                const std::uint64_t points_here = std::uint64_t(active_segments) * VKISO_SEGMENT;
+                const std::uint64_t fits = planes_within(working_bytes, counted, double(points_here) / double(sp.e1 - sp.e0), most_planes);
+                if (points_here * kWorkingBytesPerPoint > working_bytes && fits < sp.k1 - sp.k0) {
+                    planes_per_slab = fits;
+                    continue;
+                }
                 ensure_point_buffers(std::uint64_t(active_segments) * VKISO_SEGMENT);
                 bind_points(samples, ranges, neighbourhood);
                 context_.submit_and_wait([&](VkCommandBuffer cmd) {
@@ -549,6 +569,10 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 }
             }
             const std::uint64_t v_end = cum[sp.k1][0], t_end = cum[sp.k1][1];
+            // The next slab lists where a point in four or more of this one's
+            // writes nothing (a listed point writes a vertex or a triangle).
+            const std::uint64_t own_points = std::uint64_t(segments_before[sp.k1 - sp.e0] - segments_before[sp.k0 - sp.e0]) * VKISO_SEGMENT;
+            if (own_points > 0) listed = (v_end - cum[sp.k0][0] + t_end - cum[sp.k0][1]) * 4 < own_points;
             if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)
                 throw Error("the mesh has more than 2^32 vertices or indices; 32-bit indices cannot hold it");
             // The host's copy of the mesh so far must fit in memory.
@@ -612,7 +636,8 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                     vkCmdUpdateBuffer(cmd, work_.handle(), offsetof(Work, generate_first), sizeof span, span);
                     transfer_to_compute_barrier(cmd);
                     layout_.use(cmd, 0, &pc);
-                    generate.record(cmd, Groups::direct(span[1]), source.type);
+                    generate.record(cmd, pc.generate_listed ? Groups::from(work_, offsetof(Work, generate)) : Groups::direct(span[1]),
+                                    source.type);
                     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 6);
                     if (mapped) {
                         host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);
@@ -724,6 +749,7 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
     pc.own_end = std::uint32_t(sp.k1);
     pc.vertex_capacity = std::uint32_t(std::min<VkDeviceSize>(target.vertices.size / (6 * sizeof(float)), UINT32_MAX));
     pc.index_capacity = std::uint32_t(std::min<VkDeviceSize>(target.indices.size / (3 * sizeof(std::uint32_t)), UINT32_MAX / 3) * 3);
+    pc.generate_listed = 1;  // TOTALS sizes GENERATE's dispatch by the list: nothing comes back to choose by
 
     const std::uint64_t ext_segments = extended_segments(pc);
     ensure_select_buffers(ext_segments, sp.e1 - sp.e0 + 1);

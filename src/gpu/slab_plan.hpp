@@ -44,17 +44,20 @@ std::uint64_t padded_row(std::uint64_t nx);
 std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
                                   const std::string& device, std::uint64_t sample_bytes = 4);
 
-// A point of a slab's active segments holds its cut mask (4 bytes) and its
-// scanned counts (8) while the slab is extracted.
-constexpr std::uint64_t kWorkingBytesPerPoint = 12;
+// A point of a slab's active segments holds its cut mask (4 bytes), its
+// scanned counts (8) and a place in the surface list (4) while the slab is
+// extracted.
+constexpr std::uint64_t kWorkingBytesPerPoint = 16;
 
 // The z-planes the next slab should own for its per-point buffers (the cut
-// masks and scanned counts, 12 bytes a point of its active segments) to stay
+// masks, scanned counts and surface list, 16 bytes a point of its active segments) to stay
 // within `working_bytes`, where its extended planes hold `active_per_plane`
 // of their `counted` points in active segments (what the slabs so far
-// measured; `counted` itself before any). Taken as at least a quarter of
-// `counted`, so a slab is at most four times as thick as one that assumes
-// every point active, in case the surface thickens. Within [1, most].
+// measured; `counted` itself before any). Taken as at least a sixteenth
+// of `counted`, so a slab is at most sixteen times as thick as one that
+// assumes every point active (each slab costs lavapipe a few round trips
+// and a dozen dispatches); one whose surface is denser than that allows is
+// planned again by its own count (Engine::run). Within [1, most].
 std::uint64_t planes_within(std::uint64_t working_bytes, std::uint64_t counted, double active_per_plane, std::uint64_t most);
 
 }  // namespace vkiso::gpu
