@@ -9,6 +9,7 @@
 #include <bit>
 #include <cfloat>
 #include <cmath>
+#include <tuple>
 #include <utility>
 
 #if defined(__SSE2__)
@@ -216,137 +217,173 @@ struct RowReader {
     }
 };
 
-// CCL's centre and face bits, once the sample (and near) bits are in. With
-// `ranges`, a centre word whose corners' range clears the iso's margin is
-// filled without a look at its bits.
-void centre_bits(const Lattice& lattice, const WordRanges* ranges, unsigned threads, Bits& out) {
-    const int nx = out.nx, ny = out.ny, nz = out.nz, words = out.words;
-    const std::size_t W = std::size_t(words);
-    const float iso = lattice.iso();
-    const auto [iso_low, iso_high] = centre_margin(iso);
-    // Cell centres: decided by their corners where none is near the iso.
-    const std::size_t cells = std::size_t(ny - 1) * (nz - 1);
-    out.centre.bits.resize(cells * W);
-    out.centre.flags.resize(cells);
-    parallel_for(cells, chunk_of(cells), threads, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t c = begin; c < end; ++c) {
-            const int j = int(c % std::size_t(ny - 1)), k = int(c / std::size_t(ny - 1));
-            const std::size_t r[4] = {std::size_t(j + ny * k), std::size_t(j + 1 + ny * k), std::size_t(j + ny * (k + 1)),
-                                      std::size_t(j + 1 + ny * (k + 1))};
-            std::uint64_t* bits = &out.centre.bits[c * W];
-            bits[0] = bits[W - 1] = 0;
-            for (std::size_t w = 1; w + 1 < W; ++w) {
-                const std::uint64_t valid = out.cell_valid[w];
-                if (ranges) {
-                    float lo = INFINITY, hi = -INFINITY;
-                    for (std::size_t q : r) {
-                        const float* range = ranges->at(q, int(w));
-                        lo = range[0] < lo ? range[0] : lo;
-                        hi = range[1] > hi ? range[1] : hi;
-                    }
-                    if (lo > iso_high || hi < iso_low) {
-                        bits[w] = lo > iso_high ? valid : 0;
-                        continue;
-                    }
-                }
-                std::uint64_t above = ~std::uint64_t(0), below = ~std::uint64_t(0);
-                for (std::size_t q : r) {
-                    const std::uint64_t* in = out.sample_row(q);
-                    const std::uint64_t* nr = out.near_row(q);
-                    const std::uint64_t a0 = in[w] & ~nr[w], a1 = in[w + 1] & ~nr[w + 1];
-                    const std::uint64_t b0 = ~in[w] & ~nr[w], b1 = ~in[w + 1] & ~nr[w + 1];
-                    above &= a0 & (a0 >> 1 | a1 << 63);
-                    below &= b0 & (b0 >> 1 | b1 << 63);
-                }
-                std::uint64_t word = above & valid;
-                for (std::uint64_t doubt = ~(above | below) & valid; doubt; doubt &= doubt - 1) {
-                    const int b = std::countr_zero(doubt);
-                    const int i = int(64 * (w - 1)) + b;
-                    if (lattice.value(2 * i + 1, 2 * j + 1, 2 * k + 1) >= iso) word |= std::uint64_t(1) << b;
-                }
-                bits[w] = word;
-            }
-            out.centre.flags[c] = row_flags(bits, out.cell_valid.data(), words);
-        }
-    });
+// CCL's centre and face bits, once the sample (and near) bits are in, a cell
+// row (or an outer face's row) at a time. With `ranges`, a word whose
+// corners' range clears the iso's margin is filled without a look at its
+// bits.
+class CentreBits {
+public:
+    CentreBits(const Lattice& lattice, const WordRanges* ranges, Bits& out)
+        : lattice_(lattice), ranges_(ranges), out_(out), W_(std::size_t(out.words)), iso_(lattice.iso()) {
+        std::tie(iso_low_, iso_high_) = centre_margin(iso_);
+        const std::size_t cells = std::size_t(out.ny - 1) * (out.nz - 1);
+        out.centre.bits.resize(cells * W_);
+        out.centre.flags.resize(cells);
+        out.xface.bits.resize(cells * W_);
+        out.xface.flags.resize(cells);
+        out.yface.bits.resize(std::size_t(2 * (out.nz - 1)) * W_);
+        out.yface.flags.resize(std::size_t(2 * (out.nz - 1)));
+        out.zface.bits.resize(std::size_t(2 * (out.ny - 1)) * W_);
+        out.zface.flags.resize(std::size_t(2 * (out.ny - 1)));
+    }
 
-    // Face centres on the grid's outer faces: few, all computed exactly.
-    auto face_row = [&](BitRows& rows_out, std::size_t row, const std::uint64_t* valid, auto value_at) {
-        std::uint64_t* bits = &rows_out.bits[row * W];
-        for (std::size_t w = 0; w < W; ++w) bits[w] = 0;
-        for (int w = 1; w + 1 < words; ++w)  // only the x that exist
+    std::size_t cells() const { return std::size_t(out_.ny - 1) * (out_.nz - 1); }
+    std::size_t face_rows() const { return std::size_t(2 * (out_.nz - 1) + 2 * (out_.ny - 1)); }
+
+    // Cell row c's centres and the face centres at its x ends.
+    void cell_row(std::size_t c) {
+        const int ny = out_.ny;
+        const int j = int(c % std::size_t(ny - 1)), k = int(c / std::size_t(ny - 1));
+        const std::size_t r[4] = {std::size_t(j + ny * k), std::size_t(j + 1 + ny * k), std::size_t(j + ny * (k + 1)),
+                                  std::size_t(j + 1 + ny * (k + 1))};
+        // Cell centres: decided by their corners where none is near the iso.
+        std::uint64_t* bits = &out_.centre.bits[c * W_];
+        bits[0] = bits[W_ - 1] = 0;
+        for (std::size_t w = 1; w + 1 < W_; ++w) {
+            const std::uint64_t valid = out_.cell_valid[w];
+            if (const int side = decide(r, int(w))) {
+                bits[w] = side > 0 ? valid : 0;
+                continue;
+            }
+            std::uint64_t above = ~std::uint64_t(0), below = ~std::uint64_t(0);
+            for (std::size_t q : r) {
+                const std::uint64_t* in = out_.sample_row(q);
+                const std::uint64_t* nr = out_.near_row(q);
+                const std::uint64_t a0 = in[w] & ~nr[w], a1 = in[w + 1] & ~nr[w + 1];
+                const std::uint64_t b0 = ~in[w] & ~nr[w], b1 = ~in[w + 1] & ~nr[w + 1];
+                above &= a0 & (a0 >> 1 | a1 << 63);
+                below &= b0 & (b0 >> 1 | b1 << 63);
+            }
+            std::uint64_t word = above & valid;
+            for (std::uint64_t doubt = ~(above | below) & valid; doubt; doubt &= doubt - 1) {
+                const int b = std::countr_zero(doubt);
+                const int i = int(64 * (w - 1)) + b;
+                if (lattice_.value(2 * i + 1, 2 * j + 1, 2 * k + 1) >= iso_) word |= std::uint64_t(1) << b;
+            }
+            bits[w] = word;
+        }
+        out_.centre.flags[c] = row_flags(bits, out_.cell_valid.data(), out_.words);
+
+        // The mean of 4 corners errs less than that of 8, so the centres'
+        // rules decide the x-end faces too: by the corners' range where
+        // resident, else where no corner is near the iso. Only the rest is
+        // computed (each a read of 4 rows at the grid's x ends).
+        const int top_x = 2 * (out_.nx - 1);
+        face_row(out_.xface, c, out_.xface_valid.data(), [&](int w) { return decide(r, w); }, [&](int x) {
+            const int w = Bits::pos(x) >> 6, b = Bits::pos(x) & 63;
+            bool all_in = true, all_out = true;
+            for (std::size_t q : r) {
+                const bool in = out_.sample_row(q)[w] >> b & 1u, near = out_.near_row(q)[w] >> b & 1u;
+                all_in = all_in && in && !near;
+                all_out = all_out && !in && !near;
+            }
+            if (all_in) return INFINITY;
+            if (all_out) return -INFINITY;
+            return lattice_.value(x == 0 ? 0 : top_x, 2 * j + 1, 2 * k + 1);
+        });
+    }
+
+    // Face centres on the grid's y and z faces: few, computed exactly where
+    // their corners' range does not decide them.
+    void outer_row(std::size_t f) {
+        const int ny = out_.ny, nz = out_.nz;
+        const int top_y = 2 * (ny - 1), top_z = 2 * (nz - 1);
+        if (f < std::size_t(2 * (nz - 1))) {
+            const int side = int(f) / (nz - 1), k = int(f) % (nz - 1), y = side ? ny - 1 : 0;
+            const std::size_t r[2] = {std::size_t(y + ny * k), std::size_t(y + ny * (k + 1))};
+            face_row(out_.yface, f, out_.cell_valid.data(), [&](int w) { return decide(r, w); },
+                     [&](int x) { return lattice_.value(2 * x + 1, side ? top_y : 0, 2 * k + 1); });
+        } else {
+            const std::size_t g = f - std::size_t(2 * (nz - 1));
+            const int side = int(g) / (ny - 1), j = int(g) % (ny - 1), z = side ? nz - 1 : 0;
+            const std::size_t r[2] = {std::size_t(j + ny * z), std::size_t(j + 1 + ny * z)};
+            face_row(out_.zface, g, out_.cell_valid.data(), [&](int w) { return decide(r, w); },
+                     [&](int x) { return lattice_.value(2 * x + 1, 2 * j + 1, side ? top_z : 0); });
+        }
+    }
+
+private:
+    // Whether the corners in sample rows `r`, data word w, all lie above
+    // the iso's margin (1) or below it (-1), by their range; 0: not known.
+    template <std::size_t N>
+    int decide(const std::size_t (&r)[N], int w) const {
+        if (!ranges_) return 0;
+        float lo = INFINITY, hi = -INFINITY;
+        for (std::size_t q : r) {
+            const float* range = ranges_->at(q, w);
+            lo = range[0] < lo ? range[0] : lo;
+            hi = range[1] > hi ? range[1] : hi;
+        }
+        return lo > iso_high_ ? 1 : hi < iso_low_ ? -1 : 0;
+    }
+
+    template <class Decide, class Value>
+    void face_row(BitRows& rows_out, std::size_t row, const std::uint64_t* valid, Decide decide_word, Value value_at) {
+        std::uint64_t* bits = &rows_out.bits[row * W_];
+        for (std::size_t w = 0; w < W_; ++w) bits[w] = 0;
+        for (int w = 1; w + 1 < out_.words; ++w) {  // only the x that exist
+            if (!valid[w]) continue;
+            if (const int side = decide_word(w)) {
+                bits[w] = side > 0 ? valid[w] : 0;
+                continue;
+            }
             for (std::uint64_t left = valid[w]; left; left &= left - 1) {
                 const int b = std::countr_zero(left);
-                if (value_at(64 * (w - 1) + b) >= iso) bits[w] |= std::uint64_t(1) << b;
-            }
-        rows_out.flags[row] = row_flags(bits, valid, words);
-    };
-    const int top_x = 2 * (nx - 1), top_y = 2 * (ny - 1), top_z = 2 * (nz - 1);
-    out.xface.bits.resize(cells * W);
-    out.xface.flags.resize(cells);
-    parallel_for(cells, chunk_of(cells), threads, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t c = begin; c < end; ++c) {
-            const int j = int(c % std::size_t(ny - 1)), k = int(c / std::size_t(ny - 1));
-            const std::size_t r[4] = {std::size_t(j + ny * k), std::size_t(j + 1 + ny * k), std::size_t(j + ny * (k + 1)),
-                                      std::size_t(j + 1 + ny * (k + 1))};
-            // The mean of 4 corners errs less than that of 8, so the
-            // centres' rules decide it too: by the corners' range where
-            // resident, else where no corner is near the iso. Only the
-            // rest is computed (each a read of 4 rows at the grid's x ends).
-            face_row(out.xface, c, out.xface_valid.data(), [&](int x) {
-                const int w = Bits::pos(x) >> 6, b = Bits::pos(x) & 63;
-                if (ranges) {
-                    float lo = INFINITY, hi = -INFINITY;
-                    for (std::size_t q : r) {
-                        const float* range = ranges->at(q, w);
-                        lo = range[0] < lo ? range[0] : lo;
-                        hi = range[1] > hi ? range[1] : hi;
-                    }
-                    if (lo > iso_high) return INFINITY;
-                    if (hi < iso_low) return -INFINITY;
-                }
-                bool all_in = true, all_out = true;
-                for (std::size_t q : r) {
-                    const bool in = out.sample_row(q)[w] >> b & 1u, near = out.near_row(q)[w] >> b & 1u;
-                    all_in = all_in && in && !near;
-                    all_out = all_out && !in && !near;
-                }
-                if (all_in) return INFINITY;
-                if (all_out) return -INFINITY;
-                return lattice.value(x == 0 ? 0 : top_x, 2 * j + 1, 2 * k + 1);
-            });
-        }
-    });
-    out.yface.bits.resize(std::size_t(2 * (nz - 1)) * W);
-    out.yface.flags.resize(std::size_t(2 * (nz - 1)));
-    out.zface.bits.resize(std::size_t(2 * (ny - 1)) * W);
-    out.zface.flags.resize(std::size_t(2 * (ny - 1)));
-    const std::size_t face_rows = std::size_t(2 * (nz - 1) + 2 * (ny - 1));
-    parallel_for(face_rows, 8, threads, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t f = begin; f < end; ++f) {
-            if (f < std::size_t(2 * (nz - 1))) {
-                const int side = int(f) / (nz - 1), k = int(f) % (nz - 1);
-                face_row(out.yface, f, out.cell_valid.data(), [&](int x) { return lattice.value(2 * x + 1, side ? top_y : 0, 2 * k + 1); });
-            } else {
-                const std::size_t g = f - std::size_t(2 * (nz - 1));
-                const int side = int(g) / (ny - 1), j = int(g) % (ny - 1);
-                face_row(out.zface, g, out.cell_valid.data(), [&](int x) { return lattice.value(2 * x + 1, 2 * j + 1, side ? top_z : 0); });
+                if (value_at(64 * (w - 1) + b) >= iso_) bits[w] |= std::uint64_t(1) << b;
             }
         }
+        rows_out.flags[row] = row_flags(bits, valid, out_.words);
+    }
+
+    const Lattice& lattice_;
+    const WordRanges* ranges_;
+    Bits& out_;
+    std::size_t W_;
+    float iso_, iso_low_ = 0, iso_high_ = 0;
+};
+
+void centre_bits(const Lattice& lattice, Pool& pool, Bits& out) {
+    CentreBits centres(lattice, nullptr, out);
+    parallel_for(centres.cells(), chunk_of(centres.cells()), pool, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t c = begin; c < end; ++c) centres.cell_row(c);
     });
+    parallel_for(centres.face_rows(), 8, pool, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t f = begin; f < end; ++f) centres.outer_row(f);
+    });
+}
+
+// Tile ty + tiles_y tz's rows: [j0, j1) x [k0, k1).
+struct TileRows {
+    int j0, j1, k0, k1;
+};
+TileRows tile_rows(const WordRanges& ranges, int ny, int nz, std::size_t tile) {
+    constexpr int T = WordRanges::kTile;
+    const int ty = int(tile % std::size_t(ranges.tiles_y)), tz = int(tile / std::size_t(ranges.tiles_y));
+    return {T * ty, std::min(ny, T * ty + T), T * tz, std::min(nz, T * tz + T)};
 }
 
 }  // namespace
 
-bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out) {
+bool compute_bits(const Lattice& lattice, bool centres, Pool& pool, Bits& out) {
     prepare(lattice, centres, out);
     const int nx = out.nx, ny = out.ny, words = out.words;
     const std::size_t rows = std::size_t(ny) * out.nz, W = std::size_t(words);
+    const unsigned threads = pool.size();
     std::atomic<bool> finite{true};
     const float iso = lattice.iso(), t = inside_threshold(iso);
     const std::pair<float, float> band = near_band(iso);
     std::vector<float> worker_lo(threads, INFINITY), worker_hi(threads, -INFINITY);
-    parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end, unsigned worker) {
+    parallel_for(rows, chunk_of(rows), pool, [&](std::size_t begin, std::size_t end, unsigned worker) {
         float lo = worker_lo[worker], hi = worker_hi[worker];
         bool ok = true;
         RowReader reader(lattice);
@@ -366,18 +403,50 @@ bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& 
         out.hi = worker_hi[t] > out.hi ? worker_hi[t] : out.hi;
     }
     if (!finite.load()) return false;
-    if (centres) centre_bits(lattice, nullptr, threads, out);
+    if (centres) centre_bits(lattice, pool, out);
     return true;
 }
 
-void compute_word_ranges(const Lattice& lattice, unsigned threads, WordRanges& out) {
-    const int nx = lattice.n(0), ny = lattice.n(1);
+namespace {
+
+// Data word w's range (x0 .. x1 - 1, at most 65 samples) as two-lane
+// min/max, the same values as a scalar pass (no NaN: validate passed).
+void word_range(const float* s, int x0, int x1, float& lo, float& hi) {
+    int x = x0;
+#if defined(__SSE2__)
+    if (x1 - x0 >= 4) {
+        __m128 lo4 = _mm_loadu_ps(s + x), hi4 = lo4;
+        for (x += 4; x + 4 <= x1; x += 4) {
+            const __m128 v = _mm_loadu_ps(s + x);
+            lo4 = _mm_min_ps(lo4, v);
+            hi4 = _mm_max_ps(hi4, v);
+        }
+        alignas(16) float l[4], h[4];
+        _mm_store_ps(l, lo4);
+        _mm_store_ps(h, hi4);
+        for (int q = 0; q < 4; ++q) {
+            lo = l[q] < lo ? l[q] : lo;
+            hi = h[q] > hi ? h[q] : hi;
+        }
+    }
+#endif
+    for (; x < x1; ++x) {
+        lo = s[x] < lo ? s[x] : lo;
+        hi = s[x] > hi ? s[x] : hi;
+    }
+}
+
+}  // namespace
+
+void compute_word_ranges(const Lattice& lattice, Pool& pool, WordRanges& out) {
+    const int nx = lattice.n(0), ny = lattice.n(1), nz = lattice.n(2);
     const int words = ((Bits::pos(nx - 1) >> 6) + 2) - 2;
-    const std::size_t rows = std::size_t(ny) * lattice.n(2);
+    const std::size_t rows = std::size_t(ny) * nz;
     out.words = words;
+    out.ny = ny;
     out.lo_hi.resize(2 * rows * std::size_t(words));
     out.row_lo_hi.resize(2 * rows);
-    parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end) {
+    parallel_for(rows, chunk_of(rows), pool, [&](std::size_t begin, std::size_t end) {
         RowReader reader(lattice);
         for (std::size_t r = begin; r < end; ++r) {
             const float* s = reader.read(int(r % std::size_t(ny)), int(r / std::size_t(ny)));
@@ -385,10 +454,7 @@ void compute_word_ranges(const Lattice& lattice, unsigned threads, WordRanges& o
             for (int w = 1; w <= words; ++w) {
                 const int x0 = 64 * (w - 1), x1 = std::min(x0 + 65, nx);
                 float lo = INFINITY, hi = -INFINITY;
-                for (int x = x0; x < x1; ++x) {
-                    lo = s[x] < lo ? s[x] : lo;
-                    hi = s[x] > hi ? s[x] : hi;
-                }
+                word_range(s, x0, x1, lo, hi);
                 float* range = &out.lo_hi[2 * (r * std::size_t(words) + std::size_t(w - 1))];
                 range[0] = lo;
                 range[1] = hi;
@@ -399,50 +465,137 @@ void compute_word_ranges(const Lattice& lattice, unsigned threads, WordRanges& o
             out.row_lo_hi[2 * r + 1] = row_hi;
         }
     });
-}
-
-void compute_bits_resident(const Lattice& lattice, const WordRanges& ranges, bool centres, unsigned threads, Bits& out) {
-    prepare(lattice, centres, out);
-    const int nx = out.nx, ny = out.ny, words = out.words;
-    const std::size_t rows = std::size_t(ny) * out.nz, W = std::size_t(words);
-    const float iso = lattice.iso(), t = inside_threshold(iso);
-    parallel_for(rows, chunk_of(rows), threads, [&](std::size_t begin, std::size_t end) {
-        RowReader reader(lattice);
-        for (std::size_t r = begin; r < end; ++r) {
-            // A row on one side of the iso: its flags alone, no word written.
-            const float row_lo = ranges.row_lo_hi[2 * r], row_hi = ranges.row_lo_hi[2 * r + 1];
-            if (row_lo >= t || row_hi < t) {
-                out.sample.flags[r] = std::uint8_t((row_lo >= t ? kAnyIn : kAnyOut) | kUnwritten);
-                continue;
-            }
-            const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
-            std::uint64_t* in = &out.sample.bits[r * W];
-            std::uint64_t* near = centres ? &out.near[r * W] : nullptr;
-            in[0] = in[W - 1] = 0;
-            if (near) near[0] = near[W - 1] = 0;
-            std::uint64_t any_in = 0, any_out = 0;
-            for (int w = 1; w + 1 < words; ++w) {
-                const float* range = ranges.at(r, w);
-                const std::uint64_t valid = word_valid(nx, w);
-                std::uint64_t word, nr = ~std::uint64_t(0);  // a filled word's samples all count as near: its centres are decided otherwise
-                if (range[0] >= t) word = valid;
-                else if (range[1] < t) word = 0;
-                else {
-                    const int x0 = 64 * (w - 1), count = std::min(64, nx - x0);
-                    float lo = INFINITY, hi = -INFINITY;
-                    bool nan = false;
-                    const float* s = reader.read(j, k, x0, count);
-                    word = centres ? sample_word<true>(s, count, iso, t, nr, lo, hi, nan) : sample_word<false>(s, count, iso, t, nr, lo, hi, nan);
+    // Each tile's range with its rows' neighbours: one below, two above
+    // (a row's near centres are cells j - 1 .. j + 1, corners j - 1 .. j + 2).
+    constexpr int T = WordRanges::kTile;
+    out.tiles_y = (ny + T - 1) / T;
+    out.tiles_z = (nz + T - 1) / T;
+    out.tile_lo_hi.assign(2 * std::size_t(out.tiles_y) * std::size_t(out.tiles_z), 0.0f);
+    parallel_for(std::size_t(out.tiles_y) * std::size_t(out.tiles_z), 16, pool, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t tile = begin; tile < end; ++tile) {
+            const TileRows t = tile_rows(out, ny, nz, tile);
+            float lo = INFINITY, hi = -INFINITY;
+            for (int k = std::max(0, t.k0 - 1); k < std::min(nz, t.k1 + 2); ++k)
+                for (int j = std::max(0, t.j0 - 1); j < std::min(ny, t.j1 + 2); ++j) {
+                    const float* range = &out.row_lo_hi[2 * (std::size_t(j) + std::size_t(ny) * std::size_t(k))];
+                    lo = range[0] < lo ? range[0] : lo;
+                    hi = range[1] > hi ? range[1] : hi;
                 }
-                in[w] = word;
-                if (near) near[w] = nr;
-                any_in |= word;
-                any_out |= ~word & valid;
-            }
-            out.sample.flags[r] = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
+            out.tile_lo_hi[2 * tile] = lo;
+            out.tile_lo_hi[2 * tile + 1] = hi;
         }
     });
-    if (centres) centre_bits(lattice, &ranges, threads, out);
+}
+
+void select_rows(const WordRanges& ranges, const Lattice& lattice, bool centres, RowSet& out) {
+    const int ny = lattice.n(1), nz = lattice.n(2), ty_n = ranges.tiles_y, tz_n = ranges.tiles_z;
+    const float iso = lattice.iso(), t = inside_threshold(iso);
+    const auto [iso_low, iso_high] = centre_margin(iso);
+    const std::size_t tiles = std::size_t(ty_n) * std::size_t(tz_n);
+    out.tile.assign(tiles, 0);
+    out.bit_tiles.clear();
+    out.rows.clear();
+    // Live: the tile's range straddles the iso (CCL: meets its margin, where
+    // a centre is a rounded mean the corners do not decide).
+    std::vector<std::uint32_t> live;
+    for (std::size_t tile = 0; tile < tiles; ++tile) {
+        const float lo = ranges.tile_lo_hi[2 * tile], hi = ranges.tile_lo_hi[2 * tile + 1];
+        const bool one_side = centres ? lo > iso_high || hi < iso_low : lo >= t || hi < t;
+        if (one_side) continue;
+        live.push_back(std::uint32_t(tile));
+        const int ty = int(tile % std::size_t(ty_n)), tz = int(tile / std::size_t(ty_n));
+        for (int z = std::max(0, tz - 1); z <= std::min(tz_n - 1, tz + 1); ++z)
+            for (int y = std::max(0, ty - 1); y <= std::min(ty_n - 1, ty + 1); ++y) {
+                std::uint8_t& mark = out.tile[std::size_t(y) + std::size_t(ty_n) * std::size_t(z)];
+                if (!mark) out.bit_tiles.push_back(std::uint32_t(std::size_t(y) + std::size_t(ty_n) * std::size_t(z)));
+                mark = std::max<std::uint8_t>(mark, 1);
+            }
+    }
+    for (std::uint32_t tile : live) out.tile[tile] = 2;
+    // The live rows in row order (k, then j): live lists tiles by tz, then ty.
+    for (std::size_t first = 0; first < live.size();) {
+        const std::size_t tz = live[first] / std::size_t(ty_n);
+        std::size_t last = first;
+        while (last < live.size() && live[last] / std::size_t(ty_n) == tz) ++last;
+        const TileRows z_rows = tile_rows(ranges, ny, nz, live[first]);
+        for (int k = z_rows.k0; k < z_rows.k1; ++k)
+            for (std::size_t l = first; l < last; ++l) {
+                const TileRows rows = tile_rows(ranges, ny, nz, live[l]);
+                for (int j = rows.j0; j < rows.j1; ++j) out.rows.push_back(std::uint32_t(std::size_t(j) + std::size_t(ny) * std::size_t(k)));
+            }
+        first = last;
+    }
+}
+
+void compute_bits_resident(const Lattice& lattice, const WordRanges& ranges, const RowSet& row_set, bool centres, Pool& pool,
+                           Bits& out) {
+    prepare(lattice, centres, out);
+    const int nx = out.nx, ny = out.ny, nz = out.nz, words = out.words;
+    const std::size_t W = std::size_t(words);
+    const float iso = lattice.iso(), t = inside_threshold(iso);
+    auto sample_row_resident = [&](std::size_t r, RowReader& reader) {
+        // A row on one side of the iso: its flags alone, no word written.
+        const float row_lo = ranges.row_lo_hi[2 * r], row_hi = ranges.row_lo_hi[2 * r + 1];
+        if (row_lo >= t || row_hi < t) {
+            out.sample.flags[r] = std::uint8_t((row_lo >= t ? kAnyIn : kAnyOut) | kUnwritten);
+            return;
+        }
+        const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
+        std::uint64_t* in = &out.sample.bits[r * W];
+        std::uint64_t* near = centres ? &out.near[r * W] : nullptr;
+        in[0] = in[W - 1] = 0;
+        if (near) near[0] = near[W - 1] = 0;
+        std::uint64_t any_in = 0, any_out = 0;
+        for (int w = 1; w + 1 < words; ++w) {
+            const float* range = ranges.at(r, w);
+            const std::uint64_t valid = word_valid(nx, w);
+            std::uint64_t word, nr = ~std::uint64_t(0);  // a filled word's samples all count as near: its centres are decided otherwise
+            if (range[0] >= t) word = valid;
+            else if (range[1] < t) word = 0;
+            else {
+                const int x0 = 64 * (w - 1), count = std::min(64, nx - x0);
+                float lo = INFINITY, hi = -INFINITY;
+                bool nan = false;
+                const float* s = reader.read(j, k, x0, count);
+                word = centres ? sample_word<true>(s, count, iso, t, nr, lo, hi, nan) : sample_word<false>(s, count, iso, t, nr, lo, hi, nan);
+            }
+            in[w] = word;
+            if (near) near[w] = nr;
+            any_in |= word;
+            any_out |= ~word & valid;
+        }
+        out.sample.flags[r] = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
+    };
+    const std::vector<std::uint32_t>& tiles = row_set.bit_tiles;
+    parallel_for(tiles.size(), 1, pool, [&](std::size_t begin, std::size_t end) {
+        RowReader reader(lattice);
+        for (std::size_t b = begin; b < end; ++b) {
+            const TileRows rows = tile_rows(ranges, ny, nz, tiles[b]);
+            for (int k = rows.k0; k < rows.k1; ++k)
+                for (int j = rows.j0; j < rows.j1; ++j) sample_row_resident(std::size_t(j) + std::size_t(ny) * std::size_t(k), reader);
+        }
+    });
+    if (!centres) return;
+    // The cell rows of the bit tiles whose corners' rows are all written
+    // (every cell a live row names is one: its corners lie within one tile
+    // of it), then the outer faces.
+    CentreBits centre(lattice, &ranges, out);
+    constexpr int T = WordRanges::kTile;
+    auto written = [&](int j, int k) {
+        return row_set.tile[std::size_t(j / T) + std::size_t(ranges.tiles_y) * std::size_t(k / T)] != 0;
+    };
+    parallel_for(tiles.size(), 1, pool, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t b = begin; b < end; ++b) {
+            const TileRows rows = tile_rows(ranges, ny, nz, tiles[b]);
+            for (int k = rows.k0; k < std::min(rows.k1, nz - 1); ++k)
+                for (int j = rows.j0; j < std::min(rows.j1, ny - 1); ++j)
+                    if (written(j + 1, k) && written(j, k + 1) && written(j + 1, k + 1))
+                        centre.cell_row(std::size_t(j) + std::size_t(ny - 1) * std::size_t(k));
+        }
+    });
+    parallel_for(centre.face_rows(), 64, pool, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t f = begin; f < end; ++f) centre.outer_row(f);
+    });
 }
 
 }  // namespace vkiso::cpu

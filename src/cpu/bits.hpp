@@ -6,6 +6,7 @@
 
 #include "lattice.hpp"
 #include "memory.hpp"
+#include "threads.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -59,28 +60,48 @@ struct Bits {
 // Also VolumeView::validate's per-sample check: returns false, with the bits
 // unfinished, where a sample is not finite or beyond kMaxSample; otherwise
 // lo and hi hold the samples' range, for validate's gradient bound.
-bool compute_bits(const Lattice& lattice, bool centres, unsigned threads, Bits& out);
+bool compute_bits(const Lattice& lattice, bool centres, Pool& pool, Bits& out);
 
 // The range of the raw samples behind each word of bits: for row r and data
 // word w (1 .. words - 2), the lowest and highest of samples x = 64 (w - 1)
 // .. 64 (w - 1) + 64 (the next word's first too, so a cell centre's corners
 // along x lie in one word's range), clipped to the row. Iso-independent:
 // made once per resident volume.
+// Also, per tile of kTile x kTile rows (j, k), the range of its rows and of
+// the rows one below and two above it in y and z: every sample and centre
+// that a near point of one of its rows names lies in them.
 struct WordRanges {
+    static constexpr int kTile = 8;
     int words = 0;                  // data words per row (Bits::words - 2)
+    int ny = 0, tiles_y = 0, tiles_z = 0;
     HugeVector<float> lo_hi;        // 2 per (row, word): [2 (r * words + w - 1)] = lo, then hi
     HugeVector<float> row_lo_hi;    // 2 per row: the range of the whole row
+    std::vector<float> tile_lo_hi;  // 2 per tile ty + tiles_y tz
     const float* at(std::size_t row, int w) const { return &lo_hi[2 * (row * std::size_t(words) + std::size_t(w - 1))]; }
 };
 
 // Reads every sample once, after VolumeView::validate passed: the ranges.
-void compute_word_ranges(const Lattice& lattice, unsigned threads, WordRanges& out);
+void compute_word_ranges(const Lattice& lattice, Pool& pool, WordRanges& out);
+
+// The rows a resident extraction visits at one iso, so that its work
+// follows the surface, not the grid: a tile whose range lies on one side
+// of the iso (for CCL, beyond the centres' margin) has no entry in any of
+// its rows, so only the rows of the other tiles ("live") are classified,
+// and only the bits of the tiles beside them (the rows their near points
+// name) are written.
+struct RowSet {
+    std::vector<std::uint8_t> tile;        // per tile: 2 live, 1 beside a live one, 0 neither
+    std::vector<std::uint32_t> bit_tiles;  // the tiles marked 1 or 2
+    std::vector<std::uint32_t> rows;       // the rows (j + ny k) of the live tiles, ascending
+};
+void select_rows(const WordRanges& ranges, const Lattice& lattice, bool centres, RowSet& out);
 
 // compute_bits for a volume whose samples validate already checked, from
-// its ranges: a word whose range lies on one side of the iso is filled
+// its ranges, for the rows of `rows`' bit tiles only: a word whose range lies on one side of the iso is filled
 // without reading a sample, and so is a CCL centre word whose corners'
 // range lies beyond the iso's margin; the rest is computed exactly, so the
-// bits equal compute_bits's.
-void compute_bits_resident(const Lattice& lattice, const WordRanges& ranges, bool centres, unsigned threads, Bits& out);
+// bits that a live row reads equal compute_bits's.
+void compute_bits_resident(const Lattice& lattice, const WordRanges& ranges, const RowSet& rows, bool centres, Pool& pool,
+                           Bits& out);
 
 }  // namespace vkiso::cpu

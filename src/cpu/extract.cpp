@@ -165,6 +165,11 @@ struct Workspace {
     Bits bits;
     HugeVector<RowInfo> rows;
     std::vector<Worker> workers;  // PASS 1's and PASS 2's per-worker state
+    // A resident extraction's: the rows it visits, and those with entries
+    // (in row order, then by slab), whose counts the next one clears: every
+    // other row's stay zero, so no pass touches every row.
+    RowSet row_set;
+    std::vector<std::uint32_t> filled, by_slab, slab_first;
 };
 
 template <Method M>
@@ -174,16 +179,18 @@ class Engine {
 
 public:
     // `ranges`: the volume's, where it is resident (validated already).
-    Engine(const VolumeView& volume, float iso, unsigned threads, Workspace& workspace, const WordRanges* ranges = nullptr)
+    Engine(const VolumeView& volume, float iso, Pool& pool, Workspace& workspace, const WordRanges* ranges = nullptr)
         : volume_(volume),
           iso_(iso),
           lattice_(volume, iso),
-          threads_(thread_count(threads)),
+          pool_(pool),
+          threads_(pool.size()),
           nx_(int(volume.nx)),
           ny_(int(volume.ny)),
           nz_(int(volume.nz)),
           parity_(int(volume.first_plane & 1)),
           ranges_(ranges),
+          workspace_(workspace),
           bits_(workspace.bits),
           rows_(workspace.rows),
           workers_(workspace.workers) {}
@@ -193,8 +200,10 @@ public:
         const auto t0 = Clock::now();
         // PASS 0 makes VolumeView::validate's sample checks; where one fails,
         // validate itself throws, with its own message.
-        if (ranges_) compute_bits_resident(lattice_, *ranges_, kCentres, threads_, bits_);
-        else if (!compute_bits(lattice_, kCentres, threads_, bits_) || !gradients_bounded()) {
+        if (ranges_) {
+            select_rows(*ranges_, lattice_, kCentres, workspace_.row_set);
+            compute_bits_resident(lattice_, *ranges_, workspace_.row_set, kCentres, pool_, bits_);
+        } else if (!compute_bits(lattice_, kCentres, pool_, bits_) || !gradients_bounded()) {
             volume_.validate();
             throw Error("cpu: PASS 0 refused a volume that VolumeView::validate accepts (internal error)");
         }
@@ -212,7 +221,7 @@ public:
         // The mesh's arrays sized side by side, the largest (indices) first:
         // each resize faults in its fresh pages and value-initialises them,
         // at memory speed, which one thread alone would do for the whole mesh.
-        parallel_for(3, 1, threads_, [&](std::size_t begin, std::size_t end) {
+        parallel_for(3, 1, pool_, [&](std::size_t begin, std::size_t end) {
             for (std::size_t a = begin; a < end; ++a) {
                 if (a == 0) resize_huge(mesh.indices, 3 * triangles);
                 else resize_huge(a == 1 ? mesh.positions : mesh.normals, vertices);
@@ -257,9 +266,24 @@ private:
         workers_.resize(threads_);
         for (Worker& w : workers_)
             if (w.entries.size() < std::size_t(nx_)) w.entries.resize(std::size_t(nx_));
+        if (ranges_) {
+            // Only the live rows, the last extraction's counts cleared first.
+            if (rows_.size() != n) rows_.assign(n, RowInfo{0, 0, 0});
+            for (std::uint32_t r : workspace_.filled) rows_[r] = {0, 0, 0};
+            const std::vector<std::uint32_t>& live = workspace_.row_set.rows;
+            parallel_for(live.size(), live.size() / 256 + 1, pool_, [&](std::size_t begin, std::size_t end, unsigned worker) {
+                Entry* scratch = workers_[worker].entries.data();
+                for (std::size_t l = begin; l < end; ++l) {
+                    const std::size_t r = live[l];
+                    const RowCounts c = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), scratch);
+                    rows_[r] = {c.entries, c.vertices, c.triangles};
+                }
+            });
+            return;
+        }
         // Every row's three are written below, so none is cleared first.
         rows_.resize(n);
-        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
+        parallel_for(n, chunk_, pool_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             Entry* scratch = workers_[worker].entries.data();
             for (std::size_t r = begin; r < end; ++r) {
                 const RowCounts c = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), scratch);
@@ -417,7 +441,26 @@ private:
 
     // The scan, in place (fewer fresh pages): each row's counts become its
     // first vertex and first triangle.
+    // A resident extraction scans its live rows only (the others have no
+    // entry) and keeps those with entries, for PASS 2.
     std::pair<std::size_t, std::size_t> scan() {
+        if (ranges_) {
+            std::vector<std::uint32_t>& filled = workspace_.filled;
+            filled.clear();
+            std::uint64_t v = 0, t = 0;
+            for (const std::uint32_t r : workspace_.row_set.rows) {
+                if (!rows_[r].count) continue;
+                filled.push_back(r);
+                const std::uint32_t vertices = rows_[r].vertex_base;
+                const std::uint64_t triangles = rows_[r].triangle_base;
+                rows_[r].vertex_base = std::uint32_t(v);
+                rows_[r].triangle_base = t;
+                v += vertices;
+                t += triangles;
+                if (v > UINT32_MAX) throw Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it");
+            }
+            return {std::size_t(v), std::size_t(t)};
+        }
         const std::size_t n = rows();
         std::uint64_t v = 0, t = 0;
         for (std::size_t r = 0; r < n; ++r) {
@@ -518,7 +561,18 @@ private:
         const std::size_t slabs = (std::size_t(ny_) + std::size_t(slab_) - 1) / std::size_t(slab_);
         workers_.resize(threads_);
         std::vector<std::uint8_t> ready(threads_, 0);  // each worker's stamps cleared on its first slab of this extraction
-        parallel_for(slabs, 1, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
+        if (ranges_) {
+            // The rows with entries by slab, each slab's in row order (k, then j), as below.
+            std::vector<std::uint32_t>& first = workspace_.slab_first;
+            std::vector<std::uint32_t>& order = workspace_.by_slab;
+            first.assign(slabs + 1, 0);
+            for (const std::uint32_t r : workspace_.filled) ++first[(r % std::uint32_t(ny_)) / std::uint32_t(slab_) + 1];
+            for (std::size_t b = 0; b < slabs; ++b) first[b + 1] += first[b];
+            order.resize(workspace_.filled.size());
+            std::vector<std::uint32_t> at(first.begin(), first.end() - 1);
+            for (const std::uint32_t r : workspace_.filled) order[at[(r % std::uint32_t(ny_)) / std::uint32_t(slab_)]++] = r;
+        }
+        parallel_for(slabs, 1, pool_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             Worker& w = workers_[worker];
             if (!ready[worker]) {
                 ready[worker] = 1;
@@ -532,6 +586,13 @@ private:
             }
             for (std::size_t b = begin; b < end; ++b) {
                 w.y0 = int(b) * slab_;
+                if (ranges_) {
+                    for (std::uint32_t q = workspace_.slab_first[b]; q < workspace_.slab_first[b + 1]; ++q) {
+                        const std::uint32_t r = workspace_.by_slab[q];
+                        generate_row(int(r % std::uint32_t(ny_)), int(r / std::uint32_t(ny_)), r, mesh, w, slice);
+                    }
+                    continue;
+                }
                 const int y1 = std::min(ny_, w.y0 + slab_);
                 for (int k = 0; k < nz_; ++k)
                     for (int j = w.y0; j < y1; ++j)
@@ -610,10 +671,12 @@ private:
     VolumeView volume_;
     float iso_;
     Lattice lattice_;
+    Pool& pool_;
     unsigned threads_;
     int nx_, ny_, nz_;
     int parity_;  // the parity of plane 0 in the whole grid (VolumeView::first_plane): mt5 alternates by it
     const WordRanges* ranges_;
+    Workspace& workspace_;
     Bits& bits_;
     std::size_t chunk_ = 1;
     int slab_ = 1;  // PASS 2's rows in y per slab
@@ -621,11 +684,11 @@ private:
     std::vector<Worker>& workers_;  // PASS 1's and PASS 2's per-worker state
 };
 
-Mesh run_engine(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds, Workspace& workspace,
+Mesh run_engine(const VolumeView& volume, float iso, Method method, Pool& pool, PassSeconds* seconds, Workspace& workspace,
                const WordRanges* ranges, std::vector<PlaneOffset>* planes) {
     switch (method) {  // every method of methods.txt (tables.hpp's list)
 #define VKISO_RUN(m) \
-    case Method::m: return Engine<Method::m>(volume, iso, threads, workspace, ranges).run(seconds, planes);
+    case Method::m: return Engine<Method::m>(volume, iso, pool, workspace, ranges).run(seconds, planes);
         VKISO_METHODS(VKISO_RUN)
 #undef VKISO_RUN
     }
@@ -654,20 +717,23 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
     }
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
     Workspace workspace;
-    return run_engine(volume, iso, method, threads, seconds, workspace, nullptr, planes);
+    Pool pool(thread_count(threads));  // one set of threads for every pass
+    return run_engine(volume, iso, method, pool, seconds, workspace, nullptr, planes);
 }
 
 struct ResidentVolume::State {
     VolumeView view;
     WordRanges ranges;
     Workspace workspace;
+    std::unique_ptr<Pool> pool;  // its threads, for all of its extractions at one thread count
     std::mutex busy;  // one extraction at a time uses the workspace
 };
 
 ResidentVolume::ResidentVolume(const VolumeView& volume, unsigned threads) : state_(std::make_unique<State>()) {
     volume.validate();
     state_->view = volume;
-    compute_word_ranges(Lattice(volume, 0.0f), thread_count(threads), state_->ranges);
+    state_->pool = std::make_unique<Pool>(thread_count(threads));
+    compute_word_ranges(Lattice(volume, 0.0f), *state_->pool, state_->ranges);
 }
 
 ResidentVolume::~ResidentVolume() = default;
@@ -681,7 +747,8 @@ Mesh ResidentVolume::extract(float iso, Method method, unsigned threads, PassSec
     validate_iso(iso);
     const std::lock_guard<std::mutex> lock(state_->busy);
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
-    return run_engine(state_->view, iso, method, threads, seconds, state_->workspace, &state_->ranges, nullptr);
+    if (state_->pool->size() != thread_count(threads)) state_->pool = std::make_unique<Pool>(thread_count(threads));
+    return run_engine(state_->view, iso, method, *state_->pool, seconds, state_->workspace, &state_->ranges, nullptr);
 }
 
 }  // namespace vkiso::cpu
