@@ -241,11 +241,14 @@ private:
     std::size_t rows() const { return std::size_t(ny_) * nz_; }
 
     // PASS 2's slab height: its worker's lines (4 planes of slab + 3 rows)
-    // within about 256 KiB, so they stay in cache, and at least 4 slabs per
-    // worker, so the workers share the work evenly.
+    // within about 256 KiB, so they stay in cache, but at least 8 rows, and
+    // at least 4 slabs per worker, so the workers share the work evenly. A
+    // slab's edge rows are made again by the next slab (their lines and
+    // their classification): CCL on rows of 512 had slabs of one row, each
+    // line made 4 times, each row classified 4 times, and took 1.7x as long.
     int slab_rows() const {
         const std::size_t fit = (std::size_t(256) << 10) / (4 * sizeof(EndLine) * std::size_t(nx_) * (kCentres ? 2 : 1));
-        const int by_cache = int(std::min<std::size_t>(fit, 64)) - 3;
+        const int by_cache = std::max(8, int(std::min<std::size_t>(fit, 64)) - 3);
         const int by_balance = ny_ / int(4 * threads_);
         return std::max(1, std::min(by_cache, by_balance));
     }
