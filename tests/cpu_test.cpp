@@ -268,6 +268,39 @@ TEST(CpuResident, IsoSweepsOnEverySampleTypeMatchTheReference) {
     }
 }
 
+// A ball's distance field over many tiles of rows: at most iso-values only
+// the tiles near its surface are live (none where the iso passes every
+// sample, all where it is the whole grid's), the live rows cross threads'
+// shares, and the larger balls meet the grid's faces.
+Volume ball_field(std::size_t nx, std::size_t ny, std::size_t nz) {
+    Volume v = test::random_field(nx, ny, nz, 5);
+    for (std::size_t k = 0; k < nz; ++k)
+        for (std::size_t j = 0; j < ny; ++j)
+            for (std::size_t i = 0; i < nx; ++i)
+                v.samples[v.index(i, j, k)] = float(std::hypot(double(i) - 12.3, double(j) - 20.7, double(k) - 30.1));
+    return v;
+}
+
+TEST(CpuResident, IsoSweepsThroughFewOrNoLiveTilesMatchTheReference) {
+    const Volume v = ball_field(37, 52, 45);
+    const std::vector<float> isos = {-1.0f, 3.5f, 9.25f, 0.0f, 26.0f, 45.5f, 100.0f};
+    for (unsigned threads : {1u, 2u, 3u}) expect_sweep_matches(v, isos, "ball, threads " + std::to_string(threads), threads);
+    // Rows of several words, and a single tile.
+    expect_sweep_matches(ball_field(140, 7, 6), {5.0f, 13.0f, 30.0f}, "long rows of one tile", 2);
+}
+
+TEST(CpuResident, ThreadCountsMayChangeBetweenExtractions) {
+    const Volume v = ball_field(30, 41, 35);
+    const cpu::ResidentVolume resident(v, 2);
+    for (unsigned threads : {1u, 3u, 0u, 2u})
+        for (Method m : kAllMethods)
+            for (float iso : {4.5f, 17.0f}) {
+                const Mesh swept = resident.extract(iso, m, threads);
+                const Mesh ref = reference::extract(v, iso, m);
+                EXPECT_TRUE(test::same_bytes(swept, ref)) << method_name(m) << " threads " << threads << ": " << first_difference(swept, ref);
+            }
+}
+
 TEST(CpuResident, RefusesWhatVolumeValidateRefuses) {
     Volume v = test::random_field(9, 8, 7, 2);
     v.samples[11] = NAN;

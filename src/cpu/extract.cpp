@@ -168,8 +168,17 @@ struct Workspace {
     // A resident extraction's: the rows it visits, and those with entries
     // (in row order, then by slab), whose counts the next one clears: every
     // other row's stay zero, so no pass touches every row.
+    // Its PASS 1 keeps each row's entries for PASS 2 (per worker, and where
+    // each row's are), instead of classifying the row again: at most the
+    // surface's points, and a resident volume is for speed.
     RowSet row_set;
     std::vector<std::uint32_t> filled, by_slab, slab_first;
+    std::vector<HugeVector<Entry>> kept;
+    struct KeptAt {
+        unsigned worker;
+        std::size_t first;
+    };
+    HugeVector<KeptAt> kept_at;
 };
 
 template <Method M>
@@ -273,13 +282,19 @@ private:
             // Only the live rows, the last extraction's counts cleared first.
             if (rows_.size() != n) rows_.assign(n, RowInfo{0, 0, 0});
             for (std::uint32_t r : workspace_.filled) rows_[r] = {0, 0, 0};
+            if (workspace_.kept_at.size() != n) workspace_.kept_at.resize(n);
+            workspace_.kept.resize(threads_);
+            for (HugeVector<Entry>& kept : workspace_.kept) kept.clear();
             const std::vector<std::uint32_t>& live = workspace_.row_set.rows;
             parallel_for(live.size(), live.size() / 256 + 1, pool_, [&](std::size_t begin, std::size_t end, unsigned worker) {
-                Entry* scratch = workers_[worker].entries.data();
+                HugeVector<Entry>& kept = workspace_.kept[worker];
                 for (std::size_t l = begin; l < end; ++l) {
-                    const std::size_t r = live[l];
-                    const RowCounts c = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), scratch);
+                    const std::size_t r = live[l], at = kept.size();
+                    kept.resize(at + std::size_t(nx_));  // room for the row's entries, unwritten
+                    const RowCounts c = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), kept.data() + at);
+                    kept.resize(at + c.entries);
                     rows_[r] = {c.entries, c.vertices, c.triangles};
+                    workspace_.kept_at[r] = {worker, at};
                 }
             });
             return;
@@ -493,6 +508,11 @@ private:
     static constexpr std::uint32_t kOwnerRows = owner_rows();
     static constexpr std::uint32_t kLaidOutRows = kOwnerRows | 1u << 4;  // and the row's own, for its entries
 
+    Entry* kept_entries(std::uint32_t q) const {
+        const Workspace::KeptAt& at = workspace_.kept_at[q];
+        return workspace_.kept[at.worker].data() + at.first;
+    }
+
     // Where row y's lines are in the worker's rings, or -1 outside its slab.
     int ring_row(int y, int z, const Worker& w) const {
         const int at = y - w.y0 + 1;
@@ -615,15 +635,16 @@ private:
                 if (!(kLaidOutRows >> ((oy + 1) + 3 * (oz + 1)) & 1u) || y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
                 const std::size_t at = std::size_t((y - w.y0 + 1) + (slab_ + 2) * (z % 3));  // y - y0 + 1 in 0 .. slab + 1
                 Dense* d = w.dense.data() + at * slice + 1;  // d[x], x >= -1
-                Entry* row_entries = w.entries.data() + at * std::size_t(nx_);
+                const std::uint32_t q = std::uint32_t(y) + std::uint32_t(ny_) * std::uint32_t(z);
+                const std::uint32_t n = rows_[q].count;
+                // A resident extraction's PASS 1 kept the row's entries.
+                Entry* row_entries = ranges_ && n ? kept_entries(q) : w.entries.data() + at * std::size_t(nx_);
                 near[(oy + 1) + 3 * (oz + 1)] = d;
                 if (oy == 0 && oz == 0) entries = row_entries;
-                const std::uint32_t q = std::uint32_t(y) + std::uint32_t(ny_) * std::uint32_t(z);
                 if (w.slice_row[at] == q) continue;  // laid out for an earlier row
                 w.slice_row[at] = q;
-                // PASS 1's classification again, where it found entries (it kept only their count).
-                const std::uint32_t n = rows_[q].count;
-                if (n && classify_row(y, z, row_entries).entries != n)
+                // Else PASS 1's classification again, where it found entries (it kept only their count).
+                if (n && !ranges_ && classify_row(y, z, row_entries).entries != n)
                     throw Error("cpu: PASS 2 classified a row unlike PASS 1 (internal error)");
                 const std::uint32_t base = rows_[q].vertex_base;
                 for (const Entry *e = row_entries, *e_end = e + n; e != e_end; ++e) d[e->i] = Dense{base + e->vertex, e->cut, q};
