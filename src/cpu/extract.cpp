@@ -255,8 +255,11 @@ private:
     // slab's edge rows are made again by the next slab (their lines and
     // their classification): CCL on rows of 512 had slabs of one row, each
     // line made 4 times, each row classified 4 times, and took 1.7x as long.
+    // A resident volume's rings are its own pages already, not fresh ones
+    // to fault in, so it affords 1 MiB (fewer lines made twice).
     int slab_rows() const {
-        const std::size_t fit = (std::size_t(256) << 10) / (4 * sizeof(EndLine) * std::size_t(nx_) * (kCentres ? 2 : 1));
+        const std::size_t budget = ranges_ ? std::size_t(1) << 20 : std::size_t(256) << 10;
+        const std::size_t fit = budget / (4 * sizeof(EndLine) * std::size_t(nx_) * (kCentres ? 2 : 1));
         const int by_cache = std::max(8, int(std::min<std::size_t>(fit, 64)) - 3);
         const int by_balance = ny_ / int(4 * threads_);
         return std::max(1, std::min(by_cache, by_balance));
@@ -604,8 +607,14 @@ private:
                 zero_fill(w.dense, std::size_t(slab_ + 2) * 3 * slice);
                 w.slice_row.assign(std::size_t(slab_ + 2) * 3, kNoRow);
                 w.entries.resize(std::size_t(slab_ + 2) * 3 * std::size_t(nx_));
-                zero_fill(w.samples, std::size_t(slab_ + 3) * 4 * std::size_t(nx_));
-                if (kCentres) zero_fill(w.centres, std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1));
+                // A line holds a lattice point's value and gradient, which no
+                // iso changes, and its stamp names the point: a resident
+                // volume's rings stay valid from one extraction to the next
+                // while their shape does.
+                const std::size_t lines = std::size_t(slab_ + 3) * 4 * std::size_t(nx_);
+                if (!ranges_ || w.samples.size() != lines) zero_fill(w.samples, lines);
+                const std::size_t centre_lines = std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1);
+                if (kCentres && (!ranges_ || w.centres.size() != centre_lines)) zero_fill(w.centres, centre_lines);
             }
             for (std::size_t b = begin; b < end; ++b) {
                 w.y0 = int(b) * slab_;
