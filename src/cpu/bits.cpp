@@ -409,18 +409,21 @@ bool compute_bits(const Lattice& lattice, bool centres, Pool& pool, Bits& out) {
 
 namespace {
 
-// Data word w's range (x0 .. x1 - 1, at most 65 samples) as two-lane
-// min/max, the same values as a scalar pass (no NaN: validate passed).
-void word_range(const float* s, int x0, int x1, float& lo, float& hi) {
+// Data word w's range (x0 .. x1 - 1, at most 65 samples) as four-lane
+// min/max, the same values as a scalar pass where no sample is NaN;
+// whether one is, into `nan`.
+void word_range(const float* s, int x0, int x1, float& lo, float& hi, bool& nan) {
     int x = x0;
 #if defined(__SSE2__)
     if (x1 - x0 >= 4) {
-        __m128 lo4 = _mm_loadu_ps(s + x), hi4 = lo4;
+        __m128 lo4 = _mm_loadu_ps(s + x), hi4 = lo4, unordered = _mm_cmpunord_ps(lo4, lo4);
         for (x += 4; x + 4 <= x1; x += 4) {
             const __m128 v = _mm_loadu_ps(s + x);
+            unordered = _mm_or_ps(unordered, _mm_cmpunord_ps(v, v));
             lo4 = _mm_min_ps(lo4, v);
             hi4 = _mm_max_ps(hi4, v);
         }
+        nan = nan || _mm_movemask_ps(unordered) != 0;
         alignas(16) float l[4], h[4];
         _mm_store_ps(l, lo4);
         _mm_store_ps(h, hi4);
@@ -431,6 +434,7 @@ void word_range(const float* s, int x0, int x1, float& lo, float& hi) {
     }
 #endif
     for (; x < x1; ++x) {
+        nan = nan || std::isnan(s[x]);
         lo = s[x] < lo ? s[x] : lo;
         hi = s[x] > hi ? s[x] : hi;
     }
@@ -438,7 +442,7 @@ void word_range(const float* s, int x0, int x1, float& lo, float& hi) {
 
 }  // namespace
 
-void compute_word_ranges(const Lattice& lattice, Pool& pool, WordRanges& out) {
+bool compute_word_ranges(const Lattice& lattice, Pool& pool, WordRanges& out) {
     const int nx = lattice.n(0), ny = lattice.n(1), nz = lattice.n(2);
     const int words = ((Bits::pos(nx - 1) >> 6) + 2) - 2;
     const std::size_t rows = std::size_t(ny) * nz;
@@ -446,15 +450,17 @@ void compute_word_ranges(const Lattice& lattice, Pool& pool, WordRanges& out) {
     out.ny = ny;
     out.lo_hi.resize(2 * rows * std::size_t(words));
     out.row_lo_hi.resize(2 * rows);
+    std::atomic<bool> checked{true};
     parallel_for(rows, chunk_of(rows), pool, [&](std::size_t begin, std::size_t end) {
         RowReader reader(lattice);
+        bool nan = false, within = true;
         for (std::size_t r = begin; r < end; ++r) {
             const float* s = reader.read(int(r % std::size_t(ny)), int(r / std::size_t(ny)));
             float row_lo = INFINITY, row_hi = -INFINITY;
             for (int w = 1; w <= words; ++w) {
                 const int x0 = 64 * (w - 1), x1 = std::min(x0 + 65, nx);
                 float lo = INFINITY, hi = -INFINITY;
-                word_range(s, x0, x1, lo, hi);
+                word_range(s, x0, x1, lo, hi, nan);
                 float* range = &out.lo_hi[2 * (r * std::size_t(words) + std::size_t(w - 1))];
                 range[0] = lo;
                 range[1] = hi;
@@ -463,8 +469,17 @@ void compute_word_ranges(const Lattice& lattice, Pool& pool, WordRanges& out) {
             }
             out.row_lo_hi[2 * r] = row_lo;
             out.row_lo_hi[2 * r + 1] = row_hi;
+            within = within && row_lo >= -kMaxSample && row_hi <= kMaxSample;
         }
+        if (nan || !within) checked.store(false, std::memory_order_relaxed);
     });
+    if (!checked.load()) return false;
+    out.lo = INFINITY;
+    out.hi = -INFINITY;
+    for (std::size_t r = 0; r < rows; ++r) {
+        out.lo = out.row_lo_hi[2 * r] < out.lo ? out.row_lo_hi[2 * r] : out.lo;
+        out.hi = out.row_lo_hi[2 * r + 1] > out.hi ? out.row_lo_hi[2 * r + 1] : out.hi;
+    }
     // Each tile's range with its rows' neighbours: one below, two above
     // (a row's near centres are cells j - 1 .. j + 1, corners j - 1 .. j + 2).
     constexpr int T = WordRanges::kTile;
@@ -485,6 +500,7 @@ void compute_word_ranges(const Lattice& lattice, Pool& pool, WordRanges& out) {
             out.tile_lo_hi[2 * tile + 1] = hi;
         }
     });
+    return true;
 }
 
 void select_rows(const WordRanges& ranges, const Lattice& lattice, bool centres, RowSet& out) {

@@ -77,11 +77,14 @@ struct WordRanges {
     HugeVector<float> lo_hi;        // 2 per (row, word): [2 (r * words + w - 1)] = lo, then hi
     HugeVector<float> row_lo_hi;    // 2 per row: the range of the whole row
     std::vector<float> tile_lo_hi;  // 2 per tile ty + tiles_y tz
+    float lo = 0, hi = 0;           // the lowest and highest sample
     const float* at(std::size_t row, int w) const { return &lo_hi[2 * (row * std::size_t(words) + std::size_t(w - 1))]; }
 };
 
-// Reads every sample once, after VolumeView::validate passed: the ranges.
-void compute_word_ranges(const Lattice& lattice, Pool& pool, WordRanges& out);
+// Reads every sample once, for the ranges and VolumeView::validate's
+// per-sample check (as compute_bits: false, the ranges unfinished, where a
+// sample fails it; else lo and hi hold the samples' range).
+bool compute_word_ranges(const Lattice& lattice, Pool& pool, WordRanges& out);
 
 // The rows a resident extraction visits at one iso, so that its work
 // follows the surface, not the grid: a tile whose range lies on one side

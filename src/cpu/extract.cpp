@@ -763,10 +763,21 @@ struct ResidentVolume::State {
 };
 
 ResidentVolume::ResidentVolume(const VolumeView& volume, unsigned threads) : state_(std::make_unique<State>()) {
-    volume.validate();
+    // VolumeView::validate's checks in the one read of the samples that
+    // makes the ranges, as extract() makes them in PASS 0 (a separate
+    // validate was a second, single-threaded read: half the cost); where
+    // one fails, validate itself throws, with its own message.
+    volume.validate_shape();
     state_->view = volume;
     state_->pool = std::make_unique<Pool>(thread_count(threads));
-    compute_word_ranges(Lattice(volume, 0.0f), *state_->pool, state_->ranges);
+    const WordRanges& ranges = state_->ranges;
+    bool bounded = compute_word_ranges(Lattice(volume, 0.0f), *state_->pool, state_->ranges);
+    for (int a = 0; a < 3 && bounded; ++a)
+        bounded = (double(ranges.hi) - double(ranges.lo)) / double(volume.spacing[a]) <= kMaxGradient;
+    if (!bounded) {
+        volume.validate();
+        throw Error("cpu: the resident volume's checks refused a volume that VolumeView::validate accepts (internal error)");
+    }
 }
 
 ResidentVolume::~ResidentVolume() = default;
