@@ -51,15 +51,22 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
 
 // A volume kept ready for many iso-values and methods (issue 9's resident
 // volume, the CPU's side of gpu::ResidentVolume). Made once, it validates
-// the samples and reads them once for an iso-independent min/max structure:
+// the samples in the one read that makes an iso-independent min/max structure:
 // the range of the raw samples behind each word of PASS 0's bits (64 points
 // of an x-row, and the next one) and of each row, 8 bytes per 64 samples.
 // An extraction at a new iso then skips PASS 0's full read: a row whose
 // range lies on one side of the iso is decided from it alone (its bits not
 // even written), a word likewise, and only the words that straddle the iso
 // read their samples; CCL's centres, rounded means, are decided by their
-// corners' range only beyond the GPU's margin (select_margin). It reuses
-// its working arrays, so it pays no fresh pages after the first. Each
+// corners' range only beyond the GPU's margin (select_margin). So that the
+// work follows the surface, not the grid, the rows are grouped in tiles of
+// 8 x 8 rows, each with the range of its rows and their neighbours: only
+// the tiles whose range straddles the iso ("live") are classified, scanned
+// and generated, and only the bits of the tiles beside them are written.
+// PASS 1 keeps its entries for PASS 2 (no second classification), and
+// PASS 2's lines, which no iso changes, stay valid from one extraction to
+// the next. It reuses its working arrays and its threads, so it pays no
+// fresh pages after the first and no thread spawn. Each
 // result equals extract() and reference::extract at that iso, byte for
 // byte. The view's samples must outlive the object and stay unchanged;
 // extractions on one object take turns (a mutex).

@@ -165,14 +165,14 @@ struct Workspace {
     Bits bits;
     HugeVector<RowInfo> rows;
     std::vector<Worker> workers;  // PASS 1's and PASS 2's per-worker state
-    // A resident extraction's: the rows it visits, and those with entries
-    // (in row order, then by slab), whose counts the next one clears: every
-    // other row's stay zero, so no pass touches every row.
+    // A resident extraction's: the rows it visits; those whose counts the
+    // next one clears (every other row's stay zero, so no pass touches
+    // every row): its rows with entries, in row order; and those by slab.
     // Its PASS 1 keeps each row's entries for PASS 2 (per worker, and where
     // each row's are), instead of classifying the row again: at most the
     // surface's points, and a resident volume is for speed.
     RowSet row_set;
-    std::vector<std::uint32_t> filled, by_slab, slab_first;
+    std::vector<std::uint32_t> filled, with_entries, by_slab, slab_first;
     std::vector<HugeVector<Entry>> kept;
     struct KeptAt {
         unsigned worker;
@@ -289,6 +289,9 @@ private:
             workspace_.kept.resize(threads_);
             for (HugeVector<Entry>& kept : workspace_.kept) kept.clear();
             const std::vector<std::uint32_t>& live = workspace_.row_set.rows;
+            // Until the scan has kept those with entries, every live row may
+            // hold counts (so an error on the way leaves none uncleared).
+            workspace_.filled.assign(live.begin(), live.end());
             parallel_for(live.size(), live.size() / 256 + 1, pool_, [&](std::size_t begin, std::size_t end, unsigned worker) {
                 HugeVector<Entry>& kept = workspace_.kept[worker];
                 for (std::size_t l = begin; l < end; ++l) {
@@ -466,7 +469,7 @@ private:
     // entry) and keeps those with entries, for PASS 2.
     std::pair<std::size_t, std::size_t> scan() {
         if (ranges_) {
-            std::vector<std::uint32_t>& filled = workspace_.filled;
+            std::vector<std::uint32_t>& filled = workspace_.with_entries;
             filled.clear();
             std::uint64_t v = 0, t = 0;
             for (const std::uint32_t r : workspace_.row_set.rows) {
@@ -480,6 +483,7 @@ private:
                 t += triangles;
                 if (v > UINT32_MAX) throw Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it");
             }
+            workspace_.filled.swap(filled);
             return {std::size_t(v), std::size_t(t)};
         }
         const std::size_t n = rows();
