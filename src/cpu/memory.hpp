@@ -137,8 +137,8 @@ void zero_fill(ZeroVector<T>& v, std::size_t n) {
 
 // Faults in a fresh block's 4 KiB pages in one call (MADV_POPULATE_WRITE,
 // Linux 5.14) instead of one trap per page at the first write: on the CI's
-// virtual machines that halves a fresh mesh's page-fault cost (2.2 against
-// 4.5 ms for 1.7 MB), which a sparse surface pays cold or warm alike. Only
+// virtual machines that halves a small fresh mesh's page-fault cost (2.2
+// against 4.5 ms for 1.7 MB), which a sparse surface pays cold or warm alike. Only
 // a hint: an older kernel refuses it and the writes fault as before.
 inline void populate_pages(const void* data, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_POPULATE_WRITE)
@@ -159,7 +159,10 @@ void resize_huge(std::vector<T>& v, std::size_t n) {
     if (n > v.capacity()) {
         v.reserve(n);
         advise_huge_pages(v.data(), v.capacity() * sizeof(T));
-        populate_pages(v.data(), n * sizeof(T));
+        // Only below two huge pages: a larger block takes its huge pages (a
+        // fault per 2 MiB), which populating would forgo (mt5 on the 512^3
+        // gyroid, a 560 MB mesh: 1.4x slower).
+        if (n * sizeof(T) < (std::size_t(4) << 20)) populate_pages(v.data(), n * sizeof(T));
     }
     v.resize(n);
 }
