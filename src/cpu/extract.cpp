@@ -165,6 +165,20 @@ struct Workspace {
     Bits bits;
     HugeVector<RowInfo> rows;
     std::vector<Worker> workers;  // PASS 1's and PASS 2's per-worker state
+    // A resident extraction's: the rows it visits; those whose counts the
+    // next one clears (every other row's stay zero, so no pass touches
+    // every row): its rows with entries, in row order; and those by slab.
+    // Its PASS 1 keeps each row's entries for PASS 2 (per worker, and where
+    // each row's are), instead of classifying the row again: at most the
+    // surface's points, and a resident volume is for speed.
+    RowSet row_set;
+    std::vector<std::uint32_t> filled, with_entries, by_slab, slab_first;
+    std::vector<HugeVector<Entry>> kept;
+    struct KeptAt {
+        unsigned worker;
+        std::size_t first;
+    };
+    HugeVector<KeptAt> kept_at;
 };
 
 template <Method M>
@@ -174,16 +188,18 @@ class Engine {
 
 public:
     // `ranges`: the volume's, where it is resident (validated already).
-    Engine(const VolumeView& volume, float iso, unsigned threads, Workspace& workspace, const WordRanges* ranges = nullptr)
+    Engine(const VolumeView& volume, float iso, Pool& pool, Workspace& workspace, const WordRanges* ranges = nullptr)
         : volume_(volume),
           iso_(iso),
           lattice_(volume, iso),
-          threads_(thread_count(threads)),
+          pool_(pool),
+          threads_(pool.size()),
           nx_(int(volume.nx)),
           ny_(int(volume.ny)),
           nz_(int(volume.nz)),
           parity_(int(volume.first_plane & 1)),
           ranges_(ranges),
+          workspace_(workspace),
           bits_(workspace.bits),
           rows_(workspace.rows),
           workers_(workspace.workers) {}
@@ -193,8 +209,10 @@ public:
         const auto t0 = Clock::now();
         // PASS 0 makes VolumeView::validate's sample checks; where one fails,
         // validate itself throws, with its own message.
-        if (ranges_) compute_bits_resident(lattice_, *ranges_, kCentres, threads_, bits_);
-        else if (!compute_bits(lattice_, kCentres, threads_, bits_) || !gradients_bounded()) {
+        if (ranges_) {
+            select_rows(*ranges_, lattice_, kCentres, workspace_.row_set);
+            compute_bits_resident(lattice_, *ranges_, workspace_.row_set, kCentres, pool_, bits_);
+        } else if (!compute_bits(lattice_, kCentres, pool_, bits_) || !gradients_bounded()) {
             volume_.validate();
             throw Error("cpu: PASS 0 refused a volume that VolumeView::validate accepts (internal error)");
         }
@@ -212,7 +230,7 @@ public:
         // The mesh's arrays sized side by side, the largest (indices) first:
         // each resize faults in its fresh pages and value-initialises them,
         // at memory speed, which one thread alone would do for the whole mesh.
-        parallel_for(3, 1, threads_, [&](std::size_t begin, std::size_t end) {
+        parallel_for(3, 1, pool_, [&](std::size_t begin, std::size_t end) {
             for (std::size_t a = begin; a < end; ++a) {
                 if (a == 0) resize_huge(mesh.indices, 3 * triangles);
                 else resize_huge(a == 1 ? mesh.positions : mesh.normals, vertices);
@@ -232,11 +250,17 @@ private:
     std::size_t rows() const { return std::size_t(ny_) * nz_; }
 
     // PASS 2's slab height: its worker's lines (4 planes of slab + 3 rows)
-    // within about 256 KiB, so they stay in cache, and at least 4 slabs per
-    // worker, so the workers share the work evenly.
+    // within about 256 KiB, so they stay in cache, but at least 8 rows, and
+    // at least 4 slabs per worker, so the workers share the work evenly. A
+    // slab's edge rows are made again by the next slab (their lines and
+    // their classification): CCL on rows of 512 had slabs of one row, each
+    // line made 4 times, each row classified 4 times, and took 1.7x as long.
+    // A resident volume's rings are its own pages already, not fresh ones
+    // to fault in, so it affords 1 MiB (fewer lines made twice).
     int slab_rows() const {
-        const std::size_t fit = (std::size_t(256) << 10) / (4 * sizeof(EndLine) * std::size_t(nx_) * (kCentres ? 2 : 1));
-        const int by_cache = int(std::min<std::size_t>(fit, 64)) - 3;
+        const std::size_t budget = ranges_ ? std::size_t(1) << 20 : std::size_t(256) << 10;
+        const std::size_t fit = budget / (4 * sizeof(EndLine) * std::size_t(nx_) * (kCentres ? 2 : 1));
+        const int by_cache = std::max(8, int(std::min<std::size_t>(fit, 64)) - 3);
         const int by_balance = ny_ / int(4 * threads_);
         return std::max(1, std::min(by_cache, by_balance));
     }
@@ -257,9 +281,33 @@ private:
         workers_.resize(threads_);
         for (Worker& w : workers_)
             if (w.entries.size() < std::size_t(nx_)) w.entries.resize(std::size_t(nx_));
+        if (ranges_) {
+            // Only the live rows, the last extraction's counts cleared first.
+            if (rows_.size() != n) rows_.assign(n, RowInfo{0, 0, 0});
+            for (std::uint32_t r : workspace_.filled) rows_[r] = {0, 0, 0};
+            if (workspace_.kept_at.size() != n) workspace_.kept_at.resize(n);
+            workspace_.kept.resize(threads_);
+            for (HugeVector<Entry>& kept : workspace_.kept) kept.clear();
+            const std::vector<std::uint32_t>& live = workspace_.row_set.rows;
+            // Until the scan has kept those with entries, every live row may
+            // hold counts (so an error on the way leaves none uncleared).
+            workspace_.filled.assign(live.begin(), live.end());
+            parallel_for(live.size(), live.size() / 256 + 1, pool_, [&](std::size_t begin, std::size_t end, unsigned worker) {
+                HugeVector<Entry>& kept = workspace_.kept[worker];
+                for (std::size_t l = begin; l < end; ++l) {
+                    const std::size_t r = live[l], at = kept.size();
+                    kept.resize(at + std::size_t(nx_));  // room for the row's entries, unwritten
+                    const RowCounts c = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), kept.data() + at);
+                    kept.resize(at + c.entries);
+                    rows_[r] = {c.entries, c.vertices, c.triangles};
+                    workspace_.kept_at[r] = {worker, at};
+                }
+            });
+            return;
+        }
         // Every row's three are written below, so none is cleared first.
         rows_.resize(n);
-        parallel_for(n, chunk_, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
+        parallel_for(n, chunk_, pool_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             Entry* scratch = workers_[worker].entries.data();
             for (std::size_t r = begin; r < end; ++r) {
                 const RowCounts c = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), scratch);
@@ -417,7 +465,27 @@ private:
 
     // The scan, in place (fewer fresh pages): each row's counts become its
     // first vertex and first triangle.
+    // A resident extraction scans its live rows only (the others have no
+    // entry) and keeps those with entries, for PASS 2.
     std::pair<std::size_t, std::size_t> scan() {
+        if (ranges_) {
+            std::vector<std::uint32_t>& filled = workspace_.with_entries;
+            filled.clear();
+            std::uint64_t v = 0, t = 0;
+            for (const std::uint32_t r : workspace_.row_set.rows) {
+                if (!rows_[r].count) continue;
+                filled.push_back(r);
+                const std::uint32_t vertices = rows_[r].vertex_base;
+                const std::uint64_t triangles = rows_[r].triangle_base;
+                rows_[r].vertex_base = std::uint32_t(v);
+                rows_[r].triangle_base = t;
+                v += vertices;
+                t += triangles;
+                if (v > UINT32_MAX) throw Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it");
+            }
+            workspace_.filled.swap(filled);
+            return {std::size_t(v), std::size_t(t)};
+        }
         const std::size_t n = rows();
         std::uint64_t v = 0, t = 0;
         for (std::size_t r = 0; r < n; ++r) {
@@ -446,6 +514,11 @@ private:
     }
     static constexpr std::uint32_t kOwnerRows = owner_rows();
     static constexpr std::uint32_t kLaidOutRows = kOwnerRows | 1u << 4;  // and the row's own, for its entries
+
+    Entry* kept_entries(std::uint32_t q) const {
+        const Workspace::KeptAt& at = workspace_.kept_at[q];
+        return workspace_.kept[at.worker].data() + at.first;
+    }
 
     // Where row y's lines are in the worker's rings, or -1 outside its slab.
     int ring_row(int y, int z, const Worker& w) const {
@@ -518,7 +591,18 @@ private:
         const std::size_t slabs = (std::size_t(ny_) + std::size_t(slab_) - 1) / std::size_t(slab_);
         workers_.resize(threads_);
         std::vector<std::uint8_t> ready(threads_, 0);  // each worker's stamps cleared on its first slab of this extraction
-        parallel_for(slabs, 1, threads_, [&](std::size_t begin, std::size_t end, unsigned worker) {
+        if (ranges_) {
+            // The rows with entries by slab, each slab's in row order (k, then j), as below.
+            std::vector<std::uint32_t>& first = workspace_.slab_first;
+            std::vector<std::uint32_t>& order = workspace_.by_slab;
+            first.assign(slabs + 1, 0);
+            for (const std::uint32_t r : workspace_.filled) ++first[(r % std::uint32_t(ny_)) / std::uint32_t(slab_) + 1];
+            for (std::size_t b = 0; b < slabs; ++b) first[b + 1] += first[b];
+            order.resize(workspace_.filled.size());
+            std::vector<std::uint32_t> at(first.begin(), first.end() - 1);
+            for (const std::uint32_t r : workspace_.filled) order[at[(r % std::uint32_t(ny_)) / std::uint32_t(slab_)]++] = r;
+        }
+        parallel_for(slabs, 1, pool_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             Worker& w = workers_[worker];
             if (!ready[worker]) {
                 ready[worker] = 1;
@@ -527,11 +611,24 @@ private:
                 zero_fill(w.dense, std::size_t(slab_ + 2) * 3 * slice);
                 w.slice_row.assign(std::size_t(slab_ + 2) * 3, kNoRow);
                 w.entries.resize(std::size_t(slab_ + 2) * 3 * std::size_t(nx_));
-                zero_fill(w.samples, std::size_t(slab_ + 3) * 4 * std::size_t(nx_));
-                if (kCentres) zero_fill(w.centres, std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1));
+                // A line holds a lattice point's value and gradient, which no
+                // iso changes, and its stamp names the point: a resident
+                // volume's rings stay valid from one extraction to the next
+                // while their shape does.
+                const std::size_t lines = std::size_t(slab_ + 3) * 4 * std::size_t(nx_);
+                if (!ranges_ || w.samples.size() != lines) zero_fill(w.samples, lines);
+                const std::size_t centre_lines = std::size_t(slab_ + 3) * 4 * std::size_t(nx_ - 1);
+                if (kCentres && (!ranges_ || w.centres.size() != centre_lines)) zero_fill(w.centres, centre_lines);
             }
             for (std::size_t b = begin; b < end; ++b) {
                 w.y0 = int(b) * slab_;
+                if (ranges_) {
+                    for (std::uint32_t q = workspace_.slab_first[b]; q < workspace_.slab_first[b + 1]; ++q) {
+                        const std::uint32_t r = workspace_.by_slab[q];
+                        generate_row(int(r % std::uint32_t(ny_)), int(r / std::uint32_t(ny_)), r, mesh, w, slice);
+                    }
+                    continue;
+                }
                 const int y1 = std::min(ny_, w.y0 + slab_);
                 for (int k = 0; k < nz_; ++k)
                     for (int j = w.y0; j < y1; ++j)
@@ -551,15 +648,16 @@ private:
                 if (!(kLaidOutRows >> ((oy + 1) + 3 * (oz + 1)) & 1u) || y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
                 const std::size_t at = std::size_t((y - w.y0 + 1) + (slab_ + 2) * (z % 3));  // y - y0 + 1 in 0 .. slab + 1
                 Dense* d = w.dense.data() + at * slice + 1;  // d[x], x >= -1
-                Entry* row_entries = w.entries.data() + at * std::size_t(nx_);
+                const std::uint32_t q = std::uint32_t(y) + std::uint32_t(ny_) * std::uint32_t(z);
+                const std::uint32_t n = rows_[q].count;
+                // A resident extraction's PASS 1 kept the row's entries.
+                Entry* row_entries = ranges_ && n ? kept_entries(q) : w.entries.data() + at * std::size_t(nx_);
                 near[(oy + 1) + 3 * (oz + 1)] = d;
                 if (oy == 0 && oz == 0) entries = row_entries;
-                const std::uint32_t q = std::uint32_t(y) + std::uint32_t(ny_) * std::uint32_t(z);
                 if (w.slice_row[at] == q) continue;  // laid out for an earlier row
                 w.slice_row[at] = q;
-                // PASS 1's classification again, where it found entries (it kept only their count).
-                const std::uint32_t n = rows_[q].count;
-                if (n && classify_row(y, z, row_entries).entries != n)
+                // Else PASS 1's classification again, where it found entries (it kept only their count).
+                if (n && !ranges_ && classify_row(y, z, row_entries).entries != n)
                     throw Error("cpu: PASS 2 classified a row unlike PASS 1 (internal error)");
                 const std::uint32_t base = rows_[q].vertex_base;
                 for (const Entry *e = row_entries, *e_end = e + n; e != e_end; ++e) d[e->i] = Dense{base + e->vertex, e->cut, q};
@@ -610,10 +708,12 @@ private:
     VolumeView volume_;
     float iso_;
     Lattice lattice_;
+    Pool& pool_;
     unsigned threads_;
     int nx_, ny_, nz_;
     int parity_;  // the parity of plane 0 in the whole grid (VolumeView::first_plane): mt5 alternates by it
     const WordRanges* ranges_;
+    Workspace& workspace_;
     Bits& bits_;
     std::size_t chunk_ = 1;
     int slab_ = 1;  // PASS 2's rows in y per slab
@@ -621,11 +721,11 @@ private:
     std::vector<Worker>& workers_;  // PASS 1's and PASS 2's per-worker state
 };
 
-Mesh run_engine(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds, Workspace& workspace,
+Mesh run_engine(const VolumeView& volume, float iso, Method method, Pool& pool, PassSeconds* seconds, Workspace& workspace,
                const WordRanges* ranges, std::vector<PlaneOffset>* planes) {
     switch (method) {  // every method of methods.txt (tables.hpp's list)
 #define VKISO_RUN(m) \
-    case Method::m: return Engine<Method::m>(volume, iso, threads, workspace, ranges).run(seconds, planes);
+    case Method::m: return Engine<Method::m>(volume, iso, pool, workspace, ranges).run(seconds, planes);
         VKISO_METHODS(VKISO_RUN)
 #undef VKISO_RUN
     }
@@ -654,20 +754,34 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
     }
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
     Workspace workspace;
-    return run_engine(volume, iso, method, threads, seconds, workspace, nullptr, planes);
+    Pool pool(thread_count(threads));  // one set of threads for every pass
+    return run_engine(volume, iso, method, pool, seconds, workspace, nullptr, planes);
 }
 
 struct ResidentVolume::State {
     VolumeView view;
     WordRanges ranges;
     Workspace workspace;
+    std::unique_ptr<Pool> pool;  // its threads, for all of its extractions at one thread count
     std::mutex busy;  // one extraction at a time uses the workspace
 };
 
 ResidentVolume::ResidentVolume(const VolumeView& volume, unsigned threads) : state_(std::make_unique<State>()) {
-    volume.validate();
+    // VolumeView::validate's checks in the one read of the samples that
+    // makes the ranges, as extract() makes them in PASS 0 (a separate
+    // validate was a second, single-threaded read: half the cost); where
+    // one fails, validate itself throws, with its own message.
+    volume.validate_shape();
     state_->view = volume;
-    compute_word_ranges(Lattice(volume, 0.0f), thread_count(threads), state_->ranges);
+    state_->pool = std::make_unique<Pool>(thread_count(threads));
+    const WordRanges& ranges = state_->ranges;
+    bool bounded = compute_word_ranges(Lattice(volume, 0.0f), *state_->pool, state_->ranges);
+    for (int a = 0; a < 3 && bounded; ++a)
+        bounded = (double(ranges.hi) - double(ranges.lo)) / double(volume.spacing[a]) <= kMaxGradient;
+    if (!bounded) {
+        volume.validate();
+        throw Error("cpu: the resident volume's checks refused a volume that VolumeView::validate accepts (internal error)");
+    }
 }
 
 ResidentVolume::~ResidentVolume() = default;
@@ -681,7 +795,8 @@ Mesh ResidentVolume::extract(float iso, Method method, unsigned threads, PassSec
     validate_iso(iso);
     const std::lock_guard<std::mutex> lock(state_->busy);
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
-    return run_engine(state_->view, iso, method, threads, seconds, state_->workspace, &state_->ranges, nullptr);
+    if (state_->pool->size() != thread_count(threads)) state_->pool = std::make_unique<Pool>(thread_count(threads));
+    return run_engine(state_->view, iso, method, *state_->pool, seconds, state_->workspace, &state_->ranges, nullptr);
 }
 
 }  // namespace vkiso::cpu
