@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <functional>
 
 namespace vkiso {
@@ -171,6 +172,52 @@ TEST(ReadVolumePlanes, AHeaderReadLeavesACompressedStreamUninflated) {
         ++checked;
     }
     EXPECT_GE(checked, 15);  // every gzipped NIfTI, the attached NRRD, the .mha
+}
+
+// The peak resident memory since the last reset_peak(), in bytes; 0 where
+// the kernel does not say.
+std::size_t peak_resident() {
+    std::ifstream status("/proc/self/status");
+    for (std::string line; std::getline(status, line);)
+        if (line.rfind("VmHWM:", 0) == 0) return std::size_t(std::stoull(line.substr(6))) * 1024;
+    return 0;
+}
+bool reset_peak() { return bool(std::ofstream("/proc/self/clear_refs") << "5"); }
+
+// read_volume_file maps the file and hands its pages back as the samples are
+// copied out, so a file's volume is held once, not beside the whole file:
+// 48 MiB of raw floats raise the peak by about 48 MiB, not 96.
+TEST(ReadVolumeFile, AFileIsHeldOnceWhileItsSamplesAreCopied) {
+    const auto dir = test::scratch_dir("held-once");
+    const std::array<std::size_t, 3> dims{256, 256, 192};
+    {
+        std::vector<float> samples(dims[0] * dims[1] * dims[2]);
+        for (std::size_t i = 0; i < samples.size(); ++i) samples[i] = float(i % 1013) - 500.0f;
+        test::write_bytes(dir / "v.raw", test::encode(samples, test::Type::f32, false));
+    }
+    const std::size_t bytes = dims[0] * dims[1] * dims[2] * 4;
+    const io::RawOptions raw{dims, "f32", glm::vec3(1.0f), false};
+    if (!reset_peak() || peak_resident() == 0) GTEST_SKIP() << "the kernel does not reset or report the peak";
+    const std::size_t before = peak_resident();
+    const Volume v = io::read_volume_file(dir / "v.raw", &raw).volume;
+    const std::size_t rise = peak_resident() - before;
+    EXPECT_LT(rise, bytes + bytes / 4) << "the peak rose by " << rise / 1048576 << " MiB for a "
+                                       << bytes / 1048576 << " MiB file";
+    ASSERT_EQ(v.samples.size(), dims[0] * dims[1] * dims[2]);
+    for (std::size_t i = 0; i < v.samples.size(); i += 4099) ASSERT_EQ(v.samples[i], float(i % 1013) - 500.0f) << i;
+}
+
+// Released pages read the same bytes again (from the file).
+TEST(MappedFile, ReleasedPagesReadTheSameAgain) {
+    const auto dir = test::scratch_dir("release");
+    std::string bytes(3 << 20, '\0');
+    for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = char(i * 7 % 251);
+    test::write_bytes(dir / "f.bin", bytes);
+    const io::MappedFile file(dir / "f.bin");
+    ASSERT_EQ(file.bytes(), bytes);
+    file.release(file.bytes().substr(5, 2 << 20));
+    file.release(std::string_view(bytes));  // not the file's: nothing to hand back
+    EXPECT_EQ(file.bytes(), bytes);
 }
 
 TEST(ReadVolumePlanes, ASpanBeyondTheGridIsRefusedNamingTheFile) {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <climits>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -72,6 +73,18 @@ MappedFile::MappedFile(const std::filesystem::path& path) {
 
 MappedFile::~MappedFile() {
     if (data_) ::munmap(const_cast<char*>(data_), size_);
+}
+
+void MappedFile::release(std::string_view part) const {
+    if (!data_) return;
+    const auto first = std::max(reinterpret_cast<std::uintptr_t>(part.data()), reinterpret_cast<std::uintptr_t>(data_));
+    const auto last = std::min(reinterpret_cast<std::uintptr_t>(part.data()) + part.size(),
+                               reinterpret_cast<std::uintptr_t>(data_) + size_);
+    const auto page = std::uintptr_t(::sysconf(_SC_PAGESIZE));
+    const std::uintptr_t begin = (first + page - 1) / page * page, end = last / page * page;
+    // A read-only private mapping: dropping its pages loses nothing. A hint,
+    // so its result does not matter.
+    if (end > begin) (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
 }
 
 MappedFile::MappedFile(MappedFile&& other) noexcept

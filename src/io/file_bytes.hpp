@@ -29,6 +29,11 @@ public:
     MappedFile(const MappedFile&) = delete;
     MappedFile& operator=(const MappedFile&) = delete;
     std::string_view bytes() const { return {data_, size_}; }
+    // Hands back the whole pages of `part` (clipped to the file) once a
+    // reader has copied them out: they leave the process's resident memory
+    // (a later read maps them again from the file), so a volume read from a
+    // file is held once, not as the file and the volume both.
+    void release(std::string_view part) const;
 
 private:
     const char* data_ = nullptr;

@@ -39,7 +39,7 @@ bool truth(const std::string& v, const std::string& name, const std::string& key
 }  // namespace
 
 VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
-                           const ProgressFn& progress, const PlaneSpan* planes) {
+                           const ProgressFn& progress, const PlaneSpan* planes, const MappedFile* mapped) {
     // "Key = Value" lines up to ElementDataFile, which ends the header.
     std::map<std::string, std::string> fields;
     std::size_t pos = 0, data_start = std::string_view::npos;
@@ -152,7 +152,8 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
     }
     require_data_size(data.size(), extent.bytes, data_name);
 
-    Volume volume = place_samples(data, layout, planes, name, compressed ? ProgressFn{} : progress);
+    const MappedFile* holder = compressed ? nullptr : separate ? &separate->file : mapped;  // where `data` lies
+    Volume volume = place_samples(data, layout, planes, name, compressed ? ProgressFn{} : progress, holder);
     if (progress) progress(1.0);
     return volume_file(std::move(volume), layout, "MetaImage", source, compressed);
 }

@@ -190,7 +190,7 @@ Volume inflate_samples(std::string_view compressed, const std::string& name, con
 }  // namespace
 
 VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const ProgressFn& progress,
-                       const PlaneSpan* planes) {
+                       const PlaneSpan* planes, const MappedFile* mapped) {
     // A gzipped file's header first, to learn how much data to expect.
     const bool gzip = is_gzip(bytes);
     const std::string head = gzip ? inflate(bytes, 540, name) : std::string();
@@ -264,7 +264,7 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
                         std::to_string(bytes.size()) + " bytes");
         const std::string_view data = bytes.substr(std::size_t(f.vox_offset));
         require_data_size(data.size(), extent.bytes, name);
-        volume = place_samples(data.substr(0, extent.bytes), layout, planes, name, {});
+        volume = place_samples(data.substr(0, extent.bytes), layout, planes, name, {}, gzip ? nullptr : mapped);
     }
     if (progress) progress(1.0);
     return volume_file(std::move(volume), layout, f.version == 1 ? "NIfTI-1" : "NIfTI-2", source, gzip);

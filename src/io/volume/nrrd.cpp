@@ -94,7 +94,7 @@ std::vector<std::string> vectors(std::string_view text) {
 }  // namespace
 
 VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
-                      const ProgressFn& progress, const PlaneSpan* planes) {
+                      const ProgressFn& progress, const PlaneSpan* planes, const MappedFile* mapped) {
     if (bytes.substr(0, 7) != "NRRD000" || bytes.size() < 8 || bytes[7] < '1' || bytes[7] > '5')
         throw Error(name + ": not a NRRD file (no NRRD0001-NRRD0005 magic)");
     std::size_t data_start = 0;
@@ -223,7 +223,8 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
         data.remove_prefix(std::size_t(byte_skip));
     }
     require_data_size(data.size(), extent.bytes, data_name);
-    Volume volume = place_samples(data, layout, planes, name, gzip ? ProgressFn{} : progress);
+    const MappedFile* holder = gzip ? nullptr : detached ? &detached->file : mapped;  // where `data` lies
+    Volume volume = place_samples(data, layout, planes, name, gzip ? ProgressFn{} : progress, holder);
     if (progress) progress(1.0);
     return volume_file(std::move(volume), layout, "NRRD", source, gzip);
 }

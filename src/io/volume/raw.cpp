@@ -33,7 +33,7 @@ RawOptions parse_raw_options(std::string_view dims, std::string_view type, std::
 }
 
 VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawOptions& raw,
-                     const ProgressFn& progress, const PlaneSpan* planes) {
+                     const ProgressFn& progress, const PlaneSpan* planes, const MappedFile* mapped) {
     const auto type = parse_stored_type(raw.type);
     if (!type)
         throw Error(name + ": unknown raw sample type '" + raw.type + "' (expected u8, i8, u16, i16, u32, i32, f32, f64)");
@@ -42,7 +42,7 @@ VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawO
     std::array<std::array<double, 3>, 3> axes{};
     for (int a = 0; a < 3; ++a) axes[a][a] = raw.spacing[a];
     const SampleLayout layout{raw.dims, *type, raw.big_endian, {}, world_frame(axes, {}, raw.dims)};
-    VolumeFile f = volume_file(place_samples(bytes, layout, planes, name, progress), layout, "raw", "", false);
+    VolumeFile f = volume_file(place_samples(bytes, layout, planes, name, progress, mapped), layout, "raw", "", false);
     f.frame = "--spacing, origin 0";
     return f;
 }

@@ -21,12 +21,12 @@ bool ends_with(const std::string& s, std::string_view tail) {
 struct Format {
     std::array<std::string_view, 2> endings;
     VolumeFile (*parse)(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
-                        const ProgressFn& progress, const PlaneSpan* planes);
+                        const ProgressFn& progress, const PlaneSpan* planes, const MappedFile* mapped);
 };
 constexpr Format kFormats[] = {
     {{".nii", ".nii.gz"},
      [](std::string_view bytes, const std::string& name, const std::filesystem::path&, const ProgressFn& progress,
-        const PlaneSpan* planes) { return parse_nifti(bytes, name, progress, planes); }},
+        const PlaneSpan* planes, const MappedFile* mapped) { return parse_nifti(bytes, name, progress, planes, mapped); }},
     {{".nrrd", ".nhdr"}, parse_nrrd},
     {{".mha", ".mhd"}, parse_metaimage},
 };
@@ -70,7 +70,7 @@ PlaneSpan stored_planes(const SampleLayout& layout, const PlaneSpan* planes, con
 }
 
 Volume place_samples(std::string_view data, const SampleLayout& layout, const PlaneSpan* planes,
-                     const std::string& name, const ProgressFn& progress) {
+                     const std::string& name, const ProgressFn& progress, const MappedFile* mapped) {
     const PlaneSpan stored = stored_planes(layout, planes, name);
     const std::size_t plane_samples = layout.dims[0] * layout.dims[1], count = (stored.end - stored.begin) * plane_samples;
     const std::size_t size = stored_size(layout.type);
@@ -79,17 +79,24 @@ Volume place_samples(std::string_view data, const SampleLayout& layout, const Pl
                               : nullptr;  // a header-only read may pass no data at all
     Volume v;  // not Volume::of_type: a span may hold fewer than 2 planes
     v.nx = layout.dims[0], v.ny = layout.dims[1], v.nz = stored.end - stored.begin;
-    if (const auto kept = kept_type(layout.type, layout.scale)) {
-        v.type = *kept;
-        if (*kept == SampleType::f32) v.samples.resize(count);
-        else v.typed.resize(count * size);
-        if (count) std::memcpy(v.data(), bytes, count * size);
-        if (layout.big_endian != (std::endian::native == std::endian::big)) swap_bytes(v.data(), count, size);
-        if (progress) progress(1.0);
-    } else {
-        v.samples.resize(count);
-        convert_samples(bytes, count, layout.type, layout.big_endian, layout.scale, v.samples.data(), progress);
+    const auto kept = kept_type(layout.type, layout.scale);
+    v.type = kept.value_or(SampleType::f32);
+    if (v.type == SampleType::f32) v.samples.resize(count);
+    else v.typed.resize(count * size);
+    // In pieces of 8 MiB stored, each handed back to its file once copied
+    // out, so that reading a file holds the volume and a piece of the file,
+    // not the whole file beside the volume.
+    const std::size_t piece = std::max<std::size_t>(1, (std::size_t(8) << 20) / size);
+    for (std::size_t begin = 0; begin < count; begin += piece) {
+        const std::size_t n = std::min(piece, count - begin);
+        const unsigned char* from = bytes + begin * size;
+        if (kept) std::memcpy(static_cast<unsigned char*>(v.data()) + begin * size, from, n * size);
+        else convert_samples(from, n, layout.type, layout.big_endian, layout.scale, v.samples.data() + begin, {});
+        if (mapped) mapped->release({reinterpret_cast<const char*>(from), n * size});
+        if (progress) progress(double(begin + n) / double(count));
     }
+    if (kept && layout.big_endian != (std::endian::native == std::endian::big)) swap_bytes(v.data(), count, size);
+    if (progress) progress(1.0);
     place_in_world(v, layout.frame);
     return v;
 }
@@ -109,8 +116,11 @@ VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string fo
 VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw, const ProgressFn& progress) {
     const Format* format = format_of(path, raw);
     const std::string name = path.string();
-    VolumeFile result = raw ? parse_raw(read_file(path), name, *raw, progress)
-                            : format->parse(read_file(path), name, path.parent_path(), progress, nullptr);
+    // Mapped, not read into memory: the samples are copied out of it and
+    // its pages handed back as they go (place_samples).
+    const MappedFile file(path);
+    VolumeFile result = raw ? parse_raw(file.bytes(), name, *raw, progress, nullptr, &file)
+                            : format->parse(file.bytes(), name, path.parent_path(), progress, nullptr, &file);
     result.volume.validate(name);
     return result;
 }
@@ -119,8 +129,8 @@ VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOption
     const Format* format = format_of(path, raw);
     const MappedFile file(path);
     const std::string name = path.string();
-    return raw ? parse_raw(file.bytes(), name, *raw, {}, &planes)
-               : format->parse(file.bytes(), name, path.parent_path(), {}, &planes);
+    return raw ? parse_raw(file.bytes(), name, *raw, {}, &planes, &file)
+               : format->parse(file.bytes(), name, path.parent_path(), {}, &planes, &file);
 }
 
 Volume read_volume(const std::filesystem::path& path, const RawOptions* raw) {

@@ -4,6 +4,7 @@
 // (.nhdr, .mhd) are looked up (mapped, so only the pages used are read).
 // With `planes`, the volume holds only those planes of the grid and only
 // their bytes of uncompressed samples are touched (read_volume_planes).
+// `mapped`: the file `bytes` are, where they are one (place_samples).
 // None of them validates the volume.
 #pragma once
 
@@ -18,19 +19,23 @@ namespace vkiso::io {
 
 // NIfTI-1 or NIfTI-2, single file (.nii), either byte order, gzipped or not.
 VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const ProgressFn& progress = {},
-                       const PlaneSpan* planes = nullptr);
+                       const PlaneSpan* planes = nullptr,
+                       const MappedFile* mapped = nullptr);
 
 // NRRD with attached (.nrrd) or detached (.nhdr) data, raw or gzip encoding.
 VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
-                      const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr);
+                      const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr,
+                       const MappedFile* mapped = nullptr);
 
 // MetaImage with local (.mha) or separate (.mhd) data, raw or zlib-compressed.
 VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
-                           const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr);
+                           const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr,
+                       const MappedFile* mapped = nullptr);
 
 // Headerless samples as `raw` describes them.
 VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawOptions& raw,
-                     const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr);
+                     const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr,
+                       const MappedFile* mapped = nullptr);
 
 // What a header says of its samples, apart from where their bytes are.
 struct SampleLayout {
@@ -67,9 +72,11 @@ PlaneSpan stored_planes(const SampleLayout& layout, const PlaneSpan* planes, con
 // `data` (exactly their bytes, checked by the caller; only stored_planes'
 // bytes are touched), as the reader's Volume: of their own type where
 // kept_type keeps them (copied, byte-swapped if need be), else converted to
-// f32; then placed in world coordinates (place_in_world).
+// f32; then placed in world coordinates (place_in_world). `mapped`: the
+// file `data` lies in, if it does, whose pages are handed back as they are
+// copied out (MappedFile::release).
 Volume place_samples(std::string_view data, const SampleLayout& layout, const PlaneSpan* planes,
-                     const std::string& name, const ProgressFn& progress);
+                     const std::string& name, const ProgressFn& progress, const MappedFile* mapped = nullptr);
 
 // The parts of a VolumeFile every reader fills the same way.
 VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string format, std::string frame_source,
