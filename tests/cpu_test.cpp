@@ -307,37 +307,31 @@ TEST(CpuResident, RefusesWhatVolumeValidateRefuses) {
     EXPECT_THROW(cpu::ResidentVolume{v}, Error);
     // Its checks run in its own read of the samples: validate's message for
     // each, a bad sample in a word's SIMD lanes or its tail alike.
+    const auto messages = [](const Volume& w) {  // validate's, then ResidentVolume's ("" where none)
+        std::string expected, got;
+        try {
+            w.validate();
+        } catch (const Error& e) {
+            expected = e.what();
+        }
+        try {
+            const cpu::ResidentVolume resident(w);
+        } catch (const Error& e) {
+            got = e.what();
+        }
+        return std::pair{expected, got};
+    };
     for (std::size_t at : {std::size_t(3), std::size_t(68), std::size_t(69 * 5 * 4 - 1)})
         for (float bad : {NAN, INFINITY, -INFINITY, 1e38f, -1e38f}) {
             Volume w = test::random_field(69, 5, 4, 3);
             w.samples[at] = bad;
-            std::string expected, got;
-            try {
-                w.validate();
-            } catch (const Error& e) {
-                expected = e.what();
-            }
-            try {
-                const cpu::ResidentVolume resident(w);
-            } catch (const Error& e) {
-                got = e.what();
-            }
+            const auto [expected, got] = messages(w);
             EXPECT_FALSE(expected.empty());
             EXPECT_EQ(got, expected) << "sample " << at << " = " << bad;
         }
     Volume steep = test::random_field(9, 8, 7, 4);
     steep.spacing = {1.0f, 1e-30f, 1.0f};  // gradients beyond 2^60
-    std::string expected, got;
-    try {
-        steep.validate();
-    } catch (const Error& e) {
-        expected = e.what();
-    }
-    try {
-        const cpu::ResidentVolume resident(steep);
-    } catch (const Error& e) {
-        got = e.what();
-    }
+    const auto [expected, got] = messages(steep);
     EXPECT_FALSE(expected.empty());
     EXPECT_EQ(got, expected);
     Volume good = test::random_field(9, 8, 7, 2);

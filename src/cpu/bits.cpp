@@ -59,6 +59,28 @@ std::uint64_t word_valid(int nx, int w) {
     return count >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << count) - 1;
 }
 
+// One sample folded into the running range, and whether it is NaN.
+[[gnu::always_inline]] inline void fold_sample(float v, float& lo, float& hi, bool& nan) {
+    nan = nan || std::isnan(v);
+    lo = v < lo ? v : lo;
+    hi = v > hi ? v : hi;
+}
+
+#if defined(__SSE2__)
+// Four lanes' running range, and whether a lane saw a NaN, folded into the
+// scalar ones (the same values as a scalar pass where no sample is NaN).
+[[gnu::always_inline]] inline void fold_lanes(__m128 lo4, __m128 hi4, __m128 unordered, float& lo, float& hi, bool& nan) {
+    nan = nan || _mm_movemask_ps(unordered) != 0;
+    alignas(16) float l[4], h[4];
+    _mm_store_ps(l, lo4);
+    _mm_store_ps(h, hi4);
+    for (int q = 0; q < 4; ++q) {
+        lo = l[q] < lo ? l[q] : lo;
+        hi = h[q] > hi ? h[q] : hi;
+    }
+}
+#endif
+
 // Data word w's inside (and, for CCL, near) bits from its count <= 64
 // samples s, the samples' lowest and highest raw values folded into lo and
 // hi, and whether one is NaN into `nan`.
@@ -89,19 +111,10 @@ template <bool kNear>
             nr |= std::uint64_t(unsigned(_mm_movemask_ps(_mm_cmple_ps(d, m)))) << i;
         }
     }
-    nan = nan || _mm_movemask_ps(unordered) != 0;
-    alignas(16) float l[4], h[4];
-    _mm_store_ps(l, lo4);
-    _mm_store_ps(h, hi4);
-    for (int q = 0; q < 4; ++q) {
-        lo = l[q] < lo ? l[q] : lo;
-        hi = h[q] > hi ? h[q] : hi;
-    }
+    fold_lanes(lo4, hi4, unordered, lo, hi, nan);
 #endif
     for (; i < count; ++i) {
-        nan = nan || std::isnan(s[i]);
-        lo = s[i] < lo ? s[i] : lo;
-        hi = s[i] > hi ? s[i] : hi;
+        fold_sample(s[i], lo, hi, nan);
         if (s[i] >= t) word |= std::uint64_t(1) << i;
         if constexpr (kNear)
             if (near_iso(flush_denormal(s[i]), iso)) nr |= std::uint64_t(1) << i;
@@ -423,21 +436,10 @@ void word_range(const float* s, int x0, int x1, float& lo, float& hi, bool& nan)
             lo4 = _mm_min_ps(lo4, v);
             hi4 = _mm_max_ps(hi4, v);
         }
-        nan = nan || _mm_movemask_ps(unordered) != 0;
-        alignas(16) float l[4], h[4];
-        _mm_store_ps(l, lo4);
-        _mm_store_ps(h, hi4);
-        for (int q = 0; q < 4; ++q) {
-            lo = l[q] < lo ? l[q] : lo;
-            hi = h[q] > hi ? h[q] : hi;
-        }
+        fold_lanes(lo4, hi4, unordered, lo, hi, nan);
     }
 #endif
-    for (; x < x1; ++x) {
-        nan = nan || std::isnan(s[x]);
-        lo = s[x] < lo ? s[x] : lo;
-        hi = s[x] > hi ? s[x] : hi;
-    }
+    for (; x < x1; ++x) fold_sample(s[x], lo, hi, nan);
 }
 
 }  // namespace

@@ -468,27 +468,9 @@ private:
     // A resident extraction scans its live rows only (the others have no
     // entry) and keeps those with entries, for PASS 2.
     std::pair<std::size_t, std::size_t> scan() {
-        if (ranges_) {
-            std::vector<std::uint32_t>& filled = workspace_.with_entries;
-            filled.clear();
-            std::uint64_t v = 0, t = 0;
-            for (const std::uint32_t r : workspace_.row_set.rows) {
-                if (!rows_[r].count) continue;
-                filled.push_back(r);
-                const std::uint32_t vertices = rows_[r].vertex_base;
-                const std::uint64_t triangles = rows_[r].triangle_base;
-                rows_[r].vertex_base = std::uint32_t(v);
-                rows_[r].triangle_base = t;
-                v += vertices;
-                t += triangles;
-                if (v > UINT32_MAX) throw Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it");
-            }
-            workspace_.filled.swap(filled);
-            return {std::size_t(v), std::size_t(t)};
-        }
-        const std::size_t n = rows();
         std::uint64_t v = 0, t = 0;
-        for (std::size_t r = 0; r < n; ++r) {
+        // Row r's counts become its first vertex and first triangle.
+        const auto place = [&](std::size_t r) {
             const std::uint32_t vertices = rows_[r].vertex_base;
             const std::uint64_t triangles = rows_[r].triangle_base;
             rows_[r].vertex_base = std::uint32_t(v);
@@ -496,6 +478,18 @@ private:
             v += vertices;
             t += triangles;
             if (v > UINT32_MAX) throw Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it");
+        };
+        if (ranges_) {
+            std::vector<std::uint32_t>& filled = workspace_.with_entries;
+            filled.clear();
+            for (const std::uint32_t r : workspace_.row_set.rows) {
+                if (!rows_[r].count) continue;
+                filled.push_back(r);
+                place(r);
+            }
+            workspace_.filled.swap(filled);
+        } else {
+            for (std::size_t r = 0; r < rows(); ++r) place(r);
         }
         return {std::size_t(v), std::size_t(t)};
     }
