@@ -201,7 +201,9 @@ TEST(ReadVolumeFile, AFileIsHeldOnceWhileItsSamplesAreCopied) {
     const std::size_t before = peak_resident();
     const Volume v = io::read_volume_file(dir / "v.raw", &raw).volume;
     const std::size_t rise = peak_resident() - before;
-    EXPECT_LT(rise, bytes + bytes / 4) << "the peak rose by " << rise / 1048576 << " MiB for a "
+    // Three quarters of the file to spare for AddressSanitizer's shadow and
+    // allocator (a rise of 68 MiB there, 49 without); held twice, 96 or more.
+    EXPECT_LT(rise, bytes / 4 * 7) << "the peak rose by " << rise / 1048576 << " MiB for a "
                                        << bytes / 1048576 << " MiB file";
     ASSERT_EQ(v.samples.size(), dims[0] * dims[1] * dims[2]);
     for (std::size_t i = 0; i < v.samples.size(); i += 4099) ASSERT_EQ(v.samples[i], float(i % 1013) - 500.0f) << i;
