@@ -43,6 +43,14 @@ void trim_heap() {
 #endif
 }
 
+// The cheap checks of a request, before any device work.
+void check_request(const VolumeView& volume, const ExtractOptions& options) {
+    validate_iso(options.iso);
+    require_extraction_memory({volume.nx, volume.ny, volume.nz}, "volume", sample_size(volume.type));
+    if (options.plane_offsets && options.drop_degenerate)
+        throw Error("extract: plane offsets describe the mesh as extracted; drop_degenerate would renumber it");
+}
+
 }  // namespace
 
 struct Device::State {
@@ -82,10 +90,7 @@ void Device::prepare(Method method, SampleType type) {
 }
 
 Mesh Device::extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info) {
-    validate_iso(options.iso);
-    require_extraction_memory({volume.nx, volume.ny, volume.nz}, "volume", sample_size(volume.type));
-    if (options.plane_offsets && options.drop_degenerate)
-        throw Error("extract: plane offsets describe the mesh as extracted; drop_degenerate would renumber it");
+    check_request(volume, options);
     State& s = *state_;
     // Set-up (the method's pipelines, where not prepared yet) is timed apart
     // from the extraction, so a cold start and the work itself can be read apart.
@@ -121,11 +126,7 @@ Mesh Device::extract(const VolumeView& volume, const ExtractOptions& options, Ex
 }
 
 Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info) {
-    // The cheap checks before a Vulkan context is made for nothing.
-    validate_iso(options.iso);
-    require_extraction_memory({volume.nx, volume.ny, volume.nz}, "volume", sample_size(volume.type));
-    if (options.plane_offsets && options.drop_degenerate)
-        throw Error("extract: plane offsets describe the mesh as extracted; drop_degenerate would renumber it");
+    check_request(volume, options);  // before a Vulkan context is made for nothing
     Device device(options.device);
     return device.extract(volume, options, info);
 }

@@ -174,31 +174,34 @@ TEST(ReadVolumePlanes, AHeaderReadLeavesACompressedStreamUninflated) {
     EXPECT_GE(checked, 15);  // every gzipped NIfTI, the attached NRRD, the .mha
 }
 
-// The peak resident memory since the last reset_peak(), in bytes; 0 where
-// the kernel does not say.
+// The process's peak resident memory in bytes (0 where /proc does not say).
 std::size_t peak_resident() {
     std::ifstream status("/proc/self/status");
     for (std::string line; std::getline(status, line);)
         if (line.rfind("VmHWM:", 0) == 0) return std::size_t(std::stoull(line.substr(6))) * 1024;
     return 0;
 }
-bool reset_peak() { return bool(std::ofstream("/proc/self/clear_refs") << "5"); }
 
 // read_volume_file maps the file and hands its pages back as the samples are
 // copied out, so a file's volume is held once, not beside the whole file:
-// 48 MiB of raw floats raise the peak by about 48 MiB, not 96.
+// 48 MiB of raw floats raise the peak by about 48 MiB, not 96. The file is
+// written a plane at a time, so the process's peak before the read is small.
 TEST(ReadVolumeFile, AFileIsHeldOnceWhileItsSamplesAreCopied) {
     const auto dir = test::scratch_dir("held-once");
     const std::array<std::size_t, 3> dims{256, 256, 192};
     {
-        std::vector<float> samples(dims[0] * dims[1] * dims[2]);
-        for (std::size_t i = 0; i < samples.size(); ++i) samples[i] = float(i % 1013) - 500.0f;
-        test::write_bytes(dir / "v.raw", test::encode(samples, test::Type::f32, false));
+        std::ofstream out(dir / "v.raw", std::ios::binary);
+        std::vector<float> plane(dims[0] * dims[1]);
+        for (std::size_t k = 0, i = 0; k < dims[2]; ++k) {
+            for (float& s : plane) s = float(i++ % 1013) - 500.0f;
+            out.write(reinterpret_cast<const char*>(plane.data()), std::streamsize(plane.size() * sizeof(float)));
+        }
+        ASSERT_TRUE(out.good());
     }
     const std::size_t bytes = dims[0] * dims[1] * dims[2] * 4;
     const io::RawOptions raw{dims, "f32", glm::vec3(1.0f), false};
-    if (!reset_peak() || peak_resident() == 0) GTEST_SKIP() << "the kernel does not reset or report the peak";
     const std::size_t before = peak_resident();
+    ASSERT_GT(before, 0u) << "/proc/self/status gives no VmHWM";
     const Volume v = io::read_volume_file(dir / "v.raw", &raw).volume;
     const std::size_t rise = peak_resident() - before;
     // Three quarters of the file to spare for AddressSanitizer's shadow and
