@@ -9,11 +9,23 @@ layout(push_constant) uniform Push { PointPass pc; };
 // The samples' type (VKISO_SAMPLE_*), fixed when the pipeline is built so
 // that the decoding folds away.
 layout(constant_id = 0) const int SAMPLE_TYPE = VKISO_SAMPLE_F32;
+// Whether the samples, and the ranges and neighbourhoods made of them, are
+// read from texel buffers (1) or storage buffers (0), also fixed with the
+// pipeline: a texel buffer holds fewer elements on some devices
+// (maxTexelBufferElements) than a slab's samples.
+layout(constant_id = 1) const int SAMPLE_TEXELS = 0;
+// Samples in a 32-bit word, and in a 16-byte block.
+const uint kSamplesPerWord = SAMPLE_TYPE == VKISO_SAMPLE_F32 ? 1u
+                           : SAMPLE_TYPE == VKISO_SAMPLE_U16 || SAMPLE_TYPE == VKISO_SAMPLE_I16 ? 2u : 4u;
+const uint kSamplesPerBlock = 4u * kSamplesPerWord;
 
 layout(std430, binding = VKISO_BINDING_SAMPLES) readonly buffer Samples { uint sample_words[]; };
+layout(binding = VKISO_BINDING_SAMPLE_TEXELS) uniform usamplerBuffer sample_texels;
+layout(binding = VKISO_BINDING_SAMPLE_BLOCKS) uniform usamplerBuffer sample_blocks;
 layout(std430, binding = VKISO_BINDING_CUT) buffer Cut { uint cut[]; };
 layout(std430, binding = VKISO_BINDING_PREFIX) buffer Prefix { uvec2 prefix[]; };
 layout(std430, binding = VKISO_BINDING_RANGES) buffer Ranges { vec2 ranges[]; };
+layout(binding = VKISO_BINDING_RANGE_TEXELS) uniform usamplerBuffer range_texels;
 layout(std430, binding = VKISO_BINDING_ACTIVE) buffer Active { uvec2 segment_rank[]; };
 layout(std430, binding = VKISO_BINDING_LIST) buffer List { ActiveSegment list[]; };
 layout(std430, binding = VKISO_BINDING_WORK) buffer WorkBlock { Work work; };

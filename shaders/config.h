@@ -32,7 +32,7 @@
 #define VKISO_BINDING_VERTICES 3  // 6 floats per vertex: position, normal (the PLY layout)
 #define VKISO_BINDING_INDICES 4   // 3 uints per triangle
 #define VKISO_BINDING_INDIRECT 5  // one VkDrawIndexedIndirectCommand (5 uints)
-#define VKISO_BINDING_TABLES 6    // the case tables (tables::kGpuTables)
+#define VKISO_BINDING_TABLES 6    // the case tables (tables::kGpuTables), a uniform texel buffer of ints
 #define VKISO_BINDING_RANGES 7    // vec2 per segment of the sample planes' rows: min, max of its samples
 #define VKISO_BINDING_ACTIVE 8    // uvec2 per segment of the extended planes (+1): 1 if it may hold surface, scanned
 #define VKISO_BINDING_LIST 9      // ActiveSegment per active segment, in grid order
@@ -41,7 +41,18 @@
 #define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads
 #define VKISO_BINDING_SURFACE 13  // uint per point that owns a vertex or triangle: its index in cut and prefix, in no order
 #define VKISO_BINDING_STATUS 14   // 4 uints: overflow, vertices, triangles, 0 (gpu::DrawStatus)
-#define VKISO_POINT_BINDINGS 15
+#define VKISO_BINDING_SAMPLE_TEXELS 15  // the samples of binding 0 again, a uniform texel buffer of their own type
+#define VKISO_BINDING_SAMPLE_BLOCKS 16  // and again, 16 bytes a texel (R32G32B32A32_UINT), for RANGES
+#define VKISO_BINDING_RANGE_TEXELS 17   // binding 7 again, a uniform texel buffer (R32G32_UINT), for NEIGHBOURHOOD
+#define VKISO_BINDING_NEIGHBOURHOOD_TEXELS 18  // binding 12 again, the same, for SELECT
+#define VKISO_POINT_BINDINGS 19
+// Bytes of a texel of VKISO_BINDING_SAMPLE_BLOCKS: sample buffers are whole blocks.
+#define VKISO_SAMPLE_BLOCK_BYTES 16
+// The point passes read the tables and, where a texel buffer can hold the
+// slab's samples, the samples through texel fetches rather than storage
+// buffer loads: llvmpipe gathers a fetch's lanes as one vector, but loads
+// from a storage buffer lane after lane, each behind a branch and a bounds
+// check, and the loads of samples and tables are most of its time.
 // The scan's own set: the level being scanned, its block totals, and the
 // Work block that holds each level's count and dispatch.
 #define VKISO_SCAN_BINDING_DATA 0

@@ -22,17 +22,29 @@ float flush_denormal(float x) {
     return (bits & 0x7f800000u) == 0u ? uintBitsToFloat(bits & 0x80000000u) : x;
 }
 
-// Sample `index` of the slab's sample planes as float, as the reference
+// A sample of the slab's type from its bits (zero-extended) as the reference
 // reads it (VolumeView::at): integers exactly, floats with denormals flushed.
+float sample_from_bits(uint bits) {
+    if (SAMPLE_TYPE == VKISO_SAMPLE_F32) return flush_denormal(uintBitsToFloat(bits));
+    if (SAMPLE_TYPE == VKISO_SAMPLE_I8) return float(int(bits << 24u) >> 24);
+    if (SAMPLE_TYPE == VKISO_SAMPLE_I16) return float(int(bits << 16u) >> 16);
+    return float(bits);  // u8, u16
+}
+
+// The bits of sample j of a 32-bit word of samples, the first in the low bits.
+// (Plain shifts rather than bitfieldExtract, which llvmpipe does lane by
+// lane when the offset varies.)
+uint word_sample_bits(uint word, uint j) {
+    if (kSamplesPerWord == 1u) return word;
+    const uint bits = 32u / kSamplesPerWord;
+    return (word >> (j * bits)) & ((1u << bits) - 1u);
+}
+
+// Sample `index` of the slab's sample planes as float.
 float sample_value(uint index) {
     index += pc.sample_offset;
-    if (SAMPLE_TYPE == VKISO_SAMPLE_F32) return flush_denormal(uintBitsToFloat(sample_words[index]));
-    // Plain shifts rather than bitfieldExtract, which llvmpipe does lane by
-    // lane when the offset varies.
-    if (SAMPLE_TYPE == VKISO_SAMPLE_U8) return float((sample_words[index >> 2u] >> ((index & 3u) * 8u)) & 0xffu);
-    if (SAMPLE_TYPE == VKISO_SAMPLE_I8) return float(int(sample_words[index >> 2u] << ((3u - (index & 3u)) * 8u)) >> 24);
-    if (SAMPLE_TYPE == VKISO_SAMPLE_U16) return float((sample_words[index >> 1u] >> ((index & 1u) * 16u)) & 0xffffu);
-    return float(int(sample_words[index >> 1u] << ((1u - (index & 1u)) * 16u)) >> 16);  // i16
+    if (SAMPLE_TEXELS != 0) return sample_from_bits(texelFetch(sample_texels, int(index)).x);
+    return sample_from_bits(word_sample_bits(sample_words[index / kSamplesPerWord], index % kSamplesPerWord));
 }
 
 float sample_at(int i, int j, int k) {

@@ -26,7 +26,8 @@ void main() {
     vec2 r = vec2(inf, -inf);
     for (int z = max(k + kNearSampleLow, 0); z <= min(k + kNearSampleHigh, planes - 1); ++z)
         for (int y = max(j + kNearSampleLow, 0); y <= min(j + kNearSampleHigh, ny - 1); ++y) {
-            const vec2 q = ranges[s + S * (y + ny * z)];
+            const uint i = uint(s + S * (y + ny * z));
+            const vec2 q = SAMPLE_TEXELS != 0 ? uintBitsToFloat(texelFetch(range_texels, int(i)).xy) : ranges[i];
             r = vec2(min(r.x, q.x), max(r.y, q.y));
         }
     neighbourhood[segment] = r;

@@ -16,11 +16,13 @@
 layout(local_size_x = VKISO_POINT_GROUP) in;
 
 layout(std430, binding = VKISO_BINDING_NEIGHBOURHOOD) readonly buffer Neighbourhood { vec2 neighbourhood[]; };
+layout(binding = VKISO_BINDING_NEIGHBOURHOOD_TEXELS) uniform usamplerBuffer neighbourhood_texels;
 
 void main() {
     const uint segment = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
     if (segment >= extended_segments()) return;
     // The same segment, counted from the first sample plane.
-    const vec2 r = neighbourhood[segment + (pc.ext_begin - pc.sample_begin) * pc.ny * pc.segments];
+    const uint i = segment + (pc.ext_begin - pc.sample_begin) * pc.ny * pc.segments;
+    const vec2 r = SAMPLE_TEXELS != 0 ? uintBitsToFloat(texelFetch(neighbourhood_texels, int(i)).xy) : neighbourhood[i];
     segment_rank[segment] = uvec2(r.y >= pc.iso_low && r.x <= pc.iso_high ? 1u : 0u, 0u);
 }

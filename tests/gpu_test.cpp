@@ -194,6 +194,62 @@ TEST_F(Lavapipe, ViewsAtAnyOffsetIntoTheCallersArrayMatchTheReference) {
         }
 }
 
+// RANGES reads texels of 16 bytes, 4 to 16 samples each: a lone inside
+// sample at every place of a block, and in rows that start anywhere in one,
+// must still mark its segment active. Both ways of reading samples.
+TEST_F(Lavapipe, ALoneSampleAtAnyPlaceOfATexelBlockIsFoundInEveryType) {
+    for (SampleType type : kAllSampleTypes) EXPECT_TRUE(extractor_->reads_texels(type)) << sample_type_name(type);
+    for (const bool texels : {true, false}) {
+        extractor_->set_texel_samples(texels);
+        for (SampleType type : kAllSampleTypes) {
+            Volume v = Volume::of_type(type, 37, 4, 3);  // rows start 37 samples apart: every place in a block
+            for (std::size_t j = 0; j < v.ny; ++j)
+                for (std::size_t i = 0; i < v.nx; i += 3) {
+                    visit_sample_type(type, [&](auto tag) {
+                        using T = decltype(tag);
+                        T* s = static_cast<T*>(v.data());
+                        std::fill(s, s + v.size(), T(0));
+                        s[v.index(i, j, 1)] = T(100);
+                    });
+                    const std::string what = std::string(sample_type_name(type)) + " at " + std::to_string(i) + "," +
+                                             std::to_string(j) + (texels ? " (texels)" : " (storage)");
+                    const Mesh gpu = extractor_->extract(v, 50.0f, Method::mc);
+                    EXPECT_GT(gpu.triangle_count(), 0u) << what;
+                    EXPECT_TRUE(test::same_bytes(gpu, reference::extract(v, 50.0f, Method::mc))) << what;
+                }
+        }
+    }
+    extractor_->set_texel_samples(true);
+}
+
+// Where a device's texel buffers cannot hold a slab's samples the passes read
+// storage buffers: the same bytes, cold, at any offset into the caller's
+// array, and resident.
+TEST_F(Lavapipe, StorageBufferReadsMatchTheReference) {
+    extractor_->set_texel_samples(false);
+    for (SampleType type : kAllSampleTypes) EXPECT_FALSE(extractor_->reads_texels(type));
+    for (std::uint32_t seed = 1; seed <= 2; ++seed) {
+        const Volume v = test::random_field(37, 23, 19, seed);
+        for (Method m : kAllMethods) expect_identical(v, 0.05f, m, "seed " + std::to_string(seed) + " " + std::string(method_name(m)));
+    }
+    const Volume sphere = objects::sample_object(objects::parse_object("sphere"), {41, 41, 41});
+    for (Method m : kAllMethods) expect_identical(sphere, 0.0f, m, "sphere " + std::string(method_name(m)));
+    for (SampleType type : kAllSampleTypes) {
+        Volume v = Volume::of_type(type, 21, 17, 13);
+        visit_sample_type(type, [&](auto tag) {
+            using T = decltype(tag);
+            T* s = static_cast<T*>(v.data());
+            for (std::size_t i = 0; i < v.size(); ++i) s[i] = T(i * 2654435761u % 11 * 10);
+        });
+        const std::string name(sample_type_name(type));
+        for (Method m : kAllMethods) expect_identical(v, 45.0f, m, name + " " + std::string(method_name(m)));
+        const gpu::ResidentVolume resident = extractor_->upload(v);
+        EXPECT_TRUE(test::same_bytes(extractor_->extract(resident, 35.5f, Method::mt6), reference::extract(v, 35.5f, Method::mt6)))
+            << name << " resident";
+    }
+    extractor_->set_texel_samples(true);
+}
+
 TEST_F(Lavapipe, SmallestGridMatchesTheReference) {
     Volume v;
     v.nx = v.ny = v.nz = 2;

@@ -402,6 +402,16 @@ public:
     // GENERATE writes and brings back (at least one z-plane's); 0 restores
     // the default of 4 MiB.
     void set_mesh_part_bytes(std::size_t bytes);
+    // For tests of the storage-buffer reads: false reads samples from storage
+    // buffers even where a uniform texel buffer could hold them (as on a
+    // device with a small maxTexelBufferElements); true, the default, reads
+    // them as texels where they fit. A resident volume keeps the choice it
+    // was uploaded with.
+    void set_texel_samples(bool texels);
+    // Whether volumes of `type` are read through uniform texel buffers now
+    // (each slab whose samples fit maxTexelBufferElements), which llvmpipe
+    // reads several times faster than storage buffers.
+    bool reads_texels(SampleType type) const;
 
 private:
     std::unique_ptr<Engine> engine_;

@@ -72,5 +72,7 @@ bool Extractor::pipeline_cache_loaded() const { return engine_->pipeline_cache()
 void Extractor::set_max_slab_points(std::size_t points) { engine_->set_max_slab_points(points); }
 void Extractor::set_binding_limit(std::size_t bytes) { engine_->set_binding_limit(bytes); }
 void Extractor::set_mesh_part_bytes(std::size_t bytes) { engine_->set_mesh_part_bytes(bytes); }
+void Extractor::set_texel_samples(bool texels) { engine_->set_texel_samples(texels); }
+bool Extractor::reads_texels(SampleType type) const { return engine_->reads_texels(type); }
 
 }  // namespace vkiso::gpu

@@ -33,7 +33,9 @@ namespace vkiso::gpu {
 
 namespace {
 
-static_assert(VKISO_BINDING_STATUS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
+static_assert(VKISO_BINDING_NEIGHBOURHOOD_TEXELS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
+// Vulkan lets every device's texel buffers hold 65,536 elements.
+static_assert(tables::kGpuTables.size() <= 65536, "the tables must fit the least maxTexelBufferElements");
 static_assert(sizeof(PointPass) == 120 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108,
               "PointPass must match the GLSL std430 push-constant layout");
 static_assert(sizeof(Work) == 128, "Work must match the GLSL std430 layout");
@@ -42,6 +44,10 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+// Samples, and their ranges and neighbourhoods, are read as storage buffers
+// or as uniform texel buffers (config.h).
+constexpr VkBufferUsageFlags kTexels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+constexpr VkBufferUsageFlags kSamples = kStorage | kTexels;
 constexpr VkBufferUsageFlags kTransfers = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
 constexpr VkPipelineStageFlags kCompute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, kTransfer = VK_PIPELINE_STAGE_TRANSFER_BIT,
                                kHost = VK_PIPELINE_STAGE_HOST_BIT, kIndirect = VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT;
@@ -95,8 +101,30 @@ std::uint64_t groups_of(std::uint64_t n, std::uint64_t per_group) { return (n + 
 std::uint64_t extended_segments(const PointPass& pc) { return std::uint64_t(pc.ext_end - pc.ext_begin) * pc.ny * pc.segments; }
 
 std::uint64_t sample_bytes(int type) { return sample_size(SampleType(type)); }
-// Sample buffers hold whole 32-bit words (the shaders read words).
-std::uint64_t word_bytes(std::uint64_t bytes) { return (bytes + 3) / 4 * 4; }
+// A texel of samples of `type`: their bits, zero-extended (lattice.glsl
+// sample_value restores the sign).
+VkFormat texel_format(int type) {
+    const std::uint64_t bytes = sample_bytes(type);
+    return bytes == 1 ? VK_FORMAT_R8_UINT : bytes == 2 ? VK_FORMAT_R16_UINT : VK_FORMAT_R32_UINT;
+}
+bool reads_uniform_texels(VkPhysicalDevice device, VkFormat format) {
+    VkFormatProperties props{};
+    vkGetPhysicalDeviceFormatProperties(device, format, &props);
+    return (props.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0;
+}
+BufferView make_view(VkDevice device, VkBuffer buffer, VkFormat format, VkDeviceSize bytes) {
+    auto ci = vk_struct<VkBufferViewCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO);
+    ci.buffer = buffer;
+    ci.format = format;
+    ci.offset = 0;
+    ci.range = bytes;
+    VkBufferView view = VK_NULL_HANDLE;
+    VKISO_VK_CHECK(vkCreateBufferView(device, &ci, nullptr, &view));
+    return {device, view};
+}
+// Sample buffers hold whole 16-byte blocks (the shaders read 32-bit words,
+// and RANGES blocks).
+std::uint64_t block_bytes(std::uint64_t bytes) { return (bytes + VKISO_SAMPLE_BLOCK_BYTES - 1) / VKISO_SAMPLE_BLOCK_BYTES * VKISO_SAMPLE_BLOCK_BYTES; }
 
 // SELECT's margin around the iso-value (select.comp): a CCL centre, the
 // rounded mean of up to 8 samples, passes their extremes by at most 8 ulps
@@ -115,7 +143,7 @@ Engine::Engine(Context& context) : Engine(context, PipelineCache::default_path(c
 Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
     : context_(context),
       cache_(std::make_unique<PipelineCache>(context, pipeline_cache)),
-      layout_(context, VKISO_POINT_BINDINGS, sizeof(PointPass), 1),
+      layout_(context, point_binding_types(), sizeof(PointPass), 1),
       ranges_pass_(context, *cache_, layout_, spirv::ranges),
       neighbourhood_pass_(context, *cache_, layout_, spirv::neighbourhood),
       select_pass_(context, *cache_, layout_, spirv::select),
@@ -127,16 +155,32 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
         generate_pass_[m] = Pass(context, *cache_, layout_, kGenerate[m]);
     }
     // Built now: every extraction runs them, whatever its method and type.
-    neighbourhood_pass_.pipeline(VKISO_SAMPLE_F32);
-    select_pass_.pipeline(VKISO_SAMPLE_F32);
-    compact_pass_.pipeline(VKISO_SAMPLE_F32);
-    totals_pass_.pipeline(VKISO_SAMPLE_F32);
+    neighbourhood_pass_.pipeline({VKISO_SAMPLE_F32, true});  // as every volume's slabs read them where they fit
+    select_pass_.pipeline({VKISO_SAMPLE_F32, true});
+    compact_pass_.pipeline();
+    totals_pass_.pipeline();
 
-    tables_ = Buffer(context_, sizeof tables::kGpuTables, kStorage | kTransfers);
+    const VkPhysicalDevice pd = context_.physical_device();
+    const bool blocks = reads_uniform_texels(pd, VK_FORMAT_R32G32B32A32_UINT) && reads_uniform_texels(pd, VK_FORMAT_R32G32_UINT);
+    for (int type = 0; type < VKISO_SAMPLE_TYPES; ++type)
+        texel_types_[std::size_t(type)] = blocks && reads_uniform_texels(pd, texel_format(type));
+    // Both formats Vulkan requires of every device's uniform texel buffers.
+    if (!reads_uniform_texels(pd, VK_FORMAT_R32_SINT) || !texel_types_[VKISO_SAMPLE_F32])
+        throw Error("'" + context_.info().name + "' cannot read uniform texel buffers of R32_SINT and R32_UINT, which Vulkan requires");
+    tables_ = Buffer(context_, sizeof tables::kGpuTables, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | kTransfers);
     context_.submit_and_wait([&](VkCommandBuffer cmd) {
         record_upload(cmd, tables_, tables::kGpuTables.data(), sizeof tables::kGpuTables);
     });
     upload_ = {};
+    tables_view_ = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_SINT, sizeof tables::kGpuTables);
+    layout_.bind_texels(0, VKISO_BINDING_TABLES, tables_view_.get());
+    // What the sample texel bindings hold while the passes read samples from
+    // their storage buffer: a descriptor the pipeline names must be valid
+    // even where it is never read.
+    unread_texels_.samples = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof tables::kGpuTables);
+    unread_texels_.blocks = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, VKISO_SAMPLE_BLOCK_BYTES);
+    unread_texels_.ranges = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(vec2));
+    unread_texels_.neighbourhood = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(vec2));
     indirect_ = Buffer(context_, 5 * sizeof(std::uint32_t), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
     status_ = Buffer(context_, sizeof(DrawStatus), kStorage | kTransfers);
     work_ = Buffer(context_, sizeof(Work), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
@@ -159,9 +203,35 @@ Engine::~Engine() {
 }
 
 void Engine::prepare(Method method, SampleType type) {
-    ranges_pass_.pipeline(device_type(type));
-    classify_pass_[std::size_t(method)].pipeline(device_type(type));
-    generate_pass_[std::size_t(method)].pipeline(device_type(type));
+    // The texel reads, which every slab of a volume of this type takes
+    // where its samples fit maxTexelBufferElements.
+    const SampleRead read{device_type(type), reads_texels(type)};
+    ranges_pass_.pipeline(read);
+    classify_pass_[std::size_t(method)].pipeline(read);
+    generate_pass_[std::size_t(method)].pipeline(read);
+}
+
+std::vector<VkDescriptorType> Engine::point_binding_types() {
+    std::vector<VkDescriptorType> types(VKISO_POINT_BINDINGS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+    for (const int b : {VKISO_BINDING_TABLES, VKISO_BINDING_SAMPLE_TEXELS, VKISO_BINDING_SAMPLE_BLOCKS, VKISO_BINDING_RANGE_TEXELS,
+                        VKISO_BINDING_NEIGHBOURHOOD_TEXELS})
+        types[std::size_t(b)] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    return types;
+}
+
+SlabTexels Engine::slab_texels(const Buffer& samples, int type, std::uint64_t bytes, const Buffer& ranges,
+                               const Buffer& neighbourhood, std::uint64_t segments) const {
+    const std::uint64_t texel = sample_bytes(type), blocks = block_bytes(bytes);
+    // The shaders index texels with ints. (A slab has fewer segments than samples.)
+    const std::uint64_t most = std::min<std::uint64_t>(context_.limits().maxTexelBufferElements, INT32_MAX);
+    if (!reads_texels(SampleType(type)) || bytes == 0 || blocks > samples.size() || bytes / texel > most ||
+        segments * sizeof(vec2) > std::min(ranges.size(), neighbourhood.size()))
+        return {};
+    const VkDevice device = context_.device();
+    return {make_view(device, samples.handle(), texel_format(type), bytes / texel * texel),
+            make_view(device, samples.handle(), VK_FORMAT_R32G32B32A32_UINT, blocks),
+            make_view(device, ranges.handle(), VK_FORMAT_R32G32_UINT, segments * sizeof(vec2)),
+            make_view(device, neighbourhood.handle(), VK_FORMAT_R32G32_UINT, segments * sizeof(vec2))};
 }
 
 std::size_t Engine::pipelines_built() const {
@@ -234,10 +304,14 @@ void Engine::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* s
     transfer_to_compute_barrier(cmd);
 }
 
-void Engine::bind_points(const Buffer& samples, const Buffer& ranges, const Buffer& neighbourhood, const DrawTarget* out) {
+void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const Buffer& ranges, const Buffer& neighbourhood,
+                         const DrawTarget* out) {
+    // (The tables' and the samples' texel bindings are not storage buffers:
+    // bind() leaves them, bind_texels() sets them.)
     const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &cut_,    &prefix_, &vertices_, &indices_,
                                                    &indirect_, &tables_, &ranges,  &active_,   &list_,
-                                                   &work_,   &totals_, &neighbourhood, &surface_, &status_};
+                                                   &work_,   &totals_, &neighbourhood, &surface_, &status_, &samples, &samples,
+                                                   &ranges,  &neighbourhood};
     std::array<VkDescriptorBufferInfo, VKISO_POINT_BINDINGS> infos{};
     for (std::size_t b = 0; b < infos.size(); ++b)
         if (buffers[b]->handle()) infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
@@ -248,15 +322,20 @@ void Engine::bind_points(const Buffer& samples, const Buffer& ranges, const Buff
         infos[VKISO_BINDING_STATUS] = {out->status.buffer, out->status.offset, out->status.size};
     }
     layout_.bind(0, infos);
+    const SlabTexels& bound = texels ? texels : unread_texels_;
+    layout_.bind_texels(0, VKISO_BINDING_SAMPLE_TEXELS, bound.samples.get());
+    layout_.bind_texels(0, VKISO_BINDING_SAMPLE_BLOCKS, bound.blocks.get());
+    layout_.bind_texels(0, VKISO_BINDING_RANGE_TEXELS, bound.ranges.get());
+    layout_.bind_texels(0, VKISO_BINDING_NEIGHBOURHOOD_TEXELS, bound.neighbourhood.get());
 }
 
-void Engine::record_ranges(VkCommandBuffer cmd, const PointPass& pc, int type) {
+void Engine::record_ranges(VkCommandBuffer cmd, const PointPass& pc, SampleRead read) {
     const std::uint64_t segments = std::uint64_t(pc.sample_end - pc.sample_begin) * pc.ny * pc.segments;
     const Groups groups = Groups::direct((segments + VKISO_POINT_GROUP - 1) / VKISO_POINT_GROUP);
     layout_.use(cmd, 0, &pc);
-    ranges_pass_.record(cmd, groups, type);
+    ranges_pass_.record(cmd, groups, read);
     compute_barrier(cmd);
-    neighbourhood_pass_.record(cmd, groups);
+    neighbourhood_pass_.record(cmd, groups, {VKISO_SAMPLE_F32, read.texels});  // (reads no samples)
     compute_barrier(cmd);
 }
 
@@ -307,19 +386,21 @@ ResidentVolume Engine::upload(const VolumeView& volume) {
     try {
         for (std::uint64_t k0 = 0; k0 < nz; k0 += d.planes_per_chunk) {
             const SlabPlanes sp = slab_planes(k0, std::min(nz, k0 + d.planes_per_chunk), nz);
-            ResidentData::Chunk c{sp.k0, sp.k1, sp.s0, sp.s1, {}, {}, {}};
+            ResidentData::Chunk c{sp.k0, sp.k1, sp.s0, sp.s1, {}, {}, {}, {}};
             const std::uint64_t chunk_bytes = (sp.s1 - sp.s0) * plane * bytes;
-            c.samples = Buffer(context_, word_bytes(chunk_bytes), kStorage | kTransfers);
+            c.samples = Buffer(context_, block_bytes(chunk_bytes), kSamples | kTransfers);
+
             const VkDeviceSize range_bytes = (sp.s1 - sp.s0) * volume.ny * pc.segments * sizeof(vec2);
-            c.ranges = Buffer(context_, range_bytes, kStorage | kTransfers);
-            c.neighbourhood = Buffer(context_, range_bytes, kStorage | kTransfers);
+            c.ranges = Buffer(context_, range_bytes, kSamples | kTransfers);
+            c.neighbourhood = Buffer(context_, range_bytes, kSamples | kTransfers);
+            c.texels = slab_texels(c.samples, type, chunk_bytes, c.ranges, c.neighbourhood, range_bytes / sizeof(vec2));
             pc.sample_begin = std::uint32_t(sp.s0);
             pc.sample_end = std::uint32_t(sp.s1);
-            bind_points(c.samples, c.ranges, c.neighbourhood);
+            bind_points(c.samples, c.texels, c.ranges, c.neighbourhood);
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
                 record_upload(cmd, c.samples, host + sp.s0 * plane * bytes, chunk_bytes);
-                record_ranges(cmd, pc, type);
+                record_ranges(cmd, pc, {type, bool(c.texels)});
             });
             d.chunks.push_back(std::move(c));
         }
@@ -358,7 +439,7 @@ void Engine::ensure_point_buffers(std::uint64_t points) {
     scan_.prepare(1, prefix_, work_, points + 1);
 }
 
-void Engine::record_select(VkCommandBuffer cmd, const PointPass& pc, int type, bool ranges, VkQueryPool queries) {
+void Engine::record_select(VkCommandBuffer cmd, const PointPass& pc, SampleRead read, bool ranges, VkQueryPool queries) {
     const std::uint64_t ext_segments = extended_segments(pc);
     const Work segment_work = Scan::host_work(ext_segments + 1);
     const std::uint64_t select_groups = groups_of(ext_segments, VKISO_POINT_GROUP);
@@ -371,10 +452,10 @@ void Engine::record_select(VkCommandBuffer cmd, const PointPass& pc, int type, b
         vkCmdResetQueryPool(cmd, queries, 0, 8);
         vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 0);
     }
-    if (ranges) record_ranges(cmd, pc, type);
+    if (ranges) record_ranges(cmd, pc, read);
     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 1);
     layout_.use(cmd, 0, &pc);
-    select_pass_.record(cmd, Groups::direct(select_groups));
+    select_pass_.record(cmd, Groups::direct(select_groups), {VKISO_SAMPLE_F32, read.texels});  // (reads no samples)
     compute_barrier(cmd);
     scan_.record(cmd, 0, segment_work_);
     layout_.use(cmd, 0, &pc);
@@ -383,11 +464,11 @@ void Engine::record_select(VkCommandBuffer cmd, const PointPass& pc, int type, b
     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 2);
 }
 
-void Engine::record_classify(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, int type, VkQueryPool queries) {
+void Engine::record_classify(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, SampleRead read, VkQueryPool queries) {
     const std::uint64_t boundaries = pc.ext_end - pc.ext_begin + 1;
     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 7);
     layout_.use(cmd, 0, &pc);
-    classify.record(cmd, Groups::from(work_, offsetof(Work, classify)), type);
+    classify.record(cmd, Groups::from(work_, offsetof(Work, classify)), read);
     compute_barrier(cmd);
     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 3);
     scan_.record(cmd, 1, work_);
@@ -461,17 +542,24 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             // else copied into the slab buffer.
             const unsigned char* slab_host = chunk ? nullptr : source.host + sp.s0 * plane * bytes_per_sample;
             Buffer imported = chunk ? Buffer{}
-                                    : Buffer::import_host(context_, slab_host, sample_count * bytes_per_sample, kStorage);
+                                    : Buffer::import_host(context_, slab_host, sample_count * bytes_per_sample, kSamples);
             if (imported.handle() && imported.size() > limit) imported = {};
             pc.sample_offset = std::uint32_t(imported.offset() / bytes_per_sample);
             if (!chunk) {
-                if (!imported.handle()) ensure(samples_, word_bytes(sample_count * bytes_per_sample));
-                ensure(ranges_, (sp.s1 - sp.s0) * segments_per_plane * sizeof(vec2));
-                ensure(neighbourhood_, (sp.s1 - sp.s0) * segments_per_plane * sizeof(vec2));
+                if (!imported.handle()) ensure(samples_, block_bytes(sample_count * bytes_per_sample), kSamples);
+                ensure(ranges_, (sp.s1 - sp.s0) * segments_per_plane * sizeof(vec2), kTexels);
+                ensure(neighbourhood_, (sp.s1 - sp.s0) * segments_per_plane * sizeof(vec2), kTexels);
             }
             const Buffer& samples = chunk ? chunk->samples : imported.handle() ? imported : samples_;
             const Buffer& ranges = chunk ? chunk->ranges : ranges_;
             const Buffer& neighbourhood = chunk ? chunk->neighbourhood : neighbourhood_;
+            // The slab's buffers as texels where the device can read them so.
+            const SlabTexels slab_views =
+                chunk ? SlabTexels{}
+                      : slab_texels(samples, source.type, (pc.sample_offset + sample_count) * bytes_per_sample, ranges,
+                                    neighbourhood, (sp.s1 - sp.s0) * segments_per_plane);
+            const SlabTexels& texels = chunk ? chunk->texels : slab_views;
+            const SampleRead read{source.type, bool(texels)};
             // The per-point buffers for every point of the slab where that is
             // within working_bytes, CLASSIFY then following SELECT in one
             // submission; else for its active segments, whose number comes
@@ -488,7 +576,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             }
             ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
             ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-            bind_points(samples, ranges, neighbourhood);
+            bind_points(samples, texels, ranges, neighbourhood);
 
             // CLASSIFY, SCAN, TOTALS: only the counts at plane boundaries come back.
             // (TOTALS's status word is the caller's concern in record(); here
@@ -497,7 +585,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 // CLASSIFY and TOTALS write Work, which the copy of the
                 // number of active segments may have read just before.
                 barrier(cmd, kTransfer, 0, kCompute, 0);
-                record_classify(cmd, pc, classify, source.type, queries);
+                record_classify(cmd, pc, classify, read, queries);
                 barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
                 const VkBufferCopy region{0, kTotalsAt, boundaries * sizeof(PlaneTotals)};
                 vkCmdCopyBuffer(cmd, totals_.handle(), readback_.handle(), 1, &region);
@@ -511,7 +599,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                     record_upload(cmd, samples_, slab_host, sample_count * bytes_per_sample);
                     t.upload_s += seconds_since(t0);
                 }
-                record_select(cmd, pc, source.type, !chunk, queries);
+                record_select(cmd, pc, read, !chunk, queries);
                 barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
                 const VkBufferCopy active{offsetof(Work, active_segments), 0, sizeof(std::uint32_t)};
                 vkCmdCopyBuffer(cmd, work_.handle(), readback_.handle(), 1, &active);
@@ -538,7 +626,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                     continue;
                 }
                 ensure_point_buffers(std::uint64_t(active_segments) * VKISO_SEGMENT);
-                bind_points(samples, ranges, neighbourhood);
+                bind_points(samples, texels, ranges, neighbourhood);
                 context_.submit_and_wait([&](VkCommandBuffer cmd) {
                     submission_barrier(cmd);
                     record_counts(cmd);
@@ -605,7 +693,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             ensure(indices_, most_index_bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
             const bool mapped = vertices_.data() && indices_.data();
             if (!mapped) ensure(readback_, most_vertex_bytes + most_index_bytes, 0, MemoryUse::readback);
-            bind_points(samples, ranges, neighbourhood);
+            bind_points(samples, texels, ranges, neighbourhood);
             // Where the mesh must grow, room for as much again per plane as
             // the planes so far had, so that it seldom grows (and holds its
             // old and new copies at once) again; room not written to stays
@@ -637,7 +725,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                     transfer_to_compute_barrier(cmd);
                     layout_.use(cmd, 0, &pc);
                     generate.record(cmd, pc.generate_listed ? Groups::from(work_, offsetof(Work, generate)) : Groups::direct(span[1]),
-                                    source.type);
+                                    read);
                     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 6);
                     if (mapped) {
                         host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);
@@ -754,16 +842,17 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
     const std::uint64_t ext_segments = extended_segments(pc);
     ensure_select_buffers(ext_segments, sp.e1 - sp.e0 + 1);
     ensure_point_buffers(ext_segments * VKISO_SEGMENT);  // as many as may be active: nothing comes back
-    bind_points(chunk.samples, chunk.ranges, chunk.neighbourhood, &target);
-    generate.pipeline(data.sample_type);  // built now, not inside the caller's recording
-    classify.pipeline(data.sample_type);
+    bind_points(chunk.samples, chunk.texels, chunk.ranges, chunk.neighbourhood, &target);
+    const SampleRead read{data.sample_type, bool(chunk.texels)};
+    generate.pipeline(read);  // built now, not inside the caller's recording
+    classify.pipeline(read);
 
     submission_barrier(cmd);
-    record_select(cmd, pc, data.sample_type, false, VK_NULL_HANDLE);
-    record_classify(cmd, pc, classify, data.sample_type, VK_NULL_HANDLE);
+    record_select(cmd, pc, read, false, VK_NULL_HANDLE);
+    record_classify(cmd, pc, classify, read, VK_NULL_HANDLE);
     compute_barrier(cmd);
     layout_.use(cmd, 0, &pc);
-    generate.record(cmd, Groups::from(work_, offsetof(Work, generate)), data.sample_type);
+    generate.record(cmd, Groups::from(work_, offsetof(Work, generate)), read);
 }
 
 DrawStatus Engine::read_status(const BufferRange& status) {

@@ -53,6 +53,11 @@ public:
     // Caps the mesh bytes one part of GENERATE writes (for tests of parts
     // on small meshes); 0 restores kMeshPartBytes.
     void set_mesh_part_bytes(std::size_t bytes) { mesh_part_cap_ = bytes; }
+    // Reads samples from texel buffers where they fit (true, the default) or
+    // always from storage buffers, as a device with small texel buffers
+    // would (false, for tests). Resident volumes keep what they were made with.
+    void set_texel_samples(bool texels) { texel_samples_ = texels; }
+    bool reads_texels(SampleType type) const { return texel_samples_ && texel_types_[std::size_t(type)]; }
 
     // GENERATE runs over a slab's own planes in parts of about this much
     // mesh (more where one plane has more), each copied into the host's
@@ -104,15 +109,24 @@ private:
     // (RANGES first where `ranges`), with timestamps 0-2 in `queries` where
     // given. The per-point passes may follow in the same submission, or in
     // the next once the host has sized their buffers by the active segments.
-    void record_select(VkCommandBuffer cmd, const PointPass& pc, int type, bool ranges, VkQueryPool queries);
+    void record_select(VkCommandBuffer cmd, const PointPass& pc, SampleRead read, bool ranges, VkQueryPool queries);
     // CLASSIFY, the points' SCAN and TOTALS, with timestamps 7 and 3-4.
-    void record_classify(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, int type, VkQueryPool queries);
+    void record_classify(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, SampleRead read, VkQueryPool queries);
     // RANGES and NEIGHBOURHOOD over pc's sample planes, into the buffers
     // bind_points bound.
-    void record_ranges(VkCommandBuffer cmd, const PointPass& pc, int type);
-    // Binds the point passes' set; `out`, where given, takes the place of
-    // the vertices, indices, draw and status buffers.
-    void bind_points(const Buffer& samples, const Buffer& ranges, const Buffer& neighbourhood, const DrawTarget* out = nullptr);
+    void record_ranges(VkCommandBuffer cmd, const PointPass& pc, SampleRead read);
+    // Binds the point passes' set: the samples' storage buffer, and their
+    // texel views where the passes read those (else empty); `out`, where
+    // given, takes the place of the vertices, indices, draw and status buffers.
+    void bind_points(const Buffer& samples, const SlabTexels& texels, const Buffer& ranges, const Buffer& neighbourhood,
+                     const DrawTarget* out = nullptr);
+    static std::vector<VkDescriptorType> point_binding_types();
+    // A slab's texel views: of the first `bytes` of `samples` (of VKISO_SAMPLE_*
+    // `type`) and of `segments` ranges and neighbourhoods; empty where the
+    // device cannot read them so (its formats, or more elements than
+    // maxTexelBufferElements).
+    SlabTexels slab_texels(const Buffer& samples, int type, std::uint64_t bytes, const Buffer& ranges,
+                           const Buffer& neighbourhood, std::uint64_t segments) const;
     void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working);
     void release_slab_buffers();
     std::size_t binding_limit() const;
@@ -124,6 +138,8 @@ private:
     Context& context_;
     std::unique_ptr<PipelineCache> cache_;
     std::size_t max_slab_points_ = 0, binding_cap_ = 0, mesh_part_cap_ = 0;
+    bool texel_samples_ = true;
+    std::array<bool, VKISO_SAMPLE_TYPES> texel_types_{};  // the device reads samples of this type as texels
 
     // Declared before the passes that use them, so destroyed after.
     PassLayout layout_;
@@ -135,6 +151,8 @@ private:
     Buffer tables_, indirect_, status_, work_, segment_work_;
     Buffer samples_, ranges_, neighbourhood_, active_, list_, cut_, prefix_, surface_, totals_, vertices_, indices_;
     Buffer upload_, readback_;  // staging, where working memory is not mapped
+    BufferView tables_view_;  // after the buffer it views
+    SlabTexels unread_texels_;  // bound where the passes read storage buffers: views of tables_
 };
 
 }  // namespace vkiso::gpu

@@ -20,11 +20,12 @@ VkShaderModule make_module(VkDevice device, std::span<const std::uint32_t> words
 
 }  // namespace
 
-PassLayout::PassLayout(const Context& context, std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t sets)
-    : device_(context.device()), bindings_(bindings), push_bytes_(push_bytes) {
+PassLayout::PassLayout(const Context& context, std::span<const VkDescriptorType> types, std::uint32_t push_bytes,
+                       std::uint32_t sets)
+    : device_(context.device()), types_(types.begin(), types.end()), push_bytes_(push_bytes) {
+    const std::uint32_t bindings = this->bindings();
     std::vector<VkDescriptorSetLayoutBinding> b(bindings);
-    for (std::uint32_t i = 0; i < bindings; ++i)
-        b[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    for (std::uint32_t i = 0; i < bindings; ++i) b[i] = {i, types_[i], 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
     auto lci = vk_struct<VkDescriptorSetLayoutCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO);
     lci.bindingCount = bindings;
     lci.pBindings = b.data();
@@ -42,11 +43,16 @@ PassLayout::PassLayout(const Context& context, std::uint32_t bindings, std::uint
     VKISO_VK_CHECK(vkCreatePipelineLayout(device_, &pci, nullptr, &layout));
     pipeline_layout_ = {device_, layout};
 
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, bindings * sets};
+    std::vector<VkDescriptorPoolSize> sizes;
+    for (const VkDescriptorType t : types_) {
+        const auto same = std::find_if(sizes.begin(), sizes.end(), [&](const VkDescriptorPoolSize& s) { return s.type == t; });
+        if (same == sizes.end()) sizes.push_back({t, sets});
+        else same->descriptorCount += sets;
+    }
     auto dci = vk_struct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
     dci.maxSets = sets;
-    dci.poolSizeCount = 1;
-    dci.pPoolSizes = &size;
+    dci.poolSizeCount = std::uint32_t(sizes.size());
+    dci.pPoolSizes = sizes.data();
     VkDescriptorPool pool = VK_NULL_HANDLE;
     VKISO_VK_CHECK(vkCreateDescriptorPool(device_, &dci, nullptr, &pool));
     pool_ = {device_, pool};
@@ -69,8 +75,9 @@ void PassLayout::bind(std::uint32_t set, std::span<const Buffer* const> buffers)
 
 void PassLayout::bind(std::uint32_t set, std::span<const VkDescriptorBufferInfo> ranges) const {
     std::vector<VkWriteDescriptorSet> writes;
-    for (std::uint32_t b = 0; b < ranges.size() && b < bindings_; ++b) {
-        if (!ranges[b].buffer) continue;  // not made yet: no pass that runs now reads it
+    for (std::uint32_t b = 0; b < ranges.size() && b < bindings(); ++b) {
+        // Not made yet (no pass that runs now reads it), or bound by bind_texels.
+        if (!ranges[b].buffer || types_[b] != VK_DESCRIPTOR_TYPE_STORAGE_BUFFER) continue;
         auto w = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
         w.dstSet = sets_[set];
         w.dstBinding = b;
@@ -80,6 +87,16 @@ void PassLayout::bind(std::uint32_t set, std::span<const VkDescriptorBufferInfo>
         writes.push_back(w);
     }
     vkUpdateDescriptorSets(device_, std::uint32_t(writes.size()), writes.data(), 0, nullptr);
+}
+
+void PassLayout::bind_texels(std::uint32_t set, std::uint32_t binding, VkBufferView view) const {
+    auto w = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
+    w.dstSet = sets_[set];
+    w.dstBinding = binding;
+    w.descriptorCount = 1;
+    w.descriptorType = types_.at(binding);
+    w.pTexelBufferView = &view;
+    vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
 }
 
 void PassLayout::use(VkCommandBuffer cmd, std::uint32_t set, const void* push) const {
@@ -93,16 +110,16 @@ Pass::Pass(Context& context, const PipelineCache& cache, const PassLayout& layou
 // Where the device can keep fp32 denormals, the shaders ask it to, so that
 // denormal intermediates round as on the CPU (core/denormal.hpp says why
 // topology never needs it).
-VkPipeline Pass::pipeline(int sample_type) {
-    Pipeline& p = pipelines_.at(std::size_t(sample_type));
+VkPipeline Pass::pipeline(SampleRead read) {
+    Pipeline& p = pipelines_.at(std::size_t(read.type + (read.texels ? VKISO_SAMPLE_TYPES : 0)));
     if (p) return p.get();
     const VkDevice device = context_->device();
     const std::vector<std::uint32_t> patched =
         context_->info().denorm_preserve ? with_denorm_preserve(spirv_) : std::vector<std::uint32_t>{};
     const VkShaderModule module = make_module(device, patched.empty() ? spirv_ : std::span<const std::uint32_t>(patched));
-    const std::int32_t type = sample_type;
-    const VkSpecializationMapEntry entry{0, 0, sizeof type};
-    const VkSpecializationInfo spec{1, &entry, sizeof type, &type};
+    const std::int32_t constants[2] = {read.type, read.texels ? 1 : 0};
+    const VkSpecializationMapEntry entries[2] = {{0, 0, sizeof constants[0]}, {1, sizeof constants[0], sizeof constants[1]}};
+    const VkSpecializationInfo spec{2, entries, sizeof constants, constants};
     auto ci = vk_struct<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
     ci.stage = vk_struct<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO);
     ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -122,8 +139,8 @@ std::size_t Pass::pipelines_built() const {
     return std::size_t(std::count_if(pipelines_.begin(), pipelines_.end(), [](const Pipeline& p) { return bool(p); }));
 }
 
-void Pass::record(VkCommandBuffer cmd, Groups groups, int sample_type) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline(sample_type));
+void Pass::record(VkCommandBuffer cmd, Groups groups, SampleRead read) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline(read));
     if (groups.indirect) {
         vkCmdDispatchIndirect(cmd, groups.indirect->handle(), groups.offset);
         return;

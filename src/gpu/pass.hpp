@@ -18,25 +18,29 @@
 namespace vkiso::gpu {
 
 // The descriptor set layout and pipeline layout that passes share, with
-// descriptor sets to bind their buffers: `bindings` storage buffers, a push
-// constant block of `push_bytes`.
+// descriptor sets to bind their buffers: binding b of type types[b] (storage
+// buffers and uniform texel buffers), a push constant block of `push_bytes`.
 class PassLayout {
 public:
-    PassLayout(const Context& context, std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t sets);
+    PassLayout(const Context& context, std::span<const VkDescriptorType> types, std::uint32_t push_bytes, std::uint32_t sets);
     VkPipelineLayout pipeline_layout() const { return pipeline_layout_.get(); }
-    std::uint32_t bindings() const { return bindings_; }
-    // Points set `set`'s bindings at `buffers` (in binding order; a null
-    // entry, or an empty Buffer, leaves its binding as it was, for passes
-    // that do not read it). Only between submissions that use the set.
+    std::uint32_t bindings() const { return std::uint32_t(types_.size()); }
+    // Points set `set`'s storage bindings at `buffers` (in binding order; a
+    // null entry, an empty Buffer or a texel binding leaves its binding as
+    // it was, for passes that do not read it). Only between submissions
+    // that use the set.
     void bind(std::uint32_t set, std::span<const Buffer* const> buffers) const;
     // The same with ranges of any buffers (a null handle leaves its binding).
     void bind(std::uint32_t set, std::span<const VkDescriptorBufferInfo> ranges) const;
+    // Points texel binding `binding` of set `set` at `view`.
+    void bind_texels(std::uint32_t set, std::uint32_t binding, VkBufferView view) const;
     // Binds set `set` and pushes `push` (push_bytes of it) for the next dispatches.
     void use(VkCommandBuffer cmd, std::uint32_t set, const void* push) const;
 
 private:
     VkDevice device_;
-    std::uint32_t bindings_, push_bytes_;
+    std::vector<VkDescriptorType> types_;
+    std::uint32_t push_bytes_;
     DescriptorSetLayout set_layout_;
     PipelineLayout pipeline_layout_;
     DescriptorPool pool_;
@@ -57,14 +61,30 @@ struct Groups {
     static Groups from(const Buffer& b, VkDeviceSize offset) { return {0, &b, offset}; }
 };
 
+// How a pass reads samples (bindings.glsl's specialization constants): of
+// which type, VKISO_SAMPLE_*, and from the texel binding or the storage one.
+struct SampleRead {
+    int type = VKISO_SAMPLE_F32;
+    bool texels = false;
+};
+
+// A slab's texel views (bindings.glsl): its samples, one texel a sample and
+// one a 16-byte block of them (for RANGES), and the ranges and neighbourhoods
+// of its segments (for NEIGHBOURHOOD and SELECT). All or none: where the
+// device cannot read the samples as texels, the passes read storage buffers.
+struct SlabTexels {
+    BufferView samples, blocks, ranges, neighbourhood;
+    explicit operator bool() const { return bool(samples); }
+};
+
 class Pass {
 public:
     Pass() = default;
     Pass(Context& context, const PipelineCache& cache, const PassLayout& layout, std::span<const std::uint32_t> spirv);
-    // Binds the pipeline for samples of `type` (VKISO_SAMPLE_*) and dispatches.
-    void record(VkCommandBuffer cmd, Groups groups, int sample_type = VKISO_SAMPLE_F32);
-    // Builds the pipeline for `type` now.
-    VkPipeline pipeline(int sample_type);
+    // Binds the pipeline that reads samples as `read` says and dispatches.
+    void record(VkCommandBuffer cmd, Groups groups, SampleRead read = {});
+    // Builds the pipeline for `read` now.
+    VkPipeline pipeline(SampleRead read = {});
     std::size_t pipelines_built() const;
 
 private:
@@ -72,7 +92,7 @@ private:
     const PipelineCache* cache_ = nullptr;
     const PassLayout* layout_ = nullptr;
     std::span<const std::uint32_t> spirv_;
-    std::array<Pipeline, VKISO_SAMPLE_TYPES> pipelines_;
+    std::array<Pipeline, 2 * VKISO_SAMPLE_TYPES> pipelines_;  // by type, storage reads first
 };
 
 // A memory dependency between passes: `src` writes become visible to `dst`.

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "buffer.hpp"
+#include "pass.hpp"
 
 #include <config.h>
 
@@ -20,6 +21,7 @@ struct ResidentData {
         std::uint64_t sample_begin = 0, sample_end = 0;  // the planes it holds
         Buffer samples;                                  // in the volume's own type
         Buffer ranges, neighbourhood;                    // its min/max structure (ranges.comp, neighbourhood.comp)
+        SlabTexels texels;                               // its buffers as texels, where the device can (else empty)
     };
     std::vector<Chunk> chunks;
     std::uint64_t planes_per_chunk = 1;

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 namespace vkiso::gpu {
 
@@ -15,13 +16,14 @@ std::uint64_t blocks_of(std::uint64_t count) { return (count + VKISO_SCAN_BLOCK 
 
 Scan::Scan(Context& context, const PipelineCache& cache, std::uint32_t instances)
     : context_(context),
-      layout_(context, VKISO_SCAN_BINDINGS, sizeof(ScanPass), instances * VKISO_SCAN_LEVELS),
+      layout_(context, std::vector<VkDescriptorType>(VKISO_SCAN_BINDINGS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER), sizeof(ScanPass),
+              instances * VKISO_SCAN_LEVELS),
       blocks_(context, cache, layout_, spirv::scan_blocks),
       add_(context, cache, layout_, spirv::scan_add),
       sums_(instances),
       levels_(instances, 0) {
-    blocks_.pipeline(VKISO_SAMPLE_F32);
-    add_.pipeline(VKISO_SAMPLE_F32);
+    blocks_.pipeline();
+    add_.pipeline();
 }
 
 Work Scan::host_work(std::uint64_t count) {

@@ -477,7 +477,7 @@ std::string cpp_tets(const Scheme& s) {
            "\n}};\n";
 }
 
-// The shaders read the tables from one storage buffer of ints (constant
+// The shaders read the tables from one texel buffer of ints (constant
 // arrays indexed at run time would be copied into every invocation). The
 // generator lays the words out once: tables.hpp gets them as kGpuTables for
 // upload, tables.glsl gets their offsets and one accessor per table.
@@ -493,13 +493,13 @@ struct GpuTables {
     void add(const std::string& name, const char* type, int n, int width, F word) {
         const int offset = int(words.size());
         for (int i = 0; i < n * width; ++i) words.push_back(word(i));
-        const std::string at = "tables[" + num(offset) + " + " + (width == 3 ? "3 * i" : "i");
+        const std::string at = "table_word(" + num(offset) + " + " + (width == 3 ? "3 * i" : "i");
         if (width == 3)
-            glsl += "ivec3 " + name + "(int i) { return ivec3(" + at + "], " + at + " + 1], " + at + " + 2]); }\n";
+            glsl += "ivec3 " + name + "(int i) { return ivec3(" + at + "), " + at + " + 1), " + at + " + 2)); }\n";
         else if (std::string(type) == "bool")
-            glsl += "bool " + name + "(int i) { return " + at + "] != 0; }\n";
+            glsl += "bool " + name + "(int i) { return " + at + ") != 0; }\n";
         else
-            glsl += "int " + name + "(int i) { return " + at + "]; }\n";
+            glsl += "int " + name + "(int i) { return " + at + "); }\n";
     }
 };
 
@@ -801,8 +801,9 @@ int main(int argc, char** argv) {
 
     std::ostringstream g;
     g << "// " << kBanner << "\n#ifndef VKISO_TABLES_GLSL\n#define VKISO_TABLES_GLSL\n\n"
-      << "layout(std430, binding = VKISO_BINDING_TABLES) readonly buffer Tables { int tables[" << gpu.words.size()
-      << "]; };\n\n"
+      << "// " << gpu.words.size() << " words, a uniform texel buffer of R32_SINT (config.h says why).\n"
+      << "layout(binding = VKISO_BINDING_TABLES) uniform isamplerBuffer tables;\n"
+      << "int table_word(int i) { return texelFetch(tables, i).x; }\n\n"
       << gpu.glsl << "\n#endif\n";
 
     write_file(out + "tables.hpp", h.str());
