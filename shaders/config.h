@@ -46,6 +46,9 @@
 #define VKISO_BINDING_RANGE_TEXELS 17   // binding 7 again, a uniform texel buffer (R32G32_UINT), for NEIGHBOURHOOD
 #define VKISO_BINDING_NEIGHBOURHOOD_TEXELS 18  // binding 12 again, the same, for SELECT
 #define VKISO_POINT_BINDINGS 19
+// Of them uniform texel buffers: the tables and the four views above (the
+// rest are storage buffers).
+#define VKISO_POINT_TEXEL_BINDINGS 5
 // Bytes of a texel of VKISO_BINDING_SAMPLE_BLOCKS: sample buffers are whole blocks.
 #define VKISO_SAMPLE_BLOCK_BYTES 16
 // The point passes read the tables and, where a texel buffer can hold the

@@ -107,8 +107,11 @@ std::string missing_limit(const VkPhysicalDeviceLimits& l) {
         {"maxPushConstantsSize", l.maxPushConstantsSize, sizeof(PointPass)},
         {"maxComputeSharedMemorySize", l.maxComputeSharedMemorySize, VKISO_SCAN_SHARED_BYTES},
         {"maxBoundDescriptorSets", l.maxBoundDescriptorSets, 1},
-        {"maxPerStageDescriptorStorageBuffers", l.maxPerStageDescriptorStorageBuffers, VKISO_POINT_BINDINGS},
-        {"maxDescriptorSetStorageBuffers", l.maxDescriptorSetStorageBuffers, VKISO_POINT_BINDINGS},
+        {"maxPerStageDescriptorStorageBuffers", l.maxPerStageDescriptorStorageBuffers, VKISO_POINT_BINDINGS - VKISO_POINT_TEXEL_BINDINGS},
+        {"maxDescriptorSetStorageBuffers", l.maxDescriptorSetStorageBuffers, VKISO_POINT_BINDINGS - VKISO_POINT_TEXEL_BINDINGS},
+        // (Uniform texel buffers count as sampled images.)
+        {"maxPerStageDescriptorSampledImages", l.maxPerStageDescriptorSampledImages, VKISO_POINT_TEXEL_BINDINGS},
+        {"maxDescriptorSetSampledImages", l.maxDescriptorSetSampledImages, VKISO_POINT_TEXEL_BINDINGS},
     };
     for (const auto& n : needs)
         if (n.have < n.need)

@@ -25,6 +25,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <span>
 #include <string>
 #include <vector>
@@ -213,9 +214,10 @@ void Engine::prepare(Method method, SampleType type) {
 
 std::vector<VkDescriptorType> Engine::point_binding_types() {
     std::vector<VkDescriptorType> types(VKISO_POINT_BINDINGS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    for (const int b : {VKISO_BINDING_TABLES, VKISO_BINDING_SAMPLE_TEXELS, VKISO_BINDING_SAMPLE_BLOCKS, VKISO_BINDING_RANGE_TEXELS,
-                        VKISO_BINDING_NEIGHBOURHOOD_TEXELS})
-        types[std::size_t(b)] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    constexpr int texels[] = {VKISO_BINDING_TABLES, VKISO_BINDING_SAMPLE_TEXELS, VKISO_BINDING_SAMPLE_BLOCKS,
+                              VKISO_BINDING_RANGE_TEXELS, VKISO_BINDING_NEIGHBOURHOOD_TEXELS};
+    static_assert(std::size(texels) == VKISO_POINT_TEXEL_BINDINGS);
+    for (const int b : texels) types[std::size_t(b)] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     return types;
 }
 
