@@ -9,7 +9,9 @@
 #   bash scripts/gpu-check.sh [BUILD_DIR]
 #
 # DEVICE (default gpu) picks the device under test; QUICK=1 shrinks the
-# timed grids (a dry run on lavapipe: DEVICE=lavapipe QUICK=1).
+# timed grids (a dry run on lavapipe: DEVICE=lavapipe QUICK=1). The device is
+# checked and timed reading samples both ways (VKISO_TEXEL_READS=0 and 1:
+# storage buffers, a GPU's default, and uniform texel buffers, lavapipe's).
 #
 # Real GPUs round differently from the CPU (fused multiply-adds aside, which
 # the shaders forbid, their sqrt and division are not correctly rounded), so
@@ -30,12 +32,15 @@ vkiso="$build/vkiso"
 "$vkiso" devices | tee "$out/devices.txt"
 
 /usr/bin/env python3 - "$vkiso" "$out" "${DEVICE:-gpu}" "${QUICK:-0}" <<'EOF'
-import json, math, subprocess, sys
+import json, math, os, subprocess, sys
 vkiso, out, device_under_test, quick = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4] == "1"
 failures, rows = [], []
 
-def extract(device, *args):
-    r = subprocess.run([vkiso, "extract", "--device", device, "--json", *args], capture_output=True, text=True)
+def extract(device, *args, texels=None):
+    env = dict(os.environ)
+    if texels is not None:
+        env["VKISO_TEXEL_READS"] = "1" if texels else "0"
+    r = subprocess.run([vkiso, "extract", "--device", device, "--json", *args], capture_output=True, text=True, env=env)
     if r.returncode != 0:
         raise RuntimeError(f"{device} {' '.join(args)}: {r.stderr.strip()}")
     return json.loads(r.stdout)
@@ -47,30 +52,35 @@ cases = [("sphere", "63,65,67"), ("torus", "97,89,61"), ("noisedsph", "65,64,63"
 for obj, grid in cases:
     for m in ("mc", "mt5", "mt6", "ccl"):
         args = ["--object", obj, "--grid", grid, "--method", m]
-        g, c = extract(device_under_test, *args), extract("cpu", *args)
-        same = g["triangles"] == c["triangles"] and g["vertices"] == c["vertices"]
-        close = abs(g["area"] - c["area"]) <= 1e-5 * max(1.0, c["area"])
-        print(f"{'ok  ' if same and close else 'FAIL'} topology {obj} {grid} {m}: "
-              f"{g['triangles']} vs {c['triangles']} triangles, area {g['area']:.6f} vs {c['area']:.6f}")
-        if not (same and close):
-            failures.append(f"{obj} {m}")
+        c = extract("cpu", *args)
+        for texels in (False, True):
+            g = extract(device_under_test, *args, texels=texels)
+            reads = "texels" if texels else "storage"
+            same = g["triangles"] == c["triangles"] and g["vertices"] == c["vertices"]
+            close = abs(g["area"] - c["area"]) <= 1e-5 * max(1.0, c["area"])
+            print(f"{'ok  ' if same and close else 'FAIL'} topology {obj} {grid} {m} ({reads}): "
+                  f"{g['triangles']} vs {c['triangles']} triangles, area {g['area']:.6f} vs {c['area']:.6f}")
+            if not (same and close):
+                failures.append(f"{obj} {m} {reads}")
 
 # Speed: a sparse 1024^3 f32 field (the sphere, r = 25: 4 GiB of samples
 # read once by RANGES) and the dense one of 512^3, cold and warm.
-def timed(device, obj, grid, method="mc"):
+def timed(device, obj, grid, method="mc", texels=None):
     best = None
     for _ in range(2):
-        r = extract(device, "--object", obj, "--grid", grid, "--method", method)
+        r = extract(device, "--object", obj, "--grid", grid, "--method", method, texels=texels)
         best = r if best is None or r["seconds"] < best["seconds"] else best
     return best
 
 speed = (("sphere", "128"), ("noisedsph", "96")) if quick else \
         (("sphere", "1024"), ("sphere:r=200", "512"), ("noisedsph", "512"))
 for obj, grid in speed:
-    for device in (device_under_test, "cpu"):
-        r = timed(device, obj, grid)
+    for device, texels in ((device_under_test, False), (device_under_test, True), ("cpu", None)):
+        r = timed(device, obj, grid, texels=texels)
         dims = [int(d) for d in grid.split(",")]
         n = math.prod(dims * 3 if len(dims) == 1 else dims)
+        if texels is not None:
+            r["device"] += " (texels)" if texels else " (storage)"
         row = {"object": obj, "grid": grid, "device": r["device"], "seconds": r["seconds"],
                "setup_seconds": r["setup_seconds"], "triangles": r["triangles"],
                "pass_seconds": r.get("pass_seconds", {}), "read_GBps": 4 * n / r["seconds"] / 1e9}

@@ -402,15 +402,16 @@ public:
     // GENERATE writes and brings back (at least one z-plane's); 0 restores
     // the default of 4 MiB.
     void set_mesh_part_bytes(std::size_t bytes);
-    // For tests of the storage-buffer reads: false reads samples from storage
-    // buffers even where a uniform texel buffer could hold them (as on a
-    // device with a small maxTexelBufferElements); true, the default, reads
-    // them as texels where they fit. A resident volume keeps the choice it
-    // was uploaded with.
+    // How the passes read samples: true reads them through uniform texel
+    // buffers wherever a slab's samples fit maxTexelBufferElements (the
+    // default on a CPU device such as lavapipe, whose llvmpipe loads storage
+    // buffers lane by lane but gathers texel fetches as vectors); false
+    // reads storage buffers (the default on GPUs). The environment variable
+    // VKISO_TEXEL_READS=1 or 0 sets the default. Both give the same bytes;
+    // for tests of either. A resident volume keeps the choice it was
+    // uploaded with.
     void set_texel_samples(bool texels);
-    // Whether volumes of `type` are read through uniform texel buffers now
-    // (each slab whose samples fit maxTexelBufferElements), which llvmpipe
-    // reads several times faster than storage buffers.
+    // Whether volumes of `type` are read through uniform texel buffers now.
     bool reads_texels(SampleType type) const;
 
 private:

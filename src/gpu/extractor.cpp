@@ -24,10 +24,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <iterator>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace vkiso::gpu {
@@ -156,8 +158,15 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
         generate_pass_[m] = Pass(context, *cache_, layout_, kGenerate[m]);
     }
     // Built now: every extraction runs them, whatever its method and type.
-    neighbourhood_pass_.pipeline({VKISO_SAMPLE_F32, true});  // as every volume's slabs read them where they fit
-    select_pass_.pipeline({VKISO_SAMPLE_F32, true});
+    // Texel reads where the device is the host's CPU: llvmpipe gathers a
+    // texel fetch's lanes as one vector but loads a storage buffer lane by
+    // lane. A GPU's storage loads are its native vector loads, and no one
+    // has measured texel fetches beating them there, so GPUs keep those.
+    // VKISO_TEXEL_READS=1 or 0 picks either way (scripts/gpu-check.sh times both).
+    texel_samples_ = context_.info().type == "cpu";
+    if (const char* v = std::getenv("VKISO_TEXEL_READS"); v && *v) texel_samples_ = std::string_view(v) != "0";
+    neighbourhood_pass_.pipeline({VKISO_SAMPLE_F32, texel_samples_});  // as every volume's slabs read them where they fit
+    select_pass_.pipeline({VKISO_SAMPLE_F32, texel_samples_});
     compact_pass_.pipeline();
     totals_pass_.pipeline();
 

@@ -53,9 +53,10 @@ public:
     // Caps the mesh bytes one part of GENERATE writes (for tests of parts
     // on small meshes); 0 restores kMeshPartBytes.
     void set_mesh_part_bytes(std::size_t bytes) { mesh_part_cap_ = bytes; }
-    // Reads samples from texel buffers where they fit (true, the default) or
-    // always from storage buffers, as a device with small texel buffers
-    // would (false, for tests). Resident volumes keep what they were made with.
+    // Reads samples from texel buffers where they fit (true, the default on
+    // a CPU device) or always from storage buffers (false, the default on
+    // the others; for tests, as a device with small texel buffers would).
+    // Resident volumes keep what they were made with.
     void set_texel_samples(bool texels) { texel_samples_ = texels; }
     bool reads_texels(SampleType type) const { return texel_samples_ && texel_types_[std::size_t(type)]; }
 
@@ -138,7 +139,7 @@ private:
     Context& context_;
     std::unique_ptr<PipelineCache> cache_;
     std::size_t max_slab_points_ = 0, binding_cap_ = 0, mesh_part_cap_ = 0;
-    bool texel_samples_ = true;
+    bool texel_samples_ = false;  // see the constructor
     std::array<bool, VKISO_SAMPLE_TYPES> texel_types_{};  // the device reads samples of this type as texels
 
     // Declared before the passes that use them, so destroyed after.
