@@ -16,6 +16,7 @@
 #include "resident_volume.hpp"
 #include "scan.hpp"
 #include "slab_plan.hpp"
+#include "slab_texels.hpp"
 
 #include <vkiso/gpu.hpp>
 

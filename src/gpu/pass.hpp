@@ -68,15 +68,6 @@ struct SampleRead {
     bool texels = false;
 };
 
-// A slab's texel views (bindings.glsl): its samples, one texel a sample and
-// one a 16-byte block of them (for RANGES), and the ranges and neighbourhoods
-// of its segments (for NEIGHBOURHOOD and SELECT). All or none: where the
-// device cannot read the samples as texels, the passes read storage buffers.
-struct SlabTexels {
-    BufferView samples, blocks, ranges, neighbourhood;
-    explicit operator bool() const { return bool(samples); }
-};
-
 class Pass {
 public:
     Pass() = default;

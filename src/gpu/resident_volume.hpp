@@ -6,7 +6,7 @@
 #pragma once
 
 #include "buffer.hpp"
-#include "pass.hpp"
+#include "slab_texels.hpp"
 
 #include <config.h>
 

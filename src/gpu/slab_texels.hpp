@@ -1,0 +1,17 @@
+// A slab's texel views (bindings.glsl): its samples, one texel a sample and
+// one a 16-byte block of them (for RANGES), and the ranges and neighbourhoods
+// of its segments (for NEIGHBOURHOOD and SELECT). All or none: where the
+// passes do not read texels (a GPU by default, or more samples than
+// maxTexelBufferElements) they read the storage buffers instead.
+#pragma once
+
+#include "vk_handle.hpp"
+
+namespace vkiso::gpu {
+
+struct SlabTexels {
+    BufferView samples, blocks, ranges, neighbourhood;
+    explicit operator bool() const { return bool(samples); }
+};
+
+}  // namespace vkiso::gpu
