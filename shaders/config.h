@@ -51,11 +51,11 @@
 #define VKISO_POINT_TEXEL_BINDINGS 5
 // Bytes of a texel of VKISO_BINDING_SAMPLE_BLOCKS: sample buffers are whole blocks.
 #define VKISO_SAMPLE_BLOCK_BYTES 16
-// The point passes read the tables and, where a texel buffer can hold the
-// slab's samples, the samples through texel fetches rather than storage
-// buffer loads: llvmpipe gathers a fetch's lanes as one vector, but loads
-// from a storage buffer lane after lane, each behind a branch and a bounds
-// check, and the loads of samples and tables are most of its time.
+// The point passes read the tables through texel fetches, and on a CPU
+// device (lavapipe), where a texel buffer can hold the slab's samples, the
+// samples too (Engine's constructor says why not on GPUs): llvmpipe gathers
+// a fetch's lanes as one vector, but loads from a storage buffer lane after
+// lane, each behind a branch and a bounds check.
 // The scan's own set: the level being scanned, its block totals, and the
 // Work block that holds each level's count and dispatch.
 #define VKISO_SCAN_BINDING_DATA 0
