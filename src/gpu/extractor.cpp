@@ -171,12 +171,15 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
     totals_pass_.pipeline();
 
     const VkPhysicalDevice pd = context_.physical_device();
-    const bool blocks = reads_uniform_texels(pd, VK_FORMAT_R32G32B32A32_UINT) && reads_uniform_texels(pd, VK_FORMAT_R32G32_UINT);
-    for (int type = 0; type < VKISO_SAMPLE_TYPES; ++type)
-        texel_types_[std::size_t(type)] = blocks && reads_uniform_texels(pd, texel_format(type));
-    // Both formats Vulkan requires of every device's uniform texel buffers.
-    if (!reads_uniform_texels(pd, VK_FORMAT_R32_SINT) || !texel_types_[VKISO_SAMPLE_F32])
-        throw Error("'" + context_.info().name + "' cannot read uniform texel buffers of R32_SINT and R32_UINT, which Vulkan requires");
+    // The tables' format and the views' that the passes bind whatever they
+    // read (unread_texels_ below): formats Vulkan requires of every device's
+    // uniform texel buffers. R8 and R16 samples are read as texels where the
+    // device offers them too.
+    for (const VkFormat f : {VK_FORMAT_R32_SINT, VK_FORMAT_R32_UINT, VK_FORMAT_R32G32_UINT, VK_FORMAT_R32G32B32A32_UINT})
+        if (!reads_uniform_texels(pd, f))
+            throw Error("'" + context_.info().name + "' cannot read uniform texel buffers of format " + std::to_string(int(f)) +
+                        ", which Vulkan requires of every device");
+    for (int type = 0; type < VKISO_SAMPLE_TYPES; ++type) texel_types_[std::size_t(type)] = reads_uniform_texels(pd, texel_format(type));
     tables_ = Buffer(context_, sizeof tables::kGpuTables, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | kTransfers);
     context_.submit_and_wait([&](VkCommandBuffer cmd) {
         record_upload(cmd, tables_, tables::kGpuTables.data(), sizeof tables::kGpuTables);
@@ -400,7 +403,6 @@ ResidentVolume Engine::upload(const VolumeView& volume) {
             ResidentData::Chunk c{sp.k0, sp.k1, sp.s0, sp.s1, {}, {}, {}, {}};
             const std::uint64_t chunk_bytes = (sp.s1 - sp.s0) * plane * bytes;
             c.samples = Buffer(context_, block_bytes(chunk_bytes), kSamples | kTransfers);
-
             const VkDeviceSize range_bytes = (sp.s1 - sp.s0) * volume.ny * pc.segments * sizeof(vec2);
             c.ranges = Buffer(context_, range_bytes, kSamples | kTransfers);
             c.neighbourhood = Buffer(context_, range_bytes, kSamples | kTransfers);
