@@ -20,11 +20,15 @@ from --json's phase_seconds:
 
     /usr/bin/python3 bench/compare_vtk.py --memory --devices cpu,lavapipe
 
-Timing: VTK is the best of --repeats Update() calls after one warm-up, on all
-cores (vtkSMPTools). vkiso is the best of --repeats processes of its
-"seconds", which covers the extraction only: not reading the file, and not
-making the Vulkan context and pipelines (vkiso reports those apart as
-"setup_seconds"; the notes give them, measured on an 8^3 grid).
+Timing, like for like: "time" is the best of --repeats extractions in one
+process after a first one, on both sides (VTK: Update() on all cores, through
+vtkSMPTools; vkiso: `vkiso bench FILE`). "First run" is the first extraction
+of a fresh process (VTK: its first Update(); vkiso: the "seconds" of
+`vkiso extract --json`, the best of --repeats processes), in memory the
+process has never touched: on a virtual machine each fresh page costs a
+hypervisor's fault, so first runs are slower on both sides. Neither covers
+reading the file or making the Vulkan context and pipelines (vkiso reports
+those apart as "setup_seconds"; the notes give them, on an 8^3 grid).
 """
 
 import argparse
@@ -288,7 +292,7 @@ def vtk_worker(args):
     fe.ComputeGradientsOff()
     fe.ComputeScalarsOff()
     fe.SetValue(0, args.iso)
-    times = []
+    times, first = [], None
     for i in range(args.repeats + 1):  # the first is the warm-up
         fe.Modified()
         t0 = time.perf_counter()
@@ -296,9 +300,11 @@ def vtk_worker(args):
         t1 = time.perf_counter()
         if i > 0:
             times.append(t1 - t0)
+        else:
+            first = t1 - t0
     out = fe.GetOutput()
     print(json.dumps({
-        "seconds": min(times), "times": times,
+        "seconds": min(times), "times": times, "first_seconds": first,
         "triangles": out.GetNumberOfCells(), "vertices": out.GetNumberOfPoints(),
         "vtk_version": vtk.vtkVersion.GetVTKVersion(),
         "smp_backend": vtk.vtkSMPTools.GetBackend(), "smp_backend_set": backend_ok,
@@ -321,7 +327,8 @@ def run_vtk(opts, raw, dims, iso, rtype):
         row["error"] = err.strip()[-500:]
     else:
         j = json.loads(out.strip().splitlines()[-1])
-        row.update(status="ok", seconds=j["seconds"], times=j["times"], triangles=j["triangles"],
+        row.update(status="ok", seconds=j["seconds"], times=j["times"], first_seconds=j["first_seconds"],
+                   triangles=j["triangles"],
                    vertices=j["vertices"], vtk_version=j["vtk_version"], smp_backend=j["smp_backend"],
                    smp_backend_set=j["smp_backend_set"], smp_threads=j["threads"])
         row["device"] = f"FlyingEdges3D ({j['smp_backend']}, {opts.threads} threads)"
@@ -365,6 +372,22 @@ def run_vkiso_argv(opts, argv, repeats):
         row["seconds"] = min(row["times"])
         row["setup_seconds"] = min(row["setup_times"])
     return row
+
+
+def vkiso_bench_argv(opts, raw, dims, iso, rtype, device, method):
+    return [opts.vkiso, "bench", raw, "--raw-dims", ",".join(map(str, dims)), "--raw-type", rtype,
+            "--iso", repr(iso), "--devices", device, "--methods", method, "--repeat", str(opts.repeats + 1), "--json"]
+
+
+def run_vkiso_bench(opts, argv):
+    """`vkiso bench FILE`: --repeats + 1 extractions in one process, as VTK's
+    Update() calls are timed (the first in fresh memory, like VTK's warm-up);
+    (best seconds, or None, and the error)."""
+    rc, out, err, _, _, _ = run_child(argv, opts.timeout * (opts.repeats + 1))
+    if rc != 0:
+        return None, ("timeout" if rc is None else err.strip()[-300:])
+    rows = json.loads(out.strip().splitlines()[-1])["bench"]
+    return rows[0]["seconds"], None
 
 
 def vkiso_accepts_device(opts, device):
@@ -431,7 +454,7 @@ def fmt_time(row):
 def markdown(result):
     lines = []
     head = ["field", "tool / device", "method", "time (ms)", "Mcells/s", "Mtriangles/s", "triangles",
-            "Δ triangles vs VTK", "peak RSS (MiB)", "ratio to VTK"]
+            "Δ triangles vs VTK", "peak RSS (MiB)", "ratio to VTK", "first run (ms)", "ratio, first runs"]
     lines.append("| " + " | ".join(head) + " |")
     lines.append("|" + "|".join(["---"] * 3 + ["--:"] * (len(head) - 3)) + "|")
     for f in result["fields"]:
@@ -446,11 +469,14 @@ def markdown(result):
             if ok and vtk_ok and r["tool"] != "vtk":
                 d = (r["triangles"] - vtk_row["triangles"]) / vtk_row["triangles"] * 100.0
                 delta = f"{d:+.2f}%"
-            ratio = ""
+            ratio = first_ratio = ""
+            first = r.get("first_seconds") if ok else None
             if ok and vtk_ok and r["tool"] != "vtk":
                 ratio = f"{vtk_row['seconds'] / t:.2f}"
+                if first and vtk_row.get("first_seconds"):
+                    first_ratio = f"{vtk_row['first_seconds'] / first:.2f}"
             elif r["tool"] == "vtk" and ok:
-                ratio = "1"
+                ratio = first_ratio = "1"
             lines.append("| " + " | ".join([
                 f["label"], tool, r["method"], fmt_time(r),
                 f"{cells / t / 1e6:.1f}" if ok else "",
@@ -458,7 +484,9 @@ def markdown(result):
                 f"{r['triangles']:,}" if ok else "",
                 delta,
                 f"{r['rss_bytes'] / 2**20:.0f}" if r.get("rss_bytes") else "",
-                ratio]) + " |")
+                ratio,
+                f"{first * 1e3:.1f}" if first else "",
+                first_ratio]) + " |")
     m = result["machine"]
     lines.append("")
     lines.append("Command: `" + result["command"] + "`")
@@ -469,8 +497,11 @@ def markdown(result):
                  f"(vtkSMPTools {result.get('vtk_smp_backend', '?')}, {result['threads']} threads); "
                  f"vkiso {m.get('vkiso_commit', '?')}; {m['python']}, numpy {m['numpy']}.")
     lines.append("")
-    lines.append(f"Time: best of {result['repeats']} (VTK: Update() in one process after a warm-up; "
-                 "vkiso: the `seconds` of its JSON, one process per repeat, file reading excluded). "
+    lines.append(f"Time: the best of {result['repeats']} extractions in one process after a first one, on both "
+                 "sides (VTK: Update(); vkiso: `vkiso bench FILE`, pipelines built first), file reading excluded. "
+                 "First run: the first extraction of a fresh process, in memory the process has never touched "
+                 "(VTK: its first Update(); vkiso: the `seconds` of `vkiso extract --json`, best of "
+                 f"{result['repeats']} processes), which on a virtual machine pays for every fresh page. "
                  "Mcells/s = (nx-1)(ny-1)(nz-1) / time. Ratio = VTK time / vkiso time (>1: vkiso faster). "
                  "Peak RSS: the process's ru_maxrss (VTK: the Python child holding the array).")
     for note in result["notes"]:
@@ -598,6 +629,19 @@ def main(argv):
                     argv = vkiso_argv(opts, raw, dims, iso, rtype, device, method)
                     r = run_vkiso_argv(opts, argv, opts.repeats)
                     r.update(tool="vkiso", device=device, method=method, argv=argv, timeout=opts.timeout)
+                    if r["status"] == "ok":
+                        # `seconds` is the first extraction of a fresh process
+                        # (VTK's first Update() is its match); then the same
+                        # in one process, VTK's best after its warm-up.
+                        r["first_seconds"] = r["seconds"]
+                        bench = vkiso_bench_argv(opts, raw, dims, iso, rtype, device, method)
+                        warm, why = run_vkiso_bench(opts, bench)
+                        r["bench_argv"] = bench
+                        if warm is None:
+                            r["status"] = "error"
+                            r["error"] = f"vkiso bench: {why}"
+                        else:
+                            r["seconds"] = warm
                     if r.get("device_fallback"):
                         notes.append(f"{label}: vkiso {device} fell back to cpu ({r['device_fallback']}).")
                     if r["status"] == "error":

@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -156,6 +158,53 @@ TEST(Extract, RefusesAnUnknownMeshFormat) {
     EXPECT_NE(r.exit_code, 0);
     EXPECT_TRUE(test::one_line(r.err)) << r.err;
     EXPECT_TRUE(std::filesystem::is_empty(dir));
+}
+
+
+// `vkiso bench FILE` times the caller's volume at its iso-value, in one
+// process (compare_vtk.py's like-for-like column beside VTK's repeated
+// Update()): the mesh it times is the one `extract` makes of that file.
+TEST(Bench, TimesAVolumeFileAtItsIsoValueAsExtractMeshesIt) {
+    const auto dir = test::scratch_dir("bench");
+    const auto raw = dir / "ball.raw";
+    {
+        // A u8 ball off centre, 23 x 19 x 17: odd sizes, its own sample type.
+        std::ofstream f(raw, std::ios::binary);
+        for (int k = 0; k < 17; ++k)
+            for (int j = 0; j < 19; ++j)
+                for (int i = 0; i < 23; ++i) {
+                    const double d = std::sqrt((i - 10.3) * (i - 10.3) + (j - 9.1) * (j - 9.1) + (k - 7.7) * (k - 7.7));
+                    f.put(char(std::clamp(int(250 - 25 * d), 0, 255)));
+                }
+    }
+    const std::string file = raw.string() + " --raw-dims 23,19,17 --raw-type u8 --iso 100.5";
+    const auto r = run_cli("bench " + file + " --devices cpu,lavapipe --methods mc,ccl --repeat 2 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto rows = nlohmann::json::parse(r.out)["bench"];
+    ASSERT_EQ(rows.size(), 4u);
+    for (const auto& row : rows) {
+        const std::string device = row["device"] == "cpu" ? "cpu" : "lavapipe", method = row["method"];
+        const auto e = run_cli("extract " + file + " --device " + device + " --method " + method + " --json");
+        ASSERT_EQ(e.exit_code, 0) << e.err;
+        EXPECT_EQ(row["triangles"], nlohmann::json::parse(e.out)["triangles"]) << device << " " << method;
+        EXPECT_GT(row["triangles"].get<long>(), 100);
+        EXPECT_EQ(row["field"], "ball.raw");
+        EXPECT_EQ(row["iso"].get<double>(), 100.5);
+        EXPECT_GT(row["seconds"].get<double>(), 0.0);
+        EXPECT_GE(row["first_seconds"].get<double>(), row["seconds"].get<double>());
+    }
+}
+
+TEST(Bench, RefusesOptionsThatNeedAFileWithoutOne) {
+    for (const char* args : {"bench --iso 3 --devices cpu --grid 8", "bench --raw-dims 8,8,8 --devices cpu --grid 8"}) {
+        const auto r = run_cli(args);
+        EXPECT_NE(r.exit_code, 0) << args;
+        EXPECT_TRUE(test::one_line(r.err)) << r.err;
+        EXPECT_NE(r.err.find("FILE"), std::string::npos) << r.err;
+    }
+    const auto sweep = run_cli("bench x.raw --raw-dims 8,8,8 --raw-type u8 --iso-sweep 2");
+    EXPECT_NE(sweep.exit_code, 0);
+    EXPECT_NE(sweep.err.find("--iso-sweep"), std::string::npos) << sweep.err;
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 // vkiso bench: throughput of every pass and end to end, per device and
-// method, on the sphere and on a dense random field. Figures, not asserts:
-// the machines are shared and noisy, so compare ratios from one run.
+// method, on the sphere and on a dense random field, or on a volume file.
+// Figures, not asserts: the machines are shared and noisy, so compare
+// ratios from one run.
 #include "commands.hpp"
+#include "raw_args.hpp"
 
 #include <cpu/cpu.hpp>
 #include <vkiso/gpu.hpp>
@@ -11,6 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
+#include <filesystem>
 #include <chrono>
 #include <functional>
 #include <cstdio>
@@ -31,6 +35,9 @@ std::string all_methods() {
 }
 
 struct BenchArgs {
+    std::string file;  // a volume to time instead of the sphere and the random field
+    RawArgs raw;
+    float iso = 0.0f;
     std::string grid = "256";
     std::string devices = "reference,cpu,lavapipe";
     std::string methods = all_methods();
@@ -125,15 +132,31 @@ void run_iso_sweep(const BenchArgs& a) {
     if (a.json) std::cout << nlohmann::json{{"iso_sweep", rows}}.dump() << "\n";
 }
 
+// The fields to time: FILE (at --iso), or the sphere and the random field
+// on --grid (at 0).
+std::vector<std::pair<std::string, Volume>> bench_fields(const BenchArgs& a) {
+    std::vector<std::pair<std::string, Volume>> fields;
+    if (!a.file.empty()) {
+        const io::RawOptions raw = a.raw.parse();
+        fields.emplace_back(std::filesystem::path(a.file).filename().string(),
+                            io::read_volume_file(a.file, raw.type.empty() ? nullptr : &raw).volume);
+        return fields;
+    }
+    if (a.raw.given()) throw Error("bench: --raw-dims, --raw-type and --spacing describe a raw FILE; none was given");
+    const auto dims = objects::parse_grid(a.grid);
+    fields.emplace_back("sphere", objects::sample_object(objects::parse_object("sphere:r=" + std::to_string(0.4 * double(dims[0]))), dims));
+    fields.emplace_back("random", dense_random(dims));
+    return fields;
+}
+
 void run_bench(const BenchArgs& a) {
     if (a.repeat < 1) throw Error("bench: --repeat must be at least 1");
     if (a.iso_sweep < 0) throw Error("bench: --iso-sweep must be a count of iso-values");
+    if (a.iso_sweep > 0 && !a.file.empty())
+        throw Error("bench: --iso-sweep sweeps the sphere field on --grid; it takes no FILE");
     if (a.iso_sweep > 0) return run_iso_sweep(a);
-    const auto dims = objects::parse_grid(a.grid);
-    const std::vector<std::pair<std::string, Volume>> fields = {
-        {"sphere", objects::sample_object(objects::parse_object("sphere:r=" + std::to_string(0.4 * double(dims[0]))), dims)},
-        {"random", dense_random(dims)}};
-    const double mcells = double(dims[0] - 1) * double(dims[1] - 1) * double(dims[2] - 1) / 1e6;
+    const std::vector<std::pair<std::string, Volume>> fields = bench_fields(a);
+    const float iso = a.file.empty() ? 0.0f : a.iso;
     nlohmann::json rows = nlohmann::json::array();
     for (const std::string& device : split(a.devices)) {
         std::unique_ptr<gpu::Context> context;
@@ -146,23 +169,28 @@ void run_bench(const BenchArgs& a) {
         for (const auto& [field, volume] : fields)
             for (const std::string& mname : split(a.methods)) {
                 const Method m = parse_method(mname);
+                const std::array<std::size_t, 3> dims{volume.nx, volume.ny, volume.nz};
+                const double mcells = double(dims[0] - 1) * double(dims[1] - 1) * double(dims[2] - 1) / 1e6;
+                // The pipelines first: set-up is not the extraction (as
+                // `extract --json` keeps setup_seconds apart).
+                if (extractor) extractor->prepare(m, volume.type);
                 nlohmann::json best;
-                double best_total = 1e300;
+                double best_total = 1e300, first_total = 0;
                 std::size_t triangles = 0;
                 for (int r = 0; r < a.repeat; ++r) {
                     nlohmann::json row;
                     const auto start = std::chrono::steady_clock::now();
                     if (device == "reference") {
                         reference::PassSeconds s;
-                        triangles = reference::extract(volume, 0.0f, m, &s).triangle_count();
+                        triangles = reference::extract(volume, iso, m, &s).triangle_count();
                         row["passes"] = {{"vertices", s.vertices}, {"triangles", s.triangles}};
                     } else if (device == "cpu") {
                         cpu::PassSeconds s;
-                        triangles = cpu::extract(volume, 0.0f, m, 0, &s).triangle_count();
+                        triangles = cpu::extract(volume, iso, m, 0, &s).triangle_count();
                         row["passes"] = {{"bits", s.bits}, {"classify", s.classify}, {"generate", s.generate}};
                     } else {
                         gpu::PassTimes t;
-                        triangles = extractor->extract(volume, 0.0f, m, &t).triangle_count();
+                        triangles = extractor->extract(volume, iso, m, &t).triangle_count();
                         row["passes"] = {{"upload", t.upload_s},     {"ranges", t.ranges_s},     {"select", t.select_s},
                                          {"classify", t.classify_s}, {"scan", t.scan_s},         {"generate", t.generate_s},
                                          {"readback", t.readback_s}};
@@ -170,6 +198,7 @@ void run_bench(const BenchArgs& a) {
                         row["active_points"] = t.active_points;
                     }
                     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                    if (r == 0) first_total = total;
                     if (total < best_total) {
                         best_total = total;
                         best = row;
@@ -180,7 +209,9 @@ void run_bench(const BenchArgs& a) {
                 best["method"] = mname;
                 best["grid"] = {dims[0], dims[1], dims[2]};
                 best["triangles"] = triangles;
-                best["seconds"] = best_total;
+                best["iso"] = iso;
+                best["seconds"] = best_total;        // the fastest run
+                best["first_seconds"] = first_total;  // the first, in this process's fresh memory
                 best["mcells_per_s"] = mcells / best_total;
                 nlohmann::json per_pass;
                 for (auto& [pass, secs] : best["passes"].items())
@@ -204,7 +235,12 @@ void run_bench(const BenchArgs& a) {
 void add_bench(CLI::App& app) {
     auto args = std::make_shared<BenchArgs>();
     CLI::App* cmd = app.add_subcommand("bench", "Throughput per pass and end to end, per device and method");
-    cmd->add_option("--grid", args->grid, "N or NX,NY,NZ")->capture_default_str();
+    cmd->add_option("FILE", args->file,
+                    "A volume file to time instead of the sphere and the random field: " + io::volume_extensions() +
+                        ", or raw with --raw-dims");
+    add_raw_options(cmd, args->raw);
+    CLI::Option* iso = cmd->add_option("--iso", args->iso, "FILE's iso-value (the built-in fields take 0)")->capture_default_str();
+    cmd->add_option("--grid", args->grid, "N or NX,NY,NZ: the built-in fields' grid")->capture_default_str();
     cmd->add_option("--devices", args->devices, "Comma-separated: reference, cpu, lavapipe, gpu, gpu:K, auto")->capture_default_str();
     cmd->add_option("--methods", args->methods, "Comma-separated methods")->capture_default_str();
     cmd->add_option("--repeat", args->repeat, "Runs per case; the fastest is reported")->capture_default_str();
@@ -213,7 +249,10 @@ void add_bench(CLI::App& app) {
     cmd->add_option("--radius", args->radius,
                     "--iso-sweep: the sphere's radius (default 0.4 of the grid; compare_vtk.py's sphere is 25, a sparse surface)");
     cmd->add_flag("--json", args->json, "Print one JSON object");
-    cmd->callback([args] { run_bench(*args); });
+    cmd->callback([args, iso] {
+        if (iso->count() > 0 && args->file.empty()) throw Error("bench: --iso is FILE's iso-value; no FILE was given");
+        run_bench(*args);
+    });
 }
 
 }  // namespace vkiso::cli

@@ -1,8 +1,8 @@
-// Large working buffers on transparent huge pages where the system offers
-// them by madvise: the first touch of fresh memory is the fast path's largest
-// cost on small kernels' page faults (4 KiB at a time), and a 2 MiB page
-// takes one fault. Only a hint: without it everything works the same.
+// The fast path's working arrays: on huge pages (core/host_pages.hpp says
+// why), and left unwritten or zero as each wants, so nothing is written twice.
 #pragma once
+
+#include <core/host_pages.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -12,23 +12,7 @@
 #include <utility>
 #include <vector>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 namespace vkiso::cpu {
-
-inline void advise_huge_pages(const void* data, std::size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    constexpr std::uintptr_t kPage = 4096;
-    const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kPage - 1) & ~(kPage - 1);
-    const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kPage - 1);
-    if (end > begin + (std::uintptr_t(2) << 20)) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-    (void)data;
-    (void)bytes;
-#endif
-}
 
 // An allocator for the fast path's working arrays. A block of 1 MiB or more
 // comes straight from mmap, in whole 2 MiB pages, aligned and advised as
@@ -40,39 +24,27 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) {
 template <class T>
 struct HugeAllocator {
     using value_type = T;
-    static constexpr std::size_t kHuge = std::size_t(2) << 20, kMapped = std::size_t(1) << 20;
+    static constexpr std::size_t kMapped = std::size_t(1) << 20;
 
     HugeAllocator() = default;
     template <class U>
     HugeAllocator(const HugeAllocator<U>&) {}
 
-    static std::size_t mapped_bytes(std::size_t n) { return (n * sizeof(T) + kHuge - 1) & ~(kHuge - 1); }
+    static std::size_t mapped_bytes(std::size_t n) { return (n * sizeof(T) + kHugePage - 1) / kHugePage * kHugePage; }
 
     T* allocate(std::size_t n) {
 #if defined(__linux__)
         if (n * sizeof(T) >= kMapped) {
-            // Map one huge page more than needed, keep the aligned part.
-            const std::size_t bytes = mapped_bytes(n);
-            void* raw = mmap(nullptr, bytes + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-            if (raw == MAP_FAILED) throw std::bad_alloc();
-            const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(raw);
-            const std::uintptr_t aligned = (begin + kHuge - 1) & ~(kHuge - 1);
-            if (aligned > begin) munmap(raw, aligned - begin);
-            if (begin + kHuge > aligned) munmap(reinterpret_cast<void*>(aligned + bytes), begin + kHuge - aligned);
-#if defined(MADV_HUGEPAGE)
-            madvise(reinterpret_cast<void*>(aligned), bytes, MADV_HUGEPAGE);
-#endif
-            return reinterpret_cast<T*>(aligned);
+            void* pages = map_huge_pages(mapped_bytes(n));
+            if (!pages) throw std::bad_alloc();
+            return static_cast<T*>(pages);
         }
 #endif
         return static_cast<T*>(::operator new(n * sizeof(T)));
     }
     void deallocate(T* p, std::size_t n) {
 #if defined(__linux__)
-        if (n * sizeof(T) >= kMapped) {
-            munmap(p, mapped_bytes(n));
-            return;
-        }
+        if (n * sizeof(T) >= kMapped) return unmap_huge_pages(p, mapped_bytes(n));
 #endif
         ::operator delete(p);
     }
@@ -133,23 +105,6 @@ void zero_fill(ZeroVector<T>& v, std::size_t n) {
     }
     v.resize(n);
     std::fill(v.begin(), v.end(), T{});
-}
-
-// Faults in a fresh block's 4 KiB pages in one call (MADV_POPULATE_WRITE,
-// Linux 5.14) instead of one trap per page at the first write: on the CI's
-// virtual machines that halves a small fresh mesh's page-fault cost (2.2
-// against 4.5 ms for 1.7 MB), which a sparse surface pays cold or warm alike. Only
-// a hint: an older kernel refuses it and the writes fault as before.
-inline void populate_pages(const void* data, std::size_t bytes) {
-#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
-    constexpr std::uintptr_t kPage = 4096;
-    const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kPage - 1) & ~(kPage - 1);
-    const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kPage - 1);
-    if (end > begin + 16 * kPage) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
-#else
-    (void)data;
-    (void)bytes;
-#endif
 }
 
 // v.resize(n) (value-initialized), its memory advised and faulted in before

@@ -4,18 +4,47 @@
 
 #include <bit>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
+#include <core/host_pages.hpp>
 
 namespace vkiso::gpu {
+
+// From this size on, a CPU device's working buffer lives in pages vkiso maps
+// itself (the constructor says why); below it a huge page wastes more than
+// the faults it saves.
+constexpr VkDeviceSize kOwnPagesFrom = VkDeviceSize(1) << 20;
 
 Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use) : context_(&context) {
     const VkDevice device = context.device();
     size_ = bytes < 16 ? 16 : bytes;  // no zero-sized buffers
+    // A CPU device's memory is the host's, and its first touch faults in
+    // every 4 KiB page: on a VM that costs about 11 us a page, more than
+    // the passes themselves on a sparse surface in a fresh process (20 ms
+    // of a 256^3 sphere's 70). From kOwnPagesFrom on, the memory is vkiso's
+    // own huge pages, imported: one fault per 2 MiB.
+    if (context.info().type == "cpu" && use == MemoryUse::working && size_ >= kOwnPagesFrom &&
+        context.host_import_alignment() && kHugePage % context.host_import_alignment() == 0) {
+        const VkDeviceSize pages = (size_ + kHugePage - 1) / kHugePage * kHugePage;
+        if (void* host = map_huge_pages(pages)) {
+            Buffer own;
+            try {
+                own = import_pages(context, host, pages, size_, usage, use);
+            } catch (...) {
+                unmap_huge_pages(host, pages);
+                throw;
+            }
+            if (own.handle()) {
+                own.own_pages_ = host;
+                own.own_bytes_ = pages;
+                *this = std::move(own);
+                return;
+            }
+            unmap_huge_pages(host, pages);
+        }
+    }
     try {
         auto ci = vk_struct<VkBufferCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO);
         ci.size = size_;
@@ -38,19 +67,9 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
         VKISO_VK_CHECK(vkBindBufferMemory(device, buffer_, memory_, 0));
         coherent_ = memory.coherent;
         if (memory.mappable) VKISO_VK_CHECK(vkMapMemory(device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
-#if defined(MADV_HUGEPAGE)
-        // A CPU device's memory is the host's, and its first touch faults in
-        // every page: 4 KiB pages make an upload of a large volume cost more
-        // in faults (on a VM above all) than the copy itself. Huge pages
-        // where the system gives them only on request; a hint, so its
-        // result does not matter.
-        constexpr std::uintptr_t huge = std::uintptr_t(2) << 20;
-        if (mapped_ && context.info().type == "cpu" && req.size >= 2 * huge) {
-            const auto at = reinterpret_cast<std::uintptr_t>(mapped_);
-            const std::uintptr_t begin = (at + huge - 1) / huge * huge, end = (at + req.size) / huge * huge;
-            if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-        }
-#endif
+        // The driver's own memory of a CPU device, where vkiso's could not
+        // be imported (a staging buffer): huge pages where it has them.
+        if (mapped_ && context.info().type == "cpu") advise_huge_pages(mapped_, req.size);
     } catch (...) {
         release();
         throw;
@@ -60,18 +79,24 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
 Buffer Buffer::import_host(Context& context, const void* data, VkDeviceSize bytes, VkBufferUsageFlags usage) {
     const std::uint64_t align = context.host_import_alignment();
     if (!align || !bytes) return {};
-    const VkDevice device = context.device();
     const auto address = reinterpret_cast<std::uintptr_t>(data);
     const std::uintptr_t begin = address / align * align;
-    void* pages = reinterpret_cast<void*>(begin);
+    const VkDeviceSize pages = (address + bytes - begin + align - 1) / align * align;
+    Buffer b = import_pages(context, reinterpret_cast<void*>(begin), pages, pages, usage, std::nullopt);
+    b.offset_ = address - begin;
+    return b;
+}
+
+Buffer Buffer::import_pages(Context& context, void* pages, VkDeviceSize bytes, VkDeviceSize buffer_bytes,
+                            VkBufferUsageFlags usage, std::optional<MemoryUse> use) {
+    const VkDevice device = context.device();
     const VkExternalMemoryHandleTypeFlagBits kind = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
     auto host = vk_struct<VkMemoryHostPointerPropertiesEXT>(VK_STRUCTURE_TYPE_MEMORY_HOST_POINTER_PROPERTIES_EXT);
     if (context.host_pointer_properties()(device, kind, pages, &host) != VK_SUCCESS) return {};
 
     Buffer b;
     b.context_ = &context;
-    b.size_ = (address + bytes - begin + align - 1) / align * align;
-    b.offset_ = address - begin;
+    b.size_ = buffer_bytes;
     auto external = vk_struct<VkExternalMemoryBufferCreateInfo>(VK_STRUCTURE_TYPE_EXTERNAL_MEMORY_BUFFER_CREATE_INFO);
     external.handleTypes = kind;
     auto ci = vk_struct<VkBufferCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO);
@@ -83,16 +108,35 @@ Buffer Buffer::import_host(Context& context, const void* data, VkDeviceSize byte
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(device, b.buffer_, &req);
     const std::uint32_t types = req.memoryTypeBits & host.memoryTypeBits;
-    if (!types || req.size > b.size_) return {};
+    if (!types || req.size > bytes) return {};
+    // A buffer for a use takes the type that use prefers, of those the
+    // host's pages can be; the caller's data in place takes any.
+    MemoryChoice memory{std::uint32_t(std::countr_zero(types)), true, true};
+    if (use) {
+        try {
+            memory = context.memory_type(types, *use);
+        } catch (const Error&) {
+            return {};
+        }
+        if (!memory.mappable) return {};
+        // Counted as the device's own memory for the buffer would be, against
+        // the budget (OutOfDeviceMemory past it).
+        context.reserve_memory(req.size);
+        b.reserved_ = req.size;
+    }
     auto import = vk_struct<VkImportMemoryHostPointerInfoEXT>(VK_STRUCTURE_TYPE_IMPORT_MEMORY_HOST_POINTER_INFO_EXT);
     import.handleType = kind;
     import.pHostPointer = pages;
     auto ai = vk_struct<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
     ai.pNext = &import;
-    ai.allocationSize = b.size_;
-    ai.memoryTypeIndex = std::uint32_t(std::countr_zero(types));
+    ai.allocationSize = bytes;
+    ai.memoryTypeIndex = memory.type;
     if (vkAllocateMemory(device, &ai, nullptr, &b.memory_) != VK_SUCCESS) return {};
     VKISO_VK_CHECK(vkBindBufferMemory(device, b.buffer_, b.memory_, 0));
+    if (use) {
+        b.mapped_ = pages;  // the host's own pages: no mapping to make
+        b.coherent_ = memory.coherent;
+    }
     return b;
 }
 
@@ -109,15 +153,17 @@ void Buffer::invalidate() const {
 void Buffer::release() {
     if (!context_) return;
     const VkDevice device = context_->device();
-    if (mapped_) vkUnmapMemory(device, memory_);
+    if (mapped_ && !own_pages_) vkUnmapMemory(device, memory_);  // (vkiso's own pages were never mapped by Vulkan)
     if (buffer_) vkDestroyBuffer(device, buffer_, nullptr);
     if (memory_) vkFreeMemory(device, memory_, nullptr);
+    unmap_huge_pages(own_pages_, own_bytes_);  // after the memory imported from them is freed
     context_->release_memory(reserved_);
     context_ = nullptr;
     mapped_ = nullptr;
     buffer_ = VK_NULL_HANDLE;
     memory_ = VK_NULL_HANDLE;
-    size_ = reserved_ = 0;
+    own_pages_ = nullptr;
+    size_ = reserved_ = own_bytes_ = 0;
 }
 
 Buffer::Buffer(Buffer&& o) noexcept { *this = std::move(o); }
@@ -132,6 +178,8 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
         reserved_ = std::exchange(o.reserved_, 0);
         offset_ = std::exchange(o.offset_, 0);
         mapped_ = std::exchange(o.mapped_, nullptr);
+        own_pages_ = std::exchange(o.own_pages_, nullptr);
+        own_bytes_ = std::exchange(o.own_bytes_, 0);
         coherent_ = std::exchange(o.coherent_, true);
     }
     return *this;

@@ -6,6 +6,7 @@
 #include "context.hpp"
 
 #include <cstddef>
+#include <optional>
 
 namespace vkiso::gpu {
 
@@ -42,12 +43,22 @@ public:
     void invalidate() const;
 
 private:
+    // A buffer of `buffer_bytes` bound to memory imported from the host's
+    // `pages` (`bytes`, a multiple of Context::host_import_alignment, at
+    // least buffer_bytes). With a use, memory of the
+    // type that use prefers, counted against the context's budget and
+    // mapped at `pages`; without, of any type the pages can be, for
+    // shaders alone. Empty where the device refuses.
+    static Buffer import_pages(Context& context, void* pages, VkDeviceSize bytes, VkDeviceSize buffer_bytes,
+                               VkBufferUsageFlags usage, std::optional<MemoryUse> use);
     void release();
     Context* context_ = nullptr;
     VkBuffer buffer_ = VK_NULL_HANDLE;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
     VkDeviceSize size_ = 0, reserved_ = 0, offset_ = 0;
     void* mapped_ = nullptr;
+    void* own_pages_ = nullptr;  // host pages this buffer mapped for its memory, unmapped with it
+    VkDeviceSize own_bytes_ = 0;
     bool coherent_ = true;
 };
 

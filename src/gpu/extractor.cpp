@@ -15,6 +15,7 @@
 #include "vk_check.hpp"
 
 #include <core/denormal.hpp>
+#include <core/host_pages.hpp>
 #include <core/sizes.hpp>
 
 #include <config.h>
@@ -710,9 +711,13 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             // Where the mesh must grow, room for as much again per plane as
             // the planes so far had, so that it seldom grows (and holds its
             // old and new copies at once) again; room not written to stays
-            // address space on the systems we know.
+            // address space on the systems we know. On huge pages: a fresh
+            // page is most of what a copy into it costs (core/host_pages.hpp).
             const auto grow = [&](auto& v, std::uint64_t n) {
-                if (v.capacity() < n) v.reserve(sp.k1 == nz ? n : n + n / sp.k1 * (nz - sp.k1) + n / 16);
+                if (v.capacity() < n) {
+                    v.reserve(sp.k1 == nz ? n : n + n / sp.k1 * (nz - sp.k1) + n / 16);
+                    advise_huge_pages(v.data(), v.capacity() * sizeof v[0]);
+                }
                 v.resize(n);
             };
             grow(mesh.positions, v_end);
