@@ -31,9 +31,10 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) {
 }
 
 // `bytes` (a multiple of kHugePage) of fresh zero memory aligned to a huge
-// page and advised as huge pages; null where the system refuses (or is not
-// Linux). Give it back with unmap_huge_pages.
-inline void* map_huge_pages(std::size_t bytes) {
+// page, its first `huge_bytes` (a multiple of kHugePage; all by default)
+// advised as huge pages and the rest left to 4 KiB pages; null where the
+// system refuses (or is not Linux). Give it back with unmap_huge_pages.
+inline void* map_huge_pages(std::size_t bytes, std::size_t huge_bytes = ~std::size_t(0)) {
 #if defined(__linux__)
     // One huge page more than needed, then the aligned part kept.
     void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
@@ -43,11 +44,14 @@ inline void* map_huge_pages(std::size_t bytes) {
     if (aligned > begin) munmap(raw, aligned - begin);
     if (begin + kHugePage > aligned) munmap(reinterpret_cast<void*>(aligned + bytes), begin + kHugePage - aligned);
 #if defined(MADV_HUGEPAGE)
-    (void)madvise(reinterpret_cast<void*>(aligned), bytes, MADV_HUGEPAGE);
+    if (huge_bytes > bytes) huge_bytes = bytes;
+    if (huge_bytes > 0) (void)madvise(reinterpret_cast<void*>(aligned), huge_bytes, MADV_HUGEPAGE);
+    if (huge_bytes < bytes) (void)madvise(reinterpret_cast<void*>(aligned + huge_bytes), bytes - huge_bytes, MADV_NOHUGEPAGE);
 #endif
     return reinterpret_cast<void*>(aligned);
 #else
     (void)bytes;
+    (void)huge_bytes;
     return nullptr;
 #endif
 }

@@ -12,23 +12,23 @@
 
 namespace vkiso::gpu {
 
-// From this size on, a CPU device's working buffer lives in pages vkiso maps
-// itself (the constructor says why); below it a huge page wastes more than
-// the faults it saves.
-constexpr VkDeviceSize kOwnPagesFrom = VkDeviceSize(1) << 20;
-
-Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use) : context_(&context) {
+Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use, FirstTouch touch)
+    : context_(&context) {
     const VkDevice device = context.device();
     size_ = bytes < 16 ? 16 : bytes;  // no zero-sized buffers
     // A CPU device's memory is the host's, and its first touch faults in
     // every 4 KiB page: on a VM that costs about 11 us a page, more than
     // the passes themselves on a sparse surface in a fresh process (20 ms
-    // of a 256^3 sphere's 70). From kOwnPagesFrom on, the memory is vkiso's
-    // own huge pages, imported: one fault per 2 MiB.
-    if (context.info().type == "cpu" && use == MemoryUse::working && size_ >= kOwnPagesFrom &&
-        context.host_import_alignment() && kHugePage % context.host_import_alignment() == 0) {
+    // of a 256^3 sphere's 70). Where the buffer holds whole huge pages, its
+    // memory is vkiso's own, imported: one fault per 2 MiB. Its tail past
+    // the last whole huge page stays in 4 KiB pages, so that a huge page
+    // the buffer only begins to use costs no more memory than that.
+    const VkDeviceSize huge = size_ / kHugePage * kHugePage;
+    if (context.info().type == "cpu" && use == MemoryUse::working && touch == FirstTouch::dense && huge > 0 &&
+        context.host_import_alignment() &&
+        kHugePage % context.host_import_alignment() == 0) {
         const VkDeviceSize pages = (size_ + kHugePage - 1) / kHugePage * kHugePage;
-        if (void* host = map_huge_pages(pages)) {
+        if (void* host = map_huge_pages(pages, huge)) {
             Buffer own;
             try {
                 own = import_pages(context, host, pages, size_, usage, use);

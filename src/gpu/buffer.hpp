@@ -10,12 +10,19 @@
 
 namespace vkiso::gpu {
 
+// How a working buffer is first written, which decides whether a CPU
+// device's buffer is worth huge pages (Buffer's constructor): in full
+// (dense), or only from its start up to a count the device finds (sparse:
+// there a huge page would cost 2 MiB of memory for a few bytes).
+enum class FirstTouch { dense, sparse };
+
 class Buffer {
 public:
     Buffer() = default;
     // Throws OutOfDeviceMemory when the device (or the context's budget)
     // cannot hold it, vkiso::Error for any other failure.
-    Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use = MemoryUse::working);
+    Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use = MemoryUse::working,
+           FirstTouch touch = FirstTouch::dense);
     ~Buffer();
     Buffer(Buffer&& other) noexcept;
     Buffer& operator=(Buffer&& other) noexcept;

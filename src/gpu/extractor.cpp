@@ -272,7 +272,7 @@ SlabLimits Engine::slab_limits() const {
     return {binding_limit(), context_.limits().maxComputeWorkGroupCount[1], max_slab_points_};
 }
 
-void Engine::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use) {
+void Engine::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use, FirstTouch touch) {
     if (buffer.handle() && buffer.size() >= bytes) return;
     buffer = {};  // free first: the old contents are not needed
     const VkBufferUsageFlags flags = use == MemoryUse::working ? kStorage | kTransfers | usage
@@ -282,11 +282,11 @@ void Engine::ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage
     // slab; where that much does not fit, exactly what is needed.
     const VkDeviceSize roomy = std::min<VkDeviceSize>(bytes + bytes / 2, binding_limit());
     if (roomy > bytes) try {
-            buffer = Buffer(context_, roomy, flags, use);
+            buffer = Buffer(context_, roomy, flags, use, touch);
             return;
         } catch (const OutOfDeviceMemory&) {
         }
-    buffer = Buffer(context_, bytes, flags, use);
+    buffer = Buffer(context_, bytes, flags, use, touch);
 }
 
 void Engine::release_slab_buffers() {
@@ -441,15 +441,15 @@ PointPass Engine::grid_pass(const Grid& grid, float iso) {
 
 void Engine::ensure_select_buffers(std::uint64_t ext_segments, std::uint64_t boundaries) {
     ensure(active_, (ext_segments + 1) * sizeof(uvec2));
-    ensure(list_, ext_segments * sizeof(ActiveSegment));
+    ensure(list_, ext_segments * sizeof(ActiveSegment), 0, MemoryUse::working, FirstTouch::sparse);  // the active ones
     ensure(totals_, boundaries * sizeof(PlaneTotals));
     scan_.prepare(0, active_, segment_work_, ext_segments + 1);
 }
 
-void Engine::ensure_point_buffers(std::uint64_t points) {
-    ensure(cut_, points * sizeof(std::uint32_t));
-    ensure(prefix_, (points + 1) * sizeof(uvec2));
-    ensure(surface_, points * sizeof(std::uint32_t));
+void Engine::ensure_point_buffers(std::uint64_t points, FirstTouch touch) {
+    ensure(cut_, points * sizeof(std::uint32_t), 0, MemoryUse::working, touch);
+    ensure(prefix_, (points + 1) * sizeof(uvec2), 0, MemoryUse::working, touch);
+    ensure(surface_, points * sizeof(std::uint32_t), 0, MemoryUse::working, touch);
     scan_.prepare(1, prefix_, work_, points + 1);
 }
 
@@ -586,7 +586,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 ensure(prefix_, sizeof(uvec2));
                 ensure(surface_, sizeof(std::uint32_t));
             } else {
-                ensure_point_buffers(ext_segments * VKISO_SEGMENT);
+                ensure_point_buffers(ext_segments * VKISO_SEGMENT, FirstTouch::sparse);  // the active segments' points
             }
             ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
             ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
@@ -639,7 +639,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                     planes_per_slab = fits;
                     continue;
                 }
-                ensure_point_buffers(std::uint64_t(active_segments) * VKISO_SEGMENT);
+                ensure_point_buffers(std::uint64_t(active_segments) * VKISO_SEGMENT, FirstTouch::dense);
                 bind_points(samples, texels, ranges, neighbourhood);
                 context_.submit_and_wait([&](VkCommandBuffer cmd) {
                     submission_barrier(cmd);
@@ -711,12 +711,13 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             // Where the mesh must grow, room for as much again per plane as
             // the planes so far had, so that it seldom grows (and holds its
             // old and new copies at once) again; room not written to stays
-            // address space on the systems we know. On huge pages: a fresh
-            // page is most of what a copy into it costs (core/host_pages.hpp).
+            // address space on the systems we know. What is written now on
+            // huge pages: a fresh page is most of what a copy into it costs
+            // (core/host_pages.hpp).
             const auto grow = [&](auto& v, std::uint64_t n) {
                 if (v.capacity() < n) {
                     v.reserve(sp.k1 == nz ? n : n + n / sp.k1 * (nz - sp.k1) + n / 16);
-                    advise_huge_pages(v.data(), v.capacity() * sizeof v[0]);
+                    advise_huge_pages(v.data(), n * sizeof v[0]);
                 }
                 v.resize(n);
             };
@@ -859,7 +860,7 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
 
     const std::uint64_t ext_segments = extended_segments(pc);
     ensure_select_buffers(ext_segments, sp.e1 - sp.e0 + 1);
-    ensure_point_buffers(ext_segments * VKISO_SEGMENT);  // as many as may be active: nothing comes back
+    ensure_point_buffers(ext_segments * VKISO_SEGMENT, FirstTouch::sparse);  // as many as may be active: nothing comes back
     bind_points(chunk.samples, chunk.texels, chunk.ranges, chunk.neighbourhood, &target);
     const SampleRead read{data.sample_type, bool(chunk.texels)};
     generate.pipeline(read);  // built now, not inside the caller's recording

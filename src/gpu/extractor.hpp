@@ -106,7 +106,7 @@ private:
     void ensure_select_buffers(std::uint64_t ext_segments, std::uint64_t boundaries);
     // The per-point buffers (cut masks, counts, the surface list) for
     // `points` points of active segments, and the points' scan readied over them.
-    void ensure_point_buffers(std::uint64_t points);
+    void ensure_point_buffers(std::uint64_t points, FirstTouch touch);
     // SELECT, the segments' SCAN and COMPACT for the slab `pc` describes
     // (RANGES first where `ranges`), with timestamps 0-2 in `queries` where
     // given. The per-point passes may follow in the same submission, or in
@@ -129,7 +129,8 @@ private:
     // maxTexelBufferElements).
     SlabTexels slab_texels(const Buffer& samples, int type, std::uint64_t bytes, const Buffer& ranges,
                            const Buffer& neighbourhood, std::uint64_t segments) const;
-    void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working);
+    void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working,
+                FirstTouch touch = FirstTouch::dense);
     void release_slab_buffers();
     std::size_t binding_limit() const;
     std::size_t mesh_part_bytes() const { return mesh_part_cap_ ? mesh_part_cap_ : kMeshPartBytes; }
