@@ -67,9 +67,10 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
         VKISO_VK_CHECK(vkBindBufferMemory(device, buffer_, memory_, 0));
         coherent_ = memory.coherent;
         if (memory.mappable) VKISO_VK_CHECK(vkMapMemory(device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
-        // The driver's own memory of a CPU device, where vkiso's could not
-        // be imported (a staging buffer): huge pages where it has them.
-        if (mapped_ && context.info().type == "cpu") advise_huge_pages(mapped_, req.size);
+        // The driver's own memory of a CPU device where vkiso's pages were
+        // not taken (staging, or the driver refused them): its whole huge
+        // pages, if it is written in full.
+        if (mapped_ && context.info().type == "cpu" && touch == FirstTouch::dense) advise_huge_pages(mapped_, req.size);
     } catch (...) {
         release();
         throw;
@@ -118,7 +119,7 @@ Buffer Buffer::import_pages(Context& context, void* pages, VkDeviceSize bytes, V
         } catch (const Error&) {
             return {};
         }
-        if (!memory.mappable) return {};
+        if (!memory.mappable || !memory.coherent) return {};  // (invalidate() would need a Vulkan mapping)
         // Counted as the device's own memory for the buffer would be, against
         // the budget (OutOfDeviceMemory past it).
         context.reserve_memory(req.size);
@@ -133,10 +134,7 @@ Buffer Buffer::import_pages(Context& context, void* pages, VkDeviceSize bytes, V
     ai.memoryTypeIndex = memory.type;
     if (vkAllocateMemory(device, &ai, nullptr, &b.memory_) != VK_SUCCESS) return {};
     VKISO_VK_CHECK(vkBindBufferMemory(device, b.buffer_, b.memory_, 0));
-    if (use) {
-        b.mapped_ = pages;  // the host's own pages: no mapping to make
-        b.coherent_ = memory.coherent;
-    }
+    if (use) b.mapped_ = pages;  // the host's own pages, coherent: no mapping to make
     return b;
 }
 

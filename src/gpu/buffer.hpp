@@ -1,6 +1,8 @@
 // A Vulkan buffer with its own memory, of the type its use asks for
 // (Context::memory_type): working buffers are device-local, staging buffers
-// host-visible. Host-visible memory is mapped for the buffer's lifetime.
+// host-visible. Host-visible memory is mapped for the buffer's lifetime. On a
+// CPU device a large working buffer's memory may be host pages vkiso maps
+// itself and imports (huge pages: Buffer's constructor says why).
 #pragma once
 
 #include "context.hpp"
