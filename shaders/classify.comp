@@ -29,8 +29,9 @@ void main() {
     }
     const Near near = near_points(p);
     const uint mask = cut_mask(p, near);
-    const uint triangles = triangle_count(p, near);
-    cut[id] = mask;
+    const Owned owned = owned_triangles(p, near);
+    const uint triangles = owned.triangles;
+    cut[id] = mask | owned.cut_extras;
     prefix[id] = uvec2(uint(bitCount(mask)), triangles);
     // GENERATE runs over the points that write something, a few in a
     // hundred of an active segment's: whole lanes of them rather than

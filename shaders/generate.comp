@@ -37,7 +37,8 @@ void main() {
     }
     ivec3 p;
     if (!segment_point(list[rank], e % VKISO_SEGMENT, p)) return;  // past the end of the row: owns nothing
-    const uint mask = cut[e];
+    const uint word = cut[e];
+    const uint mask = word & kCutSlotBits;
 
     uint v = pc.ext_base.x + prefix[e].x - pc.out_base.x;
     // Set bits only, lowest first (the reference's slot order): a loop that
@@ -65,8 +66,10 @@ void main() {
     const uint owned_triangles = prefix[e + 1u].y - prefix[e].y;
     for (uint owned = w + 3u * owned_triangles <= pc.index_capacity ? owned_triangles : 0u; owned != 0u; owned = 0u) {
 #if VKISO_METHOD == VKISO_METHOD_MC
-        const int c = mc_case(near_points(p).inside);
-        for (int k = 0; k < 3 * kMcTriangleCount(c); ++k) indices[w++] = vertex_id(p, kMcCubeEdge(kMcTriangleEdges(c * 15 + k)));
+        // The cube's case as CLASSIFY found it (scheme.glsl, owned_triangles),
+        // and the owned triangles are its kMcTriangleCount.
+        const int c = int(word >> kCutCaseShift);
+        for (int k = 0; k < 3 * int(owned); ++k) indices[w++] = vertex_id(p, kMcTriangleRef(c * 15 + k));
 #else
         int first[3];
         const int runs = tet_runs(p, first);

@@ -43,6 +43,16 @@ uint cut_mask(ivec3 p, Near near) {
     return mask;
 }
 
+// A point's word in `cut`: its cut slots, and for MC above them (from bit
+// 8: MC has 3 slots) the cell's cube case, which CLASSIFY finds for the
+// count and GENERATE would otherwise read eight corners again for.
+// (vertex_id counts only the bits below a slot.)
+#if VKISO_METHOD == VKISO_METHOD_MC
+const uint kCutCaseShift = 8u, kCutSlotBits = (1u << kCutCaseShift) - 1u;
+#else
+const uint kCutSlotBits = 0xffffffffu;  // CCL's 32 slots fill the word
+#endif
+
 // A packed edge reference (see generate_tables.cpp): owner offset + 1 in two
 // bits per axis, then the slot.
 ivec3 ref_owner(int ref) { return ivec3(ref & 3, (ref >> 2) & 3, (ref >> 4) & 3) - 1; }
@@ -58,16 +68,23 @@ int tet_case(Near near, int t) {
 }
 #endif
 
-uint triangle_count(ivec3 p, Near near) {
+// The triangles grid point p owns, and what CLASSIFY keeps of them above
+// the slots in its `cut` word.
+struct Owned {
+    uint triangles;
+    uint cut_extras;
+};
+Owned owned_triangles(ivec3 p, Near near) {
 #if VKISO_METHOD == VKISO_METHOD_MC
-    return has_cell(p) ? uint(kMcTriangleCount(mc_case(near.inside))) : 0u;
+    const int c = has_cell(p) ? mc_case(near.inside) : 0;  // case 0 has no triangles
+    return Owned(uint(kMcTriangleCount(c)), uint(c) << kCutCaseShift);
 #else
     int first[3];
     const int runs = tet_runs(p, first);
     uint count = 0u;
     for (int r = 0; r < runs; ++r)
         for (int t = first[r]; t < first[r] + TETS_PER_RUN; ++t) count += uint(kTetTriangleCount(tet_case(near, t)));
-    return count;
+    return Owned(count, 0u);
 #endif
 }
 

@@ -549,6 +549,7 @@ void add_scheme(GpuTables& g, const Scheme& s) {
     add_near_points(g, s, pts);
     if (s.tets.empty())  // Marching Cubes: the cube's corners among the near points
         g.add("kMcCornerPoint", "int", 8, 1, [&](int c) { return near_index(pts, corner(c)); });
+    check(!s.tets.empty() || ns <= 8, "MC's slots must fit below the cube case CLASSIFY keeps beside them (scheme.glsl)");
     g.glsl += "const int k" + n + "SlotCount = " + num(ns) + ";\n";
     g.add("k" + n + "SlotA", "ivec3", ns, 3, [&](int i) { return s.slots[i / 3].a[i % 3]; });
     g.add("k" + n + "SlotB", "ivec3", ns, 3, [&](int i) { return s.slots[i / 3].b[i % 3]; });
@@ -791,9 +792,11 @@ int main(int argc, char** argv) {
     for (const Scheme* s : schemes) add_scheme(gpu, *s);
     gpu.add("kTetTriangleCount", "int", 16, 1, [&](int c) { return tet[c].count; });
     gpu.add("kTetTriangleEdges", "int", 96, 1, [&](int i) { return tet[i / 6].edge[i % 6]; });
-    gpu.add("kMcCubeEdge", "int", 12, 1, [&](int e) { return pack_ref(mce[e]); });
     gpu.add("kMcTriangleCount", "int", 256, 1, [&](int c) { return mcc[c].count; });
-    gpu.add("kMcTriangleEdges", "int", 3840, 1, [&](int i) { return mcc[i / 15].edge[i % 15]; });
+    // kMcCubeEdges[kMcTriangleEdges[c][k]], the packed edge reference of
+    // each corner of each case's triangles: one fetch where GENERATE would
+    // make two in a row for every index it writes.
+    gpu.add("kMcTriangleRef", "int", 3840, 1, [&](int i) { return pack_ref(mce[std::size_t(mcc[i / 15].edge[i % 15])]); });
 
     h << "// The tables as the shaders read them (tables.glsl has the layout).\n"
       << "inline constexpr std::array<std::int32_t, " << gpu.words.size() << "> kGpuTables = {"
