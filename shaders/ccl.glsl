@@ -5,9 +5,7 @@
 #define SLOT_COUNT kCclSlotCount
 #define SLOT_A(s) kCclSlotA(s)
 #define SLOT_B(s) kCclSlotB(s)
-#define SLOT_EVEN_ONLY(s) kCclSlotEvenOnly(s)
-#define SLOT_A_POINT(s) kCclSlotAPoint(s)
-#define SLOT_B_POINT(s) kCclSlotBPoint(s)
+#define CUT_MASK(exists, inside, odd) kCclCutMask(exists, inside, odd)
 #define NEAR_EXISTS(p) kCclNearExists(p)
 #define NEAR_INSIDE(p, exists) kCclNearInside(p, exists)
 #define TET_EDGE(t, e) kCclTetEdge((t) * 6 + (e))

@@ -2,15 +2,9 @@
 #define SLOT_COUNT kMcSlotCount
 #define SLOT_A(s) kMcSlotA(s)
 #define SLOT_B(s) kMcSlotB(s)
-#define SLOT_EVEN_ONLY(s) kMcSlotEvenOnly(s)
-#define SLOT_A_POINT(s) kMcSlotAPoint(s)
-#define SLOT_B_POINT(s) kMcSlotBPoint(s)
+#define CUT_MASK(exists, inside, odd) kMcCutMask(exists, inside, odd)
 #define NEAR_EXISTS(p) kMcNearExists(p)
 #define NEAR_INSIDE(p, exists) kMcNearInside(p, exists)
 
-int mc_case(uint inside) {
-    int index = 0;
-    for (int c = 0; c < 8; ++c)
-        if (((inside >> kMcCornerPoint(c)) & 1u) != 0u) index |= 1 << c;
-    return index;
-}
+// The cube's case, bit c for corner c inside (mc_case in reference/mc.cpp).
+int mc_case(uint inside) { return kMcCubeCase(inside); }

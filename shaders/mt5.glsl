@@ -3,9 +3,7 @@
 #define SLOT_COUNT kMt5SlotCount
 #define SLOT_A(s) kMt5SlotA(s)
 #define SLOT_B(s) kMt5SlotB(s)
-#define SLOT_EVEN_ONLY(s) kMt5SlotEvenOnly(s)
-#define SLOT_A_POINT(s) kMt5SlotAPoint(s)
-#define SLOT_B_POINT(s) kMt5SlotBPoint(s)
+#define CUT_MASK(exists, inside, odd) kMt5CutMask(exists, inside, odd)
 #define NEAR_EXISTS(p) kMt5NearExists(p)
 #define NEAR_INSIDE(p, exists) kMt5NearInside(p, exists)
 #define TET_EDGE(t, e) kMt5TetEdge((t) * 6 + (e))

@@ -3,9 +3,7 @@
 #define SLOT_COUNT kMt6SlotCount
 #define SLOT_A(s) kMt6SlotA(s)
 #define SLOT_B(s) kMt6SlotB(s)
-#define SLOT_EVEN_ONLY(s) kMt6SlotEvenOnly(s)
-#define SLOT_A_POINT(s) kMt6SlotAPoint(s)
-#define SLOT_B_POINT(s) kMt6SlotBPoint(s)
+#define CUT_MASK(exists, inside, odd) kMt6CutMask(exists, inside, odd)
 #define NEAR_EXISTS(p) kMt6NearExists(p)
 #define NEAR_INSIDE(p, exists) kMt6NearInside(p, exists)
 #define TET_EDGE(t, e) kMt6TetEdge((t) * 6 + (e))

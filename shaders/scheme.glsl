@@ -28,19 +28,11 @@ Near near_points(ivec3 p) {
     return near;
 }
 
-// Mirrors Walk::emit_vertices: whether slot s of grid point p exists and the
-// surface cuts it.
-bool slot_cut(ivec3 p, Near near, int s) {
-    if (SLOT_EVEN_ONLY(s) && ((p.x + p.y + p.z + int(pc.first_plane)) & 1) != 0) return false;  // the grid's parity
-    const int a = SLOT_A_POINT(s), b = SLOT_B_POINT(s);
-    return ((near.exists >> a) & (near.exists >> b) & ((near.inside >> a) ^ (near.inside >> b)) & 1u) != 0u;
-}
-
+// Mirrors Walk::emit_vertices: the slots of grid point p that exist and
+// the surface cuts, a bit each.
 uint cut_mask(ivec3 p, Near near) {
-    uint mask = 0u;
-    for (int s = 0; s < SLOT_COUNT; ++s)
-        if (slot_cut(p, near, s)) mask |= 1u << s;
-    return mask;
+    const bool odd = ((p.x + p.y + p.z + int(pc.first_plane)) & 1) != 0;  // the grid's parity
+    return CUT_MASK(near.exists, near.inside, odd);
 }
 
 // A point's word in `cut`: its cut slots, and for MC above them (from bit

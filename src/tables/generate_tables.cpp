@@ -534,9 +534,21 @@ void add_near_points(GpuTables& g, const Scheme& s, const std::vector<P>& pts) {
     for (int i = 0; i < int(pts.size()); ++i)
         g.glsl += "    if ((exists & " + num(1 << i) + "u) != 0u && lattice_inside(" + at(i) + ")) bits |= " + num(1 << i) + "u;\n";
     g.glsl += "    return bits;\n}\n";
+    // Mirrors Walk::emit_vertices: which slots exist and the surface cuts,
+    // from the near points' bits, in straight-line code with the points
+    // written in (as fetches from the tables they would cost CLASSIFY a
+    // gather each, three a slot).
     const int ns = int(s.slots.size());
-    g.add("k" + n + "SlotAPoint", "int", ns, 1, [&](int i) { return near_index(pts, s.slots[i].a); });
-    g.add("k" + n + "SlotBPoint", "int", ns, 1, [&](int i) { return near_index(pts, s.slots[i].b); });
+    g.glsl += "// Bit s: slot s of the grid point exists and the surface cuts it (`odd`: the grid point's parity,\n"
+              "// where the even-only slots do not exist).\n";
+    g.glsl += "uint k" + n + "CutMask(uint exists, uint inside, bool odd) {\n    const uint even = odd ? 0u : 1u;\n"
+              "    uint mask = 0u;\n";
+    for (int i = 0; i < ns; ++i) {
+        const std::string a = num(near_index(pts, s.slots[i].a)) + "u", b = num(near_index(pts, s.slots[i].b)) + "u";
+        g.glsl += "    mask |= ((exists >> " + a + ") & (exists >> " + b + ") & ((inside >> " + a + ") ^ (inside >> " + b +
+                  "))" + (s.slots[i].even_only ? " & even" : "") + " & 1u) << " + num(i) + "u;\n";
+    }
+    g.glsl += "    return mask;\n}\n";
     if (!s.tets.empty())
         g.add("k" + n + "TetPoint", "int", int(s.tets.size()) * 4, 1,
               [&](int i) { return near_index(pts, s.tets[i / 4].v[i % 4]); });
@@ -547,13 +559,16 @@ void add_scheme(GpuTables& g, const Scheme& s) {
     const int ns = int(s.slots.size());
     const auto pts = near_points(s, s.tets.empty());
     add_near_points(g, s, pts);
-    if (s.tets.empty())  // Marching Cubes: the cube's corners among the near points
-        g.add("kMcCornerPoint", "int", 8, 1, [&](int c) { return near_index(pts, corner(c)); });
+    if (s.tets.empty()) {  // Marching Cubes: the cube's 256-case index from its corners among the near points
+        g.glsl += "int kMcCubeCase(uint inside) {\n    uint index = 0u;\n";
+        for (int c = 0; c < 8; ++c)
+            g.glsl += "    index |= ((inside >> " + num(near_index(pts, corner(c))) + "u) & 1u) << " + num(c) + "u;\n";
+        g.glsl += "    return int(index);\n}\n";
+    }
     check(!s.tets.empty() || ns <= 8, "MC's slots must fit below the cube case CLASSIFY keeps beside them (scheme.glsl)");
     g.glsl += "const int k" + n + "SlotCount = " + num(ns) + ";\n";
     g.add("k" + n + "SlotA", "ivec3", ns, 3, [&](int i) { return s.slots[i / 3].a[i % 3]; });
     g.add("k" + n + "SlotB", "ivec3", ns, 3, [&](int i) { return s.slots[i / 3].b[i % 3]; });
-    g.add("k" + n + "SlotEvenOnly", "bool", ns, 1, [&](int i) { return s.slots[i].even_only ? 1 : 0; });
     if (s.tets.empty()) return;
     const int nt = int(s.tets.size());
     g.add("k" + n + "TetEdge", "int", nt * 6, 1, [&](int i) { return pack_ref(s.tets[i / 6].edge[i % 6]); });
