@@ -17,13 +17,12 @@ namespace vkiso {
 
 inline constexpr std::size_t kHugePage = std::size_t(2) << 20;
 
-// Advises the whole huge pages inside [data, data + bytes) as huge pages,
-// where there are at least two.
+// Advises the whole huge pages inside [data, data + bytes) as huge pages.
 inline void advise_huge_pages(const void* data, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     const auto at = reinterpret_cast<std::uintptr_t>(data);
     const std::uintptr_t begin = (at + kHugePage - 1) / kHugePage * kHugePage, end = (at + bytes) / kHugePage * kHugePage;
-    if (end >= begin + 2 * kHugePage) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+    if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 #else
     (void)data;
     (void)bytes;

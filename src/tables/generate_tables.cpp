@@ -554,6 +554,10 @@ void add_near_points(GpuTables& g, const Scheme& s, const std::vector<P>& pts) {
               [&](int i) { return near_index(pts, s.tets[i / 4].v[i % 4]); });
 }
 
+// Up to this many slots, a slot's ends are selects among constants in the
+// shaders rather than table reads (add_scheme).
+constexpr int kSlotsAsSelects = 9;
+
 void add_scheme(GpuTables& g, const Scheme& s) {
     const std::string n = s.name;
     const int ns = int(s.slots.size());
@@ -567,8 +571,21 @@ void add_scheme(GpuTables& g, const Scheme& s) {
     }
     check(!s.tets.empty() || ns <= 8, "MC's slots must fit below the cube case CLASSIFY keeps beside them (scheme.glsl)");
     g.glsl += "const int k" + n + "SlotCount = " + num(ns) + ";\n";
-    g.add("k" + n + "SlotA", "ivec3", ns, 3, [&](int i) { return s.slots[i / 3].a[i % 3]; });
-    g.add("k" + n + "SlotB", "ivec3", ns, 3, [&](int i) { return s.slots[i / 3].b[i % 3]; });
+    // The slots' lattice ends, which GENERATE asks for at a slot it knows
+    // only at run time: with few slots, a chain of selects among constants
+    // (no memory read at all); with many (CCL's 32), from the tables.
+    const auto ends = [&](const std::string& name, auto end) {
+        if (ns > kSlotsAsSelects) {
+            g.add(name, "ivec3", ns, 3, [&](int i) { return end(s.slots[i / 3])[i % 3]; });
+            return;
+        }
+        auto vec = [&](int i) { const P e = end(s.slots[i]); return "ivec3(" + num(e[0]) + ", " + num(e[1]) + ", " + num(e[2]) + ")"; };
+        std::string chain = vec(ns - 1);
+        for (int i = ns - 2; i >= 0; --i) chain = "i == " + num(i) + " ? " + vec(i) + " : " + chain;
+        g.glsl += "ivec3 " + name + "(int i) { return " + chain + "; }\n";
+    };
+    ends("k" + n + "SlotA", [](const Slot& sl) { return sl.a; });
+    ends("k" + n + "SlotB", [](const Slot& sl) { return sl.b; });
     if (s.tets.empty()) return;
     const int nt = int(s.tets.size());
     g.add("k" + n + "TetEdge", "int", nt * 6, 1, [&](int i) { return pack_ref(s.tets[i / 6].edge[i % 6]); });
