@@ -2,7 +2,6 @@
 // centres (or a centre and the face centre on the grid's outer faces). Grid
 // point p owns the three faces whose lowest corner it is. Mirrors
 // reference/ccl.cpp.
-#define SLOT_COUNT kCclSlotCount
 #define SLOT_A(s) kCclSlotA(s)
 #define SLOT_B(s) kCclSlotB(s)
 #define CUT_MASK(exists, inside, odd) kCclCutMask(exists, inside, odd)

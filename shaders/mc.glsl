@@ -1,5 +1,4 @@
 // Marching Cubes: the 256-case table on each cell. Mirrors reference/mc.cpp.
-#define SLOT_COUNT kMcSlotCount
 #define SLOT_A(s) kMcSlotA(s)
 #define SLOT_B(s) kMcSlotB(s)
 #define CUT_MASK(exists, inside, odd) kMcCutMask(exists, inside, odd)

@@ -1,6 +1,5 @@
 // Marching Tetrahedra, five per cell, the split alternating with the parity
 // of i+j+k. Mirrors reference/mt5.cpp.
-#define SLOT_COUNT kMt5SlotCount
 #define SLOT_A(s) kMt5SlotA(s)
 #define SLOT_B(s) kMt5SlotB(s)
 #define CUT_MASK(exists, inside, odd) kMt5CutMask(exists, inside, odd)

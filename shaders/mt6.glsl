@@ -1,6 +1,5 @@
 // Marching Tetrahedra, six per cell around the body diagonal from corner 0 to
 // corner 7, the same in every cell. Mirrors reference/mt6.cpp.
-#define SLOT_COUNT kMt6SlotCount
 #define SLOT_A(s) kMt6SlotA(s)
 #define SLOT_B(s) kMt6SlotB(s)
 #define CUT_MASK(exists, inside, odd) kMt6CutMask(exists, inside, odd)

@@ -570,7 +570,6 @@ void add_scheme(GpuTables& g, const Scheme& s) {
         g.glsl += "    return int(index);\n}\n";
     }
     check(!s.tets.empty() || ns <= 8, "MC's slots must fit below the cube case CLASSIFY keeps beside them (scheme.glsl)");
-    g.glsl += "const int k" + n + "SlotCount = " + num(ns) + ";\n";
     // The slots' lattice ends, which GENERATE asks for at a slot it knows
     // only at run time: with few slots, a chain of selects among constants
     // (no memory read at all); with many (CCL's 32), from the tables.
