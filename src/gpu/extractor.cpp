@@ -715,10 +715,8 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             // huge pages: a fresh page is most of what a copy into it costs
             // (core/host_pages.hpp).
             const auto grow = [&](auto& v, std::uint64_t n) {
-                if (v.capacity() < n) {
-                    v.reserve(sp.k1 == nz ? n : n + n / sp.k1 * (nz - sp.k1) + n / 16);
-                    advise_huge_pages(v.data(), n * sizeof v[0]);
-                }
+                if (v.capacity() < n) v.reserve(sp.k1 == nz ? n : n + n / sp.k1 * (nz - sp.k1) + n / 16);
+                advise_huge_pages(v.data(), n * sizeof v[0]);  // (again each slab: its part is not touched yet)
                 v.resize(n);
             };
             grow(mesh.positions, v_end);
