@@ -5,5 +5,5 @@
 #define NEAR_EXISTS(p) kMcNearExists(p)
 #define NEAR_INSIDE(p, exists) kMcNearInside(p, exists)
 
-// The cube's case, bit c for corner c inside (mc_case in reference/mc.cpp).
+// The cube's case, bit c for corner c inside (the index of mc_triangles in reference/mc.cpp).
 int mc_case(uint inside) { return kMcCubeCase(inside); }

@@ -14,10 +14,10 @@
 
 #include <algorithm>
 #include <array>
-#include <filesystem>
 #include <chrono>
-#include <functional>
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <random>
