@@ -32,7 +32,7 @@ foreach(method IN LISTS VKISO_METHODS)
   vkiso_shader(classify_${method} classify.comp -DVKISO_METHOD=VKISO_METHOD_${M})
   vkiso_shader(generate_${method} generate.comp -DVKISO_METHOD=VKISO_METHOD_${M})
 endforeach()
-foreach(pass ranges neighbourhood select compact totals scan_blocks scan_add)
+foreach(pass ranges neighbourhood bricks select compact totals scan_blocks scan_add)
   vkiso_shader(${pass} ${pass}.comp)
 endforeach()
 

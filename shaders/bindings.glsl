@@ -26,7 +26,8 @@ layout(std430, binding = VKISO_BINDING_CUT) buffer Cut { uint cut[]; };
 layout(std430, binding = VKISO_BINDING_PREFIX) buffer Prefix { uvec2 prefix[]; };
 layout(std430, binding = VKISO_BINDING_RANGES) buffer Ranges { vec2 ranges[]; };
 layout(binding = VKISO_BINDING_RANGE_TEXELS) uniform usamplerBuffer range_texels;
-layout(std430, binding = VKISO_BINDING_ACTIVE) buffer Active { uvec2 segment_rank[]; };
+layout(std430, binding = VKISO_BINDING_ACTIVE) buffer Active { uvec2 brick_rank[]; };
+layout(std430, binding = VKISO_BINDING_SEGMENT_RANK) buffer SegmentRank { uint segment_rank[]; };
 layout(std430, binding = VKISO_BINDING_LIST) buffer List { ActiveSegment list[]; };
 layout(std430, binding = VKISO_BINDING_WORK) buffer WorkBlock { Work work; };
 layout(std430, binding = VKISO_BINDING_SURFACE) buffer Surface { uint surface[]; };
@@ -49,6 +50,19 @@ Dispatch folded(uint groups) {
 // y, then z.
 uint extended_segments() { return (pc.ext_end - pc.ext_begin) * pc.ny * pc.segments; }
 
+// Bricks of a plane: VKISO_BRICK segments each, the last one fewer.
+uint bricks_per_plane() { return (pc.ny * pc.segments + VKISO_BRICK - 1u) / VKISO_BRICK; }
+// The segments of brick b (counted from any plane, as long as segments are
+// counted from the same one): [brick_first_segment, brick_end_segment).
+uint brick_first_segment(uint b) {
+    const uint per_plane = bricks_per_plane(), k = b / per_plane;
+    return k * pc.ny * pc.segments + (b - k * per_plane) * VKISO_BRICK;
+}
+uint brick_end_segment(uint b) {
+    const uint k = b / bricks_per_plane();
+    return min(brick_first_segment(b) + VKISO_BRICK, (k + 1u) * pc.ny * pc.segments);
+}
+
 // Point `lane` of an active segment; false past the end of its row.
 bool segment_point(ActiveSegment a, uint lane, out ivec3 p) {
     p = ivec3(a.x0 + lane, a.y, a.z);
@@ -59,7 +73,7 @@ bool segment_point(ActiveSegment a, uint lane, out ivec3 p) {
 // segment's rank among the active ones, then its place in the segment.
 uint point_slot(ivec3 q) {
     const uint segment = uint(q.x) / VKISO_SEGMENT + pc.segments * (uint(q.y) + pc.ny * (uint(q.z) - pc.ext_begin));
-    return segment_rank[segment].x * VKISO_SEGMENT + uint(q.x) % VKISO_SEGMENT;
+    return segment_rank[segment] * VKISO_SEGMENT + uint(q.x) % VKISO_SEGMENT;
 }
 
 #endif

@@ -1,36 +1,44 @@
 #version 460
-// COMPACT: after the scan of SELECT's flags, each active segment writes its
-// id at its rank, so the list keeps grid order (and with it the reference's
-// order of vertices and triangles). The first invocation sizes the passes
-// that follow: their dispatches and the scan's counts go into Work, read by
+// COMPACT: after the scan of SELECT's counts, each brick lists its active
+// segments from its rank on, in order, so the list keeps grid order (and
+// with it the reference's order of vertices and triangles), and notes each
+// one's place in the list (segment_rank, which GENERATE looks a vertex's
+// owner up in). The first invocation sizes the passes that follow: their
+// dispatches and the scan's counts go into Work, read by
 // vkCmdDispatchIndirect, so no count returns to the host (GENERATE's
 // dispatch is TOTALS's).
 #extension GL_GOOGLE_include_directive : require
-#include "bindings.glsl"
+#include "select.glsl"
 
 layout(local_size_x = VKISO_POINT_GROUP) in;
 
 void main() {
-    const uint segment = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
-    const uint n = extended_segments();
-    if (segment < n && segment_rank[segment + 1u].x != segment_rank[segment].x) {
-        const uint row = segment / pc.segments;
-        ActiveSegment a;
-        a.x0 = (segment - row * pc.segments) * VKISO_SEGMENT;
-        a.y = row % pc.ny;
-        a.z = pc.ext_begin + row / pc.ny;
-        a.id = segment;
-        list[segment_rank[segment].x] = a;
+    const uint brick = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
+    const uint n = extended_bricks();
+    if (brick < n && brick_rank[brick + 1u].x != brick_rank[brick].x) {
+        uint rank = brick_rank[brick].x;
+        for (uint s = brick_first_segment(brick); s < brick_end_segment(brick); ++s) {
+            if (!may_hold_surface(segment_range(s))) continue;  // as SELECT counted
+            const uint row = s / pc.segments;
+            ActiveSegment a;
+            a.x0 = (s - row * pc.segments) * VKISO_SEGMENT;
+            a.y = row % pc.ny;
+            a.z = pc.ext_begin + row / pc.ny;
+            a.id = s;
+            list[rank] = a;
+            segment_rank[s] = rank;
+            ++rank;
+        }
     }
-    if (segment != 0u) return;
+    if (brick != 0u) return;
 
-    const uint total = segment_rank[n].x;
+    const uint total = brick_rank[n].x;
     work.active_segments = total;
     work.classify = folded(total + 1u);  // and one workgroup more: classify.comp says why
-    const uint per_plane = pc.ny * pc.segments;
-    const uint first = segment_rank[(pc.own_begin - pc.ext_begin) * per_plane].x;
+    const uint per_plane = bricks_per_plane();
+    const uint first = brick_rank[(pc.own_begin - pc.ext_begin) * per_plane].x;
     work.generate_first = first;
-    work.generate_count = segment_rank[(pc.own_end - pc.ext_begin) * per_plane].x - first;
+    work.generate_count = brick_rank[(pc.own_end - pc.ext_begin) * per_plane].x - first;
     work.surface_points = 0u;  // CLASSIFY lists them; TOTALS sizes GENERATE by them
     // The points' scan: every point of the active segments, then the totals.
     uint count = total * VKISO_SEGMENT + 1u;

@@ -10,6 +10,12 @@
 // of one x-row (the last segment of a row runs past its end). One workgroup
 // of classify or generate handles one active segment.
 #define VKISO_SEGMENT VKISO_POINT_GROUP
+// The search's coarse unit: a brick, this many consecutive segments of one
+// z-plane (the last brick of a plane may hold fewer). SELECT looks at each
+// brick's range first and at its segments only where that straddles the
+// iso-value, so a new iso-value costs work in proportion to the bricks
+// near the surface, not to the grid's segments.
+#define VKISO_BRICK 64
 // Invocations per workgroup of the scan, and elements each one scans: 128 is
 // all Vulkan guarantees (maxComputeWorkGroupInvocations); a block of 1024
 // keeps three levels enough for 2^30 points and every loop short (lavapipe
@@ -34,18 +40,19 @@
 #define VKISO_BINDING_INDIRECT 5  // one VkDrawIndexedIndirectCommand (5 uints)
 #define VKISO_BINDING_TABLES 6    // the case tables (tables::kGpuTables), a uniform texel buffer of ints
 #define VKISO_BINDING_RANGES 7    // vec2 per segment of the sample planes' rows: min, max of its samples
-#define VKISO_BINDING_ACTIVE 8    // uvec2 per segment of the extended planes (+1): 1 if it may hold surface, scanned
+#define VKISO_BINDING_ACTIVE 8    // uvec2 per brick of the extended planes (+1): its segments that may hold surface, scanned
 #define VKISO_BINDING_LIST 9      // ActiveSegment per active segment, in grid order
 #define VKISO_BINDING_WORK 10     // the Work block below, written on the device
 #define VKISO_BINDING_TOTALS 11   // PlaneTotals per extended plane and one more: what comes before it
-#define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads
+#define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads; then per brick
 #define VKISO_BINDING_SURFACE 13  // uint per point that owns a vertex or triangle: its index in cut and prefix, in no order
 #define VKISO_BINDING_STATUS 14   // 4 uints: overflow, vertices, triangles, 0 (gpu::DrawStatus)
 #define VKISO_BINDING_SAMPLE_TEXELS 15  // the samples of binding 0 again, a uniform texel buffer of their own type
 #define VKISO_BINDING_SAMPLE_BLOCKS 16  // and again, 16 bytes a texel (R32G32B32A32_UINT), for RANGES
 #define VKISO_BINDING_RANGE_TEXELS 17   // binding 7 again, a uniform texel buffer (R32G32_UINT), for NEIGHBOURHOOD
 #define VKISO_BINDING_NEIGHBOURHOOD_TEXELS 18  // binding 12 again, the same, for SELECT
-#define VKISO_POINT_BINDINGS 19
+#define VKISO_BINDING_SEGMENT_RANK 19  // uint per segment of the extended planes: an active one's place in LIST (others unset)
+#define VKISO_POINT_BINDINGS 20
 // Of them uniform texel buffers: the tables and the four views above (the
 // rest are storage buffers).
 #define VKISO_POINT_TEXEL_BINDINGS 5

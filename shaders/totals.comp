@@ -20,8 +20,8 @@ void main() {
     // GENERATE: an invocation per point CLASSIFY listed.
     if (plane == 0u) work.generate = folded((work.surface_points + VKISO_SEGMENT - 1u) / VKISO_SEGMENT);
     // Every point before the plane's first segment belongs to an earlier
-    // active segment or to none.
-    const uint segments = segment_rank[plane * pc.ny * pc.segments].x;
+    // active segment or to none (bricks do not straddle planes).
+    const uint segments = brick_rank[plane * bricks_per_plane()].x;
     const uvec2 before = prefix[segments * VKISO_SEGMENT];
     totals[plane] = PlaneTotals(before.x, before.y, segments, 0u);
     if (plane == pc.own_end - pc.ext_begin) {

@@ -444,9 +444,9 @@ TEST_F(Lavapipe, PipelinesAreBuiltPerMethodThroughACacheOnDisk) {
     {
         gpu::Extractor extractor(*context_, path);
         EXPECT_FALSE(extractor.pipeline_cache_loaded());
-        EXPECT_EQ(extractor.pipelines_built(), 6u);  // the scan's two, neighbourhood, select, compact, totals
+        EXPECT_EQ(extractor.pipelines_built(), 7u);  // the scan's two, neighbourhood, bricks, select, compact, totals
         extractor.extract(v, 0.0f, Method::mt6);
-        EXPECT_EQ(extractor.pipelines_built(), 9u);  // and ranges, mt6's classify and generate, for f32
+        EXPECT_EQ(extractor.pipelines_built(), 10u);  // and ranges, mt6's classify and generate, for f32
     }
     ASSERT_TRUE(std::filesystem::exists(path));
     {

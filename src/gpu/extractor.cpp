@@ -37,7 +37,7 @@ namespace vkiso::gpu {
 
 namespace {
 
-static_assert(VKISO_BINDING_NEIGHBOURHOOD_TEXELS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
+static_assert(VKISO_BINDING_SEGMENT_RANK == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
 // Vulkan lets every device's texel buffers hold 65,536 elements.
 static_assert(tables::kGpuTables.size() <= 65536, "the tables must fit the least maxTexelBufferElements");
 static_assert(sizeof(PointPass) == 120 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108,
@@ -103,6 +103,17 @@ std::uint64_t groups_of(std::uint64_t n, std::uint64_t per_group) { return (n + 
 
 // Segments of a slab's extended planes (bindings.glsl extended_segments).
 std::uint64_t extended_segments(const PointPass& pc) { return std::uint64_t(pc.ext_end - pc.ext_begin) * pc.ny * pc.segments; }
+// Bricks of a plane of `segments_per_plane` segments (bindings.glsl bricks_per_plane).
+std::uint64_t bricks_per_plane(std::uint64_t segments_per_plane) { return groups_of(segments_per_plane, VKISO_BRICK); }
+// Bricks of a slab's extended planes (select.glsl extended_bricks).
+std::uint64_t extended_bricks(const PointPass& pc) {
+    return std::uint64_t(pc.ext_end - pc.ext_begin) * bricks_per_plane(std::uint64_t(pc.ny) * pc.segments);
+}
+// The neighbourhood buffer's elements for `planes` sample planes: a range
+// per segment, then one per brick (bricks.comp).
+std::uint64_t neighbourhood_ranges(std::uint64_t planes, std::uint64_t segments_per_plane) {
+    return planes * (segments_per_plane + bricks_per_plane(segments_per_plane));
+}
 
 std::uint64_t sample_bytes(int type) { return sample_size(SampleType(type)); }
 // A texel of samples of `type`: their bits, zero-extended (lattice.glsl
@@ -150,6 +161,7 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
       layout_(context, point_binding_types(), sizeof(PointPass), 1),
       ranges_pass_(context, *cache_, layout_, spirv::ranges),
       neighbourhood_pass_(context, *cache_, layout_, spirv::neighbourhood),
+      bricks_pass_(context, *cache_, layout_, spirv::bricks),
       select_pass_(context, *cache_, layout_, spirv::select),
       compact_pass_(context, *cache_, layout_, spirv::compact),
       totals_pass_(context, *cache_, layout_, spirv::totals),
@@ -167,6 +179,7 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
     texel_samples_ = context_.info().type == "cpu";
     if (const char* v = std::getenv("VKISO_TEXEL_READS"); v && *v) texel_samples_ = std::string_view(v) != "0";
     neighbourhood_pass_.pipeline({VKISO_SAMPLE_F32, texel_samples_});  // as every volume's slabs read them where they fit
+    bricks_pass_.pipeline({VKISO_SAMPLE_F32, texel_samples_});
     select_pass_.pipeline({VKISO_SAMPLE_F32, texel_samples_});
     compact_pass_.pipeline();
     totals_pass_.pipeline();
@@ -235,22 +248,23 @@ std::vector<VkDescriptorType> Engine::point_binding_types() {
 }
 
 SlabTexels Engine::slab_texels(const Buffer& samples, int type, std::uint64_t bytes, const Buffer& ranges,
-                               const Buffer& neighbourhood, std::uint64_t segments) const {
+                               const Buffer& neighbourhood, std::uint64_t segments, std::uint64_t neighbourhoods) const {
     const std::uint64_t texel = sample_bytes(type), blocks = block_bytes(bytes);
     // The shaders index texels with ints. (A slab has fewer segments than samples.)
     const std::uint64_t most = std::min<std::uint64_t>(context_.limits().maxTexelBufferElements, INT32_MAX);
     if (!reads_texels(SampleType(type)) || bytes == 0 || blocks > samples.size() || bytes / texel > most ||
-        segments * sizeof(vec2) > std::min(ranges.size(), neighbourhood.size()))
+        segments * sizeof(vec2) > ranges.size() || neighbourhoods * sizeof(vec2) > neighbourhood.size() || neighbourhoods > most)
         return {};
     const VkDevice device = context_.device();
     return {make_view(device, samples.handle(), texel_format(type), bytes / texel * texel),
             make_view(device, samples.handle(), VK_FORMAT_R32G32B32A32_UINT, blocks),
             make_view(device, ranges.handle(), VK_FORMAT_R32G32_UINT, segments * sizeof(vec2)),
-            make_view(device, neighbourhood.handle(), VK_FORMAT_R32G32_UINT, segments * sizeof(vec2))};
+            make_view(device, neighbourhood.handle(), VK_FORMAT_R32G32_UINT, neighbourhoods * sizeof(vec2))};
 }
 
 std::size_t Engine::pipelines_built() const {
-    std::size_t n = scan_.pipelines_built() + ranges_pass_.pipelines_built() + neighbourhood_pass_.pipelines_built() + select_pass_.pipelines_built() +
+    std::size_t n = scan_.pipelines_built() + ranges_pass_.pipelines_built() + neighbourhood_pass_.pipelines_built() + bricks_pass_.pipelines_built() +
+                    select_pass_.pipelines_built() +
                     compact_pass_.pipelines_built() + totals_pass_.pipelines_built();
     for (const Pass& p : classify_pass_) n += p.pipelines_built();
     for (const Pass& p : generate_pass_) n += p.pipelines_built();
@@ -294,6 +308,7 @@ void Engine::release_slab_buffers() {
     ranges_ = {};
     neighbourhood_ = {};
     active_ = {};
+    segment_rank_ = {};
     list_ = {};
     cut_ = {};
     prefix_ = {};
@@ -326,7 +341,7 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
     const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &cut_,    &prefix_, &vertices_, &indices_,
                                                    &indirect_, &tables_, &ranges,  &active_,   &list_,
                                                    &work_,   &totals_, &neighbourhood, &surface_, &status_, &samples, &samples,
-                                                   &ranges,  &neighbourhood};
+                                                   &ranges,  &neighbourhood, &segment_rank_};
     std::array<VkDescriptorBufferInfo, VKISO_POINT_BINDINGS> infos{};
     for (std::size_t b = 0; b < infos.size(); ++b)
         if (buffers[b]->handle()) infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
@@ -351,6 +366,9 @@ void Engine::record_ranges(VkCommandBuffer cmd, const PointPass& pc, SampleRead 
     ranges_pass_.record(cmd, groups, read);
     compute_barrier(cmd);
     neighbourhood_pass_.record(cmd, groups, {VKISO_SAMPLE_F32, read.texels});  // (reads no samples)
+    compute_barrier(cmd);
+    const std::uint64_t bricks = std::uint64_t(pc.sample_end - pc.sample_begin) * bricks_per_plane(std::uint64_t(pc.ny) * pc.segments);
+    bricks_pass_.record(cmd, Groups::direct(groups_of(bricks, VKISO_POINT_GROUP)), {VKISO_SAMPLE_F32, read.texels});
     compute_barrier(cmd);
 }
 
@@ -404,10 +422,11 @@ ResidentVolume Engine::upload(const VolumeView& volume) {
             ResidentData::Chunk c{sp.k0, sp.k1, sp.s0, sp.s1, {}, {}, {}, {}};
             const std::uint64_t chunk_bytes = (sp.s1 - sp.s0) * plane * bytes;
             c.samples = Buffer(context_, block_bytes(chunk_bytes), kSamples | kTransfers);
-            const VkDeviceSize range_bytes = (sp.s1 - sp.s0) * volume.ny * pc.segments * sizeof(vec2);
-            c.ranges = Buffer(context_, range_bytes, kSamples | kTransfers);
-            c.neighbourhood = Buffer(context_, range_bytes, kSamples | kTransfers);
-            c.texels = slab_texels(c.samples, type, chunk_bytes, c.ranges, c.neighbourhood, range_bytes / sizeof(vec2));
+            const std::uint64_t segments = (sp.s1 - sp.s0) * volume.ny * pc.segments;
+            const std::uint64_t neighbourhoods = neighbourhood_ranges(sp.s1 - sp.s0, std::uint64_t(volume.ny) * pc.segments);
+            c.ranges = Buffer(context_, segments * sizeof(vec2), kSamples | kTransfers);
+            c.neighbourhood = Buffer(context_, neighbourhoods * sizeof(vec2), kSamples | kTransfers);
+            c.texels = slab_texels(c.samples, type, chunk_bytes, c.ranges, c.neighbourhood, segments, neighbourhoods);
             pc.sample_begin = std::uint32_t(sp.s0);
             pc.sample_end = std::uint32_t(sp.s1);
             bind_points(c.samples, c.texels, c.ranges, c.neighbourhood);
@@ -439,11 +458,14 @@ PointPass Engine::grid_pass(const Grid& grid, float iso) {
     return pc;
 }
 
-void Engine::ensure_select_buffers(std::uint64_t ext_segments, std::uint64_t boundaries) {
-    ensure(active_, (ext_segments + 1) * sizeof(uvec2));
-    ensure(list_, ext_segments * sizeof(ActiveSegment), 0, MemoryUse::working, FirstTouch::sparse);  // the active ones
-    ensure(totals_, boundaries * sizeof(PlaneTotals));
-    scan_.prepare(0, active_, segment_work_, ext_segments + 1);
+void Engine::ensure_select_buffers(const PointPass& pc) {
+    const std::uint64_t ext_segments = extended_segments(pc), ext_bricks = extended_bricks(pc);
+    ensure(active_, (ext_bricks + 1) * sizeof(uvec2));
+    // Both written for the active segments only.
+    ensure(segment_rank_, ext_segments * sizeof(std::uint32_t), 0, MemoryUse::working, FirstTouch::sparse);
+    ensure(list_, ext_segments * sizeof(ActiveSegment), 0, MemoryUse::working, FirstTouch::sparse);
+    ensure(totals_, (pc.ext_end - pc.ext_begin + 1) * sizeof(PlaneTotals));
+    scan_.prepare(0, active_, segment_work_, ext_bricks + 1);
 }
 
 void Engine::ensure_point_buffers(std::uint64_t points, FirstTouch touch) {
@@ -454,12 +476,12 @@ void Engine::ensure_point_buffers(std::uint64_t points, FirstTouch touch) {
 }
 
 void Engine::record_select(VkCommandBuffer cmd, const PointPass& pc, SampleRead read, bool ranges, VkQueryPool queries) {
-    const std::uint64_t ext_segments = extended_segments(pc);
-    const Work segment_work = Scan::host_work(ext_segments + 1);
-    const std::uint64_t select_groups = groups_of(ext_segments, VKISO_POINT_GROUP);
-    // SELECT writes a flag per segment; the element after them starts at
+    const std::uint64_t ext_bricks = extended_bricks(pc);
+    const Work segment_work = Scan::host_work(ext_bricks + 1);
+    const std::uint64_t select_groups = groups_of(ext_bricks, VKISO_POINT_GROUP);
+    // SELECT writes a count per brick; the element after them starts at
     // zero and ends as the number of active segments.
-    vkCmdFillBuffer(cmd, active_.handle(), ext_segments * sizeof(uvec2), sizeof(uvec2), 0);
+    vkCmdFillBuffer(cmd, active_.handle(), ext_bricks * sizeof(uvec2), sizeof(uvec2), 0);
     vkCmdUpdateBuffer(cmd, segment_work_.handle(), 0, sizeof segment_work, &segment_work);
     transfer_to_compute_barrier(cmd);
     if (queries) {
@@ -562,7 +584,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             if (!chunk) {
                 if (!imported.handle()) ensure(samples_, block_bytes(sample_count * bytes_per_sample), kSamples);
                 ensure(ranges_, (sp.s1 - sp.s0) * segments_per_plane * sizeof(vec2), kTexels);
-                ensure(neighbourhood_, (sp.s1 - sp.s0) * segments_per_plane * sizeof(vec2), kTexels);
+                ensure(neighbourhood_, neighbourhood_ranges(sp.s1 - sp.s0, segments_per_plane) * sizeof(vec2), kTexels);
             }
             const Buffer& samples = chunk ? chunk->samples : imported.handle() ? imported : samples_;
             const Buffer& ranges = chunk ? chunk->ranges : ranges_;
@@ -571,7 +593,8 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             const SlabTexels slab_views =
                 chunk ? SlabTexels{}
                       : slab_texels(samples, source.type, (pc.sample_offset + sample_count) * bytes_per_sample, ranges,
-                                    neighbourhood, (sp.s1 - sp.s0) * segments_per_plane);
+                                    neighbourhood, (sp.s1 - sp.s0) * segments_per_plane,
+                                    neighbourhood_ranges(sp.s1 - sp.s0, segments_per_plane));
             const SlabTexels& texels = chunk ? chunk->texels : slab_views;
             const SampleRead read{source.type, bool(texels)};
             // The per-point buffers for every point of the slab where that is
@@ -579,7 +602,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             // submission; else for its active segments, whose number comes
             // back first (and, where it is none, CLASSIFY has nothing to do).
             const bool by_active = ext_segments * VKISO_SEGMENT * kWorkingBytesPerPoint > working_bytes;
-            ensure_select_buffers(ext_segments, boundaries);
+            ensure_select_buffers(pc);
             ensure(readback_, kTotalsAt + boundaries * sizeof(PlaneTotals), 0, MemoryUse::readback);
             if (by_active) {
                 ensure(cut_, sizeof(std::uint32_t));  // bound, not yet sized
@@ -857,7 +880,7 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
     pc.generate_listed = 1;  // TOTALS sizes GENERATE's dispatch by the list: nothing comes back to choose by
 
     const std::uint64_t ext_segments = extended_segments(pc);
-    ensure_select_buffers(ext_segments, sp.e1 - sp.e0 + 1);
+    ensure_select_buffers(pc);
     ensure_point_buffers(ext_segments * VKISO_SEGMENT, FirstTouch::sparse);  // as many as may be active: nothing comes back
     bind_points(chunk.samples, chunk.texels, chunk.ranges, chunk.neighbourhood, &target);
     const SampleRead read{data.sample_type, bool(chunk.texels)};

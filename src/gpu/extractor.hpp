@@ -101,9 +101,9 @@ private:
     // as the reference reads it.
     static PointPass grid_pass(const Grid& grid, float iso);
     static const ResidentData& resident_data(const ResidentVolume& volume);
-    // The search's per-segment buffers for a slab of `ext_segments`
-    // segments in its extended planes, and the segments' scan readied.
-    void ensure_select_buffers(std::uint64_t ext_segments, std::uint64_t boundaries);
+    // The search's per-brick and per-segment buffers for the slab `pc`
+    // describes, and the bricks' scan readied.
+    void ensure_select_buffers(const PointPass& pc);
     // The per-point buffers (cut masks, counts, the surface list) for
     // `points` points of active segments, and the points' scan readied over them.
     void ensure_point_buffers(std::uint64_t points, FirstTouch touch);
@@ -114,7 +114,7 @@ private:
     void record_select(VkCommandBuffer cmd, const PointPass& pc, SampleRead read, bool ranges, VkQueryPool queries);
     // CLASSIFY, the points' SCAN and TOTALS, with timestamps 7 and 3-4.
     void record_classify(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, SampleRead read, VkQueryPool queries);
-    // RANGES and NEIGHBOURHOOD over pc's sample planes, into the buffers
+    // RANGES, NEIGHBOURHOOD and BRICKS over pc's sample planes, into the buffers
     // bind_points bound.
     void record_ranges(VkCommandBuffer cmd, const PointPass& pc, SampleRead read);
     // Binds the point passes' set: the samples' storage buffer, and their
@@ -124,11 +124,12 @@ private:
                      const DrawTarget* out = nullptr);
     static std::vector<VkDescriptorType> point_binding_types();
     // A slab's texel views: of the first `bytes` of `samples` (of VKISO_SAMPLE_*
-    // `type`) and of `segments` ranges and neighbourhoods; empty where the
+    // `type`), of `segments` ranges and of `neighbourhoods` (its segments'
+    // and bricks'); empty where the
     // device cannot read them so (its formats, or more elements than
     // maxTexelBufferElements).
     SlabTexels slab_texels(const Buffer& samples, int type, std::uint64_t bytes, const Buffer& ranges,
-                           const Buffer& neighbourhood, std::uint64_t segments) const;
+                           const Buffer& neighbourhood, std::uint64_t segments, std::uint64_t neighbourhoods) const;
     void ensure(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage = 0, MemoryUse use = MemoryUse::working,
                 FirstTouch touch = FirstTouch::dense);
     void release_slab_buffers();
@@ -146,13 +147,13 @@ private:
 
     // Declared before the passes that use them, so destroyed after.
     PassLayout layout_;
-    Pass ranges_pass_, neighbourhood_pass_, select_pass_, compact_pass_, totals_pass_;
+    Pass ranges_pass_, neighbourhood_pass_, bricks_pass_, select_pass_, compact_pass_, totals_pass_;
     std::array<Pass, kMethodCount> classify_pass_, generate_pass_;  // by Method
-    Scan scan_;                                // instance 0: segments, 1: points
+    Scan scan_;                                // instance 0: bricks, 1: points
     QueryPool timestamps_;
 
     Buffer tables_, indirect_, status_, work_, segment_work_;
-    Buffer samples_, ranges_, neighbourhood_, active_, list_, cut_, prefix_, surface_, totals_, vertices_, indices_;
+    Buffer samples_, ranges_, neighbourhood_, active_, segment_rank_, list_, cut_, prefix_, surface_, totals_, vertices_, indices_;
     Buffer upload_, readback_;  // staging, where working memory is not mapped
     BufferView tables_view_;  // after the buffer it views
     SlabTexels unread_texels_;  // bound where the passes read storage buffers: views of tables_

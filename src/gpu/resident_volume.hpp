@@ -20,7 +20,7 @@ struct ResidentData {
         std::uint64_t own_begin = 0, own_end = 0;        // the planes its slabs own
         std::uint64_t sample_begin = 0, sample_end = 0;  // the planes it holds
         Buffer samples;                                  // in the volume's own type
-        Buffer ranges, neighbourhood;                    // its min/max structure (ranges.comp, neighbourhood.comp)
+        Buffer ranges, neighbourhood;                    // its min/max structure (ranges.comp, neighbourhood.comp, bricks.comp)
         SlabTexels texels;                               // its buffers as texels, where the device can (else empty)
     };
     std::vector<Chunk> chunks;
