@@ -155,6 +155,40 @@ TEST_F(Lavapipe, SurfacesAcrossSegmentBordersMatchTheReference) {
     }
 }
 
+// Balls around the borders of SELECT's bricks (64 segments of a plane):
+// with 3 segments a row and 45 rows, a plane holds two whole bricks and one
+// of 7 segments, and a brick ends inside a row. Cold, in thin slabs and
+// resident, each result is the reference's.
+TEST_F(Lavapipe, SurfacesAcrossBrickBordersMatchTheReference) {
+    Volume v;
+    v.nx = 130, v.ny = 45, v.nz = 9;
+    v.samples.resize(v.size());
+    const glm::vec3 balls[] = {{64.0f, 21.0f, 4.0f},    // segments 63 | 64: row 21 across bricks 0 and 1
+                               {20.0f, 42.5f, 1.0f},    // rows 42 | 43: into the partial brick 2, at the first plane
+                               {128.5f, 44.0f, 7.5f},   // the last segment of the last row, at the last planes
+                               {100.0f, 10.0f, 4.5f}};  // inside brick 0 only
+    for (std::size_t k = 0; k < v.nz; ++k)
+        for (std::size_t j = 0; j < v.ny; ++j)
+            for (std::size_t i = 0; i < v.nx; ++i) {
+                float d = INFINITY;
+                for (const glm::vec3& c : balls) d = std::min(d, glm::length(glm::vec3(float(i), float(j), float(k)) - c) - 1.6f);
+                v.samples[v.index(i, j, k)] = d;
+            }
+    for (Method m : kAllMethods) {
+        const std::string name(method_name(m));
+        const Mesh want = reference::extract(v, 0.0f, m);
+        ASSERT_GT(want.indices.size(), 0u) << name;
+        EXPECT_TRUE(test::same_bytes(extractor_->extract(v, 0.0f, m), want)) << "cold " << name;
+        extractor_->set_max_slab_points(130 * 45 * 3);  // slabs of a plane or two
+        EXPECT_TRUE(test::same_bytes(extractor_->extract(v, 0.0f, m), want)) << "thin slabs " << name;
+        extractor_->set_max_slab_points(0);
+        const gpu::ResidentVolume resident = extractor_->upload(v);
+        for (float iso : {0.0f, 0.5f, -0.8f})
+            EXPECT_TRUE(test::same_bytes(extractor_->extract(resident, iso, m), reference::extract(v, iso, m)))
+                << "resident " << name << " iso " << iso;
+    }
+}
+
 // Corners equal to the iso or an ulp from it, at several magnitudes: CCL
 // centres whose rounded means fall either side, which SELECT must not
 // skip (its margin covers a mean that rounds past every corner).
