@@ -31,6 +31,24 @@ layout(std430, binding = VKISO_BINDING_SEGMENT_RANK) buffer SegmentRank { uint s
 layout(std430, binding = VKISO_BINDING_LIST) buffer List { ActiveSegment list[]; };
 layout(std430, binding = VKISO_BINDING_WORK) buffer WorkBlock { Work work; };
 layout(std430, binding = VKISO_BINDING_SURFACE) buffer Surface { uint surface[]; };
+layout(binding = VKISO_BINDING_CUT_TEXELS) uniform usamplerBuffer cut_texels;
+layout(binding = VKISO_BINDING_PREFIX_TEXELS) uniform usamplerBuffer prefix_texels;
+layout(binding = VKISO_BINDING_LIST_TEXELS) uniform usamplerBuffer list_texels;
+layout(binding = VKISO_BINDING_SEGMENT_RANK_TEXELS) uniform usamplerBuffer segment_rank_texels;
+layout(binding = VKISO_BINDING_SURFACE_TEXELS) uniform usamplerBuffer surface_texels;
+
+// What an earlier pass wrote, read back through texel views where the
+// passes read texels (llvmpipe gathers a fetch's lanes; a storage load it
+// does lane by lane).
+uint cut_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(cut_texels, int(i)).x : cut[i]; }
+uvec2 prefix_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(prefix_texels, int(i)).xy : prefix[i]; }
+ActiveSegment list_at(uint rank) {
+    if (SAMPLE_TEXELS == 0) return list[rank];
+    const uvec4 a = texelFetch(list_texels, int(rank));
+    return ActiveSegment(a.x, a.y, a.z, a.w);
+}
+uint segment_rank_at(uint s) { return SAMPLE_TEXELS != 0 ? texelFetch(segment_rank_texels, int(s)).x : segment_rank[s]; }
+uint surface_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(surface_texels, int(i)).x : surface[i]; }
 
 // The workgroup's index in a dispatch folded into y past VKISO_MAX_GROUPS_X.
 uint group_index() { return gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x; }
@@ -73,7 +91,7 @@ bool segment_point(ActiveSegment a, uint lane, out ivec3 p) {
 // segment's rank among the active ones, then its place in the segment.
 uint point_slot(ivec3 q) {
     const uint segment = uint(q.x) / VKISO_SEGMENT + pc.segments * (uint(q.y) + pc.ny * (uint(q.z) - pc.ext_begin));
-    return segment_rank[segment] * VKISO_SEGMENT + uint(q.x) % VKISO_SEGMENT;
+    return segment_rank_at(segment) * VKISO_SEGMENT + uint(q.x) % VKISO_SEGMENT;
 }
 
 #endif

@@ -22,7 +22,7 @@ void main() {
     }
     const uint id = rank * VKISO_SEGMENT + gl_LocalInvocationID.x;
     ivec3 p;
-    if (!segment_point(list[rank], gl_LocalInvocationID.x, p)) {  // past the end of the row: owns nothing
+    if (!segment_point(list_at(rank), gl_LocalInvocationID.x, p)) {  // past the end of the row: owns nothing
         cut[id] = 0u;
         prefix[id] = uvec2(0u);
         return;

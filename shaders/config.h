@@ -52,10 +52,19 @@
 #define VKISO_BINDING_RANGE_TEXELS 17   // binding 7 again, a uniform texel buffer (R32G32_UINT), for NEIGHBOURHOOD
 #define VKISO_BINDING_NEIGHBOURHOOD_TEXELS 18  // binding 12 again, the same, for SELECT
 #define VKISO_BINDING_SEGMENT_RANK 19  // uint per segment of the extended planes: an active one's place in LIST (others unset)
-#define VKISO_POINT_BINDINGS 20
+// The per-point buffers again as uniform texel buffers, where the samples
+// are read so (for CLASSIFY and GENERATE, which read what the passes before
+// them wrote): cut (R32_UINT), prefix (R32G32_UINT), the list
+// (R32G32B32A32_UINT), the segments' ranks and the surface list (R32_UINT).
+#define VKISO_BINDING_CUT_TEXELS 20
+#define VKISO_BINDING_PREFIX_TEXELS 21
+#define VKISO_BINDING_LIST_TEXELS 22
+#define VKISO_BINDING_SEGMENT_RANK_TEXELS 23
+#define VKISO_BINDING_SURFACE_TEXELS 24
+#define VKISO_POINT_BINDINGS 25
 // Of them uniform texel buffers: the tables and the four views above (the
 // rest are storage buffers).
-#define VKISO_POINT_TEXEL_BINDINGS 5
+#define VKISO_POINT_TEXEL_BINDINGS 10
 // Bytes of a texel of VKISO_BINDING_SAMPLE_BLOCKS: sample buffers are whole blocks.
 #define VKISO_SAMPLE_BLOCK_BYTES 16
 // The point passes read the tables through texel fetches, and on a CPU

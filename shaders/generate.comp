@@ -16,8 +16,8 @@ layout(std430, binding = VKISO_BINDING_INDICES) writeonly buffer Indices { uint 
 // The neighbour owns a cut slot, so its segment is active (select.comp).
 uint vertex_id(ivec3 p, int ref) {
     const uint q = point_slot(p + ref_owner(ref));
-    const uint below = cut[q] & ((1u << ref_slot(ref)) - 1u);
-    return pc.ext_base.x + prefix[q].x + uint(bitCount(below));
+    const uint below = cut_at(q) & ((1u << ref_slot(ref)) - 1u);
+    return pc.ext_base.x + prefix_at(q).x + uint(bitCount(below));
 }
 
 void main() {
@@ -25,7 +25,7 @@ void main() {
     if (pc.generate_listed != 0u) {
         const uint nth = group_index() * VKISO_SEGMENT + gl_LocalInvocationID.x;
         if (nth >= work.surface_points) return;  // past the end of the list
-        e = surface[nth];
+        e = surface_at(nth);
         rank = e / VKISO_SEGMENT;
         // Only the points of this part's segments (the part's own planes).
         if (rank - work.generate_first >= work.generate_count) return;
@@ -36,11 +36,12 @@ void main() {
         e = rank * VKISO_SEGMENT + gl_LocalInvocationID.x;
     }
     ivec3 p;
-    if (!segment_point(list[rank], e % VKISO_SEGMENT, p)) return;  // past the end of the row: owns nothing
-    const uint word = cut[e];
+    if (!segment_point(list_at(rank), e % VKISO_SEGMENT, p)) return;  // past the end of the row: owns nothing
+    const uint word = cut_at(e);
     const uint mask = word & kCutSlotBits;
 
-    uint v = pc.ext_base.x + prefix[e].x - pc.out_base.x;
+    const uvec2 before = prefix_at(e), after = prefix_at(e + 1u);
+    uint v = pc.ext_base.x + before.x - pc.out_base.x;
     // Set bits only, lowest first (the reference's slot order): a loop that
     // ends when every lane is done, so empty points cost nothing.
     // Past the buffers' capacity nothing is written (TOTALS reports it).
@@ -57,13 +58,13 @@ void main() {
         ++v;
     }
 
-    uint w = 3u * (pc.ext_base.y + prefix[e].y - pc.out_base.y);
+    uint w = 3u * (pc.ext_base.y + before.y - pc.out_base.y);
     // Only a point that owns triangles triangulates: a loop of at most one
     // turn rather than an if, because llvmpipe skips a loop no lane enters
     // but runs an if's body for every lane. (What it owns is the scan's
     // step to the next point, the totals after the last.)
     // Indices go in whole triangles, and index_capacity is a multiple of 3.
-    const uint owned_triangles = prefix[e + 1u].y - prefix[e].y;
+    const uint owned_triangles = after.y - before.y;
     for (uint owned = w + 3u * owned_triangles <= pc.index_capacity ? owned_triangles : 0u; owned != 0u; owned = 0u) {
 #if VKISO_METHOD == VKISO_METHOD_MC
         // The cube's case as CLASSIFY found it (scheme.glsl, owned_triangles),

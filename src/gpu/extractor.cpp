@@ -37,7 +37,7 @@ namespace vkiso::gpu {
 
 namespace {
 
-static_assert(VKISO_BINDING_SEGMENT_RANK == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
+static_assert(VKISO_BINDING_SURFACE_TEXELS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
 // Vulkan lets every device's texel buffers hold 65,536 elements.
 static_assert(tables::kGpuTables.size() <= 65536, "the tables must fit the least maxTexelBufferElements");
 static_assert(sizeof(PointPass) == 120 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108,
@@ -208,6 +208,11 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
     unread_texels_.blocks = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, VKISO_SAMPLE_BLOCK_BYTES);
     unread_texels_.ranges = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(vec2));
     unread_texels_.neighbourhood = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(vec2));
+    unread_point_texels_.cut = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
+    unread_point_texels_.prefix = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
+    unread_point_texels_.list = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSegment));
+    unread_point_texels_.segment_rank = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
+    unread_point_texels_.surface = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
     indirect_ = Buffer(context_, 5 * sizeof(std::uint32_t), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
     status_ = Buffer(context_, sizeof(DrawStatus), kStorage | kTransfers);
     work_ = Buffer(context_, sizeof(Work), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
@@ -240,8 +245,10 @@ void Engine::prepare(Method method, SampleType type) {
 
 std::vector<VkDescriptorType> Engine::point_binding_types() {
     std::vector<VkDescriptorType> types(VKISO_POINT_BINDINGS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    constexpr int texels[] = {VKISO_BINDING_TABLES, VKISO_BINDING_SAMPLE_TEXELS, VKISO_BINDING_SAMPLE_BLOCKS,
-                              VKISO_BINDING_RANGE_TEXELS, VKISO_BINDING_NEIGHBOURHOOD_TEXELS};
+    constexpr int texels[] = {VKISO_BINDING_TABLES,         VKISO_BINDING_SAMPLE_TEXELS,       VKISO_BINDING_SAMPLE_BLOCKS,
+                              VKISO_BINDING_RANGE_TEXELS,   VKISO_BINDING_NEIGHBOURHOOD_TEXELS, VKISO_BINDING_CUT_TEXELS,
+                              VKISO_BINDING_PREFIX_TEXELS,  VKISO_BINDING_LIST_TEXELS,          VKISO_BINDING_SEGMENT_RANK_TEXELS,
+                              VKISO_BINDING_SURFACE_TEXELS};
     static_assert(std::size(texels) == VKISO_POINT_TEXEL_BINDINGS);
     for (const int b : texels) types[std::size_t(b)] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     return types;
@@ -251,7 +258,7 @@ SlabTexels Engine::slab_texels(const Buffer& samples, int type, std::uint64_t by
                                const Buffer& neighbourhood, std::uint64_t segments, std::uint64_t neighbourhoods) const {
     const std::uint64_t texel = sample_bytes(type), blocks = block_bytes(bytes);
     // The shaders index texels with ints. (A slab has fewer segments than samples.)
-    const std::uint64_t most = std::min<std::uint64_t>(context_.limits().maxTexelBufferElements, INT32_MAX);
+    const std::uint64_t most = texel_elements();
     if (!reads_texels(SampleType(type)) || bytes == 0 || blocks > samples.size() || bytes / texel > most ||
         segments * sizeof(vec2) > ranges.size() || neighbourhoods * sizeof(vec2) > neighbourhood.size() || neighbourhoods > most)
         return {};
@@ -274,6 +281,14 @@ std::size_t Engine::pipelines_built() const {
 // The largest buffer one descriptor may cover on this device. (Capped at
 // 2 GiB even where the device allows more, e.g. 4 GiB on NVIDIA: shader
 // indices into a binding are 32-bit and count words, bytes stay in range.)
+std::uint64_t Engine::texel_elements() const {
+    return std::min<std::uint64_t>(context_.limits().maxTexelBufferElements, INT32_MAX);
+}
+
+bool Engine::reads_point_texels(const SlabTexels& texels, std::uint64_t ext_segments) const {
+    return texels && ext_segments * VKISO_SEGMENT + 1 <= texel_elements();
+}
+
 std::size_t Engine::binding_limit() const {
     const auto& info = context_.info();
     std::uint64_t limit = info.max_storage_buffer_range;
@@ -341,7 +356,8 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
     const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &cut_,    &prefix_, &vertices_, &indices_,
                                                    &indirect_, &tables_, &ranges,  &active_,   &list_,
                                                    &work_,   &totals_, &neighbourhood, &surface_, &status_, &samples, &samples,
-                                                   &ranges,  &neighbourhood, &segment_rank_};
+                                                   &ranges,  &neighbourhood, &segment_rank_, &cut_, &prefix_, &list_,
+                                                   &segment_rank_, &surface_};
     std::array<VkDescriptorBufferInfo, VKISO_POINT_BINDINGS> infos{};
     for (std::size_t b = 0; b < infos.size(); ++b)
         if (buffers[b]->handle()) infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
@@ -357,6 +373,29 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
     layout_.bind_texels(0, VKISO_BINDING_SAMPLE_BLOCKS, bound.blocks.get());
     layout_.bind_texels(0, VKISO_BINDING_RANGE_TEXELS, bound.ranges.get());
     layout_.bind_texels(0, VKISO_BINDING_NEIGHBOURHOOD_TEXELS, bound.neighbourhood.get());
+    // The per-point buffers as texels wherever the samples are: the passes
+    // read them so where the slab's points fit (reads_point_texels), and
+    // never past what fits.
+    point_texels_ = {};
+    const bool points_bound = cut_.handle() && prefix_.handle() && list_.handle() && segment_rank_.handle() && surface_.handle();
+    if (texels && points_bound) {
+        const VkDevice device = context_.device();
+        const VkDeviceSize most = texel_elements();
+        const auto view = [&](const Buffer& b, VkFormat format, VkDeviceSize texel) {
+            return make_view(device, b.handle(), format, std::min(b.size() / texel, most) * texel);
+        };
+        point_texels_.cut = view(cut_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
+        point_texels_.prefix = view(prefix_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
+        point_texels_.list = view(list_, VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSegment));
+        point_texels_.segment_rank = view(segment_rank_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
+        point_texels_.surface = view(surface_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
+    }
+    const PointTexels& points = point_texels_.cut ? point_texels_ : unread_point_texels_;
+    layout_.bind_texels(0, VKISO_BINDING_CUT_TEXELS, points.cut.get());
+    layout_.bind_texels(0, VKISO_BINDING_PREFIX_TEXELS, points.prefix.get());
+    layout_.bind_texels(0, VKISO_BINDING_LIST_TEXELS, points.list.get());
+    layout_.bind_texels(0, VKISO_BINDING_SEGMENT_RANK_TEXELS, points.segment_rank.get());
+    layout_.bind_texels(0, VKISO_BINDING_SURFACE_TEXELS, points.surface.get());
 }
 
 void Engine::record_ranges(VkCommandBuffer cmd, const PointPass& pc, SampleRead read) {
@@ -462,16 +501,16 @@ void Engine::ensure_select_buffers(const PointPass& pc) {
     const std::uint64_t ext_segments = extended_segments(pc), ext_bricks = extended_bricks(pc);
     ensure(active_, (ext_bricks + 1) * sizeof(uvec2));
     // Both written for the active segments only.
-    ensure(segment_rank_, ext_segments * sizeof(std::uint32_t), 0, MemoryUse::working, FirstTouch::sparse);
-    ensure(list_, ext_segments * sizeof(ActiveSegment), 0, MemoryUse::working, FirstTouch::sparse);
+    ensure(segment_rank_, ext_segments * sizeof(std::uint32_t), kTexels, MemoryUse::working, FirstTouch::sparse);
+    ensure(list_, ext_segments * sizeof(ActiveSegment), kTexels, MemoryUse::working, FirstTouch::sparse);
     ensure(totals_, (pc.ext_end - pc.ext_begin + 1) * sizeof(PlaneTotals));
     scan_.prepare(0, active_, segment_work_, ext_bricks + 1);
 }
 
 void Engine::ensure_point_buffers(std::uint64_t points, FirstTouch touch) {
-    ensure(cut_, points * sizeof(std::uint32_t), 0, MemoryUse::working, touch);
-    ensure(prefix_, (points + 1) * sizeof(uvec2), 0, MemoryUse::working, touch);
-    ensure(surface_, points * sizeof(std::uint32_t), 0, MemoryUse::working, touch);
+    ensure(cut_, points * sizeof(std::uint32_t), kTexels, MemoryUse::working, touch);
+    ensure(prefix_, (points + 1) * sizeof(uvec2), kTexels, MemoryUse::working, touch);
+    ensure(surface_, points * sizeof(std::uint32_t), kTexels, MemoryUse::working, touch);
     scan_.prepare(1, prefix_, work_, points + 1);
 }
 
@@ -596,7 +635,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                                     neighbourhood, (sp.s1 - sp.s0) * segments_per_plane,
                                     neighbourhood_ranges(sp.s1 - sp.s0, segments_per_plane));
             const SlabTexels& texels = chunk ? chunk->texels : slab_views;
-            const SampleRead read{source.type, bool(texels)};
+            const SampleRead read{source.type, reads_point_texels(texels, ext_segments)};
             // The per-point buffers for every point of the slab where that is
             // within working_bytes, CLASSIFY then following SELECT in one
             // submission; else for its active segments, whose number comes
@@ -605,9 +644,9 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             ensure_select_buffers(pc);
             ensure(readback_, kTotalsAt + boundaries * sizeof(PlaneTotals), 0, MemoryUse::readback);
             if (by_active) {
-                ensure(cut_, sizeof(std::uint32_t));  // bound, not yet sized
-                ensure(prefix_, sizeof(uvec2));
-                ensure(surface_, sizeof(std::uint32_t));
+                ensure(cut_, sizeof(std::uint32_t), kTexels);  // bound, not yet sized
+                ensure(prefix_, sizeof(uvec2), kTexels);
+                ensure(surface_, sizeof(std::uint32_t), kTexels);
             } else {
                 ensure_point_buffers(ext_segments * VKISO_SEGMENT, FirstTouch::sparse);  // the active segments' points
             }
@@ -883,7 +922,7 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
     ensure_select_buffers(pc);
     ensure_point_buffers(ext_segments * VKISO_SEGMENT, FirstTouch::sparse);  // as many as may be active: nothing comes back
     bind_points(chunk.samples, chunk.texels, chunk.ranges, chunk.neighbourhood, &target);
-    const SampleRead read{data.sample_type, bool(chunk.texels)};
+    const SampleRead read{data.sample_type, reads_point_texels(chunk.texels, ext_segments)};
     generate.pipeline(read);  // built now, not inside the caller's recording
     classify.pipeline(read);
 

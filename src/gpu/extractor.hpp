@@ -134,6 +134,11 @@ private:
                 FirstTouch touch = FirstTouch::dense);
     void release_slab_buffers();
     std::size_t binding_limit() const;
+    // The most elements a texel view may hold here (the shaders index them with ints).
+    std::uint64_t texel_elements() const;
+    // Whether the passes over a slab of `ext_segments` segments read texels:
+    // where its samples are texels and its per-point buffers fit views too.
+    bool reads_point_texels(const SlabTexels& texels, std::uint64_t ext_segments) const;
     std::size_t mesh_part_bytes() const { return mesh_part_cap_ ? mesh_part_cap_ : kMeshPartBytes; }
     // Host data into a working buffer: a memcpy where it is mapped, else a
     // copy from the upload staging buffer recorded into cmd.
@@ -157,6 +162,8 @@ private:
     Buffer upload_, readback_;  // staging, where working memory is not mapped
     BufferView tables_view_;  // after the buffer it views
     SlabTexels unread_texels_;  // bound where the passes read storage buffers: views of tables_
+    PointTexels unread_point_texels_;
+    PointTexels point_texels_;  // of the per-point buffers bound now (after them, so destroyed first)
 };
 
 }  // namespace vkiso::gpu

@@ -14,4 +14,9 @@ struct SlabTexels {
     explicit operator bool() const { return bool(samples); }
 };
 
+// The per-point buffers' texel views (config.h), made with the slab's.
+struct PointTexels {
+    BufferView cut, prefix, list, segment_rank, surface;
+};
+
 }  // namespace vkiso::gpu
