@@ -77,7 +77,8 @@
 #define VKISO_SCAN_BINDING_DATA 0
 #define VKISO_SCAN_BINDING_SUMS 1
 #define VKISO_SCAN_BINDING_WORK 2
-#define VKISO_SCAN_BINDINGS 3
+#define VKISO_SCAN_BINDING_DATA_TEXELS 3  // the level again, a uniform texel buffer (R32G32_UINT), where the scan reads texels
+#define VKISO_SCAN_BINDINGS 4
 
 // Sample types in device memory (specialization constant 0 of the passes
 // that read samples); the order of vkiso::SampleType.

@@ -9,6 +9,8 @@ layout(push_constant) uniform Push { ScanPass sp; };
 layout(std430, binding = VKISO_SCAN_BINDING_DATA) buffer Data { uvec2 data[]; };
 layout(std430, binding = VKISO_SCAN_BINDING_WORK) readonly buffer WorkBlock { Work work; };
 layout(std430, binding = VKISO_SCAN_BINDING_SUMS) readonly buffer Sums { uvec2 sums[]; };
+layout(constant_id = 1) const int DATA_TEXELS = 0;  // as in scan_blocks.comp
+layout(binding = VKISO_SCAN_BINDING_DATA_TEXELS) uniform usamplerBuffer data_texels;
 
 void main() {
     const uint count = work.scan_count[sp.level];
@@ -18,6 +20,6 @@ void main() {
     const uint base = block * VKISO_SCAN_BLOCK + gl_LocalInvocationIndex;
     for (uint i = 0u; i < VKISO_SCAN_PER_INVOCATION; ++i) {
         const uint idx = base + i * VKISO_SCAN_GROUP;
-        if (idx < count) data[idx] += add;
+        if (idx < count) data[idx] = add + (DATA_TEXELS != 0 ? texelFetch(data_texels, int(idx)).xy : data[idx]);
     }
 }

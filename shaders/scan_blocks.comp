@@ -19,6 +19,10 @@ layout(push_constant) uniform Push { ScanPass sp; };
 layout(std430, binding = VKISO_SCAN_BINDING_DATA) buffer Data { uvec2 data[]; };
 layout(std430, binding = VKISO_SCAN_BINDING_WORK) readonly buffer WorkBlock { Work work; };
 layout(std430, binding = VKISO_SCAN_BINDING_SUMS) writeonly buffer Sums { uvec2 sums[]; };
+// Whether the level is read through its texel view (1; llvmpipe gathers a
+// fetch's lanes but loads a storage buffer lane by lane) or as storage (0).
+layout(constant_id = 1) const int DATA_TEXELS = 0;
+layout(binding = VKISO_SCAN_BINDING_DATA_TEXELS) uniform usamplerBuffer data_texels;
 
 shared uint subgroup_size[VKISO_SCAN_GROUP];
 shared uvec2 subgroup_total[VKISO_SCAN_GROUP];
@@ -40,7 +44,7 @@ void main() {
     uvec2 v[VKISO_SCAN_PER_INVOCATION];
     uvec2 mine = uvec2(0u);
     for (uint i = 0u; i < VKISO_SCAN_PER_INVOCATION; ++i) {
-        v[i] = base + i < count ? data[base + i] : uvec2(0u);
+        v[i] = base + i >= count ? uvec2(0u) : DATA_TEXELS != 0 ? texelFetch(data_texels, int(base + i)).xy : data[base + i];
         mine += v[i];
     }
 

@@ -151,6 +151,16 @@ std::pair<float, float> select_margin(float iso) {
     return {std::nextafter(float(double(iso) - m), -INFINITY), std::nextafter(float(double(iso) + m), INFINITY)};
 }
 
+// Texel reads where the device is the host's CPU: llvmpipe gathers a texel
+// fetch's lanes as one vector but loads a storage buffer lane by lane. A
+// GPU's storage loads are its native vector loads, and no one has measured
+// texel fetches beating them there, so GPUs keep those. VKISO_TEXEL_READS=1
+// or 0 picks either way (scripts/gpu-check.sh times both).
+bool default_texel_reads(const Context& context) {
+    if (const char* v = std::getenv("VKISO_TEXEL_READS"); v && *v) return std::string_view(v) != "0";
+    return context.info().type == "cpu";
+}
+
 }  // namespace
 
 Engine::Engine(Context& context) : Engine(context, PipelineCache::default_path(context)) {}
@@ -158,6 +168,7 @@ Engine::Engine(Context& context) : Engine(context, PipelineCache::default_path(c
 Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
     : context_(context),
       cache_(std::make_unique<PipelineCache>(context, pipeline_cache)),
+      texel_samples_(default_texel_reads(context)),
       layout_(context, point_binding_types(), sizeof(PointPass), 1),
       ranges_pass_(context, *cache_, layout_, spirv::ranges),
       neighbourhood_pass_(context, *cache_, layout_, spirv::neighbourhood),
@@ -165,19 +176,12 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
       select_pass_(context, *cache_, layout_, spirv::select),
       compact_pass_(context, *cache_, layout_, spirv::compact),
       totals_pass_(context, *cache_, layout_, spirv::totals),
-      scan_(context, *cache_, 2) {
+      scan_(context, *cache_, 2, texel_samples_) {
     for (std::size_t m = 0; m < kMethodCount; ++m) {
         classify_pass_[m] = Pass(context, *cache_, layout_, kClassify[m]);
         generate_pass_[m] = Pass(context, *cache_, layout_, kGenerate[m]);
     }
     // Built now: every extraction runs them, whatever its method and type.
-    // Texel reads where the device is the host's CPU: llvmpipe gathers a
-    // texel fetch's lanes as one vector but loads a storage buffer lane by
-    // lane. A GPU's storage loads are its native vector loads, and no one
-    // has measured texel fetches beating them there, so GPUs keep those.
-    // VKISO_TEXEL_READS=1 or 0 picks either way (scripts/gpu-check.sh times both).
-    texel_samples_ = context_.info().type == "cpu";
-    if (const char* v = std::getenv("VKISO_TEXEL_READS"); v && *v) texel_samples_ = std::string_view(v) != "0";
     neighbourhood_pass_.pipeline({VKISO_SAMPLE_F32, texel_samples_});  // as every volume's slabs read them where they fit
     bricks_pass_.pipeline({VKISO_SAMPLE_F32, texel_samples_});
     select_pass_.pipeline({VKISO_SAMPLE_F32, texel_samples_});
@@ -499,7 +503,7 @@ PointPass Engine::grid_pass(const Grid& grid, float iso) {
 
 void Engine::ensure_select_buffers(const PointPass& pc) {
     const std::uint64_t ext_segments = extended_segments(pc), ext_bricks = extended_bricks(pc);
-    ensure(active_, (ext_bricks + 1) * sizeof(uvec2));
+    ensure(active_, (ext_bricks + 1) * sizeof(uvec2), kTexels);  // (the scan reads it as texels)
     // Both written for the active segments only.
     ensure(segment_rank_, ext_segments * sizeof(std::uint32_t), kTexels, MemoryUse::working, FirstTouch::sparse);
     ensure(list_, ext_segments * sizeof(ActiveSegment), kTexels, MemoryUse::working, FirstTouch::sparse);

@@ -58,7 +58,10 @@ public:
     // a CPU device) or always from storage buffers (false, the default on
     // the others; for tests, as a device with small texel buffers would).
     // Resident volumes keep what they were made with.
-    void set_texel_samples(bool texels) { texel_samples_ = texels; }
+    void set_texel_samples(bool texels) {
+        texel_samples_ = texels;
+        scan_.set_texels(texels);
+    }
     bool reads_texels(SampleType type) const { return texel_samples_ && texel_types_[std::size_t(type)]; }
 
     // GENERATE runs over a slab's own planes in parts of about this much
@@ -147,7 +150,7 @@ private:
     Context& context_;
     std::unique_ptr<PipelineCache> cache_;
     std::size_t max_slab_points_ = 0, binding_cap_ = 0, mesh_part_cap_ = 0;
-    bool texel_samples_ = false;  // see the constructor
+    bool texel_samples_ = false;  // default_texel_reads; before the passes and the scan, which it configures
     std::array<bool, VKISO_SAMPLE_TYPES> texel_types_{};  // the device reads samples of this type as texels
 
     // Declared before the passes that use them, so destroyed after.

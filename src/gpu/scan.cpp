@@ -1,7 +1,10 @@
 #include "scan.hpp"
 
+#include "vk_check.hpp"
+
 #include <vkiso/spirv.hpp>
 
+#include <algorithm>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -12,18 +15,28 @@ namespace {
 
 std::uint64_t blocks_of(std::uint64_t count) { return (count + VKISO_SCAN_BLOCK - 1) / VKISO_SCAN_BLOCK; }
 
+std::vector<VkDescriptorType> scan_binding_types() {
+    std::vector<VkDescriptorType> types(VKISO_SCAN_BINDINGS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+    types[VKISO_SCAN_BINDING_DATA_TEXELS] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    return types;
+}
+
+constexpr VkBufferUsageFlags kSumsUsage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+
 }  // namespace
 
-Scan::Scan(Context& context, const PipelineCache& cache, std::uint32_t instances)
+Scan::Scan(Context& context, const PipelineCache& cache, std::uint32_t instances, bool texels)
     : context_(context),
-      layout_(context, std::vector<VkDescriptorType>(VKISO_SCAN_BINDINGS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER), sizeof(ScanPass),
-              instances * VKISO_SCAN_LEVELS),
+      layout_(context, scan_binding_types(), sizeof(ScanPass), instances * VKISO_SCAN_LEVELS),
       blocks_(context, cache, layout_, spirv::scan_blocks),
       add_(context, cache, layout_, spirv::scan_add),
       sums_(instances),
-      levels_(instances, 0) {
-    blocks_.pipeline();
-    add_.pipeline();
+      views_(instances),
+      levels_(instances, 0),
+      reads_texels_(instances, 0),
+      texels_(texels) {
+    blocks_.pipeline({VKISO_SAMPLE_F32, texels});
+    add_.pipeline({VKISO_SAMPLE_F32, texels});
 }
 
 Work Scan::host_work(std::uint64_t count) {
@@ -43,13 +56,27 @@ void Scan::prepare(std::uint32_t instance, const Buffer& data, const Buffer& wor
         throw Error("scan of " + std::to_string(max_count) + " elements needs more than " +
                     std::to_string(VKISO_SCAN_LEVELS) + " levels");
     levels_[instance] = std::uint32_t(counts.size());
+    // Every level's data as texels (the shaders index them with ints), read
+    // so only where the largest level fits a view.
+    const VkDeviceSize most = std::min<VkDeviceSize>(context_.limits().maxTexelBufferElements, INT32_MAX);
+    reads_texels_[instance] = texels_ && max_count <= most;
     auto& sums = sums_[instance];
+    auto& views = views_[instance];
     for (std::size_t level = 0; level < counts.size(); ++level) {
         const VkDeviceSize bytes = blocks_of(counts[level]) * sizeof(uvec2);
-        if (!sums[level].handle() || sums[level].size() < bytes)
-            sums[level] = Buffer(context_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-        const Buffer* buffers[VKISO_SCAN_BINDINGS] = {level == 0 ? &data : &sums[level - 1], &sums[level], &work};
-        layout_.bind(instance * VKISO_SCAN_LEVELS + std::uint32_t(level), buffers);
+        if (!sums[level].handle() || sums[level].size() < bytes) sums[level] = Buffer(context_, bytes, kSumsUsage);
+        const Buffer& level_data = level == 0 ? data : sums[level - 1];
+        const Buffer* buffers[VKISO_SCAN_BINDINGS] = {&level_data, &sums[level], &work, nullptr};
+        const std::uint32_t set = instance * VKISO_SCAN_LEVELS + std::uint32_t(level);
+        layout_.bind(set, buffers);
+        auto ci = vk_struct<VkBufferViewCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO);
+        ci.buffer = level_data.handle();
+        ci.format = VK_FORMAT_R32G32_UINT;
+        ci.range = std::min<VkDeviceSize>(level_data.size() / sizeof(uvec2), most) * sizeof(uvec2);
+        VkBufferView view = VK_NULL_HANDLE;
+        VKISO_VK_CHECK(vkCreateBufferView(context_.device(), &ci, nullptr, &view));
+        views[level] = {context_.device(), view};
+        layout_.bind_texels(set, VKISO_SCAN_BINDING_DATA_TEXELS, views[level].get());
     }
 }
 
@@ -58,7 +85,8 @@ void Scan::record(VkCommandBuffer cmd, std::uint32_t instance, const Buffer& wor
     auto run_level = [&](Pass& pass, std::uint32_t level) {
         const ScanPass sp{level};
         layout_.use(cmd, instance * VKISO_SCAN_LEVELS + level, &sp);
-        pass.record(cmd, Groups::from(work, offsetof(Work, scan) + level * sizeof(Dispatch)));
+        pass.record(cmd, Groups::from(work, offsetof(Work, scan) + level * sizeof(Dispatch)),
+                    {VKISO_SAMPLE_F32, reads_texels_[instance] != 0});
         compute_barrier(cmd);
     };
     for (std::uint32_t level = 0; level < levels; ++level) run_level(blocks_, level);
@@ -66,6 +94,8 @@ void Scan::record(VkCommandBuffer cmd, std::uint32_t instance, const Buffer& wor
 }
 
 void Scan::release_buffers() {
+    for (auto& views : views_)
+        for (BufferView& v : views) v = {};
     for (auto& sums : sums_)
         for (Buffer& b : sums) b = {};
 }
