@@ -777,12 +777,20 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             // Where the mesh must grow, room for as much again per plane as
             // the planes so far had, so that it seldom grows (and holds its
             // old and new copies at once) again; room not written to stays
-            // address space on the systems we know. What is written now on
-            // huge pages: a fresh page is most of what a copy into it costs
-            // (core/host_pages.hpp).
+            // address space on the systems we know. All of the room advised
+            // as huge pages before any of it is touched: a fresh page is
+            // most of what a copy into it costs (core/host_pages.hpp), and a
+            // huge page a slab has begun in 4 KiB pages stays so. (Advising
+            // only each slab's part left ch2's mesh, 8 slabs, on 7 K small
+            // pages.)
             const auto grow = [&](auto& v, std::uint64_t n) {
-                if (v.capacity() < n) v.reserve(sp.k1 == nz ? n : n + n / sp.k1 * (nz - sp.k1) + n / 16);
-                advise_huge_pages(v.data(), n * sizeof v[0]);  // (again each slab: its part is not touched yet)
+                if (v.capacity() < n) {
+                    std::remove_reference_t<decltype(v)> room;
+                    room.reserve(sp.k1 == nz ? n : n + n / sp.k1 * (nz - sp.k1) + n / 16);
+                    advise_huge_pages(room.data(), room.capacity() * sizeof v[0]);
+                    room.assign(v.begin(), v.end());  // (into the advised room)
+                    v.swap(room);
+                }
                 v.resize(n);
             };
             grow(mesh.positions, v_end);
