@@ -9,7 +9,8 @@
 
 layout(local_size_x = VKISO_SEGMENT) in;
 
-layout(std430, binding = VKISO_BINDING_VERTICES) writeonly buffer Vertices { float vertices[]; };
+// Two floats a store: llvmpipe stores a storage buffer lane by lane, once per store.
+layout(std430, binding = VKISO_BINDING_VERTICES) writeonly buffer Vertices { vec2 vertices[]; };
 layout(std430, binding = VKISO_BINDING_INDICES) writeonly buffer Indices { uint indices[]; };
 
 // Mirrors Walk::vertex: the id of the vertex on slot `ref` of a neighbour.
@@ -49,12 +50,9 @@ void main() {
         const int s = findLSB(left);
         vec3 position, normal;
         interpolate(2 * p + SLOT_A(s), 2 * p + SLOT_B(s), position, normal);
-        vertices[6 * v + 0] = position.x;
-        vertices[6 * v + 1] = position.y;
-        vertices[6 * v + 2] = position.z;
-        vertices[6 * v + 3] = normal.x;
-        vertices[6 * v + 4] = normal.y;
-        vertices[6 * v + 5] = normal.z;
+        vertices[3 * v + 0] = position.xy;
+        vertices[3 * v + 1] = vec2(position.z, normal.x);
+        vertices[3 * v + 2] = normal.yz;
         ++v;
     }
 
@@ -70,7 +68,13 @@ void main() {
         // The cube's case as CLASSIFY found it (scheme.glsl, owned_triangles),
         // and the owned triangles are its kMcTriangleCount.
         const int c = int(word >> kCutCaseShift);
-        for (int k = 0; k < 3 * int(owned); ++k) indices[w++] = vertex_id(p, kMcTriangleRef(c * 15 + k));
+        int refs = 0;
+        for (int k = 0; k < 3 * int(owned); ++k) {
+            // A word of four references every fourth index (a loop, not an
+            // if: the same turn for every lane, and skipped by all three others).
+            for (bool next = (k & 3) == 0; next; next = false) refs = kMcTriangleRefs(4 * c + (k >> 2));
+            indices[w++] = vertex_id(p, (refs >> (8 * (k & 3))) & 0xff);
+        }
 #else
         int first[3];
         const int runs = tet_runs(p, first);

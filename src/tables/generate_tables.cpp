@@ -825,9 +825,20 @@ int main(int argc, char** argv) {
     gpu.add("kTetTriangleEdges", "int", 96, 1, [&](int i) { return tet[i / 6].edge[i % 6]; });
     gpu.add("kMcTriangleCount", "int", 256, 1, [&](int c) { return mcc[c].count; });
     // kMcCubeEdges[kMcTriangleEdges[c][k]], the packed edge reference of
-    // each corner of each case's triangles: one fetch where GENERATE would
+    // each corner of each case's triangles, four to a word (byte k % 4 of
+    // word 4c + k / 4): one fetch for four indices, where GENERATE would
     // make two in a row for every index it writes.
-    gpu.add("kMcTriangleRef", "int", 3840, 1, [&](int i) { return pack_ref(mce[std::size_t(mcc[i / 15].edge[i % 15])]); });
+    gpu.add("kMcTriangleRefs", "int", 1024, 1, [&](int i) {
+        int word = 0;
+        for (int b = 0; b < 4; ++b) {
+            const int k = (i % 4) * 4 + b;
+            if (k >= 15) continue;
+            const int ref = pack_ref(mce[std::size_t(mcc[i / 4].edge[std::size_t(k)])]);
+            check(ref >= 0 && ref < 256, "an MC edge reference does not fit a byte");
+            word |= ref << (8 * b);
+        }
+        return word;
+    });
 
     h << "// The tables as the shaders read them (tables.glsl has the layout).\n"
       << "inline constexpr std::array<std::int32_t, " << gpu.words.size() << "> kGpuTables = {"
