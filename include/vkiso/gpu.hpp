@@ -317,10 +317,12 @@ private:
 // pipeline cache on disk where the driver honours one), working buffers
 // reused across extractions, and the passes that compose them:
 //
-//   RANGES   min/max of each segment of 64 samples of an x-row, and
-//            NEIGHBOURHOOD: of what each segment's points read (once per volume)
-//   SELECT   segments whose neighbourhood straddles the iso-value
-//   SCAN     their ranks; COMPACT: the list of active segments, in order
+//   RANGES   min/max of each segment of 64 samples of an x-row,
+//            NEIGHBOURHOOD: of what each segment's points read, and
+//            BRICKS: of 64 segments of a plane together (once per volume)
+//   SELECT   bricks whose range straddles the iso-value, and in them the
+//            segments whose neighbourhood does, counted per brick
+//   SCAN     the bricks' counts; COMPACT: the list of active segments, in order
 //   CLASSIFY what each point of an active segment owns, and a list of
 //            those that own any
 //   SCAN     where it writes; TOTALS: the counts and the draw command
