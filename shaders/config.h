@@ -50,7 +50,7 @@
 #define VKISO_BINDING_SAMPLE_TEXELS 15  // the samples of binding 0 again, a uniform texel buffer of their own type
 #define VKISO_BINDING_SAMPLE_BLOCKS 16  // and again, 16 bytes a texel (R32G32B32A32_UINT), for RANGES
 #define VKISO_BINDING_RANGE_TEXELS 17   // binding 7 again, a uniform texel buffer (R32G32_UINT), for NEIGHBOURHOOD
-#define VKISO_BINDING_NEIGHBOURHOOD_TEXELS 18  // binding 12 again, the same, for SELECT
+#define VKISO_BINDING_NEIGHBOURHOOD_TEXELS 18  // binding 12 again, the same, for BRICKS, SELECT and COMPACT
 #define VKISO_BINDING_SEGMENT_RANK 19  // uint per segment of the extended planes: an active one's place in LIST (others unset)
 // The per-point buffers again as uniform texel buffers, where the samples
 // are read so (for CLASSIFY and GENERATE, which read what the passes before
@@ -62,7 +62,7 @@
 #define VKISO_BINDING_SEGMENT_RANK_TEXELS 23
 #define VKISO_BINDING_SURFACE_TEXELS 24
 #define VKISO_POINT_BINDINGS 25
-// Of them uniform texel buffers: the tables and the four views above (the
+// Of them uniform texel buffers: the tables and the nine views above (the
 // rest are storage buffers).
 #define VKISO_POINT_TEXEL_BINDINGS 10
 // Bytes of a texel of VKISO_BINDING_SAMPLE_BLOCKS: sample buffers are whole blocks.
