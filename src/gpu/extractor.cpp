@@ -274,17 +274,14 @@ SlabTexels Engine::slab_texels(const Buffer& samples, int type, std::uint64_t by
 }
 
 std::size_t Engine::pipelines_built() const {
-    std::size_t n = scan_.pipelines_built() + ranges_pass_.pipelines_built() + neighbourhood_pass_.pipelines_built() + bricks_pass_.pipelines_built() +
-                    select_pass_.pipelines_built() +
-                    compact_pass_.pipelines_built() + totals_pass_.pipelines_built();
+    std::size_t n = scan_.pipelines_built() + ranges_pass_.pipelines_built() + neighbourhood_pass_.pipelines_built() +
+                    bricks_pass_.pipelines_built() + select_pass_.pipelines_built() + compact_pass_.pipelines_built() +
+                    totals_pass_.pipelines_built();
     for (const Pass& p : classify_pass_) n += p.pipelines_built();
     for (const Pass& p : generate_pass_) n += p.pipelines_built();
     return n;
 }
 
-// The largest buffer one descriptor may cover on this device. (Capped at
-// 2 GiB even where the device allows more, e.g. 4 GiB on NVIDIA: shader
-// indices into a binding are 32-bit and count words, bytes stay in range.)
 std::uint64_t Engine::texel_elements() const {
     return std::min<std::uint64_t>(context_.limits().maxTexelBufferElements, INT32_MAX);
 }
@@ -293,6 +290,9 @@ bool Engine::reads_point_texels(const SlabTexels& texels, std::uint64_t ext_segm
     return texels && ext_segments * VKISO_SEGMENT + 1 <= texel_elements();
 }
 
+// The largest buffer one descriptor may cover on this device. (Capped at
+// 2 GiB even where the device allows more, e.g. 4 GiB on NVIDIA: shader
+// indices into a binding are 32-bit and count words, bytes stay in range.)
 std::size_t Engine::binding_limit() const {
     const auto& info = context_.info();
     std::uint64_t limit = info.max_storage_buffer_range;
