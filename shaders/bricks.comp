@@ -7,12 +7,10 @@
 //
 // One invocation per brick, in a plain loop, as RANGES: no barrier.
 #extension GL_GOOGLE_include_directive : require
-#include "bindings.glsl"
+#define VKISO_WRITES_BRICKS
+#include "select.glsl"
 
 layout(local_size_x = VKISO_POINT_GROUP) in;
-
-layout(std430, binding = VKISO_BINDING_NEIGHBOURHOOD) buffer Neighbourhood { vec2 neighbourhood[]; };
-layout(binding = VKISO_BINDING_NEIGHBOURHOOD_TEXELS) uniform usamplerBuffer neighbourhood_texels;
 
 void main() {
     const uint brick = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
@@ -22,8 +20,8 @@ void main() {
     const float inf = uintBitsToFloat(0x7f800000u);
     vec2 r = vec2(inf, -inf);
     for (uint i = first; i < end; ++i) {
-        const vec2 q = SAMPLE_TEXELS != 0 ? uintBitsToFloat(texelFetch(neighbourhood_texels, int(i)).xy) : neighbourhood[i];
+        const vec2 q = neighbourhood_at(i);
         r = vec2(min(r.x, q.x), max(r.y, q.y));
     }
-    neighbourhood[planes * pc.ny * pc.segments + brick] = r;
+    neighbourhood[first_brick_range() + brick] = r;
 }

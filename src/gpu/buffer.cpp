@@ -2,7 +2,9 @@
 
 #include "vk_check.hpp"
 
+#include <algorithm>
 #include <bit>
+#include <climits>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -181,6 +183,21 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
         coherent_ = std::exchange(o.coherent_, true);
     }
     return *this;
+}
+
+BufferView make_view(VkDevice device, VkBuffer buffer, VkFormat format, VkDeviceSize bytes) {
+    auto ci = vk_struct<VkBufferViewCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO);
+    ci.buffer = buffer;
+    ci.format = format;
+    ci.offset = 0;
+    ci.range = bytes;
+    VkBufferView view = VK_NULL_HANDLE;
+    VKISO_VK_CHECK(vkCreateBufferView(device, &ci, nullptr, &view));
+    return {device, view};
+}
+
+std::uint64_t texel_elements(const Context& context) {
+    return std::min<std::uint64_t>(context.limits().maxTexelBufferElements, INT32_MAX);
 }
 
 }  // namespace vkiso::gpu

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "context.hpp"
+#include "vk_handle.hpp"
 
 #include <cstddef>
 #include <optional>
@@ -70,5 +71,11 @@ private:
     VkDeviceSize own_bytes_ = 0;
     bool coherent_ = true;
 };
+
+// A texel view of the first `bytes` of `buffer`, in `format`.
+BufferView make_view(VkDevice device, VkBuffer buffer, VkFormat format, VkDeviceSize bytes);
+// The most elements a texel view may hold on the context's device: its
+// maxTexelBufferElements, and no more than the shaders' int indices reach.
+std::uint64_t texel_elements(const Context& context);
 
 }  // namespace vkiso::gpu

@@ -127,16 +127,6 @@ bool reads_uniform_texels(VkPhysicalDevice device, VkFormat format) {
     vkGetPhysicalDeviceFormatProperties(device, format, &props);
     return (props.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0;
 }
-BufferView make_view(VkDevice device, VkBuffer buffer, VkFormat format, VkDeviceSize bytes) {
-    auto ci = vk_struct<VkBufferViewCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO);
-    ci.buffer = buffer;
-    ci.format = format;
-    ci.offset = 0;
-    ci.range = bytes;
-    VkBufferView view = VK_NULL_HANDLE;
-    VKISO_VK_CHECK(vkCreateBufferView(device, &ci, nullptr, &view));
-    return {device, view};
-}
 // Sample buffers hold whole 16-byte blocks (the shaders read 32-bit words,
 // and RANGES blocks).
 std::uint64_t block_bytes(std::uint64_t bytes) { return (bytes + VKISO_SAMPLE_BLOCK_BYTES - 1) / VKISO_SAMPLE_BLOCK_BYTES * VKISO_SAMPLE_BLOCK_BYTES; }
@@ -262,7 +252,7 @@ SlabTexels Engine::slab_texels(const Buffer& samples, int type, std::uint64_t by
                                const Buffer& neighbourhood, std::uint64_t segments, std::uint64_t neighbourhoods) const {
     const std::uint64_t texel = sample_bytes(type), blocks = block_bytes(bytes);
     // The shaders index texels with ints. (A slab has fewer segments than samples.)
-    const std::uint64_t most = texel_elements();
+    const std::uint64_t most = texel_elements(context_);
     if (!reads_texels(SampleType(type)) || bytes == 0 || blocks > samples.size() || bytes / texel > most ||
         segments * sizeof(vec2) > ranges.size() || neighbourhoods * sizeof(vec2) > neighbourhood.size() || neighbourhoods > most)
         return {};
@@ -282,12 +272,8 @@ std::size_t Engine::pipelines_built() const {
     return n;
 }
 
-std::uint64_t Engine::texel_elements() const {
-    return std::min<std::uint64_t>(context_.limits().maxTexelBufferElements, INT32_MAX);
-}
-
 bool Engine::reads_point_texels(const SlabTexels& texels, std::uint64_t ext_segments) const {
-    return texels && ext_segments * VKISO_SEGMENT + 1 <= texel_elements();
+    return texels && ext_segments * VKISO_SEGMENT + 1 <= texel_elements(context_);
 }
 
 // The largest buffer one descriptor may cover on this device. (Capped at
@@ -384,7 +370,7 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
     const bool points_bound = cut_.handle() && prefix_.handle() && list_.handle() && segment_rank_.handle() && surface_.handle();
     if (texels && points_bound) {
         const VkDevice device = context_.device();
-        const VkDeviceSize most = texel_elements();
+        const VkDeviceSize most = texel_elements(context_);
         const auto view = [&](const Buffer& b, VkFormat format, VkDeviceSize texel) {
             return make_view(device, b.handle(), format, std::min(b.size() / texel, most) * texel);
         };

@@ -137,8 +137,6 @@ private:
                 FirstTouch touch = FirstTouch::dense);
     void release_slab_buffers();
     std::size_t binding_limit() const;
-    // The most elements a texel view may hold here (the shaders index them with ints).
-    std::uint64_t texel_elements() const;
     // Whether the passes over a slab of `ext_segments` segments read texels:
     // where its samples are texels and its per-point buffers fit views too.
     bool reads_point_texels(const SlabTexels& texels, std::uint64_t ext_segments) const;

@@ -1,7 +1,5 @@
 #include "scan.hpp"
 
-#include "vk_check.hpp"
-
 #include <vkiso/spirv.hpp>
 
 #include <algorithm>
@@ -58,7 +56,7 @@ void Scan::prepare(std::uint32_t instance, const Buffer& data, const Buffer& wor
     levels_[instance] = std::uint32_t(counts.size());
     // Every level's data as texels (the shaders index them with ints), read
     // so only where the largest level fits a view.
-    const VkDeviceSize most = std::min<VkDeviceSize>(context_.limits().maxTexelBufferElements, INT32_MAX);
+    const VkDeviceSize most = texel_elements(context_);
     reads_texels_[instance] = texels_ && max_count <= most;
     auto& sums = sums_[instance];
     auto& views = views_[instance];
@@ -69,13 +67,8 @@ void Scan::prepare(std::uint32_t instance, const Buffer& data, const Buffer& wor
         const Buffer* buffers[VKISO_SCAN_BINDINGS] = {&level_data, &sums[level], &work, nullptr};
         const std::uint32_t set = instance * VKISO_SCAN_LEVELS + std::uint32_t(level);
         layout_.bind(set, buffers);
-        auto ci = vk_struct<VkBufferViewCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO);
-        ci.buffer = level_data.handle();
-        ci.format = VK_FORMAT_R32G32_UINT;
-        ci.range = std::min<VkDeviceSize>(level_data.size() / sizeof(uvec2), most) * sizeof(uvec2);
-        VkBufferView view = VK_NULL_HANDLE;
-        VKISO_VK_CHECK(vkCreateBufferView(context_.device(), &ci, nullptr, &view));
-        views[level] = {context_.device(), view};
+        views[level] = make_view(context_.device(), level_data.handle(), VK_FORMAT_R32G32_UINT,
+                                 std::min<VkDeviceSize>(level_data.size() / sizeof(uvec2), most) * sizeof(uvec2));
         layout_.bind_texels(set, VKISO_SCAN_BINDING_DATA_TEXELS, views[level].get());
     }
 }
