@@ -87,6 +87,11 @@ bool segment_point(ActiveSegment a, uint lane, out ivec3 p) {
     return uint(p.x) < pc.nx;
 }
 
+// The points of an active segment that write a vertex or a triangle, as
+// CLASSIFY lists them in `surface` from the segment's first element on:
+// their places in the segment, and in the first element also their number.
+const uint kWritersShift = 8u, kWriterPlaceBits = (1u << kWritersShift) - 1u;
+
 // Where the counts of grid point q of an active segment are kept: its
 // segment's rank among the active ones, then its place in the segment.
 uint point_slot(ivec3 q) {

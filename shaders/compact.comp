@@ -5,8 +5,7 @@
 // one's place in the list (segment_rank, which GENERATE looks a vertex's
 // owner up in). The first invocation sizes the passes that follow: their
 // dispatches and the scan's counts go into Work, read by
-// vkCmdDispatchIndirect, so no count returns to the host (GENERATE's
-// dispatch is TOTALS's).
+// vkCmdDispatchIndirect, so no count returns to the host.
 #extension GL_GOOGLE_include_directive : require
 #include "select.glsl"
 
@@ -39,7 +38,7 @@ void main() {
     const uint first = brick_rank[(pc.own_begin - pc.ext_begin) * per_plane].x;
     work.generate_first = first;
     work.generate_count = brick_rank[(pc.own_end - pc.ext_begin) * per_plane].x - first;
-    work.surface_points = 0u;  // CLASSIFY lists them; TOTALS sizes GENERATE by them
+    work.generate = folded(work.generate_count);  // where the host does not size it (Engine::record)
     // The points' scan: every point of the active segments, then the totals.
     uint count = total * VKISO_SEGMENT + 1u;
     for (int level = 0; level < VKISO_SCAN_LEVELS; ++level) {

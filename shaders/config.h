@@ -10,6 +10,10 @@
 // of one x-row (the last segment of a row runs past its end). One workgroup
 // of classify or generate handles one active segment.
 #define VKISO_SEGMENT VKISO_POINT_GROUP
+// CLASSIFY's workgroup width, a specialization constant (the ids 0 and 1
+// are bindings.glsl's): a divisor of VKISO_SEGMENT, whose invocations take
+// the segment's points in turns.
+#define VKISO_SPEC_POINT_LANES 2
 // The search's coarse unit: a brick, this many consecutive segments of one
 // z-plane (the last brick of a plane may hold fewer). SELECT looks at each
 // brick's range first and at its segments only where that straddles the
@@ -45,7 +49,7 @@
 #define VKISO_BINDING_WORK 10     // the Work block below, written on the device
 #define VKISO_BINDING_TOTALS 11   // PlaneTotals per extended plane and one more: what comes before it
 #define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads; then per brick
-#define VKISO_BINDING_SURFACE 13  // uint per point that owns a vertex or triangle: its index in cut and prefix, in no order
+#define VKISO_BINDING_SURFACE 13  // uint per point of an active segment: the segment's points that write, listed (classify.comp)
 #define VKISO_BINDING_STATUS 14   // 4 uints: overflow, vertices, triangles, 0 (gpu::DrawStatus)
 #define VKISO_BINDING_SAMPLE_TEXELS 15  // the samples of binding 0 again, a uniform texel buffer of their own type
 #define VKISO_BINDING_SAMPLE_BLOCKS 16  // and again, 16 bytes a texel (R32G32B32A32_UINT), for RANGES
@@ -128,10 +132,6 @@ VKISO_STRUCT PointPass {
     // The whole grid's index of plane 0 where the volume is a slab of it
     // (VolumeView::first_plane): positions are the grid's.
     uint first_plane;
-    // CLASSIFY lists the points that write anything and GENERATE runs over
-    // them (1), or GENERATE runs over whole segments (0): the list wins
-    // where few points of the segments write.
-    uint generate_listed;
 };
 
 // An active segment, as COMPACT lists it: where its first point is, worked
@@ -151,13 +151,12 @@ VKISO_STRUCT Dispatch {
 // has to come back to the host between passes.
 VKISO_STRUCT Work {
     Dispatch classify;                      // one workgroup per active segment
-    Dispatch generate;                      // one invocation per listed point (VKISO_SEGMENT a workgroup)
+    Dispatch generate;                      // one workgroup per active segment of the own planes
     Dispatch scan[VKISO_SCAN_LEVELS];       // the scan's levels: one workgroup per block
     uint scan_count[VKISO_SCAN_LEVELS];     // elements per level
     uint active_segments;                   // of the extended planes
     uint generate_first;                    // the first of them in the own planes
     uint generate_count;
-    uint surface_points;                    // listed by CLASSIFY in the surface binding
 };
 
 // What TOTALS finds before an extended plane (counted from the slab's

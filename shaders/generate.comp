@@ -1,13 +1,15 @@
 #version 460
-// GENERATE: each point of an active segment of the part's own planes (of
-// those CLASSIFY listed, or of every segment: pc.generate_listed) writes its
-// vertices (PASS 1 of the reference) and its triangles (PASS 2) at the
-// offsets the scan gave it, so every vertex and triangle lands where the
-// reference puts it, in whatever order the points run.
+// GENERATE: each point CLASSIFY listed in an active segment of the part's
+// own planes writes its vertices (PASS 1 of the reference) and its
+// triangles (PASS 2) at the offsets the scan gave it, so every vertex and
+// triangle lands where the reference puts it, in whatever order the points
+// run.
 #extension GL_GOOGLE_include_directive : require
 #include "scheme.glsl"
 
-layout(local_size_x = VKISO_SEGMENT) in;
+// A workgroup per active segment, as wide as CLASSIFY's (classify.comp),
+// whose invocations take the segment's listed points in turns.
+layout(local_size_x = VKISO_SEGMENT, local_size_x_id = VKISO_SPEC_POINT_LANES) in;
 
 // Two floats a store: llvmpipe stores a storage buffer lane by lane, once per store.
 layout(std430, binding = VKISO_BINDING_VERTICES) writeonly buffer Vertices { vec2 vertices[]; };
@@ -21,23 +23,25 @@ uint vertex_id(ivec3 p, int ref) {
     return pc.ext_base.x + prefix_at(q).x + uint(bitCount(below));
 }
 
+void generate(uint rank, ActiveSegment segment, uint place);
+
 void main() {
-    uint rank, e;
-    if (pc.generate_listed != 0u) {
-        const uint nth = group_index() * VKISO_SEGMENT + gl_LocalInvocationID.x;
-        if (nth >= work.surface_points) return;  // past the end of the list
-        e = surface_at(nth);
-        rank = e / VKISO_SEGMENT;
-        // Only the points of this part's segments (the part's own planes).
-        if (rank - work.generate_first >= work.generate_count) return;
-    } else {
-        const uint nth = group_index();
-        if (nth >= work.generate_count) return;  // past the end of a folded dispatch
-        rank = work.generate_first + nth;
-        e = rank * VKISO_SEGMENT + gl_LocalInvocationID.x;
-    }
+    const uint nth = group_index();
+    if (nth >= work.generate_count) return;  // past the end of a folded dispatch
+    const uint rank = work.generate_first + nth, first = rank * VKISO_SEGMENT;
+    const ActiveSegment segment = list_at(rank);
+    const uint head = surface_at(first), writers = head >> kWritersShift;
+    // A loop, so that a segment's last turn and a segment with no writing
+    // point cost nothing past their listed points.
+    for (uint k = gl_LocalInvocationID.x; k < writers; k += gl_WorkGroupSize.x)
+        generate(rank, segment, surface_at(first + k) & kWriterPlaceBits);
+}
+
+// Point `place` of active segment `rank`.
+void generate(uint rank, ActiveSegment segment, uint place) {
     ivec3 p;
-    if (!segment_point(list_at(rank), e % VKISO_SEGMENT, p)) return;  // past the end of the row: owns nothing
+    segment_point(segment, place, p);  // (a listed point is inside the row)
+    const uint e = rank * VKISO_SEGMENT + place;
     const uint word = cut_at(e);
     const uint mask = word & kCutSlotBits;
 

@@ -3,8 +3,7 @@
 // before each extended plane, which the host reads to place the slab's mesh
 // and to run GENERATE over it in parts, and, at the
 // end of the own planes, the draw of every triangle written so far and the
-// status word (gpu::DrawStatus): whether the mesh outgrew its buffers; and
-// GENERATE's dispatch.
+// status word (gpu::DrawStatus): whether the mesh outgrew its buffers.
 #extension GL_GOOGLE_include_directive : require
 #include "bindings.glsl"
 
@@ -17,8 +16,6 @@ layout(std430, binding = VKISO_BINDING_STATUS) writeonly buffer Status { uint st
 void main() {
     const uint plane = gl_GlobalInvocationID.x;  // a boundary: 0 .. ext_end - ext_begin
     if (plane > pc.ext_end - pc.ext_begin) return;
-    // GENERATE: an invocation per point CLASSIFY listed.
-    if (plane == 0u) work.generate = folded((work.surface_points + VKISO_SEGMENT - 1u) / VKISO_SEGMENT);
     // Every point before the plane's first segment belongs to an earlier
     // active segment or to none (bricks do not straddle planes).
     const uint segments = brick_rank[plane * bricks_per_plane()].x;

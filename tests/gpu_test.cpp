@@ -284,6 +284,44 @@ TEST_F(Lavapipe, StorageBufferReadsMatchTheReference) {
     extractor_->set_texel_samples(true);
 }
 
+// A GPU's CLASSIFY and GENERATE take a segment's points at once, in
+// workgroups of several subgroups that add up the segment's writing points
+// through shared memory (classify.comp); lavapipe's take them in turns, one
+// subgroup a workgroup, unless VKISO_POINT_LANES says otherwise. The same
+// bytes at every width, cold, in thin slabs and resident.
+TEST_F(Lavapipe, WorkgroupsOfSeveralSubgroupsMatchTheReference) {
+    const Volume sphere = objects::sample_object(objects::parse_object("sphere"), {70, 41, 23});
+    for (const char* lanes : {"64", "16", "2"}) {
+        ::setenv("VKISO_POINT_LANES", lanes, 1);
+        gpu::Extractor wide(*context_);
+        ::unsetenv("VKISO_POINT_LANES");
+        const std::string at = std::string(lanes) + " lanes ";
+        for (std::uint32_t seed = 1; seed <= 2; ++seed) {
+            const Volume v = test::random_field(131, 9, 7, seed);  // segments full of writing points, and a partial one
+            for (Method m : kAllMethods) expect_identical(v, 0.1f, m, at + "seed " + std::to_string(seed) + " " + std::string(method_name(m)), &wide);
+        }
+        for (Method m : kAllMethods) expect_identical(sphere, 0.0f, m, at + "sphere " + std::string(method_name(m)), &wide);
+        wide.set_max_slab_points(70 * 41 * 4);
+        for (Method m : kAllMethods) expect_identical(sphere, 0.0f, m, at + "thin slabs " + std::string(method_name(m)), &wide);
+        wide.set_max_slab_points(0);
+        const gpu::ResidentVolume resident = wide.upload(sphere);
+        for (float iso : {-3.0f, 0.0f, 5.5f})
+            for (Method m : kAllMethods)
+                EXPECT_TRUE(test::same_bytes(wide.extract(resident, iso, m), reference::extract(sphere, iso, m)))
+                    << at << "resident " << method_name(m) << " at " << iso;
+    }
+    for (const char* bad : {"3", "1", "0", "128", "8x", "-8"}) {
+        ::setenv("VKISO_POINT_LANES", bad, 1);
+        try {
+            gpu::Extractor e(*context_);
+            ADD_FAILURE() << "VKISO_POINT_LANES=" << bad << " was taken";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("VKISO_POINT_LANES='" + std::string(bad) + "'"), std::string::npos) << e.what();
+        }
+        ::unsetenv("VKISO_POINT_LANES");
+    }
+}
+
 TEST_F(Lavapipe, SmallestGridMatchesTheReference) {
     Volume v;
     v.nx = v.ny = v.nz = 2;

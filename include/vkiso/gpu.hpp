@@ -323,11 +323,11 @@ private:
 //   SELECT   bricks whose range straddles the iso-value, and in them the
 //            segments whose neighbourhood does, counted per brick
 //   SCAN     the bricks' counts; COMPACT: the list of active segments, in order
-//   CLASSIFY what each point of an active segment owns, and a list of
-//            those that own any
+//   CLASSIFY what each point of an active segment owns, and per segment
+//            a list of those that own any
 //   SCAN     where it writes; TOTALS: the counts and the draw command
-//   GENERATE the writing, by the listed points, at the index the
-//            reference gives each vertex
+//   GENERATE the writing, by each segment's listed points, at the index
+//            the reference gives each vertex
 //
 // One Extractor runs one extraction at a time: it is not thread-safe, and
 // after record() it must not be used again until the caller's command

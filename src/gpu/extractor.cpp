@@ -40,9 +40,9 @@ namespace {
 static_assert(VKISO_BINDING_SURFACE_TEXELS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
 // Vulkan lets every device's texel buffers hold 65,536 elements.
 static_assert(tables::kGpuTables.size() <= 65536, "the tables must fit the least maxTexelBufferElements");
-static_assert(sizeof(PointPass) == 120 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108,
+static_assert(sizeof(PointPass) == 116 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108,
               "PointPass must match the GLSL std430 push-constant layout");
-static_assert(sizeof(Work) == 128, "Work must match the GLSL std430 layout");
+static_assert(sizeof(Work) == 124, "Work must match the GLSL std430 layout");
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -151,6 +151,26 @@ bool default_texel_reads(const Context& context) {
     return context.info().type == "cpu";
 }
 
+// The workgroup width of CLASSIFY and GENERATE (classify.comp). A GPU
+// takes a segment's points at once. On a CPU device one subgroup takes
+// them in turns: llvmpipe runs a subgroup as one SIMD vector, so GENERATE
+// runs as many vectors as a segment's writing points fill, not eight
+// whatever they are. VKISO_POINT_LANES=N picks N (a power of two from 2,
+// as CLASSIFY keeps a bit per turn in 32, up to VKISO_SEGMENT), as the
+// tests do to run a GPU's workgroups on lavapipe.
+std::uint32_t point_lanes(const Context& context) {
+    if (const char* v = std::getenv("VKISO_POINT_LANES"); v && *v) {
+        const std::string s(v);
+        const unsigned long n = s.find_first_not_of("0123456789") == std::string::npos && s.size() < 4 ? std::stoul(s) : 0;
+        if (n < 2 || n > VKISO_SEGMENT || (n & (n - 1)) != 0)
+            throw Error("VKISO_POINT_LANES='" + s + "': expected a power of two from 2 to " + std::to_string(VKISO_SEGMENT));
+        return std::uint32_t(n);
+    }
+    const std::uint32_t s = context.info().subgroup_size;
+    if (context.info().type == "cpu" && s > 1 && s < VKISO_SEGMENT && VKISO_SEGMENT % s == 0) return s;
+    return VKISO_SEGMENT;
+}
+
 }  // namespace
 
 Engine::Engine(Context& context) : Engine(context, PipelineCache::default_path(context)) {}
@@ -168,8 +188,8 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
       totals_pass_(context, *cache_, layout_, spirv::totals),
       scan_(context, *cache_, 2, texel_samples_) {
     for (std::size_t m = 0; m < kMethodCount; ++m) {
-        classify_pass_[m] = Pass(context, *cache_, layout_, kClassify[m]);
-        generate_pass_[m] = Pass(context, *cache_, layout_, kGenerate[m]);
+        classify_pass_[m] = Pass(context, *cache_, layout_, kClassify[m], point_lanes(context));
+        generate_pass_[m] = Pass(context, *cache_, layout_, kGenerate[m], point_lanes(context));
     }
     // Built now: every extraction runs them, whatever its method and type.
     neighbourhood_pass_.pipeline({VKISO_SAMPLE_F32, texel_samples_});  // as every volume's slabs read them where they fit
@@ -564,11 +584,6 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
     const std::uint64_t counted = segments_per_plane * VKISO_SEGMENT;
     std::uint64_t planes_per_slab = planes_within(working_bytes, counted, double(counted), most_planes);
     std::uint64_t active_points = 0, extended_planes = 0;  // over the slabs so far
-    // CLASSIFY lists the points that write something, and GENERATE runs
-    // over that list, where few points of the active segments write: the
-    // list costs every point a look-up more and CLASSIFY its appending. As
-    // the last slab found (the first lists).
-    bool listed = true;
     Pass& classify = classify_pass_[std::size_t(method)];
     Pass& generate = generate_pass_[std::size_t(method)];
 
@@ -600,7 +615,6 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
         if (cum[sp.e0][0] == ~0ull) throw Error("internal: slab starts at a plane no slab measured");
         const std::array<std::uint64_t, 2> base = cum[sp.e0];
         pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
-        pc.generate_listed = listed ? 1u : 0u;
         std::uint64_t active_segments_of_slab = 0;
         try {
             // The host's samples in place where the device reads host memory,
@@ -723,10 +737,6 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 }
             }
             const std::uint64_t v_end = cum[sp.k1][0], t_end = cum[sp.k1][1];
-            // The next slab lists where a point in four or more of this one's
-            // writes nothing (a listed point writes a vertex or a triangle).
-            const std::uint64_t own_points = std::uint64_t(segments_before[sp.k1 - sp.e0] - segments_before[sp.k0 - sp.e0]) * VKISO_SEGMENT;
-            if (own_points > 0) listed = (v_end - cum[sp.k0][0] + t_end - cum[sp.k0][1]) * 4 < own_points;
             if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)
                 throw Error("the mesh has more than 2^32 vertices or indices; 32-bit indices cannot hold it");
             // The host's copy of the mesh so far must fit in memory.
@@ -801,8 +811,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                     vkCmdUpdateBuffer(cmd, work_.handle(), offsetof(Work, generate_first), sizeof span, span);
                     transfer_to_compute_barrier(cmd);
                     layout_.use(cmd, 0, &pc);
-                    generate.record(cmd, pc.generate_listed ? Groups::from(work_, offsetof(Work, generate)) : Groups::direct(span[1]),
-                                    read);
+                    generate.record(cmd, Groups::direct(span[1]), read);
                     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 6);
                     if (mapped) {
                         host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);
@@ -914,7 +923,6 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
     pc.own_end = std::uint32_t(sp.k1);
     pc.vertex_capacity = std::uint32_t(std::min<VkDeviceSize>(target.vertices.size / (6 * sizeof(float)), UINT32_MAX));
     pc.index_capacity = std::uint32_t(std::min<VkDeviceSize>(target.indices.size / (3 * sizeof(std::uint32_t)), UINT32_MAX / 3) * 3);
-    pc.generate_listed = 1;  // TOTALS sizes GENERATE's dispatch by the list: nothing comes back to choose by
 
     const std::uint64_t ext_segments = extended_segments(pc);
     ensure_select_buffers(pc);

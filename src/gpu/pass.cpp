@@ -104,8 +104,9 @@ void PassLayout::use(VkCommandBuffer cmd, std::uint32_t set, const void* push) c
     vkCmdPushConstants(cmd, pipeline_layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push);
 }
 
-Pass::Pass(Context& context, const PipelineCache& cache, const PassLayout& layout, std::span<const std::uint32_t> spirv)
-    : context_(&context), cache_(&cache), layout_(&layout), spirv_(spirv) {}
+Pass::Pass(Context& context, const PipelineCache& cache, const PassLayout& layout, std::span<const std::uint32_t> spirv,
+           std::uint32_t lanes)
+    : context_(&context), cache_(&cache), layout_(&layout), spirv_(spirv), lanes_(lanes) {}
 
 // Where the device can keep fp32 denormals, the shaders ask it to, so that
 // denormal intermediates round as on the CPU (core/denormal.hpp says why
@@ -117,9 +118,9 @@ VkPipeline Pass::pipeline(SampleRead read) {
     const std::vector<std::uint32_t> patched =
         context_->info().denorm_preserve ? with_denorm_preserve(spirv_) : std::vector<std::uint32_t>{};
     const VkShaderModule module = make_module(device, patched.empty() ? spirv_ : std::span<const std::uint32_t>(patched));
-    const std::int32_t constants[2] = {read.type, read.texels ? 1 : 0};
-    const VkSpecializationMapEntry entries[2] = {{0, 0, sizeof constants[0]}, {1, sizeof constants[0], sizeof constants[1]}};
-    const VkSpecializationInfo spec{2, entries, sizeof constants, constants};
+    const std::int32_t constants[3] = {read.type, read.texels ? 1 : 0, std::int32_t(lanes_)};
+    const VkSpecializationMapEntry entries[3] = {{0, 0, 4}, {1, 4, 4}, {VKISO_SPEC_POINT_LANES, 8, 4}};
+    const VkSpecializationInfo spec{lanes_ ? 3u : 2u, entries, lanes_ ? sizeof constants : 8, constants};
     auto ci = vk_struct<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
     ci.stage = vk_struct<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO);
     ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;

@@ -71,7 +71,10 @@ struct SampleRead {
 class Pass {
 public:
     Pass() = default;
-    Pass(Context& context, const PipelineCache& cache, const PassLayout& layout, std::span<const std::uint32_t> spirv);
+    // `lanes`, where not 0, is the workgroup width of a shader that takes it
+    // as specialization constant VKISO_SPEC_POINT_LANES (classify.comp).
+    Pass(Context& context, const PipelineCache& cache, const PassLayout& layout, std::span<const std::uint32_t> spirv,
+         std::uint32_t lanes = 0);
     // Binds the pipeline that reads samples as `read` says and dispatches.
     void record(VkCommandBuffer cmd, Groups groups, SampleRead read = {});
     // Builds the pipeline for `read` now.
@@ -83,6 +86,7 @@ private:
     const PipelineCache* cache_ = nullptr;
     const PassLayout* layout_ = nullptr;
     std::span<const std::uint32_t> spirv_;
+    std::uint32_t lanes_ = 0;
     std::array<Pipeline, 2 * VKISO_SAMPLE_TYPES> pipelines_;  // by type, storage reads first
 };
 
