@@ -7,6 +7,7 @@
 #define CUT_MASK(exists, inside, odd) kCclCutMask(exists, inside, odd)
 #define NEAR_EXISTS(p) kCclNearExists(p)
 #define NEAR_INSIDE(p, exists) kCclNearInside(p, exists)
+#define NEAR_INSIDE_AFTER(p, exists, before) kCclNearInsideAfter(p, exists, before)
 #define TET_EDGE(t, e) kCclTetEdge((t) * 6 + (e))
 #define TET_POINT(t, v) kCclTetPoint((t) * 4 + (v))
 #define TETS_PER_RUN 4

@@ -19,6 +19,25 @@ const uint kTurns = VKISO_SEGMENT / gl_WorkGroupSize.x;
 // Each subgroup's count of writing points, where a workgroup has several.
 shared uint subgroup_writers[VKISO_SEGMENT];
 
+// Turn j of the segment's points: this invocation's point of it, classified;
+// 1 where it writes a vertex or a triangle. `near` holds the near points'
+// bits of the turn before (`after`: one was classified) and then its own.
+uint classify_turn(uint rank, ActiveSegment segment, uint j, inout Near near, const bool after) {
+    const uint lane = gl_LocalInvocationID.x * kTurns + j, id = rank * VKISO_SEGMENT + lane;
+    ivec3 p;
+    if (!segment_point(segment, lane, p)) {  // past the end of the row (and so is every later turn): owns nothing
+        cut[id] = 0u;
+        prefix[id] = uvec2(0u);
+        return 0u;
+    }
+    near = after ? near_points_after(p, near) : near_points(p);
+    const uint mask = cut_mask(p, near);
+    const Owned owned = owned_triangles(p, near);
+    cut[id] = mask | owned.cut_extras;
+    prefix[id] = uvec2(uint(bitCount(mask)), owned.triangles);
+    return mask != 0u || owned.triangles != 0u ? 1u : 0u;
+}
+
 void main() {
     const uint rank = group_index();
     if (rank >= work.active_segments) {  // past the last active segment
@@ -30,22 +49,12 @@ void main() {
         return;
     }
     const ActiveSegment segment = list_at(rank);
-    uint writing_turns = 0u;  // bit j: the point of turn j writes a vertex or a triangle
-    for (uint j = 0u; j < kTurns; ++j) {
-        const uint lane = gl_LocalInvocationID.x * kTurns + j, id = rank * VKISO_SEGMENT + lane;
-        ivec3 p;
-        if (!segment_point(segment, lane, p)) {  // past the end of the row: owns nothing
-            cut[id] = 0u;
-            prefix[id] = uvec2(0u);
-            continue;
-        }
-        const Near near = near_points(p);
-        const uint mask = cut_mask(p, near);
-        const Owned owned = owned_triangles(p, near);
-        cut[id] = mask | owned.cut_extras;
-        prefix[id] = uvec2(uint(bitCount(mask)), owned.triangles);
-        if (mask != 0u || owned.triangles != 0u) writing_turns |= 1u << j;
-    }
+    // Bit j: the point of turn j writes a vertex or a triangle. Each turn's
+    // point is the x+1 neighbour of the turn before's, whose near points it
+    // partly shares (near_points_after).
+    Near near;
+    uint writing_turns = classify_turn(rank, segment, 0u, near, false);
+    for (uint j = 1u; j < kTurns; ++j) writing_turns |= classify_turn(rank, segment, j, near, true) << j;
 
     // The segment's writing points, by their place in it and in grid order,
     // from the segment's first element of `surface` on; that element also

@@ -27,6 +27,14 @@ Near near_points(ivec3 p) {
     near.inside = NEAR_INSIDE(p, near.exists);
     return near;
 }
+// The same for grid point p, given `before`, its x-neighbour p - (1, 0, 0)'s:
+// the near points they share are not read again.
+Near near_points_after(ivec3 p, Near before) {
+    Near near;
+    near.exists = NEAR_EXISTS(p);
+    near.inside = NEAR_INSIDE_AFTER(p, near.exists, before.inside);
+    return near;
+}
 
 // Mirrors Walk::emit_vertices: the slots of grid point p that exist and
 // the surface cuts, a bit each.

@@ -534,6 +534,19 @@ void add_near_points(GpuTables& g, const Scheme& s, const std::vector<P>& pts) {
     for (int i = 0; i < int(pts.size()); ++i)
         g.glsl += "    if ((exists & " + num(1 << i) + "u) != 0u && lattice_inside(" + at(i) + ")) bits |= " + num(1 << i) + "u;\n";
     g.glsl += "    return bits;\n}\n";
+    // The same, given `before`, the bits of grid point p - (1, 0, 0): a near
+    // point of p that is one of its x-neighbour's (its offset less 2 in x)
+    // takes that one's bit instead of reading samples again. (CLASSIFY
+    // takes a row's points in turn; for MC half the corners come so.)
+    g.glsl += "uint k" + n + "NearInsideAfter(ivec3 p, uint exists, uint before) {\n    uint bits = 0u;\n";
+    for (int i = 0; i < int(pts.size()); ++i) {
+        const int k = near_index(pts, {pts[i][0] + 2, pts[i][1], pts[i][2]});
+        if (k < int(pts.size()))
+            g.glsl += "    bits |= ((before >> " + num(k) + "u) & 1u) << " + num(i) + "u;\n";
+        else
+            g.glsl += "    if ((exists & " + num(1 << i) + "u) != 0u && lattice_inside(" + at(i) + ")) bits |= " + num(1 << i) + "u;\n";
+    }
+    g.glsl += "    return bits;\n}\n";
     // Mirrors Walk::emit_vertices: which slots exist and the surface cuts,
     // from the near points' bits, in straight-line code with the points
     // written in (as fetches from the tables they would cost CLASSIFY a
