@@ -10,6 +10,8 @@
 #include "select.glsl"
 
 layout(local_size_x = VKISO_POINT_GROUP) in;
+// GENERATE's workgroup width (generate.comp), which its dispatch is sized by.
+layout(constant_id = VKISO_SPEC_POINT_LANES) const uint POINT_LANES = VKISO_SEGMENT;
 
 void main() {
     const uint brick = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
@@ -38,7 +40,8 @@ void main() {
     const uint first = brick_rank[(pc.own_begin - pc.ext_begin) * per_plane].x;
     work.generate_first = first;
     work.generate_count = brick_rank[(pc.own_end - pc.ext_begin) * per_plane].x - first;
-    work.generate = folded(work.generate_count);  // where the host does not size it (Engine::record)
+    const uint per_group = VKISO_GENERATE_SEGMENTS(POINT_LANES);
+    work.generate = folded((work.generate_count + per_group - 1u) / per_group);  // where the host does not size it (Engine::record)
     // The points' scan: every point of the active segments, then the totals.
     uint count = total * VKISO_SEGMENT + 1u;
     for (int level = 0; level < VKISO_SCAN_LEVELS; ++level) {

@@ -14,6 +14,11 @@
 // are bindings.glsl's): a divisor of VKISO_SEGMENT, whose invocations take
 // the segment's points in turns.
 #define VKISO_SPEC_POINT_LANES 2
+// Active segments a GENERATE workgroup of `lanes` invocations takes: as many
+// as CLASSIFY's turns, but no invocation more than VKISO_SEGMENT points
+// (lavapipe stops a loop after ~65,535 turns over an invocation's life,
+// and CCL's points loop over a hundred indices each).
+#define VKISO_GENERATE_SEGMENTS(lanes) ((lanes) < VKISO_SEGMENT / (lanes) ? (lanes) : VKISO_SEGMENT / (lanes))
 // The search's coarse unit: a brick, this many consecutive segments of one
 // z-plane (the last brick of a plane may hold fewer). SELECT looks at each
 // brick's range first and at its segments only where that straddles the

@@ -7,9 +7,14 @@
 #extension GL_GOOGLE_include_directive : require
 #include "scheme.glsl"
 
-// A workgroup per active segment, as wide as CLASSIFY's (classify.comp),
-// whose invocations take the segment's listed points in turns.
+// Workgroups as wide as CLASSIFY's (classify.comp), of kSegments active
+// segments each (one on a GPU, eight on llvmpipe's usual subgroups of 8):
+// their invocations take the segments' listed points in turns, one
+// segment's after the other's. (On a sparse surface a segment lists two
+// or three points, and llvmpipe runs a turn of its SIMD vector whatever
+// few lanes have a point.)
 layout(local_size_x = VKISO_SEGMENT, local_size_x_id = VKISO_SPEC_POINT_LANES) in;
+const uint kSegments = VKISO_GENERATE_SEGMENTS(gl_WorkGroupSize.x);
 
 // Two floats a store: llvmpipe stores a storage buffer lane by lane, once per store.
 layout(std430, binding = VKISO_BINDING_VERTICES) writeonly buffer Vertices { vec2 vertices[]; };
@@ -25,16 +30,26 @@ uint vertex_id(ivec3 p, int ref) {
 
 void generate(uint rank, ActiveSegment segment, uint place);
 
+// The listed points of the part's active segment `nth`.
+uint writers_of(uint nth) { return surface_at((work.generate_first + nth) * VKISO_SEGMENT) >> kWritersShift; }
+
 void main() {
-    const uint nth = group_index();
-    if (nth >= work.generate_count) return;  // past the end of a folded dispatch
-    const uint rank = work.generate_first + nth, first = rank * VKISO_SEGMENT;
-    const ActiveSegment segment = list_at(rank);
-    const uint head = surface_at(first), writers = head >> kWritersShift;
-    // A loop, so that a segment's last turn and a segment with no writing
+    const uint first = group_index() * kSegments;
+    if (first >= work.generate_count) return;  // past the end of a folded dispatch
+    const uint segments = min(kSegments, work.generate_count - first);
+    uint writers = 0u;
+    for (uint g = 0u; g < segments; ++g) writers += writers_of(first + g);
+    // Loops, so that a last turn and a group of segments with no writing
     // point cost nothing past their listed points.
-    for (uint k = gl_LocalInvocationID.x; k < writers; k += gl_WorkGroupSize.x)
-        generate(rank, segment, surface_at(first + k) & kWriterPlaceBits);
+    for (uint k = gl_LocalInvocationID.x; k < writers; k += gl_WorkGroupSize.x) {
+        uint nth = first, before = 0u;  // the segment of the group's k-th listed point, and its listed points before it
+        for (uint n = writers_of(nth); k >= before + n; n = writers_of(nth)) {
+            before += n;
+            ++nth;
+        }
+        const uint rank = work.generate_first + nth;
+        generate(rank, list_at(rank), surface_at(rank * VKISO_SEGMENT + k - before) & kWriterPlaceBits);
+    }
 }
 
 // Point `place` of active segment `rank`.

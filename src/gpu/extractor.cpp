@@ -179,17 +179,18 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
     : context_(context),
       cache_(std::make_unique<PipelineCache>(context, pipeline_cache)),
       texel_samples_(default_texel_reads(context)),
+      point_lanes_(point_lanes(context)),
       layout_(context, point_binding_types(), sizeof(PointPass), 1),
       ranges_pass_(context, *cache_, layout_, spirv::ranges),
       neighbourhood_pass_(context, *cache_, layout_, spirv::neighbourhood),
       bricks_pass_(context, *cache_, layout_, spirv::bricks),
       select_pass_(context, *cache_, layout_, spirv::select),
-      compact_pass_(context, *cache_, layout_, spirv::compact),
+      compact_pass_(context, *cache_, layout_, spirv::compact, point_lanes_),
       totals_pass_(context, *cache_, layout_, spirv::totals),
       scan_(context, *cache_, 2, texel_samples_) {
     for (std::size_t m = 0; m < kMethodCount; ++m) {
-        classify_pass_[m] = Pass(context, *cache_, layout_, kClassify[m], point_lanes(context));
-        generate_pass_[m] = Pass(context, *cache_, layout_, kGenerate[m], point_lanes(context));
+        classify_pass_[m] = Pass(context, *cache_, layout_, kClassify[m], point_lanes_);
+        generate_pass_[m] = Pass(context, *cache_, layout_, kGenerate[m], point_lanes_);
     }
     // Built now: every extraction runs them, whatever its method and type.
     neighbourhood_pass_.pipeline({VKISO_SAMPLE_F32, texel_samples_});  // as every volume's slabs read them where they fit
@@ -811,7 +812,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                     vkCmdUpdateBuffer(cmd, work_.handle(), offsetof(Work, generate_first), sizeof span, span);
                     transfer_to_compute_barrier(cmd);
                     layout_.use(cmd, 0, &pc);
-                    generate.record(cmd, Groups::direct(span[1]), read);
+                    generate.record(cmd, Groups::direct(groups_of(span[1], VKISO_GENERATE_SEGMENTS(point_lanes_))), read);
                     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 6);
                     if (mapped) {
                         host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);

@@ -149,6 +149,7 @@ private:
     std::unique_ptr<PipelineCache> cache_;
     std::size_t max_slab_points_ = 0, binding_cap_ = 0, mesh_part_cap_ = 0;
     bool texel_samples_ = false;  // default_texel_reads; before the passes and the scan, which it configures
+    std::uint32_t point_lanes_;   // CLASSIFY's and GENERATE's workgroup width (point_lanes), before the passes
     std::array<bool, VKISO_SAMPLE_TYPES> texel_types_{};  // the device reads samples of this type as texels
 
     // Declared before the passes that use them, so destroyed after.
