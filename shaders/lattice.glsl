@@ -135,6 +135,15 @@ vec3 lattice_position(ivec3 c) {
 
 bool lattice_inside(ivec3 c) { return lattice_value(c) >= pc.iso; }
 
+// The sample at grid point p + d, clamped into the slab's sample planes: for
+// the near points' generated reads (k<M>NearInside), whose values count only
+// where the lattice point exists, and so the sample too.
+float near_sample(ivec3 p, ivec3 d) {
+    const ivec3 q = p + d;
+    return sample_at(clamp(q.x, 0, int(pc.nx) - 1), clamp(q.y, 0, int(pc.ny) - 1),
+                     clamp(q.z, int(pc.sample_begin), int(pc.sample_end) - 1));
+}
+
 // Mirrors Lattice::interpolate: the vertex on lattice edge a -> b, a having
 // the smaller lattice id.
 void interpolate(ivec3 a, ivec3 b, out vec3 position, out vec3 normal) {

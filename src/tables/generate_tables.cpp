@@ -523,6 +523,64 @@ int near_index(const std::vector<P>& pts, P p) {
     return int(std::find(pts.begin(), pts.end(), p) - pts.begin());
 }
 
+// The body of k<M>NearInside: bit i for each near point i of `fresh`, read
+// from the samples. With lattice points between samples (CCL's centres,
+// each the mean of 8), every sample the points need is read once into a
+// variable and each mean summed from those, in Lattice::value's order
+// (lattice_value in lattice.glsl; support() says the order): the centres
+// around a point share most of their samples. Reads are clamped into the
+// slab (near_sample), and a point that does not exist ignores its value.
+std::string near_inside_reads(const std::vector<P>& pts, const std::vector<int>& fresh) {
+    auto at = [&](int i) { return "2 * p + ivec3(" + num(pts[i][0]) + ", " + num(pts[i][1]) + ", " + num(pts[i][2]) + ")"; };
+    const bool half = std::any_of(fresh.begin(), fresh.end(), [&](int i) { return ((pts[i][0] | pts[i][1] | pts[i][2]) & 1) != 0; });
+    std::string out;
+    if (!half) {
+        for (const int i : fresh)
+            out += "    if ((exists & " + num(1 << i) + "u) != 0u && lattice_inside(" + at(i) + ")) bits |= " + num(1 << i) + "u;\n";
+        return out;
+    }
+    // A near point's samples (offsets from p), in support order: the bits
+    // of the support's index go to the odd axes, x first.
+    auto supports = [&](int i) {
+        std::vector<P> q{{0, 0, 0}};
+        for (int a = 0; a < 3; ++a) {
+            const int o = pts[i][a];
+            const int lo = o >= 0 ? o / 2 : -((1 - o) / 2);  // floor(o / 2)
+            if ((o & 1) == 0) {
+                for (P& x : q) x[a] = lo;
+                continue;
+            }
+            std::vector<P> both;
+            for (const P& x : q) both.push_back(x), both.back()[a] = lo;
+            for (const P& x : q) both.push_back(x), both.back()[a] = lo + 1;
+            // Keep support order: bit b of the index is this axis, so the
+            // second half of the list comes after the first.
+            q = both;
+        }
+        return q;
+    };
+    std::vector<P> reads;
+    for (const int i : fresh)
+        for (const P& q : supports(i))
+            if (std::find(reads.begin(), reads.end(), q) == reads.end()) reads.push_back(q);
+    auto var = [&](P q) { return "s" + num(int(std::find(reads.begin(), reads.end(), q) - reads.begin())); };
+    for (const P& q : reads)
+        out += "    const float " + var(q) + " = near_sample(p, ivec3(" + num(q[0]) + ", " + num(q[1]) + ", " + num(q[2]) + "));\n";
+    for (const int i : fresh) {
+        const std::vector<P> q = supports(i);
+        std::string value = var(q[0]);
+        if (q.size() > 1) {
+            out += "    {\n        precise float sum = " + var(q[0]) + ";\n";
+            for (std::size_t k = 1; k < q.size(); ++k) out += "        sum = flush_denormal(sum + " + var(q[k]) + ");\n";
+            out += "        precise float mean = sum * " + std::string(q.size() == 4 ? "0.25" : "0.125") + ";\n";
+            out += "        if ((exists & " + num(1 << i) + "u) != 0u && flush_denormal(mean) >= pc.iso) bits |= " + num(1 << i) + "u;\n    }\n";
+        } else {
+            out += "    if ((exists & " + num(1 << i) + "u) != 0u && " + value + " >= pc.iso) bits |= " + num(1 << i) + "u;\n";
+        }
+    }
+    return out;
+}
+
 void add_near_points(GpuTables& g, const Scheme& s, const std::vector<P>& pts) {
     const std::string n = s.name;
     auto at = [&](int i) { return "2 * p + ivec3(" + num(pts[i][0]) + ", " + num(pts[i][1]) + ", " + num(pts[i][2]) + ")"; };
@@ -531,21 +589,24 @@ void add_near_points(GpuTables& g, const Scheme& s, const std::vector<P>& pts) {
     for (int i = 0; i < int(pts.size()); ++i) g.glsl += "    if (lattice_exists(" + at(i) + ")) bits |= " + num(1 << i) + "u;\n";
     g.glsl += "    return bits;\n}\n";
     g.glsl += "uint k" + n + "NearInside(ivec3 p, uint exists) {\n    uint bits = 0u;\n";
-    for (int i = 0; i < int(pts.size()); ++i)
-        g.glsl += "    if ((exists & " + num(1 << i) + "u) != 0u && lattice_inside(" + at(i) + ")) bits |= " + num(1 << i) + "u;\n";
+    std::vector<int> all(pts.size());
+    for (int i = 0; i < int(pts.size()); ++i) all[std::size_t(i)] = i;
+    g.glsl += near_inside_reads(pts, all);
     g.glsl += "    return bits;\n}\n";
     // The same, given `before`, the bits of grid point p - (1, 0, 0): a near
     // point of p that is one of its x-neighbour's (its offset less 2 in x)
     // takes that one's bit instead of reading samples again. (CLASSIFY
     // takes a row's points in turn; for MC half the corners come so.)
     g.glsl += "uint k" + n + "NearInsideAfter(ivec3 p, uint exists, uint before) {\n    uint bits = 0u;\n";
+    std::vector<int> fresh;
     for (int i = 0; i < int(pts.size()); ++i) {
         const int k = near_index(pts, {pts[i][0] + 2, pts[i][1], pts[i][2]});
         if (k < int(pts.size()))
             g.glsl += "    bits |= ((before >> " + num(k) + "u) & 1u) << " + num(i) + "u;\n";
         else
-            g.glsl += "    if ((exists & " + num(1 << i) + "u) != 0u && lattice_inside(" + at(i) + ")) bits |= " + num(1 << i) + "u;\n";
+            fresh.push_back(i);
     }
+    g.glsl += near_inside_reads(pts, fresh);
     g.glsl += "    return bits;\n}\n";
     // Mirrors Walk::emit_vertices: which slots exist and the surface cuts,
     // from the near points' bits, in straight-line code with the points
