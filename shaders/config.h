@@ -8,11 +8,11 @@
 #define VKISO_POINT_GROUP 64
 // The sparse passes' unit of work: a segment, this many consecutive points
 // of one x-row (the last segment of a row runs past its end). One workgroup
-// of classify or generate handles one active segment.
+// of classify handles one active segment, one of generate one or more.
 #define VKISO_SEGMENT VKISO_POINT_GROUP
-// CLASSIFY's workgroup width, a specialization constant (the ids 0 and 1
-// are bindings.glsl's): a divisor of VKISO_SEGMENT, whose invocations take
-// the segment's points in turns.
+// The workgroup width of CLASSIFY and GENERATE, a specialization constant
+// (the ids 0 and 1 are bindings.glsl's): a divisor of VKISO_SEGMENT, whose
+// invocations take a segment's points in turns.
 #define VKISO_SPEC_POINT_LANES 2
 // Active segments a GENERATE workgroup of `lanes` invocations takes: as many
 // as CLASSIFY's turns, but no invocation more than VKISO_SEGMENT points
@@ -156,7 +156,7 @@ VKISO_STRUCT Dispatch {
 // has to come back to the host between passes.
 VKISO_STRUCT Work {
     Dispatch classify;                      // one workgroup per active segment
-    Dispatch generate;                      // one workgroup per active segment of the own planes
+    Dispatch generate;                      // one workgroup per VKISO_GENERATE_SEGMENTS active segments of the own planes
     Dispatch scan[VKISO_SCAN_LEVELS];       // the scan's levels: one workgroup per block
     uint scan_count[VKISO_SCAN_LEVELS];     // elements per level
     uint active_segments;                   // of the extended planes
