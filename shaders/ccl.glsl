@@ -8,6 +8,7 @@
 #define NEAR_EXISTS(p) kCclNearExists(p)
 #define NEAR_INSIDE(p, exists) kCclNearInside(p, exists)
 #define NEAR_INSIDE_AFTER(p, exists, before) kCclNearInsideAfter(p, exists, before)
+#define NEAR_INSIDE_BEFORE(p, exists) kCclNearInsideBefore(p, exists)
 #define TET_EDGE(t, e) kCclTetEdge((t) * 6 + (e))
 #define TET_POINT(t, v) kCclTetPoint((t) * 4 + (v))
 #define TETS_PER_RUN 4

@@ -21,8 +21,9 @@ shared uint subgroup_writers[VKISO_SEGMENT];
 
 // Turn j of the segment's points: this invocation's point of it, classified;
 // 1 where it writes a vertex or a triangle. `near` holds the near points'
-// bits of the turn before (`after`: one was classified) and then its own.
-uint classify_turn(uint rank, ActiveSegment segment, uint j, inout Near near, const bool after) {
+// bits of the turn before's point (for turn 0, near_points_before) and then
+// its own.
+uint classify_turn(uint rank, ActiveSegment segment, uint j, inout Near near) {
     const uint lane = gl_LocalInvocationID.x * kTurns + j, id = rank * VKISO_SEGMENT + lane;
     ivec3 p;
     if (!segment_point(segment, lane, p)) {  // past the end of the row (and so is every later turn): owns nothing
@@ -30,7 +31,7 @@ uint classify_turn(uint rank, ActiveSegment segment, uint j, inout Near near, co
         prefix[id] = uvec2(0u);
         return 0u;
     }
-    near = after ? near_points_after(p, near) : near_points(p);
+    near = near_points_after(p, near);
     const uint mask = cut_mask(p, near);
     const Owned owned = owned_triangles(p, near);
     cut[id] = mask | owned.cut_extras;
@@ -52,9 +53,10 @@ void main() {
     // Bit j: the point of turn j writes a vertex or a triangle. Each turn's
     // point is the x+1 neighbour of the turn before's, whose near points it
     // partly shares (near_points_after).
-    Near near;
-    uint writing_turns = classify_turn(rank, segment, 0u, near, false);
-    for (uint j = 1u; j < kTurns; ++j) writing_turns |= classify_turn(rank, segment, j, near, true) << j;
+    ivec3 p0;
+    Near near = segment_point(segment, gl_LocalInvocationID.x * kTurns, p0) ? near_points_before(p0) : Near(0u, 0u);
+    uint writing_turns = 0u;
+    for (uint j = 0u; j < kTurns; ++j) writing_turns |= classify_turn(rank, segment, j, near) << j;
 
     // The segment's writing points, by their place in it and in grid order,
     // from the segment's first element of `surface` on; that element also

@@ -5,6 +5,7 @@
 #define NEAR_EXISTS(p) kMcNearExists(p)
 #define NEAR_INSIDE(p, exists) kMcNearInside(p, exists)
 #define NEAR_INSIDE_AFTER(p, exists, before) kMcNearInsideAfter(p, exists, before)
+#define NEAR_INSIDE_BEFORE(p, exists) kMcNearInsideBefore(p, exists)
 
 // The cube's case, bit c for corner c inside (the index of mc_triangles in reference/mc.cpp).
 int mc_case(uint inside) { return kMcCubeCase(inside); }

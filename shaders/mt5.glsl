@@ -6,6 +6,7 @@
 #define NEAR_EXISTS(p) kMt5NearExists(p)
 #define NEAR_INSIDE(p, exists) kMt5NearInside(p, exists)
 #define NEAR_INSIDE_AFTER(p, exists, before) kMt5NearInsideAfter(p, exists, before)
+#define NEAR_INSIDE_BEFORE(p, exists) kMt5NearInsideBefore(p, exists)
 #define TET_EDGE(t, e) kMt5TetEdge((t) * 6 + (e))
 #define TET_POINT(t, v) kMt5TetPoint((t) * 4 + (v))
 #define TETS_PER_RUN 5

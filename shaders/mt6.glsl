@@ -6,6 +6,7 @@
 #define NEAR_EXISTS(p) kMt6NearExists(p)
 #define NEAR_INSIDE(p, exists) kMt6NearInside(p, exists)
 #define NEAR_INSIDE_AFTER(p, exists, before) kMt6NearInsideAfter(p, exists, before)
+#define NEAR_INSIDE_BEFORE(p, exists) kMt6NearInsideBefore(p, exists)
 #define TET_EDGE(t, e) kMt6TetEdge((t) * 6 + (e))
 #define TET_POINT(t, v) kMt6TetPoint((t) * 4 + (v))
 #define TETS_PER_RUN 6

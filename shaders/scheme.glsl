@@ -28,12 +28,19 @@ Near near_points(ivec3 p) {
     return near;
 }
 // The same for grid point p, given `before`, its x-neighbour p - (1, 0, 0)'s:
-// the near points they share are not read again.
+// the near points they share are not read again. near_points_before(p) is
+// what of `before` that takes, for a p whose neighbour was not classified.
 Near near_points_after(ivec3 p, Near before) {
     Near near;
     near.exists = NEAR_EXISTS(p);
     near.inside = NEAR_INSIDE_AFTER(p, near.exists, before.inside);
     return near;
+}
+Near near_points_before(ivec3 p) {
+    Near before;
+    before.exists = 0u;  // (not read)
+    before.inside = NEAR_INSIDE_BEFORE(p, NEAR_EXISTS(p));
+    return before;
 }
 
 // Mirrors Walk::emit_vertices: the slots of grid point p that exist and

@@ -530,13 +530,15 @@ int near_index(const std::vector<P>& pts, P p) {
 // (lattice_value in lattice.glsl; support() says the order): the centres
 // around a point share most of their samples. Reads are clamped into the
 // slab (near_sample), and a point that does not exist ignores its value.
-std::string near_inside_reads(const std::vector<P>& pts, const std::vector<int>& fresh) {
+// Point fresh[j] sets bit bit_of[j] (its own where bit_of is empty).
+std::string near_inside_reads(const std::vector<P>& pts, const std::vector<int>& fresh, const std::vector<int>& bit_of = {}) {
+    auto bit = [&](std::size_t j) { return num(1 << (bit_of.empty() ? fresh[j] : bit_of[j])) + "u"; };
     auto at = [&](int i) { return "2 * p + ivec3(" + num(pts[i][0]) + ", " + num(pts[i][1]) + ", " + num(pts[i][2]) + ")"; };
     const bool half = std::any_of(fresh.begin(), fresh.end(), [&](int i) { return ((pts[i][0] | pts[i][1] | pts[i][2]) & 1) != 0; });
     std::string out;
     if (!half) {
-        for (const int i : fresh)
-            out += "    if ((exists & " + num(1 << i) + "u) != 0u && lattice_inside(" + at(i) + ")) bits |= " + num(1 << i) + "u;\n";
+        for (std::size_t j = 0; j < fresh.size(); ++j)
+            out += "    if ((exists & " + num(1 << fresh[j]) + "u) != 0u && lattice_inside(" + at(fresh[j]) + ")) bits |= " + bit(j) + ";\n";
         return out;
     }
     // A near point's samples (offsets from p), in support order: the bits
@@ -566,16 +568,17 @@ std::string near_inside_reads(const std::vector<P>& pts, const std::vector<int>&
     auto var = [&](P q) { return "s" + num(int(std::find(reads.begin(), reads.end(), q) - reads.begin())); };
     for (const P& q : reads)
         out += "    const float " + var(q) + " = near_sample(p, ivec3(" + num(q[0]) + ", " + num(q[1]) + ", " + num(q[2]) + "));\n";
-    for (const int i : fresh) {
+    for (std::size_t j = 0; j < fresh.size(); ++j) {
+        const int i = fresh[j];
         const std::vector<P> q = supports(i);
         std::string value = var(q[0]);
         if (q.size() > 1) {
             out += "    {\n        precise float sum = " + var(q[0]) + ";\n";
             for (std::size_t k = 1; k < q.size(); ++k) out += "        sum = flush_denormal(sum + " + var(q[k]) + ");\n";
             out += "        precise float mean = sum * " + std::string(q.size() == 4 ? "0.25" : "0.125") + ";\n";
-            out += "        if ((exists & " + num(1 << i) + "u) != 0u && flush_denormal(mean) >= pc.iso) bits |= " + num(1 << i) + "u;\n    }\n";
+            out += "        if ((exists & " + num(1 << i) + "u) != 0u && flush_denormal(mean) >= pc.iso) bits |= " + bit(j) + ";\n    }\n";
         } else {
-            out += "    if ((exists & " + num(1 << i) + "u) != 0u && " + value + " >= pc.iso) bits |= " + num(1 << i) + "u;\n";
+            out += "    if ((exists & " + num(1 << i) + "u) != 0u && " + value + " >= pc.iso) bits |= " + bit(j) + ";\n";
         }
     }
     return out;
@@ -598,15 +601,25 @@ void add_near_points(GpuTables& g, const Scheme& s, const std::vector<P>& pts) {
     // takes that one's bit instead of reading samples again. (CLASSIFY
     // takes a row's points in turn; for MC half the corners come so.)
     g.glsl += "uint k" + n + "NearInsideAfter(ivec3 p, uint exists, uint before) {\n    uint bits = 0u;\n";
-    std::vector<int> fresh;
+    std::vector<int> fresh, carried, carried_from;
     for (int i = 0; i < int(pts.size()); ++i) {
         const int k = near_index(pts, {pts[i][0] + 2, pts[i][1], pts[i][2]});
-        if (k < int(pts.size()))
+        if (k < int(pts.size())) {
             g.glsl += "    bits |= ((before >> " + num(k) + "u) & 1u) << " + num(i) + "u;\n";
-        else
+            carried.push_back(i);
+            carried_from.push_back(k);
+        } else {
             fresh.push_back(i);
+        }
     }
     g.glsl += near_inside_reads(pts, fresh);
+    g.glsl += "    return bits;\n}\n";
+    // For a row's first turn: the bits k<M>NearInsideAfter takes from
+    // `before`, read for grid point p (whose `exists` it is) as p - (1, 0, 0)
+    // would have them, so that every turn runs the same code. (Turn 0 as a
+    // copy of its own made CLASSIFY's pipeline half as large again to build.)
+    g.glsl += "uint k" + n + "NearInsideBefore(ivec3 p, uint exists) {\n    uint bits = 0u;\n";
+    g.glsl += near_inside_reads(pts, carried, carried_from);
     g.glsl += "    return bits;\n}\n";
     // Mirrors Walk::emit_vertices: which slots exist and the surface cuts,
     // from the near points' bits, in straight-line code with the points
