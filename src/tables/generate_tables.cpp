@@ -523,6 +523,11 @@ int near_index(const std::vector<P>& pts, P p) {
     return int(std::find(pts.begin(), pts.end(), p) - pts.begin());
 }
 
+// Near point i of grid point p, as a lattice coordinate in GLSL.
+std::string near_point_at(const std::vector<P>& pts, int i) {
+    return "2 * p + ivec3(" + num(pts[i][0]) + ", " + num(pts[i][1]) + ", " + num(pts[i][2]) + ")";
+}
+
 // The body of k<M>NearInside: bit i for each near point i of `fresh`, read
 // from the samples. With lattice points between samples (CCL's centres,
 // each the mean of 8), every sample the points need is read once into a
@@ -533,7 +538,7 @@ int near_index(const std::vector<P>& pts, P p) {
 // Point fresh[j] sets bit bit_of[j] (its own where bit_of is empty).
 std::string near_inside_reads(const std::vector<P>& pts, const std::vector<int>& fresh, const std::vector<int>& bit_of = {}) {
     auto bit = [&](std::size_t j) { return num(1 << (bit_of.empty() ? fresh[j] : bit_of[j])) + "u"; };
-    auto at = [&](int i) { return "2 * p + ivec3(" + num(pts[i][0]) + ", " + num(pts[i][1]) + ", " + num(pts[i][2]) + ")"; };
+    auto at = [&](int i) { return near_point_at(pts, i); };
     const bool half = std::any_of(fresh.begin(), fresh.end(), [&](int i) { return ((pts[i][0] | pts[i][1] | pts[i][2]) & 1) != 0; });
     std::string out;
     if (!half) {
@@ -586,7 +591,7 @@ std::string near_inside_reads(const std::vector<P>& pts, const std::vector<int>&
 
 void add_near_points(GpuTables& g, const Scheme& s, const std::vector<P>& pts) {
     const std::string n = s.name;
-    auto at = [&](int i) { return "2 * p + ivec3(" + num(pts[i][0]) + ", " + num(pts[i][1]) + ", " + num(pts[i][2]) + ")"; };
+    auto at = [&](int i) { return near_point_at(pts, i); };
     g.glsl += "// Bit i: near point i of grid point p exists (k" + n + "NearExists), is inside (k" + n + "NearInside).\n";
     g.glsl += "uint k" + n + "NearExists(ivec3 p) {\n    uint bits = 0u;\n";
     for (int i = 0; i < int(pts.size()); ++i) g.glsl += "    if (lattice_exists(" + at(i) + ")) bits |= " + num(1 << i) + "u;\n";
