@@ -23,7 +23,8 @@ layout(std430, binding = VKISO_BINDING_SAMPLES) readonly buffer Samples { uint s
 layout(binding = VKISO_BINDING_SAMPLE_TEXELS) uniform usamplerBuffer sample_texels;
 layout(binding = VKISO_BINDING_SAMPLE_BLOCKS) uniform usamplerBuffer sample_blocks;
 layout(std430, binding = VKISO_BINDING_CUT) buffer Cut { uint cut[]; };
-layout(std430, binding = VKISO_BINDING_PREFIX) buffer Prefix { uvec2 prefix[]; };
+layout(std430, binding = VKISO_BINDING_PREFIX) buffer Prefix { uint prefix[]; };
+layout(std430, binding = VKISO_BINDING_SEGMENT_PREFIX) buffer SegmentPrefix { uvec2 segment_prefix[]; };
 layout(std430, binding = VKISO_BINDING_RANGES) buffer Ranges { vec2 ranges[]; };
 layout(binding = VKISO_BINDING_RANGE_TEXELS) uniform usamplerBuffer range_texels;
 layout(std430, binding = VKISO_BINDING_ACTIVE) buffer Active { uvec2 brick_rank[]; };
@@ -36,12 +37,16 @@ layout(binding = VKISO_BINDING_PREFIX_TEXELS) uniform usamplerBuffer prefix_texe
 layout(binding = VKISO_BINDING_LIST_TEXELS) uniform usamplerBuffer list_texels;
 layout(binding = VKISO_BINDING_SEGMENT_RANK_TEXELS) uniform usamplerBuffer segment_rank_texels;
 layout(binding = VKISO_BINDING_SURFACE_TEXELS) uniform usamplerBuffer surface_texels;
+layout(binding = VKISO_BINDING_SEGMENT_PREFIX_TEXELS) uniform usamplerBuffer segment_prefix_texels;
 
 // What an earlier pass wrote, read back through texel views where the
 // passes read texels (llvmpipe gathers a fetch's lanes; a storage load it
 // does lane by lane).
 uint cut_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(cut_texels, int(i)).x : cut[i]; }
-uvec2 prefix_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(prefix_texels, int(i)).xy : prefix[i]; }
+uint prefix_word_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(prefix_texels, int(i)).x : prefix[i]; }
+uvec2 segment_prefix_at(uint rank) {
+    return SAMPLE_TEXELS != 0 ? texelFetch(segment_prefix_texels, int(rank)).xy : segment_prefix[rank];
+}
 ActiveSegment list_at(uint rank) {
     if (SAMPLE_TEXELS == 0) return list[rank];
     const uvec4 a = texelFetch(list_texels, int(rank));
@@ -88,15 +93,28 @@ bool segment_point(ActiveSegment a, uint lane, out ivec3 p) {
 }
 
 // The points of an active segment that write a vertex or a triangle, as
-// CLASSIFY lists them in `surface` from the segment's first element on:
-// their places in the segment, and in the first element also their number.
-const uint kWritersShift = 8u, kWriterPlaceBits = (1u << kWritersShift) - 1u;
+// CLASSIFY lists them in `surface` from the segment's first element on,
+// one word each: its place in the segment (bits 0-7), the triangles it owns
+// (from kOwnedShift), and in the first word also their number (from
+// kWritersShift).
+const uint kWritersShift = 8u, kOwnedShift = 16u;
+const uint kWriterPlaceBits = (1u << kWritersShift) - 1u, kWritersBits = (1u << (kOwnedShift - kWritersShift)) - 1u;
+
+// What the points of a segment before point i own, in its word of
+// `prefix`: vertices in the low 16 bits, triangles in the high (a segment
+// owns at most 64 x 32 vertices and 64 x 24 triangles). With the scanned
+// segment_prefix of its segment, where the point writes.
+const uint kPrefixShift = 16u;
+uint pack_counts(uint vertices, uint triangles) { return vertices | triangles << kPrefixShift; }
+uvec2 unpack_counts(uint word) { return uvec2(word & ((1u << kPrefixShift) - 1u), word >> kPrefixShift); }
 
 // Where the counts of grid point q of an active segment are kept: its
-// segment's rank among the active ones, then its place in the segment.
-uint point_slot(ivec3 q) {
+// segment's rank among the active ones (`rank`), then its place in the
+// segment.
+uint point_slot(ivec3 q, out uint rank) {
     const uint segment = uint(q.x) / VKISO_SEGMENT + pc.segments * (uint(q.y) + pc.ny * (uint(q.z) - pc.ext_begin));
-    return segment_rank_at(segment) * VKISO_SEGMENT + uint(q.x) % VKISO_SEGMENT;
+    rank = segment_rank_at(segment);
+    return rank * VKISO_SEGMENT + uint(q.x) % VKISO_SEGMENT;
 }
 
 #endif

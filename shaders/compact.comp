@@ -42,8 +42,8 @@ void main() {
     work.generate_count = brick_rank[(pc.own_end - pc.ext_begin) * per_plane].x - first;
     const uint per_group = VKISO_GENERATE_SEGMENTS(POINT_LANES);
     work.generate = folded((work.generate_count + per_group - 1u) / per_group);  // where the host does not size it (Engine::record)
-    // The points' scan: every point of the active segments, then the totals.
-    uint count = total * VKISO_SEGMENT + 1u;
+    // The segments' scan: every active segment, then the totals.
+    uint count = total + 1u;
     for (int level = 0; level < VKISO_SCAN_LEVELS; ++level) {
         work.scan_count[level] = count;
         count = (count + VKISO_SCAN_BLOCK - 1u) / VKISO_SCAN_BLOCK;

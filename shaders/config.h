@@ -43,7 +43,7 @@
 // Descriptor bindings of the per-point passes, one set.
 #define VKISO_BINDING_SAMPLES 0   // the slab's sample planes, in their own type, packed in 32-bit words
 #define VKISO_BINDING_CUT 1       // uint per point of an active segment: bit s = slot s cut
-#define VKISO_BINDING_PREFIX 2    // uvec2 per point of an active segment (+1): (vertices, triangles), scanned
+#define VKISO_BINDING_PREFIX 2    // uint per point of an active segment: what its segment's points before it own (bindings.glsl)
 #define VKISO_BINDING_VERTICES 3  // 6 floats per vertex: position, normal (the PLY layout)
 #define VKISO_BINDING_INDICES 4   // 3 uints per triangle
 #define VKISO_BINDING_INDIRECT 5  // one VkDrawIndexedIndirectCommand (5 uints)
@@ -54,7 +54,7 @@
 #define VKISO_BINDING_WORK 10     // the Work block below, written on the device
 #define VKISO_BINDING_TOTALS 11   // PlaneTotals per extended plane and one more: what comes before it
 #define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads; then per brick
-#define VKISO_BINDING_SURFACE 13  // uint per point of an active segment: the segment's points that write, listed (classify.comp)
+#define VKISO_BINDING_SURFACE 13  // uint per point of an active segment: the segment's points that write, listed (bindings.glsl)
 #define VKISO_BINDING_STATUS 14   // 4 uints: overflow, vertices, triangles, 0 (gpu::DrawStatus)
 #define VKISO_BINDING_SAMPLE_TEXELS 15  // the samples of binding 0 again, a uniform texel buffer of their own type
 #define VKISO_BINDING_SAMPLE_BLOCKS 16  // and again, 16 bytes a texel (R32G32B32A32_UINT), for RANGES
@@ -63,17 +63,22 @@
 #define VKISO_BINDING_SEGMENT_RANK 19  // uint per segment of the extended planes: an active one's place in LIST (others unset)
 // The per-point buffers again as uniform texel buffers, where the samples
 // are read so (for CLASSIFY and GENERATE, which read what the passes before
-// them wrote): cut (R32_UINT), prefix (R32G32_UINT), the list
-// (R32G32B32A32_UINT), the segments' ranks and the surface list (R32_UINT).
+// them wrote): cut and prefix (R32_UINT), the list (R32G32B32A32_UINT), the
+// segments' ranks and the surface list (R32_UINT).
 #define VKISO_BINDING_CUT_TEXELS 20
 #define VKISO_BINDING_PREFIX_TEXELS 21
 #define VKISO_BINDING_LIST_TEXELS 22
 #define VKISO_BINDING_SEGMENT_RANK_TEXELS 23
 #define VKISO_BINDING_SURFACE_TEXELS 24
-#define VKISO_POINT_BINDINGS 25
-// Of them uniform texel buffers: the tables and the nine views above (the
+// uvec2 per active segment (+1): the vertices and triangles its points own,
+// then scanned (the element after the last: the totals); and again as
+// uniform texels (R32G32_UINT).
+#define VKISO_BINDING_SEGMENT_PREFIX 25
+#define VKISO_BINDING_SEGMENT_PREFIX_TEXELS 26
+#define VKISO_POINT_BINDINGS 27
+// Of them uniform texel buffers: the tables and the ten views above (the
 // rest are storage buffers).
-#define VKISO_POINT_TEXEL_BINDINGS 10
+#define VKISO_POINT_TEXEL_BINDINGS 11
 // Bytes of a texel of VKISO_BINDING_SAMPLE_BLOCKS: sample buffers are whole blocks.
 #define VKISO_SAMPLE_BLOCK_BYTES 16
 // The point passes read the tables through texel fetches, and on a CPU
@@ -157,7 +162,7 @@ VKISO_STRUCT Dispatch {
 VKISO_STRUCT Work {
     Dispatch classify;                      // one workgroup per active segment
     Dispatch generate;                      // one workgroup per VKISO_GENERATE_SEGMENTS active segments of the own planes
-    Dispatch scan[VKISO_SCAN_LEVELS];       // the scan's levels: one workgroup per block
+    Dispatch scan[VKISO_SCAN_LEVELS];       // the segments' scan's levels: one workgroup per block
     uint scan_count[VKISO_SCAN_LEVELS];     // elements per level
     uint active_segments;                   // of the extended planes
     uint generate_first;                    // the first of them in the own planes

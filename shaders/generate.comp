@@ -1,9 +1,9 @@
 #version 460
 // GENERATE: each point CLASSIFY listed in an active segment of the part's
 // own planes writes its vertices (PASS 1 of the reference) and its
-// triangles (PASS 2) at the offsets the scan gave it, so every vertex and
-// triangle lands where the reference puts it, in whatever order the points
-// run.
+// triangles (PASS 2) at its segment's offsets from the scan plus what the
+// segment's points before it own, so every vertex and triangle lands where
+// the reference puts it, in whatever order the points run.
 #extension GL_GOOGLE_include_directive : require
 #include "scheme.glsl"
 
@@ -23,15 +23,16 @@ layout(std430, binding = VKISO_BINDING_INDICES) writeonly buffer Indices { uint 
 // Mirrors Walk::vertex: the id of the vertex on slot `ref` of a neighbour.
 // The neighbour owns a cut slot, so its segment is active (select.comp).
 uint vertex_id(ivec3 p, int ref) {
-    const uint q = point_slot(p + ref_owner(ref));
+    uint rank;
+    const uint q = point_slot(p + ref_owner(ref), rank);
     const uint below = cut_at(q) & ((1u << ref_slot(ref)) - 1u);
-    return pc.ext_base.x + prefix_at(q).x + uint(bitCount(below));
+    return pc.ext_base.x + segment_prefix_at(rank).x + unpack_counts(prefix_word_at(q)).x + uint(bitCount(below));
 }
 
-void generate(uint rank, ActiveSegment segment, uint place);
+void generate(uint rank, ActiveSegment segment, uint listed);
 
 // The listed points of the part's active segment `nth`.
-uint writers_of(uint nth) { return surface_at((work.generate_first + nth) * VKISO_SEGMENT) >> kWritersShift; }
+uint writers_of(uint nth) { return surface_at((work.generate_first + nth) * VKISO_SEGMENT) >> kWritersShift & kWritersBits; }
 
 void main() {
     const uint first = group_index() * kSegments;
@@ -48,19 +49,20 @@ void main() {
             ++nth;
         }
         const uint rank = work.generate_first + nth;
-        generate(rank, list_at(rank), surface_at(rank * VKISO_SEGMENT + k - before) & kWriterPlaceBits);
+        generate(rank, list_at(rank), surface_at(rank * VKISO_SEGMENT + k - before));
     }
 }
 
-// Point `place` of active segment `rank`.
-void generate(uint rank, ActiveSegment segment, uint place) {
+// The point of active segment `rank` whose word of `surface` is `listed`.
+void generate(uint rank, ActiveSegment segment, uint listed) {
+    const uint place = listed & kWriterPlaceBits;
     ivec3 p;
     segment_point(segment, place, p);  // (a listed point is inside the row)
     const uint e = rank * VKISO_SEGMENT + place;
     const uint word = cut_at(e);
     const uint mask = word & kCutSlotBits;
 
-    const uvec2 before = prefix_at(e), after = prefix_at(e + 1u);
+    const uvec2 before = segment_prefix_at(rank) + unpack_counts(prefix_word_at(e));
     uint v = pc.ext_base.x + before.x - pc.out_base.x;
     // Set bits only, lowest first (the reference's slot order): a loop that
     // ends when every lane is done, so empty points cost nothing.
@@ -78,10 +80,9 @@ void generate(uint rank, ActiveSegment segment, uint place) {
     uint w = 3u * (pc.ext_base.y + before.y - pc.out_base.y);
     // Only a point that owns triangles triangulates: a loop of at most one
     // turn rather than an if, because llvmpipe skips a loop no lane enters
-    // but runs an if's body for every lane. (What it owns is the scan's
-    // step to the next point, the totals after the last.)
+    // but runs an if's body for every lane.
     // Indices go in whole triangles, and index_capacity is a multiple of 3.
-    const uint owned_triangles = after.y - before.y;
+    const uint owned_triangles = listed >> kOwnedShift;
     for (uint owned = w + 3u * owned_triangles <= pc.index_capacity ? owned_triangles : 0u; owned != 0u; owned = 0u) {
 #if VKISO_METHOD == VKISO_METHOD_MC
         // The cube's case as CLASSIFY found it (scheme.glsl, owned_triangles),

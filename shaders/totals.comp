@@ -1,5 +1,5 @@
 #version 460
-// TOTALS: after the points' scan, the vertices, triangles and active segments
+// TOTALS: after the segments' scan, the vertices, triangles and active segments
 // before each extended plane, which the host reads to place the slab's mesh
 // and to run GENERATE over it in parts, and, at the
 // end of the own planes, the draw of every triangle written so far and the
@@ -19,7 +19,7 @@ void main() {
     // Every point before the plane's first segment belongs to an earlier
     // active segment or to none (bricks do not straddle planes).
     const uint segments = brick_rank[plane * bricks_per_plane()].x;
-    const uvec2 before = prefix[segments * VKISO_SEGMENT];
+    const uvec2 before = segment_prefix[segments];
     totals[plane] = PlaneTotals(before.x, before.y, segments, 0u);
     if (plane == pc.own_end - pc.ext_begin) {
         const uint vertices = pc.ext_base.x + before.x - pc.out_base.x;

@@ -486,10 +486,11 @@ TEST_F(Lavapipe, EveryPlaneSizeExtractsOrFailsAtOnce) {
     constexpr std::size_t binding = 96 << 10;
     extractor_->set_binding_limit(binding);
     for (std::size_t nx : {40, 47, 48, 49, 52, 60, 64, 65, 71, 72, 91}) {
-        // One slab of one plane: the counts of its 3 planes' points (whole
-        // segments of 64) and 7 planes of samples must fit the binding.
+        // One slab of one plane: the per-point words of its 3 planes' points
+        // (whole segments of 64, 4 bytes each) and 7 planes of samples must
+        // fit the binding.
         const std::size_t counted = (nx + 63) / 64 * 64 * 49;
-        const bool fits = (3 * counted + 1) * 8 <= binding && 7 * nx * 49 * 4 <= binding;
+        const bool fits = 3 * counted * 4 <= binding && 7 * nx * 49 * 4 <= binding;
         // A small surface, so one plane's mesh fits the small binding too.
         const Volume v = objects::sample_object(objects::parse_object("sphere:r=1.5"), {nx, 49, 5});
         const auto start = std::chrono::steady_clock::now();
@@ -687,7 +688,7 @@ TEST(SlabPlan, NoScanSumCanWrapOnATwoGiBBinding) {
                 const std::uint64_t planes = gpu::max_planes_per_slab(nvidia, side, side, m, "test");
                 const std::uint64_t scanned = (planes + 2) * side * side + 1;
                 EXPECT_LE(scanned * per_point, std::uint64_t(UINT32_MAX)) << method_name(m) << " " << side;
-                EXPECT_LE(scanned * 8, nvidia.binding_bytes);
+                EXPECT_LE((scanned - 1) * 4, nvidia.binding_bytes);
                 EXPECT_LE((planes + 6) * side * side * 4, nvidia.binding_bytes);
             } catch (const Error& e) {  // refused only where one plane's sums could wrap
                 EXPECT_GT(3 * side * side * per_point, std::uint64_t(UINT32_MAX)) << e.what();
@@ -710,17 +711,31 @@ TEST(SlabPlan, EveryPlaneSizeGetsAtLeastOnePlaneOrAClearError) {
 }
 
 // The working-memory preference: slabs as thick as the density of active
-// points allows, at least a sixteenth of each plane assumed active, never
+// points allows, at least a sixty-fourth of each plane assumed active, never
 // below one plane nor past the device's bound.
 TEST(SlabPlan, WorkingBytesGiveSlabsByTheActivePoints) {
     const std::uint64_t counted = 256 * 256, mib = 1 << 20;
-    EXPECT_EQ(gpu::planes_within(16 * mib, counted, double(counted), 253), 14u);      // every point active: 16 extended planes
-    EXPECT_EQ(gpu::planes_within(16 * mib, counted, counted / 2.0, 253), 30u);        // half of them
-    EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 253), 253u);                 // none yet: a sixteenth assumed (254)
-    EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 300), 254u);
+    EXPECT_EQ(gpu::planes_within(12 * mib, counted, double(counted), 506), 14u);      // every point active: 16 extended planes
+    EXPECT_EQ(gpu::planes_within(12 * mib, counted, counted / 2.0, 506), 30u);        // half of them
+    EXPECT_EQ(gpu::planes_within(12 * mib, counted, 0.0, 506), 506u);                 // none yet: a 64th assumed (1022)
+    EXPECT_EQ(gpu::planes_within(12 * mib, counted, 0.0, 2000), 1022u);
+    EXPECT_EQ(gpu::planes_within(12 * mib, counted, counted / 16.0, 2000), 254u);     // a sixteenth
     EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 50), 50u);                   // the device's bound
     EXPECT_EQ(gpu::planes_within(1 * mib, counted, double(counted), 253), 1u);        // not one plane's worth: one
     EXPECT_EQ(gpu::planes_within(16 * mib, counted, 0.0, 0), 1u);
+}
+
+// run() keeps a slab's per-point buffers within a binding by its count of
+// active points, so only a slab of one plane must fit every point's words;
+// record(), which counts nothing on the host, must fit them all.
+TEST(SlabPlan, OnlyRecordBoundsASlabByTheWordsOfEveryPoint) {
+    const gpu::SlabLimits lavapipe{128 << 20, 65535, 0};
+    EXPECT_EQ(gpu::max_planes_per_slab(lavapipe, 256, 256, Method::mc, "lavapipe", 1, gpu::PointBuffers::every_point), 510u);
+    EXPECT_EQ(gpu::max_planes_per_slab(lavapipe, 256, 256, Method::mc, "lavapipe", 1, gpu::PointBuffers::active_points), 2042u);
+    EXPECT_EQ(gpu::max_planes_per_slab(lavapipe, 256, 256, Method::mc, "lavapipe", 4, gpu::PointBuffers::active_points), 506u);
+    // A plane whose three planes of words overflow a binding is refused either way.
+    for (const auto buffers : {gpu::PointBuffers::every_point, gpu::PointBuffers::active_points})
+        EXPECT_THROW(gpu::max_planes_per_slab(lavapipe, 4096, 4096, Method::mc, "lavapipe", 1, buffers), Error);
 }
 
 TEST(Limits, LavapipeMeetsThemAndAShortOneIsNamed) {

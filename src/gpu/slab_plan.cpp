@@ -21,19 +21,20 @@ SlabPlanes slab_planes(std::uint64_t k0, std::uint64_t k1, std::uint64_t nz) {
 std::uint64_t padded_row(std::uint64_t nx) { return (nx + VKISO_SEGMENT - 1) / VKISO_SEGMENT * VKISO_SEGMENT; }
 
 std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
-                                  const std::string& device, std::uint64_t sample_bytes) {
+                                  const std::string& device, std::uint64_t sample_bytes, PointBuffers buffers) {
     const std::uint64_t plane = nx * ny, binding = limits.binding_bytes;
     const std::uint64_t counted = padded_row(nx) * ny;  // points a plane holds in the counts
     const std::uint64_t segments = counted / VKISO_SEGMENT;
     const PerPoint most = per_point_maximum(method);
     // Each bound in planes a slab may own: owning P planes, it scans up to
     // P + 2 planes (plus one element for the totals) and reads P + 6.
+    const std::int64_t words_fit = std::int64_t(binding / 4 / counted) - 2;
     const struct {
         const char* what;
         std::int64_t planes;
     } bounds[] = {
-        {"the scan's counts (8 bytes a point) must fit in one storage binding",
-         std::int64_t((binding / 8 - 1) / counted) - 2},
+        {"the points' words (4 bytes a point) must fit in one storage binding",
+         buffers == PointBuffers::every_point || words_fit < 1 ? words_fit : INT64_MAX},
         {sample_bytes == 1   ? "the samples (1 byte each) must fit in one storage binding"
          : sample_bytes == 2 ? "the samples (2 bytes each) must fit in one storage binding"
                              : "the samples (4 bytes each) must fit in one storage binding",
@@ -55,7 +56,7 @@ std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, st
 }
 
 std::uint64_t planes_within(std::uint64_t working_bytes, std::uint64_t counted, double active_per_plane, std::uint64_t most) {
-    const double points = std::max(active_per_plane, double(counted) / 16);
+    const double points = std::max(active_per_plane, double(counted) / VKISO_SEGMENT);
     const double planes = std::floor(double(working_bytes) / (double(kWorkingBytesPerPoint) * std::max(points, 1.0))) - 2;
     return std::clamp<std::uint64_t>(planes < 1 ? 1 : planes > double(most) ? most : std::uint64_t(planes), 1, std::max<std::uint64_t>(most, 1));
 }

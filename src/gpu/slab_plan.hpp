@@ -35,29 +35,38 @@ SlabPlanes slab_planes(std::uint64_t k0, std::uint64_t k1, std::uint64_t nz);
 // Points a row holds in the sparse passes: nx, rounded up to whole segments.
 std::uint64_t padded_row(std::uint64_t nx);
 
+// Which points a slab's per-point buffers (cut masks, scanned counts, the
+// surface list) hold: every point of its segments (record(), where nothing
+// comes back before CLASSIFY), or only those of its active segments (run(),
+// which keeps them within a binding by the count SELECT returns).
+enum class PointBuffers { every_point, active_points };
+
 // The most z-planes one slab may own for an nx x ny grid of samples of
-// `sample_bytes` and `method`, at least 1: its counts (per point of whole
-// segments) and samples each fit in one binding, no 32-bit sum of the scan
-// can wrap (nor three indices a triangle), and its segments can be
-// dispatched. Throws vkiso::Error naming the bound when not even one plane
-// fits (`device` names the device in the message).
+// `sample_bytes` and `method`, at least 1: its samples fit in one binding,
+// and so do its per-point words (per point of whole segments; for
+// active_points, those of a slab of one plane), no 32-bit sum of the scan can wrap (nor three
+// indices a triangle), and its segments can be dispatched. Throws
+// vkiso::Error naming the bound when not even one plane fits (`device` names
+// the device in the message).
 std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
-                                  const std::string& device, std::uint64_t sample_bytes = 4);
+                                  const std::string& device, std::uint64_t sample_bytes = 4,
+                                  PointBuffers buffers = PointBuffers::every_point);
 
 // A point of a slab's active segments holds its cut mask (4 bytes), its
-// scanned counts (8) and a place in the surface list (4) while the slab is
-// extracted.
-constexpr std::uint64_t kWorkingBytesPerPoint = 16;
+// segment's counts before it (4) and a place in the surface list (4) while
+// the slab is extracted (and each segment its scanned counts, 8 bytes).
+constexpr std::uint64_t kWorkingBytesPerPoint = 12;
 
 // The z-planes the next slab should own for its per-point buffers (the cut
-// masks, scanned counts and surface list, 16 bytes a point of its active segments) to stay
+// masks, counts and surface list, 12 bytes a point of its active segments) to stay
 // within `working_bytes`, where its extended planes hold `active_per_plane`
 // of their `counted` points in active segments (what the slabs so far
-// measured; `counted` itself before any). Taken as at least a sixteenth
-// of `counted`, so a slab is at most sixteen times as thick as one that
-// assumes every point active (each slab costs lavapipe a few round trips
-// and a dozen dispatches); one whose surface is denser than that allows is
-// planned again by its own count (Engine::run). Within [1, most].
+// measured; 0 before any). Taken as at least a sixty-fourth of `counted`
+// (a point a segment), so a slab is at most 64 times as thick as one that
+// assumes every point active: one whose surface is denser than its plan
+// allows is planned again by its own count (Engine::run), which costs its
+// SELECT, and each slab costs lavapipe a few round trips and a dozen
+// dispatches. Within [1, most].
 std::uint64_t planes_within(std::uint64_t working_bytes, std::uint64_t counted, double active_per_plane, std::uint64_t most);
 
 }  // namespace vkiso::gpu
