@@ -10,8 +10,9 @@
 #define NEAR_INSIDE_AFTER(p, exists, before) kCclNearInsideAfter(p, exists, before)
 #define NEAR_INSIDE_BEFORE(p, exists) kCclNearInsideBefore(p, exists)
 #define TET_EDGE(t, e) kCclTetEdge((t) * 6 + (e))
-#define TET_POINT(t, v) kCclTetPoint((t) * 4 + (v))
-#define TETS_PER_RUN 4
+#define TET_POINTS(t) kCclTetPoints(t)
+#define RUN_TRIANGLES(inside) kCclRunTriangles(inside)
+#define TETS_PER_RUN kCclTetsPerRun
 #define MAX_RUNS 3
 
 int tet_runs(ivec3 p, out int first[3]) {

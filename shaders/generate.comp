@@ -101,7 +101,7 @@ void generate(uint rank, ActiveSegment segment, uint listed) {
         const Near near = near_points(p);
         for (int r = 0; r < runs; ++r)
             for (int t = first[r]; t < first[r] + TETS_PER_RUN; ++t) {
-                const int c = tet_case(near, t), n = 3 * kTetTriangleCount(c);  // (one fetch, not one a turn)
+                const int c = tet_case(near, t), n = 3 * int(kTetTriangleCount(uint(c)));
                 for (int k = 0; k < n; ++k) indices[w++] = vertex_id(p, TET_EDGE(t, kTetTriangleEdges(c * 6 + k)));
             }
 #endif

@@ -8,8 +8,9 @@
 #define NEAR_INSIDE_AFTER(p, exists, before) kMt5NearInsideAfter(p, exists, before)
 #define NEAR_INSIDE_BEFORE(p, exists) kMt5NearInsideBefore(p, exists)
 #define TET_EDGE(t, e) kMt5TetEdge((t) * 6 + (e))
-#define TET_POINT(t, v) kMt5TetPoint((t) * 4 + (v))
-#define TETS_PER_RUN 5
+#define TET_POINTS(t) kMt5TetPoints(t)
+#define RUN_TRIANGLES(inside) kMt5RunTriangles(inside)
+#define TETS_PER_RUN kMt5TetsPerRun
 #define MAX_RUNS 1
 
 // The runs of consecutive tetrahedra grid point p owns; returns how many.

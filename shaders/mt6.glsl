@@ -8,8 +8,9 @@
 #define NEAR_INSIDE_AFTER(p, exists, before) kMt6NearInsideAfter(p, exists, before)
 #define NEAR_INSIDE_BEFORE(p, exists) kMt6NearInsideBefore(p, exists)
 #define TET_EDGE(t, e) kMt6TetEdge((t) * 6 + (e))
-#define TET_POINT(t, v) kMt6TetPoint((t) * 4 + (v))
-#define TETS_PER_RUN 6
+#define TET_POINTS(t) kMt6TetPoints(t)
+#define RUN_TRIANGLES(inside) kMt6RunTriangles(inside)
+#define TETS_PER_RUN kMt6TetsPerRun
 #define MAX_RUNS 1
 
 int tet_runs(ivec3 p, out int first[3]) {

@@ -66,12 +66,13 @@ ivec3 ref_owner(int ref) { return ivec3(ref & 3, (ref >> 2) & 3, (ref >> 4) & 3)
 int ref_slot(int ref) { return ref >> 6; }
 
 #if VKISO_METHOD != VKISO_METHOD_MC
-// Mirrors Walk::triangulate: the 16-case index of tetrahedron t.
+// Mirrors Walk::triangulate: the 16-case index of tetrahedron t, from
+// the inside bits of its corners (a byte each of TET_POINTS).
 int tet_case(Near near, int t) {
-    int index = 0;
-    for (int v = 0; v < 4; ++v)
-        if (((near.inside >> TET_POINT(t, v)) & 1u) != 0u) index |= 1 << v;
-    return index;
+    const uint points = uint(TET_POINTS(t));
+    uint index = 0u;
+    for (uint v = 0u; v < 4u; ++v) index |= ((near.inside >> ((points >> (8u * v)) & 31u)) & 1u) << v;
+    return int(index);
 }
 #endif
 
@@ -88,9 +89,12 @@ Owned owned_triangles(ivec3 p, Near near) {
 #else
     int first[3];
     const int runs = tet_runs(p, first);
+    const uvec2 run_triangles = RUN_TRIANGLES(near.inside);  // of every run, four bits each
     uint count = 0u;
-    for (int r = 0; r < runs; ++r)
-        for (int t = first[r]; t < first[r] + TETS_PER_RUN; ++t) count += uint(kTetTriangleCount(tet_case(near, t)));
+    for (int r = 0; r < runs; ++r) {
+        const uint k = uint(first[r] / TETS_PER_RUN);
+        count += ((k < 8u ? run_triangles.x : run_triangles.y) >> (4u * (k & 7u))) & 15u;
+    }
     return Owned(count, 0u);
 #endif
 }

@@ -449,6 +449,7 @@ struct Scheme {
     std::vector<Slot> slots;
     std::vector<Tet> tets;
     int tets_per_point = 0;  // the most tetrahedra one grid point owns (reference/<method>.cpp)
+    int tets_per_run = 0;    // tetrahedra a point owns in a row of `tets` (shaders/<method>.glsl's tet_runs)
 };
 
 std::string cpp_slots(const Scheme& s) {
@@ -641,9 +642,34 @@ void add_near_points(GpuTables& g, const Scheme& s, const std::vector<P>& pts) {
                   "))" + (s.slots[i].even_only ? " & even" : "") + " & 1u) << " + num(i) + "u;\n";
     }
     g.glsl += "    return mask;\n}\n";
-    if (!s.tets.empty())
-        g.add("k" + n + "TetPoint", "int", int(s.tets.size()) * 4, 1,
-              [&](int i) { return near_index(pts, s.tets[i / 4].v[i % 4]); });
+    if (s.tets.empty()) return;
+    // Each tetrahedron's four corners among the near points, a byte each of
+    // a word (GENERATE's tet_case shifts the bits by them).
+    g.add("k" + n + "TetPoints", "int", int(s.tets.size()), 1, [&](int t) {
+        int word = 0;
+        for (int v = 0; v < 4; ++v) word |= near_index(pts, s.tets[t].v[v]) << (8 * v);
+        return word;
+    });
+    // What every run of tets_per_run tetrahedra would own, by the near
+    // points' inside bits, four bits a run (run k in bits 4(k % 8) of word
+    // k / 8): straight-line code with the corners written in, once per
+    // point. (Four fetches from the tables a tetrahedron, and one for its
+    // count, were a third of CLASSIFY's time for MT5 and CCL; a constant
+    // array indexed at run time is worse still on llvmpipe.)
+    const int runs = int(s.tets.size()) / s.tets_per_run;
+    check(runs * s.tets_per_run == int(s.tets.size()) && runs <= 16 && 2 * s.tets_per_run < 16,
+          s.name + "'s runs of tetrahedra must fill four bits each of two words");
+    g.glsl += "const int k" + n + "TetsPerRun = " + num(s.tets_per_run) + ";\n";
+    g.glsl += "uvec2 k" + n + "RunTriangles(uint inside) {\n    uvec2 n = uvec2(0u);\n";
+    for (int t = 0; t < int(s.tets.size()); ++t) {
+        const int k = t / s.tets_per_run;
+        std::string c;
+        for (int v = 0; v < 4; ++v)
+            c += (v ? " | " : "") + std::string("((inside >> ") + num(near_index(pts, s.tets[t].v[v])) + "u) & 1u)" +
+                 (v ? " << " + num(v) + "u" : "");
+        g.glsl += "    n." + std::string(k < 8 ? "x" : "y") + " += kTetTriangleCount(" + c + ") << " + num(4 * (k % 8)) + "u;\n";
+    }
+    g.glsl += "    return n;\n}\n";
 }
 
 // Up to this many slots, a slot's ends are selects among constants in the
@@ -688,21 +714,21 @@ void add_scheme(GpuTables& g, const Scheme& s) {
 constexpr int kMt5TetsPerCell = 5;  // kMt5Tets: [cell parity][5]
 constexpr int kCclTetsPerFace = 4;  // kCclTets: [axis][variant: interior, low, high][4]
 
-Scheme mc_scheme() { return {"Mc", mc_slots(), {}, 0}; }
+Scheme mc_scheme() { return {"Mc", mc_slots(), {}, 0, 0}; }
 Scheme mt5_scheme() {
-    Scheme s{"Mt5", mt5_slots(), {}, kMt5TetsPerCell};
+    Scheme s{"Mt5", mt5_slots(), {}, kMt5TetsPerCell, kMt5TetsPerCell};  // one split a cell
     s.tets = mt5_tets(s.slots);
     check(s.tets.size() == 2 * kMt5TetsPerCell, "MT5 has two splits of 5 tetrahedra");
     return s;
 }
 Scheme mt6_scheme() {
-    Scheme s{"Mt6", mt6_slots(), {}, 0};
+    Scheme s{"Mt6", mt6_slots(), {}, 0, 0};
     s.tets = mt6_tets(s.slots);
-    s.tets_per_point = int(s.tets.size());
+    s.tets_per_point = s.tets_per_run = int(s.tets.size());
     return s;
 }
 Scheme ccl_scheme() {
-    Scheme s{"Ccl", ccl_slots(), {}, 3 * kCclTetsPerFace};  // a point owns 3 faces
+    Scheme s{"Ccl", ccl_slots(), {}, 3 * kCclTetsPerFace, kCclTetsPerFace};  // a point owns 3 faces, a run each
     s.tets = ccl_tets(s.slots);
     check(s.slots.size() <= 32, "CCL needs more than 32 slots");
     check(s.tets.size() == 3 * 3 * kCclTetsPerFace, "CCL has 3 axes x 3 variants x 4 tetrahedra");
@@ -912,8 +938,18 @@ int main(int argc, char** argv) {
     GpuTables gpu;
     gpu.glsl += "// The samples behind a grid point's near points, over every method (tables.hpp).\n";
     gpu.glsl += "const int kNearSampleLow = " + num(reach_low) + ", kNearSampleHigh = " + num(reach_high) + ";\n";
+    // A tetrahedron's triangles by its case, two bits a case of a constant
+    // (CLASSIFY counts them for every tetrahedron of every point).
+    unsigned tet_counts = 0;
+    for (int c = 0; c < 16; ++c) {
+        check(tet[c].count < 4, "a tetrahedron's triangles must fit two bits");
+        tet_counts |= unsigned(tet[c].count) << (2 * c);
+    }
+    gpu.glsl += "// The triangles of a tetrahedron of case c: bits 2c and 2c + 1.\n"
+                "const uint kTetTriangleCounts = " + num(int(tet_counts)) + "u;\n"
+                "uint kTetTriangleCount(uint c) { return (kTetTriangleCounts >> (2u * c)) & 3u; }\n";
     for (const Scheme* s : schemes) add_scheme(gpu, *s);
-    gpu.add("kTetTriangleCount", "int", 16, 1, [&](int c) { return tet[c].count; });
+
     gpu.add("kTetTriangleEdges", "int", 96, 1, [&](int i) { return tet[i / 6].edge[i % 6]; });
     gpu.add("kMcTriangleCount", "int", 256, 1, [&](int c) { return mcc[c].count; });
     // kMcCubeEdges[kMcTriangleEdges[c][k]], the packed edge reference of
