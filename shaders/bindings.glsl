@@ -22,8 +22,7 @@ const uint kSamplesPerBlock = 4u * kSamplesPerWord;
 layout(std430, binding = VKISO_BINDING_SAMPLES) readonly buffer Samples { uint sample_words[]; };
 layout(binding = VKISO_BINDING_SAMPLE_TEXELS) uniform usamplerBuffer sample_texels;
 layout(binding = VKISO_BINDING_SAMPLE_BLOCKS) uniform usamplerBuffer sample_blocks;
-layout(std430, binding = VKISO_BINDING_CUT) buffer Cut { uint cut[]; };
-layout(std430, binding = VKISO_BINDING_PREFIX) buffer Prefix { uint prefix[]; };
+layout(std430, binding = VKISO_BINDING_POINT_WORDS) buffer PointWords { uvec2 point_words[]; };
 layout(std430, binding = VKISO_BINDING_SEGMENT_PREFIX) buffer SegmentPrefix { uvec2 segment_prefix[]; };
 layout(std430, binding = VKISO_BINDING_RANGES) buffer Ranges { vec2 ranges[]; };
 layout(binding = VKISO_BINDING_RANGE_TEXELS) uniform usamplerBuffer range_texels;
@@ -32,18 +31,16 @@ layout(std430, binding = VKISO_BINDING_SEGMENT_RANK) buffer SegmentRank { uint s
 layout(std430, binding = VKISO_BINDING_LIST) buffer List { ActiveSegment list[]; };
 layout(std430, binding = VKISO_BINDING_WORK) buffer WorkBlock { Work work; };
 layout(std430, binding = VKISO_BINDING_SURFACE) buffer Surface { uint surface[]; };
-layout(binding = VKISO_BINDING_CUT_TEXELS) uniform usamplerBuffer cut_texels;
-layout(binding = VKISO_BINDING_PREFIX_TEXELS) uniform usamplerBuffer prefix_texels;
+layout(binding = VKISO_BINDING_POINT_WORDS_TEXELS) uniform usamplerBuffer point_words_texels;
+layout(binding = VKISO_BINDING_SEGMENT_PREFIX_TEXELS) uniform usamplerBuffer segment_prefix_texels;
 layout(binding = VKISO_BINDING_LIST_TEXELS) uniform usamplerBuffer list_texels;
 layout(binding = VKISO_BINDING_SEGMENT_RANK_TEXELS) uniform usamplerBuffer segment_rank_texels;
 layout(binding = VKISO_BINDING_SURFACE_TEXELS) uniform usamplerBuffer surface_texels;
-layout(binding = VKISO_BINDING_SEGMENT_PREFIX_TEXELS) uniform usamplerBuffer segment_prefix_texels;
 
 // What an earlier pass wrote, read back through texel views where the
 // passes read texels (llvmpipe gathers a fetch's lanes; a storage load it
 // does lane by lane).
-uint cut_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(cut_texels, int(i)).x : cut[i]; }
-uint prefix_word_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(prefix_texels, int(i)).x : prefix[i]; }
+uvec2 point_words_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(point_words_texels, int(i)).xy : point_words[i]; }
 uvec2 segment_prefix_at(uint rank) {
     return SAMPLE_TEXELS != 0 ? texelFetch(segment_prefix_texels, int(rank)).xy : segment_prefix[rank];
 }
@@ -100,10 +97,13 @@ bool segment_point(ActiveSegment a, uint lane, out ivec3 p) {
 const uint kWritersShift = 8u, kOwnedShift = 16u;
 const uint kWriterPlaceBits = (1u << kWritersShift) - 1u, kWritersBits = (1u << (kOwnedShift - kWritersShift)) - 1u;
 
-// What the points of a segment before point i own, in its word of
-// `prefix`: vertices in the low 16 bits, triangles in the high (a segment
-// owns at most 64 x 32 vertices and 64 x 24 triangles). With the scanned
-// segment_prefix of its segment, where the point writes.
+// A writing point's words in `point_words`, which CLASSIFY writes and
+// GENERATE reads together: .x its cut word (scheme.glsl), .y what the
+// points of its segment before it own, vertices in the low 16 bits and
+// triangles in the high (a segment owns at most 64 x 32 vertices and
+// 64 x 24 triangles). With its segment's scanned segment_prefix, where the
+// point writes. No other point of a segment has words: GENERATE reads
+// those of the owners of cut slots, which write.
 const uint kPrefixShift = 16u;
 uint pack_counts(uint vertices, uint triangles) { return vertices | triangles << kPrefixShift; }
 uvec2 unpack_counts(uint word) { return uvec2(word & ((1u << kPrefixShift) - 1u), word >> kPrefixShift); }

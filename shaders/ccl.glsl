@@ -9,7 +9,7 @@
 #define NEAR_INSIDE(p, exists) kCclNearInside(p, exists)
 #define NEAR_INSIDE_AFTER(p, exists, before) kCclNearInsideAfter(p, exists, before)
 #define NEAR_INSIDE_BEFORE(p, exists) kCclNearInsideBefore(p, exists)
-#define TET_EDGE(t, e) kCclTetEdge((t) * 6 + (e))
+#define TET_TRIANGLE_REF(t, c, k) kCclTetTriangleRefs((t) * 96 + (c) * 6 + (k))
 #define TET_POINTS(t) kCclTetPoints(t)
 #define RUN_TRIANGLES(inside) kCclRunTriangles(inside)
 #define TETS_PER_RUN kCclTetsPerRun

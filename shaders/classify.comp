@@ -2,7 +2,7 @@
 // CLASSIFY: for each point of an active segment, which of its slots the
 // surface cuts and how many triangles it owns. The segment's points that
 // own any are listed in `surface`, for GENERATE to run over, each with its
-// cut word and, in `prefix`, what the segment's points before it own; the
+// words (its cut word, and what the segment's points before it own); the
 // segment's own total goes to `segment_prefix`, which the scan then turns
 // into where each segment writes. (A scan over every point cost lavapipe
 // more than CLASSIFY on a sparse surface.)
@@ -24,7 +24,7 @@ const uint kMostTurns = VKISO_SEGMENT / 2u;  // (at least two lanes: point_lanes
 // has several.
 shared uvec2 subgroup_sums[VKISO_SEGMENT];
 
-// What turn j found of this invocation's point: its word of `cut`, and its
+// What turn j found of this invocation's point: its cut word, and its
 // vertices and triangles (pack_counts), zero where it writes nothing. `near`
 // holds the near points' bits of the turn before's point (for turn 0,
 // near_points_before) and then its own.
@@ -86,8 +86,7 @@ void main() {
     // with their number (kWritersShift). GENERATE runs over them: about
     // one point in ten of an active segment on ch2, and on llvmpipe a
     // SIMD vector runs a loop's body for all its lanes where one takes it.
-    // Only they have a word of `cut` and of `prefix`: GENERATE reads no
-    // other (a vertex's owner writes it). (A single list of every
+    // Only they have point words (bindings.glsl). (A single list of every
     // segment's writing points, in no order, took an atomic from every
     // subgroup, each moving a cache line between the cores, and
     // GENERATE's parts each ran over all of it.)
@@ -95,8 +94,7 @@ void main() {
     for (uint left = writing_turns; left != 0u; left &= left - 1u, ++listed) {
         const uint j = kTurns == 1u ? 0u : uint(findLSB(left));
         const uint place = gl_LocalInvocationID.x * kTurns + j;
-        cut[first + place] = found[j].x;
-        prefix[first + place] = run;
+        point_words[first + place] = uvec2(found[j].x, run);
         run += found[j].y;
         surface[first + listed] = place | unpack_counts(found[j].y).y << kOwnedShift | (listed == 0u ? whole.x << kWritersShift : 0u);
     }

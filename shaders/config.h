@@ -42,8 +42,8 @@
 
 // Descriptor bindings of the per-point passes, one set.
 #define VKISO_BINDING_SAMPLES 0   // the slab's sample planes, in their own type, packed in 32-bit words
-#define VKISO_BINDING_CUT 1       // uint per point of an active segment: bit s = slot s cut
-#define VKISO_BINDING_PREFIX 2    // uint per point of an active segment: what its segment's points before it own (bindings.glsl)
+#define VKISO_BINDING_POINT_WORDS 1     // uvec2 per point of an active segment; of one that writes, its words (bindings.glsl)
+#define VKISO_BINDING_SEGMENT_PREFIX 2  // uvec2 per active segment (+1): the vertices and triangles its points own, scanned
 #define VKISO_BINDING_VERTICES 3  // 6 floats per vertex: position, normal (the PLY layout)
 #define VKISO_BINDING_INDICES 4   // 3 uints per triangle
 #define VKISO_BINDING_INDIRECT 5  // one VkDrawIndexedIndirectCommand (5 uints)
@@ -63,22 +63,17 @@
 #define VKISO_BINDING_SEGMENT_RANK 19  // uint per segment of the extended planes: an active one's place in LIST (others unset)
 // The per-point buffers again as uniform texel buffers, where the samples
 // are read so (for CLASSIFY and GENERATE, which read what the passes before
-// them wrote): cut and prefix (R32_UINT), the list (R32G32B32A32_UINT), the
-// segments' ranks and the surface list (R32_UINT).
-#define VKISO_BINDING_CUT_TEXELS 20
-#define VKISO_BINDING_PREFIX_TEXELS 21
+// them wrote): the point words and segment prefixes (R32G32_UINT), the list
+// (R32G32B32A32_UINT), the segments' ranks and the surface list (R32_UINT).
+#define VKISO_BINDING_POINT_WORDS_TEXELS 20
+#define VKISO_BINDING_SEGMENT_PREFIX_TEXELS 21
 #define VKISO_BINDING_LIST_TEXELS 22
 #define VKISO_BINDING_SEGMENT_RANK_TEXELS 23
 #define VKISO_BINDING_SURFACE_TEXELS 24
-// uvec2 per active segment (+1): the vertices and triangles its points own,
-// then scanned (the element after the last: the totals); and again as
-// uniform texels (R32G32_UINT).
-#define VKISO_BINDING_SEGMENT_PREFIX 25
-#define VKISO_BINDING_SEGMENT_PREFIX_TEXELS 26
-#define VKISO_POINT_BINDINGS 27
-// Of them uniform texel buffers: the tables and the ten views above (the
+#define VKISO_POINT_BINDINGS 25
+// Of them uniform texel buffers: the tables and the nine views above (the
 // rest are storage buffers).
-#define VKISO_POINT_TEXEL_BINDINGS 11
+#define VKISO_POINT_TEXEL_BINDINGS 10
 // Bytes of a texel of VKISO_BINDING_SAMPLE_BLOCKS: sample buffers are whole blocks.
 #define VKISO_SAMPLE_BLOCK_BYTES 16
 // The point passes read the tables through texel fetches, and on a CPU

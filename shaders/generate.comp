@@ -25,8 +25,9 @@ layout(std430, binding = VKISO_BINDING_INDICES) writeonly buffer Indices { uint 
 uint vertex_id(ivec3 p, int ref) {
     uint rank;
     const uint q = point_slot(p + ref_owner(ref), rank);
-    const uint below = cut_at(q) & ((1u << ref_slot(ref)) - 1u);
-    return pc.ext_base.x + segment_prefix_at(rank).x + unpack_counts(prefix_word_at(q)).x + uint(bitCount(below));
+    const uvec2 words = point_words_at(q);
+    const uint below = words.x & ((1u << ref_slot(ref)) - 1u);
+    return pc.ext_base.x + segment_prefix_at(rank).x + unpack_counts(words.y).x + uint(bitCount(below));
 }
 
 void generate(uint rank, ActiveSegment segment, uint listed);
@@ -59,10 +60,11 @@ void generate(uint rank, ActiveSegment segment, uint listed) {
     ivec3 p;
     segment_point(segment, place, p);  // (a listed point is inside the row)
     const uint e = rank * VKISO_SEGMENT + place;
-    const uint word = cut_at(e);
+    const uvec2 words = point_words_at(e);
+    const uint word = words.x;
     const uint mask = word & kCutSlotBits;
 
-    const uvec2 before = segment_prefix_at(rank) + unpack_counts(prefix_word_at(e));
+    const uvec2 before = segment_prefix_at(rank) + unpack_counts(words.y);
     uint v = pc.ext_base.x + before.x - pc.out_base.x;
     // Set bits only, lowest first (the reference's slot order): a loop that
     // ends when every lane is done, so empty points cost nothing.
@@ -102,7 +104,7 @@ void generate(uint rank, ActiveSegment segment, uint listed) {
         for (int r = 0; r < runs; ++r)
             for (int t = first[r]; t < first[r] + TETS_PER_RUN; ++t) {
                 const int c = tet_case(near, t), n = 3 * int(kTetTriangleCount(uint(c)));
-                for (int k = 0; k < n; ++k) indices[w++] = vertex_id(p, TET_EDGE(t, kTetTriangleEdges(c * 6 + k)));
+                for (int k = 0; k < n; ++k) indices[w++] = vertex_id(p, TET_TRIANGLE_REF(t, c, k));
             }
 #endif
     }

@@ -7,7 +7,7 @@
 #define NEAR_INSIDE(p, exists) kMt5NearInside(p, exists)
 #define NEAR_INSIDE_AFTER(p, exists, before) kMt5NearInsideAfter(p, exists, before)
 #define NEAR_INSIDE_BEFORE(p, exists) kMt5NearInsideBefore(p, exists)
-#define TET_EDGE(t, e) kMt5TetEdge((t) * 6 + (e))
+#define TET_TRIANGLE_REF(t, c, k) kMt5TetTriangleRefs((t) * 96 + (c) * 6 + (k))
 #define TET_POINTS(t) kMt5TetPoints(t)
 #define RUN_TRIANGLES(inside) kMt5RunTriangles(inside)
 #define TETS_PER_RUN kMt5TetsPerRun

@@ -7,7 +7,7 @@
 #define NEAR_INSIDE(p, exists) kMt6NearInside(p, exists)
 #define NEAR_INSIDE_AFTER(p, exists, before) kMt6NearInsideAfter(p, exists, before)
 #define NEAR_INSIDE_BEFORE(p, exists) kMt6NearInsideBefore(p, exists)
-#define TET_EDGE(t, e) kMt6TetEdge((t) * 6 + (e))
+#define TET_TRIANGLE_REF(t, c, k) kMt6TetTriangleRefs((t) * 96 + (c) * 6 + (k))
 #define TET_POINTS(t) kMt6TetPoints(t)
 #define RUN_TRIANGLES(inside) kMt6RunTriangles(inside)
 #define TETS_PER_RUN kMt6TetsPerRun

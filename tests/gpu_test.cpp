@@ -486,11 +486,11 @@ TEST_F(Lavapipe, EveryPlaneSizeExtractsOrFailsAtOnce) {
     constexpr std::size_t binding = 96 << 10;
     extractor_->set_binding_limit(binding);
     for (std::size_t nx : {40, 47, 48, 49, 52, 60, 64, 65, 71, 72, 91}) {
-        // One slab of one plane: the per-point words of its 3 planes' points
-        // (whole segments of 64, 4 bytes each) and 7 planes of samples must
+        // One slab of one plane: the point words of its 3 planes' points
+        // (whole segments of 64, 8 bytes each) and 7 planes of samples must
         // fit the binding.
         const std::size_t counted = (nx + 63) / 64 * 64 * 49;
-        const bool fits = 3 * counted * 4 <= binding && 7 * nx * 49 * 4 <= binding;
+        const bool fits = 3 * counted * 8 <= binding && 7 * nx * 49 * 4 <= binding;
         // A small surface, so one plane's mesh fits the small binding too.
         const Volume v = objects::sample_object(objects::parse_object("sphere:r=1.5"), {nx, 49, 5});
         const auto start = std::chrono::steady_clock::now();
@@ -688,7 +688,7 @@ TEST(SlabPlan, NoScanSumCanWrapOnATwoGiBBinding) {
                 const std::uint64_t planes = gpu::max_planes_per_slab(nvidia, side, side, m, "test");
                 const std::uint64_t scanned = (planes + 2) * side * side + 1;
                 EXPECT_LE(scanned * per_point, std::uint64_t(UINT32_MAX)) << method_name(m) << " " << side;
-                EXPECT_LE((scanned - 1) * 4, nvidia.binding_bytes);
+                EXPECT_LE((scanned - 1) * 8, nvidia.binding_bytes);
                 EXPECT_LE((planes + 6) * side * side * 4, nvidia.binding_bytes);
             } catch (const Error& e) {  // refused only where one plane's sums could wrap
                 EXPECT_GT(3 * side * side * per_point, std::uint64_t(UINT32_MAX)) << e.what();
@@ -730,7 +730,7 @@ TEST(SlabPlan, WorkingBytesGiveSlabsByTheActivePoints) {
 // record(), which counts nothing on the host, must fit them all.
 TEST(SlabPlan, OnlyRecordBoundsASlabByTheWordsOfEveryPoint) {
     const gpu::SlabLimits lavapipe{128 << 20, 65535, 0};
-    EXPECT_EQ(gpu::max_planes_per_slab(lavapipe, 256, 256, Method::mc, "lavapipe", 1, gpu::PointBuffers::every_point), 510u);
+    EXPECT_EQ(gpu::max_planes_per_slab(lavapipe, 256, 256, Method::mc, "lavapipe", 1, gpu::PointBuffers::every_point), 254u);
     EXPECT_EQ(gpu::max_planes_per_slab(lavapipe, 256, 256, Method::mc, "lavapipe", 1, gpu::PointBuffers::active_points), 2042u);
     EXPECT_EQ(gpu::max_planes_per_slab(lavapipe, 256, 256, Method::mc, "lavapipe", 4, gpu::PointBuffers::active_points), 506u);
     // A plane whose three planes of words overflow a binding is refused either way.

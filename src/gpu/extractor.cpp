@@ -37,7 +37,7 @@ namespace vkiso::gpu {
 
 namespace {
 
-static_assert(VKISO_BINDING_SEGMENT_PREFIX_TEXELS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
+static_assert(VKISO_BINDING_SURFACE_TEXELS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
 // Vulkan lets every device's texel buffers hold 65,536 elements.
 static_assert(tables::kGpuTables.size() <= 65536, "the tables must fit the least maxTexelBufferElements");
 static_assert(sizeof(PointPass) == 116 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108,
@@ -223,12 +223,11 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
     unread_texels_.blocks = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, VKISO_SAMPLE_BLOCK_BYTES);
     unread_texels_.ranges = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(vec2));
     unread_texels_.neighbourhood = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(vec2));
-    unread_point_texels_.cut = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
-    unread_point_texels_.prefix = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
+    unread_point_texels_.point_words = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
+    unread_point_texels_.segment_prefix = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
     unread_point_texels_.list = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSegment));
     unread_point_texels_.segment_rank = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
     unread_point_texels_.surface = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
-    unread_point_texels_.segment_prefix = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
     indirect_ = Buffer(context_, 5 * sizeof(std::uint32_t), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
     status_ = Buffer(context_, sizeof(DrawStatus), kStorage | kTransfers);
     work_ = Buffer(context_, sizeof(Work), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
@@ -262,9 +261,9 @@ void Engine::prepare(Method method, SampleType type) {
 std::vector<VkDescriptorType> Engine::point_binding_types() {
     std::vector<VkDescriptorType> types(VKISO_POINT_BINDINGS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
     constexpr int texels[] = {VKISO_BINDING_TABLES,         VKISO_BINDING_SAMPLE_TEXELS,       VKISO_BINDING_SAMPLE_BLOCKS,
-                              VKISO_BINDING_RANGE_TEXELS,   VKISO_BINDING_NEIGHBOURHOOD_TEXELS, VKISO_BINDING_CUT_TEXELS,
-                              VKISO_BINDING_PREFIX_TEXELS,  VKISO_BINDING_LIST_TEXELS,          VKISO_BINDING_SEGMENT_RANK_TEXELS,
-                              VKISO_BINDING_SURFACE_TEXELS, VKISO_BINDING_SEGMENT_PREFIX_TEXELS};
+                              VKISO_BINDING_RANGE_TEXELS,   VKISO_BINDING_NEIGHBOURHOOD_TEXELS, VKISO_BINDING_POINT_WORDS_TEXELS,
+                              VKISO_BINDING_SEGMENT_PREFIX_TEXELS, VKISO_BINDING_LIST_TEXELS,   VKISO_BINDING_SEGMENT_RANK_TEXELS,
+                              VKISO_BINDING_SURFACE_TEXELS};
     static_assert(std::size(texels) == VKISO_POINT_TEXEL_BINDINGS);
     for (const int b : texels) types[std::size_t(b)] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     return types;
@@ -337,10 +336,9 @@ void Engine::release_slab_buffers() {
     active_ = {};
     segment_rank_ = {};
     list_ = {};
-    cut_ = {};
-    prefix_ = {};
-    surface_ = {};
+    point_words_ = {};
     segment_prefix_ = {};
+    surface_ = {};
     totals_ = {};
     vertices_ = {};
     indices_ = {};
@@ -366,11 +364,11 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
                          const DrawTarget* out) {
     // (The tables' and the samples' texel bindings are not storage buffers:
     // bind() leaves them, bind_texels() sets them.)
-    const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &cut_,    &prefix_, &vertices_, &indices_,
+    const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &point_words_, &segment_prefix_, &vertices_, &indices_,
                                                    &indirect_, &tables_, &ranges,  &active_,   &list_,
                                                    &work_,   &totals_, &neighbourhood, &surface_, &status_, &samples, &samples,
-                                                   &ranges,  &neighbourhood, &segment_rank_, &cut_, &prefix_, &list_,
-                                                   &segment_rank_, &surface_, &segment_prefix_, &segment_prefix_};
+                                                   &ranges,  &neighbourhood, &segment_rank_, &point_words_, &segment_prefix_, &list_,
+                                                   &segment_rank_, &surface_};
     std::array<VkDescriptorBufferInfo, VKISO_POINT_BINDINGS> infos{};
     for (std::size_t b = 0; b < infos.size(); ++b)
         if (buffers[b]->handle()) infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
@@ -390,28 +388,26 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
     // read them so where the slab's points fit (reads_point_texels), and
     // never past what fits.
     point_texels_ = {};
-    const bool points_bound = cut_.handle() && prefix_.handle() && list_.handle() && segment_rank_.handle() && surface_.handle() &&
-                              segment_prefix_.handle();
+    const bool points_bound = point_words_.handle() && segment_prefix_.handle() && list_.handle() && segment_rank_.handle() &&
+                              surface_.handle();
     if (texels && points_bound) {
         const VkDevice device = context_.device();
         const VkDeviceSize most = texel_elements(context_);
         const auto view = [&](const Buffer& b, VkFormat format, VkDeviceSize texel) {
             return make_view(device, b.handle(), format, std::min(b.size() / texel, most) * texel);
         };
-        point_texels_.cut = view(cut_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
-        point_texels_.prefix = view(prefix_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
+        point_texels_.point_words = view(point_words_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
+        point_texels_.segment_prefix = view(segment_prefix_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
         point_texels_.list = view(list_, VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSegment));
         point_texels_.segment_rank = view(segment_rank_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
         point_texels_.surface = view(surface_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
-        point_texels_.segment_prefix = view(segment_prefix_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
     }
-    const PointTexels& points = point_texels_.cut ? point_texels_ : unread_point_texels_;
-    layout_.bind_texels(0, VKISO_BINDING_CUT_TEXELS, points.cut.get());
-    layout_.bind_texels(0, VKISO_BINDING_PREFIX_TEXELS, points.prefix.get());
+    const PointTexels& points = point_texels_.point_words ? point_texels_ : unread_point_texels_;
+    layout_.bind_texels(0, VKISO_BINDING_POINT_WORDS_TEXELS, points.point_words.get());
+    layout_.bind_texels(0, VKISO_BINDING_SEGMENT_PREFIX_TEXELS, points.segment_prefix.get());
     layout_.bind_texels(0, VKISO_BINDING_LIST_TEXELS, points.list.get());
     layout_.bind_texels(0, VKISO_BINDING_SEGMENT_RANK_TEXELS, points.segment_rank.get());
     layout_.bind_texels(0, VKISO_BINDING_SURFACE_TEXELS, points.surface.get());
-    layout_.bind_texels(0, VKISO_BINDING_SEGMENT_PREFIX_TEXELS, points.segment_prefix.get());
 }
 
 void Engine::record_ranges(VkCommandBuffer cmd, const PointPass& pc, SampleRead read) {
@@ -524,8 +520,7 @@ void Engine::ensure_select_buffers(const PointPass& pc) {
 }
 
 void Engine::ensure_point_buffers(std::uint64_t points, FirstTouch touch) {
-    ensure(cut_, points * sizeof(std::uint32_t), kTexels, MemoryUse::working, touch);
-    ensure(prefix_, points * sizeof(std::uint32_t), kTexels, MemoryUse::working, touch);
+    ensure(point_words_, points * sizeof(uvec2), kTexels, MemoryUse::working, touch);
     ensure(surface_, points * sizeof(std::uint32_t), kTexels, MemoryUse::working, touch);
     const std::uint64_t segments = points / VKISO_SEGMENT;
     ensure(segment_prefix_, (segments + 1) * sizeof(uvec2), kTexels, MemoryUse::working, touch);
@@ -588,10 +583,10 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                                                     PointBuffers::active_points);
     // The budget grows with the input (a quarter of its own bytes), so a
     // large volume on a discrete GPU takes a few slabs, not hundreds: each
-    // slab costs the host a round trip. Each per-point buffer (4 bytes a
-    // point) stays within one binding.
+    // slab costs the host a round trip. Each per-point buffer (the point
+    // words, 8 bytes a point, the largest) stays within one binding.
     const std::uint64_t working_bytes = std::min<std::uint64_t>(
-        std::max<std::uint64_t>(kSlabWorkingBytes, nz * plane * bytes_per_sample / 4), limit / sizeof(std::uint32_t) * kWorkingBytesPerPoint);
+        std::max<std::uint64_t>(kSlabWorkingBytes, nz * plane * bytes_per_sample / 4), limit / sizeof(uvec2) * kWorkingBytesPerPoint);
     const std::uint64_t counted = segments_per_plane * VKISO_SEGMENT;
     // The first slab as thick as a sparse surface allows: one that is denser
     // is planned again by its own count before CLASSIFY (below), at the cost
@@ -663,8 +658,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             ensure_select_buffers(pc);
             ensure(readback_, kTotalsAt + boundaries * sizeof(PlaneTotals), 0, MemoryUse::readback);
             if (by_active) {
-                ensure(cut_, sizeof(std::uint32_t), kTexels);  // bound, not yet sized
-                ensure(prefix_, sizeof(std::uint32_t), kTexels);
+                ensure(point_words_, sizeof(uvec2), kTexels);  // bound, not yet sized
                 ensure(surface_, sizeof(std::uint32_t), kTexels);
                 ensure(segment_prefix_, sizeof(uvec2), kTexels);
             } else {
@@ -716,10 +710,10 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 // A surface denser than the slabs before planned for: this
                 // slab again, as thin as its own count asks.
                 // Past working_bytes it is a preference; past a binding
-                // (a per-point buffer, 4 bytes a point) it must be thinner.
+                // (the point words, 8 bytes a point) it must be thinner.
                 const std::uint64_t points_here = std::uint64_t(active_segments) * VKISO_SEGMENT;
                 const std::uint64_t fits = planes_within(working_bytes, counted, double(points_here) / double(sp.e1 - sp.e0), most_planes);
-                const bool past_binding = points_here * sizeof(std::uint32_t) > limit;
+                const bool past_binding = points_here * sizeof(uvec2) > limit;
                 if (points_here * kWorkingBytesPerPoint > working_bytes && (fits < sp.k1 - sp.k0 || past_binding)) {
                     planes_per_slab = std::min(fits, sp.k1 - sp.k0 - 1);  // (a slab of one plane fits: max_planes_per_slab)
                     continue;

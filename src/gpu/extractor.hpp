@@ -160,7 +160,7 @@ private:
     QueryPool timestamps_;
 
     Buffer tables_, indirect_, status_, work_, segment_work_;
-    Buffer samples_, ranges_, neighbourhood_, active_, segment_rank_, list_, cut_, prefix_, surface_, segment_prefix_, totals_,
+    Buffer samples_, ranges_, neighbourhood_, active_, segment_rank_, list_, point_words_, segment_prefix_, surface_, totals_,
         vertices_, indices_;
     Buffer upload_, readback_;  // staging, where working memory is not mapped
     BufferView tables_view_;  // after the buffer it views

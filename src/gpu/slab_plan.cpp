@@ -28,12 +28,12 @@ std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, st
     const PerPoint most = per_point_maximum(method);
     // Each bound in planes a slab may own: owning P planes, it scans up to
     // P + 2 planes (plus one element for the totals) and reads P + 6.
-    const std::int64_t words_fit = std::int64_t(binding / 4 / counted) - 2;
+    const std::int64_t words_fit = std::int64_t(binding / 8 / counted) - 2;
     const struct {
         const char* what;
         std::int64_t planes;
     } bounds[] = {
-        {"the points' words (4 bytes a point) must fit in one storage binding",
+        {"the point words (8 bytes a point) must fit in one storage binding",
          buffers == PointBuffers::every_point || words_fit < 1 ? words_fit : INT64_MAX},
         {sample_bytes == 1   ? "the samples (1 byte each) must fit in one storage binding"
          : sample_bytes == 2 ? "the samples (2 bytes each) must fit in one storage binding"

@@ -52,13 +52,14 @@ std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, st
                                   const std::string& device, std::uint64_t sample_bytes = 4,
                                   PointBuffers buffers = PointBuffers::every_point);
 
-// A point of a slab's active segments holds its cut mask (4 bytes), its
-// segment's counts before it (4) and a place in the surface list (4) while
-// the slab is extracted (and each segment its scanned counts, 8 bytes).
+// A point of a slab's active segments holds its point words (its cut word
+// and its segment's counts before it, 8 bytes) and a place in the surface
+// list (4) while the slab is extracted (and each segment its scanned
+// counts, 8 bytes).
 constexpr std::uint64_t kWorkingBytesPerPoint = 12;
 
 // The z-planes the next slab should own for its per-point buffers (the cut
-// masks, counts and surface list, 12 bytes a point of its active segments) to stay
+// words and surface list, 12 bytes a point of its active segments) to stay
 // within `working_bytes`, where its extended planes hold `active_per_plane`
 // of their `counted` points in active segments (what the slabs so far
 // measured; 0 before any). Taken as at least a sixty-fourth of `counted`

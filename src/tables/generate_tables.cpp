@@ -676,7 +676,7 @@ void add_near_points(GpuTables& g, const Scheme& s, const std::vector<P>& pts) {
 // shaders rather than table reads (add_scheme).
 constexpr int kSlotsAsSelects = 9;
 
-void add_scheme(GpuTables& g, const Scheme& s) {
+void add_scheme(GpuTables& g, const Scheme& s, const std::array<TetCase, 16>& tet) {
     const std::string n = s.name;
     const int ns = int(s.slots.size());
     const auto pts = near_points(s, s.tets.empty());
@@ -705,7 +705,13 @@ void add_scheme(GpuTables& g, const Scheme& s) {
     ends("k" + n + "SlotB", [](const Slot& sl) { return sl.b; });
     if (s.tets.empty()) return;
     const int nt = int(s.tets.size());
-    g.add("k" + n + "TetEdge", "int", nt * 6, 1, [&](int i) { return pack_ref(s.tets[i / 6].edge[i % 6]); });
+    // kTetEdge[t][kTetTriangleEdges[c][k]]: the packed edge reference of
+    // corner k of the triangles of tetrahedron t in case c (item 96t + 6c +
+    // k), one fetch an index where GENERATE would make two in a row.
+    g.add("k" + n + "TetTriangleRefs", "int", nt * 96, 1, [&](int i) {
+        const int t = i / 96, c = i % 96 / 6, k = i % 6;
+        return k < 3 * tet[c].count ? pack_ref(s.tets[t].edge[tet[c].edge[k]]) : 0;
+    });
 }
 
 // ---------------------------------------------------------------------------
@@ -948,9 +954,8 @@ int main(int argc, char** argv) {
     gpu.glsl += "// The triangles of a tetrahedron of case c: bits 2c and 2c + 1.\n"
                 "const uint kTetTriangleCounts = " + num(int(tet_counts)) + "u;\n"
                 "uint kTetTriangleCount(uint c) { return (kTetTriangleCounts >> (2u * c)) & 3u; }\n";
-    for (const Scheme* s : schemes) add_scheme(gpu, *s);
+    for (const Scheme* s : schemes) add_scheme(gpu, *s, tet);
 
-    gpu.add("kTetTriangleEdges", "int", 96, 1, [&](int i) { return tet[i / 6].edge[i % 6]; });
     gpu.add("kMcTriangleCount", "int", 256, 1, [&](int c) { return mcc[c].count; });
     // kMcCubeEdges[kMcTriangleEdges[c][k]], the packed edge reference of
     // each corner of each case's triangles, four to a word (byte k % 4 of
