@@ -1,6 +1,7 @@
 // vkiso's command line: figures on success, one clear line on failure, and
 // never a partial output file.
 #include "cli_runner.hpp"
+#include "cli/heap_pages.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -205,6 +206,27 @@ TEST(Bench, RefusesOptionsThatNeedAFileWithoutOne) {
     const auto sweep = run_cli("bench x.raw --raw-dims 8,8,8 --raw-type u8 --iso-sweep 2");
     EXPECT_NE(sweep.exit_code, 0);
     EXPECT_NE(sweep.err.find("--iso-sweep"), std::string::npos) << sweep.err;
+}
+
+// The tool starts itself once more with its heap on huge pages, and leaves
+// a caller's own GLIBC_TUNABLES choice alone.
+TEST(HeapPages, TheTunableIsAddedOnceAndACallersChoiceStands) {
+    EXPECT_EQ(cli::tunables_with_huge_pages(nullptr), "glibc.malloc.hugetlb=1");
+    EXPECT_EQ(cli::tunables_with_huge_pages(""), "glibc.malloc.hugetlb=1");
+    EXPECT_EQ(cli::tunables_with_huge_pages("glibc.malloc.check=0"), "glibc.malloc.check=0:glibc.malloc.hugetlb=1");
+    EXPECT_EQ(cli::tunables_with_huge_pages("glibc.malloc.hugetlb=1"), std::nullopt);
+    EXPECT_EQ(cli::tunables_with_huge_pages("glibc.malloc.hugetlb=0:glibc.malloc.check=0"), std::nullopt);
+}
+
+TEST(HeapPages, TheRestartedToolRunsAsTheOneNotRestarted) {
+    const auto plain = test::run_shell("env -u GLIBC_TUNABLES " + test::cli_path() + " devices");
+    const auto chosen = test::run_shell("GLIBC_TUNABLES=glibc.malloc.hugetlb=0 " + test::cli_path() + " devices");
+    const auto other = test::run_shell("GLIBC_TUNABLES=glibc.malloc.check=0 " + test::cli_path() + " devices");
+    EXPECT_EQ(plain.exit_code, 0) << plain.err;
+    EXPECT_EQ(chosen.exit_code, 0) << chosen.err;
+    EXPECT_EQ(other.exit_code, 0) << other.err;
+    EXPECT_EQ(plain.out, chosen.out);
+    EXPECT_EQ(plain.out, other.out);
 }
 
 }  // namespace

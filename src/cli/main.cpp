@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "heap_pages.hpp"
 
 #include <vkiso/vkiso.hpp>
 
@@ -6,6 +7,7 @@
 #include <exception>
 
 int main(int argc, char** argv) {
+    vkiso::cli::restart_with_huge_page_heap(argv);
     CLI::App app{"vkiso: iso-surface extraction with Vulkan compute, and how good the surfaces are"};
     app.require_subcommand(1);
     vkiso::cli::add_extract(app);
