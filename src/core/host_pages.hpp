@@ -29,6 +29,20 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) {
 #endif
 }
 
+// Advises the whole huge pages inside [data, data + bytes) as 4 KiB pages:
+// memory touched only in part, which huge pages would make resident in
+// full (the heap is on huge pages in the CLI: src/cli/heap_pages.hpp).
+inline void advise_small_pages(const void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_NOHUGEPAGE)
+    const auto at = reinterpret_cast<std::uintptr_t>(data);
+    const std::uintptr_t begin = (at + kHugePage - 1) / kHugePage * kHugePage, end = (at + bytes) / kHugePage * kHugePage;
+    if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_NOHUGEPAGE);
+#else
+    (void)data;
+    (void)bytes;
+#endif
+}
+
 // `bytes` (a multiple of kHugePage) of fresh zero memory aligned to a huge
 // page, its first `huge_bytes` (a multiple of kHugePage; all by default)
 // advised as huge pages and the rest left to 4 KiB pages; null where the

@@ -71,8 +71,14 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
         if (memory.mappable) VKISO_VK_CHECK(vkMapMemory(device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
         // The driver's own memory of a CPU device where vkiso's pages were
         // not taken (staging, or the driver refused them): its whole huge
-        // pages, if it is written in full.
-        if (mapped_ && context.info().type == "cpu" && touch == FirstTouch::dense) advise_huge_pages(mapped_, req.size);
+        // pages where it is written in full, else 4 KiB pages (the host's
+        // heap may be on huge pages, and the driver's memory with it).
+        if (mapped_ && context.info().type == "cpu") {
+            if (touch == FirstTouch::dense)
+                advise_huge_pages(mapped_, req.size);
+            else
+                advise_small_pages(mapped_, req.size);
+        }
     } catch (...) {
         release();
         throw;
