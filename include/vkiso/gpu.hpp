@@ -221,7 +221,7 @@ struct PassTimes {
     double ranges_s = 0;    // GPU: the min/max structure (zero on a resident volume)
     double select_s = 0;    // GPU: select, its scan and compact
     double classify_s = 0;  // GPU
-    double scan_s = 0;      // GPU: the points' scan and the totals
+    double scan_s = 0;      // GPU: the segments' scan and the totals
     double generate_s = 0;  // GPU
     double readback_s = 0;  // copying the mesh out (host)
     double total_s = 0;     // wall time of extract()

@@ -107,8 +107,9 @@ private:
     // The search's per-brick and per-segment buffers for the slab `pc`
     // describes, and the bricks' scan readied.
     void ensure_select_buffers(const PointPass& pc);
-    // The per-point buffers (cut masks, counts, the surface list) for
-    // `points` points of active segments, and the points' scan readied over them.
+    // The per-point buffers (point words, the surface list) for `points`
+    // points of active segments, their segments' totals, and the segments'
+    // scan readied over them.
     void ensure_point_buffers(std::uint64_t points, FirstTouch touch);
     // SELECT, the segments' SCAN and COMPACT for the slab `pc` describes
     // (RANGES first where `ranges`), with timestamps 0-2 in `queries` where
