@@ -108,9 +108,9 @@ const uint kPrefixShift = 16u;
 uint pack_counts(uint vertices, uint triangles) { return vertices | triangles << kPrefixShift; }
 uvec2 unpack_counts(uint word) { return uvec2(word & ((1u << kPrefixShift) - 1u), word >> kPrefixShift); }
 
-// Where the counts of grid point q of an active segment are kept: its
-// segment's rank among the active ones (`rank`), then its place in the
-// segment.
+// Where the point words of grid point q of an active segment are kept: its
+// segment's rank among the active ones (`rank`, which also finds the
+// segment's scanned counts), then its place in the segment.
 uint point_slot(ivec3 q, out uint rank) {
     const uint segment = uint(q.x) / VKISO_SEGMENT + pc.segments * (uint(q.y) + pc.ny * (uint(q.z) - pc.ext_begin));
     rank = segment_rank_at(segment);
