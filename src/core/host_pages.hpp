@@ -17,29 +17,19 @@ namespace vkiso {
 
 inline constexpr std::size_t kHugePage = std::size_t(2) << 20;
 
-// Advises the whole huge pages inside [data, data + bytes) as huge pages.
-inline void advise_huge_pages(const void* data, std::size_t bytes) {
+// Advises the whole huge pages inside [data, data + bytes) as huge pages,
+// or with `huge` false as 4 KiB pages: memory touched only in part, which
+// huge pages would make resident in full (the CLI's heap is on huge pages:
+// src/cli/heap_pages.hpp).
+inline void advise_huge_pages(const void* data, std::size_t bytes, bool huge = true) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     const auto at = reinterpret_cast<std::uintptr_t>(data);
     const std::uintptr_t begin = (at + kHugePage - 1) / kHugePage * kHugePage, end = (at + bytes) / kHugePage * kHugePage;
-    if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+    if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, huge ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
 #else
     (void)data;
     (void)bytes;
-#endif
-}
-
-// Advises the whole huge pages inside [data, data + bytes) as 4 KiB pages:
-// memory touched only in part, which huge pages would make resident in
-// full (the heap is on huge pages in the CLI: src/cli/heap_pages.hpp).
-inline void advise_small_pages(const void* data, std::size_t bytes) {
-#if defined(__linux__) && defined(MADV_NOHUGEPAGE)
-    const auto at = reinterpret_cast<std::uintptr_t>(data);
-    const std::uintptr_t begin = (at + kHugePage - 1) / kHugePage * kHugePage, end = (at + bytes) / kHugePage * kHugePage;
-    if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_NOHUGEPAGE);
-#else
-    (void)data;
-    (void)bytes;
+    (void)huge;
 #endif
 }
 

@@ -73,12 +73,7 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
         // not taken (staging, or the driver refused them): its whole huge
         // pages where it is written in full, else 4 KiB pages (the host's
         // heap may be on huge pages, and the driver's memory with it).
-        if (mapped_ && context.info().type == "cpu") {
-            if (touch == FirstTouch::dense)
-                advise_huge_pages(mapped_, req.size);
-            else
-                advise_small_pages(mapped_, req.size);
-        }
+        if (mapped_ && context.info().type == "cpu") advise_huge_pages(mapped_, req.size, touch == FirstTouch::dense);
     } catch (...) {
         release();
         throw;
