@@ -507,6 +507,22 @@ TEST_F(Lavapipe, EveryPlaneSizeExtractsOrFailsAtOnce) {
     extractor_->set_binding_limit(0);
 }
 
+// The first slab is planned as if its surface were sparse; a dense one is
+// planned again by its count of active segments, thinner, before CLASSIFY
+// (here past the working budget of a small binding: every segment of a
+// random field is active).
+TEST_F(Lavapipe, ADenseVolumePlannedAsSparseIsPlannedAgainAndMatches) {
+    extractor_->set_binding_limit(2 << 20);  // 3 MiB of per-point buffers, 262 K points, a slab
+    const Volume v = test::random_field(100, 40, 60, 5);  // 5,120 points a plane, 317 K in one slab
+    for (Method m : kAllMethods) {
+        gpu::PassTimes t;
+        const Mesh gpu = extractor_->extract(v, 0.0f, m, &t);
+        EXPECT_TRUE(test::same_bytes(gpu, reference::extract(v, 0.0f, m))) << method_name(m);
+        EXPECT_GE(t.slabs, 2u) << method_name(m);
+    }
+    extractor_->set_binding_limit(0);
+}
+
 // Cold start: a fresh extractor builds only what its method needs, and the
 // pipeline cache on disk is written, read back, and ignored when foreign.
 TEST_F(Lavapipe, PipelinesAreBuiltPerMethodThroughACacheOnDisk) {
