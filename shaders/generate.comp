@@ -69,10 +69,20 @@ void generate(uint rank, ActiveSegment segment, uint listed) {
     // Set bits only, lowest first (the reference's slot order): a loop that
     // ends when every lane is done, so empty points cost nothing.
     // Past the buffers' capacity nothing is written (TOTALS reports it).
+#if VKISO_SLOTS_FROM_POINT != 0
+    // Every slot runs from p (MC, MT5, MT6): p's value, position and
+    // gradient once, not once a vertex.
+    const float fp = lattice_value(2 * p);
+    const vec3 at_p = lattice_position(2 * p), gp = lattice_gradient(2 * p);
+#endif
     for (uint left = mask; left != 0u && v < pc.vertex_capacity; left &= left - 1u) {
         const int s = findLSB(left);
         vec3 position, normal;
+#if VKISO_SLOTS_FROM_POINT != 0
+        interpolate_from(fp, at_p, gp, 2 * p + SLOT_B(s), position, normal);
+#else
         interpolate(2 * p + SLOT_A(s), 2 * p + SLOT_B(s), position, normal);
+#endif
         vertices[3 * v + 0] = position.xy;
         vertices[3 * v + 1] = vec2(position.z, normal.x);
         vertices[3 * v + 2] = normal.yz;
@@ -100,7 +110,11 @@ void generate(uint rank, ActiveSegment segment, uint listed) {
 #else
         int first[3];
         const int runs = tet_runs(p, first);
+#if VKISO_NEAR_IN_CUT_WORD != 0
+        const Near near = Near(0u, word >> kCutNearShift);  // as CLASSIFY found them (tet_case reads `inside` only)
+#else
         const Near near = near_points(p);
+#endif
         for (int r = 0; r < runs; ++r)
             for (int t = first[r]; t < first[r] + TETS_PER_RUN; ++t) {
                 const int c = tet_case(near, t), n = 3 * int(kTetTriangleCount(uint(c)));

@@ -145,18 +145,21 @@ float near_sample(ivec3 p, ivec3 d) {
 }
 
 // Mirrors Lattice::interpolate: the vertex on lattice edge a -> b, a having
-// the smaller lattice id.
-void interpolate(ivec3 a, ivec3 b, out vec3 position, out vec3 normal) {
-    const float fa = lattice_value(a), fb = lattice_value(b);
+// the smaller lattice id, given a's value, position and gradient.
+void interpolate_from(float fa, vec3 pa, vec3 ga, ivec3 b, out vec3 position, out vec3 normal) {
+    const float fb = lattice_value(b);
     precise float t = (pc.iso - fa) / (fb - fa);
-    const vec3 pa = lattice_position(a), pb = lattice_position(b);
+    const vec3 pb = lattice_position(b);
     precise vec3 p = pa + t * (pb - pa);
     position = p;
-    const vec3 ga = lattice_gradient(a), gb = lattice_gradient(b);
+    const vec3 gb = lattice_gradient(b);
     precise vec3 g = ga + t * (gb - ga);
     precise float len = sqrt((g.x * g.x + g.y * g.y) + g.z * g.z);
     precise vec3 n = len > 0.0 ? g / len : vec3(0.0);
     normal = n;
+}
+void interpolate(ivec3 a, ivec3 b, out vec3 position, out vec3 normal) {
+    interpolate_from(lattice_value(a), lattice_position(a), lattice_gradient(a), b, position, normal);
 }
 
 #endif

@@ -56,6 +56,11 @@ uint cut_mask(ivec3 p, Near near) {
 // (vertex_id counts only the bits below a slot.)
 #if VKISO_METHOD == VKISO_METHOD_MC
 const uint kCutCaseShift = 8u, kCutSlotBits = (1u << kCutCaseShift) - 1u;
+#elif VKISO_NEAR_IN_CUT_WORD != 0
+// For MT5 and MT6 the near points' inside bits, from bit 16, which
+// GENERATE's tetrahedra would otherwise read again (VKISO_NEAR_IN_CUT_WORD:
+// slots and near points fit 16 bits each).
+const uint kCutNearShift = 16u, kCutSlotBits = (1u << kCutNearShift) - 1u;
 #else
 const uint kCutSlotBits = 0xffffffffu;  // CCL's 32 slots fill the word
 #endif
@@ -95,7 +100,11 @@ Owned owned_triangles(ivec3 p, Near near) {
         const uint k = uint(first[r] / TETS_PER_RUN);
         count += ((k < 8u ? run_triangles.x : run_triangles.y) >> (4u * (k & 7u))) & 15u;
     }
+#if VKISO_NEAR_IN_CUT_WORD != 0
+    return Owned(count, near.inside << kCutNearShift);
+#else
     return Owned(count, 0u);
+#endif
 #endif
 }
 

@@ -848,10 +848,17 @@ std::string methods_glsl(const std::vector<Method>& methods) {
                     "// -DVKISO_METHOD=VKISO_METHOD_<NAME> (cmake/embed_shaders.cmake); the shared ones without.\n";
     for (int i = 0; i < int(methods.size()); ++i) g += "#define VKISO_METHOD_" + upper(methods[i].name) + " " + num(i) + "\n";
     g += "\n// VKISO_HALF_POINTS: 1 where the method has lattice points between samples (cell or face\n"
-         "// centres), so that only its shaders compile that path.\n#ifndef VKISO_METHOD\n#define VKISO_HALF_POINTS 0\n";
-    for (const Method& m : methods)
+         "// centres), so that only its shaders compile that path. VKISO_NEAR_IN_CUT_WORD: 1 where it\n"
+         "// cuts tetrahedra and its slots and near points fit 16 bits each (scheme.glsl).\n"
+         "// VKISO_SLOTS_FROM_POINT: 1 where every slot of grid point p runs from p (generate.comp).\n"
+         "#ifndef VKISO_METHOD\n#define VKISO_HALF_POINTS 0\n#define VKISO_NEAR_IN_CUT_WORD 0\n#define VKISO_SLOTS_FROM_POINT 0\n";
+    for (const Method& m : methods) {
+        const bool near_in_word = !m.scheme.tets.empty() && m.scheme.slots.size() <= 16 && near_points(m.scheme, false).size() <= 16;
+        const bool from_point = std::all_of(m.scheme.slots.begin(), m.scheme.slots.end(), [](const Slot& s) { return s.a == P{0, 0, 0}; });
         g += "#elif VKISO_METHOD == VKISO_METHOD_" + upper(m.name) + "\n#define VKISO_HALF_POINTS " +
-             num(half_points(m.scheme) ? 1 : 0) + "\n";
+             num(half_points(m.scheme) ? 1 : 0) + "\n#define VKISO_NEAR_IN_CUT_WORD " + num(near_in_word ? 1 : 0) +
+             "\n#define VKISO_SLOTS_FROM_POINT " + num(from_point ? 1 : 0) + "\n";
+    }
     return g + "#else\n#error \"VKISO_METHOD must be one of VKISO_METHOD_*\"\n#endif\n\n#endif\n";
 }
 
