@@ -158,6 +158,7 @@ void interpolate_from(float fa, vec3 pa, vec3 ga, ivec3 b, out vec3 position, ou
     precise vec3 n = len > 0.0 ? g / len : vec3(0.0);
     normal = n;
 }
+// The same, reading a's.
 void interpolate(ivec3 a, ivec3 b, out vec3 position, out vec3 normal) {
     interpolate_from(lattice_value(a), lattice_position(a), lattice_gradient(a), b, position, normal);
 }

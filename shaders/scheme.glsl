@@ -50,10 +50,10 @@ uint cut_mask(ivec3 p, Near near) {
     return CUT_MASK(near.exists, near.inside, odd);
 }
 
-// A point's word in `cut`: its cut slots, and for MC above them (from bit
-// 8: MC has 3 slots) the cell's cube case, which CLASSIFY finds for the
-// count and GENERATE would otherwise read eight corners again for.
-// (vertex_id counts only the bits below a slot.)
+// A point's cut word (the first of its point words): its cut slots, and
+// for MC above them (from bit 8: MC has 3 slots) the cell's cube case,
+// which CLASSIFY finds for the count and GENERATE would otherwise read
+// eight corners again for. (vertex_id counts only the bits below a slot.)
 #if VKISO_METHOD == VKISO_METHOD_MC
 const uint kCutCaseShift = 8u, kCutSlotBits = (1u << kCutCaseShift) - 1u;
 #elif VKISO_NEAR_IN_CUT_WORD != 0
