@@ -27,7 +27,7 @@
 #define VKISO_BRICK 64
 // Invocations per workgroup of the scan, and elements each one scans: 128 is
 // all Vulkan guarantees (maxComputeWorkGroupInvocations); a block of 1024
-// keeps three levels enough for 2^30 points and every loop short (lavapipe
+// keeps three levels enough for 2^30 bricks or segments and every loop short (lavapipe
 // stops shader loops after ~65,535 iterations).
 #define VKISO_SCAN_GROUP 128
 #define VKISO_SCAN_PER_INVOCATION 8

@@ -519,10 +519,10 @@ void Engine::ensure_select_buffers(const PointPass& pc) {
     scan_.prepare(0, active_, segment_work_, ext_bricks + 1);
 }
 
-void Engine::ensure_point_buffers(std::uint64_t points, FirstTouch touch) {
+void Engine::ensure_point_buffers(std::uint64_t segments, FirstTouch touch) {
+    const std::uint64_t points = segments * VKISO_SEGMENT;
     ensure(point_words_, points * sizeof(uvec2), kTexels, MemoryUse::working, touch);
     ensure(surface_, points * sizeof(std::uint32_t), kTexels, MemoryUse::working, touch);
-    const std::uint64_t segments = points / VKISO_SEGMENT;
     ensure(segment_prefix_, (segments + 1) * sizeof(uvec2), kTexels, MemoryUse::working, touch);
     scan_.prepare(1, segment_prefix_, work_, segments + 1);
 }
@@ -662,7 +662,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 ensure(surface_, sizeof(std::uint32_t), kTexels);
                 ensure(segment_prefix_, sizeof(uvec2), kTexels);
             } else {
-                ensure_point_buffers(ext_segments * VKISO_SEGMENT, FirstTouch::sparse);  // the active segments' points
+                ensure_point_buffers(ext_segments, FirstTouch::sparse);  // room for every segment to be active
             }
             ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
             ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
@@ -708,17 +708,17 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             const bool counted_now = !by_active || active_segments > 0;
             if (by_active && active_segments > 0) {
                 // A surface denser than the slabs before planned for: this
-                // slab again, as thin as its own count asks.
-                // Past working_bytes it is a preference; past a binding
-                // (the point words, 8 bytes a point) it must be thinner.
+                // slab again, as thin as its own count asks. (working_bytes
+                // holds at most a binding's point words, so a slab whose
+                // words would pass the binding always comes out thinner, and
+                // one of a single plane fits: max_planes_per_slab.)
                 const std::uint64_t points_here = std::uint64_t(active_segments) * VKISO_SEGMENT;
                 const std::uint64_t fits = planes_within(working_bytes, counted, double(points_here) / double(sp.e1 - sp.e0), most_planes);
-                const bool past_binding = points_here * sizeof(uvec2) > limit;
-                if (points_here * kWorkingBytesPerPoint > working_bytes && (fits < sp.k1 - sp.k0 || past_binding)) {
-                    planes_per_slab = std::min(fits, sp.k1 - sp.k0 - 1);  // (a slab of one plane fits: max_planes_per_slab)
+                if (points_here * kWorkingBytesPerPoint > working_bytes && fits < sp.k1 - sp.k0) {
+                    planes_per_slab = fits;
                     continue;
                 }
-                ensure_point_buffers(std::uint64_t(active_segments) * VKISO_SEGMENT, FirstTouch::dense);
+                ensure_point_buffers(active_segments, FirstTouch::dense);
                 bind_points(samples, texels, ranges, neighbourhood);
                 context_.submit_and_wait([&](VkCommandBuffer cmd) {
                     submission_barrier(cmd);
@@ -939,7 +939,7 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
 
     const std::uint64_t ext_segments = extended_segments(pc);
     ensure_select_buffers(pc);
-    ensure_point_buffers(ext_segments * VKISO_SEGMENT, FirstTouch::sparse);  // as many as may be active: nothing comes back
+    ensure_point_buffers(ext_segments, FirstTouch::sparse);  // as many as may be active: nothing comes back
     bind_points(chunk.samples, chunk.texels, chunk.ranges, chunk.neighbourhood, &target);
     const SampleRead read{data.sample_type, reads_point_texels(chunk.texels, ext_segments)};
     generate.pipeline(read);  // built now, not inside the caller's recording

@@ -107,10 +107,10 @@ private:
     // The search's per-brick and per-segment buffers for the slab `pc`
     // describes, and the bricks' scan readied.
     void ensure_select_buffers(const PointPass& pc);
-    // The per-point buffers (point words, the surface list) for `points`
-    // points of active segments, their segments' totals, and the segments'
-    // scan readied over them.
-    void ensure_point_buffers(std::uint64_t points, FirstTouch touch);
+    // The per-point buffers (point words, the surface list) for the points
+    // of `segments` active segments, their totals, and the segments' scan
+    // readied over them.
+    void ensure_point_buffers(std::uint64_t segments, FirstTouch touch);
     // SELECT, the segments' SCAN and COMPACT for the slab `pc` describes
     // (RANGES first where `ranges`), with timestamps 0-2 in `queries` where
     // given. The per-point passes may follow in the same submission, or in
