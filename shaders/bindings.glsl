@@ -23,16 +23,16 @@ layout(std430, binding = VKISO_BINDING_SAMPLES) readonly buffer Samples { uint s
 layout(binding = VKISO_BINDING_SAMPLE_TEXELS) uniform usamplerBuffer sample_texels;
 layout(binding = VKISO_BINDING_SAMPLE_BLOCKS) uniform usamplerBuffer sample_blocks;
 layout(std430, binding = VKISO_BINDING_POINT_WORDS) buffer PointWords { uvec2 point_words[]; };
-layout(std430, binding = VKISO_BINDING_SEGMENT_PREFIX) buffer SegmentPrefix { uvec2 segment_prefix[]; };
-layout(std430, binding = VKISO_BINDING_RANGES) buffer Ranges { vec2 ranges[]; };
+layout(std430, binding = VKISO_BINDING_BATCH_PREFIX) buffer BatchPrefix { uvec2 batch_prefix[]; };
+layout(std430, binding = VKISO_BINDING_RANGES) buffer Ranges { uvec2 ranges[]; };  // (vec2, as bits)
 layout(binding = VKISO_BINDING_RANGE_TEXELS) uniform usamplerBuffer range_texels;
 layout(std430, binding = VKISO_BINDING_ACTIVE) buffer Active { uvec2 brick_rank[]; };
-layout(std430, binding = VKISO_BINDING_SEGMENT_RANK) buffer SegmentRank { uint segment_rank[]; };
-layout(std430, binding = VKISO_BINDING_LIST) buffer List { ActiveSegment list[]; };
+layout(std430, binding = VKISO_BINDING_SEGMENT_RANK) buffer SegmentRank { uvec2 segment_rank[]; };
+layout(std430, binding = VKISO_BINDING_LIST) buffer List { uvec4 list[]; };  // ActiveSpan (a store of one vector, not of four members)
 layout(std430, binding = VKISO_BINDING_WORK) buffer WorkBlock { Work work; };
 layout(std430, binding = VKISO_BINDING_SURFACE) buffer Surface { uint surface[]; };
 layout(binding = VKISO_BINDING_POINT_WORDS_TEXELS) uniform usamplerBuffer point_words_texels;
-layout(binding = VKISO_BINDING_SEGMENT_PREFIX_TEXELS) uniform usamplerBuffer segment_prefix_texels;
+layout(binding = VKISO_BINDING_BATCH_PREFIX_TEXELS) uniform usamplerBuffer batch_prefix_texels;
 layout(binding = VKISO_BINDING_LIST_TEXELS) uniform usamplerBuffer list_texels;
 layout(binding = VKISO_BINDING_SEGMENT_RANK_TEXELS) uniform usamplerBuffer segment_rank_texels;
 layout(binding = VKISO_BINDING_SURFACE_TEXELS) uniform usamplerBuffer surface_texels;
@@ -41,15 +41,14 @@ layout(binding = VKISO_BINDING_SURFACE_TEXELS) uniform usamplerBuffer surface_te
 // passes read texels (llvmpipe gathers a fetch's lanes; a storage load it
 // does lane by lane).
 uvec2 point_words_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(point_words_texels, int(i)).xy : point_words[i]; }
-uvec2 segment_prefix_at(uint rank) {
-    return SAMPLE_TEXELS != 0 ? texelFetch(segment_prefix_texels, int(rank)).xy : segment_prefix[rank];
+uvec2 batch_prefix_at(uint batch) {
+    return SAMPLE_TEXELS != 0 ? texelFetch(batch_prefix_texels, int(batch)).xy : batch_prefix[batch];
 }
-ActiveSegment list_at(uint rank) {
-    if (SAMPLE_TEXELS == 0) return list[rank];
-    const uvec4 a = texelFetch(list_texels, int(rank));
-    return ActiveSegment(a.x, a.y, a.z, a.w);
+ActiveSpan list_at(uint rank) {
+    const uvec4 a = SAMPLE_TEXELS != 0 ? texelFetch(list_texels, int(rank)) : list[rank];
+    return ActiveSpan(a.x, a.y, a.z, a.w);
 }
-uint segment_rank_at(uint s) { return SAMPLE_TEXELS != 0 ? texelFetch(segment_rank_texels, int(s)).x : segment_rank[s]; }
+uvec2 segment_rank_at(uint s) { return SAMPLE_TEXELS != 0 ? texelFetch(segment_rank_texels, int(s)).xy : segment_rank[s]; }
 uint surface_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(surface_texels, int(i)).x : surface[i]; }
 
 // The workgroup's index in a dispatch folded into y past VKISO_MAX_GROUPS_X.
@@ -83,38 +82,46 @@ uint brick_end_segment(uint b) {
     return min(brick_first_segment(b) + VKISO_BRICK, (k + 1u) * pc.ny * pc.segments);
 }
 
-// Point `lane` of an active segment; false past the end of its row.
-bool segment_point(ActiveSegment a, uint lane, out ivec3 p) {
-    p = ivec3(a.x0 + lane, a.y, a.z);
+// A batch's spans are those of the list from VKISO_BATCH_SPANS * batch on,
+// and a point's place in its batch runs over them in turn, VKISO_SPAN a span.
+uint span_of_place(uint batch, uint place) { return batch * VKISO_BATCH_SPANS + place / VKISO_SPAN; }
+// The point of an active span at `offset` in it; false past the end of its row.
+bool span_point(ActiveSpan a, uint offset, out ivec3 p) {
+    p = ivec3(a.x0 + offset, a.y, a.z);
     return uint(p.x) < pc.nx;
 }
 
-// The points of an active segment that write a vertex or a triangle, as
-// CLASSIFY lists them in `surface` from the segment's first element on,
-// one word each: its place in the segment (bits 0-7), the triangles it owns
-// (from kOwnedShift), and in the first word also their number (from
+// The points of a batch that write a vertex or a triangle, as CLASSIFY
+// lists them in `surface` from the batch's first element on, one word
+// each: its place in the batch (bits 0-7), the triangles it owns (from
+// kOwnedShift), and in the first word also their number (from
 // kWritersShift).
 const uint kWritersShift = 8u, kOwnedShift = 16u;
 const uint kWriterPlaceBits = (1u << kWritersShift) - 1u, kWritersBits = (1u << (kOwnedShift - kWritersShift)) - 1u;
 
 // A writing point's words in `point_words`, which CLASSIFY writes and
 // GENERATE reads together: .x its cut word (scheme.glsl), .y what the
-// points of its segment before it own, vertices in the low 16 bits and
-// triangles in the high (a segment owns at most 64 x 32 vertices and
-// 64 x 24 triangles). With its segment's scanned segment_prefix, where the
-// point writes. No other point of a segment has words: GENERATE reads
+// points of its batch before it own, vertices in the low 16 bits and
+// triangles in the high (a batch owns at most 64 x 32 vertices and
+// 64 x 24 triangles). With its batch's scanned batch_prefix, where the
+// point writes. No other point of a batch has words: GENERATE reads
 // those of the owners of cut slots, which write.
 const uint kPrefixShift = 16u;
 uint pack_counts(uint vertices, uint triangles) { return vertices | triangles << kPrefixShift; }
 uvec2 unpack_counts(uint word) { return uvec2(word & ((1u << kPrefixShift) - 1u), word >> kPrefixShift); }
 
-// Where the point words of grid point q of an active segment are kept: its
-// segment's rank among the active ones (`rank`, which also finds the
-// segment's scanned counts), then its place in the segment.
-uint point_slot(ivec3 q, out uint rank) {
-    const uint segment = uint(q.x) / VKISO_SEGMENT + pc.segments * (uint(q.y) + pc.ny * (uint(q.z) - pc.ext_begin));
-    rank = segment_rank_at(segment);
-    return rank * VKISO_SEGMENT + uint(q.x) % VKISO_SEGMENT;
+// Where the point words of grid point q of an active span are kept: its
+// span's rank in the list, from its segment's first active span's and the
+// active spans of the segment before it; its batch (`batch`, which finds
+// the batch's scanned counts); then its place in the span.
+uint point_slot(ivec3 q, out uint batch) {
+    const uint x = uint(q.x);
+    const uint segment = x / VKISO_SEGMENT + pc.segments * (uint(q.y) + pc.ny * (uint(q.z) - pc.ext_begin));
+    const uvec2 first_and_mask = segment_rank_at(segment);
+    const uint before = first_and_mask.y & ((1u << (x % VKISO_SEGMENT / VKISO_SPAN)) - 1u);
+    const uint span = first_and_mask.x + uint(bitCount(before));
+    batch = span / VKISO_BATCH_SPANS;
+    return span * VKISO_SPAN + x % VKISO_SPAN;
 }
 
 #endif

@@ -6,19 +6,28 @@
 // Invocations per workgroup for the per-point passes (classify, generate):
 // 64 fills two NVIDIA warps or eight lavapipe subgroups of 8.
 #define VKISO_POINT_GROUP 64
-// The sparse passes' unit of work: a segment, this many consecutive points
-// of one x-row (the last segment of a row runs past its end). One workgroup
-// of classify handles one active segment, one of generate one or more.
+// The min/max structure's unit: a segment, this many consecutive points of
+// one x-row (the last segment of a row runs past its end).
 #define VKISO_SEGMENT VKISO_POINT_GROUP
+// What CLASSIFY visits: a span, this many consecutive points of a segment.
+// SELECT finds which spans of a segment may hold surface (their ranges are
+// RANGES's span codes, span_codes.glsl) and COMPACT lists those only: on
+// the 256^3 sphere a fifth of its active segments' points, on ch2 half.
+#define VKISO_SPAN 8
+#define VKISO_SEGMENT_SPANS (VKISO_SEGMENT / VKISO_SPAN)
+// CLASSIFY's and GENERATE's unit: a batch, VKISO_BATCH_SPANS consecutive
+// spans of the list (VKISO_SEGMENT points, from anywhere in the grid). One
+// workgroup of CLASSIFY handles one batch, one of GENERATE one or more.
+#define VKISO_BATCH_SPANS VKISO_SEGMENT_SPANS
 // The workgroup width of CLASSIFY and GENERATE, a specialization constant
 // (the ids 0 and 1 are bindings.glsl's): a divisor of VKISO_SEGMENT, whose
-// invocations take a segment's points in turns.
+// invocations take a batch's points in turns.
 #define VKISO_SPEC_POINT_LANES 2
-// Active segments a GENERATE workgroup of `lanes` invocations takes: as many
-// as CLASSIFY's turns, but no invocation more than VKISO_SEGMENT points
+// Batches a GENERATE workgroup of `lanes` invocations takes: as many as
+// CLASSIFY's turns, but no invocation more than VKISO_SEGMENT points
 // (lavapipe stops a loop after ~65,535 turns over an invocation's life,
 // and CCL's points loop over a hundred indices each).
-#define VKISO_GENERATE_SEGMENTS(lanes) ((lanes) < VKISO_SEGMENT / (lanes) ? (lanes) : VKISO_SEGMENT / (lanes))
+#define VKISO_GENERATE_BATCHES(lanes) ((lanes) < VKISO_SEGMENT / (lanes) ? (lanes) : VKISO_SEGMENT / (lanes))
 // The search's coarse unit: a brick, this many consecutive segments of one
 // z-plane (the last brick of a plane may hold fewer). SELECT looks at each
 // brick's range first and at its segments only where that straddles the
@@ -42,31 +51,31 @@
 
 // Descriptor bindings of the per-point passes, one set.
 #define VKISO_BINDING_SAMPLES 0   // the slab's sample planes, in their own type, packed in 32-bit words
-#define VKISO_BINDING_POINT_WORDS 1     // uvec2 per point of an active segment; of one that writes, its words (bindings.glsl)
-#define VKISO_BINDING_SEGMENT_PREFIX 2  // uvec2 per active segment (+1): the vertices and triangles its points own, scanned
+#define VKISO_BINDING_POINT_WORDS 1     // uvec2 per point of a batch; of one that writes, its words (bindings.glsl)
+#define VKISO_BINDING_BATCH_PREFIX 2    // uvec2 per batch (+1): the vertices and triangles its points own, scanned
 #define VKISO_BINDING_VERTICES 3  // 6 floats per vertex: position, normal (the PLY layout)
 #define VKISO_BINDING_INDICES 4   // 3 uints per triangle
 #define VKISO_BINDING_INDIRECT 5  // one VkDrawIndexedIndirectCommand (5 uints)
 #define VKISO_BINDING_TABLES 6    // the case tables (tables::kGpuTables), a uniform texel buffer of ints
 #define VKISO_BINDING_RANGES 7    // vec2 per segment of the sample planes' rows: min, max of its samples
-#define VKISO_BINDING_ACTIVE 8    // uvec2 per brick of the extended planes (+1): its segments that may hold surface, scanned
-#define VKISO_BINDING_LIST 9      // ActiveSegment per active segment, in grid order
+#define VKISO_BINDING_ACTIVE 8    // uvec2 per brick of the extended planes (+1): its spans that may hold surface, scanned
+#define VKISO_BINDING_LIST 9      // ActiveSpan per active span, in grid order
 #define VKISO_BINDING_WORK 10     // the Work block below, written on the device
 #define VKISO_BINDING_TOTALS 11   // PlaneTotals per extended plane and one more: what comes before it
-#define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads; then per brick
-#define VKISO_BINDING_SURFACE 13  // uint per point of an active segment: the segment's points that write, listed (bindings.glsl)
+#define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads; then per brick; then span codes (select.glsl)
+#define VKISO_BINDING_SURFACE 13  // uint per point of a batch: the batch's points that write, listed (bindings.glsl)
 #define VKISO_BINDING_STATUS 14   // 4 uints: overflow, vertices, triangles, 0 (gpu::DrawStatus)
 #define VKISO_BINDING_SAMPLE_TEXELS 15  // the samples of binding 0 again, a uniform texel buffer of their own type
 #define VKISO_BINDING_SAMPLE_BLOCKS 16  // and again, 16 bytes a texel (R32G32B32A32_UINT), for RANGES
 #define VKISO_BINDING_RANGE_TEXELS 17   // binding 7 again, a uniform texel buffer (R32G32_UINT), for NEIGHBOURHOOD
 #define VKISO_BINDING_NEIGHBOURHOOD_TEXELS 18  // binding 12 again, the same, for BRICKS, SELECT and COMPACT
-#define VKISO_BINDING_SEGMENT_RANK 19  // uint per segment of the extended planes: an active one's place in LIST (others unset)
+#define VKISO_BINDING_SEGMENT_RANK 19  // uvec2 per segment of the extended planes: an active one's first span's place in LIST, and its spans' mask
 // The per-point buffers again as uniform texel buffers, where the samples
 // are read so (for CLASSIFY and GENERATE, which read what the passes before
-// them wrote): the point words and segment prefixes (R32G32_UINT), the list
-// (R32G32B32A32_UINT), the segments' ranks and the surface list (R32_UINT).
+// them wrote): the point words, batch prefixes and segments' ranks
+// (R32G32_UINT), the list (R32G32B32A32_UINT) and the surface list (R32_UINT).
 #define VKISO_BINDING_POINT_WORDS_TEXELS 20
-#define VKISO_BINDING_SEGMENT_PREFIX_TEXELS 21
+#define VKISO_BINDING_BATCH_PREFIX_TEXELS 21
 #define VKISO_BINDING_LIST_TEXELS 22
 #define VKISO_BINDING_SEGMENT_RANK_TEXELS 23
 #define VKISO_BINDING_SURFACE_TEXELS 24
@@ -128,8 +137,8 @@ VKISO_STRUCT PointPass {
     uint own_begin, own_end;
     uint segments;     // per x-row: ceil(nx / VKISO_SEGMENT)
     float iso;
-    // A segment whose neighbourhood's samples all lie below iso_low or all
-    // above iso_high holds no surface (select.comp says why the margin).
+    // A segment or span whose neighbourhood's samples all lie below iso_low
+    // or all above iso_high holds no surface (select.comp says why the margin).
     float iso_low, iso_high;
     // Room in the vertex and index bindings, from out_base on: GENERATE
     // writes nothing past them, TOTALS reports the overflow (gpu::DrawStatus).
@@ -139,11 +148,11 @@ VKISO_STRUCT PointPass {
     uint first_plane;
 };
 
-// An active segment, as COMPACT lists it: where its first point is, worked
+// An active span, as COMPACT lists it: where its first point is, worked
 // out once rather than by every point (divisions, which llvmpipe does lane
-// by lane), and its id.
-VKISO_STRUCT ActiveSegment {
-    uint x0, y, z, id;
+// by lane), and its segment's id.
+VKISO_STRUCT ActiveSpan {
+    uint x0, y, z, segment;
 };
 
 // A VkDispatchIndirectCommand, padded to 16 bytes.
@@ -152,23 +161,23 @@ VKISO_STRUCT Dispatch {
 };
 
 // What the sparse passes work out on the device for the ones after them:
-// how many segments are active and the dispatches over them, so no count
+// how many spans are active and the dispatches over them, so no count
 // has to come back to the host between passes.
 VKISO_STRUCT Work {
-    Dispatch classify;                      // one workgroup per active segment
-    Dispatch generate;                      // one workgroup per VKISO_GENERATE_SEGMENTS active segments of the own planes
-    Dispatch scan[VKISO_SCAN_LEVELS];       // the segments' scan's levels: one workgroup per block
+    Dispatch classify;                      // one workgroup per batch
+    Dispatch generate;                      // one workgroup per VKISO_GENERATE_BATCHES batches of the own planes
+    Dispatch scan[VKISO_SCAN_LEVELS];       // the batches' scan's levels: one workgroup per block
     uint scan_count[VKISO_SCAN_LEVELS];     // elements per level
-    uint active_segments;                   // of the extended planes
-    uint generate_first;                    // the first of them in the own planes
-    uint generate_count;
+    uint active_spans;                      // of the extended planes
+    uint generate_first;                    // the first active span of the own planes (or of the host's part of them)
+    uint generate_count;                    // and how many
 };
 
 // What TOTALS finds before an extended plane (counted from the slab's
 // first extended point): the vertices and triangles, which place the mesh,
-// and the active segments, which the host splits GENERATE by.
+// and the active spans, which the host splits GENERATE by.
 VKISO_STRUCT PlaneTotals {
-    uint vertices, triangles, segments, pad;
+    uint vertices, triangles, spans, pad;
 };
 
 VKISO_STRUCT ScanPass {

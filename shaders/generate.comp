@@ -1,70 +1,79 @@
 #version 460
-// GENERATE: each point CLASSIFY listed in an active segment of the part's
+// GENERATE: each point CLASSIFY listed in an active span of the part's
 // own planes writes its vertices (PASS 1 of the reference) and its
-// triangles (PASS 2) at its segment's offsets from the scan plus what the
-// segment's points before it own, so every vertex and triangle lands where
+// triangles (PASS 2) at its batch's offsets from the scan plus what the
+// batch's points before it own, so every vertex and triangle lands where
 // the reference puts it, in whatever order the points run.
 #extension GL_GOOGLE_include_directive : require
 #include "scheme.glsl"
 
-// Workgroups as wide as CLASSIFY's (classify.comp), of kSegments active
-// segments each (one on a GPU, eight on llvmpipe's usual subgroups of 8):
-// their invocations take the segments' listed points in turns, one
-// segment's after the other's. (On a sparse surface a segment lists two
-// or three points, and llvmpipe runs a turn of its SIMD vector whatever
-// few lanes have a point.)
+// Workgroups as wide as CLASSIFY's (classify.comp), of kBatches batches
+// each (one on a GPU, eight on llvmpipe's usual subgroups of 8): their
+// invocations take the batches' listed points in turns, one batch's after
+// the other's. (On a sparse surface a batch lists a dozen points, and
+// llvmpipe runs a turn of its SIMD vector whatever few lanes have a point.)
+// The part's spans (Work's generate_first and generate_count) need not
+// start or end a batch: a point of another part's span is left to it.
 layout(local_size_x = VKISO_SEGMENT, local_size_x_id = VKISO_SPEC_POINT_LANES) in;
-const uint kSegments = VKISO_GENERATE_SEGMENTS(gl_WorkGroupSize.x);
+const uint kBatches = VKISO_GENERATE_BATCHES(gl_WorkGroupSize.x);
 
 // Two floats a store: llvmpipe stores a storage buffer lane by lane, once per store.
 layout(std430, binding = VKISO_BINDING_VERTICES) writeonly buffer Vertices { vec2 vertices[]; };
 layout(std430, binding = VKISO_BINDING_INDICES) writeonly buffer Indices { uint indices[]; };
 
 // Mirrors Walk::vertex: the id of the vertex on slot `ref` of a neighbour.
-// The neighbour owns a cut slot, so its segment is active (select.comp).
+// The neighbour owns a cut slot, so its span is active (select.comp).
 uint vertex_id(ivec3 p, int ref) {
-    uint rank;
-    const uint q = point_slot(p + ref_owner(ref), rank);
+    uint batch;
+    const uint q = point_slot(p + ref_owner(ref), batch);
     const uvec2 words = point_words_at(q);
     const uint below = words.x & ((1u << ref_slot(ref)) - 1u);
-    return pc.ext_base.x + segment_prefix_at(rank).x + unpack_counts(words.y).x + uint(bitCount(below));
+    return pc.ext_base.x + batch_prefix_at(batch).x + unpack_counts(words.y).x + uint(bitCount(below));
 }
 
-void generate(uint rank, ActiveSegment segment, uint listed);
+void generate(uint batch, uint listed);
 
-// The listed points of the part's active segment `nth`.
-uint writers_of(uint nth) { return surface_at((work.generate_first + nth) * VKISO_SEGMENT) >> kWritersShift & kWritersBits; }
+// The batches that hold the part's spans, from the first.
+uint first_batch() { return work.generate_first / VKISO_BATCH_SPANS; }
+uint part_batches() {
+    const uint end = work.generate_first + work.generate_count;
+    return work.generate_count == 0u ? 0u : (end + VKISO_BATCH_SPANS - 1u) / VKISO_BATCH_SPANS - first_batch();
+}
+// The listed points of the part's batch `nth`.
+uint writers_of(uint nth) { return surface_at((first_batch() + nth) * VKISO_SEGMENT) >> kWritersShift & kWritersBits; }
 
 void main() {
-    const uint first = group_index() * kSegments;
-    if (first >= work.generate_count) return;  // past the end of a folded dispatch
-    const uint segments = min(kSegments, work.generate_count - first);
+    const uint first = group_index() * kBatches, batches = part_batches();
+    if (first >= batches) return;  // past the end of a folded dispatch
+    const uint here = min(kBatches, batches - first);
     uint writers = 0u;
-    for (uint g = 0u; g < segments; ++g) writers += writers_of(first + g);
-    // Loops, so that a last turn and a group of segments with no writing
+    for (uint g = 0u; g < here; ++g) writers += writers_of(first + g);
+    // Loops, so that a last turn and a group of batches with no writing
     // point cost nothing past their listed points.
     for (uint k = gl_LocalInvocationID.x; k < writers; k += gl_WorkGroupSize.x) {
-        uint nth = first, before = 0u;  // the segment of the group's k-th listed point, and its listed points before it
+        uint nth = first, before = 0u;  // the batch of the group's k-th listed point, and its listed points before it
         for (uint n = writers_of(nth); k >= before + n; n = writers_of(nth)) {
             before += n;
             ++nth;
         }
-        const uint rank = work.generate_first + nth;
-        generate(rank, list_at(rank), surface_at(rank * VKISO_SEGMENT + k - before));
+        const uint batch = first_batch() + nth;
+        generate(batch, surface_at(batch * VKISO_SEGMENT + k - before));
     }
 }
 
-// The point of active segment `rank` whose word of `surface` is `listed`.
-void generate(uint rank, ActiveSegment segment, uint listed) {
+// The point of batch `batch` whose word of `surface` is `listed`.
+void generate(uint batch, uint listed) {
     const uint place = listed & kWriterPlaceBits;
+    const uint span = span_of_place(batch, place);
+    if (span < work.generate_first || span - work.generate_first >= work.generate_count) return;  // another part's
     ivec3 p;
-    segment_point(segment, place, p);  // (a listed point is inside the row)
-    const uint e = rank * VKISO_SEGMENT + place;
+    span_point(list_at(span), place % VKISO_SPAN, p);  // (a listed point is inside the row)
+    const uint e = batch * VKISO_SEGMENT + place;
     const uvec2 words = point_words_at(e);
     const uint word = words.x;
     const uint mask = word & kCutSlotBits;
 
-    const uvec2 before = segment_prefix_at(rank) + unpack_counts(words.y);
+    const uvec2 before = batch_prefix_at(batch) + unpack_counts(words.y);
     uint v = pc.ext_base.x + before.x - pc.out_base.x;
     // Set bits only, lowest first (the reference's slot order): a loop that
     // ends when every lane is done, so empty points cost nothing.

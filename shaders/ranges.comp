@@ -4,47 +4,117 @@
 // each segment of each sample row, the least and greatest sample from
 // kNearSampleLow before it to kNearSampleHigh past its last point (so the
 // neighbourhood's x-extent is in it already), read as every other pass
-// reads them (sample_value).
+// reads them (sample_value); and the same of each of its spans, as codes
+// (span_codes.glsl) after the neighbourhoods' ranges, which SELECT reads
+// over a segment's neighbourhood rows where the segment may hold surface.
 //
 // One invocation per segment, in a plain loop: no barrier, which llvmpipe
 // pays for dearly, and neighbouring lanes still read neighbouring segments.
 // Where the samples are texels, a fetch reads a block of 4 to 16 of them
 // (llvmpipe gathers a fetch's lanes, so the fetches are what costs).
 #extension GL_GOOGLE_include_directive : require
-#include "lattice.glsl"
-#include "vkiso/tables.glsl"
+#define VKISO_WRITES_NEIGHBOURHOOD  // (the span codes, after its ranges: select.glsl)
+#include "select.glsl"
 
 layout(local_size_x = VKISO_POINT_GROUP) in;
 
-void main() {
-    const uint segment = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
-    const uint rows = (pc.sample_end - pc.sample_begin) * pc.ny;
-    if (segment >= rows * pc.segments) return;
-    const uint row = segment / pc.segments;
-    const int x0 = int(segment - row * pc.segments) * VKISO_SEGMENT;
-    const int first = max(x0 + kNearSampleLow, 0);
-    const int last = min(x0 + VKISO_SEGMENT - 1 + kNearSampleHigh, int(pc.nx) - 1);
-    float low = sample_value(uint(first) + pc.nx * row), high = low;
-    if (SAMPLE_TEXELS != 0) {
-        // Samples g0..g1 of the binding, in the blocks that hold them.
-        const uint g0 = pc.sample_offset + pc.nx * row + uint(first), g1 = g0 + uint(last - first);
-        for (uint b = g0 / kSamplesPerBlock; b <= g1 / kSamplesPerBlock; ++b) {
-            const uvec4 block = texelFetch(sample_blocks, int(b));
-            for (uint j = 0u; j < kSamplesPerBlock; ++j) {
-                const uint g = b * kSamplesPerBlock + j;
-                const float v = sample_from_bits(word_sample_bits(block[j / kSamplesPerWord], j % kSamplesPerWord));
-                if (g > g0 && g <= g1) {
-                    low = min(low, v);
-                    high = max(high, v);
-                }
-            }
+#define kInf uintBitsToFloat(0x7f800000u)
+vec2 merged(vec2 a, vec2 b) { return vec2(min(a.x, b.x), max(a.y, b.y)); }
+
+// A span's reach, in samples after its first: from kNearSampleLow before its
+// first point to kNearSampleHigh past its last.
+const int kReach = VKISO_SPAN - 1 + kNearSampleHigh - kNearSampleLow;
+
+// Where the samples are texels: the segment's samples in quads (four
+// consecutive samples of the binding, aligned to four), each read once.
+// A span's range is that of the quads its reach overlaps, so it may take
+// in up to three samples more on either side (of its own row only): wider,
+// never narrower. The quads come from as few blocks as hold them, 16 bytes
+// a fetch (llvmpipe gathers a fetch's lanes, so the fetches are what
+// costs), and the spans take them at indices known when the loops unroll.
+const int kQuad = 4;
+const int kQuadsPerBlock = int(kSamplesPerWord);  // 1 (f32), 2 (16-bit), 4 (8-bit)
+const int kWordsPerQuad = 4 / kQuadsPerBlock;
+const int kQuadsPerSpan = VKISO_SPAN / kQuad;
+const int kSegmentQuads = (VKISO_SEGMENT_SPANS - 1) * kQuadsPerSpan + (kQuad - 1 + kReach) / kQuad + 1;
+const int kMostBlocks = kSegmentQuads;  // (f32's: a quad a block)
+const int kBlocks = (kQuadsPerBlock - 1 + kSegmentQuads + kQuadsPerBlock - 1) / kQuadsPerBlock;
+
+// Quad k of the segment's (the first is the quad of sample q0 * 4), from
+// the fetched blocks `blocks` (the first holds quad q0 - r): the least and
+// greatest of its samples with a global index in [g0, g1].
+vec2 quad_range(uvec4 blocks[kMostBlocks], int k, int r, int q0, int g0, int g1) {
+    vec2 range = vec2(kInf, -kInf);
+    for (int w = 0; w < kWordsPerQuad; ++w) {
+        uint word = 0u;
+        for (int j = 0; j < kQuadsPerBlock; ++j) {  // (at r's place in the blocks: a select)
+            const int at = (j + k) * kWordsPerQuad + w;
+            if (j == r) word = blocks[at / 4][at % 4];
         }
-    } else {
-        for (int x = first + 1; x <= last; ++x) {
-            const float v = sample_value(uint(x) + pc.nx * row);
-            low = min(low, v);
-            high = max(high, v);
+        for (uint i = 0u; i < kSamplesPerWord; ++i) {
+            const int g = (q0 + k) * kQuad + w * int(kSamplesPerWord) + int(i);
+            const float v = sample_from_bits(word_sample_bits(word, i));
+            if (g >= g0 && g <= g1) range = merged(range, vec2(v));
         }
     }
-    ranges[segment] = vec2(low, high);
+    return range;
+}
+
+// The least and greatest sample of row `row`'s x in [first, last], read as storage.
+vec2 row_range(uint row, int first, int last) {
+    vec2 r = vec2(kInf, -kInf);
+    for (int x = first; x <= last; ++x) r = merged(r, vec2(sample_value(uint(x) + pc.nx * row)));
+    return r;
+}
+
+void main() {
+    const uint segment = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
+    const uint segments = (pc.sample_end - pc.sample_begin) * pc.ny * pc.segments;
+    if (segment >= segments) return;
+    const uint row = segment / pc.segments;
+    const int x0 = int(segment - row * pc.segments) * VKISO_SEGMENT;
+    const int last_x = min(x0 + VKISO_SEGMENT - 1 + kNearSampleHigh, int(pc.nx) - 1);
+    // Each span's range and the segment's, which is theirs together.
+    vec2 whole = vec2(kInf, -kInf);
+    uint codes[VKISO_SEGMENT_SPANS];
+    if (SAMPLE_TEXELS != 0) {
+        // The row's samples [g0, g1] of the binding; the quads from that of
+        // the first span's first sample of reach, q0, on.
+        const int g = int(pc.sample_offset + pc.nx * row) + x0;  // the segment's first point
+        const int g0 = g + max(kNearSampleLow, -x0), g1 = g + last_x - x0;
+        const int reach0 = g + kNearSampleLow;
+        const int q0 = (reach0 >= 0 ? reach0 : reach0 - kQuad + 1) / kQuad;  // (rounded down)
+        const int a = reach0 - q0 * kQuad;  // where the reach begins in the first quad
+        const int b0 = (q0 >= 0 ? q0 : q0 - kQuadsPerBlock + 1) / kQuadsPerBlock;
+        const int r = q0 - b0 * kQuadsPerBlock;
+        const int last_block = textureSize(sample_blocks) - 1;
+        uvec4 blocks[kMostBlocks];
+        for (int i = 0; i < kMostBlocks; ++i) blocks[i] = i < kBlocks ? texelFetch(sample_blocks, clamp(b0 + i, 0, last_block)) : uvec4(0u);
+        // A span's quads: kQuadsPerSpan from its first on, and one more where
+        // its reach ends in the next.
+        const bool one_more = (a + kReach) / kQuad > (kQuad - 1 + kReach) / kQuad - 1;
+        vec2 q[kSegmentQuads];
+        for (int k = 0; k < kSegmentQuads; ++k) q[k] = quad_range(blocks, k, r, q0, g0, g1);
+        for (int s = 0; s < VKISO_SEGMENT_SPANS; ++s) {
+            const int k = s * kQuadsPerSpan;
+            vec2 span = vec2(kInf, -kInf);
+            for (int i = 0; i < (kQuad - 1 + kReach) / kQuad; ++i) span = merged(span, q[k + i]);
+            if (one_more) span = merged(span, q[k + (kQuad - 1 + kReach) / kQuad]);
+            const bool points = x0 + s * VKISO_SPAN < int(pc.nx);
+            if (points) whole = merged(whole, span);
+            codes[s] = points ? span_code(span.x, span.y) : kNoSpan;
+        }
+    } else {
+        for (int s = 0; s < VKISO_SEGMENT_SPANS; ++s) {
+            const int x = x0 + s * VKISO_SPAN;
+            codes[s] = kNoSpan;
+            if (x >= int(pc.nx)) continue;
+            const vec2 span = row_range(row, max(x + kNearSampleLow, 0), min(x + VKISO_SPAN - 1 + kNearSampleHigh, int(pc.nx) - 1));
+            whole = merged(whole, span);
+            codes[s] = span_code(span.x, span.y);
+        }
+    }
+    const uint at = 2u * (first_span_codes() + segment * kCodeTexels);
+    for (int s = 0; s < VKISO_SEGMENT_SPANS; s += 2) neighbourhood[at + uint(s / 2)] = uvec2(codes[s], codes[s + 1]);
+    ranges[segment] = floatBitsToUint(whole);
 }

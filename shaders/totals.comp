@@ -1,5 +1,5 @@
 #version 460
-// TOTALS: after the segments' scan, the vertices, triangles and active segments
+// TOTALS: after the batches' scan, the vertices, triangles and active spans
 // before each extended plane, which the host reads to place the slab's mesh
 // and to run GENERATE over it in parts, and, at the
 // end of the own planes, the draw of every triangle written so far and the
@@ -13,14 +13,30 @@ layout(std430, binding = VKISO_BINDING_TOTALS) writeonly buffer Totals { PlaneTo
 layout(std430, binding = VKISO_BINDING_INDIRECT) writeonly buffer Indirect { uint indirect[5]; };
 layout(std430, binding = VKISO_BINDING_STATUS) writeonly buffer Status { uint status[4]; };
 
+// What the spans of span `span`'s batch before it own: a batch may hold
+// the last spans of a plane and the first of the next. The first of the
+// batch's writing points at or past `span` has it in its point words; with
+// none, the batch's whole count.
+uvec2 batch_before(uint span) {
+    const uint batch = span / VKISO_BATCH_SPANS, first = batch * VKISO_SEGMENT;
+    const uint place = (span % VKISO_BATCH_SPANS) * VKISO_SPAN;
+    if (place == 0u) return uvec2(0u);
+    const uint writers = surface[first] >> kWritersShift & kWritersBits;
+    for (uint i = 0u; i < writers; ++i) {
+        const uint at = surface[first + i] & kWriterPlaceBits;
+        if (at >= place) return unpack_counts(point_words[first + at].y);
+    }
+    return batch_prefix[batch + 1u] - batch_prefix[batch];
+}
+
 void main() {
     const uint plane = gl_GlobalInvocationID.x;  // a boundary: 0 .. ext_end - ext_begin
     if (plane > pc.ext_end - pc.ext_begin) return;
-    // Every point before the plane's first segment belongs to an earlier
-    // active segment or to none (bricks do not straddle planes).
-    const uint segments = brick_rank[plane * bricks_per_plane()].x;
-    const uvec2 before = segment_prefix[segments];
-    totals[plane] = PlaneTotals(before.x, before.y, segments, 0u);
+    // Every point before the plane's first span belongs to an earlier
+    // active span or to none (bricks do not straddle planes).
+    const uint spans = brick_rank[plane * bricks_per_plane()].x;
+    const uvec2 before = batch_prefix[spans / VKISO_BATCH_SPANS] + batch_before(spans);
+    totals[plane] = PlaneTotals(before.x, before.y, spans, 0u);
     if (plane == pc.own_end - pc.ext_begin) {
         const uint vertices = pc.ext_base.x + before.x - pc.out_base.x;
         const uint triangles = pc.ext_base.y + before.y - pc.out_base.y;

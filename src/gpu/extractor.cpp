@@ -111,8 +111,15 @@ std::uint64_t extended_bricks(const PointPass& pc) {
 }
 // The neighbourhood buffer's elements for `planes` sample planes: a range
 // per segment, then one per brick (bricks.comp).
+// Batches of `spans` active spans (config.h).
+std::uint64_t batches_of(std::uint64_t spans) { return (spans + VKISO_BATCH_SPANS - 1) / VKISO_BATCH_SPANS; }
 std::uint64_t neighbourhood_ranges(std::uint64_t planes, std::uint64_t segments_per_plane) {
     return planes * (segments_per_plane + bricks_per_plane(segments_per_plane));
+}
+// The neighbourhood buffer in 16-byte texels: those ranges, two a texel,
+// then each segment's span codes (select.glsl first_span_codes).
+std::uint64_t neighbourhood_texels(std::uint64_t planes, std::uint64_t segments_per_plane) {
+    return (neighbourhood_ranges(planes, segments_per_plane) + 1) / 2 + planes * segments_per_plane * (VKISO_SEGMENT_SPANS / 4);
 }
 
 std::uint64_t sample_bytes(int type) { return sample_size(SampleType(type)); }
@@ -222,11 +229,11 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
     unread_texels_.samples = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof tables::kGpuTables);
     unread_texels_.blocks = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, VKISO_SAMPLE_BLOCK_BYTES);
     unread_texels_.ranges = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(vec2));
-    unread_texels_.neighbourhood = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(vec2));
+    unread_texels_.neighbourhood = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, 16);
     unread_point_texels_.point_words = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
-    unread_point_texels_.segment_prefix = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
-    unread_point_texels_.list = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSegment));
-    unread_point_texels_.segment_rank = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
+    unread_point_texels_.batch_prefix = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
+    unread_point_texels_.list = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSpan));
+    unread_point_texels_.segment_rank = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
     unread_point_texels_.surface = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
     indirect_ = Buffer(context_, 5 * sizeof(std::uint32_t), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
     status_ = Buffer(context_, sizeof(DrawStatus), kStorage | kTransfers);
@@ -262,7 +269,7 @@ std::vector<VkDescriptorType> Engine::point_binding_types() {
     std::vector<VkDescriptorType> types(VKISO_POINT_BINDINGS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
     constexpr int texels[] = {VKISO_BINDING_TABLES,         VKISO_BINDING_SAMPLE_TEXELS,       VKISO_BINDING_SAMPLE_BLOCKS,
                               VKISO_BINDING_RANGE_TEXELS,   VKISO_BINDING_NEIGHBOURHOOD_TEXELS, VKISO_BINDING_POINT_WORDS_TEXELS,
-                              VKISO_BINDING_SEGMENT_PREFIX_TEXELS, VKISO_BINDING_LIST_TEXELS,   VKISO_BINDING_SEGMENT_RANK_TEXELS,
+                              VKISO_BINDING_BATCH_PREFIX_TEXELS,  VKISO_BINDING_LIST_TEXELS,   VKISO_BINDING_SEGMENT_RANK_TEXELS,
                               VKISO_BINDING_SURFACE_TEXELS};
     static_assert(std::size(texels) == VKISO_POINT_TEXEL_BINDINGS);
     for (const int b : texels) types[std::size_t(b)] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
@@ -275,13 +282,13 @@ SlabTexels Engine::slab_texels(const Buffer& samples, int type, std::uint64_t by
     // The shaders index texels with ints. (A slab has fewer segments than samples.)
     const std::uint64_t most = texel_elements(context_);
     if (!reads_texels(SampleType(type)) || bytes == 0 || blocks > samples.size() || bytes / texel > most ||
-        segments * sizeof(vec2) > ranges.size() || neighbourhoods * sizeof(vec2) > neighbourhood.size() || neighbourhoods > most)
+        segments * sizeof(vec2) > ranges.size() || neighbourhoods * 16 > neighbourhood.size() || neighbourhoods > most)
         return {};
     const VkDevice device = context_.device();
     return {make_view(device, samples.handle(), texel_format(type), bytes / texel * texel),
             make_view(device, samples.handle(), VK_FORMAT_R32G32B32A32_UINT, blocks),
             make_view(device, ranges.handle(), VK_FORMAT_R32G32_UINT, segments * sizeof(vec2)),
-            make_view(device, neighbourhood.handle(), VK_FORMAT_R32G32_UINT, neighbourhoods * sizeof(vec2))};
+            make_view(device, neighbourhood.handle(), VK_FORMAT_R32G32B32A32_UINT, neighbourhoods * 16)};
 }
 
 std::size_t Engine::pipelines_built() const {
@@ -337,7 +344,7 @@ void Engine::release_slab_buffers() {
     segment_rank_ = {};
     list_ = {};
     point_words_ = {};
-    segment_prefix_ = {};
+    batch_prefix_ = {};
     surface_ = {};
     totals_ = {};
     vertices_ = {};
@@ -364,10 +371,10 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
                          const DrawTarget* out) {
     // (The tables' and the samples' texel bindings are not storage buffers:
     // bind() leaves them, bind_texels() sets them.)
-    const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &point_words_, &segment_prefix_, &vertices_, &indices_,
+    const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &point_words_, &batch_prefix_, &vertices_, &indices_,
                                                    &indirect_, &tables_, &ranges,  &active_,   &list_,
                                                    &work_,   &totals_, &neighbourhood, &surface_, &status_, &samples, &samples,
-                                                   &ranges,  &neighbourhood, &segment_rank_, &point_words_, &segment_prefix_, &list_,
+                                                   &ranges,  &neighbourhood, &segment_rank_, &point_words_, &batch_prefix_, &list_,
                                                    &segment_rank_, &surface_};
     std::array<VkDescriptorBufferInfo, VKISO_POINT_BINDINGS> infos{};
     for (std::size_t b = 0; b < infos.size(); ++b)
@@ -388,7 +395,7 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
     // read them so where the slab's points fit (reads_point_texels), and
     // never past what fits.
     point_texels_ = {};
-    const bool points_bound = point_words_.handle() && segment_prefix_.handle() && list_.handle() && segment_rank_.handle() &&
+    const bool points_bound = point_words_.handle() && batch_prefix_.handle() && list_.handle() && segment_rank_.handle() &&
                               surface_.handle();
     if (texels && points_bound) {
         const VkDevice device = context_.device();
@@ -397,14 +404,14 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
             return make_view(device, b.handle(), format, std::min(b.size() / texel, most) * texel);
         };
         point_texels_.point_words = view(point_words_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
-        point_texels_.segment_prefix = view(segment_prefix_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
-        point_texels_.list = view(list_, VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSegment));
-        point_texels_.segment_rank = view(segment_rank_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
+        point_texels_.batch_prefix = view(batch_prefix_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
+        point_texels_.list = view(list_, VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSpan));
+        point_texels_.segment_rank = view(segment_rank_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
         point_texels_.surface = view(surface_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
     }
     const PointTexels& points = point_texels_.point_words ? point_texels_ : unread_point_texels_;
     layout_.bind_texels(0, VKISO_BINDING_POINT_WORDS_TEXELS, points.point_words.get());
-    layout_.bind_texels(0, VKISO_BINDING_SEGMENT_PREFIX_TEXELS, points.segment_prefix.get());
+    layout_.bind_texels(0, VKISO_BINDING_BATCH_PREFIX_TEXELS, points.batch_prefix.get());
     layout_.bind_texels(0, VKISO_BINDING_LIST_TEXELS, points.list.get());
     layout_.bind_texels(0, VKISO_BINDING_SEGMENT_RANK_TEXELS, points.segment_rank.get());
     layout_.bind_texels(0, VKISO_BINDING_SURFACE_TEXELS, points.surface.get());
@@ -474,9 +481,9 @@ ResidentVolume Engine::upload(const VolumeView& volume) {
             const std::uint64_t chunk_bytes = (sp.s1 - sp.s0) * plane * bytes;
             c.samples = Buffer(context_, block_bytes(chunk_bytes), kSamples | kTransfers);
             const std::uint64_t segments = (sp.s1 - sp.s0) * volume.ny * pc.segments;
-            const std::uint64_t neighbourhoods = neighbourhood_ranges(sp.s1 - sp.s0, std::uint64_t(volume.ny) * pc.segments);
+            const std::uint64_t neighbourhoods = neighbourhood_texels(sp.s1 - sp.s0, std::uint64_t(volume.ny) * pc.segments);
             c.ranges = Buffer(context_, segments * sizeof(vec2), kSamples | kTransfers);
-            c.neighbourhood = Buffer(context_, neighbourhoods * sizeof(vec2), kSamples | kTransfers);
+            c.neighbourhood = Buffer(context_, neighbourhoods * 16, kSamples | kTransfers);
             c.texels = slab_texels(c.samples, type, chunk_bytes, c.ranges, c.neighbourhood, segments, neighbourhoods);
             pc.sample_begin = std::uint32_t(sp.s0);
             pc.sample_end = std::uint32_t(sp.s1);
@@ -512,19 +519,20 @@ PointPass Engine::grid_pass(const Grid& grid, float iso) {
 void Engine::ensure_select_buffers(const PointPass& pc) {
     const std::uint64_t ext_segments = extended_segments(pc), ext_bricks = extended_bricks(pc);
     ensure(active_, (ext_bricks + 1) * sizeof(uvec2), kTexels);  // (the scan reads it as texels)
-    // Both written for the active segments only.
-    ensure(segment_rank_, ext_segments * sizeof(std::uint32_t), kTexels, MemoryUse::working, FirstTouch::sparse);
-    ensure(list_, ext_segments * sizeof(ActiveSegment), kTexels, MemoryUse::working, FirstTouch::sparse);
+    // Both written for the active segments and spans only (the list has
+    // room for every span: whole batches, which CLASSIFY reads).
+    ensure(segment_rank_, ext_segments * sizeof(uvec2), kTexels, MemoryUse::working, FirstTouch::sparse);
+    ensure(list_, ext_segments * VKISO_SEGMENT_SPANS * sizeof(ActiveSpan), kTexels, MemoryUse::working, FirstTouch::sparse);
     ensure(totals_, (pc.ext_end - pc.ext_begin + 1) * sizeof(PlaneTotals));
     scan_.prepare(0, active_, segment_work_, ext_bricks + 1);
 }
 
-void Engine::ensure_point_buffers(std::uint64_t segments, FirstTouch touch) {
-    const std::uint64_t points = segments * VKISO_SEGMENT;
+void Engine::ensure_point_buffers(std::uint64_t batches, FirstTouch touch) {
+    const std::uint64_t points = batches * VKISO_SEGMENT;
     ensure(point_words_, points * sizeof(uvec2), kTexels, MemoryUse::working, touch);
     ensure(surface_, points * sizeof(std::uint32_t), kTexels, MemoryUse::working, touch);
-    ensure(segment_prefix_, (segments + 1) * sizeof(uvec2), kTexels, MemoryUse::working, touch);
-    scan_.prepare(1, segment_prefix_, work_, segments + 1);
+    ensure(batch_prefix_, (batches + 1) * sizeof(uvec2), kTexels, MemoryUse::working, touch);
+    scan_.prepare(1, batch_prefix_, work_, batches + 1);
 }
 
 void Engine::record_select(VkCommandBuffer cmd, const PointPass& pc, SampleRead read, bool ranges, VkQueryPool queries) {
@@ -625,7 +633,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
         if (cum[sp.e0][0] == ~0ull) throw Error("internal: slab starts at a plane no slab measured");
         const std::array<std::uint64_t, 2> base = cum[sp.e0];
         pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
-        std::uint64_t active_segments_of_slab = 0;
+        std::uint64_t active_spans_of_slab = 0;
         try {
             // The host's samples in place where the device reads host memory,
             // else copied into the slab buffer.
@@ -637,7 +645,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             if (!chunk) {
                 if (!imported.handle()) ensure(samples_, block_bytes(sample_count * bytes_per_sample), kSamples);
                 ensure(ranges_, (sp.s1 - sp.s0) * segments_per_plane * sizeof(vec2), kTexels);
-                ensure(neighbourhood_, neighbourhood_ranges(sp.s1 - sp.s0, segments_per_plane) * sizeof(vec2), kTexels);
+                ensure(neighbourhood_, neighbourhood_texels(sp.s1 - sp.s0, segments_per_plane) * 16, kTexels);
             }
             const Buffer& samples = chunk ? chunk->samples : imported.handle() ? imported : samples_;
             const Buffer& ranges = chunk ? chunk->ranges : ranges_;
@@ -647,7 +655,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 chunk ? SlabTexels{}
                       : slab_texels(samples, source.type, (pc.sample_offset + sample_count) * bytes_per_sample, ranges,
                                     neighbourhood, (sp.s1 - sp.s0) * segments_per_plane,
-                                    neighbourhood_ranges(sp.s1 - sp.s0, segments_per_plane));
+                                    neighbourhood_texels(sp.s1 - sp.s0, segments_per_plane));
             const SlabTexels& texels = chunk ? chunk->texels : slab_views;
             const SampleRead read{source.type, reads_point_texels(texels, ext_segments)};
             // The per-point buffers for every point of the slab where that is
@@ -660,9 +668,9 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             if (by_active) {
                 ensure(point_words_, sizeof(uvec2), kTexels);  // bound, not yet sized
                 ensure(surface_, sizeof(std::uint32_t), kTexels);
-                ensure(segment_prefix_, sizeof(uvec2), kTexels);
+                ensure(batch_prefix_, sizeof(uvec2), kTexels);
             } else {
-                ensure_point_buffers(ext_segments, FirstTouch::sparse);  // room for every segment to be active
+                ensure_point_buffers(ext_segments, FirstTouch::sparse);  // room for every span to be active (a batch a segment)
             }
             ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
             ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
@@ -691,7 +699,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 }
                 record_select(cmd, pc, read, !chunk, queries);
                 barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
-                const VkBufferCopy active{offsetof(Work, active_segments), 0, sizeof(std::uint32_t)};
+                const VkBufferCopy active{offsetof(Work, active_spans), 0, sizeof(std::uint32_t)};
                 vkCmdCopyBuffer(cmd, work_.handle(), readback_.handle(), 1, &active);
                 if (by_active) {
                     host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
@@ -702,23 +710,23 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 }
             });
             readback_.invalidate();
-            std::uint32_t active_segments = 0;
-            std::memcpy(&active_segments, readback_.data(), sizeof active_segments);
-            active_segments_of_slab = active_segments;
-            const bool counted_now = !by_active || active_segments > 0;
-            if (by_active && active_segments > 0) {
+            std::uint32_t active_spans = 0;
+            std::memcpy(&active_spans, readback_.data(), sizeof active_spans);
+            active_spans_of_slab = active_spans;
+            const bool counted_now = !by_active || active_spans > 0;
+            if (by_active && active_spans > 0) {
                 // A surface denser than the slabs before planned for: this
                 // slab again, as thin as its own count asks. (working_bytes
                 // holds at most a binding's point words, so a slab whose
                 // words would pass the binding always comes out thinner, and
                 // one of a single plane fits: max_planes_per_slab.)
-                const std::uint64_t points_here = std::uint64_t(active_segments) * VKISO_SEGMENT;
+                const std::uint64_t points_here = batches_of(active_spans) * VKISO_SEGMENT;
                 const std::uint64_t fits = planes_within(working_bytes, counted, double(points_here) / double(sp.e1 - sp.e0), most_planes);
                 if (points_here * kWorkingBytesPerPoint > working_bytes && fits < sp.k1 - sp.k0) {
                     planes_per_slab = fits;
                     continue;
                 }
-                ensure_point_buffers(active_segments, FirstTouch::dense);
+                ensure_point_buffers(batches_of(active_spans), FirstTouch::dense);
                 bind_points(samples, texels, ranges, neighbourhood);
                 context_.submit_and_wait([&](VkCommandBuffer cmd) {
                     submission_barrier(cmd);
@@ -728,12 +736,12 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             }
 
             // Global counts before each extended plane, and the slab's own share.
-            std::vector<std::uint32_t> segments_before(boundaries, 0);  // active segments before each extended plane
+            std::vector<std::uint32_t> spans_before(boundaries, 0);  // active spans before each extended plane
             for (std::uint64_t k = sp.e0; k <= sp.e1; ++k) {
                 PlaneTotals p{};  // no active segment: nothing before any plane
                 if (counted_now) std::memcpy(&p, readback_.as<unsigned char>() + kTotalsAt + (k - sp.e0) * sizeof p, sizeof p);
                 cum[k] = {base[0] + p.vertices, base[1] + p.triangles};
-                segments_before[k - sp.e0] = p.segments;
+                spans_before[k - sp.e0] = p.spans;
             }
             if (queries) {
                 std::uint64_t ts[8];
@@ -809,8 +817,9 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             for (std::uint64_t a = sp.k0; const std::uint64_t b : part_ends) {
                 const auto [vertex_bytes, index_bytes] = part_bytes(a, b);
                 const std::uint64_t v_begin = cum[a][0], t_begin = cum[a][1];
-                // The part's active segments, in the order of the list COMPACT wrote.
-                const std::uint32_t span[2] = {segments_before[a - sp.e0], segments_before[b - sp.e0] - segments_before[a - sp.e0]};
+                // The part's active spans, in the order of the list COMPACT wrote.
+                const std::uint32_t spans[2] = {spans_before[a - sp.e0], spans_before[b - sp.e0] - spans_before[a - sp.e0]};
+                const std::uint64_t part_batches = spans[1] == 0 ? 0 : batches_of(spans[0] + spans[1]) - spans[0] / VKISO_BATCH_SPANS;
                 a = b;
                 if (vertex_bytes == 0 && index_bytes == 0) continue;
                 pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
@@ -821,10 +830,10 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                         vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 5);
                     }
                     static_assert(offsetof(Work, generate_count) == offsetof(Work, generate_first) + sizeof(std::uint32_t));
-                    vkCmdUpdateBuffer(cmd, work_.handle(), offsetof(Work, generate_first), sizeof span, span);
+                    vkCmdUpdateBuffer(cmd, work_.handle(), offsetof(Work, generate_first), sizeof spans, spans);
                     transfer_to_compute_barrier(cmd);
                     layout_.use(cmd, 0, &pc);
-                    generate.record(cmd, Groups::direct(groups_of(span[1], VKISO_GENERATE_SEGMENTS(point_lanes_))), read);
+                    generate.record(cmd, Groups::direct(groups_of(part_batches, VKISO_GENERATE_BATCHES(point_lanes_))), read);
                     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 6);
                     if (mapped) {
                         host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);
@@ -866,8 +875,8 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             continue;
         }
         ++t.slabs;
-        t.active_points += std::uint64_t(active_segments_of_slab) * VKISO_SEGMENT;
-        active_points += std::uint64_t(active_segments_of_slab) * VKISO_SEGMENT;
+        t.active_points += active_spans_of_slab * VKISO_SPAN;
+        active_points += active_spans_of_slab * VKISO_SPAN;
         extended_planes += sp.e1 - sp.e0;
         planes_per_slab = planes_within(working_bytes, counted, double(active_points) / double(extended_planes), most_planes);
         k0 = sp.k1;

@@ -3,7 +3,7 @@
 // z-planes over only the parts of the grid that can hold surface.
 //
 // Every pass after COMPACT is sized on the device (indirect dispatches); of
-// the search only the number of active segments (which sizes the per-point
+// the search only the number of active spans (which sizes the per-point
 // buffers) and the counts at plane boundaries come back to the host, once a
 // slab each, and the mesh comes back in parts (kMeshPartBytes). Pipelines
 // are made when first needed; buffers are reused across extractions.
@@ -104,19 +104,19 @@ private:
     // as the reference reads it.
     static PointPass grid_pass(const Grid& grid, float iso);
     static const ResidentData& resident_data(const ResidentVolume& volume);
-    // The search's per-brick and per-segment buffers for the slab `pc`
-    // describes, and the bricks' scan readied.
+    // The search's per-brick, per-segment and per-span buffers for the slab
+    // `pc` describes, and the bricks' scan readied.
     void ensure_select_buffers(const PointPass& pc);
     // The per-point buffers (point words, the surface list) for the points
-    // of `segments` active segments, their totals, and the segments' scan
-    // readied over them.
-    void ensure_point_buffers(std::uint64_t segments, FirstTouch touch);
-    // SELECT, the segments' SCAN and COMPACT for the slab `pc` describes
+    // of `batches` batches, their totals, and the batches' scan readied
+    // over them.
+    void ensure_point_buffers(std::uint64_t batches, FirstTouch touch);
+    // SELECT, the bricks' SCAN and COMPACT for the slab `pc` describes
     // (RANGES first where `ranges`), with timestamps 0-2 in `queries` where
     // given. The per-point passes may follow in the same submission, or in
-    // the next once the host has sized their buffers by the active segments.
+    // the next once the host has sized their buffers by the active spans.
     void record_select(VkCommandBuffer cmd, const PointPass& pc, SampleRead read, bool ranges, VkQueryPool queries);
-    // CLASSIFY, the points' SCAN and TOTALS, with timestamps 7 and 3-4.
+    // CLASSIFY, the batches' SCAN and TOTALS, with timestamps 7 and 3-4.
     void record_classify(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, SampleRead read, VkQueryPool queries);
     // RANGES, NEIGHBOURHOOD and BRICKS over pc's sample planes, into the buffers
     // bind_points bound.
@@ -128,8 +128,8 @@ private:
                      const DrawTarget* out = nullptr);
     static std::vector<VkDescriptorType> point_binding_types();
     // A slab's texel views: of the first `bytes` of `samples` (of VKISO_SAMPLE_*
-    // `type`), of `segments` ranges and of `neighbourhoods` (its segments'
-    // and bricks'); empty where the
+    // `type`), of `segments` ranges with their span codes and of
+    // `neighbourhoods` (its segments' and bricks'); empty where the
     // device cannot read them so (its formats, or more elements than
     // maxTexelBufferElements).
     SlabTexels slab_texels(const Buffer& samples, int type, std::uint64_t bytes, const Buffer& ranges,
@@ -161,7 +161,7 @@ private:
     QueryPool timestamps_;
 
     Buffer tables_, indirect_, status_, work_, segment_work_;
-    Buffer samples_, ranges_, neighbourhood_, active_, segment_rank_, list_, point_words_, segment_prefix_, surface_, totals_,
+    Buffer samples_, ranges_, neighbourhood_, active_, segment_rank_, list_, point_words_, batch_prefix_, surface_, totals_,
         vertices_, indices_;
     Buffer upload_, readback_;  // staging, where working memory is not mapped
     BufferView tables_view_;  // after the buffer it views

@@ -16,7 +16,7 @@ struct SlabTexels {
 
 // The per-point buffers' texel views (config.h), made with the slab's.
 struct PointTexels {
-    BufferView point_words, segment_prefix, list, segment_rank, surface;
+    BufferView point_words, batch_prefix, list, segment_rank, surface;
 };
 
 }  // namespace vkiso::gpu
