@@ -221,12 +221,12 @@ struct PassTimes {
     double ranges_s = 0;    // GPU: the min/max structure (zero on a resident volume)
     double select_s = 0;    // GPU: select, its scan and compact
     double classify_s = 0;  // GPU
-    double scan_s = 0;      // GPU: the segments' scan and the totals
+    double scan_s = 0;      // GPU: the batches' scan and the totals
     double generate_s = 0;  // GPU
     double readback_s = 0;  // copying the mesh out (host)
     double total_s = 0;     // wall time of extract()
     std::size_t slabs = 0;
-    std::uint64_t active_points = 0;  // points of active segments, summed over slabs
+    std::uint64_t active_points = 0;  // points of active spans, summed over slabs
 };
 
 class Engine;
@@ -317,16 +317,18 @@ private:
 // pipeline cache on disk where the driver honours one), working buffers
 // reused across extractions, and the passes that compose them:
 //
-//   RANGES   min/max of each segment of 64 samples of an x-row,
+//   RANGES   min/max of each segment of 64 samples of an x-row, and as
+//            16-bit codes of each of its spans of 8,
 //            NEIGHBOURHOOD: of what each segment's points read, and
 //            BRICKS: of 64 segments of a plane together (once per volume)
-//   SELECT   bricks whose range straddles the iso-value, and in them the
-//            segments whose neighbourhood does, counted per brick
-//   SCAN     the bricks' counts; COMPACT: the list of active segments, in order
-//   CLASSIFY what each point of an active segment owns, and per segment
-//            a list of those that own any
-//   SCAN     where it writes; TOTALS: the counts and the draw command
-//   GENERATE the writing, by each segment's listed points, at the index
+//   SELECT   bricks whose range straddles the iso-value, in them the
+//            segments whose neighbourhood does, and in those the spans
+//            whose codes over it do, counted per brick
+//   SCAN     the bricks' counts; COMPACT: the list of active spans, in order
+//   CLASSIFY what each point of a batch of 8 active spans owns, and per
+//            batch a list of those that own any
+//   SCAN     where each batch writes; TOTALS: the counts and the draw command
+//   GENERATE the writing, by each batch's listed points, at the index
 //            the reference gives each vertex
 //
 // One Extractor runs one extraction at a time: it is not thread-safe, and

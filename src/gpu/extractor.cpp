@@ -2,8 +2,9 @@
 // PASS 2 (triangles) become CLASSIFY (what each point owns), SCAN (where it
 // writes) and GENERATE (the writing), so every vertex and triangle lands at
 // the index the reference gives it. RANGES, SELECT and COMPACT come first
-// and keep the other passes to the segments that can hold surface; segments
-// stay in grid order, so the order of the output does not change.
+// and keep the other passes to the spans (of 8 points) that can hold
+// surface; spans stay in grid order, so the order of the output does not
+// change.
 //
 // Slabs: points are taken in runs of whole z-planes, [own_begin, own_end).
 // A triangle refers to vertices owned by points one plane away, so each slab
@@ -96,7 +97,7 @@ int device_type(SampleType t) {
 }
 
 // Where the plane counts sit in the readback buffer: after the number of
-// active segments, 16-byte aligned.
+// active spans, 16-byte aligned.
 constexpr VkDeviceSize kTotalsAt = 16;
 
 std::uint64_t groups_of(std::uint64_t n, std::uint64_t per_group) { return (n + per_group - 1) / per_group; }
@@ -142,7 +143,7 @@ std::uint64_t block_bytes(std::uint64_t bytes) { return (bytes + VKISO_SAMPLE_BL
 // rounded mean of up to 8 samples, passes their extremes by at most 8 ulps
 // of the larger magnitude, and a centre that rounds into the denormals is
 // flushed to a zero. 2^-16 relative plus 2^-100 absolute covers both with
-// room to spare; it only costs work on segments that stay empty.
+// room to spare; it only costs work on spans that stay empty.
 std::pair<float, float> select_margin(float iso) {
     const double m = std::abs(double(iso)) * 0x1p-16 + 0x1p-100;
     return {std::nextafter(float(double(iso) - m), -INFINITY), std::nextafter(float(double(iso) + m), INFINITY)};
@@ -159,9 +160,9 @@ bool default_texel_reads(const Context& context) {
 }
 
 // The workgroup width of CLASSIFY and GENERATE (classify.comp). A GPU
-// takes a segment's points at once. On a CPU device one subgroup takes
+// takes a batch's points at once. On a CPU device one subgroup takes
 // them in turns: llvmpipe runs a subgroup as one SIMD vector, so GENERATE
-// runs as many vectors as a segment's writing points fill, not eight
+// runs as many vectors as a batch's writing points fill, not eight
 // whatever they are. VKISO_POINT_LANES=N picks N (a power of two from 2,
 // as CLASSIFY keeps a bit per turn in 32, up to VKISO_SEGMENT), as the
 // tests do to run a GPU's workgroups on lavapipe.
@@ -540,7 +541,7 @@ void Engine::record_select(VkCommandBuffer cmd, const PointPass& pc, SampleRead 
     const Work segment_work = Scan::host_work(ext_bricks + 1);
     const std::uint64_t select_groups = groups_of(ext_bricks, VKISO_POINT_GROUP);
     // SELECT writes a count per brick; the element after them starts at
-    // zero and ends as the number of active segments.
+    // zero and ends as the number of active spans.
     vkCmdFillBuffer(cmd, active_.handle(), ext_bricks * sizeof(uvec2), sizeof(uvec2), 0);
     vkCmdUpdateBuffer(cmd, segment_work_.handle(), 0, sizeof segment_work, &segment_work);
     transfer_to_compute_barrier(cmd);
@@ -660,7 +661,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             const SampleRead read{source.type, reads_point_texels(texels, ext_segments)};
             // The per-point buffers for every point of the slab where that is
             // within working_bytes, CLASSIFY then following SELECT in one
-            // submission; else for its active segments, whose number comes
+            // submission; else for its active spans, whose number comes
             // back first (and, where it is none, CLASSIFY has nothing to do).
             const bool by_active = ext_segments * VKISO_SEGMENT * kWorkingBytesPerPoint > working_bytes;
             ensure_select_buffers(pc);
@@ -681,7 +682,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             // the capacities are unbounded and the host reads the plane counts.)
             const auto record_counts = [&](VkCommandBuffer cmd) {
                 // CLASSIFY and TOTALS write Work, which the copy of the
-                // number of active segments may have read just before.
+                // number of active spans may have read just before.
                 barrier(cmd, kTransfer, 0, kCompute, 0);
                 record_classify(cmd, pc, classify, read, queries);
                 barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
@@ -689,7 +690,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 vkCmdCopyBuffer(cmd, totals_.handle(), readback_.handle(), 1, &region);
                 host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
             };
-            // RANGES (unless resident), SELECT, COMPACT, and the number of active segments.
+            // RANGES (unless resident), SELECT, COMPACT, and the number of active spans.
             context_.submit_and_wait([&](VkCommandBuffer cmd) {
                 submission_barrier(cmd);
                 if (!chunk && !imported.handle()) {
@@ -738,7 +739,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             // Global counts before each extended plane, and the slab's own share.
             std::vector<std::uint32_t> spans_before(boundaries, 0);  // active spans before each extended plane
             for (std::uint64_t k = sp.e0; k <= sp.e1; ++k) {
-                PlaneTotals p{};  // no active segment: nothing before any plane
+                PlaneTotals p{};  // no active span: nothing before any plane
                 if (counted_now) std::memcpy(&p, readback_.as<unsigned char>() + kTotalsAt + (k - sp.e0) * sizeof p, sizeof p);
                 cum[k] = {base[0] + p.vertices, base[1] + p.triangles};
                 spans_before[k - sp.e0] = p.spans;

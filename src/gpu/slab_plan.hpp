@@ -37,31 +37,31 @@ std::uint64_t padded_row(std::uint64_t nx);
 
 // Which points a slab's per-point buffers (point words, the surface list)
 // hold: every point of its segments (record(), where nothing
-// comes back before CLASSIFY), or only those of its active segments (run(),
+// comes back before CLASSIFY), or only those of its active spans (run(),
 // which keeps them within a binding by the count SELECT returns).
 enum class PointBuffers { every_point, active_points };
 
 // The most z-planes one slab may own for an nx x ny grid of samples of
 // `sample_bytes` and `method`, at least 1: its samples fit in one binding,
 // and so do its point words (per point of whole segments; for
-// active_points, those of a slab of one plane only), no 32-bit sum of the
-// scan can wrap (nor three indices a triangle), and its segments can be
-// dispatched. Throws vkiso::Error naming the bound when not even one plane
+// active_points, those of a slab of one plane only) and its list of active
+// spans (room for all), no 32-bit sum of the scan can wrap (nor three
+// indices a triangle), and its segments can be dispatched. Throws vkiso::Error naming the bound when not even one plane
 // fits (`device` names the device in the message).
 std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
                                   const std::string& device, std::uint64_t sample_bytes = 4,
                                   PointBuffers buffers = PointBuffers::every_point);
 
-// A point of a slab's active segments holds its point words (its cut word
-// and its segment's counts before it, 8 bytes) and a place in the surface
-// list (4) while the slab is extracted (and each segment its scanned
+// A point of a slab's active spans holds its point words (its cut word
+// and its batch's counts before it, 8 bytes) and a place in the surface
+// list (4) while the slab is extracted (and each batch of 64 its scanned
 // counts, 8 bytes).
 constexpr std::uint64_t kWorkingBytesPerPoint = 12;
 
 // The z-planes the next slab should own for its per-point buffers (the
-// point words and surface list, 12 bytes a point of its active segments) to stay
+// point words and surface list, 12 bytes a point of its active spans) to stay
 // within `working_bytes`, where its extended planes hold `active_per_plane`
-// of their `counted` points in active segments (what the slabs so far
+// of their `counted` points in active spans (what the slabs so far
 // measured; 0 before any). Taken as at least a sixty-fourth of `counted`
 // (a point a segment), so a slab is at most 64 times as thick as one that
 // assumes every point active: one whose surface is denser than its plan
