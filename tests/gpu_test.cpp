@@ -155,6 +155,31 @@ TEST_F(Lavapipe, SurfacesAcrossSegmentBordersMatchTheReference) {
     }
 }
 
+// CLASSIFY visits the spans (8 points of a row) whose neighbourhood may
+// hold surface, not the whole 64-point segments: a ball of radius 2 at x =
+// 100 lies within the spans of x 96-103 and 104-111 of its segment, and
+// its neighbourhood's reach (one sample before, two after) adds at most
+// one more span a row. At every x-offset of the ball in its span, the
+// result is the reference's.
+TEST_F(Lavapipe, OnlyTheSpansNearTheSurfaceAreClassified) {
+    for (float cx : {97.0f, 99.5f, 100.0f, 103.5f, 104.0f}) {
+        Volume v;
+        v.nx = 200, v.ny = 9, v.nz = 8;
+        v.samples.resize(v.size());
+        for (std::size_t k = 0; k < v.nz; ++k)
+            for (std::size_t j = 0; j < v.ny; ++j)
+                for (std::size_t i = 0; i < v.nx; ++i)
+                    v.samples[v.index(i, j, k)] = glm::length(glm::vec3(float(i) - cx, float(j) - 4.0f, float(k) - 3.5f)) - 2.0f;
+        for (Method m : kAllMethods) {
+            gpu::PassTimes t;
+            const Mesh gpu = extractor_->extract(v, 0.0f, m, &t);
+            EXPECT_TRUE(test::same_bytes(gpu, reference::extract(v, 0.0f, m))) << cx << " " << method_name(m);
+            EXPECT_GT(t.active_points, 0u);
+            EXPECT_LE(t.active_points, v.ny * v.nz * 3 * 8) << cx << " " << method_name(m) << ": three spans a row at most";
+        }
+    }
+}
+
 // Balls around the borders of SELECT's bricks (64 segments of a plane):
 // with 3 segments a row and 45 rows, a plane holds two whole bricks and one
 // of 7 segments, and a brick ends inside a row. Cold, in thin slabs and
