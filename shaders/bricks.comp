@@ -7,7 +7,7 @@
 //
 // One invocation per brick, in a plain loop, as RANGES: no barrier.
 #extension GL_GOOGLE_include_directive : require
-#define VKISO_WRITES_NEIGHBOURHOOD
+#define VKISO_WRITES_BRICKS
 #include "select.glsl"
 
 layout(local_size_x = VKISO_POINT_GROUP) in;
@@ -23,5 +23,5 @@ void main() {
         const vec2 q = neighbourhood_at(i);
         r = vec2(min(r.x, q.x), max(r.y, q.y));
     }
-    neighbourhood[first_brick_range() + brick] = floatBitsToUint(r);
+    neighbourhood[first_brick_range() + brick] = r;
 }

@@ -29,17 +29,17 @@ shared uvec2 subgroup_sums[VKISO_SEGMENT];
 // more than a span. (Known when the loop is unrolled.)
 bool starts_span(uint j) { return j == 0u || (kTurns > VKISO_SPAN && j % VKISO_SPAN == 0u); }
 
-// What turn j found of this invocation's point, at `offset` in `span`
-// (where `live`: not past the last active span): its cut word, and its
+// What turn j found of this invocation's point, in the span whose first
+// point is `first` (where `live`: not past the last active span): its cut word, and its
 // vertices and triangles (pack_counts), zero where it writes nothing.
 // `near` holds the near points' bits of the turn before's point and then
 // its own: a turn that starts a span finds those of its x-neighbour first
 // (near_points_before), as the span before it in the list need not be
 // its neighbour.
-uvec2 classify_turn(ActiveSpan span, bool live, uint j, inout Near near) {
+uvec2 classify_turn(ivec3 first, bool live, uint j, inout Near near) {
     ivec3 p;
     // Past the last span or the end of the row (and so is every later turn of the span): owns nothing.
-    if (!live || !span_point(span, (gl_LocalInvocationID.x * kTurns + j) % VKISO_SPAN, p)) return uvec2(0u);
+    if (!live || !span_point(first, (gl_LocalInvocationID.x * kTurns + j) % VKISO_SPAN, p)) return uvec2(0u);
     if (starts_span(j)) near = near_points_before(p);
     near = near_points_after(p, near);
     const uint mask = cut_mask(p, near);
@@ -63,7 +63,7 @@ void main() {
     // the turns found waits in registers until the invocation knows where
     // its points go.
     Near near = Near(0u, 0u);
-    ActiveSpan span = ActiveSpan(0u, 0u, 0u, 0u);
+    ivec3 span_first = ivec3(0);
     bool live = false;
     uvec2 found[kMostTurns];
     uint writing_turns = 0u, counts = 0u;  // bit j: the point of turn j writes; what they own, packed
@@ -71,9 +71,9 @@ void main() {
         if (starts_span(j)) {
             const uint rank = span_of_place(batch, gl_LocalInvocationID.x * kTurns + j);
             live = rank < work.active_spans;
-            span = list_at(rank);  // (inside the buffer, which has room for every span of the extended planes: whole batches)
+            span_first = span_first_point(list_at(rank));  // (inside the buffer, which has room for every span of the extended planes: whole batches)
         }
-        found[j] = classify_turn(span, live, j, near);
+        found[j] = classify_turn(span_first, live, j, near);
         writing_turns |= (found[j].y != 0u ? 1u : 0u) << j;
         counts += found[j].y;
     }

@@ -25,10 +25,9 @@ void main() {
             if (!may_hold_surface(segment_range(s))) continue;  // as SELECT counted
             const uint spans = segment_rank[s].y;
             segment_rank[s].x = rank;
-            const uint row = s / pc.segments;
-            const uint x0 = (s - row * pc.segments) * VKISO_SEGMENT, y = row % pc.ny, z = pc.ext_begin + row / pc.ny;
+            const uint row = s / pc.segments, x0 = (s - row * pc.segments) * VKISO_SEGMENT;
             for (uint left = spans; left != 0u; left &= left - 1u)
-                list[rank++] = uvec4(x0 + uint(findLSB(left)) * VKISO_SPAN, y, z, s);  // (an ActiveSpan)
+                list[rank++] = uvec2(x0 + uint(findLSB(left)) * VKISO_SPAN, row);  // (an ActiveSpan)
         }
     }
     if (brick != 0u) return;

@@ -10,9 +10,9 @@
 // one x-row (the last segment of a row runs past its end).
 #define VKISO_SEGMENT VKISO_POINT_GROUP
 // What CLASSIFY visits: a span, this many consecutive points of a segment.
-// SELECT finds which spans of a segment may hold surface (their ranges are
-// RANGES's span codes, span_codes.glsl) and COMPACT lists those only: on
-// the 256^3 sphere a fifth of its active segments' points, on ch2 half.
+// SELECT finds which spans of a segment may hold surface (from RANGES's
+// steps, span_steps.glsl) and COMPACT lists those only: on the 256^3
+// sphere a quarter of its active segments' points, on ch2 a half.
 #define VKISO_SPAN 8
 #define VKISO_SEGMENT_SPANS (VKISO_SEGMENT / VKISO_SPAN)
 // CLASSIFY's and GENERATE's unit: a batch, VKISO_BATCH_SPANS consecutive
@@ -57,7 +57,7 @@
 #define VKISO_BINDING_INDICES 4   // 3 uints per triangle
 #define VKISO_BINDING_INDIRECT 5  // one VkDrawIndexedIndirectCommand (5 uints)
 #define VKISO_BINDING_TABLES 6    // the case tables (tables::kGpuTables), a uniform texel buffer of ints
-#define VKISO_BINDING_RANGES 7    // vec2 per segment of the sample planes' rows: min, max of its samples
+#define VKISO_BINDING_RANGES 7    // uvec4 per segment of the sample planes' rows: min, max of its samples and of its spans' (span_steps.glsl)
 #define VKISO_BINDING_ACTIVE 8    // uvec2 per brick of the extended planes (+1): its spans that may hold surface, scanned
 #define VKISO_BINDING_LIST 9      // ActiveSpan per active span, in grid order
 #define VKISO_BINDING_WORK 10     // the Work block below, written on the device
@@ -67,7 +67,7 @@
 #define VKISO_BINDING_STATUS 14   // 4 uints: overflow, vertices, triangles, 0 (gpu::DrawStatus)
 #define VKISO_BINDING_SAMPLE_TEXELS 15  // the samples of binding 0 again, a uniform texel buffer of their own type
 #define VKISO_BINDING_SAMPLE_BLOCKS 16  // and again, 16 bytes a texel (R32G32B32A32_UINT), for RANGES
-#define VKISO_BINDING_RANGE_TEXELS 17   // binding 7 again, a uniform texel buffer (R32G32_UINT), for NEIGHBOURHOOD
+#define VKISO_BINDING_RANGE_TEXELS 17   // binding 7 again, a uniform texel buffer (R32G32B32A32_UINT), for NEIGHBOURHOOD and SELECT
 #define VKISO_BINDING_NEIGHBOURHOOD_TEXELS 18  // binding 12 again, the same, for BRICKS, SELECT and COMPACT
 #define VKISO_BINDING_SEGMENT_RANK 19  // uvec2 per segment of the extended planes: an active one's first span's place in LIST, and its spans' mask
 // The per-point buffers again as uniform texel buffers, where the samples
@@ -148,11 +148,10 @@ VKISO_STRUCT PointPass {
     uint first_plane;
 };
 
-// An active span, as COMPACT lists it: where its first point is, worked
-// out once rather than by every point (divisions, which llvmpipe does lane
-// by lane), and its segment's id.
+// An active span, as COMPACT lists it: its first point's x and its row of
+// the extended planes (y + ny * (z - ext_begin)), 8 bytes (span_first_point).
 VKISO_STRUCT ActiveSpan {
-    uint x0, y, z, segment;
+    uint x0, row;
 };
 
 // A VkDispatchIndirectCommand, padded to 16 bytes.

@@ -67,7 +67,7 @@ void generate(uint batch, uint listed) {
     const uint span = span_of_place(batch, place);
     if (span < work.generate_first || span - work.generate_first >= work.generate_count) return;  // another part's
     ivec3 p;
-    span_point(list_at(span), place % VKISO_SPAN, p);  // (a listed point is inside the row)
+    span_point(span_first_point(list_at(span)), place % VKISO_SPAN, p);  // (a listed point is inside the row)
     const uint e = batch * VKISO_SEGMENT + place;
     const uvec2 words = point_words_at(e);
     const uint word = words.x;

@@ -11,7 +11,7 @@
 
 layout(local_size_x = VKISO_POINT_GROUP) in;
 
-layout(std430, binding = VKISO_BINDING_NEIGHBOURHOOD) writeonly buffer Neighbourhood { uvec2 neighbourhood[]; };
+layout(std430, binding = VKISO_BINDING_NEIGHBOURHOOD) writeonly buffer Neighbourhood { vec2 neighbourhood[]; };
 
 void main() {
     const uint segment = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
@@ -27,8 +27,8 @@ void main() {
     for (int z = max(k + kNearSampleLow, 0); z <= min(k + kNearSampleHigh, planes - 1); ++z)
         for (int y = max(j + kNearSampleLow, 0); y <= min(j + kNearSampleHigh, ny - 1); ++y) {
             const uint i = uint(s + S * (y + ny * z));
-            const vec2 q = uintBitsToFloat(SAMPLE_TEXELS != 0 ? texelFetch(range_texels, int(i)).xy : ranges[i]);
+            const vec2 q = uintBitsToFloat(SAMPLE_TEXELS != 0 ? texelFetch(range_texels, int(i)).xy : ranges[i].xy);
             r = vec2(min(r.x, q.x), max(r.y, q.y));
         }
-    neighbourhood[segment] = floatBitsToUint(r);
+    neighbourhood[segment] = r;
 }

@@ -4,17 +4,18 @@
 // each segment of each sample row, the least and greatest sample from
 // kNearSampleLow before it to kNearSampleHigh past its last point (so the
 // neighbourhood's x-extent is in it already), read as every other pass
-// reads them (sample_value); and the same of each of its spans, as codes
-// (span_codes.glsl) after the neighbourhoods' ranges, which SELECT reads
-// over a segment's neighbourhood rows where the segment may hold surface.
+// reads them (sample_value), and of each of its spans, as steps within the
+// row's (span_steps.glsl), which SELECT reads over a segment's
+// neighbourhood rows where the segment may hold surface.
 //
 // One invocation per segment, in a plain loop: no barrier, which llvmpipe
 // pays for dearly, and neighbouring lanes still read neighbouring segments.
 // Where the samples are texels, a fetch reads a block of 4 to 16 of them
 // (llvmpipe gathers a fetch's lanes, so the fetches are what costs).
 #extension GL_GOOGLE_include_directive : require
-#define VKISO_WRITES_NEIGHBOURHOOD  // (the span codes, after its ranges: select.glsl)
-#include "select.glsl"
+#include "lattice.glsl"
+#include "span_steps.glsl"
+#include "vkiso/tables.glsl"
 
 layout(local_size_x = VKISO_POINT_GROUP) in;
 
@@ -74,9 +75,9 @@ void main() {
     const uint row = segment / pc.segments;
     const int x0 = int(segment - row * pc.segments) * VKISO_SEGMENT;
     const int last_x = min(x0 + VKISO_SEGMENT - 1 + kNearSampleHigh, int(pc.nx) - 1);
-    // Each span's range and the segment's, which is theirs together.
+    // Each span's range, and the row's, which is theirs together.
     vec2 whole = vec2(kInf, -kInf);
-    uint codes[VKISO_SEGMENT_SPANS];
+    vec2 spans[VKISO_SEGMENT_SPANS];
     if (SAMPLE_TEXELS != 0) {
         // The row's samples [g0, g1] of the binding; the quads from that of
         // the first span's first sample of reach, q0, on.
@@ -100,21 +101,21 @@ void main() {
             vec2 span = vec2(kInf, -kInf);
             for (int i = 0; i < (kQuad - 1 + kReach) / kQuad; ++i) span = merged(span, q[k + i]);
             if (one_more) span = merged(span, q[k + (kQuad - 1 + kReach) / kQuad]);
-            const bool points = x0 + s * VKISO_SPAN < int(pc.nx);
-            if (points) whole = merged(whole, span);
-            codes[s] = points ? span_code(span.x, span.y) : kNoSpan;
+            spans[s] = span;
         }
     } else {
         for (int s = 0; s < VKISO_SEGMENT_SPANS; ++s) {
             const int x = x0 + s * VKISO_SPAN;
-            codes[s] = kNoSpan;
-            if (x >= int(pc.nx)) continue;
-            const vec2 span = row_range(row, max(x + kNearSampleLow, 0), min(x + VKISO_SPAN - 1 + kNearSampleHigh, int(pc.nx) - 1));
-            whole = merged(whole, span);
-            codes[s] = span_code(span.x, span.y);
+            spans[s] = x < int(pc.nx) ? row_range(row, max(x + kNearSampleLow, 0), min(x + VKISO_SPAN - 1 + kNearSampleHigh, int(pc.nx) - 1))
+                                      : vec2(kInf, -kInf);
         }
     }
-    const uint at = 2u * (first_span_codes() + segment * kCodeTexels);
-    for (int s = 0; s < VKISO_SEGMENT_SPANS; s += 2) neighbourhood[at + uint(s / 2)] = uvec2(codes[s], codes[s + 1]);
-    ranges[segment] = floatBitsToUint(whole);
+    for (int s = 0; s < VKISO_SEGMENT_SPANS; ++s)
+        if (x0 + s * VKISO_SPAN < int(pc.nx)) whole = merged(whole, spans[s]);
+    uvec2 steps = uvec2(0u);
+    for (int s = 0; s < VKISO_SEGMENT_SPANS; ++s) {
+        const uint byte = steps_of(spans[s], whole, x0 + s * VKISO_SPAN < int(pc.nx)) << (8 * (s & 3));
+        if (s < 4) steps.x |= byte; else steps.y |= byte;
+    }
+    ranges[segment] = uvec4(floatBitsToUint(whole), steps);
 }

@@ -114,13 +114,10 @@ std::uint64_t extended_bricks(const PointPass& pc) {
 // per segment, then one per brick (bricks.comp).
 // Batches of `spans` active spans (config.h).
 std::uint64_t batches_of(std::uint64_t spans) { return (spans + VKISO_BATCH_SPANS - 1) / VKISO_BATCH_SPANS; }
+// RANGES's element a segment row: its range and its spans' steps (span_steps.glsl).
+constexpr std::uint64_t kRangeBytes = 16;
 std::uint64_t neighbourhood_ranges(std::uint64_t planes, std::uint64_t segments_per_plane) {
     return planes * (segments_per_plane + bricks_per_plane(segments_per_plane));
-}
-// The neighbourhood buffer in 16-byte texels: those ranges, two a texel,
-// then each segment's span codes (select.glsl first_span_codes).
-std::uint64_t neighbourhood_texels(std::uint64_t planes, std::uint64_t segments_per_plane) {
-    return (neighbourhood_ranges(planes, segments_per_plane) + 1) / 2 + planes * segments_per_plane * (VKISO_SEGMENT_SPANS / 4);
 }
 
 std::uint64_t sample_bytes(int type) { return sample_size(SampleType(type)); }
@@ -229,11 +226,11 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
     // even where it is never read.
     unread_texels_.samples = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof tables::kGpuTables);
     unread_texels_.blocks = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, VKISO_SAMPLE_BLOCK_BYTES);
-    unread_texels_.ranges = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(vec2));
-    unread_texels_.neighbourhood = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, 16);
+    unread_texels_.ranges = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, kRangeBytes);
+    unread_texels_.neighbourhood = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(vec2));
     unread_point_texels_.point_words = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
     unread_point_texels_.batch_prefix = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
-    unread_point_texels_.list = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSpan));
+    unread_point_texels_.list = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(ActiveSpan));
     unread_point_texels_.segment_rank = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
     unread_point_texels_.surface = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
     indirect_ = Buffer(context_, 5 * sizeof(std::uint32_t), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
@@ -283,13 +280,13 @@ SlabTexels Engine::slab_texels(const Buffer& samples, int type, std::uint64_t by
     // The shaders index texels with ints. (A slab has fewer segments than samples.)
     const std::uint64_t most = texel_elements(context_);
     if (!reads_texels(SampleType(type)) || bytes == 0 || blocks > samples.size() || bytes / texel > most ||
-        segments * sizeof(vec2) > ranges.size() || neighbourhoods * 16 > neighbourhood.size() || neighbourhoods > most)
+        segments * kRangeBytes > ranges.size() || neighbourhoods * sizeof(vec2) > neighbourhood.size() || neighbourhoods > most)
         return {};
     const VkDevice device = context_.device();
     return {make_view(device, samples.handle(), texel_format(type), bytes / texel * texel),
             make_view(device, samples.handle(), VK_FORMAT_R32G32B32A32_UINT, blocks),
-            make_view(device, ranges.handle(), VK_FORMAT_R32G32_UINT, segments * sizeof(vec2)),
-            make_view(device, neighbourhood.handle(), VK_FORMAT_R32G32B32A32_UINT, neighbourhoods * 16)};
+            make_view(device, ranges.handle(), VK_FORMAT_R32G32B32A32_UINT, segments * kRangeBytes),
+            make_view(device, neighbourhood.handle(), VK_FORMAT_R32G32_UINT, neighbourhoods * sizeof(vec2))};
 }
 
 std::size_t Engine::pipelines_built() const {
@@ -406,7 +403,7 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
         };
         point_texels_.point_words = view(point_words_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
         point_texels_.batch_prefix = view(batch_prefix_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
-        point_texels_.list = view(list_, VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSpan));
+        point_texels_.list = view(list_, VK_FORMAT_R32G32_UINT, sizeof(ActiveSpan));
         point_texels_.segment_rank = view(segment_rank_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
         point_texels_.surface = view(surface_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
     }
@@ -482,9 +479,9 @@ ResidentVolume Engine::upload(const VolumeView& volume) {
             const std::uint64_t chunk_bytes = (sp.s1 - sp.s0) * plane * bytes;
             c.samples = Buffer(context_, block_bytes(chunk_bytes), kSamples | kTransfers);
             const std::uint64_t segments = (sp.s1 - sp.s0) * volume.ny * pc.segments;
-            const std::uint64_t neighbourhoods = neighbourhood_texels(sp.s1 - sp.s0, std::uint64_t(volume.ny) * pc.segments);
-            c.ranges = Buffer(context_, segments * sizeof(vec2), kSamples | kTransfers);
-            c.neighbourhood = Buffer(context_, neighbourhoods * 16, kSamples | kTransfers);
+            const std::uint64_t neighbourhoods = neighbourhood_ranges(sp.s1 - sp.s0, std::uint64_t(volume.ny) * pc.segments);
+            c.ranges = Buffer(context_, segments * kRangeBytes, kSamples | kTransfers);
+            c.neighbourhood = Buffer(context_, neighbourhoods * sizeof(vec2), kSamples | kTransfers);
             c.texels = slab_texels(c.samples, type, chunk_bytes, c.ranges, c.neighbourhood, segments, neighbourhoods);
             pc.sample_begin = std::uint32_t(sp.s0);
             pc.sample_end = std::uint32_t(sp.s1);
@@ -645,8 +642,8 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             pc.sample_offset = std::uint32_t(imported.offset() / bytes_per_sample);
             if (!chunk) {
                 if (!imported.handle()) ensure(samples_, block_bytes(sample_count * bytes_per_sample), kSamples);
-                ensure(ranges_, (sp.s1 - sp.s0) * segments_per_plane * sizeof(vec2), kTexels);
-                ensure(neighbourhood_, neighbourhood_texels(sp.s1 - sp.s0, segments_per_plane) * 16, kTexels);
+                ensure(ranges_, (sp.s1 - sp.s0) * segments_per_plane * kRangeBytes, kTexels);
+                ensure(neighbourhood_, neighbourhood_ranges(sp.s1 - sp.s0, segments_per_plane) * sizeof(vec2), kTexels);
             }
             const Buffer& samples = chunk ? chunk->samples : imported.handle() ? imported : samples_;
             const Buffer& ranges = chunk ? chunk->ranges : ranges_;
@@ -656,7 +653,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 chunk ? SlabTexels{}
                       : slab_texels(samples, source.type, (pc.sample_offset + sample_count) * bytes_per_sample, ranges,
                                     neighbourhood, (sp.s1 - sp.s0) * segments_per_plane,
-                                    neighbourhood_texels(sp.s1 - sp.s0, segments_per_plane));
+                                    neighbourhood_ranges(sp.s1 - sp.s0, segments_per_plane));
             const SlabTexels& texels = chunk ? chunk->texels : slab_views;
             const SampleRead read{source.type, reads_point_texels(texels, ext_segments)};
             // The per-point buffers for every point of the slab where that is

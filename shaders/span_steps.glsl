@@ -1,0 +1,47 @@
+// A segment row's ranges as RANGES keeps them and NEIGHBOURHOOD and SELECT
+// read them, 16 bytes (a uvec4): the row's least and greatest sample as
+// floats (.xy, as bits), and each of its spans' ranges as two 4-bit steps
+// within the row's (.z spans 0-3, .w spans 4-7, a byte a span).
+//
+// A span's steps are rounded outwards, past a slack for the float
+// arithmetic on both sides (steps_of, span_range), so the range they give
+// holds the span's samples, never less: SELECT may keep a span that the
+// surface does not cut, never drop one that it does. On the 256^3 sphere
+// steps keep a third more points than exact ranges would, on ch2 a
+// fifteenth, in 8 bytes a row rather than 64.
+#ifndef VKISO_SPAN_STEPS_GLSL
+#define VKISO_SPAN_STEPS_GLSL
+
+const float kSteps = 15.0;
+// Narrower rows keep every span at the whole row: a step of theirs could be
+// flushed to zero on a device that flushes denormals.
+const float kLeastWidth = 7.9e-31;  // (about 2^-100)
+
+// The slack of a step's arithmetic over `row`: a few float roundings of its
+// ends, which may be far larger than its width.
+float step_slack(vec2 row) {
+    return (abs(row.x) + abs(row.y)) * 9.5367431640625e-7 + (row.y - row.x) * 3.814697265625e-6;  // 2^-20, 2^-18
+}
+
+// Span range `span` (within row range `row`) as two 4-bit steps, a byte:
+// the least rounded down, the greatest up, past the slack. A span with no
+// point gets an empty range (15, 0).
+uint steps_of(vec2 span, vec2 row, bool points) {
+    if (!points) return 15u;
+    const float width = row.y - row.x;
+    if (!(width >= kLeastWidth)) return 15u << 4;  // a flat row, or one too narrow to step: the whole row
+    const float slack = step_slack(row) / width * kSteps;
+    const float low = floor((span.x - row.x) / width * kSteps - slack);
+    const float high = ceil((span.y - row.x) / width * kSteps + slack);
+    return uint(clamp(low, 0.0, kSteps)) | uint(clamp(high, 0.0, kSteps)) << 4;
+}
+// Span s's range in a row, from the row's range and its spans' steps
+// (`steps`: .x spans 0-3, .y spans 4-7): never narrower than its samples.
+vec2 span_range(vec2 row, uvec2 steps, int s) {
+    if (!(row.y - row.x >= kLeastWidth)) return row;
+    const uint q = (s < 4 ? steps.x : steps.y) >> (8 * (s & 3));
+    const float step = (row.y - row.x) / kSteps, slack = step_slack(row);
+    return vec2(row.x + float(q & 15u) * step - slack, row.x + float((q >> 4) & 15u) * step + slack);
+}
+
+#endif
