@@ -28,7 +28,7 @@ layout(std430, binding = VKISO_BINDING_RANGES) buffer Ranges { uvec4 ranges[]; }
 layout(binding = VKISO_BINDING_RANGE_TEXELS) uniform usamplerBuffer range_texels;
 layout(std430, binding = VKISO_BINDING_ACTIVE) buffer Active { uvec2 brick_rank[]; };
 layout(std430, binding = VKISO_BINDING_SEGMENT_RANK) buffer SegmentRank { uvec2 segment_rank[]; };
-layout(std430, binding = VKISO_BINDING_LIST) buffer List { uvec2 list[]; };  // ActiveSpan (a store of one vector, not of its members)
+layout(std430, binding = VKISO_BINDING_LIST) buffer List { uvec4 list[]; };  // ActiveSpan (a store of one vector, not of four members)
 layout(std430, binding = VKISO_BINDING_WORK) buffer WorkBlock { Work work; };
 layout(std430, binding = VKISO_BINDING_SURFACE) buffer Surface { uint surface[]; };
 layout(binding = VKISO_BINDING_POINT_WORDS_TEXELS) uniform usamplerBuffer point_words_texels;
@@ -45,8 +45,8 @@ uvec2 batch_prefix_at(uint batch) {
     return SAMPLE_TEXELS != 0 ? texelFetch(batch_prefix_texels, int(batch)).xy : batch_prefix[batch];
 }
 ActiveSpan list_at(uint rank) {
-    const uvec2 a = SAMPLE_TEXELS != 0 ? texelFetch(list_texels, int(rank)).xy : list[rank];
-    return ActiveSpan(a.x, a.y);
+    const uvec4 a = SAMPLE_TEXELS != 0 ? texelFetch(list_texels, int(rank)) : list[rank];
+    return ActiveSpan(a.x, a.y, a.z, a.w);
 }
 uvec2 segment_rank_at(uint s) { return SAMPLE_TEXELS != 0 ? texelFetch(segment_rank_texels, int(s)).xy : segment_rank[s]; }
 uint surface_at(uint i) { return SAMPLE_TEXELS != 0 ? texelFetch(surface_texels, int(i)).x : surface[i]; }
@@ -85,9 +85,7 @@ uint brick_end_segment(uint b) {
 // A batch's spans are those of the list from VKISO_BATCH_SPANS * batch on,
 // and a point's place in its batch runs over them in turn, VKISO_SPAN a span.
 uint span_of_place(uint batch, uint place) { return batch * VKISO_BATCH_SPANS + place / VKISO_SPAN; }
-// An active span's first point. (Its divisions, which llvmpipe does lane
-// by lane, once a span in CLASSIFY, once a writing point in GENERATE.)
-ivec3 span_first_point(ActiveSpan a) { return ivec3(a.x0, a.row % pc.ny, pc.ext_begin + a.row / pc.ny); }
+ivec3 span_first_point(ActiveSpan a) { return ivec3(a.x0, a.y, a.z); }
 // The point of a span at `offset` from its first point; false past the end of its row.
 bool span_point(ivec3 first, uint offset, out ivec3 p) {
     p = first + ivec3(offset, 0, 0);

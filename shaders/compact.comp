@@ -26,8 +26,9 @@ void main() {
             const uint spans = segment_rank[s].y;
             segment_rank[s].x = rank;
             const uint row = s / pc.segments, x0 = (s - row * pc.segments) * VKISO_SEGMENT;
+            const uint y = row % pc.ny, z = pc.ext_begin + row / pc.ny;
             for (uint left = spans; left != 0u; left &= left - 1u)
-                list[rank++] = uvec2(x0 + uint(findLSB(left)) * VKISO_SPAN, row);  // (an ActiveSpan)
+                list[rank++] = uvec4(x0 + uint(findLSB(left)) * VKISO_SPAN, y, z, 0u);  // (an ActiveSpan)
         }
     }
     if (brick != 0u) return;

@@ -148,10 +148,12 @@ VKISO_STRUCT PointPass {
     uint first_plane;
 };
 
-// An active span, as COMPACT lists it: its first point's x and its row of
-// the extended planes (y + ny * (z - ext_begin)), 8 bytes (span_first_point).
+// An active span, as COMPACT lists it: where its first point is, worked
+// out once rather than by every point (divisions, which llvmpipe does lane
+// by lane: with the row's index in their place, 8 bytes, CLASSIFY took a
+// sixth longer on the sphere), padded to 16 bytes.
 VKISO_STRUCT ActiveSpan {
-    uint x0, row;
+    uint x0, y, z, pad;
 };
 
 // A VkDispatchIndirectCommand, padded to 16 bytes.

@@ -768,11 +768,13 @@ TEST(SlabPlan, WorkingBytesGiveSlabsByTheActivePoints) {
 
 // run() keeps a slab's per-point buffers within a binding by its count of
 // active points, so only a slab of one plane must fit every point's words;
-// record(), which counts nothing on the host, must fit them all.
+// record(), which counts nothing on the host, must fit them all. Either
+// way the list of active spans has room for every span (2 bytes a point),
+// which bounds a slab of 1-byte samples before they do.
 TEST(SlabPlan, OnlyRecordBoundsASlabByTheWordsOfEveryPoint) {
     const gpu::SlabLimits lavapipe{128 << 20, 65535, 0};
     EXPECT_EQ(gpu::max_planes_per_slab(lavapipe, 256, 256, Method::mc, "lavapipe", 1, gpu::PointBuffers::every_point), 254u);
-    EXPECT_EQ(gpu::max_planes_per_slab(lavapipe, 256, 256, Method::mc, "lavapipe", 1, gpu::PointBuffers::active_points), 2042u);
+    EXPECT_EQ(gpu::max_planes_per_slab(lavapipe, 256, 256, Method::mc, "lavapipe", 1, gpu::PointBuffers::active_points), 1022u);
     EXPECT_EQ(gpu::max_planes_per_slab(lavapipe, 256, 256, Method::mc, "lavapipe", 4, gpu::PointBuffers::active_points), 506u);
     // A plane whose three planes of words overflow a binding is refused either way.
     for (const auto buffers : {gpu::PointBuffers::every_point, gpu::PointBuffers::active_points})

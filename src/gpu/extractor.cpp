@@ -230,7 +230,7 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
     unread_texels_.neighbourhood = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(vec2));
     unread_point_texels_.point_words = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
     unread_point_texels_.batch_prefix = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
-    unread_point_texels_.list = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(ActiveSpan));
+    unread_point_texels_.list = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSpan));
     unread_point_texels_.segment_rank = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32_UINT, sizeof(uvec2));
     unread_point_texels_.surface = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
     indirect_ = Buffer(context_, 5 * sizeof(std::uint32_t), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
@@ -403,7 +403,7 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
         };
         point_texels_.point_words = view(point_words_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
         point_texels_.batch_prefix = view(batch_prefix_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
-        point_texels_.list = view(list_, VK_FORMAT_R32G32_UINT, sizeof(ActiveSpan));
+        point_texels_.list = view(list_, VK_FORMAT_R32G32B32A32_UINT, sizeof(ActiveSpan));
         point_texels_.segment_rank = view(segment_rank_, VK_FORMAT_R32G32_UINT, sizeof(uvec2));
         point_texels_.surface = view(surface_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
     }

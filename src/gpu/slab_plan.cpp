@@ -36,8 +36,8 @@ std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, st
         {"the point words (8 bytes a point) must fit in one storage binding",
          buffers == PointBuffers::every_point || words_fit < 1 ? words_fit : INT64_MAX},
         // (COMPACT lists every span the slab's extended planes hold, where
-        // all are active: 8 bytes a span of 8 points.)
-        {"the list of active spans (1 byte a point) must fit in one storage binding",
+        // all are active: 16 bytes a span of 8 points.)
+        {"the list of active spans (2 bytes a point) must fit in one storage binding",
          std::int64_t(binding / (sizeof(ActiveSpan) / VKISO_SPAN) / counted) - 2},
         {sample_bytes == 1   ? "the samples (1 byte each) must fit in one storage binding"
          : sample_bytes == 2 ? "the samples (2 bytes each) must fit in one storage binding"
