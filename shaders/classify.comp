@@ -49,7 +49,7 @@ uvec2 classify_turn(ivec3 first, bool live, uint j, inout Near near) {
 
 void main() {
     const uint batch = group_index();
-    const uint batches = (work.active_spans + VKISO_BATCH_SPANS - 1u) / VKISO_BATCH_SPANS;
+    const uint listed_spans = work.active_spans, batches = (listed_spans + VKISO_BATCH_SPANS - 1u) / VKISO_BATCH_SPANS;
     if (batch >= batches) {  // past the last batch
         // The workgroup after it (COMPACT dispatches one more) zeroes the
         // element after the last batch, which the scan turns into the
@@ -70,7 +70,7 @@ void main() {
     for (uint j = 0u; j < kTurns; ++j) {
         if (starts_span(j)) {
             const uint rank = span_of_place(batch, gl_LocalInvocationID.x * kTurns + j);
-            live = rank < work.active_spans;
+            live = rank < listed_spans;
             span_first = span_first_point(list_at(rank));  // (inside the buffer, which has room for every span of the extended planes: whole batches)
         }
         found[j] = classify_turn(span_first, live, j, near);

@@ -35,37 +35,25 @@ bool may_hold_surface(vec2 r) { return r.y >= pc.iso_low && r.x <= pc.iso_high; 
 // span s, where of span s's ranges in the segment's neighbourhood rows
 // (RANGES's, span_steps.glsl) one reaches down to the iso-value and one up
 // to it. SELECT counts them, COMPACT lists them. Each row's steps are
-// compared with the iso-value's place in its steps (below, above), not
-// turned back into values. (Rows past the grid's edge are read as the
-// edge's again, which changes nothing: every lane reads all sixteen, in a
-// loop llvmpipe unrolls.)
+// compared with the iso-value's place in them, not turned back into
+// values, a byte of steps a span, four spans a word at once (reaches).
+// (Rows past the grid's edge are read as the edge's again, which changes
+// nothing: every lane reads all sixteen, in a loop llvmpipe unrolls.)
 uint span_mask(uint x, int j, int k) {
     const uint S = pc.segments, ny = pc.ny, planes = pc.sample_end - pc.sample_begin;
-    const float inf = uintBitsToFloat(0x7f800000u);
-    uint down = 0u, up = 0u;  // bit s: a row where span s reaches down to the iso-value, up to it
+    uvec2 down = uvec2(0u), up = uvec2(0u);  // bit 7 of byte s: a row where span s reaches down to the iso-value, up to it
     for (int dz = kNearSampleLow; dz <= kNearSampleHigh; ++dz)
         for (int dy = kNearSampleLow; dy <= kNearSampleHigh; ++dy) {
             const uint z = uint(clamp(k + dz, 0, int(planes) - 1)), y = uint(clamp(j + dy, 0, int(ny) - 1));
             const uint at = x + S * (y + ny * z);
             const uvec4 w = SAMPLE_TEXELS != 0 ? texelFetch(range_texels, int(at)) : ranges[at];
-            const vec2 row = uintBitsToFloat(w.xy);
-            // A span's least, row.x + low * step - slack, is at most iso_high
-            // where its low step is at most `below`; its greatest at least
-            // iso_low where its high step is at least `above` (span_range, in
-            // steps; a 1/1024 step more for this arithmetic's own rounding).
-            const float step = (row.y - row.x) / kSteps, slack = step_slack(row);
-            const bool narrow = !(row.y - row.x >= kLeastWidth);  // (every span is the row: span_range)
-            const float below = narrow ? (row.x <= pc.iso_high ? inf : -inf) : (pc.iso_high - row.x + slack) / step + 0.0009765625;
-            const float above = narrow ? (row.y >= pc.iso_low ? -inf : inf) : (pc.iso_low - row.x - slack) / step - 0.0009765625;
-            for (int s = 0; s < VKISO_SEGMENT_SPANS; ++s) {
-                const uint q = (s < 4 ? w.z : w.w) >> (8 * (s & 3));
-                down |= (float(q & 15u) <= below ? 1u : 0u) << s;
-                up |= (float((q >> 4) & 15u) >= above ? 1u : 0u) << s;
-            }
+            const uvec2 reach = row_reaches(uintBitsToFloat(w.xy), pc.iso_low, pc.iso_high);
+            down |= reaches_down(w.zw, reach.x);
+            up |= reaches_up(w.zw, reach.y);
         }
     // Spans past the end of the row hold no point (their steps are empty,
     // which a row may still pass).
     const uint spans = min(uint(VKISO_SEGMENT_SPANS), (pc.nx - x * VKISO_SEGMENT + VKISO_SPAN - 1u) / VKISO_SPAN);
-    return down & up & ((1u << spans) - 1u);
+    return span_bits(down & up) & ((1u << spans) - 1u);
 }
 #endif

@@ -44,4 +44,36 @@ vec2 span_range(vec2 row, uvec2 steps, int s) {
     return vec2(row.x + float(q & 15u) * step - slack, row.x + float((q >> 4) & 15u) * step + slack);
 }
 
+// How far a row's spans must reach for the iso-value's margin
+// [iso_low, iso_high]: a span's least, row.x + low * step - slack, is at
+// most iso_high where its low step is at most .x (-1: none is, 15: all
+// are), and its greatest at least iso_low where its high step is at least
+// .y (0: all are, 16: none is): span_range, in steps, with a 1/1024 step
+// more for this arithmetic's own rounding.
+uvec2 row_reaches(vec2 row, float iso_low, float iso_high) {
+    if (!(row.y - row.x >= kLeastWidth))  // every span is the row
+        return uvec2(row.x <= iso_high ? 15u : uint(-1), row.y >= iso_low ? 0u : 16u);
+    const float step = (row.y - row.x) / kSteps, slack = step_slack(row);
+    const float below = (iso_high - row.x + slack) / step + 0.0009765625;
+    const float above = (iso_low - row.x - slack) / step - 0.0009765625;
+    return uvec2(int(floor(clamp(below, -1.0, kSteps))), int(ceil(clamp(above, 0.0, kSteps + 1.0))));
+}
+// Of four spans' steps in a word (a byte a span), bit 7 of each byte where
+// the span's low step is at most `most` (in -1..15), or its high step at
+// least `least` (in 0..16): bytes of 128 + a difference that cannot borrow
+// from the next.
+uvec2 reaches_down(uvec2 steps, uint most) {
+    const uint at_most = (128u + most) * 0x01010101u;  // (128 - 1 where most is -1)
+    return (uvec2(at_most) - (steps & 0x0f0f0f0fu)) & 0x80808080u;
+}
+uvec2 reaches_up(uvec2 steps, uint least) {
+    return ((((steps >> 4) & 0x0f0f0f0fu) | 0x80808080u) - uvec2(least * 0x01010101u)) & 0x80808080u;
+}
+// Bit 7 of byte s of the two words as bit s.
+uint span_bits(uvec2 bytes) {
+    uint bits = 0u;
+    for (int s = 0; s < VKISO_SEGMENT_SPANS; ++s) bits |= (((s < 4 ? bytes.x : bytes.y) >> (8 * (s & 3) + 7)) & 1u) << s;
+    return bits;
+}
+
 #endif
