@@ -62,7 +62,7 @@
 #define VKISO_BINDING_LIST 9      // ActiveSpan per active span, in grid order
 #define VKISO_BINDING_WORK 10     // the Work block below, written on the device
 #define VKISO_BINDING_TOTALS 11   // PlaneTotals per extended plane and one more: what comes before it
-#define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads; then per brick; then span codes (select.glsl)
+#define VKISO_BINDING_NEIGHBOURHOOD 12  // vec2 per segment of the sample planes: min, max over what it reads; then per brick
 #define VKISO_BINDING_SURFACE 13  // uint per point of a batch: the batch's points that write, listed (bindings.glsl)
 #define VKISO_BINDING_STATUS 14   // 4 uints: overflow, vertices, triangles, 0 (gpu::DrawStatus)
 #define VKISO_BINDING_SAMPLE_TEXELS 15  // the samples of binding 0 again, a uniform texel buffer of their own type

@@ -9,7 +9,7 @@
 // that neighbourhood already, and BRICKS each brick's over its segments':
 // a brick whose range lies on one side holds no active segment, and only
 // the others read their segments' ranges; a segment that may hold surface
-// reads its spans' codes over its neighbourhood (span_mask) and keeps
+// reads its spans' steps over its neighbourhood rows (span_mask) and keeps
 // their mask for COMPACT.
 //
 // The test keeps a margin (iso_low, iso_high: the host's select_margin)

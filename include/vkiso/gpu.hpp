@@ -317,13 +317,13 @@ private:
 // pipeline cache on disk where the driver honours one), working buffers
 // reused across extractions, and the passes that compose them:
 //
-//   RANGES   min/max of each segment of 64 samples of an x-row, and as
-//            16-bit codes of each of its spans of 8,
+//   RANGES   min/max of each segment of 64 samples of an x-row, and of
+//            each of its spans of 8 as two 4-bit steps within it,
 //            NEIGHBOURHOOD: of what each segment's points read, and
 //            BRICKS: of 64 segments of a plane together (once per volume)
 //   SELECT   bricks whose range straddles the iso-value, in them the
 //            segments whose neighbourhood does, and in those the spans
-//            whose codes over it do, counted per brick
+//            whose steps over it do, counted per brick
 //   SCAN     the bricks' counts; COMPACT: the list of active spans, in order
 //   CLASSIFY what each point of a batch of 8 active spans owns, and per
 //            batch a list of those that own any
