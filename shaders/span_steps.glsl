@@ -4,11 +4,11 @@
 // within the row's (.z spans 0-3, .w spans 4-7, a byte a span).
 //
 // A span's steps are rounded outwards, past a slack for the float
-// arithmetic on both sides (steps_of, span_range), so the range they give
+// arithmetic on both sides (steps_of, row_reaches), so the range they give
 // holds the span's samples, never less: SELECT may keep a span that the
 // surface does not cut, never drop one that it does. On the 256^3 sphere
-// steps keep a third more points than exact ranges would, on ch2 a
-// fifteenth, in 8 bytes a row rather than 64.
+// (RANGES's quads with) steps keep two thirds more points than exact span
+// ranges would, on ch2 a quarter more, in 8 bytes a row rather than 64.
 #ifndef VKISO_SPAN_STEPS_GLSL
 #define VKISO_SPAN_STEPS_GLSL
 
@@ -35,21 +35,14 @@ uint steps_of(vec2 span, vec2 row, bool points) {
     const float high = ceil((span.y - row.x) / width * kSteps + slack);
     return uint(clamp(low, 0.0, kSteps)) | uint(clamp(high, 0.0, kSteps)) << 4;
 }
-// Span s's range in a row, from the row's range and its spans' steps
-// (`steps`: .x spans 0-3, .y spans 4-7): never narrower than its samples.
-vec2 span_range(vec2 row, uvec2 steps, int s) {
-    if (!(row.y - row.x >= kLeastWidth)) return row;
-    const uint q = (s < 4 ? steps.x : steps.y) >> (8 * (s & 3));
-    const float step = (row.y - row.x) / kSteps, slack = step_slack(row);
-    return vec2(row.x + float(q & 15u) * step - slack, row.x + float((q >> 4) & 15u) * step + slack);
-}
-
 // How far a row's spans must reach for the iso-value's margin
-// [iso_low, iso_high]: a span's least, row.x + low * step - slack, is at
-// most iso_high where its low step is at most .x (-1: none is, 15: all
-// are), and its greatest at least iso_low where its high step is at least
-// .y (0: all are, 16: none is): span_range, in steps, with a 1/1024 step
-// more for this arithmetic's own rounding.
+// [iso_low, iso_high]. A span's steps bound its samples: its least is at
+// least row.x + low * step - slack and its greatest at most row.x + high *
+// step + slack (step = the row's width / 15). So a span may hold a sample
+// at most iso_high only where its low step is at most .x (-1: none is, 15:
+// all are), and one at least iso_low only where its high step is at least
+// .y (0: all are, 16: none is), with a 1/1024 step more for this
+// arithmetic's own rounding. A row too narrow to step is every span's.
 uvec2 row_reaches(vec2 row, float iso_low, float iso_high) {
     if (!(row.y - row.x >= kLeastWidth))  // every span is the row
         return uvec2(row.x <= iso_high ? 15u : uint(-1), row.y >= iso_low ? 0u : 16u);
