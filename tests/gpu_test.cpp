@@ -144,13 +144,9 @@ TEST_F(Lavapipe, SurfaceCuttingEveryEdgeMatchesTheReference) {
 
 TEST_F(Lavapipe, SurfacesAcrossSegmentBordersMatchTheReference) {
     for (float cx : {62.5f, 63.0f, 63.5f, 64.0f, 127.25f, 128.0f}) {
-        Volume v;
-        v.nx = 150, v.ny = 12, v.nz = 10;
-        v.samples.resize(v.size());
-        for (std::size_t k = 0; k < v.nz; ++k)
-            for (std::size_t j = 0; j < v.ny; ++j)
-                for (std::size_t i = 0; i < v.nx; ++i)
-                    v.samples[v.index(i, j, k)] = glm::length(glm::vec3(float(i) - cx, float(j) - 5.5f, float(k) - 4.5f)) - 2.2f;
+        const Volume v = test::field(150, 12, 10, [&](double i, double j, double k) {
+            return glm::length(glm::vec3(float(i) - cx, float(j) - 5.5f, float(k) - 4.5f)) - 2.2f;
+        });
         for (Method m : kAllMethods) expect_identical(v, 0.0f, m, "centre x " + std::to_string(cx) + " " + std::string(method_name(m)));
     }
 }
@@ -163,13 +159,9 @@ TEST_F(Lavapipe, SurfacesAcrossSegmentBordersMatchTheReference) {
 // result is the reference's.
 TEST_F(Lavapipe, OnlyTheSpansNearTheSurfaceAreClassified) {
     for (float cx : {97.0f, 99.5f, 100.0f, 103.5f, 104.0f}) {
-        Volume v;
-        v.nx = 200, v.ny = 9, v.nz = 8;
-        v.samples.resize(v.size());
-        for (std::size_t k = 0; k < v.nz; ++k)
-            for (std::size_t j = 0; j < v.ny; ++j)
-                for (std::size_t i = 0; i < v.nx; ++i)
-                    v.samples[v.index(i, j, k)] = glm::length(glm::vec3(float(i) - cx, float(j) - 4.0f, float(k) - 3.5f)) - 2.0f;
+        const Volume v = test::field(200, 9, 8, [&](double i, double j, double k) {
+            return glm::length(glm::vec3(float(i) - cx, float(j) - 4.0f, float(k) - 3.5f)) - 2.0f;
+        });
         for (Method m : kAllMethods) {
             gpu::PassTimes t;
             const Mesh gpu = extractor_->extract(v, 0.0f, m, &t);

@@ -99,13 +99,7 @@ INSTANTIATE_TEST_SUITE_P(Methods, MeasureBothVolumes, ::testing::Values(Method::
 TEST(MeasureVolume, BoxClosedVolumeOfATiltedPlaneIsExact) {
     for (Method m : kAllMethods)
         for (double sign : {1.0, -1.0}) {
-            Volume v;
-            v.nx = 10, v.ny = 9, v.nz = 8;
-            v.samples.resize(v.size());
-            for (std::size_t k = 0; k < v.nz; ++k)
-                for (std::size_t j = 0; j < v.ny; ++j)
-                    for (std::size_t i = 0; i < v.nx; ++i)
-                        v.samples[v.index(i, j, k)] = float(sign * (double(k) - 0.3 * double(i) - 0.2 * double(j) - 1.55));
+            const Volume v = test::field(10, 9, 8, [&](double i, double j, double k) { return float(sign * (k - 0.3 * i - 0.2 * j - 1.55)); });
             const Mesh mesh = reference::extract(v, 0.0f, m);
             // z below the plane: integral of (0.3x + 0.2y + 1.55) over [0,9]x[0,8] (the plane stays in 0..7).
             const double below = 9.0 * 8.0 * (0.3 * 4.5 + 0.2 * 4.0 + 1.55);

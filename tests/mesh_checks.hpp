@@ -41,6 +41,20 @@ inline bool same_bytes(const Mesh& a, const Mesh& b) {
     return eq(a.positions, b.positions) && eq(a.normals, b.normals) && eq(a.indices, b.indices);
 }
 
+// A volume of nx x ny x nz samples, sample (i, j, k) being f(i, j, k).
+template <class F>
+Volume field(std::size_t nx, std::size_t ny, std::size_t nz, F f) {
+    Volume v;
+    v.nx = nx;
+    v.ny = ny;
+    v.nz = nz;
+    v.samples.resize(v.size());
+    for (std::size_t k = 0; k < nz; ++k)
+        for (std::size_t j = 0; j < ny; ++j)
+            for (std::size_t i = 0; i < nx; ++i) v.samples[v.index(i, j, k)] = f(double(i), double(j), double(k));
+    return v;
+}
+
 // Uniform random values in [-1, 1] inside a border of +1 samples, so the
 // surface stays inside the grid: exercises every ambiguous case.
 inline Volume random_field(std::size_t nx, std::size_t ny, std::size_t nz, std::uint32_t seed) {
