@@ -49,7 +49,7 @@ uvec2 classify_turn(ivec3 first, bool live, uint j, inout Near near) {
 
 void main() {
     const uint batch = group_index();
-    const uint listed_spans = work.active_spans, batches = (listed_spans + VKISO_BATCH_SPANS - 1u) / VKISO_BATCH_SPANS;
+    const uint listed_spans = work.active_spans, batches = VKISO_BATCHES_OF(listed_spans);
     if (batch >= batches) {  // past the last batch
         // The workgroup after it (COMPACT dispatches one more) zeroes the
         // element after the last batch, which the scan turns into the

@@ -14,8 +14,6 @@ layout(local_size_x = VKISO_POINT_GROUP) in;
 // GENERATE's workgroup width (generate.comp), which its dispatch is sized by.
 layout(constant_id = VKISO_SPEC_POINT_LANES) const uint POINT_LANES = VKISO_SEGMENT;
 
-uint batches_of(uint spans) { return (spans + VKISO_BATCH_SPANS - 1u) / VKISO_BATCH_SPANS; }
-
 void main() {
     const uint brick = group_index() * VKISO_POINT_GROUP + gl_LocalInvocationID.x;
     const uint n = extended_bricks();
@@ -33,7 +31,7 @@ void main() {
     }
     if (brick != 0u) return;
 
-    const uint total = brick_rank[n].x, batches = batches_of(total);
+    const uint total = brick_rank[n].x, batches = VKISO_BATCHES_OF(total);
     work.active_spans = total;
     work.classify = folded(batches + 1u);  // and one workgroup more: classify.comp says why
     const uint per_plane = bricks_per_plane();
@@ -43,7 +41,7 @@ void main() {
     const uint per_group = VKISO_GENERATE_BATCHES(POINT_LANES);
     // Where the host does not size it (Engine::record): the batches that
     // hold the own planes' spans.
-    const uint own_batches = work.generate_count == 0u ? 0u : batches_of(first + work.generate_count) - first / VKISO_BATCH_SPANS;
+    const uint own_batches = VKISO_BATCHES_HOLDING(first, work.generate_count);
     work.generate = folded((own_batches + per_group - 1u) / per_group);
     // The batches' scan: every batch, then the totals.
     uint count = batches + 1u;

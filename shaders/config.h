@@ -19,6 +19,10 @@
 // spans of the list (VKISO_SEGMENT points, from anywhere in the grid). One
 // workgroup of CLASSIFY handles one batch, one of GENERATE one or more.
 #define VKISO_BATCH_SPANS VKISO_SEGMENT_SPANS
+// The batches of `spans` active spans, and those that hold the `count`
+// spans of the list from span `first` on (a part of GENERATE's).
+#define VKISO_BATCHES_OF(spans) (((spans) + VKISO_BATCH_SPANS - 1u) / VKISO_BATCH_SPANS)
+#define VKISO_BATCHES_HOLDING(first, count) ((count) == 0u ? 0u : VKISO_BATCHES_OF((first) + (count)) - (first) / VKISO_BATCH_SPANS)
 // The workgroup width of CLASSIFY and GENERATE, a specialization constant
 // (the ids 0 and 1 are bindings.glsl's): a divisor of VKISO_SEGMENT, whose
 // invocations take a batch's points in turns.

@@ -35,10 +35,7 @@ void generate(uint batch, uint listed);
 
 // The batches that hold the part's spans, from the first.
 uint first_batch() { return work.generate_first / VKISO_BATCH_SPANS; }
-uint part_batches() {
-    const uint end = work.generate_first + work.generate_count;
-    return work.generate_count == 0u ? 0u : (end + VKISO_BATCH_SPANS - 1u) / VKISO_BATCH_SPANS - first_batch();
-}
+uint part_batches() { return VKISO_BATCHES_HOLDING(work.generate_first, work.generate_count); }
 // The listed points of the part's batch `nth`.
 uint writers_of(uint nth) { return surface_at((first_batch() + nth) * VKISO_SEGMENT) >> kWritersShift & kWritersBits; }
 

@@ -110,12 +110,10 @@ std::uint64_t bricks_per_plane(std::uint64_t segments_per_plane) { return groups
 std::uint64_t extended_bricks(const PointPass& pc) {
     return std::uint64_t(pc.ext_end - pc.ext_begin) * bricks_per_plane(std::uint64_t(pc.ny) * pc.segments);
 }
-// The neighbourhood buffer's elements for `planes` sample planes: a range
-// per segment, then one per brick (bricks.comp).
-// Batches of `spans` active spans (config.h).
-std::uint64_t batches_of(std::uint64_t spans) { return (spans + VKISO_BATCH_SPANS - 1) / VKISO_BATCH_SPANS; }
 // RANGES's element a segment row: its range and its spans' steps (span_steps.glsl).
 constexpr std::uint64_t kRangeBytes = 16;
+// The neighbourhood buffer's elements for `planes` sample planes: a range
+// per segment, then one per brick (bricks.comp).
 std::uint64_t neighbourhood_ranges(std::uint64_t planes, std::uint64_t segments_per_plane) {
     return planes * (segments_per_plane + bricks_per_plane(segments_per_plane));
 }
@@ -718,13 +716,13 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 // holds at most a binding's point words, so a slab whose
                 // words would pass the binding always comes out thinner, and
                 // one of a single plane fits: max_planes_per_slab.)
-                const std::uint64_t points_here = batches_of(active_spans) * VKISO_SEGMENT;
+                const std::uint64_t points_here = VKISO_BATCHES_OF(std::uint64_t(active_spans)) * VKISO_SEGMENT;
                 const std::uint64_t fits = planes_within(working_bytes, counted, double(points_here) / double(sp.e1 - sp.e0), most_planes);
                 if (points_here * kWorkingBytesPerPoint > working_bytes && fits < sp.k1 - sp.k0) {
                     planes_per_slab = fits;
                     continue;
                 }
-                ensure_point_buffers(batches_of(active_spans), FirstTouch::dense);
+                ensure_point_buffers(VKISO_BATCHES_OF(std::uint64_t(active_spans)), FirstTouch::dense);
                 bind_points(samples, texels, ranges, neighbourhood);
                 context_.submit_and_wait([&](VkCommandBuffer cmd) {
                     submission_barrier(cmd);
@@ -817,7 +815,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
                 const std::uint64_t v_begin = cum[a][0], t_begin = cum[a][1];
                 // The part's active spans, in the order of the list COMPACT wrote.
                 const std::uint32_t spans[2] = {spans_before[a - sp.e0], spans_before[b - sp.e0] - spans_before[a - sp.e0]};
-                const std::uint64_t part_batches = spans[1] == 0 ? 0 : batches_of(spans[0] + spans[1]) - spans[0] / VKISO_BATCH_SPANS;
+                const std::uint64_t part_batches = VKISO_BATCHES_HOLDING(std::uint64_t(spans[0]), std::uint64_t(spans[1]));
                 a = b;
                 if (vertex_bytes == 0 && index_bytes == 0) continue;
                 pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
