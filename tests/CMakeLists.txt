@@ -12,8 +12,8 @@ endfunction()
 vkiso_test(tables_test)
 vkiso_test(reference_test)
 vkiso_test(objects_test)
-vkiso_test(cli_test)
-target_include_directories(cli_test PRIVATE ${CMAKE_SOURCE_DIR}/src)  # cli/heap_pages.hpp
+vkiso_test(cli_test ${CMAKE_SOURCE_DIR}/src/cli/driver_select.cpp)
+target_include_directories(cli_test PRIVATE ${CMAKE_SOURCE_DIR}/src)  # cli/heap_pages.hpp, cli/driver_select.hpp
 
 # GPU tests run on lavapipe with the Khronos validation layer on (a message
 # fails the test). Leak detection is off for them only: the Vulkan loader and

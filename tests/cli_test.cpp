@@ -1,6 +1,7 @@
 // vkiso's command line: figures on success, one clear line on failure, and
 // never a partial output file.
 #include "cli_runner.hpp"
+#include "cli/driver_select.hpp"
 #include "cli/heap_pages.hpp"
 
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 namespace vkiso {
 namespace {
@@ -227,6 +229,66 @@ TEST(HeapPages, TheRestartedToolRunsAsTheOneNotRestarted) {
     EXPECT_EQ(other.exit_code, 0) << other.err;
     EXPECT_EQ(plain.out, chosen.out);
     EXPECT_EQ(plain.out, other.out);
+}
+
+// A fake environment for drivers_for.
+cli::Getenv env_of(std::map<std::string, std::string> vars) {
+    return [vars = std::move(vars)](const char* name) -> const char* {
+        const auto it = vars.find(name);
+        return it == vars.end() ? nullptr : it->second.c_str();
+    };
+}
+
+TEST(DriverSelect, LavapipeAloneIsLoadedWhereOnlyLavapipeIsAskedFor) {
+    const auto dir = test::scratch_dir("driver-select");
+    const auto icd = dir / "share" / "vulkan" / "icd.d";
+    std::filesystem::create_directories(icd);
+    std::ofstream(icd / "radeon_icd.x86_64.json") << "{}";
+    const cli::Getenv env = env_of({{"HOME", dir.string()}, {"XDG_DATA_DIRS", (dir / "share").string()}});
+    const auto dirs = cli::driver_manifest_dirs(env);
+    EXPECT_NE(std::find(dirs.begin(), dirs.end(), icd.string()), dirs.end());
+    // No lavapipe manifest where the loader looks: no filter, which would leave no driver.
+    EXPECT_EQ(cli::drivers_for({"lavapipe"}, env, dirs), std::nullopt);
+    std::ofstream(icd / "lvp_icd.x86_64.json") << "{}";
+    EXPECT_EQ(cli::drivers_for({"lavapipe"}, env, dirs), "lvp_icd.*");
+    EXPECT_EQ(cli::drivers_for({"cpu", "lavapipe", "reference"}, env, dirs), "lvp_icd.*");
+    // A GPU, or auto, needs every driver; the host devices none.
+    EXPECT_EQ(cli::drivers_for({"lavapipe", "gpu"}, env, dirs), std::nullopt);
+    EXPECT_EQ(cli::drivers_for({"auto"}, env, dirs), std::nullopt);
+    EXPECT_EQ(cli::drivers_for({"gpu:1"}, env, dirs), std::nullopt);
+    EXPECT_EQ(cli::drivers_for({"cpu"}, env, dirs), std::nullopt);
+    // The caller's own choice of drivers stands.
+    for (const char* chosen : {"VK_LOADER_DRIVERS_SELECT", "VK_DRIVER_FILES", "VK_ICD_FILENAMES", "VK_ADD_DRIVER_FILES"})
+        EXPECT_EQ(cli::drivers_for({"lavapipe"}, env_of({{chosen, "x"}, {"XDG_DATA_DIRS", (dir / "share").string()}}), dirs),
+                  std::nullopt)
+            << chosen;
+}
+
+TEST(DriverSelect, TheToolAskedForLavapipeOpensNoOtherDriver) {
+    std::size_t others = 0;
+    for (const auto& d : cli::driver_manifest_dirs([](const char* n) { return static_cast<const char*>(std::getenv(n)); })) {
+        std::error_code ec;
+        for (std::filesystem::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec))
+            others += it->path().filename().string().rfind("lvp_icd.", 0) != 0;
+    }
+    if (others == 0) GTEST_SKIP() << "no driver but lavapipe is installed";
+    const auto dir = test::scratch_dir("driver-select-run");
+    const auto run = [&](const std::string& env, const std::string& out) {
+        return test::run_shell("env -u VK_DRIVER_FILES -u VK_ICD_FILENAMES " + env + " VK_LOADER_DEBUG=driver " +
+                               test::cli_path() + " extract --object torus --grid 24 --device lavapipe -q -o " +
+                               (dir / out).string());
+    };
+    const auto plain = run("-u VK_LOADER_DRIVERS_SELECT", "plain.ply");
+    ASSERT_EQ(plain.exit_code, 0) << plain.err;
+    EXPECT_NE(plain.err.find("not selected by env var"), std::string::npos) << plain.err;
+    EXPECT_NE(plain.err.find("libvulkan_lvp"), std::string::npos) << plain.err;
+    // A caller's own choice, every driver, is kept.
+    const auto all = run("VK_LOADER_DRIVERS_SELECT='*'", "all.ply");
+    ASSERT_EQ(all.exit_code, 0) << all.err;
+    EXPECT_EQ(all.err.find("not selected by env var"), std::string::npos) << all.err;
+    const std::string mesh = file_bytes(dir / "plain.ply");
+    EXPECT_GT(mesh.size(), 1000u);
+    EXPECT_EQ(mesh, file_bytes(dir / "all.ply"));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // Figures, not asserts: the machines are shared and noisy, so compare
 // ratios from one run.
 #include "commands.hpp"
+#include "driver_select.hpp"
 #include "raw_args.hpp"
 
 #include <cpu/cpu.hpp>
@@ -150,6 +151,7 @@ std::vector<std::pair<std::string, Volume>> bench_fields(const BenchArgs& a) {
 }
 
 void run_bench(const BenchArgs& a) {
+    load_only_drivers_for(split(a.devices));
     if (a.repeat < 1) throw Error("bench: --repeat must be at least 1");
     if (a.iso_sweep < 0) throw Error("bench: --iso-sweep must be a count of iso-values");
     if (a.iso_sweep > 0 && !a.file.empty())

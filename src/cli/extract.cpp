@@ -1,5 +1,6 @@
 // vkiso extract: a volume (an object or a file) in, a mesh file and its figures out.
 #include "commands.hpp"
+#include "driver_select.hpp"
 #include "raw_args.hpp"
 
 #include "progress.hpp"
@@ -45,6 +46,7 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 
 void run_extract(const ExtractArgs& a) {
     const auto start = Clock::now();
+    load_only_drivers_for({a.device});
     ExtractOptions options;
     options.method = parse_method(a.method);
     options.iso = a.iso;

@@ -2,6 +2,7 @@
 // headless. An object is extracted on the device that draws it and drawn from
 // the extraction's buffers as they are; only the picture comes back.
 #include "commands.hpp"
+#include "driver_select.hpp"
 
 #include <io/mesh/mesh_readers.hpp>
 #include <objects/objects.hpp>
@@ -55,6 +56,7 @@ using Clock = std::chrono::steady_clock;
 
 void run_render(const RenderArgs& a) {
     const auto start = Clock::now();
+    load_only_drivers_for({a.device});
     if (a.mesh.empty() == a.object.empty()) throw Error("render: give exactly one of MESH or --object NAME[:key=value,...]");
     if (a.out.empty()) throw Error("render: -o OUT.png is required");
     if (std::filesystem::path(a.out).extension() != ".png")
