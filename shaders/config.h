@@ -150,6 +150,9 @@ VKISO_STRUCT PointPass {
     // The whole grid's index of plane 0 where the volume is a slab of it
     // (VolumeView::first_plane): positions are the grid's.
     uint first_plane;
+    // The method's reach (tables' kMethodNearSampleReach): the rows from
+    // near_low to near_high away in y and z that SELECT reads for a span.
+    int near_low, near_high;
 };
 
 // An active span, as COMPACT lists it: where its first point is, worked

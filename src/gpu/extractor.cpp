@@ -41,7 +41,8 @@ namespace {
 static_assert(VKISO_BINDING_SURFACE_TEXELS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
 // Vulkan lets every device's texel buffers hold 65,536 elements.
 static_assert(tables::kGpuTables.size() <= 65536, "the tables must fit the least maxTexelBufferElements");
-static_assert(sizeof(PointPass) == 116 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108,
+static_assert(sizeof(PointPass) == 124 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108 &&
+                  offsetof(PointPass, near_high) == 120 && sizeof(PointPass) <= 128,  // (128: what Vulkan promises)
               "PointPass must match the GLSL std430 push-constant layout");
 static_assert(sizeof(Work) == 124, "Work must match the GLSL std430 layout");
 
@@ -498,7 +499,7 @@ ResidentVolume Engine::upload(const VolumeView& volume) {
     return r;
 }
 
-PointPass Engine::grid_pass(const Grid& grid, float iso) {
+PointPass Engine::grid_pass(const Grid& grid, float iso, Method method) {
     PointPass pc{};
     pc.origin = {grid.origin.x, grid.origin.y, grid.origin.z, 0};
     pc.spacing = {grid.spacing.x, grid.spacing.y, grid.spacing.z, 0};
@@ -509,6 +510,8 @@ PointPass Engine::grid_pass(const Grid& grid, float iso) {
     pc.first_plane = std::uint32_t(grid.first_plane);
     pc.iso = iso;
     std::tie(pc.iso_low, pc.iso_high) = select_margin(iso);
+    pc.near_low = tables::kMethodNearSampleReach[std::size_t(method)][0];
+    pc.near_high = tables::kMethodNearSampleReach[std::size_t(method)][1];
     return pc;
 }
 
@@ -609,7 +612,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
     std::vector<std::array<std::uint64_t, 2>> cum(nz + 1, {~0ull, ~0ull});
     cum[0] = {0, 0};
 
-    PointPass pc = grid_pass(grid, iso);
+    PointPass pc = grid_pass(grid, iso, method);
     pc.vertex_capacity = pc.index_capacity = UINT32_MAX;  // the host sizes the outputs to the counts
 
     for (std::uint64_t k0 = 0; k0 < nz;) {
@@ -931,7 +934,7 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
     Pass& classify = classify_pass_[std::size_t(method)];
     Pass& generate = generate_pass_[std::size_t(method)];
 
-    PointPass pc = grid_pass({nx, ny, nz, volume.spacing, volume.origin, volume.first_plane}, flush_denormal(iso_value));
+    PointPass pc = grid_pass({nx, ny, nz, volume.spacing, volume.origin, volume.first_plane}, flush_denormal(iso_value), method);
     const SlabPlanes sp = slab_planes(0, nz, nz);
     pc.sample_begin = std::uint32_t(chunk.sample_begin);
     pc.sample_end = std::uint32_t(chunk.sample_end);

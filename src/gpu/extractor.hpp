@@ -101,8 +101,8 @@ private:
     Mesh run(const Source& source, const Grid& grid, float iso, Method method, PassTimes* times,
              std::vector<PlaneOffset>* planes);
     // The push constants every slab of `grid` shares, at an iso already read
-    // as the reference reads it.
-    static PointPass grid_pass(const Grid& grid, float iso);
+    // as the reference reads it, for `method`.
+    static PointPass grid_pass(const Grid& grid, float iso, Method method);
     static const ResidentData& resident_data(const ResidentVolume& volume);
     // The search's per-brick, per-segment and per-span buffers for the slab
     // `pc` describes, and the bricks' scan readied.

@@ -936,17 +936,30 @@ int main(int argc, char** argv) {
     // any axis, over every method: a lattice point at doubled coordinate c
     // reads samples floor(c/2) .. ceil(c/2). SELECT (select.comp) widens
     // its neighbourhood by exactly this.
+    // Each method's own reach bounds the rows SELECT reads for its spans
+    // (MC's and MT6's stay within their cell, MT5's diagonals reach back a
+    // row, CCL's the next cells' centres).
     int reach_low = 0, reach_high = 0;
-    for (const Scheme* s : schemes)
+    std::vector<std::array<int, 2>> method_reach;
+    for (const Scheme* s : schemes) {
+        std::array<int, 2> r{0, 0};
         for (const P& c : near_points(*s, s->tets.empty()))
             for (int a = 0; a < 3; ++a) {
-                reach_low = std::min(reach_low, c[a] >= 0 ? c[a] / 2 : -((1 - c[a]) / 2));
-                reach_high = std::max(reach_high, (c[a] + 1) / 2);
+                r[0] = std::min(r[0], c[a] >= 0 ? c[a] / 2 : -((1 - c[a]) / 2));
+                r[1] = std::max(r[1], (c[a] + 1) / 2);
             }
+        method_reach.push_back(r);
+        reach_low = std::min(reach_low, r[0]);
+        reach_high = std::max(reach_high, r[1]);
+    }
     check(-reach_low <= 8 && reach_high <= 8, "near points reach further than one segment of SELECT's neighbourhood");
     h << "// The samples behind a grid point's near points, over every method: from p + kNearSampleLow to\n"
       << "// p + kNearSampleHigh on each axis.\n"
-      << "inline constexpr int kNearSampleLow = " << reach_low << ", kNearSampleHigh = " << reach_high << ";\n\n";
+      << "inline constexpr int kNearSampleLow = " << reach_low << ", kNearSampleHigh = " << reach_high << ";\n"
+      << "// The same for each method alone, {low, high}, by vkiso::Method.\n"
+      << "inline constexpr std::array<std::array<int, 2>, " << method_reach.size() << "> kMethodNearSampleReach = {{"
+      << join(int(method_reach.size()), [&](int m) { return "{" + num(method_reach[std::size_t(m)][0]) + ", " + num(method_reach[std::size_t(m)][1]) + "}"; })
+      << "}};\n\n";
 
     GpuTables gpu;
     gpu.glsl += "// The samples behind a grid point's near points, over every method (tables.hpp).\n";
