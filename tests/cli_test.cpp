@@ -269,7 +269,7 @@ TEST(DriverSelect, TheToolAskedForLavapipeOpensNoOtherDriver) {
     for (const auto& d : cli::driver_manifest_dirs([](const char* n) { return static_cast<const char*>(std::getenv(n)); })) {
         std::error_code ec;
         for (std::filesystem::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec))
-            others += it->path().filename().string().rfind("lvp_icd.", 0) != 0;
+            others += it->path().filename().string().rfind(cli::kLavapipeManifest, 0) != 0;
     }
     if (others == 0) GTEST_SKIP() << "no driver but lavapipe is installed";
     const auto dir = test::scratch_dir("driver-select-run");

@@ -22,7 +22,7 @@ bool holds_lavapipe_manifest(const std::string& dir) {
     std::error_code ec;
     for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
         const std::string name = it->path().filename().string();
-        if (name.rfind("lvp_icd.", 0) == 0 && name.size() > 5 && name.compare(name.size() - 5, 5, ".json") == 0)
+        if (name.rfind(kLavapipeManifest, 0) == 0 && name.size() > 5 && name.compare(name.size() - 5, 5, ".json") == 0)
             return true;
     }
     return false;
@@ -59,13 +59,17 @@ std::optional<std::string> drivers_for(const std::vector<std::string>& devices, 
     // Where the loader would find no lavapipe by that name, filtering would
     // leave it none: the tool then runs as it did.
     if (std::none_of(dirs.begin(), dirs.end(), holds_lavapipe_manifest)) return std::nullopt;
-    return std::string(kLavapipeManifests);
+    return std::string(kLavapipeManifest) + "*";
 }
 
 void load_only_drivers_for(const std::vector<std::string>& devices) {
+#if defined(__linux__)
     const Getenv env = [](const char* name) { return static_cast<const char*>(std::getenv(name)); };
     if (const auto value = drivers_for(devices, env, driver_manifest_dirs(env)))
         setenv(kDriversSelect, value->c_str(), 0);
+#else
+    (void)devices;
+#endif
 }
 
 }  // namespace vkiso::cli

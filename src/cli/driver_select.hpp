@@ -16,7 +16,7 @@
 namespace vkiso::cli {
 
 constexpr const char* kDriversSelect = "VK_LOADER_DRIVERS_SELECT";
-constexpr const char* kLavapipeManifests = "lvp_icd.*";
+constexpr const char* kLavapipeManifest = "lvp_icd.";  // how lavapipe's manifest's name starts
 
 using Getenv = std::function<const char*(const char*)>;
 
@@ -32,7 +32,8 @@ std::vector<std::string> driver_manifest_dirs(const Getenv& env);
 std::optional<std::string> drivers_for(const std::vector<std::string>& devices, const Getenv& env,
                                        const std::vector<std::string>& dirs);
 
-// Sets VK_LOADER_DRIVERS_SELECT as drivers_for says, before this process
+// Sets VK_LOADER_DRIVERS_SELECT as drivers_for says (on Linux, whose
+// loader's directories driver_manifest_dirs knows), before this process
 // makes its first Vulkan instance.
 void load_only_drivers_for(const std::vector<std::string>& devices);
 

@@ -933,12 +933,12 @@ int main(int argc, char** argv) {
       << "\n}};\n\n";
 
     // How far from grid point p the samples behind its near points reach on
-    // any axis, over every method: a lattice point at doubled coordinate c
-    // reads samples floor(c/2) .. ceil(c/2). SELECT (select.comp) widens
-    // its neighbourhood by exactly this.
-    // Each method's own reach bounds the rows SELECT reads for its spans
-    // (MC's and MT6's stay within their cell, MT5's diagonals reach back a
-    // row, CCL's the next cells' centres).
+    // any axis: a lattice point at doubled coordinate c reads samples
+    // floor(c/2) .. ceil(c/2). Over every method, it is how far RANGES and
+    // NEIGHBOURHOOD widen a span's and a segment's range (select.comp); each
+    // method's own is the rows SELECT reads for its spans (MC's and MT6's
+    // stay within their cell, MT5's diagonals reach back a row, CCL's the
+    // next cells' centres).
     int reach_low = 0, reach_high = 0;
     std::vector<std::array<int, 2>> method_reach;
     for (const Scheme* s : schemes) {
