@@ -150,9 +150,10 @@ VKISO_STRUCT PointPass {
     // The whole grid's index of plane 0 where the volume is a slab of it
     // (VolumeView::first_plane): positions are the grid's.
     uint first_plane;
-    // The method's reach (tables' kMethodNearSampleReach): the rows from
-    // near_low to near_high away in y and z that SELECT reads for a span.
-    int near_low, near_high;
+    // The method's rows (tables' kMethodNearRows) that SELECT reads for a
+    // span, as far away in y and z as its near points' samples: y low, y
+    // high, z low and z high, a signed byte each from the lowest.
+    uint near_rows;
 };
 
 // An active span, as COMPACT lists it: where its first point is, worked

@@ -37,16 +37,18 @@ bool may_hold_surface(vec2 r) { return r.y >= pc.iso_low && r.x <= pc.iso_high; 
 // to it. SELECT counts them, COMPACT lists them. Each row's steps are
 // compared with the iso-value's place in them, not turned back into
 // values, a byte of steps a span, four spans a word at once (reaches).
-// The rows are the method's (pc.near_low to pc.near_high away in y and z:
-// 4 for MC and MT6, within their cell, 9 for MT5, whose even points own
-// face diagonals back a row, 16 for CCL), which the segment's
-// neighbourhood, over every method's, holds. (Rows past the grid's edge
-// are read as the edge's again, which changes nothing.)
+// The rows are the method's (pc.near_rows: 4 for MC and MT6, within their
+// cell, 6 for MT5, whose even points own face diagonals back a row in y,
+// 16 for CCL), which the segment's neighbourhood, over every method's,
+// holds. (Rows past the grid's edge are read as the edge's again, which
+// changes nothing.)
+int near_row(uint n) { return int(pc.near_rows << (24u - 8u * n)) >> 24; }  // byte n, signed
 uint span_mask(uint x, int j, int k) {
     const uint S = pc.segments, ny = pc.ny, planes = pc.sample_end - pc.sample_begin;
     uvec2 down = uvec2(0u), up = uvec2(0u);  // bit 7 of byte s: a row where span s reaches down to the iso-value, up to it
-    for (int dz = pc.near_low; dz <= pc.near_high; ++dz)
-        for (int dy = pc.near_low; dy <= pc.near_high; ++dy) {
+    const int y_low = near_row(0u), y_high = near_row(1u), z_low = near_row(2u), z_high = near_row(3u);
+    for (int dz = z_low; dz <= z_high; ++dz)
+        for (int dy = y_low; dy <= y_high; ++dy) {
             const uint z = uint(clamp(k + dz, 0, int(planes) - 1)), y = uint(clamp(j + dy, 0, int(ny) - 1));
             const uint at = x + S * (y + ny * z);
             const uvec4 w = SAMPLE_TEXELS != 0 ? texelFetch(range_texels, int(at)) : ranges[at];

@@ -41,8 +41,8 @@ namespace {
 static_assert(VKISO_BINDING_SURFACE_TEXELS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
 // Vulkan lets every device's texel buffers hold 65,536 elements.
 static_assert(tables::kGpuTables.size() <= 65536, "the tables must fit the least maxTexelBufferElements");
-static_assert(sizeof(PointPass) == 124 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108 &&
-                  offsetof(PointPass, near_high) == 120 && sizeof(PointPass) <= 128,  // (128: what Vulkan promises)
+static_assert(sizeof(PointPass) == 120 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108 &&
+                  offsetof(PointPass, near_rows) == 116 && sizeof(PointPass) <= 128,  // (128: what Vulkan promises)
               "PointPass must match the GLSL std430 push-constant layout");
 static_assert(sizeof(Work) == 124, "Work must match the GLSL std430 layout");
 
@@ -510,8 +510,10 @@ PointPass Engine::grid_pass(const Grid& grid, float iso, Method method) {
     pc.first_plane = std::uint32_t(grid.first_plane);
     pc.iso = iso;
     std::tie(pc.iso_low, pc.iso_high) = select_margin(iso);
-    pc.near_low = tables::kMethodNearSampleReach[std::size_t(method)][0];
-    pc.near_high = tables::kMethodNearSampleReach[std::size_t(method)][1];
+    pc.near_rows = 0;
+    for (int n = 0; n < 4; ++n)
+        pc.near_rows |= std::uint32_t(std::uint8_t(std::int8_t(tables::kMethodNearRows[std::size_t(method)][std::size_t(n)])))
+                        << (8 * n);
     return pc;
 }
 

@@ -933,32 +933,35 @@ int main(int argc, char** argv) {
       << "\n}};\n\n";
 
     // How far from grid point p the samples behind its near points reach on
-    // any axis: a lattice point at doubled coordinate c reads samples
-    // floor(c/2) .. ceil(c/2). Over every method, it is how far RANGES and
-    // NEIGHBOURHOOD widen a span's and a segment's range (select.comp); each
-    // method's own is the rows SELECT reads for its spans (MC's and MT6's
-    // stay within their cell, MT5's diagonals reach back a row, CCL's the
-    // next cells' centres).
+    // each axis: a lattice point at doubled coordinate c reads samples
+    // floor(c/2) .. ceil(c/2). Over every method and axis, it is how far
+    // RANGES and NEIGHBOURHOOD widen a span's and a segment's range
+    // (select.comp); each method's own in y and z are the rows SELECT reads
+    // for its spans (MC's and MT6's stay within their cell, MT5's diagonals
+    // reach back a row in y, CCL's the next cells' centres).
     int reach_low = 0, reach_high = 0;
-    std::vector<std::array<int, 2>> method_reach;
+    std::vector<std::array<int, 4>> method_rows;  // {y low, y high, z low, z high}
     for (const Scheme* s : schemes) {
-        std::array<int, 2> r{0, 0};
+        std::array<int, 6> r{};  // low, high on x, y, z
         for (const P& c : near_points(*s, s->tets.empty()))
             for (int a = 0; a < 3; ++a) {
-                r[0] = std::min(r[0], c[a] >= 0 ? c[a] / 2 : -((1 - c[a]) / 2));
-                r[1] = std::max(r[1], (c[a] + 1) / 2);
+                r[2 * a] = std::min(r[2 * a], c[a] >= 0 ? c[a] / 2 : -((1 - c[a]) / 2));
+                r[2 * a + 1] = std::max(r[2 * a + 1], (c[a] + 1) / 2);
             }
-        method_reach.push_back(r);
-        reach_low = std::min(reach_low, r[0]);
-        reach_high = std::max(reach_high, r[1]);
+        method_rows.push_back({r[2], r[3], r[4], r[5]});
+        reach_low = std::min({reach_low, r[0], r[2], r[4]});
+        reach_high = std::max({reach_high, r[1], r[3], r[5]});
     }
     check(-reach_low <= 8 && reach_high <= 8, "near points reach further than one segment of SELECT's neighbourhood");
     h << "// The samples behind a grid point's near points, over every method: from p + kNearSampleLow to\n"
       << "// p + kNearSampleHigh on each axis.\n"
       << "inline constexpr int kNearSampleLow = " << reach_low << ", kNearSampleHigh = " << reach_high << ";\n"
-      << "// The same for each method alone, {low, high}, by vkiso::Method.\n"
-      << "inline constexpr std::array<std::array<int, 2>, " << method_reach.size() << "> kMethodNearSampleReach = {{"
-      << join(int(method_reach.size()), [&](int m) { return "{" + num(method_reach[std::size_t(m)][0]) + ", " + num(method_reach[std::size_t(m)][1]) + "}"; })
+      << "// The same for each method alone, in y and z: {y low, y high, z low, z high}, by vkiso::Method.\n"
+      << "inline constexpr std::array<std::array<int, 4>, " << method_rows.size() << "> kMethodNearRows = {{"
+      << join(int(method_rows.size()), [&](int m) {
+             const auto& r = method_rows[std::size_t(m)];
+             return "{" + num(r[0]) + ", " + num(r[1]) + ", " + num(r[2]) + ", " + num(r[3]) + "}";
+         })
       << "}};\n\n";
 
     GpuTables gpu;
