@@ -29,8 +29,9 @@ struct PyMesh {
 // (a[k, j, i], C-contiguous) or "xyz" (a[i, j, k], Fortran-contiguous); both
 // put x fastest in memory, as vkiso reads it. Throws vkiso::Error for any other
 // array (the Python layer converts other dtypes first, see vkiso/__init__.py).
-// The view is valid while `array` lives.
-VolumeView view_of(const py::array& array, const std::string& order, const std::array<float, 3>& spacing,
+// An array whose data is not aligned for its dtype is replaced by an aligned
+// copy. The view is valid while `array` lives.
+VolumeView view_of(py::array& array, const std::string& order, const std::array<float, 3>& spacing,
                    const std::array<float, 3>& origin);
 
 // The numpy dtype of a sample type.

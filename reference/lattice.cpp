@@ -1,5 +1,7 @@
 #include "lattice.hpp"
 
+#include <core/vertex_normal.hpp>
+
 #include <cmath>
 
 namespace vkiso::reference {
@@ -94,9 +96,7 @@ void Lattice::interpolate(Point a, Point b, glm::vec3& position_out, glm::vec3& 
     const glm::vec3 pa = position(a), pb = position(b);
     position_out = pa + t * (pb - pa);
     const glm::vec3 ga = gradient(a), gb = gradient(b);
-    const glm::vec3 g = ga + t * (gb - ga);
-    const float length = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
-    normal_out = length > 0.0f ? g / length : glm::vec3(0.0f);
+    normal_out = vertex_normal(ga + t * (gb - ga), b.x - a.x, b.y - a.y, b.z - a.z, fb > fa);
 }
 
 }  // namespace vkiso::reference

@@ -85,7 +85,7 @@ void generate(uint batch, uint listed) {
         const int s = findLSB(left);
         vec3 position, normal;
 #if VKISO_SLOTS_FROM_POINT != 0
-        interpolate_from(fp, at_p, gp, 2 * p + SLOT_B(s), position, normal);
+        interpolate_from(fp, at_p, gp, 2 * p, 2 * p + SLOT_B(s), position, normal);
 #else
         interpolate(2 * p + SLOT_A(s), 2 * p + SLOT_B(s), position, normal);
 #endif

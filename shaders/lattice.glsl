@@ -144,9 +144,23 @@ float near_sample(ivec3 p, ivec3 d) {
                      clamp(q.z, int(pc.sample_begin), int(pc.sample_end) - 1));
 }
 
+// Mirrors vertex_normal (src/core/vertex_normal.hpp): the gradient
+// normalized, else the edge a -> b toward its higher end.
+vec3 vertex_normal(vec3 g, ivec3 d, bool rising) {
+    precise float len = sqrt((g.x * g.x + g.y * g.y) + g.z * g.z);
+    if (len > 0.0) {
+        precise vec3 n = g / len;
+        return n;
+    }
+    const vec3 e = vec3(rising ? d : -d);
+    precise float elen = sqrt((e.x * e.x + e.y * e.y) + e.z * e.z);
+    precise vec3 n = e / elen;
+    return n;
+}
+
 // Mirrors Lattice::interpolate: the vertex on lattice edge a -> b, a having
 // the smaller lattice id, given a's value, position and gradient.
-void interpolate_from(float fa, vec3 pa, vec3 ga, ivec3 b, out vec3 position, out vec3 normal) {
+void interpolate_from(float fa, vec3 pa, vec3 ga, ivec3 a, ivec3 b, out vec3 position, out vec3 normal) {
     const float fb = lattice_value(b);
     precise float t = (pc.iso - fa) / (fb - fa);
     const vec3 pb = lattice_position(b);
@@ -154,13 +168,11 @@ void interpolate_from(float fa, vec3 pa, vec3 ga, ivec3 b, out vec3 position, ou
     position = p;
     const vec3 gb = lattice_gradient(b);
     precise vec3 g = ga + t * (gb - ga);
-    precise float len = sqrt((g.x * g.x + g.y * g.y) + g.z * g.z);
-    precise vec3 n = len > 0.0 ? g / len : vec3(0.0);
-    normal = n;
+    normal = vertex_normal(g, b - a, fb > fa);
 }
 // The same, reading a's.
 void interpolate(ivec3 a, ivec3 b, out vec3 position, out vec3 normal) {
-    interpolate_from(lattice_value(a), lattice_position(a), lattice_gradient(a), b, position, normal);
+    interpolate_from(lattice_value(a), lattice_position(a), lattice_gradient(a), a, b, position, normal);
 }
 
 #endif

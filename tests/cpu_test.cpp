@@ -117,6 +117,16 @@ TEST(Cpu, CentresAtEveryDistanceFromTheIsoMatchTheReference) {
     }
 }
 
+// The gradient vanishes at every vertex (alternating values): the edge
+// normals of the reference.
+TEST(Cpu, VanishedGradientsGiveTheReferencesEdgeNormals) {
+    for (int axis = 0; axis < 3; ++axis) {
+        const auto along = [axis](double i, double j, double k) { return axis == 0 ? i : axis == 1 ? j : k; };
+        expect_same_as_reference(test::field(37, 9, 10, [&](double i, double j, double k) { return float(std::fmod(along(i, j, k), 2.0)); }),
+                                 0.5f, "alternating along " + std::to_string(axis));
+    }
+}
+
 TEST(Cpu, DenormalFieldsMatchTheReference) {
     for (std::uint32_t seed = 1; seed <= 3; ++seed) {
         const Volume v = test::denormal_field(15, 14, 13, seed);

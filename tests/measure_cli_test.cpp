@@ -86,7 +86,8 @@ TEST(MeasureCommand, AnOpenMeshGetsItsVolumeFromTheGridBox) {
     const auto alone = nlohmann::json::parse(run_cli("measure --json " + ply).out);
     EXPECT_FALSE(alone["closed"].get<bool>());
     EXPECT_TRUE(alone["volume_below_iso"].is_null());
-    EXPECT_FALSE(alone.contains("volume_above_iso"));  // the box is unknown
+    EXPECT_TRUE(alone["volume_above_iso"].is_null());  // the box is unknown
+    EXPECT_TRUE(alone["enclosed_side"].is_null());
     EXPECT_GT(alone["boundary_edges"].get<long>(), 0);
     EXPECT_EQ(alone["nonmanifold_edges"].get<long>(), 0);
     const auto j = nlohmann::json::parse(run_cli("measure --json " + ply + " --object sombrero --grid 32").out);
@@ -94,6 +95,40 @@ TEST(MeasureCommand, AnOpenMeshGetsItsVolumeFromTheGridBox) {
     // The two sides fill the grid box, 31^3.
     EXPECT_NEAR(j["volume_below_iso"].get<double>() + j["volume_above_iso"].get<double>(), 31.0 * 31 * 31, 1e-6);
     EXPECT_GT(j["volume_above_iso"].get<double>(), 0.0);
+}
+
+// A closed surface around a bright block encloses the side above the iso,
+// around a dark one the side below: measure names the side it measured, and
+// its volume is the one extract gives for that side (against the grid box).
+TEST(MeasureCommand, AClosedMeshGivesTheVolumeOfTheSideItEncloses) {
+    const auto dir = test::scratch_dir("measure-side");
+    for (const bool bright : {true, false}) {
+        std::string samples(10 * 10 * 10, char(bright ? 0 : 255));
+        for (int k = 3; k < 7; ++k)
+            for (int j = 3; j < 7; ++j)
+                for (int i = 2; i < 6; ++i) samples[std::size_t(i + 10 * (j + 10 * k))] = char(bright ? 200 : 55);
+        const std::string nrrd = (dir / (bright ? "bright.nrrd" : "dark.nrrd")).string();
+        std::ofstream(nrrd, std::ios::binary) << "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 10 10 10\nencoding: raw\n\n"
+                                              << samples;
+        for (const char* method : {"mc", "mt5", "mt6", "ccl"}) {
+            const std::string ply = (dir / (std::string(method) + ".ply")).string();
+            const auto e = run_cli("extract " + nrrd + " --iso 100 --method " + method + " --json -o " + ply);
+            ASSERT_EQ(e.exit_code, 0) << e.err;
+            const auto x = nlohmann::json::parse(e.out);
+            const auto m = run_cli("measure --json " + ply);
+            ASSERT_EQ(m.exit_code, 0) << m.err;
+            const auto j = nlohmann::json::parse(m.out);
+            ASSERT_TRUE(j["closed"].get<bool>()) << method;
+            const char* side = bright ? "volume_above_iso" : "volume_below_iso";
+            const char* other = bright ? "volume_below_iso" : "volume_above_iso";
+            EXPECT_EQ(j["enclosed_side"], bright ? "above_iso" : "below_iso") << method;
+            EXPECT_GT(j[side].get<double>(), 0.0) << method;
+            EXPECT_NEAR(j[side].get<double>(), x[side].get<double>(), 1e-9 * 729) << method << " bright " << bright;
+            EXPECT_TRUE(j[other].is_null()) << method;  // reaches past the mesh, to the unknown box
+            const auto text = run_cli("measure " + ply).out;
+            EXPECT_NE(text.find(bright ? "volume above iso" : "volume below iso"), std::string::npos) << text;
+        }
+    }
 }
 
 // Two closed tetrahedra welded along an edge: every edge has its twin, so a

@@ -82,6 +82,32 @@ TEST_P(EveryMethod, SphereTrianglesAndNormalsFaceOutward) {
     }
 }
 
+// Values that alternate along an axis: central differences vanish at every
+// sample, so no vertex's gradient has a direction. Every normal is still
+// unit, and points along its lattice edge toward the higher value.
+TEST_P(EveryMethod, AVanishedGradientGivesTheUnitNormalAlongTheEdgeTowardHigherValues) {
+    for (int axis = 0; axis < 3; ++axis) {
+        const Volume v = test::field(6, 5, 7, [&](double i, double j, double k) {
+            return float(std::fmod(axis == 0 ? i : axis == 1 ? j : k, 2.0));
+        });
+        const Mesh mesh = reference::extract(v, 0.5f, GetParam());
+        ASSERT_GT(mesh.triangle_count(), 0u);
+        std::size_t along_axis = 0;
+        for (std::size_t n = 0; n < mesh.vertex_count(); ++n) {
+            const glm::vec3 normal = mesh.normals[n];
+            EXPECT_NEAR(glm::length(normal), 1.0f, 1e-6f) << name_of(GetParam()) << " vertex " << n;
+            // The field rises along the axis where the vertex's coordinate on
+            // it has an even floor (values 0 -> 1), else it falls.
+            const bool rising = int(std::floor(mesh.positions[n][axis])) % 2 == 0;
+            EXPECT_GT(rising ? normal[axis] : -normal[axis], 0.0f) << name_of(GetParam()) << " vertex " << n;
+            glm::vec3 unit(0.0f);
+            unit[axis] = rising ? 1.0f : -1.0f;
+            along_axis += normal == unit;
+        }
+        EXPECT_GT(along_axis, 0u) << name_of(GetParam());  // the vertices on grid edges along the axis
+    }
+}
+
 TEST_P(EveryMethod, TwoRunsGiveTheSameBytes) {
     const Volume v = object_volume("noisedsph", 40);
     EXPECT_TRUE(test::same_bytes(reference::extract(v, 0.0f, GetParam()), reference::extract(v, 0.0f, GetParam())));

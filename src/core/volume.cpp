@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -83,6 +84,13 @@ void VolumeView::validate_shape(std::string_view name) const {
     const std::string who(name);
     check_grid(nx, ny, nz, spacing, origin, who, first_plane);
     if (!data) throw Error(who + ": has no samples (data is null)");
+    // Every device reads a sample as its own type: on the GPU an imported
+    // pointer's offset counts whole samples, so a misaligned one would shift
+    // them all.
+    const std::size_t size = sample_size(type);
+    if (reinterpret_cast<std::uintptr_t>(data) % size != 0)
+        throw Error(who + ": its " + std::string(sample_type_name(type)) + " samples start at an address that is not a multiple of " +
+                    std::to_string(size) + " bytes; they must be aligned for their type (copy them into aligned memory first)");
 }
 
 std::pair<float, float> VolumeView::checked_range(std::string_view name) const {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <core/denormal.hpp>
+#include <core/vertex_normal.hpp>
 #include <core/samples.hpp>
 #include <vkiso/vkiso.hpp>
 
@@ -126,9 +127,7 @@ public:
         const float t = (iso_ - fa) / (fb - fa);
         const glm::vec3 pa = position(ax, ay, az), pb = position(bx, by, bz);
         position_out = pa + t * (pb - pa);
-        const glm::vec3 g = ga + t * (gb - ga);
-        const float length = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
-        normal_out = length > 0.0f ? g / length : glm::vec3(0.0f);
+        normal_out = vertex_normal(ga + t * (gb - ga), bx - ax, by - ay, bz - az, fb > fa);
     }
 
 private:

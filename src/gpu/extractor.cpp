@@ -641,7 +641,9 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
             const unsigned char* slab_host = chunk ? nullptr : source.host + sp.s0 * plane * bytes_per_sample;
             Buffer imported = chunk ? Buffer{}
                                     : Buffer::import_host(context_, slab_host, sample_count * bytes_per_sample, kSamples);
-            if (imported.handle() && imported.size() > limit) imported = {};
+            // sample_offset counts whole samples: memory a sample straddles
+            // is copied, never read from a truncated offset.
+            if (imported.handle() && (imported.size() > limit || imported.offset() % bytes_per_sample != 0)) imported = {};
             pc.sample_offset = std::uint32_t(imported.offset() / bytes_per_sample);
             if (!chunk) {
                 if (!imported.handle()) ensure(samples_, block_bytes(sample_count * bytes_per_sample), kSamples);

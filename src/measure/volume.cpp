@@ -18,6 +18,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -161,6 +162,11 @@ SurfaceFigures figures(const Mesh& mesh, const Box& box, bool hi_corner_inside) 
 }  // namespace
 
 double enclosed_volume(const Mesh& mesh) { return divergence_sum(mesh, glm::dvec3(0.0)); }
+
+EnclosedSide enclosed_side(const Mesh& mesh) {
+    const double signed_volume = enclosed_volume(mesh);
+    return {signed_volume < 0.0, std::abs(signed_volume)};
+}
 
 Box grid_box(const VolumeView& volume) {
     // In float, as the lattice places its points (reference/lattice.cpp), so a
