@@ -10,9 +10,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <thread>
 
 namespace vkiso {
 namespace {
@@ -223,6 +225,78 @@ TEST(MappedFile, ReleasedPagesReadTheSameAgain) {
     file.release(file.bytes().substr(5, 2 << 20));
     file.release(std::string_view(bytes));  // not the file's: nothing to hand back
     EXPECT_EQ(file.bytes(), bytes);
+}
+
+// A file that shrinks or is written to while its samples are copied out was
+// a SIGBUS (extract's rc 135; Python's interpreter killed with it) or, for a
+// rewrite, a silent mix of old and new samples: now the one-line error. The
+// change is made from the progress callback, after the first 8 MiB piece.
+TEST(MappedFile, AFileThatShrinksOrIsWrittenWhileReadIsAnErrorNotASigbus) {
+    const auto dir = test::scratch_dir("changed");
+    const std::array<std::size_t, 3> dims = {256, 256, 64};  // 16 MiB of f32: two pieces
+    const std::string bytes = test::encode(std::vector<float>(dims[0] * dims[1] * dims[2], 1.5f), test::Type::f32, false);
+    const io::RawOptions raw{dims, "f32", glm::vec3(1.0f), false};
+    const auto path = dir / "v.raw";
+    for (const char* change : {"shrink", "write", "grow"}) {
+        bool changed = false;
+        const auto progress = [&](double) {
+            if (changed) return;
+            changed = true;
+            // Past the coarse clock's tick, so the write shows in the file's mtime.
+            std::this_thread::sleep_for(std::chrono::milliseconds(30));
+            if (std::string(change) == "shrink") {
+                std::filesystem::resize_file(path, 1 << 20);
+            } else {
+                std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+                f.seekp(std::string(change) == "grow" ? std::streamoff(bytes.size()) : std::streamoff(12 << 20));
+                f.write("changed!", 8);
+            }
+        };
+        for (bool planes : {false, true}) {
+            changed = false;
+            test::write_bytes(path, bytes);
+            try {
+                if (planes) {
+                    // A rank's read (vkiso-mpi): the change comes between opening and reading.
+                    io::MappedFile file(path);
+                    progress(0);
+                    std::string out(1 << 20, '\0');
+                    file.read(file.bytes().substr(14 << 20, 1 << 20), out.data(), path.string());
+                } else {
+                    io::read_volume_file(path, &raw, progress);
+                }
+                ADD_FAILURE() << change << (planes ? " (mapped read)" : "") << ": read without an error";
+            } catch (const Error& e) {
+                const std::string what = e.what();
+                EXPECT_NE(what.find(path.string() + ": the file changed while being read"), std::string::npos)
+                    << change << ": " << what;
+                EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+            }
+        }
+    }
+}
+
+// A compressed stream is copied out of the file before it is inflated: a
+// file truncated meanwhile (once a SIGBUS in zlib) is read whole, from the copy.
+TEST(MappedFile, AGzippedFileTruncatedWhileInflatedIsReadWholeFromItsCopy) {
+    const auto dir = test::scratch_dir("changed-gz");
+    Volume v;
+    v.nx = 256, v.ny = 256, v.nz = 64;  // 4 MiB of u8 that do not compress: past the 1 MiB head
+    v.samples.resize(v.nx * v.ny * v.nz);
+    std::uint32_t x = 12345;
+    for (float& s : v.samples) s = float(((x = x * 1103515245u + 12345u) >> 16) & 255u);
+    const auto path = dir / "v.nii.gz";
+    test::NiftiOptions o;
+    o.type = test::Type::u8, o.gz = true;
+    test::write_nifti(path, v, o);
+    ASSERT_GT(std::filesystem::file_size(path), 2u << 20);
+    bool truncated = false;
+    const io::VolumeFile f = io::read_volume_file(path, nullptr, [&](double) {
+        if (!truncated) std::filesystem::resize_file(path, 100);
+        truncated = true;
+    });
+    EXPECT_TRUE(truncated);
+    EXPECT_EQ(test::floats_of(f.volume), v.samples);
 }
 
 TEST(ReadVolumePlanes, ASpanBeyondTheGridIsRefusedNamingTheFile) {

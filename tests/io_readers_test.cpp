@@ -11,6 +11,7 @@
 
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <tuple>
 
 namespace vkiso {
@@ -214,6 +215,156 @@ TEST(Nifti, AxesThatStepBackwardsAreFlippedKeepingEveryWorldPosition) {
                           v.at(i, j, k));
             }
     EXPECT_NE(f.frame.find("flipped"), std::string::npos) << f.frame;
+}
+
+// A qform's flip is qfac (pixdim[0]) alone; pixdim's magnitudes are the
+// voxel size, as nibabel reads them. pixdim -2,1,1 once flipped x: the mesh
+// lay mirrored, its centroid at x = -6 where nibabel puts it at +6.
+TEST(Nifti, AQformsFlipIsQfacAndPixdimsMagnitudesAreTheSpacing) {
+    const auto dir = test::scratch_dir("nifti-qfac");
+    const Volume v = test::test_field();
+    for (double qfac : {1.0, -1.0})
+        for (const std::array<double, 3> pixdim : {std::array<double, 3>{-2, 1, 1}, {2, -1, -3}, {2, 1, 3}}) {
+            test::NiftiOptions o;
+            o.qform_code = 1;
+            o.qfac = qfac;
+            o.pixdim[0] = pixdim[0], o.pixdim[1] = pixdim[1], o.pixdim[2] = pixdim[2];
+            o.qoffset[0] = 10, o.qoffset[1] = 20, o.qoffset[2] = 30;
+            test::write_nifti(dir / "q.nii", v, o);
+            const io::VolumeFile f = io::read_volume_file(dir / "q.nii");
+            const std::string what = "qfac " + std::to_string(qfac) + ", pixdim " + std::to_string(pixdim[0]) + "," +
+                                     std::to_string(pixdim[1]) + "," + std::to_string(pixdim[2]);
+            EXPECT_EQ(f.volume.spacing, glm::vec3(std::abs(pixdim[0]), std::abs(pixdim[1]), std::abs(pixdim[2]))) << what;
+            // x and y never flip; z flips with qfac -1, so sample k lies at 30 - 3k.
+            EXPECT_EQ(f.world.flipped, (std::array<bool, 3>{false, false, qfac < 0})) << what;
+            const float z0 = qfac < 0 ? float(30 - std::abs(pixdim[2]) * double(v.nz - 1)) : 30.0f;
+            EXPECT_EQ(f.volume.origin, glm::vec3(10, 20, z0)) << what;
+            EXPECT_EQ(f.volume.at(1, 2, 0), v.at(1, 2, qfac < 0 ? v.nz - 1 : 0)) << what;
+            EXPECT_TRUE(f.world.exact) << what;
+        }
+}
+
+// nibabel refuses a valid slope with a NaN or infinite intercept; so does
+// vkiso (once it dropped the slope, halving every value of slope 2).
+TEST(Nifti, AValidSlopeWithANonFiniteInterceptIsRefused) {
+    const auto dir = test::scratch_dir("nifti-nan-inter");
+    const Volume v = test::test_field();
+    for (int version : {1, 2})
+        for (double inter : {double(std::nanf("")), double(INFINITY)}) {
+            test::NiftiOptions o;
+            o.version = version;
+            o.slope = 2, o.inter = inter;
+            test::write_nifti(dir / "s.nii", v, o);
+            try {
+                io::read_volume(dir / "s.nii");
+                ADD_FAILURE() << "intercept " << inter << " accepted (NIfTI-" << version << ")";
+            } catch (const Error& e) {
+                const std::string what = e.what();
+                EXPECT_NE(what.find("s.nii: scl_inter is"), std::string::npos) << what;
+                EXPECT_NE(what.find("scl_slope is 2"), std::string::npos) << what;
+            }
+        }
+    // A non-finite slope still means "no scaling", whatever the intercept.
+    test::NiftiOptions o;
+    o.slope = double(std::nanf("")), o.inter = double(std::nanf(""));
+    test::write_nifti(dir / "none.nii", v, o);
+    EXPECT_EQ(test::floats_of(io::read_volume(dir / "none.nii")), v.samples);
+}
+
+// The numbers of "(a,b,c) (d,e,f) ...", in order.
+std::vector<double> numbers_in(std::string text) {
+    for (char& c : text)
+        if (c == '(' || c == ')' || c == ',') c = ' ';
+    std::istringstream in(text);
+    std::vector<double> out;
+    for (double x; in >> x;) out.push_back(x);
+    return out;
+}
+
+// NRRD header text with `space directions` DIRS and origin 0.
+std::string nrrd_with_directions(const Volume& v, const std::string& dirs) {
+    return "NRRD0004\ntype: float\ndimension: 3\nsizes: " + std::to_string(v.nx) + " " + std::to_string(v.ny) + " " +
+           std::to_string(v.nz) + "\nendian: little\nencoding: raw\nspace dimension: 3\nspace directions: " + dirs +
+           "\nspace origin: (0,0,0)\n\n" + test::encode(v.samples, test::Type::f32, false);
+}
+
+std::string metaimage_with_matrix(const Volume& v, const std::string& matrix, const std::string& spacing = "1 1 1") {
+    return "ObjectType = Image\nNDims = 3\nTransformMatrix = " + matrix + "\nOffset = 0 0 0\nElementSpacing = " +
+           spacing + "\nDimSize = " + std::to_string(v.nx) + " " + std::to_string(v.ny) + " " + std::to_string(v.nz) +
+           "\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n" + test::encode(v.samples, test::Type::f32, false);
+}
+
+// A frame of rank < 3 places no grid: refused, naming the header field, in
+// every format (once read as spacing 1, 1, 1, "oblique: rotation dropped").
+TEST(Readers, SingularFramesAreRefusedNamingTheHeaderField) {
+    const auto dir = test::scratch_dir("singular");
+    const Volume v = test::test_field();
+    struct Case {
+        std::string file, bytes, want;
+    };
+    std::vector<Case> cases = {
+        {"equal.nrrd", nrrd_with_directions(v, "(1,0,0) (1,0,0) (0,0,1)"), "space directions: vectors 1 and 2 are parallel"},
+        {"opposite.nrrd", nrrd_with_directions(v, "(0,2,0) (0,0,1) (0,-4,0)"), "space directions: vectors 1 and 3 are parallel"},
+        {"plane.nrrd", nrrd_with_directions(v, "(1,0,0) (0,1,0) (1,1,0)"), "space directions: the three vectors lie in one plane"},
+        {"zero.nrrd", nrrd_with_directions(v, "(1,0,0) (0,0,0) (0,0,1)"), "space directions: vector 2 (axis y) is zero"},
+        {"rank2.mha", metaimage_with_matrix(v, "1 0 0 0 1 0 1 1 0"), "TransformMatrix: the three rows lie in one plane"},
+        {"equal.mha", metaimage_with_matrix(v, "0 1 0 0 1 0 0 0 1"), "TransformMatrix: rows 1 and 2 are parallel"},
+        {"zero.mha", metaimage_with_matrix(v, "1 0 0 0 1 0 0 0 1", "1 0 1"), "ElementSpacing: spacing 2 (axis y) is zero"},
+    };
+    {
+        test::NiftiOptions o;
+        o.sform_code = 1;
+        o.srow[0][0] = 1, o.srow[0][1] = 1;  // columns 1 and 2 both (1, 0, 0)
+        o.srow[1][1] = 0;
+        cases.push_back({"sform.nii", test::nifti_bytes(v, v.samples, [&] { o.type = test::Type::f32; return o; }()),
+                         "sform (srow_x, srow_y, srow_z): columns 1 and 2 are parallel"});
+        test::NiftiOptions q;
+        q.type = test::Type::f32;
+        q.qform_code = 1;
+        q.pixdim[1] = 0;
+        cases.push_back({"qform.nii", test::nifti_bytes(v, v.samples, q), "qform (quatern_b/c/d, pixdim): column 2 (axis y) is zero"});
+        q.qform_code = 0;
+        cases.push_back({"pixdim.nii", test::nifti_bytes(v, v.samples, q), "pixdim: pixdim 2 (axis y) is zero"});
+    }
+    for (const Case& c : cases) {
+        test::write_bytes(dir / c.file, c.bytes);
+        for (bool header_only : {false, true})
+            try {
+                if (header_only) io::read_volume_planes(dir / c.file, nullptr, {});
+                else io::read_volume(dir / c.file);
+                ADD_FAILURE() << c.file << " accepted";
+            } catch (const Error& e) {
+                const std::string what = e.what();
+                EXPECT_NE(what.find(c.file + ": " + c.want + " (singular frame)"), std::string::npos) << what;
+            }
+    }
+}
+
+// Rotated and sheared frames stay accepted (issue 28 will apply them); the
+// file's matrix is kept and the note says what was dropped.
+TEST(Readers, RotatedAndShearedFramesKeepTheirMatrixAndSayWhatWasDropped) {
+    const auto dir = test::scratch_dir("oblique");
+    const Volume v = test::test_field();
+    struct Case {
+        std::string dirs, note;
+        bool exact;
+    };
+    for (const Case& c : {Case{"(0,2,0) (-1,0,0) (0,0,3)", "oblique: rotation dropped", false},
+                          Case{"(1,0,0) (0.5,1,0) (0,0,1)", "sheared: shear and rotation dropped", false},
+                          Case{"(-2,0,0) (0,1,0) (0,0,3)", "axis-aligned (x flipped)", true}}) {
+        test::write_bytes(dir / "f.nrrd", nrrd_with_directions(v, c.dirs));
+        const io::VolumeFile f = io::read_volume_file(dir / "f.nrrd");
+        EXPECT_NE(f.world.note.find(c.note), std::string::npos) << c.dirs << ": " << f.world.note;
+        EXPECT_NE(f.frame.find(c.note), std::string::npos) << c.dirs << ": " << f.frame;
+        EXPECT_EQ(f.world.exact, c.exact) << c.dirs;
+        const std::vector<double> steps = numbers_in(c.dirs);
+        for (int axis = 0; axis < 3; ++axis) {
+            for (int row = 0; row < 3; ++row) EXPECT_EQ(f.world.matrix[row][axis], steps[3 * axis + row]) << c.dirs;
+            EXPECT_FLOAT_EQ(f.volume.spacing[axis],
+                            std::hypot(steps[3 * axis], steps[3 * axis + 1], steps[3 * axis + 2])) << c.dirs;
+        }
+        EXPECT_EQ(f.world.matrix[3], (std::array<double, 4>{0, 0, 0, 1})) << c.dirs;
+    }
 }
 
 TEST(Nrrd, SpacingsAloneGiveOriginZero) {

@@ -60,5 +60,23 @@ TEST(Objects, BadSpecsAreRefusedByName) {
     EXPECT_THROW(objects::parse_grid("4,4"), Error);
 }
 
+// As the command line refuses a repeated flag: r=1,r=2 is not "the last one
+// wins", and an empty item is not "no item".
+TEST(Objects, ARepeatedParameterOrAnEmptyItemIsRefused) {
+    for (const char* spec : {"sphere:r=1,r=2", "torus:c=20,a=8,c=21", "sphere:r=1,", "sphere:", "sphere:,r=1"}) {
+        try {
+            objects::parse_object(spec);
+            ADD_FAILURE() << spec << " accepted";
+        } catch (const Error& e) {
+            const std::string what = e.what();
+            EXPECT_NE(what.find(std::string(spec).substr(0, std::string(spec).find(':'))), std::string::npos) << what;
+            if (std::string(spec).find("r=2") != std::string::npos) {
+                EXPECT_NE(what.find("parameter r is given twice"), std::string::npos) << what;
+            }
+        }
+    }
+    EXPECT_EQ(objects::parse_object("sphere:r=3").param("r"), 3.0);
+}
+
 }  // namespace
 }  // namespace vkiso

@@ -1,5 +1,7 @@
 // vkiso info: what a volume file holds, and an iso-value to start from.
 #include "commands.hpp"
+#include "frame_report.hpp"
+#include "json_out.hpp"
 #include "progress.hpp"
 #include "raw_args.hpp"
 
@@ -53,12 +55,13 @@ void run_info(const InfoArgs& a) {
                                   {"origin", {v.origin.x, v.origin.y, v.origin.z}},
                                   {"extent_max", {far.x, far.y, far.z}},
                                   {"frame", f.frame},
+                                  {"world_frame", frame_json(f)},
                                   {"min", st.min},
                                   {"max", st.max},
                                   {"mean", st.mean},
                                   {"quantiles", q},
                                   {"otsu", st.otsu}};
-        std::cout << j.dump() << "\n";
+        print_json(j);
         return;
     }
     std::printf("%s: %s, %s (in memory %s), %zu x %zu x %zu\n", a.file.c_str(), f.format.c_str(),

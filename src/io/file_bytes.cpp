@@ -49,35 +49,49 @@ std::string read_file(const std::filesystem::path& path) {
     return bytes;
 }
 
-MappedFile::MappedFile(const std::filesystem::path& path) {
+MappedFile::MappedFile(const std::filesystem::path& path) : path_(path.string()) {
     require_regular_file(path);
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw Error("cannot read '" + path.string() + "': " + std::strerror(errno));
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) throw Error("cannot read '" + path_ + "': " + std::strerror(errno));
+    const auto fail = [&](int err) {
+        if (data_) ::munmap(const_cast<char*>(data_), size_);
+        ::close(fd_);
+        throw Error("cannot read '" + path_ + "': " + std::strerror(err));
+    };
     struct stat st {};
-    if (::fstat(fd, &st) != 0) {
-        const int err = errno;
-        ::close(fd);
-        throw Error("cannot read '" + path.string() + "': " + std::strerror(err));
-    }
+    if (::fstat(fd_, &st) != 0) fail(errno);
     size_ = std::size_t(st.st_size);
-    if (size_ > 0) {  // mmap refuses an empty length; an empty file is an empty view
-        void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
-        const int err = errno;
-        ::close(fd);
-        if (p == MAP_FAILED) throw Error("cannot read '" + path.string() + "': " + std::strerror(err));
-        data_ = static_cast<const char*>(p);
-    } else {
-        ::close(fd);
+    mtime_ns_ = (long long)(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+    if (size_ == 0) return;  // mmap refuses an empty length; an empty file is an empty view
+    void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
+    if (p == MAP_FAILED) fail(errno);
+    data_ = static_cast<const char*>(p);
+    // The head in memory of its own, over the mapping's first pages, so that
+    // parsing a header never touches a page the file could take away.
+    const auto page = std::size_t(::sysconf(_SC_PAGESIZE));
+    head_ = std::min(size_, kHeadBytes);
+    const std::size_t head_pages = (head_ + page - 1) / page * page;
+    void* head = ::mmap(p, head_pages, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED, -1, 0);
+    if (head == MAP_FAILED) fail(errno);
+    try {
+        read_at(0, head, head_, path_);
+    } catch (...) {
+        ::munmap(p, size_);
+        ::close(fd_);
+        throw;
     }
+    if (::mprotect(head, head_pages, PROT_READ) != 0) fail(errno);
 }
 
 MappedFile::~MappedFile() {
     if (data_) ::munmap(const_cast<char*>(data_), size_);
+    if (fd_ >= 0) ::close(fd_);
 }
 
 void MappedFile::release(std::string_view part) const {
     if (!data_) return;
-    const auto first = std::max(reinterpret_cast<std::uintptr_t>(part.data()), reinterpret_cast<std::uintptr_t>(data_));
+    // Not the head: its pages are anonymous, and would come back as zeros.
+    const auto first = std::max(reinterpret_cast<std::uintptr_t>(part.data()), reinterpret_cast<std::uintptr_t>(data_ + head_));
     const auto last = std::min(reinterpret_cast<std::uintptr_t>(part.data()) + part.size(),
                                reinterpret_cast<std::uintptr_t>(data_) + size_);
     const auto page = std::uintptr_t(::sysconf(_SC_PAGESIZE));
@@ -87,8 +101,54 @@ void MappedFile::release(std::string_view part) const {
     if (end > begin) (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
 }
 
+bool MappedFile::holds(std::string_view part) const {
+    if (part.empty()) return true;
+    const auto at = reinterpret_cast<std::uintptr_t>(part.data()), begin = reinterpret_cast<std::uintptr_t>(data_);
+    return data_ && at >= begin && at - begin <= size_ && part.size() <= size_ - (at - begin);
+}
+
+std::string MappedFile::changed(const std::string& name) const {
+    return name == path_ ? name + ": the file changed while being read"
+                         : name + ": its data file '" + path_ + "' changed while being read";
+}
+
+void MappedFile::read_at(std::size_t offset, void* dest, std::size_t size, const std::string& name) const {
+    auto* out = static_cast<char*>(dest);
+    while (size > 0) {
+        const ssize_t n = ::pread(fd_, out, std::min<std::size_t>(size, std::size_t(1) << 30), off_t(offset));
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw Error(name + ": cannot read '" + path_ + "': " + std::strerror(errno));
+        if (n == 0)
+            throw Error(changed(name) + " (it had " + std::to_string(size_) + " bytes when opened; byte " +
+                        std::to_string(offset) + " is gone)");
+        out += n, offset += std::size_t(n), size -= std::size_t(n);
+    }
+}
+
+void MappedFile::read(std::string_view part, void* dest, const std::string& name) const {
+    if (!holds(part)) throw Error(name + ": a read outside '" + path_ + "'");  // a reader's bug, not the file's
+    if (part.empty()) return;
+    read_at(std::size_t(part.data() - data_), dest, part.size(), name);
+    // The bytes read are the file's as opened only if nothing wrote to it since.
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0) throw Error(name + ": cannot read '" + path_ + "': " + std::strerror(errno));
+    const long long mtime = (long long)(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+    if (std::size_t(st.st_size) != size_ || mtime != mtime_ns_)
+        throw Error(changed(name) + " (it had " + std::to_string(size_) + " bytes when opened, now " +
+                    std::to_string(st.st_size) + (mtime != mtime_ns_ ? ", and was written to)" : ")"));
+}
+
+std::string MappedFile::copy(std::string_view part, const std::string& name) const {
+    require_memory(part.size(), name, "reading the file");
+    std::string out(part.size(), '\0');
+    read(part, out.data(), name);
+    return out;
+}
+
 MappedFile::MappedFile(MappedFile&& other) noexcept
-    : data_(std::exchange(other.data_, nullptr)), size_(std::exchange(other.size_, 0)) {}
+    : data_(std::exchange(other.data_, nullptr)), size_(std::exchange(other.size_, 0)),
+      head_(std::exchange(other.head_, 0)), fd_(std::exchange(other.fd_, -1)), mtime_ns_(other.mtime_ns_),
+      path_(std::move(other.path_)) {}
 
 bool is_gzip(std::string_view bytes) {
     return bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0x1f && static_cast<unsigned char>(bytes[1]) == 0x8b;

@@ -16,11 +16,19 @@ namespace vkiso::io {
 // PATH when the file is larger than the memory it may use.
 std::string read_file(const std::filesystem::path& path);
 
-// A regular file's bytes mapped read-only: only the pages a reader touches
-// are read from the disk, so a rank reads just its planes (vkiso-mpi). The
-// file must not shrink while mapped (a read past its end would fault).
+// A regular file's bytes as a read-only view, for readers that touch only
+// part of them (a rank reads just its planes, vkiso-mpi). A mapped page whose
+// file has shrunk under it faults (SIGBUS) when touched, which no caller can
+// catch, so the view's bytes are touched only where that cannot happen:
+// - its first kHeadBytes (the headers) are read into memory when opened;
+// - the rest, mapped, is for finding offsets and for header text that runs
+//   beyond kHeadBytes: samples and compressed streams are copied out with
+//   read() or copy(), which use pread and check that the file is still the
+//   one opened.
 class MappedFile {
 public:
+    static constexpr std::size_t kHeadBytes = std::size_t(1) << 20;
+
     // Throws vkiso::Error "cannot read 'PATH': why", as read_file does.
     explicit MappedFile(const std::filesystem::path& path);
     ~MappedFile();
@@ -29,6 +37,14 @@ public:
     MappedFile(const MappedFile&) = delete;
     MappedFile& operator=(const MappedFile&) = delete;
     std::string_view bytes() const { return {data_, size_}; }
+    // Copies `part`, a piece of bytes(), to `dest` from the file itself.
+    // Throws vkiso::Error "NAME: the file changed while being read ..." when
+    // the file is shorter than when opened, or was written since (its size
+    // or modification time differ).
+    void read(std::string_view part, void* dest, const std::string& name) const;
+    std::string copy(std::string_view part, const std::string& name) const;
+    // Whether `part` lies within bytes().
+    bool holds(std::string_view part) const;
     // Hands back the whole pages of `part` (clipped to the file) once a
     // reader has copied them out: they leave the process's resident memory
     // (a later read maps them again from the file), so a volume read from a
@@ -36,8 +52,15 @@ public:
     void release(std::string_view part) const;
 
 private:
+    void read_at(std::size_t offset, void* dest, std::size_t size, const std::string& name) const;
+    std::string changed(const std::string& name) const;  // "NAME: the file changed while being read"
+
     const char* data_ = nullptr;
     std::size_t size_ = 0;
+    std::size_t head_ = 0;  // the first head_ bytes of the view are in memory, not mapped
+    int fd_ = -1;
+    long long mtime_ns_ = 0;  // when opened
+    std::string path_;
 };
 
 // True when `bytes` starts with the gzip magic (1f 8b).

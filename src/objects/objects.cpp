@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 namespace vkiso::objects {
 
@@ -123,12 +124,16 @@ Object parse_object(std::string_view spec) {
         throw Error("unknown object '" + id + "'; expected sphere, noisedsph, cube, csph, torus or sombrero");
     Object object{id, def->defaults};
     bool abc_given = false, b_or_c_given = false;
+    std::set<std::string> given;  // a key given twice is refused, as the command line refuses a repeated flag
     if (colon != std::string_view::npos) {
+        // Every piece between commas is an item, so "r=1," and "sphere:" are
+        // refused rather than read as fewer parameters.
         std::string_view rest = spec.substr(colon + 1);
-        while (!rest.empty()) {
+        for (bool more = true; more;) {
             const std::size_t comma = rest.find(',');
             const std::string_view item = rest.substr(0, comma);
-            rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
+            more = comma != std::string_view::npos;
+            rest = more ? rest.substr(comma + 1) : std::string_view();
             const std::size_t eq = item.find('=');
             if (eq == std::string_view::npos)
                 throw Error("object '" + id + "': parameter '" + std::string(item) + "' is not key=value");
@@ -138,6 +143,7 @@ Object parse_object(std::string_view spec) {
                 for (const auto& [k, unused] : def->defaults) keys += (keys.empty() ? "" : ", ") + k;
                 throw Error("object '" + id + "' has no parameter '" + key + "'; it takes " + keys);
             }
+            if (!given.insert(key).second) throw Error("object '" + id + "': parameter " + key + " is given twice");
             object.params[key] = parse_number(item.substr(eq + 1), "object '" + id + "' parameter " + key);
             if (key == "a") abc_given = true;
             if (key == "b" || key == "c") b_or_c_given = true;

@@ -105,8 +105,14 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
     std::array<std::array<double, 3>, 3> axes{};
     for (int a = 0; a < 3; ++a) axes[a][a] = 1.0;
     std::string source = "ElementSpacing and Offset";
+    for (int a = 0; a < 3; ++a)
+        if (spacing[a] == 0)
+            throw Error(name + ": ElementSpacing: spacing " + std::to_string(a + 1) + " (axis " + "xyz"[a] +
+                        ") is zero (singular frame)");
+    FrameField frame_field{name, "ElementSpacing", "spacing"};
     for (const char* key : {"TransformMatrix", "Rotation", "Orientation"})
         if (const std::string* m = field(key)) {
+            frame_field = {name, key, "row"};
             const auto v = parse_doubles(*m, 9, name, key);
             for (int a = 0; a < 3; ++a)
                 for (int w = 0; w < 3; ++w) axes[a][w] = v[3 * a + w];
@@ -115,7 +121,7 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
         }
     for (int a = 0; a < 3; ++a)
         for (int w = 0; w < 3; ++w) axes[a][w] *= spacing[a];
-    const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, dims)};
+    const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, dims, frame_field)};
 
     const std::string& file = required("ElementDataFile");
     std::optional<DataFile> separate;
@@ -147,7 +153,9 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
         return volume_file(place_samples({}, layout, planes, name, {}), layout, "MetaImage", source, compressed);
     std::string inflated;
     if (compressed) {
-        inflated = inflate(data, extent.bytes + 1, data_name, progress);
+        std::string zlib;
+        inflated = inflate(readable(data, separate ? &separate->file : mapped, zlib, name), extent.bytes + 1, data_name,
+                           progress);
         data = inflated;
     }
     require_data_size(data.size(), extent.bytes, data_name);

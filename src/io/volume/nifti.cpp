@@ -11,6 +11,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <optional>
 
@@ -123,7 +124,10 @@ Fields read_fields(std::string_view bytes, const std::string& name) {
 }
 
 // The qform's rotation from its quaternion (b, c, d), columns scaled by the
-// voxel size, the third by qfac (pixdim[0], -1 or 1).
+// voxel size, the third by qfac (pixdim[0], -1 or 1). The flip is qfac's
+// alone: pixdim's signs are ignored, its magnitudes are the voxel size (as
+// nibabel, which takes a negative pixdim[1-3] for a damaged header and uses
+// its absolute value).
 std::array<std::array<double, 3>, 3> qform_axes(const Fields& f) {
     const double b = f.quatern[0], c = f.quatern[1], d = f.quatern[2];
     const double a = std::sqrt(std::max(0.0, 1.0 - (b * b + c * c + d * d)));
@@ -131,7 +135,7 @@ std::array<std::array<double, 3>, 3> qform_axes(const Fields& f) {
                             {2 * (b * c + a * d), a * a + c * c - b * b - d * d, 2 * (c * d - a * b)},
                             {2 * (b * d - a * c), 2 * (c * d + a * b), a * a + d * d - c * c - b * b}};
     const double qfac = f.pixdim[0] < 0 ? -1.0 : 1.0;
-    const double scale[3] = {f.pixdim[1], f.pixdim[2], f.pixdim[3] * qfac};
+    const double scale[3] = {std::abs(f.pixdim[1]), std::abs(f.pixdim[2]), std::abs(f.pixdim[3]) * qfac};
     std::array<std::array<double, 3>, 3> axes{};
     for (int col = 0; col < 3; ++col)
         for (int row = 0; row < 3; ++row) axes[col][row] = r[row][col] * scale[col];
@@ -193,7 +197,8 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
                        const PlaneSpan* planes, const MappedFile* mapped) {
     // A gzipped file's header first, to learn how much data to expect.
     const bool gzip = is_gzip(bytes);
-    const std::string head = gzip ? inflate(bytes, 540, name) : std::string();
+    // (From the head a MappedFile holds in memory: a header needs far less.)
+    const std::string head = gzip ? inflate(bytes.substr(0, MappedFile::kHeadBytes), 540, name) : std::string();
     const Fields f = read_fields(gzip ? std::string_view(head) : bytes, name);
     const auto type = nifti_type(f.datatype);
     if (!type) throw Error(name + ": unsupported NIfTI datatype " + std::to_string(f.datatype) +
@@ -211,8 +216,20 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
     SampleLayout layout;
     layout.dims = {std::size_t(f.dim[1]), std::size_t(f.dim[2]), std::size_t(f.dim[3])};
     layout.type = *type;
-    // The standard: scl_slope 0 (or not finite) means "no scaling".
-    if (std::isfinite(f.slope) && f.slope != 0 && std::isfinite(f.inter)) layout.scale = {f.slope, f.inter};
+    // The standard: scl_slope 0 (or not finite) means "no scaling". A valid
+    // slope with a NaN or infinite intercept is a damaged header: refused, as
+    // nibabel refuses it (nifti1_io would zero the intercept; guessing could
+    // shift every value without a word).
+    if (std::isfinite(f.slope) && f.slope != 0) {
+        if (!std::isfinite(f.inter))
+        {
+            char slope[32];
+            std::snprintf(slope, sizeof slope, "%g", f.slope);
+            throw Error(name + ": scl_inter is " + (std::isnan(f.inter) ? "NaN" : "infinite") + " while scl_slope is " +
+                        slope + " (a scaled file needs a finite intercept)");
+        }
+        layout.scale = {f.slope, f.inter};
+    }
     const Extent extent =
         checked_extent(layout.dims, *type, name, layout.scale, held_planes(planes));
     const std::int32_t first = [&] { std::int32_t s; std::memcpy(&s, (gzip ? head.data() : bytes.data()), 4); return s; }();
@@ -221,6 +238,7 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
     std::array<std::array<double, 3>, 3> axes{};
     std::array<double, 3> origin{};
     std::string source;
+    FrameField field{name, "sform (srow_x, srow_y, srow_z)", "column"};
     if (f.sform_code > 0) {
         for (int col = 0; col < 3; ++col)
             for (int row = 0; row < 3; ++row) axes[col][row] = f.srow[row][col];
@@ -230,20 +248,24 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
         axes = qform_axes(f);
         origin = {f.qoffset[0], f.qoffset[1], f.qoffset[2]};
         source = "qform (code " + std::to_string(f.qform_code) + ")";
+        field = {name, "qform (quatern_b/c/d, pixdim)", "column"};
     } else {
         for (int a = 0; a < 3; ++a) axes[a][a] = std::abs(f.pixdim[a + 1]);
         source = "pixdim (no qform or sform), origin 0";
+        field = {name, "pixdim", "pixdim"};
     }
     for (int a = 0; a < 3; ++a)
         for (int w = 0; w < 3; ++w)
             if (!std::isfinite(axes[a][w])) throw Error(name + ": the NIfTI " + source + " is not finite");
-    layout.frame = world_frame(axes, origin, layout.dims);
+    layout.frame = world_frame(axes, origin, layout.dims, field);
 
     if (gzip && header_only(planes))
         return volume_file(place_samples({}, layout, planes, name, {}), layout, f.version == 1 ? "NIfTI-1" : "NIfTI-2",
                            source, gzip);
     Volume volume;
     const auto kept = kept_type(*type, layout.scale);
+    std::string compressed;
+    if (gzip) bytes = readable(bytes, mapped, compressed, name);
     if (gzip && kept) {
         volume = inflate_samples(bytes, name, f, layout, *kept, extent.bytes, stored_planes(layout, planes, name), progress);
         if (layout.big_endian != (std::endian::native == std::endian::big))

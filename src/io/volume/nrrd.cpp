@@ -153,6 +153,7 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
     std::array<std::array<double, 3>, 3> axes{};
     std::string source;
     std::array<double, 3> origin{};
+    FrameField frame_field{name, "space directions", "vector"};
     if (const std::string* directions = field("space directions")) {
         if (const std::string* sd = field("space dimension"); sd && parse_integer(*sd, name, "space dimension") != 3)
             throw Error(name + ": NRRD space dimension is " + *sd + "; only 3 is supported");
@@ -173,11 +174,12 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
         const auto s = parse_doubles(*spacings, 3, name, "spacings");
         for (int a = 0; a < 3; ++a) axes[a][a] = s[a];
         source = "spacings, origin 0";
+        frame_field = {name, "spacings", "spacing"};
     } else {
         for (int a = 0; a < 3; ++a) axes[a][a] = 1.0;
         source = "no spacing given: 1, origin 0";
     }
-    const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, dims)};
+    const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, dims, frame_field)};
 
     // Where the data is: after the blank line, or in a detached file.
     std::optional<DataFile> detached;
@@ -210,7 +212,9 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
         std::size_t want;
         if (__builtin_add_overflow(extent.bytes, std::size_t(byte_skip), &want) || want == SIZE_MAX)
             throw Error(name + ": NRRD byte skip plus the data size overflows");
-        inflated = inflate(data, want + 1, data_name, progress);
+        std::string compressed;
+        inflated = inflate(readable(data, detached ? &detached->file : mapped, compressed, name), want + 1, data_name,
+                           progress);
         data = inflated;
     }
     if (byte_skip == -1) {

@@ -7,6 +7,7 @@
 
 #include <bit>
 #include <cstring>
+#include <vector>
 
 namespace vkiso::io {
 
@@ -83,22 +84,38 @@ Volume place_samples(std::string_view data, const SampleLayout& layout, const Pl
     v.type = kept.value_or(SampleType::f32);
     if (v.type == SampleType::f32) v.samples.resize(count);
     else v.typed.resize(count * size);
-    // In pieces of 8 MiB stored, each handed back to its file once copied
-    // out, so that reading a file holds the volume and a piece of the file,
-    // not the whole file beside the volume.
+    // A mapped file's samples are read with pread (MappedFile::read), never
+    // through its pages: a file that shrinks or is rewritten meanwhile is then
+    // an error, not a SIGBUS, and reading it holds the volume and a piece of
+    // the file, not the whole file beside the volume. In pieces of 8 MiB.
+    const bool from_file = mapped && count && mapped->holds({reinterpret_cast<const char*>(bytes), count * size});
     const std::size_t piece = std::max<std::size_t>(1, (std::size_t(8) << 20) / size);
+    std::vector<unsigned char> stored_piece(from_file && !kept ? std::min(piece, count) * size : 0);
     for (std::size_t begin = 0; begin < count; begin += piece) {
         const std::size_t n = std::min(piece, count - begin);
         const unsigned char* from = bytes + begin * size;
-        if (kept) std::memcpy(static_cast<unsigned char*>(v.data()) + begin * size, from, n * size);
-        else convert_samples(from, n, layout.type, layout.big_endian, layout.scale, v.samples.data() + begin, {});
-        if (mapped) mapped->release({reinterpret_cast<const char*>(from), n * size});
+        const std::string_view part(reinterpret_cast<const char*>(from), n * size);
+        if (kept) {
+            unsigned char* to = static_cast<unsigned char*>(v.data()) + begin * size;
+            if (from_file) mapped->read(part, to, name);
+            else std::memcpy(to, from, n * size);
+        } else {
+            if (from_file) mapped->read(part, stored_piece.data(), name);
+            convert_samples(from_file ? stored_piece.data() : from, n, layout.type, layout.big_endian, layout.scale,
+                            v.samples.data() + begin, {});
+        }
         if (progress) progress(double(begin + n) / double(count));
     }
     if (kept && layout.big_endian != (std::endian::native == std::endian::big)) swap_bytes(v.data(), count, size);
     if (progress) progress(1.0);
     place_in_world(v, layout.frame);
     return v;
+}
+
+std::string_view readable(std::string_view data, const MappedFile* file, std::string& copy, const std::string& name) {
+    if (!file || !file->holds(data) || data.empty()) return data;
+    copy = file->copy(data, name);
+    return copy;
 }
 
 VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string format, std::string frame_source,
@@ -110,6 +127,7 @@ VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string fo
     f.format = std::move(format);
     f.stored = layout.type;
     f.frame = std::move(frame_source) + ", " + layout.frame.note;
+    f.world = layout.frame;
     return f;
 }
 

@@ -73,10 +73,15 @@ PlaneSpan stored_planes(const SampleLayout& layout, const PlaneSpan* planes, con
 // bytes are touched), as the reader's Volume: of their own type where
 // kept_type keeps them (copied, byte-swapped if need be), else converted to
 // f32; then placed in world coordinates (place_in_world). `mapped`: the
-// file `data` lies in, if it does, whose pages are handed back as they are
-// copied out (MappedFile::release).
+// file `data` lies in, if it does, whose bytes are then read from the file
+// (MappedFile::read), not through its pages.
 Volume place_samples(std::string_view data, const SampleLayout& layout, const PlaneSpan* planes,
                      const std::string& name, const ProgressFn& progress, const MappedFile* mapped = nullptr);
+
+// What a decompressor may read whole: `data` itself, or, where it lies in
+// `file`, its bytes read from the file into `copy` (MappedFile::copy), so a
+// file that shrinks meanwhile is an error, not a SIGBUS.
+std::string_view readable(std::string_view data, const MappedFile* file, std::string& copy, const std::string& name);
 
 // The parts of a VolumeFile every reader fills the same way.
 VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string format, std::string frame_source,

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "stored_type.hpp"
+#include "world_frame.hpp"
 
 #include <vkiso/vkiso.hpp>
 
@@ -46,6 +47,7 @@ struct VolumeFile {
     std::string format;  // "NIfTI-1", "NIfTI-2", "NRRD", "MetaImage", "raw"
     StoredType stored = StoredType::f32;  // the samples' type in the file; volume.type: in memory (kept_type)
     std::string frame;  // where the world coordinates came from, e.g. "sform (code 4), axis-aligned"
+    WorldFrame world;   // the file's matrix, and what of it the volume's spacing and origin hold
 };
 
 // Reads `path`, picking the reader from its extension (.nii, .nii.gz, .nrrd,

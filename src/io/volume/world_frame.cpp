@@ -35,15 +35,49 @@ float narrow(double d) {
 }  // namespace
 
 WorldFrame world_frame(const std::array<std::array<double, 3>, 3>& axes, const std::array<double, 3>& origin,
-                       const std::array<std::size_t, 3>& dims) {
-    bool aligned = true;
-    double length[3];
+                       const std::array<std::size_t, 3>& dims, const FrameField& from) {
+    const auto refuse = [&](const std::string& why) {
+        throw Error(from.file + ": " + from.field + ": " + why + " (singular frame)");
+    };
+    // Unit directions, so the tests below are relative and cannot overflow
+    // (NIfTI-2 and NRRD steps are doubles of any size).
+    double length[3], unit[3][3];
     for (int a = 0; a < 3; ++a) {
-        length[a] = std::sqrt(axes[a][0] * axes[a][0] + axes[a][1] * axes[a][1] + axes[a][2] * axes[a][2]);
         for (int w = 0; w < 3; ++w)
-            if (w != a && std::abs(axes[a][w]) > 1e-6 * length[a]) aligned = false;
+            if (!std::isfinite(axes[a][w]) || !std::isfinite(origin[w])) refuse("not finite");
+        length[a] = std::hypot(axes[a][0], axes[a][1], axes[a][2]);
+        if (!(length[a] > 0) || !std::isfinite(length[a]))
+            refuse(from.part + " " + std::to_string(a + 1) + " (axis " + "xyz"[a] + ") is zero");
+        for (int w = 0; w < 3; ++w) unit[a][w] = axes[a][w] / length[a];
     }
+    const auto cross = [&](int a, int b, int w) {
+        const int p = (w + 1) % 3, q = (w + 2) % 3;
+        return unit[a][p] * unit[b][q] - unit[a][q] * unit[b][p];
+    };
+    constexpr double kTolerance = 1e-6;  // of unit vectors: far above rounding, far below any real frame
+    bool orthogonal = true;
+    for (int a = 0; a < 3; ++a)
+        for (int b = a + 1; b < 3; ++b) {
+            const double c = std::hypot(cross(a, b, 0), cross(a, b, 1), cross(a, b, 2));
+            if (c <= kTolerance)
+                refuse(from.part + "s " + std::to_string(a + 1) + " and " + std::to_string(b + 1) + " are parallel");
+            const double dot = unit[a][0] * unit[b][0] + unit[a][1] * unit[b][1] + unit[a][2] * unit[b][2];
+            if (std::abs(dot) > kTolerance) orthogonal = false;
+        }
+    const double det = unit[2][0] * cross(0, 1, 0) + unit[2][1] * cross(0, 1, 1) + unit[2][2] * cross(0, 1, 2);
+    if (std::abs(det) <= kTolerance) refuse("the three " + from.part + "s lie in one plane");
+
+    bool aligned = true;
+    for (int a = 0; a < 3; ++a)
+        for (int w = 0; w < 3; ++w)
+            if (w != a && std::abs(unit[a][w]) > kTolerance) aligned = false;
     WorldFrame frame;
+    for (int row = 0; row < 3; ++row) {
+        for (int a = 0; a < 3; ++a) frame.matrix[row][a] = axes[a][row];
+        frame.matrix[row][3] = origin[row];
+    }
+    frame.matrix[3] = {0, 0, 0, 1};
+    frame.exact = aligned;
     std::string flips;
     for (int a = 0; a < 3; ++a) {
         frame.spacing[a] = narrow(length[a]);
@@ -55,9 +89,9 @@ WorldFrame world_frame(const std::array<std::array<double, 3>, 3>& axes, const s
             flips += std::string(flips.empty() ? "" : ", ") + "xyz"[a] + " flipped";
         }
     }
-    frame.note = !aligned        ? "oblique: rotation dropped, spacing = step lengths, origin = sample (0,0,0)"
-                 : flips.empty() ? "axis-aligned"
-                                 : "axis-aligned (" + flips + ")";
+    frame.note = aligned         ? (flips.empty() ? "axis-aligned" : "axis-aligned (" + flips + ")")
+                 : orthogonal    ? "oblique: rotation dropped, spacing = step lengths, origin = sample (0,0,0)"
+                                 : "sheared: shear and rotation dropped, spacing = step lengths, origin = sample (0,0,0)";
     return frame;
 }
 
