@@ -26,6 +26,7 @@ py::dict measure_mesh(const PyMesh& m, const std::string& object, const std::arr
     measure::EdgeCounts edges;
     double area = 0;
     std::optional<double> volume_below, volume_above, p_err;
+    std::optional<std::string> enclosed_side;
     std::optional<objects::ReferenceValues> ref;
     check_signals();
     {
@@ -33,15 +34,20 @@ py::dict measure_mesh(const PyMesh& m, const std::string& object, const std::arr
         counts = measure::counts(mesh);
         edges = measure::edge_counts(mesh);
         area = measure::surface_area(mesh);
-        // A closed, consistently oriented mesh bounds { value < iso }; an open
-        // one has no volume without its grid.
-        if (edges.closed() && edges.misoriented == 0) volume_below = measure::enclosed_volume(mesh);
+        // Without the grid, a closed, consistently oriented mesh gives the
+        // side it encloses (src/cli/measure.cpp); an open one neither.
+        if (edges.closed() && edges.misoriented == 0) {
+            const measure::EnclosedSide enclosed = measure::enclosed_side(mesh);
+            (enclosed.above_iso ? volume_above : volume_below) = enclosed.volume;
+            enclosed_side = enclosed.above_iso ? "above_iso" : "below_iso";
+        }
         if (!object.empty()) {
             const objects::Object o = objects::parse_object(object);
             const Volume v = objects::sample_object(o, grid);
             const glm::dvec3 centre = objects::grid_centre(grid);
             volume_below = measure::enclosed_volume(mesh, v, 0.0f);
             volume_above = measure::box_volume(measure::grid_box(v)) - *volume_below;
+            enclosed_side = "grid_box";
             p_err = measure::position_error(drop_degenerate(mesh), [&](const glm::dvec3& p) {
                 return objects::surface_distance(o, p - centre);
             });
@@ -59,10 +65,11 @@ py::dict measure_mesh(const PyMesh& m, const std::string& object, const std::arr
     j["nonmanifold_edges"] = edges.nonmanifold;
     j["misoriented_edges"] = edges.misoriented;
     j["volume_below_iso"] = volume_below ? py::object(py::float_(*volume_below)) : py::object(py::none());
+    j["volume_above_iso"] = volume_above ? py::object(py::float_(*volume_above)) : py::object(py::none());
+    j["enclosed_side"] = enclosed_side ? py::object(py::str(*enclosed_side)) : py::object(py::none());
     if (ref) {
         j["object"] = object;
         j["grid"] = grid;
-        j["volume_above_iso"] = *volume_above;
         j["p_err"] = *p_err;
         j["area_reference"] = ref->area;
         j["volume_reference"] = ref->volume;
@@ -91,9 +98,23 @@ py::dict compare(const PyMesh& a, const PyMesh& b, double samples_per_area, unsi
     if (samples_per_area < 0.0) throw Error("compare: samples_per_area must not be negative");
     check_signals();
     measure::Comparison c;
-    {
+    // A comparison of large meshes takes many seconds: Ctrl-C stops it. The
+    // calling thread takes the GIL every 20 ms to ask (PyErr_CheckSignals
+    // answers on the main thread only), and the KeyboardInterrupt it sets
+    // is raised once compare() has stopped its workers.
+    measure::Sampling sampling{samples_per_area, threads, {}};
+    bool interrupted = false;
+    sampling.cancelled = [&interrupted] {
+        py::gil_scoped_acquire gil;
+        interrupted = interrupted || PyErr_CheckSignals() != 0;
+        return interrupted;
+    };
+    try {
         py::gil_scoped_release release;
-        c = measure::compare(a.mesh, b.mesh, {samples_per_area, threads});
+        c = measure::compare(a.mesh, b.mesh, sampling);
+    } catch (const measure::Cancelled&) {
+        if (interrupted) throw py::error_already_set();
+        throw;
     }
     check_signals();
     py::dict d;

@@ -4,7 +4,10 @@
 // marching_cubes; io.cpp and measure.cpp bind the toolbox.
 #include "module.hpp"
 
+#include <core/denormal.hpp>
+#include <core/samples.hpp>
 #include <vkiso/gpu.hpp>
+#include <vkiso/tables.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <pybind11/stl.h>
@@ -17,6 +20,8 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <array>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -47,10 +52,27 @@ SampleType sample_type_of(const py::dtype& dt) {
 glm::vec3 vec(const std::array<float, 3>& a) { return {a[0], a[1], a[2]}; }
 py::tuple tuple_of(const glm::vec3& v) { return py::make_tuple(v.x, v.y, v.z); }
 
-// n x 3 views of the mesh's vectors, the mesh object their base.
+// n x 3 views of the mesh's vectors, the mesh object their base. Read-only:
+// measure, compare, save and drop_degenerate trust the indices and positions
+// that Mesh(...) and the extractors checked, and read them with the GIL
+// released, so no write may reach them (an index past the end was a segfault).
+// numpy refuses to make them writeable again, their base having no buffer.
 py::array rows(py::handle owner, const void* data, std::size_t n, const py::dtype& dt) {
     const auto item = static_cast<py::ssize_t>(dt.itemsize());
-    return py::array(dt, {static_cast<py::ssize_t>(n), py::ssize_t(3)}, {3 * item, item}, data, owner);
+    py::array view(dt, {static_cast<py::ssize_t>(n), py::ssize_t(3)}, {3 * item, item}, data, owner);
+    view.attr("setflags")(py::arg("write") = false);
+    return view;
+}
+
+// The first row of `v` with a NaN or infinite value, for Mesh(...).
+template <class Vec>
+void require_finite(const std::vector<Vec>& v, const char* what) {
+    for (std::size_t i = 0; i < v.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+            if (!std::isfinite(v[i][c]))
+                throw py::value_error(std::string("Mesh: ") + what + " " + std::to_string(i) + " is " +
+                                      py::str(py::make_tuple(v[i].x, v[i].y, v[i].z)).cast<std::string>() +
+                                      ": not finite");
 }
 
 // Copies an n x 3 array into vectors of T (3 values each); for Mesh(...).
@@ -77,6 +99,10 @@ std::shared_ptr<PyMesh> make_mesh(const py::object& positions, const py::object&
         out->mesh.normals.resize(n);
         std::memcpy(out->mesh.normals.data(), nn.data(), n * sizeof(glm::vec3));
     }
+    // A NaN position gives a Hausdorff distance of 0 and a file vkiso's own
+    // readers refuse; refused here like an index out of range.
+    require_finite(out->mesh.positions, "position");
+    require_finite(out->mesh.normals, "normal");
     const auto m = static_cast<std::size_t>(t.shape(0));
     out->mesh.indices.resize(3 * m);
     const std::int64_t* ti = t.data();
@@ -99,7 +125,7 @@ std::shared_ptr<PyMesh> wrap(Mesh&& mesh, const ExtractInfo& info) {
     return out;
 }
 
-std::shared_ptr<PyMesh> extract_array(const py::array& volume, float iso, const std::string& method,
+std::shared_ptr<PyMesh> extract_array(py::array volume, float iso, const std::string& method,
                                 const std::array<float, 3>& spacing, const std::array<float, 3>& origin,
                                 const std::string& device, bool drop, const std::string& order) {
     check_signals();
@@ -221,7 +247,7 @@ std::shared_ptr<PyMesh> extract_resident(PyResident& r, float iso, const std::st
     return finish(std::move(mesh), s, start);
 }
 
-std::shared_ptr<PyResident> upload(PyExtractor& e, const py::array& volume, const std::array<float, 3>& spacing,
+std::shared_ptr<PyResident> upload(PyExtractor& e, py::array volume, const std::array<float, 3>& spacing,
                                    const std::array<float, 3>& origin, const std::string& order) {
     check_signals();
     const VolumeView view = view_of(volume, order, spacing, origin);
@@ -266,63 +292,131 @@ py::dict device_dict(const gpu::DeviceInfo& d) {
     return out;
 }
 
-// The cell each triangle lies in, as (i, j, k): the floor of its centroid in
-// index space, clamped to the grid's cells. A triangle in the plane of a cell
-// face (possible only with samples equal to the iso) gets the cell above.
-std::vector<std::array<std::int32_t, 3>> triangle_cells(const Mesh& mesh, const VolumeView& v) {
-    const std::size_t dims[3] = {v.nx, v.ny, v.nz};
+// The cell each triangle lies in, as (i, j, k). For mc, mt5 and mt6 the
+// cell that emitted it: the reference emits each cell's triangles together,
+// cell by cell in point order (x fastest), as many as its case gives, so
+// counting them from the same inside bits names every triangle's cell
+// exactly, wherever rounding puts its vertices (a vertex 1e-8 from a sample
+// lies on the sample in float32, and a centroid would name a neighbour).
+// CCL's triangles join the centres of two cells and belong to neither: the
+// floor of the centroid in index space, clamped to the grid's cells.
+std::vector<std::array<std::int32_t, 3>> triangle_cells(const Mesh& mesh, const VolumeView& v, float iso,
+                                                        Method method) {
     std::vector<std::array<std::int32_t, 3>> out(mesh.triangle_count());
-    for (std::size_t t = 0; t < out.size(); ++t) {
-        const glm::vec3& a = mesh.positions[mesh.indices[3 * t]];
-        const glm::vec3& b = mesh.positions[mesh.indices[3 * t + 1]];
-        const glm::vec3& c = mesh.positions[mesh.indices[3 * t + 2]];
-        for (int axis = 0; axis < 3; ++axis) {
-            const double centre = (double(a[axis]) + b[axis] + c[axis]) / 3.0;
-            const double index = std::floor((centre - v.origin[axis]) / v.spacing[axis]);
-            const double top = double(dims[axis]) - 2.0;
-            out[t][axis] = static_cast<std::int32_t>(std::clamp(index, 0.0, top));
+    if (method == Method::ccl) {
+        const std::size_t dims[3] = {v.nx, v.ny, v.nz};
+        for (std::size_t t = 0; t < out.size(); ++t) {
+            const glm::vec3& a = mesh.positions[mesh.indices[3 * t]];
+            const glm::vec3& b = mesh.positions[mesh.indices[3 * t + 1]];
+            const glm::vec3& c = mesh.positions[mesh.indices[3 * t + 2]];
+            for (int axis = 0; axis < 3; ++axis) {
+                const double centre = (double(a[axis]) + b[axis] + c[axis]) / 3.0;
+                const double index = std::floor((centre - v.origin[axis]) / v.spacing[axis]);
+                const double top = double(dims[axis]) - 2.0;
+                out[t][axis] = static_cast<std::int32_t>(std::clamp(index, 0.0, top));
+            }
         }
+        return out;
     }
+    // Each cell's triangle count from its corners' inside bits (corner c at
+    // (c & 1, c >> 1 & 1, c >> 2 & 1), as reference/mc.cpp numbers them): for
+    // MC the case table's count, for MT5 and MT6 the sum over the cell's
+    // tetrahedra, whose corners are cell corners, tabulated once per case.
+    std::array<std::array<std::uint8_t, 256>, 2> per_case{};
+    for (int parity = 0; parity < 2; ++parity)
+        for (int index = 0; index < 256; ++index) {
+            if (method == Method::mc) {
+                per_case[parity][index] = std::uint8_t(tables::kMcTriangleCount[index]);
+                continue;
+            }
+            std::span<const tables::Tet> tets = tables::kMt6Tets;
+            if (method == Method::mt5)
+                tets = std::span(tables::kMt5Tets).subspan(std::size_t(parity) * tables::kMt5TetsPerCell, tables::kMt5TetsPerCell);
+            int count = 0;
+            for (const tables::Tet& tet : tets) {
+                int tet_index = 0;
+                for (int c = 0; c < 4; ++c) {
+                    const int corner = tet.v[c].x / 2 + 2 * (tet.v[c].y / 2) + 4 * (tet.v[c].z / 2);
+                    if (index >> corner & 1) tet_index |= 1 << c;
+                }
+                count += tables::kTetTriangleCount[tet_index];
+            }
+            per_case[parity][index] = std::uint8_t(count);
+        }
+    // The samples' inside bits, read as the reference's lattice reads a sample
+    // (reference::Lattice::inside: flushed value >= flushed iso).
+    const std::size_t nx = v.nx, ny = v.ny, nz = v.nz;
+    const float flushed_iso = flush_denormal(iso);
+    std::vector<std::uint8_t> bits(v.size());
+    visit_sample_type(v.type, [&](auto tag) {
+        const auto* samples = static_cast<const decltype(tag)*>(v.data);
+        for (std::size_t n = 0; n < bits.size(); ++n) bits[n] = read_sample(samples[n]) >= flushed_iso;
+    });
+    std::size_t t = 0;
+    for (std::size_t k = 0; k + 1 < nz; ++k)
+        for (std::size_t j = 0; j + 1 < ny; ++j) {
+            const std::uint8_t* row[4] = {&bits[nx * (j + ny * k)], &bits[nx * (j + 1 + ny * k)],
+                                          &bits[nx * (j + ny * (k + 1))], &bits[nx * (j + 1 + ny * (k + 1))]};
+            for (std::size_t i = 0; i + 1 < nx; ++i) {
+                const int index = row[0][i] | row[0][i + 1] << 1 | row[1][i] << 2 | row[1][i + 1] << 3 | row[2][i] << 4 |
+                                  row[2][i + 1] << 5 | row[3][i] << 6 | row[3][i + 1] << 7;
+                const int count = per_case[(i + j + k) & 1][index];
+                for (int n = 0; n < count; ++n, ++t)
+                    if (t < out.size()) out[t] = {std::int32_t(i), std::int32_t(j), std::int32_t(k)};
+            }
+        }
+    if (t != out.size())
+        throw Error("triangle cells: the volume's cells give " + std::to_string(t) + " triangles, the mesh has " +
+                    std::to_string(out.size()) + " (not this volume's extraction at this iso with this method)");
     return out;
 }
 
-py::array_t<std::int32_t> cells_array(const PyMesh& m, const py::array& volume, const std::string& order,
-                                      const std::array<float, 3>& spacing, const std::array<float, 3>& origin) {
+py::array_t<std::int32_t> cells_array(const PyMesh& m, py::array volume, const std::string& order,
+                                      const std::array<float, 3>& spacing, const std::array<float, 3>& origin,
+                                      float iso, const std::string& method) {
     const VolumeView v = view_of(volume, order, spacing, origin);
+    const Method me = parse_method(method);
     std::vector<std::array<std::int32_t, 3>> cells;
     {
         py::gil_scoped_release release;
-        cells = triangle_cells(m.mesh, v);
+        cells = triangle_cells(m.mesh, v, iso, me);
     }
     py::array_t<std::int32_t> out({static_cast<py::ssize_t>(cells.size()), py::ssize_t(3)});
     if (!cells.empty()) std::memcpy(out.mutable_data(), cells.data(), cells.size() * sizeof(cells[0]));
     return out;
 }
 
-// scikit-image's `values`: for each vertex, the largest range (max - min) of
-// the 8 samples of a cell whose triangles use it (its Cell.add_face keeps
-// the largest such range, computed on samples minus the level, over cells
-// that straddle it: exactly max - min). Vertices no triangle uses get 0.
-py::array_t<float> vertex_values(const PyMesh& m, const py::array& volume, const std::string& order,
-                                 const std::array<float, 3>& spacing, const std::array<float, 3>& origin) {
-    const VolumeView v = view_of(volume, order, spacing, origin);
+// scikit-image's `values`: for each vertex, the largest over the cells whose
+// triangles use it of the cell's range, computed as its Cell does: on the
+// samples minus the level, in double, with 0 joined to the range
+// (prepare_for_adding_triangles). `cells` from triangle_cells. Vertices no
+// triangle uses get 0.
+py::array_t<float> vertex_values(const PyMesh& m, const py::array_t<std::int32_t>& cells, py::array volume,
+                                 const std::string& order, double level) {
+    const VolumeView v = view_of(volume, order, {1, 1, 1}, {0, 0, 0});
+    if (cells.ndim() != 2 || cells.shape(1) != 3 || std::size_t(cells.shape(0)) != m.mesh.triangle_count())
+        throw Error("vertex values: cells must be the mesh's triangle count x 3");
+    const auto c = cells.unchecked<2>();
+    for (py::ssize_t t = 0; t < c.shape(0); ++t)
+        if (std::size_t(c(t, 0)) + 1 >= v.nx || std::size_t(c(t, 1)) + 1 >= v.ny || std::size_t(c(t, 2)) + 1 >= v.nz)
+            throw Error("vertex values: cell " + std::to_string(t) + " is outside the volume's cells");
     py::array_t<float> out(static_cast<py::ssize_t>(m.mesh.vertex_count()));
     float* values = out.mutable_data();
     {
         py::gil_scoped_release release;
         std::fill(values, values + m.mesh.vertex_count(), 0.0f);
-        const auto cells = triangle_cells(m.mesh, v);
-        for (std::size_t t = 0; t < cells.size(); ++t) {
-            const auto [i, j, k] = cells[t];
-            float lo = v.at(i, j, k), hi = lo;
-            for (int c = 1; c < 8; ++c) {
-                const float s = v.at(i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2));
+        for (py::ssize_t t = 0; t < c.shape(0); ++t) {
+            const std::size_t i = std::size_t(c(t, 0)), j = std::size_t(c(t, 1)), k = std::size_t(c(t, 2));
+            double lo = 0.0, hi = 0.0;
+            for (int corner = 0; corner < 8; ++corner) {
+                const double s = double(v.at(i + (corner & 1), j + ((corner >> 1) & 1), k + (corner >> 2))) - level;
                 lo = std::min(lo, s);
                 hi = std::max(hi, s);
             }
+            const auto range = static_cast<float>(hi - lo);
             for (int corner = 0; corner < 3; ++corner) {
-                float& value = values[m.mesh.indices[3 * t + corner]];
-                value = std::max(value, hi - lo);
+                float& value = values[m.mesh.indices[3 * std::size_t(t) + corner]];
+                value = std::max(value, range);
             }
         }
     }
@@ -342,7 +436,7 @@ py::dtype dtype_of(SampleType type) {
     return py::dtype::of<float>();
 }
 
-VolumeView view_of(const py::array& array, const std::string& order, const std::array<float, 3>& spacing,
+VolumeView view_of(py::array& array, const std::string& order, const std::array<float, 3>& spacing,
                    const std::array<float, 3>& origin) {
     if (order != "zyx" && order != "xyz") throw Error("order must be \"zyx\" or \"xyz\", not \"" + order + "\"");
     if (array.ndim() != 3)
@@ -355,6 +449,10 @@ VolumeView view_of(const py::array& array, const std::string& order, const std::
                     (zyx ? "numpy.ascontiguousarray(volume)" : "numpy.asfortranarray(volume)") + " first");
     VolumeView v;
     v.type = sample_type_of(array.dtype());
+    // Samples not aligned for their type (a memmap at an odd offset) cannot
+    // be read in place by any device: they are copied once, aligned.
+    if (reinterpret_cast<std::uintptr_t>(array.data()) % sample_size(v.type) != 0)
+        array = py::module_::import("numpy").attr("require")(array, py::none(), zyx ? "CA" : "FA");
     const auto n = [&](int axis) { return static_cast<std::size_t>(array.shape(axis)); };
     v.nx = zyx ? n(2) : n(0);
     v.ny = n(1);
@@ -401,8 +499,9 @@ PYBIND11_MODULE(_vkiso, m) {
         m, "Mesh",
         "A welded, indexed triangle mesh. positions (n x 3 float32, world units, x y z), normals (n x 3\n"
         "float32, unit, toward increasing values; zero where the gradient vanishes) and triangles (m x 3\n"
-        "uint32, counter-clockwise seen from higher values) are views of the mesh's own memory.\n"
-        "Mesh(positions, triangles, normals=None) copies anyone's arrays into one (for measure, compare, save).")
+        "uint32, counter-clockwise seen from higher values) are read-only views of the mesh's own memory.\n"
+        "Mesh(positions, triangles, normals=None) copies anyone's arrays into one (for measure, compare, save),\n"
+        "refusing indices out of range and NaN or infinite values; to edit a mesh, make a new one from copies.")
         .def(py::init(&make_mesh), py::arg("positions"), py::arg("triangles"), py::arg("normals") = py::none())
         .def_property_readonly("positions",
                                [](py::object self) {
@@ -462,7 +561,7 @@ PYBIND11_MODULE(_vkiso, m) {
         .def_property_readonly("setup_seconds", [](const PyExtractor& e) { return e.state->setup_seconds; })
         .def("upload", &upload, py::arg("volume"), py::arg("spacing"), py::arg("origin"), py::arg("order"))
         .def("extract_array",
-             [](PyExtractor& e, const py::array& volume, float iso, const std::string& method,
+             [](PyExtractor& e, py::array volume, float iso, const std::string& method,
                 const std::array<float, 3>& spacing, const std::array<float, 3>& origin, bool drop,
                 const std::string& order) {
                  check_signals();
@@ -493,9 +592,9 @@ PYBIND11_MODULE(_vkiso, m) {
         return out;
     });
     m.def("triangle_cells", &cells_array, py::arg("mesh"), py::arg("volume"), py::arg("order"), py::arg("spacing"),
-          py::arg("origin"));
-    m.def("vertex_values", &vertex_values, py::arg("mesh"), py::arg("volume"), py::arg("order"), py::arg("spacing"),
-          py::arg("origin"));
+          py::arg("origin"), py::arg("iso"), py::arg("method"));
+    m.def("vertex_values", &vertex_values, py::arg("mesh"), py::arg("cells"), py::arg("volume"), py::arg("order"),
+          py::arg("level"));
     m.def("dtype_of_sample_type", [](const std::string& name) {
         for (SampleType t : kAllSampleTypes)
             if (sample_type_name(t) == name) return dtype_of(t);

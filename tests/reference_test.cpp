@@ -271,6 +271,35 @@ std::size_t zero_area_triangles(const Mesh& m) {
     return n;
 }
 
+// measure::counts' "nondegenerate" figures count what they name, on meshes
+// with zero-area triangles and on the same meshes after drop_degenerate, which
+// keeps some (a collapse would break the manifold): triangles of non-zero
+// area, and the distinct positions their corners use.
+TEST_P(EveryMethod, NondegenerateCountsAreTheTrianglesOfNonZeroAreaAndTheirDistinctPositions) {
+    std::size_t kept_by_drop = 0;
+    for (std::uint32_t seed = 1; seed <= 6; ++seed) {
+        const Mesh mesh = reference::extract(plateau_field(12, 12 + seed % 2, 13, seed), 0.0f, GetParam());
+        for (const Mesh& m : {mesh, drop_degenerate(mesh)}) {
+            std::size_t with_area = 0;
+            std::set<std::tuple<float, float, float>> corners;
+            for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+                const glm::vec3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
+                                c = m.positions[m.indices[3 * t + 2]];
+                if (glm::length(glm::cross(glm::dvec3(b - a), glm::dvec3(c - a))) == 0.0) continue;
+                ++with_area;
+                for (const glm::vec3& p : {a, b, c}) corners.insert({p.x + 0.0f, p.y + 0.0f, p.z + 0.0f});
+            }
+            const measure::Counts counts = measure::counts(m);
+            EXPECT_EQ(counts.triangles, m.triangle_count());
+            EXPECT_EQ(counts.triangles_nondegenerate, with_area) << name_of(GetParam()) << " seed " << seed;
+            EXPECT_EQ(counts.vertices_nondegenerate, corners.size()) << name_of(GetParam()) << " seed " << seed;
+            EXPECT_LT(with_area, m.triangle_count());  // the field leaves zero-area triangles, before and after
+        }
+        kept_by_drop += zero_area_triangles(drop_degenerate(mesh));
+    }
+    EXPECT_GT(kept_by_drop, 0u);  // so drop_degenerate's counts would not be these
+}
+
 // SPEC §1: "the mesh stays closed". Collapsing edges under the link condition
 // keeps a closed 2-manifold one: every edge in exactly two triangles, in
 // opposite directions, every vertex one fan, and the area bit for bit.

@@ -45,10 +45,19 @@ Python handles a signal (Ctrl-C) only between bytecodes, so a KeyboardInterrupt
 that arrives during a C++ stage is raised when that stage returns: each call
 checks for pending signals before it starts and after each stage (the
 extraction, drop_degenerate, a file's read or write), and raises then
-instead of carrying on. One stage is one bounded piece of work (an extraction
-of ch2 takes ~0.1 s on "cpu"; a Metro comparison is the longest, seconds on
-meshes of a million triangles); a stage cannot be stopped halfway without
-leaving a device's state undefined.
+instead of carrying on. An extraction, upload, read or write is one stage
+(ch2 takes ~0.1 s on "cpu"); it cannot be stopped halfway without leaving a
+device's state undefined. compare() is the exception, being long (36 s on two
+meshes of 2.7 M triangles): it builds a BVH of each mesh (a second or two
+each, not interruptible), then measures the distances of each direction,
+asking for a pending Ctrl-C every 20 ms, so a KeyboardInterrupt stops it
+within about that (on the main thread, where Python handles signals).
+
+Meshes. A Mesh's positions, normals and triangles are read-only views of its
+memory: measure, compare, save and drop_degenerate read them in C++ without
+the GIL and trust what Mesh(...) checked (indices in range, finite values).
+To edit a mesh, copy the arrays and make a new one:
+``vkiso.Mesh(m.positions * 2, m.triangles, m.normals)``.
 """
 
 import numpy as _np
@@ -93,11 +102,18 @@ def _as_volume(volume, order):
     if dt.kind in "iu":
         f = a.astype(_np.float32, order=layout)
         if a.size and (a.min() < -(1 << 24) or a.max() > (1 << 24)):
-            # Beyond 2**24 some integers have no float32; check each one.
+            # Beyond 2**24 some integers have no float32; check each one. A
+            # float32 is exact when it converts back to the same integer; one
+            # rounded beyond the dtype's range (2**63 from 2**63 - 1) has no
+            # integer to convert back to, so the range is checked first
+            # (-2**63 and, for uint64, 2**63 are in it and exact).
             back = f.astype(_np.float64)
-            if not (_np.all(_np.abs(back) < 2.0**63) and _np.array_equal(back.astype(dt), a)):
-                bad = _np.argwhere(back.astype(dt) != a)[0]
-                raise ValueError(f"volume: sample {tuple(int(i) for i in bad)} = {a[tuple(bad)]} of dtype {dt} "
+            info = _np.iinfo(dt)
+            exact = (back >= float(info.min)) & (back < 2.0 ** (info.bits if info.min == 0 else info.bits - 1))
+            exact[exact] = back[exact].astype(dt) == a[exact]
+            if not exact.all():
+                bad = tuple(int(i) for i in _np.argwhere(~exact)[0])
+                raise ValueError(f"volume: sample {bad} = {a[bad]} of dtype {dt} "
                                  "has no exact float32; convert the array yourself (e.g. scale it)")
         return f
     if dt.kind == "f":
@@ -212,22 +228,96 @@ def read_volume(path, order="zyx", raw_dims=None, raw_type=None, raw_spacing=(1,
 
 def measure(mesh, object=None, grid=64):
     """`vkiso measure` as a dict: counts (also without degenerate triangles),
-    area, closed and its edge counts, and volume_below_iso (the volume a
-    closed, consistently oriented mesh bounds; None otherwise). With `object`
+    area, closed and its edge counts, and the volume of the side of the iso a
+    closed, consistently oriented mesh encloses: enclosed_side "below_iso"
+    (volume_below_iso set, volume_above_iso None) or "above_iso" (a bright
+    object; the other way round); both None for an open mesh. With `object`
     (a paper object, e.g. "sphere:r=25", sampled on `grid`: N or (x, y, z)),
     also P_ERR and the errors against the object's exact area and volume."""
-    g = (int(grid),) * 3 if _np.isscalar(grid) else tuple(int(n) for n in grid)
-    return _vkiso.measure(mesh, "" if object is None else str(object), g)
+    return _vkiso.measure(mesh, "" if object is None else str(object), _grid(grid))
 
 
 def sample_object(spec, grid=64):
     """A paper object (e.g. "torus:c=20,a=8") sampled as `vkiso extract
     --object` samples it, as a float32 array [z, y, x]; grid: N or (x, y, z)."""
+    return _vkiso.sample_object(str(spec), _grid(grid))
+
+
+def _grid(grid):
+    """An object's grid, N or (x, y, z), checked as the CLI's --grid is."""
     g = (int(grid),) * 3 if _np.isscalar(grid) else tuple(int(n) for n in grid)
-    return _vkiso.sample_object(str(spec), g)
+    if len(g) != 3 or min(g) < 2:
+        raise ValueError(f"grid {grid!r}: expected N or (x, y, z), every axis at least 2 samples")
+    return g
 
 
-_SKIMAGE_METHODS = {"lewiner": "mc", "lorensen": "mc", "_lorensen": "mc"}
+# scikit-image 0.20 removed "_lorensen" (0.19's old implementation, which
+# returned two values), so it is refused here too.
+_SKIMAGE_METHODS = {"lewiner": "mc", "lorensen": "mc"}
+
+_FLT_MIN = float(_np.finfo(_np.float32).tiny)
+
+
+def _strictly_above(a, level):
+    """`a` and a float32 iso at which vkiso's rule (inside: sample >= iso)
+    gives scikit-image's (inside: float32(sample) > level, in double), with
+    every vertex where scikit-image puts it to within an ulp of the level.
+
+    vkiso flushes denormal samples and isos to zero (SPEC section 3), and -0
+    >= 0, so the iso is the smallest float32 at or above the level, and the
+    samples its rule would count wrongly (those equal to the level; with a
+    level in the flush range, all flush-range samples at or below it) are set
+    just below it, in a float32 copy. Their vertices move by less than an
+    ulp of the level: they sit on the sample, as scikit-image's do."""
+    iso = _np.float32(level)
+    if float(iso) < level:
+        iso = _np.nextafter(iso, _np.float32(_np.inf))
+    if abs(float(iso)) >= _FLT_MIN:
+        wrong, below = (a == level), _np.nextafter(iso, _np.float32(-_np.inf))
+    else:
+        iso = _np.float32(0.0)
+        wrong, below = (_np.abs(a) < _FLT_MIN) & (a <= level), _np.float32(-_FLT_MIN)
+    if wrong.any():
+        a = a.astype(_np.float32)
+        a[wrong] = below
+    return a, float(iso)
+
+
+def _remove_degenerate(verts, faces, *per_vertex):
+    """scikit-image's remove_degenerate_faces: the vertices of a face's
+    coinciding corners are merged (into the lowest index) and the face
+    dropped; then, beyond it, any face left with no area (three distinct but
+    collinear corners, or corners that the merge made equal) is dropped too,
+    so that none remains. Merged vertices go; the others keep their order."""
+    f = faces.astype(_np.int64)
+    p = verts[f]  # F x 3 corners x 3
+    same = _np.stack([(p[:, 0] == p[:, 1]).all(1), (p[:, 0] == p[:, 2]).all(1), (p[:, 1] == p[:, 2]).all(1)], 1)
+    parent = _np.arange(len(verts))
+
+    def root(v):
+        while parent[v] != v:
+            v = parent[v]
+        return v
+
+    # Sequential, as scikit-image's loop (only the faces with coinciding
+    # corners, usually few); every root is the lowest index of its set.
+    for t, pair in zip(*_np.nonzero(same)):
+        a, b = ((0, 1), (0, 2), (1, 2))[pair]
+        ra, rb = root(f[t, a]), root(f[t, b])
+        parent[max(ra, rb)] = min(ra, rb)
+    while True:  # each vertex to its root, by pointer jumping
+        jumped = parent[parent]
+        if _np.array_equal(jumped, parent):
+            break
+        parent = jumped
+    f = parent[f]
+    v64 = verts.astype(_np.float64)
+    area2 = _np.cross(v64[f[:, 1]] - v64[f[:, 0]], v64[f[:, 2]] - v64[f[:, 0]])
+    keep = ~same.any(1) & (f[:, 0] != f[:, 1]) & (f[:, 0] != f[:, 2]) & (f[:, 1] != f[:, 2]) & area2.any(1)
+    kept = parent == _np.arange(len(verts))
+    new_index = _np.cumsum(kept) - 1
+    out_faces = new_index[f[keep]].astype(faces.dtype)
+    return (verts[kept], out_faces) + tuple(x[kept] for x in per_vertex)
 
 
 def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_direction="descent", step_size=1,
@@ -235,32 +325,47 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
     """scikit-image's ``skimage.measure.marching_cubes``, same signature and
     return, on vkiso: ``verts, faces, normals, values``.
 
+    Its rule, not vkiso's: a sample is inside where it is greater than
+    `level` (scikit-image's ``> level``; vkiso.extract and the CLI count
+    ``>= iso``), so a sample equal to the level is outside, and a 0/1 array
+    has a surface at level 0 and none at level 1, as in scikit-image.
+
     - verts (V x 3 float32): in the array's axis order, scaled by `spacing`
       (also in the array's axis order), the first sample at 0 (float32 with
       any spacing: scikit-image's become float64 where it scales them);
     - faces (F x 3 int32): wound as scikit-image winds them: with
       "descent", a face's (b - a) x (c - a), in the array's axis frame,
       points toward increasing values; with "ascent", toward decreasing;
-    - normals (V x 3 float32): unit, pointing toward decreasing values, as
-      scikit-image's do;
+    - normals (V x 3 float32): unit, pointing toward decreasing values, in
+      index space whatever the spacing, as scikit-image's are;
     - values (V float32): scikit-image's: for each vertex, the largest range
-      (max - min) of the 8 samples of a cell whose triangles use it.
+      (max - min, 0 included, of the samples minus the level) of the 8
+      samples of a cell whose triangles use it.
 
-    `level`: None takes the mean of the volume's min and max; one outside
-    them raises ValueError, as in scikit-image. `method`: vkiso's "mc",
-    "mt5", "mt6" or "ccl"; scikit-image's "lewiner" and "lorensen" give
-    vkiso's Marching Cubes (its own crack-free table, not Lewiner's MC33
-    triangulation, so counts differ slightly). `step_size` s > 1 extracts the
-    array subsampled as a[::s, ::s, ::s] with spacing s times larger (the
-    cells scikit-image's steps visit). `allow_degenerate=False` collapses the
-    zero-area triangles (vkiso.drop_degenerate: the mesh stays closed).
+    `level`: None takes the mean of the volume's min and max, computed as
+    scikit-image computes it; one outside them raises ValueError, as in
+    scikit-image. `method`: vkiso's "mc", "mt5", "mt6" or "ccl";
+    scikit-image's "lewiner" and "lorensen" give vkiso's Marching Cubes (its
+    own crack-free table, which keeps the inside corners of an ambiguous face
+    apart as scikit-image's "lorensen" does, not Lewiner's MC33
+    triangulation, so counts differ slightly); "_lorensen", which
+    scikit-image 0.20 removed, raises ValueError. `step_size` s > 1 extracts
+    the array subsampled as a[::s, ::s, ::s] with spacing s times larger (the
+    cells scikit-image's steps visit). `allow_degenerate=False` removes the
+    degenerate faces as scikit-image does (merging the vertices of a face's
+    coinciding corners), and any other zero-area face: none is left.
     `mask` (boolean, the volume's shape): keeps the triangles of the cells
     whose upper corner is True, scikit-image's rule, for "mc", "mt5" and
-    "mt6", whose triangles lie in one cell ("ccl"'s cross cells: ValueError).
-    `device`: as for vkiso.extract.
+    "mt6", whose triangles lie in one cell (each triangle's cell is the one
+    that made it, wherever rounding puts its vertices; "ccl"'s cross cells:
+    ValueError). `device`: as for vkiso.extract.
 
     Unlike vkiso.extract, and like scikit-image, a non-contiguous array is
-    copied rather than refused. Raises RuntimeError where there is no surface.
+    copied rather than refused; so is one where samples equal the level (or
+    lie in the denormal range around a level there), set just below it for
+    vkiso's rule. Raises RuntimeError where there is no surface (also where
+    the mask keeps none). A denormal sample is taken as zero (vkiso's rule
+    on every device), where scikit-image compares it exactly.
     """
     a = _np.asarray(volume)
     if a.ndim != 3:
@@ -271,11 +376,15 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
         a = _np.ascontiguousarray(a)
     else:
         a = _as_volume(a, "zyx")
+    # scikit-image's arithmetic: the float32 min and max, summed in float32.
+    lo, hi = _np.float32(a.min()), _np.float32(a.max())
+    if not (_np.isfinite(lo) and _np.isfinite(hi)):
+        _vkiso.extract(a, 0.0, "mc", (1.0, 1.0, 1.0), (0.0, 0.0, 0.0), "cpu", False, "zyx")  # names the sample
     if level is None:
-        level = 0.5 * (float(a.min()) + float(a.max()))
+        level = float(0.5 * (lo + hi))
     else:
         level = float(level)
-        if level < a.min() or level > a.max():
+        if level < lo or level > hi:
             raise ValueError("Surface level must be within volume data range.")
     spacing = _triple(spacing, "spacing")
     if gradient_direction not in ("descent", "ascent"):
@@ -285,8 +394,9 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
         raise ValueError("step_size must be at least one.")
     name = _SKIMAGE_METHODS.get(method, method)
     if name not in methods:
+        removed = " (scikit-image 0.20 removed '_lorensen'; use 'lorensen')" if method == "_lorensen" else ""
         raise ValueError(f"method should be one of {', '.join(methods)} (vkiso's) or 'lewiner', 'lorensen' "
-                         f"(scikit-image's, both vkiso's mc); got {method!r}")
+                         f"(scikit-image's, both vkiso's mc); got {method!r}{removed}")
     if mask is not None:
         mask = _np.asarray(mask, dtype=bool)
         if mask.shape != a.shape:
@@ -301,25 +411,30 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
             mask = mask[::step, ::step, ::step]
         if min(a.shape) < 2:
             raise ValueError(f"step_size {step} leaves fewer than 2 samples along an axis of {full_shape}")
-        spacing = tuple(s * step for s in spacing)
-    # The array's axes (0, 1, 2) are vkiso's (z, y, x): reverse the spacing in.
-    xyz_spacing = spacing[::-1]
-    mesh = extract(a, level, name, spacing=xyz_spacing, device=device,
-                   drop_degenerate=not allow_degenerate)
+    # In index space (times the step), as scikit-image computes, so that the
+    # normals are the index-space gradient's; the spacing scales the
+    # vertices afterwards.
+    g, iso = _strictly_above(a, level)
+    steps = (float(step),) * 3
+    mesh = _vkiso.extract(g, iso, name, steps, (0.0, 0.0, 0.0), str(device), False, "zyx")
     if mesh.triangle_count == 0:
         raise RuntimeError("No surface found at the given iso value.")
-    values = _vkiso.vertex_values(mesh, a, "zyx", xyz_spacing, (0.0, 0.0, 0.0))
+    cells = _vkiso.triangle_cells(mesh, g, "zyx", steps, (0.0, 0.0, 0.0), iso, name)  # (i, j, k) = (x, y, z)
+    values = _vkiso.vertex_values(mesh, cells, a, "zyx", level)
     # Reversing the axes mirrors the frame, which turns vkiso's winding
     # (counter-clockwise toward higher values) into scikit-image's "ascent".
-    faces = mesh.triangles.view(_np.int32) if mesh.vertex_count < 2**31 else mesh.triangles.astype(_np.int64)
-    verts = mesh.positions[:, ::-1]
-    normals = -mesh.normals[:, ::-1]
+    faces = mesh.triangles.astype(_np.int32 if mesh.vertex_count < 2**31 else _np.int64)
+    verts = (mesh.positions[:, ::-1] * _np.asarray(spacing)).astype(_np.float32)
+    normals = _np.ascontiguousarray(-mesh.normals[:, ::-1])
     if mask is not None:
-        cells = _vkiso.triangle_cells(mesh, a, "zyx", xyz_spacing, (0.0, 0.0, 0.0))  # (i, j, k) = (x, y, z)
         keep = mask[cells[:, 2] + 1, cells[:, 1] + 1, cells[:, 0] + 1]
+        if not keep.any():
+            raise RuntimeError("No surface found at the given iso value.")
         used, inverse = _np.unique(faces[keep], return_inverse=True)
         faces = inverse.reshape(-1, 3).astype(faces.dtype)
         verts, normals, values = verts[used], normals[used], values[used]
     if gradient_direction == "descent":
-        faces = faces[:, ::-1]
+        faces = _np.ascontiguousarray(faces[:, ::-1])
+    if not allow_degenerate:
+        verts, faces, normals, values = _remove_degenerate(verts, faces, normals, values)
     return verts, faces, normals, values

@@ -1,6 +1,7 @@
 // vkiso measure: a mesh file's area, volume, counts, closedness and, given the
 // object it was extracted from, its P_ERR and errors against the object.
 #include "commands.hpp"
+#include "json_out.hpp"
 
 #include <io/mesh/mesh_readers.hpp>
 #include <measure/measure.hpp>
@@ -40,11 +41,18 @@ void run_measure(const MeasureArgs& a) {
                         {"boundary_edges", edges.boundary},
                         {"nonmanifold_edges", edges.nonmanifold},
                         {"misoriented_edges", edges.misoriented}};
-    // vkiso's triangles face away from { value < iso }, so a closed,
-    // consistently oriented mesh bounds that side; without the grid, an open
-    // one (it left its grid) has no volume, and the other side is unknown.
-    const bool bounds = edges.closed() && edges.misoriented == 0;
-    j["volume_below_iso"] = bounds ? nlohmann::json(measure::enclosed_volume(mesh)) : nlohmann::json(nullptr);
+    // Without the grid, a closed, consistently oriented mesh gives the volume
+    // of the side it encloses (the other reaches past it: null), and an open
+    // one (it left its grid) neither.
+    j["volume_below_iso"] = nullptr;
+    j["volume_above_iso"] = nullptr;
+    j["enclosed_side"] = nullptr;
+    if (edges.closed() && edges.misoriented == 0) {
+        const measure::EnclosedSide enclosed = measure::enclosed_side(mesh);
+        const char* side = enclosed.above_iso ? "volume_above_iso" : "volume_below_iso";
+        j[side] = enclosed.volume;
+        j["enclosed_side"] = enclosed.above_iso ? "above_iso" : "below_iso";
+    }
     if (!a.object.empty()) {
         const objects::Object object = objects::parse_object(a.object);
         const auto dims = objects::parse_grid(a.grid);
@@ -55,6 +63,7 @@ void run_measure(const MeasureArgs& a) {
         j["grid"] = dims;
         j["volume_below_iso"] = v;
         j["volume_above_iso"] = measure::box_volume(measure::grid_box(volume)) - v;
+        j["enclosed_side"] = "grid_box";  // both sides, closed against the object's grid box
         j["p_err"] = measure::position_error(drop_degenerate(mesh), [&](const glm::dvec3& p) {
             return objects::surface_distance(object, p - centre);
         });
@@ -66,7 +75,7 @@ void run_measure(const MeasureArgs& a) {
         j["volume_error"] = (v - ref.volume) / ref.volume;
     }
     if (a.json) {
-        std::cout << j.dump() << "\n";
+        print_json(j);
         return;
     }
     std::string shape = edges.closed() ? "closed" : "not closed";
@@ -76,7 +85,7 @@ void run_measure(const MeasureArgs& a) {
     std::printf("%s: %zu triangles (%zu not degenerate), %zu vertices, area %.6f, %s", a.mesh.c_str(), counts.triangles,
                 counts.triangles_nondegenerate, counts.vertices, j["area"].get<double>(), shape.c_str());
     if (!j["volume_below_iso"].is_null()) std::printf(", volume below iso %.6f", j["volume_below_iso"].get<double>());
-    if (j.contains("volume_above_iso")) std::printf(", above iso %.6f", j["volume_above_iso"].get<double>());
+    if (!j["volume_above_iso"].is_null()) std::printf(", volume above iso %.6f", j["volume_above_iso"].get<double>());
     if (!a.object.empty())
         std::printf("\n  against %s: area error %+.4f%%, volume error (below iso) %+.4f%%, P_ERR %.6f", a.object.c_str(),
                     100 * j["area_error"].get<double>(), 100 * j["volume_error"].get<double>(), j["p_err"].get<double>());

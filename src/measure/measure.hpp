@@ -26,6 +26,19 @@ namespace vkiso::measure {
 // when the triangles face away from the region, as for the paper's objects.
 double enclosed_volume(const Mesh& mesh);
 
+// The side of the iso-value a closed, consistently oriented vkiso mesh
+// encloses, with no grid box to close the other. Its triangles face away from
+// { value < iso }, so the signed volume (enclosed_volume(mesh)) is the
+// winding number's integral: where the region far from the mesh is above the
+// iso, the winding number is 1 below it and 0 elsewhere; where that region is
+// below (a bright object: a scan's head), it is -1 above and 0 elsewhere. The
+// sign says which, exactly; the magnitude is the enclosed side's volume.
+struct EnclosedSide {
+    bool above_iso = false;  // the side enclosed: above the iso (true) or below it
+    double volume = 0.0;     // its volume, >= 0
+};
+EnclosedSide enclosed_side(const Mesh& mesh);
+
 // An axis-aligned box in world units: the grid a mesh was extracted from.
 struct Box {
     glm::dvec3 lo{0.0}, hi{0.0};
@@ -105,6 +118,15 @@ struct Sampling {
     // Worker threads; 0 means one per hardware thread. The figures do not
     // depend on it.
     unsigned threads = 0;
+    // Asked about every 20 ms, on the calling thread only, whether to stop
+    // (Python's Ctrl-C): true makes compare() stop its workers and throw
+    // Cancelled. Empty: never asked. It must not throw.
+    std::function<bool()> cancelled = {};
+};
+
+// What compare() throws when Sampling::cancelled said to stop.
+struct Cancelled : Error {
+    Cancelled() : Error("compare: cancelled") {}
 };
 
 // One direction of a comparison: distances from the samples of one mesh to
@@ -139,12 +161,21 @@ OneSided distance_to(const Mesh& mesh, const DistanceFn& distance, double sample
 
 namespace vkiso::measure {
 
-// Triangle and vertex counts, as extracted and after drop_degenerate() (SPEC
-// §1: samples equal to the iso make zero-area triangles that stay by default).
+// Triangle and vertex counts, as extracted and without the degenerate part
+// (SPEC §1: samples equal to the iso make zero-area triangles that stay by
+// default): the triangles of non-zero area, and the distinct positions of the
+// vertices they use. drop_degenerate() removes most zero-area triangles, not
+// all (those whose collapse would break the manifold stay), so these are not
+// its counts.
 struct Counts {
     std::size_t triangles = 0, vertices = 0;
     std::size_t triangles_nondegenerate = 0, vertices_nondegenerate = 0;
 };
 Counts counts(const Mesh& mesh);
+
+// Whether triangle t has zero area: its corners' cross product, in double
+// from the float positions, is exactly zero (two corners coincide, or all
+// three lie on a line of the lattice).
+bool zero_area(const Mesh& mesh, std::size_t t);
 
 }  // namespace vkiso::measure
