@@ -110,6 +110,9 @@ Mesh Device::extract(const VolumeView& volume, const ExtractOptions& options, Ex
     if (info) {
         info->device = s.label;
         info->fallback = s.fallback;
+        info->notes.clear();
+        if (s.extractor && !s.extractor->pipeline_cache_note().empty())
+            info->notes.push_back(s.extractor->pipeline_cache_note());
         info->plane_offsets = std::move(plane_offsets);
         info->setup_seconds = s.setup_seconds;
         info->seconds = seconds_since(ready);

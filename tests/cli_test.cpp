@@ -167,6 +167,27 @@ TEST(Extract, RefusesAnUnknownMeshFormat) {
 // `vkiso bench FILE` times the caller's volume at its iso-value, in one
 // process (compare_vtk.py's like-for-like column beside VTK's repeated
 // Update()): the mesh it times is the one `extract` makes of that file.
+// compare's thread count and density are checked before the meshes are
+// compared: --threads 30000 once aborted ("terminate called without an active
+// exception") and --samples-per-area 1e7 ran without end.
+TEST(Compare, TooManyThreadsOrSamplesAreOneLineErrors) {
+    const auto dir = test::scratch_dir("compare-bounds");
+    const std::string a = (dir / "a.ply").string();
+    ASSERT_EQ(run_cli("extract --object sphere:r=10 --grid 32 --device cpu -o " + a).exit_code, 0);
+    struct Case {
+        std::string args, says;
+    } cases[] = {
+        {"--threads 30000", "compare: --threads 30000: at most"},
+        {"--samples-per-area 1e7", "compare: samples per area 1e+07 asks for"},
+    };
+    for (const Case& c : cases) {
+        const auto r = test::run_shell("timeout 60 " + test::cli_path() + " compare " + a + " " + a + " " + c.args);
+        EXPECT_EQ(r.exit_code, 1) << c.args << ": " << r.err;  // 124: it did not end; 134: it aborted
+        EXPECT_TRUE(test::one_line(r.err)) << c.args << ": " << r.err;
+        EXPECT_NE(r.err.find(c.says), std::string::npos) << c.args << ": " << r.err;
+    }
+}
+
 TEST(Bench, TimesAVolumeFileAtItsIsoValueAsExtractMeshesIt) {
     const auto dir = test::scratch_dir("bench");
     const auto raw = dir / "ball.raw";

@@ -10,6 +10,7 @@
 #include <gpu/buffer.hpp>
 #include <gpu/context.hpp>
 #include <gpu/extractor.hpp>
+#include <gpu/pipeline_cache.hpp>
 #include <gpu/slab_plan.hpp>
 #include <gpu/spirv_patch.hpp>
 #include <gpu/vk_check.hpp>
@@ -33,6 +34,9 @@
 #include <span>
 #include <sstream>
 #include <tuple>
+#include <unistd.h>
+#include <sys/stat.h>
+#include <functional>
 
 namespace vkiso {
 namespace {
@@ -424,6 +428,39 @@ TEST_F(Lavapipe, SubgroupSizeFollowsTheVectorWidth) {
     EXPECT_GE(context_->info().subgroup_size, 4u);
 }
 
+// Alternating values along an axis: the gradient vanishes at every vertex, so
+// every normal is the edge rule's (core/vertex_normal.hpp), on both sides.
+TEST_F(Lavapipe, VanishedGradientsGiveTheReferencesEdgeNormals) {
+    for (int axis = 0; axis < 3; ++axis) {
+        const Volume v = test::field(11, 9, 10, [&](double i, double j, double k) {
+            return float(std::fmod(axis == 0 ? i : axis == 1 ? j : k, 2.0));
+        });
+        for (Method m : kAllMethods) expect_identical(v, 0.5f, m, "alternating along " + std::to_string(axis) + " " + std::string(method_name(m)));
+    }
+}
+
+// A view whose samples start off their type's alignment (a memory-mapped file
+// at an odd offset) is refused by every device with the same message; before,
+// the GPU read its samples from a truncated offset.
+TEST_F(Lavapipe, SamplesNotAlignedForTheirTypeAreRefusedOnEveryDevice) {
+    const std::size_t nx = 9, ny = 8, nz = 7, n = nx * ny * nz;
+    for (SampleType type : {SampleType::u16, SampleType::i16, SampleType::f32})
+        for (std::size_t offset = 1; offset < sample_size(type); ++offset) {
+            std::vector<std::byte> storage((n + 2) * sample_size(type));
+            const VolumeView view{nx, ny, nz, glm::vec3(1.0f), glm::vec3(0.0f), type, storage.data() + offset};
+            for (const char* device : {"reference", "cpu", "lavapipe"}) {
+                try {
+                    vkiso::extract(view, ExtractOptions{Method::mc, 0.5f, device});
+                    ADD_FAILURE() << device << " took " << sample_type_name(type) << " samples at offset " << offset;
+                } catch (const Error& e) {
+                    EXPECT_NE(std::string(e.what()).find("not a multiple of " + std::to_string(sample_size(type)) + " bytes"),
+                              std::string::npos) << e.what();
+                }
+            }
+            EXPECT_THROW(extractor_->extract(view, 0.5f, Method::mc), Error);
+        }
+}
+
 TEST_F(Lavapipe, DenormalFieldsMatchTheReference) {
     for (std::uint32_t seed = 1; seed <= 3; ++seed) {
         const Volume v = test::denormal_field(19, 14, 17, seed);
@@ -566,6 +603,106 @@ TEST_F(Lavapipe, PipelinesAreBuiltPerMethodThroughACacheOnDisk) {
         EXPECT_FALSE(extractor.pipeline_cache_loaded());
         EXPECT_TRUE(test::same_bytes(extractor.extract(v, 0.0f, Method::mc), reference::extract(v, 0.0f, Method::mc)));
     }
+}
+
+// Files that are not a cache of ours (planted in a shared cache directory,
+// or left by accident) are skipped with a note, never followed, read whole or
+// handed to the driver, and the extraction goes on; the write after it
+// leaves no temporary file behind.
+TEST_F(Lavapipe, APipelineCacheFileThatIsNotARegularFileOfOursIsSkippedWithANote) {
+    namespace fs = std::filesystem;
+    const auto dir = test::scratch_dir("pipeline-cache-planted");
+    const auto valid = dir / "valid.bin", path = dir / "cache.bin";
+    const Volume v = objects::sample_object(objects::parse_object("sphere:r=5"), {16, 16, 16});
+    const Mesh expected = reference::extract(v, 0.0f, Method::mc);
+    { gpu::Extractor(*context_, valid).extract(v, 0.0f, Method::mc); }
+    ASSERT_GE(fs::file_size(valid), sizeof(VkPipelineCacheHeaderVersionOne));  // what each planted file copies
+    {
+        gpu::Extractor reread(*context_, valid);
+        ASSERT_TRUE(reread.pipeline_cache_loaded());  // so a skip below is the planting's doing
+        EXPECT_EQ(reread.pipeline_cache_note(), "");
+    }
+    auto plant_copy = [&] { fs::copy_file(valid, path, fs::copy_options::overwrite_existing); };
+    struct Case {
+        const char* what;
+        std::function<void()> plant;
+        const char* says;
+    };
+    const std::vector<Case> cases = {
+        {"a directory", [&] { fs::create_directory(path); }, "it is a directory"},
+        {"a link to a valid cache", [&] { fs::create_symlink(valid, path); }, "symbolic link"},
+        {"a link to /dev/zero", [&] { fs::create_symlink("/dev/zero", path); }, "symbolic link"},
+        {"a valid cache with a second hard link", [&] { fs::create_hard_link(valid, path); }, "2 hard links"},
+        // Sparse: a valid header, then a hole past the cap (a 2 GB one reads the same way).
+        {"a valid header in a file over the cap", [&] {
+             plant_copy();
+             fs::resize_file(path, gpu::kMaxCacheBytes + 1);
+         }, "more than the"},
+        {"another user's valid cache", [&] {
+             plant_copy();
+             ASSERT_EQ(::chown(path.c_str(), 65534, 65534), 0) << "the test needs to run as root for this case";
+         }, "another user (uid 65534)"},
+    };
+    for (const Case& c : cases) {
+        if (std::string(c.what) == "another user's valid cache" && ::geteuid() != 0) continue;
+        fs::remove_all(path);
+        c.plant();
+        {
+            gpu::Extractor extractor(*context_, path);
+            EXPECT_FALSE(extractor.pipeline_cache_loaded()) << c.what;
+            EXPECT_NE(extractor.pipeline_cache_note().find("pipeline cache " + path.string() + " skipped: "),
+                      std::string::npos) << c.what << ": " << extractor.pipeline_cache_note();
+            EXPECT_NE(extractor.pipeline_cache_note().find(c.says), std::string::npos)
+                << c.what << ": " << extractor.pipeline_cache_note();
+            EXPECT_TRUE(test::same_bytes(extractor.extract(v, 0.0f, Method::mc), expected)) << c.what;
+        }
+        for (const auto& e : fs::directory_iterator(dir))
+            EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << c.what << ": " << e.path();
+        EXPECT_TRUE(fs::exists(valid)) << c.what;
+    }
+    fs::remove_all(path);
+    // Through a link to a file, the cache written afterwards replaced the
+    // link and left the file it named alone.
+    EXPECT_GE(fs::file_size(valid), sizeof(VkPipelineCacheHeaderVersionOne));
+}
+
+// The command line with a FIFO or a link to /dev/zero where its cache file
+// goes: the extraction ends (a FIFO once made it wait for a writer forever)
+// and says on stderr that the cache was skipped; under `ulimit -f 0` (below
+// any cache's size: lavapipe's is its 32-byte header), the cache is not
+// written and the run neither dies of SIGXFSZ nor leaves a temporary file.
+TEST_F(Lavapipe, TheCommandLineSkipsABadPipelineCacheWithANoteAndNeverDiesWritingIt) {
+    namespace fs = std::filesystem;
+    const auto dir = test::scratch_dir("pipeline-cache-cli");
+    const std::string name = gpu::PipelineCache::default_path(*context_).filename().string();
+    const auto path = dir / name;
+    const std::string extract = "timeout 120 env VKISO_PIPELINE_CACHE=" + dir.string() + " " + test::cli_path() +
+                                " extract --object sphere:r=5 --grid 16 --device lavapipe";
+    ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
+    auto r = test::run_shell(extract + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;  // 124: it waited on the FIFO
+    EXPECT_NE(r.err.find("vkiso: note: pipeline cache " + path.string() + " skipped: it is a FIFO"), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.out.find("\"triangles\""), std::string::npos) << r.out;
+
+    fs::remove(path);
+    fs::create_symlink("/dev/zero", path);
+    r = test::run_shell(extract + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("skipped: it is a symbolic link"), std::string::npos) << r.err;
+
+    // A cache written afresh, to learn its size; then one run under a file-size limit below it.
+    fs::remove(path);
+    r = test::run_shell(extract + " >/dev/null");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_TRUE(fs::is_regular_file(path));
+    ASSERT_GT(fs::file_size(path), 0u);
+    fs::remove(path);
+    // The validation layer's and Mesa's own shader caches would meet the limit too: off for this run.
+    r = test::run_shell("ulimit -f 0; env -u VKISO_VALIDATION MESA_SHADER_CACHE_DISABLE=true " + extract + " >/dev/null");
+    EXPECT_EQ(r.exit_code, 0) << r.err;  // 153: SIGXFSZ
+    EXPECT_FALSE(fs::exists(path));
+    for (const auto& e : fs::directory_iterator(dir)) ADD_FAILURE() << "left behind: " << e.path();
 }
 
 // Uploaded once, extracted at many iso-values and methods: each result is

@@ -17,6 +17,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
+#include <thread>
 
 namespace vkiso {
 namespace {
@@ -255,6 +257,30 @@ TEST(MeasureHausdorff, ThreadCountDoesNotChangeTheFigures) {
     EXPECT_EQ(one.forward.rms, two.forward.rms);
     EXPECT_EQ(one.backward.mean, two.backward.mean);
     EXPECT_GT(one.hausdorff, 0.0);
+}
+
+// A density that would take days, and more threads than the machine can
+// sensibly run, are refused before any work, naming what is wrong (once an
+// unbounded run, and "terminate called without an active exception").
+TEST(MeasureHausdorff, TooManySamplesOrThreadsAreErrorsBeforeAnyWork) {
+    const Mesh a = sphere_mesh(10.0, Method::mc, 32);  // area about 1,250: 1e7 per unit area is 1.2e10 samples
+    const auto says = [](const auto& call, const std::string& text) {
+        try {
+            call();
+            ADD_FAILURE() << "no error; expected: " << text;
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+        }
+    };
+    says([&] { measure::compare(a, a, {1e7, 0}); }, "compare: samples per area 1e+07 asks for 1.2");
+    says([&] { measure::compare(a, a, {1e7, 0}); }, "samples of the first mesh");
+    says([&] { measure::distance_to(a, [](const glm::dvec3&) { return 0.0; }, 1e7); },
+         "distance to the object: samples per area 1e+07");
+    says([&] { measure::compare(a, a, {0.0, 30000}); }, "compare: threads 30000: at most");
+    says([&] { measure::distance_to(a, [](const glm::dvec3&) { return 0.0; }, 0.0, 30000); }, "threads 30000: at most");
+    // At the bound itself: as many threads as it allows run, and give the one-thread figures.
+    const unsigned most = 8 * std::max(1u, std::thread::hardware_concurrency());
+    EXPECT_EQ(measure::compare(a, a, {0.0, most}).forward.samples, measure::compare(a, a, {0.0, 1}).forward.samples);
 }
 
 TEST(MeasureHausdorff, AMeshWithNoTrianglesIsAnError) {

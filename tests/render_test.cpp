@@ -22,6 +22,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
+#include <functional>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -218,6 +220,118 @@ TEST_F(Render, BadSizesAndIndicesAreErrors) {
     }
 }
 
+// A camera that once drew a blank picture with no word is refused, naming
+// what is wrong: NaN or infinite angles, points and distances, an eye at
+// the target, a field of view so narrow the framing overflows.
+TEST_F(Render, ACameraThatWouldDrawNothingIsAnErrorNotABlankPicture) {
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    struct Case {
+        const char* what;
+        std::function<void(render::Camera&)> set;
+        const char* says;
+    };
+    const std::vector<Case> cases = {
+        {"azimuth nan", [&](render::Camera& c) { c.azimuth_deg = nan; }, "azimuth and elevation must be finite"},
+        {"azimuth inf", [&](render::Camera& c) { c.azimuth_deg = inf; }, "azimuth and elevation must be finite"},
+        {"elevation nan", [&](render::Camera& c) { c.elevation_deg = nan; }, "azimuth and elevation must be finite"},
+        {"eye at the target", [&](render::Camera& c) { c.eye = c.target = glm::vec3(3.0f, 4.0f, 5.0f); }, "same point"},
+        {"eye nan", [&](render::Camera& c) { c.eye = glm::vec3(nan, 0.0f, 0.0f); }, "the eye"},
+        {"target inf", [&](render::Camera& c) { c.target = glm::vec3(0.0f, -inf, 0.0f); }, "the target"},
+        {"distance inf", [&](render::Camera& c) { c.distance = inf; }, "distance"},
+        {"fov 1e-30", [&](render::Camera& c) { c.fov_y_deg = 1e-30f; }, "field of view"},
+    };
+    for (const Case& c : cases) {
+        render::RenderOptions o;
+        o.width = 64;
+        o.height = 48;
+        c.set(o.camera);
+        try {
+            const render::Image image = sphere(o);
+            ADD_FAILURE() << c.what << ": drawn, " << render::covered_pixels(image, o.background) << " pixels covered";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(c.says), std::string::npos) << c.what << ": " << e.what();
+        }
+        EXPECT_THROW(render::check_camera(o.camera), Error) << c.what;
+    }
+}
+
+// The cube [-1, 1]^3 as 12 triangles, normals outward.
+Mesh unit_cube(float scale, glm::vec3 offset) {
+    Mesh m;
+    const int faces[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
+    for (const auto& f : faces) {
+        const auto corner = [&](int i) {
+            return glm::vec3(i & 4 ? 1.0f : -1.0f, i & 2 ? 1.0f : -1.0f, i & 1 ? 1.0f : -1.0f);
+        };
+        const glm::vec3 n = glm::normalize(corner(f[0]) + corner(f[1]) + corner(f[2]) + corner(f[3]));
+        const auto base = std::uint32_t(m.positions.size());
+        for (int k = 0; k < 4; ++k) {
+            m.positions.push_back(corner(f[k]) * scale + offset);
+            m.normals.push_back(n);
+        }
+        for (std::uint32_t t : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + t);
+    }
+    return m;
+}
+
+// An eye given at the box's centre, with no target, has no direction to the
+// target: it looks along azimuth and elevation (once NaN: a blank picture).
+TEST_F(Render, AnEyeAtTheBoxCentreLooksAlongAzimuthAndElevation) {
+    render::RenderOptions o;
+    o.width = 64;
+    o.height = 48;
+    o.camera.eye = glm::vec3(0.0f);
+    const render::Image inside = render::render_mesh(*renderer_, unit_cube(1.0f, glm::vec3(0.0f)), o);
+    EXPECT_EQ(render::covered_pixels(inside, o.background), std::size_t(64) * 48) << "inside a cube, every pixel is a wall";
+}
+
+// Framing is scale-free: the sphere's mesh scaled to 1e36 or down to 1e-30
+// (beyond about 1e19 the camera's squares once overflowed float: a blank
+// picture) covers the pixels it covers at its own size, and a NaN vertex is
+// refused.
+TEST_F(Render, AMeshFarBeyondFloatCameraRangeIsFramedAsAtItsOwnSize) {
+    const Volume v = objects::sample_object(objects::parse_object("sphere"), {64, 64, 64});
+    const Mesh mesh = extractor_->extract(v, 0.0f, Method::mc);
+    render::RenderOptions o;
+    o.width = 120;
+    o.height = 90;
+    const double own = double(render::covered_pixels(render::render_mesh(*renderer_, mesh, o), o.background));
+    ASSERT_GT(own, 1000.0);
+    for (float scale : {1e20f, 1e36f, 1e-30f}) {
+        Mesh scaled = mesh;
+        for (glm::vec3& p : scaled.positions) p *= scale;
+        const double area = double(render::covered_pixels(render::render_mesh(*renderer_, scaled, o), o.background));
+        EXPECT_NEAR(area / own, 1.0, 0.01) << "scale " << scale;
+    }
+    // Opposite corners near the float range's ends: the box's extent itself overflows float.
+    const Mesh huge = unit_cube(3e38f, glm::vec3(0.0f));
+    EXPECT_GT(render::covered_pixels(render::render_mesh(*renderer_, huge, o), o.background), 1000u);
+    Mesh bad = mesh;
+    bad.positions[7].y = std::numeric_limits<float>::quiet_NaN();
+    try {
+        render::render_mesh(*renderer_, bad, o);
+        ADD_FAILURE() << "a NaN vertex was drawn";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("vertex 7 has a non-finite position"), std::string::npos) << e.what();
+    }
+}
+
+// A picture the device cannot hold is refused before anything is allocated,
+// naming its size and the memory it needs (once a raw
+// VK_ERROR_OUT_OF_DEVICE_MEMORY at renderer.cpp's line).
+TEST_F(Render, APictureTooLargeForTheDeviceIsAClearErrorNamingItsMemory) {
+    render::RenderOptions o;
+    o.width = o.height = 16384;  // within lavapipe's image dimensions; 4 GiB a 4-sample attachment
+    try {
+        sphere(o);
+        ADD_FAILURE() << "drawn";
+    } catch (const Error& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("render: a 16384x16384 picture with 4 samples needs"), std::string::npos) << m;
+        EXPECT_NE(m.find("MiB"), std::string::npos) << m;
+    }
+}
+
 // --- the command ---------------------------------------------------------------
 
 using test::run_cli;
@@ -261,6 +375,13 @@ TEST(RenderCommand, BadInputIsAOneLineErrorAndWritesNothing) {
         {(dir / "missing.ply").string() + " -o " + out, "missing.ply"},
         {"--object sphere --grid 32 -o " + (dir / "no" / "such" / "dir" / "x.png").string(), "x.png"},
         {"-o " + out, "exactly one of MESH or --object"},
+        {"--object sphere --grid 16 --azimuth nan -o " + out, "--azimuth and --elevation must be finite"},
+        {"--object sphere --grid 16 --azimuth inf -o " + out, "--azimuth and --elevation must be finite"},
+        {"--object sphere --grid 16 --elevation nan -o " + out, "--azimuth and --elevation must be finite"},
+        {"--object sphere --grid 16 --eye 1,2,3 --target 1,2,3 -o " + out, "same point"},
+        {"--object sphere --grid 16 --distance inf -o " + out, "--distance"},
+        {"--object sphere --grid 16 --fov 1e-30 -o " + out, "--fov"},
+        {"--object sphere --grid 16 --device lavapipe --size 16384x16384 -o " + out, "16384x16384 picture"},
     };
     for (const Case& c : cases) {
         const auto r = run_cli("render " + c.args);

@@ -77,5 +77,31 @@ TEST(StudyCommand, ABadSweepIsAOneLineError) {
     EXPECT_TRUE(test::one_line(r.err)) << r.err;
 }
 
+// Sweeps and thread counts are checked before anything is measured or
+// written: 2:3:1e-9 once allocated toward 2^31 rows, 1e30:1e30:1 never ended
+// (r + step == r), --threads 100000 aborted ("terminate called without an
+// active exception"), and a radius the grid cannot hold failed only after
+// every object had been measured.
+TEST(StudyCommand, UnboundedSweepsAndThreadCountsAreOneLineErrorsBeforeAnyWork) {
+    const auto out = test::scratch_dir("study-bounds") / "out";
+    struct Case {
+        std::string args, says;
+    } cases[] = {
+        {"--sweep 2:3:1e-9", "has 1e+09 radii; at most 10000"},
+        {"--sweep 1e30:1e30:1", "its step is below a double's resolution at 1e+30"},
+        {"--sweep 1e30:2e30:1e20", "radii; at most 10000"},
+        {"--sweep 2:40:1 --grid 64", "the sweep's radius 40: object 'sphere' does not fit"},
+        {"--threads 100000", "study: --threads 100000: at most"},
+    };
+    for (const Case& c : cases) {
+        const auto r = test::run_shell("timeout 60 " + test::cli_path() + " study --no-scan --no-figures --out " +
+                                       out.string() + " " + c.args);
+        EXPECT_EQ(r.exit_code, 1) << c.args << ": " << r.err;  // 124: it did not end
+        EXPECT_TRUE(test::one_line(r.err)) << c.args << ": " << r.err;
+        EXPECT_NE(r.err.find(c.says), std::string::npos) << c.args << ": " << r.err;
+        EXPECT_FALSE(std::filesystem::exists(out)) << c.args;
+    }
+}
+
 }  // namespace
 }  // namespace vkiso

@@ -396,6 +396,10 @@ public:
     std::size_t pipelines_built() const;
     // Whether the pipeline cache was read from its file (else it starts empty).
     bool pipeline_cache_loaded() const;
+    // Why an existing cache file was skipped (not a regular file of this
+    // user's, too large, another device's, ...), for the caller to show;
+    // empty when there is nothing to say. A cache file never fails anything.
+    const std::string& pipeline_cache_note() const;
 
     // For tests of slabbing on small volumes: caps the points of one slab's
     // extended planes, and the bytes one storage binding may cover, as a

@@ -208,6 +208,9 @@ struct ExtractOptions {
 struct ExtractInfo {
     std::string device;    // the device that ran it, e.g. "cpu"
     std::string fallback;  // for "auto" on the CPU: why no Vulkan device was used; else empty
+    // What the caller may want to show and the extraction did not need: a
+    // pipeline cache file that was skipped (gpu::Extractor::pipeline_cache_note).
+    std::vector<std::string> notes;
     double seconds = 0;        // wall time of the extraction on a ready device (upload and readback included)
     double setup_seconds = 0;  // making the Vulkan context and the method's pipelines (0 on the CPU)
     // Where `seconds` went, pass by pass, in the order they ran: the GPU's

@@ -27,21 +27,45 @@ void main() {
     vec3 lo = vec3(unordered(frame.lo[0]), unordered(frame.lo[1]), unordered(frame.lo[2]));
     vec3 hi = vec3(unordered(frame.hi[0]), unordered(frame.hi[1]), unordered(frame.hi[2]));
     if (!(lo.x <= hi.x)) lo = hi = vec3(0.0);  // no vertices: a unit box at the origin
-    const vec3 centre = 0.5 * (lo + hi);
-    const float radius = max(0.5 * length(hi - lo), 1e-3);
-    const vec3 target = (pc.flags & kTargetGiven) != 0u ? pc.target.xyz : centre;
+    const bool eye_given = (pc.flags & kEyeGiven) != 0u, target_given = (pc.flags & kTargetGiven) != 0u;
+    const bool distance_given = (pc.flags & kDistanceGiven) != 0u;
+
+    // Camera space (frame.glsl's placed()): the scale brings the largest of
+    // the box's half extent, the given eye's and target's offsets from its
+    // centre and the given distance into [0.5, 1), in halves, as placed() does.
+    const vec3 centre = 0.5 * lo + 0.5 * hi;
+    const vec3 half_size = 0.5 * hi - 0.5 * lo;
+    float reach = max(half_size.x, max(half_size.y, half_size.z));
+    if (eye_given) {
+        const vec3 e = abs(0.5 * pc.eye.xyz - 0.5 * centre);
+        reach = max(reach, max(e.x, max(e.y, e.z)));
+    }
+    if (target_given) {
+        const vec3 t = abs(0.5 * pc.target.xyz - 0.5 * centre);
+        reach = max(reach, max(t.x, max(t.y, t.z)));
+    }
+    if (distance_given) reach = max(reach, 0.5 * pc.distance);
+    int exponent = 0;
+    frexp(reach, exponent);  // reach = m * 2^exponent, 0.5 <= m < 1 (exponent 0 for 0)
+    const float scale = ldexp(1.0, -clamp(exponent, -124, 125));  // a normal float, twice it too
+    const vec4 placement = vec4(centre, scale);
+
+    const float radius = max(length(half_size * scale), 1e-3);  // the box's bounding sphere
+    const vec3 target = target_given ? placed(pc.target.xyz, placement) : vec3(0.0);
 
     // The bounding sphere fits the narrower of the two fields of view.
     const float half_y = 0.5 * pc.fov_y;
     const float half_fit = min(half_y, atan(pc.aspect * tan(half_y)));
     const float framed = pc.margin * radius / sin(half_fit);
-    const float d = (pc.flags & kDistanceGiven) != 0u ? pc.distance : framed;
+    const float d = distance_given ? pc.distance * scale : framed;
     const vec3 towards_eye = vec3(cos(pc.elevation) * sin(pc.azimuth), sin(pc.elevation), cos(pc.elevation) * cos(pc.azimuth));
-    const vec3 eye = (pc.flags & kEyeGiven) != 0u ? pc.eye.xyz : target + d * towards_eye;
+    const vec3 eye = eye_given ? placed(pc.eye.xyz, placement) : target + d * towards_eye;
 
     // Look-at, +y up (the sombrero is a height field in y); straight down or
-    // up the y axis, -z is up instead.
-    const vec3 f = normalize(target - eye);
+    // up the y axis, -z is up instead. An eye given at the target (the box's
+    // centre, when no target is given) looks from azimuth and elevation.
+    const vec3 sight = target - eye;
+    const vec3 f = dot(sight, sight) > 0.0 ? normalize(sight) : -towards_eye;
     const vec3 up = abs(f.y) > 0.999 ? vec3(0.0, 0.0, -1.0) : vec3(0.0, 1.0, 0.0);
     const vec3 s = normalize(cross(f, up));
     const vec3 u = cross(s, f);
@@ -49,7 +73,7 @@ void main() {
                            vec4(-dot(s, eye), -dot(u, eye), dot(f, eye), 1.0));
 
     // Near and far planes hug the mesh's bounding sphere as seen from the eye.
-    const float to_centre = length(centre - eye);
+    const float to_centre = length(eye);  // the centre is camera space's origin
     const float far_plane = to_centre + 1.02 * radius;
     const float near_plane = max(to_centre - 1.02 * radius, 1e-4 * far_plane);
     // Perspective into Vulkan's clip space: y down (so the picture is upright), depth 0..1.
@@ -63,6 +87,7 @@ void main() {
 
     frame.view_proj = proj * view;
     frame.eye = vec4(eye, 1.0);
+    frame.placement = placement;
     frame.lines[0] = 2u * draw.index_count;  // each triangle's 3 edges, 2 vertices each
     frame.lines[1] = 1u;
     frame.lines[2] = 0u;

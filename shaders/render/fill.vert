@@ -11,7 +11,8 @@ layout(location = 0) out vec3 to_eye;
 layout(location = 1) out vec3 shading_normal;
 
 void main() {
-    to_eye = frame.eye.xyz - position;
+    const vec3 p = placed(position, frame.placement);
+    to_eye = frame.eye.xyz - p;
     shading_normal = normal;
-    gl_Position = frame.view_proj * vec4(position, 1.0);
+    gl_Position = frame.view_proj * vec4(p, 1.0);
 }

@@ -9,10 +9,17 @@ struct Frame {
     uint lo[3];       // the mesh's bounding box, as order-preserving uints (see ordered())
     uint hi[3];
     uint pad0, pad1;
-    mat4 view_proj;   // world to Vulkan clip space (y down, depth 0..1)
-    vec4 eye;         // the camera's position, world units
+    mat4 view_proj;   // camera space (see placed()) to Vulkan clip space (y down, depth 0..1)
+    vec4 eye;         // the camera's position, in camera space
     uint lines[4];    // VkDrawIndirectCommand of the wireframe: 6 vertices a triangle
+    vec4 placement;   // xyz: the box's centre, world units; w: the scale, a power of two
 };
+
+// Camera space: world units less the box's centre, times a power of two that
+// brings the box and the camera within a few units, so that the camera's
+// squares and products stay finite for any finite mesh (to 3.4e38). In
+// halves, so that no difference of two finite floats overflows.
+vec3 placed(vec3 p, vec4 placement) { return (0.5 * p - 0.5 * placement.xyz) * (2.0 * placement.w); }
 
 // Floats as uints whose unsigned order is the floats' order, so atomicMin and
 // atomicMax reduce a box exactly and in any order (the result is the same).

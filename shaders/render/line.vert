@@ -15,5 +15,5 @@ void main() {
     const uint triangle = uint(gl_VertexIndex) / 6u, k = uint(gl_VertexIndex) % 6u;
     const uint v = indices[3u * triangle + kCorner[k]];
     const vec3 p = vec3(vertices[6u * v], vertices[6u * v + 1u], vertices[6u * v + 2u]);
-    gl_Position = frame.view_proj * vec4(p, 1.0);
+    gl_Position = frame.view_proj * vec4(placed(p, frame.placement), 1.0);
 }

@@ -3,6 +3,7 @@
 // Figures, not asserts: the machines are shared and noisy, so compare
 // ratios from one run.
 #include "commands.hpp"
+#include "json_out.hpp"
 #include "driver_select.hpp"
 #include "raw_args.hpp"
 
@@ -130,7 +131,7 @@ void run_iso_sweep(const BenchArgs& a) {
             rows.push_back(row);
         }
     }
-    if (a.json) std::cout << nlohmann::json{{"iso_sweep", rows}}.dump() << "\n";
+    if (a.json) print_json(nlohmann::json{{"iso_sweep", rows}});
 }
 
 // The fields to time: FILE (at --iso), or the sphere and the random field
@@ -229,7 +230,7 @@ void run_bench(const BenchArgs& a) {
                 rows.push_back(best);
             }
     }
-    if (a.json) std::cout << nlohmann::json{{"bench", rows}}.dump() << "\n";
+    if (a.json) print_json(nlohmann::json{{"bench", rows}});
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 // vkiso compare: Metro's comparison of two meshes (the paper's §3.1, §3.2):
 // Hausdorff distance both ways and symmetrical, mean and RMS.
 #include "commands.hpp"
+#include "json_out.hpp"
 
+#include <cpu/threads.hpp>
 #include <io/mesh/mesh_readers.hpp>
 #include <measure/measure.hpp>
 #include <vkiso/vkiso.hpp>
@@ -34,19 +36,18 @@ nlohmann::json side_json(const measure::OneSided& s) {
 
 void run_compare(const CompareArgs& a) {
     if (a.samples_per_area < 0.0) throw Error("compare: --samples-per-area must not be negative");
+    cpu::checked_thread_count(a.threads, "compare", "--threads");  // before the meshes are read
     const Mesh ma = io::read_mesh(a.a), mb = io::read_mesh(a.b);
     const auto start = std::chrono::steady_clock::now();
     const measure::Comparison c = measure::compare(ma, mb, {a.samples_per_area, a.threads});
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (a.json) {
-        std::cout << nlohmann::json{{"a", a.a},
-                                    {"b", a.b},
-                                    {"hausdorff", c.hausdorff},
-                                    {"forward", side_json(c.forward)},
-                                    {"backward", side_json(c.backward)},
-                                    {"seconds", seconds}}
-                         .dump()
-                  << "\n";
+        print_json(nlohmann::json{{"a", a.a},
+                                  {"b", a.b},
+                                  {"hausdorff", c.hausdorff},
+                                  {"forward", side_json(c.forward)},
+                                  {"backward", side_json(c.backward)},
+                                  {"seconds", seconds}});
         return;
     }
     std::printf("forward  (A -> B): max %.6f  mean %.6f  RMS %.6f  (%zu samples)\n", c.forward.max, c.forward.mean,

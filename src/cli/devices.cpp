@@ -1,5 +1,6 @@
 // vkiso devices: the Vulkan devices vkiso can see, and what it knows of them.
 #include "commands.hpp"
+#include "json_out.hpp"
 
 #include <vkiso/gpu.hpp>
 
@@ -34,7 +35,7 @@ void add_devices(CLI::App& app) {
                                 {"max_storage_buffer_range", d.max_storage_buffer_range},
                                 {"max_memory_allocation_size", d.max_memory_allocation_size},
                                 {"device_local_bytes", d.device_local_heap_bytes}});
-            std::cout << nlohmann::json{{"devices", list}}.dump() << "\n";
+            print_json(nlohmann::json{{"devices", list}});
             return;
         }
         if (devices.empty()) std::printf("no Vulkan devices\n");

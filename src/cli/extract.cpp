@@ -1,6 +1,8 @@
 // vkiso extract: a volume (an object or a file) in, a mesh file and its figures out.
 #include "commands.hpp"
+#include "json_out.hpp"
 #include "driver_select.hpp"
+#include "frame_report.hpp"
 #include "raw_args.hpp"
 
 #include "progress.hpp"
@@ -83,9 +85,14 @@ void run_extract(const ExtractArgs& a) {
 
     const auto read_start = Clock::now();
     Volume volume;
+    nlohmann::json frame;  // a file's world frame, as --json reports it; null for an object
+    io::WorldFrame world;
     if (!a.file.empty()) {
         progress->stage("reading " + std::filesystem::path(a.file).filename().string());
-        volume = io::read_volume_file(a.file, raw_ptr, progress->callback()).volume;
+        io::VolumeFile file = io::read_volume_file(a.file, raw_ptr, progress->callback());
+        frame = frame_json(file);
+        world = file.world;
+        volume = std::move(file.volume);
     } else {
         progress->stage("sampling " + object.id);
         volume = objects::sample_object(object, object_grid);
@@ -100,6 +107,7 @@ void run_extract(const ExtractArgs& a) {
     const double extract_seconds = seconds_since(extract_start);
     if (!info.fallback.empty())
         std::fprintf(stderr, "vkiso: no usable Vulkan device (%s); falling back to cpu\n", info.fallback.c_str());
+    for (const std::string& note : info.notes) std::fprintf(stderr, "vkiso: note: %s\n", note.c_str());
 
     // The figures need of the volume only its box and its last sample; it was
     // validated by extract, and goes now, so that the mesh is all that is held
@@ -130,6 +138,7 @@ void run_extract(const ExtractArgs& a) {
     if (measuring.wait_for(std::chrono::seconds(0)) != std::future_status::ready) progress->stage("measuring");
     const measure::SurfaceFigures figures = measuring.get();
     progress.reset();
+    warn_if_inexact(world, input);  // the mesh is placed by spacing and origin only
     const double area = figures.area, below = figures.volume, above = measure::box_volume(box) - below;
     if (a.json) {
         nlohmann::json j = {{"object", a.object},
@@ -154,10 +163,11 @@ void run_extract(const ExtractArgs& a) {
                               {"measure", measure_seconds},
                               {"write", write_seconds},
                               {"total", seconds_since(start)}}},
-                            {"output", a.out}};
+                            {"output", a.out},
+                            {"frame", frame}};
         if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
         for (const auto& [pass, seconds] : info.passes) j["pass_seconds"][pass] = seconds;
-        std::cout << j.dump() << "\n";
+        print_json(j);
     } else {
         std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, volume below iso %.4f, "
                     "above %.4f, %.3f s%s%s\n",

@@ -1,10 +1,12 @@
 #include "commands.hpp"
 #include "heap_pages.hpp"
+#include "no_empty_values.hpp"
 
 #include <vkiso/vkiso.hpp>
 
 #include <cstdio>
 #include <exception>
+#include <new>
 
 int main(int argc, char** argv) {
     vkiso::cli::restart_with_huge_page_heap(argv);
@@ -18,6 +20,7 @@ int main(int argc, char** argv) {
     vkiso::cli::add_bench(app);
     vkiso::cli::add_info(app);
     vkiso::cli::add_render(app);
+    vkiso::cli::refuse_empty_values(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -27,6 +30,12 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         std::fprintf(stderr, "vkiso: error: %s\n", e.what());
         return 2;
+    } catch (const std::bad_alloc&) {
+        // A size no check foresaw still ends in one line that names the command.
+        const auto commands = app.get_subcommands();
+        std::fprintf(stderr, "vkiso: error: %s: out of memory (std::bad_alloc): the input needs more than this machine gives\n",
+                     commands.empty() ? "vkiso" : commands.front()->get_name().c_str());
+        return 1;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vkiso: error: %s\n", e.what());
         return 1;

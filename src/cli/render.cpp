@@ -2,6 +2,7 @@
 // headless. An object is extracted on the device that draws it and drawn from
 // the extraction's buffers as they are; only the picture comes back.
 #include "commands.hpp"
+#include "json_out.hpp"
 #include "driver_select.hpp"
 
 #include <io/mesh/mesh_readers.hpp>
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -38,6 +40,8 @@ glm::vec3 parse_point(const std::string& text, const char* what) {
     char c1 = 0, c2 = 0;
     if (!(in >> p.x >> c1 >> p.y >> c2 >> p.z) || c1 != ',' || c2 != ',' || !(in >> std::ws).eof())
         throw Error(std::string("render: ") + what + " '" + text + "' is not X,Y,Z");
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        throw Error(std::string("render: ") + what + " '" + text + "' must be finite");
     return p;
 }
 
@@ -71,13 +75,20 @@ void run_render(const RenderArgs& a) {
     options.camera.azimuth_deg = a.azimuth;
     options.camera.elevation_deg = a.elevation;
     options.camera.fov_y_deg = a.fov;
-    if (!(a.fov > 0.0f && a.fov < 180.0f)) throw Error("render: --fov must lie between 0 and 180 degrees");
+    if (!(a.fov >= render::kMinFovDeg && a.fov <= render::kMaxFovDeg))
+        throw Error("render: --fov " + std::to_string(a.fov) + " must lie between " + std::to_string(render::kMinFovDeg) +
+                    " and " + std::to_string(render::kMaxFovDeg) + " degrees");
+    if (!std::isfinite(a.azimuth) || !std::isfinite(a.elevation))
+        throw Error("render: --azimuth and --elevation must be finite");
     if (a.distance != 0.0f) {
-        if (!(a.distance > 0.0f)) throw Error("render: --distance must be positive");
+        if (!(a.distance > 0.0f && std::isfinite(a.distance))) throw Error("render: --distance must be positive and finite");
         options.camera.distance = a.distance;
     }
     if (!a.eye.empty()) options.camera.eye = parse_point(a.eye, "--eye");
     if (!a.target.empty()) options.camera.target = parse_point(a.target, "--target");
+    if (options.camera.eye && options.camera.target && *options.camera.eye == *options.camera.target)
+        throw Error("render: --eye and --target are the same point, so there is no direction to look in");
+    render::check_camera(options.camera);  // and whatever else the library refuses, before any work
     const Method method = parse_method(a.method);
 
     // The input first: a bad file or object fails before a device starts.
@@ -96,6 +107,8 @@ void run_render(const RenderArgs& a) {
         image = render::render_mesh(renderer, mesh, options);
     } else {
         gpu::Extractor extractor(context);
+        if (!extractor.pipeline_cache_note().empty())
+            std::fprintf(stderr, "vkiso: note: %s\n", extractor.pipeline_cache_note().c_str());
         const gpu::ResidentVolume resident = extractor.upload(volume.view());
         image = render::render_extraction(renderer, extractor, resident, a.iso, method, options);
     }
@@ -107,7 +120,7 @@ void run_render(const RenderArgs& a) {
         nlohmann::json j = {{"input", input},  {"output", a.out}, {"width", image.width}, {"height", image.height},
                             {"device", device}, {"wireframe", a.wireframe}, {"seconds", seconds}};
         if (a.mesh.empty()) j["method"] = a.method, j["iso"] = a.iso;
-        std::cout << j.dump() << "\n";
+        print_json(j);
     } else {
         std::printf("%s%s%s: %ux%u on %s, %.3f s -> %s\n", input.c_str(), a.mesh.empty() ? " " : "",
                     a.mesh.empty() ? a.method.c_str() : "", image.width, image.height, device.c_str(), seconds,

@@ -1,7 +1,9 @@
 // vkiso study: the paper's whole comparison, written as tables, figures and a
 // report (SPEC §5, §7).
 #include "commands.hpp"
+#include "json_out.hpp"
 
+#include <cpu/threads.hpp>
 #include <study/study.hpp>
 #include <vkiso/vkiso.hpp>
 
@@ -26,6 +28,7 @@ struct StudyArgs {
 
 void run_study(StudyArgs& a) {
     study::StudyOptions o = a.options;
+    cpu::checked_thread_count(o.threads, "study", "--threads");
     if (!a.objects.empty()) {
         std::stringstream s(a.objects);
         for (std::string item; std::getline(s, item, ';');)
@@ -40,10 +43,9 @@ void run_study(StudyArgs& a) {
     o.scan = a.no_scan ? std::filesystem::path() : a.scan.empty() ? study::default_scan() : std::filesystem::path(a.scan);
     o.figures = !a.no_figures;
     const nlohmann::json results = study::run_study(o, std::cerr);
-    if (a.json) std::cout << nlohmann::json{{"out", o.out.string()}, {"seconds", results["seconds"]},
-                                            {"objects", results["objects"].size()},
-                                            {"sweep_rows", results["sphere_sweep"].size()}}.dump()
-                          << "\n";
+    if (a.json) print_json(nlohmann::json{{"out", o.out.string()}, {"seconds", results["seconds"]},
+                                          {"objects", results["objects"].size()},
+                                          {"sweep_rows", results["sphere_sweep"].size()}});
     else std::cout << "study written to " << o.out.string() << "\n";
 }
 

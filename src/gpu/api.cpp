@@ -69,6 +69,7 @@ DrawBuffers Extractor::allocate(std::uint64_t vertices, std::uint64_t triangles,
 void Extractor::prepare(Method method, SampleType type) { engine_->prepare(method, type); }
 std::size_t Extractor::pipelines_built() const { return engine_->pipelines_built(); }
 bool Extractor::pipeline_cache_loaded() const { return engine_->pipeline_cache().loaded(); }
+const std::string& Extractor::pipeline_cache_note() const { return engine_->pipeline_cache().note(); }
 void Extractor::set_max_slab_points(std::size_t points) { engine_->set_max_slab_points(points); }
 void Extractor::set_binding_limit(std::size_t bytes) { engine_->set_binding_limit(bytes); }
 void Extractor::set_mesh_part_bytes(std::size_t bytes) { engine_->set_mesh_part_bytes(bytes); }

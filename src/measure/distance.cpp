@@ -8,11 +8,16 @@
 #include "bvh.hpp"
 #include "measure.hpp"
 
+#include <cpu/threads.hpp>
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -36,7 +41,27 @@ struct Plan {
 // along an edge: i = 1 .. k-2, j = 1 .. k-2-i.
 std::size_t similar_count(std::uint32_t k) { return k < 4 ? 0 : std::size_t(k - 3) * (k - 2) / 2; }
 
-Plan make_plan(const Mesh& mesh, double target, double area) {
+// The most samples one direction may take: 1e9 (minutes of exact distances
+// on a few cores), or Metro's default for the mesh where that is more.
+constexpr double kMaxSamples = 1e9;
+
+std::string figure(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", v);
+    return text;
+}
+
+// Throws vkiso::Error naming `who` when `target` samples of `what` (of area
+// `area`) pass `limit`: a density so high that the comparison would not end.
+void check_target(double target, double limit, double density, double area, const std::string& who,
+                  const std::string& what) {
+    if (!(target <= limit))
+        throw Error(who + ": samples per area " + figure(density) + " asks for " + figure(target) + " samples of " +
+                    what + " (area " + figure(area) + "), more than the " + figure(limit) +
+                    " one direction may take (a density of at most " + figure(limit / area) + " here)");
+}
+
+Plan make_plan(const Mesh& mesh, double target, double area, double limit, const std::string& who) {
     Plan plan;
     std::vector<char> referenced(mesh.vertex_count(), 0);
     for (std::uint32_t v : mesh.indices) referenced[v] = 1;
@@ -60,6 +85,11 @@ Plan make_plan(const Mesh& mesh, double target, double area) {
     for (std::size_t e = 0; e < plan.edges.size(); ++e) {
         const glm::dvec3 a(mesh.positions[plan.edges[e].first]), b(mesh.positions[plan.edges[e].second]);
         carried += glm::length(b - a) * per_length;
+        // Long edges around little area (slivers) can ask for more than the
+        // target, and more than a count holds.
+        if (!(edge_total + carried <= limit) || carried >= 4294967295.0)
+            throw Error(who + ": the mesh's edges would take more than " + figure(limit) + " samples (area " +
+                        figure(area) + " against edges this long: slivers?)");
         const auto n = std::uint32_t(carried);
         plan.edge_samples[e] = n;
         carried -= n;
@@ -94,15 +124,26 @@ struct Partial {
 
 // Runs `query(point, hint&) -> distance` on every sample of `plan`.
 template <class Query>
-OneSided measure_plan(const Mesh& mesh, const Plan& plan, unsigned threads, const Query& query) {
+OneSided measure_plan(const Mesh& mesh, const Plan& plan, unsigned threads, const std::string& who, const Query& query,
+                      const std::function<bool()>& cancelled = {}) {
     const std::size_t nv = plan.vertices.size(), ne = plan.edge_samples.size(), nf = plan.face_steps.size();
     const std::size_t items = nv + ne + nf;
     constexpr std::size_t kChunk = 1024;
     const std::size_t chunks = (items + kChunk - 1) / kChunk;
     std::vector<Partial> partial(chunks);
     std::atomic<std::size_t> next{0};
+    // Only the caller's thread asks whether to stop (Python handles signals
+    // there); the others see `stop` between chunks.
+    std::atomic<bool> stop{false};
+    const std::thread::id caller = std::this_thread::get_id();
     auto work = [&] {
-        for (std::size_t c; (c = next.fetch_add(1)) < chunks;) {
+        const bool asks = cancelled && std::this_thread::get_id() == caller;
+        auto asked = std::chrono::steady_clock::now();
+        for (std::size_t c; !stop.load(std::memory_order_relaxed) && (c = next.fetch_add(1)) < chunks;) {
+            if (asks && std::chrono::steady_clock::now() - asked > std::chrono::milliseconds(20)) {
+                asked = std::chrono::steady_clock::now();
+                if (cancelled()) stop.store(true);
+            }
             Partial& out = partial[c];
             std::uint32_t hint = 0;
             auto add = [&](const glm::dvec3& p, std::size_t& kind) {
@@ -133,11 +174,8 @@ OneSided measure_plan(const Mesh& mesh, const Plan& plan, unsigned threads, cons
             }
         }
     };
-    const unsigned n_threads = std::max(1u, threads ? threads : std::thread::hardware_concurrency());
-    std::vector<std::thread> pool;
-    for (unsigned t = 1; t < n_threads; ++t) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
+    cpu::run_on_threads(threads, who, work);
+    if (stop.load()) throw Cancelled();
 
     OneSided r;
     double sum = 0.0, sum2 = 0.0;
@@ -158,13 +196,18 @@ OneSided measure_plan(const Mesh& mesh, const Plan& plan, unsigned threads, cons
     return r;
 }
 
-OneSided one_sided(const Mesh& from, const TriangleBvh& to, double target, unsigned threads) {
-    const Plan plan = make_plan(from, target, surface_area(from));
-    return measure_plan(from, plan, threads, [&](const glm::dvec3& p, std::uint32_t& hint) {
-        const TriangleBvh::Hit hit = to.nearest(p, hint);
-        hint = hit.triangle;
-        return std::sqrt(hit.squared_distance);
-    });
+OneSided one_sided(const Mesh& from, const TriangleBvh& to, double target, double limit, unsigned threads,
+                   const std::function<bool()>& cancelled) {
+    const Plan plan = make_plan(from, target, surface_area(from), limit, "compare");
+    if (cancelled && cancelled()) throw Cancelled();
+    return measure_plan(
+        from, plan, threads, "compare",
+        [&](const glm::dvec3& p, std::uint32_t& hint) {
+            const TriangleBvh::Hit hit = to.nearest(p, hint);
+            hint = hit.triangle;
+            return std::sqrt(hit.squared_distance);
+        },
+        cancelled);
 }
 
 }  // namespace
@@ -175,26 +218,45 @@ Comparison compare(const Mesh& a, const Mesh& b, const Sampling& sampling) {
                     " mesh has no triangles");
     if (sampling.samples_per_area < 0.0 || !std::isfinite(sampling.samples_per_area))
         throw Error("compare: samples per area must be finite and not negative (0: Metro's default)");
-    const TriangleBvh bvh_a(a), bvh_b(b);
+    const unsigned threads = cpu::checked_thread_count(sampling.threads, "compare");
     // Metro's default target is 10 samples per face of the larger mesh, the
     // same count both ways; with a density, each way gets density * its area.
     const double default_target = 10.0 * double(std::max(a.triangle_count(), b.triangle_count()));
+    const double limit = std::max(kMaxSamples, default_target);
     auto target = [&](const Mesh& m) {
         return sampling.samples_per_area > 0.0 ? sampling.samples_per_area * surface_area(m) : default_target;
     };
+    // Both checked before either direction's hours begin.
+    check_target(target(a), limit, sampling.samples_per_area, surface_area(a), "compare", "the first mesh");
+    check_target(target(b), limit, sampling.samples_per_area, surface_area(b), "compare", "the second mesh");
+    // Stages between which `cancelled` is asked: each BVH, each plan, and
+    // within each direction's distances.
+    const auto ask = [&] {
+        if (sampling.cancelled && sampling.cancelled()) throw Cancelled();
+    };
+    const TriangleBvh bvh_a(a);
+    ask();
+    const TriangleBvh bvh_b(b);
+    ask();
     Comparison c;
-    c.forward = one_sided(a, bvh_b, target(a), sampling.threads);
-    c.backward = one_sided(b, bvh_a, target(b), sampling.threads);
+    c.forward = one_sided(a, bvh_b, target(a), limit, threads, sampling.cancelled);
+    c.backward = one_sided(b, bvh_a, target(b), limit, threads, sampling.cancelled);
     c.hausdorff = std::max(c.forward.max, c.backward.max);
     return c;
 }
 
 OneSided distance_to(const Mesh& mesh, const DistanceFn& distance, double samples_per_area, unsigned threads) {
     if (mesh.triangle_count() == 0) throw Error("distance to the object: the mesh has no triangles");
+    if (samples_per_area < 0.0 || !std::isfinite(samples_per_area))
+        throw Error("distance to the object: samples per area must be finite and not negative (0: Metro's default)");
+    const std::string who = "distance to the object";
+    const unsigned n_threads = cpu::checked_thread_count(threads, who);
     const double area = surface_area(mesh);
-    const double target = samples_per_area > 0.0 ? samples_per_area * area : 10.0 * double(mesh.triangle_count());
-    const Plan plan = make_plan(mesh, target, area);
-    return measure_plan(mesh, plan, threads,
+    const double default_target = 10.0 * double(mesh.triangle_count()), limit = std::max(kMaxSamples, default_target);
+    const double target = samples_per_area > 0.0 ? samples_per_area * area : default_target;
+    check_target(target, limit, samples_per_area, area, who, "the mesh");
+    const Plan plan = make_plan(mesh, target, area, limit, who);
+    return measure_plan(mesh, plan, n_threads, who,
                         [&](const glm::dvec3& p, std::uint32_t&) { return std::abs(distance(p)); });
 }
 

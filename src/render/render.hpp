@@ -35,6 +35,17 @@ struct Camera {
     float fov_y_deg = 30.0f;
 };
 inline constexpr float kFrameMargin = 1.05f;
+// The fields of view drawn: a narrower one would frame the mesh from so far
+// that the camera's float products overflow. Renderer::draw refuses a
+// non-finite angle, point or distance, and an eye at a given target
+// (check_camera); an eye given at the box's centre with no target looks
+// along azimuth and elevation.
+inline constexpr float kMinFovDeg = 0.001f, kMaxFovDeg = 179.9f;
+
+// Throws vkiso::Error for a camera that would draw nothing, and say nothing:
+// a field of view outside [kMinFovDeg, kMaxFovDeg], a non-finite angle, point
+// or distance, a distance <= 0, or an eye at the given target.
+void check_camera(const Camera& camera);
 
 struct RenderOptions {
     std::uint32_t width = 800, height = 600;
@@ -67,7 +78,10 @@ public:
     // Draws `target` (written by Extractor::record or by the host) and waits.
     // `before`, when given, records first into the same command buffer: an
     // extraction, so that it and the drawing are one submission. Throws
-    // vkiso::Error on a size of 0 or past the device's limits.
+    // vkiso::Error on a size of 0 or past the device's limits (its image
+    // dimensions, one allocation, its largest heap), or a camera drawn as
+    // nothing (check_camera), and gpu::OutOfDeviceMemory
+    // naming the picture's size when the device gives out all the same.
     Image draw(const gpu::DrawTarget& target, const RenderOptions& options,
                const std::function<void(VkCommandBuffer)>& before = {});
 

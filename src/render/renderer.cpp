@@ -4,6 +4,7 @@
 // line list, and the (resolved) picture is copied to a host-visible buffer.
 #include "render.hpp"
 
+#include <core/sizes.hpp>
 #include <gpu/buffer.hpp>
 #include <gpu/vk_check.hpp>
 #include <gpu/vk_handle.hpp>
@@ -36,7 +37,7 @@ using Memory = gpu::DeviceHandle<VkDeviceMemory, vkFreeMemory>;
 
 // shaders/render/frame.glsl's Frame, in std430: where the wireframe's
 // VkDrawIndirectCommand sits, and the block's size.
-constexpr VkDeviceSize kFrameLinesOffset = 112, kFrameBytes = 128;
+constexpr VkDeviceSize kFrameLinesOffset = 112, kFrameBytes = 144;
 constexpr std::uint32_t kBoundsGroup = 128;     // bounds.comp's local_size_x
 constexpr std::uint32_t kMaxBoundsGroups = 4096; // a few loop turns per invocation even for 10^8 vertices
 constexpr VkFormat kColourFormat = VK_FORMAT_R8G8B8A8_UNORM;  // colour attachment and copy source on every device
@@ -80,6 +81,48 @@ VkSampleCountFlagBits pick_samples(const VkPhysicalDeviceLimits& l, std::uint32_
     return VK_SAMPLE_COUNT_1_BIT;
 }
 
+std::string mib(std::uint64_t bytes) { return std::to_string((bytes + (1u << 20) - 1) >> 20) + " MiB"; }
+
+std::string size_text(std::uint32_t width, std::uint32_t height) {
+    return std::to_string(width) + "x" + std::to_string(height);
+}
+
+// What the device ran out of, said as the picture that needed it.
+[[noreturn]] void gave_out(const gpu::Context& context, std::uint32_t width, std::uint32_t height, std::uint64_t bytes,
+                           VkResult r) {
+    throw gpu::OutOfDeviceMemory("render: a " + size_text(width, height) + " image needs " + mib(bytes) + "; device '" +
+                                 context.info().name + "' gave out (" + gpu::result_name(r) + ")");
+}
+
+bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+std::string point_text(const glm::vec3& v) {
+    return std::to_string(v.x) + "," + std::to_string(v.y) + "," + std::to_string(v.z);
+}
+
+// A picture's device memory checked against the device before any of it is
+// made: each image within one allocation, all of them within the largest
+// device-local heap, and its copy on the host within the host's memory.
+void check_picture_memory(const gpu::Context& context, std::uint32_t width, std::uint32_t height,
+                          VkSampleCountFlagBits samples, std::uint32_t depth_bytes) {
+    const std::uint64_t pixels = std::uint64_t(width) * height, s = std::uint64_t(samples);
+    const std::uint64_t colour = pixels * 4 * s, depth = pixels * depth_bytes * s;
+    const std::uint64_t single = s > 1 ? pixels * 4 : 0, readback = pixels * 4;
+    const std::uint64_t largest = std::max({colour, depth, readback});
+    const gpu::DeviceInfo& info = context.info();
+    const std::string what = "render: a " + size_text(width, height) + " picture with " + std::to_string(s) +
+                             (s == 1 ? " sample" : " samples");
+    if (info.max_memory_allocation_size && largest > info.max_memory_allocation_size)
+        throw Error(what + " needs " + mib(largest) + " in one image, more than the " +
+                    mib(info.max_memory_allocation_size) + " one allocation may take on '" + info.name +
+                    "' (fewer samples or a smaller size)");
+    const std::uint64_t total = colour + depth + single + readback;
+    if (info.device_local_heap_bytes && total > info.device_local_heap_bytes)
+        throw Error(what + " needs " + mib(total) + " of device memory, more than the " +
+                    mib(info.device_local_heap_bytes) + " of '" + info.name + "' (fewer samples or a smaller size)");
+    require_memory(std::size_t(pixels * 3), "render", "the " + size_text(width, height) + " picture on the host");
+}
+
 // An image with its own device-local memory and a view of it.
 struct Attachment {
     ImageHandle image;
@@ -102,8 +145,13 @@ Attachment make_attachment(gpu::Context& context, VkFormat format, VkImageUsageF
     ci.usage = usage;
     ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     ci.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    auto out_of_memory = [](VkResult r) { return r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY; };
+    // Before the requirements are known, what the format and samples take.
+    const std::uint64_t estimate = std::uint64_t(width) * height * samples * 4;
     VkImage image = VK_NULL_HANDLE;
-    VKISO_VK_CHECK(vkCreateImage(device, &ci, nullptr, &image));
+    VkResult r = vkCreateImage(device, &ci, nullptr, &image);
+    if (out_of_memory(r)) gave_out(context, width, height, estimate, r);
+    VKISO_VK_CHECK(r);
     a.image = {device, image};
     VkMemoryRequirements req;
     vkGetImageMemoryRequirements(device, image, &req);
@@ -111,13 +159,13 @@ Attachment make_attachment(gpu::Context& context, VkFormat format, VkImageUsageF
     ai.allocationSize = req.size;
     ai.memoryTypeIndex = context.memory_type(req.memoryTypeBits, gpu::MemoryUse::working).type;
     VkDeviceMemory memory = VK_NULL_HANDLE;
-    const VkResult r = vkAllocateMemory(device, &ai, nullptr, &memory);
-    if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
-        throw gpu::OutOfDeviceMemory("render: device '" + context.info().name + "' could not allocate a " +
-                                     std::to_string(width) + "x" + std::to_string(height) + " attachment");
+    r = vkAllocateMemory(device, &ai, nullptr, &memory);
+    if (out_of_memory(r)) gave_out(context, width, height, req.size, r);
     VKISO_VK_CHECK(r);
     a.memory = {device, memory};
-    VKISO_VK_CHECK(vkBindImageMemory(device, image, memory, 0));
+    r = vkBindImageMemory(device, image, memory, 0);
+    if (out_of_memory(r)) gave_out(context, width, height, req.size, r);
+    VKISO_VK_CHECK(r);
     auto vci = vk_struct<VkImageViewCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO);
     vci.image = image;
     vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
@@ -138,6 +186,22 @@ void memory_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags
 }
 
 }  // namespace
+
+void check_camera(const Camera& c) {
+    if (!(c.fov_y_deg >= kMinFovDeg && c.fov_y_deg <= kMaxFovDeg))
+        throw Error("render: the field of view " + std::to_string(c.fov_y_deg) + " must lie between " +
+                    std::to_string(kMinFovDeg) + " and " + std::to_string(kMaxFovDeg) + " degrees");
+    if (!std::isfinite(c.azimuth_deg) || !std::isfinite(c.elevation_deg))
+        throw Error("render: the azimuth and elevation must be finite (" + std::to_string(c.azimuth_deg) + ", " +
+                    std::to_string(c.elevation_deg) + ")");
+    if (c.distance && !(*c.distance > 0.0f && std::isfinite(*c.distance)))
+        throw Error("render: the camera distance " + std::to_string(*c.distance) + " must be positive and finite");
+    if (c.eye && !finite(*c.eye)) throw Error("render: the eye " + point_text(*c.eye) + " must be finite");
+    if (c.target && !finite(*c.target)) throw Error("render: the target " + point_text(*c.target) + " must be finite");
+    if (c.eye && c.target && *c.eye == *c.target)
+        throw Error("render: the eye and the target are the same point (" + point_text(*c.eye) +
+                    "), so there is no direction to look in");
+}
 
 struct Renderer::Impl {
     VkDevice device = VK_NULL_HANDLE;
@@ -347,15 +411,15 @@ void Renderer::Impl::build_graphics(VkSampleCountFlagBits s) {
 Image Renderer::draw(const gpu::DrawTarget& target, const RenderOptions& o,
                      const std::function<void(VkCommandBuffer)>& before) {
     const VkPhysicalDeviceLimits& limits = context_.limits();
-    if (o.width == 0 || o.height == 0 || o.width > limits.maxFramebufferWidth || o.height > limits.maxFramebufferHeight)
-        throw Error("render: size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
-                    " is not between 1x1 and the device's " + std::to_string(limits.maxFramebufferWidth) + "x" +
-                    std::to_string(limits.maxFramebufferHeight));
-    if (!(o.camera.fov_y_deg > 0.0f && o.camera.fov_y_deg < 180.0f))
-        throw Error("render: the field of view must lie between 0 and 180 degrees");
-    if (o.camera.distance && !(*o.camera.distance > 0.0f)) throw Error("render: the camera distance must be positive");
+    const std::uint32_t max_w = std::min(limits.maxFramebufferWidth, limits.maxImageDimension2D),
+                        max_h = std::min(limits.maxFramebufferHeight, limits.maxImageDimension2D);
+    if (o.width == 0 || o.height == 0 || o.width > max_w || o.height > max_h)
+        throw Error("render: size " + size_text(o.width, o.height) + " is not between 1x1 and the device's " +
+                    size_text(max_w, max_h));
+    check_camera(o.camera);
     Impl& m = *impl_;
     const VkSampleCountFlagBits samples = pick_samples(limits, o.samples);
+    check_picture_memory(context_, o.width, o.height, samples, m.depth_format == VK_FORMAT_D32_SFLOAT ? 4 : 2);
     m.build_graphics(samples);
     const bool resolve = samples != VK_SAMPLE_COUNT_1_BIT;
     const VkDevice device = m.device;
@@ -389,7 +453,13 @@ Image Renderer::draw(const gpu::DrawTarget& target, const RenderOptions& o,
     const Buffer frame(context_, kFrameBytes,
                        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
     const VkDeviceSize row_bytes = VkDeviceSize(o.width) * 4;
-    const Buffer readback(context_, row_bytes * o.height, VK_BUFFER_USAGE_TRANSFER_DST_BIT, gpu::MemoryUse::readback);
+    const Buffer readback = [&] {
+        try {
+            return Buffer(context_, row_bytes * o.height, VK_BUFFER_USAGE_TRANSFER_DST_BIT, gpu::MemoryUse::readback);
+        } catch (const gpu::OutOfDeviceMemory&) {
+            gave_out(context_, o.width, o.height, row_bytes * o.height, VK_ERROR_OUT_OF_DEVICE_MEMORY);
+        }
+    }();
 
     const VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5};
     auto pci = vk_struct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);

@@ -5,6 +5,7 @@
 #include <gpu/buffer.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -54,6 +55,12 @@ Image render_mesh(Renderer& renderer, const Mesh& mesh, const RenderOptions& opt
         if (mesh.indices[i] >= mesh.positions.size())
             throw Error("render: index " + std::to_string(i) + " names vertex " + std::to_string(mesh.indices[i]) +
                         " of " + std::to_string(mesh.positions.size()));
+    // A NaN or infinite vertex would make the box, and so the camera, NaN.
+    for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+        const glm::vec3& p = mesh.positions[v];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+            throw Error("render: vertex " + std::to_string(v) + " has a non-finite position");
+    }
     gpu::Context& context = renderer.context();
     const std::uint64_t range = context.limits().maxStorageBufferRange;
     const std::uint64_t vertex_bytes = mesh.vertex_count() * kVertexBytes, index_bytes = mesh.indices.size() * 4;

@@ -4,6 +4,7 @@
 // figures.
 #include "study.hpp"
 
+#include <cpu/threads.hpp>
 #include <io/atomic_file.hpp>
 #include <io/volume/volume_readers.hpp>
 #include <measure/measure.hpp>
@@ -22,7 +23,6 @@
 #include <iomanip>
 #include <mutex>
 #include <sstream>
-#include <thread>
 
 namespace vkiso::study {
 
@@ -144,13 +144,56 @@ std::vector<json> measure_object(const std::string& spec, const StudyOptions& o,
 // the study's grid) and of the same parity as the study's grid: the samples
 // relative to the centre are then exactly those on the big grid, the mesh
 // only moves by whole cells, and the small radii cost little.
-std::vector<json> sphere_sweep(const StudyOptions& o, std::ostream& progress) {
+// The grid of the sweep's sphere of radius r (above).
+std::size_t sweep_grid(double r, std::size_t grid) {
+    std::size_t n = std::size_t(std::ceil(2.0 * r)) + 7;
+    if ((n ^ grid) & 1) ++n;
+    return std::min(n, grid);  // reference_values() refuses a sphere the grid cannot hold
+}
+
+std::string number_text(double v) {
+    std::ostringstream s;
+    s << std::setprecision(6) << v;
+    return s.str();
+}
+
+// The radii from, from + step, ... <= to, checked before anything is
+// measured: finite, a step that moves `from` at all, at most
+// kMaxSweepRadii of them, and the largest held by the study's grid.
+constexpr double kMaxSweepRadii = 10000;  // the paper's sweep has 113
+std::vector<double> sweep_radii(const StudyOptions& o) {
+    const double from = o.sweep_from, to = o.sweep_to, step = o.sweep_step;
+    const std::string text = number_text(from) + ":" + number_text(to) + ":" + number_text(step);
+    if (!std::isfinite(from) || !std::isfinite(to) || !std::isfinite(step) || !(step > 0.0) || !(from > 0.0) ||
+        to < from)
+        throw Error("study: the sweep " + text + " needs finite 0 < from <= to and a positive step");
+    if (from + step == from)
+        throw Error("study: the sweep " + text + ": its step is below a double's resolution at " + number_text(from));
+    const double count = std::floor((to - from) / step) + 1.0;
+    if (!(count <= kMaxSweepRadii))
+        throw Error("study: the sweep " + text + " has " + number_text(count) + " radii; at most " +
+                    number_text(kMaxSweepRadii));
     std::vector<double> radii;
-    for (int i = 0;; ++i) {
-        const double r = o.sweep_from + i * o.sweep_step;
-        if (r > o.sweep_to + 1e-9) break;
+    for (std::size_t i = 0; i <= std::size_t(count); ++i) {
+        const double r = from + double(i) * step;
+        if (r > to + 1e-9) break;
         radii.push_back(r);
     }
+    // The largest sphere must fit its grid; refused now, not after the objects' minutes.
+    const double r = radii.back();
+    const std::size_t n = sweep_grid(r, o.grid);
+    std::ostringstream spec;
+    spec << "sphere:r=" << std::setprecision(17) << r;
+    try {
+        objects::reference_values(objects::parse_object(spec.str()), {n, n, n});
+    } catch (const Error& e) {
+        throw Error("study: the sweep's radius " + number_text(r) + ": " + e.what());
+    }
+    return radii;
+}
+
+std::vector<json> sphere_sweep(const StudyOptions& o, const std::vector<double>& radii, unsigned threads,
+                               std::ostream& progress) {
     std::vector<json> rows(radii.size() * 4);
     std::atomic<std::size_t> next{0}, done{0};
     std::mutex progress_lock;
@@ -160,9 +203,7 @@ std::vector<json> sphere_sweep(const StudyOptions& o, std::ostream& progress) {
             Device device(o.device);
             for (std::size_t t; (t = next.fetch_add(1)) < radii.size();) {
                 const double r = radii[t];
-                std::size_t n = std::size_t(std::ceil(2.0 * r)) + 7;
-                if ((n ^ o.grid) & 1) ++n;
-                n = std::min(n, o.grid);  // reference_values() refuses a sphere the grid cannot hold
+                const std::size_t n = sweep_grid(r, o.grid);
                 std::ostringstream spec;
                 spec << "sphere:r=" << std::setprecision(17) << r;
                 const objects::Object sphere = objects::parse_object(spec.str());
@@ -201,11 +242,7 @@ std::vector<json> sphere_sweep(const StudyOptions& o, std::ostream& progress) {
             next = radii.size();
         }
     };
-    const unsigned n_threads = std::max(1u, o.threads ? o.threads : std::thread::hardware_concurrency());
-    std::vector<std::thread> pool;
-    for (unsigned i = 1; i < n_threads; ++i) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
+    cpu::run_on_threads(threads, "study", work);
     if (failure) std::rethrow_exception(failure);
     return rows;
 }
@@ -342,8 +379,8 @@ std::filesystem::path default_scan() {
 
 json run_study(const StudyOptions& o, std::ostream& progress) {
     if (o.grid < 8) throw Error("study: the grid must have at least 8 samples per axis");
-    if (!(o.sweep_step > 0.0) || !(o.sweep_from > 0.0) || o.sweep_to < o.sweep_from)
-        throw Error("study: the sweep needs 0 < from <= to and a positive step");
+    const unsigned threads = cpu::checked_thread_count(o.threads, "study");
+    const std::vector<double> radii = sweep_radii(o);
     const auto start = Clock::now();
     std::filesystem::create_directories(o.out);
     const std::vector<std::string> specs = o.objects.empty() ? objects::object_ids() : o.objects;
@@ -371,7 +408,7 @@ json run_study(const StudyOptions& o, std::ostream& progress) {
         for (const std::string& spec : specs)
             for (json& row : measure_object(spec, o, device, progress)) rows.push_back(std::move(row));
         results["objects"] = rows;
-        results["sphere_sweep"] = sphere_sweep(o, progress);
+        results["sphere_sweep"] = sphere_sweep(o, radii, threads, progress);
         if (!o.scan.empty()) {
             results["scan"] = measure_scan(o, device, progress);
         } else {
