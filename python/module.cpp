@@ -122,6 +122,7 @@ std::shared_ptr<PyMesh> wrap(Mesh&& mesh, const ExtractInfo& info) {
     out->fallback = info.fallback;
     out->seconds = info.seconds;
     out->setup_seconds = info.setup_seconds;
+    out->notes = info.notes;
     return out;
 }
 
@@ -206,6 +207,7 @@ std::shared_ptr<PyMesh> finish(Mesh&& mesh, const ExtractorState& s, Clock::time
     info.device = s.device;
     info.fallback = s.fallback;
     info.seconds = since(start);
+    if (s.extractor && !s.extractor->pipeline_cache_note().empty()) info.notes.push_back(s.extractor->pipeline_cache_note());
     return wrap(std::move(mesh), info);
 }
 
@@ -465,7 +467,7 @@ VolumeView view_of(py::array& array, const std::string& order, const std::array<
 }
 
 std::shared_ptr<PyMesh> bound_drop_degenerate(const PyMesh& m) {
-    auto out = std::make_shared<PyMesh>(PyMesh{{}, m.device, m.fallback, m.seconds, m.setup_seconds});
+    auto out = std::make_shared<PyMesh>(PyMesh{{}, m.device, m.fallback, m.seconds, m.setup_seconds, m.notes});
     {
         py::gil_scoped_release release;
         out->mesh = drop_degenerate(m.mesh);
@@ -523,6 +525,7 @@ PYBIND11_MODULE(_vkiso, m) {
         .def_property_readonly("triangle_count", [](const PyMesh& p) { return p.mesh.triangle_count(); })
         .def_readonly("device", &PyMesh::device)
         .def_readonly("fallback", &PyMesh::fallback)
+        .def_readonly("notes", &PyMesh::notes)
         .def_readonly("seconds", &PyMesh::seconds)
         .def_readonly("setup_seconds", &PyMesh::setup_seconds)
         .def("drop_degenerate", &bound_drop_degenerate,

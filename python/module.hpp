@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace vkiso::python {
 
@@ -23,6 +24,7 @@ struct PyMesh {
     std::string device;    // empty for a mesh that was not extracted here
     std::string fallback;  // "auto" on the CPU: why no Vulkan device was used
     double seconds = 0, setup_seconds = 0;
+    std::vector<std::string> notes;  // ExtractInfo::notes: e.g. a pipeline cache file that was skipped
 };
 
 // An array of one of the five sample types, read in place: `order` "zyx"

@@ -684,6 +684,8 @@ TEST_F(Lavapipe, TheCommandLineSkipsABadPipelineCacheWithANoteAndNeverDiesWritin
     EXPECT_NE(r.err.find("vkiso: note: pipeline cache " + path.string() + " skipped: it is a FIFO"), std::string::npos)
         << r.err;
     EXPECT_NE(r.out.find("\"triangles\""), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("\"notes\":[\"pipeline cache " + path.string() + " skipped: it is a FIFO"), std::string::npos)
+        << r.out;
 
     fs::remove(path);
     fs::create_symlink("/dev/zero", path);

@@ -131,6 +131,24 @@ TEST(MeasureCommand, AClosedMeshGivesTheVolumeOfTheSideItEncloses) {
     }
 }
 
+// Memory that runs out where no size check foresaw it (here: measuring a
+// mesh of 1.4 M triangles under a 90 MB address-space limit) ends in one line
+// naming the command, not a bare std::bad_alloc. AddressSanitizer reserves
+// terabytes of address space, so the limit cannot be set under it.
+TEST(MeasureCommand, RunningOutOfMemoryIsAOneLineErrorNamingTheCommand) {
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "an address-space limit cannot be set under AddressSanitizer";
+#endif
+    const std::string ch2 = "/usr/share/mricron/templates/ch2.nii.gz";
+    if (!std::filesystem::exists(ch2)) GTEST_SKIP() << "no " << ch2 << " (mricron-data)";
+    const auto dir = test::scratch_dir("measure-oom");
+    const std::string ply = (dir / "head.ply").string();
+    ASSERT_EQ(run_cli("extract " + ch2 + " --iso 49.5 --device cpu -o " + ply).exit_code, 0);
+    const auto r = test::run_shell("ulimit -v 90000; " + test::cli_path() + " measure " + ply);
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_EQ(r.err, "vkiso: error: measure: out of memory: the input needs more memory than this process may have\n");
+}
+
 // Two closed tetrahedra welded along an edge: every edge has its twin, so a
 // check for unmatched edges calls it closed, but one edge has four triangles.
 TEST(MeasureCommand, ReportsBoundaryAndNonManifoldEdgesApart) {

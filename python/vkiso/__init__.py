@@ -60,6 +60,8 @@ To edit a mesh, copy the arrays and make a new one:
 ``vkiso.Mesh(m.positions * 2, m.triangles, m.normals)``.
 """
 
+import warnings as _warnings
+
 import numpy as _np
 
 from . import _vkiso
@@ -154,8 +156,17 @@ def extract(volume, iso, method="mc", spacing=(1, 1, 1), origin=(0, 0, 0), devic
     where and how fast it ran.
     """
     a = _as_volume(volume, order)
-    return _vkiso.extract(a, float(iso), str(method), _triple(spacing, "spacing"), _triple(origin, "origin"),
-                          str(device), bool(drop_degenerate), order)
+    return _noted(_vkiso.extract(a, float(iso), str(method), _triple(spacing, "spacing"), _triple(origin, "origin"),
+                                 str(device), bool(drop_degenerate), order))
+
+
+def _noted(mesh):
+    """The mesh, after each of its notes (mesh.notes: a pipeline cache file
+    that was skipped, say) is raised as a UserWarning: vkiso's CLI prints
+    them as "vkiso: note: ..." on stderr."""
+    for note in mesh.notes:
+        _warnings.warn(note, stacklevel=3)
+    return mesh
 
 
 class Extractor:
@@ -203,10 +214,10 @@ class Extractor:
         """As vkiso.extract, on this device; `volume` may be a ResidentVolume
         (then spacing, origin and order are the upload's)."""
         if isinstance(volume, ResidentVolume):
-            return volume.extract(float(iso), str(method), bool(drop_degenerate))
-        return self._ex.extract_array(_as_volume(volume, order), float(iso), str(method),
-                                      _triple(spacing, "spacing"), _triple(origin, "origin"),
-                                      bool(drop_degenerate), order)
+            return _noted(volume.extract(float(iso), str(method), bool(drop_degenerate)))
+        return _noted(self._ex.extract_array(_as_volume(volume, order), float(iso), str(method),
+                                             _triple(spacing, "spacing"), _triple(origin, "origin"),
+                                             bool(drop_degenerate), order))
 
 
 def read_volume(path, order="zyx", raw_dims=None, raw_type=None, raw_spacing=(1, 1, 1), big_endian=False):

@@ -164,7 +164,8 @@ void run_extract(const ExtractArgs& a) {
                               {"write", write_seconds},
                               {"total", seconds_since(start)}}},
                             {"output", a.out},
-                            {"frame", frame}};
+                            {"frame", frame},
+                            {"notes", info.notes}};
         if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
         for (const auto& [pass, seconds] : info.passes) j["pass_seconds"][pass] = seconds;
         print_json(j);

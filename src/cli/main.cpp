@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     } catch (const std::bad_alloc&) {
         // A size no check foresaw still ends in one line that names the command.
         const auto commands = app.get_subcommands();
-        std::fprintf(stderr, "vkiso: error: %s: out of memory (std::bad_alloc): the input needs more than this machine gives\n",
+        std::fprintf(stderr, "vkiso: error: %s: out of memory: the input needs more memory than this process may have\n",
                      commands.empty() ? "vkiso" : commands.front()->get_name().c_str());
         return 1;
     } catch (const std::exception& e) {

@@ -1,6 +1,6 @@
-"""Arrays whose data is not aligned for their dtype (a memmap at an odd byte
-offset) give every device the mesh of the same samples aligned: the GPU's
-sample offset counts whole samples, so such an array is copied first."""
+"""Doors the hardening found open: arrays whose data is not aligned for
+their dtype (a memmap at an odd byte offset) give every device the aligned
+array's mesh, and a pipeline cache file that is skipped is a warning."""
 
 import numpy as np
 import pytest
@@ -64,3 +64,22 @@ def test_unaligned_array_in_marching_cubes_equals_aligned(tmp_path, dt, offset):
         assert len(got) == len(want)
         for g, w in zip(got, want):
             np.testing.assert_array_equal(g, w)
+
+
+@needs_lavapipe
+def test_a_skipped_pipeline_cache_file_is_a_warning_and_the_mesh_is_made(tmp_path, monkeypatch):
+    import os
+    monkeypatch.setenv("VKISO_PIPELINE_CACHE", str(tmp_path))
+    a, iso = typed_sphere(np.float32)
+    want = vkiso.extract(a, iso, device="lavapipe")
+    (cache,) = tmp_path.glob("pipelines-*.bin")
+    cache.unlink()
+    os.mkfifo(cache)  # once made the extraction wait for a writer forever
+    with pytest.warns(UserWarning, match="skipped: it is a FIFO"):
+        got = vkiso.extract(a, iso, device="lavapipe")
+    assert got == want and got.notes and "FIFO" in got.notes[0]
+    assert cache.is_file()  # the cache written afterwards replaced the FIFO
+    cache.unlink()
+    os.mkfifo(cache)
+    with pytest.warns(UserWarning, match="skipped: it is a FIFO"):
+        assert vkiso.Extractor("lavapipe").extract(a, iso) == want
