@@ -94,6 +94,15 @@ TEST(Ch2, ReadsWithItsDimensionsSpacingOriginAndOtsuThreshold) {
 
 class Ch2Method : public ::testing::TestWithParam<Method> {};
 
+// At iso 100 the gradient vanishes at some of ch2's vertices (42 for mc): they
+// get a unit normal too, along their lattice edge toward the higher sample.
+TEST_P(Ch2Method, EveryNormalIsUnitWhereTheGradientVanishesToo) {
+    const Mesh mesh = extract(ch2(), ExtractOptions{GetParam(), 100.0f, "cpu"});
+    std::size_t off = 0;
+    for (const glm::vec3& n : mesh.normals) off += !(std::abs(std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z) - 1.0f) < 1e-5f);
+    EXPECT_EQ(off, 0u) << method_name(GetParam());
+}
+
 TEST_P(Ch2Method, HeadSurfaceHasTheCutEdgesAreaAndBoundsOfAHead) {
     const Volume& v = ch2();
     ExtractOptions opt;
