@@ -107,4 +107,131 @@ echo "ok  a short raw file is refused as vkiso extract refuses it"
 # Not PLY: refused before anything is read.
 if mpi 2 extract --object torus -o out.obj 2>err.txt >/dev/null; then fail "an .obj output was accepted"; fi
 grep -q "writes PLY" err.txt || fail "no clear error for a non-PLY output"
+
+# --- A full disk (a 1 MiB tmpfs; mounting needs root): the run fails with
+# the reason and leaves nothing, whether the file system reserves the space
+# up front (fallocate) or only the writes' counts can tell
+# (VKISO_TEST_NO_FALLOCATE), and when not even the header fits.
+mkdir -p full
+if mount -t tmpfs -o size=1m tmpfs full 2>/dev/null; then
+  trap 'umount "$scratch/full" 2>/dev/null || true' EXIT
+  head -c $((30 * 30 * 30)) /dev/urandom >dense.raw  # a 1.9 MB PLY
+  full_disk_fails() {  # args: what it must say, the ranks, then the run's environment
+    local say=$1 n=$2; shift 2
+    if env "$@" "$mpiexec" --allow-run-as-root --oversubscribe -np "$n" "$vkiso_mpi" extract dense.raw --raw-dims 30,30,30 \
+         --raw-type u8 --iso 127.5 --device cpu -o full/dense.ply --json >out.json 2>err.txt; then
+      fail "full disk (-np $n $*): exit 0: $(cat out.json)"
+    fi
+    grep -q "cannot write 'full/dense.ply': .*$say" err.txt || { cat err.txt; fail "full disk (-np $n $*): no clear error"; }
+    [ -s out.json ] && fail "full disk (-np $n $*): printed its figures: $(cat out.json)"
+    [ -z "$(ls full)" ] || fail "full disk (-np $n $*): left $(ls full)"
+  }
+  for n in 1 2; do
+    full_disk_fails "No space left on device" $n
+    full_disk_fails "wrote [0-9]* of [0-9]* bytes" $n VKISO_TEST_NO_FALLOCATE=1
+  done
+  head -c 2000000 /dev/zero >full/filler 2>/dev/null || true
+  if VKISO_TEST_NO_FALLOCATE=1 mpi 2 extract --object torus --grid 33 -o full/t.ply >/dev/null 2>err.txt; then
+    fail "a full disk took the header"
+  fi
+  grep -q "cannot write 'full/t.ply': No space left on device (MPI_File_write_at wrote 0" err.txt || { cat err.txt; fail "the header's failed write is not named"; }
+  ls full/t.ply* >/dev/null 2>&1 && fail "a failed header write left $(ls full/t.ply*)"
+  umount full && trap - EXIT
+  echo "ok  a full disk fails the run with its reason, and leaves no file"
+else
+  echo "skip full disk: cannot mount a tmpfs here (needs root)"
+fi
+
+# --- Every rank must be started alike (MPMD launches; a stale copy of the
+# input on one node). mpmd WHAT A... -- B...: rank 0 runs extract A, rank 1
+# extract B; unless WHAT is "ok", the run is refused on every rank, naming
+# rank 1 and WHAT, and writes nothing.
+mpmd() {
+  local what=$1 a=() b=(); shift
+  while [ "$1" != -- ]; do a+=("$1"); shift; done; shift; b=("$@")
+  rm -f mpmd.ply
+  if timeout 60 "$mpiexec" --allow-run-as-root --oversubscribe -np 1 "$vkiso_mpi" extract "${a[@]}" -o mpmd.ply : \
+       -np 1 "$vkiso_mpi" extract "${b[@]}" -o mpmd.ply >/dev/null 2>err.txt; then
+    [ "$what" = ok ] || fail "ranks differing in $what: exit 0"
+    "$vkiso" extract "${a[@]}" -q -o mpmd-one.ply >/dev/null || fail "vkiso extract ${a[*]} failed"
+    cmp -s mpmd.ply mpmd-one.ply || fail "ranks with alike runs (${b[*]}) wrote another file than vkiso extract"
+    return
+  fi
+  [ "$what" = ok ] && { cat err.txt; fail "alike ranks (${b[*]}) were refused"; }
+  grep -q "differ from rank 0's ([^)]*): rank 1 ([^)]*) in its $what" err.txt || { cat err.txt; fail "no clear refusal of $what"; }
+  ls mpmd.ply* >/dev/null 2>&1 && fail "a refused run ($what) left $(ls mpmd.ply*)"
+  return 0
+}
+r="random.raw --raw-dims 23,19,17 --raw-type u8 --device cpu"
+mpmd "arguments (--iso)" $r --iso 127.5 -- $r --iso 100
+mpmd "arguments (--method)" $r --iso 127.5 --method mc -- $r --iso 127.5 --method ccl
+mpmd "arguments (--grid)" --object torus --grid 33 -- --object torus --grid 33,33,34
+mpmd "arguments (FILE or --object)" --object torus --grid 33 -- --object sphere --grid 33
+cp random.raw stale.raw && printf '\x01' | dd of=stale.raw bs=1 seek=4000 conv=notrunc status=none
+[ "$(od -An -tu1 -j4000 -N1 random.raw)" = "$(od -An -tu1 -j4000 -N1 stale.raw)" ] && printf '\x02' | dd of=stale.raw bs=1 seek=4000 conv=notrunc status=none
+mpmd "input (sampled bytes)" $r --iso 127.5 -- stale.raw --raw-dims 23,19,17 --raw-type u8 --device cpu --iso 127.5
+# Grids that differ (here 13 planes against 12) crashed the run.
+{ sed -n '1,/^$/p' flipped.nrrd | sed 's/sizes: 17 15 13/sizes: 17 15 12/'; head -c $((2 * 17 * 15 * 12)) random16.raw; } >fewer.nrrd
+mpmd "input (grid or frame, size, sampled bytes)" flipped.nrrd --iso 30000 --device cpu -- fewer.nrrd --iso 30000 --device cpu
+if timeout 60 "$mpiexec" --allow-run-as-root --oversubscribe -np 1 "$vkiso_mpi" extract $r -o mpmd.ply : -np 1 \
+     "$vkiso_mpi" extract $r --bogus -o mpmd.ply >/dev/null 2>err.txt; then fail "a rank whose arguments do not parse ran"; fi
+grep -q "rank 1: its arguments do not parse: .*--bogus" err.txt || { cat err.txt; fail "rank 1's parse error is not named"; }
+# Alike: the same bytes at another path, another device.
+cp random.raw "$scratch/copy.raw"
+mpmd ok $r --iso 127.5 -- "$scratch/copy.raw" --raw-dims 23,19,17 --raw-type u8 --device reference --iso 127.5
+echo "ok  ranks given other arguments or input are refused, by rank and host"
+
+# --- The output: written through a link, and no temporary file outlives a
+# run a signal ends; what SIGKILL leaves, the next run or `clean` removes.
+"$vkiso" extract --object torus --grid 33 -q -o torus-one.ply >/dev/null
+mkdir -p real && ln -sfn real/torus.ply link.ply
+mpi 2 extract --object torus --grid 33 -o link.ply >/dev/null || fail "writing through a link failed"
+[ -L link.ply ] || fail "the link was replaced"
+cmp -s real/torus.ply torus-one.ply || fail "the link's target is not vkiso extract's file"
+ls real/torus.ply.tmp* >/dev/null 2>&1 && fail "writing through a link left $(ls real/torus.ply.tmp*)"
+echo "ok  a linked output is written through the link"
+
+# killed N SIGNAL WHO: an N-rank run held still mid-write gets SIGNAL, sent
+# to rank 0, to another rank or to mpirun (WHO: 0, 1 or mpirun) once its
+# temporary file exists; sets $tmp to that file's name.
+killed() {
+  local n=$1 sig=$2 who=$3 pid=
+  rm -f sig.ply
+  VKISO_TEST_PAUSE_WRITE_MS=5000 "$mpiexec" --allow-run-as-root --oversubscribe -np "$n" "$vkiso_mpi" extract \
+    --object torus --grid 33 -o sig.ply >/dev/null 2>err.txt &
+  local run=$!
+  tmp=
+  for _ in $(seq 300); do tmp=$(ls sig.ply.tmp-vkiso-mpi-* 2>/dev/null) && break; sleep 0.05; done
+  [ -n "$tmp" ] || { kill $run; fail "no temporary sig.ply.tmp-vkiso-mpi-HOST-PID appeared"; }
+  case $who in
+    0) pid=${tmp##*-} ;;
+    1) pid=$(pgrep -P $run | grep -vx "${tmp##*-}" | head -1) ;;
+    mpirun) pid=$run ;;
+  esac
+  kill -s "$sig" "$pid"
+  if wait $run; then fail "a run sent SIG$sig ($who) exited 0"; fi
+  ls sig.ply >/dev/null 2>&1 && fail "a run sent SIG$sig ($who) wrote sig.ply"
+  return 0
+}
+for case in "TERM 0" "TERM 1" "HUP 1" "INT mpirun" "TERM mpirun" "KILL 1"; do
+  killed 2 $case
+  ls sig.ply.tmp* >/dev/null 2>&1 && fail "SIG$case left $(ls sig.ply.tmp*)"
+done
+# SIGKILL to every rank leaves the temporary, named for its writer: the next run removes it...
+killed 1 KILL 0
+[ -f "$tmp" ] || fail "SIGKILL of the only rank left no temporary (the test needs one)"
+mpi 2 extract --object torus --grid 33 -o sig.ply >/dev/null 2>err.txt || fail "the run after a SIGKILL failed"
+grep -q "removed sig.ply.tmp-vkiso-mpi-.*, left by a run that was killed" err.txt || { cat err.txt; fail "no note of the removed leftover"; }
+ls sig.ply.tmp* >/dev/null 2>&1 && fail "the next run left $(ls sig.ply.tmp*)"
+cmp -s sig.ply torus-one.ply || fail "the run after a SIGKILL wrote another file"
+# ... and so does `vkiso-mpi clean`, which keeps another host's unless told.
+killed 1 KILL 0
+cp "$tmp" sig.ply.tmp-vkiso-mpi-elsewhere-42
+"$vkiso_mpi" clean sig.ply >clean.txt 2>&1 || { cat clean.txt; fail "vkiso-mpi clean failed"; }
+[ -e "$tmp" ] && fail "vkiso-mpi clean kept $tmp, whose writer is gone"
+[ -e sig.ply.tmp-vkiso-mpi-elsewhere-42 ] || fail "vkiso-mpi clean removed another host's temporary"
+grep -q "kept sig.ply.tmp-vkiso-mpi-elsewhere-42: written from elsewhere" clean.txt || { cat clean.txt; fail "clean did not say what it kept"; }
+"$vkiso_mpi" clean --any-host sig.ply >clean.txt 2>&1 || fail "vkiso-mpi clean --any-host failed"
+ls sig.ply.tmp* >/dev/null 2>&1 && fail "clean --any-host left $(ls sig.ply.tmp*)"
+echo "ok  signals leave no temporary file; SIGKILL's is removed by the next run or by clean"
 echo "mpi_extract: all passed"

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
+#include <memory>
 #include <mutex>
 #include <streambuf>
 #include <string>
@@ -165,8 +166,8 @@ private:
     char buf_[1 << 16];
 };
 
-// The file `path` finally names, following symbolic links (relative ones from
-// the link's own folder); `path` itself when it is no link.
+}  // namespace
+
 std::filesystem::path link_target(const std::filesystem::path& path) {
     std::filesystem::path target = path;
     std::error_code ec;
@@ -179,7 +180,12 @@ std::filesystem::path link_target(const std::filesystem::path& path) {
     return target;
 }
 
-}  // namespace
+struct TemporaryGuard::Impl {
+    explicit Impl(const std::string& tmp) : guard(tmp) {}
+    SignalGuard guard;
+};
+TemporaryGuard::TemporaryGuard(const std::string& tmp) : impl_(std::make_unique<Impl>(tmp)) {}
+TemporaryGuard::~TemporaryGuard() = default;
 
 void write_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write) {
     const std::filesystem::path target = link_target(path);

@@ -17,7 +17,9 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <ostream>
+#include <string>
 
 namespace vkiso::io {
 
@@ -26,5 +28,25 @@ namespace vkiso::io {
 // from `write`) the temporary file is removed and vkiso::Error names `path`
 // and the reason ("File too large", "No space left on device", ...).
 void write_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
+
+// The file `path` finally names, following symbolic links (relative ones from
+// the link's own folder); `path` itself when it is no link. Errors name `path`.
+std::filesystem::path link_target(const std::filesystem::path& path);
+
+// write_atomically's protection for a writer that makes its temporary file
+// itself (vkiso-mpi, through MPI-IO): while the guard lives, SIGINT, SIGTERM
+// and SIGHUP unlink `tmp` before taking their previous action, and SIGXFSZ
+// is ignored. Create it before the file exists.
+class TemporaryGuard {
+public:
+    explicit TemporaryGuard(const std::string& tmp);
+    ~TemporaryGuard();
+    TemporaryGuard(const TemporaryGuard&) = delete;
+    TemporaryGuard& operator=(const TemporaryGuard&) = delete;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace vkiso::io

@@ -1,7 +1,10 @@
 // vkiso-mpi extract: `vkiso extract` over MPI ranks, each extracting a slab
 // of z-planes on its own device, all writing one PLY file, byte for byte the
 // file `vkiso extract -o` writes on one machine (slabs.hpp says why).
+// docs/mpi.md says what it promises.
 //
+//   0. The ranks agree that they were given the same arguments and input
+//      (check_started_alike), or all refuse.
 //   1. Every rank reads an even share of planes and estimates their work
 //      (plane_work); the work is gathered and every rank computes the same
 //      split (split_planes).
@@ -10,12 +13,17 @@
 //      extracts it with plane offsets and cuts out its piece.
 //   3. Offsets by MPI_Exscan over the pieces' counts; rank 0 writes the
 //      header, every rank its vertices and faces at their offsets (MPI-IO,
-//      collective), into a temporary file renamed once all have written.
+//      collective, every count checked), into a temporary file renamed once
+//      all have written. `vkiso-mpi clean` removes what SIGKILL leaves.
 #include "collective.hpp"
 #include "slabs.hpp"
 #include "slab_source.hpp"
 
+#include <cli/json_out.hpp>
+#include <cli/no_empty_values.hpp>
+#include <io/atomic_file.hpp>
 #include <io/mesh/mesh_writers.hpp>
+#include <objects/objects.hpp>
 #include <vkiso/gpu.hpp>
 
 #include <CLI/CLI.hpp>
@@ -26,13 +34,19 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
+#include <sys/stat.h>
+#include <thread>
 #include <unistd.h>
 #include <vector>
 
@@ -93,18 +107,214 @@ void check_range(double lo, double hi, glm::vec3 spacing) {
     v.validate();
 }
 
+// This rank's host, as MPI names it.
+std::string host_name() {
+    char name[MPI_MAX_PROCESSOR_NAME] = {};
+    int n = 0;
+    MPI_Get_processor_name(name, &n);
+    return std::string(name, std::size_t(std::max(n, 0)));
+}
+
+// --- every rank was started alike ------------------------------------------
+//
+// An MPMD launch (mpirun -np 1 A : -np 1 B) or a stale copy of the input on
+// one node gives the ranks different grids: slabs that do not meet, indices
+// that point nowhere, or a crash where the grids' sizes differ. So before
+// any work the ranks compare digests of what decides the file. Not
+// compared: --device (per rank by design), --json (only rank 0 prints) and
+// FILE's path (nodes may mount the input at different places; its content
+// is compared).
+struct Digested {
+    const char* what;
+    bool input;  // the input's, or an argument's
+    std::uint64_t digest;
+};
+
+std::vector<Digested> run_digests(const Args& a, Method method, const io::RawOptions& raw, const SlabSource& source) {
+    const InputDigest in = source.digest();
+    Digest raw_digest;
+    raw_digest.value(raw.dims).text(raw.type).value(raw.spacing).value(raw.big_endian);
+    return {{"FILE or --object", false, Digest().value(a.file.empty()).text(a.object).get()},
+            {"--grid", false, a.object.empty() ? 0 : Digest().value(objects::parse_grid(a.grid)).get()},
+            {"--method", false, Digest().value(method).get()},
+            {"--iso", false, Digest().value(a.iso).get()},
+            {"the raw options", false, raw_digest.get()},
+            {"--output", false, Digest().text(a.out).get()},
+            {"grid or frame", true, in.grid},
+            {"size", true, in.size},
+            {"sampled bytes", true, in.bytes}};
+}
+
+// Throws the same error on every rank, naming each rank (and host) whose
+// digests differ from rank 0's, and in what.
+void check_started_alike(const Comm& comm, const std::vector<Digested>& mine) {
+    const std::size_t n = mine.size(), ranks = std::size_t(comm.size());
+    std::vector<std::uint64_t> digests, all(n * ranks);
+    for (const Digested& d : mine) digests.push_back(d.digest);
+    MPI_Allgather(digests.data(), int(n), MPI_UINT64_T, all.data(), int(n), MPI_UINT64_T, MPI_COMM_WORLD);
+    constexpr std::size_t kHost = MPI_MAX_PROCESSOR_NAME;
+    std::string host = host_name();
+    host.resize(kHost, '\0');
+    std::vector<char> hosts(kHost * ranks);
+    MPI_Allgather(host.data(), int(kHost), MPI_CHAR, hosts.data(), int(kHost), MPI_CHAR, MPI_COMM_WORLD);
+    const auto host_of = [&](std::size_t r) {
+        const char* name = hosts.data() + r * kHost;
+        return std::string(name, strnlen(name, kHost));
+    };
+
+    constexpr std::size_t kNamed = 8;  // ranks named in the message; the rest counted
+    std::string differ;
+    std::size_t differing = 0;
+    for (std::size_t r = 1; r < ranks; ++r) {
+        std::string args, input;
+        for (std::size_t i = 0; i < n; ++i)
+            if (all[r * n + i] != all[i]) {
+                std::string& list = mine[i].input ? input : args;
+                list += (list.empty() ? "" : ", ") + std::string(mine[i].what);
+            }
+        if (args.empty() && input.empty()) continue;
+        if (++differing > kNamed) continue;
+        differ += (differ.empty() ? "" : "; ") + ("rank " + std::to_string(r) + " (" + host_of(r) + ") in");
+        if (!args.empty()) differ += " its arguments (" + args + ")";
+        if (!args.empty() && !input.empty()) differ += " and";
+        if (!input.empty()) differ += " its input (" + input + ")";
+    }
+    if (differing == 0) return;
+    if (differing > kNamed) differ += "; and " + std::to_string(differing - kNamed) + " ranks more";
+    throw Error("every rank must be given the same arguments and input, but these differ from rank 0's (" + host_of(0) +
+                "): " + differ);
+}
+
+// --- the temporary file, and what killed runs left ------------------------
+//
+// The output is written beside the file it finally names, as
+// TARGET.tmp-vkiso-mpi-HOST-PID (rank 0's host and process), and renamed
+// over it. A signal that can run code removes it (io::TemporaryGuard, on
+// every rank); SIGKILL cannot, so the name says whose it was: the next run
+// writing TARGET, or `vkiso-mpi clean`, removes those whose writer is gone.
+constexpr const char* kTemporaryTag = ".tmp-vkiso-mpi-";
+
+std::string temporary_name(const std::filesystem::path& target, const std::string& host, long pid) {
+    return target.string() + kTemporaryTag + host + "-" + std::to_string(pid);
+}
+
+// Whether process `pid` of this host is still a vkiso-mpi: not when it is
+// gone, or when its id was reused by another program.
+bool writer_running(long pid) {
+    if (::kill(pid_t(pid), 0) != 0 && errno == ESRCH) return false;
+    std::ifstream comm("/proc/" + std::to_string(pid) + "/comm");
+    std::string name;
+    if (!(comm >> name)) return true;  // cannot tell: keep its file
+    return name == "vkiso-mpi";
+}
+
+struct Leftover {
+    std::filesystem::path path;
+    std::string host;
+    long pid = 0;
+};
+
+// The temporaries of runs writing `target`, from any host.
+std::vector<Leftover> find_leftovers(const std::filesystem::path& target) {
+    const std::string prefix = target.filename().string() + kTemporaryTag;
+    const std::filesystem::path dir = target.parent_path().empty() ? "." : target.parent_path();
+    std::vector<Leftover> found;
+    std::error_code ec;
+    for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.compare(0, prefix.size(), prefix) != 0) continue;
+        const std::string rest = name.substr(prefix.size());
+        const std::size_t dash = rest.rfind('-');
+        if (dash == std::string::npos || dash == 0 || rest.size() - dash - 1 > 9 ||
+            rest.find_first_not_of("0123456789", dash + 1) != std::string::npos || dash + 1 == rest.size())
+            continue;
+        found.push_back({target.parent_path() / name, rest.substr(0, dash), std::stol(rest.substr(dash + 1))});
+    }
+    if (ec) throw Error("cannot look for leftovers of '" + target.string() + "' in '" + dir.string() + "': " + ec.message());
+    return found;
+}
+
+// Removes the temporaries of runs writing `target` whose writer is gone (on
+// this host: its process no longer runs vkiso-mpi); with `any_host`, those
+// of other hosts too, whose processes this one cannot see. Says on `notes`
+// what it removed and what it kept; returns how many it removed.
+std::size_t remove_leftovers(const std::filesystem::path& target, const std::string& host, bool any_host, std::ostream& notes) {
+    std::size_t removed = 0;
+    for (const Leftover& l : find_leftovers(target)) {
+        if (l.host == host && writer_running(l.pid)) {
+            notes << "vkiso-mpi: kept " << l.path.string() << ": process " << l.pid << " is writing it\n";
+            continue;
+        }
+        if (l.host != host && !any_host) {
+            notes << "vkiso-mpi: kept " << l.path.string() << ": written from " << l.host
+                  << "; `vkiso-mpi clean` there, or `vkiso-mpi clean --any-host` once no run writes it, removes it\n";
+            continue;
+        }
+        std::error_code ec;
+        std::filesystem::remove(l.path, ec);
+        if (ec) throw Error("cannot remove '" + l.path.string() + "': " + ec.message());
+        notes << "vkiso-mpi: removed " << l.path.string() << ", left by a run that was killed\n";
+        ++removed;
+    }
+    return removed;
+}
+
+// --- writing, with every status checked -----------------------------------
+
+std::string cannot_write(const std::string& out, const std::string& why) { return "cannot write '" + out + "': " + why; }
+
+std::string mpi_error_text(int rc) {
+    char text[MPI_MAX_ERROR_STRING] = {};
+    int n = 0;
+    MPI_Error_string(rc, text, &n);
+    return std::string(text, std::size_t(std::max(n, 0)));
+}
+
+// Throws unless an MPI-IO write of `wanted` bytes wrote them all. Open MPI
+// reports a full disk as a short count with MPI_SUCCESS (and prints its own
+// line); errno, when the I/O layer left a telling one, says why.
+void check_write(const std::string& out, const char* call, int rc, const MPI_Status& status, std::uint64_t wanted, int err) {
+    int got = 0;
+    if (rc == MPI_SUCCESS) MPI_Get_count(&status, MPI_BYTE, &got);
+    if (rc == MPI_SUCCESS && got >= 0 && std::uint64_t(got) == wanted) return;
+    const bool telling = err == ENOSPC || err == EDQUOT || err == EFBIG || err == EIO;
+    const std::string why = rc != MPI_SUCCESS ? mpi_error_text(rc)
+                            : telling         ? std::strerror(err)
+                                              : "the write stopped short (is the disk full?)";
+    throw Error(cannot_write(out, why + " (" + call + " wrote " + (rc == MPI_SUCCESS ? std::to_string(got) : "none") +
+                                      " of " + std::to_string(wanted) + " bytes)"));
+}
+
+// Space for `bytes` in `tmp`, where the file system can give it
+// (fallocate): a full disk or a quota then fails here, before anything is
+// written, with its reason. Where it cannot say, the writes' checks find it
+// (for tests, VKISO_TEST_NO_FALLOCATE=1 makes any file system such a one).
+void reserve(const std::string& out, const std::string& tmp, std::uint64_t bytes) {
+    if (std::getenv("VKISO_TEST_NO_FALLOCATE")) return;
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) throw Error(cannot_write(out, std::strerror(errno)));
+    int rc = 0;
+    do rc = ::fallocate(fd, FALLOC_FL_KEEP_SIZE, 0, off_t(bytes));
+    while (rc != 0 && errno == EINTR);
+    const int err = rc == 0 ? 0 : errno;
+    ::close(fd);
+    if (err == 0 || err == EOPNOTSUPP || err == ENOSYS || err == EINVAL) return;
+    throw Error(cannot_write(out, std::string(std::strerror(err)) + " (" + std::to_string(bytes) + " bytes needed)"));
+}
+
 // Writes `count` bytes at `offset` collectively, in rounds of at most 1 GiB
 // (MPI counts are ints); every rank takes part in every round.
-void write_all(const Comm& comm, MPI_File file, MPI_Offset offset, const char* data, std::uint64_t count) {
+void write_all(const Comm& comm, const std::string& out, MPI_File file, MPI_Offset offset, const char* data,
+               std::uint64_t count) {
     constexpr std::uint64_t kRound = std::uint64_t(1) << 30;
     const std::uint64_t rounds = std::uint64_t(comm.max(double((count + kRound - 1) / kRound)));
     for (std::uint64_t r = 0; r < rounds; ++r) {
         const std::uint64_t first = std::min(count, r * kRound), n = std::min(kRound, count - first);
         MPI_Status status;
+        errno = 0;
         const int rc = MPI_File_write_at_all(file, offset + MPI_Offset(first), data + first, int(n), MPI_BYTE, &status);
-        comm.agree([&] {
-            if (rc != MPI_SUCCESS) throw Error("writing the output failed (MPI_File_write_at_all)");
-        });
+        const int err = errno;
+        comm.agree([&] { check_write(out, "MPI_File_write_at_all", rc, status, n, err); });
     }
 }
 
@@ -125,11 +335,38 @@ int run(int argc, char** argv, const Comm& comm) {
     cmd->add_option("--raw-type", a.raw_type, "Raw FILE: u8, i8, u16, i16, u32, i32, f32 or f64");
     cmd->add_option("--spacing", a.spacing, "Raw FILE: SX,SY,SZ sample spacing (default 1,1,1)");
     cmd->add_flag("--raw-big-endian", a.raw_big_endian, "Raw FILE: samples are big-endian");
+    std::string clean_out;
+    bool any_host = false;
+    CLI::App* clean = app.add_subcommand(
+        "clean", "Remove the temporary files that killed runs writing OUTPUT left beside it (OUTPUT.tmp-vkiso-mpi-HOST-PID)");
+    clean->add_option("OUTPUT", clean_out, "The output the runs were writing")->required();
+    clean->add_flag("--any-host", any_host, "Also those written from other hosts (make sure no run writes OUTPUT)");
+    cli::refuse_empty_values(app);
+
+    // Parsing ends the run on every rank if it ends it on one: rank 0 prints
+    // its error (or --help); another rank's error comes as "rank R: ...".
+    int stop = -1;  // the exit code, where parsing ended the run here
+    std::string why;
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        if (comm.rank() != 0) return e.get_exit_code() == 0 ? 0 : 2;
-        return app.exit(e);
+        why = e.get_exit_code() == 0 ? "it was asked for --help" : e.what();
+        stop = comm.rank() == 0 ? app.exit(e) : e.get_exit_code();
+    }
+    int rank0_stop = stop, rank0_clean = clean->parsed();
+    MPI_Bcast(&rank0_stop, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    if (rank0_stop >= 0) return rank0_stop;
+    MPI_Bcast(&rank0_clean, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    comm.agree([&] {
+        if (stop >= 0) throw Error("its arguments do not parse: " + why);
+        if (clean->parsed() != bool(rank0_clean)) throw Error("its subcommand is not rank 0's");
+    });
+    if (clean->parsed()) {
+        // Rank 0 cleans (a clean needs no mpirun).
+        return comm.agree([&] {
+            if (comm.rank() == 0) remove_leftovers(io::link_target(clean_out), host_name(), any_host, std::cout);
+            return 0;
+        });
     }
     const auto start = Clock::now();
 
@@ -142,10 +379,14 @@ int run(int argc, char** argv, const Comm& comm) {
             throw Error("vkiso-mpi writes PLY (its records have fixed sizes, so ranks write in parallel): '" + a.out +
                         "' is not .ply");
     });
+    const io::RawOptions raw =
+        comm.agree([&] { return io::parse_raw_options(a.raw_dims, a.raw_type, a.spacing, a.raw_big_endian); });
     std::unique_ptr<SlabSource> source = comm.agree([&] {
         maybe_fail(comm, "read");
-        return open_source(a.file, a.object, a.grid, io::parse_raw_options(a.raw_dims, a.raw_type, a.spacing, a.raw_big_endian));
+        return open_source(a.file, a.object, a.grid, raw);
     });
+    // Before any work: the ranks' arguments and input are the same.
+    check_started_alike(comm, comm.agree([&] { return run_digests(a, method, raw, *source); }));
     const auto dims = source->dims();
     const std::string reading = source->reading();
     const std::size_t nz = dims[2], ranks = std::size_t(comm.size()), rank = std::size_t(comm.rank());
@@ -231,51 +472,81 @@ int run(int argc, char** argv, const Comm& comm) {
     double write_seconds = 0;
     if (!out.empty()) {
         const auto write_start = Clock::now();
-        // As write_atomically names it: beside the target, renamed at the end.
-        const std::string tmp = comm.broadcast(out.string() + ".tmp-" + std::to_string(::getpid()));
+        // Beside the file the output finally names (a link is written
+        // through), under a name that says whose it is; leftovers of killed
+        // runs writing it go first.
+        std::string tmp, target;
+        comm.agree([&] {
+            if (comm.rank() != 0) return;
+            const std::filesystem::path t = io::link_target(out);
+            remove_leftovers(t, host_name(), false, std::cerr);
+            target = t.string();
+            tmp = temporary_name(t, host_name(), long(::getpid()));
+        });
+        tmp = comm.broadcast(tmp);
+        const io::TemporaryGuard guard(tmp);  // on every rank, before the file exists
         MPI_File file;
         const int rc = MPI_File_open(MPI_COMM_WORLD, tmp.c_str(), MPI_MODE_CREATE | MPI_MODE_WRONLY, MPI_INFO_NULL, &file);
         comm.agree([&] {
-            if (rc != MPI_SUCCESS) throw Error(a.out + ": cannot create " + tmp);
+            if (rc != MPI_SUCCESS) throw Error(cannot_write(a.out, "cannot create " + tmp + ": " + mpi_error_text(rc)));
         });
         bool written = false;
+        const std::string header = io::ply_header(vertices, triangles);
+        const std::uint64_t file_bytes = header.size() + io::kPlyVertexBytes * vertices + io::kPlyFaceBytes * triangles;
         try {
-            MPI_File_set_size(file, 0);
-            const std::string header = io::ply_header(vertices, triangles);
-            if (comm.rank() == 0) {
+            const int size_rc = MPI_File_set_size(file, 0);
+            comm.agree([&] {
+                if (size_rc != MPI_SUCCESS) throw Error(cannot_write(a.out, "MPI_File_set_size: " + mpi_error_text(size_rc)));
+                if (comm.rank() != 0) return;
+                reserve(a.out, tmp, file_bytes);
                 MPI_Status status;
-                MPI_File_write_at(file, 0, header.data(), int(header.size()), MPI_BYTE, &status);
-            }
+                errno = 0;
+                const int header_rc = MPI_File_write_at(file, 0, header.data(), int(header.size()), MPI_BYTE, &status);
+                check_write(a.out, "MPI_File_write_at", header_rc, status, header.size(), errno);
+            });
             std::vector<char> records(io::kPlyVertexBytes * piece.vertex_count());
             for (std::size_t v = 0; v < piece.vertex_count(); ++v) {
                 std::memcpy(&records[io::kPlyVertexBytes * v], &piece.positions[v], 12);
                 std::memcpy(&records[io::kPlyVertexBytes * v + 12], &piece.normals[v], 12);
             }
             comm.agree([&] { maybe_fail(comm, "write"); });
-            write_all(comm, file, MPI_Offset(header.size() + io::kPlyVertexBytes * vertex_base), records.data(), records.size());
+            write_all(comm, a.out, file, MPI_Offset(header.size() + io::kPlyVertexBytes * vertex_base), records.data(),
+                      records.size());
+            // For tests: VKISO_TEST_PAUSE_WRITE_MS=N holds every rank still
+            // N ms mid-write, as vkiso extract's writer does, to be signalled.
+            if (const char* pause = std::getenv("VKISO_TEST_PAUSE_WRITE_MS"))
+                std::this_thread::sleep_for(std::chrono::milliseconds(std::atol(pause)));
             records.assign(io::kPlyFaceBytes * piece.triangle_count(), 3);
             for (std::size_t t = 0; t < piece.triangle_count(); ++t)
                 std::memcpy(&records[io::kPlyFaceBytes * t + 1], &piece.indices[3 * t], 12);
-            write_all(comm, file,
+            write_all(comm, a.out, file,
                       MPI_Offset(header.size() + io::kPlyVertexBytes * vertices + io::kPlyFaceBytes * triangle_base),
                       records.data(), records.size());
             written = true;
         } catch (...) {
             MPI_File_close(&file);
-            if (comm.rank() == 0) std::filesystem::remove(tmp);
+            if (comm.rank() == 0) ::unlink(tmp.c_str());
             throw;
         }
-        MPI_File_close(&file);
-        comm.agree([&] {
-            if (comm.rank() == 0 && written) {
-                std::error_code ec;
-                std::filesystem::rename(tmp, out, ec);
-                if (ec) {
-                    std::filesystem::remove(tmp);
-                    throw Error(a.out + ": " + ec.message());
-                }
-            }
-        });
+        const int close_rc = MPI_File_close(&file);  // may report what the writes did not
+        try {
+            comm.agree([&] {
+                if (close_rc != MPI_SUCCESS) throw Error(cannot_write(a.out, "MPI_File_close: " + mpi_error_text(close_rc)));
+            });
+            comm.agree([&] {
+                if (comm.rank() != 0 || !written) return;
+                // The last word on what reached the file, whatever the layers below said.
+                struct stat st {};
+                if (::stat(tmp.c_str(), &st) != 0) throw Error(cannot_write(a.out, tmp + ": " + std::strerror(errno)));
+                if (std::uint64_t(st.st_size) != file_bytes)
+                    throw Error(cannot_write(a.out, "the file holds " + std::to_string(st.st_size) + " of its " +
+                                                        std::to_string(file_bytes) + " bytes"));
+                if (::rename(tmp.c_str(), target.c_str()) != 0) throw Error(cannot_write(a.out, std::strerror(errno)));
+            });
+        } catch (...) {
+            if (comm.rank() == 0) ::unlink(tmp.c_str());
+            throw;
+        }
         write_seconds = seconds_since(write_start);
     }
 
@@ -304,7 +575,7 @@ int run(int argc, char** argv, const Comm& comm) {
                             {"split", ranks_json},     {"reading", reading},
                             {"phase_seconds", {{"write", write_seconds}, {"total", seconds_since(start)}}},
                             {"output", a.out}};
-        std::cout << j.dump() << "\n";
+        cli::print_json(j);
     } else {
         std::printf("%s %s on %zux%zux%zu over %zu ranks: %llu triangles, %llu vertices, area %.4f, %.3f s%s%s\n",
                     a.method.c_str(), input.c_str(), dims[0], dims[1], dims[2], ranks, (unsigned long long)triangles,

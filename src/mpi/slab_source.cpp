@@ -2,10 +2,43 @@
 
 #include <objects/objects.hpp>
 
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
 #include <optional>
+#include <unistd.h>
+#include <vector>
 
 namespace vkiso::mpi {
 namespace {
+
+// The file's size, and its first and last 64 KiB (a header's bytes,
+// whatever the format, and the end of the samples).
+std::pair<std::uint64_t, std::uint64_t> file_digest(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw Error(path + ": " + std::strerror(errno));
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    const off_t size = ::lseek(fd, 0, SEEK_END);
+    if (size < 0) throw Error(path + ": " + std::strerror(errno));
+    constexpr off_t kEnd = 64 << 10;
+    std::vector<char> buf(std::size_t(std::min(size, kEnd)));
+    Digest d;
+    for (const off_t at : {off_t(0), std::max(off_t(0), size - kEnd)}) {
+        for (std::size_t got = 0; got < buf.size();) {
+            const ssize_t n = ::pread(fd, buf.data() + got, buf.size() - got, at + off_t(got));
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) throw Error(path + ": changed while it was read (" + (n < 0 ? std::strerror(errno) : "shorter") + ")");
+            got += std::size_t(n);
+        }
+        d.bytes(buf.data(), buf.size());
+    }
+    return {std::uint64_t(size), d.get()};
+}
 
 class ObjectSource final : public SlabSource {
 public:
@@ -14,6 +47,8 @@ public:
     std::array<std::size_t, 3> dims() const override { return dims_; }
     Volume planes(PlaneRange p) const override { return objects::sample_object_planes(object_, dims_, p.begin, p.end); }
     std::string reading() const override { return "sampled, only the planes of each rank"; }
+    // The object and grid are arguments, compared as such.
+    InputDigest digest() const override { return {Digest().value(dims_).get(), 0, 0}; }
 
 private:
     objects::Object object_;
@@ -28,9 +63,9 @@ private:
 class FileSource final : public SlabSource {
 public:
     FileSource(const std::string& path, const io::RawOptions& raw) : path_(path), raw_(raw) {
-        const io::VolumeFile header = io::read_volume_planes(path_, raw_ptr(), {});
-        dims_ = header.grid;
-        if (header.compressed) whole_ = io::read_volume(path_, raw_ptr());
+        header_ = io::read_volume_planes(path_, raw_ptr(), {});
+        dims_ = header_.grid;
+        if (header_.compressed) whole_ = io::read_volume(path_, raw_ptr());
     }
     std::array<std::size_t, 3> dims() const override { return dims_; }
     Volume planes(PlaneRange p) const override {
@@ -40,11 +75,35 @@ public:
     std::string reading() const override {
         return whole_ ? "a compressed stream, decoded whole by each rank" : "by offset, only the planes of each rank";
     }
+    InputDigest digest() const override {
+        const Volume& v = header_.volume;
+        Digest grid;
+        grid.value(dims_).text(header_.format).value(header_.stored).text(header_.frame).value(v.type);
+        grid.value(v.spacing).value(v.origin);
+        const auto [size, bytes] = file_digest(path_);
+        return {grid.get(), size, Digest().value(bytes).value(planes_digest()).get()};
+    }
 
 private:
     const io::RawOptions* raw_ptr() const { return raw_.type.empty() ? nullptr : &raw_; }
+    // The samples of the grid's first, middle and last planes.
+    std::uint64_t planes_digest() const {
+        Digest d;
+        if (dims_[2] == 0) return d.get();
+        for (const std::size_t k : {std::size_t(0), dims_[2] / 2, dims_[2] - 1}) {
+            if (whole_) {
+                const std::size_t plane = dims_[0] * dims_[1] * sample_size(whole_->type);
+                d.bytes(static_cast<const unsigned char*>(whole_->data()) + k * plane, plane);
+                continue;
+            }
+            const Volume v = io::read_volume_planes(path_, raw_ptr(), {k, k + 1}).volume;
+            d.bytes(v.data(), v.size() * sample_size(v.type));
+        }
+        return d.get();
+    }
     std::string path_;
     io::RawOptions raw_;
+    io::VolumeFile header_;  // no samples
     std::array<std::size_t, 3> dims_{};
     std::optional<Volume> whole_;
 };
