@@ -140,7 +140,7 @@ TEST(McCases, AtMostFiveTrianglesOnCutEdgesOnly) {
     EXPECT_EQ(tables::kMcTriangleCount[255], 0);
 }
 
-// The README says the table needs 5 triangles in 32 of its cases (a 7-vertex
+// docs/study.md says the table needs 5 triangles in 32 of its cases (a 7-vertex
 // polygon), where the paper says at most four.
 TEST(McCases, ThirtyTwoCasesNeedFiveTriangles) {
     int five = 0;

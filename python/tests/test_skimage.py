@@ -151,7 +151,7 @@ def test_ch2_matches_skimage():
     assert abs(len(f) - len(sf)) <= 0.001 * len(sf)
     # Against scikit-image's default, Lewiner's MC33, which resolves the
     # scan's many ambiguous cells by the trilinear interior instead: 0.67 %
-    # apart on this scan (the README's table), so within 1 %.
+    # apart on this scan (docs/performance.md's table), so within 1 %.
     lv, lf, _, _ = skimage.measure.marching_cubes(a, 49.5, spacing=spacing[::-1])
     area, larea = skimage.measure.mesh_surface_area(v, f), skimage.measure.mesh_surface_area(lv, lf)
     assert abs(area - larea) / larea < 0.01

@@ -2,7 +2,7 @@
 // every driver it finds when the instance is made: where lavapipe alone is
 // asked for, the drivers of absent GPUs (on Debian radeon, intel and
 // intel_hasvk, and their libraries) are 5-6 MiB of the tool's peak memory
-// and part of its set-up (README, "Memory, end to end"), and on a machine
+// and part of its set-up (docs/performance.md, "Memory"), and on a machine
 // with a real GPU its driver is larger still. The loader's own filter,
 // VK_LOADER_DRIVERS_SELECT (loader 1.3.234 on; older loaders ignore it),
 // matches manifest file names; Mesa names lavapipe's lvp_icd.<arch>.json.

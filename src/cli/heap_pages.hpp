@@ -3,7 +3,7 @@
 // fresh 4 KiB pages one by one (about 13 µs each on a VM). glibc puts its
 // heap on huge pages only when told at start-up (the glibc.malloc.hugetlb
 // tunable, glibc 2.35 on), so the tool starts itself again with it, once.
-// (README, "Cold start": set-up of CCL on lavapipe 0.57-0.64 -> 0.40-0.43 s.)
+// (docs/internals.md, "Cold start": set-up of CCL on lavapipe 0.57-0.64 -> 0.40-0.43 s.)
 #pragma once
 
 #include <cstring>

@@ -21,7 +21,7 @@ struct Definition {
 
 // The paper's parameters, except the torus: its printed c = 20, a = 42 makes
 // a self-intersecting torus far larger than the grid, so the default is the
-// ring torus c = 20, a = 8, which fits the 64^3 grid (README, "Where we
+// ring torus c = 20, a = 8, which fits the 64^3 grid (docs/study.md, "Where we
 // differ from the paper").
 const std::vector<Definition>& definitions() {
     static const std::vector<Definition> defs = {
