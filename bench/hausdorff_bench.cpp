@@ -6,7 +6,7 @@
 // and read the time and the counters it prints.
 #include <measure/measure.hpp>
 #include <objects/objects.hpp>
-#include <reference/reference.hpp>
+#include <vkiso/vkiso.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -15,9 +15,17 @@
 
 namespace {
 
+// The oracle's mesh at iso 0, through the public API.
+vkiso::Mesh reference_mesh(const vkiso::Volume& v, vkiso::Method method) {
+    vkiso::ExtractOptions options;
+    options.method = method;
+    options.device = "reference";
+    return vkiso::extract(v, options);
+}
+
 vkiso::Mesh sphere(double r, std::size_t n) {
     const vkiso::objects::Object o = vkiso::objects::parse_object("sphere:r=" + std::to_string(r));
-    return vkiso::reference::extract(vkiso::objects::sample_object(o, {n, n, n}), 0.0f, vkiso::Method::mt6);
+    return reference_mesh(vkiso::objects::sample_object(o, {n, n, n}), vkiso::Method::mt6);
 }
 
 void BM_HausdorffOfTwo14MTriangleMeshes(benchmark::State& state) {
@@ -45,8 +53,8 @@ BENCHMARK(BM_HausdorffOfTwo14MTriangleMeshes)->Unit(benchmark::kSecond)->Iterati
 void BM_HausdorffOnTheStudysSphere(benchmark::State& state) {
     const vkiso::objects::Object o = vkiso::objects::parse_object("sphere");
     const vkiso::Volume v = vkiso::objects::sample_object(o, {64, 64, 64});
-    const vkiso::Mesh a = vkiso::reference::extract(v, 0.0f, vkiso::Method::mt6);
-    const vkiso::Mesh b = vkiso::reference::extract(v, 0.0f, vkiso::Method::mc);
+    const vkiso::Mesh a = reference_mesh(v, vkiso::Method::mt6);
+    const vkiso::Mesh b = reference_mesh(v, vkiso::Method::mc);
     for (auto _ : state) benchmark::DoNotOptimize(vkiso::measure::compare(a, b).hausdorff);
 }
 BENCHMARK(BM_HausdorffOnTheStudysSphere)->Unit(benchmark::kMillisecond)->UseRealTime();

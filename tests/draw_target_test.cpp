@@ -7,6 +7,7 @@
 
 #include <vkiso/gpu.hpp>
 
+#include <gpu/testing.hpp>  // set_binding_limit, as a device of smaller bindings
 #include <objects/objects.hpp>
 
 #include <gtest/gtest.h>
@@ -325,10 +326,10 @@ TEST_F(CallerDevice, RecordRefusesWhatItCannotDoWithAClearError) {
 
     // A binding of 16 KiB: 16 planes of 16x16 floats, so a 40-plane volume
     // takes several chunks.
-    extractor_->set_binding_limit(16384);
+    gpu::testing::set_binding_limit(*extractor_, 16384);
     const gpu::ResidentVolume chunked =
         extractor_->upload(objects::sample_object(objects::parse_object("sphere:r=5"), {16, 16, 40}));
-    extractor_->set_binding_limit(0);
+    gpu::testing::set_binding_limit(*extractor_, 0);
     ASSERT_GT(chunked.chunk_count(), 1u);
     EXPECT_NE(message(good, chunked).find("record() extracts volumes of one slab"), std::string::npos);
     gpu::ResidentVolume moved = std::move(resident);

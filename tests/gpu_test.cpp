@@ -13,6 +13,7 @@
 #include <gpu/pipeline_cache.hpp>
 #include <gpu/slab_plan.hpp>
 #include <gpu/spirv_patch.hpp>
+#include <gpu/testing.hpp>
 #include <gpu/vk_check.hpp>
 #include <vkiso/spirv.hpp>
 #include <io/volume/volume_readers.hpp>
@@ -200,9 +201,9 @@ TEST_F(Lavapipe, SurfacesAcrossBrickBordersMatchTheReference) {
         const Mesh want = reference::extract(v, 0.0f, m);
         ASSERT_GT(want.indices.size(), 0u) << name;
         EXPECT_TRUE(test::same_bytes(extractor_->extract(v, 0.0f, m), want)) << "cold " << name;
-        extractor_->set_max_slab_points(130 * 45 * 3);  // slabs of a plane or two
+        gpu::testing::set_max_slab_points(*extractor_, 130 * 45 * 3);  // slabs of a plane or two
         EXPECT_TRUE(test::same_bytes(extractor_->extract(v, 0.0f, m), want)) << "thin slabs " << name;
-        extractor_->set_max_slab_points(0);
+        gpu::testing::set_max_slab_points(*extractor_, 0);
         const gpu::ResidentVolume resident = extractor_->upload(v);
         for (float iso : {0.0f, 0.5f, -0.8f})
             EXPECT_TRUE(test::same_bytes(extractor_->extract(resident, iso, m), reference::extract(v, iso, m)))
@@ -322,9 +323,9 @@ TEST_F(Lavapipe, WorkgroupsOfSeveralSubgroupsMatchTheReference) {
             for (Method m : kAllMethods) expect_identical(v, 0.1f, m, at + "seed " + std::to_string(seed) + " " + std::string(method_name(m)), &wide);
         }
         for (Method m : kAllMethods) expect_identical(sphere, 0.0f, m, at + "sphere " + std::string(method_name(m)), &wide);
-        wide.set_max_slab_points(70 * 41 * 4);
+        gpu::testing::set_max_slab_points(wide, 70 * 41 * 4);
         for (Method m : kAllMethods) expect_identical(sphere, 0.0f, m, at + "thin slabs " + std::string(method_name(m)), &wide);
-        wide.set_max_slab_points(0);
+        gpu::testing::set_max_slab_points(wide, 0);
         const gpu::ResidentVolume resident = wide.upload(sphere);
         for (float iso : {-3.0f, 0.0f, 5.5f})
             for (Method m : kAllMethods)
@@ -353,10 +354,10 @@ TEST_F(Lavapipe, SmallestGridMatchesTheReference) {
 TEST_F(Lavapipe, ThinSlabsGiveTheOneShotResult) {
     Volume v = test::random_field(21, 17, 40, 5);
     for (std::size_t cap : {std::size_t(21 * 17 * 3), std::size_t(21 * 17 * 5), std::size_t(21 * 17 * 11)}) {
-        extractor_->set_max_slab_points(cap);
+        gpu::testing::set_max_slab_points(*extractor_, cap);
         for (Method m : kAllMethods) expect_identical(v, 0.0f, m, "cap " + std::to_string(cap) + " " + std::string(method_name(m)));
     }
-    extractor_->set_max_slab_points(0);
+    gpu::testing::set_max_slab_points(*extractor_, 0);
 }
 
 // GENERATE in parts of a few planes' mesh, each read back before the next
@@ -365,17 +366,17 @@ TEST_F(Lavapipe, MeshReadBackInPartsGivesTheOneShotResult) {
     const Volume noise = test::random_field(21, 17, 40, 6);
     const Volume sphere = objects::sample_object(objects::parse_object("noisedsph:r=9"), {23, 25, 27});
     for (std::size_t part : {std::size_t(1), std::size_t(4000), std::size_t(60000)}) {  // one plane a part, a few, many
-        extractor_->set_mesh_part_bytes(part);
+        gpu::testing::set_mesh_part_bytes(*extractor_, part);
         for (Method m : kAllMethods) {
             expect_identical(noise, 0.0f, m, "part " + std::to_string(part) + " noise " + std::string(method_name(m)));
             expect_identical(sphere, 0.0f, m, "part " + std::to_string(part) + " noisedsph " + std::string(method_name(m)));
         }
-        extractor_->set_max_slab_points(21 * 17 * 7);
+        gpu::testing::set_max_slab_points(*extractor_, 21 * 17 * 7);
         for (Method m : kAllMethods)
             expect_identical(noise, 0.0f, m, "part " + std::to_string(part) + " thin slabs " + std::string(method_name(m)));
-        extractor_->set_max_slab_points(0);
+        gpu::testing::set_max_slab_points(*extractor_, 0);
     }
-    extractor_->set_mesh_part_bytes(0);
+    gpu::testing::set_mesh_part_bytes(*extractor_, 0);
 }
 
 // Over lavapipe's 128 MiB storage-buffer range: must be slabbed.
@@ -498,10 +499,10 @@ TEST_F(Lavapipe, StagingBuffersAsOnADiscreteGpuGiveTheSameBytes) {
         expect_identical(sphere, 0.0f, m, "staged csph " + std::string(method_name(m)), &extractor);
         expect_identical(noise, 0.0f, m, "staged noise " + std::string(method_name(m)), &extractor);
     }
-    extractor.set_max_slab_points(23 * 29 * 4);
+    gpu::testing::set_max_slab_points(extractor, 23 * 29 * 4);
     for (Method m : kAllMethods) expect_identical(noise, 0.0f, m, "staged thin slabs " + std::string(method_name(m)), &extractor);
-    extractor.set_max_slab_points(0);
-    extractor.set_mesh_part_bytes(1);  // every plane's mesh through the staging buffer on its own
+    gpu::testing::set_max_slab_points(extractor, 0);
+    gpu::testing::set_mesh_part_bytes(extractor, 1);  // every plane's mesh through the staging buffer on its own
     for (Method m : kAllMethods) expect_identical(noise, 0.0f, m, "staged parts " + std::string(method_name(m)), &extractor);
     for (const auto& msg : staged.validation_messages()) ADD_FAILURE() << "validation: " << msg;
 }
@@ -538,7 +539,7 @@ TEST_F(Lavapipe, AFullDeviceGetsThinnerSlabsThenAClearError) {
 // the slab loop never ended.)
 TEST_F(Lavapipe, EveryPlaneSizeExtractsOrFailsAtOnce) {
     constexpr std::size_t binding = 96 << 10;
-    extractor_->set_binding_limit(binding);
+    gpu::testing::set_binding_limit(*extractor_, binding);
     for (std::size_t nx : {40, 47, 48, 49, 52, 60, 64, 65, 71, 72, 91}) {
         // One slab of one plane: the point words of its 3 planes' points
         // (whole segments of 64, 8 bytes each) and 7 planes of samples must
@@ -558,7 +559,7 @@ TEST_F(Lavapipe, EveryPlaneSizeExtractsOrFailsAtOnce) {
         }
         EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 20.0);
     }
-    extractor_->set_binding_limit(0);
+    gpu::testing::set_binding_limit(*extractor_, 0);
 }
 
 // The first slab is planned as if its surface were sparse; a dense one is
@@ -566,7 +567,7 @@ TEST_F(Lavapipe, EveryPlaneSizeExtractsOrFailsAtOnce) {
 // (here past the working budget of a small binding: every span of a
 // random field is active).
 TEST_F(Lavapipe, ADenseVolumePlannedAsSparseIsPlannedAgainAndMatches) {
-    extractor_->set_binding_limit(2 << 20);  // 3 MiB of per-point buffers, 262 K points, a slab
+    gpu::testing::set_binding_limit(*extractor_, 2 << 20);  // 3 MiB of per-point buffers, 262 K points, a slab
     const Volume v = test::random_field(128, 40, 60, 5);  // 5,120 points a plane, 307 K in one slab
     for (Method m : kAllMethods) {
         gpu::PassTimes t;
@@ -574,7 +575,7 @@ TEST_F(Lavapipe, ADenseVolumePlannedAsSparseIsPlannedAgainAndMatches) {
         EXPECT_TRUE(test::same_bytes(gpu, reference::extract(v, 0.0f, m))) << method_name(m);
         EXPECT_GE(t.slabs, 2u) << method_name(m);
     }
-    extractor_->set_binding_limit(0);
+    gpu::testing::set_binding_limit(*extractor_, 0);
 }
 
 // Cold start: a fresh extractor builds only what its method needs, and the
@@ -712,7 +713,7 @@ TEST_F(Lavapipe, TheCommandLineSkipsABadPipelineCacheWithANoteAndNeverDiesWritin
 TEST_F(Lavapipe, AResidentVolumeGivesTheColdResultAtEveryIso) {
     const Volume v = objects::sample_object(objects::parse_object("noisedsph:r=12"), {33, 31, 35});
     for (std::size_t cap : {std::size_t(0), std::size_t(33 * 31 * 4 * 16)}) {  // whole, or chunks of 10 planes
-        extractor_->set_binding_limit(cap);
+        gpu::testing::set_binding_limit(*extractor_, cap);
         const gpu::ResidentVolume resident = extractor_->upload(v);
         EXPECT_EQ(resident.chunk_count() > 1, cap != 0);
         for (float iso : {-4.0f, -0.5f, 0.0f, 1.25f, 6.0f})
@@ -720,7 +721,7 @@ TEST_F(Lavapipe, AResidentVolumeGivesTheColdResultAtEveryIso) {
                 EXPECT_TRUE(test::same_bytes(extractor_->extract(resident, iso, m), reference::extract(v, iso, m)))
                     << "iso " << iso << " " << method_name(m) << " cap " << cap;
     }
-    extractor_->set_binding_limit(0);
+    gpu::testing::set_binding_limit(*extractor_, 0);
     Volume bad = v;
     bad.samples[5] = std::nanf("");
     EXPECT_THROW(extractor_->upload(bad), Error);

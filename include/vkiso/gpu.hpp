@@ -26,15 +26,22 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace vkiso::gpu {
+
+// VkPhysicalDeviceType as vkiso tells devices apart: a CPU device (lavapipe)
+// computes in the host's own memory and cores; the others are GPUs (gpu:K).
+enum class DeviceType { discrete, integrated, virtual_gpu /* "virtual" */, cpu, other };
+// "discrete", "integrated", "virtual", "cpu" or "other", as vkiso devices prints it.
+std::string_view device_type_name(DeviceType type);
 
 // What vkiso knows about a Vulkan device (vkiso devices).
 struct DeviceInfo {
     std::uint32_t index = 0;     // in vkEnumeratePhysicalDevices order
     std::string name;            // e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
-    std::string type;            // discrete, integrated, virtual, cpu, other
+    DeviceType type = DeviceType::other;
     std::string driver;          // driver name, e.g. "llvmpipe"
     std::string driver_info;     // driver version text
     std::string api_version;     // e.g. "1.3.230"
@@ -137,11 +144,6 @@ public:
     std::uint64_t host_import_alignment() const { return host_import_alignment_; }
     PFN_vkGetMemoryHostPointerPropertiesEXT host_pointer_properties() const { return host_pointer_properties_; }
 
-    // Device memory vkiso holds, checked against ContextOptions::memory_budget
-    // (Buffer calls these).
-    void reserve_memory(std::uint64_t bytes);
-    void release_memory(std::uint64_t bytes) { allocated_ -= bytes; }
-
     // Messages the validation layer has sent so far (empty when it is off).
     std::vector<std::string> validation_messages() const;
     // The messages so far, forgetting them (for a test that provokes one).
@@ -156,6 +158,12 @@ public:
     void end_submit_wait(VkCommandBuffer cmd);
 
 private:
+    // Device memory vkiso holds, checked against ContextOptions::memory_budget:
+    // every allocation of vkiso's goes through Buffer (src/gpu/buffer.hpp).
+    friend class Buffer;
+    void reserve_memory(std::uint64_t bytes);
+    void release_memory(std::uint64_t bytes) { allocated_ -= bytes; }
+
     void create_device(bool graphics);
     void read_device_properties();  // limits, memory types, timestamp support
     void release();  // destroys what this context owns; safe to call twice
@@ -401,15 +409,6 @@ public:
     // empty when there is nothing to say. A cache file never fails anything.
     const std::string& pipeline_cache_note() const;
 
-    // For tests of slabbing on small volumes: caps the points of one slab's
-    // extended planes, and the bytes one storage binding may cover, as a
-    // smaller device would; 0 restores the device's own limit.
-    void set_max_slab_points(std::size_t points);
-    void set_binding_limit(std::size_t bytes);
-    // For tests of the readback in parts: caps the mesh bytes one part of
-    // GENERATE writes and brings back (at least one z-plane's); 0 restores
-    // the default of 4 MiB.
-    void set_mesh_part_bytes(std::size_t bytes);
     // How the passes read samples: true reads them through uniform texel
     // buffers wherever a slab's samples fit maxTexelBufferElements (the
     // default on a CPU device such as lavapipe, whose llvmpipe loads storage
@@ -423,6 +422,7 @@ public:
     bool reads_texels(SampleType type) const;
 
 private:
+    friend struct EngineOf;  // the test hooks' way in (src/gpu/testing.hpp)
     std::unique_ptr<Engine> engine_;
 };
 

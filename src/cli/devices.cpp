@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <string>
 
 namespace vkiso::cli {
 
@@ -23,7 +24,7 @@ void add_devices(CLI::App& app) {
             for (const auto& d : devices)
                 list.push_back({{"index", d.index},
                                 {"name", d.name},
-                                {"type", d.type},
+                                {"type", std::string(gpu::device_type_name(d.type))},
                                 {"driver", d.driver},
                                 {"driver_info", d.driver_info},
                                 {"api_version", d.api_version},
@@ -41,7 +42,8 @@ void add_devices(CLI::App& app) {
         if (devices.empty()) std::printf("no Vulkan devices\n");
         for (const auto& d : devices) {
             const std::string as = gpu::select_as(d).empty() ? "-" : gpu::select_as(d);
-            std::printf("%u: %s [%s] driver %s (%s), Vulkan %s, select as %s\n", d.index, d.name.c_str(), d.type.c_str(),
+            std::printf("%u: %s [%s] driver %s (%s), Vulkan %s, select as %s\n", d.index, d.name.c_str(),
+                        std::string(gpu::device_type_name(d.type)).c_str(),
                         d.driver.c_str(), d.driver_info.c_str(), d.api_version.c_str(), as.c_str());
             std::printf("   subgroup size %u%s, storage buffer range %llu MiB, max allocation %llu MiB, device-local %llu MiB%s%s\n",
                         d.subgroup_size, d.subgroup_arithmetic ? " (arithmetic)" : "",

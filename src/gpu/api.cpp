@@ -2,7 +2,28 @@
 // device memory, so the public header needs nothing from src/.
 #include "extractor.hpp"
 
+#include <config.h>
+
+#include <cstdlib>
+#include <string>
+#include <string_view>
+
 namespace vkiso::gpu {
+
+// The environment is read here, where the public API makes an engine, and
+// nowhere inside it.
+EngineOptions options_from_environment() {
+    EngineOptions options;
+    if (const char* v = std::getenv("VKISO_TEXEL_READS"); v && *v) options.texel_reads = std::string_view(v) != "0";
+    if (const char* v = std::getenv("VKISO_POINT_LANES"); v && *v) {
+        const std::string s(v);
+        const unsigned long n = s.find_first_not_of("0123456789") == std::string::npos && s.size() < 4 ? std::stoul(s) : 0;
+        if (n < 2 || n > VKISO_SEGMENT || (n & (n - 1)) != 0)
+            throw Error("VKISO_POINT_LANES='" + s + "': expected a power of two from 2 to " + std::to_string(VKISO_SEGMENT));
+        options.point_lanes = std::uint32_t(n);
+    }
+    return options;
+}
 
 ResidentVolume::ResidentVolume() = default;
 ResidentVolume::~ResidentVolume() = default;
@@ -27,9 +48,9 @@ DrawBuffers::~DrawBuffers() = default;
 DrawBuffers::DrawBuffers(DrawBuffers&&) noexcept = default;
 DrawBuffers& DrawBuffers::operator=(DrawBuffers&&) noexcept = default;
 
-Extractor::Extractor(Context& context) : engine_(std::make_unique<Engine>(context)) {}
+Extractor::Extractor(Context& context) : engine_(std::make_unique<Engine>(context, options_from_environment())) {}
 Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cache)
-    : engine_(std::make_unique<Engine>(context, pipeline_cache)) {}
+    : engine_(std::make_unique<Engine>(context, pipeline_cache, options_from_environment())) {}
 Extractor::~Extractor() = default;
 
 Mesh Extractor::extract(const VolumeView& volume, float iso, Method method, PassTimes* times,
@@ -70,9 +91,6 @@ void Extractor::prepare(Method method, SampleType type) { engine_->prepare(metho
 std::size_t Extractor::pipelines_built() const { return engine_->pipelines_built(); }
 bool Extractor::pipeline_cache_loaded() const { return engine_->pipeline_cache().loaded(); }
 const std::string& Extractor::pipeline_cache_note() const { return engine_->pipeline_cache().note(); }
-void Extractor::set_max_slab_points(std::size_t points) { engine_->set_max_slab_points(points); }
-void Extractor::set_binding_limit(std::size_t bytes) { engine_->set_binding_limit(bytes); }
-void Extractor::set_mesh_part_bytes(std::size_t bytes) { engine_->set_mesh_part_bytes(bytes); }
 void Extractor::set_texel_samples(bool texels) { engine_->set_texel_samples(texels); }
 bool Extractor::reads_texels(SampleType type) const { return engine_->reads_texels(type); }
 

@@ -26,7 +26,7 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
     // the last whole huge page stays in 4 KiB pages, so that a huge page
     // the buffer only begins to use costs no more memory than that.
     const VkDeviceSize huge = size_ / kHugePage * kHugePage;
-    if (context.info().type == "cpu" && use == MemoryUse::working && touch == FirstTouch::dense && huge > 0 &&
+    if (context.info().type == DeviceType::cpu && use == MemoryUse::working && touch == FirstTouch::dense && huge > 0 &&
         context.host_import_alignment() &&
         kHugePage % context.host_import_alignment() == 0) {
         const VkDeviceSize pages = (size_ + kHugePage - 1) / kHugePage * kHugePage;
@@ -73,7 +73,7 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
         // not taken (staging, or the driver refused them): its whole huge
         // pages where it is written in full, else 4 KiB pages (the host's
         // heap may be on huge pages, and the driver's memory with it).
-        if (mapped_ && context.info().type == "cpu") advise_huge_pages(mapped_, req.size, touch == FirstTouch::dense);
+        if (mapped_ && context.info().type == DeviceType::cpu) advise_huge_pages(mapped_, req.size, touch == FirstTouch::dense);
     } catch (...) {
         release();
         throw;

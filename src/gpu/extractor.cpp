@@ -26,12 +26,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <iterator>
 #include <span>
 #include <string>
-#include <string_view>
 #include <vector>
 
 namespace vkiso::gpu {
@@ -148,42 +146,40 @@ std::pair<float, float> select_margin(float iso) {
 // Texel reads where the device is the host's CPU: llvmpipe gathers a texel
 // fetch's lanes as one vector but loads a storage buffer lane by lane. A
 // GPU's storage loads are its native vector loads, and no one has measured
-// texel fetches beating them there, so GPUs keep those. VKISO_TEXEL_READS=1
-// or 0 picks either way (scripts/gpu-check.sh times both).
-bool default_texel_reads(const Context& context) {
-    if (const char* v = std::getenv("VKISO_TEXEL_READS"); v && *v) return std::string_view(v) != "0";
-    return context.info().type == "cpu";
+// texel fetches beating them there, so GPUs keep those. EngineOptions
+// (VKISO_TEXEL_READS=1 or 0) picks either way (scripts/gpu-check.sh times both).
+bool default_texel_reads(const Context& context, const EngineOptions& options) {
+    return options.texel_reads.value_or(context.info().type == DeviceType::cpu);
 }
 
 // The workgroup width of CLASSIFY and GENERATE (classify.comp). A GPU
 // takes a batch's points at once. On a CPU device one subgroup takes
 // them in turns: llvmpipe runs a subgroup as one SIMD vector, so GENERATE
 // runs as many vectors as a batch's writing points fill, not eight
-// whatever they are. VKISO_POINT_LANES=N picks N (a power of two from 2,
-// as CLASSIFY keeps a bit per turn in 32, up to VKISO_SEGMENT), as the
-// tests do to run a GPU's workgroups on lavapipe.
-std::uint32_t point_lanes(const Context& context) {
-    if (const char* v = std::getenv("VKISO_POINT_LANES"); v && *v) {
-        const std::string s(v);
-        const unsigned long n = s.find_first_not_of("0123456789") == std::string::npos && s.size() < 4 ? std::stoul(s) : 0;
+// whatever they are. EngineOptions (VKISO_POINT_LANES=N) picks N (a power
+// of two from 2, as CLASSIFY keeps a bit per turn in 32, up to
+// VKISO_SEGMENT), as the tests do to run a GPU's workgroups on lavapipe.
+std::uint32_t point_lanes(const Context& context, const EngineOptions& options) {
+    if (const std::uint32_t n = options.point_lanes) {
         if (n < 2 || n > VKISO_SEGMENT || (n & (n - 1)) != 0)
-            throw Error("VKISO_POINT_LANES='" + s + "': expected a power of two from 2 to " + std::to_string(VKISO_SEGMENT));
-        return std::uint32_t(n);
+            throw Error("point lanes " + std::to_string(n) + ": expected a power of two from 2 to " + std::to_string(VKISO_SEGMENT));
+        return n;
     }
     const std::uint32_t s = context.info().subgroup_size;
-    if (context.info().type == "cpu" && s > 1 && s < VKISO_SEGMENT && VKISO_SEGMENT % s == 0) return s;
+    if (context.info().type == DeviceType::cpu && s > 1 && s < VKISO_SEGMENT && VKISO_SEGMENT % s == 0) return s;
     return VKISO_SEGMENT;
 }
 
 }  // namespace
 
-Engine::Engine(Context& context) : Engine(context, PipelineCache::default_path(context)) {}
+Engine::Engine(Context& context, const EngineOptions& options)
+    : Engine(context, PipelineCache::default_path(context), options) {}
 
-Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache)
+Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache, const EngineOptions& options)
     : context_(context),
       cache_(std::make_unique<PipelineCache>(context, pipeline_cache)),
-      texel_samples_(default_texel_reads(context)),
-      point_lanes_(point_lanes(context)),
+      texel_samples_(default_texel_reads(context, options)),
+      point_lanes_(point_lanes(context, options)),
       layout_(context, point_binding_types(), sizeof(PointPass), 1),
       ranges_pass_(context, *cache_, layout_, spirv::ranges),
       neighbourhood_pass_(context, *cache_, layout_, spirv::neighbourhood),

@@ -22,17 +22,38 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace vkiso::gpu {
 
+// How an Engine runs where the device's defaults are not wanted (for tests
+// and for timing both ways); gpu::Extractor fills it from the environment
+// (options_from_environment), so the engine itself reads no global state.
+struct EngineOptions {
+    // Read samples through uniform texel buffers where they fit (true) or
+    // always through storage buffers (false); unset: the device's default
+    // (default_texel_reads in extractor.cpp). VKISO_TEXEL_READS=1 or 0.
+    std::optional<bool> texel_reads;
+    // CLASSIFY's and GENERATE's workgroup width, a power of two from 2 to
+    // VKISO_SEGMENT; 0: the device's (point_lanes in extractor.cpp).
+    // VKISO_POINT_LANES=N.
+    std::uint32_t point_lanes = 0;
+};
+
+// VKISO_TEXEL_READS and VKISO_POINT_LANES as EngineOptions. Throws
+// vkiso::Error naming the variable when VKISO_POINT_LANES is not a power
+// of two from 2 to VKISO_SEGMENT.
+EngineOptions options_from_environment();
+
 class Engine {
 public:
     // The members gpu::Extractor forwards to do what its header says.
-    explicit Engine(Context& context);
-    Engine(Context& context, const std::filesystem::path& pipeline_cache);
+    explicit Engine(Context& context, const EngineOptions& options = {});
+    Engine(Context& context, const std::filesystem::path& pipeline_cache, const EngineOptions& options = {});
     ~Engine();
     Engine(const Engine&) = delete;
     Engine& operator=(const Engine&) = delete;
@@ -45,6 +66,7 @@ public:
     // A status word copied back to the host (submits and waits).
     DrawStatus read_status(const BufferRange& status);
 
+    // The test hooks (gpu/testing.hpp).
     // Caps the points in one slab's extended planes (for tests of slabbing on
     // small volumes); 0 restores the device's own limit.
     void set_max_slab_points(std::size_t points) { max_slab_points_ = points; }
