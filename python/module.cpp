@@ -145,108 +145,77 @@ std::shared_ptr<PyMesh> extract_array(py::array volume, float iso, const std::st
 
 // --- the extractor ------------------------------------------------------------
 
-// One device for many extractions. The CPU devices have no Vulkan state; a
-// Vulkan one keeps its context and pipelines. gpu::Extractor runs one
-// extraction at a time, and Python threads may share the object while the GIL
+// One device for many extractions: a vkiso::Device, which runs one
+// extraction at a time; Python threads may share the object while the GIL
 // is released, hence the mutex.
 struct ExtractorState {
     std::mutex mutex;
-    std::string device;    // what runs: "cpu", "reference" or the Vulkan device's label
-    std::string fallback;  // "auto" without Vulkan: why
-    double setup_seconds = 0;
-    std::unique_ptr<gpu::Context> context;      // declared before the extractor: destroyed after it
-    std::unique_ptr<gpu::Extractor> extractor;  // null on the CPU devices
+    double setup_seconds = 0;  // making the device (its prepare() calls not counted)
+    Device device;
+
+    explicit ExtractorState(const DeviceOptions& options) : device(timed(options, setup_seconds)) {}
+
+private:
+    static Device timed(const DeviceOptions& options, double& seconds) {
+        const auto start = Clock::now();
+        Device device(options);
+        seconds = since(start);
+        return device;
+    }
 };
 
 struct PyExtractor {
     std::shared_ptr<ExtractorState> state;
 };
 
-// A volume kept for new iso-values: on a Vulkan device, its samples and
-// min/max structure in device memory; on the CPU, a copy of its samples (so
-// that, as on a GPU, later writes to the array do not reach it).
+// A volume kept on the extractor's device (Device::upload).
 struct PyResident {
-    std::shared_ptr<ExtractorState> state;  // declared first: the context outlives `gpu`
-    gpu::ResidentVolume gpu;
-    Volume host;
-    std::size_t nx = 0, ny = 0, nz = 0;
-    glm::vec3 spacing{1.0f}, origin{0.0f};
-    SampleType type = SampleType::f32;
+    std::shared_ptr<ExtractorState> state;  // declared first: the device outlives `volume`
+    ResidentVolume volume;
 };
 
 PyExtractor make_extractor(const std::string& device, bool validation) {
-    PyExtractor out{std::make_shared<ExtractorState>()};
-    ExtractorState& s = *out.state;
-    const auto start = Clock::now();
-    if (device == "cpu" || device == "reference") {
-        s.device = device;
-        return out;
-    }
-    {
-        py::gil_scoped_release release;
-        gpu::ContextOptions options;
-        options.device = device;
-        options.validation = validation;
-        try {
-            s.context = std::make_unique<gpu::Context>(options);
-        } catch (const Error& e) {
-            // As vkiso::extract does: "auto" without a Vulkan device runs on the CPU.
-            if (device != "auto") throw;
-            s.fallback = e.what();
-        }
-        if (s.context) s.extractor = std::make_unique<gpu::Extractor>(*s.context);
-    }
-    s.device = s.context ? gpu::device_label(s.context->info()) : "cpu";
-    s.setup_seconds = since(start);
-    return out;
+    py::gil_scoped_release release;
+    return PyExtractor{std::make_shared<ExtractorState>(DeviceOptions{device, validation})};
 }
 
-// The mesh with what the extractor's device and the clock say of it.
-std::shared_ptr<PyMesh> finish(Mesh&& mesh, const ExtractorState& s, Clock::time_point start) {
-    ExtractInfo info;
-    info.device = s.device;
-    info.fallback = s.fallback;
+// The mesh with what the extractor's device and the clock say of it: the
+// seconds from the call's start, its set-up included.
+std::shared_ptr<PyMesh> finish(Mesh&& mesh, ExtractInfo& info, Clock::time_point start) {
     info.seconds = since(start);
-    if (s.extractor && !s.extractor->pipeline_cache_note().empty()) info.notes.push_back(s.extractor->pipeline_cache_note());
+    info.setup_seconds = 0;
     return wrap(std::move(mesh), info);
 }
 
 std::shared_ptr<PyMesh> extract_view(ExtractorState& s, const VolumeView& view, float iso, Method method, bool drop) {
     Mesh mesh;
+    ExtractInfo info;
     Clock::time_point start;
     {
         py::gil_scoped_release release;
         std::lock_guard lock(s.mutex);
         start = Clock::now();
-        if (s.extractor) {
-            mesh = s.extractor->extract(view, iso, method);
-        } else {
-            const ExtractOptions options{method, iso, s.device == "reference" ? "reference" : "cpu", false};
-            mesh = vkiso::extract(view, options);
-        }
-        if (drop) mesh = drop_degenerate(mesh);
+        mesh = s.device.extract(view, ExtractOptions{method, iso, {}, drop}, &info);
     }
     check_signals();
-    return finish(std::move(mesh), s, start);
+    return finish(std::move(mesh), info, start);
 }
 
 std::shared_ptr<PyMesh> extract_resident(PyResident& r, float iso, const std::string& method, bool drop) {
     check_signals();
     const Method m = parse_method(method);
     ExtractorState& s = *r.state;
-    if (!s.extractor) return extract_view(s, r.host.unchecked_view(), iso, m, drop);
-    validate_iso(iso);
     Mesh mesh;
+    ExtractInfo info;
     Clock::time_point start;
     {
         py::gil_scoped_release release;
         std::lock_guard lock(s.mutex);
         start = Clock::now();
-        mesh = s.extractor->extract(r.gpu, iso, m);
-        if (drop) mesh = drop_degenerate(mesh);
+        mesh = s.device.extract(r.volume, ExtractOptions{m, iso, {}, drop}, &info);
     }
     check_signals();
-    return finish(std::move(mesh), s, start);
+    return finish(std::move(mesh), info, start);
 }
 
 std::shared_ptr<PyResident> upload(PyExtractor& e, py::array volume, const std::array<float, 3>& spacing,
@@ -255,21 +224,10 @@ std::shared_ptr<PyResident> upload(PyExtractor& e, py::array volume, const std::
     const VolumeView view = view_of(volume, order, spacing, origin);
     auto r = std::make_shared<PyResident>();
     r->state = e.state;
-    r->nx = view.nx, r->ny = view.ny, r->nz = view.nz;
-    r->spacing = view.spacing, r->origin = view.origin, r->type = view.type;
-    ExtractorState& s = *e.state;
     {
         py::gil_scoped_release release;
-        if (s.extractor) {
-            std::lock_guard lock(s.mutex);
-            r->gpu = s.extractor->upload(view);
-        } else {
-            view.validate();  // now, as a GPU upload does, not at the first extraction
-            r->host = Volume::of_type(view.type, view.nx, view.ny, view.nz);
-            r->host.spacing = view.spacing;
-            r->host.origin = view.origin;
-            std::memcpy(r->host.data(), view.data, view.bytes());
-        }
+        std::lock_guard lock(e.state->mutex);
+        r->volume = e.state->device.upload(view);
     }
     check_signals();
     return r;
@@ -279,7 +237,7 @@ py::dict device_dict(const gpu::DeviceInfo& d) {
     py::dict out;
     out["index"] = d.index;
     out["name"] = d.name;
-    out["type"] = d.type;
+    out["type"] = std::string(gpu::device_type_name(d.type));
     out["driver"] = d.driver;
     out["driver_info"] = d.driver_info;
     out["api_version"] = d.api_version;
@@ -547,20 +505,19 @@ PYBIND11_MODULE(_vkiso, m) {
     py::class_<PyResident, std::shared_ptr<PyResident>>(
         m, "ResidentVolume",
         "A volume kept by an Extractor (vkiso.Extractor.upload): on a Vulkan device its samples and their\n"
-        "min/max structure in device memory, on the CPU a copy of its samples. extract(iso, method) uploads\n"
-        "nothing again. It keeps its Extractor's device alive.")
-        .def_property_readonly("dims", [](const PyResident& r) { return py::make_tuple(r.nx, r.ny, r.nz); })
-        .def_property_readonly("spacing", [](const PyResident& r) { return tuple_of(r.spacing); })
-        .def_property_readonly("origin", [](const PyResident& r) { return tuple_of(r.origin); })
-        .def_property_readonly("dtype", [](const PyResident& r) { return dtype_of(r.type); })
-        .def_property_readonly("device_bytes",
-                               [](const PyResident& r) { return r.state->extractor ? r.gpu.device_bytes() : 0; })
+        "min/max structure in device memory, on the CPU a copy of its samples (on \"cpu\" with their min/max\n"
+        "structure). extract(iso, method) uploads nothing again. It keeps its Extractor's device alive.")
+        .def_property_readonly("dims", [](const PyResident& r) { return py::make_tuple(r.volume.nx(), r.volume.ny(), r.volume.nz()); })
+        .def_property_readonly("spacing", [](const PyResident& r) { return tuple_of(r.volume.spacing()); })
+        .def_property_readonly("origin", [](const PyResident& r) { return tuple_of(r.volume.origin()); })
+        .def_property_readonly("dtype", [](const PyResident& r) { return dtype_of(r.volume.type()); })
+        .def_property_readonly("device_bytes", [](const PyResident& r) { return r.volume.device_bytes(); })
         .def("extract", &extract_resident, py::arg("iso"), py::arg("method") = "mc", py::arg("drop_degenerate") = false);
 
     py::class_<PyExtractor>(m, "Extractor")
         .def(py::init(&make_extractor), py::arg("device") = "auto", py::arg("validation") = false)
-        .def_property_readonly("device", [](const PyExtractor& e) { return e.state->device; })
-        .def_property_readonly("fallback", [](const PyExtractor& e) { return e.state->fallback; })
+        .def_property_readonly("device", [](const PyExtractor& e) { return e.state->device.label(); })
+        .def_property_readonly("fallback", [](const PyExtractor& e) { return e.state->device.fallback(); })
         .def_property_readonly("setup_seconds", [](const PyExtractor& e) { return e.state->setup_seconds; })
         .def("upload", &upload, py::arg("volume"), py::arg("spacing"), py::arg("origin"), py::arg("order"))
         .def("extract_array",
@@ -575,12 +532,11 @@ PYBIND11_MODULE(_vkiso, m) {
              py::arg("drop_degenerate"), py::arg("order"))
         .def("prepare",
              [](PyExtractor& e, const std::string& method, const py::dtype& dt) {
-                 if (!e.state->extractor) return;
                  const Method m = parse_method(method);
                  const SampleType type = sample_type_of(dt);
                  py::gil_scoped_release release;
                  std::lock_guard lock(e.state->mutex);
-                 e.state->extractor->prepare(m, type);
+                 e.state->device.prepare(m, type);
              },
              py::arg("method"), py::arg("dtype"));
 

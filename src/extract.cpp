@@ -1,17 +1,13 @@
-// The library's front door: routes an extraction to the device that runs it.
+// The library's front door: the device string parsed once, and every
+// extraction routed through the backend it names (src/backend/).
 #include <vkiso/vkiso.hpp>
 
+#include <backend/backend.hpp>
+#include <core/device.hpp>
 #include <core/sizes.hpp>
-#include <cpu/cpu.hpp>
-#include <vkiso/gpu.hpp>
-#include <reference/reference.hpp>
 
 #include <chrono>
 #include <memory>
-
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 
 namespace vkiso {
 
@@ -21,54 +17,52 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// A Vulkan context for `device`; for "auto", none (and why) where the machine
-// has no Vulkan driver or device, so the caller falls back to the CPU.
-std::unique_ptr<gpu::Context> make_context(const std::string& device, std::string& fallback) {
-    if (device != "auto") return std::make_unique<gpu::Context>(gpu::ContextOptions{device});
-    try {
-        return std::make_unique<gpu::Context>(gpu::ContextOptions{device});
-    } catch (const Error& e) {
-        fallback = e.what();
-        return nullptr;
-    }
-}
-
-// Building pipelines compiles shaders on the host (all of it on lavapipe),
-// and reading a volume may have freed buffers too: glibc keeps what was
-// freed, so hand it back before the next large allocation (on ch2, 16 MiB
-// less at the peak).
-void trim_heap() {
-#if defined(__GLIBC__)
-    malloc_trim(0);
-#endif
-}
-
-// The cheap checks of a request, before any device work.
-void check_request(const VolumeView& volume, const ExtractOptions& options) {
+// The checks of the options, before any device work.
+void check_options(const ExtractOptions& options) {
     validate_iso(options.iso);
-    require_extraction_memory({volume.nx, volume.ny, volume.nz}, "volume", sample_size(volume.type));
     if (options.plane_offsets && options.drop_degenerate)
         throw Error("extract: plane offsets describe the mesh as extracted; drop_degenerate would renumber it");
 }
 
+// The cheap checks of a request on the caller's samples. (A resident volume
+// passed the memory check's purpose when it was uploaded.)
+void check_request(const VolumeView& volume, const ExtractOptions& options) {
+    check_options(options);
+    require_extraction_memory({volume.nx, volume.ny, volume.nz}, "volume", sample_size(volume.type));
+}
+
 }  // namespace
 
-struct Device::State {
-    bool oracle = false;
-    std::string label, fallback;
-    double setup_seconds = 0;
-    // The extractor refers to the context: declared after it, destroyed first.
-    std::unique_ptr<gpu::Context> context;
-    std::unique_ptr<gpu::Extractor> extractor;
+struct ResidentVolume::State {
+    const backend::Backend* owner = nullptr;  // the backend that uploaded it
+    std::unique_ptr<backend::Resident> resident;
 };
 
-Device::Device(const std::string& device) : state_(std::make_unique<State>()) {
+ResidentVolume::ResidentVolume() = default;
+ResidentVolume::~ResidentVolume() = default;
+ResidentVolume::ResidentVolume(ResidentVolume&&) noexcept = default;
+ResidentVolume& ResidentVolume::operator=(ResidentVolume&&) noexcept = default;
+
+std::size_t ResidentVolume::nx() const { return state_ ? state_->resident->view().nx : 0; }
+std::size_t ResidentVolume::ny() const { return state_ ? state_->resident->view().ny : 0; }
+std::size_t ResidentVolume::nz() const { return state_ ? state_->resident->view().nz : 0; }
+glm::vec3 ResidentVolume::spacing() const { return state_ ? state_->resident->view().spacing : glm::vec3(0.0f); }
+glm::vec3 ResidentVolume::origin() const { return state_ ? state_->resident->view().origin : glm::vec3(0.0f); }
+SampleType ResidentVolume::type() const { return state_ ? state_->resident->view().type : SampleType::f32; }
+std::uint64_t ResidentVolume::device_bytes() const { return state_ ? state_->resident->device_bytes() : 0; }
+
+struct Device::State {
+    std::string fallback;
+    double setup_seconds = 0;
+    std::unique_ptr<backend::Backend> backend;
+};
+
+Device::Device(const std::string& device) : Device(DeviceOptions{device}) {}
+
+Device::Device(const DeviceOptions& options) : state_(std::make_unique<State>()) {
     const auto start = Clock::now();
     State& s = *state_;
-    s.oracle = device == "reference";
-    if (device != "cpu" && !s.oracle) s.context = make_context(device, s.fallback);
-    if (s.context) s.extractor = std::make_unique<gpu::Extractor>(*s.context);
-    s.label = s.context ? gpu::device_label(s.context->info()) : s.oracle ? "reference" : "cpu";
+    s.backend = backend::make_backend(parse_device(options.device), {options.validation}, &s.fallback);
     s.setup_seconds = seconds_since(start);
 }
 
@@ -76,55 +70,74 @@ Device::~Device() = default;
 Device::Device(Device&&) noexcept = default;
 Device& Device::operator=(Device&&) noexcept = default;
 
-const std::string& Device::label() const { return state_->label; }
+const std::string& Device::label() const { return state_->backend->label(); }
 const std::string& Device::fallback() const { return state_->fallback; }
 
 void Device::prepare(Method method, SampleType type) {
-    State& s = *state_;
-    if (!s.extractor) return;
     const auto start = Clock::now();
-    const std::size_t built = s.extractor->pipelines_built();
-    s.extractor->prepare(method, type);
-    if (s.extractor->pipelines_built() != built) trim_heap();
-    s.setup_seconds += seconds_since(start);
+    state_->backend->prepare(method, type);
+    state_->setup_seconds += seconds_since(start);
 }
 
+namespace {
+
+// ExtractInfo from what the backend reported.
+void fill_info(ExtractInfo* info, const backend::Backend& backend, const std::string& fallback, double setup_seconds,
+               double seconds, backend::Report&& report, std::vector<PlaneOffset>&& planes) {
+    if (!info) return;
+    info->device = backend.label();
+    info->fallback = fallback;
+    info->notes = backend.notes();
+    info->plane_offsets = std::move(planes);
+    info->setup_seconds = setup_seconds;
+    info->seconds = seconds;
+    info->passes = std::move(report.passes);
+}
+
+}  // namespace
+
+// Both extractions: set-up (the method's pipelines, where not prepared yet)
+// is timed apart from the extraction, so a cold start and the work itself
+// can be read apart.
 Mesh Device::extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info) {
     check_request(volume, options);
     State& s = *state_;
-    // Set-up (the method's pipelines, where not prepared yet) is timed apart
-    // from the extraction, so a cold start and the work itself can be read apart.
-    if (s.extractor) {
-        prepare(options.method, volume.type);
-        trim_heap();
-    }
+    const auto setup = Clock::now();
+    s.backend->make_ready(options.method, volume.type);
+    s.setup_seconds += seconds_since(setup);
     const auto ready = Clock::now();
-    gpu::PassTimes gpu_passes;
-    cpu::PassSeconds cpu_passes;
-    std::vector<PlaneOffset> plane_offsets;
-    std::vector<PlaneOffset>* planes = options.plane_offsets ? &plane_offsets : nullptr;
-    Mesh mesh = s.extractor ? s.extractor->extract(volume, options.iso, options.method, &gpu_passes, planes)
-                : s.oracle  ? reference::extract(volume, options.iso, options.method, nullptr, planes)
-                            : cpu::extract(volume, options.iso, options.method, 0, &cpu_passes, planes);
+    backend::Report report;
+    std::vector<PlaneOffset> planes;
+    Mesh mesh = s.backend->extract(volume, options.iso, options.method, &report, options.plane_offsets ? &planes : nullptr);
     if (options.drop_degenerate) mesh = drop_degenerate(mesh);
-    if (info) {
-        info->device = s.label;
-        info->fallback = s.fallback;
-        info->notes.clear();
-        if (s.extractor && !s.extractor->pipeline_cache_note().empty())
-            info->notes.push_back(s.extractor->pipeline_cache_note());
-        info->plane_offsets = std::move(plane_offsets);
-        info->setup_seconds = s.setup_seconds;
-        info->seconds = seconds_since(ready);
-        const gpu::PassTimes& g = gpu_passes;
-        info->passes.clear();
-        if (s.extractor)
-            info->passes = {{"upload", g.upload_s},     {"ranges", g.ranges_s}, {"select", g.select_s},
-                            {"classify", g.classify_s}, {"scan", g.scan_s},     {"generate", g.generate_s},
-                            {"readback", g.readback_s}};
-        else if (!s.oracle)
-            info->passes = {{"bits", cpu_passes.bits}, {"classify", cpu_passes.classify}, {"generate", cpu_passes.generate}};
-    }
+    fill_info(info, *s.backend, s.fallback, s.setup_seconds, seconds_since(ready), std::move(report), std::move(planes));
+    return mesh;
+}
+
+ResidentVolume Device::upload(const VolumeView& volume) {
+    ResidentVolume out;
+    out.state_ = std::make_unique<ResidentVolume::State>();
+    out.state_->owner = state_->backend.get();
+    out.state_->resident = state_->backend->upload(volume, false);
+    return out;
+}
+
+Mesh Device::extract(const ResidentVolume& volume, const ExtractOptions& options, ExtractInfo* info) {
+    if (!volume.state_) throw Error("extract: the resident volume holds nothing (Device::upload makes one)");
+    State& s = *state_;
+    if (volume.state_->owner != s.backend.get()) throw Error("extract: the resident volume was uploaded to another device");
+    const backend::Resident& resident = *volume.state_->resident;
+    const VolumeView& v = resident.view();
+    check_options(options);
+    const auto setup = Clock::now();
+    s.backend->make_ready(options.method, v.type);
+    s.setup_seconds += seconds_since(setup);
+    const auto ready = Clock::now();
+    backend::Report report;
+    std::vector<PlaneOffset> planes;
+    Mesh mesh = s.backend->extract(resident, options.iso, options.method, &report, options.plane_offsets ? &planes : nullptr);
+    if (options.drop_degenerate) mesh = drop_degenerate(mesh);
+    fill_info(info, *s.backend, s.fallback, s.setup_seconds, seconds_since(ready), std::move(report), std::move(planes));
     return mesh;
 }
 

@@ -171,7 +171,7 @@ struct Mesh {
 
 // Collapses the edges whose ends coincide and removes the zero-area triangles
 // on them (SPEC §1, --drop-degenerate), each only where the link condition
-// holds, so a closed 2-manifold mesh stays one (README, Conventions): vertices
+// holds, so a closed 2-manifold mesh stays one (docs/internals.md, Conventions): vertices
 // that coincide without such an edge stay apart, and the zero-area triangles
 // of a collapse that would break the manifold stay. The area is unchanged;
 // vertex order is kept (first occurrence).
@@ -225,6 +225,42 @@ struct ExtractInfo {
 // for a bad volume, a non-finite iso or an unknown device.
 Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info = nullptr);
 
+// How to make a Device.
+struct DeviceOptions {
+    std::string device = "cpu";   // as ExtractOptions::device
+    bool validation = false;      // a Vulkan device: the Khronos validation layer (gpu::ContextOptions::validation)
+};
+
+// A volume kept on a Device (Device::upload) for extractions at any number
+// of iso-values and methods, each the cold extraction's mesh byte for byte:
+// on a Vulkan device its samples and their min/max structure in device
+// memory; on "cpu" a copy of its samples with their min/max structure, so
+// a new iso reads only the samples near the surface; on "reference" a copy
+// of its samples. Later writes to the caller's samples do not reach it.
+// Move-only; it must not outlive the Device that made it.
+class ResidentVolume {
+public:
+    ResidentVolume();
+    ~ResidentVolume();
+    ResidentVolume(ResidentVolume&&) noexcept;
+    ResidentVolume& operator=(ResidentVolume&&) noexcept;
+
+    // The uploaded volume's shape, frame and type (all zero before an upload).
+    std::size_t nx() const;
+    std::size_t ny() const;
+    std::size_t nz() const;
+    glm::vec3 spacing() const;
+    glm::vec3 origin() const;
+    SampleType type() const;
+    // Vulkan device memory it holds (0 on the CPU devices).
+    std::uint64_t device_bytes() const;
+
+private:
+    friend class Device;
+    struct State;
+    std::unique_ptr<State> state_;
+};
+
 // A device made ready before the volume exists: for a GPU, its Vulkan
 // context and the pipelines of each method and sample type prepared; for
 // "cpu" and "reference", nothing to make. Preparing first, then reading the
@@ -237,6 +273,7 @@ public:
     // no Vulkan device works, and says why in fallback()). Throws
     // vkiso::Error for an unknown or unusable device.
     explicit Device(const std::string& device);
+    explicit Device(const DeviceOptions& options);
     ~Device();
     Device(Device&&) noexcept;
     Device& operator=(Device&&) noexcept;
@@ -247,6 +284,14 @@ public:
     // read); what it had to prepare counts in setup_seconds, which is the
     // time this device has spent being made and prepared so far.
     Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info = nullptr);
+
+    // `volume`, validated, kept on this device (see ResidentVolume). Throws
+    // vkiso::Error for a bad volume or one the device cannot hold.
+    ResidentVolume upload(const VolumeView& volume);
+    // The mesh extract(the uploaded volume, options, info) gives, without
+    // reading or uploading the samples again. Throws vkiso::Error for a
+    // volume another device uploaded, or one moved from.
+    Mesh extract(const ResidentVolume& volume, const ExtractOptions& options, ExtractInfo* info = nullptr);
 
     const std::string& label() const;     // the device that extracts, e.g. "cpu" (ExtractInfo::device)
     const std::string& fallback() const;  // ExtractInfo::fallback

@@ -7,10 +7,8 @@
 #include "driver_select.hpp"
 #include "raw_args.hpp"
 
-#include <cpu/cpu.hpp>
-#include <vkiso/gpu.hpp>
+#include <backend/backend.hpp>
 #include <objects/objects.hpp>
-#include <reference/reference.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -74,6 +72,12 @@ double seconds_of(const std::function<void()>& f) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The backend `device` names; "auto" without Vulkan is an error here, not
+// the CPU: a benchmark names what it times.
+std::unique_ptr<backend::Backend> bench_backend(const std::string& device) {
+    return backend::make_backend(parse_device(device), {.validation = false, .allow_fallback = false});
+}
+
 // --iso-sweep N: the cost of a new iso-value on a volume already on the
 // device, beside a cold extraction (the samples uploaded with it). The
 // sphere's field is the distance to its surface, so iso-values in [-r/2, r/2]
@@ -86,42 +90,27 @@ void run_iso_sweep(const BenchArgs& a) {
     const Volume volume = objects::sample_object(objects::parse_object("sphere:r=" + std::to_string(r)), dims);
     nlohmann::json rows = nlohmann::json::array();
     for (const std::string& device : split(a.devices)) {
-        std::unique_ptr<gpu::Context> context;
-        std::unique_ptr<gpu::Extractor> extractor;
-        if (device != "cpu" && device != "reference") {
-            context = std::make_unique<gpu::Context>(gpu::ContextOptions{device, false});
-            extractor = std::make_unique<gpu::Extractor>(*context);
-        }
-        auto cold = [&](float iso, Method m) {
-            if (extractor) return extractor->extract(volume, iso, m);
-            return device == "reference" ? reference::extract(volume, iso, m) : cpu::extract(volume, iso, m);
-        };
+        const std::unique_ptr<backend::Backend> backend = bench_backend(device);
         for (const std::string& mname : split(a.methods)) {
             const Method m = parse_method(mname);
-            if (extractor) extractor->prepare(m);
-            gpu::ResidentVolume resident;
-            std::unique_ptr<cpu::ResidentVolume> cpu_resident;
-            double upload_s = 0.0;
-            if (extractor) upload_s = seconds_of([&] { resident = extractor->upload(volume); });
-            else if (device == "cpu") upload_s = seconds_of([&] { cpu_resident = std::make_unique<cpu::ResidentVolume>(volume); });
-            auto warm = [&](float iso) {
-                if (extractor) return extractor->extract(resident, iso, m);
-                return cpu_resident ? cpu_resident->extract(iso, m) : cold(iso, m);
-            };
+            backend->prepare(m, volume.type);
+            std::unique_ptr<backend::Resident> resident;
+            // `volume` outlives the resident one: the CPU devices read it in place.
+            const double upload_s = seconds_of([&] { resident = backend->upload(volume, true); });
             // The same iso-values both ways, the fastest of --repeat runs each.
             double cold_s = 0, sweep_s = 0;
             for (int i = 0; i < a.iso_sweep; ++i) {
                 const float iso = float(r * (double(i) / std::max(1, a.iso_sweep - 1) - 0.5));
                 double c = 1e300, w = 1e300;
                 for (int rep = 0; rep < a.repeat; ++rep) {
-                    c = std::min(c, seconds_of([&] { cold(iso, m); }));
-                    w = std::min(w, seconds_of([&] { warm(iso); }));
+                    c = std::min(c, seconds_of([&] { backend->extract(volume, iso, m, nullptr, nullptr); }));
+                    w = std::min(w, seconds_of([&] { backend->extract(*resident, iso, m, nullptr, nullptr); }));
                 }
                 cold_s += c / a.iso_sweep;
                 sweep_s += w;
             }
             const double per_iso = sweep_s / a.iso_sweep;
-            const std::string label = extractor ? gpu::device_label(context->info()) : device;
+            const std::string& label = backend->label();
             nlohmann::json row = {{"device", label}, {"method", mname}, {"grid", {dims[0], dims[1], dims[2]}},
                                   {"cold_seconds", cold_s}, {"upload_seconds", upload_s}, {"iso_values", a.iso_sweep},
                                   {"seconds_per_iso", per_iso}, {"ratio_to_cold", per_iso / cold_s}};
@@ -162,13 +151,7 @@ void run_bench(const BenchArgs& a) {
     const float iso = a.file.empty() ? 0.0f : a.iso;
     nlohmann::json rows = nlohmann::json::array();
     for (const std::string& device : split(a.devices)) {
-        std::unique_ptr<gpu::Context> context;
-        std::unique_ptr<gpu::Extractor> extractor;
-        const bool on_host = device == "cpu" || device == "reference";
-        if (!on_host) {
-            context = std::make_unique<gpu::Context>(gpu::ContextOptions{device, false});
-            extractor = std::make_unique<gpu::Extractor>(*context);
-        }
+        const std::unique_ptr<backend::Backend> backend = bench_backend(device);
         for (const auto& [field, volume] : fields)
             for (const std::string& mname : split(a.methods)) {
                 const Method m = parse_method(mname);
@@ -176,30 +159,17 @@ void run_bench(const BenchArgs& a) {
                 const double mcells = double(dims[0] - 1) * double(dims[1] - 1) * double(dims[2] - 1) / 1e6;
                 // The pipelines first: set-up is not the extraction (as
                 // `extract --json` keeps setup_seconds apart).
-                if (extractor) extractor->prepare(m, volume.type);
+                backend->prepare(m, volume.type);
                 nlohmann::json best;
                 double best_total = 1e300, first_total = 0;
                 std::size_t triangles = 0;
                 for (int r = 0; r < a.repeat; ++r) {
                     nlohmann::json row;
                     const auto start = std::chrono::steady_clock::now();
-                    if (device == "reference") {
-                        reference::PassSeconds s;
-                        triangles = reference::extract(volume, iso, m, &s).triangle_count();
-                        row["passes"] = {{"vertices", s.vertices}, {"triangles", s.triangles}};
-                    } else if (device == "cpu") {
-                        cpu::PassSeconds s;
-                        triangles = cpu::extract(volume, iso, m, 0, &s).triangle_count();
-                        row["passes"] = {{"bits", s.bits}, {"classify", s.classify}, {"generate", s.generate}};
-                    } else {
-                        gpu::PassTimes t;
-                        triangles = extractor->extract(volume, iso, m, &t).triangle_count();
-                        row["passes"] = {{"upload", t.upload_s},     {"ranges", t.ranges_s},     {"select", t.select_s},
-                                         {"classify", t.classify_s}, {"scan", t.scan_s},         {"generate", t.generate_s},
-                                         {"readback", t.readback_s}};
-                        row["slabs"] = t.slabs;
-                        row["active_points"] = t.active_points;
-                    }
+                    backend::Report report;
+                    triangles = backend->extract(volume, iso, m, &report, nullptr).triangle_count();
+                    for (const auto& [pass, seconds] : report.passes) row["passes"][pass] = seconds;
+                    for (const auto& [what, count] : report.counts) row[what] = count;
                     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
                     if (r == 0) first_total = total;
                     if (total < best_total) {
@@ -207,7 +177,7 @@ void run_bench(const BenchArgs& a) {
                         best = row;
                     }
                 }
-                best["device"] = extractor ? gpu::device_label(context->info()) : device;
+                best["device"] = backend->label();
                 best["field"] = field;
                 best["method"] = mname;
                 best["grid"] = {dims[0], dims[1], dims[2]};

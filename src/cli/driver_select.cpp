@@ -1,5 +1,8 @@
 #include "driver_select.hpp"
 
+#include <core/device.hpp>
+#include <vkiso/vkiso.hpp>
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -49,8 +52,14 @@ std::optional<std::string> drivers_for(const std::vector<std::string>& devices, 
                                        const std::vector<std::string>& dirs) {
     bool lavapipe = false;
     for (const std::string& d : devices) {
-        if (d == "cpu" || d == "reference") continue;
-        if (d != "lavapipe") return std::nullopt;  // a GPU, or auto: every driver
+        DeviceSpec spec;
+        try {
+            spec = parse_device(d);
+        } catch (const Error&) {
+            return std::nullopt;  // refused where it is used, with parse_device's message
+        }
+        if (!spec.vulkan()) continue;
+        if (spec.kind != DeviceSpec::Kind::lavapipe) return std::nullopt;  // a GPU, or auto: every driver
         lavapipe = true;
     }
     if (!lavapipe) return std::nullopt;

@@ -8,6 +8,7 @@
 #include <io/mesh/mesh_readers.hpp>
 #include <objects/objects.hpp>
 #include <render/render.hpp>
+#include <core/device.hpp>
 #include <vkiso/gpu.hpp>
 
 #include <nlohmann/json.hpp>
@@ -65,7 +66,7 @@ void run_render(const RenderArgs& a) {
     if (a.out.empty()) throw Error("render: -o OUT.png is required");
     if (std::filesystem::path(a.out).extension() != ".png")
         throw Error("render: output '" + a.out + "' must end in .png");
-    if (a.device == "cpu" || a.device == "reference")
+    if (!parse_device(a.device).vulkan())
         throw Error("render: it draws with Vulkan; --device must be auto, lavapipe, gpu or gpu:K, not '" + a.device + "'");
     render::RenderOptions options;
     std::tie(options.width, options.height) = parse_size(a.size);

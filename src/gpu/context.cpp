@@ -2,6 +2,8 @@
 
 #include "vk_check.hpp"
 
+#include <core/device.hpp>
+
 #include <config.h>
 
 #include <algorithm>
@@ -21,13 +23,13 @@ std::string version_text(std::uint32_t v) {
            std::to_string(VK_API_VERSION_PATCH(v));
 }
 
-const char* type_name(VkPhysicalDeviceType t) {
+DeviceType device_type(VkPhysicalDeviceType t) {
     switch (t) {
-        case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete";
-        case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated";
-        case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual";
-        case VK_PHYSICAL_DEVICE_TYPE_CPU: return "cpu";
-        default: return "other";
+        case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return DeviceType::discrete;
+        case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return DeviceType::integrated;
+        case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return DeviceType::virtual_gpu;
+        case VK_PHYSICAL_DEVICE_TYPE_CPU: return DeviceType::cpu;
+        default: return DeviceType::other;
     }
 }
 
@@ -138,7 +140,7 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index) {
     DeviceInfo info;
     info.index = index;
     info.name = p.deviceName;
-    info.type = type_name(p.deviceType);
+    info.type = device_type(p.deviceType);
     info.driver = driver.driverName;
     info.driver_info = driver.driverInfo;
     info.api_version = version_text(p.apiVersion);
@@ -181,33 +183,32 @@ std::vector<DeviceInfo> describe_all(const std::vector<VkPhysicalDevice>& pds) {
     std::uint32_t gpus = 0;
     for (std::uint32_t i = 0; i < pds.size(); ++i) {
         infos.push_back(describe(pds[i], i));
-        if (infos.back().type != "cpu") infos.back().gpu_ordinal = gpus++;
+        if (infos.back().type != DeviceType::cpu) infos.back().gpu_ordinal = gpus++;
     }
     return infos;
 }
 
 // Picks the device `want` names among `infos`; -1 when none.
-int choose(const std::vector<DeviceInfo>& infos, const std::string& want) {
+int choose(const std::vector<DeviceInfo>& infos, const DeviceSpec& want) {
     auto first = [&](auto pred) {
         for (std::size_t i = 0; i < infos.size(); ++i)
             if (infos[i].usable && pred(infos[i])) return int(i);
         return -1;
     };
-    auto is_gpu = [](const DeviceInfo& d) { return d.type != "cpu"; };
-    if (want == "lavapipe") return first([](const DeviceInfo& d) { return d.lavapipe; });
-    if (want == "gpu") return first(is_gpu);
-    if (want.rfind("gpu:", 0) == 0) {
-        const std::string k = want.substr(4);
-        if (k.empty() || k.find_first_not_of("0123456789") != std::string::npos || k.size() > 6)
-            throw Error("device '" + want + "': K in gpu:K must be a whole number");
-        const std::uint32_t ordinal = std::uint32_t(std::stoul(k));
-        return first([&](const DeviceInfo& d) { return is_gpu(d) && d.gpu_ordinal == ordinal; });
+    auto is_gpu = [](const DeviceInfo& d) { return d.type != DeviceType::cpu; };
+    switch (want.kind) {
+        case DeviceSpec::Kind::lavapipe: return first([](const DeviceInfo& d) { return d.lavapipe; });
+        case DeviceSpec::Kind::gpu:
+            if (!want.has_ordinal) return first(is_gpu);
+            return first([&](const DeviceInfo& d) { return is_gpu(d) && d.gpu_ordinal == want.ordinal; });
+        case DeviceSpec::Kind::automatic: {
+            const int gpu = first(is_gpu);
+            return gpu >= 0 ? gpu : first([](const DeviceInfo& d) { return d.lavapipe; });
+        }
+        case DeviceSpec::Kind::reference:
+        case DeviceSpec::Kind::cpu: break;
     }
-    if (want == "auto") {
-        const int gpu = first(is_gpu);
-        return gpu >= 0 ? gpu : first([](const DeviceInfo& d) { return d.lavapipe; });
-    }
-    throw Error("unknown device '" + want + "'; expected auto, cpu, lavapipe, gpu or gpu:K");
+    return -1;  // not reached: the constructor refuses the CPU devices
 }
 
 }  // namespace
@@ -225,6 +226,10 @@ VKAPI_ATTR VkBool32 VKAPI_CALL Context::on_message(VkDebugUtilsMessageSeverityFl
 
 Context::Context(const ContextOptions& options)
     : force_staging_(options.force_staging || env_flag("VKISO_FORCE_STAGING")), budget_(options.memory_budget) {
+    // The device string first, so a bad one is refused before any Vulkan work.
+    const DeviceSpec want = parse_device(options.device);
+    if (!want.vulkan())
+        throw Error("device '" + want.text + "' is not a Vulkan device; expected auto, lavapipe, gpu or gpu:K");
     const bool validation = options.validation || env_flag("VKISO_VALIDATION");
     bool messenger = false;
     instance_ = create_instance(validation, messenger);
@@ -243,11 +248,12 @@ Context::Context(const ContextOptions& options)
         }
         const auto pds = physical_devices(instance_);
         const auto infos = describe_all(pds);
-        const int chosen = choose(infos, options.device);
+        const int chosen = choose(infos, want);
         if (chosen < 0) {
             std::string found;
             for (const auto& d : infos)
-                found += (found.empty() ? "" : "; ") + d.name + " (" + d.type + (d.usable ? "" : ", " + d.why_unusable) + ")";
+                found += (found.empty() ? "" : "; ") + d.name + " (" + std::string(device_type_name(d.type)) +
+                         (d.usable ? "" : ", " + d.why_unusable) + ")";
             throw Error("no usable Vulkan device matches '" + options.device + "' (found: " +
                         (found.empty() ? "none" : found) + ")");
         }
@@ -457,9 +463,20 @@ void Context::end_submit_wait(VkCommandBuffer cmd) {
     VKISO_VK_CHECK(vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX));
 }
 
+std::string_view device_type_name(DeviceType type) {
+    switch (type) {
+        case DeviceType::discrete: return "discrete";
+        case DeviceType::integrated: return "integrated";
+        case DeviceType::virtual_gpu: return "virtual";
+        case DeviceType::cpu: return "cpu";
+        case DeviceType::other: break;
+    }
+    return "other";
+}
+
 std::string select_as(const DeviceInfo& info) {
     if (info.lavapipe) return "lavapipe";
-    return info.type == "cpu" ? "" : "gpu:" + std::to_string(info.gpu_ordinal);
+    return info.type == DeviceType::cpu ? "" : "gpu:" + std::to_string(info.gpu_ordinal);
 }
 
 std::string device_label(const DeviceInfo& info) {

@@ -21,6 +21,7 @@
 
 #include <cli/json_out.hpp>
 #include <cli/no_empty_values.hpp>
+#include <core/device.hpp>
 #include <io/atomic_file.hpp>
 #include <io/mesh/mesh_writers.hpp>
 #include <objects/objects.hpp>
@@ -77,7 +78,14 @@ void maybe_fail(const Comm& comm, const char* step) {
 // One GPU per rank where several are present (ranks on one node take them in
 // turn); otherwise the device asked for.
 std::string rank_device(const std::string& asked) {
-    if (asked != "auto" && asked != "gpu") return asked;
+    DeviceSpec spec;
+    try {
+        spec = parse_device(asked);
+    } catch (const Error&) {
+        return asked;  // extract() refuses it, with parse_device's message
+    }
+    const bool any_gpu = spec.kind == DeviceSpec::Kind::automatic || (spec.kind == DeviceSpec::Kind::gpu && !spec.has_ordinal);
+    if (!any_gpu) return asked;
     std::vector<gpu::DeviceInfo> gpus;
     try {
         for (const auto& d : gpu::list_devices())

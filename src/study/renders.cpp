@@ -4,6 +4,7 @@
 // a Vulkan device, from the extraction's GPU buffers.
 #include "study.hpp"
 
+#include <core/device.hpp>
 #include <objects/objects.hpp>
 #include <render/render.hpp>
 #include <vkiso/gpu.hpp>
@@ -48,7 +49,7 @@ const std::vector<std::string>& render_files() {
 
 nlohmann::json draw_renders(const StudyOptions& o, const std::vector<std::string>& specs, std::ostream& progress) {
     // The study's device where it names a Vulkan one, else the first that draws.
-    const bool vulkan = o.device == "auto" || o.device == "lavapipe" || o.device.rfind("gpu", 0) == 0;
+    const bool vulkan = parse_device(o.device).vulkan();
     gpu::ContextOptions co;
     co.device = vulkan ? o.device : "auto";
     co.graphics = true;

@@ -1,0 +1,200 @@
+// The three backends: the reference, the fast CPU path and a Vulkan device
+// (gpu::Extractor and gpu::ResidentVolume as they are).
+#include "backend.hpp"
+
+#include <cpu/cpu.hpp>
+#include <reference/reference.hpp>
+#include <vkiso/gpu.hpp>
+
+#include <cstring>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+namespace vkiso::backend {
+
+namespace {
+
+// Building pipelines compiles shaders on the host (all of it on lavapipe),
+// and reading a volume may have freed buffers too: glibc keeps what was
+// freed, so hand it back before the next large allocation (on ch2, 16 MiB
+// less at the peak).
+void trim_heap() {
+#if defined(__GLIBC__)
+    malloc_trim(0);
+#endif
+}
+
+// A host device's resident volume: the caller's samples (borrowed) or a
+// copy of them, which later writes to the caller's do not reach.
+struct HostResident : Resident {
+    Volume copy;
+
+    HostResident(const VolumeView& volume, bool borrow) {
+        volume.validate_shape();  // before a copy reads `bytes()` from `data`
+        view_ = volume;
+        if (borrow) return;
+        copy = Volume::of_type(volume.type, volume.nx, volume.ny, volume.nz);
+        std::memcpy(copy.data(), volume.data, volume.bytes());
+        view_.data = copy.data();
+    }
+};
+
+const HostResident& host_resident(const Resident& volume) {
+    const auto* r = dynamic_cast<const HostResident*>(&volume);
+    if (!r) throw Error("extract: the resident volume was uploaded to another device");
+    return *r;
+}
+
+class ReferenceBackend final : public Backend {
+public:
+    ReferenceBackend() { label_ = "reference"; }
+
+    Mesh extract(const VolumeView& volume, float iso, Method method, Report* report,
+                 std::vector<PlaneOffset>* planes) override {
+        reference::PassSeconds s;
+        Mesh mesh = reference::extract(volume, iso, method, report ? &s : nullptr, planes);
+        if (report) *report = {{{"vertices", s.vertices}, {"triangles", s.triangles}}, {}};
+        return mesh;
+    }
+    // Nothing to keep but the samples: the oracle reads them all every time.
+    std::unique_ptr<Resident> upload(const VolumeView& volume, bool borrow) override {
+        volume.validate();  // now, as a GPU upload does, not at the first extraction
+        return std::make_unique<HostResident>(volume, borrow);
+    }
+    Mesh extract(const Resident& volume, float iso, Method method, Report* report,
+                 std::vector<PlaneOffset>* planes) override {
+        return extract(host_resident(volume).view(), iso, method, report, planes);
+    }
+};
+
+// The fast CPU path's resident volume: cpu::ResidentVolume over the samples.
+struct CpuResident : HostResident {
+    cpu::ResidentVolume ranges;  // declared after the copy it reads
+    CpuResident(const VolumeView& volume, bool borrow) : HostResident(volume, borrow), ranges(view_) {}
+};
+
+Report cpu_report(const cpu::PassSeconds& s) {
+    return {{{"bits", s.bits}, {"classify", s.classify}, {"generate", s.generate}}, {}};
+}
+
+class CpuBackend final : public Backend {
+public:
+    CpuBackend() { label_ = "cpu"; }
+
+    Mesh extract(const VolumeView& volume, float iso, Method method, Report* report,
+                 std::vector<PlaneOffset>* planes) override {
+        cpu::PassSeconds s;
+        Mesh mesh = cpu::extract(volume, iso, method, 0, report ? &s : nullptr, planes);
+        if (report) *report = cpu_report(s);
+        return mesh;
+    }
+    std::unique_ptr<Resident> upload(const VolumeView& volume, bool borrow) override {
+        return std::make_unique<CpuResident>(volume, borrow);  // validates as it builds the ranges
+    }
+    Mesh extract(const Resident& volume, float iso, Method method, Report* report,
+                 std::vector<PlaneOffset>* planes) override {
+        const auto* r = dynamic_cast<const CpuResident*>(&volume);
+        if (!r) throw Error("extract: the resident volume was uploaded to another device");
+        // The resident path counts no planes: those come from a cold
+        // extraction of the same samples (the same mesh, byte for byte).
+        if (planes) return extract(r->view(), iso, method, report, planes);
+        cpu::PassSeconds s;
+        Mesh mesh = r->ranges.extract(iso, method, 0, report ? &s : nullptr);
+        if (report) *report = cpu_report(s);
+        return mesh;
+    }
+};
+
+struct GpuResident : Resident {
+    gpu::ResidentVolume volume;
+    const gpu::Extractor* owner = nullptr;
+
+    GpuResident(const VolumeView& shape, gpu::ResidentVolume uploaded, const gpu::Extractor* by)
+        : volume(std::move(uploaded)), owner(by) {
+        view_ = shape;
+        view_.data = nullptr;  // the samples are in device memory
+    }
+    std::uint64_t device_bytes() const override { return volume.device_bytes(); }
+};
+
+Report gpu_report(const gpu::PassTimes& t) {
+    return {{{"upload", t.upload_s},
+             {"ranges", t.ranges_s},
+             {"select", t.select_s},
+             {"classify", t.classify_s},
+             {"scan", t.scan_s},
+             {"generate", t.generate_s},
+             {"readback", t.readback_s}},
+            {{"slabs", t.slabs}, {"active_points", t.active_points}}};
+}
+
+class GpuBackend final : public Backend {
+public:
+    explicit GpuBackend(std::unique_ptr<gpu::Context> context)
+        : context_(std::move(context)), extractor_(std::make_unique<gpu::Extractor>(*context_)) {
+        label_ = gpu::device_label(context_->info());
+    }
+
+    void prepare(Method method, SampleType type) override {
+        const std::size_t built = extractor_->pipelines_built();
+        extractor_->prepare(method, type);
+        if (extractor_->pipelines_built() != built) trim_heap();
+    }
+    void make_ready(Method method, SampleType type) override {
+        prepare(method, type);
+        trim_heap();
+    }
+    Mesh extract(const VolumeView& volume, float iso, Method method, Report* report,
+                 std::vector<PlaneOffset>* planes) override {
+        gpu::PassTimes t;
+        Mesh mesh = extractor_->extract(volume, iso, method, report ? &t : nullptr, planes);
+        if (report) *report = gpu_report(t);
+        return mesh;
+    }
+    std::unique_ptr<Resident> upload(const VolumeView& volume, bool) override {
+        return std::make_unique<GpuResident>(volume, extractor_->upload(volume), extractor_.get());
+    }
+    Mesh extract(const Resident& volume, float iso, Method method, Report* report,
+                 std::vector<PlaneOffset>* planes) override {
+        const auto* r = dynamic_cast<const GpuResident*>(&volume);
+        if (!r || r->owner != extractor_.get()) throw Error("extract: the resident volume was uploaded to another device");
+        gpu::PassTimes t;
+        Mesh mesh = extractor_->extract(r->volume, iso, method, report ? &t : nullptr, planes);
+        if (report) *report = gpu_report(t);
+        return mesh;
+    }
+    std::vector<std::string> notes() const override {
+        const std::string& note = extractor_->pipeline_cache_note();
+        if (note.empty()) return {};
+        return {note};
+    }
+
+private:
+    // The extractor refers to the context: declared after it, destroyed first.
+    std::unique_ptr<gpu::Context> context_;
+    std::unique_ptr<gpu::Extractor> extractor_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_backend(const DeviceSpec& device, const Options& options, std::string* fallback) {
+    if (device.kind == DeviceSpec::Kind::reference) return std::make_unique<ReferenceBackend>();
+    if (device.kind == DeviceSpec::Kind::cpu) return std::make_unique<CpuBackend>();
+    gpu::ContextOptions co;
+    co.device = device.text;
+    co.validation = options.validation;
+    std::unique_ptr<gpu::Context> context;
+    try {
+        context = std::make_unique<gpu::Context>(co);
+    } catch (const Error& e) {
+        // "auto" on a machine with no Vulkan driver or device runs on the CPU.
+        if (device.kind != DeviceSpec::Kind::automatic || !options.allow_fallback) throw;
+        if (fallback) *fallback = e.what();
+        return std::make_unique<CpuBackend>();
+    }
+    return std::make_unique<GpuBackend>(std::move(context));
+}
+
+}  // namespace vkiso::backend

@@ -1,0 +1,89 @@
+// The one seam every device implements (ARCHITECTURE.md): the reference, the
+// fast CPU path and a Vulkan device each prepare, extract a volume, keep one
+// resident and extract from it, and report their passes by name. vkiso::Device
+// (src/extract.cpp), vkiso bench and the Python module all go through it, so
+// a new device or a new pass is written here once.
+#pragma once
+
+#include <core/device.hpp>
+#include <vkiso/vkiso.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vkiso::backend {
+
+// What an extraction did besides its mesh, for ExtractInfo and vkiso bench.
+struct Report {
+    // Wall time of each pass in seconds, in the order they ran.
+    std::vector<std::pair<std::string, double>> passes;
+    // What a pass counted (a Vulkan device: slabs, active_points).
+    std::vector<std::pair<std::string, std::uint64_t>> counts;
+};
+
+// A volume kept by a backend for extractions at many iso-values and methods.
+class Resident {
+public:
+    virtual ~Resident() = default;
+    // The volume's shape, frame and type; `data` is null where the samples
+    // live in device memory.
+    const VolumeView& view() const { return view_; }
+    // Vulkan device memory it holds (0 on the CPU devices).
+    virtual std::uint64_t device_bytes() const { return 0; }
+
+protected:
+    VolumeView view_;
+};
+
+class Backend {
+public:
+    virtual ~Backend() = default;
+    // How ExtractInfo::device names it: "reference", "cpu" or the Vulkan
+    // device's label.
+    const std::string& label() const { return label_; }
+
+    // Builds what extracting `type` samples with `method` needs (a Vulkan
+    // device's pipelines); nothing on the CPU devices.
+    virtual void prepare(Method, SampleType) {}
+    // prepare, and whatever else makes the device ready for an extraction
+    // that is timed apart from its set-up (the heap freed back to the system).
+    virtual void make_ready(Method method, SampleType type) { prepare(method, type); }
+
+    // The mesh of `volume` (validated) at `iso` with `method`; with
+    // `planes`, each z-plane's share (nz + 1 entries); with `report`, its
+    // passes.
+    virtual Mesh extract(const VolumeView& volume, float iso, Method method, Report* report,
+                         std::vector<PlaneOffset>* planes) = 0;
+    // `volume` (validated) kept for many extractions. With `borrow`, the
+    // caller promises its samples outlive the result unchanged, and the CPU
+    // devices read them in place; otherwise they keep a copy, so the caller
+    // may free or change them, as after a GPU upload.
+    virtual std::unique_ptr<Resident> upload(const VolumeView& volume, bool borrow) = 0;
+    // The same mesh as extract(the uploaded volume, ...); `volume` must come
+    // from this backend's upload.
+    virtual Mesh extract(const Resident& volume, float iso, Method method, Report* report,
+                         std::vector<PlaneOffset>* planes) = 0;
+
+    // What the caller may want to show and the extraction did not need (a
+    // pipeline cache file that was skipped).
+    virtual std::vector<std::string> notes() const { return {}; }
+
+protected:
+    std::string label_;
+};
+
+struct Options {
+    bool validation = false;  // Vulkan devices: gpu::ContextOptions::validation
+    // "auto" runs on the CPU where no Vulkan device works (and says why in
+    // `fallback`); without, that is an error.
+    bool allow_fallback = true;
+};
+
+// The backend `device` names. Throws vkiso::Error for a Vulkan device that
+// cannot be made. For "auto" on the CPU, *fallback says why.
+std::unique_ptr<Backend> make_backend(const DeviceSpec& device, const Options& options, std::string* fallback = nullptr);
+
+}  // namespace vkiso::backend
