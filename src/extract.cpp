@@ -81,37 +81,39 @@ void Device::prepare(Method method, SampleType type) {
 
 namespace {
 
-// ExtractInfo from what the backend reported.
-void fill_info(ExtractInfo* info, const backend::Backend& backend, const std::string& fallback, double setup_seconds,
-               double seconds, backend::Report&& report, std::vector<PlaneOffset>&& planes) {
-    if (!info) return;
-    info->device = backend.label();
-    info->fallback = fallback;
-    info->notes = backend.notes();
-    info->plane_offsets = std::move(planes);
-    info->setup_seconds = setup_seconds;
-    info->seconds = seconds;
-    info->passes = std::move(report.passes);
-}
-
-}  // namespace
-
-// Both extractions: set-up (the method's pipelines, where not prepared yet)
-// is timed apart from the extraction, so a cold start and the work itself
-// can be read apart.
-Mesh Device::extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info) {
-    check_request(volume, options);
-    State& s = *state_;
+// One extraction on a device's backend (`state`: Device::State), run(report,
+// planes) doing the work itself. Set-up (the method's pipelines, where not
+// prepared yet) is timed apart from the extraction, so a cold start and the
+// work can be read apart; then ExtractInfo from what the backend reported.
+template <class State, class Run>
+Mesh timed_extraction(State& s, SampleType type, const ExtractOptions& options, ExtractInfo* info, Run run) {
     const auto setup = Clock::now();
-    s.backend->make_ready(options.method, volume.type);
+    s.backend->make_ready(options.method, type);
     s.setup_seconds += seconds_since(setup);
     const auto ready = Clock::now();
     backend::Report report;
     std::vector<PlaneOffset> planes;
-    Mesh mesh = s.backend->extract(volume, options.iso, options.method, &report, options.plane_offsets ? &planes : nullptr);
+    Mesh mesh = run(&report, options.plane_offsets ? &planes : nullptr);
     if (options.drop_degenerate) mesh = drop_degenerate(mesh);
-    fill_info(info, *s.backend, s.fallback, s.setup_seconds, seconds_since(ready), std::move(report), std::move(planes));
+    if (info) {
+        info->device = s.backend->label();
+        info->fallback = s.fallback;
+        info->notes = s.backend->notes();
+        info->plane_offsets = std::move(planes);
+        info->setup_seconds = s.setup_seconds;
+        info->seconds = seconds_since(ready);
+        info->passes = std::move(report.passes);
+    }
     return mesh;
+}
+
+}  // namespace
+
+Mesh Device::extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info) {
+    check_request(volume, options);
+    return timed_extraction(*state_, volume.type, options, info, [&](backend::Report* report, std::vector<PlaneOffset>* planes) {
+        return state_->backend->extract(volume, options.iso, options.method, report, planes);
+    });
 }
 
 ResidentVolume Device::upload(const VolumeView& volume) {
@@ -124,21 +126,13 @@ ResidentVolume Device::upload(const VolumeView& volume) {
 
 Mesh Device::extract(const ResidentVolume& volume, const ExtractOptions& options, ExtractInfo* info) {
     if (!volume.state_) throw Error("extract: the resident volume holds nothing (Device::upload makes one)");
-    State& s = *state_;
-    if (volume.state_->owner != s.backend.get()) throw Error("extract: the resident volume was uploaded to another device");
+    if (volume.state_->owner != state_->backend.get()) throw Error("extract: the resident volume was uploaded to another device");
     const backend::Resident& resident = *volume.state_->resident;
-    const VolumeView& v = resident.view();
     check_options(options);
-    const auto setup = Clock::now();
-    s.backend->make_ready(options.method, v.type);
-    s.setup_seconds += seconds_since(setup);
-    const auto ready = Clock::now();
-    backend::Report report;
-    std::vector<PlaneOffset> planes;
-    Mesh mesh = s.backend->extract(resident, options.iso, options.method, &report, options.plane_offsets ? &planes : nullptr);
-    if (options.drop_degenerate) mesh = drop_degenerate(mesh);
-    fill_info(info, *s.backend, s.fallback, s.setup_seconds, seconds_since(ready), std::move(report), std::move(planes));
-    return mesh;
+    return timed_extraction(*state_, resident.view().type, options, info,
+                            [&](backend::Report* report, std::vector<PlaneOffset>* planes) {
+                                return state_->backend->extract(resident, options.iso, options.method, report, planes);
+                            });
 }
 
 Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info) {
