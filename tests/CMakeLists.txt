@@ -6,6 +6,9 @@ function(vkiso_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
   target_link_libraries(${name} PRIVATE vkiso_tools GTest::gtest_main vkiso_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  # The tests' own files (seed corpus, the glTF validator), by absolute path:
+  # __FILE__ is relative under a compiler launcher such as ccache's base_dir.
+  target_compile_definitions(${name} PRIVATE VKISO_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
 endfunction()
 

@@ -15,7 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kCorpus = fs::path(__FILE__).parent_path() / "fuzz" / "corpus";
+const fs::path kCorpus = fs::path(VKISO_TESTS_DIR) / "fuzz" / "corpus";
 
 void expect_grid(const Volume& v, glm::vec3 origin, const std::string& what) {
     ASSERT_EQ(v.nx, 4u) << what;

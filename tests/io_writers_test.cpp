@@ -138,7 +138,7 @@ TEST(Writers, GlbHoldsPositionsNormalsIndicesAndExactBounds) {
 
 // The Khronos validator, installed by scripts/install-deps.sh into tests/node.
 nlohmann::json validate_glb(const fs::path& glb) {
-    const fs::path tools = fs::path(__FILE__).parent_path() / "node";
+    const fs::path tools = fs::path(VKISO_TESTS_DIR) / "node";
     if (!fs::exists(tools / "node_modules" / "gltf-validator"))
         throw std::runtime_error("the glTF validator is missing: run scripts/install-deps.sh (npm install --prefix " +
                                  tools.string() + ")");
