@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# The SHA-256 of every method's mesh on every paper object, on ch2 and on
+# random fields, from each device: what a refactoring must leave the same
+# bytes. Usage:
+#   scripts/mesh-digests.sh VKISO [--check FILE | --write FILE]
+# With --check, fails naming every line that differs from FILE (the digests
+# tests/mesh_digests.txt holds, made before issue 27's refactoring).
+set -euo pipefail
+vkiso="$1"
+mode="${2:-}"
+file="${3:-}"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+
+# Random fields, the same bytes everywhere (an LCG, no numpy): u8 samples,
+# whose iso 127.5 no sample equals, and f32 samples in [-1, 1) at iso 0.
+/usr/bin/python3 - "$work" <<'EOF'
+import struct, sys
+out = sys.argv[1]
+state = 12345
+def rand():
+    global state
+    state = (state * 6364136223846793005 + 1442695040888963407) % 2**64
+    return state >> 33
+with open(out + "/random_u8.raw", "wb") as f:
+    f.write(bytes(rand() & 255 for _ in range(23 * 19 * 17)))
+with open(out + "/random_f32.raw", "wb") as f:
+    f.write(b"".join(struct.pack("<f", rand() / 2**30 - 1.0) for _ in range(31 * 29 * 27)))
+EOF
+
+inputs=()
+for object in sphere noisedsph cube csph torus sombrero; do inputs+=("--object $object --grid 64"); done
+inputs+=("--object torus:c=9,a=4 --grid 37,29,23")
+inputs+=("$work/random_u8.raw --raw-dims 23,19,17 --raw-type u8 --iso 127.5")
+inputs+=("$work/random_f32.raw --raw-dims 31,29,27 --raw-type f32 --spacing 0.5,1,2 --iso 0")
+ch2=/usr/share/mricron/templates/ch2.nii.gz
+[[ -f "$ch2" ]] && inputs+=("$ch2 --iso 49.5")
+
+digests="$work/digests.txt"
+for input in "${inputs[@]}"; do
+    for method in mc mt5 mt6 ccl; do
+        for device in reference cpu lavapipe; do
+            # ch2 on the one-thread reference and through ASan takes long; the
+            # cpu device and lavapipe are byte-identical to it (gpu_test).
+            [[ "$input" == "$ch2"* && "$device" == reference ]] && continue
+            # shellcheck disable=SC2086
+            "$vkiso" extract $input --method "$method" --device "$device" -q -o "$work/mesh.ply" >/dev/null
+            name="${input//$work\//}"
+            name="${name//$ch2/ch2}"
+            echo "$(sha256sum < "$work/mesh.ply" | cut -c1-64)  $method $device $name" >> "$digests"
+        done
+    done
+done
+
+case "$mode" in
+--write) cp "$digests" "$file" ;;
+--check)
+    if ! diff <(sort -k2 "$file") <(sort -k2 "$digests") > "$work/diff"; then
+        echo "meshes differ from $file:" >&2
+        cat "$work/diff" >&2
+        exit 1
+    fi
+    echo "$(wc -l < "$digests") meshes are the same bytes as in $file"
+    ;;
+*) cat "$digests" ;;
+esac
