@@ -3,8 +3,10 @@
 # random fields, from each device: what a refactoring must leave the same
 # bytes. Usage:
 #   scripts/mesh-digests.sh VKISO [--check FILE | --write FILE]
-# With --check, fails naming every line that differs from FILE (the digests
-# tests/mesh_digests.txt holds, made before issue 27's refactoring).
+# With --check, fails naming every line that differs from FILE.
+# tests/mesh_digests.txt holds the digests of ac8231a, the last commit before
+# issue 27 reshaped the engine (cdde43a's differ only in mt6's ch2 mesh, one
+# vertex whose gradient vanishes and which issue 26 gave a normal).
 set -euo pipefail
 vkiso="$1"
 mode="${2:-}"

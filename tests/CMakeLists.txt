@@ -108,3 +108,12 @@ if(TARGET vkiso_mpi)
            $<TARGET_FILE:vkiso_mpi> ${MPIEXEC_EXECUTABLE} ${CMAKE_BINARY_DIR}/mpi_extract)
   set_tests_properties(mpi_extract PROPERTIES TIMEOUT 900 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
+
+# Every method's mesh on the paper objects, ch2 and random fields, from the
+# reference, the cpu device and lavapipe, is the same bytes as the digests
+# made before issue 27 reshaped the engine (scripts/mesh-digests.sh).
+add_test(NAME meshes_are_the_same_bytes_as_before_the_refactoring
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/mesh-digests.sh $<TARGET_FILE:vkiso_cli>
+                 --check ${CMAKE_CURRENT_SOURCE_DIR}/mesh_digests.txt)
+set_tests_properties(meshes_are_the_same_bytes_as_before_the_refactoring
+                     PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
