@@ -84,7 +84,7 @@ add_custom_target(vkiso_tables DEPENDS ${VKISO_TABLE_OUTPUTS})
 # core (volumes, meshes, methods), the tables, the reference, the fast CPU
 # path and the GPU path with its embedded shaders; it needs the Vulkan
 # loader, GLM and threads, nothing else. Its public headers are include/vkiso.
-file(GLOB VKISO_SOURCES CONFIGURE_DEPENDS src/core/*.cpp reference/*.cpp src/cpu/*.cpp src/gpu/*.cpp src/backend/*.cpp
+file(GLOB VKISO_SOURCES CONFIGURE_DEPENDS src/core/*.cpp reference/*.cpp src/cpu/*.cpp src/vk/*.cpp src/gpu/*.cpp src/backend/*.cpp
      src/extract.cpp)
 add_library(vkiso STATIC ${VKISO_SOURCES})
 target_include_directories(vkiso PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<BUILD_INTERFACE:${VKISO_GENERATED_PUBLIC}>
@@ -95,7 +95,9 @@ add_library(vkiso::vkiso ALIAS vkiso)
 add_dependencies(vkiso vkiso_tables)
 
 # The private headers (src/, reference/, shaders/config.h, generated tables),
-# for the toolbox, the CLI and the tests built in this tree.
+# for the toolbox, the CLI and the tests built in this tree. Each target
+# links them itself (PRIVATE): none gets them from another, and which layer
+# may include which is scripts/check-layers.py's test (docs/internals.md).
 add_library(vkiso_internal_paths INTERFACE)
 target_include_directories(vkiso_internal_paths INTERFACE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR} ${VKISO_GENERATED}
                            ${CMAKE_SOURCE_DIR}/shaders)
@@ -108,7 +110,8 @@ include(cmake/embed_shaders.cmake)
 file(GLOB VKISO_TOOLS_SOURCES CONFIGURE_DEPENDS src/objects/*.cpp src/io/*.cpp src/io/volume/*.cpp
      src/io/mesh/*.cpp src/measure/*.cpp src/study/*.cpp src/render/*.cpp)
 add_library(vkiso_tools STATIC ${VKISO_TOOLS_SOURCES})
-target_link_libraries(vkiso_tools PUBLIC vkiso_internal ZLIB::ZLIB nlohmann_json::nlohmann_json PNG::PNG PRIVATE vkiso_warnings)
+target_link_libraries(vkiso_tools PUBLIC vkiso ZLIB::ZLIB nlohmann_json::nlohmann_json PNG::PNG
+                      PRIVATE vkiso_internal_paths vkiso_warnings)
 add_dependencies(vkiso_tools vkiso_render_spirv)
 
 # --- vkiso-mpi: slabs over MPI ranks (src/mpi/); the decomposition itself
@@ -119,7 +122,7 @@ find_package(MPI COMPONENTS CXX)  # the C API, called from C++
 if(MPI_CXX_FOUND)
   add_executable(vkiso_mpi src/mpi/main.cpp src/mpi/slab_source.cpp)
   set_target_properties(vkiso_mpi PROPERTIES OUTPUT_NAME vkiso-mpi)
-  target_link_libraries(vkiso_mpi PRIVATE vkiso_slabs vkiso_tools MPI::MPI_CXX CLI11::CLI11 nlohmann_json::nlohmann_json vkiso_warnings)
+  target_link_libraries(vkiso_mpi PRIVATE vkiso_slabs vkiso_tools vkiso_internal_paths MPI::MPI_CXX CLI11::CLI11 nlohmann_json::nlohmann_json vkiso_warnings)
   install(TARGETS vkiso_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 else()
   message(STATUS "MPI not found: vkiso-mpi is not built (Debian: libopenmpi-dev)")
@@ -129,7 +132,7 @@ endif()
 file(GLOB VKISO_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(vkiso_cli ${VKISO_CLI_SOURCES})
 set_target_properties(vkiso_cli PROPERTIES OUTPUT_NAME vkiso)
-target_link_libraries(vkiso_cli PRIVATE vkiso_tools CLI11::CLI11 nlohmann_json::nlohmann_json vkiso_warnings)
+target_link_libraries(vkiso_cli PRIVATE vkiso_tools vkiso_internal_paths CLI11::CLI11 nlohmann_json::nlohmann_json vkiso_warnings)
 
 # --- install: libraries, public header, CLI, vkisoConfig.cmake and vkiso.pc --
 include(cmake/install.cmake)
@@ -161,7 +164,7 @@ endif()
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(vkiso_bench_hausdorff bench/hausdorff_bench.cpp)
-  target_link_libraries(vkiso_bench_hausdorff PRIVATE vkiso_tools benchmark::benchmark vkiso_warnings)
+  target_link_libraries(vkiso_bench_hausdorff PRIVATE vkiso_tools vkiso_internal_paths benchmark::benchmark vkiso_warnings)
 endif()
 
 if(VKISO_FUZZ)

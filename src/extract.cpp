@@ -5,6 +5,7 @@
 #include <backend/backend.hpp>
 #include <core/device.hpp>
 #include <core/sizes.hpp>
+#include <reference/reference.hpp>
 
 #include <chrono>
 #include <memory>
@@ -62,7 +63,7 @@ Device::Device(const std::string& device) : Device(DeviceOptions{device}) {}
 Device::Device(const DeviceOptions& options) : state_(std::make_unique<State>()) {
     const auto start = Clock::now();
     State& s = *state_;
-    s.backend = backend::make_backend(parse_device(options.device), {options.validation}, &s.fallback);
+    s.backend = backend::make_backend(parse_device(options.device), {options.validation, options.allow_fallback}, &s.fallback);
     s.setup_seconds = seconds_since(start);
 }
 
@@ -103,6 +104,7 @@ Mesh timed_extraction(State& s, SampleType type, const ExtractOptions& options, 
         info->setup_seconds = s.setup_seconds;
         info->seconds = seconds_since(ready);
         info->passes = std::move(report.passes);
+        info->counts = std::move(report.counts);
     }
     return mesh;
 }
@@ -139,6 +141,10 @@ Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInf
     check_request(volume, options);  // before a Vulkan context is made for nothing
     Device device(options.device);
     return device.extract(volume, options, info);
+}
+
+double tetrahedral_volume(const VolumeView& volume, float iso, Method method) {
+    return reference::tetrahedral_volume(volume, iso, method);
 }
 
 }  // namespace vkiso

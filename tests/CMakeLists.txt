@@ -4,7 +4,7 @@ include(GoogleTest)
 # One executable per stage, each registered with CTest.
 function(vkiso_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
-  target_link_libraries(${name} PRIVATE vkiso_tools GTest::gtest_main vkiso_warnings)
+  target_link_libraries(${name} PRIVATE vkiso_tools vkiso_internal_paths GTest::gtest_main vkiso_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   # The tests' own files (seed corpus, the glTF validator), by absolute path:
   # __FILE__ is relative under a compiler launcher such as ccache's base_dir.
@@ -25,7 +25,7 @@ target_include_directories(cli_test PRIVATE ${CMAKE_SOURCE_DIR}/src)  # cli/heap
 # gtest_discover_tests keeps only the first variable of an ENVIRONMENT list.
 function(vkiso_gpu_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
-  target_link_libraries(${name} PRIVATE vkiso_tools GTest::gtest_main vkiso_warnings)
+  target_link_libraries(${name} PRIVATE vkiso_tools vkiso_internal_paths GTest::gtest_main vkiso_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
 endfunction()
@@ -117,3 +117,8 @@ add_test(NAME meshes_are_the_same_bytes_as_before_the_refactoring
                  --check ${CMAKE_CURRENT_SOURCE_DIR}/mesh_digests.txt)
 set_tests_properties(meshes_are_the_same_bytes_as_before_the_refactoring
                      PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# Every #include follows the layer arrows (docs/internals.md, Layers): the
+# tools and programs reach the engine through include/vkiso only.
+add_test(NAME includes_follow_the_layer_arrows COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/check-layers.py
+         ${CMAKE_SOURCE_DIR})

@@ -7,14 +7,14 @@
 #include "mesh_checks.hpp"
 
 #include <core/samples.hpp>
-#include <gpu/buffer.hpp>
+#include <vk/buffer.hpp>
 #include <gpu/context.hpp>
 #include <gpu/extractor.hpp>
 #include <gpu/pipeline_cache.hpp>
 #include <gpu/slab_plan.hpp>
 #include <gpu/spirv_patch.hpp>
 #include <gpu/testing.hpp>
-#include <gpu/vk_check.hpp>
+#include <vk/check.hpp>
 #include <vkiso/spirv.hpp>
 #include <io/volume/volume_readers.hpp>
 #include <objects/objects.hpp>
@@ -474,7 +474,7 @@ TEST_F(Lavapipe, DenormalFieldsMatchTheReference) {
 TEST_F(Lavapipe, SynchronizationValidationReportsAMissingBarrier) {
     // Two writes to one buffer with nothing between them: the layer must say
     // so, or the silence of every other test proves nothing.
-    gpu::Buffer b(*context_, 256, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    vk::Buffer b(*context_, 256, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     context_->submit_and_wait([&](VkCommandBuffer cmd) {
         vkCmdFillBuffer(cmd, b.handle(), 0, 256, 1);
         vkCmdFillBuffer(cmd, b.handle(), 0, 256, 2);

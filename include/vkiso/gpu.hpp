@@ -29,6 +29,10 @@
 #include <string_view>
 #include <vector>
 
+namespace vkiso::vk {
+class Buffer;
+}
+
 namespace vkiso::gpu {
 
 // VkPhysicalDeviceType as vkiso tells devices apart: a CPU device (lavapipe)
@@ -159,8 +163,8 @@ public:
 
 private:
     // Device memory vkiso holds, checked against ContextOptions::memory_budget:
-    // every allocation of vkiso's goes through Buffer (src/gpu/buffer.hpp).
-    friend class Buffer;
+    // every allocation of vkiso's goes through vk::Buffer (src/vk/buffer.hpp).
+    friend class vk::Buffer;
     void reserve_memory(std::uint64_t bytes);
     void release_memory(std::uint64_t bytes) { allocated_ -= bytes; }
 

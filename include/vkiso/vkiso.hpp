@@ -216,6 +216,8 @@ struct ExtractInfo {
     // Where `seconds` went, pass by pass, in the order they ran: the GPU's
     // (timestamps; upload and readback on the host) or the fast CPU path's.
     std::vector<std::pair<std::string, double>> passes;
+    // What the passes counted, by name (a Vulkan device: slabs, active_points).
+    std::vector<std::pair<std::string, std::uint64_t>> counts;
     // With ExtractOptions::plane_offsets: nz + 1 entries, plane by plane,
     // the last the mesh's counts.
     std::vector<PlaneOffset> plane_offsets;
@@ -225,10 +227,21 @@ struct ExtractInfo {
 // for a bad volume, a non-finite iso or an unknown device.
 Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info = nullptr);
 
+// The volume of { value < iso } (the paper objects' inside) as the paper
+// measures it for the tetrahedral methods (§3.3), from the samples, not from
+// a mesh: whole inside tetrahedra plus the inside part of each cut one, cut
+// where the method's mesh has its vertices. Equals the volume that mesh
+// bounds, closed against the grid box (the reference's oracle, one thread).
+// Throws vkiso::Error for mc (no tetrahedra), a bad volume or iso.
+double tetrahedral_volume(const VolumeView& volume, float iso, Method method);
+
 // How to make a Device.
 struct DeviceOptions {
     std::string device = "cpu";   // as ExtractOptions::device
     bool validation = false;      // a Vulkan device: the Khronos validation layer (gpu::ContextOptions::validation)
+    // "auto" runs on "cpu" where no Vulkan device works (and says why in
+    // Device::fallback); without, that is an error (a benchmark names what it times).
+    bool allow_fallback = true;
 };
 
 // A volume kept on a Device (Device::upload) for extractions at any number

@@ -7,7 +7,6 @@
 #include "driver_select.hpp"
 #include "raw_args.hpp"
 
-#include <backend/backend.hpp>
 #include <objects/objects.hpp>
 
 #include <nlohmann/json.hpp>
@@ -72,45 +71,56 @@ double seconds_of(const std::function<void()>& f) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// The backend `device` names; "auto" without Vulkan is an error here, not
+// The device `device` names; "auto" without Vulkan is an error here, not
 // the CPU: a benchmark names what it times.
-std::unique_ptr<backend::Backend> bench_backend(const std::string& device) {
-    return backend::make_backend(parse_device(device), {.validation = false, .allow_fallback = false});
+Device bench_device(const std::string& device) { return Device(DeviceOptions{device, false, false}); }
+
+// One extraction on a ready device, timed as `extract --json` times it
+// (ExtractInfo::seconds: set-up and the heap's trim apart).
+Mesh timed(Device& device, const auto& volume, float iso, Method method, ExtractInfo& info) {
+    ExtractOptions options;
+    options.method = method;
+    options.iso = iso;
+    return device.extract(volume, options, &info);
+}
+double seconds_of(Device& device, const auto& volume, float iso, Method method) {
+    ExtractInfo info;
+    timed(device, volume, iso, method, info);
+    return info.seconds;
 }
 
 // --iso-sweep N: the cost of a new iso-value on a volume already on the
 // device, beside a cold extraction (the samples uploaded with it). The
 // sphere's field is the distance to its surface, so iso-values in [-r/2, r/2]
-// are concentric spheres. On `cpu` the resident volume is a
-// cpu::ResidentVolume (its min/max structure made once: "upload"); on
-// `reference` nothing stays resident, so the two columns measure the same.
+// are concentric spheres. On `cpu` the resident volume keeps a copy of the
+// samples and their min/max structure (made once: "upload"); on `reference`
+// a copy of the samples only, so the two columns measure the same.
 void run_iso_sweep(const BenchArgs& a) {
     const auto dims = objects::parse_grid(a.grid);
     const double r = a.radius > 0 ? a.radius : 0.4 * double(dims[0]);
     const Volume volume = objects::sample_object(objects::parse_object("sphere:r=" + std::to_string(r)), dims);
     nlohmann::json rows = nlohmann::json::array();
     for (const std::string& device : split(a.devices)) {
-        const std::unique_ptr<backend::Backend> backend = bench_backend(device);
+        Device backend = bench_device(device);
         for (const std::string& mname : split(a.methods)) {
             const Method m = parse_method(mname);
-            backend->prepare(m, volume.type);
-            std::unique_ptr<backend::Resident> resident;
-            // `volume` outlives the resident one: the CPU devices read it in place.
-            const double upload_s = seconds_of([&] { resident = backend->upload(volume, true); });
+            backend.prepare(m, volume.type);
+            ResidentVolume resident;
+            const double upload_s = seconds_of([&] { resident = backend.upload(volume); });
             // The same iso-values both ways, the fastest of --repeat runs each.
             double cold_s = 0, sweep_s = 0;
             for (int i = 0; i < a.iso_sweep; ++i) {
                 const float iso = float(r * (double(i) / std::max(1, a.iso_sweep - 1) - 0.5));
                 double c = 1e300, w = 1e300;
                 for (int rep = 0; rep < a.repeat; ++rep) {
-                    c = std::min(c, seconds_of([&] { backend->extract(volume, iso, m, nullptr, nullptr); }));
-                    w = std::min(w, seconds_of([&] { backend->extract(*resident, iso, m, nullptr, nullptr); }));
+                    c = std::min(c, seconds_of(backend, volume, iso, m));
+                    w = std::min(w, seconds_of(backend, resident, iso, m));
                 }
                 cold_s += c / a.iso_sweep;
                 sweep_s += w;
             }
             const double per_iso = sweep_s / a.iso_sweep;
-            const std::string& label = backend->label();
+            const std::string& label = backend.label();
             nlohmann::json row = {{"device", label}, {"method", mname}, {"grid", {dims[0], dims[1], dims[2]}},
                                   {"cold_seconds", cold_s}, {"upload_seconds", upload_s}, {"iso_values", a.iso_sweep},
                                   {"seconds_per_iso", per_iso}, {"ratio_to_cold", per_iso / cold_s}};
@@ -151,7 +161,7 @@ void run_bench(const BenchArgs& a) {
     const float iso = a.file.empty() ? 0.0f : a.iso;
     nlohmann::json rows = nlohmann::json::array();
     for (const std::string& device : split(a.devices)) {
-        const std::unique_ptr<backend::Backend> backend = bench_backend(device);
+        Device backend = bench_device(device);
         for (const auto& [field, volume] : fields)
             for (const std::string& mname : split(a.methods)) {
                 const Method m = parse_method(mname);
@@ -159,25 +169,24 @@ void run_bench(const BenchArgs& a) {
                 const double mcells = double(dims[0] - 1) * double(dims[1] - 1) * double(dims[2] - 1) / 1e6;
                 // The pipelines first: set-up is not the extraction (as
                 // `extract --json` keeps setup_seconds apart).
-                backend->prepare(m, volume.type);
+                backend.prepare(m, volume.type);
                 nlohmann::json best;
                 double best_total = 1e300, first_total = 0;
                 std::size_t triangles = 0;
                 for (int r = 0; r < a.repeat; ++r) {
                     nlohmann::json row;
-                    const auto start = std::chrono::steady_clock::now();
-                    backend::Report report;
-                    triangles = backend->extract(volume, iso, m, &report, nullptr).triangle_count();
-                    for (const auto& [pass, seconds] : report.passes) row["passes"][pass] = seconds;
-                    for (const auto& [what, count] : report.counts) row[what] = count;
-                    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                    ExtractInfo info;
+                    triangles = timed(backend, volume, iso, m, info).triangle_count();
+                    for (const auto& [pass, seconds] : info.passes) row["passes"][pass] = seconds;
+                    for (const auto& [what, count] : info.counts) row[what] = count;
+                    const double total = info.seconds;
                     if (r == 0) first_total = total;
                     if (total < best_total) {
                         best_total = total;
                         best = row;
                     }
                 }
-                best["device"] = backend->label();
+                best["device"] = backend.label();
                 best["field"] = field;
                 best["method"] = mname;
                 best["grid"] = {dims[0], dims[1], dims[2]};

@@ -3,7 +3,7 @@
 #include "commands.hpp"
 #include "json_out.hpp"
 
-#include <cpu/threads.hpp>
+#include <core/threads.hpp>
 #include <io/mesh/mesh_readers.hpp>
 #include <measure/measure.hpp>
 #include <vkiso/vkiso.hpp>
@@ -36,7 +36,7 @@ nlohmann::json side_json(const measure::OneSided& s) {
 
 void run_compare(const CompareArgs& a) {
     if (a.samples_per_area < 0.0) throw Error("compare: --samples-per-area must not be negative");
-    cpu::checked_thread_count(a.threads, "compare", "--threads");  // before the meshes are read
+    checked_thread_count(a.threads, "compare", "--threads");  // before the meshes are read
     const Mesh ma = io::read_mesh(a.a), mb = io::read_mesh(a.b);
     const auto start = std::chrono::steady_clock::now();
     const measure::Comparison c = measure::compare(ma, mb, {a.samples_per_area, a.threads});

@@ -3,7 +3,7 @@
 #include "commands.hpp"
 #include "json_out.hpp"
 
-#include <cpu/threads.hpp>
+#include <core/threads.hpp>
 #include <study/study.hpp>
 #include <vkiso/vkiso.hpp>
 
@@ -28,7 +28,7 @@ struct StudyArgs {
 
 void run_study(StudyArgs& a) {
     study::StudyOptions o = a.options;
-    cpu::checked_thread_count(o.threads, "study", "--threads");
+    checked_thread_count(o.threads, "study", "--threads");
     if (!a.objects.empty()) {
         std::stringstream s(a.objects);
         for (std::string item; std::getline(s, item, ';');)

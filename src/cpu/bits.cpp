@@ -1,7 +1,7 @@
 #include "bits.hpp"
 
 #include "memory.hpp"
-#include "threads.hpp"
+#include <core/threads.hpp>
 
 #include <core/samples.hpp>
 

@@ -6,7 +6,7 @@
 
 #include "lattice.hpp"
 #include "memory.hpp"
-#include "threads.hpp"
+#include <core/threads.hpp>
 
 #include <cstdint>
 #include <vector>

@@ -6,7 +6,7 @@
 #include "lattice.hpp"
 #include "memory.hpp"
 #include "scheme.hpp"
-#include "threads.hpp"
+#include <core/threads.hpp>
 
 #include <algorithm>
 #include <array>

@@ -1,6 +1,6 @@
 #include "context.hpp"
 
-#include "vk_check.hpp"
+#include "vulkan.hpp"
 
 #include <core/device.hpp>
 

@@ -13,7 +13,7 @@
 // first extended plane, which the previous slab measured.
 #include "extractor.hpp"
 
-#include "vk_check.hpp"
+#include "vulkan.hpp"
 
 #include <core/denormal.hpp>
 #include <core/host_pages.hpp>

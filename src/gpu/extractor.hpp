@@ -9,7 +9,7 @@
 // are made when first needed; buffers are reused across extractions.
 #pragma once
 
-#include "buffer.hpp"
+#include "vulkan.hpp"
 #include "context.hpp"
 #include "pass.hpp"
 #include "pipeline_cache.hpp"

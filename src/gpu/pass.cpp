@@ -1,7 +1,7 @@
 #include "pass.hpp"
 
 #include "spirv_patch.hpp"
-#include "vk_check.hpp"
+#include "vulkan.hpp"
 
 #include <algorithm>
 

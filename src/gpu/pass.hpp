@@ -4,9 +4,8 @@
 // call.
 #pragma once
 
-#include "buffer.hpp"
+#include "vulkan.hpp"
 #include "pipeline_cache.hpp"
-#include "vk_handle.hpp"
 
 #include <config.h>
 

@@ -1,6 +1,6 @@
 #include "pipeline_cache.hpp"
 
-#include "vk_check.hpp"
+#include "vulkan.hpp"
 
 #include <cerrno>
 #include <cstdlib>

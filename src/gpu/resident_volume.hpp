@@ -5,7 +5,7 @@
 // extraction reads from one chunk.
 #pragma once
 
-#include "buffer.hpp"
+#include "vulkan.hpp"
 #include "slab_texels.hpp"
 
 #include <config.h>

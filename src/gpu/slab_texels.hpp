@@ -5,7 +5,7 @@
 // maxTexelBufferElements) they read the storage buffers instead.
 #pragma once
 
-#include "vk_handle.hpp"
+#include "vulkan.hpp"
 
 namespace vkiso::gpu {
 

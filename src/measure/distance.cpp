@@ -8,7 +8,7 @@
 #include "bvh.hpp"
 #include "measure.hpp"
 
-#include <cpu/threads.hpp>
+#include <core/threads.hpp>
 
 #include <glm/geometric.hpp>
 
@@ -174,7 +174,7 @@ OneSided measure_plan(const Mesh& mesh, const Plan& plan, unsigned threads, cons
             }
         }
     };
-    cpu::run_on_threads(threads, who, work);
+    run_on_threads(threads, who, work);
     if (stop.load()) throw Cancelled();
 
     OneSided r;
@@ -218,7 +218,7 @@ Comparison compare(const Mesh& a, const Mesh& b, const Sampling& sampling) {
                     " mesh has no triangles");
     if (sampling.samples_per_area < 0.0 || !std::isfinite(sampling.samples_per_area))
         throw Error("compare: samples per area must be finite and not negative (0: Metro's default)");
-    const unsigned threads = cpu::checked_thread_count(sampling.threads, "compare");
+    const unsigned threads = checked_thread_count(sampling.threads, "compare");
     // Metro's default target is 10 samples per face of the larger mesh, the
     // same count both ways; with a density, each way gets density * its area.
     const double default_target = 10.0 * double(std::max(a.triangle_count(), b.triangle_count()));
@@ -250,7 +250,7 @@ OneSided distance_to(const Mesh& mesh, const DistanceFn& distance, double sample
     if (samples_per_area < 0.0 || !std::isfinite(samples_per_area))
         throw Error("distance to the object: samples per area must be finite and not negative (0: Metro's default)");
     const std::string who = "distance to the object";
-    const unsigned n_threads = cpu::checked_thread_count(threads, who);
+    const unsigned n_threads = checked_thread_count(threads, who);
     const double area = surface_area(mesh);
     const double default_target = 10.0 * double(mesh.triangle_count()), limit = std::max(kMaxSamples, default_target);
     const double target = samples_per_area > 0.0 ? samples_per_area * area : default_target;

@@ -5,9 +5,9 @@
 #include "render.hpp"
 
 #include <core/sizes.hpp>
-#include <gpu/buffer.hpp>
-#include <gpu/vk_check.hpp>
-#include <gpu/vk_handle.hpp>
+#include <vk/buffer.hpp>
+#include <vk/check.hpp>
+#include <vk/handle.hpp>
 #include <vkiso/render_spirv.hpp>
 
 #include <glm/trigonometric.hpp>
@@ -23,17 +23,17 @@
 
 namespace vkiso::render {
 
-using gpu::Buffer;
-using gpu::vk_struct;
+using vk::Buffer;
+using vk::vk_struct;
 
 namespace {
 
-using ShaderModule = gpu::DeviceHandle<VkShaderModule, vkDestroyShaderModule>;
-using RenderPass = gpu::DeviceHandle<VkRenderPass, vkDestroyRenderPass>;
-using Framebuffer = gpu::DeviceHandle<VkFramebuffer, vkDestroyFramebuffer>;
-using ImageHandle = gpu::DeviceHandle<VkImage, vkDestroyImage>;
-using ImageView = gpu::DeviceHandle<VkImageView, vkDestroyImageView>;
-using Memory = gpu::DeviceHandle<VkDeviceMemory, vkFreeMemory>;
+using ShaderModule = vk::DeviceHandle<VkShaderModule, vkDestroyShaderModule>;
+using RenderPass = vk::DeviceHandle<VkRenderPass, vkDestroyRenderPass>;
+using Framebuffer = vk::DeviceHandle<VkFramebuffer, vkDestroyFramebuffer>;
+using ImageHandle = vk::DeviceHandle<VkImage, vkDestroyImage>;
+using ImageView = vk::DeviceHandle<VkImageView, vkDestroyImageView>;
+using Memory = vk::DeviceHandle<VkDeviceMemory, vkFreeMemory>;
 
 // shaders/render/frame.glsl's Frame, in std430: where the wireframe's
 // VkDrawIndirectCommand sits, and the block's size.
@@ -61,7 +61,7 @@ ShaderModule make_module(VkDevice device, std::span<const std::uint32_t> code) {
     return {device, m};
 }
 
-gpu::Pipeline make_compute(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> code) {
+vk::Pipeline make_compute(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> code) {
     const ShaderModule module = make_module(device, code);
     auto ci = vk_struct<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
     ci.stage = vk_struct<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO);
@@ -91,7 +91,7 @@ std::string size_text(std::uint32_t width, std::uint32_t height) {
 [[noreturn]] void gave_out(const gpu::Context& context, std::uint32_t width, std::uint32_t height, std::uint64_t bytes,
                            VkResult r) {
     throw gpu::OutOfDeviceMemory("render: a " + size_text(width, height) + " image needs " + mib(bytes) + "; device '" +
-                                 context.info().name + "' gave out (" + gpu::result_name(r) + ")");
+                                 context.info().name + "' gave out (" + vk::result_name(r) + ")");
 }
 
 bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -205,15 +205,15 @@ void check_camera(const Camera& c) {
 
 struct Renderer::Impl {
     VkDevice device = VK_NULL_HANDLE;
-    gpu::DescriptorSetLayout set_layout;
-    gpu::PipelineLayout compute_layout, draw_layout;
-    gpu::Pipeline bounds, camera;
+    vk::DescriptorSetLayout set_layout;
+    vk::PipelineLayout compute_layout, draw_layout;
+    vk::Pipeline bounds, camera;
     VkFormat depth_format = VK_FORMAT_D16_UNORM;
     // The render pass and the graphics pipelines depend on the sample count:
     // built for the first one asked and again when it changes.
     VkSampleCountFlagBits samples = VkSampleCountFlagBits(0);
     RenderPass pass;
-    gpu::Pipeline fill, lines;
+    vk::Pipeline fill, lines;
 
     void build_graphics(VkSampleCountFlagBits s);
 };
@@ -262,7 +262,7 @@ Renderer::Renderer(gpu::Context& context) : context_(context), impl_(std::make_u
         lci.pPushConstantRanges = &range;
         VkPipelineLayout layout = VK_NULL_HANDLE;
         VKISO_VK_CHECK(vkCreatePipelineLayout(m.device, &lci, nullptr, &layout));
-        return gpu::PipelineLayout(m.device, layout);
+        return vk::PipelineLayout(m.device, layout);
     };
     m.compute_layout = make_layout(VK_SHADER_STAGE_COMPUTE_BIT, sizeof(CameraPush));
     m.draw_layout = make_layout(VK_SHADER_STAGE_FRAGMENT_BIT, sizeof(glm::vec4));
@@ -402,7 +402,7 @@ void Renderer::Impl::build_graphics(VkSampleCountFlagBits s) {
         gci.renderPass = pass.get();
         VkPipeline p = VK_NULL_HANDLE;
         VKISO_VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, nullptr, &p));
-        return gpu::Pipeline(device, p);
+        return vk::Pipeline(device, p);
     };
     fill = make(gpu::spirv::render_fill_vert, gpu::spirv::render_fill_frag, false);
     lines = make(gpu::spirv::render_line_vert, gpu::spirv::render_line_frag, true);
@@ -468,7 +468,7 @@ Image Renderer::draw(const gpu::DrawTarget& target, const RenderOptions& o,
     pci.pPoolSizes = &pool_size;
     VkDescriptorPool dp = VK_NULL_HANDLE;
     VKISO_VK_CHECK(vkCreateDescriptorPool(device, &pci, nullptr, &dp));
-    const gpu::DescriptorPool pool(device, dp);
+    const vk::DescriptorPool pool(device, dp);
     auto sai = vk_struct<VkDescriptorSetAllocateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO);
     sai.descriptorPool = dp;
     sai.descriptorSetCount = 1;

@@ -2,7 +2,7 @@
 // a mesh from the host laid out as an extraction's DrawTarget.
 #include "render.hpp"
 
-#include <gpu/buffer.hpp>
+#include <vk/buffer.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -72,13 +72,13 @@ Image render_mesh(Renderer& renderer, const Mesh& mesh, const RenderOptions& opt
     // Host-visible buffers the host fills in place: what an extraction would
     // have written, in its layout.
     constexpr VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-    const gpu::Buffer vertices(context, std::max<std::uint64_t>(vertex_bytes, kVertexBytes),
+    const vk::Buffer vertices(context, std::max<std::uint64_t>(vertex_bytes, kVertexBytes),
                                storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, gpu::MemoryUse::upload);
-    const gpu::Buffer indices(context, std::max<std::uint64_t>(index_bytes, kTriangleBytes),
+    const vk::Buffer indices(context, std::max<std::uint64_t>(index_bytes, kTriangleBytes),
                               storage | VK_BUFFER_USAGE_INDEX_BUFFER_BIT, gpu::MemoryUse::upload);
-    const gpu::Buffer draw(context, sizeof(VkDrawIndexedIndirectCommand), storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
+    const vk::Buffer draw(context, sizeof(VkDrawIndexedIndirectCommand), storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
                            gpu::MemoryUse::upload);
-    const gpu::Buffer status(context, sizeof(gpu::DrawStatus), storage, gpu::MemoryUse::upload);
+    const vk::Buffer status(context, sizeof(gpu::DrawStatus), storage, gpu::MemoryUse::upload);
     auto* v = vertices.as<float>();
     for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
         std::memcpy(v + 6 * i, &mesh.positions[i], 12);

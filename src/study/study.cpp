@@ -4,12 +4,11 @@
 // figures.
 #include "study.hpp"
 
-#include <cpu/threads.hpp>
+#include <core/threads.hpp>
 #include <io/atomic_file.hpp>
 #include <io/volume/volume_readers.hpp>
 #include <measure/measure.hpp>
 #include <objects/objects.hpp>
-#include <reference/reference.hpp>
 #include <vkiso/plots_py.hpp>
 #include <vkiso/vkiso.hpp>
 
@@ -105,7 +104,7 @@ std::vector<json> measure_object(const std::string& spec, const StudyOptions& o,
         row["reference_tolerance"] = ref.tolerance;
         row["reference_how"] = ref.how;
         if (method != Method::mc) {
-            const double tet = reference::tetrahedral_volume(volume, 0.0f, method);
+            const double tet = tetrahedral_volume(volume, 0.0f, method);
             row["volume_tetrahedral"] = tet;
             row["volume_tetrahedral_error"] = relative(tet, ref.volume);
             row["volumes_differ_by"] = std::abs(tet - bounded) / std::abs(ref.volume);
@@ -224,7 +223,7 @@ std::vector<json> sphere_sweep(const StudyOptions& o, const std::vector<double>&
                                 {"error", relative(bounded, ref.volume)},
                                 {"area_error", relative(measure::surface_area(mesh), ref.area)}};
                     if (method != Method::mc) {
-                        const double tet = reference::tetrahedral_volume(volume, 0.0f, method);
+                        const double tet = tetrahedral_volume(volume, 0.0f, method);
                         row["volume_tetrahedral"] = tet;
                         row["error_tetrahedral"] = relative(tet, ref.volume);
                     }
@@ -242,7 +241,7 @@ std::vector<json> sphere_sweep(const StudyOptions& o, const std::vector<double>&
             next = radii.size();
         }
     };
-    cpu::run_on_threads(threads, "study", work);
+    run_on_threads(threads, "study", work);
     if (failure) std::rethrow_exception(failure);
     return rows;
 }
@@ -379,7 +378,7 @@ std::filesystem::path default_scan() {
 
 json run_study(const StudyOptions& o, std::ostream& progress) {
     if (o.grid < 8) throw Error("study: the grid must have at least 8 samples per axis");
-    const unsigned threads = cpu::checked_thread_count(o.threads, "study");
+    const unsigned threads = checked_thread_count(o.threads, "study");
     const std::vector<double> radii = sweep_radii(o);
     const auto start = Clock::now();
     std::filesystem::create_directories(o.out);

@@ -1,6 +1,6 @@
 #include "buffer.hpp"
 
-#include "vk_check.hpp"
+#include "check.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -12,9 +12,9 @@
 
 #include <core/host_pages.hpp>
 
-namespace vkiso::gpu {
+namespace vkiso::vk {
 
-Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use, FirstTouch touch)
+Buffer::Buffer(gpu::Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, gpu::MemoryUse use, FirstTouch touch)
     : context_(&context) {
     const VkDevice device = context.device();
     size_ = bytes < 16 ? 16 : bytes;  // no zero-sized buffers
@@ -26,7 +26,7 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
     // the last whole huge page stays in 4 KiB pages, so that a huge page
     // the buffer only begins to use costs no more memory than that.
     const VkDeviceSize huge = size_ / kHugePage * kHugePage;
-    if (context.info().type == DeviceType::cpu && use == MemoryUse::working && touch == FirstTouch::dense && huge > 0 &&
+    if (context.info().type == gpu::DeviceType::cpu && use == gpu::MemoryUse::working && touch == FirstTouch::dense && huge > 0 &&
         context.host_import_alignment() &&
         kHugePage % context.host_import_alignment() == 0) {
         const VkDeviceSize pages = (size_ + kHugePage - 1) / kHugePage * kHugePage;
@@ -55,7 +55,7 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
         VKISO_VK_CHECK(vkCreateBuffer(device, &ci, nullptr, &buffer_));
         VkMemoryRequirements req;
         vkGetBufferMemoryRequirements(device, buffer_, &req);
-        const MemoryChoice memory = context.memory_type(req.memoryTypeBits, use);
+        const gpu::MemoryChoice memory = context.memory_type(req.memoryTypeBits, use);
         context.reserve_memory(req.size);
         reserved_ = req.size;
         auto ai = vk_struct<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
@@ -63,7 +63,7 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
         ai.memoryTypeIndex = memory.type;
         const VkResult r = vkAllocateMemory(device, &ai, nullptr, &memory_);
         if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
-            throw OutOfDeviceMemory("device '" + context.info().name + "' could not allocate " +
+            throw gpu::OutOfDeviceMemory("device '" + context.info().name + "' could not allocate " +
                                     std::to_string(req.size) + " bytes (" + result_name(r) + ")");
         VKISO_VK_CHECK(r);
         VKISO_VK_CHECK(vkBindBufferMemory(device, buffer_, memory_, 0));
@@ -73,14 +73,14 @@ Buffer::Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, M
         // not taken (staging, or the driver refused them): its whole huge
         // pages where it is written in full, else 4 KiB pages (the host's
         // heap may be on huge pages, and the driver's memory with it).
-        if (mapped_ && context.info().type == DeviceType::cpu) advise_huge_pages(mapped_, req.size, touch == FirstTouch::dense);
+        if (mapped_ && context.info().type == gpu::DeviceType::cpu) advise_huge_pages(mapped_, req.size, touch == FirstTouch::dense);
     } catch (...) {
         release();
         throw;
     }
 }
 
-Buffer Buffer::import_host(Context& context, const void* data, VkDeviceSize bytes, VkBufferUsageFlags usage) {
+Buffer Buffer::import_host(gpu::Context& context, const void* data, VkDeviceSize bytes, VkBufferUsageFlags usage) {
     const std::uint64_t align = context.host_import_alignment();
     if (!align || !bytes) return {};
     const auto address = reinterpret_cast<std::uintptr_t>(data);
@@ -91,8 +91,8 @@ Buffer Buffer::import_host(Context& context, const void* data, VkDeviceSize byte
     return b;
 }
 
-Buffer Buffer::import_pages(Context& context, void* pages, VkDeviceSize bytes, VkDeviceSize buffer_bytes,
-                            VkBufferUsageFlags usage, std::optional<MemoryUse> use) {
+Buffer Buffer::import_pages(gpu::Context& context, void* pages, VkDeviceSize bytes, VkDeviceSize buffer_bytes,
+                            VkBufferUsageFlags usage, std::optional<gpu::MemoryUse> use) {
     const VkDevice device = context.device();
     const VkExternalMemoryHandleTypeFlagBits kind = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
     auto host = vk_struct<VkMemoryHostPointerPropertiesEXT>(VK_STRUCTURE_TYPE_MEMORY_HOST_POINTER_PROPERTIES_EXT);
@@ -115,7 +115,7 @@ Buffer Buffer::import_pages(Context& context, void* pages, VkDeviceSize bytes, V
     if (!types || req.size > bytes) return {};
     // A buffer for a use takes the type that use prefers, of those the
     // host's pages can be; the caller's data in place takes any.
-    MemoryChoice memory{std::uint32_t(std::countr_zero(types)), true, true};
+    gpu::MemoryChoice memory{std::uint32_t(std::countr_zero(types)), true, true};
     if (use) {
         try {
             memory = context.memory_type(types, *use);
@@ -124,7 +124,7 @@ Buffer Buffer::import_pages(Context& context, void* pages, VkDeviceSize bytes, V
         }
         if (!memory.mappable || !memory.coherent) return {};  // (invalidate() would need a Vulkan mapping)
         // Counted as the device's own memory for the buffer would be, against
-        // the budget (OutOfDeviceMemory past it).
+        // the budget (gpu::OutOfDeviceMemory past it).
         context.reserve_memory(req.size);
         b.reserved_ = req.size;
     }
@@ -197,8 +197,8 @@ BufferView make_view(VkDevice device, VkBuffer buffer, VkFormat format, VkDevice
     return {device, view};
 }
 
-std::uint64_t texel_elements(const Context& context) {
+std::uint64_t texel_elements(const gpu::Context& context) {
     return std::min<std::uint64_t>(context.limits().maxTexelBufferElements, INT32_MAX);
 }
 
-}  // namespace vkiso::gpu
+}  // namespace vkiso::vk

@@ -18,7 +18,7 @@
 
 #include <vkiso/vkiso.hpp>
 
-namespace vkiso::cpu {
+namespace vkiso {
 
 inline unsigned thread_count(unsigned requested) {
     if (requested) return requested;
@@ -189,4 +189,4 @@ void parallel_for(std::size_t n, std::size_t chunk, Pool& pool, Fn fn) {
     if (error) std::rethrow_exception(error);
 }
 
-}  // namespace vkiso::cpu
+}  // namespace vkiso

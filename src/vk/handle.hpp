@@ -6,7 +6,7 @@
 
 #include <utility>
 
-namespace vkiso::gpu {
+namespace vkiso::vk {
 
 template <class T, void (*Destroy)(VkDevice, T, const VkAllocationCallbacks*)>
 class DeviceHandle {
@@ -46,4 +46,4 @@ using DescriptorPool = DeviceHandle<VkDescriptorPool, vkDestroyDescriptorPool>;
 using QueryPool = DeviceHandle<VkQueryPool, vkDestroyQueryPool>;
 using BufferView = DeviceHandle<VkBufferView, vkDestroyBufferView>;
 
-}  // namespace vkiso::gpu
+}  // namespace vkiso::vk

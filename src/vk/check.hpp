@@ -7,7 +7,7 @@
 
 #include <string>
 
-namespace vkiso::gpu {
+namespace vkiso::vk {
 
 // A Vulkan call failed: the message names the call, the result and where.
 struct VulkanError : Error {
@@ -27,11 +27,11 @@ T vk_struct(VkStructureType type) {
 
 [[noreturn]] void throw_vulkan_error(VkResult r, const char* call, const char* file, int line);
 
-}  // namespace vkiso::gpu
+}  // namespace vkiso::vk
 
 #define VKISO_VK_CHECK(call)                                                                      \
     do {                                                                                          \
         const VkResult vkiso_result_ = (call);                                                    \
         if (vkiso_result_ != VK_SUCCESS)                                                          \
-            ::vkiso::gpu::throw_vulkan_error(vkiso_result_, #call, __FILE__, __LINE__);           \
+            ::vkiso::vk::throw_vulkan_error(vkiso_result_, #call, __FILE__, __LINE__);           \
     } while (0)

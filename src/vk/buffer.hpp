@@ -5,13 +5,13 @@
 // itself and imports (huge pages: Buffer's constructor says why).
 #pragma once
 
-#include "context.hpp"
-#include "vk_handle.hpp"
+#include <vkiso/gpu.hpp>
+#include "handle.hpp"
 
 #include <cstddef>
 #include <optional>
 
-namespace vkiso::gpu {
+namespace vkiso::vk {
 
 // How a working buffer is first written, which decides whether a CPU
 // device's buffer is worth huge pages (Buffer's constructor): in full
@@ -22,9 +22,9 @@ enum class FirstTouch { dense, sparse };
 class Buffer {
 public:
     Buffer() = default;
-    // Throws OutOfDeviceMemory when the device (or the context's budget)
+    // Throws gpu::OutOfDeviceMemory when the device (or the context's budget)
     // cannot hold it, vkiso::Error for any other failure.
-    Buffer(Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryUse use = MemoryUse::working,
+    Buffer(gpu::Context& context, VkDeviceSize bytes, VkBufferUsageFlags usage, gpu::MemoryUse use = gpu::MemoryUse::working,
            FirstTouch touch = FirstTouch::dense);
     ~Buffer();
     Buffer(Buffer&& other) noexcept;
@@ -37,7 +37,7 @@ public:
     // starts), so the memory must outlive the buffer. Empty where the
     // context cannot import host memory (Context::host_import_alignment) or
     // the device refuses this range; the caller then copies instead.
-    static Buffer import_host(Context& context, const void* data, VkDeviceSize bytes, VkBufferUsageFlags usage);
+    static Buffer import_host(gpu::Context& context, const void* data, VkDeviceSize bytes, VkBufferUsageFlags usage);
 
     VkBuffer handle() const { return buffer_; }
     // Where the imported data starts in the buffer, in bytes (0 otherwise).
@@ -59,10 +59,10 @@ private:
     // type that use prefers, counted against the context's budget and
     // mapped at `pages`; without, of any type the pages can be, for
     // shaders alone. Empty where the device refuses.
-    static Buffer import_pages(Context& context, void* pages, VkDeviceSize bytes, VkDeviceSize buffer_bytes,
-                               VkBufferUsageFlags usage, std::optional<MemoryUse> use);
+    static Buffer import_pages(gpu::Context& context, void* pages, VkDeviceSize bytes, VkDeviceSize buffer_bytes,
+                               VkBufferUsageFlags usage, std::optional<gpu::MemoryUse> use);
     void release();
-    Context* context_ = nullptr;
+    gpu::Context* context_ = nullptr;
     VkBuffer buffer_ = VK_NULL_HANDLE;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
     VkDeviceSize size_ = 0, reserved_ = 0, offset_ = 0;
@@ -76,6 +76,6 @@ private:
 BufferView make_view(VkDevice device, VkBuffer buffer, VkFormat format, VkDeviceSize bytes);
 // The most elements a texel view may hold on the context's device: its
 // maxTexelBufferElements, and no more than the shaders' int indices reach.
-std::uint64_t texel_elements(const Context& context);
+std::uint64_t texel_elements(const gpu::Context& context);
 
-}  // namespace vkiso::gpu
+}  // namespace vkiso::vk

@@ -1,6 +1,6 @@
-#include "vk_check.hpp"
+#include "check.hpp"
 
-namespace vkiso::gpu {
+namespace vkiso::vk {
 
 const char* result_name(VkResult r) {
     switch (r) {
@@ -30,4 +30,4 @@ void throw_vulkan_error(VkResult r, const char* call, const char* file, int line
                       r);
 }
 
-}  // namespace vkiso::gpu
+}  // namespace vkiso::vk
