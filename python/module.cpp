@@ -187,7 +187,10 @@ std::shared_ptr<PyMesh> finish(Mesh&& mesh, ExtractInfo& info, Clock::time_point
     return wrap(std::move(mesh), info);
 }
 
-std::shared_ptr<PyMesh> extract_view(ExtractorState& s, const VolumeView& view, float iso, Method method, bool drop) {
+// One extraction of a VolumeView or a ResidentVolume on the extractor's
+// device: the GIL released, the device locked.
+template <class Volume>
+std::shared_ptr<PyMesh> locked_extract(ExtractorState& s, const Volume& volume, float iso, Method method, bool drop) {
     Mesh mesh;
     ExtractInfo info;
     Clock::time_point start;
@@ -195,27 +198,19 @@ std::shared_ptr<PyMesh> extract_view(ExtractorState& s, const VolumeView& view, 
         py::gil_scoped_release release;
         std::lock_guard lock(s.mutex);
         start = Clock::now();
-        mesh = s.device.extract(view, ExtractOptions{method, iso, {}, drop}, &info);
+        mesh = s.device.extract(volume, ExtractOptions{method, iso, {}, drop}, &info);
     }
     check_signals();
     return finish(std::move(mesh), info, start);
 }
 
+std::shared_ptr<PyMesh> extract_view(ExtractorState& s, const VolumeView& view, float iso, Method method, bool drop) {
+    return locked_extract(s, view, iso, method, drop);
+}
+
 std::shared_ptr<PyMesh> extract_resident(PyResident& r, float iso, const std::string& method, bool drop) {
     check_signals();
-    const Method m = parse_method(method);
-    ExtractorState& s = *r.state;
-    Mesh mesh;
-    ExtractInfo info;
-    Clock::time_point start;
-    {
-        py::gil_scoped_release release;
-        std::lock_guard lock(s.mutex);
-        start = Clock::now();
-        mesh = s.device.extract(r.volume, ExtractOptions{m, iso, {}, drop}, &info);
-    }
-    check_signals();
-    return finish(std::move(mesh), info, start);
+    return locked_extract(*r.state, r.volume, iso, parse_method(method), drop);
 }
 
 std::shared_ptr<PyResident> upload(PyExtractor& e, py::array volume, const std::array<float, 3>& spacing,
