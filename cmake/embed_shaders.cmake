@@ -32,8 +32,15 @@ foreach(method IN LISTS VKISO_METHODS)
   vkiso_shader(classify_${method} classify.comp -DVKISO_METHOD=VKISO_METHOD_${M})
   vkiso_shader(generate_${method} generate.comp -DVKISO_METHOD=VKISO_METHOD_${M})
 endforeach()
-foreach(pass ranges neighbourhood bricks select compact totals scan_blocks scan_add)
-  vkiso_shader(${pass} ${pass}.comp)
+# Every other shaders/<pass>.comp once, as spirv::<pass>: a new pass's
+# shader is compiled and embedded by being there.
+file(GLOB VKISO_PASS_SHADERS CONFIGURE_DEPENDS ${VKISO_SHADER_DIR}/*.comp)
+list(SORT VKISO_PASS_SHADERS)
+foreach(path IN LISTS VKISO_PASS_SHADERS)
+  get_filename_component(pass ${path} NAME_WE)
+  if(NOT pass STREQUAL "classify" AND NOT pass STREQUAL "generate")
+    vkiso_shader(${pass} ${pass}.comp)
+  endif()
 endforeach()
 
 # The shaders compiled since the last call, embedded into generated
