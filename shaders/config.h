@@ -53,7 +53,10 @@
 // (maxComputeWorkGroupCount[0] is at least 65,535 everywhere).
 #define VKISO_MAX_GROUPS_X 32768
 
-// Descriptor bindings of the per-point passes, one set.
+// The binding ids of the per-point passes' buffers, in set 0. Each pass's
+// descriptor layout holds those its shader uses (read from its SPIR-V,
+// src/gpu/spirv_reflect.hpp), bound by these ids from the engine's table
+// (Bindings in src/gpu/pass.hpp); no list elsewhere follows this order.
 #define VKISO_BINDING_SAMPLES 0   // the slab's sample planes, in their own type, packed in 32-bit words
 #define VKISO_BINDING_POINT_WORDS 1     // uvec2 per point of a batch; of one that writes, its words (bindings.glsl)
 #define VKISO_BINDING_BATCH_PREFIX 2    // uvec2 per batch (+1): the vertices and triangles its points own, scanned
@@ -85,7 +88,8 @@
 #define VKISO_BINDING_SURFACE_TEXELS 24
 #define VKISO_POINT_BINDINGS 25
 // Of them uniform texel buffers: the tables and the nine views above (the
-// rest are storage buffers).
+// rest are storage buffers). With VKISO_POINT_BINDINGS, what a pass may bind
+// at most: the device limits checked (context.cpp).
 #define VKISO_POINT_TEXEL_BINDINGS 10
 // Bytes of a texel of VKISO_BINDING_SAMPLE_BLOCKS: sample buffers are whole blocks.
 #define VKISO_SAMPLE_BLOCK_BYTES 16

@@ -13,6 +13,7 @@
 #include <gpu/pipeline_cache.hpp>
 #include <gpu/slab_plan.hpp>
 #include <gpu/spirv_patch.hpp>
+#include <gpu/spirv_reflect.hpp>
 #include <gpu/testing.hpp>
 #include <gpu/vk_check.hpp>
 #include <vkiso/spirv.hpp>
@@ -38,6 +39,7 @@
 #include <unistd.h>
 #include <sys/stat.h>
 #include <functional>
+#include <set>
 
 namespace vkiso {
 namespace {
@@ -168,11 +170,11 @@ TEST_F(Lavapipe, OnlyTheSpansNearTheSurfaceAreClassified) {
             return glm::length(glm::vec3(float(i) - cx, float(j) - 4.0f, float(k) - 3.5f)) - 2.0f;
         });
         for (Method m : kAllMethods) {
-            gpu::PassTimes t;
+            gpu::PassReport t;
             const Mesh gpu = extractor_->extract(v, 0.0f, m, &t);
             EXPECT_TRUE(test::same_bytes(gpu, reference::extract(v, 0.0f, m))) << cx << " " << method_name(m);
-            EXPECT_GT(t.active_points, 0u);
-            EXPECT_LE(t.active_points, v.ny * v.nz * 3 * 8) << cx << " " << method_name(m) << ": three spans a row at most";
+            EXPECT_GT(t.count("active_points"), 0u);
+            EXPECT_LE(t.count("active_points"), v.ny * v.nz * 3 * 8) << cx << " " << method_name(m) << ": three spans a row at most";
         }
     }
 }
@@ -384,11 +386,18 @@ TEST_F(Lavapipe, VolumeOverOneBufferBindingIsSlabbedAndMatches) {
     const std::size_t n[3] = {340, 330, 300};  // 33.7 M samples, 135 MB
     const Volume v = objects::sample_object(objects::parse_object("sphere:r=140"), {n[0], n[1], n[2]});
     ASSERT_GT(v.size() * sizeof(float), context_->info().max_storage_buffer_range);
-    gpu::PassTimes times;
+    gpu::PassReport times;
     const Mesh cpu = reference::extract(v, 0.0f, Method::mc);
     const Mesh gpu = extractor_->extract(v, 0.0f, Method::mc, &times);
-    EXPECT_GT(times.slabs, 1u);
+    EXPECT_GT(times.count("slabs"), 1u);
     EXPECT_TRUE(test::same_bytes(gpu, cpu)) << first_difference(gpu, cpu);
+    // Every pass by name, in the order they run, summed over the slabs.
+    std::vector<std::string> names;
+    for (const auto& [name, seconds] : times.passes) names.push_back(name);
+    EXPECT_EQ(names, (std::vector<std::string>{"upload", "ranges", "select", "classify", "scan", "generate", "readback"}));
+    if (context_->has_timestamps()) {
+        EXPECT_GT(times.seconds("generate"), 0.0);
+    }
 }
 
 // A real MRI scan (Debian's mricron-data, installed by scripts/install-deps.sh):
@@ -516,9 +525,9 @@ TEST_F(Lavapipe, AFullDeviceGetsThinnerSlabsThenAClearError) {
         options.memory_budget = 960 << 10;  // under the 1 MiB of samples, over one plane's needs
         gpu::Context small(options);
         gpu::Extractor extractor(small);
-        gpu::PassTimes times;
+        gpu::PassReport times;
         const Mesh mesh = extractor.extract(v, 0.0f, m, &times);
-        EXPECT_GT(times.slabs, 1u) << method_name(m);
+        EXPECT_GT(times.count("slabs"), 1u) << method_name(m);
         EXPECT_TRUE(test::same_bytes(mesh, reference::extract(v, 0.0f, m))) << method_name(m);
         for (const auto& msg : small.validation_messages()) ADD_FAILURE() << "validation: " << msg;
     }
@@ -570,10 +579,10 @@ TEST_F(Lavapipe, ADenseVolumePlannedAsSparseIsPlannedAgainAndMatches) {
     gpu::testing::set_binding_limit(*extractor_, 2 << 20);  // 3 MiB of per-point buffers, 262 K points, a slab
     const Volume v = test::random_field(128, 40, 60, 5);  // 5,120 points a plane, 307 K in one slab
     for (Method m : kAllMethods) {
-        gpu::PassTimes t;
+        gpu::PassReport t;
         const Mesh gpu = extractor_->extract(v, 0.0f, m, &t);
         EXPECT_TRUE(test::same_bytes(gpu, reference::extract(v, 0.0f, m))) << method_name(m);
-        EXPECT_GE(t.slabs, 2u) << method_name(m);
+        EXPECT_GE(t.count("slabs"), 2u) << method_name(m);
     }
     gpu::testing::set_binding_limit(*extractor_, 0);
 }
@@ -942,6 +951,50 @@ TEST(SpirvPatch, EveryShaderWithDenormPreserveIsValidSpirv) {
     check("scan_blocks", gpu::spirv::scan_blocks);
     check("scan_add", gpu::spirv::scan_add);
     EXPECT_THROW(gpu::with_denorm_preserve(std::vector<std::uint32_t>{1, 2, 3}), Error);
+}
+
+// A pass's descriptor layout is what its shader uses, read from its SPIR-V:
+// each binding with the kind config.h gives its id, and none that the
+// shader declares (bindings.glsl declares them all) but never reads.
+TEST(SpirvReflect, EachPassBindsWhatItsShaderUsesWithTheKindConfigGivesIt) {
+    const std::set<std::uint32_t> texels = {VKISO_BINDING_TABLES,          VKISO_BINDING_SAMPLE_TEXELS,
+                                            VKISO_BINDING_SAMPLE_BLOCKS,   VKISO_BINDING_RANGE_TEXELS,
+                                            VKISO_BINDING_NEIGHBOURHOOD_TEXELS, VKISO_BINDING_POINT_WORDS_TEXELS,
+                                            VKISO_BINDING_BATCH_PREFIX_TEXELS,  VKISO_BINDING_LIST_TEXELS,
+                                            VKISO_BINDING_SEGMENT_RANK_TEXELS,  VKISO_BINDING_SURFACE_TEXELS};
+    const auto ids = [](std::span<const std::uint32_t> spirv) {
+        std::set<std::uint32_t> out;
+        for (const gpu::ShaderBinding& b : gpu::shader_bindings(spirv)) out.insert(b.binding);
+        return out;
+    };
+    for (const auto& [name, spirv] : std::vector<std::pair<const char*, std::span<const std::uint32_t>>>{
+             {"ranges", gpu::spirv::ranges},   {"neighbourhood", gpu::spirv::neighbourhood}, {"bricks", gpu::spirv::bricks},
+             {"select", gpu::spirv::select},   {"compact", gpu::spirv::compact},             {"totals", gpu::spirv::totals},
+             {"classify_mc", gpu::spirv::classify_mc}, {"generate_ccl", gpu::spirv::generate_ccl}}) {
+        const auto bindings = gpu::shader_bindings(spirv);
+        EXPECT_FALSE(bindings.empty()) << name;
+        for (const gpu::ShaderBinding& b : bindings) {
+            EXPECT_EQ(b.set, 0u) << name;
+            EXPECT_EQ(b.type, texels.count(b.binding) ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER)
+                << name << " binding " << b.binding;
+        }
+    }
+    // TOTALS reads the surface list and writes the plane counts and the draw
+    // command; it reads no samples, tables or texels.
+    const auto totals = ids(gpu::spirv::totals);
+    EXPECT_TRUE(totals.count(VKISO_BINDING_SURFACE) && totals.count(VKISO_BINDING_TOTALS) && totals.count(VKISO_BINDING_INDIRECT));
+    for (const std::uint32_t t : texels) EXPECT_FALSE(totals.count(t)) << t;
+    EXPECT_FALSE(totals.count(VKISO_BINDING_SAMPLES));
+    // RANGES reads samples both ways (a specialization constant picks one)
+    // and writes ranges; GENERATE writes vertices and indices, CLASSIFY none.
+    const auto ranges = ids(gpu::spirv::ranges);
+    EXPECT_TRUE(ranges.count(VKISO_BINDING_SAMPLES) && ranges.count(VKISO_BINDING_SAMPLE_TEXELS) && ranges.count(VKISO_BINDING_RANGES));
+    EXPECT_TRUE(ids(gpu::spirv::generate_mc).count(VKISO_BINDING_VERTICES));
+    EXPECT_FALSE(ids(gpu::spirv::classify_mc).count(VKISO_BINDING_VERTICES));
+    const auto scan = gpu::shader_bindings(gpu::spirv::scan_blocks);
+    ASSERT_EQ(scan.size(), std::size_t(VKISO_SCAN_BINDINGS));
+    EXPECT_EQ(scan[VKISO_SCAN_BINDING_DATA_TEXELS].type, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER);
+    EXPECT_THROW(gpu::shader_bindings(std::vector<std::uint32_t>{1, 2, 3, 4, 5}), Error);
 }
 
 // Without a Vulkan driver, auto falls back to the CPU and says so; an

@@ -27,6 +27,7 @@
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace vkiso::gpu {
@@ -222,19 +223,20 @@ void Context::submit_and_wait(Record record) {
 
 // --- extraction ---------------------------------------------------------------
 
-// Where the time of one extraction went, summed over slabs. GPU times come
-// from timestamp queries (zero where the queue has none).
-struct PassTimes {
-    double upload_s = 0;    // copying samples into the slab buffer (host)
-    double ranges_s = 0;    // GPU: the min/max structure (zero on a resident volume)
-    double select_s = 0;    // GPU: select, its scan and compact
-    double classify_s = 0;  // GPU
-    double scan_s = 0;      // GPU: the batches' scan and the totals
-    double generate_s = 0;  // GPU
-    double readback_s = 0;  // copying the mesh out (host)
-    double total_s = 0;     // wall time of extract()
-    std::size_t slabs = 0;
-    std::uint64_t active_points = 0;  // points of active spans, summed over slabs
+// Where the time of one extraction went, pass by pass, and what it counted.
+// `passes`: seconds by name, in the order the passes run, summed over slabs:
+// "upload" and "readback" (the host's copies of the samples and of the
+// mesh) and the GPU's "ranges" (the min/max structure; zero on a resident
+// volume), "select" (with its scan and COMPACT), "classify", "scan" (the
+// batches' scan and TOTALS) and "generate", from timestamp queries (zero
+// where the queue has none). `counts`: "slabs", and "active_points" (the
+// points of active spans, summed over slabs).
+struct PassReport {
+    std::vector<std::pair<std::string, double>> passes;
+    std::vector<std::pair<std::string, std::uint64_t>> counts;
+    // The seconds of the pass, or the count, of that name; 0 where there is none.
+    double seconds(std::string_view name) const;
+    std::uint64_t count(std::string_view name) const;
 };
 
 class Engine;
@@ -356,8 +358,9 @@ public:
     // The reference's mesh, byte for byte on lavapipe. Validates the volume
     // first. Samples go to the device in their own type; volumes larger
     // than one storage binding are extracted in slabs of z-planes.
-    // With `planes`, also where each z-plane's share of the mesh starts.
-    Mesh extract(const VolumeView& volume, float iso, Method method, PassTimes* times = nullptr,
+    // With `planes`, also where each z-plane's share of the mesh starts;
+    // with `report`, where its time went (PassReport, replaced).
+    Mesh extract(const VolumeView& volume, float iso, Method method, PassReport* report = nullptr,
                  std::vector<PlaneOffset>* planes = nullptr);
 
     // Uploads `volume` (validated first) and builds its min/max structure.
@@ -365,7 +368,7 @@ public:
     ResidentVolume upload(const VolumeView& volume);
     // The same mesh as extract(VolumeView) at that iso-value and method,
     // with no upload and no RANGES pass.
-    Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr,
+    Mesh extract(const ResidentVolume& volume, float iso, Method method, PassReport* report = nullptr,
                  std::vector<PlaneOffset>* planes = nullptr);
 
     // Records the extraction of `volume` at `iso` with `method` into the

@@ -119,16 +119,7 @@ struct GpuResident : Resident {
     std::uint64_t device_bytes() const override { return volume.device_bytes(); }
 };
 
-Report gpu_report(const gpu::PassTimes& t) {
-    return {{{"upload", t.upload_s},
-             {"ranges", t.ranges_s},
-             {"select", t.select_s},
-             {"classify", t.classify_s},
-             {"scan", t.scan_s},
-             {"generate", t.generate_s},
-             {"readback", t.readback_s}},
-            {{"slabs", t.slabs}, {"active_points", t.active_points}}};
-}
+Report gpu_report(gpu::PassReport&& t) { return {std::move(t.passes), std::move(t.counts)}; }
 
 class GpuBackend final : public Backend {
 public:
@@ -148,9 +139,9 @@ public:
     }
     Mesh extract(const VolumeView& volume, float iso, Method method, Report* report,
                  std::vector<PlaneOffset>* planes) override {
-        gpu::PassTimes t;
+        gpu::PassReport t;
         Mesh mesh = extractor_->extract(volume, iso, method, report ? &t : nullptr, planes);
-        if (report) *report = gpu_report(t);
+        if (report) *report = gpu_report(std::move(t));
         return mesh;
     }
     std::unique_ptr<Resident> upload(const VolumeView& volume, bool) override {
@@ -160,9 +151,9 @@ public:
                  std::vector<PlaneOffset>* planes) override {
         const auto* r = dynamic_cast<const GpuResident*>(&volume);
         if (!r || r->owner != extractor_.get()) throw Error("extract: the resident volume was uploaded to another device");
-        gpu::PassTimes t;
+        gpu::PassReport t;
         Mesh mesh = extractor_->extract(r->volume, iso, method, report ? &t : nullptr, planes);
-        if (report) *report = gpu_report(t);
+        if (report) *report = gpu_report(std::move(t));
         return mesh;
     }
     std::vector<std::string> notes() const override {

@@ -53,14 +53,14 @@ Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cac
     : engine_(std::make_unique<Engine>(context, pipeline_cache, options_from_environment())) {}
 Extractor::~Extractor() = default;
 
-Mesh Extractor::extract(const VolumeView& volume, float iso, Method method, PassTimes* times,
+Mesh Extractor::extract(const VolumeView& volume, float iso, Method method, PassReport* report,
                         std::vector<PlaneOffset>* planes) {
-    return engine_->extract(volume, iso, method, times, planes);
+    return engine_->extract(volume, iso, method, report, planes);
 }
 ResidentVolume Extractor::upload(const VolumeView& volume) { return engine_->upload(volume); }
-Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times,
+Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, PassReport* report,
                         std::vector<PlaneOffset>* planes) {
-    return engine_->extract(volume, iso, method, times, planes);
+    return engine_->extract(volume, iso, method, report, planes);
 }
 void Extractor::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso, Method method, const DrawTarget& target) {
     engine_->record(cmd, volume, iso, method, target);

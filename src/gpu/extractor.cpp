@@ -11,6 +11,12 @@
 // classifies and scans its extended planes, one more on each side; their
 // offsets are global because the slab starts from the counts before its
 // first extended plane, which the previous slab measured.
+//
+// run() reads as its stages, a function each: PLAN a slab, SEARCH it for
+// active spans, COUNT what their points own, then GENERATE and READ its
+// mesh part by part; a slab attempt returns an outcome (SlabOutcome) that
+// the slab loop acts on. The passes bind their buffers from bindings_ and
+// are timed by name (PassTimer).
 #include "extractor.hpp"
 
 #include "vk_check.hpp"
@@ -36,7 +42,6 @@ namespace vkiso::gpu {
 
 namespace {
 
-static_assert(VKISO_BINDING_SURFACE_TEXELS == VKISO_POINT_BINDINGS - 1, "bind_points() binds every binding in order");
 // Vulkan lets every device's texel buffers hold 65,536 elements.
 static_assert(tables::kGpuTables.size() <= 65536, "the tables must fit the least maxTexelBufferElements");
 static_assert(sizeof(PointPass) == 120 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108 &&
@@ -180,17 +185,11 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache, co
       cache_(std::make_unique<PipelineCache>(context, pipeline_cache)),
       texel_samples_(default_texel_reads(context, options)),
       point_lanes_(point_lanes(context, options)),
-      layout_(context, point_binding_types(), sizeof(PointPass), 1),
-      ranges_pass_(context, *cache_, layout_, spirv::ranges),
-      neighbourhood_pass_(context, *cache_, layout_, spirv::neighbourhood),
-      bricks_pass_(context, *cache_, layout_, spirv::bricks),
-      select_pass_(context, *cache_, layout_, spirv::select),
-      compact_pass_(context, *cache_, layout_, spirv::compact, point_lanes_),
-      totals_pass_(context, *cache_, layout_, spirv::totals),
-      scan_(context, *cache_, 2, texel_samples_) {
+      scan_(context, *cache_, 2, texel_samples_),
+      timer_(context) {
     for (std::size_t m = 0; m < kMethodCount; ++m) {
-        classify_pass_[m] = Pass(context, *cache_, layout_, kClassify[m], point_lanes_);
-        generate_pass_[m] = Pass(context, *cache_, layout_, kGenerate[m], point_lanes_);
+        classify_pass_[m] = &passes_.add(kClassify[m], point_lanes_);
+        generate_pass_[m] = &passes_.add(kGenerate[m], point_lanes_);
     }
     // Built now: every extraction runs them, whatever its method and type.
     neighbourhood_pass_.pipeline({VKISO_SAMPLE_F32, texel_samples_});  // as every volume's slabs read them where they fit
@@ -215,10 +214,11 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache, co
     });
     upload_ = {};
     tables_view_ = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_SINT, sizeof tables::kGpuTables);
-    layout_.bind_texels(0, VKISO_BINDING_TABLES, tables_view_.get());
-    // What the sample texel bindings hold while the passes read samples from
-    // their storage buffer: a descriptor the pipeline names must be valid
-    // even where it is never read.
+    bindings_.set(VKISO_BINDING_TABLES, tables_view_.get());
+    // What the texel bindings hold while the passes read their storage
+    // buffers: a shader that reads a buffer either way (a specialization
+    // constant picks) uses both bindings, and a descriptor a pipeline uses
+    // must be valid even where it is never read.
     unread_texels_.samples = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_UINT, sizeof tables::kGpuTables);
     unread_texels_.blocks = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, VKISO_SAMPLE_BLOCK_BYTES);
     unread_texels_.ranges = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32G32B32A32_UINT, kRangeBytes);
@@ -232,15 +232,6 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache, co
     status_ = Buffer(context_, sizeof(DrawStatus), kStorage | kTransfers);
     work_ = Buffer(context_, sizeof(Work), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
     segment_work_ = Buffer(context_, sizeof(Work), kStorage | kTransfers | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT);
-
-    if (context_.has_timestamps()) {
-        auto qci = vk_struct<VkQueryPoolCreateInfo>(VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO);
-        qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
-        qci.queryCount = 8;
-        VkQueryPool pool = VK_NULL_HANDLE;
-        VKISO_VK_CHECK(vkCreateQueryPool(context_.device(), &qci, nullptr, &pool));
-        timestamps_ = {context_.device(), pool};
-    }
 }
 
 // Nothing may be destroyed while the device still runs this extractor's
@@ -254,19 +245,8 @@ void Engine::prepare(Method method, SampleType type) {
     // where its samples fit maxTexelBufferElements.
     const SampleRead read{device_type(type), reads_texels(type)};
     ranges_pass_.pipeline(read);
-    classify_pass_[std::size_t(method)].pipeline(read);
-    generate_pass_[std::size_t(method)].pipeline(read);
-}
-
-std::vector<VkDescriptorType> Engine::point_binding_types() {
-    std::vector<VkDescriptorType> types(VKISO_POINT_BINDINGS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    constexpr int texels[] = {VKISO_BINDING_TABLES,         VKISO_BINDING_SAMPLE_TEXELS,       VKISO_BINDING_SAMPLE_BLOCKS,
-                              VKISO_BINDING_RANGE_TEXELS,   VKISO_BINDING_NEIGHBOURHOOD_TEXELS, VKISO_BINDING_POINT_WORDS_TEXELS,
-                              VKISO_BINDING_BATCH_PREFIX_TEXELS,  VKISO_BINDING_LIST_TEXELS,   VKISO_BINDING_SEGMENT_RANK_TEXELS,
-                              VKISO_BINDING_SURFACE_TEXELS};
-    static_assert(std::size(texels) == VKISO_POINT_TEXEL_BINDINGS);
-    for (const int b : texels) types[std::size_t(b)] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-    return types;
+    classify_pass_[std::size_t(method)]->pipeline(read);
+    generate_pass_[std::size_t(method)]->pipeline(read);
 }
 
 SlabTexels Engine::slab_texels(const Buffer& samples, int type, std::uint64_t bytes, const Buffer& ranges,
@@ -284,14 +264,7 @@ SlabTexels Engine::slab_texels(const Buffer& samples, int type, std::uint64_t by
             make_view(device, neighbourhood.handle(), VK_FORMAT_R32G32_UINT, neighbourhoods * sizeof(vec2))};
 }
 
-std::size_t Engine::pipelines_built() const {
-    std::size_t n = scan_.pipelines_built() + ranges_pass_.pipelines_built() + neighbourhood_pass_.pipelines_built() +
-                    bricks_pass_.pipelines_built() + select_pass_.pipelines_built() + compact_pass_.pipelines_built() +
-                    totals_pass_.pipelines_built();
-    for (const Pass& p : classify_pass_) n += p.pipelines_built();
-    for (const Pass& p : generate_pass_) n += p.pipelines_built();
-    return n;
-}
+std::size_t Engine::pipelines_built() const { return passes_.pipelines_built() + scan_.pipelines_built(); }
 
 bool Engine::reads_point_texels(const SlabTexels& texels, std::uint64_t ext_segments) const {
     return texels && ext_segments * VKISO_SEGMENT + 1 <= texel_elements(context_);
@@ -362,28 +335,34 @@ void Engine::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* s
 
 void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const Buffer& ranges, const Buffer& neighbourhood,
                          const DrawTarget* out) {
-    // (The tables' and the samples' texel bindings are not storage buffers:
-    // bind() leaves them, bind_texels() sets them.)
-    const Buffer* buffers[VKISO_POINT_BINDINGS] = {&samples, &point_words_, &batch_prefix_, &vertices_, &indices_,
-                                                   &indirect_, &tables_, &ranges,  &active_,   &list_,
-                                                   &work_,   &totals_, &neighbourhood, &surface_, &status_, &samples, &samples,
-                                                   &ranges,  &neighbourhood, &segment_rank_, &point_words_, &batch_prefix_, &list_,
-                                                   &segment_rank_, &surface_};
-    std::array<VkDescriptorBufferInfo, VKISO_POINT_BINDINGS> infos{};
-    for (std::size_t b = 0; b < infos.size(); ++b)
-        if (buffers[b]->handle()) infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
+    Bindings& b = bindings_;
+    b.set(VKISO_BINDING_SAMPLES, samples);
+    b.set(VKISO_BINDING_RANGES, ranges);
+    b.set(VKISO_BINDING_NEIGHBOURHOOD, neighbourhood);
+    b.set(VKISO_BINDING_POINT_WORDS, point_words_);
+    b.set(VKISO_BINDING_BATCH_PREFIX, batch_prefix_);
+    b.set(VKISO_BINDING_ACTIVE, active_);
+    b.set(VKISO_BINDING_SEGMENT_RANK, segment_rank_);
+    b.set(VKISO_BINDING_LIST, list_);
+    b.set(VKISO_BINDING_WORK, work_);
+    b.set(VKISO_BINDING_TOTALS, totals_);
+    b.set(VKISO_BINDING_SURFACE, surface_);
     if (out) {  // the caller's buffers take the outputs' places
-        infos[VKISO_BINDING_VERTICES] = {out->vertices.buffer, out->vertices.offset, out->vertices.size};
-        infos[VKISO_BINDING_INDICES] = {out->indices.buffer, out->indices.offset, out->indices.size};
-        infos[VKISO_BINDING_INDIRECT] = {out->draw.buffer, out->draw.offset, out->draw.size};
-        infos[VKISO_BINDING_STATUS] = {out->status.buffer, out->status.offset, out->status.size};
+        b.set(VKISO_BINDING_VERTICES, {out->vertices.buffer, out->vertices.offset, out->vertices.size});
+        b.set(VKISO_BINDING_INDICES, {out->indices.buffer, out->indices.offset, out->indices.size});
+        b.set(VKISO_BINDING_INDIRECT, {out->draw.buffer, out->draw.offset, out->draw.size});
+        b.set(VKISO_BINDING_STATUS, {out->status.buffer, out->status.offset, out->status.size});
+    } else {
+        b.set(VKISO_BINDING_VERTICES, vertices_);
+        b.set(VKISO_BINDING_INDICES, indices_);
+        b.set(VKISO_BINDING_INDIRECT, indirect_);
+        b.set(VKISO_BINDING_STATUS, status_);
     }
-    layout_.bind(0, infos);
     const SlabTexels& bound = texels ? texels : unread_texels_;
-    layout_.bind_texels(0, VKISO_BINDING_SAMPLE_TEXELS, bound.samples.get());
-    layout_.bind_texels(0, VKISO_BINDING_SAMPLE_BLOCKS, bound.blocks.get());
-    layout_.bind_texels(0, VKISO_BINDING_RANGE_TEXELS, bound.ranges.get());
-    layout_.bind_texels(0, VKISO_BINDING_NEIGHBOURHOOD_TEXELS, bound.neighbourhood.get());
+    b.set(VKISO_BINDING_SAMPLE_TEXELS, bound.samples.get());
+    b.set(VKISO_BINDING_SAMPLE_BLOCKS, bound.blocks.get());
+    b.set(VKISO_BINDING_RANGE_TEXELS, bound.ranges.get());
+    b.set(VKISO_BINDING_NEIGHBOURHOOD_TEXELS, bound.neighbourhood.get());
     // The per-point buffers as texels wherever the samples are: the passes
     // read them so where the slab's points fit (reads_point_texels), and
     // never past what fits.
@@ -403,38 +382,37 @@ void Engine::bind_points(const Buffer& samples, const SlabTexels& texels, const 
         point_texels_.surface = view(surface_, VK_FORMAT_R32_UINT, sizeof(std::uint32_t));
     }
     const PointTexels& points = point_texels_.point_words ? point_texels_ : unread_point_texels_;
-    layout_.bind_texels(0, VKISO_BINDING_POINT_WORDS_TEXELS, points.point_words.get());
-    layout_.bind_texels(0, VKISO_BINDING_BATCH_PREFIX_TEXELS, points.batch_prefix.get());
-    layout_.bind_texels(0, VKISO_BINDING_LIST_TEXELS, points.list.get());
-    layout_.bind_texels(0, VKISO_BINDING_SEGMENT_RANK_TEXELS, points.segment_rank.get());
-    layout_.bind_texels(0, VKISO_BINDING_SURFACE_TEXELS, points.surface.get());
+    b.set(VKISO_BINDING_POINT_WORDS_TEXELS, points.point_words.get());
+    b.set(VKISO_BINDING_BATCH_PREFIX_TEXELS, points.batch_prefix.get());
+    b.set(VKISO_BINDING_LIST_TEXELS, points.list.get());
+    b.set(VKISO_BINDING_SEGMENT_RANK_TEXELS, points.segment_rank.get());
+    b.set(VKISO_BINDING_SURFACE_TEXELS, points.surface.get());
 }
 
 void Engine::record_ranges(VkCommandBuffer cmd, const PointPass& pc, SampleRead read) {
     const std::uint64_t segments = std::uint64_t(pc.sample_end - pc.sample_begin) * pc.ny * pc.segments;
     const Groups groups = Groups::direct((segments + VKISO_POINT_GROUP - 1) / VKISO_POINT_GROUP);
-    layout_.use(cmd, 0, &pc);
-    ranges_pass_.record(cmd, groups, read);
+    ranges_pass_.record(cmd, bindings_, &pc, groups, read);
     compute_barrier(cmd);
-    neighbourhood_pass_.record(cmd, groups, {VKISO_SAMPLE_F32, read.texels});  // (reads no samples)
+    neighbourhood_pass_.record(cmd, bindings_, &pc, groups, {VKISO_SAMPLE_F32, read.texels});  // (reads no samples)
     compute_barrier(cmd);
     const std::uint64_t bricks = std::uint64_t(pc.sample_end - pc.sample_begin) * bricks_per_plane(std::uint64_t(pc.ny) * pc.segments);
-    bricks_pass_.record(cmd, Groups::direct(groups_of(bricks, VKISO_POINT_GROUP)), {VKISO_SAMPLE_F32, read.texels});
+    bricks_pass_.record(cmd, bindings_, &pc, Groups::direct(groups_of(bricks, VKISO_POINT_GROUP)), {VKISO_SAMPLE_F32, read.texels});
     compute_barrier(cmd);
 }
 
-Mesh Engine::extract(const VolumeView& volume, float iso, Method method, PassTimes* times,
+Mesh Engine::extract(const VolumeView& volume, float iso, Method method, PassReport* report,
                      std::vector<PlaneOffset>* planes) {
     volume.validate();
     const Source source{device_type(volume.type), static_cast<const unsigned char*>(volume.data), nullptr};
-    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, volume.first_plane}, iso, method, times, planes);
+    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, volume.first_plane}, iso, method, report, planes);
 }
 
-Mesh Engine::extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times,
+Mesh Engine::extract(const ResidentVolume& volume, float iso, Method method, PassReport* report,
                      std::vector<PlaneOffset>* planes) {
     const ResidentData& data = resident_data(volume);
     const Source source{data.sample_type, nullptr, &data};
-    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, volume.first_plane}, iso, method, times, planes);
+    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, volume.first_plane}, iso, method, report, planes);
 }
 
 const ResidentData& Engine::resident_data(const ResidentVolume& volume) {
@@ -532,7 +510,13 @@ void Engine::ensure_point_buffers(std::uint64_t batches, FirstTouch touch) {
     scan_.prepare(1, batch_prefix_, work_, batches + 1);
 }
 
-void Engine::record_select(VkCommandBuffer cmd, const PointPass& pc, SampleRead read, bool ranges, VkQueryPool queries) {
+// --- The stages every extraction records (run() and record()) ----------------
+
+// SEARCH: SELECT, the bricks' SCAN and COMPACT for the slab `pc` describes
+// (RANGES, NEIGHBOURHOOD and BRICKS first where `ranges`), timed as "ranges"
+// and "select". The per-point passes may follow in the same submission, or
+// in the next once the host has sized their buffers by the active spans.
+void Engine::record_search(VkCommandBuffer cmd, const PointPass& pc, SampleRead read, bool ranges) {
     const std::uint64_t ext_bricks = extended_bricks(pc);
     const Work segment_work = Scan::host_work(ext_bricks + 1);
     const std::uint64_t select_groups = groups_of(ext_bricks, VKISO_POINT_GROUP);
@@ -541,354 +525,471 @@ void Engine::record_select(VkCommandBuffer cmd, const PointPass& pc, SampleRead 
     vkCmdFillBuffer(cmd, active_.handle(), ext_bricks * sizeof(uvec2), sizeof(uvec2), 0);
     vkCmdUpdateBuffer(cmd, segment_work_.handle(), 0, sizeof segment_work, &segment_work);
     transfer_to_compute_barrier(cmd);
-    if (queries) {
-        vkCmdResetQueryPool(cmd, queries, 0, 8);
-        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 0);
-    }
-    if (ranges) record_ranges(cmd, pc, read);
-    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 1);
-    layout_.use(cmd, 0, &pc);
-    select_pass_.record(cmd, Groups::direct(select_groups), {VKISO_SAMPLE_F32, read.texels});  // (reads no samples)
-    compute_barrier(cmd);
-    scan_.record(cmd, 0, segment_work_);
-    layout_.use(cmd, 0, &pc);
-    compact_pass_.record(cmd, Groups::direct(select_groups));
-    compute_barrier(cmd);
-    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 2);
+    if (ranges) timer_.time(cmd, "ranges", [&] { record_ranges(cmd, pc, read); });
+    timer_.time(cmd, "select", [&] {
+        select_pass_.record(cmd, bindings_, &pc, Groups::direct(select_groups), {VKISO_SAMPLE_F32, read.texels});  // (reads no samples)
+        compute_barrier(cmd);
+        scan_.record(cmd, 0, segment_work_);
+        compact_pass_.record(cmd, bindings_, &pc, Groups::direct(select_groups));
+        compute_barrier(cmd);
+    });
 }
 
-void Engine::record_classify(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, SampleRead read, VkQueryPool queries) {
+// COUNT: CLASSIFY, timed as "classify", then the batches' SCAN and TOTALS,
+// timed as "scan": the counts at plane boundaries and the draw command.
+void Engine::record_count(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, SampleRead read) {
     const std::uint64_t boundaries = pc.ext_end - pc.ext_begin + 1;
-    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 7);
-    layout_.use(cmd, 0, &pc);
-    classify.record(cmd, Groups::from(work_, offsetof(Work, classify)), read);
-    compute_barrier(cmd);
-    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 3);
-    scan_.record(cmd, 1, work_);
-    layout_.use(cmd, 0, &pc);
-    totals_pass_.record(cmd, Groups::direct(groups_of(boundaries, VKISO_POINT_GROUP)));
-    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 4);
+    timer_.time(cmd, "classify", [&] {
+        classify.record(cmd, bindings_, &pc, Groups::from(work_, offsetof(Work, classify)), read);
+        compute_barrier(cmd);
+    });
+    timer_.time(cmd, "scan", [&] {
+        scan_.record(cmd, 1, work_);
+        totals_pass_.record(cmd, bindings_, &pc, Groups::direct(groups_of(boundaries, VKISO_POINT_GROUP)));
+    });
 }
 
-Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method method, PassTimes* times,
-                 std::vector<PlaneOffset>* planes) {
-    const auto start = Clock::now();
-    validate_iso(iso_value);
-    const float iso = flush_denormal(iso_value);  // as the reference's Lattice reads it
-    PassTimes t;
-    const std::uint64_t nx = grid.nx, ny = grid.ny, nz = grid.nz, plane = nx * ny;
-    const std::uint64_t segments_per_row = padded_row(nx) / VKISO_SEGMENT, segments_per_plane = segments_per_row * ny;
-    const std::uint64_t bytes_per_sample = sample_bytes(source.type);
-    const std::uint64_t limit = binding_limit();
+// GENERATE over `groups`, timed as "generate".
+void Engine::record_generate(VkCommandBuffer cmd, const PointPass& pc, Pass& generate, SampleRead read, Groups groups) {
+    timer_.time(cmd, "generate", [&] {
+        generate.record(cmd, bindings_, &pc, groups, read);
+    });
+}
+
+// --- run(): an extraction read back to the host, slab by slab ----------------
+
+// What one extraction keeps from slab to slab.
+struct Engine::Extraction {
+    const Source& source;
+    std::uint64_t nx, ny, nz, plane, segments_per_plane, bytes_per_sample, limit;
+    Pass& classify;
+    Pass& generate;
+    PointPass pc;
     // As many planes a slab as the device allows (most_planes), and as keep
-    // its per-point buffers within working_bytes at the density of
-    // active points the slabs so far measured: memory the device and, on
+    // its per-point buffers within working_bytes at the density of active
+    // points the slabs so far measured (active_points over extended_planes
+    // of their `counted` points a plane): memory the device and, on
     // lavapipe, the host hold.
-    std::uint64_t most_planes = max_planes_per_slab(slab_limits(), nx, ny, method, context_.info().name, bytes_per_sample,
-                                                    PointBuffers::active_points);
+    std::uint64_t most_planes, working_bytes, counted, planes_per_slab;
+    std::uint64_t active_points = 0, extended_planes = 0;
+    // cum[k] = global (vertices, triangles) before plane k, for the planes
+    // the slabs so far measured.
+    std::vector<std::array<std::uint64_t, 2>> cum;
+    Mesh mesh;
+};
+
+// One attempt at a slab: its planes, where its samples are read and how.
+struct Engine::Slab {
+    SlabPlanes sp{};
+    const ResidentData::Chunk* chunk = nullptr;  // a resident volume's (else the host's samples)
+    std::uint64_t ext_segments = 0, sample_count = 0;
+    std::uint64_t boundaries = 0;       // the counts before each extended plane, and the total
+    const unsigned char* host = nullptr;  // the host's samples of the slab
+    Buffer imported;                      // those samples in place, where the device reads host memory
+    const Buffer* samples = nullptr;
+    const Buffer* ranges = nullptr;
+    const Buffer* neighbourhood = nullptr;
+    SlabTexels views;  // made for this slab (not a resident volume's)
+    const SlabTexels* texels = nullptr;
+    SampleRead read;
+    // The per-point buffers sized by the active spans, which come back
+    // first, rather than for every point of the slab.
+    bool by_active = false;
+    std::uint32_t active_spans = 0;
+    std::vector<std::uint32_t> spans_before;  // active spans before each extended plane
+};
+
+// A part of GENERATE: whole own planes [k0, k1) with their share of the mesh.
+struct Engine::MeshPart {
+    std::uint64_t k0, k1, v_begin, t_begin, vertex_bytes, index_bytes;
+    std::uint32_t spans[2];  // its active spans: the first's place in the list, and their number
+};
+
+template <class Record>
+void Engine::submit(Record record) {
+    context_.submit_and_wait([&](VkCommandBuffer cmd) {
+        submission_barrier(cmd);
+        timer_.start(cmd);
+        record(cmd);
+    });
+    timer_.collect();
+}
+
+Engine::Extraction Engine::begin_extraction(const Source& source, const Grid& grid, float iso, Method method) {
+    const std::uint64_t plane = grid.nx * grid.ny, segments_per_plane = padded_row(grid.nx) / VKISO_SEGMENT * grid.ny;
+    const std::uint64_t bytes_per_sample = sample_bytes(source.type), limit = binding_limit();
+    const std::uint64_t most_planes = max_planes_per_slab(slab_limits(), grid.nx, grid.ny, method, context_.info().name,
+                                                          bytes_per_sample, PointBuffers::active_points);
     // The budget grows with the input (a quarter of its own bytes), so a
     // large volume on a discrete GPU takes a few slabs, not hundreds: each
     // slab costs the host a round trip. Each per-point buffer (the point
     // words, 8 bytes a point, the largest) stays within one binding.
-    const std::uint64_t working_bytes = std::min<std::uint64_t>(
-        std::max<std::uint64_t>(kSlabWorkingBytes, nz * plane * bytes_per_sample / 4), limit / sizeof(uvec2) * kWorkingBytesPerPoint);
+    const std::uint64_t working_bytes =
+        std::min<std::uint64_t>(std::max<std::uint64_t>(kSlabWorkingBytes, grid.nz * plane * bytes_per_sample / 4),
+                                limit / sizeof(uvec2) * kWorkingBytesPerPoint);
     const std::uint64_t counted = segments_per_plane * VKISO_SEGMENT;
-    // The first slab as thick as a sparse surface allows: one that is denser
-    // is planned again by its own count before CLASSIFY (below), at the cost
-    // of its SELECT; a thin first slab would cost every sparse volume a
-    // second slab's round trips and dispatches.
-    std::uint64_t planes_per_slab = planes_within(working_bytes, counted, 0.0, most_planes);
-    std::uint64_t active_points = 0, extended_planes = 0;  // over the slabs so far
-    Pass& classify = classify_pass_[std::size_t(method)];
-    Pass& generate = generate_pass_[std::size_t(method)];
-
-    Mesh mesh;
-    const double ts_period = context_.timestamp_period_ns() * 1e-9;
-    const VkQueryPool queries = timestamps_.get();
-    // cum[k] = global (vertices, triangles) before plane k, for the planes the
-    // last slab measured.
-    std::vector<std::array<std::uint64_t, 2>> cum(nz + 1, {~0ull, ~0ull});
-    cum[0] = {0, 0};
-
-    PointPass pc = grid_pass(grid, iso, method);
-    pc.vertex_capacity = pc.index_capacity = UINT32_MAX;  // the host sizes the outputs to the counts
-
-    for (std::uint64_t k0 = 0; k0 < nz;) {
-        // A resident volume's slabs stay inside one chunk.
-        const ResidentData::Chunk* chunk = source.resident ? &source.resident->chunk_of(k0) : nullptr;
-        const SlabPlanes sp = slab_planes(k0, std::min(chunk ? chunk->own_end : nz, k0 + planes_per_slab), nz);
-        if (sp.k1 <= sp.k0) throw Error("internal: slab planning made no progress at plane " + std::to_string(k0));
-        const std::uint64_t ext_segments = (sp.e1 - sp.e0) * segments_per_plane;
-        const std::uint64_t sample_count = (sp.s1 - sp.s0) * plane;
-        const std::uint64_t boundaries = sp.e1 - sp.e0 + 1;  // the counts before each extended plane, and the total
-        pc.sample_begin = std::uint32_t(chunk ? chunk->sample_begin : sp.s0);
-        pc.sample_end = std::uint32_t(chunk ? chunk->sample_end : sp.s1);
-        pc.ext_begin = std::uint32_t(sp.e0);
-        pc.ext_end = std::uint32_t(sp.e1);
-        pc.own_begin = std::uint32_t(sp.k0);
-        pc.own_end = std::uint32_t(sp.k1);
-        if (cum[sp.e0][0] == ~0ull) throw Error("internal: slab starts at a plane no slab measured");
-        const std::array<std::uint64_t, 2> base = cum[sp.e0];
-        pc.ext_base = {std::uint32_t(base[0]), std::uint32_t(base[1])};
-        std::uint64_t active_spans_of_slab = 0;
-        try {
-            // The host's samples in place where the device reads host memory,
-            // else copied into the slab buffer.
-            const unsigned char* slab_host = chunk ? nullptr : source.host + sp.s0 * plane * bytes_per_sample;
-            Buffer imported = chunk ? Buffer{}
-                                    : Buffer::import_host(context_, slab_host, sample_count * bytes_per_sample, kSamples);
-            // sample_offset counts whole samples: memory a sample straddles
-            // is copied, never read from a truncated offset.
-            if (imported.handle() && (imported.size() > limit || imported.offset() % bytes_per_sample != 0)) imported = {};
-            pc.sample_offset = std::uint32_t(imported.offset() / bytes_per_sample);
-            if (!chunk) {
-                if (!imported.handle()) ensure(samples_, block_bytes(sample_count * bytes_per_sample), kSamples);
-                ensure(ranges_, (sp.s1 - sp.s0) * segments_per_plane * kRangeBytes, kTexels);
-                ensure(neighbourhood_, neighbourhood_ranges(sp.s1 - sp.s0, segments_per_plane) * sizeof(vec2), kTexels);
-            }
-            const Buffer& samples = chunk ? chunk->samples : imported.handle() ? imported : samples_;
-            const Buffer& ranges = chunk ? chunk->ranges : ranges_;
-            const Buffer& neighbourhood = chunk ? chunk->neighbourhood : neighbourhood_;
-            // The slab's buffers as texels where the device can read them so.
-            const SlabTexels slab_views =
-                chunk ? SlabTexels{}
-                      : slab_texels(samples, source.type, (pc.sample_offset + sample_count) * bytes_per_sample, ranges,
-                                    neighbourhood, (sp.s1 - sp.s0) * segments_per_plane,
-                                    neighbourhood_ranges(sp.s1 - sp.s0, segments_per_plane));
-            const SlabTexels& texels = chunk ? chunk->texels : slab_views;
-            const SampleRead read{source.type, reads_point_texels(texels, ext_segments)};
-            // The per-point buffers for every point of the slab where that is
-            // within working_bytes, CLASSIFY then following SELECT in one
-            // submission; else for its active spans, whose number comes
-            // back first (and, where it is none, CLASSIFY has nothing to do).
-            const bool by_active = ext_segments * VKISO_SEGMENT * kWorkingBytesPerPoint > working_bytes;
-            ensure_select_buffers(pc);
-            ensure(readback_, kTotalsAt + boundaries * sizeof(PlaneTotals), 0, MemoryUse::readback);
-            if (by_active) {
-                ensure(point_words_, sizeof(uvec2), kTexels);  // bound, not yet sized
-                ensure(surface_, sizeof(std::uint32_t), kTexels);
-                ensure(batch_prefix_, sizeof(uvec2), kTexels);
-            } else {
-                ensure_point_buffers(ext_segments, FirstTouch::sparse);  // room for every span to be active (a batch a segment)
-            }
-            ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
-            ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-            bind_points(samples, texels, ranges, neighbourhood);
-
-            // CLASSIFY, SCAN, TOTALS: only the counts at plane boundaries come back.
-            // (TOTALS's status word is the caller's concern in record(); here
-            // the capacities are unbounded and the host reads the plane counts.)
-            const auto record_counts = [&](VkCommandBuffer cmd) {
-                // CLASSIFY and TOTALS write Work, which the copy of the
-                // number of active spans may have read just before.
-                barrier(cmd, kTransfer, 0, kCompute, 0);
-                record_classify(cmd, pc, classify, read, queries);
-                barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
-                const VkBufferCopy region{0, kTotalsAt, boundaries * sizeof(PlaneTotals)};
-                vkCmdCopyBuffer(cmd, totals_.handle(), readback_.handle(), 1, &region);
-                host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
-            };
-            // RANGES (unless resident), SELECT, COMPACT, and the number of active spans.
-            context_.submit_and_wait([&](VkCommandBuffer cmd) {
-                submission_barrier(cmd);
-                if (!chunk && !imported.handle()) {
-                    const auto t0 = Clock::now();
-                    record_upload(cmd, samples_, slab_host, sample_count * bytes_per_sample);
-                    t.upload_s += seconds_since(t0);
-                }
-                record_select(cmd, pc, read, !chunk, queries);
-                barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
-                const VkBufferCopy active{offsetof(Work, active_spans), 0, sizeof(std::uint32_t)};
-                vkCmdCopyBuffer(cmd, work_.handle(), readback_.handle(), 1, &active);
-                if (by_active) {
-                    host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
-                } else {
-                    // The next transfer writes elsewhere in readback_; the
-                    // barrier in record_counts orders the shaders' writes.
-                    record_counts(cmd);
-                }
-            });
-            readback_.invalidate();
-            std::uint32_t active_spans = 0;
-            std::memcpy(&active_spans, readback_.data(), sizeof active_spans);
-            active_spans_of_slab = active_spans;
-            const bool counted_now = !by_active || active_spans > 0;
-            if (by_active && active_spans > 0) {
-                // A surface denser than the slabs before planned for: this
-                // slab again, as thin as its own count asks. (working_bytes
-                // holds at most a binding's point words, so a slab whose
-                // words would pass the binding always comes out thinner, and
-                // one of a single plane fits: max_planes_per_slab.)
-                const std::uint64_t points_here = VKISO_BATCHES_OF(std::uint64_t(active_spans)) * VKISO_SEGMENT;
-                const std::uint64_t fits = planes_within(working_bytes, counted, double(points_here) / double(sp.e1 - sp.e0), most_planes);
-                if (points_here * kWorkingBytesPerPoint > working_bytes && fits < sp.k1 - sp.k0) {
-                    planes_per_slab = fits;
-                    continue;
-                }
-                ensure_point_buffers(VKISO_BATCHES_OF(std::uint64_t(active_spans)), FirstTouch::dense);
-                bind_points(samples, texels, ranges, neighbourhood);
-                context_.submit_and_wait([&](VkCommandBuffer cmd) {
-                    submission_barrier(cmd);
-                    record_counts(cmd);
-                });
-                readback_.invalidate();
-            }
-
-            // Global counts before each extended plane, and the slab's own share.
-            std::vector<std::uint32_t> spans_before(boundaries, 0);  // active spans before each extended plane
-            for (std::uint64_t k = sp.e0; k <= sp.e1; ++k) {
-                PlaneTotals p{};  // no active span: nothing before any plane
-                if (counted_now) std::memcpy(&p, readback_.as<unsigned char>() + kTotalsAt + (k - sp.e0) * sizeof p, sizeof p);
-                cum[k] = {base[0] + p.vertices, base[1] + p.triangles};
-                spans_before[k - sp.e0] = p.spans;
-            }
-            if (queries) {
-                std::uint64_t ts[8];
-                const std::uint32_t written = counted_now ? 5 : 3;
-                VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 0, written, sizeof ts, ts, sizeof ts[0],
-                                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-                t.ranges_s += double(ts[1] - ts[0]) * ts_period;
-                t.select_s += double(ts[2] - ts[1]) * ts_period;
-                if (counted_now) {
-                    VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 7, 1, sizeof ts[7], ts + 7, sizeof ts[0],
-                                                         VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-                    t.classify_s += double(ts[3] - ts[7]) * ts_period;
-                    t.scan_s += double(ts[4] - ts[3]) * ts_period;
-                }
-            }
-            const std::uint64_t v_end = cum[sp.k1][0], t_end = cum[sp.k1][1];
-            if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)
-                throw Error("the mesh has more than 2^32 vertices or indices; 32-bit indices cannot hold it");
-            // The host's copy of the mesh so far must fit in memory.
-            require_memory(std::size_t(v_end * 24 + t_end * 12), "volume", "its mesh");
-
-            // GENERATE, in parts of whole own planes of about mesh_part_bytes
-            // of mesh, each copied into the host's mesh before the next is
-            // written: the device holds one part, not a second whole mesh.
-            const auto part_bytes = [&](std::uint64_t a, std::uint64_t b) {
-                return std::array<std::uint64_t, 2>{(cum[b][0] - cum[a][0]) * 6 * sizeof(float),
-                                                    (cum[b][1] - cum[a][1]) * 3 * sizeof(std::uint32_t)};
-            };
-            const auto part_fits = [&](std::uint64_t a, std::uint64_t b) {
-                const auto [vb, ib] = part_bytes(a, b);
-                return vb <= limit && ib <= limit && vb + ib <= mesh_part_bytes();
-            };
-            std::vector<std::uint64_t> part_ends;  // each part is [previous end, end) of the own planes
-            std::uint64_t most_vertex_bytes = 0, most_index_bytes = 0;
-            for (std::uint64_t a = sp.k0; a < sp.k1;) {
-                std::uint64_t b = a + 1;
-                while (b < sp.k1 && part_fits(a, b + 1)) ++b;
-                const auto [vb, ib] = part_bytes(a, b);
-                if (vb > limit || ib > limit) throw Error("one z-plane's mesh is too large for this device's storage buffers");
-                most_vertex_bytes = std::max(most_vertex_bytes, vb);
-                most_index_bytes = std::max(most_index_bytes, ib);
-                part_ends.push_back(b);
-                a = b;
-            }
-            ensure(vertices_, most_vertex_bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-            ensure(indices_, most_index_bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-            const bool mapped = vertices_.data() && indices_.data();
-            if (!mapped) ensure(readback_, most_vertex_bytes + most_index_bytes, 0, MemoryUse::readback);
-            bind_points(samples, texels, ranges, neighbourhood);
-            // Where the mesh must grow, room for as much again per plane as
-            // the planes so far had, so that it seldom grows (and holds its
-            // old and new copies at once) again; room not written to stays
-            // address space on the systems we know. All of the room advised
-            // as huge pages before any of it is touched: a fresh page is
-            // most of what a copy into it costs (core/host_pages.hpp), and a
-            // huge page a slab has begun in 4 KiB pages stays so. (Advising
-            // only each slab's part left ch2's mesh, 8 slabs, on 7 K small
-            // pages.)
-            const auto grow = [&](auto& v, std::uint64_t n) {
-                if (v.capacity() < n) {
-                    std::remove_reference_t<decltype(v)> room;
-                    room.reserve(sp.k1 == nz ? n : n + n / sp.k1 * (nz - sp.k1) + n / 16);
-                    advise_huge_pages(room.data(), room.capacity() * sizeof v[0]);
-                    room.assign(v.begin(), v.end());  // (into the advised room)
-                    v.swap(room);
-                }
-                v.resize(n);
-            };
-            grow(mesh.positions, v_end);
-            grow(mesh.normals, v_end);
-            grow(mesh.indices, 3 * t_end);
-
-            for (std::uint64_t a = sp.k0; const std::uint64_t b : part_ends) {
-                const auto [vertex_bytes, index_bytes] = part_bytes(a, b);
-                const std::uint64_t v_begin = cum[a][0], t_begin = cum[a][1];
-                // The part's active spans, in the order of the list COMPACT wrote.
-                const std::uint32_t spans[2] = {spans_before[a - sp.e0], spans_before[b - sp.e0] - spans_before[a - sp.e0]};
-                const std::uint64_t part_batches = VKISO_BATCHES_HOLDING(std::uint64_t(spans[0]), std::uint64_t(spans[1]));
-                a = b;
-                if (vertex_bytes == 0 && index_bytes == 0) continue;
-                pc.out_base = {std::uint32_t(v_begin), std::uint32_t(t_begin)};
-                context_.submit_and_wait([&](VkCommandBuffer cmd) {
-                    submission_barrier(cmd);
-                    if (queries) {
-                        vkCmdResetQueryPool(cmd, queries, 5, 2);
-                        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 5);
-                    }
-                    static_assert(offsetof(Work, generate_count) == offsetof(Work, generate_first) + sizeof(std::uint32_t));
-                    vkCmdUpdateBuffer(cmd, work_.handle(), offsetof(Work, generate_first), sizeof spans, spans);
-                    transfer_to_compute_barrier(cmd);
-                    layout_.use(cmd, 0, &pc);
-                    generate.record(cmd, Groups::direct(groups_of(part_batches, VKISO_GENERATE_BATCHES(point_lanes_))), read);
-                    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 6);
-                    if (mapped) {
-                        host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);
-                        return;
-                    }
-                    barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
-                    const VkBufferCopy v_region{0, 0, vertex_bytes}, i_region{0, vertex_bytes, index_bytes};
-                    if (vertex_bytes) vkCmdCopyBuffer(cmd, vertices_.handle(), readback_.handle(), 1, &v_region);
-                    if (index_bytes) vkCmdCopyBuffer(cmd, indices_.handle(), readback_.handle(), 1, &i_region);
-                    host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
-                });
-                if (queries) {
-                    std::uint64_t ts[2];
-                    VKISO_VK_CHECK(vkGetQueryPoolResults(context_.device(), queries, 5, 2, sizeof ts, ts, sizeof ts[0],
-                                                         VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-                    t.generate_s += double(ts[1] - ts[0]) * ts_period;
-                }
-
-                const auto t1 = Clock::now();
-                if (!mapped) readback_.invalidate();
-                vertices_.invalidate();
-                indices_.invalidate();
-                const float* v = mapped ? vertices_.as<float>() : readback_.as<float>();
-                const auto* idx = mapped ? indices_.as<std::uint8_t>() : readback_.as<std::uint8_t>() + vertex_bytes;
-                const std::uint64_t part_vertices = vertex_bytes / (6 * sizeof(float));
-                for (std::uint64_t i = 0; i < part_vertices; ++i) {
-                    std::memcpy(&mesh.positions[v_begin + i], v + 6 * i, 12);
-                    std::memcpy(&mesh.normals[v_begin + i], v + 6 * i + 3, 12);
-                }
-                if (index_bytes) std::memcpy(mesh.indices.data() + 3 * t_begin, idx, index_bytes);
-                t.readback_s += seconds_since(t1);
-            }
-        } catch (const OutOfDeviceMemory& e) {
-            // A full device: free what the slab held and try thinner slabs.
-            release_slab_buffers();
-            if (sp.k1 - sp.k0 == 1)
-                throw Error(std::string("volume: not enough device memory for a slab of one z-plane (") + e.what() + ")");
-            planes_per_slab = most_planes = std::max<std::uint64_t>(1, (sp.k1 - sp.k0) / 2);
-            continue;
-        }
-        ++t.slabs;
-        t.active_points += active_spans_of_slab * VKISO_SPAN;
-        active_points += active_spans_of_slab * VKISO_SPAN;
-        extended_planes += sp.e1 - sp.e0;
-        planes_per_slab = planes_within(working_bytes, counted, double(active_points) / double(extended_planes), most_planes);
-        k0 = sp.k1;
-    }
-    t.total_s = seconds_since(start);
-    if (times) *times = t;
-    if (planes) {  // every plane's counts were measured by the slab that owns it
-        planes->resize(nz + 1);
-        for (std::uint64_t k = 0; k <= nz; ++k) (*planes)[k] = {cum[k][0], cum[k][1]};
-    }
-    return mesh;
+    Extraction x{source,
+                 grid.nx,
+                 grid.ny,
+                 grid.nz,
+                 plane,
+                 segments_per_plane,
+                 bytes_per_sample,
+                 limit,
+                 *classify_pass_[std::size_t(method)],
+                 *generate_pass_[std::size_t(method)],
+                 grid_pass(grid, iso, method),
+                 most_planes,
+                 working_bytes,
+                 counted,
+                 // The first slab as thick as a sparse surface allows: one
+                 // that is denser is planned again by its own count before
+                 // CLASSIFY (SlabOutcome::denser), at the cost of its SELECT;
+                 // a thin first slab would cost every sparse volume a second
+                 // slab's round trips and dispatches.
+                 planes_within(working_bytes, counted, 0.0, most_planes),
+                 0,
+                 0,
+                 std::vector<std::array<std::uint64_t, 2>>(grid.nz + 1, {~0ull, ~0ull}),
+                 {}};
+    x.cum[0] = {0, 0};
+    x.pc.vertex_capacity = x.pc.index_capacity = UINT32_MAX;  // the host sizes the outputs to the counts
+    return x;
 }
 
+// PLAN: the next slab's planes from plane k0 (a resident volume's stay
+// inside one chunk), and the push constants that place it.
+SlabPlanes Engine::plan_slab(Extraction& x, std::uint64_t k0) {
+    const ResidentData::Chunk* chunk = x.source.resident ? &x.source.resident->chunk_of(k0) : nullptr;
+    const SlabPlanes sp = slab_planes(k0, std::min(chunk ? chunk->own_end : x.nz, k0 + x.planes_per_slab), x.nz);
+    if (sp.k1 <= sp.k0) throw Error("internal: slab planning made no progress at plane " + std::to_string(k0));
+    if (x.cum[sp.e0][0] == ~0ull) throw Error("internal: slab starts at a plane no slab measured");
+    PointPass& pc = x.pc;
+    pc.sample_begin = std::uint32_t(chunk ? chunk->sample_begin : sp.s0);
+    pc.sample_end = std::uint32_t(chunk ? chunk->sample_end : sp.s1);
+    pc.ext_begin = std::uint32_t(sp.e0);
+    pc.ext_end = std::uint32_t(sp.e1);
+    pc.own_begin = std::uint32_t(sp.k0);
+    pc.own_end = std::uint32_t(sp.k1);
+    pc.ext_base = {std::uint32_t(x.cum[sp.e0][0]), std::uint32_t(x.cum[sp.e0][1])};
+    return sp;
+}
+
+Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method method, PassReport* report,
+                 std::vector<PlaneOffset>* planes) {
+    validate_iso(iso_value);
+    PassReport r;
+    for (const char* name : kReportedPasses) r.passes.emplace_back(name, 0.0);
+    r.counts = {{"slabs", 0}, {"active_points", 0}};
+    timer_.attach(report ? &r : nullptr);
+    struct Detach {
+        PassTimer& timer;
+        ~Detach() { timer.attach(nullptr); }
+    } detach{timer_};
+    Extraction x = begin_extraction(source, grid, flush_denormal(iso_value), method);  // iso as the reference's Lattice reads it
+
+    for (std::uint64_t k0 = 0; k0 < x.nz;) {
+        const SlabPlanes sp = plan_slab(x, k0);
+        const SlabOutcome outcome = extract_slab(x, sp);
+        switch (outcome.kind) {
+        case SlabOutcome::done:
+            add_count(r, "slabs", 1);
+            add_count(r, "active_points", outcome.active_spans * VKISO_SPAN);
+            x.active_points += outcome.active_spans * VKISO_SPAN;
+            x.extended_planes += sp.e1 - sp.e0;
+            x.planes_per_slab = planes_within(x.working_bytes, x.counted, double(x.active_points) / double(x.extended_planes),
+                                              x.most_planes);
+            k0 = sp.k1;
+            break;
+        case SlabOutcome::denser:  // the same slab again, as thin as its own count asks
+            x.planes_per_slab = outcome.planes;
+            break;
+        case SlabOutcome::out_of_device_memory:  // free what the slab held and try thinner slabs
+            release_slab_buffers();
+            if (sp.k1 - sp.k0 == 1)
+                throw Error("volume: not enough device memory for a slab of one z-plane (" + outcome.error + ")");
+            x.planes_per_slab = x.most_planes = std::max<std::uint64_t>(1, (sp.k1 - sp.k0) / 2);
+            break;
+        }
+    }
+    if (report) *report = std::move(r);
+    if (planes) {  // every plane's counts were measured by the slab that owns it
+        planes->resize(x.nz + 1);
+        for (std::uint64_t k = 0; k <= x.nz; ++k) (*planes)[k] = {x.cum[k][0], x.cum[k][1]};
+    }
+    return std::move(x.mesh);
+}
+
+// One slab, from its samples to its share of the host's mesh, or why it
+// must be planned again.
+Engine::SlabOutcome Engine::extract_slab(Extraction& x, const SlabPlanes& sp) {
+    try {
+        Slab slab;
+        prepare_slab(x, sp, slab);
+        search(x, slab);
+        if (slab.by_active && slab.active_spans > 0) {
+            if (const std::uint64_t planes = replanned(x, slab)) return {SlabOutcome::denser, planes, 0, {}};
+            count(x, slab);
+        }
+        read_plane_counts(x, slab);
+        const std::vector<MeshPart> parts = plan_parts(x, slab);
+        ready_outputs(x, slab, parts);
+        for (const MeshPart& part : parts) {
+            if (part.vertex_bytes == 0 && part.index_bytes == 0) continue;
+            generate_part(x, slab, part);
+            read_part(x, part);
+        }
+        return {SlabOutcome::done, 0, slab.active_spans, {}};
+    } catch (const OutOfDeviceMemory& e) {
+        return {SlabOutcome::out_of_device_memory, 0, 0, e.what()};
+    }
+}
+
+// The slab's buffers: its samples (in place where the device reads the
+// host's memory, else copied into the slab buffer; a resident volume's
+// chunk), their ranges, texel views where the device reads them so, and
+// the search's and (where they fit every point) the per-point buffers.
+void Engine::prepare_slab(Extraction& x, const SlabPlanes& sp, Slab& slab) {
+    slab.sp = sp;
+    slab.chunk = x.source.resident ? &x.source.resident->chunk_of(sp.k0) : nullptr;
+    slab.ext_segments = (sp.e1 - sp.e0) * x.segments_per_plane;
+    slab.sample_count = (sp.s1 - sp.s0) * x.plane;
+    slab.boundaries = sp.e1 - sp.e0 + 1;
+    const std::uint64_t sample_bytes = slab.sample_count * x.bytes_per_sample;
+    if (const ResidentData::Chunk* chunk = slab.chunk) {
+        x.pc.sample_offset = 0;
+        slab.samples = &chunk->samples;
+        slab.ranges = &chunk->ranges;
+        slab.neighbourhood = &chunk->neighbourhood;
+        slab.texels = &chunk->texels;
+    } else {
+        slab.host = x.source.host + sp.s0 * x.plane * x.bytes_per_sample;
+        slab.imported = Buffer::import_host(context_, slab.host, sample_bytes, kSamples);
+        // sample_offset counts whole samples: memory a sample straddles
+        // is copied, never read from a truncated offset.
+        if (slab.imported.handle() && (slab.imported.size() > x.limit || slab.imported.offset() % x.bytes_per_sample != 0))
+            slab.imported = {};
+        x.pc.sample_offset = std::uint32_t(slab.imported.offset() / x.bytes_per_sample);
+        if (!slab.imported.handle()) ensure(samples_, block_bytes(sample_bytes), kSamples);
+        const std::uint64_t sample_planes = sp.s1 - sp.s0;
+        ensure(ranges_, sample_planes * x.segments_per_plane * kRangeBytes, kTexels);
+        ensure(neighbourhood_, neighbourhood_ranges(sample_planes, x.segments_per_plane) * sizeof(vec2), kTexels);
+        slab.samples = slab.imported.handle() ? &slab.imported : &samples_;
+        slab.ranges = &ranges_;
+        slab.neighbourhood = &neighbourhood_;
+        slab.views = slab_texels(*slab.samples, x.source.type, (x.pc.sample_offset + slab.sample_count) * x.bytes_per_sample,
+                                 ranges_, neighbourhood_, sample_planes * x.segments_per_plane,
+                                 neighbourhood_ranges(sample_planes, x.segments_per_plane));
+        slab.texels = &slab.views;
+    }
+    slab.read = {x.source.type, reads_point_texels(*slab.texels, slab.ext_segments)};
+    // The per-point buffers for every point of the slab where that is
+    // within working_bytes, CLASSIFY then following SELECT in one
+    // submission; else for its active spans, whose number comes back first
+    // (and, where it is none, CLASSIFY has nothing to do).
+    slab.by_active = slab.ext_segments * VKISO_SEGMENT * kWorkingBytesPerPoint > x.working_bytes;
+    ensure_select_buffers(x.pc);
+    ensure(readback_, kTotalsAt + slab.boundaries * sizeof(PlaneTotals), 0, MemoryUse::readback);
+    if (slab.by_active) {
+        ensure(point_words_, sizeof(uvec2), kTexels);  // bound, not yet sized
+        ensure(surface_, sizeof(std::uint32_t), kTexels);
+        ensure(batch_prefix_, sizeof(uvec2), kTexels);
+    } else {
+        ensure_point_buffers(slab.ext_segments, FirstTouch::sparse);  // room for every span to be active (a batch a segment)
+    }
+    ensure(vertices_, 6 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);  // bound, not yet written
+    ensure(indices_, 3 * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    bind_slab(slab);
+}
+
+void Engine::bind_slab(const Slab& slab) { bind_points(*slab.samples, *slab.texels, *slab.ranges, *slab.neighbourhood); }
+
+// COUNT's commands and the copy of the counts at plane boundaries into the
+// readback buffer. (TOTALS's status word is the caller's concern in
+// record(); here the capacities are unbounded.)
+void Engine::record_counts(VkCommandBuffer cmd, Extraction& x, const Slab& slab) {
+    // CLASSIFY and TOTALS write Work, which the copy of the number of
+    // active spans may have read just before.
+    barrier(cmd, kTransfer, 0, kCompute, 0);
+    record_count(cmd, x.pc, x.classify, slab.read);
+    barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
+    const VkBufferCopy region{0, kTotalsAt, slab.boundaries * sizeof(PlaneTotals)};
+    vkCmdCopyBuffer(cmd, totals_.handle(), readback_.handle(), 1, &region);
+    host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+}
+
+// SEARCH (RANGES first unless resident) and the number of active spans
+// back on the host; COUNT in the same submission where the per-point
+// buffers hold every point.
+void Engine::search(Extraction& x, Slab& slab) {
+    submit([&](VkCommandBuffer cmd) {
+        if (!slab.chunk && !slab.imported.handle()) {
+            const auto t0 = Clock::now();
+            record_upload(cmd, samples_, slab.host, slab.sample_count * x.bytes_per_sample);
+            timer_.add("upload", seconds_since(t0));
+        }
+        record_search(cmd, x.pc, slab.read, !slab.chunk);
+        barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
+        const VkBufferCopy active{offsetof(Work, active_spans), 0, sizeof(std::uint32_t)};
+        vkCmdCopyBuffer(cmd, work_.handle(), readback_.handle(), 1, &active);
+        if (slab.by_active) {
+            host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+        } else {
+            // The next transfer writes elsewhere in readback_; the barrier
+            // in record_counts orders the shaders' writes.
+            record_counts(cmd, x, slab);
+        }
+    });
+    readback_.invalidate();
+    std::memcpy(&slab.active_spans, readback_.data(), sizeof slab.active_spans);
+}
+
+// Where the slab's surface is denser than the slabs before planned for:
+// the planes it should own, as thin as its own count asks; else 0.
+// (working_bytes holds at most a binding's point words, so a slab whose
+// words would pass the binding always comes out thinner, and one of a
+// single plane fits: max_planes_per_slab.)
+std::uint64_t Engine::replanned(const Extraction& x, const Slab& slab) const {
+    const std::uint64_t points_here = VKISO_BATCHES_OF(std::uint64_t(slab.active_spans)) * VKISO_SEGMENT;
+    const std::uint64_t fits =
+        planes_within(x.working_bytes, x.counted, double(points_here) / double(slab.sp.e1 - slab.sp.e0), x.most_planes);
+    return points_here * kWorkingBytesPerPoint > x.working_bytes && fits < slab.sp.k1 - slab.sp.k0 ? fits : 0;
+}
+
+// COUNT in a submission of its own, into per-point buffers sized by the
+// active spans.
+void Engine::count(Extraction& x, Slab& slab) {
+    ensure_point_buffers(VKISO_BATCHES_OF(std::uint64_t(slab.active_spans)), FirstTouch::dense);
+    bind_slab(slab);
+    submit([&](VkCommandBuffer cmd) { record_counts(cmd, x, slab); });
+    readback_.invalidate();
+}
+
+// The global counts before each extended plane (none active: nothing
+// before any plane), the active spans before each, and room for the
+// slab's share of the mesh.
+void Engine::read_plane_counts(Extraction& x, Slab& slab) {
+    const SlabPlanes& sp = slab.sp;
+    const bool counted = !slab.by_active || slab.active_spans > 0;
+    const std::array<std::uint64_t, 2> base = x.cum[sp.e0];
+    slab.spans_before.assign(slab.boundaries, 0);
+    for (std::uint64_t k = sp.e0; k <= sp.e1; ++k) {
+        PlaneTotals p{};
+        if (counted) std::memcpy(&p, readback_.as<unsigned char>() + kTotalsAt + (k - sp.e0) * sizeof p, sizeof p);
+        x.cum[k] = {base[0] + p.vertices, base[1] + p.triangles};
+        slab.spans_before[k - sp.e0] = p.spans;
+    }
+    const std::uint64_t v_end = x.cum[sp.k1][0], t_end = x.cum[sp.k1][1];
+    if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)
+        throw Error("the mesh has more than 2^32 vertices or indices; 32-bit indices cannot hold it");
+    // The host's copy of the mesh so far must fit in memory.
+    require_memory(std::size_t(v_end * 24 + t_end * 12), "volume", "its mesh");
+}
+
+// GENERATE's parts: whole own planes of about mesh_part_bytes of mesh, each
+// copied into the host's mesh before the next is written, so the device
+// holds one part, not a second whole mesh.
+std::vector<Engine::MeshPart> Engine::plan_parts(const Extraction& x, const Slab& slab) const {
+    const auto part_bytes = [&](std::uint64_t a, std::uint64_t b) {
+        return std::array<std::uint64_t, 2>{(x.cum[b][0] - x.cum[a][0]) * 6 * sizeof(float),
+                                            (x.cum[b][1] - x.cum[a][1]) * 3 * sizeof(std::uint32_t)};
+    };
+    const auto part_fits = [&](std::uint64_t a, std::uint64_t b) {
+        const auto [vb, ib] = part_bytes(a, b);
+        return vb <= x.limit && ib <= x.limit && vb + ib <= mesh_part_bytes();
+    };
+    std::vector<MeshPart> parts;
+    const SlabPlanes& sp = slab.sp;
+    for (std::uint64_t a = sp.k0; a < sp.k1;) {
+        std::uint64_t b = a + 1;
+        while (b < sp.k1 && part_fits(a, b + 1)) ++b;
+        const auto [vb, ib] = part_bytes(a, b);
+        if (vb > x.limit || ib > x.limit) throw Error("one z-plane's mesh is too large for this device's storage buffers");
+        // The part's active spans, in the order of the list COMPACT wrote.
+        const std::uint32_t first = slab.spans_before[a - sp.e0], spans = slab.spans_before[b - sp.e0] - first;
+        parts.push_back({a, b, x.cum[a][0], x.cum[a][1], vb, ib, {first, spans}});
+        a = b;
+    }
+    return parts;
+}
+
+// The device's room for the largest part (and the readback buffer where
+// it is not mapped), and the host mesh grown to the slab's end.
+void Engine::ready_outputs(Extraction& x, const Slab& slab, std::span<const MeshPart> parts) {
+    std::uint64_t most_vertex_bytes = 0, most_index_bytes = 0;
+    for (const MeshPart& p : parts) {
+        most_vertex_bytes = std::max(most_vertex_bytes, p.vertex_bytes);
+        most_index_bytes = std::max(most_index_bytes, p.index_bytes);
+    }
+    ensure(vertices_, most_vertex_bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    ensure(indices_, most_index_bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    if (!(vertices_.data() && indices_.data())) ensure(readback_, most_vertex_bytes + most_index_bytes, 0, MemoryUse::readback);
+    bind_slab(slab);
+    // Where the mesh must grow, room for as much again per plane as the
+    // planes so far had, so that it seldom grows (and holds its old and new
+    // copies at once) again; room not written to stays address space on the
+    // systems we know. All of the room advised as huge pages before any of
+    // it is touched: a fresh page is most of what a copy into it costs
+    // (core/host_pages.hpp), and a huge page a slab has begun in 4 KiB pages
+    // stays so. (Advising only each slab's part left ch2's mesh, 8 slabs, on
+    // 7 K small pages.)
+    const std::uint64_t k1 = slab.sp.k1, nz = x.nz;
+    const auto grow = [&](auto& v, std::uint64_t n) {
+        if (v.capacity() < n) {
+            std::remove_reference_t<decltype(v)> room;
+            room.reserve(k1 == nz ? n : n + n / k1 * (nz - k1) + n / 16);
+            advise_huge_pages(room.data(), room.capacity() * sizeof v[0]);
+            room.assign(v.begin(), v.end());  // (into the advised room)
+            v.swap(room);
+        }
+        v.resize(n);
+    };
+    grow(x.mesh.positions, x.cum[k1][0]);
+    grow(x.mesh.normals, x.cum[k1][0]);
+    grow(x.mesh.indices, 3 * x.cum[k1][1]);
+}
+
+// GENERATE of one part, its vertices and indices copied to the readback
+// buffer where the working buffers are not mapped.
+void Engine::generate_part(Extraction& x, const Slab& slab, const MeshPart& part) {
+    x.pc.out_base = {std::uint32_t(part.v_begin), std::uint32_t(part.t_begin)};
+    const bool mapped = vertices_.data() && indices_.data();
+    const std::uint64_t batches = VKISO_BATCHES_HOLDING(std::uint64_t(part.spans[0]), std::uint64_t(part.spans[1]));
+    submit([&](VkCommandBuffer cmd) {
+        static_assert(offsetof(Work, generate_count) == offsetof(Work, generate_first) + sizeof(std::uint32_t));
+        vkCmdUpdateBuffer(cmd, work_.handle(), offsetof(Work, generate_first), sizeof part.spans, part.spans);
+        transfer_to_compute_barrier(cmd);
+        record_generate(cmd, x.pc, x.generate, slab.read, Groups::direct(groups_of(batches, VKISO_GENERATE_BATCHES(point_lanes_))));
+        if (mapped) {
+            host_read_barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT);
+            return;
+        }
+        barrier(cmd, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
+        const VkBufferCopy v_region{0, 0, part.vertex_bytes}, i_region{0, part.vertex_bytes, part.index_bytes};
+        if (part.vertex_bytes) vkCmdCopyBuffer(cmd, vertices_.handle(), readback_.handle(), 1, &v_region);
+        if (part.index_bytes) vkCmdCopyBuffer(cmd, indices_.handle(), readback_.handle(), 1, &i_region);
+        host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+    });
+}
+
+// READ: a part's vertices (position and normal apart) and indices into
+// the host's mesh, timed as "readback".
+void Engine::read_part(Extraction& x, const MeshPart& part) {
+    const auto t0 = Clock::now();
+    const bool mapped = vertices_.data() && indices_.data();
+    if (!mapped) readback_.invalidate();
+    vertices_.invalidate();
+    indices_.invalidate();
+    const float* v = mapped ? vertices_.as<float>() : readback_.as<float>();
+    const auto* idx = mapped ? indices_.as<std::uint8_t>() : readback_.as<std::uint8_t>() + part.vertex_bytes;
+    const std::uint64_t part_vertices = part.vertex_bytes / (6 * sizeof(float));
+    for (std::uint64_t i = 0; i < part_vertices; ++i) {
+        std::memcpy(&x.mesh.positions[part.v_begin + i], v + 6 * i, 12);
+        std::memcpy(&x.mesh.normals[part.v_begin + i], v + 6 * i + 3, 12);
+    }
+    if (part.index_bytes) std::memcpy(x.mesh.indices.data() + 3 * part.t_begin, idx, part.index_bytes);
+    timer_.add("readback", seconds_since(t0));
+}
 }  // namespace vkiso::gpu
 
 namespace vkiso::gpu {
@@ -931,8 +1032,8 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
                     " slabs on '" + context_.info().name + "' (one slab holds " + std::to_string(planes) +
                     " z-planes of it); record() extracts volumes of one slab, extract() any");
     const ResidentData::Chunk& chunk = data.chunks.front();
-    Pass& classify = classify_pass_[std::size_t(method)];
-    Pass& generate = generate_pass_[std::size_t(method)];
+    Pass& classify = *classify_pass_[std::size_t(method)];
+    Pass& generate = *generate_pass_[std::size_t(method)];
 
     PointPass pc = grid_pass({nx, ny, nz, volume.spacing, volume.origin, volume.first_plane}, flush_denormal(iso_value), method);
     const SlabPlanes sp = slab_planes(0, nz, nz);
@@ -954,11 +1055,10 @@ void Engine::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso
     classify.pipeline(read);
 
     submission_barrier(cmd);
-    record_select(cmd, pc, read, false, VK_NULL_HANDLE);
-    record_classify(cmd, pc, classify, read, VK_NULL_HANDLE);
+    record_search(cmd, pc, read, false);
+    record_count(cmd, pc, classify, read);
     compute_barrier(cmd);
-    layout_.use(cmd, 0, &pc);
-    generate.record(cmd, Groups::from(work_, offsetof(Work, generate)), read);
+    record_generate(cmd, pc, generate, read, Groups::from(work_, offsetof(Work, generate)));
 }
 
 DrawStatus Engine::read_status(const BufferRange& status) {

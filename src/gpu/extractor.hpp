@@ -12,11 +12,14 @@
 #include "buffer.hpp"
 #include "context.hpp"
 #include "pass.hpp"
+#include "pass_timer.hpp"
 #include "pipeline_cache.hpp"
 #include "resident_volume.hpp"
 #include "scan.hpp"
 #include "slab_plan.hpp"
 #include "slab_texels.hpp"
+
+#include <vkiso/spirv.hpp>
 
 #include <vkiso/gpu.hpp>
 
@@ -26,6 +29,8 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
+#include <string>
 #include <vector>
 
 namespace vkiso::gpu {
@@ -57,10 +62,10 @@ public:
     ~Engine();
     Engine(const Engine&) = delete;
     Engine& operator=(const Engine&) = delete;
-    Mesh extract(const VolumeView& volume, float iso, Method method, PassTimes* times = nullptr,
+    Mesh extract(const VolumeView& volume, float iso, Method method, PassReport* report = nullptr,
                  std::vector<PlaneOffset>* planes = nullptr);
     ResidentVolume upload(const VolumeView& volume);
-    Mesh extract(const ResidentVolume& volume, float iso, Method method, PassTimes* times = nullptr,
+    Mesh extract(const ResidentVolume& volume, float iso, Method method, PassReport* report = nullptr,
                  std::vector<PlaneOffset>* planes = nullptr);
     void record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso, Method method, const DrawTarget& target);
     // A status word copied back to the host (submits and waits).
@@ -120,8 +125,44 @@ private:
         glm::vec3 spacing, origin;
         std::uint64_t first_plane;  // VolumeView::first_plane
     };
-    Mesh run(const Source& source, const Grid& grid, float iso, Method method, PassTimes* times,
+    // The passes' times a report gives, in the order they run (PassReport).
+    static constexpr const char* kReportedPasses[] = {"upload", "ranges", "select", "classify", "scan", "generate", "readback"};
+
+    // run(): an extraction read back to the host, in slabs of z-planes,
+    // each in stages: PLAN its planes, SEARCH for the spans that may hold
+    // surface, COUNT what each of their points owns, then GENERATE and
+    // READ the mesh part by part. A slab whose surface turns out denser
+    // than planned, or that runs out of device memory, comes back as such
+    // (SlabOutcome) and is planned again.
+    struct Extraction;  // what one extraction keeps from slab to slab
+    struct Slab;        // one attempt at a slab
+    struct MeshPart;    // whole own planes of a slab's mesh
+    struct SlabOutcome {
+        enum Kind { done, denser, out_of_device_memory } kind;
+        std::uint64_t planes = 0;        // denser: the planes the slab should own
+        std::uint64_t active_spans = 0;  // done: the slab's
+        std::string error;               // out_of_device_memory: the allocation that failed
+    };
+    Mesh run(const Source& source, const Grid& grid, float iso, Method method, PassReport* report,
              std::vector<PlaneOffset>* planes);
+    Extraction begin_extraction(const Source& source, const Grid& grid, float iso, Method method);
+    SlabPlanes plan_slab(Extraction& x, std::uint64_t k0);
+    SlabOutcome extract_slab(Extraction& x, const SlabPlanes& sp);
+    void prepare_slab(Extraction& x, const SlabPlanes& sp, Slab& slab);
+    void bind_slab(const Slab& slab);
+    void search(Extraction& x, Slab& slab);
+    std::uint64_t replanned(const Extraction& x, const Slab& slab) const;
+    void count(Extraction& x, Slab& slab);
+    void record_counts(VkCommandBuffer cmd, Extraction& x, const Slab& slab);
+    void read_plane_counts(Extraction& x, Slab& slab);
+    std::vector<MeshPart> plan_parts(const Extraction& x, const Slab& slab) const;
+    void ready_outputs(Extraction& x, const Slab& slab, std::span<const MeshPart> parts);
+    void generate_part(Extraction& x, const Slab& slab, const MeshPart& part);
+    void read_part(Extraction& x, const MeshPart& part);
+    // A submission of what `record` records after the submission barrier,
+    // waited for, and its passes' times collected.
+    template <class Record>
+    void submit(Record record);
     // The push constants every slab of `grid` shares, at an iso already read
     // as the reference reads it, for `method`.
     static PointPass grid_pass(const Grid& grid, float iso, Method method);
@@ -133,22 +174,25 @@ private:
     // of `batches` batches, their totals, and the batches' scan readied
     // over them.
     void ensure_point_buffers(std::uint64_t batches, FirstTouch touch);
-    // SELECT, the bricks' SCAN and COMPACT for the slab `pc` describes
-    // (RANGES first where `ranges`), with timestamps 0-2 in `queries` where
-    // given. The per-point passes may follow in the same submission, or in
-    // the next once the host has sized their buffers by the active spans.
-    void record_select(VkCommandBuffer cmd, const PointPass& pc, SampleRead read, bool ranges, VkQueryPool queries);
-    // CLASSIFY, the batches' SCAN and TOTALS, with timestamps 7 and 3-4.
-    void record_classify(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, SampleRead read, VkQueryPool queries);
-    // RANGES, NEIGHBOURHOOD and BRICKS over pc's sample planes, into the buffers
-    // bind_points bound.
+
+    // The stages' commands, which run() and record() share (the timer
+    // records nothing where it is not attached).
+    // SEARCH: SELECT, the bricks' SCAN and COMPACT (RANGES first where `ranges`).
+    void record_search(VkCommandBuffer cmd, const PointPass& pc, SampleRead read, bool ranges);
+    // COUNT: CLASSIFY, the batches' SCAN and TOTALS.
+    void record_count(VkCommandBuffer cmd, const PointPass& pc, Pass& classify, SampleRead read);
+    // GENERATE.
+    void record_generate(VkCommandBuffer cmd, const PointPass& pc, Pass& generate, SampleRead read, Groups groups);
+    // RANGES, NEIGHBOURHOOD and BRICKS over pc's sample planes, into the
+    // buffers bindings_ holds.
     void record_ranges(VkCommandBuffer cmd, const PointPass& pc, SampleRead read);
-    // Binds the point passes' set: the samples' storage buffer, and their
-    // texel views where the passes read those (else empty); `out`, where
-    // given, takes the place of the vertices, indices, draw and status buffers.
+    // Puts the buffers the passes bind into bindings_, by binding id: the
+    // samples' storage buffer and their texel views where the passes read
+    // those (else views of the tables, valid where never read), the
+    // engine's own; `out`, where given, in place of the vertices, indices,
+    // draw and status buffers.
     void bind_points(const Buffer& samples, const SlabTexels& texels, const Buffer& ranges, const Buffer& neighbourhood,
                      const DrawTarget* out = nullptr);
-    static std::vector<VkDescriptorType> point_binding_types();
     // A slab's texel views: of the first `bytes` of `samples` (of VKISO_SAMPLE_*
     // `type`), of `segments` ranges with their span codes and of
     // `neighbourhoods` (its segments' and bricks'); empty where the
@@ -175,19 +219,29 @@ private:
     std::uint32_t point_lanes_;   // CLASSIFY's and GENERATE's workgroup width (point_lanes), before the passes
     std::array<bool, VKISO_SAMPLE_TYPES> texel_types_{};  // the device reads samples of this type as texels
 
-    // Declared before the passes that use them, so destroyed after.
-    PassLayout layout_;
-    Pass ranges_pass_, neighbourhood_pass_, bricks_pass_, select_pass_, compact_pass_, totals_pass_;
-    std::array<Pass, kMethodCount> classify_pass_, generate_pass_;  // by Method
+    // Every pass but the scan's, each made from its shader and binding what
+    // that declares (pass.hpp) from bindings_, by the ids of config.h.
+    // Declared before the buffers, so destroyed after them.
+    Passes passes_{context_, *cache_};
+    Pass& ranges_pass_ = passes_.add(spirv::ranges);
+    Pass& neighbourhood_pass_ = passes_.add(spirv::neighbourhood);
+    Pass& bricks_pass_ = passes_.add(spirv::bricks);
+    Pass& select_pass_ = passes_.add(spirv::select);
+    Pass& compact_pass_ = passes_.add(spirv::compact, point_lanes_);
+    Pass& totals_pass_ = passes_.add(spirv::totals);
+    std::array<Pass*, kMethodCount> classify_pass_{}, generate_pass_{};  // by Method
+    Bindings bindings_;
     Scan scan_;                                // instance 0: bricks, 1: points
-    QueryPool timestamps_;
+    PassTimer timer_;  // the passes' timestamps, where run() asks for a report
 
     Buffer tables_, indirect_, status_, work_, segment_work_;
     Buffer samples_, ranges_, neighbourhood_, active_, segment_rank_, list_, point_words_, batch_prefix_, surface_, totals_,
         vertices_, indices_;
     Buffer upload_, readback_;  // staging, where working memory is not mapped
     BufferView tables_view_;  // after the buffer it views
-    SlabTexels unread_texels_;  // bound where the passes read storage buffers: views of tables_
+    // Bound where the passes read storage buffers and their shaders name the
+    // texel bindings too (the choice is a specialization constant): views of tables_.
+    SlabTexels unread_texels_;
     PointTexels unread_point_texels_;
     PointTexels point_texels_;  // of the per-point buffers bound now (after them, so destroyed first)
 };

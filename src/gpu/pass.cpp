@@ -4,6 +4,8 @@
 #include "vk_check.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <string>
 
 namespace vkiso::gpu {
 
@@ -18,95 +20,110 @@ VkShaderModule make_module(VkDevice device, std::span<const std::uint32_t> words
     return m;
 }
 
+std::uint64_t next_version() {
+    static std::atomic<std::uint64_t> version{0};
+    return ++version;
+}
+
 }  // namespace
 
-PassLayout::PassLayout(const Context& context, std::span<const VkDescriptorType> types, std::uint32_t push_bytes,
-                       std::uint32_t sets)
-    : device_(context.device()), types_(types.begin(), types.end()), push_bytes_(push_bytes) {
-    const std::uint32_t bindings = this->bindings();
-    std::vector<VkDescriptorSetLayoutBinding> b(bindings);
-    for (std::uint32_t i = 0; i < bindings; ++i) b[i] = {i, types_[i], 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+Bindings::Entry& Bindings::entry(std::uint32_t binding) {
+    if (binding >= entries_.size()) entries_.resize(binding + 1);
+    return entries_[binding];
+}
+
+void Bindings::set(std::uint32_t binding, const Buffer& buffer) {
+    if (buffer.handle()) set(binding, VkDescriptorBufferInfo{buffer.handle(), 0, VK_WHOLE_SIZE});
+    else entry(binding) = {};
+}
+
+void Bindings::set(std::uint32_t binding, const VkDescriptorBufferInfo& range) {
+    entry(binding) = {range, VK_NULL_HANDLE, range.buffer ? next_version() : 0};
+}
+
+void Bindings::set(std::uint32_t binding, VkBufferView view) {
+    entry(binding) = {{}, view, view ? next_version() : 0};
+}
+
+const Bindings::Entry& Bindings::at(std::uint32_t binding) const {
+    static const Entry none{};
+    return binding < entries_.size() ? entries_[binding] : none;
+}
+
+Pass::Pass(Context& context, const PipelineCache& cache, std::span<const std::uint32_t> spirv, std::uint32_t push_bytes,
+           std::uint32_t lanes, std::uint32_t sets)
+    : context_(&context), cache_(&cache), spirv_(spirv), push_bytes_(push_bytes), lanes_(lanes), bindings_(shader_bindings(spirv)) {
+    const VkDevice device = context.device();
+    std::vector<VkDescriptorSetLayoutBinding> b;
+    std::vector<VkDescriptorPoolSize> sizes;
+    for (const ShaderBinding& s : bindings_) {
+        if (s.set != 0) throw Error("internal: a pass's shader binds set " + std::to_string(s.set) + "; passes bind set 0 only");
+        b.push_back({s.binding, s.type, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+        const auto same = std::find_if(sizes.begin(), sizes.end(), [&](const VkDescriptorPoolSize& p) { return p.type == s.type; });
+        if (same == sizes.end()) sizes.push_back({s.type, sets});
+        else same->descriptorCount += sets;
+    }
     auto lci = vk_struct<VkDescriptorSetLayoutCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO);
-    lci.bindingCount = bindings;
+    lci.bindingCount = std::uint32_t(b.size());
     lci.pBindings = b.data();
     VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
-    VKISO_VK_CHECK(vkCreateDescriptorSetLayout(device_, &lci, nullptr, &set_layout));
-    set_layout_ = {device_, set_layout};
+    VKISO_VK_CHECK(vkCreateDescriptorSetLayout(device, &lci, nullptr, &set_layout));
+    set_layout_ = {device, set_layout};
 
     VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
     auto pci = vk_struct<VkPipelineLayoutCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO);
     pci.setLayoutCount = 1;
     pci.pSetLayouts = &set_layout;
-    pci.pushConstantRangeCount = 1;
+    pci.pushConstantRangeCount = push_bytes ? 1 : 0;
     pci.pPushConstantRanges = &range;
     VkPipelineLayout layout = VK_NULL_HANDLE;
-    VKISO_VK_CHECK(vkCreatePipelineLayout(device_, &pci, nullptr, &layout));
-    pipeline_layout_ = {device_, layout};
+    VKISO_VK_CHECK(vkCreatePipelineLayout(device, &pci, nullptr, &layout));
+    pipeline_layout_ = {device, layout};
+    if (bindings_.empty()) return;  // (no set to bind)
 
-    std::vector<VkDescriptorPoolSize> sizes;
-    for (const VkDescriptorType t : types_) {
-        const auto same = std::find_if(sizes.begin(), sizes.end(), [&](const VkDescriptorPoolSize& s) { return s.type == t; });
-        if (same == sizes.end()) sizes.push_back({t, sets});
-        else same->descriptorCount += sets;
-    }
     auto dci = vk_struct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
     dci.maxSets = sets;
     dci.poolSizeCount = std::uint32_t(sizes.size());
     dci.pPoolSizes = sizes.data();
     VkDescriptorPool pool = VK_NULL_HANDLE;
-    VKISO_VK_CHECK(vkCreateDescriptorPool(device_, &dci, nullptr, &pool));
-    pool_ = {device_, pool};
-
+    VKISO_VK_CHECK(vkCreateDescriptorPool(device, &dci, nullptr, &pool));
+    pool_ = {device, pool};
     std::vector<VkDescriptorSetLayout> layouts(sets, set_layout);
     sets_.resize(sets);
     auto ai = vk_struct<VkDescriptorSetAllocateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO);
     ai.descriptorPool = pool;
     ai.descriptorSetCount = sets;
     ai.pSetLayouts = layouts.data();
-    VKISO_VK_CHECK(vkAllocateDescriptorSets(device_, &ai, sets_.data()));
+    VKISO_VK_CHECK(vkAllocateDescriptorSets(device, &ai, sets_.data()));
+    written_.assign(sets, std::vector<std::uint64_t>(bindings_.size(), 0));
 }
 
-void PassLayout::bind(std::uint32_t set, std::span<const Buffer* const> buffers) const {
-    std::vector<VkDescriptorBufferInfo> ranges(buffers.size());
-    for (std::size_t b = 0; b < buffers.size(); ++b)
-        if (buffers[b] && buffers[b]->handle()) ranges[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
-    bind(set, ranges);
-}
-
-void PassLayout::bind(std::uint32_t set, std::span<const VkDescriptorBufferInfo> ranges) const {
-    std::vector<VkWriteDescriptorSet> writes;
-    for (std::uint32_t b = 0; b < ranges.size() && b < bindings(); ++b) {
-        // Not made yet (no pass that runs now reads it), or bound by bind_texels.
-        if (!ranges[b].buffer || types_[b] != VK_DESCRIPTOR_TYPE_STORAGE_BUFFER) continue;
-        auto w = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
+void Pass::update(std::uint32_t set, const Bindings& bindings) {
+    std::array<VkWriteDescriptorSet, 32> writes{};
+    std::uint32_t n = 0;
+    std::vector<std::uint64_t>& written = written_.at(set);
+    for (std::size_t i = 0; i < bindings_.size(); ++i) {
+        const ShaderBinding& s = bindings_[i];
+        const Bindings::Entry& e = bindings.at(s.binding);
+        if (e.version == written[i]) continue;
+        const bool texels = s.type == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER || s.type == VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+        if (e.version == 0 || texels != (e.view != VK_NULL_HANDLE))
+            throw Error("internal: a pass reads binding " + std::to_string(s.binding) + (e.version ? ", which holds the wrong kind" : ", which holds nothing"));
+        if (n == writes.size()) {
+            vkUpdateDescriptorSets(context_->device(), n, writes.data(), 0, nullptr);
+            n = 0;
+        }
+        auto& w = writes[n++] = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
         w.dstSet = sets_[set];
-        w.dstBinding = b;
+        w.dstBinding = s.binding;
         w.descriptorCount = 1;
-        w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        w.pBufferInfo = &ranges[b];
-        writes.push_back(w);
+        w.descriptorType = s.type;
+        if (texels) w.pTexelBufferView = &e.view;
+        else w.pBufferInfo = &e.buffer;
+        written[i] = e.version;
     }
-    vkUpdateDescriptorSets(device_, std::uint32_t(writes.size()), writes.data(), 0, nullptr);
+    if (n) vkUpdateDescriptorSets(context_->device(), n, writes.data(), 0, nullptr);
 }
-
-void PassLayout::bind_texels(std::uint32_t set, std::uint32_t binding, VkBufferView view) const {
-    auto w = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
-    w.dstSet = sets_[set];
-    w.dstBinding = binding;
-    w.descriptorCount = 1;
-    w.descriptorType = types_.at(binding);
-    w.pTexelBufferView = &view;
-    vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
-}
-
-void PassLayout::use(VkCommandBuffer cmd, std::uint32_t set, const void* push) const {
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout(), 0, 1, &sets_[set], 0, nullptr);
-    vkCmdPushConstants(cmd, pipeline_layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push);
-}
-
-Pass::Pass(Context& context, const PipelineCache& cache, const PassLayout& layout, std::span<const std::uint32_t> spirv,
-           std::uint32_t lanes)
-    : context_(&context), cache_(&cache), layout_(&layout), spirv_(spirv), lanes_(lanes) {}
 
 // Where the device can keep fp32 denormals, the shaders ask it to, so that
 // denormal intermediates round as on the CPU (core/denormal.hpp says why
@@ -127,7 +144,7 @@ VkPipeline Pass::pipeline(SampleRead read) {
     ci.stage.module = module;
     ci.stage.pName = "main";
     ci.stage.pSpecializationInfo = &spec;
-    ci.layout = layout_->pipeline_layout();
+    ci.layout = pipeline_layout_.get();
     VkPipeline pipeline = VK_NULL_HANDLE;
     const VkResult r = vkCreateComputePipelines(device, cache_->handle(), 1, &ci, nullptr, &pipeline);
     vkDestroyShaderModule(device, module, nullptr);
@@ -140,8 +157,20 @@ std::size_t Pass::pipelines_built() const {
     return std::size_t(std::count_if(pipelines_.begin(), pipelines_.end(), [](const Pipeline& p) { return bool(p); }));
 }
 
-void Pass::record(VkCommandBuffer cmd, Groups groups, SampleRead read) {
+std::size_t Passes::pipelines_built() const {
+    std::size_t n = 0;
+    for (const Pass& p : passes_) n += p.pipelines_built();
+    return n;
+}
+
+void Pass::record(VkCommandBuffer cmd, const Bindings& bindings, const void* push, Groups groups, SampleRead read,
+                  std::uint32_t set) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline(read));
+    if (!sets_.empty()) {
+        update(set, bindings);
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout_.get(), 0, 1, &sets_.at(set), 0, nullptr);
+    }
+    if (push_bytes_) vkCmdPushConstants(cmd, pipeline_layout_.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push);
     if (groups.indirect) {
         vkCmdDispatchIndirect(cmd, groups.indirect->handle(), groups.offset);
         return;

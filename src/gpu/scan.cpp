@@ -13,21 +13,15 @@ namespace {
 
 std::uint64_t blocks_of(std::uint64_t count) { return (count + VKISO_SCAN_BLOCK - 1) / VKISO_SCAN_BLOCK; }
 
-std::vector<VkDescriptorType> scan_binding_types() {
-    std::vector<VkDescriptorType> types(VKISO_SCAN_BINDINGS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    types[VKISO_SCAN_BINDING_DATA_TEXELS] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-    return types;
-}
-
 constexpr VkBufferUsageFlags kSumsUsage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
 
 }  // namespace
 
 Scan::Scan(Context& context, const PipelineCache& cache, std::uint32_t instances, bool texels)
     : context_(context),
-      layout_(context, scan_binding_types(), sizeof(ScanPass), instances * VKISO_SCAN_LEVELS),
-      blocks_(context, cache, layout_, spirv::scan_blocks),
-      add_(context, cache, layout_, spirv::scan_add),
+      blocks_(context, cache, spirv::scan_blocks, sizeof(ScanPass), 0, instances * VKISO_SCAN_LEVELS),
+      add_(context, cache, spirv::scan_add, sizeof(ScanPass), 0, instances * VKISO_SCAN_LEVELS),
+      bindings_(instances * VKISO_SCAN_LEVELS),
       sums_(instances),
       views_(instances),
       levels_(instances, 0),
@@ -64,12 +58,13 @@ void Scan::prepare(std::uint32_t instance, const Buffer& data, const Buffer& wor
         const VkDeviceSize bytes = blocks_of(counts[level]) * sizeof(uvec2);
         if (!sums[level].handle() || sums[level].size() < bytes) sums[level] = Buffer(context_, bytes, kSumsUsage);
         const Buffer& level_data = level == 0 ? data : sums[level - 1];
-        const Buffer* buffers[VKISO_SCAN_BINDINGS] = {&level_data, &sums[level], &work, nullptr};
-        const std::uint32_t set = instance * VKISO_SCAN_LEVELS + std::uint32_t(level);
-        layout_.bind(set, buffers);
         views[level] = make_view(context_.device(), level_data.handle(), VK_FORMAT_R32G32_UINT,
                                  std::min<VkDeviceSize>(level_data.size() / sizeof(uvec2), most) * sizeof(uvec2));
-        layout_.bind_texels(set, VKISO_SCAN_BINDING_DATA_TEXELS, views[level].get());
+        Bindings& b = bindings_[instance * VKISO_SCAN_LEVELS + level];
+        b.set(VKISO_SCAN_BINDING_DATA, level_data);
+        b.set(VKISO_SCAN_BINDING_SUMS, sums[level]);
+        b.set(VKISO_SCAN_BINDING_WORK, work);
+        b.set(VKISO_SCAN_BINDING_DATA_TEXELS, views[level].get());
     }
 }
 
@@ -77,9 +72,9 @@ void Scan::record(VkCommandBuffer cmd, std::uint32_t instance, const Buffer& wor
     const std::uint32_t levels = levels_[instance];
     auto run_level = [&](Pass& pass, std::uint32_t level) {
         const ScanPass sp{level};
-        layout_.use(cmd, instance * VKISO_SCAN_LEVELS + level, &sp);
-        pass.record(cmd, Groups::from(work, offsetof(Work, scan) + level * sizeof(Dispatch)),
-                    {VKISO_SAMPLE_F32, reads_texels_[instance] != 0});
+        const std::uint32_t set = instance * VKISO_SCAN_LEVELS + level;
+        pass.record(cmd, bindings_[set], &sp, Groups::from(work, offsetof(Work, scan) + level * sizeof(Dispatch)),
+                    {VKISO_SAMPLE_F32, reads_texels_[instance] != 0}, set);
         compute_barrier(cmd);
     };
     for (std::uint32_t level = 0; level < levels; ++level) run_level(blocks_, level);
@@ -87,6 +82,7 @@ void Scan::record(VkCommandBuffer cmd, std::uint32_t instance, const Buffer& wor
 }
 
 void Scan::release_buffers() {
+    for (Bindings& b : bindings_) b = {};
     for (auto& views : views_)
         for (BufferView& v : views) v = {};
     for (auto& sums : sums_)

@@ -36,8 +36,8 @@ public:
 
 private:
     Context& context_;
-    PassLayout layout_;
-    Pass blocks_, add_;
+    Pass blocks_, add_;  // each with a descriptor set per instance and level
+    std::vector<Bindings> bindings_;  // per instance and level: the level, its block totals and the Work block
     std::vector<std::array<Buffer, VKISO_SCAN_LEVELS>> sums_;
     std::vector<std::array<BufferView, VKISO_SCAN_LEVELS>> views_;  // of each level's data (after the sums: destroyed first)
     std::vector<std::uint32_t> levels_;
