@@ -1,8 +1,6 @@
 #include "lattice.hpp"
 
-#include <core/vertex_normal.hpp>
-
-#include <cmath>
+#include <lattice_math.h>
 
 namespace vkiso::reference {
 
@@ -21,7 +19,7 @@ float for_each_support(Point p, Visit visit) {
         for (int b = 0; b < n_odd; ++b) q[odd[b]] += s >> b & 1;
         visit(q[0], q[1], q[2]);
     }
-    return n_odd == 0 ? 1.0f : n_odd == 2 ? 0.25f : 0.125f;
+    return lattice::support_weight(n_odd);
 }
 
 }  // namespace
@@ -40,20 +38,19 @@ bool Lattice::exists(Point p) const {
     return false;                                                        // edge midpoints are no lattice points
 }
 
-// The sums below start from their first term, not from 0: 0 + x is not x
-// when x is -0, and shader compilers drop such additions. Each partial sum
-// and the mean are flushed (core/denormal.hpp), so a centre is inside or
-// outside whatever the device's denormal mode.
+// The sums below start from their first term, not from 0 (lattice_math.h
+// says why); the partial sums and the mean are flushed there, so a centre is
+// inside or outside whatever the device's denormal mode.
 float Lattice::value(Point p) const {
     if (!(p.x & 1) && !(p.y & 1) && !(p.z & 1)) return sample(p.x >> 1, p.y >> 1, p.z >> 1);
     // The paper's centre sample: the arithmetic mean of the corners.
     float sum = 0.0f;
     bool first = true;
-    const float scale = for_each_support(p, [&](int i, int j, int k) {
-        sum = first ? sample(i, j, k) : flush_denormal(sum + sample(i, j, k));
+    const float weight = for_each_support(p, [&](int i, int j, int k) {
+        sum = first ? sample(i, j, k) : lattice::add_to_mean(sum, sample(i, j, k));
         first = false;
     });
-    return flush_denormal(sum * scale);
+    return lattice::mean_of(sum, weight);
 }
 
 // Central differences inside, one-sided at the grid's border, per unit of
@@ -66,9 +63,8 @@ glm::vec3 Lattice::sample_gradient(int i, int j, int k) const {
         int lo[3] = {i, j, k}, hi[3] = {i, j, k};
         if (c[a] > 0) --lo[a];
         if (c[a] < n[a] - 1) ++hi[a];
-        const float diff = sample(hi[0], hi[1], hi[2]) - sample(lo[0], lo[1], lo[2]);
-        const float step = (hi[a] - lo[a] == 2) ? v_.spacing[a] + v_.spacing[a] : v_.spacing[a];
-        g[a] = diff / step;
+        const float step = lattice::derivative_step(v_.spacing[a], hi[a] - lo[a] == 2);
+        g[a] = lattice::derivative(sample(lo[0], lo[1], lo[2]), sample(hi[0], hi[1], hi[2]), step);
     }
     return g;
 }
@@ -77,26 +73,26 @@ glm::vec3 Lattice::gradient(Point p) const {
     if (!(p.x & 1) && !(p.y & 1) && !(p.z & 1)) return sample_gradient(p.x >> 1, p.y >> 1, p.z >> 1);
     glm::vec3 sum(0.0f);
     bool first = true;
-    const float scale = for_each_support(p, [&](int i, int j, int k) {
+    const float weight = for_each_support(p, [&](int i, int j, int k) {
         sum = first ? sample_gradient(i, j, k) : sum + sample_gradient(i, j, k);
         first = false;
     });
-    return sum * scale;
+    return lattice::gradient_mean(sum, weight);
 }
 
 glm::vec3 Lattice::position(Point p) const {
     // In the whole grid's coordinates where the volume is a slab of it.
-    const glm::vec3 half_steps(float(p.x), float(p.y), float(p.z + 2 * int(v_.first_plane)));
-    return v_.origin + v_.spacing * (0.5f * half_steps);
+    return lattice::point_position(v_.origin, v_.spacing, {p.x, p.y, p.z + 2 * int(v_.first_plane)});
 }
 
 void Lattice::interpolate(Point a, Point b, glm::vec3& position_out, glm::vec3& normal_out) const {
+    // Linear interpolation of the position and of the gradient, at the t
+    // where the field crosses iso.
     const float fa = value(a), fb = value(b);
-    const float t = (iso_ - fa) / (fb - fa);
-    const glm::vec3 pa = position(a), pb = position(b);
-    position_out = pa + t * (pb - pa);
-    const glm::vec3 ga = gradient(a), gb = gradient(b);
-    normal_out = vertex_normal(ga + t * (gb - ga), b.x - a.x, b.y - a.y, b.z - a.z, fb > fa);
+    const float t = lattice::crossing(iso_, fa, fb);
+    position_out = lattice::along_edge(position(a), position(b), t);
+    const glm::vec3 g = lattice::along_edge(gradient(a), gradient(b), t);
+    normal_out = lattice::vertex_normal(g, {b.x - a.x, b.y - a.y, b.z - a.z}, fb > fa);
 }
 
 }  // namespace vkiso::reference

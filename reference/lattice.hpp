@@ -7,12 +7,14 @@
 // those of the samples around it ("its support"), summed in a fixed order
 // (x fastest), so the shaders can repeat the same float operations exactly.
 //
-// Every expression here is mirrored, operation for operation, by
-// shaders/lattice.glsl. Change both or neither.
+// The arithmetic itself (means, differences, positions, interpolation, the
+// normal) is written once in shaders/lattice_math.h, which the fast CPU path
+// and the shaders include too; this file says which samples each step reads.
 #pragma once
 
 #include <core/denormal.hpp>
 #include <core/samples.hpp>
+#include <lattice_math.h>
 #include <vkiso/vkiso.hpp>
 
 #include <glm/vec3.hpp>
@@ -42,7 +44,7 @@ public:
     glm::vec3 gradient(Point p) const;
     glm::vec3 position(Point p) const;
     // The paper's index bit: inside when value >= iso.
-    bool inside(Point p) const { return value(p) >= iso_; }
+    bool inside(Point p) const { return lattice::is_inside(value(p), iso_); }
 
     // The vertex where the surface crosses lattice edge a -> b, a being the
     // endpoint with the smaller lattice id (SPEC §1).

@@ -1,8 +1,7 @@
 // The lattice: values, gradients and positions of lattice points, and the
-// vertex on a lattice edge. Mirrors reference/lattice.cpp operation for
-// operation (same sums in the same order, no fma, no mix) so that lavapipe,
-// which rounds + - * / sqrt exactly like the CPU, gives the same bits.
-// `precise` keeps real GPUs from contracting into fused operations.
+// vertex on a lattice edge. Reads the same samples in the same order as
+// reference/lattice.cpp; the arithmetic is lattice_math.h's, which the
+// reference and the CPU path include too, so every device gives the same bits.
 #ifndef VKISO_LATTICE_GLSL
 #define VKISO_LATTICE_GLSL
 
@@ -12,15 +11,8 @@
 // sides of a branch whatever the data, so code never taken still costs its
 // full time there.
 #include "vkiso/methods.glsl"
-
-
-// Mirrors flush_denormal (src/core/denormal.hpp): below the smallest normal
-// float, a zero of the same sign. On the bits, so a device that flushes
-// denormals itself gives the same answer as one that keeps them.
-float flush_denormal(float x) {
-    const uint bits = floatBitsToUint(x);
-    return (bits & 0x7f800000u) == 0u ? uintBitsToFloat(bits & 0x80000000u) : x;
-}
+// The arithmetic, and flush_denormal.
+#include "lattice_math.h"
 
 // A sample of the slab's type from its bits (zero-extended) as the reference
 // reads it (VolumeView::at): integers exactly, floats with denormals flushed.
@@ -70,7 +62,7 @@ bool lattice_exists(ivec3 c) {
 
 // The samples around a lattice point (for_each_support in the reference):
 // support s of n = 2^n_odd, the bits of s going to the odd axes, x first.
-int support_count(ivec3 c) { return 1 << (((c.x & 1) + (c.y & 1)) + (c.z & 1)); }
+int support_odd(ivec3 c) { return ((c.x & 1) + (c.y & 1)) + (c.z & 1); }
 ivec3 support(ivec3 c, int s) {
     const ivec3 odd = c & 1;
     ivec3 q = c >> 1;
@@ -82,31 +74,25 @@ ivec3 support(ivec3 c, int s) {
     q.z += odd.z * ((s >> b) & 1);
     return q;
 }
-float support_scale(int n) { return n == 1 ? 1.0 : (n == 4 ? 0.25 : 0.125); }
 
 // Mirrors Lattice::value: the paper's centre sample is the mean of the
-// corners, summed from the first (0 + x is not x when x is -0), every partial
-// sum and the mean flushed.
+// corners (lattice_math.h).
 float lattice_value(ivec3 c) {
     if (VKISO_HALF_POINTS == 0 || ((c.x | c.y | c.z) & 1) == 0) return sample_at(c.x >> 1, c.y >> 1, c.z >> 1);
-    const int n = support_count(c);
+    const int n_odd = support_odd(c);
     ivec3 q = support(c, 0);
-    precise float sum = sample_at(q.x, q.y, q.z);
-    for (int s = 1; s < n; ++s) {
+    float sum = sample_at(q.x, q.y, q.z);
+    for (int s = 1; s < (1 << n_odd); ++s) {
         q = support(c, s);
-        sum = flush_denormal(sum + sample_at(q.x, q.y, q.z));
+        sum = add_to_mean(sum, sample_at(q.x, q.y, q.z));
     }
-    precise float mean = sum * support_scale(n);
-    return flush_denormal(mean);
+    return mean_of(sum, support_weight(n_odd));
 }
 
 // Mirrors Lattice::sample_gradient: central differences inside, one-sided at
 // the border, per unit of world length.
 float axis_derivative(ivec3 lo, ivec3 hi, int steps, float spacing) {
-    precise float diff = sample_at(hi.x, hi.y, hi.z) - sample_at(lo.x, lo.y, lo.z);
-    precise float step = steps == 2 ? spacing + spacing : spacing;
-    precise float d = diff / step;
-    return d;
+    return derivative(sample_at(lo.x, lo.y, lo.z), sample_at(hi.x, hi.y, hi.z), derivative_step(spacing, steps == 2));
 }
 vec3 sample_gradient(ivec3 p) {
     const ivec3 lo = max(p - 1, ivec3(0));
@@ -119,21 +105,21 @@ vec3 sample_gradient(ivec3 p) {
 // Mirrors Lattice::gradient.
 vec3 lattice_gradient(ivec3 c) {
     if (VKISO_HALF_POINTS == 0 || ((c.x | c.y | c.z) & 1) == 0) return sample_gradient(c >> 1);
-    const int n = support_count(c);
+    const int n_odd = support_odd(c);
     precise vec3 sum = sample_gradient(support(c, 0));
-    for (int s = 1; s < n; ++s) sum = sum + sample_gradient(support(c, s));
-    precise vec3 g = sum * support_scale(n);
-    return g;
+    for (int s = 1; s < (1 << n_odd); ++s) sum = sum + sample_gradient(support(c, s));
+    return gradient_mean(sum, support_weight(n_odd));
 }
 
 // Mirrors Lattice::position.
 vec3 lattice_position(ivec3 c) {
     c.z += 2 * int(pc.first_plane);  // in the whole grid's coordinates (VolumeView::first_plane)
-    precise vec3 p = pc.origin.xyz + pc.spacing.xyz * (0.5 * vec3(c));
-    return p;
+    return point_position(pc.origin.xyz, pc.spacing.xyz, c);
 }
 
-bool lattice_inside(ivec3 c) { return lattice_value(c) >= pc.iso; }
+// The paper's index bit of a value, and of lattice point c.
+bool value_inside(float value) { return is_inside(value, pc.iso); }
+bool lattice_inside(ivec3 c) { return value_inside(lattice_value(c)); }
 
 // The sample at grid point p + d, clamped into the slab's sample planes: for
 // the near points' generated reads (k<M>NearInside), whose values count only
@@ -144,31 +130,13 @@ float near_sample(ivec3 p, ivec3 d) {
                      clamp(q.z, int(pc.sample_begin), int(pc.sample_end) - 1));
 }
 
-// Mirrors vertex_normal (src/core/vertex_normal.hpp): the gradient
-// normalized, else the edge a -> b toward its higher end.
-vec3 vertex_normal(vec3 g, ivec3 d, bool rising) {
-    precise float len = sqrt((g.x * g.x + g.y * g.y) + g.z * g.z);
-    if (len > 0.0) {
-        precise vec3 n = g / len;
-        return n;
-    }
-    const vec3 e = vec3(rising ? d : -d);
-    precise float elen = sqrt((e.x * e.x + e.y * e.y) + e.z * e.z);
-    precise vec3 n = e / elen;
-    return n;
-}
-
 // Mirrors Lattice::interpolate: the vertex on lattice edge a -> b, a having
 // the smaller lattice id, given a's value, position and gradient.
 void interpolate_from(float fa, vec3 pa, vec3 ga, ivec3 a, ivec3 b, out vec3 position, out vec3 normal) {
     const float fb = lattice_value(b);
-    precise float t = (pc.iso - fa) / (fb - fa);
-    const vec3 pb = lattice_position(b);
-    precise vec3 p = pa + t * (pb - pa);
-    position = p;
-    const vec3 gb = lattice_gradient(b);
-    precise vec3 g = ga + t * (gb - ga);
-    normal = vertex_normal(g, b - a, fb > fa);
+    const float t = crossing(pc.iso, fa, fb);
+    position = along_edge(pa, lattice_position(b), t);
+    normal = vertex_normal(along_edge(ga, lattice_gradient(b), t), b - a, fb > fa);
 }
 // The same, reading a's.
 void interpolate(ivec3 a, ivec3 b, out vec3 position, out vec3 normal) {

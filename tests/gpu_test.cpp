@@ -430,7 +430,7 @@ TEST_F(Lavapipe, SubgroupSizeFollowsTheVectorWidth) {
 }
 
 // Alternating values along an axis: the gradient vanishes at every vertex, so
-// every normal is the edge rule's (core/vertex_normal.hpp), on both sides.
+// every normal is the edge rule's (vertex_normal, shaders/lattice_math.h), on both sides.
 TEST_F(Lavapipe, VanishedGradientsGiveTheReferencesEdgeNormals) {
     for (int axis = 0; axis < 3; ++axis) {
         const Volume v = test::field(11, 9, 10, [&](double i, double j, double k) {

@@ -281,7 +281,7 @@ public:
             for (std::uint64_t doubt = ~(above | below) & valid; doubt; doubt &= doubt - 1) {
                 const int b = std::countr_zero(doubt);
                 const int i = int(64 * (w - 1)) + b;
-                if (lattice_.value(2 * i + 1, 2 * j + 1, 2 * k + 1) >= iso_) word |= std::uint64_t(1) << b;
+                if (lattice::is_inside(lattice_.value(2 * i + 1, 2 * j + 1, 2 * k + 1), iso_)) word |= std::uint64_t(1) << b;
             }
             bits[w] = word;
         }
@@ -352,7 +352,7 @@ private:
             }
             for (std::uint64_t left = valid[w]; left; left &= left - 1) {
                 const int b = std::countr_zero(left);
-                if (value_at(64 * (w - 1) + b) >= iso_) bits[w] |= std::uint64_t(1) << b;
+                if (lattice::is_inside(value_at(64 * (w - 1) + b), iso_)) bits[w] |= std::uint64_t(1) << b;
             }
         }
         rows_out.flags[row] = row_flags(bits, valid, out_.words);

@@ -543,7 +543,7 @@ private:
     }
     // Lattice::value and Lattice::gradient of the centre, written out: the
     // 8 corners in the same order (x fastest), the sums from their first
-    // term, each partial value sum flushed, then scaled by 1/8.
+    // term (lattice_math.h).
     [[gnu::noinline]] void fill_centre(EndLine& line, std::uint32_t stamp, int i, int j, int k, Worker& w) const {
         float f = 0.0f;
         glm::vec3 g(0.0f);
@@ -553,12 +553,13 @@ private:
                 f = lattice_.sample(a, b, d);
                 g = sample_end(a, b, d, w).g;
             } else {
-                f = flush_denormal(f + lattice_.sample(a, b, d));
+                f = lattice::add_to_mean(f, lattice_.sample(a, b, d));
                 g = g + sample_end(a, b, d, w).g;
             }
         });
-        line.f = flush_denormal(f * 0.125f);
-        line.g = g * 0.125f;
+        constexpr int kCentre = 3;  // odd coordinates
+        line.f = lattice::mean_of(f, lattice::support_weight(kCentre));
+        line.g = lattice::gradient_mean(g, lattice::support_weight(kCentre));
         line.stamp = stamp;
     }
 

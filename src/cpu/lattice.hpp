@@ -1,13 +1,12 @@
 // Values, gradients and positions of lattice points, and the vertex on a
-// lattice edge. Mirrors reference/lattice.cpp operation for operation (the
-// same float operations in the same order, the same denormal flushes, sums
-// from their first term), inline so the fast path pays no call per sample.
-// Change both or neither.
+// lattice edge: the same samples as reference/lattice.cpp in the same order,
+// inline so the fast path pays no call per sample. The arithmetic is
+// shaders/lattice_math.h's, shared with the reference and the shaders.
 #pragma once
 
 #include <core/denormal.hpp>
-#include <core/vertex_normal.hpp>
 #include <core/samples.hpp>
+#include <lattice_math.h>
 #include <vkiso/vkiso.hpp>
 
 #include <glm/vec3.hpp>
@@ -53,11 +52,11 @@ public:
         if (!((x | y | z) & 1)) return sample(x >> 1, y >> 1, z >> 1);
         float sum = 0.0f;
         bool first = true;
-        const float scale = for_each_support(x, y, z, [&](int i, int j, int k) {
-            sum = first ? sample(i, j, k) : flush_denormal(sum + sample(i, j, k));
+        const float weight = for_each_support(x, y, z, [&](int i, int j, int k) {
+            sum = first ? sample(i, j, k) : lattice::add_to_mean(sum, sample(i, j, k));
             first = false;
         });
-        return flush_denormal(sum * scale);
+        return lattice::mean_of(sum, weight);
     }
 
     // Mirrors Lattice::sample_gradient, written out per axis: central
@@ -69,9 +68,9 @@ public:
         const std::size_t ly = j > 0 ? row_ : 0, hy = j < n_[1] - 1 ? row_ : 0;
         const std::size_t lz = k > 0 ? plane_ : 0, hz = k < n_[2] - 1 ? plane_ : 0;
         glm::vec3 g;
-        g.x = (load(p + hx) - load(p - lx)) / (lx && hx ? twice_[0] : spacing_[0]);
-        g.y = (load(p + hy) - load(p - ly)) / (ly && hy ? twice_[1] : spacing_[1]);
-        g.z = (load(p + hz) - load(p - lz)) / (lz && hz ? twice_[2] : spacing_[2]);
+        g.x = lattice::derivative(load(p - lx), load(p + hx), lx && hx ? twice_[0] : spacing_[0]);
+        g.y = lattice::derivative(load(p - ly), load(p + hy), ly && hy ? twice_[1] : spacing_[1]);
+        g.z = lattice::derivative(load(p - lz), load(p + hz), lz && hz ? twice_[2] : spacing_[2]);
         return g;
     }
 
@@ -87,17 +86,16 @@ public:
         if (!((x | y | z) & 1)) return sample_g(x >> 1, y >> 1, z >> 1);
         glm::vec3 sum(0.0f);
         bool first = true;
-        const float scale = for_each_support(x, y, z, [&](int i, int j, int k) {
+        const float weight = for_each_support(x, y, z, [&](int i, int j, int k) {
             sum = first ? glm::vec3(sample_g(i, j, k)) : sum + sample_g(i, j, k);
             first = false;
         });
-        return sum * scale;
+        return lattice::gradient_mean(sum, weight);
     }
 
     // Mirrors Lattice::position.
     glm::vec3 position(int x, int y, int z) const {
-        const glm::vec3 half_steps{float(x), float(y), float(z + z_first_)};
-        return origin_ + spacing_ * (0.5f * half_steps);
+        return lattice::point_position(origin_, spacing_, {x, y, z + z_first_});
     }
 
     // Mirrors Lattice::interpolate: the vertex on lattice edge a -> b.
@@ -124,10 +122,9 @@ public:
     // The same, from both ends' values and gradients.
     [[gnu::always_inline]] void interpolate_between(int ax, int ay, int az, int bx, int by, int bz, float fa, const glm::vec3& ga, float fb,
                              const glm::vec3& gb, glm::vec3& position_out, glm::vec3& normal_out) const {
-        const float t = (iso_ - fa) / (fb - fa);
-        const glm::vec3 pa = position(ax, ay, az), pb = position(bx, by, bz);
-        position_out = pa + t * (pb - pa);
-        normal_out = vertex_normal(ga + t * (gb - ga), bx - ax, by - ay, bz - az, fb > fa);
+        const float t = lattice::crossing(iso_, fa, fb);
+        position_out = lattice::along_edge(position(ax, ay, az), position(bx, by, bz), t);
+        normal_out = lattice::vertex_normal(lattice::along_edge(ga, gb, t), {bx - ax, by - ay, bz - az}, fb > fa);
     }
 
 private:
@@ -144,7 +141,7 @@ private:
         const int bit_y = ox, bit_z = ox + oy;  // which bit of s steps y and z
         for (int s = 0; s < (1 << n_odd); ++s)
             visit((x >> 1) + (s & ox), (y >> 1) + (s >> bit_y & oy), (z >> 1) + (s >> bit_z & oz));
-        return n_odd == 0 ? 1.0f : n_odd == 2 ? 0.25f : 0.125f;
+        return lattice::support_weight(n_odd);
     }
 
     const void* s_;  // nx * ny * nz samples of type_

@@ -1,9 +1,9 @@
 // What the fast path needs to know about a method, worked out at compile time
 // from the generated tables: the lattice points near a grid point p (those
-// its slots and tetrahedra, or its cube's corners, name), each with where its
+// its slots and tetrahedra, or its cube's corners, name: the generator's
+// list, the one the shaders' near points use too), each with where its
 // inside bit is kept, and every slot, tetrahedron and corner as indices into
-// that list. The same idea as the shaders' near points (shaders/scheme.glsl),
-// whose list the generator writes (src/tables/generate_tables.cpp).
+// that list.
 #pragma once
 
 #include <vkiso/tables.hpp>
@@ -61,31 +61,16 @@ struct NearSet {
     }
 };
 
-constexpr NearSet near_set(std::span<const tables::Slot> slots, std::span<const tables::Tet> tets, bool cube_corners) {
-    std::array<tables::Offset, 512> all{};
-    int n = 0;
-    for (const tables::Slot& s : slots) {
-        all[n++] = s.a;
-        all[n++] = s.b;
-    }
-    for (const tables::Tet& t : tets)
-        for (const tables::Offset& v : t.v) all[n++] = v;
-    if (cube_corners)
-        for (int c = 0; c < 8; ++c) all[n++] = {2 * (c & 1), 2 * (c >> 1 & 1), 2 * (c >> 2 & 1)};
+// The generator's list of a method's near points (tables::kMethodNearPoints),
+// with where each one's bit lives.
+constexpr NearSet near_set(std::span<const tables::Offset> points) {
     NearSet set;
-    for (int a = 0; a < n; ++a) {  // insertion into the sorted, unique list
-        bool seen = false;
-        for (int b = 0; b < set.count; ++b) seen = seen || same(set.point[b].d, all[a]);
-        if (seen) continue;
-        if (set.count == kMaxNear) throw "more than 32 near points";
-        int at = set.count++;
-        while (at > 0 && lattice_less(all[a], set.point[at - 1].d)) {
-            set.point[at] = set.point[at - 1];
-            --at;
-        }
-        set.point[at] = make_near(all[a]);
-        const Near& p = set.point[at];
+    if (points.size() > std::size_t(kMaxNear)) throw "more than 32 near points";
+    for (const tables::Offset& d : points) {
+        if (set.count > 0 && !lattice_less(set.point[set.count - 1].d, d)) throw "near points out of lattice-id order";
+        const Near p = make_near(d);
         if (p.sx < -1 || p.sx > 1 || p.sy < -1 || p.sy > 1 || p.sz < -1 || p.sz > 1) throw "a near point too far";
+        set.point[set.count++] = p;
     }
     return set;
 }
@@ -103,7 +88,7 @@ struct Scheme {
     static constexpr bool kMc = M == Method::mc;
     static constexpr int kSlots = int(Rules<M>::slots.size());
     static constexpr int kTets = int(Rules<M>::tets.size());
-    static constexpr NearSet kNear = near_set(Rules<M>::slots, Rules<M>::tets, kMc);
+    static constexpr NearSet kNear = near_set(tables::kMethodNearPoints[std::size_t(M)]);
     static constexpr int kNearCount = kNear.count;
 
     static constexpr std::array<int, kSlots> slot_points(bool b_end) {

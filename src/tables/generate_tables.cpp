@@ -452,6 +452,8 @@ struct Scheme {
     int tets_per_run = 0;    // tetrahedra a point owns in a row of `tets` (shaders/<method>.glsl's tet_runs)
 };
 
+std::vector<P> near_points(const Scheme& s, bool cube_corners);
+
 std::string cpp_slots(const Scheme& s) {
     return "inline constexpr std::array<Slot, " + num(int(s.slots.size())) + "> k" + s.name + "Slots = {{\n" +
            join(int(s.slots.size()),
@@ -476,6 +478,14 @@ std::string cpp_tets(const Scheme& s) {
                 },
                 ",\n") +
            "\n}};\n";
+}
+
+// The lattice points near a grid point (near_points), for src/cpu/scheme.hpp.
+std::string cpp_near_points(const Scheme& s) {
+    const auto pts = near_points(s, s.tets.empty());
+    return "// The lattice points a grid point's slots and cells name, in lattice-id order (at most 32).\n"
+           "inline constexpr std::array<Offset, " + num(int(pts.size())) + "> k" + s.name + "NearPoints = {{" +
+           join(int(pts.size()), [&](int i) { return off(pts[std::size_t(i)]); }) + "}};\n";
 }
 
 // The shaders read the tables from one texel buffer of ints (constant
@@ -578,13 +588,15 @@ std::string near_inside_reads(const std::vector<P>& pts, const std::vector<int>&
         const int i = fresh[j];
         const std::vector<P> q = supports(i);
         std::string value = var(q[0]);
+        // The arithmetic is lattice_math.h's (the centre's mean) and
+        // lattice.glsl's (value_inside); only the reads are written here.
         if (q.size() > 1) {
-            out += "    {\n        precise float sum = " + var(q[0]) + ";\n";
-            for (std::size_t k = 1; k < q.size(); ++k) out += "        sum = flush_denormal(sum + " + var(q[k]) + ");\n";
-            out += "        precise float mean = sum * " + std::string(q.size() == 4 ? "0.25" : "0.125") + ";\n";
-            out += "        if ((exists & " + num(1 << i) + "u) != 0u && flush_denormal(mean) >= pc.iso) bits |= " + bit(j) + ";\n    }\n";
+            out += "    {\n        float sum = " + var(q[0]) + ";\n";
+            for (std::size_t k = 1; k < q.size(); ++k) out += "        sum = add_to_mean(sum, " + var(q[k]) + ");\n";
+            out += "        if ((exists & " + num(1 << i) + "u) != 0u && value_inside(mean_of(sum, support_weight(" +
+                   num(q.size() == 4 ? 2 : 3) + ")))) bits |= " + bit(j) + ";\n    }\n";
         } else {
-            out += "    if ((exists & " + num(1 << i) + "u) != 0u && " + value + " >= pc.iso) bits |= " + bit(j) + ";\n";
+            out += "    if ((exists & " + num(1 << i) + "u) != 0u && value_inside(" + value + ")) bits |= " + bit(j) + ";\n";
         }
     }
     return out;
@@ -830,6 +842,8 @@ std::string cpp_methods(const std::vector<Method>& methods, int mc_max_triangles
            each([](const Method& m) {
                return m.scheme.tets.empty() ? std::string("std::span<const Tet>{}") : "k" + m.scheme.name + "Tets";
            }) + "};\n" +
+           "inline constexpr std::array<std::span<const Offset>, " + num(n) + "> kMethodNearPoints = {" +
+           each([](const Method& m) { return "k" + m.scheme.name + "NearPoints"; }) + "};\n" +
            "// The most triangles one grid point owns: a cube's most, or 2 per tetrahedron it owns.\n" +
            "inline constexpr std::array<int, " + num(n) + "> kMethodMaxTriangles = {" +
            each([&](const Method& m) {
@@ -909,7 +923,7 @@ int main(int argc, char** argv) {
       << "struct EdgeRef { Offset owner; int slot; };\n"
       << "// A positively oriented tetrahedron: vertices in doubled coordinates relative to 2p.\n"
       << "struct Tet { std::array<Offset, 4> v; std::array<EdgeRef, 6> edge; };\n\n";
-    for (const Scheme* s : schemes) h << cpp_slots(*s) << cpp_tets(*s) << "\n";
+    for (const Scheme* s : schemes) h << cpp_slots(*s) << cpp_tets(*s) << cpp_near_points(*s) << "\n";
     h << "inline constexpr int kMaxSlots = 32;\n"
       << "inline constexpr int kMt5TetsPerCell = " << kMt5TetsPerCell << ";   // kMt5Tets: [cell parity][5]\n"
       << "inline constexpr int kCclTetsPerFace = " << kCclTetsPerFace
