@@ -66,9 +66,11 @@ endforeach()
 # written apart from the private generated headers.
 set(VKISO_GENERATED_PUBLIC ${VKISO_GENERATED}/public)
 set(VKISO_TABLE_OUTPUTS ${VKISO_GENERATED}/vkiso/tables.hpp ${VKISO_GENERATED}/vkiso/tables.glsl
-    ${VKISO_GENERATED}/vkiso/methods.glsl ${VKISO_GENERATED}/vkiso/method_scheme.glsl
+    ${VKISO_GENERATED}/vkiso/methods.glsl ${VKISO_GENERATED}/vkiso/method_scheme.glsl ${VKISO_GENERATED}/vkiso/cpu_methods.hpp
     ${VKISO_GENERATED_PUBLIC}/vkiso/methods.hpp)
-add_executable(generate_tables src/tables/generate_tables.cpp)
+# Every file of src/tables/ (a new method's src/tables/<name>.cpp registers its scheme itself).
+file(GLOB VKISO_TABLE_SOURCES CONFIGURE_DEPENDS src/tables/*.cpp)
+add_executable(generate_tables ${VKISO_TABLE_SOURCES})
 target_link_libraries(generate_tables PRIVATE vkiso_warnings)
 # GCC 12 reports a false -Wrestrict inside std::string concatenation at -O3.
 target_compile_options(generate_tables PRIVATE -Wno-restrict)

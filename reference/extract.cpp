@@ -10,15 +10,17 @@ namespace vkiso::reference {
 namespace {
 
 // What sets one method apart: the lattice edges it can cut, and what each
-// grid point triangulates in PASS 2.
+// grid point triangulates in PASS 2, by the method's kind: its cell, or the
+// tetrahedra it owns.
 struct Rules {
     std::span<const tables::Slot> slots;
-    TetsOf tets;  // null for mc
+    CellTriangles cell;  // tables::CellKind::cube, else null
+    TetsOf tets;         // tables::CellKind::tetrahedra, else null
 };
 
 Rules rules_of(Method method) {
     if (std::size_t(method) >= kMethodCount) throw Error("invalid method");
-    return {tables::kMethodSlots[std::size_t(method)], tets_of(method)};
+    return {tables::kMethodSlots[std::size_t(method)], cell_triangles_of(method), tets_of(method)};
 }
 
 }  // namespace
@@ -29,7 +31,17 @@ TetsOf tets_of(Method method) {
     case Method::m: return m##_tets;
         VKISO_TET_METHODS(VKISO_TETS_CASE)
 #undef VKISO_TETS_CASE
-        default: return nullptr;  // Marching Cubes
+        default: return nullptr;  // a method that cuts cells
+    }
+}
+
+CellTriangles cell_triangles_of(Method method) {
+    switch (method) {
+#define VKISO_CELL_CASE(m) \
+    case Method::m: return m##_triangles;
+        VKISO_CUBE_METHODS(VKISO_CELL_CASE)
+#undef VKISO_CELL_CASE
+        default: return nullptr;  // a method that cuts tetrahedra
     }
 }
 
@@ -56,8 +68,8 @@ Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* se
         if (planes) (*planes)[std::size_t(k)].triangles = mesh.indices.size() / 3;
         for (int j = 0; j < walk.ny(); ++j)
             for (int i = 0; i < walk.nx(); ++i) {
-                if (!rules.tets) {
-                    mc_triangles(walk, i, j, k, mesh.indices);
+                if (rules.cell) {
+                    rules.cell(walk, i, j, k, mesh.indices);
                     continue;
                 }
                 tets.clear();

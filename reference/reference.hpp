@@ -30,7 +30,11 @@ namespace vkiso::reference {
 // measures it for the tetrahedral methods (§3.3): whole inside tetrahedra
 // plus the inside part of each cut one, cut where the mesh's vertices are.
 // Equals the volume the method's mesh bounds, closed against the grid box.
-// Throws vkiso::Error for mc (no tetrahedra), a bad volume or iso.
+// Throws vkiso::Error for a method that cuts cubes (mc: no tetrahedra), a bad
+// volume or iso.
 double tetrahedral_volume(const VolumeView& volume, float iso, Method method);
+// Whether `method` cuts tetrahedra (tables::CellKind::tetrahedra), so that
+// tetrahedral_volume measures it.
+bool cuts_tetrahedra(Method method);
 
 }  // namespace vkiso::reference

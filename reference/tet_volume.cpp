@@ -23,6 +23,7 @@
 
 #include <array>
 #include <cmath>
+#include <string>
 #include <tuple>
 
 namespace vkiso::reference {
@@ -126,11 +127,13 @@ private:
 
 }  // namespace
 
+bool cuts_tetrahedra(Method method) { return tets_of(method) != nullptr; }
+
 double tetrahedral_volume(const VolumeView& volume, float iso, Method method) {
     volume.validate();
     if (!std::isfinite(iso)) throw Error("iso value must be finite");
     const TetsOf tets_of = reference::tets_of(method);
-    if (!tets_of) throw Error("tetrahedral volume: mc cuts cubes, not tetrahedra; use the volume the mesh bounds");
+    if (!tets_of) throw Error("tetrahedral volume: " + std::string(method_name(method)) + " cuts cubes, not tetrahedra; use the volume the mesh bounds");
     const std::span<const tables::Slot> slots = tables::kMethodSlots[std::size_t(method)];
     const Lattice lattice(volume, iso);
     const Walk walk(lattice);

@@ -5,7 +5,10 @@
 //                       surface cuts. Vertex ids therefore run by (p, slot).
 //   PASS 2 (triangles): every grid point p, in id order, emits the triangles
 //                       of what it owns: its cell (mc, mt5, mt6) or the faces
-//                       whose lowest corner it is (ccl).
+//                       whose lowest corner it is (ccl). A method of the cube
+//                       kind cuts its cell with its cube case table, one of
+//                       the tetrahedra kind the tetrahedra it owns, each with
+//                       the 16-case table (tables::kMethodKind).
 //
 // The GPU path runs the same passes with a prefix sum in between and lands
 // every vertex and triangle at the same index (src/gpu/extractor.cpp).
@@ -63,10 +66,19 @@ using TetsOf = void (*)(const Walk& walk, int i, int j, int k, Tets& out);
 VKISO_TET_METHODS(VKISO_DECLARE_TETS)
 #undef VKISO_DECLARE_TETS
 
-// The method's <method>_tets; null for Marching Cubes, which cuts cells.
+// The method's <method>_tets; null for a method that cuts cells.
 TetsOf tets_of(Method method);
 
-// PASS 2 for Marching Cubes, which cuts cells, not tetrahedra.
-void mc_triangles(const Walk& walk, int i, int j, int k, std::vector<std::uint32_t>& out);
+// PASS 2 of grid point (i, j, k) for a method that cuts cells with a cube
+// case table (tables::CellKind::cube): appends its cell's triangles. Each
+// <method>_triangles lives in reference/<method>.cpp, declared here for every
+// method of VKISO_CUBE_METHODS.
+using CellTriangles = void (*)(const Walk& walk, int i, int j, int k, std::vector<std::uint32_t>& out);
+#define VKISO_DECLARE_CELL(m) void m##_triangles(const Walk& walk, int i, int j, int k, std::vector<std::uint32_t>& out);
+VKISO_CUBE_METHODS(VKISO_DECLARE_CELL)
+#undef VKISO_DECLARE_CELL
+
+// The method's <method>_triangles; null for a method that cuts tetrahedra.
+CellTriangles cell_triangles_of(Method method);
 
 }  // namespace vkiso::reference

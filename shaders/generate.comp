@@ -102,15 +102,15 @@ void generate(uint batch, uint listed) {
     // Indices go in whole triangles, and index_capacity is a multiple of 3.
     const uint owned_triangles = listed >> kOwnedShift;
     for (uint owned = w + 3u * owned_triangles <= pc.index_capacity ? owned_triangles : 0u; owned != 0u; owned = 0u) {
-#if VKISO_METHOD == VKISO_METHOD_MC
+#if VKISO_KIND == VKISO_KIND_CUBE
         // The cube's case as CLASSIFY found it (scheme.glsl, owned_triangles),
-        // and the owned triangles are its kMcTriangleCount.
+        // and the owned triangles are its CUBE_TRIANGLE_COUNT.
         const int c = int(word >> kCutCaseShift);
         int refs = 0;
         for (int k = 0; k < 3 * int(owned); ++k) {
             // A word of four references every fourth index (a loop, not an
             // if: the same turn for every lane, and skipped by all three others).
-            for (bool next = (k & 3) == 0; next; next = false) refs = kMcTriangleRefs(4 * c + (k >> 2));
+            for (bool next = (k & 3) == 0; next; next = false) refs = CUBE_TRIANGLE_REFS(4 * c + (k >> 2));
             indices[w++] = vertex_id(p, (refs >> (8 * (k & 3))) & 0xff);
         }
 #else

@@ -7,5 +7,8 @@
 #define NEAR_INSIDE_AFTER(p, exists, before) kMcNearInsideAfter(p, exists, before)
 #define NEAR_INSIDE_BEFORE(p, exists) kMcNearInsideBefore(p, exists)
 
-// The cube's case, bit c for corner c inside (the index of mc_triangles in reference/mc.cpp).
-int mc_case(uint inside) { return kMcCubeCase(inside); }
+// The cube's case, bit c for corner c inside (the index of mc_triangles in reference/mc.cpp),
+// its triangles' count, and their packed edge references four to a word (tables.glsl).
+#define CUBE_CASE(inside) kMcCubeCase(inside)
+#define CUBE_TRIANGLE_COUNT(c) kMcTriangleCount(c)
+#define CUBE_TRIANGLE_REFS(i) kMcTriangleRefs(i)

@@ -1,6 +1,6 @@
 // What the per-point passes share: the method's tables, the slots a point
 // owns (mirrors Walk::emit_vertices) and the cases of what it triangulates
-// (mirrors Walk::triangulate and mc_triangles).
+// (mirrors Walk::triangulate and the cube methods' <method>_triangles).
 #ifndef VKISO_SCHEME_GLSL
 #define VKISO_SCHEME_GLSL
 
@@ -51,10 +51,10 @@ uint cut_mask(ivec3 p, Near near) {
 }
 
 // A point's cut word (the first of its point words): its cut slots, and
-// for MC above them (from bit 8: MC has 3 slots) the cell's cube case,
-// which CLASSIFY finds for the count and GENERATE would otherwise read
+// for a cube method above them (from bit 8: MC has 3 slots) the cell's cube
+// case, which CLASSIFY finds for the count and GENERATE would otherwise read
 // eight corners again for. (vertex_id counts only the bits below a slot.)
-#if VKISO_METHOD == VKISO_METHOD_MC
+#if VKISO_KIND == VKISO_KIND_CUBE
 const uint kCutCaseShift = 8u, kCutSlotBits = (1u << kCutCaseShift) - 1u;
 #elif VKISO_NEAR_IN_CUT_WORD != 0
 // For MT5 and MT6 the near points' inside bits, from bit 16, which
@@ -65,12 +65,12 @@ const uint kCutNearShift = 16u, kCutSlotBits = (1u << kCutNearShift) - 1u;
 const uint kCutSlotBits = 0xffffffffu;  // CCL's 32 slots fill the word
 #endif
 
-// A packed edge reference (see generate_tables.cpp): owner offset + 1 in two
+// A packed edge reference (pack_ref, src/tables/generator.hpp): owner offset + 1 in two
 // bits per axis, then the slot.
 ivec3 ref_owner(int ref) { return ivec3(ref & 3, (ref >> 2) & 3, (ref >> 4) & 3) - 1; }
 int ref_slot(int ref) { return ref >> 6; }
 
-#if VKISO_METHOD != VKISO_METHOD_MC
+#if VKISO_KIND == VKISO_KIND_TETRAHEDRA
 // Mirrors Walk::triangulate: the 16-case index of tetrahedron t, from
 // the inside bits of its corners (a byte each of TET_POINTS).
 int tet_case(Near near, int t) {
@@ -88,9 +88,9 @@ struct Owned {
     uint cut_extras;
 };
 Owned owned_triangles(ivec3 p, Near near) {
-#if VKISO_METHOD == VKISO_METHOD_MC
-    const int c = has_cell(p) ? mc_case(near.inside) : 0;  // case 0 has no triangles
-    return Owned(uint(kMcTriangleCount(c)), uint(c) << kCutCaseShift);
+#if VKISO_KIND == VKISO_KIND_CUBE
+    const int c = has_cell(p) ? CUBE_CASE(near.inside) : 0;  // case 0 has no triangles
+    return Owned(uint(CUBE_TRIANGLE_COUNT(c)), uint(c) << kCutCaseShift);
 #else
     int first[3];
     const int runs = tet_runs(p, first);

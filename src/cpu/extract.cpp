@@ -5,8 +5,11 @@
 #include "bits.hpp"
 #include "lattice.hpp"
 #include "memory.hpp"
+#include "owned_tets.hpp"
 #include "scheme.hpp"
 #include "threads.hpp"
+
+#include <vkiso/cpu_methods.hpp>  // src/cpu/<method>.hpp for each tetrahedral method
 
 #include <algorithm>
 #include <array>
@@ -41,16 +44,6 @@ inline int popcount32(std::uint32_t x) {
     x = x - (x >> 1 & 0x55555555u);
     x = (x & 0x33333333u) + (x >> 2 & 0x33333333u);
     return int(((x + (x >> 4)) & 0x0f0f0f0fu) * 0x01010101u >> 24);
-}
-
-// fn(std::integral_constant<int, First + t>{}) for t = 0 .. Count - 1, in
-// order: table indices become constants, so each bit position and table row
-// is folded at compile time instead of loaded per point.
-template <int First, int Count, class Fn>
-[[gnu::always_inline]] inline void for_constants(Fn&& fn) {
-    [&]<int... T>(std::integer_sequence<int, T...>) __attribute__((always_inline)) {
-        (fn(std::integral_constant<int, First + T>{}), ...);
-    }(std::make_integer_sequence<int, Count>{});
 }
 
 // Where each near point's bits are kept for one row (j, k): its row of bits
@@ -184,7 +177,7 @@ struct Workspace {
 template <Method M>
 class Engine {
     using S = Scheme<M>;
-    static constexpr bool kCentres = M == Method::ccl;  // vertices on edges to centres
+    static constexpr bool kCentres = S::kHalfPoints;  // vertices on edges to centres
 
 public:
     // `ranges`: the volume's, where it is resident (validated already).
@@ -419,7 +412,8 @@ private:
 
     bool has_cell(int i, int j, int k) const { return i < nx_ - 1 && j < ny_ - 1 && k < nz_ - 1; }
 
-    static int mc_case(std::uint32_t inside) {
+    // CellKind::cube: the cell's case, bit c for corner c inside.
+    static int cube_case(std::uint32_t inside) {
         int index = 0;
         for (int c = 0; c < 8; ++c)
             if (inside >> S::kCornerPoint[std::size_t(c)] & 1u) index |= 1 << c;
@@ -431,31 +425,17 @@ private:
         return int((inside >> v[0] & 1u) | (inside >> v[1] & 1u) << 1 | (inside >> v[2] & 1u) << 2 | (inside >> v[3] & 1u) << 3);
     }
 
-    // fn(t) for each tetrahedron t that point (i, j, k) owns, t a constant,
-    // in order: mirrors mt5_tets, mt6_tets and ccl_tets.
+    // CellKind::tetrahedra: fn(t) for each tetrahedron t that point (i, j,
+    // k) owns, t a constant, in order: the method's OwnedTets
+    // (src/cpu/<method>.hpp), which mirrors reference/<method>.cpp.
     template <class Fn>
-    void for_each_tet(int i, int j, int k, Fn&& fn) const {
-        if constexpr (M == Method::mt5) {
-            if (!has_cell(i, j, k)) return;
-            if ((i + j + k + parity_) & 1) for_constants<tables::kMt5TetsPerCell, tables::kMt5TetsPerCell>(fn);
-            else for_constants<0, tables::kMt5TetsPerCell>(fn);
-        } else if constexpr (M == Method::mt6) {
-            if (has_cell(i, j, k)) for_constants<0, int(tables::kMt6Tets.size())>(fn);
-        } else if constexpr (M == Method::ccl) {
-            const int p[3] = {i, j, k}, n[3] = {nx_, ny_, nz_};
-            for_constants<0, 3>([&](auto a) {
-                constexpr int u = (a + 1) % 3, v = (a + 2) % 3, per = tables::kCclTetsPerFace;
-                if (p[u] >= n[u] - 1 || p[v] >= n[v] - 1) return;  // no face here
-                if (p[a] == 0) for_constants<(a * 3 + 1) * per, per>(fn);  // low outer face
-                else if (p[a] == n[a] - 1) for_constants<(a * 3 + 2) * per, per>(fn);  // high outer face
-                else for_constants<(a * 3) * per, per>(fn);
-            });
-        }
+    [[gnu::always_inline]] void for_each_tet(int i, int j, int k, Fn&& fn) const {
+        OwnedTets<M>::each(PointGrid{{nx_, ny_, nz_}, parity_}, i, j, k, fn);
     }
 
     std::uint32_t triangle_count(int i, int j, int k, std::uint32_t inside) const {
-        if constexpr (S::kMc) {
-            return has_cell(i, j, k) ? std::uint32_t(tables::kMcTriangleCount[std::size_t(mc_case(inside))]) : 0u;
+        if constexpr (S::kCube) {
+            return has_cell(i, j, k) ? std::uint32_t(S::kCubeCases.triangle_count[std::size_t(cube_case(inside))]) : 0u;
         } else {
             std::uint32_t count = 0;
             for_each_tet(i, j, k, [&](auto t) { count += std::uint32_t(tables::kTetTriangleCount[std::size_t(tet_case<t>(inside))]); });
@@ -499,8 +479,8 @@ private:
     static constexpr std::uint32_t owner_rows() {
         std::uint32_t rows = 0;
         auto add = [&](const tables::EdgeRef& ref) { rows |= 1u << ((ref.owner.y + 1) + 3 * (ref.owner.z + 1)); };
-        if constexpr (S::kMc)
-            for (const tables::EdgeRef& ref : tables::kMcCubeEdges) add(ref);
+        if constexpr (S::kCube)
+            for (const tables::EdgeRef& ref : S::kCubeCases.cube_edges) add(ref);
         else
             for (const tables::Tet& t : Rules<M>::tets)
                 for (const tables::EdgeRef& ref : t.edge) add(ref);
@@ -684,11 +664,12 @@ private:
                     throw Error("cpu: a triangle names a vertex that was not emitted (internal error)");
                 return d.first + std::uint32_t(popcount32(d.cut & ((1u << ref.slot) - 1u)));
             };
-            if constexpr (S::kMc) {
+            if constexpr (S::kCube) {
                 if (!has_cell(i, j, k)) continue;
-                const int c = mc_case(p.inside);
-                for (int q = 0; q < 3 * tables::kMcTriangleCount[std::size_t(c)]; ++q)
-                    *out++ = vertex(tables::kMcCubeEdges[std::size_t(tables::kMcTriangleEdges[std::size_t(c)][std::size_t(q)])]);
+                constexpr const tables::CubeCases& cube = S::kCubeCases;
+                const int c = cube_case(p.inside);
+                for (int q = 0; q < 3 * cube.triangle_count[std::size_t(c)]; ++q)
+                    *out++ = vertex(cube.cube_edges[std::size_t(cube.triangle_edges[std::size_t(c)][std::size_t(q)])]);
             } else {
                 for_each_tet(i, j, k, [&](auto t) __attribute__((always_inline)) {
                     const int c = tet_case<t>(p.inside);

@@ -75,7 +75,7 @@ constexpr NearSet near_set(std::span<const tables::Offset> points) {
     return set;
 }
 
-// A method's slots and tetrahedra (none for mc), from the generated tables.
+// A method's slots and tetrahedra (none for a cube method), from the generated tables.
 template <Method M>
 struct Rules {
     static constexpr std::span<const tables::Slot> slots = tables::kMethodSlots[std::size_t(M)];
@@ -85,11 +85,19 @@ struct Rules {
 // A method's tables as near-point indices.
 template <Method M>
 struct Scheme {
-    static constexpr bool kMc = M == Method::mc;
+    // How the method triangulates what a point owns (tables::CellKind).
+    static constexpr bool kCube = tables::kMethodKind[std::size_t(M)] == tables::CellKind::cube;
+    static constexpr tables::CubeCases kCubeCases = tables::kMethodCubeCases[std::size_t(M)];  // kCube only
     static constexpr int kSlots = int(Rules<M>::slots.size());
     static constexpr int kTets = int(Rules<M>::tets.size());
     static constexpr NearSet kNear = near_set(tables::kMethodNearPoints[std::size_t(M)]);
     static constexpr int kNearCount = kNear.count;
+    // Some near points lie between samples (cell or face centres).
+    static constexpr bool kHalfPoints = [] {
+        for (int n = 0; n < kNear.count; ++n)
+            if (kNear.point[n].kind != Kind::sample) return true;
+        return false;
+    }();
 
     static constexpr std::array<int, kSlots> slot_points(bool b_end) {
         std::array<int, kSlots> out{};
@@ -116,7 +124,7 @@ struct Scheme {
 
     static constexpr std::array<int, 8> corner_points() {
         std::array<int, 8> out{};
-        if constexpr (kMc)
+        if constexpr (kCube)
             for (int c = 0; c < 8; ++c) out[c] = kNear.index({2 * (c & 1), 2 * (c >> 1 & 1), 2 * (c >> 2 & 1)});
         return out;
     }

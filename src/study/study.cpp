@@ -104,7 +104,7 @@ std::vector<json> measure_object(const std::string& spec, const StudyOptions& o,
         row["volume_error"] = relative(bounded, ref.volume);
         row["reference_tolerance"] = ref.tolerance;
         row["reference_how"] = ref.how;
-        if (method != Method::mc) {
+        if (reference::cuts_tetrahedra(method)) {
             const double tet = reference::tetrahedral_volume(volume, 0.0f, method);
             row["volume_tetrahedral"] = tet;
             row["volume_tetrahedral_error"] = relative(tet, ref.volume);
@@ -223,7 +223,7 @@ std::vector<json> sphere_sweep(const StudyOptions& o, const std::vector<double>&
                                 {"volume_reference", ref.volume},
                                 {"error", relative(bounded, ref.volume)},
                                 {"area_error", relative(measure::surface_area(mesh), ref.area)}};
-                    if (method != Method::mc) {
+                    if (reference::cuts_tetrahedra(method)) {
                         const double tet = reference::tetrahedral_volume(volume, 0.0f, method);
                         row["volume_tetrahedral"] = tet;
                         row["error_tetrahedral"] = relative(tet, ref.volume);
