@@ -15,6 +15,7 @@ LAYER_OF_PATH = [
     ("src/core/", "core"),
     ("src/tables/", "tables"),
     ("src/lattice/", "lattice"),
+    ("shaders/lattice_math.h", "lattice"),  # the lattice arithmetic, C++ and GLSL
     ("reference/", "reference"),
     ("src/cpu/", "cpu"),
     ("src/vk/", "vk"),

@@ -147,4 +147,6 @@ double tetrahedral_volume(const VolumeView& volume, float iso, Method method) {
     return reference::tetrahedral_volume(volume, iso, method);
 }
 
+bool cuts_tetrahedra(Method method) { return reference::cuts_tetrahedra(method); }
+
 }  // namespace vkiso

@@ -234,6 +234,9 @@ Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInf
 // bounds, closed against the grid box (the reference's oracle, one thread).
 // Throws vkiso::Error for mc (no tetrahedra), a bad volume or iso.
 double tetrahedral_volume(const VolumeView& volume, float iso, Method method);
+// Whether `method` cuts its cells into tetrahedra (mt5, mt6, ccl: those
+// tetrahedral_volume measures) rather than by a cube case table (mc).
+bool cuts_tetrahedra(Method method);
 
 // How to make a Device.
 struct DeviceOptions {
