@@ -575,7 +575,7 @@ struct Engine::Extraction {
     // cum[k] = global (vertices, triangles) before plane k, for the planes
     // the slabs so far measured.
     std::vector<std::array<std::uint64_t, 2>> cum;
-    Mesh mesh;
+    Mesh mesh{};
 };
 
 // One attempt at a slab: its planes, where its samples are read and how.
@@ -628,30 +628,27 @@ Engine::Extraction Engine::begin_extraction(const Source& source, const Grid& gr
         std::min<std::uint64_t>(std::max<std::uint64_t>(kSlabWorkingBytes, grid.nz * plane * bytes_per_sample / 4),
                                 limit / sizeof(uvec2) * kWorkingBytesPerPoint);
     const std::uint64_t counted = segments_per_plane * VKISO_SEGMENT;
-    Extraction x{source,
-                 grid.nx,
-                 grid.ny,
-                 grid.nz,
-                 plane,
-                 segments_per_plane,
-                 bytes_per_sample,
-                 limit,
-                 *classify_pass_[std::size_t(method)],
-                 *generate_pass_[std::size_t(method)],
-                 grid_pass(grid, iso, method),
-                 most_planes,
-                 working_bytes,
-                 counted,
+    Extraction x{.source = source,
+                 .nx = grid.nx,
+                 .ny = grid.ny,
+                 .nz = grid.nz,
+                 .plane = plane,
+                 .segments_per_plane = segments_per_plane,
+                 .bytes_per_sample = bytes_per_sample,
+                 .limit = limit,
+                 .classify = *classify_pass_[std::size_t(method)],
+                 .generate = *generate_pass_[std::size_t(method)],
+                 .pc = grid_pass(grid, iso, method),
+                 .most_planes = most_planes,
+                 .working_bytes = working_bytes,
+                 .counted = counted,
                  // The first slab as thick as a sparse surface allows: one
                  // that is denser is planned again by its own count before
                  // CLASSIFY (SlabOutcome::denser), at the cost of its SELECT;
                  // a thin first slab would cost every sparse volume a second
                  // slab's round trips and dispatches.
-                 planes_within(working_bytes, counted, 0.0, most_planes),
-                 0,
-                 0,
-                 std::vector<std::array<std::uint64_t, 2>>(grid.nz + 1, {~0ull, ~0ull}),
-                 {}};
+                 .planes_per_slab = planes_within(working_bytes, counted, 0.0, most_planes),
+                 .cum = std::vector<std::array<std::uint64_t, 2>>(grid.nz + 1, {~0ull, ~0ull})};
     x.cum[0] = {0, 0};
     x.pc.vertex_capacity = x.pc.index_capacity = UINT32_MAX;  // the host sizes the outputs to the counts
     return x;

@@ -108,7 +108,8 @@ void Pass::update(std::uint32_t set, const Bindings& bindings) {
         if (e.version == written[i]) continue;
         const bool texels = s.type == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER || s.type == VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
         if (e.version == 0 || texels != (e.view != VK_NULL_HANDLE))
-            throw Error("internal: a pass reads binding " + std::to_string(s.binding) + (e.version ? ", which holds the wrong kind" : ", which holds nothing"));
+            throw Error("internal: a pass reads binding " + std::to_string(s.binding) +
+                        (e.version ? ", which holds the wrong kind" : ", which holds nothing"));
         if (n == writes.size()) {
             vkUpdateDescriptorSets(context_->device(), n, writes.data(), 0, nullptr);
             n = 0;
