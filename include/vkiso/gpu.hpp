@@ -359,7 +359,7 @@ public:
     // first. Samples go to the device in their own type; volumes larger
     // than one storage binding are extracted in slabs of z-planes.
     // With `planes`, also where each z-plane's share of the mesh starts;
-    // with `report`, where its time went (PassReport, replaced).
+    // with `report`, where its time went (PassReport; what it held is replaced).
     Mesh extract(const VolumeView& volume, float iso, Method method, PassReport* report = nullptr,
                  std::vector<PlaneOffset>* planes = nullptr);
 
