@@ -119,8 +119,6 @@ struct GpuResident : Resident {
     std::uint64_t device_bytes() const override { return volume.device_bytes(); }
 };
 
-Report gpu_report(gpu::PassReport&& t) { return {std::move(t.passes), std::move(t.counts)}; }
-
 class GpuBackend final : public Backend {
 public:
     explicit GpuBackend(std::unique_ptr<gpu::Context> context)
@@ -139,10 +137,7 @@ public:
     }
     Mesh extract(const VolumeView& volume, float iso, Method method, Report* report,
                  std::vector<PlaneOffset>* planes) override {
-        gpu::PassReport t;
-        Mesh mesh = extractor_->extract(volume, iso, method, report ? &t : nullptr, planes);
-        if (report) *report = gpu_report(std::move(t));
-        return mesh;
+        return extractor_->extract(volume, iso, method, report, planes);
     }
     std::unique_ptr<Resident> upload(const VolumeView& volume, bool) override {
         return std::make_unique<GpuResident>(volume, extractor_->upload(volume), extractor_.get());
@@ -151,10 +146,7 @@ public:
                  std::vector<PlaneOffset>* planes) override {
         const auto* r = dynamic_cast<const GpuResident*>(&volume);
         if (!r || r->owner != extractor_.get()) throw Error("extract: the resident volume was uploaded to another device");
-        gpu::PassReport t;
-        Mesh mesh = extractor_->extract(r->volume, iso, method, report ? &t : nullptr, planes);
-        if (report) *report = gpu_report(std::move(t));
-        return mesh;
+        return extractor_->extract(r->volume, iso, method, report, planes);
     }
     std::vector<std::string> notes() const override {
         const std::string& note = extractor_->pipeline_cache_note();

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <core/device.hpp>
+#include <vkiso/gpu.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <cstdint>
@@ -16,13 +17,10 @@
 
 namespace vkiso::backend {
 
-// What an extraction did besides its mesh, for ExtractInfo and vkiso bench.
-struct Report {
-    // Wall time of each pass in seconds, in the order they ran.
-    std::vector<std::pair<std::string, double>> passes;
-    // What a pass counted (a Vulkan device: slabs, active_points).
-    std::vector<std::pair<std::string, std::uint64_t>> counts;
-};
+// What an extraction did besides its mesh, for ExtractInfo: its passes'
+// seconds in the order they ran and what they counted, by name, on every
+// device as a Vulkan device reports them.
+using Report = gpu::PassReport;
 
 // A volume kept by a backend for extractions at many iso-values and methods.
 class Resident {
