@@ -545,63 +545,58 @@ void select_rows(const WordRanges& ranges, const Lattice& lattice, bool centres,
     }
 }
 
-void compute_bits_resident(const Lattice& lattice, const WordRanges& ranges, const RowSet& row_set, bool centres, Pool& pool,
-                           Bits& out) {
-    prepare(lattice, centres, out);
-    const int nx = out.nx, ny = out.ny, nz = out.nz, words = out.words;
+namespace {
+
+// One row of sample bits from a resident volume's word ranges: a row all on
+// one side of the iso keeps its flags alone and no word; a word all on one
+// side is filled from its range; only the words that straddle read samples.
+void sample_row_resident(const WordRanges& ranges, bool centres, float iso, std::size_t r, RowReader& reader, Bits& out) {
+    const int nx = out.nx, ny = out.ny, words = out.words;
     const std::size_t W = std::size_t(words);
-    const float iso = lattice.iso(), t = inside_threshold(iso);
-    auto sample_row_resident = [&](std::size_t r, RowReader& reader) {
-        // A row on one side of the iso: its flags alone, no word written.
-        const float row_lo = ranges.row_lo_hi[2 * r], row_hi = ranges.row_lo_hi[2 * r + 1];
-        if (row_lo >= t || row_hi < t) {
-            out.sample.flags[r] = std::uint8_t((row_lo >= t ? kAnyIn : kAnyOut) | kUnwritten);
-            return;
+    const float t = inside_threshold(iso);
+    const float row_lo = ranges.row_lo_hi[2 * r], row_hi = ranges.row_lo_hi[2 * r + 1];
+    if (row_lo >= t || row_hi < t) {
+        out.sample.flags[r] = std::uint8_t((row_lo >= t ? kAnyIn : kAnyOut) | kUnwritten);
+        return;
+    }
+    const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
+    std::uint64_t* in = &out.sample.bits[r * W];
+    std::uint64_t* near = centres ? &out.near[r * W] : nullptr;
+    in[0] = in[W - 1] = 0;
+    if (near) near[0] = near[W - 1] = 0;
+    std::uint64_t any_in = 0, any_out = 0;
+    for (int w = 1; w + 1 < words; ++w) {
+        const float* range = ranges.at(r, w);
+        const std::uint64_t valid = word_valid(nx, w);
+        std::uint64_t word, nr = ~std::uint64_t(0);  // a filled word's samples all count as near: its centres are decided otherwise
+        if (range[0] >= t) word = valid;
+        else if (range[1] < t) word = 0;
+        else {
+            const int x0 = 64 * (w - 1), count = std::min(64, nx - x0);
+            float lo = INFINITY, hi = -INFINITY;
+            bool nan = false;
+            const float* s = reader.read(j, k, x0, count);
+            word = centres ? sample_word<true>(s, count, iso, t, nr, lo, hi, nan) : sample_word<false>(s, count, iso, t, nr, lo, hi, nan);
         }
-        const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
-        std::uint64_t* in = &out.sample.bits[r * W];
-        std::uint64_t* near = centres ? &out.near[r * W] : nullptr;
-        in[0] = in[W - 1] = 0;
-        if (near) near[0] = near[W - 1] = 0;
-        std::uint64_t any_in = 0, any_out = 0;
-        for (int w = 1; w + 1 < words; ++w) {
-            const float* range = ranges.at(r, w);
-            const std::uint64_t valid = word_valid(nx, w);
-            std::uint64_t word, nr = ~std::uint64_t(0);  // a filled word's samples all count as near: its centres are decided otherwise
-            if (range[0] >= t) word = valid;
-            else if (range[1] < t) word = 0;
-            else {
-                const int x0 = 64 * (w - 1), count = std::min(64, nx - x0);
-                float lo = INFINITY, hi = -INFINITY;
-                bool nan = false;
-                const float* s = reader.read(j, k, x0, count);
-                word = centres ? sample_word<true>(s, count, iso, t, nr, lo, hi, nan) : sample_word<false>(s, count, iso, t, nr, lo, hi, nan);
-            }
-            in[w] = word;
-            if (near) near[w] = nr;
-            any_in |= word;
-            any_out |= ~word & valid;
-        }
-        out.sample.flags[r] = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
-    };
-    const std::vector<std::uint32_t>& tiles = row_set.bit_tiles;
-    parallel_for(tiles.size(), 1, pool, [&](std::size_t begin, std::size_t end) {
-        RowReader reader(lattice);
-        for (std::size_t b = begin; b < end; ++b) {
-            const TileRows rows = tile_rows(ranges, ny, nz, tiles[b]);
-            for (int k = rows.k0; k < rows.k1; ++k)
-                for (int j = rows.j0; j < rows.j1; ++j) sample_row_resident(std::size_t(j) + std::size_t(ny) * std::size_t(k), reader);
-        }
-    });
-    if (!centres) return;
-    // The cell rows of the bit tiles whose corners' rows are all written
-    // (every cell a live row names is one: its corners lie within one tile
-    // of it), then the outer faces.
+        in[w] = word;
+        if (near) near[w] = nr;
+        any_in |= word;
+        any_out |= ~word & valid;
+    }
+    out.sample.flags[r] = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
+}
+
+// The centre bits of a resident extraction: the cell rows of the bit tiles
+// whose corners' rows are all written (every cell a live row names is one:
+// its corners lie within one tile of it), then the outer faces.
+void centre_bits_resident(const Lattice& lattice, const WordRanges& ranges, const RowSet& row_set, Pool& pool, Bits& out) {
+    const int ny = out.ny, nz = out.nz;
     CentreBits centre(lattice, &ranges, out);
     constexpr int T = WordRanges::kTile;
     auto written = [&](int j, int k) {
         return row_set.tile[std::size_t(j / T) + std::size_t(ranges.tiles_y) * std::size_t(k / T)] != 0;
     };
+    const std::vector<std::uint32_t>& tiles = row_set.bit_tiles;
     parallel_for(tiles.size(), 1, pool, [&](std::size_t begin, std::size_t end) {
         for (std::size_t b = begin; b < end; ++b) {
             const TileRows rows = tile_rows(ranges, ny, nz, tiles[b]);
@@ -614,6 +609,26 @@ void compute_bits_resident(const Lattice& lattice, const WordRanges& ranges, con
     parallel_for(centre.face_rows(), 64, pool, [&](std::size_t begin, std::size_t end) {
         for (std::size_t f = begin; f < end; ++f) centre.outer_row(f);
     });
+}
+
+}  // namespace
+
+void compute_bits_resident(const Lattice& lattice, const WordRanges& ranges, const RowSet& row_set, bool centres, Pool& pool,
+                           Bits& out) {
+    prepare(lattice, centres, out);
+    const int ny = out.ny, nz = out.nz;
+    const float iso = lattice.iso();
+    const std::vector<std::uint32_t>& tiles = row_set.bit_tiles;
+    parallel_for(tiles.size(), 1, pool, [&](std::size_t begin, std::size_t end) {
+        RowReader reader(lattice);
+        for (std::size_t b = begin; b < end; ++b) {
+            const TileRows rows = tile_rows(ranges, ny, nz, tiles[b]);
+            for (int k = rows.k0; k < rows.k1; ++k)
+                for (int j = rows.j0; j < rows.j1; ++j)
+                    sample_row_resident(ranges, centres, iso, std::size_t(j) + std::size_t(ny) * std::size_t(k), reader, out);
+        }
+    });
+    if (centres) centre_bits_resident(lattice, ranges, row_set, pool, out);
 }
 
 }  // namespace vkiso::cpu
