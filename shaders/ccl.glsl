@@ -2,17 +2,6 @@
 // centres (or a centre and the face centre on the grid's outer faces). Grid
 // point p owns the three faces whose lowest corner it is. Mirrors
 // reference/ccl.cpp.
-#define SLOT_A(s) kCclSlotA(s)
-#define SLOT_B(s) kCclSlotB(s)
-#define CUT_MASK(exists, inside, odd) kCclCutMask(exists, inside, odd)
-#define NEAR_EXISTS(p) kCclNearExists(p)
-#define NEAR_INSIDE(p, exists) kCclNearInside(p, exists)
-#define NEAR_INSIDE_AFTER(p, exists, before) kCclNearInsideAfter(p, exists, before)
-#define NEAR_INSIDE_BEFORE(p, exists) kCclNearInsideBefore(p, exists)
-#define TET_TRIANGLE_REF(t, c, k) kCclTetTriangleRefs((t) * 96 + (c) * 6 + (k))
-#define TET_POINTS(t) kCclTetPoints(t)
-#define RUN_TRIANGLES(inside) kCclRunTriangles(inside)
-#define TETS_PER_RUN kCclTetsPerRun
 #define MAX_RUNS 3
 
 int tet_runs(ivec3 p, out int first[3]) {

@@ -290,12 +290,37 @@ std::string methods_glsl(const std::vector<Method>& methods) {
     return g + "#else\n#error \"VKISO_METHOD must be one of VKISO_METHOD_*\"\n#endif\n\n#endif\n";
 }
 
+// The names scheme.glsl, classify.comp and generate.comp read a method's
+// tables by (SLOT_A, CUT_MASK, ...), bound to the method's own tables
+// (tables.glsl), so that shaders/<name>.glsl holds only what is the
+// method's: which tetrahedra a point owns, or how a cube's case is read.
+std::string table_names_glsl(const Method& m) {
+    const std::string k = "k" + m.scheme.name;
+    std::string g = "#define SLOT_A(s) " + k + "SlotA(s)\n#define SLOT_B(s) " + k + "SlotB(s)\n" +
+                    "#define CUT_MASK(exists, inside, odd) " + k + "CutMask(exists, inside, odd)\n" +
+                    "#define NEAR_EXISTS(p) " + k + "NearExists(p)\n#define NEAR_INSIDE(p, exists) " + k +
+                    "NearInside(p, exists)\n#define NEAR_INSIDE_AFTER(p, exists, before) " + k +
+                    "NearInsideAfter(p, exists, before)\n#define NEAR_INSIDE_BEFORE(p, exists) " + k +
+                    "NearInsideBefore(p, exists)\n";
+    switch (m.scheme.kind) {
+        case Kind::cube:
+            return g + "#define CUBE_CASE(inside) " + k + "CubeCase(inside)\n#define CUBE_TRIANGLE_COUNT(c) " + k +
+                   "TriangleCount(c)\n#define CUBE_TRIANGLE_REFS(i) " + k + "TriangleRefs(i)\n";
+        case Kind::tetrahedra:
+            return g + "#define TET_TRIANGLE_REF(t, c, k) " + k + "TetTriangleRefs((t) * 96 + (c) * 6 + (k))\n" +
+                   "#define TET_POINTS(t) " + k + "TetPoints(t)\n#define RUN_TRIANGLES(inside) " + k +
+                   "RunTriangles(inside)\n#define TETS_PER_RUN " + k + "TetsPerRun\n";
+    }
+    return g;
+}
+
 std::string method_scheme_glsl(const std::vector<Method>& methods) {
     std::string g = std::string("// ") + kMethodsBanner + "\n" +
-                    "// The scheme of the method being compiled: shaders/<name>.glsl.\n";
+                    "// The scheme of the method being compiled: its tables by the names the shaders\n" +
+                    "// read them by, and shaders/<name>.glsl.\n";
     for (int i = 0; i < int(methods.size()); ++i)
-        g += std::string(i == 0 ? "#if" : "#elif") + " VKISO_METHOD == VKISO_METHOD_" + upper(methods[i].name) +
-             "\n#include \"" + methods[i].name + ".glsl\"\n";
+        g += std::string(i == 0 ? "#if" : "#elif") + " VKISO_METHOD == VKISO_METHOD_" + upper(methods[i].name) + "\n" +
+             table_names_glsl(methods[i]) + "#include \"" + methods[i].name + ".glsl\"\n";
     return g + "#else\n#error \"VKISO_METHOD must be one of VKISO_METHOD_*\"\n#endif\n";
 }
 
