@@ -71,7 +71,9 @@ set(VKISO_TABLE_OUTPUTS ${VKISO_GENERATED}/vkiso/tables.hpp ${VKISO_GENERATED}/v
 # Every file of src/tables/ (a new method's src/tables/<name>.cpp registers its scheme itself).
 file(GLOB VKISO_TABLE_SOURCES CONFIGURE_DEPENDS src/tables/*.cpp)
 add_executable(generate_tables ${VKISO_TABLE_SOURCES})
-target_link_libraries(generate_tables PRIVATE vkiso_warnings)
+target_link_libraries(generate_tables PRIVATE glm::glm vkiso_warnings)
+# The lattice's order of samples (shaders/lattice_math.h), which it writes reads in.
+target_include_directories(generate_tables PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/shaders)
 # GCC 12 reports a false -Wrestrict inside std::string concatenation at -O3.
 target_compile_options(generate_tables PRIVATE -Wno-restrict)
 add_custom_command(

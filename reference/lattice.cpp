@@ -7,17 +7,15 @@ namespace vkiso::reference {
 namespace {
 
 // The samples around lattice point p: one for a sample, 4 for a face centre, 8
-// for a cell centre. Visits them x fastest and returns 1 / their count.
+// for a cell centre (lattice::support_sample says which, in support order).
+// Visits them x fastest and returns 1 / their count.
 template <class Visit>
 float for_each_support(Point p, Visit visit) {
-    const int c[3] = {p.x, p.y, p.z};
-    int odd[3], n_odd = 0;
-    for (int a = 0; a < 3; ++a)
-        if (c[a] & 1) odd[n_odd++] = a;
+    const glm::ivec3 c(p.x, p.y, p.z);  // c >= 0 here
+    const int n_odd = lattice::support_odd(c);
     for (int s = 0; s < (1 << n_odd); ++s) {
-        int q[3] = {c[0] >> 1, c[1] >> 1, c[2] >> 1};  // floor(c / 2): c >= 0 here
-        for (int b = 0; b < n_odd; ++b) q[odd[b]] += s >> b & 1;
-        visit(q[0], q[1], q[2]);
+        const glm::ivec3 q = lattice::support_sample(c, s);
+        visit(q.x, q.y, q.z);
     }
     return lattice::support_weight(n_odd);
 }

@@ -44,7 +44,7 @@ ENGINE_BASE = {"public", "core"}
 ALLOWED = {
     "public": set(),
     "core": {"public"},
-    "tables": ENGINE_BASE,
+    "tables": ENGINE_BASE | {"lattice"},
     "lattice": ENGINE_BASE | {"shaders"},
     "reference": ENGINE_BASE | {"tables", "lattice", "shaders"},
     "cpu": ENGINE_BASE | {"tables", "lattice", "shaders"},

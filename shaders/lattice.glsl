@@ -60,30 +60,15 @@ bool lattice_exists(ivec3 c) {
     return false;
 }
 
-// The samples around a lattice point (for_each_support in the reference):
-// support s of n = 2^n_odd, the bits of s going to the odd axes, x first.
-int support_odd(ivec3 c) { return ((c.x & 1) + (c.y & 1)) + (c.z & 1); }
-ivec3 support(ivec3 c, int s) {
-    const ivec3 odd = c & 1;
-    ivec3 q = c >> 1;
-    int b = 0;
-    q.x += odd.x * ((s >> b) & 1);
-    b += odd.x;
-    q.y += odd.y * ((s >> b) & 1);
-    b += odd.y;
-    q.z += odd.z * ((s >> b) & 1);
-    return q;
-}
-
 // Mirrors Lattice::value: the paper's centre sample is the mean of the
 // corners (lattice_math.h).
 float lattice_value(ivec3 c) {
     if (VKISO_HALF_POINTS == 0 || ((c.x | c.y | c.z) & 1) == 0) return sample_at(c.x >> 1, c.y >> 1, c.z >> 1);
     const int n_odd = support_odd(c);
-    ivec3 q = support(c, 0);
+    ivec3 q = support_sample(c, 0);
     float sum = sample_at(q.x, q.y, q.z);
     for (int s = 1; s < (1 << n_odd); ++s) {
-        q = support(c, s);
+        q = support_sample(c, s);
         sum = add_to_mean(sum, sample_at(q.x, q.y, q.z));
     }
     return mean_of(sum, support_weight(n_odd));
@@ -106,8 +91,8 @@ vec3 sample_gradient(ivec3 p) {
 vec3 lattice_gradient(ivec3 c) {
     if (VKISO_HALF_POINTS == 0 || ((c.x | c.y | c.z) & 1) == 0) return sample_gradient(c >> 1);
     const int n_odd = support_odd(c);
-    precise vec3 sum = sample_gradient(support(c, 0));
-    for (int s = 1; s < (1 << n_odd); ++s) sum = sum + sample_gradient(support(c, s));
+    precise vec3 sum = sample_gradient(support_sample(c, 0));
+    for (int s = 1; s < (1 << n_odd); ++s) sum = sum + sample_gradient(support_sample(c, s));
     return gradient_mean(sum, support_weight(n_odd));
 }
 

@@ -51,6 +51,16 @@ float flush_denormal(float x) {
 // (x fastest), each with add_to_mean, starting from the first, then take
 // mean_of the sum. Gradients are averaged alike (gradient_mean), unflushed.
 
+// How many of lattice point c's coordinates are odd: its support has
+// 2^support_odd(c) samples.
+VKISO_FN int support_odd(ivec3 c) { return ((c.x & 1) + (c.y & 1)) + (c.z & 1); }
+// Sample s of c's support, in support order: bit b of s steps c's b-th odd
+// axis, x first (so x fastest). Integer arithmetic only; a caller whose
+// parities are known at compile time folds it.
+VKISO_FN ivec3 support_sample(ivec3 c, int s) {
+    const int ox = c.x & 1, oy = c.y & 1, oz = c.z & 1;
+    return ivec3((c.x >> 1) + (s & ox), (c.y >> 1) + ((s >> ox) & oy), (c.z >> 1) + ((s >> (ox + oy)) & oz));
+}
 // The weight of each sample of a support with n_odd odd coordinates.
 VKISO_FN float support_weight(int n_odd) { return n_odd == 0 ? 1.0f : (n_odd == 2 ? 0.25f : 0.125f); }
 

@@ -132,15 +132,16 @@ private:
         return visit_sample_type(type_, [&](auto tag) { return read_sample(static_cast<const decltype(tag)*>(s_)[p]); });
     }
 
-    // Mirrors for_each_support in reference/lattice.cpp: the same samples in
-    // the same order (bit b of s steps the b-th odd axis), without its
-    // index list, so that a caller whose parities are known folds it.
+    // The reference's for_each_support: lattice::support_sample in support
+    // order, inlined, so that a caller whose parities are known folds it.
     template <class Visit>
     static float for_each_support(int x, int y, int z, Visit visit) {
-        const int ox = x & 1, oy = y & 1, oz = z & 1, n_odd = ox + oy + oz;
-        const int bit_y = ox, bit_z = ox + oy;  // which bit of s steps y and z
-        for (int s = 0; s < (1 << n_odd); ++s)
-            visit((x >> 1) + (s & ox), (y >> 1) + (s >> bit_y & oy), (z >> 1) + (s >> bit_z & oz));
+        const glm::ivec3 c(x, y, z);
+        const int n_odd = lattice::support_odd(c);
+        for (int s = 0; s < (1 << n_odd); ++s) {
+            const glm::ivec3 q = lattice::support_sample(c, s);
+            visit(q.x, q.y, q.z);
+        }
         return lattice::support_weight(n_odd);
     }
 

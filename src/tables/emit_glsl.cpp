@@ -4,6 +4,8 @@
 // method_scheme.glsl (the compiled method's shaders/<name>.glsl).
 #include "generator.hpp"
 
+#include <lattice_math.h>
+
 #include <algorithm>
 
 namespace vkiso::generator {
@@ -19,7 +21,7 @@ std::string near_point_at(const std::vector<P>& pts, int i) {
 // from the samples. With lattice points between samples (CCL's centres,
 // each the mean of 8), every sample the points need is read once into a
 // variable and each mean summed from those, in Lattice::value's order
-// (lattice_value in lattice.glsl; support() says the order): the centres
+// (lattice_value in lattice.glsl; lattice_math.h's support_sample says the order): the centres
 // around a point share most of their samples. Reads are clamped into the
 // slab (near_sample), and a point that does not exist ignores its value.
 // Point fresh[j] sets bit bit_of[j] (its own where bit_of is empty).
@@ -33,23 +35,14 @@ std::string near_inside_reads(const std::vector<P>& pts, const std::vector<int>&
             out += "    if ((exists & " + num(1 << fresh[j]) + "u) != 0u && lattice_inside(" + at(fresh[j]) + ")) bits |= " + bit(j) + ";\n";
         return out;
     }
-    // A near point's samples (offsets from p), in support order: the bits
-    // of the support's index go to the odd axes, x first.
+    // A near point's samples (offsets from p), in support order
+    // (lattice::support_sample, as every device reads them).
     auto supports = [&](int i) {
-        std::vector<P> q{{0, 0, 0}};
-        for (int a = 0; a < 3; ++a) {
-            const int o = pts[i][a];
-            const int lo = floor_half(o);
-            if ((o & 1) == 0) {
-                for (P& x : q) x[a] = lo;
-                continue;
-            }
-            std::vector<P> both;
-            for (const P& x : q) both.push_back(x), both.back()[a] = lo;
-            for (const P& x : q) both.push_back(x), both.back()[a] = lo + 1;
-            // Keep support order: bit b of the index is this axis, so the
-            // second half of the list comes after the first.
-            q = both;
+        const lattice::ivec3 o(pts[i][0], pts[i][1], pts[i][2]);
+        std::vector<P> q;
+        for (int s = 0; s < (1 << lattice::support_odd(o)); ++s) {
+            const lattice::ivec3 v = lattice::support_sample(o, s);
+            q.push_back({v.x, v.y, v.z});
         }
         return q;
     };
