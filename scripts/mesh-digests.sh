@@ -35,7 +35,7 @@ for object in sphere noisedsph cube csph torus sombrero; do inputs+=("--object $
 inputs+=("--object torus:c=9,a=4 --grid 37,29,23")
 inputs+=("$work/random_u8.raw --raw-dims 23,19,17 --raw-type u8 --iso 127.5")
 inputs+=("$work/random_f32.raw --raw-dims 31,29,27 --raw-type f32 --spacing 0.5,1,2 --iso 0")
-ch2=/usr/share/mricron/templates/ch2.nii.gz
+ch2="${VKISO_CH2:-/usr/share/mricron/templates/ch2.nii.gz}"  # mricron-data (scripts/install-deps.sh)
 [[ -f "$ch2" ]] && inputs+=("$ch2 --iso 49.5")
 
 digests="$work/digests.txt"
@@ -57,7 +57,13 @@ done
 case "$mode" in
 --write) cp "$digests" "$file" ;;
 --check)
-    if ! diff <(sort -k2 "$file") <(sort -k2 "$digests") > "$work/diff"; then
+    expected="$file"
+    if [[ ! -f "$ch2" ]]; then  # without the scan, its meshes are not compared (and said so)
+        echo "no $ch2: ch2's meshes are not compared" >&2
+        grep -v ' ch2 ' "$file" > "$work/expected"
+        expected="$work/expected"
+    fi
+    if ! diff <(sort -k2 "$expected") <(sort -k2 "$digests") > "$work/diff"; then
         echo "meshes differ from $file:" >&2
         cat "$work/diff" >&2
         exit 1
