@@ -33,8 +33,5 @@ namespace vkiso::reference {
 // Throws vkiso::Error for a method that cuts cubes (mc: no tetrahedra), a bad
 // volume or iso.
 double tetrahedral_volume(const VolumeView& volume, float iso, Method method);
-// Whether `method` cuts tetrahedra (tables::CellKind::tetrahedra), so that
-// tetrahedral_volume measures it.
-bool cuts_tetrahedra(Method method);
 
 }  // namespace vkiso::reference

@@ -127,8 +127,6 @@ private:
 
 }  // namespace
 
-bool cuts_tetrahedra(Method method) { return tets_of(method) != nullptr; }
-
 double tetrahedral_volume(const VolumeView& volume, float iso, Method method) {
     volume.validate();
     if (!std::isfinite(iso)) throw Error("iso value must be finite");

@@ -52,7 +52,7 @@ ALLOWED = {
     "gpu": ENGINE_BASE | {"tables", "lattice", "shaders", "vk"},
     "shaders": {"tables", "lattice"},
     "backend": ENGINE_BASE | {"reference", "cpu", "gpu"},
-    "library": ENGINE_BASE | {"backend", "reference"},
+    "library": ENGINE_BASE | {"backend", "reference", "tables"},
     "io": ENGINE_BASE,
     "objects": ENGINE_BASE,
     "measure": ENGINE_BASE | {"objects"},

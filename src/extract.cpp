@@ -6,6 +6,7 @@
 #include <core/device.hpp>
 #include <core/sizes.hpp>
 #include <reference/reference.hpp>
+#include <vkiso/tables.hpp>
 
 #include <chrono>
 #include <memory>
@@ -147,6 +148,7 @@ double tetrahedral_volume(const VolumeView& volume, float iso, Method method) {
     return reference::tetrahedral_volume(volume, iso, method);
 }
 
-bool cuts_tetrahedra(Method method) { return reference::cuts_tetrahedra(method); }
+// The method's kind, as the generator derived it (src/tables/methods.txt).
+bool cuts_tetrahedra(Method method) { return tables::kMethodKind.at(std::size_t(method)) == tables::CellKind::tetrahedra; }
 
 }  // namespace vkiso

@@ -83,7 +83,7 @@ Mesh timed(Device& device, const auto& volume, float iso, Method method, Extract
     options.iso = iso;
     return device.extract(volume, options, &info);
 }
-double seconds_of(Device& device, const auto& volume, float iso, Method method) {
+double extraction_seconds(Device& device, const auto& volume, float iso, Method method) {
     ExtractInfo info;
     timed(device, volume, iso, method, info);
     return info.seconds;
@@ -113,8 +113,8 @@ void run_iso_sweep(const BenchArgs& a) {
                 const float iso = float(r * (double(i) / std::max(1, a.iso_sweep - 1) - 0.5));
                 double c = 1e300, w = 1e300;
                 for (int rep = 0; rep < a.repeat; ++rep) {
-                    c = std::min(c, seconds_of(backend, volume, iso, m));
-                    w = std::min(w, seconds_of(backend, resident, iso, m));
+                    c = std::min(c, extraction_seconds(backend, volume, iso, m));
+                    w = std::min(w, extraction_seconds(backend, resident, iso, m));
                 }
                 cold_s += c / a.iso_sweep;
                 sweep_s += w;
