@@ -47,7 +47,8 @@ public:
     // device's pipelines); nothing on the CPU devices.
     virtual void prepare(Method, SampleType) {}
     // prepare, and whatever else makes the device ready for an extraction
-    // that is timed apart from its set-up (the heap freed back to the system).
+    // that is timed apart from its set-up (a GPU device: the heap freed back to
+    // the system before its first extraction).
     virtual void make_ready(Method method, SampleType type) { prepare(method, type); }
 
     // The mesh of `volume` (validated) at `iso` with `method`; with
