@@ -40,7 +40,7 @@ CH2 = "/usr/share/mricron/templates/ch2.nii.gz"
 
 def field(name):
     if name == "ch2":
-        a, spacing, _ = vkiso.read_volume(CH2)
+        a, spacing, _, _ = vkiso.read_volume(CH2)
         return a, 49.5, tuple(spacing[::-1])
     n, r = 128, 50.0
     x = np.arange(n, dtype=np.float64) - (n - 1) / 2 - 0.25

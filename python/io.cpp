@@ -29,7 +29,8 @@ void save_mesh(const PyMesh& mesh, const std::filesystem::path& path) {
 namespace {
 
 // The file's samples as an array that owns the Volume (moved into a capsule,
-// not copied), shaped by `order`, with spacing and origin as (x, y, z).
+// not copied), shaped by `order`, with spacing and origin as (x, y, z) and
+// the index-to-world matrix (RAS) as 4 rows.
 py::tuple read_volume(const std::string& path, const std::string& order,
                       const std::optional<std::array<std::size_t, 3>>& raw_dims, const std::string& raw_type,
                       const std::array<float, 3>& raw_spacing, bool big_endian) {
@@ -50,6 +51,9 @@ py::tuple read_volume(const std::string& path, const std::string& order,
     const auto nx = static_cast<py::ssize_t>(volume->nx), ny = static_cast<py::ssize_t>(volume->ny),
                nz = static_cast<py::ssize_t>(volume->nz);
     const glm::vec3 spacing = volume->spacing, origin = volume->origin;
+    const glm::dmat4 m = index_to_world(volume->unchecked_view());
+    py::list affine;
+    for (int r = 0; r < 4; ++r) affine.append(py::make_tuple(m[0][r], m[1][r], m[2][r], m[3][r]));
     void* data = volume->data();
     py::capsule owner(volume.get(), [](void* p) { delete static_cast<Volume*>(p); });
     volume.release();  // the capsule owns it now
@@ -57,7 +61,7 @@ py::tuple read_volume(const std::string& path, const std::string& order,
     py::array array = zyx ? py::array(dt, {nz, ny, nx}, {nx * ny * item, nx * item, item}, data, owner)
                           : py::array(dt, {nx, ny, nz}, {item, nx * item, nx * ny * item}, data, owner);
     return py::make_tuple(array, py::make_tuple(spacing.x, spacing.y, spacing.z),
-                          py::make_tuple(origin.x, origin.y, origin.z));
+                          py::make_tuple(origin.x, origin.y, origin.z), affine);
 }
 
 std::shared_ptr<PyMesh> read_mesh(const std::filesystem::path& path) {

@@ -128,10 +128,12 @@ std::shared_ptr<PyMesh> wrap(Mesh&& mesh, const ExtractInfo& info) {
 
 std::shared_ptr<PyMesh> extract_array(py::array volume, float iso, const std::string& method,
                                 const std::array<float, 3>& spacing, const std::array<float, 3>& origin,
-                                const std::string& device, bool drop, const std::string& order) {
+                                const std::string& device, bool drop, const std::string& order, const Affine& affine,
+                                const std::string& inside) {
     check_signals();
-    const VolumeView view = view_of(volume, order, spacing, origin);
-    const ExtractOptions options{parse_method(method), iso, device, drop};
+    const VolumeView view = view_of(volume, order, spacing, origin, affine);
+    ExtractOptions options{parse_method(method), iso, device, drop};
+    options.inside = parse_inside(inside);
     ExtractInfo info;
     Mesh mesh;
     {
@@ -190,33 +192,38 @@ std::shared_ptr<PyMesh> finish(Mesh&& mesh, ExtractInfo& info, Clock::time_point
 // One extraction of a VolumeView or a ResidentVolume on the extractor's
 // device: the GIL released, the device locked.
 template <class Volume>
-std::shared_ptr<PyMesh> locked_extract(ExtractorState& s, const Volume& volume, float iso, Method method, bool drop) {
+std::shared_ptr<PyMesh> locked_extract(ExtractorState& s, const Volume& volume, float iso, Method method, bool drop,
+                                       Inside inside) {
     Mesh mesh;
     ExtractInfo info;
     Clock::time_point start;
+    ExtractOptions options{method, iso, {}, drop};
+    options.inside = inside;
     {
         py::gil_scoped_release release;
         std::lock_guard lock(s.mutex);
         start = Clock::now();
-        mesh = s.device.extract(volume, ExtractOptions{method, iso, {}, drop}, &info);
+        mesh = s.device.extract(volume, options, &info);
     }
     check_signals();
     return finish(std::move(mesh), info, start);
 }
 
-std::shared_ptr<PyMesh> extract_view(ExtractorState& s, const VolumeView& view, float iso, Method method, bool drop) {
-    return locked_extract(s, view, iso, method, drop);
+std::shared_ptr<PyMesh> extract_view(ExtractorState& s, const VolumeView& view, float iso, Method method, bool drop,
+                                     Inside inside) {
+    return locked_extract(s, view, iso, method, drop, inside);
 }
 
-std::shared_ptr<PyMesh> extract_resident(PyResident& r, float iso, const std::string& method, bool drop) {
+std::shared_ptr<PyMesh> extract_resident(PyResident& r, float iso, const std::string& method, bool drop,
+                                         const std::string& inside) {
     check_signals();
-    return locked_extract(*r.state, r.volume, iso, parse_method(method), drop);
+    return locked_extract(*r.state, r.volume, iso, parse_method(method), drop, parse_inside(inside));
 }
 
 std::shared_ptr<PyResident> upload(PyExtractor& e, py::array volume, const std::array<float, 3>& spacing,
-                                   const std::array<float, 3>& origin, const std::string& order) {
+                                   const std::array<float, 3>& origin, const std::string& order, const Affine& affine) {
     check_signals();
-    const VolumeView view = view_of(volume, order, spacing, origin);
+    const VolumeView view = view_of(volume, order, spacing, origin, affine);
     auto r = std::make_shared<PyResident>();
     r->state = e.state;
     {
@@ -392,7 +399,7 @@ py::dtype dtype_of(SampleType type) {
 }
 
 VolumeView view_of(py::array& array, const std::string& order, const std::array<float, 3>& spacing,
-                   const std::array<float, 3>& origin) {
+                   const std::array<float, 3>& origin, const Affine& affine) {
     if (order != "zyx" && order != "xyz") throw Error("order must be \"zyx\" or \"xyz\", not \"" + order + "\"");
     if (array.ndim() != 3)
         throw Error("volume: expected a 3-D array, got " + std::to_string(array.ndim()) + "-D");
@@ -414,6 +421,12 @@ VolumeView view_of(py::array& array, const std::string& order, const std::array<
     v.nz = zyx ? n(0) : n(2);
     v.spacing = vec(spacing);
     v.origin = vec(origin);
+    if (affine) {
+        glm::dmat4 m;
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) m[c][r] = (*affine)[std::size_t(4 * r + c)];
+        v.set_index_to_world(m);
+    }
     v.data = array.data();
     v.validate_shape();
     return v;
@@ -495,7 +508,8 @@ PYBIND11_MODULE(_vkiso, m) {
         });
 
     m.def("extract", &extract_array, py::arg("volume"), py::arg("iso"), py::arg("method"), py::arg("spacing"),
-          py::arg("origin"), py::arg("device"), py::arg("drop_degenerate"), py::arg("order"));
+          py::arg("origin"), py::arg("device"), py::arg("drop_degenerate"), py::arg("order"), py::arg("affine"),
+          py::arg("inside"));
 
     py::class_<PyResident, std::shared_ptr<PyResident>>(
         m, "ResidentVolume",
@@ -504,27 +518,35 @@ PYBIND11_MODULE(_vkiso, m) {
         "structure). extract(iso, method) uploads nothing again. It keeps its Extractor's device alive.")
         .def_property_readonly("dims", [](const PyResident& r) { return py::make_tuple(r.volume.nx(), r.volume.ny(), r.volume.nz()); })
         .def_property_readonly("spacing", [](const PyResident& r) { return tuple_of(r.volume.spacing()); })
+        .def_property_readonly("frame", [](const PyResident& r) {
+            const glm::dmat4 f = r.volume.frame();
+            py::list rows;
+            for (int row = 0; row < 4; ++row) rows.append(py::make_tuple(f[0][row], f[1][row], f[2][row], f[3][row]));
+            return rows;
+        })
         .def_property_readonly("origin", [](const PyResident& r) { return tuple_of(r.volume.origin()); })
         .def_property_readonly("dtype", [](const PyResident& r) { return dtype_of(r.volume.type()); })
         .def_property_readonly("device_bytes", [](const PyResident& r) { return r.volume.device_bytes(); })
-        .def("extract", &extract_resident, py::arg("iso"), py::arg("method") = "mc", py::arg("drop_degenerate") = false);
+        .def("extract", &extract_resident, py::arg("iso"), py::arg("method") = "mc", py::arg("drop_degenerate") = false,
+             py::arg("inside") = "below");
 
     py::class_<PyExtractor>(m, "Extractor")
         .def(py::init(&make_extractor), py::arg("device") = "auto", py::arg("validation") = false)
         .def_property_readonly("device", [](const PyExtractor& e) { return e.state->device.label(); })
         .def_property_readonly("fallback", [](const PyExtractor& e) { return e.state->device.fallback(); })
         .def_property_readonly("setup_seconds", [](const PyExtractor& e) { return e.state->setup_seconds; })
-        .def("upload", &upload, py::arg("volume"), py::arg("spacing"), py::arg("origin"), py::arg("order"))
+        .def("upload", &upload, py::arg("volume"), py::arg("spacing"), py::arg("origin"), py::arg("order"),
+             py::arg("affine"))
         .def("extract_array",
              [](PyExtractor& e, py::array volume, float iso, const std::string& method,
                 const std::array<float, 3>& spacing, const std::array<float, 3>& origin, bool drop,
-                const std::string& order) {
+                const std::string& order, const Affine& affine, const std::string& inside) {
                  check_signals();
-                 const VolumeView view = view_of(volume, order, spacing, origin);
-                 return extract_view(*e.state, view, iso, parse_method(method), drop);
+                 const VolumeView view = view_of(volume, order, spacing, origin, affine);
+                 return extract_view(*e.state, view, iso, parse_method(method), drop, parse_inside(inside));
              },
              py::arg("volume"), py::arg("iso"), py::arg("method"), py::arg("spacing"), py::arg("origin"),
-             py::arg("drop_degenerate"), py::arg("order"))
+             py::arg("drop_degenerate"), py::arg("order"), py::arg("affine"), py::arg("inside"))
         .def("prepare",
              [](PyExtractor& e, const std::string& method, const py::dtype& dt) {
                  const Method m = parse_method(method);

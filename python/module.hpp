@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 
 #include <array>
+#include <optional>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -33,8 +34,12 @@ struct PyMesh {
 // array (the Python layer converts other dtypes first, see vkiso/__init__.py).
 // An array whose data is not aligned for its dtype is replaced by an aligned
 // copy. The view is valid while `array` lives.
+// With `affine` (16 numbers, the 4x4 index-to-world matrix row by row, the
+// index (x, y, z) whatever `order`), the view is placed by it instead
+// (VolumeView::set_index_to_world), and spacing and origin are not read.
+using Affine = std::optional<std::array<double, 16>>;
 VolumeView view_of(py::array& array, const std::string& order, const std::array<float, 3>& spacing,
-                   const std::array<float, 3>& origin);
+                   const std::array<float, 3>& origin, const Affine& affine = std::nullopt);
 
 // The numpy dtype of a sample type.
 py::dtype dtype_of(SampleType type);

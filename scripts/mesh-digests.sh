@@ -6,7 +6,11 @@
 # With --check, fails naming every line that differs from FILE.
 # tests/mesh_digests.txt holds the digests of ac8231a, the last commit before
 # issue 27 reshaped the engine (cdde43a's differ only in mt6's ch2 mesh, one
-# vertex whose gradient vanishes and which issue 26 gave a normal).
+# vertex whose gradient vanishes and which issue 26 gave a normal), with the
+# volume files' lines made again for issue 28: a file's mesh now faces out
+# of its bright object (--inside above) and its PLY says "comment vkiso
+# space RAS"; with --inside below and that line taken out, ch2's mc and mt6
+# meshes were checked to be ac8231a's bytes.
 set -euo pipefail
 vkiso="$1"
 mode="${2:-}"

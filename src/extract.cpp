@@ -50,6 +50,7 @@ std::size_t ResidentVolume::ny() const { return state_ ? state_->resident->view(
 std::size_t ResidentVolume::nz() const { return state_ ? state_->resident->view().nz : 0; }
 glm::vec3 ResidentVolume::spacing() const { return state_ ? state_->resident->view().spacing : glm::vec3(0.0f); }
 glm::vec3 ResidentVolume::origin() const { return state_ ? state_->resident->view().origin : glm::vec3(0.0f); }
+glm::dmat4 ResidentVolume::frame() const { return state_ ? state_->resident->view().frame : glm::dmat4(1.0); }
 SampleType ResidentVolume::type() const { return state_ ? state_->resident->view().type : SampleType::f32; }
 std::uint64_t ResidentVolume::device_bytes() const { return state_ ? state_->resident->device_bytes() : 0; }
 
@@ -88,7 +89,8 @@ namespace {
 // prepared yet) is timed apart from the extraction, so a cold start and the
 // work can be read apart; then ExtractInfo from what the backend reported.
 template <class State, class Run>
-Mesh timed_extraction(State& s, SampleType type, const ExtractOptions& options, ExtractInfo* info, Run run) {
+Mesh timed_extraction(State& s, const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info, Run run) {
+    const SampleType type = volume.type;
     const auto setup = Clock::now();
     s.backend->make_ready(options.method, type);
     s.setup_seconds += seconds_since(setup);
@@ -96,7 +98,11 @@ Mesh timed_extraction(State& s, SampleType type, const ExtractOptions& options, 
     backend::Report report;
     std::vector<PlaneOffset> planes;
     Mesh mesh = run(&report, options.plane_offsets ? &planes : nullptr);
+    // Collapsed on the grid, where the extractors make coincident vertices
+    // bit-equal; then into the world, then facing out of the object.
     if (options.drop_degenerate) mesh = drop_degenerate(mesh);
+    transform_mesh(mesh, volume.frame);
+    if (options.inside == Inside::above) reverse_facing(mesh);
     if (info) {
         info->device = s.backend->label();
         info->fallback = s.fallback;
@@ -114,7 +120,7 @@ Mesh timed_extraction(State& s, SampleType type, const ExtractOptions& options, 
 
 Mesh Device::extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info) {
     check_request(volume, options);
-    return timed_extraction(*state_, volume.type, options, info, [&](backend::Report* report, std::vector<PlaneOffset>* planes) {
+    return timed_extraction(*state_, volume, options, info, [&](backend::Report* report, std::vector<PlaneOffset>* planes) {
         return state_->backend->extract(volume, options.iso, options.method, report, planes);
     });
 }
@@ -132,7 +138,7 @@ Mesh Device::extract(const ResidentVolume& volume, const ExtractOptions& options
     if (volume.state_->owner != state_->backend.get()) throw Error("extract: the resident volume was uploaded to another device");
     const backend::Resident& resident = *volume.state_->resident;
     check_options(options);
-    return timed_extraction(*state_, resident.view().type, options, info,
+    return timed_extraction(*state_, resident.view(), options, info,
                             [&](backend::Report* report, std::vector<PlaneOffset>* planes) {
                                 return state_->backend->extract(resident, options.iso, options.method, report, planes);
                             });

@@ -2,6 +2,10 @@
 // options, every mesh format by extension, and --quiet.
 #include "cli_runner.hpp"
 #include "io_volume_files.hpp"
+#include <io/mesh/mesh_readers.hpp>
+
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -66,47 +70,69 @@ TEST(ExtractFile, RefusesRawOptionsThatAreIncompleteOrBadlyWritten) {
     }
 }
 
-// `extract` says what it did with a file's frame: in --json a "frame" object
-// (the file's matrix, what was applied, the note), and on stderr one line
-// when a rotation or shear was dropped. It once said nothing at all.
-TEST(ExtractFile, SaysWhatItDidWithTheFilesWorldFrame) {
+// `extract` places the mesh by the file's whole matrix: each vertex of the
+// world mesh is the matrix times the same vertex of the index-space mesh
+// (computed in double, stored as float), with the same triangles, wound the
+// other way where det < 0; --space lps negates x and y. --json says which
+// matrix and space. It once dropped the rotation and said so in a note.
+TEST(ExtractFile, PlacesTheMeshByTheFilesWholeMatrixInTheAskedSpace) {
     const auto dir = test::scratch_dir("cli-frame");
     const Volume v = test::test_field();
     const auto nrrd = [&](const std::string& dirs) {
         return "NRRD0004\ntype: float\ndimension: 3\nsizes: 9 7 6\nendian: little\nencoding: raw\n"
-               "space directions: " + dirs + "\nspace origin: (1,2,3)\n\n" +
+               "space: left-posterior-superior\nspace directions: " + dirs + "\nspace origin: (1,2,3)\n\n" +
                test::encode(v.samples, test::Type::f32, false);
     };
-    test::write_bytes(dir / "shear.nrrd", nrrd("(1,0,0) (0.5,1,0) (0,0,1)"));
-    test::write_bytes(dir / "flip.nrrd", nrrd("(-2,0,0) (0,1,0) (0,0,1)"));
-    for (const char* file : {"shear.nrrd", "flip.nrrd"}) {
-        const bool sheared = std::string(file) == "shear.nrrd";
-        const auto r = test::run_cli("extract -q " + (dir / file).string() + " --iso 150.5 --device cpu --json");
-        ASSERT_EQ(r.exit_code, 0) << r.err;
-        const auto j = nlohmann::json::parse(r.out);
-        const auto& frame = j.at("frame");
-        EXPECT_EQ(frame.at("exact"), !sheared) << frame;
-        EXPECT_EQ(frame.at("matrix")[0][1], sheared ? 0.5 : 0.0) << frame;
-        EXPECT_EQ(frame.at("matrix")[0][0], sheared ? 1.0 : -2.0) << frame;
-        EXPECT_EQ(frame.at("matrix")[1][3], 2.0) << frame;
-        EXPECT_EQ(frame.at("matrix")[3], nlohmann::json({0.0, 0.0, 0.0, 1.0})) << frame;
-        EXPECT_EQ(frame.at("applied").at("flipped")[0], !sheared) << frame;
-        EXPECT_EQ(frame.at("applied").at("origin")[0], sheared ? 1.0 : 1.0 - 2.0 * 8) << frame;
-        EXPECT_NE(frame.at("note").get<std::string>().find(sheared ? "sheared" : "axis-aligned (x flipped)"),
-                  std::string::npos) << frame;
-        if (sheared) {
-            EXPECT_TRUE(test::one_line(r.err)) << r.err;
-            EXPECT_NE(r.err.find("shear.nrrd: world frame not applied exactly (sheared"), std::string::npos) << r.err;
-        } else {
-            EXPECT_EQ(r.err, "");
+    struct Case {
+        const char* file;
+        std::string dirs;
+        glm::dmat3 lps;  // columns: the index axes' LPS steps
+    };
+    const Case cases[] = {
+        {"shear.nrrd", "(1,0,0) (0.5,1,0) (0,0,1)", glm::dmat3(1, 0, 0, 0.5, 1, 0, 0, 0, 1)},
+        {"flip.nrrd", "(-2,0,0) (0,1,0) (0,0,1)", glm::dmat3(-2, 0, 0, 0, 1, 0, 0, 0, 1)},
+        {"lia.nrrd", "(-1,0,0) (0,0,-1) (0,1,0)", glm::dmat3(-1, 0, 0, 0, 0, -1, 0, 1, 0)},
+        {"oblique.nrrd", "(0.6,0.8,0) (-0.8,0.6,0) (0,0,1.5)", glm::dmat3(0.6, 0.8, 0, -0.8, 0.6, 0, 0, 0, 1.5)}};
+    for (const Case& c : cases) {
+        test::write_bytes(dir / c.file, nrrd(c.dirs));
+        const std::string base = "extract -q " + (dir / c.file).string() + " --iso 150.5 --device cpu --json -o ";
+        const auto index = test::run_cli(base + (dir / "index.ply").string() + " --space index");
+        ASSERT_EQ(index.exit_code, 0) << index.err;
+        const Mesh grid = io::read_mesh(dir / "index.ply");
+        for (const char* space : {"ras", "lps"}) {
+            const auto r = test::run_cli(base + (dir / "world.ply").string() + " --space " + space);
+            ASSERT_EQ(r.exit_code, 0) << r.err;
+            EXPECT_EQ(r.err, "") << c.file;
+            const auto j = nlohmann::json::parse(r.out);
+            glm::dmat4 m(c.lps);
+            m[3] = glm::dvec4(1, 2, 3, 1);
+            if (std::string(space) == "ras")
+                for (int col = 0; col < 4; ++col) m[col][0] = -m[col][0], m[col][1] = -m[col][1];
+            for (int row = 0; row < 4; ++row)
+                for (int col = 0; col < 4; ++col) EXPECT_EQ(j.at("frame").at("matrix")[row][col], m[col][row]) << c.file;
+            EXPECT_EQ(j.at("space"), std::string(space) == "ras" ? "RAS" : "LPS");
+            const Mesh world = io::read_mesh(dir / "world.ply");
+            ASSERT_EQ(world.vertex_count(), grid.vertex_count()) << c.file;
+            ASSERT_GT(world.triangle_count(), 20u) << c.file;
+            for (std::size_t i = 0; i < world.vertex_count(); ++i)
+                ASSERT_EQ(world.positions[i], glm::vec3(m * glm::dvec4(glm::dvec3(grid.positions[i]), 1.0)))
+                    << c.file << " " << space << " vertex " << i;
+            const bool flips = glm::determinant(glm::dmat3(m)) < 0;
+            for (std::size_t t = 0; t < world.triangle_count(); ++t) {
+                const std::uint32_t* w = &world.indices[3 * t];
+                const std::uint32_t* g = &grid.indices[3 * t];
+                ASSERT_EQ(w[0], g[0]);
+                ASSERT_EQ(w[1], flips ? g[2] : g[1]) << c.file << " " << space;
+            }
         }
     }
     const auto object = nlohmann::json::parse(test::run_cli("extract -q --object sphere --grid 16 --json --device cpu").out);
     EXPECT_TRUE(object.at("frame").is_null());
-    // info gives the same object beside its frame line.
-    const auto info = nlohmann::json::parse(test::run_cli("info -q " + (dir / "shear.nrrd").string() + " --json").out);
-    EXPECT_EQ(info.at("world_frame").at("exact"), false);
-    EXPECT_EQ(info.at("world_frame").at("matrix")[0][1], 0.5);
+    // info gives the file's RAS matrix and its orientation code.
+    const auto info = nlohmann::json::parse(test::run_cli("info -q " + (dir / "lia.nrrd").string() + " --json").out);
+    EXPECT_EQ(info.at("orientation"), "RIP");
+    EXPECT_EQ(info.at("matrix")[0][0], 1.0);
+    EXPECT_EQ(info.at("matrix")[2][1], -1.0);
 }
 
 // A path that is not UTF-8 (Latin-1 "café") once made --json throw in

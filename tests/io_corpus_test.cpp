@@ -17,15 +17,20 @@ namespace fs = std::filesystem;
 
 const fs::path kCorpus = fs::path(VKISO_TESTS_DIR) / "fuzz" / "corpus";
 
-void expect_grid(const Volume& v, glm::vec3 origin, const std::string& what) {
+// `lps`: the file's world is ITK's LPS (MetaImage), which the reader turns
+// into RAS, so x and y step backwards from the negated origin.
+void expect_grid(const Volume& v, glm::vec3 origin, const std::string& what, bool lps = false) {
     ASSERT_EQ(v.nx, 4u) << what;
     ASSERT_EQ(v.ny, 3u) << what;
     ASSERT_EQ(v.nz, 2u) << what;
     for (std::size_t k = 0; k < 2; ++k)
         for (std::size_t j = 0; j < 3; ++j)
             for (std::size_t i = 0; i < 4; ++i) ASSERT_EQ(v.at(i, j, k), float(i + 10 * j + 100 * k)) << what;
-    EXPECT_EQ(v.spacing, glm::vec3(0.5f, 2.0f, 3.0f)) << what;
-    EXPECT_EQ(v.origin, origin) << what;
+    const double flip = lps ? -1 : 1;
+    glm::dmat4 want(1.0);
+    want[0][0] = 0.5 * flip, want[1][1] = 2.0 * flip, want[2][2] = 3.0;
+    want[3] = glm::dvec4(flip * origin.x, flip * origin.y, origin.z, 1.0);
+    EXPECT_EQ(index_to_world(v.unchecked_view()), want) << what;
 }
 
 TEST(Corpus, EveryValidSeedFileReadsAsTheGridItsScriptWrote) {
@@ -33,7 +38,7 @@ TEST(Corpus, EveryValidSeedFileReadsAsTheGridItsScriptWrote) {
     for (const char* reader : {"nifti", "nrrd", "metaimage"})
         for (const auto& e : fs::directory_iterator(kCorpus / reader)) {
             if (e.path().filename().string().rfind("valid-", 0) != 0) continue;
-            expect_grid(io::read_volume(e.path()), {-1, 5, 7}, e.path().string());
+            expect_grid(io::read_volume(e.path()), {-1, 5, 7}, e.path().string(), std::string(reader) == "metaimage");
             ++files;
         }
     EXPECT_EQ(files, 8);

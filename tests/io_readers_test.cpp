@@ -191,9 +191,15 @@ TEST(Nifti, SformWinsOverQformWhichWinsOverPixdim) {
     EXPECT_EQ(got.origin, glm::vec3(0));
 }
 
-// A 180° qform rotation about z (quaternion b,c,d = 0,0,1) reverses x and y:
-// each sample must keep its world position, so the volume is flipped in memory.
-TEST(Nifti, AxesThatStepBackwardsAreFlippedKeepingEveryWorldPosition) {
+// index_to_world of the volume read: where its frame puts sample (i, j, k).
+glm::dvec3 world_of(const Volume& v, double i, double j, double k) {
+    return glm::dvec3(index_to_world(v.unchecked_view()) * glm::dvec4(i, j, k, 1.0));
+}
+
+// A 180° qform rotation about z (quaternion b,c,d = 0,0,1) reverses x and y.
+// The samples stay as stored (a mirrored copy would change Marching Cubes'
+// surface); the frame puts each where the header says.
+TEST(Nifti, AxesThatStepBackwardsKeepTheSamplesAsStoredAndTheirWorldPositions) {
     const auto dir = test::scratch_dir("nifti-flip");
     const Volume v = test::test_field();
     test::NiftiOptions o;
@@ -204,17 +210,14 @@ TEST(Nifti, AxesThatStepBackwardsAreFlippedKeepingEveryWorldPosition) {
     test::write_nifti(dir / "rot.nii", v, o);
     const io::VolumeFile f = io::read_volume_file(dir / "rot.nii");
     const Volume& got = f.volume;
-    EXPECT_EQ(got.spacing, glm::vec3(2, 3, 4));
-    for (std::size_t k = 0; k < v.nz; ++k)
-        for (std::size_t j = 0; j < v.ny; ++j)
-            for (std::size_t i = 0; i < v.nx; ++i) {
-                // file sample (i,j,k) lies at (100 - 2i, 200 - 3j, 300 + 4k)
-                const glm::vec3 world(100.0f - 2.0f * float(i), 200.0f - 3.0f * float(j), 300.0f + 4.0f * float(k));
-                const glm::vec3 idx = (world - got.origin) / got.spacing;
-                ASSERT_EQ(got.at(std::size_t(idx.x + 0.5f), std::size_t(idx.y + 0.5f), std::size_t(idx.z + 0.5f)),
-                          v.at(i, j, k));
-            }
-    EXPECT_NE(f.frame.find("flipped"), std::string::npos) << f.frame;
+    EXPECT_EQ(test::floats_of(got), test::floats_of(v));
+    for (std::size_t k = 0; k < v.nz; k += v.nz - 1)
+        for (std::size_t j = 0; j < v.ny; j += v.ny - 1)
+            for (std::size_t i = 0; i < v.nx; i += v.nx - 1)
+                EXPECT_EQ(world_of(got, double(i), double(j), double(k)),
+                          glm::dvec3(100.0 - 2.0 * double(i), 200.0 - 3.0 * double(j), 300.0 + 4.0 * double(k)));
+    EXPECT_EQ(f.world.orientation, "LPS");
+    EXPECT_NE(f.frame.find("LPS, axis-aligned"), std::string::npos) << f.frame;
 }
 
 // A qform's flip is qfac (pixdim[0]) alone; pixdim's magnitudes are the
@@ -234,13 +237,12 @@ TEST(Nifti, AQformsFlipIsQfacAndPixdimsMagnitudesAreTheSpacing) {
             const io::VolumeFile f = io::read_volume_file(dir / "q.nii");
             const std::string what = "qfac " + std::to_string(qfac) + ", pixdim " + std::to_string(pixdim[0]) + "," +
                                      std::to_string(pixdim[1]) + "," + std::to_string(pixdim[2]);
-            EXPECT_EQ(f.volume.spacing, glm::vec3(std::abs(pixdim[0]), std::abs(pixdim[1]), std::abs(pixdim[2]))) << what;
-            // x and y never flip; z flips with qfac -1, so sample k lies at 30 - 3k.
-            EXPECT_EQ(f.world.flipped, (std::array<bool, 3>{false, false, qfac < 0})) << what;
-            const float z0 = qfac < 0 ? float(30 - std::abs(pixdim[2]) * double(v.nz - 1)) : 30.0f;
-            EXPECT_EQ(f.volume.origin, glm::vec3(10, 20, z0)) << what;
-            EXPECT_EQ(f.volume.at(1, 2, 0), v.at(1, 2, qfac < 0 ? v.nz - 1 : 0)) << what;
-            EXPECT_TRUE(f.world.exact) << what;
+            // x and y never flip; z steps back with qfac -1, so sample k lies at 30 - 3k.
+            const double dz = std::abs(pixdim[2]) * qfac;
+            EXPECT_EQ(world_of(f.volume, 1, 2, 3), glm::dvec3(10 + std::abs(pixdim[0]), 20 + 2 * std::abs(pixdim[1]),
+                                                             30 + 3 * dz)) << what;
+            EXPECT_EQ(f.world.orientation, qfac < 0 ? "RAI" : "RAS") << what;
+            EXPECT_EQ(f.volume.at(1, 2, 0), v.at(1, 2, 0)) << what;  // as stored
         }
 }
 
@@ -340,29 +342,30 @@ TEST(Readers, SingularFramesAreRefusedNamingTheHeaderField) {
     }
 }
 
-// Rotated and sheared frames stay accepted (issue 28 will apply them); the
-// file's matrix is kept and the note says what was dropped.
-TEST(Readers, RotatedAndShearedFramesKeepTheirMatrixAndSayWhatWasDropped) {
+// Rotated, permuted and sheared frames are kept whole: the volume's
+// index_to_world is the file's matrix (NRRD in RAS here), and the note says
+// what kind of frame it is.
+TEST(Readers, RotatedPermutedAndShearedFramesAreKeptWhole) {
     const auto dir = test::scratch_dir("oblique");
     const Volume v = test::test_field();
     struct Case {
         std::string dirs, note;
-        bool exact;
     };
-    for (const Case& c : {Case{"(0,2,0) (-1,0,0) (0,0,3)", "oblique: rotation dropped", false},
-                          Case{"(1,0,0) (0.5,1,0) (0,0,1)", "sheared: shear and rotation dropped", false},
-                          Case{"(-2,0,0) (0,1,0) (0,0,3)", "axis-aligned (x flipped)", true}}) {
+    for (const Case& c : {Case{"(0,2,0) (-1,0,0) (0,0,3)", "ALS, axis-aligned, axes permuted"},
+                          Case{"(0.6,0.8,0) (-0.8,0.6,0) (0,0,1)", "oblique"},
+                          Case{"(1,0,0) (0.5,1,0) (0,0,1)", "RAS, sheared"},
+                          Case{"(-2,0,0) (0,1,0) (0,0,3)", "LAS, axis-aligned"}}) {
         test::write_bytes(dir / "f.nrrd", nrrd_with_directions(v, c.dirs));
         const io::VolumeFile f = io::read_volume_file(dir / "f.nrrd");
         EXPECT_NE(f.world.note.find(c.note), std::string::npos) << c.dirs << ": " << f.world.note;
         EXPECT_NE(f.frame.find(c.note), std::string::npos) << c.dirs << ": " << f.frame;
-        EXPECT_EQ(f.world.exact, c.exact) << c.dirs;
         const std::vector<double> steps = numbers_in(c.dirs);
-        for (int axis = 0; axis < 3; ++axis) {
-            for (int row = 0; row < 3; ++row) EXPECT_EQ(f.world.matrix[row][axis], steps[3 * axis + row]) << c.dirs;
-            EXPECT_FLOAT_EQ(f.volume.spacing[axis],
-                            std::hypot(steps[3 * axis], steps[3 * axis + 1], steps[3 * axis + 2])) << c.dirs;
-        }
+        const glm::dmat4 m = index_to_world(f.volume.unchecked_view());
+        for (int axis = 0; axis < 3; ++axis)
+            for (int row = 0; row < 3; ++row) {
+                EXPECT_EQ(f.world.matrix[row][axis], steps[3 * axis + row]) << c.dirs;
+                EXPECT_EQ(m[axis][row], steps[3 * axis + row]) << c.dirs;
+            }
         EXPECT_EQ(f.world.matrix[3], (std::array<double, 4>{0, 0, 0, 1})) << c.dirs;
     }
 }
@@ -375,17 +378,17 @@ TEST(Nrrd, SpacingsAloneGiveOriginZero) {
     expect_same_volume(io::read_volume(dir / "s.nrrd"), want, "spacings");
 }
 
-TEST(MetaImage, TransformMatrixThatFlipsAnAxisKeepsWorldPositions) {
+// ITK's world is LPS: the reader turns it into RAS, the samples as stored.
+TEST(MetaImage, TransformMatrixIsInLpsAndComesOutInRasWithTheSamplesAsStored) {
     const auto dir = test::scratch_dir("meta-flip");
     const Volume v = test::test_field();
     const std::string head = "ObjectType = Image\nNDims = 3\nTransformMatrix = 1 0 0 0 -1 0 0 0 1\nOffset = 1 2 3\n"
                              "ElementSpacing = 1 2 1\nDimSize = 9 7 6\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n";
     test::write_bytes(dir / "f.mha", head + test::encode(v.samples, test::Type::f32, false));
     const Volume got = io::read_volume(dir / "f.mha");
-    EXPECT_EQ(got.origin, glm::vec3(1, 2 - 2 * 6, 3));
-    EXPECT_EQ(got.spacing, glm::vec3(1, 2, 1));
-    EXPECT_EQ(got.at(0, 0, 0), v.at(0, 6, 0));
-    EXPECT_EQ(got.at(3, 6, 2), v.at(3, 0, 2));
+    // LPS (1 + i, 2 - 2j, 3 + k) is RAS (-1 - i, -2 + 2j, 3 + k).
+    EXPECT_EQ(world_of(got, 3, 6, 2), glm::dvec3(-1 - 3, -2 + 2 * 6, 3 + 2));
+    EXPECT_EQ(got.at(3, 6, 2), v.at(3, 6, 2));
 }
 
 TEST(Readers, NanSamplesAreRefusedNamingTheFileAndIndex) {

@@ -267,18 +267,20 @@ struct MetaOptions {
     bool separate = false;  // .mhd with a separate data file
 };
 
+// In ITK's LPS world, as ITK writes a volume whose RAS frame is v's spacing
+// and origin: x and y step backwards from the negated origin.
 inline void write_metaimage(const std::filesystem::path& p, const Volume& v, const MetaOptions& o) {
     std::string data = encode(v.samples, o.type, o.big_endian);
     if (o.compressed) data = zlib_compress(data);
     char head[512];
     std::snprintf(head, sizeof head,
                   "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = %s\n"
-                  "CompressedData = %s\n%sTransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = %.9g %.9g %.9g\n"
+                  "CompressedData = %s\n%sTransformMatrix = -1 0 0 0 -1 0 0 0 1\nOffset = %.9g %.9g %.9g\n"
                   "CenterOfRotation = 0 0 0\nElementSpacing = %.9g %.9g %.9g\nDimSize = %zu %zu %zu\n"
                   "ElementType = %s\n",
                   o.big_endian ? "True" : "False", o.compressed ? "True" : "False",
                   o.compressed ? ("CompressedDataSize = " + std::to_string(data.size()) + "\n").c_str() : "",
-                  v.origin.x, v.origin.y, v.origin.z, v.spacing.x, v.spacing.y, v.spacing.z, v.nx, v.ny, v.nz,
+                  -v.origin.x, -v.origin.y, v.origin.z, v.spacing.x, v.spacing.y, v.spacing.z, v.nx, v.ny, v.nz,
                   met_type(o.type));
     if (o.separate) {
         const auto raw = p.stem().string() + (o.compressed ? ".zraw" : ".raw");

@@ -115,7 +115,8 @@ TEST(MeasureCommand, AClosedMeshGivesTheVolumeOfTheSideItEncloses) {
             const auto e = run_cli("extract " + nrrd + " --iso 100 --method " + method + " --json -o " + ply);
             ASSERT_EQ(e.exit_code, 0) << e.err;
             const auto x = nlohmann::json::parse(e.out);
-            const auto m = run_cli("measure --json " + ply);
+            // A file's mesh faces out of the side above the iso (extract's default for a file).
+            const auto m = run_cli("measure --json --inside above " + ply);
             ASSERT_EQ(m.exit_code, 0) << m.err;
             const auto j = nlohmann::json::parse(m.out);
             ASSERT_TRUE(j["closed"].get<bool>()) << method;
@@ -125,7 +126,7 @@ TEST(MeasureCommand, AClosedMeshGivesTheVolumeOfTheSideItEncloses) {
             EXPECT_GT(j[side].get<double>(), 0.0) << method;
             EXPECT_NEAR(j[side].get<double>(), x[side].get<double>(), 1e-9 * 729) << method << " bright " << bright;
             EXPECT_TRUE(j[other].is_null()) << method;  // reaches past the mesh, to the unknown box
-            const auto text = run_cli("measure " + ply).out;
+            const auto text = run_cli("measure --inside above " + ply).out;
             EXPECT_NE(text.find(bright ? "volume above iso" : "volume below iso"), std::string::npos) << text;
         }
     }
@@ -194,7 +195,7 @@ TEST(MeasureCommand, DropDegenerateOutputIsClosedAndManifold) {
     for (const char* m : {"mc", "mt5", "mt6", "ccl"}) {
         const std::string ply = (dir / (std::string(m) + ".ply")).string();
         const auto e = run_cli("extract " + (dir / "v.raw").string() + " --raw-dims 14,13,12 --raw-type f32 --method " +
-                               m + " --device cpu --drop-degenerate -o " + ply);
+                               m + " --device cpu --drop-degenerate --inside below -o " + ply);
         ASSERT_EQ(e.exit_code, 0) << e.err;
         const auto r = run_cli("measure --json " + ply);
         ASSERT_EQ(r.exit_code, 0) << r.err;

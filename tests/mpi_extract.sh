@@ -43,11 +43,11 @@ head -c $((2 * 17 * 15 * 13)) /dev/urandom >random16.raw
 same_file random16-mt6 random16.raw --raw-dims 17,15,13 --raw-type u16 --raw-big-endian --spacing 0.5,1,2 --iso 30000 --method mt6 --device cpu
 
 # Uncompressed headers are read by offset, each rank its planes only, with
-# the one-machine frame: z stepping backwards reverses the file's planes.
+# the samples as stored and the whole frame applied, as on one machine.
 reads_by_offset() { grep -q '"reading":"by offset' "$1-4.json" || fail "$1: not read by offset: $(cat "$1-4.json")"; }
 { printf 'NRRD0004\ntype: ushort\ndimension: 3\nsizes: 17 15 13\nendian: big\nencoding: raw\n'
   printf 'space directions: (0.5,0,0) (0,-1,0) (0,0,-2)\nspace origin: (1,2,3)\n\n'; cat random16.raw; } >flipped.nrrd
-"$vkiso" info flipped.nrrd | grep -q "y flipped, z flipped" || fail "flipped.nrrd: $("$vkiso" info flipped.nrrd)"
+"$vkiso" info flipped.nrrd | grep -q "RPI, axis-aligned" || fail "flipped.nrrd: $("$vkiso" info flipped.nrrd)"
 same_file nrrd-flipped flipped.nrrd --iso 30000 --method mc --device cpu && reads_by_offset nrrd-flipped
 printf 'ObjectType = Image\nNDims = 3\nTransformMatrix = -1 0 0 0 1 0 0 0 -1\nOffset = 0 0 0\nElementSpacing = 1 1 1.5\nDimSize = 23 19 17\nElementType = MET_UCHAR\nHeaderSize = 5\nElementDataFile = random.dat\n' >flipped.mhd
 { printf 'skip!'; cat random.raw; } >random.dat

@@ -359,8 +359,9 @@ public:
     Extractor(const Extractor&) = delete;
     Extractor& operator=(const Extractor&) = delete;
 
-    // The reference's mesh, byte for byte on lavapipe. Validates the volume
-    // first. Samples go to the device in their own type; volumes larger
+    // The reference's mesh, byte for byte on lavapipe, on the volume's grid:
+    // its frame is not applied here (vkiso::Device applies it, and record()
+    // leaves it to the caller's model matrix). Validates the volume first. Samples go to the device in their own type; volumes larger
     // than one storage binding are extracted in slabs of z-planes.
     // With `planes`, also where each z-plane's share of the mesh starts;
     // with `report`, where its time went (PassReport; what it held is replaced).

@@ -10,6 +10,7 @@
 
 #include <vkiso/methods.hpp>
 
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
 #include <cstddef>
@@ -60,9 +61,10 @@ constexpr std::size_t sample_size(SampleType type) {
 }
 
 // A grid of samples that the caller owns, x fastest in memory, in the
-// machine's byte order; a sample's world position is origin + spacing *
-// (i, j, k). Nothing is copied: `data` must hold nx * ny * nz samples of
-// `type`, aligned for it, and outlive every use of the view.
+// machine's byte order. A sample's grid position is origin + spacing *
+// (i, j, k); its world position is `frame` times that (docs/frames.md).
+// Nothing is copied: `data` must hold nx * ny * nz samples of `type`,
+// aligned for it, and outlive every use of the view.
 struct VolumeView {
     std::size_t nx = 0, ny = 0, nz = 0;
     glm::vec3 spacing{1.0f};
@@ -75,6 +77,11 @@ struct VolumeView {
     // for bit where the slab holds every sample they read (SPEC §3); the
     // grid's border is the slab's. Sample indices in errors are the grid's.
     std::size_t first_plane = 0;
+    // World from grid: a rotation, permutation, flip or shear the spacing
+    // and origin cannot say (a scan's oblique or LAS frame). The extractors
+    // work on the grid; extract() then maps the mesh (transform_mesh), so the
+    // surface is the grid's whatever the frame. Identity: the grid is the world.
+    glm::dmat4 frame{1.0};
 
     std::size_t index(std::size_t i, std::size_t j, std::size_t k) const { return i + nx * (j + ny * k); }
     std::size_t size() const { return nx * ny * nz; }
@@ -95,9 +102,15 @@ struct VolumeView {
     // The checks of validate that read no sample: every axis has 2 to
     // kMaxAxisSamples samples, data is not null, the spacing is finite and
     // positive, the origin is finite and the coordinate bounds hold (for a
-    // slab, over the planes up to its last).
+    // slab, over the planes up to its last), and the frame is finite and
+    // invertible and keeps the grid's corners within kMaxCoordinate.
     void validate_shape(std::string_view name = "volume") const;
+    // As Volume::set_index_to_world.
+    void set_index_to_world(const glm::dmat4& matrix);
 };
+
+// The index-to-world matrix of `volume`: frame * (spacing, origin).
+glm::dmat4 index_to_world(const VolumeView& volume);
 
 // A regular grid that owns its samples. Float volumes, the default, keep
 // theirs in `samples`, as plain as a std::vector<float>; volumes of another
@@ -113,6 +126,15 @@ struct Volume {
     SampleType type = SampleType::f32;
     std::vector<float> samples;    // type f32: nx * ny * nz samples; else empty
     std::vector<std::byte> typed;  // other types: nx * ny * nz samples of `type`, native byte order; else empty
+    glm::dmat4 frame{1.0};         // world from grid, as VolumeView::frame
+
+    // Places the grid by an index-to-world matrix (a file's affine, a
+    // Python caller's): an axis-aligned one with positive steps becomes the
+    // spacing and origin (the extractors place vertices with them, in float,
+    // as they always have) and an identity frame; any other becomes the
+    // frame, over spacing 1 and origin 0. Throws vkiso::Error for a matrix
+    // that is not finite or whose last row is not 0 0 0 1.
+    void set_index_to_world(const glm::dmat4& matrix);
 
     // A volume of `type` with its storage allocated, every sample 0.
     static Volume of_type(SampleType type, std::size_t nx, std::size_t ny, std::size_t nz);
@@ -132,7 +154,7 @@ struct Volume {
     VolumeView view() const;
     operator VolumeView() const { return view(); }
     // The view without the checks: for code that has just made them.
-    VolumeView unchecked_view() const { return {nx, ny, nz, spacing, origin, type, data()}; }
+    VolumeView unchecked_view() const { return {nx, ny, nz, spacing, origin, type, data(), 0, frame}; }
 
     // Throws unless the view's validate_shape passes and the storage of
     // `type` holds nx * ny * nz samples (the other vector empty), then
@@ -158,7 +180,8 @@ Method parse_method(std::string_view name);
 
 // A welded, indexed triangle mesh: one vertex per cut lattice edge, three
 // 32-bit indices per triangle, wound so the geometric normal points toward
-// increasing values.
+// increasing values (out of the object below the iso; with
+// ExtractOptions::inside above, toward decreasing values).
 struct Mesh {
     std::vector<glm::vec3> positions;
     std::vector<glm::vec3> normals;  // unit length, or zero where the gradient vanishes
@@ -168,6 +191,26 @@ struct Mesh {
     std::size_t triangle_count() const { return indices.size() / 3; }
     bool operator==(const Mesh&) const = default;
 };
+
+// Maps a mesh from grid to world by `frame` (VolumeView::frame): each
+// position to frame * p, computed in double and stored as float; each normal
+// by the inverse transpose, then made unit (a zero normal stays zero); where
+// det(frame) < 0 every triangle's winding is reversed, so the triangles still
+// face increasing values. Vertex and triangle order are kept.
+void transform_mesh(Mesh& mesh, const glm::dmat4& frame);
+
+// Which side of the iso-value is the object a mesh bounds (ExtractOptions::inside).
+enum class Inside {
+    below,  // value < iso: the paper's objects, negative inside; triangles face increasing values
+    above,  // value >= iso: a bright object (a scan's head, bone, a label); triangles face decreasing values
+};
+// "below", "above"; parse_inside throws Error for anything else.
+std::string_view inside_name(Inside inside);
+Inside parse_inside(std::string_view name);
+
+// Reverses every triangle's winding and negates every normal: the mesh then
+// faces the other side.
+void reverse_facing(Mesh& mesh);
 
 // Collapses the edges whose ends coincide and removes the zero-area triangles
 // on them (SPEC §1, --drop-degenerate), each only where the link condition
@@ -202,6 +245,8 @@ struct ExtractOptions {
     std::string device = "cpu";
     bool drop_degenerate = false;  // collapse edges whose ends coincide (see drop_degenerate)
     bool plane_offsets = false;    // fill ExtractInfo::plane_offsets (not with drop_degenerate)
+    // The object's side: the triangles and normals face out of it.
+    Inside inside = Inside::below;
 };
 
 // What an extraction did besides its mesh.
@@ -223,7 +268,9 @@ struct ExtractInfo {
     std::vector<PlaneOffset> plane_offsets;
 };
 
-// Extracts the iso-surface of `volume` (validated first). Throws vkiso::Error
+// Extracts the iso-surface of `volume` (validated first), on its grid, then
+// maps it into the world by its frame (transform_mesh) and, with
+// options.inside above, reverses its facing. Throws vkiso::Error
 // for a bad volume, a non-finite iso or an unknown device.
 Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info = nullptr);
 
@@ -267,6 +314,7 @@ public:
     std::size_t nz() const;
     glm::vec3 spacing() const;
     glm::vec3 origin() const;
+    glm::dmat4 frame() const;
     SampleType type() const;
     // Vulkan device memory it holds (0 on the CPU devices).
     std::uint64_t device_bytes() const;

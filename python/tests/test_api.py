@@ -83,28 +83,31 @@ def test_read_volume_gives_the_clis_samples(cli, tmp_path):
     raw = tmp_path / "v.raw"
     a.tofile(raw)
     nz, ny, nx = a.shape
-    got, spacing, origin = vkiso.read_volume(raw, raw_dims=(nx, ny, nz), raw_type="i16", raw_spacing=(2, 3, 4))
+    got, spacing, origin, _ = vkiso.read_volume(raw, raw_dims=(nx, ny, nz), raw_type="i16", raw_spacing=(2, 3, 4))
     np.testing.assert_array_equal(got, a)
     assert got.dtype == np.int16 and spacing == (2, 3, 4) and origin == (0, 0, 0)
-    xyz, _, _ = vkiso.read_volume(raw, order="xyz", raw_dims=(nx, ny, nz), raw_type="i16")
+    xyz, _, _, _ = vkiso.read_volume(raw, order="xyz", raw_dims=(nx, ny, nz), raw_type="i16")
     assert xyz.shape == (nx, ny, nz) and xyz.flags["F_CONTIGUOUS"]
     np.testing.assert_array_equal(xyz, a.T)
     # i32 is converted to f32 by the reader, as the CLI does.
     a.astype(np.int32).tofile(raw)
-    f, _, _ = vkiso.read_volume(raw, raw_dims=(nx, ny, nz), raw_type="i32")
+    f, _, _, _ = vkiso.read_volume(raw, raw_dims=(nx, ny, nz), raw_type="i32")
     assert f.dtype == np.float32
     np.testing.assert_array_equal(f, a.astype(np.float32))
 
 
 @pytest.mark.skipif(not os.path.exists(CH2), reason=f"{CH2} is missing: install mricron-data")
 def test_ch2_file_round_trip(cli, tmp_path):
-    a, spacing, origin = vkiso.read_volume(CH2)
-    m = vkiso.extract(a, 49.5, spacing=spacing, origin=origin, device="cpu")
+    a, spacing, origin, affine = vkiso.read_volume(CH2)
+    # The CLI's mesh of a file faces out of its bright object, in RAS.
+    m = vkiso.extract(a, 49.5, affine=affine, inside="above", device="cpu")
+    assert m == vkiso.extract(a, 49.5, spacing=spacing, origin=origin, inside="above", device="cpu")
     ours = tmp_path / "ours.ply"
     m.save(ours)
     theirs = tmp_path / "cli.ply"
     run_cli(cli, "extract", CH2, "--iso", "49.5", "--method", "mc", "--device", "cpu", "-q", "-o", theirs)
-    assert ours.read_bytes() == theirs.read_bytes()
+    assert vkiso.read_mesh(theirs) == m
+    assert ours.read_bytes() == theirs.read_bytes().replace(b"comment vkiso space RAS\n", b"", 1)
     assert vkiso.read_mesh(ours) == m
 
 

@@ -18,7 +18,7 @@ def cli_mesh(cli, tmp_path, a, raw_type, iso, method, drop=False):
     a.astype(a.dtype.newbyteorder("<")).tofile(raw)  # the CLI reads little-endian raw
     out = tmp_path / f"cli-{method}.ply"
     nz, ny, nx = a.shape
-    args = ["extract", raw, "--raw-dims", f"{nx},{ny},{nz}", "--raw-type", raw_type, "--spacing",
+    args = ["extract", raw, "--inside", "below", "--raw-dims", f"{nx},{ny},{nz}", "--raw-type", raw_type, "--spacing",
             ",".join(map(str, SPACING)), "--iso", repr(iso), "--method", method, "--device", "cpu", "-q", "-o", out]
     if drop:
         args.append("--drop-degenerate")

@@ -142,7 +142,7 @@ def test_options_that_map():
 def test_ch2_matches_skimage():
     """The ch2 MRI at 49.5 (bench/compare_vtk.py's level); the head reaches
     the grid's faces, so its mesh is open there and only there."""
-    a, spacing, origin = vkiso.read_volume(CH2)
+    a, spacing, origin, _ = vkiso.read_volume(CH2)
     assert a.dtype == np.uint8 and a.shape == (181, 217, 181)
     # Against Lorensen's Marching Cubes, the algorithm vkiso's mc is: every
     # check, area within 0.5 % (0.08 % measured; the same triangle count).

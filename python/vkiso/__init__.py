@@ -136,13 +136,37 @@ def _triple(v, what):
     return t
 
 
+def _affine(affine, spacing, origin):
+    """The 16 numbers of a 4x4 index-to-world matrix, row by row, or None."""
+    if affine is None:
+        return None
+    if tuple(spacing) != (1, 1, 1) or tuple(origin) != (0, 0, 0):
+        raise ValueError("give affine, or spacing and origin, not both (the affine holds them)")
+    m = _np.asarray(affine, dtype=_np.float64)
+    if m.shape != (4, 4):
+        raise ValueError(f"affine must be 4 x 4, got {m.shape}")
+    return [float(x) for x in m.reshape(16)]
+
+
+def _inside(inside):
+    if inside not in ("below", "above"):
+        raise ValueError(f"inside must be 'below' or 'above', not {inside!r}")
+    return inside
+
+
 def extract(volume, iso, method="mc", spacing=(1, 1, 1), origin=(0, 0, 0), device="auto",
-            drop_degenerate=False, order="zyx"):
+            drop_degenerate=False, order="zyx", affine=None, inside="below"):
     """The iso-surface of `volume` at `iso` as a vkiso.Mesh.
 
     `volume`: a 3-D array (see the module's docstring for axis order and
     dtypes). `method`: "mc", "mt5", "mt6" or "ccl". `spacing` and `origin`:
     (x, y, z), world units; a sample's position is origin + spacing * (i, j, k).
+    `affine`, instead of them: a 4 x 4 index-to-world matrix (a NIfTI's, as
+    nibabel gives it, or read_volume's), for the index (i, j, k) = (x, y, z)
+    whatever `order`; the surface is extracted on the grid and then mapped, so
+    any rotation, permutation or flip moves it and never changes it.
+    `inside`: the object's side of the iso, "below" (the default) or "above"
+    (a bright object: a scan's head); the triangles and normals face out of it.
     `device`: "cpu" (all cores), "reference" (the one-thread oracle),
     "lavapipe", "gpu", "gpu:K" or "auto" (a real GPU, else lavapipe, else
     "cpu"); each call on a Vulkan device makes its own context, so use an
@@ -157,7 +181,8 @@ def extract(volume, iso, method="mc", spacing=(1, 1, 1), origin=(0, 0, 0), devic
     """
     a = _as_volume(volume, order)
     return _noted(_vkiso.extract(a, float(iso), str(method), _triple(spacing, "spacing"), _triple(origin, "origin"),
-                                 str(device), bool(drop_degenerate), order))
+                                 str(device), bool(drop_degenerate), order, _affine(affine, spacing, origin),
+                                 _inside(inside)))
 
 
 def _noted(mesh):
@@ -199,10 +224,10 @@ class Extractor:
     def setup_seconds(self):
         return self._ex.setup_seconds
 
-    def upload(self, volume, spacing=(1, 1, 1), origin=(0, 0, 0), order="zyx"):
+    def upload(self, volume, spacing=(1, 1, 1), origin=(0, 0, 0), order="zyx", affine=None):
         """`volume` resident on this device, as a vkiso.ResidentVolume."""
         return self._ex.upload(_as_volume(volume, order), _triple(spacing, "spacing"), _triple(origin, "origin"),
-                               order)
+                               order, _affine(affine, spacing, origin))
 
     def prepare(self, method="mc", dtype=_np.float32):
         """Builds the pipelines an extraction of `method` on `dtype` samples
@@ -210,14 +235,15 @@ class Extractor:
         self._ex.prepare(str(method), _np.dtype(dtype))
 
     def extract(self, volume, iso, method="mc", spacing=(1, 1, 1), origin=(0, 0, 0), drop_degenerate=False,
-                order="zyx"):
+                order="zyx", affine=None, inside="below"):
         """As vkiso.extract, on this device; `volume` may be a ResidentVolume
-        (then spacing, origin and order are the upload's)."""
+        (then spacing, origin, affine and order are the upload's)."""
         if isinstance(volume, ResidentVolume):
-            return _noted(volume.extract(float(iso), str(method), bool(drop_degenerate)))
+            return _noted(volume.extract(float(iso), str(method), bool(drop_degenerate), _inside(inside)))
         return _noted(self._ex.extract_array(_as_volume(volume, order), float(iso), str(method),
                                              _triple(spacing, "spacing"), _triple(origin, "origin"),
-                                             bool(drop_degenerate), order))
+                                             bool(drop_degenerate), order, _affine(affine, spacing, origin),
+                                             _inside(inside)))
 
 
 def read_volume(path, order="zyx", raw_dims=None, raw_type=None, raw_spacing=(1, 1, 1), big_endian=False):
@@ -225,12 +251,16 @@ def read_volume(path, order="zyx", raw_dims=None, raw_type=None, raw_spacing=(1,
     (.mha, .mhd) file, or a headerless raw one given raw_dims=(x, y, z) and
     raw_type ("u8", "i8", "u16", "i16", "u32", "i32", "f32", "f64").
 
-    Returns (array, spacing, origin): the samples in their own type where it
-    is one of the five, else float32 (as `vkiso extract FILE` reads them),
-    shaped [z, y, x] (order="zyx") or [x, y, z] (order="xyz", a Fortran-order
-    view of the same memory); spacing and origin as (x, y, z) in world units,
-    ready for extract(array, iso, spacing=spacing, origin=origin, order=order).
-    For marching_cubes on a "zyx" array, pass spacing=spacing[::-1].
+    Returns (array, spacing, origin, affine): the samples in their own type
+    where it is one of the five, else float32 (as `vkiso extract FILE` reads
+    them), shaped [z, y, x] (order="zyx") or [x, y, z] (order="xyz", a
+    Fortran-order view of the same memory), as stored in the file; affine the
+    4 x 4 index-to-world matrix (RAS, as nibabel's img.affine), ready for
+    extract(array, iso, affine=affine, order=order). Where the affine is
+    axis-aligned with positive steps, spacing and origin hold it as (x, y,
+    z) in world units (spacing=spacing, origin=origin give the same mesh);
+    else they are (1, 1, 1) and (0, 0, 0) and only the affine places the
+    samples. For marching_cubes on a "zyx" array, pass spacing=spacing[::-1].
     """
     dims = None if raw_dims is None else tuple(int(n) for n in raw_dims)
     return _vkiso.read_volume(str(path), order, dims, "" if raw_type is None else str(raw_type),
@@ -390,7 +420,7 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
     # scikit-image's arithmetic: the float32 min and max, summed in float32.
     lo, hi = _np.float32(a.min()), _np.float32(a.max())
     if not (_np.isfinite(lo) and _np.isfinite(hi)):
-        _vkiso.extract(a, 0.0, "mc", (1.0, 1.0, 1.0), (0.0, 0.0, 0.0), "cpu", False, "zyx")  # names the sample
+        _vkiso.extract(a, 0.0, "mc", (1.0, 1.0, 1.0), (0.0, 0.0, 0.0), "cpu", False, "zyx", None, "below")  # names the sample
     if level is None:
         level = float(0.5 * (lo + hi))
     else:
@@ -427,7 +457,7 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
     # vertices afterwards.
     g, iso = _strictly_above(a, level)
     steps = (float(step),) * 3
-    mesh = _vkiso.extract(g, iso, name, steps, (0.0, 0.0, 0.0), str(device), False, "zyx")
+    mesh = _vkiso.extract(g, iso, name, steps, (0.0, 0.0, 0.0), str(device), False, "zyx", None, "below")
     if mesh.triangle_count == 0:
         raise RuntimeError("No surface found at the given iso value.")
     cells = _vkiso.triangle_cells(mesh, g, "zyx", steps, (0.0, 0.0, 0.0), iso, name)  # (i, j, k) = (x, y, z)

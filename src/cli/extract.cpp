@@ -13,10 +13,12 @@
 #include <objects/objects.hpp>
 #include <vkiso/vkiso.hpp>
 
+#include <glm/matrix.hpp>
 #include <nlohmann/json.hpp>
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <future>
@@ -40,6 +42,8 @@ struct ExtractArgs {
     std::string file;  // a volume file, instead of --object
     RawArgs raw;
     bool quiet = false;
+    OutputSpace space;
+    std::string inside;  // "above" or "below"; empty: above for a file, below for an object
 };
 
 using Clock = std::chrono::steady_clock;
@@ -56,6 +60,10 @@ void run_extract(const ExtractArgs& a) {
     options.drop_degenerate = a.drop_degenerate;
     if (a.object.empty() == a.file.empty())
         throw Error("extract: give exactly one of FILE or --object NAME[:key=value,...]");
+    const bool from_file = !a.file.empty();
+    check_space(a.space, from_file);
+    // A scan's object is bright; the paper's are negative inside.
+    const Inside inside = a.inside.empty() ? (from_file ? Inside::above : Inside::below) : parse_inside(a.inside);
     // Drawn only on a terminal and after a second; gone before the figures print.
     auto progress = std::make_unique<Progress>(!a.quiet);
     // What the samples will be first (a file's header; an object's are f32),
@@ -86,16 +94,16 @@ void run_extract(const ExtractArgs& a) {
     const auto read_start = Clock::now();
     Volume volume;
     nlohmann::json frame;  // a file's world frame, as --json reports it; null for an object
-    io::WorldFrame world;
     if (!a.file.empty()) {
         progress->stage("reading " + std::filesystem::path(a.file).filename().string());
         io::VolumeFile file = io::read_volume_file(a.file, raw_ptr, progress->callback());
-        frame = frame_json(file);
-        world = file.world;
+        frame = frame_json(file, a.space);
         volume = std::move(file.volume);
+        place_in_space(volume, &file.world, a.space);
     } else {
         progress->stage("sampling " + object.id);
         volume = objects::sample_object(object, object_grid);
+        place_in_space(volume, nullptr, a.space);
     }
     const std::string& input = a.file.empty() ? a.object : a.file;
     read_seconds += seconds_since(read_start);
@@ -103,7 +111,10 @@ void run_extract(const ExtractArgs& a) {
     ExtractInfo info;
     progress->stage("extracting (" + a.method + ")");
     const auto extract_start = Clock::now();
-    const Mesh mesh = device.extract(volume, options, &info);
+    // On the grid, as the figures below are measured; into the world after.
+    VolumeView grid_view = volume;
+    grid_view.frame = glm::dmat4(1.0);
+    Mesh mesh = device.extract(grid_view, options, &info);
     const double extract_seconds = seconds_since(extract_start);
     if (!info.fallback.empty())
         std::fprintf(stderr, "vkiso: no usable Vulkan device (%s); falling back to cpu\n", info.fallback.c_str());
@@ -115,31 +126,40 @@ void run_extract(const ExtractArgs& a) {
     const std::array<std::size_t, 3> grid = {volume.nx, volume.ny, volume.nz};
     const measure::Box box = measure::grid_box(volume);
     const bool hi_corner_below = volume.at(grid[0] - 1, grid[1] - 1, grid[2] - 1) < options.iso;
+    const glm::dmat4 world = volume.frame;
     volume = Volume{};
 
-    // Linear passes over the mesh with no table of its edges (volume.cpp), on
-    // a thread of their own while the mesh is written. The triangles face away
-    // from { value < iso }: that side's volume, closed against the grid box,
-    // and the rest of the box is the other side (the object, for a scan whose
-    // object is bright).
-    double measure_seconds = 0.0, write_seconds = 0.0;
-    std::future<measure::SurfaceFigures> measuring = std::async(std::launch::async, [&] {
-        const auto measure_start = Clock::now();
-        const measure::SurfaceFigures figures = measure::surface_figures(mesh, box, hi_corner_below);
-        measure_seconds = seconds_since(measure_start);
-        return figures;
+    // Linear passes over the mesh with no table of its edges (volume.cpp).
+    // The triangles face away from { value < iso }: that side's volume,
+    // closed against the grid box, and the rest of the box is the other side
+    // (the object, for a scan whose object is bright). Measured on the grid,
+    // where the box is; the frame scales every volume by |det|, and the area
+    // is the world mesh's.
+    const auto measure_start = Clock::now();
+    measure::SurfaceFigures figures = measure::surface_figures(mesh, box, hi_corner_below);
+    double measure_seconds = seconds_since(measure_start), write_seconds = 0.0;
+    const double det = std::abs(glm::determinant(glm::dmat3(world)));
+    const bool framed = world != glm::dmat4(1.0);
+    transform_mesh(mesh, world);
+    if (inside == Inside::above) reverse_facing(mesh);
+    // The world mesh's area on a thread of its own while the mesh is written.
+    std::future<double> area_of_world = std::async(std::launch::async, [&] {
+        if (!framed) return figures.area;
+        const auto area_start = Clock::now();
+        const double area = measure::surface_area(mesh);
+        measure_seconds += seconds_since(area_start);
+        return area;
     });
     if (!a.out.empty()) {
         progress->stage("writing " + a.out + ", measuring");
         const auto write_start = Clock::now();
-        io::write_mesh(mesh, a.out, progress->callback());
+        io::write_mesh(mesh, a.out, progress->callback(), {a.space.note(from_file)});
         write_seconds = seconds_since(write_start);
     }
-    if (measuring.wait_for(std::chrono::seconds(0)) != std::future_status::ready) progress->stage("measuring");
-    const measure::SurfaceFigures figures = measuring.get();
+    if (area_of_world.wait_for(std::chrono::seconds(0)) != std::future_status::ready) progress->stage("measuring");
+    const double area = area_of_world.get();
     progress.reset();
-    warn_if_inexact(world, input);  // the mesh is placed by spacing and origin only
-    const double area = figures.area, below = figures.volume, above = measure::box_volume(box) - below;
+    const double below = figures.volume * det, above = measure::box_volume(box) * det - below;
     if (a.json) {
         nlohmann::json j = {{"object", a.object},
                             {"input", input},
@@ -165,6 +185,8 @@ void run_extract(const ExtractArgs& a) {
                               {"total", seconds_since(start)}}},
                             {"output", a.out},
                             {"frame", frame},
+                            {"space", a.space.note(from_file)},
+                            {"inside", inside_name(inside)},
                             {"notes", info.notes}};
         if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
         for (const auto& [pass, seconds] : info.passes) j["pass_seconds"][pass] = seconds;
@@ -193,6 +215,12 @@ void add_extract(CLI::App& app) {
     cmd->add_option("--device", args->device, "auto, cpu (fast, all cores), reference (the one-thread oracle), lavapipe, gpu or gpu:K")->capture_default_str();
     cmd->add_option("-o,--output", args->out, "Output mesh (" + io::mesh_writer_extensions() + ")");
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
+    cmd->add_option("--space", args->space.name,
+                    "Mesh coordinates: ras (a file's default: NIfTI, FreeSurfer, nibabel), lps (ITK, DICOM) or index "
+                    "(grid indices)");
+    cmd->add_option("--inside", args->inside,
+                    "The object's side of the iso: above (a file's default: a bright object) or below (an object's "
+                    "default); triangles and normals face out of it");
     cmd->add_flag("--drop-degenerate", args->drop_degenerate,
                   "Collapse the edges whose ends coincide and drop their zero-area triangles (keeps a closed 2-manifold)");
     cmd->callback([args] { run_extract(*args); });

@@ -1,36 +1,68 @@
-// What `extract` and `info` say of a file's world frame: its matrix, what of
-// it the mesh's placement holds, and the note.
+// The coordinates a command's mesh is given in (--space), and what
+// `extract` and `info` say of a file's world frame (docs/frames.md).
 #pragma once
 
 #include <io/volume/volume_readers.hpp>
+#include <io/volume/world_frame.hpp>
 
 #include <nlohmann/json.hpp>
 
-#include <cstdio>
 #include <string>
 
 namespace vkiso::cli {
 
-// {"source", "matrix" (the file's 4x4, row-major), "exact", "applied"
-// {"spacing", "origin", "flipped"}, "note"}: a vertex at memory index
-// (i, j, k) lies at origin + spacing * (i, j, k); with "exact" false the
-// matrix's rotation or shear was dropped.
-inline nlohmann::json frame_json(const io::VolumeFile& f) {
-    const io::WorldFrame& w = f.world;
-    const glm::vec3 s = f.volume.spacing, o = f.volume.origin;
-    return {{"source", f.frame},
-            {"matrix", w.matrix},
-            {"exact", w.exact},
-            {"applied", {{"spacing", {s.x, s.y, s.z}}, {"origin", {o.x, o.y, o.z}}, {"flipped", w.flipped}}},
-            {"note", w.note}};
+// --space: a file's RAS world (NIfTI, FreeSurfer, nibabel), its LPS world
+// (ITK, DICOM) or the grid's indices. `given` false: the default, RAS for a
+// file and an object's own coordinates.
+struct OutputSpace {
+    std::string name;  // "ras", "lps", "index", or empty: not given
+
+    // The mesh file's note ("RAS", "LPS", "index"); empty for an object
+    // in its own coordinates.
+    std::string note(bool file) const {
+        if (name == "index") return "index";
+        if (!file) return {};
+        return name == "lps" ? "LPS" : "RAS";
+    }
+};
+
+// Throws vkiso::Error for a name other than ras, lps or index, or for ras
+// or lps with an object (which has no anatomical frame).
+inline void check_space(const OutputSpace& space, bool file) {
+    if (space.name.empty() || space.name == "index") return;
+    if (space.name != "ras" && space.name != "lps")
+        throw Error("--space: '" + space.name + "' is not ras, lps or index");
+    if (!file) throw Error("--space " + space.name + ": an --object has no anatomical frame (use index, or leave it out)");
 }
 
-// The one-line stderr note for a frame that was not applied exactly; none
-// for an exact one.
-inline void warn_if_inexact(const io::WorldFrame& frame, const std::string& input) {
-    if (frame.exact) return;
-    std::fprintf(stderr, "vkiso: note: %s: world frame not applied exactly (%s); see --json \"frame\"\n",
-                 input.c_str(), frame.note.c_str());
+// The index-to-world matrix of `file` in `space`.
+inline glm::dmat4 output_matrix(const io::WorldFrame& frame, const OutputSpace& space) {
+    if (space.name == "index") return glm::dmat4(1.0);
+    glm::dmat4 m = io::to_glm(frame.matrix);
+    if (space.name == "lps")
+        for (int c = 0; c < 4; ++c) m[c][0] = -m[c][0], m[c][1] = -m[c][1];
+    return m;
+}
+
+// Puts a volume in the output space: a file's volume by its frame, an
+// object's grid by its indices with --space index.
+inline void place_in_space(Volume& volume, const io::WorldFrame* frame, const OutputSpace& space) {
+    if (frame) volume.set_index_to_world(output_matrix(*frame, space));
+    else if (space.name == "index") volume.set_index_to_world(glm::dmat4(1.0));
+}
+
+// {"source", "matrix" (the mesh's index-to-world 4x4, row-major, in
+// `space`), "ras" (the file's, RAS), "space", "orientation", "note"}.
+inline nlohmann::json frame_json(const io::VolumeFile& f, const OutputSpace& space) {
+    const io::WorldFrame& w = f.world;
+    const glm::dmat4 out = output_matrix(w, space);
+    return {{"source", f.frame},
+            {"space", space.note(true)},
+            {"matrix", io::from_glm(out)},
+            {"ras", w.matrix},
+            {"orientation", w.orientation},
+            {"orientation_out", space.name == "index" ? std::string("index") : io::orientation_code(io::from_glm(out))},
+            {"note", w.note}};
 }
 
 }  // namespace vkiso::cli

@@ -8,6 +8,7 @@
 #include <io/volume/volume_readers.hpp>
 #include <io/volume/volume_stats.hpp>
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
@@ -26,6 +27,7 @@ struct InfoArgs {
     RawArgs raw;
     bool json = false;
     bool quiet = false;
+    OutputSpace space;
 };
 
 void run_info(const InfoArgs& a) {
@@ -37,8 +39,15 @@ void run_info(const InfoArgs& a) {
     const io::VolumeStats st = io::volume_stats(f.volume);
     progress.reset();
 
+    check_space(a.space, true);
     const Volume& v = f.volume;
-    const glm::vec3 far = v.origin + v.spacing * glm::vec3(float(v.nx - 1), float(v.ny - 1), float(v.nz - 1));
+    // In the asked space: the voxel size is each index axis's step length;
+    // the first and last samples lie where the whole matrix puts them.
+    const glm::dmat4 m = output_matrix(f.world, a.space);
+    const glm::dvec3 step(glm::length(glm::dvec3(m[0])), glm::length(glm::dvec3(m[1])), glm::length(glm::dvec3(m[2])));
+    const glm::dvec3 first(m[3]), far(m * glm::dvec4(double(v.nx - 1), double(v.ny - 1), double(v.nz - 1), 1.0));
+    const auto rows = io::from_glm(m);
+    const std::string orientation = a.space.name == "index" ? "index" : io::orientation_code(rows);
     if (a.json) {
         nlohmann::json q = nlohmann::json::object();
         for (std::size_t i = 0; i < io::kQuantileLevels.size(); ++i) {
@@ -51,11 +60,14 @@ void run_info(const InfoArgs& a) {
                                   {"type", io::stored_type_name(f.stored)},
                                   {"memory_type", sample_type_name(v.type)},
                                   {"dims", {v.nx, v.ny, v.nz}},
-                                  {"spacing", {v.spacing.x, v.spacing.y, v.spacing.z}},
-                                  {"origin", {v.origin.x, v.origin.y, v.origin.z}},
+                                  {"spacing", {step.x, step.y, step.z}},
+                                  {"origin", {first.x, first.y, first.z}},
                                   {"extent_max", {far.x, far.y, far.z}},
+                                  {"space", a.space.note(true)},
+                                  {"matrix", rows},
+                                  {"orientation", orientation},
                                   {"frame", f.frame},
-                                  {"world_frame", frame_json(f)},
+                                  {"world_frame", frame_json(f, a.space)},
                                   {"min", st.min},
                                   {"max", st.max},
                                   {"mean", st.mean},
@@ -67,10 +79,13 @@ void run_info(const InfoArgs& a) {
     std::printf("%s: %s, %s (in memory %s), %zu x %zu x %zu\n", a.file.c_str(), f.format.c_str(),
                 std::string(io::stored_type_name(f.stored)).c_str(), std::string(sample_type_name(v.type)).c_str(),
                 v.nx, v.ny, v.nz);
-    std::printf("  spacing  %g, %g, %g\n", v.spacing.x, v.spacing.y, v.spacing.z);
-    std::printf("  origin   %g, %g, %g   (last sample at %g, %g, %g)\n", v.origin.x, v.origin.y, v.origin.z, far.x,
-                far.y, far.z);
+    std::printf("  spacing  %g, %g, %g\n", step.x, step.y, step.z);
+    std::printf("  origin   %g, %g, %g   (last sample at %g, %g, %g)\n", first.x, first.y, first.z, far.x, far.y,
+                far.z);
     std::printf("  frame    %s\n", f.frame.c_str());
+    std::printf("  matrix   (%s, %s)\n", a.space.note(true).c_str(), orientation.c_str());
+    for (int r = 0; r < 4; ++r)
+        std::printf("           %10g %10g %10g %10g\n", rows[r][0], rows[r][1], rows[r][2], rows[r][3]);
     std::printf("  values   %g .. %g, mean %g\n", st.min, st.max, st.mean);
     std::printf("  quantiles");
     for (std::size_t i = 0; i < io::kQuantileLevels.size(); ++i)
@@ -87,6 +102,7 @@ void add_info(CLI::App& app) {
     add_raw_options(cmd, args->raw);
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
+    cmd->add_option("--space", args->space.name, "Coordinates to report: ras (default), lps or index");
     cmd->callback([args] { run_info(*args); });
 }
 

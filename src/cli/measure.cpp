@@ -24,6 +24,7 @@ struct MeasureArgs {
     std::string object;
     std::string grid = "64";
     bool json = false;
+    std::string inside = "below";
 };
 
 void run_measure(const MeasureArgs& a) {
@@ -47,8 +48,13 @@ void run_measure(const MeasureArgs& a) {
     j["volume_below_iso"] = nullptr;
     j["volume_above_iso"] = nullptr;
     j["enclosed_side"] = nullptr;
+    // The side is told by the mesh's facing and the side its object is on
+    // (--inside, as extract was given it): a mesh that faces out of the
+    // object above the iso faces toward decreasing values.
+    const bool reversed = parse_inside(a.inside) == Inside::above;
     if (edges.closed() && edges.misoriented == 0) {
-        const measure::EnclosedSide enclosed = measure::enclosed_side(mesh);
+        measure::EnclosedSide enclosed = measure::enclosed_side(mesh);
+        enclosed.above_iso = enclosed.above_iso != reversed;
         const char* side = enclosed.above_iso ? "volume_above_iso" : "volume_below_iso";
         j[side] = enclosed.volume;
         j["enclosed_side"] = enclosed.above_iso ? "above_iso" : "below_iso";
@@ -102,6 +108,10 @@ void add_measure(CLI::App& app) {
                     "The paper object it was extracted from (iso 0), for P_ERR, errors and the grid box");
     cmd->add_option("--grid", args->grid, "The object's grid: N or NX,NY,NZ")->capture_default_str();
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
+    cmd->add_option("--inside", args->inside,
+                    "The side of the iso the mesh's object is on, as extract was given it: below (the default, an "
+                    "object's) or above (a file's); names the side a closed mesh encloses")
+        ->capture_default_str();
     cmd->callback([args] { run_measure(*args); });
 }
 

@@ -1,6 +1,7 @@
 // Volume checks: done once, when a volume enters the library (SPEC §1). Every
 // extractor calls VolumeView::validate (the fast CPU path its own fused copy)
 // and validate_iso. Also the sample types' names and copy_as_float.
+#include "frame.hpp"
 #include "samples.hpp"
 #include "sizes.hpp"
 
@@ -83,6 +84,7 @@ void check_grid(std::size_t nx, std::size_t ny, std::size_t nz, glm::vec3 spacin
 void VolumeView::validate_shape(std::string_view name) const {
     const std::string who(name);
     check_grid(nx, ny, nz, spacing, origin, who, first_plane);
+    check_frame(*this, who);
     if (!data) throw Error(who + ": has no samples (data is null)");
     // Every device reads a sample as its own type: on the GPU an imported
     // pointer's offset counts whole samples, so a misaligned one would shift
@@ -197,6 +199,7 @@ void check_storage(const Volume& v, const std::string& who) {
 void Volume::validate_shape(std::string_view name) const {
     const std::string who(name);
     check_grid(nx, ny, nz, spacing, origin, who);
+    check_frame(unchecked_view(), who);
     check_storage(*this, who);
 }
 

@@ -19,6 +19,7 @@
 #include "slabs.hpp"
 #include "slab_source.hpp"
 
+#include <cli/frame_report.hpp>
 #include <cli/json_out.hpp>
 #include <cli/no_empty_values.hpp>
 #include <core/device.hpp>
@@ -61,6 +62,8 @@ struct Args {
     io::RawOptions raw;
     std::string raw_dims, raw_type, spacing;
     bool raw_big_endian = false;
+    cli::OutputSpace space;
+    std::string inside;  // as vkiso extract's --inside
 };
 
 using Clock = std::chrono::steady_clock;
@@ -343,6 +346,8 @@ int run(int argc, char** argv, const Comm& comm) {
     cmd->add_option("--raw-type", a.raw_type, "Raw FILE: u8, i8, u16, i16, u32, i32, f32 or f64");
     cmd->add_option("--spacing", a.spacing, "Raw FILE: SX,SY,SZ sample spacing (default 1,1,1)");
     cmd->add_flag("--raw-big-endian", a.raw_big_endian, "Raw FILE: samples are big-endian");
+    cmd->add_option("--space", a.space.name, "Mesh coordinates: ras (a file's default), lps or index");
+    cmd->add_option("--inside", a.inside, "The object's side: above (a file's default) or below (an object's)");
     std::string clean_out;
     bool any_host = false;
     CLI::App* clean = app.add_subcommand(
@@ -380,6 +385,11 @@ int run(int argc, char** argv, const Comm& comm) {
 
     // --- what to read, and the even first split --------------------------
     const Method method = comm.agree([&] { return parse_method(a.method); });
+    const bool from_file = !a.file.empty();
+    const Inside inside = comm.agree([&] {
+        cli::check_space(a.space, from_file);
+        return a.inside.empty() ? (from_file ? Inside::above : Inside::below) : parse_inside(a.inside);
+    });
     const std::filesystem::path out = a.out;
     comm.agree([&] {
         validate_iso(a.iso);
@@ -426,6 +436,7 @@ int run(int argc, char** argv, const Comm& comm) {
     comm.agree([&] {
         if (own.size() == 0) return;
         slab = source->planes(held);
+        cli::place_in_space(slab, source->world(), a.space);  // as vkiso extract places the grid
         VolumeView view = slab.view();
         view.first_plane = held.begin;
         // validate()'s checks, the range's over every slab's (check_range);
@@ -451,6 +462,7 @@ int run(int argc, char** argv, const Comm& comm) {
         options.iso = a.iso;
         options.device = device;
         options.plane_offsets = true;
+        options.inside = inside;
         VolumeView view = slab.view();
         view.first_plane = held.begin;
         Mesh mesh = extract(view, options, &info);
@@ -499,7 +511,7 @@ int run(int argc, char** argv, const Comm& comm) {
             if (rc != MPI_SUCCESS) throw Error(cannot_write(a.out, "cannot create " + tmp + ": " + mpi_error_text(rc)));
         });
         bool written = false;
-        const std::string header = io::ply_header(vertices, triangles);
+        const std::string header = io::ply_header(vertices, triangles, {a.space.note(from_file)});
         const std::uint64_t file_bytes = header.size() + io::kPlyVertexBytes * vertices + io::kPlyFaceBytes * triangles;
         try {
             const int size_rc = MPI_File_set_size(file, 0);

@@ -75,11 +75,12 @@ public:
     std::string reading() const override {
         return whole_ ? "a compressed stream, decoded whole by each rank" : "by offset, only the planes of each rank";
     }
+    const io::WorldFrame* world() const override { return &header_.world; }
     InputDigest digest() const override {
         const Volume& v = header_.volume;
         Digest grid;
         grid.value(dims_).text(header_.format).value(header_.stored).text(header_.frame).value(v.type);
-        grid.value(v.spacing).value(v.origin);
+        grid.value(v.spacing).value(v.origin).value(header_.world.matrix);
         const auto [size, bytes] = file_digest(path_);
         return {grid.get(), size, Digest().value(bytes).value(planes_digest()).get()};
     }

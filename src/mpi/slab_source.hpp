@@ -58,6 +58,8 @@ public:
     // How the planes are had, for --json: "by offset", "sampled", ...
     virtual std::string reading() const = 0;
     virtual InputDigest digest() const = 0;
+    // A file's frame as its header gives it (RAS); none for an object.
+    virtual const io::WorldFrame* world() const { return nullptr; }
 };
 
 // Exactly one of `file` and `object` is given; `raw` describes a raw file

@@ -13,6 +13,7 @@ Volume copy_planes(const Volume& v, PlaneRange planes) {
     Volume s = Volume::of_type(v.type, v.nx, v.ny, planes.size());
     s.spacing = v.spacing;
     s.origin = v.origin;
+    s.frame = v.frame;
     const std::size_t plane_bytes = v.nx * v.ny * sample_size(v.type);
     std::memcpy(s.data(), static_cast<const unsigned char*>(v.data()) + planes.begin * plane_bytes, planes.size() * plane_bytes);
     return s;

@@ -63,7 +63,8 @@ void put_u32(std::ostream& out, std::uint32_t v) { out.write(reinterpret_cast<co
 
 }  // namespace
 
-void write_glb(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress) {
+void write_glb(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress,
+               const MeshFileNotes& notes) {
     if (mesh.normals.size() != mesh.positions.size())
         throw Error("cannot write '" + path.string() + "': mesh has a normal count unlike its vertex count");
     for (std::uint32_t i : mesh.indices)
@@ -75,6 +76,7 @@ void write_glb(const Mesh& mesh, const std::filesystem::path& path, const Progre
         throw Error("cannot write '" + path.string() + "': the mesh is over glTF binary's 4 GiB limit");
 
     nlohmann::json gltf = {{"asset", {{"version", "2.0"}, {"generator", "vkiso"}}}, {"scene", 0}};
+    if (!notes.space.empty()) gltf["asset"]["extras"] = {{"vkiso", {{"space", notes.space}}}};
     if (nv == 0 || ni == 0) {
         gltf["scenes"] = nlohmann::json::array({nlohmann::json::object()});  // glTF forbids an empty "nodes"
     } else {

@@ -14,7 +14,8 @@ namespace {
 
 struct Format {
     std::string_view extension;
-    void (*write)(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress);
+    void (*write)(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress,
+                  const MeshFileNotes& notes);
     Mesh (*read)(const std::filesystem::path& path);  // null: written, not read back
 };
 constexpr Format kFormats[] = {
@@ -48,8 +49,9 @@ std::string extensions(bool readable) {
 std::string mesh_writer_extensions() { return extensions(false); }
 std::string mesh_reader_extensions() { return extensions(true); }
 
-void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress) {
-    if (const Format* f = format_of(path)) return f->write(mesh, path, progress);
+void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress,
+                const MeshFileNotes& notes) {
+    if (const Format* f = format_of(path)) return f->write(mesh, path, progress, notes);
     throw Error("cannot write '" + path.string() + "': unknown mesh format '" + path.extension().string() +
                 "' (expected " + mesh_writer_extensions() + ")");
 }

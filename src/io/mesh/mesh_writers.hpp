@@ -13,37 +13,50 @@
 
 namespace vkiso::io {
 
+// What a mesh file says of its coordinates, where its format has room for
+// it: a PLY `comment`, an OBJ `#` line, the STL header, the GLB asset's
+// `extras` ({"vkiso": {"space": ...}}). `space`: "RAS", "LPS" or "index"
+// (docs/frames.md); empty, for a paper object's own coordinates: nothing is said.
+struct MeshFileNotes {
+    std::string space;
+};
+
 // Binary little-endian PLY: float x, y, z, nx, ny, nz per vertex and
 // `list uchar uint vertex_indices` per face. The header names no device, so
 // the same mesh from two devices is the same file.
-void write_ply(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
+void write_ply(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {},
+               const MeshFileNotes& notes = {});
 // Its header for a mesh of these counts, and its fixed-size records (a
 // vertex: 6 floats; a face: the count 3, then 3 uint32), so that writers in
 // parallel (vkiso-mpi) place every record where write_ply puts it.
-std::string ply_header(std::size_t vertices, std::size_t triangles);
+std::string ply_header(std::size_t vertices, std::size_t triangles, const MeshFileNotes& notes = {});
 inline constexpr std::size_t kPlyVertexBytes = 24, kPlyFaceBytes = 13;
 
 // Wavefront OBJ: `v x y z`, `vn nx ny nz` (one per vertex, same order) and
 // `f a//a b//b c//c` (1-based), floats in shortest round-trip form, so the
 // numbers read back are the mesh's exactly.
-void write_obj(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
+void write_obj(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {},
+               const MeshFileNotes& notes = {});
 
 // Binary STL: an 80-byte header (not starting with "solid"), the triangle
 // count, then per triangle its unit geometric normal (zero if degenerate),
 // its three corners and a zero attribute word. STL is unindexed and has no
 // vertex normals.
-void write_stl(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
+void write_stl(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {},
+               const MeshFileNotes& notes = {});
 
 // glTF 2.0 binary (.glb): one mesh of one triangle primitive with POSITION
 // (with exact min/max), NORMAL and uint32 indices, in one node of one scene.
 // glTF requires unit normals: a vertex whose normal is zero gets the
 // normalized sum of its triangles' area-weighted normals, or (0, 0, 1) if that
 // vanishes too. An empty mesh gives one empty scene (no nodes, no buffers).
-void write_glb(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
+void write_glb(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {},
+               const MeshFileNotes& notes = {});
 
 // Picks the writer from the extension (.ply, .obj, .stl, .glb, any case;
 // mesh_formats.cpp's table); throws vkiso::Error for one it does not know.
-void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
+void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {},
+               const MeshFileNotes& notes = {});
 
 // The extensions write_mesh writes, as its errors and the help list them:
 // ".ply, .obj, .stl or .glb".

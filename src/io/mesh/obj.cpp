@@ -24,11 +24,13 @@ void put(std::string& s, std::uint64_t v) {
 
 }  // namespace
 
-void write_obj(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress) {
+void write_obj(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress,
+               const MeshFileNotes& notes) {
     if (mesh.normals.size() != mesh.positions.size()) throw Error("mesh has a normal count unlike its vertex count");
     write_atomically(path, [&](std::ostream& out) {
         out << "# vkiso iso-surface: " << mesh.vertex_count() << " vertices, " << mesh.triangle_count()
             << " triangles\n";
+        if (!notes.space.empty()) out << "# vkiso space " << notes.space << "\n";
         // In blocks, so a large mesh never sits in memory twice as text.
         std::string block;
         const double lines = double(2 * mesh.vertex_count() + mesh.triangle_count());

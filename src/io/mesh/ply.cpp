@@ -12,17 +12,19 @@ static_assert(std::endian::native == std::endian::little, "the PLY writer assume
 
 namespace vkiso::io {
 
-std::string ply_header(std::size_t vertices, std::size_t triangles) {
-    return "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(vertices) +
+std::string ply_header(std::size_t vertices, std::size_t triangles, const MeshFileNotes& notes) {
+    return "ply\nformat binary_little_endian 1.0\n" +
+           (notes.space.empty() ? std::string() : "comment vkiso space " + notes.space + "\n") + "element vertex " + std::to_string(vertices) +
            "\nproperty float x\nproperty float y\nproperty float z\n"
            "property float nx\nproperty float ny\nproperty float nz\n"
            "element face " + std::to_string(triangles) + "\nproperty list uchar uint vertex_indices\nend_header\n";
 }
 
-void write_ply(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress) {
+void write_ply(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress,
+               const MeshFileNotes& notes) {
     if (mesh.normals.size() != mesh.positions.size()) throw Error("mesh has a normal count unlike its vertex count");
     write_atomically(path, [&](std::ostream& out) {
-        out << ply_header(mesh.vertex_count(), mesh.triangle_count());
+        out << ply_header(mesh.vertex_count(), mesh.triangle_count(), notes);
         // In blocks of kBlock records (1.5 MiB of vertices, 0.8 MiB of faces),
         // so the mesh is never held twice in memory.
         constexpr std::size_t kBlock = 1 << 16;

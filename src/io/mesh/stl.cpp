@@ -14,14 +14,17 @@ static_assert(std::endian::native == std::endian::little, "the STL writer assume
 
 namespace vkiso::io {
 
-void write_stl(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress) {
+void write_stl(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress,
+               const MeshFileNotes& notes) {
     if (mesh.triangle_count() > std::numeric_limits<std::uint32_t>::max())
         throw Error("cannot write '" + path.string() + "': binary STL holds at most 2^32-1 triangles");
     for (std::uint32_t i : mesh.indices)
         if (i >= mesh.vertex_count()) throw Error("cannot write '" + path.string() + "': mesh index out of range");
     write_atomically(path, [&](std::ostream& out) {
         char header[80] = {};
-        std::memcpy(header, "vkiso binary STL", 16);  // must not begin with "solid": readers take that for ASCII
+        // Must not begin with "solid": readers take that for ASCII.
+        const std::string text = "vkiso binary STL" + (notes.space.empty() ? std::string() : ", space " + notes.space);
+        std::memcpy(header, text.data(), std::min(text.size(), sizeof header));
         out.write(header, 80);
         const std::uint32_t count = std::uint32_t(mesh.triangle_count());
         out.write(reinterpret_cast<const char*>(&count), 4);

@@ -5,7 +5,9 @@
 //
 // World coordinates: Offset (or Origin, Position) and ElementSpacing, rotated
 // by TransformMatrix (or Rotation, Orientation): its triplets are the index
-// axes' directions, as ITK writes them; then world_frame.hpp's rule.
+// axes' directions, as ITK writes them, in ITK's LPS world, which is turned
+// into RAS (world_frame.hpp). AnatomicalOrientation describes what the
+// matrix already says; `vkiso info` shows it.
 #include <io/file_bytes.hpp>
 #include "header_text.hpp"
 #include "volume_formats.hpp"
@@ -121,6 +123,9 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
         }
     for (int a = 0; a < 3; ++a)
         for (int w = 0; w < 3; ++w) axes[a][w] *= spacing[a];
+    flip_lps_ras(axes, origin);
+    source += " (LPS)";
+    if (const std::string* o = field("AnatomicalOrientation")) source += ", AnatomicalOrientation " + *o;
     const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, dims, frame_field)};
 
     const std::string& file = required("ElementDataFile");

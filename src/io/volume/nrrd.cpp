@@ -6,9 +6,8 @@
 // encodings (ascii, hex, bzip2), multi-file data (LIST, patterns), dimensions
 // other than 3, 64-bit integers and blocks.
 //
-// World coordinates: `space directions` and `space origin` in the file's own
-// space (RAS, LPS, ... as it says; vkiso does not convert), then
-// world_frame.hpp's rule; else `spacings` with origin 0.
+// World coordinates: `space directions` and `space origin` in the file's
+// `space`, turned into RAS (world_frame.hpp); else `spacings` with origin 0.
 #include <io/file_bytes.hpp>
 #include "header_text.hpp"
 #include "volume_formats.hpp"
@@ -91,6 +90,42 @@ std::vector<std::string> vectors(std::string_view text) {
     return out;
 }
 
+// The sign that turns each of the space's world axes into RAS's: NRRD's
+// named spaces (right-anterior-superior, ..., and their three-letter
+// forms; LPI and the other orders of R/L, A/P, S/I letters too). The
+// spaces with no anatomy (scanner-xyz, 3D-right-handed, 3D-left-handed)
+// are taken as they are; `note` says so.
+std::array<double, 3> ras_signs(const std::string& space, const std::string& name, std::string& note) {
+    const std::string s = lower_case(space);
+    if (s == "scanner-xyz" || s == "3d-right-handed" || s == "3d-left-handed") {
+        note = " (no anatomical axes: taken as RAS)";
+        return {1, 1, 1};
+    }
+    std::string code;
+    if (s.size() == 3) {
+        code = s;
+    } else {
+        // "left-posterior-superior" -> "lps"
+        std::size_t at = 0;
+        while (at < s.size()) {
+            code += s[at];
+            at = s.find('-', at);
+            if (at == std::string::npos) break;
+            ++at;
+        }
+    }
+    std::array<double, 3> signs{};
+    static constexpr const char* kAxes[3] = {"rl", "ap", "si"};
+    for (int w = 0; w < 3 && code.size() == 3; ++w) {
+        if (code[w] == kAxes[w][0]) signs[w] = 1;
+        else if (code[w] == kAxes[w][1]) signs[w] = -1;
+    }
+    if (signs[0] == 0 || signs[1] == 0 || signs[2] == 0)
+        throw Error(name + ": NRRD space '" + space + "' is not one vkiso knows (RAS, LAS, LPS, their long names, "
+                    "scanner-xyz, 3D-right-handed, 3D-left-handed)");
+    return signs;
+}
+
 }  // namespace
 
 VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
@@ -169,7 +204,17 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
             origin = {p[0], p[1], p[2]};
         }
         const std::string* space = field("space");
-        source = "space directions" + (space ? " (" + *space + ")" : std::string());
+        std::string note;
+        if (space) {
+            const std::array<double, 3> signs = ras_signs(*space, name, note);
+            for (int w = 0; w < 3; ++w) {
+                for (auto& axis : axes) axis[w] *= signs[w];
+                origin[w] *= signs[w];
+            }
+        } else {
+            note = " (no space given: taken as RAS)";
+        }
+        source = "space directions" + (space ? " (" + *space + ")" : std::string()) + note;
     } else if (const std::string* spacings = field("spacings")) {
         const auto s = parse_doubles(*spacings, 3, name, "spacings");
         for (int a = 0; a < 3; ++a) axes[a][a] = s[a];

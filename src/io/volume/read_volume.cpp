@@ -66,7 +66,6 @@ PlaneSpan stored_planes(const SampleLayout& layout, const PlaneSpan* planes, con
     if (planes->begin > planes->end || planes->end > nz)
         throw Error(name + ": planes " + std::to_string(planes->begin) + "-" + std::to_string(planes->end) +
                     " asked for, but the grid has " + std::to_string(nz) + " planes");
-    if (layout.frame.flipped[2]) return {nz - planes->end, nz - planes->begin};
     return *planes;
 }
 

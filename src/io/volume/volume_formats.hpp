@@ -64,7 +64,7 @@ inline std::size_t held_planes(const PlaneSpan* planes) { return planes ? planes
 inline bool header_only(const PlaneSpan* planes) { return planes && planes->begin == planes->end; }
 
 // The file planes [begin, end) that hold `planes` of the reader's grid
-// (every plane without): mirrored when the frame flips z. Throws
+// (every plane without). Throws
 // vkiso::Error naming `name` when the span lies beyond the grid.
 PlaneSpan stored_planes(const SampleLayout& layout, const PlaneSpan* planes, const std::string& name);
 
@@ -72,7 +72,7 @@ PlaneSpan stored_planes(const SampleLayout& layout, const PlaneSpan* planes, con
 // `data` (exactly their bytes, checked by the caller; only stored_planes'
 // bytes are touched), as the reader's Volume: of their own type where
 // kept_type keeps them (copied, byte-swapped if need be), else converted to
-// f32; then placed in world coordinates (place_in_world). `mapped`: the
+// f32; then given the frame (place_in_world). `mapped`: the
 // file `data` lies in, if it does, whose bytes are then read from the file
 // (MappedFile::read), not through its pages.
 Volume place_samples(std::string_view data, const SampleLayout& layout, const PlaneSpan* planes,

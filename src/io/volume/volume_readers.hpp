@@ -1,6 +1,6 @@
 // Volume readers (SPEC §6): NIfTI-1/2, NRRD, MetaImage and headerless raw in,
-// a validated Volume out, in world coordinates (world_frame.hpp gives the
-// rule for oriented files). Samples keep their stored type where it is one
+// a validated Volume out, samples as stored, with the file's index-to-world
+// matrix (RAS; world_frame.hpp). Samples keep their stored type where it is one
 // of the five SampleTypes and no scaling applies (kept_type); else f32. Every failure throws vkiso::Error with one line
 // that names the file and what is wrong.
 #pragma once
@@ -33,8 +33,8 @@ struct RawOptions {
 RawOptions parse_raw_options(std::string_view dims, std::string_view type, std::string_view spacing,
                              bool big_endian = false);
 
-// Planes [begin, end) along z of the grid a reader returns (after
-// world_frame.hpp's flips: with z flipped they are the file's last planes).
+// Planes [begin, end) along z of the grid a reader returns: the file's
+// planes, as stored.
 struct PlaneSpan {
     std::size_t begin = 0, end = 0;
 };
@@ -47,7 +47,7 @@ struct VolumeFile {
     std::string format;  // "NIfTI-1", "NIfTI-2", "NRRD", "MetaImage", "raw"
     StoredType stored = StoredType::f32;  // the samples' type in the file; volume.type: in memory (kept_type)
     std::string frame;  // where the world coordinates came from, e.g. "sform (code 4), axis-aligned"
-    WorldFrame world;   // the file's matrix, and what of it the volume's spacing and origin hold
+    WorldFrame world;   // the file's index-to-world matrix (RAS), which the volume holds (set_index_to_world)
 };
 
 // Reads `path`, picking the reader from its extension (.nii, .nii.gz, .nrrd,

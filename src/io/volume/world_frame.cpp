@@ -1,41 +1,15 @@
 #include "world_frame.hpp"
 
-#include <core/samples.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace vkiso::io {
 
-namespace {
-
-// Reverses the sample order along axis `a`, in the samples' own type.
-void flip(Volume& v, int a) {
-    const std::size_t n[3] = {v.nx, v.ny, v.nz};
-    visit_sample_type(v.type, [&](auto tag) {
-        auto* s = static_cast<decltype(tag)*>(v.data());
-        for (std::size_t k = 0; k < (a == 2 ? n[2] / 2 : n[2]); ++k)
-            for (std::size_t j = 0; j < (a == 1 ? n[1] / 2 : n[1]); ++j)
-                for (std::size_t i = 0; i < (a == 0 ? n[0] / 2 : n[0]); ++i) {
-                    const std::size_t mi = a == 0 ? n[0] - 1 - i : i, mj = a == 1 ? n[1] - 1 - j : j,
-                                      mk = a == 2 ? n[2] - 1 - k : k;
-                    std::swap(s[v.index(i, j, k)], s[v.index(mi, mj, mk)]);
-                }
-    });
-}
-
-// Beyond float's range a cast is undefined; an infinity is refused by
-// Volume::validate with the file's name.
-float narrow(double d) {
-    return std::abs(d) <= double(std::numeric_limits<float>::max()) ? float(d)
-                                                                     : std::numeric_limits<float>::infinity();
-}
-
-}  // namespace
-
 WorldFrame world_frame(const std::array<std::array<double, 3>, 3>& axes, const std::array<double, 3>& origin,
-                       const std::array<std::size_t, 3>& dims, const FrameField& from) {
+                       const std::array<std::size_t, 3>& /*dims*/, const FrameField& from) {
     const auto refuse = [&](const std::string& why) {
         throw Error(from.file + ": " + from.field + ": " + why + " (singular frame)");
     };
@@ -67,39 +41,75 @@ WorldFrame world_frame(const std::array<std::array<double, 3>, 3>& axes, const s
     const double det = unit[2][0] * cross(0, 1, 0) + unit[2][1] * cross(0, 1, 1) + unit[2][2] * cross(0, 1, 2);
     if (std::abs(det) <= kTolerance) refuse("the three " + from.part + "s lie in one plane");
 
-    bool aligned = true;
-    for (int a = 0; a < 3; ++a)
+    // Each index axis along one world axis (any sign, any permutation)?
+    bool aligned = true, permuted = false;
+    for (int a = 0; a < 3; ++a) {
+        int along = -1;
         for (int w = 0; w < 3; ++w)
-            if (w != a && std::abs(unit[a][w]) > kTolerance) aligned = false;
+            if (std::abs(unit[a][w]) > kTolerance) along = along < 0 ? w : 3;
+        if (along == 3 || along < 0) aligned = false;
+        else if (along != a) permuted = true;
+    }
     WorldFrame frame;
     for (int row = 0; row < 3; ++row) {
         for (int a = 0; a < 3; ++a) frame.matrix[row][a] = axes[a][row];
         frame.matrix[row][3] = origin[row];
     }
     frame.matrix[3] = {0, 0, 0, 1};
-    frame.exact = aligned;
-    std::string flips;
-    for (int a = 0; a < 3; ++a) {
-        frame.spacing[a] = narrow(length[a]);
-        frame.origin[a] = narrow(origin[a]);
-        if (aligned && axes[a][a] < 0) {
-            // Sample n-1 becomes index 0: it sits at origin + (n-1) * step.
-            frame.origin[a] = narrow(origin[a] + axes[a][a] * double(dims[a] - 1));
-            frame.flipped[a] = true;
-            flips += std::string(flips.empty() ? "" : ", ") + "xyz"[a] + " flipped";
-        }
-    }
-    frame.note = aligned         ? (flips.empty() ? "axis-aligned" : "axis-aligned (" + flips + ")")
-                 : orthogonal    ? "oblique: rotation dropped, spacing = step lengths, origin = sample (0,0,0)"
-                                 : "sheared: shear and rotation dropped, spacing = step lengths, origin = sample (0,0,0)";
+    frame.orientation = orientation_code(frame.matrix);
+    frame.note = frame.orientation + ", " +
+                 (aligned ? (permuted ? "axis-aligned, axes permuted" : "axis-aligned")
+                          : orthogonal ? "oblique" : "sheared");
     return frame;
 }
 
-void place_in_world(Volume& volume, const WorldFrame& frame) {
-    volume.spacing = frame.spacing;
-    volume.origin = frame.origin;
-    for (int a = 0; a < 3; ++a)
-        if (frame.flipped[a]) flip(volume, a);
+void flip_lps_ras(std::array<std::array<double, 3>, 3>& axes, std::array<double, 3>& origin) {
+    for (auto& axis : axes) axis[0] = -axis[0], axis[1] = -axis[1];
+    origin[0] = -origin[0], origin[1] = -origin[1];
 }
+
+std::string orientation_code(const std::array<std::array<double, 4>, 4>& m) {
+    static constexpr char kLetters[3][2] = {{'R', 'L'}, {'A', 'P'}, {'S', 'I'}};
+    // nibabel's io_orientation: the nearest rotation to the frame's linear
+    // part (its polar decomposition; here by Newton's iteration R <- (R +
+    // R^-T) / 2, which converges for any invertible matrix), then, index
+    // axis by index axis, the world axis it steps along most among those
+    // no earlier index axis took.
+    glm::dmat3 r(1.0);
+    for (int c = 0; c < 3; ++c)
+        for (int w = 0; w < 3; ++w) r[c][w] = m[w][c];
+    for (int iteration = 0; iteration < 100; ++iteration) {
+        const glm::dmat3 next = 0.5 * (r + glm::transpose(glm::inverse(r)));
+        double change = 0;
+        for (int c = 0; c < 3; ++c) change = std::max(change, glm::length(next[c] - r[c]));
+        r = next;
+        if (change < 1e-15) break;
+    }
+    std::string code;
+    for (int a = 0; a < 3; ++a) {
+        int along = 0;
+        for (int w = 1; w < 3; ++w)
+            if (std::abs(r[a][w]) > std::abs(r[a][along])) along = w;
+        code += kLetters[along][r[a][along] < 0];
+        for (int later = 0; later < 3; ++later) r[later][along] = 0;
+    }
+    return code;
+}
+
+glm::dmat4 to_glm(const std::array<std::array<double, 4>, 4>& matrix) {
+    glm::dmat4 m(1.0);
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) m[c][r] = matrix[r][c];
+    return m;
+}
+
+std::array<std::array<double, 4>, 4> from_glm(const glm::dmat4& m) {
+    std::array<std::array<double, 4>, 4> matrix{};
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) matrix[r][c] = m[c][r];
+    return matrix;
+}
+
+void place_in_world(Volume& volume, const WorldFrame& frame) { volume.set_index_to_world(to_glm(frame.matrix)); }
 
 }  // namespace vkiso::io
