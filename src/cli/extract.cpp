@@ -63,7 +63,7 @@ void run_extract(const ExtractArgs& a) {
     // samples: compiling shaders (on the host, on lavapipe) has handed its
     // memory back by the time they arrive.
     const io::RawOptions raw = a.file.empty() ? io::RawOptions{} : a.raw.parse();
-    const io::RawOptions* raw_ptr = raw.type.empty() ? nullptr : &raw;
+    const io::RawOptions* raw_ptr = io::given(raw);
     SampleType type = SampleType::f32;
     objects::Object object;
     std::array<std::size_t, 3> object_grid{};

@@ -32,7 +32,7 @@ void run_info(const InfoArgs& a) {
     const io::RawOptions raw = a.raw.parse();
     auto progress = std::make_unique<Progress>(!a.quiet);
     progress->stage("reading " + std::filesystem::path(a.file).filename().string());
-    const io::VolumeFile f = io::read_volume_file(a.file, raw.type.empty() ? nullptr : &raw, progress->callback());
+    const io::VolumeFile f = io::read_volume_file(a.file, io::given(raw), progress->callback());
     progress->stage("statistics");
     const io::VolumeStats st = io::volume_stats(f.volume);
     progress.reset();

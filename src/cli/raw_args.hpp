@@ -21,7 +21,7 @@ struct RawArgs {
 inline void add_raw_options(CLI::App* cmd, RawArgs& raw) {
     cmd->add_option("--raw-dims", raw.dims, "Raw FILE: X,Y,Z samples");
     cmd->add_option("--raw-type", raw.type, "Raw FILE: u8, i8, u16, i16, u32, i32, f32 or f64");
-    cmd->add_option("--spacing", raw.spacing, "Raw FILE: SX,SY,SZ sample spacing (default 1,1,1)");
+    cmd->add_option("--spacing", raw.spacing, "Raw FILE or TIFF stack: SX,SY,SZ sample spacing (raw default 1,1,1; TIFF: the file's)");
     cmd->add_flag("--raw-big-endian", raw.big_endian, "Raw FILE: samples are big-endian");
 }
 

@@ -85,7 +85,7 @@ public:
     }
 
 private:
-    const io::RawOptions* raw_ptr() const { return raw_.type.empty() ? nullptr : &raw_; }
+    const io::RawOptions* raw_ptr() const { return io::given(raw_); }
     // The samples of the grid's first, middle and last planes.
     std::uint64_t planes_digest() const {
         Digest d;

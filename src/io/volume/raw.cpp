@@ -11,13 +11,19 @@ RawOptions parse_raw_options(std::string_view dims, std::string_view type, std::
                              bool big_endian) {
     RawOptions raw;
     if (dims.empty() && type.empty() && spacing.empty()) return raw;
-    if (dims.empty() || type.empty()) throw Error("a raw volume needs both --raw-dims X,Y,Z and --raw-type T");
-    std::string d(dims);
-    for (char& c : d)
-        if (c == ',' || c == 'x') c = ' ';
-    const auto w = words(d);
-    if (w.size() != 3) throw Error("--raw-dims '" + std::string(dims) + "' is not X,Y,Z");
-    for (int a = 0; a < 3; ++a) raw.dims[a] = parse_size(w[a], "--raw-dims", "axis");
+    raw.spacing_given = !spacing.empty();
+    // --spacing alone is not a raw file but a TIFF stack's spacing (read_volume_file).
+    const bool spacing_only = dims.empty() && type.empty();
+    if (!spacing_only && (dims.empty() || type.empty()))
+        throw Error("a raw volume needs both --raw-dims X,Y,Z and --raw-type T");
+    if (!spacing_only) {
+        std::string d(dims);
+        for (char& c : d)
+            if (c == ',' || c == 'x') c = ' ';
+        const auto w = words(d);
+        if (w.size() != 3) throw Error("--raw-dims '" + std::string(dims) + "' is not X,Y,Z");
+        for (int a = 0; a < 3; ++a) raw.dims[a] = parse_size(w[a], "--raw-dims", "axis");
+    }
     // An unknown type is refused by parse_raw, which names the file.
     raw.type = type;
     if (!spacing.empty()) {

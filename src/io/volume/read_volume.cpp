@@ -6,6 +6,7 @@
 #include "volume_formats.hpp"
 
 #include <bit>
+#include <optional>
 #include <cstring>
 #include <vector>
 
@@ -30,16 +31,52 @@ constexpr Format kFormats[] = {
         const PlaneSpan* planes, const MappedFile* mapped) { return parse_nifti(bytes, name, progress, planes, mapped); }},
     {{".nrrd", ".nhdr"}, parse_nrrd},
     {{".mha", ".mhd"}, parse_metaimage},
+    {{".tif", ".tiff"},  // and a folder of them (read_folder); --spacing alone goes to parse_tiff (read_file)
+     [](std::string_view bytes, const std::string& name, const std::filesystem::path&, const ProgressFn& progress,
+        const PlaneSpan* planes, const MappedFile* mapped) { return parse_tiff(bytes, name, nullptr, progress, planes, mapped); }},
 };
 
 const Format* format_of(const std::filesystem::path& path, const RawOptions* raw) {
     const std::string file = lower_case(path.filename().string());
     for (const Format& f : kFormats)
         if (ends_with(file, f.endings[0]) || ends_with(file, f.endings[1])) return &f;
-    if (!raw)
+    if (!raw || raw->type.empty())
         throw Error(path.string() + ": unknown volume format (expected " + volume_extensions() +
                     ", or raw with --raw-dims and --raw-type)");
     return nullptr;
+}
+
+bool is_tiff(const Format* format) { return format && format->endings[0] == ".tif"; }
+
+// --spacing without --raw-dims: a TIFF stack's spacing (RawOptions::spacing_given).
+const glm::vec3* spacing_override(const RawOptions* raw) {
+    return raw && raw->type.empty() && raw->spacing_given ? &raw->spacing : nullptr;
+}
+
+// A folder read as one volume (a TIFF stack), or null when `path` is not a
+// folder. Kept apart from the files' table so that other folder formats sit beside it.
+std::optional<VolumeFile> read_folder(const std::filesystem::path& path, const RawOptions* raw,
+                                      const ProgressFn& progress, const PlaneSpan* planes) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(path, ec)) return std::nullopt;
+    if (raw && !raw->type.empty()) throw Error(path.string() + ": a folder, not a raw file (--raw-dims)");
+    if (tiff_stack_in(path)) return read_tiff_folder(path, spacing_override(raw), progress, planes);
+    throw Error(path.string() + ": a folder that holds no .tif or .tiff slices");
+}
+
+// One file by its format (not validated).
+VolumeFile read_file(const std::filesystem::path& path, const RawOptions* raw, const ProgressFn& progress,
+                     const PlaneSpan* planes) {
+    const Format* format = format_of(path, raw);
+    const std::string name = path.string();
+    if (spacing_override(raw) && !is_tiff(format))
+        throw Error(name + ": --spacing without --raw-dims sets a TIFF stack's spacing; this file's header gives its own");
+    // Mapped, not read into memory: the samples are copied out of it and
+    // its pages handed back as they go (place_samples).
+    const MappedFile file(path);
+    if (raw && !raw->type.empty()) return parse_raw(file.bytes(), name, *raw, progress, planes, &file);
+    if (const glm::vec3* spacing = spacing_override(raw)) return parse_tiff(file.bytes(), name, spacing, progress, planes, &file);
+    return format->parse(file.bytes(), name, path.parent_path(), progress, planes, &file);
 }
 
 }  // namespace
@@ -132,23 +169,15 @@ VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string fo
 }
 
 VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw, const ProgressFn& progress) {
-    const Format* format = format_of(path, raw);
-    const std::string name = path.string();
-    // Mapped, not read into memory: the samples are copied out of it and
-    // its pages handed back as they go (place_samples).
-    const MappedFile file(path);
-    VolumeFile result = raw ? parse_raw(file.bytes(), name, *raw, progress, nullptr, &file)
-                            : format->parse(file.bytes(), name, path.parent_path(), progress, nullptr, &file);
-    result.volume.validate(name);
+    std::optional<VolumeFile> folder = read_folder(path, raw, progress, nullptr);
+    VolumeFile result = folder ? std::move(*folder) : read_file(path, raw, progress, nullptr);
+    result.volume.validate(path.string());
     return result;
 }
 
 VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes) {
-    const Format* format = format_of(path, raw);
-    const MappedFile file(path);
-    const std::string name = path.string();
-    return raw ? parse_raw(file.bytes(), name, *raw, {}, &planes, &file)
-               : format->parse(file.bytes(), name, path.parent_path(), {}, &planes, &file);
+    std::optional<VolumeFile> folder = read_folder(path, raw, {}, &planes);
+    return folder ? std::move(*folder) : read_file(path, raw, {}, &planes);
 }
 
 Volume read_volume(const std::filesystem::path& path, const RawOptions* raw) {

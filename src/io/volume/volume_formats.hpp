@@ -37,6 +37,28 @@ VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawO
                      const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr,
                        const MappedFile* mapped = nullptr);
 
+// TIFF (tiff.cpp): a multi-page file, every page one z-plane. `spacing`:
+// the command line's --spacing, which overrides the file's (ImageJ's
+// description, the resolution tags); null: the file's.
+VolumeFile parse_tiff(std::string_view bytes, const std::string& name, const glm::vec3* spacing = nullptr,
+                      const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr,
+                      const MappedFile* mapped = nullptr);
+
+// Whether `dir` is a folder that holds .tif or .tiff files (read_tiff_folder
+// reads it); false for anything else, without throwing.
+bool tiff_stack_in(const std::filesystem::path& dir);
+
+// A folder's .tif/.tiff files (not hidden ones), one 2-D page each, as the
+// z-planes of a volume in natural name order ("s2" before "s10": runs of
+// digits compare as numbers). Only the files of `planes` are read, and the
+// first's header. Slices of another size or type than the first are refused,
+// naming the file. `spacing` as for parse_tiff.
+VolumeFile read_tiff_folder(const std::filesystem::path& dir, const glm::vec3* spacing = nullptr,
+                            const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr);
+
+// The order read_tiff_folder reads its files in: natural name order.
+bool natural_less(std::string_view a, std::string_view b);
+
 // What a header says of its samples, apart from where their bytes are.
 struct SampleLayout {
     std::array<std::size_t, 3> dims{};

@@ -25,11 +25,20 @@ struct RawOptions {
     std::string type;
     glm::vec3 spacing{1.0f};
     bool big_endian = false;
+    // --spacing was given. With no type (no --raw-dims, --raw-type) it is not
+    // a raw file: the spacing overrides a TIFF stack's, which TIFF files
+    // often lack; any other format refuses it (its header has its own).
+    bool spacing_given = false;
 };
 
+// `raw`, where the command line gave any of it (a raw file, or --spacing
+// alone); else null: what read_volume_file and read_volume_planes take.
+inline const RawOptions* given(const RawOptions& raw) { return raw.type.empty() && !raw.spacing_given ? nullptr : &raw; }
+
 // The command line's --raw-dims X,Y,Z, --raw-type T and --spacing SX,SY,SZ.
-// All empty: not raw (the result's type is empty). Throws vkiso::Error when
-// only some are given or one does not parse.
+// All empty: not raw (the result's type is empty). --spacing alone: not raw
+// either, but spacing_given (a TIFF stack's spacing). Throws vkiso::Error
+// when only one of --raw-dims and --raw-type is given or one does not parse.
 RawOptions parse_raw_options(std::string_view dims, std::string_view type, std::string_view spacing,
                              bool big_endian = false);
 
@@ -44,15 +53,17 @@ struct VolumeFile {
     Volume volume;
     std::array<std::size_t, 3> grid{};  // the file's samples per axis: volume's, unless some planes were read
     bool compressed = false;            // the samples are a gzip or zlib stream (not readable by offset)
-    std::string format;  // "NIfTI-1", "NIfTI-2", "NRRD", "MetaImage", "raw"
+    std::string format;  // "NIfTI-1", "NIfTI-2", "NRRD", "MetaImage", "TIFF", "raw"
     StoredType stored = StoredType::f32;  // the samples' type in the file; volume.type: in memory (kept_type)
     std::string frame;  // where the world coordinates came from, e.g. "sform (code 4), axis-aligned"
     WorldFrame world;   // the file's matrix, and what of it the volume's spacing and origin hold
 };
 
 // Reads `path`, picking the reader from its extension (.nii, .nii.gz, .nrrd,
-// .nhdr, .mha, .mhd); with `raw` given, reads it as headerless raw whatever its
-// name. The volume is validated (NaN or infinite samples are refused, naming
+// .nhdr, .mha, .mhd, .tif, .tiff), or a folder of .tif/.tiff slices as a TIFF
+// stack; with `raw` given and its type set, reads it as headerless raw
+// whatever its name; with only raw->spacing_given, that spacing is a TIFF
+// stack's (any other format refuses it). The volume is validated (NaN or infinite samples are refused, naming
 // the index). `progress`, if given, hears the fraction read.
 VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw = nullptr,
                             const ProgressFn& progress = {});
