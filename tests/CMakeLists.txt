@@ -54,6 +54,8 @@ add_test(NAME gpu_test_gpu_assisted COMMAND gpu_test
 set_tests_properties(gpu_test_gpu_assisted PROPERTIES ENVIRONMENT
   "VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_GPU_ASSISTED_EXT;VKISO_VALIDATION=1;ASAN_OPTIONS=detect_leaks=0;VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
 vkiso_test(io_readers_test)
+vkiso_test(io_tiff_test)
+target_link_libraries(io_tiff_test PRIVATE TIFF::TIFF)  # its files are written with libtiff
 vkiso_test(io_planes_test)
 vkiso_test(io_bad_input_test)
 vkiso_test(io_cli_test)

@@ -96,7 +96,11 @@ int error_handler(TIFF*, void* user, const char* module, const char* fmt, va_lis
     if (s.error.empty()) {
         char text[512];
         std::vsnprintf(text, sizeof text, fmt, ap);
-        s.error = std::string(module ? module : "libtiff") + ": " + text;
+        // libtiff names a function as the module, or the file (which the error names already).
+        const bool named = module && *module && s.name != module;
+        std::string message = text;
+        for (std::size_t at; (at = message.find(s.name + ": ")) != std::string::npos;) message.erase(at, s.name.size() + 2);
+        s.error = named ? std::string(module) + ": " + message : message;
         std::replace(s.error.begin(), s.error.end(), '\n', ' ');
     }
     return 1;  // handled: libtiff's global handler (stderr) is not called
@@ -345,25 +349,20 @@ Spacing spacing_of(TIFF* tif, const std::optional<ImageJ>& ij, const glm::vec3* 
         return s;
     }
     const auto unit = tag_or<std::uint16_t>(tif, TIFFTAG_RESOLUTIONUNIT, RESUNIT_INCH);
-    std::vector<std::string> from;
     float xres = 0, yres = 0;
     const bool tags = TIFFGetField(tif, TIFFTAG_XRESOLUTION, &xres) && TIFFGetField(tif, TIFFTAG_YRESOLUTION, &yres) &&
                       xres > 0 && yres > 0 && std::isfinite(1.0 / xres) && std::isfinite(1.0 / yres);
     if (tags && (ij || unit != RESUNIT_INCH)) {
         s.step[0] = 1.0 / double(xres), s.step[1] = 1.0 / double(yres);
-        from.push_back("resolution tags (x, y)");
-    } else if (tags) {
-        from.push_back("resolution in dots per inch ignored");
+        s.source = "x, y: resolution tags";
+    } else {
+        s.source = tags ? "x, y: 1 (a resolution in dots per inch, ignored)" : "x, y: 1 (not given)";
     }
-    if (ij && ij->spacing) {
-        s.step[2] = *ij->spacing;
-        from.push_back("ImageJ spacing (z)");
-    }
-    if (from.empty() || (from.size() == 1 && !ij)) from.push_back("no spacing given: 1");
-    for (const std::string& f : from) s.source += (s.source.empty() ? "" : ", ") + f;
+    if (ij && ij->spacing) s.step[2] = *ij->spacing;
+    s.source += ij && ij->spacing ? "; z: ImageJ spacing" : "; z: 1 (not given)";
     const std::string unit_name = ij && !ij->unit.empty() ? ij->unit : unit == RESUNIT_CENTIMETER ? "cm" : "";
-    if (!unit_name.empty()) s.source += ", unit " + unit_name;
-    s.source += ", origin 0";
+    if (!unit_name.empty()) s.source += "; unit " + unit_name;
+    s.source += "; origin 0";
     return s;
 }
 
@@ -394,8 +393,10 @@ VolumeFile parse_tiff(std::string_view bytes, const std::string& name, const glm
     const auto ij = imagej_of(tif);
     refuse_hyperstack(ij, name);
     const Spacing s = spacing_of(tif, ij, spacing);
+    // A chain of pages that breaks off (a truncated file) is an error, not a shorter stack.
+    t.source->error.clear();
     const tdir_t pages = TIFFNumberOfDirectories(tif);
-    if (pages == 0) t.fail(name, "no readable pages");
+    if (pages == 0 || !t.source->error.empty()) t.fail(name, "no readable pages");
     const SampleLayout layout = layout_of(first, pages, s, name);
     checked_extent(layout.dims, first.type, name, {}, held_planes(planes));
     // Every page claimed must be able to come out of the file's bytes, before
