@@ -19,10 +19,10 @@ target_include_directories(vkiso_io_fuzz PUBLIC ${CMAKE_SOURCE_DIR}/include ${VK
 add_dependencies(vkiso_io_fuzz vkiso_tables)
 target_compile_options(vkiso_io_fuzz PRIVATE -fsanitize=fuzzer-no-link ${VKISO_FUZZ_SANITIZERS})
 target_link_libraries(vkiso_io_fuzz PUBLIC glm::glm ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads
-                      PRIVATE vkiso_warnings)
+                      TIFF::TIFF PRIVATE vkiso_warnings)  # libtiff itself is Debian's, not instrumented
 
 add_custom_target(vkiso_fuzzers)
-foreach(reader nifti nrrd metaimage raw ply)
+foreach(reader nifti nrrd metaimage raw tiff ply)
   add_executable(fuzz_${reader} ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_${reader}.cpp)
   target_compile_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer ${VKISO_FUZZ_SANITIZERS})
   target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer ${VKISO_FUZZ_SANITIZERS})

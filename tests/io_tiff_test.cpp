@@ -427,6 +427,28 @@ TEST(TiffRefuses, TruncatedOrCorruptFilesWithOneLineNamingThem) {
     EXPECT_NE(error_of([&] { io::parse_tiff("P5 not a tiff", "pgm.tif"); }).find("not a TIFF"), std::string::npos);
 }
 
+// The fuzzer's seeds (tests/fuzz/corpus/tiff/, written with tifffile and
+// tiffcp) hold the corpus's grid: sample (i, j, k) = i + 10 j + 100 k on
+// 4 x 3 x 2, spacing (0.5, 2) in x and y where the file gives it, z 3 with ImageJ's.
+TEST(TiffCorpus, SeedsHoldTheCorpusGrid) {
+    int seeds = 0;
+    for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(VKISO_TESTS_DIR) / "fuzz/corpus/tiff")) {
+        const std::string file = e.path().filename().string();
+        if (file.rfind("valid-", 0) != 0) continue;
+        ++seeds;
+        const Volume v = io::read_volume(e.path());
+        ASSERT_EQ(v.nx, 4u) << file;
+        ASSERT_EQ(v.ny, 3u) << file;
+        ASSERT_EQ(v.nz, 2u) << file;
+        for (std::size_t k = 0; k < 2; ++k)
+            for (std::size_t j = 0; j < 3; ++j)
+                for (std::size_t i = 0; i < 4; ++i) ASSERT_EQ(v.at(i, j, k), float(i + 10 * j + 100 * k)) << file;
+        const bool imagej = file.find("imagej") != std::string::npos, cm = file.find("-cm") != std::string::npos;
+        EXPECT_EQ(v.spacing, imagej ? glm::vec3(0.5f, 2.0f, 3.0f) : cm ? glm::vec3(0.5f, 2.0f, 1.0f) : glm::vec3(1.0f)) << file;
+    }
+    EXPECT_GE(seeds, 5);
+}
+
 constexpr const char* kCh2 = "/usr/share/mricron/templates/ch2.nii.gz";
 
 TEST(TiffRealData, Ch2WrittenAsATiffStackReadsAsItsNifti) {
