@@ -50,7 +50,14 @@ struct Source {
     std::string name;
     std::uint64_t pos = 0;
     std::string error;
+    // Small reads from the file (libtiff reads each page's directory a few
+    // bytes at a time) come from one larger read kept here: a pread and an
+    // fstat apiece would cost more than the samples.
+    std::vector<char> window;
+    std::size_t window_at = 0;
 };
+
+constexpr std::size_t kSmallRead = 16 << 10, kWindow = 64 << 10;
 
 tmsize_t read_proc(thandle_t handle, void* buf, tmsize_t size) {
     auto& s = *static_cast<Source*>(handle);
@@ -61,7 +68,17 @@ tmsize_t read_proc(thandle_t handle, void* buf, tmsize_t size) {
                            std::size_t(part.data() - s.mapped->bytes().data()) + n > MappedFile::kHeadBytes;
     if (from_file) {
         try {
-            s.mapped->read(part, buf, s.name);
+            const std::size_t at = std::size_t(s.pos);
+            if (n > kSmallRead) {
+                s.mapped->read(part, buf, s.name);
+            } else {
+                if (at < s.window_at || at + n > s.window_at + s.window.size()) {
+                    s.window_at = at;
+                    s.window.resize(std::min(kWindow, s.bytes.size() - at));
+                    s.mapped->read(s.bytes.substr(at, s.window.size()), s.window.data(), s.name);
+                }
+                std::memcpy(buf, s.window.data() + (at - s.window_at), n);
+            }
         } catch (const Error& e) {
             if (s.error.empty()) s.error = e.what();
             return -1;
@@ -473,20 +490,22 @@ VolumeFile read_tiff_folder(const std::filesystem::path& dir, const glm::vec3* s
     const std::string name = dir.string();
     const std::vector<std::filesystem::path> files = tiff_slices(dir);
     if (files.empty()) throw Error(name + ": a folder with no .tif or .tiff slices");
-    // A slice: opened once, read once, its single page checked against the first's.
+    // A slice: read into memory once (a folder holds many small files, for
+    // which mapping each costs more than reading it), opened once, its single
+    // page checked against the first's.
     struct Slice {
-        std::unique_ptr<MappedFile> file;  // where its handle reads from, so it must not move
+        std::unique_ptr<std::string> bytes;  // what its handle reads, so it must not move
         OpenTiff tiff;
         Page page;
     };
     auto open_slice = [&](std::size_t k) {
         const std::string file_name = files[k].string();
-        auto file = std::make_unique<MappedFile>(files[k]);
-        OpenTiff t = open_tiff(file->bytes(), file_name, file.get());
+        auto bytes = std::make_unique<std::string>(read_file(files[k]));
+        OpenTiff t = open_tiff(*bytes, file_name, nullptr);
         const Page page = page_of(t, file_name);
         if (!TIFFLastDirectory(t.tif.get()))
             throw Error(file_name + ": a slice of several pages; a folder's slices must each be one 2-D page");
-        return Slice{std::move(file), std::move(t), page};
+        return Slice{std::move(bytes), std::move(t), page};
     };
     const Slice first = open_slice(0);
     const auto ij = imagej_of(first.tiff.tif.get());
