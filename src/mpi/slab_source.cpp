@@ -1,5 +1,6 @@
 #include "slab_source.hpp"
 
+#include <io/volume/volume_formats.hpp>  // tiff_folder_slices
 #include <objects/objects.hpp>
 
 #include <algorithm>
@@ -16,7 +17,15 @@ namespace {
 
 // The file's size, and its first and last 64 KiB (a header's bytes,
 // whatever the format, and the end of the samples).
+// A folder (a TIFF stack): how many slices, and their names and sizes in
+// the order read (the samples are digested by planes_digest).
 std::pair<std::uint64_t, std::uint64_t> file_digest(const std::string& path) {
+    if (std::error_code ec; std::filesystem::is_directory(path, ec)) {
+        const auto slices = io::tiff_folder_slices(path);
+        Digest d;
+        for (const auto& f : slices) d.text(f.filename().string()).value(std::uint64_t(std::filesystem::file_size(f, ec)));
+        return {slices.size(), d.get()};
+    }
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) throw Error(path + ": " + std::strerror(errno));
     struct Closer {
@@ -114,7 +123,7 @@ std::unique_ptr<SlabSource> open_source(const std::string& file, const std::stri
                                         const io::RawOptions& raw) {
     if (object.empty() == file.empty()) throw Error("extract: give exactly one of FILE or --object NAME[:key=value,...]");
     if (!object.empty()) {
-        if (!raw.type.empty())
+        if (io::given(raw))
             throw Error("extract: --raw-dims, --raw-type and --spacing describe a raw FILE, not an --object");
         return std::make_unique<ObjectSource>(object, grid);
     }

@@ -464,7 +464,7 @@ bool natural_less(std::string_view a, std::string_view b) {
     return a < b;  // equal but for leading zeros: "s01" before "s1"
 }
 
-std::vector<std::filesystem::path> tiff_slices(const std::filesystem::path& dir) {
+std::vector<std::filesystem::path> tiff_folder_slices(const std::filesystem::path& dir) {
     std::vector<std::filesystem::path> slices;
     std::error_code ec;
     for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
@@ -482,13 +482,13 @@ std::vector<std::filesystem::path> tiff_slices(const std::filesystem::path& dir)
 
 bool tiff_stack_in(const std::filesystem::path& dir) {
     std::error_code ec;
-    return std::filesystem::is_directory(dir, ec) && !tiff_slices(dir).empty();
+    return std::filesystem::is_directory(dir, ec) && !tiff_folder_slices(dir).empty();
 }
 
 VolumeFile read_tiff_folder(const std::filesystem::path& dir, const glm::vec3* spacing, const ProgressFn& progress,
                             const PlaneSpan* planes) {
     const std::string name = dir.string();
-    const std::vector<std::filesystem::path> files = tiff_slices(dir);
+    const std::vector<std::filesystem::path> files = tiff_folder_slices(dir);
     if (files.empty()) throw Error(name + ": a folder with no .tif or .tiff slices");
     // A slice: read into memory once (a folder holds many small files, for
     // which mapping each costs more than reading it), opened once, its single

@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <string_view>
+#include <vector>
 
 namespace vkiso::io {
 
@@ -55,6 +56,10 @@ bool tiff_stack_in(const std::filesystem::path& dir);
 // naming the file. `spacing` as for parse_tiff.
 VolumeFile read_tiff_folder(const std::filesystem::path& dir, const glm::vec3* spacing = nullptr,
                             const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr);
+
+// The files read_tiff_folder reads, in the order it reads them. Throws
+// vkiso::Error when the folder cannot be listed.
+std::vector<std::filesystem::path> tiff_folder_slices(const std::filesystem::path& dir);
 
 // The order read_tiff_folder reads its files in: natural name order.
 bool natural_less(std::string_view a, std::string_view b);
