@@ -166,6 +166,9 @@ if(VKISO_PYTHON)
 endif()
 
 # --- benchmarks: separate executables, built but never run by ctest ---------
+# Reading volume files (bench/tiff_vs_nifti.sh: TIFF beside NIfTI, issue 28).
+add_executable(vkiso_bench_read EXCLUDE_FROM_ALL bench/read_bench.cpp)
+target_link_libraries(vkiso_bench_read PRIVATE vkiso_tools vkiso_internal_paths vkiso_warnings)
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(vkiso_bench_hausdorff bench/hausdorff_bench.cpp)
