@@ -388,8 +388,12 @@ TEST(TiffRefuses, AnImageJHyperstack) {
 TEST(TiffRefuses, ASinglePage) {
     const auto dir = test::scratch_dir("tiff-single");
     write_tiff(dir / "one.tif", field(9, 7, 1));
-    const std::string e = error_of([&] { io::read_volume_file(dir / "one.tif"); });
-    EXPECT_NE(e.find("one.tif"), std::string::npos) << e;
+    std::string e = error_of([&] { io::read_volume_file(dir / "one.tif"); });
+    EXPECT_NE(e.find("one.tif: a single page"), std::string::npos) << e;
+    std::filesystem::create_directories(dir / "folder");
+    write_tiff(dir / "folder" / "only.tif", field(9, 7, 1));
+    e = error_of([&] { io::read_volume_file(dir / "folder"); });
+    EXPECT_NE(e.find("a single .tif or .tiff slice"), std::string::npos) << e;
 }
 
 // Every cut of a file is refused with one line naming it, never a crash;

@@ -414,6 +414,7 @@ VolumeFile parse_tiff(std::string_view bytes, const std::string& name, const glm
     t.source->error.clear();
     const tdir_t pages = TIFFNumberOfDirectories(tif);
     if (pages == 0 || !t.source->error.empty()) t.fail(name, "no readable pages");
+    if (pages == 1) throw Error(name + ": a single page (a 2-D image); a stack needs at least 2 pages");
     const SampleLayout layout = layout_of(first, pages, s, name);
     checked_extent(layout.dims, first.type, name, {}, held_planes(planes));
     // Every page claimed must be able to come out of the file's bytes, before
@@ -490,6 +491,7 @@ VolumeFile read_tiff_folder(const std::filesystem::path& dir, const glm::vec3* s
     const std::string name = dir.string();
     const std::vector<std::filesystem::path> files = tiff_folder_slices(dir);
     if (files.empty()) throw Error(name + ": a folder with no .tif or .tiff slices");
+    if (files.size() == 1) throw Error(name + ": a single .tif or .tiff slice; a stack needs at least 2");
     // A slice: read into memory once (a folder holds many small files, for
     // which mapping each costs more than reading it), opened once, its single
     // page checked against the first's.
