@@ -25,7 +25,8 @@ $SUDO apt-get install -y --no-install-recommends python3-vtk9 python3-numpy
 # MPI (12): Open MPI for vkiso-mpi.
 $SUDO apt-get install -y --no-install-recommends libpng-dev pybind11-dev python3-dev python3-pytest python3-skimage \
   libopenmpi-dev openmpi-bin
-# TIFF stacks (issue 28): libtiff.
-$SUDO apt-get install -y --no-install-recommends libtiff-dev
+# TIFF stacks (issue 28): libtiff; tifffile writes the stacks tests/mpi_extract.sh
+# and bench/tiff_vs_nifti.sh read (with nibabel, for the latter).
+$SUDO apt-get install -y --no-install-recommends libtiff-dev python3-tifffile python3-nibabel
 # The Khronos glTF validator, pinned in tests/node/package.json; the tests find it there.
 npm install --prefix "$(dirname "$0")/../tests/node" --no-audit --no-fund

@@ -53,6 +53,23 @@ printf 'ObjectType = Image\nNDims = 3\nTransformMatrix = -1 0 0 0 1 0 0 0 -1\nOf
 { printf 'skip!'; cat random.raw; } >random.dat
 same_file mhd-flipped flipped.mhd --iso 127.5 --method mt5 --device cpu && reads_by_offset mhd-flipped
 
+# TIFF stacks (issue 28), written with tifffile: a Deflate multi-page file and
+# a folder of slices, each rank decoding only its own pages or files.
+if /usr/bin/python3 -c "import numpy, tifffile" 2>/dev/null; then
+  /usr/bin/python3 - <<'PY'
+import os, numpy as np, tifffile
+a = np.fromfile("random.raw", np.uint8).reshape(17, 19, 23)  # z, y, x
+tifffile.imwrite("random.tif", a, photometric="minisblack", compression="zlib")
+os.makedirs("slices", exist_ok=True)
+for k in range(a.shape[0]):
+    tifffile.imwrite("slices/r%d.tif" % k, a[k], photometric="minisblack")
+PY
+  same_file tiff-mc random.tif --iso 127.5 --method mc --device cpu && reads_by_offset tiff-mc
+  same_file tiff-folder-mt5 slices --spacing 1,1,2 --iso 127.5 --method mt5 --device cpu && reads_by_offset tiff-folder-mt5
+else
+  echo "skip TIFF: /usr/bin/python3 has no tifffile (python3-tifffile)"
+fi
+
 ch2=/usr/share/mricron/templates/ch2.nii.gz
 if [ -f "$ch2" ]; then
   same_file ch2-mc "$ch2" --iso 49.5 --method mc --device cpu

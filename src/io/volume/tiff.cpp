@@ -8,7 +8,8 @@
 // or a palette), other bit depths and compressions, pages or slices that
 // differ in size or type, ImageJ hyperstacks (several channels or frames).
 //
-// Rows run along y from the page's first (top) row, pages (or slices) along z.
+// Rows run along y from the page's first (top) row, pages (or slices) along z
+// (the Orientation tag is not read).
 // World coordinates: the spacing on the diagonal, origin 0. The spacing is
 // --spacing where given; else x and y from the XResolution and YResolution
 // tags (pixels per unit: spacing = 1 / resolution; a resolution in pixels per
@@ -18,7 +19,8 @@
 //
 // libtiff reads the bytes through our own procedures (TIFFClientOpenExt), so
 // the fuzzer drives the same code as a file, and a mapped file's samples are
-// read with pread (MappedFile::read), not through its pages. Its errors and
+// read with pread (MappedFile::read), not through its pages; a folder's
+// slices, small files as a rule, are each read into memory once. Its errors and
 // warnings go to per-open handlers (TIFFOpenOptions, no global state): the
 // first error becomes the vkiso::Error, warnings are dropped.
 #include <io/file_bytes.hpp>
@@ -425,7 +427,8 @@ VolumeFile parse_tiff(std::string_view bytes, const std::string& name, const glm
                     " cannot come out of the file's " + std::to_string(bytes.size()) + " bytes");
     const PlaneSpan span = stored_planes(layout, planes, name);
     Planes volume(first, span.end - span.begin);
-    if (span.begin > 0 && span.begin < span.end && !TIFFSetDirectory(tif, tdir_t(span.begin))) t.fail(page_name(name, span.begin), "cannot read this page");
+    if (span.begin > 0 && span.begin < span.end && !TIFFSetDirectory(tif, tdir_t(span.begin)))
+        t.fail(page_name(name, span.begin), "cannot read this page");
     for (std::size_t k = span.begin; k < span.end; ++k) {
         const std::string where = page_name(name, k);
         t.source->error.clear();  // a message from before is not this page's
