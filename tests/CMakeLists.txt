@@ -75,6 +75,7 @@ vkiso_test(io_atomic_write_test)
 vkiso_test(cpu_test)
 vkiso_test(volume_types_test)
 vkiso_test(backend_test)
+vkiso_test(labels_test)
 
 # bench/compare_vtk.py against VTK's Flying Edges (issue 9), only where
 # Debian's VTK is importable: the script runs, vkiso mc's triangle count on

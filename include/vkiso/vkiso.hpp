@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -316,5 +317,43 @@ private:
     struct State;
     std::unique_ptr<State> state_;
 };
+
+}  // namespace vkiso
+
+// --- Label maps (issue 28) ---------------------------------------------------
+namespace vkiso {
+
+// How to extract a label map's surfaces: discrete Marching Cubes, one closed
+// surface per label, every label in one pass over the volume (docs/labels.md).
+struct LabelOptions {
+    // The labels to extract; empty: every value the volume holds but 0 (the
+    // background, as VTK users expect). Each must be present in the volume.
+    std::vector<std::int64_t> labels;
+    // "cpu" (all cores) or "reference" (the one-thread oracle, the same
+    // bytes); "auto" runs on "cpu" and says so in ExtractInfo::fallback.
+    // Vulkan devices ("lavapipe", "gpu", "gpu:K") are refused: label maps have
+    // no GPU path yet.
+    std::string device = "cpu";
+    // true: neighbouring labels' surfaces coincide exactly wherever a cell holds
+    // two values (and every face's cut is decided by its values alone); false:
+    // each label takes its own Marching Cubes case everywhere, as
+    // vtkDiscreteFlyingEdges3D does (the same triangle counts as VTK).
+    bool shared_faces = true;
+};
+
+// Every distinct value of a label map, ascending. Throws vkiso::Error unless
+// the view validates and holds integers only (an f32 map: whole numbers of
+// magnitude below 2^24, naming the first sample that is not).
+std::vector<std::int64_t> labels_present(const VolumeView& volume);
+
+// One mesh per label, keyed by label. Label L's mesh is Marching Cubes on its
+// indicator (1 where a sample is L) at 0.5: vertices at lattice-edge
+// midpoints, one per cut edge, normals the indicator's unit gradient (central
+// differences, as extract() computes them); triangles face into the label
+// (toward increasing indicator); vertex and triangle order as extract()'s.
+// Throws vkiso::Error for a bad or non-integer volume, a label not present
+// (naming it) or a refused device.
+std::map<std::int64_t, Mesh> extract_labels(const VolumeView& volume, const LabelOptions& options = {},
+                                            ExtractInfo* info = nullptr);
 
 }  // namespace vkiso

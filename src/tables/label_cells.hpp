@@ -1,0 +1,235 @@
+// Discrete Marching Cubes on a label map (issue 28): which cube edges a
+// label's triangles join in one cell. Shared by the reference
+// (reference/labels.cpp) and the fast CPU path (src/cpu/labels.cpp), as the
+// case tables are, so both decide every cell alike; it reads the generated
+// Marching Cubes tables and nothing else.
+//
+// Label L's surface is Marching Cubes on its indicator (corner inside when it
+// holds L), vertices at edge midpoints. The MC table keeps a case's inside
+// corners apart on an ambiguous face, so using it for every label, as
+// vtkDiscreteFlyingEdges3D does, gives two labels that share a face pattern
+// (A A on one diagonal, B B on the other) two different cuts of it: both
+// would keep their corners apart, and the face's centre would belong to
+// neither (a gap between the two surfaces). Here every ambiguous face is
+// decided by the face's four values alone, the same from both cells that
+// share it and for every label:
+//   - A A | B B (two values on the diagonals): the larger label's corners are
+//     kept apart, the smaller's joined (its surface is the larger's, turned).
+//     The background, 0, is the smallest label of an atlas, so a label's
+//     surface against it is the table's, as in Marching Cubes and VTK;
+//   - L L | M N (one label on a diagonal, two others on the other): L's
+//     corners are joined, so M's and N's corner cuts are L's cut too.
+// A label's cut of a cell follows from its faces' cuts:
+//   - the cell holds two values A < B: B takes the table's case (its faces'
+//     rule), A the same triangles wound the other way (its cuts are B's), so
+//     the two surfaces coincide exactly, triangle for triangle;
+//   - otherwise, a label whose ambiguous faces are all kept apart (or that has
+//     none) takes the table's case; one whose ambiguous faces are all joined
+//     takes the complement's case wound the other way; one with both (three
+//     or more values in the cell, found in no two-valued cell) gets the
+//     loops of its face cuts, each cut into triangles ear by ear (loop_fans).
+// Every label's mesh is closed and 2-manifold wherever it stays inside the
+// grid, since both cells of a face cut it alike. With `shared_faces` off,
+// every label takes its own case everywhere (vtkDiscreteFlyingEdges3D's
+// rule; also closed, and the same triangle counts as VTK).
+#pragma once
+
+#include <vkiso/tables.hpp>
+
+#include <array>
+#include <cstdint>
+
+namespace vkiso::label_cells {
+
+// A cell's triangles for one label: cube edges (tables::kCubeEdgeCorners,
+// tables::kMcCubeEdges), three a triangle, wound so the geometric normal
+// points into the label. At most 10 triangles: a loop of n cut edges gives
+// n - 2, and a cell has 12 edges.
+struct Triangles {
+    int count = 0;
+    std::array<std::uint8_t, 30> edges{};
+};
+
+// The cube's faces, corners in cyclic order counter-clockwise as seen from
+// outside the cube (corner c at (c & 1, c >> 1 & 1, c >> 2 & 1)).
+inline constexpr std::array<std::array<int, 4>, 6> kFaceCorners = {{
+    {0, 4, 6, 2},  // x = 0
+    {1, 3, 7, 5},  // x = 1
+    {0, 1, 5, 4},  // y = 0
+    {2, 6, 7, 3},  // y = 1
+    {0, 2, 3, 1},  // z = 0
+    {4, 5, 7, 6},  // z = 1
+}};
+
+// The cube edge between corners a and b (adjacent).
+constexpr int cube_edge(int a, int b) {
+    for (int e = 0; e < 12; ++e) {
+        const auto& c = tables::kCubeEdgeCorners[std::size_t(e)];
+        if ((c[0] == a && c[1] == b) || (c[0] == b && c[1] == a)) return e;
+    }
+    return -1;
+}
+
+// Whether cube edges a and b lie on one face of the cube.
+constexpr bool on_one_face(int a, int b) {
+    for (const auto& q : kFaceCorners) {
+        bool has_a = false, has_b = false;
+        for (int s = 0; s < 4; ++s) {
+            const int e = cube_edge(q[std::size_t(s)], q[std::size_t((s + 1) % 4)]);
+            has_a |= e == a, has_b |= e == b;
+        }
+        if (has_a && has_b) return true;
+    }
+    return false;
+}
+
+// Triangulates the loop v[0..n-1] (oriented) as a disk, ear by ear: each
+// time the first ear (v[i-1], v[i], v[i+1]) whose new edge v[i-1] v[i+1]
+// does not run along a face of the cube, where the neighbour's cut of that
+// face could run it too (the same edge in four triangles); the first ear
+// where every one would.
+inline void clip_ears(int* v, int n, Triangles& out) {
+    while (n >= 3) {
+        int ear = 0;
+        if (n > 3)
+            for (int i = 0; i < n; ++i)
+                if (!on_one_face(v[(i + n - 1) % n], v[(i + 1) % n])) {
+                    ear = i;
+                    break;
+                }
+        std::uint8_t* tri = &out.edges[std::size_t(3 * out.count++)];
+        tri[0] = std::uint8_t(v[(ear + n - 1) % n]);
+        tri[1] = std::uint8_t(v[ear]);
+        tri[2] = std::uint8_t(v[(ear + 1) % n]);
+        for (int i = ear; i + 1 < n; ++i) v[i] = v[i + 1];
+        --n;
+    }
+}
+
+// How an ambiguous face is cut for a label: its corners joined or kept apart.
+// Bit f of `joined` says face f joins the label's corners (where face f is
+// ambiguous for it; elsewhere the bit is not read).
+//
+// The loops of the label's face cuts for case `inside` (bit c: corner c holds
+// the label), each triangulated by clip_ears. Where no face is
+// joined, these are the table's loops (tests/labels_test.cpp checks that the
+// table's triangles of every case have the same boundary, and as many
+// triangles: the table triangulates each loop as a disk).
+inline Triangles loop_fans(int inside, int joined) {
+    std::array<int, 12> next;
+    next.fill(-1);
+    for (int f = 0; f < 6; ++f) {
+        const auto& q = kFaceCorners[std::size_t(f)];
+        int cut[4], enter[4], n = 0;
+        for (int s = 0; s < 4; ++s) {
+            const bool a = inside >> q[std::size_t(s)] & 1, b = inside >> q[std::size_t((s + 1) % 4)] & 1;
+            if (a == b) continue;
+            cut[n] = cube_edge(q[std::size_t(s)], q[std::size_t((s + 1) % 4)]);
+            enter[n] = b;  // walking round the face, this edge enters the label
+            ++n;
+        }
+        // Each segment runs from the edge where the walk leaves the label to
+        // the one where it enters it: kept apart, a label corner's entering
+        // edge is followed by its leaving one, so the leaving one's partner
+        // is the entering edge before it; joined, the one after it.
+        for (int p = 0; p < n; ++p) {
+            if (enter[p]) continue;
+            const bool join = n == 4 && (joined >> f & 1);
+            const int partner = n == 2 ? cut[1 - p] : cut[join ? (p + 1) % 4 : (p + 3) % 4];
+            next[std::size_t(cut[p])] = partner;
+        }
+    }
+    Triangles out;
+    std::array<bool, 12> seen{};
+    for (int start = 0; start < 12; ++start) {
+        if (next[std::size_t(start)] < 0 || seen[std::size_t(start)]) continue;
+        int loop[12], n = 0;
+        for (int e = start; !seen[std::size_t(e)]; e = next[std::size_t(e)]) {
+            seen[std::size_t(e)] = true;
+            loop[n++] = e;
+        }
+        clip_ears(loop, n, out);
+    }
+    return out;
+}
+
+// The table's triangles of case `index`, wound as the table winds them or
+// the other way.
+inline Triangles table_case(int index, bool turned) {
+    Triangles out;
+    out.count = tables::kMcTriangleCount[std::size_t(index)];
+    const auto& e = tables::kMcTriangleEdges[std::size_t(index)];
+    for (int t = 0; t < out.count; ++t) {
+        out.edges[std::size_t(3 * t)] = std::uint8_t(e[std::size_t(3 * t)]);
+        out.edges[std::size_t(3 * t + 1)] = std::uint8_t(e[std::size_t(3 * t + (turned ? 2 : 1))]);
+        out.edges[std::size_t(3 * t + 2)] = std::uint8_t(e[std::size_t(3 * t + (turned ? 1 : 2))]);
+    }
+    return out;
+}
+
+// What cut a label's cell takes (see the top of this file).
+enum class Cut : std::uint8_t {
+    none,       // the label is on no corner, or on all
+    own,        // the table's case of the label's corners
+    turned,     // the complement's case, wound the other way
+    loops,      // loop_fans of its face cuts
+};
+
+struct Decision {
+    Cut cut = Cut::none;
+    int inside = 0;  // bit c: corner c holds the label
+    int joined = 0;  // for Cut::loops: the faces whose label corners are joined
+};
+
+// The cut of the cell whose corners hold v[0..7] (corner c at (c & 1,
+// c >> 1 & 1, c >> 2 & 1)) for `label`. V: any type whose == and < are the
+// labels' (floats as read, or ranks that keep their order).
+template <class V>
+Decision decide(const V* v, V label, bool shared_faces) {
+    Decision d;
+    for (int c = 0; c < 8; ++c)
+        if (v[c] == label) d.inside |= 1 << c;
+    if (d.inside == 0 || d.inside == 255) return d;
+    if (!shared_faces) {
+        d.cut = Cut::own;
+        return d;
+    }
+    // Two values in the cell: the larger takes its case, the smaller turns it.
+    bool two = true;
+    V other{};
+    bool have_other = false;
+    for (int c = 0; c < 8 && two; ++c) {
+        if (v[c] == label) continue;
+        if (!have_other) other = v[c], have_other = true;
+        else if (!(v[c] == other)) two = false;
+    }
+    if (two) {
+        d.cut = label < other ? Cut::turned : Cut::own;
+        return d;
+    }
+    bool any_apart = false, any_joined = false;
+    for (int f = 0; f < 6; ++f) {
+        const auto& q = kFaceCorners[std::size_t(f)];
+        const bool b0 = d.inside >> q[0] & 1, b1 = d.inside >> q[1] & 1, b2 = d.inside >> q[2] & 1,
+                   b3 = d.inside >> q[3] & 1;
+        if (!(b0 == b2 && b1 == b3 && b0 != b1)) continue;  // not ambiguous for the label
+        const V y1 = b0 ? v[q[1]] : v[q[0]], y2 = b0 ? v[q[3]] : v[q[2]];
+        const bool join = !(y1 == y2) || label < y1;
+        if (join) d.joined |= 1 << f, any_joined = true;
+        else any_apart = true;
+    }
+    d.cut = any_joined && any_apart ? Cut::loops : any_joined ? Cut::turned : Cut::own;
+    return d;
+}
+
+inline Triangles triangles(const Decision& d) {
+    switch (d.cut) {
+        case Cut::none: break;
+        case Cut::own: return table_case(d.inside, false);
+        case Cut::turned: return table_case(255 - d.inside, true);
+        case Cut::loops: return loop_fans(d.inside, d.joined);
+    }
+    return {};
+}
+
+}  // namespace vkiso::label_cells

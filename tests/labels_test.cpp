@@ -1,0 +1,307 @@
+// Label maps (issue 28): discrete Marching Cubes, one closed surface per
+// label, neighbours' shared faces exact, the fast CPU path the reference's
+// bytes, the label syntax and the refusals of the command line.
+#include "cli_runner.hpp"
+#include "mesh_checks.hpp"
+
+#include <cpu/labels.hpp>
+#include <io/volume/volume_readers.hpp>
+#include <measure/measure.hpp>
+#include <reference/labels.hpp>
+#include <tables/label_cells.hpp>
+#include <vkiso/vkiso.hpp>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+
+namespace vkiso {
+namespace {
+
+// A u8 label map of nx x ny x nz samples, sample (i, j, k) being f(i, j, k).
+template <class F>
+Volume label_map(std::size_t nx, std::size_t ny, std::size_t nz, F f) {
+    Volume v = Volume::of_type(SampleType::u8, nx, ny, nz);
+    for (std::size_t k = 0; k < nz; ++k)
+        for (std::size_t j = 0; j < ny; ++j)
+            for (std::size_t i = 0; i < nx; ++i) v.typed[v.index(i, j, k)] = std::byte(f(int(i), int(j), int(k)));
+    return v;
+}
+
+// Two boxes side by side (labels 1 and 2, touching along x = 8), with a
+// border of background.
+Volume two_boxes() {
+    return label_map(16, 12, 12, [](int i, int j, int k) {
+        if (j < 2 || j > 9 || k < 2 || k > 9 || i < 2 || i > 13) return 0;
+        return i < 8 ? 1 : 2;
+    });
+}
+
+// Three labels meeting along a line (the z axis through the middle): three
+// wedges of a cylinder.
+Volume three_wedges() {
+    return label_map(20, 20, 14, [](int i, int j, int k) {
+        const double x = i - 9.5, y = j - 9.5;
+        if (k < 2 || k > 11 || x * x + y * y > 64) return 0;
+        const double a = std::atan2(y, x);
+        return a < -1.0 ? 3 : a < 1.2 ? 5 : 7;
+    });
+}
+
+// Random labels 1-4 on 20^3 inside a border of background: every kind of cell.
+Volume random_labels(std::uint32_t seed, int count = 4) {
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> u(1, count);
+    return label_map(20, 20, 20, [&](int i, int j, int k) {
+        return i == 0 || j == 0 || k == 0 || i == 19 || j == 19 || k == 19 ? 0 : u(rng);
+    });
+}
+
+std::vector<float> values_of(const VolumeView& v) {
+    std::vector<float> out;
+    for (const std::int64_t l : labels_present(v)) out.push_back(float(l));
+    return out;
+}
+
+std::size_t voxels_of(const Volume& v, float label) {
+    std::size_t n = 0;
+    for (std::size_t p = 0; p < v.size(); ++p) n += v.at(p % v.nx, p / v.nx % v.ny, p / v.nx / v.ny) == label;
+    return n;
+}
+
+// The directed boundary edges of a set of triangles on cube edges.
+std::set<std::pair<int, int>> boundary(const std::uint8_t* edges, int count) {
+    std::set<std::pair<int, int>> directed;
+    for (int t = 0; t < count; ++t)
+        for (int s = 0; s < 3; ++s) {
+            const std::pair<int, int> e{edges[3 * t + s], edges[3 * t + (s + 1) % 3]};
+            if (!directed.erase({e.second, e.first})) directed.insert(e);
+        }
+    return directed;
+}
+
+TEST(LabelCells, LoopsOfTheFaceCutsAreTheTableCasesBoundariesWithAsManyTriangles) {
+    for (int index = 1; index < 255; ++index) {
+        const label_cells::Triangles table = label_cells::table_case(index, false);
+        const label_cells::Triangles loops = label_cells::loop_fans(index, 0);
+        EXPECT_EQ(loops.count, table.count) << "case " << index;
+        EXPECT_EQ(boundary(loops.edges.data(), loops.count), boundary(table.edges.data(), table.count)) << "case " << index;
+        // Joining every face is the complement's case, turned.
+        const label_cells::Triangles turned = label_cells::table_case(255 - index, true);
+        const label_cells::Triangles joined = label_cells::loop_fans(index, 63);
+        EXPECT_EQ(joined.count, turned.count) << "case " << index;
+        EXPECT_EQ(boundary(joined.edges.data(), joined.count), boundary(turned.edges.data(), turned.count))
+            << "case " << index;
+    }
+}
+
+// Every label's mesh closed and consistently oriented, the fast path's bytes
+// the reference's at any thread count, and the enclosed volume near the
+// voxel count.
+void check_volume(const Volume& v, const char* what) {
+    const std::vector<float> values = values_of(v);
+    std::vector<float> labels;
+    for (float x : values)
+        if (x != 0) labels.push_back(x);
+    const std::vector<Mesh> ref = reference::extract_labels(v, labels, true);
+    for (unsigned threads : {1u, 3u, 8u}) {
+        const std::vector<Mesh> fast = cpu::extract_labels(v, values, labels, true, threads);
+        ASSERT_EQ(fast.size(), ref.size());
+        for (std::size_t l = 0; l < labels.size(); ++l)
+            EXPECT_TRUE(test::same_bytes(fast[l], ref[l])) << what << " label " << labels[l] << ", " << threads << " threads";
+    }
+    for (std::size_t l = 0; l < labels.size(); ++l) {
+        EXPECT_EQ(test::watertight_problem(ref[l]), "") << what << " label " << labels[l];
+        for (const glm::vec3& n : ref[l].normals) ASSERT_NEAR(glm::length(n), 1.0f, 1e-6f);
+        // The surface keeps every voxel of the label, less the corners it
+        // cuts: within half a voxel of the surface, so the volume differs from
+        // the voxel count by less than half the area.
+        const measure::EnclosedSide side = measure::enclosed_side(ref[l]);
+        EXPECT_TRUE(side.above_iso) << what << " label " << labels[l];
+        const double voxels = double(voxels_of(v, labels[l]));
+        EXPECT_LT(voxels - side.volume, 0.5 * measure::surface_area(ref[l])) << what << " label " << labels[l];
+    }
+    // VTK's rule (every label its own case) is closed too.
+    const std::vector<Mesh> own = cpu::extract_labels(v, values, labels, false, 2);
+    const std::vector<Mesh> own_ref = reference::extract_labels(v, labels, false);
+    for (std::size_t l = 0; l < labels.size(); ++l) {
+        EXPECT_TRUE(test::same_bytes(own[l], own_ref[l])) << what << " label " << labels[l];
+        EXPECT_EQ(test::watertight_problem(own[l]), "") << what << " label " << labels[l] << " (own cases)";
+    }
+}
+
+TEST(Labels, TwoTouchingBoxesAreClosedAndTheFastPathIsTheReference) { check_volume(two_boxes(), "two boxes"); }
+TEST(Labels, ThreeWedgesAreClosedAndTheFastPathIsTheReference) { check_volume(three_wedges(), "three wedges"); }
+TEST(Labels, RandomLabelsAreClosedAndTheFastPathIsTheReference) {
+    for (std::uint32_t seed : {1u, 2u, 3u}) check_volume(random_labels(seed), "random labels");
+    check_volume(random_labels(4, 2), "random labels 1-2");
+}
+
+// A box of a x b x c samples gives the box [-0.5, n - 0.5] per axis less its
+// 12 edges' chamfers (a right triangle of legs 1/2, 1/8 per unit length over
+// the n - 1 cells along the edge and half a cell past each end) and the
+// corners' further cut: exact on the flat faces.
+TEST(Labels, BoxVolumeIsItsVoxelsLessTheChamfers) {
+    const Volume v = label_map(12, 10, 9, [](int i, int j, int k) {
+        return i >= 2 && i < 9 && j >= 2 && j < 7 && k >= 2 && k < 6 ? 9 : 0;
+    });
+    const auto meshes = extract_labels(v);
+    ASSERT_EQ(meshes.size(), 1u);
+    const double voxels = 7 * 5 * 4;
+    const double volume = measure::enclosed_side(meshes.at(9)).volume;
+    EXPECT_LT(voxels - volume, 4 * (7 + 5 + 4) / 8.0);
+    EXPECT_GT(voxels - volume, 4 * (7 + 5 + 4 - 6) / 8.0);
+}
+
+// Where a cell's corners hold exactly two labels, both take their triangles
+// from one case: the larger label's triangles there are the smaller's, the
+// same positions wound the other way. Walks both meshes cell by cell (each
+// cell's share is as many triangles as the rule gives it there).
+void check_shared_faces(const Volume& v, float a, float b, const char* what) {
+    const auto meshes = extract_labels(v, {{std::int64_t(a), std::int64_t(b)}});
+    const Mesh& ma = meshes.at(std::int64_t(a));
+    const Mesh& mb = meshes.at(std::int64_t(b));
+    std::size_t ta = 0, tb = 0, shared = 0, three = 0;
+    for (std::size_t k = 0; k + 1 < v.nz; ++k)
+        for (std::size_t j = 0; j + 1 < v.ny; ++j)
+            for (std::size_t i = 0; i + 1 < v.nx; ++i) {
+                float c[8];
+                for (int n = 0; n < 8; ++n) c[n] = v.at(i + (n & 1), j + (n >> 1 & 1), k + (n >> 2 & 1));
+                const int na = label_cells::triangles(label_cells::decide(c, a, true)).count;
+                const int nb = label_cells::triangles(label_cells::decide(c, b, true)).count;
+                const bool only_ab = std::all_of(c, c + 8, [&](float x) { return x == a || x == b; }) &&
+                                     std::count(c, c + 8, a) > 0 && std::count(c, c + 8, b) > 0;
+                std::set<float> distinct(c, c + 8);
+                if (distinct.size() >= 3) ++three;
+                if (only_ab) {
+                    ASSERT_EQ(na, nb);
+                    for (int t = 0; t < na; ++t) {
+                        const std::uint32_t* x = &ma.indices[3 * (ta + t)];
+                        const std::uint32_t* y = &mb.indices[3 * (tb + t)];
+                        ASSERT_EQ(ma.positions[x[0]], mb.positions[y[0]]) << what;
+                        ASSERT_EQ(ma.positions[x[1]], mb.positions[y[2]]) << what;
+                        ASSERT_EQ(ma.positions[x[2]], mb.positions[y[1]]) << what;
+                    }
+                    shared += std::size_t(na);
+                }
+                ta += std::size_t(na), tb += std::size_t(nb);
+            }
+    EXPECT_EQ(ta, ma.triangle_count()) << what;
+    EXPECT_EQ(tb, mb.triangle_count()) << what;
+    EXPECT_GT(shared, 0u) << what;
+    std::printf("%s, labels %g and %g: %zu shared triangles, %zu cells of three or more values\n", what, a, b, shared, three);
+}
+
+TEST(Labels, TwoLabelCellsShareTheirTrianglesExactly) {
+    check_shared_faces(two_boxes(), 1, 2, "two boxes");
+    check_shared_faces(three_wedges(), 3, 5, "three wedges");
+    check_shared_faces(three_wedges(), 5, 7, "three wedges");
+    check_shared_faces(random_labels(5), 1, 3, "random labels");
+}
+
+// The three wedges meet along a line: the cells there hold three labels and
+// the background, and are the only ones whose labels are cut by loops.
+TEST(Labels, TripleJunctionCellsAreCounted) {
+    const Volume v = three_wedges();
+    ExtractInfo info;
+    extract_labels(v, {}, &info);
+    std::map<std::string, std::uint64_t> counts(info.counts.begin(), info.counts.end());
+    EXPECT_EQ(counts["labels"], 3u);
+    EXPECT_GT(counts["cells_three_values"], 0u);
+    EXPECT_GT(counts["cells_two_values"], counts["cells_three_values"]);
+    std::printf("three wedges: %llu cells of two values, %llu of three or more, %llu label cells cut by loops\n",
+                (unsigned long long)counts["cells_two_values"], (unsigned long long)counts["cells_three_values"],
+                (unsigned long long)counts["label_cells_loops"]);
+}
+
+// The label mesh's vertices are Marching Cubes' on the label's indicator at
+// 0.5, bit for bit, and so are its triangles where no face is decided
+// otherwise (a label alone in the background).
+TEST(Labels, ALabelAloneIsMarchingCubesOnItsIndicator) {
+    const Volume v = label_map(14, 13, 12, [](int i, int j, int k) {
+        const double x = i - 6.3, y = j - 6.1, z = k - 5.7;
+        return x * x + y * y + z * z < 20 ? 4 : 0;
+    });
+    Volume indicator;
+    indicator.nx = v.nx, indicator.ny = v.ny, indicator.nz = v.nz;
+    indicator.samples.resize(v.size());
+    for (std::size_t p = 0; p < v.size(); ++p) indicator.samples[p] = v.typed[p] == std::byte(4) ? 1.0f : 0.0f;
+    const Mesh mc = extract(indicator, {.method = Method::mc, .iso = 0.5f, .device = "reference"});
+    const auto meshes = extract_labels(v, {.labels = {4}});
+    EXPECT_TRUE(test::same_bytes(meshes.at(4), mc));
+}
+
+TEST(Labels, EveryIntegerTypeAndWholeFloatsGiveTheSameMeshes) {
+    const Volume u8 = random_labels(7);
+    const auto want = extract_labels(u8);
+    for (SampleType type : {SampleType::i8, SampleType::u16, SampleType::i16, SampleType::f32}) {
+        Volume v = Volume::of_type(type, u8.nx, u8.ny, u8.nz);
+        for (std::size_t p = 0; p < v.size(); ++p) {
+            const int x = int(u8.typed[p]);
+            switch (type) {
+                case SampleType::i8: reinterpret_cast<std::int8_t*>(v.typed.data())[p] = std::int8_t(x); break;
+                case SampleType::u16: reinterpret_cast<std::uint16_t*>(v.typed.data())[p] = std::uint16_t(x); break;
+                case SampleType::i16: reinterpret_cast<std::int16_t*>(v.typed.data())[p] = std::int16_t(x); break;
+                default: v.samples[p] = float(x); break;
+            }
+        }
+        const auto got = extract_labels(v);
+        ASSERT_EQ(got.size(), want.size());
+        for (const auto& [label, mesh] : want) EXPECT_TRUE(test::same_bytes(got.at(label), mesh)) << sample_type_name(type);
+    }
+}
+
+TEST(Labels, NegativeLabelsAndTheSelectionAreHonoured) {
+    Volume v = Volume::of_type(SampleType::i16, 10, 10, 10);
+    auto* s = reinterpret_cast<std::int16_t*>(v.typed.data());
+    for (std::size_t k = 2; k < 8; ++k)
+        for (std::size_t j = 2; j < 8; ++j)
+            for (std::size_t i = 2; i < 8; ++i) s[v.index(i, j, k)] = i < 5 ? -300 : 1200;
+    EXPECT_EQ(labels_present(v), (std::vector<std::int64_t>{-300, 0, 1200}));
+    const auto all = extract_labels(v);
+    EXPECT_EQ(all.size(), 2u);
+    EXPECT_TRUE(all.count(-300) && all.count(1200));
+    const auto with_zero = extract_labels(v, {.labels = {0, 1200}});
+    EXPECT_EQ(with_zero.size(), 2u);
+    EXPECT_GT(with_zero.at(0).triangle_count(), 0u);  // the background's surface: open where it meets the grid's border
+}
+
+TEST(Labels, RefusalsSayWhatIsWrong) {
+    const Volume v = two_boxes();
+    try {
+        extract_labels(v, {.labels = {1, 5, 9}});
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_STREQ(e.what(), "extract_labels: labels 5, 9 are not in the volume");
+    }
+    EXPECT_THROW(extract_labels(v, {.labels = {}, .device = "lavapipe"}), Error);
+    EXPECT_THROW(extract_labels(v, {.labels = {}, .device = "gpu"}), Error);
+    EXPECT_THROW(extract_labels(v, {.labels = {}, .device = "nonsense"}), Error);
+    ExtractInfo info;
+    const auto meshes = extract_labels(v, {.labels = {}, .device = "auto"}, &info);
+    EXPECT_EQ(info.device, "cpu");
+    EXPECT_FALSE(info.fallback.empty());
+    const auto ref = extract_labels(v, {.labels = {}, .device = "reference"}, &info);
+    EXPECT_EQ(info.device, "reference");
+    for (const auto& [l, m] : meshes) EXPECT_TRUE(test::same_bytes(m, ref.at(l)));
+    Volume f;
+    f.nx = f.ny = f.nz = 4;
+    f.samples.assign(64, 1.0f);
+    f.samples[f.index(1, 2, 3)] = 1.5f;
+    try {
+        extract_labels(f);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("(1, 2, 3)"), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace vkiso
