@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <cstring>
 #include <memory>
+#include <map>
 #include <mutex>
 #include <array>
 #include <span>
@@ -141,6 +142,36 @@ std::shared_ptr<PyMesh> extract_array(py::array volume, float iso, const std::st
     }
     check_signals();
     return wrap(std::move(mesh), info);
+}
+
+// --- label maps (issue 28) --------------------------------------------------------
+
+// extract_labels on the caller's array: {label: Mesh}.
+py::dict extract_labels_array(py::array volume, const std::vector<std::int64_t>& labels,
+                              const std::array<float, 3>& spacing, const std::array<float, 3>& origin,
+                              const std::string& device, bool shared_faces, const std::string& order) {
+    check_signals();
+    const VolumeView view = view_of(volume, order, spacing, origin);
+    LabelOptions options;
+    options.labels = labels;
+    options.device = device;
+    options.shared_faces = shared_faces;
+    ExtractInfo info;
+    std::map<std::int64_t, Mesh> meshes;
+    {
+        py::gil_scoped_release release;
+        meshes = vkiso::extract_labels(view, options, &info);
+    }
+    check_signals();
+    py::dict out;
+    for (auto& [label, mesh] : meshes) out[py::int_(label)] = wrap(std::move(mesh), info);
+    return out;
+}
+
+std::vector<std::int64_t> labels_present_array(py::array volume, const std::string& order) {
+    const VolumeView view = view_of(volume, order, {1, 1, 1}, {0, 0, 0});
+    py::gil_scoped_release release;
+    return vkiso::labels_present(view);
 }
 
 // --- the extractor ------------------------------------------------------------
@@ -494,6 +525,9 @@ PYBIND11_MODULE(_vkiso, m) {
                    (p.device.empty() ? std::string() : ", from " + p.device) + ">";
         });
 
+    m.def("extract_labels", &extract_labels_array, py::arg("volume"), py::arg("labels"), py::arg("spacing"),
+          py::arg("origin"), py::arg("device"), py::arg("shared_faces"), py::arg("order"));
+    m.def("labels_present", &labels_present_array, py::arg("volume"), py::arg("order"));
     m.def("extract", &extract_array, py::arg("volume"), py::arg("iso"), py::arg("method"), py::arg("spacing"),
           py::arg("origin"), py::arg("device"), py::arg("drop_degenerate"), py::arg("order"));
 

@@ -69,7 +69,7 @@ from ._vkiso import Error, Mesh, ResidentVolume, compare, devices, read_mesh
 
 __all__ = [
     "Error", "Mesh", "ResidentVolume", "Extractor", "extract", "marching_cubes", "devices", "read_volume",
-    "read_mesh", "measure", "compare", "sample_object", "methods",
+    "read_mesh", "measure", "compare", "sample_object", "methods", "extract_labels", "labels_present",
 ]
 
 #: The four methods: Marching Cubes, Marching Tetrahedra (5 and 6 per cell),
@@ -158,6 +158,41 @@ def extract(volume, iso, method="mc", spacing=(1, 1, 1), origin=(0, 0, 0), devic
     a = _as_volume(volume, order)
     return _noted(_vkiso.extract(a, float(iso), str(method), _triple(spacing, "spacing"), _triple(origin, "origin"),
                                  str(device), bool(drop_degenerate), order))
+
+
+def extract_labels(volume, labels=None, spacing=(1, 1, 1), origin=(0, 0, 0), device="cpu", shared_faces=True,
+                   order="zyx"):
+    """One closed surface per label of a label map, as {label: vkiso.Mesh}.
+
+    `volume`: a 3-D array of integer labels (uint8, int8, uint16, int16 read in
+    place; other integers, and floats holding whole numbers below 2**24, as
+    float32; a float that is no whole number is refused). `labels`: None or
+    "all" for every label present but 0 (the background), else an iterable of
+    ints, each of which must be present. Every label comes from one pass over
+    the volume: discrete Marching Cubes on each label's indicator, vertices at
+    edge midpoints, triangles facing into the label, and where a cell holds
+    two labels their triangles coincide exactly (docs/labels.md).
+    `shared_faces=False`: every label its own Marching Cubes case everywhere,
+    as VTK's vtkDiscreteFlyingEdges3D. `device`: "cpu" (all cores),
+    "reference" (the oracle, the same bytes) or "auto" (runs on cpu: label maps
+    have no Vulkan path yet; "lavapipe" and "gpu" are refused).
+    """
+    a = _as_volume(volume, order)
+    if labels is None or (isinstance(labels, str) and labels == "all"):
+        chosen = []
+    elif isinstance(labels, str):
+        raise ValueError(f'labels: None, "all" or an iterable of ints, not {labels!r}')
+    else:
+        chosen = [int(x) for x in labels]
+        if not chosen:
+            raise ValueError("labels: an empty list names no label (None or \"all\" takes every label but 0)")
+    return _vkiso.extract_labels(a, chosen, _triple(spacing, "spacing"), _triple(origin, "origin"), str(device),
+                                 bool(shared_faces), order)
+
+
+def labels_present(volume, order="zyx"):
+    """Every distinct value of a label map, ascending (refused as extract_labels refuses)."""
+    return _vkiso.labels_present(_as_volume(volume, order), order)
 
 
 def _noted(mesh):
