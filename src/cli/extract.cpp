@@ -3,6 +3,7 @@
 #include "json_out.hpp"
 #include "driver_select.hpp"
 #include "frame_report.hpp"
+#include "labels.hpp"
 #include "raw_args.hpp"
 
 #include "progress.hpp"
@@ -40,6 +41,7 @@ struct ExtractArgs {
     std::string file;  // a volume file, instead of --object
     RawArgs raw;
     bool quiet = false;
+    LabelArgs labels;  // --labels: a label map's surfaces (labels.cpp)
 };
 
 using Clock = std::chrono::steady_clock;
@@ -195,7 +197,15 @@ void add_extract(CLI::App& app) {
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
     cmd->add_flag("--drop-degenerate", args->drop_degenerate,
                   "Collapse the edges whose ends coincide and drop their zero-area triangles (keeps a closed 2-manifold)");
-    cmd->callback([args] { run_extract(*args); });
+    add_label_options(cmd, args->labels);
+    cmd->callback([args, cmd] {
+        // A label map: labels.cpp's branch.
+        if (args->labels.given())
+            return run_extract_labels(args->labels, {args->file, args->object, args->method, args->device, args->out,
+                                                     args->raw, args->json, args->drop_degenerate, cmd->count("--iso") > 0});
+        if (!args->labels.names.empty()) throw Error("extract: --label-names needs --labels");
+        run_extract(*args);
+    });
 }
 
 }  // namespace vkiso::cli

@@ -2,6 +2,7 @@
 // object it was extracted from, its P_ERR and errors against the object.
 #include "commands.hpp"
 #include "json_out.hpp"
+#include "labels.hpp"
 
 #include <io/mesh/mesh_readers.hpp>
 #include <measure/measure.hpp>
@@ -24,6 +25,7 @@ struct MeasureArgs {
     std::string object;
     std::string grid = "64";
     bool json = false;
+    LabelArgs labels;  // --labels: `mesh` is a label map (labels.cpp)
 };
 
 void run_measure(const MeasureArgs& a) {
@@ -102,7 +104,12 @@ void add_measure(CLI::App& app) {
                     "The paper object it was extracted from (iso 0), for P_ERR, errors and the grid box");
     cmd->add_option("--grid", args->grid, "The object's grid: N or NX,NY,NZ")->capture_default_str();
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
-    cmd->callback([args] { run_measure(*args); });
+    add_label_options(cmd, args->labels);
+    cmd->callback([args] {
+        if (args->labels.given()) return run_measure_labels(args->labels, args->mesh, args->json);
+        if (!args->labels.names.empty()) throw Error("measure: --label-names needs --labels");
+        run_measure(*args);
+    });
 }
 
 }  // namespace vkiso::cli

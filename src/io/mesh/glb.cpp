@@ -64,44 +64,81 @@ void put_u32(std::ostream& out, std::uint32_t v) { out.write(reinterpret_cast<co
 }  // namespace
 
 void write_glb(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress) {
-    if (mesh.normals.size() != mesh.positions.size())
-        throw Error("cannot write '" + path.string() + "': mesh has a normal count unlike its vertex count");
-    for (std::uint32_t i : mesh.indices)
-        if (i >= mesh.vertex_count()) throw Error("cannot write '" + path.string() + "': mesh index out of range");
-    const std::size_t nv = mesh.vertex_count(), ni = mesh.indices.size();
-    const std::size_t vbytes = 12 * nv, ibytes = 4 * ni;
-    const std::size_t bin_size = 2 * vbytes + ibytes;  // every part is a multiple of 4 already
-    if (bin_size + 4096 > std::numeric_limits<std::uint32_t>::max())
+    write_glb({NamedMesh{"", &mesh}}, path, progress);
+}
+
+void write_glb(const std::vector<NamedMesh>& meshes, const std::filesystem::path& path, const ProgressFn& progress) {
+    // Per mesh: its three parts' place in the one buffer.
+    struct Part {
+        std::size_t nv = 0, ni = 0, vbytes = 0, ibytes = 0, offset = 0;
+        std::vector<glm::vec3> fixed;  // unit normals where the mesh's own are not
+    };
+    std::vector<Part> parts(meshes.size());
+    std::size_t bin_size = 0;
+    for (std::size_t m = 0; m < meshes.size(); ++m) {
+        const Mesh& mesh = *meshes[m].mesh;
+        if (mesh.normals.size() != mesh.positions.size())
+            throw Error("cannot write '" + path.string() + "': mesh has a normal count unlike its vertex count");
+        for (std::uint32_t i : mesh.indices)
+            if (i >= mesh.vertex_count()) throw Error("cannot write '" + path.string() + "': mesh index out of range");
+        Part& p = parts[m];
+        p.nv = mesh.vertex_count(), p.ni = mesh.indices.size();
+        p.vbytes = 12 * p.nv, p.ibytes = 4 * p.ni;
+        p.offset = bin_size;
+        if (p.nv != 0 && p.ni != 0) bin_size += 2 * p.vbytes + p.ibytes;  // every part is a multiple of 4 already
+    }
+    if (bin_size + 4096 * (meshes.size() + 1) > std::numeric_limits<std::uint32_t>::max())
         throw Error("cannot write '" + path.string() + "': the mesh is over glTF binary's 4 GiB limit");
 
+    // A node and a mesh for each mesh that has triangles, named where a name is given.
     nlohmann::json gltf = {{"asset", {{"version", "2.0"}, {"generator", "vkiso"}}}, {"scene", 0}};
-    if (nv == 0 || ni == 0) {
+    nlohmann::json nodes = nlohmann::json::array(), gmeshes = nlohmann::json::array(), views = nlohmann::json::array(),
+                   accessors = nlohmann::json::array();
+    for (std::size_t m = 0; m < meshes.size(); ++m) {
+        const Mesh& mesh = *meshes[m].mesh;
+        const Part& p = parts[m];
+        if (p.nv == 0 || p.ni == 0) continue;
+        glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+        for (const glm::vec3& q : mesh.positions) lo = glm::min(lo, q), hi = glm::max(hi, q);
+        const std::size_t view = views.size(), accessor = accessors.size();
+        nlohmann::json node = {{"mesh", gmeshes.size()}};
+        nlohmann::json gmesh = {{"primitives",
+                                 {{{"attributes", {{"POSITION", accessor}, {"NORMAL", accessor + 1}}},
+                                   {"indices", accessor + 2},
+                                   {"mode", 4}}}}};
+        if (!meshes[m].name.empty()) node["name"] = meshes[m].name, gmesh["name"] = meshes[m].name;
+        nodes.push_back(node);
+        gmeshes.push_back(gmesh);
+        views.push_back({{"buffer", 0}, {"byteOffset", p.offset}, {"byteLength", p.vbytes}, {"target", kArrayBuffer}});
+        views.push_back(
+            {{"buffer", 0}, {"byteOffset", p.offset + p.vbytes}, {"byteLength", p.vbytes}, {"target", kArrayBuffer}});
+        views.push_back({{"buffer", 0},
+                         {"byteOffset", p.offset + 2 * p.vbytes},
+                         {"byteLength", p.ibytes},
+                         {"target", kElementArrayBuffer}});
+        accessors.push_back({{"bufferView", view}, {"componentType", kFloat}, {"count", p.nv}, {"type", "VEC3"},
+                             {"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}});
+        accessors.push_back({{"bufferView", view + 1}, {"componentType", kFloat}, {"count", p.nv}, {"type", "VEC3"}});
+        accessors.push_back({{"bufferView", view + 2}, {"componentType", kUnsignedInt}, {"count", p.ni}, {"type", "SCALAR"}});
+    }
+    if (nodes.empty()) {
         gltf["scenes"] = nlohmann::json::array({nlohmann::json::object()});  // glTF forbids an empty "nodes"
     } else {
-        glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-        for (const glm::vec3& p : mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
-        gltf["scenes"] = {{{"nodes", {0}}}};
-        gltf["nodes"] = {{{"mesh", 0}}};
-        gltf["meshes"] = {{{"primitives",
-                            {{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}}}, {"indices", 2}, {"mode", 4}}}}}};
+        nlohmann::json scene_nodes = nlohmann::json::array();
+        for (std::size_t n = 0; n < nodes.size(); ++n) scene_nodes.push_back(n);
+        gltf["scenes"] = {{{"nodes", scene_nodes}}};
+        gltf["nodes"] = nodes;
+        gltf["meshes"] = gmeshes;
         gltf["buffers"] = {{{"byteLength", bin_size}}};
-        gltf["bufferViews"] = {
-            {{"buffer", 0}, {"byteOffset", 0}, {"byteLength", vbytes}, {"target", kArrayBuffer}},
-            {{"buffer", 0}, {"byteOffset", vbytes}, {"byteLength", vbytes}, {"target", kArrayBuffer}},
-            {{"buffer", 0}, {"byteOffset", 2 * vbytes}, {"byteLength", ibytes}, {"target", kElementArrayBuffer}}};
-        gltf["accessors"] = {
-            {{"bufferView", 0}, {"componentType", kFloat}, {"count", nv}, {"type", "VEC3"},
-             {"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}},
-            {{"bufferView", 1}, {"componentType", kFloat}, {"count", nv}, {"type", "VEC3"}},
-            {{"bufferView", 2}, {"componentType", kUnsignedInt}, {"count", ni}, {"type", "SCALAR"}}};
+        gltf["bufferViews"] = views;
+        gltf["accessors"] = accessors;
     }
     std::string json = gltf.dump();
     json.resize((json.size() + 3) / 4 * 4, ' ');  // JSON chunk padding is spaces
 
-    const std::vector<glm::vec3> fixed = unit_normals(mesh);
-    const std::vector<glm::vec3>& normals = fixed.empty() ? mesh.normals : fixed;
+    for (std::size_t m = 0; m < meshes.size(); ++m) parts[m].fixed = unit_normals(*meshes[m].mesh);
     write_atomically(path, [&](std::ostream& out) {
-        const bool bin = nv != 0 && ni != 0;
+        const bool bin = !nodes.empty();
         const std::size_t total = 12 + 8 + json.size() + (bin ? 8 + bin_size : 0);
         put_u32(out, kMagic);
         put_u32(out, 2);
@@ -113,12 +150,18 @@ void write_glb(const Mesh& mesh, const std::filesystem::path& path, const Progre
         put_u32(out, std::uint32_t(bin_size));
         put_u32(out, kBin);
         const double bin_total = double(bin_size);
-        out.write(reinterpret_cast<const char*>(mesh.positions.data()), std::streamsize(vbytes));
-        if (progress) progress(double(vbytes) / bin_total);
-        out.write(reinterpret_cast<const char*>(normals.data()), std::streamsize(vbytes));
-        if (progress) progress(double(2 * vbytes) / bin_total);
-        out.write(reinterpret_cast<const char*>(mesh.indices.data()), std::streamsize(ibytes));
-        if (progress) progress(1.0);
+        for (std::size_t m = 0; m < meshes.size(); ++m) {
+            const Mesh& mesh = *meshes[m].mesh;
+            const Part& p = parts[m];
+            if (p.nv == 0 || p.ni == 0) continue;
+            const std::vector<glm::vec3>& normals = p.fixed.empty() ? mesh.normals : p.fixed;
+            out.write(reinterpret_cast<const char*>(mesh.positions.data()), std::streamsize(p.vbytes));
+            if (progress) progress(double(p.offset + p.vbytes) / bin_total);
+            out.write(reinterpret_cast<const char*>(normals.data()), std::streamsize(p.vbytes));
+            if (progress) progress(double(p.offset + 2 * p.vbytes) / bin_total);
+            out.write(reinterpret_cast<const char*>(mesh.indices.data()), std::streamsize(p.ibytes));
+            if (progress) progress(double(p.offset + 2 * p.vbytes + p.ibytes) / bin_total);
+        }
     });
 }
 

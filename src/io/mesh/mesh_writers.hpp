@@ -10,6 +10,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace vkiso::io {
 
@@ -40,6 +41,15 @@ void write_stl(const Mesh& mesh, const std::filesystem::path& path, const Progre
 // normalized sum of its triangles' area-weighted normals, or (0, 0, 1) if that
 // vanishes too. An empty mesh gives one empty scene (no nodes, no buffers).
 void write_glb(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {});
+// Several meshes in one .glb (label maps, issue 28): a node and a mesh for
+// each mesh with triangles, in order, named by `name` where it is not empty
+// (glTF's node and mesh "name"), all in one scene and one buffer. One mesh
+// with no name is write_glb's file, byte for byte.
+struct NamedMesh {
+    std::string name;
+    const Mesh* mesh = nullptr;
+};
+void write_glb(const std::vector<NamedMesh>& meshes, const std::filesystem::path& path, const ProgressFn& progress = {});
 
 // Picks the writer from the extension (.ply, .obj, .stl, .glb, any case;
 // mesh_formats.cpp's table); throws vkiso::Error for one it does not know.
