@@ -8,14 +8,17 @@
 #include <io/volume/volume_readers.hpp>
 #include <measure/measure.hpp>
 #include <reference/labels.hpp>
+#include <io/mesh/mesh_writers.hpp>
 #include <tables/label_cells.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -301,6 +304,184 @@ TEST(Labels, RefusalsSayWhatIsWrong) {
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("(1, 2, 3)"), std::string::npos) << e.what();
     }
+}
+
+}  // namespace
+}  // namespace vkiso
+
+namespace vkiso {
+namespace {
+
+constexpr const char* kAal = "/usr/share/mricron/templates/aal.nii.gz";
+
+// AAL (Debian's mricron-data): 116 labels in 181 x 217 x 181 samples.
+TEST(LabelsAal, EveryLabelIsClosedTheFastPathIsTheReferenceAndTouchingLabelsShareFaces) {
+    if (!std::filesystem::exists(kAal)) GTEST_SKIP() << kAal << " is absent (Debian package mricron-data)";
+    const Volume v = io::read_volume(kAal);
+    ExtractInfo info;
+    const auto meshes = extract_labels(v, {}, &info);
+    ASSERT_EQ(meshes.size(), 116u);
+    std::map<std::string, std::uint64_t> counts(info.counts.begin(), info.counts.end());
+    std::printf("aal: %zu labels in %.3f s on cpu; %llu cells of two values, %llu of three or more, %llu label cells "
+                "cut by loops\n",
+                meshes.size(), info.seconds, (unsigned long long)counts["cells_two_values"],
+                (unsigned long long)counts["cells_three_values"], (unsigned long long)counts["label_cells_loops"]);
+    for (const auto& [label, mesh] : meshes) {
+        const measure::EdgeCounts edges = measure::edge_counts(mesh);
+        EXPECT_TRUE(edges.closed() && edges.misoriented == 0) << "label " << label;
+    }
+    // The reference, one label at a time, for a few labels.
+    const std::vector<float> some = {1, 2, 37, 41, 42, 71, 100, 116};
+    const std::vector<Mesh> ref = reference::extract_labels(v, some, true);
+    for (std::size_t l = 0; l < some.size(); ++l)
+        EXPECT_TRUE(test::same_bytes(ref[l], meshes.at(std::int64_t(some[l])))) << "label " << some[l];
+    // The two labels that share the most two-label cells share their faces exactly.
+    std::map<std::pair<int, int>, std::size_t> touching;
+    for (std::size_t k = 0; k + 1 < v.nz; ++k)
+        for (std::size_t j = 0; j + 1 < v.ny; ++j)
+            for (std::size_t i = 0; i + 1 < v.nx; ++i) {
+                std::set<int> d;
+                for (int n = 0; n < 8; ++n) d.insert(int(v.at(i + (n & 1), j + (n >> 1 & 1), k + (n >> 2 & 1))));
+                if (d.size() == 2 && !d.count(0)) ++touching[{*d.begin(), *d.rbegin()}];
+            }
+    ASSERT_FALSE(touching.empty());
+    const auto most = std::max_element(touching.begin(), touching.end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+    std::printf("aal: %zu pairs of labels touch; %d and %d in the most cells (%zu)\n", touching.size(), most->first.first,
+                most->first.second, most->second);
+    check_shared_faces(v, float(most->first.first), float(most->first.second), "aal");
+}
+
+}  // namespace
+}  // namespace vkiso
+
+namespace vkiso {
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(f), {}};
+}
+
+// A label map as a NIfTI file is more than this test needs: the CLI reads
+// raw files with --raw-dims and --raw-type.
+std::filesystem::path write_raw(const Volume& v, const std::filesystem::path& dir) {
+    const auto p = dir / "labels.raw";
+    std::ofstream f(p, std::ios::binary);
+    f.write(reinterpret_cast<const char*>(v.typed.data()), std::streamsize(v.typed.size()));
+    return p;
+}
+
+std::string raw_args(const Volume& v, const std::filesystem::path& p) {
+    return p.string() + " --raw-dims " + std::to_string(v.nx) + "," + std::to_string(v.ny) + "," + std::to_string(v.nz) +
+           " --raw-type u8";
+}
+
+TEST(LabelsCli, LabelsAllWritesOneFilePerLabelWithTheLibrarysMesh) {
+    const auto dir = test::scratch_dir("labels-all");
+    const Volume v = three_wedges();
+    const auto raw = write_raw(v, dir);
+    const auto r = test::run_cli("extract " + raw_args(v, raw) + " --labels all --device cpu -o '" +
+                                 (dir / "region-{label}.ply").string() + "' --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["labels"].size(), 3u);
+    const auto meshes = extract_labels(v);
+    for (const auto& [label, mesh] : meshes) {
+        const auto p = dir / ("region-" + std::to_string(label) + ".ply");
+        ASSERT_TRUE(std::filesystem::exists(p)) << p;
+        io::write_mesh(mesh, dir / "want.ply");
+        EXPECT_EQ(slurp(p), slurp(dir / "want.ply")) << "label " << label;
+    }
+    std::size_t files = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.path().extension() == ".ply";
+    EXPECT_EQ(files, 4u);  // three labels and want.ply: no temporary left
+    for (const auto& f : j["labels"]) {
+        EXPECT_TRUE(f["closed"].get<bool>());
+        // Within what the corners cut: half the area.
+        EXPECT_LT(std::abs(f["volume"].get<double>() - f["voxel_volume"].get<double>()), 0.5 * f["area"].get<double>());
+    }
+}
+
+TEST(LabelsCli, OneGlbHoldsANamedMeshPerLabelAndPassesTheValidator) {
+    const auto dir = test::scratch_dir("labels-glb");
+    const Volume v = three_wedges();
+    const auto raw = write_raw(v, dir);
+    std::ofstream(dir / "names.txt") << "3 Left_wedge 1\r\n5 Middle_wedge 2\r\n\r\n7 Right_wedge 3\r\n";
+    const auto glb = dir / "atlas.glb";
+    const auto r = test::run_cli("extract " + raw_args(v, raw) + " --labels 3,5-7 --label-names " +
+                                 (dir / "names.txt").string() + " -o " + glb.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string bytes = slurp(glb);
+    ASSERT_GT(bytes.size(), 20u);
+    std::uint32_t json_size;
+    std::memcpy(&json_size, bytes.data() + 12, 4);
+    const auto gltf = nlohmann::json::parse(bytes.substr(20, json_size));
+    ASSERT_EQ(gltf["meshes"].size(), 3u);
+    EXPECT_EQ(gltf["meshes"][0]["name"], "Left_wedge");
+    EXPECT_EQ(gltf["nodes"][2]["name"], "Right_wedge");
+    const std::filesystem::path tools = std::filesystem::path(VKISO_TESTS_DIR) / "node";
+    if (!std::filesystem::exists(tools / "node_modules" / "gltf-validator"))
+        GTEST_SKIP() << "the glTF validator is missing: run scripts/install-deps.sh";
+    const auto report = test::run_shell("node " + (tools / "validate_glb.js").string() + " " + glb.string());
+    ASSERT_EQ(report.exit_code, 0) << report.err;
+    const auto rj = nlohmann::json::parse(report.out);
+    EXPECT_EQ(rj["issues"]["numErrors"], 0) << rj["issues"].dump();
+    EXPECT_EQ(rj["issues"]["numWarnings"], 0) << rj["issues"].dump();
+    std::size_t triangles = 0;
+    for (const auto& [label, mesh] : extract_labels(v)) triangles += mesh.triangle_count();
+    EXPECT_EQ(rj["info"]["totalTriangleCount"], triangles);
+}
+
+TEST(LabelsCli, MeasureReportsAreaVolumeAndVoxelsPerLabel) {
+    const auto dir = test::scratch_dir("labels-measure");
+    const Volume v = two_boxes();
+    const auto raw = write_raw(v, dir);
+    // measure reads files by their header: a NIfTI-less raw map goes through extract's figures.
+    const auto r = test::run_cli("extract " + raw_args(v, raw) + " --labels 1,2 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["labels"].size(), 2u);
+    EXPECT_EQ(j["labels"][0]["voxels"], 6 * 8 * 8);
+    EXPECT_EQ(j["labels"][1]["voxels"], 6 * 8 * 8);
+    if (std::filesystem::exists(kAal)) {
+        const auto m = test::run_cli(std::string("measure ") + kAal + " --labels 41,42 --json");
+        ASSERT_EQ(m.exit_code, 0) << m.err;
+        const auto mj = nlohmann::json::parse(m.out);
+        ASSERT_EQ(mj["labels"].size(), 2u);
+        for (const auto& f : mj["labels"])
+            EXPECT_LT(std::abs(f["volume"].get<double>() - f["voxel_volume"].get<double>()), 0.5 * f["area"].get<double>());
+    }
+}
+
+TEST(LabelsCli, RefusalsAreOneLineAndWriteNothing) {
+    const auto dir = test::scratch_dir("labels-refuse");
+    const Volume v = three_wedges();
+    const auto raw = write_raw(v, dir);
+    const std::string in = "extract " + raw_args(v, raw) + " ";
+    const std::pair<std::string, std::string> cases[] = {
+        {"--labels 3,4,9 -o " + (dir / "x-{label}.ply").string(), "labels 4, 9 are not in the volume"},
+        {"--labels 2-x", "'x' is not a whole number"},
+        {"--labels 5-3", "runs backwards"},
+        {"--labels 3,8-20", "no label of 8-20 is in the volume"},
+        {"--labels 3,,5", "an empty item"},
+        {"--labels all -o " + (dir / "one.ply").string(), "need {label}"},
+        {"--labels all -o " + (dir / "n-{name}.ply").string(), "{name} needs --label-names"},
+        {"--labels all --device lavapipe", "no Vulkan path yet"},
+        {"--labels all --method mt5", "discrete Marching Cubes only"},
+        {"--labels all --iso 3", "takes no --iso"},
+        {"--labels all --label-names " + (dir / "missing.txt").string(), "cannot read"},
+        {"--label-names " + (dir / "missing.txt").string(), "--label-names needs --labels"},
+    };
+    for (const auto& [args, message] : cases) {
+        const auto r = test::run_cli(in + args);
+        EXPECT_NE(r.exit_code, 0) << args;
+        EXPECT_TRUE(test::one_line(r.err)) << args << ": " << r.err;
+        EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
+    }
+    std::size_t files = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.path() != raw;
+    EXPECT_EQ(files, 0u);
 }
 
 }  // namespace

@@ -19,6 +19,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iterator>
 #include <set>
 #include <sstream>
 #include <unistd.h>
@@ -87,13 +89,22 @@ struct LabelRun {
     nlohmann::json figures = nlohmann::json::array();  // per label, ascending
 };
 
-LabelRun extract_from(const LabelArgs& args, const std::string& path, const io::RawOptions* raw, const std::string& device) {
+// `check(labels)` runs before the extraction, on the labels it will extract.
+LabelRun extract_from(const LabelArgs& args, const std::string& path, const io::RawOptions* raw, const std::string& device,
+                      const std::function<void(const LabelRun&, const std::vector<std::int64_t>&)>& check = {}) {
     LabelRun run;
     LabelOptions options;
-    options.labels = parse_label_list(args.labels);
+    const LabelSelection selection = parse_label_list(args.labels);
     options.device = device;
     if (!args.names.empty()) run.names = read_label_names(args.names);
     run.file = io::read_volume_file(path, raw);
+    const std::vector<std::int64_t> present = labels_present(run.file.volume);
+    options.labels = resolve_labels(selection, present, args.labels);
+    if (check) {
+        std::vector<std::int64_t> chosen = options.labels;
+        if (selection.all) std::copy_if(present.begin(), present.end(), std::back_inserter(chosen), [](std::int64_t l) { return l != 0; });
+        check(run, chosen);
+    }
     run.meshes = extract_labels(run.file.volume, options, &run.info);
     const Volume& v = run.file.volume;
     const std::map<std::int64_t, std::uint64_t> voxels = voxel_counts(v);
@@ -113,20 +124,20 @@ LabelRun extract_from(const LabelArgs& args, const std::string& path, const io::
         if (edges.closed() && edges.misoriented == 0) j["volume"] = measure::enclosed_side(mesh).volume;
         run.figures.push_back(j);
     }
-    if (!run.info.fallback.empty()) std::fprintf(stderr, "vkiso: note: %s\n", run.info.fallback.c_str());
     return run;
 }
 
 // Where each label's mesh goes under the template `out`.
-std::map<std::int64_t, std::string> output_paths(const std::string& out, const LabelRun& run) {
+std::map<std::int64_t, std::string> output_paths(const std::string& out, const LabelRun& run,
+                                                const std::vector<std::int64_t>& labels) {
     std::map<std::int64_t, std::string> paths;
     const bool label_field = out.find("{label}") != std::string::npos, name_field = out.find("{name}") != std::string::npos;
     if (name_field && run.names.empty()) throw Error("-o '" + out + "': {name} needs --label-names FILE");
-    if (run.meshes.size() > 1 && !label_field && !name_field)
-        throw Error("-o '" + out + "': " + std::to_string(run.meshes.size()) +
+    if (labels.size() > 1 && !label_field && !name_field)
+        throw Error("-o '" + out + "': " + std::to_string(labels.size()) +
                     " labels need {label} (or {name}) in the file name, e.g. 'region-{label}.ply', or one .glb");
     std::map<std::string, std::int64_t> taken;
-    for (const auto& [label, mesh] : run.meshes) {
+    for (const std::int64_t label : labels) {
         std::string name = name_of(run.names, label);
         if (name_field && name.empty()) name = "label-" + std::to_string(label);
         const std::string path = replace_all(replace_all(out, "{label}", std::to_string(label)), "{name}", file_safe(name));
@@ -165,6 +176,7 @@ void write_all(const std::map<std::int64_t, std::string>& paths, const std::map<
 }
 
 void print_figures(const LabelRun& run, const std::string& input, bool json, const nlohmann::json& extra) {
+    if (!run.info.fallback.empty()) std::fprintf(stderr, "vkiso: note: %s\n", run.info.fallback.c_str());
     if (json) {
         nlohmann::json j = {{"input", input},
                             {"device", run.info.device},
@@ -195,26 +207,44 @@ void print_figures(const LabelRun& run, const std::string& input, bool json, con
 
 }  // namespace
 
-std::vector<std::int64_t> parse_label_list(const std::string& text) {
-    if (text == "all") return {};
-    if (text.empty()) throw Error("--labels: empty (expected all, or e.g. 2,41 or 1-10)");
-    std::set<std::int64_t> labels;
+LabelSelection parse_label_list(const std::string& text) {
+    LabelSelection sel;
+    if (text == "all") {
+        sel.all = true;
+        return sel;
+    }
+    const char* expected = " (expected all, or e.g. 2,41 or 1-10)";
+    if (text.empty()) throw Error(std::string("--labels: empty") + expected);
+    if (text.back() == ',') throw Error("--labels '" + text + "': an empty item" + expected);
     std::stringstream s(text);
     for (std::string part; std::getline(s, part, ',');) {
-        if (part.empty()) throw Error("--labels '" + text + "': an empty item (expected all, or e.g. 2,41 or 1-10)");
+        if (part.empty()) throw Error("--labels '" + text + "': an empty item" + expected);
         // A range a-b: the '-' after the first character (a may be negative).
         const std::size_t dash = part.find('-', 1);
         if (dash == std::string::npos) {
-            labels.insert(parse_label(part, text));
+            sel.labels.push_back(parse_label(part, text));
             continue;
         }
         const std::int64_t a = parse_label(part.substr(0, dash), text), b = parse_label(part.substr(dash + 1), text);
         if (b < a) throw Error("--labels '" + text + "': the range " + part + " runs backwards");
-        if (b - a > 65535) throw Error("--labels '" + text + "': the range " + part + " holds more than 65,536 labels");
-        for (std::int64_t l = a; l <= b; ++l) labels.insert(l);
+        sel.ranges.emplace_back(a, b);
     }
-    if (text.back() == ',') throw Error("--labels '" + text + "': an empty item (expected all, or e.g. 2,41 or 1-10)");
-    return {labels.begin(), labels.end()};
+    return sel;
+}
+
+std::vector<std::int64_t> resolve_labels(const LabelSelection& sel, const std::vector<std::int64_t>& present,
+                                         const std::string& text) {
+    if (sel.all) return {};
+    std::set<std::int64_t> out(sel.labels.begin(), sel.labels.end());
+    for (const auto& [a, b] : sel.ranges) {
+        const auto first = std::lower_bound(present.begin(), present.end(), a);
+        const auto last = std::upper_bound(present.begin(), present.end(), b);
+        if (first >= last)
+            throw Error("--labels '" + text + "': no label of " + std::to_string(a) + "-" + std::to_string(b) +
+                        " is in the volume");
+        out.insert(first, last);
+    }
+    return {out.begin(), out.end()};
 }
 
 std::map<std::int64_t, std::string> read_label_names(const std::string& path) {
@@ -252,9 +282,14 @@ void run_extract_labels(const LabelArgs& labels, const LabelExtract& a) {
     if (a.drop_degenerate) throw Error("extract: --labels makes no zero-area triangles; --drop-degenerate does not apply");
     if (!labels.names.empty() && labels.names == a.out) throw Error("extract: -o would overwrite --label-names");
     const io::RawOptions raw = a.raw.parse();
-    LabelRun run = extract_from(labels, a.file, raw.type.empty() ? nullptr : &raw, a.device);
+    const bool glb = !a.out.empty() && is_glb(a.out);
+    std::map<std::int64_t, std::string> paths;
+    LabelRun run = extract_from(labels, a.file, raw.type.empty() ? nullptr : &raw, a.device,
+                                [&](const LabelRun& r, const std::vector<std::int64_t>& chosen) {
+                                    if (!a.out.empty() && !glb) paths = output_paths(a.out, r, chosen);
+                                });
     if (!a.out.empty()) {
-        if (is_glb(a.out)) {
+        if (glb) {
             std::vector<io::NamedMesh> named;
             for (const auto& [label, mesh] : run.meshes) {
                 const std::string name = name_of(run.names, label);
@@ -263,7 +298,6 @@ void run_extract_labels(const LabelArgs& labels, const LabelExtract& a) {
             io::write_glb(named, a.out);
             for (nlohmann::json& f : run.figures) f["output"] = a.out;
         } else {
-            const std::map<std::int64_t, std::string> paths = output_paths(a.out, run);
             write_all(paths, run.meshes);
             for (nlohmann::json& f : run.figures) f["output"] = paths.at(f["label"].get<std::int64_t>());
         }

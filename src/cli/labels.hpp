@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace vkiso::cli {
@@ -24,9 +25,20 @@ struct LabelArgs {
 // Adds --labels and --label-names to a command.
 void add_label_options(CLI::App* cmd, LabelArgs& args);
 
-// "all" (an empty list) or the labels of "2,41,1-10", ascending, without
-// repeats. Throws vkiso::Error naming what it cannot read.
-std::vector<std::int64_t> parse_label_list(const std::string& text);
+// What --labels says: "all", or labels that must be present and ranges that
+// take the labels present in them ("2,41,1-10").
+struct LabelSelection {
+    bool all = false;
+    std::vector<std::int64_t> labels;                           // each must be in the volume
+    std::vector<std::pair<std::int64_t, std::int64_t>> ranges;  // a-b: those of a..b in the volume (at least one)
+};
+// Throws vkiso::Error naming what it cannot read.
+LabelSelection parse_label_list(const std::string& text);
+// The labels the selection takes from `present` (labels_present), ascending;
+// empty for "all". Labels not present stay, for extract_labels to refuse by
+// name; a range with none present is refused here.
+std::vector<std::int64_t> resolve_labels(const LabelSelection& selection, const std::vector<std::int64_t>& present,
+                                         const std::string& text);
 
 // A label table: mricron's `index name [more]` lines, blank lines and lines
 // that start with no integer skipped. Throws vkiso::Error naming the file
