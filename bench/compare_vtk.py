@@ -20,6 +20,12 @@ from --json's phase_seconds:
 
     /usr/bin/python3 bench/compare_vtk.py --memory --devices cpu,lavapipe
 
+With --labels, label maps (issue 28): AAL's 116 labels (mricron-data) through
+vtkDiscreteFlyingEdges3D (one SetValue per label) and through `vkiso extract
+--labels all` and vkiso.extract_labels, with each label's triangle count:
+
+    /usr/bin/python3 bench/compare_vtk.py --labels
+
 Timing, like for like: "time" is the best of --repeats extractions in one
 process after a first one, on both sides (VTK: Update() on all cores, through
 vtkSMPTools; vkiso: `vkiso bench FILE`). "First run" is the first extraction
@@ -335,6 +341,122 @@ def run_vtk(opts, raw, dims, iso, rtype):
     return row
 
 
+# ------------------------------------------------- label maps (issue 28)
+
+AAL = "/usr/share/mricron/templates/aal.nii.gz"
+
+
+def vtk_labels_worker(args):
+    """In a child process: every label of a u8 label map through
+    vtkDiscreteFlyingEdges3D (one SetValue per label); prints JSON with the
+    best time after a warm-up and each label's triangle count."""
+    import vtk
+    from vtk.util import numpy_support
+
+    nx, ny, nz = args.dims
+    a = np.fromfile(args.raw, dtype="u1").reshape(nz, ny, nx)
+    if args.smp_backend:
+        vtk.vtkSMPTools.SetBackend(args.smp_backend)
+    vtk.vtkSMPTools.Initialize(args.threads)
+    image = vtk.vtkImageData()
+    image.SetDimensions(nx, ny, nz)
+    image.GetPointData().SetScalars(numpy_support.numpy_to_vtk(a.ravel(), deep=False))
+    labels = [int(x) for x in np.unique(a) if x != 0]
+    fe = vtk.vtkDiscreteFlyingEdges3D()
+    fe.SetInputData(image)
+    fe.ComputeNormalsOn()  # vkiso's label meshes have normals too
+    fe.ComputeGradientsOff()
+    fe.ComputeScalarsOn()  # the label of each point, to count per label
+    for i, label in enumerate(labels):
+        fe.SetValue(i, label)
+    times = []
+    for i in range(args.repeats + 1):  # the first is the warm-up
+        fe.Modified()
+        t0 = time.perf_counter()
+        fe.Update()
+        times.append(time.perf_counter() - t0)
+    out = fe.GetOutput()
+    scalars = numpy_support.vtk_to_numpy(out.GetPointData().GetScalars())
+    polys = numpy_support.vtk_to_numpy(out.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+    per = np.bincount(scalars[polys[:, 0]].astype(np.int64), minlength=256)
+    print(json.dumps({"seconds": min(times[1:]), "first_seconds": times[0], "triangles": int(out.GetNumberOfCells()),
+                      "per_label": {str(label): int(per[label]) for label in labels},
+                      "threads": vtk.vtkSMPTools.GetEstimatedNumberOfThreads(),
+                      "smp_backend": vtk.vtkSMPTools.GetBackend()}))
+
+
+def labels_report(opts, log):
+    """AAL's 116 labels, all in one call: VTK's discrete Flying Edges beside
+    `vkiso extract --labels all` (fresh processes) and the Python module's
+    vkiso.extract_labels (in one process, best after a warm-up, like VTK's
+    Update()), on the same array; per-label triangle counts compared."""
+    if not os.path.exists(AAL):
+        raise SystemExit(f"compare_vtk: --labels needs {AAL} (Debian package mricron-data)")
+    a = read_nifti1(AAL)
+    nz, ny, nx = a.shape
+    lines = [f"AAL label map {nx}x{ny}x{nz} u8, {len(np.unique(a)) - 1} labels, {opts.threads} threads", ""]
+    with tempfile.TemporaryDirectory(prefix="compare_vtk.", dir=opts.tmpdir) as tmp:
+        raw = os.path.join(tmp, "aal.raw")
+        a.astype("u1").tofile(raw)
+        log("compare_vtk: labels: VTK")
+        argv = [sys.executable, os.path.abspath(__file__), "--vtk-labels-worker", raw, "--dims", str(nx), str(ny),
+                str(nz), "--repeats", str(opts.repeats), "--threads", str(opts.threads),
+                "--smp-backend", opts.vtk_smp]
+        rc, out, err, rss, _, _ = run_child(argv, opts.timeout)
+        if rc != 0:
+            raise SystemExit(f"compare_vtk: VTK's label run failed: {err.strip()[-300:]}")
+        v = json.loads(out.strip().splitlines()[-1])
+        lines.append(f"| run | time | triangles | peak RSS |")
+        lines.append(f"|---|---|---|---|")
+        lines.append(f"| VTK vtkDiscreteFlyingEdges3D ({v['smp_backend']}, normals on), best of {opts.repeats} "
+                     f"after a warm-up | {v['seconds'] * 1e3:.0f} ms (first {v['first_seconds'] * 1e3:.0f} ms) | "
+                     f"{v['triangles']:,} | {rss / 2**20:.0f} MiB |")
+        log("compare_vtk: labels: vkiso CLI")
+        argv = [opts.vkiso, "extract", raw, "--raw-dims", f"{nx},{ny},{nz}", "--raw-type", "u8", "--labels", "all",
+                "--device", "cpu", "--json", "-q"]
+        best, rss_k, j = None, 0, None
+        for _ in range(opts.repeats):
+            rc, out, err, rss, _, _ = run_child(argv, opts.timeout)
+            if rc != 0:
+                raise SystemExit(f"compare_vtk: vkiso --labels failed: {err.strip()[-300:]}")
+            j = json.loads(out.strip().splitlines()[-1])
+            best = j["seconds"] if best is None else min(best, j["seconds"])
+            rss_k = max(rss_k, rss)
+        shared = {str(x["label"]): x["triangles"] for x in j["labels"]}
+        lines.append(f"| vkiso extract --labels all --device cpu (fresh process, best of {opts.repeats}; "
+                     f"normals on) | {best * 1e3:.0f} ms | {sum(shared.values()):,} | {rss_k / 2**20:.0f} MiB |")
+        own = None
+        try:
+            sys.path.insert(0, os.path.join(os.path.dirname(opts.vkiso), "python"))
+            import vkiso
+            times = []
+            for i in range(opts.repeats + 1):
+                t0 = time.perf_counter()
+                vkiso.extract_labels(a)
+                times.append(time.perf_counter() - t0)
+            lines.append(f"| vkiso.extract_labels (Python, best of {opts.repeats} after a warm-up) | "
+                         f"{min(times[1:]) * 1e3:.0f} ms | | |")
+            own = {str(k): m.triangle_count for k, m in vkiso.extract_labels(a, shared_faces=False).items()}
+        except ImportError as e:
+            lines.append(f"(the Python module is not importable: {e}; no in-process row and no shared_faces=False counts)")
+    lines.append("")
+    want = v["per_label"]
+    failed = False
+    if own is not None:
+        differ = {k: own[k] - want[k] for k in want if own.get(k) != want[k]}
+        failed = bool(differ)
+        lines.append(f"- shared_faces=False (every label its own case, VTK's rule): {len(want) - len(differ)} of "
+                     f"{len(want)} labels have VTK's triangle count" + (f"; differ: {differ}" if differ else "."))
+    differ = {k: shared[k] - want[k] for k in want if shared.get(k) != want[k]}
+    lines.append(f"- shared faces (the default): {len(want) - len(differ)} of {len(want)} labels have VTK's count; "
+                 f"the others differ by {differ} (faces cut so that two labels' surfaces coincide, docs/labels.md).")
+    lines.append(f"- command: {' '.join(shlex.quote(x) for x in [sys.executable, *sys.argv])}")
+    print("\n".join(lines))
+    if failed:
+        log("compare_vtk: FAILED: with shared_faces=False some labels' counts are not VTK's")
+    return 1 if failed else 0
+
+
 # ----------------------------------------------------------- the vkiso side
 
 def vkiso_argv(opts, raw, dims, iso, rtype, device, method):
@@ -539,6 +661,10 @@ def parse_args(argv):
                    help="no VTK: peak RSS of vkiso extract end to end (ch2, sphere 256^3) against the memory target")
     p.add_argument("--memory-fixed-mib", type=float, default=8.0,
                    help="--memory: the target's fixed part, in MiB (default 8)")
+    p.add_argument("--labels", action="store_true",
+                   help="label maps (issue 28): AAL's 116 labels, VTK's vtkDiscreteFlyingEdges3D beside "
+                        "vkiso extract --labels all, per-label triangle counts compared")
+    p.add_argument("--vtk-labels-worker", metavar="RAW", help=argparse.SUPPRESS)
     p.add_argument("--vtk-worker", metavar="RAW", help=argparse.SUPPRESS)
     p.add_argument("--dims", type=int, nargs=3, help=argparse.SUPPRESS)
     p.add_argument("--type", help=argparse.SUPPRESS)
@@ -554,10 +680,16 @@ def main(argv):
         vtk_worker(argparse.Namespace(raw=opts.vtk_worker, dims=opts.dims, type=opts.type, iso=opts.iso,
                                       repeats=opts.repeats, threads=opts.threads, smp_backend=opts.smp_backend))
         return 0
+    if opts.vtk_labels_worker:
+        vtk_labels_worker(argparse.Namespace(raw=opts.vtk_labels_worker, dims=opts.dims, repeats=opts.repeats,
+                                             threads=opts.threads, smp_backend=opts.smp_backend))
+        return 0
     log = (lambda *a: print(*a, file=sys.stderr, flush=True))
     if not (os.path.isfile(opts.vkiso) and os.access(opts.vkiso, os.X_OK)):
         raise SystemExit(f"compare_vtk: no vkiso binary at {opts.vkiso} (build it: cmake --build build --target vkiso_cli)")
     opts.vkiso = os.path.abspath(opts.vkiso)
+    if opts.labels:
+        return labels_report(opts, log)
     fields = [f for f in opts.fields.split(",") if f]
     devices = [d for d in opts.devices.split(",") if d]
     methods = [m for m in opts.methods.split(",") if m]

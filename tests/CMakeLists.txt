@@ -87,6 +87,15 @@ if(VKISO_VTK_IMPORT EQUAL 0)
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/bench/compare_vtk.py --quick --fields sphere
                    --methods mc --devices cpu --repeats 1 --check-mc-agreement 1 --vkiso $<TARGET_FILE:vkiso_cli>)
   set_tests_properties(compare_vtk_smoke PROPERTIES TIMEOUT 60)
+  # Label maps (issue 28): AAL's 116 labels beside vtkDiscreteFlyingEdges3D,
+  # every label's triangle count VTK's with VTK's rule (shared_faces=False, through the
+  # Python module beside the CLI where it is built).
+  if(EXISTS /usr/share/mricron/templates/aal.nii.gz)
+    add_test(NAME compare_vtk_labels
+             COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/bench/compare_vtk.py --labels --repeats 1
+                     --vkiso $<TARGET_FILE:vkiso_cli>)
+    set_tests_properties(compare_vtk_labels PROPERTIES TIMEOUT 120)
+  endif()
 else()
   message(STATUS "compare_vtk_smoke: /usr/bin/python3 cannot import vtk and numpy (python3-vtk9); not run")
 endif()
