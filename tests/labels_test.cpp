@@ -105,6 +105,39 @@ TEST(LabelCells, LoopsOfTheFaceCutsAreTheTableCasesBoundariesWithAsManyTriangles
     }
 }
 
+// No triangulation a cell can take has an inner edge along a face of the
+// cube that the neighbour's might run too (that edge would be in four
+// triangles): the table's cases, turned or not, have none at all; the loops
+// of every way of cutting a case's ambiguous faces none along the cell's lower
+// faces (x, y, z = 0) but where no triangulation avoids one, which the cut
+// says (lower_face_edge): 54 of the 254 x 64 ways, all of case 22 and its
+// likes (three corners around an outside one, whose ambiguous faces are the
+// three around that corner).
+TEST(LabelCells, NoInnerEdgeRunsAlongAFace) {
+    int forced = 0;
+    auto inner_on_face = [](const label_cells::Triangles& t, int faces) {
+        std::map<std::pair<int, int>, int> uses;
+        for (int x = 0; x < t.count; ++x)
+            for (int s = 0; s < 3; ++s) {
+                const int a = t.edges[std::size_t(3 * x + s)], b = t.edges[std::size_t(3 * x + (s + 1) % 3)];
+                ++uses[{std::min(a, b), std::max(a, b)}];
+            }
+        for (const auto& [e, n] : uses)
+            if (n == 2 && (label_cells::shared_faces_of(e.first, e.second) & faces)) return true;
+        return false;
+    };
+    for (int index = 1; index < 255; ++index) {
+        EXPECT_FALSE(inner_on_face(label_cells::table_case(index, false), 63)) << "case " << index;
+        EXPECT_FALSE(inner_on_face(label_cells::table_case(index, true), 63)) << "case " << index;
+        for (int joined = 0; joined < 64; ++joined) {
+            const label_cells::Triangles t = label_cells::loop_fans(index, joined);
+            EXPECT_EQ(inner_on_face(t, label_cells::kLowerFaces), t.lower_face_edge) << "case " << index << " joined " << joined;
+            forced += t.lower_face_edge;
+        }
+    }
+    EXPECT_EQ(forced, 54);
+}
+
 // Every label's mesh closed and consistently oriented, the fast path's bytes
 // the reference's at any thread count, and the enclosed volume near the
 // voxel count.
@@ -120,8 +153,20 @@ void check_volume(const Volume& v, const char* what) {
         for (std::size_t l = 0; l < labels.size(); ++l)
             EXPECT_TRUE(test::same_bytes(fast[l], ref[l])) << what << " label " << labels[l] << ", " << threads << " threads";
     }
+    // Closed and consistently oriented; 2-manifold but where a loop had to run
+    // an inner edge along a lower face (counted; see label_cells.hpp), whose
+    // neighbour may run it too: at most one non-manifold edge each.
+    cpu::LabelCounts counts;
+    cpu::extract_labels(v, values, labels, true, 2, &counts);
+    std::size_t nonmanifold = 0;
     for (std::size_t l = 0; l < labels.size(); ++l) {
-        EXPECT_EQ(test::watertight_problem(ref[l]), "") << what << " label " << labels[l];
+        const measure::EdgeCounts edges = measure::edge_counts(ref[l]);
+        EXPECT_EQ(edges.boundary, 0u) << what << " label " << labels[l];
+        EXPECT_EQ(edges.misoriented, 0u) << what << " label " << labels[l];
+        nonmanifold += edges.nonmanifold;
+        if (counts.label_cells_lower_face == 0) {
+            EXPECT_EQ(test::watertight_problem(ref[l]), "") << what << " label " << labels[l];
+        }
         for (const glm::vec3& n : ref[l].normals) ASSERT_NEAR(glm::length(n), 1.0f, 1e-6f);
         // The surface keeps every voxel of the label, less the corners it
         // cuts: within half a voxel of the surface, so the volume differs from
@@ -131,6 +176,10 @@ void check_volume(const Volume& v, const char* what) {
         const double voxels = double(voxels_of(v, labels[l]));
         EXPECT_LT(voxels - side.volume, 0.5 * measure::surface_area(ref[l])) << what << " label " << labels[l];
     }
+    EXPECT_LE(nonmanifold, counts.label_cells_lower_face) << what;
+    if (counts.label_cells_lower_face)
+        std::printf("%s: %llu label cells with an inner edge along a lower face, %zu non-manifold edges\n", what,
+                    (unsigned long long)counts.label_cells_lower_face, nonmanifold);
     // VTK's rule (every label its own case) is closed too.
     const std::vector<Mesh> own = cpu::extract_labels(v, values, labels, false, 2);
     const std::vector<Mesh> own_ref = reference::extract_labels(v, labels, false);
@@ -144,6 +193,7 @@ TEST(Labels, TwoTouchingBoxesAreClosedAndTheFastPathIsTheReference) { check_volu
 TEST(Labels, ThreeWedgesAreClosedAndTheFastPathIsTheReference) { check_volume(three_wedges(), "three wedges"); }
 TEST(Labels, RandomLabelsAreClosedAndTheFastPathIsTheReference) {
     for (std::uint32_t seed : {1u, 2u, 3u}) check_volume(random_labels(seed), "random labels");
+    for (std::uint32_t seed = 10; seed < 40; ++seed) check_volume(random_labels(seed, 2 + int(seed % 8)), "random labels");
     check_volume(random_labels(4, 2), "random labels 1-2");
 }
 
@@ -326,6 +376,7 @@ TEST(LabelsAal, EveryLabelIsClosedTheFastPathIsTheReferenceAndTouchingLabelsShar
                 "cut by loops\n",
                 meshes.size(), info.seconds, (unsigned long long)counts["cells_two_values"],
                 (unsigned long long)counts["cells_three_values"], (unsigned long long)counts["label_cells_loops"]);
+    EXPECT_EQ(counts["label_cells_lower_face"], 0u);
     for (const auto& [label, mesh] : meshes) {
         const measure::EdgeCounts edges = measure::edge_counts(mesh);
         EXPECT_TRUE(edges.closed() && edges.misoriented == 0) << "label " << label;

@@ -104,7 +104,8 @@ std::map<std::int64_t, Mesh> extract_labels(const VolumeView& volume, const Labe
         if (!reference)
             info->counts.insert(info->counts.end(), {{"cells_two_values", counts.cells_two_values},
                                                      {"cells_three_values", counts.cells_three_values},
-                                                     {"label_cells_loops", counts.label_cells_loops}});
+                                                     {"label_cells_loops", counts.label_cells_loops},
+                                                     {"label_cells_lower_face", counts.label_cells_lower_face}});
     }
     return out;
 }

@@ -155,6 +155,7 @@ private:
                     const label_cells::Decision decision = label_cells::decide(v, r, g_.shared_faces);
                     if (decision.cut == label_cells::Cut::loops) ++counts_.label_cells_loops;
                     const label_cells::Triangles t = label_cells::triangles(decision);
+                    if (t.lower_face_edge) ++counts_.label_cells_lower_face;
                     std::vector<std::uint32_t>& out = parts_[l].indices;
                     for (int e = 0; e < 3 * t.count; ++e) {
                         const tables::EdgeRef& ref = tables::kMcCubeEdges[t.edges[std::size_t(e)]];
@@ -207,6 +208,7 @@ std::vector<Mesh> extract_labels(const VolumeView& volume, std::span<const float
             counts->cells_two_values += c.cells_two_values;
             counts->cells_three_values += c.cells_three_values;
             counts->label_cells_loops += c.label_cells_loops;
+            counts->label_cells_lower_face += c.label_cells_lower_face;
         }
     }
     g.rank = {};

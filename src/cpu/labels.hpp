@@ -31,6 +31,7 @@ struct LabelCounts {
     std::uint64_t cells_two_values = 0;    // cells whose corners hold exactly two values
     std::uint64_t cells_three_values = 0;  // three or more: where the labels' surfaces need not coincide
     std::uint64_t label_cells_loops = 0;   // (cell, label) pairs cut by loop_fans (both joined and apart faces)
+    std::uint64_t label_cells_lower_face = 0;  // of those, cut with an inner edge along a lower face (may be non-manifold)
 };
 
 // One mesh per label of `labels` (ascending, each present; values as the

@@ -27,7 +27,8 @@
 //     none) takes the table's case; one whose ambiguous faces are all joined
 //     takes the complement's case wound the other way; one with both (three
 //     or more values in the cell, found in no two-valued cell) gets the
-//     loops of its face cuts, each cut into triangles ear by ear (loop_fans).
+//     loops of its face cuts, each triangulated with no new edge along a lower
+//     face (loop_fans, triangulate_loop).
 // Every label's mesh is closed and 2-manifold wherever it stays inside the
 // grid, since both cells of a face cut it alike. With `shared_faces` off,
 // every label takes its own case everywhere (vtkDiscreteFlyingEdges3D's
@@ -48,6 +49,10 @@ namespace vkiso::label_cells {
 struct Triangles {
     int count = 0;
     std::array<std::uint8_t, 30> edges{};
+    // An inner edge runs along a lower face of the cell (triangulate_loop: no
+    // triangulation of a loop avoided one); the neighbour across that face
+    // may run it too, and it is then in four triangles (a non-manifold edge).
+    bool lower_face_edge = false;
 };
 
 // The cube's faces, corners in cyclic order counter-clockwise as seen from
@@ -70,39 +75,69 @@ constexpr int cube_edge(int a, int b) {
     return -1;
 }
 
-// Whether cube edges a and b lie on one face of the cube.
-constexpr bool on_one_face(int a, int b) {
-    for (const auto& q : kFaceCorners) {
+// The faces of the cube that hold both cube edges a and b, as bits (bit f:
+// kFaceCorners[f]).
+constexpr int shared_faces_of(int a, int b) {
+    int faces = 0;
+    for (int f = 0; f < 6; ++f) {
+        const auto& q = kFaceCorners[std::size_t(f)];
         bool has_a = false, has_b = false;
         for (int s = 0; s < 4; ++s) {
             const int e = cube_edge(q[std::size_t(s)], q[std::size_t((s + 1) % 4)]);
             has_a |= e == a, has_b |= e == b;
         }
-        if (has_a && has_b) return true;
+        if (has_a && has_b) faces |= 1 << f;
     }
-    return false;
+    return faces;
 }
+constexpr int kLowerFaces = 1 << 0 | 1 << 2 | 1 << 4;  // x = 0, y = 0, z = 0
 
-// Triangulates the loop v[0..n-1] (oriented) as a disk, ear by ear: each
-// time the first ear (v[i-1], v[i], v[i+1]) whose new edge v[i-1] v[i+1]
-// does not run along a face of the cube, where the neighbour's cut of that
-// face could run it too (the same edge in four triangles); the first ear
-// where every one would.
-inline void clip_ears(int* v, int n, Triangles& out) {
-    while (n >= 3) {
-        int ear = 0;
-        if (n > 3)
-            for (int i = 0; i < n; ++i)
-                if (!on_one_face(v[(i + n - 1) % n], v[(i + 1) % n])) {
-                    ear = i;
-                    break;
-                }
+// Whether cube edges a and b lie on one face of the cube.
+constexpr bool on_one_face(int a, int b) { return shared_faces_of(a, b) != 0; }
+
+// Triangulates the loop v[0..n-1] (oriented, n <= 12) as a disk. A new edge
+// (a diagonal) that runs along a face of the cube could be run by the
+// neighbour's cut of that face too, and would then be in four triangles. The
+// table's cases have none (labels_test), but some loops cannot do without:
+// a diagonal along the cell's upper faces (x, y or z = 1) costs 1, along its
+// lower ones (its neighbours' upper faces) 100, so the two cells of a face
+// both run one only where a loop has no triangulation without a lower-face
+// diagonal (54 of the 254 x 64 ways a case's faces can be cut; 0 of AAL's
+// cells): Triangles::lower_face_edge says so, and the CPU path counts such
+// label cells. By dynamic programming over the loop's intervals, the lowest
+// apex k of each chord (i, j) among the cheapest triangulations.
+inline void triangulate_loop(const int* v, int n, Triangles& out) {
+    constexpr int kLowerCost = 100, kNever = 100000;  // kNever: no chord (i, j) yet
+    int cost[12][12] = {}, best[12][12] = {}, apex[12][12] = {};
+    for (int i = 0; i < n; ++i)
+        for (int j = i + 1; j < n; ++j) {
+            const int faces = j == i + 1 || (i == 0 && j == n - 1) ? 0 : shared_faces_of(v[i], v[j]);
+            cost[i][j] = faces & kLowerFaces ? kLowerCost : faces ? 1 : 0;
+        }
+    for (int len = 2; len < n; ++len)
+        for (int i = 0; i + len < n; ++i) {
+            const int j = i + len;
+            best[i][j] = kNever;
+            for (int k = i + 1; k < j; ++k) {
+                const int c = cost[i][k] + cost[k][j] + best[i][k] + best[k][j];
+                if (c < best[i][j]) best[i][j] = c, apex[i][j] = k;
+            }
+        }
+    auto emit = [&](int a, int b, int c) {
         std::uint8_t* tri = &out.edges[std::size_t(3 * out.count++)];
-        tri[0] = std::uint8_t(v[(ear + n - 1) % n]);
-        tri[1] = std::uint8_t(v[ear]);
-        tri[2] = std::uint8_t(v[(ear + 1) % n]);
-        for (int i = ear; i + 1 < n; ++i) v[i] = v[i + 1];
-        --n;
+        tri[0] = std::uint8_t(a), tri[1] = std::uint8_t(b), tri[2] = std::uint8_t(c);
+    };
+    if (best[0][n - 1] >= kLowerCost) out.lower_face_edge = true;
+    int stack[24][2], top = 0;
+    stack[top][0] = 0, stack[top][1] = n - 1, ++top;
+    while (top > 0) {
+        --top;
+        const int i = stack[top][0], j = stack[top][1];
+        if (j - i < 2) continue;
+        const int k = apex[i][j];
+        emit(v[i], v[k], v[j]);
+        stack[top][0] = k, stack[top][1] = j, ++top;
+        stack[top][0] = i, stack[top][1] = k, ++top;
     }
 }
 
@@ -111,7 +146,7 @@ inline void clip_ears(int* v, int n, Triangles& out) {
 // ambiguous for it; elsewhere the bit is not read).
 //
 // The loops of the label's face cuts for case `inside` (bit c: corner c holds
-// the label), each triangulated by clip_ears. Where no face is
+// the label), each triangulated by triangulate_loop. Where no face is
 // joined, these are the table's loops (tests/labels_test.cpp checks that the
 // table's triangles of every case have the same boundary, and as many
 // triangles: the table triangulates each loop as a disk).
@@ -148,7 +183,7 @@ inline Triangles loop_fans(int inside, int joined) {
             seen[std::size_t(e)] = true;
             loop[n++] = e;
         }
-        clip_ears(loop, n, out);
+        triangulate_loop(loop, n, out);
     }
     return out;
 }
