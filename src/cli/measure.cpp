@@ -2,6 +2,7 @@
 // object it was extracted from, its P_ERR and errors against the object.
 #include "commands.hpp"
 #include "json_out.hpp"
+#include "labels.hpp"
 
 #include <io/mesh/mesh_readers.hpp>
 #include <measure/measure.hpp>
@@ -25,6 +26,7 @@ struct MeasureArgs {
     std::string grid = "64";
     bool json = false;
     std::string inside = "below";
+    LabelArgs labels;  // --labels: `mesh` is a label map (labels.cpp)
 };
 
 void run_measure(const MeasureArgs& a) {
@@ -112,7 +114,12 @@ void add_measure(CLI::App& app) {
                     "The side of the iso the mesh's object is on, as extract was given it: below (the default, an "
                     "object's) or above (a file's); names the side a closed mesh encloses")
         ->capture_default_str();
-    cmd->callback([args] { run_measure(*args); });
+    add_label_options(cmd, args->labels);
+    cmd->callback([args] {
+        if (args->labels.given()) return run_measure_labels(args->labels, args->mesh, args->json);
+        if (!args->labels.names.empty()) throw Error("measure: --label-names needs --labels");
+        run_measure(*args);
+    });
 }
 
 }  // namespace vkiso::cli
