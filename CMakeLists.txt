@@ -31,6 +31,8 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
+# DICOM series (issue 28): Debian's libgdcm-dev ships GDCMConfig.cmake.
+find_package(GDCM REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 include(GNUInstallDirs)
 
@@ -115,7 +117,7 @@ file(GLOB VKISO_TOOLS_SOURCES CONFIGURE_DEPENDS src/objects/*.cpp src/io/*.cpp s
      src/io/mesh/*.cpp src/measure/*.cpp src/study/*.cpp src/render/*.cpp)
 add_library(vkiso_tools STATIC ${VKISO_TOOLS_SOURCES})
 target_link_libraries(vkiso_tools PUBLIC vkiso ZLIB::ZLIB nlohmann_json::nlohmann_json PNG::PNG
-                      PRIVATE vkiso_internal_paths vkiso_warnings)
+                      PRIVATE vkiso_internal_paths vkiso_warnings gdcmMSFF)
 add_dependencies(vkiso_tools vkiso_render_spirv)
 
 # --- vkiso-mpi: slabs over MPI ranks (src/mpi/); the decomposition itself

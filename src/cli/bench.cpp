@@ -140,7 +140,7 @@ std::vector<std::pair<std::string, Volume>> bench_fields(const BenchArgs& a) {
     if (!a.file.empty()) {
         const io::RawOptions raw = a.raw.parse();
         fields.emplace_back(std::filesystem::path(a.file).filename().string(),
-                            io::read_volume_file(a.file, raw.type.empty() ? nullptr : &raw).volume);
+                            io::read_volume_file(a.file, raw.type.empty() ? nullptr : &raw, {}, a.raw.series).volume);
         return fields;
     }
     if (a.raw.given()) throw Error("bench: --raw-dims, --raw-type and --spacing describe a raw FILE; none was given");

@@ -68,7 +68,7 @@ void run_extract(const ExtractArgs& a) {
     objects::Object object;
     std::array<std::size_t, 3> object_grid{};
     if (!a.file.empty()) {
-        type = io::read_volume_planes(a.file, raw_ptr, {}).volume.type;
+        type = io::read_volume_planes(a.file, raw_ptr, {}, a.raw.series).volume.type;
     } else {
         if (a.raw.given())
             throw Error("extract: --raw-dims, --raw-type and --spacing describe a raw FILE, not an --object");
@@ -89,7 +89,7 @@ void run_extract(const ExtractArgs& a) {
     io::WorldFrame world;
     if (!a.file.empty()) {
         progress->stage("reading " + std::filesystem::path(a.file).filename().string());
-        io::VolumeFile file = io::read_volume_file(a.file, raw_ptr, progress->callback());
+        io::VolumeFile file = io::read_volume_file(a.file, raw_ptr, progress->callback(), a.raw.series);
         frame = frame_json(file);
         world = file.world;
         volume = std::move(file.volume);
@@ -183,7 +183,7 @@ void run_extract(const ExtractArgs& a) {
 void add_extract(CLI::App& app) {
     auto args = std::make_shared<ExtractArgs>();
     CLI::App* cmd = app.add_subcommand("extract", "Extract an iso-surface and write it as a mesh");
-    cmd->add_option("FILE", args->file, "A volume file: " + io::volume_extensions() + ", or raw with --raw-dims");
+    cmd->add_option("FILE", args->file, "A volume file: " + io::volume_extensions() + ", a DICOM folder or file, or raw with --raw-dims");
     add_raw_options(cmd, args->raw);
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
     cmd->add_option("--object", args->object, "A paper object, NAME[:key=value,...], e.g. torus:c=20,a=8");

@@ -28,11 +28,34 @@ struct InfoArgs {
     bool quiet = false;
 };
 
+// A DICOM folder (or a file of it) with several series and no --series: the
+// series, one line (or one JSON object) each. False when it is not one.
+bool list_series(const InfoArgs& a, const io::RawOptions& raw) {
+    if (!a.raw.series.empty() || !raw.type.empty() || !io::is_dicom_path(a.file)) return false;
+    const std::vector<io::DicomSeriesInfo> list = io::list_dicom_series(a.file);
+    if (list.size() < 2) return false;
+    if (a.json) {
+        nlohmann::json series = nlohmann::json::array();
+        for (const io::DicomSeriesInfo& s : list)
+            series.push_back({{"uid", s.uid}, {"description", s.description}, {"modality", s.modality},
+                              {"files", s.files}, {"slices", s.slices}, {"dims", {s.columns, s.rows, s.slices}}});
+        print_json({{"file", a.file}, {"format", "DICOM"}, {"series", series}});
+        return true;
+    }
+    std::printf("%s: DICOM, %zu series (choose one with --series UID)\n", a.file.c_str(), list.size());
+    for (const io::DicomSeriesInfo& s : list)
+        std::printf("  %s  %s  \"%s\"  %zu slices (%zu files), %zu x %zu x %zu\n", s.uid.c_str(),
+                    s.modality.empty() ? "-" : s.modality.c_str(), s.description.c_str(), s.slices, s.files,
+                    s.columns, s.rows, s.slices);
+    return true;
+}
+
 void run_info(const InfoArgs& a) {
     const io::RawOptions raw = a.raw.parse();
+    if (list_series(a, raw)) return;
     auto progress = std::make_unique<Progress>(!a.quiet);
     progress->stage("reading " + std::filesystem::path(a.file).filename().string());
-    const io::VolumeFile f = io::read_volume_file(a.file, raw.type.empty() ? nullptr : &raw, progress->callback());
+    const io::VolumeFile f = io::read_volume_file(a.file, raw.type.empty() ? nullptr : &raw, progress->callback(), a.raw.series);
     progress->stage("statistics");
     const io::VolumeStats st = io::volume_stats(f.volume);
     progress.reset();
@@ -83,7 +106,7 @@ void run_info(const InfoArgs& a) {
 void add_info(CLI::App& app) {
     auto args = std::make_shared<InfoArgs>();
     CLI::App* cmd = app.add_subcommand("info", "Dimensions, type, spacing, origin, value range and a suggested iso");
-    cmd->add_option("FILE", args->file, "A volume file: " + io::volume_extensions() + ", or raw")->required();
+    cmd->add_option("FILE", args->file, "A volume file: " + io::volume_extensions() + ", a DICOM folder or file, or raw")->required();
     add_raw_options(cmd, args->raw);
     cmd->add_flag("--json", args->json, "Print one JSON object with the figures");
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");

@@ -131,7 +131,14 @@ VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string fo
     return f;
 }
 
-VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw, const ProgressFn& progress) {
+VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw, const ProgressFn& progress,
+                            std::string_view series) {
+    // DICOM (dicom.cpp): a folder of a series, or one file of it.
+    if (!raw && is_dicom_path(path)) {
+        VolumeFile result = read_dicom_series(path, series, progress);
+        result.volume.validate(path.string());
+        return result;
+    }
     const Format* format = format_of(path, raw);
     const std::string name = path.string();
     // Mapped, not read into memory: the samples are copied out of it and
@@ -143,7 +150,9 @@ VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions*
     return result;
 }
 
-VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes) {
+VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes,
+                              std::string_view series) {
+    if (!raw && is_dicom_path(path)) return read_dicom_series(path, series, {}, &planes);  // DICOM (dicom.cpp)
     const Format* format = format_of(path, raw);
     const MappedFile file(path);
     const std::string name = path.string();

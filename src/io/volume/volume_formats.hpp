@@ -37,6 +37,16 @@ VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawO
                      const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr,
                        const MappedFile* mapped = nullptr);
 
+// DICOM (dicom.cpp, issue 28), through GDCM. read_dicom_series: the series
+// in the folder `path`, or the series of the file `path` in its folder (a
+// multi-frame file: that file alone); `series`, if not empty, the
+// SeriesInstanceUID to read among several. parse_dicom: one file's bytes, a
+// multi-frame image (a single-frame file is one slice, refused), for the
+// fuzzer. (is_dicom_path: volume_readers.hpp.)
+VolumeFile read_dicom_series(const std::filesystem::path& path, std::string_view series,
+                             const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr);
+VolumeFile parse_dicom(std::string_view bytes, const std::string& name, const ProgressFn& progress = {},
+                       const PlaneSpan* planes = nullptr);
 // What a header says of its samples, apart from where their bytes are.
 struct SampleLayout {
     std::array<std::size_t, 3> dims{};

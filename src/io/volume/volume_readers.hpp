@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace vkiso::io {
 
@@ -51,11 +52,29 @@ struct VolumeFile {
 };
 
 // Reads `path`, picking the reader from its extension (.nii, .nii.gz, .nrrd,
-// .nhdr, .mha, .mhd); with `raw` given, reads it as headerless raw whatever its
+// .nhdr, .mha, .mhd; a DICOM folder or file, below); with `raw` given, reads it as headerless raw whatever its
 // name. The volume is validated (NaN or infinite samples are refused, naming
 // the index). `progress`, if given, hears the fraction read.
+//
+// DICOM (issue 28): `path` may be a folder of a series or any file of it
+// (.dcm, .ima, or a file with DICOM's magic); `series`, a SeriesInstanceUID,
+// picks one of several series in the folder (refused without it, listing
+// them). Other formats ignore `series`.
 VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw = nullptr,
-                            const ProgressFn& progress = {});
+                            const ProgressFn& progress = {}, std::string_view series = {});
+
+// The DICOM series in the folder `path` (or in the folder of the file
+// `path`), for `vkiso info`: in the order of their first file's name.
+struct DicomSeriesInfo {
+    std::string uid, description, modality;
+    std::size_t files = 0, slices = 0;  // slices: frames of all its files
+    std::size_t columns = 0, rows = 0;   // of its first file
+};
+std::vector<DicomSeriesInfo> list_dicom_series(const std::filesystem::path& path);
+// Whether read_volume_file reads `path` as DICOM: a folder holding a file
+// named .dcm/.ima/.dicom or with "DICM" at byte 128, or such a file (by its
+// name ending; without an extension, by the magic).
+bool is_dicom_path(const std::filesystem::path& path);
 
 // The file name endings read_volume_file knows, as its errors and the command
 // line's help list them: ".nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd".
@@ -72,7 +91,8 @@ std::string volume_extensions();
 // and frame, with no samples; a compressed stream is then not inflated, so
 // its size is checked only when planes are read. A span beyond the grid's
 // planes is refused.
-VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes);
+VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes,
+                              std::string_view series = {});
 
 // read_volume_file(path, raw).volume.
 Volume read_volume(const std::filesystem::path& path, const RawOptions* raw = nullptr);

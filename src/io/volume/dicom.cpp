@@ -1,0 +1,813 @@
+// DICOM (PS3.3 C.7.6.2 Image Plane, C.7.6.3 Image Pixel; issue 28) through
+// GDCM: a series of single-frame files in one folder, or one enhanced
+// multi-frame file (PerFrameFunctionalGroupsSequence), in any transfer
+// syntax GDCM decodes (little or big endian, deflate, RLE, JPEG lossless,
+// JPEG-LS, JPEG 2000).
+//
+// - The files: a folder, or any file of the series (its folder's files with
+//   the same SeriesInstanceUID are read). Several series in a folder need a
+//   series UID (--series); without one they are refused, listing them.
+// - Slices are sorted by ImagePositionPatient along the normal of
+//   ImageOrientationPatient (row x column), never by file name or
+//   InstanceNumber. Two slices at one position, a missing slice or an uneven
+//   gap (a step more than 1% off the smallest, or a step that also moves
+//   within the plane unlike the others) are refused, naming the positions.
+// - World frame: DICOM's patient coordinates are LPS; vkiso's are RAS (x and
+//   y negated). Index axis 0 steps along the row direction by PixelSpacing[1]
+//   (the column spacing), axis 1 along the column direction by
+//   PixelSpacing[0], axis 2 from the first sorted slice to the next (the mean
+//   step, so a gantry tilt is a sheared frame); the origin is the first
+//   slice's ImagePositionPatient. Then world_frame.hpp's rule.
+// - Samples: MONOCHROME1/2, one sample per pixel, 8, 16 or 32 bits allocated
+//   (PixelRepresentation gives the sign); bits above BitsStored are cleared
+//   (or sign-extended). RescaleSlope/RescaleIntercept, applied exactly: none
+//   (identity), the stored type is kept (u32/i32 become f32); one integer
+//   slope and intercept for the whole series under which every value the
+//   stored bits can hold is an i16 (or else a u16): that type, computed in
+//   integers; anything else (a fractional slope, a range beyond 16 bits,
+//   slopes that differ between slices): f32, each slice with its own slope
+//   and intercept (convert_samples). The choice is made from the headers
+//   alone, so that a reader of some planes gets the same type.
+#include <io/file_bytes.hpp>
+#include "header_text.hpp"
+#include "volume_formats.hpp"
+
+#include <gdcmDataSet.h>
+#include <gdcmFile.h>
+#include <gdcmImage.h>
+#include <gdcmImageReader.h>
+#include <gdcmReader.h>
+#include <gdcmSequenceOfItems.h>
+#include <gdcmTag.h>
+#include <gdcmTrace.h>
+#include <gdcmTransferSyntax.h>
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <istream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <optional>
+#include <set>
+#include <streambuf>
+#include <system_error>
+#include <vector>
+
+namespace vkiso::io {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Vec3 = std::array<double, 3>;
+
+const gdcm::Tag kPixelData(0x7fe0, 0x0010);
+const gdcm::Tag kSeriesUid(0x0020, 0x000e), kSeriesDescription(0x0008, 0x103e), kModality(0x0008, 0x0060);
+const gdcm::Tag kMediaStorage(0x0002, 0x0002), kSopClass(0x0008, 0x0016);
+const gdcm::Tag kRows(0x0028, 0x0010), kColumns(0x0028, 0x0011), kFrames(0x0028, 0x0008);
+const gdcm::Tag kSamplesPerPixel(0x0028, 0x0002), kPhotometric(0x0028, 0x0004);
+const gdcm::Tag kBitsAllocated(0x0028, 0x0100), kBitsStored(0x0028, 0x0101), kHighBit(0x0028, 0x0102),
+    kPixelRepresentation(0x0028, 0x0103);
+const gdcm::Tag kPosition(0x0020, 0x0032), kOrientation(0x0020, 0x0037), kPixelSpacing(0x0028, 0x0030);
+const gdcm::Tag kIntercept(0x0028, 0x1052), kSlope(0x0028, 0x1053);
+const gdcm::Tag kSharedGroups(0x5200, 0x9229), kPerFrameGroups(0x5200, 0x9230);
+const gdcm::Tag kPlanePositionSeq(0x0020, 0x9113), kPlaneOrientationSeq(0x0020, 0x9116),
+    kPixelMeasuresSeq(0x0028, 0x9110), kPixelValueTransformSeq(0x0028, 0x9145);
+
+// A read-only stream over bytes in memory (GDCM reads std::istream), with
+// seeking, which GDCM's reader uses.
+class MemoryBuf : public std::streambuf {
+public:
+    explicit MemoryBuf(std::string_view bytes) {
+        char* p = const_cast<char*>(bytes.data());
+        setg(p, p, p + bytes.size());
+    }
+
+protected:
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
+        const off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? gptr() - eback()
+                                                                                         : egptr() - eback();
+        return seekpos(pos_type(base + off), std::ios_base::in);
+    }
+    pos_type seekpos(pos_type pos, std::ios_base::openmode) override {
+        if (pos < 0 || pos > egptr() - eback()) return pos_type(off_type(-1));
+        setg(eback(), eback() + off_type(pos), egptr());
+        return pos;
+    }
+};
+
+// GDCM's own warnings and errors go to stderr; vkiso's errors say what is
+// wrong, so they are silenced once, before the first file is read.
+void quiet_gdcm() {
+    static const bool once = [] {
+        gdcm::Trace::WarningOff();
+        gdcm::Trace::ErrorOff();
+        gdcm::Trace::DebugOff();
+        return true;
+    }();
+    (void)once;
+}
+
+std::string trimmed(std::string s) {
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
+    std::size_t b = 0;
+    while (b < s.size() && s[b] == ' ') ++b;
+    return s.substr(b);
+}
+
+// The element's value as text (DS, IS, UI, CS, LO ...), trailing padding off;
+// nullopt when absent or empty.
+std::optional<std::string> text_of(const gdcm::DataSet& ds, const gdcm::Tag& tag) {
+    if (!ds.FindDataElement(tag)) return std::nullopt;
+    const gdcm::DataElement& de = ds.GetDataElement(tag);
+    const gdcm::ByteValue* bv = de.GetByteValue();
+    if (!bv || bv->GetLength() == 0 || !bv->GetPointer()) return std::nullopt;
+    std::string s = trimmed(std::string(bv->GetPointer(), bv->GetLength()));
+    if (s.empty()) return std::nullopt;
+    return s;
+}
+
+std::string text_or(const gdcm::DataSet& ds, const gdcm::Tag& tag, std::string fallback = {}) {
+    auto t = text_of(ds, tag);
+    return t ? *t : fallback;
+}
+
+std::string tag_name(const gdcm::Tag& tag) {
+    char s[16];
+    std::snprintf(s, sizeof s, "(%04X,%04X)", unsigned(tag.GetGroup()), unsigned(tag.GetElement()));
+    return s;
+}
+
+// A DS or IS value of `count` numbers separated by backslashes.
+std::optional<std::vector<double>> numbers_of(const gdcm::DataSet& ds, const gdcm::Tag& tag, std::size_t count,
+                                              const std::string& name, std::string_view what) {
+    const auto t = text_of(ds, tag);
+    if (!t) return std::nullopt;
+    std::vector<double> out;
+    std::size_t pos = 0;
+    while (pos <= t->size()) {
+        std::size_t end = t->find('\\', pos);
+        if (end == std::string::npos) end = t->size();
+        const std::string word = trimmed(t->substr(pos, end - pos));
+        double v = 0;
+        const char* first = word.data() + (!word.empty() && word[0] == '+' ? 1 : 0);
+        const auto r = std::from_chars(first, word.data() + word.size(), v);
+        if (word.empty() || r.ec != std::errc() || r.ptr != word.data() + word.size() || !std::isfinite(v))
+            throw Error(name + ": " + std::string(what) + " " + tag_name(tag) + " '" + *t + "' is not " +
+                        std::to_string(count) + " finite number(s)");
+        out.push_back(v);
+        pos = end + 1;
+    }
+    if (out.size() != count)
+        throw Error(name + ": " + std::string(what) + " " + tag_name(tag) + " has " + std::to_string(out.size()) +
+                    " values, not " + std::to_string(count));
+    return out;
+}
+
+// An unsigned short (US) value, in the data set's byte order.
+std::optional<unsigned> ushort_of(const gdcm::DataSet& ds, const gdcm::Tag& tag, bool big_endian) {
+    if (!ds.FindDataElement(tag)) return std::nullopt;
+    const gdcm::ByteValue* bv = ds.GetDataElement(tag).GetByteValue();
+    if (!bv || bv->GetLength() < 2 || !bv->GetPointer()) return std::nullopt;
+    const auto* p = reinterpret_cast<const unsigned char*>(bv->GetPointer());
+    return big_endian ? unsigned(p[0]) << 8 | p[1] : unsigned(p[1]) << 8 | p[0];
+}
+
+// The first item's data set of sequence `tag` in `ds`, if any.
+std::optional<gdcm::DataSet> first_item(const gdcm::DataSet& ds, const gdcm::Tag& tag) {
+    if (!ds.FindDataElement(tag)) return std::nullopt;
+    const gdcm::SmartPointer<gdcm::SequenceOfItems> sq = ds.GetDataElement(tag).GetValueAsSQ();
+    if (!sq || sq->GetNumberOfItems() < 1) return std::nullopt;
+    return sq->GetItem(1).GetNestedDataSet();
+}
+
+// The value of `tag` inside functional group `group` of a multi-frame file:
+// the frame's own group first, then the shared one.
+std::optional<std::vector<double>> group_numbers(const gdcm::DataSet* frame, const gdcm::DataSet* shared,
+                                                 const gdcm::Tag& group, const gdcm::Tag& tag, std::size_t count,
+                                                 const std::string& name, std::string_view what) {
+    for (const gdcm::DataSet* d : {frame, shared}) {
+        if (!d) continue;
+        if (const auto item = first_item(*d, group))
+            if (auto v = numbers_of(*item, tag, count, name, what)) return v;
+    }
+    return std::nullopt;
+}
+
+std::string short_ts_name(const gdcm::TransferSyntax& ts) {
+    switch (gdcm::TransferSyntax::TSType(ts)) {
+        case gdcm::TransferSyntax::ImplicitVRLittleEndian: return "implicit VR little endian";
+        case gdcm::TransferSyntax::ExplicitVRLittleEndian: return "explicit VR little endian";
+        case gdcm::TransferSyntax::ExplicitVRBigEndian: return "explicit VR big endian";
+        case gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian: return "deflated";
+        case gdcm::TransferSyntax::RLELossless: return "RLE";
+        case gdcm::TransferSyntax::JPEGLosslessProcess14:
+        case gdcm::TransferSyntax::JPEGLosslessProcess14_1: return "JPEG lossless";
+        case gdcm::TransferSyntax::JPEGLSLossless: return "JPEG-LS lossless";
+        case gdcm::TransferSyntax::JPEGLSNearLossless: return "JPEG-LS near-lossless";
+        case gdcm::TransferSyntax::JPEG2000Lossless: return "JPEG 2000 lossless";
+        case gdcm::TransferSyntax::JPEG2000: return "JPEG 2000";
+        default: break;
+    }
+    const char* s = ts.GetString();
+    return s ? s : "unknown transfer syntax";
+}
+
+// One file's header: what vkiso needs of it, frame by frame.
+struct FileHeader {
+    std::string path;  // for errors and for reading its pixels
+    std::string series_uid, description, modality, transfer_syntax;
+    bool encapsulated = false;
+    std::size_t rows = 0, columns = 0, frames = 1;
+    unsigned bits_allocated = 0, bits_stored = 0, pixel_representation = 0;
+    StoredType type = StoredType::u16;
+    std::array<double, 6> orientation{};  // row direction, column direction (LPS)
+    std::array<double, 2> pixel_spacing{};  // between rows, between columns
+    std::vector<Vec3> positions;          // one per frame (LPS)
+    std::vector<Scale> scales;            // one per frame
+};
+
+// Whether the file is an image vkiso could read at all (not a DICOMDIR, a
+// structured report, a presentation state ...): it has Rows and Columns.
+bool is_image(const gdcm::DataSet& ds) { return ds.FindDataElement(kRows) && ds.FindDataElement(kColumns); }
+
+// Reads the header of one file (`file.GetDataSet()`, read up to the pixel
+// data) into FileHeader; throws naming `name`.
+FileHeader header_of(const gdcm::File& file, const std::string& name) {
+    const gdcm::DataSet& ds = file.GetDataSet();
+    const gdcm::TransferSyntax& ts = file.GetHeader().GetDataSetTransferSyntax();
+    const bool big = ts.IsValid() && ts.GetSwapCode() == gdcm::SwapCode::BigEndian;
+    FileHeader h;
+    h.path = name;
+    h.series_uid = text_or(ds, kSeriesUid);
+    h.description = text_or(ds, kSeriesDescription);
+    h.modality = text_or(ds, kModality);
+    h.transfer_syntax = ts.IsValid() ? short_ts_name(ts) : "implicit VR little endian (no meta header)";
+    h.encapsulated = ts.IsValid() && ts.IsEncapsulated();
+    if (!is_image(ds)) throw Error(name + ": not an image (no Rows and Columns)");
+    const auto rows = ushort_of(ds, kRows, big), columns = ushort_of(ds, kColumns, big);
+    if (!rows || !columns || *rows == 0 || *columns == 0)
+        throw Error(name + ": Rows and Columns must be positive");
+    h.rows = *rows, h.columns = *columns;
+    if (const auto n = numbers_of(ds, kFrames, 1, name, "NumberOfFrames")) {
+        const double f = (*n)[0];
+        if (f < 1 || f != std::floor(f) || f > double(kMaxAxisSamples))
+            throw Error(name + ": NumberOfFrames " + text_or(ds, kFrames) + " is not a count of frames");
+        h.frames = std::size_t(f);
+    }
+    const unsigned spp = ushort_of(ds, kSamplesPerPixel, big).value_or(1);
+    const std::string photometric = text_or(ds, kPhotometric, "MONOCHROME2");
+    if (spp != 1 || (photometric != "MONOCHROME1" && photometric != "MONOCHROME2"))
+        throw Error(name + ": photometric interpretation " + photometric + " with " + std::to_string(spp) +
+                    " sample(s) per pixel is not supported (only grey-scale MONOCHROME1/2 volumes are)");
+    const auto bits = ushort_of(ds, kBitsAllocated, big);
+    if (!bits) throw Error(name + ": no BitsAllocated");
+    h.bits_allocated = *bits;
+    h.bits_stored = ushort_of(ds, kBitsStored, big).value_or(*bits);
+    const unsigned high = ushort_of(ds, kHighBit, big).value_or(h.bits_stored - 1);
+    h.pixel_representation = ushort_of(ds, kPixelRepresentation, big).value_or(0);
+    if (h.bits_allocated != 8 && h.bits_allocated != 16 && h.bits_allocated != 32)
+        throw Error(name + ": BitsAllocated " + std::to_string(h.bits_allocated) + " is not supported (8, 16, 32 are)");
+    if (h.bits_stored < 1 || h.bits_stored > h.bits_allocated || high != h.bits_stored - 1)
+        throw Error(name + ": BitsStored " + std::to_string(h.bits_stored) + " and HighBit " + std::to_string(high) +
+                    " do not fit BitsAllocated " + std::to_string(h.bits_allocated) +
+                    " (HighBit must be BitsStored - 1)");
+    if (h.pixel_representation > 1)
+        throw Error(name + ": PixelRepresentation " + std::to_string(h.pixel_representation) + " is not 0 or 1");
+    const bool sign = h.pixel_representation == 1;
+    h.type = h.bits_allocated == 8 ? (sign ? StoredType::i8 : StoredType::u8)
+             : h.bits_allocated == 16 ? (sign ? StoredType::i16 : StoredType::u16)
+                                      : (sign ? StoredType::i32 : StoredType::u32);
+
+    // Where each frame lies. A classic image: its own tags; an enhanced
+    // multi-frame image: the functional groups, per frame then shared.
+    std::optional<gdcm::DataSet> shared = first_item(ds, kSharedGroups);
+    const gdcm::SmartPointer<gdcm::SequenceOfItems> per_frame =
+        ds.FindDataElement(kPerFrameGroups) ? ds.GetDataElement(kPerFrameGroups).GetValueAsSQ() : nullptr;
+    const bool enhanced = h.frames > 1 || shared || per_frame;
+    if (enhanced && (!per_frame || per_frame->GetNumberOfItems() != h.frames))
+        throw Error(name + ": a multi-frame image needs a PerFrameFunctionalGroupsSequence of " +
+                    std::to_string(h.frames) + " item(s), one per frame, with their PlanePositionSequence");
+    auto orientation = [&](const gdcm::DataSet* frame) {
+        auto v = enhanced ? group_numbers(frame, shared ? &*shared : nullptr, kPlaneOrientationSeq, kOrientation, 6,
+                                          name, "ImageOrientationPatient")
+                          : numbers_of(ds, kOrientation, 6, name, "ImageOrientationPatient");
+        if (!v) throw Error(name + ": no ImageOrientationPatient: the slices cannot be placed");
+        std::array<double, 6> o;
+        std::copy(v->begin(), v->end(), o.begin());
+        return o;
+    };
+    for (std::size_t f = 0; f < h.frames; ++f) {
+        const gdcm::DataSet* frame = enhanced ? &per_frame->GetItem(f + 1).GetNestedDataSet() : &ds;
+        const gdcm::DataSet* sh = shared ? &*shared : nullptr;
+        const auto p = enhanced ? group_numbers(frame, sh, kPlanePositionSeq, kPosition, 3, name, "ImagePositionPatient")
+                                : numbers_of(ds, kPosition, 3, name, "ImagePositionPatient");
+        if (!p)
+            throw Error(name + ": no ImagePositionPatient" + (enhanced ? " for frame " + std::to_string(f + 1) : "") +
+                        ": the slices cannot be placed");
+        h.positions.push_back({(*p)[0], (*p)[1], (*p)[2]});
+        const auto o = orientation(frame);
+        if (f == 0) h.orientation = o;
+        else if (o != h.orientation)
+            throw Error(name + ": frame " + std::to_string(f + 1) + " has another ImageOrientationPatient than frame 1");
+        const auto s = enhanced ? group_numbers(frame, sh, kPixelMeasuresSeq, kPixelSpacing, 2, name, "PixelSpacing")
+                                : numbers_of(ds, kPixelSpacing, 2, name, "PixelSpacing");
+        if (!s) throw Error(name + ": no PixelSpacing: the slices' sample spacing is unknown");
+        if (f == 0) h.pixel_spacing = {(*s)[0], (*s)[1]};
+        else if (h.pixel_spacing[0] != (*s)[0] || h.pixel_spacing[1] != (*s)[1])
+            throw Error(name + ": frame " + std::to_string(f + 1) + " has another PixelSpacing than frame 1");
+        const auto slope = enhanced ? group_numbers(frame, sh, kPixelValueTransformSeq, kSlope, 1, name, "RescaleSlope")
+                                    : numbers_of(ds, kSlope, 1, name, "RescaleSlope");
+        const auto inter = enhanced
+                               ? group_numbers(frame, sh, kPixelValueTransformSeq, kIntercept, 1, name, "RescaleIntercept")
+                               : numbers_of(ds, kIntercept, 1, name, "RescaleIntercept");
+        const Scale scale{slope ? (*slope)[0] : 1.0, inter ? (*inter)[0] : 0.0};
+        if (scale.slope == 0) throw Error(name + ": RescaleSlope is 0");
+        h.scales.push_back(scale);
+    }
+    if (!(h.pixel_spacing[0] > 0) || !(h.pixel_spacing[1] > 0))
+        throw Error(name + ": PixelSpacing " + text_or(ds, kPixelSpacing) + " must be positive");
+    return h;
+}
+
+// Reads the header of a file on disk (up to its pixel data); nullopt when it
+// is not DICOM or not an image, and `quiet` (scanning a folder); else throws.
+std::optional<FileHeader> read_header(const fs::path& path, bool quiet) {
+    quiet_gdcm();
+    gdcm::Reader reader;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        if (quiet) return std::nullopt;
+        throw Error("cannot read '" + path.string() + "'");
+    }
+    reader.SetStream(in);
+    bool ok = false;
+    try {
+        ok = reader.ReadUpToTag(kPixelData);
+    } catch (const std::exception&) {
+        ok = false;
+    }
+    if (!ok || !is_image(reader.GetFile().GetDataSet())) {
+        if (quiet) return std::nullopt;
+        throw Error(path.string() + (ok ? ": a DICOM file, but not an image (no Rows and Columns)"
+                                        : ": not a DICOM file GDCM can read"));
+    }
+    return header_of(reader.GetFile(), path.string());
+}
+
+// One slice of the series: a frame of a file.
+struct Slice {
+    std::size_t file = 0, frame = 0;
+    double along = 0;  // position along the normal
+};
+
+// The series to read, sorted, and how it becomes a grid.
+struct Series {
+    std::vector<FileHeader> files;
+    std::vector<Slice> slices;  // sorted along the normal
+    SampleLayout layout;
+    // The samples' integer conversion (stored * slope + inter, exactly), when
+    // the volume is i16/u16 but the stored values are scaled.
+    std::optional<SampleType> integer_target;
+    bool per_slice_scale = false;  // f32, each slice's own scale
+    std::string source;             // the frame's description for `vkiso info`
+};
+
+std::string mm(double v) {
+    char s[32];
+    std::snprintf(s, sizeof s, "%.6g mm", v);
+    return s;
+}
+
+Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double length(const Vec3& a) { return std::sqrt(dot(a, a)); }
+
+// Sorts the slices of `files` (one series) and decides the layout; `name`
+// is what errors call the series (its folder or file).
+Series arrange(std::vector<FileHeader> files, const std::string& name) {
+    Series s;
+    s.files = std::move(files);
+    const FileHeader& first = s.files.front();
+    for (const FileHeader& f : s.files) {
+        if (f.rows != first.rows || f.columns != first.columns)
+            throw Error(name + ": slices of different sizes: " + f.path + " is " + std::to_string(f.columns) + "x" +
+                        std::to_string(f.rows) + ", " + first.path + " " + std::to_string(first.columns) + "x" +
+                        std::to_string(first.rows));
+        if (f.type != first.type || f.bits_stored != first.bits_stored)
+            throw Error(name + ": slices of different sample types: " + f.path + " stores " +
+                        std::string(stored_type_name(f.type)) + " (" + std::to_string(f.bits_stored) + " bits), " +
+                        first.path + " " + std::string(stored_type_name(first.type)) + " (" +
+                        std::to_string(first.bits_stored) + " bits)");
+        for (int i = 0; i < 6; ++i)
+            if (std::abs(f.orientation[std::size_t(i)] - first.orientation[std::size_t(i)]) > 1e-4)
+                throw Error(name + ": slices of different orientations (ImageOrientationPatient of " + f.path +
+                            " and " + first.path + " differ)");
+        if (f.pixel_spacing != first.pixel_spacing)
+            throw Error(name + ": slices of different PixelSpacing (" + f.path + " and " + first.path + ")");
+        if (s.files.size() > 1 && f.frames > 1)
+            throw Error(name + ": the series mixes a multi-frame file (" + f.path + ") with other files");
+    }
+    const Vec3 row = {first.orientation[0], first.orientation[1], first.orientation[2]};
+    const Vec3 col = {first.orientation[3], first.orientation[4], first.orientation[5]};
+    const Vec3 normal = {row[1] * col[2] - row[2] * col[1], row[2] * col[0] - row[0] * col[2],
+                         row[0] * col[1] - row[1] * col[0]};
+    if (!(std::abs(length(row) - 1) < 1e-2 && std::abs(length(col) - 1) < 1e-2 && std::abs(dot(row, col)) < 1e-2))
+        throw Error(name + ": ImageOrientationPatient of " + first.path +
+                    " is not two orthogonal unit vectors (singular frame)");
+    for (std::size_t f = 0; f < s.files.size(); ++f)
+        for (std::size_t k = 0; k < s.files[f].frames; ++k)
+            s.slices.push_back({f, k, dot(s.files[f].positions[k], normal)});
+    if (s.slices.size() < 2)
+        throw Error(name + ": the series has " + std::to_string(s.slices.size()) +
+                    " slice; a volume needs at least 2");
+    std::stable_sort(s.slices.begin(), s.slices.end(), [](const Slice& a, const Slice& b) { return a.along < b.along; });
+    auto where = [&](const Slice& sl) {
+        const FileHeader& f = s.files[sl.file];
+        return mm(sl.along) + " (" + fs::path(f.path).filename().string() +
+               (f.frames > 1 ? " frame " + std::to_string(sl.frame + 1) : "") + ")";
+    };
+    auto position = [&](const Slice& sl) { return s.files[sl.file].positions[sl.frame]; };
+    const std::size_t n = s.slices.size();
+    double gap = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+        const double step = s.slices[k + 1].along - s.slices[k].along;
+        if (step < 1e-4)
+            throw Error(name + ": two slices at the same position along the normal: " + where(s.slices[k]) + " and " +
+                        where(s.slices[k + 1]) + " (more than one volume in the series?)");
+        gap = std::min(gap, step);
+    }
+    const Vec3 mean = [&] {
+        const Vec3 d = sub(position(s.slices[n - 1]), position(s.slices[0]));
+        return Vec3{d[0] / double(n - 1), d[1] / double(n - 1), d[2] / double(n - 1)};
+    }();
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+        const double step = s.slices[k + 1].along - s.slices[k].along;
+        if (step - gap > 0.01 * gap)
+            throw Error(name + ": slices at " + where(s.slices[k]) + " and " + where(s.slices[k + 1]) + " are " +
+                        mm(step) + " apart along the normal, the smallest gap is " + mm(gap) +
+                        ": a slice is missing or the gap is uneven");
+    }
+    // The whole step, within the plane too: the same for every slice.
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+        const Vec3 step = sub(position(s.slices[k + 1]), position(s.slices[k]));
+        if (length(sub(step, mean)) > 0.01 * length(mean))
+            throw Error(name + ": the step from " + where(s.slices[k]) + " to " + where(s.slices[k + 1]) +
+                        " moves differently within the plane from the others (uneven gantry tilt or shift)");
+    }
+
+    SampleLayout& L = s.layout;
+    L.dims = {first.columns, first.rows, n};
+    L.type = first.type;
+    L.big_endian = false;  // GDCM gives native (little-endian host) samples
+    static_assert(std::endian::native == std::endian::little, "GDCM's buffers are read as little-endian");
+    // LPS to RAS: x and y negated.
+    auto ras = [](Vec3 v) { return Vec3{-v[0], -v[1], v[2]}; };
+    std::array<Vec3, 3> axes = {ras({row[0] * first.pixel_spacing[1], row[1] * first.pixel_spacing[1],
+                                     row[2] * first.pixel_spacing[1]}),
+                                ras({col[0] * first.pixel_spacing[0], col[1] * first.pixel_spacing[0],
+                                     col[2] * first.pixel_spacing[0]}),
+                                ras(mean)};
+    L.frame = world_frame(axes, ras(position(s.slices[0])), L.dims,
+                          FrameField{name, "ImageOrientationPatient/ImagePositionPatient", "vector"});
+
+    // The scale: one for all, or per slice.
+    const Scale one = s.files[s.slices[0].file].scales[s.slices[0].frame];
+    bool same = true;
+    for (const Slice& sl : s.slices) {
+        const Scale& c = s.files[sl.file].scales[sl.frame];
+        same = same && c.slope == one.slope && c.inter == one.inter;
+    }
+    const bool identity = same && one.slope == 1.0 && one.inter == 0.0;
+    if (!identity) {
+        const bool sign = first.pixel_representation == 1;
+        const double lo = sign ? -std::ldexp(1.0, int(first.bits_stored) - 1) : 0.0;
+        const double hi = sign ? std::ldexp(1.0, int(first.bits_stored) - 1) - 1 : std::ldexp(1.0, int(first.bits_stored)) - 1;
+        const bool integral = same && one.slope == std::floor(one.slope) && one.inter == std::floor(one.inter) &&
+                              std::abs(one.slope) < 65536 && std::abs(one.inter) < 65536;
+        const double a = one.slope * lo + one.inter, b = one.slope * hi + one.inter;
+        const double rlo = std::min(a, b), rhi = std::max(a, b);
+        if (integral && rlo >= -32768 && rhi <= 32767) s.integer_target = SampleType::i16;
+        else if (integral && rlo >= 0 && rhi <= 65535) s.integer_target = SampleType::u16;
+        if (!s.integer_target) {
+            L.scale = one;  // not the identity: kept_type converts to f32
+            if (!same) {
+                s.per_slice_scale = true;
+                L.scale = {one.slope == 1.0 ? 2.0 : one.slope, one.inter};  // any non-identity: f32
+            }
+        }
+    }
+    s.source = "ImageOrientationPatient/ImagePositionPatient of " + std::to_string(n) + " slices (LPS to RAS)";
+    return s;
+}
+
+// Clears (or sign-extends) the bits above BitsStored of `count` samples.
+template <class T>
+void mask_bits(T* p, std::size_t count, unsigned bits, bool sign) {
+    using U = std::make_unsigned_t<T>;
+    const unsigned width = sizeof(T) * 8;
+    if (bits >= width) return;
+    const U mask = U((U(1) << bits) - 1);
+    for (std::size_t i = 0; i < count; ++i) {
+        U u = U(U(p[i]) & mask);
+        if (sign && (u >> (bits - 1)) & 1) u = U(u | U(~mask));
+        p[i] = T(u);
+    }
+}
+
+void mask_stored(unsigned char* data, std::size_t count, const FileHeader& h) {
+    const bool sign = h.pixel_representation == 1;
+    switch (h.bits_allocated) {
+        case 8: sign ? mask_bits(reinterpret_cast<std::int8_t*>(data), count, h.bits_stored, true)
+                     : mask_bits(data, count, h.bits_stored, false); break;
+        case 16: sign ? mask_bits(reinterpret_cast<std::int16_t*>(data), count, h.bits_stored, true)
+                      : mask_bits(reinterpret_cast<std::uint16_t*>(data), count, h.bits_stored, false); break;
+        default: sign ? mask_bits(reinterpret_cast<std::int32_t*>(data), count, h.bits_stored, true)
+                      : mask_bits(reinterpret_cast<std::uint32_t*>(data), count, h.bits_stored, false); break;
+    }
+}
+
+template <class From, class To>
+void rescale_integers(const unsigned char* from, std::size_t count, Scale scale, To* to) {
+    const auto slope = std::int64_t(scale.slope), inter = std::int64_t(scale.inter);
+    for (std::size_t i = 0; i < count; ++i) {
+        From v;
+        std::memcpy(&v, from + i * sizeof(From), sizeof(From));
+        to[i] = To(std::int64_t(v) * slope + inter);  // in range: arrange checked the stored bits' range
+    }
+}
+
+template <class To>
+void rescale_to(const unsigned char* from, std::size_t count, StoredType type, Scale scale, To* to) {
+    switch (type) {
+        case StoredType::u8: return rescale_integers<std::uint8_t>(from, count, scale, to);
+        case StoredType::i8: return rescale_integers<std::int8_t>(from, count, scale, to);
+        case StoredType::u16: return rescale_integers<std::uint16_t>(from, count, scale, to);
+        case StoredType::i16: return rescale_integers<std::int16_t>(from, count, scale, to);
+        case StoredType::u32: return rescale_integers<std::uint32_t>(from, count, scale, to);
+        case StoredType::i32: return rescale_integers<std::int32_t>(from, count, scale, to);
+        default: return;
+    }
+}
+
+// Decodes the pixels of one file (all its frames) with GDCM into `out`,
+// checking that they are what its header said.
+void decode_file(std::istream& in, const FileHeader& h, std::vector<unsigned char>& out) {
+    gdcm::ImageReader reader;
+    reader.SetStream(in);
+    bool ok = false;
+    try {
+        ok = reader.Read();
+    } catch (const std::exception&) {
+        ok = false;
+    }
+    if (!ok) throw Error(h.path + ": GDCM cannot read its image");
+    const gdcm::Image& image = reader.GetImage();
+    const gdcm::PixelFormat& pf = image.GetPixelFormat();
+    const std::size_t frames = image.GetNumberOfDimensions() > 2 ? image.GetDimension(2) : 1;
+    if (image.GetDimension(0) != h.columns || image.GetDimension(1) != h.rows || frames != h.frames ||
+        pf.GetSamplesPerPixel() != 1 || pf.GetBitsAllocated() != h.bits_allocated)
+        throw Error(h.path + ": GDCM decodes another image than its header describes");
+    const std::size_t bytes = h.columns * h.rows * h.frames * (h.bits_allocated / 8);
+    if (image.GetBufferLength() != bytes)
+        throw Error(h.path + ": the pixel data hold " + std::to_string(image.GetBufferLength()) + " bytes, not the " +
+                    std::to_string(bytes) + " of " + std::to_string(h.frames) + " frame(s) of " +
+                    std::to_string(h.columns) + "x" + std::to_string(h.rows) + " samples");
+    out.resize(bytes);
+    bool decoded = false;
+    try {
+        decoded = image.GetBuffer(reinterpret_cast<char*>(out.data()));
+    } catch (const std::exception&) {
+        decoded = false;
+    }
+    if (!decoded) throw Error(h.path + ": GDCM cannot decode its pixel data (" + h.transfer_syntax + ")");
+    mask_stored(out.data(), bytes / (h.bits_allocated / 8), h);
+}
+
+// Reads the planes of `s` (all, or `planes` of the grid) into a Volume.
+// `bytes_of`: a file's bytes (only called for the files that are needed).
+Volume read_samples(const Series& s, const PlaneSpan* planes, const std::string& name, const ProgressFn& progress,
+                    const std::function<void(std::size_t file, std::vector<unsigned char>& out)>& decode) {
+    const SampleLayout& L = s.layout;
+    const PlaneSpan stored = stored_planes(L, planes, name);
+    const std::size_t plane = L.dims[0] * L.dims[1], size = stored_size(L.type);
+    Volume v;
+    v.nx = L.dims[0], v.ny = L.dims[1], v.nz = stored.end - stored.begin;
+    const auto kept = kept_type(L.type, L.scale);
+    v.type = s.integer_target ? *s.integer_target : kept.value_or(SampleType::f32);
+    const std::size_t count = v.nz * plane;
+    if (v.type == SampleType::f32) v.samples.resize(count);
+    else v.typed.resize(count * sample_size(v.type));
+    std::vector<unsigned char> pixels;
+    std::size_t decoded = SIZE_MAX;  // the file in `pixels`
+    for (std::size_t k = stored.begin; k < stored.end; ++k) {
+        const Slice& sl = s.slices[k];
+        if (decoded != sl.file) decode(sl.file, pixels), decoded = sl.file;
+        const unsigned char* from = pixels.data() + sl.frame * plane * size;
+        const std::size_t at = (k - stored.begin) * plane;
+        const Scale scale = s.files[sl.file].scales[sl.frame];
+        if (s.integer_target == SampleType::i16)
+            rescale_to(from, plane, L.type, scale, reinterpret_cast<std::int16_t*>(v.typed.data()) + at);
+        else if (s.integer_target == SampleType::u16)
+            rescale_to(from, plane, L.type, scale, reinterpret_cast<std::uint16_t*>(v.typed.data()) + at);
+        else if (kept)
+            std::memcpy(v.typed.empty() ? static_cast<void*>(v.samples.data() + at) : v.typed.data() + at * size, from,
+                        plane * size);
+        else
+            convert_samples(from, plane, L.type, false, s.per_slice_scale ? scale : L.scale, v.samples.data() + at);
+        if (progress) progress(double(k - stored.begin + 1) / double(stored.end - stored.begin));
+    }
+    place_in_world(v, L.frame);
+    return v;
+}
+
+VolumeFile series_file(const Series& s, Volume v) {
+    std::set<std::string> syntaxes;
+    bool encapsulated = false;
+    for (const FileHeader& f : s.files) syntaxes.insert(f.transfer_syntax), encapsulated |= f.encapsulated;
+    std::string ts;
+    for (const std::string& t : syntaxes) ts += (ts.empty() ? "" : ", ") + t;
+    // A multi-frame file's frames are decoded together: "compressed" (not
+    // readable plane by plane) when they are an encapsulated stream.
+    const bool compressed = s.files.size() == 1 && encapsulated;
+    VolumeFile f = volume_file(std::move(v), s.layout, "DICOM (" + ts + ")", s.source, compressed);
+    return f;
+}
+
+bool has_dicom_extension(const fs::path& p) {
+    const std::string e = lower_case(p.extension().string());
+    return e == ".dcm" || e == ".ima" || e == ".dicom";
+}
+
+bool has_dicom_magic(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    char magic[132];
+    return in.read(magic, sizeof magic) && std::memcmp(magic + 128, "DICM", 4) == 0;
+}
+
+// The DICOM files a folder holds (not its subfolders): by name ending or
+// by the magic, sorted by name so that the listing is stable.
+std::vector<fs::path> folder_candidates(const fs::path& dir) {
+    std::vector<fs::path> out;
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        std::error_code e2;
+        if (!it->is_regular_file(e2)) continue;
+        const fs::path& p = it->path();
+        if (lower_case(p.filename().string()) == "dicomdir") continue;
+        if (has_dicom_extension(p) || has_dicom_magic(p)) out.push_back(p);
+    }
+    if (ec) throw Error(dir.string() + ": cannot list the folder: " + ec.message());
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+// Every image header of the folder (or of the folder of the file `path`),
+// grouped by series UID, in the order of their first file's name.
+struct Scan {
+    fs::path folder;
+    std::vector<std::pair<std::string, std::vector<FileHeader>>> series;
+    std::string wanted;  // the given file's series, if a file was given
+};
+
+Scan scan(const fs::path& path) {
+    Scan s;
+    std::error_code ec;
+    const bool dir = fs::is_directory(path, ec);
+    s.folder = dir ? path : path.parent_path();
+    if (s.folder.empty()) s.folder = ".";
+    if (!dir) {
+        FileHeader h = *read_header(path, false);
+        s.wanted = h.series_uid;
+        if (h.frames > 1) {  // one multi-frame file: that file alone
+            s.series.push_back({h.series_uid, {std::move(h)}});
+            return s;
+        }
+    }
+    std::map<std::string, std::size_t> index;
+    for (const fs::path& p : folder_candidates(s.folder)) {
+        std::optional<FileHeader> h;
+        try {
+            h = read_header(p, true);
+        } catch (const Error&) {
+            if (!dir) {
+                // A damaged file of another series does not stop the read;
+                // one of this series does (checked below by its UID).
+                gdcm::Reader r;
+                std::ifstream in(p, std::ios::binary);
+                r.SetStream(in);
+                bool ok = false;
+                try { ok = r.ReadUpToTag(kPixelData); } catch (const std::exception&) {}
+                if (ok && text_or(r.GetFile().GetDataSet(), kSeriesUid) != s.wanted) continue;
+            }
+            throw;
+        }
+        if (!h) continue;
+        const auto [it, fresh] = index.try_emplace(h->series_uid, s.series.size());
+        if (fresh) s.series.push_back({h->series_uid, {}});
+        s.series[it->second].second.push_back(std::move(*h));
+    }
+    if (s.series.empty()) throw Error(path.string() + ": no DICOM images in " + s.folder.string());
+    return s;
+}
+
+std::vector<FileHeader> pick_series(Scan scan, const fs::path& path, std::string_view series) {
+    const std::string want = !series.empty() ? std::string(series) : scan.wanted;
+    if (!want.empty()) {
+        for (auto& [uid, files] : scan.series)
+            if (uid == want) return std::move(files);
+        std::string list;
+        for (const auto& [uid, files] : scan.series) list += (list.empty() ? "" : ", ") + uid;
+        throw Error(path.string() + ": no series " + want + " (there are: " + list + ")");
+    }
+    if (scan.series.size() > 1) {
+        std::string list;
+        for (const auto& [uid, files] : scan.series)
+            list += (list.empty() ? "" : "; ") + uid + " (" + std::to_string(files.size()) + " files)";
+        throw Error(path.string() + ": " + std::to_string(scan.series.size()) +
+                    " series in the folder; choose one with --series UID: " + list);
+    }
+    return std::move(scan.series.front().second);
+}
+
+void decode_from_disk(const FileHeader& h, std::vector<unsigned char>& out) {
+    const std::string bytes = read_file(h.path);
+    MemoryBuf buf(bytes);
+    std::istream in(&buf);
+    decode_file(in, h, out);
+}
+
+}  // namespace
+
+bool is_dicom_path(const fs::path& path) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) {
+        for (fs::directory_iterator it(path, ec), end; !ec && it != end; it.increment(ec)) {
+            std::error_code e2;
+            if (it->is_regular_file(e2) && (has_dicom_extension(it->path()) || has_dicom_magic(it->path())))
+                return true;
+        }
+        return false;
+    }
+    if (has_dicom_extension(path)) return true;
+    return path.extension().empty() && fs::is_regular_file(path, ec) && has_dicom_magic(path);
+}
+
+std::vector<DicomSeriesInfo> list_dicom_series(const fs::path& path) {
+    std::vector<DicomSeriesInfo> out;
+    for (const auto& [uid, files] : scan(path).series) {
+        DicomSeriesInfo i;
+        i.uid = uid;
+        i.description = files.front().description;
+        i.modality = files.front().modality;
+        i.files = files.size();
+        for (const FileHeader& f : files) i.slices += f.frames;
+        i.columns = files.front().columns, i.rows = files.front().rows;
+        out.push_back(std::move(i));
+    }
+    return out;
+}
+
+VolumeFile read_dicom_series(const fs::path& path, std::string_view series, const ProgressFn& progress,
+                             const PlaneSpan* planes) {
+    const std::string name = path.string();
+    const Series s = arrange(pick_series(scan(path), path, series), name);
+    checked_extent(s.layout.dims, s.layout.type, name, s.layout.scale, held_planes(planes));
+    Volume v = read_samples(s, planes, name, progress, [&](std::size_t file, std::vector<unsigned char>& out) {
+        decode_from_disk(s.files[file], out);
+    });
+    return series_file(s, std::move(v));
+}
+
+VolumeFile parse_dicom(std::string_view bytes, const std::string& name, const ProgressFn& progress,
+                       const PlaneSpan* planes) {
+    quiet_gdcm();
+    MemoryBuf buf(bytes);
+    std::istream in(&buf);
+    gdcm::Reader reader;
+    reader.SetStream(in);
+    bool ok = false;
+    try {
+        ok = reader.ReadUpToTag(kPixelData);
+    } catch (const std::exception&) {
+        ok = false;
+    }
+    if (!ok) throw Error(name + ": not a DICOM file GDCM can read");
+    std::vector<FileHeader> one;
+    one.push_back(header_of(reader.GetFile(), name));
+    const Series s = arrange(std::move(one), name);
+    checked_extent(s.layout.dims, s.layout.type, name, s.layout.scale, held_planes(planes));
+    Volume v = read_samples(s, planes, name, progress, [&](std::size_t, std::vector<unsigned char>& out) {
+        MemoryBuf again(bytes);
+        std::istream pixels(&again);
+        decode_file(pixels, s.files[0], out);
+    });
+    return series_file(s, std::move(v));
+}
+
+}  // namespace vkiso::io
