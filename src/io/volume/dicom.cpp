@@ -88,7 +88,20 @@ public:
         setg(p, p, p + bytes.size());
     }
 
+    // Whether a read of more than 4 bytes (a value, not a tag or a length)
+    // found the bytes ending before it: the file is cut short. (GDCM reads
+    // such a file as far as it goes and keeps the value's declared length,
+    // padded with zeros.)
+    bool cut_short() const { return cut_short_; }
+
 protected:
+    std::streamsize xsgetn(char* s, std::streamsize n) override {
+        const std::streamsize k = std::min<std::streamsize>(n, egptr() - gptr());
+        if (k > 0) std::memcpy(s, gptr(), std::size_t(k));
+        setg(eback(), gptr() + k, egptr());
+        if (k < n && n > 4) cut_short_ = true;
+        return k;
+    }
     pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
         const off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? gptr() - eback()
                                                                                          : egptr() - eback();
@@ -99,6 +112,9 @@ protected:
         setg(eback(), eback() + off_type(pos), egptr());
         return pos;
     }
+
+private:
+    bool cut_short_ = false;
 };
 
 // GDCM's own warnings and errors go to stderr; vkiso's errors say what is
@@ -169,13 +185,14 @@ std::optional<std::vector<double>> numbers_of(const gdcm::DataSet& ds, const gdc
     return out;
 }
 
-// An unsigned short (US) value, in the data set's byte order.
-std::optional<unsigned> ushort_of(const gdcm::DataSet& ds, const gdcm::Tag& tag, bool big_endian) {
+// An unsigned short (US) value. GDCM's reader has already put the values of
+// a big-endian file in the host's (little-endian) order.
+std::optional<unsigned> ushort_of(const gdcm::DataSet& ds, const gdcm::Tag& tag) {
     if (!ds.FindDataElement(tag)) return std::nullopt;
     const gdcm::ByteValue* bv = ds.GetDataElement(tag).GetByteValue();
     if (!bv || bv->GetLength() < 2 || !bv->GetPointer()) return std::nullopt;
     const auto* p = reinterpret_cast<const unsigned char*>(bv->GetPointer());
-    return big_endian ? unsigned(p[0]) << 8 | p[1] : unsigned(p[1]) << 8 | p[0];
+    return unsigned(p[1]) << 8 | p[0];
 }
 
 // The first item's data set of sequence `tag` in `ds`, if any.
@@ -241,7 +258,6 @@ bool is_image(const gdcm::DataSet& ds) { return ds.FindDataElement(kRows) && ds.
 FileHeader header_of(const gdcm::File& file, const std::string& name) {
     const gdcm::DataSet& ds = file.GetDataSet();
     const gdcm::TransferSyntax& ts = file.GetHeader().GetDataSetTransferSyntax();
-    const bool big = ts.IsValid() && ts.GetSwapCode() == gdcm::SwapCode::BigEndian;
     FileHeader h;
     h.path = name;
     h.series_uid = text_or(ds, kSeriesUid);
@@ -250,7 +266,7 @@ FileHeader header_of(const gdcm::File& file, const std::string& name) {
     h.transfer_syntax = ts.IsValid() ? short_ts_name(ts) : "implicit VR little endian (no meta header)";
     h.encapsulated = ts.IsValid() && ts.IsEncapsulated();
     if (!is_image(ds)) throw Error(name + ": not an image (no Rows and Columns)");
-    const auto rows = ushort_of(ds, kRows, big), columns = ushort_of(ds, kColumns, big);
+    const auto rows = ushort_of(ds, kRows), columns = ushort_of(ds, kColumns);
     if (!rows || !columns || *rows == 0 || *columns == 0)
         throw Error(name + ": Rows and Columns must be positive");
     h.rows = *rows, h.columns = *columns;
@@ -260,17 +276,17 @@ FileHeader header_of(const gdcm::File& file, const std::string& name) {
             throw Error(name + ": NumberOfFrames " + text_or(ds, kFrames) + " is not a count of frames");
         h.frames = std::size_t(f);
     }
-    const unsigned spp = ushort_of(ds, kSamplesPerPixel, big).value_or(1);
+    const unsigned spp = ushort_of(ds, kSamplesPerPixel).value_or(1);
     const std::string photometric = text_or(ds, kPhotometric, "MONOCHROME2");
     if (spp != 1 || (photometric != "MONOCHROME1" && photometric != "MONOCHROME2"))
         throw Error(name + ": photometric interpretation " + photometric + " with " + std::to_string(spp) +
                     " sample(s) per pixel is not supported (only grey-scale MONOCHROME1/2 volumes are)");
-    const auto bits = ushort_of(ds, kBitsAllocated, big);
+    const auto bits = ushort_of(ds, kBitsAllocated);
     if (!bits) throw Error(name + ": no BitsAllocated");
     h.bits_allocated = *bits;
-    h.bits_stored = ushort_of(ds, kBitsStored, big).value_or(*bits);
-    const unsigned high = ushort_of(ds, kHighBit, big).value_or(h.bits_stored - 1);
-    h.pixel_representation = ushort_of(ds, kPixelRepresentation, big).value_or(0);
+    h.bits_stored = ushort_of(ds, kBitsStored).value_or(*bits);
+    const unsigned high = ushort_of(ds, kHighBit).value_or(h.bits_stored - 1);
+    h.pixel_representation = ushort_of(ds, kPixelRepresentation).value_or(0);
     if (h.bits_allocated != 8 && h.bits_allocated != 16 && h.bits_allocated != 32)
         throw Error(name + ": BitsAllocated " + std::to_string(h.bits_allocated) + " is not supported (8, 16, 32 are)");
     if (h.bits_stored < 1 || h.bits_stored > h.bits_allocated || high != h.bits_stored - 1)
@@ -557,7 +573,9 @@ void rescale_to(const unsigned char* from, std::size_t count, StoredType type, S
 
 // Decodes the pixels of one file (all its frames) with GDCM into `out`,
 // checking that they are what its header said.
-void decode_file(std::istream& in, const FileHeader& h, std::vector<unsigned char>& out) {
+void decode_file(std::string_view file, const FileHeader& h, std::vector<unsigned char>& out) {
+    MemoryBuf buf(file);
+    std::istream in(&buf);
     gdcm::ImageReader reader;
     reader.SetStream(in);
     bool ok = false;
@@ -566,6 +584,7 @@ void decode_file(std::istream& in, const FileHeader& h, std::vector<unsigned cha
     } catch (const std::exception&) {
         ok = false;
     }
+    if (buf.cut_short()) throw Error(h.path + ": truncated: the file ends inside an element's value");
     if (!ok) throw Error(h.path + ": GDCM cannot read its image");
     const gdcm::Image& image = reader.GetImage();
     const gdcm::PixelFormat& pf = image.GetPixelFormat();
@@ -578,6 +597,19 @@ void decode_file(std::istream& in, const FileHeader& h, std::vector<unsigned cha
         throw Error(h.path + ": the pixel data hold " + std::to_string(image.GetBufferLength()) + " bytes, not the " +
                     std::to_string(bytes) + " of " + std::to_string(h.frames) + " frame(s) of " +
                     std::to_string(h.columns) + "x" + std::to_string(h.rows) + " samples");
+    // Uncompressed samples: all of them in the file (GDCM reads a file cut
+    // short as far as it goes, and would decode the rest as anything).
+    const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
+    if (!ds.FindDataElement(kPixelData)) throw Error(h.path + ": no pixel data");
+    const gdcm::DataElement& pixel_data = ds.GetDataElement(kPixelData);
+    if (!pixel_data.GetSequenceOfFragments()) {
+        const gdcm::ByteValue* bv = pixel_data.GetByteValue();
+        const std::size_t have = bv ? std::size_t(bv->GetLength()) : 0;
+        if (have < bytes)
+            throw Error(h.path + ": truncated: the pixel data hold " + std::to_string(have) + " bytes, not the " +
+                        std::to_string(bytes) + " of " + std::to_string(h.frames) + " frame(s) of " +
+                        std::to_string(h.columns) + "x" + std::to_string(h.rows) + " samples");
+    }
     out.resize(bytes);
     bool decoded = false;
     try {
@@ -685,7 +717,10 @@ Scan scan(const fs::path& path) {
         FileHeader h = *read_header(path, false);
         s.wanted = h.series_uid;
         if (h.frames > 1) {  // one multi-frame file: that file alone
-            s.series.push_back({h.series_uid, {std::move(h)}});
+            std::string uid = h.series_uid;
+            std::vector<FileHeader> one;
+            one.push_back(std::move(h));
+            s.series.emplace_back(std::move(uid), std::move(one));
             return s;
         }
     }
@@ -736,10 +771,7 @@ std::vector<FileHeader> pick_series(Scan scan, const fs::path& path, std::string
 }
 
 void decode_from_disk(const FileHeader& h, std::vector<unsigned char>& out) {
-    const std::string bytes = read_file(h.path);
-    MemoryBuf buf(bytes);
-    std::istream in(&buf);
-    decode_file(in, h, out);
+    decode_file(read_file(h.path), h, out);
 }
 
 }  // namespace
@@ -803,9 +835,7 @@ VolumeFile parse_dicom(std::string_view bytes, const std::string& name, const Pr
     const Series s = arrange(std::move(one), name);
     checked_extent(s.layout.dims, s.layout.type, name, s.layout.scale, held_planes(planes));
     Volume v = read_samples(s, planes, name, progress, [&](std::size_t, std::vector<unsigned char>& out) {
-        MemoryBuf again(bytes);
-        std::istream pixels(&again);
-        decode_file(pixels, s.files[0], out);
+        decode_file(bytes, s.files[0], out);
     });
     return series_file(s, std::move(v));
 }
