@@ -31,6 +31,7 @@
 #include <io/file_bytes.hpp>
 #include "header_text.hpp"
 #include "volume_formats.hpp"
+#include <core/threads.hpp>
 
 #include <gdcmDataSet.h>
 #include <gdcmFile.h>
@@ -43,6 +44,7 @@
 #include <gdcmTransferSyntax.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -67,6 +69,16 @@ namespace fs = std::filesystem;
 using Vec3 = std::array<double, 3>;
 
 const gdcm::Tag kPixelData(0x7fe0, 0x0010);
+
+// Reads a file's header, stopping where the pixel data's value begins
+// (without skipping it, GDCM's ReadUpToTag reads the value too).
+bool read_up_to_pixels(gdcm::Reader& reader) {
+    try {
+        return reader.ReadUpToTag(kPixelData, {kPixelData});
+    } catch (const std::exception&) {
+        return false;
+    }
+}
 const gdcm::Tag kSeriesUid(0x0020, 0x000e), kSeriesDescription(0x0008, 0x103e), kModality(0x0008, 0x0060);
 const gdcm::Tag kMediaStorage(0x0002, 0x0002), kSopClass(0x0008, 0x0016);
 const gdcm::Tag kRows(0x0028, 0x0010), kColumns(0x0028, 0x0011), kFrames(0x0028, 0x0008);
@@ -247,6 +259,10 @@ struct FileHeader {
     std::array<double, 2> pixel_spacing{};  // between rows, between columns
     std::vector<Vec3> positions;          // one per frame (LPS)
     std::vector<Scale> scales;            // one per frame
+    // Uncompressed little-endian samples are read straight from the file at
+    // this offset (pread into the volume), not through GDCM's decoder.
+    bool direct = false;
+    std::uint64_t pixel_offset = 0, pixel_length = 0;
 };
 
 // Whether the file is an image vkiso could read at all (not a DICOMDIR, a
@@ -351,29 +367,68 @@ FileHeader header_of(const gdcm::File& file, const std::string& name) {
     return h;
 }
 
-// Reads the header of a file on disk (up to its pixel data); nullopt when it
-// is not DICOM or not an image, and `quiet` (scanning a folder); else throws.
-std::optional<FileHeader> read_header(const fs::path& path, bool quiet) {
+// The header of a file on disk (read up to its pixel data): `header`, or
+// nothing when the file is not DICOM or not an image (and `quiet`: a folder
+// is being scanned), or the error that refuses it with the series it
+// belongs to, if that could be read (`uid`).
+struct HeaderRead {
+    std::optional<FileHeader> header;
+    std::string uid;
+    std::exception_ptr error;
+};
+
+// Where the uncompressed samples begin: `value`, where the reader stopped
+// (read_up_to_pixels), just after the pixel data element's header, which is
+// checked byte by byte (implicit: tag, length; explicit: tag, VR, 2 reserved
+// bytes, length).
+void find_direct_samples(std::istream& in, std::uint64_t value, const gdcm::TransferSyntax& ts, FileHeader& h) {
+    if (!ts.IsValid() || ts.IsEncapsulated() || ts.GetSwapCode() != gdcm::SwapCode::LittleEndian ||
+        gdcm::TransferSyntax::TSType(ts) == gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian)
+        return;
+    const bool explicit_vr = ts.IsExplicit();
+    const std::uint64_t at = value - (explicit_vr ? 12 : 8);
+    unsigned char e[12];
+    in.clear();
+    if (value < 12 || !in.seekg(std::streamoff(at)) || !in.read(reinterpret_cast<char*>(e), 12)) return;
+    if (e[0] != 0xe0 || e[1] != 0x7f || e[2] != 0x10 || e[3] != 0x00) return;
+    if (explicit_vr && !(e[4] == 'O' && (e[5] == 'W' || e[5] == 'B') && e[6] == 0 && e[7] == 0)) return;
+    const unsigned char* l = explicit_vr ? e + 8 : e + 4;
+    const std::uint32_t length = std::uint32_t(l[0]) | std::uint32_t(l[1]) << 8 | std::uint32_t(l[2]) << 16 |
+                                 std::uint32_t(l[3]) << 24;
+    if (length == 0xffffffffu) return;  // undefined length: fragments
+    h.direct = true;
+    h.pixel_offset = value;
+    h.pixel_length = length;
+}
+
+HeaderRead read_header(const fs::path& path, bool quiet) {
     quiet_gdcm();
+    HeaderRead r;
     gdcm::Reader reader;
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-        if (quiet) return std::nullopt;
-        throw Error("cannot read '" + path.string() + "'");
+        if (!quiet) r.error = std::make_exception_ptr(Error("cannot read '" + path.string() + "'"));
+        return r;
     }
     reader.SetStream(in);
-    bool ok = false;
-    try {
-        ok = reader.ReadUpToTag(kPixelData);
-    } catch (const std::exception&) {
-        ok = false;
-    }
+    const bool ok = read_up_to_pixels(reader);
     if (!ok || !is_image(reader.GetFile().GetDataSet())) {
-        if (quiet) return std::nullopt;
-        throw Error(path.string() + (ok ? ": a DICOM file, but not an image (no Rows and Columns)"
-                                        : ": not a DICOM file GDCM can read"));
+        if (!quiet)
+            r.error = std::make_exception_ptr(
+                Error(path.string() + (ok ? ": a DICOM file, but not an image (no Rows and Columns)"
+                                          : ": not a DICOM file GDCM can read")));
+        return r;
     }
-    return header_of(reader.GetFile(), path.string());
+    r.uid = text_or(reader.GetFile().GetDataSet(), kSeriesUid);
+    try {
+        r.header = header_of(reader.GetFile(), path.string());
+        find_direct_samples(in, reader.GetStreamCurrentPosition(),
+                            reader.GetFile().GetHeader().GetDataSetTransferSyntax(), *r.header);
+    } catch (const Error&) {
+        r.header.reset();
+        r.error = std::current_exception();
+    }
+    return r;
 }
 
 // One slice of the series: a frame of a file.
@@ -571,9 +626,18 @@ void rescale_to(const unsigned char* from, std::size_t count, StoredType type, S
     }
 }
 
-// Decodes the pixels of one file (all its frames) with GDCM into `out`,
-// checking that they are what its header said.
-void decode_file(std::string_view file, const FileHeader& h, std::vector<unsigned char>& out) {
+// The bytes of all the frames of a file's samples.
+std::size_t sample_bytes(const FileHeader& h) { return h.columns * h.rows * h.frames * (h.bits_allocated / 8); }
+
+std::string size_error(const FileHeader& h, std::size_t have) {
+    return h.path + ": truncated: the pixel data hold " + std::to_string(have) + " bytes, not the " +
+           std::to_string(sample_bytes(h)) + " of " + std::to_string(h.frames) + " frame(s) of " +
+           std::to_string(h.columns) + "x" + std::to_string(h.rows) + " samples";
+}
+
+// Decodes the pixels of one file (all its frames) with GDCM into `out`
+// (sample_bytes(h) of them), checking that they are what its header said.
+void decode_file(std::string_view file, const FileHeader& h, unsigned char* out) {
     MemoryBuf buf(file);
     std::istream in(&buf);
     gdcm::ImageReader reader;
@@ -592,11 +656,8 @@ void decode_file(std::string_view file, const FileHeader& h, std::vector<unsigne
     if (image.GetDimension(0) != h.columns || image.GetDimension(1) != h.rows || frames != h.frames ||
         pf.GetSamplesPerPixel() != 1 || pf.GetBitsAllocated() != h.bits_allocated)
         throw Error(h.path + ": GDCM decodes another image than its header describes");
-    const std::size_t bytes = h.columns * h.rows * h.frames * (h.bits_allocated / 8);
-    if (image.GetBufferLength() != bytes)
-        throw Error(h.path + ": the pixel data hold " + std::to_string(image.GetBufferLength()) + " bytes, not the " +
-                    std::to_string(bytes) + " of " + std::to_string(h.frames) + " frame(s) of " +
-                    std::to_string(h.columns) + "x" + std::to_string(h.rows) + " samples");
+    const std::size_t bytes = sample_bytes(h);
+    if (image.GetBufferLength() != bytes) throw Error(size_error(h, image.GetBufferLength()));
     // Uncompressed samples: all of them in the file (GDCM reads a file cut
     // short as far as it goes, and would decode the rest as anything).
     const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
@@ -605,26 +666,41 @@ void decode_file(std::string_view file, const FileHeader& h, std::vector<unsigne
     if (!pixel_data.GetSequenceOfFragments()) {
         const gdcm::ByteValue* bv = pixel_data.GetByteValue();
         const std::size_t have = bv ? std::size_t(bv->GetLength()) : 0;
-        if (have < bytes)
-            throw Error(h.path + ": truncated: the pixel data hold " + std::to_string(have) + " bytes, not the " +
-                        std::to_string(bytes) + " of " + std::to_string(h.frames) + " frame(s) of " +
-                        std::to_string(h.columns) + "x" + std::to_string(h.rows) + " samples");
+        if (have < bytes) throw Error(size_error(h, have));
     }
-    out.resize(bytes);
     bool decoded = false;
     try {
-        decoded = image.GetBuffer(reinterpret_cast<char*>(out.data()));
+        decoded = image.GetBuffer(reinterpret_cast<char*>(out));
     } catch (const std::exception&) {
         decoded = false;
     }
     if (!decoded) throw Error(h.path + ": GDCM cannot decode its pixel data (" + h.transfer_syntax + ")");
-    mask_stored(out.data(), bytes / (h.bits_allocated / 8), h);
 }
 
-// Reads the planes of `s` (all, or `planes` of the grid) into a Volume.
-// `bytes_of`: a file's bytes (only called for the files that are needed).
+// A file's samples into `out` (sample_bytes(h)): uncompressed little-endian
+// ones read from the file where they lie, the others decoded by GDCM; then
+// the bits above BitsStored cleared.
+void decode_from_disk(const FileHeader& h, unsigned char* out) {
+    const std::size_t bytes = sample_bytes(h);
+    if (h.direct) {
+        if (h.pixel_length < bytes) throw Error(size_error(h, std::size_t(h.pixel_length)));
+        std::ifstream in(h.path, std::ios::binary);
+        in.rdbuf()->pubsetbuf(nullptr, 0);  // straight into `out`
+        if (!in || !in.seekg(std::streamoff(h.pixel_offset)) ||
+            !in.read(reinterpret_cast<char*>(out), std::streamsize(bytes)))
+            throw Error(h.path + ": truncated: the file ends inside its pixel data");
+    } else {
+        decode_file(read_file(h.path), h, out);
+    }
+    mask_stored(out, bytes / (h.bits_allocated / 8), h);
+}
+
+// Reads the planes of `s` (all, or `planes` of the grid) into a Volume, on
+// the machine's threads (slices are files of their own). `decode(file, out)`
+// writes a file's sample_bytes to `out`; it is called only for the files
+// of the slices read, and at most once per file.
 Volume read_samples(const Series& s, const PlaneSpan* planes, const std::string& name, const ProgressFn& progress,
-                    const std::function<void(std::size_t file, std::vector<unsigned char>& out)>& decode) {
+                    const std::function<void(std::size_t file, unsigned char* out)>& decode) {
     const SampleLayout& L = s.layout;
     const PlaneSpan stored = stored_planes(L, planes, name);
     const std::size_t plane = L.dims[0] * L.dims[1], size = stored_size(L.type);
@@ -635,25 +711,59 @@ Volume read_samples(const Series& s, const PlaneSpan* planes, const std::string&
     const std::size_t count = v.nz * plane;
     if (v.type == SampleType::f32) v.samples.resize(count);
     else v.typed.resize(count * sample_size(v.type));
-    std::vector<unsigned char> pixels;
-    std::size_t decoded = SIZE_MAX;  // the file in `pixels`
-    for (std::size_t k = stored.begin; k < stored.end; ++k) {
+    if (count == 0) {
+        place_in_world(v, L.frame);
+        return v;
+    }
+    auto* volume = static_cast<unsigned char*>(v.data());
+    // Slice k's stored samples at `from` into the volume.
+    auto place = [&](std::size_t k, const unsigned char* from) {
         const Slice& sl = s.slices[k];
-        if (decoded != sl.file) decode(sl.file, pixels), decoded = sl.file;
-        const unsigned char* from = pixels.data() + sl.frame * plane * size;
         const std::size_t at = (k - stored.begin) * plane;
         const Scale scale = s.files[sl.file].scales[sl.frame];
         if (s.integer_target == SampleType::i16)
-            rescale_to(from, plane, L.type, scale, reinterpret_cast<std::int16_t*>(v.typed.data()) + at);
+            rescale_to(from, plane, L.type, scale, reinterpret_cast<std::int16_t*>(volume) + at);
         else if (s.integer_target == SampleType::u16)
-            rescale_to(from, plane, L.type, scale, reinterpret_cast<std::uint16_t*>(v.typed.data()) + at);
+            rescale_to(from, plane, L.type, scale, reinterpret_cast<std::uint16_t*>(volume) + at);
         else if (kept)
-            std::memcpy(v.typed.empty() ? static_cast<void*>(v.samples.data() + at) : v.typed.data() + at * size, from,
-                        plane * size);
+            std::memcpy(volume + at * size, from, plane * size);
         else
-            convert_samples(from, plane, L.type, false, s.per_slice_scale ? scale : L.scale, v.samples.data() + at);
-        if (progress) progress(double(k - stored.begin + 1) / double(stored.end - stored.begin));
+            convert_samples(from, plane, L.type, false, s.per_slice_scale ? scale : L.scale,
+                            reinterpret_cast<float*>(volume) + at);
+    };
+    if (s.files.size() == 1) {  // one multi-frame file: decoded once
+        std::vector<unsigned char> pixels(sample_bytes(s.files[0]));
+        decode(0, pixels.data());
+        for (std::size_t k = stored.begin; k < stored.end; ++k) {
+            place(k, pixels.data() + s.slices[k].frame * plane * size);
+            if (progress) progress(double(k - stored.begin + 1) / double(v.nz));
+        }
+    } else {
+        // Kept samples go straight into the volume; others through a buffer.
+        const bool straight = kept && !s.integer_target;
+        // Reading samples from the files costs less than starting threads
+        // (and much less than waiting for them on a busy machine): threads
+        // only for the files GDCM decodes.
+        bool all_direct = true;
+        for (const FileHeader& f : s.files) all_direct = all_direct && f.direct;
+        std::atomic<std::size_t> done{0};
+        Pool pool(all_direct ? 1u : std::min(thread_count(0), 8u));
+        parallel_for(v.nz, 1, pool, [&](std::size_t begin, std::size_t end, unsigned worker) {
+            std::vector<unsigned char> pixels(straight ? 0 : plane * size);
+            for (std::size_t i = begin; i < end; ++i) {
+                const std::size_t k = stored.begin + i;
+                if (straight) {
+                    decode(s.slices[k].file, volume + i * plane * size);
+                } else {
+                    decode(s.slices[k].file, pixels.data());
+                    place(k, pixels.data());
+                }
+                const std::size_t n = done.fetch_add(1) + 1;
+                if (progress && worker == 0) progress(double(n) / double(v.nz));
+            }
+        });
     }
+    if (progress) progress(1.0);
     place_in_world(v, L.frame);
     return v;
 }
@@ -700,10 +810,13 @@ std::vector<fs::path> folder_candidates(const fs::path& dir) {
 }
 
 // Every image header of the folder (or of the folder of the file `path`),
-// grouped by series UID, in the order of their first file's name.
+// grouped by series UID, in the order of their first file's name; read on
+// the machine's threads. A file that is refused is an error only if its
+// series is the one read (`errors`, the first of each series).
 struct Scan {
     fs::path folder;
     std::vector<std::pair<std::string, std::vector<FileHeader>>> series;
+    std::map<std::string, std::exception_ptr> errors;
     std::string wanted;  // the given file's series, if a file was given
 };
 
@@ -714,38 +827,30 @@ Scan scan(const fs::path& path) {
     s.folder = dir ? path : path.parent_path();
     if (s.folder.empty()) s.folder = ".";
     if (!dir) {
-        FileHeader h = *read_header(path, false);
-        s.wanted = h.series_uid;
-        if (h.frames > 1) {  // one multi-frame file: that file alone
-            std::string uid = h.series_uid;
+        HeaderRead r = read_header(path, false);
+        if (r.error) std::rethrow_exception(r.error);
+        s.wanted = r.header->series_uid;
+        if (r.header->frames > 1) {  // one multi-frame file: that file alone
             std::vector<FileHeader> one;
-            one.push_back(std::move(h));
-            s.series.emplace_back(std::move(uid), std::move(one));
+            one.push_back(std::move(*r.header));
+            s.series.emplace_back(s.wanted, std::move(one));
             return s;
         }
     }
+    const std::vector<fs::path> candidates = folder_candidates(s.folder);
+    std::vector<HeaderRead> reads(candidates.size());
+    Pool pool(std::min(thread_count(0), 8u));
+    parallel_for(candidates.size(), 16, pool, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) reads[i] = read_header(candidates[i], true);
+    });
     std::map<std::string, std::size_t> index;
-    for (const fs::path& p : folder_candidates(s.folder)) {
-        std::optional<FileHeader> h;
-        try {
-            h = read_header(p, true);
-        } catch (const Error&) {
-            if (!dir) {
-                // A damaged file of another series does not stop the read;
-                // one of this series does (checked below by its UID).
-                gdcm::Reader r;
-                std::ifstream in(p, std::ios::binary);
-                r.SetStream(in);
-                bool ok = false;
-                try { ok = r.ReadUpToTag(kPixelData); } catch (const std::exception&) {}
-                if (ok && text_or(r.GetFile().GetDataSet(), kSeriesUid) != s.wanted) continue;
-            }
-            throw;
-        }
-        if (!h) continue;
-        const auto [it, fresh] = index.try_emplace(h->series_uid, s.series.size());
-        if (fresh) s.series.push_back({h->series_uid, {}});
-        s.series[it->second].second.push_back(std::move(*h));
+    for (HeaderRead& r : reads) {
+        if (!r.header && !r.error) continue;
+        const std::string& uid = r.header ? r.header->series_uid : r.uid;
+        const auto [it, fresh] = index.try_emplace(uid, s.series.size());
+        if (fresh) s.series.push_back({uid, {}});
+        if (r.error) s.errors.try_emplace(uid, r.error);
+        else s.series[it->second].second.push_back(std::move(*r.header));
     }
     if (s.series.empty()) throw Error(path.string() + ": no DICOM images in " + s.folder.string());
     return s;
@@ -753,9 +858,13 @@ Scan scan(const fs::path& path) {
 
 std::vector<FileHeader> pick_series(Scan scan, const fs::path& path, std::string_view series) {
     const std::string want = !series.empty() ? std::string(series) : scan.wanted;
+    auto chosen = [&](std::vector<FileHeader>& files, const std::string& uid) {
+        if (const auto e = scan.errors.find(uid); e != scan.errors.end()) std::rethrow_exception(e->second);
+        return std::move(files);
+    };
     if (!want.empty()) {
         for (auto& [uid, files] : scan.series)
-            if (uid == want) return std::move(files);
+            if (uid == want) return chosen(files, uid);
         std::string list;
         for (const auto& [uid, files] : scan.series) list += (list.empty() ? "" : ", ") + uid;
         throw Error(path.string() + ": no series " + want + " (there are: " + list + ")");
@@ -767,12 +876,9 @@ std::vector<FileHeader> pick_series(Scan scan, const fs::path& path, std::string
         throw Error(path.string() + ": " + std::to_string(scan.series.size()) +
                     " series in the folder; choose one with --series UID: " + list);
     }
-    return std::move(scan.series.front().second);
+    return chosen(scan.series.front().second, scan.series.front().first);
 }
 
-void decode_from_disk(const FileHeader& h, std::vector<unsigned char>& out) {
-    decode_file(read_file(h.path), h, out);
-}
 
 }  // namespace
 
@@ -795,6 +901,10 @@ std::vector<DicomSeriesInfo> list_dicom_series(const fs::path& path) {
     for (const auto& [uid, files] : scan(path).series) {
         DicomSeriesInfo i;
         i.uid = uid;
+        if (files.empty()) {  // only files that are refused
+            out.push_back(std::move(i));
+            continue;
+        }
         i.description = files.front().description;
         i.modality = files.front().modality;
         i.files = files.size();
@@ -810,9 +920,8 @@ VolumeFile read_dicom_series(const fs::path& path, std::string_view series, cons
     const std::string name = path.string();
     const Series s = arrange(pick_series(scan(path), path, series), name);
     checked_extent(s.layout.dims, s.layout.type, name, s.layout.scale, held_planes(planes));
-    Volume v = read_samples(s, planes, name, progress, [&](std::size_t file, std::vector<unsigned char>& out) {
-        decode_from_disk(s.files[file], out);
-    });
+    Volume v = read_samples(s, planes, name, progress,
+                            [&](std::size_t file, unsigned char* out) { decode_from_disk(s.files[file], out); });
     return series_file(s, std::move(v));
 }
 
@@ -823,19 +932,15 @@ VolumeFile parse_dicom(std::string_view bytes, const std::string& name, const Pr
     std::istream in(&buf);
     gdcm::Reader reader;
     reader.SetStream(in);
-    bool ok = false;
-    try {
-        ok = reader.ReadUpToTag(kPixelData);
-    } catch (const std::exception&) {
-        ok = false;
-    }
+    const bool ok = read_up_to_pixels(reader);
     if (!ok) throw Error(name + ": not a DICOM file GDCM can read");
     std::vector<FileHeader> one;
     one.push_back(header_of(reader.GetFile(), name));
     const Series s = arrange(std::move(one), name);
     checked_extent(s.layout.dims, s.layout.type, name, s.layout.scale, held_planes(planes));
-    Volume v = read_samples(s, planes, name, progress, [&](std::size_t, std::vector<unsigned char>& out) {
+    Volume v = read_samples(s, planes, name, progress, [&](std::size_t, unsigned char* out) {
         decode_file(bytes, s.files[0], out);
+        mask_stored(out, sample_bytes(s.files[0]) / (s.files[0].bits_allocated / 8), s.files[0]);
     });
     return series_file(s, std::move(v));
 }
