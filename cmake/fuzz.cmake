@@ -1,4 +1,4 @@
-# libFuzzer targets, one per volume reader and the PLY reader (tests/fuzz/fuzz_<reader>.cpp),
+# libFuzzer targets, one per volume reader (DICOM: one file, through GDCM) and the PLY reader (tests/fuzz/fuzz_<reader>.cpp),
 # built with clang: CC=clang CXX=clang++ cmake -DVKISO_FUZZ=ON. scripts/fuzz.sh
 # builds them in build-fuzz and runs each for a bounded time on
 # tests/fuzz/corpus/<reader>/.
@@ -18,11 +18,11 @@ add_library(vkiso_io_fuzz STATIC ${VKISO_FUZZ_IO_SOURCES} ${CMAKE_SOURCE_DIR}/sr
 target_include_directories(vkiso_io_fuzz PUBLIC ${CMAKE_SOURCE_DIR}/include ${VKISO_GENERATED_PUBLIC} ${CMAKE_SOURCE_DIR}/src)
 add_dependencies(vkiso_io_fuzz vkiso_tables)
 target_compile_options(vkiso_io_fuzz PRIVATE -fsanitize=fuzzer-no-link ${VKISO_FUZZ_SANITIZERS})
-target_link_libraries(vkiso_io_fuzz PUBLIC glm::glm ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads
+target_link_libraries(vkiso_io_fuzz PUBLIC glm::glm ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads gdcmMSFF
                       PRIVATE vkiso_warnings)
 
 add_custom_target(vkiso_fuzzers)
-foreach(reader nifti nrrd metaimage raw ply)
+foreach(reader nifti nrrd metaimage raw ply dicom)
   add_executable(fuzz_${reader} ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_${reader}.cpp)
   target_compile_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer ${VKISO_FUZZ_SANITIZERS})
   target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer ${VKISO_FUZZ_SANITIZERS})

@@ -9,7 +9,7 @@ set -euo pipefail
 SECONDS_EACH="${FUZZ_SECONDS:-20}"
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKISO_FUZZ=ON -DVKISO_TESTS=OFF
 cmake --build build-fuzz --target vkiso_fuzzers
-for reader in nifti nrrd metaimage raw ply; do
+for reader in nifti nrrd metaimage raw ply dicom; do
   mkdir -p "build-fuzz/corpus/$reader"
   echo "fuzzing the $reader reader for ${SECONDS_EACH} s"
   # -rss_limit_mb: a header may not make a reader allocate past what its bytes justify.

@@ -25,5 +25,8 @@ $SUDO apt-get install -y --no-install-recommends python3-vtk9 python3-numpy
 # MPI (12): Open MPI for vkiso-mpi.
 $SUDO apt-get install -y --no-install-recommends libpng-dev pybind11-dev python3-dev python3-pytest python3-skimage \
   libopenmpi-dev openmpi-bin
+# DICOM series (issue 28): GDCM to read them; its gdcmconv and pydicom to
+# write the tests' series (tests/write_dicom.py).
+$SUDO apt-get install -y --no-install-recommends libgdcm-dev libgdcm-tools python3-pydicom
 # The Khronos glTF validator, pinned in tests/node/package.json; the tests find it there.
 npm install --prefix "$(dirname "$0")/../tests/node" --no-audit --no-fund
