@@ -48,6 +48,7 @@
 #include <bit>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <istream>
@@ -247,6 +248,224 @@ std::string short_ts_name(const gdcm::TransferSyntax& ts) {
     return s ? s : "unknown transfer syntax";
 }
 
+// The byte structure of a DICOM Part 10 file, walked before GDCM sees it:
+// Debian's GDCM is built with its assertions on, and aborts on many a
+// malformed file (the fuzzer found them at once), and it allocates what an
+// element's length says before reading it. So the preamble, the meta group,
+// and every element of the data set (nested sequences and items, pixel data
+// fragments) must be well formed: known VRs in explicit files, lengths that
+// stay within the file and within their sequence or item, delimiters where
+// undefined lengths end, at most 16 levels of nesting. What GDCM then reads
+// is only a file this walk accepted. Refused: files without the "DICM"
+// preamble (pre-Part 10 ACR-NEMA), deflated data sets, unknown transfer
+// syntaxes.
+struct Part10 {
+    std::string ts_uid;
+    bool explicit_vr = true, big_endian = false;
+    bool has_pixels = false, pixels_undefined = false;
+    std::uint64_t pixel_offset = 0, pixel_length = 0;  // the pixel data's value (top level)
+};
+
+class Walker {
+public:
+    // `bytes`: the file's first bytes, or all of them; `file_size`: its whole
+    // size. With `stop_at_pixels` the walk ends at the pixel data's header
+    // (what vkiso reads first is the header alone).
+    Walker(std::string_view bytes, std::uint64_t file_size, const std::string& name, bool stop_at_pixels)
+        : b_(bytes), size_(file_size), name_(name), stop_(stop_at_pixels) {}
+
+    struct Incomplete {};  // the walk needs bytes beyond `bytes`: read more of the file
+
+    Part10 walk() {
+        if (size_ < 132) fail("not a DICOM file (shorter than the 132-byte preamble)");
+        need(0, 132);
+        if (b_.substr(128, 4) != "DICM") fail("not a DICOM Part 10 file (no \"DICM\" at byte 128)");
+        std::uint64_t pos = 132;
+        // The meta group: explicit VR little endian, group 0002.
+        while (true) {
+            need(pos, 8);
+            if (u16(pos) != 0x0002) break;
+            const Element e = element(pos, true, false, size_);
+            if (e.undefined) fail("an undefined length in the meta group");
+            need(e.value, e.length);
+            if (u16(pos + 2) == 0x0010)
+                p_.ts_uid = trimmed(std::string(b_.substr(std::size_t(e.value), std::size_t(e.length))));
+            pos = e.value + e.length;
+        }
+        const std::string& ts = p_.ts_uid;
+        if (ts.empty()) fail("no TransferSyntaxUID in the meta group");
+        if (ts == "1.2.840.10008.1.2.1.99") fail("the deflated transfer syntax is not supported");
+        if (ts.rfind("1.2.840.10008.1.2", 0) != 0) fail("unknown transfer syntax " + ts);
+        p_.explicit_vr = ts != "1.2.840.10008.1.2";
+        p_.big_endian = ts == "1.2.840.10008.1.2.2";
+        try {
+            dataset(pos, size_, 0, false, true);
+        } catch (const Stop&) {
+        }
+        return p_;
+    }
+
+private:
+    struct Stop {};
+    struct Element {
+        std::uint64_t value = 0, length = 0;
+        bool undefined = false;
+        char vr[2] = {0, 0};
+    };
+
+    [[noreturn]] void fail(const std::string& why) const { throw Error(name_ + ": " + why); }
+
+    void need(std::uint64_t pos, std::uint64_t n) const {
+        if (pos + n > size_) fail("truncated: an element runs past the end of the file");
+        if (pos + n > b_.size()) throw Incomplete{};
+    }
+    std::uint32_t u16(std::uint64_t pos, bool big = false) const {
+        const auto* p = reinterpret_cast<const unsigned char*>(b_.data() + pos);
+        return big ? std::uint32_t(p[0]) << 8 | p[1] : std::uint32_t(p[1]) << 8 | p[0];
+    }
+    std::uint32_t u32(std::uint64_t pos, bool big = false) const {
+        return big ? u16(pos, true) << 16 | u16(pos + 2, true) : u16(pos) | u16(pos + 2) << 16;
+    }
+
+    static bool long_vr(std::string_view vr) {
+        for (const char* v : {"OB", "OD", "OF", "OL", "OV", "OW", "SQ", "SV", "UC", "UN", "UR", "UT", "UV"})
+            if (vr == v) return true;
+        return false;
+    }
+    static bool known_vr(std::string_view vr) {
+        for (const char* v : {"AE", "AS", "AT", "CS", "DA", "DS", "DT", "FL", "FD", "IS", "LO", "LT", "PN", "SH", "SL",
+                              "SS", "ST", "TM", "UI", "UL", "US"})
+            if (vr == v) return true;
+        return long_vr(vr);
+    }
+
+    // The element header at `pos` (its tag already known to be readable).
+    Element element(std::uint64_t pos, bool explicit_vr, bool big, std::uint64_t end) const {
+        Element e;
+        if (explicit_vr) {
+            need(pos, 8);
+            e.vr[0] = b_[std::size_t(pos + 4)], e.vr[1] = b_[std::size_t(pos + 5)];
+            const std::string_view vr(e.vr, 2);
+            if (!known_vr(vr)) fail("an element with an unknown VR at byte " + std::to_string(pos));
+            if (long_vr(vr)) {
+                need(pos, 12);
+                e.length = u32(pos + 8, big);
+                e.value = pos + 12;
+            } else {
+                e.length = u16(pos + 6, big);
+                e.value = pos + 8;
+            }
+        } else {
+            need(pos, 8);
+            e.length = u32(pos + 4, big);
+            e.value = pos + 8;
+        }
+        e.undefined = e.length == 0xffffffffu;
+        if (!e.undefined && e.value + e.length > end)
+            fail("an element's length (" + std::to_string(e.length) + " bytes at byte " + std::to_string(pos) +
+                 ") runs past its end");
+        return e;
+    }
+
+    // A data set in [pos, end); within an item of undefined length it ends at
+    // the item delimiter. Returns where it ends.
+    std::uint64_t dataset(std::uint64_t pos, std::uint64_t end, int depth, bool undefined_item, bool top) {
+        if (depth > 16) fail("sequences nested more than 16 deep");
+        const bool big = p_.big_endian;
+        while (true) {
+            if (pos == end) {
+                if (undefined_item) fail("an item without its delimiter");
+                return pos;
+            }
+            need(pos, 8);
+            const std::uint32_t group = u16(pos, big), elem = u16(pos + 2, big);
+            if (group == 0xfffe) {
+                if (elem == 0xe00d && undefined_item) return pos + 8;
+                fail("an item tag out of place at byte " + std::to_string(pos));
+            }
+            if (top && group == 0x7fe0 && elem == 0x0010) {
+                // Read first for the header alone: samples cut short are
+                // refused when they are read (of the slices asked for).
+                const Element e = element(pos, p_.explicit_vr, big, stop_ ? UINT64_MAX : end);
+                p_.has_pixels = true;
+                p_.pixels_undefined = e.undefined;
+                p_.pixel_offset = e.value, p_.pixel_length = e.undefined ? 0 : e.length;
+                if (e.undefined && !p_.explicit_vr) fail("encapsulated pixel data in an implicit VR file");
+                if (stop_) throw Stop{};
+                pos = e.undefined ? fragments(e.value, end) : e.value + e.length;
+                continue;
+            }
+            const Element e = element(pos, p_.explicit_vr, big, end);
+            const std::string_view vr(e.vr, 2);
+            if (e.undefined) {
+                if (p_.explicit_vr && vr != "SQ" && vr != "UN")
+                    fail("an undefined length on a " + std::string(vr) + " element at byte " + std::to_string(pos));
+                pos = sequence(e.value, end, depth + 1, true);
+            } else {
+                // An explicit SQ; in an implicit file, a value that begins with an
+                // item is read as a sequence by GDCM, so it is walked as one.
+                const bool items = e.length >= 8 && e.value + 8 <= b_.size() && u16(e.value, big) == 0xfffe &&
+                                   u16(e.value + 2, big) == 0xe000;
+                if ((p_.explicit_vr && vr == "SQ") || (!p_.explicit_vr && items)) {
+                    need(e.value, e.length);
+                    sequence(e.value, e.value + e.length, depth + 1, false);
+                }
+                pos = e.value + e.length;
+            }
+        }
+    }
+
+    // Items until `end` (defined length) or the sequence delimiter.
+    std::uint64_t sequence(std::uint64_t pos, std::uint64_t end, int depth, bool undefined) {
+        const bool big = p_.big_endian;
+        while (true) {
+            if (!undefined && pos == end) return pos;
+            need(pos, 8);
+            const std::uint32_t group = u16(pos, big), elem = u16(pos + 2, big), length = u32(pos + 4, big);
+            if (group == 0xfffe && elem == 0xe0dd && undefined) {
+                if (length != 0) fail("a sequence delimiter with a length");
+                return pos + 8;
+            }
+            if (group != 0xfffe || elem != 0xe000) fail("a sequence holds something other than items at byte " +
+                                                        std::to_string(pos));
+            if (length == 0xffffffffu) {
+                pos = dataset(pos + 8, end, depth, true, false);
+            } else {
+                if (pos + 8 + length > end) fail("an item runs past its sequence at byte " + std::to_string(pos));
+                dataset(pos + 8, pos + 8 + length, depth, false, false);
+                pos += 8 + length;
+            }
+        }
+    }
+
+    // Encapsulated pixel data: items of defined length, then the delimiter.
+    std::uint64_t fragments(std::uint64_t pos, std::uint64_t end) {
+        while (true) {
+            need(pos, 8);
+            const std::uint32_t group = u16(pos), elem = u16(pos + 2), length = u32(pos + 4);
+            if (group == 0xfffe && elem == 0xe0dd) return pos + 8;
+            if (group != 0xfffe || elem != 0xe000 || length == 0xffffffffu || pos + 8 + length > end)
+                fail("encapsulated pixel data with a malformed fragment at byte " + std::to_string(pos));
+            pos += 8 + length;
+        }
+    }
+
+    std::string_view b_;
+    std::uint64_t size_;
+    const std::string& name_;
+    bool stop_;
+    Part10 p_;
+};
+
+// Walks `bytes` (the whole file) and throws unless GDCM may read it.
+Part10 checked_part10(std::string_view bytes, const std::string& name, bool stop_at_pixels = false) {
+    try {
+        return Walker(bytes, bytes.size(), name, stop_at_pixels).walk();
+    } catch (const Walker::Incomplete&) {
+        throw Error(name + ": truncated");  // cannot happen: the bytes are the whole file
+    }
+}
+
 // One file's header: what vkiso needs of it, frame by frame.
 struct FileHeader {
     std::string path;  // for errors and for reading its pixels
@@ -367,6 +586,8 @@ FileHeader header_of(const gdcm::File& file, const std::string& name) {
     return h;
 }
 
+bool has_dicom_magic(const fs::path& p);
+
 // The header of a file on disk (read up to its pixel data): `header`, or
 // nothing when the file is not DICOM or not an image (and `quiet`: a folder
 // is being scanned), or the error that refuses it with the series it
@@ -377,39 +598,52 @@ struct HeaderRead {
     std::exception_ptr error;
 };
 
-// Where the uncompressed samples begin: `value`, where the reader stopped
-// (read_up_to_pixels), just after the pixel data element's header, which is
-// checked byte by byte (implicit: tag, length; explicit: tag, VR, 2 reserved
-// bytes, length).
-void find_direct_samples(std::istream& in, std::uint64_t value, const gdcm::TransferSyntax& ts, FileHeader& h) {
-    if (!ts.IsValid() || ts.IsEncapsulated() || ts.GetSwapCode() != gdcm::SwapCode::LittleEndian ||
-        gdcm::TransferSyntax::TSType(ts) == gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian)
-        return;
-    const bool explicit_vr = ts.IsExplicit();
-    const std::uint64_t at = value - (explicit_vr ? 12 : 8);
-    unsigned char e[12];
-    in.clear();
-    if (value < 12 || !in.seekg(std::streamoff(at)) || !in.read(reinterpret_cast<char*>(e), 12)) return;
-    if (e[0] != 0xe0 || e[1] != 0x7f || e[2] != 0x10 || e[3] != 0x00) return;
-    if (explicit_vr && !(e[4] == 'O' && (e[5] == 'W' || e[5] == 'B') && e[6] == 0 && e[7] == 0)) return;
-    const unsigned char* l = explicit_vr ? e + 8 : e + 4;
-    const std::uint32_t length = std::uint32_t(l[0]) | std::uint32_t(l[1]) << 8 | std::uint32_t(l[2]) << 16 |
-                                 std::uint32_t(l[3]) << 24;
-    if (length == 0xffffffffu) return;  // undefined length: fragments
+// Where the uncompressed samples lie, from the walk: little-endian,
+// not encapsulated, of a defined length.
+void find_direct_samples(const Part10& p, FileHeader& h) {
+    if (!p.has_pixels || p.pixels_undefined || p.big_endian || h.encapsulated) return;
     h.direct = true;
-    h.pixel_offset = value;
-    h.pixel_length = length;
+    h.pixel_offset = p.pixel_offset;
+    h.pixel_length = p.pixel_length;
+}
+
+// The file's first bytes, enough for the walk to reach the pixel data: 64 KiB
+// first, then the whole file where its header is longer.
+std::string header_bytes(const fs::path& path, std::uint64_t size, Part10& part10) {
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes(std::size_t(std::min<std::uint64_t>(size, 65536)), '\0');
+    if (!in || !in.read(bytes.data(), std::streamsize(bytes.size()))) throw Error("cannot read '" + path.string() + "'");
+    try {
+        part10 = Walker(bytes, size, path.string(), true).walk();
+        return bytes;
+    } catch (const Walker::Incomplete&) {
+    }
+    bytes = read_file(path);
+    part10 = checked_part10(bytes, path.string(), true);
+    return bytes;
 }
 
 HeaderRead read_header(const fs::path& path, bool quiet) {
     quiet_gdcm();
     HeaderRead r;
-    gdcm::Reader reader;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        if (!quiet) r.error = std::make_exception_ptr(Error("cannot read '" + path.string() + "'"));
+    std::error_code ec;
+    const std::uint64_t size = fs::file_size(path, ec);
+    if (ec) {
+        r.error = std::make_exception_ptr(Error("cannot read '" + path.string() + "': " + ec.message()));
         return r;
     }
+    if (quiet && (size < 132 || !has_dicom_magic(path))) return r;  // not DICOM: passed over in a folder
+    Part10 part10;
+    std::string bytes;
+    try {
+        bytes = header_bytes(path, size, part10);
+    } catch (const Error&) {
+        r.error = std::current_exception();
+        return r;
+    }
+    MemoryBuf buf(bytes);
+    std::istream in(&buf);
+    gdcm::Reader reader;
     reader.SetStream(in);
     const bool ok = read_up_to_pixels(reader);
     if (!ok || !is_image(reader.GetFile().GetDataSet())) {
@@ -422,8 +656,8 @@ HeaderRead read_header(const fs::path& path, bool quiet) {
     r.uid = text_or(reader.GetFile().GetDataSet(), kSeriesUid);
     try {
         r.header = header_of(reader.GetFile(), path.string());
-        find_direct_samples(in, reader.GetStreamCurrentPosition(),
-                            reader.GetFile().GetHeader().GetDataSetTransferSyntax(), *r.header);
+        if (!part10.has_pixels) throw Error(path.string() + ": no pixel data");
+        find_direct_samples(part10, *r.header);
     } catch (const Error&) {
         r.header.reset();
         r.error = std::current_exception();
@@ -638,6 +872,7 @@ std::string size_error(const FileHeader& h, std::size_t have) {
 // Decodes the pixels of one file (all its frames) with GDCM into `out`
 // (sample_bytes(h) of them), checking that they are what its header said.
 void decode_file(std::string_view file, const FileHeader& h, unsigned char* out) {
+    checked_part10(file, h.path);
     MemoryBuf buf(file);
     std::istream in(&buf);
     gdcm::ImageReader reader;
@@ -847,11 +1082,16 @@ Scan scan(const fs::path& path) {
     for (HeaderRead& r : reads) {
         if (!r.header && !r.error) continue;
         const std::string& uid = r.header ? r.header->series_uid : r.uid;
+        if (!r.header && uid.empty()) {  // of no series known: refuses any (pick_series)
+            s.errors.try_emplace(uid, r.error);
+            continue;
+        }
         const auto [it, fresh] = index.try_emplace(uid, s.series.size());
         if (fresh) s.series.push_back({uid, {}});
         if (r.error) s.errors.try_emplace(uid, r.error);
         else s.series[it->second].second.push_back(std::move(*r.header));
     }
+    if (s.series.empty() && s.errors.count("")) std::rethrow_exception(s.errors[""]);
     if (s.series.empty()) throw Error(path.string() + ": no DICOM images in " + s.folder.string());
     return s;
 }
@@ -860,6 +1100,8 @@ std::vector<FileHeader> pick_series(Scan scan, const fs::path& path, std::string
     const std::string want = !series.empty() ? std::string(series) : scan.wanted;
     auto chosen = [&](std::vector<FileHeader>& files, const std::string& uid) {
         if (const auto e = scan.errors.find(uid); e != scan.errors.end()) std::rethrow_exception(e->second);
+        // A file whose series could not be read may be one of this series.
+        if (const auto e = scan.errors.find(""); e != scan.errors.end()) std::rethrow_exception(e->second);
         return std::move(files);
     };
     if (!want.empty()) {
@@ -928,6 +1170,8 @@ VolumeFile read_dicom_series(const fs::path& path, std::string_view series, cons
 VolumeFile parse_dicom(std::string_view bytes, const std::string& name, const ProgressFn& progress,
                        const PlaneSpan* planes) {
     quiet_gdcm();
+    const Part10 part10 = checked_part10(bytes, name);
+    if (!part10.has_pixels) throw Error(name + ": no pixel data");
     MemoryBuf buf(bytes);
     std::istream in(&buf);
     gdcm::Reader reader;
