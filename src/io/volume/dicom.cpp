@@ -36,7 +36,9 @@
 #include <gdcmDataSet.h>
 #include <gdcmFile.h>
 #include <gdcmImage.h>
-#include <gdcmImageReader.h>
+#include <gdcmFragment.h>
+#include <gdcmPhotometricInterpretation.h>
+#include <gdcmPixelFormat.h>
 #include <gdcmReader.h>
 #include <gdcmSequenceOfItems.h>
 #include <gdcmTag.h>
@@ -101,20 +103,7 @@ public:
         setg(p, p, p + bytes.size());
     }
 
-    // Whether a read of more than 4 bytes (a value, not a tag or a length)
-    // found the bytes ending before it: the file is cut short. (GDCM reads
-    // such a file as far as it goes and keeps the value's declared length,
-    // padded with zeros.)
-    bool cut_short() const { return cut_short_; }
-
 protected:
-    std::streamsize xsgetn(char* s, std::streamsize n) override {
-        const std::streamsize k = std::min<std::streamsize>(n, egptr() - gptr());
-        if (k > 0) std::memcpy(s, gptr(), std::size_t(k));
-        setg(eback(), gptr() + k, egptr());
-        if (k < n && n > 4) cut_short_ = true;
-        return k;
-    }
     pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
         const off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? gptr() - eback()
                                                                                          : egptr() - eback();
@@ -125,9 +114,6 @@ protected:
         setg(eback(), eback() + off_type(pos), egptr());
         return pos;
     }
-
-private:
-    bool cut_short_ = false;
 };
 
 // GDCM's own warnings and errors go to stderr; vkiso's errors say what is
@@ -471,6 +457,7 @@ struct FileHeader {
     std::string path;  // for errors and for reading its pixels
     std::string series_uid, description, modality, transfer_syntax;
     bool encapsulated = false;
+    std::string photometric;
     std::size_t rows = 0, columns = 0, frames = 1;
     unsigned bits_allocated = 0, bits_stored = 0, pixel_representation = 0;
     StoredType type = StoredType::u16;
@@ -513,6 +500,7 @@ FileHeader header_of(const gdcm::File& file, const std::string& name) {
     }
     const unsigned spp = ushort_of(ds, kSamplesPerPixel).value_or(1);
     const std::string photometric = text_or(ds, kPhotometric, "MONOCHROME2");
+    h.photometric = photometric;
     if (spp != 1 || (photometric != "MONOCHROME1" && photometric != "MONOCHROME2"))
         throw Error(name + ": photometric interpretation " + photometric + " with " + std::to_string(spp) +
                     " sample(s) per pixel is not supported (only grey-scale MONOCHROME1/2 volumes are)");
@@ -869,40 +857,57 @@ std::string size_error(const FileHeader& h, std::size_t have) {
            std::to_string(h.columns) + "x" + std::to_string(h.rows) + " samples";
 }
 
-// Decodes the pixels of one file (all its frames) with GDCM into `out`
-// (sample_bytes(h) of them), checking that they are what its header said.
-void decode_file(std::string_view file, const FileHeader& h, unsigned char* out) {
-    checked_part10(file, h.path);
-    MemoryBuf buf(file);
-    std::istream in(&buf);
-    gdcm::ImageReader reader;
-    reader.SetStream(in);
-    bool ok = false;
-    try {
-        ok = reader.Read();
-    } catch (const std::exception&) {
-        ok = false;
+// The samples of one file (all its frames) into `out` (sample_bytes(h) of
+// them), from the whole file `file` as walked (`p`): uncompressed ones
+// copied (byte-swapped from a big-endian file); encapsulated ones decoded by
+// GDCM's codec for the transfer syntax. GDCM's ImageReader is not used: it
+// interprets the header again, with assertions that abort on what the
+// fuzzer finds; the codec is given only what vkiso has checked.
+void decode_samples(std::string_view file, const Part10& p, const FileHeader& h, unsigned char* out) {
+    const std::size_t bytes = sample_bytes(h), bpp = h.bits_allocated / 8;
+    if (!p.has_pixels) throw Error(h.path + ": no pixel data");
+    if (!p.pixels_undefined) {
+        if (p.pixel_length < bytes) throw Error(size_error(h, std::size_t(p.pixel_length)));
+        std::memcpy(out, file.data() + p.pixel_offset, bytes);
+        if (p.big_endian && bpp > 1) swap_bytes(out, bytes / bpp, bpp);
+        return;
     }
-    if (buf.cut_short()) throw Error(h.path + ": truncated: the file ends inside an element's value");
-    if (!ok) throw Error(h.path + ": GDCM cannot read its image");
-    const gdcm::Image& image = reader.GetImage();
-    const gdcm::PixelFormat& pf = image.GetPixelFormat();
-    const std::size_t frames = image.GetNumberOfDimensions() > 2 ? image.GetDimension(2) : 1;
-    if (image.GetDimension(0) != h.columns || image.GetDimension(1) != h.rows || frames != h.frames ||
-        pf.GetSamplesPerPixel() != 1 || pf.GetBitsAllocated() != h.bits_allocated)
-        throw Error(h.path + ": GDCM decodes another image than its header describes");
-    const std::size_t bytes = sample_bytes(h);
+    // The fragments: the basic offset table first, then the frames' pieces.
+    auto u32 = [&](std::uint64_t at) {
+        std::uint32_t v;
+        std::memcpy(&v, file.data() + at, 4);
+        return v;
+    };
+    gdcm::SmartPointer<gdcm::SequenceOfFragments> fragments = new gdcm::SequenceOfFragments;
+    std::uint64_t at = p.pixel_offset;
+    for (bool table = true;; table = false) {
+        const std::uint32_t tag = u32(at), length = u32(at + 4);  // walked: items, then the delimiter
+        if (tag == 0xe0ddfffeu) break;
+        if (table) {
+            fragments->GetTable().SetByteValue(file.data() + at + 8, length);
+        } else {
+            gdcm::Fragment f;
+            f.SetByteValue(file.data() + at + 8, length);
+            fragments->AddFragment(f);
+        }
+        at += 8 + std::uint64_t(length);
+    }
+    if (fragments->GetNumberOfFragments() == 0) throw Error(h.path + ": encapsulated pixel data with no fragment");
+    gdcm::DataElement pixel_data(kPixelData);
+    pixel_data.SetVR(gdcm::VR::OB);
+    pixel_data.SetValue(*fragments);
+    gdcm::Image image;
+    image.SetNumberOfDimensions(h.frames > 1 ? 3 : 2);
+    image.SetDimension(0, unsigned(h.columns));
+    image.SetDimension(1, unsigned(h.rows));
+    if (h.frames > 1) image.SetDimension(2, unsigned(h.frames));
+    image.SetPixelFormat(gdcm::PixelFormat(1, std::uint16_t(h.bits_allocated), std::uint16_t(h.bits_stored),
+                                           std::uint16_t(h.bits_stored - 1), std::uint16_t(h.pixel_representation)));
+    image.SetPhotometricInterpretation(h.photometric == "MONOCHROME1" ? gdcm::PhotometricInterpretation::MONOCHROME1
+                                                                      : gdcm::PhotometricInterpretation::MONOCHROME2);
+    image.SetTransferSyntax(gdcm::TransferSyntax(gdcm::TransferSyntax::GetTSType(p.ts_uid.c_str())));
+    image.SetDataElement(pixel_data);
     if (image.GetBufferLength() != bytes) throw Error(size_error(h, image.GetBufferLength()));
-    // Uncompressed samples: all of them in the file (GDCM reads a file cut
-    // short as far as it goes, and would decode the rest as anything).
-    const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
-    if (!ds.FindDataElement(kPixelData)) throw Error(h.path + ": no pixel data");
-    const gdcm::DataElement& pixel_data = ds.GetDataElement(kPixelData);
-    if (!pixel_data.GetSequenceOfFragments()) {
-        const gdcm::ByteValue* bv = pixel_data.GetByteValue();
-        const std::size_t have = bv ? std::size_t(bv->GetLength()) : 0;
-        if (have < bytes) throw Error(size_error(h, have));
-    }
     bool decoded = false;
     try {
         decoded = image.GetBuffer(reinterpret_cast<char*>(out));
@@ -925,7 +930,8 @@ void decode_from_disk(const FileHeader& h, unsigned char* out) {
             !in.read(reinterpret_cast<char*>(out), std::streamsize(bytes)))
             throw Error(h.path + ": truncated: the file ends inside its pixel data");
     } else {
-        decode_file(read_file(h.path), h, out);
+        const std::string file = read_file(h.path);
+        decode_samples(file, checked_part10(file, h.path), h, out);
     }
     mask_stored(out, bytes / (h.bits_allocated / 8), h);
 }
@@ -1183,7 +1189,7 @@ VolumeFile parse_dicom(std::string_view bytes, const std::string& name, const Pr
     const Series s = arrange(std::move(one), name);
     checked_extent(s.layout.dims, s.layout.type, name, s.layout.scale, held_planes(planes));
     Volume v = read_samples(s, planes, name, progress, [&](std::size_t, unsigned char* out) {
-        decode_file(bytes, s.files[0], out);
+        decode_samples(bytes, part10, s.files[0], out);
         mask_stored(out, sample_bytes(s.files[0]) / (s.files[0].bits_allocated / 8), s.files[0]);
     });
     return series_file(s, std::move(v));
