@@ -857,6 +857,54 @@ std::string size_error(const FileHeader& h, std::size_t have) {
            std::to_string(h.columns) + "x" + std::to_string(h.rows) + " samples";
 }
 
+// RLE Lossless (PS3.5 Annex G), decoded by vkiso: GDCM's decoder trusts the
+// segment offsets and reads beyond the fragment (a SEGV the fuzzer found).
+// One fragment per frame; a header of 16 u32 (segments, offsets); segment s
+// holds byte s of every sample, most significant first, PackBits-coded.
+void decode_rle(const std::vector<std::string_view>& frames, const FileHeader& h, unsigned char* out) {
+    const std::size_t plane = h.columns * h.rows, bpp = h.bits_allocated / 8;
+    if (frames.size() != h.frames)
+        throw Error(h.path + ": RLE pixel data with " + std::to_string(frames.size()) + " fragments for " +
+                    std::to_string(h.frames) + " frame(s) (one each)");
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+        const std::string_view frag = frames[f];
+        auto u32 = [&](std::size_t at) {
+            std::uint32_t v;
+            std::memcpy(&v, frag.data() + at, 4);
+            return v;
+        };
+        if (frag.size() < 64 || u32(0) != bpp)
+            throw Error(h.path + ": RLE frame " + std::to_string(f + 1) + " has no header for " + std::to_string(bpp) +
+                        " segment(s)");
+        unsigned char* frame_out = out + f * plane * bpp;
+        for (std::size_t seg = 0; seg < bpp; ++seg) {
+            const std::size_t begin = u32(4 + 4 * seg), end = seg + 1 < bpp ? u32(8 + 4 * seg) : frag.size();
+            if (begin < 64 || begin > end || end > frag.size())
+                throw Error(h.path + ": RLE frame " + std::to_string(f + 1) + " has a segment offset beyond it");
+            const auto* in = reinterpret_cast<const unsigned char*>(frag.data());
+            unsigned char* o = frame_out + (bpp - 1 - seg);  // little-endian samples
+            std::size_t n = 0, i = begin;
+            while (n < plane && i < end) {
+                const int c = static_cast<signed char>(in[i++]);
+                if (c >= 0) {
+                    const std::size_t run = std::size_t(c) + 1;
+                    if (i + run > end || n + run > plane) break;
+                    for (std::size_t r = 0; r < run; ++r) o[(n + r) * bpp] = in[i + r];
+                    i += run, n += run;
+                } else if (c != -128) {
+                    const std::size_t run = std::size_t(1 - c);
+                    if (i >= end || n + run > plane) break;
+                    for (std::size_t r = 0; r < run; ++r) o[(n + r) * bpp] = in[i];
+                    ++i, n += run;
+                }
+            }
+            if (n != plane)
+                throw Error(h.path + ": RLE frame " + std::to_string(f + 1) + " segment " + std::to_string(seg + 1) +
+                            " decodes to " + std::to_string(n) + " of its " + std::to_string(plane) + " bytes");
+        }
+    }
+}
+
 // The samples of one file (all its frames) into `out` (sample_bytes(h) of
 // them), from the whole file `file` as walked (`p`): uncompressed ones
 // copied (byte-swapped from a big-endian file); encapsulated ones decoded by
@@ -878,21 +926,24 @@ void decode_samples(std::string_view file, const Part10& p, const FileHeader& h,
         std::memcpy(&v, file.data() + at, 4);
         return v;
     };
-    gdcm::SmartPointer<gdcm::SequenceOfFragments> fragments = new gdcm::SequenceOfFragments;
+    std::string_view table;
+    std::vector<std::string_view> pieces;
     std::uint64_t at = p.pixel_offset;
-    for (bool table = true;; table = false) {
+    for (bool first = true;; first = false) {
         const std::uint32_t tag = u32(at), length = u32(at + 4);  // walked: items, then the delimiter
         if (tag == 0xe0ddfffeu) break;
-        if (table) {
-            fragments->GetTable().SetByteValue(file.data() + at + 8, length);
-        } else {
-            gdcm::Fragment f;
-            f.SetByteValue(file.data() + at + 8, length);
-            fragments->AddFragment(f);
-        }
+        (first ? table : pieces.emplace_back()) = file.substr(std::size_t(at + 8), length);
         at += 8 + std::uint64_t(length);
     }
-    if (fragments->GetNumberOfFragments() == 0) throw Error(h.path + ": encapsulated pixel data with no fragment");
+    if (pieces.empty()) throw Error(h.path + ": encapsulated pixel data with no fragment");
+    if (p.ts_uid == "1.2.840.10008.1.2.5") return decode_rle(pieces, h, out);
+    gdcm::SmartPointer<gdcm::SequenceOfFragments> fragments = new gdcm::SequenceOfFragments;
+    fragments->GetTable().SetByteValue(table.data(), std::uint32_t(table.size()));
+    for (std::string_view piece : pieces) {
+        gdcm::Fragment f;
+        f.SetByteValue(piece.data(), std::uint32_t(piece.size()));
+        fragments->AddFragment(f);
+    }
     gdcm::DataElement pixel_data(kPixelData);
     pixel_data.SetVR(gdcm::VR::OB);
     pixel_data.SetValue(*fragments);
