@@ -905,6 +905,81 @@ void decode_rle(const std::vector<std::string_view>& frames, const FileHeader& h
     }
 }
 
+// What a JPEG (ISO 10918, JPEG-LS) or JPEG 2000 frame says of its image,
+// checked against the header before GDCM's codec sees it: its assertions
+// abort on a stream it does not expect (a 16-bit progressive frame, found
+// by the fuzzer). Each frame begins a fragment with SOI (or SOC); its frame
+// header must give one component of the header's columns and rows, with a
+// precision within BitsAllocated, of a process the transfer syntax allows.
+void check_codestreams(const std::vector<std::string_view>& pieces, const std::string& ts, const FileHeader& h) {
+    const bool j2k = ts == "1.2.840.10008.1.2.4.90" || ts == "1.2.840.10008.1.2.4.91";
+    const bool jpegls = ts == "1.2.840.10008.1.2.4.80" || ts == "1.2.840.10008.1.2.4.81";
+    const bool lossless = ts == "1.2.840.10008.1.2.4.57" || ts == "1.2.840.10008.1.2.4.70";
+    const bool baseline = ts == "1.2.840.10008.1.2.4.50" || ts == "1.2.840.10008.1.2.4.51";
+    if (!j2k && !jpegls && !lossless && !baseline)
+        throw Error(h.path + ": transfer syntax " + ts + " is not supported (RLE, JPEG, JPEG-LS and JPEG 2000 are)");
+    auto fail = [&](std::size_t frame, const std::string& why) {
+        throw Error(h.path + ": frame " + std::to_string(frame) + ": " + why);
+    };
+    auto be16 = [](std::string_view b, std::size_t at) {
+        return std::uint32_t(static_cast<unsigned char>(b[at])) << 8 | static_cast<unsigned char>(b[at + 1]);
+    };
+    auto be32 = [&](std::string_view b, std::size_t at) { return be16(b, at) << 16 | be16(b, at + 2); };
+    std::size_t frames = 0;
+    for (std::string_view b : pieces) {
+        const bool starts = b.size() >= 2 && be16(b, 0) == (j2k ? 0xff4fu : 0xffd8u);
+        if (!starts) {
+            if (frames == 0) fail(1, "its first fragment does not begin a " + std::string(j2k ? "JPEG 2000 codestream" : "JPEG stream"));
+            continue;  // the rest of a frame
+        }
+        ++frames;
+        std::uint32_t width = 0, height = 0, components = 0, precision = 0;
+        if (j2k) {
+            // SIZ right after SOC: Lsiz Rsiz Xsiz Ysiz XOsiz YOsiz XTsiz YTsiz XTOsiz YTOsiz Csiz, Ssiz ...
+            if (b.size() < 2 + 2 + 38 + 3 || be16(b, 2) != 0xff51u) fail(frames, "no JPEG 2000 SIZ marker after SOC");
+            width = be32(b, 8) - std::min(be32(b, 8), be32(b, 16));
+            height = be32(b, 12) - std::min(be32(b, 12), be32(b, 20));
+            components = be16(b, 40);
+            precision = (static_cast<unsigned char>(b[42]) & 0x7f) + 1u;
+        } else {
+            std::size_t at = 2;
+            bool found = false;
+            while (at + 4 <= b.size()) {
+                if (static_cast<unsigned char>(b[at]) != 0xff) fail(frames, "a JPEG marker expected at byte " + std::to_string(at));
+                const std::uint32_t marker = static_cast<unsigned char>(b[at + 1]);
+                if (marker == 0xff) { ++at; continue; }  // fill byte
+                const std::uint32_t length = be16(b, at + 2);
+                const bool sof = (marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 && marker != 0xcc) ||
+                                 marker == 0xf7;
+                if (sof) {
+                    if (length < 8 || at + 2 + length > b.size()) fail(frames, "a JPEG frame header cut short");
+                    const bool allowed = jpegls ? marker == 0xf7 : lossless ? marker == 0xc3
+                                                                            : marker == 0xc0 || marker == 0xc1;
+                    if (!allowed) fail(frames, "a JPEG process (SOF " + std::to_string(marker - 0xc0) + ") this transfer syntax does not use");
+                    precision = static_cast<unsigned char>(b[at + 4]);
+                    height = be16(b, at + 5);
+                    width = be16(b, at + 7);
+                    components = static_cast<unsigned char>(b[at + 9]);
+                    found = true;
+                    break;
+                }
+                if (marker == 0xd9 || marker == 0xda || length < 2) break;  // EOI, SOS before any frame header
+                at += 2 + length;
+            }
+            if (!found) fail(frames, "no JPEG frame header (SOF)");
+        }
+        if (components != 1 || width != h.columns || height != h.rows)
+            fail(frames, "the stream holds " + std::to_string(components) + " component(s) of " + std::to_string(width) +
+                             "x" + std::to_string(height) + ", not 1 of " + std::to_string(h.columns) + "x" +
+                             std::to_string(h.rows));
+        if (precision < 2 || precision > h.bits_allocated || (baseline && precision != 8 && precision != 12))
+            fail(frames, "a precision of " + std::to_string(precision) + " bits in " + std::to_string(h.bits_allocated) +
+                             "-bit samples");
+    }
+    if (frames != h.frames)
+        throw Error(h.path + ": " + std::to_string(frames) + " compressed frame(s) for " + std::to_string(h.frames));
+}
+
 // The samples of one file (all its frames) into `out` (sample_bytes(h) of
 // them), from the whole file `file` as walked (`p`): uncompressed ones
 // copied (byte-swapped from a big-endian file); encapsulated ones decoded by
@@ -937,6 +1012,7 @@ void decode_samples(std::string_view file, const Part10& p, const FileHeader& h,
     }
     if (pieces.empty()) throw Error(h.path + ": encapsulated pixel data with no fragment");
     if (p.ts_uid == "1.2.840.10008.1.2.5") return decode_rle(pieces, h, out);
+    check_codestreams(pieces, p.ts_uid, h);
     gdcm::SmartPointer<gdcm::SequenceOfFragments> fragments = new gdcm::SequenceOfFragments;
     fragments->GetTable().SetByteValue(table.data(), std::uint32_t(table.size()));
     for (std::string_view piece : pieces) {
