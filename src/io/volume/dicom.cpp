@@ -905,6 +905,49 @@ void decode_rle(const std::vector<std::string_view>& frames, const FileHeader& h
     }
 }
 
+// A JPEG stream's marker structure, SOI to EOI: marker segments of known
+// kinds with lengths inside the stream, then after each SOS entropy-coded
+// data in which only stuffed bytes (FF00), fill bytes and RSTn appear until
+// the next marker segment or EOI (JPEG-LS: bit stuffing). (GDCM's libjpeg build asserts on streams
+// that break it; the fuzzer found one with a stray TEM.) `b` is a frame's
+// first fragment; a frame continued in further fragments is checked only
+// as far as this one goes.
+void check_jpeg_markers(std::string_view b, std::size_t frame, const FileHeader& h, bool jpegls) {
+    auto fail = [&](const std::string& why) {
+        throw Error(h.path + ": frame " + std::to_string(frame) + ": " + why);
+    };
+    auto byte = [&](std::size_t at) { return std::uint32_t(static_cast<unsigned char>(b[at])); };
+    std::size_t at = 2;  // after SOI
+    bool entropy = false;
+    while (true) {
+        if (at >= b.size()) return;  // the frame goes on in the next fragment
+        if (entropy) {
+            if (byte(at) != 0xff) { ++at; continue; }
+            if (at + 1 >= b.size()) return;
+            const std::uint32_t m = byte(at + 1);
+            // (JPEG-LS stuffs bits instead: FF then a byte under 80 is data.)
+            if (m == 0x00 || m == 0xff || (m >= 0xd0 && m <= 0xd7) || (jpegls && m < 0x80)) {
+                at += m == 0xff ? 1 : 2;
+                continue;
+            }
+            entropy = false;  // a marker: read below
+        }
+        if (byte(at) != 0xff) fail("a JPEG marker expected at byte " + std::to_string(at));
+        if (at + 1 >= b.size()) return;
+        const std::uint32_t m = byte(at + 1);
+        if (m == 0xff) { ++at; continue; }
+        if (m == 0xd9) return;  // EOI
+        const bool segment = (m >= 0xc0 && m <= 0xcf) || (m >= 0xda && m <= 0xdf) || (m >= 0xe0 && m <= 0xef) ||
+                             m == 0xfe || m == 0xdb || m == 0xf7 || m == 0xf8;
+        if (!segment) fail("an unexpected JPEG marker FF" + std::to_string(m) + " at byte " + std::to_string(at));
+        if (at + 4 > b.size()) return;
+        const std::size_t length = (byte(at + 2) << 8) | byte(at + 3);
+        if (length < 2 || at + 2 + length > b.size()) fail("a JPEG marker segment runs past its stream");
+        at += 2 + length;
+        entropy = m == 0xda;
+    }
+}
+
 // What a JPEG (ISO 10918, JPEG-LS) or JPEG 2000 frame says of its image,
 // checked against the header before GDCM's codec sees it: its assertions
 // abort on a stream it does not expect (a 16-bit progressive frame, found
@@ -967,6 +1010,7 @@ void check_codestreams(const std::vector<std::string_view>& pieces, const std::s
                 at += 2 + length;
             }
             if (!found) fail(frames, "no JPEG frame header (SOF)");
+            check_jpeg_markers(b, frames, h, jpegls);
         }
         if (components != 1 || width != h.columns || height != h.rows)
             fail(frames, "the stream holds " + std::to_string(components) + " component(s) of " + std::to_string(width) +
