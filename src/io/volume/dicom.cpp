@@ -586,6 +586,23 @@ struct HeaderRead {
     std::exception_ptr error;
 };
 
+// The bytes of all the frames of a file's samples.
+std::size_t sample_bytes(const FileHeader& h) { return h.columns * h.rows * h.frames * (h.bits_allocated / 8); }
+
+std::string size_error(const FileHeader& h, std::size_t have) {
+    return h.path + ": truncated: the pixel data hold " + std::to_string(have) + " bytes, not the " +
+           std::to_string(sample_bytes(h)) + " of " + std::to_string(h.frames) + " frame(s) of " +
+           std::to_string(h.columns) + "x" + std::to_string(h.rows) + " samples";
+}
+
+// Uncompressed pixel data must hold the samples the header describes (so
+// that no volume is allocated for samples a file does not have).
+void check_pixel_length(const Part10& p, const FileHeader& h) {
+    if (!p.has_pixels) throw Error(h.path + ": no pixel data");
+    const std::uint64_t bytes = std::uint64_t(h.columns) * h.rows * h.frames * (h.bits_allocated / 8);
+    if (!p.pixels_undefined && p.pixel_length < bytes) throw Error(size_error(h, std::size_t(p.pixel_length)));
+}
+
 // Where the uncompressed samples lie, from the walk: little-endian,
 // not encapsulated, of a defined length.
 void find_direct_samples(const Part10& p, FileHeader& h) {
@@ -644,7 +661,7 @@ HeaderRead read_header(const fs::path& path, bool quiet) {
     r.uid = text_or(reader.GetFile().GetDataSet(), kSeriesUid);
     try {
         r.header = header_of(reader.GetFile(), path.string());
-        if (!part10.has_pixels) throw Error(path.string() + ": no pixel data");
+        check_pixel_length(part10, *r.header);
         find_direct_samples(part10, *r.header);
     } catch (const Error&) {
         r.header.reset();
@@ -846,15 +863,6 @@ void rescale_to(const unsigned char* from, std::size_t count, StoredType type, S
         case StoredType::i32: return rescale_integers<std::int32_t>(from, count, scale, to);
         default: return;
     }
-}
-
-// The bytes of all the frames of a file's samples.
-std::size_t sample_bytes(const FileHeader& h) { return h.columns * h.rows * h.frames * (h.bits_allocated / 8); }
-
-std::string size_error(const FileHeader& h, std::size_t have) {
-    return h.path + ": truncated: the pixel data hold " + std::to_string(have) + " bytes, not the " +
-           std::to_string(sample_bytes(h)) + " of " + std::to_string(h.frames) + " frame(s) of " +
-           std::to_string(h.columns) + "x" + std::to_string(h.rows) + " samples";
 }
 
 // RLE Lossless (PS3.5 Annex G), decoded by vkiso: GDCM's decoder trusts the
@@ -1357,6 +1365,7 @@ VolumeFile parse_dicom(std::string_view bytes, const std::string& name, const Pr
     if (!ok) throw Error(name + ": not a DICOM file GDCM can read");
     std::vector<FileHeader> one;
     one.push_back(header_of(reader.GetFile(), name));
+    check_pixel_length(part10, one.back());
     const Series s = arrange(std::move(one), name);
     checked_extent(s.layout.dims, s.layout.type, name, s.layout.scale, held_planes(planes));
     Volume v = read_samples(s, planes, name, progress, [&](std::size_t, unsigned char* out) {
