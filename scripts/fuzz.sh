@@ -16,7 +16,7 @@ for reader in nifti nrrd metaimage raw ply dicom; do
   # dicom: GDCM's JPEG-LS codec leaks a few bytes on a stream it cannot
   # decode (not vkiso's to fix), so leaks are not reported for it.
   leaks=1; [ "$reader" = dicom ] && leaks=0
-  "build-fuzz/fuzz_$reader" -detect_leaks=$leaks -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+  ASAN_OPTIONS="detect_leaks=$leaks" "build-fuzz/fuzz_$reader" -detect_leaks=$leaks -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
     -artifact_prefix="build-fuzz/crash-$reader-" -print_final_stats=1 \
     "build-fuzz/corpus/$reader" "tests/fuzz/corpus/$reader"
 done

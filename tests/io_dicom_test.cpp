@@ -264,10 +264,15 @@ TEST_F(Dicom, EnhancedMultiFrameFileIsRead) {
     const io::VolumeFile f = io::read_volume_file(dir_ / "mf" / "IM.dcm");
     EXPECT_EQ(f.volume.type, SampleType::i16);
     expect_samples(f.volume, s, 1, -1000);
-    // And compressed (each frame a JPEG-LS fragment), through the folder.
-    s.extra["syntax"] = "jpegls";
-    write_series(dir_ / "mfls", s, dir_);
-    expect_samples(io::read_volume_file(dir_ / "mfls").volume, s, 1, -1000);
+    // And compressed (each frame a fragment of its own), through the folder.
+    for (const std::string syntax : {"jpegls", "rle", "j2k"}) {
+        SCOPED_TRACE(syntax);
+        SeriesSpec t = random_series({40, 36, 3}, "uint16", 0, 4000, 12);  // OpenJPEG wants some size
+        t.extra = s.extra;
+        t.extra["syntax"] = syntax;
+        write_series(dir_ / ("mf" + syntax), t, dir_);
+        expect_samples(io::read_volume_file(dir_ / ("mf" + syntax)).volume, t, 1, -1000);
+    }
 }
 
 TEST_F(Dicom, PlanesReadOnlyTheirSlices) {
