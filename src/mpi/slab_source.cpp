@@ -16,7 +16,23 @@ namespace {
 
 // The file's size, and its first and last 64 KiB (a header's bytes,
 // whatever the format, and the end of the samples).
+// A folder (a DICOM series, issue 28): its files' names and sizes, in name
+// order, and their total size.
 std::pair<std::uint64_t, std::uint64_t> file_digest(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+        std::vector<std::pair<std::string, std::uint64_t>> files;
+        for (std::filesystem::directory_iterator it(path, ec), end; !ec && it != end; it.increment(ec)) {
+            std::error_code e2;
+            if (it->is_regular_file(e2)) files.emplace_back(it->path().filename().string(), it->file_size(e2));
+        }
+        if (ec) throw Error(path + ": " + ec.message());
+        std::sort(files.begin(), files.end());
+        Digest d;
+        std::uint64_t total = 0;
+        for (const auto& [name, size] : files) d.text(name).value(size), total += size;
+        return {total, d.get()};
+    }
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) throw Error(path + ": " + std::strerror(errno));
     struct Closer {
