@@ -574,8 +574,6 @@ FileHeader header_of(const gdcm::File& file, const std::string& name) {
     return h;
 }
 
-bool has_dicom_magic(const fs::path& p);
-
 // The header of a file on disk (read up to its pixel data): `header`, or
 // nothing when the file is not DICOM or not an image (and `quiet`: a folder
 // is being scanned), or the error that refuses it with the series it
@@ -614,10 +612,12 @@ void find_direct_samples(const Part10& p, FileHeader& h) {
 
 // The file's first bytes, enough for the walk to reach the pixel data: 64 KiB
 // first, then the whole file where its header is longer.
-std::string header_bytes(const fs::path& path, std::uint64_t size, Part10& part10) {
+// `quiet`: a file without DICOM's magic gives no bytes (not an error).
+std::string header_bytes(const fs::path& path, std::uint64_t size, Part10& part10, bool quiet) {
     std::ifstream in(path, std::ios::binary);
     std::string bytes(std::size_t(std::min<std::uint64_t>(size, 65536)), '\0');
     if (!in || !in.read(bytes.data(), std::streamsize(bytes.size()))) throw Error("cannot read '" + path.string() + "'");
+    if (quiet && (bytes.size() < 132 || bytes.compare(128, 4, "DICM") != 0)) return {};
     try {
         part10 = Walker(bytes, size, path.string(), true).walk();
         return bytes;
@@ -637,15 +637,15 @@ HeaderRead read_header(const fs::path& path, bool quiet) {
         r.error = std::make_exception_ptr(Error("cannot read '" + path.string() + "': " + ec.message()));
         return r;
     }
-    if (quiet && (size < 132 || !has_dicom_magic(path))) return r;  // not DICOM: passed over in a folder
     Part10 part10;
     std::string bytes;
     try {
-        bytes = header_bytes(path, size, part10);
+        bytes = header_bytes(path, size, part10, quiet);
     } catch (const Error&) {
         r.error = std::current_exception();
         return r;
     }
+    if (bytes.empty()) return r;  // not DICOM: passed over in a folder
     MemoryBuf buf(bytes);
     std::istream in(&buf);
     gdcm::Reader reader;
