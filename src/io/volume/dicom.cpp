@@ -977,12 +977,23 @@ void check_codestreams(const std::vector<std::string_view>& pieces, const std::s
     };
     auto be32 = [&](std::string_view b, std::size_t at) { return be16(b, at) << 16 | be16(b, at + 2); };
     std::size_t frames = 0;
+    // A JPEG-LS frame ends with EOI (FFD9), and one padding byte 00 at most:
+    // GDCM asserts so.
+    auto ends_jpegls = [&](std::string_view last) {
+        if (!jpegls || frames == 0) return;
+        const std::size_t n = last.size() - (last.size() > 2 && last.back() == '\0' ? 1 : 0);
+        if (n < 2 || be16(last, n - 2) != 0xffd9u) fail(frames, "a JPEG-LS stream that does not end with EOI");
+    };
+    std::string_view last;
     for (std::string_view b : pieces) {
         const bool starts = b.size() >= 2 && be16(b, 0) == (j2k ? 0xff4fu : 0xffd8u);
         if (!starts) {
             if (frames == 0) fail(1, "its first fragment does not begin a " + std::string(j2k ? "JPEG 2000 codestream" : "JPEG stream"));
+            last = b;
             continue;  // the rest of a frame
         }
+        ends_jpegls(last);
+        last = b;
         ++frames;
         std::uint32_t width = 0, height = 0, components = 0, precision = 0;
         if (j2k) {
@@ -1028,6 +1039,7 @@ void check_codestreams(const std::vector<std::string_view>& pieces, const std::s
             fail(frames, "a precision of " + std::to_string(precision) + " bits in " + std::to_string(h.bits_allocated) +
                              "-bit samples");
     }
+    ends_jpegls(last);
     if (frames != h.frames)
         throw Error(h.path + ": " + std::to_string(frames) + " compressed frame(s) for " + std::to_string(h.frames));
 }
