@@ -194,10 +194,23 @@ std::optional<unsigned> ushort_of(const gdcm::DataSet& ds, const gdcm::Tag& tag)
     return unsigned(p[1]) << 8 | p[0];
 }
 
+// Sequence `tag` of `ds`, if it is one.
+gdcm::SmartPointer<gdcm::SequenceOfItems> sequence_of(const gdcm::DataSet& ds, const gdcm::Tag& tag) {
+    if (!ds.FindDataElement(tag)) return nullptr;
+    const gdcm::DataElement& de = ds.GetDataElement(tag);
+    // A value not read as a sequence (implicit VR) is parsed as one by
+    // GetValueAsSQ only where the walk did so too: where it begins with an
+    // item (Walker::dataset).
+    if (const gdcm::ByteValue* bv = de.GetByteValue()) {
+        static const unsigned char kItem[4] = {0xfe, 0xff, 0x00, 0xe0};
+        if (bv->GetLength() < 8 || !bv->GetPointer() || std::memcmp(bv->GetPointer(), kItem, 4) != 0) return nullptr;
+    }
+    return de.GetValueAsSQ();
+}
+
 // The first item's data set of sequence `tag` in `ds`, if any.
 std::optional<gdcm::DataSet> first_item(const gdcm::DataSet& ds, const gdcm::Tag& tag) {
-    if (!ds.FindDataElement(tag)) return std::nullopt;
-    const gdcm::SmartPointer<gdcm::SequenceOfItems> sq = ds.GetDataElement(tag).GetValueAsSQ();
+    const gdcm::SmartPointer<gdcm::SequenceOfItems> sq = sequence_of(ds, tag);
     if (!sq || sq->GetNumberOfItems() < 1) return std::nullopt;
     return sq->GetItem(1).GetNestedDataSet();
 }
@@ -366,7 +379,10 @@ private:
             need(pos, 8);
             const std::uint32_t group = u16(pos, big), elem = u16(pos + 2, big);
             if (group == 0xfffe) {
-                if (elem == 0xe00d && undefined_item) return pos + 8;
+                if (elem == 0xe00d && undefined_item) {
+                    if (u32(pos + 4, big) != 0) fail("an item delimiter with a length");
+                    return pos + 8;
+                }
                 fail("an item tag out of place at byte " + std::to_string(pos));
             }
             if (top && group == 0x7fe0 && elem == 0x0010) {
@@ -526,8 +542,7 @@ FileHeader header_of(const gdcm::File& file, const std::string& name) {
     // Where each frame lies. A classic image: its own tags; an enhanced
     // multi-frame image: the functional groups, per frame then shared.
     std::optional<gdcm::DataSet> shared = first_item(ds, kSharedGroups);
-    const gdcm::SmartPointer<gdcm::SequenceOfItems> per_frame =
-        ds.FindDataElement(kPerFrameGroups) ? ds.GetDataElement(kPerFrameGroups).GetValueAsSQ() : nullptr;
+    const gdcm::SmartPointer<gdcm::SequenceOfItems> per_frame = sequence_of(ds, kPerFrameGroups);
     const bool enhanced = h.frames > 1 || shared || per_frame;
     if (enhanced && (!per_frame || per_frame->GetNumberOfItems() != h.frames))
         throw Error(name + ": a multi-frame image needs a PerFrameFunctionalGroupsSequence of " +
