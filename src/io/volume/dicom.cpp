@@ -1,8 +1,8 @@
 // DICOM (PS3.3 C.7.6.2 Image Plane, C.7.6.3 Image Pixel; issue 28) through
 // GDCM: a series of single-frame files in one folder, or one enhanced
-// multi-frame file (PerFrameFunctionalGroupsSequence), in any transfer
-// syntax GDCM decodes (little or big endian, deflate, RLE, JPEG lossless,
-// JPEG-LS, JPEG 2000).
+// multi-frame file (PerFrameFunctionalGroupsSequence), in implicit or
+// explicit little endian, explicit big endian, RLE, JPEG (lossless and
+// baseline), JPEG-LS or JPEG 2000 (deflated data sets are refused).
 //
 // - The files: a folder, or any file of the series (its folder's files with
 //   the same SeriesInstanceUID are read). Several series in a folder need a
@@ -28,6 +28,14 @@
 //   slopes that differ between slices): f32, each slice with its own slope
 //   and intercept (convert_samples). The choice is made from the headers
 //   alone, so that a reader of some planes gets the same type.
+// - Reading: each file's byte structure is walked first (Walker: GDCM, as
+//   Debian builds it, aborts on assertions for malformed files); GDCM's
+//   Reader then parses the header up to the pixel data. Uncompressed
+//   little-endian samples are read from the file straight into the volume;
+//   RLE is decoded here; JPEG, JPEG-LS and JPEG 2000 frames go to GDCM's
+//   codecs once their frame headers and markers are checked. Headers (and
+//   codec decoding) run on the machine's threads; a span of planes
+//   (read_volume_planes) reads only its slices' files.
 #include <io/file_bytes.hpp>
 #include "header_text.hpp"
 #include "volume_formats.hpp"
