@@ -1067,6 +1067,55 @@ void check_codestreams(const std::vector<std::string_view>& pieces, const std::s
         throw Error(h.path + ": " + std::to_string(frames) + " compressed frame(s) for " + std::to_string(h.frames));
 }
 
+// The fragments of encapsulated pixel data (walked: items, then the
+// delimiter): the basic offset table into `table`, the frames' pieces out.
+std::vector<std::string_view> fragments_of(std::string_view file, const Part10& p, const FileHeader& h,
+                                           std::string_view* table = nullptr) {
+    auto u32 = [&](std::uint64_t at) {
+        std::uint32_t v;
+        std::memcpy(&v, file.data() + at, 4);
+        return v;
+    };
+    std::vector<std::string_view> pieces;
+    std::uint64_t at = p.pixel_offset;
+    for (bool first = true;; first = false) {
+        const std::uint32_t tag = u32(at), length = u32(at + 4);
+        if (tag == 0xe0ddfffeu) break;
+        const std::string_view piece = file.substr(std::size_t(at + 8), length);
+        if (first) {
+            if (table) *table = piece;
+        } else {
+            pieces.push_back(piece);
+        }
+        at += 8 + std::uint64_t(length);
+    }
+    if (pieces.empty()) throw Error(h.path + ": encapsulated pixel data with no fragment");
+    return pieces;
+}
+
+// Checks compressed frames before any memory is given to their samples:
+// their streams (check_codestreams), and that they are not smaller than
+// their coding allows for the samples the header claims: RLE codes at most
+// 128 bytes in 2; lossless JPEG (Huffman) takes at least a bit a sample,
+// DCT JPEG two a block of 64. (JPEG-LS and JPEG 2000 have no such bound.)
+void check_compressed(const std::vector<std::string_view>& pieces, const std::string& ts, const FileHeader& h) {
+    std::uint64_t total = 0;
+    for (std::string_view piece : pieces) total += piece.size();
+    const std::uint64_t samples = std::uint64_t(h.columns) * h.rows * h.frames;
+    std::uint64_t least = 0;
+    if (ts == "1.2.840.10008.1.2.5") {
+        least = (samples * (h.bits_allocated / 8) + 127) / 128 * 2;
+    } else {
+        check_codestreams(pieces, ts, h);
+        if (ts == "1.2.840.10008.1.2.4.57" || ts == "1.2.840.10008.1.2.4.70") least = samples / 8;
+        if (ts == "1.2.840.10008.1.2.4.50" || ts == "1.2.840.10008.1.2.4.51") least = samples / 256;
+    }
+    if (total < least)
+        throw Error(h.path + ": " + std::to_string(total) + " bytes of compressed pixel data cannot hold " +
+                    std::to_string(h.frames) + " frame(s) of " + std::to_string(h.columns) + "x" +
+                    std::to_string(h.rows) + " samples");
+}
+
 // The samples of one file (all its frames) into `out` (sample_bytes(h) of
 // them), from the whole file `file` as walked (`p`): uncompressed ones
 // copied (byte-swapped from a big-endian file); encapsulated ones decoded by
@@ -1082,24 +1131,10 @@ void decode_samples(std::string_view file, const Part10& p, const FileHeader& h,
         if (p.big_endian && bpp > 1) swap_bytes(out, bytes / bpp, bpp);
         return;
     }
-    // The fragments: the basic offset table first, then the frames' pieces.
-    auto u32 = [&](std::uint64_t at) {
-        std::uint32_t v;
-        std::memcpy(&v, file.data() + at, 4);
-        return v;
-    };
     std::string_view table;
-    std::vector<std::string_view> pieces;
-    std::uint64_t at = p.pixel_offset;
-    for (bool first = true;; first = false) {
-        const std::uint32_t tag = u32(at), length = u32(at + 4);  // walked: items, then the delimiter
-        if (tag == 0xe0ddfffeu) break;
-        (first ? table : pieces.emplace_back()) = file.substr(std::size_t(at + 8), length);
-        at += 8 + std::uint64_t(length);
-    }
-    if (pieces.empty()) throw Error(h.path + ": encapsulated pixel data with no fragment");
+    const std::vector<std::string_view> pieces = fragments_of(file, p, h, &table);
+    check_compressed(pieces, p.ts_uid, h);
     if (p.ts_uid == "1.2.840.10008.1.2.5") return decode_rle(pieces, h, out);
-    check_codestreams(pieces, p.ts_uid, h);
     gdcm::SmartPointer<gdcm::SequenceOfFragments> fragments = new gdcm::SequenceOfFragments;
     fragments->GetTable().SetByteValue(table.data(), std::uint32_t(table.size()));
     for (std::string_view piece : pieces) {
@@ -1401,6 +1436,7 @@ VolumeFile parse_dicom(std::string_view bytes, const std::string& name, const Pr
     std::vector<FileHeader> one;
     one.push_back(header_of(reader.GetFile(), name));
     check_pixel_length(part10, one.back());
+    if (part10.pixels_undefined) check_compressed(fragments_of(bytes, part10, one.back()), part10.ts_uid, one.back());
     const Series s = arrange(std::move(one), name);
     checked_extent(s.layout.dims, s.layout.type, name, s.layout.scale, held_planes(planes));
     Volume v = read_samples(s, planes, name, progress, [&](std::size_t, unsigned char* out) {
