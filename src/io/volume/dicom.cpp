@@ -294,6 +294,11 @@ public:
             if (u16(pos) != 0x0002) break;
             const Element e = element(pos, true, false, size_);
             if (e.undefined) fail("an undefined length in the meta group");
+            // The VRs the meta group's elements have (PS3.10 7.1); GDCM
+            // asserts on others (a sequence there, the fuzzer found).
+            const std::string_view vr(e.vr, 2);
+            if (vr != "UL" && vr != "OB" && vr != "UI" && vr != "SH" && vr != "AE" && vr != "UR")
+                fail("a meta group element of VR " + std::string(vr));
             need(e.value, e.length);
             if (u16(pos + 2) == 0x0010)
                 p_.ts_uid = trimmed(std::string(b_.substr(std::size_t(e.value), std::size_t(e.length))));
