@@ -13,8 +13,9 @@ for reader in nifti nrrd metaimage raw ply dicom; do
   mkdir -p "build-fuzz/corpus/$reader"
   echo "fuzzing the $reader reader for ${SECONDS_EACH} s"
   # -rss_limit_mb: a header may not make a reader allocate past what its bytes justify.
-  # dicom: GDCM's JPEG-LS codec leaks a few bytes on a stream it cannot
-  # decode (not vkiso's to fix), so leaks are not reported for it.
+  # dicom: GDCM's codecs leak on a stream they cannot decode (JPEG-LS: 58
+  # bytes; lossless JPEG: its libjpeg pools, ~0.7 MB, so a run of millions of
+  # inputs can reach -rss_limit_mb); not vkiso's to fix: leaks not reported.
   leaks=1; [ "$reader" = dicom ] && leaks=0
   ASAN_OPTIONS="detect_leaks=$leaks" "build-fuzz/fuzz_$reader" -detect_leaks=$leaks -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
     -artifact_prefix="build-fuzz/crash-$reader-" -print_final_stats=1 \
