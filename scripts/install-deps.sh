@@ -28,5 +28,8 @@ $SUDO apt-get install -y --no-install-recommends libpng-dev pybind11-dev python3
 # TIFF stacks (issue 28): libtiff; tifffile writes the stacks tests/mpi_extract.sh
 # and bench/tiff_vs_nifti.sh read (with nibabel, for the latter).
 $SUDO apt-get install -y --no-install-recommends libtiff-dev python3-tifffile python3-nibabel
+# DICOM series (issue 28): GDCM to read them; its gdcmconv and pydicom to
+# write the tests' series (tests/write_dicom.py).
+$SUDO apt-get install -y --no-install-recommends libgdcm-dev libgdcm-tools python3-pydicom
 # The Khronos glTF validator, pinned in tests/node/package.json; the tests find it there.
 npm install --prefix "$(dirname "$0")/../tests/node" --no-audit --no-fund

@@ -17,14 +17,22 @@ namespace {
 
 // The file's size, and its first and last 64 KiB (a header's bytes,
 // whatever the format, and the end of the samples).
-// A folder (a TIFF stack): how many slices, and their names and sizes in
-// the order read (the samples are digested by planes_digest).
+// A folder (a DICOM series or a TIFF stack): its files' names and sizes, in name
+// order, and their total size.
 std::pair<std::uint64_t, std::uint64_t> file_digest(const std::string& path) {
-    if (std::error_code ec; std::filesystem::is_directory(path, ec)) {
-        const auto slices = io::tiff_folder_slices(path);
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+        std::vector<std::pair<std::string, std::uint64_t>> files;
+        for (std::filesystem::directory_iterator it(path, ec), end; !ec && it != end; it.increment(ec)) {
+            std::error_code e2;
+            if (it->is_regular_file(e2)) files.emplace_back(it->path().filename().string(), it->file_size(e2));
+        }
+        if (ec) throw Error(path + ": " + ec.message());
+        std::sort(files.begin(), files.end());
         Digest d;
-        for (const auto& f : slices) d.text(f.filename().string()).value(std::uint64_t(std::filesystem::file_size(f, ec)));
-        return {slices.size(), d.get()};
+        std::uint64_t total = 0;
+        for (const auto& [name, size] : files) d.text(name).value(size), total += size;
+        return {total, d.get()};
     }
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) throw Error(path + ": " + std::strerror(errno));

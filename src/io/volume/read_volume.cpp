@@ -167,14 +167,34 @@ VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string fo
     return f;
 }
 
-VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw, const ProgressFn& progress) {
+namespace {
+
+// DICOM (dicom.cpp): a folder of a series, or one file of it; not raw.
+bool dicom_input(const std::filesystem::path& path, const RawOptions* raw) {
+    if ((raw && !raw->type.empty()) || !is_dicom_path(path)) return false;
+    if (spacing_override(raw))
+        throw Error(path.string() + ": --spacing without --raw-dims sets a TIFF stack's spacing; a DICOM series gives its own");
+    return true;
+}
+
+}  // namespace
+
+VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw, const ProgressFn& progress,
+                            std::string_view series) {
+    if (dicom_input(path, raw)) {
+        VolumeFile result = read_dicom_series(path, series, progress);
+        result.volume.validate(path.string());
+        return result;
+    }
     std::optional<VolumeFile> folder = read_folder(path, raw, progress, nullptr);
     VolumeFile result = folder ? std::move(*folder) : read_file(path, raw, progress, nullptr);
     result.volume.validate(path.string());
     return result;
 }
 
-VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes) {
+VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes,
+                              std::string_view series) {
+    if (dicom_input(path, raw)) return read_dicom_series(path, series, {}, &planes);
     std::optional<VolumeFile> folder = read_folder(path, raw, {}, &planes);
     return folder ? std::move(*folder) : read_file(path, raw, {}, &planes);
 }

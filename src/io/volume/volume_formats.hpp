@@ -64,6 +64,16 @@ std::vector<std::filesystem::path> tiff_folder_slices(const std::filesystem::pat
 // The order read_tiff_folder reads its files in: natural name order.
 bool natural_less(std::string_view a, std::string_view b);
 
+// DICOM (dicom.cpp, issue 28), through GDCM. read_dicom_series: the series
+// in the folder `path`, or the series of the file `path` in its folder (a
+// multi-frame file: that file alone); `series`, if not empty, the
+// SeriesInstanceUID to read among several. parse_dicom: one file's bytes, a
+// multi-frame image (a single-frame file is one slice, refused), for the
+// fuzzer. (is_dicom_path: volume_readers.hpp.)
+VolumeFile read_dicom_series(const std::filesystem::path& path, std::string_view series,
+                             const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr);
+VolumeFile parse_dicom(std::string_view bytes, const std::string& name, const ProgressFn& progress = {},
+                       const PlaneSpan* planes = nullptr);
 // What a header says of its samples, apart from where their bytes are.
 struct SampleLayout {
     std::array<std::size_t, 3> dims{};
