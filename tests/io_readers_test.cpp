@@ -187,8 +187,11 @@ TEST(Nifti, SformWinsOverQformWhichWinsOverPixdim) {
     o.qform_code = 0;
     test::write_nifti(dir / "none.nii", v, o);
     got = io::read_volume(dir / "none.nii");
-    EXPECT_EQ(got.spacing, glm::vec3(2, 3, 4));
-    EXPECT_EQ(got.origin, glm::vec3(0));
+    // pixdim alone as nibabel reads it: x to the left, the grid centred at 0.
+    glm::dmat4 want(1.0);
+    want[0][0] = -2, want[1][1] = 3, want[2][2] = 4;
+    want[3] = glm::dvec4(2.0 * double(v.nx - 1) / 2, -3.0 * double(v.ny - 1) / 2, -4.0 * double(v.nz - 1) / 2, 1);
+    EXPECT_EQ(index_to_world(got.unchecked_view()), want);
 }
 
 // index_to_world of the volume read: where its frame puts sample (i, j, k).

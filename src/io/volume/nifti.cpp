@@ -2,8 +2,9 @@
 // .nii files, gzipped or not, in either byte order.
 //
 // World coordinates: the sform when sform_code > 0, else the qform when
-// qform_code > 0, else pixdim with origin 0 (the standard's "method 1"); then
-// world_frame.hpp's rule. The world frame is therefore NIfTI's RAS+ mm.
+// qform_code > 0, else pixdim as nibabel reads it (x to the left, the grid
+// centred at 0); the precedence nibabel uses. The world frame is therefore
+// NIfTI's RAS+ mm, and every vertex lies where nibabel's affine puts it.
 #include <io/file_bytes.hpp>
 #include "volume_formats.hpp"
 
@@ -250,8 +251,15 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
         source = "qform (code " + std::to_string(f.qform_code) + ")";
         field = {name, "qform (quatern_b/c/d, pixdim)", "column"};
     } else {
-        for (int a = 0; a < 3; ++a) axes[a][a] = std::abs(f.pixdim[a + 1]);
-        source = "pixdim (no qform or sform), origin 0";
+        // nibabel's fallback (its header's base affine, Analyze's
+        // convention): radiological, x stepping to the left, the grid's
+        // centre at the origin.
+        for (int a = 0; a < 3; ++a) {
+            const double step = (a == 0 ? -1.0 : 1.0) * std::abs(f.pixdim[a + 1]);
+            axes[a][a] = step;
+            origin[a] = -step * double(layout.dims[a] - 1) / 2.0;
+        }
+        source = "pixdim (no qform or sform): x to the left, centred, as nibabel";
         field = {name, "pixdim", "pixdim"};
     }
     for (int a = 0; a < 3; ++a)
