@@ -4,8 +4,13 @@
 // same PNG twice, not blank, and covers the disc its radius projects to
 // under the documented framing rule; the host's copy of the mesh draws the
 // same picture; the wireframe adds edges; the command's errors are one line.
+// Scans (volume files): the anatomical camera (--view) draws the same world
+// object alike whatever the header's index order or --space, anterior,
+// superior and left where they belong, and a label map's labels each in its
+// colour.
 #include "cli_runner.hpp"
 #include "gpu_test_env.hpp"
+#include "io_volume_files.hpp"
 
 #include <objects/objects.hpp>
 #include <render/render.hpp>
@@ -15,6 +20,7 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <png.h>
 
 #include <algorithm>
 #include <cmath>
@@ -239,6 +245,10 @@ TEST_F(Render, ACameraThatWouldDrawNothingIsAnErrorNotABlankPicture) {
         {"target inf", [&](render::Camera& c) { c.target = glm::vec3(0.0f, -inf, 0.0f); }, "the target"},
         {"distance inf", [&](render::Camera& c) { c.distance = inf; }, "distance"},
         {"fov 1e-30", [&](render::Camera& c) { c.fov_y_deg = 1e-30f; }, "field of view"},
+        {"up zero", [&](render::Camera& c) { c.up = glm::vec3(0.0f); }, "up not zero"},
+        {"up nan", [&](render::Camera& c) { c.up = glm::vec3(0.0f, nan, 1.0f); }, "must be finite"},
+        {"front along up", [&](render::Camera& c) { c.front = glm::vec3(0.0f, -2.0f, 0.0f); }, "parallel to its up"},
+        {"pole up along up", [&](render::Camera& c) { c.pole_up = c.up; }, "parallel to its up"},
     };
     for (const Case& c : cases) {
         render::RenderOptions o;
@@ -253,6 +263,27 @@ TEST_F(Render, ACameraThatWouldDrawNothingIsAnErrorNotABlankPicture) {
         }
         EXPECT_THROW(render::check_camera(o.camera), Error) << c.what;
     }
+}
+
+// The camera's frame turns the picture: with up -y (and the same front, so
+// the same eye) the picture is rolled half a turn, and a sphere drawn above
+// the picture's centre is drawn as far below it.
+TEST_F(Render, TheCamerasUpAndFrontTurnThePicture) {
+    render::RenderOptions o;
+    o.width = 96;
+    o.height = 72;
+    o.samples = 1;
+    o.camera.target = glm::vec3(0.0f, -8.0f, 0.0f);  // the sphere above the picture's centre
+    o.camera.elevation_deg = 0.0f;
+    o.camera.azimuth_deg = 0.0f;
+    const Silhouette upright = silhouette(sphere(o), o.background);
+    o.camera.up = glm::vec3(0.0f, -1.0f, 0.0f);
+    o.camera.front = glm::vec3(0.0f, 0.0f, 1.0f);
+    const Silhouette flipped = silhouette(sphere(o), o.background);
+    ASSERT_GT(upright.area, 0u);
+    EXPECT_LT(upright.cy, o.height / 2.0) << "the sphere above the target is not in the picture's top half";
+    EXPECT_NEAR(flipped.cy, o.height - upright.cy, 1.0) << "up -y did not turn the picture over";
+    EXPECT_NEAR(flipped.area, upright.area, upright.area * 0.02);
 }
 
 // The cube [-1, 1]^3 as 12 triangles, normals outward.
@@ -391,6 +422,274 @@ TEST(RenderCommand, BadInputIsAOneLineErrorAndWritesNothing) {
     }
     EXPECT_FALSE(std::filesystem::exists(out));
     EXPECT_TRUE(std::filesystem::is_empty(dir)) << "a failed render left a file behind";
+}
+
+
+// --- scans: volume files and the anatomical camera -------------------------------
+
+// A PNG the command wrote, read back as RGB (libpng's simplified API).
+render::Image read_png(const std::filesystem::path& path) {
+    png_image png{};
+    png.version = PNG_IMAGE_VERSION;
+    render::Image image;
+    if (!png_image_begin_read_from_file(&png, path.string().c_str())) return image;
+    png.format = PNG_FORMAT_RGB;
+    image.width = png.width;
+    image.height = png.height;
+    image.rgb.resize(PNG_IMAGE_SIZE(png));
+    if (!png_image_finish_read(&png, nullptr, image.rgb.data(), 0, nullptr)) image = {};
+    png_image_free(&png);
+    return image;
+}
+
+// The pixels that are not the white background.
+struct Mask {
+    std::uint32_t width = 0, height = 0;
+    std::vector<std::uint8_t> on;
+    std::size_t area() const { return std::size_t(std::count(on.begin(), on.end(), 1)); }
+    bool at(std::uint32_t x, std::uint32_t y) const { return on[std::size_t(y) * width + x]; }
+};
+Mask mask_of(const render::Image& image) {
+    Mask m{image.width, image.height, std::vector<std::uint8_t>(std::size_t(image.width) * image.height)};
+    for (std::size_t p = 0; p < m.on.size(); ++p)
+        m.on[p] = image.rgb[3 * p] != 255 || image.rgb[3 * p + 1] != 255 || image.rgb[3 * p + 2] != 255;
+    return m;
+}
+
+// How much of the silhouette lies in the outer 15% of its span at each end:
+// a thin protrusion (a nose, an ear) makes its end the lighter one.
+struct Ends {
+    std::size_t left = 0, right = 0, top = 0, bottom = 0;
+};
+Ends ends_of(const Mask& m) {
+    std::uint32_t x0 = m.width, x1 = 0, y0 = m.height, y1 = 0;
+    for (std::uint32_t y = 0; y < m.height; ++y)
+        for (std::uint32_t x = 0; x < m.width; ++x)
+            if (m.at(x, y)) x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    Ends e;
+    const double wx = 0.15 * (x1 - x0), wy = 0.15 * (y1 - y0);
+    for (std::uint32_t y = 0; y < m.height; ++y)
+        for (std::uint32_t x = 0; x < m.width; ++x) {
+            if (!m.at(x, y)) continue;
+            e.left += x < x0 + wx, e.right += x > x1 - wx, e.top += y < y0 + wy, e.bottom += y > y1 - wy;
+        }
+    return e;
+}
+
+// A head in RAS millimetres: a ball of radius 7 at the origin, a nose
+// (a rod of radius 2 to 11 mm anterior, +y) and a right ear (a rod of radius
+// 1.5 to 10 mm right, +x); the value falls from 100 inside to 0 over 2 mm.
+float head(glm::dvec3 p) {
+    auto rod = [&](glm::dvec3 axis, double length, double radius) {
+        const double t = std::clamp(glm::dot(p, axis), 0.0, length);
+        return glm::length(p - t * axis) - radius;
+    };
+    const double d = std::min({glm::length(p) - 7.0, rod({0, 1, 0}, 11.0, 2.0), rod({1, 0, 0}, 10.0, 1.5)});
+    return float(std::clamp(50.0 - 25.0 * d, 0.0, 100.0));
+}
+
+// The head sampled on 29^3 points 1 mm apart covering [-14, 14]^3, written as
+// a NIfTI whose sform steps index axis a along world `axes[a]` (each a signed
+// unit axis), so that RAS and LIA headers hold the same world object.
+void write_head(const std::filesystem::path& path, const std::array<glm::dvec3, 3>& axes) {
+    constexpr std::size_t n = 29;
+    Volume v;
+    v.nx = v.ny = v.nz = n;
+    v.samples.resize(v.size());
+    glm::dvec3 origin(0.0);
+    for (int a = 0; a < 3; ++a) origin -= 14.0 * axes[a];
+    for (std::size_t k = 0; k < n; ++k)
+        for (std::size_t j = 0; j < n; ++j)
+            for (std::size_t i = 0; i < n; ++i)
+                v.samples[v.index(i, j, k)] = head(origin + double(i) * axes[0] + double(j) * axes[1] + double(k) * axes[2]);
+    test::NiftiOptions o;
+    o.type = test::Type::f32;
+    o.sform_code = 2;
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) o.srow[r][c] = axes[c][r];
+        o.srow[r][3] = origin[r];
+    }
+    test::write_nifti(path, v, o);
+}
+
+constexpr const char* kDraw = " --device lavapipe --size 200x200 --samples 1 -o ";
+
+class RenderScan : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        dir_ = new std::filesystem::path(test::scratch_dir("render-scan"));
+        write_head(*dir_ / "ras.nii", {glm::dvec3(1, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(0, 0, 1)});
+        // LIA: i steps left, j inferior, k anterior.
+        write_head(*dir_ / "lia.nii", {glm::dvec3(-1, 0, 0), glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0)});
+    }
+    static void TearDownTestSuite() {
+        std::filesystem::remove_all(*dir_);
+        delete dir_;
+    }
+    // `vkiso render FILE args`'s picture's mask; fails the test on an error.
+    static Mask draw(const std::string& file, const std::string& args, const std::string& name) {
+        const std::filesystem::path png = *dir_ / (name + ".png");
+        const auto r = run_cli("render " + (*dir_ / file).string() + " " + args + kDraw + png.string());
+        EXPECT_EQ(r.exit_code, 0) << args << ": " << r.err;
+        const render::Image image = read_png(png);
+        EXPECT_EQ(image.width, 200u) << args;
+        return image.width ? mask_of(image) : Mask{};
+    }
+    static inline std::filesystem::path* dir_ = nullptr;
+};
+
+// The fraction of the pictures' pixels on in one mask only.
+double mismatch(const Mask& a, const Mask& b) {
+    std::size_t differ = 0;
+    for (std::size_t p = 0; p < a.on.size(); ++p) differ += a.on[p] != b.on[p];
+    return double(differ) / double(std::max<std::size_t>(a.area(), 1));
+}
+
+TEST_F(RenderScan, AnteriorViewIsTheSameWhateverTheHeadersIndexOrderOrSpace) {
+    const Mask ras = draw("ras.nii", "--iso 50 --view anterior", "ras-anterior");
+    const Mask lia = draw("lia.nii", "--iso 50 --view anterior", "lia-anterior");
+    const Mask lps = draw("ras.nii", "--iso 50 --view anterior --space lps", "ras-lps-anterior");
+    ASSERT_GT(ras.area(), 2000u);
+    ASSERT_EQ(lia.on.size(), ras.on.size());
+    ASSERT_EQ(lps.on.size(), ras.on.size());
+    EXPECT_LT(mismatch(ras, lia), 0.02) << "an LIA header drew the same head differently";
+    EXPECT_LT(mismatch(ras, lps), 0.02) << "--space lps drew the same head differently";
+}
+
+TEST_F(RenderScan, EachViewPutsTheNoseAndTheEarWhereAnatomySays) {
+    // Anterior: facing the head, its right ear on the picture's left; the
+    // nose points at the camera, so top and bottom are alike.
+    const Ends anterior = ends_of(draw("lia.nii", "--iso 50 --view anterior", "anterior"));
+    EXPECT_LT(2 * anterior.left, anterior.right) << "the right ear is not on the picture's left";
+    // Superior: from above, anterior up: the nose at the top, the right ear
+    // on the right.
+    const Ends superior = ends_of(draw("lia.nii", "--iso 50 --view superior", "superior"));
+    EXPECT_LT(2 * superior.top, superior.bottom) << "the nose is not at the top";
+    EXPECT_LT(2 * superior.right, superior.left) << "the right ear is not on the right";
+    // Left: the camera at the head's left, superior up: the nose on the
+    // picture's left, the ear behind the head.
+    const Ends left = ends_of(draw("lia.nii", "--iso 50 --view left", "left"));
+    EXPECT_LT(2 * left.left, left.right) << "the nose is not on the left";
+    // Right: the nose on the picture's right, the ear at the camera.
+    const Mask right = draw("ras.nii", "--iso 50 --view right", "right");
+    const Ends r = ends_of(right);
+    EXPECT_LT(2 * r.right, r.left) << "the nose is not on the right";
+    // Anterior-right: between the two, like neither.
+    const Mask front = draw("ras.nii", "--iso 50 --view anterior", "front");
+    const Mask oblique = draw("ras.nii", "--iso 50 --view anterior-right", "anterior-right");
+    EXPECT_GT(mismatch(oblique, front), 0.05);
+    EXPECT_GT(mismatch(oblique, right), 0.05);
+    // Inferior: from below, anterior up as well.
+    const Ends inferior = ends_of(draw("ras.nii", "--iso 50 --view inferior", "inferior"));
+    EXPECT_LT(2 * inferior.top, inferior.bottom) << "the nose is not at the top";
+}
+
+TEST_F(RenderScan, TheDefaultCameraIsAnteriorLeftSuperiorWithSuperiorUp) {
+    const Mask given = draw("lia.nii", "--iso 50 --view anterior-left-superior", "given");
+    const Mask fallback = draw("lia.nii", "--iso 50", "default");
+    EXPECT_EQ(given.on, fallback.on);
+    // --azimuth and --elevation turn about superior from anterior towards
+    // left: 90, 0 is the left view.
+    const Mask turned = draw("ras.nii", "--iso 50 --azimuth 90 --elevation 0", "turned");
+    const Mask left = draw("ras.nii", "--iso 50 --view left", "left-again");
+    EXPECT_LT(mismatch(turned, left), 0.01);
+}
+
+// A label map: three boxes (labels 1, 2 and 5) side by side, each drawn in
+// its own palette colour.
+TEST_F(RenderScan, LabelsAllPaintsEachLabelInItsColour) {
+    constexpr std::size_t n = 24;
+    Volume v;
+    v.nx = v.ny = v.nz = n;
+    v.samples.assign(v.size(), 0.0f);
+    const std::int64_t labels[3] = {1, 2, 5};
+    for (std::size_t k = 6; k < 18; ++k)
+        for (std::size_t j = 6; j < 18; ++j)
+            for (std::size_t i = 2; i < 22; ++i) v.samples[v.index(i, j, k)] = float(labels[(i - 2) / 7 % 3]);
+    test::NiftiOptions o;
+    o.type = test::Type::i16;
+    o.sform_code = 2;
+    test::write_nifti(*dir_ / "labels.nii", v, o);
+    const std::filesystem::path png = *dir_ / "labels.png";
+    const auto r = run_cli("render " + (*dir_ / "labels.nii").string() + " --labels all --json --view anterior" + kDraw +
+                           png.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["labels"].size(), 3u) << r.out;
+    const render::Image image = read_png(png);
+    ASSERT_EQ(image.width, 200u);
+    // Each label's hue, on pixels shaded from its colour (shading scales
+    // the colour, so the hue stays).
+    auto hue = [](double r, double g, double b) {
+        const double hi = std::max({r, g, b}), lo = std::min({r, g, b});
+        if (hi - lo < 1e-9) return -1.0;
+        double h = hi == r ? (g - b) / (hi - lo) : hi == g ? 2 + (b - r) / (hi - lo) : 4 + (r - g) / (hi - lo);
+        return std::fmod(h * 60.0 + 360.0, 360.0);
+    };
+    for (const std::int64_t label : labels) {
+        const glm::vec3 c = render::label_colour(label);
+        const double want = hue(c.r, c.g, c.b);
+        std::size_t near = 0;
+        for (std::size_t p = 0; p < image.rgb.size(); p += 3) {
+            const double h = hue(image.rgb[p], image.rgb[p + 1], image.rgb[p + 2]);
+            const double d = std::abs(h - want);
+            near += h >= 0 && image.rgb[p] + image.rgb[p + 1] + image.rgb[p + 2] > 150 && std::min(d, 360 - d) < 6.0;
+        }
+        EXPECT_GT(near, 300u) << "label " << label << " (hue " << want << ") is not painted";
+    }
+    // And the palette tells the three apart.
+    for (int a = 0; a < 3; ++a)
+        for (int b = a + 1; b < 3; ++b) EXPECT_NE(render::label_colour(labels[a]), render::label_colour(labels[b]));
+}
+
+TEST_F(RenderScan, ViewsWithoutAnatomyAndBadViewNamesAreOneLineErrors) {
+    const std::string out = (*dir_ / "refused.png").string(), ras = (*dir_ / "ras.nii").string();
+    struct Case {
+        std::string args, says;
+    } cases[] = {
+        {"--object sphere --grid 16 --view anterior", "--view names anatomical directions"},
+        {ras + " --iso 50 --space index --view anterior", "--space index has none"},
+        {ras + " --iso 50 --view front", "'front' is not a direction (each of anterior, posterior, left, right, superior, inferior"},
+        {ras + " --iso 50 --view anterior-posterior", "opposite directions"},
+        {ras + " --iso 50 --view left-left", "left twice"},
+        {ras + " --iso 50 --view anterior --azimuth 10", "not both"},
+        {ras, "needs --iso V"},
+        {ras + " --labels all --iso 3", "--labels takes no --iso"},
+        {"--object sphere --grid 16 --space ras", "--space places a volume FILE"},
+    };
+    for (const Case& c : cases) {
+        const auto r = run_cli("render " + c.args + " --device lavapipe -o " + out);
+        EXPECT_NE(r.exit_code, 0) << c.args;
+        EXPECT_TRUE(test::one_line(r.err)) << c.args << ": " << r.err;
+        EXPECT_NE(r.err.find(c.says), std::string::npos) << c.args << ": " << r.err;
+    }
+    EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+// ch2 (mricron's template, where installed): the anterior view is the face,
+// superior up: the crown at the top is narrower than the cut at the bottom,
+// and the head spans most of the picture's height, centred.
+TEST(RenderCh2, AnteriorViewHasTheCrownAtTheTop) {
+    const std::filesystem::path ch2 = "/usr/share/mricron/templates/ch2.nii.gz";
+    if (!std::filesystem::exists(ch2)) GTEST_SKIP() << ch2 << " is not installed";
+    const auto dir = test::scratch_dir("render-ch2");
+    const std::filesystem::path png = dir / "ch2.png";
+    const auto r = run_cli("render " + ch2.string() + " --iso 49.5 --view anterior" + kDraw + png.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Mask m = mask_of(read_png(png));
+    ASSERT_EQ(m.width, 200u);
+    std::vector<std::uint32_t> rows;
+    double cx = 0;
+    for (std::uint32_t y = 0; y < m.height; ++y) {
+        std::uint32_t w = 0;
+        for (std::uint32_t x = 0; x < m.width; ++x) w += m.at(x, y), cx += m.at(x, y) ? x + 0.5 : 0.0;
+        if (w) rows.push_back(w);
+    }
+    ASSERT_GT(rows.size(), m.height / 2) << "the head spans " << rows.size() << " rows of " << m.height;
+    const std::size_t tenth = rows.size() / 10;
+    EXPECT_LT(2 * rows[tenth / 2], rows[rows.size() - 1 - tenth / 2]) << "the top is not the crown";
+    EXPECT_NEAR(cx / double(m.area()), m.width / 2.0, m.width * 0.05) << "the face is not centred";
+    std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@ layout(push_constant) uniform Push {
     float azimuth, elevation, distance, fov_y;  // radians, radians, world units, radians
     float aspect, margin;
     uint flags, pad;
+    vec4 up, front, pole_up;  // unit; front and pole_up perpendicular to up (the host makes them so)
 } pc;
 
 void main() {
@@ -58,15 +59,19 @@ void main() {
     const float half_fit = min(half_y, atan(pc.aspect * tan(half_y)));
     const float framed = pc.margin * radius / sin(half_fit);
     const float d = distance_given ? pc.distance * scale : framed;
-    const vec3 towards_eye = vec3(cos(pc.elevation) * sin(pc.azimuth), sin(pc.elevation), cos(pc.elevation) * cos(pc.azimuth));
+    // Azimuth about up from front towards side = up x front; elevation towards up.
+    const vec3 side = cross(pc.up.xyz, pc.front.xyz);
+    const vec3 towards_eye = cos(pc.elevation) * (sin(pc.azimuth) * side + cos(pc.azimuth) * pc.front.xyz) +
+                             sin(pc.elevation) * pc.up.xyz;
     const vec3 eye = eye_given ? placed(pc.eye.xyz, placement) : target + d * towards_eye;
 
-    // Look-at, +y up (the sombrero is a height field in y); straight down or
-    // up the y axis, -z is up instead. An eye given at the target (the box's
-    // centre, when no target is given) looks from azimuth and elevation.
+    // Look-at, pc.up up (by default +y: the sombrero is a height field in y);
+    // straight down or up that axis, pole_up instead (by default -z). An eye
+    // given at the target (the box's centre, when no target is given) looks
+    // from azimuth and elevation.
     const vec3 sight = target - eye;
     const vec3 f = dot(sight, sight) > 0.0 ? normalize(sight) : -towards_eye;
-    const vec3 up = abs(f.y) > 0.999 ? vec3(0.0, 0.0, -1.0) : vec3(0.0, 1.0, 0.0);
+    const vec3 up = abs(dot(f, pc.up.xyz)) > 0.999 ? pc.pole_up.xyz : pc.up.xyz;
     const vec3 s = normalize(cross(f, up));
     const vec3 u = cross(s, f);
     const mat4 view = mat4(vec4(s.x, u.x, -f.x, 0.0), vec4(s.y, u.y, -f.y, 0.0), vec4(s.z, u.z, -f.z, 0.0),

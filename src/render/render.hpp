@@ -15,6 +15,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace vkiso::render {
@@ -24,15 +25,23 @@ namespace vkiso::render {
 // the box's bounding sphere (radius: half the box's diagonal), enlarged by
 // kFrameMargin, just fits the narrower of the two fields of view:
 //     distance = kFrameMargin * radius / sin(min(fov_y, fov_x) / 2).
-// The eye is target + distance * (cos(el) sin(az), sin(el), cos(el) cos(az)),
-// +y up (-z when looking along y), perspective with vertical field `fov_y`.
-// Any of eye, target and distance may be given instead.
+// The eye is target + distance * (cos(el) (sin(az) side + cos(az) front) +
+// sin(el) up), side = up x front: by default (up +y, front +z, side +x)
+// target + distance * (cos(el) sin(az), sin(el), cos(el) cos(az)). The
+// picture's up is `up` (`pole_up` when looking along up, within 2.6
+// degrees), perspective with vertical field `fov_y`. Any of eye, target and
+// distance may be given instead. A scan's anatomical camera (vkiso render
+// --view) is up = superior, front = anterior, pole_up = anterior.
 struct Camera {
     std::optional<glm::vec3> eye;     // given: azimuth, elevation and distance are not used
     std::optional<glm::vec3> target;  // default: the bounding box's centre
     std::optional<float> distance;    // default: framed as above
     float azimuth_deg = 35.0f, elevation_deg = 25.0f;
     float fov_y_deg = 30.0f;
+    // The frame azimuth and elevation are taken in, and the picture's up;
+    // any lengths; front and pole_up are made perpendicular to up (they must
+    // not be parallel to it).
+    glm::vec3 up{0.0f, 1.0f, 0.0f}, front{0.0f, 0.0f, 1.0f}, pole_up{0.0f, 0.0f, -1.0f};
 };
 inline constexpr float kFrameMargin = 1.05f;
 // The fields of view drawn: a narrower one would frame the mesh from so far
@@ -44,7 +53,8 @@ inline constexpr float kMinFovDeg = 0.001f, kMaxFovDeg = 179.9f;
 
 // Throws vkiso::Error for a camera that would draw nothing, and say nothing:
 // a field of view outside [kMinFovDeg, kMaxFovDeg], a non-finite angle, point
-// or distance, a distance <= 0, or an eye at the given target.
+// or distance, a distance <= 0, an eye at the given target, or an up, front
+// or pole_up that is not finite, is zero or (front, pole_up) parallel to up.
 void check_camera(const Camera& camera);
 
 struct RenderOptions {
@@ -57,6 +67,12 @@ struct RenderOptions {
     glm::vec3 surface{0.72f, 0.76f, 0.84f};
     glm::vec3 lines{0.10f, 0.12f, 0.16f};
     glm::vec3 background{1.0f, 1.0f, 1.0f};
+};
+
+// A run of the target's indices drawn in a colour of its own (render_meshes).
+struct SurfacePart {
+    std::uint32_t first_index = 0, index_count = 0;
+    glm::vec3 colour{};
 };
 
 // An 8-bit RGB picture, rows top to bottom.
@@ -82,8 +98,11 @@ public:
     // dimensions, one allocation, its largest heap), or a camera drawn as
     // nothing (check_camera), and gpu::OutOfDeviceMemory
     // naming the picture's size when the device gives out all the same.
+    // `parts`, when given, draws those runs of indices (within the target's
+    // written indices), each in its colour, instead of the target's own
+    // command in options.surface; the wireframe still draws them all.
     Image draw(const gpu::DrawTarget& target, const RenderOptions& options,
-               const std::function<void(VkCommandBuffer)>& before = {});
+               const std::function<void(VkCommandBuffer)>& before = {}, std::span<const SurfacePart> parts = {});
 
     gpu::Context& context() { return context_; }
 
@@ -104,6 +123,19 @@ Image render_extraction(Renderer& renderer, gpu::Extractor& extractor, const gpu
 // extraction's DrawTarget, then drawn the same way. Throws vkiso::Error
 // naming the first index past the vertices.
 Image render_mesh(Renderer& renderer, const Mesh& mesh, const RenderOptions& options);
+
+// Several meshes in one picture, each in its colour, framed together (a
+// label map's surfaces). The same checks as render_mesh, on each.
+struct ColouredMesh {
+    const Mesh* mesh = nullptr;
+    glm::vec3 colour{};
+};
+Image render_meshes(Renderer& renderer, std::span<const ColouredMesh> meshes, const RenderOptions& options);
+
+// A label's colour, the same for a label in every picture: hues a golden
+// angle apart (label times 137.5 degrees), saturation 0.6, value 0.95, so
+// neighbouring labels differ most.
+glm::vec3 label_colour(std::int64_t label);
 
 // The image as a PNG (libpng, fixed settings, no time stamp: the same image
 // is the same bytes).

@@ -10,6 +10,7 @@
 #include <vk/handle.hpp>
 #include <vkiso/render_spirv.hpp>
 
+#include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 #include <glm/vec4.hpp>
 
@@ -48,8 +49,9 @@ struct CameraPush {
     float azimuth = 0, elevation = 0, distance = 0, fov_y = 0;
     float aspect = 1, margin = kFrameMargin;
     std::uint32_t flags = 0, pad = 0;
+    glm::vec4 up{0.0f}, front{0.0f}, pole_up{0.0f};  // Camera's, unit and front, pole_up perpendicular to up
 };
-static_assert(sizeof(CameraPush) == 64);
+static_assert(sizeof(CameraPush) == 112);
 constexpr std::uint32_t kEyeGiven = 1, kTargetGiven = 2, kDistanceGiven = 4;
 
 ShaderModule make_module(VkDevice device, std::span<const std::uint32_t> code) {
@@ -95,6 +97,13 @@ std::string size_text(std::uint32_t width, std::uint32_t height) {
 }
 
 bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// `v` less its part along the unit `up`, made unit; zero when v is (nearly) along up.
+glm::vec3 across(glm::vec3 v, glm::vec3 up) {
+    v -= glm::dot(v, up) * up;
+    const float length = glm::length(v);
+    return length > 1e-6f ? v / length : glm::vec3(0.0f);
+}
 
 std::string point_text(const glm::vec3& v) {
     return std::to_string(v.x) + "," + std::to_string(v.y) + "," + std::to_string(v.z);
@@ -201,6 +210,15 @@ void check_camera(const Camera& c) {
     if (c.eye && c.target && *c.eye == *c.target)
         throw Error("render: the eye and the target are the same point (" + point_text(*c.eye) +
                     "), so there is no direction to look in");
+    if (!finite(c.up) || !finite(c.front) || !finite(c.pole_up) || glm::length(c.up) == 0.0f ||
+        !std::isfinite(glm::length(c.up)))
+        throw Error("render: the camera's up " + point_text(c.up) + ", front " + point_text(c.front) + " and pole up " +
+                    point_text(c.pole_up) + " must be finite and up not zero");
+    const glm::vec3 up = glm::normalize(c.up);
+    if (across(c.front / std::max(glm::length(c.front), 1e-30f), up) == glm::vec3(0.0f) ||
+        across(c.pole_up / std::max(glm::length(c.pole_up), 1e-30f), up) == glm::vec3(0.0f))
+        throw Error("render: the camera's front " + point_text(c.front) + " and pole up " + point_text(c.pole_up) +
+                    " must not be zero or parallel to its up " + point_text(c.up));
 }
 
 struct Renderer::Impl {
@@ -409,7 +427,7 @@ void Renderer::Impl::build_graphics(VkSampleCountFlagBits s) {
 }
 
 Image Renderer::draw(const gpu::DrawTarget& target, const RenderOptions& o,
-                     const std::function<void(VkCommandBuffer)>& before) {
+                     const std::function<void(VkCommandBuffer)>& before, std::span<const SurfacePart> parts) {
     const VkPhysicalDeviceLimits& limits = context_.limits();
     const std::uint32_t max_w = std::min(limits.maxFramebufferWidth, limits.maxImageDimension2D),
                         max_h = std::min(limits.maxFramebufferHeight, limits.maxImageDimension2D);
@@ -417,6 +435,11 @@ Image Renderer::draw(const gpu::DrawTarget& target, const RenderOptions& o,
         throw Error("render: size " + size_text(o.width, o.height) + " is not between 1x1 and the device's " +
                     size_text(max_w, max_h));
     check_camera(o.camera);
+    for (const SurfacePart& part : parts)
+        if (std::uint64_t(part.first_index) + part.index_count > target.indices.size / 4)
+            throw Error("render: a part's indices " + std::to_string(part.first_index) + " to " +
+                        std::to_string(std::uint64_t(part.first_index) + part.index_count) + " run past the " +
+                        std::to_string(target.indices.size / 4) + " the target holds");
     Impl& m = *impl_;
     const VkSampleCountFlagBits samples = pick_samples(limits, o.samples);
     check_picture_memory(context_, o.width, o.height, samples, m.depth_format == VK_FORMAT_D32_SFLOAT ? 4 : 2);
@@ -502,6 +525,10 @@ Image Renderer::draw(const gpu::DrawTarget& target, const RenderOptions& o,
     cam.elevation = glm::radians(c.elevation_deg);
     cam.fov_y = glm::radians(c.fov_y_deg);
     cam.aspect = float(o.width) / float(o.height);
+    const glm::vec3 up = glm::normalize(c.up);
+    cam.up = glm::vec4(up, 0.0f);
+    cam.front = glm::vec4(across(c.front / glm::length(c.front), up), 0.0f);
+    cam.pole_up = glm::vec4(across(c.pole_up / glm::length(c.pole_up), up), 0.0f);
     const std::uint64_t capacity = target.vertices.size / 24;
     const std::uint32_t bounds_push = std::uint32_t(std::min<std::uint64_t>(capacity, 0xffffffffu));
     const std::uint32_t bounds_groups =
@@ -556,8 +583,16 @@ Image Renderer::draw(const gpu::DrawTarget& target, const RenderOptions& o,
         vkCmdPushConstants(cmd, m.draw_layout.get(), VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof surface, &surface);
         vkCmdBindVertexBuffers(cmd, 0, 1, &target.vertices.buffer, &target.vertices.offset);
         vkCmdBindIndexBuffer(cmd, target.indices.buffer, target.indices.offset, VK_INDEX_TYPE_UINT32);
-        // The extraction's own command: indexCount 3 * triangles, 0 on overflow.
-        vkCmdDrawIndexedIndirect(cmd, target.draw.buffer, target.draw.offset, 1, sizeof(VkDrawIndexedIndirectCommand));
+        if (parts.empty()) {
+            // The extraction's own command: indexCount 3 * triangles, 0 on overflow.
+            vkCmdDrawIndexedIndirect(cmd, target.draw.buffer, target.draw.offset, 1, sizeof(VkDrawIndexedIndirectCommand));
+        } else {
+            for (const SurfacePart& part : parts) {
+                const glm::vec4 colour(part.colour, 1.0f);
+                vkCmdPushConstants(cmd, m.draw_layout.get(), VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof colour, &colour);
+                if (part.index_count) vkCmdDrawIndexed(cmd, part.index_count, 1, part.first_index, 0, 0);
+            }
+        }
         if (o.wireframe) {
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m.lines.get());
             vkCmdPushConstants(cmd, m.draw_layout.get(), VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof line_colour, &line_colour);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 namespace vkiso::render {
 
@@ -48,7 +49,10 @@ Image render_extraction(Renderer& renderer, gpu::Extractor& extractor, const gpu
     }
 }
 
-Image render_mesh(Renderer& renderer, const Mesh& mesh, const RenderOptions& options) {
+namespace {
+
+// The checks render_mesh makes of each mesh.
+void check_mesh(const Mesh& mesh) {
     if (mesh.indices.size() % 3 != 0) throw Error("render: the mesh's index count is not a multiple of 3");
     if (mesh.normals.size() != mesh.positions.size()) throw Error("render: the mesh has not one normal per vertex");
     for (std::size_t i = 0; i < mesh.indices.size(); ++i)
@@ -61,14 +65,28 @@ Image render_mesh(Renderer& renderer, const Mesh& mesh, const RenderOptions& opt
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
             throw Error("render: vertex " + std::to_string(v) + " has a non-finite position");
     }
+}
+
+// The meshes one after the other in host-visible buffers laid out as an
+// extraction's DrawTarget, each mesh's indices offset by the vertices before
+// it; with `coloured`, each mesh is a part in its colour.
+Image draw_meshes(Renderer& renderer, std::span<const ColouredMesh> meshes, const RenderOptions& options,
+                  bool coloured) {
+    std::uint64_t vertex_count = 0, index_count = 0;
+    for (const ColouredMesh& m : meshes) {
+        check_mesh(*m.mesh);
+        vertex_count += m.mesh->vertex_count();
+        index_count += m.mesh->indices.size();
+    }
     gpu::Context& context = renderer.context();
     const std::uint64_t range = context.limits().maxStorageBufferRange;
-    const std::uint64_t vertex_bytes = mesh.vertex_count() * kVertexBytes, index_bytes = mesh.indices.size() * 4;
+    const std::uint64_t vertex_bytes = vertex_count * kVertexBytes, index_bytes = index_count * 4;
     if (vertex_bytes > range || index_bytes > range)
-        throw Error("render: the mesh (" + std::to_string(mesh.vertex_count()) + " vertices, " +
-                    std::to_string(mesh.triangle_count()) + " triangles) does not fit one storage binding of " +
+        throw Error("render: the mesh (" + std::to_string(vertex_count) + " vertices, " +
+                    std::to_string(index_count / 3) + " triangles) does not fit one storage binding of " +
                     std::to_string(range) + " bytes");
-    if (mesh.indices.size() > 0xffffffffu / 2) throw Error("render: the mesh has more triangles than one draw can hold");
+    if (index_count > 0xffffffffu / 2 || vertex_count > 0xffffffffu)
+        throw Error("render: the mesh has more triangles than one draw can hold");
     // Host-visible buffers the host fills in place: what an extraction would
     // have written, in its layout.
     constexpr VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
@@ -80,20 +98,56 @@ Image render_mesh(Renderer& renderer, const Mesh& mesh, const RenderOptions& opt
                            gpu::MemoryUse::upload);
     const vk::Buffer status(context, sizeof(gpu::DrawStatus), storage, gpu::MemoryUse::upload);
     auto* v = vertices.as<float>();
-    for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
-        std::memcpy(v + 6 * i, &mesh.positions[i], 12);
-        std::memcpy(v + 6 * i + 3, &mesh.normals[i], 12);
+    auto* ix = indices.as<std::uint32_t>();
+    std::vector<SurfacePart> parts;
+    std::uint32_t first_vertex = 0, first_index = 0;
+    for (const ColouredMesh& cm : meshes) {
+        const Mesh& mesh = *cm.mesh;
+        for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
+            std::memcpy(v + 6 * (first_vertex + i), &mesh.positions[i], 12);
+            std::memcpy(v + 6 * (first_vertex + i) + 3, &mesh.normals[i], 12);
+        }
+        for (std::size_t i = 0; i < mesh.indices.size(); ++i) ix[first_index + i] = mesh.indices[i] + first_vertex;
+        parts.push_back({first_index, std::uint32_t(mesh.indices.size()), cm.colour});
+        first_vertex += std::uint32_t(mesh.vertex_count());
+        first_index += std::uint32_t(mesh.indices.size());
     }
-    if (!mesh.indices.empty()) std::memcpy(indices.data(), mesh.indices.data(), index_bytes);
-    const VkDrawIndexedIndirectCommand command{std::uint32_t(mesh.indices.size()), 1, 0, 0, 0};
+    const VkDrawIndexedIndirectCommand command{std::uint32_t(index_count), 1, 0, 0, 0};
     std::memcpy(draw.data(), &command, sizeof command);
-    const gpu::DrawStatus counts{0, std::uint32_t(mesh.vertex_count()), std::uint32_t(mesh.triangle_count()), 0};
+    const gpu::DrawStatus counts{0, std::uint32_t(vertex_count), std::uint32_t(index_count / 3), 0};
     std::memcpy(status.data(), &counts, sizeof counts);
     const gpu::DrawTarget target{{vertices.handle(), 0, vertices.size()},
                                  {indices.handle(), 0, indices.size()},
                                  {draw.handle(), 0, draw.size()},
                                  {status.handle(), 0, status.size()}};
-    return renderer.draw(target, options);
+    if (!coloured) parts.clear();
+    return renderer.draw(target, options, {}, parts);
+}
+
+}  // namespace
+
+Image render_mesh(Renderer& renderer, const Mesh& mesh, const RenderOptions& options) {
+    const ColouredMesh one{&mesh, options.surface};
+    return draw_meshes(renderer, {&one, 1}, options, false);
+}
+
+Image render_meshes(Renderer& renderer, std::span<const ColouredMesh> meshes, const RenderOptions& options) {
+    for (const ColouredMesh& m : meshes)
+        if (!m.mesh) throw Error("render: render_meshes was given no mesh");
+    return draw_meshes(renderer, meshes, options, true);
+}
+
+glm::vec3 label_colour(std::int64_t label) {
+    // The hue in turns: label * 137.5077 degrees (the golden angle).
+    constexpr double golden_turns = 0.38196601125010515;  // 137.5077... / 360
+    const double h = std::fmod(double(label) * golden_turns, 1.0);
+    const double hue = (h < 0 ? h + 1.0 : h) * 6.0;
+    const double s = 0.6, value = 0.95;
+    const int sector = int(hue) % 6;
+    const double f = hue - std::floor(hue);
+    const double p = value * (1 - s), q = value * (1 - s * f), t = value * (1 - s * (1 - f));
+    const double rgb[6][3] = {{value, t, p}, {q, value, p}, {p, value, t}, {p, q, value}, {t, p, value}, {value, p, q}};
+    return {float(rgb[sector][0]), float(rgb[sector][1]), float(rgb[sector][2])};
 }
 
 }  // namespace vkiso::render
