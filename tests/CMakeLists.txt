@@ -33,6 +33,7 @@ endfunction()
 vkiso_gpu_test(gpu_test)
 vkiso_gpu_test(draw_target_test)
 vkiso_gpu_test(mpi_slabs_test)
+vkiso_gpu_test(io_time_series_test)  # lavapipe: a time series' meshes equal cpu's
 target_link_libraries(mpi_slabs_test PRIVATE vkiso_slabs)
 vkiso_gpu_test(render_test)
 # The GPU identity tests again at lavapipe's other subgroup sizes: 4 and 16

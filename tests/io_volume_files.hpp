@@ -138,6 +138,10 @@ struct NiftiOptions {
     double pixdim[3] = {1, 1, 1};
     double qoffset[3] = {0, 0, 0};
     double srow[3][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+    // dim[0] and dim[4..7]: a time series of dim[4] volumes (the samples
+    // given to nifti_bytes then hold every volume, one after another).
+    std::int64_t dim0 = 3;
+    std::int64_t more_dims[4] = {1, 1, 1, 1};
 };
 
 inline int nifti_code(Type t) {
@@ -171,7 +175,8 @@ inline std::string nifti_bytes(const Volume& v, const std::vector<float>& stored
         if (o.big_endian) std::reverse(b, b + sizeof x);
         std::memcpy(&h[at], b, sizeof x);
     };
-    const std::int64_t dims[8] = {3, std::int64_t(v.nx), std::int64_t(v.ny), std::int64_t(v.nz), 1, 1, 1, 1};
+    const std::int64_t dims[8] = {o.dim0, std::int64_t(v.nx), std::int64_t(v.ny), std::int64_t(v.nz),
+                                  o.more_dims[0], o.more_dims[1], o.more_dims[2], o.more_dims[3]};
     const double pix[8] = {o.qfac, o.pixdim[0], o.pixdim[1], o.pixdim[2], 1, 1, 1, 1};
     if (one) {
         put(0, std::int32_t(348));

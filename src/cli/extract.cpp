@@ -3,6 +3,7 @@
 #include "json_out.hpp"
 #include "driver_select.hpp"
 #include "frame_report.hpp"
+#include "frames.hpp"
 #include "labels.hpp"
 #include "raw_args.hpp"
 
@@ -77,9 +78,16 @@ void run_extract(const ExtractArgs& a) {
     SampleType type = SampleType::f32;
     objects::Object object;
     std::array<std::size_t, 3> object_grid{};
+    io::FrameChoice volume_index;  // of a time series (--volume T)
     if (!a.file.empty()) {
-        type = io::read_volume_planes(a.file, raw_ptr, {}, a.raw.series).volume.type;
+        if (a.raw.all_volumes())  // one mesh per volume: frames.cpp
+            return run_extract_frames({a.file, a.out, a.method, a.raw, options, a.json, a.quiet, a.space, inside});
+        volume_index = a.raw.frame();
+        const io::VolumeFile header = io::read_volume_planes(a.file, raw_ptr, {}, a.raw.series, volume_index);
+        (void)io::pick_frame(header.frames, volume_index, nullptr, a.file);  // refused before the device is made
+        type = header.volume.type;
     } else {
+        if (!a.raw.volume.empty()) throw Error("extract: --volume picks a volume of a FILE's time series, not of an --object");
         if (a.raw.given())
             throw Error("extract: --raw-dims, --raw-type and --spacing describe a raw FILE, not an --object");
         object = objects::parse_object(a.object);
@@ -98,7 +106,7 @@ void run_extract(const ExtractArgs& a) {
     nlohmann::json frame;  // a file's world frame, as --json reports it; null for an object
     if (!a.file.empty()) {
         progress->stage("reading " + std::filesystem::path(a.file).filename().string());
-        io::VolumeFile file = io::read_volume_file(a.file, raw_ptr, progress->callback(), a.raw.series);
+        io::VolumeFile file = io::read_volume_file(a.file, raw_ptr, progress->callback(), a.raw.series, volume_index);
         frame = frame_json(file, a.space);
         volume = std::move(file.volume);
         place_in_space(volume, &file.world, a.space);
@@ -209,6 +217,7 @@ void add_extract(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("extract", "Extract an iso-surface and write it as a mesh");
     cmd->add_option("FILE", args->file, "A volume file: " + io::volume_extensions() + ", a DICOM folder or file, or raw with --raw-dims");
     add_raw_options(cmd, args->raw);
+    add_volume_option(cmd, args->raw, true);
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
     cmd->add_option("--object", args->object, "A paper object, NAME[:key=value,...], e.g. torus:c=20,a=8");
     cmd->add_option("--method", args->method, std::string(kMethodChoices))->capture_default_str();

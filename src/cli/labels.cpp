@@ -95,14 +95,15 @@ struct LabelRun {
 // `check(labels)` runs before the extraction, on the labels it will extract.
 LabelRun extract_from(const LabelArgs& args, const std::string& path, const io::RawOptions* raw, const std::string& device,
                       const OutputSpace& space, Inside inside,
-                      const std::function<void(const LabelRun&, const std::vector<std::int64_t>&)>& check = {}) {
+                      const std::function<void(const LabelRun&, const std::vector<std::int64_t>&)>& check = {},
+                      io::FrameChoice volume = {}) {
     LabelRun run;
     LabelOptions options;
     options.inside = inside;
     const LabelSelection selection = parse_label_list(args.labels);
     options.device = device;
     if (!args.names.empty()) run.names = read_label_names(args.names);
-    run.file = io::read_volume_file(path, raw);
+    run.file = io::read_volume_file(path, raw, {}, {}, volume);
     place_in_space(run.file.volume, &run.file.world, space);
     const std::vector<std::int64_t> present = labels_present(run.file.volume);
     options.labels = resolve_labels(selection, present, args.labels);
@@ -161,25 +162,10 @@ std::map<std::int64_t, std::string> output_paths(const std::string& out, const L
 // are written; on any failure the temporary files go.
 void write_all(const std::map<std::int64_t, std::string>& paths, const std::map<std::int64_t, Mesh>& meshes,
                const io::MeshFileNotes& notes) {
-    std::vector<std::pair<std::filesystem::path, std::filesystem::path>> written;  // temporary, target
-    try {
-        for (const auto& [label, path] : paths) {
-            const std::filesystem::path target = io::link_target(path);  // a link stays, as the writers keep it
-            const std::filesystem::path tmp =
-                target.parent_path() / ("." + target.stem().string() + ".labels-" + std::to_string(::getpid()) +
-                                        target.extension().string());
-            io::write_mesh(meshes.at(label), tmp, {}, notes);
-            written.emplace_back(tmp, target);
-        }
-        for (const auto& [tmp, target] : written) std::filesystem::rename(tmp, target);
-    } catch (const std::filesystem::filesystem_error& e) {
-        for (const auto& [tmp, target] : written) std::filesystem::remove(tmp);
-        throw Error("cannot write '" + e.path2().string() + "': " + e.code().message());
-    } catch (...) {
-        std::error_code ignored;
-        for (const auto& [tmp, target] : written) std::filesystem::remove(tmp, ignored);
-        throw;
-    }
+    io::PendingFiles files("labels");
+    for (const auto& [label, path] : paths)
+        files.add(path, [&](const std::filesystem::path& tmp) { io::write_mesh(meshes.at(label), tmp, {}, notes); });
+    files.commit();
 }
 
 void print_figures(const LabelRun& run, const std::string& input, bool json, const nlohmann::json& extra) {
@@ -288,6 +274,8 @@ void run_extract_labels(const LabelArgs& labels, const LabelExtract& a) {
     if (a.iso_given) throw Error("extract: --labels takes no --iso (each label's surface lies between it and the rest)");
     if (a.drop_degenerate) throw Error("extract: --labels makes no zero-area triangles; --drop-degenerate does not apply");
     if (!labels.names.empty() && labels.names == a.out) throw Error("extract: -o would overwrite --label-names");
+    if (a.raw.all_volumes())
+        throw Error("extract: --labels reads one label map: pick one volume of the time series with --volume T, not all");
     const io::RawOptions raw = a.raw.parse();
     const bool glb = !a.out.empty() && is_glb(a.out);
     check_space(a.space, true);
@@ -297,7 +285,7 @@ void run_extract_labels(const LabelArgs& labels, const LabelExtract& a) {
     LabelRun run = extract_from(labels, a.file, raw.type.empty() ? nullptr : &raw, a.device, a.space, inside,
                                 [&](const LabelRun& r, const std::vector<std::int64_t>& chosen) {
                                     if (!a.out.empty() && !glb) paths = output_paths(a.out, r, chosen);
-                                });
+                                }, a.raw.frame());
     if (!a.out.empty()) {
         if (glb) {
             std::vector<io::NamedMesh> named;

@@ -219,4 +219,27 @@ void write_atomically(const std::filesystem::path& path, const std::function<voi
     if (::rename(tmp.c_str(), target.c_str()) != 0) fail(std::strerror(errno));
 }
 
+PendingFiles::~PendingFiles() {
+    std::error_code ignored;
+    for (const Entry& e : entries_) std::filesystem::remove(e.tmp, ignored);
+}
+
+void PendingFiles::add(const std::filesystem::path& path, const std::function<void(const std::filesystem::path&)>& write) {
+    const std::filesystem::path target = link_target(path);  // a link stays, as the writers keep it
+    const std::filesystem::path tmp = target.parent_path() / ("." + target.stem().string() + "." + tag_ + "-" +
+                                                              std::to_string(::getpid()) + target.extension().string());
+    entries_.push_back({tmp, target, std::make_unique<TemporaryGuard>(tmp.string())});
+    write(tmp);  // on a throw, the destructor removes what it left
+}
+
+void PendingFiles::commit() {
+    for (std::size_t i = 0; i < entries_.size(); ++i) {
+        std::error_code ec;
+        std::filesystem::rename(entries_[i].tmp, entries_[i].target, ec);
+        if (ec) throw Error("cannot write '" + entries_[i].target.string() + "': " + ec.message());
+        entries_[i].tmp.clear();  // in place: nothing to remove
+    }
+    entries_.clear();
+}
+
 }  // namespace vkiso::io

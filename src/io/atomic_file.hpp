@@ -20,6 +20,8 @@
 #include <memory>
 #include <ostream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace vkiso::io {
 
@@ -47,6 +49,35 @@ public:
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
+};
+
+// Several files written all or none (a label map's surfaces, a time series'
+// meshes): each is written by add() under a temporary name beside its
+// target (".STEM.TAG-PID.EXT", in the target's format, a link's target as
+// write_atomically finds it), and commit() renames them all into place.
+// Until then, if anything throws, or a signal comes (TemporaryGuard), the
+// temporaries are removed and no target is touched.
+class PendingFiles {
+public:
+    explicit PendingFiles(std::string tag) : tag_(std::move(tag)) {}
+    ~PendingFiles();
+    PendingFiles(const PendingFiles&) = delete;
+    PendingFiles& operator=(const PendingFiles&) = delete;
+
+    // Calls write(temporary path) for the file `path`; the temporary is
+    // removed if `write` throws.
+    void add(const std::filesystem::path& path, const std::function<void(const std::filesystem::path&)>& write);
+    // Renames every temporary onto its target. Throws vkiso::Error "cannot
+    // write 'PATH': why" when one cannot be.
+    void commit();
+
+private:
+    struct Entry {
+        std::filesystem::path tmp, target;
+        std::unique_ptr<TemporaryGuard> guard;
+    };
+    std::string tag_;
+    std::vector<Entry> entries_;
 };
 
 }  // namespace vkiso::io

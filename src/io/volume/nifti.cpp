@@ -142,21 +142,23 @@ std::array<std::array<double, 3>, 3> qform_axes(const Fields& f) {
     return axes;
 }
 
-// The samples of a gzipped file, inflated straight into a volume of their
-// own type (kept_type), so the file's samples are never held twice; only
-// the file planes `keep` are kept, but the whole stream is inflated, so
-// data short of or beyond what the header describes is refused as
-// parse_nifti refuses it in a plain file. The storage is reserved up front
-// (address space, not memory) and grows as the stream delivers, so a header
-// that claims more than the stream holds costs no memory.
+// Volume `frame` of a gzipped file's samples (each volume `frame_bytes`, the
+// file `frames` of them), inflated straight into a volume of their own type
+// (kept_type), so its samples are never held twice; only the file planes
+// `keep` are kept. The stream is inflated up to that volume's end, and for
+// the last volume (a 3-D file's one) on to its end, so that data short of or
+// beyond what the header describes is refused as parse_nifti refuses it in a
+// plain file. The storage is reserved up front (address space, not memory)
+// and grows as the stream delivers, so a header that claims more than the
+// stream holds costs no memory.
 Volume inflate_samples(std::string_view compressed, const std::string& name, const Fields& f, const SampleLayout& layout,
-                       SampleType type, std::size_t data_bytes, PlaneSpan keep, const ProgressFn& progress) {
+                       SampleType type, std::size_t frame_bytes, std::size_t frame, std::size_t frames, PlaneSpan keep,
+                       const ProgressFn& progress) {
     const std::size_t vox = std::size_t(f.vox_offset);
-    std::size_t total;
-    if (__builtin_add_overflow(data_bytes, vox, &total) || total == SIZE_MAX)
-        throw Error(name + ": vox_offset plus the data size overflows");
+    const std::size_t data_bytes = frame_bytes * frames;  // checked by the caller
     const std::size_t plane_bytes = layout.dims[0] * layout.dims[1] * sample_size(type);
-    const std::size_t first = keep.begin * plane_bytes, last = keep.end * plane_bytes;  // of the data
+    const std::size_t base = frame * frame_bytes;
+    const std::size_t first = base + keep.begin * plane_bytes, last = base + keep.end * plane_bytes;  // of the data
     Volume v;
     v.nx = layout.dims[0], v.ny = layout.dims[1], v.nz = keep.end - keep.begin;
     v.type = type;
@@ -168,33 +170,43 @@ Volume inflate_samples(std::string_view compressed, const std::string& name, con
     const std::size_t room = std::min(last - first, compressed.size() > SIZE_MAX / 1032 ? SIZE_MAX : compressed.size() * 1032);
     if (f32) v.samples.reserve(room / sizeof(float));
     else v.typed.reserve(room);
-    std::size_t at = 0, seen = 0;  // bytes inflated; of them, sample data
-    // One byte over, to notice data beyond what the header describes.
-    const std::size_t inflated = inflate_to(compressed, total + 1, name, [&](const char* p, std::size_t n) {
-        const std::size_t skip = at < vox ? std::min(n, vox - at) : 0;
-        at += n;
-        const std::size_t take = std::min(n - skip, data_bytes - seen);
-        // The part of [seen, seen + take) that lies in [first, last).
-        const std::size_t from = std::max(seen, first), to = std::min(seen + take, last);
-        if (from < to) {
-            const std::size_t stored = to - first;
-            if (f32) v.samples.resize((stored + sizeof(float) - 1) / sizeof(float));
-            else v.typed.resize(stored);
-            std::memcpy(reinterpret_cast<char*>(v.data()) + (from - first), p + skip + (from - seen), to - from);
-        }
-        seen += take;
+    std::size_t stored = 0;
+    const bool whole = frame + 1 == frames;
+    const std::size_t inflated = inflate_data(compressed, name, vox, data_bytes, first, last, whole,
+                                              [&](const char* p, std::size_t n) {
+        if (f32) v.samples.resize((stored + n + sizeof(float) - 1) / sizeof(float));
+        else v.typed.resize(stored + n);
+        std::memcpy(reinterpret_cast<char*>(v.data()) + stored, p, n);
+        stored += n;
     }, progress);
     if (inflated < vox)
         throw Error(name + ": truncated: vox_offset " + std::to_string(f.vox_offset) + " lies beyond the file's " +
                     std::to_string(inflated) + " bytes");
-    require_data_size(inflated - vox, data_bytes, name);
+    if (whole || inflated < vox + last) require_data_size(inflated - vox, data_bytes, name);
     return v;
+}
+
+// The stored bytes of volume `frame` of a gzipped file, for samples that are
+// converted (not kept_type): that volume's alone, however many the file holds.
+std::string inflate_frame(std::string_view compressed, const std::string& name, const Fields& f,
+                          std::size_t frame_bytes, std::size_t frame, std::size_t frames, const ProgressFn& progress) {
+    const std::size_t vox = std::size_t(f.vox_offset);
+    const std::size_t first = frame * frame_bytes, last = first + frame_bytes;
+    std::string out;
+    const bool whole = frame + 1 == frames;
+    const std::size_t inflated = inflate_data(compressed, name, vox, frame_bytes * frames, first, last, whole,
+                                              [&](const char* p, std::size_t n) { out.append(p, n); }, progress);
+    if (inflated < vox)
+        throw Error(name + ": truncated: vox_offset " + std::to_string(f.vox_offset) + " lies beyond the file's " +
+                    std::to_string(inflated) + " bytes");
+    if (whole || inflated < vox + last) require_data_size(inflated - vox, frame_bytes * frames, name);
+    return out;
 }
 
 }  // namespace
 
 VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const ProgressFn& progress,
-                       const PlaneSpan* planes, const MappedFile* mapped) {
+                       const PlaneSpan* planes, const MappedFile* mapped, FrameChoice frame) {
     // A gzipped file's header first, to learn how much data to expect.
     const bool gzip = is_gzip(bytes);
     // (From the head a MappedFile holds in memory: a header needs far less.)
@@ -204,11 +216,16 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
     if (!type) throw Error(name + ": unsupported NIfTI datatype " + std::to_string(f.datatype) +
                            " (supported: u8, i8, u16, i16, u32, i32, f32, f64)");
     if (f.dim[0] < 3 || f.dim[0] > 7) throw Error(name + ": dim[0] is " + std::to_string(f.dim[0]) +
-                                                  "; a 3-D volume needs 3 (or more with the extra axes of size 1)");
-    for (int d = 4; d <= f.dim[0]; ++d)
+                                                  "; a 3-D volume needs 3, a time series 4 (or more with the extra axes of size 1)");
+    // A time series (dim[4] volumes, one after another); dims 5 to 7 (a
+    // vector or matrix per voxel, say) are refused.
+    for (int d = 5; d <= f.dim[0]; ++d)
         if (f.dim[d] != 1)
-            throw Error(name + ": axis " + std::to_string(d) + " has " + std::to_string(f.dim[d]) +
-                        " entries; only a single 3-D volume is supported");
+            throw Error(name + ": dim[" + std::to_string(d) + "] is " + std::to_string(f.dim[d]) +
+                        "; only dims 1-3 (space) and dim[4] (a time series) may exceed 1");
+    if (f.dim[0] >= 4 && f.dim[4] < 1)
+        throw Error(name + ": dim[4] is " + std::to_string(f.dim[4]) + "; a time series needs at least 1 volume");
+    const std::size_t frames = f.dim[0] >= 4 ? std::size_t(f.dim[4]) : 1;
     for (int d = 1; d <= 3; ++d)
         if (f.dim[d] < 2)
             throw Error(name + ": axis " + "xyz"[d - 1] + " has " + std::to_string(f.dim[d]) +
@@ -232,6 +249,12 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
     }
     const Extent extent =
         checked_extent(layout.dims, *type, name, layout.scale, held_planes(planes));
+    const std::size_t t = pick_frame(frames, frame, planes, name);
+    std::size_t data_bytes;  // every volume's
+    if (__builtin_mul_overflow(extent.bytes, frames, &data_bytes) ||
+        __builtin_add_overflow(data_bytes, std::size_t(f.vox_offset), &data_bytes) || data_bytes == SIZE_MAX)
+        throw Error(name + ": vox_offset plus the data size overflows");
+    data_bytes -= std::size_t(f.vox_offset);
     const std::int32_t first = [&] { std::int32_t s; std::memcpy(&s, (gzip ? head.data() : bytes.data()), 4); return s; }();
     layout.big_endian = (first == 348 || first == 540) == (std::endian::native == std::endian::big);
 
@@ -259,37 +282,32 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
             if (!std::isfinite(axes[a][w])) throw Error(name + ": the NIfTI " + source + " is not finite");
     layout.frame = world_frame(axes, origin, layout.dims, field);
 
+    const std::string format = f.version == 1 ? "NIfTI-1" : "NIfTI-2";
     if (gzip && header_only(planes))
-        return volume_file(place_samples({}, layout, planes, name, {}), layout, f.version == 1 ? "NIfTI-1" : "NIfTI-2",
-                           source, gzip);
+        return volume_file(place_samples({}, layout, planes, name, {}), layout, format, source, gzip, frames);
     Volume volume;
     const auto kept = kept_type(*type, layout.scale);
     std::string compressed;
     if (gzip) bytes = readable(bytes, mapped, compressed, name);
     if (gzip && kept) {
-        volume = inflate_samples(bytes, name, f, layout, *kept, extent.bytes, stored_planes(layout, planes, name), progress);
+        volume = inflate_samples(bytes, name, f, layout, *kept, extent.bytes, t, frames,
+                                 stored_planes(layout, planes, name), progress);
         if (layout.big_endian != (std::endian::native == std::endian::big))
             swap_bytes(volume.data(), volume.size(), sample_size(*kept));
         place_in_world(volume, layout.frame);
+    } else if (gzip) {
+        const std::string stored = inflate_frame(bytes, name, f, extent.bytes, t, frames, progress);
+        volume = place_samples(stored, layout, planes, name, {}, nullptr);
     } else {
-        std::string inflated;
-        if (gzip) {
-            std::size_t total;
-            if (__builtin_add_overflow(extent.bytes, std::size_t(f.vox_offset), &total) || total == SIZE_MAX)
-                throw Error(name + ": vox_offset plus the data size overflows");
-            // One byte over, to notice data beyond what the header describes.
-            inflated = inflate(bytes, total + 1, name, progress);
-            bytes = inflated;
-        }
         if (std::uint64_t(f.vox_offset) > bytes.size())
             throw Error(name + ": truncated: vox_offset " + std::to_string(f.vox_offset) + " lies beyond the file's " +
                         std::to_string(bytes.size()) + " bytes");
         const std::string_view data = bytes.substr(std::size_t(f.vox_offset));
-        require_data_size(data.size(), extent.bytes, name);
-        volume = place_samples(data.substr(0, extent.bytes), layout, planes, name, {}, gzip ? nullptr : mapped);
+        require_data_size(data.size(), data_bytes, name);
+        volume = place_samples(data.substr(t * extent.bytes, extent.bytes), layout, planes, name, {}, mapped);
     }
     if (progress) progress(1.0);
-    return volume_file(std::move(volume), layout, f.version == 1 ? "NIfTI-1" : "NIfTI-2", source, gzip);
+    return volume_file(std::move(volume), layout, format, source, gzip, frames);
 }
 
 }  // namespace vkiso::io

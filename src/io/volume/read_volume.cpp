@@ -5,6 +5,7 @@
 #include "header_text.hpp"
 #include "volume_formats.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <optional>
 #include <cstring>
@@ -22,18 +23,28 @@ bool ends_with(const std::string& s, std::string_view tail) {
 // ending it has (any case). Raw files have none: --raw-dims names them.
 struct Format {
     std::array<std::string_view, 2> endings;
+    // `frame`: a time series' volume; the 3-D formats' readers ignore it
+    // (read_file refuses a frame beyond their one volume first).
     VolumeFile (*parse)(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
-                        const ProgressFn& progress, const PlaneSpan* planes, const MappedFile* mapped);
+                        const ProgressFn& progress, const PlaneSpan* planes, const MappedFile* mapped,
+                        FrameChoice frame);
+    bool series = false;  // may hold a time series
 };
 constexpr Format kFormats[] = {
     {{".nii", ".nii.gz"},
      [](std::string_view bytes, const std::string& name, const std::filesystem::path&, const ProgressFn& progress,
-        const PlaneSpan* planes, const MappedFile* mapped) { return parse_nifti(bytes, name, progress, planes, mapped); }},
-    {{".nrrd", ".nhdr"}, parse_nrrd},
-    {{".mha", ".mhd"}, parse_metaimage},
+        const PlaneSpan* planes, const MappedFile* mapped,
+        FrameChoice frame) { return parse_nifti(bytes, name, progress, planes, mapped, frame); },
+     true},
+    {{".nrrd", ".nhdr"}, parse_nrrd, true},
+    {{".mha", ".mhd"},
+     [](std::string_view bytes, const std::string& name, const std::filesystem::path& dir, const ProgressFn& progress,
+        const PlaneSpan* planes, const MappedFile* mapped,
+        FrameChoice) { return parse_metaimage(bytes, name, dir, progress, planes, mapped); }},
     {{".tif", ".tiff"},  // and a folder of them (read_folder); --spacing alone goes to parse_tiff (read_file)
      [](std::string_view bytes, const std::string& name, const std::filesystem::path&, const ProgressFn& progress,
-        const PlaneSpan* planes, const MappedFile* mapped) { return parse_tiff(bytes, name, nullptr, progress, planes, mapped); }},
+        const PlaneSpan* planes, const MappedFile* mapped,
+        FrameChoice) { return parse_tiff(bytes, name, nullptr, progress, planes, mapped); }},
 };
 
 const Format* format_of(const std::filesystem::path& path, const RawOptions* raw) {
@@ -64,11 +75,17 @@ std::optional<VolumeFile> read_folder(const std::filesystem::path& path, const R
     throw Error(path.string() + ": a folder that holds no .tif or .tiff slices");
 }
 
+// A volume other than the first of a format that holds one alone.
+void refuse_frame(FrameChoice frame, const std::string& name) {
+    if (frame && *frame > 0) (void)pick_frame(1, frame, nullptr, name);
+}
+
 // One file by its format (not validated).
 VolumeFile read_file(const std::filesystem::path& path, const RawOptions* raw, const ProgressFn& progress,
-                     const PlaneSpan* planes) {
+                     const PlaneSpan* planes, FrameChoice frame) {
     const Format* format = format_of(path, raw);
     const std::string name = path.string();
+    if (!format || !format->series) refuse_frame(frame, name);
     if (spacing_override(raw) && !is_tiff(format))
         throw Error(name + ": --spacing without --raw-dims sets a TIFF stack's spacing; this file's header gives its own");
     // Mapped, not read into memory: the samples are copied out of it and
@@ -76,7 +93,7 @@ VolumeFile read_file(const std::filesystem::path& path, const RawOptions* raw, c
     const MappedFile file(path);
     if (raw && !raw->type.empty()) return parse_raw(file.bytes(), name, *raw, progress, planes, &file);
     if (const glm::vec3* spacing = spacing_override(raw)) return parse_tiff(file.bytes(), name, spacing, progress, planes, &file);
-    return format->parse(file.bytes(), name, path.parent_path(), progress, planes, &file);
+    return format->parse(file.bytes(), name, path.parent_path(), progress, planes, &file, frame);
 }
 
 }  // namespace
@@ -154,9 +171,37 @@ std::string_view readable(std::string_view data, const MappedFile* file, std::st
     return copy;
 }
 
+std::size_t pick_frame(std::size_t frames, FrameChoice frame, const PlaneSpan* planes, const std::string& name) {
+    if (frame && *frame >= frames)
+        throw Error(name + ": volume " + std::to_string(*frame) + " asked for, but the file holds " +
+                    (frames == 1 ? std::string("one volume (it is 3-D): volume 0")
+                                 : std::to_string(frames) + " volumes (a time series): 0 to " + std::to_string(frames - 1)));
+    if (!frame && frames > 1 && !header_only(planes))
+        throw Error(name + ": a time series of " + std::to_string(frames) + " volumes (4-D); choose one with --volume T (0 to " +
+                    std::to_string(frames - 1) + "), or --volume all");
+    return frame.value_or(0);
+}
+
+std::size_t inflate_data(std::string_view compressed, const std::string& name, std::size_t skip,
+                         std::size_t data_bytes, std::size_t first, std::size_t last, bool whole,
+                         const InflateSink& sink, const ProgressFn& progress) {
+    std::size_t limit;
+    if (__builtin_add_overflow(whole ? data_bytes : last, skip, &limit) || limit == SIZE_MAX)
+        throw Error(name + ": the data's offset plus its size overflows");
+    if (whole) ++limit;  // one byte over, to notice data beyond what the header describes
+    std::size_t at = 0;  // bytes inflated
+    return inflate_to(compressed, limit, name, [&](const char* p, std::size_t n) {
+        // The part of [at, at + n) that lies in [skip + first, skip + last).
+        const std::size_t from = std::max(at, skip + first), to = std::min(at + n, skip + last);
+        if (from < to) sink(p + (from - at), to - from);
+        at += n;
+    }, progress);
+}
+
 VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string format, std::string frame_source,
-                       bool compressed) {
+                       bool compressed, std::size_t frames) {
     VolumeFile f;
+    f.frames = frames;
     f.volume = std::move(volume);
     f.grid = layout.dims;
     f.compressed = compressed;
@@ -180,27 +225,34 @@ bool dicom_input(const std::filesystem::path& path, const RawOptions* raw) {
 }  // namespace
 
 VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw, const ProgressFn& progress,
-                            std::string_view series) {
+                            std::string_view series, FrameChoice frame) {
     if (dicom_input(path, raw)) {
+        refuse_frame(frame, path.string());
         VolumeFile result = read_dicom_series(path, series, progress);
         result.volume.validate(path.string());
         return result;
     }
-    std::optional<VolumeFile> folder = read_folder(path, raw, progress, nullptr);
-    VolumeFile result = folder ? std::move(*folder) : read_file(path, raw, progress, nullptr);
+    std::optional<VolumeFile> folder;
+    if (std::error_code ec; std::filesystem::is_directory(path, ec)) refuse_frame(frame, path.string());
+    folder = read_folder(path, raw, progress, nullptr);
+    VolumeFile result = folder ? std::move(*folder) : read_file(path, raw, progress, nullptr, frame);
     result.volume.validate(path.string());
     return result;
 }
 
 VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes,
-                              std::string_view series) {
-    if (dicom_input(path, raw)) return read_dicom_series(path, series, {}, &planes);
+                              std::string_view series, FrameChoice frame) {
+    if (dicom_input(path, raw)) {
+        refuse_frame(frame, path.string());
+        return read_dicom_series(path, series, {}, &planes);
+    }
+    if (std::error_code ec; std::filesystem::is_directory(path, ec)) refuse_frame(frame, path.string());
     std::optional<VolumeFile> folder = read_folder(path, raw, {}, &planes);
-    return folder ? std::move(*folder) : read_file(path, raw, {}, &planes);
+    return folder ? std::move(*folder) : read_file(path, raw, {}, &planes, frame);
 }
 
-Volume read_volume(const std::filesystem::path& path, const RawOptions* raw) {
-    return read_volume_file(path, raw).volume;
+Volume read_volume(const std::filesystem::path& path, const RawOptions* raw, FrameChoice frame) {
+    return read_volume_file(path, raw, {}, {}, frame).volume;
 }
 
 }  // namespace vkiso::io

@@ -18,15 +18,17 @@
 
 namespace vkiso::io {
 
-// NIfTI-1 or NIfTI-2, single file (.nii), either byte order, gzipped or not.
+// NIfTI-1 or NIfTI-2, single file (.nii), either byte order, gzipped or not;
+// a time series (dim[4] > 1): volume `frame` of it (FrameChoice).
 VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const ProgressFn& progress = {},
                        const PlaneSpan* planes = nullptr,
-                       const MappedFile* mapped = nullptr);
+                       const MappedFile* mapped = nullptr, FrameChoice frame = {});
 
-// NRRD with attached (.nrrd) or detached (.nhdr) data, raw or gzip encoding.
+// NRRD with attached (.nrrd) or detached (.nhdr) data, raw or gzip encoding;
+// 4-D with one non-spatial axis (a time series): volume `frame` of it.
 VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
                       const ProgressFn& progress = {}, const PlaneSpan* planes = nullptr,
-                       const MappedFile* mapped = nullptr);
+                       const MappedFile* mapped = nullptr, FrameChoice frame = {});
 
 // MetaImage with local (.mha) or separate (.mhd) data, raw or zlib-compressed.
 VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, const std::filesystem::path& dir,
@@ -120,8 +122,18 @@ Volume place_samples(std::string_view data, const SampleLayout& layout, const Pl
 // file that shrinks meanwhile is an error, not a SIGBUS.
 std::string_view readable(std::string_view data, const MappedFile* file, std::string& copy, const std::string& name);
 
+// Inflates `compressed`, whose first `skip` bytes precede `data_bytes` bytes
+// of samples, handing `sink` the bytes [first, last) of the samples in order
+// (not what lies outside them). `whole`: on to the stream's end and a byte
+// beyond, so that the caller can check the data's size; else it stops at
+// `last` (an earlier frame of a time series). Returns the bytes inflated,
+// `skip` included; the caller checks them.
+std::size_t inflate_data(std::string_view compressed, const std::string& name, std::size_t skip,
+                         std::size_t data_bytes, std::size_t first, std::size_t last, bool whole,
+                         const InflateSink& sink, const ProgressFn& progress);
+
 // The parts of a VolumeFile every reader fills the same way.
 VolumeFile volume_file(Volume volume, const SampleLayout& layout, std::string format, std::string frame_source,
-                       bool compressed);
+                       bool compressed, std::size_t frames = 1);
 
 }  // namespace vkiso::io

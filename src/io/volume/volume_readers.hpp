@@ -13,6 +13,7 @@
 #include <array>
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -49,6 +50,18 @@ struct PlaneSpan {
     std::size_t begin = 0, end = 0;
 };
 
+// Which volume of a time series to read (issue 28): frame t of T, 0-based.
+// Empty: the file must hold one volume; a time series is then refused,
+// naming T (only its header is read: read_volume_planes with no planes).
+// Frame 0 of a 3-D file is the file. A frame beyond the file's is refused.
+using FrameChoice = std::optional<std::size_t>;
+
+// The volume of a file of `frames` volumes that `frame` picks: `frame`, or 0
+// for a single volume with none asked for, and for a header-only read
+// (`planes` empty) of a time series. Throws vkiso::Error naming `name`, T
+// and how to choose (--volume T or all) otherwise.
+std::size_t pick_frame(std::size_t frames, FrameChoice frame, const PlaneSpan* planes, const std::string& name);
+
 // A volume and what its file said about it, for `vkiso info`.
 struct VolumeFile {
     Volume volume;
@@ -58,7 +71,9 @@ struct VolumeFile {
     StoredType stored = StoredType::f32;  // the samples' type in the file; volume.type: in memory (kept_type)
     std::string frame;  // where the world coordinates came from, e.g. "sform (code 4), axis-aligned"
     WorldFrame world;   // the file's index-to-world matrix (RAS), which the volume holds (set_index_to_world)
+    std::size_t frames = 1;  // volumes in the file: a time series (4-D NIfTI, NRRD with a non-spatial axis) has more
 };
+
 
 // Reads `path`, picking the reader from its extension (.nii, .nii.gz, .nrrd,
 // .nhdr, .mha, .mhd, .tif, .tiff), or a folder of .tif/.tiff slices as a TIFF
@@ -71,8 +86,12 @@ struct VolumeFile {
 // (.dcm, .ima, or a file with DICOM's magic); `series`, a SeriesInstanceUID,
 // picks one of several series in the folder (refused without it, listing
 // them). Other formats ignore `series`.
+//
+// Time series (issue 28): a 4-D NIfTI (dim[4] = T) or a 4-D NRRD (one axis
+// not spatial) holds T volumes on one grid and frame; `frame` picks one
+// (FrameChoice), and VolumeFile::frames says T.
 VolumeFile read_volume_file(const std::filesystem::path& path, const RawOptions* raw = nullptr,
-                            const ProgressFn& progress = {}, std::string_view series = {});
+                            const ProgressFn& progress = {}, std::string_view series = {}, FrameChoice frame = {});
 
 // The DICOM series in the folder `path` (or in the folder of the file
 // `path`), for `vkiso info`: in the order of their first file's name.
@@ -101,11 +120,12 @@ std::string volume_extensions();
 // empty span reads the header alone: `grid`, `compressed`, the volume's type
 // and frame, with no samples; a compressed stream is then not inflated, so
 // its size is checked only when planes are read. A span beyond the grid's
-// planes is refused.
+// planes is refused. Of a time series, the planes of volume `frame` only
+// (a header-only read needs no frame: it says `frames`).
 VolumeFile read_volume_planes(const std::filesystem::path& path, const RawOptions* raw, PlaneSpan planes,
-                              std::string_view series = {});
+                              std::string_view series = {}, FrameChoice frame = {});
 
-// read_volume_file(path, raw).volume.
-Volume read_volume(const std::filesystem::path& path, const RawOptions* raw = nullptr);
+// read_volume_file(path, raw, {}, {}, frame).volume.
+Volume read_volume(const std::filesystem::path& path, const RawOptions* raw = nullptr, FrameChoice frame = {});
 
 }  // namespace vkiso::io
