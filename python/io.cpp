@@ -33,7 +33,7 @@ namespace {
 // the index-to-world matrix (RAS) as 4 rows.
 py::tuple read_volume(const std::string& path, const std::string& order,
                       const std::optional<std::array<std::size_t, 3>>& raw_dims, const std::string& raw_type,
-                      const std::array<float, 3>& raw_spacing, bool big_endian) {
+                      const std::array<float, 3>& raw_spacing, bool big_endian, std::optional<std::size_t> frame) {
     if (order != "zyx" && order != "xyz") throw Error("order must be \"zyx\" or \"xyz\", not \"" + order + "\"");
     if (raw_dims.has_value() != !raw_type.empty())
         throw Error(path + ": a raw file needs both raw_dims and raw_type");
@@ -43,7 +43,12 @@ py::tuple read_volume(const std::string& path, const std::string& order,
         py::gil_scoped_release release;
         io::RawOptions raw;
         if (raw_dims) raw = {*raw_dims, raw_type, {raw_spacing[0], raw_spacing[1], raw_spacing[2]}, big_endian};
-        *volume = io::read_volume(path, raw_dims ? &raw : nullptr);
+        // A time series needs volume=T: said in Python's words, not the command line's.
+        if (!frame && !raw_dims && !io::is_dicom_path(path))
+            if (const std::size_t frames = io::read_volume_planes(path, nullptr, {}).frames; frames > 1)
+                throw Error(path + ": a time series of " + std::to_string(frames) +
+                            " volumes (4-D); choose one with volume=T (0 to " + std::to_string(frames - 1) + ")");
+        *volume = io::read_volume(path, raw_dims ? &raw : nullptr, frame);
     }
     check_signals();
     const py::dtype dt = dtype_of(volume->type);
@@ -78,7 +83,7 @@ std::shared_ptr<PyMesh> read_mesh(const std::filesystem::path& path) {
 void bind_io(py::module_& m) {
     m.def("read_volume", &read_volume, py::arg("path"), py::arg("order") = "zyx", py::arg("raw_dims") = py::none(),
           py::arg("raw_type") = "", py::arg("raw_spacing") = std::array<float, 3>{1, 1, 1},
-          py::arg("big_endian") = false);
+          py::arg("big_endian") = false, py::arg("volume") = py::none());
     m.def("read_mesh", &read_mesh, py::arg("path"));
 }
 

@@ -281,7 +281,8 @@ class Extractor:
                                              _inside(inside)))
 
 
-def read_volume(path, order="zyx", raw_dims=None, raw_type=None, raw_spacing=(1, 1, 1), big_endian=False):
+def read_volume(path, order="zyx", raw_dims=None, raw_type=None, raw_spacing=(1, 1, 1), big_endian=False,
+                volume=None):
     """Reads a NIfTI-1/2 (.nii, .nii.gz), NRRD (.nrrd, .nhdr) or MetaImage
     (.mha, .mhd) file, or a headerless raw one given raw_dims=(x, y, z) and
     raw_type ("u8", "i8", "u16", "i16", "u32", "i32", "f32", "f64").
@@ -296,10 +297,18 @@ def read_volume(path, order="zyx", raw_dims=None, raw_type=None, raw_spacing=(1,
     z) in world units (spacing=spacing, origin=origin give the same mesh);
     else they are (1, 1, 1) and (0, 0, 0) and only the affine places the
     samples. For marching_cubes on a "zyx" array, pass spacing=spacing[::-1].
+
+    A time series (a 4-D NIfTI, a NRRD with a non-spatial axis) holds T
+    volumes on one grid: volume=t (0-based) reads volume t; without it such a
+    file is refused, naming T. A 3-D file is volume 0.
     """
     dims = None if raw_dims is None else tuple(int(n) for n in raw_dims)
+    if volume is not None:
+        if isinstance(volume, bool) or int(volume) != volume or volume < 0:
+            raise ValueError(f"volume must be a whole number >= 0, not {volume!r}")
+        volume = int(volume)
     return _vkiso.read_volume(str(path), order, dims, "" if raw_type is None else str(raw_type),
-                              _triple(raw_spacing, "raw_spacing"), bool(big_endian))
+                              _triple(raw_spacing, "raw_spacing"), bool(big_endian), volume)
 
 
 def measure(mesh, object=None, grid=64):
