@@ -70,6 +70,25 @@ else
   echo "skip TIFF: /usr/bin/python3 has no tifffile (python3-tifffile)"
 fi
 
+# A time series (issue 28): a 4-D NIfTI with an oblique frame, volume 1 of 3
+# by offset, each rank its planes of that volume only; --series picks a DICOM
+# series as vkiso extract's does.
+if /usr/bin/python3 -c "import numpy, nibabel" 2>/dev/null; then
+  /usr/bin/python3 - <<'PY'
+import numpy as np, nibabel as nib
+a = np.fromfile("random.raw", np.uint8).reshape(17, 19, 23).transpose(2, 1, 0)  # x, y, z
+series = np.stack([a, 255 - a, a // 2], axis=3)
+c, s = np.cos(0.4), np.sin(0.4)
+affine = np.array([[c, -s, 0, 10], [0, 0, 1.5, -20], [s, c, 0, 30], [0, 0, 0, 1.0]])
+nib.save(nib.Nifti1Image(series, affine), "series.nii")
+PY
+  same_file time-volume1-mt6 series.nii --volume 1 --iso 127.5 --method mt6 --device cpu && reads_by_offset time-volume1-mt6
+  if mpi 2 extract series.nii --iso 127.5 -o series.ply >/dev/null 2>err.txt; then fail "a time series without --volume ran"; fi
+  grep -q "time series of 3 volumes" err.txt || { cat err.txt; fail "a time series without --volume is not named"; }
+else
+  echo "skip time series: /usr/bin/python3 has no nibabel (python3-nibabel)"
+fi
+
 ch2=/usr/share/mricron/templates/ch2.nii.gz
 if [ -f "$ch2" ]; then
   same_file ch2-mc "$ch2" --iso 49.5 --method mc --device cpu

@@ -64,7 +64,24 @@ struct Args {
     bool raw_big_endian = false;
     cli::OutputSpace space;
     std::string inside;  // as vkiso extract's --inside
+    std::string series;  // a DICOM folder's series, as vkiso extract's --series
+    std::string volume;  // a time series' volume T, as vkiso extract's --volume T
 };
+
+// --volume T: a volume's index (vkiso-mpi writes one file: no "all").
+io::FrameChoice parse_volume(const std::string& text) {
+    if (text.empty()) return {};
+    std::size_t used = 0;
+    unsigned long long t = 0;
+    try {
+        t = std::stoull(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != text.size() || text.front() == '-')
+        throw Error("--volume: '" + text + "' is not a volume index (0, 1, ...; vkiso-mpi writes one file, so not 'all')");
+    return std::size_t(t);
+}
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -150,6 +167,7 @@ std::vector<Digested> run_digests(const Args& a, Method method, const io::RawOpt
             {"--method", false, Digest().value(method).get()},
             {"--iso", false, Digest().value(a.iso).get()},
             {"the raw options", false, raw_digest.get()},
+            {"--series and --volume", false, Digest().text(a.series).text(a.volume).get()},
             {"--output", false, Digest().text(a.out).get()},
             {"grid or frame", true, in.grid},
             {"size", true, in.size},
@@ -348,6 +366,8 @@ int run(int argc, char** argv, const Comm& comm) {
     cmd->add_flag("--raw-big-endian", a.raw_big_endian, "Raw FILE: samples are big-endian");
     cmd->add_option("--space", a.space.name, "Mesh coordinates: ras (a file's default), lps or index");
     cmd->add_option("--inside", a.inside, "The object's side: above (a file's default) or below (an object's)");
+    cmd->add_option("--series", a.series, "A DICOM folder's series (its SeriesInstanceUID), as vkiso extract's");
+    cmd->add_option("--volume", a.volume, "A time series' volume T (from 0), as vkiso extract's");
     std::string clean_out;
     bool any_host = false;
     CLI::App* clean = app.add_subcommand(
@@ -401,7 +421,7 @@ int run(int argc, char** argv, const Comm& comm) {
         comm.agree([&] { return io::parse_raw_options(a.raw_dims, a.raw_type, a.spacing, a.raw_big_endian); });
     std::unique_ptr<SlabSource> source = comm.agree([&] {
         maybe_fail(comm, "read");
-        return open_source(a.file, a.object, a.grid, raw);
+        return open_source(a.file, a.object, a.grid, raw, a.series, parse_volume(a.volume));
     });
     // Before any work: the ranks' arguments and input are the same.
     check_started_alike(comm, comm.agree([&] { return run_digests(a, method, raw, *source); }));

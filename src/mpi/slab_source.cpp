@@ -79,15 +79,17 @@ private:
 // it alone) and the planes copied.
 class FileSource final : public SlabSource {
 public:
-    FileSource(const std::string& path, const io::RawOptions& raw) : path_(path), raw_(raw) {
-        header_ = io::read_volume_planes(path_, raw_ptr(), {});
+    FileSource(const std::string& path, const io::RawOptions& raw, const std::string& series, io::FrameChoice frame)
+        : path_(path), raw_(raw), series_(series), frame_(frame) {
+        header_ = io::read_volume_planes(path_, raw_ptr(), {}, series_, frame_);
+        io::pick_frame(header_.frames, frame_, nullptr, path_);  // a time series needs --volume T
         dims_ = header_.grid;
-        if (header_.compressed) whole_ = io::read_volume(path_, raw_ptr());
+        if (header_.compressed) whole_ = io::read_volume_file(path_, raw_ptr(), {}, series_, frame_).volume;
     }
     std::array<std::size_t, 3> dims() const override { return dims_; }
     Volume planes(PlaneRange p) const override {
         if (whole_) return copy_planes(*whole_, p);
-        return io::read_volume_planes(path_, raw_ptr(), {p.begin, p.end}).volume;
+        return io::read_volume_planes(path_, raw_ptr(), {p.begin, p.end}, series_, frame_).volume;
     }
     std::string reading() const override {
         return whole_ ? "a compressed stream, decoded whole by each rank" : "by offset, only the planes of each rank";
@@ -114,13 +116,15 @@ private:
                 d.bytes(static_cast<const unsigned char*>(whole_->data()) + k * plane, plane);
                 continue;
             }
-            const Volume v = io::read_volume_planes(path_, raw_ptr(), {k, k + 1}).volume;
+            const Volume v = io::read_volume_planes(path_, raw_ptr(), {k, k + 1}, series_, frame_).volume;
             d.bytes(v.data(), v.size() * sample_size(v.type));
         }
         return d.get();
     }
     std::string path_;
     io::RawOptions raw_;
+    std::string series_;
+    io::FrameChoice frame_;
     io::VolumeFile header_;  // no samples
     std::array<std::size_t, 3> dims_{};
     std::optional<Volume> whole_;
@@ -129,14 +133,15 @@ private:
 }  // namespace
 
 std::unique_ptr<SlabSource> open_source(const std::string& file, const std::string& object, const std::string& grid,
-                                        const io::RawOptions& raw) {
+                                        const io::RawOptions& raw, const std::string& series, io::FrameChoice frame) {
     if (object.empty() == file.empty()) throw Error("extract: give exactly one of FILE or --object NAME[:key=value,...]");
     if (!object.empty()) {
         if (io::given(raw))
             throw Error("extract: --raw-dims, --raw-type and --spacing describe a raw FILE, not an --object");
+        if (!series.empty() || frame) throw Error("extract: --series and --volume choose from a FILE, not an --object");
         return std::make_unique<ObjectSource>(object, grid);
     }
-    return std::make_unique<FileSource>(file, raw);
+    return std::make_unique<FileSource>(file, raw, series, frame);
 }
 
 }  // namespace vkiso::mpi

@@ -64,7 +64,10 @@ public:
 
 // Exactly one of `file` and `object` is given; `raw` describes a raw file
 // (its type empty otherwise). Errors are vkiso extract's.
+// `series` and `frame` choose a DICOM series and a time series' volume, as
+// vkiso extract's --series and --volume T.
 std::unique_ptr<SlabSource> open_source(const std::string& file, const std::string& object, const std::string& grid,
-                                        const io::RawOptions& raw);
+                                        const io::RawOptions& raw, const std::string& series = {},
+                                        io::FrameChoice frame = {});
 
 }  // namespace vkiso::mpi
