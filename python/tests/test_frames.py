@@ -199,3 +199,20 @@ def test_a_bright_spheres_normals_point_out_of_it_under_every_frame(cli, tmp_pat
         face = np.cross(b - a, c - a)
         assert np.all(np.einsum("ij,ij->i", face, (a + b + c) / 3 - centre) > 0), name
         assert np.einsum("ij,ij->i", a, np.cross(b, c)).sum() > 0, name
+
+
+def test_any_frame_gives_the_same_bytes_on_cpu_and_lavapipe(cli, samples, tmp_path):
+    import vkiso
+    if not any(d["lavapipe"] and d["usable"] for d in vkiso.devices()):
+        pytest.skip("no usable lavapipe device (mesa-vulkan-drivers)")
+    for name, affine, how in headers():
+        if name not in ("lia", "rotz-135", "qform-oblique", "sheared"):
+            continue
+        path = tmp_path / f"{name}.nii"
+        write_nifti(str(path), samples, affine, how)
+        outputs = []
+        for device in ("cpu", "lavapipe"):
+            out = tmp_path / f"{name}-{device}.ply"
+            run_cli(cli, "extract", path, "--iso", "49.5", "--method", "mt6", "--device", device, "-q", "-o", out)
+            outputs.append(out.read_bytes())
+        assert outputs[0] == outputs[1], name
