@@ -99,6 +99,16 @@ if(VKISO_VTK_IMPORT EQUAL 0)
              COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/bench/compare_vtk.py --labels --repeats 1
                      --vkiso $<TARGET_FILE:vkiso_cli>)
     set_tests_properties(compare_vtk_labels PROPERTIES TIMEOUT 120)
+    if(VKISO_SANITIZE)
+      # The Python module of a sanitized build needs the ASan runtime first,
+      # as python_tests preloads it (python/CMakeLists.txt).
+      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE VKISO_VTK_LIBASAN
+                      OUTPUT_STRIP_TRAILING_WHITESPACE)
+      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so OUTPUT_VARIABLE VKISO_VTK_LIBSTDCXX
+                      OUTPUT_STRIP_TRAILING_WHITESPACE)
+      set_tests_properties(compare_vtk_labels PROPERTIES ENVIRONMENT
+                           "LD_PRELOAD=${VKISO_VTK_LIBASAN}:${VKISO_VTK_LIBSTDCXX};ASAN_OPTIONS=detect_leaks=0")
+    endif()
   endif()
 else()
   message(STATUS "compare_vtk_smoke: /usr/bin/python3 cannot import vtk and numpy (python3-vtk9); not run")
