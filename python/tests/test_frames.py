@@ -167,8 +167,10 @@ def write_lps(path, data, affine):
 
 @pytest.mark.parametrize("ext", ["nrrd", "mha"])
 def test_the_same_frames_in_lps_nrrd_and_metaimage_land_where_nibabel_puts_them(cli, samples, tmp_path, ext):
+    # A few of the frames (the NIfTI test takes all): permuted, flipped, rotated about each axis, sheared.
+    chosen = ("lia", "perm120-+-", "perm201+++", "rotx30", "roty90", "rotz-135", "sheared")
     for name, affine, how in headers():
-        if how != "sform" or name == "sheared" and ext == "mha":
+        if name not in chosen or name == "sheared" and ext == "mha":
             continue
         path = tmp_path / f"{name}.{ext}"
         write_lps(path, samples, affine)
