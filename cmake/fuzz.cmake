@@ -13,7 +13,7 @@ set(VKISO_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=und
 file(GLOB VKISO_FUZZ_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/io/volume/*.cpp
      ${CMAKE_SOURCE_DIR}/src/io/mesh/*.cpp)
 add_library(vkiso_io_fuzz STATIC ${VKISO_FUZZ_IO_SOURCES} ${CMAKE_SOURCE_DIR}/src/core/volume.cpp
-            ${CMAKE_SOURCE_DIR}/src/core/sizes.cpp)
+            ${CMAKE_SOURCE_DIR}/src/core/sizes.cpp ${CMAKE_SOURCE_DIR}/src/core/frame.cpp)
 # The generated public header (vkiso/methods.hpp) comes with the tables.
 target_include_directories(vkiso_io_fuzz PUBLIC ${CMAKE_SOURCE_DIR}/include ${VKISO_GENERATED_PUBLIC} ${CMAKE_SOURCE_DIR}/src)
 add_dependencies(vkiso_io_fuzz vkiso_tables)
