@@ -26,7 +26,8 @@ $SUDO apt-get install -y --no-install-recommends python3-vtk9 python3-numpy
 $SUDO apt-get install -y --no-install-recommends libpng-dev pybind11-dev python3-dev python3-pytest python3-skimage \
   libopenmpi-dev openmpi-bin
 # TIFF stacks (issue 28): libtiff; tifffile writes the stacks tests/mpi_extract.sh
-# and bench/tiff_vs_nifti.sh read (with nibabel, for the latter).
+# and bench/tiff_vs_nifti.sh read. World frames (issue 28): nibabel writes the
+# headers python/tests/test_frames.py and tests/mpi_extract.sh check against.
 $SUDO apt-get install -y --no-install-recommends libtiff-dev python3-tifffile python3-nibabel
 # DICOM series (issue 28): GDCM to read them; its gdcmconv and pydicom to
 # write the tests' series (tests/write_dicom.py).
