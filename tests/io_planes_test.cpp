@@ -133,7 +133,7 @@ TEST(ReadVolumePlanes, UncompressedSamplesOutsideTheSpanAreNotRead) {
         EXPECT_THROW(io::read_volume_file(dir / file), Error) << file;
         const Volume got = io::read_volume_planes(dir / file, nullptr, {2, 4}).volume;
         std::vector<float> g = test::floats_of(got);
-        if (std::string(file) == "z.nii") {  // flipped in memory: planes 2-3 of the grid are file planes 3-2
+        if (std::string(file) == "z.nii") {  // stored z-reversed (its frame steps back): its planes 2-3 are the field's 3-2
             std::vector<float> mirrored(g.begin() + 63, g.end());
             mirrored.insert(mirrored.end(), g.begin(), g.begin() + 63);
             g = mirrored;

@@ -811,7 +811,7 @@ Series arrange(std::vector<FileHeader> files, const std::string& name) {
                                 ras({col[0] * first.pixel_spacing[0], col[1] * first.pixel_spacing[0],
                                      col[2] * first.pixel_spacing[0]}),
                                 ras(mean)};
-    L.frame = world_frame(axes, ras(position(s.slices[0])), L.dims,
+    L.frame = world_frame(axes, ras(position(s.slices[0])),
                           FrameField{name, "ImageOrientationPatient/ImagePositionPatient", "vector"});
 
     // The scale: one for all, or per slice.

@@ -126,7 +126,7 @@ VolumeFile parse_metaimage(std::string_view bytes, const std::string& name, cons
     flip_lps_ras(axes, origin);
     source += " (LPS)";
     if (const std::string* o = field("AnatomicalOrientation")) source += ", AnatomicalOrientation " + *o;
-    const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, dims, frame_field)};
+    const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, frame_field)};
 
     const std::string& file = required("ElementDataFile");
     std::optional<DataFile> separate;

@@ -288,7 +288,7 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
     for (int a = 0; a < 3; ++a)
         for (int w = 0; w < 3; ++w)
             if (!std::isfinite(axes[a][w])) throw Error(name + ": the NIfTI " + source + " is not finite");
-    layout.frame = world_frame(axes, origin, layout.dims, field);
+    layout.frame = world_frame(axes, origin, field);
 
     const std::string format = f.version == 1 ? "NIfTI-1" : "NIfTI-2";
     if (gzip && header_only(planes))

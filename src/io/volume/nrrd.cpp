@@ -356,7 +356,7 @@ VolumeFile parse_nrrd(std::string_view bytes, const std::string& name, const std
         for (int a = 0; a < 3; ++a) axes[a][a] = 1.0;
         source = "no spacing given: 1, origin 0";
     }
-    const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, dims, frame_field)};
+    const SampleLayout layout{dims, *type, big_endian, {}, world_frame(axes, origin, frame_field)};
 
     // Where the data is: after the blank line, or in a detached file.
     std::optional<DataFile> detached;

@@ -47,7 +47,7 @@ VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawO
     require_data_size(bytes.size(), extent.bytes, name);
     std::array<std::array<double, 3>, 3> axes{};
     for (int a = 0; a < 3; ++a) axes[a][a] = raw.spacing[a];
-    const SampleLayout layout{raw.dims, *type, raw.big_endian, {}, world_frame(axes, {}, raw.dims, {name, "--spacing", "spacing"})};
+    const SampleLayout layout{raw.dims, *type, raw.big_endian, {}, world_frame(axes, {}, {name, "--spacing", "spacing"})};
     VolumeFile f = volume_file(place_samples(bytes, layout, planes, name, progress, mapped), layout, "raw", "", false);
     f.frame = "--spacing, origin 0";
     return f;

@@ -389,7 +389,7 @@ SampleLayout layout_of(const Page& p, std::size_t planes, const Spacing& s, cons
     const std::array<std::size_t, 3> dims{p.width, p.height, planes};
     std::array<std::array<double, 3>, 3> axes{};
     for (int a = 0; a < 3; ++a) axes[a][a] = s.step[a];
-    return {dims, p.type, false, {}, world_frame(axes, {0, 0, 0}, dims, FrameField{name, "spacing", "spacing"})};
+    return {dims, p.type, false, {}, world_frame(axes, {0, 0, 0}, FrameField{name, "spacing", "spacing"})};
 }
 
 void refuse_hyperstack(const std::optional<ImageJ>& ij, const std::string& name) {

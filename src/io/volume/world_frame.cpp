@@ -9,7 +9,7 @@
 namespace vkiso::io {
 
 WorldFrame world_frame(const std::array<std::array<double, 3>, 3>& axes, const std::array<double, 3>& origin,
-                       const std::array<std::size_t, 3>& /*dims*/, const FrameField& from) {
+                       const FrameField& from) {
     const auto refuse = [&](const std::string& why) {
         throw Error(from.file + ": " + from.field + ": " + why + " (singular frame)");
     };

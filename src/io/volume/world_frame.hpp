@@ -41,11 +41,11 @@ struct FrameField {
 };
 
 // axes[a] is the RAS world step from sample index a to a+1 (a column of the
-// affine); origin the world position of sample (0, 0, 0); dims the grid's
-// samples per axis. Throws vkiso::Error "FILE: FIELD: ... (singular frame)"
-// when the steps are not finite or do not span three dimensions.
+// affine); origin the world position of sample (0, 0, 0). Throws
+// vkiso::Error "FILE: FIELD: ... (singular frame)" when the steps are not
+// finite or do not span three dimensions.
 WorldFrame world_frame(const std::array<std::array<double, 3>, 3>& axes, const std::array<double, 3>& origin,
-                       const std::array<std::size_t, 3>& dims, const FrameField& from);
+                       const FrameField& from);
 
 // Negates the x and y of every step and of the origin: LPS (DICOM, ITK)
 // to RAS, and back.
