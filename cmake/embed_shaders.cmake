@@ -32,6 +32,9 @@ foreach(method IN LISTS VKISO_METHODS)
   vkiso_shader(classify_${method} classify.comp -DVKISO_METHOD=VKISO_METHOD_${M})
   vkiso_shader(generate_${method} generate.comp -DVKISO_METHOD=VKISO_METHOD_${M})
 endforeach()
+# Label maps (shaders/labels.glsl): Marching Cubes' scheme on a label's indicator.
+vkiso_shader(classify_labels classify.comp -DVKISO_METHOD=VKISO_METHOD_MC -DVKISO_LABELS=1)
+vkiso_shader(generate_labels generate.comp -DVKISO_METHOD=VKISO_METHOD_MC -DVKISO_LABELS=1)
 # Every other shaders/<pass>.comp once, as spirv::<pass>: a new pass's
 # shader is compiled and embedded by being there.
 file(GLOB VKISO_PASS_SHADERS CONFIGURE_DEPENDS ${VKISO_SHADER_DIR}/*.comp)

@@ -91,6 +91,12 @@
 // rest are storage buffers). With VKISO_POINT_BINDINGS, what a pass may bind
 // at most: the device limits checked (context.cpp).
 #define VKISO_POINT_TEXEL_BINDINGS 10
+// The label table's layout (src/gpu/label_cuts.hpp), in words after the
+// case tables (tables.glsl's kLabelCutsFirst): its cases' first entries,
+// the cube's faces' corners, then its entries.
+#define VKISO_LABEL_FACE_CORNERS 256
+#define VKISO_LABEL_ENTRIES 280
+#define VKISO_LABEL_ENTRY_WORDS 9
 // Bytes of a texel of VKISO_BINDING_SAMPLE_BLOCKS: sample buffers are whole blocks.
 #define VKISO_SAMPLE_BLOCK_BYTES 16
 // The point passes read the tables through texel fetches, and on a CPU
@@ -158,6 +164,12 @@ VKISO_STRUCT PointPass {
     // span, as far away in y and z as its near points' samples: y low, y
     // high, z low and z high, a signed byte each from the lowest.
     uint near_rows;
+    // Label maps (classify_labels, generate_labels): the label whose surface
+    // is extracted, the samples read as its indicator (1 where they hold it,
+    // else 0) at iso 0.5; and 1 where neighbouring labels share their faces
+    // (LabelOptions::shared_faces), 0 for each label's own MC case.
+    float label;
+    uint label_faces;
 };
 
 // An active span, as COMPACT lists it: where its first point is, worked

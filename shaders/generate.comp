@@ -110,7 +110,11 @@ void generate(uint batch, uint listed) {
         for (int k = 0; k < 3 * int(owned); ++k) {
             // A word of four references every fourth index (a loop, not an
             // if: the same turn for every lane, and skipped by all three others).
+#ifdef VKISO_LABELS
+            for (bool next = (k & 3) == 0; next; next = false) refs = label_triangle_refs(c, k >> 2);  // (c: the label cut's entry)
+#else
             for (bool next = (k & 3) == 0; next; next = false) refs = CUBE_TRIANGLE_REFS(4 * c + (k >> 2));
+#endif
             indices[w++] = vertex_id(p, (refs >> (8 * (k & 3))) & 0xff);
         }
 #else

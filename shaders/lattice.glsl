@@ -16,11 +16,20 @@
 
 // A sample of the slab's type from its bits (zero-extended) as the reference
 // reads it (VolumeView::at): integers exactly, floats with denormals flushed.
-float sample_from_bits(uint bits) {
+float stored_from_bits(uint bits) {
     if (SAMPLE_TYPE == VKISO_SAMPLE_F32) return flush_denormal(uintBitsToFloat(bits));
     if (SAMPLE_TYPE == VKISO_SAMPLE_I8) return float(int(bits << 24u) >> 24);
     if (SAMPLE_TYPE == VKISO_SAMPLE_I16) return float(int(bits << 16u) >> 16);
     return float(bits);  // u8, u16
+}
+// The sample as the lattice reads it: as stored, or in a label map's shaders
+// (VKISO_LABELS) the label's indicator, as reference/labels.cpp makes it.
+float sample_from_bits(uint bits) {
+#ifdef VKISO_LABELS
+    return stored_from_bits(bits) == pc.label ? 1.0 : 0.0;
+#else
+    return stored_from_bits(bits);
+#endif
 }
 
 // The bits of sample j of a 32-bit word of samples, the first in the low bits.
@@ -32,16 +41,17 @@ uint word_sample_bits(uint word, uint j) {
     return (word >> (j * bits)) & ((1u << bits) - 1u);
 }
 
-// Sample `index` of the slab's sample planes as float.
-float sample_value(uint index) {
+// The bits of sample `index` of the slab's sample planes.
+uint sample_bits(uint index) {
     index += pc.sample_offset;
-    if (SAMPLE_TEXELS != 0) return sample_from_bits(texelFetch(sample_texels, int(index)).x);
-    return sample_from_bits(word_sample_bits(sample_words[index / kSamplesPerWord], index % kSamplesPerWord));
+    if (SAMPLE_TEXELS != 0) return texelFetch(sample_texels, int(index)).x;
+    return word_sample_bits(sample_words[index / kSamplesPerWord], index % kSamplesPerWord);
 }
+// Sample `index` as float.
+float sample_value(uint index) { return sample_from_bits(sample_bits(index)); }
 
-float sample_at(int i, int j, int k) {
-    return sample_value(uint(i) + pc.nx * (uint(j) + pc.ny * (uint(k) - pc.sample_begin)));
-}
+uint sample_index(int i, int j, int k) { return uint(i) + pc.nx * (uint(j) + pc.ny * (uint(k) - pc.sample_begin)); }
+float sample_at(int i, int j, int k) { return sample_value(sample_index(i, j, k)); }
 
 // Mirrors Lattice::exists. (Written out per axis here: llvmpipe spills
 // vectors indexed at run time to memory, which costs more than the maths.)

@@ -11,6 +11,9 @@ bool has_cell(ivec3 p) { return p.x < int(pc.nx) - 1 && p.y < int(pc.ny) - 1 && 
 
 // The method's own file, shaders/<method>.glsl (the list is generated).
 #include "vkiso/method_scheme.glsl"
+#ifdef VKISO_LABELS
+#include "labels.glsl"
+#endif
 
 // Which of the lattice points near grid point p (the generator numbers them
 // per method) exist and are inside: worked out once per point, then every
@@ -88,7 +91,11 @@ struct Owned {
     uint cut_extras;
 };
 Owned owned_triangles(ivec3 p, Near near) {
-#if VKISO_KIND == VKISO_KIND_CUBE
+#if defined(VKISO_LABELS)
+    // The label cut's entry in place of the case (entry 0, case 0's, has no triangles).
+    const int c = has_cell(p) ? label_cut(p, uint(CUBE_CASE(near.inside))) : 0;
+    return Owned(uint(label_triangle_count(c)), uint(c) << kCutCaseShift);
+#elif VKISO_KIND == VKISO_KIND_CUBE
     const int c = has_cell(p) ? CUBE_CASE(near.inside) : 0;  // case 0 has no triangles
     return Owned(uint(CUBE_TRIANGLE_COUNT(c)), uint(c) << kCutCaseShift);
 #else

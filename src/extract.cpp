@@ -3,6 +3,7 @@
 #include <vkiso/vkiso.hpp>
 
 #include <backend/backend.hpp>
+#include <backend/labels.hpp>
 #include <core/device.hpp>
 #include <core/sizes.hpp>
 #include <reference/reference.hpp>
@@ -142,6 +143,32 @@ Mesh Device::extract(const ResidentVolume& volume, const ExtractOptions& options
                             [&](backend::Report* report, std::vector<PlaneOffset>* planes) {
                                 return state_->backend->extract(resident, options.iso, options.method, report, planes);
                             });
+}
+
+std::map<std::int64_t, Mesh> Device::extract_labels(const VolumeView& volume, const LabelOptions& options, ExtractInfo* info) {
+    const auto start = Clock::now();
+    const backend::LabelRequest request = backend::label_request(volume, options);
+    backend::Report report;
+    std::vector<Mesh> meshes =
+        state_->backend->extract_labels(volume, request.values, request.labels, options.shared_faces, info ? &report : nullptr);
+    std::map<std::int64_t, Mesh> out;
+    for (std::size_t l = 0; l < request.chosen.size(); ++l) {
+        transform_mesh(meshes[l], volume.frame);
+        if (options.inside == Inside::above) reverse_facing(meshes[l]);
+        out.emplace(request.chosen[l], std::move(meshes[l]));
+    }
+    if (info) {
+        *info = ExtractInfo{};
+        info->device = state_->backend->label();
+        info->fallback = state_->fallback;
+        info->notes = state_->backend->notes();
+        info->setup_seconds = state_->setup_seconds;
+        info->seconds = seconds_since(start);
+        info->passes = std::move(report.passes);
+        info->counts = {{"labels", request.chosen.size()}};
+        info->counts.insert(info->counts.end(), report.counts.begin(), report.counts.end());
+    }
+    return out;
 }
 
 Mesh extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info) {

@@ -36,6 +36,7 @@ vkiso_gpu_test(mpi_slabs_test)
 vkiso_gpu_test(io_time_series_test)  # lavapipe: a time series' meshes equal cpu's
 target_link_libraries(mpi_slabs_test PRIVATE vkiso_slabs)
 vkiso_gpu_test(render_test)
+vkiso_gpu_test(gpu_labels_test)  # issue 28: label maps on lavapipe, the CPU's bytes
 # The GPU identity tests again at lavapipe's other subgroup sizes: 4 and 16
 # lanes (8 is the default on AVX2). Synchronization validation stays on. The
 # two largest volumes (ch2, 135 MB) run at size 8 only: they take the same

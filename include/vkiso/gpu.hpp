@@ -376,6 +376,15 @@ public:
     Mesh extract(const ResidentVolume& volume, float iso, Method method, PassReport* report = nullptr,
                  std::vector<PlaneOffset>* planes = nullptr);
 
+    // A label map's surface of the label whose samples equal `label`
+    // (discrete Marching Cubes, docs/labels.md): the mesh extract_labels()
+    // gives that label on the CPU, byte for byte on lavapipe, on the grid
+    // and facing into the label (LabelOptions::inside below). The resident
+    // volume's min/max structure serves every label: upload once, extract
+    // each label in turn.
+    Mesh extract_label(const VolumeView& volume, float label, bool shared_faces = true, PassReport* report = nullptr);
+    Mesh extract_label(const ResidentVolume& volume, float label, bool shared_faces = true, PassReport* report = nullptr);
+
     // Records the extraction of `volume` at `iso` with `method` into the
     // caller's command buffer `cmd` (recording, from a pool of a queue family
     // with compute, on this Context's device), writing `target` (DrawTarget

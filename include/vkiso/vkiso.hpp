@@ -326,6 +326,8 @@ private:
     std::unique_ptr<State> state_;
 };
 
+struct LabelOptions;
+
 // A device made ready before the volume exists: for a GPU, its Vulkan
 // context and the pipelines of each method and sample type prepared; for
 // "cpu" and "reference", nothing to make. Preparing first, then reading the
@@ -357,6 +359,10 @@ public:
     // reading or uploading the samples again. Throws vkiso::Error for a
     // volume another device uploaded, or one moved from.
     Mesh extract(const ResidentVolume& volume, const ExtractOptions& options, ExtractInfo* info = nullptr);
+    // extract_labels(volume, options, info) on this device (options.device
+    // is not read).
+    std::map<std::int64_t, Mesh> extract_labels(const VolumeView& volume, const LabelOptions& options,
+                                                ExtractInfo* info = nullptr);
 
     const std::string& label() const;     // the device that extracts, e.g. "cpu" (ExtractInfo::device)
     const std::string& fallback() const;  // ExtractInfo::fallback
@@ -377,10 +383,10 @@ struct LabelOptions {
     // The labels to extract; empty: every value the volume holds but 0 (the
     // background, as VTK users expect). Each must be present in the volume.
     std::vector<std::int64_t> labels;
-    // "cpu" (all cores) or "reference" (the one-thread oracle, the same
-    // bytes); "auto" runs on "cpu" and says so in ExtractInfo::fallback.
-    // Vulkan devices ("lavapipe", "gpu", "gpu:K") are refused: label maps have
-    // no GPU path yet.
+    // As ExtractOptions::device: "cpu" (all cores), "reference" (the
+    // one-thread oracle) or a Vulkan device ("lavapipe", "gpu", "gpu:K",
+    // "auto"), every one the same bytes. A Vulkan device keeps the volume
+    // resident and extracts the labels one after the other from it.
     std::string device = "cpu";
     // true: neighbouring labels' surfaces coincide exactly wherever a cell holds
     // two values (and every face's cut is decided by its values alone); false:
@@ -405,7 +411,7 @@ std::vector<std::int64_t> labels_present(const VolumeView& volume);
 // vertex and triangle order as extract()'s; each mesh mapped by the
 // volume's frame as extract() maps its mesh (transform_mesh).
 // Throws vkiso::Error for a bad or non-integer volume, a label not present
-// (naming it) or a refused device.
+// (naming it) or an unknown or unusable device.
 std::map<std::int64_t, Mesh> extract_labels(const VolumeView& volume, const LabelOptions& options = {},
                                             ExtractInfo* info = nullptr);
 

@@ -61,12 +61,24 @@ def test_refusals():
         vkiso.extract_labels(a)
     with pytest.raises(vkiso.Error, match="not in the volume"):
         vkiso.extract_labels(two_boxes(), [1, 7])
-    with pytest.raises(vkiso.Error, match="no Vulkan path yet"):
-        vkiso.extract_labels(two_boxes(), device="lavapipe")
+    with pytest.raises(vkiso.Error, match="unknown device"):
+        vkiso.extract_labels(two_boxes(), device="gpu-ish")
     with pytest.raises(ValueError):
         vkiso.extract_labels(two_boxes(), [])
-    m = vkiso.extract_labels(two_boxes(), device="auto")
-    assert m[1].fallback  # it says it ran on the CPU
+
+
+def test_lavapipe_gives_the_cpu_bytes():
+    rng = np.random.default_rng(7)
+    a = rng.integers(0, 5, size=(18, 15, 12)).astype(np.int16) * 3 - 2
+    for shared in (True, False):
+        cpu = vkiso.extract_labels(a, shared_faces=shared, spacing=(0.5, 1, 2))
+        gpu = vkiso.extract_labels(a, shared_faces=shared, spacing=(0.5, 1, 2), device="lavapipe")
+        assert sorted(gpu) == sorted(cpu)
+        for label, mesh in cpu.items():
+            assert gpu[label].device.startswith("lavapipe")
+            assert gpu[label].positions.tobytes() == mesh.positions.tobytes()
+            assert gpu[label].normals.tobytes() == mesh.normals.tobytes()
+            assert gpu[label].triangles.tobytes() == mesh.triangles.tobytes()
 
 
 def vtk_counts(a, labels):

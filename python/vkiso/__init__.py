@@ -199,8 +199,8 @@ def extract_labels(volume, labels=None, spacing=(1, 1, 1), origin=(0, 0, 0), dev
     two labels their triangles coincide exactly (docs/labels.md).
     `shared_faces=False`: every label its own Marching Cubes case everywhere,
     as VTK's vtkDiscreteFlyingEdges3D. `device`: "cpu" (all cores),
-    "reference" (the oracle, the same bytes) or "auto" (runs on cpu: label maps
-    have no Vulkan path yet; "lavapipe" and "gpu" are refused).
+    "reference" (the oracle), "lavapipe", "gpu", "gpu:K" or "auto", every one
+    the same bytes (a Vulkan device keeps the volume resident for all labels).
     """
     a = _as_volume(volume, order)
     if labels is None or (isinstance(labels, str) and labels == "all"):

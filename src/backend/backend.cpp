@@ -3,10 +3,14 @@
 #include "backend.hpp"
 
 #include <cpu/cpu.hpp>
+#include <cpu/labels.hpp>
+#include <reference/labels.hpp>
 #include <reference/reference.hpp>
 #include <vkiso/gpu.hpp>
 
+#include <algorithm>
 #include <cstring>
+#include <optional>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -67,6 +71,11 @@ public:
                  std::vector<PlaneOffset>* planes) override {
         return extract(host_resident(volume).view(), iso, method, report, planes);
     }
+    std::vector<Mesh> extract_labels(const VolumeView& volume, std::span<const float>, std::span<const float> labels,
+                                     bool shared_faces, Report* report) override {
+        if (report) *report = {};
+        return reference::extract_labels(volume, labels, shared_faces);
+    }
 };
 
 // The fast CPU path's resident volume: cpu::ResidentVolume over the samples.
@@ -105,7 +114,33 @@ public:
         if (report) *report = cpu_report(s);
         return mesh;
     }
+    std::vector<Mesh> extract_labels(const VolumeView& volume, std::span<const float> values, std::span<const float> labels,
+                                     bool shared_faces, Report* report) override {
+        cpu::LabelCounts c;
+        std::vector<Mesh> meshes = cpu::extract_labels(volume, values, labels, shared_faces, 0, &c);
+        if (report)
+            *report = {{},
+                       {{"cells_two_values", c.cells_two_values},
+                        {"cells_three_values", c.cells_three_values},
+                        {"label_cells_loops", c.label_cells_loops},
+                        {"label_cells_lower_face", c.label_cells_lower_face}}};
+        return meshes;
+    }
 };
+
+// `part`'s passes and counts added to `sum`'s, by name.
+void add_report(Report& sum, const Report& part) {
+    for (const auto& [name, seconds] : part.passes) {
+        auto it = std::find_if(sum.passes.begin(), sum.passes.end(), [&](const auto& p) { return p.first == name; });
+        if (it == sum.passes.end()) sum.passes.emplace_back(name, seconds);
+        else it->second += seconds;
+    }
+    for (const auto& [name, count] : part.counts) {
+        auto it = std::find_if(sum.counts.begin(), sum.counts.end(), [&](const auto& p) { return p.first == name; });
+        if (it == sum.counts.end()) sum.counts.emplace_back(name, count);
+        else it->second += count;
+    }
+}
 
 struct GpuResident : Resident {
     gpu::ResidentVolume volume;
@@ -153,6 +188,27 @@ public:
         const auto* r = dynamic_cast<const GpuResident*>(&volume);
         if (!r || r->owner != extractor_.get()) throw Error("extract: the resident volume was uploaded to another device");
         return extractor_->extract(r->volume, iso, method, report, planes);
+    }
+    // The volume uploaded once, its min/max structure serving every label;
+    // one that cannot stay resident is read in slabs for each label instead.
+    std::vector<Mesh> extract_labels(const VolumeView& volume, std::span<const float>, std::span<const float> labels,
+                                     bool shared_faces, Report* report) override {
+        if (report) *report = {};
+        std::optional<gpu::ResidentVolume> resident;
+        try {
+            resident = extractor_->upload(volume);
+        } catch (const Error&) {
+            resident.reset();  // (a plane too large for one slab fails again below, with its message)
+        }
+        std::vector<Mesh> meshes;
+        meshes.reserve(labels.size());
+        for (const float label : labels) {
+            Report part;
+            meshes.push_back(resident ? extractor_->extract_label(*resident, label, shared_faces, report ? &part : nullptr)
+                                      : extractor_->extract_label(volume, label, shared_faces, report ? &part : nullptr));
+            if (report) add_report(*report, part);
+        }
+        return meshes;
     }
     std::vector<std::string> notes() const override {
         const std::string& note = extractor_->pipeline_cache_note();

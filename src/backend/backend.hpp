@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -65,6 +66,13 @@ public:
     // from this backend's upload.
     virtual Mesh extract(const Resident& volume, float iso, Method method, Report* report,
                          std::vector<PlaneOffset>* planes) = 0;
+
+    // One mesh per label of `labels` (each a value of `values`, the volume's
+    // distinct values ascending) of `volume` (validated): discrete Marching
+    // Cubes (reference/labels.cpp), on the grid, facing into each label;
+    // with `report`, the passes of all of them together.
+    virtual std::vector<Mesh> extract_labels(const VolumeView& volume, std::span<const float> values,
+                                             std::span<const float> labels, bool shared_faces, Report* report) = 0;
 
     // What the caller may want to show and the extraction did not need (a
     // pipeline cache file that was skipped).

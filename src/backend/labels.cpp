@@ -1,19 +1,15 @@
 // The front door of label maps (issue 28, vkiso.hpp's extract_labels): the
-// checks of a label map, the labels chosen, and the device that runs them
-// (the reference or the fast CPU path; no Vulkan path yet).
-#include <vkiso/vkiso.hpp>
+// checks of a label map and the labels chosen; Device::extract_labels
+// (src/extract.cpp) runs them on its backend.
+#include "labels.hpp"
 
-#include <core/device.hpp>
 #include <core/samples.hpp>
-#include <cpu/labels.hpp>
-#include <reference/labels.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <string>
 
-namespace vkiso {
+namespace vkiso::backend {
 
 namespace {
 
@@ -56,62 +52,42 @@ std::vector<float> distinct_values(const VolumeView& volume) {
 
 }  // namespace
 
-std::vector<std::int64_t> labels_present(const VolumeView& volume) {
-    std::vector<std::int64_t> out;
-    for (const float v : distinct_values(volume)) out.push_back(std::int64_t(v));
-    return out;
-}
-
-std::map<std::int64_t, Mesh> extract_labels(const VolumeView& volume, const LabelOptions& options, ExtractInfo* info) {
-    const DeviceSpec spec = parse_device(options.device);
-    if (spec.vulkan() && spec.kind != DeviceSpec::Kind::automatic)
-        throw Error("extract_labels: device '" + spec.text +
-                    "': label maps run on the CPU only (cpu, reference or auto); they have no Vulkan path yet");
-    const auto start = std::chrono::steady_clock::now();
-    const std::vector<float> values = distinct_values(volume);
-    std::vector<std::int64_t> chosen = options.labels;
-    if (chosen.empty()) {
-        for (const float v : values)
-            if (v != 0.0f) chosen.push_back(std::int64_t(v));
+LabelRequest label_request(const VolumeView& volume, const LabelOptions& options) {
+    LabelRequest r;
+    r.values = distinct_values(volume);
+    r.chosen = options.labels;
+    if (r.chosen.empty()) {
+        for (const float v : r.values)
+            if (v != 0.0f) r.chosen.push_back(std::int64_t(v));
     } else {
-        std::sort(chosen.begin(), chosen.end());
-        chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
+        std::sort(r.chosen.begin(), r.chosen.end());
+        r.chosen.erase(std::unique(r.chosen.begin(), r.chosen.end()), r.chosen.end());
         std::vector<std::int64_t> missing;
-        for (const std::int64_t l : chosen)
-            if (!std::binary_search(values.begin(), values.end(), float(l)) || std::abs(double(l)) >= kMaxFloatLabel)
+        for (const std::int64_t l : r.chosen)
+            if (!std::binary_search(r.values.begin(), r.values.end(), float(l)) || std::abs(double(l)) >= kMaxFloatLabel)
                 missing.push_back(l);
         if (!missing.empty())
             throw Error(std::string("extract_labels: ") + (missing.size() == 1 ? "label " : "labels ") + list(missing) +
                         (missing.size() == 1 ? " is" : " are") + " not in the volume");
     }
-    std::vector<float> labels;
-    for (const std::int64_t l : chosen) labels.push_back(float(l));
+    for (const std::int64_t l : r.chosen) r.labels.push_back(float(l));
+    return r;
+}
 
-    std::vector<Mesh> meshes;
-    cpu::LabelCounts counts;
-    const bool reference = spec.kind == DeviceSpec::Kind::reference;
-    if (reference) meshes = reference::extract_labels(volume, labels, options.shared_faces);
-    else meshes = cpu::extract_labels(volume, values, labels, options.shared_faces, 0, &counts);
-    std::map<std::int64_t, Mesh> out;
-    for (std::size_t l = 0; l < chosen.size(); ++l) {
-        transform_mesh(meshes[l], volume.frame);
-        if (options.inside == Inside::above) reverse_facing(meshes[l]);
-        out.emplace(chosen[l], std::move(meshes[l]));
-    }
-    if (info) {
-        *info = ExtractInfo{};
-        info->device = reference ? "reference" : "cpu";
-        if (spec.kind == DeviceSpec::Kind::automatic)
-            info->fallback = "label maps have no Vulkan path yet; extracted on cpu";
-        info->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        info->counts = {{"labels", chosen.size()}};
-        if (!reference)
-            info->counts.insert(info->counts.end(), {{"cells_two_values", counts.cells_two_values},
-                                                     {"cells_three_values", counts.cells_three_values},
-                                                     {"label_cells_loops", counts.label_cells_loops},
-                                                     {"label_cells_lower_face", counts.label_cells_lower_face}});
-    }
+}  // namespace vkiso::backend
+
+namespace vkiso {
+
+std::vector<std::int64_t> labels_present(const VolumeView& volume) {
+    std::vector<std::int64_t> out;
+    for (const float v : backend::label_request(volume, {}).values) out.push_back(std::int64_t(v));
     return out;
+}
+
+std::map<std::int64_t, Mesh> extract_labels(const VolumeView& volume, const LabelOptions& options, ExtractInfo* info) {
+    volume.validate("label map");  // before a Vulkan context is made for nothing
+    Device device(options.device);
+    return device.extract_labels(volume, options, info);
 }
 
 }  // namespace vkiso

@@ -246,8 +246,9 @@ void run_render(const RenderArgs& a) {
         volume = std::move(file.volume);
         place_in_space(volume, &file.world, a.space);
         if (!a.labels.empty()) {
-            // Label maps have no GPU path yet: their surfaces are made on the
-            // host's cores, in the world, facing out of each label.
+            // Label maps' surfaces are made on the host's cores (the same
+            // bytes as a Vulkan device's, and drawn from the host's meshes
+            // either way), in the world, facing out of each label.
             LabelOptions lo;
             lo.device = "cpu";
             lo.inside = inside;

@@ -62,6 +62,12 @@ Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, 
                         std::vector<PlaneOffset>* planes) {
     return engine_->extract(volume, iso, method, report, planes);
 }
+Mesh Extractor::extract_label(const VolumeView& volume, float label, bool shared_faces, PassReport* report) {
+    return engine_->extract_label(volume, {label, shared_faces}, report);
+}
+Mesh Extractor::extract_label(const ResidentVolume& volume, float label, bool shared_faces, PassReport* report) {
+    return engine_->extract_label(volume, {label, shared_faces}, report);
+}
 void Extractor::record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso, Method method, const DrawTarget& target) {
     engine_->record(cmd, volume, iso, method, target);
 }

@@ -19,6 +19,8 @@
 // are timed by name (PassTimer).
 #include "extractor.hpp"
 
+#include "label_cuts.hpp"
+
 #include "vulkan.hpp"
 
 #include <core/denormal.hpp>
@@ -43,9 +45,10 @@ namespace vkiso::gpu {
 namespace {
 
 // Vulkan lets every device's texel buffers hold 65,536 elements.
-static_assert(tables::kGpuTables.size() <= 65536, "the tables must fit the least maxTexelBufferElements");
-static_assert(sizeof(PointPass) == 120 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108 &&
-                  offsetof(PointPass, near_rows) == 116 && sizeof(PointPass) <= 128,  // (128: what Vulkan promises)
+constexpr std::size_t kMostTableWords = 65536;
+static_assert(sizeof(PointPass) == 128 && offsetof(PointPass, nx) == 48 && offsetof(PointPass, index_capacity) == 108 &&
+                  offsetof(PointPass, near_rows) == 116 && offsetof(PointPass, label_faces) == 124 &&
+                  sizeof(PointPass) <= 128,  // (128: what Vulkan promises)
               "PointPass must match the GLSL std430 push-constant layout");
 static_assert(sizeof(Work) == 124, "Work must match the GLSL std430 layout");
 
@@ -208,12 +211,16 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache, co
             throw Error("'" + context_.info().name + "' cannot read uniform texel buffers of format " + std::to_string(int(f)) +
                         ", which Vulkan requires of every device");
     for (int type = 0; type < VKISO_SAMPLE_TYPES; ++type) texel_types_[std::size_t(type)] = reads_uniform_texels(pd, texel_format(type));
-    tables_ = Buffer(context_, sizeof tables::kGpuTables, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | kTransfers);
-    context_.submit_and_wait([&](VkCommandBuffer cmd) {
-        record_upload(cmd, tables_, tables::kGpuTables.data(), sizeof tables::kGpuTables);
-    });
+    // The case tables, then the label cuts (tables.glsl's kLabelCutsFirst).
+    std::vector<std::int32_t> words(tables::kGpuTables.begin(), tables::kGpuTables.end());
+    const std::vector<std::int32_t> cuts = label_cuts();
+    words.insert(words.end(), cuts.begin(), cuts.end());
+    if (words.size() > kMostTableWords) throw Error("internal: the tables exceed the least maxTexelBufferElements");
+    const VkDeviceSize table_bytes = words.size() * sizeof(std::int32_t);
+    tables_ = Buffer(context_, table_bytes, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | kTransfers);
+    context_.submit_and_wait([&](VkCommandBuffer cmd) { record_upload(cmd, tables_, words.data(), table_bytes); });
     upload_ = {};
-    tables_view_ = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_SINT, sizeof tables::kGpuTables);
+    tables_view_ = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_SINT, table_bytes);
     bindings_.set(VKISO_BINDING_TABLES, tables_view_.get());
     // What the texel bindings hold while the passes read their storage
     // buffers: a shader that reads a buffer either way (a specialization
@@ -413,6 +420,20 @@ Mesh Engine::extract(const ResidentVolume& volume, float iso, Method method, Pas
     const ResidentData& data = resident_data(volume);
     const Source source{data.sample_type, nullptr, &data};
     return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, volume.first_plane}, iso, method, report, planes);
+}
+
+Mesh Engine::extract_label(const VolumeView& volume, const LabelCut& cut, PassReport* report) {
+    volume.validate();
+    const Source source{device_type(volume.type), static_cast<const unsigned char*>(volume.data), nullptr};
+    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, volume.first_plane}, 0.5f, Method::mc, report,
+               nullptr, &cut);
+}
+
+Mesh Engine::extract_label(const ResidentVolume& volume, const LabelCut& cut, PassReport* report) {
+    const ResidentData& data = resident_data(volume);
+    const Source source{data.sample_type, nullptr, &data};
+    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, volume.first_plane}, 0.5f, Method::mc, report,
+               nullptr, &cut);
 }
 
 const ResidentData& Engine::resident_data(const ResidentVolume& volume) {
@@ -615,11 +636,13 @@ void Engine::submit(Record record) {
     timer_.collect();
 }
 
-Engine::Extraction Engine::begin_extraction(const Source& source, const Grid& grid, float iso, Method method) {
+Engine::Extraction Engine::begin_extraction(const Source& source, const Grid& grid, float iso, Method method,
+                                            const LabelCut* label) {
     const std::uint64_t plane = grid.nx * grid.ny, segments_per_plane = padded_row(grid.nx) / VKISO_SEGMENT * grid.ny;
     const std::uint64_t bytes_per_sample = sample_bytes(source.type), limit = binding_limit();
     const std::uint64_t most_planes = max_planes_per_slab(slab_limits(), grid.nx, grid.ny, method, context_.info().name,
-                                                          bytes_per_sample, PointBuffers::active_points);
+                                                          bytes_per_sample, PointBuffers::active_points,
+                                                          label ? kLabelMostTriangles : 0);
     // The budget grows with the input (a quarter of its own bytes), so a
     // large volume on a discrete GPU takes a few slabs, not hundreds: each
     // slab costs the host a round trip. Each per-point buffer (the point
@@ -636,8 +659,8 @@ Engine::Extraction Engine::begin_extraction(const Source& source, const Grid& gr
                  .segments_per_plane = segments_per_plane,
                  .bytes_per_sample = bytes_per_sample,
                  .limit = limit,
-                 .classify = *classify_pass_[std::size_t(method)],
-                 .generate = *generate_pass_[std::size_t(method)],
+                 .classify = label ? classify_labels_pass_ : *classify_pass_[std::size_t(method)],
+                 .generate = label ? generate_labels_pass_ : *generate_pass_[std::size_t(method)],
                  .pc = grid_pass(grid, iso, method),
                  .most_planes = most_planes,
                  .working_bytes = working_bytes,
@@ -650,6 +673,14 @@ Engine::Extraction Engine::begin_extraction(const Source& source, const Grid& gr
                  .planes_per_slab = planes_within(working_bytes, counted, 0.0, most_planes),
                  .cum = std::vector<std::array<std::uint64_t, 2>>(grid.nz + 1, {~0ull, ~0ull})};
     x.cum[0] = {0, 0};
+    if (label) {
+        // The indicator's iso is 0.5 (lattice.glsl); the search reads the
+        // stored samples' ranges, which hold surface of the label only
+        // where they reach it.
+        x.pc.label = label->label;
+        x.pc.label_faces = label->shared_faces ? 1u : 0u;
+        std::tie(x.pc.iso_low, x.pc.iso_high) = select_margin(label->label);
+    }
     x.pc.vertex_capacity = x.pc.index_capacity = UINT32_MAX;  // the host sizes the outputs to the counts
     return x;
 }
@@ -673,7 +704,7 @@ SlabPlanes Engine::plan_slab(Extraction& x, std::uint64_t k0) {
 }
 
 Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method method, PassReport* report,
-                 std::vector<PlaneOffset>* planes) {
+                 std::vector<PlaneOffset>* planes, const LabelCut* label) {
     validate_iso(iso_value);
     PassReport r;
     for (const char* name : kReportedPasses) r.passes.emplace_back(name, 0.0);
@@ -683,7 +714,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
         PassTimer& timer;
         ~Detach() { timer.attach(nullptr); }
     } detach{timer_};
-    Extraction x = begin_extraction(source, grid, flush_denormal(iso_value), method);  // iso as the reference's Lattice reads it
+    Extraction x = begin_extraction(source, grid, flush_denormal(iso_value), method, label);  // iso as the reference's Lattice reads it
 
     for (std::uint64_t k0 = 0; k0 < x.nz;) {
         const SlabPlanes sp = plan_slab(x, k0);

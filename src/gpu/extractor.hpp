@@ -68,6 +68,14 @@ public:
     Mesh extract(const ResidentVolume& volume, float iso, Method method, PassReport* report = nullptr,
                  std::vector<PlaneOffset>* planes = nullptr);
     void record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso, Method method, const DrawTarget& target);
+    // A label map's surface of one label (shaders/labels.glsl): the same
+    // mesh as reference::extract_labels gives it, before any frame.
+    struct LabelCut {
+        float label;
+        bool shared_faces;  // LabelOptions::shared_faces
+    };
+    Mesh extract_label(const VolumeView& volume, const LabelCut& cut, PassReport* report = nullptr);
+    Mesh extract_label(const ResidentVolume& volume, const LabelCut& cut, PassReport* report = nullptr);
     // A status word copied back to the host (submits and waits).
     DrawStatus read_status(const BufferRange& status);
 
@@ -143,9 +151,10 @@ private:
         std::uint64_t active_spans = 0;  // done: the slab's
         std::string error;               // out_of_device_memory: the allocation that failed
     };
+    // With `label`, of a label map's label at iso 0.5 of its indicator, method mc.
     Mesh run(const Source& source, const Grid& grid, float iso, Method method, PassReport* report,
-             std::vector<PlaneOffset>* planes);
-    Extraction begin_extraction(const Source& source, const Grid& grid, float iso, Method method);
+             std::vector<PlaneOffset>* planes, const LabelCut* label = nullptr);
+    Extraction begin_extraction(const Source& source, const Grid& grid, float iso, Method method, const LabelCut* label);
     SlabPlanes plan_slab(Extraction& x, std::uint64_t k0);
     SlabOutcome extract_slab(Extraction& x, const SlabPlanes& sp);
     void prepare_slab(Extraction& x, const SlabPlanes& sp, Slab& slab);
@@ -230,6 +239,8 @@ private:
     Pass& compact_pass_ = passes_.add(spirv::compact, point_lanes_);
     Pass& totals_pass_ = passes_.add(spirv::totals);
     std::array<Pass*, kMethodCount> classify_pass_{}, generate_pass_{};  // by Method
+    Pass& classify_labels_pass_ = passes_.add(spirv::classify_labels, point_lanes_);
+    Pass& generate_labels_pass_ = passes_.add(spirv::generate_labels, point_lanes_);
     Bindings bindings_;
     Scan scan_;                                // instance 0: bricks, 1: points
     PassTimer timer_;  // the passes' timestamps, where run() asks for a report

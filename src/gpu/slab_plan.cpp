@@ -21,11 +21,13 @@ SlabPlanes slab_planes(std::uint64_t k0, std::uint64_t k1, std::uint64_t nz) {
 std::uint64_t padded_row(std::uint64_t nx) { return (nx + VKISO_SEGMENT - 1) / VKISO_SEGMENT * VKISO_SEGMENT; }
 
 std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
-                                  const std::string& device, std::uint64_t sample_bytes, PointBuffers buffers) {
+                                  const std::string& device, std::uint64_t sample_bytes, PointBuffers buffers,
+                                  std::uint64_t most_triangles) {
     const std::uint64_t plane = nx * ny, binding = limits.binding_bytes;
     const std::uint64_t counted = padded_row(nx) * ny;  // points a plane holds in the counts
     const std::uint64_t segments = counted / VKISO_SEGMENT;
-    const PerPoint most = per_point_maximum(method);
+    PerPoint most = per_point_maximum(method);
+    if (most_triangles) most.triangles = most_triangles;
     // Each bound in planes a slab may own: owning P planes, it scans up to
     // P + 2 planes (plus one element for the totals) and reads P + 6.
     const std::int64_t words_fit = std::int64_t(binding / 8 / counted) - 2;

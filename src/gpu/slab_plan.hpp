@@ -47,10 +47,12 @@ enum class PointBuffers { every_point, active_points };
 // active_points, those of a slab of one plane only) and its list of active
 // spans (room for all), no 32-bit sum of the scan can wrap (nor three
 // indices a triangle), and its segments can be dispatched. Throws vkiso::Error naming the bound when not even one plane
-// fits (`device` names the device in the message).
+// fits (`device` names the device in the message). `most_triangles`, where
+// not 0, is what one point owns at most in place of the method's (a label
+// map's cells: label_cuts.hpp).
 std::uint64_t max_planes_per_slab(const SlabLimits& limits, std::uint64_t nx, std::uint64_t ny, Method method,
                                   const std::string& device, std::uint64_t sample_bytes = 4,
-                                  PointBuffers buffers = PointBuffers::every_point);
+                                  PointBuffers buffers = PointBuffers::every_point, std::uint64_t most_triangles = 0);
 
 // A point of a slab's active spans holds its point words (its cut word
 // and its batch's counts before it, 8 bytes) and a place in the surface

@@ -252,7 +252,9 @@ std::string tables_glsl(const GpuTables& gpu) {
     return std::string("// ") + kBanner + "\n#ifndef VKISO_TABLES_GLSL\n#define VKISO_TABLES_GLSL\n\n" + "// " +
            num(int(gpu.words.size())) + " words, a uniform texel buffer of R32_SINT (config.h says why).\n" +
            "layout(binding = VKISO_BINDING_TABLES) uniform isamplerBuffer tables;\n" +
-           "int table_word(int i) { return texelFetch(tables, i).x; }\n\n" + gpu.glsl + "\n#endif\n";
+           "int table_word(int i) { return texelFetch(tables, i).x; }\n" +
+           "// Where the label cuts begin, which the engine puts after them (src/gpu/label_cuts.hpp).\n" +
+           "const int kLabelCutsFirst = " + num(int(gpu.words.size())) + ";\n\n" + gpu.glsl + "\n#endif\n";
 }
 
 std::string methods_glsl(const std::vector<Method>& methods) {

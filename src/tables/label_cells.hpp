@@ -1,8 +1,10 @@
 // Discrete Marching Cubes on a label map (issue 28): which cube edges a
 // label's triangles join in one cell. Shared by the reference
-// (reference/labels.cpp) and the fast CPU path (src/cpu/labels.cpp), as the
-// case tables are, so both decide every cell alike; it reads the generated
-// Marching Cubes tables and nothing else.
+// (reference/labels.cpp), the fast CPU path (src/cpu/labels.cpp) and, laid
+// out as the label table (src/gpu/label_cuts.cpp), the label shaders
+// (shaders/labels.glsl mirrors decide()), as the case tables are, so all
+// decide every cell alike; it reads the generated Marching Cubes tables and
+// nothing else.
 //
 // Label L's surface is Marching Cubes on its indicator (corner inside when it
 // holds L), vertices at edge midpoints. The MC table keeps a case's inside
@@ -216,20 +218,50 @@ struct Decision {
     int joined = 0;  // for Cut::loops: the faces whose label corners are joined
 };
 
+// A label's cut as the GPU's label table keys it (src/gpu/label_cuts.cpp):
+// from the label's corners `inside` and `joins`, the joins of its ambiguous
+// faces in face order, a bit each from bit 0 (for a cell with no ambiguous
+// face, bit 0 says the cell holds two values and the label is the smaller).
+// decide() makes its Decision this way, so the table and the CPU agree.
+inline int ambiguous_faces(int inside) {
+    int faces = 0;
+    for (int f = 0; f < 6; ++f) {
+        const auto& q = kFaceCorners[std::size_t(f)];
+        const bool b0 = inside >> q[0] & 1, b1 = inside >> q[1] & 1, b2 = inside >> q[2] & 1, b3 = inside >> q[3] & 1;
+        if (b0 == b2 && b1 == b3 && b0 != b1) faces |= 1 << f;
+    }
+    return faces;
+}
+inline Decision cut_of(int inside, int joins) {
+    Decision d;
+    d.inside = inside;
+    if (inside == 0 || inside == 255) return d;
+    const int ambiguous = ambiguous_faces(inside);
+    if (ambiguous == 0) {
+        d.cut = joins & 1 ? Cut::turned : Cut::own;
+        return d;
+    }
+    for (int f = 0, n = 0; f < 6; ++f)
+        if (ambiguous >> f & 1) d.joined |= (joins >> n++ & 1) << f;
+    d.cut = d.joined == 0 ? Cut::own : d.joined == ambiguous ? Cut::turned : Cut::loops;
+    return d;
+}
+
 // The cut of the cell whose corners hold v[0..7] (corner c at (c & 1,
 // c >> 1 & 1, c >> 2 & 1)) for `label`. V: any type whose == and < are the
 // labels' (floats as read, or ranks that keep their order).
+// shaders/labels.glsl mirrors it.
 template <class V>
 Decision decide(const V* v, V label, bool shared_faces) {
-    Decision d;
+    int inside = 0;
     for (int c = 0; c < 8; ++c)
-        if (v[c] == label) d.inside |= 1 << c;
-    if (d.inside == 0 || d.inside == 255) return d;
-    if (!shared_faces) {
-        d.cut = Cut::own;
-        return d;
-    }
-    // Two values in the cell: the larger takes its case, the smaller turns it.
+        if (v[c] == label) inside |= 1 << c;
+    if (inside == 0 || inside == 255) return cut_of(inside, 0);
+    if (!shared_faces) return cut_of(inside, 0);  // the table's case everywhere
+    // Each ambiguous face joins the label's corners unless the other
+    // diagonal holds one value, larger than the label. A cell of two values
+    // (A < B): every ambiguous face of A's is joined, of B's apart, so B
+    // takes its case and A turns it; where none is ambiguous, so it is too.
     bool two = true;
     V other{};
     bool have_other = false;
@@ -238,23 +270,18 @@ Decision decide(const V* v, V label, bool shared_faces) {
         if (!have_other) other = v[c], have_other = true;
         else if (!(v[c] == other)) two = false;
     }
-    if (two) {
-        d.cut = label < other ? Cut::turned : Cut::own;
-        return d;
-    }
-    bool any_apart = false, any_joined = false;
-    for (int f = 0; f < 6; ++f) {
+    const int ambiguous = ambiguous_faces(inside);
+    if (ambiguous == 0) return cut_of(inside, two && label < other ? 1 : 0);
+    int joins = 0;
+    for (int f = 0, n = 0; f < 6; ++f) {
+        if (!(ambiguous >> f & 1)) continue;
         const auto& q = kFaceCorners[std::size_t(f)];
-        const bool b0 = d.inside >> q[0] & 1, b1 = d.inside >> q[1] & 1, b2 = d.inside >> q[2] & 1,
-                   b3 = d.inside >> q[3] & 1;
-        if (!(b0 == b2 && b1 == b3 && b0 != b1)) continue;  // not ambiguous for the label
+        const bool b0 = inside >> q[0] & 1;
         const V y1 = b0 ? v[q[1]] : v[q[0]], y2 = b0 ? v[q[3]] : v[q[2]];
-        const bool join = !(y1 == y2) || label < y1;
-        if (join) d.joined |= 1 << f, any_joined = true;
-        else any_apart = true;
+        if (!(y1 == y2) || label < y1) joins |= 1 << n;
+        ++n;
     }
-    d.cut = any_joined && any_apart ? Cut::loops : any_joined ? Cut::turned : Cut::own;
-    return d;
+    return cut_of(inside, joins);
 }
 
 inline Triangles triangles(const Decision& d) {
