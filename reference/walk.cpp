@@ -32,6 +32,13 @@ void Walk::emit_vertices(int i, int j, int k, Mesh& mesh) {
     }
 }
 
+void Walk::emit_extra(int i, int j, int k, const glm::vec3& position, const glm::vec3& normal, Mesh& mesh) {
+    mesh.positions.push_back(position);
+    mesh.normals.push_back(normal);
+    cut_[point_id(i, j, k)] |= 1u << slots_.size();
+    if (++emitted_ > UINT32_MAX) throw Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it");
+}
+
 std::uint32_t Walk::vertex(int i, int j, int k, const tables::EdgeRef& ref) const {
     const std::size_t q = point_id(i + ref.owner.x, j + ref.owner.y, k + ref.owner.z);
     const std::uint32_t below = cut_[q] & ((1u << ref.slot) - 1u);

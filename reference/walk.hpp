@@ -38,6 +38,12 @@ public:
     // PASS 1: appends the vertices of grid point (i, j, k) to mesh.
     void emit_vertices(int i, int j, int k, Mesh& mesh);
 
+    // PASS 1, after emit_vertices(i, j, k): appends a vertex of grid point
+    // (i, j, k)'s own (mc33's interior vertex of its cell), numbered after its
+    // slots' as slot number slots().size() (EdgeRef{{0, 0, 0}, that}).
+    void emit_extra(int i, int j, int k, const glm::vec3& position, const glm::vec3& normal, Mesh& mesh);
+    std::span<const tables::Slot> slots() const { return slots_; }
+
     // The id of the vertex on slot ref.slot of grid point (i, j, k) + ref.owner.
     std::uint32_t vertex(int i, int j, int k, const tables::EdgeRef& ref) const;
 

@@ -139,6 +139,19 @@ VKISO_FN vec3 vertex_normal(vec3 g, ivec3 d, bool rising) {
     return n;
 }
 
+// mc33's interior vertex of a cell (reference/mc33.cpp): the sums of its n
+// edge vertices' positions and normals, taken in cube-edge order, then the
+// mean position and the summed normal made unit (+z where it sums to zero).
+VKISO_FN vec3 add_vectors(vec3 a, vec3 b) {
+    VKISO_PRECISE vec3 s = a + b;
+    return s;
+}
+VKISO_FN vec3 centre_position(vec3 sum, int n) {
+    VKISO_PRECISE vec3 p = sum / float(n);
+    return p;
+}
+VKISO_FN vec3 centre_normal(vec3 sum) { return vertex_normal(sum, ivec3(0, 0, 1), true); }
+
 #undef VKISO_FN
 #undef VKISO_PRECISE
 

@@ -81,6 +81,7 @@ vkiso_test(cpu_test)
 vkiso_test(volume_types_test)
 vkiso_test(backend_test)
 vkiso_test(labels_test)
+vkiso_test(mc33_reference_test)  # issue 29: mc33 in the reference
 
 # bench/compare_vtk.py against VTK's Flying Edges (issue 9), only where
 # Debian's VTK is importable: the script runs, vkiso mc's triangle count on

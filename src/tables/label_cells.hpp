@@ -147,12 +147,16 @@ inline void triangulate_loop(const int* v, int n, Triangles& out) {
 // Bit f of `joined` says face f joins the label's corners (where face f is
 // ambiguous for it; elsewhere the bit is not read).
 //
-// The loops of the label's face cuts for case `inside` (bit c: corner c holds
-// the label), each triangulated by triangulate_loop. Where no face is
-// joined, these are the table's loops (tests/labels_test.cpp checks that the
-// table's triangles of every case have the same boundary, and as many
-// triangles: the table triangulates each loop as a disk).
-inline Triangles loop_fans(int inside, int joined) {
+// The loops of the face cuts for case `inside` (bit c: corner c inside, or
+// holding the label) whose ambiguous faces `joined` joins the inside
+// corners: cube edges in order, each loop oriented so that triangulate_loop
+// winds its triangles toward the inside. mc33_cells.hpp reads them too.
+struct Loops {
+    int count = 0;
+    std::array<int, 6> size{};
+    std::array<std::array<int, 12>, 6> edges{};
+};
+inline Loops face_loops(int inside, int joined) {
     std::array<int, 12> next;
     next.fill(-1);
     for (int f = 0; f < 6; ++f) {
@@ -162,11 +166,11 @@ inline Triangles loop_fans(int inside, int joined) {
             const bool a = inside >> q[std::size_t(s)] & 1, b = inside >> q[std::size_t((s + 1) % 4)] & 1;
             if (a == b) continue;
             cut[n] = cube_edge(q[std::size_t(s)], q[std::size_t((s + 1) % 4)]);
-            enter[n] = b;  // walking round the face, this edge enters the label
+            enter[n] = b;  // walking round the face, this edge enters the inside
             ++n;
         }
-        // Each segment runs from the edge where the walk leaves the label to
-        // the one where it enters it: kept apart, a label corner's entering
+        // Each segment runs from the edge where the walk leaves the inside to
+        // the one where it enters it: kept apart, an inside corner's entering
         // edge is followed by its leaving one, so the leaving one's partner
         // is the entering edge before it; joined, the one after it.
         for (int p = 0; p < n; ++p) {
@@ -176,17 +180,29 @@ inline Triangles loop_fans(int inside, int joined) {
             next[std::size_t(cut[p])] = partner;
         }
     }
-    Triangles out;
+    Loops loops;
     std::array<bool, 12> seen{};
     for (int start = 0; start < 12; ++start) {
         if (next[std::size_t(start)] < 0 || seen[std::size_t(start)]) continue;
-        int loop[12], n = 0;
+        auto& loop = loops.edges[std::size_t(loops.count)];
+        int n = 0;
         for (int e = start; !seen[std::size_t(e)]; e = next[std::size_t(e)]) {
             seen[std::size_t(e)] = true;
-            loop[n++] = e;
+            loop[std::size_t(n++)] = e;
         }
-        triangulate_loop(loop, n, out);
+        loops.size[std::size_t(loops.count++)] = n;
     }
+    return loops;
+}
+
+// The loops of the label's face cuts, each triangulated by triangulate_loop.
+// Where no face is joined, these are the table's loops (tests/labels_test.cpp
+// checks that the table's triangles of every case have the same boundary,
+// and as many triangles: the table triangulates each loop as a disk).
+inline Triangles loop_fans(int inside, int joined) {
+    const Loops loops = face_loops(inside, joined);
+    Triangles out;
+    for (int l = 0; l < loops.count; ++l) triangulate_loop(loops.edges[std::size_t(l)].data(), loops.size[std::size_t(l)], out);
     return out;
 }
 

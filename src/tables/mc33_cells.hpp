@@ -1,0 +1,358 @@
+// Marching Cubes 33 (Chernyaev 1995; Lewiner et al. 2003): the triangles of
+// one cell whose topology is that of the trilinear interpolant of its corner
+// values, decided from the values alone. Written as rules, not as a table of
+// Chernyaev's 33 configurations: the face cuts give the surface's loops on
+// the cube, the interior test says which of them a tube joins, and every
+// configuration's triangles follow (tests/mc33_test.cpp checks each of them
+// against the interpolant itself).
+//
+//   FACES     an ambiguous face (its inside corners on one diagonal) joins
+//             its inside corners where the bilinear saddle is inside: with
+//             w = value - iso, where w(P) w(R) >= w(S) w(U), P and R inside
+//             (the asymptotic decider, Nielson and Hamann 1991, without its
+//             division). Both cells of a face compute the same two products.
+//   INTERIOR  along each axis, the slices of the cell are bilinear squares;
+//             their saddle's discriminant Q(t) = W0 W2 - W1 W3 is quadratic
+//             in t. Where its extremum t* lies inside the cell and the slice
+//             there is ambiguous and decided against both ends of the range
+//             of slices that stay ambiguous around it (a face or the place
+//             where a corner's edge is cut), the inside (or outside) corners
+//             of that slice are joined through the interior only: a tunnel,
+//             and the surface is a tube between the loops round the two
+//             patches of the cube's surface it joins.
+//   TRIANGLES a cell with no joined face and no tunnel takes Marching Cubes'
+//             own case (the table keeps inside corners apart), so mc33
+//             refines mc and changes nothing else; otherwise each loop is a
+//             disk (triangulate_loop; fanned from the cell's interior
+//             vertex where it is long or would run an edge along a face the
+//             neighbour shares) and each tube a strip between its loops.
+//
+// Arithmetic: float, each product and sum rounded once, in the order
+// written, every result below the smallest normal float flushed to zero
+// (flushed()), no division and no square root: IEEE add, subtract and
+// multiply are correctly rounded on every Vulkan device, so every device
+// takes the same decisions. A product equal to its comparand decides for
+// the inside (>=), as a sample equal to the iso-value is inside.
+#pragma once
+
+#include "label_cells.hpp"
+
+#include <array>
+#include <bit>
+#include <cstdint>
+
+namespace vkiso::mc33 {
+
+inline constexpr int kCentre = 12;  // a cell's vertex 12: its interior vertex; 0-11: the cube edges
+
+struct Cell {
+    int count = 0;                     // triangles
+    std::array<std::uint8_t, 36> v{};  // three vertices each, wound toward increasing values
+    bool centre = false;               // a triangle uses vertex 12
+};
+
+// What decided a cell (for tests and counts).
+struct Decision {
+    int inside = 0;     // bit c: corner c's value >= iso
+    int ambiguous = 0;  // bit f: face f (label_cells::kFaceCorners) is ambiguous
+    int joined = 0;     // bit f: ambiguous face f joins its inside corners
+    int tunnels = 0;    // tubes through the interior
+};
+
+// A float below the smallest normal one as a zero of its sign (on the bits,
+// so a device that flushes itself agrees).
+inline float flushed(float x) {
+    const std::uint32_t b = std::bit_cast<std::uint32_t>(x);
+    return (b & 0x7f800000u) == 0u ? std::bit_cast<float>(b & 0x80000000u) : x;
+}
+inline float mul(float a, float b) { return flushed(a * b); }
+inline float add(float a, float b) { return flushed(a + b); }
+inline float sub(float a, float b) { return flushed(a - b); }
+
+namespace detail {
+
+// Union-find over the 8 corners.
+struct Patches {
+    std::array<int, 8> parent{0, 1, 2, 3, 4, 5, 6, 7};
+    int find(int c) {
+        while (parent[std::size_t(c)] != c) c = parent[std::size_t(c)] = parent[std::size_t(parent[std::size_t(c)])];
+        return c;
+    }
+    void join(int a, int b) { parent[std::size_t(find(a))] = find(b); }
+};
+
+// The cost of a new edge between cube edges a and b (as triangulate_loop
+// counts it): along a lower face 100, an upper one 1, else 0.
+inline int chord_cost(int a, int b) {
+    const int faces = label_cells::shared_faces_of(a, b);
+    return faces & label_cells::kLowerFaces ? 100 : faces ? 1 : 0;
+}
+
+// Doubled midpoint of cube edge e, for the strip's tie-break by length.
+inline std::array<int, 3> midpoint(int e) {
+    const auto& c = tables::kCubeEdgeCorners[std::size_t(e)];
+    return {(c[0] & 1) + (c[1] & 1), (c[0] >> 1 & 1) + (c[1] >> 1 & 1), (c[0] >> 2 & 1) + (c[1] >> 2 & 1)};
+}
+inline int chord_length2(int a, int b) {
+    const auto p = midpoint(a), q = midpoint(b);
+    return (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
+}
+
+inline void emit(Cell& out, int a, int b, int c) {
+    std::uint8_t* t = &out.v[std::size_t(3 * out.count++)];
+    t[0] = std::uint8_t(a), t[1] = std::uint8_t(b), t[2] = std::uint8_t(c);
+    out.centre |= a == kCentre || b == kCentre || c == kCentre;
+}
+
+// A tube between loops a (n edges) and b (m edges), both oriented as the
+// boundary of the surface: a strip that walks a forward and b backward, one
+// triangle a step, from a chord (a0, b_s) back to it. Of every start s and
+// order of steps whose chords are all distinct (else an edge would be in
+// four triangles), the one with the fewest chords along faces, then the
+// shortest; the first found where they tie. (At most 12 edges in all:
+// 924 orders of steps, in the few cells that hold a tube.)
+inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
+    int best = 1 << 30, best_s = 0, best_steps = 0;
+    for (int s = 0; s < m; ++s) {
+        auto bv = [&](int j) { return b[((s - j) % m + m) % m]; };
+        for (int steps = 0; steps < 1 << (n + m); ++steps) {  // bit k: step k advances b
+            if (std::popcount(unsigned(steps)) != m) continue;
+            int chords[13][2], cost = 0;
+            bool distinct = true;
+            for (int k = 0, i = 0, j = 0; k < n + m && distinct; ++k) {
+                chords[k][0] = a[i % n], chords[k][1] = bv(j);
+                for (int x = 0; x < k; ++x) distinct &= !(chords[x][0] == chords[k][0] && chords[x][1] == chords[k][1]);
+                cost += 1000 * chord_cost(chords[k][0], chords[k][1]) + chord_length2(chords[k][0], chords[k][1]);
+                (steps >> k & 1 ? j : i) += 1;
+            }
+            if (distinct && cost < best) best = cost, best_s = s, best_steps = steps;
+        }
+    }
+    auto bv = [&](int j) { return b[((best_s - j) % m + m) % m]; };
+    // A chord along a lower face (the neighbour's upper face, whose tube may
+    // run it too) is split at the interior vertex: its two triangles become
+    // four, the same surface, with no edge along the face. (Once a cell:
+    // vertex 12 is in one fan.)
+    int split = -1;
+    for (int k = 0, i = 0, j = 0; k < n + m && split < 0 && !out.centre; ++k) {
+        if (k > 0 && chord_cost(a[i % n], bv(j)) >= 100) split = k;
+        (best_steps >> k & 1 ? j : i) += 1;
+    }
+    for (int k = 0, i = 0, j = 0; k < n + m; ++k) {
+        // Triangle k runs from chord k to chord k + 1.
+        int t[3];
+        if (best_steps >> k & 1) t[0] = bv(j + 1), t[1] = bv(j), t[2] = a[i % n], ++j;
+        else t[0] = a[i % n], t[1] = a[(i + 1) % n], t[2] = bv(j), ++i;
+        // The chords of triangle k: k (its edge t[1]-t[2] or t[2]-t[0]) and k + 1.
+        const bool before = split == k + 1, after = split == k;  // chord k + 1 or chord k is split
+        if (!before && !after) {
+            emit(out, t[0], t[1], t[2]);
+            continue;
+        }
+        // The split chord's two ends in this triangle, in its winding.
+        int x = 0;
+        const int u = before ? (best_steps >> k & 1 ? a[i % n] : bv(j)) : (best_steps >> k & 1 ? bv(j - 1) : a[(i - 1) % n]);
+        const int v = before ? (best_steps >> k & 1 ? bv(j) : a[i % n]) : (best_steps >> k & 1 ? a[i % n] : bv(j));
+        for (int y = 0; y < 3; ++y)
+            if (t[y] != u && t[y] != v) x = y;
+        // t[x] is the apex opposite the split chord: (apex, next, c), (c, next2, apex)
+        emit(out, t[x], t[(x + 1) % 3], kCentre);
+        emit(out, kCentre, t[(x + 2) % 3], t[x]);
+    }
+}
+
+// A disk on loop v[0..n-1]: triangulate_loop's triangles where the loop is
+// short and they run no edge along a face, else a fan round vertex 12. (A
+// neighbour's tube may have to run a chord along the face they share: a
+// disk never does, so the two never run the same one.)
+inline bool runs_a_face(const label_cells::Triangles& t, const int* v, int n) {
+    auto consecutive = [&](int a, int b) {
+        for (int i = 0; i < n; ++i)
+            if ((v[i] == a && v[(i + 1) % n] == b) || (v[i] == b && v[(i + 1) % n] == a)) return true;
+        return false;
+    };
+    for (int k = 0; k < t.count; ++k)
+        for (int x = 0; x < 3; ++x) {
+            const int a = t.edges[std::size_t(3 * k + x)], b = t.edges[std::size_t(3 * k + (x + 1) % 3)];
+            if (!consecutive(a, b) && label_cells::on_one_face(a, b)) return true;
+        }
+    return false;
+}
+inline void disk(const int* v, int n, Cell& out) {
+    if (n <= 6) {
+        label_cells::Triangles t;
+        label_cells::triangulate_loop(v, n, t);
+        if (!runs_a_face(t, v, n)) {
+            for (int k = 0; k < t.count; ++k)
+                emit(out, t.edges[std::size_t(3 * k)], t.edges[std::size_t(3 * k + 1)], t.edges[std::size_t(3 * k + 2)]);
+            return;
+        }
+    }
+    for (int i = 0; i < n; ++i) emit(out, v[i], v[(i + 1) % n], kCentre);
+}
+
+}  // namespace detail
+
+// The corners' w = value - iso (flushed) and inside bits of a cell whose
+// corner c holds values[c] (corner c at (c & 1, c >> 1 & 1, c >> 2 & 1)).
+inline int corner_w(const float* values, float iso, float* w) {
+    int inside = 0;
+    for (int c = 0; c < 8; ++c) {
+        w[c] = sub(values[c], iso);
+        if (values[c] >= iso) inside |= 1 << c;  // (lattice::is_inside)
+    }
+    return inside;
+}
+
+// FACES and INTERIOR for the cell whose corners have inside bits `inside`
+// and differences w[0..7].
+inline Decision decide(int inside, const float* w) {
+    Decision d;
+    d.inside = inside;
+    if (inside == 0 || inside == 255) return d;
+    d.ambiguous = label_cells::ambiguous_faces(inside);
+    for (int f = 0; f < 6; ++f) {
+        if (!(d.ambiguous >> f & 1)) continue;
+        const auto& q = label_cells::kFaceCorners[std::size_t(f)];
+        const bool first = inside >> q[0] & 1;  // the inside diagonal: q0 q2, else q1 q3
+        const float in = mul(w[q[first ? 0 : 1]], w[q[first ? 2 : 3]]), out = mul(w[q[first ? 1 : 0]], w[q[first ? 3 : 2]]);
+        if (in >= out) d.joined |= 1 << f;
+    }
+    return d;
+}
+
+// The tunnels of a decided cell: pairs of loops (indices into `loops`) a
+// tube joins, at most 3 (count returned).
+inline int tunnels(const Decision& d, const float* w, const label_cells::Loops& loops, std::array<std::array<int, 2>, 3>& pairs) {
+    if (loops.count < 2) return 0;
+    // The patches of the cube's surface: corners joined along uncut edges
+    // and across faces (an ambiguous face joins one of its diagonals).
+    detail::Patches patches;
+    for (const auto& e : tables::kCubeEdgeCorners)
+        if ((d.inside >> e[0] & 1) == (d.inside >> e[1] & 1)) patches.join(e[0], e[1]);
+    for (int f = 0; f < 6; ++f) {
+        if (!(d.ambiguous >> f & 1)) continue;
+        const auto& q = label_cells::kFaceCorners[std::size_t(f)];
+        const bool first = d.inside >> q[0] & 1, join_inside = d.joined >> f & 1;
+        const int a = (first == join_inside) ? 0 : 1;  // the diagonal joined: the inside one or the outside one
+        patches.join(q[std::size_t(a)], q[std::size_t(a + 2)]);
+    }
+    // Each loop separates an inside patch from an outside one.
+    std::array<int, 6> loop_in{}, loop_out{};
+    for (int l = 0; l < loops.count; ++l) {
+        const auto& c = tables::kCubeEdgeCorners[std::size_t(loops.edges[std::size_t(l)][0])];
+        const int cin = d.inside >> c[0] & 1 ? c[0] : c[1], cout = cin == c[0] ? c[1] : c[0];
+        loop_in[std::size_t(l)] = patches.find(cin), loop_out[std::size_t(l)] = patches.find(cout);
+    }
+    int found = 0;
+    std::array<bool, 6> used{};
+    for (int axis = 0; axis < 3; ++axis) {
+        const int bit = 1 << axis;
+        const auto& q = label_cells::kFaceCorners[std::size_t(2 * axis)];  // the lower face, cyclic
+        float a[4], e[4];
+        for (int i = 0; i < 4; ++i) a[i] = w[q[std::size_t(i)]], e[i] = sub(w[q[std::size_t(i)] | bit], a[i]);
+        // Q(t) = alpha t^2 + beta t + gamma.
+        const float alpha = sub(mul(e[0], e[2]), mul(e[1], e[3]));
+        const float beta = sub(add(mul(a[0], e[2]), mul(a[2], e[0])), add(mul(a[1], e[3]), mul(a[3], e[1])));
+        const float gamma = sub(mul(a[0], a[2]), mul(a[1], a[3]));
+        if (alpha == 0.0f) continue;  // no extremum
+        const bool up = alpha > 0.0f;
+        const float two_alpha = add(alpha, alpha), nb = -beta;
+        if (!(up ? (nb > 0.0f && nb < two_alpha) : (nb < 0.0f && nb > two_alpha))) continue;  // t* = -beta / 2 alpha in (0, 1)
+        // The slice at t*: W_i = (2 alpha a_i - beta e_i) / (2 alpha).
+        int s = 0;
+        for (int i = 0; i < 4; ++i) {
+            const float num = sub(mul(two_alpha, a[i]), mul(beta, e[i]));
+            if (up ? num >= 0.0f : num <= 0.0f) s |= 1 << i;
+        }
+        if (!(s == 5 || s == 10)) continue;  // not ambiguous
+        const bool pair02 = s == 5;          // the inside diagonal of the slice
+        // Q(t*) = (4 alpha gamma - beta^2) / (4 alpha).
+        const float disc = sub(mul(add(two_alpha, two_alpha), gamma), mul(beta, beta));
+        const bool q_nonneg = up ? disc >= 0.0f : disc <= 0.0f;
+        const bool joined_at = pair02 ? q_nonneg : (up ? disc <= 0.0f : disc >= 0.0f);
+        // The state at either end of the ambiguous range round t*: a face,
+        // or the nearest crossing of a corner's edge (an inside corner's:
+        // separated; an outside one's: joined).
+        auto end_state = [&](bool upper) {
+            int nearest = -1;
+            for (int i = 0; i < 4; ++i) {
+                const int corner = q[std::size_t(i)] | (upper ? bit : 0);
+                if (((d.inside >> corner) & 1) == ((s >> i) & 1)) continue;  // not cut between t* and this end
+                if (nearest < 0) {
+                    nearest = i;
+                    continue;
+                }
+                // t_i = -a_i / e_i; nearer t* = greater below it, smaller above it.
+                const float x = sub(mul(a[nearest], e[i]), mul(a[i], e[nearest]));  // (t_i - t_n) e_i e_n
+                const bool i_greater = ((e[i] > 0.0f) == (e[nearest] > 0.0f)) ? x > 0.0f : x < 0.0f;
+                if (i_greater != upper) nearest = i;
+            }
+            if (nearest < 0) return bool(d.joined >> (2 * axis + (upper ? 1 : 0)) & 1);
+            const bool inside_corner = ((s >> nearest) & 1) != 0;
+            return !inside_corner;
+        };
+        if (end_state(false) == joined_at || end_state(true) == joined_at) continue;
+        // A tunnel: the inside corners of the slice joined through the
+        // interior (or the outside ones). Its two patches, from the edges
+        // through those corners at t*.
+        auto patch_at = [&](int i) {
+            const int lo = q[std::size_t(i)];
+            return patches.find(((d.inside >> lo) & 1) == ((s >> i) & 1) ? lo : (lo | bit));
+        };
+        const bool inside_tunnel = joined_at;
+        const int i0 = (pair02 == inside_tunnel) ? 0 : 1;
+        const int p0 = patch_at(i0), p1 = patch_at(i0 + 2);
+        if (p0 == p1) continue;
+        int l0 = -1, l1 = -1;
+        for (int x = 0; x < loops.count; ++x)
+            for (int y = 0; y < loops.count; ++y) {
+                if (x == y || used[std::size_t(x)] || used[std::size_t(y)] || l0 >= 0) continue;
+                const bool ends = inside_tunnel ? (loop_in[std::size_t(x)] == p0 && loop_in[std::size_t(y)] == p1 &&
+                                                   loop_out[std::size_t(x)] == loop_out[std::size_t(y)])
+                                                : (loop_out[std::size_t(x)] == p0 && loop_out[std::size_t(y)] == p1 &&
+                                                   loop_in[std::size_t(x)] == loop_in[std::size_t(y)]);
+                if (ends) l0 = x, l1 = y;
+            }
+        if (l0 < 0) continue;
+        used[std::size_t(l0)] = used[std::size_t(l1)] = true;
+        pairs[std::size_t(found++)] = {l0, l1};
+    }
+    return found;
+}
+
+// The cell's triangles (TRIANGLES above).
+inline Cell triangles(Decision& d, const float* w) {
+    Cell out;
+    if (d.inside == 0 || d.inside == 255) return out;
+    const label_cells::Loops loops = label_cells::face_loops(d.inside, d.joined);
+    std::array<std::array<int, 2>, 3> pairs{};
+    d.tunnels = tunnels(d, w, loops, pairs);
+    if (d.joined == 0 && d.tunnels == 0) {  // Marching Cubes' own case
+        out.count = tables::kMcTriangleCount[std::size_t(d.inside)];
+        for (int k = 0; k < 3 * out.count; ++k) out.v[std::size_t(k)] = std::uint8_t(tables::kMcTriangleEdges[std::size_t(d.inside)][std::size_t(k)]);
+        return out;
+    }
+    // Disks first, so that a strip splits a chord at vertex 12 only where
+    // no disk is fanned round it.
+    std::array<bool, 6> in_tube{};
+    for (int t = 0; t < d.tunnels; ++t) in_tube[std::size_t(pairs[std::size_t(t)][0])] = in_tube[std::size_t(pairs[std::size_t(t)][1])] = true;
+    for (int l = 0; l < loops.count; ++l)
+        if (!in_tube[std::size_t(l)]) detail::disk(loops.edges[std::size_t(l)].data(), loops.size[std::size_t(l)], out);
+    for (int t = 0; t < d.tunnels; ++t) {
+        const int a = pairs[std::size_t(t)][0], b = pairs[std::size_t(t)][1];
+        detail::strip(loops.edges[std::size_t(a)].data(), loops.size[std::size_t(a)], loops.edges[std::size_t(b)].data(),
+                      loops.size[std::size_t(b)], out);
+    }
+    return out;
+}
+
+// The triangles of the cell whose corner c holds values[c], at iso.
+inline Cell cell_triangles(const float* values, float iso) {
+    float w[8];
+    const int inside = corner_w(values, iso, w);
+    Decision d = decide(inside, w);
+    return triangles(d, w);
+}
+
+}  // namespace vkiso::mc33
