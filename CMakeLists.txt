@@ -85,7 +85,20 @@ add_custom_command(
   COMMAND generate_tables ${VKISO_METHODS_TXT} ${VKISO_GENERATED} ${VKISO_GENERATED_PUBLIC}
   DEPENDS generate_tables ${VKISO_METHODS_TXT}
   COMMENT "Generating case tables and the method list")
-add_custom_target(vkiso_tables DEPENDS ${VKISO_TABLE_OUTPUTS})
+add_custom_target(vkiso_table_files DEPENDS ${VKISO_TABLE_OUTPUTS})
+# mc33's cuts (src/tables/mc33_cuts.hpp): made from the rules the reference
+# runs, which read the case tables, so in a second step.
+add_executable(generate_mc33_cuts src/tables/mc33_cuts/main.cpp)
+target_include_directories(generate_mc33_cuts PRIVATE ${CMAKE_SOURCE_DIR}/src ${VKISO_GENERATED} ${CMAKE_SOURCE_DIR}/shaders)
+target_link_libraries(generate_mc33_cuts PRIVATE glm::glm vkiso_warnings)
+add_dependencies(generate_mc33_cuts vkiso_table_files)
+set(VKISO_MC33_OUTPUTS ${VKISO_GENERATED}/vkiso/mc33_cuts.hpp ${VKISO_GENERATED}/vkiso/mc33_cuts.glsl)
+add_custom_command(
+  OUTPUT ${VKISO_MC33_OUTPUTS}
+  COMMAND generate_mc33_cuts ${VKISO_GENERATED}
+  DEPENDS generate_mc33_cuts
+  COMMENT "Generating mc33's cuts")
+add_custom_target(vkiso_tables DEPENDS ${VKISO_TABLE_OUTPUTS} ${VKISO_MC33_OUTPUTS})
 
 # --- vkiso: the extractor a renderer links ---------------------------------
 # core (volumes, meshes, methods), the tables, the reference, the fast CPU

@@ -9,7 +9,7 @@ set(VKISO_SHADER_DIR ${CMAKE_SOURCE_DIR}/shaders)
 # Every header a shader may include: an edit to any of them rebuilds the SPIR-V.
 file(GLOB VKISO_SHADER_HEADERS CONFIGURE_DEPENDS ${VKISO_SHADER_DIR}/*.glsl ${VKISO_SHADER_DIR}/*.h)
 list(APPEND VKISO_SHADER_HEADERS ${VKISO_GENERATED}/vkiso/tables.glsl ${VKISO_GENERATED}/vkiso/methods.glsl
-     ${VKISO_GENERATED}/vkiso/method_scheme.glsl)
+     ${VKISO_GENERATED}/vkiso/method_scheme.glsl ${VKISO_GENERATED}/vkiso/mc33_cuts.glsl)
 
 set(VKISO_SPIRV_ARGS)
 set(VKISO_SPIRV_FILES)

@@ -16,11 +16,12 @@ struct Rules {
     std::span<const tables::Slot> slots;
     CellTriangles cell;  // tables::CellKind::cube, else null
     TetsOf tets;         // tables::CellKind::tetrahedra, else null
+    CellVertex extra;    // a cell's own vertex after its point's (mc33), else null
 };
 
 Rules rules_of(Method method) {
     if (std::size_t(method) >= kMethodCount) throw Error("invalid method");
-    return {tables::kMethodSlots[std::size_t(method)], cell_triangles_of(method), tets_of(method)};
+    return {tables::kMethodSlots[std::size_t(method)], cell_triangles_of(method), tets_of(method), cell_vertex_of(method)};
 }
 
 }  // namespace
@@ -34,6 +35,8 @@ TetsOf tets_of(Method method) {
         default: return nullptr;  // a method that cuts cells
     }
 }
+
+CellVertex cell_vertex_of(Method method) { return method == Method::mc33 ? mc33_cell_vertex : nullptr; }
 
 CellTriangles cell_triangles_of(Method method) {
     switch (method) {
@@ -61,7 +64,10 @@ Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* se
     for (int k = 0; k < walk.nz(); ++k) {  // PASS 1: vertices
         if (planes) (*planes)[std::size_t(k)].vertices = mesh.positions.size();
         for (int j = 0; j < walk.ny(); ++j)
-            for (int i = 0; i < walk.nx(); ++i) walk.emit_vertices(i, j, k, mesh);
+            for (int i = 0; i < walk.nx(); ++i) {
+                walk.emit_vertices(i, j, k, mesh);
+                if (rules.extra) rules.extra(walk, i, j, k, mesh);
+            }
     }
     const auto middle = Clock::now();
     for (int k = 0; k < walk.nz(); ++k) {  // PASS 2: triangles

@@ -35,6 +35,7 @@ public:
     Lattice(const VolumeView& volume, float iso) : v_(volume), iso_(flush_denormal(iso)) {}
 
     const VolumeView& volume() const { return v_; }
+    float iso() const { return iso_; }  // as read: flushed
 
     // Grid samples always; cell centres and face centres only where CCL
     // defines them: every cell's centre, and face centres on the outer faces.

@@ -4,8 +4,6 @@
 // topology of the trilinear interpolant. A cell that holds a fan or a tube
 // round its interior vertex owns that vertex: the mean of the vertices on its
 // cut edges, after its grid point's edge vertices in PASS 1.
-#include "reference.hpp"
-
 #include "walk.hpp"
 
 #include <tables/mc33_cells.hpp>
@@ -15,10 +13,10 @@ namespace vkiso::reference {
 namespace {
 
 // The cell at grid point (i, j, k): its corner values, decided and cut.
-mc33::Cell cell_at(const Lattice& lattice, float iso, int i, int j, int k) {
+mc33::Cell cell_at(const Lattice& lattice, int i, int j, int k) {
     float values[8];
     for (int c = 0; c < 8; ++c) values[c] = lattice.value({2 * (i + (c & 1)), 2 * (j + (c >> 1 & 1)), 2 * (k + (c >> 2 & 1))});
-    return mc33::cell_triangles(values, flush_denormal(iso));
+    return mc33::cell_triangles(values, lattice.iso());
 }
 
 // The interior vertex of the cell at (i, j, k): the mean of its edge
@@ -46,32 +44,21 @@ void centre_vertex(const Walk& walk, int i, int j, int k, glm::vec3& position, g
 
 }  // namespace
 
-Mesh extract_mc33(const VolumeView& volume, float iso) {
-    volume.validate();
-    validate_iso(iso);
-    const Lattice lattice(volume, iso);
-    Walk walk(lattice, tables::kMethodSlots[std::size_t(Method::mc)]);
-    Mesh mesh;
-    for (int k = 0; k < walk.nz(); ++k)  // PASS 1: vertices, then each cell's interior vertex
-        for (int j = 0; j < walk.ny(); ++j)
-            for (int i = 0; i < walk.nx(); ++i) {
-                walk.emit_vertices(i, j, k, mesh);
-                if (!walk.has_cell(i, j, k) || !cell_at(lattice, iso, i, j, k).centre) continue;
-                glm::vec3 position, normal;
-                centre_vertex(walk, i, j, k, position, normal);
-                walk.emit_extra(i, j, k, position, normal, mesh);
-            }
+void mc33_cell_vertex(Walk& walk, int i, int j, int k, Mesh& mesh) {
+    if (!walk.has_cell(i, j, k) || !cell_at(walk.lattice(), i, j, k).centre) return;
+    glm::vec3 position, normal;
+    centre_vertex(walk, i, j, k, position, normal);
+    walk.emit_extra(i, j, k, position, normal, mesh);
+}
+
+void mc33_triangles(const Walk& walk, int i, int j, int k, std::vector<std::uint32_t>& out) {
+    if (!walk.has_cell(i, j, k)) return;
     const tables::EdgeRef centre{{0, 0, 0}, int(walk.slots().size())};
-    for (int k = 0; k + 1 < walk.nz(); ++k)  // PASS 2: triangles
-        for (int j = 0; j + 1 < walk.ny(); ++j)
-            for (int i = 0; i + 1 < walk.nx(); ++i) {
-                const mc33::Cell cell = cell_at(lattice, iso, i, j, k);
-                for (int x = 0; x < 3 * cell.count; ++x) {
-                    const int v = cell.v[std::size_t(x)];
-                    mesh.indices.push_back(walk.vertex(i, j, k, v == mc33::kCentre ? centre : tables::kMcCubeEdges[std::size_t(v)]));
-                }
-            }
-    return mesh;
+    const mc33::Cell cell = cell_at(walk.lattice(), i, j, k);
+    for (int x = 0; x < 3 * cell.count; ++x) {
+        const int v = cell.v[std::size_t(x)];
+        out.push_back(walk.vertex(i, j, k, v == mc33::kCentre ? centre : tables::kMcCubeEdges[std::size_t(v)]));
+    }
 }
 
 }  // namespace vkiso::reference

@@ -26,13 +26,6 @@ Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* se
 
 namespace vkiso::reference {
 
-// Marching Cubes 33 (src/tables/mc33_cells.hpp): Marching Cubes whose
-// every cell has the topology of the trilinear interpolant, with an
-// interior vertex in the cells that need one, numbered after the cell's
-// point's edge vertices. Not yet one of the Methods (issue 29: the fast CPU
-// path, the shaders and the front doors follow).
-Mesh extract_mc33(const VolumeView& volume, float iso);
-
 // The volume of { value < iso } (the paper objects' inside) as the paper
 // measures it for the tetrahedral methods (§3.3): whole inside tetrahedra
 // plus the inside part of each cut one, cut where the mesh's vertices are.

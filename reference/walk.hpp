@@ -87,4 +87,11 @@ VKISO_CUBE_METHODS(VKISO_DECLARE_CELL)
 // The method's <method>_triangles; null for a method that cuts tetrahedra.
 CellTriangles cell_triangles_of(Method method);
 
+// PASS 1 of grid point (i, j, k) after its edge vertices, for a method whose
+// cells may own a vertex of their own (mc33's interior vertex,
+// reference/mc33.cpp): appends it (Walk::emit_extra). Null for the others.
+using CellVertex = void (*)(Walk& walk, int i, int j, int k, Mesh& mesh);
+void mc33_cell_vertex(Walk& walk, int i, int j, int k, Mesh& mesh);
+CellVertex cell_vertex_of(Method method);
+
 }  // namespace vkiso::reference

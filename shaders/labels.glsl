@@ -12,6 +12,7 @@
 
 #include "lattice.glsl"
 #include "vkiso/tables.glsl"
+#include "vkiso/mc33_cuts.glsl"
 
 int label_word(int i) { return table_word(kLabelCutsFirst + i); }
 

@@ -37,7 +37,7 @@ TEST(Mc33Reference, RandomFieldsAreClosedManifoldsWoundAlike) {
     std::size_t tubes = 0, centres = 0;
     for (std::uint32_t seed = 1; seed <= 12; ++seed) {
         const Volume v = random_field(seed, 6 + seed % 11);
-        const Mesh mesh = reference::extract_mc33(v, 0.0f);
+        const Mesh mesh = reference::extract(v, 0.0f, Method::mc33);
         EXPECT_EQ(test::watertight_problem(mesh), "") << "seed " << seed;
         const measure::EdgeCounts edges = measure::edge_counts(mesh);
         EXPECT_TRUE(edges.closed() && edges.misoriented == 0 && edges.nonmanifold == 0) << "seed " << seed;
@@ -56,7 +56,7 @@ TEST(Mc33Reference, FieldsWithNoAmbiguousCellGiveMarchingCubesBytes) {
         for (std::size_t j = 0; j < 24; ++j)
             for (std::size_t i = 0; i < 24; ++i)
                 v.samples[v.index(i, j, k)] = 8.0f - std::sqrt(float((i - 11.5) * (i - 11.5) + (j - 12.2) * (j - 12.2) + (k - 11.8) * (k - 11.8)));
-    EXPECT_TRUE(test::same_bytes(reference::extract_mc33(v, 0.0f), reference::extract(v, 0.0f, Method::mc)));
+    EXPECT_TRUE(test::same_bytes(reference::extract(v, 0.0f, Method::mc33), reference::extract(v, 0.0f, Method::mc)));
 }
 
 constexpr const char* kCh2 = "/usr/share/mricron/templates/ch2.nii.gz";
@@ -64,7 +64,7 @@ constexpr const char* kCh2 = "/usr/share/mricron/templates/ch2.nii.gz";
 TEST(Mc33Reference, Ch2IsClosedWoundAlikeAndBesideMarchingCubes) {
     if (!std::filesystem::exists(kCh2)) GTEST_SKIP() << kCh2 << " is absent (Debian package mricron-data)";
     const Volume v = io::read_volume(kCh2);
-    const Mesh mc33 = reference::extract_mc33(v, 49.5f), mc = reference::extract(v, 49.5f, Method::mc);
+    const Mesh mc33 = reference::extract(v, 49.5f, Method::mc33), mc = reference::extract(v, 49.5f, Method::mc);
     const measure::EdgeCounts edges = measure::edge_counts(mc33);
     EXPECT_EQ(edges.misoriented, 0u);
     EXPECT_EQ(edges.boundary, measure::edge_counts(mc).boundary);  // open only where the head meets the grid's border, as mc

@@ -29,6 +29,7 @@
 
 #include <config.h>
 #include <vkiso/spirv.hpp>
+#include <vkiso/mc33_cuts.hpp>
 #include <vkiso/tables.hpp>
 
 #include <algorithm>
@@ -211,8 +212,9 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache, co
             throw Error("'" + context_.info().name + "' cannot read uniform texel buffers of format " + std::to_string(int(f)) +
                         ", which Vulkan requires of every device");
     for (int type = 0; type < VKISO_SAMPLE_TYPES; ++type) texel_types_[std::size_t(type)] = reads_uniform_texels(pd, texel_format(type));
-    // The case tables, then the label cuts (tables.glsl's kLabelCutsFirst).
+    // The case tables, mc33's cuts, then the label cuts (vkiso/mc33_cuts.glsl).
     std::vector<std::int32_t> words(tables::kGpuTables.begin(), tables::kGpuTables.end());
+    words.insert(words.end(), tables::kMc33Cuts.begin(), tables::kMc33Cuts.end());
     const std::vector<std::int32_t> cuts = label_cuts();
     words.insert(words.end(), cuts.begin(), cuts.end());
     if (words.size() > kMostTableWords) throw Error("internal: the tables exceed the least maxTexelBufferElements");

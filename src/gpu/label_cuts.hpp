@@ -3,7 +3,8 @@
 // same code the reference and the CPU path run, so the three decide every
 // cell alike. It is not generated into the build tree with the case tables
 // because label_cells reads those (tables.hpp); the engine lays it out once,
-// after kGpuTables in the same texel buffer (tables.glsl: kLabelCutsFirst).
+// after the case tables and mc33's cuts in the same texel buffer
+// (vkiso/mc33_cuts.glsl: kLabelCutsFirst).
 //
 // Layout, in words from the first:
 //   [0, 256)    by case (bit c: corner c holds the label): its first entry,

@@ -253,8 +253,8 @@ std::string tables_glsl(const GpuTables& gpu) {
            num(int(gpu.words.size())) + " words, a uniform texel buffer of R32_SINT (config.h says why).\n" +
            "layout(binding = VKISO_BINDING_TABLES) uniform isamplerBuffer tables;\n" +
            "int table_word(int i) { return texelFetch(tables, i).x; }\n" +
-           "// Where the label cuts begin, which the engine puts after them (src/gpu/label_cuts.hpp).\n" +
-           "const int kLabelCutsFirst = " + num(int(gpu.words.size())) + ";\n\n" + gpu.glsl + "\n#endif\n";
+           "// Their words; the mc33 and label cuts follow them (vkiso/mc33_cuts.glsl).\n" +
+           "const int kTableWords = " + num(int(gpu.words.size())) + ";\n\n" + gpu.glsl + "\n#endif\n";
 }
 
 std::string methods_glsl(const std::vector<Method>& methods) {

@@ -45,9 +45,13 @@ namespace vkiso::mc33 {
 
 inline constexpr int kCentre = 12;  // a cell's vertex 12: its interior vertex; 0-11: the cube edges
 
+// The most triangles a cell has: 14 (tests/mc33_reference_test.cpp counts
+// every case, face cut and tunnel).
+inline constexpr int kMostTriangles = 14;
+
 struct Cell {
-    int count = 0;                     // triangles
-    std::array<std::uint8_t, 36> v{};  // three vertices each, wound toward increasing values
+    int count = 0;                                      // triangles
+    std::array<std::uint8_t, 3 * kMostTriangles> v{};  // three vertices each, wound toward increasing values
     bool centre = false;               // a triangle uses vertex 12
 };
 
@@ -106,26 +110,32 @@ inline void emit(Cell& out, int a, int b, int c) {
 
 // A tube between loops a (n edges) and b (m edges), both oriented as the
 // boundary of the surface: a strip that walks a forward and b backward, one
-// triangle a step, from a chord (a0, b_s) back to it. Of every start s and
-// order of steps whose chords are all distinct (else an edge would be in
-// four triangles), the one with the fewest chords along faces, then the
-// shortest; the first found where they tie. (At most 12 edges in all:
-// 924 orders of steps, in the few cells that hold a tube.)
+// triangle a step, from a chord (a0, b_s) back to it. A chord would come
+// twice (an edge in four triangles) where all of one loop's steps come
+// together; of every start s and every other order of steps, the one with
+// the fewest chords along faces, then the shortest; the first where they
+// tie. (At most 12 edges in all: C(12, 6) = 924 orders.)
 inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
-    int best = 1 << 30, best_s = 0, best_steps = 0;
+    int best = 1 << 30, best_s = 0;
+    unsigned best_steps = 0;
+    const unsigned all = (1u << (n + m)) - 1u;
     for (int s = 0; s < m; ++s) {
         auto bv = [&](int j) { return b[((s - j) % m + m) % m]; };
-        for (int steps = 0; steps < 1 << (n + m); ++steps) {  // bit k: step k advances b
-            if (std::popcount(unsigned(steps)) != m) continue;
-            int chords[13][2], cost = 0;
-            bool distinct = true;
-            for (int k = 0, i = 0, j = 0; k < n + m && distinct; ++k) {
-                chords[k][0] = a[i % n], chords[k][1] = bv(j);
-                for (int x = 0; x < k; ++x) distinct &= !(chords[x][0] == chords[k][0] && chords[x][1] == chords[k][1]);
-                cost += 1000 * chord_cost(chords[k][0], chords[k][1]) + chord_length2(chords[k][0], chords[k][1]);
-                (steps >> k & 1 ? j : i) += 1;
+        // bit k of `steps`: step k advances b; every m-subset in increasing order (Gosper).
+        for (unsigned steps = (1u << m) - 1u; steps <= all; ) {
+            const unsigned a_steps = all & ~steps;
+            const bool b_together = (steps >> std::countr_zero(steps)) == (1u << m) - 1u;
+            const bool a_together = (a_steps >> std::countr_zero(a_steps)) == (1u << n) - 1u;
+            if (!b_together && !a_together) {
+                int cost = 0;
+                for (int k = 0, i = 0, j = 0; k < n + m; ++k) {
+                    cost += 1000 * chord_cost(a[i % n], bv(j)) + chord_length2(a[i % n], bv(j));
+                    (steps >> k & 1 ? j : i) += 1;
+                }
+                if (cost < best) best = cost, best_s = s, best_steps = steps;
             }
-            if (distinct && cost < best) best = cost, best_s = s, best_steps = steps;
+            const unsigned c = steps & (0u - steps), r = steps + c;
+            steps = (((r ^ steps) >> 2) / c) | r;
         }
     }
     auto bv = [&](int j) { return b[((best_s - j) % m + m) % m]; };
@@ -221,19 +231,83 @@ inline Decision decide(int inside, const float* w) {
     return d;
 }
 
-// The tunnels of a decided cell: pairs of loops (indices into `loops`) a
-// tube joins, at most 3 (count returned).
-inline int tunnels(const Decision& d, const float* w, const label_cells::Loops& loops, std::array<std::array<int, 2>, 3>& pairs) {
+// INTERIOR along `axis` (0: x, 1: y, 2: z) for a decided cell: 0 where
+// its slices hold no tunnel, else 1 + 2 (the slice's inside diagonal is
+// its corners 1 and 3, not 0 and 2) + 1 (the inside corners are joined
+// through the interior, not the outside ones). What is computed from the
+// values ends here; cell_of() takes it from there, so the shaders mirror
+// this and read the rest from a table (src/gpu/mc33_cuts.cpp).
+inline int axis_code(const Decision& d, const float* w, int axis) {
+    const int bit = 1 << axis;
+    const auto& q = label_cells::kFaceCorners[std::size_t(2 * axis)];  // the lower face, cyclic
+    float a[4], e[4];
+    for (int i = 0; i < 4; ++i) a[i] = w[q[std::size_t(i)]], e[i] = sub(w[q[std::size_t(i)] | bit], a[i]);
+    // Q(t) = alpha t^2 + beta t + gamma.
+    const float alpha = sub(mul(e[0], e[2]), mul(e[1], e[3]));
+    const float beta = sub(add(mul(a[0], e[2]), mul(a[2], e[0])), add(mul(a[1], e[3]), mul(a[3], e[1])));
+    const float gamma = sub(mul(a[0], a[2]), mul(a[1], a[3]));
+    if (alpha == 0.0f) return 0;  // no extremum
+    const bool up = alpha > 0.0f;
+    const float two_alpha = add(alpha, alpha), nb = -beta;
+    if (!(up ? (nb > 0.0f && nb < two_alpha) : (nb < 0.0f && nb > two_alpha))) return 0;  // t* = -beta / 2 alpha in (0, 1)
+    // The slice at t*: W_i = (2 alpha a_i - beta e_i) / (2 alpha).
+    int s = 0;
+    for (int i = 0; i < 4; ++i) {
+        const float num = sub(mul(two_alpha, a[i]), mul(beta, e[i]));
+        if (up ? num >= 0.0f : num <= 0.0f) s |= 1 << i;
+    }
+    if (!(s == 5 || s == 10)) return 0;  // not ambiguous
+    const bool pair02 = s == 5;          // the inside diagonal of the slice
+    // Q(t*) = (4 alpha gamma - beta^2) / (4 alpha).
+    const float disc = sub(mul(add(two_alpha, two_alpha), gamma), mul(beta, beta));
+    const bool q_nonneg = up ? disc >= 0.0f : disc <= 0.0f;
+    const bool q_nonpos = up ? disc <= 0.0f : disc >= 0.0f;
+    const bool joined_at = pair02 ? q_nonneg : q_nonpos;
+    // The state at either end of the ambiguous range round t*: a face, or
+    // the nearest crossing of a corner's edge (an inside corner's:
+    // separated; an outside one's: joined).
+    auto end_state = [&](bool upper) {
+        int nearest = -1;
+        for (int i = 0; i < 4; ++i) {
+            const int corner = q[std::size_t(i)] | (upper ? bit : 0);
+            if (((d.inside >> corner) & 1) == ((s >> i) & 1)) continue;  // not cut between t* and this end
+            if (nearest < 0) {
+                nearest = i;
+                continue;
+            }
+            // t_i = -a_i / e_i; nearer t* = greater below it, smaller above it.
+            const float x = sub(mul(a[nearest], e[i]), mul(a[i], e[nearest]));  // (t_i - t_n) e_i e_n
+            const bool i_greater = ((e[i] > 0.0f) == (e[nearest] > 0.0f)) ? x > 0.0f : x < 0.0f;
+            if (i_greater != upper) nearest = i;
+        }
+        if (nearest < 0) return bool(d.joined >> (2 * axis + (upper ? 1 : 0)) & 1);
+        return ((s >> nearest) & 1) == 0;
+    };
+    if (end_state(false) == joined_at || end_state(true) == joined_at) return 0;
+    return 1 + (pair02 ? 0 : 2) + (joined_at ? 1 : 0);
+}
+
+// Whether mc33 can cut a cell of case `inside` otherwise than mc: where a
+// face is ambiguous or the case has two loops (which a tube may join).
+inline bool may_differ(int inside) {
+    return inside != 0 && inside != 255 && (label_cells::ambiguous_faces(inside) != 0 || label_cells::face_loops(inside, 0).count >= 2);
+}
+
+// The tubes that the axes' codes make of the loops of case `inside` with
+// faces `joined`: pairs of loops (into `loops`), at most 3 (count returned).
+inline int tube_pairs(int inside, int joined, const std::array<int, 3>& codes, const label_cells::Loops& loops,
+                      std::array<std::array<int, 2>, 3>& pairs) {
     if (loops.count < 2) return 0;
+    const int ambiguous = label_cells::ambiguous_faces(inside);
     // The patches of the cube's surface: corners joined along uncut edges
     // and across faces (an ambiguous face joins one of its diagonals).
     detail::Patches patches;
     for (const auto& e : tables::kCubeEdgeCorners)
-        if ((d.inside >> e[0] & 1) == (d.inside >> e[1] & 1)) patches.join(e[0], e[1]);
+        if ((inside >> e[0] & 1) == (inside >> e[1] & 1)) patches.join(e[0], e[1]);
     for (int f = 0; f < 6; ++f) {
-        if (!(d.ambiguous >> f & 1)) continue;
+        if (!(ambiguous >> f & 1)) continue;
         const auto& q = label_cells::kFaceCorners[std::size_t(f)];
-        const bool first = d.inside >> q[0] & 1, join_inside = d.joined >> f & 1;
+        const bool first = inside >> q[0] & 1, join_inside = joined >> f & 1;
         const int a = (first == join_inside) ? 0 : 1;  // the diagonal joined: the inside one or the outside one
         patches.join(q[std::size_t(a)], q[std::size_t(a + 2)]);
     }
@@ -241,73 +315,32 @@ inline int tunnels(const Decision& d, const float* w, const label_cells::Loops& 
     std::array<int, 6> loop_in{}, loop_out{};
     for (int l = 0; l < loops.count; ++l) {
         const auto& c = tables::kCubeEdgeCorners[std::size_t(loops.edges[std::size_t(l)][0])];
-        const int cin = d.inside >> c[0] & 1 ? c[0] : c[1], cout = cin == c[0] ? c[1] : c[0];
+        const int cin = inside >> c[0] & 1 ? c[0] : c[1], cout = cin == c[0] ? c[1] : c[0];
         loop_in[std::size_t(l)] = patches.find(cin), loop_out[std::size_t(l)] = patches.find(cout);
     }
     int found = 0;
     std::array<bool, 6> used{};
     for (int axis = 0; axis < 3; ++axis) {
+        const int code = codes[std::size_t(axis)];
+        if (code == 0) continue;
         const int bit = 1 << axis;
-        const auto& q = label_cells::kFaceCorners[std::size_t(2 * axis)];  // the lower face, cyclic
-        float a[4], e[4];
-        for (int i = 0; i < 4; ++i) a[i] = w[q[std::size_t(i)]], e[i] = sub(w[q[std::size_t(i)] | bit], a[i]);
-        // Q(t) = alpha t^2 + beta t + gamma.
-        const float alpha = sub(mul(e[0], e[2]), mul(e[1], e[3]));
-        const float beta = sub(add(mul(a[0], e[2]), mul(a[2], e[0])), add(mul(a[1], e[3]), mul(a[3], e[1])));
-        const float gamma = sub(mul(a[0], a[2]), mul(a[1], a[3]));
-        if (alpha == 0.0f) continue;  // no extremum
-        const bool up = alpha > 0.0f;
-        const float two_alpha = add(alpha, alpha), nb = -beta;
-        if (!(up ? (nb > 0.0f && nb < two_alpha) : (nb < 0.0f && nb > two_alpha))) continue;  // t* = -beta / 2 alpha in (0, 1)
-        // The slice at t*: W_i = (2 alpha a_i - beta e_i) / (2 alpha).
-        int s = 0;
-        for (int i = 0; i < 4; ++i) {
-            const float num = sub(mul(two_alpha, a[i]), mul(beta, e[i]));
-            if (up ? num >= 0.0f : num <= 0.0f) s |= 1 << i;
-        }
-        if (!(s == 5 || s == 10)) continue;  // not ambiguous
-        const bool pair02 = s == 5;          // the inside diagonal of the slice
-        // Q(t*) = (4 alpha gamma - beta^2) / (4 alpha).
-        const float disc = sub(mul(add(two_alpha, two_alpha), gamma), mul(beta, beta));
-        const bool q_nonneg = up ? disc >= 0.0f : disc <= 0.0f;
-        const bool joined_at = pair02 ? q_nonneg : (up ? disc <= 0.0f : disc >= 0.0f);
-        // The state at either end of the ambiguous range round t*: a face,
-        // or the nearest crossing of a corner's edge (an inside corner's:
-        // separated; an outside one's: joined).
-        auto end_state = [&](bool upper) {
-            int nearest = -1;
-            for (int i = 0; i < 4; ++i) {
-                const int corner = q[std::size_t(i)] | (upper ? bit : 0);
-                if (((d.inside >> corner) & 1) == ((s >> i) & 1)) continue;  // not cut between t* and this end
-                if (nearest < 0) {
-                    nearest = i;
-                    continue;
-                }
-                // t_i = -a_i / e_i; nearer t* = greater below it, smaller above it.
-                const float x = sub(mul(a[nearest], e[i]), mul(a[i], e[nearest]));  // (t_i - t_n) e_i e_n
-                const bool i_greater = ((e[i] > 0.0f) == (e[nearest] > 0.0f)) ? x > 0.0f : x < 0.0f;
-                if (i_greater != upper) nearest = i;
-            }
-            if (nearest < 0) return bool(d.joined >> (2 * axis + (upper ? 1 : 0)) & 1);
-            const bool inside_corner = ((s >> nearest) & 1) != 0;
-            return !inside_corner;
-        };
-        if (end_state(false) == joined_at || end_state(true) == joined_at) continue;
-        // A tunnel: the inside corners of the slice joined through the
-        // interior (or the outside ones). Its two patches, from the edges
-        // through those corners at t*.
+        const auto& q = label_cells::kFaceCorners[std::size_t(2 * axis)];
+        const int s = code - 1 < 2 ? 5 : 10;
+        const bool pair02 = s == 5, inside_tunnel = (code - 1) & 1;
+        // The tunnel's two patches, from the edges through the joined
+        // corners of the slice at t* (the lower corner's patch where it has
+        // the slice corner's side, else the upper's).
         auto patch_at = [&](int i) {
             const int lo = q[std::size_t(i)];
-            return patches.find(((d.inside >> lo) & 1) == ((s >> i) & 1) ? lo : (lo | bit));
+            return patches.find(((inside >> lo) & 1) == ((s >> i) & 1) ? lo : (lo | bit));
         };
-        const bool inside_tunnel = joined_at;
         const int i0 = (pair02 == inside_tunnel) ? 0 : 1;
         const int p0 = patch_at(i0), p1 = patch_at(i0 + 2);
         if (p0 == p1) continue;
         int l0 = -1, l1 = -1;
-        for (int x = 0; x < loops.count; ++x)
-            for (int y = 0; y < loops.count; ++y) {
-                if (x == y || used[std::size_t(x)] || used[std::size_t(y)] || l0 >= 0) continue;
+        for (int x = 0; x < loops.count && l0 < 0; ++x)
+            for (int y = 0; y < loops.count && l0 < 0; ++y) {
+                if (x == y || used[std::size_t(x)] || used[std::size_t(y)]) continue;
                 const bool ends = inside_tunnel ? (loop_in[std::size_t(x)] == p0 && loop_in[std::size_t(y)] == p1 &&
                                                    loop_out[std::size_t(x)] == loop_out[std::size_t(y)])
                                                 : (loop_out[std::size_t(x)] == p0 && loop_out[std::size_t(y)] == p1 &&
@@ -321,30 +354,39 @@ inline int tunnels(const Decision& d, const float* w, const label_cells::Loops& 
     return found;
 }
 
-// The cell's triangles (TRIANGLES above).
-inline Cell triangles(Decision& d, const float* w) {
+// TRIANGLES for case `inside`, faces `joined` and the axes' codes.
+inline Cell cell_of(int inside, int joined, const std::array<int, 3>& codes, int* tunnels = nullptr) {
     Cell out;
-    if (d.inside == 0 || d.inside == 255) return out;
-    const label_cells::Loops loops = label_cells::face_loops(d.inside, d.joined);
+    if (tunnels) *tunnels = 0;
+    if (inside == 0 || inside == 255) return out;
+    const label_cells::Loops loops = label_cells::face_loops(inside, joined);
     std::array<std::array<int, 2>, 3> pairs{};
-    d.tunnels = tunnels(d, w, loops, pairs);
-    if (d.joined == 0 && d.tunnels == 0) {  // Marching Cubes' own case
-        out.count = tables::kMcTriangleCount[std::size_t(d.inside)];
-        for (int k = 0; k < 3 * out.count; ++k) out.v[std::size_t(k)] = std::uint8_t(tables::kMcTriangleEdges[std::size_t(d.inside)][std::size_t(k)]);
+    const int tubes = tube_pairs(inside, joined, codes, loops, pairs);
+    if (tunnels) *tunnels = tubes;
+    if (joined == 0 && tubes == 0) {  // Marching Cubes' own case
+        out.count = tables::kMcTriangleCount[std::size_t(inside)];
+        for (int k = 0; k < 3 * out.count; ++k) out.v[std::size_t(k)] = std::uint8_t(tables::kMcTriangleEdges[std::size_t(inside)][std::size_t(k)]);
         return out;
     }
     // Disks first, so that a strip splits a chord at vertex 12 only where
     // no disk is fanned round it.
     std::array<bool, 6> in_tube{};
-    for (int t = 0; t < d.tunnels; ++t) in_tube[std::size_t(pairs[std::size_t(t)][0])] = in_tube[std::size_t(pairs[std::size_t(t)][1])] = true;
+    for (int t = 0; t < tubes; ++t) in_tube[std::size_t(pairs[std::size_t(t)][0])] = in_tube[std::size_t(pairs[std::size_t(t)][1])] = true;
     for (int l = 0; l < loops.count; ++l)
         if (!in_tube[std::size_t(l)]) detail::disk(loops.edges[std::size_t(l)].data(), loops.size[std::size_t(l)], out);
-    for (int t = 0; t < d.tunnels; ++t) {
+    for (int t = 0; t < tubes; ++t) {
         const int a = pairs[std::size_t(t)][0], b = pairs[std::size_t(t)][1];
         detail::strip(loops.edges[std::size_t(a)].data(), loops.size[std::size_t(a)], loops.edges[std::size_t(b)].data(),
                       loops.size[std::size_t(b)], out);
     }
     return out;
+}
+
+// The cell's triangles (TRIANGLES above), its tunnels counted in d.
+inline Cell triangles(Decision& d, const float* w) {
+    if (!may_differ(d.inside)) return cell_of(d.inside, 0, {0, 0, 0});
+    const std::array<int, 3> codes = {axis_code(d, w, 0), axis_code(d, w, 1), axis_code(d, w, 2)};
+    return cell_of(d.inside, d.joined, codes, &d.tunnels);
 }
 
 // The triangles of the cell whose corner c holds values[c], at iso.
