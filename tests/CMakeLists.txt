@@ -78,6 +78,8 @@ vkiso_test(input_bounds_test)
 vkiso_test(io_ply_reader_test)
 vkiso_test(io_atomic_write_test)
 vkiso_test(cpu_test)
+vkiso_test(trilinear_oracle_test)  # a cell's trilinear topology, independent of any MC table
+vkiso_test(mc33_test)  # Marching Cubes 33 against that oracle
 vkiso_test(volume_types_test)
 vkiso_test(backend_test)
 vkiso_test(labels_test)
