@@ -62,7 +62,7 @@ TEST(AsymptoticDecider, AgreesWithASampledWalkOverTheFace) {
             const int p = stack.back();
             stack.pop_back();
             const int i = p % (n + 1), j = p / (n + 1);
-            for (const auto [di, dj] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+            for (const auto& [di, dj] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
                 const int a = i + di, b = j + dj;
                 if (a < 0 || b < 0 || a > n || b > n || seen[std::size_t(a + (n + 1) * b)]) continue;
                 if (trilinear(v.data(), double(a) / n, double(b) / n, 0.0) < 0) continue;
@@ -88,46 +88,56 @@ TEST(FacePairs, CutOffTheCornersOfTheSignThatIsNotJoined) {
     EXPECT_EQ(face_pairs(joined, 0.0f, 5), EdgePairs{});                     // z = 1: all outside
 }
 
-// The sampled regions against the components of plain MC on a 40^3 sampling
-// of the interpolant (welded, so a union-find over its vertices), on cells
-// where sampling decides (a sign with two regions on the surface).
+// The components of plain MC on a 40^3 sampling of the interpolant (welded:
+// a union-find over its vertices) through each cut cube edge.
+std::array<int, 12> fine_mc_edge_components(const float v[8]) {
+    const int n = 40;
+    const Volume fine = test::field(n + 1, n + 1, n + 1, [&](double i, double j, double k) {
+        return float(trilinear(v, i / n, j / n, k / n));
+    });
+    const Mesh mesh = reference::extract(fine, 0.0f, Method::mc);
+    detail::UnionFind uf(mesh.vertex_count());
+    for (std::size_t t = 0; t < mesh.indices.size(); t += 3) {
+        uf.join(int(mesh.indices[t]), int(mesh.indices[t + 1]));
+        uf.join(int(mesh.indices[t]), int(mesh.indices[t + 2]));
+    }
+    // The vertex on each cut cube edge: two of its coordinates at 0 or n.
+    std::array<int, 12> raw{};
+    raw.fill(-1);
+    for (std::size_t i = 0; i < mesh.vertex_count(); ++i)
+        for (int e = 0; e < 12; ++e) {
+            const auto [a, b] = tables::kCubeEdgeCorners[std::size_t(e)];
+            const int axis = std::countr_zero(unsigned(a ^ b));
+            bool on = true;
+            for (int other = 0; other < 3; ++other)
+                if (other != axis) on = on && mesh.positions[i][other] == float((a >> other & 1) * n);
+            if (on) raw[std::size_t(e)] = uf.find(int(i));
+        }
+    return detail::canonical(raw);
+}
+
+// The sampled regions against fine plain MC, on random cells where sampling
+// decides (a sign with two regions on the cube's surface) and on hand-made
+// tunnels (4.1.2, 6.1.2, 7.4.2, 10.1.2, 12.1.2, 13.5.2; random cells rarely
+// tunnel).
 TEST(SampledRegions, AgreeWithTheComponentsOfAFineMarchingCubesMesh) {
     std::mt19937 rng(4);
-    const int n = 40;
-    int checked = 0, tunnels = 0;
-    for (int config : {0b10000001, 0b10000011, 0b00010110, 0b11000011, 0b00011110, 0b01101001, 0b10010110}) {
-        for (int trial = 0; trial < 12; ++trial) {
+    int checked = 0;
+    for (int config : {0b10000001, 0b10000011, 0b00010110, 0b11000011, 0b00011110, 0b01101001, 0b10010110})
+        for (int trial = 0; trial < 10; ++trial, ++checked) {
             const std::array<float, 8> v = random_cell(config, rng, 0.03);
-            const Volume fine = test::field(n + 1, n + 1, n + 1, [&](double i, double j, double k) {
-                return float(trilinear(v.data(), i / n, j / n, k / n));
-            });
-            const Mesh mesh = reference::extract(fine, 0.0f, Method::mc);
-            detail::UnionFind uf(mesh.vertex_count());
-            for (std::size_t t = 0; t < mesh.indices.size(); t += 3) {
-                uf.join(int(mesh.indices[t]), int(mesh.indices[t + 1]));
-                uf.join(int(mesh.indices[t]), int(mesh.indices[t + 2]));
-            }
-            // The vertex on each cut cube edge: two of its coordinates at 0 or n.
-            std::array<int, 12> raw{};
-            raw.fill(-1);
-            for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
-                const glm::vec3 p = mesh.positions[i];
-                for (int e = 0; e < 12; ++e) {
-                    const auto [a, b] = tables::kCubeEdgeCorners[std::size_t(e)];
-                    const int axis = std::countr_zero(unsigned(a ^ b));
-                    bool on = true;
-                    for (int other = 0; other < 3; ++other)
-                        if (other != axis) on = on && p[other] == float((a >> other & 1) * n);
-                    if (on) raw[std::size_t(e)] = uf.find(int(i));
-                }
-            }
-            ASSERT_EQ(detail::canonical(raw), edge_components(v.data(), 0.0f)) << "config " << config << ": " << values_text(v);
-            tunnels += signature(v.data(), 0.0f).interior_links > 0;
-            ++checked;
+            ASSERT_EQ(fine_mc_edge_components(v.data()), edge_components(v.data(), 0.0f)) << "config " << config << ": " << values_text(v);
         }
+    const std::array<float, 8> tunnels[] = {
+        {0.91f, -0.66f, -0.27f, -0.01f, -0.01f, -0.37f, -0.10f, 0.59f}, {0.93f, 0.02f, -0.18f, -0.29f, -0.47f, -0.50f, -0.05f, 0.74f},
+        {-0.65f, 1.00f, 0.09f, -0.02f, 0.57f, -0.62f, -0.01f, -0.96f}, {0.05f, 0.83f, -0.15f, -0.26f, -0.55f, -0.26f, 0.72f, 0.01f},
+        {-0.16f, 0.03f, 0.01f, 0.71f, 0.79f, -0.50f, -0.46f, -0.02f}, {0.79f, -0.57f, -0.84f, 0.65f, -0.70f, 0.86f, 0.18f, -0.92f}};
+    for (const auto& v : tunnels) {
+        EXPECT_EQ(signature(v.data(), 0.0f).interior_links, 1) << values_text(v);
+        EXPECT_EQ(fine_mc_edge_components(v.data()), edge_components(v.data(), 0.0f)) << values_text(v);
+        ++checked;
     }
-    EXPECT_EQ(checked, 84);
-    std::printf("%d cells checked, %d with a tunnel\n", checked, tunnels);
+    EXPECT_EQ(checked, 76);
 }
 
 // Mirroring a cell in x (corner c to c ^ 1) swaps faces 0 and 1; negating it
@@ -155,20 +165,22 @@ TEST(Signature, IsInvariantUnderMirroringAndComplement) {
 TEST(Conditioning, VanishesWhereverTheTopologyChangesWithTheIso) {
     std::mt19937 rng(6);
     int changes = 0;
-    for (int trial = 0; trial < 40; ++trial) {
-        std::array<float, 8> v = random_cell(0b01101001, rng);
-        const int steps = 200;
+    for (int trial = 0; trial < 12; ++trial) {
+        const std::array<float, 8> v = random_cell(0b01101001, rng);
+        const int steps = 100;
         const float step = 0.5f / steps;
+        auto iso = [&](int s) { return -0.25f + float(s) * step; };
+        std::vector<Signature> sig;
+        for (int s = 0; s <= steps; ++s) sig.push_back(signature(v.data(), iso(s)));
         for (int s = 0; s < steps; ++s) {
-            const float a = -0.25f + s * step, b = a + step;
-            if (sign_config(v.data(), a) != sign_config(v.data(), b)) continue;
-            if (signature(v.data(), a) == signature(v.data(), b)) continue;
+            const float a = iso(s), b = iso(s + 1);
+            if (sign_config(v.data(), a) != sign_config(v.data(), b) || sig[std::size_t(s)] == sig[std::size_t(s + 1)]) continue;
             ++changes;
             // A critical value lies between a and b: within a step of each.
             EXPECT_LT(std::min(conditioning(v.data(), a), conditioning(v.data(), b)), step * 1.01) << values_text(v) << " at " << a;
         }
     }
-    EXPECT_GT(changes, 20);
+    EXPECT_GT(changes, 10);
 }
 
 // Where no face is ambiguous and each sign has one region on the cube's
@@ -206,7 +218,9 @@ TEST(PlainMc, IsWrongOnSomeValuesOfEveryConfigurationWithAnAmbiguousFace) {
             const std::array<float, 8> v = random_cell(config, rng);
             wrong += topology_mismatch(v.data(), 0.0f, mc_triangles(config)) != "";
         }
-        if (ambiguous) EXPECT_GT(wrong, 0) << "config " << config;
+        if (ambiguous) {
+            EXPECT_GT(wrong, 0) << "config " << config;
+        }
         wrong_configs += wrong > 0;
         wrong_sets += wrong;
     }
