@@ -55,8 +55,10 @@ void expect_on_random_cells(int per_config, Check check) {
     EXPECT_EQ(failures, 0) << "in " << failed_configs << " configurations";
 }
 
+// 100 cells a configuration, not 200 as below: the oracle samples the
+// interior of the cells whose surface regions it may join (9 s at 200).
 TEST(Mc33Cells, EveryConfigurationHasTheInterpolantsTopologyOnRandomValues) {
-    expect_on_random_cells(200, [](const float* v, int) { return topology_mismatch(v, 0.0f, mc33_triangles(v)); });
+    expect_on_random_cells(100, [](const float* v, int) { return topology_mismatch(v, 0.0f, mc33_triangles(v)); });
 }
 
 TEST(Mc33Cells, EveryConfigurationDrawsTheAsymptoticDecidersFaceCurves) {
@@ -89,7 +91,7 @@ TEST(Mc33Cells, UnambiguousCellsGiveMcsTriangles) {
     };
     int configs = 0;
     for (int config = 0; config < 256; ++config) {
-        std::mt19937 rng(std::uint32_t(config));
+        std::mt19937 rng{std::uint32_t(config)};
         const std::array<float, 8> v = random_cell(config, rng);
         const std::array<int, 8> regions = face_regions(v.data(), 0.0f);
         std::set<int> in, out;
@@ -216,46 +218,6 @@ std::optional<M> mc33_method() {
         return M::mc33;
     else
         return std::nullopt;
-}
-
-// n^3 samples: a border of -1 (outside, so the surface closes inside the
-// grid) around `interior(i, j, k, rng)`; then every cell's conditioning is
-// brought to `margin` by redrawing the interior corners of the cells short of
-// it, so the refined field's mesh shows the interpolant's topology.
-template <class Interior>
-Volume conditioned_field(std::size_t n, std::uint32_t seed, double margin, Interior interior) {
-    std::mt19937 rng(seed);
-    Volume v = test::field(n, n, n, [](double, double, double) { return -1.0f; });
-    auto draw = [&](std::size_t i, std::size_t j, std::size_t k) {
-        if (i > 0 && j > 0 && k > 0 && i + 1 < n && j + 1 < n && k + 1 < n) v.samples[v.index(i, j, k)] = interior(i, j, k, rng);
-    };
-    for (std::size_t k = 0; k < n; ++k)
-        for (std::size_t j = 0; j < n; ++j)
-            for (std::size_t i = 0; i < n; ++i) draw(i, j, k);
-    for (int round = 0; round < 1000; ++round) {
-        bool redrawn = false;
-        for (std::size_t k = 0; k + 1 < n; ++k)
-            for (std::size_t j = 0; j + 1 < n; ++j)
-                for (std::size_t i = 0; i + 1 < n; ++i) {
-                    float corner[8];
-                    for (int c = 0; c < 8; ++c) corner[c] = v.at(i + std::size_t(c & 1), j + std::size_t(c >> 1 & 1), k + std::size_t(c >> 2 & 1));
-                    if (conditioning(corner, 0.0f) >= margin) continue;
-                    for (int c = 0; c < 8; ++c) draw(i + std::size_t(c & 1), j + std::size_t(c >> 1 & 1), k + std::size_t(c >> 2 & 1));
-                    redrawn = true;
-                }
-        if (!redrawn) return v;
-    }
-    ADD_FAILURE() << "no conditioned field for seed " << seed;
-    return v;
-}
-
-float uniform_sample(std::size_t, std::size_t, std::size_t, std::mt19937& rng) {
-    return std::uniform_real_distribution<float>(-1.0f, 1.0f)(rng);
-}
-// Signs alternating like a 3-D checkerboard: every interior cell is case 13.
-float checkerboard_sample(std::size_t i, std::size_t j, std::size_t k, std::mt19937& rng) {
-    const float m = std::uniform_real_distribution<float>(0.05f, 1.0f)(rng);
-    return (i + j + k) % 2 ? m : -m;
 }
 
 TEST(Mc33Meshes, RandomFieldsGiveClosedManifolds) {

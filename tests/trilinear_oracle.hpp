@@ -354,8 +354,8 @@ inline std::string to_string(const Signature& s) {
 // How far iso is from every value where the topology inside the cube changes:
 // face saddles inside their face and interior critical points near the cube
 // (at most two: F = h XYZ + pX + qY + rZ + s after a shift). Infinity where
-// there are none or no corner is cut; 0 where F is too degenerate to say (h
-// or p, q, r near 0).
+// there are none or no corner is cut; 0 where F is too degenerate to say (a
+// quadratic F whose gradient vanishes on a line).
 // The sampling above is reliable from about 0.01 (values of order 1, n = 32).
 inline double conditioning(const float values[8], float iso) {
     double margin = std::numeric_limits<double>::infinity();
@@ -374,18 +374,34 @@ inline double conditioning(const float values[8], float iso) {
     const double b = v(1) - v(0), c = v(2) - v(0), d = v(4) - v(0);
     const double e = v(0) - v(1) - v(2) + v(3), f = v(0) - v(2) - v(4) + v(6), g = v(0) - v(1) - v(4) + v(5);
     const double h = -v(0) + v(1) + v(2) - v(3) + v(4) - v(5) - v(6) + v(7);
-    if (std::abs(h) < 1e-6) return 0;
+    auto near_cube = [](glm::dvec3 p) {
+        return p.x > -0.02 && p.x < 1.02 && p.y > -0.02 && p.y < 1.02 && p.z > -0.02 && p.z < 1.02;
+    };
+    if (std::abs(h) < 1e-9) {
+        // F is quadratic: one critical point, where the linear gradient vanishes.
+        const double det = 2 * e * f * g;
+        if (std::abs(det) < 1e-12) return 0;
+        // Solve [0 e g; e 0 f; g f 0] p = -(b, c, d) by Cramer's rule.
+        auto det3 = [](glm::dvec3 a, glm::dvec3 b2, glm::dvec3 c2) { return glm::dot(a, glm::cross(b2, c2)); };
+        const glm::dvec3 c0{0, e, g}, c1{e, 0, f}, c2{g, f, 0}, rhs{-b, -c, -d};
+        const glm::dvec3 point{det3(rhs, c1, c2) / det, det3(c0, rhs, c2) / det, det3(c0, c1, rhs) / det};
+        if (near_cube(point)) margin = std::min(margin, std::abs(trilinear(values, point) - iso));
+        return margin;
+    }
     const double x0 = -f / h, y0 = -g / h, z0 = -e / h;
     const double p = b + e * y0 + g * z0 + h * y0 * z0, q = c + e * x0 + f * z0 + h * x0 * z0;
     const double r = d + f * y0 + g * x0 + h * x0 * y0;
-    if (std::min({std::abs(p), std::abs(q), std::abs(r)}) < 1e-9) return 0;
+    const int zeros = (std::abs(p) < 1e-9) + (std::abs(q) < 1e-9) + (std::abs(r) < 1e-9);
+    // One of p, q, r zero: no critical point; two or three: lines of them, all
+    // at F's value at the shift (a cell next to a constant border, F = -1 + h xyz).
+    if (zeros >= 2) return std::min(margin, std::abs(trilinear(values, x0, y0, z0) - iso));
+    if (zeros == 1) return margin;
     const double square = -p * q * r / (h * h * h);  // (XYZ)^2
     if (square > 0)
         for (double sign : {-1.0, 1.0}) {
             const double xyz = sign * std::sqrt(square);
             const glm::dvec3 point{x0 - xyz * h / p, y0 - xyz * h / q, z0 - xyz * h / r};
-            if (point.x > -0.02 && point.x < 1.02 && point.y > -0.02 && point.y < 1.02 && point.z > -0.02 && point.z < 1.02)
-                margin = std::min(margin, std::abs(trilinear(values, point) - iso));
+            if (near_cube(point)) margin = std::min(margin, std::abs(trilinear(values, point) - iso));
         }
     return margin;
 }
@@ -618,6 +634,65 @@ inline double grid_conditioning(const VolumeView& volume, float iso) {
                 margin = std::min(margin, conditioning(corner, iso));
             }
     return margin;
+}
+
+// n^3 samples: a border of -1 (outside, so the surface closes inside the
+// grid) around `interior(i, j, k, rng)`; then every cell's conditioning is
+// brought to `margin`, so the refined field's mesh shows the interpolant's
+// topology: a min-conflicts search redraws one corner of a cell short of it
+// at a time, kept where no more of the 8 cells around that sample fall short.
+// Throws vkiso::Error if 200 passes do not get there.
+template <class Interior>
+Volume conditioned_field(std::size_t n, std::uint32_t seed, double margin, Interior interior) {
+    std::mt19937 rng(seed);
+    Volume v;
+    v.nx = v.ny = v.nz = n;
+    v.samples.assign(n * n * n, -1.0f);
+    auto interior_point = [&](std::size_t i, std::size_t j, std::size_t k) {
+        return i > 0 && j > 0 && k > 0 && i + 1 < n && j + 1 < n && k + 1 < n;
+    };
+    for (std::size_t k = 1; k + 1 < n; ++k)
+        for (std::size_t j = 1; j + 1 < n; ++j)
+            for (std::size_t i = 1; i + 1 < n; ++i) v.samples[v.index(i, j, k)] = interior(i, j, k, rng);
+    auto short_cell = [&](std::size_t i, std::size_t j, std::size_t k) {
+        float corner[8];
+        for (int c = 0; c < 8; ++c) corner[c] = v.at(i + std::size_t(c & 1), j + std::size_t(c >> 1 & 1), k + std::size_t(c >> 2 & 1));
+        return conditioning(corner, 0.0f) < margin;
+    };
+    // The cells around sample (i, j, k) (all in the grid: it is interior).
+    auto short_around = [&](std::size_t i, std::size_t j, std::size_t k) {
+        int count = 0;
+        for (int c = 0; c < 8; ++c) count += short_cell(i - std::size_t(c & 1), j - std::size_t(c >> 1 & 1), k - std::size_t(c >> 2 & 1));
+        return count;
+    };
+    for (int pass = 0; pass < 200; ++pass) {
+        bool all_good = true;
+        for (std::size_t k = 0; k + 1 < n; ++k)
+            for (std::size_t j = 0; j + 1 < n; ++j)
+                for (std::size_t i = 0; i + 1 < n; ++i) {
+                    if (!short_cell(i, j, k)) continue;
+                    all_good = false;
+                    const int c = int(rng() % 8);
+                    const std::size_t a = i + std::size_t(c & 1), b = j + std::size_t(c >> 1 & 1), d = k + std::size_t(c >> 2 & 1);
+                    if (!interior_point(a, b, d)) continue;
+                    float& sample = v.samples[v.index(a, b, d)];
+                    const float old = sample;
+                    const int before = short_around(a, b, d);
+                    sample = interior(a, b, d, rng);
+                    if (short_around(a, b, d) > before) sample = old;
+                }
+        if (all_good) return v;
+    }
+    throw Error("conditioned_field: no field for seed " + std::to_string(seed));
+}
+
+inline float uniform_sample(std::size_t, std::size_t, std::size_t, std::mt19937& rng) {
+    return std::uniform_real_distribution<float>(-1.0f, 1.0f)(rng);
+}
+// Signs alternating like a 3-D checkerboard: every interior cell is case 13.
+inline float checkerboard_sample(std::size_t i, std::size_t j, std::size_t k, std::mt19937& rng) {
+    const float m = std::uniform_real_distribution<float>(0.05f, 1.0f)(rng);
+    return (i + j + k) % 2 ? m : -m;
 }
 
 }  // namespace vkiso::oracle

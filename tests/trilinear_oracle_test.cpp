@@ -288,5 +288,19 @@ TEST(Refined, SeesTheTunnelThatCoarseMcMisses) {
     EXPECT_EQ(mesh_topology(fine), (MeshTopology{1, {0}}));
 }
 
+// The refined field's mesh is the oracle for whole meshes: on conditioned
+// random and checkerboard fields its Betti numbers are the same at twice the
+// refinement, and they are not plain MC's of the coarse field.
+TEST(Refined, MeshTopologyIsStableUnderFurtherRefinement) {
+    int mc_differs = 0;
+    for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+        const Volume v = conditioned_field(6, seed, 0.03, seed % 2 ? uniform_sample : checkerboard_sample);
+        const MeshTopology at12 = mesh_topology(reference::extract(refined(v, 12), 0.0f, Method::mc));
+        EXPECT_EQ(to_string(at12), to_string(mesh_topology(reference::extract(refined(v, 24), 0.0f, Method::mc)))) << "seed " << seed;
+        mc_differs += !(at12 == mesh_topology(reference::extract(v, 0.0f, Method::mc)));
+    }
+    EXPECT_GE(mc_differs, 3);
+}
+
 }  // namespace
 }  // namespace vkiso
