@@ -463,7 +463,10 @@ inline EdgePairs cell_face_pairs(const Triangles& triangles, int face) {
 // cube's faces: vertices are 0-12 and cube-edge ones on cut edges, no triangle
 // repeats a vertex, each directed edge is used once, an edge on a face belongs
 // to one triangle and every other edge (between interior points) to two, once
-// in each direction. Otherwise what is wrong.
+// in each direction. Otherwise what is wrong. An inner edge may run along an
+// upper face (x, y or z = 1; odd faces()), which a tube cannot always avoid:
+// the neighbour's lower face, which it never runs one along, so the two cells
+// never share it (src/tables/mc33_cells.hpp).
 inline std::string cell_surface_problem(const Triangles& triangles, int config) {
     std::map<std::pair<int, int>, int> directed;
     for (const Triangle& t : triangles) {
@@ -476,10 +479,12 @@ inline std::string cell_surface_problem(const Triangles& triangles, int config) 
     }
     for (const auto& [edge, count] : directed) {
         const auto [a, b] = edge;
-        const bool on_face = a < kCellCentre && b < kCellCentre && common_face(a, b) >= 0;
+        const int face = a < kCellCentre && b < kCellCentre ? common_face(a, b) : -1;
         const bool twin = directed.count({b, a}) > 0;
-        if (on_face && twin) return "face edge " + std::to_string(a) + "-" + std::to_string(b) + " is in two triangles";
-        if (!on_face && !twin) return "interior edge " + std::to_string(a) + "-" + std::to_string(b) + " has no twin";
+        if (face >= 0 && twin && face % 2 == 0)
+            return "edge " + std::to_string(a) + "-" + std::to_string(b) + " on lower face " + std::to_string(face) + " is in two triangles";
+        if (face >= 0 && !twin) continue;  // a boundary segment
+        if (!twin) return "interior edge " + std::to_string(a) + "-" + std::to_string(b) + " has no twin";
     }
     return "";
 }

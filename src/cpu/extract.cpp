@@ -4,6 +4,7 @@
 
 #include "bits.hpp"
 #include "lattice.hpp"
+#include "mc33.hpp"
 #include "memory.hpp"
 #include "owned_tets.hpp"
 #include "scheme.hpp"
@@ -376,7 +377,18 @@ private:
                 std::uint32_t cut = slot_ends(inside, 0) ^ slot_ends(inside, 1);
                 if (exists != kAllNear) cut &= slot_ends(exists, 0) & slot_ends(exists, 1);
                 if ((i + j + k + parity_) & 1) cut &= ~S::kEvenOnly;
-                const std::uint32_t tris = triangle_count(i, j, k, inside);
+                std::uint32_t tris = triangle_count(i, j, k, inside);
+                if constexpr (M == Method::mc33) {
+                    // A cell mc33 may cut otherwise: its table cell from its
+                    // values, kept above the corners' bits (+1), and its
+                    // interior vertex as slot 3 (reference/mc33.cpp).
+                    if (has_cell(i, j, k))
+                        if (const int cell = mc33_cut::cell_of(lattice_, lattice_.iso(), i, j, k, cube_case(inside)); cell >= 0) {
+                            if (mc33_cut::has_centre(cell)) cut |= 1u << S::kSlots;
+                            tris = std::uint32_t(mc33_cut::triangle_count(cell));
+                            inside |= std::uint32_t(cell + 1) << 8;
+                        }
+                }
                 if (!cut && !tris) continue;
                 *out++ = Entry{i, cut, inside, vertices};
                 vertices += std::uint32_t(popcount32(cut));
@@ -656,6 +668,8 @@ private:
                                              2 * k + s.b.z, fa, ga, fb, gb, positions[v], normals[v]);
                 ++v;
             });
+            if constexpr (M == Method::mc33)
+                if (p.cut >> S::kSlots & 1u) mc33_cut::centre(lattice_, Rules<M>::slots, i, j, k, lattice_.iso(), positions[v], normals[v]);
             auto vertex = [&](const tables::EdgeRef& ref) __attribute__((always_inline)) {
                 const Dense& d = near[(ref.owner.y + 1) + 3 * (ref.owner.z + 1)][i + ref.owner.x];
                 // The row that should have written it: r + owner.y + ny * owner.z.
@@ -666,6 +680,14 @@ private:
             };
             if constexpr (S::kCube) {
                 if (!has_cell(i, j, k)) continue;
+                if constexpr (M == Method::mc33)
+                    if (const int cell = int(p.inside >> 8) - 1; cell >= 0) {
+                        for (int x = 0; x < 3 * mc33_cut::triangle_count(cell); ++x) {
+                            const int ref = mc33_cut::vertex_ref(cell, x);
+                            *out++ = vertex({{(ref & 3) - 1, (ref >> 2 & 3) - 1, (ref >> 4 & 3) - 1}, ref >> 6});
+                        }
+                        continue;
+                    }
                 constexpr const tables::CubeCases& cube = S::kCubeCases;
                 const int c = cube_case(p.inside);
                 for (int q = 0; q < 3 * cube.triangle_count[std::size_t(c)]; ++q)

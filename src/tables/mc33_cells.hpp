@@ -52,7 +52,10 @@ inline constexpr int kMostTriangles = 14;
 struct Cell {
     int count = 0;                                      // triangles
     std::array<std::uint8_t, 3 * kMostTriangles> v{};  // three vertices each, wound toward increasing values
-    bool centre = false;               // a triangle uses vertex 12
+    bool centre = false;                                // a triangle uses vertex 12
+    // Inner edges along a lower face (a tube's that no strip avoids): the
+    // neighbour's tube could run one too (an edge in four triangles).
+    int lower_face_chords = 0;
 };
 
 // What decided a cell (for tests and counts).
@@ -110,89 +113,116 @@ inline void emit(Cell& out, int a, int b, int c) {
 
 // A tube between loops a (n edges) and b (m edges), both oriented as the
 // boundary of the surface: a strip that walks a forward and b backward, one
-// triangle a step, from a chord (a0, b_s) back to it. A chord would come
-// twice (an edge in four triangles) where all of one loop's steps come
-// together; of every start s and every other order of steps, the one with
-// the fewest chords along faces, then the shortest; the first where they
-// tie. (At most 12 edges in all: C(12, 6) = 924 orders.)
+// triangle a step, from a chord (a0, b_s) back to it (triangle k runs from
+// chord k to chord k + 1). A chord would come twice (an edge in four
+// triangles) where all of one loop's steps come together, so those orders
+// are not taken. A chord along a lower face is one the neighbour across it
+// may run too: the chords along lower faces must come in one run (cyclic),
+// whose triangles and the two around it become a fan round the interior
+// vertex (`centre_free`: no disk of the cell has it), so no edge of the tube
+// runs along a lower face. Of every start and order that allows, the one
+// with the fewest chords along lower faces, then along upper ones, then the
+// shortest; the first where they tie. (At most 12 edges in all: C(12, 6) =
+// 924 orders.)
 inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
-    int best = 1 << 30, best_s = 0;
-    unsigned best_steps = 0;
-    const unsigned all = (1u << (n + m)) - 1u;
-    for (int s = 0; s < m; ++s) {
+    const int steps_n = n + m;
+    const unsigned all = (1u << steps_n) - 1u;
+    // The strip of start s and steps: its triangles, and its chords along lower faces.
+    auto triangles_of = [&](int s, unsigned steps, int (*tri)[3], unsigned& lower) {
         auto bv = [&](int j) { return b[((s - j) % m + m) % m]; };
+        lower = 0;
+        long cost = 0;
+        for (int k = 0, i = 0, j = 0; k < steps_n; ++k) {
+            const int c = chord_cost(a[i % n], bv(j));
+            if (c >= 100) lower |= 1u << k;
+            cost += 1000L * (c >= 100 ? 0 : c) + chord_length2(a[i % n], bv(j));
+            if (steps >> k & 1) tri[k][0] = bv(j + 1), tri[k][1] = bv(j), tri[k][2] = a[i % n], ++j;
+            else tri[k][0] = a[i % n], tri[k][1] = a[(i + 1) % n], tri[k][2] = bv(j), ++i;
+        }
+        return cost + 100000L * std::popcount(lower);
+    };
+    // The fan that replaces the run of lower chords k0 .. k1 (cyclic): its
+    // region, triangles k0 - 1 .. k1, on the region's boundary (each
+    // triangle's loop edge, chord k0 - 1 and chord k1 + 1, as the triangles
+    // run them: in triangle k an a step (a_i, a_i+1, b_j) runs chord k + 1
+    // from its second vertex and chord k from its third, a b step
+    // (b_j+1, b_j, a_i) chord k from its second and chord k + 1 from its
+    // third). False where the region is no disk (its boundary meets itself)
+    // or there is more than one run.
+    auto fan_of = [&](const int (*tri)[3], unsigned steps, unsigned lower, int (*fan)[2], int& edges, int& first, int& count) {
+        const unsigned before = ((lower << 1) | (lower >> (steps_n - 1))) & all;
+        if (std::popcount(lower & ~before) != 1 || lower == all) return false;
+        int k0 = 0;
+        while (!(lower >> k0 & 1) || (lower >> ((k0 + steps_n - 1) % steps_n) & 1)) ++k0;
+        int k1 = k0;
+        while (lower >> ((k1 + 1) % steps_n) & 1) k1 = (k1 + 1) % steps_n;
+        first = (k0 + steps_n - 1) % steps_n;
+        count = (k1 - first + steps_n) % steps_n + 1;
+        if (count >= steps_n) return false;
+        edges = 0;
+        for (int x = 0; x < count; ++x) {
+            const int k = (first + x) % steps_n;
+            const bool b_step = steps >> k & 1;
+            if (x == 0) fan[edges][0] = b_step ? tri[k][1] : tri[k][2], fan[edges][1] = b_step ? tri[k][2] : tri[k][0], ++edges;
+            fan[edges][0] = tri[k][0], fan[edges][1] = tri[k][1], ++edges;
+            if (x == count - 1) fan[edges][0] = b_step ? tri[k][2] : tri[k][1], fan[edges][1] = b_step ? tri[k][0] : tri[k][2], ++edges;
+        }
+        for (int x = 0; x < edges; ++x)
+            for (int y = 0; y < x; ++y)
+                if (fan[x][0] == fan[y][0]) return false;
+        return true;
+    };
+    long best = -1, best_any = -1;
+    int best_s = 0, any_s = 0;
+    unsigned best_steps = 0, any_steps = 0;
+    for (int s = 0; s < m; ++s)
         // bit k of `steps`: step k advances b; every m-subset in increasing order (Gosper).
-        for (unsigned steps = (1u << m) - 1u; steps <= all; ) {
+        for (unsigned steps = (1u << m) - 1u; steps <= all;) {
             const unsigned a_steps = all & ~steps;
             const bool b_together = (steps >> std::countr_zero(steps)) == (1u << m) - 1u;
             const bool a_together = (a_steps >> std::countr_zero(a_steps)) == (1u << n) - 1u;
             if (!b_together && !a_together) {
-                int cost = 0;
-                for (int k = 0, i = 0, j = 0; k < n + m; ++k) {
-                    cost += 1000 * chord_cost(a[i % n], bv(j)) + chord_length2(a[i % n], bv(j));
-                    (steps >> k & 1 ? j : i) += 1;
-                }
-                if (cost < best) best = cost, best_s = s, best_steps = steps;
+                int tri[13][3], fan[16][2], edges = 0, first = 0, count = 0;
+                unsigned lower = 0;
+                const long cost = triangles_of(s, steps, tri, lower);
+                const bool fits = lower == 0 || (!out.centre && fan_of(tri, steps, lower, fan, edges, first, count));
+                if (fits && (best < 0 || cost < best)) best = cost, best_s = s, best_steps = steps;
+                if (best_any < 0 || cost < best_any) best_any = cost, any_s = s, any_steps = steps;
             }
             const unsigned c = steps & (0u - steps), r = steps + c;
             steps = (((r ^ steps) >> 2) / c) | r;
         }
+    int tri[13][3], fan[16][2], edges = 0, first = 0, count = 0;
+    unsigned lower = 0;
+    if (best < 0) {
+        // No order keeps off the lower faces (their chords in several runs,
+        // or vertex 12 taken by a disk): the cheapest, its chords along lower
+        // faces kept (out.lower_face_chords counts them).
+        triangles_of(any_s, any_steps, tri, lower);
+        out.lower_face_chords += std::popcount(lower);
+        for (int k = 0; k < steps_n; ++k) emit(out, tri[k][0], tri[k][1], tri[k][2]);
+        return;
     }
-    auto bv = [&](int j) { return b[((best_s - j) % m + m) % m]; };
-    // A chord along a lower face (the neighbour's upper face, whose tube may
-    // run it too) is split at the interior vertex: its two triangles become
-    // four, the same surface, with no edge along the face. (Once a cell:
-    // vertex 12 is in one fan.)
-    int split = -1;
-    for (int k = 0, i = 0, j = 0; k < n + m && split < 0 && !out.centre; ++k) {
-        if (k > 0 && chord_cost(a[i % n], bv(j)) >= 100) split = k;
-        (best_steps >> k & 1 ? j : i) += 1;
+    triangles_of(best_s, best_steps, tri, lower);
+    if (lower == 0) {
+        for (int k = 0; k < steps_n; ++k) emit(out, tri[k][0], tri[k][1], tri[k][2]);
+        return;
     }
-    for (int k = 0, i = 0, j = 0; k < n + m; ++k) {
-        // Triangle k runs from chord k to chord k + 1.
-        int t[3];
-        if (best_steps >> k & 1) t[0] = bv(j + 1), t[1] = bv(j), t[2] = a[i % n], ++j;
-        else t[0] = a[i % n], t[1] = a[(i + 1) % n], t[2] = bv(j), ++i;
-        // The chords of triangle k: k (its edge t[1]-t[2] or t[2]-t[0]) and k + 1.
-        const bool before = split == k + 1, after = split == k;  // chord k + 1 or chord k is split
-        if (!before && !after) {
-            emit(out, t[0], t[1], t[2]);
-            continue;
-        }
-        // The split chord's two ends in this triangle, in its winding.
-        int x = 0;
-        const int u = before ? (best_steps >> k & 1 ? a[i % n] : bv(j)) : (best_steps >> k & 1 ? bv(j - 1) : a[(i - 1) % n]);
-        const int v = before ? (best_steps >> k & 1 ? bv(j) : a[i % n]) : (best_steps >> k & 1 ? a[i % n] : bv(j));
-        for (int y = 0; y < 3; ++y)
-            if (t[y] != u && t[y] != v) x = y;
-        // t[x] is the apex opposite the split chord: (apex, next, c), (c, next2, apex)
-        emit(out, t[x], t[(x + 1) % 3], kCentre);
-        emit(out, kCentre, t[(x + 2) % 3], t[x]);
-    }
+    fan_of(tri, best_steps, lower, fan, edges, first, count);
+    for (int k = 0; k < steps_n; ++k)
+        if ((k - first + steps_n) % steps_n >= count) emit(out, tri[k][0], tri[k][1], tri[k][2]);
+    for (int x = 0; x < edges; ++x) emit(out, fan[x][0], fan[x][1], kCentre);
 }
 
 // A disk on loop v[0..n-1]: triangulate_loop's triangles where the loop is
-// short and they run no edge along a face, else a fan round vertex 12. (A
-// neighbour's tube may have to run a chord along the face they share: a
-// disk never does, so the two never run the same one.)
-inline bool runs_a_face(const label_cells::Triangles& t, const int* v, int n) {
-    auto consecutive = [&](int a, int b) {
-        for (int i = 0; i < n; ++i)
-            if ((v[i] == a && v[(i + 1) % n] == b) || (v[i] == b && v[(i + 1) % n] == a)) return true;
-        return false;
-    };
-    for (int k = 0; k < t.count; ++k)
-        for (int x = 0; x < 3; ++x) {
-            const int a = t.edges[std::size_t(3 * k + x)], b = t.edges[std::size_t(3 * k + (x + 1) % 3)];
-            if (!consecutive(a, b) && label_cells::on_one_face(a, b)) return true;
-        }
-    return false;
-}
+// short and they run no edge along a lower face, else a fan round vertex 12.
+// (No cell runs an inner edge along its lower faces, which are its
+// neighbours' upper ones, so two cells never share one.)
 inline void disk(const int* v, int n, Cell& out) {
     if (n <= 6) {
         label_cells::Triangles t;
         label_cells::triangulate_loop(v, n, t);
-        if (!runs_a_face(t, v, n)) {
+        if (!t.lower_face_edge) {
             for (int k = 0; k < t.count; ++k)
                 emit(out, t.edges[std::size_t(3 * k)], t.edges[std::size_t(3 * k + 1)], t.edges[std::size_t(3 * k + 2)]);
             return;
