@@ -6,6 +6,7 @@
 
 #include <core/denormal.hpp>
 #include <core/samples.hpp>
+#include <tables/mc33_cells.hpp>
 #include <vkiso/gpu.hpp>
 #include <vkiso/tables.hpp>
 #include <vkiso/vkiso.hpp>
@@ -285,7 +286,7 @@ py::dict device_dict(const gpu::DeviceInfo& d) {
     return out;
 }
 
-// The cell each triangle lies in, as (i, j, k). For mc, mt5 and mt6 the
+// The cell each triangle lies in, as (i, j, k). For mc, mc33, mt5 and mt6 the
 // cell that emitted it: the reference emits each cell's triangles together,
 // cell by cell in point order (x fastest), as many as its case gives, so
 // counting them from the same inside bits names every triangle's cell
@@ -318,7 +319,7 @@ std::vector<std::array<std::int32_t, 3>> triangle_cells(const Mesh& mesh, const 
     std::array<std::array<std::uint8_t, 256>, 2> per_case{};
     for (int parity = 0; parity < 2; ++parity)
         for (int index = 0; index < 256; ++index) {
-            if (method == Method::mc) {
+            if (method == Method::mc || method == Method::mc33) {  // (mc33: where it cuts as mc does)
                 per_case[parity][index] = std::uint8_t(tables::kMcTriangleCount[index]);
                 continue;
             }
@@ -353,7 +354,16 @@ std::vector<std::array<std::int32_t, 3>> triangle_cells(const Mesh& mesh, const 
             for (std::size_t i = 0; i + 1 < nx; ++i) {
                 const int index = row[0][i] | row[0][i + 1] << 1 | row[1][i] << 2 | row[1][i + 1] << 3 | row[2][i] << 4 |
                                   row[2][i + 1] << 5 | row[3][i] << 6 | row[3][i + 1] << 7;
-                const int count = per_case[(i + j + k) & 1][index];
+                int count = per_case[(i + j + k) & 1][index];
+                if (method == Method::mc33 && mc33::may_differ(index)) {  // its cut from its values (reference/mc33.cpp)
+                    float values[8];
+                    visit_sample_type(v.type, [&](auto tag) {
+                        const auto* samples = static_cast<const decltype(tag)*>(v.data);
+                        for (int c = 0; c < 8; ++c)
+                            values[c] = read_sample(samples[(i + (c & 1)) + nx * ((j + (c >> 1 & 1)) + ny * (k + (c >> 2 & 1)))]);
+                    });
+                    count = mc33::cell_triangles(values, flushed_iso).count;
+                }
                 for (int n = 0; n < count; ++n, ++t)
                     if (t < out.size()) out[t] = {std::int32_t(i), std::int32_t(j), std::int32_t(k)};
             }

@@ -44,7 +44,8 @@ uvec2 classify_turn(ivec3 first, bool live, uint j, inout Near near) {
     near = near_points_after(p, near);
     const uint mask = cut_mask(p, near);
     const Owned owned = owned_triangles(p, near);
-    return uvec2(mask | owned.cut_extras, pack_counts(uint(bitCount(mask)), owned.triangles));
+    // (mc33's interior vertex is a slot of the extras: counted with the cut ones.)
+    return uvec2(mask | owned.cut_extras, pack_counts(uint(bitCount((mask | owned.cut_extras) & kCutSlotBits)), owned.triangles));
 }
 
 void main() {

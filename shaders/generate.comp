@@ -84,7 +84,10 @@ void generate(uint batch, uint listed) {
     for (uint left = mask; left != 0u && v < pc.vertex_capacity; left &= left - 1u) {
         const int s = findLSB(left);
         vec3 position, normal;
-#if VKISO_SLOTS_FROM_POINT != 0
+#if defined(VKISO_MC33)
+        if (s == int(kMc33CentreSlot)) mc33_centre(p, position, normal);
+        else interpolate_from(fp, at_p, gp, 2 * p, 2 * p + SLOT_B(s), position, normal);
+#elif VKISO_SLOTS_FROM_POINT != 0
         interpolate_from(fp, at_p, gp, 2 * p, 2 * p + SLOT_B(s), position, normal);
 #else
         interpolate(2 * p + SLOT_A(s), 2 * p + SLOT_B(s), position, normal);
@@ -112,6 +115,9 @@ void generate(uint batch, uint listed) {
             // if: the same turn for every lane, and skipped by all three others).
 #ifdef VKISO_LABELS
             for (bool next = (k & 3) == 0; next; next = false) refs = label_triangle_refs(c, k >> 2);  // (c: the label cut's entry)
+#elif defined(VKISO_MC33)
+            for (bool next = (k & 3) == 0; next; next = false)
+                refs = c >= 256 ? mc33_triangle_refs(c - 256, k >> 2) : CUBE_TRIANGLE_REFS(4 * c + (k >> 2));
 #else
             for (bool next = (k & 3) == 0; next; next = false) refs = CUBE_TRIANGLE_REFS(4 * c + (k >> 2));
 #endif

@@ -95,6 +95,13 @@ Owned owned_triangles(ivec3 p, Near near) {
     // The label cut's entry in place of the case (entry 0, case 0's, has no triangles).
     const int c = has_cell(p) ? label_cut(p, uint(CUBE_CASE(near.inside))) : 0;
     return Owned(uint(label_triangle_count(c)), uint(c) << kCutCaseShift);
+#elif defined(VKISO_MC33)
+    // mc's case, or from 256 on mc33's table cell and its interior vertex as slot 3 (mc33.glsl).
+    const int c = has_cell(p) ? CUBE_CASE(near.inside) : 0;
+    const int cell = c == 0 || c == 255 ? -1 : mc33_cell(p, c);
+    if (cell < 0) return Owned(uint(CUBE_TRIANGLE_COUNT(c)), uint(c) << kCutCaseShift);
+    return Owned(uint(mc33_triangle_count(cell)),
+                 uint(256 + cell) << kCutCaseShift | (mc33_has_centre(cell) ? 1u << kMc33CentreSlot : 0u));
 #elif VKISO_KIND == VKISO_KIND_CUBE
     const int c = has_cell(p) ? CUBE_CASE(near.inside) : 0;  // case 0 has no triangles
     return Owned(uint(CUBE_TRIANGLE_COUNT(c)), uint(c) << kCutCaseShift);

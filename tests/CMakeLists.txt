@@ -80,12 +80,6 @@ vkiso_test(io_atomic_write_test)
 vkiso_test(cpu_test)
 vkiso_test(trilinear_oracle_test)  # a cell's trilinear topology, independent of any MC table
 vkiso_test(mc33_test)  # Marching Cubes 33 against that oracle
-# mc33_test tests mc33 where src/tables/mc33_cells.hpp exists (__has_include).
-# Say so on the command line too: ccache's direct mode does not see a header
-# appear that an earlier build only looked for, and would serve the old object.
-if(EXISTS ${CMAKE_SOURCE_DIR}/src/tables/mc33_cells.hpp)
-  target_compile_definitions(mc33_test PRIVATE VKISO_HAS_MC33_CELLS=1)
-endif()
 vkiso_test(volume_types_test)
 vkiso_test(backend_test)
 vkiso_test(labels_test)

@@ -532,12 +532,12 @@ TEST_F(Lavapipe, AFullDeviceGetsThinnerSlabsThenAClearError) {
         for (const auto& msg : small.validation_messages()) ADD_FAILURE() << "validation: " << msg;
     }
     gpu::ContextOptions options{"lavapipe", true};
-    options.memory_budget = 100 << 10;
+    options.memory_budget = 200 << 10;  // the tables (about 187 KiB with mc33's and the labels') and little more
     gpu::Context tiny(options);
     gpu::Extractor extractor(tiny);
     try {
         extractor.extract(v, 0.0f, Method::mc);
-        FAIL() << "a 100 KiB device extracted a 1 MiB volume's plane";
+        FAIL() << "a 200 KiB device extracted a 1 MiB volume's plane";
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("not enough device memory"), std::string::npos) << e.what();
     }

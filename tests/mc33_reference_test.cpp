@@ -8,12 +8,16 @@
 #include <io/volume/volume_readers.hpp>
 #include <measure/measure.hpp>
 #include <reference/reference.hpp>
-#include <tables/mc33_cells.hpp>
+#include <tables/mc33_cuts.hpp>
+#include <vkiso/mc33_cuts.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <bit>
 #include <filesystem>
+#include <map>
+#include <vector>
 #include <random>
 
 namespace vkiso {
@@ -59,6 +63,49 @@ TEST(Mc33Reference, FieldsWithNoAmbiguousCellGiveMarchingCubesBytes) {
     EXPECT_TRUE(test::same_bytes(reference::extract(v, 0.0f, Method::mc33), reference::extract(v, 0.0f, Method::mc)));
 }
 
+// The generated table (vkiso/mc33_cuts.hpp, which the fast path and the
+// shaders read) holds cell_of's cut for every case, face join and code,
+// within kMostTriangles.
+TEST(Mc33Reference, TheTableHoldsEveryCutOfTheRules) {
+    std::size_t entries = 0;
+    for (int inside = 0; inside < 256; ++inside) {
+        const std::int32_t head = tables::kMc33Cuts[std::size_t(inside)];
+        ASSERT_EQ(head < 0, !mc33::may_differ(inside)) << "case " << inside;
+        if (head < 0) continue;
+        const int ambiguous = label_cells::ambiguous_faces(inside);
+        for (int joins = 0; joins < 1 << std::popcount(unsigned(ambiguous)); ++joins) {
+            int joined = 0;
+            for (int f = 0, n = 0; f < 6; ++f)
+                if (ambiguous >> f & 1) joined |= (joins >> n++ & 1) << f;
+            // cell_of's cut follows from the tubes the codes make (tube_pairs):
+            // computed once for each set of them.
+            const label_cells::Loops loops = label_cells::face_loops(inside, joined);
+            std::map<std::vector<int>, mc33::Cell> by_tubes;
+            for (int code = 0; code < mc33::kCodes; ++code) {
+                const std::array<int, 3> codes = {code % 5, code / 5 % 5, code / 25};
+                std::array<std::array<int, 2>, 3> pairs{};
+                const int tubes = mc33::tube_pairs(inside, joined, codes, loops, pairs);
+                std::vector<int> tube_set;
+                for (int t = 0; t < tubes; ++t) tube_set.insert(tube_set.end(), pairs[std::size_t(t)].begin(), pairs[std::size_t(t)].end());
+                auto it = by_tubes.find(tube_set);
+                if (it == by_tubes.end()) it = by_tubes.emplace(tube_set, mc33::cell_of(inside, joined, codes)).first;
+                const mc33::Cell& want = it->second;
+                ASSERT_LE(want.count, mc33::kMostTriangles);
+                const std::size_t key = std::size_t(mc33::kCutsKeys) + std::size_t(mc33::kCutsKeyWords) * std::size_t((head & 0xffffff) + joins);
+                const int cell = tables::kMc33Cuts[key] + int(std::uint32_t(tables::kMc33Cuts[key + 1 + std::size_t(code / 4)]) >> (8 * (code % 4)) & 255u);
+                const std::size_t at = std::size_t(tables::kMc33CellsFirst) + std::size_t(mc33::kCutsCellWords) * std::size_t(cell);
+                ASSERT_EQ(tables::kMc33Cuts[at] & 255, want.count);
+                ASSERT_EQ((tables::kMc33Cuts[at] >> 8 & 1) != 0, want.centre);
+                for (int x = 0; x < 3 * want.count; ++x)
+                    ASSERT_EQ(int(std::uint32_t(tables::kMc33Cuts[at + 1 + std::size_t(x / 4)]) >> (8 * (x % 4)) & 255u),
+                              mc33::vertex_ref(want.v[std::size_t(x)]));
+                ++entries;
+            }
+        }
+    }
+    EXPECT_GT(entries, 0u);
+}
+
 constexpr const char* kCh2 = "/usr/share/mricron/templates/ch2.nii.gz";
 
 TEST(Mc33Reference, Ch2IsClosedWoundAlikeAndBesideMarchingCubes) {
@@ -68,8 +115,7 @@ TEST(Mc33Reference, Ch2IsClosedWoundAlikeAndBesideMarchingCubes) {
     const measure::EdgeCounts edges = measure::edge_counts(mc33);
     EXPECT_EQ(edges.misoriented, 0u);
     EXPECT_EQ(edges.boundary, measure::edge_counts(mc).boundary);  // open only where the head meets the grid's border, as mc
-    // (Open, issue 29: ch2's integer samples tie products exactly, and one
-    // edge is in four triangles; printed, not yet asserted.)
+    EXPECT_EQ(edges.nonmanifold, 0u);
     std::printf("ch2 at 49.5: mc33 %zu vertices, %zu triangles, area %.2f, %zu non-manifold edges; mc %zu, %zu, %.2f\n",
                 mc33.positions.size(), mc33.triangle_count(), measure::surface_area(mc33), edges.nonmanifold,
                 mc.positions.size(), mc.triangle_count(), measure::surface_area(mc));

@@ -5,8 +5,6 @@
 // meshes are closed manifolds with the refined field's Betti numbers.
 #include <gtest/gtest.h>
 
-#if __has_include(<tables/mc33_cells.hpp>)
-
 #include "mesh_checks.hpp"
 #include "trilinear_oracle.hpp"
 
@@ -209,20 +207,7 @@ TEST(Mc33Subcases, EverySubcaseHasTheInterpolantsTopologyUnderEverySymmetryAndCo
 
 // ---- Whole meshes -------------------------------------------------------------
 
-// Method::mc33 once the method list has it (until then the mesh tests skip).
-template <class M>
-concept HasMc33 = requires { M::mc33; };
-template <class M = Method>
-std::optional<M> mc33_method() {
-    if constexpr (HasMc33<M>)
-        return M::mc33;
-    else
-        return std::nullopt;
-}
-
 TEST(Mc33Meshes, RandomFieldsGiveClosedManifolds) {
-    const std::optional<Method> mc33 = mc33_method();
-    if (!mc33) GTEST_SKIP() << "Method::mc33 is not in src/tables/methods.txt yet";
     for (std::uint32_t seed = 1; seed <= 12; ++seed) {
         const std::size_t n = 6 + (seed - 1) % 11;  // 6^3 to 16^3
         std::mt19937 rng(seed);
@@ -230,7 +215,7 @@ TEST(Mc33Meshes, RandomFieldsGiveClosedManifolds) {
             const bool border = i == 0 || j == 0 || k == 0 || i == double(n - 1) || j == double(n - 1) || k == double(n - 1);
             return border ? -1.0f : seed % 2 ? uniform_sample(0, 0, 0, rng) : checkerboard_sample(std::size_t(i), std::size_t(j), std::size_t(k), rng);
         });
-        const Mesh mesh = reference::extract(v, 0.0f, *mc33);
+        const Mesh mesh = reference::extract(v, 0.0f, Method::mc33);
         ASSERT_GT(mesh.triangle_count(), 0u);
         EXPECT_EQ(test::watertight_problem(mesh), "") << "seed " << seed;
         EXPECT_EQ(nonmanifold_vertices(mesh), 0u) << "seed " << seed;
@@ -238,8 +223,6 @@ TEST(Mc33Meshes, RandomFieldsGiveClosedManifolds) {
 }
 
 TEST(Mc33Meshes, ComponentsAndGenusEqualTheRefinedFields) {
-    const std::optional<Method> mc33 = mc33_method();
-    if (!mc33) GTEST_SKIP() << "Method::mc33 is not in src/tables/methods.txt yet";
     struct Case {
         std::size_t n;
         std::uint32_t seed;
@@ -247,7 +230,7 @@ TEST(Mc33Meshes, ComponentsAndGenusEqualTheRefinedFields) {
     };
     for (const Case& c : {Case{6, 1, false}, Case{7, 2, false}, Case{8, 3, false}, Case{6, 4, true}, Case{7, 5, true}}) {
         const Volume v = conditioned_field(c.n, c.seed, 0.03, c.checkerboard ? checkerboard_sample : uniform_sample);
-        const Mesh mesh = reference::extract(v, 0.0f, *mc33);
+        const Mesh mesh = reference::extract(v, 0.0f, Method::mc33);
         ASSERT_EQ(test::watertight_problem(mesh), "") << "seed " << c.seed;
         // Sub-cells 1/12 wide: plain MC's choices there matter only within
         // about 2 * (1/12)^2 of a critical value, inside the 0.03 margin.
@@ -258,9 +241,3 @@ TEST(Mc33Meshes, ComponentsAndGenusEqualTheRefinedFields) {
 
 }  // namespace
 }  // namespace vkiso
-
-#else
-
-TEST(Mc33, NotBuiltYet) { GTEST_SKIP() << "src/tables/mc33_cells.hpp does not exist yet: no MC33 cells to test"; }
-
-#endif

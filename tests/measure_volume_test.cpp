@@ -105,7 +105,7 @@ TEST(MeasureVolume, BoxClosedVolumeOfATiltedPlaneIsExact) {
             const double below = 9.0 * 8.0 * (0.3 * 4.5 + 0.2 * 4.0 + 1.55);
             const double expected = sign > 0 ? below : 9.0 * 8.0 * 7.0 - below;
             EXPECT_NEAR(measure::enclosed_volume(mesh, v, 0.0f), expected, 1e-5 * expected) << method_name(m);
-            if (m != Method::mc) {
+            if (cuts_tetrahedra(m)) {
                 EXPECT_NEAR(reference::tetrahedral_volume(v, 0.0f, m), expected, 1e-5 * expected);
             }
         }

@@ -3,6 +3,7 @@
 #include "cli_runner.hpp"
 
 #include <study/study.hpp>
+#include <vkiso/vkiso.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -51,8 +52,8 @@ TEST(StudyCommand, AReducedStudyWritesEveryFileItPromises) {
         EXPECT_EQ(j["renders"]["fig04"]["rows"].size(), 4u);
         EXPECT_EQ(j["renders"]["fig06"]["object"], "cube:a=14");
     }
-    ASSERT_EQ(j["objects"].size(), 4u * 4u);
-    EXPECT_EQ(j["sphere_sweep"].size(), 5u * 4u);
+    ASSERT_EQ(j["objects"].size(), 4u * vkiso::kMethodCount);
+    EXPECT_EQ(j["sphere_sweep"].size(), 5u * vkiso::kMethodCount);
     for (const auto& row : j["objects"]) {
         EXPECT_GT(row["triangles"].get<long>(), 0);
         EXPECT_GE(row["triangles"].get<long>(), row["triangles_nondegenerate"].get<long>());
@@ -65,7 +66,7 @@ TEST(StudyCommand, AReducedStudyWritesEveryFileItPromises) {
     std::string line;
     int lines = 0;
     while (std::getline(csv, line)) ++lines;
-    EXPECT_EQ(lines, 1 + 16);
+    EXPECT_EQ(lines, 1 + 4 * int(vkiso::kMethodCount));
     std::stringstream report;
     report << std::ifstream(dir / "report.md").rdbuf();
     EXPECT_NE(report.str().find("Fig. 11"), std::string::npos);

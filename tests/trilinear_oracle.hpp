@@ -463,9 +463,9 @@ inline EdgePairs cell_face_pairs(const Triangles& triangles, int face) {
 // cube's faces: vertices are 0-12 and cube-edge ones on cut edges, no triangle
 // repeats a vertex, each directed edge is used once, an edge on a face belongs
 // to one triangle and every other edge (between interior points) to two, once
-// in each direction. Otherwise what is wrong. An inner edge may run along an
-// upper face (x, y or z = 1; odd faces()), which a tube cannot always avoid:
-// the neighbour's lower face, which it never runs one along, so the two cells
+// in each direction. Otherwise what is wrong. An inner edge may run along a
+// lower face (x, y or z = 0; even faces()), which a tube cannot always avoid:
+// the neighbour's upper face, which it never runs one along, so the two cells
 // never share it (src/tables/mc33_cells.hpp).
 inline std::string cell_surface_problem(const Triangles& triangles, int config) {
     std::map<std::pair<int, int>, int> directed;
@@ -481,8 +481,8 @@ inline std::string cell_surface_problem(const Triangles& triangles, int config) 
         const auto [a, b] = edge;
         const int face = a < kCellCentre && b < kCellCentre ? common_face(a, b) : -1;
         const bool twin = directed.count({b, a}) > 0;
-        if (face >= 0 && twin && face % 2 == 0)
-            return "edge " + std::to_string(a) + "-" + std::to_string(b) + " on lower face " + std::to_string(face) + " is in two triangles";
+        if (face >= 0 && twin && face % 2 == 1)
+            return "edge " + std::to_string(a) + "-" + std::to_string(b) + " on upper face " + std::to_string(face) + " is in two triangles";
         if (face >= 0 && !twin) continue;  // a boundary segment
         if (!twin) return "interior edge " + std::to_string(a) + "-" + std::to_string(b) + " has no twin";
     }

@@ -39,10 +39,10 @@ def test_nan_names_the_sample():
 
 
 def test_unknown_method_and_device_and_order():
-    with pytest.raises(vkiso.Error, match="unknown method 'mc33'; expected mc, mt5, mt6 or ccl"):
-        vkiso.extract(field(), 0.0, method="mc33", device="cpu")
+    with pytest.raises(vkiso.Error, match="unknown method 'mc34'; expected mc, mt5, mt6, ccl or mc33"):
+        vkiso.extract(field(), 0.0, method="mc34", device="cpu")
     with pytest.raises(ValueError, match="method should be one of"):
-        vkiso.marching_cubes(field(), 0.0, method="mc33", device="cpu")
+        vkiso.marching_cubes(field(), 0.0, method="mc34", device="cpu")
     with pytest.raises(vkiso.Error):
         vkiso.extract(field(), 0.0, device="no-such-device")
     with pytest.raises(ValueError, match='order must be "zyx" or "xyz"'):

@@ -338,7 +338,7 @@ def _grid(grid):
 
 # scikit-image 0.20 removed "_lorensen" (0.19's old implementation, which
 # returned two values), so it is refused here too.
-_SKIMAGE_METHODS = {"lewiner": "mc", "lorensen": "mc"}
+_SKIMAGE_METHODS = {"lewiner": "mc33", "lorensen": "mc"}
 
 _FLT_MIN = float(_np.finfo(_np.float32).tiny)
 
@@ -429,19 +429,19 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
 
     `level`: None takes the mean of the volume's min and max, computed as
     scikit-image computes it; one outside them raises ValueError, as in
-    scikit-image. `method`: vkiso's "mc", "mt5", "mt6" or "ccl";
-    scikit-image's "lewiner" and "lorensen" give vkiso's Marching Cubes (its
-    own crack-free table, which keeps the inside corners of an ambiguous face
-    apart as scikit-image's "lorensen" does, not Lewiner's MC33
-    triangulation, so counts differ slightly); "_lorensen", which
-    scikit-image 0.20 removed, raises ValueError. `step_size` s > 1 extracts
+    scikit-image. `method`: vkiso's "mc", "mc33", "mt5", "mt6" or "ccl";
+    scikit-image's "lewiner" (its default) gives vkiso's "mc33", Marching
+    Cubes 33 with the trilinear interpolant's topology in every cell, and
+    "lorensen" vkiso's "mc" (its crack-free table keeps the inside corners of
+    an ambiguous face apart, as scikit-image's "lorensen" does);
+    "_lorensen", which scikit-image 0.20 removed, raises ValueError. `step_size` s > 1 extracts
     the array subsampled as a[::s, ::s, ::s] with spacing s times larger (the
     cells scikit-image's steps visit). `allow_degenerate=False` removes the
     degenerate faces as scikit-image does (merging the vertices of a face's
     coinciding corners), and any other zero-area face: none is left.
     `mask` (boolean, the volume's shape): keeps the triangles of the cells
-    whose upper corner is True, scikit-image's rule, for "mc", "mt5" and
-    "mt6", whose triangles lie in one cell (each triangle's cell is the one
+    whose upper corner is True, scikit-image's rule, for "mc", "mc33", "mt5"
+    and "mt6", whose triangles lie in one cell (each triangle's cell is the one
     that made it, wherever rounding puts its vertices; "ccl"'s cross cells:
     ValueError). `device`: as for vkiso.extract.
 
@@ -488,7 +488,7 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
             raise ValueError("volume and mask must have the same shape.")
         if name == "ccl":
             raise ValueError("mask: ccl's tetrahedra join the centres of neighbouring cells, so its triangles "
-                             "belong to no one cell; use mc, mt5 or mt6 with a mask")
+                             "belong to no one cell; use mc, mc33, mt5 or mt6 with a mask")
     if step > 1:
         full_shape = a.shape
         a = _np.ascontiguousarray(a[::step, ::step, ::step])

@@ -16,8 +16,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-METHODS = ["mc", "mt5", "mt6", "ccl"]
-COLOURS = {"mc": "#4c72b0", "mt5": "#55a868", "mt6": "#c44e52", "ccl": "#8172b2"}
+# The paper's four, then mc33 (Marching Cubes 33, beside them).
+METHODS = ["mc", "mt5", "mt6", "ccl", "mc33"]
+COLOURS = {"mc": "#4c72b0", "mt5": "#55a868", "mt6": "#c44e52", "ccl": "#8172b2", "mc33": "#dd8452"}
+# The methods that cut cells, not tetrahedra: their volume is the one the mesh bounds.
+CUBE_METHODS = ("mc", "mc33")
 
 
 def load(directory):
@@ -104,10 +107,10 @@ def main(directory):
     # oscillation as the sphere's surface slides through the lattice.
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 4.5))
     sweep = results["sphere_sweep"]
-    styles = {"mc": "-", "mt5": "-", "mt6": "--", "ccl": "-"}
+    styles = {"mc": "-", "mt5": "-", "mt6": "--", "ccl": "-", "mc33": ":"}
     for m in METHODS:
         rows = [r for r in sweep if r["method"] == m]
-        key = "error_tetrahedral" if m != "mc" else "error"
+        key = "error_tetrahedral" if m not in CUBE_METHODS else "error"
         rs = [r["r"] for r in rows]
         ax.plot(rs, [100.0 * r[key] for r in rows], styles[m], marker=".", markersize=3,
                 linewidth=1, label=m, color=COLOURS[m])

@@ -193,7 +193,7 @@ std::vector<double> sweep_radii(const StudyOptions& o) {
 
 std::vector<json> sphere_sweep(const StudyOptions& o, const std::vector<double>& radii, unsigned threads,
                                std::ostream& progress) {
-    std::vector<json> rows(radii.size() * 4);
+    std::vector<json> rows(radii.size() * kMethodCount);
     std::atomic<std::size_t> next{0}, done{0};
     std::mutex progress_lock;
     std::exception_ptr failure;
@@ -209,7 +209,7 @@ std::vector<json> sphere_sweep(const StudyOptions& o, const std::vector<double>&
                 const std::array<std::size_t, 3> dims{n, n, n};
                 const Volume volume = objects::sample_object(sphere, dims);
                 const objects::ReferenceValues ref = objects::reference_values(sphere, dims);
-                for (std::size_t m = 0; m < 4; ++m) {
+                for (std::size_t m = 0; m < kMethodCount; ++m) {
                     const Method method = kAllMethods[m];
                     double seconds = 0.0;
                     const Mesh mesh = extract_with(volume, method, 0.0f, device, seconds);
@@ -227,7 +227,7 @@ std::vector<json> sphere_sweep(const StudyOptions& o, const std::vector<double>&
                         row["volume_tetrahedral"] = tet;
                         row["error_tetrahedral"] = relative(tet, ref.volume);
                     }
-                    rows[4 * t + m] = std::move(row);
+                    rows[kMethodCount * t + m] = std::move(row);
                 }
                 const std::size_t finished = ++done;
                 if (finished % 16 == 0 || finished == radii.size()) {

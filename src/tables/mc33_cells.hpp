@@ -134,8 +134,8 @@ inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
         long cost = 0;
         for (int k = 0, i = 0, j = 0; k < steps_n; ++k) {
             const int c = chord_cost(a[i % n], bv(j));
-            if (c >= 100) lower |= 1u << k;
-            cost += 1000L * (c >= 100 ? 0 : c) + chord_length2(a[i % n], bv(j));
+            if (c == 1) lower |= 1u << k;  // (an upper face's)
+            cost += (c == 100 ? 1000L : 0L) + chord_length2(a[i % n], bv(j));
             if (steps >> k & 1) tri[k][0] = bv(j + 1), tri[k][1] = bv(j), tri[k][2] = a[i % n], ++j;
             else tri[k][0] = a[i % n], tri[k][1] = a[(i + 1) % n], tri[k][2] = bv(j), ++i;
         }
@@ -150,12 +150,17 @@ inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
     // third). False where the region is no disk (its boundary meets itself)
     // or there is more than one run.
     auto fan_of = [&](const int (*tri)[3], unsigned steps, unsigned lower, int (*fan)[2], int& edges, int& first, int& count) {
-        const unsigned before = ((lower << 1) | (lower >> (steps_n - 1))) & all;
-        if (std::popcount(lower & ~before) != 1 || lower == all) return false;
-        int k0 = 0;
-        while (!(lower >> k0 & 1) || (lower >> ((k0 + steps_n - 1) % steps_n) & 1)) ++k0;
-        int k1 = k0;
-        while (lower >> ((k1 + 1) % steps_n) & 1) k1 = (k1 + 1) % steps_n;
+        if (lower == all) return false;
+        // The chords to remove: all but the longest run of good ones (cyclic),
+        // so one fan takes every run of bad ones.
+        int gap_first = 0, gap_length = 0;
+        for (int g = 0; g < steps_n; ++g) {
+            if (lower >> g & 1 || !(lower >> ((g + steps_n - 1) % steps_n) & 1)) continue;  // a good run starts at g
+            int length = 0;
+            while (length < steps_n && !(lower >> ((g + length) % steps_n) & 1)) ++length;
+            if (length > gap_length) gap_first = g, gap_length = length;
+        }
+        const int k0 = (gap_first + gap_length) % steps_n, k1 = (gap_first + steps_n - 1) % steps_n;
         first = (k0 + steps_n - 1) % steps_n;
         count = (k1 - first + steps_n) % steps_n + 1;
         if (count >= steps_n) return false;
@@ -215,14 +220,27 @@ inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
 }
 
 // A disk on loop v[0..n-1]: triangulate_loop's triangles where the loop is
-// short and they run no edge along a lower face, else a fan round vertex 12.
-// (No cell runs an inner edge along its lower faces, which are its
-// neighbours' upper ones, so two cells never share one.)
+// short and they run no inner edge along an upper face, else a fan round
+// vertex 12. (No cell runs an inner edge along its upper faces, x, y or
+// z = 1, which are its neighbours' lower ones, so two cells never share one.)
+inline bool runs_an_upper_face(const label_cells::Triangles& t, const int* v, int n) {
+    auto consecutive = [&](int a, int b) {
+        for (int i = 0; i < n; ++i)
+            if ((v[i] == a && v[(i + 1) % n] == b) || (v[i] == b && v[(i + 1) % n] == a)) return true;
+        return false;
+    };
+    for (int k = 0; k < t.count; ++k)
+        for (int x = 0; x < 3; ++x) {
+            const int a = t.edges[std::size_t(3 * k + x)], b = t.edges[std::size_t(3 * k + (x + 1) % 3)];
+            if (!consecutive(a, b) && chord_cost(a, b) == 1) return true;
+        }
+    return false;
+}
 inline void disk(const int* v, int n, Cell& out) {
     if (n <= 6) {
         label_cells::Triangles t;
         label_cells::triangulate_loop(v, n, t);
-        if (!t.lower_face_edge) {
+        if (!runs_an_upper_face(t, v, n)) {
             for (int k = 0; k < t.count; ++k)
                 emit(out, t.edges[std::size_t(3 * k)], t.edges[std::size_t(3 * k + 1)], t.edges[std::size_t(3 * k + 2)]);
             return;

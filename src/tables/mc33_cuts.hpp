@@ -9,6 +9,7 @@
 //                 mc does (mc33::may_differ), else its first key, and from
 //                 bit 24 its ambiguous faces;
 //   [256, 280)    label_cells::kFaceCorners, four corners a face;
+//   [280, 292)    the cube edges' references (pack_ref's, as in cells);
 //   keys          a case's 2^(ambiguous faces) keys, by the joins of those
 //                 faces in face order (bit 0 the first): each its first
 //                 cell, then 125 bytes, four to a word, the cell of each
@@ -30,7 +31,8 @@
 namespace vkiso::mc33 {
 
 inline constexpr int kCutsFaceCorners = 256;
-inline constexpr int kCutsKeys = 280;
+inline constexpr int kCutsEdgeRefs = 280;
+inline constexpr int kCutsKeys = 292;
 inline constexpr int kCutsKeyWords = 33;  // its first cell, then 125 bytes
 inline constexpr int kCutsCellWords = 1 + (3 * kMostTriangles + 3) / 4;
 inline constexpr int kCodes = 125;
@@ -47,6 +49,7 @@ inline std::vector<std::int32_t> cut_words() {
     std::vector<std::int32_t> heads(256, -1), keys, cells;
     for (int f = 0; f < 6; ++f)
         for (int s = 0; s < 4; ++s) heads.push_back(label_cells::kFaceCorners[std::size_t(f)][std::size_t(s)]);
+    for (int e = 0; e < 12; ++e) heads.push_back(vertex_ref(e));
     int n_keys = 0, n_cells = 0;
     for (int inside = 0; inside < 256; ++inside) {
         if (!may_differ(inside)) continue;

@@ -27,7 +27,11 @@ int main(int argc, char** argv) {
                 "// After the case tables in the tables' texel buffer: the mc33 cuts (their cells from\n"
                 "// kMc33CellsFirst on), then the label cuts (src/gpu/label_cuts.hpp).\n"
              << "const int kMc33CutsFirst = kTableWords;\nconst int kMc33CellsFirst = " << vkiso::mc33::cells_first(w)
-             << ";\nconst int kLabelCutsFirst = kTableWords + " << w.size() << ";\n";
+             << ";\nconst int kLabelCutsFirst = kTableWords + " << w.size() << ";\n"
+             << "// The layout (src/tables/mc33_cuts.hpp), in words from kMc33CutsFirst.\n"
+             << "const int kMc33FaceCorners = " << vkiso::mc33::kCutsFaceCorners << ", kMc33EdgeRefs = " << vkiso::mc33::kCutsEdgeRefs
+             << ", kMc33Keys = " << vkiso::mc33::kCutsKeys << ", kMc33KeyWords = " << vkiso::mc33::kCutsKeyWords
+             << ", kMc33CellWords = " << vkiso::mc33::kCutsCellWords << ";\n";
         if (!cpp || !glsl) throw "cannot write the output";
     } catch (const char* e) {
         std::fprintf(stderr, "generate_mc33_cuts: %s\n", e);
