@@ -464,9 +464,10 @@ inline EdgePairs cell_face_pairs(const Triangles& triangles, int face) {
 // repeats a vertex, each directed edge is used once, an edge on a face belongs
 // to one triangle and every other edge (between interior points) to two, once
 // in each direction. Otherwise what is wrong. An inner edge may run along a
-// lower face (x, y or z = 0; even faces()), which a tube cannot always avoid:
-// the neighbour's upper face, which it never runs one along, so the two cells
-// never share it (src/tables/mc33_cells.hpp).
+// face, as a tube cannot always avoid, between opposite sides of an upper
+// face (x, y or z = 1; odd faces()) or neighbouring sides of a lower one:
+// the cell across the face sees it as the other kind, so the two never run
+// the same one (src/tables/mc33_cells.hpp's chord_ok).
 inline std::string cell_surface_problem(const Triangles& triangles, int config) {
     std::map<std::pair<int, int>, int> directed;
     for (const Triangle& t : triangles) {
@@ -481,8 +482,11 @@ inline std::string cell_surface_problem(const Triangles& triangles, int config) 
         const auto [a, b] = edge;
         const int face = a < kCellCentre && b < kCellCentre ? common_face(a, b) : -1;
         const bool twin = directed.count({b, a}) > 0;
-        if (face >= 0 && twin && face % 2 == 1)
-            return "edge " + std::to_string(a) + "-" + std::to_string(b) + " on upper face " + std::to_string(face) + " is in two triangles";
+        // Parallel cube edges of one face are opposite sides of it.
+        const bool parallel = a / 4 == b / 4;
+        if (face >= 0 && twin && (face % 2 == 1) != parallel)
+            return "inner edge " + std::to_string(a) + "-" + std::to_string(b) + " along " + (face % 2 ? "upper" : "lower") +
+                   " face " + std::to_string(face) + " between " + (parallel ? "opposite" : "neighbouring") + " sides";
         if (face >= 0 && !twin) continue;  // a boundary segment
         if (!twin) return "interior edge " + std::to_string(a) + "-" + std::to_string(b) + " has no twin";
     }

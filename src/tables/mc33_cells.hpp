@@ -53,9 +53,10 @@ struct Cell {
     int count = 0;                                      // triangles
     std::array<std::uint8_t, 3 * kMostTriangles> v{};  // three vertices each, wound toward increasing values
     bool centre = false;                                // a triangle uses vertex 12
-    // Inner edges along a lower face (a tube's that no strip avoids): the
-    // neighbour's tube could run one too (an edge in four triangles).
-    int lower_face_chords = 0;
+    // Inner edges along a face of the kind this side may not run (chord_ok):
+    // a tube's that no strip and fan avoid. The neighbour across the face
+    // may run the same one (an edge in four triangles).
+    int forced_chords = 0;
 };
 
 // What decided a cell (for tests and counts).
@@ -93,6 +94,19 @@ struct Patches {
 inline int chord_cost(int a, int b) {
     const int faces = label_cells::shared_faces_of(a, b);
     return faces & label_cells::kLowerFaces ? 100 : faces ? 1 : 0;
+}
+
+// Whether a cell may run an inner edge between cube edges a and b: always
+// where they share no face; along an upper face (x, y or z = 1) only
+// between opposite (parallel) edges, along a lower one only between
+// neighbouring (perpendicular) ones. The neighbour across the face sees it
+// as the other kind, so the two cells never run the same inner edge along
+// it (which would be in four triangles).
+inline bool chord_ok(int a, int b) {
+    const int faces = label_cells::shared_faces_of(a, b);
+    if (!faces) return true;
+    const bool parallel = a / 4 == b / 4;  // (cube edges 0-3 along x, 4-7 along y, 8-11 along z)
+    return faces & label_cells::kLowerFaces ? !parallel : parallel;
 }
 
 // Doubled midpoint of cube edge e, for the strip's tie-break by length.
@@ -134,8 +148,8 @@ inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
         long cost = 0;
         for (int k = 0, i = 0, j = 0; k < steps_n; ++k) {
             const int c = chord_cost(a[i % n], bv(j));
-            if (c == 1) lower |= 1u << k;  // (an upper face's)
-            cost += (c == 100 ? 1000L : 0L) + chord_length2(a[i % n], bv(j));
+            if (!chord_ok(a[i % n], bv(j))) lower |= 1u << k;  // (a chord no strip of this cell may keep)
+            cost += (c != 0 ? 1000L : 0L) + chord_length2(a[i % n], bv(j));
             if (steps >> k & 1) tri[k][0] = bv(j + 1), tri[k][1] = bv(j), tri[k][2] = a[i % n], ++j;
             else tri[k][0] = a[i % n], tri[k][1] = a[(i + 1) % n], tri[k][2] = bv(j), ++i;
         }
@@ -200,11 +214,11 @@ inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
     int tri[13][3], fan[16][2], edges = 0, first = 0, count = 0;
     unsigned lower = 0;
     if (best < 0) {
-        // No order keeps off the lower faces (their chords in several runs,
-        // or vertex 12 taken by a disk): the cheapest, its chords along lower
-        // faces kept (out.lower_face_chords counts them).
+        // No order keeps the rule (its bad chords in runs no fan takes, or
+        // vertex 12 taken by a disk): the cheapest, its bad chords kept
+        // (out.forced_chords counts them).
         triangles_of(any_s, any_steps, tri, lower);
-        out.lower_face_chords += std::popcount(lower);
+        out.forced_chords += std::popcount(lower);
         for (int k = 0; k < steps_n; ++k) emit(out, tri[k][0], tri[k][1], tri[k][2]);
         return;
     }
@@ -232,7 +246,7 @@ inline bool runs_an_upper_face(const label_cells::Triangles& t, const int* v, in
     for (int k = 0; k < t.count; ++k)
         for (int x = 0; x < 3; ++x) {
             const int a = t.edges[std::size_t(3 * k + x)], b = t.edges[std::size_t(3 * k + (x + 1) % 3)];
-            if (!consecutive(a, b) && chord_cost(a, b) == 1) return true;
+            if (!consecutive(a, b) && !chord_ok(a, b)) return true;
         }
     return false;
 }
