@@ -213,8 +213,9 @@ TEST(Mc33Subcases, EverySubcaseHasTheInterpolantsTopologyUnderEverySymmetryAndCo
             const std::string where = std::string(s.name) + " symmetry " + std::to_string(symmetry) + ": " + values_text(v);
             EXPECT_EQ(topology_mismatch(v, 0.0f, t), "") << where;
             const std::string problem = cell_surface_problem(t, sign_config(v, 0.0f));
-            if (!(problem.rfind("inner edge", 0) == 0 && mc33::cell_triangles(v, 0.0f).forced_chords > 0))
+            if (!(problem.rfind("inner edge", 0) == 0 && mc33::cell_triangles(v, 0.0f).forced_chords > 0)) {
                 EXPECT_EQ(problem, "") << where;
+            }
             EXPECT_EQ(wrongly_wound_components(v, 0.0f, t), 0) << where;
         }
 }

@@ -24,8 +24,8 @@
 //             own case (the table keeps inside corners apart), so mc33
 //             refines mc and changes nothing else; otherwise each loop is a
 //             disk (triangulate_loop; fanned from the cell's interior
-//             vertex where it is long or would run an edge along a face the
-//             neighbour shares) and each tube a strip between its loops.
+//             vertex where it would run an edge along a face against
+//             chord_ok) and each tube a strip between its loops.
 //
 // Arithmetic: float, each product and sum rounded once, in the order
 // written, every result below the smallest normal float flushed to zero
@@ -233,11 +233,12 @@ inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
     for (int x = 0; x < edges; ++x) emit(out, fan[x][0], fan[x][1], kCentre);
 }
 
-// A disk on loop v[0..n-1]: triangulate_loop's triangles where the loop is
-// short and they run no inner edge along an upper face, else a fan round
-// vertex 12. (No cell runs an inner edge along its upper faces, x, y or
-// z = 1, which are its neighbours' lower ones, so two cells never share one.)
-inline bool runs_an_upper_face(const label_cells::Triangles& t, const int* v, int n) {
+// A disk on loop v[0..n-1]: triangulate_loop's triangles, unless they run
+// an inner edge along a face against chord_ok; then a fan round vertex 12.
+// (A fan round the mean of a long loop's vertices tents out: on ch2 at 49.5
+// fanning every loop of 7 edges or more added 0.15 % of area against
+// scikit-image's lewiner, 0.20 % off it in all, where this keeps 0.06 %.)
+inline bool runs_a_face_against_the_rule(const label_cells::Triangles& t, const int* v, int n) {
     auto consecutive = [&](int a, int b) {
         for (int i = 0; i < n; ++i)
             if ((v[i] == a && v[(i + 1) % n] == b) || (v[i] == b && v[(i + 1) % n] == a)) return true;
@@ -251,14 +252,12 @@ inline bool runs_an_upper_face(const label_cells::Triangles& t, const int* v, in
     return false;
 }
 inline void disk(const int* v, int n, Cell& out) {
-    if (n <= 6) {
-        label_cells::Triangles t;
-        label_cells::triangulate_loop(v, n, t);
-        if (!runs_an_upper_face(t, v, n)) {
-            for (int k = 0; k < t.count; ++k)
-                emit(out, t.edges[std::size_t(3 * k)], t.edges[std::size_t(3 * k + 1)], t.edges[std::size_t(3 * k + 2)]);
-            return;
-        }
+    label_cells::Triangles t;
+    label_cells::triangulate_loop(v, n, t);
+    if (!runs_a_face_against_the_rule(t, v, n)) {
+        for (int k = 0; k < t.count; ++k)
+            emit(out, t.edges[std::size_t(3 * k)], t.edges[std::size_t(3 * k + 1)], t.edges[std::size_t(3 * k + 2)]);
+        return;
     }
     for (int i = 0; i < n; ++i) emit(out, v[i], v[(i + 1) % n], kCentre);
 }
