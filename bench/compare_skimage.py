@@ -73,7 +73,7 @@ def best_of(repeats, fn):
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--fields", default="ch2,sphere")
-    p.add_argument("--methods", default="mc,ccl", help="vkiso's methods to run")
+    p.add_argument("--methods", default="mc,mc33,ccl", help="vkiso's methods to run (mc33 beside lewiner, mc beside lorensen)")
     p.add_argument("--devices", default="cpu", help="vkiso devices, e.g. cpu,lavapipe")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--json", action="store_true")

@@ -6,7 +6,7 @@
 
 #include <core/denormal.hpp>
 #include <core/samples.hpp>
-#include <tables/mc33_cells.hpp>
+#include <tables/mc33_lookup.hpp>
 #include <vkiso/gpu.hpp>
 #include <vkiso/tables.hpp>
 #include <vkiso/vkiso.hpp>
@@ -362,7 +362,8 @@ std::vector<std::array<std::int32_t, 3>> triangle_cells(const Mesh& mesh, const 
                         for (int c = 0; c < 8; ++c)
                             values[c] = read_sample(samples[(i + (c & 1)) + nx * ((j + (c >> 1 & 1)) + ny * (k + (c >> 2 & 1)))]);
                     });
-                    count = mc33::cell_triangles(values, flushed_iso).count;
+                    const int cell = mc33::table_cell(values, flushed_iso, index);
+                    if (cell >= 0) count = mc33::table_triangle_count(cell);
                 }
                 for (int n = 0; n < count; ++n, ++t)
                     if (t < out.size()) out[t] = {std::int32_t(i), std::int32_t(j), std::int32_t(k)};
