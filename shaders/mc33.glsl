@@ -92,10 +92,12 @@ int mc33_cell(ivec3 p, int c) {
         }
         ++n;
     }
-    const int code = mc33_axis_code(inside, joined, w, 0) + 5 * mc33_axis_code(inside, joined, w, 1) + 25 * mc33_axis_code(inside, joined, w, 2);
     const int key = kMc33Keys + kMc33KeyWords * ((head & 0xffffff) + joins);
+    const int first = mc33_word(key);
+    if ((first & kMc33CodesMatter) == 0) return first;  // one cell whatever the interior
+    const int code = mc33_axis_code(inside, joined, w, 0) + 5 * mc33_axis_code(inside, joined, w, 1) + 25 * mc33_axis_code(inside, joined, w, 2);
     const int local = (mc33_word(key + 1 + code / 4) >> (8 * (code % 4))) & 255;
-    return mc33_word(key) + local;
+    return (first & (kMc33CodesMatter - 1)) + local;
 }
 
 int mc33_cell_word(int cell, int w) { return mc33_word(kMc33CellsFirst + kMc33CellWords * cell + w); }

@@ -114,7 +114,8 @@ TEST(Mc33Reference, TheTableHoldsEveryCutOfTheRules) {
                 const mc33::Cell& want = it->second;
                 ASSERT_LE(want.count, mc33::kMostTriangles);
                 const std::size_t key = std::size_t(mc33::kCutsKeys) + std::size_t(mc33::kCutsKeyWords) * std::size_t((head & 0xffffff) + joins);
-                const int cell = tables::kMc33Cuts[key] + int(std::uint32_t(tables::kMc33Cuts[key + 1 + std::size_t(code / 4)]) >> (8 * (code % 4)) & 255u);
+                const int cell = (tables::kMc33Cuts[key] & mc33::kCutsCellMask) +
+                                 int(std::uint32_t(tables::kMc33Cuts[key + 1 + std::size_t(code / 4)]) >> (8 * (code % 4)) & 255u);
                 const std::size_t at = std::size_t(tables::kMc33CellsFirst) + std::size_t(mc33::kCutsCellWords) * std::size_t(cell);
                 ASSERT_EQ(tables::kMc33Cuts[at] & 255, want.count);
                 ASSERT_EQ((tables::kMc33Cuts[at] >> 8 & 1) != 0, want.centre);
@@ -123,6 +124,9 @@ TEST(Mc33Reference, TheTableHoldsEveryCutOfTheRules) {
                               mc33::vertex_ref(want.v[std::size_t(x)]));
                 ++entries;
             }
+            // Keys whose codes name one cell say so (the readers skip the codes).
+            const std::size_t key = std::size_t(mc33::kCutsKeys) + std::size_t(mc33::kCutsKeyWords) * std::size_t((head & 0xffffff) + joins);
+            EXPECT_EQ((tables::kMc33Cuts[key] & mc33::kCutsCodesMatter) != 0, by_tubes.size() > 1) << "case " << inside;
         }
     }
     EXPECT_GT(entries, 0u);

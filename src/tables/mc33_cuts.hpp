@@ -12,9 +12,10 @@
 //   [280, 292)    the cube edges' references (pack_ref's, as in cells);
 //   keys          a case's 2^(ambiguous faces) keys, by the joins of those
 //                 faces in face order (bit 0 the first): each its first
-//                 cell, then 125 bytes, four to a word, the cell of each
-//                 code c0 + 5 c1 + 25 c2 of the axes (mc33::axis_code),
-//                 counted from the first;
+//                 cell (and bit 30: the codes name more than one cell, so
+//                 they must be computed), then 125 bytes, four to a word,
+//                 the cell of each code c0 + 5 c1 + 25 c2 of the axes
+//                 (mc33::axis_code), counted from the first;
 //   cells         each a word of its triangle count (and bit 8: it uses the
 //                 interior vertex), then its vertices (0-11 cube edges as
 //                 pack_ref's references, 12 the interior vertex as the
@@ -36,6 +37,8 @@ inline constexpr int kCutsKeys = 292;
 inline constexpr int kCutsKeyWords = 33;  // its first cell, then 125 bytes
 inline constexpr int kCutsCellWords = 1 + (3 * kMostTriangles + 3) / 4;
 inline constexpr int kCodes = 125;
+inline constexpr int kCutsCodesMatter = 1 << 30;  // in a key's first word
+inline constexpr int kCutsCellMask = kCutsCodesMatter - 1;
 
 // The reference (pack_ref's) of a cell's vertex v: a cube edge's slot, or
 // slot 3 of the point itself for the interior vertex.
@@ -81,6 +84,7 @@ inline std::vector<std::int32_t> cut_words() {
                 if (it->second > 255) throw "more than 256 cells of one key";
                 key[1 + code / 4] |= std::int32_t(std::uint32_t(it->second) << (8 * (code % 4)));
             }
+            if (seen.size() > 1) key[0] |= kCutsCodesMatter;
             keys.insert(keys.end(), key, key + kCutsKeyWords);
         }
     }

@@ -22,10 +22,12 @@ inline int table_cell(const float* values, float iso, int c) {
     int joins = 0;
     for (int f = 0, n = 0; f < 6; ++f)
         if (d.ambiguous >> f & 1) joins |= (d.joined >> f & 1) << n++;
-    const int code = axis_code(d, w, 0) + 5 * axis_code(d, w, 1) + 25 * axis_code(d, w, 2);
     const std::size_t key = std::size_t(kCutsKeys) + std::size_t(kCutsKeyWords) * std::size_t((head & 0xffffff) + joins);
+    const std::int32_t first = tables::kMc33Cuts[key];
+    if (!(first & kCutsCodesMatter)) return first;  // one cell whatever the interior (no two loops a tube could join)
+    const int code = axis_code(d, w, 0) + 5 * axis_code(d, w, 1) + 25 * axis_code(d, w, 2);
     const std::uint32_t local = std::uint32_t(tables::kMc33Cuts[key + 1 + std::size_t(code / 4)]) >> (8 * (code % 4)) & 255u;
-    return tables::kMc33Cuts[key] + int(local);
+    return (first & kCutsCellMask) + int(local);
 }
 
 inline std::int32_t table_cell_word(int cell, int w) {

@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
              << "// The layout (src/tables/mc33_cuts.hpp), in words from kMc33CutsFirst.\n"
              << "const int kMc33FaceCorners = " << vkiso::mc33::kCutsFaceCorners << ", kMc33EdgeRefs = " << vkiso::mc33::kCutsEdgeRefs
              << ", kMc33Keys = " << vkiso::mc33::kCutsKeys << ", kMc33KeyWords = " << vkiso::mc33::kCutsKeyWords
-             << ", kMc33CellWords = " << vkiso::mc33::kCutsCellWords << ";\n";
+             << ", kMc33CellWords = " << vkiso::mc33::kCutsCellWords << ", kMc33CodesMatter = " << vkiso::mc33::kCutsCodesMatter
+             << ";\n";
         if (!cpp || !glsl) throw "cannot write the output";
     } catch (const char* e) {
         std::fprintf(stderr, "generate_mc33_cuts: %s\n", e);
