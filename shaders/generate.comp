@@ -85,8 +85,11 @@ void generate(uint batch, uint listed) {
         const int s = findLSB(left);
         vec3 position, normal;
 #if defined(VKISO_MC33)
-        if (s == int(kMc33CentreSlot)) mc33_centre(p, position, normal);
-        else interpolate_from(fp, at_p, gp, 2 * p, 2 * p + SLOT_B(s), position, normal);
+        // (Loops, not an if: llvmpipe runs an if's body for every lane.)
+        const bool centre = s == int(kMc33CentreSlot);
+        position = normal = vec3(0.0);
+        for (bool go = centre; go; go = false) mc33_centre(p, position, normal);
+        for (bool go = !centre; go; go = false) interpolate_from(fp, at_p, gp, 2 * p, 2 * p + SLOT_B(s), position, normal);
 #elif VKISO_SLOTS_FROM_POINT != 0
         interpolate_from(fp, at_p, gp, 2 * p, 2 * p + SLOT_B(s), position, normal);
 #else

@@ -94,8 +94,9 @@ int mc33_cell(ivec3 p, int c) {
     }
     const int key = kMc33Keys + kMc33KeyWords * ((head & 0xffffff) + joins);
     const int first = mc33_word(key);
-    if ((first & kMc33CodesMatter) == 0) return first;  // one cell whatever the interior
-    const int code = mc33_axis_code(inside, joined, w, 0) + 5 * mc33_axis_code(inside, joined, w, 1) + 25 * mc33_axis_code(inside, joined, w, 2);
+    int code = 0;  // (0 where the codes name one cell whatever the interior; a loop, not an if, for llvmpipe)
+    for (bool go = (first & kMc33CodesMatter) != 0; go; go = false)
+        code = mc33_axis_code(inside, joined, w, 0) + 5 * mc33_axis_code(inside, joined, w, 1) + 25 * mc33_axis_code(inside, joined, w, 2);
     const int local = (mc33_word(key + 1 + code / 4) >> (8 * (code % 4))) & 255;
     return (first & (kMc33CodesMatter - 1)) + local;
 }

@@ -97,8 +97,11 @@ Owned owned_triangles(ivec3 p, Near near) {
     return Owned(uint(label_triangle_count(c)), uint(c) << kCutCaseShift);
 #elif defined(VKISO_MC33)
     // mc's case, or from 256 on mc33's table cell and its interior vertex as slot 3 (mc33.glsl).
+    // (Loops of at most one turn rather than ifs: llvmpipe skips a loop no
+    // lane of its vector enters, but runs an if's body for every lane.)
     const int c = has_cell(p) ? CUBE_CASE(near.inside) : 0;
-    const int cell = c == 0 || c == 255 ? -1 : mc33_cell(p, c);
+    int cell = -1;
+    for (bool go = mc33_word(c) >= 0; go; go = false) cell = mc33_cell(p, c);  // (cases 0 and 255: -1)
     if (cell < 0) return Owned(uint(CUBE_TRIANGLE_COUNT(c)), uint(c) << kCutCaseShift);
     return Owned(uint(mc33_triangle_count(cell)),
                  uint(256 + cell) << kCutCaseShift | (mc33_has_centre(cell) ? 1u << kMc33CentreSlot : 0u));
