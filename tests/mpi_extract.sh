@@ -25,7 +25,7 @@ same_file() {
   echo "ok  $name (np 1-4)"
 }
 
-for m in mc mt5 mt6 ccl; do
+for m in mc mt5 mt6 ccl mc33; do
   same_file "torus-$m" --object torus:c=12,a=5 --grid 37,35,31 --method $m --device cpu
 done
 same_file noisedsph-mt5 --object noisedsph:r=9 --grid 25,23,27 --method mt5 --device cpu
@@ -34,7 +34,7 @@ same_file sphere-reference --object sphere:r=8 --grid 21,19,23 --method mt5 --de
 # Random u8 fields, raw files at odd sizes; the second has 3 planes for 4 ranks.
 head -c $((23 * 19 * 17)) /dev/urandom >random.raw
 head -c $((31 * 9 * 3)) /dev/urandom >thin.raw
-for m in mc ccl; do
+for m in mc mc33 ccl; do
   same_file "random-$m" random.raw --raw-dims 23,19,17 --raw-type u8 --iso 127.5 --method $m --device cpu
   same_file "thin-$m" thin.raw --raw-dims 31,9,3 --raw-type u8 --iso 127.5 --method $m --device cpu
 done
