@@ -384,8 +384,8 @@ private:
                     // interior vertex as slot 3 (reference/mc33.cpp).
                     if (has_cell(i, j, k))
                         if (const int cell = mc33_cut::cell_of(lattice_, lattice_.iso(), i, j, k, cube_case(inside)); cell >= 0) {
-                            if (mc33_cut::has_centre(cell)) cut |= 1u << S::kSlots;
-                            tris = std::uint32_t(mc33_cut::triangle_count(cell));
+                            if (mc33::table_has_centre(cell)) cut |= 1u << S::kSlots;
+                            tris = std::uint32_t(mc33::table_triangle_count(cell));
                             inside |= std::uint32_t(cell + 1) << 8;
                         }
                 }
@@ -682,10 +682,8 @@ private:
                 if (!has_cell(i, j, k)) continue;
                 if constexpr (M == Method::mc33)
                     if (const int cell = int(p.inside >> 8) - 1; cell >= 0) {
-                        for (int x = 0; x < 3 * mc33_cut::triangle_count(cell); ++x) {
-                            const int ref = mc33_cut::vertex_ref(cell, x);
-                            *out++ = vertex({{(ref & 3) - 1, (ref >> 2 & 3) - 1, (ref >> 4 & 3) - 1}, ref >> 6});
-                        }
+                        for (int x = 0; x < 3 * mc33::table_triangle_count(cell); ++x)
+                            *out++ = vertex(tables::unpack_ref(mc33::table_vertex_ref(cell, x)));
                         continue;
                     }
                 constexpr const tables::CubeCases& cube = S::kCubeCases;

@@ -22,10 +22,6 @@ inline int cell_of(const Lattice& lattice, float iso, int i, int j, int k, int c
     return mc33::table_cell(values, iso, c);
 }
 
-inline int triangle_count(int cell) { return mc33::table_triangle_count(cell); }
-inline bool has_centre(int cell) { return mc33::table_has_centre(cell); }
-inline int vertex_ref(int cell, int x) { return mc33::table_vertex_ref(cell, x); }
-
 // The interior vertex of the cell at (i, j, k): its cut edges' vertices,
 // each as its owner computes it, summed in cube-edge order.
 inline void centre(const Lattice& lattice, std::span<const tables::Slot> slots, int i, int j, int k, float iso,

@@ -1,5 +1,6 @@
 #include "label_cuts.hpp"
 
+#include <tables/edge_refs.hpp>
 #include <tables/label_cells.hpp>
 #include <vkiso/vkiso.hpp>
 
@@ -26,8 +27,7 @@ std::vector<std::int32_t> label_cuts() {
             if (t.count > kLabelMostTriangles) throw Error("internal: a label cut has more triangles than kLabelMostTriangles");
             std::int32_t e[kLabelEntryWords] = {t.count};
             for (int k = 0; k < 3 * t.count; ++k) {
-                const tables::EdgeRef& r = tables::kMcCubeEdges[t.edges[std::size_t(k)]];
-                const int ref = (r.owner.x + 1) | (r.owner.y + 1) << 2 | (r.owner.z + 1) << 4 | r.slot << 6;
+                const int ref = tables::pack_ref(tables::kMcCubeEdges[t.edges[std::size_t(k)]]);
                 e[1 + k / 4] |= std::int32_t(std::uint32_t(ref) << (8 * (k % 4)));
             }
             words.insert(words.end(), e, e + kLabelEntryWords);

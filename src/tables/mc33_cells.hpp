@@ -89,13 +89,6 @@ struct Patches {
     void join(int a, int b) { parent[std::size_t(find(a))] = find(b); }
 };
 
-// The cost of a new edge between cube edges a and b (as triangulate_loop
-// counts it): along a lower face 100, an upper one 1, else 0.
-inline int chord_cost(int a, int b) {
-    const int faces = label_cells::shared_faces_of(a, b);
-    return faces & label_cells::kLowerFaces ? 100 : faces ? 1 : 0;
-}
-
 // Whether a cell may run an inner edge between cube edges a and b: always
 // where they share no face; along an upper face (x, y or z = 1) only
 // between opposite (parallel) edges, along a lower one only between
@@ -130,48 +123,47 @@ inline void emit(Cell& out, int a, int b, int c) {
 // triangle a step, from a chord (a0, b_s) back to it (triangle k runs from
 // chord k to chord k + 1). A chord would come twice (an edge in four
 // triangles) where all of one loop's steps come together, so those orders
-// are not taken. A chord along a lower face is one the neighbour across it
-// may run too: the chords along lower faces must come in one run (cyclic),
-// whose triangles and the two around it become a fan round the interior
-// vertex (`centre_free`: no disk of the cell has it), so no edge of the tube
-// runs along a lower face. Of every start and order that allows, the one
-// with the fewest chords along lower faces, then along upper ones, then the
-// shortest; the first where they tie. (At most 12 edges in all: C(12, 6) =
-// 924 orders.)
+// are not taken. A chord along a face against chord_ok is one the neighbour
+// across it may run too: every such "bad" chord is taken by one fan round
+// the interior vertex (where no disk of the cell has it), whose region is
+// the strip but its longest run of good chords (fan_of). Of every start and
+// order that allows, the one with the fewest bad chords, then the fewest
+// along faces, then the shortest; the first where they tie. Where none
+// allows it, the cheapest, its bad chords kept and counted. (At most 12
+// edges in all: C(12, 6) = 924 orders.)
 inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
     const int steps_n = n + m;
     const unsigned all = (1u << steps_n) - 1u;
-    // The strip of start s and steps: its triangles, and its chords along lower faces.
-    auto triangles_of = [&](int s, unsigned steps, int (*tri)[3], unsigned& lower) {
+    // The strip of start s and steps: its triangles, its bad chords (bit k:
+    // chord k), and its cost.
+    auto triangles_of = [&](int s, unsigned steps, int (*tri)[3], unsigned& bad) {
         auto bv = [&](int j) { return b[((s - j) % m + m) % m]; };
-        lower = 0;
+        bad = 0;
         long cost = 0;
         for (int k = 0, i = 0, j = 0; k < steps_n; ++k) {
-            const int c = chord_cost(a[i % n], bv(j));
-            if (!chord_ok(a[i % n], bv(j))) lower |= 1u << k;  // (a chord no strip of this cell may keep)
-            cost += (c != 0 ? 1000L : 0L) + chord_length2(a[i % n], bv(j));
+            if (!chord_ok(a[i % n], bv(j))) bad |= 1u << k;
+            cost += (label_cells::on_one_face(a[i % n], bv(j)) ? 1000L : 0L) + chord_length2(a[i % n], bv(j));
             if (steps >> k & 1) tri[k][0] = bv(j + 1), tri[k][1] = bv(j), tri[k][2] = a[i % n], ++j;
             else tri[k][0] = a[i % n], tri[k][1] = a[(i + 1) % n], tri[k][2] = bv(j), ++i;
         }
-        return cost + 100000L * std::popcount(lower);
+        return cost + 100000L * std::popcount(bad);
     };
-    // The fan that replaces the run of lower chords k0 .. k1 (cyclic): its
+    // The fan that replaces bad chords k0 .. k1 (cyclic, with any good ones between): its
     // region, triangles k0 - 1 .. k1, on the region's boundary (each
     // triangle's loop edge, chord k0 - 1 and chord k1 + 1, as the triangles
     // run them: in triangle k an a step (a_i, a_i+1, b_j) runs chord k + 1
     // from its second vertex and chord k from its third, a b step
     // (b_j+1, b_j, a_i) chord k from its second and chord k + 1 from its
-    // third). False where the region is no disk (its boundary meets itself)
-    // or there is more than one run.
-    auto fan_of = [&](const int (*tri)[3], unsigned steps, unsigned lower, int (*fan)[2], int& edges, int& first, int& count) {
-        if (lower == all) return false;
+    // third). False where the region is no disk (its boundary meets itself).
+    auto fan_of = [&](const int (*tri)[3], unsigned steps, unsigned bad, int (*fan)[2], int& edges, int& first, int& count) {
+        if (bad == all) return false;
         // The chords to remove: all but the longest run of good ones (cyclic),
         // so one fan takes every run of bad ones.
         int gap_first = 0, gap_length = 0;
         for (int g = 0; g < steps_n; ++g) {
-            if (lower >> g & 1 || !(lower >> ((g + steps_n - 1) % steps_n) & 1)) continue;  // a good run starts at g
+            if (bad >> g & 1 || !(bad >> ((g + steps_n - 1) % steps_n) & 1)) continue;  // a good run starts at g
             int length = 0;
-            while (length < steps_n && !(lower >> ((g + length) % steps_n) & 1)) ++length;
+            while (length < steps_n && !(bad >> ((g + length) % steps_n) & 1)) ++length;
             if (length > gap_length) gap_first = g, gap_length = length;
         }
         const int k0 = (gap_first + gap_length) % steps_n, k1 = (gap_first + steps_n - 1) % steps_n;
@@ -202,9 +194,9 @@ inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
             const bool a_together = (a_steps >> std::countr_zero(a_steps)) == (1u << n) - 1u;
             if (!b_together && !a_together) {
                 int tri[13][3], fan[16][2], edges = 0, first = 0, count = 0;
-                unsigned lower = 0;
-                const long cost = triangles_of(s, steps, tri, lower);
-                const bool fits = lower == 0 || (!out.centre && fan_of(tri, steps, lower, fan, edges, first, count));
+                unsigned bad = 0;
+                const long cost = triangles_of(s, steps, tri, bad);
+                const bool fits = bad == 0 || (!out.centre && fan_of(tri, steps, bad, fan, edges, first, count));
                 if (fits && (best < 0 || cost < best)) best = cost, best_s = s, best_steps = steps;
                 if (best_any < 0 || cost < best_any) best_any = cost, any_s = s, any_steps = steps;
             }
@@ -212,22 +204,22 @@ inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
             steps = (((r ^ steps) >> 2) / c) | r;
         }
     int tri[13][3], fan[16][2], edges = 0, first = 0, count = 0;
-    unsigned lower = 0;
+    unsigned bad = 0;
     if (best < 0) {
         // No order keeps the rule (its bad chords in runs no fan takes, or
         // vertex 12 taken by a disk): the cheapest, its bad chords kept
         // (out.forced_chords counts them).
-        triangles_of(any_s, any_steps, tri, lower);
-        out.forced_chords += std::popcount(lower);
+        triangles_of(any_s, any_steps, tri, bad);
+        out.forced_chords += std::popcount(bad);
         for (int k = 0; k < steps_n; ++k) emit(out, tri[k][0], tri[k][1], tri[k][2]);
         return;
     }
-    triangles_of(best_s, best_steps, tri, lower);
-    if (lower == 0) {
+    triangles_of(best_s, best_steps, tri, bad);
+    if (bad == 0) {
         for (int k = 0; k < steps_n; ++k) emit(out, tri[k][0], tri[k][1], tri[k][2]);
         return;
     }
-    fan_of(tri, best_steps, lower, fan, edges, first, count);
+    fan_of(tri, best_steps, bad, fan, edges, first, count);
     for (int k = 0; k < steps_n; ++k)
         if ((k - first + steps_n) % steps_n >= count) emit(out, tri[k][0], tri[k][1], tri[k][2]);
     for (int x = 0; x < edges; ++x) emit(out, fan[x][0], fan[x][1], kCentre);

@@ -22,6 +22,7 @@
 //                 reference of slot 3 of the point itself), four to a word.
 #pragma once
 
+#include "edge_refs.hpp"
 #include "mc33_cells.hpp"
 
 #include <bit>
@@ -43,9 +44,7 @@ inline constexpr int kCutsCellMask = kCutsCodesMatter - 1;
 // The reference (pack_ref's) of a cell's vertex v: a cube edge's slot, or
 // slot 3 of the point itself for the interior vertex.
 inline int vertex_ref(int v) {
-    if (v == kCentre) return 1 | 1 << 2 | 1 << 4 | 3 << 6;
-    const tables::EdgeRef& r = tables::kMcCubeEdges[std::size_t(v)];
-    return (r.owner.x + 1) | (r.owner.y + 1) << 2 | (r.owner.z + 1) << 4 | r.slot << 6;
+    return tables::pack_ref(v == kCentre ? tables::EdgeRef{{0, 0, 0}, 3} : tables::kMcCubeEdges[std::size_t(v)]);
 }
 
 inline std::vector<std::int32_t> cut_words() {
