@@ -48,6 +48,25 @@ uvec2 classify_turn(ivec3 first, bool live, uint j, inout Near near) {
     return uvec2(mask | owned.cut_extras, pack_counts(uint(bitCount((mask | owned.cut_extras) & kCutSlotBits)), owned.triangles));
 }
 
+#if defined(VKISO_MC33)
+// mc33's decision for the turns that need one (`pending`, whose `found`
+// holds mc's cut), after every turn has run: one call site outside the
+// unrolled turns, and a vector runs it as often as its busiest lane needs
+// it, not once for every turn where any lane does.
+void decide_mc33_turns(uint batch, uint pending, inout uvec2 found[kMostTurns]) {
+    for (uint left = pending; left != 0u; left &= left - 1u) {
+        const uint j = uint(findLSB(left));
+        const uint start = kTurns > VKISO_SPAN ? j - j % VKISO_SPAN : 0u;
+        const ivec3 first = span_first_point(list_at(span_of_place(batch, gl_LocalInvocationID.x * kTurns + start)));
+        ivec3 p;
+        span_point(first, (gl_LocalInvocationID.x * kTurns + j) % VKISO_SPAN, p);
+        const uint mask = found[j].x & kCutSlotBits;
+        const Owned owned = mc33_owned(p, int(found[j].x >> kCutCaseShift));
+        found[j] = uvec2(mask | owned.cut_extras, pack_counts(uint(bitCount((mask | owned.cut_extras) & kCutSlotBits)), owned.triangles));
+    }
+}
+#endif
+
 void main() {
     const uint batch = group_index();
     const uint listed_spans = work.active_spans, batches = VKISO_BATCHES_OF(listed_spans);
@@ -68,6 +87,7 @@ void main() {
     bool live = false;
     uvec2 found[kMostTurns];
     uint writing_turns = 0u, counts = 0u;  // bit j: the point of turn j writes; what they own, packed
+    uint pending = 0u;                      // bit j: turn j's cell awaits mc33's decision
     for (uint j = 0u; j < kTurns; ++j) {
         if (starts_span(j)) {
             const uint rank = span_of_place(batch, gl_LocalInvocationID.x * kTurns + j);
@@ -75,6 +95,14 @@ void main() {
             span_first = span_first_point(list_at(rank));  // (inside the buffer, which has room for every span of the extended planes: whole batches)
         }
         found[j] = classify_turn(span_first, live, j, near);
+#if defined(VKISO_MC33)
+        pending |= (mc33_may_differ(int(found[j].x >> kCutCaseShift)) ? 1u : 0u) << j;
+#endif
+    }
+#if defined(VKISO_MC33)
+    decide_mc33_turns(batch, pending, found);
+#endif
+    for (uint j = 0u; j < kTurns; ++j) {
         writing_turns |= (found[j].y != 0u ? 1u : 0u) << j;
         counts += found[j].y;
     }

@@ -15,15 +15,16 @@ float mc33_mul(float a, float b) { precise float r = a * b; return flush_denorma
 float mc33_add(float a, float b) { precise float r = a + b; return flush_denormal(r); }
 float mc33_sub(float a, float b) { precise float r = a - b; return flush_denormal(r); }
 
-// Mirrors mc33::axis_code.
-int mc33_axis_code(uint inside, uint joined, float w[8], int axis) {
+// Mirrors mc33::axis_code. (The corners come from a constant, and the
+// nearest cut is carried as its values, not an index: every index into a
+// local array is then a constant once the loops unroll, and llvmpipe keeps
+// the arrays in registers.)
+int mc33_axis_code(uint inside, uint joined, float w[8], const int axis) {
     const int bit = 1 << axis;
-    int q[4];
-    for (int i = 0; i < 4; ++i) q[i] = mc33_word(kMc33FaceCorners + 4 * (2 * axis) + i);
     float a[4], e[4];
     for (int i = 0; i < 4; ++i) {
-        a[i] = w[q[i]];
-        e[i] = mc33_sub(w[q[i] | bit], a[i]);
+        a[i] = w[kMc33FaceCorner[4 * (2 * axis) + i]];
+        e[i] = mc33_sub(w[kMc33FaceCorner[4 * (2 * axis) + i] | bit], a[i]);
     }
     const float alpha = mc33_sub(mc33_mul(e[0], e[2]), mc33_mul(e[1], e[3]));
     const float beta = mc33_sub(mc33_add(mc33_mul(a[0], e[2]), mc33_mul(a[2], e[0])), mc33_add(mc33_mul(a[1], e[3]), mc33_mul(a[3], e[1])));
@@ -46,19 +47,26 @@ int mc33_axis_code(uint inside, uint joined, float w[8], int axis) {
     bool ends[2];
     for (int end = 0; end < 2; ++end) {
         const bool upper = end == 1;
-        int nearest = -1;
+        bool found = false, near_inside = false;  // the nearest cut's slice corner: inside
+        float a_near = 0.0, e_near = 0.0;
         for (int i = 0; i < 4; ++i) {
-            const int corner = q[i] | (upper ? bit : 0);
-            if (int((inside >> uint(corner)) & 1u) == ((s >> i) & 1)) continue;
-            if (nearest < 0) {
-                nearest = i;
-                continue;
+            const int corner = kMc33FaceCorner[4 * (2 * axis) + i] | (upper ? bit : 0);
+            const bool slice_inside = ((s >> i) & 1) != 0;
+            if ((((inside >> uint(corner)) & 1u) != 0u) == slice_inside) continue;
+            bool take = !found;
+            if (found) {
+                const float x = mc33_sub(mc33_mul(a_near, e[i]), mc33_mul(a[i], e_near));
+                const bool i_greater = ((e[i] > 0.0) == (e_near > 0.0)) ? x > 0.0 : x < 0.0;
+                take = i_greater != upper;
             }
-            const float x = mc33_sub(mc33_mul(a[nearest], e[i]), mc33_mul(a[i], e[nearest]));
-            const bool i_greater = ((e[i] > 0.0) == (e[nearest] > 0.0)) ? x > 0.0 : x < 0.0;
-            if (i_greater != upper) nearest = i;
+            if (take) {
+                found = true;
+                near_inside = slice_inside;
+                a_near = a[i];
+                e_near = e[i];
+            }
         }
-        ends[end] = nearest < 0 ? ((joined >> uint(2 * axis + end)) & 1u) != 0u : ((s >> nearest) & 1) == 0;
+        ends[end] = !found ? ((joined >> uint(2 * axis + end)) & 1u) != 0u : !near_inside;
     }
     if (ends[0] == joined_at || ends[1] == joined_at) return 0;
     return 1 + (pair02 ? 0 : 2) + (joined_at ? 1 : 0);
@@ -80,17 +88,16 @@ int mc33_cell(ivec3 p, int c) {
     uint joined = 0u;
     int joins = 0, n = 0;
     for (int f = 0; f < 6; ++f) {
-        if (((ambiguous >> uint(f)) & 1u) == 0u) continue;
-        const int q0 = mc33_word(kMc33FaceCorners + 4 * f), q1 = mc33_word(kMc33FaceCorners + 4 * f + 1),
-                  q2 = mc33_word(kMc33FaceCorners + 4 * f + 2), q3 = mc33_word(kMc33FaceCorners + 4 * f + 3);
+        const int q0 = kMc33FaceCorner[4 * f], q1 = kMc33FaceCorner[4 * f + 1], q2 = kMc33FaceCorner[4 * f + 2], q3 = kMc33FaceCorner[4 * f + 3];
         const bool first = ((inside >> uint(q0)) & 1u) != 0u;
-        const float in_product = mc33_mul(w[first ? q0 : q1], w[first ? q2 : q3]);
-        const float out_product = mc33_mul(w[first ? q1 : q0], w[first ? q3 : q2]);
-        if (in_product >= out_product) {
+        const float in_product = mc33_mul(first ? w[q0] : w[q1], first ? w[q2] : w[q3]);
+        const float out_product = mc33_mul(first ? w[q1] : w[q0], first ? w[q3] : w[q2]);
+        const bool is_ambiguous = ((ambiguous >> uint(f)) & 1u) != 0u;
+        if (is_ambiguous && in_product >= out_product) {
             joined |= 1u << uint(f);
             joins |= 1 << n;
         }
-        ++n;
+        n += is_ambiguous ? 1 : 0;
     }
     const int key = kMc33Keys + kMc33KeyWords * ((head & 0xffffff) + joins);
     const int first = mc33_word(key);
@@ -100,6 +107,9 @@ int mc33_cell(ivec3 p, int c) {
     const int local = (mc33_word(key + 1 + code / 4) >> (8 * (code % 4))) & 255;
     return (first & (kMc33CodesMatter - 1)) + local;
 }
+
+// Whether mc33 may cut a cell of case c otherwise than mc (mc33::may_differ).
+bool mc33_may_differ(int c) { return ((kMc33MayDiffer[c >> 5] >> uint(c & 31)) & 1u) != 0u; }
 
 int mc33_cell_word(int cell, int w) { return mc33_word(kMc33CellsFirst + kMc33CellWords * cell + w); }
 int mc33_triangle_count(int cell) { return mc33_cell_word(cell, 0) & 255; }

@@ -95,17 +95,7 @@ Owned owned_triangles(ivec3 p, Near near) {
     // The label cut's entry in place of the case (entry 0, case 0's, has no triangles).
     const int c = has_cell(p) ? label_cut(p, uint(CUBE_CASE(near.inside))) : 0;
     return Owned(uint(label_triangle_count(c)), uint(c) << kCutCaseShift);
-#elif defined(VKISO_MC33)
-    // mc's case, or from 256 on mc33's table cell and its interior vertex as slot 3 (mc33.glsl).
-    // (Loops of at most one turn rather than ifs: llvmpipe skips a loop no
-    // lane of its vector enters, but runs an if's body for every lane.)
-    const int c = has_cell(p) ? CUBE_CASE(near.inside) : 0;
-    int cell = -1;
-    for (bool go = mc33_word(c) >= 0; go; go = false) cell = mc33_cell(p, c);  // (cases 0 and 255: -1)
-    if (cell < 0) return Owned(uint(CUBE_TRIANGLE_COUNT(c)), uint(c) << kCutCaseShift);
-    return Owned(uint(mc33_triangle_count(cell)),
-                 uint(256 + cell) << kCutCaseShift | (mc33_has_centre(cell) ? 1u << kMc33CentreSlot : 0u));
-#elif VKISO_KIND == VKISO_KIND_CUBE
+#elif VKISO_KIND == VKISO_KIND_CUBE  // (mc33: mc's case here; CLASSIFY then decides the cells mc33_may_differ names, mc33_owned)
     const int c = has_cell(p) ? CUBE_CASE(near.inside) : 0;  // case 0 has no triangles
     return Owned(uint(CUBE_TRIANGLE_COUNT(c)), uint(c) << kCutCaseShift);
 #else
@@ -124,5 +114,16 @@ Owned owned_triangles(ivec3 p, Near near) {
 #endif
 #endif
 }
+
+#if defined(VKISO_MC33)
+// What grid point p, whose cell's case c mc33_may_differ names, owns: mc's
+// case, or from 256 on mc33's table cell and its interior vertex as slot 3.
+Owned mc33_owned(ivec3 p, int c) {
+    const int cell = mc33_cell(p, c);
+    if (cell < 0) return Owned(uint(CUBE_TRIANGLE_COUNT(c)), uint(c) << kCutCaseShift);
+    return Owned(uint(mc33_triangle_count(cell)),
+                 uint(256 + cell) << kCutCaseShift | (mc33_has_centre(cell) ? 1u << kMc33CentreSlot : 0u));
+}
+#endif
 
 #endif

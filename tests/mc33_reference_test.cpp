@@ -9,6 +9,7 @@
 #include <measure/measure.hpp>
 #include <reference/reference.hpp>
 #include <tables/mc33_cuts.hpp>
+#include <tables/mc33_lookup.hpp>
 #include <vkiso/mc33_cuts.hpp>
 
 #include <gtest/gtest.h>
@@ -130,6 +131,37 @@ TEST(Mc33Reference, TheTableHoldsEveryCutOfTheRules) {
         }
     }
     EXPECT_GT(entries, 0u);
+}
+
+// The lookup (mc33_lookup.hpp: the fast path's and the Python module's)
+// decides every cell as decide() and axis_code() do: the same key and code
+// on random values, and on values full of ties, zeros and denormals.
+TEST(Mc33Reference, TheLookupDecidesAsTheRules) {
+    std::mt19937 rng(29);
+    std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+    const float special[] = {0.0f, -0.0f, 1e-39f, -1e-39f, 0.5f, -0.5f, 1.0f, 1e-30f, 3e38f, -3e38f};
+    int decided = 0;
+    for (int n = 0; n < 400000; ++n) {
+        float values[8], w[8];
+        const bool ties = n % 2 == 1;
+        for (float& v : values) v = ties && rng() % 3 == 0 ? special[rng() % std::size(special)] : uniform(rng);
+        const int inside = mc33::corner_w(values, 0.0f, w);
+        const std::int32_t head = tables::kMc33Cuts[std::size_t(inside)];
+        int want = -1;
+        if (head >= 0) {
+            mc33::Decision d = mc33::decide(inside, w);
+            int joins = 0;
+            for (int f = 0, k = 0; f < 6; ++f)
+                if (d.ambiguous >> f & 1) joins |= (d.joined >> f & 1) << k++;
+            const std::size_t key = std::size_t(mc33::kCutsKeys) + std::size_t(mc33::kCutsKeyWords) * std::size_t((head & 0xffffff) + joins);
+            const int code = mc33::axis_code(d, w, 0) + 5 * mc33::axis_code(d, w, 1) + 25 * mc33::axis_code(d, w, 2);
+            decided += code != 0;
+            want = (tables::kMc33Cuts[key] & mc33::kCutsCellMask) +
+                   int(std::uint32_t(tables::kMc33Cuts[key + 1 + std::size_t(code / 4)]) >> (8 * (code % 4)) & 255u);
+        }
+        ASSERT_EQ(mc33::table_cell(values, 0.0f, inside), want) << "cell " << n;
+    }
+    EXPECT_GT(decided, 1000);  // tunnels were among them
 }
 
 constexpr const char* kCh2 = "/usr/share/mricron/templates/ch2.nii.gz";

@@ -426,9 +426,8 @@ private:
 
     // CellKind::cube: the cell's case, bit c for corner c inside.
     static int cube_case(std::uint32_t inside) {
-        int index = 0;
-        for (int c = 0; c < 8; ++c)
-            if (inside >> S::kCornerPoint[std::size_t(c)] & 1u) index |= 1 << c;
+        int index = 0;  // (unrolled, with no branch: a random field's corners are unpredictable)
+        for_constants<0, 8>([&](auto c) { index |= int(inside >> S::kCornerPoint[std::size_t(c)] & 1u) << c; });
         return index;
     }
     template <int T>

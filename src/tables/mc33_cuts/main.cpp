@@ -33,6 +33,19 @@ int main(int argc, char** argv) {
              << ", kMc33Keys = " << vkiso::mc33::kCutsKeys << ", kMc33KeyWords = " << vkiso::mc33::kCutsKeyWords
              << ", kMc33CellWords = " << vkiso::mc33::kCutsCellWords << ", kMc33CodesMatter = " << vkiso::mc33::kCutsCodesMatter
              << ";\n";
+        // The faces' corners as a constant too: with them the decision's
+        // indices into a cell's eight values are constants once unrolled.
+        glsl << "const int kMc33FaceCorner[24] = int[](";
+        for (int i = 0; i < 24; ++i) glsl << (i ? ", " : "") << w[std::size_t(vkiso::mc33::kCutsFaceCorners + i)];
+        glsl << ");\n";
+        // Bit c: case c has keys (mc33::may_differ), as a constant: CLASSIFY asks it of every cell.
+        glsl << "const uint kMc33MayDiffer[8] = uint[](";
+        for (int word = 0; word < 8; ++word) {
+            std::uint32_t bits = 0;
+            for (int c = 0; c < 32; ++c) bits |= std::uint32_t(w[std::size_t(32 * word + c)] >= 0) << c;
+            glsl << (word ? ", " : "") << bits << "u";
+        }
+        glsl << ");\n";
         if (!cpp || !glsl) throw "cannot write the output";
     } catch (const char* e) {
         std::fprintf(stderr, "generate_mc33_cuts: %s\n", e);
