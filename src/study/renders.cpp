@@ -23,7 +23,6 @@ namespace {
 
 constexpr std::uint32_t kTileWidth = 320, kTileHeight = 240, kGap = 4;
 constexpr std::uint8_t kGapGrey = 200;
-const Method kMethods[] = {Method::mc, Method::mt5, Method::mt6, Method::ccl};
 
 // Tiles (all one size) in rows and columns, with grey gaps between them.
 render::Image compose(const std::vector<std::vector<render::Image>>& rows) {
@@ -66,7 +65,7 @@ nlohmann::json draw_renders(const StudyOptions& o, const std::vector<std::string
     options.height = kTileHeight;
     const std::array<std::size_t, 3> grid = {o.grid, o.grid, o.grid};
     std::vector<std::string> methods;
-    for (Method m : kMethods) methods.emplace_back(method_name(m));
+    for (Method m : kAllMethods) methods.emplace_back(method_name(m));  // methods.txt's, in its order
 
     // Figure 4: a row per object, a column per method, the default camera.
     std::vector<std::vector<render::Image>> rows;
@@ -74,7 +73,7 @@ nlohmann::json draw_renders(const StudyOptions& o, const std::vector<std::string
         progress << "study: drawing " << spec << std::endl;
         const gpu::ResidentVolume volume = extractor.upload(objects::sample_object(objects::parse_object(spec), grid));
         rows.emplace_back();
-        for (Method m : kMethods)
+        for (Method m : kAllMethods)
             rows.back().push_back(render::render_extraction(renderer, extractor, volume, 0.0f, m, options));
     }
     render::write_png(compose(rows), o.out / render_files()[0]);
@@ -98,7 +97,7 @@ nlohmann::json draw_renders(const StudyOptions& o, const std::vector<std::string
     progress << "study: drawing " << cube << "'s edges" << std::endl;
     const gpu::ResidentVolume volume = extractor.upload(objects::sample_object(object, grid));
     std::vector<render::Image> edges;
-    for (Method m : kMethods) edges.push_back(render::render_extraction(renderer, extractor, volume, 0.0f, m, close));
+    for (Method m : kAllMethods) edges.push_back(render::render_extraction(renderer, extractor, volume, 0.0f, m, close));
     render::write_png(compose({edges}), o.out / render_files()[1]);
 
     return {{"device", gpu::device_label(context->info())},
