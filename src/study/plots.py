@@ -1,4 +1,5 @@
-# Draws the paper's figures 5 and 7-12 from a study's results.json.
+# Draws the paper's figures 5 and 7-12 from a study's results.json, and
+# figures 4 and 6 from the tiles that `vkiso study` rendered (DIR/renders/).
 #
 #   python3 plots.py DIR       reads DIR/results.json, writes DIR/fig*.png
 #
@@ -6,7 +7,9 @@
 # so the figures can be redrawn from the numbers without rerunning the study.
 # Each figure is drawn as small multiples, one panel per object with its own
 # scale, because the objects' errors differ by orders of magnitude (the noised
-# sphere's area error dwarfs every other).
+# sphere's area error dwarfs every other). Figures 4 and 6 are grids of the
+# rendered tiles, each at its own pixel size, with the objects named on the
+# rows and the methods on the columns (results.json's "renders").
 import json
 import os
 import sys
@@ -70,9 +73,69 @@ def save(fig, directory, name):
     plt.close(fig)
 
 
+def object_label(spec):
+    """An object spec as a row's name: the object, its parameters below."""
+    name, _, params = spec.partition(":")
+    return name, params.replace(",", ", ")
+
+
+def tile_grid(directory, title, row_specs, columns, tiles, tile_size, name):
+    """The tiles (rows of files under directory) at their own size, one pixel
+    for one, with the row's object to the left and the column's method above."""
+    missing = [f for row in tiles for f in row if not os.path.exists(os.path.join(directory, f))]
+    if missing:
+        print("plots.py: %s not drawn: %d tiles missing (%s ...)" % (name, len(missing), missing[0]), file=sys.stderr)
+        return
+    tw, th = tile_size
+    nrows, ncols = len(tiles), len(columns)
+    labels = [object_label(s) for s in row_specs]
+    dpi, gap, top, right, bottom = 100, 6, 62, 10, 10
+    left = 24 + 8 * max(max(len(a), len(b)) for a, b in labels)  # about 8 px a character at 11 pt
+    width = left + ncols * tw + (ncols - 1) * gap + right
+    height = top + nrows * th + (nrows - 1) * gap + bottom
+    fig = plt.figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+    for r, row in enumerate(tiles):
+        if len(row) != ncols:
+            raise SystemExit("plots.py: %s: row %d has %d tiles for %d columns" % (name, r, len(row), ncols))
+        for c, f in enumerate(row):
+            image = plt.imread(os.path.join(directory, f))
+            if image.shape[1] != tw or image.shape[0] != th:
+                raise SystemExit("plots.py: %s is %dx%d, not %dx%d" % (f, image.shape[1], image.shape[0], tw, th))
+            x, y = left + c * (tw + gap), top + r * (th + gap)
+            ax = fig.add_axes([x / width, 1.0 - (y + th) / height, tw / width, th / height])
+            ax.imshow(image, interpolation="none")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            for spine in ax.spines.values():  # a thin frame: where one tile ends
+                spine.set_edgecolor("#c8c8c8")
+                spine.set_linewidth(0.8)
+            if r == 0:
+                ax.set_title(columns[c], fontsize=13, fontweight="bold", pad=5)
+            if c == 0:
+                obj, params = labels[r]
+                ax.text(-12.0 / tw, 0.5, obj + ("\n" + params if params else ""), transform=ax.transAxes,
+                        ha="right", va="center", fontsize=11, linespacing=1.4)
+    fig.text(0.5, 1.0 - 8.0 / height, title, ha="center", va="top", fontsize=11)
+    fig.savefig(os.path.join(directory, name), dpi=dpi)
+    plt.close(fig)
+
+
+def draw_renders(directory, results):
+    renders = results.get("renders")
+    if renders is None or "skipped" in renders:
+        return  # no Vulkan device drew them (results.json says why), or an older results.json
+    grid = results["grid"]
+    f4 = renders["fig04"]
+    tile_grid(directory, "Fig. 4 - each object (rows) extracted by each method (columns), grid %d^3" % grid,
+              f4["rows"], f4["columns"], f4["tiles"], f4["tile_size"], f4["file"])
+    f6 = renders["fig06"]
+    tile_grid(directory, "Fig. 6 - the cube's corner, with each method's triangles", [f6["object"]], f6["columns"], [f6["tiles"]], f6["tile_size"], f6["file"])
+
+
 def main(directory):
     results = load(directory)
     grid = results["grid"]
+    draw_renders(directory, results)
 
     save(small_multiples(results, "Fig. 5 - triangles position difference P_ERR (grid %d^3)" % grid,
                          "P_ERR (cells)", lambda r: r["p_err"]),

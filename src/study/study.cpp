@@ -349,14 +349,21 @@ std::string shell_quote(const std::string& s) {
     return q + "'";
 }
 
-void draw_figures(const std::filesystem::path& dir) {
+// plots.py's figures, and the renders' where results.json has them (it
+// lays out the tiles that draw_renders wrote, with their names).
+void draw_figures(const std::filesystem::path& dir, const json& renders) {
     const std::string cmd = "MPLBACKEND=Agg " + shell_quote(python()) + " " + shell_quote((dir / "plots.py").string()) +
                             " " + shell_quote(dir.string()) + " >" + shell_quote((dir / "plots.log").string()) + " 2>&1";
     const int status = std::system(cmd.c_str());
     if (status != 0)
         throw Error("study: drawing the figures failed (python3 with matplotlib is needed; see " +
                     (dir / "plots.log").string() + ")");
-    for (const std::string& f : figure_files())
+    std::vector<std::string> expected = figure_files();
+    if (!renders.contains("skipped"))
+        expected.insert(expected.end(), render_files().begin(), render_files().end());
+    else
+        for (const std::string& f : render_files()) std::filesystem::remove(dir / f);  // an earlier run's
+    for (const std::string& f : expected)
         if (!std::filesystem::exists(dir / f)) throw Error("study: plots.py did not write " + (dir / f).string());
     std::filesystem::remove(dir / "plots.log");
 }
@@ -423,14 +430,15 @@ json run_study(const StudyOptions& o, std::ostream& progress) {
     write_text(o.out / "report.md", write_report(results));
     write_text(o.out / "plots.py", kPlotsPy);
     if (o.figures) {
-        progress << "study: drawing the figures" << std::endl;
-        draw_figures(o.out);
-        // The renders last, once the tables stand; results.json says what
-        // they show, or why there are none.
+        // The renders once the tables stand, then the plots, which lay out
+        // the renders' tiles too: results.json says what they show, or why
+        // there are none (then there is no figure 4 or 6).
         results["renders"] = draw_renders(o, specs, progress);
         if (results["renders"].contains("skipped"))
             progress << "study: no renders: " << results["renders"]["skipped"].get<std::string>() << std::endl;
         write_text(o.out / "results.json", results.dump(2) + "\n");
+        progress << "study: drawing the figures" << std::endl;
+        draw_figures(o.out, results["renders"]);
     }
     progress << "study: done in " << std::setprecision(3) << seconds_since(start) << " s; wrote " << o.out.string()
              << std::setprecision(6) << std::endl;

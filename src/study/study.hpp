@@ -38,7 +38,8 @@ struct StudyOptions {
 std::filesystem::path default_scan();
 
 // Runs the study and writes results.csv, sphere_sweep.csv, results.json,
-// report.md, plots.py and (with `figures`) the seven PNGs into options.out.
+// report.md, plots.py and (with `figures`) the seven plots and, where a
+// Vulkan device draws, figures 4 and 6 into options.out.
 // Reports progress, one line per step, on `progress`. Returns results.json's
 // content. Throws vkiso::Error when an input is bad or drawing fails (the
 // tables and the report are written first).
@@ -51,11 +52,13 @@ std::string write_report(const nlohmann::json& results);
 // The figures' names, as the paper numbers them.
 const std::vector<std::string>& figure_files();
 
-// The pictures drawn by src/render/ (the paper's figures 4 and 6), and the
-// drawing of them into options.out: figure 4 a grid of `specs` (rows) by
-// method (columns), figure 6 a cube's corner under each method with its
-// triangles. Returns what it drew, or {"skipped": why} where no Vulkan
-// device draws. (renders.cpp)
+// The pictures drawn by src/render/ (the paper's figures 4 and 6): figure 4
+// a grid of `specs` (rows) by method (columns, every method), figure 6 a
+// cube's corner under each method with its triangles. draw_renders writes
+// each tile into options.out/renders/ and returns what it drew (the figures'
+// files, row and column names, the tiles and their size), or {"skipped":
+// why} where no Vulkan device draws; plots.py then lays the tiles out, named,
+// as render_files(). (renders.cpp)
 const std::vector<std::string>& render_files();
 nlohmann::json draw_renders(const StudyOptions& options, const std::vector<std::string>& specs, std::ostream& progress);
 
