@@ -1,9 +1,9 @@
 // The study's pictures beside its plots: the paper's figure 4 (each object
-// under each method) and figure 6 (the cube's edges under each method, with
-// the triangles drawn). Each picture is a tile drawn headless by src/render/
-// on a Vulkan device, from the extraction's GPU buffers, and written to
-// renders/; plots.py lays the tiles out with the names of their rows and
-// columns (results.json's "renders").
+// under each method) and figure 6 (a few cells at the cube's corner under
+// each method, with the triangles drawn). Each picture is a tile drawn
+// headless by src/render/ on a Vulkan device, from the extraction's GPU
+// buffers, and written to renders/; plots.py lays the tiles out with the
+// names of their rows and columns (results.json's "renders").
 #include "study.hpp"
 
 #include <core/device.hpp>
@@ -13,7 +13,6 @@
 
 #include <glm/trigonometric.hpp>
 
-#include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
@@ -25,7 +24,18 @@ namespace {
 
 using json = nlohmann::json;
 
-constexpr std::uint32_t kTileWidth = 320, kTileHeight = 240;
+constexpr std::uint32_t kTileWidth = 320, kTileHeight = 240;  // figure 4: a whole object
+constexpr std::uint32_t kCornerTile = 400;                    // figure 6: square, a few cells
+// Figure 6's view: this many cells across the picture's height at the
+// corner, seen from a little off the body diagonal so that the three faces
+// take three shades under the headlight and the edges between them show.
+constexpr double kCornerCells = 3.5;
+constexpr float kCornerFovDeg = 20.0f;  // narrow: the far cells shrink little
+constexpr float kCornerAzimuthDeg = 40.0f, kCornerElevationDeg = 32.0f;
+// Grey-blue lines, lighter than the default near-black ones, so the many
+// triangles of mt6 and ccl show without hiding the shaded surface.
+constexpr glm::vec3 kCornerLines{0.32f, 0.35f, 0.42f};
+
 // Where the tiles go, relative to the study's directory.
 const std::filesystem::path kTileDir = "renders";
 
@@ -75,23 +85,26 @@ json draw_renders(const StudyOptions& o, const std::vector<std::string>& specs, 
         fig04_tiles.push_back(tiles);
     }
 
-    // Figure 6: one corner of the cube (the study's own cube, else the
-    // paper's) and its three edges, close up along the diagonal, with the
-    // triangles drawn: where the methods cut the edges differently.
+    // Figure 6: the corner of the cube (the study's own cube, else the
+    // paper's) on the study's grid, close enough that each method's
+    // triangles in the few cells there can be told apart: where the methods
+    // cut the cube's edges differently.
     std::string cube = "cube";
     for (const std::string& spec : specs)
         if (spec.rfind("cube", 0) == 0) cube = spec;
     const objects::Object object = objects::parse_object(cube);
     const glm::dvec3 half = 0.5 * glm::dvec3(object.param("a"), object.param("b"), object.param("c"));
     const glm::vec3 corner = glm::vec3(objects::grid_centre(grid) + half);
-    render::RenderOptions close = whole;
+    render::RenderOptions close;
+    close.width = close.height = kCornerTile;
     close.wireframe = true;
+    close.lines = kCornerLines;
     close.camera.target = corner;
-    close.camera.azimuth_deg = 45.0f;
-    close.camera.elevation_deg = 35.264f;  // along the body diagonal
-    // About a dozen cells of the paper's cube across the picture: its triangles show.
-    close.camera.distance = float(0.3 * std::min({half.x, half.y, half.z}) / std::tan(glm::radians(15.0)));
-    progress << "study: drawing " << cube << "'s edges" << std::endl;
+    close.camera.azimuth_deg = kCornerAzimuthDeg;
+    close.camera.elevation_deg = kCornerElevationDeg;
+    close.camera.fov_y_deg = kCornerFovDeg;
+    close.camera.distance = float(0.5 * kCornerCells / std::tan(glm::radians(0.5 * double(kCornerFovDeg))));
+    progress << "study: drawing " << cube << "'s corner" << std::endl;
     const gpu::ResidentVolume volume = extractor.upload(objects::sample_object(object, grid));
     json fig06_tiles = json::array();
     for (Method m : kAllMethods) {
@@ -110,9 +123,11 @@ json draw_renders(const StudyOptions& o, const std::vector<std::string>& specs, 
             {"fig06",
              {{"file", render_files()[1]},
               {"object", cube},
+              {"corner", {corner.x, corner.y, corner.z}},
+              {"cells_across", kCornerCells},
               {"columns", methods},
               {"tiles", fig06_tiles},
-              {"tile_size", {kTileWidth, kTileHeight}}}}};
+              {"tile_size", {kCornerTile, kCornerTile}}}}};
 }
 
 }  // namespace vkiso::study
