@@ -189,8 +189,9 @@ def main(directory):
     ax2.set_ylabel("r^2 (V_TR - V) / V  [cells^2]")
     ax.set_title("Fig. 11 - sphere volume error")
     ax2.set_title("the same times r^2: the oscillation")
-    lo = min(100.0 * r.get("error_tetrahedral", r["error"]) for r in sweep if r["r"] >= 6)
-    hi = max(100.0 * r.get("error_tetrahedral", r["error"]) for r in sweep if r["r"] >= 6)
+    readable = [r for r in sweep if r["r"] >= 6] or sweep  # a sweep below r = 6: all of it
+    lo = min(100.0 * r.get("error_tetrahedral", r["error"]) for r in readable)
+    hi = max(100.0 * r.get("error_tetrahedral", r["error"]) for r in readable)
     pad = 0.15 * (hi - lo if hi > lo else 1.0)
     ax.set_ylim(min(lo, 0) - pad, max(hi, 0) + pad)  # small radii err by far more; keep r >= 6 readable
     fig.tight_layout()
