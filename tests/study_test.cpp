@@ -7,10 +7,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace vkiso {
 namespace {
@@ -21,6 +25,25 @@ using test::run_cli;
 // command it runs, as for the GPU tests (the Vulkan loader and Mesa keep
 // allocations alive past exit that LeakSanitizer would report).
 const bool kNoLeakCheck = ::setenv("ASAN_OPTIONS", "detect_leaks=0", 0) == 0;
+
+// A PNG's width and height, from its IHDR chunk; {0, 0} for a file that is not a PNG.
+std::array<std::uint32_t, 2> png_size(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char head[24] = {};
+    in.read(reinterpret_cast<char*>(head), sizeof head);
+    if (!in || std::string(reinterpret_cast<char*>(head) + 1, 3) != "PNG") return {0, 0};
+    auto be32 = [&](int at) {
+        return std::uint32_t(head[at]) << 24 | std::uint32_t(head[at + 1]) << 16 | std::uint32_t(head[at + 2]) << 8 |
+               std::uint32_t(head[at + 3]);
+    };
+    return {be32(16), be32(20)};
+}
+
+std::vector<std::string> method_names() {
+    std::vector<std::string> names;
+    for (std::string_view name : kMethodNames) names.emplace_back(name);
+    return names;
+}
 
 TEST(StudyCommand, AReducedStudyWritesEveryFileItPromises) {
     const auto dir = test::scratch_dir("study");
@@ -50,7 +73,9 @@ TEST(StudyCommand, AReducedStudyWritesEveryFileItPromises) {
             EXPECT_EQ(std::string(magic + 1, 3), "PNG") << f;
         }
         EXPECT_EQ(j["renders"]["fig04"]["rows"].size(), 4u);
+        EXPECT_EQ(j["renders"]["fig04"]["columns"], method_names());
         EXPECT_EQ(j["renders"]["fig06"]["object"], "cube:a=14");
+        EXPECT_EQ(j["renders"]["fig06"]["columns"], method_names());
     }
     ASSERT_EQ(j["objects"].size(), 4u * vkiso::kMethodCount);
     EXPECT_EQ(j["sphere_sweep"].size(), 5u * vkiso::kMethodCount);
@@ -70,6 +95,58 @@ TEST(StudyCommand, AReducedStudyWritesEveryFileItPromises) {
     std::stringstream report;
     report << std::ifstream(dir / "report.md").rdbuf();
     EXPECT_NE(report.str().find("Fig. 11"), std::string::npos);
+}
+
+// Figures 4 and 6 have a column for every method (mc33 was once left out):
+// results.json's renders name every method in methods.txt's order, a tile
+// was drawn for each, and each figure is wide enough to hold each column's
+// tile at its own size, and the row names beside them.
+TEST(StudyCommand, FiguresFourAndSixHaveAColumnForEveryMethod) {
+    const auto dir = test::scratch_dir("study-columns");
+    const auto r = run_cli("study --out " + dir.string() +
+                           " --grid 16 --objects 'sphere:r=5;cube:a=9' --sweep 3:4:1 --no-scan");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream in(dir / "results.json");
+    const auto renders = nlohmann::json::parse(in)["renders"];
+    if (renders.contains("skipped")) GTEST_SKIP() << renders["skipped"].get<std::string>();
+    const std::vector<std::string> methods = method_names();
+    struct Figure {
+        const char* key;
+        std::size_t rows;
+    } figures[] = {{"fig04", 2}, {"fig06", 1}};
+    for (const Figure& f : figures) {
+        const auto& fig = renders[f.key];
+        ASSERT_EQ(fig["columns"], methods) << f.key;
+        const auto tiles = f.rows == 1 ? nlohmann::json::array({fig["tiles"]}) : fig["tiles"];
+        ASSERT_EQ(tiles.size(), f.rows) << f.key;
+        const auto tile_width = fig["tile_size"][0].get<std::uint32_t>(), tile_height = fig["tile_size"][1].get<std::uint32_t>();
+        for (const auto& row : tiles) {
+            ASSERT_EQ(row.size(), methods.size()) << f.key;
+            for (const auto& tile : row)
+                EXPECT_EQ(png_size(dir / tile.get<std::string>()), (std::array{tile_width, tile_height})) << tile;
+        }
+        const auto [width, height] = png_size(dir / fig["file"].get<std::string>());
+        EXPECT_GT(width, methods.size() * tile_width) << f.key << ": narrower than a column per method";
+        EXPECT_GT(height, f.rows * tile_height) << f.key;
+    }
+}
+
+// With no Vulkan device the study still writes its tables and plots, says
+// why there are no renders, and leaves no figure 4 or 6 (an earlier run's
+// included) that would show other numbers.
+TEST(StudyCommand, WithNoVulkanDeviceTheStudySaysWhyAndDrawsNoFigureFourOrSix) {
+    const auto dir = test::scratch_dir("study-no-vulkan");
+    for (const std::string& f : study::render_files()) std::ofstream(dir / f) << "an earlier run's";
+    const auto r = test::run_shell(
+        "VK_ICD_FILENAMES=/nonexistent/icd.json VK_DRIVER_FILES=/nonexistent/icd.json " + test::cli_path() +
+        " study --out " + dir.string() + " --grid 16 --objects 'sphere:r=5' --sweep 3:4:1 --no-scan");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("study: no renders: no Vulkan device to draw on"), std::string::npos) << r.err;
+    std::ifstream in(dir / "results.json");
+    const auto j = nlohmann::json::parse(in);
+    ASSERT_TRUE(j["renders"].contains("skipped"));
+    for (const std::string& f : study::render_files()) EXPECT_FALSE(std::filesystem::exists(dir / f)) << f;
+    for (const std::string& f : study::figure_files()) EXPECT_NE(png_size(dir / f)[0], 0u) << f;
 }
 
 TEST(StudyCommand, ABadSweepIsAOneLineError) {
