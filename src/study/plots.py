@@ -199,9 +199,9 @@ def main(directory):
 
     objects, table = by_object(results["objects"])
     fig, ax = plt.subplots(figsize=(1.6 * len(objects) + 2, 4))
-    width = 0.2
+    width = 0.8 / len(METHODS)  # a group per object, centred on its tick, with a gap to the next
     for i, m in enumerate(METHODS):
-        xs = [k + (i - 1.5) * width for k in range(len(objects))]
+        xs = [k + (i - 0.5 * (len(METHODS) - 1)) * width for k in range(len(objects))]
         all_tris = [table[(o, m)]["triangles"] for o in objects]
         clean = [table[(o, m)]["triangles_nondegenerate"] for o in objects]
         ax.bar(xs, all_tris, width, color=COLOURS[m], alpha=0.45)
