@@ -124,13 +124,13 @@ def draw_renders(directory, results):
     renders = results.get("renders")
     if renders is None or "skipped" in renders:
         return  # no Vulkan device drew them (results.json says why), or an older results.json
-    grid = results["grid"]
+    grid = renders.get("grid", results["grid"])
     f4 = renders["fig04"]
     tile_grid(directory, "Fig. 4 - each object (rows) extracted by each method (columns), grid %d^3" % grid,
               f4["rows"], f4["columns"], f4["tiles"], f4["tile_size"], f4["file"])
     f6 = renders["fig06"]
-    tile_grid(directory, "Fig. 6 - the cube's corner, about %g cells across, with each method's triangles"
-              % f6["cells_across"], [f6["object"]], f6["columns"], [f6["tiles"]], f6["tile_size"], f6["file"])
+    tile_grid(directory, "Fig. 6 - the cube's corner, grid %d^3, about %g cells across, with each method's triangles"
+              % (grid, f6["cells_across"]), [f6["object"]], f6["columns"], [f6["tiles"]], f6["tile_size"], f6["file"])
 
 
 def main(directory):

@@ -114,6 +114,7 @@ json draw_renders(const StudyOptions& o, const std::vector<std::string>& specs, 
     }
 
     return {{"device", gpu::device_label(context->info())},
+            {"grid", o.grid},  // the renders' own: --from-results draws them anew
             {"fig04",
              {{"file", render_files()[0]},
               {"rows", specs},
