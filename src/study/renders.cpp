@@ -1,7 +1,9 @@
 // The study's pictures beside its plots: the paper's figure 4 (each object
-// under each method) and figure 6 (the cube's edges under each method, with
-// the triangles drawn), each a grid of tiles drawn headless by src/render/ on
-// a Vulkan device, from the extraction's GPU buffers.
+// under each method) and figure 6 (a few cells at the cube's corner under
+// each method, with the triangles drawn). Each picture is a tile drawn
+// headless by src/render/ on a Vulkan device, from the extraction's GPU
+// buffers, and written to renders/; plots.py lays the tiles out with the
+// names of their rows and columns (results.json's "renders").
 #include "study.hpp"
 
 #include <core/device.hpp>
@@ -11,34 +13,33 @@
 
 #include <glm/trigonometric.hpp>
 
-#include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <optional>
+#include <string>
 
 namespace vkiso::study {
 
 namespace {
 
-constexpr std::uint32_t kTileWidth = 320, kTileHeight = 240, kGap = 4;
-constexpr std::uint8_t kGapGrey = 200;
-const Method kMethods[] = {Method::mc, Method::mt5, Method::mt6, Method::ccl};
+using json = nlohmann::json;
 
-// Tiles (all one size) in rows and columns, with grey gaps between them.
-render::Image compose(const std::vector<std::vector<render::Image>>& rows) {
-    const std::uint32_t cols = std::uint32_t(rows.front().size()), nrows = std::uint32_t(rows.size());
-    render::Image out;
-    out.width = cols * kTileWidth + (cols - 1) * kGap;
-    out.height = nrows * kTileHeight + (nrows - 1) * kGap;
-    out.rgb.assign(std::size_t(out.width) * out.height * 3, kGapGrey);
-    for (std::uint32_t r = 0; r < nrows; ++r)
-        for (std::uint32_t c = 0; c < cols; ++c)
-            for (std::uint32_t y = 0; y < kTileHeight; ++y)
-                std::memcpy(&out.rgb[((std::size_t(r) * (kTileHeight + kGap) + y) * out.width + c * (kTileWidth + kGap)) * 3],
-                            &rows[r][c].rgb[std::size_t(y) * kTileWidth * 3], kTileWidth * 3);
-    return out;
-}
+constexpr std::uint32_t kTileWidth = 320, kTileHeight = 240;  // figure 4: a whole object
+constexpr std::uint32_t kCornerTile = 400;                    // figure 6: square, a few cells
+// Figure 6's view: this many cells across the picture's height at the
+// corner, seen from a little off the body diagonal so that the three faces
+// take three shades under the headlight and the edges between them show.
+constexpr double kCornerCells = 3.5;
+constexpr float kCornerFovDeg = 20.0f;  // narrow: the far cells shrink little
+constexpr float kCornerAzimuthDeg = 40.0f, kCornerElevationDeg = 32.0f;
+// Grey-blue lines, lighter than the default near-black ones, so the many
+// triangles of mt6 and ccl show without hiding the shaded surface.
+constexpr glm::vec3 kCornerLines{0.32f, 0.35f, 0.42f};
+
+// Where the tiles go, relative to the study's directory.
+const std::filesystem::path kTileDir = "renders";
+
+std::string tile_path(const std::string& stem) { return (kTileDir / (stem + ".png")).generic_string(); }
 
 }  // namespace
 
@@ -47,7 +48,7 @@ const std::vector<std::string>& render_files() {
     return files;
 }
 
-nlohmann::json draw_renders(const StudyOptions& o, const std::vector<std::string>& specs, std::ostream& progress) {
+json draw_renders(const StudyOptions& o, const std::vector<std::string>& specs, std::ostream& progress) {
     // The study's device where it names a Vulkan one, else the first that draws.
     const bool vulkan = parse_device(o.device).vulkan();
     gpu::ContextOptions co;
@@ -61,49 +62,73 @@ nlohmann::json draw_renders(const StudyOptions& o, const std::vector<std::string
     }
     render::Renderer renderer(*context);
     gpu::Extractor extractor(*context, std::filesystem::path());
-    render::RenderOptions options;
-    options.width = kTileWidth;
-    options.height = kTileHeight;
+    std::filesystem::create_directories(o.out / kTileDir);
     const std::array<std::size_t, 3> grid = {o.grid, o.grid, o.grid};
     std::vector<std::string> methods;
-    for (Method m : kMethods) methods.emplace_back(method_name(m));
+    for (Method m : kAllMethods) methods.emplace_back(method_name(m));  // methods.txt's, in its order
 
     // Figure 4: a row per object, a column per method, the default camera.
-    std::vector<std::vector<render::Image>> rows;
-    for (const std::string& spec : specs) {
-        progress << "study: drawing " << spec << std::endl;
-        const gpu::ResidentVolume volume = extractor.upload(objects::sample_object(objects::parse_object(spec), grid));
-        rows.emplace_back();
-        for (Method m : kMethods)
-            rows.back().push_back(render::render_extraction(renderer, extractor, volume, 0.0f, m, options));
+    render::RenderOptions whole;
+    whole.width = kTileWidth;
+    whole.height = kTileHeight;
+    json fig04_tiles = json::array();
+    for (std::size_t row = 0; row < specs.size(); ++row) {
+        progress << "study: drawing " << specs[row] << std::endl;
+        const gpu::ResidentVolume volume =
+            extractor.upload(objects::sample_object(objects::parse_object(specs[row]), grid));
+        json tiles = json::array();
+        for (Method m : kAllMethods) {
+            const std::string file = tile_path("fig04_" + std::to_string(row) + "_" + std::string(method_name(m)));
+            render::write_png(render::render_extraction(renderer, extractor, volume, 0.0f, m, whole), o.out / file);
+            tiles.push_back(file);
+        }
+        fig04_tiles.push_back(tiles);
     }
-    render::write_png(compose(rows), o.out / render_files()[0]);
 
-    // Figure 6: one corner of the cube (the study's own cube, else the
-    // paper's) and its three edges, close up along the diagonal, with the
-    // triangles drawn: where the methods cut the edges differently.
+    // Figure 6: the corner of the cube (the study's own cube, else the
+    // paper's) on the study's grid, close enough that each method's
+    // triangles in the few cells there can be told apart: where the methods
+    // cut the cube's edges differently.
     std::string cube = "cube";
     for (const std::string& spec : specs)
         if (spec.rfind("cube", 0) == 0) cube = spec;
     const objects::Object object = objects::parse_object(cube);
     const glm::dvec3 half = 0.5 * glm::dvec3(object.param("a"), object.param("b"), object.param("c"));
     const glm::vec3 corner = glm::vec3(objects::grid_centre(grid) + half);
-    render::RenderOptions close = options;
+    render::RenderOptions close;
+    close.width = close.height = kCornerTile;
     close.wireframe = true;
+    close.lines = kCornerLines;
     close.camera.target = corner;
-    close.camera.azimuth_deg = 45.0f;
-    close.camera.elevation_deg = 35.264f;  // along the body diagonal
-    // About a dozen cells of the paper's cube across the picture: its triangles show.
-    close.camera.distance = float(0.3 * std::min({half.x, half.y, half.z}) / std::tan(glm::radians(15.0)));
-    progress << "study: drawing " << cube << "'s edges" << std::endl;
+    close.camera.azimuth_deg = kCornerAzimuthDeg;
+    close.camera.elevation_deg = kCornerElevationDeg;
+    close.camera.fov_y_deg = kCornerFovDeg;
+    close.camera.distance = float(0.5 * kCornerCells / std::tan(glm::radians(0.5 * double(kCornerFovDeg))));
+    progress << "study: drawing " << cube << "'s corner" << std::endl;
     const gpu::ResidentVolume volume = extractor.upload(objects::sample_object(object, grid));
-    std::vector<render::Image> edges;
-    for (Method m : kMethods) edges.push_back(render::render_extraction(renderer, extractor, volume, 0.0f, m, close));
-    render::write_png(compose({edges}), o.out / render_files()[1]);
+    json fig06_tiles = json::array();
+    for (Method m : kAllMethods) {
+        const std::string file = tile_path("fig06_" + std::string(method_name(m)));
+        render::write_png(render::render_extraction(renderer, extractor, volume, 0.0f, m, close), o.out / file);
+        fig06_tiles.push_back(file);
+    }
 
     return {{"device", gpu::device_label(context->info())},
-            {"fig04", {{"file", render_files()[0]}, {"rows", specs}, {"columns", methods}}},
-            {"fig06", {{"file", render_files()[1]}, {"object", cube}, {"columns", methods}}}};
+            {"grid", o.grid},  // the renders' own: --from-results draws them anew
+            {"fig04",
+             {{"file", render_files()[0]},
+              {"rows", specs},
+              {"columns", methods},
+              {"tiles", fig04_tiles},
+              {"tile_size", {kTileWidth, kTileHeight}}}},
+            {"fig06",
+             {{"file", render_files()[1]},
+              {"object", cube},
+              {"corner", {corner.x, corner.y, corner.z}},
+              {"cells_across", kCornerCells},
+              {"columns", methods},
+              {"tiles", fig06_tiles},
+              {"tile_size", {kCornerTile, kCornerTile}}}}};
 }
 
 }  // namespace vkiso::study
