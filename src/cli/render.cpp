@@ -343,7 +343,7 @@ void add_render(CLI::App& app) {
                         io::volume_extensions() + ", a DICOM folder or file, or raw with --raw-dims");
     add_raw_options(cmd, a->raw);
     cmd->add_option("--object", a->object, "A paper object, NAME[:key=value,...], extracted on the drawing device");
-    cmd->add_option("--method", a->method, "mc, mt5, mt6 or ccl (with --object or a volume FILE)")->capture_default_str();
+    cmd->add_option("--method", a->method, std::string(kMethodChoices) + " (with --object or a volume FILE)")->capture_default_str();
     cmd->add_option("--iso", a->iso, "The iso-value (with --object, or a volume FILE: then it is required)")
         ->capture_default_str();
     cmd->add_option("--labels", a->labels,

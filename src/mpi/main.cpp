@@ -355,7 +355,7 @@ int run(int argc, char** argv, const Comm& comm) {
     cmd->add_option("FILE", a.file, "A volume file: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, or raw with --raw-dims");
     cmd->add_option("--object", a.object, "A paper object, NAME[:key=value,...]");
     cmd->add_option("--grid", a.grid, "Grid for --object: N or NX,NY,NZ")->capture_default_str();
-    cmd->add_option("--method", a.method, "mc, mt5, mt6 or ccl")->capture_default_str();
+    cmd->add_option("--method", a.method, std::string(kMethodChoices))->capture_default_str();
     cmd->add_option("--iso", a.iso, "The iso-value; inside is value >= iso")->capture_default_str();
     cmd->add_option("--device", a.device, "auto, cpu, reference, lavapipe, gpu or gpu:K (per rank)")->capture_default_str();
     cmd->add_option("-o,--output", a.out, "Output mesh (.ply)");
