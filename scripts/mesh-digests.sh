@@ -11,6 +11,7 @@
 # of its bright object (--inside above) and its PLY says "comment vkiso
 # space RAS"; with --inside below and that line taken out, ch2's mc and mt6
 # meshes were checked to be ac8231a's bytes.
+# mc33's lines are 15bd4a5's, the commit that finished its tables.
 set -euo pipefail
 vkiso="$1"
 mode="${2:-}"
@@ -42,10 +43,15 @@ inputs+=("$work/random_f32.raw --raw-dims 31,29,27 --raw-type f32 --spacing 0.5,
 ch2="${VKISO_CH2:-/usr/share/mricron/templates/ch2.nii.gz}"  # mricron-data (scripts/install-deps.sh)
 [[ -f "$ch2" ]] && inputs+=("$ch2 --iso 49.5")
 
+# The devices to run ($VKISO_DIGEST_DEVICES, all three where unset): the
+# suite runs cpu only, as cpu_test and gpu_test prove the others give its
+# bytes; a refactoring of one device checks that one.
+devices="${VKISO_DIGEST_DEVICES:-reference cpu lavapipe}"
+methods="mc mt5 mt6 ccl mc33"
 digests="$work/digests.txt"
 for input in "${inputs[@]}"; do
-    for method in mc mt5 mt6 ccl; do
-        for device in reference cpu lavapipe; do
+    for method in $methods; do
+        for device in $devices; do
             # ch2 on the one-thread reference and through ASan takes long; the
             # cpu device and lavapipe are byte-identical to it (gpu_test).
             [[ "$input" == "$ch2"* && "$device" == reference ]] && continue
@@ -61,12 +67,11 @@ done
 case "$mode" in
 --write) cp "$digests" "$file" ;;
 --check)
-    expected="$file"
-    if [[ ! -f "$ch2" ]]; then  # without the scan, its meshes are not compared (and said so)
-        echo "no $ch2: ch2's meshes are not compared" >&2
-        grep -v ' ch2 ' "$file" > "$work/expected"
-        expected="$work/expected"
-    fi
+    # The lines of the devices run, and without the scan none of its meshes (said so).
+    [[ -f "$ch2" ]] || echo "no $ch2: ch2's meshes are not compared" >&2
+    expected="$work/expected"
+    awk -v devices=" $devices " -v scan="$([[ -f "$ch2" ]] && echo 1)" \
+        'index(devices, " " $3 " ") && (scan || $4 != "ch2")' "$file" > "$expected"
     if ! diff <(sort -k2 "$expected") <(sort -k2 "$digests") > "$work/diff"; then
         echo "meshes differ from $file:" >&2
         cat "$work/diff" >&2

@@ -40,10 +40,21 @@ vkiso_gpu_test(gpu_labels_test)  # issue 28: label maps on lavapipe, the CPU's b
 # The GPU identity tests again at lavapipe's other subgroup sizes: 4 and 16
 # lanes (8 is the default on AVX2). Synchronization validation stays on. The
 # two largest volumes (ch2, 135 MB) run at size 8 only: they take the same
-# shader paths as the smaller fields and most of the suite's time.
+# shader paths as the smaller fields and most of the suite's time. So do the
+# tests of what the host decides (views, plans, staging, read-back, caches,
+# refusals, the storage-buffer reads' binding), which no subgroup size changes.
+set(VKISO_HOST_SIDE_GPU_TESTS
+  VolumeOverOneBufferBindingIsSlabbedAndMatches RealScanMatchesTheReferenceForEveryMethod
+  ViewsAtAnyOffsetIntoTheCallersArrayMatchTheReference ADenseVolumePlannedAsSparseIsPlannedAgainAndMatches
+  StorageBufferReadsMatchTheReference StagingBuffersAsOnADiscreteGpuGiveTheSameBytes
+  TheCommandLineSkipsABadPipelineCacheWithANoteAndNeverDiesWritingIt MeshReadBackInPartsGivesTheOneShotResult
+  AFullDeviceGetsThinnerSlabsThenAClearError APipelineCacheFileThatIsNotARegularFileOfOursIsSkippedWithANote
+  PipelinesAreBuiltPerMethodThroughACacheOnDisk SamplesNotAlignedForTheirTypeAreRefusedOnEveryDevice
+  EveryPlaneSizeExtractsOrFailsAtOnce BadVolumesAreRefusedBeforeTheGpuRuns)
+list(TRANSFORM VKISO_HOST_SIDE_GPU_TESTS PREPEND "Lavapipe.")
+list(JOIN VKISO_HOST_SIDE_GPU_TESTS ":" VKISO_HOST_SIDE_GPU_TESTS)
 foreach(width 128 512)
-  add_test(NAME gpu_test_subgroups_${width} COMMAND gpu_test
-    --gtest_filter=Lavapipe.*:-Lavapipe.VolumeOverOneBufferBindingIsSlabbedAndMatches:Lavapipe.RealScanMatchesTheReferenceForEveryMethod)
+  add_test(NAME gpu_test_subgroups_${width} COMMAND gpu_test --gtest_filter=Lavapipe.*:-${VKISO_HOST_SIDE_GPU_TESTS})
   set_tests_properties(gpu_test_subgroups_${width} PROPERTIES ENVIRONMENT
     "LP_NATIVE_VECTOR_WIDTH=${width};VKISO_VALIDATION=1;ASAN_OPTIONS=detect_leaks=0;VKISO_CLI=$<TARGET_FILE:vkiso_cli>")
 endforeach()
@@ -137,14 +148,16 @@ if(TARGET vkiso_mpi)
   set_tests_properties(mpi_extract PROPERTIES TIMEOUT 900 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
 
-# Every method's mesh on the paper objects, ch2 and random fields, from the
-# reference, the cpu device and lavapipe, is the same bytes as the digests
-# made before issue 27 reshaped the engine (scripts/mesh-digests.sh).
+# Every method's mesh on the paper objects, ch2 and random fields is the same
+# bytes as the digests made before issue 27 reshaped the engine
+# (scripts/mesh-digests.sh; mc33's from 15bd4a5, the commit that finished its
+# tables). On the cpu device: cpu_test and gpu_test prove the reference and
+# lavapipe give its bytes.
 add_test(NAME meshes_are_the_same_bytes_as_before_the_refactoring
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/mesh-digests.sh $<TARGET_FILE:vkiso_cli>
                  --check ${CMAKE_CURRENT_SOURCE_DIR}/mesh_digests.txt)
 set_tests_properties(meshes_are_the_same_bytes_as_before_the_refactoring
-                     PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+                     PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0;VKISO_DIGEST_DEVICES=cpu")
 
 # Every #include follows the layer arrows (docs/internals.md, Layers): the
 # tools and programs reach the engine through include/vkiso only.

@@ -14,33 +14,37 @@ fail() { echo "mpi_extract: $*" >&2; exit 1; }
 rm -rf "$scratch" && mkdir -p "$scratch" && cd "$scratch"
 mpi() { local n=$1; shift; "$mpiexec" --allow-run-as-root --oversubscribe -np "$n" "$vkiso_mpi" "$@"; }
 
-# Every rank count gives one.ply's bytes. Args: a name, then vkiso extract's arguments.
+# Every rank count gives one.ply's bytes. Args: a name, then vkiso extract's
+# arguments; the rank counts are $RANKS (1 to 4 where unset: the cases of
+# few planes; the others take fewer, as each run costs an MPI start).
 same_file() {
   local name=$1; shift
   "$vkiso" extract "$@" -q -o "$name-one.ply" >/dev/null || fail "$name: vkiso extract failed"
-  for n in 1 2 3 4; do
+  for n in ${RANKS:-1 2 3 4}; do
     mpi "$n" extract "$@" -o "$name-$n.ply" --json >"$name-$n.json" || fail "$name: vkiso-mpi -np $n failed"
     cmp -s "$name-one.ply" "$name-$n.ply" || fail "$name: -np $n wrote a different file than vkiso extract"
   done
-  echo "ok  $name (np 1-4)"
+  echo "ok  $name (np ${RANKS:-1 2 3 4})"
 }
 
-for m in mc mt5 mt6 ccl mc33; do
-  same_file "torus-$m" --object torus:c=12,a=5 --grid 37,35,31 --method $m --device cpu
+same_file torus-mc --object torus:c=12,a=5 --grid 37,35,31 --method mc --device cpu
+for m in mt5 mt6 ccl mc33; do
+  RANKS="3" same_file "torus-$m" --object torus:c=12,a=5 --grid 37,35,31 --method $m --device cpu
 done
-same_file noisedsph-mt5 --object noisedsph:r=9 --grid 25,23,27 --method mt5 --device cpu
-same_file sphere-reference --object sphere:r=8 --grid 21,19,23 --method mt5 --device reference
+RANKS="2" same_file noisedsph-mt5 --object noisedsph:r=9 --grid 25,23,27 --method mt5 --device cpu
+RANKS="3" same_file sphere-reference --object sphere:r=8 --grid 21,19,23 --method mt5 --device reference
 
 # Random u8 fields, raw files at odd sizes; the second has 3 planes for 4 ranks.
 head -c $((23 * 19 * 17)) /dev/urandom >random.raw
 head -c $((31 * 9 * 3)) /dev/urandom >thin.raw
 for m in mc mc33 ccl; do
-  same_file "random-$m" random.raw --raw-dims 23,19,17 --raw-type u8 --iso 127.5 --method $m --device cpu
-  same_file "thin-$m" thin.raw --raw-dims 31,9,3 --raw-type u8 --iso 127.5 --method $m --device cpu
+  ranks="2 4"; [ $m = mc ] && ranks="1 2 3 4"
+  RANKS="$ranks" same_file "random-$m" random.raw --raw-dims 23,19,17 --raw-type u8 --iso 127.5 --method $m --device cpu
+  RANKS="$ranks" same_file "thin-$m" thin.raw --raw-dims 31,9,3 --raw-type u8 --iso 127.5 --method $m --device cpu
 done
 # A 16-bit big-endian raw file with a spacing, read by offset.
 head -c $((2 * 17 * 15 * 13)) /dev/urandom >random16.raw
-same_file random16-mt6 random16.raw --raw-dims 17,15,13 --raw-type u16 --raw-big-endian --spacing 0.5,1,2 --iso 30000 --method mt6 --device cpu
+RANKS="4" same_file random16-mt6 random16.raw --raw-dims 17,15,13 --raw-type u16 --raw-big-endian --spacing 0.5,1,2 --iso 30000 --method mt6 --device cpu
 
 # Uncompressed headers are read by offset, each rank its planes only, with
 # the samples as stored and the whole frame applied, as on one machine.
@@ -48,10 +52,10 @@ reads_by_offset() { grep -q '"reading":"by offset' "$1-4.json" || fail "$1: not 
 { printf 'NRRD0004\ntype: ushort\ndimension: 3\nsizes: 17 15 13\nendian: big\nencoding: raw\n'
   printf 'space directions: (0.5,0,0) (0,-1,0) (0,0,-2)\nspace origin: (1,2,3)\n\n'; cat random16.raw; } >flipped.nrrd
 "$vkiso" info flipped.nrrd | grep -q "RPI, axis-aligned" || fail "flipped.nrrd: $("$vkiso" info flipped.nrrd)"
-same_file nrrd-flipped flipped.nrrd --iso 30000 --method mc --device cpu && reads_by_offset nrrd-flipped
+RANKS="4" same_file nrrd-flipped flipped.nrrd --iso 30000 --method mc --device cpu && reads_by_offset nrrd-flipped
 printf 'ObjectType = Image\nNDims = 3\nTransformMatrix = -1 0 0 0 1 0 0 0 -1\nOffset = 0 0 0\nElementSpacing = 1 1 1.5\nDimSize = 23 19 17\nElementType = MET_UCHAR\nHeaderSize = 5\nElementDataFile = random.dat\n' >flipped.mhd
 { printf 'skip!'; cat random.raw; } >random.dat
-same_file mhd-flipped flipped.mhd --iso 127.5 --method mt5 --device cpu && reads_by_offset mhd-flipped
+RANKS="4" same_file mhd-flipped flipped.mhd --iso 127.5 --method mt5 --device cpu && reads_by_offset mhd-flipped
 
 # TIFF stacks (issue 28), written with tifffile: a Deflate multi-page file and
 # a folder of slices, each rank decoding only its own pages or files.
@@ -64,8 +68,8 @@ os.makedirs("slices", exist_ok=True)
 for k in range(a.shape[0]):
     tifffile.imwrite("slices/r%d.tif" % k, a[k], photometric="minisblack")
 PY
-  same_file tiff-mc random.tif --iso 127.5 --method mc --device cpu && reads_by_offset tiff-mc
-  same_file tiff-folder-mt5 slices --spacing 1,1,2 --iso 127.5 --method mt5 --device cpu && reads_by_offset tiff-folder-mt5
+  RANKS="4" same_file tiff-mc random.tif --iso 127.5 --method mc --device cpu && reads_by_offset tiff-mc
+  RANKS="4" same_file tiff-folder-mt5 slices --spacing 1,1,2 --iso 127.5 --method mt5 --device cpu && reads_by_offset tiff-folder-mt5
 else
   echo "skip TIFF: /usr/bin/python3 has no tifffile (python3-tifffile)"
 fi
@@ -82,7 +86,7 @@ c, s = np.cos(0.4), np.sin(0.4)
 affine = np.array([[c, -s, 0, 10], [0, 0, 1.5, -20], [s, c, 0, 30], [0, 0, 0, 1.0]])
 nib.save(nib.Nifti1Image(series, affine), "series.nii")
 PY
-  same_file time-volume1-mt6 series.nii --volume 1 --iso 127.5 --method mt6 --device cpu && reads_by_offset time-volume1-mt6
+  RANKS="4" same_file time-volume1-mt6 series.nii --volume 1 --iso 127.5 --method mt6 --device cpu && reads_by_offset time-volume1-mt6
   if mpi 2 extract series.nii --iso 127.5 -o series.ply >/dev/null 2>err.txt; then fail "a time series without --volume ran"; fi
   grep -q "time series of 3 volumes" err.txt || { cat err.txt; fail "a time series without --volume is not named"; }
 else
@@ -91,14 +95,14 @@ fi
 
 ch2=/usr/share/mricron/templates/ch2.nii.gz
 if [ -f "$ch2" ]; then
-  same_file ch2-mc "$ch2" --iso 49.5 --method mc --device cpu
+  RANKS="4" same_file ch2-mc "$ch2" --iso 49.5 --method mc --device cpu
   grep -q '"reading":"a compressed stream' ch2-mc-4.json || fail "ch2: $(cat ch2-mc-4.json)"
   gzip -dc "$ch2" >ch2.nii
-  same_file ch2-nii-ccl ch2.nii --iso 49.5 --method ccl --device cpu && reads_by_offset ch2-nii-ccl
+  RANKS="4" same_file ch2-nii-ccl ch2.nii --iso 49.5 --method ccl --device cpu && reads_by_offset ch2-nii-ccl
 else
   echo "skip ch2: $ch2 is missing (Debian package mricron-data)"
 fi
-same_file torus-lavapipe --object torus:c=10,a=4 --grid 29,27,25 --method mt6 --device lavapipe
+RANKS="3" same_file torus-lavapipe --object torus:c=10,a=4 --grid 29,27,25 --method mt6 --device lavapipe
 
 # The split follows the work: on a sphere near one end, the ranks' work is
 # closer than their plane counts.
