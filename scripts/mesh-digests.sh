@@ -11,7 +11,9 @@
 # of its bright object (--inside above) and its PLY says "comment vkiso
 # space RAS"; with --inside below and that line taken out, ch2's mc and mt6
 # meshes were checked to be ac8231a's bytes.
-# mc33's lines are 15bd4a5's, the commit that finished its tables.
+# mc33's lines are those of the commit that cut every tube within chord_ok
+# (the annulus search): the cells that kept an inner edge against it changed
+# in ch2, the noised sphere and the random f32 field, and nothing else.
 set -euo pipefail
 vkiso="$1"
 mode="${2:-}"

@@ -5,6 +5,7 @@
 // mc's. (Cell by cell against the trilinear interpolant: mc33_test.cpp.)
 #include "mesh_checks.hpp"
 
+#include <cpu/cpu.hpp>
 #include <io/volume/volume_readers.hpp>
 #include <measure/measure.hpp>
 #include <reference/reference.hpp>
@@ -38,42 +39,41 @@ Volume random_field(std::uint32_t seed, std::size_t n) {
     return v;
 }
 
-// The cells whose tube keeps an inner edge along a face against the rule
-// (mc33::Cell::forced_chords): where a neighbour runs the same edge, it is
-// in four triangles. Every other edge of the mesh is in two, wound apart.
-std::size_t forced_cells(const Volume& v, float iso) {
-    std::size_t n = 0;
-    for (std::size_t k = 0; k + 1 < v.nz; ++k)
-        for (std::size_t j = 0; j + 1 < v.ny; ++j)
-            for (std::size_t i = 0; i + 1 < v.nx; ++i) {
-                float values[8];
-                for (int c = 0; c < 8; ++c) values[c] = v.at(i + (c & 1), j + (c >> 1 & 1), k + (c >> 2 & 1));
-                n += mc33::cell_triangles(values, iso).forced_chords > 0;
-            }
-    return n;
-}
-
 TEST(Mc33Reference, RandomFieldsAreClosedManifoldsWoundAlike) {
-    std::size_t centres = 0, forced = 0, nonmanifold = 0;
+    std::size_t centres = 0;
     for (std::uint32_t seed = 1; seed <= 12; ++seed) {
         const Volume v = random_field(seed, 6 + seed % 11);
         const Mesh mesh = reference::extract(v, 0.0f, Method::mc33);
         const measure::EdgeCounts edges = measure::edge_counts(mesh);
         EXPECT_EQ(edges.boundary, 0u) << "seed " << seed;
-        const std::size_t f = forced_cells(v, 0.0f);
-        EXPECT_LE(edges.nonmanifold, f) << "seed " << seed << ": edges in four triangles that no forced cell explains";
-        if (edges.nonmanifold == 0) {
-            EXPECT_EQ(test::watertight_problem(mesh), "") << "seed " << seed;
-            EXPECT_EQ(edges.misoriented, 0u) << "seed " << seed;
-        }
-        forced += f, nonmanifold += edges.nonmanifold;
+        EXPECT_EQ(edges.nonmanifold, 0u) << "seed " << seed;
+        EXPECT_EQ(edges.misoriented, 0u) << "seed " << seed;
+        EXPECT_EQ(test::watertight_problem(mesh), "") << "seed " << seed;
         const Mesh mc = reference::extract(v, 0.0f, Method::mc);
         centres += mesh.positions.size() - mc.positions.size();
         for (const glm::vec3& n : mesh.normals) ASSERT_NEAR(glm::length(n), 1.0f, 1e-5f);
     }
     EXPECT_GT(centres, 0u);  // the random fields reach cells that need an interior vertex
-    std::printf("12 random fields: %zu interior vertices, %zu forced cells, %zu edges in four triangles\n", centres, forced,
-                nonmanifold);
+}
+
+// No cell runs an inner edge along a face against chord_ok, so no two cells
+// run the same one: white noise, where every other cell is ambiguous and a
+// tube's strip often cannot keep the rule (the annulus search then cuts it),
+// gives no edge in four triangles. (Before that search, 400 such fields of
+// 20^3 had 27.)
+TEST(Mc33Reference, WhiteNoiseGivesNoEdgeInFourTriangles) {
+    // (TheTableHoldsEveryCutOfTheRules: no table cell keeps such an edge.)
+    std::size_t cells = 0;
+    for (std::uint32_t seed = 100; seed < 260; ++seed) {
+        const Volume v = random_field(seed, 20);
+        const Mesh mesh = cpu::extract(v, 0.0f, Method::mc33);  // (the reference's bytes: cpu_test)
+        const measure::EdgeCounts edges = measure::edge_counts(mesh);
+        ASSERT_EQ(edges.nonmanifold, 0u) << "seed " << seed;
+        ASSERT_EQ(edges.boundary, 0u) << "seed " << seed;
+        ASSERT_EQ(edges.misoriented, 0u) << "seed " << seed;
+        cells += 21 * 21 * 21;
+    }
+    std::printf("%zu cells of white noise: no edge in four triangles\n", cells);
 }
 
 TEST(Mc33Reference, FieldsWithNoAmbiguousCellGiveMarchingCubesBytes) {
@@ -114,6 +114,7 @@ TEST(Mc33Reference, TheTableHoldsEveryCutOfTheRules) {
                 if (it == by_tubes.end()) it = by_tubes.emplace(tube_set, mc33::cell_of(inside, joined, codes)).first;
                 const mc33::Cell& want = it->second;
                 ASSERT_LE(want.count, mc33::kMostTriangles);
+                ASSERT_EQ(want.forced_chords, 0) << "case " << inside << " joins " << joins << " code " << code;
                 const std::size_t key = std::size_t(mc33::kCutsKeys) + std::size_t(mc33::kCutsKeyWords) * std::size_t((head & 0xffffff) + joins);
                 const int cell = (tables::kMc33Cuts[key] & mc33::kCutsCellMask) +
                                  int(std::uint32_t(tables::kMc33Cuts[key + 1 + std::size_t(code / 4)]) >> (8 * (code % 4)) & 255u);

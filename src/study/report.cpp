@@ -414,6 +414,55 @@ std::string topic_of(const std::string& figure) {
 
 }  // namespace
 
+namespace {
+
+// mc33 beside mc, object by object: what its topology costs (triangles,
+// time) and what it changes (area, volume, position error, distance to mc's
+// surface). Where no cell of a field is ambiguous the two are one mesh.
+std::string mc33_section(const Results& r) {
+    std::ostringstream md;
+    md << "## mc33: what its topology costs and buys\n\n"
+       << "`mc33` (docs/mc33.md) gives each cell the topology of the trilinear interpolant where a face or the "
+          "interior is ambiguous, and `mc`'s triangles everywhere else.\n\n"
+       << "| object | triangles mc33 / mc | area error mc → mc33 | volume error mc → mc33 | P_ERR mc → mc33 | "
+          "Hausdorff mc33 to mc | seconds mc → mc33 |\n|---|---|---|---|---|---|---|\n";
+    std::vector<std::string> same, differ;
+    for (const std::string& o : r.objects()) {
+        const json &a = r.row(o, "mc"), &b = r.row(o, "mc33");
+        const double hausdorff = b["vs_mc"].is_null() ? 0.0 : b["vs_mc"]["hausdorff"].get<double>();
+        // (Metro's distance between one mesh and itself is rounding, ~1e-13.)
+        (a["triangles"] == b["triangles"] && hausdorff < 1e-9 ? same : differ).push_back(o);
+        md << "| " << o << " | " << b["triangles"] << " / " << a["triangles"] << " | " << pct(a["area_error"]) << " → "
+           << pct(b["area_error"]) << " | " << pct(r.volume_error(o, "mc")) << " → " << pct(r.volume_error(o, "mc33"))
+           << " | " << fmt(a["p_err"]) << " → " << fmt(b["p_err"]) << " | " << fmt(hausdorff) << " | "
+           << fmt(a["seconds"], "%.3g") << " → " << fmt(b["seconds"], "%.3g") << " |\n";
+    }
+    auto names = [](const std::vector<std::string>& v) {
+        std::string s;
+        for (const std::string& o : v) s += (s.empty() ? "" : ", ") + o;
+        return s.empty() ? std::string("none") : s;
+    };
+    md << "\n- The same mesh as mc (no ambiguous cell): " << names(same)
+       << ". On a smooth distance field no face or interior is ambiguous, so mc33 buys nothing there and costs "
+          "only its test of each cell's case.\n"
+       << "- Another mesh: " << names(differ) << ".";
+    for (const std::string& o : differ) {
+        const json &a = r.row(o, "mc"), &b = r.row(o, "mc33");
+        md << " " << o << ": " << fmt(100.0 * (b["triangles"].get<double>() / a["triangles"].get<double>() - 1.0), "%+.2f")
+           << " % triangles, |area error| " << pct(std::abs(a["area_error"].get<double>())) << " → "
+           << pct(std::abs(b["area_error"].get<double>())) << ", |volume error| " << pct(std::abs(r.volume_error(o, "mc")))
+           << " → " << pct(std::abs(r.volume_error(o, "mc33"))) << ", P_ERR " << fmt(a["p_err"]) << " → "
+           << fmt(b["p_err"]) << ".";
+    }
+    md << (differ.empty() ? "\n\n"
+                          : " There the ambiguous cells (noise, or saddles of the field) are cut as the trilinear "
+                            "interpolant joins them: a joined face or a tunnel where mc keeps separate sheets, so "
+                            "the surface has the interpolant's topology (components and genus).\n\n");
+    return md.str();
+}
+
+}  // namespace
+
 std::string write_report(const json& results) {
     const Results r(results);
     std::ostringstream md;
@@ -441,6 +490,8 @@ std::string write_report(const json& results) {
            << f.why << "\n\n";
     }
     md << "Of " << list.size() << " findings, " << agree << " agree and " << list.size() - agree << " differ.\n\n";
+
+    if (std::find(kMethods.begin(), kMethods.end(), "mc33") != kMethods.end()) md << mc33_section(r);
 
     md << "## All objects and methods\n\n"
        << "| object | method | triangles (non-degenerate) | area error | volume error | P_ERR | Hausdorff to MC | RMS "

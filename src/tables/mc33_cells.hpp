@@ -118,6 +118,85 @@ inline void emit(Cell& out, int a, int b, int c) {
     out.centre |= a == kCentre || b == kCentre || c == kCentre;
 }
 
+// A tube that no strip and fan can cut within chord_ok: any triangulation of
+// the annulus between loops a and b whose inner edges keep the rule, found
+// by search. Cut along a bridge chord (a0, b_s), the annulus is the polygon
+// a0 a1 .. a_{n-1} a0 b_s .. b_s (b walked backward, as in the strip, so
+// that a triangle of polygon corners i < k < j is wound as the strip's
+// are); a triangulation of that polygon is one of the annulus where no
+// inner edge comes twice once the two copies of a0 and b_s are glued. The
+// search takes the polygon's edge (i, j) and each apex k in turn, with an
+// inner edge refused if it is against the rule or already taken (a loop
+// edge, the bridge, or another inner edge). In every (case, joins, tunnel
+// codes) entry where the strip fails (220 of 66,000) it finds one within
+// a few dozen steps (mc33_reference_test).
+class Annulus {
+public:
+    Annulus(const int* a, int n, const int* b, int m) : a_(a), n_(n), b_(b), m_(m) {}
+
+    bool cut(Cell& out) {
+        for (int s = 0; s < m_; ++s) {
+            if (!chord_ok(a_[0], b_[s])) continue;  // the bridge is an inner edge too
+            corners_ = 0, taken_ = 0, triangles_ = 0;
+            for (int i = 0; i < n_; ++i) corner_[corners_++] = a_[i];
+            corner_[corners_++] = a_[0];
+            for (int j = m_; j >= 0; --j) corner_[corners_++] = b_[((s - j) % m_ + m_) % m_];
+            for (int i = 0; i < n_; ++i) take(a_[i], a_[(i + 1) % n_]);
+            for (int j = 0; j < m_; ++j) take(b_[j], b_[(j + 1) % m_]);
+            take(a_[0], b_[s]);
+            todo_[0] = {0, corners_ - 1};
+            if (search(1)) {
+                for (int t = 0; t < triangles_; ++t) emit(out, triangle_[t][0], triangle_[t][1], triangle_[t][2]);
+                return true;
+            }
+        }
+        return false;
+    }
+
+private:
+    static int key(int u, int v) { return u < v ? 16 * u + v : 16 * v + u; }
+    bool taken(int u, int v) const {
+        for (int x = 0; x < taken_; ++x)
+            if (edge_[x] == key(u, v)) return true;
+        return false;
+    }
+    void take(int u, int v) { edge_[taken_++] = key(u, v); }
+    bool side(int i, int j) const { return j == i + 1 || (i == 0 && j == corners_ - 1); }
+    // Triangulates the polygon edges todo_[0 .. pending - 1] (each with the
+    // corners between its ends).
+    bool search(int pending) {
+        if (pending == 0) return true;
+        const auto [i, j] = todo_[pending - 1];
+        for (int k = i + 1; k < j; ++k) {
+            const int u = corner_[i], v = corner_[k], w = corner_[j];
+            if (u == v || v == w || u == w) continue;
+            const bool new_ik = !side(i, k), new_kj = !side(k, j);
+            if (new_ik && (taken(u, v) || !chord_ok(u, v))) continue;
+            if (new_kj && (taken(v, w) || !chord_ok(v, w))) continue;
+            const int taken_before = taken_;
+            if (new_ik) take(u, v);
+            if (new_kj) take(v, w);
+            triangle_[triangles_++] = {u, v, w};
+            int next = pending - 1;
+            const std::array<int, 2> edge_ij = todo_[next];
+            if (k > i + 1) todo_[next++] = {i, k};
+            if (j > k + 1) todo_[next++] = {k, j};
+            if (search(next)) return true;
+            todo_[pending - 1] = edge_ij;
+            --triangles_;
+            taken_ = taken_before;
+        }
+        return false;
+    }
+
+    const int *a_, n_, *b_, m_;
+    int corners_ = 0, taken_ = 0, triangles_ = 0;
+    std::array<int, 14> corner_{};
+    std::array<int, 64> edge_{};
+    std::array<std::array<int, 3>, 14> triangle_{};
+    std::array<std::array<int, 2>, 14> todo_{};
+};
+
 // A tube between loops a (n edges) and b (m edges), both oriented as the
 // boundary of the surface: a strip that walks a forward and b backward, one
 // triangle a step, from a chord (a0, b_s) back to it (triangle k runs from
@@ -207,8 +286,10 @@ inline void strip(const int* a, int n, const int* b, int m, Cell& out) {
     unsigned bad = 0;
     if (best < 0) {
         // No order keeps the rule (its bad chords in runs no fan takes, or
-        // vertex 12 taken by a disk): the cheapest, its bad chords kept
+        // vertex 12 taken by a disk): a triangulation of the annulus that
+        // does, or else the cheapest strip, its bad chords kept
         // (out.forced_chords counts them).
+        if (Annulus(a, n, b, m).cut(out)) return;
         triangles_of(any_s, any_steps, tri, bad);
         out.forced_chords += std::popcount(bad);
         for (int k = 0; k < steps_n; ++k) emit(out, tri[k][0], tri[k][1], tri[k][2]);
