@@ -31,12 +31,13 @@ bool starts_span(uint j) { return j == 0u || (kTurns > VKISO_SPAN && j % VKISO_S
 
 // What turn j found of this invocation's point, in the span whose first
 // point is `first` (where `live`: not past the last active span): its cut word, and its
-// vertices and triangles (pack_counts), zero where it writes nothing.
+// vertices and triangles (pack_counts), zero where it writes nothing; bit j
+// of `pending` where its cut awaits the cell's values (decide_deferred_turns).
 // `near` holds the near points' bits of the turn before's point and then
 // its own: a turn that starts a span finds those of its x-neighbour first
 // (near_points_before), as the span before it in the list need not be
 // its neighbour.
-uvec2 classify_turn(ivec3 first, bool live, uint j, inout Near near) {
+uvec2 classify_turn(ivec3 first, bool live, uint j, inout Near near, inout uint pending) {
     ivec3 p;
     // Past the last span or the end of the row (and so is every later turn of the span): owns nothing.
     if (!live || !span_point(first, (gl_LocalInvocationID.x * kTurns + j) % VKISO_SPAN, p)) return uvec2(0u);
@@ -44,16 +45,19 @@ uvec2 classify_turn(ivec3 first, bool live, uint j, inout Near near) {
     near = near_points_after(p, near);
     const uint mask = cut_mask(p, near);
     const Owned owned = owned_triangles(p, near);
+#if defined(VKISO_DEFERRED_CUTS)
+    pending |= (cut_deferred(has_cell(p) ? uint(CUBE_CASE(near.inside)) : 0u) ? 1u : 0u) << j;
+#endif
     // (mc33's interior vertex is a slot of the extras: counted with the cut ones.)
     return uvec2(mask | owned.cut_extras, pack_counts(uint(bitCount((mask | owned.cut_extras) & kCutSlotBits)), owned.triangles));
 }
 
-#if defined(VKISO_MC33)
-// mc33's decision for the turns that need one (`pending`, whose `found`
-// holds mc's cut), after every turn has run: one call site outside the
-// unrolled turns, and a vector runs it as often as its busiest lane needs
-// it, not once for every turn where any lane does.
-void decide_mc33_turns(uint batch, uint pending, inout uvec2 found[kMostTurns]) {
+#if defined(VKISO_DEFERRED_CUTS)
+// The cuts of the turns that need the cell's values (`pending`, whose
+// `found` holds the case: owned_triangles), after every turn has run: a
+// vector then runs the decision as often as its busiest lane needs it, not
+// once for every turn where any lane does, from one call site.
+void decide_deferred_turns(uint batch, uint pending, inout uvec2 found[kMostTurns]) {
     for (uint left = pending; left != 0u; left &= left - 1u) {
         const uint j = uint(findLSB(left));
         const uint start = kTurns > VKISO_SPAN ? j - j % VKISO_SPAN : 0u;
@@ -61,7 +65,7 @@ void decide_mc33_turns(uint batch, uint pending, inout uvec2 found[kMostTurns]) 
         ivec3 p;
         span_point(first, (gl_LocalInvocationID.x * kTurns + j) % VKISO_SPAN, p);
         const uint mask = found[j].x & kCutSlotBits;
-        const Owned owned = mc33_owned(p, int(found[j].x >> kCutCaseShift));
+        const Owned owned = deferred_owned(p, found[j].x >> kCutCaseShift);
         found[j] = uvec2(mask | owned.cut_extras, pack_counts(uint(bitCount((mask | owned.cut_extras) & kCutSlotBits)), owned.triangles));
     }
 }
@@ -87,20 +91,17 @@ void main() {
     bool live = false;
     uvec2 found[kMostTurns];
     uint writing_turns = 0u, counts = 0u;  // bit j: the point of turn j writes; what they own, packed
-    uint pending = 0u;                      // bit j: turn j's cell awaits mc33's decision
+    uint pending = 0u;                      // bit j: turn j's cut awaits its cell's values (deferred_owned)
     for (uint j = 0u; j < kTurns; ++j) {
         if (starts_span(j)) {
             const uint rank = span_of_place(batch, gl_LocalInvocationID.x * kTurns + j);
             live = rank < listed_spans;
             span_first = span_first_point(list_at(rank));  // (inside the buffer, which has room for every span of the extended planes: whole batches)
         }
-        found[j] = classify_turn(span_first, live, j, near);
-#if defined(VKISO_MC33)
-        pending |= (mc33_may_differ(int(found[j].x >> kCutCaseShift)) ? 1u : 0u) << j;
-#endif
+        found[j] = classify_turn(span_first, live, j, near, pending);
     }
-#if defined(VKISO_MC33)
-    decide_mc33_turns(batch, pending, found);
+#if defined(VKISO_DEFERRED_CUTS)
+    decide_deferred_turns(batch, pending, found);
 #endif
     for (uint j = 0u; j < kTurns; ++j) {
         writing_turns |= (found[j].y != 0u ? 1u : 0u) << j;

@@ -19,10 +19,16 @@ int label_word(int i) { return table_word(kLabelCutsFirst + i); }
 // The label cut of grid point p's cell (the cell exists), whose corners'
 // indicator bits are `inside` (bit c: corner c at p + (c & 1, c >> 1 & 1,
 // c >> 2 & 1) holds the label): an entry of the label table.
+// Whether label_cut reads the cell's values: not where the label's faces
+// are off or the cell is all the label or none of it (the indicator's MC
+// case, label_cut_of_case).
+bool label_cut_needs_values(uint inside) { return pc.label_faces != 0u && inside != 0u && inside != 255u; }
+int label_cut_of_case(uint inside) { return label_word(int(inside)) & 0xffffff; }
+
 int label_cut(ivec3 p, uint inside) {
     const int head = label_word(int(inside));
     const int first = head & 0xffffff;
-    if (pc.label_faces == 0u || inside == 0u || inside == 255u) return first;  // the MC case of the indicator
+    if (!label_cut_needs_values(inside)) return first;
     // The stored values, compared as label_cells compares them.
     float v[8];
     for (int c = 0; c < 8; ++c) {

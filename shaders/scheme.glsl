@@ -92,10 +92,14 @@ struct Owned {
 };
 Owned owned_triangles(ivec3 p, Near near) {
 #if defined(VKISO_LABELS)
-    // The label cut's entry in place of the case (entry 0, case 0's, has no triangles).
-    const int c = has_cell(p) ? label_cut(p, uint(CUBE_CASE(near.inside))) : 0;
-    return Owned(uint(label_triangle_count(c)), uint(c) << kCutCaseShift);
-#elif VKISO_KIND == VKISO_KIND_CUBE  // (mc33: mc's case here; CLASSIFY then decides the cells mc33_may_differ names, mc33_owned)
+    // The label cut's entry in place of the case (entry 0, case 0's, has no
+    // triangles), or where it needs the cell's values the case, for
+    // CLASSIFY to decide after its turns (cut_deferred, deferred_owned).
+    const uint c = has_cell(p) ? uint(CUBE_CASE(near.inside)) : 0u;
+    if (label_cut_needs_values(c)) return Owned(0u, c << kCutCaseShift);
+    const int e = label_cut_of_case(c);
+    return Owned(uint(label_triangle_count(e)), uint(e) << kCutCaseShift);
+#elif VKISO_KIND == VKISO_KIND_CUBE  // (mc33: mc's case here; CLASSIFY then decides the cells mc33_may_differ names, deferred_owned)
     const int c = has_cell(p) ? CUBE_CASE(near.inside) : 0;  // case 0 has no triangles
     return Owned(uint(CUBE_TRIANGLE_COUNT(c)), uint(c) << kCutCaseShift);
 #else
@@ -115,14 +119,33 @@ Owned owned_triangles(ivec3 p, Near near) {
 #endif
 }
 
+// Cuts decided from the cell's values, not its case alone: mc33's where a
+// face or the interior may be ambiguous, a label map's where the cell holds
+// more than the label. owned_triangles leaves such a cell's case in its cut
+// word (cut_deferred says which, by the case), and CLASSIFY decides them after its turns
+// (deferred_owned): one call site, not one in each unrolled turn.
+#if defined(VKISO_MC33) || defined(VKISO_LABELS)
+#define VKISO_DEFERRED_CUTS 1
+bool cut_deferred(uint c) {
 #if defined(VKISO_MC33)
-// What grid point p, whose cell's case c mc33_may_differ names, owns: mc's
-// case, or from 256 on mc33's table cell and its interior vertex as slot 3.
-Owned mc33_owned(ivec3 p, int c) {
-    const int cell = mc33_cell(p, c);
-    if (cell < 0) return Owned(uint(CUBE_TRIANGLE_COUNT(c)), uint(c) << kCutCaseShift);
+    return mc33_may_differ(int(c));
+#else
+    return label_cut_needs_values(c);
+#endif
+}
+// What grid point p, whose cell of case c cut_deferred names, owns: for
+// mc33 mc's case, or from 256 on mc33's table cell and its interior vertex
+// as slot 3; for a label map the label cut's entry.
+Owned deferred_owned(ivec3 p, uint c) {
+#if defined(VKISO_MC33)
+    const int cell = mc33_cell(p, int(c));
+    if (cell < 0) return Owned(uint(CUBE_TRIANGLE_COUNT(int(c))), c << kCutCaseShift);
     return Owned(uint(mc33_triangle_count(cell)),
                  uint(256 + cell) << kCutCaseShift | (mc33_has_centre(cell) ? 1u << kMc33CentreSlot : 0u));
+#else
+    const int e = label_cut(p, c);
+    return Owned(uint(label_triangle_count(e)), uint(e) << kCutCaseShift);
+#endif
 }
 #endif
 
