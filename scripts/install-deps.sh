@@ -32,5 +32,7 @@ $SUDO apt-get install -y --no-install-recommends libtiff-dev python3-tifffile py
 # DICOM series (issue 28): GDCM to read them; its gdcmconv and pydicom to
 # write the tests' series (tests/write_dicom.py).
 $SUDO apt-get install -y --no-install-recommends libgdcm-dev libgdcm-tools python3-pydicom
+# Decimation and render-ready order (issue 30): meshoptimizer 0.18.
+$SUDO apt-get install -y --no-install-recommends libmeshoptimizer-dev
 # The Khronos glTF validator, pinned in tests/node/package.json; the tests find it there.
 npm install --prefix "$(dirname "$0")/../tests/node" --no-audit --no-fund
