@@ -34,6 +34,8 @@ find_package(PNG REQUIRED)
 find_package(TIFF REQUIRED)  # TIFF stacks (issue 28)
 # DICOM series (issue 28): Debian's libgdcm-dev ships GDCMConfig.cmake.
 find_package(GDCM REQUIRED)
+# Decimation and render-ready order (issue 30): Debian's libmeshoptimizer-dev (0.18).
+find_package(meshoptimizer REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 include(GNUInstallDirs)
 
@@ -134,6 +136,15 @@ target_link_libraries(vkiso_tools PUBLIC vkiso ZLIB::ZLIB nlohmann_json::nlohman
                       PRIVATE vkiso_internal_paths vkiso_warnings TIFF::TIFF gdcmMSFF)
 add_dependencies(vkiso_tools vkiso_render_spirv)
 
+# --- vkiso_post: what users do after extracting (issue 30): components,
+# smoothing, decimation (meshoptimizer) and render-ready order, as functions
+# on vkiso::Mesh (include/vkiso/post.hpp). Apart from vkiso, so a renderer
+# that links only the extractor needs no meshoptimizer.
+file(GLOB VKISO_POST_SOURCES CONFIGURE_DEPENDS src/post/*.cpp)
+add_library(vkiso_post STATIC ${VKISO_POST_SOURCES})
+target_link_libraries(vkiso_post PUBLIC vkiso PRIVATE meshoptimizer::meshoptimizer vkiso_internal_paths vkiso_warnings)
+add_library(vkiso::post ALIAS vkiso_post)
+
 # --- vkiso-mpi: slabs over MPI ranks (src/mpi/); the decomposition itself
 # needs no MPI, so it is tested whether or not MPI is found.
 add_library(vkiso_slabs STATIC src/mpi/slabs.cpp)
@@ -152,7 +163,7 @@ endif()
 file(GLOB VKISO_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(vkiso_cli ${VKISO_CLI_SOURCES})
 set_target_properties(vkiso_cli PROPERTIES OUTPUT_NAME vkiso)
-target_link_libraries(vkiso_cli PRIVATE vkiso_tools vkiso_internal_paths CLI11::CLI11 nlohmann_json::nlohmann_json vkiso_warnings)
+target_link_libraries(vkiso_cli PRIVATE vkiso_tools vkiso_post vkiso_internal_paths CLI11::CLI11 nlohmann_json::nlohmann_json vkiso_warnings)
 
 # --- install: libraries, public header, CLI, vkisoConfig.cmake and vkiso.pc --
 include(cmake/install.cmake)
