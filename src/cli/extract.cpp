@@ -13,6 +13,7 @@
 #include <io/volume/volume_readers.hpp>
 #include <measure/measure.hpp>
 #include <objects/objects.hpp>
+#include <vkiso/post.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <glm/matrix.hpp>
@@ -47,7 +48,165 @@ struct ExtractArgs {
     OutputSpace space;
     std::string inside;  // "above" or "below"; empty: above for a file, below for an object
     LabelArgs labels;  // --labels: a label map's surfaces (labels.cpp)
+    // After extracting (issue 30, docs/postprocess.md), as given; parsed by post_options.
+    bool largest = false, fill_cavities = false, optimize = false;
+    std::string min_component, smooth, smooth_sinc, decimate, max_error;
+    bool post_given() const {
+        return largest || fill_cavities || optimize || !min_component.empty() || !smooth.empty() ||
+               !smooth_sinc.empty() || !decimate.empty() || !max_error.empty();
+    }
 };
+
+// The most iterations --smooth and --smooth-sinc take (docs/bounds.md).
+constexpr unsigned long kMaxSmoothIterations = 10000;
+
+unsigned long parse_count(const std::string& flag, const std::string& text, unsigned long lo, unsigned long hi,
+                          const char* what) {
+    std::size_t used = 0;
+    unsigned long value = 0;
+    bool ok = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+    if (ok) try {
+            value = std::stoul(text, &used);
+        } catch (const std::exception&) {
+            ok = false;
+        }
+    if (!ok || used != text.size() || value < lo || value > hi)
+        throw Error("extract: " + flag + " '" + text + "': " + what + " must be a whole number from " +
+                    std::to_string(lo) + " to " + std::to_string(hi));
+    return value;
+}
+
+double parse_real(const std::string& flag, const std::string& text, const char* what) {
+    std::size_t used = 0;
+    double value = 0;
+    try {
+        value = std::stod(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (text.empty() || used != text.size() || !std::isfinite(value))
+        throw Error("extract: " + flag + " '" + text + "': " + what + " is not a number");
+    return value;
+}
+
+// The largest stretch of the frame (its 3x3's largest singular value, by
+// power iteration on M^T M): world units per unit of the grid's mesh.
+double largest_stretch(const glm::dmat4& frame) {
+    const glm::dmat3 m(frame);
+    const glm::dmat3 mtm = glm::transpose(m) * m;
+    glm::dvec3 v(1.0, 0.7, 0.3);
+    double s = 1.0;
+    for (int i = 0; i < 200; ++i) {
+        const glm::dvec3 w = mtm * v;
+        s = glm::length(w);
+        if (s == 0) return 1.0;
+        v = w / s;
+    }
+    return std::sqrt(s);
+}
+
+PostOptions post_options(const ExtractArgs& a, const glm::dmat4& world) {
+    PostOptions o;
+    o.largest = a.largest;
+    o.fill_cavities = a.fill_cavities;
+    o.optimize = a.optimize;
+    if (!a.min_component.empty())
+        o.min_component = parse_count("--min-component", a.min_component, 1, 0xffffffffUL, "the triangle count");
+    if (!a.smooth.empty() && !a.smooth_sinc.empty())
+        throw Error("extract: --smooth and --smooth-sinc are two ways to smooth: give one");
+    if (!a.smooth.empty())
+        o.smooth = unsigned(parse_count("--smooth", a.smooth, 1, kMaxSmoothIterations, "the iteration count"));
+    if (!a.smooth_sinc.empty()) {
+        const std::size_t colon = a.smooth_sinc.find(':');
+        o.smooth_sinc = unsigned(parse_count("--smooth-sinc", a.smooth_sinc.substr(0, colon), 1, kMaxSmoothIterations,
+                                             "the iteration count (before ':')"));
+        if (colon != std::string::npos) {
+            const std::string band = a.smooth_sinc.substr(colon + 1);
+            o.sinc_pass_band = parse_real("--smooth-sinc", band, "the pass band (after ':')");
+            if (!(o.sinc_pass_band > 0 && o.sinc_pass_band < 2))
+                throw Error("extract: --smooth-sinc '" + a.smooth_sinc + "': the pass band (after ':') must be greater than 0 and less than 2 (VTK's PassBand; 0.1 by default)");
+        }
+    }
+    if (!a.decimate.empty()) {
+        o.decimate = parse_real("--decimate", a.decimate, "the ratio");
+        if (!(o.decimate > 0 && o.decimate <= 1))
+            throw Error("extract: --decimate '" + a.decimate + "': the ratio of triangles to keep must be greater than 0 and at most 1");
+    }
+    if (!a.max_error.empty()) {
+        o.max_error = parse_real("--max-error", a.max_error, "the error");
+        if (!(o.max_error > 0))
+            throw Error("extract: --max-error '" + a.max_error + "': the error (world units) must be greater than 0");
+    }
+    o.unit_scale = largest_stretch(world);
+    return o;
+}
+
+nlohmann::json post_json(const PostOptions& o, const PostInfo& info) {
+    nlohmann::json j;
+    nlohmann::json order = nlohmann::json::array();
+    if (o.largest || o.min_component > 0 || o.fill_cavities) {
+        order.push_back("components");
+        j["components"] = {{"fill_cavities", o.fill_cavities},
+                           {"min_component", o.min_component},
+                           {"largest", o.largest},
+                           {"before", info.components_before},
+                           {"after", info.components_after}};
+    }
+    if (o.smooth > 0) {
+        order.push_back("smooth");
+        j["smooth"] = {{"method", "taubin"}, {"iterations", o.smooth}, {"lambda", 0.5}, {"mu", taubin_mu(0.5, 0.1)}, {"pass_band", 0.1}};
+    }
+    if (o.smooth_sinc > 0) {
+        order.push_back("smooth");
+        j["smooth"] = {{"method", "windowed_sinc"}, {"iterations", o.smooth_sinc}, {"pass_band", o.sinc_pass_band}, {"window", "hamming"}};
+    }
+    if (info.decimated) {
+        order.push_back("decimate");
+        j["decimate"] = {{"ratio", o.decimate},
+                         {"max_error", o.max_error > 0 ? nlohmann::json(o.max_error) : nlohmann::json(nullptr)},
+                         {"triangles_before", info.decimation.triangles_before},
+                         {"triangles_after", info.decimation.triangles_after},
+                         {"error", info.decimation.error},
+                         {"relative_error", info.decimation.relative_error}};
+    }
+    if (info.optimized) {
+        order.push_back("optimize");
+        j["optimize"] = {{"acmr_before", info.optimization.before.acmr},
+                         {"acmr_after", info.optimization.after.acmr},
+                         {"atvr_before", info.optimization.before.atvr},
+                         {"atvr_after", info.optimization.after.atvr},
+                         {"cache_size", 16}};
+    }
+    j["order"] = order;
+    j["seconds"] = info.seconds;
+    return j;
+}
+
+std::string post_text(const PostOptions& o, const PostInfo& info) {
+    char buf[256];
+    std::string s = "  after extracting:";
+    if (o.largest || o.min_component > 0 || o.fill_cavities) {
+        std::snprintf(buf, sizeof buf, " components %zu -> %zu;", info.components_before, info.components_after);
+        s += buf;
+    }
+    if (o.smooth > 0) s += " smoothed (Taubin, " + std::to_string(o.smooth) + " iterations);";
+    if (o.smooth_sinc > 0) {
+        std::snprintf(buf, sizeof buf, " smoothed (windowed sinc, %u iterations, pass band %g);", o.smooth_sinc, o.sinc_pass_band);
+        s += buf;
+    }
+    if (info.decimated) {
+        std::snprintf(buf, sizeof buf, " decimated %zu -> %zu triangles, error reached %.6g;", info.decimation.triangles_before,
+                      info.decimation.triangles_after, info.decimation.error);
+        s += buf;
+    }
+    if (info.optimized) {
+        std::snprintf(buf, sizeof buf, " optimized: ACMR %.3f -> %.3f, ATVR %.3f -> %.3f;", info.optimization.before.acmr,
+                      info.optimization.after.acmr, info.optimization.before.atvr, info.optimization.after.atvr);
+        s += buf;
+    }
+    std::snprintf(buf, sizeof buf, " %.3f s", info.seconds);
+    return s + buf;
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -65,6 +224,7 @@ void run_extract(const ExtractArgs& a) {
         throw Error("extract: give exactly one of FILE or --object NAME[:key=value,...]");
     const bool from_file = !a.file.empty();
     check_space(a.space, from_file);
+    if (a.post_given()) (void)post_options(a, glm::dmat4(1.0));  // flags refused before any work
     // A scan's object is bright; the paper's are negative inside.
     const Inside inside = a.inside.empty() ? (from_file ? Inside::above : Inside::below) : parse_inside(a.inside);
     // Drawn only on a terminal and after a second; gone before the figures print.
@@ -80,6 +240,8 @@ void run_extract(const ExtractArgs& a) {
     std::array<std::size_t, 3> object_grid{};
     io::FrameChoice volume_index;  // of a time series (--volume T)
     if (!a.file.empty()) {
+        if (a.raw.all_volumes() && a.post_given())
+            throw Error("extract: --largest, --smooth, --decimate and the other steps after extracting take one volume, not --volume all");
         if (a.raw.all_volumes())  // one mesh per volume: frames.cpp
             return run_extract_frames({a.file, a.out, a.method, a.raw, options, a.json, a.quiet, a.space, inside});
         volume_index = a.raw.frame();
@@ -139,6 +301,17 @@ void run_extract(const ExtractArgs& a) {
     const glm::dmat4 world = volume.frame;
     volume = Volume{};
 
+    // After extracting (docs/postprocess.md): on the grid's mesh, whose box
+    // is the grid's; components, smoothing, decimation, render-ready order.
+    const PostOptions post = post_options(a, world);
+    PostInfo post_info;
+    const bool post_ran = post.any();
+    if (post_ran) {
+        progress->stage("after extracting");
+        const GridFaces faces{box.lo, box.hi};
+        mesh = post_process(std::move(mesh), post, &faces, &post_info);
+    }
+
     // Linear passes over the mesh with no table of its edges (volume.cpp).
     // The triangles face away from { value < iso }: that side's volume,
     // closed against the grid box, and the rest of the box is the other side
@@ -146,7 +319,19 @@ void run_extract(const ExtractArgs& a) {
     // where the box is; the frame scales every volume by |det|, and the area
     // is the world mesh's.
     const auto measure_start = Clock::now();
-    measure::SurfaceFigures figures = measure::surface_figures(mesh, box, hi_corner_below);
+    measure::SurfaceFigures figures;
+    bool volumes_known = true;
+    try {
+        figures = measure::surface_figures(mesh, box, hi_corner_below);
+    } catch (const Error& e) {
+        // Decimation may leave the mesh open off the box (meshoptimizer keeps
+        // the topology as far as it can, docs/postprocess.md): no volumes then.
+        if (!post_ran) throw;
+        figures.area = measure::surface_area(mesh);
+        volumes_known = false;
+        info.notes.push_back(std::string("volumes not measured after post-processing: ") + e.what());
+        std::fprintf(stderr, "vkiso: note: %s\n", info.notes.back().c_str());
+    }
     double measure_seconds = seconds_since(measure_start), write_seconds = 0.0;
     const double det = std::abs(glm::determinant(glm::dmat3(world)));
     const bool framed = world != glm::dmat4(1.0);
@@ -170,6 +355,8 @@ void run_extract(const ExtractArgs& a) {
     const double area = area_of_world.get();
     progress.reset();
     const double below = figures.volume * det, above = measure::box_volume(box) * det - below;
+    const nlohmann::json below_json = volumes_known ? nlohmann::json(below) : nlohmann::json(nullptr);
+    const nlohmann::json above_json = volumes_known ? nlohmann::json(above) : nlohmann::json(nullptr);
     if (a.json) {
         nlohmann::json j = {{"object", a.object},
                             {"input", input},
@@ -180,8 +367,8 @@ void run_extract(const ExtractArgs& a) {
                             {"triangles", mesh.triangle_count()},
                             {"vertices", mesh.vertex_count()},
                             {"area", area},
-                            {"volume_below_iso", below},
-                            {"volume_above_iso", above},
+                            {"volume_below_iso", below_json},
+                            {"volume_above_iso", above_json},
                             {"seconds", info.seconds},
                             {"setup_seconds", info.setup_seconds},
                             // Wall time of each phase of this command; measure
@@ -190,6 +377,7 @@ void run_extract(const ExtractArgs& a) {
                              {{"setup", setup_seconds},
                               {"read", read_seconds},
                               {"extract", extract_seconds},
+                              {"post", post_info.seconds},
                               {"measure", measure_seconds},
                               {"write", write_seconds},
                               {"total", seconds_since(start)}}},
@@ -199,6 +387,7 @@ void run_extract(const ExtractArgs& a) {
                             {"inside", inside_name(inside)},
                             {"notes", info.notes}};
         if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
+        if (post_ran) j["post"] = post_json(post, post_info);
         for (const auto& [pass, seconds] : info.passes) j["pass_seconds"][pass] = seconds;
         print_json(j);
     } else {
@@ -207,6 +396,7 @@ void run_extract(const ExtractArgs& a) {
                     a.method.c_str(), input.c_str(), grid[0], grid[1], grid[2], info.device.c_str(),
                     mesh.triangle_count(), mesh.vertex_count(), area, below, above, info.seconds,
                     a.out.empty() ? "" : " -> ", a.out.c_str());
+        if (post_ran) std::printf("%s\n", post_text(post, post_info).c_str());
     }
 }
 
@@ -234,9 +424,19 @@ void add_extract(CLI::App& app) {
                     "default); triangles and normals face out of it");
     cmd->add_flag("--drop-degenerate", args->drop_degenerate,
                   "Collapse the edges whose ends coincide and drop their zero-area triangles (keeps a closed 2-manifold)");
+    cmd->add_flag("--largest", args->largest, "After extracting: keep only the largest component (by area)");
+    cmd->add_option("--min-component", args->min_component, "After extracting: drop components of fewer than N triangles");
+    cmd->add_flag("--fill-cavities", args->fill_cavities, "After extracting: drop components inside a closed component");
+    cmd->add_option("--smooth", args->smooth, "Taubin lambda|mu smoothing, N iterations (lambda 0.5, pass band 0.1)");
+    cmd->add_option("--smooth-sinc", args->smooth_sinc, "Windowed-sinc smoothing as VTK's, N[:PASSBAND] (pass band 0.1 by default)");
+    cmd->add_option("--decimate", args->decimate, "Decimate (meshoptimizer) to RATIO of the triangles, in (0, 1]");
+    cmd->add_option("--max-error", args->max_error, "Decimate while the error stays under E (world units)");
+    cmd->add_flag("--optimize", args->optimize, "Reorder for the vertex cache and vertex fetch; report ACMR and ATVR");
     add_label_options(cmd, args->labels);
     cmd->callback([args, cmd] {
         // A label map: labels.cpp's branch.
+        if (args->labels.given() && args->post_given())
+            throw Error("extract: --largest, --smooth, --decimate and the other steps after extracting take one surface, not --labels");
         if (args->labels.given())
             return run_extract_labels(args->labels, {args->file, args->object, args->method, args->device, args->out,
                                                      args->raw, args->json, args->drop_degenerate, cmd->count("--iso") > 0,
