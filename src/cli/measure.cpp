@@ -7,6 +7,7 @@
 #include <io/mesh/mesh_readers.hpp>
 #include <measure/measure.hpp>
 #include <objects/objects.hpp>
+#include <vkiso/post.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <nlohmann/json.hpp>
@@ -26,6 +27,7 @@ struct MeasureArgs {
     std::string grid = "64";
     bool json = false;
     std::string inside = "below";
+    bool components = false;  // --components: list them in the text too
     LabelArgs labels;  // --labels: `mesh` is a label map (labels.cpp)
 };
 
@@ -44,6 +46,19 @@ void run_measure(const MeasureArgs& a) {
                         {"boundary_edges", edges.boundary},
                         {"nonmanifold_edges", edges.nonmanifold},
                         {"misoriented_edges", edges.misoriented}};
+    // Connected components (docs/postprocess.md), in the order of their first triangles.
+    const std::vector<Component> parts = components(mesh);
+    j["component_count"] = parts.size();
+    j["components"] = nlohmann::json::array();
+    for (const Component& c : parts)
+        j["components"].push_back({{"first_triangle", c.first_triangle},
+                                   {"triangles", c.triangles},
+                                   {"vertices", c.vertices},
+                                   {"area", c.area},
+                                   {"closed", c.closed},
+                                   {"volume", c.closed ? nlohmann::json(c.volume) : nlohmann::json(nullptr)},
+                                   {"lo", {c.lo.x, c.lo.y, c.lo.z}},
+                                   {"hi", {c.hi.x, c.hi.y, c.hi.z}}});
     // Without the grid, a closed, consistently oriented mesh gives the volume
     // of the side it encloses (the other reaches past it: null), and an open
     // one (it left its grid) neither.
@@ -97,7 +112,15 @@ void run_measure(const MeasureArgs& a) {
     if (!a.object.empty())
         std::printf("\n  against %s: area error %+.4f%%, volume error (below iso) %+.4f%%, P_ERR %.6f", a.object.c_str(),
                     100 * j["area_error"].get<double>(), 100 * j["volume_error"].get<double>(), j["p_err"].get<double>());
-    std::printf("\n");
+    std::printf("\n  %zu connected components%s\n", parts.size(), a.components || parts.size() <= 1 ? "" : " (--components lists them)");
+    if (a.components)
+        for (std::size_t i = 0; i < parts.size(); ++i) {
+            const Component& c = parts[i];
+            std::printf("  component %zu: %zu triangles from %zu, area %.6f, %s", i, c.triangles, c.first_triangle, c.area,
+                        c.closed ? "closed" : "open");
+            if (c.closed) std::printf(", volume %.6f", c.volume);
+            std::printf(", box (%.4f, %.4f, %.4f) to (%.4f, %.4f, %.4f)\n", c.lo.x, c.lo.y, c.lo.z, c.hi.x, c.hi.y, c.hi.z);
+        }
 }
 
 }  // namespace
@@ -114,6 +137,8 @@ void add_measure(CLI::App& app) {
                     "The side of the iso the mesh's object is on, as extract was given it: below (the default, an "
                     "object's) or above (a file's); names the side a closed mesh encloses")
         ->capture_default_str();
+    cmd->add_flag("--components", args->components,
+                  "List the connected components (triangles, area, closed, volume, box); --json always lists them");
     add_label_options(cmd, args->labels);
     cmd->callback([args] {
         if (args->labels.given()) return run_measure_labels(args->labels, args->mesh, args->json);
