@@ -163,3 +163,9 @@ set_tests_properties(meshes_are_the_same_bytes_as_before_the_refactoring
 # tools and programs reach the engine through include/vkiso only.
 add_test(NAME includes_follow_the_layer_arrows COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/check-layers.py
          ${CMAKE_SOURCE_DIR})
+vkiso_test(post_components_test)  # issue 30: connected components
+vkiso_test(post_smooth_test)      # issue 30: Taubin and windowed-sinc smoothing
+vkiso_test(post_decimate_test)    # issue 30: decimation, render-ready order, the CLI's flags
+target_link_libraries(post_components_test PRIVATE vkiso_post)
+target_link_libraries(post_smooth_test PRIVATE vkiso_post)
+target_link_libraries(post_decimate_test PRIVATE vkiso_post)
