@@ -99,7 +99,9 @@ Mesh decimate(const Mesh& mesh, const DecimateOptions& o, DecimateInfo* info) {
     const float* positions = &mesh.positions[0].x;
     // meshopt's error is relative to the mesh's extent.
     const double extent = double(meshopt_simplifyScale(positions, mesh.vertex_count(), sizeof(glm::vec3)));
-    const std::size_t target = 3 * std::size_t(std::floor(o.ratio * double(mesh.triangle_count())));
+    // A ratio of 1 with an error limit: as far as the error allows.
+    const double ratio = o.ratio == 1.0 && o.max_error > 0 ? 0.0 : o.ratio;
+    const std::size_t target = 3 * std::size_t(std::floor(ratio * double(mesh.triangle_count())));
     const float target_error =
         o.max_error > 0 ? float(o.max_error / o.unit_scale / (extent > 0 ? extent : 1.0)) : FLT_MAX;
     std::vector<std::uint32_t> out(mesh.indices.size());
