@@ -26,6 +26,16 @@ vtkDiscreteFlyingEdges3D (one SetValue per label) and through `vkiso extract
 
     /usr/bin/python3 bench/compare_vtk.py --labels
 
+With --post, issue 30's target: ch2's mc surface at 49.5 with the largest
+component kept, 20 windowed-sinc iterations and decimation to 10 %, by
+`vkiso extract` whole (reading and writing included, one fresh process) and
+by VTK's vtkNIFTIImageReader, vtkFlyingEdges3D, vtkPolyDataConnectivityFilter,
+vtkWindowedSincPolyDataFilter, vtkQuadricDecimation and vtkPLYWriter in a
+row; then each tool's Hausdorff distance (`vkiso compare`) from its own
+undecimated smoothed mesh to its decimated one:
+
+    /usr/bin/python3 bench/compare_vtk.py --post
+
 Timing, like for like: "time" is the best of --repeats extractions in one
 process after a first one, on both sides (VTK: Update() on all cores, through
 vtkSMPTools; vkiso: `vkiso bench FILE`). "First run" is the first extraction
@@ -457,6 +467,153 @@ def labels_report(opts, log):
     return 1 if failed else 0
 
 
+# ------------------------------------------- after extracting (issue 30)
+
+def vtk_post_worker(args):
+    """In a child process: ch2 through VTK's reader, Flying Edges,
+    connectivity (largest region), windowed sinc (20 iterations, pass band
+    0.1, Hamming: VTK 9.1's only window), quadric decimation (90 % off) and
+    the PLY writer, each timed; then (untimed) the undecimated smoothed mesh
+    written too, for the Hausdorff distance. Prints JSON."""
+    import vtk
+
+    if args.smp_backend:
+        vtk.vtkSMPTools.SetBackend(args.smp_backend)
+    vtk.vtkSMPTools.Initialize(args.threads)
+    out_dir = args.raw  # a directory here
+    stages = {}
+
+    def timed(name, algo):
+        t0 = time.perf_counter()
+        algo.Update()
+        stages[name] = time.perf_counter() - t0
+        return algo
+
+    start = time.perf_counter()
+    reader = vtk.vtkNIFTIImageReader()
+    reader.SetFileName(CH2)
+    timed("read", reader)
+    fe = vtk.vtkFlyingEdges3D()
+    fe.SetInputConnection(reader.GetOutputPort())
+    fe.ComputeNormalsOn()
+    fe.ComputeGradientsOff()
+    fe.ComputeScalarsOff()
+    fe.SetValue(0, args.iso)
+    timed("flying_edges", fe)
+    conn = vtk.vtkPolyDataConnectivityFilter()
+    conn.SetInputConnection(fe.GetOutputPort())
+    conn.SetExtractionModeToLargestRegion()
+    timed("connectivity", conn)
+    clean = vtk.vtkCleanPolyData()  # drops the points the other regions used (connectivity keeps them)
+    clean.SetInputConnection(conn.GetOutputPort())
+    clean.PointMergingOff()
+    timed("clean", clean)
+    sinc = vtk.vtkWindowedSincPolyDataFilter()
+    sinc.SetInputConnection(clean.GetOutputPort())
+    sinc.SetNumberOfIterations(20)
+    sinc.SetPassBand(0.1)
+    sinc.BoundarySmoothingOn()
+    sinc.FeatureEdgeSmoothingOff()
+    sinc.NonManifoldSmoothingOn()
+    sinc.NormalizeCoordinatesOn()
+    timed("windowed_sinc", sinc)
+    dec = vtk.vtkQuadricDecimation()
+    dec.SetInputConnection(sinc.GetOutputPort())
+    dec.SetTargetReduction(0.9)
+    timed("quadric_decimation", dec)
+    writer = vtk.vtkPLYWriter()
+    writer.SetInputConnection(dec.GetOutputPort())
+    writer.SetFileName(os.path.join(out_dir, "vtk_decimated.ply"))
+    writer.SetFileTypeToBinary()
+    t0 = time.perf_counter()
+    writer.Write()
+    stages["write"] = time.perf_counter() - t0
+    total = time.perf_counter() - start
+    w2 = vtk.vtkPLYWriter()
+    w2.SetInputConnection(sinc.GetOutputPort())
+    w2.SetFileName(os.path.join(out_dir, "vtk_smoothed.ply"))
+    w2.SetFileTypeToBinary()
+    w2.Write()
+    print(json.dumps({"seconds": total, "stages": stages,
+                      "triangles_extracted": fe.GetOutput().GetNumberOfCells(),
+                      "triangles_largest": clean.GetOutput().GetNumberOfCells(),
+                      "triangles": dec.GetOutput().GetNumberOfCells(),
+                      "vtk_version": vtk.vtkVersion.GetVTKVersion(),
+                      "smp_backend": vtk.vtkSMPTools.GetBackend(),
+                      "threads": vtk.vtkSMPTools.GetEstimatedNumberOfThreads()}))
+
+
+def post_report(opts, log):
+    """Issue 30's target, one run of each: the times, the ratio and the
+    Hausdorff distances at (nearly) equal triangle counts."""
+    if not os.path.exists(CH2):
+        raise SystemExit(f"compare_vtk: --post needs {CH2} (Debian package mricron-data)")
+    steps = ["--largest", "--smooth-sinc", "20", "--decimate", "0.1"]
+    lines = []
+    with tempfile.TemporaryDirectory(prefix="compare_vtk.", dir=opts.tmpdir) as tmp:
+        log("compare_vtk: post: VTK")
+        argv = [sys.executable, os.path.abspath(__file__), "--vtk-post-worker", tmp, "--iso", "49.5",
+                "--threads", str(opts.threads), "--smp-backend", opts.vtk_smp]
+        rc, out, err, vrss, vwall, _ = run_child(argv, opts.timeout)
+        if rc != 0:
+            raise SystemExit(f"compare_vtk: VTK's post run failed: {err.strip()[-500:]}")
+        v = json.loads(out.strip().splitlines()[-1])
+        log("compare_vtk: post: vkiso")
+        kdec = os.path.join(tmp, "vkiso_decimated.ply")
+        kargv = [opts.vkiso, "extract", CH2, "--iso", "49.5", "--method", "mc", "--device", "cpu", *steps,
+                 "-o", kdec, "--json", "-q"]
+        rc, out, err, krss, kwall, _ = run_child(kargv, opts.timeout)
+        if rc != 0:
+            raise SystemExit(f"compare_vtk: vkiso's post run failed: {err.strip()[-500:]}")
+        k = json.loads(out.strip().splitlines()[-1])
+        ksmooth = os.path.join(tmp, "vkiso_smoothed.ply")
+        rc, out, err, _, _, _ = run_child([opts.vkiso, "extract", CH2, "--iso", "49.5", "--method", "mc", "--device",
+                                           "cpu", "--largest", "--smooth-sinc", "20", "-o", ksmooth, "--json", "-q"],
+                                          opts.timeout)
+        if rc != 0:
+            raise SystemExit(f"compare_vtk: vkiso's smoothed run failed: {err.strip()[-500:]}")
+        ks = json.loads(out.strip().splitlines()[-1])
+        dist = {}
+        for who, a, b in (("vtk", "vtk_smoothed.ply", "vtk_decimated.ply"), ("vkiso", "vkiso_smoothed.ply", "vkiso_decimated.ply")):
+            log(f"compare_vtk: post: vkiso compare ({who})")
+            rc, out, err, _, _, _ = run_child([opts.vkiso, "compare", os.path.join(tmp, a), os.path.join(tmp, b), "--json"],
+                                              opts.timeout)
+            if rc != 0:
+                raise SystemExit(f"compare_vtk: vkiso compare ({who}) failed: {err.strip()[-500:]}")
+            dist[who] = json.loads(out.strip().splitlines()[-1])
+    kt = k["phase_seconds"]["total"]
+    lines.append(f"ch2 MRI 181x217x181 at 49.5 (mc), largest component, 20 windowed-sinc iterations (pass band 0.1), "
+                 f"decimated to 10 %; VTK {v['vtk_version']} ({v['smp_backend']}, {v['threads']} threads); "
+                 f"vkiso --device cpu, {opts.threads} hardware threads")
+    lines.append("")
+    lines.append("| tool | whole run (s) | stages (s) | triangles extracted / largest / decimated | "
+                 "Hausdorff to its undecimated mesh | mean | RMS | peak RSS (MiB) |")
+    lines.append("|---|--:|---|---|--:|--:|--:|--:|")
+    vs = ", ".join(f"{n} {t:.2f}" for n, t in v["stages"].items())
+    dv, dk = dist["vtk"], dist["vkiso"]
+    lines.append(f"| VTK: NIFTI reader, FlyingEdges3D, PolyDataConnectivity (largest), CleanPolyData, "
+                 f"WindowedSinc, QuadricDecimation (0.9), PLY writer | {v['seconds']:.2f} | {vs} | "
+                 f"{v['triangles_extracted']:,} / {v['triangles_largest']:,} / {v['triangles']:,} | "
+                 f"{dv['hausdorff']:.4f} | {max(dv['forward']['mean'], dv['backward']['mean']):.4f} | "
+                 f"{max(dv['forward']['rms'], dv['backward']['rms']):.4f} | {vrss / 2**20:.0f} |")
+    p = k["phase_seconds"]
+    ksx = f"read {p['read']:.2f}, extract {p['extract']:.2f}, post {p['post']:.2f}, write {p['write']:.2f}"
+    lines.append(f"| vkiso extract {' '.join(steps)} -o head.ply (process wall {kwall:.2f} s) | {kt:.2f} | {ksx} | "
+                 f"{k['post']['decimate']['triangles_before'] + 0:,} (largest) / {k['triangles']:,} | "
+                 f"{dk['hausdorff']:.4f} | {max(dk['forward']['mean'], dk['backward']['mean']):.4f} | "
+                 f"{max(dk['forward']['rms'], dk['backward']['rms']):.4f} | {krss / 2**20:.0f} |")
+    lines.append("")
+    lines.append(f"- ratio (VTK's whole run / vkiso's process wall time): {v['seconds'] / kwall:.1f}x "
+                 f"(target: at least 5x)")
+    lines.append(f"- vkiso's decimation error reached (meshoptimizer's, an RMS-like figure): "
+                 f"{k['post']['decimate']['error']:.4f} mm")
+    lines.append(f"- Hausdorff at {v['triangles']:,} (VTK) and {k['triangles']:,} (vkiso) triangles: VTK "
+                 f"{dv['hausdorff']:.4f}, vkiso {dk['hausdorff']:.4f} (target: vkiso's no worse)")
+    lines.append(f"- command: {' '.join(shlex.quote(x) for x in [sys.executable, *sys.argv])}")
+    print("\n".join(lines))
+    return 0
+
+
 # ----------------------------------------------------------- the vkiso side
 
 def vkiso_argv(opts, raw, dims, iso, rtype, device, method):
@@ -664,6 +821,9 @@ def parse_args(argv):
     p.add_argument("--labels", action="store_true",
                    help="label maps (issue 28): AAL's 116 labels, VTK's vtkDiscreteFlyingEdges3D beside "
                         "vkiso extract --labels all, per-label triangle counts compared")
+    p.add_argument("--post", action="store_true",
+                   help="issue 30: ch2's largest component, smoothed and decimated, vkiso extract beside VTK's filters")
+    p.add_argument("--vtk-post-worker", metavar="DIR", help=argparse.SUPPRESS)
     p.add_argument("--vtk-labels-worker", metavar="RAW", help=argparse.SUPPRESS)
     p.add_argument("--vtk-worker", metavar="RAW", help=argparse.SUPPRESS)
     p.add_argument("--dims", type=int, nargs=3, help=argparse.SUPPRESS)
@@ -684,12 +844,18 @@ def main(argv):
         vtk_labels_worker(argparse.Namespace(raw=opts.vtk_labels_worker, dims=opts.dims, repeats=opts.repeats,
                                              threads=opts.threads, smp_backend=opts.smp_backend))
         return 0
+    if opts.vtk_post_worker:
+        vtk_post_worker(argparse.Namespace(raw=opts.vtk_post_worker, iso=opts.iso, threads=opts.threads,
+                                           smp_backend=opts.smp_backend))
+        return 0
     log = (lambda *a: print(*a, file=sys.stderr, flush=True))
     if not (os.path.isfile(opts.vkiso) and os.access(opts.vkiso, os.X_OK)):
         raise SystemExit(f"compare_vtk: no vkiso binary at {opts.vkiso} (build it: cmake --build build --target vkiso_cli)")
     opts.vkiso = os.path.abspath(opts.vkiso)
     if opts.labels:
         return labels_report(opts, log)
+    if opts.post:
+        return post_report(opts, log)
     fields = [f for f in opts.fields.split(",") if f]
     devices = [d for d in opts.devices.split(",") if d]
     methods = [m for m in opts.methods.split(",") if m]
