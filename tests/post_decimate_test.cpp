@@ -235,6 +235,17 @@ TEST(PostCli, SameBytesTwiceFromTwoProcesses) {
         }
 }
 
+TEST(PostCli, LavapipeGivesTheCpusBytes) {
+    // The steps run on the host; lavapipe's mesh is the CPU's, so the file is too.
+    const auto dir = test::scratch_dir("post-cli-lavapipe");
+    for (const char* device : {"cpu", "lavapipe"}) {
+        const test::CliResult r = run_cli(std::string("extract --object noisedsph --method mt6 -q --device ") + device + " " +
+                                          kSteps + " -o " + (dir / (std::string(device) + ".ply")).string());
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+    }
+    EXPECT_EQ(io::read_mesh(dir / "cpu.ply"), io::read_mesh(dir / "lavapipe.ply"));
+}
+
 TEST(PostCli, BadFlagsAreAClearErrorNamingTheFlag) {
     const auto dir = test::scratch_dir("post-cli-bad");
     const std::pair<const char*, const char*> cases[] = {
