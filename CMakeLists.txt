@@ -142,7 +142,9 @@ add_dependencies(vkiso_tools vkiso_render_spirv)
 # that links only the extractor needs no meshoptimizer.
 file(GLOB VKISO_POST_SOURCES CONFIGURE_DEPENDS src/post/*.cpp)
 add_library(vkiso_post STATIC ${VKISO_POST_SOURCES})
-target_link_libraries(vkiso_post PUBLIC vkiso PRIVATE meshoptimizer::meshoptimizer vkiso_internal_paths vkiso_warnings)
+target_link_libraries(vkiso_post PUBLIC vkiso PRIVATE meshoptimizer::meshoptimizer $<BUILD_INTERFACE:vkiso_internal_paths>
+                      $<BUILD_INTERFACE:vkiso_warnings>)
+set_target_properties(vkiso_post PROPERTIES EXPORT_NAME post)
 add_library(vkiso::post ALIAS vkiso_post)
 
 # --- vkiso-mpi: slabs over MPI ranks (src/mpi/); the decomposition itself

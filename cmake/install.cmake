@@ -1,5 +1,6 @@
 # What `cmake --install` puts under the prefix (GNUInstallDirs locations):
 #   lib/libvkiso.a                                         the extractor (static)
+#   lib/libvkiso_post.a                                    after extracting (static; needs meshoptimizer)
 #   include/vkiso/vkiso.hpp, gpu.hpp, methods.hpp          the public API (methods.hpp generated)
 #   bin/vkiso                                              the command line
 #   lib/cmake/vkiso/vkisoConfig.cmake (+ version, targets) find_package(vkiso CONFIG)
@@ -30,6 +31,10 @@ install(FILES ${VKISO_GENERATED_PUBLIC}/vkiso/methods.hpp DESTINATION ${CMAKE_IN
 install(TARGETS vkiso_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 install(EXPORT vkisoTargets NAMESPACE vkiso:: DESTINATION ${VKISO_CMAKE_DIR})
+# vkiso::post in a file of its own, read only where meshoptimizer is found, so
+# a renderer that links vkiso::vkiso alone needs no meshoptimizer.
+install(TARGETS vkiso_post EXPORT vkisoPostTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(EXPORT vkisoPostTargets NAMESPACE vkiso:: DESTINATION ${VKISO_CMAKE_DIR})
 configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/vkisoConfig.cmake.in
   ${CMAKE_BINARY_DIR}/vkisoConfig.cmake INSTALL_DESTINATION ${VKISO_CMAKE_DIR})
 # 0.x: a minor version may break the API, so only the same major.minor matches.

@@ -23,7 +23,7 @@ prefix=$scratch/prefix
 
 # 1. The installed tree: every file a user needs, and no path into this checkout.
 "$cmake" --install "$build" --prefix "$prefix" >"$scratch/install.log" || { cat "$scratch/install.log" >&2; fail "cmake --install failed"; }
-for f in "$libdir/libvkiso.a" include/vkiso/vkiso.hpp include/vkiso/gpu.hpp include/vkiso/methods.hpp bin/vkiso \
+for f in "$libdir/libvkiso.a" "$libdir/libvkiso_post.a" include/vkiso/post.hpp "$libdir/cmake/vkiso/vkisoPostTargets.cmake" include/vkiso/vkiso.hpp include/vkiso/gpu.hpp include/vkiso/methods.hpp bin/vkiso \
          "$libdir/cmake/vkiso/vkisoConfig.cmake" "$libdir/cmake/vkiso/vkisoConfigVersion.cmake" \
          "$libdir/cmake/vkiso/vkisoTargets.cmake" "$libdir/pkgconfig/vkiso.pc"; do
   [ -f "$prefix/$f" ] || fail "not installed: $f"
@@ -104,4 +104,12 @@ share = covered / (width * height)
 print(f"draw_offscreen.png: {width}x{height}, {share:.1%} covered")
 assert 0.05 < share < 0.6, "blank, or nothing but surface"
 PY
+# 5. examples/post_sphere: vkiso::post (components, smoothing, decimation,
+# render-ready order), which brings meshoptimizer along.
+"$cmake" -S "$source/examples/post_sphere" -B "$scratch/post-build" -G "$generator" -DCMAKE_MAKE_PROGRAM="$make_program" \
+  -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE="$build_type" -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF >"$scratch/post-configure.log" || { cat "$scratch/post-configure.log" >&2; fail "post_sphere did not configure"; }
+"$cmake" --build "$scratch/post-build" >"$scratch/post-build.log" || { cat "$scratch/post-build.log" >&2; fail "post_sphere did not build"; }
+"$scratch/post-build/post_sphere" >"$scratch/post.out" || { cat "$scratch/post.out"; fail "post_sphere failed"; }
+check_output "post_sphere" "$scratch/post.out"
 echo "install_consumer: ok"
