@@ -106,6 +106,11 @@ if(VKISO_VTK_IMPORT EQUAL 0)
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/bench/compare_vtk.py --quick --fields sphere
                    --methods mc --devices cpu --repeats 1 --check-mc-agreement 1 --vkiso $<TARGET_FILE:vkiso_cli>)
   set_tests_properties(compare_vtk_smoke PROPERTIES TIMEOUT 60)
+  # Connected components (issue 30): vkiso's, component for component, as
+  # vtkPolyDataConnectivityFilter's on the same meshes and on Flying Edges' ch2.
+  add_test(NAME post_components_match_vtk
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/post_vtk_components.py $<TARGET_FILE:vkiso_cli>)
+  set_tests_properties(post_components_match_vtk PROPERTIES TIMEOUT 120)
   # Label maps (issue 28): AAL's 116 labels beside vtkDiscreteFlyingEdges3D,
   # every label's triangle count VTK's with VTK's rule (shared_faces=False, through the
   # Python module beside the CLI where it is built).
