@@ -6,10 +6,10 @@
 
 # NO_EXTRAS: no LTO of the module (the static libraries are not LTO objects,
 # and lto-wrapper warns about its serial jobs) and no stripping.
-pybind11_add_module(_vkiso NO_EXTRAS module.cpp io.cpp measure.cpp)
-target_link_libraries(_vkiso PRIVATE vkiso_tools vkiso_internal_paths vkiso_warnings)
+pybind11_add_module(_vkiso NO_EXTRAS module.cpp io.cpp measure.cpp post.cpp)
+target_link_libraries(_vkiso PRIVATE vkiso_tools vkiso_post vkiso_internal_paths vkiso_warnings)
 # The static libraries go into a shared object.
-set_target_properties(vkiso vkiso_tools PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(vkiso vkiso_tools vkiso_post PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(VKISO_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
 set_target_properties(_vkiso PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${VKISO_PYTHON_BUILD_DIR}/vkiso)

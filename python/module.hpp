@@ -56,5 +56,6 @@ inline void check_signals() {
 // The files that bind their part; each adds to the module.
 void bind_io(py::module_& m);
 void bind_measure(py::module_& m);
+void bind_post(py::module_& m);  // after the Mesh class is bound (post.cpp)
 
 }  // namespace vkiso::python

@@ -65,11 +65,12 @@ import warnings as _warnings
 import numpy as _np
 
 from . import _vkiso
-from ._vkiso import Error, Mesh, ResidentVolume, compare, devices, read_mesh
+from ._vkiso import Error, Mesh, ResidentVolume, compare, devices, read_mesh, vertex_cache_figures
 
 __all__ = [
     "Error", "Mesh", "ResidentVolume", "Extractor", "extract", "marching_cubes", "devices", "read_volume",
     "read_mesh", "measure", "compare", "sample_object", "methods", "extract_labels", "labels_present",
+    "vertex_cache_figures",
 ]
 
 #: The four methods: Marching Cubes, Marching Tetrahedra (5 and 6 per cell),
