@@ -207,3 +207,57 @@ TEST(Writers, EveryWriterFailsCleanlyOnAnUnwritablePath) {
 
 }  // namespace
 }  // namespace vkiso
+
+namespace vkiso {
+namespace {
+
+// Issue 30: KHR_mesh_quantization. The validator passes it, the node's
+// scale and translation put each position back within half a 16-bit step
+// per axis, and the normals are within 8-bit rounding of the mesh's.
+TEST(Writers, QuantizedGlbPassesTheValidatorAndDecodesWithinHalfAStep) {
+    const auto dir = test::scratch_dir("glb-quantized");
+    const Mesh m = test_mesh();
+    io::MeshFileNotes notes;
+    notes.quantize = true;
+    io::write_mesh(m, dir / "q.glb", {}, notes);
+    io::write_mesh(m, dir / "f.glb");
+    EXPECT_LT(std::filesystem::file_size(dir / "q.glb"), std::filesystem::file_size(dir / "f.glb"));
+    const auto r = validate_glb(dir / "q.glb");
+    EXPECT_EQ(r["issues"]["numErrors"], 0) << r["issues"].dump();
+    EXPECT_EQ(r["issues"]["numWarnings"], 0) << r["issues"].dump();
+    EXPECT_EQ(r["info"]["totalVertexCount"], m.vertex_count());
+    const test::Glb g = test::parse_glb(dir / "q.glb");
+    EXPECT_EQ(g.json["extensionsRequired"], nlohmann::json({"KHR_mesh_quantization"}));
+    const auto& node = g.json["nodes"][0];
+    const auto& prim = g.json["meshes"][0]["primitives"][0];
+    const auto& acc = g.json["accessors"];
+    const auto pos = acc[prim["attributes"]["POSITION"].get<int>()];
+    const auto nor = acc[prim["attributes"]["NORMAL"].get<int>()];
+    EXPECT_EQ(pos["componentType"], 5123);
+    EXPECT_EQ(nor["componentType"], 5120);
+    EXPECT_TRUE(nor["normalized"].get<bool>());
+    auto view = [&](const nlohmann::json& accessor) {
+        const auto& v = g.json["bufferViews"][accessor["bufferView"].get<int>()];
+        return g.bin.substr(v.value("byteOffset", 0), v["byteLength"].get<std::size_t>());
+    };
+    const std::string pb = view(pos), nb = view(nor);
+    ASSERT_EQ(pb.size(), 8 * m.vertex_count());
+    ASSERT_EQ(nb.size(), 4 * m.vertex_count());
+    double worst = 0, worst_normal = 0;
+    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+        for (int a = 0; a < 3; ++a) {
+            std::uint16_t q;
+            std::memcpy(&q, pb.data() + 8 * v + 2 * std::size_t(a), 2);
+            const double step = node["scale"][a].get<double>();
+            const double p = node["translation"][a].get<double>() + step * q;
+            worst = std::max(worst, std::abs(p - double(m.positions[v][a])) / step);
+            const double n = std::max(double(std::int8_t(nb[4 * v + std::size_t(a)])) / 127.0, -1.0);
+            worst_normal = std::max(worst_normal, std::abs(n - double(m.normals[v][a])));
+        }
+    }
+    EXPECT_LE(worst, 0.5 + 1e-6);
+    EXPECT_LE(worst_normal, 0.5 / 127 + 1e-6);
+}
+
+}  // namespace
+}  // namespace vkiso

@@ -257,6 +257,7 @@ TEST(PostCli, BadFlagsAreAClearErrorNamingTheFlag) {
         {"--smooth-sinc :0.1", "--smooth-sinc"}, {"--smooth-sinc 10:", "--smooth-sinc"},
         {"--max-error 0", "--max-error"},        {"--max-error -1", "--max-error"},
         {"--min-component 0", "--min-component"}, {"--smooth 3 --smooth-sinc 3", "--smooth-sinc"},
+        {"--quantize", "--quantize"},
     };
     for (const auto& [flags, name] : cases) {
         const test::CliResult r = run_cli(std::string("extract --object sphere --grid 16 --device cpu -q ") + flags + " -o " +

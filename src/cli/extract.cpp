@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -50,6 +51,7 @@ struct ExtractArgs {
     LabelArgs labels;  // --labels: a label map's surfaces (labels.cpp)
     // After extracting (issue 30, docs/postprocess.md), as given; parsed by post_options.
     bool largest = false, fill_cavities = false, optimize = false;
+    bool quantize = false;  // --quantize: KHR_mesh_quantization in a .glb
     std::string min_component, smooth, smooth_sinc, decimate, max_error;
     bool post_given() const {
         return largest || fill_cavities || optimize || !min_component.empty() || !smooth.empty() ||
@@ -225,6 +227,13 @@ void run_extract(const ExtractArgs& a) {
     const bool from_file = !a.file.empty();
     check_space(a.space, from_file);
     if (a.post_given()) (void)post_options(a, glm::dmat4(1.0));  // flags refused before any work
+    if (a.quantize) {
+        std::string ext = std::filesystem::path(a.out).extension().string();
+        for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+        if (ext != ".glb")
+            throw Error("extract: --quantize stores positions and normals as integers in a .glb (KHR_mesh_quantization); "
+                        "the output '" + a.out + "' is not one");
+    }
     // A scan's object is bright; the paper's are negative inside.
     const Inside inside = a.inside.empty() ? (from_file ? Inside::above : Inside::below) : parse_inside(a.inside);
     // Drawn only on a terminal and after a second; gone before the figures print.
@@ -348,7 +357,7 @@ void run_extract(const ExtractArgs& a) {
     if (!a.out.empty()) {
         progress->stage("writing " + a.out + ", measuring");
         const auto write_start = Clock::now();
-        io::write_mesh(mesh, a.out, progress->callback(), {a.space.note(from_file)});
+        io::write_mesh(mesh, a.out, progress->callback(), {a.space.note(from_file), a.quantize});
         write_seconds = seconds_since(write_start);
     }
     if (area_of_world.wait_for(std::chrono::seconds(0)) != std::future_status::ready) progress->stage("measuring");
@@ -388,6 +397,19 @@ void run_extract(const ExtractArgs& a) {
                             {"notes", info.notes}};
         if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
         if (post_ran) j["post"] = post_json(post, post_info);
+        if (a.quantize) {
+            // The step of the 16-bit grid over the mesh's box, per axis, and
+            // the most a position moves (half a step on each axis).
+            glm::dvec3 lo(0.0), hi(0.0);
+            if (!mesh.positions.empty()) lo = hi = glm::dvec3(mesh.positions[0]);
+            for (const glm::vec3& p : mesh.positions) lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
+            const glm::dvec3 step = (hi - lo) / 65535.0;
+            j["quantized"] = {{"extension", "KHR_mesh_quantization"},
+                              {"position_bits", 16},
+                              {"normal_bits", 8},
+                              {"position_step", {step.x, step.y, step.z}},
+                              {"max_position_error", 0.5 * glm::length(step)}};
+        }
         for (const auto& [pass, seconds] : info.passes) j["pass_seconds"][pass] = seconds;
         print_json(j);
     } else {
@@ -432,9 +454,13 @@ void add_extract(CLI::App& app) {
     cmd->add_option("--decimate", args->decimate, "Decimate (meshoptimizer) to RATIO of the triangles, in (0, 1]");
     cmd->add_option("--max-error", args->max_error, "Decimate while the error stays under E (world units)");
     cmd->add_flag("--optimize", args->optimize, "Reorder for the vertex cache and vertex fetch; report ACMR and ATVR");
+    cmd->add_flag("--quantize", args->quantize,
+                  "In a .glb: 16-bit positions and 8-bit normals (KHR_mesh_quantization): half the vertex bytes");
     add_label_options(cmd, args->labels);
     cmd->callback([args, cmd] {
         // A label map: labels.cpp's branch.
+        if (args->labels.given() && args->quantize)
+            throw Error("extract: --quantize takes one surface for now, not --labels");
         if (args->labels.given() && args->post_given())
             throw Error("extract: --largest, --smooth, --decimate and the other steps after extracting take one surface, not --labels");
         if (args->labels.given())

@@ -18,8 +18,10 @@ namespace vkiso::io {
 // it: a PLY `comment`, an OBJ `#` line, the STL header, the GLB asset's
 // `extras` ({"vkiso": {"space": ...}}). `space`: "RAS", "LPS" or "index"
 // (docs/frames.md); empty, for a paper object's own coordinates: nothing is said.
+// `quantize` (GLB only; the other writers ignore it): KHR_mesh_quantization, see write_glb.
 struct MeshFileNotes {
     std::string space;
+    bool quantize = false;
 };
 
 // Binary little-endian PLY: float x, y, z, nx, ny, nz per vertex and
@@ -51,6 +53,12 @@ void write_stl(const Mesh& mesh, const std::filesystem::path& path, const Progre
 // glTF requires unit normals: a vertex whose normal is zero gets the
 // normalized sum of its triangles' area-weighted normals, or (0, 0, 1) if that
 // vanishes too. An empty mesh gives one empty scene (no nodes, no buffers).
+// With notes.quantize (KHR_mesh_quantization, required by the file): positions
+// as unsigned 16-bit integers over the mesh's box (q = round((p - lo) / step),
+// step = (hi - lo) / 65535 per axis), placed back by the node's translation
+// (lo) and scale (step), so a position is off by at most half a step per
+// axis; normals as normalized signed 8-bit integers (round(127 n)); each
+// vertex attribute padded to 4 bytes (8 and 4 bytes a vertex, not 12 and 12).
 void write_glb(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress = {},
                const MeshFileNotes& notes = {});
 // Several meshes in one .glb (label maps, issue 28): a node and a mesh for
