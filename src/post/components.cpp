@@ -199,19 +199,63 @@ Mesh fill_cavities(const Mesh& mesh) {
         int crossings = 0;
     };
     std::vector<std::vector<Test>> tests(count);
+    const double inf = std::numeric_limits<double>::infinity();
     auto inside_box = [](const Component& in, const Component& out) {
         return in.lo.x >= out.lo.x && in.lo.y >= out.lo.y && in.lo.z >= out.lo.z && in.hi.x <= out.hi.x &&
                in.hi.y <= out.hi.y && in.hi.z <= out.hi.z;
     };
-    // Candidate containers in order of size, so the common case (a few large
-    // shells, many small specks) costs one sweep over the shells' boxes.
+    // Candidate containers: the closed components whose box holds B's,
+    // found through a bounding-volume hierarchy over the closed components'
+    // boxes (sorted along the longest axis and halved), so a mesh of many
+    // small components costs n log n box tests, not n^2.
     std::vector<std::uint32_t> closed;
     for (std::uint32_t c = 0; c < count; ++c)
         if (list[c].closed) closed.push_back(c);
-    for (std::uint32_t b = 0; b < count; ++b) {
+    struct Node {
+        glm::dvec3 lo, hi;
+        std::uint32_t begin, end;  // a leaf's range of `closed`; children at 2i+1, 2i+2 by index
+        std::int32_t left = -1, right = -1;
+    };
+    std::vector<Node> nodes;
+    auto build = [&](auto&& self, std::uint32_t b, std::uint32_t e) -> std::int32_t {
+        Node n{glm::dvec3(inf), glm::dvec3(-inf), b, e};
+        for (std::uint32_t i = b; i < e; ++i) n.lo = glm::min(n.lo, list[closed[i]].lo), n.hi = glm::max(n.hi, list[closed[i]].hi);
+        const std::int32_t at = std::int32_t(nodes.size());
+        nodes.push_back(n);
+        if (e - b > 8) {
+            const glm::dvec3 size = n.hi - n.lo;
+            const int axis = size.x >= size.y && size.x >= size.z ? 0 : size.y >= size.z ? 1 : 2;
+            const std::uint32_t mid = b + (e - b) / 2;
+            std::nth_element(closed.begin() + b, closed.begin() + mid, closed.begin() + e, [&](std::uint32_t x, std::uint32_t y) {
+                const double cx = list[x].lo[axis] + list[x].hi[axis], cy = list[y].lo[axis] + list[y].hi[axis];
+                return cx != cy ? cx < cy : x < y;
+            });
+            const std::int32_t l = self(self, b, mid), r = self(self, mid, e);
+            nodes[std::size_t(at)].left = l, nodes[std::size_t(at)].right = r;
+        }
+        return at;
+    };
+    if (!closed.empty()) build(build, 0, std::uint32_t(closed.size()));
+    std::vector<std::int32_t> stack;
+    for (std::uint32_t b = 0; b < count && !closed.empty(); ++b) {
         const glm::dvec3 q = d(mesh.positions[mesh.indices[3 * list[b].first_triangle]]);
-        for (std::uint32_t a : closed)
-            if (a != b && inside_box(list[b], list[a])) tests[a].push_back({b, q});
+        stack.assign(1, 0);
+        while (!stack.empty()) {
+            const Node& n = nodes[std::size_t(stack.back())];
+            stack.pop_back();
+            Component box;
+            box.lo = n.lo, box.hi = n.hi;
+            if (!inside_box(list[b], box)) continue;
+            if (n.left >= 0) {
+                stack.push_back(n.left);
+                stack.push_back(n.right);
+                continue;
+            }
+            for (std::uint32_t i = n.begin; i < n.end; ++i) {
+                const std::uint32_t a = closed[i];
+                if (a != b && inside_box(list[b], list[a])) tests[a].push_back({b, q});
+            }
+        }
     }
     // Triangles by component (a counting sort keeps their order).
     std::vector<std::size_t> start(count + 1, 0);
