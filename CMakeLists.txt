@@ -132,7 +132,7 @@ include(cmake/embed_shaders.cmake)
 file(GLOB VKISO_TOOLS_SOURCES CONFIGURE_DEPENDS src/objects/*.cpp src/io/*.cpp src/io/volume/*.cpp
      src/io/mesh/*.cpp src/measure/*.cpp src/study/*.cpp src/render/*.cpp)
 add_library(vkiso_tools STATIC ${VKISO_TOOLS_SOURCES})
-target_link_libraries(vkiso_tools PUBLIC vkiso ZLIB::ZLIB nlohmann_json::nlohmann_json PNG::PNG
+target_link_libraries(vkiso_tools PUBLIC vkiso vkiso_post ZLIB::ZLIB nlohmann_json::nlohmann_json PNG::PNG
                       PRIVATE vkiso_internal_paths vkiso_warnings TIFF::TIFF gdcmMSFF)
 add_dependencies(vkiso_tools vkiso_render_spirv)
 

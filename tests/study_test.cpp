@@ -149,6 +149,34 @@ TEST(StudyCommand, WithNoVulkanDeviceTheStudySaysWhyAndDrawsNoFigureFourOrSix) {
     for (const std::string& f : study::figure_files()) EXPECT_NE(png_size(dir / f)[0], 0u) << f;
 }
 
+// Issue 30: the study after extracting. Every object and method in four
+// stages, the decimated ones at one count, and smoothing nearer the exact
+// sphere than the staircase it started from.
+TEST(StudyCommand, ThePostStudyMeasuresEveryMethodInEveryStage) {
+    const auto dir = test::scratch_dir("post-study");
+    study::StudyOptions o;
+    o.out = dir;
+    o.grid = 32;
+    o.objects = {"sphere:r=12", "torus:c=8,a=3"};
+    o.device = "cpu";
+    std::ostringstream progress;
+    const nlohmann::json r = study::run_post_study(o, progress);
+    for (const char* f : {"post.csv", "post.md", "post.json"}) EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+    const std::size_t methods = kMethodCount;
+    ASSERT_EQ(r["rows"].size(), 2 * methods * 4);
+    EXPECT_EQ(r["mean_rank"].size(), methods);
+    for (const auto& row : r["rows"]) {
+        if (row["stage"] == "sinc 20 + decimated") {
+            EXPECT_LE(row["triangles"].get<std::size_t>(), row["target_triangles"].get<std::size_t>() + 1) << row.dump();
+        }
+        if (row["spec"] == "sphere:r=12" && row["method"] == "mc" && row["stage"] == "taubin 10") {
+            const auto& extracted = r["rows"][0];
+            ASSERT_EQ(extracted["stage"], "extracted");
+            EXPECT_LT(row["p_err"].get<double>(), extracted["p_err"].get<double>());
+        }
+    }
+}
+
 TEST(StudyCommand, ABadSweepIsAOneLineError) {
     const auto r = run_cli("study --out /tmp/vkiso-never --sweep 3:1");
     EXPECT_NE(r.exit_code, 0);

@@ -24,6 +24,7 @@ struct StudyArgs {
     std::string sweep = "2:30:0.25";
     std::string scan;
     bool no_scan = false, no_figures = false, json = false;
+    bool post = false;  // --post: the study after extracting only (issue 30)
 };
 
 void run_study(StudyArgs& a) {
@@ -40,6 +41,13 @@ void run_study(StudyArgs& a) {
     if (!(sweep >> from >> c1 >> to >> c2 >> step) || c1 != ':' || c2 != ':' || !sweep.eof())
         throw Error("study: --sweep '" + a.sweep + "' is not FROM:TO:STEP");
     o.sweep_from = from, o.sweep_to = to, o.sweep_step = step;
+    if (a.post) {
+        const nlohmann::json results = study::run_post_study(o, std::cerr);
+        if (a.json) print_json(nlohmann::json{{"out", o.out.string()}, {"seconds", results["seconds"]},
+                                              {"rows", results["rows"].size()}, {"mean_rank", results["mean_rank"]}});
+        else std::cout << "study after extracting written to " << (o.out / "post.md").string() << "\n";
+        return;
+    }
     o.scan = a.no_scan ? std::filesystem::path() : a.scan.empty() ? study::default_scan() : std::filesystem::path(a.scan);
     o.figures = !a.no_figures;
     const nlohmann::json results = study::run_study(o, std::cerr);
@@ -70,6 +78,8 @@ void add_study(CLI::App& app) {
                     "Measure nothing: rewrite tables, report and figures from an earlier results.json");
     cmd->add_option("--device", a->options.device, "cpu")->capture_default_str();
     cmd->add_option("--threads", a->options.threads, "Worker threads; 0: one per hardware thread")->capture_default_str();
+    cmd->add_flag("--post", a->post,
+                  "Only the study after extracting: every method smoothed and decimated to one count (post.md)");
     cmd->add_flag("--json", a->json, "Print one JSON object with the figures");
     cmd->callback([a] { run_study(*a); });
 }

@@ -45,6 +45,14 @@ std::filesystem::path default_scan();
 // tables and the report are written first).
 nlohmann::json run_study(const StudyOptions& options, std::ostream& progress);
 
+// The study after extracting (issue 30; post_study.cpp): each object and
+// method as extracted, after Taubin, after windowed sinc, and after
+// decimating to one triangle count, measured against the exact object;
+// writes post.csv, post.md and post.json into options.out and returns the
+// latter's content. Uses options' objects, grid, device, samples_per_area
+// and threads.
+nlohmann::json run_post_study(const StudyOptions& options, std::ostream& progress);
+
 // The report: each of the paper's findings beside ours, from results.json's
 // content. (report.cpp)
 std::string write_report(const nlohmann::json& results);
