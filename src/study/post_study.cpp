@@ -132,7 +132,13 @@ json run_post_study(const StudyOptions& o, std::ostream& progress) {
     std::vector<std::pair<double, std::string>> final_rms;
     auto close_object = [&] {
         std::sort(final_rms.begin(), final_rms.end());
-        for (std::size_t i = 0; i < final_rms.size(); ++i) rank_sum[final_rms[i].second] += double(i + 1), ++ranked[final_rms[i].second];
+        // Equal figures share their ranks' mean (mc33 is mc wherever no cell is ambiguous).
+        for (std::size_t i = 0; i < final_rms.size();) {
+            std::size_t j = i;
+            while (j < final_rms.size() && final_rms[j].first == final_rms[i].first) ++j;
+            for (std::size_t k = i; k < j; ++k) rank_sum[final_rms[k].second] += 0.5 * double(i + 1 + j), ++ranked[final_rms[k].second];
+            i = j;
+        }
         if (!final_rms.empty()) md << "\nAfter decimating, the lowest RMS distance: **" << final_rms.front().second << "**.\n\n";
         final_rms.clear();
     };
