@@ -17,11 +17,13 @@
 
 namespace vkiso::python {
 
-void save_mesh(const PyMesh& mesh, const std::filesystem::path& path) {
+void save_mesh(const PyMesh& mesh, const std::filesystem::path& path, bool quantize) {
     check_signals();
     {
         py::gil_scoped_release release;
-        io::write_mesh(mesh.mesh, path);
+        io::MeshFileNotes notes;
+        notes.quantize = quantize;
+        io::write_mesh(mesh.mesh, path, {}, notes);
     }
     check_signals();
 }

@@ -539,9 +539,10 @@ PYBIND11_MODULE(_vkiso, m) {
         .def("drop_degenerate", &bound_drop_degenerate,
              "A new mesh with the edges whose ends coincide collapsed and their zero-area triangles dropped\n"
              "where that keeps a closed 2-manifold one (vkiso extract --drop-degenerate).")
-        .def("save", &save_mesh, py::arg("path"),
+        .def("save", &save_mesh, py::arg("path"), py::arg("quantize") = false,
              "Writes the mesh as binary PLY, OBJ, binary STL or glTF binary (.glb), by the extension;\n"
-             "atomically: the file is complete or absent.")
+             "atomically: the file is complete or absent. quantize (a .glb only): 16-bit positions and\n"
+             "8-bit normals with KHR_mesh_quantization, as vkiso extract --quantize.")
         .def("__eq__", [](const PyMesh& a, const PyMesh& b) { return a.mesh == b.mesh; })
         .def("__repr__", [](const PyMesh& p) {
             return "<vkiso.Mesh: " + std::to_string(p.mesh.vertex_count()) + " vertices, " +

@@ -45,7 +45,7 @@ VolumeView view_of(py::array& array, const std::string& order, const std::array<
 py::dtype dtype_of(SampleType type);
 
 // mesh.save(path): the writer from the extension (io.cpp).
-void save_mesh(const PyMesh& mesh, const std::filesystem::path& path);
+void save_mesh(const PyMesh& mesh, const std::filesystem::path& path, bool quantize = false);
 
 // A Python exception (KeyboardInterrupt) pending from a signal that arrived
 // while C++ ran: raise it now, between stages, instead of after the call.

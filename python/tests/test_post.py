@@ -60,3 +60,14 @@ def test_bad_options_are_errors(kwargs):
     mesh = vkiso.extract(vkiso.sample_object("sphere:r=5", 16), 0.0, "mc", device="cpu")
     with pytest.raises(vkiso.Error):
         mesh.postprocess(**kwargs)
+
+
+def test_save_quantized_writes_khr_mesh_quantization(tmp_path):
+    mesh = vkiso.extract(vkiso.sample_object("torus"), 0.0, "mc", device="cpu")
+    mesh.save(tmp_path / "q.glb", quantize=True)
+    mesh.save(tmp_path / "f.glb")
+    data = (tmp_path / "q.glb").read_bytes()
+    assert b'"extensionsRequired":["KHR_mesh_quantization"]' in data
+    assert len(data) < (tmp_path / "f.glb").stat().st_size
+    with pytest.raises(vkiso.Error, match="glb"):
+        mesh.save(tmp_path / "q.ply", quantize=True)

@@ -459,14 +459,16 @@ void add_extract(CLI::App& app) {
     add_label_options(cmd, args->labels);
     cmd->callback([args, cmd] {
         // A label map: labels.cpp's branch.
-        if (args->labels.given() && args->quantize)
-            throw Error("extract: --quantize takes one surface for now, not --labels");
+        if (args->labels.given() && args->quantize && !args->out.empty() &&
+            std::filesystem::path(args->out).extension() != ".glb" && std::filesystem::path(args->out).extension() != ".GLB")
+            throw Error("extract: --quantize stores positions and normals as integers in a .glb (KHR_mesh_quantization); "
+                        "the output '" + args->out + "' is not one");
         if (args->labels.given() && args->post_given())
             throw Error("extract: --largest, --smooth, --decimate and the other steps after extracting take one surface, not --labels");
         if (args->labels.given())
             return run_extract_labels(args->labels, {args->file, args->object, args->method, args->device, args->out,
                                                      args->raw, args->json, args->drop_degenerate, cmd->count("--iso") > 0,
-                                                      args->space, args->inside});
+                                                      args->space, args->inside, args->quantize});
         if (!args->labels.names.empty()) throw Error("extract: --label-names needs --labels");
         run_extract(*args);
     });

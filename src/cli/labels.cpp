@@ -280,7 +280,7 @@ void run_extract_labels(const LabelArgs& labels, const LabelExtract& a) {
     const bool glb = !a.out.empty() && is_glb(a.out);
     check_space(a.space, true);
     const Inside inside = a.inside.empty() ? Inside::above : parse_inside(a.inside);
-    const io::MeshFileNotes notes{a.space.note(true)};
+    const io::MeshFileNotes notes{a.space.note(true), a.quantize};
     std::map<std::int64_t, std::string> paths;
     LabelRun run = extract_from(labels, a.file, raw.type.empty() ? nullptr : &raw, a.device, a.space, inside,
                                 [&](const LabelRun& r, const std::vector<std::int64_t>& chosen) {

@@ -53,6 +53,7 @@ struct LabelExtract {
     bool json = false, drop_degenerate = false, iso_given = false;
     OutputSpace space;
     std::string inside;  // empty: above, each mesh facing out of its label
+    bool quantize = false;  // --quantize: KHR_mesh_quantization in a .glb
 };
 void run_extract_labels(const LabelArgs& labels, const LabelExtract& a);
 

@@ -51,7 +51,12 @@ std::string mesh_reader_extensions() { return extensions(true); }
 
 void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const ProgressFn& progress,
                 const MeshFileNotes& notes) {
-    if (const Format* f = format_of(path)) return f->write(mesh, path, progress, notes);
+    if (const Format* f = format_of(path)) {
+        if (notes.quantize && f->extension != ".glb")
+            throw Error("cannot write '" + path.string() +
+                        "' quantized: integer positions and normals (KHR_mesh_quantization) are a .glb's");
+        return f->write(mesh, path, progress, notes);
+    }
     throw Error("cannot write '" + path.string() + "': unknown mesh format '" + path.extension().string() +
                 "' (expected " + mesh_writer_extensions() + ")");
 }
