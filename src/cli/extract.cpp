@@ -447,12 +447,12 @@ void add_extract(CLI::App& app) {
     cmd->add_flag("--drop-degenerate", args->drop_degenerate,
                   "Collapse the edges whose ends coincide and drop their zero-area triangles (keeps a closed 2-manifold)");
     cmd->add_flag("--largest", args->largest, "After extracting: keep only the largest component (by area)");
-    cmd->add_option("--min-component", args->min_component, "After extracting: drop components of fewer than N triangles");
+    cmd->add_option("--min-component", args->min_component, "After extracting: drop components of fewer than N triangles")->type_name("N");
     cmd->add_flag("--fill-cavities", args->fill_cavities, "After extracting: drop components inside a closed component");
-    cmd->add_option("--smooth", args->smooth, "Taubin lambda|mu smoothing, N iterations (lambda 0.5, pass band 0.1)");
-    cmd->add_option("--smooth-sinc", args->smooth_sinc, "Windowed-sinc smoothing as VTK's, N[:PASSBAND] (pass band 0.1 by default)");
-    cmd->add_option("--decimate", args->decimate, "Decimate (meshoptimizer) to RATIO of the triangles, in (0, 1]");
-    cmd->add_option("--max-error", args->max_error, "Decimate while the error stays under E (world units)");
+    cmd->add_option("--smooth", args->smooth, "Taubin lambda|mu smoothing, N iterations (lambda 0.5, pass band 0.1)")->type_name("N");
+    cmd->add_option("--smooth-sinc", args->smooth_sinc, "Windowed-sinc smoothing as VTK's, N[:PASSBAND] (pass band 0.1 by default)")->type_name("N[:PASSBAND]");
+    cmd->add_option("--decimate", args->decimate, "Decimate (meshoptimizer) to RATIO of the triangles, in (0, 1]")->type_name("RATIO");
+    cmd->add_option("--max-error", args->max_error, "Decimate while the error stays under E (world units)")->type_name("E");
     cmd->add_flag("--optimize", args->optimize, "Reorder for the vertex cache and vertex fetch; report ACMR and ATVR");
     cmd->add_flag("--quantize", args->quantize,
                   "In a .glb: 16-bit positions and 8-bit normals (KHR_mesh_quantization): half the vertex bytes");
