@@ -413,10 +413,11 @@ void run_extract(const ExtractArgs& a) {
         for (const auto& [pass, seconds] : info.passes) j["pass_seconds"][pass] = seconds;
         print_json(j);
     } else {
-        std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, volume below iso %.4f, "
-                    "above %.4f, %.3f s%s%s\n",
+        char volumes[128] = "volumes not measured";
+        if (volumes_known) std::snprintf(volumes, sizeof volumes, "volume below iso %.4f, above %.4f", below, above);
+        std::printf("%s %s on %zux%zux%zu (%s): %zu triangles, %zu vertices, area %.4f, %s, %.3f s%s%s\n",
                     a.method.c_str(), input.c_str(), grid[0], grid[1], grid[2], info.device.c_str(),
-                    mesh.triangle_count(), mesh.vertex_count(), area, below, above, info.seconds,
+                    mesh.triangle_count(), mesh.vertex_count(), area, volumes, info.seconds,
                     a.out.empty() ? "" : " -> ", a.out.c_str());
         if (post_ran) std::printf("%s\n", post_text(post, post_info).c_str());
     }

@@ -113,12 +113,14 @@ std::vector<Component> components(const Mesh& mesh) {
     std::vector<std::pair<std::uint32_t, std::uint32_t>> row;  // (other end, uses)
     for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
         row.clear();
-        for (const std::uint32_t* t = around.begin(v); t != around.end(v); ++t)
+        for (const std::uint32_t* t = around.begin(v); t != around.end(v); ++t) {
+            if (t != around.begin(v) && *t == t[-1]) continue;  // listed once per corner: a repeated index
             for (int k = 0; k < 3; ++k) {
                 const std::uint32_t a = mesh.indices[3 * *t + k], b = mesh.indices[3 * *t + (k + 1) % 3];
                 if (a == b) continue;
                 if (std::min(a, b) == v) row.emplace_back(std::max(a, b), 1);
             }
+        }
         std::sort(row.begin(), row.end());
         for (std::size_t i = 0; i < row.size();) {
             std::size_t j = i;
