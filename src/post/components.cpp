@@ -167,14 +167,23 @@ Mesh keep_components(const Mesh& mesh, const std::vector<std::uint32_t>& labels,
 }  // namespace
 
 Mesh keep_largest_component(const Mesh& mesh) {
-    const std::vector<Component> list = components(mesh);
-    if (list.empty()) return mesh;
+    // Only the areas: no boxes, volumes or edges (components() would measure them all).
+    const std::vector<std::uint32_t> labels = component_labels(mesh);
+    std::vector<double> area;
+    for (std::size_t t = 0; t < labels.size(); ++t) {
+        if (labels[t] >= area.size()) area.resize(labels[t] + 1, 0.0);
+        const glm::dvec3 a = d(mesh.positions[mesh.indices[3 * t]]);
+        const glm::dvec3 b = d(mesh.positions[mesh.indices[3 * t + 1]]) - a;
+        const glm::dvec3 c = d(mesh.positions[mesh.indices[3 * t + 2]]) - a;
+        area[labels[t]] += 0.5 * glm::length(glm::cross(b, c));
+    }
+    if (area.empty()) return mesh;
     std::size_t best = 0;
-    for (std::size_t c = 1; c < list.size(); ++c)
-        if (list[c].area > list[best].area) best = c;
-    std::vector<std::uint8_t> keep(list.size(), 0);
+    for (std::size_t c = 1; c < area.size(); ++c)
+        if (area[c] > area[best]) best = c;
+    std::vector<std::uint8_t> keep(area.size(), 0);
     keep[best] = 1;
-    return keep_components(mesh, component_labels(mesh), keep);
+    return keep_components(mesh, labels, keep);
 }
 
 Mesh drop_small_components(const Mesh& mesh, std::size_t min_triangles) {
