@@ -64,6 +64,15 @@ py::dict measure_mesh(const PyMesh& m, const std::string& object, const std::arr
     j["boundary_edges"] = edges.boundary;
     j["nonmanifold_edges"] = edges.nonmanifold;
     j["misoriented_edges"] = edges.misoriented;
+    const py::list parts = components_list(mesh);
+    j["component_count"] = py::len(parts);
+    // As `vkiso measure --json`: lists, not tuples, for the boxes.
+    for (py::handle part : parts) {
+        py::dict d = py::reinterpret_borrow<py::dict>(part);
+        d["lo"] = py::list(d["lo"]);
+        d["hi"] = py::list(d["hi"]);
+    }
+    j["components"] = parts;
     j["volume_below_iso"] = volume_below ? py::object(py::float_(*volume_below)) : py::object(py::none());
     j["volume_above_iso"] = volume_above ? py::object(py::float_(*volume_above)) : py::object(py::none());
     j["enclosed_side"] = enclosed_side ? py::object(py::str(*enclosed_side)) : py::object(py::none());

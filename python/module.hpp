@@ -57,5 +57,7 @@ inline void check_signals() {
 void bind_io(py::module_& m);
 void bind_measure(py::module_& m);
 void bind_post(py::module_& m);  // after the Mesh class is bound (post.cpp)
+// The connected components as `vkiso measure --json` lists them (post.cpp).
+py::list components_list(const Mesh& mesh);
 
 }  // namespace vkiso::python

@@ -52,31 +52,32 @@ py::dict info_dict(const PostOptions& o, const PostInfo& info) {
 
 }  // namespace
 
+py::list components_list(const Mesh& mesh) {
+    std::vector<Component> list;
+    {
+        py::gil_scoped_release release;
+        list = components(mesh);
+    }
+    py::list out;
+    for (const Component& c : list) {
+        py::dict d;
+        d["first_triangle"] = c.first_triangle;
+        d["triangles"] = c.triangles;
+        d["vertices"] = c.vertices;
+        d["area"] = c.area;
+        d["closed"] = c.closed;
+        d["volume"] = c.closed ? py::object(py::float_(c.volume)) : py::object(py::none());
+        d["lo"] = py::make_tuple(c.lo.x, c.lo.y, c.lo.z);
+        d["hi"] = py::make_tuple(c.hi.x, c.hi.y, c.hi.z);
+        out.append(d);
+    }
+    return out;
+}
+
 void bind_post(py::module_& m) {
     auto cls = py::reinterpret_borrow<py::class_<PyMesh, std::shared_ptr<PyMesh>>>(m.attr("Mesh"));
     cls.def(
-           "components",
-           [](const PyMesh& p) {
-               std::vector<Component> list;
-               {
-                   py::gil_scoped_release release;
-                   list = components(p.mesh);
-               }
-               py::list out;
-               for (const Component& c : list) {
-                   py::dict d;
-                   d["first_triangle"] = c.first_triangle;
-                   d["triangles"] = c.triangles;
-                   d["vertices"] = c.vertices;
-                   d["area"] = c.area;
-                   d["closed"] = c.closed;
-                   d["volume"] = c.closed ? py::object(py::float_(c.volume)) : py::object(py::none());
-                   d["lo"] = py::make_tuple(c.lo.x, c.lo.y, c.lo.z);
-                   d["hi"] = py::make_tuple(c.hi.x, c.hi.y, c.hi.z);
-                   out.append(d);
-               }
-               return out;
-           },
+           "components", [](const PyMesh& p) { return components_list(p.mesh); },
            "The connected components, in the order of their first triangles: dicts of triangles, vertices,\n"
            "area, closed, volume (signed; None where open), lo and hi (the bounding box).")
         .def("keep_largest_component",
