@@ -128,7 +128,9 @@ struct DecimateOptions {
 };
 struct DecimateInfo {
     std::size_t triangles_before = 0, triangles_after = 0;
-    double error = 0.0;           // meshoptimizer's error reached, in max_error's units
+    // meshoptimizer's error reached, in max_error's units: the root of a weighted mean of squared
+    // distances to the planes merged into a vertex (an RMS-like figure, not a Hausdorff bound).
+    double error = 0.0;
     double relative_error = 0.0;  // the same, relative to the mesh's extent (meshopt's own figure)
 };
 // The simplified mesh: meshopt_simplify with meshopt_SimplifyLockBorder
