@@ -45,7 +45,7 @@ VolumeView view_of(py::array& array, const std::string& order, const std::array<
 py::dtype dtype_of(SampleType type);
 
 // mesh.save(path): the writer from the extension (io.cpp).
-void save_mesh(const PyMesh& mesh, const std::filesystem::path& path);
+void save_mesh(const PyMesh& mesh, const std::filesystem::path& path, bool quantize = false);
 
 // A Python exception (KeyboardInterrupt) pending from a signal that arrived
 // while C++ ran: raise it now, between stages, instead of after the call.
@@ -56,5 +56,8 @@ inline void check_signals() {
 // The files that bind their part; each adds to the module.
 void bind_io(py::module_& m);
 void bind_measure(py::module_& m);
+void bind_post(py::module_& m);  // after the Mesh class is bound (post.cpp)
+// The connected components as `vkiso measure --json` lists them (post.cpp).
+py::list components_list(const Mesh& mesh);
 
 }  // namespace vkiso::python
