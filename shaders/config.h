@@ -205,6 +205,43 @@ VKISO_STRUCT PlaneTotals {
     uint vertices, triangles, spans, pad;
 };
 
+// SMOOTH (src/gpu/smooth.cpp, shaders/smooth*.comp): Taubin smoothing of a
+// mesh on the device, its bindings (a table of its own) and Work block.
+#define VKISO_SMOOTH_GROUP 64            // invocations per workgroup, one vertex or triangle each
+#define VKISO_SMOOTH_BINDING_VERTICES 0  // the mesh's vertices, 6 floats each (gpu::DrawTarget)
+#define VKISO_SMOOTH_BINDING_INDICES 1   // its indices, 3 uints a triangle
+#define VKISO_SMOOTH_BINDING_STATUS 2    // its DrawStatus: the counts, and whether it overflowed
+#define VKISO_SMOOTH_BINDING_WORK 3      // SmoothWork below
+#define VKISO_SMOOTH_BINDING_COUNTS 4    // uvec2 per vertex: its neighbour and triangle slots, scanned into row starts
+#define VKISO_SMOOTH_BINDING_FILL 5      // uvec2 per vertex: slots filled, then .x the neighbours kept
+#define VKISO_SMOOTH_BINDING_NEIGHBOURS 6  // uint per neighbour slot (2 per corner)
+#define VKISO_SMOOTH_BINDING_AROUND 7    // uint per triangle slot (1 per corner)
+#define VKISO_SMOOTH_BINDING_FACES 8     // uint per vertex: the grid faces it lies on (bit 2a lo, 2a + 1 hi)
+#define VKISO_SMOOTH_BINDING_POSITIONS 9  // double: two iterates of 3 per vertex, about the box's centre
+#define VKISO_SMOOTH_BINDING_PARAMS 10   // SmoothParams, written by the host
+#define VKISO_SMOOTH_BINDING_BOUNDS 11   // 8 uints: the box's lo and hi as ordered keys (3 + pad each)
+#define VKISO_SMOOTH_BINDINGS 12
+
+VKISO_STRUCT SmoothWork {
+    Work scan;        // the counts' scan (its levels' counts and dispatches)
+    Dispatch vertices;   // one invocation per vertex
+    Dispatch triangles;  // one per triangle
+    uint vertex_count, triangle_count, pad0, pad1;
+};
+
+// The host's words for the passes (no doubles in a push block: shaders
+// without Float64 include this file).
+VKISO_STRUCT SmoothParams {
+    vec4 face_lo, face_hi;  // xyz: the grid's faces, as float (GridFaces)
+    uint faces;             // 1 where the grid's faces are kept, else 0
+    uint pad0, pad1, pad2;
+};
+
+VKISO_STRUCT SmoothPass {
+    uint from;    // the iterate read (0 or 1); the other is written
+    uint factor;  // 0: lambda, 1: mu (the doubles after SmoothParams)
+};
+
 VKISO_STRUCT ScanPass {
     uint level;  // the level being scanned; its count is in Work
 };

@@ -174,3 +174,5 @@ vkiso_test(post_decimate_test)    # issue 30: decimation, render-ready order, th
 target_link_libraries(post_components_test PRIVATE vkiso_post)
 target_link_libraries(post_smooth_test PRIVATE vkiso_post)
 target_link_libraries(post_decimate_test PRIVATE vkiso_post)
+vkiso_gpu_test(gpu_smooth_test)   # issue 30: Taubin on the device, the CPU's bytes on lavapipe
+target_link_libraries(gpu_smooth_test PRIVATE vkiso_post)

@@ -17,6 +17,7 @@
 // every VkResult is checked.
 #pragma once
 
+#include <vkiso/post.hpp>  // TaubinOptions, GridFaces (the structs only: vkiso does not link vkiso_post)
 #include <vkiso/vkiso.hpp>
 
 #include <vulkan/vulkan.h>
@@ -63,6 +64,10 @@ struct DeviceInfo {
     // positions and normals match the reference bit for bit even where an
     // intermediate is denormal. Topology never depends on it (core/denormal.hpp).
     bool denorm_preserve = false;
+    // shaderFloat64, which Extractor::smooth needs (it computes in double, as
+    // the CPU does). vkiso enables it on the devices it makes; an adopted
+    // device must have been created with it enabled.
+    bool float64 = false;
 };
 
 // How a buffer's memory is used, which decides its memory type.
@@ -406,6 +411,40 @@ public:
     // up to hundreds of millions of samples on a desktop GPU); a larger one
     // throws vkiso::Error naming the limit, and extract() slabs it instead.
     void record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso, Method method, const DrawTarget& target);
+
+    // Records Taubin smoothing (vkiso::smooth_taubin, the same options and
+    // grid faces, may be null) of the mesh that record() wrote into `target`
+    // into `cmd`, after it: the positions smoothed in place, the normals
+    // recomputed, the indices and draw command unchanged. The mesh never
+    // leaves the device: its counts are read from target.status on the
+    // device, and a mesh that overflowed is left as it is. On lavapipe the
+    // bytes are smooth_taubin's on the host's copy of the same mesh; other
+    // devices compute the same operations in the same order in double
+    // (shaderFloat64 is required: DeviceInfo::float64), equal wherever their
+    // double division and square root round correctly.
+    //
+    // Synchronisation as record(): its commands begin with a barrier after
+    // every earlier compute and transfer write on the queue (record()'s
+    // included) and end with compute-shader writes of target.vertices.
+    // Working memory: about 112 bytes per vertex of the target's capacity
+    // and 36 per triangle, kept by the Extractor for the next call; each
+    // buffer within maxStorageBufferRange (else vkiso::Error naming it). As
+    // with record(), one smooth() per submission until its commands have
+    // completed. Throws vkiso::Error for options out of range (as
+    // smooth_taubin does) or a device without shaderFloat64.
+    void smooth(VkCommandBuffer cmd, const DrawTarget& target, const TaubinOptions& options, const GridFaces* faces = nullptr);
+
+    // The mesh in `target` after its command buffer has completed (vertices,
+    // normals and indices as DrawStatus counts them; empty where it
+    // overflowed): copied back through a staging buffer (submits and waits).
+    Mesh read_mesh(const DrawTarget& target);
+
+    // The resident path's mesh smoothed on the device: record() into
+    // buffers of the extractor's sized to the mesh (a first recording counts
+    // it), smooth(), then one read back. The bytes of
+    // smooth_taubin(extract(volume, iso, method), options, faces) on lavapipe.
+    Mesh extract_smoothed(const ResidentVolume& volume, float iso, Method method, const TaubinOptions& options,
+                          const GridFaces* faces = nullptr);
 
     // Output buffers for record(): room for `vertices` and `triangles`, with
     // `usage` added to what record() needs (e.g. VERTEX_BUFFER | INDEX_BUFFER

@@ -72,6 +72,26 @@ void Extractor::record(VkCommandBuffer cmd, const ResidentVolume& volume, float 
     engine_->record(cmd, volume, iso, method, target);
 }
 DrawStatus Extractor::read_status(const DrawTarget& target) { return engine_->read_status(target.status); }
+void Extractor::smooth(VkCommandBuffer cmd, const DrawTarget& target, const TaubinOptions& options, const GridFaces* faces) {
+    engine_->smooth(cmd, target, options, faces);
+}
+Mesh Extractor::read_mesh(const DrawTarget& target) { return engine_->read_mesh(target); }
+
+Mesh Extractor::extract_smoothed(const ResidentVolume& volume, float iso, Method method, const TaubinOptions& options,
+                                 const GridFaces* faces) {
+    Context& context = engine_->context();
+    // A first recording into the smallest buffers counts the mesh (its status
+    // says what it needs); the second writes it into buffers of that size.
+    DrawBuffers probe = allocate(1, 1, 0);
+    context.submit_and_wait([&](VkCommandBuffer cmd) { record(cmd, volume, iso, method, probe.target()); });
+    const DrawStatus need = read_status(probe.target());
+    DrawBuffers out = allocate(need.vertices, need.triangles, 0);
+    context.submit_and_wait([&](VkCommandBuffer cmd) {
+        record(cmd, volume, iso, method, out.target());
+        smooth(cmd, out.target(), options, faces);
+    });
+    return read_mesh(out.target());
+}
 
 DrawBuffers Extractor::allocate(std::uint64_t vertices, std::uint64_t triangles, VkBufferUsageFlags usage) {
     Context& context = engine_->context();

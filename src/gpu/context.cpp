@@ -152,6 +152,9 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index) {
     info.max_storage_buffer_range = p.limits.maxStorageBufferRange;
     info.max_memory_allocation_size = m3.maxMemoryAllocationSize;
     info.denorm_preserve = fc.shaderDenormPreserveFloat32 == VK_TRUE;
+    VkPhysicalDeviceFeatures features{};
+    vkGetPhysicalDeviceFeatures(pd, &features);
+    info.float64 = features.shaderFloat64 == VK_TRUE;
     VkPhysicalDeviceMemoryProperties mem;
     vkGetPhysicalDeviceMemoryProperties(pd, &mem);
     for (std::uint32_t h = 0; h < mem.memoryHeapCount; ++h)
@@ -322,6 +325,12 @@ void Context::create_device(bool graphics) {
     dci.pQueueCreateInfos = &qci;
     dci.enabledExtensionCount = std::uint32_t(extensions.size());
     dci.ppEnabledExtensionNames = extensions.data();
+    // shaderFloat64 where offered: the GPU's smoothing computes in double,
+    // as the CPU's does (src/gpu/smooth.cpp).
+    VkPhysicalDeviceFeatures offered{}, enabled{};
+    vkGetPhysicalDeviceFeatures(physical_, &offered);
+    enabled.shaderFloat64 = offered.shaderFloat64;
+    dci.pEnabledFeatures = &enabled;
     VKISO_VK_CHECK(vkCreateDevice(physical_, &dci, nullptr, &device_));
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
     read_device_properties();

@@ -1106,4 +1106,44 @@ DrawStatus Engine::read_status(const BufferRange& status) {
     return s;
 }
 
+void Engine::smooth(VkCommandBuffer cmd, const DrawTarget& target, const TaubinOptions& options, const GridFaces* faces) {
+    check_range(context_, target.vertices, "vertices", 6 * sizeof(float));
+    check_range(context_, target.indices, "indices", 3 * sizeof(std::uint32_t));
+    check_range(context_, target.status, "status", sizeof(DrawStatus));
+    if (!smoother_) smoother_ = std::make_unique<Smoother>(context_, *cache_);
+    smoother_->record(cmd, target, options, faces);
+}
+
+Mesh Engine::read_mesh(const DrawTarget& target) {
+    const DrawStatus s = read_status(target.status);
+    Mesh mesh;
+    if (s.overflow) return mesh;
+    const VkDeviceSize vertex_bytes = VkDeviceSize(s.vertices) * 6 * sizeof(float);
+    const VkDeviceSize index_bytes = VkDeviceSize(s.triangles) * 3 * sizeof(std::uint32_t);
+    ensure(readback_, std::max<VkDeviceSize>(vertex_bytes + index_bytes, sizeof(DrawStatus)), 0, MemoryUse::readback);
+    context_.submit_and_wait([&](VkCommandBuffer cmd) {
+        submission_barrier(cmd);
+        if (vertex_bytes) {
+            const VkBufferCopy region{target.vertices.offset, 0, vertex_bytes};
+            vkCmdCopyBuffer(cmd, target.vertices.buffer, readback_.handle(), 1, &region);
+        }
+        if (index_bytes) {
+            const VkBufferCopy region{target.indices.offset, vertex_bytes, index_bytes};
+            vkCmdCopyBuffer(cmd, target.indices.buffer, readback_.handle(), 1, &region);
+        }
+        host_read_barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT);
+    });
+    readback_.invalidate();
+    const unsigned char* bytes = readback_.as<const unsigned char>();
+    mesh.positions.resize(s.vertices);
+    mesh.normals.resize(s.vertices);
+    for (std::size_t v = 0; v < s.vertices; ++v) {
+        std::memcpy(&mesh.positions[v], bytes + 24 * v, 12);
+        std::memcpy(&mesh.normals[v], bytes + 24 * v + 12, 12);
+    }
+    mesh.indices.resize(std::size_t(s.triangles) * 3);
+    if (index_bytes) std::memcpy(mesh.indices.data(), bytes + vertex_bytes, index_bytes);
+    return mesh;
+}
+
 }  // namespace vkiso::gpu

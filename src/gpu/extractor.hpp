@@ -18,6 +18,7 @@
 #include "scan.hpp"
 #include "slab_plan.hpp"
 #include "slab_texels.hpp"
+#include "smooth.hpp"
 
 #include <vkiso/spirv.hpp>
 
@@ -78,6 +79,10 @@ public:
     Mesh extract_label(const ResidentVolume& volume, const LabelCut& cut, PassReport* report = nullptr);
     // A status word copied back to the host (submits and waits).
     DrawStatus read_status(const BufferRange& status);
+    // SMOOTH (smooth.hpp) after record(), its Smoother made on first use.
+    void smooth(VkCommandBuffer cmd, const DrawTarget& target, const TaubinOptions& options, const GridFaces* faces);
+    // A target's mesh copied back to the host (submits and waits).
+    Mesh read_mesh(const DrawTarget& target);
 
     // The test hooks (gpu/testing.hpp).
     // Caps the points in one slab's extended planes (for tests of slabbing on
@@ -255,6 +260,7 @@ private:
     SlabTexels unread_texels_;
     PointTexels unread_point_texels_;
     PointTexels point_texels_;  // of the per-point buffers bound now (after them, so destroyed first)
+    std::unique_ptr<Smoother> smoother_;  // made by the first smooth()
 };
 
 }  // namespace vkiso::gpu
