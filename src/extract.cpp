@@ -145,6 +145,18 @@ Mesh Device::extract(const ResidentVolume& volume, const ExtractOptions& options
                             });
 }
 
+bool Device::smooths_on_device() const { return state_->backend->smooths(); }
+
+Mesh Device::extract_smoothed(const VolumeView& volume, const ExtractOptions& options, const TaubinOptions& smooth,
+                              const GridFaces* faces, ExtractInfo* info) {
+    check_request(volume, options);
+    if (options.drop_degenerate || options.plane_offsets)
+        throw Error("extract_smoothed: not with drop_degenerate or plane_offsets");
+    return timed_extraction(*state_, volume, options, info, [&](backend::Report*, std::vector<PlaneOffset>*) {
+        return state_->backend->extract_smoothed(volume, options.iso, options.method, smooth, faces);
+    });
+}
+
 std::map<std::int64_t, Mesh> Device::extract_labels(const VolumeView& volume, const LabelOptions& options, ExtractInfo* info) {
     const auto start = Clock::now();
     const backend::LabelRequest request = backend::label_request(volume, options);

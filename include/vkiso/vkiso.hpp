@@ -327,6 +327,8 @@ private:
 };
 
 struct LabelOptions;
+struct TaubinOptions;  // vkiso/post.hpp
+struct GridFaces;
 
 // A device made ready before the volume exists: for a GPU, its Vulkan
 // context and the pipelines of each method and sample type prepared; for
@@ -363,6 +365,20 @@ public:
     // is not read).
     std::map<std::int64_t, Mesh> extract_labels(const VolumeView& volume, const LabelOptions& options,
                                                 ExtractInfo* info = nullptr);
+
+    // Whether extract_smoothed runs here: a Vulkan device with shaderFloat64
+    // (gpu::DeviceInfo::float64); false on "cpu" and "reference".
+    bool smooths_on_device() const;
+    // extract(volume, options, info) followed by Taubin smoothing on the
+    // grid's mesh, before the frame (vkiso/post.hpp's smooth_taubin with
+    // `smooth` and `faces`, may be null), the mesh staying on the device
+    // until it is smoothed (gpu::Extractor::extract_smoothed): the same
+    // bytes as smooth_taubin on extract()'s grid mesh, on lavapipe. Not with
+    // options.drop_degenerate or plane_offsets. Throws vkiso::Error where
+    // smooths_on_device() is false, or for a volume record() cannot take in
+    // one slab.
+    Mesh extract_smoothed(const VolumeView& volume, const ExtractOptions& options, const TaubinOptions& smooth,
+                          const GridFaces* faces, ExtractInfo* info = nullptr);
 
     const std::string& label() const;     // the device that extracts, e.g. "cpu" (ExtractInfo::device)
     const std::string& fallback() const;  // ExtractInfo::fallback

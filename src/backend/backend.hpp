@@ -74,6 +74,17 @@ public:
     virtual std::vector<Mesh> extract_labels(const VolumeView& volume, std::span<const float> values,
                                              std::span<const float> labels, bool shared_faces, Report* report) = 0;
 
+    // Whether extract_smoothed runs: a Vulkan device with shaderFloat64.
+    virtual bool smooths() const { return false; }
+    // The mesh of `volume` (validated) smoothed by Taubin's on the device,
+    // never leaving it before the read-back (gpu::Extractor::extract_smoothed):
+    // the bytes of smooth_taubin on extract()'s mesh. Throws vkiso::Error
+    // where smooths() is false, or where record() cannot take the volume in
+    // one slab.
+    virtual Mesh extract_smoothed(const VolumeView&, float, Method, const TaubinOptions&, const GridFaces*) {
+        throw Error("smoothing on the device: '" + label_ + "' is not a Vulkan device with shaderFloat64");
+    }
+
     // What the caller may want to show and the extraction did not need (a
     // pipeline cache file that was skipped).
     virtual std::vector<std::string> notes() const { return {}; }

@@ -295,7 +295,29 @@ void run_extract(const ExtractArgs& a) {
     // On the grid, as the figures below are measured; into the world after.
     VolumeView grid_view = volume;
     grid_view.frame = glm::dmat4(1.0);
-    Mesh mesh = device.extract(grid_view, options, &info);
+    // Taubin smoothing as the first step after extracting runs on a Vulkan
+    // device itself (gpu::Extractor::extract_smoothed, the same bytes), the
+    // mesh leaving the device smoothed; components before it keep it on the host.
+    PostOptions post = post_options(a, volume.frame);
+    const PostOptions asked = post;  // what the report says was done
+    const measure::Box grid_box = measure::grid_box(volume);
+    const GridFaces grid_faces{grid_box.lo, grid_box.hi};
+    Mesh mesh;
+    bool smoothed_on_device = false;
+    std::string smooth_note;
+    if (post.smooth > 0 && !post.largest && post.min_component == 0 && !post.fill_cavities && !options.drop_degenerate &&
+        device.smooths_on_device()) {
+        try {
+            mesh = device.extract_smoothed(grid_view, options, TaubinOptions{post.smooth, 0.5, 0.1, post.threads}, &grid_faces, &info);
+            smoothed_on_device = true;
+            post.smooth = 0;
+            smooth_note = "smoothed on the device (Taubin, " + std::to_string(asked.smooth) + " iterations)";
+        } catch (const Error& e) {  // a volume of more than one slab: smoothed on the host after all
+            smooth_note = std::string("smoothed on the host: ") + e.what();
+        }
+    }
+    if (!smoothed_on_device) mesh = device.extract(grid_view, options, &info);
+    if (!smooth_note.empty()) info.notes.push_back(smooth_note);
     const double extract_seconds = seconds_since(extract_start);
     if (!info.fallback.empty())
         std::fprintf(stderr, "vkiso: no usable Vulkan device (%s); falling back to cpu\n", info.fallback.c_str());
@@ -312,13 +334,11 @@ void run_extract(const ExtractArgs& a) {
 
     // After extracting (docs/postprocess.md): on the grid's mesh, whose box
     // is the grid's; components, smoothing, decimation, render-ready order.
-    const PostOptions post = post_options(a, world);
     PostInfo post_info;
-    const bool post_ran = post.any();
-    if (post_ran) {
+    const bool post_ran = asked.any();
+    if (post.any()) {
         progress->stage("after extracting");
-        const GridFaces faces{box.lo, box.hi};
-        mesh = post_process(std::move(mesh), post, &faces, &post_info);
+        mesh = post_process(std::move(mesh), post, &grid_faces, &post_info);
     }
 
     // Linear passes over the mesh with no table of its edges (volume.cpp).
@@ -396,7 +416,7 @@ void run_extract(const ExtractArgs& a) {
                             {"inside", inside_name(inside)},
                             {"notes", info.notes}};
         if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
-        if (post_ran) j["post"] = post_json(post, post_info);
+        if (post_ran) j["post"] = post_json(asked, post_info);
         if (a.quantize) {
             // The step of the 16-bit grid over the mesh's box, per axis, and
             // the most a position moves (half a step on each axis).
@@ -419,7 +439,7 @@ void run_extract(const ExtractArgs& a) {
                     a.method.c_str(), input.c_str(), grid[0], grid[1], grid[2], info.device.c_str(),
                     mesh.triangle_count(), mesh.vertex_count(), area, volumes, info.seconds,
                     a.out.empty() ? "" : " -> ", a.out.c_str());
-        if (post_ran) std::printf("%s\n", post_text(post, post_info).c_str());
+        if (post_ran) std::printf("%s\n", post_text(asked, post_info).c_str());
     }
 }
 
