@@ -217,10 +217,11 @@ VKISO_STRUCT PlaneTotals {
 #define VKISO_SMOOTH_BINDING_NEIGHBOURS 6  // uint per neighbour slot (2 per corner)
 #define VKISO_SMOOTH_BINDING_AROUND 7    // uint per triangle slot (1 per corner)
 #define VKISO_SMOOTH_BINDING_FACES 8     // uint per vertex: the grid faces it lies on (bit 2a lo, 2a + 1 hi)
-#define VKISO_SMOOTH_BINDING_POSITIONS 9  // double: two iterates of 3 per vertex, about the box's centre
+#define VKISO_SMOOTH_BINDING_POSITIONS 9  // double: four iterates of 3 per vertex, about the box's centre
 #define VKISO_SMOOTH_BINDING_PARAMS 10   // SmoothParams, written by the host
 #define VKISO_SMOOTH_BINDING_BOUNDS 11   // 8 uints: the box's lo and hi as ordered keys (3 + pad each)
-#define VKISO_SMOOTH_BINDINGS 12
+#define VKISO_SMOOTH_BINDING_FACTORS 12  // double: Taubin's lambda and mu, or the sinc filter's coefficients
+#define VKISO_SMOOTH_BINDINGS 13
 
 VKISO_STRUCT SmoothWork {
     Work scan;        // the counts' scan (its levels' counts and dispatches)
@@ -229,8 +230,8 @@ VKISO_STRUCT SmoothWork {
     uint vertex_count, triangle_count, pad0, pad1;
 };
 
-// The host's words for the passes (no doubles in a push block: shaders
-// without Float64 include this file).
+// The host's words for the passes (the doubles are in their own binding:
+// shaders without Float64 include this file).
 VKISO_STRUCT SmoothParams {
     vec4 face_lo, face_hi;  // xyz: the grid's faces, as float (GridFaces)
     uint faces;             // 1 where the grid's faces are kept, else 0
@@ -238,8 +239,10 @@ VKISO_STRUCT SmoothParams {
 };
 
 VKISO_STRUCT SmoothPass {
-    uint from;    // the iterate read (0 or 1); the other is written
-    uint factor;  // 0: lambda, 1: mu (the doubles after SmoothParams)
+    uint from;    // Taubin's STEP: the iterate read (0 or 1), the other written; STORE: the one stored
+    uint factor;  // Taubin's STEP: 0: lambda, 1: mu (in the factors binding)
+    uint term;    // SINC: the Chebyshev term j it adds (1 to the degree)
+    uint pad;
 };
 
 VKISO_STRUCT ScanPass {

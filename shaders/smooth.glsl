@@ -25,13 +25,9 @@ layout(std430, binding = VKISO_SMOOTH_BINDING_FACES) buffer Faces { uint faces[]
 layout(std430, binding = VKISO_SMOOTH_BINDING_BOUNDS) buffer Bounds { uint bounds[8]; };
 #ifdef VKISO_SMOOTH_DOUBLES
 layout(std430, binding = VKISO_SMOOTH_BINDING_POSITIONS) buffer Positions { double positions[]; };
-layout(std430, binding = VKISO_SMOOTH_BINDING_PARAMS) readonly buffer Params {
-    SmoothParams params;
-    double factors[2];  // lambda, mu
-};
-#else
-layout(std430, binding = VKISO_SMOOTH_BINDING_PARAMS) readonly buffer Params { SmoothParams params; };
+layout(std430, binding = VKISO_SMOOTH_BINDING_FACTORS) readonly buffer Factors { double factors[]; };
 #endif
+layout(std430, binding = VKISO_SMOOTH_BINDING_PARAMS) readonly buffer Params { SmoothParams params; };
 
 // This invocation's vertex or triangle, in a dispatch folded into y past
 // VKISO_MAX_GROUPS_X.
@@ -66,6 +62,17 @@ void set_iterate(uint which, uint v, dvec3 x) {
     positions[b] = x.x;
     positions[b + 1u] = x.y;
     positions[b + 2u] = x.z;
+}
+// smooth.cpp's umbrella on iterate `which` at v (x: its value there): the
+// mean of the neighbours, summed in increasing index order from 0, minus x;
+// zero for a vertex with none.
+dvec3 umbrella(uint which, uint v, dvec3 x) {
+    const uint nb = counts[v].x, n = fill[v].x;
+    if (n == 0u) return dvec3(0.0lf);
+    precise dvec3 sum = dvec3(0.0lf);
+    for (uint i = 0u; i < n; ++i) sum += iterate(which, neighbours[nb + i]);
+    precise dvec3 u = sum / double(n) - x;
+    return u;
 }
 #endif
 

@@ -426,13 +426,18 @@ public:
     // Synchronisation as record(): its commands begin with a barrier after
     // every earlier compute and transfer write on the queue (record()'s
     // included) and end with compute-shader writes of target.vertices.
-    // Working memory: about 112 bytes per vertex of the target's capacity
+    // Working memory: about 116 bytes per vertex of the target's capacity
     // and 36 per triangle, kept by the Extractor for the next call; each
     // buffer within maxStorageBufferRange (else vkiso::Error naming it). As
     // with record(), one smooth() per submission until its commands have
     // completed. Throws vkiso::Error for options out of range (as
     // smooth_taubin does) or a device without shaderFloat64.
     void smooth(VkCommandBuffer cmd, const DrawTarget& target, const TaubinOptions& options, const GridFaces* faces = nullptr);
+    // The same for windowed-sinc smoothing (vkiso::smooth_windowed_sinc, its
+    // coefficients computed on the host as the CPU computes them): a pass per
+    // term of its Chebyshev sum; its options checked as smooth_windowed_sinc
+    // checks them.
+    void smooth(VkCommandBuffer cmd, const DrawTarget& target, const SincOptions& options, const GridFaces* faces = nullptr);
 
     // The mesh in `target` after its command buffer has completed (vertices,
     // normals and indices as DrawStatus counts them; empty where it
@@ -444,6 +449,8 @@ public:
     // it), smooth(), then one read back. The bytes of
     // smooth_taubin(extract(volume, iso, method), options, faces) on lavapipe.
     Mesh extract_smoothed(const ResidentVolume& volume, float iso, Method method, const TaubinOptions& options,
+                          const GridFaces* faces = nullptr);
+    Mesh extract_smoothed(const ResidentVolume& volume, float iso, Method method, const SincOptions& options,
                           const GridFaces* faces = nullptr);
 
     // Output buffers for record(): room for `vertices` and `triangles`, with

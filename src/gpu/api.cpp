@@ -77,20 +77,38 @@ void Extractor::smooth(VkCommandBuffer cmd, const DrawTarget& target, const Taub
 }
 Mesh Extractor::read_mesh(const DrawTarget& target) { return engine_->read_mesh(target); }
 
-Mesh Extractor::extract_smoothed(const ResidentVolume& volume, float iso, Method method, const TaubinOptions& options,
-                                 const GridFaces* faces) {
-    Context& context = engine_->context();
+void Extractor::smooth(VkCommandBuffer cmd, const DrawTarget& target, const SincOptions& options, const GridFaces* faces) {
+    engine_->smooth(cmd, target, options, faces);
+}
+
+namespace {
+
+// record() into buffers sized to the mesh, smooth, read back.
+template <class Options>
+Mesh extract_then_smooth(Extractor& extractor, Context& context, const ResidentVolume& volume, float iso, Method method,
+                         const Options& options, const GridFaces* faces) {
     // A first recording into the smallest buffers counts the mesh (its status
     // says what it needs); the second writes it into buffers of that size.
-    DrawBuffers probe = allocate(1, 1, 0);
-    context.submit_and_wait([&](VkCommandBuffer cmd) { record(cmd, volume, iso, method, probe.target()); });
-    const DrawStatus need = read_status(probe.target());
-    DrawBuffers out = allocate(need.vertices, need.triangles, 0);
+    DrawBuffers probe = extractor.allocate(1, 1, 0);
+    context.submit_and_wait([&](VkCommandBuffer cmd) { extractor.record(cmd, volume, iso, method, probe.target()); });
+    const DrawStatus need = extractor.read_status(probe.target());
+    DrawBuffers out = extractor.allocate(need.vertices, need.triangles, 0);
     context.submit_and_wait([&](VkCommandBuffer cmd) {
-        record(cmd, volume, iso, method, out.target());
-        smooth(cmd, out.target(), options, faces);
+        extractor.record(cmd, volume, iso, method, out.target());
+        extractor.smooth(cmd, out.target(), options, faces);
     });
-    return read_mesh(out.target());
+    return extractor.read_mesh(out.target());
+}
+
+}  // namespace
+
+Mesh Extractor::extract_smoothed(const ResidentVolume& volume, float iso, Method method, const TaubinOptions& options,
+                                 const GridFaces* faces) {
+    return extract_then_smooth(*this, engine_->context(), volume, iso, method, options, faces);
+}
+Mesh Extractor::extract_smoothed(const ResidentVolume& volume, float iso, Method method, const SincOptions& options,
+                                 const GridFaces* faces) {
+    return extract_then_smooth(*this, engine_->context(), volume, iso, method, options, faces);
 }
 
 DrawBuffers Extractor::allocate(std::uint64_t vertices, std::uint64_t triangles, VkBufferUsageFlags usage) {

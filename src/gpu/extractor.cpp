@@ -1106,12 +1106,25 @@ DrawStatus Engine::read_status(const BufferRange& status) {
     return s;
 }
 
+namespace {
+
+template <class Options>
+void smooth_with(Context& context, const PipelineCache& cache, std::unique_ptr<Smoother>& smoother, VkCommandBuffer cmd,
+                 const DrawTarget& target, const Options& options, const GridFaces* faces) {
+    check_range(context, target.vertices, "vertices", 6 * sizeof(float));
+    check_range(context, target.indices, "indices", 3 * sizeof(std::uint32_t));
+    check_range(context, target.status, "status", sizeof(DrawStatus));
+    if (!smoother) smoother = std::make_unique<Smoother>(context, cache);
+    smoother->record(cmd, target, options, faces);
+}
+
+}  // namespace
+
 void Engine::smooth(VkCommandBuffer cmd, const DrawTarget& target, const TaubinOptions& options, const GridFaces* faces) {
-    check_range(context_, target.vertices, "vertices", 6 * sizeof(float));
-    check_range(context_, target.indices, "indices", 3 * sizeof(std::uint32_t));
-    check_range(context_, target.status, "status", sizeof(DrawStatus));
-    if (!smoother_) smoother_ = std::make_unique<Smoother>(context_, *cache_);
-    smoother_->record(cmd, target, options, faces);
+    smooth_with(context_, *cache_, smoother_, cmd, target, options, faces);
+}
+void Engine::smooth(VkCommandBuffer cmd, const DrawTarget& target, const SincOptions& options, const GridFaces* faces) {
+    smooth_with(context_, *cache_, smoother_, cmd, target, options, faces);
 }
 
 Mesh Engine::read_mesh(const DrawTarget& target) {

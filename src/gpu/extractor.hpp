@@ -81,6 +81,7 @@ public:
     DrawStatus read_status(const BufferRange& status);
     // SMOOTH (smooth.hpp) after record(), its Smoother made on first use.
     void smooth(VkCommandBuffer cmd, const DrawTarget& target, const TaubinOptions& options, const GridFaces* faces);
+    void smooth(VkCommandBuffer cmd, const DrawTarget& target, const SincOptions& options, const GridFaces* faces);
     // A target's mesh copied back to the host (submits and waits).
     Mesh read_mesh(const DrawTarget& target);
 
