@@ -147,14 +147,28 @@ Mesh Device::extract(const ResidentVolume& volume, const ExtractOptions& options
 
 bool Device::smooths_on_device() const { return state_->backend->smooths(); }
 
-Mesh Device::extract_smoothed(const VolumeView& volume, const ExtractOptions& options, const TaubinOptions& smooth,
-                              const GridFaces* faces, ExtractInfo* info) {
+namespace {
+
+template <class State, class Smooth>
+Mesh extract_and_smooth(State& s, const VolumeView& volume, const ExtractOptions& options, const Smooth& smooth,
+                        const GridFaces* faces, ExtractInfo* info) {
     check_request(volume, options);
     if (options.drop_degenerate || options.plane_offsets)
         throw Error("extract_smoothed: not with drop_degenerate or plane_offsets");
-    return timed_extraction(*state_, volume, options, info, [&](backend::Report*, std::vector<PlaneOffset>*) {
-        return state_->backend->extract_smoothed(volume, options.iso, options.method, smooth, faces);
+    return timed_extraction(s, volume, options, info, [&](backend::Report*, std::vector<PlaneOffset>*) {
+        return s.backend->extract_smoothed(volume, options.iso, options.method, smooth, faces);
     });
+}
+
+}  // namespace
+
+Mesh Device::extract_smoothed(const VolumeView& volume, const ExtractOptions& options, const TaubinOptions& smooth,
+                              const GridFaces* faces, ExtractInfo* info) {
+    return extract_and_smooth(*state_, volume, options, smooth, faces, info);
+}
+Mesh Device::extract_smoothed(const VolumeView& volume, const ExtractOptions& options, const SincOptions& smooth,
+                              const GridFaces* faces, ExtractInfo* info) {
+    return extract_and_smooth(*state_, volume, options, smooth, faces, info);
 }
 
 std::map<std::int64_t, Mesh> Device::extract_labels(const VolumeView& volume, const LabelOptions& options, ExtractInfo* info) {

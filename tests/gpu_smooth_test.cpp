@@ -1,9 +1,12 @@
 // Smoothing on the device (issue 30, gpu::Extractor::smooth): on lavapipe,
-// Taubin smoothing of a mesh that never leaves the device gives the bytes of
-// vkiso::smooth_taubin on the host's copy of the same mesh (the sampled
-// sphere, the sombrero cut by the grid's faces, ch2), recorded into the
-// caller's command buffer or through the resident path, with the
-// validation layer, synchronization validation included, silent.
+// Taubin and windowed-sinc smoothing of a mesh that never leaves the device
+// give the bytes of vkiso::smooth_taubin and smooth_windowed_sinc on the
+// host's copy of the same mesh (the sampled sphere, the sombrero cut by the
+// grid's faces, ch2), recorded into the caller's command buffer or through
+// the resident path, with the validation layer, synchronization validation
+// included, silent; and vkiso extract --device lavapipe --smooth N writes
+// --device cpu's file.
+#include "cli_runner.hpp"
 #include "gpu_test_env.hpp"
 #include "mesh_checks.hpp"
 
@@ -16,6 +19,8 @@
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -37,6 +42,11 @@ protected:
     Mesh cpu_smoothed(const gpu::ResidentVolume& resident, float iso, Method m, const TaubinOptions& o, const GridFaces* faces) {
         Mesh mesh = extractor_->extract(resident, iso, m);
         smooth_taubin(mesh, o, faces);
+        return mesh;
+    }
+    Mesh cpu_smoothed(const gpu::ResidentVolume& resident, float iso, Method m, const SincOptions& o, const GridFaces* faces) {
+        Mesh mesh = extractor_->extract(resident, iso, m);
+        smooth_windowed_sinc(mesh, o, faces);
         return mesh;
     }
     std::unique_ptr<gpu::Context> context_;
@@ -87,6 +97,35 @@ TEST_F(LavapipeSmooth, TaubinOnTheDeviceGivesTheCpusBytesOnCh2) {
                                  cpu_smoothed(resident, 49.5f, Method::mc, o, &faces)));
 }
 
+TEST_F(LavapipeSmooth, WindowedSincOnTheDeviceGivesTheCpusBytes) {
+    const Volume sphere = objects::sample_object(objects::parse_object("sphere"), {64, 64, 64});
+    const Volume sombrero = objects::sample_object(objects::parse_object("sombrero"), {40, 40, 40});
+    for (const Volume* v : {&sphere, &sombrero}) {
+        const gpu::ResidentVolume resident = extractor_->upload(*v);
+        const GridFaces faces = grid_faces(*v);
+        for (const Method m : {Method::mc, Method::mt6}) {
+            for (const SincOptions o : {SincOptions{1}, SincOptions{2}, SincOptions{20}, SincOptions{9, 0.3}}) {
+                const Mesh gpu = extractor_->extract_smoothed(resident, 0.0f, m, o, &faces);
+                ASSERT_GT(gpu.triangle_count(), 0u);
+                EXPECT_TRUE(test::same_bytes(gpu, cpu_smoothed(resident, 0.0f, m, o, &faces)))
+                    << (v == &sphere ? "sphere " : "sombrero ") << method_name(m) << ", " << o.iterations << " iterations, pass band "
+                    << o.pass_band;
+            }
+        }
+    }
+}
+
+TEST_F(LavapipeSmooth, WindowedSincOnTheDeviceGivesTheCpusBytesOnCh2) {
+    const std::filesystem::path ch2 = "/usr/share/mricron/templates/ch2.nii.gz";
+    if (!std::filesystem::exists(ch2)) GTEST_SKIP() << ch2 << " is not installed";
+    const Volume v = io::read_volume(ch2);
+    const gpu::ResidentVolume resident = extractor_->upload(v);
+    const GridFaces faces = grid_faces(v);
+    const SincOptions o{20};
+    EXPECT_TRUE(test::same_bytes(extractor_->extract_smoothed(resident, 49.5f, Method::mc, o, &faces),
+                                 cpu_smoothed(resident, 49.5f, Method::mc, o, &faces)));
+}
+
 // record() and smooth() into the caller's command buffer, into buffers it
 // drew from: the resident path's mesh, the draw command unchanged.
 TEST_F(LavapipeSmooth, RecordedSmoothingGivesTheResidentPathsBuffers) {
@@ -110,6 +149,15 @@ TEST_F(LavapipeSmooth, RecordedSmoothingGivesTheResidentPathsBuffers) {
     EXPECT_EQ(s.overflow, 0u);
     EXPECT_EQ(s.vertices, expected.vertex_count());
     EXPECT_EQ(s.triangles, expected.triangle_count());
+
+    // Windowed sinc into the same buffers, after Taubin's in the frame before.
+    const SincOptions sinc{6};
+    const Mesh expected_sinc = extractor_->extract_smoothed(resident, 0.0f, Method::mc, sinc, &faces);
+    context_->submit_and_wait([&](VkCommandBuffer cmd) {
+        extractor_->record(cmd, resident, 0.0f, Method::mc, out.target());
+        extractor_->smooth(cmd, out.target(), sinc, &faces);
+    });
+    EXPECT_TRUE(test::same_bytes(extractor_->read_mesh(out.target()), expected_sinc));
 }
 
 // A mesh that overflowed its target is left as record() left it, and options
@@ -122,12 +170,36 @@ TEST_F(LavapipeSmooth, AnOverflowedTargetIsLeftAloneAndBadOptionsAreErrors) {
                  Error);
     EXPECT_THROW(context_->submit_and_wait([&](VkCommandBuffer cmd) { extractor_->smooth(cmd, small.target(), TaubinOptions{3, 0.5, 2.5}); }),
                  Error);
+    EXPECT_THROW(context_->submit_and_wait([&](VkCommandBuffer cmd) { extractor_->smooth(cmd, small.target(), SincOptions{3, 2.0}); }),
+                 Error);
     context_->submit_and_wait([&](VkCommandBuffer cmd) {
         extractor_->record(cmd, resident, 0.0f, Method::mc, small.target());
         extractor_->smooth(cmd, small.target(), TaubinOptions{4});
     });
     EXPECT_EQ(extractor_->read_status(small.target()).overflow, 1u);
     EXPECT_TRUE(extractor_->read_mesh(small.target()).positions.empty());
+}
+
+// The command line: with smoothing the first step after extracting, a
+// Vulkan device smooths on the device (its --json says so) and writes the
+// file --device cpu writes, with decimation after it on the host too.
+TEST(LavapipeSmoothCli, SmoothingOnTheDeviceWritesTheCpusFile) {
+    const auto dir = test::scratch_dir("gpu-smooth-cli");
+    auto bytes = [](const std::filesystem::path& p) {
+        std::ifstream f(p, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(f), {});
+    };
+    for (const char* steps : {"--smooth 10", "--smooth-sinc 12:0.2 --decimate 0.5"}) {
+        for (const char* device : {"cpu", "lavapipe"}) {
+            const test::CliResult r = test::run_cli(std::string("extract --object noisedsph --method mt6 -q --json --device ") + device +
+                                                    " " + steps + " -o " + (dir / (std::string(device) + ".ply")).string());
+            ASSERT_EQ(r.exit_code, 0) << r.err;
+            const bool on_device = r.out.find("smoothed on the device") != std::string::npos;
+            EXPECT_EQ(on_device, std::string(device) == "lavapipe") << device << " " << steps << ": " << r.out;
+        }
+        EXPECT_EQ(bytes(dir / "cpu.ply"), bytes(dir / "lavapipe.ply")) << steps;
+        EXPECT_GT(bytes(dir / "cpu.ply").size(), 1000u);
+    }
 }
 
 }  // namespace

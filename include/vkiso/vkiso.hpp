@@ -328,6 +328,7 @@ private:
 
 struct LabelOptions;
 struct TaubinOptions;  // vkiso/post.hpp
+struct SincOptions;
 struct GridFaces;
 
 // A device made ready before the volume exists: for a GPU, its Vulkan
@@ -378,6 +379,9 @@ public:
     // smooths_on_device() is false, or for a volume record() cannot take in
     // one slab.
     Mesh extract_smoothed(const VolumeView& volume, const ExtractOptions& options, const TaubinOptions& smooth,
+                          const GridFaces* faces, ExtractInfo* info = nullptr);
+    // The same with windowed-sinc smoothing (smooth_windowed_sinc's bytes).
+    Mesh extract_smoothed(const VolumeView& volume, const ExtractOptions& options, const SincOptions& smooth,
                           const GridFaces* faces, ExtractInfo* info = nullptr);
 
     const std::string& label() const;     // the device that extracts, e.g. "cpu" (ExtractInfo::device)

@@ -187,6 +187,12 @@ public:
         const gpu::ResidentVolume resident = extractor_->upload(volume);
         return extractor_->extract_smoothed(resident, iso, method, options, faces);
     }
+    Mesh extract_smoothed(const VolumeView& volume, float iso, Method method, const SincOptions& options,
+                          const GridFaces* faces) override {
+        if (!smooths()) return Backend::extract_smoothed(volume, iso, method, options, faces);
+        const gpu::ResidentVolume resident = extractor_->upload(volume);
+        return extractor_->extract_smoothed(resident, iso, method, options, faces);
+    }
     std::unique_ptr<Resident> upload(const VolumeView& volume, bool) override {
         return std::make_unique<GpuResident>(volume, extractor_->upload(volume), extractor_.get());
     }

@@ -84,6 +84,10 @@ public:
     virtual Mesh extract_smoothed(const VolumeView&, float, Method, const TaubinOptions&, const GridFaces*) {
         throw Error("smoothing on the device: '" + label_ + "' is not a Vulkan device with shaderFloat64");
     }
+    // The same with windowed-sinc smoothing (smooth_windowed_sinc's bytes).
+    virtual Mesh extract_smoothed(const VolumeView&, float, Method, const SincOptions&, const GridFaces*) {
+        throw Error("smoothing on the device: '" + label_ + "' is not a Vulkan device with shaderFloat64");
+    }
 
     // What the caller may want to show and the extraction did not need (a
     // pipeline cache file that was skipped).

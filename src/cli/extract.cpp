@@ -305,13 +305,19 @@ void run_extract(const ExtractArgs& a) {
     Mesh mesh;
     bool smoothed_on_device = false;
     std::string smooth_note;
-    if (post.smooth > 0 && !post.largest && post.min_component == 0 && !post.fill_cavities && !options.drop_degenerate &&
-        device.smooths_on_device()) {
+    if ((post.smooth > 0 || post.smooth_sinc > 0) && !post.largest && post.min_component == 0 && !post.fill_cavities &&
+        !options.drop_degenerate && device.smooths_on_device()) {
         try {
-            mesh = device.extract_smoothed(grid_view, options, TaubinOptions{post.smooth, 0.5, 0.1, post.threads}, &grid_faces, &info);
+            // post_process's options for each (src/post/post.cpp).
+            if (post.smooth > 0)
+                mesh = device.extract_smoothed(grid_view, options, TaubinOptions{post.smooth, 0.5, 0.1, post.threads}, &grid_faces, &info);
+            else
+                mesh = device.extract_smoothed(grid_view, options, SincOptions{post.smooth_sinc, post.sinc_pass_band, post.threads},
+                                               &grid_faces, &info);
             smoothed_on_device = true;
-            post.smooth = 0;
-            smooth_note = "smoothed on the device (Taubin, " + std::to_string(asked.smooth) + " iterations)";
+            smooth_note = post.smooth > 0 ? "smoothed on the device (Taubin, " + std::to_string(post.smooth) + " iterations)"
+                                          : "smoothed on the device (windowed sinc, " + std::to_string(post.smooth_sinc) + " iterations)";
+            post.smooth = post.smooth_sinc = 0;
         } catch (const Error& e) {  // a volume of more than one slab: smoothed on the host after all
             smooth_note = std::string("smoothed on the host: ") + e.what();
         }
