@@ -6,6 +6,7 @@
 #include "gpu_test_env.hpp"
 
 #include <vkiso/gpu.hpp>
+#include <vkiso/post.hpp>
 
 #include <gpu/testing.hpp>  // set_binding_limit, as a device of smaller bindings
 #include <objects/objects.hpp>
@@ -335,6 +336,21 @@ TEST_F(CallerDevice, RecordRefusesWhatItCannotDoWithAClearError) {
     gpu::ResidentVolume moved = std::move(resident);
     EXPECT_NE(message(good, resident).find("resident volume: empty"), std::string::npos);
     EXPECT_EQ(message(good, moved), "");
+}
+
+// The application created its device without shaderFloat64 (and said so,
+// by AdoptedDevice's default): smoothing on it is refused, naming the
+// feature, before anything is recorded.
+TEST_F(CallerDevice, SmoothingOnADeviceWithoutShaderFloat64IsRefusedNamingIt) {
+    EXPECT_FALSE(context_->info().float64);
+    gpu::DrawBuffers out = extractor_->allocate(100, 100, 0);
+    std::string message;
+    try {
+        context_->submit_and_wait([&](VkCommandBuffer cmd) { extractor_->smooth(cmd, out.target(), TaubinOptions{3}); });
+    } catch (const Error& e) {
+        message = e.what();
+    }
+    EXPECT_NE(message.find("shaderFloat64"), std::string::npos) << message;
 }
 
 }  // namespace

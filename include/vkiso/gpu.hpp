@@ -65,8 +65,9 @@ struct DeviceInfo {
     // intermediate is denormal. Topology never depends on it (core/denormal.hpp).
     bool denorm_preserve = false;
     // shaderFloat64, which Extractor::smooth needs (it computes in double, as
-    // the CPU does). vkiso enables it on the devices it makes; an adopted
-    // device must have been created with it enabled.
+    // the CPU does): offered by the device (list_devices), and in a Context's
+    // info() also enabled on it. vkiso enables it on the devices it makes
+    // where offered; an adopted device says so in AdoptedDevice::shader_float64.
     bool float64 = false;
 };
 
@@ -113,6 +114,10 @@ struct AdoptedDevice {
     VkDevice device = VK_NULL_HANDLE;
     std::uint32_t queue_family = 0;
     VkQueue queue = VK_NULL_HANDLE;
+    // Whether `device` was created with VkPhysicalDeviceFeatures::shaderFloat64
+    // enabled: Extractor::smooth needs it, and vkiso cannot ask a device what
+    // it was created with (false: smooth() throws, naming the feature).
+    bool shader_float64 = false;
 };
 
 class Context {

@@ -283,6 +283,7 @@ Context::Context(const AdoptedDevice& adopted) : owns_(false) {
         throw Error("adopted device: queue family " + std::to_string(queue_family_) + " has no VK_QUEUE_COMPUTE_BIT");
     info_ = describe(physical_, 0);
     if (!info_.usable) throw Error("adopted device '" + info_.name + "' is not usable: " + info_.why_unusable);
+    info_.float64 = info_.float64 && adopted.shader_float64;  // offered, and enabled by the application
     read_device_properties();
     try {
         create_command_pool();

@@ -1114,6 +1114,9 @@ void smooth_with(Context& context, const PipelineCache& cache, std::unique_ptr<S
     check_range(context, target.vertices, "vertices", 6 * sizeof(float));
     check_range(context, target.indices, "indices", 3 * sizeof(std::uint32_t));
     check_range(context, target.status, "status", sizeof(DrawStatus));
+    // Before its pipelines exist: a shader module that declares Float64 is
+    // invalid on a device without the feature.
+    Smoother::check_device(context);
     if (!smoother) smoother = std::make_unique<Smoother>(context, cache);
     smoother->record(cmd, target, options, faces);
 }

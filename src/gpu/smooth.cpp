@@ -74,10 +74,16 @@ void Smoother::ensure(std::uint64_t vertices, std::uint64_t triangles) {
     b.set(VKISO_SMOOTH_BINDING_BOUNDS, bounds_box_);
 }
 
+void Smoother::check_device(const Context& context) {
+    if (!context.info().float64)
+        throw Error("smooth: device '" + context.info().name +
+                    "' has no shaderFloat64 enabled (the GPU's smoothing computes in double; an adopted device says "
+                    "so in AdoptedDevice::shader_float64)");
+}
+
 void Smoother::check(VkCommandBuffer cmd, const DrawTarget& target) const {
     if (!cmd) throw Error("smooth: no command buffer");
-    if (!context_.info().float64)
-        throw Error("smooth: device '" + context_.info().name + "' has no shaderFloat64 (the GPU's smoothing computes in double)");
+    check_device(context_);
     for (const auto& [r, name] : {std::pair{&target.vertices, "vertices"}, std::pair{&target.indices, "indices"},
                                   std::pair{&target.status, "status"}})
         if (!r->buffer) throw Error(std::string("smooth: draw target: ") + name + " has no buffer");

@@ -31,6 +31,9 @@ namespace vkiso::gpu {
 
 class Smoother {
 public:
+    // Throws vkiso::Error where the context's device has no shaderFloat64
+    // enabled (DeviceInfo::float64): call before making a Smoother.
+    static void check_device(const Context& context);
     Smoother(Context& context, const PipelineCache& cache);
     void record(VkCommandBuffer cmd, const DrawTarget& target, const TaubinOptions& options, const GridFaces* faces);
     void record(VkCommandBuffer cmd, const DrawTarget& target, const SincOptions& options, const GridFaces* faces);
