@@ -63,6 +63,27 @@ for obj, grid in cases:
             if not (same and close):
                 failures.append(f"{obj} {m} {reads}")
 
+# Smoothing on the device (docs/postprocess.md, On the GPU): the same
+# topology as the CPU's, a note that it ran on the device, and whether the
+# file is the CPU's bytes (lavapipe's is; a GPU whose double division or
+# sqrt is not correctly rounded may differ in the last bits).
+for obj, grid in (("sphere", "64"), ("sombrero", "40")):
+    for steps in (["--smooth", "10"], ["--smooth-sinc", "20"]):
+        files = {}
+        for device in ("cpu", device_under_test):
+            path = f"{out}/smooth-{obj}-{steps[0][2:]}-{device.replace(':', '_')}.ply"
+            r = extract(device, "--object", obj, "--grid", grid, *steps, "-o", path)
+            files[device] = (r, open(path, "rb").read())
+        (c, cb), (g, gb) = files["cpu"], files[device_under_test]
+        on_device = any("smoothed on the device" in n for n in g.get("notes", []))
+        same = g["triangles"] == c["triangles"] and g["vertices"] == c["vertices"]
+        close = abs(g["area"] - c["area"]) <= 1e-5 * max(1.0, c["area"])
+        ok = same and close and on_device
+        print(f"{'ok  ' if ok else 'FAIL'} smoothing {obj} {' '.join(steps)}: on the device {on_device}, "
+              f"{'the same bytes' if gb == cb else 'bytes differ'}, area {g['area']:.6f} vs {c['area']:.6f}")
+        if not ok:
+            failures.append(f"smoothing {obj} {steps[0]}")
+
 # Speed: a sparse 1024^3 f32 field (the sphere, r = 25: 4 GiB of samples
 # read once by RANGES) and the dense one of 512^3, cold and warm.
 def timed(device, obj, grid, method="mc", texels=None):
