@@ -7,9 +7,11 @@
 //
 // Requirements of a device: Vulkan 1.2, a queue family with compute, and
 // subgroup arithmetic in compute shaders (VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
-// no device feature or extension needs enabling. Where vkiso makes the
-// device itself it enables VK_EXT_external_memory_host when offered, to read
-// the caller's samples in place on unified-memory devices. The limits vkiso
+// no device feature or extension needs enabling for extraction (smoothing on
+// the device, Extractor::smooth, needs shaderFloat64). Where vkiso makes the
+// device itself it enables VK_EXT_external_memory_host and shaderFloat64
+// when offered, the former to read the caller's samples in place on
+// unified-memory devices. The limits vkiso
 // relies on are read from the device, never assumed; adopting a device that
 // lacks one throws vkiso::Error naming it.
 //
