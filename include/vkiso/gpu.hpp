@@ -7,9 +7,11 @@
 //
 // Requirements of a device: Vulkan 1.2, a queue family with compute, and
 // subgroup arithmetic in compute shaders (VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
-// no device feature or extension needs enabling. Where vkiso makes the
-// device itself it enables VK_EXT_external_memory_host when offered, to read
-// the caller's samples in place on unified-memory devices. The limits vkiso
+// no device feature or extension needs enabling for extraction (smoothing on
+// the device, Extractor::smooth, needs shaderFloat64). Where vkiso makes the
+// device itself it enables VK_EXT_external_memory_host and shaderFloat64
+// when offered, the former to read the caller's samples in place on
+// unified-memory devices. The limits vkiso
 // relies on are read from the device, never assumed; adopting a device that
 // lacks one throws vkiso::Error naming it.
 //
@@ -17,6 +19,7 @@
 // every VkResult is checked.
 #pragma once
 
+#include <vkiso/post.hpp>  // TaubinOptions, GridFaces (the structs only: vkiso does not link vkiso_post)
 #include <vkiso/vkiso.hpp>
 
 #include <vulkan/vulkan.h>
@@ -63,6 +66,11 @@ struct DeviceInfo {
     // positions and normals match the reference bit for bit even where an
     // intermediate is denormal. Topology never depends on it (core/denormal.hpp).
     bool denorm_preserve = false;
+    // shaderFloat64, which Extractor::smooth needs (it computes in double, as
+    // the CPU does): offered by the device (list_devices), and in a Context's
+    // info() also enabled on it. vkiso enables it on the devices it makes
+    // where offered; an adopted device says so in AdoptedDevice::shader_float64.
+    bool float64 = false;
 };
 
 // How a buffer's memory is used, which decides its memory type.
@@ -108,6 +116,10 @@ struct AdoptedDevice {
     VkDevice device = VK_NULL_HANDLE;
     std::uint32_t queue_family = 0;
     VkQueue queue = VK_NULL_HANDLE;
+    // Whether `device` was created with VkPhysicalDeviceFeatures::shaderFloat64
+    // enabled: Extractor::smooth needs it, and vkiso cannot ask a device what
+    // it was created with (false: smooth() throws, naming the feature).
+    bool shader_float64 = false;
 };
 
 class Context {
@@ -406,6 +418,47 @@ public:
     // up to hundreds of millions of samples on a desktop GPU); a larger one
     // throws vkiso::Error naming the limit, and extract() slabs it instead.
     void record(VkCommandBuffer cmd, const ResidentVolume& volume, float iso, Method method, const DrawTarget& target);
+
+    // Records Taubin smoothing (vkiso::smooth_taubin, the same options and
+    // grid faces, may be null) of the mesh that record() wrote into `target`
+    // into `cmd`, after it: the positions smoothed in place, the normals
+    // recomputed, the indices and draw command unchanged. The mesh never
+    // leaves the device: its counts are read from target.status on the
+    // device, and a mesh that overflowed is left as it is. On lavapipe the
+    // bytes are smooth_taubin's on the host's copy of the same mesh; other
+    // devices compute the same operations in the same order in double
+    // (shaderFloat64 is required: DeviceInfo::float64), equal wherever their
+    // double division and square root round correctly.
+    //
+    // Synchronisation as record(): its commands begin with a barrier after
+    // every earlier compute and transfer write on the queue (record()'s
+    // included) and end with compute-shader writes of target.vertices.
+    // Working memory: about 116 bytes per vertex of the target's capacity
+    // and 36 per triangle, kept by the Extractor for the next call; each
+    // buffer within maxStorageBufferRange (else vkiso::Error naming it). As
+    // with record(), one smooth() per submission until its commands have
+    // completed. Throws vkiso::Error for options out of range (as
+    // smooth_taubin does) or a device without shaderFloat64.
+    void smooth(VkCommandBuffer cmd, const DrawTarget& target, const TaubinOptions& options, const GridFaces* faces = nullptr);
+    // The same for windowed-sinc smoothing (vkiso::smooth_windowed_sinc, its
+    // coefficients computed on the host as the CPU computes them): a pass per
+    // term of its Chebyshev sum; its options checked as smooth_windowed_sinc
+    // checks them.
+    void smooth(VkCommandBuffer cmd, const DrawTarget& target, const SincOptions& options, const GridFaces* faces = nullptr);
+
+    // The mesh in `target` after its command buffer has completed (vertices,
+    // normals and indices as DrawStatus counts them; empty where it
+    // overflowed): copied back through a staging buffer (submits and waits).
+    Mesh read_mesh(const DrawTarget& target);
+
+    // The resident path's mesh smoothed on the device: record() into
+    // buffers of the extractor's sized to the mesh (a first recording counts
+    // it), smooth(), then one read back. The bytes of
+    // smooth_taubin(extract(volume, iso, method), options, faces) on lavapipe.
+    Mesh extract_smoothed(const ResidentVolume& volume, float iso, Method method, const TaubinOptions& options,
+                          const GridFaces* faces = nullptr);
+    Mesh extract_smoothed(const ResidentVolume& volume, float iso, Method method, const SincOptions& options,
+                          const GridFaces* faces = nullptr);
 
     // Output buffers for record(): room for `vertices` and `triangles`, with
     // `usage` added to what record() needs (e.g. VERTEX_BUFFER | INDEX_BUFFER

@@ -72,6 +72,44 @@ void Extractor::record(VkCommandBuffer cmd, const ResidentVolume& volume, float 
     engine_->record(cmd, volume, iso, method, target);
 }
 DrawStatus Extractor::read_status(const DrawTarget& target) { return engine_->read_status(target.status); }
+void Extractor::smooth(VkCommandBuffer cmd, const DrawTarget& target, const TaubinOptions& options, const GridFaces* faces) {
+    engine_->smooth(cmd, target, options, faces);
+}
+Mesh Extractor::read_mesh(const DrawTarget& target) { return engine_->read_mesh(target); }
+
+void Extractor::smooth(VkCommandBuffer cmd, const DrawTarget& target, const SincOptions& options, const GridFaces* faces) {
+    engine_->smooth(cmd, target, options, faces);
+}
+
+namespace {
+
+// record() into buffers sized to the mesh, smooth, read back.
+template <class Options>
+Mesh extract_then_smooth(Extractor& extractor, Context& context, const ResidentVolume& volume, float iso, Method method,
+                         const Options& options, const GridFaces* faces) {
+    // A first recording into the smallest buffers counts the mesh (its status
+    // says what it needs); the second writes it into buffers of that size.
+    DrawBuffers probe = extractor.allocate(1, 1, 0);
+    context.submit_and_wait([&](VkCommandBuffer cmd) { extractor.record(cmd, volume, iso, method, probe.target()); });
+    const DrawStatus need = extractor.read_status(probe.target());
+    DrawBuffers out = extractor.allocate(need.vertices, need.triangles, 0);
+    context.submit_and_wait([&](VkCommandBuffer cmd) {
+        extractor.record(cmd, volume, iso, method, out.target());
+        extractor.smooth(cmd, out.target(), options, faces);
+    });
+    return extractor.read_mesh(out.target());
+}
+
+}  // namespace
+
+Mesh Extractor::extract_smoothed(const ResidentVolume& volume, float iso, Method method, const TaubinOptions& options,
+                                 const GridFaces* faces) {
+    return extract_then_smooth(*this, engine_->context(), volume, iso, method, options, faces);
+}
+Mesh Extractor::extract_smoothed(const ResidentVolume& volume, float iso, Method method, const SincOptions& options,
+                                 const GridFaces* faces) {
+    return extract_then_smooth(*this, engine_->context(), volume, iso, method, options, faces);
+}
 
 DrawBuffers Extractor::allocate(std::uint64_t vertices, std::uint64_t triangles, VkBufferUsageFlags usage) {
     Context& context = engine_->context();

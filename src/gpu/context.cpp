@@ -152,6 +152,9 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index) {
     info.max_storage_buffer_range = p.limits.maxStorageBufferRange;
     info.max_memory_allocation_size = m3.maxMemoryAllocationSize;
     info.denorm_preserve = fc.shaderDenormPreserveFloat32 == VK_TRUE;
+    VkPhysicalDeviceFeatures features{};
+    vkGetPhysicalDeviceFeatures(pd, &features);
+    info.float64 = features.shaderFloat64 == VK_TRUE;
     VkPhysicalDeviceMemoryProperties mem;
     vkGetPhysicalDeviceMemoryProperties(pd, &mem);
     for (std::uint32_t h = 0; h < mem.memoryHeapCount; ++h)
@@ -280,6 +283,7 @@ Context::Context(const AdoptedDevice& adopted) : owns_(false) {
         throw Error("adopted device: queue family " + std::to_string(queue_family_) + " has no VK_QUEUE_COMPUTE_BIT");
     info_ = describe(physical_, 0);
     if (!info_.usable) throw Error("adopted device '" + info_.name + "' is not usable: " + info_.why_unusable);
+    info_.float64 = info_.float64 && adopted.shader_float64;  // offered, and enabled by the application
     read_device_properties();
     try {
         create_command_pool();
@@ -322,6 +326,12 @@ void Context::create_device(bool graphics) {
     dci.pQueueCreateInfos = &qci;
     dci.enabledExtensionCount = std::uint32_t(extensions.size());
     dci.ppEnabledExtensionNames = extensions.data();
+    // shaderFloat64 where offered: the GPU's smoothing computes in double,
+    // as the CPU's does (src/gpu/smooth.cpp).
+    VkPhysicalDeviceFeatures offered{}, enabled{};
+    vkGetPhysicalDeviceFeatures(physical_, &offered);
+    enabled.shaderFloat64 = offered.shaderFloat64;
+    dci.pEnabledFeatures = &enabled;
     VKISO_VK_CHECK(vkCreateDevice(physical_, &dci, nullptr, &device_));
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
     read_device_properties();
