@@ -209,4 +209,94 @@ std::string inflate(std::string_view compressed, std::size_t limit, const std::s
     return out;
 }
 
+struct InflateReader::Impl {
+    z_stream z{};
+    int fd = -1;
+    std::vector<unsigned char> in = std::vector<unsigned char>(std::size_t(1) << 20);
+    std::size_t in_pos = 0, in_end = 0;  // the unread compressed bytes are in[in_pos, in_end)
+    bool file_end = false, stream_end = false, done = false;
+    ~Impl() {
+        inflateEnd(&z);
+        if (fd >= 0) ::close(fd);
+    }
+};
+
+InflateReader::InflateReader(const std::filesystem::path& path, std::string name)
+    : impl_(std::make_unique<Impl>()), name_(std::move(name)) {
+    require_regular_file(path);
+    impl_->fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (impl_->fd < 0) throw Error("cannot read '" + path.string() + "': " + std::strerror(errno));
+    // 15 + 32: a zlib or a gzip header, detected from the stream itself.
+    if (inflateInit2(&impl_->z, 15 + 32) != Z_OK) throw Error(name_ + ": cannot start zlib");
+#if defined(POSIX_FADV_SEQUENTIAL)
+    (void)::posix_fadvise(impl_->fd, 0, 0, POSIX_FADV_SEQUENTIAL);
+#endif
+}
+
+InflateReader::~InflateReader() = default;
+
+bool InflateReader::refill() {
+    Impl& s = *impl_;
+    if (s.in_pos < s.in_end) {
+        std::memmove(s.in.data(), s.in.data() + s.in_pos, s.in_end - s.in_pos);
+        s.in_end -= s.in_pos;
+    } else {
+        s.in_end = 0;
+    }
+    s.in_pos = 0;
+    if (s.file_end) return false;
+    for (;;) {
+        const ssize_t n = ::read(s.fd, s.in.data() + s.in_end, s.in.size() - s.in_end);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw Error(name_ + ": cannot read: " + std::strerror(errno));
+        if (n == 0) s.file_end = true;
+        s.in_end += std::size_t(n);
+        return n > 0;
+    }
+}
+
+std::size_t InflateReader::read(void* dest, std::size_t size) {
+    Impl& s = *impl_;
+    std::vector<unsigned char> sink(dest ? 0 : std::min<std::size_t>(size, std::size_t(1) << 18));
+    std::size_t got_total = 0;
+    while (got_total < size && !s.done) {
+        if (s.stream_end) {
+            // Another gzip member may follow (as `cat a.gz b.gz` makes); else done.
+            for (;;) {
+                while (s.in_pos < s.in_end && s.in[s.in_pos] == 0) ++s.in_pos;  // padding some tools add
+                if (s.in_end - s.in_pos >= 2 || !refill()) break;
+            }
+            if (s.in_end - s.in_pos < 2 || s.in[s.in_pos] != 0x1f || s.in[s.in_pos + 1] != 0x8b) {
+                s.done = true;
+                break;
+            }
+            inflateReset(&s.z);
+            s.stream_end = false;
+        }
+        if (s.in_pos == s.in_end) refill();
+        const std::size_t want = std::min<std::size_t>(size - got_total, dest ? UINT_MAX : sink.size());
+        s.z.next_in = s.in.data() + s.in_pos;
+        s.z.avail_in = static_cast<uInt>(s.in_end - s.in_pos);
+        s.z.next_out = dest ? static_cast<Bytef*>(dest) + got_total : sink.data();
+        s.z.avail_out = static_cast<uInt>(want);
+        const int rc = ::inflate(&s.z, Z_NO_FLUSH);
+        const std::size_t used = (s.in_end - s.in_pos) - s.z.avail_in;
+        s.in_pos += used;
+        const std::size_t got = want - s.z.avail_out;
+        got_total += got;
+        if (rc == Z_STREAM_END) {
+            s.stream_end = true;
+        } else if (rc == Z_DATA_ERROR || rc == Z_NEED_DICT) {
+            throw Error(name_ + ": corrupt compressed data (" + (s.z.msg ? s.z.msg : "zlib data error") + ")");
+        } else if (rc == Z_MEM_ERROR) {
+            throw Error(name_ + ": out of memory while decompressing");
+        } else if (rc == Z_BUF_ERROR || (rc == Z_OK && got == 0 && used == 0)) {
+            // No progress: the input ran out before the stream's end.
+            if (s.in_pos == s.in_end && !refill()) throw Error(name_ + ": compressed data is truncated");
+        }
+    }
+    out_ += got_total;
+    return got_total;
+}
+
 }  // namespace vkiso::io

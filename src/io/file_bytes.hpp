@@ -5,6 +5,7 @@
 #include "progress_fn.hpp"
 
 #include <functional>
+#include <memory>
 #include <cstddef>
 #include <filesystem>
 #include <string>
@@ -80,5 +81,30 @@ using InflateSink = std::function<void(const char* data, std::size_t size)>;
 // 256 KiB instead of keeping it; returns how many bytes it handed on.
 std::size_t inflate_to(std::string_view compressed, std::size_t limit, const std::string& name, const InflateSink& sink,
                        const ProgressFn& progress = {});
+
+// A gzip or zlib stream inflated forward, a piece at a time, as the caller
+// asks (a streamed extraction: docs/streaming.md): the file is read with
+// pread in pieces of 1 MiB, so neither the compressed nor the inflated stream
+// is ever held whole. Several gzip members in a row are one stream, as for
+// inflate(). Errors are inflate()'s, naming `name`.
+class InflateReader {
+public:
+    InflateReader(const std::filesystem::path& path, std::string name);
+    ~InflateReader();
+    InflateReader(const InflateReader&) = delete;
+    InflateReader& operator=(const InflateReader&) = delete;
+    // Inflates up to `size` bytes into `dest` (null: thrown away); fewer only
+    // where the stream ends. Returns how many.
+    std::size_t read(void* dest, std::size_t size);
+    // Bytes inflated so far.
+    std::size_t position() const { return out_; }
+
+private:
+    bool refill();  // more compressed bytes; false at the file's end
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+    std::string name_;
+    std::size_t out_ = 0;
+};
 
 }  // namespace vkiso::io

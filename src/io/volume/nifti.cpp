@@ -291,8 +291,13 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
     layout.frame = world_frame(axes, origin, field);
 
     const std::string format = f.version == 1 ? "NIfTI-1" : "NIfTI-2";
-    if (gzip && header_only(planes))
-        return volume_file(place_samples({}, layout, planes, name, {}), layout, format, source, gzip, frames);
+    if (gzip && header_only(planes)) {
+        VolumeFile header = volume_file(place_samples({}, layout, planes, name, {}), layout, format, source, gzip, frames);
+        const std::size_t vox = std::size_t(f.vox_offset);
+        header.inflated = VolumeFile::Inflated{vox + t * extent.bytes, vox, data_bytes, t + 1 == frames,
+                                               layout.type, layout.big_endian, layout.scale};
+        return header;
+    }
     Volume volume;
     const auto kept = kept_type(*type, layout.scale);
     std::string compressed;
