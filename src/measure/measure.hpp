@@ -11,7 +11,9 @@
 #include <glm/vec3.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
+#include <vector>
 
 namespace vkiso::measure {
 
@@ -68,6 +70,31 @@ struct SurfaceFigures {
     double volume = 0.0;
 };
 SurfaceFigures surface_figures(const Mesh& mesh, const Box& box, bool hi_corner_inside);
+
+// surface_figures over a mesh that comes in pieces, in triangle order (a
+// streamed extraction, docs/streaming.md): the same doubles, bit for bit, as
+// surface_figures of the whole mesh, with memory only for the edges on the
+// box's faces. A hole is reported without naming its edge.
+class SurfaceFiguresStream {
+public:
+    explicit SurfaceFiguresStream(const Box& box) : box_(box) {}
+    // Triangles `indices` (ids into `positions`) of the whole mesh, in order;
+    // a vertex's id in the whole mesh is its id here plus `shift` (mod 2^32).
+    void add(const std::vector<glm::vec3>& positions, const std::uint32_t* indices, std::size_t triangles,
+             std::uint32_t shift);
+    SurfaceFigures finish(bool hi_corner_inside);
+
+private:
+    struct BoxEdge {
+        std::uint64_t edge;
+        bool down;
+        glm::dvec3 lo, hi;  // the positions of the edge's lower and upper ids
+    };
+    Box box_;
+    double surface_ = 0.0, six_v_ = 0.0;
+    std::uint64_t off_box_ = 0;
+    std::vector<BoxEdge> boxed_;
+};
 
 // enclosed_volume(mesh, grid_box(volume), value at the last sample < iso):
 // the volume of { value < iso } as the mesh bounds it, for a mesh extracted

@@ -123,19 +123,16 @@ void walk_triangles(const Mesh& mesh, const Box& box, Triangle triangle, Visit v
     for_each_excess(boxed, visit);
 }
 
-// surface_figures, with the area summed only when `kArea`.
-template <bool kArea>
-SurfaceFigures figures(const Mesh& mesh, const Box& box, bool hi_corner_inside) {
+// The volume closed against the box: six_v / 6 plus, on each high face, its
+// length times the region's area on it over 3. `excess(visit)` calls
+// visit(pa, pb) for each open edge on the box's faces, from pa to pb, in the
+// order of for_each_excess.
+template <class Excess>
+double closed_volume(double six_v, const Box& box, bool hi_corner_inside, Excess excess) {
     const glm::dvec3 size = box.hi - box.lo;
-    double surface = 0.0, six_v = 0.0;
     double area[3] = {0.0, 0.0, 0.0};     // Green's integral of u dv over the open edges on face hi_a
     double stretch[3] = {0.0, 0.0, 0.0};  // the region's length on that face's edge u = U
-    const auto triangle = [&](const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
-        if constexpr (kArea) surface += 0.5 * glm::length(glm::cross(b - a, c - a));
-        six_v += glm::dot(a - box.lo, glm::cross(b - box.lo, c - box.lo));
-    };
-    walk_triangles(mesh, box, triangle, [&](std::uint32_t ia, std::uint32_t ib) {
-        const glm::dvec3 pa(mesh.positions[ia]), pb(mesh.positions[ib]);
+    excess([&](const glm::dvec3& pa, const glm::dvec3& pb) {
         for (int a = 0; a < 3; ++a) {
             if (pa[a] != box.hi[a] || pb[a] != box.hi[a]) continue;  // a low face adds nothing
             // The region's boundary in the face runs opposite to the mesh's
@@ -156,6 +153,22 @@ SurfaceFigures figures(const Mesh& mesh, const Box& box, bool hi_corner_inside) 
         const double face_area = area[a] + size[u] * (stretch[a] + (hi_corner_inside ? size[v] : 0.0));
         volume += size[a] * face_area / 3.0;
     }
+    return volume;
+}
+
+// surface_figures, with the area summed only when `kArea`.
+template <bool kArea>
+SurfaceFigures figures(const Mesh& mesh, const Box& box, bool hi_corner_inside) {
+    double surface = 0.0, six_v = 0.0;
+    const auto triangle = [&](const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+        if constexpr (kArea) surface += 0.5 * glm::length(glm::cross(b - a, c - a));
+        six_v += glm::dot(a - box.lo, glm::cross(b - box.lo, c - box.lo));
+    };
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> open;
+    walk_triangles(mesh, box, triangle, [&](std::uint32_t ia, std::uint32_t ib) { open.emplace_back(ia, ib); });
+    const double volume = closed_volume(six_v, box, hi_corner_inside, [&](auto visit) {
+        for (const auto& [ia, ib] : open) visit(glm::dvec3(mesh.positions[ia]), glm::dvec3(mesh.positions[ib]));
+    });
     return {surface, volume};
 }
 
@@ -192,6 +205,43 @@ double enclosed_volume(const Mesh& mesh, const VolumeView& volume, float iso) {
     volume.validate();
     const float corner = volume.at(volume.nx - 1, volume.ny - 1, volume.nz - 1);
     return enclosed_volume(mesh, grid_box(volume), corner < iso);
+}
+
+void SurfaceFiguresStream::add(const std::vector<glm::vec3>& positions, const std::uint32_t* indices,
+                               std::size_t triangles, std::uint32_t shift) {
+    for (std::size_t t = 0; t < triangles; ++t) {
+        const std::uint32_t* i = &indices[3 * t];
+        const glm::dvec3 p[3] = {glm::dvec3(positions[i[0]]), glm::dvec3(positions[i[1]]), glm::dvec3(positions[i[2]])};
+        surface_ += 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+        six_v_ += glm::dot(p[0] - box_.lo, glm::cross(p[1] - box_.lo, p[2] - box_.lo));
+        for (int c = 0; c < 3; ++c) {
+            const int d = c == 2 ? 0 : c + 1;
+            if (i[c] == i[d]) continue;
+            const std::uint32_t a = i[c] + shift, b = i[d] + shift;
+            if (on_one_face(p[c], p[d], box_)) {
+                const HalfEdge h = half_edge(a, b);
+                boxed_.push_back({h.edge, h.down, a < b ? p[c] : p[d], a < b ? p[d] : p[c]});
+            } else {
+                off_box_ += edge_hash(a, b);
+            }
+        }
+    }
+}
+
+SurfaceFigures SurfaceFiguresStream::finish(bool hi_corner_inside) {
+    if (off_box_ != 0) throw Error("mesh is open at an edge that does not lie on a face of the grid box: the mesh has a hole");
+    std::sort(boxed_.begin(), boxed_.end(), [](const BoxEdge& x, const BoxEdge& y) {
+        return x.edge < y.edge || (x.edge == y.edge && x.down < y.down);
+    });
+    const double volume = closed_volume(six_v_, box_, hi_corner_inside, [&](auto visit) {
+        for (std::size_t r = 0, e; r < boxed_.size(); r = e) {
+            long net = 0;  // lower -> upper runs minus upper -> lower runs
+            for (e = r; e < boxed_.size() && boxed_[e].edge == boxed_[r].edge; ++e) net += boxed_[e].down ? -1 : 1;
+            for (; net > 0; --net) visit(boxed_[r].lo, boxed_[r].hi);
+            for (; net < 0; ++net) visit(boxed_[r].hi, boxed_[r].lo);
+        }
+    });
+    return {surface_, volume};
 }
 
 }  // namespace vkiso::measure
