@@ -2,6 +2,7 @@
 
 #include <vkiso/vkiso.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <climits>
@@ -240,6 +241,55 @@ void PendingFiles::commit() {
         entries_[i].tmp.clear();  // in place: nothing to remove
     }
     entries_.clear();
+}
+
+SpillFile::SpillFile(const std::filesystem::path& near, const std::string& tag, std::size_t buffer_bytes)
+    : near_(near), buffer_(std::max<std::size_t>(buffer_bytes, 4096)) {
+    const std::filesystem::path target = link_target(near);
+    path_ = target.parent_path() / ("." + target.filename().string() + "." + tag + "-" + std::to_string(::getpid()));
+    guard_ = std::make_unique<TemporaryGuard>(path_.string());  // before the file exists
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    if (fd_ < 0) throw Error("cannot write '" + near_.string() + "': " + path_.string() + ": " + std::strerror(errno));
+}
+
+SpillFile::~SpillFile() {
+    if (fd_ >= 0) ::close(fd_);
+    ::unlink(path_.c_str());
+}
+
+void SpillFile::flush() {
+    for (std::size_t at = 0; at < used_;) {
+        const ssize_t n = ::write(fd_, buffer_.data() + at, used_ - at);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw Error("cannot write '" + near_.string() + "': " + std::strerror(errno));
+        at += std::size_t(n);
+    }
+    used_ = 0;
+}
+
+void SpillFile::append(const void* data, std::size_t size) {
+    const auto* from = static_cast<const char*>(data);
+    size_ += size;
+    while (size > 0) {
+        const std::size_t n = std::min(size, buffer_.size() - used_);
+        std::memcpy(buffer_.data() + used_, from, n);
+        used_ += n, from += n, size -= n;
+        if (used_ == buffer_.size()) flush();
+    }
+}
+
+void SpillFile::copy_to(std::ostream& out, const std::function<void(std::size_t)>& progress) {
+    flush();
+    std::size_t done = 0;
+    while (done < size_) {
+        const ssize_t n = ::pread(fd_, buffer_.data(), std::min(buffer_.size(), size_ - done), off_t(done));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) throw Error("cannot write '" + near_.string() + "': reading back " + path_.string() + ": " +
+                                (n < 0 ? std::strerror(errno) : "shorter than written"));
+        out.write(buffer_.data(), n);
+        done += std::size_t(n);
+        if (progress) progress(done);
+    }
 }
 
 }  // namespace vkiso::io

@@ -51,6 +51,33 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
+// A file of parts of an output (a streamed extraction's vertex and face
+// records, joined into the output at the end: docs/streaming.md), made beside
+// `near` (or its link's target) as ".NAME.TAG-PID" and removed when the
+// SpillFile goes, and on SIGINT, SIGTERM and SIGHUP (TemporaryGuard). Writes
+// go through a buffer of `buffer_bytes`; errors name the output `near`.
+class SpillFile {
+public:
+    SpillFile(const std::filesystem::path& near, const std::string& tag, std::size_t buffer_bytes = std::size_t(1) << 20);
+    ~SpillFile();
+    SpillFile(const SpillFile&) = delete;
+    SpillFile& operator=(const SpillFile&) = delete;
+    void append(const void* data, std::size_t size);
+    // Bytes appended so far.
+    std::size_t size() const { return size_; }
+    // Writes every byte appended, in order, to `out`, in pieces of the
+    // buffer's size; `progress` hears the bytes copied after each.
+    void copy_to(std::ostream& out, const std::function<void(std::size_t)>& progress = {});
+
+private:
+    void flush();
+    std::filesystem::path near_, path_;
+    std::unique_ptr<TemporaryGuard> guard_;
+    int fd_ = -1;
+    std::vector<char> buffer_;
+    std::size_t used_ = 0, size_ = 0;
+};
+
 // Several files written all or none (a label map's surfaces, a time series'
 // meshes): each is written by add() under a temporary name beside its
 // target (".STEM.TAG-PID.EXT", in the target's format, a link's target as
