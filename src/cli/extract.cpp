@@ -6,6 +6,7 @@
 #include "frames.hpp"
 #include "labels.hpp"
 #include "raw_args.hpp"
+#include "stream_extract.hpp"
 
 #include "progress.hpp"
 
@@ -57,6 +58,7 @@ struct ExtractArgs {
         return largest || fill_cavities || optimize || !min_component.empty() || !smooth.empty() ||
                !smooth_sinc.empty() || !decimate.empty() || !max_error.empty();
     }
+    std::string memory_limit;  // --memory-limit SIZE: streamed (stream_extract.cpp)
 };
 
 // The most iterations --smooth and --smooth-sinc take (docs/bounds.md).
@@ -214,6 +216,12 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
+std::string lower_extension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
+}
+
 void run_extract(const ExtractArgs& a) {
     const auto start = Clock::now();
     load_only_drivers_for({a.device});
@@ -248,6 +256,19 @@ void run_extract(const ExtractArgs& a) {
     objects::Object object;
     std::array<std::size_t, 3> object_grid{};
     io::FrameChoice volume_index;  // of a time series (--volume T)
+    // Streamed within --memory-limit, or by default where the samples alone
+    // would pass the default limit and the mesh goes to a PLY file (or
+    // nowhere): docs/streaming.md.
+    StreamExtract streamed{a.file, a.object, a.grid, a.out, a.method, a.raw, options, a.json, a.quiet, a.space, inside,
+                           0, !a.memory_limit.empty()};
+    if (streamed.limit_given) {
+        if (a.raw.all_volumes()) throw Error("extract: --memory-limit streams one volume; --volume all is not streamed");
+        if (a.post_given() || a.quantize)
+            throw Error("extract: --largest, --smooth, --decimate, --quantize and the other steps after extracting need the "
+                        "whole mesh; they cannot be streamed (--memory-limit)");
+        streamed.memory_limit = parse_memory_size(a.memory_limit, "--memory-limit");
+        return run_extract_streamed(streamed);
+    }
     if (!a.file.empty()) {
         if (a.raw.all_volumes() && a.post_given())
             throw Error("extract: --largest, --smooth, --decimate and the other steps after extracting take one volume, not --volume all");
@@ -257,6 +278,15 @@ void run_extract(const ExtractArgs& a) {
         const io::VolumeFile header = io::read_volume_planes(a.file, raw_ptr, {}, a.raw.series, volume_index);
         (void)io::pick_frame(header.frames, volume_index, nullptr, a.file);  // refused before the device is made
         type = header.volume.type;
+        const double held = double(header.grid[0]) * double(header.grid[1]) * double(header.grid[2]) *
+                            double(sample_size(type) + 1);
+        const std::string ext = lower_extension(a.out);
+        if (held > double(default_memory_limit()) && !a.drop_degenerate && !a.post_given() && !a.quantize &&
+            (a.out.empty() || ext == ".ply") &&
+            (!header.compressed || header.inflated)) {
+            streamed.memory_limit = default_memory_limit();
+            return run_extract_streamed(streamed);
+        }
     } else {
         if (!a.raw.volume.empty()) throw Error("extract: --volume picks a volume of a FILE's time series, not of an --object");
         if (a.raw.given())
@@ -457,9 +487,15 @@ void add_extract(CLI::App& app) {
     cmd->add_flag("--optimize", args->optimize, "Reorder for the vertex cache and vertex fetch; report ACMR and ATVR");
     cmd->add_flag("--quantize", args->quantize,
                   "In a .glb: 16-bit positions and 8-bit normals (KHR_mesh_quantization): half the vertex bytes");
+    cmd->add_option("--memory-limit", args->memory_limit,
+                    "Stream the volume a slab of planes at a time and the mesh into a PLY file as it is made, the "
+                    "process's memory within SIZE (512M, 2G; default: half of physical memory, streamed only where "
+                    "the volume would not fit it): docs/streaming.md");
     add_label_options(cmd, args->labels);
     cmd->callback([args, cmd] {
         // A label map: labels.cpp's branch.
+        if (args->labels.given() && !args->memory_limit.empty())
+            throw Error("extract: --memory-limit streams an iso-surface; --labels is not streamed");
         if (args->labels.given() && args->quantize && !args->out.empty() &&
             std::filesystem::path(args->out).extension() != ".glb" && std::filesystem::path(args->out).extension() != ".GLB")
             throw Error("extract: --quantize stores positions and normals as integers in a .glb (KHR_mesh_quantization); "

@@ -1,0 +1,452 @@
+// vkiso extract, streamed (docs/streaming.md): read a slab of planes, extract
+// it, write its own planes' vertices and faces to two part files, slide on;
+// at the end the PLY's header (its counts known now) and the two parts are
+// joined into the output, written atomically.
+//
+// Why the mesh is the in-memory one. Vertices and triangles are numbered by
+// owner point, plane after plane (SPEC §3): the points of planes [k0, k1) own
+// one run of each, which a slab holding kMargin sample planes beyond them
+// extracts as the whole grid does (a point reads samples two planes away, and
+// its triangles name vertices one plane away; VolumeView::first_plane places
+// the slab), and ExtractOptions::plane_offsets says where the run lies in the
+// slab's mesh (vkiso-mpi cuts its pieces the same way: src/mpi/slabs.hpp).
+// Renumbering by one offset makes the slab's triangles the grid's.
+#include "stream_extract.hpp"
+
+#include "json_out.hpp"
+#include "progress.hpp"
+
+#include <io/atomic_file.hpp>
+#include <io/mesh/mesh_writers.hpp>
+#include <io/volume/plane_stream.hpp>
+#include <measure/measure.hpp>
+#include <objects/objects.hpp>
+#include <core/sizes.hpp>
+
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <malloc.h>
+#include <memory>
+#include <optional>
+#include <string>
+#include <sys/resource.h>
+#include <vector>
+
+namespace vkiso::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// Sample planes a slab holds beyond its own on each side (vkiso-mpi's
+// kSlabMargin: what its tests prove exact).
+constexpr std::size_t kMargin = 4;
+// What the process holds besides the slab's samples, working memory and
+// mesh: a piece of planes being read, the part files' buffers, the figures'
+// box edges and the allocator's slack.
+constexpr std::size_t kReserve = std::size_t(4) << 20;
+constexpr std::size_t kReadPiece = std::size_t(1) << 20;
+constexpr std::size_t kRecordBytes = std::size_t(256) << 10;
+// The extraction's working memory beyond the samples, a sample point of the
+// slab: the CPU path's per-row bits and counts; a Vulkan device's ranges and
+// point words (its samples are used in place on a CPU device, and its slab
+// budget, Engine::kSlabWorkingBytes, is a quarter of the slab's bytes or
+// 16 MiB) with its mesh parts of about 4 MiB.
+constexpr double kCpuBytesPerPoint = 1.0;
+constexpr double kVulkanBytesPerPoint = 1.0;
+constexpr std::size_t kVulkanFixed = std::size_t(24) << 20;
+// The mesh the first slab is planned for, a point of its planes (about a
+// 64th of the points owning a vertex and two triangles); later slabs are
+// planned by what the slabs before measured.
+constexpr double kFirstMeshBytesPerPoint = (24.0 + 2 * 12.0) / 64.0;
+
+// The resident memory this process holds now (VmRSS), in bytes; 0 if unknown.
+std::size_t resident_bytes() {
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.rfind("VmRSS:", 0) == 0) return std::size_t(std::stoull(line.substr(6))) << 10;
+    return 0;
+}
+
+// The peak resident memory (getrusage's ru_maxrss), in bytes.
+std::size_t peak_resident_bytes() {
+    rusage u{};
+    ::getrusage(RUSAGE_SELF, &u);
+    return std::size_t(u.ru_maxrss) << 10;
+}
+
+// Planes in order, from a file (io::PlaneStream) or sampled from an object.
+class Planes {
+public:
+    virtual ~Planes() = default;
+    virtual void read(std::size_t count, void* dest) = 0;
+};
+
+class FilePlanes final : public Planes {
+public:
+    explicit FilePlanes(io::PlaneStream& stream) : stream_(stream) {}
+    void read(std::size_t count, void* dest) override { stream_.read(count, dest, kReadPiece); }
+
+private:
+    io::PlaneStream& stream_;
+};
+
+class ObjectPlanes final : public Planes {
+public:
+    ObjectPlanes(const objects::Object& object, std::array<std::size_t, 3> dims) : object_(object), dims_(dims) {}
+    void read(std::size_t count, void* dest) override {
+        const std::size_t plane = dims_[0] * dims_[1] * sizeof(float);
+        const std::size_t per_piece = std::max<std::size_t>(1, kReadPiece / plane);
+        for (std::size_t done = 0; done < count;) {
+            const std::size_t n = std::min(per_piece, count - done);
+            const Volume v = objects::sample_object_planes(object_, dims_, next_, next_ + n);
+            std::memcpy(static_cast<unsigned char*>(dest) + done * plane, v.data(), n * plane);
+            done += n, next_ += n;
+        }
+    }
+
+private:
+    objects::Object object_;
+    std::array<std::size_t, 3> dims_;
+    std::size_t next_ = 0;
+};
+
+// VolumeView::validate's check of the samples' range over the spacing, on the
+// range of every slab's samples: a 2x2x2 volume of the extremes has that
+// range and gives that message (vkiso-mpi's check_range).
+void check_range(double lo, double hi, glm::vec3 spacing, const std::string& name) {
+    Volume v;
+    v.nx = v.ny = v.nz = 2;
+    v.spacing = spacing;
+    v.samples.assign(8, float(lo));
+    v.samples[7] = float(hi);
+    v.validate(name);
+}
+
+}  // namespace
+
+std::string mebibytes(std::size_t bytes) {
+    char text[48];
+    std::snprintf(text, sizeof text, "%.1f MiB", double(bytes) / double(1 << 20));
+    return text;
+}
+
+std::size_t parse_memory_size(std::string_view text, std::string_view option) {
+    const std::string shown(text);
+    const auto refuse = [&](const std::string& why) -> std::size_t {
+        throw Error("extract: " + std::string(option) + " '" + shown + "': " + why +
+                    " (a size in bytes, or with K, M, G or T: 512M, 1.5G)");
+    };
+    std::size_t i = 0;
+    while (i < text.size() && ((text[i] >= '0' && text[i] <= '9') || text[i] == '.')) ++i;
+    const std::string number(text.substr(0, i));
+    if (number.empty() || number == "." || std::count(number.begin(), number.end(), '.') > 1) return refuse("not a size");
+    std::string unit;
+    for (char c : text.substr(i)) unit += char(c >= 'a' && c <= 'z' ? c - 'a' + 'A' : c);
+    double scale = 1;
+    static const std::pair<const char*, double> kUnits[] = {
+        {"", 1},           {"B", 1},
+        {"K", 0x1p10},     {"KB", 0x1p10}, {"KIB", 0x1p10},
+        {"M", 0x1p20},     {"MB", 0x1p20}, {"MIB", 0x1p20},
+        {"G", 0x1p30},     {"GB", 0x1p30}, {"GIB", 0x1p30},
+        {"T", 0x1p40},     {"TB", 0x1p40}, {"TIB", 0x1p40}};
+    bool known = false;
+    for (const auto& [name, s] : kUnits)
+        if (unit == name) scale = s, known = true;
+    if (!known) return refuse("unknown unit '" + std::string(text.substr(i)) + "'");
+    const double bytes = std::strtod(number.c_str(), nullptr) * scale;
+    if (!(bytes >= 1)) return refuse("must be at least one byte");
+    if (!(bytes < 0x1p64)) return refuse("too large");
+    return std::size_t(bytes);
+}
+
+std::size_t default_memory_limit() {
+    const MemoryLimit m = memory_limit();
+    return m.bytes ? m.bytes / 2 : std::size_t(4) << 30;
+}
+
+void run_extract_streamed(const StreamExtract& a) {
+    const auto start = Clock::now();
+    if (!a.out.empty()) {
+        std::string ext = std::filesystem::path(a.out).extension().string();
+        for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+        if (ext != ".ply")
+            throw Error("extract: --memory-limit streams the mesh into a PLY file; '" + a.out +
+                        "' is not one (write .ply, or leave out --memory-limit to extract in memory)");
+    }
+    if (a.options.drop_degenerate)
+        throw Error("extract: --drop-degenerate needs the whole mesh at once; it cannot be streamed (--memory-limit)");
+    // Large blocks straight from mmap and back to the system when freed, so
+    // a slab's mesh does not stay in the heap after it is written.
+    ::mallopt(M_MMAP_THRESHOLD, 256 << 10);
+    ::mallopt(M_TRIM_THRESHOLD, 1 << 20);
+
+    auto progress = std::make_unique<Progress>(!a.quiet);
+    const bool from_file = !a.file.empty();
+    const std::string& input = from_file ? a.file : a.object;
+    std::unique_ptr<io::PlaneStream> stream;
+    std::unique_ptr<Planes> planes;
+    Volume grid;  // the grid's shape and placement, with no samples
+    objects::Object object;
+    nlohmann::json frame;
+    std::string reading = "sampled, a slab of planes at a time";
+    if (from_file) {
+        const io::RawOptions raw = a.raw.parse();
+        stream = std::make_unique<io::PlaneStream>(a.file, io::given(raw), a.raw.series, a.raw.frame());
+        const io::VolumeFile& header = stream->header();
+        grid = header.volume;
+        grid.nz = header.grid[2];
+        place_in_space(grid, &header.world, a.space);
+        frame = frame_json(header, a.space);
+        planes = std::make_unique<FilePlanes>(*stream);
+        reading = stream->reading();
+    } else {
+        object = objects::parse_object(a.object);
+        const auto dims = objects::parse_grid(a.grid);
+        grid = objects::sample_object_planes(object, dims, 0, 1);  // its shape and placement
+        grid.nz = dims[2];
+        place_in_space(grid, nullptr, a.space);
+        planes = std::make_unique<ObjectPlanes>(object, dims);
+    }
+    const std::size_t nx = grid.nx, ny = grid.ny, nz = grid.nz;
+    {
+        VolumeView shape = grid.unchecked_view();
+        shape.nz = nz;
+        static const float kSample = 0;
+        shape.data = &kSample;  // validate_shape asks only that there is data
+        shape.validate_shape(input);
+    }
+    validate_iso(a.options.iso);
+    const std::size_t plane_points = nx * ny, plane_bytes = plane_points * sample_size(grid.type);
+
+    progress->stage("setting up " + a.options.device);
+    const auto setup_start = Clock::now();
+    Device device(a.options.device);
+    device.prepare(a.options.method, grid.type);
+    const double setup_seconds = seconds_since(setup_start);
+    const bool vulkan = device.label() != "cpu" && device.label() != "reference";
+
+    // --- plan: how many own planes a slab can take within the limit --------
+    const std::size_t held_now = resident_bytes();
+    const double work_per_point = vulkan ? kVulkanBytesPerPoint : kCpuBytesPerPoint;
+    const std::size_t fixed = kReserve + (vulkan ? kVulkanFixed : 0);
+    // A held plane: its samples, the working memory of its points, and its mesh.
+    const auto plane_cost = [&](double mesh_per_point) {
+        return double(plane_bytes) * (vulkan ? 1.25 : 1.0) + double(plane_points) * (work_per_point + mesh_per_point);
+    };
+    const auto planes_within = [&](double mesh_per_point) -> std::size_t {
+        const double room = double(a.memory_limit) - double(held_now) - double(fixed);
+        const double held = room / plane_cost(mesh_per_point);
+        return held >= double(2 * kMargin + 1) ? std::size_t(held) - 2 * kMargin : 0;
+    };
+    double mesh_per_point = kFirstMeshBytesPerPoint;
+    std::size_t slab_planes = std::min(planes_within(mesh_per_point), nz);
+    if (slab_planes == 0) {
+        const std::size_t need = held_now + fixed + std::size_t(std::ceil(double(2 * kMargin + 1) * plane_cost(mesh_per_point)));
+        throw Error("extract: --memory-limit " + mebibytes(a.memory_limit) + " is too small for " + input + ": one plane of " +
+                    std::to_string(nx) + "x" + std::to_string(ny) + " " + std::string(sample_type_name(grid.type)) +
+                    " samples is extracted from " + std::to_string(2 * kMargin + 1) +
+                    " planes, which with their working memory, their mesh and the " + mebibytes(held_now) +
+                    " this process holds already (the program and the device) need " + mebibytes(need) + ": " +
+                    mebibytes(need - a.memory_limit) + " more than the limit");
+    }
+    const std::size_t capacity = std::min(nz, slab_planes + 2 * kMargin);
+    std::unique_ptr<unsigned char[]> window(new unsigned char[capacity * plane_bytes]);
+
+    // --- the figures, the part files and the slab loop ----------------------
+    const measure::Box box = measure::grid_box(grid.unchecked_view());
+    measure::SurfaceFiguresStream figures(box);
+    const glm::dmat4 world = grid.frame;
+    const bool framed = world != glm::dmat4(1.0);
+    double world_area = 0.0;
+    std::optional<io::SpillFile> vertex_part, face_part;
+    if (!a.out.empty()) vertex_part.emplace(a.out, "vertices", kRecordBytes), face_part.emplace(a.out, "faces", kRecordBytes);
+    std::uint64_t vertices = 0, triangles = 0;
+    bool hi_corner_below = false;
+    const bool check_f32 = grid.type == SampleType::f32;
+    double lo = INFINITY, hi = -INFINITY;
+    ExtractInfo info;
+    std::vector<std::pair<std::string, double>> passes;
+    std::size_t slabs = 0, window_begin = 0, window_end = 0, most_planes = 0;
+    double extract_seconds = 0, read_seconds = 0, write_seconds = 0;
+    std::vector<char> records(kRecordBytes);
+    ExtractOptions options = a.options;
+    options.plane_offsets = true;
+    progress->stage("streaming " + std::filesystem::path(input).filename().string());
+    for (std::size_t k0 = 0; k0 < nz;) {
+        // This slab's own planes, and the sample planes it holds.
+        const std::size_t own = std::max<std::size_t>(1, std::min({planes_within(mesh_per_point), slab_planes, nz - k0}));
+        const std::size_t k1 = k0 + own;
+        const std::size_t h0 = k0 > kMargin ? k0 - kMargin : 0, h1 = std::min(nz, k1 + kMargin);
+        const auto read_start = Clock::now();
+        // Slide: the planes the last slab held that this one holds too move to
+        // the front; the rest are read.
+        if (h0 < window_end && h0 >= window_begin) {
+            std::memmove(window.get(), window.get() + (h0 - window_begin) * plane_bytes, (window_end - h0) * plane_bytes);
+        } else {
+            window_end = h0;  // nothing kept (the first slab)
+        }
+        planes->read(h1 - window_end, window.get() + (window_end - h0) * plane_bytes);
+        window_begin = h0, window_end = h1;
+        read_seconds += seconds_since(read_start);
+        most_planes = std::max(most_planes, h1 - h0);
+
+        VolumeView view = grid.unchecked_view();
+        view.nz = h1 - h0;
+        view.data = window.get();
+        view.first_plane = h0;
+        view.frame = glm::dmat4(1.0);  // on the grid; into the world after
+        if (check_f32) {
+            const auto [l, h] = view.checked_range(input);
+            lo = std::min<double>(lo, l), hi = std::max<double>(hi, h);
+        }
+        if (h1 == nz) hi_corner_below = view.at(nx - 1, ny - 1, view.nz - 1) < options.iso;
+        const auto extract_start = Clock::now();
+        ExtractInfo slab_info;
+        Mesh mesh = device.extract(view, options, &slab_info);
+        extract_seconds += seconds_since(extract_start);
+        if (slabs == 0) {
+            info = slab_info;
+            if (!info.fallback.empty())
+                std::fprintf(stderr, "vkiso: no usable Vulkan device (%s); falling back to cpu\n", info.fallback.c_str());
+            for (const std::string& note : info.notes) std::fprintf(stderr, "vkiso: note: %s\n", note.c_str());
+        }
+        for (const auto& [pass, s] : slab_info.passes) {
+            auto it = std::find_if(passes.begin(), passes.end(), [&](const auto& p) { return p.first == pass; });
+            if (it == passes.end()) passes.emplace_back(pass, s);
+            else it->second += s;
+        }
+        const PlaneOffset first = slab_info.plane_offsets.at(k0 - h0), last = slab_info.plane_offsets.at(k1 - h0);
+        // The grid's id of a slab vertex is its id here plus `shift`, mod 2^32:
+        // a vertex of the plane below k0 (the last slab's) comes out right too.
+        const auto shift = std::uint32_t(vertices - first.vertices);
+        if (vertices + (last.vertices - first.vertices) > (std::uint64_t(1) << 32))
+            throw Error("extract: " + input + ": the mesh has more than 2^32 vertices, past its 32-bit indices");
+        figures.add(mesh.positions, mesh.indices.data() + 3 * first.triangles, last.triangles - first.triangles, shift);
+
+        const auto write_start = Clock::now();
+        transform_mesh(mesh, world);
+        if (a.inside == Inside::above) reverse_facing(mesh);
+        for (std::uint64_t t = first.triangles; t < last.triangles; ++t) {
+            if (!framed) break;
+            const glm::dvec3 p(mesh.positions[mesh.indices[3 * t]]), q(mesh.positions[mesh.indices[3 * t + 1]]),
+                r(mesh.positions[mesh.indices[3 * t + 2]]);
+            world_area += 0.5 * glm::length(glm::cross(q - p, r - p));
+        }
+        if (vertex_part) {
+            // The records as write_ply lays them out (io::kPlyVertexBytes, kPlyFaceBytes).
+            const std::size_t per_block = records.size() / io::kPlyVertexBytes;
+            for (std::uint64_t v = first.vertices; v < last.vertices;) {
+                const std::size_t n = std::size_t(std::min<std::uint64_t>(per_block, last.vertices - v));
+                for (std::size_t i = 0; i < n; ++i) {
+                    std::memcpy(&records[24 * i], &mesh.positions[v + i], 12);
+                    std::memcpy(&records[24 * i + 12], &mesh.normals[v + i], 12);
+                }
+                vertex_part->append(records.data(), 24 * n);
+                v += n;
+            }
+            const std::size_t faces_per_block = records.size() / io::kPlyFaceBytes;
+            for (std::uint64_t t = first.triangles; t < last.triangles;) {
+                const std::size_t n = std::size_t(std::min<std::uint64_t>(faces_per_block, last.triangles - t));
+                for (std::size_t i = 0; i < n; ++i) {
+                    records[13 * i] = 3;
+                    std::uint32_t ids[3];
+                    for (int c = 0; c < 3; ++c) ids[c] = mesh.indices[3 * (t + i) + std::size_t(c)] + shift;
+                    std::memcpy(&records[13 * i + 1], ids, 12);
+                }
+                face_part->append(records.data(), 13 * n);
+                t += n;
+            }
+        }
+        write_seconds += seconds_since(write_start);
+        vertices += last.vertices - first.vertices;
+        triangles += last.triangles - first.triangles;
+        // The next slab's plan: the mesh a point of this slab's planes made,
+        // half again for a surface that grows.
+        const double measured = double(mesh.positions.size() * 24 + mesh.indices.size() * 4) / double((h1 - h0) * plane_points);
+        mesh_per_point = std::max(kFirstMeshBytesPerPoint / 4, 1.5 * measured);
+        ++slabs;
+        k0 = k1;
+        progress->stage("streaming: " + std::to_string(k1) + " of " + std::to_string(nz) + " planes read, " +
+                        std::to_string(triangles) + " triangles written");
+        progress->update(double(k1) / double(nz));
+    }
+    window.reset();
+    if (check_f32) check_range(lo, hi, grid.spacing, input);
+    const measure::SurfaceFigures grid_figures = figures.finish(hi_corner_below);
+    const double area = framed ? world_area : grid_figures.area;
+
+    // --- the file: the header, then the two parts ---------------------------
+    if (vertex_part) {
+        progress->stage("writing " + a.out);
+        const auto join_start = Clock::now();
+        const double total = double(vertex_part->size() + face_part->size());
+        io::write_atomically(a.out, [&](std::ostream& out) {
+            out << io::ply_header(std::size_t(vertices), std::size_t(triangles), {a.space.note(from_file)});
+            vertex_part->copy_to(out, [&](std::size_t n) { progress->update(double(n) / total); });
+            const double before = double(vertex_part->size());
+            face_part->copy_to(out, [&](std::size_t n) { progress->update((before + double(n)) / total); });
+        });
+        write_seconds += seconds_since(join_start);
+        vertex_part.reset(), face_part.reset();
+    }
+    progress.reset();
+
+    const double det = std::abs(glm::determinant(glm::dmat3(world)));
+    const double below = grid_figures.volume * det, above = measure::box_volume(box) * det - below;
+    const std::array<std::size_t, 3> dims = {nx, ny, nz};
+    if (a.json) {
+        nlohmann::json j = {{"object", a.object},
+                            {"input", input},
+                            {"method", a.method},
+                            {"iso", a.options.iso},
+                            {"grid", dims},
+                            {"device", info.device},
+                            {"triangles", triangles},
+                            {"vertices", vertices},
+                            {"area", area},
+                            {"volume_below_iso", below},
+                            {"volume_above_iso", above},
+                            {"seconds", extract_seconds},
+                            {"setup_seconds", info.setup_seconds},
+                            {"phase_seconds",
+                             {{"setup", setup_seconds},
+                              {"read", read_seconds},
+                              {"extract", extract_seconds},
+                              {"write", write_seconds},
+                              {"total", seconds_since(start)}}},
+                            {"output", a.out},
+                            {"frame", frame},
+                            {"space", a.space.note(from_file)},
+                            {"inside", inside_name(a.inside)},
+                            {"notes", info.notes},
+                            {"streamed",
+                             {{"memory_limit", a.memory_limit},
+                              {"slabs", slabs},
+                              {"most_planes_held", most_planes},
+                              {"reading", reading},
+                              {"peak_resident_bytes", peak_resident_bytes()}}}};
+        if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
+        for (const auto& [pass, seconds] : passes) j["pass_seconds"][pass] = seconds;
+        print_json(j);
+    } else {
+        std::printf("%s %s on %zux%zux%zu (%s): %llu triangles, %llu vertices, area %.4f, volume below iso %.4f, "
+                    "above %.4f, %.3f s%s%s (streamed: %zu slabs within %s)\n",
+                    a.method.c_str(), input.c_str(), nx, ny, nz, info.device.c_str(), (unsigned long long)triangles,
+                    (unsigned long long)vertices, area, below, above, extract_seconds, a.out.empty() ? "" : " -> ",
+                    a.out.c_str(), slabs, mebibytes(a.memory_limit).c_str());
+    }
+}
+
+}  // namespace vkiso::cli
