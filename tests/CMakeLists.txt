@@ -16,6 +16,8 @@ vkiso_test(tables_test)
 vkiso_test(reference_test)
 vkiso_test(objects_test)
 vkiso_test(cli_test ${CMAKE_SOURCE_DIR}/src/cli/driver_select.cpp)
+vkiso_test(stream_extract_test)  # extract --memory-limit: docs/streaming.md
+target_link_libraries(stream_extract_test PRIVATE ZLIB::ZLIB)
 target_include_directories(cli_test PRIVATE ${CMAKE_SOURCE_DIR}/src)  # cli/heap_pages.hpp, cli/driver_select.hpp
 
 # GPU tests run on lavapipe with the Khronos validation layer on (a message
