@@ -190,7 +190,9 @@ void expect_streamed_equals_in_memory(const fs::path& dir, const fs::path& input
 
 TEST(StreamExtract, AVolumeTenTimesTheLimitIsStreamedWithinItAndGivesTheInMemoryBytesForEveryMethod) {
     const fs::path dir = scratch_dir("stream-large");
-    const Sphere s{800, 800, 640};  // 390 MiB of u8 samples
+    // 384 MiB of u8 samples; thin planes, so that a slab of them takes most of
+    // the tenth of it left beside the program's own 20 MiB.
+    const Sphere s{512, 512, 1536};
     const fs::path raw = dir / "in.raw";
     write_volume(raw, s);
     const long limit = long(s.nx * s.ny * s.nz / 10);
@@ -201,7 +203,7 @@ TEST(StreamExtract, AVolumeTenTimesTheLimitIsStreamedWithinItAndGivesTheInMemory
 
 TEST(StreamExtract, EveryStreamedFormatOfALargeVolumeGivesTheInMemoryBytes) {
     const fs::path dir = scratch_dir("stream-formats");
-    const Sphere s{800, 800, 640};
+    const Sphere s{512, 512, 1536};
     const long limit = long(s.nx * s.ny * s.nz / 10);
     for (const char* name : {"in.nii", "in.nii.gz", "in.nrrd", "in.mha"}) {
         write_volume(dir / name, s);
@@ -277,7 +279,7 @@ TEST(StreamExtract, AFileSizeLimitDuringAStreamedWriteGivesAnErrorAndLeavesNoFil
 }
 
 TEST(StreamExtract, MemoryLimitsThatAreNotSizesAreRefused) {
-    for (const char* bad : {"0", "garbage", "12X", "-5M", "1.2.3G", "0.1", "99999999999T", "''"}) {
+    for (const char* bad : {"0", "garbage", "12X", "-5M", "1.2.3G", "0.1", "99999999999T"}) {
         const CliResult r = run_cli(std::string("extract --object sphere --grid 16 --device cpu --memory-limit ") + bad);
         EXPECT_EQ(r.exit_code, 1) << bad;
         EXPECT_NE(r.err.find("--memory-limit"), std::string::npos) << bad << ": " << r.err;

@@ -214,7 +214,7 @@ void run_extract_streamed(const StreamExtract& a) {
     } else {
         object = objects::parse_object(a.object);
         const auto dims = objects::parse_grid(a.grid);
-        grid = objects::sample_object_planes(object, dims, 0, 1);  // its shape and placement
+        grid = objects::sample_object_planes(object, dims, 0, 2);  // its shape and placement
         grid.nz = dims[2];
         place_in_space(grid, nullptr, a.space);
         planes = std::make_unique<ObjectPlanes>(object, dims);
@@ -245,8 +245,9 @@ void run_extract_streamed(const StreamExtract& a) {
     const auto plane_cost = [&](double mesh_per_point) {
         return double(plane_bytes) * (vulkan ? 1.25 : 1.0) + double(plane_points) * (work_per_point + mesh_per_point);
     };
-    const auto planes_within = [&](double mesh_per_point) -> std::size_t {
-        const double room = double(a.memory_limit) - double(held_now) - double(fixed);
+    // Own planes a slab may take, besides `other` bytes held meanwhile.
+    const auto planes_within = [&](double mesh_per_point, std::size_t other = 0) -> std::size_t {
+        const double room = double(a.memory_limit) - double(held_now) - double(fixed) - double(other);
         const double held = room / plane_cost(mesh_per_point);
         return held >= double(2 * kMargin + 1) ? std::size_t(held) - 2 * kMargin : 0;
     };
@@ -261,7 +262,10 @@ void run_extract_streamed(const StreamExtract& a) {
                     " this process holds already (the program and the device) need " + mebibytes(need) + ": " +
                     mebibytes(need - a.memory_limit) + " more than the limit");
     }
-    const std::size_t capacity = std::min(nz, slab_planes + 2 * kMargin);
+    // The sample planes held: allocated for the first slab's plan, and grown
+    // (the old and the new window held at once, while nothing else is) where
+    // the mesh measured so far leaves room for more planes.
+    std::size_t capacity = std::min(nz, slab_planes + 2 * kMargin);
     std::unique_ptr<unsigned char[]> window(new unsigned char[capacity * plane_bytes]);
 
     // --- the figures, the part files and the slab loop ----------------------
@@ -286,7 +290,18 @@ void run_extract_streamed(const StreamExtract& a) {
     progress->stage("streaming " + std::filesystem::path(input).filename().string());
     for (std::size_t k0 = 0; k0 < nz;) {
         // This slab's own planes, and the sample planes it holds.
-        const std::size_t own = std::max<std::size_t>(1, std::min({planes_within(mesh_per_point), slab_planes, nz - k0}));
+        std::size_t own = std::max<std::size_t>(1, std::min(planes_within(mesh_per_point), nz - k0));
+        if (own + 2 * kMargin > capacity && capacity < nz) {
+            const std::size_t grown = std::min({nz, planes_within(mesh_per_point, capacity * plane_bytes) + 2 * kMargin});
+            if (grown > capacity) {
+                std::unique_ptr<unsigned char[]> larger(new unsigned char[grown * plane_bytes]);
+                std::memcpy(larger.get(), window.get(), (window_end - window_begin) * plane_bytes);
+                window = std::move(larger);
+                capacity = grown;
+            }
+        }
+        own = std::min(own, capacity - std::min(capacity, 2 * kMargin));
+        own = std::max<std::size_t>(1, std::min(own, nz - k0));
         const std::size_t k1 = k0 + own;
         const std::size_t h0 = k0 > kMargin ? k0 - kMargin : 0, h1 = std::min(nz, k1 + kMargin);
         const auto read_start = Clock::now();

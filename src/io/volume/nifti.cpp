@@ -294,7 +294,7 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
     if (gzip && header_only(planes)) {
         VolumeFile header = volume_file(place_samples({}, layout, planes, name, {}), layout, format, source, gzip, frames);
         const std::size_t vox = std::size_t(f.vox_offset);
-        header.inflated = VolumeFile::Inflated{vox + t * extent.bytes, vox, data_bytes, t + 1 == frames,
+        header.inflated = VolumeFile::StoredSamples{vox + t * extent.bytes, vox, data_bytes, t + 1 == frames,
                                                layout.type, layout.big_endian, layout.scale};
         return header;
     }
@@ -320,7 +320,11 @@ VolumeFile parse_nifti(std::string_view bytes, const std::string& name, const Pr
         volume = place_samples(data.substr(t * extent.bytes, extent.bytes), layout, planes, name, {}, mapped);
     }
     if (progress) progress(1.0);
-    return volume_file(std::move(volume), layout, format, source, gzip, frames);
+    VolumeFile file = volume_file(std::move(volume), layout, format, source, gzip, frames);
+    if (!gzip && header_only(planes))
+        file.by_offset = VolumeFile::StoredSamples{std::size_t(f.vox_offset) + t * extent.bytes, std::size_t(f.vox_offset),
+                                                   data_bytes, t + 1 == frames, layout.type, layout.big_endian, layout.scale};
+    return file;
 }
 
 }  // namespace vkiso::io

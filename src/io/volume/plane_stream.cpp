@@ -16,6 +16,12 @@ PlaneStream::PlaneStream(const std::filesystem::path& path, const RawOptions* ra
     header_ = read_volume_planes(path_, raw, {}, series_, frame_);
     (void)pick_frame(header_.frames, frame_, nullptr, name_);  // a time series needs --volume T
     plane_bytes_ = header_.grid[0] * header_.grid[1] * sample_size(header_.volume.type);
+    if (header_.by_offset && !header_.compressed) {
+        file_ = std::make_unique<MappedFile>(path_);
+        if (file_->bytes().size() < header_.by_offset->data_begin + header_.by_offset->data_bytes)
+            require_data_size(file_->bytes().size() - std::min(file_->bytes().size(), header_.by_offset->data_begin),
+                              header_.by_offset->data_bytes, name_);
+    }
     if (header_.compressed) {
         if (!header_.inflated)
             throw Error(name_ + ": a " + header_.format +
@@ -42,6 +48,7 @@ void PlaneStream::read(std::size_t count, void* dest, std::size_t piece_bytes) {
         throw Error(name_ + ": planes " + std::to_string(next_) + "-" + std::to_string(next_ + count) +
                     " asked for, but the grid has " + std::to_string(nz) + " planes");
     if (inflate_) return read_inflated(count, dest);
+    if (file_) return read_by_offset(count, dest);
     const std::size_t per_piece = std::max<std::size_t>(1, piece_bytes / std::max<std::size_t>(1, plane_bytes_));
     auto* out = static_cast<unsigned char*>(dest);
     for (std::size_t done = 0; done < count;) {
@@ -52,8 +59,29 @@ void PlaneStream::read(std::size_t count, void* dest, std::size_t piece_bytes) {
     }
 }
 
+void PlaneStream::read_by_offset(std::size_t count, void* dest) {
+    const VolumeFile::StoredSamples& at = *header_.by_offset;
+    const std::size_t plane_samples = header_.grid[0] * header_.grid[1], stored = stored_size(at.type);
+    const std::size_t first = at.offset + next_ * plane_samples * stored, samples = count * plane_samples;
+    const std::string_view bytes = file_->bytes();
+    if (kept_type(at.type, at.scale)) {
+        file_->read(bytes.substr(first, samples * stored), dest, name_);
+        if (at.big_endian != (std::endian::native == std::endian::big)) swap_bytes(dest, samples, stored);
+    } else {
+        std::vector<unsigned char> piece(std::min<std::size_t>(samples, std::size_t(1) << 16) * stored);
+        auto* out = static_cast<float*>(dest);
+        for (std::size_t done = 0; done < samples;) {
+            const std::size_t n = std::min(samples - done, piece.size() / stored);
+            file_->read(bytes.substr(first + done * stored, n * stored), piece.data(), name_);
+            convert_samples(piece.data(), n, at.type, at.big_endian, at.scale, out + done, {});
+            done += n;
+        }
+    }
+    next_ += count;
+}
+
 void PlaneStream::read_inflated(std::size_t count, void* dest) {
-    const VolumeFile::Inflated& at = *header_.inflated;
+    const VolumeFile::StoredSamples& at = *header_.inflated;
     const std::size_t samples = count * header_.grid[0] * header_.grid[1];
     const std::size_t stored = stored_size(at.type);
     const auto kept = kept_type(at.type, at.scale);

@@ -17,6 +17,7 @@
 namespace vkiso::io {
 
 class InflateReader;
+class MappedFile;
 
 class PlaneStream {
 public:
@@ -36,8 +37,10 @@ public:
     // Planes read so far: the next read starts at this plane.
     std::size_t next_plane() const { return next_; }
     // Reads the next `count` planes into `dest` (count * plane_bytes()
-    // bytes). Uncompressed files are read in pieces of at most `piece_bytes`
-    // (at least one plane): that is all it holds besides `dest`. Past the
+    // bytes). A raw or uncompressed NIfTI file is read straight into `dest`
+    // (samples that are converted, through pieces of 256 KiB); other formats
+    // through read_volume_planes, in pieces of at most `piece_bytes` (at
+    // least one plane): that is all it holds besides `dest`. Past the
     // grid's last plane, or a stream that ends short or runs on past the
     // data the header describes, throws vkiso::Error with read_volume_file's
     // message.
@@ -47,6 +50,7 @@ public:
 
 private:
     void read_inflated(std::size_t count, void* dest);
+    void read_by_offset(std::size_t count, void* dest);
     std::filesystem::path path_;
     std::string name_;
     RawOptions raw_;
@@ -56,6 +60,7 @@ private:
     VolumeFile header_;
     std::size_t plane_bytes_ = 0, next_ = 0;
     std::unique_ptr<InflateReader> inflate_;
+    std::unique_ptr<MappedFile> file_;  // a raw or uncompressed NIfTI file, read with pread
 };
 
 }  // namespace vkiso::io

@@ -50,6 +50,7 @@ VolumeFile parse_raw(std::string_view bytes, const std::string& name, const RawO
     const SampleLayout layout{raw.dims, *type, raw.big_endian, {}, world_frame(axes, {}, {name, "--spacing", "spacing"})};
     VolumeFile f = volume_file(place_samples(bytes, layout, planes, name, progress, mapped), layout, "raw", "", false);
     f.frame = "--spacing, origin 0";
+    if (header_only(planes)) f.by_offset = VolumeFile::StoredSamples{0, 0, extent.bytes, true, *type, raw.big_endian, {}};
     return f;
 }
 

@@ -72,11 +72,12 @@ struct VolumeFile {
     std::string frame;  // where the world coordinates came from, e.g. "sform (code 4), axis-aligned"
     WorldFrame world;   // the file's index-to-world matrix (RAS), which the volume holds (set_index_to_world)
     std::size_t frames = 1;  // volumes in the file: a time series (4-D NIfTI, NRRD with a non-spatial axis) has more
-    // Of a header-only read of a gzipped NIfTI file: where the chosen
-    // volume's samples lie in the inflated stream and how they are stored,
-    // for a reader that inflates the stream forward itself (PlaneStream).
-    struct Inflated {
-        std::size_t offset = 0;      // the volume's first byte in the inflated stream
+    // Of a header-only read: where the chosen volume's samples lie and how
+    // they are stored, for a reader that reads them itself (PlaneStream):
+    // `inflated` in a gzipped NIfTI file's inflated stream, `by_offset` in a
+    // raw or uncompressed NIfTI file (other formats: neither).
+    struct StoredSamples {
+        std::size_t offset = 0;      // the volume's first byte
         std::size_t data_begin = 0;  // the data's first byte (vox_offset)
         std::size_t data_bytes = 0;  // every volume's bytes, as the header describes them
         bool last = true;            // the file's last volume: the stream must end with it
@@ -84,7 +85,7 @@ struct VolumeFile {
         bool big_endian = false;
         Scale scale;
     };
-    std::optional<Inflated> inflated;
+    std::optional<StoredSamples> inflated, by_offset;
 };
 
 
