@@ -278,6 +278,25 @@ TEST(StreamExtract, AFileSizeLimitDuringAStreamedWriteGivesAnErrorAndLeavesNoFil
     fs::remove_all(dir);
 }
 
+TEST(StreamExtract, AFullDiskDuringAStreamedWriteGivesAnErrorAndLeavesNoFile) {
+    const fs::path dir = scratch_dir("stream-full");
+    const Sphere s{200, 200, 200};
+    write_volume(dir / "in.raw", s);
+    const fs::path full = dir / "full";
+    fs::create_directories(full);
+    if (run_shell("mount -t tmpfs -o size=1m tmpfs " + full.string()).exit_code != 0) {
+        fs::remove_all(dir);
+        GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
+    }
+    const CliResult r = run_cli("extract " + (dir / "in.raw").string() + raw_options(dir / "in.raw", s) +
+                                " --iso 127.5 --method ccl --device cpu --memory-limit 40M -q -o " + (full / "out.ply").string());
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+    EXPECT_TRUE(fs::is_empty(full));
+    run_shell("umount " + full.string());
+    fs::remove_all(dir);
+}
+
 TEST(StreamExtract, MemoryLimitsThatAreNotSizesAreRefused) {
     for (const char* bad : {"0", "garbage", "12X", "-5M", "1.2.3G", "0.1", "99999999999T"}) {
         const CliResult r = run_cli(std::string("extract --object sphere --grid 16 --device cpu --memory-limit ") + bad);
