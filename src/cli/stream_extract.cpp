@@ -91,12 +91,16 @@ class Planes {
 public:
     virtual ~Planes() = default;
     virtual void read(std::size_t count, void* dest) = 0;
+    // The next `count` planes will be read soon: start reading them now, if
+    // the source can without this process's memory (the page cache can).
+    virtual void read_ahead(std::size_t) {}
 };
 
 class FilePlanes final : public Planes {
 public:
     explicit FilePlanes(io::PlaneStream& stream) : stream_(stream) {}
     void read(std::size_t count, void* dest) override { stream_.read(count, dest, kReadPiece); }
+    void read_ahead(std::size_t count) override { stream_.read_ahead(count); }
 
 private:
     io::PlaneStream& stream_;
@@ -314,6 +318,9 @@ void run_extract_streamed(const StreamExtract& a) {
         }
         planes->read(h1 - window_end, window.get() + (window_end - h0) * plane_bytes);
         window_begin = h0, window_end = h1;
+        // The next slab's planes come into the page cache while this one is
+        // extracted and written: reading overlaps the work (docs/streaming.md).
+        planes->read_ahead(own);
         read_seconds += seconds_since(read_start);
         most_planes = std::max(most_planes, h1 - h0);
 

@@ -101,6 +101,14 @@ void MappedFile::release(std::string_view part) const {
     if (end > begin) (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
 }
 
+void MappedFile::will_need(std::string_view part) const {
+    if (!data_ || part.empty()) return;
+    const auto at = reinterpret_cast<std::uintptr_t>(part.data()), begin = reinterpret_cast<std::uintptr_t>(data_);
+    if (at < begin || at - begin >= size_) return;
+    const std::size_t offset = at - begin, size = std::min(part.size(), size_ - offset);
+    (void)::posix_fadvise(fd_, off_t(offset), off_t(size), POSIX_FADV_WILLNEED);
+}
+
 bool MappedFile::holds(std::string_view part) const {
     if (part.empty()) return true;
     const auto at = reinterpret_cast<std::uintptr_t>(part.data()), begin = reinterpret_cast<std::uintptr_t>(data_);

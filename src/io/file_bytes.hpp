@@ -44,6 +44,10 @@ public:
     // or modification time differ).
     void read(std::string_view part, void* dest, const std::string& name) const;
     std::string copy(std::string_view part, const std::string& name) const;
+    // Asks the kernel to start reading `part` (clipped to the file) into its
+    // page cache now, in the background (POSIX_FADV_WILLNEED): a reader that
+    // knows what it reads next overlaps that read with its work. A hint.
+    void will_need(std::string_view part) const;
     // Whether `part` lies within bytes().
     bool holds(std::string_view part) const;
     // Hands back the whole pages of `part` (clipped to the file) once a

@@ -59,6 +59,16 @@ void PlaneStream::read(std::size_t count, void* dest, std::size_t piece_bytes) {
     }
 }
 
+void PlaneStream::read_ahead(std::size_t count) const {
+    if (!file_) return;
+    const VolumeFile::StoredSamples& at = *header_.by_offset;
+    const std::size_t plane = header_.grid[0] * header_.grid[1] * stored_size(at.type);
+    count = std::min(count, header_.grid[2] - next_);
+    const std::string_view bytes = file_->bytes();
+    const std::size_t first = at.offset + next_ * plane;
+    if (count && first < bytes.size()) file_->will_need(bytes.substr(first, count * plane));
+}
+
 void PlaneStream::read_by_offset(std::size_t count, void* dest) {
     const VolumeFile::StoredSamples& at = *header_.by_offset;
     const std::size_t plane_samples = header_.grid[0] * header_.grid[1], stored = stored_size(at.type);

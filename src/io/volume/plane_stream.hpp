@@ -45,6 +45,10 @@ public:
     // data the header describes, throws vkiso::Error with read_volume_file's
     // message.
     void read(std::size_t count, void* dest, std::size_t piece_bytes = std::size_t(8) << 20);
+    // Asks for the next `count` planes to be read ahead into the page cache
+    // while the caller works (a raw or uncompressed NIfTI file; elsewhere
+    // nothing): a hint, which costs no memory of this process.
+    void read_ahead(std::size_t count) const;
     // How the planes are had, for --json: "by offset" or "a gzip stream, inflated once, forward".
     std::string reading() const;
 
