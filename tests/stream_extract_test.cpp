@@ -68,6 +68,7 @@ void write_volume(const fs::path& path, const Sphere& s) {
         const float pixdim[8] = {1, 1, 1, 1, 1, 1, 1, 1};
         std::memcpy(&h[76], pixdim, sizeof pixdim);
         put(108, 352.0f);
+        if (name.find("scaled") != std::string::npos) put(112, 2.0f), put(116, -1.0f);  // converted to f32
         put(254, std::int16_t(1));  // sform: the identity, shifted
         const float srow[12] = {1, 0, 0, -3, 0, 1, 0, 2, 0, 0, 1, 5};
         std::memcpy(&h[280], srow, sizeof srow);
@@ -216,7 +217,7 @@ TEST(StreamExtract, EveryStreamedFormatOfALargeVolumeGivesTheInMemoryBytes) {
 TEST(StreamExtract, EveryMethodFromEveryFormatInThinSlabsGivesTheInMemoryBytes) {
     const fs::path dir = scratch_dir("stream-small");
     const Sphere s{120, 100, 90};
-    for (const char* name : {"in.raw", "in.nii", "in.nii.gz", "in.nrrd", "in.mha"}) {
+    for (const char* name : {"in.raw", "in.nii", "in.nii.gz", "in.nrrd", "in.mha", "in.scaled.nii", "in.scaled.nii.gz"}) {
         write_volume(dir / name, s);
         // Room for slabs of a few planes only.
         for (const char* m : kMethods) expect_streamed_equals_in_memory(dir, dir / name, s, m, "cpu", "27M", 27L << 20);
