@@ -227,12 +227,13 @@ TEST(StreamExtract, EveryMethodFromEveryFormatInThinSlabsGivesTheInMemoryBytes) 
 
 TEST(StreamExtract, OnLavapipeEveryMethodGivesTheInMemoryBytesWithinTheLimit) {
     const fs::path dir = scratch_dir("stream-lavapipe");
-    const Sphere s{200, 180, 160};
+    const Sphere s{200, 180, 400};
     const fs::path input = dir / "in.nii.gz";
     write_volume(input, s);
-    // lavapipe's set-up (LLVM, the pipelines) holds most of the limit; the
-    // slabs get what is left.
-    for (const char* m : kMethods) expect_streamed_equals_in_memory(dir, input, s, m, "lavapipe", "200M", 200L << 20);
+    // lavapipe's set-up (LLVM, the pipelines) holds about 90 MiB of the
+    // limit, and a slab's buffers 30 to 45 MiB more; the slabs' planes get
+    // what is left, a few slabs' worth.
+    for (const char* m : kMethods) expect_streamed_equals_in_memory(dir, input, s, m, "lavapipe", "160M", 160L << 20);
     fs::remove_all(dir);
 }
 

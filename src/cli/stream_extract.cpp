@@ -61,10 +61,11 @@ constexpr std::size_t kRecordBytes = std::size_t(256) << 10;
 // slab: the CPU path's per-row bits and counts; a Vulkan device's ranges and
 // point words (its samples are used in place on a CPU device, and its slab
 // budget, Engine::kSlabWorkingBytes, is a quarter of the slab's bytes or
-// 16 MiB) with its mesh parts of about 4 MiB.
+// 16 MiB) with its mesh parts of about 4 MiB: on lavapipe, 28 (mc) to 43 MiB
+// (ccl) beyond the samples held, measured on a 200x180x160 slab.
 constexpr double kCpuBytesPerPoint = 1.0;
 constexpr double kVulkanBytesPerPoint = 1.0;
-constexpr std::size_t kVulkanFixed = std::size_t(24) << 20;
+constexpr std::size_t kVulkanFixed = std::size_t(48) << 20;
 // The mesh the first slab is planned for, a point of its planes (about a
 // 64th of the points owning a vertex and two triangles); later slabs are
 // planned by what the slabs before measured.
@@ -458,6 +459,7 @@ void run_extract_streamed(const StreamExtract& a) {
                               {"slabs", slabs},
                               {"most_planes_held", most_planes},
                               {"reading", reading},
+                              {"resident_bytes_before_slabs", held_now},
                               {"peak_resident_bytes", peak_resident_bytes()}}}};
         if (!info.fallback.empty()) j["device_fallback"] = info.fallback;
         for (const auto& [pass, seconds] : passes) j["pass_seconds"][pass] = seconds;
