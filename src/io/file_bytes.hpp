@@ -88,7 +88,7 @@ std::size_t inflate_to(std::string_view compressed, std::size_t limit, const std
 
 // A gzip or zlib stream inflated forward, a piece at a time, as the caller
 // asks (a streamed extraction: docs/streaming.md): the file is read with
-// pread in pieces of 1 MiB, so neither the compressed nor the inflated stream
+// read in pieces of 1 MiB, so neither the compressed nor the inflated stream
 // is ever held whole. Several gzip members in a row are one stream, as for
 // inflate(). Errors are inflate()'s, naming `name`.
 class InflateReader {
