@@ -321,6 +321,11 @@ TEST(StreamExtract, WhatCannotBeStreamedIsRefusedNamingWhy) {
     const CliResult drop = run_cli("extract --object sphere --grid 16 --device cpu --memory-limit 64M --drop-degenerate");
     EXPECT_EQ(drop.exit_code, 1);
     EXPECT_NE(drop.err.find("--drop-degenerate"), std::string::npos) << drop.err;
+    for (const char* step : {"--largest", "--smooth 5", "--decimate 0.5", "--optimize"}) {
+        const CliResult post = run_cli(std::string("extract --object sphere --grid 16 --device cpu --memory-limit 64M ") + step);
+        EXPECT_EQ(post.exit_code, 1) << step;
+        EXPECT_NE(post.err.find("they cannot be streamed"), std::string::npos) << step << ": " << post.err;
+    }
     EXPECT_TRUE(outputs_in(dir).empty());
     fs::remove_all(dir);
 }
