@@ -138,22 +138,10 @@ Mesh keep_triangles(const Mesh& mesh, const std::vector<std::uint8_t>& keep) {
     if (keep.size() != mesh.triangle_count())
         throw Error("keep_triangles: " + std::to_string(keep.size()) + " flags for " +
                     std::to_string(mesh.triangle_count()) + " triangles");
-    std::vector<std::uint32_t> remap(mesh.vertex_count(), kNone);
+    std::vector<std::uint32_t> kept;
     for (std::size_t t = 0; t < keep.size(); ++t)
-        if (keep[t])
-            for (int k = 0; k < 3; ++k) remap[mesh.indices[3 * t + k]] = 0;
-    Mesh out;
-    const bool normals = !mesh.normals.empty();
-    for (std::size_t v = 0; v < mesh.vertex_count(); ++v)
-        if (remap[v] != kNone) {
-            remap[v] = std::uint32_t(out.positions.size());
-            out.positions.push_back(mesh.positions[v]);
-            if (normals) out.normals.push_back(mesh.normals[v]);
-        }
-    for (std::size_t t = 0; t < keep.size(); ++t)
-        if (keep[t])
-            for (int k = 0; k < 3; ++k) out.indices.push_back(remap[mesh.indices[3 * t + k]]);
-    return out;
+        if (keep[t]) kept.insert(kept.end(), mesh.indices.begin() + std::ptrdiff_t(3 * t), mesh.indices.begin() + std::ptrdiff_t(3 * t + 3));
+    return post::compact(mesh, kept);
 }
 
 namespace {

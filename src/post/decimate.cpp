@@ -18,24 +18,6 @@ namespace vkiso {
 
 namespace {
 
-// The mesh on `indices`, with only the vertices they use, in their order.
-Mesh compact(const Mesh& mesh, const std::vector<std::uint32_t>& indices) {
-    constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-    std::vector<std::uint32_t> remap(mesh.vertex_count(), kNone);
-    for (std::uint32_t i : indices) remap[i] = 0;
-    Mesh out;
-    const bool normals = !mesh.normals.empty();
-    for (std::size_t v = 0; v < mesh.vertex_count(); ++v)
-        if (remap[v] != kNone) {
-            remap[v] = std::uint32_t(out.positions.size());
-            out.positions.push_back(mesh.positions[v]);
-            if (normals) out.normals.push_back(mesh.normals[v]);
-        }
-    out.indices.resize(indices.size());
-    for (std::size_t c = 0; c < indices.size(); ++c) out.indices[c] = remap[indices[c]];
-    return out;
-}
-
 // Drops each pair of triangles on the same three vertices wound opposite
 // ways (a fold that meshopt_simplify 0.18 leaves where a thin part
 // collapsed: two faces back to back, their edges in four triangles). Each
@@ -111,7 +93,7 @@ Mesh decimate(const Mesh& mesh, const DecimateOptions& o, DecimateInfo* info) {
                                            meshopt_SimplifyLockBorder, &reached);
     out.resize(n);
     drop_folds(out);
-    Mesh simplified = compact(mesh, out);
+    Mesh simplified = post::compact(mesh, out);
     result.triangles_after = simplified.triangle_count();
     result.relative_error = reached;
     result.error = double(reached) * extent * o.unit_scale;

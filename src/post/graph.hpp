@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -101,6 +102,24 @@ void parallel_for(std::size_t n, unsigned threads, const Fn& fn) {
     run_on_threads(workers, "post", [&] {
         for (std::size_t c; (c = next.fetch_add(1)) < chunks;) fn(c * kChunk, std::min(n, (c + 1) * kChunk));
     });
+}
+
+// The mesh on `indices`, with only the vertices they use, in their order.
+inline Mesh compact(const Mesh& mesh, const std::vector<std::uint32_t>& indices) {
+    constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> remap(mesh.vertex_count(), kNone);
+    for (std::uint32_t i : indices) remap[i] = 0;
+    Mesh out;
+    const bool normals = !mesh.normals.empty();
+    for (std::size_t v = 0; v < mesh.vertex_count(); ++v)
+        if (remap[v] != kNone) {
+            remap[v] = std::uint32_t(out.positions.size());
+            out.positions.push_back(mesh.positions[v]);
+            if (normals) out.normals.push_back(mesh.normals[v]);
+        }
+    out.indices.resize(indices.size());
+    for (std::size_t c = 0; c < indices.size(); ++c) out.indices[c] = remap[indices[c]];
+    return out;
 }
 
 }  // namespace vkiso::post
