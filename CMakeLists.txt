@@ -139,8 +139,10 @@ add_dependencies(vkiso_tools vkiso_render_spirv)
 # --- vkiso_post: what users do after extracting (issue 30): components,
 # smoothing, decimation (meshoptimizer) and render-ready order, as functions
 # on vkiso::Mesh (include/vkiso/post.hpp). Apart from vkiso, so a renderer
-# that links only the extractor needs no meshoptimizer.
-file(GLOB VKISO_POST_SOURCES CONFIGURE_DEPENDS src/post/*.cpp)
+# that links only the extractor needs no meshoptimizer. It holds the
+# triangle BVH (src/geometry/) that decimation's bound and the measurements
+# (vkiso_tools, which links it) both ask.
+file(GLOB VKISO_POST_SOURCES CONFIGURE_DEPENDS src/post/*.cpp src/geometry/*.cpp)
 add_library(vkiso_post STATIC ${VKISO_POST_SOURCES})
 target_link_libraries(vkiso_post PUBLIC vkiso PRIVATE meshoptimizer::meshoptimizer $<BUILD_INTERFACE:vkiso_internal_paths>
                       $<BUILD_INTERFACE:vkiso_warnings>)

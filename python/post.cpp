@@ -7,8 +7,10 @@
 
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <memory>
 #include <optional>
+#include <string>
 
 namespace vkiso::python {
 
@@ -41,12 +43,33 @@ py::dict info_dict(const PostOptions& o, const PostInfo& info) {
     d["triangles_after_decimation"] = info.decimation.triangles_after;
     d["decimation_error"] = info.decimation.error;
     d["decimation_relative_error"] = info.decimation.relative_error;
+    d["decimation_max_deviation"] = info.decimation.max_deviation > 0 ? py::object(py::float_(info.decimation.max_deviation))
+                                                                     : py::object(py::none());
+    d["decimation_deviation_met"] = info.decimation.deviation_met;
+    d["decimation_passes"] = info.decimation.passes;
+    d["decimation_locked_vertices"] = info.decimation.locked_vertices;
     d["optimized"] = info.optimized;
     d["acmr_before"] = info.optimization.before.acmr;
     d["acmr_after"] = info.optimization.after.acmr;
     d["atvr_before"] = info.optimization.before.atvr;
     d["atvr_after"] = info.optimization.after.atvr;
     d["seconds"] = info.seconds;
+    return d;
+}
+
+// max_deviation as Python gives it: "auto" (the mesh's mean edge), "off" or
+// None (no bound), or a distance > 0.
+double deviation_of(const py::object& v) {
+    if (v.is_none()) return 0.0;
+    if (py::isinstance<py::str>(v)) {
+        const std::string s = v.cast<std::string>();
+        if (s == "auto") return DecimateOptions::kMeanEdge;
+        if (s == "off") return 0.0;
+        throw Error("postprocess: max_deviation '" + s + "' is not 'auto', 'off', None or a distance > 0");
+    }
+    const double d = v.cast<double>();
+    if (!(d > 0 && std::isfinite(d)))
+        throw Error("postprocess: max_deviation " + std::to_string(d) + " is not a finite distance > 0 (or 'auto', 'off', None)");
     return d;
 }
 
@@ -91,8 +114,8 @@ void bind_post(py::module_& m) {
         .def(
             "postprocess",
             [](const PyMesh& p, bool largest, std::size_t min_component, bool fill, unsigned smooth, unsigned smooth_sinc,
-               double pass_band, double decimate, double max_error, bool optimize, const Box& grid_box, double unit_scale,
-               unsigned threads) {
+               double pass_band, double decimate, double max_error, const py::object& max_deviation, bool optimize,
+               const Box& grid_box, double unit_scale, unsigned threads) {
                 PostOptions o;
                 o.largest = largest;
                 o.min_component = min_component;
@@ -102,6 +125,7 @@ void bind_post(py::module_& m) {
                 o.sinc_pass_band = pass_band;
                 o.decimate = decimate;
                 o.max_error = max_error;
+                o.max_deviation = deviation_of(max_deviation);
                 o.optimize = optimize;
                 o.unit_scale = unit_scale;
                 o.threads = threads;
@@ -113,12 +137,15 @@ void bind_post(py::module_& m) {
             },
             py::arg("largest") = false, py::arg("min_component") = 0, py::arg("fill_cavities") = false,
             py::arg("smooth") = 0, py::arg("smooth_sinc") = 0, py::arg("pass_band") = 0.1, py::arg("decimate") = 1.0,
-            py::arg("max_error") = 0.0, py::arg("optimize") = false, py::arg("grid_box") = py::none(),
+            py::arg("max_error") = 0.0, py::arg("max_deviation") = "auto", py::arg("optimize") = false,
+            py::arg("grid_box") = py::none(),
             py::arg("unit_scale") = 1.0, py::arg("threads") = 0,
             "(mesh, info): the steps vkiso extract's flags name, in its one fixed order (components,\n"
             "smoothing, decimation, optimize), the same bytes as the CLI's. grid_box ((x0, y0, z0), (x1, y1, z1)):\n"
             "the grid's box, whose faces' vertices smoothing keeps on them. info: the components before and\n"
-            "after, the decimation's error reached (in the mesh's units times unit_scale), ACMR and ATVR.")
+            "after, the decimation's error reached (in the mesh's units times unit_scale), ACMR and ATVR.\n"
+            "max_deviation: the farthest an input vertex may end from the decimated mesh, in those units;\n"
+            "'auto': the mesh's mean edge length; 'off' or None: no bound.")
         .def(
             "clean_smooth_decimate",
             [](const PyMesh& p, double ratio, const Box& grid_box) {

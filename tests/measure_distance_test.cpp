@@ -2,9 +2,9 @@
 // through a bounding-volume hierarchy.
 #include "mesh_checks.hpp"
 
-#include <measure/bvh.hpp>
+#include <geometry/triangle_bvh.hpp>
+#include <geometry/triangle_distance.hpp>
 #include <measure/measure.hpp>
-#include <measure/triangle_distance.hpp>
 #include <objects/objects.hpp>
 #include <reference/reference.hpp>
 
@@ -50,15 +50,15 @@ Mesh random_soup(std::uint32_t seed, std::size_t triangles) {
 
 TEST(MeasureTriangleDistance, MatchesTheClosedFormsInEveryRegion) {
     const glm::dvec3 a(0, 0, 0), b(4, 0, 0), c(0, 3, 0);
-    EXPECT_DOUBLE_EQ(measure::squared_distance_to_triangle({1, 1, 2}, a, b, c), 4.0);           // above the face
-    EXPECT_DOUBLE_EQ(measure::squared_distance_to_triangle({-1, -1, 0}, a, b, c), 2.0);         // vertex a
-    EXPECT_DOUBLE_EQ(measure::squared_distance_to_triangle({2, -3, 4}, a, b, c), 25.0);         // edge ab
-    EXPECT_DOUBLE_EQ(measure::squared_distance_to_triangle({5, 0, 0}, a, b, c), 1.0);           // vertex b
+    EXPECT_DOUBLE_EQ(geometry::squared_distance_to_triangle({1, 1, 2}, a, b, c), 4.0);           // above the face
+    EXPECT_DOUBLE_EQ(geometry::squared_distance_to_triangle({-1, -1, 0}, a, b, c), 2.0);         // vertex a
+    EXPECT_DOUBLE_EQ(geometry::squared_distance_to_triangle({2, -3, 4}, a, b, c), 25.0);         // edge ab
+    EXPECT_DOUBLE_EQ(geometry::squared_distance_to_triangle({5, 0, 0}, a, b, c), 1.0);           // vertex b
     // edge bc: the line 3x + 4y = 12; (4, 3, 0) is 12/5 from it.
-    EXPECT_NEAR(measure::squared_distance_to_triangle({4, 3, 0}, a, b, c), 144.0 / 25.0, 1e-12);
+    EXPECT_NEAR(geometry::squared_distance_to_triangle({4, 3, 0}, a, b, c), 144.0 / 25.0, 1e-12);
     // A triangle of zero area is a segment.
-    EXPECT_DOUBLE_EQ(measure::squared_distance_to_triangle({2, 1, 0}, a, b, b), 1.0);
-    EXPECT_DOUBLE_EQ(measure::squared_distance_to_triangle({6, 0, 0}, a, b, 0.5 * (a + b)), 4.0);
+    EXPECT_DOUBLE_EQ(geometry::squared_distance_to_triangle({2, 1, 0}, a, b, b), 1.0);
+    EXPECT_DOUBLE_EQ(geometry::squared_distance_to_triangle({6, 0, 0}, a, b, 0.5 * (a + b)), 4.0);
 }
 
 // Independent of the code under test: the distance to a segment, in long double.
@@ -98,7 +98,7 @@ TEST(MeasureTriangleDistance, FlatTrianglesAreTheirSegmentOrPoint) {
                 std::shuffle(tri, tri + 3, rng);
             }
         }
-        const double got = std::sqrt(measure::squared_distance_to_triangle(p, tri[0], tri[1], tri[2]));
+        const double got = std::sqrt(geometry::squared_distance_to_triangle(p, tri[0], tri[1], tri[2]));
         const double want = edges_distance(p, tri[0], tri[1], tri[2]);
         ASSERT_TRUE(std::isfinite(got)) << "case " << q;
         ASSERT_NEAR(got, want, 1e-12 * (1 + want)) << "case " << q;
@@ -131,7 +131,7 @@ TEST(MeasureTriangleDistance, ThinTrianglesMatchTheDistanceInTheirOwnPlane) {
             const glm::dvec3 t = 2.0 * glm::cross(w, v);
             return v + qt.w * t + glm::cross(w, t) + glm::dvec3(3, -2, 5);
         };
-        const double got = std::sqrt(measure::squared_distance_to_triangle(rot(pl), rot(a3), rot(b3), rot(c3)));
+        const double got = std::sqrt(geometry::squared_distance_to_triangle(rot(pl), rot(a3), rot(b3), rot(c3)));
         // 1e-8 of the size is the stated accuracy for triangles thinner than 1e-4.
         ASSERT_NEAR(got, want, 1e-8 * L) << "case " << q << ": length " << L << ", width " << h;
     }
@@ -140,7 +140,7 @@ TEST(MeasureTriangleDistance, ThinTrianglesMatchTheDistanceInTheirOwnPlane) {
 TEST(MeasureBvh, NearestAgreesWithBruteForceOnRandomMeshesAndPoints) {
     for (std::uint32_t seed = 1; seed <= 4; ++seed) {
         const Mesh mesh = random_soup(seed, 300 * seed);
-        const measure::TriangleBvh bvh(mesh);
+        const geometry::TriangleBvh bvh(mesh);
         std::mt19937 rng(seed + 100);
         std::uniform_real_distribution<double> u(-14.0, 14.0);
         std::uint32_t hint = 0;
@@ -148,13 +148,41 @@ TEST(MeasureBvh, NearestAgreesWithBruteForceOnRandomMeshesAndPoints) {
             const glm::dvec3 p(u(rng), u(rng), u(rng));
             double brute = INFINITY;
             for (std::size_t t = 0; t < mesh.triangle_count(); ++t)
-                brute = std::min(brute, measure::squared_distance_to_triangle(p, glm::dvec3(mesh.positions[3 * t]),
+                brute = std::min(brute, geometry::squared_distance_to_triangle(p, glm::dvec3(mesh.positions[3 * t]),
                                                                                glm::dvec3(mesh.positions[3 * t + 1]),
                                                                                glm::dvec3(mesh.positions[3 * t + 2])));
-            const measure::TriangleBvh::Hit hit = bvh.nearest(p, hint);
+            const geometry::TriangleBvh::Hit hit = bvh.nearest(p, hint);
             ASSERT_EQ(hit.squared_distance, brute) << "seed " << seed << " query " << q;
             hint = q % 3 ? hit.triangle : std::uint32_t(q * 7919 % mesh.triangle_count());  // good and bad hints
         }
+    }
+}
+
+TEST(MeasureBvh, AnyWithinAnswersAsTheNearestDistanceDoes) {
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+        const Mesh mesh = random_soup(seed, 300 * seed);
+        const geometry::TriangleBvh bvh(mesh);
+        std::mt19937 rng(seed + 200);
+        std::uniform_real_distribution<double> u(-14.0, 14.0), radius(0.0, 3.0);
+        std::uint32_t hint = 0;
+        int inside = 0;
+        for (int q = 0; q < 1000; ++q) {
+            const glm::dvec3 p(u(rng), u(rng), u(rng));
+            const double r = radius(rng), d = std::sqrt(bvh.nearest(p).squared_distance);
+            if (std::abs(d - r) < 1e-9 * r) continue;  // too close to call in floating point
+            const bool within = bvh.any_within(p, r, hint);
+            ASSERT_EQ(within, d <= r) << "seed " << seed << " query " << q << ": distance " << d << ", radius " << r;
+            inside += within;
+            if (within) {  // the hint is a triangle within r
+                const std::size_t t = hint;
+                ASSERT_LE(geometry::squared_distance_to_triangle(p, glm::dvec3(mesh.positions[mesh.indices[3 * t]]),
+                                                                 glm::dvec3(mesh.positions[mesh.indices[3 * t + 1]]),
+                                                                 glm::dvec3(mesh.positions[mesh.indices[3 * t + 2]])),
+                          r * r * (1 + 1e-12));
+            }
+        }
+        EXPECT_GT(inside, 50);  // both answers are asked
+        EXPECT_LT(inside, 950);
     }
 }
 
@@ -175,7 +203,7 @@ TEST(MeasureBvh, NearestOnFlatTrianglesIsTheNearestSegmentOrPoint) {
             m.normals.push_back(glm::vec3(0.0f));
         }
     }
-    const measure::TriangleBvh bvh(m);
+    const geometry::TriangleBvh bvh(m);
     std::uniform_real_distribution<double> w(-14.0, 14.0);
     for (int q = 0; q < 500; ++q) {
         const glm::dvec3 p(w(rng), w(rng), w(rng));

@@ -5,6 +5,7 @@
 #include "cli_runner.hpp"
 #include "mesh_checks.hpp"
 
+#include <geometry/triangle_bvh.hpp>
 #include <io/mesh/mesh_readers.hpp>
 #include <io/volume/volume_readers.hpp>
 #include <measure/measure.hpp>
@@ -18,9 +19,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <tuple>
@@ -136,6 +139,88 @@ TEST(PostDecimate, TheRmsDistanceToTheInputIsWithinTheErrorReached) {
         }
 }
 
+// The mean and the longest edge of a mesh's triangles.
+std::pair<double, double> edge_lengths(const Mesh& m) {
+    double sum = 0, longest = 0;
+    for (std::size_t t = 0; t < m.triangle_count(); ++t)
+        for (int e = 0; e < 3; ++e) {
+            const double l = glm::length(m.positions[m.indices[3 * t + e]] - m.positions[m.indices[3 * t + (e + 1) % 3]]);
+            sum += l;
+            longest = std::max(longest, l);
+        }
+    return {sum / double(3 * m.triangle_count()), longest};
+}
+
+// Where a bound is asked, every input vertex ends within it of the result,
+// so every input point within it plus the farthest a point of a triangle
+// lies from the triangle's nearest corner (at most the longest edge / sqrt 3).
+TEST(PostDecimate, TheInputStaysWithinTheDeviationAsked) {
+    for (const char* name : kObjects)
+        for (Method method : {Method::mc, Method::ccl}) {
+            const Volume v = objects::sample_object(objects::parse_object(name), {64, 64, 64});
+            const Mesh extracted = reference::extract(v, 0.0f, method);
+            const bool degenerate = measure::counts(extracted).triangles_nondegenerate < extracted.triangle_count();
+            const Mesh in = degenerate ? drop_degenerate(extracted) : extracted;
+            const auto [mean, longest] = edge_lengths(in);
+            DecimateOptions o{0.1};
+            o.max_deviation = 0.5 * mean;
+            DecimateInfo info;
+            const Mesh out = decimate(in, o, &info);
+            const measure::Comparison c = measure::compare(in, out);
+            std::printf("%s %s: bound %.4f, %zu -> %zu triangles in %u passes, %zu vertices locked; input to result %.4f, back %.4f\n",
+                        name, std::string(method_name(method)).c_str(), o.max_deviation, in.triangle_count(),
+                        out.triangle_count(), info.passes, info.locked_vertices, c.forward.max, c.backward.max);
+            SCOPED_TRACE(std::string(name) + " " + std::string(method_name(method)));
+            EXPECT_TRUE(info.deviation_met);
+            EXPECT_DOUBLE_EQ(info.max_deviation, o.max_deviation);
+            EXPECT_LE(c.forward.max, o.max_deviation + longest / std::sqrt(3.0));
+            // What the bound costs: on the noised sphere, most of the ratio
+            // (its bumps are higher than half an edge); elsewhere, little.
+            if (std::string(name) != "noisedsph") {
+                EXPECT_LE(out.triangle_count(), in.triangle_count() / 10 + in.triangle_count() / 100);
+            } else {
+                EXPECT_LT(out.triangle_count(), in.triangle_count());
+            }
+        }
+}
+
+// The issue-30 chain on ch2 (largest component, 20 windowed-sinc
+// iterations, a tenth of the triangles) with the default bound, the mesh's
+// mean edge: it holds, in the world's units, and the ratio is reached.
+TEST(PostDecimate, Ch2SmoothedKeepsEveryVertexWithinTheMeanEdge) {
+    const Volume v = io::read_volume("/usr/share/mricron/templates/ch2.nii.gz");
+    PostOptions p;
+    p.largest = true;
+    p.smooth_sinc = 20;
+    const Mesh in = post_process(extract(v, ExtractOptions{Method::mc, 49.5f, "cpu"}), p);
+    const double scale = 2.0;  // as if the mesh were in half-millimetres: the bound is in the world's units
+    DecimateOptions o{0.1};
+    o.unit_scale = scale;
+    DecimateInfo info;
+    const Mesh out = decimate(in, o, &info);
+    const double mean = edge_lengths(in).first;
+    EXPECT_TRUE(info.deviation_met);
+    EXPECT_NEAR(info.max_deviation, mean * scale, 1e-9 * mean);
+    EXPECT_LE(out.triangle_count(), in.triangle_count() / 10 + in.triangle_count() / 100);
+    const geometry::TriangleBvh bvh(out);
+    double worst = 0;
+    std::uint32_t hint = 0;
+    for (std::uint32_t i : in.indices) {
+        const geometry::TriangleBvh::Hit h = bvh.nearest(glm::dvec3(in.positions[i]), hint);
+        hint = h.triangle;
+        worst = std::max(worst, std::sqrt(h.squared_distance));
+    }
+    std::printf("ch2 smoothed: %zu -> %zu triangles in %u passes, %zu vertices locked; farthest input vertex %.4f (bound %.4f)\n",
+                in.triangle_count(), out.triangle_count(), info.passes, info.locked_vertices, worst, mean);
+    EXPECT_LE(worst, mean);
+    // Without it, meshopt's error alone lets the fissure's floor recede.
+    o.max_deviation = 0;
+    DecimateInfo off;
+    decimate(in, o, &off);
+    EXPECT_EQ(off.passes, 1u);
+    EXPECT_EQ(off.max_deviation, 0.0);
+}
+
 TEST(PostDecimate, MaxErrorStopsAtTheErrorInTheCallersUnits) {
     const Volume v = objects::sample_object(objects::parse_object("torus"), {64, 64, 64});
     const Mesh in = reference::extract(v, 0.0f, Method::mc);
@@ -155,6 +240,11 @@ TEST(PostDecimate, MaxErrorStopsAtTheErrorInTheCallersUnits) {
     EXPECT_THROW(decimate(in, DecimateOptions{0.0}), Error);
     EXPECT_THROW(decimate(in, DecimateOptions{1.5}), Error);
     EXPECT_THROW(decimate(in, DecimateOptions{0.5, -1}), Error);
+    for (double d : {-2.0, -0.5, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+        DecimateOptions o{0.5};
+        o.max_deviation = d;
+        EXPECT_THROW(decimate(in, o), Error) << d;
+    }
 }
 
 TEST(PostOptimize, KeepsTheTrianglesAndLowersTheCacheMisses) {
@@ -258,6 +348,9 @@ TEST(PostCli, BadFlagsAreAClearErrorNamingTheFlag) {
         {"--max-error 0", "--max-error"},        {"--max-error -1", "--max-error"},
         {"--min-component 0", "--min-component"}, {"--smooth 3 --smooth-sinc 3", "--smooth-sinc"},
         {"--quantize", "--quantize"},
+        {"--decimate 0.5 --max-deviation 0", "--max-deviation"}, {"--decimate 0.5 --max-deviation -1", "--max-deviation"},
+        {"--decimate 0.5 --max-deviation inf", "--max-deviation"}, {"--decimate 0.5 --max-deviation x", "--max-deviation"},
+        {"--max-deviation 1", "--max-deviation"},
     };
     for (const auto& [flags, name] : cases) {
         const test::CliResult r = run_cli(std::string("extract --object sphere --grid 16 --device cpu -q ") + flags + " -o " +

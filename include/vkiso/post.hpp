@@ -120,11 +120,20 @@ void recompute_normals(Mesh& mesh, unsigned threads = 0);
 // ---- Decimation (meshoptimizer's meshopt_simplify) -------------------------
 
 struct DecimateOptions {
+    // max_deviation's default: the input's mean edge length (about 0.7 of the
+    // grid spacing for an extracted mesh).
+    static constexpr double kMeanEdge = -1.0;
+
     double ratio = 1.0;      // the triangles to aim for, as a fraction in (0, 1] of the input's
     double max_error = 0.0;  // the largest error allowed, in the mesh's units; 0: no limit
-    // The scale from the mesh's units to the units max_error and the
-    // reported error are in (vkiso extract: the frame's largest stretch).
+    // The scale from the mesh's units to the units max_error, max_deviation
+    // and the reported error are in (vkiso extract: the frame's largest stretch).
     double unit_scale = 1.0;
+    // The farthest any input vertex may end from the result, in max_error's
+    // units; kMeanEdge: the input's mean edge length; 0: no bound (meshopt's
+    // error alone decides).
+    double max_deviation = kMeanEdge;
+    unsigned threads = 0;  // for the distance checks; the result is the same for any count
 };
 struct DecimateInfo {
     std::size_t triangles_before = 0, triangles_after = 0;
@@ -132,12 +141,23 @@ struct DecimateInfo {
     // distances to the planes merged into a vertex (an RMS-like figure, not a Hausdorff bound).
     double error = 0.0;
     double relative_error = 0.0;  // the same, relative to the mesh's extent (meshopt's own figure)
+    // The bound held, in max_error's units (0: none), whether every input
+    // vertex ended within it, and what holding it took: the simplifications
+    // run and the input vertices kept in place.
+    double max_deviation = 0.0;
+    bool deviation_met = true;
+    unsigned passes = 1;
+    std::size_t locked_vertices = 0;
 };
 // The simplified mesh: meshopt_simplify with meshopt_SimplifyLockBorder
 // (vertices on an open edge, for an extracted mesh its rim on the grid box,
 // never move), stopping at ratio * triangles or at max_error, whichever comes
-// first. Kept vertices keep their position, normal and order; unused ones go.
-// Throws Error for ratio outside (0, 1] or max_error negative or not finite.
+// first. With a deviation bound, the input's vertices that end farther than
+// it from the result are kept in place, with their neighbours, and the input
+// simplified again, until none does (at most 16 times; deviation_met says
+// whether it held). Kept vertices keep their position, normal and order;
+// unused ones go. Throws Error for ratio outside (0, 1], or max_error or
+// max_deviation negative (but kMeanEdge) or not finite.
 Mesh decimate(const Mesh& mesh, const DecimateOptions& options, DecimateInfo* info = nullptr);
 
 // ---- Render-ready order -----------------------------------------------------
@@ -171,6 +191,7 @@ struct PostOptions {
     double sinc_pass_band = 0.1;
     double decimate = 1.0;     // ratio; 1: no decimation unless max_error is given
     double max_error = 0.0;    // 0: none
+    double max_deviation = DecimateOptions::kMeanEdge;  // DecimateOptions::max_deviation
     double unit_scale = 1.0;   // DecimateOptions::unit_scale
     bool optimize = false;
     unsigned threads = 0;

@@ -25,6 +25,8 @@ def test_postprocess_gives_the_clis_bytes(cli, tmp_path):
     assert post.normals.tobytes() == normals.astype("=f4").tobytes()
     assert post.triangles.tobytes() == triangles.astype("=u4").tobytes()
     assert info["decimation_error"] == j["post"]["decimate"]["error"]
+    for key in ("max_deviation", "deviation_met", "passes", "locked_vertices"):
+        assert info["decimation_" + key] == j["post"]["decimate"][key], key
     assert info["acmr_after"] == j["post"]["optimize"]["acmr_after"] < info["acmr_before"]
     assert info["components_after"] == 1 < info["components_before"]
 
@@ -55,7 +57,10 @@ def test_clean_smooth_decimate_is_nii2meshs_default():
 
 
 @pytest.mark.parametrize("kwargs", [{"decimate": 0.0}, {"decimate": 1.5}, {"smooth": 3, "smooth_sinc": 3},
-                                    {"pass_band": 2.0, "smooth_sinc": 3}, {"max_error": -1.0}])
+                                    {"pass_band": 2.0, "smooth_sinc": 3}, {"max_error": -1.0},
+                                    {"decimate": 0.5, "max_deviation": -1.0},
+                                    {"decimate": 0.5, "max_deviation": float("nan")},
+                                    {"decimate": 0.5, "max_deviation": "sometimes"}])
 def test_bad_options_are_errors(kwargs):
     mesh = vkiso.extract(vkiso.sample_object("sphere:r=5", 16), 0.0, "mc", device="cpu")
     with pytest.raises(vkiso.Error):

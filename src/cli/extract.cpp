@@ -53,10 +53,10 @@ struct ExtractArgs {
     // After extracting (issue 30, docs/postprocess.md), as given; parsed by post_options.
     bool largest = false, fill_cavities = false, optimize = false;
     bool quantize = false;  // --quantize: KHR_mesh_quantization in a .glb
-    std::string min_component, smooth, smooth_sinc, decimate, max_error;
+    std::string min_component, smooth, smooth_sinc, decimate, max_error, max_deviation;
     bool post_given() const {
         return largest || fill_cavities || optimize || !min_component.empty() || !smooth.empty() ||
-               !smooth_sinc.empty() || !decimate.empty() || !max_error.empty();
+               !smooth_sinc.empty() || !decimate.empty() || !max_error.empty() || !max_deviation.empty();
     }
     std::string memory_limit;  // --memory-limit SIZE: streamed (stream_extract.cpp)
 };
@@ -141,6 +141,20 @@ PostOptions post_options(const ExtractArgs& a, const glm::dmat4& world) {
         if (!(o.max_error > 0))
             throw Error("extract: --max-error '" + a.max_error + "': the error (world units) must be greater than 0");
     }
+    if (!a.max_deviation.empty()) {
+        if (a.decimate.empty() && a.max_error.empty())
+            throw Error("extract: --max-deviation '" + a.max_deviation + "' bounds decimation: give --decimate or --max-error too");
+        if (a.max_deviation == "auto") {
+            o.max_deviation = DecimateOptions::kMeanEdge;
+        } else if (a.max_deviation == "off") {
+            o.max_deviation = 0.0;
+        } else {
+            o.max_deviation = parse_real("--max-deviation", a.max_deviation, "the distance");
+            if (!(o.max_deviation > 0))
+                throw Error("extract: --max-deviation '" + a.max_deviation +
+                            "': the distance (world units) must be greater than 0, or 'auto' (the mesh's mean edge) or 'off'");
+        }
+    }
     o.unit_scale = largest_stretch(world);
     return o;
 }
@@ -171,7 +185,12 @@ nlohmann::json post_json(const PostOptions& o, const PostInfo& info) {
                          {"triangles_before", info.decimation.triangles_before},
                          {"triangles_after", info.decimation.triangles_after},
                          {"error", info.decimation.error},
-                         {"relative_error", info.decimation.relative_error}};
+                         {"relative_error", info.decimation.relative_error},
+                         {"max_deviation", info.decimation.max_deviation > 0 ? nlohmann::json(info.decimation.max_deviation)
+                                                                              : nlohmann::json(nullptr)},
+                         {"deviation_met", info.decimation.deviation_met},
+                         {"passes", info.decimation.passes},
+                         {"locked_vertices", info.decimation.locked_vertices}};
     }
     if (info.optimized) {
         order.push_back("optimize");
@@ -202,6 +221,12 @@ std::string post_text(const PostOptions& o, const PostInfo& info) {
         std::snprintf(buf, sizeof buf, " decimated %zu -> %zu triangles, error reached %.6g;", info.decimation.triangles_before,
                       info.decimation.triangles_after, info.decimation.error);
         s += buf;
+        if (info.decimation.max_deviation > 0) {
+            std::snprintf(buf, sizeof buf, " every vertex within %.6g%s (%u passes, %zu vertices kept in place);",
+                          info.decimation.max_deviation, info.decimation.deviation_met ? "" : ": NOT MET", info.decimation.passes,
+                          info.decimation.locked_vertices);
+            s += buf;
+        }
     }
     if (info.optimized) {
         std::snprintf(buf, sizeof buf, " optimized: ACMR %.3f -> %.3f, ATVR %.3f -> %.3f;", info.optimization.before.acmr,
@@ -510,6 +535,10 @@ void add_extract(CLI::App& app) {
     cmd->add_option("--smooth-sinc", args->smooth_sinc, "Windowed-sinc smoothing as VTK's, N[:PASSBAND] (pass band 0.1 by default)")->type_name("N[:PASSBAND]");
     cmd->add_option("--decimate", args->decimate, "Decimate (meshoptimizer) to RATIO of the triangles, in (0, 1]")->type_name("RATIO");
     cmd->add_option("--max-error", args->max_error, "Decimate while the error stays under E (world units)")->type_name("E");
+    cmd->add_option("--max-deviation", args->max_deviation,
+                    "Decimating: keep every input vertex within D (world units) of the result; "
+                    "auto (default): the mesh's mean edge length; off: no bound")
+        ->type_name("D|auto|off");
     cmd->add_flag("--optimize", args->optimize, "Reorder for the vertex cache and vertex fetch; report ACMR and ATVR");
     cmd->add_flag("--quantize", args->quantize,
                   "In a .glb: 16-bit positions and 8-bit normals (KHR_mesh_quantization): half the vertex bytes");

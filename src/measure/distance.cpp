@@ -5,8 +5,9 @@
 // d_H(S', S)). Metro finds the max over a dense set of samples of S; so do we,
 // with Metro's sampling (vcglib apps/metro/sampling.h): all vertices, then
 // edges, then faces by similar triangles, fractional counts carried over.
-#include "bvh.hpp"
 #include "measure.hpp"
+
+#include <geometry/triangle_bvh.hpp>
 
 #include <core/threads.hpp>
 
@@ -196,14 +197,14 @@ OneSided measure_plan(const Mesh& mesh, const Plan& plan, unsigned threads, cons
     return r;
 }
 
-OneSided one_sided(const Mesh& from, const TriangleBvh& to, double target, double limit, unsigned threads,
+OneSided one_sided(const Mesh& from, const geometry::TriangleBvh& to, double target, double limit, unsigned threads,
                    const std::function<bool()>& cancelled) {
     const Plan plan = make_plan(from, target, surface_area(from), limit, "compare");
     if (cancelled && cancelled()) throw Cancelled();
     return measure_plan(
         from, plan, threads, "compare",
         [&](const glm::dvec3& p, std::uint32_t& hint) {
-            const TriangleBvh::Hit hit = to.nearest(p, hint);
+            const geometry::TriangleBvh::Hit hit = to.nearest(p, hint);
             hint = hit.triangle;
             return std::sqrt(hit.squared_distance);
         },
@@ -234,9 +235,9 @@ Comparison compare(const Mesh& a, const Mesh& b, const Sampling& sampling) {
     const auto ask = [&] {
         if (sampling.cancelled && sampling.cancelled()) throw Cancelled();
     };
-    const TriangleBvh bvh_a(a);
+    const geometry::TriangleBvh bvh_a(a);
     ask();
-    const TriangleBvh bvh_b(b);
+    const geometry::TriangleBvh bvh_b(b);
     ask();
     Comparison c;
     c.forward = one_sided(a, bvh_b, target(a), limit, threads, sampling.cancelled);

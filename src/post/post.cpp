@@ -16,6 +16,8 @@ void validate(const PostOptions& o) {
     if (!(o.decimate > 0 && o.decimate <= 1)) throw Error("post: decimate " + std::to_string(o.decimate) + " is not in (0, 1]");
     if (!(o.max_error >= 0 && std::isfinite(o.max_error)))
         throw Error("post: max_error " + std::to_string(o.max_error) + " is not a finite number >= 0");
+    if (!(o.max_deviation == DecimateOptions::kMeanEdge || (o.max_deviation >= 0 && std::isfinite(o.max_deviation))))
+        throw Error("post: max_deviation " + std::to_string(o.max_deviation) + " is not a finite number >= 0");
     if (!(o.unit_scale > 0 && std::isfinite(o.unit_scale)))
         throw Error("post: unit_scale " + std::to_string(o.unit_scale) + " is not a finite number > 0");
 }
@@ -42,7 +44,7 @@ Mesh post_process(Mesh mesh, const PostOptions& o, const GridFaces* faces, PostI
     if (o.smooth_sinc > 0) smooth_windowed_sinc(mesh, SincOptions{o.smooth_sinc, o.sinc_pass_band, o.threads}, faces);
     // 3. Decimation.
     if (o.decimate < 1.0 || o.max_error > 0.0) {
-        mesh = decimate(mesh, DecimateOptions{o.decimate, o.max_error, o.unit_scale}, &result.decimation);
+        mesh = decimate(mesh, DecimateOptions{o.decimate, o.max_error, o.unit_scale, o.max_deviation, o.threads}, &result.decimation);
         result.decimated = true;
     }
     // 4. Render-ready order.

@@ -1,4 +1,4 @@
-#include "bvh.hpp"
+#include "triangle_bvh.hpp"
 
 #include "triangle_distance.hpp"
 
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <limits>
 
-namespace vkiso::measure {
+namespace vkiso::geometry {
 
 namespace {
 
@@ -141,4 +141,27 @@ TriangleBvh::Hit TriangleBvh::nearest(const glm::dvec3& p, std::uint32_t hint) c
     return best;
 }
 
-}  // namespace vkiso::measure
+bool TriangleBvh::any_within(const glm::dvec3& p, double radius, std::uint32_t& hint) const {
+    const double r2 = radius * radius;
+    if (hint < slot_of_.size() && triangle_distance2(slot_of_[hint], p) <= r2) return true;
+    std::uint32_t stack[64];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        const Node& node = nodes_[stack[--top]];
+        if (box_distance2(node.lo, node.hi, p) > r2) continue;
+        if (node.count > 0) {
+            for (std::uint32_t s = node.first; s < node.first + node.count; ++s)
+                if (triangle_distance2(s, p) <= r2) {
+                    hint = tri_[s].id;
+                    return true;
+                }
+            continue;
+        }
+        stack[top++] = node.first + 1;
+        stack[top++] = node.first;
+    }
+    return false;
+}
+
+}  // namespace vkiso::geometry

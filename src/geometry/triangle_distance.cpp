@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-namespace vkiso::measure {
+namespace vkiso::geometry {
 
 namespace {
 
@@ -81,4 +81,4 @@ double squared_distance_to_triangle(const glm::dvec3& p, const glm::dvec3& a, co
     return squared(p - closest_point_on_triangle(p, a, b, c));
 }
 
-}  // namespace vkiso::measure
+}  // namespace vkiso::geometry

@@ -2,6 +2,7 @@
 // Metro asks of the other surface: how far is this point from it (the
 // paper's d(p, S') = min ||p - p'||, §3.1). Metro uses a uniform grid; a BVH
 // answers the same exact minimum and does not degrade on thin shells.
+// Decimation asks it too, to hold the result within a distance of its input.
 #pragma once
 
 #include <vkiso/vkiso.hpp>
@@ -11,7 +12,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace vkiso::measure {
+namespace vkiso::geometry {
 
 class TriangleBvh {
 public:
@@ -29,6 +30,11 @@ public:
     // that come in order), only speeds the search up; the answer is exact
     // whatever it is.
     Hit nearest(const glm::dvec3& p, std::uint32_t hint = 0) const;
+
+    // Whether some triangle lies within `radius` of p: the first one found,
+    // trying `hint` first and updating it to the triangle found. Cheaper than
+    // nearest() where only a bound is asked, since the search stops there.
+    bool any_within(const glm::dvec3& p, double radius, std::uint32_t& hint) const;
 
     std::size_t triangle_count() const { return tri_.size(); }
 
@@ -50,4 +56,4 @@ private:
     std::vector<std::uint32_t> slot_of_;  // mesh triangle -> position in tri_
 };
 
-}  // namespace vkiso::measure
+}  // namespace vkiso::geometry

@@ -4,7 +4,7 @@
 
 #include <glm/vec3.hpp>
 
-namespace vkiso::measure {
+namespace vkiso::geometry {
 
 // The point of triangle (a, b, c) closest to p, by the triangle's Voronoi
 // regions (Ericson, Real-Time Collision Detection, §5.1.5). A thin triangle
@@ -19,4 +19,4 @@ glm::dvec3 closest_point_on_triangle(const glm::dvec3& p, const glm::dvec3& a, c
 double squared_distance_to_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
                                     const glm::dvec3& c);
 
-}  // namespace vkiso::measure
+}  // namespace vkiso::geometry
