@@ -124,7 +124,7 @@ json run_post_study(const StudyOptions& o, std::ostream& progress) {
     md << "# After smoothing and decimating: which method?\n\n"
        << "Each object on a " << o.grid << "³ grid (`vkiso study --post`), every method's mesh with its degenerate "
        << "triangles collapsed, then 10 Taubin iterations, or 20 windowed-sinc iterations, and those 20 "
-       << "decimated (meshoptimizer) to a quarter of mc's triangle count. Distances are from Metro's samples of "
+       << "decimated (meshoptimizer, every vertex held within the mesh's mean edge) to a quarter of mc's triangle count. Distances are from Metro's samples of "
        << "the mesh to the exact object; errors against the exact area and volume.\n\n";
     std::map<std::string, double> rank_sum;
     std::map<std::string, int> ranked;
