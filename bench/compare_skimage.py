@@ -35,6 +35,8 @@ import skimage.measure
 
 import vkiso
 
+import load_average
+
 CH2 = "/usr/share/mricron/templates/ch2.nii.gz"
 
 
@@ -78,6 +80,7 @@ def main():
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--json", action="store_true")
     args = p.parse_args()
+    load_before = load_average.now()
 
     rows = []
     for name in args.fields.split(","):
@@ -115,8 +118,9 @@ def main():
     machine = {"python": sys.version.split()[0], "numpy": np.__version__, "skimage": skimage.__version__,
                "cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
                "vkiso_devices": [d["name"] for d in vkiso.devices()]}
+    load, load_line = load_average.report(load_before, load_average.now())
     if args.json:
-        print(json.dumps({"machine": machine, "rows": rows}, indent=1))
+        print(json.dumps({"machine": machine, "rows": rows, "load_average": load}, indent=1))
         return
     print(f"Python {machine['python']}, numpy {machine['numpy']}, scikit-image {machine['skimage']}, "
           f"{machine['cores']} cores; best of {args.repeats}\n")
@@ -128,6 +132,7 @@ def main():
         closed = "yes" if r["closed"] else f"no ({r['holes']}, {r['nonmanifold']})"
         print(f"| {r['field']} | {r['run']} | {r['triangles']:,} | {r['vertices']:,} | {r['area']:,.1f} "
               f"({rel:+.2f} %) | {closed} | {r['seconds']:.3f} |")
+    print("\n" + load_line)
 
 
 if __name__ == "__main__":

@@ -63,6 +63,8 @@ import time
 
 import numpy as np
 
+import load_average
+
 ALL_FIELDS = ["sphere", "ch2", "smooth", "random"]
 ALL_METHODS = ["mc", "mt5", "mt6", "ccl"]
 CH2 = "/usr/share/mricron/templates/ch2.nii.gz"
@@ -733,12 +735,18 @@ def fmt_time(row):
 def markdown(result):
     lines = []
     head = ["field", "tool / device", "method", "time (ms)", "Mcells/s", "Mtriangles/s", "triangles",
-            "Δ triangles vs VTK", "peak RSS (MiB)", "ratio to VTK", "first run (ms)", "ratio, first runs"]
+            "Δ triangles vs VTK", "peak RSS (MiB)", "ratio to VTK", "ratio to VTK on the field's type",
+            "first run (ms)", "ratio, first runs"]
     lines.append("| " + " | ".join(head) + " |")
     lines.append("|" + "|".join(["---"] * 3 + ["--:"] * (len(head) - 3)) + "|")
     for f in result["fields"]:
-        vtk_row = next((r for r in f["rows"] if r["tool"] == "vtk"), None)
+        # The ratio is to VTK's fastest input (a VTK user converts a u8 scan
+        # to f32 where Flying Edges runs faster on it); the own-type ratio beside.
+        vtk_rows = [r for r in f["rows"] if r["tool"] == "vtk" and r["status"] == "ok"]
+        own_row = next((r for r in f["rows"] if r["tool"] == "vtk"), None)
+        vtk_row = min(vtk_rows, key=lambda r: r["seconds"]) if vtk_rows else own_row
         vtk_ok = vtk_row is not None and vtk_row["status"] == "ok"
+        two_types = len(vtk_rows) > 1
         for r in f["rows"]:
             ok = r["status"] == "ok"
             cells = f["cells"]
@@ -748,14 +756,17 @@ def markdown(result):
             if ok and vtk_ok and r["tool"] != "vtk":
                 d = (r["triangles"] - vtk_row["triangles"]) / vtk_row["triangles"] * 100.0
                 delta = f"{d:+.2f}%"
-            ratio = first_ratio = ""
+            ratio = own_ratio = first_ratio = ""
             first = r.get("first_seconds") if ok else None
             if ok and vtk_ok and r["tool"] != "vtk":
                 ratio = f"{vtk_row['seconds'] / t:.2f}"
+                if two_types and own_row["status"] == "ok":
+                    own_ratio = f"{own_row['seconds'] / t:.2f}"
                 if first and vtk_row.get("first_seconds"):
                     first_ratio = f"{vtk_row['first_seconds'] / first:.2f}"
             elif r["tool"] == "vtk" and ok:
-                ratio = first_ratio = "1"
+                ratio = f"{vtk_row['seconds'] / t:.2f}"
+                first_ratio = "1" if r is vtk_row else ""
             lines.append("| " + " | ".join([
                 f["label"], tool, r["method"], fmt_time(r),
                 f"{cells / t / 1e6:.1f}" if ok else "",
@@ -763,7 +774,7 @@ def markdown(result):
                 f"{r['triangles']:,}" if ok else "",
                 delta,
                 f"{r['rss_bytes'] / 2**20:.0f}" if r.get("rss_bytes") else "",
-                ratio,
+                ratio, own_ratio,
                 f"{first * 1e3:.1f}" if first else "",
                 first_ratio]) + " |")
     m = result["machine"]
@@ -781,7 +792,9 @@ def markdown(result):
                  "First run: the first extraction of a fresh process, in memory the process has never touched "
                  "(VTK: its first Update(); vkiso: the `seconds` of `vkiso extract --json`, best of "
                  f"{result['repeats']} processes), which on a virtual machine pays for every fresh page. "
-                 "Mcells/s = (nx-1)(ny-1)(nz-1) / time. Ratio = VTK time / vkiso time (>1: vkiso faster). "
+                 "Mcells/s = (nx-1)(ny-1)(nz-1) / time. Ratio = VTK time / vkiso time (>1: vkiso faster), to VTK "
+                 "on its fastest input: for a u8 field VTK also runs on the same samples as f32, and the ratio "
+                 "to the field's own type is beside. "
                  "Peak RSS: the process's ru_maxrss (VTK: the Python child holding the array).")
     for note in result["notes"]:
         lines.append("")
@@ -805,7 +818,8 @@ def parse_args(argv):
     p.add_argument("--timeout", type=float, default=300.0, help="seconds per run before it is killed (default 300)")
     p.add_argument("--threads", type=int, default=len(os.sched_getaffinity(0)),
                    help="VTK's vtkSMPTools threads (default: all usable CPUs)")
-    p.add_argument("--vtk-smp", default="STDThread", help="vtkSMPTools backend (default STDThread; '' keeps VTK's)")
+    p.add_argument("--vtk-smp", default="", help="vtkSMPTools backend (default '': VTK's own, TBB in Debian's VTK; "
+                   "STDThread is 1.6x slower on the sphere)")
     p.add_argument("--seed", type=int, default=1, help="the random field's numpy default_rng seed (default 1)")
     p.add_argument("--skip", action="append", default=[], metavar="FIELD:DEVICE:METHOD",
                    help="skip vkiso runs that match ('*' matches any), e.g. smooth:lavapipe:ccl; repeatable")
@@ -849,22 +863,25 @@ def main(argv):
                                            smp_backend=opts.smp_backend))
         return 0
     log = (lambda *a: print(*a, file=sys.stderr, flush=True))
+    load_before = load_average.now()
     if not (os.path.isfile(opts.vkiso) and os.access(opts.vkiso, os.X_OK)):
         raise SystemExit(f"compare_vtk: no vkiso binary at {opts.vkiso} (build it: cmake --build build --target vkiso_cli)")
     opts.vkiso = os.path.abspath(opts.vkiso)
-    if opts.labels:
-        return labels_report(opts, log)
-    if opts.post:
-        return post_report(opts, log)
+    if opts.labels or opts.post:
+        rc = labels_report(opts, log) if opts.labels else post_report(opts, log)
+        print("- " + load_average.report(load_before, load_average.now())[1])
+        return rc
     fields = [f for f in opts.fields.split(",") if f]
     devices = [d for d in opts.devices.split(",") if d]
     methods = [m for m in opts.methods.split(",") if m]
     if opts.memory:
         result = memory_report(opts, devices, log)
+        result["load_average"], load_line = load_average.report(load_before, load_average.now())
         if opts.json == "-":
             print(json.dumps(result, indent=1))
             return 0
         print(memory_markdown(result))
+        print("\n- " + load_line)
         if opts.json:
             with open(opts.json, "w") as f:
                 json.dump(result, f, indent=1)
@@ -911,7 +928,18 @@ def main(argv):
             log(f"compare_vtk: {label}: VTK")
             vrow = run_vtk(opts, raw, dims, iso, rtype)
             vrow["timeout"] = opts.timeout
+            vrow["input_type"] = rtype
             field["rows"].append(vrow)
+            if rtype != "f32":
+                # The same samples as f32: Flying Edges' faster input for a scan.
+                raw32 = raw[:-len(rtype) - 4] + "f32.raw"
+                np.fromfile(raw, dtype="u1").astype("<f4").tofile(raw32)
+                log(f"compare_vtk: {label}: VTK on f32")
+                v32 = run_vtk(opts, raw32, dims, iso, "f32")
+                v32.update(timeout=opts.timeout, input_type="f32")
+                v32["device"] += " on f32 (the same samples)"
+                field["rows"].append(v32)
+                os.unlink(raw32)
             if vrow["status"] == "ok":
                 result["vtk_version"] = vrow["vtk_version"]
                 result["vtk_smp_backend"] = vrow["smp_backend"]
@@ -978,6 +1006,8 @@ def main(argv):
             os.remove(raw)
             result["fields"].append(field)
 
+    result["load_average"], line = load_average.report(load_before, load_average.now())
+    notes.append(line)
     if opts.json == "-":
         print(json.dumps(result, indent=1))
     else:

@@ -8,6 +8,8 @@
 # finds, and Open MPI would otherwise pin a rank and its threads to one core.
 # usage: bench/mpi_scaling.sh BUILD_DIR [MAX_RANKS=4] [DEVICE=cpu]
 set -euo pipefail
+. "$(dirname "$0")/load_average.sh"
+load_start
 build=${1:?usage: $0 BUILD_DIR [MAX_RANKS] [DEVICE]} max=${2:-4} device=${3:-cpu}
 scratch=$(mktemp -d) && trap 'rm -rf "$scratch"' EXIT
 run() {  # label ranks args...
@@ -25,3 +27,4 @@ for n in $(seq 1 "$max"); do run "strong: torus 256^3" "$n" --object torus:c=80,
 ch2=/usr/share/mricron/templates/ch2.nii.gz
 [ -f "$ch2" ] && for n in $(seq 1 "$max"); do run "strong: ch2 iso 49.5" "$n" "$ch2" --iso 49.5; done
 for n in $(seq 1 "$max"); do run "weak: sphere 256x256x(64/rank)" "$n" --object "sphere:r=100" --grid "256,256,$((64 * n))"; done
+load_report

@@ -13,8 +13,8 @@ trap 'rm -rf "$dir"' EXIT
 c++ -O2 -o "$dir/sphere_volume" "$(dirname "$0")/sphere_volume.cpp"
 "$dir/sphere_volume" "$nx" "$ny" "$nz" "$dir/in.raw"
 args=("$dir/in.raw" --raw-dims "$nx,$ny,$nz" --raw-type u8 --iso 127.5 --method "$method" --device cpu -q)
-load() { cut -d' ' -f1 /proc/loadavg; }
-before=$(load)
+. "$(dirname "$0")/load_average.sh"
+load_start
 cold() { sync; echo 3 > /proc/sys/vm/drop_caches 2>/dev/null || echo "(could not drop the page cache: warm)"; }
 run() {  # NAME COMMAND...
     local name=$1; shift
@@ -27,5 +27,4 @@ for state in cold warm; do
     [ $state = cold ] && cold; run "in memory" "$vkiso" extract "${args[@]}" -o "$dir/mem.ply"
     cmp "$dir/st.ply" "$dir/mem.ply" && echo "the same bytes ($(stat -c %s "$dir/st.ply") bytes)"
 done
-after=$(load)
-echo "load average before $before, after $after$(awk -v a="$before" -v b="$after" 'BEGIN { if (a > 1.5 || b > 1.5) print " (above 1.5: a loaded machine)" }')"
+load_report

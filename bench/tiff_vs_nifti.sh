@@ -4,8 +4,11 @@
 # the same samples as an uncompressed .nii, with build/vkiso_bench_read.
 # Needs /usr/bin/python3 with nibabel and tifffile (python3-nibabel,
 # python3-tifffile) to write the files.
+# Prints the load average before and after.
 # usage: bench/tiff_vs_nifti.sh [BUILD_DIR] [SCRATCH]
 set -euo pipefail
+. "$(dirname "$0")/load_average.sh"
+load_start
 build=${1:-build} scratch=${2:-/tmp/vkiso-tiff-bench}
 ch2=/usr/share/mricron/templates/ch2.nii.gz
 [ -f "$ch2" ] || { echo "tiff_vs_nifti: $ch2 is missing (mricron-data)" >&2; exit 1; }
@@ -23,3 +26,4 @@ for k in range(zyx.shape[0]):
     tifffile.imwrite(out + "/slices/ch2_%d.tif" % k, zyx[k], photometric="minisblack")
 PY
 "$build/vkiso_bench_read" "$scratch/ch2.nii" "$scratch/ch2.tif" "$scratch/slices" "$scratch/ch2-deflate.tif" "$scratch/ch2.nii"
+load_report

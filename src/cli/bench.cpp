@@ -4,6 +4,7 @@
 // ratios from one run.
 #include "commands.hpp"
 #include "json_out.hpp"
+#include "load_average.hpp"
 #include "driver_select.hpp"
 #include "raw_args.hpp"
 
@@ -96,6 +97,8 @@ double extraction_seconds(Device& device, const auto& volume, float iso, Method 
 // samples and their min/max structure (made once: "upload"); on `reference`
 // a copy of the samples only, so the two columns measure the same.
 void run_iso_sweep(const BenchArgs& a) {
+    LoadAverage load;
+    load.before = load_average();
     const auto dims = objects::parse_grid(a.grid);
     const double r = a.radius > 0 ? a.radius : 0.4 * double(dims[0]);
     const Volume volume = objects::sample_object(objects::parse_object("sphere:r=" + std::to_string(r)), dims);
@@ -130,7 +133,9 @@ void run_iso_sweep(const BenchArgs& a) {
             rows.push_back(row);
         }
     }
-    if (a.json) print_json(nlohmann::json{{"iso_sweep", rows}});
+    load.after = load_average();
+    if (a.json) print_json(nlohmann::json{{"iso_sweep", rows}, {"load_average", load.json()}});
+    else std::printf("%s\n", load.line().c_str());
 }
 
 // The fields to time: FILE (at --iso), or the sphere and the random field
@@ -157,6 +162,8 @@ void run_bench(const BenchArgs& a) {
     if (a.iso_sweep > 0 && !a.file.empty())
         throw Error("bench: --iso-sweep sweeps the sphere field on --grid; it takes no FILE");
     if (a.iso_sweep > 0) return run_iso_sweep(a);
+    LoadAverage load;
+    load.before = load_average();
     const std::vector<std::pair<std::string, Volume>> fields = bench_fields(a);
     const float iso = a.file.empty() ? 0.0f : a.iso;
     nlohmann::json rows = nlohmann::json::array();
@@ -209,7 +216,9 @@ void run_bench(const BenchArgs& a) {
                 rows.push_back(best);
             }
     }
-    if (a.json) print_json(nlohmann::json{{"bench", rows}});
+    load.after = load_average();
+    if (a.json) print_json(nlohmann::json{{"bench", rows}, {"load_average", load.json()}});
+    else std::printf("%s\n", load.line().c_str());
 }
 
 }  // namespace
