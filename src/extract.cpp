@@ -66,7 +66,8 @@ Device::Device(const std::string& device) : Device(DeviceOptions{device}) {}
 Device::Device(const DeviceOptions& options) : state_(std::make_unique<State>()) {
     const auto start = Clock::now();
     State& s = *state_;
-    s.backend = backend::make_backend(parse_device(options.device), {options.validation, options.allow_fallback}, &s.fallback);
+    s.backend = backend::make_backend(parse_device(options.device), {options.validation, options.allow_fallback, options.threads},
+                                    &s.fallback);
     s.setup_seconds = seconds_since(start);
 }
 

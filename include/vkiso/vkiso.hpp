@@ -293,6 +293,9 @@ struct DeviceOptions {
     // "auto" runs on "cpu" where no Vulkan device works (and says why in
     // Device::fallback); without, that is an error (a benchmark names what it times).
     bool allow_fallback = true;
+    // "cpu": its worker threads (0: one per hardware thread); the mesh is the
+    // same for any count. Other devices ignore it.
+    unsigned threads = 0;
 };
 
 // A volume kept on a Device (Device::upload) for extractions at any number

@@ -90,12 +90,12 @@ Report cpu_report(const cpu::PassSeconds& s) {
 
 class CpuBackend final : public Backend {
 public:
-    CpuBackend() { label_ = "cpu"; }
+    explicit CpuBackend(unsigned threads) : threads_(threads) { label_ = "cpu"; }
 
     Mesh extract(const VolumeView& volume, float iso, Method method, Report* report,
                  std::vector<PlaneOffset>* planes) override {
         cpu::PassSeconds s;
-        Mesh mesh = cpu::extract(volume, iso, method, 0, report ? &s : nullptr, planes);
+        Mesh mesh = cpu::extract(volume, iso, method, threads_, report ? &s : nullptr, planes);
         if (report) *report = cpu_report(s);
         return mesh;
     }
@@ -110,14 +110,14 @@ public:
         // extraction of the same samples (the same mesh, byte for byte).
         if (planes) return extract(r->view(), iso, method, report, planes);
         cpu::PassSeconds s;
-        Mesh mesh = r->ranges.extract(iso, method, 0, report ? &s : nullptr);
+        Mesh mesh = r->ranges.extract(iso, method, threads_, report ? &s : nullptr);
         if (report) *report = cpu_report(s);
         return mesh;
     }
     std::vector<Mesh> extract_labels(const VolumeView& volume, std::span<const float> values, std::span<const float> labels,
                                      bool shared_faces, Report* report) override {
         cpu::LabelCounts c;
-        std::vector<Mesh> meshes = cpu::extract_labels(volume, values, labels, shared_faces, 0, &c);
+        std::vector<Mesh> meshes = cpu::extract_labels(volume, values, labels, shared_faces, threads_, &c);
         if (report)
             *report = {{},
                        {{"cells_two_values", c.cells_two_values},
@@ -126,6 +126,9 @@ public:
                         {"label_cells_lower_face", c.label_cells_lower_face}}};
         return meshes;
     }
+
+private:
+    unsigned threads_;
 };
 
 // `part`'s passes and counts added to `sum`'s, by name.
@@ -240,7 +243,7 @@ private:
 
 std::unique_ptr<Backend> make_backend(const DeviceSpec& device, const Options& options, std::string* fallback) {
     if (device.kind == DeviceSpec::Kind::reference) return std::make_unique<ReferenceBackend>();
-    if (device.kind == DeviceSpec::Kind::cpu) return std::make_unique<CpuBackend>();
+    if (device.kind == DeviceSpec::Kind::cpu) return std::make_unique<CpuBackend>(options.threads);
     gpu::ContextOptions co;
     co.device = device.text;
     co.validation = options.validation;
@@ -251,7 +254,7 @@ std::unique_ptr<Backend> make_backend(const DeviceSpec& device, const Options& o
         // "auto" on a machine with no Vulkan driver or device runs on the CPU.
         if (device.kind != DeviceSpec::Kind::automatic || !options.allow_fallback) throw;
         if (fallback) *fallback = e.what();
-        return std::make_unique<CpuBackend>();
+        return std::make_unique<CpuBackend>(options.threads);
     }
     return std::make_unique<GpuBackend>(std::move(context));
 }

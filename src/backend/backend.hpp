@@ -102,6 +102,7 @@ struct Options {
     // "auto" runs on the CPU where no Vulkan device works (and says why in
     // `fallback`); without, that is an error.
     bool allow_fallback = true;
+    unsigned threads = 0;  // the CPU device's worker threads (0: all)
 };
 
 // The backend `device` names. Throws vkiso::Error for a Vulkan device that

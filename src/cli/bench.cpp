@@ -8,6 +8,7 @@
 #include "driver_select.hpp"
 #include "raw_args.hpp"
 
+#include <core/threads.hpp>
 #include <objects/objects.hpp>
 
 #include <nlohmann/json.hpp>
@@ -44,6 +45,7 @@ struct BenchArgs {
     int repeat = 3;
     int iso_sweep = 0;
     double radius = 0;  // --iso-sweep's sphere: 0 means 0.4 of the grid's x size
+    unsigned threads = 0;  // cpu's worker threads; 0: one per hardware thread
     bool json = false;
 };
 
@@ -74,7 +76,9 @@ double seconds_of(const std::function<void()>& f) {
 
 // The device `device` names; "auto" without Vulkan is an error here, not
 // the CPU: a benchmark names what it times.
-Device bench_device(const std::string& device) { return Device(DeviceOptions{device, false, false}); }
+Device bench_device(const std::string& device, unsigned threads) {
+    return Device(DeviceOptions{device, false, false, threads});
+}
 
 // One extraction on a ready device, timed as `extract --json` times it
 // (ExtractInfo::seconds: set-up and the heap's trim apart).
@@ -104,7 +108,7 @@ void run_iso_sweep(const BenchArgs& a) {
     const Volume volume = objects::sample_object(objects::parse_object("sphere:r=" + std::to_string(r)), dims);
     nlohmann::json rows = nlohmann::json::array();
     for (const std::string& device : split(a.devices)) {
-        Device backend = bench_device(device);
+        Device backend = bench_device(device, a.threads);
         for (const std::string& mname : split(a.methods)) {
             const Method m = parse_method(mname);
             backend.prepare(m, volume.type);
@@ -158,6 +162,7 @@ std::vector<std::pair<std::string, Volume>> bench_fields(const BenchArgs& a) {
 void run_bench(const BenchArgs& a) {
     load_only_drivers_for(split(a.devices));
     if (a.repeat < 1) throw Error("bench: --repeat must be at least 1");
+    checked_thread_count(a.threads, "bench", "--threads");
     if (a.iso_sweep < 0) throw Error("bench: --iso-sweep must be a count of iso-values");
     if (a.iso_sweep > 0 && !a.file.empty())
         throw Error("bench: --iso-sweep sweeps the sphere field on --grid; it takes no FILE");
@@ -168,7 +173,7 @@ void run_bench(const BenchArgs& a) {
     const float iso = a.file.empty() ? 0.0f : a.iso;
     nlohmann::json rows = nlohmann::json::array();
     for (const std::string& device : split(a.devices)) {
-        Device backend = bench_device(device);
+        Device backend = bench_device(device, a.threads);
         for (const auto& [field, volume] : fields)
             for (const std::string& mname : split(a.methods)) {
                 const Method m = parse_method(mname);
@@ -239,6 +244,7 @@ void add_bench(CLI::App& app) {
                     "N iso-values on a volume kept on the device, beside a cold extraction (the sphere field)");
     cmd->add_option("--radius", args->radius,
                     "--iso-sweep: the sphere's radius (default 0.4 of the grid; compare_vtk.py's sphere is 25, a sparse surface)");
+    cmd->add_option("--threads", args->threads, "cpu's worker threads; 0: one per hardware thread")->capture_default_str();
     cmd->add_flag("--json", args->json, "Print one JSON object");
     cmd->callback([args, iso] {
         if (iso->count() > 0 && args->file.empty()) throw Error("bench: --iso is FILE's iso-value; no FILE was given");
