@@ -107,7 +107,7 @@ add_custom_target(vkiso_tables DEPENDS ${VKISO_TABLE_OUTPUTS} ${VKISO_MC33_OUTPU
 # path and the GPU path with its embedded shaders; it needs the Vulkan
 # loader, GLM and threads, nothing else. Its public headers are include/vkiso.
 file(GLOB VKISO_SOURCES CONFIGURE_DEPENDS src/core/*.cpp reference/*.cpp src/cpu/*.cpp src/vk/*.cpp src/gpu/*.cpp src/backend/*.cpp
-     src/extract.cpp)
+     src/extract.cpp src/piece.cpp)
 add_library(vkiso STATIC ${VKISO_SOURCES})
 target_include_directories(vkiso PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<BUILD_INTERFACE:${VKISO_GENERATED_PUBLIC}>
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

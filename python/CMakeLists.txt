@@ -6,7 +6,7 @@
 
 # NO_EXTRAS: no LTO of the module (the static libraries are not LTO objects,
 # and lto-wrapper warns about its serial jobs) and no stripping.
-pybind11_add_module(_vkiso NO_EXTRAS module.cpp io.cpp measure.cpp post.cpp)
+pybind11_add_module(_vkiso NO_EXTRAS module.cpp io.cpp measure.cpp post.cpp piece.cpp)
 target_link_libraries(_vkiso PRIVATE vkiso_tools vkiso_post vkiso_internal_paths vkiso_warnings)
 # The static libraries go into a shared object.
 set_target_properties(vkiso vkiso_tools vkiso_post PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -14,6 +14,7 @@ set_target_properties(vkiso vkiso_tools vkiso_post PROPERTIES POSITION_INDEPENDE
 set(VKISO_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
 set_target_properties(_vkiso PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${VKISO_PYTHON_BUILD_DIR}/vkiso)
 configure_file(vkiso/__init__.py ${VKISO_PYTHON_BUILD_DIR}/vkiso/__init__.py COPYONLY)
+configure_file(vkiso/dask.py ${VKISO_PYTHON_BUILD_DIR}/vkiso/dask.py COPYONLY)
 
 # Where the interpreter looks under a prefix, relative to it. Debian's
 # python3 reads <prefix>/lib/python3.X/dist-packages for /usr/local (its
@@ -36,7 +37,7 @@ endif()
 set(VKISO_PYTHON_INSTALL_DIR ${VKISO_PYTHON_DEFAULT_DIR} CACHE STRING
     "Where `cmake --install` puts the vkiso package, relative to the prefix")
 install(TARGETS _vkiso LIBRARY DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso COMPONENT python)
-install(FILES vkiso/__init__.py DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso COMPONENT python)
+install(FILES vkiso/__init__.py vkiso/dask.py DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso COMPONENT python)
 message(STATUS "python: the vkiso module for ${Python_EXECUTABLE}, installed into <prefix>/${VKISO_PYTHON_INSTALL_DIR}")
 
 if(VKISO_TESTS)

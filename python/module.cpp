@@ -629,4 +629,5 @@ PYBIND11_MODULE(_vkiso, m) {
     bind_io(m);
     bind_measure(m);
     bind_post(m);
+    bind_piece(m);
 }

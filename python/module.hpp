@@ -57,6 +57,7 @@ inline void check_signals() {
 void bind_io(py::module_& m);
 void bind_measure(py::module_& m);
 void bind_post(py::module_& m);  // after the Mesh class is bound (post.cpp)
+void bind_piece(py::module_& m);  // vkiso.dask's pieces (piece.cpp), after the Mesh class
 // The connected components as `vkiso measure --json` lists them (post.cpp).
 py::list components_list(const Mesh& mesh);
 

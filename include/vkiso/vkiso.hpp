@@ -13,6 +13,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -434,5 +435,60 @@ std::vector<std::int64_t> labels_present(const VolumeView& volume);
 // (naming it) or an unknown or unusable device.
 std::map<std::int64_t, Mesh> extract_labels(const VolumeView& volume, const LabelOptions& options = {},
                                             ExtractInfo* info = nullptr);
+
+}  // namespace vkiso
+
+// --- Pieces of a grid (issue 32: vkiso.dask) ---------------------------------
+namespace vkiso {
+
+// Sample margin a box needs beyond the points it owns, on each side of each
+// axis (or the grid's border), for extract_piece to give those points'
+// share exactly: as vkiso-mpi's slabs hold on z (kSlabMargin), for the
+// same reasons on every axis (SPEC §3).
+inline constexpr std::size_t kPieceMargin = 4;
+
+// Where a box of samples lies in a grid, and which points' share is wanted.
+// Each array is (x, y, z), in grid indices.
+struct PieceRequest {
+    std::array<std::size_t, 3> grid{};       // the grid's samples per axis
+    std::array<std::size_t, 3> first{};      // the grid index of the box's sample (0, 0, 0)
+    std::array<std::size_t, 3> own_begin{};  // the wanted points: [own_begin, own_end) on each axis
+    std::array<std::size_t, 3> own_end{};
+    unsigned threads = 0;                    // the CPU's threads (0: every hardware thread)
+};
+
+// A vertex key, MeshPiece::vertex_keys: the grid index of its owner point
+// times kKeyStride, plus its rank among that point's vertices. The grid's
+// mesh numbers its vertices in ascending key order and its triangles in
+// ascending owner point order (SPEC §3).
+inline constexpr std::uint64_t kKeyStride = 32;
+// Set in MeshPiece::corners on a corner owned by another piece.
+inline constexpr std::uint64_t kForeignCorner = std::uint64_t(1) << 63;
+
+// The share of the grid's mesh that a box of points owns.
+struct MeshPiece {
+    // Its vertices (positions and normals, as extract() gives them: in the
+    // world, facing as asked) in the grid's order; mesh.indices is empty.
+    Mesh mesh;
+    std::vector<std::uint64_t> vertex_keys;      // each vertex's key, ascending
+    std::vector<std::uint64_t> triangle_points;  // each triangle's owner point (grid index), ascending
+    // Three per triangle, wound as extract()'s: a vertex of this piece (its
+    // index in `mesh`), or another piece's, as its key | kForeignCorner.
+    std::vector<std::uint64_t> corners;
+    float lo = 0, hi = 0;  // the box's least and greatest sample (the grid's gradient bound is over all boxes)
+};
+
+// The share of points [own_begin, own_end) in the mesh extract(grid,
+// options) gives, from `box`, the grid's samples [first, first + box's
+// size) on each axis, with the grid's spacing, origin and frame
+// (box.first_plane is not read). The box must hold the own points' samples
+// and kPieceMargin more on each side (or reach the grid's border there).
+// Concatenating every piece of a partition of the grid's points, vertices
+// sorted by key and triangles by owner point, corners resolved by key, is
+// extract()'s mesh byte for byte. Runs on the fast CPU path whatever
+// options.device says (every device's mesh is its mesh, SPEC §3); not with
+// drop_degenerate or plane_offsets. Throws vkiso::Error for a bad box,
+// request, iso or sample (naming its grid index).
+MeshPiece extract_piece(const VolumeView& box, const PieceRequest& request, const ExtractOptions& options);
 
 }  // namespace vkiso

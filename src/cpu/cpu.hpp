@@ -27,6 +27,9 @@
 
 #include <vkiso/vkiso.hpp>
 
+#include <glm/ext/vector_int3.hpp>
+
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -48,6 +51,20 @@ struct PassSeconds {
 // entries).
 Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds,
              std::vector<PlaneOffset>* planes = nullptr);
+
+// A box of a larger grid, for extract_block: where it lies, and what its
+// extraction records besides the mesh.
+struct Block {
+    glm::ivec3 first{0};  // the grid index of the view's sample (0, 0, 0): positions and mt5's parity are the grid's
+    // Written: each vertex's and each triangle's owner point (SPEC §3), as
+    // the view's index i + nx (j + ny k).
+    std::vector<std::uint32_t> vertex_points, triangle_points;
+    float lo = 0, hi = 0;  // written: the samples' least and greatest value
+};
+// extract() of a box of a larger grid: the mesh the box alone gives (its
+// own faces taken as the grid's border), placed in the grid, with owners.
+// VolumeView::first_plane is not read. At most 2^32 samples.
+Mesh extract_block(const VolumeView& volume, float iso, Method method, unsigned threads, Block& block);
 
 // A volume kept ready for many iso-values and methods (issue 9's resident
 // volume, the CPU's side of gpu::ResidentVolume). Made once, it validates

@@ -182,17 +182,20 @@ class Engine {
 
 public:
     // `ranges`: the volume's, where it is resident (validated already).
-    Engine(const VolumeView& volume, float iso, Pool& pool, Workspace& workspace, const WordRanges* ranges = nullptr)
+    // `block`: the volume is a box of a larger grid (extract_block).
+    Engine(const VolumeView& volume, float iso, Pool& pool, Workspace& workspace, const WordRanges* ranges = nullptr,
+           Block* block = nullptr)
         : volume_(volume),
           iso_(iso),
-          lattice_(volume, iso),
+          lattice_(volume, iso, block ? block->first : glm::ivec3(0, 0, int(volume.first_plane))),
           pool_(pool),
           threads_(pool.size()),
           nx_(int(volume.nx)),
           ny_(int(volume.ny)),
           nz_(int(volume.nz)),
-          parity_(int(volume.first_plane & 1)),
+          parity_(block ? (block->first.x + block->first.y + block->first.z) & 1 : int(volume.first_plane & 1)),
           ranges_(ranges),
+          block_(block),
           workspace_(workspace),
           bits_(workspace.bits),
           rows_(workspace.rows),
@@ -210,6 +213,7 @@ public:
             volume_.validate();
             throw Error("cpu: PASS 0 refused a volume that VolumeView::validate accepts (internal error)");
         }
+        if (block_) block_->lo = bits_.lo, block_->hi = bits_.hi;
         const auto t1 = Clock::now();
         classify();
         const auto [vertices, triangles] = scan();
@@ -230,6 +234,11 @@ public:
                 else resize_huge(a == 1 ? mesh.positions : mesh.normals, vertices);
             }
         });
+        if (block_) {
+            // Every slot is written by PASS 2's rows, so no clearing is needed.
+            block_->vertex_points.resize(vertices);
+            block_->triangle_points.resize(triangles);
+        }
         slab_ = slab_rows();
         generate(mesh);
         if (seconds) {
@@ -651,11 +660,21 @@ private:
         const std::uint32_t row32 = std::uint32_t(r);  // row ids wrap alike in the stamps and here
         glm::vec3* positions = mesh.positions.data();
         glm::vec3* normals = mesh.normals.data();
-        std::uint32_t* out = mesh.indices.data() + 3 * rows_[r].triangle_base;
+        std::uint32_t* const first_out = mesh.indices.data();
+        Pending pending{0, std::size_t(rows_[r].triangle_base)};  // (an empty run before the row's first point)
+        std::uint32_t* out = first_out + 3 * rows_[r].triangle_base;
         for (std::uint32_t e = 0; e < count; ++e) {
             const Entry& p = entries[e];
             const int i = p.i;
             std::size_t v = std::size_t(rows_[r].vertex_base) + p.vertex;
+            if (block_) {
+                // A point's vertices and triangles are contiguous runs, from
+                // v and from out on; the triangles' run ends where the next
+                // point's starts (the body below leaves by `continue` too).
+                record_triangles(pending, std::size_t(out - first_out) / 3);
+                pending = {std::uint32_t(std::size_t(i) + std::size_t(nx_) * r), std::size_t(out - first_out) / 3};
+                std::fill_n(block_->vertex_points.begin() + std::ptrdiff_t(v), popcount32(p.cut), pending.point);
+            }
             for_constants<0, S::kSlots>([&](auto slot) __attribute__((always_inline)) {  // in slot order, as the reference
                 if (!(p.cut >> slot & 1u)) return;
                 constexpr tables::Slot s = Rules<M>::slots[std::size_t(slot)];
@@ -698,6 +717,17 @@ private:
                 });
             }
         }
+        if (block_) record_triangles(pending, std::size_t(out - first_out) / 3);
+    }
+
+    // A point whose triangles run from triangle `from` to where the next
+    // point's start (extract_block's owners).
+    struct Pending {
+        std::uint32_t point;
+        std::size_t from;
+    };
+    void record_triangles(const Pending& p, std::size_t end) {
+        std::fill(block_->triangle_points.begin() + std::ptrdiff_t(p.from), block_->triangle_points.begin() + std::ptrdiff_t(end), p.point);
     }
 
     VolumeView volume_;
@@ -708,6 +738,7 @@ private:
     int nx_, ny_, nz_;
     int parity_;  // the parity of plane 0 in the whole grid (VolumeView::first_plane): mt5 alternates by it
     const WordRanges* ranges_;
+    Block* block_;  // null but for extract_block
     Workspace& workspace_;
     Bits& bits_;
     std::size_t chunk_ = 1;
@@ -717,10 +748,10 @@ private:
 };
 
 Mesh run_engine(const VolumeView& volume, float iso, Method method, Pool& pool, PassSeconds* seconds, Workspace& workspace,
-               const WordRanges* ranges, std::vector<PlaneOffset>* planes) {
+               const WordRanges* ranges, std::vector<PlaneOffset>* planes, Block* block = nullptr) {
     switch (method) {  // every method of methods.txt (tables.hpp's list)
 #define VKISO_RUN(m) \
-    case Method::m: return Engine<Method::m>(volume, iso, pool, workspace, ranges).run(seconds, planes);
+    case Method::m: return Engine<Method::m>(volume, iso, pool, workspace, ranges, block).run(seconds, planes);
         VKISO_METHODS(VKISO_RUN)
 #undef VKISO_RUN
     }
@@ -751,6 +782,21 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
     Workspace workspace;
     Pool pool(thread_count(threads));  // one set of threads for every pass
     return run_engine(volume, iso, method, pool, seconds, workspace, nullptr, planes);
+}
+
+Mesh extract_block(const VolumeView& volume, float iso, Method method, unsigned threads, Block& block) {
+    // The checks of extract(), in its order.
+    volume.validate_shape();
+    try {
+        validate_iso(iso);
+    } catch (const Error&) {
+        volume.validate();
+        throw;
+    }
+    if (volume.size() > UINT32_MAX) throw Error("extract_block: a box of more than 2^32 samples (its owners are 32-bit)");
+    Workspace workspace;
+    Pool pool(thread_count(threads));
+    return run_engine(volume, iso, method, pool, nullptr, workspace, nullptr, nullptr, &block);
 }
 
 struct ResidentVolume::State {

@@ -10,6 +10,7 @@
 #include <vkiso/vkiso.hpp>
 
 #include <glm/vec3.hpp>
+#include <glm/ext/vector_int3.hpp>
 
 #include <cmath>
 #include <cstddef>
@@ -19,7 +20,10 @@ namespace vkiso::cpu {
 
 class Lattice {
 public:
-    Lattice(const VolumeView& v, float iso)
+    Lattice(const VolumeView& v, float iso) : Lattice(v, iso, {0, 0, int(v.first_plane)}) {}
+    // For a box of a larger grid (extract_piece): `first` is the grid index
+    // of the view's sample (0, 0, 0), so positions are the grid's.
+    Lattice(const VolumeView& v, float iso, glm::ivec3 first)
         : s_(v.data),
           type_(v.type),
           n_{int(v.nx), int(v.ny), int(v.nz)},
@@ -28,7 +32,7 @@ public:
           spacing_(v.spacing),
           origin_(v.origin),
           twice_(v.spacing + v.spacing),
-          z_first_(2 * int(v.first_plane)),
+          first_(first + first),
           iso_(flush_denormal(iso)) {}
 
     float iso() const { return iso_; }
@@ -95,7 +99,7 @@ public:
 
     // Mirrors Lattice::position.
     glm::vec3 position(int x, int y, int z) const {
-        return lattice::point_position(origin_, spacing_, {x, y, z + z_first_});
+        return lattice::point_position(origin_, spacing_, {x + first_.x, y + first_.y, z + first_.z});
     }
 
     // Mirrors Lattice::interpolate: the vertex on lattice edge a -> b.
@@ -150,7 +154,7 @@ private:
     int n_[3];
     std::size_t row_, plane_;
     glm::vec3 spacing_, origin_, twice_;  // twice_: spacing + spacing
-    int z_first_;                         // the doubled grid z of plane 0 (VolumeView::first_plane)
+    glm::ivec3 first_;                    // the doubled grid coordinates of sample (0, 0, 0)
     float iso_;
 };
 
