@@ -15,6 +15,7 @@ endfunction()
 vkiso_test(tables_test)
 vkiso_test(reference_test)
 vkiso_test(objects_test)
+vkiso_test(piece_test)  # extract_piece: boxes on every axis join to the grid's mesh (issue 32)
 vkiso_test(cli_test ${CMAKE_SOURCE_DIR}/src/cli/driver_select.cpp)
 vkiso_test(stream_extract_test)  # extract --memory-limit: docs/streaming.md
 target_link_libraries(stream_extract_test PRIVATE ZLIB::ZLIB)
