@@ -33,10 +33,11 @@ py::array owned(std::vector<T>&& v, std::size_t rows, std::size_t columns) {
 
 using Triple = std::array<std::size_t, 3>;
 
-// (positions, normals, vertex_keys, triangle_points, corners, lo, hi), as
-// MeshPiece holds them. `on_grid`: in grid coordinates, facing out of the
+// (positions, normals, corners, foreign_keys, vertex_rows, triangle_rows,
+// face_keys, face_vertices, lo, hi), as MeshPiece holds them, the arrays
+// taking its vectors. `on_grid`: in grid coordinates, facing out of the
 // region below the iso, whatever the frame and `inside` (for a joined mesh
-// that finish() completes).
+// that finish_joined completes).
 py::tuple piece(py::array box, float iso, const std::string& method, const std::array<float, 3>& spacing,
                 const std::array<float, 3>& origin, const Affine& affine, const std::string& inside, const Triple& grid,
                 const Triple& first, const Triple& own_begin, const Triple& own_end, unsigned threads, bool on_grid) {
@@ -51,10 +52,13 @@ py::tuple piece(py::array box, float iso, const std::string& method, const std::
         p = extract_piece(view, PieceRequest{grid, first, own_begin, own_end, threads}, options);
     }
     check_signals();
-    const std::size_t n = p.mesh.vertex_count(), m = p.triangle_points.size();
+    const std::size_t n = p.mesh.vertex_count(), m = p.mesh.triangle_count();
+    const std::size_t rows = p.vertex_rows.size(), faces = p.face_keys.size(), foreign = p.foreign_keys.size();
     return py::make_tuple(owned(std::move(p.mesh.positions), n, 3), owned(std::move(p.mesh.normals), n, 3),
-                          owned(std::move(p.vertex_keys), n, 0), owned(std::move(p.triangle_points), m, 0),
-                          owned(std::move(p.corners), m, 3), p.lo, p.hi);
+                          owned(std::move(p.mesh.indices), m, 3), owned(std::move(p.foreign_keys), foreign, 0),
+                          owned(std::move(p.vertex_rows), rows, 0), owned(std::move(p.triangle_rows), rows, 0),
+                          owned(std::move(p.face_keys), faces, 0), owned(std::move(p.face_vertices), faces, 0), p.lo,
+                          p.hi);
 }
 
 // The steps extract() takes after extracting on the grid, on a joined grid
@@ -91,8 +95,6 @@ void bind_piece(py::module_& m) {
     m.def("finish_joined", &finish, py::arg("mesh"), py::arg("drop_degenerate"), py::arg("spacing"), py::arg("origin"),
           py::arg("affine"), py::arg("inside"));
     m.attr("piece_margin") = kPieceMargin;
-    m.attr("key_stride") = kKeyStride;
-    m.attr("foreign_corner") = kForeignCorner;
 }
 
 }  // namespace vkiso::python

@@ -14,8 +14,6 @@
 #include <core/samples.hpp>
 #include <cpu/cpu.hpp>
 
-#include <glm/matrix.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -95,55 +93,112 @@ MeshPiece extract_piece(const VolumeView& box, const PieceRequest& request, cons
         throw;
     }
 
-    // Box index -> grid index of each owner point; whether it is an own one.
-    const std::size_t nx = box.nx, ny = box.ny;
-    const auto own_point = [&](std::uint32_t p, std::uint64_t& grid_index) {
-        const std::size_t i = p % nx + request.first[0], j = p / nx % ny + request.first[1], k = p / (nx * ny) + request.first[2];
-        grid_index = i + request.grid[0] * (j + request.grid[1] * k);
-        return i >= request.own_begin[0] && i < request.own_end[0] && j >= request.own_begin[1] && j < request.own_end[1] &&
-               k >= request.own_begin[2] && k < request.own_end[2];
+    // What each x-row of the box is to the grid: its points' grid index
+    // base, its own row (or -1) and whether it lies on the own box's faces.
+    const std::size_t nx = box.nx, rows = box.ny * box.nz;
+    const std::size_t own_ny = request.own_end[1] - request.own_begin[1];
+    const std::size_t own_rows = own_ny * (request.own_end[2] - request.own_begin[2]);
+    std::vector<std::uint64_t> row_base(rows);
+    std::vector<std::int64_t> own_row(rows, -1);
+    std::vector<std::uint8_t> face_row(rows, 0);
+    for (std::size_t r = 0; r < rows; ++r) {
+        const std::size_t j = r % box.ny + request.first[1], k = r / box.ny + request.first[2];
+        row_base[r] = request.grid[0] * (j + request.grid[1] * k) + request.first[0];
+        if (j < request.own_begin[1] || j >= request.own_end[1] || k < request.own_begin[2] || k >= request.own_end[2])
+            continue;
+        own_row[r] = std::int64_t((j - request.own_begin[1]) + own_ny * (k - request.own_begin[2]));
+        face_row[r] = j == request.own_begin[1] || j + 1 == request.own_end[1] || k == request.own_begin[2] ||
+                      k + 1 == request.own_end[2];
+    }
+    const std::size_t own_x0 = request.own_begin[0] - request.first[0], own_x1 = request.own_end[0] - request.first[0];
+    // A box point p's row and x, from one division where p changes.
+    struct Place {
+        std::uint32_t point = UINT32_MAX;
+        std::size_t row = 0, x = 0;
+        std::int64_t own = -1;  // its own row, or -1 where p is not an own point
+    };
+    const auto place = [&](Place& at, std::uint32_t p) {
+        if (p == at.point) return;
+        at.point = p;
+        at.row = p / nx;
+        at.x = p - at.row * nx;
+        at.own = at.x >= own_x0 && at.x < own_x1 ? own_row[at.row] : -1;
     };
 
-    // Every vertex's key; the own ones kept in order, renumbered.
+    // The own vertices moved to the front in order, each vertex's new index
+    // (own) or its rank among its point's vertices (foreign, for its key).
+    // In place: the mesh's own arrays, no fresh pages.
+    constexpr std::uint32_t kForeign = std::uint32_t(1) << 31;
     const std::size_t vertices = mesh.vertex_count();
-    std::vector<std::uint64_t> keys(vertices);
-    std::vector<std::uint32_t> renumber(vertices, UINT32_MAX);
     MeshPiece piece;
-    std::uint64_t rank = 0;
+    piece.vertex_rows.assign(own_rows, 0);
+    piece.triangle_rows.assign(own_rows, 0);
+    std::vector<std::uint32_t> to(vertices);
+    std::uint32_t kept = 0, rank = 0;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> face;  // (key, own index)
+    Place at;
     for (std::size_t v = 0; v < vertices; ++v) {
-        std::uint64_t point;
-        const bool own = own_point(block.vertex_points[v], point);
-        rank = v > 0 && block.vertex_points[v] == block.vertex_points[v - 1] ? rank + 1 : 0;
-        keys[v] = point * kKeyStride + rank;
-        if (!own) continue;
-        renumber[v] = std::uint32_t(piece.mesh.positions.size());
-        piece.mesh.positions.push_back(mesh.positions[v]);
-        piece.mesh.normals.push_back(mesh.normals[v]);
-        piece.vertex_keys.push_back(keys[v]);
-    }
-    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
-        std::uint64_t point;
-        if (!own_point(block.triangle_points[t], point)) continue;
-        piece.triangle_points.push_back(point);
-        for (int c = 0; c < 3; ++c) {
-            const std::uint32_t v = mesh.indices[3 * t + std::size_t(c)];
-            piece.corners.push_back(renumber[v] != UINT32_MAX ? renumber[v] : keys[v] | kForeignCorner);
+        const std::uint32_t p = block.vertex_points[v];
+        rank = v > 0 && p == block.vertex_points[v - 1] ? rank + 1 : 0;
+        place(at, p);
+        if (at.own < 0) {
+            to[v] = kForeign | rank;
+            continue;
         }
+        if (kept == kForeign) throw Error("extract_piece: a box of more than 2^31 vertices");
+        mesh.positions[kept] = mesh.positions[v];
+        mesh.normals[kept] = mesh.normals[v];
+        ++piece.vertex_rows[std::size_t(at.own)];
+        if (face_row[at.row] || at.x == own_x0 || at.x + 1 == own_x1)
+            face.emplace_back((row_base[at.row] + at.x) * kKeyStride + rank, kept);
+        to[v] = kept++;
     }
+    mesh.positions.resize(kept);
+    mesh.normals.resize(kept);
+
+    // The own triangles moved to the front likewise; a foreign corner's key
+    // noted with where it goes, and numbered once all are known.
+    const auto key_of = [&](std::uint32_t v) {
+        Place q;
+        place(q, block.vertex_points[v]);
+        return (row_base[q.row] + q.x) * kKeyStride + (to[v] & ~kForeign);
+    };
+    std::vector<std::pair<std::uint64_t, std::size_t>> foreign;  // (key, corner)
+    std::size_t own_triangles = 0;
+    at = Place{};
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        place(at, block.triangle_points[t]);
+        if (at.own < 0) continue;
+        ++piece.triangle_rows[std::size_t(at.own)];
+        for (std::size_t c = 0; c < 3; ++c) {
+            const std::uint32_t v = mesh.indices[3 * t + c];
+            const std::size_t corner = 3 * own_triangles + c;
+            if (to[v] & kForeign) foreign.emplace_back(key_of(v), corner);
+            else mesh.indices[corner] = to[v];
+        }
+        ++own_triangles;
+    }
+    mesh.indices.resize(3 * own_triangles);
+    std::sort(foreign.begin(), foreign.end());
+    for (const auto& [key, corner] : foreign) {
+        if (piece.foreign_keys.empty() || piece.foreign_keys.back() != key) piece.foreign_keys.push_back(key);
+        mesh.indices[corner] = kept + std::uint32_t(piece.foreign_keys.size() - 1);
+    }
+    std::sort(face.begin(), face.end());
+    piece.face_keys.reserve(face.size());
+    piece.face_vertices.reserve(face.size());
+    for (const auto& [key, v] : face) {
+        piece.face_keys.push_back(key);
+        piece.face_vertices.push_back(v);
+    }
+    piece.mesh = std::move(mesh);
     piece.lo = block.lo;
     piece.hi = block.hi;
 
-    // extract()'s last steps, on the piece's vertices and corners: the
-    // frame (reversing the winding where it mirrors), then the facing.
-    const auto reverse_winding = [&] {
-        for (std::size_t t = 0; t + 2 < piece.corners.size(); t += 3) std::swap(piece.corners[t + 1], piece.corners[t + 2]);
-    };
-    transform_mesh(piece.mesh, box.frame);  // (no indices: the corners' winding is reversed below)
-    if (glm::determinant(glm::dmat3(box.frame)) < 0) reverse_winding();
-    if (options.inside == Inside::above) {
-        reverse_facing(piece.mesh);
-        reverse_winding();
-    }
+    // extract()'s last steps: the frame, then the facing (the corners'
+    // codes are swapped as indices would be).
+    transform_mesh(piece.mesh, box.frame);
+    if (options.inside == Inside::above) reverse_facing(piece.mesh);
     return piece;
 }
 

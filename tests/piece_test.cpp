@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <numeric>
 #include <random>
 #include <string>
@@ -38,11 +39,18 @@ Volume box_of(const Volume& v, Triple lo, Triple hi) {
 }
 
 // The pieces of the boxes between consecutive cuts (0 and n included),
-// joined as vkiso.dask joins them: vertices by key, triangles by owner
-// point (stable), corners resolved by key.
+// joined as vkiso.dask joins them: grid row by grid row, box by box along
+// x within a row, each box's run of the row's vertices and triangles;
+// corners of other boxes' vertices resolved through their face keys.
 Mesh extract_in_boxes(const Volume& v, const ExtractOptions& options, const std::array<std::vector<std::size_t>, 3>& cuts) {
     const Triple grid{v.nx, v.ny, v.nz};
-    std::vector<MeshPiece> pieces;
+    struct Placed {
+        PieceRequest r;
+        MeshPiece p;
+        std::vector<std::size_t> vertex_first, triangle_first;  // each own row's first vertex and triangle in the piece
+        std::vector<std::uint32_t> global;                      // each own vertex's index in the joined mesh
+    };
+    std::vector<Placed> pieces;
     for (std::size_t a = 0; a + 1 < cuts[2].size(); ++a)
         for (std::size_t b = 0; b + 1 < cuts[1].size(); ++b)
             for (std::size_t c = 0; c + 1 < cuts[0].size(); ++c) {
@@ -55,45 +63,56 @@ Mesh extract_in_boxes(const Volume& v, const ExtractOptions& options, const std:
                     r.first[x] = r.own_begin[x] > kPieceMargin ? r.own_begin[x] - kPieceMargin : 0;
                     hi[x] = std::min(grid[x], r.own_end[x] + kPieceMargin);
                 }
-                pieces.push_back(extract_piece(box_of(v, r.first, hi).view(), r, options));
+                Placed placed{r, extract_piece(box_of(v, r.first, hi).view(), r, options), {}, {}, {}};
+                for (const auto& [counts, first] : {std::pair{&placed.p.vertex_rows, &placed.vertex_first},
+                                                    std::pair{&placed.p.triangle_rows, &placed.triangle_first}}) {
+                    first->assign(1, 0);
+                    for (const std::uint32_t n : *counts) first->push_back(first->back() + n);
+                }
+                EXPECT_EQ(placed.vertex_first.back(), placed.p.mesh.vertex_count());
+                EXPECT_EQ(placed.triangle_first.back(), placed.p.mesh.triangle_count());
+                placed.global.resize(placed.p.mesh.vertex_count());
+                pieces.push_back(std::move(placed));
             }
-    struct Vertex {
-        std::uint64_t key;
-        glm::vec3 p, n;
+    // The piece holding row (j, k)'s points of x-box c, and the row's index in it.
+    const auto owner = [&](std::size_t c, std::size_t j, std::size_t k) -> std::pair<Placed*, std::size_t> {
+        for (Placed& q : pieces)
+            if (q.r.own_begin[0] == cuts[0][c] && j >= q.r.own_begin[1] && j < q.r.own_end[1] && k >= q.r.own_begin[2] &&
+                k < q.r.own_end[2])
+                return {&q, (j - q.r.own_begin[1]) + (q.r.own_end[1] - q.r.own_begin[1]) * (k - q.r.own_begin[2])};
+        ADD_FAILURE() << "no piece owns row " << j << ", " << k;
+        return {nullptr, 0};
     };
-    std::vector<Vertex> vertices;
-    struct Triangle {
-        std::uint64_t point;
-        std::array<std::uint64_t, 3> keys;
-    };
-    std::vector<Triangle> triangles;
-    for (const MeshPiece& p : pieces) {
-        for (std::size_t i = 0; i < p.vertex_keys.size(); ++i)
-            vertices.push_back({p.vertex_keys[i], p.mesh.positions[i], p.mesh.normals[i]});
-        for (std::size_t t = 0; t < p.triangle_points.size(); ++t) {
-            Triangle tri{p.triangle_points[t], {}};
-            for (int c = 0; c < 3; ++c) {
-                const std::uint64_t x = p.corners[3 * t + std::size_t(c)];
-                tri.keys[std::size_t(c)] = x & kForeignCorner ? x & ~kForeignCorner : p.vertex_keys.at(x);
-            }
-            triangles.push_back(tri);
-        }
-    }
-    std::sort(vertices.begin(), vertices.end(), [](const Vertex& a, const Vertex& b) { return a.key < b.key; });
-    std::stable_sort(triangles.begin(), triangles.end(), [](const Triangle& a, const Triangle& b) { return a.point < b.point; });
     Mesh m;
-    std::vector<std::uint64_t> keys;
-    for (const Vertex& x : vertices) {
-        keys.push_back(x.key);
-        m.positions.push_back(x.p);
-        m.normals.push_back(x.n);
-    }
-    for (const Triangle& t : triangles)
-        for (const std::uint64_t key : t.keys) {
-            const auto at = std::lower_bound(keys.begin(), keys.end(), key);
-            EXPECT_TRUE(at != keys.end() && *at == key) << "a corner names a vertex no piece has";
-            m.indices.push_back(std::uint32_t(at - keys.begin()));
-        }
+    std::map<std::uint64_t, std::uint32_t> by_key;
+    for (std::size_t k = 0; k < grid[2]; ++k)
+        for (std::size_t j = 0; j < grid[1]; ++j)
+            for (std::size_t c = 0; c + 1 < cuts[0].size(); ++c) {
+                auto [q, row] = owner(c, j, k);
+                for (std::size_t x = q->vertex_first[row]; x < q->vertex_first[row + 1]; ++x) {
+                    q->global[x] = std::uint32_t(m.positions.size());
+                    m.positions.push_back(q->p.mesh.positions[x]);
+                    m.normals.push_back(q->p.mesh.normals[x]);
+                }
+            }
+    for (const Placed& q : pieces)
+        for (std::size_t f = 0; f < q.p.face_keys.size(); ++f) by_key[q.p.face_keys[f]] = q.global[q.p.face_vertices[f]];
+    for (std::size_t k = 0; k < grid[2]; ++k)
+        for (std::size_t j = 0; j < grid[1]; ++j)
+            for (std::size_t c = 0; c + 1 < cuts[0].size(); ++c) {
+                auto [q, row] = owner(c, j, k);
+                for (std::size_t x = 3 * q->triangle_first[row]; x < 3 * q->triangle_first[row + 1]; ++x) {
+                    const std::uint32_t corner = q->p.mesh.indices[x];
+                    const std::size_t own = q->global.size();
+                    if (corner < own) {
+                        m.indices.push_back(q->global[corner]);
+                        continue;
+                    }
+                    const auto at = by_key.find(q->p.foreign_keys.at(corner - own));
+                    EXPECT_TRUE(at != by_key.end()) << "a corner names a vertex no piece has on its faces";
+                    m.indices.push_back(at == by_key.end() ? 0 : at->second);
+                }
+            }
     return m;
 }
 

@@ -457,24 +457,31 @@ struct PieceRequest {
     unsigned threads = 0;                    // the CPU's threads (0: every hardware thread)
 };
 
-// A vertex key, MeshPiece::vertex_keys: the grid index of its owner point
+// A vertex's key: the grid index of its owner point (i + nx (j + ny k))
 // times kKeyStride, plus its rank among that point's vertices. The grid's
-// mesh numbers its vertices in ascending key order and its triangles in
-// ascending owner point order (SPEC §3).
+// mesh numbers its vertices in ascending key order and its triangles by
+// owner point (SPEC §3), so within an x-row of points, in ascending x.
 inline constexpr std::uint64_t kKeyStride = 32;
-// Set in MeshPiece::corners on a corner owned by another piece.
-inline constexpr std::uint64_t kForeignCorner = std::uint64_t(1) << 63;
 
-// The share of the grid's mesh that a box of points owns.
+// The share of the grid's mesh that a box of points owns, laid out for
+// joining with the other boxes' (vkiso.dask does it in numpy): each own
+// x-row's vertices and triangles are consecutive in the grid's mesh.
 struct MeshPiece {
     // Its vertices (positions and normals, as extract() gives them: in the
-    // world, facing as asked) in the grid's order; mesh.indices is empty.
+    // world, facing as asked) in the grid's order, and its triangles, wound
+    // as extract()'s, whose corners index its vertices followed by
+    // foreign_keys: a corner c < vertex_count() is an own vertex, c =
+    // vertex_count() + f the vertex of key foreign_keys[f], another box's.
     Mesh mesh;
-    std::vector<std::uint64_t> vertex_keys;      // each vertex's key, ascending
-    std::vector<std::uint64_t> triangle_points;  // each triangle's owner point (grid index), ascending
-    // Three per triangle, wound as extract()'s: a vertex of this piece (its
-    // index in `mesh`), or another piece's, as its key | kForeignCorner.
-    std::vector<std::uint64_t> corners;
+    std::vector<std::uint64_t> foreign_keys;  // distinct, ascending
+    // How many own vertices and triangles each own x-row (j, k) holds, rows
+    // in order (k slowest): own_end - own_begin on y times that on z.
+    std::vector<std::uint32_t> vertex_rows, triangle_rows;
+    // The own vertices another box's triangles may name (a triangle names
+    // vertices of points at most one away on each axis: those of the points
+    // on the box's faces): their keys, ascending, and their indices.
+    std::vector<std::uint64_t> face_keys;
+    std::vector<std::uint32_t> face_vertices;
     float lo = 0, hi = 0;  // the box's least and greatest sample (the grid's gradient bound is over all boxes)
 };
 
@@ -483,9 +490,9 @@ struct MeshPiece {
 // size) on each axis, with the grid's spacing, origin and frame
 // (box.first_plane is not read). The box must hold the own points' samples
 // and kPieceMargin more on each side (or reach the grid's border there).
-// Concatenating every piece of a partition of the grid's points, vertices
-// sorted by key and triangles by owner point, corners resolved by key, is
-// extract()'s mesh byte for byte. Runs on the fast CPU path whatever
+// Joining the pieces of a partition of the grid's points into boxes, row
+// by row of the grid and box by box along x within a row, corners
+// resolved by key, gives extract()'s mesh byte for byte. Runs on the fast CPU path whatever
 // options.device says (every device's mesh is its mesh, SPEC §3); not with
 // drop_degenerate or plane_offsets. Throws vkiso::Error for a bad box,
 // request, iso or sample (naming its grid index).

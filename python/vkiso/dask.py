@@ -36,48 +36,35 @@ from . import _vkiso
 __all__ = ["extract"]
 
 _MARGIN: int = int(_vkiso.piece_margin)
-_STRIDE: int = int(_vkiso.key_stride)
-_FOREIGN_KEY: np.uint64 = np.uint64(_vkiso.foreign_corner)
-# A corner of a piece's own triangles that names another piece's vertex:
-# this bit set, the rest an index into the piece's foreign keys.
-_FOREIGN_CORNER: np.uint32 = np.uint32(1 << 31)
 _MAX_SAMPLE: float = 2.0**124
 
 
 class _Piece:
-    """What a worker sends back for one chunk: its own vertices and
-    triangles, laid out for the join.
+    """What a worker sends back for one chunk: its share of the mesh, laid
+    out for the join (vkiso::MeshPiece, include/vkiso/vkiso.hpp).
 
     positions, normals: n x 3 float32, in the grid's order.
-    vertex_rows, triangle_rows: how many of them each of the chunk's own
-        x-rows (y, z) owns, row by row (z slowest).
-    corners: m x 3 uint32, an own vertex's index, or _FOREIGN_CORNER | f
-        for foreign_keys[f], a vertex another chunk owns.
-    edge_keys, edge_vertices: the keys of the own vertices that other
-        chunks' triangles may name (those of points on the chunk's faces),
-        and their indices.
+    corners: m x 3 uint32, each an own vertex (< n) or n + f for the vertex
+        of key foreign_keys[f], which another chunk owns.
+    vertex_rows, triangle_rows: how many vertices and triangles each of the
+        chunk's own x-rows (y, z) holds, rows in order (z slowest).
+    face_keys, face_vertices: the keys and indices of the own vertices that
+        other chunks' triangles may name (those of points on its faces).
     lo, hi: the samples' range over the chunk and its halo.
     """
 
-    __slots__ = ("positions", "normals", "vertex_rows", "triangle_rows", "corners", "foreign_keys", "edge_keys",
-                 "edge_vertices", "lo", "hi")
+    __slots__ = ("positions", "normals", "corners", "foreign_keys", "vertex_rows", "triangle_rows", "face_keys",
+                 "face_vertices", "lo", "hi")
 
-    def __init__(self, **fields: Any) -> None:
-        for name in self.__slots__:
-            setattr(self, name, fields[name])
+    def __init__(self, values: tuple[Any, ...]) -> None:
+        for name, value in zip(self.__slots__, values):
+            setattr(self, name, value)
 
+    def __getstate__(self) -> tuple[Any, ...]:
+        return tuple(getattr(self, name) for name in self.__slots__)
 
-def _row_counts(sorted_points: npt.NDArray[np.uint64], grid: tuple[int, int, int], begin: tuple[int, int, int],
-                end: tuple[int, int, int]) -> npt.NDArray[np.int64]:
-    """How many of `sorted_points` (grid point indices, ascending, all in
-    the box [begin, end)) lie in each x-row of the box, z slowest."""
-    nx, ny, _ = grid
-    k = np.arange(begin[2], end[2], dtype=np.uint64)[:, None]
-    j = np.arange(begin[1], end[1], dtype=np.uint64)[None, :]
-    row_first = ((k * np.uint64(ny) + j) * np.uint64(nx) + np.uint64(begin[0])).ravel()
-    starts = np.searchsorted(sorted_points, row_first, side="left")
-    stops = np.searchsorted(sorted_points, row_first + np.uint64(end[0] - begin[0]), side="left")
-    return (stops - starts).astype(np.int64)
+    def __setstate__(self, state: tuple[Any, ...]) -> None:
+        self.__init__(state)
 
 
 def _extract_chunk(box: np.ndarray, iso: float, method: str, spacing: tuple[float, float, float],
@@ -89,30 +76,9 @@ def _extract_chunk(box: np.ndarray, iso: float, method: str, spacing: tuple[floa
     try:
         samples = np.ascontiguousarray(_as_volume(box, "zyx"))
     except ValueError as e:
-        raise ValueError(f"{e} (of the box of samples from (x, y, z) = {first})") from None
-    positions, normals, keys, triangle_points, corners, lo, hi = _vkiso.extract_piece(
-        samples, iso, method, spacing, origin, affine, inside, grid, first, begin, end, 1, on_grid)
-    nx, ny, _ = grid
-    points = keys // np.uint64(_STRIDE)
-    vertex_rows = _row_counts(points, grid, begin, end)
-    triangle_rows = _row_counts(triangle_points, grid, begin, end)
-    # Foreign corners: each distinct key once, the corner naming its slot.
-    foreign = (corners & _FOREIGN_KEY) != 0
-    foreign_keys, slot = np.unique(corners[foreign] & ~_FOREIGN_KEY, return_inverse=True)
-    packed = corners.astype(np.uint32)  # own indices fit: a piece's vertices are fewer than 2^31
-    packed[foreign] = _FOREIGN_CORNER | slot.astype(np.uint32)
-    # A triangle names vertices of points at most one away on each axis,
-    # so only the own points on the box's faces have vertices others name.
-    i = points % np.uint64(nx)
-    j = points // np.uint64(nx) % np.uint64(ny)
-    k = points // np.uint64(nx * ny)
-    on_face = np.zeros(len(points), dtype=bool)
-    for axis, c in enumerate((i, j, k)):
-        on_face |= (c == np.uint64(begin[axis])) | (c == np.uint64(end[axis] - 1))
-    edge_vertices = np.flatnonzero(on_face)
-    return _Piece(positions=positions, normals=normals, vertex_rows=vertex_rows, triangle_rows=triangle_rows,
-                  corners=packed, foreign_keys=foreign_keys, edge_keys=keys[edge_vertices],
-                  edge_vertices=edge_vertices, lo=lo, hi=hi)
+        raise ValueError(f"{e} (in the box of samples from (x, y, z) = {first})") from None
+    return _Piece(_vkiso.extract_piece(samples, iso, method, spacing, origin, affine, inside, grid, first, begin, end, 1,
+                                       on_grid))
 
 
 def _cuts(chunks: Sequence[int]) -> list[int]:
@@ -123,9 +89,10 @@ def _cuts(chunks: Sequence[int]) -> list[int]:
     return out
 
 
-def _destinations(rows: npt.NDArray[np.int64], starts: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+def _destinations(rows: npt.NDArray[np.uint32], starts: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
     """Where each item of a piece goes in the joined array: its rows' items
     are consecutive there from starts[r], as they are in the piece."""
+    rows = rows.astype(np.int64)
     total = int(rows.sum())
     if total == 0:
         return np.zeros(0, dtype=np.int64)
@@ -298,31 +265,28 @@ def extract(dask_array: da.Array, iso: float, method: str = "mc", spacing: Seque
     positions = np.empty((n_vertices, 3), dtype=np.float32)
     normals = np.empty((n_vertices, 3), dtype=np.float32)
     where: list[npt.NDArray[np.int64]] = []
-    edge_keys, edge_at = [], []
+    face_keys, face_at = [], []
     for (cx, begin, end), p in zip(boxes, pieces):
         dest = _destinations(p.vertex_rows, vertex_starts[begin[2]:end[2], begin[1]:end[1], cx].ravel())
         positions[dest] = p.positions
         normals[dest] = p.normals
         where.append(dest)
-        edge_keys.append(p.edge_keys)
-        edge_at.append(dest[p.edge_vertices])
-    keys = np.concatenate(edge_keys) if edge_keys else np.zeros(0, np.uint64)
-    at = np.concatenate(edge_at) if edge_at else np.zeros(0, np.int64)
+        face_keys.append(p.face_keys)
+        face_at.append(dest[p.face_vertices])
+    keys = np.concatenate(face_keys)
+    at = np.concatenate(face_at)
     by_key = np.argsort(keys)
     keys, at = keys[by_key], at[by_key]
 
     triangles = np.empty((n_triangles, 3), dtype=np.uint32)
     for (cx, begin, end), p, dest in zip(boxes, pieces, where):
         slot = np.searchsorted(keys, p.foreign_keys)
-        found = slot < len(keys)
-        if not (found.all() and np.array_equal(keys[slot[found]], p.foreign_keys)):
+        if len(p.foreign_keys) and not (slot.max() < len(keys) and np.array_equal(keys[slot], p.foreign_keys)):
             raise Error("vkiso.dask: a chunk's triangle names a vertex no chunk owns (internal error)")
+        # Own corners to their joined index, foreign ones through the keys.
         resolve = np.concatenate([dest, at[slot]]).astype(np.uint32)
-        c = p.corners
-        foreign = (c & _FOREIGN_CORNER) != 0
-        index = np.where(foreign, (c & ~_FOREIGN_CORNER).astype(np.int64) + len(dest), c.astype(np.int64))
         rows = _destinations(p.triangle_rows, triangle_starts[begin[2]:end[2], begin[1]:end[1], cx].ravel())
-        triangles[rows] = resolve[index]
+        triangles[rows] = resolve[p.corners]
 
     mesh = Mesh(positions, triangles, normals)
     if on_grid:
