@@ -24,6 +24,10 @@ import vkiso.dask  # noqa: E402  (after the skips: it imports dask)
 def client():
     """One cluster for the module (starting one costs seconds): two worker
     processes of one thread each, so every piece crosses a process boundary."""
+    import warnings
+
+    # tornado 6.2 under distributed 2022.12 warns of its own deprecated call.
+    warnings.filterwarnings("ignore", "make_current is deprecated", DeprecationWarning)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                                   silence_logs=40) as cluster, distributed.Client(cluster) as c:
         yield c
@@ -47,25 +51,26 @@ def uneven(n, sizes):
 
 # Every axis cut; planes of one sample; uneven sizes; chunks smaller than the
 # 4-sample halo next to larger ones.
+# (Few chunks each: every chunk is a task, and its halo a few more.)
 CHUNKINGS = {
-    "single planes": lambda s: (uneven(s[0], [1, 1, 9]), uneven(s[1], [7, 1]), uneven(s[2], [1, 12])),
-    "uneven": lambda s: (uneven(s[0], [5, 3, 11]), uneven(s[1], [2, 9]), uneven(s[2], [13, 4, 2])),
+    "single planes": lambda s: (uneven(s[0], [1, 8]), uneven(s[1], [6, 1]), uneven(s[2], [1, 11])),
+    "uneven": lambda s: (uneven(s[0], [5, 3]), uneven(s[1], [2, 9]), uneven(s[2], [6, 4])),
 }
 
 
 @pytest.fixture(scope="module")
 def random_field():
-    return np.random.default_rng(32).random((23, 19, 21), dtype=np.float32)
+    return np.random.default_rng(32).random((17, 15, 13), dtype=np.float32)
 
 
 @pytest.mark.parametrize("chunking", CHUNKINGS)
 @pytest.mark.parametrize("method", vkiso.methods)
 def test_random_field_every_method(client, random_field, method, chunking):
     chunks = CHUNKINGS[chunking](random_field.shape)
-    assert all(len(c) > 2 for c in chunks)
+    assert all(len(c) > 2 for c in chunks) and 1 in chunks[0] + chunks[1] + chunks[2]
     arr = da.from_array(random_field, chunks=chunks)
     want = vkiso.extract(random_field, 0.5, method, device="cpu")
-    assert want.triangle_count > 10000
+    assert want.triangle_count > 3000
     assert_same(vkiso.dask.extract(arr, 0.5, method), want)
 
 
@@ -97,10 +102,10 @@ def test_ch2_drop_degenerate_on_its_grid(client, ch2):
 
 
 def test_mirrored_affine_xyz_order_and_integer_samples(client):
-    v, iso = typed_volume(np.int16, shape=(21, 17, 19))
+    v, iso = typed_volume(np.int16, shape=(21, 17, 19))  # [z, y, x]
     xyz = np.asfortranarray(v.transpose(2, 1, 0))  # a[x, y, z]
     affine = np.array([[-0.5, 0, 0.1, 3], [0, 1.25, 0, -2], [0, 0, 2, 1], [0, 0, 0, 1]])
-    arr = da.from_array(np.ascontiguousarray(xyz), chunks=(6, 1, 8))
+    arr = da.from_array(np.ascontiguousarray(xyz), chunks=(6, (1, 16), 8))
     for method in ("mc", "ccl"):
         want = vkiso.extract(xyz, iso, method, order="xyz", affine=affine, device="cpu")
         assert_same(vkiso.dask.extract(arr, iso, method, order="xyz", affine=affine), want)
@@ -110,13 +115,13 @@ def test_converted_dtypes(client, random_field):
     for a in ((random_field * 1000).astype(np.int64), random_field.astype(np.float64), random_field > 0.5):
         iso = 500 if a.dtype == np.int64 else 0.5
         want = vkiso.extract(a, iso, "mt6", device="cpu")
-        assert_same(vkiso.dask.extract(da.from_array(a, chunks=(5, 19, 8)), iso, "mt6"), want)
+        assert_same(vkiso.dask.extract(da.from_array(a, chunks=(5, 15, 6)), iso, "mt6"), want)
 
 
 def test_zarr_is_read_by_the_workers(client, tmp_path, random_field):
     zarr = pytest.importorskip("zarr")
     store = str(tmp_path / "field.zarr")
-    z = zarr.open(store, mode="w", shape=random_field.shape, chunks=(4, 10, 7), dtype=np.float32)
+    z = zarr.open(store, mode="w", shape=random_field.shape, chunks=(4, 10, 5), dtype=np.float32)
     z[...] = random_field
     arr = da.from_zarr(store)
     assert arr.chunks[0][0] == 4 and len(arr.chunks[2]) == 3
@@ -132,7 +137,7 @@ def test_chunks_are_made_on_the_workers_not_the_client(client, random_field):
             raise AssertionError("a chunk was computed on the client")
         return b
 
-    arr = da.from_array(random_field, chunks=(8, 7, 11)).map_blocks(block, dtype=random_field.dtype)
+    arr = da.from_array(random_field, chunks=(8, 7, 6)).map_blocks(block, dtype=random_field.dtype)
     assert_same(vkiso.dask.extract(arr, 0.5, "mt5"), vkiso.extract(random_field, 0.5, "mt5", device="cpu"))
     # The check can fail: the same array on the client's own scheduler raises.
     with dask.config.set(scheduler="sync"), pytest.raises(AssertionError, match="on the client"):
@@ -158,8 +163,8 @@ def test_bad_input_is_named(client, random_field):
     with pytest.raises(ValueError, match="inside must be"):
         vkiso.dask.extract(arr, 0.5, inside="outside")
     bad = random_field.copy()
-    bad[17, 3, 9] = np.nan  # (x, y, z) = (9, 3, 17), far from the first chunk
-    with pytest.raises(vkiso.Error, match=r"sample \(9, 3, 17\) is NaN"):
+    bad[14, 3, 9] = np.nan  # (x, y, z) = (9, 3, 14), far from the first chunk
+    with pytest.raises(vkiso.Error, match=r"sample \(9, 3, 14\) is NaN"):
         vkiso.dask.extract(da.from_array(bad, chunks=(6, 7, 8)), 0.5)
 
 
