@@ -34,5 +34,8 @@ $SUDO apt-get install -y --no-install-recommends libtiff-dev python3-tifffile py
 $SUDO apt-get install -y --no-install-recommends libgdcm-dev libgdcm-tools python3-pydicom
 # Decimation and render-ready order (issue 30): meshoptimizer 0.18.
 $SUDO apt-get install -y --no-install-recommends libmeshoptimizer-dev
+# Dask (issue 32): vkiso.dask extracts chunked arrays on Dask's workers
+# (python3-distributed's LocalCluster in the tests), zarr arrays read lazily.
+$SUDO apt-get install -y --no-install-recommends python3-dask python3-distributed python3-zarr
 # The Khronos glTF validator, pinned in tests/node/package.json; the tests find it there.
 npm install --prefix "$(dirname "$0")/../tests/node" --no-audit --no-fund
