@@ -9,7 +9,9 @@ or made by earlier tasks would be), so the figure is the extraction's: the
 workers' pieces, their transfer to the client and the join. The baseline is
 vkiso.extract on the same samples in the client's memory, on "cpu" (all
 cores, the fastest device here) and on "auto" (vkiso.extract's default).
-Each figure is the median of --repeats runs, after one warm-up; the load
+"join ms" is the client's
+share of "dask ms": joining the pieces and making the Mesh of them. Each
+figure is the median of --repeats runs, after one warm-up; the load
 average is printed before and after, since the machine may be shared.
 """
 
@@ -20,6 +22,7 @@ import time
 
 import numpy as np
 
+import dask
 import dask.array as da
 import distributed
 
@@ -39,6 +42,11 @@ def median_seconds(fn, repeats):
     return statistics.median(times)
 
 
+def _ordered(joined):
+    positions, normals, triangles = joined
+    return positions, triangles, normals
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--workers", type=int, default=2)
@@ -56,7 +64,7 @@ def main():
             distributed.Client(cluster) as client:
         print(f"cluster: {args.workers} worker processes x 1 thread; {os.cpu_count()} cores")
         print(f"{'field':18} {'method':6} {'chunks':>14} {'cpu ms':>8} {'auto ms':>8} {'dask ms':>8} "
-              f"{'dask/cpu':>8} {'dask/auto':>9}")
+              f"{'dask/cpu':>8} {'dask/auto':>9} {'join ms':>8}")
         for name, volume, iso, placement, chunks in fields:
             arr = client.persist(da.from_array(volume, chunks=chunks))
             distributed.wait(arr)
@@ -67,9 +75,15 @@ def main():
                                      args.repeats)
                 auto = median_seconds(lambda: vkiso.extract(volume, iso, method, **placement), args.repeats)
                 dsk = median_seconds(lambda: vkiso.dask.extract(arr, iso, method, **placement), args.repeats)
+                # The client's share: the join and the Mesh made of it, on pieces computed once.
+                boxes, tasks = vkiso.dask._tasks(arr, iso, method, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0), None, "below",
+                                                 False)
+                pieces = list(dask.compute(*tasks))
+                join = median_seconds(lambda: vkiso.Mesh(*_ordered(vkiso.dask._join(arr.shape, arr.chunks, boxes,
+                                                                                    pieces))), args.repeats)
                 chunk_text = "x".join(str(c) for c in chunks[::-1])
                 print(f"{name:18} {method:6} {chunk_text:>14} {cpu * 1e3:8.1f} {auto * 1e3:8.1f} {dsk * 1e3:8.1f} "
-                      f"{dsk / cpu:8.2f} {dsk / auto:9.2f}")
+                      f"{dsk / cpu:8.2f} {dsk / auto:9.2f} {join * 1e3:8.1f}")
             del arr
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f'("auto" ran on {vkiso.extract(np.zeros((2, 2, 2), np.float32), 0.5).device})')

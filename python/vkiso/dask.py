@@ -145,6 +145,95 @@ def _grid_spacing(spacing: tuple[float, float, float], affine: list[float] | Non
     return (1.0, 1.0, 1.0)
 
 
+_Box = tuple[int, tuple[int, int, int], tuple[int, int, int]]  # (x-chunk, own begin, own end), (x, y, z)
+
+
+def _tasks(arr: da.Array, iso: float, method: str, spacing: tuple[float, float, float],
+           origin: tuple[float, float, float], affine: list[float] | None, inside: str,
+           on_grid: bool) -> tuple[list[_Box], list[Any]]:
+    """One delayed _extract_chunk per chunk of `arr` ([z, y, x]), each on
+    the chunk's box: its samples and the halo, sliced from the array (so
+    from the neighbouring chunks, on the workers)."""
+    nz, ny, nx = (int(n) for n in arr.shape)
+    grid = (nx, ny, nz)
+    zc, yc, xc = (_cuts(c) for c in arr.chunks)
+    boxes: list[_Box] = []
+    tasks = []
+    extract_chunk = dask.delayed(_extract_chunk, pure=True)
+    for cz in range(len(zc) - 1):
+        for cy in range(len(yc) - 1):
+            for cx in range(len(xc) - 1):
+                begin = (xc[cx], yc[cy], zc[cz])
+                end = (xc[cx + 1], yc[cy + 1], zc[cz + 1])
+                first = tuple(max(0, b - _MARGIN) for b in begin)
+                last = tuple(min(n, e + _MARGIN) for e, n in zip(end, grid))
+                box = arr[first[2]:last[2], first[1]:last[1], first[0]:last[0]]
+                tasks.append(extract_chunk(box, iso, method, spacing, origin, affine, inside, on_grid, grid, first,
+                                           begin, end))
+                boxes.append((cx, begin, end))
+    return boxes, tasks
+
+
+def _check_range(pieces: list[_Piece], spacing: tuple[float, float, float], affine: list[float] | None) -> None:
+    """The grid's gradient bound, over every chunk's range (each chunk
+    checked only its own), as VolumeView::validate words it."""
+    lo = min(float(p.lo) for p in pieces)
+    hi = max(float(p.hi) for p in pieces)
+    for a, s in enumerate(_grid_spacing(spacing, affine)):
+        if not (hi - lo) / s <= 2.0**60:
+            raise Error(f"volume: samples span {hi - lo:g} and the spacing along {'xyz'[a]} is {s:g}, so gradients "
+                        "could reach beyond 2^60; at most 2^60 keeps normals finite")
+
+
+def _join(shape: tuple[int, ...], chunks: tuple[tuple[int, ...], ...], boxes: list[_Box],
+          pieces: list[_Piece]) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.uint32]]:
+    """The pieces as one mesh's positions, normals and triangles, in the
+    one-machine order: grid row by grid row (z slowest), x-chunk by x-chunk
+    within a row, each piece's run of the row's vertices and triangles."""
+    nz, ny, _ = (int(n) for n in shape)
+    chunks_x = len(chunks[2])
+    # Each grid x-row's items, chunk by chunk along x: the joined order.
+    vertex_counts = np.zeros((nz, ny, chunks_x), dtype=np.int64)
+    triangle_counts = np.zeros((nz, ny, chunks_x), dtype=np.int64)
+    for (cx, begin, end), p in zip(boxes, pieces):
+        rows = (end[2] - begin[2], end[1] - begin[1])
+        vertex_counts[begin[2]:end[2], begin[1]:end[1], cx] = p.vertex_rows.reshape(rows)
+        triangle_counts[begin[2]:end[2], begin[1]:end[1], cx] = p.triangle_rows.reshape(rows)
+    vertex_starts = _row_starts(vertex_counts)
+    triangle_starts = _row_starts(triangle_counts)
+    n_vertices = int(vertex_counts.sum())
+    n_triangles = int(triangle_counts.sum())
+    if n_vertices >= 2**32:
+        raise Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it")
+
+    positions = np.empty((n_vertices, 3), dtype=np.float32)
+    normals = np.empty((n_vertices, 3), dtype=np.float32)
+    where: list[npt.NDArray[np.int64]] = []
+    face_keys, face_at = [], []
+    for (cx, begin, end), p in zip(boxes, pieces):
+        dest = _destinations(p.vertex_rows, vertex_starts[begin[2]:end[2], begin[1]:end[1], cx].ravel())
+        positions[dest] = p.positions
+        normals[dest] = p.normals
+        where.append(dest)
+        face_keys.append(p.face_keys)
+        face_at.append(dest[p.face_vertices])
+    keys = np.concatenate(face_keys)
+    at = np.concatenate(face_at)
+    by_key = np.argsort(keys)
+    keys, at = keys[by_key], at[by_key]
+
+    triangles = np.empty((n_triangles, 3), dtype=np.uint32)
+    for (cx, begin, end), p, dest in zip(boxes, pieces, where):
+        slot = np.searchsorted(keys, p.foreign_keys)
+        if len(p.foreign_keys) and not (slot.max() < len(keys) and np.array_equal(keys[slot], p.foreign_keys)):
+            raise Error("vkiso.dask: a chunk's triangle names a vertex no chunk owns (internal error)")
+        # Own corners to their joined index, foreign ones through the keys.
+        resolve = np.concatenate([dest, at[slot]]).astype(np.uint32)
+        rows = _destinations(p.triangle_rows, triangle_starts[begin[2]:end[2], begin[1]:end[1], cx].ravel())
+        triangles[rows] = resolve[p.corners]
+    return positions, normals, triangles
+
+
 def extract(dask_array: da.Array, iso: float, method: str = "mc", spacing: Sequence[float] = (1, 1, 1),
             origin: Sequence[float] = (0, 0, 0), drop_degenerate: bool = False, order: str = "zyx",
             affine: npt.ArrayLike | None = None, inside: str = "below") -> Mesh:
@@ -219,75 +308,10 @@ def extract(dask_array: da.Array, iso: float, method: str = "mc", spacing: Seque
     side = _inside(inside)
     on_grid = bool(drop_degenerate)  # the frame and facing then come after the global drop
 
-    nz, ny, nx = (int(n) for n in arr.shape)
-    grid = (nx, ny, nz)
-    zc, yc, xc = (_cuts(c) for c in arr.chunks)
-    tasks = []
-    boxes = []
-    extract_chunk = dask.delayed(_extract_chunk, pure=True)
-    for cz in range(len(zc) - 1):
-        for cy in range(len(yc) - 1):
-            for cx in range(len(xc) - 1):
-                begin = (xc[cx], yc[cy], zc[cz])
-                end = (xc[cx + 1], yc[cy + 1], zc[cz + 1])
-                first = tuple(max(0, b - _MARGIN) for b in begin)
-                last = tuple(min(n, e + _MARGIN) for e, n in zip(end, grid))
-                box = arr[first[2]:last[2], first[1]:last[1], first[0]:last[0]]
-                tasks.append(extract_chunk(box, iso_value, str(method), spacing3, origin3, matrix, side, on_grid,
-                                           grid, first, begin, end))
-                boxes.append((cx, begin, end))
+    boxes, tasks = _tasks(arr, iso_value, str(method), spacing3, origin3, matrix, side, on_grid)
     pieces: list[_Piece] = list(dask.compute(*tasks))
-
-    # The grid's gradient bound, over every chunk's range (each chunk
-    # checked only its own).
-    lo = min(float(p.lo) for p in pieces)
-    hi = max(float(p.hi) for p in pieces)
-    for a, s in enumerate(_grid_spacing(spacing3, matrix)):
-        if not (hi - lo) / s <= 2.0**60:
-            raise Error(f"volume: samples span {hi - lo:g} and the spacing along {'xyz'[a]} is {s:g}, so gradients "
-                        "could reach beyond 2^60; at most 2^60 keeps normals finite")
-
-    # Each grid x-row's items, chunk by chunk along x: the joined order.
-    chunks_x = len(xc) - 1
-    vertex_counts = np.zeros((nz, ny, chunks_x), dtype=np.int64)
-    triangle_counts = np.zeros((nz, ny, chunks_x), dtype=np.int64)
-    for (cx, begin, end), p in zip(boxes, pieces):
-        shape = (end[2] - begin[2], end[1] - begin[1])
-        vertex_counts[begin[2]:end[2], begin[1]:end[1], cx] = p.vertex_rows.reshape(shape)
-        triangle_counts[begin[2]:end[2], begin[1]:end[1], cx] = p.triangle_rows.reshape(shape)
-    vertex_starts = _row_starts(vertex_counts)
-    triangle_starts = _row_starts(triangle_counts)
-    n_vertices = int(vertex_counts.sum())
-    n_triangles = int(triangle_counts.sum())
-    if n_vertices >= 2**32:
-        raise Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it")
-
-    positions = np.empty((n_vertices, 3), dtype=np.float32)
-    normals = np.empty((n_vertices, 3), dtype=np.float32)
-    where: list[npt.NDArray[np.int64]] = []
-    face_keys, face_at = [], []
-    for (cx, begin, end), p in zip(boxes, pieces):
-        dest = _destinations(p.vertex_rows, vertex_starts[begin[2]:end[2], begin[1]:end[1], cx].ravel())
-        positions[dest] = p.positions
-        normals[dest] = p.normals
-        where.append(dest)
-        face_keys.append(p.face_keys)
-        face_at.append(dest[p.face_vertices])
-    keys = np.concatenate(face_keys)
-    at = np.concatenate(face_at)
-    by_key = np.argsort(keys)
-    keys, at = keys[by_key], at[by_key]
-
-    triangles = np.empty((n_triangles, 3), dtype=np.uint32)
-    for (cx, begin, end), p, dest in zip(boxes, pieces, where):
-        slot = np.searchsorted(keys, p.foreign_keys)
-        if len(p.foreign_keys) and not (slot.max() < len(keys) and np.array_equal(keys[slot], p.foreign_keys)):
-            raise Error("vkiso.dask: a chunk's triangle names a vertex no chunk owns (internal error)")
-        # Own corners to their joined index, foreign ones through the keys.
-        resolve = np.concatenate([dest, at[slot]]).astype(np.uint32)
-        rows = _destinations(p.triangle_rows, triangle_starts[begin[2]:end[2], begin[1]:end[1], cx].ravel())
-        triangles[rows] = resolve[p.corners]
-
+    _check_range(pieces, spacing3, matrix)
+    positions, normals, triangles = _join(arr.shape, arr.chunks, boxes, pieces)
     mesh = Mesh(positions, triangles, normals)
     if on_grid:
         mesh = _vkiso.finish_joined(mesh, True, spacing3, origin3, matrix, side)
