@@ -42,11 +42,6 @@ def median_seconds(fn, repeats):
     return statistics.median(times)
 
 
-def _ordered(joined):
-    positions, normals, triangles = joined
-    return positions, triangles, normals
-
-
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--workers", type=int, default=2)
@@ -60,7 +55,7 @@ def main():
         fields.append(("ch2 181x217x181", a, 49.5, {"affine": affine, "inside": "above"}, (91, 109, 91)))
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     with distributed.LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                                  dashboard_address=None, silence_logs=40) as cluster, \
+                                  dashboard_address=":0", silence_logs=40) as cluster, \
             distributed.Client(cluster) as client:
         print(f"cluster: {args.workers} worker processes x 1 thread; {os.cpu_count()} cores")
         print(f"{'field':18} {'method':6} {'chunks':>14} {'cpu ms':>8} {'auto ms':>8} {'dask ms':>8} "
@@ -79,8 +74,7 @@ def main():
                 boxes, tasks = vkiso.dask._tasks(arr, iso, method, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0), None, "below",
                                                  False)
                 pieces = list(dask.compute(*tasks))
-                join = median_seconds(lambda: vkiso.Mesh(*_ordered(vkiso.dask._join(arr.shape, arr.chunks, boxes,
-                                                                                    pieces))), args.repeats)
+                join = median_seconds(lambda: vkiso.dask._join(arr.shape, arr.chunks, boxes, pieces), args.repeats)
                 chunk_text = "x".join(str(c) for c in chunks[::-1])
                 print(f"{name:18} {method:6} {chunk_text:>14} {cpu * 1e3:8.1f} {auto * 1e3:8.1f} {dsk * 1e3:8.1f} "
                       f"{dsk / cpu:8.2f} {dsk / auto:9.2f} {join * 1e3:8.1f}")

@@ -2,6 +2,7 @@
 // box of samples, and the one-machine mesh's last steps on the joined mesh.
 #include "module.hpp"
 
+#include <cpu/memory.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <pybind11/stl.h>
@@ -86,6 +87,31 @@ std::shared_ptr<PyMesh> finish(const PyMesh& grid_mesh, bool drop, const std::ar
     return out;
 }
 
+// A mesh of n vertices and m triangles, every value zero, with writable
+// n x 3 and m x 3 views of its positions, normals and indices, for
+// vkiso.dask's join to scatter the pieces into: no copy of the joined mesh.
+// The views must be dropped before the mesh is handed out (its own views are
+// read-only: measure and save trust that no write reaches them).
+py::tuple mesh_for_join(std::size_t n, std::size_t m) {
+    auto out = std::make_shared<PyMesh>();
+    {
+        py::gil_scoped_release release;
+        // On huge pages, as the fast path's mesh: a fresh 4 KiB page is a
+        // hypervisor's fault on the CI's machines, most of the join's time.
+        cpu::resize_huge(out->mesh.positions, n);
+        cpu::resize_huge(out->mesh.normals, n);
+        cpu::resize_huge(out->mesh.indices, 3 * m);
+    }
+    py::object owner = py::cast(out);
+    const auto view = [&](void* data, std::size_t rows, const py::dtype& dt) {
+        const auto item = py::ssize_t(dt.itemsize());
+        return py::array(dt, {py::ssize_t(rows), py::ssize_t(3)}, {3 * item, item}, data, owner);
+    };
+    return py::make_tuple(owner, view(out->mesh.positions.data(), n, py::dtype::of<float>()),
+                          view(out->mesh.normals.data(), n, py::dtype::of<float>()),
+                          view(out->mesh.indices.data(), m, py::dtype::of<std::uint32_t>()));
+}
+
 }  // namespace
 
 void bind_piece(py::module_& m) {
@@ -94,6 +120,7 @@ void bind_piece(py::module_& m) {
           py::arg("threads"), py::arg("on_grid"));
     m.def("finish_joined", &finish, py::arg("mesh"), py::arg("drop_degenerate"), py::arg("spacing"), py::arg("origin"),
           py::arg("affine"), py::arg("inside"));
+    m.def("mesh_for_join", &mesh_for_join, py::arg("vertices"), py::arg("triangles"));
     m.attr("piece_margin") = kPieceMargin;
 }
 

@@ -28,7 +28,7 @@ def client():
 
     # tornado 6.2 under distributed 2022.12 warns of its own deprecated call.
     warnings.filterwarnings("ignore", "make_current is deprecated", DeprecationWarning)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                                   silence_logs=40) as cluster, distributed.Client(cluster) as c:
         yield c
 

@@ -97,7 +97,21 @@ def _destinations(rows: npt.NDArray[np.uint32], starts: npt.NDArray[np.int64]) -
     if total == 0:
         return np.zeros(0, dtype=np.int64)
     local_starts = np.cumsum(rows) - rows
-    return np.repeat(starts - local_starts, rows) + np.arange(total, dtype=np.int64)
+    dest = np.repeat(starts - local_starts, rows)
+    dest += _counting(total)
+    return dest
+
+
+_COUNT: npt.NDArray[np.int64] = np.arange(0, dtype=np.int64)
+
+
+def _counting(n: int) -> npt.NDArray[np.int64]:
+    """0 .. n - 1, from one array kept for every call: a fresh one per
+    piece was most of the join's time in page faults."""
+    global _COUNT
+    if len(_COUNT) < n:
+        _COUNT = np.arange(max(n, 2 * len(_COUNT)), dtype=np.int64)
+    return _COUNT[:n]
 
 
 def _row_starts(counts: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
@@ -185,11 +199,17 @@ def _check_range(pieces: list[_Piece], spacing: tuple[float, float, float], affi
                         "could reach beyond 2^60; at most 2^60 keeps normals finite")
 
 
+def _rows(a: np.ndarray) -> np.ndarray:
+    """An n x 3 array of 4-byte values as n items of 12 bytes (a view)."""
+    return np.ascontiguousarray(a).view(np.dtype((np.void, 12))).reshape(len(a))
+
+
 def _join(shape: tuple[int, ...], chunks: tuple[tuple[int, ...], ...], boxes: list[_Box],
-          pieces: list[_Piece]) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.uint32]]:
-    """The pieces as one mesh's positions, normals and triangles, in the
-    one-machine order: grid row by grid row (z slowest), x-chunk by x-chunk
-    within a row, each piece's run of the row's vertices and triangles."""
+          pieces: list[_Piece]) -> Mesh:
+    """The pieces as one mesh, in the one-machine order: grid row by grid
+    row (z slowest), x-chunk by x-chunk within a row, each piece's run of
+    the row's vertices and triangles, scattered straight into the Mesh's
+    own memory."""
     nz, ny, _ = (int(n) for n in shape)
     chunks_x = len(chunks[2])
     # Each grid x-row's items, chunk by chunk along x: the joined order.
@@ -206,14 +226,16 @@ def _join(shape: tuple[int, ...], chunks: tuple[tuple[int, ...], ...], boxes: li
     if n_vertices >= 2**32:
         raise Error("the mesh has more than 2^32 vertices; 32-bit indices cannot hold it")
 
-    positions = np.empty((n_vertices, 3), dtype=np.float32)
-    normals = np.empty((n_vertices, 3), dtype=np.float32)
+    mesh, positions, normals, triangles = _vkiso.mesh_for_join(n_vertices, n_triangles)
+    # Rows as single 12-byte items: a 1-D scatter of items, much faster
+    # than numpy's 2-D fancy indexing.
+    positions, normals = _rows(positions), _rows(normals)
     where: list[npt.NDArray[np.int64]] = []
     face_keys, face_at = [], []
     for (cx, begin, end), p in zip(boxes, pieces):
         dest = _destinations(p.vertex_rows, vertex_starts[begin[2]:end[2], begin[1]:end[1], cx].ravel())
-        positions[dest] = p.positions
-        normals[dest] = p.normals
+        positions[dest] = _rows(p.positions)
+        normals[dest] = _rows(p.normals)
         where.append(dest)
         face_keys.append(p.face_keys)
         face_at.append(dest[p.face_vertices])
@@ -222,7 +244,7 @@ def _join(shape: tuple[int, ...], chunks: tuple[tuple[int, ...], ...], boxes: li
     by_key = np.argsort(keys)
     keys, at = keys[by_key], at[by_key]
 
-    triangles = np.empty((n_triangles, 3), dtype=np.uint32)
+    triangles = _rows(triangles)
     for (cx, begin, end), p, dest in zip(boxes, pieces, where):
         slot = np.searchsorted(keys, p.foreign_keys)
         if len(p.foreign_keys) and not (slot.max() < len(keys) and np.array_equal(keys[slot], p.foreign_keys)):
@@ -230,8 +252,11 @@ def _join(shape: tuple[int, ...], chunks: tuple[tuple[int, ...], ...], boxes: li
         # Own corners to their joined index, foreign ones through the keys.
         resolve = np.concatenate([dest, at[slot]]).astype(np.uint32)
         rows = _destinations(p.triangle_rows, triangle_starts[begin[2]:end[2], begin[1]:end[1], cx].ravel())
-        triangles[rows] = resolve[p.corners]
-    return positions, normals, triangles
+        corners = resolve[p.corners]
+        if len(corners) and corners.max() >= n_vertices:
+            raise Error("vkiso.dask: a joined triangle names a vertex past the mesh (internal error)")
+        triangles[rows] = _rows(corners)
+    return mesh
 
 
 def extract(dask_array: da.Array, iso: float, method: str = "mc", spacing: Sequence[float] = (1, 1, 1),
@@ -311,8 +336,7 @@ def extract(dask_array: da.Array, iso: float, method: str = "mc", spacing: Seque
     boxes, tasks = _tasks(arr, iso_value, str(method), spacing3, origin3, matrix, side, on_grid)
     pieces: list[_Piece] = list(dask.compute(*tasks))
     _check_range(pieces, spacing3, matrix)
-    positions, normals, triangles = _join(arr.shape, arr.chunks, boxes, pieces)
-    mesh = Mesh(positions, triangles, normals)
+    mesh = _join(arr.shape, arr.chunks, boxes, pieces)
     if on_grid:
         mesh = _vkiso.finish_joined(mesh, True, spacing3, origin3, matrix, side)
     return mesh
