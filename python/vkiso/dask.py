@@ -40,7 +40,7 @@ _MAX_SAMPLE: float = 2.0**124
 
 
 class _Piece:
-    """What a worker sends back for one chunk: its share of the mesh, laid
+    """What a worker sent back for one chunk: its share of the mesh, laid
     out for the join (vkiso::MeshPiece, include/vkiso/vkiso.hpp).
 
     positions, normals: n x 3 float32, in the grid's order.
@@ -60,25 +60,21 @@ class _Piece:
         for name, value in zip(self.__slots__, values):
             setattr(self, name, value)
 
-    def __getstate__(self) -> tuple[Any, ...]:
-        return tuple(getattr(self, name) for name in self.__slots__)
-
-    def __setstate__(self, state: tuple[Any, ...]) -> None:
-        self.__init__(state)
-
 
 def _extract_chunk(box: np.ndarray, iso: float, method: str, spacing: tuple[float, float, float],
                    origin: tuple[float, float, float], affine: list[float] | None, inside: str, on_grid: bool,
                    grid: tuple[int, int, int], first: tuple[int, int, int], begin: tuple[int, int, int],
-                   end: tuple[int, int, int]) -> _Piece:
-    """One chunk's piece, on a worker. `box`: the samples [first, first +
-    box's shape) as [z, y, x]; own points [begin, end); all (x, y, z)."""
+                   end: tuple[int, int, int]) -> tuple[Any, ...]:
+    """One chunk's piece, on a worker, as _Piece's values. `box`: the
+    samples [first, first + box's shape) as [z, y, x]; own points [begin,
+    end); all (x, y, z). A plain tuple of arrays: distributed sends each
+    array as its buffer, where an object of ours would go through pickle."""
     try:
         samples = np.ascontiguousarray(_as_volume(box, "zyx"))
     except ValueError as e:
         raise ValueError(f"{e} (in the box of samples from (x, y, z) = {first})") from None
-    return _Piece(_vkiso.extract_piece(samples, iso, method, spacing, origin, affine, inside, grid, first, begin, end, 1,
-                                       on_grid))
+    return _vkiso.extract_piece(samples, iso, method, spacing, origin, affine, inside, grid, first, begin, end, 1,
+                                on_grid)
 
 
 def _cuts(chunks: Sequence[int]) -> list[int]:
@@ -334,7 +330,7 @@ def extract(dask_array: da.Array, iso: float, method: str = "mc", spacing: Seque
     on_grid = bool(drop_degenerate)  # the frame and facing then come after the global drop
 
     boxes, tasks = _tasks(arr, iso_value, str(method), spacing3, origin3, matrix, side, on_grid)
-    pieces: list[_Piece] = list(dask.compute(*tasks))
+    pieces = [_Piece(values) for values in dask.compute(*tasks)]
     _check_range(pieces, spacing3, matrix)
     mesh = _join(arr.shape, arr.chunks, boxes, pieces)
     if on_grid:
