@@ -73,12 +73,11 @@ def main():
                 # The client's share: the join and the Mesh made of it, on pieces computed once.
                 boxes, tasks = vkiso.dask._tasks(arr, iso, method, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0), None, "below",
                                                  False)
-                pieces = [vkiso.dask._Piece(values) for values in dask.compute(*tasks)]
+                pieces = [vkiso.dask._Piece(*values) for values in dask.compute(*tasks)]
                 join = median_seconds(lambda: vkiso.dask._join(arr.shape, arr.chunks, boxes, pieces), args.repeats)
                 chunk_text = "x".join(str(c) for c in chunks[::-1])
                 print(f"{name:18} {method:6} {chunk_text:>14} {cpu * 1e3:8.1f} {auto * 1e3:8.1f} {dsk * 1e3:8.1f} "
                       f"{dsk / cpu:8.2f} {dsk / auto:9.2f} {join * 1e3:8.1f}")
-            del arr
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f'("auto" ran on {vkiso.extract(np.zeros((2, 2, 2), np.float32), 0.5).device})')
 

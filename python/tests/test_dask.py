@@ -111,6 +111,12 @@ def test_mirrored_affine_xyz_order_and_integer_samples(client):
         assert_same(vkiso.dask.extract(arr, iso, method, order="xyz", affine=affine), want)
 
 
+def test_an_iso_that_cuts_nothing_gives_the_empty_mesh(client, random_field):
+    got = vkiso.dask.extract(da.from_array(random_field, chunks=5), 2.0, "ccl")
+    assert got.vertex_count == 0 and got.triangle_count == 0
+    assert_same(got, vkiso.extract(random_field, 2.0, "ccl", device="cpu"))
+
+
 def test_converted_dtypes(client, random_field):
     for a in ((random_field * 1000).astype(np.int64), random_field.astype(np.float64), random_field > 0.5):
         iso = 500 if a.dtype == np.int64 else 0.5

@@ -22,7 +22,7 @@ See docs/dask.md for the numbering argument and the figures.
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -39,26 +39,25 @@ _MARGIN: int = int(_vkiso.piece_margin)
 _MAX_SAMPLE: float = 2.0**124
 
 
-class _Piece:
+class _Piece(NamedTuple):
     """What a worker sent back for one chunk: its share of the mesh, laid
-    out for the join (vkiso::MeshPiece, include/vkiso/vkiso.hpp).
+    out for the join (vkiso::MeshPiece, include/vkiso/vkiso.hpp)."""
 
-    positions, normals: n x 3 float32, in the grid's order.
-    corners: m x 3 uint32, each an own vertex (< n) or n + f for the vertex
-        of key foreign_keys[f], which another chunk owns.
-    vertex_rows, triangle_rows: how many vertices and triangles each of the
-        chunk's own x-rows (y, z) holds, rows in order (z slowest).
-    face_keys, face_vertices: the keys and indices of the own vertices that
-        other chunks' triangles may name (those of points on its faces).
-    lo, hi: the samples' range over the chunk and its halo.
-    """
-
-    __slots__ = ("positions", "normals", "corners", "foreign_keys", "vertex_rows", "triangle_rows", "face_keys",
-                 "face_vertices", "lo", "hi")
-
-    def __init__(self, values: tuple[Any, ...]) -> None:
-        for name, value in zip(self.__slots__, values):
-            setattr(self, name, value)
+    positions: npt.NDArray[np.float32]  # n x 3, in the grid's order
+    normals: npt.NDArray[np.float32]  # n x 3
+    # m x 3: an own vertex (< n), or n + f for the vertex of key
+    # foreign_keys[f], which another chunk owns
+    corners: npt.NDArray[np.uint32]
+    foreign_keys: npt.NDArray[np.uint64]
+    # How many vertices and triangles each own x-row (y, z) holds, z slowest.
+    vertex_rows: npt.NDArray[np.uint32]
+    triangle_rows: npt.NDArray[np.uint32]
+    # The keys and indices of the own vertices other chunks' triangles may
+    # name (those of points on the chunk's faces).
+    face_keys: npt.NDArray[np.uint64]
+    face_vertices: npt.NDArray[np.uint32]
+    lo: float  # the samples' range over the chunk and its halo
+    hi: float
 
 
 def _extract_chunk(box: np.ndarray, iso: float, method: str, spacing: tuple[float, float, float],
@@ -212,9 +211,9 @@ def _join(shape: tuple[int, ...], chunks: tuple[tuple[int, ...], ...], boxes: li
     vertex_counts = np.zeros((nz, ny, chunks_x), dtype=np.int64)
     triangle_counts = np.zeros((nz, ny, chunks_x), dtype=np.int64)
     for (cx, begin, end), p in zip(boxes, pieces):
-        rows = (end[2] - begin[2], end[1] - begin[1])
-        vertex_counts[begin[2]:end[2], begin[1]:end[1], cx] = p.vertex_rows.reshape(rows)
-        triangle_counts[begin[2]:end[2], begin[1]:end[1], cx] = p.triangle_rows.reshape(rows)
+        own_rows = (end[2] - begin[2], end[1] - begin[1])
+        vertex_counts[begin[2]:end[2], begin[1]:end[1], cx] = p.vertex_rows.reshape(own_rows)
+        triangle_counts[begin[2]:end[2], begin[1]:end[1], cx] = p.triangle_rows.reshape(own_rows)
     vertex_starts = _row_starts(vertex_counts)
     triangle_starts = _row_starts(triangle_counts)
     n_vertices = int(vertex_counts.sum())
@@ -330,7 +329,7 @@ def extract(dask_array: da.Array, iso: float, method: str = "mc", spacing: Seque
     on_grid = bool(drop_degenerate)  # the frame and facing then come after the global drop
 
     boxes, tasks = _tasks(arr, iso_value, str(method), spacing3, origin3, matrix, side, on_grid)
-    pieces = [_Piece(values) for values in dask.compute(*tasks)]
+    pieces = [_Piece(*values) for values in dask.compute(*tasks)]
     _check_range(pieces, spacing3, matrix)
     mesh = _join(arr.shape, arr.chunks, boxes, pieces)
     if on_grid:
