@@ -13,6 +13,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -437,5 +438,67 @@ std::vector<std::int64_t> labels_present(const VolumeView& volume);
 // (naming it) or an unknown or unusable device.
 std::map<std::int64_t, Mesh> extract_labels(const VolumeView& volume, const LabelOptions& options = {},
                                             ExtractInfo* info = nullptr);
+
+}  // namespace vkiso
+
+// --- Pieces of a grid (issue 32: vkiso.dask) ---------------------------------
+namespace vkiso {
+
+// Sample margin a box needs beyond the points it owns, on each side of each
+// axis (or the grid's border), for extract_piece to give those points'
+// share exactly: as vkiso-mpi's slabs hold on z (kSlabMargin), for the
+// same reasons on every axis (SPEC §3).
+inline constexpr std::size_t kPieceMargin = 4;
+
+// Where a box of samples lies in a grid, and which points' share is wanted.
+// Each array is (x, y, z), in grid indices.
+struct PieceRequest {
+    std::array<std::size_t, 3> grid{};       // the grid's samples per axis
+    std::array<std::size_t, 3> first{};      // the grid index of the box's sample (0, 0, 0)
+    std::array<std::size_t, 3> own_begin{};  // the wanted points: [own_begin, own_end) on each axis
+    std::array<std::size_t, 3> own_end{};
+    unsigned threads = 0;                    // the CPU's threads (0: every hardware thread)
+};
+
+// A vertex's key: the grid index of its owner point (i + nx (j + ny k))
+// times kKeyStride, plus its rank among that point's vertices. The grid's
+// mesh numbers its vertices in ascending key order and its triangles by
+// owner point (SPEC §3), so within an x-row of points, in ascending x.
+inline constexpr std::uint64_t kKeyStride = 32;
+
+// The share of the grid's mesh that a box of points owns, laid out for
+// joining with the other boxes' (vkiso.dask does it in numpy): each own
+// x-row's vertices and triangles are consecutive in the grid's mesh.
+struct MeshPiece {
+    // Its vertices (positions and normals, as extract() gives them: in the
+    // world, facing as asked) in the grid's order, and its triangles, wound
+    // as extract()'s, whose corners index its vertices followed by
+    // foreign_keys: a corner c < vertex_count() is an own vertex, c =
+    // vertex_count() + f the vertex of key foreign_keys[f], another box's.
+    Mesh mesh;
+    std::vector<std::uint64_t> foreign_keys;  // distinct, ascending
+    // How many own vertices and triangles each own x-row (j, k) holds, rows
+    // in order (k slowest): own_end - own_begin on y times that on z.
+    std::vector<std::uint32_t> vertex_rows, triangle_rows;
+    // The own vertices another box's triangles may name (a triangle names
+    // vertices of points at most one away on each axis: those of the points
+    // on the box's faces): their keys, ascending, and their indices.
+    std::vector<std::uint64_t> face_keys;
+    std::vector<std::uint32_t> face_vertices;
+    float lo = 0, hi = 0;  // the box's least and greatest sample (the grid's gradient bound is over all boxes)
+};
+
+// The share of points [own_begin, own_end) in the mesh extract(grid,
+// options) gives, from `box`, the grid's samples [first, first + box's
+// size) on each axis, with the grid's spacing, origin and frame
+// (box.first_plane is not read). The box must hold the own points' samples
+// and kPieceMargin more on each side (or reach the grid's border there).
+// Joining the pieces of a partition of the grid's points into boxes, row
+// by row of the grid and box by box along x within a row, corners
+// resolved by key, gives extract()'s mesh byte for byte. Runs on the fast CPU path whatever
+// options.device says (every device's mesh is its mesh, SPEC §3); not with
+// drop_degenerate or plane_offsets. Throws vkiso::Error for a bad box,
+// request, iso or sample (naming its grid index).
+MeshPiece extract_piece(const VolumeView& box, const PieceRequest& request, const ExtractOptions& options);
 
 }  // namespace vkiso
