@@ -6,14 +6,19 @@
 
 # NO_EXTRAS: no LTO of the module (the static libraries are not LTO objects,
 # and lto-wrapper warns about its serial jobs) and no stripping.
-pybind11_add_module(_vkiso NO_EXTRAS module.cpp io.cpp measure.cpp post.cpp)
+pybind11_add_module(_vkiso NO_EXTRAS module.cpp io.cpp measure.cpp post.cpp progress.cpp)
 target_link_libraries(_vkiso PRIVATE vkiso_tools vkiso_post vkiso_internal_paths vkiso_warnings)
 # The static libraries go into a shared object.
 set_target_properties(vkiso vkiso_tools vkiso_post PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(VKISO_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
 set_target_properties(_vkiso PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${VKISO_PYTHON_BUILD_DIR}/vkiso)
-configure_file(vkiso/__init__.py ${VKISO_PYTHON_BUILD_DIR}/vkiso/__init__.py COPYONLY)
+# The pure-Python part: the modules, their type stubs and py.typed (PEP 561).
+file(GLOB VKISO_PYTHON_FILES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+     vkiso/*.py vkiso/*.pyi vkiso/py.typed)
+foreach(f IN LISTS VKISO_PYTHON_FILES)
+  configure_file(${f} ${VKISO_PYTHON_BUILD_DIR}/${f} COPYONLY)
+endforeach()
 
 # Where the interpreter looks under a prefix, relative to it. Debian's
 # python3 reads <prefix>/lib/python3.X/dist-packages for /usr/local (its
@@ -36,7 +41,7 @@ endif()
 set(VKISO_PYTHON_INSTALL_DIR ${VKISO_PYTHON_DEFAULT_DIR} CACHE STRING
     "Where `cmake --install` puts the vkiso package, relative to the prefix")
 install(TARGETS _vkiso LIBRARY DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso COMPONENT python)
-install(FILES vkiso/__init__.py DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso COMPONENT python)
+install(FILES ${VKISO_PYTHON_FILES} DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso COMPONENT python)
 message(STATUS "python: the vkiso module for ${Python_EXECUTABLE}, installed into <prefix>/${VKISO_PYTHON_INSTALL_DIR}")
 
 if(VKISO_TESTS)

@@ -17,14 +17,16 @@
 
 namespace vkiso::python {
 
-void save_mesh(const PyMesh& mesh, const std::filesystem::path& path, bool quantize) {
-    check_signals();
-    {
+void save_mesh(const PyMesh& mesh, const std::filesystem::path& path, bool quantize, const py::object& progress) {
+    Reporter report(progress);
+    report.stage("writing " + path.filename().string());
+    report.run([&] {
         py::gil_scoped_release release;
         io::MeshFileNotes notes;
         notes.quantize = quantize;
-        io::write_mesh(mesh.mesh, path, {}, notes);
-    }
+        io::write_mesh(mesh.mesh, path, report.callback(), notes);
+    });
+    report.done();
     check_signals();
 }
 
@@ -35,13 +37,15 @@ namespace {
 // the index-to-world matrix (RAS) as 4 rows.
 py::tuple read_volume(const std::string& path, const std::string& order,
                       const std::optional<std::array<std::size_t, 3>>& raw_dims, const std::string& raw_type,
-                      const std::array<float, 3>& raw_spacing, bool big_endian, std::optional<std::size_t> frame) {
+                      const std::array<float, 3>& raw_spacing, bool big_endian, std::optional<std::size_t> frame,
+                      const py::object& progress) {
     if (order != "zyx" && order != "xyz") throw Error("order must be \"zyx\" or \"xyz\", not \"" + order + "\"");
     if (raw_dims.has_value() != !raw_type.empty())
         throw Error(path + ": a raw file needs both raw_dims and raw_type");
-    check_signals();
+    Reporter report(progress);
+    report.stage("reading " + std::filesystem::path(path).filename().string());
     auto volume = std::make_unique<Volume>();
-    {
+    report.run([&] {
         py::gil_scoped_release release;
         io::RawOptions raw;
         if (raw_dims) raw = {*raw_dims, raw_type, {raw_spacing[0], raw_spacing[1], raw_spacing[2]}, big_endian};
@@ -50,8 +54,9 @@ py::tuple read_volume(const std::string& path, const std::string& order,
             if (const std::size_t frames = io::read_volume_planes(path, nullptr, {}).frames; frames > 1)
                 throw Error(path + ": a time series of " + std::to_string(frames) +
                             " volumes (4-D); choose one with volume=T (0 to " + std::to_string(frames - 1) + ")");
-        *volume = io::read_volume(path, raw_dims ? &raw : nullptr, frame);
-    }
+        *volume = io::read_volume_file(path, raw_dims ? &raw : nullptr, report.callback(), {}, frame).volume;
+    });
+    report.done();
     check_signals();
     const py::dtype dt = dtype_of(volume->type);
     const auto item = static_cast<py::ssize_t>(dt.itemsize());
@@ -71,12 +76,16 @@ py::tuple read_volume(const std::string& path, const std::string& order,
                           py::make_tuple(origin.x, origin.y, origin.z), affine);
 }
 
-std::shared_ptr<PyMesh> read_mesh(const std::filesystem::path& path) {
+std::shared_ptr<PyMesh> read_mesh(const std::filesystem::path& path, const py::object& progress) {
     auto out = std::make_shared<PyMesh>();
+    Reporter report(progress);
+    report.stage("reading " + path.filename().string());
     {
         py::gil_scoped_release release;
         out->mesh = io::read_mesh(path);
     }
+    report.done();
+    check_signals();
     return out;
 }
 
@@ -85,8 +94,8 @@ std::shared_ptr<PyMesh> read_mesh(const std::filesystem::path& path) {
 void bind_io(py::module_& m) {
     m.def("read_volume", &read_volume, py::arg("path"), py::arg("order") = "zyx", py::arg("raw_dims") = py::none(),
           py::arg("raw_type") = "", py::arg("raw_spacing") = std::array<float, 3>{1, 1, 1},
-          py::arg("big_endian") = false, py::arg("volume") = py::none());
-    m.def("read_mesh", &read_mesh, py::arg("path"));
+          py::arg("big_endian") = false, py::arg("volume") = py::none(), py::arg("progress") = py::none());
+    m.def("read_mesh", &read_mesh, py::arg("path"), py::arg("progress") = py::none());
 }
 
 }  // namespace vkiso::python

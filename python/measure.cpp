@@ -103,9 +103,11 @@ py::dict side(const measure::OneSided& s) {
 }
 
 // `vkiso compare A B --json`: Metro's distances both ways.
-py::dict compare(const PyMesh& a, const PyMesh& b, double samples_per_area, unsigned threads) {
+py::dict compare(const PyMesh& a, const PyMesh& b, double samples_per_area, unsigned threads,
+                 const py::object& progress) {
     if (samples_per_area < 0.0) throw Error("compare: samples_per_area must not be negative");
-    check_signals();
+    Reporter report(progress);
+    report.stage("comparing");
     measure::Comparison c;
     // A comparison of large meshes takes many seconds: Ctrl-C stops it. The
     // calling thread takes the GIL every 20 ms to ask (PyErr_CheckSignals
@@ -125,6 +127,7 @@ py::dict compare(const PyMesh& a, const PyMesh& b, double samples_per_area, unsi
         if (interrupted) throw py::error_already_set();
         throw;
     }
+    report.done();
     check_signals();
     py::dict d;
     d["hausdorff"] = c.hausdorff;
@@ -156,7 +159,7 @@ void bind_measure(py::module_& m) {
     m.def("measure", &measure_mesh, py::arg("mesh"), py::arg("object") = "",
           py::arg("grid") = std::array<std::size_t, 3>{64, 64, 64});
     m.def("compare", &compare, py::arg("a"), py::arg("b"), py::arg("samples_per_area") = 0.0,
-          py::arg("threads") = 0u);
+          py::arg("threads") = 0u, py::arg("progress") = py::none());
     m.def("sample_object", &sample_object, py::arg("spec"), py::arg("grid") = std::array<std::size_t, 3>{64, 64, 64});
 }
 

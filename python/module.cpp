@@ -131,18 +131,21 @@ std::shared_ptr<PyMesh> wrap(Mesh&& mesh, const ExtractInfo& info) {
 std::shared_ptr<PyMesh> extract_array(py::array volume, float iso, const std::string& method,
                                 const std::array<float, 3>& spacing, const std::array<float, 3>& origin,
                                 const std::string& device, bool drop, const std::string& order, const Affine& affine,
-                                const std::string& inside) {
+                                const std::string& inside, const py::object& progress) {
     check_signals();
     const VolumeView view = view_of(volume, order, spacing, origin, affine);
     ExtractOptions options{parse_method(method), iso, device, drop};
     options.inside = parse_inside(inside);
     ExtractInfo info;
     Mesh mesh;
+    Reporter report(progress);
+    report.stage("extracting (" + method + ")");
     {
         // The samples stay alive through `volume`, which this call holds.
         py::gil_scoped_release release;
         mesh = vkiso::extract(view, options, &info);
     }
+    report.done();
     check_signals();
     return wrap(std::move(mesh), info);
 }
@@ -152,7 +155,8 @@ std::shared_ptr<PyMesh> extract_array(py::array volume, float iso, const std::st
 // extract_labels on the caller's array: {label: Mesh}.
 py::dict extract_labels_array(py::array volume, const std::vector<std::int64_t>& labels,
                               const std::array<float, 3>& spacing, const std::array<float, 3>& origin,
-                              const std::string& device, bool shared_faces, const std::string& order) {
+                              const std::string& device, bool shared_faces, const std::string& order,
+                              const py::object& progress) {
     check_signals();
     const VolumeView view = view_of(volume, order, spacing, origin);
     LabelOptions options;
@@ -161,10 +165,13 @@ py::dict extract_labels_array(py::array volume, const std::vector<std::int64_t>&
     options.shared_faces = shared_faces;
     ExtractInfo info;
     std::map<std::int64_t, Mesh> meshes;
+    Reporter report(progress);
+    report.stage("extracting labels");
     {
         py::gil_scoped_release release;
         meshes = vkiso::extract_labels(view, options, &info);
     }
+    report.done();
     check_signals();
     py::dict out;
     for (auto& [label, mesh] : meshes) out[py::int_(label)] = wrap(std::move(mesh), info);
@@ -225,44 +232,51 @@ std::shared_ptr<PyMesh> finish(Mesh&& mesh, ExtractInfo& info, Clock::time_point
 // device: the GIL released, the device locked.
 template <class Volume>
 std::shared_ptr<PyMesh> locked_extract(ExtractorState& s, const Volume& volume, float iso, Method method, bool drop,
-                                       Inside inside) {
+                                       Inside inside, const py::object& progress) {
     Mesh mesh;
     ExtractInfo info;
     Clock::time_point start;
     ExtractOptions options{method, iso, {}, drop};
     options.inside = inside;
+    Reporter report(progress);
+    report.stage("extracting (" + std::string(method_name(method)) + ")");
     {
         py::gil_scoped_release release;
         std::lock_guard lock(s.mutex);
         start = Clock::now();
         mesh = s.device.extract(volume, options, &info);
     }
+    report.done();
     check_signals();
     return finish(std::move(mesh), info, start);
 }
 
 std::shared_ptr<PyMesh> extract_view(ExtractorState& s, const VolumeView& view, float iso, Method method, bool drop,
-                                     Inside inside) {
-    return locked_extract(s, view, iso, method, drop, inside);
+                                     Inside inside, const py::object& progress) {
+    return locked_extract(s, view, iso, method, drop, inside, progress);
 }
 
 std::shared_ptr<PyMesh> extract_resident(PyResident& r, float iso, const std::string& method, bool drop,
-                                         const std::string& inside) {
+                                         const std::string& inside, const py::object& progress) {
     check_signals();
-    return locked_extract(*r.state, r.volume, iso, parse_method(method), drop, parse_inside(inside));
+    return locked_extract(*r.state, r.volume, iso, parse_method(method), drop, parse_inside(inside), progress);
 }
 
 std::shared_ptr<PyResident> upload(PyExtractor& e, py::array volume, const std::array<float, 3>& spacing,
-                                   const std::array<float, 3>& origin, const std::string& order, const Affine& affine) {
+                                   const std::array<float, 3>& origin, const std::string& order, const Affine& affine,
+                                   const py::object& progress) {
     check_signals();
     const VolumeView view = view_of(volume, order, spacing, origin, affine);
     auto r = std::make_shared<PyResident>();
     r->state = e.state;
+    Reporter report(progress);
+    report.stage("uploading");
     {
         py::gil_scoped_release release;
         std::lock_guard lock(e.state->mutex);
         r->volume = e.state->device.upload(view);
     }
+    report.done();
     check_signals();
     return r;
 }
@@ -536,13 +550,8 @@ PYBIND11_MODULE(_vkiso, m) {
         .def_readonly("notes", &PyMesh::notes)
         .def_readonly("seconds", &PyMesh::seconds)
         .def_readonly("setup_seconds", &PyMesh::setup_seconds)
-        .def("drop_degenerate", &bound_drop_degenerate,
-             "A new mesh with the edges whose ends coincide collapsed and their zero-area triangles dropped\n"
-             "where that keeps a closed 2-manifold one (vkiso extract --drop-degenerate).")
-        .def("save", &save_mesh, py::arg("path"), py::arg("quantize") = false,
-             "Writes the mesh as binary PLY, OBJ, binary STL or glTF binary (.glb), by the extension;\n"
-             "atomically: the file is complete or absent. quantize (a .glb only): 16-bit positions and\n"
-             "8-bit normals with KHR_mesh_quantization, as vkiso extract --quantize.")
+        .def("_drop_degenerate", &bound_drop_degenerate)
+        .def("_save", &save_mesh, py::arg("path"), py::arg("quantize") = false, py::arg("progress") = py::none())
         .def("__eq__", [](const PyMesh& a, const PyMesh& b) { return a.mesh == b.mesh; })
         .def("__repr__", [](const PyMesh& p) {
             return "<vkiso.Mesh: " + std::to_string(p.mesh.vertex_count()) + " vertices, " +
@@ -551,11 +560,12 @@ PYBIND11_MODULE(_vkiso, m) {
         });
 
     m.def("extract_labels", &extract_labels_array, py::arg("volume"), py::arg("labels"), py::arg("spacing"),
-          py::arg("origin"), py::arg("device"), py::arg("shared_faces"), py::arg("order"));
+          py::arg("origin"), py::arg("device"), py::arg("shared_faces"), py::arg("order"),
+          py::arg("progress") = py::none());
     m.def("labels_present", &labels_present_array, py::arg("volume"), py::arg("order"));
     m.def("extract", &extract_array, py::arg("volume"), py::arg("iso"), py::arg("method"), py::arg("spacing"),
           py::arg("origin"), py::arg("device"), py::arg("drop_degenerate"), py::arg("order"), py::arg("affine"),
-          py::arg("inside"));
+          py::arg("inside"), py::arg("progress") = py::none());
 
     py::class_<PyResident, std::shared_ptr<PyResident>>(
         m, "ResidentVolume",
@@ -573,8 +583,8 @@ PYBIND11_MODULE(_vkiso, m) {
         .def_property_readonly("origin", [](const PyResident& r) { return tuple_of(r.volume.origin()); })
         .def_property_readonly("dtype", [](const PyResident& r) { return dtype_of(r.volume.type()); })
         .def_property_readonly("device_bytes", [](const PyResident& r) { return r.volume.device_bytes(); })
-        .def("extract", &extract_resident, py::arg("iso"), py::arg("method") = "mc", py::arg("drop_degenerate") = false,
-             py::arg("inside") = "below");
+        .def("_extract", &extract_resident, py::arg("iso"), py::arg("method") = "mc",
+             py::arg("drop_degenerate") = false, py::arg("inside") = "below", py::arg("progress") = py::none());
 
     py::class_<PyExtractor>(m, "Extractor")
         .def(py::init(&make_extractor), py::arg("device") = "auto", py::arg("validation") = false)
@@ -582,17 +592,18 @@ PYBIND11_MODULE(_vkiso, m) {
         .def_property_readonly("fallback", [](const PyExtractor& e) { return e.state->device.fallback(); })
         .def_property_readonly("setup_seconds", [](const PyExtractor& e) { return e.state->setup_seconds; })
         .def("upload", &upload, py::arg("volume"), py::arg("spacing"), py::arg("origin"), py::arg("order"),
-             py::arg("affine"))
+             py::arg("affine"), py::arg("progress") = py::none())
         .def("extract_array",
              [](PyExtractor& e, py::array volume, float iso, const std::string& method,
                 const std::array<float, 3>& spacing, const std::array<float, 3>& origin, bool drop,
-                const std::string& order, const Affine& affine, const std::string& inside) {
+                const std::string& order, const Affine& affine, const std::string& inside, const py::object& progress) {
                  check_signals();
                  const VolumeView view = view_of(volume, order, spacing, origin, affine);
-                 return extract_view(*e.state, view, iso, parse_method(method), drop, parse_inside(inside));
+                 return extract_view(*e.state, view, iso, parse_method(method), drop, parse_inside(inside), progress);
              },
              py::arg("volume"), py::arg("iso"), py::arg("method"), py::arg("spacing"), py::arg("origin"),
-             py::arg("drop_degenerate"), py::arg("order"), py::arg("affine"), py::arg("inside"))
+             py::arg("drop_degenerate"), py::arg("order"), py::arg("affine"), py::arg("inside"),
+             py::arg("progress") = py::none())
         .def("prepare",
              [](PyExtractor& e, const std::string& method, const py::dtype& dt) {
                  const Method m = parse_method(method);

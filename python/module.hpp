@@ -7,9 +7,13 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <io/progress_fn.hpp>
+
 #include <array>
-#include <optional>
+#include <exception>
 #include <filesystem>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -45,13 +49,58 @@ VolumeView view_of(py::array& array, const std::string& order, const std::array<
 py::dtype dtype_of(SampleType type);
 
 // mesh.save(path): the writer from the extension (io.cpp).
-void save_mesh(const PyMesh& mesh, const std::filesystem::path& path, bool quantize = false);
+void save_mesh(const PyMesh& mesh, const std::filesystem::path& path, bool quantize = false,
+               const py::object& progress = py::none());
 
 // A Python exception (KeyboardInterrupt) pending from a signal that arrived
 // while C++ ran: raise it now, between stages, instead of after the call.
 inline void check_signals() {
     if (PyErr_CheckSignals() != 0) throw py::error_already_set();
 }
+
+// progress= of the Python API (issue 32): what the CLI's progress line hears
+// (src/cli/progress.hpp), a stage's name when it starts and then its fraction
+// from the readers' and writers' io::ProgressFn, handed to a Python callable
+// progress(stage, fraction) (vkiso/__init__.py adapts tqdm-style objects);
+// fraction is None while a stage's is unknown and 1.0 when it ends. With None
+// for a callable it reports nothing, and costs nothing.
+class Reporter {
+public:
+    explicit Reporter(py::object fn) : fn_(std::move(fn)) {}
+    // Ends the last stage, starts `name`: with the GIL held, between stages,
+    // so a pending Ctrl-C is raised here first.
+    void stage(const std::string& name);
+    // Ends the current stage (fraction 1.0); GIL held.
+    void done();
+    // The current stage's fraction for the readers and writers, which call it
+    // with the GIL released, from any thread: it takes the GIL for the
+    // callable, at most once per 1 % (and at 1.0). An exception the callable
+    // raises (a KeyboardInterrupt that arrived meanwhile included) is kept and
+    // stops the C++ work by a throw; run() raises it instead of what the C++
+    // code made of that throw. Empty without a callable.
+    io::ProgressFn callback();
+    // f() (which releases the GIL itself), with the callable's exception
+    // rethrown in place of whatever f() threw after it.
+    template <class F>
+    decltype(auto) run(F&& f) {
+        try {
+            return f();
+        } catch (...) {
+            if (error_) std::rethrow_exception(error_);
+            throw;
+        }
+    }
+
+private:
+    void call(const py::object& fraction);
+
+    py::object fn_;
+    std::string stage_;
+    bool open_ = false;  // a stage started and not ended
+    std::mutex mutex_;   // callback() may be called from several threads
+    double last_ = -1.0;
+    std::exception_ptr error_;
+};
 
 // The files that bind their part; each adds to the module.
 void bind_io(py::module_& m);

@@ -76,23 +76,19 @@ py::list components_list(const Mesh& mesh) {
 
 void bind_post(py::module_& m) {
     auto cls = py::reinterpret_borrow<py::class_<PyMesh, std::shared_ptr<PyMesh>>>(m.attr("Mesh"));
-    cls.def(
-           "components", [](const PyMesh& p) { return components_list(p.mesh); },
-           "The connected components, in the order of their first triangles: dicts of triangles, vertices,\n"
-           "area, closed, volume (signed; None where open), lo and hi (the bounding box).")
-        .def("keep_largest_component",
-             [](const PyMesh& p) { return derived(p, [](const Mesh& x) { return keep_largest_component(x); }); },
-             "A new mesh of the component with the largest area.")
-        .def("drop_small_components",
+    // Each method's documentation is its Python wrapper's (vkiso/__init__.py).
+    cls.def("_components", [](const PyMesh& p) { return components_list(p.mesh); })
+        .def("_keep_largest_component",
+             [](const PyMesh& p) { return derived(p, [](const Mesh& x) { return keep_largest_component(x); }); })
+        .def("_drop_small_components",
              [](const PyMesh& p, std::size_t n) { return derived(p, [n](const Mesh& x) { return drop_small_components(x, n); }); },
-             py::arg("min_triangles"), "A new mesh without the components of fewer than min_triangles triangles.")
-        .def("fill_cavities", [](const PyMesh& p) { return derived(p, [](const Mesh& x) { return fill_cavities(x); }); },
-             "A new mesh without the components inside a closed component.")
+             py::arg("min_triangles"))
+        .def("_fill_cavities", [](const PyMesh& p) { return derived(p, [](const Mesh& x) { return fill_cavities(x); }); })
         .def(
-            "postprocess",
+            "_postprocess",
             [](const PyMesh& p, bool largest, std::size_t min_component, bool fill, unsigned smooth, unsigned smooth_sinc,
                double pass_band, double decimate, double max_error, bool optimize, const Box& grid_box, double unit_scale,
-               unsigned threads) {
+               unsigned threads, const py::object& progress) {
                 PostOptions o;
                 o.largest = largest;
                 o.min_component = min_component;
@@ -108,32 +104,31 @@ void bind_post(py::module_& m) {
                 validate(o);
                 const std::optional<GridFaces> faces = faces_of(grid_box);
                 PostInfo info;
+                Reporter report(progress);
+                report.stage("post-processing");
                 auto out = derived(p, [&](const Mesh& x) { return post_process(x, o, faces ? &*faces : nullptr, &info); });
+                report.done();
+                check_signals();
                 return py::make_tuple(out, info_dict(o, info));
             },
             py::arg("largest") = false, py::arg("min_component") = 0, py::arg("fill_cavities") = false,
             py::arg("smooth") = 0, py::arg("smooth_sinc") = 0, py::arg("pass_band") = 0.1, py::arg("decimate") = 1.0,
             py::arg("max_error") = 0.0, py::arg("optimize") = false, py::arg("grid_box") = py::none(),
-            py::arg("unit_scale") = 1.0, py::arg("threads") = 0,
-            "(mesh, info): the steps vkiso extract's flags name, in its one fixed order (components,\n"
-            "smoothing, decimation, optimize), the same bytes as the CLI's. grid_box ((x0, y0, z0), (x1, y1, z1)):\n"
-            "the grid's box, whose faces' vertices smoothing keeps on them. info: the components before and\n"
-            "after, the decimation's error reached (in the mesh's units times unit_scale), ACMR and ATVR.")
+            py::arg("unit_scale") = 1.0, py::arg("threads") = 0, py::arg("progress") = py::none())
         .def(
-            "clean_smooth_decimate",
+            "_clean_smooth_decimate",
             [](const PyMesh& p, double ratio, const Box& grid_box) {
                 const std::optional<GridFaces> faces = faces_of(grid_box);
                 return derived(p, [&](const Mesh& x) { return clean_smooth_decimate(x, faces ? &*faces : nullptr, ratio); });
             },
-            py::arg("ratio") = 0.25, py::arg("grid_box") = py::none(),
-            "nii2mesh's default in one call: the largest component, 20 windowed-sinc iterations, decimation to ratio.");
+            py::arg("ratio") = 0.25, py::arg("grid_box") = py::none());
     m.def(
         "vertex_cache_figures",
         [](const PyMesh& p) {
             const VertexCacheFigures f = vertex_cache_figures(p.mesh);
             return py::make_tuple(f.acmr, f.atvr);
         },
-        py::arg("mesh"), "(ACMR, ATVR) of the mesh's order, for a 16-entry FIFO vertex cache.");
+        py::arg("mesh"));
 }
 
 }  // namespace vkiso::python
