@@ -68,4 +68,27 @@ if(VKISO_TESTS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install.sh ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/install_test ${VKISO_PYTHON_INSTALL_DIR} ${Python_EXECUTABLE})
   set_tests_properties(python_install PROPERTIES ENVIRONMENT "${VKISO_PYTEST_ENV}" TIMEOUT 120)
+
+  # Issue 32. The doctests: every example in the docstrings of the package
+  # this build lays out.
+  add_test(NAME python_doctests
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider --doctest-modules --pyargs vkiso
+           WORKING_DIRECTORY ${VKISO_PYTHON_BUILD_DIR})
+  set_tests_properties(python_doctests PROPERTIES ENVIRONMENT "${VKISO_PYTEST_ENV}" TIMEOUT 300)
+  # mypy --strict (Debian's mypy) on a script that uses every public name,
+  # against the stubs (vkiso/__init__.pyi), which it checks too. mypy loads
+  # no module, so it needs no sanitizer runtime. 77: mypy is not installed.
+  add_test(NAME python_mypy
+           COMMAND bash -c "command -v mypy > /dev/null || { echo 'SKIP: mypy (Debian mypy) is not installed'; exit 77; }
+                            exec mypy --strict --no-incremental --cache-dir /dev/null \"$0\""
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/typing_sample.py)
+  set_tests_properties(python_mypy PROPERTIES ENVIRONMENT "MYPYPATH=${VKISO_PYTHON_BUILD_DIR}" TIMEOUT 300
+                       SKIP_RETURN_CODE 77)
+  # `python3 -m build` with this build's module, the wheel into a fresh venv,
+  # and there the doctests and the whole suite, as python_tests runs it
+  # (under ASan as well: the suite is then slower, hence its timeout).
+  add_test(NAME python_wheel
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/wheel.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/wheel_test ${Python_EXECUTABLE})
+  set_tests_properties(python_wheel PROPERTIES ENVIRONMENT "${VKISO_PYTEST_ENV}" TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()

@@ -114,7 +114,13 @@ def mypy(script, tmp_path):
     exe = shutil.which("mypy")
     if exe is None:
         pytest.skip("mypy (Debian mypy) is not installed")
-    env = dict(os.environ, MYPYPATH=os.path.dirname(os.path.dirname(vkiso.__file__)))
+    # A build tree's package is found through MYPYPATH (so its stubs are
+    # checked as sources too); an installed one as mypy finds installed
+    # packages, by py.typed (PEP 561), through the interpreter.
+    env = dict(os.environ)
+    folder = os.path.dirname(os.path.dirname(vkiso.__file__))
+    if not folder.endswith(("site-packages", "dist-packages")):
+        env["MYPYPATH"] = folder
     env.pop("LD_PRELOAD", None)  # mypy is not the module: no sanitizer runtime for it
     return subprocess.run([exe, "--strict", "--no-incremental", "--cache-dir", os.devnull,
                            "--python-executable", sys.executable, script],
