@@ -34,5 +34,11 @@ $SUDO apt-get install -y --no-install-recommends libtiff-dev python3-tifffile py
 $SUDO apt-get install -y --no-install-recommends libgdcm-dev libgdcm-tools python3-pydicom
 # Decimation and render-ready order (issue 30): meshoptimizer 0.18.
 $SUDO apt-get install -y --no-install-recommends libmeshoptimizer-dev
+# The Python package (issue 32): setuptools, wheel and python3-build for `pip
+# install .` and `python3 -m build` offline, venv and pip for the wheel's
+# fresh venv, mypy for the stubs, the hand-offs' receivers (VTK above,
+# meshio, Open3D) and tqdm for progress=.
+$SUDO apt-get install -y --no-install-recommends python3-setuptools python3-wheel python3-build python3-venv \
+  python3-pip mypy python3-meshio python3-open3d python3-tqdm
 # The Khronos glTF validator, pinned in tests/node/package.json; the tests find it there.
 npm install --prefix "$(dirname "$0")/../tests/node" --no-audit --no-fund

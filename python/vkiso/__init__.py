@@ -52,6 +52,11 @@ meshes of 2.7 M triangles): it builds a BVH of each mesh (a second or two
 each, not interruptible), then measures the distances of each direction,
 asking for a pending Ctrl-C every 20 ms, so a KeyboardInterrupt stops it
 within about that (on the main thread, where Python handles signals).
+With progress= (a callable progress(stage, fraction) or a tqdm-style
+object), the long calls report each stage as it starts and the fraction the
+readers and writers report; the callable runs with the GIL, so what it
+raises, a KeyboardInterrupt meanwhile included, stops a read or write
+within 1 %.
 
 Meshes. A Mesh's positions, normals and triangles are read-only views of its
 memory: measure, compare, save and drop_degenerate read them in C++ without
