@@ -75,6 +75,10 @@ class CMakeBuild(build_ext):
 os.makedirs(os.path.join("build", "setuptools"), exist_ok=True)
 setup(
     version=version(),
+    package_dir={"": "python"},
+    packages=["vkiso"],
+    package_data={"vkiso": ["py.typed", "*.pyi"]},
+    include_package_data=False,
     ext_modules=[Extension("vkiso._vkiso", sources=[])],
     cmdclass={"build_ext": CMakeBuild},
     options={"build": {"build_base": "build/setuptools"}, "egg_info": {"egg_base": "build/setuptools"}},

@@ -227,8 +227,10 @@ PendingFiles::~PendingFiles() {
 
 void PendingFiles::add(const std::filesystem::path& path, const std::function<void(const std::filesystem::path&)>& write) {
     const std::filesystem::path target = link_target(path);  // a link stays, as the writers keep it
-    const std::filesystem::path tmp = target.parent_path() / ("." + target.stem().string() + "." + tag_ + "-" +
-                                                              std::to_string(::getpid()) + target.extension().string());
+    // Appended, not "." + string: GCC 12's -O3 warns falsely (-Wrestrict) on that (GCC bug 105651).
+    std::string name = ".";
+    name += target.stem().string() + "." + tag_ + "-" + std::to_string(::getpid()) + target.extension().string();
+    const std::filesystem::path tmp = target.parent_path() / name;
     entries_.push_back({tmp, target, std::make_unique<TemporaryGuard>(tmp.string())});
     write(tmp);  // on a throw, the destructor removes what it left
 }
@@ -246,7 +248,9 @@ void PendingFiles::commit() {
 SpillFile::SpillFile(const std::filesystem::path& near, const std::string& tag, std::size_t buffer_bytes)
     : near_(near), buffer_(std::max<std::size_t>(buffer_bytes, 4096)) {
     const std::filesystem::path target = link_target(near);
-    path_ = target.parent_path() / ("." + target.filename().string() + "." + tag + "-" + std::to_string(::getpid()));
+    std::string name = ".";  // appended: see PendingFiles::add
+    name += target.filename().string() + "." + tag + "-" + std::to_string(::getpid());
+    path_ = target.parent_path() / name;
     guard_ = std::make_unique<TemporaryGuard>(path_.string());  // before the file exists
     fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
     if (fd_ < 0) throw Error("cannot write '" + near_.string() + "': " + path_.string() + ": " + std::strerror(errno));
