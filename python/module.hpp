@@ -80,15 +80,17 @@ public:
     // code made of that throw. Empty without a callable.
     io::ProgressFn callback();
     // f() (which releases the GIL itself), with the callable's exception
-    // rethrown in place of whatever f() threw after it.
+    // rethrown in place of whatever f() threw after it, and also where f()
+    // swallowed the throw that stopped it.
     template <class F>
-    decltype(auto) run(F&& f) {
+    void run(F&& f) {
         try {
-            return f();
+            f();
         } catch (...) {
             if (error_) std::rethrow_exception(error_);
             throw;
         }
+        if (error_) std::rethrow_exception(error_);
     }
 
 private:
