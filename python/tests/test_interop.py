@@ -166,3 +166,13 @@ def test_importing_vkiso_imports_no_receiver():
             "print(loaded); sys.exit(1 if loaded else 0)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+@pytest.mark.parametrize("name, module, package", [
+    ("vtk", "vtkmodules", "python3-vtk9"), ("meshio", "meshio", "python3-meshio"),
+    ("open3d", "open3d", "python3-open3d")])
+def test_an_empty_mesh_round_trips(name, module, package):
+    receiver(module, package)
+    empty = vkiso.extract(np.zeros((4, 4, 4), np.float32), 0.5, device="cpu")
+    assert empty.vertex_count == 0
+    same_bytes(getattr(vkiso.Mesh, "from_" + name)(getattr(empty, "to_" + name)()), empty)
