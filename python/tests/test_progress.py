@@ -140,3 +140,15 @@ def test_ctrl_c_during_a_read_stops_it():
     with pytest.raises(KeyboardInterrupt):
         vkiso.read_volume(CH2, progress=interrupt_once)
     assert 1.0 not in seen and len(seen) <= 5, seen
+
+
+def test_counts_are_refused_by_name():
+    """The unsigned arguments of the steps after extracting: a clear error
+    naming the argument, not pybind11's list of overloads."""
+    mesh = vkiso.extract(vkiso.sample_object("sphere:r=10", grid=32), 0.0, device="cpu")
+    with pytest.raises(ValueError, match="min_triangles must be a whole number >= 0, not -1"):
+        mesh.drop_small_components(-1)
+    with pytest.raises(ValueError, match="smooth_sinc must be a whole number >= 0, not 2.5"):
+        mesh.postprocess(smooth_sinc=2.5)
+    with pytest.raises(ValueError, match="threads must be a whole number >= 0, not -2"):
+        vkiso.compare(mesh, mesh, threads=-2)

@@ -164,6 +164,11 @@ def test_numpydoc_docstring_with_an_example(name):
     assert "Examples\n--------\n>>> " in doc, name
     if name not in ("Extractor.prepare", "Mesh.save") and not inspect.isclass(obj):  # those return None
         assert "Returns\n-------" in doc, name
+    # Those that raise nothing of their own (a Mesh is valid once made).
+    if name not in ("Error", "ResidentVolume", "devices", "vertex_cache_figures", "Mesh.components",
+                    "Mesh.keep_largest_component",
+                    "Mesh.fill_cavities", "Mesh.drop_degenerate"):
+        assert "Raises\n------" in doc, name
 
 
 def test_help_says_every_arrays_axis_order_and_dtype():

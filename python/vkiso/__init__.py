@@ -724,6 +724,8 @@ def compare(a, b, samples_per_area=0.0, threads=0, progress=None):
     ------
     Error
         A negative samples_per_area.
+    ValueError
+        A negative or fractional threads.
     KeyboardInterrupt
         Ctrl-C.
 
@@ -735,7 +737,7 @@ def compare(a, b, samples_per_area=0.0, threads=0, progress=None):
     >>> vkiso.compare(a, a)["hausdorff"] < 1e-9, 0.01 < vkiso.compare(a, b)["hausdorff"] < 0.5
     (True, True)
     """
-    return _vkiso.compare(a, b, float(samples_per_area), int(threads), _reporter(progress))
+    return _vkiso.compare(a, b, float(samples_per_area), _count(threads, "threads"), _reporter(progress))
 
 
 def devices():
@@ -1153,6 +1155,13 @@ Error.__doc__ = """vkiso's own failures, with vkiso's one-line message.
     """
 
 
+def _count(value, what):
+    """A whole number >= 0 for the C++ side's unsigned arguments, or ValueError naming it."""
+    if isinstance(value, bool) or int(value) != value or value < 0:
+        raise ValueError(f"{what} must be a whole number >= 0, not {value!r}")
+    return int(value)
+
+
 def _method(f):
     f.__qualname__ = "Mesh." + f.__name__
     setattr(Mesh, f.__name__, _doc(f))
@@ -1269,8 +1278,8 @@ def drop_small_components(self, min_triangles):
 
     Raises
     ------
-    TypeError
-        A negative or non-integer min_triangles.
+    ValueError
+        A negative or fractional min_triangles.
 
     Examples
     --------
@@ -1279,7 +1288,7 @@ def drop_small_components(self, min_triangles):
     >>> m.drop_small_components(10000).triangle_count
     0
     """
-    return self._drop_small_components(min_triangles)
+    return self._drop_small_components(_count(min_triangles, "min_triangles"))
 
 
 @_method
@@ -1350,6 +1359,9 @@ def postprocess(self, largest=False, min_component=0, fill_cavities=False, smoot
     ------
     Error
         Options out of range (both smoothings, decimate outside (0, 1]).
+    ValueError
+        A negative or fractional count (min_component, smooth, smooth_sinc,
+        threads).
 
     Examples
     --------
@@ -1359,9 +1371,10 @@ def postprocess(self, largest=False, min_component=0, fill_cavities=False, smoot
     >>> info["smooth"], smoothed.triangle_count <= m.triangle_count // 2 + 2
     ('windowed_sinc', True)
     """
-    return self._postprocess(bool(largest), int(min_component), bool(fill_cavities), int(smooth), int(smooth_sinc),
-                             float(pass_band), float(decimate), float(max_error), bool(optimize), grid_box,
-                             float(unit_scale), int(threads), _reporter(progress))
+    return self._postprocess(bool(largest), _count(min_component, "min_component"), bool(fill_cavities),
+                             _count(smooth, "smooth"), _count(smooth_sinc, "smooth_sinc"), float(pass_band),
+                             float(decimate), float(max_error), bool(optimize), grid_box, float(unit_scale),
+                             _count(threads, "threads"), _reporter(progress))
 
 
 @_method
@@ -1380,6 +1393,11 @@ def clean_smooth_decimate(self, ratio=0.25, grid_box=None):
     Returns
     -------
     Mesh
+
+    Raises
+    ------
+    Error
+        A ratio outside (0, 1].
 
     Examples
     --------
