@@ -42,12 +42,12 @@ venv_python=$scratch/venv/bin/python
 "$venv_python" -m pip install --no-index --quiet "$wheel"
 echo "wheel built and installed in $SECONDS s"
 cd "$scratch"
+[ -z "$preload" ] || export LD_PRELOAD="$preload"
 "$venv_python" - "$scratch/venv" <<'PY'
 import sys, vkiso
 assert vkiso.__file__.startswith(sys.argv[1]), f"vkiso imported from {vkiso.__file__}, not the venv"
 print("vkiso from", vkiso.__file__)
 PY
-[ -z "$preload" ] || export LD_PRELOAD="$preload"
 "$venv_python" -m pytest -q -p no:cacheprovider --doctest-modules --pyargs vkiso
 if [ $# -eq 0 ]; then set -- "$src/python/tests"; fi
 "$venv_python" -m pytest -q -p no:cacheprovider "$@"
