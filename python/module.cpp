@@ -92,14 +92,15 @@ std::shared_ptr<PyMesh> make_mesh(const py::object& positions, const py::object&
     auto out = std::make_shared<PyMesh>();
     const auto n = static_cast<std::size_t>(p.shape(0));
     out->mesh.positions.resize(n);
-    std::memcpy(out->mesh.positions.data(), p.data(), n * sizeof(glm::vec3));
+    // An empty vector's data() may be null, which memcpy must not get even for 0 bytes (UBSan).
+    if (n != 0) std::memcpy(out->mesh.positions.data(), p.data(), n * sizeof(glm::vec3));
     if (normals.is_none()) {
         out->mesh.normals.assign(n, glm::vec3(0.0f));  // zero: "the gradient vanishes" (no normals given)
     } else {
         auto nn = n_by_3<float>(normals, "normals");
         if (static_cast<std::size_t>(nn.shape(0)) != n) throw py::value_error("Mesh: normals and positions differ in length");
         out->mesh.normals.resize(n);
-        std::memcpy(out->mesh.normals.data(), nn.data(), n * sizeof(glm::vec3));
+        if (n != 0) std::memcpy(out->mesh.normals.data(), nn.data(), n * sizeof(glm::vec3));
     }
     // A NaN position gives a Hausdorff distance of 0 and a file vkiso's own
     // readers refuse; refused here like an index out of range.
