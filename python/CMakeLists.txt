@@ -6,15 +6,19 @@
 
 # NO_EXTRAS: no LTO of the module (the static libraries are not LTO objects,
 # and lto-wrapper warns about its serial jobs) and no stripping.
-pybind11_add_module(_vkiso NO_EXTRAS module.cpp io.cpp measure.cpp post.cpp piece.cpp)
+pybind11_add_module(_vkiso NO_EXTRAS module.cpp io.cpp measure.cpp post.cpp piece.cpp progress.cpp)
 target_link_libraries(_vkiso PRIVATE vkiso_tools vkiso_post vkiso_internal_paths vkiso_warnings)
 # The static libraries go into a shared object.
 set_target_properties(vkiso vkiso_tools vkiso_post PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(VKISO_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
 set_target_properties(_vkiso PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${VKISO_PYTHON_BUILD_DIR}/vkiso)
-configure_file(vkiso/__init__.py ${VKISO_PYTHON_BUILD_DIR}/vkiso/__init__.py COPYONLY)
-configure_file(vkiso/dask.py ${VKISO_PYTHON_BUILD_DIR}/vkiso/dask.py COPYONLY)
+# The pure-Python part: the modules, their type stubs and py.typed (PEP 561).
+file(GLOB VKISO_PYTHON_FILES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+     vkiso/*.py vkiso/*.pyi vkiso/py.typed)
+foreach(f IN LISTS VKISO_PYTHON_FILES)
+  configure_file(${f} ${VKISO_PYTHON_BUILD_DIR}/${f} COPYONLY)
+endforeach()
 
 # Where the interpreter looks under a prefix, relative to it. Debian's
 # python3 reads <prefix>/lib/python3.X/dist-packages for /usr/local (its
@@ -37,7 +41,7 @@ endif()
 set(VKISO_PYTHON_INSTALL_DIR ${VKISO_PYTHON_DEFAULT_DIR} CACHE STRING
     "Where `cmake --install` puts the vkiso package, relative to the prefix")
 install(TARGETS _vkiso LIBRARY DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso COMPONENT python)
-install(FILES vkiso/__init__.py vkiso/dask.py DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso COMPONENT python)
+install(FILES ${VKISO_PYTHON_FILES} DESTINATION ${VKISO_PYTHON_INSTALL_DIR}/vkiso COMPONENT python)
 message(STATUS "python: the vkiso module for ${Python_EXECUTABLE}, installed into <prefix>/${VKISO_PYTHON_INSTALL_DIR}")
 
 if(VKISO_TESTS)
@@ -64,4 +68,27 @@ if(VKISO_TESTS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install.sh ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/install_test ${VKISO_PYTHON_INSTALL_DIR} ${Python_EXECUTABLE})
   set_tests_properties(python_install PROPERTIES ENVIRONMENT "${VKISO_PYTEST_ENV}" TIMEOUT 120)
+
+  # Issue 32. The doctests: every example in the docstrings of the package
+  # this build lays out.
+  add_test(NAME python_doctests
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider --doctest-modules --pyargs vkiso
+           WORKING_DIRECTORY ${VKISO_PYTHON_BUILD_DIR})
+  set_tests_properties(python_doctests PROPERTIES ENVIRONMENT "${VKISO_PYTEST_ENV}" TIMEOUT 300)
+  # mypy --strict (Debian's mypy) on a script that uses every public name,
+  # against the stubs (vkiso/__init__.pyi), which it checks too. mypy loads
+  # no module, so it needs no sanitizer runtime. 77: mypy is not installed.
+  add_test(NAME python_mypy
+           COMMAND bash -c "command -v mypy > /dev/null || { echo 'SKIP: mypy (Debian mypy) is not installed'; exit 77; }
+                            exec mypy --strict --no-incremental --cache-dir /dev/null \"$0\""
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/typing_sample.py)
+  set_tests_properties(python_mypy PROPERTIES ENVIRONMENT "MYPYPATH=${VKISO_PYTHON_BUILD_DIR}" TIMEOUT 300
+                       SKIP_RETURN_CODE 77)
+  # `python3 -m build` with this build's module, the wheel into a fresh venv,
+  # and there the doctests and the whole suite, as python_tests runs it
+  # (under ASan as well: the suite is then slower, hence its timeout).
+  add_test(NAME python_wheel
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/wheel.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/wheel_test ${Python_EXECUTABLE})
+  set_tests_properties(python_wheel PROPERTIES ENVIRONMENT "${VKISO_PYTEST_ENV}" TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()
