@@ -2,7 +2,7 @@
 // box of samples, and the one-machine mesh's last steps on the joined mesh.
 #include "module.hpp"
 
-#include <cpu/memory.hpp>
+#include <core/host_pages.hpp>
 #include <vkiso/vkiso.hpp>
 
 #include <pybind11/stl.h>
@@ -98,9 +98,9 @@ py::tuple mesh_for_join(std::size_t n, std::size_t m) {
         py::gil_scoped_release release;
         // On huge pages, as the fast path's mesh: a fresh 4 KiB page is a
         // hypervisor's fault on the CI's machines, most of the join's time.
-        cpu::resize_huge(out->mesh.positions, n);
-        cpu::resize_huge(out->mesh.normals, n);
-        cpu::resize_huge(out->mesh.indices, 3 * m);
+        resize_huge(out->mesh.positions, n);
+        resize_huge(out->mesh.normals, n);
+        resize_huge(out->mesh.indices, 3 * m);
     }
     py::object owner = py::cast(out);
     const auto view = [&](void* data, std::size_t rows, const py::dtype& dt) {

@@ -107,19 +107,4 @@ void zero_fill(ZeroVector<T>& v, std::size_t n) {
     std::fill(v.begin(), v.end(), T{});
 }
 
-// v.resize(n) (value-initialized), its memory advised and faulted in before
-// the first touch.
-template <class T>
-void resize_huge(std::vector<T>& v, std::size_t n) {
-    if (n > v.capacity()) {
-        v.reserve(n);
-        advise_huge_pages(v.data(), v.capacity() * sizeof(T));
-        // Only below two huge pages: a larger block takes its huge pages (a
-        // fault per 2 MiB), which populating would forgo (mt5 on the 512^3
-        // gyroid, a 560 MB mesh: 1.4x slower).
-        if (n * sizeof(T) < (std::size_t(4) << 20)) populate_pages(v.data(), n * sizeof(T));
-    }
-    v.resize(n);
-}
-
 }  // namespace vkiso::cpu
