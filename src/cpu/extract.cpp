@@ -760,6 +760,20 @@ Mesh run_engine(const VolumeView& volume, float iso, Method method, Pool& pool, 
 
 }  // namespace
 
+// The library's one set of input checks (shape, finite samples, the
+// bounds that keep the arithmetic finite), shared with every device: the
+// shape here, the samples in PASS 0 (which reads them anyway), with
+// VolumeView::validate's messages and its order (a bad sample before a bad iso).
+static void check_before_pass0(const VolumeView& volume, float iso) {
+    volume.validate_shape();
+    try {
+        validate_iso(iso);
+    } catch (const Error&) {
+        volume.validate();
+        throw;
+    }
+}
+
 Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads) {
     return extract(volume, iso, method, threads, nullptr);
 }
@@ -767,17 +781,7 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
 Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds,
              std::vector<PlaneOffset>* planes) {
     const auto start = std::chrono::steady_clock::now();
-    // The library's one set of input checks (shape, finite samples, the
-    // bounds that keep the arithmetic finite), shared with every device:
-    // the shape here, the samples in PASS 0 (which reads them anyway), with
-    // VolumeView::validate's messages and its order (a bad sample before a bad iso).
-    volume.validate_shape();
-    try {
-        validate_iso(iso);
-    } catch (const Error&) {
-        volume.validate();
-        throw;
-    }
+    check_before_pass0(volume, iso);
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
     Workspace workspace;
     Pool pool(thread_count(threads));  // one set of threads for every pass
@@ -785,14 +789,7 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
 }
 
 Mesh extract_block(const VolumeView& volume, float iso, Method method, unsigned threads, Block& block) {
-    // The checks of extract(), in its order.
-    volume.validate_shape();
-    try {
-        validate_iso(iso);
-    } catch (const Error&) {
-        volume.validate();
-        throw;
-    }
+    check_before_pass0(volume, iso);
     if (volume.size() > UINT32_MAX) throw Error("extract_block: a box of more than 2^32 samples (its owners are 32-bit)");
     Workspace workspace;
     Pool pool(thread_count(threads));
