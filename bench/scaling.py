@@ -27,7 +27,6 @@ import shlex
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 
 import numpy as np
@@ -87,30 +86,21 @@ def bench_cases(opts, vkiso, field, n, raw, log):
 
 def run_measured(argv, timeout):
     """(rc or None on timeout, stdout, stderr, peak RSS bytes, wall seconds)
-    of a child; the peak is its own ru_maxrss, from wait4 on it alone."""
+    of a child. The peak is GNU time's %M: a child forked from this Python
+    process would count the parent's resident pages it was forked with
+    (Linux carries the pre-exec high-water mark into ru_maxrss)."""
     start = time.perf_counter()
-    p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    out_chunks, err_chunks = [], []
-    pumps = [threading.Thread(target=lambda st=st, sink=sink: sink.extend(st), daemon=True)
-             for st, sink in ((p.stdout, out_chunks), (p.stderr, err_chunks))]
-    for t in pumps:
-        t.start()
-    rc, peak = None, 0
-    while True:
-        pid, status, usage = os.wait4(p.pid, os.WNOHANG)
-        if pid == p.pid:
-            rc, peak = os.waitstatus_to_exitcode(status), usage.ru_maxrss * 1024
-            p.returncode = rc
-            break
-        if time.perf_counter() - start > timeout:
-            p.kill()
-            os.wait4(p.pid, 0)
-            p.returncode = -9
-            break
-        time.sleep(0.01)
-    for t in pumps:
-        t.join()
-    return rc, "".join(out_chunks), "".join(err_chunks), peak, time.perf_counter() - start
+    try:
+        p = subprocess.run(["/usr/bin/time", "-f", "scaling-peak-kib %M", *argv], capture_output=True, text=True,
+                           timeout=timeout)
+    except subprocess.TimeoutExpired as e:
+        return None, e.stdout or "", e.stderr or "", 0, time.perf_counter() - start
+    lines = p.stderr.splitlines()
+    peak = 0
+    if lines and lines[-1].startswith("scaling-peak-kib "):
+        peak = int(lines[-1].split()[1]) * 1024
+        lines = lines[:-1]
+    return p.returncode, p.stdout, "\n".join(lines), peak, time.perf_counter() - start
 
 
 def streamed_case(opts, vkiso, tmp, log):

@@ -20,6 +20,8 @@ command -v npm >/dev/null || $SUDO apt-get install -y --no-install-recommends no
 # bench/compare_vtk.py (issue 9) puts vkiso beside VTK's Flying Edges: Debian's
 # VTK 9 Python bindings and numpy, for /usr/bin/python3.
 $SUDO apt-get install -y --no-install-recommends python3-vtk9 python3-numpy
+# GNU time's peak RSS (%M) for bench/scaling.py and bench/stream_vs_read.sh (issue 31).
+$SUDO apt-get install -y --no-install-recommends time
 # The library issue (10): PNG encoding for `vkiso render`. The Python module
 # (11): pybind11, numpy's headers, pytest, scikit-image to compare against.
 # MPI (12): Open MPI for vkiso-mpi.
