@@ -299,6 +299,21 @@ TEST(MappedFile, AGzippedFileTruncatedWhileInflatedIsReadWholeFromItsCopy) {
     EXPECT_EQ(test::floats_of(f.volume), v.samples);
 }
 
+// A Deflate strip with a floating-point predictor, corrupt so that libtiff
+// 4.5 reads it without an error but its output depends on what the buffer
+// held (found by fuzz_tiff): a page reads alike after the pages before it
+// (a whole stack) and alone (a span).
+TEST(ReadVolumePlanes, ACorruptTiffPageLibtiffAcceptsReadsTheSameInASpan) {
+    const std::filesystem::path path =
+        std::filesystem::path(VKISO_TESTS_DIR) / "fuzz" / "corpus" / "tiff" / "regression-f64-predictor-corrupt-deflate.tif";
+    const io::VolumeFile whole = io::read_volume_file(path, nullptr);
+    const std::vector<float> all = test::floats_of(whole.volume);
+    const std::size_t plane = whole.volume.nx * whole.volume.ny;
+    ASSERT_EQ(whole.volume.nz, 2u);
+    const io::VolumeFile second = io::read_volume_planes(path, nullptr, {1, 2});
+    EXPECT_EQ(test::floats_of(second.volume), std::vector<float>(all.begin() + std::ptrdiff_t(plane), all.end()));
+}
+
 TEST(ReadVolumePlanes, ASpanBeyondTheGridIsRefusedNamingTheFile) {
     const auto dir = test::scratch_dir("planes-bad");
     test::write_nifti(dir / "v.nii", placed_field(), test::nifti_placed(placed_field(), 1, test::Type::u8, false, false));

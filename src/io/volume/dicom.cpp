@@ -1250,6 +1250,9 @@ Volume read_samples(const Series& s, const PlaneSpan* planes, const std::string&
                 if (straight) {
                     decode(s.slices[k].file, volume + i * plane * size);
                 } else {
+                    // A codec that accepts a corrupt stream may leave bytes
+                    // unwritten: they read as 0, not as another slice's.
+                    std::fill(pixels.begin(), pixels.end(), 0);
                     decode(s.slices[k].file, pixels.data());
                     place(k, pixels.data());
                 }

@@ -283,6 +283,7 @@ void decode_page(const OpenTiff& t, const Page& p, unsigned char* out, const std
     for (std::uint32_t y = 0; y < p.height; y += th)
         for (std::uint32_t x = 0; x < p.width; x += tw) {
             const std::uint32_t index = TIFFComputeTile(tif, x, y, 0, 0);
+            std::fill(tile.begin(), tile.end(), 0);  // see Planes::decode
             if (TIFFReadEncodedTile(tif, index, tile.data(), want) != want)
                 t.fail(where, "tile " + std::to_string(index) + " is truncated or corrupt");
             const std::uint32_t rows = std::min(th, p.height - y), cols = std::min(tw, p.width - x);
@@ -309,6 +310,11 @@ public:
         if (kept_) {
             decode_page(t, page_, static_cast<unsigned char*>(v_.data()) + plane * count_ * stored_size(page_.type), where);
         } else {
+            // libtiff 4.5 can report a corrupt Deflate strip with a predictor
+            // as read while its output depends on what the buffer held: held
+            // zeros, a page reads the same whether the pages before it were
+            // read (a whole stack) or not (a span of its planes).
+            std::fill(stored_.begin(), stored_.end(), 0);
             decode_page(t, page_, stored_.data(), where);
             convert_samples(stored_.data(), count_, page_.type, std::endian::native == std::endian::big, {},
                             v_.samples.data() + plane * count_);
