@@ -48,6 +48,7 @@ py::dict info_dict(const PostOptions& o, const PostInfo& info) {
     d["decimation_deviation_met"] = info.decimation.deviation_met;
     d["decimation_passes"] = info.decimation.passes;
     d["decimation_locked_vertices"] = info.decimation.locked_vertices;
+    d["decimation_pieces"] = info.decimation.pieces;
     d["optimized"] = info.optimized;
     d["acmr_before"] = info.optimization.before.acmr;
     d["acmr_after"] = info.optimization.after.acmr;

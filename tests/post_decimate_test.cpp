@@ -184,6 +184,50 @@ TEST(PostDecimate, TheInputStaysWithinTheDeviationAsked) {
         }
 }
 
+// A mesh of 131,072 triangles or more is simplified in pieces, then whole:
+// the bound still holds for every input vertex (its exact distance), and the
+// mesh is the same bytes on any number of threads.
+TEST(PostDecimate, InPiecesEveryVertexStaysWithinTheBoundOnAnyThreadCount) {
+    // A gyroid (a period of 24 cells) on 96^3, roughened so that the bound
+    // needs locks: about 230,000 triangles.
+    Volume v;
+    v.nx = v.ny = v.nz = 96;
+    v.samples.resize(v.nx * v.ny * v.nz);
+    const double k = 2 * 3.14159265358979 / 24;
+    for (std::size_t z = 0; z < v.nz; ++z)
+        for (std::size_t y = 0; y < v.ny; ++y)
+            for (std::size_t x = 0; x < v.nx; ++x)
+                v.samples[(z * v.ny + y) * v.nx + x] =
+                    float(std::sin(k * x) * std::cos(k * y) + std::sin(k * y) * std::cos(k * z) +
+                          std::sin(k * z) * std::cos(k * x) + 0.15 * std::sin(1.7 * x + 2.3 * y + 0.9 * z));
+    const Mesh in = reference::extract(v, 0.0f, Method::mc);
+    ASSERT_GE(in.triangle_count(), 131072u);
+    DecimateOptions o{0.25};
+    o.max_deviation = 0.5 * edge_lengths(in).first;
+    std::vector<Mesh> outs;
+    for (unsigned threads : {1u, 3u}) {
+        o.threads = threads;
+        DecimateInfo info;
+        outs.push_back(decimate(in, o, &info));
+        EXPECT_GE(info.pieces, 2u);
+        EXPECT_TRUE(info.deviation_met);
+        EXPECT_LT(outs.back().triangle_count(), in.triangle_count());
+    }
+    EXPECT_EQ(outs[0].positions, outs[1].positions);
+    EXPECT_EQ(outs[0].indices, outs[1].indices);
+    const geometry::TriangleBvh bvh(outs[0]);
+    double worst = 0;
+    std::uint32_t hint = 0;
+    for (std::uint32_t i : in.indices) {
+        const geometry::TriangleBvh::Hit h = bvh.nearest(glm::dvec3(in.positions[i]), hint);
+        hint = h.triangle;
+        worst = std::max(worst, std::sqrt(h.squared_distance));
+    }
+    std::printf("gyroid 96^3 mc in pieces: %zu -> %zu triangles; farthest input vertex %.4f (bound %.4f)\n",
+                in.triangle_count(), outs[0].triangle_count(), worst, o.max_deviation);
+    EXPECT_LE(worst, o.max_deviation);
+}
+
 // The issue-30 chain on ch2 (largest component, 20 windowed-sinc
 // iterations, a tenth of the triangles) with the default bound, the mesh's
 // mean edge: it holds, in the world's units, and the ratio is reached.
@@ -217,7 +261,9 @@ TEST(PostDecimate, Ch2SmoothedKeepsEveryVertexWithinTheMeanEdge) {
     o.max_deviation = 0;
     DecimateInfo off;
     decimate(in, o, &off);
-    EXPECT_EQ(off.passes, 1u);
+    EXPECT_EQ(off.pieces, 16u);  // 1.3 M triangles: in pieces, then whole, one simplification each
+    EXPECT_EQ(off.passes, 2u);
+    EXPECT_EQ(off.locked_vertices, 0u);
     EXPECT_EQ(off.max_deviation, 0.0);
 }
 

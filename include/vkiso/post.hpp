@@ -133,7 +133,7 @@ struct DecimateOptions {
     // units; kMeanEdge: the input's mean edge length; 0: no bound (meshopt's
     // error alone decides).
     double max_deviation = kMeanEdge;
-    unsigned threads = 0;  // for the distance checks; the result is the same for any count
+    unsigned threads = 0;  // for the pieces and the distance checks; the result is the same for any count
 };
 struct DecimateInfo {
     std::size_t triangles_before = 0, triangles_after = 0;
@@ -148,6 +148,8 @@ struct DecimateInfo {
     bool deviation_met = true;
     unsigned passes = 1;
     std::size_t locked_vertices = 0;
+    // The pieces simplified apart before the whole (1: the whole at once).
+    unsigned pieces = 1;
 };
 // The simplified mesh: meshopt_simplify with meshopt_SimplifyLockBorder
 // (vertices on an open edge, for an extracted mesh its rim on the grid box,
@@ -155,7 +157,9 @@ struct DecimateInfo {
 // first. With a deviation bound, the input's vertices that end farther than
 // it from the result are kept in place, with their neighbours, and the input
 // simplified again, until none does (at most 16 times; deviation_met says
-// whether it held). Kept vertices keep their position, normal and order;
+// whether it held). A mesh of 131,072 triangles or more decimated to a
+// ratio is simplified in pieces on `threads` threads, then as a whole; the
+// result depends on the mesh and options alone, never on the thread count. Kept vertices keep their position, normal and order;
 // unused ones go. Throws Error for ratio outside (0, 1], or max_error or
 // max_deviation negative (but kMeanEdge) or not finite.
 Mesh decimate(const Mesh& mesh, const DecimateOptions& options, DecimateInfo* info = nullptr);

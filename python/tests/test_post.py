@@ -25,7 +25,7 @@ def test_postprocess_gives_the_clis_bytes(cli, tmp_path):
     assert post.normals.tobytes() == normals.astype("=f4").tobytes()
     assert post.triangles.tobytes() == triangles.astype("=u4").tobytes()
     assert info["decimation_error"] == j["post"]["decimate"]["error"]
-    for key in ("max_deviation", "deviation_met", "passes", "locked_vertices"):
+    for key in ("max_deviation", "deviation_met", "passes", "locked_vertices", "pieces"):
         assert info["decimation_" + key] == j["post"]["decimate"][key], key
     assert info["acmr_after"] == j["post"]["optimize"]["acmr_after"] < info["acmr_before"]
     assert info["components_after"] == 1 < info["components_before"]

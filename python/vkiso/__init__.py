@@ -1359,7 +1359,8 @@ def postprocess(self, largest=False, min_component=0, fill_cavities=False, smoot
         components_before, components_after, smooth, decimated, the
         triangles before and after decimation, decimation_error (and
         relative), decimation_max_deviation, decimation_deviation_met,
-        decimation_passes and decimation_locked_vertices, ACMR and ATVR
+        decimation_passes, decimation_locked_vertices and
+        decimation_pieces, ACMR and ATVR
         before and after optimize, seconds.
 
     Raises

@@ -190,7 +190,8 @@ nlohmann::json post_json(const PostOptions& o, const PostInfo& info) {
                                                                               : nlohmann::json(nullptr)},
                          {"deviation_met", info.decimation.deviation_met},
                          {"passes", info.decimation.passes},
-                         {"locked_vertices", info.decimation.locked_vertices}};
+                         {"locked_vertices", info.decimation.locked_vertices},
+                         {"pieces", info.decimation.pieces}};
     }
     if (info.optimized) {
         order.push_back("optimize");
@@ -222,8 +223,9 @@ std::string post_text(const PostOptions& o, const PostInfo& info) {
                       info.decimation.triangles_after, info.decimation.error);
         s += buf;
         if (info.decimation.max_deviation > 0) {
-            std::snprintf(buf, sizeof buf, " every vertex within %.6g%s (%u passes, %zu vertices kept in place);",
+            std::snprintf(buf, sizeof buf, " every vertex within %.6g%s (%u passes%s, %zu vertices kept in place);",
                           info.decimation.max_deviation, info.decimation.deviation_met ? "" : ": NOT MET", info.decimation.passes,
+                          info.decimation.pieces > 1 ? (" over " + std::to_string(info.decimation.pieces) + " pieces").c_str() : "",
                           info.decimation.locked_vertices);
             s += buf;
         }

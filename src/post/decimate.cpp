@@ -3,6 +3,7 @@
 // quadric error), with the mesh's open edges locked, held within a distance
 // of its input, and the unused vertices compacted away in their own order.
 #include "graph.hpp"
+#include "simplify_within.hpp"
 
 #include <geometry/triangle_bvh.hpp>
 
@@ -11,60 +12,18 @@
 #include <meshoptimizer.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 
 namespace vkiso {
 
 namespace {
-
-// Drops each pair of triangles on the same three vertices wound opposite
-// ways (a fold that meshopt_simplify 0.18 leaves where a thin part
-// collapsed: two faces back to back, their edges in four triangles). Each
-// edge loses two uses, so a closed mesh stays closed. Earlier triangles
-// are paired first; the order of the rest is kept.
-void drop_folds(std::vector<std::uint32_t>& idx) {
-    const std::size_t n = idx.size() / 3;
-    struct Key {
-        std::uint32_t v[3];
-        bool even;  // the winding: an even permutation of the sorted corners
-        std::uint32_t t;
-    };
-    std::vector<Key> keys(n);
-    for (std::size_t t = 0; t < n; ++t) {
-        std::uint32_t a = idx[3 * t], b = idx[3 * t + 1], c = idx[3 * t + 2];
-        bool even = true;
-        if (a > b) std::swap(a, b), even = !even;
-        if (b > c) std::swap(b, c), even = !even;
-        if (a > b) std::swap(a, b), even = !even;
-        keys[t] = {{a, b, c}, even, std::uint32_t(t)};
-    }
-    std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) {
-        if (x.v[0] != y.v[0]) return x.v[0] < y.v[0];
-        if (x.v[1] != y.v[1]) return x.v[1] < y.v[1];
-        if (x.v[2] != y.v[2]) return x.v[2] < y.v[2];
-        return x.t < y.t;
-    });
-    std::vector<std::uint8_t> drop(n, 0);
-    for (std::size_t i = 0; i < n;) {
-        std::size_t j = i;
-        while (j < n && std::equal(keys[j].v, keys[j].v + 3, keys[i].v)) ++j;
-        // Pair the k-th even with the k-th odd, in triangle order.
-        std::vector<std::uint32_t> even, odd;
-        for (std::size_t k = i; k < j && j - i > 1; ++k) (keys[k].even ? even : odd).push_back(keys[k].t);
-        for (std::size_t k = 0; k < std::min(even.size(), odd.size()); ++k) drop[even[k]] = drop[odd[k]] = 1;
-        i = j;
-    }
-    std::size_t out = 0;
-    for (std::size_t t = 0; t < n; ++t)
-        if (!drop[t])
-            for (int c = 0; c < 3; ++c) idx[out++] = idx[3 * t + c];
-    idx.resize(out);
-}
 
 double mean_edge_length(const Mesh& mesh) {
     double sum = 0.0;
@@ -74,121 +33,155 @@ double mean_edge_length(const Mesh& mesh) {
     return sum / double(3 * mesh.triangle_count());
 }
 
-// meshopt_simplify prices a collapse by the mean of the squared distances to
-// the planes merged into the vertex (weighted by the root of their area), not
-// by the largest: a small feature merged into a large sheet moves far at a
-// small error. On ch2 the floor of the fissure between the hemispheres
-// recedes 6.4 mm at an error of 0.22 mm. So, for a bound, the input's
-// vertices that end farther than it from the result are kept in place, with
-// their neighbours, and the input is simplified again from the start.
-//
-// meshopt 0.18 takes no list of vertices to keep, but keeps (classifies
-// Locked) every vertex whose position another vertex shares where that is no
-// attribute seam. An unused copy of the vertex, appended after the others,
-// is such a share; the copies are in no index, so none is in the result.
-struct Simplified {
-    std::vector<std::uint32_t> indices;
-    float error = 0.0f;
-    bool met = true;
-    unsigned passes = 0;
-    std::size_t locked = 0;
-};
+// A large mesh is simplified in pieces, on all cores, then as a whole: one
+// meshopt_simplify costs about the same whatever ratio it goes to (ch2's
+// head, 1.3 M triangles: 0.8 s to a half or to a tenth), and a second one on
+// its result costs a tenth of that. A piece holds at least this many triangles.
+constexpr std::size_t kPieceTriangles = 65536;
+constexpr unsigned kMostPieceLevels = 6;  // 64 pieces
 
-// `budget`: the most vertices to lock (the default bound gives way to the
-// ratio asked for: a noisy surface decimated to a tenth cannot keep every
-// bump, so there the farthest vertices are locked first, within the budget).
-Simplified simplify_within(const Mesh& mesh, std::size_t target, float target_error, double bound, std::size_t budget,
-                           unsigned threads) {
-    std::vector<glm::vec3> positions = mesh.positions;
-    std::vector<std::uint8_t> locked(mesh.vertex_count(), 0);
-    const post::Rows neighbours = bound > 0 ? post::vertex_neighbours(mesh) : post::Rows{};
-    constexpr unsigned kMaxPasses = 16;
-    bool spent = false;  // the budget is used up: the next pass is the last
-    Simplified r;
-    for (;;) {
-        r.indices.assign(mesh.indices.size(), 0);
-        const std::size_t n = meshopt_simplify(r.indices.data(), mesh.indices.data(), mesh.indices.size(), &positions[0].x,
-                                               positions.size(), sizeof(glm::vec3), target, target_error,
-                                               meshopt_SimplifyLockBorder, &r.error);
-        r.indices.resize(n);
-        drop_folds(r.indices);
-        ++r.passes;
-        if (bound <= 0) return r;
-        // Which of the input's vertices the result no longer uses ended
-        // farther than the bound from it (a used one is on it); each is
-        // answered alone.
-        std::vector<std::uint8_t> far(mesh.vertex_count(), 0);
-        for (std::uint32_t i : mesh.indices) far[i] = 1;
-        for (std::uint32_t i : r.indices) far[i] = 0;
-        Mesh result;
-        std::optional<geometry::TriangleBvh> bvh;
-        if (!r.indices.empty()) {  // else every vertex is far
-            result.positions = mesh.positions;
-            result.indices = r.indices;
-            bvh.emplace(result);
-            post::parallel_for(mesh.vertex_count(), threads, [&](std::size_t begin, std::size_t end) {
-                std::uint32_t hint = 0;
-                for (std::size_t v = begin; v < end; ++v)
-                    if (far[v]) far[v] = !bvh->any_within(glm::dvec3(mesh.positions[v]), bound, hint);
-            });
+// The triangles in 2^levels pieces of nearly equal count, each a box of
+// space: each split halves a piece at the median of its triangles' centroids
+// along their widest spread. Each piece's triangles are in their order; the
+// pieces depend on the mesh alone.
+std::vector<std::vector<std::uint32_t>> split_in_pieces(const Mesh& mesh, unsigned levels) {
+    const std::size_t n = mesh.triangle_count();
+    std::vector<glm::vec3> centroid(n);
+    for (std::size_t t = 0; t < n; ++t)
+        centroid[t] = mesh.positions[mesh.indices[3 * t]] + mesh.positions[mesh.indices[3 * t + 1]] +
+                      mesh.positions[mesh.indices[3 * t + 2]];
+    std::vector<std::uint32_t> order(n);
+    for (std::uint32_t t = 0; t < n; ++t) order[t] = t;
+    std::vector<std::vector<std::uint32_t>> pieces;
+    auto split = [&](auto&& self, std::size_t begin, std::size_t end, unsigned level) -> void {
+        if (level == levels) {
+            pieces.emplace_back(order.begin() + std::ptrdiff_t(begin), order.begin() + std::ptrdiff_t(end));
+            std::sort(pieces.back().begin(), pieces.back().end());
+            return;
         }
-        std::vector<std::uint32_t> order;
-        for (std::size_t v = 0; v < mesh.vertex_count(); ++v)
-            if (far[v]) order.push_back(std::uint32_t(v));
-        r.met = order.empty();
-        if (r.met || spent || r.passes == kMaxPasses) return r;
-        // Locking the neighbours too keeps a far vertex from vanishing with
-        // its triangles when the vertices round it collapse together.
-        std::vector<std::uint32_t> ring;
-        auto lock_ring = [&](std::uint32_t v, std::size_t room) {
-            ring.clear();
-            if (!locked[v]) ring.push_back(v);
-            for (const std::uint32_t* u = neighbours.begin(v); u != neighbours.end(v); ++u)
-                if (!locked[*u]) ring.push_back(*u);
-            if (ring.size() > room) return false;
-            for (std::uint32_t u : ring) {
-                locked[u] = 1;
-                positions.push_back(mesh.positions[u]);
-            }
-            return true;
-        };
-        std::vector<std::uint8_t> marked(mesh.vertex_count(), 0);
-        std::size_t wanted = 0;
-        for (std::uint32_t v : order) {
-            wanted += !locked[v] && !marked[v];
-            marked[v] = 1;
-            for (const std::uint32_t* u = neighbours.begin(v); u != neighbours.end(v); ++u) {
-                wanted += !locked[*u] && !marked[*u];
-                marked[*u] = 1;
-            }
+        glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
+        for (std::size_t i = begin; i < end; ++i) lo = glm::min(lo, centroid[order[i]]), hi = glm::max(hi, centroid[order[i]]);
+        const glm::vec3 spread = hi - lo;
+        const int axis = spread.x >= spread.y && spread.x >= spread.z ? 0 : spread.y >= spread.z ? 1 : 2;
+        const std::size_t mid = begin + (end - begin) / 2;
+        std::nth_element(order.begin() + std::ptrdiff_t(begin), order.begin() + std::ptrdiff_t(mid),
+                         order.begin() + std::ptrdiff_t(end), [&](std::uint32_t a, std::uint32_t b) {
+                             const float ca = centroid[a][axis], cb = centroid[b][axis];
+                             return ca != cb ? ca < cb : a < b;
+                         });
+        self(self, begin, mid, level + 1);
+        self(self, mid, end, level + 1);
+    };
+    split(split, 0, n, 0);
+    return pieces;
+}
+
+// meshopt's error relative to the extent of the mesh it ran on, made
+// relative to `extent`.
+float rescaled(float error, const Mesh& mesh, double extent) {
+    const double own = double(meshopt_simplifyScale(&mesh.positions[0].x, mesh.vertex_count(), sizeof(glm::vec3)));
+    return float(double(error) * own / extent);
+}
+
+// Simplified in pieces, then as a whole; the result's indices are `mesh`'s
+// and its error relative to `extent`.
+//  1. Each piece, its cut a locked border, goes to twice the ratio asked
+//     for (at most halfway to all) within the bound, pieces on all cores.
+//  2. Their results joined (the cuts now inside) go to the target within
+//     the bound of every input vertex. A far vertex is kept by locking the
+//     corners of the joined mesh's triangle nearest it: within the bound
+//     after step 1, and whole in any simplification that cannot move its
+//     corners.
+// The error reached is the pieces' largest plus the whole's: a point moves
+// at most that far through both.
+post::Simplified simplify_in_pieces(const Mesh& mesh, unsigned levels, std::size_t target, double bound,
+                                    std::size_t budget, double extent, unsigned threads) {
+    const std::vector<std::vector<std::uint32_t>> pieces = split_in_pieces(mesh, levels);
+    const double ratio = double(target / 3) / double(mesh.triangle_count());
+    const double piece_ratio = std::min(2 * ratio, (1 + ratio) / 2);
+    struct Piece {
+        std::vector<std::uint32_t> indices;  // into `mesh`
+        float error = 0.0f;
+        post::Simplified s;
+    };
+    std::vector<Piece> done(pieces.size());
+    std::atomic<std::size_t> next{0};
+    const unsigned workers = unsigned(std::min<std::size_t>(thread_count(threads), pieces.size()));
+    run_on_threads(workers, "decimate", [&] {
+        for (std::size_t k; (k = next.fetch_add(1)) < pieces.size();) {
+            // The piece as a mesh of its own: its vertices in the input's order.
+            std::vector<std::uint32_t> vertices;
+            vertices.reserve(3 * pieces[k].size());
+            for (std::uint32_t t : pieces[k])
+                for (int c = 0; c < 3; ++c) vertices.push_back(mesh.indices[3 * t + c]);
+            std::sort(vertices.begin(), vertices.end());
+            vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+            Mesh piece;
+            piece.positions.reserve(vertices.size());
+            for (std::uint32_t v : vertices) piece.positions.push_back(mesh.positions[v]);
+            piece.indices.reserve(3 * pieces[k].size());
+            for (std::uint32_t t : pieces[k])
+                for (int c = 0; c < 3; ++c)
+                    piece.indices.push_back(std::uint32_t(
+                        std::lower_bound(vertices.begin(), vertices.end(), mesh.indices[3 * t + c]) - vertices.begin()));
+            const std::size_t piece_target = 3 * std::size_t(std::floor(piece_ratio * double(pieces[k].size())));
+            // Up to twice its share of the budget: far vertices cluster.
+            const std::size_t piece_budget =
+                budget == SIZE_MAX ? SIZE_MAX : 2 * budget * pieces[k].size() / mesh.triangle_count();
+            Piece& d = done[k];
+            d.s = post::simplify_within(piece, piece_target, FLT_MAX, bound,
+                                        bound > 0 ? post::own_vertices(piece) : post::BoundPoints{}, piece_budget, 1);
+            d.error = rescaled(d.s.error, piece, extent);
+            d.indices.reserve(d.s.indices.size());
+            for (std::uint32_t i : d.s.indices) d.indices.push_back(vertices[i]);
         }
-        if (r.locked + wanted <= budget) {
-            for (std::uint32_t v : order) lock_ring(v, SIZE_MAX);
-        } else {
-            // Farthest first (ties by index), as far as the budget goes.
-            std::vector<double> d2(order.size(), std::numeric_limits<double>::infinity());
-            if (bvh)
-                post::parallel_for(order.size(), threads, [&](std::size_t begin, std::size_t end) {
-                    std::uint32_t hint = 0;
-                    for (std::size_t i = begin; i < end; ++i) {
-                        const geometry::TriangleBvh::Hit h = bvh->nearest(glm::dvec3(mesh.positions[order[i]]), hint);
-                        d2[i] = h.squared_distance;
-                        hint = h.triangle;
-                    }
-                });
-            std::vector<std::uint32_t> by(order.size());
-            for (std::uint32_t i = 0; i < by.size(); ++i) by[i] = i;
-            std::sort(by.begin(), by.end(), [&](std::uint32_t a, std::uint32_t b) {
-                return d2[a] != d2[b] ? d2[a] > d2[b] : order[a] < order[b];
-            });
-            const std::size_t before = positions.size();
-            for (std::uint32_t i : by)
-                if (!lock_ring(order[i], budget - (positions.size() - mesh.vertex_count()))) break;
-            spent = true;
-            if (positions.size() == before) return r;
-        }
-        r.locked = positions.size() - mesh.vertex_count();
+    });
+    // The pieces' results joined, on the input's vertices they use.
+    std::vector<std::uint32_t> joined_indices;
+    float piece_error = 0.0f;
+    unsigned piece_passes = 0;
+    std::size_t piece_locked = 0;
+    for (const Piece& d : done) {
+        joined_indices.insert(joined_indices.end(), d.indices.begin(), d.indices.end());
+        piece_error = std::max(piece_error, d.error);
+        piece_passes = std::max(piece_passes, d.s.passes);
+        piece_locked += d.s.locked;
     }
+    std::vector<std::uint32_t> to_joined(mesh.vertex_count(), post::kNoVertex), to_input;
+    for (std::uint32_t i : joined_indices) to_joined[i] = 0;
+    Mesh joined;
+    for (std::uint32_t v = 0; v < mesh.vertex_count(); ++v)
+        if (to_joined[v] != post::kNoVertex) {
+            to_joined[v] = std::uint32_t(to_input.size());
+            to_input.push_back(v);
+            joined.positions.push_back(mesh.positions[v]);
+        }
+    joined.indices.reserve(joined_indices.size());
+    for (std::uint32_t i : joined_indices) joined.indices.push_back(to_joined[i]);
+
+    post::BoundPoints every;
+    if (bound > 0) {
+        std::vector<std::uint8_t> used(mesh.vertex_count(), 0);
+        for (std::uint32_t i : mesh.indices) used[i] = 1;
+        for (std::uint32_t v = 0; v < mesh.vertex_count(); ++v)
+            if (used[v]) every.points.push_back(mesh.positions[v]), every.vertex.push_back(to_joined[v]);
+        every.keep = [near = std::optional<geometry::TriangleBvh>(), rows = post::Rows(), &joined, &every](
+                         std::uint32_t p, unsigned reach, std::vector<std::uint32_t>& out) mutable {
+            if (!near) near.emplace(joined), rows = post::vertex_neighbours(joined);
+            std::uint32_t hint = 0;
+            const geometry::TriangleBvh::Hit h = near->nearest(glm::dvec3(every.points[p]), hint);
+            const std::size_t from = out.size();
+            for (int c = 0; c < 3; ++c) out.push_back(joined.indices[3 * std::size_t(h.triangle) + c]);
+            post::grow(rows, from, reach, out);
+        };
+    }
+    const std::size_t rest = budget == SIZE_MAX ? SIZE_MAX : budget - std::min(budget, piece_locked);
+    post::Simplified whole = post::simplify_within(joined, target, FLT_MAX, bound, every, rest, threads);
+    whole.error = piece_error + rescaled(whole.error, joined, extent);
+    whole.passes += piece_passes;
+    whole.locked += piece_locked;
+    for (std::uint32_t& i : whole.indices) i = to_input[i];
+    return whole;
 }
 
 }  // namespace
@@ -220,11 +213,22 @@ Mesh decimate(const Mesh& mesh, const DecimateOptions& o, DecimateInfo* info) {
         o.max_error > 0 ? float(o.max_error / o.unit_scale / (extent > 0 ? extent : 1.0)) : FLT_MAX;
     // The bound in the mesh's units.
     const double bound = o.max_deviation == DecimateOptions::kMeanEdge ? mean_edge_length(mesh) : o.max_deviation / o.unit_scale;
-    // The default bound may lock a twentieth of the triangles asked for (a
-    // tenth of their vertices); one given is held whatever it costs.
+    // The default bound may lock a tenth of the triangles asked for (a fifth
+    // of their vertices); one given is held whatever it costs.
     const std::size_t asked = target > 0 ? target / 3 : mesh.triangle_count() / 10;
-    const std::size_t budget = o.max_deviation == DecimateOptions::kMeanEdge ? asked / 20 : SIZE_MAX;
-    const Simplified s = simplify_within(mesh, target, target_error, bound, budget, o.threads);
+    const std::size_t budget = o.max_deviation == DecimateOptions::kMeanEdge ? asked / 10 : SIZE_MAX;
+    // In pieces when a ratio decides (an error limit is meshopt's over the
+    // whole input, so it is held in one simplification).
+    unsigned levels = 0;
+    while (levels < kMostPieceLevels && (mesh.triangle_count() >> (levels + 1)) >= kPieceTriangles) ++levels;
+    const bool in_pieces = levels > 0 && o.max_error == 0 && target < mesh.indices.size();
+    post::Simplified s;
+    if (in_pieces) {
+        s = simplify_in_pieces(mesh, levels, target, bound, budget, extent > 0 ? extent : 1.0, o.threads);
+    } else {
+        s = post::simplify_within(mesh, target, target_error, bound,
+                                  bound > 0 ? post::own_vertices(mesh) : post::BoundPoints{}, budget, o.threads);
+    }
     Mesh simplified = post::compact(mesh, s.indices);
     result.triangles_after = simplified.triangle_count();
     result.relative_error = s.error;
@@ -233,6 +237,7 @@ Mesh decimate(const Mesh& mesh, const DecimateOptions& o, DecimateInfo* info) {
     result.deviation_met = s.met;
     result.passes = s.passes;
     result.locked_vertices = s.locked;
+    result.pieces = in_pieces ? 1u << levels : 1u;
     if (info) *info = result;
     return simplified;
 }
