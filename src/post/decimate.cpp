@@ -50,13 +50,13 @@ std::vector<std::vector<std::uint32_t>> split_in_pieces(const Mesh& mesh, unsign
     for (std::size_t t = 0; t < n; ++t)
         centroid[t] = mesh.positions[mesh.indices[3 * t]] + mesh.positions[mesh.indices[3 * t + 1]] +
                       mesh.positions[mesh.indices[3 * t + 2]];
-    std::vector<std::uint32_t> order(n);
+    std::vector<std::uint32_t> order(n), piece_of(n);
     for (std::uint32_t t = 0; t < n; ++t) order[t] = t;
-    std::vector<std::vector<std::uint32_t>> pieces;
+    std::uint32_t pieces = 0;
     auto split = [&](auto&& self, std::size_t begin, std::size_t end, unsigned level) -> void {
         if (level == levels) {
-            pieces.emplace_back(order.begin() + std::ptrdiff_t(begin), order.begin() + std::ptrdiff_t(end));
-            std::sort(pieces.back().begin(), pieces.back().end());
+            for (std::size_t i = begin; i < end; ++i) piece_of[order[i]] = pieces;
+            ++pieces;
             return;
         }
         glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
@@ -73,7 +73,10 @@ std::vector<std::vector<std::uint32_t>> split_in_pieces(const Mesh& mesh, unsign
         self(self, mid, end, level + 1);
     };
     split(split, 0, n, 0);
-    return pieces;
+    std::vector<std::vector<std::uint32_t>> out(pieces);
+    for (auto& p : out) p.reserve(n / pieces + 1);
+    for (std::uint32_t t = 0; t < n; ++t) out[piece_of[t]].push_back(t);
+    return out;
 }
 
 // meshopt's error relative to the extent of the mesh it ran on, made
@@ -108,22 +111,23 @@ post::Simplified simplify_in_pieces(const Mesh& mesh, unsigned levels, std::size
     std::atomic<std::size_t> next{0};
     const unsigned workers = unsigned(std::min<std::size_t>(thread_count(threads), pieces.size()));
     run_on_threads(workers, "decimate", [&] {
+        std::vector<std::uint32_t> local(mesh.vertex_count(), post::kNoVertex);  // input vertex -> piece's
         for (std::size_t k; (k = next.fetch_add(1)) < pieces.size();) {
-            // The piece as a mesh of its own: its vertices in the input's order.
+            // The piece as a mesh of its own, its vertices in order of first use.
             std::vector<std::uint32_t> vertices;
-            vertices.reserve(3 * pieces[k].size());
-            for (std::uint32_t t : pieces[k])
-                for (int c = 0; c < 3; ++c) vertices.push_back(mesh.indices[3 * t + c]);
-            std::sort(vertices.begin(), vertices.end());
-            vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
             Mesh piece;
-            piece.positions.reserve(vertices.size());
-            for (std::uint32_t v : vertices) piece.positions.push_back(mesh.positions[v]);
             piece.indices.reserve(3 * pieces[k].size());
             for (std::uint32_t t : pieces[k])
-                for (int c = 0; c < 3; ++c)
-                    piece.indices.push_back(std::uint32_t(
-                        std::lower_bound(vertices.begin(), vertices.end(), mesh.indices[3 * t + c]) - vertices.begin()));
+                for (int c = 0; c < 3; ++c) {
+                    const std::uint32_t v = mesh.indices[3 * t + c];
+                    if (local[v] == post::kNoVertex) {
+                        local[v] = std::uint32_t(vertices.size());
+                        vertices.push_back(v);
+                        piece.positions.push_back(mesh.positions[v]);
+                    }
+                    piece.indices.push_back(local[v]);
+                }
+            for (std::uint32_t v : vertices) local[v] = post::kNoVertex;
             const std::size_t piece_target = 3 * std::size_t(std::floor(piece_ratio * double(pieces[k].size())));
             // Up to twice its share of the budget: far vertices cluster.
             const std::size_t piece_budget =
