@@ -33,6 +33,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <future>
 #include <limits>
 #include <malloc.h>
 #include <memory>
@@ -92,16 +93,15 @@ class Planes {
 public:
     virtual ~Planes() = default;
     virtual void read(std::size_t count, void* dest) = 0;
-    // The next `count` planes will be read soon: start reading them now, if
-    // the source can without this process's memory (the page cache can).
-    virtual void read_ahead(std::size_t) {}
 };
 
 class FilePlanes final : public Planes {
 public:
     explicit FilePlanes(io::PlaneStream& stream) : stream_(stream) {}
-    void read(std::size_t count, void* dest) override { stream_.read(count, dest, kReadPiece); }
-    void read_ahead(std::size_t count) override { stream_.read_ahead(count); }
+    void read(std::size_t count, void* dest) override {
+        stream_.read_ahead(count);  // the whole span asked of the disk at once, then read in pieces
+        stream_.read(count, dest, kReadPiece);
+    }
 
 private:
     io::PlaneStream& stream_;
@@ -125,6 +125,60 @@ private:
     objects::Object object_;
     std::array<std::size_t, 3> dims_;
     std::size_t next_ = 0;
+};
+
+// The planes after a slab, read on a thread of their own while the slab is
+// extracted and written (issue 31's part 2): reading a file (a cold one
+// waits on the disk, a gzip stream inflates) overlaps the work. Every read
+// of the source goes through here, one at a time, in order.
+class ReadAhead {
+public:
+    ReadAhead(Planes& planes, std::size_t plane_bytes, std::size_t capacity, std::size_t total)
+        : planes_(planes), plane_bytes_(plane_bytes), capacity_(capacity), left_(total),
+          buffer_(new unsigned char[capacity * plane_bytes]) {}
+    ReadAhead(const ReadAhead&) = delete;
+    ReadAhead& operator=(const ReadAhead&) = delete;
+    ~ReadAhead() {
+        if (pending_.valid()) pending_.wait();  // its error, if any, is not this one's to throw
+    }
+
+    // The next `count` planes into `dest`: those read ahead first, the rest now.
+    void read(std::size_t count, unsigned char* dest) {
+        wait();
+        const std::size_t taken = std::min(held_, count);
+        std::memcpy(dest, buffer_.get(), taken * plane_bytes_);
+        std::memmove(buffer_.get(), buffer_.get() + taken * plane_bytes_, (held_ - taken) * plane_bytes_);
+        held_ -= taken;
+        if (count > taken) {
+            planes_.read(count - taken, dest + taken * plane_bytes_);
+            left_ -= count - taken;
+        }
+    }
+    // Starts reading up to `count` planes more, as far as the buffer holds.
+    void start(std::size_t count) {
+        wait();
+        const std::size_t n = std::min({count, capacity_ - held_, left_});
+        if (n == 0) return;
+        unsigned char* dest = buffer_.get() + held_ * plane_bytes_;
+        pending_count_ = n;
+        pending_ = std::async(std::launch::async, [this, n, dest] { planes_.read(n, dest); });
+    }
+
+private:
+    void wait() {
+        if (!pending_.valid()) return;
+        pending_.get();  // a read's error comes out here
+        held_ += pending_count_, left_ -= pending_count_;
+        pending_count_ = 0;
+    }
+
+    Planes& planes_;
+    std::size_t plane_bytes_, capacity_;
+    std::size_t left_;  // planes not yet read from the source
+    std::unique_ptr<unsigned char[]> buffer_;
+    std::size_t held_ = 0;  // read ahead, not yet taken
+    std::future<void> pending_;
+    std::size_t pending_count_ = 0;
 };
 
 // VolumeView::validate's check of the samples' range over the spacing, on the
@@ -250,9 +304,11 @@ void run_extract_streamed(const StreamExtract& a) {
     const auto plane_cost = [&](double mesh_per_point) {
         return double(plane_bytes) * (vulkan ? 1.25 : 1.0) + double(plane_points) * (work_per_point + mesh_per_point);
     };
-    // Own planes a slab may take, besides `other` bytes held meanwhile.
+    // Own planes a slab may take, besides `other` bytes held meanwhile and
+    // the planes read ahead (`ahead_bytes`, once they are planned).
+    std::size_t ahead_bytes = 0;
     const auto planes_within = [&](double mesh_per_point, std::size_t other = 0) -> std::size_t {
-        const double room = double(a.memory_limit) - double(held_now) - double(fixed) - double(other);
+        const double room = double(a.memory_limit) - double(held_now) - double(fixed) - double(other) - double(ahead_bytes);
         const double held = room / plane_cost(mesh_per_point);
         return held >= double(2 * kMargin + 1) ? std::size_t(held) - 2 * kMargin : 0;
     };
@@ -267,6 +323,21 @@ void run_extract_streamed(const StreamExtract& a) {
                     " this process holds already (the program and the device) need " + mebibytes(need) + ": " +
                     mebibytes(need - a.memory_limit) + " more than the limit");
     }
+    // The next slab's own planes are read ahead while a slab is worked on, so
+    // a slab's own planes are held twice: as many ahead as a slab takes
+    // (the fixed point of taking them from the room, reached in a few steps).
+    // Where the limit leaves no room for even one plane ahead, none is.
+    std::size_t ahead_planes = slab_planes;
+    for (int step = 0; step < 8; ++step) {
+        ahead_bytes = ahead_planes * plane_bytes;
+        const std::size_t own = std::min(planes_within(mesh_per_point), nz);
+        if (own == ahead_planes) break;
+        ahead_planes = std::max<std::size_t>(1, (ahead_planes + own) / 2);
+    }
+    ahead_bytes = ahead_planes * plane_bytes;
+    if (planes_within(mesh_per_point) == 0) ahead_planes = 0, ahead_bytes = 0;
+    slab_planes = std::min(planes_within(mesh_per_point), nz);
+    ReadAhead ahead(*planes, plane_bytes, ahead_planes, nz);
     // The sample planes held: allocated for the first slab's plan, and grown
     // (the old and the new window held at once, while nothing else is) where
     // the mesh measured so far leaves room for more planes.
@@ -317,11 +388,11 @@ void run_extract_streamed(const StreamExtract& a) {
         } else {
             window_end = h0;  // nothing kept (the first slab)
         }
-        planes->read(h1 - window_end, window.get() + (window_end - h0) * plane_bytes);
+        ahead.read(h1 - window_end, window.get() + (window_end - h0) * plane_bytes);
         window_begin = h0, window_end = h1;
-        // The next slab's planes come into the page cache while this one is
-        // extracted and written: reading overlaps the work (docs/streaming.md).
-        planes->read_ahead(own);
+        // The next slab's planes are read while this one is extracted and
+        // written (docs/streaming.md).
+        ahead.start(own);
         read_seconds += seconds_since(read_start);
         most_planes = std::max(most_planes, h1 - h0);
 
