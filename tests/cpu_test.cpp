@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <algorithm>
@@ -216,6 +217,24 @@ TEST(Cpu, Ch2ScanMatchesTheReference) {
     EXPECT_TRUE(test::same_bytes(mc, ref)) << first_difference(mc, ref);
     const Volume slab = slab_of(full.nz / 2 - 8, 16);
     expect_same_as_reference(slab, 49.5f, "ch2 slab");
+}
+
+// A u8 volume's bits are taken from its bytes (a fast path beside the float
+// one): every iso, from below 0 to above 255, on fields of every byte, gives
+// the reference's mesh.
+TEST(Cpu, U8ScansReadAsBytesMatchTheReferenceAtEveryIso) {
+    std::mt19937 rng(7);
+    for (const std::array<std::size_t, 3> n : {std::array<std::size_t, 3>{67, 9, 8}, {130, 5, 6}, {16, 16, 16}}) {
+        Volume v = Volume::of_type(SampleType::u8, n[0], n[1], n[2]);
+        auto* b = static_cast<std::uint8_t*>(v.data());
+        for (std::size_t i = 0; i < n[0] * n[1] * n[2]; ++i) b[i] = std::uint8_t(rng() % 4 == 0 ? rng() % 256 : 128 + rng() % 3);
+        for (float iso : {-1.0f, 0.0f, 0.5f, 1.0f, 127.5f, 128.0f, 129.0f, 254.9f, 255.0f, 255.5f, 300.0f})
+            for (Method m : {Method::mc, Method::mt5, Method::mt6}) {
+                const Mesh ref = reference::extract(v, iso, m);
+                EXPECT_TRUE(test::same_bytes(cpu::extract(v, iso, m, 2), ref))
+                    << method_name(m) << " at " << iso << " on " << n[0] << "x" << n[1] << "x" << n[2];
+            }
+    }
 }
 
 TEST(CpuResident, IsoSweepsOnPaperObjectsAtOddSizesMatchTheReference) {

@@ -8,7 +8,9 @@
 #include <atomic>
 #include <bit>
 #include <cfloat>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <tuple>
 #include <utility>
 
@@ -168,6 +170,61 @@ bool sample_row(const float* s, int nx, int words, float iso, float t, std::pair
     lo = row_lo < lo ? row_lo : lo;
     hi = row_hi > hi ? row_hi : hi;
     return !nan && row_lo >= -kMaxSample && row_hi <= kMaxSample;
+}
+
+// sample_row for a u8 row without near bits, on the bytes themselves: a
+// byte v is inside (float(v) >= t) exactly when v >= `least`, the smallest
+// such byte (256: none), and its float is exact, so the bits, flags and
+// range are sample_row's. Sixteen bytes at a time; no byte can fail the
+// per-sample check.
+void sample_row_u8(const std::uint8_t* s, int nx, int words, int least, std::uint64_t* in, std::uint8_t& flags, float& lo,
+                   float& hi) {
+    std::uint64_t any_in = 0, any_out = 0;
+    int row_lo = 255, row_hi = 0;
+    in[0] = in[words - 1] = 0;
+#if defined(__SSE2__)
+    const __m128i c16 = _mm_set1_epi8(char(std::min(least, 255)));
+    __m128i lo16 = _mm_set1_epi8(char(255)), hi16 = _mm_setzero_si128();
+#endif
+    for (int w = 1; w + 1 < words; ++w) {
+        const int x0 = 64 * (w - 1), count = std::min(64, nx - x0);
+        const std::uint64_t valid = word_valid(nx, w);
+        const std::uint8_t* b = s + x0;
+        std::uint64_t word = 0;
+        int i = 0;
+#if defined(__SSE2__)
+        for (; i + 16 <= count; i += 16) {
+            const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + i));
+            lo16 = _mm_min_epu8(lo16, x);
+            hi16 = _mm_max_epu8(hi16, x);
+            word |= std::uint64_t(unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(x, c16), x)))) << i;
+        }
+        if (least > 255) word = 0;
+#endif
+        for (; i < count; ++i) {
+            row_lo = std::min<int>(row_lo, b[i]), row_hi = std::max<int>(row_hi, b[i]);
+            if (b[i] >= least) word |= std::uint64_t(1) << i;
+        }
+        in[w] = word;
+        any_in |= word;
+        any_out |= ~word & valid;
+    }
+#if defined(__SSE2__)
+    alignas(16) std::uint8_t l[16], h[16];
+    _mm_store_si128(reinterpret_cast<__m128i*>(l), lo16);
+    _mm_store_si128(reinterpret_cast<__m128i*>(h), hi16);
+    for (int k = 0; k < 16; ++k) row_lo = std::min<int>(row_lo, l[k]), row_hi = std::max<int>(row_hi, h[k]);
+#endif
+    flags = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
+    lo = float(row_lo) < lo ? float(row_lo) : lo;
+    hi = float(row_hi) > hi ? float(row_hi) : hi;
+}
+
+// The smallest byte v with float(v) >= t; 256 where none is.
+int least_inside_byte(float t) {
+    if (!(t > 0.0f)) return 0;
+    if (t > 255.0f) return 256;
+    return int(std::ceil(t));
 }
 
 // The margin of the GPU's SELECT (select_margin in src/gpu/extractor.cpp):
@@ -396,13 +453,22 @@ bool compute_bits(const Lattice& lattice, bool centres, Pool& pool, Bits& out) {
     const float iso = lattice.iso(), t = inside_threshold(iso);
     const std::pair<float, float> band = near_band(iso);
     std::vector<float> worker_lo(threads, INFINITY), worker_hi(threads, -INFINITY);
+    // A u8 volume's rows (a scan's usual type) are read as bytes, unconverted.
+    const bool bytes = lattice.type() == SampleType::u8 && !centres;
+    const int least = least_inside_byte(t);
     parallel_for(rows, chunk_of(rows), pool, [&](std::size_t begin, std::size_t end, unsigned worker) {
         float lo = worker_lo[worker], hi = worker_hi[worker];
         bool ok = true;
         RowReader reader(lattice);
         for (std::size_t r = begin; r < end; ++r) {
-            const float* s = reader.read(int(r % std::size_t(ny)), int(r / std::size_t(ny)));
+            const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
             std::uint64_t* in = &out.sample.bits[r * W];
+            if (bytes) {
+                sample_row_u8(static_cast<const std::uint8_t*>(lattice.data()) + lattice.offset(0, j, k), nx, words, least, in,
+                              out.sample.flags[r], lo, hi);
+                continue;
+            }
+            const float* s = reader.read(j, k);
             ok = sample_row(s, nx, words, iso, t, band, in, centres ? &out.near[r * W] : nullptr, out.sample.flags[r], lo, hi) && ok;
         }
         if (!ok) finite.store(false, std::memory_order_relaxed);
