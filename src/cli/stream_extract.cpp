@@ -127,58 +127,96 @@ private:
     std::size_t next_ = 0;
 };
 
-// The planes after a slab, read on a thread of their own while the slab is
-// extracted and written (issue 31's part 2): reading a file (a cold one
-// waits on the disk, a gzip stream inflates) overlaps the work. Every read
+// The sample planes a slab holds, in one of two buffers: while slab k is
+// extracted and written from one, a thread of its own fills the other with
+// what slab k + 1 holds (the planes of slab k it keeps, then the next ones
+// read), so that reading a file (a cold one waits on the disk, a gzip stream
+// inflates) overlaps the work (issue 31's part 2). With one buffer (a limit
+// with no room for two) a slab's planes are read when it comes. Every read
 // of the source goes through here, one at a time, in order.
-class ReadAhead {
+class Windows {
 public:
-    ReadAhead(Planes& planes, std::size_t plane_bytes, std::size_t capacity, std::size_t total)
-        : planes_(planes), plane_bytes_(plane_bytes), capacity_(capacity), left_(total),
-          buffer_(new unsigned char[capacity * plane_bytes]) {}
-    ReadAhead(const ReadAhead&) = delete;
-    ReadAhead& operator=(const ReadAhead&) = delete;
-    ~ReadAhead() {
+    Windows(Planes& planes, std::size_t plane_bytes, std::size_t capacity, bool two)
+        : planes_(planes), plane_bytes_(plane_bytes), capacity_(capacity), two_(two) {
+        buffer_[0].reset(new unsigned char[capacity * plane_bytes]);
+        if (two) buffer_[1].reset(new unsigned char[capacity * plane_bytes]);
+    }
+    Windows(const Windows&) = delete;
+    Windows& operator=(const Windows&) = delete;
+    ~Windows() {
         if (pending_.valid()) pending_.wait();  // its error, if any, is not this one's to throw
     }
 
-    // The next `count` planes into `dest`: those read ahead first, the rest now.
-    void read(std::size_t count, unsigned char* dest) {
+    std::size_t capacity() const { return capacity_; }
+
+    // Planes [h0, h1) (at most capacity()), h0 no earlier than the planes
+    // held: those held are kept, the rest read now.
+    unsigned char* hold(std::size_t h0, std::size_t h1) {
         wait();
-        const std::size_t taken = std::min(held_, count);
-        std::memcpy(dest, buffer_.get(), taken * plane_bytes_);
-        std::memmove(buffer_.get(), buffer_.get() + taken * plane_bytes_, (held_ - taken) * plane_bytes_);
-        held_ -= taken;
-        if (count > taken) {
-            planes_.read(count - taken, dest + taken * plane_bytes_);
-            left_ -= count - taken;
+        unsigned char* b = buffer_[current_].get();
+        if (h0 <= end_) {
+            if (h0 > begin_) std::memmove(b, b + (h0 - begin_) * plane_bytes_, (end_ - h0) * plane_bytes_);
+            begin_ = h0;
+        } else {
+            begin_ = end_ = h0;  // nothing kept (the first slab)
         }
+        if (h1 > end_) {
+            planes_.read(h1 - end_, b + (end_ - begin_) * plane_bytes_);
+            end_ = h1;
+        }
+        return b;
     }
-    // Starts reading up to `count` planes more, as far as the buffer holds.
-    void start(std::size_t count) {
+
+    // Starts filling the other buffer with the planes held from `keep` on
+    // and up to `count` planes after them (none with one buffer).
+    void fill_next(std::size_t keep, std::size_t count, std::size_t nz) {
+        if (!two_ || keep < begin_ || keep > end_) return;
+        const std::size_t kept = end_ - keep;
+        const std::size_t n = std::min({count, capacity_ - kept, nz - end_});
+        const unsigned char* from = buffer_[current_].get() + (keep - begin_) * plane_bytes_;
+        unsigned char* to = buffer_[1 - current_].get();
+        next_begin_ = keep, next_end_ = end_ + n;
+        Planes& planes = planes_;
+        const std::size_t bytes = plane_bytes_;
+        pending_ = std::async(std::launch::async, [&planes, from, to, kept, n, bytes] {
+            std::memcpy(to, from, kept * bytes);
+            planes.read(n, to + kept * bytes);
+        });
+    }
+
+    // Both buffers of `capacity` planes, the planes held kept (the old and
+    // the new buffer held at once, while nothing else is).
+    void grow(std::size_t capacity) {
         wait();
-        const std::size_t n = std::min({count, capacity_ - held_, left_});
-        if (n == 0) return;
-        unsigned char* dest = buffer_.get() + held_ * plane_bytes_;
-        pending_count_ = n;
-        pending_ = std::async(std::launch::async, [this, n, dest] { planes_.read(n, dest); });
+        buffer_[1 - current_].reset();
+        std::unique_ptr<unsigned char[]> larger(new unsigned char[capacity * plane_bytes_]);
+        std::memcpy(larger.get(), buffer_[current_].get(), (end_ - begin_) * plane_bytes_);
+        buffer_[current_] = std::move(larger);
+        if (two_) buffer_[1 - current_].reset(new unsigned char[capacity * plane_bytes_]);
+        capacity_ = capacity;
+    }
+
+    void release() {
+        wait();
+        buffer_[0].reset(), buffer_[1].reset();
     }
 
 private:
     void wait() {
         if (!pending_.valid()) return;
         pending_.get();  // a read's error comes out here
-        held_ += pending_count_, left_ -= pending_count_;
-        pending_count_ = 0;
+        current_ = 1 - current_;
+        begin_ = next_begin_, end_ = next_end_;
     }
 
     Planes& planes_;
     std::size_t plane_bytes_, capacity_;
-    std::size_t left_;  // planes not yet read from the source
-    std::unique_ptr<unsigned char[]> buffer_;
-    std::size_t held_ = 0;  // read ahead, not yet taken
+    bool two_;
+    std::unique_ptr<unsigned char[]> buffer_[2];
+    int current_ = 0;
+    std::size_t begin_ = 0, end_ = 0;  // the planes buffer_[current_] holds
     std::future<void> pending_;
-    std::size_t pending_count_ = 0;
+    std::size_t next_begin_ = 0, next_end_ = 0;  // what the other will hold
 };
 
 // VolumeView::validate's check of the samples' range over the spacing, on the
@@ -300,20 +338,23 @@ void run_extract_streamed(const StreamExtract& a) {
     const std::size_t held_now = resident_bytes();
     const double work_per_point = vulkan ? kVulkanBytesPerPoint : kCpuBytesPerPoint;
     const std::size_t fixed = kReserve + (vulkan ? kVulkanFixed : 0);
-    // A held plane: its samples, the working memory of its points, and its mesh.
+    // A held plane: its samples (twice with two buffers), the working memory
+    // of its points, and its mesh.
+    bool two_buffers = true;
     const auto plane_cost = [&](double mesh_per_point) {
-        return double(plane_bytes) * (vulkan ? 1.25 : 1.0) + double(plane_points) * (work_per_point + mesh_per_point);
+        return double(plane_bytes) * ((vulkan ? 1.25 : 1.0) + (two_buffers ? 1.0 : 0.0)) +
+               double(plane_points) * (work_per_point + mesh_per_point);
     };
-    // Own planes a slab may take, besides `other` bytes held meanwhile and
-    // the planes read ahead (`ahead_bytes`, once they are planned).
-    std::size_t ahead_bytes = 0;
-    const auto planes_within = [&](double mesh_per_point, std::size_t other = 0) -> std::size_t {
-        const double room = double(a.memory_limit) - double(held_now) - double(fixed) - double(other) - double(ahead_bytes);
+    // Own planes a slab may take.
+    const auto planes_within = [&](double mesh_per_point) -> std::size_t {
+        const double room = double(a.memory_limit) - double(held_now) - double(fixed);
         const double held = room / plane_cost(mesh_per_point);
         return held >= double(2 * kMargin + 1) ? std::size_t(held) - 2 * kMargin : 0;
     };
     double mesh_per_point = kFirstMeshBytesPerPoint;
     std::size_t slab_planes = std::min(planes_within(mesh_per_point), nz);
+    // Where the limit leaves no room for two buffers, one: no overlap.
+    if (slab_planes == 0) two_buffers = false, slab_planes = std::min(planes_within(mesh_per_point), nz);
     if (slab_planes == 0) {
         const std::size_t need = held_now + fixed + std::size_t(std::ceil(double(2 * kMargin + 1) * plane_cost(mesh_per_point)));
         throw Error("extract: --memory-limit " + mebibytes(a.memory_limit) + " is too small for " + input + ": one plane of " +
@@ -323,26 +364,9 @@ void run_extract_streamed(const StreamExtract& a) {
                     " this process holds already (the program and the device) need " + mebibytes(need) + ": " +
                     mebibytes(need - a.memory_limit) + " more than the limit");
     }
-    // The next slab's own planes are read ahead while a slab is worked on, so
-    // a slab's own planes are held twice: as many ahead as a slab takes
-    // (the fixed point of taking them from the room, reached in a few steps).
-    // Where the limit leaves no room for even one plane ahead, none is.
-    std::size_t ahead_planes = slab_planes;
-    for (int step = 0; step < 8; ++step) {
-        ahead_bytes = ahead_planes * plane_bytes;
-        const std::size_t own = std::min(planes_within(mesh_per_point), nz);
-        if (own == ahead_planes) break;
-        ahead_planes = std::max<std::size_t>(1, (ahead_planes + own) / 2);
-    }
-    ahead_bytes = ahead_planes * plane_bytes;
-    if (planes_within(mesh_per_point) == 0) ahead_planes = 0, ahead_bytes = 0;
-    slab_planes = std::min(planes_within(mesh_per_point), nz);
-    ReadAhead ahead(*planes, plane_bytes, ahead_planes, nz);
     // The sample planes held: allocated for the first slab's plan, and grown
-    // (the old and the new window held at once, while nothing else is) where
-    // the mesh measured so far leaves room for more planes.
-    std::size_t capacity = std::min(nz, slab_planes + 2 * kMargin);
-    std::unique_ptr<unsigned char[]> window(new unsigned char[capacity * plane_bytes]);
+    // where the mesh measured so far leaves room for more planes.
+    Windows windows(*planes, plane_bytes, std::min(nz, slab_planes + 2 * kMargin), two_buffers);
 
     // --- the figures, the part files and the slab loop ----------------------
     const measure::Box box = measure::grid_box(grid.unchecked_view());
@@ -358,7 +382,7 @@ void run_extract_streamed(const StreamExtract& a) {
     double lo = INFINITY, hi = -INFINITY;
     ExtractInfo info;
     std::vector<std::pair<std::string, double>> passes;
-    std::size_t slabs = 0, window_begin = 0, window_end = 0, most_planes = 0;
+    std::size_t slabs = 0, most_planes = 0;
     double extract_seconds = 0, read_seconds = 0, write_seconds = 0;
     std::vector<char> records(kRecordBytes);
     ExtractOptions options = a.options;
@@ -367,38 +391,27 @@ void run_extract_streamed(const StreamExtract& a) {
     for (std::size_t k0 = 0; k0 < nz;) {
         // This slab's own planes, and the sample planes it holds.
         std::size_t own = std::max<std::size_t>(1, std::min(planes_within(mesh_per_point), nz - k0));
-        if (own + 2 * kMargin > capacity && capacity < nz) {
-            const std::size_t grown = std::min({nz, planes_within(mesh_per_point, capacity * plane_bytes) + 2 * kMargin});
-            if (grown > capacity) {
-                std::unique_ptr<unsigned char[]> larger(new unsigned char[grown * plane_bytes]);
-                std::memcpy(larger.get(), window.get(), (window_end - window_begin) * plane_bytes);
-                window = std::move(larger);
-                capacity = grown;
-            }
+        if (own + 2 * kMargin > windows.capacity() && windows.capacity() < nz) {
+            const std::size_t grown = std::min(nz, planes_within(mesh_per_point) + 2 * kMargin);
+            if (grown > windows.capacity()) windows.grow(grown);
         }
+        const std::size_t capacity = windows.capacity();
         own = std::min(own, capacity - std::min(capacity, 2 * kMargin));
         own = std::max<std::size_t>(1, std::min(own, nz - k0));
         const std::size_t k1 = k0 + own;
         const std::size_t h0 = k0 > kMargin ? k0 - kMargin : 0, h1 = std::min(nz, k1 + kMargin);
         const auto read_start = Clock::now();
-        // Slide: the planes the last slab held that this one holds too move to
-        // the front; the rest are read.
-        if (h0 < window_end && h0 >= window_begin) {
-            std::memmove(window.get(), window.get() + (h0 - window_begin) * plane_bytes, (window_end - h0) * plane_bytes);
-        } else {
-            window_end = h0;  // nothing kept (the first slab)
-        }
-        ahead.read(h1 - window_end, window.get() + (window_end - h0) * plane_bytes);
-        window_begin = h0, window_end = h1;
-        // The next slab's planes are read while this one is extracted and
-        // written (docs/streaming.md).
-        ahead.start(own);
+        unsigned char* window = windows.hold(h0, h1);
+        // What the next slab holds is read while this one is extracted and
+        // written (docs/streaming.md): its first planes, this one's last,
+        // and as many new ones as this one took.
+        if (k1 < nz) windows.fill_next(k1 > kMargin ? k1 - kMargin : 0, own, nz);
         read_seconds += seconds_since(read_start);
         most_planes = std::max(most_planes, h1 - h0);
 
         VolumeView view = grid.unchecked_view();
         view.nz = h1 - h0;
-        view.data = window.get();
+        view.data = window;
         view.first_plane = h0;
         view.frame = glm::dmat4(1.0);  // on the grid; into the world after
         if (check_f32) {
@@ -476,7 +489,7 @@ void run_extract_streamed(const StreamExtract& a) {
                         std::to_string(triangles) + " triangles written");
         progress->update(double(k1) / double(nz));
     }
-    window.reset();
+    windows.release();
     if (check_f32) check_range(lo, hi, grid.spacing, input);
     const measure::SurfaceFigures grid_figures = figures.finish(hi_corner_below);
     const double area = framed ? world_area : grid_figures.area;
