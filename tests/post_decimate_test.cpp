@@ -154,6 +154,19 @@ std::pair<double, double> edge_lengths(const Mesh& m) {
 // Where a bound is asked, every input vertex ends within it of the result,
 // so every input point within it plus the farthest a point of a triangle
 // lies from the triangle's nearest corner (at most the longest edge / sqrt 3).
+// The largest exact distance from an input vertex to the result.
+double farthest_input_vertex(const Mesh& in, const Mesh& out) {
+    const geometry::TriangleBvh bvh(out);
+    double worst = 0;
+    std::uint32_t hint = 0;
+    for (std::uint32_t i : in.indices) {
+        const geometry::TriangleBvh::Hit h = bvh.nearest(glm::dvec3(in.positions[i]), hint);
+        hint = h.triangle;
+        worst = std::max(worst, std::sqrt(h.squared_distance));
+    }
+    return worst;
+}
+
 TEST(PostDecimate, TheInputStaysWithinTheDeviationAsked) {
     for (const char* name : kObjects)
         for (Method method : {Method::mc, Method::ccl}) {
@@ -215,14 +228,7 @@ TEST(PostDecimate, InPiecesEveryVertexStaysWithinTheBoundOnAnyThreadCount) {
     }
     EXPECT_EQ(outs[0].positions, outs[1].positions);
     EXPECT_EQ(outs[0].indices, outs[1].indices);
-    const geometry::TriangleBvh bvh(outs[0]);
-    double worst = 0;
-    std::uint32_t hint = 0;
-    for (std::uint32_t i : in.indices) {
-        const geometry::TriangleBvh::Hit h = bvh.nearest(glm::dvec3(in.positions[i]), hint);
-        hint = h.triangle;
-        worst = std::max(worst, std::sqrt(h.squared_distance));
-    }
+    const double worst = farthest_input_vertex(in, outs[0]);
     std::printf("gyroid 96^3 mc in pieces: %zu -> %zu triangles; farthest input vertex %.4f (bound %.4f)\n",
                 in.triangle_count(), outs[0].triangle_count(), worst, o.max_deviation);
     EXPECT_LE(worst, o.max_deviation);
@@ -246,14 +252,7 @@ TEST(PostDecimate, Ch2SmoothedKeepsEveryVertexWithinTheMeanEdge) {
     EXPECT_TRUE(info.deviation_met);
     EXPECT_NEAR(info.max_deviation, mean * scale, 1e-9 * mean);
     EXPECT_LE(out.triangle_count(), in.triangle_count() / 10 + in.triangle_count() / 100);
-    const geometry::TriangleBvh bvh(out);
-    double worst = 0;
-    std::uint32_t hint = 0;
-    for (std::uint32_t i : in.indices) {
-        const geometry::TriangleBvh::Hit h = bvh.nearest(glm::dvec3(in.positions[i]), hint);
-        hint = h.triangle;
-        worst = std::max(worst, std::sqrt(h.squared_distance));
-    }
+    const double worst = farthest_input_vertex(in, out);
     std::printf("ch2 smoothed: %zu -> %zu triangles in %u passes, %zu vertices locked; farthest input vertex %.4f (bound %.4f)\n",
                 in.triangle_count(), out.triangle_count(), info.passes, info.locked_vertices, worst, mean);
     EXPECT_LE(worst, mean);
