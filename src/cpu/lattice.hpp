@@ -47,6 +47,7 @@ public:
     float load(std::size_t p) const {
         if (type_ == SampleType::f32) [[likely]]
             return read_sample(static_cast<const float*>(s_)[p]);
+        if (type_ == SampleType::u8) return float(static_cast<const std::uint8_t*>(s_)[p]);  // a scan's usual type: no call
         return load_typed(p);
     }
     float sample(int i, int j, int k) const { return load(offset(i, j, k)); }
