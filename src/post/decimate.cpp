@@ -92,9 +92,9 @@ float rescaled(float error, const Mesh& mesh, double extent) {
 //     for (at most halfway to all) within the bound, pieces on all cores.
 //  2. Their results joined (the cuts now inside) go to the target within
 //     the bound of every input vertex. A far vertex is kept by locking the
-//     corners of the joined mesh's triangle nearest it: within the bound
-//     after step 1, and whole in any simplification that cannot move its
-//     corners.
+//     corners of the joined mesh's triangle nearest it (within the bound
+//     after step 1) and their neighbours: a triangle whose corners cannot
+//     move, and round which nothing can fold it away, stays whole.
 // The error reached is the pieces' largest plus the whole's: a point moves
 // at most that far through both.
 post::Simplified simplify_in_pieces(const Mesh& mesh, unsigned levels, std::size_t target, double bound,
@@ -103,9 +103,8 @@ post::Simplified simplify_in_pieces(const Mesh& mesh, unsigned levels, std::size
     const double ratio = double(target / 3) / double(mesh.triangle_count());
     const double piece_ratio = std::min(2 * ratio, (1 + ratio) / 2);
     struct Piece {
-        std::vector<std::uint32_t> indices;  // into `mesh`
+        post::Simplified s;  // its indices into `mesh`
         float error = 0.0f;
-        post::Simplified s;
     };
     std::vector<Piece> done(pieces.size());
     std::atomic<std::size_t> next{0};
@@ -136,8 +135,7 @@ post::Simplified simplify_in_pieces(const Mesh& mesh, unsigned levels, std::size
             d.s = post::simplify_within(piece, piece_target, FLT_MAX, bound,
                                         bound > 0 ? post::own_vertices(piece) : post::BoundPoints{}, piece_budget, 1);
             d.error = rescaled(d.s.error, piece, extent);
-            d.indices.reserve(d.s.indices.size());
-            for (std::uint32_t i : d.s.indices) d.indices.push_back(vertices[i]);
+            for (std::uint32_t& i : d.s.indices) i = vertices[i];
         }
     });
     // The pieces' results joined, on the input's vertices they use.
@@ -146,22 +144,16 @@ post::Simplified simplify_in_pieces(const Mesh& mesh, unsigned levels, std::size
     unsigned piece_passes = 0;
     std::size_t piece_locked = 0;
     for (const Piece& d : done) {
-        joined_indices.insert(joined_indices.end(), d.indices.begin(), d.indices.end());
+        joined_indices.insert(joined_indices.end(), d.s.indices.begin(), d.s.indices.end());
         piece_error = std::max(piece_error, d.error);
         piece_passes = std::max(piece_passes, d.s.passes);
         piece_locked += d.s.locked;
     }
-    std::vector<std::uint32_t> to_joined(mesh.vertex_count(), post::kNoVertex), to_input;
-    for (std::uint32_t i : joined_indices) to_joined[i] = 0;
-    Mesh joined;
-    for (std::uint32_t v = 0; v < mesh.vertex_count(); ++v)
-        if (to_joined[v] != post::kNoVertex) {
-            to_joined[v] = std::uint32_t(to_input.size());
-            to_input.push_back(v);
-            joined.positions.push_back(mesh.positions[v]);
-        }
-    joined.indices.reserve(joined_indices.size());
-    for (std::uint32_t i : joined_indices) joined.indices.push_back(to_joined[i]);
+    done.clear();
+    std::vector<std::uint32_t> to_input;  // joined vertex -> input vertex
+    const Mesh joined = post::compact(mesh, joined_indices, &to_input);
+    std::vector<std::uint32_t> to_joined(mesh.vertex_count(), post::kNoVertex);
+    for (std::uint32_t j = 0; j < to_input.size(); ++j) to_joined[to_input[j]] = j;
 
     post::BoundPoints every;
     if (bound > 0) {

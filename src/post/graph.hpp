@@ -104,8 +104,9 @@ void parallel_for(std::size_t n, unsigned threads, const Fn& fn) {
     });
 }
 
-// The mesh on `indices`, with only the vertices they use, in their order.
-inline Mesh compact(const Mesh& mesh, const std::vector<std::uint32_t>& indices) {
+// The mesh on `indices`, with only the vertices they use, in their order;
+// `kept`, if given, receives each output vertex's index in `mesh`.
+inline Mesh compact(const Mesh& mesh, const std::vector<std::uint32_t>& indices, std::vector<std::uint32_t>* kept = nullptr) {
     constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
     std::vector<std::uint32_t> remap(mesh.vertex_count(), kNone);
     for (std::uint32_t i : indices) remap[i] = 0;
@@ -114,6 +115,7 @@ inline Mesh compact(const Mesh& mesh, const std::vector<std::uint32_t>& indices)
     for (std::size_t v = 0; v < mesh.vertex_count(); ++v)
         if (remap[v] != kNone) {
             remap[v] = std::uint32_t(out.positions.size());
+            if (kept) kept->push_back(std::uint32_t(v));
             out.positions.push_back(mesh.positions[v]);
             if (normals) out.normals.push_back(mesh.normals[v]);
         }
