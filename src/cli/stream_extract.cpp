@@ -149,17 +149,14 @@ public:
 
     std::size_t capacity() const { return capacity_; }
 
-    // Planes [h0, h1) (at most capacity()), h0 no earlier than the planes
-    // held: those held are kept, the rest read now.
+    // Planes [h0, h1) (at most capacity()), h0 among the planes held or
+    // just past them (slabs overlap by their margins; the first starts at
+    // 0): those held are kept, the rest read now.
     unsigned char* hold(std::size_t h0, std::size_t h1) {
         wait();
         unsigned char* b = buffer_[current_].get();
-        if (h0 <= end_) {
-            if (h0 > begin_) std::memmove(b, b + (h0 - begin_) * plane_bytes_, (end_ - h0) * plane_bytes_);
-            begin_ = h0;
-        } else {
-            begin_ = end_ = h0;  // nothing kept (the first slab)
-        }
+        if (h0 > begin_) std::memmove(b, b + (h0 - begin_) * plane_bytes_, (end_ - h0) * plane_bytes_);
+        begin_ = h0;
         if (h1 > end_) {
             planes_.read(h1 - end_, b + (end_ - begin_) * plane_bytes_);
             end_ = h1;
