@@ -109,6 +109,11 @@ TEST(Slabs, AnObjectSampledPlaneByPlaneIsTheGridsSamples) {
     const Volume part = objects::sample_object_planes(o, {15, 14, 13}, 4, 9);
     ASSERT_EQ(part.nz, 5u);
     EXPECT_EQ(std::memcmp(part.samples.data(), whole.samples.data() + 4 * 15 * 14, part.samples.size() * 4), 0);
+    // One plane alone too (a streamed read may ask for one).
+    const Volume one = objects::sample_object_planes(o, {15, 14, 13}, 12, 13);
+    ASSERT_EQ(one.nz, 1u);
+    EXPECT_EQ(std::memcmp(one.samples.data(), whole.samples.data() + 12 * 15 * 14, one.samples.size() * 4), 0);
+    EXPECT_THROW(objects::sample_object_planes(o, {15, 14, 1}, 0, 1), Error);  // a grid of one plane is none
     EXPECT_THROW(objects::sample_object_planes(o, {15, 14, 13}, 9, 9), Error);
     EXPECT_THROW(objects::sample_object_planes(o, {15, 14, 13}, 9, 14), Error);
 }

@@ -172,7 +172,12 @@ Volume sample_object_planes(const Object& object, std::array<std::size_t, 3> dim
     v.nx = dims[0];
     v.ny = dims[1];
     v.nz = k_end - k_begin;
-    require_extraction_memory({v.nx, v.ny, v.nz}, grid);  // checks every size first; sampling is for extracting
+    // The grid's sizes first (every axis of 2 samples or more), then the
+    // planes' memory as an extraction holds them (sampling is for
+    // extracting); a slab of one plane is the grid's too.
+    checked_sample_count(dims, grid);
+    require_memory(checked_mul(v.nx * v.ny * v.nz, sizeof(float) + 2 * sizeof(std::uint32_t), grid, "the extraction's memory"),
+                   grid, "extracting it");
     v.samples.resize(v.size());
     const glm::dvec3 centre(0.5 * double(dims[0] - 1), 0.5 * double(dims[1] - 1), 0.5 * double(dims[2] - 1));
     const Field field(object);
