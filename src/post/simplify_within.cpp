@@ -142,9 +142,12 @@ Simplified simplify_within(const Mesh& mesh, std::size_t target, float target_er
         for (std::size_t p = 0; p < far.size(); ++p) far[p] = bp.vertex[p] == kNoVertex || !used[bp.vertex[p]];
         // A point near a triangle of the last result that this one has too
         // is near this one: only the others are searched for.
-        std::vector<Corners> triangles(r.indices.size() / 3);
-        for (std::size_t t = 0; t < triangles.size(); ++t) triangles[t] = corners(r.indices, t);
-        std::sort(triangles.begin(), triangles.end());
+        std::vector<Corners> triangles;  // none found yet on the first pass
+        if (r.passes > 1) {
+            triangles.resize(r.indices.size() / 3);
+            for (std::size_t t = 0; t < triangles.size(); ++t) triangles[t] = corners(r.indices, t);
+            std::sort(triangles.begin(), triangles.end());
+        }
         Mesh result;
         std::optional<geometry::TriangleBvh> bvh;
         if (!r.indices.empty()) {  // else every point is far
