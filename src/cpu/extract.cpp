@@ -167,7 +167,12 @@ struct Workspace {
     // surface's points, and a resident volume is for speed.
     RowSet row_set;
     std::vector<std::uint32_t> filled, with_entries, by_slab, slab_first;
-    std::vector<HugeVector<Entry>> kept;
+    // Each worker's on a cache line of its own: two workers' vectors side
+    // by side shared one, and every row's resize stalled on the other's.
+    struct alignas(64) Kept {
+        HugeVector<Entry> entries;
+    };
+    std::vector<Kept> kept;
     struct KeptAt {
         unsigned worker;
         std::size_t first;
@@ -290,13 +295,13 @@ private:
             for (std::uint32_t r : workspace_.filled) rows_[r] = {0, 0, 0};
             if (workspace_.kept_at.size() != n) workspace_.kept_at.resize(n);
             workspace_.kept.resize(threads_);
-            for (HugeVector<Entry>& kept : workspace_.kept) kept.clear();
+            for (Workspace::Kept& kept : workspace_.kept) kept.entries.clear();
             const std::vector<std::uint32_t>& live = workspace_.row_set.rows;
             // Until the scan has kept those with entries, every live row may
             // hold counts (so an error on the way leaves none uncleared).
             workspace_.filled.assign(live.begin(), live.end());
             parallel_for(live.size(), live.size() / 256 + 1, pool_, [&](std::size_t begin, std::size_t end, unsigned worker) {
-                HugeVector<Entry>& kept = workspace_.kept[worker];
+                HugeVector<Entry>& kept = workspace_.kept[worker].entries;
                 for (std::size_t l = begin; l < end; ++l) {
                     const std::size_t r = live[l], at = kept.size();
                     kept.resize(at + std::size_t(nx_));  // room for the row's entries, unwritten
@@ -511,7 +516,7 @@ private:
 
     Entry* kept_entries(std::uint32_t q) const {
         const Workspace::KeptAt& at = workspace_.kept_at[q];
-        return workspace_.kept[at.worker].data() + at.first;
+        return workspace_.kept[at.worker].entries.data() + at.first;
     }
 
     // Where row y's lines are in the worker's rings, or -1 outside its slab.
