@@ -216,6 +216,35 @@ private:
     std::size_t next_begin_ = 0, next_end_ = 0;  // what the other will hold
 };
 
+// Each slab's figures and PLY records, in slab order, on a thread of their
+// own: slab k is written while slab k + 1 is read and extracted (issue 31's
+// part 2), one write at a time. Without overlap (one sample window), each is
+// done before write() returns. A write's error (a full disk) comes out of
+// the next write() or finish().
+class Writer {
+public:
+    explicit Writer(bool overlap) : overlap_(overlap) {}
+    Writer(const Writer&) = delete;
+    Writer& operator=(const Writer&) = delete;
+    ~Writer() {
+        if (pending_.valid()) pending_.wait();  // its error, if any, is not this one's to throw
+    }
+
+    template <class Task>
+    void write(Task&& task) {
+        finish();
+        if (!overlap_) return task();
+        pending_ = std::async(std::launch::async, std::forward<Task>(task));
+    }
+    void finish() {
+        if (pending_.valid()) pending_.get();
+    }
+
+private:
+    bool overlap_;
+    std::future<void> pending_;
+};
+
 // VolumeView::validate's check of the samples' range over the spacing, on the
 // range of every slab's samples: a 2x2x2 volume of the extremes has that
 // range and gives that message (vkiso-mpi's check_range).
@@ -335,12 +364,14 @@ void run_extract_streamed(const StreamExtract& a) {
     const std::size_t held_now = resident_bytes();
     const double work_per_point = vulkan ? kVulkanBytesPerPoint : kCpuBytesPerPoint;
     const std::size_t fixed = kReserve + (vulkan ? kVulkanFixed : 0);
-    // A held plane: its samples (twice with two buffers), the working memory
-    // of its points, and its mesh.
+    // A held plane: its samples, the working memory of its points, and its
+    // mesh; with overlap, its samples and its mesh twice (the next slab's
+    // planes are read, and the last slab's mesh written, beside it).
     bool two_buffers = true;
     const auto plane_cost = [&](double mesh_per_point) {
-        return double(plane_bytes) * ((vulkan ? 1.25 : 1.0) + (two_buffers ? 1.0 : 0.0)) +
-               double(plane_points) * (work_per_point + mesh_per_point);
+        const double copies = two_buffers ? 2.0 : 1.0;
+        return double(plane_bytes) * ((vulkan ? 0.25 : 0.0) + copies) +
+               double(plane_points) * (work_per_point + copies * mesh_per_point);
     };
     // Own planes a slab may take.
     const auto planes_within = [&](double mesh_per_point) -> std::size_t {
@@ -384,6 +415,7 @@ void run_extract_streamed(const StreamExtract& a) {
     std::vector<char> records(kRecordBytes);
     ExtractOptions options = a.options;
     options.plane_offsets = true;
+    Writer writer(two_buffers);  // after what its writes use, so it finishes first
     progress->stage("streaming " + std::filesystem::path(input).filename().string());
     for (std::size_t k0 = 0; k0 < nz;) {
         // This slab's own planes, and the sample planes it holds.
@@ -437,48 +469,51 @@ void run_extract_streamed(const StreamExtract& a) {
         const auto shift = std::uint32_t(vertices - first.vertices);
         if (vertices + (last.vertices - first.vertices) > (std::uint64_t(1) << 32))
             throw Error("extract: " + input + ": the mesh has more than 2^32 vertices, past its 32-bit indices");
-        figures.add(mesh.positions, mesh.indices.data() + 3 * first.triangles, last.triangles - first.triangles, shift);
-
-        const auto write_start = Clock::now();
-        transform_mesh(mesh, world);
-        if (a.inside == Inside::above) reverse_facing(mesh);
-        for (std::uint64_t t = first.triangles; t < last.triangles; ++t) {
-            if (!framed) break;
-            const glm::dvec3 p(mesh.positions[mesh.indices[3 * t]]), q(mesh.positions[mesh.indices[3 * t + 1]]),
-                r(mesh.positions[mesh.indices[3 * t + 2]]);
-            world_area += 0.5 * glm::length(glm::cross(q - p, r - p));
-        }
-        if (vertex_part) {
-            // The records as write_ply lays them out (io::kPlyVertexBytes, kPlyFaceBytes).
-            const std::size_t per_block = records.size() / io::kPlyVertexBytes;
-            for (std::uint64_t v = first.vertices; v < last.vertices;) {
-                const std::size_t n = std::size_t(std::min<std::uint64_t>(per_block, last.vertices - v));
-                for (std::size_t i = 0; i < n; ++i) {
-                    std::memcpy(&records[24 * i], &mesh.positions[v + i], 12);
-                    std::memcpy(&records[24 * i + 12], &mesh.normals[v + i], 12);
-                }
-                vertex_part->append(records.data(), 24 * n);
-                v += n;
-            }
-            const std::size_t faces_per_block = records.size() / io::kPlyFaceBytes;
-            for (std::uint64_t t = first.triangles; t < last.triangles;) {
-                const std::size_t n = std::size_t(std::min<std::uint64_t>(faces_per_block, last.triangles - t));
-                for (std::size_t i = 0; i < n; ++i) {
-                    records[13 * i] = 3;
-                    std::uint32_t ids[3];
-                    for (int c = 0; c < 3; ++c) ids[c] = mesh.indices[3 * (t + i) + std::size_t(c)] + shift;
-                    std::memcpy(&records[13 * i + 1], ids, 12);
-                }
-                face_part->append(records.data(), 13 * n);
-                t += n;
-            }
-        }
-        write_seconds += seconds_since(write_start);
-        vertices += last.vertices - first.vertices;
-        triangles += last.triangles - first.triangles;
         // The next slab's plan: the mesh a point of this slab's planes made,
         // half again for a surface that grows.
         const double measured = double(mesh.positions.size() * 24 + mesh.indices.size() * 4) / double((h1 - h0) * plane_points);
+        // Its figures and its records, on the writer's thread while the next
+        // slab is read and extracted.
+        writer.write([&, mesh = std::move(mesh), first, last, shift]() mutable {
+            const auto write_start = Clock::now();
+            figures.add(mesh.positions, mesh.indices.data() + 3 * first.triangles, last.triangles - first.triangles, shift);
+            transform_mesh(mesh, world);
+            if (a.inside == Inside::above) reverse_facing(mesh);
+            for (std::uint64_t t = first.triangles; t < last.triangles; ++t) {
+                if (!framed) break;
+                const glm::dvec3 p(mesh.positions[mesh.indices[3 * t]]), q(mesh.positions[mesh.indices[3 * t + 1]]),
+                    r(mesh.positions[mesh.indices[3 * t + 2]]);
+                world_area += 0.5 * glm::length(glm::cross(q - p, r - p));
+            }
+            if (vertex_part) {
+                // The records as write_ply lays them out (io::kPlyVertexBytes, kPlyFaceBytes).
+                const std::size_t per_block = records.size() / io::kPlyVertexBytes;
+                for (std::uint64_t v = first.vertices; v < last.vertices;) {
+                    const std::size_t n = std::size_t(std::min<std::uint64_t>(per_block, last.vertices - v));
+                    for (std::size_t i = 0; i < n; ++i) {
+                        std::memcpy(&records[24 * i], &mesh.positions[v + i], 12);
+                        std::memcpy(&records[24 * i + 12], &mesh.normals[v + i], 12);
+                    }
+                    vertex_part->append(records.data(), 24 * n);
+                    v += n;
+                }
+                const std::size_t faces_per_block = records.size() / io::kPlyFaceBytes;
+                for (std::uint64_t t = first.triangles; t < last.triangles;) {
+                    const std::size_t n = std::size_t(std::min<std::uint64_t>(faces_per_block, last.triangles - t));
+                    for (std::size_t i = 0; i < n; ++i) {
+                        records[13 * i] = 3;
+                        std::uint32_t ids[3];
+                        for (int c = 0; c < 3; ++c) ids[c] = mesh.indices[3 * (t + i) + std::size_t(c)] + shift;
+                        std::memcpy(&records[13 * i + 1], ids, 12);
+                    }
+                    face_part->append(records.data(), 13 * n);
+                    t += n;
+                }
+            }
+            write_seconds += seconds_since(write_start);
+        });
+        vertices += last.vertices - first.vertices;
+        triangles += last.triangles - first.triangles;
         mesh_per_point = std::max(kFirstMeshBytesPerPoint / 4, 1.5 * measured);
         ++slabs;
         k0 = k1;
@@ -486,6 +521,7 @@ void run_extract_streamed(const StreamExtract& a) {
                         std::to_string(triangles) + " triangles written");
         progress->update(double(k1) / double(nz));
     }
+    writer.finish();
     windows.release();
     if (check_f32) check_range(lo, hi, grid.spacing, input);
     const measure::SurfaceFigures grid_figures = figures.finish(hi_corner_below);
