@@ -513,6 +513,16 @@ TEST_F(Lavapipe, StagingBuffersAsOnADiscreteGpuGiveTheSameBytes) {
     gpu::testing::set_max_slab_points(extractor, 0);
     gpu::testing::set_mesh_part_bytes(extractor, 1);  // every plane's mesh through the staging buffer on its own
     for (Method m : kAllMethods) expect_identical(noise, 0.0f, m, "staged parts " + std::string(method_name(m)), &extractor);
+    gpu::testing::set_mesh_part_bytes(extractor, 0);
+    // The samples in pieces through the two staging buffers in turn, the
+    // last piece short (23 * 29 * 31 floats are 82,708 bytes).
+    gpu::testing::set_upload_piece_bytes(extractor, 1000);
+    for (Method m : kAllMethods) expect_identical(noise, 0.0f, m, "staged upload pieces " + std::string(method_name(m)), &extractor);
+    expect_identical(sphere, 0.0f, Method::mc, "staged upload pieces csph", &extractor);
+    const gpu::ResidentVolume resident = extractor.upload(noise);  // its chunk in pieces too
+    for (Method m : {Method::mc, Method::ccl})
+        EXPECT_TRUE(test::same_bytes(extractor.extract(resident, 0.25f, m), reference::extract(noise, 0.25f, m)))
+            << "staged resident " << method_name(m);
     for (const auto& msg : staged.validation_messages()) ADD_FAILURE() << "validation: " << msg;
 }
 

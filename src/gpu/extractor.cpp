@@ -221,7 +221,7 @@ Engine::Engine(Context& context, const std::filesystem::path& pipeline_cache, co
     const VkDeviceSize table_bytes = words.size() * sizeof(std::int32_t);
     tables_ = Buffer(context_, table_bytes, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | kTransfers);
     context_.submit_and_wait([&](VkCommandBuffer cmd) { record_upload(cmd, tables_, words.data(), table_bytes); });
-    upload_ = {};
+    upload_.release();
     tables_view_ = make_view(context_.device(), tables_.handle(), VK_FORMAT_R32_SINT, table_bytes);
     bindings_.set(VKISO_BINDING_TABLES, tables_view_.get());
     // What the texel bindings hold while the passes read their storage
@@ -324,7 +324,7 @@ void Engine::release_slab_buffers() {
     totals_ = {};
     vertices_ = {};
     indices_ = {};
-    upload_ = {};
+    upload_.release();
     readback_ = {};
     scan_.release_buffers();
 }
@@ -335,10 +335,9 @@ void Engine::record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* s
         std::memcpy(dst.data(), src, bytes);
         return;
     }
-    ensure(upload_, bytes, 0, MemoryUse::upload);
-    std::memcpy(upload_.data(), src, bytes);
-    const VkBufferCopy region{0, 0, bytes};
-    vkCmdCopyBuffer(cmd, upload_.handle(), dst.handle(), 1, &region);
+    // Submitted ahead of cmd, piece by piece through two staging buffers;
+    // the barrier in cmd orders those transfers before its passes.
+    upload_.copy(dst, src, bytes);
     transfer_to_compute_barrier(cmd);
 }
 
@@ -492,7 +491,7 @@ ResidentVolume Engine::upload(const VolumeView& volume) {
     } catch (const OutOfDeviceMemory& e) {
         throw Error(std::string("volume: does not fit on the device to stay resident (") + e.what() + ")");
     }
-    upload_ = {};  // the staging buffer is not needed until the next upload
+    upload_.release();  // the staging buffers are not needed until the next upload
     return r;
 }
 

@@ -19,6 +19,7 @@
 #include "slab_plan.hpp"
 #include "slab_texels.hpp"
 #include "smooth.hpp"
+#include "staged_upload.hpp"
 
 #include <vkiso/spirv.hpp>
 
@@ -95,6 +96,7 @@ public:
     // Caps the mesh bytes one part of GENERATE writes (for tests of parts
     // on small meshes); 0 restores kMeshPartBytes.
     void set_mesh_part_bytes(std::size_t bytes) { mesh_part_cap_ = bytes; }
+    void set_upload_piece_bytes(std::size_t bytes) { upload_.set_piece_bytes(bytes); }
     // Reads samples from texel buffers where they fit (true, the default on
     // a CPU device) or always from storage buffers (false, the default on
     // the others; for tests, as a device with small texel buffers would).
@@ -223,8 +225,8 @@ private:
     // where its samples are texels and its per-point buffers fit views too.
     bool reads_point_texels(const SlabTexels& texels, std::uint64_t ext_segments) const;
     std::size_t mesh_part_bytes() const { return mesh_part_cap_ ? mesh_part_cap_ : kMeshPartBytes; }
-    // Host data into a working buffer: a memcpy where it is mapped, else a
-    // copy from the upload staging buffer recorded into cmd.
+    // Host data into a working buffer: a memcpy where it is mapped, else
+    // through StagedUpload, ahead of cmd, with a barrier in cmd after it.
     void record_upload(VkCommandBuffer cmd, const Buffer& dst, const void* src, VkDeviceSize bytes);
 
     Context& context_;
@@ -254,7 +256,8 @@ private:
     Buffer tables_, indirect_, status_, work_, segment_work_;
     Buffer samples_, ranges_, neighbourhood_, active_, segment_rank_, list_, point_words_, batch_prefix_, surface_, totals_,
         vertices_, indices_;
-    Buffer upload_, readback_;  // staging, where working memory is not mapped
+    StagedUpload upload_{context_};  // where working memory is not mapped
+    Buffer readback_;                // staging, where working memory is not mapped
     BufferView tables_view_;  // after the buffer it views
     // Bound where the passes read storage buffers and their shaders name the
     // texel bindings too (the choice is a specialization constant): views of tables_.

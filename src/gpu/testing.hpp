@@ -18,5 +18,9 @@ void set_binding_limit(Extractor& extractor, std::size_t bytes);
 // Caps the mesh bytes one part of GENERATE writes and brings back (at least
 // one z-plane's); 0 restores the default of 4 MiB.
 void set_mesh_part_bytes(Extractor& extractor, std::size_t bytes);
+// Caps the bytes of one piece of an upload through staging buffers (where
+// working memory is not mapped), so a small volume takes many pieces in
+// turn; 0 restores the default of 16 MiB.
+void set_upload_piece_bytes(Extractor& extractor, std::size_t bytes);
 
 }  // namespace vkiso::gpu::testing

@@ -11,8 +11,10 @@ namespace vkiso::gpu {
 
 using vk::Buffer;
 using vk::BufferView;
+using vk::CommandPool;
 using vk::DescriptorPool;
 using vk::DescriptorSetLayout;
+using vk::Fence;
 using vk::FirstTouch;
 using vk::make_view;
 using vk::Pipeline;

@@ -45,5 +45,7 @@ using DescriptorSetLayout = DeviceHandle<VkDescriptorSetLayout, vkDestroyDescrip
 using DescriptorPool = DeviceHandle<VkDescriptorPool, vkDestroyDescriptorPool>;
 using QueryPool = DeviceHandle<VkQueryPool, vkDestroyQueryPool>;
 using BufferView = DeviceHandle<VkBufferView, vkDestroyBufferView>;
+using CommandPool = DeviceHandle<VkCommandPool, vkDestroyCommandPool>;  // its command buffers go with it
+using Fence = DeviceHandle<VkFence, vkDestroyFence>;
 
 }  // namespace vkiso::vk
