@@ -59,27 +59,62 @@ def dense_field(n, wavelength=64.0):
     return out
 
 
-def bench_cases(opts, vkiso, field, n, raw, log):
+def physical_bytes():
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def predicted_peak(last, n):
+    """The peak RSS a case should reach at side n, from its peak at a smaller
+    side: the f32 samples, and the rest (mostly the mesh) grown as the cells."""
+    if not last:
+        return 0
+    m, peak = last
+    rest = max(0, peak - 4 * m ** 3)
+    return 4 * n ** 3 + rest * (n / m) ** 3
+
+
+def bench_cases(opts, vkiso, field, n, raw, log, last_peaks):
+    """Each case in memory (vkiso bench, best of --repeats), or, where its
+    peak would pass 70 % of physical memory (the dense field's ccl at 1024^3
+    makes some 680 M triangles), streamed under --memory-limit of a quarter
+    of it with no output file (vkiso extract's extraction seconds, once; a
+    one-thread case pinned to one core with taskset)."""
     rows = []
     cases = [("cpu", t, m) for t in opts.threads for m in opts.methods]
     if "lavapipe" in opts.devices:
         cases.append(("lavapipe", 0, "mc"))
     for device, threads, method in cases:
-        argv = [vkiso, "bench", raw, "--raw-dims", f"{n},{n},{n}", "--raw-type", "f32", "--iso", "0",
-                "--devices", device, "--methods", method, "--repeat", str(opts.repeats), "--json"]
-        if device == "cpu":
-            argv += ["--threads", str(threads)]
-        log(f"scaling: {field} {n}^3 {device} {method} threads={threads or 'all'}")
-        rc, out, err, peak, wall = run_measured(argv, opts.timeout)
+        key = (field, device, method, threads)
+        predicted = predicted_peak(last_peaks.get(key), n)
+        streamed = predicted > 0.7 * physical_bytes()
+        if streamed:
+            limit = f"{physical_bytes() // 4 // 2**20}M"
+            argv = (["taskset", "-c", "0"] if device == "cpu" and threads == 1 else []) + [
+                vkiso, "extract", raw, "--raw-dims", f"{n},{n},{n}", "--raw-type", "f32", "--iso", "0",
+                "--device", device, "--method", method, "--memory-limit", limit, "--json", "-q"]
+        else:
+            argv = [vkiso, "bench", raw, "--raw-dims", f"{n},{n},{n}", "--raw-type", "f32", "--iso", "0",
+                    "--devices", device, "--methods", method, "--repeat", str(opts.repeats), "--json"]
+            if device == "cpu":
+                argv += ["--threads", str(threads)]
+        log(f"scaling: {field} {n}^3 {device} {method} threads={threads or 'all'}"
+            + (f" streamed (in memory it would need {predicted / 2**30:.1f} GiB)" if streamed else ""))
+        rc, out, err, peak, wall = run_measured(argv, opts.timeout * (4 if streamed else 1))
         row = {"field": field, "side": n, "cells": (n - 1) ** 3, "device": device, "method": method,
-               "threads": threads or os.cpu_count(), "wall_seconds": wall}
+               "threads": threads or os.cpu_count(), "wall_seconds": wall, "streamed": streamed}
         if rc != 0:
             row.update(status="timeout" if rc is None else "error", error=err.strip()[-300:])
+        elif streamed:
+            j = json.loads(out.strip().splitlines()[-1])
+            seconds = j["phase_seconds"]["extract"]
+            row.update(status="ok", seconds=seconds, triangles=j["triangles"],
+                       mcells_per_s=(n - 1) ** 3 / seconds / 1e6, peak_rss_bytes=peak, memory_limit=limit)
         else:
             j = json.loads(out.strip().splitlines()[-1])
             b = j["bench"][0]
             row.update(status="ok", seconds=b["seconds"], triangles=b["triangles"],
                        mcells_per_s=b["mcells_per_s"], peak_rss_bytes=peak)
+            last_peaks[key] = (n, peak)
         rows.append(row)
     return rows
 
@@ -155,7 +190,8 @@ def markdown(result):
             lines.append(f"| {r['field']} | {r['side']} | {r['device']} | {r['method']} | {r['threads']} | "
                          f"{r['status']} | | | |")
             continue
-        lines.append(f"| {r['field']} | {r['side']} | {r['device']} | {r['method']} | {r['threads']} | "
+        how = f" (streamed, --memory-limit {r['memory_limit']})" if r.get("streamed") else ""
+        lines.append(f"| {r['field']} | {r['side']} | {r['device']} | {r['method']}{how} | {r['threads']} | "
                      f"{r['triangles']:,} | {r['seconds']:.4f} | {r['mcells_per_s']:.0f} | "
                      f"{r['peak_rss_bytes'] / 2**20:.0f} |")
     s = result.get("streamed")
@@ -238,6 +274,7 @@ def main(argv):
     before = load_average.now()
     result = {"command": " ".join(shlex.quote(a) for a in [sys.executable, *sys.argv]), "rows": []}
     makers = {"sparse": sparse_field, "dense": dense_field}
+    last_peaks = {}  # (field, device, method, threads): (side, peak RSS) of its last case in memory
     with tempfile.TemporaryDirectory(prefix="scaling.", dir=opts.tmpdir) as tmp:
         for field in [f for f in opts.fields.split(",") if f]:
             if field not in makers:
@@ -246,7 +283,7 @@ def main(argv):
                 raw = os.path.join(tmp, f"{field}_{n}.raw")
                 log(f"scaling: making {field} {n}^3")
                 makers[field](n).tofile(raw)
-                result["rows"] += bench_cases(opts, vkiso, field, n, raw, log)
+                result["rows"] += bench_cases(opts, vkiso, field, n, raw, log, last_peaks)
                 os.unlink(raw)
         if opts.streamed_gib > 0:
             result["streamed"] = streamed_case(opts, vkiso, tmp, log)
