@@ -123,7 +123,7 @@ Mesh timed_extraction(State& s, const VolumeView& volume, const ExtractOptions& 
 Mesh Device::extract(const VolumeView& volume, const ExtractOptions& options, ExtractInfo* info) {
     check_request(volume, options);
     return timed_extraction(*state_, volume, options, info, [&](backend::Report* report, std::vector<PlaneOffset>* planes) {
-        return state_->backend->extract(volume, options.iso, options.method, report, planes);
+        return state_->backend->extract(volume, options.iso, options.method, report, planes, options.mesh_limit);
     });
 }
 

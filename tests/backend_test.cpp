@@ -38,6 +38,37 @@ Volume sphere(SampleType type) {
     return v;
 }
 
+// ExtractOptions::mesh_limit: a limit of the mesh's own bytes extracts it;
+// a byte less throws MeshOverLimit with the counts of the planes it
+// measured, those plane_offsets gives, on every device.
+TEST(Backend, AMeshPastItsLimitThrowsWithThePlanesCountedAndAtItsLimitIsExtracted) {
+    const Volume v = sphere(SampleType::f32);
+    for (const char* name : {"cpu", "reference", "lavapipe"}) {
+        Device device(name);
+        for (Method m : kAllMethods) {
+            const std::string what = std::string(name) + " " + std::string(method_name(m));
+            ExtractOptions o{m, 0.0f, name};
+            o.plane_offsets = true;
+            ExtractInfo info;
+            const Mesh whole = device.extract(v, o, &info);
+            const std::uint64_t bytes = mesh_bytes(whole.vertex_count(), whole.triangle_count());
+            ASSERT_GT(bytes, 0u) << what;
+            o.mesh_limit = bytes;
+            EXPECT_TRUE(test::same_bytes(device.extract(v, o), whole)) << what;
+            o.mesh_limit = bytes - 1;
+            try {
+                device.extract(v, o);
+                ADD_FAILURE() << what << ": a mesh of " << bytes << " bytes passed a limit of " << bytes - 1;
+            } catch (const MeshOverLimit& e) {
+                ASSERT_FALSE(e.planes.empty()) << what;
+                ASSERT_LE(e.planes.size(), info.plane_offsets.size()) << what;
+                for (std::size_t k = 0; k < e.planes.size(); ++k) EXPECT_EQ(e.planes[k], info.plane_offsets[k]) << what << " plane " << k;
+                EXPECT_NE(std::string(e.what()).find("passes its limit of " + std::to_string(bytes - 1)), std::string::npos) << e.what();
+            }
+        }
+    }
+}
+
 TEST(Backend, AResidentVolumeOnTheCpuDevicesGivesTheColdBytesAtEveryIso) {
     for (SampleType type : {SampleType::f32, SampleType::u16})
         for (const char* name : {"cpu", "reference"}) {

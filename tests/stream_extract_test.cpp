@@ -182,22 +182,26 @@ std::vector<std::string> outputs_in(const fs::path& dir) {
 
 constexpr long kSlackBytes = 4L << 20;  // the "fixed few MiB" beyond the limit
 
-// Streamed under `limit`, then in memory: the same bytes, and the streamed
-// run's peak memory within the limit.
-void expect_streamed_equals_in_memory(const fs::path& dir, const fs::path& input, const Sphere& s, const std::string& method,
-                                      const std::string& device, const std::string& limit, long limit_bytes) {
-    const std::string common = input.string() + raw_options(input, s) + " --iso 127.5 --method " + method + " --device " + device + " -q";
+// Streamed under `limit`, then in memory (both `vkiso extract` with `common`):
+// the same bytes, and the streamed run's peak memory within the limit.
+void expect_streamed_equals_in_memory(const fs::path& dir, const std::string& common, const std::string& what,
+                                      const std::string& limit, long limit_bytes) {
     const Measured streamed = run_measured("extract " + common + " --memory-limit " + limit + " -o " + (dir / "st.ply").string(), dir);
-    ASSERT_EQ(streamed.exit_code, 0) << streamed.err;
-    EXPECT_LE(streamed.peak_bytes, limit_bytes + kSlackBytes)
-        << input.filename() << " " << method << " on " << device << ": peak " << streamed.peak_bytes / 1024 << " KiB";
+    ASSERT_EQ(streamed.exit_code, 0) << what << ": " << streamed.err;
+    EXPECT_LE(streamed.peak_bytes, limit_bytes + kSlackBytes) << what << ": peak " << streamed.peak_bytes / 1024 << " KiB";
     const Measured whole = run_measured("extract " + common + " -o " + (dir / "mem.ply").string(), dir);
     ASSERT_EQ(whole.exit_code, 0) << whole.err;
     const std::string a = slurp(dir / "st.ply"), b = slurp(dir / "mem.ply");
     EXPECT_GT(a.size(), 1000u);
-    EXPECT_TRUE(a == b) << input.filename() << " " << method << " on " << device << ": the streamed file differs";
+    EXPECT_TRUE(a == b) << what << ": the streamed file differs";
     fs::remove(dir / "st.ply");
     fs::remove(dir / "mem.ply");
+}
+
+void expect_streamed_equals_in_memory(const fs::path& dir, const fs::path& input, const Sphere& s, const std::string& method,
+                                      const std::string& device, const std::string& limit, long limit_bytes) {
+    const std::string common = input.string() + raw_options(input, s) + " --iso 127.5 --method " + method + " --device " + device + " -q";
+    expect_streamed_equals_in_memory(dir, common, input.filename().string() + " " + method + " on " + device, limit, limit_bytes);
 }
 
 TEST(StreamExtract, AVolumeTenTimesTheLimitIsStreamedWithinItAndGivesTheInMemoryBytesForEveryMethod) {
@@ -249,6 +253,52 @@ TEST(StreamExtract, OnLavapipeEveryMethodGivesTheInMemoryBytesWithinTheLimit) {
     // limit, and a slab's buffers 30 to 45 MiB more; the slabs' planes get
     // what is left, a few slabs' worth.
     for (const char* m : kMethods) expect_streamed_equals_in_memory(dir, input, s, m, "lavapipe", "160M", 160L << 20);
+    fs::remove_all(dir);
+}
+
+// A gyroid of f32 samples, sin x cos y + sin y cos z + sin z cos x with a
+// wavelength of 16 samples: a dense surface, whose mesh a point (ccl: some 15
+// bytes) is many times what the first slab is planned for (a sparse one's).
+void write_gyroid(const fs::path& path, std::size_t n) {
+    std::ofstream out(path, std::ios::binary);
+    const double w = 2 * 3.14159265358979 / 16.0;
+    std::vector<float> plane(n * n);
+    for (std::size_t k = 0; k < n; ++k) {
+        for (std::size_t j = 0; j < n; ++j)
+            for (std::size_t i = 0; i < n; ++i)
+                plane[i + n * j] = float(std::sin(w * double(i)) * std::cos(w * double(j)) + std::sin(w * double(j)) * std::cos(w * double(k)) +
+                                         std::sin(w * double(k)) * std::cos(w * double(i)));
+        out.write(reinterpret_cast<const char*>(plane.data()), std::streamsize(plane.size() * sizeof(float)));
+    }
+}
+
+TEST(StreamExtract, ADenseSurfaceIsCutIntoThinnerSlabsWithinTheLimitAndGivesTheInMemoryBytes) {
+    SKIP_UNDER_ASAN();
+    const fs::path dir = scratch_dir("stream-dense");
+    const fs::path raw = dir / "in.raw";
+    write_gyroid(raw, 128);  // 8 MiB of samples; ccl's mesh is 120 MB, mc's 29
+    for (const char* m : kMethods)
+        expect_streamed_equals_in_memory(dir, raw.string() + " --raw-dims 128,128,128 --raw-type f32 --iso 0.1 --device cpu -q --method " + m,
+                                         std::string("dense ") + m + " on cpu", "64M", 64L << 20);
+    for (const char* m : {"mc", "ccl"})
+        expect_streamed_equals_in_memory(dir, raw.string() + " --raw-dims 128,128,128 --raw-type f32 --iso 0.1 --device lavapipe -q --method " + m,
+                                         std::string("dense ") + m + " on lavapipe", "192M", 192L << 20);
+    fs::remove_all(dir);
+}
+
+// Where the limit leaves room for the samples but not for a slab's mesh
+// of one plane: the error says so, by how much, and no file is left.
+TEST(StreamExtract, ALimitTooSmallForOnePlanesMeshSaysByHowMuchAndLeavesNoFile) {
+    SKIP_UNDER_ASAN();
+    const fs::path dir = scratch_dir("stream-dense-small");
+    const fs::path raw = dir / "in.raw";
+    write_gyroid(raw, 160);
+    const Measured r = run_measured("extract " + raw.string() + " --raw-dims 160,160,160 --raw-type f32 --iso 0.1 --method ccl --device cpu "
+                                    "--memory-limit 26M -q -o " + (dir / "out.ply").string(), dir);
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(r.err.find("--memory-limit 26.0 MiB is too small for " + raw.string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("more than the limit"), std::string::npos) << r.err;
+    EXPECT_EQ(outputs_in(dir), std::vector<std::string>{}) << r.err;
     fs::remove_all(dir);
 }
 

@@ -376,9 +376,11 @@ public:
     // leaves it to the caller's model matrix). Validates the volume first. Samples go to the device in their own type; volumes larger
     // than one storage binding are extracted in slabs of z-planes.
     // With `planes`, also where each z-plane's share of the mesh starts;
-    // with `report`, where its time went (PassReport; what it held is replaced).
+    // with `report`, where its time went (PassReport; what it held is replaced);
+    // with `mesh_limit`, MeshOverLimit where the host's mesh would pass it
+    // (ExtractOptions::mesh_limit), before it grows past it.
     Mesh extract(const VolumeView& volume, float iso, Method method, PassReport* report = nullptr,
-                 std::vector<PlaneOffset>* planes = nullptr);
+                 std::vector<PlaneOffset>* planes = nullptr, std::uint64_t mesh_limit = 0);
 
     // Uploads `volume` (validated first) and builds its min/max structure.
     // Throws vkiso::Error when the device cannot hold it.

@@ -235,6 +235,19 @@ struct PlaneOffset {
     bool operator==(const PlaneOffset&) const = default;
 };
 
+// The bytes a mesh of these counts holds: a position and a normal a vertex
+// (24), three indices a triangle (12).
+constexpr std::uint64_t mesh_bytes(std::uint64_t vertices, std::uint64_t triangles) { return 24 * vertices + 12 * triangles; }
+
+// Thrown by an extraction whose mesh would pass ExtractOptions::mesh_limit,
+// once it has counted the mesh and before it makes it. `planes`: the counts
+// before each z-plane it measured, from plane 0 (a prefix of the nz + 1 that
+// ExtractInfo::plane_offsets holds), so a caller can choose fewer planes.
+struct MeshOverLimit : Error {
+    MeshOverLimit(const std::string& what, std::vector<PlaneOffset> counted) : Error(what), planes(std::move(counted)) {}
+    std::vector<PlaneOffset> planes;
+};
+
 // How to extract. `device`: "cpu" (the fast CPU path, all cores, byte for
 // byte the reference's mesh), "reference" (the one-thread oracle), "lavapipe",
 // "gpu", "gpu:K" (the K-th real GPU) or "auto" (a real GPU, else lavapipe,
@@ -247,6 +260,11 @@ struct ExtractOptions {
     std::string device = "cpu";
     bool drop_degenerate = false;  // collapse edges whose ends coincide (see drop_degenerate)
     bool plane_offsets = false;    // fill ExtractInfo::plane_offsets (not with drop_degenerate)
+    // The most bytes (mesh_bytes) the mesh may hold; past it, MeshOverLimit
+    // before the mesh is made, on "cpu" and Vulkan devices (the reference
+    // counts as it makes it, so it checks after). 0: no limit. Not with a
+    // resident volume. (Streamed extraction bounds each slab's mesh so.)
+    std::uint64_t mesh_limit = 0;
     // The object's side: the triangles and normals face out of it.
     Inside inside = Inside::below;
 };

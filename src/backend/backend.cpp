@@ -55,10 +55,17 @@ class ReferenceBackend final : public Backend {
 public:
     ReferenceBackend() { label_ = "reference"; }
 
-    Mesh extract(const VolumeView& volume, float iso, Method method, Report* report,
-                 std::vector<PlaneOffset>* planes) override {
+    Mesh extract(const VolumeView& volume, float iso, Method method, Report* report, std::vector<PlaneOffset>* planes,
+                 std::uint64_t mesh_limit) override {
         reference::PassSeconds s;
-        Mesh mesh = reference::extract(volume, iso, method, report ? &s : nullptr, planes);
+        std::vector<PlaneOffset> counted;
+        Mesh mesh = reference::extract(volume, iso, method, report ? &s : nullptr, planes || mesh_limit ? &counted : nullptr);
+        // The oracle counts as it makes the mesh: the limit is checked after.
+        if (mesh_limit && mesh_bytes(mesh.vertex_count(), mesh.triangle_count()) > mesh_limit)
+            throw MeshOverLimit("the mesh of " + std::to_string(mesh_bytes(mesh.vertex_count(), mesh.triangle_count())) +
+                                    " bytes passes its limit of " + std::to_string(mesh_limit),
+                                std::move(counted));
+        if (planes) *planes = std::move(counted);
         if (report) *report = {{{"vertices", s.vertices}, {"triangles", s.triangles}}, {}};
         return mesh;
     }
@@ -69,7 +76,7 @@ public:
     }
     Mesh extract(const Resident& volume, float iso, Method method, Report* report,
                  std::vector<PlaneOffset>* planes) override {
-        return extract(host_resident(volume).view(), iso, method, report, planes);
+        return extract(host_resident(volume).view(), iso, method, report, planes, 0);
     }
     std::vector<Mesh> extract_labels(const VolumeView& volume, std::span<const float>, std::span<const float> labels,
                                      bool shared_faces, Report* report) override {
@@ -92,10 +99,10 @@ class CpuBackend final : public Backend {
 public:
     explicit CpuBackend(unsigned threads) : threads_(threads) { label_ = "cpu"; }
 
-    Mesh extract(const VolumeView& volume, float iso, Method method, Report* report,
-                 std::vector<PlaneOffset>* planes) override {
+    Mesh extract(const VolumeView& volume, float iso, Method method, Report* report, std::vector<PlaneOffset>* planes,
+                 std::uint64_t mesh_limit) override {
         cpu::PassSeconds s;
-        Mesh mesh = cpu::extract(volume, iso, method, threads_, report ? &s : nullptr, planes);
+        Mesh mesh = cpu::extract(volume, iso, method, threads_, report ? &s : nullptr, planes, mesh_limit);
         if (report) *report = cpu_report(s);
         return mesh;
     }
@@ -108,7 +115,7 @@ public:
         if (!r) throw Error("extract: the resident volume was uploaded to another device");
         // The resident path counts no planes: those come from a cold
         // extraction of the same samples (the same mesh, byte for byte).
-        if (planes) return extract(r->view(), iso, method, report, planes);
+        if (planes) return extract(r->view(), iso, method, report, planes, 0);
         cpu::PassSeconds s;
         Mesh mesh = r->ranges.extract(iso, method, threads_, report ? &s : nullptr);
         if (report) *report = cpu_report(s);
@@ -179,9 +186,9 @@ public:
         if (!extracted_) trim_heap();
         extracted_ = true;
     }
-    Mesh extract(const VolumeView& volume, float iso, Method method, Report* report,
-                 std::vector<PlaneOffset>* planes) override {
-        return extractor_->extract(volume, iso, method, report, planes);
+    Mesh extract(const VolumeView& volume, float iso, Method method, Report* report, std::vector<PlaneOffset>* planes,
+                 std::uint64_t mesh_limit) override {
+        return extractor_->extract(volume, iso, method, report, planes, mesh_limit);
     }
     bool smooths() const override { return context_->info().float64; }
     Mesh extract_smoothed(const VolumeView& volume, float iso, Method method, const TaubinOptions& options,

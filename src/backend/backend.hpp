@@ -54,9 +54,10 @@ public:
 
     // The mesh of `volume` (validated) at `iso` with `method`; with
     // `planes`, each z-plane's share (nz + 1 entries); with `report`, its
-    // passes.
+    // passes; with `mesh_limit`, MeshOverLimit where the mesh would pass it
+    // (ExtractOptions::mesh_limit).
     virtual Mesh extract(const VolumeView& volume, float iso, Method method, Report* report,
-                         std::vector<PlaneOffset>* planes) = 0;
+                         std::vector<PlaneOffset>* planes, std::uint64_t mesh_limit = 0) = 0;
     // `volume` (validated) kept for many extractions. With `borrow`, the
     // caller promises its samples outlive the result unchanged, and the CPU
     // devices read them in place; otherwise they keep a copy, so the caller

@@ -148,6 +148,7 @@ public:
     }
 
     std::size_t capacity() const { return capacity_; }
+    std::size_t bytes() const { return capacity_ * plane_bytes_ * (two_ ? 2 : 1); }  // the samples' buffers
 
     // Planes [h0, h1) (at most capacity()), h0 among the planes held or
     // just past them (slabs overlap by their margins; the first starts at
@@ -230,20 +231,34 @@ public:
         if (pending_.valid()) pending_.wait();  // its error, if any, is not this one's to throw
     }
 
+    // `bytes`: what the task holds (its mesh) until it is done.
     template <class Task>
-    void write(Task&& task) {
+    void write(std::uint64_t bytes, Task&& task) {
         finish();
         if (!overlap_) return task();
         pending_ = std::async(std::launch::async, std::forward<Task>(task));
+        pending_bytes_ = bytes;
     }
     void finish() {
         if (pending_.valid()) pending_.get();
+        pending_bytes_ = 0;
     }
+    std::uint64_t pending_bytes() const { return pending_bytes_; }
 
 private:
     bool overlap_;
     std::future<void> pending_;
+    std::uint64_t pending_bytes_ = 0;
 };
+
+// Whether the grid's last sample (its high corner) is below the iso, from a
+// slab [g0, g1) that holds the grid's last plane (g1 = nz).
+bool mesh_view_corner_below(const Volume& grid, const unsigned char* planes, std::size_t g0, std::size_t g1, float iso) {
+    VolumeView view = grid.unchecked_view();
+    view.nz = g1 - g0;
+    view.data = planes;
+    return view.at(grid.nx - 1, grid.ny - 1, view.nz - 1) < iso;
+}
 
 // VolumeView::validate's check of the samples' range over the spacing, on the
 // range of every slab's samples: a 2x2x2 volume of the extremes has that
@@ -393,8 +408,14 @@ void run_extract_streamed(const StreamExtract& a) {
                     mebibytes(need - a.memory_limit) + " more than the limit");
     }
     // The sample planes held: allocated for the first slab's plan, and grown
-    // where the mesh measured so far leaves room for more planes.
-    Windows windows(*planes, plane_bytes, std::min(nz, slab_planes + 2 * kMargin), two_buffers);
+    // where the mesh measured so far leaves room for more planes; but never
+    // more than half the room, so that a surface denser than planned for
+    // (the first plan's is sparse) has the other half for its mesh, a slab
+    // cut in several where it needs (below).
+    const double room = double(a.memory_limit) - double(held_now) - double(fixed);
+    const std::size_t most_held =
+        std::max<std::size_t>(2 * kMargin + 1, std::size_t(0.5 * room / (double(plane_bytes) * (two_buffers ? 2.0 : 1.0))));
+    Windows windows(*planes, plane_bytes, std::min({nz, slab_planes + 2 * kMargin, most_held}), two_buffers);
 
     // --- the figures, the part files and the slab loop ----------------------
     const measure::Box box = measure::grid_box(grid.unchecked_view());
@@ -421,7 +442,7 @@ void run_extract_streamed(const StreamExtract& a) {
         // This slab's own planes, and the sample planes it holds.
         std::size_t own = std::max<std::size_t>(1, std::min(planes_within(mesh_per_point), nz - k0));
         if (own + 2 * kMargin > windows.capacity() && windows.capacity() < nz) {
-            const std::size_t grown = std::min(nz, planes_within(mesh_per_point) + 2 * kMargin);
+            const std::size_t grown = std::min({nz, planes_within(mesh_per_point) + 2 * kMargin, most_held});
             if (grown > windows.capacity()) windows.grow(grown);
         }
         const std::size_t capacity = windows.capacity();
@@ -436,90 +457,166 @@ void run_extract_streamed(const StreamExtract& a) {
         // and as many new ones as this one took.
         if (k1 < nz) windows.fill_next(k1 > kMargin ? k1 - kMargin : 0, own, nz);
         read_seconds += seconds_since(read_start);
-        most_planes = std::max(most_planes, h1 - h0);
 
-        VolumeView view = grid.unchecked_view();
-        view.nz = h1 - h0;
-        view.data = window;
-        view.first_plane = h0;
-        view.frame = glm::dmat4(1.0);  // on the grid; into the world after
         if (check_f32) {
-            const auto [l, h] = view.checked_range(input);
+            VolumeView held = grid.unchecked_view();
+            held.nz = h1 - h0;
+            held.data = window;
+            const auto [l, h] = held.checked_range(input);
             lo = std::min<double>(lo, l), hi = std::max<double>(hi, h);
         }
-        if (h1 == nz) hi_corner_below = view.at(nx - 1, ny - 1, view.nz - 1) < options.iso;
-        const auto extract_start = Clock::now();
-        ExtractInfo slab_info;
-        Mesh mesh = device.extract(view, options, &slab_info);
-        extract_seconds += seconds_since(extract_start);
-        if (slabs == 0) {
-            info = slab_info;
-            if (!info.fallback.empty())
-                std::fprintf(stderr, "vkiso: no usable Vulkan device (%s); falling back to cpu\n", info.fallback.c_str());
-            for (const std::string& note : info.notes) std::fprintf(stderr, "vkiso: note: %s\n", note.c_str());
-        }
-        for (const auto& [pass, s] : slab_info.passes) {
-            auto it = std::find_if(passes.begin(), passes.end(), [&](const auto& p) { return p.first == pass; });
-            if (it == passes.end()) passes.emplace_back(pass, s);
-            else it->second += s;
-        }
-        const PlaneOffset first = slab_info.plane_offsets.at(k0 - h0), last = slab_info.plane_offsets.at(k1 - h0);
-        // The grid's id of a slab vertex is its id here plus `shift`, mod 2^32:
-        // a vertex of the plane below k0 (the last slab's) comes out right too.
-        const auto shift = std::uint32_t(vertices - first.vertices);
-        if (vertices + (last.vertices - first.vertices) > (std::uint64_t(1) << 32))
-            throw Error("extract: " + input + ": the mesh has more than 2^32 vertices, past its 32-bit indices");
-        // The next slab's plan: the mesh a point of this slab's planes made,
-        // half again for a surface that grows.
-        const double measured = double(mesh.positions.size() * 24 + mesh.indices.size() * 4) / double((h1 - h0) * plane_points);
-        // Its figures and its records, on the writer's thread while the next
-        // slab is read and extracted.
-        writer.write([&, mesh = std::move(mesh), first, last, shift]() mutable {
-            const auto write_start = Clock::now();
-            figures.add(mesh.positions, mesh.indices.data() + 3 * first.triangles, last.triangles - first.triangles, shift);
-            transform_mesh(mesh, world);
-            if (a.inside == Inside::above) reverse_facing(mesh);
-            for (std::uint64_t t = first.triangles; t < last.triangles; ++t) {
-                if (!framed) break;
-                const glm::dvec3 p(mesh.positions[mesh.indices[3 * t]]), q(mesh.positions[mesh.indices[3 * t + 1]]),
-                    r(mesh.positions[mesh.indices[3 * t + 2]]);
-                world_area += 0.5 * glm::length(glm::cross(q - p, r - p));
-            }
-            if (vertex_part) {
-                // The records as write_ply lays them out (io::kPlyVertexBytes, kPlyFaceBytes).
-                const std::size_t per_block = records.size() / io::kPlyVertexBytes;
-                for (std::uint64_t v = first.vertices; v < last.vertices;) {
-                    const std::size_t n = std::size_t(std::min<std::uint64_t>(per_block, last.vertices - v));
-                    for (std::size_t i = 0; i < n; ++i) {
-                        std::memcpy(&records[24 * i], &mesh.positions[v + i], 12);
-                        std::memcpy(&records[24 * i + 12], &mesh.normals[v + i], 12);
-                    }
-                    vertex_part->append(records.data(), 24 * n);
-                    v += n;
-                }
-                const std::size_t faces_per_block = records.size() / io::kPlyFaceBytes;
-                for (std::uint64_t t = first.triangles; t < last.triangles;) {
-                    const std::size_t n = std::size_t(std::min<std::uint64_t>(faces_per_block, last.triangles - t));
-                    for (std::size_t i = 0; i < n; ++i) {
-                        records[13 * i] = 3;
-                        std::uint32_t ids[3];
-                        for (int c = 0; c < 3; ++c) ids[c] = mesh.indices[3 * (t + i) + std::size_t(c)] + shift;
-                        std::memcpy(&records[13 * i + 1], ids, 12);
-                    }
-                    face_part->append(records.data(), 13 * n);
-                    t += n;
+        // The slab's own planes in one extraction, or, where its mesh would
+        // pass the room the limit leaves it (a surface denser than the slabs
+        // before planned for: the first slab is planned for a sparse one),
+        // in several, from the same window: the device counts the mesh before
+        // it makes it, and the counts place the cut.
+        // The room for a slab's mesh beside the samples held, the slab's
+        // working memory and the mesh being written.
+        const auto mesh_room = [&](std::size_t g0, std::size_t g1) {
+            return double(a.memory_limit) - double(held_now) - double(fixed) - double(windows.bytes()) - double(writer.pending_bytes()) -
+                   double(g1 - g0) * (double(plane_points) * work_per_point + (vulkan ? 0.25 * double(plane_bytes) : 0.0));
+        };
+        // Once a slab is cut: the counts it measured, from plane counted_g0 on.
+        // A point's counts depend on its planes and those above, so a slab cut
+        // from them holds at most their difference.
+        std::vector<PlaneOffset> counted;
+        std::size_t counted_g0 = 0;
+        for (std::size_t s0 = k0, s1 = k1; s0 < k1; s0 = s1, s1 = k1) {
+            std::size_t g0 = 0, g1 = 0;
+            ExtractInfo slab_info;
+            Mesh mesh;
+            if (!counted.empty()) {
+                writer.finish();  // all the room for the cut slabs
+                g0 = s0 > kMargin ? s0 - kMargin : 0;
+                for (std::size_t t = s0 + 1; t <= k1; ++t) {
+                    const std::size_t e = std::min(nz, t + kMargin);
+                    if (e - counted_g0 >= counted.size()) break;
+                    const PlaneOffset& a0 = counted[g0 - counted_g0];
+                    const PlaneOffset& a1 = counted[e - counted_g0];
+                    if (t > s0 + 1 && double(mesh_bytes(a1.vertices - a0.vertices, a1.triangles - a0.triangles)) > mesh_room(g0, e)) break;
+                    s1 = t;
                 }
             }
-            write_seconds += seconds_since(write_start);
-        });
-        vertices += last.vertices - first.vertices;
-        triangles += last.triangles - first.triangles;
-        mesh_per_point = std::max(kFirstMeshBytesPerPoint / 4, 1.5 * measured);
-        ++slabs;
+            for (;;) {
+                g0 = s0 > kMargin ? s0 - kMargin : 0, g1 = std::min(nz, s1 + kMargin);
+                VolumeView view = grid.unchecked_view();
+                view.nz = g1 - g0;
+                view.data = window + (g0 - h0) * plane_bytes;
+                view.first_plane = g0;
+                view.frame = glm::dmat4(1.0);  // on the grid; into the world after
+                const double room = mesh_room(g0, g1);
+                options.mesh_limit = std::uint64_t(std::max(1.0, room));
+                const auto extract_start = Clock::now();
+                try {
+                    mesh = device.extract(view, options, &slab_info);
+                    extract_seconds += seconds_since(extract_start);
+                    break;
+                } catch (const MeshOverLimit& e) {
+                    extract_seconds += seconds_since(extract_start);
+                    if (writer.pending_bytes()) {  // the last slab's mesh, written: more room, the same cut
+                        writer.finish();
+                        continue;
+                    }
+                    // The most own planes whose slab's counted mesh fits; where
+                    // the counts stop short of any (a Vulkan device stops at
+                    // its first slab past the limit), half as many.
+                    std::size_t fit = s0;
+                    for (std::size_t t = s1 - 1; t > s0 && fit == s0; --t) {
+                        const std::size_t at = std::min(nz, t + kMargin) - g0;
+                        if (at < e.planes.size() && double(mesh_bytes(e.planes[at].vertices, e.planes[at].triangles)) <= room) fit = t;
+                    }
+                    const std::size_t one = std::min(nz, s0 + 1 + kMargin) - g0;
+                    if (fit == s0 && (s1 == s0 + 1 || (one < e.planes.size() &&
+                                                         double(mesh_bytes(e.planes[one].vertices, e.planes[one].triangles)) > room))) {
+                        const std::uint64_t need = one < e.planes.size() ? mesh_bytes(e.planes[one].vertices, e.planes[one].triangles) : 0;
+                        const std::size_t left = std::size_t(std::max(0.0, room));
+                        throw Error("extract: --memory-limit " + mebibytes(a.memory_limit) + " is too small for " + input +
+                                    ": the mesh of plane " + std::to_string(s0) + " with its slab's " + std::to_string(one) +
+                                    " planes holds " + (need ? mebibytes(std::size_t(need)) : "more than " + mebibytes(left)) +
+                                    ", where the limit leaves " + mebibytes(left) +
+                                    " beside the samples held and the working memory" +
+                                    (need ? ": " + mebibytes(std::size_t(need) - left) + " more than the limit" : std::string()));
+                    }
+                    s1 = fit > s0 ? fit : s0 + std::max<std::size_t>(1, (s1 - s0) / 2);
+                    if (e.planes.size() > std::min(nz, s1 + kMargin) - g0) counted = e.planes, counted_g0 = g0;
+                    // The next slabs planned by what was counted, half again.
+                    const PlaneOffset& known = e.planes.back();
+                    mesh_per_point = std::max(mesh_per_point, 1.5 * double(mesh_bytes(known.vertices, known.triangles)) /
+                                                                  double(std::max<std::size_t>(1, e.planes.size() - 1) * plane_points));
+                }
+            }
+            most_planes = std::max(most_planes, g1 - g0);
+            if (g1 == nz) hi_corner_below = mesh_view_corner_below(grid, window + (g0 - h0) * plane_bytes, g0, g1, options.iso);
+            if (slabs == 0) {
+                info = slab_info;
+                if (!info.fallback.empty())
+                    std::fprintf(stderr, "vkiso: no usable Vulkan device (%s); falling back to cpu\n", info.fallback.c_str());
+                for (const std::string& note : info.notes) std::fprintf(stderr, "vkiso: note: %s\n", note.c_str());
+            }
+            for (const auto& [pass, sec] : slab_info.passes) {
+                auto it = std::find_if(passes.begin(), passes.end(), [&](const auto& p) { return p.first == pass; });
+                if (it == passes.end()) passes.emplace_back(pass, sec);
+                else it->second += sec;
+            }
+            const PlaneOffset first = slab_info.plane_offsets.at(s0 - g0), last = slab_info.plane_offsets.at(s1 - g0);
+            // The grid's id of a slab vertex is its id here plus `shift`, mod 2^32:
+            // a vertex of the plane below s0 (the last slab's) comes out right too.
+            const auto shift = std::uint32_t(vertices - first.vertices);
+            if (vertices + (last.vertices - first.vertices) > (std::uint64_t(1) << 32))
+                throw Error("extract: " + input + ": the mesh has more than 2^32 vertices, past its 32-bit indices");
+            // The next slab's plan: the mesh a point of this slab's planes made,
+            // half again for a surface that grows.
+            const std::uint64_t made = mesh_bytes(mesh.vertex_count(), mesh.triangle_count());
+            const double measured = double(made) / double((g1 - g0) * plane_points);
+            // Its figures and its records, on the writer's thread while the next
+            // slab is read and extracted.
+            writer.write(made, [&, mesh = std::move(mesh), first, last, shift]() mutable {
+                const auto write_start = Clock::now();
+                figures.add(mesh.positions, mesh.indices.data() + 3 * first.triangles, last.triangles - first.triangles, shift);
+                transform_mesh(mesh, world);
+                if (a.inside == Inside::above) reverse_facing(mesh);
+                for (std::uint64_t t = first.triangles; t < last.triangles; ++t) {
+                    if (!framed) break;
+                    const glm::dvec3 p(mesh.positions[mesh.indices[3 * t]]), q(mesh.positions[mesh.indices[3 * t + 1]]),
+                        r(mesh.positions[mesh.indices[3 * t + 2]]);
+                    world_area += 0.5 * glm::length(glm::cross(q - p, r - p));
+                }
+                if (vertex_part) {
+                    // The records as write_ply lays them out (io::kPlyVertexBytes, kPlyFaceBytes).
+                    const std::size_t per_block = records.size() / io::kPlyVertexBytes;
+                    for (std::uint64_t v = first.vertices; v < last.vertices;) {
+                        const std::size_t n = std::size_t(std::min<std::uint64_t>(per_block, last.vertices - v));
+                        for (std::size_t i = 0; i < n; ++i) {
+                            std::memcpy(&records[24 * i], &mesh.positions[v + i], 12);
+                            std::memcpy(&records[24 * i + 12], &mesh.normals[v + i], 12);
+                        }
+                        vertex_part->append(records.data(), 24 * n);
+                        v += n;
+                    }
+                    const std::size_t faces_per_block = records.size() / io::kPlyFaceBytes;
+                    for (std::uint64_t t = first.triangles; t < last.triangles;) {
+                        const std::size_t n = std::size_t(std::min<std::uint64_t>(faces_per_block, last.triangles - t));
+                        for (std::size_t i = 0; i < n; ++i) {
+                            records[13 * i] = 3;
+                            std::uint32_t ids[3];
+                            for (int c = 0; c < 3; ++c) ids[c] = mesh.indices[3 * (t + i) + std::size_t(c)] + shift;
+                            std::memcpy(&records[13 * i + 1], ids, 12);
+                        }
+                        face_part->append(records.data(), 13 * n);
+                        t += n;
+                    }
+                }
+                write_seconds += seconds_since(write_start);
+            });
+            vertices += last.vertices - first.vertices;
+            triangles += last.triangles - first.triangles;
+            mesh_per_point = std::max(kFirstMeshBytesPerPoint / 4, 1.5 * measured);
+            ++slabs;
+            progress->stage("streaming: " + std::to_string(s1) + " of " + std::to_string(nz) + " planes read, " +
+                            std::to_string(triangles) + " triangles written");
+            progress->update(double(s1) / double(nz));
+        }
         k0 = k1;
-        progress->stage("streaming: " + std::to_string(k1) + " of " + std::to_string(nz) + " planes read, " +
-                        std::to_string(triangles) + " triangles written");
-        progress->update(double(k1) / double(nz));
     }
     writer.finish();
     windows.release();

@@ -48,9 +48,10 @@ struct PassSeconds {
     double generate = 0;  // PASS 2, with the mesh's allocation
 };
 // With `planes`, also where each z-plane's share of the mesh starts (nz + 1
-// entries).
+// entries); with `mesh_limit`, MeshOverLimit (with every plane's counts)
+// where the mesh counted would pass it, before it is made.
 Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds,
-             std::vector<PlaneOffset>* planes = nullptr);
+             std::vector<PlaneOffset>* planes = nullptr, std::uint64_t mesh_limit = 0);
 
 // A box of a larger grid, for extract_block: where it lies, and what its
 // extraction records besides the mesh.

@@ -206,7 +206,7 @@ public:
           rows_(workspace.rows),
           workers_(workspace.workers) {}
 
-    Mesh run(PassSeconds* seconds, std::vector<PlaneOffset>* planes) {
+    Mesh run(PassSeconds* seconds, std::vector<PlaneOffset>* planes, std::uint64_t mesh_limit = 0) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
         // PASS 0 makes VolumeView::validate's sample checks; where one fails,
@@ -222,12 +222,17 @@ public:
         const auto t1 = Clock::now();
         classify();
         const auto [vertices, triangles] = scan();
-        if (planes) {  // each plane's first row's first vertex and triangle
-            planes->resize(std::size_t(nz_) + 1);
-            for (std::size_t k = 0; k < std::size_t(nz_); ++k)
-                (*planes)[k] = {rows_[k * ny_].vertex_base, rows_[k * ny_].triangle_base};
-            planes->back() = {vertices, triangles};
-        }
+        const auto plane_counts = [&] {  // each plane's first row's first vertex and triangle
+            std::vector<PlaneOffset> counts(std::size_t(nz_) + 1);
+            for (std::size_t k = 0; k < std::size_t(nz_); ++k) counts[k] = {rows_[k * ny_].vertex_base, rows_[k * ny_].triangle_base};
+            counts.back() = {vertices, triangles};
+            return counts;
+        };
+        if (mesh_limit && mesh_bytes(vertices, triangles) > mesh_limit)
+            throw MeshOverLimit("the mesh of " + std::to_string(mesh_bytes(vertices, triangles)) + " bytes passes its limit of " +
+                                    std::to_string(mesh_limit),
+                                plane_counts());
+        if (planes) *planes = plane_counts();
         const auto t2 = Clock::now();
         Mesh mesh;
         // The mesh's arrays sized side by side, the largest (indices) first:
@@ -753,10 +758,10 @@ private:
 };
 
 Mesh run_engine(const VolumeView& volume, float iso, Method method, Pool& pool, PassSeconds* seconds, Workspace& workspace,
-               const WordRanges* ranges, std::vector<PlaneOffset>* planes, Block* block = nullptr) {
+               const WordRanges* ranges, std::vector<PlaneOffset>* planes, Block* block = nullptr, std::uint64_t mesh_limit = 0) {
     switch (method) {  // every method of methods.txt (tables.hpp's list)
 #define VKISO_RUN(m) \
-    case Method::m: return Engine<Method::m>(volume, iso, pool, workspace, ranges, block).run(seconds, planes);
+    case Method::m: return Engine<Method::m>(volume, iso, pool, workspace, ranges, block).run(seconds, planes, mesh_limit);
         VKISO_METHODS(VKISO_RUN)
 #undef VKISO_RUN
     }
@@ -784,13 +789,13 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
 }
 
 Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds,
-             std::vector<PlaneOffset>* planes) {
+             std::vector<PlaneOffset>* planes, std::uint64_t mesh_limit) {
     const auto start = std::chrono::steady_clock::now();
     check_before_pass0(volume, iso);
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
     Workspace workspace;
     Pool pool(thread_count(threads));  // one set of threads for every pass
-    return run_engine(volume, iso, method, pool, seconds, workspace, nullptr, planes);
+    return run_engine(volume, iso, method, pool, seconds, workspace, nullptr, planes, nullptr, mesh_limit);
 }
 
 Mesh extract_block(const VolumeView& volume, float iso, Method method, unsigned threads, Block& block) {

@@ -54,8 +54,8 @@ Extractor::Extractor(Context& context, const std::filesystem::path& pipeline_cac
 Extractor::~Extractor() = default;
 
 Mesh Extractor::extract(const VolumeView& volume, float iso, Method method, PassReport* report,
-                        std::vector<PlaneOffset>* planes) {
-    return engine_->extract(volume, iso, method, report, planes);
+                        std::vector<PlaneOffset>* planes, std::uint64_t mesh_limit) {
+    return engine_->extract(volume, iso, method, report, planes, mesh_limit);
 }
 ResidentVolume Extractor::upload(const VolumeView& volume) { return engine_->upload(volume); }
 Mesh Extractor::extract(const ResidentVolume& volume, float iso, Method method, PassReport* report,

@@ -410,10 +410,11 @@ void Engine::record_ranges(VkCommandBuffer cmd, const PointPass& pc, SampleRead 
 }
 
 Mesh Engine::extract(const VolumeView& volume, float iso, Method method, PassReport* report,
-                     std::vector<PlaneOffset>* planes) {
+                     std::vector<PlaneOffset>* planes, std::uint64_t mesh_limit) {
     volume.validate();
     const Source source{device_type(volume.type), static_cast<const unsigned char*>(volume.data), nullptr};
-    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, volume.first_plane}, iso, method, report, planes);
+    return run(source, {volume.nx, volume.ny, volume.nz, volume.spacing, volume.origin, volume.first_plane}, iso, method, report, planes,
+               nullptr, mesh_limit);
 }
 
 Mesh Engine::extract(const ResidentVolume& volume, float iso, Method method, PassReport* report,
@@ -598,6 +599,7 @@ struct Engine::Extraction {
     // the slabs so far measured.
     std::vector<std::array<std::uint64_t, 2>> cum;
     Mesh mesh{};
+    std::uint64_t mesh_limit = 0;  // ExtractOptions::mesh_limit: the host's mesh never grows past it
 };
 
 // One attempt at a slab: its planes, where its samples are read and how.
@@ -705,7 +707,7 @@ SlabPlanes Engine::plan_slab(Extraction& x, std::uint64_t k0) {
 }
 
 Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method method, PassReport* report,
-                 std::vector<PlaneOffset>* planes, const LabelCut* label) {
+                 std::vector<PlaneOffset>* planes, const LabelCut* label, std::uint64_t mesh_limit) {
     validate_iso(iso_value);
     PassReport r;
     for (const char* name : kReportedPasses) r.passes.emplace_back(name, 0.0);
@@ -716,6 +718,7 @@ Mesh Engine::run(const Source& source, const Grid& grid, float iso_value, Method
         ~Detach() { timer.attach(nullptr); }
     } detach{timer_};
     Extraction x = begin_extraction(source, grid, flush_denormal(iso_value), method, label);  // iso as the reference's Lattice reads it
+    x.mesh_limit = mesh_limit;
 
     for (std::uint64_t k0 = 0; k0 < x.nz;) {
         const SlabPlanes sp = plan_slab(x, k0);
@@ -911,8 +914,15 @@ void Engine::read_plane_counts(Extraction& x, Slab& slab) {
     const std::uint64_t v_end = x.cum[sp.k1][0], t_end = x.cum[sp.k1][1];
     if (v_end > UINT32_MAX || 3 * t_end > UINT32_MAX)
         throw Error("the mesh has more than 2^32 vertices or indices; 32-bit indices cannot hold it");
+    if (x.mesh_limit && mesh_bytes(v_end, t_end) > x.mesh_limit) {
+        std::vector<PlaneOffset> counted(sp.k1 + 1);  // the planes measured so far: through this slab's own
+        for (std::uint64_t k = 0; k <= sp.k1; ++k) counted[k] = {x.cum[k][0], x.cum[k][1]};
+        throw MeshOverLimit("the mesh of " + std::to_string(mesh_bytes(v_end, t_end)) + " bytes by plane " + std::to_string(sp.k1) +
+                                " passes its limit of " + std::to_string(x.mesh_limit),
+                            std::move(counted));
+    }
     // The host's copy of the mesh so far must fit in memory.
-    require_memory(std::size_t(v_end * 24 + t_end * 12), "volume", "its mesh");
+    require_memory(std::size_t(mesh_bytes(v_end, t_end)), "volume", "its mesh");
 }
 
 // GENERATE's parts: whole own planes of about mesh_part_bytes of mesh, each
@@ -966,7 +976,9 @@ void Engine::ready_outputs(Extraction& x, const Slab& slab, std::span<const Mesh
     const auto grow = [&](auto& v, std::uint64_t n) {
         if (v.capacity() < n) {
             std::remove_reference_t<decltype(v)> room;
-            room.reserve(k1 == nz ? n : n + n / k1 * (nz - k1) + n / 16);
+            std::uint64_t want = k1 == nz ? n : n + n / k1 * (nz - k1) + n / 16;
+            if (x.mesh_limit) want = std::max<std::uint64_t>(n, std::min<std::uint64_t>(want, x.mesh_limit / sizeof v[0]));
+            room.reserve(want);
             advise_huge_pages(room.data(), room.capacity() * sizeof v[0]);
             room.assign(v.begin(), v.end());  // (into the advised room)
             v.swap(room);

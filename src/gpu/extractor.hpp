@@ -65,7 +65,7 @@ public:
     Engine(const Engine&) = delete;
     Engine& operator=(const Engine&) = delete;
     Mesh extract(const VolumeView& volume, float iso, Method method, PassReport* report = nullptr,
-                 std::vector<PlaneOffset>* planes = nullptr);
+                 std::vector<PlaneOffset>* planes = nullptr, std::uint64_t mesh_limit = 0);
     ResidentVolume upload(const VolumeView& volume);
     Mesh extract(const ResidentVolume& volume, float iso, Method method, PassReport* report = nullptr,
                  std::vector<PlaneOffset>* planes = nullptr);
@@ -161,7 +161,7 @@ private:
     };
     // With `label`, of a label map's label at iso 0.5 of its indicator, method mc.
     Mesh run(const Source& source, const Grid& grid, float iso, Method method, PassReport* report,
-             std::vector<PlaneOffset>* planes, const LabelCut* label = nullptr);
+             std::vector<PlaneOffset>* planes, const LabelCut* label = nullptr, std::uint64_t mesh_limit = 0);
     Extraction begin_extraction(const Source& source, const Grid& grid, float iso, Method method, const LabelCut* label);
     SlabPlanes plan_slab(Extraction& x, std::uint64_t k0);
     SlabOutcome extract_slab(Extraction& x, const SlabPlanes& sp);
