@@ -213,30 +213,43 @@ def markdown(result):
 
 
 def plot(result, path):
+    """Throughput against the side for each field, peak memory against the
+    side, and time against triangles: a colour a method (lavapipe's mc its
+    own), solid for one thread and dashed for all, hollow where streamed."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+    fig, axes = plt.subplots(1, 4, figsize=(19, 4.8))
     rows = [r for r in result["rows"] if r["status"] == "ok"]
-    for field, style in (("sparse", "-"), ("dense", "--")):
-        for key in sorted({(r["device"], r["method"], r["threads"]) for r in rows if r["field"] == field}):
-            rs = sorted((r for r in rows if (r["field"], r["device"], r["method"], r["threads"]) == (field, *key)),
-                        key=lambda r: r["side"])
-            label = f"{field} {key[0]} {key[1]} ({key[2]} thr)"
-            sides = [r["side"] for r in rs]
-            axes[0].plot(sides, [r["mcells_per_s"] for r in rs], style, marker="o", label=label)
-            axes[1].plot(sides, [r["peak_rss_bytes"] / 2**20 for r in rs], style, marker="o", label=label)
-            axes[2].plot([r["triangles"] for r in rs], [r["seconds"] for r in rs], style, marker="o", label=label)
-    axes[0].set(xscale="log", xlabel="grid side", ylabel="Mcells/s", title="throughput")
-    axes[1].set(xscale="log", yscale="log", xlabel="grid side", ylabel="peak RSS (MiB)", title="memory")
-    axes[2].set(xscale="log", yscale="log", xlabel="triangles", ylabel="seconds", title="time against triangles")
+    colours = {m: plt.get_cmap("tab10")(i) for i, m in enumerate(METHODS + ["lavapipe mc"])}
+    for key in sorted({(r["field"], r["device"], r["method"], r["threads"]) for r in rows}):
+        field, device, method, threads = key
+        rs = sorted((r for r in rows if (r["field"], r["device"], r["method"], r["threads"]) == key), key=lambda r: r["side"])
+        name = method if device == "cpu" else f"{device} {method}"
+        style = dict(color=colours.get(name, "black"), linestyle="-" if threads == 1 else "--", marker="o" if field == "sparse" else "s",
+                     markersize=4)
+        label = f"{name}, {threads} thr"
+        sides = [r["side"] for r in rs]
+        ax = axes[0] if field == "sparse" else axes[1]
+        ax.plot(sides, [r["mcells_per_s"] for r in rs], label=label, **style)
+        axes[2].plot(sides, [r["peak_rss_bytes"] / 2**20 for r in rs], **style)
+        axes[3].plot([r["triangles"] for r in rs], [r["seconds"] for r in rs], **style)
+        for r in rs:
+            if r.get("streamed"):
+                for a, y in ((ax, r["mcells_per_s"]), (axes[2], r["peak_rss_bytes"] / 2**20)):
+                    a.plot([r["side"]], [y], marker="o", markersize=10, markerfacecolor="none", color=style["color"])
+    axes[0].set(xscale="log", yscale="log", xlabel="grid side", ylabel="Mcells/s", title="sparse field (sphere): throughput")
+    axes[1].set(xscale="log", yscale="log", xlabel="grid side", ylabel="Mcells/s", title="dense field (gyroid): throughput")
+    axes[2].set(xscale="log", yscale="log", xlabel="grid side", ylabel="peak RSS (MiB)",
+                title="memory (circles, squares: sparse, dense)")
+    axes[3].set(xscale="log", yscale="log", xlabel="triangles", ylabel="seconds", title="time against triangles")
     for a in axes:
         a.grid(True, which="both", alpha=0.3)
-    axes[0].legend(fontsize=6, ncol=2)
-    fig.suptitle("vkiso scaling: " + result["command"], fontsize=8)
+    axes[0].legend(fontsize=7, ncol=2)
+    fig.suptitle("vkiso scaling (hollow: streamed, --memory-limit): " + result["command"], fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
 
 
 def main(argv):

@@ -140,6 +140,8 @@ Mesh Device::extract(const ResidentVolume& volume, const ExtractOptions& options
     if (volume.state_->owner != state_->backend.get()) throw Error("extract: the resident volume was uploaded to another device");
     const backend::Resident& resident = *volume.state_->resident;
     check_options(options);
+    if (options.mesh_limit)
+        throw Error("extract: ExtractOptions::mesh_limit is not taken with a resident volume; extract its VolumeView to bound the mesh");
     return timed_extraction(*state_, resident.view(), options, info,
                             [&](backend::Report* report, std::vector<PlaneOffset>* planes) {
                                 return state_->backend->extract(resident, options.iso, options.method, report, planes);

@@ -66,6 +66,10 @@ TEST(Backend, AMeshPastItsLimitThrowsWithThePlanesCountedAndAtItsLimitIsExtracte
                 EXPECT_NE(std::string(e.what()).find("passes its limit of " + std::to_string(bytes - 1)), std::string::npos) << e.what();
             }
         }
+        const ResidentVolume resident = device.upload(v);
+        ExtractOptions o{Method::mc, 0.0f, name};
+        o.mesh_limit = 1;
+        EXPECT_THROW(device.extract(resident, o), Error) << name << ": a resident volume's extraction took a mesh limit";
     }
 }
 

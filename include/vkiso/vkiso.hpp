@@ -262,8 +262,8 @@ struct ExtractOptions {
     bool plane_offsets = false;    // fill ExtractInfo::plane_offsets (not with drop_degenerate)
     // The most bytes (mesh_bytes) the mesh may hold; past it, MeshOverLimit
     // before the mesh is made, on "cpu" and Vulkan devices (the reference
-    // counts as it makes it, so it checks after). 0: no limit. Not with a
-    // resident volume. (Streamed extraction bounds each slab's mesh so.)
+    // counts as it makes it, so it checks after). 0: no limit. A resident
+    // volume's extraction refuses one. (Streamed extraction bounds each slab's mesh so.)
     std::uint64_t mesh_limit = 0;
     // The object's side: the triangles and normals face out of it.
     Inside inside = Inside::below;
