@@ -296,6 +296,7 @@ def main(argv):
                 raw = os.path.join(tmp, f"{field}_{n}.raw")
                 log(f"scaling: making {field} {n}^3")
                 makers[field](n).tofile(raw)
+                os.sync()  # its writeback done before the first case: at 1024^3 it slowed mc's one thread 1.9x
                 result["rows"] += bench_cases(opts, vkiso, field, n, raw, log, last_peaks)
                 os.unlink(raw)
         if opts.streamed_gib > 0:
