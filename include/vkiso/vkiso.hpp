@@ -260,13 +260,14 @@ struct ExtractOptions {
     std::string device = "cpu";
     bool drop_degenerate = false;  // collapse edges whose ends coincide (see drop_degenerate)
     bool plane_offsets = false;    // fill ExtractInfo::plane_offsets (not with drop_degenerate)
-    // The most bytes (mesh_bytes) the mesh may hold; past it, MeshOverLimit
-    // before the mesh is made, on "cpu" and Vulkan devices (the reference
-    // counts as it makes it, so it checks after). 0: no limit. A resident
-    // volume's extraction refuses one. (Streamed extraction bounds each slab's mesh so.)
-    std::uint64_t mesh_limit = 0;
     // The object's side: the triangles and normals face out of it.
     Inside inside = Inside::below;
+    // (Last, so that the fields above keep their places.) The most bytes
+    // (mesh_bytes) the mesh may hold; past it, MeshOverLimit before the mesh
+    // is made, on "cpu" and Vulkan devices (the reference counts as it makes
+    // it, so it checks after). 0: no limit. A resident volume's extraction
+    // refuses one. Streamed extraction bounds each slab's mesh so.
+    std::uint64_t mesh_limit = 0;
 };
 
 // What an extraction did besides its mesh.
