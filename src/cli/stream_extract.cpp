@@ -253,7 +253,7 @@ private:
 
 // Whether the grid's last sample (its high corner) is below the iso, from a
 // slab [g0, g1) that holds the grid's last plane (g1 = nz).
-bool mesh_view_corner_below(const Volume& grid, const unsigned char* planes, std::size_t g0, std::size_t g1, float iso) {
+bool high_corner_below(const Volume& grid, const unsigned char* planes, std::size_t g0, std::size_t g1, float iso) {
     VolumeView view = grid.unchecked_view();
     view.nz = g1 - g0;
     view.data = planes;
@@ -481,24 +481,36 @@ void run_extract_streamed(const StreamExtract& a) {
         // from them holds at most their difference.
         std::vector<PlaneOffset> counted;
         std::size_t counted_g0 = 0;
+        const auto slab_start = [&](std::size_t s0) { return s0 > kMargin ? s0 - kMargin : 0; };
+        const auto counted_bytes = [&](std::size_t g0, std::size_t g1) {
+            const PlaneOffset &a0 = counted[g0 - counted_g0], &a1 = counted[g1 - counted_g0];
+            return mesh_bytes(a1.vertices - a0.vertices, a1.triangles - a0.triangles);
+        };
+        // The furthest own end in (s0, last] whose slab's counted mesh fits its
+        // room: s0 where not even s0 + 1's does; none where the counts stop
+        // short of s0 + 1's slab (a Vulkan device stops at its first slab past
+        // the limit).
+        const auto furthest_fit = [&](std::size_t s0, std::size_t last) -> std::optional<std::size_t> {
+            const std::size_t g0 = slab_start(s0);
+            std::size_t fit = s0;
+            for (std::size_t t = s0 + 1; t <= last; ++t) {
+                const std::size_t g1 = std::min(nz, t + kMargin);
+                if (g1 - counted_g0 >= counted.size()) return t == s0 + 1 ? std::nullopt : std::optional(fit);
+                if (double(counted_bytes(g0, g1)) > mesh_room(g0, g1)) break;
+                fit = t;
+            }
+            return fit;
+        };
         for (std::size_t s0 = k0, s1 = k1; s0 < k1; s0 = s1, s1 = k1) {
             std::size_t g0 = 0, g1 = 0;
             ExtractInfo slab_info;
             Mesh mesh;
             if (!counted.empty()) {
                 writer.finish();  // all the room for the cut slabs
-                g0 = s0 > kMargin ? s0 - kMargin : 0;
-                for (std::size_t t = s0 + 1; t <= k1; ++t) {
-                    const std::size_t e = std::min(nz, t + kMargin);
-                    if (e - counted_g0 >= counted.size()) break;
-                    const PlaneOffset& a0 = counted[g0 - counted_g0];
-                    const PlaneOffset& a1 = counted[e - counted_g0];
-                    if (t > s0 + 1 && double(mesh_bytes(a1.vertices - a0.vertices, a1.triangles - a0.triangles)) > mesh_room(g0, e)) break;
-                    s1 = t;
-                }
+                if (const auto fit = furthest_fit(s0, k1)) s1 = std::max(s0 + 1, *fit);
             }
             for (;;) {
-                g0 = s0 > kMargin ? s0 - kMargin : 0, g1 = std::min(nz, s1 + kMargin);
+                g0 = slab_start(s0), g1 = std::min(nz, s1 + kMargin);
                 VolumeView view = grid.unchecked_view();
                 view.nz = g1 - g0;
                 view.data = window + (g0 - h0) * plane_bytes;
@@ -517,36 +529,34 @@ void run_extract_streamed(const StreamExtract& a) {
                         writer.finish();
                         continue;
                     }
-                    // The most own planes whose slab's counted mesh fits; where
-                    // the counts stop short of any (a Vulkan device stops at
-                    // its first slab past the limit), half as many.
-                    std::size_t fit = s0;
-                    for (std::size_t t = s1 - 1; t > s0 && fit == s0; --t) {
-                        const std::size_t at = std::min(nz, t + kMargin) - g0;
-                        if (at < e.planes.size() && double(mesh_bytes(e.planes[at].vertices, e.planes[at].triangles)) <= room) fit = t;
-                    }
-                    const std::size_t one = std::min(nz, s0 + 1 + kMargin) - g0;
-                    if (fit == s0 && (s1 == s0 + 1 || (one < e.planes.size() &&
-                                                         double(mesh_bytes(e.planes[one].vertices, e.planes[one].triangles)) > room))) {
-                        const std::uint64_t need = one < e.planes.size() ? mesh_bytes(e.planes[one].vertices, e.planes[one].triangles) : 0;
-                        const std::size_t left = std::size_t(std::max(0.0, room));
-                        throw Error("extract: --memory-limit " + mebibytes(a.memory_limit) + " is too small for " + input +
-                                    ": the mesh of plane " + std::to_string(s0) + " with its slab's " + std::to_string(one) +
-                                    " planes holds " + (need ? mebibytes(std::size_t(need)) : "more than " + mebibytes(left)) +
-                                    ", where the limit leaves " + mebibytes(left) +
-                                    " beside the samples held and the working memory" +
-                                    (need ? ": " + mebibytes(std::size_t(need) - left) + " more than the limit" : std::string()));
-                    }
-                    s1 = fit > s0 ? fit : s0 + std::max<std::size_t>(1, (s1 - s0) / 2);
-                    if (e.planes.size() > std::min(nz, s1 + kMargin) - g0) counted = e.planes, counted_g0 = g0;
+                    counted = e.planes, counted_g0 = g0;
                     // The next slabs planned by what was counted, half again.
                     const PlaneOffset& known = e.planes.back();
                     mesh_per_point = std::max(mesh_per_point, 1.5 * double(mesh_bytes(known.vertices, known.triangles)) /
                                                                   double(std::max<std::size_t>(1, e.planes.size() - 1) * plane_points));
+                    // As many own planes as the counts allow; where they stop
+                    // short, half as many.
+                    const std::optional<std::size_t> fit = furthest_fit(s0, s1 - 1);
+                    if (fit && *fit > s0) {
+                        s1 = *fit;
+                        continue;
+                    }
+                    if (!fit && s1 > s0 + 1) {
+                        s1 = s0 + std::max<std::size_t>(1, (s1 - s0) / 2);
+                        continue;
+                    }
+                    const std::size_t one = std::min(nz, s0 + 1 + kMargin);
+                    const std::uint64_t need = one - g0 < counted.size() ? counted_bytes(g0, one) : 0;
+                    const std::size_t left = std::size_t(std::max(0.0, mesh_room(g0, one)));
+                    throw Error("extract: --memory-limit " + mebibytes(a.memory_limit) + " is too small for " + input +
+                                ": the mesh of plane " + std::to_string(s0) + " with its slab's " + std::to_string(one - g0) +
+                                " planes holds " + (need ? mebibytes(std::size_t(need)) : "more than " + mebibytes(left)) +
+                                ", where the limit leaves " + mebibytes(left) + " beside the samples held and the working memory" +
+                                (need > left ? ": " + mebibytes(std::size_t(need) - left) + " more than the limit" : std::string()));
                 }
             }
             most_planes = std::max(most_planes, g1 - g0);
-            if (g1 == nz) hi_corner_below = mesh_view_corner_below(grid, window + (g0 - h0) * plane_bytes, g0, g1, options.iso);
+            if (g1 == nz) hi_corner_below = high_corner_below(grid, window + (g0 - h0) * plane_bytes, g0, g1, options.iso);
             if (slabs == 0) {
                 info = slab_info;
                 if (!info.fallback.empty())
