@@ -368,6 +368,64 @@ TEST(CpuResident, RefusesWhatVolumeValidateRefuses) {
     EXPECT_THROW(resident.extract(INFINITY, Method::mc), Error);
 }
 
+// A cpu Device keeps one Extractor's working arrays from extraction to
+// extraction: grids that grow, shrink and change shape, type and method,
+// and a refused volume between them, must leave nothing behind.
+TEST(CpuExtractor, ReusedAcrossGridsMethodsAndIsoValuesGivesEachFreshExtractionsBytes) {
+    const objects::Object sphere = objects::parse_object("sphere");
+    std::vector<Volume> volumes = {objects::sample_object(sphere, {40, 33, 29}),
+                                   objects::sample_object(objects::parse_object("cube"), {40, 33, 29}),  // the same shape
+                                   test::random_field(70, 23, 19, 5), test::random_field(70, 23, 19, 6),  // and cut everywhere
+                                   test::random_field(70, 23, 19, 7)};
+    // Then a surface in the last two planes only, where lines that the
+    // random field left would be read before any fresh one replaced them.
+    volumes.push_back(volumes.back());
+    for (std::size_t k = 0; k < volumes.back().nz; ++k)
+        for (std::size_t p = 0; p < volumes.back().nx * volumes.back().ny; ++p)
+            volumes.back().samples[p + k * volumes.back().nx * volumes.back().ny] = float(k) - 17.5f;
+    for (const auto& n : std::vector<std::array<std::size_t, 3>>{{9, 70, 12}, {65, 31, 44}, {5, 5, 5}})
+        volumes.push_back(objects::sample_object(n[1] == 31 ? objects::parse_object("torus") : sphere, n));
+    Volume bytes = Volume::of_type(SampleType::u8, 70, 30, 26);  // a ball of bytes, rows of two words
+    for (std::size_t k = 0; k < bytes.nz; ++k)
+        for (std::size_t j = 0; j < bytes.ny; ++j)
+            for (std::size_t i = 0; i < bytes.nx; ++i)
+                static_cast<std::uint8_t*>(bytes.data())[bytes.index(i, j, k)] =
+                    std::uint8_t(std::clamp(255.0 - 12.0 * std::hypot(double(i) - 35.0, double(j) - 14.0, double(k) - 13.0), 0.0, 255.0));
+    volumes.push_back(bytes);
+    Volume refused = volumes[0];
+    refused.samples[100] = std::nanf("");
+    for (unsigned threads : {1u, 2u}) {
+        cpu::Extractor extractor(threads);
+        for (int pass = 0; pass < 2; ++pass)
+            for (std::size_t at = 0; at < volumes.size(); ++at)
+                for (Method m : kAllMethods) {
+                    const Volume& v = volumes[at];
+                    const float iso = v.type == SampleType::u8 ? 100.5f : 0.0f;
+                    const std::string what = "volume " + std::to_string(at) + " " + std::string(method_name(m)) + ", " +
+                                             std::to_string(threads) + " threads";
+                    const Mesh kept = extractor.extract(v, iso, m);
+                    EXPECT_TRUE(test::same_bytes(kept, cpu::extract(v, iso, m, threads))) << what;
+                    EXPECT_GT(extractor.kept_bytes(), 0u) << what;
+                    if (pass == 0 && at == 6 && m == Method::mt6) {
+                        EXPECT_THROW(extractor.extract(refused, 0.0f, m), Error) << what;
+                    }
+                }
+    }
+}
+
+TEST(CpuExtractor, LetsGoOfWorkingArraysLargerThanItKeeps) {
+    const Volume small = objects::sample_object(objects::parse_object("sphere"), {16, 16, 16});
+    const Volume large = objects::sample_object(objects::parse_object("sphere"), {96, 96, 96});
+    cpu::Extractor extractor(2, std::size_t(512) << 10);
+    extractor.extract(small, 0.0f, Method::mc);
+    const std::size_t kept = extractor.kept_bytes();
+    EXPECT_GT(kept, 0u);
+    EXPECT_LE(kept, std::size_t(512) << 10);
+    EXPECT_TRUE(test::same_bytes(extractor.extract(large, 0.0f, Method::mt6), cpu::extract(large, 0.0f, Method::mt6)));
+    EXPECT_EQ(extractor.kept_bytes(), 0u);
+    EXPECT_TRUE(test::same_bytes(extractor.extract(small, 0.0f, Method::mc), cpu::extract(small, 0.0f, Method::mc)));
+}
+
 TEST(Cpu, DeviceNamesRouteToTheReferenceAndTheFastPath) {
     const Volume v = objects::sample_object(objects::parse_object("csph"), {25, 27, 29});
     for (Method m : kAllMethods) {

@@ -356,7 +356,9 @@ struct GridFaces;
 
 // A device made ready before the volume exists: for a GPU, its Vulkan
 // context and the pipelines of each method and sample type prepared; for
-// "cpu" and "reference", nothing to make. Preparing first, then reading the
+// "cpu", its threads, which it keeps with its working arrays from one
+// extraction to the next (those of a grid too large for them to be worth
+// keeping are let go); for "reference", nothing. Preparing first, then reading the
 // volume, keeps the samples out of the memory that compiling shaders takes
 // (on lavapipe all of it on the host), and several volumes can share one
 // set-up. One extraction at a time.

@@ -97,12 +97,12 @@ Report cpu_report(const cpu::PassSeconds& s) {
 
 class CpuBackend final : public Backend {
 public:
-    explicit CpuBackend(unsigned threads) : threads_(threads) { label_ = "cpu"; }
+    explicit CpuBackend(unsigned threads) : threads_(threads), extractor_(threads) { label_ = "cpu"; }
 
     Mesh extract(const VolumeView& volume, float iso, Method method, Report* report, std::vector<PlaneOffset>* planes,
                  std::uint64_t mesh_limit) override {
         cpu::PassSeconds s;
-        Mesh mesh = cpu::extract(volume, iso, method, threads_, report ? &s : nullptr, planes, mesh_limit);
+        Mesh mesh = extractor_.extract(volume, iso, method, report ? &s : nullptr, planes, mesh_limit);
         if (report) *report = cpu_report(s);
         return mesh;
     }
@@ -136,6 +136,7 @@ public:
 
 private:
     unsigned threads_;
+    cpu::Extractor extractor_;  // its threads and working arrays, for every cold extraction here
 };
 
 // `part`'s passes and counts added to `sum`'s, by name.

@@ -63,10 +63,12 @@ constexpr std::size_t kRecordBytes = std::size_t(256) << 10;
 // point words (its samples are used in place on a CPU device, and its slab
 // budget, Engine::kSlabWorkingBytes, is a quarter of the slab's bytes or
 // 16 MiB) with its mesh parts of about 4 MiB: on lavapipe, 28 (mc) to 43 MiB
-// (ccl) beyond the samples held, measured on a 200x180x160 slab.
+// (ccl) beyond the samples held, measured on a 200x180x160 slab. With 48
+// MiB planned, a dense gyroid's ccl under 192 MiB peaked 4 MiB past it in
+// one run of four: lavapipe's own memory varies from run to run.
 constexpr double kCpuBytesPerPoint = 1.0;
 constexpr double kVulkanBytesPerPoint = 1.0;
-constexpr std::size_t kVulkanFixed = std::size_t(48) << 20;
+constexpr std::size_t kVulkanFixed = std::size_t(52) << 20;
 // The mesh the first slab is planned for, a point of its planes (about a
 // 64th of the points owning a vertex and two triangles); later slabs are
 // planned by what the slabs before measured.

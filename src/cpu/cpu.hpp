@@ -29,6 +29,7 @@
 
 #include <glm/ext/vector_int3.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -52,6 +53,33 @@ struct PassSeconds {
 // where the mesh counted would pass it, before it is made.
 Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds,
              std::vector<PlaneOffset>* planes = nullptr, std::uint64_t mesh_limit = 0);
+
+// The fast CPU path as a context for cold extractions, one at a time: its
+// threads and its working arrays (bits, row counts, row rings) stay from one
+// extraction to the next, so a device that extracts again spawns no thread
+// and faults in no fresh page but the mesh's. Working arrays of more than
+// `keep_bytes` (default kKeptBytes) are let go after their extraction: a
+// long-lived device should not hold a large grid's bits between extractions. Extractions on one
+// object take turns (a mutex). Each result equals
+// extract(volume, iso, method, threads, ...) byte for byte.
+class Extractor {
+public:
+    static constexpr std::size_t kKeptBytes = std::size_t(256) << 20;
+
+    explicit Extractor(unsigned threads = 0, std::size_t keep_bytes = kKeptBytes);
+    ~Extractor();
+    Extractor(Extractor&&) noexcept;
+    Extractor& operator=(Extractor&&) noexcept;
+
+    Mesh extract(const VolumeView& volume, float iso, Method method, PassSeconds* seconds = nullptr,
+                 std::vector<PlaneOffset>* planes = nullptr, std::uint64_t mesh_limit = 0);
+    // The bytes of working arrays held now (0 before the first extraction).
+    std::size_t kept_bytes() const;
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
 
 // A box of a larger grid, for extract_block: where it lies, and what its
 // extraction records besides the mesh.

@@ -178,6 +178,19 @@ struct Workspace {
         std::size_t first;
     };
     HugeVector<KeptAt> kept_at;
+
+    // What its arrays hold (their capacities), for Extractor's trim.
+    std::size_t bytes() const {
+        std::size_t n = 0;
+        const auto add = [&n](const auto& v) { n += v.capacity() * sizeof(v[0]); };
+        for (const BitRows* b : {&bits.sample, &bits.centre, &bits.xface, &bits.yface, &bits.zface}) add(b->bits), add(b->flags);
+        add(bits.near);
+        add(rows);
+        for (const Worker& w : workers) add(w.dense), add(w.slice_row), add(w.entries), add(w.samples), add(w.centres);
+        for (const Kept& k : kept) add(k.entries);
+        add(kept_at);
+        return n;
+    }
 };
 
 template <Method M>
@@ -704,7 +717,7 @@ private:
                 const std::uint32_t want = row32 + std::uint32_t(ref.owner.y) + std::uint32_t(ny_) * std::uint32_t(ref.owner.z);
                 if (d.row != want || !(d.cut >> ref.slot & 1u))
                     throw Error("cpu: a triangle names a vertex that was not emitted (internal error)");
-                return d.first + std::uint32_t(popcount32(d.cut & ((1u << ref.slot) - 1u)));
+                return d.first + slots_below(d.cut, ref.slot);
             };
             if constexpr (S::kCube) {
                 if (!has_cell(i, j, k)) continue;
@@ -714,10 +727,16 @@ private:
                             *out++ = vertex(tables::unpack_ref(mc33::table_vertex_ref(cell, x)));
                         continue;
                     }
-                constexpr const tables::CubeCases& cube = S::kCubeCases;
-                const int c = cube_case(p.inside);
-                for (int q = 0; q < 3 * cube.triangle_count[std::size_t(c)]; ++q)
-                    *out++ = vertex(cube.cube_edges[std::size_t(cube.triangle_edges[std::size_t(c)][std::size_t(q)])]);
+                // Each edge the case's triangles name is looked up once,
+                // then its corners are copied: a cell's triangles share edges.
+                const CubeCell& cell = kCubeCells[std::size_t(cube_case(p.inside))];
+                std::uint32_t at[12];
+                for (std::uint32_t edges = cell.edges; edges; edges &= edges - 1) {
+                    const int e = std::countr_zero(edges);
+                    at[e] = vertex(S::kCubeCases.cube_edges[std::size_t(e)]);
+                }
+                for (int q = 0; q < cell.corners; ++q) out[q] = at[cell.edge[std::size_t(q)]];
+                out += cell.corners;
             } else {
                 for_each_tet(i, j, k, [&](auto t) __attribute__((always_inline)) {
                     const int c = tet_case<t>(p.inside);
@@ -729,6 +748,42 @@ private:
         }
         if (block_) record_triangles(pending, std::size_t(out - first_out) / 3);
     }
+
+    // The vertices of slots below `slot` in `cut`: a vertex's offset from
+    // its point's first. A table where slots fit a byte (every method
+    // but CCL): popcount is a library call without -mpopcnt.
+    static constexpr std::array<std::uint8_t, 256> kByteCounts = [] {
+        std::array<std::uint8_t, 256> n{};
+        for (int v = 1; v < 256; ++v) n[std::size_t(v)] = std::uint8_t(n[std::size_t(v >> 1)] + (v & 1));
+        return n;
+    }();
+    static std::uint32_t slots_below(std::uint32_t cut, int slot) {
+        const std::uint32_t below = cut & ((1u << slot) - 1u);
+        if constexpr (S::kSlots <= 8) return kByteCounts[below];
+        else return std::uint32_t(popcount32(below));
+    }
+
+    // A cube case's triangles as the table gives them (corners: 3 per
+    // triangle, each an edge), with the edges they name (bit e: edge e).
+    struct CubeCell {
+        std::uint16_t edges = 0;
+        std::uint8_t corners = 0;
+        std::array<std::uint8_t, 15> edge{};
+    };
+    static constexpr std::array<CubeCell, 256> cube_cells() {
+        std::array<CubeCell, 256> cells{};
+        if constexpr (S::kCube)
+            for (std::size_t c = 0; c < 256; ++c) {
+                cells[c].corners = std::uint8_t(3 * S::kCubeCases.triangle_count[c]);
+                for (int q = 0; q < cells[c].corners; ++q) {
+                    const int e = S::kCubeCases.triangle_edges[c][std::size_t(q)];
+                    cells[c].edge[std::size_t(q)] = std::uint8_t(e);
+                    cells[c].edges = std::uint16_t(cells[c].edges | 1u << e);
+                }
+            }
+        return cells;
+    }
+    static constexpr std::array<CubeCell, 256> kCubeCells = cube_cells();
 
     // A point whose triangles run from triangle `from` to where the next
     // point's start (extract_block's owners).
@@ -790,13 +845,43 @@ Mesh extract(const VolumeView& volume, float iso, Method method, unsigned thread
 
 Mesh extract(const VolumeView& volume, float iso, Method method, unsigned threads, PassSeconds* seconds,
              std::vector<PlaneOffset>* planes, std::uint64_t mesh_limit) {
+    return Extractor(threads).extract(volume, iso, method, seconds, planes, mesh_limit);
+}
+
+struct Extractor::State {
+    Pool pool;  // one set of threads for every pass
+    Workspace workspace;
+    std::mutex busy;  // extractions take turns with the workspace
+    std::size_t keep_bytes;
+    State(unsigned threads, std::size_t keep) : pool(thread_count(threads)), keep_bytes(keep) {}
+};
+
+Extractor::Extractor(unsigned threads, std::size_t keep_bytes) : state_(std::make_unique<State>(threads, keep_bytes)) {}
+Extractor::~Extractor() = default;
+Extractor::Extractor(Extractor&&) noexcept = default;
+Extractor& Extractor::operator=(Extractor&&) noexcept = default;
+
+Mesh Extractor::extract(const VolumeView& volume, float iso, Method method, PassSeconds* seconds,
+                        std::vector<PlaneOffset>* planes, std::uint64_t mesh_limit) {
     const auto start = std::chrono::steady_clock::now();
     check_before_pass0(volume, iso);
     if (seconds) *seconds = {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0, 0};
-    Workspace workspace;
-    Pool pool(thread_count(threads));  // one set of threads for every pass
-    return run_engine(volume, iso, method, pool, seconds, workspace, nullptr, planes, nullptr, mesh_limit);
+    const std::lock_guard<std::mutex> lock(state_->busy);
+    // Let go of the arrays after a large grid's extraction, or after one
+    // that threw (whatever it left half-written is rebuilt anyway).
+    struct Trim {
+        State& state;
+        bool done = false;
+        ~Trim() {
+            if (!done || state.workspace.bytes() > state.keep_bytes) state.workspace = Workspace{};
+        }
+    } trim{*state_};
+    Mesh mesh = run_engine(volume, iso, method, state_->pool, seconds, state_->workspace, nullptr, planes, nullptr, mesh_limit);
+    trim.done = true;
+    return mesh;
 }
+
+std::size_t Extractor::kept_bytes() const { return state_->workspace.bytes(); }
 
 Mesh extract_block(const VolumeView& volume, float iso, Method method, unsigned threads, Block& block) {
     check_before_pass0(volume, iso);
