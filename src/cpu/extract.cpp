@@ -47,6 +47,8 @@ inline int popcount32(std::uint32_t x) {
     return int(((x + (x >> 4)) & 0x0f0f0f0fu) * 0x01010101u >> 24);
 }
 
+inline int popcount64(std::uint64_t x) { return popcount32(std::uint32_t(x)) + popcount32(std::uint32_t(x >> 32)); }
+
 // Where each near point's bits are kept for one row (j, k): its row of bits
 // (null where no such point exists in this row) and which x exist.
 template <Method M>
@@ -235,6 +237,7 @@ public:
         const auto t1 = Clock::now();
         classify();
         const auto [vertices, triangles] = scan();
+        vertex_total_ = vertices, triangle_total_ = triangles;
         const auto plane_counts = [&] {  // each plane's first row's first vertex and triangle
             std::vector<PlaneOffset> counts(std::size_t(nz_) + 1);
             for (std::size_t k = 0; k < std::size_t(nz_); ++k) counts[k] = {rows_[k * ny_].vertex_base, rows_[k * ny_].triangle_base};
@@ -336,7 +339,9 @@ private:
         parallel_for(n, chunk_, pool_, [&](std::size_t begin, std::size_t end, unsigned worker) {
             Entry* scratch = workers_[worker].entries.data();
             for (std::size_t r = begin; r < end; ++r) {
-                const RowCounts c = classify_row(int(r % std::size_t(ny_)), int(r / std::size_t(ny_)), scratch);
+                const int j = int(r % std::size_t(ny_)), k = int(r / std::size_t(ny_));
+                // mc33's cells may cut where their corners' bits alone do not say.
+                const RowCounts c = M == Method::mc33 ? classify_row(j, k, scratch) : count_row(j, k);
                 rows_[r] = {c.entries, c.vertices, c.triangles};
             }
         });
@@ -429,6 +434,99 @@ private:
         }
         return {std::uint32_t(out - first), vertices, triangles};
     }
+
+    // classify_row's counts without its entries, 64 points at a time (PASS
+    // 1 keeps only the counts): a slot is cut where its ends exist and lie
+    // on opposite sides, in word operations; a tetrahedron has one triangle
+    // where an odd number of its corners is inside and two where two are
+    // (kTetTriangleCount), so its counts are word operations too; a cube's
+    // case is read per mixed cell. Not for mc33 (its cells' values decide).
+    RowCounts count_row(int j, int k) const {
+        if (uniform_rows(j, k)) return {};
+        const RowView<M> view(bits_, j, k);
+        if (view.flags != (kAnyIn | kAnyOut)) return {};
+        const int W = bits_.words;
+        // The points of odd i + j + k (mt5's parity and the even-only slots;
+        // a word's first x is a multiple of 64, so even).
+        const std::uint64_t odd = (j + k + parity_) & 1 ? kEvenBits : ~kEvenBits;
+        const bool cell_row = j < ny_ - 1 && k < nz_ - 1;
+        // The tetrahedra each kind of point of the row owns (OwnedTets reads
+        // i only as 0, nx - 1, below nx - 1, and its parity).
+        std::uint64_t owned_first = 0, owned_last = 0, owned_odd = 0, owned_even = 0;
+        if constexpr (!S::kCube) {
+            const auto owned = [&](int i) {
+                std::uint64_t set = 0;
+                for_each_tet(i, j, k, [&](auto t) { set |= std::uint64_t(1) << t; });
+                return set;
+            };
+            owned_first = owned(0), owned_last = owned(nx_ - 1);
+            owned_odd = owned((j + k + parity_) & 1 ? 2 : 1), owned_even = owned((j + k + parity_) & 1 ? 1 : 2);
+        }
+        RowCounts counts;
+        for (int w = 1; w + 1 < W; ++w) {
+            std::uint64_t in_w[S::kNearCount], exists_w[S::kNearCount];
+            std::uint64_t any = 0, all = ~std::uint64_t(0);
+            for (int n = 0; n < S::kNearCount; ++n) {
+                if (!view.bits[n]) {
+                    in_w[n] = exists_w[n] = 0;
+                    continue;
+                }
+                const int sx = S::kNear.point[n].sx;
+                exists_w[n] = shifted(view.valid[n], w, sx);
+                in_w[n] = shifted(view.bits[n], w, sx) & exists_w[n];
+                any |= in_w[n];
+                all &= in_w[n] | ~exists_w[n];
+            }
+            const std::uint64_t mixed = any & ~all & bits_.sample_valid[std::size_t(w)];
+            if (!mixed) continue;
+            std::uint64_t with_entry = 0;
+            for_constants<0, S::kSlots>([&](auto slot) {
+                std::uint64_t cut = (in_w[S::kSlotA[slot]] ^ in_w[S::kSlotB[slot]]) & exists_w[S::kSlotA[slot]] &
+                                    exists_w[S::kSlotB[slot]] & mixed;
+                if constexpr (S::kEvenOnly >> slot & 1u) cut &= ~odd;
+                counts.vertices += std::uint32_t(popcount64(cut));
+                with_entry |= cut;
+            });
+            if constexpr (S::kCube) {
+                const std::uint64_t cells = cell_row ? mixed & bits_.cell_valid[std::size_t(w)] : 0;
+                for (std::uint64_t left = cells; left; left &= left - 1) {
+                    const int b = std::countr_zero(left);
+                    int index = 0;
+                    for_constants<0, 8>([&](auto c) { index |= int(in_w[S::kCornerPoint[c]] >> b & 1u) << c; });
+                    const int tris = S::kCubeCases.triangle_count[std::size_t(index)];
+                    counts.triangles += std::uint32_t(tris);
+                    if (tris) with_entry |= std::uint64_t(1) << b;
+                }
+            } else {
+                const std::uint64_t valid = bits_.sample_valid[std::size_t(w)];
+                const std::uint64_t first = w == 1 ? 1u : 0u;
+                const std::uint64_t last = Bits::pos(nx_ - 1) >> 6 == w ? std::uint64_t(1) << (Bits::pos(nx_ - 1) & 63) : 0u;
+                const std::uint64_t inner = valid & ~first & ~last & mixed;
+                for_constants<0, S::kTets>([&](auto t) {
+                    const auto has = [&](std::uint64_t set) { return set >> t & 1u ? ~std::uint64_t(0) : 0u; };
+                    const std::uint64_t own = (first & mixed & has(owned_first)) | (last & mixed & has(owned_last)) |
+                                              (inner & odd & has(owned_odd)) | (inner & ~odd & has(owned_even));
+                    const std::uint64_t v0 = in_w[S::kTetPoint[t][0]], v1 = in_w[S::kTetPoint[t][1]];
+                    const std::uint64_t v2 = in_w[S::kTetPoint[t][2]], v3 = in_w[S::kTetPoint[t][3]];
+                    const std::uint64_t one = (v0 ^ v1 ^ v2 ^ v3) & own;
+                    const std::uint64_t two = ~(v0 ^ v1 ^ v2 ^ v3) & (v0 | v1 | v2 | v3) & ~(v0 & v1 & v2 & v3) & own;
+                    counts.triangles += std::uint32_t(popcount64(one) + 2 * popcount64(two));
+                    with_entry |= one | two;
+                });
+            }
+            counts.entries += std::uint32_t(popcount64(with_entry));
+        }
+        return counts;
+    }
+    static constexpr std::uint64_t kEvenBits = 0x5555555555555555u;
+    // count_row's rule for a tetrahedron's triangles, checked against the table.
+    static_assert([] {
+        for (int c = 0; c < 16; ++c) {
+            const int inside = (c & 1) + (c >> 1 & 1) + (c >> 2 & 1) + (c >> 3 & 1);
+            if (tables::kTetTriangleCount[std::size_t(c)] != (inside & 1 ? 1 : inside == 2 ? 2 : 0)) return false;
+        }
+        return true;
+    }());
 
     // kSlotEnds[end][byte][v]: the slots whose end `end` (0: a, 1: b) is one
     // of the near points set in v, byte `byte` of a near-point mask; so a
@@ -675,8 +773,15 @@ private:
                 if (w.slice_row[at] == q) continue;  // laid out for an earlier row
                 w.slice_row[at] = q;
                 // Else PASS 1's classification again, where it found entries (it kept only their count).
-                if (n && !ranges_ && classify_row(y, z, row_entries).entries != n)
-                    throw Error("cpu: PASS 2 classified a row unlike PASS 1 (internal error)");
+                if (n && !ranges_) {
+                    // PASS 1 counted the row with count_row: the counts must agree, or
+                    // the row would write past its share of the mesh.
+                    const RowCounts c = classify_row(y, z, row_entries);
+                    const RowInfo next = q + 1 < rows() ? rows_[q + 1] : RowInfo{0, std::uint32_t(vertex_total_), triangle_total_};
+                    if (c.entries != n || c.vertices != next.vertex_base - rows_[q].vertex_base ||
+                        c.triangles != next.triangle_base - rows_[q].triangle_base)
+                        throw Error("cpu: PASS 2 classified a row unlike PASS 1 (internal error)");
+                }
                 const std::uint32_t base = rows_[q].vertex_base;
                 for (const Entry *e = row_entries, *e_end = e + n; e != e_end; ++e) d[e->i] = Dense{base + e->vertex, e->cut, q};
             }
@@ -727,22 +832,31 @@ private:
                             *out++ = vertex(tables::unpack_ref(mc33::table_vertex_ref(cell, x)));
                         continue;
                     }
-                // Each edge the case's triangles name is looked up once,
-                // then its corners are copied: a cell's triangles share edges.
+                // Each edge the case's triangles name is looked up once (its
+                // row and slot constants), then its corners are copied: a
+                // cell's triangles share edges.
                 const CubeCell& cell = kCubeCells[std::size_t(cube_case(p.inside))];
                 std::uint32_t at[12];
-                for (std::uint32_t edges = cell.edges; edges; edges &= edges - 1) {
-                    const int e = std::countr_zero(edges);
-                    at[e] = vertex(S::kCubeCases.cube_edges[std::size_t(e)]);
-                }
+                for_constants<0, 12>([&](auto e) __attribute__((always_inline)) {
+                    if (cell.edges >> e & 1u) at[e] = vertex(S::kCubeCases.cube_edges[std::size_t(e)]);
+                });
                 for (int q = 0; q < cell.corners; ++q) out[q] = at[cell.edge[std::size_t(q)]];
                 out += cell.corners;
             } else {
+                // As for a cube: each edge the case names looked up once, its
+                // place in the tetrahedron a constant, so its row and slot are.
                 for_each_tet(i, j, k, [&](auto t) __attribute__((always_inline)) {
                     const int c = tet_case<t>(p.inside);
+                    const int corners = 3 * tables::kTetTriangleCount[std::size_t(c)];
+                    if (!corners) return;
                     constexpr const tables::Tet& tet = Rules<M>::tets[std::size_t(t)];
-                    for (int x = 0; x < 3 * tables::kTetTriangleCount[std::size_t(c)]; ++x)
-                        *out++ = vertex(tet.edge[std::size_t(tables::kTetTriangleEdges[std::size_t(c)][std::size_t(x)])]);
+                    const std::uint32_t used = kTetEdges[std::size_t(c)];
+                    std::uint32_t at[6];
+                    for_constants<0, 6>([&](auto e) __attribute__((always_inline)) {
+                        if (used >> e & 1u) at[e] = vertex(tet.edge[std::size_t(e)]);
+                    });
+                    for (int x = 0; x < corners; ++x) out[x] = at[tables::kTetTriangleEdges[std::size_t(c)][std::size_t(x)]];
+                    out += corners;
                 });
             }
         }
@@ -784,6 +898,14 @@ private:
         return cells;
     }
     static constexpr std::array<CubeCell, 256> kCubeCells = cube_cells();
+    // A tetrahedron case's edges that its triangles name (bit e: edge e).
+    static constexpr std::array<std::uint8_t, 16> kTetEdges = [] {
+        std::array<std::uint8_t, 16> edges{};
+        for (std::size_t c = 0; c < 16; ++c)
+            for (int x = 0; x < 3 * tables::kTetTriangleCount[c]; ++x)
+                edges[c] = std::uint8_t(edges[c] | 1u << tables::kTetTriangleEdges[c][std::size_t(x)]);
+        return edges;
+    }();
 
     // A point whose triangles run from triangle `from` to where the next
     // point's start (extract_block's owners).
@@ -808,6 +930,7 @@ private:
     Bits& bits_;
     std::size_t chunk_ = 1;
     int slab_ = 1;  // PASS 2's rows in y per slab
+    std::size_t vertex_total_ = 0, triangle_total_ = 0;  // the scan's
     HugeVector<RowInfo>& rows_;
     std::vector<Worker>& workers_;  // PASS 1's and PASS 2's per-worker state
 };
