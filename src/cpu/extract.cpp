@@ -340,6 +340,12 @@ private:
             Entry* scratch = workers_[worker].entries.data();
             for (std::size_t r = begin; r < end; ++r) {
                 const int j = int(r % std::size_t(ny_)), k = int(r / std::size_t(ny_));
+                // Most rows of a sparse surface, here, not past a call: a
+                // returned RowCounts of zeros stalled on its store to the stack.
+                if (uniform_rows(j, k)) {
+                    rows_[r] = {0, 0, 0};
+                    continue;
+                }
                 // mc33's cells may cut where their corners' bits alone do not say.
                 const RowCounts c = M == Method::mc33 ? classify_row(j, k, scratch) : count_row(j, k);
                 rows_[r] = {c.entries, c.vertices, c.triangles};
