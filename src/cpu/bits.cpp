@@ -143,7 +143,7 @@ std::pair<float, float> near_band(float iso) {
 bool sample_row(const float* s, int nx, int words, float iso, float t, std::pair<float, float> band, std::uint64_t* in,
                 std::uint64_t* near, std::uint8_t& flags, float& lo, float& hi) {
     bool nan = false;
-    std::uint64_t any_in = 0, any_out = 0;
+    std::uint64_t any_in = 0, any_out = 0, any_near = 0;
     float row_lo = INFINITY, row_hi = -INFINITY;
     in[0] = in[words - 1] = 0;
     if (near) near[0] = near[words - 1] = 0;
@@ -159,6 +159,7 @@ bool sample_row(const float* s, int nx, int words, float iso, float t, std::pair
                 sample_word<true>(s + x0, count, iso, t, nr, l, h, nan);
             }
             near[w] = nr;
+            any_near |= nr;
         }
         in[w] = word;
         any_in |= word;
@@ -166,7 +167,7 @@ bool sample_row(const float* s, int nx, int words, float iso, float t, std::pair
         row_lo = word_lo < row_lo ? word_lo : row_lo;
         row_hi = word_hi > row_hi ? word_hi : row_hi;
     }
-    flags = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
+    flags = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0) | (any_near ? kAnyNear : 0));
     lo = row_lo < lo ? row_lo : lo;
     hi = row_hi > hi ? row_hi : hi;
     return !nan && row_lo >= -kMaxSample && row_hi <= kMaxSample;
@@ -318,6 +319,20 @@ public:
                                   std::size_t(j + 1 + ny * (k + 1))};
         // Cell centres: decided by their corners where none is near the iso.
         std::uint64_t* bits = &out_.centre.bits[c * W_];
+        // All of a row at once where its corners' rows lie on one side, none
+        // near (most rows of a sparse surface): its x-end faces too.
+        std::uint8_t corners = 0;
+        for (std::size_t q : r) corners |= out_.sample.flags[q] & (kSides | kAnyNear);
+        if (corners == kAnyIn || corners == kAnyOut) {
+            std::uint64_t* faces = &out_.xface.bits[c * W_];
+            for (std::size_t w = 0; w < W_; ++w) {
+                bits[w] = corners == kAnyIn ? out_.cell_valid[w] : 0;
+                faces[w] = corners == kAnyIn ? out_.xface_valid[w] : 0;
+            }
+            out_.centre.flags[c] = row_flags(bits, out_.cell_valid.data(), out_.words);
+            out_.xface.flags[c] = row_flags(faces, out_.xface_valid.data(), out_.words);
+            return;
+        }
         bits[0] = bits[W_ - 1] = 0;
         for (std::size_t w = 1; w + 1 < W_; ++w) {
             const std::uint64_t valid = out_.cell_valid[w];
@@ -622,7 +637,7 @@ void sample_row_resident(const WordRanges& ranges, bool centres, float iso, std:
     const float t = inside_threshold(iso);
     const float row_lo = ranges.row_lo_hi[2 * r], row_hi = ranges.row_lo_hi[2 * r + 1];
     if (row_lo >= t || row_hi < t) {
-        out.sample.flags[r] = std::uint8_t((row_lo >= t ? kAnyIn : kAnyOut) | kUnwritten);
+        out.sample.flags[r] = std::uint8_t((row_lo >= t ? kAnyIn : kAnyOut) | kUnwritten | (centres ? kAnyNear : 0));
         return;
     }
     const int j = int(r % std::size_t(ny)), k = int(r / std::size_t(ny));
@@ -649,7 +664,7 @@ void sample_row_resident(const WordRanges& ranges, bool centres, float iso, std:
         any_in |= word;
         any_out |= ~word & valid;
     }
-    out.sample.flags[r] = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0));
+    out.sample.flags[r] = std::uint8_t((any_in ? kAnyIn : 0) | (any_out ? kAnyOut : 0) | (centres ? kAnyNear : 0));
 }
 
 // The centre bits of a resident extraction: the cell rows of the bit tiles

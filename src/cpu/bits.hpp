@@ -17,7 +17,9 @@ namespace vkiso::cpu {
 // (kAnyOut); a row with only one of them is uniform. kUnwritten: a uniform
 // sample row whose words were not written (a resident extraction decides
 // such rows from their range alone); its bits are a shared row's.
-inline constexpr std::uint8_t kAnyIn = 1, kAnyOut = 2, kSides = kAnyIn | kAnyOut, kUnwritten = 4;
+// kAnyNear: a sample row with a near bit (CCL's; a resident extraction's
+// rows count as near throughout: its centres are decided by ranges).
+inline constexpr std::uint8_t kAnyIn = 1, kAnyOut = 2, kSides = kAnyIn | kAnyOut, kUnwritten = 4, kAnyNear = 8;
 
 struct BitRows {
     HugeVector<std::uint64_t> bits;

@@ -62,43 +62,43 @@ struct RowView {
         const std::size_t W = std::size_t(b.words);
         for (int n = 0; n < S::kNearCount; ++n) {
             const Near& p = S::kNear.point[n];
-            const int y = j + p.sy, z = k + p.sz;
-            const BitRows* rows = nullptr;
             std::size_t row = 0;
-            const std::uint64_t* v = b.cell_valid.data();
-            const bool cell_y = y >= 0 && y < b.ny - 1, cell_z = z >= 0 && z < b.nz - 1;
-            switch (p.kind) {
-                case Kind::sample:
-                    v = b.sample_valid.data();
-                    if (y >= 0 && y < b.ny && z >= 0 && z < b.nz) {
-                        // Through sample_row: a resident extraction leaves uniform rows unwritten.
-                        const std::size_t q = std::size_t(y + b.ny * z);
-                        bits[n] = b.sample_row(q);
-                        valid[n] = v;
-                        flags |= b.sample.flags[q] & kSides;
-                    } else {
-                        bits[n] = nullptr;
-                        valid[n] = v;
-                    }
-                    continue;
-                case Kind::centre:
-                    if (cell_y && cell_z) rows = &b.centre, row = std::size_t(y + (b.ny - 1) * z);
-                    break;
-                case Kind::xface:
-                    if (cell_y && cell_z) rows = &b.xface, row = std::size_t(y + (b.ny - 1) * z);
-                    v = b.xface_valid.data();
-                    break;
-                case Kind::yface:
-                    if ((y == 0 || y == b.ny - 1) && cell_z) rows = &b.yface, row = std::size_t((y == 0 ? 0 : 1) * (b.nz - 1) + z);
-                    break;
-                case Kind::zface:
-                    if ((z == 0 || z == b.nz - 1) && cell_y) rows = &b.zface, row = std::size_t((z == 0 ? 0 : 1) * (b.ny - 1) + y);
-                    break;
+            const BitRows* rows = rows_of(b, p.kind, j + p.sy, k + p.sz, row);
+            valid[n] = p.kind == Kind::sample ? b.sample_valid.data() : p.kind == Kind::xface ? b.xface_valid.data() : b.cell_valid.data();
+            if (!rows) {
+                bits[n] = nullptr;
+                continue;
             }
-            bits[n] = rows ? &rows->bits[row * W] : nullptr;
-            valid[n] = v;
-            if (rows) flags |= rows->flags[row] & kSides;
+            // A sample row through sample_row: a resident extraction leaves uniform rows unwritten.
+            bits[n] = p.kind == Kind::sample ? b.sample_row(row) : &rows->bits[row * W];
+            flags |= rows->flags[row] & kSides;
         }
+    }
+
+    // The rows of `kind` that hold near row (y, z)'s bits, with its index
+    // in them in `row`; null where the grid has no such row.
+    static const BitRows* rows_of(const Bits& b, Kind kind, int y, int z, std::size_t& row) {
+        const bool cell_y = y >= 0 && y < b.ny - 1, cell_z = z >= 0 && z < b.nz - 1;
+        switch (kind) {
+            case Kind::sample:
+                if (y < 0 || y >= b.ny || z < 0 || z >= b.nz) return nullptr;
+                row = std::size_t(y + b.ny * z);
+                return &b.sample;
+            case Kind::centre:
+            case Kind::xface:
+                if (!cell_y || !cell_z) return nullptr;
+                row = std::size_t(y + (b.ny - 1) * z);
+                return kind == Kind::centre ? &b.centre : &b.xface;
+            case Kind::yface:
+                if ((y != 0 && y != b.ny - 1) || !cell_z) return nullptr;
+                row = std::size_t((y == 0 ? 0 : 1) * (b.nz - 1) + z);
+                return &b.yface;
+            case Kind::zface:
+                if ((z != 0 && z != b.nz - 1) || !cell_y) return nullptr;
+                row = std::size_t((z == 0 ? 0 : 1) * (b.ny - 1) + y);
+                return &b.zface;
+        }
+        return nullptr;
     }
 };
 
@@ -353,31 +353,34 @@ private:
         });
     }
 
-    // The distinct sample rows (sy, sz) a row's near points lie in.
-    static constexpr auto near_sample_rows() {
-        std::array<std::array<int, 2>, 9> rows{};
+    // The distinct rows (kind, sy, sz) that a row's near points lie in.
+    struct NearRow {
+        Kind kind;
+        int sy, sz;
+    };
+    static constexpr auto near_rows() {
+        std::array<NearRow, 32> rows{};
         int n = 0;
         for (int p = 0; p < S::kNearCount; ++p) {
-            if (S::kNear.point[p].kind != Kind::sample) continue;
+            const Near& q = S::kNear.point[p];
             bool seen = false;
-            for (int q = 0; q < n; ++q) seen = seen || (rows[q][0] == S::kNear.point[p].sy && rows[q][1] == S::kNear.point[p].sz);
-            if (!seen) rows[n++] = {S::kNear.point[p].sy, S::kNear.point[p].sz};
+            for (int r = 0; r < n; ++r) seen = seen || (rows[r].kind == q.kind && rows[r].sy == q.sy && rows[r].sz == q.sz);
+            if (!seen) rows[n++] = {q.kind, q.sy, q.sz};
         }
         return std::pair{rows, n};
     }
-    static constexpr auto kSampleRows = near_sample_rows();
+    static constexpr auto kNearRows = near_rows();
 
-    // Whether the samples near row (j, k) all lie on one side, read from
-    // their rows' flags alone: most rows of a sparse surface, skipped before
-    // any per-point look. (Without CCL's centres, which this leaves to
-    // RowView: they may differ from their corners.)
+    // Whether the points near row (j, k) all lie on one side, read from
+    // their rows' flags alone (RowView's flags, without its pointers):
+    // most rows of a sparse surface, skipped before any per-point look.
     bool uniform_rows(int j, int k) const {
-        if constexpr (kCentres) return false;
         std::uint8_t flags = 0;
-        for (int q = 0; q < kSampleRows.second; ++q) {
-            const int y = j + kSampleRows.first[std::size_t(q)][0], z = k + kSampleRows.first[std::size_t(q)][1];
-            if (y >= 0 && y < ny_ && z >= 0 && z < nz_) flags |= bits_.sample.flags[std::size_t(y) + std::size_t(ny_) * std::size_t(z)];
-        }
+        for_constants<0, kNearRows.second>([&](auto q) {
+            constexpr NearRow near = kNearRows.first[q];
+            std::size_t row = 0;
+            if (const BitRows* rows = RowView<M>::rows_of(bits_, near.kind, j + near.sy, k + near.sz, row)) flags |= rows->flags[row];
+        });
         return (flags & kSides) != kSides;
     }
 
