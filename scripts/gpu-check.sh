@@ -2,8 +2,10 @@
 # On a machine with a real GPU (no network needed; CMake, Ninja, a compiler,
 # glslang and the Vulkan headers and loader installed, or a build carried
 # in): builds vkiso, checks that the GPU's meshes have the reference's
-# topology, and times the extraction beside the CPU path, in well under ten
-# minutes. Prints one line per check and a summary; exits non-zero if a
+# topology, and times the extraction beside the CPU path, a streamed
+# extraction under --memory-limit beside the whole one (the same bytes, the
+# peak within the limit) and a new iso-value on a resident volume, in well
+# under ten minutes. Prints one line per check and a summary; exits non-zero if a
 # check fails. Figures go to $OUT/gpu-check.json when OUT is set.
 #
 #   bash scripts/gpu-check.sh [BUILD_DIR]
@@ -108,6 +110,54 @@ for obj, grid in speed:
         rows.append(row)
         print(f"time {obj} {grid} {r['device']}: {r['seconds']:.4f} s ({row['read_GBps']:.1f} GB/s of samples), "
               f"setup {r['setup_seconds']:.3f} s, {r['triangles']} triangles, passes {row['pass_seconds']}")
+
+# Streamed extraction (docs/streaming.md) on the device: the sphere's planes
+# sampled a slab at a time under --memory-limit, beside the same extraction
+# held whole; the two files must be the same bytes, the peak within the limit.
+def run_measured(argv):
+    """The command's JSON and its own peak resident memory (wait4's rusage)."""
+    with open(f"{out}/stdout.json", "w") as so, open(f"{out}/stderr.txt", "w") as se:
+        p = subprocess.Popen(argv, stdout=so, stderr=se)
+        _, status, usage = os.wait4(p.pid, 0)
+    if status != 0:
+        raise RuntimeError(f"{' '.join(argv)}: {open(f'{out}/stderr.txt').read().strip()}")
+    return json.load(open(f"{out}/stdout.json")), usage.ru_maxrss * 1024
+
+stream_grid, stream_limit = ("256", "192M") if quick else ("1024", "1G")  # lavapipe holds 90 MiB before any slab
+stream = {}
+for limit in (None, stream_limit):
+    path = f"{out}/stream-{'whole' if limit is None else 'streamed'}.ply"
+    argv = [vkiso, "extract", "--object", "sphere", "--grid", stream_grid, "--device", device_under_test, "--json", "-q", "-o", path]
+    if limit:
+        argv += ["--memory-limit", limit]
+    r, peak = run_measured(argv)
+    stream[limit] = (r, path, peak)
+(w, wpath, _), (st, spath, speak) = stream[None], stream[stream_limit]
+limit_bytes = int(stream_limit[:-1]) << (30 if stream_limit.endswith("G") else 20)
+same = open(wpath, "rb").read() == open(spath, "rb").read()
+within = speak <= limit_bytes + (4 << 20)
+ok = same and within
+print(f"{'ok  ' if ok else 'FAIL'} streamed sphere {stream_grid}^3 under --memory-limit {stream_limit} on {st['device']}: "
+      f"{st['seconds']:.3f} s against {w['seconds']:.3f} s whole, peak {speak / 2**20:.0f} MiB, "
+      f"{'the same bytes' if same else 'bytes differ'}")
+rows.append({"streamed": stream_grid, "limit": stream_limit, "device": st["device"], "seconds": st["seconds"],
+             "whole_seconds": w["seconds"], "peak_bytes": speak, "same_bytes": same})
+if not ok:
+    failures.append("streamed")
+for path in (wpath, spath):
+    os.unlink(path)
+
+# A new iso-value on a volume kept on the device, beside a cold extraction
+# (issue 31's target: at most a third of cold on the device).
+sweep_grid = "128" if quick else "256"  # the target's grid
+r = subprocess.run([vkiso, "bench", "--iso-sweep", "8", "--radius", "25", "--grid", sweep_grid, "--devices",
+                    f"{device_under_test},cpu", "--methods", "mc,mt5,mt6,ccl", "--json"], capture_output=True, text=True)
+if r.returncode != 0:
+    raise RuntimeError(f"bench --iso-sweep: {r.stderr.strip()}")
+for row in json.loads(r.stdout)["iso_sweep"]:
+    rows.append(dict(row, sweep_grid=sweep_grid))
+    print(f"time iso-sweep {sweep_grid}^3 r=25 {row['device']} {row['method']}: cold {row['cold_seconds']:.4f} s, "
+          f"new iso {row['seconds_per_iso']:.4f} s ({row['ratio_to_cold']:.2f} of cold)")
 
 json.dump({"rows": rows, "failures": failures}, open(f"{out}/gpu-check.json", "w"), indent=1)
 print(f"{len(failures)} topology failures" if failures else "every topology check passed")

@@ -6,11 +6,13 @@
 //                       fastest, 64 to a word; for CCL also the inside bits of
 //                       the cell and face centres (exact, computed only where
 //                       the corners do not decide them).
-//   PASS 1 (classify):  per x-row (j, k): word operations find the points
-//                       whose nearby lattice points are not all on one side;
-//                       only those are classified (cut slots, triangle count).
-//                       Rows whose neighbourhood is uniform are skipped whole.
-//                       Only each row's counts are kept.
+//   PASS 1 (classify):  per x-row (j, k): only each row's counts are kept,
+//                       counted 64 points at a time in word operations (a
+//                       slot is cut where its ends lie on opposite sides; a
+//                       tetrahedron has one triangle where an odd number of
+//                       its corners are inside, two where two are; a cube's
+//                       case is read per mixed cell). Rows whose
+//                       neighbourhood is uniform are skipped whole.
 //   scan:               one prefix sum over rows gives each row its first
 //                       vertex and first triangle.
 //   PASS 2 (generate):  every row writes its vertices (PASS 1 of the
@@ -19,10 +21,11 @@
 //                       order the rows go in: slabs of rows in y through
 //                       every z, whose vertex ends' values and gradients each
 //                       worker computes once and keeps in small row rings.
-//                       A row's classified points are made again from the
-//                       bits, for the few rows a worker holds at once: kept
-//                       from PASS 1, they were 16 bytes a point: a third of
-//                       the mesh's size on the ch2 head.
+//                       A row's points are classified here, from the bits,
+//                       for the few rows a worker holds at once (kept from
+//                       PASS 1, they were 16 bytes a point: a third of the
+//                       mesh's size on the ch2 head), and their counts
+//                       checked against PASS 1's.
 #pragma once
 
 #include <vkiso/vkiso.hpp>
