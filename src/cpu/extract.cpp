@@ -77,7 +77,7 @@ struct RowView {
 
     // The rows of `kind` that hold near row (y, z)'s bits, with its index
     // in them in `row`; null where the grid has no such row.
-    static const BitRows* rows_of(const Bits& b, Kind kind, int y, int z, std::size_t& row) {
+    [[gnu::always_inline]] static const BitRows* rows_of(const Bits& b, Kind kind, int y, int z, std::size_t& row) {
         const bool cell_y = y >= 0 && y < b.ny - 1, cell_z = z >= 0 && z < b.nz - 1;
         switch (kind) {
             case Kind::sample:
@@ -374,7 +374,7 @@ private:
     // Whether the points near row (j, k) all lie on one side, read from
     // their rows' flags alone (RowView's flags, without its pointers):
     // most rows of a sparse surface, skipped before any per-point look.
-    bool uniform_rows(int j, int k) const {
+    [[gnu::always_inline]] bool uniform_rows(int j, int k) const {
         std::uint8_t flags = 0;
         for_constants<0, kNearRows.second>([&](auto q) {
             constexpr NearRow near = kNearRows.first[q];
