@@ -384,6 +384,26 @@ private:
         return (flags & kSides) != kSides;
     }
 
+    // Each near point's bits and existence for data word w's 64 points of
+    // the row, shifted once, so a point's masks are register shifts; returns
+    // the points whose near points do not all lie on one side.
+    [[gnu::always_inline]] std::uint64_t near_words(const RowView<M>& view, int w, std::uint64_t (&in)[S::kNearCount],
+                                                    std::uint64_t (&exists)[S::kNearCount]) const {
+        std::uint64_t any = 0, all = ~std::uint64_t(0);
+        for (int n = 0; n < S::kNearCount; ++n) {
+            if (!view.bits[n]) {
+                in[n] = exists[n] = 0;
+                continue;
+            }
+            const int sx = S::kNear.point[n].sx;
+            exists[n] = shifted(view.valid[n], w, sx);
+            in[n] = shifted(view.bits[n], w, sx) & exists[n];
+            any |= in[n];
+            all &= in[n] | ~exists[n];
+        }
+        return any & ~all & bits_.sample_valid[std::size_t(w)];
+    }
+
     struct RowCounts {
         std::uint32_t entries = 0, vertices = 0, triangles = 0;
     };
@@ -396,22 +416,8 @@ private:
         const Entry* first = out;
         std::uint32_t vertices = 0, triangles = 0;
         for (int w = 1; w + 1 < W; ++w) {
-            // Each near point's bits and existence for the word's 64 points,
-            // shifted once, so a point's masks are register shifts.
             std::uint64_t in_w[S::kNearCount], exists_w[S::kNearCount];
-            std::uint64_t any = 0, all = ~std::uint64_t(0);
-            for (int n = 0; n < S::kNearCount; ++n) {
-                if (!view.bits[n]) {
-                    in_w[n] = exists_w[n] = 0;
-                    continue;
-                }
-                const int sx = S::kNear.point[n].sx;
-                exists_w[n] = shifted(view.valid[n], w, sx);
-                in_w[n] = shifted(view.bits[n], w, sx) & exists_w[n];
-                any |= in_w[n];
-                all &= in_w[n] | ~exists_w[n];
-            }
-            for (std::uint64_t mixed = any & ~all & bits_.sample_valid[std::size_t(w)]; mixed; mixed &= mixed - 1) {
+            for (std::uint64_t mixed = near_words(view, w, in_w, exists_w); mixed; mixed &= mixed - 1) {
                 const int b = std::countr_zero(mixed);
                 const int i = 64 * (w - 1) + b;
                 std::uint32_t exists = 0, inside = 0;
@@ -474,19 +480,7 @@ private:
         RowCounts counts;
         for (int w = 1; w + 1 < W; ++w) {
             std::uint64_t in_w[S::kNearCount], exists_w[S::kNearCount];
-            std::uint64_t any = 0, all = ~std::uint64_t(0);
-            for (int n = 0; n < S::kNearCount; ++n) {
-                if (!view.bits[n]) {
-                    in_w[n] = exists_w[n] = 0;
-                    continue;
-                }
-                const int sx = S::kNear.point[n].sx;
-                exists_w[n] = shifted(view.valid[n], w, sx);
-                in_w[n] = shifted(view.bits[n], w, sx) & exists_w[n];
-                any |= in_w[n];
-                all &= in_w[n] | ~exists_w[n];
-            }
-            const std::uint64_t mixed = any & ~all & bits_.sample_valid[std::size_t(w)];
+            const std::uint64_t mixed = near_words(view, w, in_w, exists_w);
             if (!mixed) continue;
             std::uint64_t with_entry = 0;
             for_constants<0, S::kSlots>([&](auto slot) {
