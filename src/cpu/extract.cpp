@@ -852,11 +852,12 @@ private:
                     const int c = tet_case<t>(p.inside);
                     const int corners = 3 * tables::kTetTriangleCount[std::size_t(c)];
                     if (!corners) return;
-                    constexpr const tables::Tet& tet = Rules<M>::tets[std::size_t(t)];
                     const std::uint32_t used = kTetEdges[std::size_t(c)];
                     std::uint32_t at[6];
+                    // (The tetrahedron named, not captured: GCC 12 crashed on a
+                    // captured constexpr reference under -fsanitize=undefined.)
                     for_constants<0, 6>([&](auto e) __attribute__((always_inline)) {
-                        if (used >> e & 1u) at[e] = vertex(tet.edge[std::size_t(e)]);
+                        if (used >> e & 1u) at[e] = vertex(Rules<M>::tets[std::size_t(decltype(t)::value)].edge[std::size_t(e)]);
                     });
                     for (int x = 0; x < corners; ++x) out[x] = at[tables::kTetTriangleEdges[std::size_t(c)][std::size_t(x)]];
                     out += corners;
