@@ -456,8 +456,8 @@ private:
     // where an odd number of its corners is inside and two where two are
     // (kTetTriangleCount), so its counts are word operations too; a cube's
     // case is read per mixed cell. Not for mc33 (its cells' values decide).
+    // For a row that uniform_rows did not skip (PASS 1 asks it first).
     RowCounts count_row(int j, int k) const {
-        if (uniform_rows(j, k)) return {};
         const RowView<M> view(bits_, j, k);
         if (view.flags != (kAnyIn | kAnyOut)) return {};
         const int W = bits_.words;
@@ -501,18 +501,19 @@ private:
                     if (tris) with_entry |= std::uint64_t(1) << b;
                 }
             } else {
-                const std::uint64_t valid = bits_.sample_valid[std::size_t(w)];
-                const std::uint64_t first = w == 1 ? 1u : 0u;
-                const std::uint64_t last = Bits::pos(nx_ - 1) >> 6 == w ? std::uint64_t(1) << (Bits::pos(nx_ - 1) & 63) : 0u;
-                const std::uint64_t inner = valid & ~first & ~last & mixed;
+                // The row's first and last points, and the rest, among the mixed ones.
+                const std::uint64_t first = w == 1 ? mixed & 1u : 0u;
+                const std::uint64_t last = Bits::pos(nx_ - 1) >> 6 == w ? mixed & std::uint64_t(1) << (Bits::pos(nx_ - 1) & 63) : 0u;
+                const std::uint64_t inner = mixed & ~first & ~last;
                 for_constants<0, S::kTets>([&](auto t) {
                     const auto has = [&](std::uint64_t set) { return set >> t & 1u ? ~std::uint64_t(0) : 0u; };
-                    const std::uint64_t own = (first & mixed & has(owned_first)) | (last & mixed & has(owned_last)) |
+                    const std::uint64_t own = (first & has(owned_first)) | (last & has(owned_last)) |
                                               (inner & odd & has(owned_odd)) | (inner & ~odd & has(owned_even));
                     const std::uint64_t v0 = in_w[S::kTetPoint[t][0]], v1 = in_w[S::kTetPoint[t][1]];
                     const std::uint64_t v2 = in_w[S::kTetPoint[t][2]], v3 = in_w[S::kTetPoint[t][3]];
-                    const std::uint64_t one = (v0 ^ v1 ^ v2 ^ v3) & own;
-                    const std::uint64_t two = ~(v0 ^ v1 ^ v2 ^ v3) & (v0 | v1 | v2 | v3) & ~(v0 & v1 & v2 & v3) & own;
+                    const std::uint64_t odd_inside = v0 ^ v1 ^ v2 ^ v3;
+                    const std::uint64_t one = odd_inside & own;
+                    const std::uint64_t two = ~odd_inside & (v0 | v1 | v2 | v3) & ~(v0 & v1 & v2 & v3) & own;
                     counts.triangles += std::uint32_t(popcount64(one) + 2 * popcount64(two));
                     with_entry |= one | two;
                 });
